@@ -1,0 +1,399 @@
+/*
+ * geobound — geodesic distances on triangle meshes with holes, with bounded error.
+ *
+ * The whole public API, in pipeline order: core (versions, statuses, ids), mesh (input,
+ * topology, checks, output), fmm (fast marching with rim-edge counts).
+ *
+ * Conventions
+ * - Every fallible function returns a geob_status; GEOB_OK is 0. On failure,
+ *   geob_errmsg() tells the calling thread what went wrong and where.
+ * - Constructors return the object through an out-pointer, set to NULL on failure.
+ *   Every _create / _read has its _free; _free(NULL) does nothing.
+ * - Counts and lengths are size_t; element ids are geob_id; GEOB_NONE means "none".
+ * - Dense matrices are row-major: a pointer and a leading dimension `ld` in elements.
+ * - Options structs are filled by their _init macro, then changed field by field;
+ *   passing NULL means all defaults. Fields are only ever appended.
+ * - The library never prints, exits or aborts on bad input.
+ */
+#ifndef GEOBOUND_H
+#define GEOBOUND_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#if defined(_WIN32) && defined(GEOB_SHARED_BUILD)
+#define GEOB_API __declspec(dllexport)
+#elif defined(_WIN32) && defined(GEOB_SHARED)
+#define GEOB_API __declspec(dllimport)
+#elif defined(__GNUC__) && defined(GEOB_SHARED_BUILD)
+#define GEOB_API __attribute__((visibility("default")))
+#else
+#define GEOB_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ================================================================ core */
+
+#define GEOB_VERSION_MAJOR 0
+#define GEOB_VERSION_MINOR 1
+#define GEOB_VERSION_PATCH 0
+/** MAJOR * 10000 + MINOR * 100 + PATCH of this header. */
+#define GEOB_VERSION_NUMBER \
+    (GEOB_VERSION_MAJOR * 10000 + GEOB_VERSION_MINOR * 100 + GEOB_VERSION_PATCH)
+
+/** GEOB_VERSION_NUMBER of the library actually linked; compare to detect a mismatch. */
+GEOB_API int geob_version_number(void);
+/** "MAJOR.MINOR.PATCH" of the library actually linked; static storage. */
+GEOB_API const char *geob_version_string(void);
+
+/** Status codes. Never renumbered; new codes are appended. */
+typedef enum geob_status {
+    GEOB_OK = 0,
+    GEOB_EINVAL = 1,     /**< an argument or option is out of its range */
+    GEOB_ENOMEM = 2,     /**< an allocation failed */
+    GEOB_EIO = 3,        /**< a file could not be opened, read, written or renamed */
+    GEOB_EPARSE = 4,     /**< a file is malformed, truncated or inconsistent */
+    GEOB_EMESH = 5,      /**< the mesh has a problem this stage cannot work with */
+    GEOB_ECANCELED = 6,  /**< the progress callback asked to stop */
+    GEOB_ELIMIT = 7,     /**< the work would need more memory than the set limit */
+    GEOB_ECORRUPT = 8,   /**< a saved file is damaged, foreign or of a newer version */
+    GEOB_EMISMATCH = 9   /**< two inputs that must match do not (a form and its mesh) */
+} geob_status;
+
+/** Short name of a status ("GEOB_EPARSE: malformed input"); static storage. */
+GEOB_API const char *geob_strerror(geob_status status);
+
+/**
+ * The calling thread's last error message: what is wrong and where, for example
+ * "scan.ply: line 4127: face 3308 uses vertex 9120 of 9000".
+ * Valid until the next failing call on this thread; "" when there has been none.
+ */
+GEOB_API const char *geob_errmsg(void);
+
+/** Element id (vertex, face, edge). */
+typedef uint32_t geob_id;
+/** "No element". */
+#define GEOB_NONE ((geob_id)0xffffffffu)
+
+/** Pipeline stages, as reported to progress callbacks. */
+typedef enum geob_stage {
+    GEOB_STAGE_FMM = 1,
+    GEOB_STAGE_SAMPLE = 2,
+    GEOB_STAGE_DISSIM = 3,
+    GEOB_STAGE_CMDS = 4,
+    GEOB_STAGE_LSMDS = 5,
+    GEOB_STAGE_QUERY = 6
+} geob_stage;
+
+/** What a progress callback is told. */
+typedef struct geob_progress {
+    geob_stage stage;
+    double fraction; /**< of the current stage, 0..1, never decreasing within it */
+    double stress;   /**< current stress while minimising, else NAN */
+} geob_progress;
+
+/**
+ * Progress callback: called on the thread that entered the library, about every 50 ms
+ * or once per outer iteration, never from worker threads. Return non-zero to stop:
+ * the call then frees what it made and returns GEOB_ECANCELED.
+ * It must not touch the object being built.
+ */
+typedef int (*geob_progress_fn)(void *user, const geob_progress *progress);
+
+/* ================================================================ mesh */
+
+/**
+ * A triangle mesh with its topology: edges and their faces, rim (boundary) edges,
+ * rim loops, connected components, the problems found in it, and the per-vertex
+ * one-rings that fast marching walks. Immutable once made; any number of threads
+ * may read one mesh at once.
+ *
+ * What is checked, and what happens:
+ * - Refused (no mesh; GEOB_EPARSE naming the file and line or byte offset):
+ *   unreadable syntax, truncated files, counts that disagree with the data.
+ * - Errors (the read fails with GEOB_EPARSE or GEOB_EMESH naming the first one,
+ *   unless keep_invalid is set; a mesh kept with errors can be inspected and written,
+ *   but fmm and every later stage refuse it with GEOB_EMESH):
+ *   faces with an index out of range or fewer than three vertices (left out of
+ *   the mesh), non-finite (NaN, inf) coordinates, faces that repeat a vertex (left
+ *   out), non-manifold edges (more than two faces) and non-manifold vertices
+ *   (faces around the vertex form more than one fan). The last two become warnings
+ *   with allow_nonmanifold.
+ * - Warnings (reported, nothing changed; every stage works): degenerate
+ *   (zero-area) faces, which fast marching crosses by their edges only; duplicate
+ *   vertices (same coordinates; they stay distinct vertices); unreferenced vertices
+ *   (each is a component of its own, unreachable from the rest); neighbouring faces
+ *   of opposite orientation (geodesics do not depend on orientation).
+ * Nothing is repaired silently: ids in the mesh are the ids of the file.
+ * Polygons are fan-triangulated from their first vertex.
+ */
+typedef struct geob_mesh geob_mesh;
+
+/** Mesh file formats. */
+typedef enum geob_mesh_format {
+    GEOB_FORMAT_AUTO = 0, /**< by file extension (.ply .off .obj), else by content */
+    GEOB_FORMAT_PLY = 1,  /**< ASCII or binary (either endianness) PLY */
+    GEOB_FORMAT_OFF = 2,  /**< ASCII OFF (also COFF, NOFF, CNOFF, STOFF headers) */
+    GEOB_FORMAT_OBJ = 3   /**< Wavefront OBJ: v and f lines; the rest is skipped */
+} geob_mesh_format;
+
+/** Options of mesh reading and creation. */
+typedef struct geob_mesh_options {
+    size_t struct_size;      /**< set by geob_mesh_options_init(); leave alone */
+    geob_mesh_format format; /**< GEOB_FORMAT_AUTO (default) */
+    int keep_invalid;        /**< 1: return a mesh that has errors, for inspection; default 0 */
+    int allow_nonmanifold;   /**< 1: non-manifold edges and vertices are warnings; default 0 */
+    /* new fields are appended here, never inserted */
+} geob_mesh_options;
+
+GEOB_API void geob_mesh_options_init_sized(geob_mesh_options *options, size_t struct_size);
+#define geob_mesh_options_init(o) geob_mesh_options_init_sized((o), sizeof *(o))
+
+/**
+ * Read a triangle mesh from a PLY, OFF or OBJ file.
+ *
+ * @param[in]  path     File to read.
+ * @param[in]  options  NULL for defaults.
+ * @param[out] mesh     The mesh, or NULL on failure; free with geob_mesh_free().
+ * @return GEOB_OK; GEOB_EIO if the file cannot be read; GEOB_EPARSE if it is malformed or
+ *         has errors (see geob_mesh); GEOB_EMESH for non-manifold input; GEOB_ENOMEM.
+ *         With keep_invalid, errors of content do not fail the read.
+ * Thread safety: any number of threads, each with its own output.
+ */
+GEOB_API geob_status geob_mesh_read(const char *path, const geob_mesh_options *options,
+                                    geob_mesh **mesh);
+
+/**
+ * Read a mesh from memory; as geob_mesh_read(), with `name` used in messages.
+ * GEOB_FORMAT_AUTO picks the format by content (the first bytes).
+ */
+GEOB_API geob_status geob_mesh_read_buffer(const void *data, size_t size, const char *name,
+                                           const geob_mesh_options *options, geob_mesh **mesh);
+
+/**
+ * Make a mesh from arrays; they are copied. Checked as files are: messages name the
+ * vertex or face.
+ *
+ * @param[in]  n_verts  Number of vertices.
+ * @param[in]  xyz      n_verts by 3 coordinates.
+ * @param[in]  n_faces  Number of triangles.
+ * @param[in]  faces    n_faces by 3 vertex ids.
+ * @param[in]  options  NULL for defaults; format is ignored.
+ * @param[out] mesh     The mesh, or NULL on failure.
+ * @return GEOB_OK; GEOB_EINVAL for NULL arrays with non-zero counts or more than
+ *         GEOB_NONE - 1 elements; otherwise as geob_mesh_read().
+ */
+GEOB_API geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,
+                                      const geob_id *faces, const geob_mesh_options *options,
+                                      geob_mesh **mesh);
+
+GEOB_API void geob_mesh_free(geob_mesh *mesh);
+
+GEOB_API size_t geob_mesh_n_verts(const geob_mesh *mesh);
+/** Triangles after fan triangulation, without the faces left out as errors. */
+GEOB_API size_t geob_mesh_n_faces(const geob_mesh *mesh);
+GEOB_API size_t geob_mesh_n_edges(const geob_mesh *mesh);
+/** Edges with exactly one face: the rims of holes and outer borders. */
+GEOB_API size_t geob_mesh_n_rim_edges(const geob_mesh *mesh);
+/** Closed walks along rim edges; each rim edge is on exactly one. */
+GEOB_API size_t geob_mesh_n_rim_loops(const geob_mesh *mesh);
+/** Connected components through shared vertices (an unreferenced vertex is one). */
+GEOB_API size_t geob_mesh_n_components(const geob_mesh *mesh);
+/** Edges with more than two faces. */
+GEOB_API size_t geob_mesh_n_nonmanifold_edges(const geob_mesh *mesh);
+/** Vertices whose faces form more than one fan. */
+GEOB_API size_t geob_mesh_n_nonmanifold_vertices(const geob_mesh *mesh);
+/** Mean length of the edges; 0 for a mesh without edges. */
+GEOB_API double geob_mesh_mean_edge_length(const geob_mesh *mesh);
+
+/** n_verts by 3 coordinates; valid as long as the mesh. */
+GEOB_API const double *geob_mesh_coords(const geob_mesh *mesh);
+/** n_faces by 3 vertex ids; valid as long as the mesh. */
+GEOB_API const geob_id *geob_mesh_faces(const geob_mesh *mesh);
+/** Component of a vertex, 0..n_components-1; GEOB_NONE if v is out of range. */
+GEOB_API geob_id geob_mesh_component(const geob_mesh *mesh, geob_id v);
+
+/** One rim loop: a closed walk along rim edges (or, only where non-manifold edges cut
+ *  a rim, an open chain). */
+typedef struct geob_rim_loop {
+    const geob_id *verts; /**< n_verts vertices in walking order; valid as long as the mesh */
+    size_t n_verts;
+    size_t n_edges;       /**< n_verts when closed (the first vertex is not repeated), else n_verts - 1 */
+    double length;        /**< sum of the edge lengths */
+    int closed;           /**< 1: the walk returned to its first vertex */
+} geob_rim_loop;
+
+/**
+ * Rim loop `loop`, 0..n_rim_loops-1. Loops that meet at a non-manifold (bow-tie)
+ * vertex are kept apart: a walk turns within the fan of the edge it arrived on.
+ * @return GEOB_OK; GEOB_EINVAL if loop is out of range (output untouched).
+ */
+GEOB_API geob_status geob_mesh_rim_loop(const geob_mesh *mesh, size_t loop, geob_rim_loop *out);
+
+/** Kinds of mesh problems. */
+typedef enum geob_problem_kind {
+    GEOB_PROBLEM_INDEX_RANGE = 0,      /**< a face uses a vertex id >= n_verts (error) */
+    GEOB_PROBLEM_SHORT_FACE = 1,       /**< a face with fewer than 3 vertices (error) */
+    GEOB_PROBLEM_NONFINITE = 2,        /**< a coordinate is NaN or infinite (error) */
+    GEOB_PROBLEM_REPEATED_VERTEX = 3,  /**< a face uses one vertex twice (error) */
+    GEOB_PROBLEM_NONMANIFOLD_EDGE = 4, /**< an edge with more than two faces */
+    GEOB_PROBLEM_NONMANIFOLD_VERTEX = 5, /**< a vertex whose faces form several fans */
+    GEOB_PROBLEM_DEGENERATE_FACE = 6,  /**< a face of zero area (warning) */
+    GEOB_PROBLEM_DUPLICATE_VERTEX = 7, /**< two vertices with equal coordinates (warning) */
+    GEOB_PROBLEM_UNREFERENCED_VERTEX = 8, /**< a vertex that no face uses (warning) */
+    GEOB_PROBLEM_ORIENTATION = 9,      /**< two faces traverse their edge the same way (warning) */
+    GEOB_PROBLEM_KIND_COUNT = 10
+} geob_problem_kind;
+
+/** One problem found in a mesh. */
+typedef struct geob_problem {
+    geob_problem_kind kind;
+    int is_error;        /**< 1: stages refuse the mesh; 0: a warning */
+    geob_id element;     /**< the vertex, face or (for edges) first vertex at fault */
+    geob_id other;       /**< the second vertex or face involved, or GEOB_NONE */
+    const char *message; /**< "scan.ply: line 4127: face 3308 ..."; valid as long as the mesh */
+} geob_problem;
+
+/** Stable lower-case name of a problem kind ("nonmanifold_edge"); static storage. */
+GEOB_API const char *geob_problem_kind_name(geob_problem_kind kind);
+
+/** How many problems of a kind were found (all of them, even past the recorded ones). */
+GEOB_API size_t geob_mesh_problem_count(const geob_mesh *mesh, geob_problem_kind kind);
+/** How many problems are errors (those that make stages refuse the mesh). */
+GEOB_API size_t geob_mesh_n_errors(const geob_mesh *mesh);
+/**
+ * Number of problems recorded in detail: all of them, up to GEOB_PROBLEMS_RECORDED
+ * per kind; geob_mesh_problem_count() gives the full counts.
+ */
+GEOB_API size_t geob_mesh_n_problems(const geob_mesh *mesh);
+#define GEOB_PROBLEMS_RECORDED 100
+
+/**
+ * One recorded problem, errors first, then in the order of the kinds and of the file.
+ * @return GEOB_OK; GEOB_EINVAL if index >= geob_mesh_n_problems() (output untouched).
+ */
+GEOB_API geob_status geob_mesh_problem(const geob_mesh *mesh, size_t index, geob_problem *problem);
+
+/** What to write along with a mesh. */
+typedef struct geob_ply_options {
+    size_t struct_size;               /**< set by geob_ply_options_init(); leave alone */
+    int ascii;                        /**< 1: ASCII PLY; default 0 (binary little-endian) */
+    size_t n_scalars;                 /**< per-vertex scalar properties; default 0 */
+    const char *const *scalar_names;  /**< n_scalars property names ([A-Za-z0-9_]+) */
+    const double *const *scalars;     /**< n_scalars arrays of n_verts values (written as double) */
+    const uint8_t *rgb;               /**< n_verts by 3 colours, or NULL for none */
+    const char *comment;              /**< one header comment line, or NULL */
+    /* new fields are appended here, never inserted */
+} geob_ply_options;
+
+GEOB_API void geob_ply_options_init_sized(geob_ply_options *options, size_t struct_size);
+#define geob_ply_options_init(o) geob_ply_options_init_sized((o), sizeof *(o))
+
+/**
+ * Write the mesh as PLY, with optional per-vertex scalars and colours. The file is
+ * written beside `path` and renamed into place: on failure an old file there is intact.
+ * @return GEOB_OK; GEOB_EINVAL for bad names or NULL arrays; GEOB_EIO; GEOB_ENOMEM.
+ */
+GEOB_API geob_status geob_mesh_write_ply(const geob_mesh *mesh, const char *path,
+                                         const geob_ply_options *options);
+
+/**
+ * Map values to colours with geobound's perceptual colour map (lightness rises
+ * steadily from dark blue through teal and green to pale yellow; readable in grey).
+ *
+ * @param[in]  values  n values; non-finite ones get grey.
+ * @param[in]  lo, hi  The range mapped onto the map; values outside are clamped.
+ * @param[out] rgb     n by 3 bytes.
+ */
+GEOB_API void geob_colormap(const double *values, size_t n, double lo, double hi, uint8_t *rgb);
+
+/* ================================================================ fmm */
+
+/** How fast marching updates a vertex from a triangle whose other two are known. */
+typedef enum geob_fmm_update {
+    /** Point-source update: the front is a circle around a virtual source unfolded
+     *  into the triangle's plane; exact on planar regions. Default. */
+    GEOB_FMM_POINT_SOURCE = 0,
+    /** Kimmel–Sethian planar-front update: first order. */
+    GEOB_FMM_PLANAR = 1
+} geob_fmm_update;
+
+/** Options of fast marching. */
+typedef struct geob_fmm_options {
+    size_t struct_size;        /**< set by geob_fmm_options_init(); leave alone */
+    geob_fmm_update update;    /**< GEOB_FMM_POINT_SOURCE (default) */
+    int unfold_obtuse;         /**< 1 (default): split obtuse corners by unfolding; 0: acute-only */
+    double stop_radius;        /**< stop once the front passes this distance; default INFINITY */
+    int stop_at_targets;       /**< 1: stop once every target (column) is settled; default 1 */
+    int n_threads;             /**< many-sources call: 0 = all (default) */
+    geob_progress_fn progress; /**< many-sources call: NULL = no reports */
+    void *progress_user;       /**< passed back to progress */
+    /* new fields are appended here, never inserted */
+} geob_fmm_options;
+
+GEOB_API void geob_fmm_options_init_sized(geob_fmm_options *options, size_t struct_size);
+#define geob_fmm_options_init(o) geob_fmm_options_init_sized((o), sizeof *(o))
+
+/** Scratch memory for one fast marching run at a time; one per thread. */
+typedef struct geob_fmm_workspace geob_fmm_workspace;
+
+/**
+ * Make a workspace for marching on `mesh` (or any mesh with as many vertices).
+ * @return GEOB_OK; GEOB_ENOMEM.
+ */
+GEOB_API geob_status geob_fmm_workspace_create(const geob_mesh *mesh, geob_fmm_workspace **ws);
+GEOB_API void geob_fmm_workspace_free(geob_fmm_workspace *ws);
+
+/**
+ * Geodesic distance from one source vertex to every vertex, by fast marching.
+ *
+ * Also counts, for each vertex, the edges of the path that produced its value (m) and
+ * how many of those run along a rim edge (m_h); the confidence weight of the pair is
+ * w = 1 - m_h / m (1 at the source). Vertices of other components, and vertices left
+ * when the march stops early (stop_radius), get INFINITY and counts 0.
+ *
+ * @param[in]     mesh     Mesh to march on; not modified.
+ * @param[in]     source   Vertex id, < geob_mesh_n_verts(mesh).
+ * @param[in]     options  NULL for defaults; stop_at_targets, n_threads, progress unused.
+ * @param[in,out] ws       From geob_fmm_workspace_create(); one per thread.
+ * @param[out]    dist     n_verts distances; caller-allocated.
+ * @param[out]    n_edges  n_verts path edge counts m, or NULL.
+ * @param[out]    n_rim    n_verts path rim edge counts m_h, or NULL.
+ * @return GEOB_OK; GEOB_EINVAL if source is out of range or ws is too small (outputs
+ *         untouched); GEOB_EMESH if the mesh has errors.
+ * Thread safety: any number of threads on one mesh, each with its own ws.
+ */
+GEOB_API geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
+                                       const geob_fmm_options *options, geob_fmm_workspace *ws,
+                                       double *dist, uint32_t *n_edges, uint32_t *n_rim);
+
+/**
+ * Distances and weights from many sources to a set of target vertices, on many threads:
+ * row r holds, for source sources[r], the distance to targets[c] in column c and the
+ * weight w = 1 - m_h / m (0 where unreachable). This fills the dissimilarity store.
+ *
+ * @param[in]  sources    n_sources vertex ids.
+ * @param[in]  targets    n_targets vertex ids (the columns), or NULL for all vertices
+ *                        (then n_targets must be n_verts).
+ * @param[in]  options    NULL for defaults. With stop_at_targets, each march ends once
+ *                        its targets are settled.
+ * @param[out] dist       n_sources by n_targets, leading dimension ld_dist >= n_targets.
+ * @param[out] weight     n_sources by n_targets, leading dimension ld_weight, or NULL.
+ * @return GEOB_OK; GEOB_EINVAL for an id out of range or a bad ld (outputs untouched);
+ *         GEOB_EMESH; GEOB_ENOMEM; GEOB_ECANCELED (outputs partly written).
+ * Thread safety: any number of calls at once on one mesh.
+ */
+GEOB_API geob_status geob_fmm_distance_many(const geob_mesh *mesh, const geob_id *sources,
+                                            size_t n_sources, const geob_id *targets,
+                                            size_t n_targets, const geob_fmm_options *options,
+                                            double *dist, size_t ld_dist, double *weight,
+                                            size_t ld_weight);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GEOBOUND_H */

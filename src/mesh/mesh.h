@@ -1,0 +1,195 @@
+/*
+ * The mesh object and what builds it. Private to the library.
+ *
+ * A mesh is built in two steps: a reader (ply_read.c, off_read.c, obj_read.c) or
+ * geob_mesh_create() fills a mesh_data with vertices and polygons as the input says,
+ * each with where it came from (line or byte offset); mesh_finish() then checks it,
+ * builds the topology and the fast-marching stencils, and records every problem.
+ */
+#ifndef GEOB_MESH_H
+#define GEOB_MESH_H
+
+#include "core/core.h"
+
+/* ---- what a reader produces --------------------------------------------- */
+
+typedef enum mesh_loc_kind {
+    MESH_LOC_NONE = 0, /* arrays: messages name the element only */
+    MESH_LOC_LINE = 1, /* text formats: 1-based line numbers */
+    MESH_LOC_BYTE = 2  /* binary formats: byte offsets from the start of the file */
+} mesh_loc_kind;
+
+typedef struct mesh_problem {
+    geob_problem_kind kind;
+    int is_error;
+    geob_id element, other;
+    char *message;
+} mesh_problem;
+
+/* Problems found while reading and checking: every one counted, the first
+ * GEOB_PROBLEMS_RECORDED of each kind kept with a message. */
+typedef struct mesh_problems {
+    size_t count[GEOB_PROBLEM_KIND_COUNT];
+    size_t n_recorded, cap_recorded;
+    mesh_problem *recorded;
+    size_t n_errors;
+    bool out_of_memory; /* a message could not be stored; reported by mesh_finish */
+} mesh_problems;
+
+typedef struct mesh_data {
+    const char *name;       /* file name for messages; not owned */
+    mesh_loc_kind loc_kind;
+    size_t n_verts, cap_verts;
+    double *xyz;            /* n_verts by 3 */
+    uint64_t *vert_loc;     /* n_verts locations */
+    size_t n_polygons;      /* polygons seen, including those left out */
+    size_t n_tris, cap_tris;
+    int64_t *tris;          /* n_tris by 3 vertex indices as read (0-based, unchecked) */
+    size_t *tri_polygon;    /* polygon each triangle came from */
+    uint64_t *tri_loc;      /* location of that polygon */
+    mesh_problems problems;
+} mesh_data;
+
+void mesh_data_init(mesh_data *md, const char *name, mesh_loc_kind loc_kind);
+void mesh_data_release(mesh_data *md);
+
+/* Room for this many more vertices / triangles (readers that know counts call these
+ * once, so the adds below never reallocate). GEOB_ENOMEM with a message. */
+geob_status mesh_data_reserve(mesh_data *md, size_t more_verts, size_t more_tris);
+
+geob_status mesh_data_add_vertex(mesh_data *md, double x, double y, double z, uint64_t loc);
+
+/* Add one polygon of n 0-based indices, fan-triangulated from its first vertex.
+ * Indices are checked later, by mesh_finish(); a polygon of fewer than 3 vertices is
+ * recorded as GEOB_PROBLEM_SHORT_FACE and left out. GEOB_ENOMEM with a message. */
+geob_status mesh_data_add_polygon(mesh_data *md, size_t n, const int64_t *idx, uint64_t loc);
+
+/* Check md, build the mesh, and take md's contents (md is released either way).
+ * Fails with the first error unless options->keep_invalid. */
+geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_mesh **out);
+
+/* "name: line 12: " / "name: byte 4096: " / "name: " into buf. */
+void mesh_loc_format(char *buf, size_t size, const char *name, mesh_loc_kind kind, uint64_t loc);
+
+/* Record a problem (the message formatted after the location prefix). */
+void mesh_problems_add(mesh_problems *p, geob_problem_kind kind, int is_error, geob_id element,
+                       geob_id other, const char *fmt, ...) GEOB_PRINTF(6, 7);
+void mesh_problems_release(mesh_problems *p);
+
+/* The file parsers: fill md from buf, or fail (GEOB_EPARSE: "name: line L: ..."). */
+geob_status mesh_parse_ply(const char *buf, size_t len, mesh_data *md);
+geob_status mesh_parse_off(const char *buf, size_t len, mesh_data *md);
+geob_status mesh_parse_obj(const char *buf, size_t len, mesh_data *md);
+
+/* ---- the mesh ------------------------------------------------------------ */
+
+/* An edge of the one-ring of a vertex: the neighbour, the edge's length and whether
+ * it is a rim edge. */
+typedef struct mesh_nbr {
+    geob_id v;
+    uint32_t rim;
+    double length;
+} mesh_nbr;
+
+/* Stencil flags: which sides of a stencil are real mesh edges, and which are rims. */
+enum {
+    STENCIL_EDGE_A = 1u, /* C-a is an edge of the mesh */
+    STENCIL_EDGE_B = 2u, /* C-b is an edge of the mesh (not a virtual vertex) */
+    STENCIL_RIM_A = 4u,  /* C-a is a rim edge */
+    STENCIL_RIM_B = 8u   /* C-b is a rim edge */
+};
+
+/* One triangle update of a vertex C from two others a and b, in C's local chart:
+ * C at the origin, a at (ax, 0), b at (bx, by) with by > 0; len = |ab|.
+ * From a real face, or half of an obtuse corner split by unfolding (then a or b is a
+ * virtual vertex further away, reached across the unfolded faces). */
+typedef struct mesh_stencil {
+    geob_id a, b;
+    uint32_t flags;
+    uint32_t unused;
+    double ax, bx, by, len;
+} mesh_stencil;
+
+/* Vertex `w` has a stencil (index `stencil`) that uses the vertex whose list this is:
+ * when that vertex is settled, the stencil may give w a new value. */
+typedef struct mesh_trigger {
+    geob_id w;
+    uint32_t stencil;
+} mesh_trigger;
+
+/* All stencils of a mesh, per vertex (CSR), with the reverse lists of triggers. */
+typedef struct mesh_stencils {
+    size_t n_stencils;
+    size_t *start;          /* n_verts + 1: stencils of C are [start[C], start[C+1]) */
+    mesh_stencil *stencil;
+    size_t *trigger_start;  /* n_verts + 1 */
+    mesh_trigger *trigger;
+    size_t n_obtuse;        /* obtuse corners met */
+    size_t n_split;         /* of those, split by unfolding */
+} mesh_stencils;
+
+/* Build stencils: with `unfold`, obtuse corners are split by unfolding neighbouring
+ * faces until a vertex inside the corner's acute cone is met (Kimmel & Sethian 1998,
+ * section 4); without, every face corner is one stencil as it is. */
+geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencils *out);
+void mesh_stencils_release(mesh_stencils *s);
+
+struct geob_mesh {
+    char *name;
+    size_t n_verts, n_faces;
+    double *xyz;           /* n_verts by 3 */
+    geob_id *faces;        /* n_faces by 3 */
+
+    /* edges, sorted by (lower id, higher id) */
+    size_t n_edges;
+    geob_id *edge_verts;   /* n_edges by 2, lower id first */
+    geob_id *edge_faces;   /* n_edges by 2, the first two faces; GEOB_NONE if fewer */
+    uint32_t *edge_n_faces;
+    geob_id *face_edges;   /* n_faces by 3: edge k joins corners k and k+1 */
+
+    /* one-rings: neighbours of v are nbr[nbr_start[v] .. nbr_start[v+1]) */
+    size_t *nbr_start;
+    mesh_nbr *nbr;
+
+    size_t n_rim_edges;
+    uint8_t *is_rim_vertex; /* n_verts */
+    /* n_verts: 1 where a shortest path may bend: rim vertices, non-manifold vertices
+     * and saddles (angles around the vertex sum to more than 2 pi). Elsewhere shortest
+     * paths run straight through vertices (Mitchell, Mount & Papadimitriou 1987). */
+    uint8_t *can_bend;
+    size_t n_rim_loops;
+    size_t *loop_start;     /* n_rim_loops + 1 offsets into loop_verts */
+    geob_id *loop_verts;
+    double *loop_length;    /* n_rim_loops */
+    uint8_t *loop_closed;   /* n_rim_loops */
+
+    size_t n_components;
+    geob_id *component;     /* n_verts */
+
+    size_t n_nonmanifold_edges, n_nonmanifold_vertices;
+    double mean_edge_length;
+    double bbox_diagonal;
+
+    mesh_problems problems;
+    mesh_stencils stencils; /* with obtuse corners unfolded */
+};
+
+/* Where the elements of a mesh came from, for messages. */
+typedef struct mesh_locations {
+    const char *name;
+    mesh_loc_kind kind;
+    const uint64_t *vert_loc; /* n_verts, or NULL */
+    const uint64_t *face_loc; /* n_faces, or NULL */
+} mesh_locations;
+
+/* Build edges, one-rings, rims, loops and components of mesh->faces, and record the
+ * topology problems (non-manifold edges and vertices, unreferenced vertices,
+ * inconsistent orientation) in mesh->problems. */
+geob_status mesh_topology_build(geob_mesh *mesh, const mesh_locations *where,
+                                bool allow_nonmanifold);
+
+/* GEOB_EMESH naming the mesh's first error, for stages that cannot work on it; the
+ * stage names itself ("fmm"). GEOB_OK if the mesh has no errors. */
+geob_status mesh_require_valid(const geob_mesh *mesh, const char *stage);
+
+#endif

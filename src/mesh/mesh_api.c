@@ -1,0 +1,286 @@
+/*
+ * The public face of the mesh module: reading files and buffers, making meshes from
+ * arrays, and the getters. Files are read whole into memory and parsed from there,
+ * so that every parser reports byte offsets and lines the same way and can be fuzzed
+ * on buffers.
+ */
+#include "mesh/mesh.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+#include <strings.h>
+
+static const geob_mesh_options mesh_defaults = {
+    .struct_size = sizeof(geob_mesh_options),
+    .format = GEOB_FORMAT_AUTO,
+    .keep_invalid = 0,
+    .allow_nonmanifold = 0,
+};
+
+void geob_mesh_options_init_sized(geob_mesh_options *options, size_t struct_size)
+{
+    geob_options_fill(options, struct_size, &mesh_defaults, sizeof mesh_defaults);
+}
+
+static geob_status take_mesh_options(const geob_mesh_options *user, geob_mesh_options *o)
+{
+    *o = mesh_defaults;
+    geob_status st = geob_options_take(o, sizeof *o, user, "mesh options");
+    if (st)
+        return st;
+    if (o->format < GEOB_FORMAT_AUTO || o->format > GEOB_FORMAT_OBJ)
+        return geob_fail(GEOB_EINVAL, "mesh options: format = %d, must be one of "
+                         "GEOB_FORMAT_AUTO, _PLY, _OFF, _OBJ", (int)o->format);
+    return GEOB_OK;
+}
+
+/* The format a file's first bytes announce, or AUTO if they announce none. */
+static geob_mesh_format sniff_format(const char *buf, size_t len)
+{
+    if (len >= 3 && memcmp(buf, "ply", 3) == 0)
+        return GEOB_FORMAT_PLY;
+    size_t i = 0;
+    while (i < len && (buf[i] == ' ' || buf[i] == '\t' || buf[i] == '\r' || buf[i] == '\n'))
+        i++;
+    static const char *const off_heads[] = {"OFF", "COFF", "NOFF", "CNOFF", "STOFF", "STCOFF"};
+    for (size_t k = 0; k < sizeof off_heads / sizeof *off_heads; k++) {
+        size_t n = strlen(off_heads[k]);
+        if (len - i >= n && memcmp(buf + i, off_heads[k], n) == 0)
+            return GEOB_FORMAT_OFF;
+    }
+    /* OBJ has no magic: take a file with a "v " line near its start for one. */
+    for (size_t k = i; k + 1 < len && k < 65536; k++)
+        if ((k == 0 || buf[k - 1] == '\n') && buf[k] == 'v' && (buf[k + 1] == ' ' || buf[k + 1] == '\t'))
+            return GEOB_FORMAT_OBJ;
+    return GEOB_FORMAT_AUTO;
+}
+
+static geob_mesh_format format_from_extension(const char *path)
+{
+    const char *dot = strrchr(path, '.');
+    if (!dot || strchr(dot, '/'))
+        return GEOB_FORMAT_AUTO;
+    if (strcasecmp(dot, ".ply") == 0)
+        return GEOB_FORMAT_PLY;
+    if (strcasecmp(dot, ".off") == 0)
+        return GEOB_FORMAT_OFF;
+    if (strcasecmp(dot, ".obj") == 0)
+        return GEOB_FORMAT_OBJ;
+    return GEOB_FORMAT_AUTO;
+}
+
+static geob_status parse_buffer(const char *buf, size_t len, const char *name,
+                                geob_mesh_format format, const geob_mesh_options *o,
+                                geob_mesh **out)
+{
+    if (format == GEOB_FORMAT_AUTO)
+        format = sniff_format(buf, len);
+    mesh_data md;
+    geob_status st;
+    switch (format) {
+    case GEOB_FORMAT_PLY:
+        mesh_data_init(&md, name, MESH_LOC_LINE);
+        st = mesh_parse_ply(buf, len, &md);
+        break;
+    case GEOB_FORMAT_OFF:
+        mesh_data_init(&md, name, MESH_LOC_LINE);
+        st = mesh_parse_off(buf, len, &md);
+        break;
+    case GEOB_FORMAT_OBJ:
+        mesh_data_init(&md, name, MESH_LOC_LINE);
+        st = mesh_parse_obj(buf, len, &md);
+        break;
+    default:
+        return geob_fail(GEOB_EPARSE, "%s: not a PLY, OFF or OBJ file (unknown extension, and "
+                         "the content starts with none of their headers)", name);
+    }
+    if (st) {
+        mesh_data_release(&md);
+        return st;
+    }
+    return mesh_finish(&md, o, out);
+}
+
+geob_status geob_mesh_read_buffer(const void *data, size_t size, const char *name,
+                                  const geob_mesh_options *options, geob_mesh **mesh)
+{
+    if (!mesh)
+        return geob_fail(GEOB_EINVAL, "geob_mesh_read_buffer: mesh (the output) is NULL");
+    *mesh = NULL;
+    if (!data && size)
+        return geob_fail(GEOB_EINVAL, "geob_mesh_read_buffer: data is NULL");
+    geob_mesh_options o;
+    geob_status st = take_mesh_options(options, &o);
+    if (st)
+        return st;
+    return parse_buffer(data ? data : "", size, name ? name : "(buffer)", o.format, &o, mesh);
+}
+
+geob_status geob_mesh_read(const char *path, const geob_mesh_options *options, geob_mesh **mesh)
+{
+    if (!mesh)
+        return geob_fail(GEOB_EINVAL, "geob_mesh_read: mesh (the output) is NULL");
+    *mesh = NULL;
+    if (!path)
+        return geob_fail(GEOB_EINVAL, "geob_mesh_read: path is NULL");
+    geob_mesh_options o;
+    geob_status st = take_mesh_options(options, &o);
+    if (st)
+        return st;
+
+    char *buf = NULL;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return geob_fail(GEOB_EIO, "%s: cannot open: %s", path, strerror(errno));
+    long size = -1;
+    if (fseek(f, 0, SEEK_END) == 0)
+        size = ftell(f);
+    if (size < 0 || fseek(f, 0, SEEK_SET) != 0) {
+        st = geob_fail(GEOB_EIO, "%s: cannot read (not a regular file?)", path);
+        goto done;
+    }
+    if (!(buf = geob_malloc((size_t)size + 1))) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory to read %ld bytes", path, size);
+        goto done;
+    }
+    if (fread(buf, 1, (size_t)size, f) != (size_t)size) {
+        st = geob_fail(GEOB_EIO, "%s: read error: %s", path, strerror(errno));
+        goto done;
+    }
+    buf[size] = '\0'; /* text parsers may rely on a terminator after the data */
+    geob_mesh_format format = o.format;
+    if (format == GEOB_FORMAT_AUTO)
+        format = format_from_extension(path);
+    st = parse_buffer(buf, (size_t)size, path, format, &o, mesh);
+done:
+    geob_free(buf);
+    fclose(f);
+    return st;
+}
+
+geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,
+                             const geob_id *faces, const geob_mesh_options *options,
+                             geob_mesh **mesh)
+{
+    if (!mesh)
+        return geob_fail(GEOB_EINVAL, "geob_mesh_create: mesh (the output) is NULL");
+    *mesh = NULL;
+    if ((n_verts && !xyz) || (n_faces && !faces))
+        return geob_fail(GEOB_EINVAL, "geob_mesh_create: %s is NULL with a count of %zu",
+                         n_verts && !xyz ? "xyz" : "faces", n_verts && !xyz ? n_verts : n_faces);
+    if (n_verts >= GEOB_NONE || n_faces >= GEOB_NONE)
+        return geob_fail(GEOB_EINVAL, "geob_mesh_create: %zu vertices and %zu faces; geobound "
+                         "takes fewer than %u of each", n_verts, n_faces, GEOB_NONE);
+    geob_mesh_options o;
+    geob_status st = take_mesh_options(options, &o);
+    if (st)
+        return st;
+    mesh_data md;
+    mesh_data_init(&md, "mesh arrays", MESH_LOC_NONE);
+    if ((st = mesh_data_reserve(&md, n_verts, n_faces))) {
+        mesh_data_release(&md);
+        return st;
+    }
+    for (size_t v = 0; v < n_verts; v++)
+        mesh_data_add_vertex(&md, xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2], v);
+    for (size_t f = 0; f < n_faces; f++) {
+        const int64_t idx[3] = {faces[3 * f], faces[3 * f + 1], faces[3 * f + 2]};
+        mesh_data_add_polygon(&md, 3, idx, f); /* cannot fail: room reserved */
+    }
+    return mesh_finish(&md, &o, mesh);
+}
+
+void geob_mesh_free(geob_mesh *mesh)
+{
+    if (!mesh)
+        return;
+    geob_free(mesh->name);
+    geob_free(mesh->xyz);
+    geob_free(mesh->faces);
+    geob_free(mesh->edge_verts);
+    geob_free(mesh->edge_faces);
+    geob_free(mesh->edge_n_faces);
+    geob_free(mesh->face_edges);
+    geob_free(mesh->nbr_start);
+    geob_free(mesh->nbr);
+    geob_free(mesh->is_rim_vertex);
+    geob_free(mesh->can_bend);
+    geob_free(mesh->loop_start);
+    geob_free(mesh->loop_verts);
+    geob_free(mesh->loop_length);
+    geob_free(mesh->loop_closed);
+    geob_free(mesh->component);
+    mesh_problems_release(&mesh->problems);
+    mesh_stencils_release(&mesh->stencils);
+    geob_free(mesh);
+}
+
+size_t geob_mesh_n_verts(const geob_mesh *mesh) { return mesh->n_verts; }
+size_t geob_mesh_n_faces(const geob_mesh *mesh) { return mesh->n_faces; }
+size_t geob_mesh_n_edges(const geob_mesh *mesh) { return mesh->n_edges; }
+size_t geob_mesh_n_rim_edges(const geob_mesh *mesh) { return mesh->n_rim_edges; }
+size_t geob_mesh_n_rim_loops(const geob_mesh *mesh) { return mesh->n_rim_loops; }
+size_t geob_mesh_n_components(const geob_mesh *mesh) { return mesh->n_components; }
+size_t geob_mesh_n_nonmanifold_edges(const geob_mesh *mesh) { return mesh->n_nonmanifold_edges; }
+size_t geob_mesh_n_nonmanifold_vertices(const geob_mesh *mesh) { return mesh->n_nonmanifold_vertices; }
+double geob_mesh_mean_edge_length(const geob_mesh *mesh) { return mesh->mean_edge_length; }
+const double *geob_mesh_coords(const geob_mesh *mesh) { return mesh->xyz; }
+const geob_id *geob_mesh_faces(const geob_mesh *mesh) { return mesh->faces; }
+
+geob_id geob_mesh_component(const geob_mesh *mesh, geob_id v)
+{
+    return v < mesh->n_verts ? mesh->component[v] : GEOB_NONE;
+}
+
+geob_status geob_mesh_rim_loop(const geob_mesh *mesh, size_t loop, geob_rim_loop *out)
+{
+    if (loop >= mesh->n_rim_loops)
+        return geob_fail(GEOB_EINVAL, "rim loop %zu of %zu", loop, mesh->n_rim_loops);
+    size_t n = mesh->loop_start[loop + 1] - mesh->loop_start[loop];
+    int closed = mesh->loop_closed[loop];
+    *out = (geob_rim_loop){.verts = mesh->loop_verts + mesh->loop_start[loop], .n_verts = n,
+                           .n_edges = closed ? n : n - 1, .length = mesh->loop_length[loop],
+                           .closed = closed};
+    return GEOB_OK;
+}
+
+const char *geob_problem_kind_name(geob_problem_kind kind)
+{
+    static const char *const names[GEOB_PROBLEM_KIND_COUNT] = {
+        [GEOB_PROBLEM_INDEX_RANGE] = "index_out_of_range",
+        [GEOB_PROBLEM_SHORT_FACE] = "short_face",
+        [GEOB_PROBLEM_NONFINITE] = "nonfinite_coordinate",
+        [GEOB_PROBLEM_REPEATED_VERTEX] = "repeated_vertex",
+        [GEOB_PROBLEM_NONMANIFOLD_EDGE] = "nonmanifold_edge",
+        [GEOB_PROBLEM_NONMANIFOLD_VERTEX] = "nonmanifold_vertex",
+        [GEOB_PROBLEM_DEGENERATE_FACE] = "degenerate_face",
+        [GEOB_PROBLEM_DUPLICATE_VERTEX] = "duplicate_vertex",
+        [GEOB_PROBLEM_UNREFERENCED_VERTEX] = "unreferenced_vertex",
+        [GEOB_PROBLEM_ORIENTATION] = "inconsistent_orientation",
+    };
+    if ((int)kind < 0 || kind >= GEOB_PROBLEM_KIND_COUNT)
+        return "unknown";
+    return names[kind];
+}
+
+size_t geob_mesh_problem_count(const geob_mesh *mesh, geob_problem_kind kind)
+{
+    if ((int)kind < 0 || kind >= GEOB_PROBLEM_KIND_COUNT)
+        return 0;
+    return mesh->problems.count[kind];
+}
+
+size_t geob_mesh_n_errors(const geob_mesh *mesh) { return mesh->problems.n_errors; }
+size_t geob_mesh_n_problems(const geob_mesh *mesh) { return mesh->problems.n_recorded; }
+
+geob_status geob_mesh_problem(const geob_mesh *mesh, size_t index, geob_problem *problem)
+{
+    if (index >= mesh->problems.n_recorded)
+        return geob_fail(GEOB_EINVAL, "problem %zu of %zu recorded", index,
+                         mesh->problems.n_recorded);
+    const mesh_problem *p = &mesh->problems.recorded[index];
+    *problem = (geob_problem){.kind = p->kind, .is_error = p->is_error, .element = p->element,
+                              .other = p->other, .message = p->message};
+    return GEOB_OK;
+}

@@ -1,0 +1,436 @@
+/*
+ * From what a reader saw to a checked mesh.
+ *
+ * mesh_data collects vertices and polygons with their locations in the input;
+ * mesh_finish() checks indices, coordinates and repeated vertices, keeps the valid
+ * triangles, builds the topology (topology.c) and the fast-marching stencils
+ * (stencil.c), and decides, from the errors found and the options, whether the mesh
+ * is returned. Every problem is counted; the first GEOB_PROBLEMS_RECORDED of each
+ * kind keep a message naming the element and its line or byte in the input.
+ * Cost: O(V + F) apart from the duplicate-vertex sort, O(V log V).
+ */
+#include "mesh/mesh.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void mesh_data_init(mesh_data *md, const char *name, mesh_loc_kind loc_kind)
+{
+    memset(md, 0, sizeof *md);
+    md->name = name;
+    md->loc_kind = loc_kind;
+}
+
+void mesh_problems_release(mesh_problems *p)
+{
+    for (size_t k = 0; k < p->n_recorded; k++)
+        geob_free(p->recorded[k].message);
+    geob_free(p->recorded);
+    memset(p, 0, sizeof *p);
+}
+
+void mesh_data_release(mesh_data *md)
+{
+    geob_free(md->xyz);
+    geob_free(md->vert_loc);
+    geob_free(md->tris);
+    geob_free(md->tri_polygon);
+    geob_free(md->tri_loc);
+    mesh_problems_release(&md->problems);
+    mesh_data_init(md, md->name, md->loc_kind);
+}
+
+static geob_status grow_verts(mesh_data *md, size_t want)
+{
+    if (want <= md->cap_verts)
+        return GEOB_OK;
+    size_t cap = md->cap_verts ? md->cap_verts : 1024;
+    while (cap < want)
+        cap = cap > SIZE_MAX / 2 ? want : 2 * cap;
+    double *xyz = geob_realloc_array(md->xyz, cap, 3 * sizeof *xyz);
+    if (xyz)
+        md->xyz = xyz;
+    uint64_t *loc = xyz ? geob_realloc_array(md->vert_loc, cap, sizeof *loc) : NULL;
+    if (loc)
+        md->vert_loc = loc;
+    if (!xyz || !loc)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu vertices", md->name, want);
+    md->cap_verts = cap;
+    return GEOB_OK;
+}
+
+static geob_status grow_tris(mesh_data *md, size_t want)
+{
+    if (want <= md->cap_tris)
+        return GEOB_OK;
+    size_t cap = md->cap_tris ? md->cap_tris : 2048;
+    while (cap < want)
+        cap = cap > SIZE_MAX / 2 ? want : 2 * cap;
+    int64_t *tris = geob_realloc_array(md->tris, cap, 3 * sizeof *tris);
+    if (tris)
+        md->tris = tris;
+    size_t *poly = tris ? geob_realloc_array(md->tri_polygon, cap, sizeof *poly) : NULL;
+    if (poly)
+        md->tri_polygon = poly;
+    uint64_t *loc = poly ? geob_realloc_array(md->tri_loc, cap, sizeof *loc) : NULL;
+    if (loc)
+        md->tri_loc = loc;
+    if (!tris || !poly || !loc)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu triangles", md->name, want);
+    md->cap_tris = cap;
+    return GEOB_OK;
+}
+
+geob_status mesh_data_reserve(mesh_data *md, size_t more_verts, size_t more_tris)
+{
+    size_t nv, nt;
+    if (!geob_add_ok(md->n_verts, more_verts, &nv) || !geob_add_ok(md->n_tris, more_tris, &nt))
+        return geob_fail(GEOB_ENOMEM, "%s: element counts overflow", md->name);
+    geob_status st = grow_verts(md, nv);
+    return st ? st : grow_tris(md, nt);
+}
+
+geob_status mesh_data_add_vertex(mesh_data *md, double x, double y, double z, uint64_t loc)
+{
+    if (md->n_verts == md->cap_verts) {
+        geob_status st = grow_verts(md, md->n_verts + 1);
+        if (st)
+            return st;
+    }
+    double *p = md->xyz + 3 * md->n_verts;
+    p[0] = x;
+    p[1] = y;
+    p[2] = z;
+    md->vert_loc[md->n_verts++] = loc;
+    return GEOB_OK;
+}
+
+void mesh_loc_format(char *buf, size_t size, const char *name, mesh_loc_kind kind, uint64_t loc)
+{
+    switch (kind) {
+    case MESH_LOC_LINE:
+        snprintf(buf, size, "%s: line %llu: ", name, (unsigned long long)loc);
+        break;
+    case MESH_LOC_BYTE:
+        snprintf(buf, size, "%s: byte %llu: ", name, (unsigned long long)loc);
+        break;
+    default:
+        snprintf(buf, size, "%s: ", name);
+        break;
+    }
+}
+
+void mesh_problems_add(mesh_problems *p, geob_problem_kind kind, int is_error, geob_id element,
+                       geob_id other, const char *fmt, ...)
+{
+    p->count[kind]++;
+    if (is_error)
+        p->n_errors++;
+    if (p->count[kind] > GEOB_PROBLEMS_RECORDED)
+        return;
+    if (p->n_recorded == p->cap_recorded) {
+        size_t cap = p->cap_recorded ? 2 * p->cap_recorded : 16;
+        mesh_problem *r = geob_realloc_array(p->recorded, cap, sizeof *r);
+        if (!r) {
+            p->out_of_memory = true;
+            return;
+        }
+        p->recorded = r;
+        p->cap_recorded = cap;
+    }
+    char text[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(text, sizeof text, fmt, ap);
+    va_end(ap);
+    char *message = geob_strdup(text);
+    if (!message) {
+        p->out_of_memory = true;
+        return;
+    }
+    p->recorded[p->n_recorded++] = (mesh_problem){
+        .kind = kind, .is_error = is_error, .element = element, .other = other, .message = message};
+}
+
+geob_status mesh_data_add_polygon(mesh_data *md, size_t n, const int64_t *idx, uint64_t loc)
+{
+    size_t polygon = md->n_polygons++;
+    if (n < 3) {
+        char where[256];
+        mesh_loc_format(where, sizeof where, md->name, md->loc_kind, loc);
+        mesh_problems_add(&md->problems, GEOB_PROBLEM_SHORT_FACE, 1, GEOB_NONE, GEOB_NONE,
+                          "%sface %zu has %zu vertices; a face needs at least 3 (left out)",
+                          where, polygon, n);
+        return GEOB_OK;
+    }
+    geob_status st = grow_tris(md, md->n_tris + (n - 2));
+    if (st)
+        return st;
+    for (size_t k = 1; k + 1 < n; k++) {
+        int64_t *t = md->tris + 3 * md->n_tris;
+        t[0] = idx[0];
+        t[1] = idx[k];
+        t[2] = idx[k + 1];
+        md->tri_polygon[md->n_tris] = polygon;
+        md->tri_loc[md->n_tris] = loc;
+        md->n_tris++;
+    }
+    return GEOB_OK;
+}
+
+/* "face 12" for a triangle that is its polygon, "face 12 (polygon 7)" otherwise. */
+static void name_face(char *buf, size_t size, size_t tri, size_t polygon, bool polygons_differ)
+{
+    if (polygons_differ)
+        snprintf(buf, size, "face %zu (polygon %zu)", tri, polygon);
+    else
+        snprintf(buf, size, "face %zu", tri);
+}
+
+/* Copy valid triangles into the mesh, recording the invalid ones. Keeps, per kept
+ * triangle, its location for later messages. */
+static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri_loc_out,
+                                  size_t **tri_polygon_out)
+{
+    const bool polygons_differ = md->n_polygons != md->n_tris;
+    size_t n_kept = 0;
+    mesh->faces = geob_alloc_array(md->n_tris, 3 * sizeof *mesh->faces);
+    uint64_t *tri_loc = geob_alloc_array(md->n_tris, sizeof *tri_loc);
+    size_t *tri_polygon = geob_alloc_array(md->n_tris, sizeof *tri_polygon);
+    if (!mesh->faces || !tri_loc || !tri_polygon) {
+        geob_free(tri_loc);
+        geob_free(tri_polygon);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu faces", md->name, md->n_tris);
+    }
+    for (size_t t = 0; t < md->n_tris; t++) {
+        const int64_t *v = md->tris + 3 * t;
+        char where[256], face[64];
+        bool ok = true;
+        for (int k = 0; k < 3 && ok; k++) {
+            if (v[k] < 0 || (uint64_t)v[k] >= md->n_verts) {
+                mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->tri_loc[t]);
+                name_face(face, sizeof face, t, md->tri_polygon[t], polygons_differ);
+                mesh_problems_add(&md->problems, GEOB_PROBLEM_INDEX_RANGE, 1, (geob_id)t,
+                                  GEOB_NONE, "%s%s uses vertex %lld of %zu (ids are 0-based; left out)",
+                                  where, face, (long long)v[k], md->n_verts);
+                ok = false;
+            }
+        }
+        if (ok && (v[0] == v[1] || v[1] == v[2] || v[0] == v[2])) {
+            int64_t rep = v[0] == v[1] || v[0] == v[2] ? v[0] : v[1];
+            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->tri_loc[t]);
+            name_face(face, sizeof face, t, md->tri_polygon[t], polygons_differ);
+            mesh_problems_add(&md->problems, GEOB_PROBLEM_REPEATED_VERTEX, 1, (geob_id)t,
+                              (geob_id)rep, "%s%s uses vertex %lld twice (%lld %lld %lld; left out)",
+                              where, face, (long long)rep, (long long)v[0], (long long)v[1],
+                              (long long)v[2]);
+            ok = false;
+        }
+        if (!ok)
+            continue;
+        for (int k = 0; k < 3; k++)
+            mesh->faces[3 * n_kept + k] = (geob_id)v[k];
+        tri_loc[n_kept] = md->tri_loc[t];
+        tri_polygon[n_kept] = md->tri_polygon[t];
+        n_kept++;
+    }
+    mesh->n_faces = n_kept;
+    *tri_loc_out = tri_loc;
+    *tri_polygon_out = tri_polygon;
+    return GEOB_OK;
+}
+
+static void check_coordinates(mesh_data *md)
+{
+    for (size_t v = 0; v < md->n_verts; v++) {
+        const double *p = md->xyz + 3 * v;
+        if (isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))
+            continue;
+        char where[256];
+        mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->vert_loc[v]);
+        mesh_problems_add(&md->problems, GEOB_PROBLEM_NONFINITE, 1, (geob_id)v, GEOB_NONE,
+                          "%svertex %zu has a non-finite coordinate (%g %g %g)", where, v, p[0],
+                          p[1], p[2]);
+    }
+}
+
+static const double *sort_xyz; /* comparator context; only used under mesh_finish */
+
+static int compare_positions(const void *pa, const void *pb)
+{
+    const double *a = sort_xyz + 3 * *(const geob_id *)pa;
+    const double *b = sort_xyz + 3 * *(const geob_id *)pb;
+    for (int k = 0; k < 3; k++) {
+        if (a[k] < b[k])
+            return -1;
+        if (a[k] > b[k])
+            return 1;
+    }
+    geob_id ia = *(const geob_id *)pa, ib = *(const geob_id *)pb;
+    return ia < ib ? -1 : ia > ib;
+}
+
+/* Pairs of vertices with equal coordinates: each later one is reported against the
+ * first of its position. */
+static geob_status check_duplicates(mesh_data *md)
+{
+    size_t n = md->n_verts;
+    geob_id *order = geob_alloc_array(n, sizeof *order);
+    if (!order)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory to look for duplicate vertices", md->name);
+    for (size_t v = 0; v < n; v++)
+        order[v] = (geob_id)v;
+    sort_xyz = md->xyz;
+    qsort(order, n, sizeof *order, compare_positions);
+    sort_xyz = NULL;
+    size_t first = 0;
+    for (size_t k = 1; k < n; k++) {
+        const double *a = md->xyz + 3 * order[first], *b = md->xyz + 3 * order[k];
+        if (a[0] == b[0] && a[1] == b[1] && a[2] == b[2]) {
+            char where[256];
+            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->vert_loc[order[k]]);
+            mesh_problems_add(&md->problems, GEOB_PROBLEM_DUPLICATE_VERTEX, 0, order[k],
+                              order[first], "%svertex %u has the coordinates of vertex %u (%g %g %g)",
+                              where, order[k], order[first], b[0], b[1], b[2]);
+        } else {
+            first = k;
+        }
+    }
+    geob_free(order);
+    return GEOB_OK;
+}
+
+/* Faces whose area is zero next to their size (height below 1e-12 of the longest
+ * edge): fast marching crosses them along their edges only. */
+static void check_degenerate(mesh_data *md, const geob_mesh *mesh, const uint64_t *tri_loc)
+{
+    for (size_t f = 0; f < mesh->n_faces; f++) {
+        const geob_id *v = mesh->faces + 3 * f;
+        const double *p = mesh->xyz + 3 * v[0], *q = mesh->xyz + 3 * v[1], *r = mesh->xyz + 3 * v[2];
+        double e1[3], e2[3], e3[3];
+        for (int k = 0; k < 3; k++) {
+            e1[k] = q[k] - p[k];
+            e2[k] = r[k] - p[k];
+            e3[k] = r[k] - q[k];
+        }
+        double cx = e1[1] * e2[2] - e1[2] * e2[1];
+        double cy = e1[2] * e2[0] - e1[0] * e2[2];
+        double cz = e1[0] * e2[1] - e1[1] * e2[0];
+        double twice_area = sqrt(cx * cx + cy * cy + cz * cz);
+        double l1 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
+        double l2 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
+        double l3 = e3[0] * e3[0] + e3[1] * e3[1] + e3[2] * e3[2];
+        double longest2 = fmax(l1, fmax(l2, l3));
+        if (!(twice_area > 1e-12 * longest2)) {
+            char where[256];
+            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, tri_loc[f]);
+            mesh_problems_add(&md->problems, GEOB_PROBLEM_DEGENERATE_FACE, 0, (geob_id)f,
+                              GEOB_NONE, "%sface %zu (%u %u %u) has zero area", where, f, v[0],
+                              v[1], v[2]);
+        }
+    }
+}
+
+/* Errors first, then by kind, each kind in input order: the order users read them. */
+static geob_status order_problems(mesh_problems *p, const char *name)
+{
+    size_t n = p->n_recorded, k = 0;
+    mesh_problem *sorted = geob_alloc_array(n, sizeof *sorted);
+    if (!sorted)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory to sort the mesh's problems", name);
+    for (int is_error = 1; is_error >= 0; is_error--)
+        for (int kind = 0; kind < GEOB_PROBLEM_KIND_COUNT; kind++)
+            for (size_t i = 0; i < n; i++)
+                if (p->recorded[i].is_error == is_error && (int)p->recorded[i].kind == kind)
+                    sorted[k++] = p->recorded[i];
+    geob_free(p->recorded);
+    p->recorded = sorted;
+    p->cap_recorded = n;
+    return GEOB_OK;
+}
+
+geob_status mesh_require_valid(const geob_mesh *mesh, const char *stage)
+{
+    const mesh_problems *p = &mesh->problems;
+    if (p->n_errors == 0)
+        return GEOB_OK;
+    const char *first = p->n_recorded && p->recorded[0].is_error ? p->recorded[0].message : "";
+    if (p->n_errors == 1)
+        return geob_fail(GEOB_EMESH, "%s: the mesh has an error: %s", stage, first);
+    return geob_fail(GEOB_EMESH, "%s: the mesh has %zu errors; the first: %s", stage,
+                     p->n_errors, first);
+}
+
+geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_mesh **out)
+{
+    geob_status st = GEOB_OK;
+    uint64_t *tri_loc = NULL;
+    size_t *tri_polygon = NULL;
+    geob_mesh *mesh = NULL;
+    *out = NULL;
+
+    if (md->n_verts >= GEOB_NONE || md->n_tris >= GEOB_NONE) {
+        st = geob_fail(GEOB_EINVAL, "%s: %zu vertices and %zu faces; geobound takes fewer "
+                       "than %u of each", md->name, md->n_verts, md->n_tris, GEOB_NONE);
+        goto done;
+    }
+    if (!(mesh = geob_calloc(1, sizeof *mesh)) || !(mesh->name = geob_strdup(md->name))) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the mesh", md->name);
+        goto done;
+    }
+    check_coordinates(md);
+    if ((st = check_duplicates(md)))
+        goto done;
+    if ((st = take_triangles(md, mesh, &tri_loc, &tri_polygon)))
+        goto done;
+    mesh->n_verts = md->n_verts;
+    mesh->xyz = md->xyz; /* taken over */
+    md->xyz = NULL;
+    md->cap_verts = 0;
+    if (!mesh->xyz && !(mesh->xyz = geob_malloc(1))) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the mesh", md->name);
+        goto done;
+    }
+    check_degenerate(md, mesh, tri_loc);
+
+    mesh->problems = md->problems; /* topology adds its own problems here */
+    memset(&md->problems, 0, sizeof md->problems);
+    const mesh_locations where = {
+        .name = md->name, .kind = md->loc_kind, .vert_loc = md->vert_loc, .face_loc = tri_loc};
+    if ((st = mesh_topology_build(mesh, &where, options->allow_nonmanifold)))
+        goto done;
+    if (mesh->problems.out_of_memory) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory to record the mesh's problems", md->name);
+        goto done;
+    }
+    if ((st = order_problems(&mesh->problems, md->name)))
+        goto done;
+
+    size_t n_errors = mesh->problems.n_errors;
+    if (n_errors && !options->keep_invalid) {
+        const mesh_problem *first = &mesh->problems.recorded[0];
+        bool topology = first->kind == GEOB_PROBLEM_NONMANIFOLD_EDGE ||
+                        first->kind == GEOB_PROBLEM_NONMANIFOLD_VERTEX;
+        st = topology ? GEOB_EMESH : GEOB_EPARSE;
+        if (n_errors == 1)
+            geob_fail(st, "%s", first->message);
+        else
+            geob_fail(st, "%s (and %zu more errors)", first->message, n_errors - 1);
+        goto done;
+    }
+    if (mesh->problems.n_errors == 0 &&
+        (st = mesh_stencils_build(mesh, true, &mesh->stencils)))
+        goto done;
+
+    *out = mesh;
+    mesh = NULL;
+done:
+    geob_free(tri_loc);
+    geob_free(tri_polygon);
+    geob_mesh_free(mesh);
+    mesh_data_release(md);
+    return st;
+}

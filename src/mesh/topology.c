@@ -1,0 +1,487 @@
+/*
+ * Topology of a triangle mesh: edges with their faces, one-rings, rim (boundary)
+ * edges and rim loops, connected components, and the topology problems (non-manifold
+ * edges and vertices, unreferenced vertices, faces of opposite orientation).
+ *
+ * Edges are found per vertex from its incident faces (no global sort), so they come
+ * out ordered by (lower id, higher id). A vertex is non-manifold when its faces,
+ * joined through the edges they share at that vertex, fall into more than one fan.
+ * Cost: O(V + F) time and memory, with small per-vertex sorts.
+ */
+#include "mesh/mesh.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* One face at a vertex u, seen from the edge (u, other) it contributes. */
+typedef struct edge_use {
+    geob_id other; /* the edge's other vertex */
+    geob_id face;
+    uint8_t edge_in_face; /* 0..2: edge k joins corners k and k+1 */
+    uint8_t forward;      /* 1: the face runs u -> other */
+} edge_use;
+
+/* Union-find over small local index sets, with path halving. */
+static uint32_t find_root(uint32_t *parent, uint32_t x)
+{
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
+static void join_sets(uint32_t *parent, uint32_t a, uint32_t b)
+{
+    a = find_root(parent, a);
+    b = find_root(parent, b);
+    if (a != b)
+        parent[a < b ? b : a] = a < b ? a : b;
+}
+
+static int compare_edge_uses(const void *pa, const void *pb)
+{
+    const edge_use *a = pa, *b = pb;
+    if (a->other != b->other)
+        return a->other < b->other ? -1 : 1;
+    return a->face < b->face ? -1 : a->face > b->face;
+}
+
+/* (edge id, face slot) pairs at one vertex, sorted so that slots sharing an edge meet. */
+typedef struct slot_edge {
+    geob_id edge;
+    uint32_t slot;
+} slot_edge;
+
+static int compare_slot_edges(const void *pa, const void *pb)
+{
+    const slot_edge *a = pa, *b = pb;
+    if (a->edge != b->edge)
+        return a->edge < b->edge ? -1 : 1;
+    return a->slot < b->slot ? -1 : a->slot > b->slot;
+}
+
+static void where_vertex(char *buf, size_t size, const mesh_locations *w, geob_id v)
+{
+    mesh_loc_format(buf, size, w->name, w->kind, w->vert_loc ? w->vert_loc[v] : 0);
+}
+
+static void where_face(char *buf, size_t size, const mesh_locations *w, geob_id f)
+{
+    mesh_loc_format(buf, size, w->name, w->kind, w->face_loc ? w->face_loc[f] : 0);
+}
+
+static double distance3(const double *p, const double *q)
+{
+    double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+/* Vertex -> incident faces, as CSR. */
+static geob_status build_vertex_faces(const geob_mesh *mesh, size_t **start_out, geob_id **face_out)
+{
+    size_t n = mesh->n_verts, nf = mesh->n_faces;
+    size_t *start = geob_calloc(n + 1, sizeof *start);
+    geob_id *face = geob_alloc_array(3 * nf, sizeof *face);
+    if (!start || !face) {
+        geob_free(start);
+        geob_free(face);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the vertex-face incidences", mesh->name);
+    }
+    for (size_t k = 0; k < 3 * nf; k++)
+        start[mesh->faces[k] + 1]++;
+    for (size_t v = 0; v < n; v++)
+        start[v + 1] += start[v];
+    for (size_t f = 0; f < nf; f++)
+        for (int k = 0; k < 3; k++) {
+            geob_id v = mesh->faces[3 * f + k];
+            face[start[v]++] = (geob_id)f;
+        }
+    for (size_t v = n; v > 0; v--)
+        start[v] = start[v - 1];
+    start[0] = 0;
+    *start_out = start;
+    *face_out = face;
+    return GEOB_OK;
+}
+
+/* Corner of v in face f. */
+static int corner_of(const geob_id *face, geob_id v)
+{
+    return face[0] == v ? 0 : face[1] == v ? 1 : 2;
+}
+
+/* Edges from the incidences, with their faces; face_edges; edge problems. */
+static geob_status build_edges(geob_mesh *mesh, const size_t *vf_start, const geob_id *vf_face,
+                               const mesh_locations *where, bool allow_nonmanifold)
+{
+    geob_status st = GEOB_OK;
+    size_t n = mesh->n_verts, nf = mesh->n_faces, cap = 3 * nf, ne = 0;
+    size_t max_degree = 0;
+    edge_use *uses = NULL;
+    for (size_t v = 0; v < n; v++)
+        if (vf_start[v + 1] - vf_start[v] > max_degree)
+            max_degree = vf_start[v + 1] - vf_start[v];
+
+    mesh->edge_verts = geob_alloc_array(cap, 2 * sizeof *mesh->edge_verts);
+    mesh->edge_faces = geob_alloc_array(cap, 2 * sizeof *mesh->edge_faces);
+    mesh->edge_n_faces = geob_alloc_array(cap, sizeof *mesh->edge_n_faces);
+    mesh->face_edges = geob_alloc_array(nf, 3 * sizeof *mesh->face_edges);
+    uses = geob_alloc_array(2 * max_degree, sizeof *uses);
+    if (!mesh->edge_verts || !mesh->edge_faces || !mesh->edge_n_faces || !mesh->face_edges ||
+        !uses) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the edges of %zu faces", mesh->name, nf);
+        goto done;
+    }
+
+    for (size_t u = 0; u < n; u++) {
+        size_t n_uses = 0;
+        for (size_t i = vf_start[u]; i < vf_start[u + 1]; i++) {
+            geob_id f = vf_face[i];
+            const geob_id *t = mesh->faces + 3 * f;
+            int k = corner_of(t, (geob_id)u);
+            geob_id next = t[(k + 1) % 3], prev = t[(k + 2) % 3];
+            if (next > u)
+                uses[n_uses++] = (edge_use){next, f, (uint8_t)k, 1};
+            if (prev > u)
+                uses[n_uses++] = (edge_use){prev, f, (uint8_t)((k + 2) % 3), 0};
+        }
+        qsort(uses, n_uses, sizeof *uses, compare_edge_uses);
+        for (size_t a = 0; a < n_uses;) {
+            size_t b = a;
+            while (b < n_uses && uses[b].other == uses[a].other)
+                b++;
+            size_t e = ne++;
+            mesh->edge_verts[2 * e] = (geob_id)u;
+            mesh->edge_verts[2 * e + 1] = uses[a].other;
+            mesh->edge_faces[2 * e] = uses[a].face;
+            mesh->edge_faces[2 * e + 1] = b - a > 1 ? uses[a + 1].face : GEOB_NONE;
+            mesh->edge_n_faces[e] = (uint32_t)(b - a);
+            for (size_t k = a; k < b; k++)
+                mesh->face_edges[3 * uses[k].face + uses[k].edge_in_face] = (geob_id)e;
+
+            char at[256];
+            if (b - a > 2) {
+                mesh->n_nonmanifold_edges++;
+                where_face(at, sizeof at, where, uses[a + 2].face);
+                char faces[128];
+                int len = snprintf(faces, sizeof faces, "%u, %u, %u", uses[a].face,
+                                   uses[a + 1].face, uses[a + 2].face);
+                if (b - a > 3 && len > 0 && (size_t)len < sizeof faces)
+                    snprintf(faces + len, sizeof faces - (size_t)len, ", ...");
+                mesh_problems_add(&mesh->problems, GEOB_PROBLEM_NONMANIFOLD_EDGE,
+                                  !allow_nonmanifold, (geob_id)u, uses[a].other,
+                                  "%sedge %zu-%u has %zu faces (%s); an edge may have at most 2",
+                                  at, u, uses[a].other, b - a, faces);
+            } else if (b - a == 2 && uses[a].forward == uses[a + 1].forward) {
+                where_face(at, sizeof at, where, uses[a + 1].face);
+                mesh_problems_add(&mesh->problems, GEOB_PROBLEM_ORIENTATION, 0, uses[a].face,
+                                  uses[a + 1].face,
+                                  "%sfaces %u and %u run along their shared edge %zu-%u in the "
+                                  "same direction (opposite orientation)",
+                                  at, uses[a].face, uses[a + 1].face, u, uses[a].other);
+            }
+            a = b;
+        }
+    }
+    mesh->n_edges = ne;
+    /* shrink to fit; keeping the larger blocks is harmless if that fails */
+    geob_id *ev = geob_realloc_array(mesh->edge_verts, ne ? ne : 1, 2 * sizeof *ev);
+    if (ev)
+        mesh->edge_verts = ev;
+    geob_id *ef = geob_realloc_array(mesh->edge_faces, ne ? ne : 1, 2 * sizeof *ef);
+    if (ef)
+        mesh->edge_faces = ef;
+    uint32_t *en = geob_realloc_array(mesh->edge_n_faces, ne ? ne : 1, sizeof *en);
+    if (en)
+        mesh->edge_n_faces = en;
+done:
+    geob_free(uses);
+    return st;
+}
+
+/* One-rings (neighbours with edge lengths and rim flags), rim counts, mean edge length. */
+static geob_status build_one_rings(geob_mesh *mesh)
+{
+    size_t n = mesh->n_verts, ne = mesh->n_edges;
+    mesh->nbr_start = geob_calloc(n + 1, sizeof *mesh->nbr_start);
+    mesh->nbr = geob_alloc_array(2 * ne, sizeof *mesh->nbr);
+    mesh->is_rim_vertex = geob_calloc(n ? n : 1, 1);
+    if (!mesh->nbr_start || !mesh->nbr || !mesh->is_rim_vertex)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the one-rings", mesh->name);
+    for (size_t e = 0; e < ne; e++) {
+        mesh->nbr_start[mesh->edge_verts[2 * e] + 1]++;
+        mesh->nbr_start[mesh->edge_verts[2 * e + 1] + 1]++;
+    }
+    for (size_t v = 0; v < n; v++)
+        mesh->nbr_start[v + 1] += mesh->nbr_start[v];
+    size_t *fill = geob_alloc_array(n ? n : 1, sizeof *fill);
+    if (!fill)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the one-rings", mesh->name);
+    memcpy(fill, mesh->nbr_start, n * sizeof *fill);
+    double total = 0;
+    for (size_t e = 0; e < ne; e++) {
+        geob_id u = mesh->edge_verts[2 * e], v = mesh->edge_verts[2 * e + 1];
+        double len = distance3(mesh->xyz + 3 * u, mesh->xyz + 3 * v);
+        uint32_t rim = mesh->edge_n_faces[e] == 1;
+        total += len;
+        mesh->nbr[fill[u]++] = (mesh_nbr){v, rim, len};
+        mesh->nbr[fill[v]++] = (mesh_nbr){u, rim, len};
+        if (rim) {
+            mesh->n_rim_edges++;
+            mesh->is_rim_vertex[u] = mesh->is_rim_vertex[v] = 1;
+        }
+    }
+    geob_free(fill);
+    mesh->mean_edge_length = ne ? total / (double)ne : 0.0;
+    return GEOB_OK;
+}
+
+/* Fans around each vertex; non-manifold and unreferenced vertices. */
+static geob_status check_vertex_fans(geob_mesh *mesh, const size_t *vf_start,
+                                     const geob_id *vf_face, const mesh_locations *where,
+                                     bool allow_nonmanifold)
+{
+    size_t max_degree = 0;
+    for (size_t v = 0; v < mesh->n_verts; v++)
+        if (vf_start[v + 1] - vf_start[v] > max_degree)
+            max_degree = vf_start[v + 1] - vf_start[v];
+    uint32_t *parent = geob_alloc_array(max_degree ? max_degree : 1, sizeof *parent);
+    slot_edge *edge_of = geob_alloc_array(max_degree ? 2 * max_degree : 1, sizeof *edge_of);
+    if (!parent || !edge_of) {
+        geob_free(parent);
+        geob_free(edge_of);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory to check the vertices", mesh->name);
+    }
+    for (size_t v = 0; v < mesh->n_verts; v++) {
+        size_t first = vf_start[v], deg = vf_start[v + 1] - first;
+        char at[256];
+        if (deg == 0) {
+            where_vertex(at, sizeof at, where, (geob_id)v);
+            mesh_problems_add(&mesh->problems, GEOB_PROBLEM_UNREFERENCED_VERTEX, 0, (geob_id)v,
+                              GEOB_NONE, "%svertex %zu is used by no face", at, v);
+            continue;
+        }
+        /* each face at v touches two edges at v; faces sharing one are in one fan */
+        for (size_t i = 0; i < deg; i++) {
+            geob_id f = vf_face[first + i];
+            int k = corner_of(mesh->faces + 3 * f, (geob_id)v);
+            parent[i] = (uint32_t)i;
+            edge_of[2 * i] = (slot_edge){mesh->face_edges[3 * f + k], (uint32_t)i};
+            edge_of[2 * i + 1] = (slot_edge){mesh->face_edges[3 * f + (k + 2) % 3], (uint32_t)i};
+        }
+        qsort(edge_of, 2 * deg, sizeof *edge_of, compare_slot_edges);
+        for (size_t i = 1; i < 2 * deg; i++)
+            if (edge_of[i].edge == edge_of[i - 1].edge)
+                join_sets(parent, edge_of[i].slot, edge_of[i - 1].slot);
+        size_t fans = 0;
+        for (size_t i = 0; i < deg; i++)
+            fans += find_root(parent, (uint32_t)i) == i;
+        if (fans > 1) {
+            mesh->n_nonmanifold_vertices++;
+            mesh->can_bend[v] = 1;
+            where_vertex(at, sizeof at, where, (geob_id)v);
+            mesh_problems_add(&mesh->problems, GEOB_PROBLEM_NONMANIFOLD_VERTEX, !allow_nonmanifold,
+                              (geob_id)v, GEOB_NONE,
+                              "%svertex %zu is non-manifold: its %zu faces form %zu separate fans",
+                              at, v, deg, fans);
+        }
+    }
+    geob_free(parent);
+    geob_free(edge_of);
+    return GEOB_OK;
+}
+
+/* Components through shared vertices, numbered in order of their lowest vertex. */
+static geob_status build_components(geob_mesh *mesh)
+{
+    size_t n = mesh->n_verts;
+    uint32_t *parent = geob_alloc_array(n ? n : 1, sizeof *parent);
+    mesh->component = geob_alloc_array(n ? n : 1, sizeof *mesh->component);
+    if (!parent || !mesh->component) {
+        geob_free(parent);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the components", mesh->name);
+    }
+    for (size_t v = 0; v < n; v++)
+        parent[v] = (uint32_t)v;
+    for (size_t e = 0; e < mesh->n_edges; e++)
+        join_sets(parent, mesh->edge_verts[2 * e], mesh->edge_verts[2 * e + 1]);
+    size_t count = 0;
+    for (size_t v = 0; v < n; v++) {
+        uint32_t root = find_root(parent, (uint32_t)v);
+        mesh->component[v] = root == v ? (geob_id)count++ : mesh->component[root];
+    }
+    mesh->n_components = count;
+    geob_free(parent);
+    return GEOB_OK;
+}
+
+/* The rim edge that continues a rim walk arriving at `v` along rim edge `in`: turn
+ * around v through the faces of in's fan until the fan's other rim edge. GEOB_NONE
+ * where the turn meets a non-manifold edge. */
+static geob_id continue_rim(const geob_mesh *mesh, geob_id v, geob_id in)
+{
+    geob_id f = mesh->edge_faces[2 * in], came = in;
+    for (size_t step = 0; step <= mesh->n_faces; step++) {
+        const geob_id *t = mesh->faces + 3 * f;
+        int k = corner_of(t, v);
+        geob_id e1 = mesh->face_edges[3 * f + k], e2 = mesh->face_edges[3 * f + (k + 2) % 3];
+        geob_id e = e1 == came ? e2 : e1;
+        if (mesh->edge_n_faces[e] == 1)
+            return e;
+        if (mesh->edge_n_faces[e] != 2)
+            return GEOB_NONE;
+        f = mesh->edge_faces[2 * e] == f ? mesh->edge_faces[2 * e + 1] : mesh->edge_faces[2 * e];
+        came = e;
+    }
+    return GEOB_NONE;
+}
+
+/* Rim loops: walk rim edges from vertex to vertex until back at the start, turning at
+ * each vertex within the fan of the edge walked in on (so that loops meeting at a
+ * bow-tie vertex stay apart); where that fails, the first unused rim edge there. */
+static geob_status build_rim_loops(geob_mesh *mesh)
+{
+    geob_status st = GEOB_OK;
+    size_t n = mesh->n_verts, n_rim = mesh->n_rim_edges;
+    size_t *rim_start = geob_calloc(n + 1, sizeof *rim_start);
+    geob_id *rim_edge = geob_alloc_array(2 * n_rim + 1, sizeof *rim_edge);
+    uint8_t *used = geob_calloc(mesh->n_edges + 1, 1);
+    size_t *fill = geob_alloc_array(n + 1, sizeof *fill);
+    mesh->loop_verts = geob_alloc_array(2 * n_rim + 1, sizeof *mesh->loop_verts);
+    mesh->loop_start = geob_alloc_array(n_rim + 2, sizeof *mesh->loop_start);
+    mesh->loop_length = geob_alloc_array(n_rim + 1, sizeof *mesh->loop_length);
+    mesh->loop_closed = geob_alloc_array(n_rim + 1, sizeof *mesh->loop_closed);
+    if (!rim_start || !rim_edge || !used || !fill || !mesh->loop_verts || !mesh->loop_start ||
+        !mesh->loop_length || !mesh->loop_closed) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the rim loops", mesh->name);
+        goto done;
+    }
+    for (size_t e = 0; e < mesh->n_edges; e++)
+        if (mesh->edge_n_faces[e] == 1) {
+            rim_start[mesh->edge_verts[2 * e] + 1]++;
+            rim_start[mesh->edge_verts[2 * e + 1] + 1]++;
+        }
+    for (size_t v = 0; v < n; v++)
+        rim_start[v + 1] += rim_start[v];
+    memcpy(fill, rim_start, n * sizeof *fill);
+    for (size_t e = 0; e < mesh->n_edges; e++)
+        if (mesh->edge_n_faces[e] == 1) {
+            rim_edge[fill[mesh->edge_verts[2 * e]]++] = (geob_id)e;
+            rim_edge[fill[mesh->edge_verts[2 * e + 1]]++] = (geob_id)e;
+        }
+
+    size_t n_loops = 0, n_loop_verts = 0;
+    mesh->loop_start[0] = 0;
+    for (size_t e0 = 0; e0 < mesh->n_edges; e0++) {
+        if (mesh->edge_n_faces[e0] != 1 || used[e0])
+            continue;
+        geob_id start = mesh->edge_verts[2 * e0], cur = mesh->edge_verts[2 * e0 + 1];
+        double length = distance3(mesh->xyz + 3 * start, mesh->xyz + 3 * cur);
+        geob_id in_edge = (geob_id)e0;
+        used[e0] = 1;
+        mesh->loop_verts[n_loop_verts++] = start;
+        while (cur != start) {
+            geob_id next_edge = continue_rim(mesh, cur, in_edge);
+            if (next_edge != GEOB_NONE && used[next_edge])
+                next_edge = GEOB_NONE;
+            for (size_t i = rim_start[cur]; next_edge == GEOB_NONE && i < rim_start[cur + 1]; i++)
+                if (!used[rim_edge[i]])
+                    next_edge = rim_edge[i];
+            if (next_edge == GEOB_NONE)
+                break; /* an open chain: only where non-manifold edges cut a rim */
+            mesh->loop_verts[n_loop_verts++] = cur;
+            used[next_edge] = 1;
+            in_edge = next_edge;
+            geob_id a = mesh->edge_verts[2 * next_edge], b = mesh->edge_verts[2 * next_edge + 1];
+            geob_id next = a == cur ? b : a;
+            length += distance3(mesh->xyz + 3 * cur, mesh->xyz + 3 * next);
+            cur = next;
+        }
+        bool closed = cur == start;
+        if (!closed)
+            mesh->loop_verts[n_loop_verts++] = cur;
+        mesh->loop_length[n_loops] = length;
+        mesh->loop_closed[n_loops] = closed;
+        mesh->loop_start[++n_loops] = n_loop_verts;
+    }
+    mesh->n_rim_loops = n_loops;
+done:
+    geob_free(rim_start);
+    geob_free(rim_edge);
+    geob_free(used);
+    geob_free(fill);
+    return st;
+}
+
+/* Where shortest paths may bend: rims, bow-ties, and saddles. */
+static geob_status find_bend_vertices(geob_mesh *mesh)
+{
+    size_t n = mesh->n_verts;
+    double *angle_sum = geob_calloc(n ? n : 1, sizeof *angle_sum);
+    mesh->can_bend = geob_calloc(n ? n : 1, 1);
+    if (!angle_sum || !mesh->can_bend) {
+        geob_free(angle_sum);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the vertex angles", mesh->name);
+    }
+    for (size_t f = 0; f < mesh->n_faces; f++)
+        for (int k = 0; k < 3; k++) {
+            const geob_id *t = mesh->faces + 3 * f;
+            const double *c = mesh->xyz + 3 * t[k], *a = mesh->xyz + 3 * t[(k + 1) % 3],
+                         *b = mesh->xyz + 3 * t[(k + 2) % 3];
+            double u[3] = {a[0] - c[0], a[1] - c[1], a[2] - c[2]};
+            double w[3] = {b[0] - c[0], b[1] - c[1], b[2] - c[2]};
+            double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                            u[0] * w[1] - u[1] * w[0]};
+            double angle = atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]),
+                                 u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
+            angle_sum[t[k]] += angle;
+        }
+    for (size_t v = 0; v < n; v++)
+        mesh->can_bend[v] = mesh->is_rim_vertex[v] || angle_sum[v] > 2 * GEOB_PI * (1 + 1e-9);
+    geob_free(angle_sum);
+    return GEOB_OK;
+}
+
+static double bbox_diagonal(const geob_mesh *mesh)
+{
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t v = 0; v < mesh->n_verts; v++)
+        for (int k = 0; k < 3; k++) {
+            double x = mesh->xyz[3 * v + k];
+            if (isfinite(x)) {
+                lo[k] = fmin(lo[k], x);
+                hi[k] = fmax(hi[k], x);
+            }
+        }
+    if (!(hi[0] >= lo[0]))
+        return 0.0;
+    return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+geob_status mesh_topology_build(geob_mesh *mesh, const mesh_locations *where,
+                                bool allow_nonmanifold)
+{
+    size_t *vf_start = NULL;
+    geob_id *vf_face = NULL;
+    geob_status st = build_vertex_faces(mesh, &vf_start, &vf_face);
+    if (!st)
+        st = build_edges(mesh, vf_start, vf_face, where, allow_nonmanifold);
+    if (!st)
+        st = build_one_rings(mesh);
+    if (!st)
+        st = find_bend_vertices(mesh);
+    if (!st)
+        st = check_vertex_fans(mesh, vf_start, vf_face, where, allow_nonmanifold);
+    if (!st)
+        st = build_components(mesh);
+    if (!st)
+        st = build_rim_loops(mesh);
+    mesh->bbox_diagonal = bbox_diagonal(mesh);
+    geob_free(vf_start);
+    geob_free(vf_face);
+    return st;
+}

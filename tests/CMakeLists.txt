@@ -1,0 +1,48 @@
+# One test program per module, tests/test_<module>.c, each one CTest test; the
+# replay of every fuzz corpus; the header compiled alone as C and as C++.
+set(GEOB_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+    "Shared meshes and evaluation cases (read when present; tests skip them when absent)")
+
+file(GLOB GEOB_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.c")
+foreach(src ${GEOB_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE _POSIX_C_SOURCE=200809L)
+  target_link_libraries(${name} PRIVATE geob_shapes geobound_static geob_warnings OpenMP::OpenMP_C m)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT
+    "GEOB_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;GEOB_EXAMPLE_DATA=${PROJECT_SOURCE_DIR}/examples/data;GEOB_SHARED_DIR=${GEOB_SHARED_DIR};GEOB_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}")
+endforeach()
+
+# The public header alone, in C++ too, when a C++ compiler is at hand.
+include(CheckLanguage)
+check_language(CXX)
+if(CMAKE_CXX_COMPILER)
+  enable_language(CXX)
+  add_executable(test_header_cpp test_header.cpp)
+  target_link_libraries(test_header_cpp PRIVATE geobound_static geob_warnings)
+  add_test(NAME test_header_cpp COMMAND test_header_cpp)
+endif()
+
+# Fuzz targets: tests/fuzz/fuzz_<format>.c. Each replays tests/fuzz/corpus/<format>/
+# under CTest with the plain compiler; with GEOB_FUZZ (clang) it is also built for
+# libFuzzer as fuzz_<format>.
+file(GLOB GEOB_FUZZ_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.c")
+foreach(src ${GEOB_FUZZ_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  string(REPLACE "fuzz_" "" format ${name})
+  add_executable(${name}_replay ${src} fuzz/replay.c)
+  target_include_directories(${name}_replay PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${name}_replay PRIVATE _POSIX_C_SOURCE=200809L)
+  target_link_libraries(${name}_replay PRIVATE geobound_static geob_warnings)
+  add_test(NAME ${name}_replay
+           COMMAND ${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${format})
+  if(GEOB_FUZZ)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${name} PRIVATE geobound_static)
+  endif()
+endforeach()

@@ -1,0 +1,54 @@
+/*
+ * A small test harness: every check prints what it compared, and a failed check makes
+ * the test program exit non-zero at the end (the remaining checks still run).
+ */
+#ifndef GEOB_TEST_CHECK_H
+#define GEOB_TEST_CHECK_H
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static int check_failures;
+static int check_count;
+
+#define CHECK(cond, ...)                                                              \
+    do {                                                                              \
+        check_count++;                                                                \
+        int ok_ = (cond) ? 1 : 0;                                                     \
+        printf("%s ", ok_ ? "ok  " : "FAIL");                                         \
+        printf(__VA_ARGS__);                                                          \
+        printf("\n");                                                                 \
+        if (!ok_) {                                                                   \
+            check_failures++;                                                         \
+            printf("     at %s:%d: %s\n", __FILE__, __LINE__, #cond);                 \
+        }                                                                             \
+    } while (0)
+
+/* |got - want| <= tol, printing both. */
+#define CHECK_NEAR(got, want, tol, what)                                              \
+    do {                                                                              \
+        double g_ = (got), w_ = (want), t_ = (tol);                                   \
+        CHECK(fabs(g_ - w_) <= t_, "%s: got %.10g, want %.10g (tolerance %.3g)",      \
+              (what), g_, w_, t_);                                                    \
+    } while (0)
+
+/* A call returns the expected status, and its message contains `needle` (or NULL). */
+#define CHECK_STATUS(call, want, needle)                                              \
+    do {                                                                              \
+        geob_status st_ = (call);                                                     \
+        const char *msg_ = geob_errmsg();                                             \
+        const char *n_ = (needle);                                                    \
+        CHECK(st_ == (want) && (!n_ || strstr(msg_, n_)),                             \
+              "%s -> %s, message \"%s\" (want %s%s%s)", #call, geob_strerror(st_),     \
+              st_ == GEOB_OK ? "" : msg_, geob_strerror(want), n_ ? " with " : "",     \
+              n_ ? n_ : "");                                                          \
+    } while (0)
+
+static inline int check_report(const char *name)
+{
+    printf("%s: %d checks, %d failed\n", name, check_count, check_failures);
+    return check_failures ? 1 : 0;
+}
+
+#endif

@@ -1,0 +1,46 @@
+/*
+ * Meshes of known shape for tests and benchmarks, with their analytic geodesics:
+ * planar grids (regular, jittered, obtuse), an icosphere, an open cylinder, and a
+ * plane with a square hole.
+ */
+#ifndef GEOB_TEST_SHAPES_H
+#define GEOB_TEST_SHAPES_H
+
+#include "geobound.h"
+
+#define SHAPE_PI 3.14159265358979323846
+
+/* A reproducible pseudo-random number in [0, 1). */
+double shape_random(uint64_t *state);
+
+/* nx by ny vertices on [0, width] x [0, height] in the plane z = 0; each cell split
+ * by a diagonal (alternating when `alternate`); interior vertices moved by up to
+ * `jitter` cell sizes at random (seeded). */
+geob_mesh *shape_grid(size_t nx, size_t ny, double width, double height, double jitter,
+                      int alternate, uint64_t seed);
+
+/* Rows of vertices offset by half a spacing every other row, rows `dy` apart and
+ * vertices `dx` apart: with dy < dx / 2 every triangle has an obtuse angle. */
+geob_mesh *shape_obtuse_strip(size_t nx, size_t ny, double dx, double dy);
+
+/* Icosahedron subdivided `levels` times, projected onto the sphere of `radius`. */
+geob_mesh *shape_icosphere(int levels, double radius);
+
+/* Open cylinder of `radius` and `height` around the z axis: n_around vertices per
+ * ring, n_along rings. */
+geob_mesh *shape_cylinder(size_t n_around, size_t n_along, double radius, double height);
+
+/* Grid of n by n cells on [-half, half]^2 without the cells inside the square
+ * [-hole, hole]^2 (hole a multiple of the cell size). Cells split by alternating
+ * diagonals. */
+geob_mesh *shape_holed_plane(size_t n, double half, double hole);
+
+/* Shortest path length in the plane between p and q around the square obstacle
+ * [-hole, hole]^2 (segments may touch the square's boundary). */
+double square_hole_distance(const double *p, const double *q, double hole);
+
+/* Whether that shortest path runs along a side of the square (not only touching a
+ * corner), for a length of at least `min_run`. */
+int square_hole_path_hugs(const double *p, const double *q, double hole, double min_run);
+
+#endif
