@@ -38,6 +38,10 @@ set_target_properties(geobound_objects PROPERTIES C_VISIBILITY_PRESET hidden)
 # Vectorised loops over pairs; errno-free maths lets sqrt inline. Never -ffast-math.
 target_compile_options(geobound_objects PRIVATE -fno-math-errno)
 target_link_libraries(geobound_objects PRIVATE geob_warnings geob::deps)
+if(GEOB_FUZZ)
+  # coverage instrumentation for libFuzzer in the code the fuzz targets exercise
+  target_compile_options(geobound_objects PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 
 add_library(geobound_static STATIC $<TARGET_OBJECTS:geobound_objects>)
 add_library(geobound SHARED $<TARGET_OBJECTS:geobound_objects>)

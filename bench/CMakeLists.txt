@@ -1,1 +1,10 @@
-# benchmarks
+# Benchmarks: each prints its figures with a baseline measured in the same run.
+# Run them from the build tree, e.g. ./bench/bench_fmm --shared ../shared
+file(GLOB GEOB_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.c")
+foreach(src ${GEOB_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${name} PRIVATE _POSIX_C_SOURCE=200809L)
+  target_link_libraries(${name} PRIVATE geob_shapes geobound_static geob_warnings m)
+endforeach()

@@ -2,7 +2,9 @@
  * geobound — geodesic distances on triangle meshes with holes, with bounded error.
  *
  * The whole public API, in pipeline order: core (versions, statuses, ids), mesh (input,
- * topology, checks, output), fmm (fast marching with rim-edge counts).
+ * topology, checks, output), fmm (fast marching with rim-edge counts), sample (farthest
+ * point sampling), dissim (the dissimilarity store), cmds (classical MDS), lsmds and
+ * smacof (weighted least-squares MDS), form (the canonical form).
  *
  * Conventions
  * - Every fallible function returns a geob_status; GEOB_OK is 0. On failure,
@@ -127,8 +129,11 @@ typedef int (*geob_progress_fn)(void *user, const geob_progress *progress);
  *   vertices (same coordinates; they stay distinct vertices); unreferenced vertices
  *   (each is a component of its own, unreachable from the rest); neighbouring faces
  *   of opposite orientation (geodesics do not depend on orientation).
- * Nothing is repaired silently: ids in the mesh are the ids of the file.
- * Polygons are fan-triangulated from their first vertex.
+ * Nothing is repaired silently. Vertex ids are the file's (0-based; OBJ's 1-based
+ * indices minus one). Polygons are fan-triangulated from their first vertex, so the
+ * mesh's faces are the file's triangles, in order, less any left out; messages name
+ * faces by their number in the file and vertices as the file numbers them, adding the
+ * mesh's face id where it differs.
  */
 typedef struct geob_mesh geob_mesh;
 
@@ -252,7 +257,8 @@ typedef enum geob_problem_kind {
 typedef struct geob_problem {
     geob_problem_kind kind;
     int is_error;        /**< 1: stages refuse the mesh; 0: a warning */
-    geob_id element;     /**< the vertex, face or (for edges) first vertex at fault */
+    geob_id element;     /**< the vertex, mesh face (for a face left out: its number in
+                              the file) or, for an edge, its first vertex */
     geob_id other;       /**< the second vertex or face involved, or GEOB_NONE */
     const char *message; /**< "scan.ply: line 4127: face 3308 ..."; valid as long as the mesh */
 } geob_problem;
@@ -391,6 +397,251 @@ GEOB_API geob_status geob_fmm_distance_many(const geob_mesh *mesh, const geob_id
                                             size_t n_targets, const geob_fmm_options *options,
                                             double *dist, size_t ld_dist, double *weight,
                                             size_t ld_weight);
+
+/* ================================================================ sample */
+
+/**
+ * Farthest point sampling driven by fast marching: the first sample is a vertex drawn
+ * with `seed`, each next one the vertex geodesically farthest from all chosen so far.
+ * A component not reached yet is infinitely far, so every connected component with
+ * faces receives a sample before any receives a second. Each new sample re-marches
+ * only the region where it is nearer than the samples before it.
+ *
+ * @param[in]  mesh       Mesh to sample; unreferenced vertices are never chosen.
+ * @param[in]  n_samples  At least the number of components with faces, at most the
+ *                        number of vertices that faces use.
+ * @param[in]  seed       Draws the first sample: the same seed gives the same samples.
+ * @param[in]  options    Fast-marching options (NULL for defaults); its progress
+ *                        callback, if any, hears GEOB_STAGE_SAMPLE.
+ * @param[out] samples    n_samples vertex ids, in the order chosen.
+ * @param[out] radius     n_samples distances, each sample's to those chosen before it
+ *                        (INFINITY for the first sample of each component), or NULL.
+ * @return GEOB_OK; GEOB_EINVAL for a bad n_samples (outputs untouched); GEOB_EMESH;
+ *         GEOB_ENOMEM; GEOB_ECANCELED.
+ * Thread safety: any number of calls at once on one mesh.
+ */
+GEOB_API geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64_t seed,
+                                          const geob_fmm_options *options, geob_id *samples,
+                                          double *radius);
+
+/* ================================================================ dissim */
+
+/**
+ * The dissimilarity store: for n samples, the dense symmetric n by n matrices of
+ * dissimilarities delta (fast-marching geodesics on the mesh) and confidence weights
+ * w = 1 - m_h / m, row-major and contiguous (leading dimension n), ready for BLAS.
+ * delta(i, j) is the mean of the marches from i and from j, w(i, j) the smaller of
+ * their weights; the diagonal is 0 with weight 0; pairs in different components have
+ * delta = INFINITY and w = 0. Immutable once made.
+ */
+typedef struct geob_dissim geob_dissim;
+
+/** Bytes the store of n samples allocates (both matrices); SIZE_MAX if that overflows. */
+GEOB_API size_t geob_dissim_bytes(size_t n_samples);
+
+/**
+ * Fill the store by fast marching from every sample, on all threads.
+ *
+ * @param[in]  samples       n_samples distinct vertex ids.
+ * @param[in]  options       Fast-marching options (threads, progress with
+ *                           GEOB_STAGE_DISSIM), or NULL.
+ * @param[in]  memory_limit  Refuse, before allocating, if geob_dissim_bytes() exceeds
+ *                           this; 0 means half of the physical memory.
+ * @param[out] dissim        The store, or NULL on failure.
+ * @return GEOB_OK; GEOB_EINVAL (bad or repeated sample ids); GEOB_ELIMIT (the message
+ *         says how much it would need); GEOB_EMESH; GEOB_ENOMEM; GEOB_ECANCELED.
+ */
+GEOB_API geob_status geob_dissim_create(const geob_mesh *mesh, const geob_id *samples,
+                                        size_t n_samples, const geob_fmm_options *options,
+                                        size_t memory_limit, geob_dissim **dissim);
+GEOB_API void geob_dissim_free(geob_dissim *dissim);
+GEOB_API size_t geob_dissim_n(const geob_dissim *dissim);
+/** n by n dissimilarities, leading dimension n; valid as long as the store. */
+GEOB_API const double *geob_dissim_delta(const geob_dissim *dissim);
+/** n by n weights in [0, 1], leading dimension n; valid as long as the store. */
+GEOB_API const double *geob_dissim_weight(const geob_dissim *dissim);
+
+/* ================================================================ cmds */
+
+/** How classical MDS finds its top eigenpairs. */
+typedef enum geob_cmds_method {
+    GEOB_CMDS_AUTO = 0,     /**< DSYEVR for small n, SUBSPACE for large (see docs) */
+    GEOB_CMDS_DSYEVR = 1,   /**< LAPACKE_dsyevr, range 'I': O(n^3) */
+    GEOB_CMDS_SUBSPACE = 2  /**< block subspace iteration with Rayleigh-Ritz: O(n^2 k) per step */
+} geob_cmds_method;
+
+/**
+ * Classical MDS: B = -1/2 J D2 J (D2 the squared dissimilarities, J the centring
+ * matrix), its k largest eigenpairs, X = V Lambda^1/2 with negative eigenvalues
+ * clamped to 0. Infinite dissimilarities (samples in different components) are
+ * replaced by twice the largest finite one, which places components apart; least
+ * squares MDS gives those pairs weight 0, so this only shapes its start.
+ *
+ * @param[in]  delta        n by n symmetric dissimilarities, leading dimension ld.
+ * @param[in]  k            Dimension, 1..16 and < n.
+ * @param[out] x            n by k coordinates, leading dimension k.
+ * @param[out] eigenvalues  k eigenvalues of B, descending, before clamping; or NULL.
+ * @return GEOB_OK; GEOB_EINVAL (bad sizes, NaN or negative entries, naming the entry);
+ *         GEOB_ENOMEM; GEOB_ELIMIT if n is too large for LAPACK's integers.
+ */
+GEOB_API geob_status geob_cmds(const double *delta, size_t n, size_t ld, int k,
+                               geob_cmds_method method, double *x, double *eigenvalues);
+
+/* ================================================================ lsmds, smacof */
+
+/** Minimiser of the weighted stress. */
+typedef enum geob_solver {
+    GEOB_SOLVER_LBFGS = 0, /**< libLBFGS on the stress and its gradient (default) */
+    GEOB_SOLVER_SMACOF = 1 /**< weighted SMACOF (Guttman transform), the reference */
+} geob_solver;
+
+/** How the stress and its gradient are computed. */
+typedef enum geob_stress_kernel {
+    GEOB_KERNEL_AUTO = 0,  /**< the faster one on this machine's benchmark: FUSED */
+    GEOB_KERNEL_FUSED = 1, /**< one vectorised, threaded pass over the upper triangle */
+    GEOB_KERNEL_BLAS = 2   /**< C = w (1 - delta / d), gradient 2 (diag(C 1) X - C X) by BLAS */
+} geob_stress_kernel;
+
+/** Why a minimisation stopped. */
+typedef enum geob_stop_reason {
+    GEOB_STOP_REL_DECREASE = 0, /**< the stress fell by less than rel_tol */
+    GEOB_STOP_GRADIENT = 1,     /**< the gradient norm fell below grad_tol */
+    GEOB_STOP_MAX_ITER = 2,     /**< max_iter iterations */
+    GEOB_STOP_STALLED = 3       /**< no further decrease possible in floating point */
+} geob_stop_reason;
+
+/** Options of least-squares MDS. */
+typedef struct geob_stress_options {
+    size_t struct_size;         /**< set by geob_stress_options_init(); leave alone */
+    geob_solver solver;         /**< GEOB_SOLVER_LBFGS (default) */
+    geob_stress_kernel kernel;  /**< GEOB_KERNEL_AUTO (default) */
+    double rel_tol;             /**< stop when (E_prev - E) / E_prev < rel_tol; default 1e-6 */
+    double grad_tol;            /**< stop when |grad E| < grad_tol sqrt(sum w delta^2); default 1e-7 */
+    int max_iter;               /**< iteration cap, 0 = none; default 1000 */
+    int n_threads;              /**< 0 = all (default) */
+    geob_progress_fn progress;  /**< once per iteration, GEOB_STAGE_LSMDS; NULL = none */
+    void *progress_user;
+    /* new fields are appended here, never inserted */
+} geob_stress_options;
+
+GEOB_API void geob_stress_options_init_sized(geob_stress_options *options, size_t struct_size);
+#define geob_stress_options_init(o) geob_stress_options_init_sized((o), sizeof *(o))
+
+/** What a minimisation did. */
+typedef struct geob_stress_report {
+    size_t struct_size;       /**< set by geob_stress_report_init(); the library writes no further */
+    int iterations;
+    int evaluations;          /**< of the stress (with its gradient, for L-BFGS) */
+    double initial_stress;    /**< E at the start */
+    double stress;            /**< E = sum_{i<j} w_ij (delta_ij - |x_i - x_j|)^2 at the end */
+    double normalized_stress; /**< E / sum_{i<j} w_ij delta_ij^2 */
+    geob_stop_reason reason;
+    double seconds;
+    /* new fields are appended here, never inserted */
+} geob_stress_report;
+
+GEOB_API void geob_stress_report_init_sized(geob_stress_report *report, size_t struct_size);
+#define geob_stress_report_init(r) geob_stress_report_init_sized((r), sizeof *(r))
+
+/**
+ * Least-squares MDS: minimise E = sum_{i<j} w_ij (delta_ij - |x_i - x_j|)^2 over the
+ * n by k coordinates x, from the coordinates given (classical MDS's, typically).
+ * Pairs with w = 0 (and infinite delta, which must have w = 0) do not count.
+ *
+ * @param[in]     delta   n by n symmetric, leading dimension ld.
+ * @param[in]     weight  n by n symmetric in [0, 1], leading dimension ld; NULL = all 1.
+ * @param[in,out] x       n by k (leading dimension k): the start, then the result.
+ * @param[out]    report  Or NULL.
+ * @return GEOB_OK, also when max_iter ends it (see report->reason); GEOB_EINVAL (bad
+ *         sizes or options, NaN entries, infinite delta with non-zero weight: named);
+ *         GEOB_ENOMEM; GEOB_ECANCELED (x holds the last iterate).
+ */
+GEOB_API geob_status geob_lsmds(const double *delta, const double *weight, size_t n, size_t ld,
+                                int k, const geob_stress_options *options, double *x,
+                                geob_stress_report *report);
+
+/**
+ * The weighted stress E at x and, if grad is not NULL, its gradient (n by k), in one
+ * pass over the pairs. For tests and benchmarks; geob_lsmds() calls the same kernel.
+ */
+GEOB_API geob_status geob_stress(const double *delta, const double *weight, size_t n, size_t ld,
+                                 int k, const double *x, geob_stress_kernel kernel, int n_threads,
+                                 double *stress, double *grad);
+
+/* ================================================================ form */
+
+/**
+ * The canonical form: a copy of the mesh, the sample vertices, their coordinates in
+ * R^k from weighted least-squares MDS, the options used and the solver's report. A
+ * form file holds all a query needs. Immutable once made; queries read it from any
+ * number of threads.
+ */
+typedef struct geob_form geob_form;
+
+/** Options of geob_form_build(). */
+typedef struct geob_form_options {
+    size_t struct_size;        /**< set by geob_form_options_init(); leave alone */
+    size_t n_samples;          /**< samples to draw; default 500 */
+    int dim;                   /**< embedding dimension k, 1..16; default 3 */
+    geob_solver solver;        /**< GEOB_SOLVER_LBFGS (default) or GEOB_SOLVER_SMACOF */
+    double rel_tol;            /**< as in geob_stress_options; default 1e-6 */
+    double grad_tol;           /**< as in geob_stress_options; default 1e-7 */
+    int max_iter;              /**< as in geob_stress_options; default 1000 */
+    uint64_t seed;             /**< draws the first sample; default 1 */
+    int n_threads;             /**< 0 = all (default) */
+    size_t memory_limit;       /**< for the dissimilarity store; 0 = half of physical memory */
+    geob_progress_fn progress; /**< stage and fraction; NULL = no reports */
+    void *progress_user;       /**< passed back to progress */
+    /* new fields are appended here, never inserted */
+} geob_form_options;
+
+GEOB_API void geob_form_options_init_sized(geob_form_options *options, size_t struct_size);
+#define geob_form_options_init(o) geob_form_options_init_sized((o), sizeof *(o))
+
+/**
+ * Build the canonical form of a mesh: farthest point sampling, the dissimilarity
+ * store, classical MDS, then least-squares MDS by the chosen solver.
+ *
+ * @param[in]  mesh     Mesh without errors; copied into the form.
+ * @param[in]  options  NULL for defaults.
+ * @param[out] form     The form, or NULL on failure; free with geob_form_free().
+ * @return GEOB_OK; GEOB_EINVAL (options, named); GEOB_EMESH; GEOB_ELIMIT; GEOB_ENOMEM;
+ *         GEOB_ECANCELED (everything freed).
+ */
+GEOB_API geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *options,
+                                     geob_form **form);
+GEOB_API void geob_form_free(geob_form *form);
+
+/**
+ * Save in geobound's form format (docs/formats.md): versioned, with a checksum. The
+ * file is written beside `path` and renamed into place: a failed save leaves an
+ * existing file intact.
+ * @return GEOB_OK; GEOB_EIO; GEOB_ENOMEM.
+ */
+GEOB_API geob_status geob_form_save(const geob_form *form, const char *path);
+
+/**
+ * Load a form file.
+ * @return GEOB_OK; GEOB_EIO; GEOB_ECORRUPT for a truncated, damaged or foreign file or
+ *         a newer format version (the message says which); GEOB_ENOMEM.
+ */
+GEOB_API geob_status geob_form_load(const char *path, geob_form **form);
+/** Load from memory; `name` is used in messages. */
+GEOB_API geob_status geob_form_load_buffer(const void *data, size_t size, const char *name,
+                                           geob_form **form);
+
+/** The form's mesh; valid as long as the form. */
+GEOB_API const geob_mesh *geob_form_mesh(const geob_form *form);
+GEOB_API size_t geob_form_n_samples(const geob_form *form);
+GEOB_API int geob_form_dim(const geob_form *form);
+/** n_samples sample vertex ids; valid as long as the form. */
+GEOB_API const geob_id *geob_form_samples(const geob_form *form);
+/** n_samples by dim coordinates, leading dimension dim; valid as long as the form. */
+GEOB_API const double *geob_form_coords(const geob_form *form);
+/** The options the form was built with (struct_size set to the caller's). */
+GEOB_API void geob_form_options_used(const geob_form *form, geob_form_options *options);
+/** The least-squares MDS report of the build. */
+GEOB_API void geob_form_report(const geob_form *form, geob_stress_report *report);
 
 #ifdef __cplusplus
 }

@@ -1,7 +1,9 @@
 /*
- * geobound info MESH [--json]: the topology report of a mesh, with every problem found
- * (the mesh is read with keep_invalid, so that errors are listed, not just the first).
- * Exits 1 when the mesh has errors, so that scripts can use it as a check.
+ * geobound info MESH|FORM [--json]: the topology report of a mesh, with every problem
+ * found (the mesh is read with keep_invalid, so that errors are listed, not just the
+ * first); or, for a form file (recognised by its magic), what the form holds. Exits 1
+ * when the mesh has errors or the form file is damaged, so that scripts can use it as
+ * a check.
  */
 #include "cli.h"
 
@@ -99,6 +101,77 @@ static void print_json(const char *path, const geob_mesh *mesh)
     printf("]}\n");
 }
 
+static bool is_form_file(const char *path)
+{
+    char magic[8] = {0};
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return false;
+    size_t got = fread(magic, 1, sizeof magic, f);
+    fclose(f);
+    return got == sizeof magic && memcmp(magic, "GEOBFORM", 8) == 0;
+}
+
+static const char *solver_name(geob_solver s)
+{
+    return s == GEOB_SOLVER_SMACOF ? "smacof" : "lbfgs";
+}
+
+static const char *stop_name(geob_stop_reason r)
+{
+    switch (r) {
+    case GEOB_STOP_REL_DECREASE: return "relative decrease below rel_tol";
+    case GEOB_STOP_GRADIENT: return "gradient below grad_tol";
+    case GEOB_STOP_MAX_ITER: return "iteration cap";
+    case GEOB_STOP_STALLED: return "no further decrease";
+    }
+    return "unknown";
+}
+
+static int info_form(const char *path, bool json)
+{
+    geob_form *form = NULL;
+    geob_status st = geob_form_load(path, &form);
+    if (st)
+        return cli_fail_status(st, "info");
+    const geob_mesh *mesh = geob_form_mesh(form);
+    geob_form_options o;
+    geob_form_options_init(&o);
+    geob_form_options_used(form, &o);
+    geob_stress_report r;
+    geob_stress_report_init(&r);
+    geob_form_report(form, &r);
+    if (json) {
+        printf("{\"file\": ");
+        cli_json_string(stdout, path);
+        printf(", \"kind\": \"form\", \"vertices\": %zu, \"faces\": %zu, \"rim_edges\": %zu, "
+               "\"rim_loops\": %zu, \"components\": %zu, \"samples\": %zu, \"dim\": %d, "
+               "\"solver\": \"%s\", \"seed\": %llu, \"iterations\": %d, \"evaluations\": %d, "
+               "\"stress\": %.9g, \"normalized_stress\": %.9g}\n",
+               geob_mesh_n_verts(mesh), geob_mesh_n_faces(mesh), geob_mesh_n_rim_edges(mesh),
+               geob_mesh_n_rim_loops(mesh), geob_mesh_n_components(mesh), geob_form_n_samples(form),
+               geob_form_dim(form), solver_name(o.solver), (unsigned long long)o.seed, r.iterations,
+               r.evaluations, r.stress, r.normalized_stress);
+    } else {
+        printf("%s (canonical form)\n", path);
+        printf("  mesh                  %zu vertices, %zu faces, %zu rim edges in %zu loops, "
+               "%zu components\n", geob_mesh_n_verts(mesh), geob_mesh_n_faces(mesh),
+               geob_mesh_n_rim_edges(mesh), geob_mesh_n_rim_loops(mesh),
+               geob_mesh_n_components(mesh));
+        printf("  samples               %zu (farthest point sampling, seed %llu)\n",
+               geob_form_n_samples(form), (unsigned long long)o.seed);
+        printf("  embedding             R^%d\n", geob_form_dim(form));
+        printf("  solver                %s: %d iterations, %d evaluations, stopped by %s\n",
+               solver_name(o.solver), r.iterations, r.evaluations, stop_name(r.reason));
+        printf("  stress                %.6g (from %.6g), normalised %.6g\n", r.stress,
+               r.initial_stress, r.normalized_stress);
+        printf("  tolerances            rel_tol %g, grad_tol %g, max_iter %d\n", o.rel_tol,
+               o.grad_tol, o.max_iter);
+    }
+    geob_form_free(form);
+    return CLI_OK;
+}
+
 int cmd_info(int argc, char **argv)
 {
     const char *path = NULL;
@@ -114,7 +187,9 @@ int cmd_info(int argc, char **argv)
             return cli_error(CLI_USAGE, "info: one file at a time ('%s' and '%s')", path, argv[a]);
     }
     if (!path)
-        return cli_error(CLI_USAGE, "usage: geobound info MESH [--json]");
+        return cli_error(CLI_USAGE, "usage: geobound info MESH|FORM [--json]");
+    if (is_form_file(path))
+        return info_form(path, json);
 
     geob_mesh_options o;
     geob_mesh_options_init(&o);

@@ -1,8 +1,9 @@
 /*
  * geobound: the command-line face of the library.
  *
- *   geobound info MESH [--json]
+ *   geobound info MESH|FORM [--json]
  *   geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv]
+ *   geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof] ...
  *
  * Each subcommand lives in its own cmd_<name>.c; this file dispatches and holds the
  * helpers they share.
@@ -21,12 +22,18 @@ static void usage(FILE *f)
             "geobound %s: geodesic distances on meshes with holes, with bounded error\n"
             "\n"
             "usage:\n"
-            "  geobound info MESH [--json]\n"
-            "      the mesh's topology report: counts, rim loops, components, problems\n"
+            "  geobound info MESH|FORM [--json]\n"
+            "      a mesh's topology report (counts, rim loops, components, problems), or\n"
+            "      what a form file holds (a damaged file is refused)\n"
             "  geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv]\n"
             "                   [--update point|planar] [--no-unfold]\n"
             "      the fast-marching distance field from vertex V (0-based), with each\n"
             "      path's edge and rim-edge counts\n"
+            "  geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof]\n"
+            "                 [--threads T] [--seed S] [--max-iter I]\n"
+            "      the canonical form: farthest point samples embedded in R^K by weighted\n"
+            "      least-squares MDS (defaults: 500 samples, K = 3, L-BFGS)\n"
+
             "\n"
             "MESH is a PLY, OFF or OBJ file. Exit status: 0 success, 1 failure, 2 usage.\n",
             geob_version_string());
@@ -51,6 +58,8 @@ int main(int argc, char **argv)
         return cmd_info(argc - 1, argv + 1);
     if (strcmp(cmd, "distance") == 0)
         return cmd_distance(argc - 1, argv + 1);
+    if (strcmp(cmd, "build") == 0)
+        return cmd_build(argc - 1, argv + 1);
     fprintf(stderr, "geobound: unknown command '%s'\n\n", cmd);
     usage(stderr);
     return CLI_USAGE;

@@ -11,6 +11,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #if defined(__GNUC__)
 #define GEOB_PRINTF(f, a) __attribute__((format(printf, f, a)))
@@ -55,6 +56,16 @@ static inline bool geob_add_ok(size_t a, size_t b, size_t *out)
     return !__builtin_add_overflow(a, b, out);
 }
 
+/* The one place sizes become BLAS and LAPACK integers (32-bit here): false if n does
+ * not fit. Callers fail with GEOB_ELIMIT. */
+static inline bool geob_blas_int(size_t n, int *out)
+{
+    if (n > (size_t)0x7fffffff)
+        return false;
+    *out = (int)n;
+    return true;
+}
+
 /* ---- options structs --------------------------------------------------- */
 
 /* Copy a caller's options struct over the defaults in `out` (of `size` bytes): only
@@ -66,6 +77,36 @@ geob_status geob_options_take(void *out, size_t size, const void *user, const ch
 /* Fill `options` (of the caller's `struct_size`) with the defaults in `defaults`. */
 void geob_options_fill(void *options, size_t struct_size, const void *defaults, size_t size);
 
+/* ---- files ------------------------------------------------------------------ */
+
+/* The whole file in memory, NUL-terminated after its size bytes; free with geob_free. */
+geob_status geob_read_file(const char *path, void **data, size_t *size);
+
+/* ---- output files -------------------------------------------------------- */
+
+/* A file written beside its target and renamed into place by geob_out_commit(), so
+ * that a failed write never leaves a half-written file where a good one was. Writes
+ * are buffered; the first error is remembered and reported by the commit. */
+typedef struct geob_out {
+    const char *path; /* the target; not owned */
+    char *tmp;        /* the temporary beside it */
+    FILE *f;
+    unsigned char *buf;
+    size_t n;
+    bool failed;
+    int err;          /* errno of the first failure, 0 if none was given */
+} geob_out;
+
+geob_status geob_out_open(geob_out *o, const char *path);
+void geob_out_bytes(geob_out *o, const void *data, size_t n);
+void geob_out_le(geob_out *o, uint64_t bits, size_t n_bytes); /* little-endian integer */
+void geob_out_double(geob_out *o, double d);                  /* little-endian IEEE 754 */
+void geob_out_printf(geob_out *o, const char *fmt, ...) GEOB_PRINTF(2, 3);
+/* Flush, sync, close and rename into place; frees o. GEOB_EIO naming the step. */
+geob_status geob_out_commit(geob_out *o);
+/* Remove the temporary and free o. */
+void geob_out_abandon(geob_out *o);
+
 /* ---- threads and time -------------------------------------------------- */
 
 /* Threads to use for a request of `n_threads` (0 = all available), at least 1. */
@@ -73,5 +114,8 @@ int geob_threads_resolve(int n_threads);
 
 /* Monotonic seconds. */
 double geob_seconds(void);
+
+/* Bytes of physical memory (0 if unknown). */
+size_t geob_physical_memory(void);
 
 #endif

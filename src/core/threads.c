@@ -1,7 +1,8 @@
-/* Thread counts and a monotonic clock. */
+/* Thread counts, a monotonic clock, the machine's memory. */
 #include "core.h"
 
 #include <time.h>
+#include <unistd.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -22,4 +23,12 @@ double geob_seconds(void)
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+size_t geob_physical_memory(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || page <= 0)
+        return 0;
+    return (size_t)pages * (size_t)page;
 }

@@ -210,6 +210,16 @@ static bool improves(const geob_fmm_workspace *ws, geob_id w, const candidate *c
     return !c->by_edge && (n->flags & FMM_BY_EDGE) && c->dist <= n->dist + margin;
 }
 
+/* The value a candidate for w must beat: above it by the tie margin where an edge
+ * update set it (a triangle update may replace an equal one), INFINITY if none. */
+static double current_value(const geob_fmm_workspace *ws, geob_id w)
+{
+    const fmm_node *n = &ws->node[w];
+    if (n->stamp != ws->run)
+        return INFINITY;
+    return n->flags & FMM_BY_EDGE ? n->dist * (1 + 2 * FMM_TIE_MARGIN) : n->dist;
+}
+
 /* Give w (not settled) the candidate's value. */
 static void lower_to(geob_fmm_workspace *ws, geob_id w, const candidate *c)
 {
@@ -237,62 +247,53 @@ static void lower_to(geob_fmm_workspace *ws, geob_id w, const candidate *c)
 
 /* Distance from C to a point source S at distance ra from a and rb from b, on the far
  * side of a-b, with the crossing parameter tau along a-b (0 at a, 1 at b); dist is
- * NAN when S does not exist or the segment S-C misses a-b. */
+ * NAN when S does not exist, the segment S-C misses a-b, or |S - C| >= beat (the
+ * value to improve on, minus sigma: INFINITY if none). In the edge's chart S is
+ * (along, h) and the segment S-C crosses y = 0 at x = (cx h - along cy) / (h - cy). */
 typedef struct update {
     double dist;
     double tau;
 } update;
 
-static update point_source_update(const mesh_stencil *s, double ra, double rb)
+static update point_source_update(const mesh_trigger *s, double ra, double rb, double beat)
 {
     update none = {NAN, 0};
-    double ex = s->bx - s->ax, ey = s->by, len = s->len;
-    /* S = a + along * (b - a) / len + h * n, n the unit normal away from C */
-    double along = ((ra - rb) * (ra + rb) + len * len) / (2 * len);
+    double along = ((ra - rb) * (ra + rb) + s->len * s->len) * s->half_inv_len;
     double h2 = (ra - along) * (ra + along);
-    if (!(h2 >= -1e-12 * (ra * ra + len * len)))
+    if (!(h2 >= -1e-12 * (ra * ra + s->len * s->len)))
         return none;
     double h = h2 > 0 ? sqrt(h2) : 0.0; /* h = 0: S on the line, at a or b */
-    double sx = s->ax + (along * ex + h * ey) / len;
-    double sy = (along * ey - h * ex) / len;
-    /* S = alpha a + beta b; the segment S-C crosses a-b iff alpha, beta >= 0 */
-    double beta = sy / s->by;
-    double alpha = (sx - beta * s->bx) / s->ax;
-    double slack = -1e-12 * (fabs(alpha) + fabs(beta));
-    if (!(alpha >= slack && beta >= slack))
+    double height = h - s->cy;           /* > 0 */
+    double cross = s->cx * h - along * s->cy; /* crossing x times height */
+    double slack = 1e-12 * s->len * height;
+    if (!(cross >= -slack && cross <= s->len * height + slack))
         return none;
-    alpha = fmax(alpha, 0.0);
-    beta = fmax(beta, 0.0);
-    return (update){sqrt(sx * sx + sy * sy), beta / (alpha + beta)};
+    double dx = along - s->cx;
+    double dist2 = dx * dx + height * height;
+    if (!(dist2 < beat * beat))
+        return none; /* cannot improve: spare the square root */
+    double tau = cross / (s->len * height);
+    return (update){sqrt(dist2), fmin(fmax(tau, 0.0), 1.0)};
 }
 
-static update planar_update(const mesh_stencil *s, double da, double db)
+/* The plane wave through (a, da) and (b, db) with unit slope, moving towards C:
+ * gradient n with n_x = (db - da) / len and n_y = -sqrt(1 - n_x^2); valid when its
+ * characteristic through C, followed back, crosses a-b. */
+static update planar_update(const mesh_trigger *s, double da, double db)
 {
     update none = {NAN, 0};
-    double shift = fmin(da, db), ta = da - shift, tb = db - shift;
-    /* Q = inverse of X^T X, X = [a b] in C's chart */
-    double det = s->ax * s->by * s->ax * s->by;
-    double q11 = (s->bx * s->bx + s->by * s->by) / det;
-    double q12 = -s->ax * s->bx / det;
-    double q22 = s->ax * s->ax / det;
-    double qa = q11 + q12, qb = q12 + q22;
-    double a2 = qa + qb;
-    double b2 = qa * ta + qb * tb;
-    double c2 = q11 * ta * ta + 2 * q12 * ta * tb + q22 * tb * tb - 1;
-    double disc = b2 * b2 - a2 * c2;
-    if (!(disc >= 0) || !(a2 > 0))
+    double nx = (db - da) / s->len;
+    if (!(nx > -1 && nx < 1))
         return none;
-    double t = (b2 + sqrt(disc)) / a2;
-    /* gradient = X lambda; its characteristic crosses a-b iff lambda <= 0 */
-    double l1 = q11 * (ta - t) + q12 * (tb - t);
-    double l2 = q12 * (ta - t) + q22 * (tb - t);
-    if (l1 > 0 || l2 > 0 || !(l1 + l2 < 0))
+    double ny = -sqrt(1 - nx * nx);
+    double cross = s->cx + s->cy * nx / -ny; /* where the back-ray from C meets y = 0 */
+    if (!(cross >= 0 && cross <= s->len))
         return none;
-    return (update){t + shift, l2 / (l1 + l2)};
+    return (update){da + nx * s->cx + ny * s->cy, cross / s->len};
 }
 
 /* Counts of a path that crosses a-b at tau and ends at C. */
-static void count_steps(const mesh_stencil *s, const fmm_node *na, const fmm_node *nb,
+static void count_steps(const mesh_trigger *s, const fmm_node *na, const fmm_node *nb,
                         double tau, candidate *c)
 {
     if (tau < FMM_EDGE_CROSSING && (s->flags & STENCIL_EDGE_A)) {
@@ -309,10 +310,10 @@ static void count_steps(const mesh_stencil *s, const fmm_node *na, const fmm_nod
 }
 
 /* The point-source candidate through pseudo-source (p, sigma); false if not valid. */
-static bool through_pseudo(const mesh_stencil *s, const fmm_node *na, const fmm_node *nb,
-                           geob_id p, double sigma, candidate *c)
+static bool through_pseudo(const mesh_trigger *s, const fmm_node *na, const fmm_node *nb,
+                           geob_id p, double sigma, double beat, candidate *c)
 {
-    update u = point_source_update(s, na->dist - sigma, nb->dist - sigma);
+    update u = point_source_update(s, na->dist - sigma, nb->dist - sigma, beat - sigma);
     if (!(u.dist >= 0))
         return false;
     *c = (candidate){.dist = sigma + u.dist, .pseudo = p, .sigma = sigma};
@@ -320,13 +321,17 @@ static bool through_pseudo(const mesh_stencil *s, const fmm_node *na, const fmm_
     return true;
 }
 
-/* Evaluate stencil s of vertex w, whose two vertices are settled. */
-static void apply_stencil(const geob_mesh *mesh, geob_fmm_workspace *ws, geob_id w,
-                          const mesh_stencil *s, geob_fmm_update kind, const double *bound)
+/* Evaluate stencil s, filed under `self`, for its vertex w; both its vertices (self
+ * and s->other) are settled. */
+static void apply_stencil(const geob_mesh *mesh, geob_fmm_workspace *ws, geob_id self,
+                          const mesh_trigger *s, geob_fmm_update kind, const double *bound)
 {
-    const fmm_node *na = &ws->node[s->a], *nb = &ws->node[s->b];
-    candidate best;
-    bool found;
+    geob_id a = s->flags & STENCIL_SELF_B ? s->other : self;
+    geob_id b = s->flags & STENCIL_SELF_B ? self : s->other;
+    geob_id w = s->w;
+    const fmm_node *na = &ws->node[a], *nb = &ws->node[b];
+    candidate best = {.dist = INFINITY};
+    bool found = false;
     if (kind == GEOB_FMM_PLANAR) {
         update u = planar_update(s, na->dist, nb->dist);
         found = u.dist >= 0;
@@ -338,15 +343,16 @@ static void apply_stencil(const geob_mesh *mesh, geob_fmm_workspace *ws, geob_id
         /* a and b reached along different bends: the flatter front, from the pseudo-
          * source with the smaller sigma, errs long rather than short */
         const fmm_node *q = na->sigma <= nb->sigma ? na : nb;
-        found = through_pseudo(s, na, nb, q->pseudo, q->sigma, &best);
+        found = through_pseudo(s, na, nb, q->pseudo, q->sigma, current_value(ws, w), &best);
     }
     /* a virtual vertex also offers the straight path to it across the unfolded strip,
      * the counterpart of an edge update (taken when the front runs through it) */
     if (!(s->flags & STENCIL_EDGE_A) || !(s->flags & STENCIL_EDGE_B)) {
         bool virtual_a = !(s->flags & STENCIL_EDGE_A);
         const fmm_node *nv = virtual_a ? na : nb;
-        geob_id v = virtual_a ? s->a : s->b;
-        double reach = virtual_a ? s->ax : sqrt(s->bx * s->bx + s->by * s->by);
+        geob_id v = virtual_a ? a : b;
+        double bx = virtual_a ? s->cx : s->len - s->cx;
+        double reach = sqrt(bx * bx + s->cy * s->cy); /* |C - v| */
         bool bend = mesh->can_bend[v];
         candidate c = {.dist = nv->dist + reach, .n_edges = nv->n_edges + 1, .n_rim = nv->n_rim,
                        .pseudo = bend ? v : nv->pseudo, .sigma = bend ? nv->dist : nv->sigma,
@@ -375,6 +381,13 @@ void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_f
             break;
         fmm_heap_entry top = heap_pop(ws);
         geob_id v = top.v;
+        if (ws->heap_size > 0) {
+            /* the likely next vertex: start loading its lists while this one runs */
+            geob_id next = ws->heap[0].v;
+            __builtin_prefetch(&mesh->nbr[mesh->nbr_start[next]]);
+            if (st)
+                __builtin_prefetch(&st->trigger[st->trigger_start[next]]);
+        }
         fmm_node *nv = &ws->node[v];
         nv->pos = FMM_SETTLED;
         if (!(nv->flags & FMM_LISTED)) {
@@ -387,9 +400,13 @@ void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_f
         const double dv = nv->dist;
         for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
             const mesh_nbr *e = &mesh->nbr[i];
+            double d = dv + e->length;
+            const fmm_node *nw = &ws->node[e->v];
+            if (nw->stamp == ws->run && d >= nw->dist * (1 - FMM_TIE_MARGIN))
+                continue; /* the common case: no gain */
             /* a path bends only where it may: elsewhere it keeps its pseudo-source */
             bool bend = mesh->can_bend[v];
-            candidate c = {.dist = dv + e->length, .n_edges = nv->n_edges + 1,
+            candidate c = {.dist = d, .n_edges = nv->n_edges + 1,
                            .n_rim = nv->n_rim + e->rim, .pseudo = bend ? v : nv->pseudo,
                            .sigma = bend ? dv : nv->sigma, .by_edge = 1};
             if (improves(ws, e->v, &c) && (!bound || c.dist < bound[e->v]))
@@ -399,12 +416,8 @@ void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_f
             continue;
         for (size_t i = st->trigger_start[v]; i < st->trigger_start[v + 1]; i++) {
             const mesh_trigger *t = &st->trigger[i];
-            if (t->w == v)
-                continue;
-            const mesh_stencil *s = &st->stencil[t->stencil];
-            geob_id other = s->a == v ? s->b : s->a;
-            if (fmm_is_settled(ws, other))
-                apply_stencil(mesh, ws, t->w, s, how->update, bound);
+            if (fmm_is_settled(ws, t->other))
+                apply_stencil(mesh, ws, v, t, how->update, bound);
         }
     }
 }
@@ -416,7 +429,7 @@ geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o,
                        .stop_radius = o->stop_radius};
     if (o->unfold_obtuse)
         return GEOB_OK;
-    if (!ws->acute_only.start) {
+    if (!ws->acute_only.trigger_start) {
         geob_status st = mesh_stencils_build(mesh, false, &ws->acute_only);
         if (st)
             return st;

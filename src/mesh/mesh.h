@@ -39,6 +39,7 @@ typedef struct mesh_problems {
 typedef struct mesh_data {
     const char *name;       /* file name for messages; not owned */
     mesh_loc_kind loc_kind;
+    int index_base;         /* how the input numbers vertices in messages: 0, or 1 (OBJ) */
     size_t n_verts, cap_verts;
     double *xyz;            /* n_verts by 3 */
     uint64_t *vert_loc;     /* n_verts locations */
@@ -99,30 +100,37 @@ enum {
     STENCIL_RIM_B = 8u   /* C-b is a rim edge */
 };
 
-/* One triangle update of a vertex C from two others a and b, in C's local chart:
- * C at the origin, a at (ax, 0), b at (bx, by) with by > 0; len = |ab|.
- * From a real face, or half of an obtuse corner split by unfolding (then a or b is a
- * virtual vertex further away, reached across the unfolded faces). */
+/* One triangle update of a vertex C from two others a and b, in the chart of the edge
+ * a-b: a at the origin, b at (len, 0), C at (cx, cy) with cy < 0, so that fronts
+ * arrive from y > 0. From a real face, or half of an obtuse corner split by
+ * unfolding (then a or b is a "virtual" vertex further away, reached across the
+ * unfolded faces). half_inv_len = 1 / (2 len) spares the update a division. */
 typedef struct mesh_stencil {
     geob_id a, b;
     uint32_t flags;
     uint32_t unused;
-    double ax, bx, by, len;
+    double cx, cy, len, half_inv_len;
 } mesh_stencil;
 
-/* Vertex `w` has a stencil (index `stencil`) that uses the vertex whose list this is:
- * when that vertex is settled, the stencil may give w a new value. */
+/* A stencil as filed under one of its two vertices (the list's vertex): when that
+ * vertex and `other` are settled, the stencil may give `w` a new value. The stencil is
+ * copied into both lists, so that settling a vertex streams through memory in order
+ * instead of chasing indices. STENCIL_SELF_B: the list's vertex is the stencil's b
+ * (else its a). */
+enum { STENCIL_SELF_B = 16u };
+
 typedef struct mesh_trigger {
     geob_id w;
-    uint32_t stencil;
+    geob_id other;
+    uint32_t flags; /* STENCIL_* of the stencil, and STENCIL_SELF_B */
+    uint32_t unused;
+    double cx, cy, len, half_inv_len;
 } mesh_trigger;
 
-/* All stencils of a mesh, per vertex (CSR), with the reverse lists of triggers. */
+/* All stencils of a mesh, filed under their vertices (CSR). */
 typedef struct mesh_stencils {
     size_t n_stencils;
-    size_t *start;          /* n_verts + 1: stencils of C are [start[C], start[C+1]) */
-    mesh_stencil *stencil;
-    size_t *trigger_start;  /* n_verts + 1 */
+    size_t *trigger_start;  /* n_verts + 1: the list of v is [trigger_start[v], trigger_start[v+1]) */
     mesh_trigger *trigger;
     size_t n_obtuse;        /* obtuse corners met */
     size_t n_split;         /* of those, split by unfolding */
@@ -174,19 +182,29 @@ struct geob_mesh {
     mesh_stencils stencils; /* with obtuse corners unfolded */
 };
 
-/* Where the elements of a mesh came from, for messages. */
+/* Where the elements of a mesh came from, for messages. Messages name faces by their
+ * number in the input (a polygon split into triangles keeps its number) and add the
+ * mesh's face id where the two differ. */
 typedef struct mesh_locations {
     const char *name;
     mesh_loc_kind kind;
-    const uint64_t *vert_loc; /* n_verts, or NULL */
-    const uint64_t *face_loc; /* n_faces, or NULL */
+    const uint64_t *vert_loc;    /* n_verts, or NULL */
+    const uint64_t *face_loc;    /* n_faces, or NULL */
+    const size_t *face_input;    /* n_faces: the face's number in the input, or NULL */
+    int index_base;              /* vertices are named id + index_base */
 } mesh_locations;
+
+/* "face 12" when the input numbered it as the mesh does, else "face 12 (mesh face 10)". */
+void mesh_face_label(char *buf, size_t size, const mesh_locations *where, size_t face);
 
 /* Build edges, one-rings, rims, loops and components of mesh->faces, and record the
  * topology problems (non-manifold edges and vertices, unreferenced vertices,
  * inconsistent orientation) in mesh->problems. */
 geob_status mesh_topology_build(geob_mesh *mesh, const mesh_locations *where,
                                 bool allow_nonmanifold);
+
+/* A copy of a mesh without errors (ids kept, topology rebuilt). */
+geob_status mesh_copy(const geob_mesh *src, geob_mesh **out);
 
 /* GEOB_EMESH naming the mesh's first error, for stages that cannot work on it; the
  * stage names itself ("fmm"). GEOB_OK if the mesh has no errors. */

@@ -6,7 +6,6 @@
  */
 #include "mesh/mesh.h"
 
-#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 #include <strings.h>
@@ -129,33 +128,15 @@ geob_status geob_mesh_read(const char *path, const geob_mesh_options *options, g
     if (st)
         return st;
 
-    char *buf = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return geob_fail(GEOB_EIO, "%s: cannot open: %s", path, strerror(errno));
-    long size = -1;
-    if (fseek(f, 0, SEEK_END) == 0)
-        size = ftell(f);
-    if (size < 0 || fseek(f, 0, SEEK_SET) != 0) {
-        st = geob_fail(GEOB_EIO, "%s: cannot read (not a regular file?)", path);
-        goto done;
-    }
-    if (!(buf = geob_malloc((size_t)size + 1))) {
-        st = geob_fail(GEOB_ENOMEM, "%s: no memory to read %ld bytes", path, size);
-        goto done;
-    }
-    if (fread(buf, 1, (size_t)size, f) != (size_t)size) {
-        st = geob_fail(GEOB_EIO, "%s: read error: %s", path, strerror(errno));
-        goto done;
-    }
-    buf[size] = '\0'; /* text parsers may rely on a terminator after the data */
+    void *buf = NULL;
+    size_t size = 0;
+    if ((st = geob_read_file(path, &buf, &size)))
+        return st;
     geob_mesh_format format = o.format;
     if (format == GEOB_FORMAT_AUTO)
         format = format_from_extension(path);
-    st = parse_buffer(buf, (size_t)size, path, format, &o, mesh);
-done:
+    st = parse_buffer(buf, size, path, format, &o, mesh);
     geob_free(buf);
-    fclose(f);
     return st;
 }
 
@@ -189,6 +170,27 @@ geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,
         mesh_data_add_polygon(&md, 3, idx, f); /* cannot fail: room reserved */
     }
     return mesh_finish(&md, &o, mesh);
+}
+
+geob_status mesh_copy(const geob_mesh *src, geob_mesh **out)
+{
+    mesh_data md;
+    mesh_data_init(&md, src->name, MESH_LOC_NONE);
+    geob_status st = mesh_data_reserve(&md, src->n_verts, src->n_faces);
+    if (st) {
+        mesh_data_release(&md);
+        return st;
+    }
+    for (size_t v = 0; v < src->n_verts; v++)
+        mesh_data_add_vertex(&md, src->xyz[3 * v], src->xyz[3 * v + 1], src->xyz[3 * v + 2], v);
+    for (size_t f = 0; f < src->n_faces; f++) {
+        const int64_t idx[3] = {src->faces[3 * f], src->faces[3 * f + 1], src->faces[3 * f + 2]};
+        mesh_data_add_polygon(&md, 3, idx, f); /* cannot fail: room reserved */
+    }
+    geob_mesh_options o;
+    geob_mesh_options_init(&o);
+    o.allow_nonmanifold = 1; /* the source was accepted as it is */
+    return mesh_finish(&md, &o, out);
 }
 
 void geob_mesh_free(geob_mesh *mesh)

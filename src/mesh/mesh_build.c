@@ -181,13 +181,13 @@ geob_status mesh_data_add_polygon(mesh_data *md, size_t n, const int64_t *idx, u
     return GEOB_OK;
 }
 
-/* "face 12" for a triangle that is its polygon, "face 12 (polygon 7)" otherwise. */
-static void name_face(char *buf, size_t size, size_t tri, size_t polygon, bool polygons_differ)
+void mesh_face_label(char *buf, size_t size, const mesh_locations *where, size_t face)
 {
-    if (polygons_differ)
-        snprintf(buf, size, "face %zu (polygon %zu)", tri, polygon);
+    size_t input = where->face_input ? where->face_input[face] : face;
+    if (input == face)
+        snprintf(buf, size, "face %zu", face);
     else
-        snprintf(buf, size, "face %zu", tri);
+        snprintf(buf, size, "face %zu (mesh face %zu)", input, face);
 }
 
 /* Copy valid triangles into the mesh, recording the invalid ones. Keeps, per kept
@@ -195,7 +195,6 @@ static void name_face(char *buf, size_t size, size_t tri, size_t polygon, bool p
 static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri_loc_out,
                                   size_t **tri_polygon_out)
 {
-    const bool polygons_differ = md->n_polygons != md->n_tris;
     size_t n_kept = 0;
     mesh->faces = geob_alloc_array(md->n_tris, 3 * sizeof *mesh->faces);
     uint64_t *tri_loc = geob_alloc_array(md->n_tris, sizeof *tri_loc);
@@ -205,28 +204,30 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
         geob_free(tri_polygon);
         return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu faces", md->name, md->n_tris);
     }
+    const long long base = md->index_base;
     for (size_t t = 0; t < md->n_tris; t++) {
         const int64_t *v = md->tris + 3 * t;
-        char where[256], face[64];
+        size_t face = md->tri_polygon[t];
+        char where[256];
         bool ok = true;
         for (int k = 0; k < 3 && ok; k++) {
             if (v[k] < 0 || (uint64_t)v[k] >= md->n_verts) {
                 mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->tri_loc[t]);
-                name_face(face, sizeof face, t, md->tri_polygon[t], polygons_differ);
-                mesh_problems_add(&md->problems, GEOB_PROBLEM_INDEX_RANGE, 1, (geob_id)t,
-                                  GEOB_NONE, "%s%s uses vertex %lld of %zu (ids are 0-based; left out)",
-                                  where, face, (long long)v[k], md->n_verts);
+                mesh_problems_add(&md->problems, GEOB_PROBLEM_INDEX_RANGE, 1, (geob_id)face,
+                                  GEOB_NONE, "%sface %zu uses vertex %lld of %zu%s (left out)",
+                                  where, face, (long long)v[k] + base, md->n_verts,
+                                  base ? " (numbered from 1)" : "");
                 ok = false;
             }
         }
         if (ok && (v[0] == v[1] || v[1] == v[2] || v[0] == v[2])) {
             int64_t rep = v[0] == v[1] || v[0] == v[2] ? v[0] : v[1];
             mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->tri_loc[t]);
-            name_face(face, sizeof face, t, md->tri_polygon[t], polygons_differ);
-            mesh_problems_add(&md->problems, GEOB_PROBLEM_REPEATED_VERTEX, 1, (geob_id)t,
-                              (geob_id)rep, "%s%s uses vertex %lld twice (%lld %lld %lld; left out)",
-                              where, face, (long long)rep, (long long)v[0], (long long)v[1],
-                              (long long)v[2]);
+            mesh_problems_add(&md->problems, GEOB_PROBLEM_REPEATED_VERTEX, 1, (geob_id)face,
+                              (geob_id)rep, "%sface %zu uses vertex %lld twice (%lld %lld %lld; "
+                              "left out)", where, face, (long long)rep + base,
+                              (long long)v[0] + base, (long long)v[1] + base,
+                              (long long)v[2] + base);
             ok = false;
         }
         if (!ok)
@@ -234,7 +235,7 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
         for (int k = 0; k < 3; k++)
             mesh->faces[3 * n_kept + k] = (geob_id)v[k];
         tri_loc[n_kept] = md->tri_loc[t];
-        tri_polygon[n_kept] = md->tri_polygon[t];
+        tri_polygon[n_kept] = face;
         n_kept++;
     }
     mesh->n_faces = n_kept;
@@ -252,64 +253,74 @@ static void check_coordinates(mesh_data *md)
         char where[256];
         mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->vert_loc[v]);
         mesh_problems_add(&md->problems, GEOB_PROBLEM_NONFINITE, 1, (geob_id)v, GEOB_NONE,
-                          "%svertex %zu has a non-finite coordinate (%g %g %g)", where, v, p[0],
-                          p[1], p[2]);
+                          "%svertex %lld has a non-finite coordinate (%g %g %g)", where,
+                          (long long)v + md->index_base, p[0], p[1], p[2]);
     }
 }
 
-static const double *sort_xyz; /* comparator context; only used under mesh_finish */
+/* A vertex's position and id, sorted so that equal positions meet. */
+typedef struct vertex_key {
+    double x, y, z;
+    geob_id v;
+} vertex_key;
 
 static int compare_positions(const void *pa, const void *pb)
 {
-    const double *a = sort_xyz + 3 * *(const geob_id *)pa;
-    const double *b = sort_xyz + 3 * *(const geob_id *)pb;
-    for (int k = 0; k < 3; k++) {
-        if (a[k] < b[k])
-            return -1;
-        if (a[k] > b[k])
-            return 1;
-    }
-    geob_id ia = *(const geob_id *)pa, ib = *(const geob_id *)pb;
-    return ia < ib ? -1 : ia > ib;
+    const vertex_key *a = pa, *b = pb;
+    if (a->x != b->x)
+        return a->x < b->x ? -1 : 1;
+    if (a->y != b->y)
+        return a->y < b->y ? -1 : 1;
+    if (a->z != b->z)
+        return a->z < b->z ? -1 : 1;
+    return a->v < b->v ? -1 : a->v > b->v;
 }
 
 /* Pairs of vertices with equal coordinates: each later one is reported against the
- * first of its position. */
+ * first of its position. Non-finite vertices, reported already, are left out (NaN has
+ * no order). */
 static geob_status check_duplicates(mesh_data *md)
 {
-    size_t n = md->n_verts;
-    geob_id *order = geob_alloc_array(n, sizeof *order);
-    if (!order)
+    size_t n = md->n_verts, m = 0;
+    vertex_key *keys = geob_alloc_array(n ? n : 1, sizeof *keys);
+    if (!keys)
         return geob_fail(GEOB_ENOMEM, "%s: no memory to look for duplicate vertices", md->name);
-    for (size_t v = 0; v < n; v++)
-        order[v] = (geob_id)v;
-    sort_xyz = md->xyz;
-    qsort(order, n, sizeof *order, compare_positions);
-    sort_xyz = NULL;
+    for (size_t v = 0; v < n; v++) {
+        const double *p = md->xyz + 3 * v;
+        if (isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))
+            keys[m++] = (vertex_key){p[0], p[1], p[2], (geob_id)v};
+    }
+    qsort(keys, m, sizeof *keys, compare_positions);
     size_t first = 0;
-    for (size_t k = 1; k < n; k++) {
-        const double *a = md->xyz + 3 * order[first], *b = md->xyz + 3 * order[k];
-        if (a[0] == b[0] && a[1] == b[1] && a[2] == b[2]) {
+    for (size_t k = 1; k < m; k++) {
+        const vertex_key *a = &keys[first], *b = &keys[k];
+        if (a->x == b->x && a->y == b->y && a->z == b->z) {
             char where[256];
-            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->vert_loc[order[k]]);
-            mesh_problems_add(&md->problems, GEOB_PROBLEM_DUPLICATE_VERTEX, 0, order[k],
-                              order[first], "%svertex %u has the coordinates of vertex %u (%g %g %g)",
-                              where, order[k], order[first], b[0], b[1], b[2]);
+            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->vert_loc[b->v]);
+            mesh_problems_add(&md->problems, GEOB_PROBLEM_DUPLICATE_VERTEX, 0, b->v, a->v,
+                              "%svertex %lld has the coordinates of vertex %lld (%g %g %g)", where,
+                              (long long)b->v + md->index_base, (long long)a->v + md->index_base,
+                              b->x, b->y, b->z);
         } else {
             first = k;
         }
     }
-    geob_free(order);
+    geob_free(keys);
     return GEOB_OK;
 }
 
 /* Faces whose area is zero next to their size (height below 1e-12 of the longest
  * edge): fast marching crosses them along their edges only. */
-static void check_degenerate(mesh_data *md, const geob_mesh *mesh, const uint64_t *tri_loc)
+static void check_degenerate(mesh_data *md, const geob_mesh *mesh, const mesh_locations *where_at)
 {
     for (size_t f = 0; f < mesh->n_faces; f++) {
         const geob_id *v = mesh->faces + 3 * f;
         const double *p = mesh->xyz + 3 * v[0], *q = mesh->xyz + 3 * v[1], *r = mesh->xyz + 3 * v[2];
+        bool finite = true;
+        for (int k = 0; k < 3; k++)
+            finite = finite && isfinite(p[k]) && isfinite(q[k]) && isfinite(r[k]);
+        if (!finite)
+            continue; /* its vertex is reported already */
         double e1[3], e2[3], e3[3];
         for (int k = 0; k < 3; k++) {
             e1[k] = q[k] - p[k];
@@ -325,11 +336,13 @@ static void check_degenerate(mesh_data *md, const geob_mesh *mesh, const uint64_
         double l3 = e3[0] * e3[0] + e3[1] * e3[1] + e3[2] * e3[2];
         double longest2 = fmax(l1, fmax(l2, l3));
         if (!(twice_area > 1e-12 * longest2)) {
-            char where[256];
-            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, tri_loc[f]);
+            char where[256], face[64];
+            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, where_at->face_loc[f]);
+            mesh_face_label(face, sizeof face, where_at, f);
+            long long base = md->index_base;
             mesh_problems_add(&md->problems, GEOB_PROBLEM_DEGENERATE_FACE, 0, (geob_id)f,
-                              GEOB_NONE, "%sface %zu (%u %u %u) has zero area", where, f, v[0],
-                              v[1], v[2]);
+                              GEOB_NONE, "%s%s (%lld %lld %lld) has zero area", where, face,
+                              v[0] + base, v[1] + base, v[2] + base);
         }
     }
 }
@@ -373,7 +386,7 @@ geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_me
     *out = NULL;
 
     if (md->n_verts >= GEOB_NONE || md->n_tris >= GEOB_NONE) {
-        st = geob_fail(GEOB_EINVAL, "%s: %zu vertices and %zu faces; geobound takes fewer "
+        st = geob_fail(GEOB_ELIMIT, "%s: %zu vertices and %zu faces; geobound takes fewer "
                        "than %u of each", md->name, md->n_verts, md->n_tris, GEOB_NONE);
         goto done;
     }
@@ -394,12 +407,13 @@ geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_me
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for the mesh", md->name);
         goto done;
     }
-    check_degenerate(md, mesh, tri_loc);
+    const mesh_locations where = {.name = md->name, .kind = md->loc_kind,
+                                  .vert_loc = md->vert_loc, .face_loc = tri_loc,
+                                  .face_input = tri_polygon, .index_base = md->index_base};
+    check_degenerate(md, mesh, &where);
 
     mesh->problems = md->problems; /* topology adds its own problems here */
     memset(&md->problems, 0, sizeof md->problems);
-    const mesh_locations where = {
-        .name = md->name, .kind = md->loc_kind, .vert_loc = md->vert_loc, .face_loc = tri_loc};
     if ((st = mesh_topology_build(mesh, &where, options->allow_nonmanifold)))
         goto done;
     if (mesh->problems.out_of_memory) {

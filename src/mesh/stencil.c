@@ -11,10 +11,9 @@
  * strip leaves the mesh (a rim, a non-manifold edge) within MAX_UNFOLD faces, the
  * corner keeps its obtuse stencil.
  *
- * Each stencil is listed under its vertex C, and, as a trigger, under a and b: when
- * fast marching settles a, the stencils of the vertices that use a are the ones that
- * may change. Cost: O(F * MAX_UNFOLD) time, about 6 stencils (48 bytes) and 12
- * triggers (8 bytes) per vertex.
+ * Each stencil is filed, as a trigger, under a and under b: when fast marching
+ * settles a, the stencils that use a are the ones that may change. Cost:
+ * O(F * MAX_UNFOLD) time, about 6 stencils per vertex, each stored twice (48 bytes).
  */
 #include "mesh/mesh.h"
 
@@ -37,17 +36,17 @@ static double length3(const double *p, const double *q)
     return sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-/* Stencil of C from (first, second) at chart positions p and q (q counter-clockwise
- * of p as seen from C at the origin): rotate p onto the +x axis. */
+/* Stencil of C (at the origin of its chart) from (first, second) at chart positions
+ * p and q: express C in the chart of the edge p-q. */
 static mesh_stencil make_stencil(geob_id first, vec2 p, geob_id second, vec2 q, uint32_t flags)
 {
-    double lp = norm2(p);
-    mesh_stencil s = {.a = first, .b = second, .flags = flags};
-    s.ax = lp;
-    s.bx = dot2(p, q) / lp;
-    s.by = cross2(p, q) / lp;
-    s.len = norm2((vec2){q.x - p.x, q.y - p.y});
-    return s;
+    vec2 e = {q.x - p.x, q.y - p.y};
+    double len = norm2(e);
+    vec2 u = {e.x / len, e.y / len};
+    vec2 c = {-p.x, -p.y}; /* C - first */
+    return (mesh_stencil){.a = first, .b = second, .flags = flags,
+                          .cx = dot2(c, u), .cy = -fabs(cross2(u, c)), .len = len,
+                          .half_inv_len = 0.5 / len};
 }
 
 /* The edge of face f joining vertices u and v, or GEOB_NONE. */
@@ -127,9 +126,8 @@ geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencil
     mesh_stencil *tmp = geob_alloc_array(cap, sizeof *tmp);
     geob_id *owner = geob_alloc_array(cap, sizeof *owner);
     size_t *fill = geob_alloc_array(n + 1, sizeof *fill);
-    s.start = geob_calloc(n + 1, sizeof *s.start);
     s.trigger_start = geob_calloc(n + 1, sizeof *s.trigger_start);
-    if (!tmp || !owner || !fill || !s.start || !s.trigger_start) {
+    if (!tmp || !owner || !fill || !s.trigger_start) {
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for the fast-marching stencils", mesh->name);
         goto done;
     }
@@ -183,33 +181,29 @@ geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencil
         goto done;
     }
     s.n_stencils = count;
-    s.stencil = geob_alloc_array(count + 1, sizeof *s.stencil);
     s.trigger = geob_alloc_array(2 * count + 1, sizeof *s.trigger);
-    if (!s.stencil || !s.trigger) {
+    if (!s.trigger) {
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for %zu fast-marching stencils", mesh->name,
                        count);
         goto done;
     }
-    for (size_t i = 0; i < count; i++)
-        s.start[owner[i] + 1]++;
-    for (size_t v = 0; v < n; v++)
-        s.start[v + 1] += s.start[v];
-    memcpy(fill, s.start, n * sizeof *fill);
-    for (size_t i = 0; i < count; i++)
-        s.stencil[fill[owner[i]]++] = tmp[i];
-
     for (size_t i = 0; i < count; i++) {
-        s.trigger_start[s.stencil[i].a + 1]++;
-        s.trigger_start[s.stencil[i].b + 1]++;
+        s.trigger_start[tmp[i].a + 1]++;
+        s.trigger_start[tmp[i].b + 1]++;
     }
     for (size_t v = 0; v < n; v++)
         s.trigger_start[v + 1] += s.trigger_start[v];
     memcpy(fill, s.trigger_start, n * sizeof *fill);
-    for (size_t c = 0; c < n; c++)
-        for (size_t i = s.start[c]; i < s.start[c + 1]; i++) {
-            s.trigger[fill[s.stencil[i].a]++] = (mesh_trigger){(geob_id)c, (uint32_t)i};
-            s.trigger[fill[s.stencil[i].b]++] = (mesh_trigger){(geob_id)c, (uint32_t)i};
-        }
+    for (size_t i = 0; i < count; i++) {
+        const mesh_stencil *t = &tmp[i];
+        mesh_trigger under_a = {.w = owner[i], .other = t->b, .flags = t->flags, .cx = t->cx,
+                                .cy = t->cy, .len = t->len, .half_inv_len = t->half_inv_len};
+        mesh_trigger under_b = under_a;
+        under_b.other = t->a;
+        under_b.flags |= STENCIL_SELF_B;
+        s.trigger[fill[t->a]++] = under_a;
+        s.trigger[fill[t->b]++] = under_b;
+    }
     *out = s;
     memset(&s, 0, sizeof s);
 done:
@@ -222,8 +216,6 @@ done:
 
 void mesh_stencils_release(mesh_stencils *s)
 {
-    geob_free(s->start);
-    geob_free(s->stencil);
     geob_free(s->trigger_start);
     geob_free(s->trigger);
     memset(s, 0, sizeof *s);

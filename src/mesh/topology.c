@@ -162,26 +162,29 @@ static geob_status build_edges(geob_mesh *mesh, const size_t *vf_start, const ge
             for (size_t k = a; k < b; k++)
                 mesh->face_edges[3 * uses[k].face + uses[k].edge_in_face] = (geob_id)e;
 
-            char at[256];
+            char at[256], f1[64], f2[64], f3[64];
+            long long base = where->index_base, eu = (long long)u + base,
+                      ev = (long long)uses[a].other + base;
             if (b - a > 2) {
                 mesh->n_nonmanifold_edges++;
                 where_face(at, sizeof at, where, uses[a + 2].face);
-                char faces[128];
-                int len = snprintf(faces, sizeof faces, "%u, %u, %u", uses[a].face,
-                                   uses[a + 1].face, uses[a + 2].face);
-                if (b - a > 3 && len > 0 && (size_t)len < sizeof faces)
-                    snprintf(faces + len, sizeof faces - (size_t)len, ", ...");
+                mesh_face_label(f1, sizeof f1, where, uses[a].face);
+                mesh_face_label(f2, sizeof f2, where, uses[a + 1].face);
+                mesh_face_label(f3, sizeof f3, where, uses[a + 2].face);
                 mesh_problems_add(&mesh->problems, GEOB_PROBLEM_NONMANIFOLD_EDGE,
                                   !allow_nonmanifold, (geob_id)u, uses[a].other,
-                                  "%sedge %zu-%u has %zu faces (%s); an edge may have at most 2",
-                                  at, u, uses[a].other, b - a, faces);
+                                  "%sedge %lld-%lld has %zu faces (%s, %s, %s%s); an edge may "
+                                  "have at most 2", at, eu, ev, b - a, f1, f2, f3,
+                                  b - a > 3 ? ", ..." : "");
             } else if (b - a == 2 && uses[a].forward == uses[a + 1].forward) {
                 where_face(at, sizeof at, where, uses[a + 1].face);
+                mesh_face_label(f1, sizeof f1, where, uses[a].face);
+                mesh_face_label(f2, sizeof f2, where, uses[a + 1].face);
                 mesh_problems_add(&mesh->problems, GEOB_PROBLEM_ORIENTATION, 0, uses[a].face,
                                   uses[a + 1].face,
-                                  "%sfaces %u and %u run along their shared edge %zu-%u in the "
+                                  "%s%s and %s run along their shared edge %lld-%lld in the "
                                   "same direction (opposite orientation)",
-                                  at, uses[a].face, uses[a + 1].face, u, uses[a].other);
+                                  at, f1, f2, eu, ev);
             }
             a = b;
         }
@@ -261,7 +264,8 @@ static geob_status check_vertex_fans(geob_mesh *mesh, const size_t *vf_start,
         if (deg == 0) {
             where_vertex(at, sizeof at, where, (geob_id)v);
             mesh_problems_add(&mesh->problems, GEOB_PROBLEM_UNREFERENCED_VERTEX, 0, (geob_id)v,
-                              GEOB_NONE, "%svertex %zu is used by no face", at, v);
+                              GEOB_NONE, "%svertex %lld is used by no face", at,
+                              (long long)v + where->index_base);
             continue;
         }
         /* each face at v touches two edges at v; faces sharing one are in one fan */
@@ -285,8 +289,8 @@ static geob_status check_vertex_fans(geob_mesh *mesh, const size_t *vf_start,
             where_vertex(at, sizeof at, where, (geob_id)v);
             mesh_problems_add(&mesh->problems, GEOB_PROBLEM_NONMANIFOLD_VERTEX, !allow_nonmanifold,
                               (geob_id)v, GEOB_NONE,
-                              "%svertex %zu is non-manifold: its %zu faces form %zu separate fans",
-                              at, v, deg, fans);
+                              "%svertex %lld is non-manifold: its %zu faces form %zu separate fans",
+                              at, (long long)v + where->index_base, deg, fans);
         }
     }
     geob_free(parent);

@@ -1,0 +1,31 @@
+#!/bin/sh
+# Installs, from Debian's archive, what geobound needs and a fresh machine lacks.
+#   cmake/install-deps.sh          to build and test: compiler, CMake, OpenBLAS, LAPACKE, libLBFGS
+#   cmake/install-deps.sh eval     also what the evaluation and benchmarks use (Python, numpy,
+#                                  scikit-learn, matplotlib)
+# Packages already installed are left alone; nothing is fetched when none is missing.
+set -eu
+
+packages="build-essential cmake pkg-config libopenblas-dev liblapacke-dev liblbfgs-dev"
+if [ "${1:-}" = eval ]; then
+    packages="$packages python3 python3-numpy python3-sklearn python3-matplotlib"
+fi
+
+missing=""
+for p in $packages; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+        missing="$missing $p"
+done
+[ -z "$missing" ] && exit 0
+
+if [ "$(id -u)" -eq 0 ]; then
+    sudo=""
+elif command -v sudo >/dev/null 2>&1; then
+    sudo="sudo"
+else
+    echo "geobound: missing packages:$missing; run as root: apt-get install$missing" >&2
+    exit 1
+fi
+echo "geobound: installing$missing"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends $missing

@@ -1,0 +1,301 @@
+/*
+ * OFF reader (ASCII): OFF, COFF, NOFF, CNOFF, STOFF and their combinations
+ * ([ST][C][N]OFF), with the counts on the keyword's line or on the next lines.
+ *
+ * The file is read line by line; '#' starts a comment anywhere, to the end of the line,
+ * and blank lines are skipped. The header is lenient: the keyword may be missing (a
+ * file that starts with its counts), and the counts "nv nf [ne]" may follow the keyword
+ * on its line or come on later lines (ne, which is ignored, only on nf's line). The body
+ * is line based: one vertex per line, "x y z" and then anything (colours, normals,
+ * texture coordinates: ignored); one face per line, "n i1 .. in" and then anything
+ * (colours: ignored). Indices are 0-based and checked later, by mesh_finish().
+ * Binary OFF, 4OFF and nOFF are refused with a message that says so.
+ * Locations are 1-based lines. Nothing is read past len.
+ * Cost: O(len) time; memory is the mesh's plus the longest polygon's indices.
+ */
+#include "mesh/mesh.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct off_token {
+    const char *s;
+    size_t n;
+} off_token;
+
+typedef struct off_reader {
+    const char *buf;
+    size_t len, pos;   /* pos: the next byte to read */
+    size_t line;       /* the current line's number */
+    mesh_data *md;
+    int64_t *idx;      /* one polygon's indices */
+    size_t cap_idx;
+} off_reader;
+
+enum { OFF_NUMBER_MAX = 255 };
+
+/* Width for "%.*s": messages show at most 40 characters of a token. */
+static int off_width(size_t n)
+{
+    return n < 40 ? (int)n : 40;
+}
+
+static bool off_is_space(char c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+/* The next line that has a token outside comments, without its comment and line end;
+ * false at the end of the buffer. */
+static bool off_next_data_line(off_reader *r, const char **start, const char **end)
+{
+    while (r->pos < r->len) {
+        const char *s = r->buf + r->pos;
+        const char *nl = memchr(s, '\n', r->len - r->pos);
+        const char *e = nl ? nl : r->buf + r->len;
+        r->pos = nl ? (size_t)(nl - r->buf) + 1 : r->len;
+        r->line++;
+        const char *hash = memchr(s, '#', (size_t)(e - s));
+        if (hash)
+            e = hash;
+        for (const char *p = s; p < e; p++) {
+            if (!off_is_space(*p)) {
+                *start = s;
+                *end = e;
+                return true;
+            }
+        }
+    }
+    return false;
+}
+
+static bool off_next_token(const char **p, const char *end, off_token *t)
+{
+    const char *s = *p;
+    while (s < end && off_is_space(*s))
+        s++;
+    if (s == end) {
+        *p = s;
+        return false;
+    }
+    const char *e = s;
+    while (e < end && !off_is_space(*e))
+        e++;
+    t->s = s;
+    t->n = (size_t)(e - s);
+    *p = e;
+    return true;
+}
+
+static bool off_parse_double(off_token t, double *out)
+{
+    char text[OFF_NUMBER_MAX + 1];
+    if (t.n == 0 || t.n > OFF_NUMBER_MAX)
+        return false;
+    memcpy(text, t.s, t.n);
+    text[t.n] = '\0';
+    char *end;
+    *out = strtod(text, &end);
+    return end == text + t.n;
+}
+
+static bool off_parse_integer(off_token t, int64_t *out)
+{
+    char text[OFF_NUMBER_MAX + 1];
+    if (t.n == 0 || t.n > OFF_NUMBER_MAX)
+        return false;
+    memcpy(text, t.s, t.n);
+    text[t.n] = '\0';
+    char *end;
+    errno = 0;
+    long long v = strtoll(text, &end, 10);
+    if (end != text + t.n || errno == ERANGE)
+        return false;
+    *out = v;
+    return true;
+}
+
+static bool off_parse_count(off_token t, size_t *out)
+{
+    int64_t v;
+    if (!off_parse_integer(t, &v) || v < 0 || (uint64_t)v > SIZE_MAX)
+        return false;
+    *out = (size_t)v;
+    return true;
+}
+
+/* Is t a keyword of the OFF family ("...OFF")? Then *supported says whether it is one
+ * of [ST][C][N]OFF (4OFF, nOFF and the like are not). */
+static bool off_is_keyword(off_token t, bool *supported)
+{
+    if (t.n < 3 || memcmp(t.s + t.n - 3, "OFF", 3) != 0)
+        return false;
+    size_t k = 0, n = t.n - 3;
+    if (n - k >= 2 && memcmp(t.s + k, "ST", 2) == 0)
+        k += 2;
+    if (k < n && t.s[k] == 'C')
+        k++;
+    if (k < n && t.s[k] == 'N')
+        k++;
+    *supported = k == n;
+    return true;
+}
+
+/* Keyword and counts. Leaves r at the first vertex line. */
+static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
+{
+    const char *name = r->md->name;
+    const char *s, *e;
+    off_token t = {NULL, 0};
+    if (!off_next_data_line(r, &s, &e))
+        return geob_fail(GEOB_EPARSE, "%s: the file is empty (no OFF header)", name);
+    const char *p = s;
+    off_next_token(&p, e, &t);
+    bool supported;
+    if (off_is_keyword(t, &supported)) {
+        if (!supported)
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: OFF variant '%.*s' is not supported "
+                             "(OFF, COFF, NOFF, CNOFF, STOFF are)", name, r->line,
+                             off_width(t.n), t.s);
+        const char *q = p;
+        off_token next;
+        if (off_next_token(&q, e, &next) && next.n == 6 && memcmp(next.s, "BINARY", 6) == 0)
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: binary OFF is not supported; convert "
+                             "the file to ASCII OFF or to PLY", name, r->line);
+    } else {
+        int64_t v;
+        if (!off_parse_integer(t, &v))
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: not an OFF file (it starts with "
+                             "'%.*s', not OFF)", name, r->line, off_width(t.n), t.s);
+        p = s; /* no keyword: this line holds the counts */
+    }
+
+    static const char *const what[3] = {"vertex count", "face count", "edge count"};
+    size_t counts[3] = {0, 0, 0}, n_counts = 0;
+    for (;;) {
+        size_t on_this_line = 0;
+        while (off_next_token(&p, e, &t)) {
+            bool edges_here = n_counts == 2 && on_this_line > 0;
+            if (n_counts >= 2 && !edges_here)
+                return geob_fail(GEOB_EPARSE, "%s: line %zu: extra text '%.*s' after the counts "
+                                 "'nv nf ne'", name, r->line, off_width(t.n), t.s);
+            if (!off_parse_count(t, &counts[n_counts]))
+                return geob_fail(GEOB_EPARSE, "%s: line %zu: %s '%.*s' is not a non-negative "
+                                 "integer", name, r->line, what[n_counts], off_width(t.n), t.s);
+            n_counts++;
+            on_this_line++;
+        }
+        if (n_counts >= 2)
+            break;
+        if (!off_next_data_line(r, &s, &e))
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: the file ends before the counts "
+                             "'nv nf ne'", name, r->line);
+        p = s;
+    }
+    *nv = counts[0];
+    *nf = counts[1];
+    return GEOB_OK;
+}
+
+static geob_status off_reserve_indices(off_reader *r, size_t n)
+{
+    if (n <= r->cap_idx)
+        return GEOB_OK;
+    size_t cap = r->cap_idx ? r->cap_idx : 16;
+    while (cap < n)
+        cap = cap > SIZE_MAX / 2 ? n : 2 * cap;
+    int64_t *idx = geob_realloc_array(r->idx, cap, sizeof *idx);
+    if (!idx)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for a polygon of %zu vertices", r->md->name,
+                         n);
+    r->idx = idx;
+    r->cap_idx = cap;
+    return GEOB_OK;
+}
+
+static geob_status off_read_vertices(off_reader *r, size_t nv)
+{
+    const char *name = r->md->name;
+    const char *s, *e;
+    off_token t = {NULL, 0};
+    for (size_t v = 0; v < nv; v++) {
+        if (!off_next_data_line(r, &s, &e))
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: expected %zu vertices, the file ends "
+                             "after %zu", name, r->line, nv, v);
+        double xyz[3];
+        for (int k = 0; k < 3; k++) {
+            if (!off_next_token(&s, e, &t))
+                return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu has %d coordinates; "
+                                 "x y z needed", name, r->line, v, k);
+            if (!off_parse_double(t, &xyz[k]))
+                return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu: '%.*s' is not a number",
+                                 name, r->line, v, off_width(t.n), t.s);
+        }
+        geob_status st = mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
+        if (st)
+            return st;
+    }
+    return GEOB_OK;
+}
+
+static geob_status off_read_faces(off_reader *r, size_t nf)
+{
+    const char *name = r->md->name;
+    const char *s, *e;
+    off_token t = {NULL, 0};
+    for (size_t f = 0; f < nf; f++) {
+        if (!off_next_data_line(r, &s, &e))
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: expected %zu faces, the file ends after "
+                             "%zu", name, r->line, nf, f);
+        int64_t n;
+        off_next_token(&s, e, &t);
+        if (!off_parse_integer(t, &n) || n < 0)
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: vertex count '%.*s' is not a "
+                             "non-negative integer", name, r->line, f, off_width(t.n), t.s);
+        size_t n_idx = 0;
+        for (; (int64_t)n_idx < n; n_idx++) {
+            if (!off_next_token(&s, e, &t))
+                return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu says %lld vertices but the "
+                                 "line has %zu", name, r->line, f, (long long)n, n_idx);
+            int64_t v;
+            if (!off_parse_integer(t, &v))
+                return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: vertex index '%.*s' is "
+                                 "not an integer", name, r->line, f, off_width(t.n), t.s);
+            geob_status st = off_reserve_indices(r, n_idx + 1);
+            if (st)
+                return st;
+            r->idx[n_idx] = v;
+        }
+        geob_status st = mesh_data_add_polygon(r->md, n_idx, r->idx, r->line);
+        if (st)
+            return st;
+    }
+    return GEOB_OK;
+}
+
+geob_status mesh_parse_off(const char *buf, size_t len, mesh_data *md)
+{
+    off_reader r = {.buf = buf, .len = len, .md = md};
+    md->loc_kind = MESH_LOC_LINE;
+    size_t nv = 0, nf = 0;
+    geob_status st = off_read_header(&r, &nv, &nf);
+    if (st)
+        goto done;
+    /* A vertex line takes at least 6 bytes ("0 0 0\n"), a triangle 8: reserve no more
+     * than the rest of the file can hold, whatever the counts say. */
+    size_t left = len - r.pos;
+    size_t most_verts = left / 6 + 1, most_tris = left / 8 + 1;
+    if ((st = mesh_data_reserve(md, nv < most_verts ? nv : most_verts,
+                                nf < most_tris ? nf : most_tris)))
+        goto done;
+    if ((st = off_read_vertices(&r, nv)) || (st = off_read_faces(&r, nf)))
+        goto done;
+    const char *s, *e;
+    if (off_next_data_line(&r, &s, &e))
+        st = geob_fail(GEOB_EPARSE, "%s: line %zu: data after the last face; the header says "
+                       "%zu vertices and %zu faces", md->name, r.line, nv, nf);
+done:
+    geob_free(r.idx);
+    return st;
+}

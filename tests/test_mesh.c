@@ -1,0 +1,291 @@
+/*
+ * Mesh topology and checks: edges, rims, rim loops, components, and every problem kind
+ * (provoked on purpose, with the message checked for the element it names); what
+ * keep_invalid and allow_nonmanifold change; allocation failures; the scan that ships
+ * in examples/data; and the topology of the real meshes of ../shared when present.
+ */
+#include "check.h"
+#include "shapes.h"
+
+#include "core/core.h"
+
+#include <stdlib.h>
+
+static geob_mesh *make(size_t nv, const double *xyz, size_t nf, const geob_id *faces, int keep,
+                       int allow_nm, geob_status *st_out)
+{
+    geob_mesh_options o;
+    geob_mesh_options_init(&o);
+    o.keep_invalid = keep;
+    o.allow_nonmanifold = allow_nm;
+    geob_mesh *mesh = NULL;
+    geob_status st = geob_mesh_create(nv, xyz, nf, faces, &o, &mesh);
+    if (st_out)
+        *st_out = st;
+    return mesh;
+}
+
+/* Whether some recorded problem of `kind` has a message containing `needle`. */
+static int has_problem(const geob_mesh *mesh, geob_problem_kind kind, const char *needle)
+{
+    for (size_t i = 0; i < geob_mesh_n_problems(mesh); i++) {
+        geob_problem p;
+        geob_mesh_problem(mesh, i, &p);
+        if (p.kind == kind && strstr(p.message, needle))
+            return 1;
+    }
+    return 0;
+}
+
+static void test_grid_topology(void)
+{
+    printf("-- a 5 x 4 grid: counts, rim, components\n");
+    geob_mesh *grid = shape_grid(5, 4, 2.0, 1.5, 0.0, 1, 1);
+    /* V = 20, F = 2 * 4 * 3 = 24, E = V + F - 1 (disc: chi = 1) = 43, rim = 2 (4 + 3) = 14 */
+    CHECK(geob_mesh_n_verts(grid) == 20 && geob_mesh_n_faces(grid) == 24 &&
+          geob_mesh_n_edges(grid) == 43, "V %zu F %zu E %zu (want 20 24 43)",
+          geob_mesh_n_verts(grid), geob_mesh_n_faces(grid), geob_mesh_n_edges(grid));
+    CHECK(geob_mesh_n_rim_edges(grid) == 14 && geob_mesh_n_rim_loops(grid) == 1,
+          "rim edges %zu (want 14) in %zu loop(s) (want 1)", geob_mesh_n_rim_edges(grid),
+          geob_mesh_n_rim_loops(grid));
+    geob_rim_loop loop;
+    CHECK_STATUS(geob_mesh_rim_loop(grid, 0, &loop), GEOB_OK, NULL);
+    CHECK(loop.closed && loop.n_verts == 14 && loop.n_edges == 14,
+          "the loop is closed with 14 vertices and 14 edges");
+    CHECK_NEAR(loop.length, 2 * (2.0 + 1.5), 1e-12, "rim loop length = perimeter 7");
+    CHECK_STATUS(geob_mesh_rim_loop(grid, 1, &loop), GEOB_EINVAL, "rim loop 1 of 1");
+    CHECK(geob_mesh_n_components(grid) == 1 && geob_mesh_component(grid, 19) == 0 &&
+          geob_mesh_component(grid, 20) == GEOB_NONE, "one component; vertex 20 has none");
+    /* 16 horizontal and 15 vertical edges of length 0.5, 12 diagonals of sqrt(0.5) */
+    double want = (31 * 0.5 + 12 * sqrt(0.5)) / 43;
+    CHECK_NEAR(geob_mesh_mean_edge_length(grid), want, 1e-12, "mean edge length");
+    CHECK(geob_mesh_n_problems(grid) == 0 && geob_mesh_n_errors(grid) == 0, "no problems");
+    geob_mesh_free(grid);
+
+    printf("-- closed and holed surfaces\n");
+    geob_mesh *sphere = shape_icosphere(2, 1.0);
+    size_t v = geob_mesh_n_verts(sphere), e = geob_mesh_n_edges(sphere), f = geob_mesh_n_faces(sphere);
+    CHECK(v - e + f == 2 && geob_mesh_n_rim_edges(sphere) == 0 && geob_mesh_n_rim_loops(sphere) == 0,
+          "icosphere: V - E + F = %zu - %zu + %zu = 2, no rim", v, e, f);
+    geob_mesh_free(sphere);
+    geob_mesh *cyl = shape_cylinder(12, 5, 1.0, 2.0);
+    CHECK(geob_mesh_n_rim_loops(cyl) == 2 && geob_mesh_n_rim_edges(cyl) == 24,
+          "open cylinder: 2 rim loops of 12 edges (%zu loops, %zu rim edges)",
+          geob_mesh_n_rim_loops(cyl), geob_mesh_n_rim_edges(cyl));
+    geob_mesh_free(cyl);
+    geob_mesh *holed = shape_holed_plane(8, 2.0, 0.5);
+    /* 8 x 8 cells of 0.5, the hole is the 2 x 2 cells in the middle: outer rim 32 edges,
+     * inner rim 8; the vertex in the hole's middle is unreferenced */
+    CHECK(geob_mesh_n_rim_loops(holed) == 2 && geob_mesh_n_rim_edges(holed) == 40,
+          "holed plane: 2 rim loops, 40 rim edges (%zu, %zu)", geob_mesh_n_rim_loops(holed),
+          geob_mesh_n_rim_edges(holed));
+    CHECK(geob_mesh_problem_count(holed, GEOB_PROBLEM_UNREFERENCED_VERTEX) == 1 &&
+              has_problem(holed, GEOB_PROBLEM_UNREFERENCED_VERTEX, "vertex 40 is used by no face"),
+          "the vertex in the hole is reported unreferenced (a warning)");
+    CHECK(geob_mesh_n_components(holed) == 2, "components: the plane and the lone vertex (%zu)",
+          geob_mesh_n_components(holed));
+    geob_mesh_free(holed);
+}
+
+static void test_errors(void)
+{
+    printf("-- errors: refused, or kept for inspection\n");
+    const double xyz[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0.5, 0.5, 1};
+    geob_status st;
+
+    const geob_id out_of_range[] = {0, 1, 2, 0, 2, 7};
+    geob_mesh *m = make(5, xyz, 2, out_of_range, 0, 0, &st);
+    CHECK(m == NULL && st == GEOB_EPARSE && strstr(geob_errmsg(), "face 1 uses vertex 7 of 5"),
+          "index out of range: %s", geob_errmsg());
+    m = make(5, xyz, 2, out_of_range, 1, 0, &st);
+    CHECK(m && geob_mesh_n_faces(m) == 1 && geob_mesh_n_errors(m) == 1 &&
+              has_problem(m, GEOB_PROBLEM_INDEX_RANGE, "face 1 uses vertex 7"),
+          "kept: the bad face left out, the error listed");
+    geob_mesh_free(m);
+
+    const geob_id repeated[] = {0, 1, 2, 3, 3, 0};
+    m = make(5, xyz, 2, repeated, 0, 0, &st);
+    CHECK(!m && st == GEOB_EPARSE && strstr(geob_errmsg(), "face 1 uses vertex 3 twice"),
+          "repeated vertex: %s", geob_errmsg());
+
+    double bad_xyz[15];
+    memcpy(bad_xyz, xyz, sizeof bad_xyz);
+    bad_xyz[7] = INFINITY;
+    const geob_id two[] = {0, 1, 2, 0, 2, 3};
+    m = make(5, bad_xyz, 2, two, 0, 0, &st);
+    CHECK(!m && st == GEOB_EPARSE && strstr(geob_errmsg(), "vertex 2 has a non-finite coordinate"),
+          "non-finite coordinate: %s", geob_errmsg());
+
+    /* three faces on the edge 0-2: non-manifold */
+    const geob_id fin[] = {0, 1, 2, 0, 2, 3, 0, 2, 4};
+    m = make(5, xyz, 3, fin, 0, 0, &st);
+    CHECK(!m && st == GEOB_EMESH && strstr(geob_errmsg(), "edge 0-2 has 3 faces (face 0, face 1, face 2)"),
+          "non-manifold edge: %s", geob_errmsg());
+    m = make(5, xyz, 3, fin, 0, 1, &st);
+    CHECK(m && geob_mesh_n_errors(m) == 0 && geob_mesh_n_nonmanifold_edges(m) == 1 &&
+              has_problem(m, GEOB_PROBLEM_NONMANIFOLD_EDGE, "edge 0-2 has 3 faces"),
+          "allow_nonmanifold: a warning, and fast marching runs");
+    geob_fmm_workspace *ws = NULL;
+    double dist[5];
+    geob_fmm_workspace_create(m, &ws);
+    CHECK_STATUS(geob_fmm_distance(m, 1, NULL, ws, dist, NULL, NULL), GEOB_OK, NULL);
+    /* face 0-2-4 unfolded about edge 0-2 into the plane of 0-1-2: 1 and 4 project onto
+     * the same point of the edge, at 1/sqrt(2) and 1 from it */
+    CHECK_NEAR(dist[4], 1.0 + sqrt(0.5), 1e-12, "across the non-manifold edge, d(1, 4)");
+    geob_fmm_workspace_free(ws);
+    geob_mesh_free(m);
+
+    /* a bow-tie: two triangles sharing only vertex 0 */
+    const double bow_xyz[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, -1, 0, 0, -1, -1, 0};
+    const geob_id bow[] = {0, 1, 2, 0, 3, 4};
+    m = make(5, bow_xyz, 2, bow, 0, 0, &st);
+    CHECK(!m && st == GEOB_EMESH &&
+              strstr(geob_errmsg(), "vertex 0 is non-manifold: its 2 faces form 2 separate fans"),
+          "non-manifold vertex: %s", geob_errmsg());
+    m = make(5, bow_xyz, 2, bow, 1, 0, &st);
+    CHECK(m && geob_mesh_n_rim_loops(m) == 2, "kept: the two loops through the bow-tie stay "
+          "apart (%zu loops)", m ? geob_mesh_n_rim_loops(m) : 0);
+    geob_fmm_workspace_create(m, &ws);
+    CHECK_STATUS(geob_fmm_distance(m, 1, NULL, ws, dist, NULL, NULL), GEOB_EMESH,
+                 "vertex 0 is non-manifold");
+    geob_fmm_workspace_free(ws);
+    geob_mesh_free(m);
+
+    printf("-- warnings: reported, nothing refused\n");
+    /* vertex 4 duplicates vertex 1; face 1 has zero area (1, 2, 5 on a line); face 2
+     * runs the other way; vertices 4, 6, 7 are used by no face */
+    const double w_xyz[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 1, 0, 0, 1, 2, 0, 3, 3, 0, 9, 9, 9};
+    const geob_id w_faces[] = {0, 1, 2, 1, 2, 5, 0, 3, 2};
+    m = make(8, w_xyz, 3, w_faces, 0, 0, &st);
+    CHECK(m && geob_mesh_n_errors(m) == 0, "a mesh with warnings only is accepted (%s)",
+          m ? "" : geob_errmsg());
+    if (m) {
+        CHECK(has_problem(m, GEOB_PROBLEM_DUPLICATE_VERTEX, "vertex 4 has the coordinates of vertex 1"),
+              "duplicate vertex reported");
+        CHECK(has_problem(m, GEOB_PROBLEM_DEGENERATE_FACE, "face 1 (1 2 5) has zero area"),
+              "degenerate face reported");
+        CHECK(has_problem(m, GEOB_PROBLEM_UNREFERENCED_VERTEX, "vertex 7 is used by no face"),
+              "unreferenced vertex reported");
+        CHECK(has_problem(m, GEOB_PROBLEM_ORIENTATION, "face 0 and face 2 run along their shared edge 0-2"),
+              "inconsistent orientation reported");
+        geob_problem p;
+        CHECK_STATUS(geob_mesh_problem(m, 99, &p), GEOB_EINVAL, "problem 99");
+    }
+    geob_mesh_free(m);
+
+    printf("-- bad arguments\n");
+    geob_mesh *none = NULL;
+    CHECK_STATUS(geob_mesh_create(3, NULL, 1, two, NULL, &none), GEOB_EINVAL, "xyz is NULL");
+    CHECK_STATUS(geob_mesh_create(3, xyz, 1, NULL, NULL, &none), GEOB_EINVAL, "faces is NULL");
+    geob_mesh_options o;
+    geob_mesh_options_init(&o);
+    o.format = (geob_mesh_format)9;
+    CHECK_STATUS(geob_mesh_create(3, xyz, 1, two, &o, &none), GEOB_EINVAL, "format = 9");
+    o.struct_size = sizeof o + 8;
+    CHECK_STATUS(geob_mesh_create(3, xyz, 1, two, &o, &none), GEOB_EINVAL, "newer than the library");
+    CHECK(none == NULL, "the output stays NULL on failure");
+    geob_mesh_free(NULL);
+}
+
+static void test_alloc_failures(void)
+{
+    printf("-- allocation failures\n");
+    geob_mesh *grid = shape_holed_plane(8, 2.0, 0.5);
+    const double *x = geob_mesh_coords(grid);
+    size_t k, failures = 0;
+    for (k = 1; k < 400; k++) {
+        geob_mesh *copy = NULL;
+        geob_mesh_options o;
+        geob_mesh_options_init(&o);
+        geob_alloc_fail_after(k);
+        geob_status st = geob_mesh_create(geob_mesh_n_verts(grid), x, geob_mesh_n_faces(grid),
+                                          geob_mesh_faces(grid), &o, &copy);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK) {
+            geob_mesh_free(copy);
+            break;
+        }
+        failures += st == GEOB_ENOMEM && copy == NULL;
+    }
+    CHECK(failures == k - 1 && k > 10, "mesh_create with a problem to record: allocations "
+          "1..%zu failing each give GEOB_ENOMEM", k - 1);
+    geob_mesh_free(grid);
+}
+
+/* The scan that ships with geobound. */
+static void test_demosthenes(void)
+{
+    printf("-- the shipped scan\n");
+    const char *dir = getenv("GEOB_EXAMPLE_DATA");
+    char path[2048];
+    snprintf(path, sizeof path, "%s/demosthenes_photoscan_lowres.ply", dir ? dir : "examples/data");
+    geob_mesh *mesh = NULL;
+    CHECK_STATUS(geob_mesh_read(path, NULL, &mesh), GEOB_OK, NULL);
+    if (!mesh)
+        return;
+    CHECK(geob_mesh_n_verts(mesh) == 8394 && geob_mesh_n_faces(mesh) == 16719 &&
+          geob_mesh_n_rim_edges(mesh) == 67 && geob_mesh_n_rim_loops(mesh) == 1 &&
+          geob_mesh_n_components(mesh) == 1,
+          "demosthenes: 8394 vertices, 16719 faces, one rim loop of 67 edges, one component");
+    geob_rim_loop loop;
+    geob_mesh_rim_loop(mesh, 0, &loop);
+    CHECK(loop.closed && loop.n_edges == 67, "its loop is closed, 67 edges, length %.4f",
+          loop.length);
+    geob_mesh_free(mesh);
+}
+
+/* MANIFEST.md of the shared meshes: edges with one face, boundary loops, non-manifold
+ * edges and vertices, components. */
+static void test_shared_meshes(void)
+{
+    printf("-- shared real meshes\n");
+    const struct {
+        const char *file;
+        size_t rim_edges, nm_edges, nm_verts, components;
+    } want[] = {
+        {"bunny_npm.ply", 0, 0, 0, 1},
+        {"stanford_bunny_zipper_res3.ply", 125, 103, 4, 1},
+        {"stanford_bunny_zipper.ply", 223, 0, 0, 1},
+        {"stanford_bun000_rangescan.ply", 2898, 0, 51, 32},
+        {"demosthenes_photoscan_lowres.ply", 67, 0, 0, 1},
+        {"fertility.ply", 0, 0, 0, 1},
+        {"igea.ply", 0, 0, 0, 1},
+    };
+    const char *shared = getenv("GEOB_SHARED_DIR");
+    for (size_t k = 0; k < sizeof want / sizeof *want; k++) {
+        char path[2048];
+        snprintf(path, sizeof path, "%s/data/meshes/%s", shared ? shared : "../shared", want[k].file);
+        FILE *probe = fopen(path, "rb");
+        if (!probe) {
+            printf("skipped: %s not present\n", path);
+            continue;
+        }
+        fclose(probe);
+        geob_mesh_options o;
+        geob_mesh_options_init(&o);
+        o.allow_nonmanifold = 1;
+        geob_mesh *mesh = NULL;
+        geob_status st = geob_mesh_read(path, &o, &mesh);
+        CHECK(st == GEOB_OK && geob_mesh_n_rim_edges(mesh) == want[k].rim_edges &&
+                  geob_mesh_n_nonmanifold_edges(mesh) == want[k].nm_edges &&
+                  geob_mesh_n_nonmanifold_vertices(mesh) == want[k].nm_verts &&
+                  geob_mesh_n_components(mesh) == want[k].components,
+              "%s: rim edges %zu, non-manifold edges %zu and vertices %zu, components %zu "
+              "(MANIFEST: %zu, %zu, %zu, %zu)", want[k].file, mesh ? geob_mesh_n_rim_edges(mesh) : 0,
+              mesh ? geob_mesh_n_nonmanifold_edges(mesh) : 0,
+              mesh ? geob_mesh_n_nonmanifold_vertices(mesh) : 0,
+              mesh ? geob_mesh_n_components(mesh) : 0, want[k].rim_edges, want[k].nm_edges,
+              want[k].nm_verts, want[k].components);
+        geob_mesh_free(mesh);
+    }
+}
+
+int main(void)
+{
+    test_grid_topology();
+    test_errors();
+    test_alloc_failures();
+    test_demosthenes();
+    test_shared_meshes();
+    return check_report("test_mesh");
+}
