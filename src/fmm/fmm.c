@@ -51,8 +51,9 @@
 /* A crossing this close to an end of a-b is a step along that edge. */
 #define FMM_EDGE_CROSSING 1e-6
 /* A settled vertex is reopened when a stencil completed after it improves it by this
- * relative gain: on strongly curved fronts the last vertex of a stencil can settle
- * after the vertex the stencil serves. */
+ * relative gain: a curved front can reach the far vertex of a stencil after the vertex
+ * the stencil serves. That takes a corner near a right angle or wider (STENCIL_WIDE);
+ * other stencils are not evaluated for settled vertices. */
 #define FMM_REOPEN_GAIN 1e-9
 
 static const geob_fmm_options fmm_defaults = {
@@ -416,7 +417,9 @@ void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_f
             continue;
         for (size_t i = st->trigger_start[v]; i < st->trigger_start[v + 1]; i++) {
             const mesh_trigger *t = &st->trigger[i];
-            if (fmm_is_settled(ws, t->other))
+            /* a settled w can only gain from a wide corner (see FMM_REOPEN_GAIN) */
+            if (fmm_is_settled(ws, t->other) &&
+                ((t->flags & STENCIL_WIDE) || !fmm_is_settled(ws, t->w)))
                 apply_stencil(mesh, ws, v, t, how->update, bound);
         }
     }

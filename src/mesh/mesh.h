@@ -97,7 +97,8 @@ enum {
     STENCIL_EDGE_A = 1u, /* C-a is an edge of the mesh */
     STENCIL_EDGE_B = 2u, /* C-b is an edge of the mesh (not a virtual vertex) */
     STENCIL_RIM_A = 4u,  /* C-a is a rim edge */
-    STENCIL_RIM_B = 8u   /* C-b is a rim edge */
+    STENCIL_RIM_B = 8u,  /* C-b is a rim edge */
+    STENCIL_WIDE = 32u   /* the corner at C exceeds 78 degrees (cosine below 0.2) */
 };
 
 /* One triangle update of a vertex C from two others a and b, in the chart of the edge

@@ -44,6 +44,10 @@ static mesh_stencil make_stencil(geob_id first, vec2 p, geob_id second, vec2 q, 
     double len = norm2(e);
     vec2 u = {e.x / len, e.y / len};
     vec2 c = {-p.x, -p.y}; /* C - first */
+    /* fronts curved enough to reach a or b after C need a corner near a right angle
+     * or wider; 78 degrees leaves margin for fronts one edge from their source */
+    if (dot2(p, q) < 0.2 * norm2(p) * norm2(q))
+        flags |= STENCIL_WIDE;
     return (mesh_stencil){.a = first, .b = second, .flags = flags,
                           .cx = dot2(c, u), .cy = -fabs(cross2(u, c)), .len = len,
                           .half_inv_len = 0.5 / len};
