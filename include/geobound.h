@@ -4,7 +4,8 @@
  * The whole public API, in pipeline order: core (versions, statuses, ids), mesh (input,
  * topology, checks, output), fmm (fast marching with rim-edge counts), sample (farthest
  * point sampling), dissim (the dissimilarity store), cmds (classical MDS), lsmds and
- * smacof (weighted least-squares MDS), form (the canonical form).
+ * smacof (weighted least-squares MDS), form (the canonical form), query (estimates
+ * with bounds).
  *
  * Conventions
  * - Every fallible function returns a geob_status; GEOB_OK is 0. On failure,
@@ -87,7 +88,8 @@ typedef enum geob_stage {
     GEOB_STAGE_DISSIM = 3,
     GEOB_STAGE_CMDS = 4,
     GEOB_STAGE_LSMDS = 5,
-    GEOB_STAGE_QUERY = 6
+    GEOB_STAGE_QUERY = 6,
+    GEOB_STAGE_VERTICES = 7 /* embedding every vertex in the form */
 } geob_stage;
 
 /** What a progress callback is told. */
@@ -316,6 +318,63 @@ GEOB_API geob_status geob_mesh_write_ply(const geob_mesh *mesh, const char *path
  */
 GEOB_API void geob_colormap(const double *values, size_t n, double lo, double hi, uint8_t *rgb);
 
+/** Options of geob_render_png(). */
+typedef struct geob_render_options {
+    size_t struct_size;        /**< set by geob_render_options_init(); leave alone */
+    int width, height;         /**< of each view in pixels, 16..4096; default 480 x 480 */
+    int n_views;               /**< views side by side, 1..6; default 3 */
+    int up_axis;               /**< 0, 1, 2 = x, y, z; -1 (default): automatic (see below) */
+    const uint8_t *background; /**< 3 bytes (red, green, blue), or NULL for white (default) */
+    const char *title;         /**< one line centred at the top; NULL or "" (default): none */
+    double bar_lo, bar_hi;     /**< values at the ends of the colour bar; default 0, 1 */
+    const char *bar_label;     /**< the bar's caption; NULL (default): no bar */
+    /* new fields are appended here, never inserted */
+} geob_render_options;
+
+GEOB_API void geob_render_options_init_sized(geob_render_options *options, size_t struct_size);
+#define geob_render_options_init(o) geob_render_options_init_sized((o), sizeof *(o))
+
+/**
+ * Render a mesh with per-vertex colours as a PNG picture of n_views views side by
+ * side, so that a field can be looked at without a mesh viewer.
+ *
+ * Each view is an orthographic projection, centred on the mesh as that view sees it,
+ * at one scale for all views (the largest at which every view fits, with a 5% margin);
+ * from one view to the next the camera turns about the up axis by 360 / n_views
+ * degrees. Faces are drawn with a depth buffer, supersampled 3 x 3 (2 x 2 for views
+ * of more pixels than 640 x 640, none beyond 2048 x 2048), their corner colours interpolated
+ * and shaded by a light at the camera on both sides of each face (Lambert, face
+ * normals: scans are not consistently oriented). Grey corners (128, 128, 128, what
+ * geob_colormap() gives unreachable vertices) are never blended with colours: a face
+ * with both is grey where its grey corners weigh more than half. Faces with a
+ * non-finite coordinate are left out. Automatic up axis: the bounding box's longest
+ * axis (ties: y, z, x), so that a bust or a body stands up. The first view looks along
+ * the shorter of the two other axes (a tie: the one after up in the order x, y, z, x),
+ * from its positive side, so that a flat scan is seen face on.
+ *
+ * Layout: the picture is n_views * width pixels wide and height tall, plus a band of
+ * 16 s rows on top with a title and one of 40 s rows at the bottom with a bar, where
+ * s = max(1, height / 240) is the text scale (2 by default). The bar shows
+ * geob_colormap() from bar_lo to bar_hi, both printed at its ends ("%.4g"), the
+ * caption above it. Text is drawn in a built-in 5 x 7 font, dark on a light
+ * background and light on a dark one; characters outside printable ASCII show as '?';
+ * text too wide for the picture is drawn smaller, then cut.
+ *
+ * The file is written beside `path` and renamed into place: on failure an old file
+ * there is intact. Memory: 3 bytes a pixel for the picture, and 7 bytes a sample for
+ * the view being drawn.
+ *
+ * @param[in] mesh     Any mesh, one kept with errors too; not modified.
+ * @param[in] rgb      n_verts by 3 colours (geob_colormap()'s, typically).
+ * @param[in] path     The PNG file to write (RGB, 8 bits a channel, not compressed).
+ * @param[in] options  NULL for defaults.
+ * @return GEOB_OK; GEOB_EINVAL for NULL arguments and bad options (named); GEOB_EMESH
+ *         for a mesh without a face to draw; GEOB_EIO; GEOB_ENOMEM.
+ * Thread safety: any number of calls at once, on one mesh too.
+ */
+GEOB_API geob_status geob_render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
+                                     const geob_render_options *options);
+
 /* ================================================================ fmm */
 
 /** How fast marching updates a vertex from a triangle whose other two are known. */
@@ -465,24 +524,35 @@ GEOB_API const double *geob_dissim_weight(const geob_dissim *dissim);
 
 /** How classical MDS finds its top eigenpairs. */
 typedef enum geob_cmds_method {
-    GEOB_CMDS_AUTO = 0,     /**< DSYEVR for small n, SUBSPACE for large (see docs) */
+    GEOB_CMDS_AUTO = 0,     /**< DSYEVR below n = 300, SUBSPACE from there (measured) */
     GEOB_CMDS_DSYEVR = 1,   /**< LAPACKE_dsyevr, range 'I': O(n^3) */
-    GEOB_CMDS_SUBSPACE = 2  /**< block subspace iteration with Rayleigh-Ritz: O(n^2 k) per step */
+    GEOB_CMDS_SUBSPACE = 2  /**< block subspace iteration with Rayleigh-Ritz: O(n^2 k) per step;
+                                 where it would not converge within about one DSYEVR's cost
+                                 (eigenvalue k close to the next ones), DSYEVR finishes */
 } geob_cmds_method;
 
 /**
  * Classical MDS: B = -1/2 J D2 J (D2 the squared dissimilarities, J the centring
  * matrix), its k largest eigenpairs, X = V Lambda^1/2 with negative eigenvalues
  * clamped to 0. Infinite dissimilarities (samples in different components) are
- * replaced by twice the largest finite one, which places components apart; least
- * squares MDS gives those pairs weight 0, so this only shapes its start.
+ * replaced by twice the largest finite one (1 if none is positive), which places
+ * components apart; least squares MDS gives those pairs weight 0, so this only shapes
+ * its start. The replaced matrix is not Euclidean: with k below the components' total
+ * dimension, the geometry within each component is not kept (least squares MDS
+ * restores it).
+ * Both methods give the same eigenvalues to about 1e-13 of the largest; eigenvector
+ * signs are fixed (the largest-magnitude entry positive), so X is reproducible.
  *
- * @param[in]  delta        n by n symmetric dissimilarities, leading dimension ld.
- * @param[in]  k            Dimension, 1..16 and < n.
- * @param[out] x            n by k coordinates, leading dimension k.
+ * @param[in]  delta        n by n dissimilarities, leading dimension ld: >= 0, inf
+ *                          allowed, a zero diagonal, symmetric up to 1e-12 relative
+ *                          (the upper triangle is used).
+ * @param[in]  k            Dimension, 1..16 and < n; n >= 2.
+ * @param[out] x            n by k coordinates, leading dimension k; written on success only.
  * @param[out] eigenvalues  k eigenvalues of B, descending, before clamping; or NULL.
- * @return GEOB_OK; GEOB_EINVAL (bad sizes, NaN or negative entries, naming the entry);
- *         GEOB_ENOMEM; GEOB_ELIMIT if n is too large for LAPACK's integers.
+ * @return GEOB_OK; GEOB_EINVAL (bad sizes or method, NaN, negative, asymmetric or
+ *         non-zero diagonal entries, naming the entry); GEOB_ENOMEM; GEOB_ELIMIT if n
+ *         is too large for LAPACK's integers.
+ * Thread safety: any number of calls at once; each uses OpenBLAS's threads.
  */
 GEOB_API geob_status geob_cmds(const double *delta, size_t n, size_t ld, int k,
                                geob_cmds_method method, double *x, double *eigenvalues);
@@ -499,26 +569,35 @@ typedef enum geob_solver {
 typedef enum geob_stress_kernel {
     GEOB_KERNEL_AUTO = 0,  /**< the faster one on this machine's benchmark: FUSED */
     GEOB_KERNEL_FUSED = 1, /**< one vectorised, threaded pass over the upper triangle */
-    GEOB_KERNEL_BLAS = 2   /**< C = w (1 - delta / d), gradient 2 (diag(C 1) X - C X) by BLAS */
+    GEOB_KERNEL_BLAS = 2   /**< C = w (1 - delta / d), gradient 2 (diag(C 1) X - C X) by BLAS;
+                                8 n^2 bytes more; the product uses OpenBLAS's threads */
 } geob_stress_kernel;
 
 /** Why a minimisation stopped. */
 typedef enum geob_stop_reason {
-    GEOB_STOP_REL_DECREASE = 0, /**< the stress fell by less than rel_tol */
-    GEOB_STOP_GRADIENT = 1,     /**< the gradient norm fell below grad_tol */
+    GEOB_STOP_REL_DECREASE = 0, /**< the stress fell by less than rel_tol (rel_tol > 0) */
+    GEOB_STOP_GRADIENT = 1,     /**< the gradient norm fell below grad_tol, or is exactly 0 */
     GEOB_STOP_MAX_ITER = 2,     /**< max_iter iterations */
-    GEOB_STOP_STALLED = 3       /**< no further decrease possible in floating point */
+    GEOB_STOP_STALLED = 3       /**< no further decrease possible in floating point: the
+                                     L-BFGS line search found none, or (rel_tol = 0) an
+                                     iteration did not lower the stress */
 } geob_stop_reason;
 
-/** Options of least-squares MDS. */
+/**
+ * Options of least-squares MDS. The rules are checked after every iteration t (the
+ * gradient rule also at the start), in this order: gradient, decrease, stalled,
+ * max_iter; the same rules and order for both solvers.
+ */
 typedef struct geob_stress_options {
     size_t struct_size;         /**< set by geob_stress_options_init(); leave alone */
     geob_solver solver;         /**< GEOB_SOLVER_LBFGS (default) */
     geob_stress_kernel kernel;  /**< GEOB_KERNEL_AUTO (default) */
-    double rel_tol;             /**< stop when (E_prev - E) / E_prev < rel_tol; default 1e-6 */
-    double grad_tol;            /**< stop when |grad E| < grad_tol sqrt(sum w delta^2); default 1e-7 */
+    double rel_tol;             /**< stop when (E_prev - E) / E_prev < rel_tol, E_prev the
+                                     stress one iteration before; >= 0; default 1e-6 */
+    double grad_tol;            /**< stop when |grad E| < grad_tol sqrt(sum w delta^2)
+                                     (Frobenius norm, pairs i < j); >= 0; default 1e-7 */
     int max_iter;               /**< iteration cap, 0 = none; default 1000 */
-    int n_threads;              /**< 0 = all (default) */
+    int n_threads;              /**< 0 = all (default); fewer are used for small n */
     geob_progress_fn progress;  /**< once per iteration, GEOB_STAGE_LSMDS; NULL = none */
     void *progress_user;
     /* new fields are appended here, never inserted */
@@ -530,11 +609,11 @@ GEOB_API void geob_stress_options_init_sized(geob_stress_options *options, size_
 /** What a minimisation did. */
 typedef struct geob_stress_report {
     size_t struct_size;       /**< set by geob_stress_report_init(); the library writes no further */
-    int iterations;
-    int evaluations;          /**< of the stress (with its gradient, for L-BFGS) */
+    int iterations;           /**< accepted L-BFGS steps, or Guttman transforms */
+    int evaluations;          /**< of the stress with its gradient, the start's included */
     double initial_stress;    /**< E at the start */
     double stress;            /**< E = sum_{i<j} w_ij (delta_ij - |x_i - x_j|)^2 at the end */
-    double normalized_stress; /**< E / sum_{i<j} w_ij delta_ij^2 */
+    double normalized_stress; /**< E / sum_{i<j} w_ij delta_ij^2 (0 if both are 0) */
     geob_stop_reason reason;
     double seconds;
     /* new fields are appended here, never inserted */
@@ -546,15 +625,25 @@ GEOB_API void geob_stress_report_init_sized(geob_stress_report *report, size_t s
 /**
  * Least-squares MDS: minimise E = sum_{i<j} w_ij (delta_ij - |x_i - x_j|)^2 over the
  * n by k coordinates x, from the coordinates given (classical MDS's, typically).
- * Pairs with w = 0 (and infinite delta, which must have w = 0) do not count.
+ * Pairs with w = 0 (and infinite delta, which must have w = 0) do not count. Where
+ * x_i = x_j the gradient takes delta_ij / d_ij as 0 (a subgradient).
+ * SMACOF on a disconnected weight graph (pairs with w > 0; mesh components) runs per
+ * connected block and keeps each block's centroid where the start put it; L-BFGS
+ * keeps it too (the stress does not see the blocks' relative placement).
  *
- * @param[in]     delta   n by n symmetric, leading dimension ld.
- * @param[in]     weight  n by n symmetric in [0, 1], leading dimension ld; NULL = all 1.
- * @param[in,out] x       n by k (leading dimension k): the start, then the result.
- * @param[out]    report  Or NULL.
+ * @param[in]     delta   n by n, leading dimension ld; >= 0 and finite where w > 0;
+ *                        symmetric up to 1e-12 relative (the upper triangle is used).
+ * @param[in]     weight  n by n in [0, 1], leading dimension ld, symmetric as delta;
+ *                        NULL = all 1.
+ * @param[in]     k       1..16; n >= 2.
+ * @param[in,out] x       n by k (leading dimension k): the start (finite), then the result.
+ * @param[out]    report  Or NULL; written on GEOB_OK and GEOB_ECANCELED.
  * @return GEOB_OK, also when max_iter ends it (see report->reason); GEOB_EINVAL (bad
- *         sizes or options, NaN entries, infinite delta with non-zero weight: named);
- *         GEOB_ENOMEM; GEOB_ECANCELED (x holds the last iterate).
+ *         sizes or options, NaN, negative or asymmetric entries, infinite delta with
+ *         non-zero weight: named; SMACOF: weights too small to invert V); GEOB_ENOMEM
+ *         (x untouched); GEOB_ELIMIT if n k exceeds BLAS's and libLBFGS's int;
+ *         GEOB_ECANCELED (x holds the last iterate, the report says which).
+ * Thread safety: any number of calls at once, each on its own n_threads.
  */
 GEOB_API geob_status geob_lsmds(const double *delta, const double *weight, size_t n, size_t ld,
                                 int k, const geob_stress_options *options, double *x,
@@ -563,6 +652,9 @@ GEOB_API geob_status geob_lsmds(const double *delta, const double *weight, size_
 /**
  * The weighted stress E at x and, if grad is not NULL, its gradient (n by k), in one
  * pass over the pairs. For tests and benchmarks; geob_lsmds() calls the same kernel.
+ * Inputs are checked as by geob_lsmds() (a pass over them, and a workspace, per call).
+ * n_threads: 0 = all. The same inputs and n_threads give the same result bit for bit.
+ * @return GEOB_OK; GEOB_EINVAL (named); GEOB_ENOMEM; GEOB_ELIMIT.
  */
 GEOB_API geob_status geob_stress(const double *delta, const double *weight, size_t n, size_t ld,
                                  int k, const double *x, geob_stress_kernel kernel, int n_threads,
@@ -642,6 +734,119 @@ GEOB_API const double *geob_form_coords(const geob_form *form);
 GEOB_API void geob_form_options_used(const geob_form *form, geob_form_options *options);
 /** The least-squares MDS report of the build. */
 GEOB_API void geob_form_report(const geob_form *form, geob_stress_report *report);
+
+/**
+ * Whether `mesh` is the mesh the form was built from: the same vertices, bit for bit,
+ * and the same faces.
+ * @return GEOB_OK; GEOB_EMISMATCH saying the first difference.
+ */
+GEOB_API geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh *mesh);
+
+/* ================================================================ query */
+
+/**
+ * How a query bounds the true geodesic (on the complete surface the scan came from).
+ * Both modes share the upper bound: the length of a path traced on the mesh down the
+ * fast-marching field, a path on the scan and so on the complete surface; infinite
+ * across components.
+ */
+typedef enum geob_bounds {
+    /**
+     * Lower bound L* = max(|p_i - p_j|, min(delta_ij, R_ij) / (1 + fmm_slack)), where
+     * delta_ij is the smaller of fast marching's value and the traced path, and R_ij the
+     * rim term: min over rim edges e, f of lb_e(i) + segdist(e, f) + lb_f(j), with
+     * lb_e(i) = max(0, (delta(i,u) + delta(i,v) - |uv|) / 2) for e = (u, v). A path
+     * of the complete surface that leaves the scan does so through some rim edges e
+     * and f, so it is at least R_ij long; one that does not is at least delta_ij. The
+     * estimate is clamped into the interval; "exact" is certified: delta_ij <= R_ij.
+     * Holds when fast marching's distances exceed the exact ones by at most fmm_slack
+     * (relative); docs/bounds.md says how often that was measured to fail.
+     */
+    GEOB_BOUNDS_TIGHT = 0,
+    /**
+     * The paper's: lower = |p_i - p_j| (always valid), estimate = the canonical form's
+     * distance; "exact" by the paper's rule m_h = 0, a heuristic: then estimate =
+     * delta_ij, the interval unchanged.
+     */
+    GEOB_BOUNDS_PAPER = 1
+} geob_bounds;
+
+/** Options of queries. */
+typedef struct geob_query_options {
+    size_t struct_size;        /**< set by geob_query_options_init(); leave alone */
+    geob_bounds bounds;        /**< GEOB_BOUNDS_TIGHT (default) or GEOB_BOUNDS_PAPER */
+    double fmm_slack;          /**< tight mode: allowance for fast marching's excess; default 0.02 */
+    int n_threads;             /**< batch calls: 0 = all (default) */
+    geob_progress_fn progress; /**< batch calls, GEOB_STAGE_QUERY; NULL = none */
+    void *progress_user;
+    /* new fields are appended here, never inserted */
+} geob_query_options;
+
+GEOB_API void geob_query_options_init_sized(geob_query_options *options, size_t struct_size);
+#define geob_query_options_init(o) geob_query_options_init_sized((o), sizeof *(o))
+
+/** The answer for a pair of vertices. */
+typedef struct geob_answer {
+    geob_id i, j;
+    double estimate;       /**< d: the canonical form's distance (tight: clamped into the bounds) */
+    double lower, upper;   /**< the interval; upper = INFINITY across components */
+    double error_bound;    /**< e = max(|d - lower|, |upper - d|) / d; INFINITY with upper */
+    double holed_geodesic; /**< geodesic on the mesh: the traced path's length (= upper) */
+    double fmm_distance;   /**< fast marching's value of the same geodesic */
+    uint32_t n_edges;      /**< m: edges of the fast-marching path */
+    uint32_t n_rim;        /**< m_h: of those, along rim edges */
+    int exact;             /**< 1: the mesh's geodesic is the answer (see geob_bounds) */
+} geob_answer;
+
+/** Scratch of queries on one form; one per thread. */
+typedef struct geob_query_workspace geob_query_workspace;
+
+GEOB_API geob_status geob_query_workspace_create(const geob_form *form, geob_query_workspace **ws);
+GEOB_API void geob_query_workspace_free(geob_query_workspace *ws);
+
+/**
+ * Estimate and bounds for one pair: fast marching from i and from j, the insertion of
+ * both into the form (samples keep their coordinates), the traced upper bound and, in
+ * tight mode, the rim term.
+ *
+ * @param[in]     form     A built or loaded form; not modified.
+ * @param[in]     i, j     Vertex ids of the form's mesh.
+ * @param[in]     options  NULL for defaults; n_threads and progress unused.
+ * @param[in,out] ws       From geob_query_workspace_create(form); NULL makes one for
+ *                         this call (slower: it allocates).
+ * @param[out]    answer   The answer (untouched on failure).
+ * @return GEOB_OK; GEOB_EINVAL (an id out of range, bad options); GEOB_EMISMATCH (ws
+ *         made for another form); GEOB_ENOMEM.
+ * Thread safety: any number of threads on one form, each with its own ws.
+ */
+GEOB_API geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
+                                     const geob_query_options *options,
+                                     geob_query_workspace *ws, geob_answer *answer);
+
+/**
+ * Many pairs at once, on all threads: each distinct vertex is marched and inserted
+ * once, whatever the number of pairs it is in.
+ *
+ * @param[in]  pairs    n_pairs by 2 vertex ids.
+ * @param[out] answers  n_pairs answers, in the order of the pairs.
+ * @return as geob_query_pair(), naming the pair at fault; GEOB_ECANCELED.
+ */
+GEOB_API geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t n_pairs,
+                                      const geob_query_options *options, geob_answer *answers);
+
+/**
+ * Estimate and bounds from one vertex to every vertex (the distance field of the
+ * paper's Figure 8). Targets use the coordinates every vertex got when the form was
+ * built (against its nearest samples); the rim term of the tight bound uses a relaxed
+ * form, min over rim vertices u of K(u) + delta(u, j), from one more march, and the
+ * upper bound reuses traced paths (both still bounds).
+ *
+ * @param[out] estimate, lower, upper  n_verts values each (any may be NULL).
+ * @return as geob_query_pair().
+ */
+GEOB_API geob_status geob_query_field(const geob_form *form, geob_id source,
+                                      const geob_query_options *options, double *estimate,
+                                      double *lower, double *upper);
 
 #ifdef __cplusplus
 }

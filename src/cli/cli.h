@@ -16,6 +16,9 @@ enum { CLI_OK = 0, CLI_FAILED = 1, CLI_USAGE = 2 };
 int cmd_info(int argc, char **argv);
 int cmd_distance(int argc, char **argv);
 int cmd_build(int argc, char **argv);
+int cmd_pairs(int argc, char **argv);
+int cmd_query(int argc, char **argv);
+int cmd_field(int argc, char **argv);
 
 /* "geobound: <what>: <library message>" on stderr; returns CLI_FAILED. */
 int cli_fail_status(geob_status st, const char *what);

@@ -44,6 +44,7 @@ static const char *stage_name(geob_stage s)
     case GEOB_STAGE_CMDS: return "classical MDS";
     case GEOB_STAGE_LSMDS: return "least squares";
     case GEOB_STAGE_QUERY: return "queries";
+    case GEOB_STAGE_VERTICES: return "vertices";
     }
     return "working";
 }
@@ -100,6 +101,11 @@ int cmd_build(int argc, char **argv)
             if (!cli_parse_int(argv[++a], 0, 100000000L, "build: --max-iter", &v))
                 return CLI_USAGE;
             fo.max_iter = (int)v;
+        } else if (strcmp(arg, "--rel-tol") == 0 && has_value) {
+            char *end;
+            fo.rel_tol = strtod(argv[++a], &end);
+            if (*end || !(fo.rel_tol >= 0))
+                return cli_error(CLI_USAGE, "build: --rel-tol %s: a number >= 0", argv[a]);
         } else if (strcmp(arg, "--solver") == 0 && has_value) {
             const char *s = argv[++a];
             if (strcmp(s, "lbfgs") == 0)

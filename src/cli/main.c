@@ -34,6 +34,13 @@ static void usage(FILE *f)
             "      the canonical form: farthest point samples embedded in R^K by weighted\n"
             "      least-squares MDS (defaults: 500 samples, K = 3, L-BFGS)\n"
 
+            "  geobound pairs FORM --pairs PAIRS.tsv -o ANSWERS.tsv [--bounds tight|paper]\n"
+            "                 [--mesh MESH] [--threads T] [--slack S]\n"
+            "      estimates with bounds for the pairs `i j` of PAIRS (tab separated)\n"
+            "  geobound query FORM I J [--bounds tight|paper] [--slack S]\n"
+            "      one pair, for a person to read\n"
+            "  geobound field FORM --source V -o FIELD.ply [--png FIELD.png] [--bounds ...]\n"
+            "      estimate and bounds from V to every vertex, as PLY scalars and colours\n"
             "\n"
             "MESH is a PLY, OFF or OBJ file. Exit status: 0 success, 1 failure, 2 usage.\n",
             geob_version_string());
@@ -60,6 +67,12 @@ int main(int argc, char **argv)
         return cmd_distance(argc - 1, argv + 1);
     if (strcmp(cmd, "build") == 0)
         return cmd_build(argc - 1, argv + 1);
+    if (strcmp(cmd, "pairs") == 0)
+        return cmd_pairs(argc - 1, argv + 1);
+    if (strcmp(cmd, "query") == 0)
+        return cmd_query(argc - 1, argv + 1);
+    if (strcmp(cmd, "field") == 0)
+        return cmd_field(argc - 1, argv + 1);
     fprintf(stderr, "geobound: unknown command '%s'\n\n", cmd);
     usage(stderr);
     return CLI_USAGE;

@@ -369,10 +369,30 @@ static void apply_stencil(const geob_mesh *mesh, geob_fmm_workspace *ws, geob_id
 
 /* ---- the march ------------------------------------------------------------------- */
 
+static void march_from_seeds(const geob_mesh *mesh, const fmm_march *how, geob_fmm_workspace *ws);
+
 void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_fmm_workspace *ws)
 {
     begin_run(ws);
     lower_to(ws, source, &(candidate){.dist = 0.0, .pseudo = source, .sigma = 0.0});
+    march_from_seeds(mesh, how, ws);
+}
+
+void fmm_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const double *values,
+                    size_t n_seeds, const fmm_march *how, geob_fmm_workspace *ws)
+{
+    begin_run(ws);
+    for (size_t i = 0; i < n_seeds; i++) {
+        candidate c = {.dist = values[i], .pseudo = seeds[i], .sigma = values[i]};
+        if (improves(ws, seeds[i], &c))
+            lower_to(ws, seeds[i], &c);
+    }
+    march_from_seeds(mesh, how, ws);
+}
+
+/* The march proper, from whatever the heap holds. */
+static void march_from_seeds(const geob_mesh *mesh, const fmm_march *how, geob_fmm_workspace *ws)
+{
     size_t targets_left = how->n_targets;
     const mesh_stencils *st = how->stencils;
     const double *bound = how->bound;
@@ -504,6 +524,15 @@ geob_status geob_fmm_distance_many(const geob_mesh *mesh, const geob_id *sources
                                    const geob_fmm_options *options, double *dist, size_t ld_dist,
                                    double *weight, size_t ld_weight)
 {
+    return fmm_many(mesh, sources, n_sources, targets, n_targets, options, dist, ld_dist, weight,
+                    ld_weight, NULL, NULL);
+}
+
+geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sources,
+                     const geob_id *targets, size_t n_targets, const geob_fmm_options *options,
+                     double *dist, size_t ld_dist, double *weight, size_t ld_weight,
+                     fmm_row_fn row_done, void *row_user)
+{
     geob_status st = GEOB_OK;
     geob_fmm_options o;
     geob_fmm_workspace **ws = NULL;
@@ -579,6 +608,8 @@ geob_status geob_fmm_distance_many(const geob_mesh *mesh, const geob_id *sources
             fmm_run(mesh, sources[r], &how, mine);
             fill_row(mine, targets, n_targets, dist + r * ld_dist,
                      weight ? weight + r * ld_weight : NULL);
+            if (row_done)
+                row_done(row_user, r, mine);
             size_t done_now;
 #pragma omp atomic capture
             done_now = ++n_done;

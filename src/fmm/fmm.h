@@ -56,6 +56,11 @@ typedef struct fmm_march {
  * fmm_settled_dist() etc. read their values. No allocation. */
 void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_fmm_workspace *ws);
 
+/* One march from many seeds, seed k starting at values[k] (>= 0) as its own
+ * pseudo-source: the distance field min_k values[k] + d(seeds[k], .). No allocation. */
+void fmm_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const double *values,
+                    size_t n_seeds, const fmm_march *how, geob_fmm_workspace *ws);
+
 static inline bool fmm_is_settled(const geob_fmm_workspace *ws, geob_id v)
 {
     const fmm_node *n = &ws->node[v];
@@ -74,6 +79,16 @@ static inline bool fmm_reached(const geob_fmm_workspace *ws, geob_id v)
  * acute-only stencils into ws on first use. */
 geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o,
                           geob_fmm_workspace *ws, fmm_march *how);
+
+/* Called on the worker thread that marched from sources[row], while its workspace
+ * still holds the march: the caller synchronises what it shares. */
+typedef void (*fmm_row_fn)(void *user, size_t row, const geob_fmm_workspace *ws);
+
+/* geob_fmm_distance_many() with a hook after each row (or NULL). */
+geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sources,
+                     const geob_id *targets, size_t n_targets, const geob_fmm_options *options,
+                     double *dist, size_t ld_dist, double *weight, size_t ld_weight,
+                     fmm_row_fn row_done, void *row_user);
 
 /* Validated copy of the caller's options. */
 geob_status fmm_take_options(const geob_fmm_options *user, geob_fmm_options *o);

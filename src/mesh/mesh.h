@@ -204,6 +204,29 @@ void mesh_face_label(char *buf, size_t size, const mesh_locations *where, size_t
 geob_status mesh_topology_build(geob_mesh *mesh, const mesh_locations *where,
                                 bool allow_nonmanifold);
 
+/* The rim edges and the Euclidean distances between every two of them, for the rim
+ * lower bound of queries. */
+typedef struct mesh_rim_table {
+    size_t n;        /* rim edges */
+    geob_id *ends;   /* n by 2 vertices */
+    double *len;     /* n lengths */
+    float *gap;      /* n by n distances rounded down, or NULL when too large to store */
+} mesh_rim_table;
+
+geob_status mesh_rim_table_build(const geob_mesh *mesh, mesh_rim_table *table);
+/* Distance between rim edges e and f (from the table, or computed): never above the
+ * true distance. */
+double mesh_rim_gap(const geob_mesh *mesh, const mesh_rim_table *table, size_t e, size_t f);
+void mesh_rim_table_release(mesh_rim_table *table);
+
+/* lb_e for every rim edge from one march's distances (INFINITY if unreachable). */
+void mesh_rim_lower(const mesh_rim_table *table, const double *dist, double *lb);
+/* reach(f) = min_e lb(e) + segdist(e, f); order: table->n scratch. */
+void mesh_rim_reach(const geob_mesh *mesh, const mesh_rim_table *table, const double *lb,
+                    uint32_t *order, double *reach);
+/* The rim term min_f reach_i(f) + lb_j(f). */
+double mesh_rim_term(const mesh_rim_table *table, const double *reach_i, const double *lb_j);
+
 /* A copy of a mesh without errors (ids kept, topology rebuilt). */
 geob_status mesh_copy(const geob_mesh *src, geob_mesh **out);
 

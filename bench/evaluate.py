@@ -1,0 +1,242 @@
+#!/usr/bin/python3
+"""evaluate: geobound on the evaluation cases, scored against the true geodesics.
+
+  bench/evaluate.py [--geobound build/geobound] [--cases ../shared/eval/cases]
+                    [--samples 1000] [--dims 3,4] [--out docs/evaluation.md] [--work DIR]
+
+For every case folder (incomplete.ply, pairs.tsv, pairs_all.tsv) and every dimension:
+builds the canonical form of the incomplete mesh with `geobound build`, answers all
+pairs of pairs.tsv and pairs_all.tsv in both bound modes with `geobound pairs`, runs
+the case's scorer (score.py, next to the cases folder) and collects its JSON summary.
+Writes a Markdown report: coverage per set, the paper's Table 1 percentages, the true
+relative error of the estimate against the two naive answers (the incomplete mesh's
+geodesic and the straight segment), and the fast-marching error behind each miss.
+Only the incomplete mesh is read by geobound; the truth is read by the scorer.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+SETS = ["hole", "hole_b>=20", "detour>=5%", "all_sample"]
+
+
+def run(cmd):
+    t0 = time.time()
+    r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if r.returncode != 0:
+        sys.exit("evaluate: %s failed (%d):\n%s%s" % (" ".join(cmd), r.returncode, r.stdout, r.stderr))
+    return time.time() - t0, r.stdout + r.stderr
+
+
+def read_tsv(path):
+    with open(path) as f:
+        head = f.readline().split()
+        rows = [line.rstrip("\n").split("\t") for line in f if line.strip()]
+    return head, rows
+
+
+def pairs_file(case, work):
+    """i j of pairs.tsv then pairs_all.tsv, each pair once."""
+    out = os.path.join(work, os.path.basename(case) + "_pairs.tsv")
+    seen = set()
+    with open(out, "w") as f:
+        f.write("i\tj\n")
+        for name in ("pairs.tsv", "pairs_all.tsv"):
+            path = os.path.join(case, name)
+            if not os.path.exists(path):
+                continue
+            _, rows = read_tsv(path)
+            for r in rows:
+                key = (min(int(r[0]), int(r[1])), max(int(r[0]), int(r[1])))
+                if key not in seen:
+                    seen.add(key)
+                    f.write("%s\t%s\n" % (r[0], r[1]))
+    return out, len(seen)
+
+
+def misses(case, answers):
+    """Pairs of the case whose truth falls outside [lower, upper], with the relative
+    fast-marching error of their incomplete-mesh geodesic (fmm = the answer's
+    holed_geodesic is a traced path; the case's holed_dist is exact)."""
+    ans = {}
+    head, rows = read_tsv(answers)
+    col = {h: k for k, h in enumerate(head)}
+    for r in rows:
+        i, j = int(r[0]), int(r[1])
+        ans[(min(i, j), max(i, j))] = r
+    out = []
+    for name in ("pairs.tsv", "pairs_all.tsv"):
+        h, rows = read_tsv(os.path.join(case, name))
+        c = {x: k for k, x in enumerate(h)}
+        for r in rows:
+            i, j = int(r[c["i"]]), int(r[c["j"]])
+            a = ans.get((min(i, j), max(i, j)))
+            if a is None:
+                continue
+            true = float(r[c["true_dist"]])
+            lo, up = float(a[col["lower"]]), float(a[col["upper"]])
+            if not (lo <= true * (1 + 1e-6) and true <= up * (1 + 1e-6)):
+                holed = float(r[c["holed_dist"]])
+                out.append({"i": i, "j": j, "true": true, "lower": lo, "upper": up,
+                            "holed_exact": holed, "traced": float(a[col["holed_geodesic"]]),
+                            "side": "lower" if lo > true else "upper"})
+    return out
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = os.path.dirname(here)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--geobound", default=os.path.join(root, "build", "geobound"))
+    ap.add_argument("--cases", default=os.path.join(root, "..", "shared", "eval", "cases"))
+    ap.add_argument("--samples", type=int, default=1000)
+    ap.add_argument("--dims", default="3,4")
+    ap.add_argument("--out", default=os.path.join(root, "docs", "evaluation.md"))
+    ap.add_argument("--work", default=os.path.join(root, "build", "evaluation"))
+    args = ap.parse_args()
+    scorer = os.path.join(os.path.dirname(os.path.normpath(args.cases)), "score.py")
+    if not os.path.isdir(args.cases) or not os.path.exists(scorer):
+        sys.exit("evaluate: no cases at %s (or no scorer at %s)" % (args.cases, scorer))
+    os.makedirs(args.work, exist_ok=True)
+    dims = [int(d) for d in args.dims.split(",")]
+    cases = sorted(d for d in os.listdir(args.cases) if os.path.isdir(os.path.join(args.cases, d)))
+    results = {}
+    for name in cases:
+        case = os.path.join(args.cases, name)
+        pairs, n_pairs = pairs_file(case, args.work)
+        for dim in dims:
+            form = os.path.join(args.work, "%s_k%d.form" % (name, dim))
+            t_build, _ = run([args.geobound, "build", os.path.join(case, "incomplete.ply"), "-o", form,
+                              "--samples", str(args.samples), "--dim", str(dim)])
+            for mode in ("paper", "tight"):
+                answers = os.path.join(args.work, "%s_k%d_%s.tsv" % (name, dim, mode))
+                t_query, _ = run([args.geobound, "pairs", form, "--pairs", pairs, "-o", answers,
+                                  "--bounds", mode])
+                summary = os.path.join(args.work, "%s_k%d_%s.json" % (name, dim, mode))
+                run(["/usr/bin/python3", scorer, case, answers, "--quiet", "--json", summary])
+                with open(summary) as f:
+                    results[(name, dim, mode)] = {"score": json.load(f), "build_s": t_build,
+                                                  "query_s": t_query, "n_pairs": n_pairs,
+                                                  "misses": misses(case, answers)}
+                print("%s k=%d %s: built in %.1f s, %d pairs in %.1f s" % (name, dim, mode, t_build,
+                                                                             n_pairs, t_query))
+    write_report(args, cases, dims, results)
+
+
+def pct(x):
+    return "%.2f" % (100 * x)
+
+
+def write_report(args, cases, dims, results):
+    L = []
+    L.append("# Evaluation on the cases of ../shared/eval")
+    L.append("")
+    L.append("Made by `bench/evaluate.py --samples %d --dims %s`: for each case, the canonical form of the"
+             " incomplete mesh (%d farthest point samples, L-BFGS), every pair of pairs.tsv and"
+             " pairs_all.tsv answered in both bound modes, scored by the case's score.py against the"
+             " true geodesic on the complete mesh. Sets: `hole` = pairs whose incomplete-mesh geodesic"
+             " goes around a hole; `hole_b>=20` = those with at least 20 rim edges on the path (the"
+             " paper's test set); `detour>=5%%` = those whose incomplete-mesh geodesic is at least 5 %%"
+             " too long; `all_sample` = a random sample of all pairs." % (args.samples, args.dims, args.samples))
+    L.append("")
+    L.append("## Which mode to use")
+    L.append("")
+    L.append("Use **tight** (the default). Both modes share the upper bound, the length of a path traced"
+             " on the scan (certified); tight's lower bound takes the paths that may leave the scan through"
+             " its holes into account, so its intervals are narrower, its estimate is clamped into them,"
+             " and its \"exact\" flag is certified rather than guessed. Paper mode is kept to reproduce"
+             " the paper's method and figures.")
+    L.append("")
+    for dim in dims:
+        L.append("## R^%d" % dim)
+        L.append("")
+        L.append("### Coverage: the truth inside [lower, upper] (relative tolerance 1e-6)")
+        L.append("")
+        L.append("| case | mode | " + " | ".join(SETS) + " |")
+        L.append("|---|---|" + "---|" * len(SETS))
+        for name in cases:
+            for mode in ("paper", "tight"):
+                r = results.get((name, dim, mode))
+                if not r:
+                    continue
+                sets = r["score"]["sets"]
+                cells = []
+                for s in SETS:
+                    v = sets.get(s, {})
+                    cells.append("%s %% (%d pairs)" % (pct(v["coverage_tol"]), v["answered"]) if "coverage_tol" in v else "-")
+                L.append("| %s | %s | %s |" % (name, mode, " | ".join(cells)))
+        L.append("")
+        L.append("### The paper's Table 1: share of pairs with error bound e under 0.25 / 0.5 / 0.75 / 1 (%)")
+        L.append("")
+        L.append("| case | set | mode | < 0.25 | < 0.5 | < 0.75 | < 1 |")
+        L.append("|---|---|---|---|---|---|---|")
+        for name in cases:
+            for s in ("hole", "hole_b>=20", "detour>=5%"):
+                for mode in ("paper", "tight"):
+                    r = results.get((name, dim, mode))
+                    if not r or s not in r["score"]["sets"] or "table1_answer_bounds" not in r["score"]["sets"][s]:
+                        continue
+                    t = r["score"]["sets"][s]["table1_answer_bounds"]
+                    L.append("| %s | %s | %s | %.2f | %.2f | %.2f | %.2f |" % (
+                        name, s, mode, t["0.25"], t["0.5"], t["0.75"], t["1.0"]))
+        L.append("")
+        L.append("### True relative error |d - true| / true, median (p90)")
+        L.append("")
+        L.append("| case | set | tight estimate | paper estimate | incomplete-mesh geodesic | straight segment | tight / better naive |")
+        L.append("|---|---|---|---|---|---|---|")
+        for name in cases:
+            for s in ("hole", "detour>=5%", "all_sample"):
+                rt, rp = results.get((name, dim, "tight")), results.get((name, dim, "paper"))
+                if not rt or not rp or s not in rt["score"]["sets"]:
+                    continue
+                et = rt["score"]["sets"][s]["true_rel_error"]
+                ep = rp["score"]["sets"][s]["true_rel_error"]
+                f = lambda x: "%.4f (%.4f)" % (x["median"], x["p90"])
+                better = min(et["holed_dist"]["median"], et["euclid"]["median"])
+                ratio = et["estimate"]["median"] / better if better > 0 else float("nan")
+                L.append("| %s | %s | %s | %s | %s | %s | %.2f |" % (
+                    name, s, f(et["estimate"]), f(ep["estimate"]), f(et["holed_dist"]), f(et["euclid"]), ratio))
+        L.append("")
+        L.append("### Misses")
+        L.append("")
+        any_miss = False
+        for name in cases:
+            for mode in ("paper", "tight"):
+                r = results.get((name, dim, mode))
+                if not r or not r["misses"]:
+                    continue
+                any_miss = True
+                m = r["misses"]
+                lows = [x for x in m if x["side"] == "lower"]
+                ups = [x for x in m if x["side"] == "upper"]
+                L.append("- %s, %s: %d pairs (%d with the lower bound above the truth, %d with the upper"
+                         " below it)." % (name, mode, len(m), len(lows), len(ups)))
+                for x in m[:5]:
+                    L.append("  - %d-%d: true %.6g, interval [%.6g, %.6g]; exact incomplete-mesh geodesic"
+                             " %.6g, traced %.6g (%+.3f %%)" % (x["i"], x["j"], x["true"], x["lower"], x["upper"],
+                                                             x["holed_exact"], x["traced"],
+                                                             100 * (x["traced"] / x["holed_exact"] - 1)))
+        if not any_miss:
+            L.append("None: every true geodesic lies in its interval, in both modes, for every case.")
+        L.append("")
+    L.append("## Time")
+    L.append("")
+    L.append("| case | k | form build (s) | pairs | answering, paper (s) | answering, tight (s) |")
+    L.append("|---|---|---|---|---|---|")
+    for name in cases:
+        for dim in dims:
+            rp, rt = results.get((name, dim, "paper")), results.get((name, dim, "tight"))
+            if rp and rt:
+                L.append("| %s | %d | %.1f | %d | %.1f | %.1f |" % (name, dim, rp["build_s"], rp["n_pairs"],
+                                                                   rp["query_s"], rt["query_s"]))
+    L.append("")
+    with open(args.out, "w") as f:
+        f.write("\n".join(L) + "\n")
+    print("wrote", args.out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,155 @@
+/*
+ * geobound field FORM --source V -o FIELD.ply [--png FIELD.png] [--bounds tight|paper]
+ *                [--slack S] [--threads T]
+ * The estimate and bounds from one vertex to every vertex (the paper's Figure 8). The
+ * PLY carries the scalars estimate, lower, upper and error_bound (relative) per vertex,
+ * and the estimate as colour; the PNG, rendered by geobound, shows the estimate from a
+ * few viewpoints with a colour bar.
+ */
+#include "cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+int cmd_field(int argc, char **argv)
+{
+    const char *form_path = NULL, *ply_path = NULL, *png_path = NULL, *source_text = NULL;
+    geob_query_options qo;
+    geob_query_options_init(&qo);
+    for (int a = 1; a < argc; a++) {
+        const char *arg = argv[a];
+        bool has_value = a + 1 < argc;
+        if (strcmp(arg, "--source") == 0 && has_value)
+            source_text = argv[++a];
+        else if (strcmp(arg, "-o") == 0 && has_value)
+            ply_path = argv[++a];
+        else if (strcmp(arg, "--png") == 0 && has_value)
+            png_path = argv[++a];
+        else if (strcmp(arg, "--bounds") == 0 && has_value) {
+            const char *v = argv[++a];
+            if (strcmp(v, "tight") == 0)
+                qo.bounds = GEOB_BOUNDS_TIGHT;
+            else if (strcmp(v, "paper") == 0)
+                qo.bounds = GEOB_BOUNDS_PAPER;
+            else
+                return cli_error(CLI_USAGE, "field: --bounds %s: use tight or paper", v);
+        } else if (strcmp(arg, "--slack") == 0 && has_value) {
+            char *end;
+            errno = 0;
+            qo.fmm_slack = strtod(argv[++a], &end);
+            if (errno || *end || !(qo.fmm_slack >= 0 && qo.fmm_slack < 1))
+                return cli_error(CLI_USAGE, "field: --slack %s: a number in [0, 1)", argv[a]);
+        } else if (strcmp(arg, "--threads") == 0 && has_value) {
+            long t;
+            if (!cli_parse_int(argv[++a], 0, 4096, "field: --threads", &t))
+                return CLI_USAGE;
+            qo.n_threads = (int)t;
+        } else if (arg[0] == '-' && arg[1])
+            return cli_error(CLI_USAGE, "field: unknown option '%s'%s", arg,
+                             has_value ? "" : " (or its value is missing)");
+        else if (!form_path)
+            form_path = arg;
+        else
+            return cli_error(CLI_USAGE, "field: one form at a time ('%s' and '%s')", form_path, arg);
+    }
+    if (!form_path || !source_text || (!ply_path && !png_path))
+        return cli_error(CLI_USAGE, "usage: geobound field FORM --source V -o FIELD.ply "
+                         "[--png FIELD.png] [--bounds tight|paper] [--slack S]");
+
+    int code = CLI_FAILED;
+    geob_form *form = NULL;
+    double *est = NULL, *lo = NULL, *hi = NULL, *err = NULL;
+    uint8_t *rgb = NULL;
+    geob_status st = geob_form_load(form_path, &form);
+    if (st) {
+        code = cli_fail_status(st, "field");
+        goto done;
+    }
+    const geob_mesh *mesh = geob_form_mesh(form);
+    size_t n = geob_mesh_n_verts(mesh);
+    geob_id source;
+    if (!cli_parse_id(source_text, n, "field: --source", &source)) {
+        code = CLI_USAGE;
+        goto done;
+    }
+    est = malloc((n + 1) * sizeof *est);
+    lo = malloc((n + 1) * sizeof *lo);
+    hi = malloc((n + 1) * sizeof *hi);
+    err = malloc((n + 1) * sizeof *err);
+    rgb = malloc(3 * (n + 1));
+    if (!est || !lo || !hi || !err || !rgb) {
+        cli_error(CLI_FAILED, "field: out of memory for %zu vertices", n);
+        goto done;
+    }
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    if ((st = geob_query_field(form, source, &qo, est, lo, hi))) {
+        code = cli_fail_status(st, "field");
+        goto done;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double far = 0, worst = 0;
+    size_t bounded = 0;
+    for (size_t v = 0; v < n; v++) {
+        err[v] = est[v] > 0 && isfinite(hi[v]) ? fmax(est[v] - lo[v], hi[v] - est[v]) / est[v]
+                 : v == source ? 0.0 : INFINITY;
+        if (isfinite(est[v]) && isfinite(hi[v]))
+            far = fmax(far, est[v]);
+        if (isfinite(err[v])) {
+            worst = fmax(worst, err[v]);
+            bounded++;
+        }
+    }
+    printf("%s: field from vertex %u to %zu vertices in %.3f s (%s bounds); farthest estimate "
+           "%.6g, largest relative error bound %.3g\n", form_path, source, n,
+           (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec),
+           qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper", far, worst);
+    for (size_t v = 0; v < n; v++) {
+        double shown = isfinite(hi[v]) ? est[v] : INFINITY; /* grey: other components */
+        geob_colormap(&shown, 1, 0.0, far, rgb + 3 * v);
+    }
+    if (ply_path) {
+        const char *names[] = {"estimate", "lower", "upper", "error_bound"};
+        const double *values[] = {est, lo, hi, err};
+        geob_ply_options po;
+        geob_ply_options_init(&po);
+        po.n_scalars = 4;
+        po.scalar_names = names;
+        po.scalars = values;
+        po.rgb = rgb;
+        po.comment = "geobound field: estimate, lower, upper (inf across components), "
+                     "error_bound (relative)";
+        if ((st = geob_mesh_write_ply(mesh, ply_path, &po))) {
+            code = cli_fail_status(st, "field");
+            goto done;
+        }
+        printf("  wrote %s\n", ply_path);
+    }
+    if (png_path) {
+        char title[160];
+        snprintf(title, sizeof title, "geodesic estimate from vertex %u", source);
+        geob_render_options ro;
+        geob_render_options_init(&ro);
+        ro.title = title;
+        ro.bar_lo = 0.0;
+        ro.bar_hi = far;
+        ro.bar_label = "estimate";
+        if ((st = geob_render_png(mesh, rgb, png_path, &ro))) {
+            code = cli_fail_status(st, "field");
+            goto done;
+        }
+        printf("  wrote %s\n", png_path);
+    }
+    code = CLI_OK;
+done:
+    free(est);
+    free(lo);
+    free(hi);
+    free(err);
+    free(rgb);
+    geob_form_free(form);
+    return code;
+}

@@ -1,0 +1,40 @@
+/*
+ * The dissimilarity store's insides, and the nearest samples of every vertex that the
+ * same marches give, for embedding all vertices of a form. Private to the library.
+ */
+#ifndef GEOB_DISSIM_H
+#define GEOB_DISSIM_H
+
+#include "fmm/fmm.h"
+
+struct geob_dissim {
+    size_t n;
+    double *delta; /* n by n */
+    double *weight;
+};
+
+/* One of a vertex's nearest samples: the geodesic to it and the path's weight. */
+typedef struct dissim_neighbor {
+    double delta;
+    float weight;
+    uint32_t sample; /* index into the samples */
+} dissim_neighbor;
+
+/* For every vertex, its k nearest samples (fewer where its component has fewer),
+ * nearest first. */
+typedef struct dissim_knn {
+    size_t n_verts;
+    int k;
+    dissim_neighbor *nb; /* n_verts by k */
+    uint8_t *count;      /* n_verts: how many of the k are filled */
+} dissim_knn;
+
+/* geob_dissim_create(), with each march run over the whole mesh so that it also
+ * gives every vertex its k (1..255) nearest samples. The memory limit covers both. */
+geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples,
+                                   size_t n_samples, const geob_fmm_options *options,
+                                   size_t memory_limit, int k, geob_dissim **dissim,
+                                   dissim_knn *knn);
+void dissim_knn_release(dissim_knn *knn);
+
+#endif

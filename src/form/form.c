@@ -1,0 +1,538 @@
+/*
+ * The canonical form (Wuhrer et al., section 4): farthest point samples of the mesh,
+ * the dissimilarity store between them, classical MDS for a start, then weighted
+ * least-squares MDS; with a copy of the mesh, so that a form is all a query needs.
+ *
+ * File format (docs/formats.md), little-endian whatever the host:
+ *   header, 64 bytes:  "GEOBFORM", u32 version, u32 header size (64), u64 payload size,
+ *                      u64 checksum, u64 n_verts, u64 n_faces, u64 n_samples, u32 dim,
+ *                      u32 reserved (0)
+ *   payload:           xyz (n_verts x 3 f64), faces (n_faces x 3 u32), samples
+ *                      (n_samples u32), sample coordinates (n_samples x dim f64),
+ *                      vertex coordinates (n_verts x dim f64; NaN for unused
+ *                      vertices), the options used, the stress report
+ * The checksum is 64-bit FNV-1a over header bytes 32..63 and the payload, so a count
+ * that was damaged is caught as surely as a coordinate. A load checks the magic, the
+ * version, the sizes against the counts and the file, the checksum, then every value
+ * (ids in range, finite coordinates, options in range) before anything is built.
+ */
+#include "form/form.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#define FORM_MAGIC "GEOBFORM"
+enum { FORM_VERSION = 1, FORM_HEADER_SIZE = 64 };
+/* bytes of the options and report blocks of version 1 */
+enum { FORM_OPTIONS_SIZE = 64, FORM_REPORT_SIZE = 48 };
+
+static const geob_form_options form_defaults = {
+    .struct_size = sizeof(geob_form_options),
+    .n_samples = 500,
+    .dim = 3,
+    .solver = GEOB_SOLVER_LBFGS,
+    .rel_tol = 1e-6,
+    .grad_tol = 1e-7,
+    .max_iter = 1000,
+    .seed = 1,
+    .n_threads = 0,
+    .memory_limit = 0,
+    .progress = NULL,
+    .progress_user = NULL,
+};
+
+void geob_form_options_init_sized(geob_form_options *options, size_t struct_size)
+{
+    geob_options_fill(options, struct_size, &form_defaults, sizeof form_defaults);
+}
+
+static geob_status check_form_options(const geob_form_options *o)
+{
+    if (o->n_samples < 2)
+        return geob_fail(GEOB_EINVAL, "form options: n_samples = %zu, must be >= 2", o->n_samples);
+    if (o->dim < 1 || o->dim > FORM_MAX_DIM)
+        return geob_fail(GEOB_EINVAL, "form options: dim = %d, must be 1..%d", o->dim, FORM_MAX_DIM);
+    if ((size_t)o->dim >= o->n_samples)
+        return geob_fail(GEOB_EINVAL, "form options: dim = %d needs more than %d samples, not %zu",
+                         o->dim, o->dim, o->n_samples);
+    if (o->solver != GEOB_SOLVER_LBFGS && o->solver != GEOB_SOLVER_SMACOF)
+        return geob_fail(GEOB_EINVAL, "form options: solver = %d, must be GEOB_SOLVER_LBFGS or "
+                         "GEOB_SOLVER_SMACOF", (int)o->solver);
+    if (!(o->rel_tol >= 0) || !(o->grad_tol >= 0))
+        return geob_fail(GEOB_EINVAL, "form options: %s = %g, must be >= 0",
+                         o->rel_tol >= 0 ? "grad_tol" : "rel_tol",
+                         o->rel_tol >= 0 ? o->grad_tol : o->rel_tol);
+    if (o->max_iter < 0)
+        return geob_fail(GEOB_EINVAL, "form options: max_iter = %d, must be >= 0 (0 = no cap)",
+                         o->max_iter);
+    if (o->n_threads < 0)
+        return geob_fail(GEOB_EINVAL, "form options: n_threads = %d, must be >= 0 (0 = all)",
+                         o->n_threads);
+    return GEOB_OK;
+}
+
+void geob_form_free(geob_form *form)
+{
+    if (!form)
+        return;
+    geob_mesh_free(form->mesh);
+    geob_free(form->samples);
+    geob_free(form->coords);
+    geob_free(form->vertex_coords);
+    mesh_rim_table_release(&form->rim);
+    geob_free(form);
+}
+
+/* ---- building ------------------------------------------------------------------ */
+
+static int report_stage(const geob_form_options *o, geob_stage stage, double fraction)
+{
+    if (!o->progress)
+        return 0;
+    geob_progress p = {.stage = stage, .fraction = fraction, .stress = NAN};
+    return o->progress(o->progress_user, &p);
+}
+
+geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *options,
+                            geob_form **out)
+{
+    geob_status st;
+    geob_form_options o = form_defaults;
+    geob_form *form = NULL;
+    geob_dissim *dissim = NULL;
+    dissim_knn knn = {0};
+    if (!out)
+        return geob_fail(GEOB_EINVAL, "geob_form_build: form (the output) is NULL");
+    *out = NULL;
+    if (!mesh)
+        return geob_fail(GEOB_EINVAL, "geob_form_build: mesh is NULL");
+    if ((st = geob_options_take(&o, sizeof o, options, "form options")) ||
+        (st = check_form_options(&o)) || (st = mesh_require_valid(mesh, "form")))
+        return st;
+    double t0 = geob_seconds();
+
+    size_t n = o.n_samples;
+    int k = o.dim;
+    if (!(form = geob_calloc(1, sizeof *form)) ||
+        !(form->samples = geob_alloc_array(n, sizeof *form->samples)) ||
+        !(form->coords = geob_alloc_array(n, (size_t)k * sizeof *form->coords))) {
+        st = geob_fail(GEOB_ENOMEM, "form: no memory for %zu samples", n);
+        goto done;
+    }
+    form->n_samples = n;
+    form->dim = k;
+    if ((st = mesh_copy(mesh, &form->mesh)))
+        goto done;
+
+    geob_fmm_options fo;
+    geob_fmm_options_init(&fo);
+    fo.n_threads = o.n_threads;
+    fo.progress = o.progress;
+    fo.progress_user = o.progress_user;
+    if ((st = geob_sample_farthest(mesh, n, o.seed, &fo, form->samples, NULL)) ||
+        (st = dissim_create_with_knn(mesh, form->samples, n, &fo, o.memory_limit,
+                                     FORM_VERTEX_ANCHORS, &dissim, &knn)))
+        goto done;
+
+    if (report_stage(&o, GEOB_STAGE_CMDS, 0.0)) {
+        st = geob_fail(GEOB_ECANCELED, "form: canceled before classical MDS");
+        goto done;
+    }
+    const double *delta = geob_dissim_delta(dissim), *weight = geob_dissim_weight(dissim);
+    if ((st = geob_cmds(delta, n, n, k, GEOB_CMDS_AUTO, form->coords, NULL)))
+        goto done;
+    if (report_stage(&o, GEOB_STAGE_CMDS, 1.0)) {
+        st = geob_fail(GEOB_ECANCELED, "form: canceled after classical MDS");
+        goto done;
+    }
+
+    geob_stress_options so;
+    geob_stress_options_init(&so);
+    so.solver = o.solver;
+    so.rel_tol = o.rel_tol;
+    so.grad_tol = o.grad_tol;
+    so.max_iter = o.max_iter;
+    so.n_threads = o.n_threads;
+    so.progress = o.progress;
+    so.progress_user = o.progress_user;
+    geob_stress_report_init(&form->report);
+    if ((st = geob_lsmds(delta, weight, n, n, k, &so, form->coords, &form->report)))
+        goto done;
+
+    if (report_stage(&o, GEOB_STAGE_VERTICES, 0.0)) {
+        st = geob_fail(GEOB_ECANCELED, "form: canceled before embedding the vertices");
+        goto done;
+    }
+    if ((st = form_embed_vertices(form, &knn, o.n_threads)) ||
+        (st = mesh_rim_table_build(form->mesh, &form->rim)))
+        goto done;
+
+    form->options = o;
+    form->options.progress = NULL;
+    form->options.progress_user = NULL;
+    form->build_seconds = geob_seconds() - t0;
+    *out = form;
+    form = NULL;
+done:
+    if (st)
+        geob_fail_prefix(st, "building the form: ");
+    dissim_knn_release(&knn);
+    geob_dissim_free(dissim);
+    geob_form_free(form);
+    return st;
+}
+
+/* ---- getters --------------------------------------------------------------------- */
+
+const geob_mesh *geob_form_mesh(const geob_form *form) { return form->mesh; }
+size_t geob_form_n_samples(const geob_form *form) { return form->n_samples; }
+int geob_form_dim(const geob_form *form) { return form->dim; }
+const geob_id *geob_form_samples(const geob_form *form) { return form->samples; }
+const double *geob_form_coords(const geob_form *form) { return form->coords; }
+
+void geob_form_options_used(const geob_form *form, geob_form_options *options)
+{
+    geob_options_fill(options, options->struct_size, &form->options, sizeof form->options);
+}
+
+void geob_form_report(const geob_form *form, geob_stress_report *report)
+{
+    size_t size = report->struct_size;
+    size_t n = size < sizeof form->report ? size : sizeof form->report;
+    memcpy(report, &form->report, n);
+    report->struct_size = size;
+}
+
+geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh *mesh)
+{
+    const geob_mesh *own = form->mesh;
+    if (own->n_verts != mesh->n_verts || own->n_faces != mesh->n_faces)
+        return geob_fail(GEOB_EMISMATCH, "the form was built from a mesh of %zu vertices and %zu "
+                         "faces, not %zu and %zu", own->n_verts, own->n_faces, mesh->n_verts,
+                         mesh->n_faces);
+    for (size_t i = 0; i < 3 * own->n_verts; i++)
+        if (memcmp(&own->xyz[i], &mesh->xyz[i], sizeof(double)) != 0)
+            return geob_fail(GEOB_EMISMATCH, "the form's mesh differs at vertex %zu (%g %g %g "
+                             "there, %g %g %g here)", i / 3, own->xyz[i - i % 3],
+                             own->xyz[i - i % 3 + 1], own->xyz[i - i % 3 + 2],
+                             mesh->xyz[i - i % 3], mesh->xyz[i - i % 3 + 1],
+                             mesh->xyz[i - i % 3 + 2]);
+    for (size_t i = 0; i < 3 * own->n_faces; i++)
+        if (own->faces[i] != mesh->faces[i])
+            return geob_fail(GEOB_EMISMATCH, "the form's mesh differs at face %zu", i / 3);
+    return GEOB_OK;
+}
+
+/* ---- the file -------------------------------------------------------------------- */
+
+/* 64-bit FNV-1a, continued from `h`. */
+static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+#define FNV_OFFSET 0xcbf29ce484222325ull
+
+static void put_le(unsigned char *p, uint64_t v, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        p[k] = (unsigned char)(v >> (8 * k));
+}
+
+static uint64_t get_le(const unsigned char *p, size_t n)
+{
+    uint64_t v = 0;
+    for (size_t k = 0; k < n; k++)
+        v |= (uint64_t)p[k] << (8 * k);
+    return v;
+}
+
+static void put_double(unsigned char *p, double d)
+{
+    uint64_t bits;
+    memcpy(&bits, &d, sizeof bits);
+    put_le(p, bits, 8);
+}
+
+static double get_double(const unsigned char *p)
+{
+    uint64_t bits = get_le(p, 8);
+    double d;
+    memcpy(&d, &bits, sizeof d);
+    return d;
+}
+
+/* Payload size for the counts; false on overflow. */
+static bool payload_size(uint64_t nv, uint64_t nf, uint64_t ns, uint64_t dim, uint64_t *out)
+{
+    uint64_t total = 0, part;
+    if (__builtin_mul_overflow(nv, 24u, &part) || __builtin_add_overflow(total, part, &total) ||
+        __builtin_mul_overflow(nf, 12u, &part) || __builtin_add_overflow(total, part, &total) ||
+        __builtin_mul_overflow(ns, 4u, &part) || __builtin_add_overflow(total, part, &total) ||
+        __builtin_mul_overflow(ns, dim * 8u, &part) || __builtin_add_overflow(total, part, &total) ||
+        __builtin_mul_overflow(nv, dim * 8u, &part) || __builtin_add_overflow(total, part, &total) ||
+        __builtin_add_overflow(total, (uint64_t)(FORM_OPTIONS_SIZE + FORM_REPORT_SIZE), &total))
+        return false;
+    *out = total;
+    return true;
+}
+
+static void encode_options(unsigned char *p, const geob_form_options *o)
+{
+    memset(p, 0, FORM_OPTIONS_SIZE);
+    put_le(p + 0, o->n_samples, 8);
+    put_le(p + 8, (uint32_t)o->dim, 4);
+    put_le(p + 12, (uint32_t)o->solver, 4);
+    put_double(p + 16, o->rel_tol);
+    put_double(p + 24, o->grad_tol);
+    put_le(p + 32, (uint32_t)o->max_iter, 4);
+    put_le(p + 36, (uint32_t)o->n_threads, 4);
+    put_le(p + 40, o->seed, 8);
+    put_le(p + 48, o->memory_limit, 8);
+}
+
+static void encode_report(unsigned char *p, const geob_stress_report *r, double build_seconds)
+{
+    memset(p, 0, FORM_REPORT_SIZE);
+    put_le(p + 0, (uint32_t)r->iterations, 4);
+    put_le(p + 4, (uint32_t)r->evaluations, 4);
+    put_double(p + 8, r->initial_stress);
+    put_double(p + 16, r->stress);
+    put_double(p + 24, r->normalized_stress);
+    put_le(p + 32, (uint32_t)r->reason, 4);
+    put_double(p + 40, build_seconds);
+}
+
+geob_status geob_form_save(const geob_form *form, const char *path)
+{
+    if (!form || !path)
+        return geob_fail(GEOB_EINVAL, "geob_form_save: %s is NULL", form ? "path" : "form");
+    const geob_mesh *mesh = form->mesh;
+    uint64_t size;
+    if (!payload_size(mesh->n_verts, mesh->n_faces, form->n_samples, (uint64_t)form->dim, &size))
+        return geob_fail(GEOB_EINVAL, "%s: the form is too large to save", path);
+
+    unsigned char header[FORM_HEADER_SIZE] = {0};
+    unsigned char options[FORM_OPTIONS_SIZE], report[FORM_REPORT_SIZE];
+    memcpy(header, FORM_MAGIC, 8);
+    put_le(header + 8, FORM_VERSION, 4);
+    put_le(header + 12, FORM_HEADER_SIZE, 4);
+    put_le(header + 16, size, 8);
+    put_le(header + 32, mesh->n_verts, 8);
+    put_le(header + 40, mesh->n_faces, 8);
+    put_le(header + 48, form->n_samples, 8);
+    put_le(header + 56, (uint32_t)form->dim, 4);
+    encode_options(options, &form->options);
+    encode_report(report, &form->report, form->build_seconds);
+
+    /* the checksum first, by the same encoding as the file */
+    uint64_t h = fnv1a(FNV_OFFSET, header + 32, 32);
+    unsigned char b[8];
+    for (size_t i = 0; i < 3 * mesh->n_verts; i++) {
+        put_double(b, mesh->xyz[i]);
+        h = fnv1a(h, b, 8);
+    }
+    for (size_t i = 0; i < 3 * mesh->n_faces; i++) {
+        put_le(b, mesh->faces[i], 4);
+        h = fnv1a(h, b, 4);
+    }
+    for (size_t i = 0; i < form->n_samples; i++) {
+        put_le(b, form->samples[i], 4);
+        h = fnv1a(h, b, 4);
+    }
+    for (size_t i = 0; i < form->n_samples * (size_t)form->dim; i++) {
+        put_double(b, form->coords[i]);
+        h = fnv1a(h, b, 8);
+    }
+    for (size_t i = 0; i < mesh->n_verts * (size_t)form->dim; i++) {
+        put_double(b, form->vertex_coords[i]);
+        h = fnv1a(h, b, 8);
+    }
+    h = fnv1a(h, options, sizeof options);
+    h = fnv1a(h, report, sizeof report);
+    put_le(header + 24, h, 8);
+
+    geob_out out;
+    geob_status st = geob_out_open(&out, path);
+    if (st)
+        return st;
+    geob_out_bytes(&out, header, sizeof header);
+    for (size_t i = 0; i < 3 * mesh->n_verts; i++)
+        geob_out_double(&out, mesh->xyz[i]);
+    for (size_t i = 0; i < 3 * mesh->n_faces; i++)
+        geob_out_le(&out, mesh->faces[i], 4);
+    for (size_t i = 0; i < form->n_samples; i++)
+        geob_out_le(&out, form->samples[i], 4);
+    for (size_t i = 0; i < form->n_samples * (size_t)form->dim; i++)
+        geob_out_double(&out, form->coords[i]);
+    for (size_t i = 0; i < mesh->n_verts * (size_t)form->dim; i++)
+        geob_out_double(&out, form->vertex_coords[i]);
+    geob_out_bytes(&out, options, sizeof options);
+    geob_out_bytes(&out, report, sizeof report);
+    return geob_out_commit(&out);
+}
+
+static geob_status decode_options(const unsigned char *p, const char *name, geob_form_options *o)
+{
+    *o = form_defaults;
+    o->n_samples = (size_t)get_le(p + 0, 8);
+    o->dim = (int)(uint32_t)get_le(p + 8, 4);
+    o->solver = (geob_solver)(uint32_t)get_le(p + 12, 4);
+    o->rel_tol = get_double(p + 16);
+    o->grad_tol = get_double(p + 24);
+    o->max_iter = (int)(uint32_t)get_le(p + 32, 4);
+    o->n_threads = (int)(uint32_t)get_le(p + 36, 4);
+    o->seed = get_le(p + 40, 8);
+    o->memory_limit = (size_t)get_le(p + 48, 8);
+    if (check_form_options(o))
+        return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its options are out of range (%s)",
+                         name, geob_errmsg());
+    return GEOB_OK;
+}
+
+geob_status geob_form_load_buffer(const void *data, size_t len, const char *name, geob_form **out)
+{
+    geob_status st = GEOB_OK;
+    geob_form *form = NULL;
+    mesh_data md;
+    const unsigned char *p = data;
+    if (!out)
+        return geob_fail(GEOB_EINVAL, "geob_form_load: form (the output) is NULL");
+    *out = NULL;
+    if (!data && len)
+        return geob_fail(GEOB_EINVAL, "geob_form_load_buffer: data is NULL");
+    name = name ? name : "(buffer)";
+    mesh_data_init(&md, name, MESH_LOC_NONE);
+
+    if (len < 8 || memcmp(p, FORM_MAGIC, 8) != 0)
+        return geob_fail(GEOB_ECORRUPT, "%s: not a geobound form file (no GEOBFORM magic)", name);
+    if (len < FORM_HEADER_SIZE)
+        return geob_fail(GEOB_ECORRUPT, "%s: truncated form file: %zu bytes, the header alone "
+                         "has %d", name, len, FORM_HEADER_SIZE);
+    uint32_t version = (uint32_t)get_le(p + 8, 4);
+    if (version > FORM_VERSION)
+        return geob_fail(GEOB_ECORRUPT, "%s: form format version %u is newer than this "
+                         "geobound's (%d); update geobound", name, version, FORM_VERSION);
+    if (version == 0 || get_le(p + 12, 4) != FORM_HEADER_SIZE || get_le(p + 60, 4) != 0)
+        return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: bad header", name);
+    uint64_t size = get_le(p + 16, 8), stored_sum = get_le(p + 24, 8);
+    uint64_t nv = get_le(p + 32, 8), nf = get_le(p + 40, 8), ns = get_le(p + 48, 8);
+    uint64_t dim = get_le(p + 56, 4), want;
+    if (nv >= GEOB_NONE || nf >= GEOB_NONE || ns > nv || ns < 2 || dim < 1 || dim > FORM_MAX_DIM ||
+        !payload_size(nv, nf, ns, dim, &want) || want != size)
+        return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: counts (%llu vertices, %llu "
+                         "faces, %llu samples, dimension %llu) disagree with the payload size",
+                         name, (unsigned long long)nv, (unsigned long long)nf,
+                         (unsigned long long)ns, (unsigned long long)dim);
+    if (len - FORM_HEADER_SIZE < size)
+        return geob_fail(GEOB_ECORRUPT, "%s: truncated form file: %zu bytes, want %llu", name, len,
+                         (unsigned long long)(size + FORM_HEADER_SIZE));
+    if (len - FORM_HEADER_SIZE > size)
+        return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: %llu bytes after its end", name,
+                         (unsigned long long)(len - FORM_HEADER_SIZE - size));
+    const unsigned char *body = p + FORM_HEADER_SIZE;
+    uint64_t sum = fnv1a(fnv1a(FNV_OFFSET, p + 32, 32), body, (size_t)size);
+    if (sum != stored_sum)
+        return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: checksum mismatch", name);
+
+    /* the checksum holds: decode and check every value */
+    const unsigned char *q = body;
+    if ((st = mesh_data_reserve(&md, (size_t)nv, (size_t)nf)))
+        goto done;
+    for (uint64_t v = 0; v < nv; v++, q += 24)
+        mesh_data_add_vertex(&md, get_double(q), get_double(q + 8), get_double(q + 16), v);
+    for (uint64_t f = 0; f < nf; f++, q += 12) {
+        int64_t idx[3] = {(int64_t)get_le(q, 4), (int64_t)get_le(q + 4, 4),
+                          (int64_t)get_le(q + 8, 4)};
+        mesh_data_add_polygon(&md, 3, idx, f);
+    }
+    if (!(form = geob_calloc(1, sizeof *form)) ||
+        !(form->samples = geob_alloc_array((size_t)ns, sizeof *form->samples)) ||
+        !(form->coords = geob_alloc_array((size_t)ns, (size_t)dim * sizeof *form->coords)) ||
+        !(form->vertex_coords = geob_alloc_array((size_t)nv + 1, (size_t)dim * sizeof(double)))) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the form", name);
+        goto done;
+    }
+    form->n_samples = (size_t)ns;
+    form->dim = (int)dim;
+    for (uint64_t i = 0; i < ns; i++, q += 4) {
+        form->samples[i] = (geob_id)get_le(q, 4);
+        if (form->samples[i] >= nv) {
+            st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: sample %llu is vertex %u of %llu",
+                           name, (unsigned long long)i, form->samples[i], (unsigned long long)nv);
+            goto done;
+        }
+    }
+    for (uint64_t i = 0; i < ns * dim; i++, q += 8) {
+        form->coords[i] = get_double(q);
+        if (!isfinite(form->coords[i])) {
+            st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of sample %llu "
+                           "is not finite", name, (unsigned long long)(i % dim),
+                           (unsigned long long)(i / dim));
+            goto done;
+        }
+    }
+    for (uint64_t i = 0; i < nv * dim; i++, q += 8) {
+        form->vertex_coords[i] = get_double(q);
+        if (isinf(form->vertex_coords[i])) {
+            st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of vertex %llu "
+                           "is infinite", name, (unsigned long long)(i % dim),
+                           (unsigned long long)(i / dim));
+            goto done;
+        }
+    }
+    if ((st = decode_options(q, name, &form->options)))
+        goto done;
+    if (form->options.n_samples != ns || form->options.dim != (int)dim) {
+        st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its options disagree with its "
+                       "counts", name);
+        goto done;
+    }
+    q += FORM_OPTIONS_SIZE;
+    geob_stress_report_init(&form->report);
+    form->report.iterations = (int)(uint32_t)get_le(q, 4);
+    form->report.evaluations = (int)(uint32_t)get_le(q + 4, 4);
+    form->report.initial_stress = get_double(q + 8);
+    form->report.stress = get_double(q + 16);
+    form->report.normalized_stress = get_double(q + 24);
+    form->report.reason = (geob_stop_reason)(uint32_t)get_le(q + 32, 4);
+    form->build_seconds = get_double(q + 40);
+
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.allow_nonmanifold = 1; /* as the form's mesh was accepted when built */
+    if ((st = mesh_finish(&md, &mo, &form->mesh))) {
+        if (st != GEOB_ENOMEM)
+            st = geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its mesh: ", name);
+        goto done;
+    }
+    if ((st = mesh_rim_table_build(form->mesh, &form->rim)))
+        goto done;
+    *out = form;
+    form = NULL;
+done:
+    mesh_data_release(&md);
+    geob_form_free(form);
+    return st;
+}
+
+geob_status geob_form_load(const char *path, geob_form **out)
+{
+    if (!out)
+        return geob_fail(GEOB_EINVAL, "geob_form_load: form (the output) is NULL");
+    *out = NULL;
+    if (!path)
+        return geob_fail(GEOB_EINVAL, "geob_form_load: path is NULL");
+    void *buf = NULL;
+    size_t len = 0;
+    geob_status st = geob_read_file(path, &buf, &len);
+    if (!st)
+        st = geob_form_load_buffer(buf, len, path, out);
+    geob_free(buf);
+    return st;
+}

@@ -1,0 +1,49 @@
+/*
+ * The canonical form's insides, and out-of-sample insertion, for the query stage
+ * after it. Private to the library.
+ */
+#ifndef GEOB_FORM_H
+#define GEOB_FORM_H
+
+#include "dissim/dissim.h"
+
+enum { FORM_MAX_DIM = 16 };
+
+/* Every vertex is embedded at build time against this many of its nearest samples. */
+#define FORM_VERTEX_ANCHORS 24
+
+struct geob_form {
+    geob_mesh *mesh;           /* the form's own copy */
+    size_t n_samples;
+    int dim;
+    geob_id *samples;          /* n_samples */
+    double *coords;            /* n_samples by dim */
+    double *vertex_coords;     /* n_verts by dim: every vertex inserted; NAN where unused */
+    geob_form_options options; /* as used; progress cleared */
+    geob_stress_report report;
+    double build_seconds;
+    mesh_rim_table rim;        /* derived from the mesh, for the rim lower bound */
+};
+
+/* What Gower's add-a-point formula needs of the samples' coordinates. */
+typedef struct form_gower {
+    int k;
+    bool usable;                                /* false: samples span fewer than k dims */
+    double mean[FORM_MAX_DIM];
+    double mean_norm2;                          /* mean squared norm of centred coordinates */
+    double gram_inv[FORM_MAX_DIM * FORM_MAX_DIM]; /* inverse of the centred Gram matrix */
+} form_gower;
+
+geob_status form_gower_prepare(const double *coords, size_t n, int k, form_gower *g);
+
+/* Insert one point with geodesics delta and weights weight (n_samples each; w = 0 or
+ * delta infinite: not an anchor) to the samples: x (dim) from the better of Gower's
+ * start (if gower is not NULL) and the nearest sample; returns its stress (NAN with x
+ * NAN when no sample is reachable). scratch: 2 dim doubles. No allocation. */
+double form_insert_point(const geob_form *form, const form_gower *gower, const double *delta,
+                         const double *weight, double *scratch, double *x);
+
+/* form->vertex_coords from every vertex's nearest samples. */
+geob_status form_embed_vertices(geob_form *form, const dissim_knn *knn, int n_threads);
+
+#endif

@@ -1,0 +1,328 @@
+/*
+ * The canonical form: a developable surface embeds in the plane with near-zero stress;
+ * a sphere's form has the stress of the best spherical configuration; save and load
+ * round-trip bit for bit; truncated, damaged, foreign and newer files are refused with
+ * what is wrong; the same seed gives the same form; options are checked; cancel and
+ * allocation failures leave nothing behind.
+ */
+#include "check.h"
+#include "shapes.h"
+
+#include "core/core.h"
+
+#include <stdlib.h>
+#include <unistd.h>
+
+static const char *tmp_dir(void)
+{
+    const char *d = getenv("GEOB_TEST_TMP");
+    return d ? d : "/tmp";
+}
+
+/* A 40 x 10 sheet rolled a half turn into a half cylinder: developable, so its
+ * geodesics are the distances in the flat sheet. */
+static geob_mesh *rolled_sheet(void)
+{
+    geob_mesh *flat = shape_grid(41, 11, 3.0, 1.0, 0.0, 1, 1);
+    size_t n = geob_mesh_n_verts(flat);
+    const double *x = geob_mesh_coords(flat);
+    double *xyz = malloc(3 * n * sizeof *xyz);
+    double radius = 3.0 / SHAPE_PI; /* the 3-long side becomes a half circle */
+    for (size_t v = 0; v < n; v++) {
+        double a = x[3 * v] / radius;
+        xyz[3 * v] = radius * cos(a);
+        xyz[3 * v + 1] = radius * sin(a);
+        xyz[3 * v + 2] = x[3 * v + 1];
+    }
+    geob_mesh *rolled = NULL;
+    geob_mesh_create(n, xyz, geob_mesh_n_faces(flat), geob_mesh_faces(flat), NULL, &rolled);
+    free(xyz);
+    geob_mesh_free(flat);
+    return rolled;
+}
+
+static geob_form *build(const geob_mesh *mesh, size_t n_samples, int dim, uint64_t seed)
+{
+    geob_form_options o;
+    geob_form_options_init(&o);
+    o.n_samples = n_samples;
+    o.dim = dim;
+    o.seed = seed;
+    o.n_threads = 2;
+    geob_form *form = NULL;
+    geob_status st = geob_form_build(mesh, &o, &form);
+    if (st)
+        printf("FAIL build: %s\n", geob_errmsg());
+    return form;
+}
+
+static void test_developable(void)
+{
+    printf("-- a developable surface in the plane\n");
+    geob_mesh *sheet = rolled_sheet();
+    geob_form *form = build(sheet, 80, 2, 3);
+    if (!form)
+        return;
+    geob_stress_report r;
+    geob_stress_report_init(&r);
+    geob_form_report(form, &r);
+    /* the rolled mesh is developable and fast marching exact on it, so a flat
+     * configuration of zero stress exists; classical MDS finds it */
+    CHECK(r.normalized_stress < 1e-6, "rolled sheet in R^2: normalised stress %.3g (< 1e-6), "
+          "%d iterations", r.normalized_stress, r.iterations);
+    /* the embedded samples keep the sheet's distances */
+    const double *x = geob_form_coords(form);
+    const geob_id *s = geob_form_samples(form);
+    geob_mesh *flat = shape_grid(41, 11, 3.0, 1.0, 0.0, 1, 1);
+    const double *p = geob_mesh_coords(flat);
+    double worst = 0;
+    for (int a = 0; a < 80; a++)
+        for (int b = a + 1; b < 80; b++) {
+            double want = hypot(p[3 * s[a]] - p[3 * s[b]], p[3 * s[a] + 1] - p[3 * s[b] + 1]);
+            double got = hypot(x[2 * a] - x[2 * b], x[2 * a + 1] - x[2 * b + 1]);
+            worst = fmax(worst, fabs(got - want));
+        }
+    /* up to the rolling: the rolled triangles are flat, their edges the chords of the
+     * sheet's, 0.1 % shorter (arc^2 / 24 r^2) */
+    CHECK(worst < 3e-3, "pairwise distances of the samples equal the flat sheet's (worst %.2g)",
+          worst);
+    geob_mesh_free(flat);
+    geob_form_free(form);
+    geob_mesh_free(sheet);
+}
+
+/* The best configuration of a unit sphere's geodesic metric among spheres of radius
+ * rho: E(rho) = int (theta - 2 rho sin(theta / 2))^2 dmu over pairs at angle theta,
+ * dmu = sin(theta) / 2 for uniform points; its normalised value at the best rho. */
+static double spherical_stress(void)
+{
+    double num = 0, den = 0, d2 = 0;
+    int steps = 20000;
+    for (int s = 0; s < steps; s++) {
+        double t = (s + 0.5) * SHAPE_PI / steps, w = 0.5 * sin(t) * SHAPE_PI / steps;
+        double c = 2 * sin(0.5 * t);
+        num += w * t * c;
+        den += w * c * c;
+        d2 += w * t * t;
+    }
+    double rho = num / den, e = 0;
+    for (int s = 0; s < steps; s++) {
+        double t = (s + 0.5) * SHAPE_PI / steps, w = 0.5 * sin(t) * SHAPE_PI / steps;
+        double r = t - 2 * rho * sin(0.5 * t);
+        e += w * r * r;
+    }
+    return e / d2;
+}
+
+static void test_sphere(void)
+{
+    printf("-- a sphere's form\n");
+    geob_mesh *sphere = shape_icosphere(3, 1.0);
+    geob_form *form = build(sphere, 200, 3, 1);
+    if (!form)
+        return;
+    geob_stress_report r;
+    geob_stress_report_init(&r);
+    geob_form_report(form, &r);
+    double want = spherical_stress();
+    /* a sphere cannot be flattened: the stress is that of the best round sphere (the
+     * optimum, by symmetry), give or take the sampling's unevenness */
+    CHECK(r.normalized_stress > 0.7 * want && r.normalized_stress < 1.1 * want,
+          "unit sphere in R^3: normalised stress %.5f; the best sphere of chords gives %.5f",
+          r.normalized_stress, want);
+    geob_form_free(form);
+    geob_mesh_free(sphere);
+}
+
+static bool same_form(const geob_form *a, const geob_form *b)
+{
+    size_t n = geob_form_n_samples(a), k = (size_t)geob_form_dim(a);
+    if (n != geob_form_n_samples(b) || (int)k != geob_form_dim(b))
+        return false;
+    return memcmp(geob_form_samples(a), geob_form_samples(b), n * sizeof(geob_id)) == 0 &&
+           memcmp(geob_form_coords(a), geob_form_coords(b), n * k * sizeof(double)) == 0;
+}
+
+static long file_size(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return -1;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fclose(f);
+    return n;
+}
+
+static unsigned char *slurp(const char *path, long *n)
+{
+    *n = file_size(path);
+    FILE *f = fopen(path, "rb");
+    unsigned char *buf = malloc((size_t)*n + 1);
+    if (f && buf && fread(buf, 1, (size_t)*n, f) != (size_t)*n)
+        *n = -1;
+    if (f)
+        fclose(f);
+    return buf;
+}
+
+static void test_files(void)
+{
+    printf("-- save, load, damage\n");
+    geob_mesh *plane = shape_holed_plane(20, 2.0, 0.5);
+    geob_form *form = build(plane, 40, 3, 9);
+    if (!form)
+        return;
+    char path[1024], again[1024];
+    snprintf(path, sizeof path, "%s/test_form.form", tmp_dir());
+    snprintf(again, sizeof again, "%s/test_form_again.form", tmp_dir());
+    CHECK_STATUS(geob_form_save(form, path), GEOB_OK, NULL);
+    geob_form *back = NULL;
+    CHECK_STATUS(geob_form_load(path, &back), GEOB_OK, NULL);
+    CHECK(back && same_form(form, back), "loaded form equals the saved one bit for bit");
+    if (back) {
+        geob_stress_report r1, r2;
+        geob_stress_report_init(&r1);
+        geob_stress_report_init(&r2);
+        geob_form_report(form, &r1);
+        geob_form_report(back, &r2);
+        CHECK(r1.stress == r2.stress && r1.iterations == r2.iterations &&
+                  geob_mesh_n_verts(geob_form_mesh(back)) == geob_mesh_n_verts(plane) &&
+                  geob_form_check_mesh(back, plane) == GEOB_OK,
+              "its report and its mesh too");
+        CHECK_STATUS(geob_form_save(back, again), GEOB_OK, NULL);
+        long n1, n2;
+        unsigned char *b1 = slurp(path, &n1), *b2 = slurp(again, &n2);
+        CHECK(n1 > 64 && n1 == n2 && memcmp(b1, b2, (size_t)n1) == 0,
+              "saving the loaded form gives the same %ld bytes", n1);
+        free(b1);
+        free(b2);
+    }
+    geob_form_free(back);
+
+    long n;
+    unsigned char *bytes = slurp(path, &n);
+    const long cuts[] = {0, 5, 40, 64, 100, n / 2, n - 1};
+    for (size_t c = 0; c < sizeof cuts / sizeof *cuts; c++) {
+        geob_form *f = NULL;
+        geob_status st = geob_form_load_buffer(bytes, (size_t)cuts[c], "cut.form", &f);
+        const char *msg = geob_errmsg();
+        CHECK(st == GEOB_ECORRUPT && !f && strstr(msg, "cut.form") &&
+                  (strstr(msg, "truncated") || strstr(msg, "not a geobound form")),
+              "cut after %ld of %ld bytes: %s", cuts[c], n, msg);
+    }
+    unsigned char *damaged = malloc((size_t)n);
+    memcpy(damaged, bytes, (size_t)n);
+    damaged[n / 2] ^= 0x10;
+    geob_form *f = NULL;
+    CHECK_STATUS(geob_form_load_buffer(damaged, (size_t)n, "flip.form", &f), GEOB_ECORRUPT,
+                 "checksum mismatch");
+    memcpy(damaged, bytes, (size_t)n);
+    damaged[40] ^= 0x01; /* the face count */
+    CHECK_STATUS(geob_form_load_buffer(damaged, (size_t)n, "count.form", &f), GEOB_ECORRUPT,
+                 "disagree with the payload size");
+    memcpy(damaged, bytes, (size_t)n);
+    damaged[8] = 2; /* version 2 */
+    CHECK_STATUS(geob_form_load_buffer(damaged, (size_t)n, "new.form", &f), GEOB_ECORRUPT,
+                 "version 2 is newer");
+    memcpy(damaged, "GEOBMESH", 8);
+    CHECK_STATUS(geob_form_load_buffer(damaged, (size_t)n, "foreign.bin", &f), GEOB_ECORRUPT,
+                 "not a geobound form file");
+    CHECK_STATUS(geob_form_load_buffer(bytes, (size_t)n + 0, "ok.form", &f), GEOB_OK, NULL);
+    geob_form_free(f);
+    CHECK_STATUS(geob_form_load("/nonexistent/dir/x.form", &f), GEOB_EIO, "cannot open");
+
+    /* a failed save leaves the old file as it was */
+    char dir_path[1024];
+    snprintf(dir_path, sizeof dir_path, "%s/no_such_dir/x.form", tmp_dir());
+    CHECK_STATUS(geob_form_save(form, dir_path), GEOB_EIO, "no_such_dir");
+    size_t k, failures = 0;
+    for (k = 1; k < 20; k++) {
+        geob_alloc_fail_after(k);
+        geob_status st = geob_form_save(form, path);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK)
+            break;
+        failures += st == GEOB_ENOMEM;
+    }
+    long n_after;
+    unsigned char *after = slurp(path, &n_after);
+    CHECK(failures == k - 1 && n_after == n && memcmp(after, bytes, (size_t)n) == 0,
+          "save with allocations 1..%zu failing: GEOB_ENOMEM each, the file unchanged", k - 1);
+    free(after);
+
+    failures = 0;
+    for (k = 1; k < 400; k++) {
+        geob_form *g = NULL;
+        geob_alloc_fail_after(k);
+        geob_status st = geob_form_load_buffer(bytes, (size_t)n, "alloc.form", &g);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK) {
+            geob_form_free(g);
+            break;
+        }
+        failures += st == GEOB_ENOMEM && !g;
+    }
+    CHECK(failures == k - 1 && k > 10, "load with allocations 1..%zu failing: GEOB_ENOMEM each",
+          k - 1);
+    free(bytes);
+    free(damaged);
+    remove(again);
+    remove(path);
+    geob_form_free(form);
+
+    geob_mesh *other = shape_holed_plane(20, 2.5, 0.5);
+    geob_form *pf = build(plane, 40, 3, 9);
+    CHECK_STATUS(geob_form_check_mesh(pf, other), GEOB_EMISMATCH, "differs at vertex 0");
+    geob_form_free(pf);
+    geob_mesh_free(other);
+    geob_mesh_free(plane);
+}
+
+static int stop_at_lsmds(void *user, const geob_progress *p)
+{
+    (void)user;
+    return p->stage == GEOB_STAGE_LSMDS;
+}
+
+static void test_determinism_and_options(void)
+{
+    printf("-- determinism, options, cancel\n");
+    geob_mesh *plane = shape_holed_plane(24, 2.0, 0.5);
+    geob_form *a = build(plane, 50, 3, 4), *b = build(plane, 50, 3, 4), *c = build(plane, 50, 3, 5);
+    CHECK(a && b && same_form(a, b), "same seed and threads: the same form bit for bit");
+    CHECK(a && c && !same_form(a, c), "another seed: another form");
+    geob_form_free(a);
+    geob_form_free(b);
+    geob_form_free(c);
+
+    geob_form_options o;
+    geob_form *f = NULL;
+    geob_form_options_init(&o);
+    o.dim = 0;
+    CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_EINVAL, "dim = 0, must be 1..16");
+    geob_form_options_init(&o);
+    o.n_samples = 1;
+    CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_EINVAL, "n_samples = 1");
+    geob_form_options_init(&o);
+    o.solver = (geob_solver)7;
+    CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_EINVAL, "solver = 7");
+    geob_form_options_init(&o);
+    o.memory_limit = 1000;
+    CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_ELIMIT, "over the limit");
+    geob_form_options_init(&o);
+    o.n_samples = 60;
+    o.progress = stop_at_lsmds;
+    CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_ECANCELED, "building the form");
+    CHECK(f == NULL, "nothing made when canceled");
+    geob_mesh_free(plane);
+}
+
+int main(void)
+{
+    test_developable();
+    test_sphere();
+    test_files();
+    test_determinism_and_options();
+    return check_report("test_form");
+}

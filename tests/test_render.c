@@ -1,0 +1,640 @@
+/*
+ * The PNG renderer. Every picture is read back by the minimal PNG decoder below
+ * (signature, chunk by chunk with every CRC-32, IHDR, the zlib header, the stored
+ * deflate blocks, Adler-32, filter byte 0 on every row) and checked pixel by pixel
+ * against what the scene must show: an icosphere of radius 1 coloured by height (z) with
+ * geob_colormap(), one side of it grey (unreachable), seen with z up: the layout of the
+ * views and bands, the background at the corners, the colour of height 0 at the centre
+ * of a view, lit more there than towards the rim, higher parts lighter (the map rises),
+ * the grey staying grey, views turned by 360 / n_views, the title and the colour bar.
+ * Also the automatic up axis (a tall cylinder stands up), faces with non-finite
+ * coordinates, every error (messages naming the option), a failing write (nothing left
+ * behind, an old file intact) and allocation failures. Pictures go to GEOB_TEST_TMP
+ * (else /tmp); render_sphere.png stays there to be looked at.
+ */
+#include "check.h"
+#include "shapes.h"
+
+#include "core/core.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+
+/* ---- a minimal PNG decoder -------------------------------------------------------- */
+
+typedef struct png_image {
+    uint32_t width, height;
+    uint8_t *rgb;      /* height by width by 3 */
+    size_t n_chunks, n_idat, n_blocks;
+} png_image;
+
+static uint32_t be32(const uint8_t *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+static uint32_t crc32_of(const uint8_t *p, size_t n)
+{
+    uint32_t table[256];
+    for (uint32_t k = 0; k < 256; k++) {
+        uint32_t c = k;
+        for (int b = 0; b < 8; b++)
+            c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+        table[k] = c;
+    }
+    uint32_t c = 0xffffffffu;
+    for (size_t i = 0; i < n; i++)
+        c = table[(c ^ p[i]) & 0xff] ^ (c >> 8);
+    return c ^ 0xffffffffu;
+}
+
+static uint32_t adler32_of(const uint8_t *p, size_t n)
+{
+    uint32_t a = 1, b = 0;
+    for (size_t i = 0; i < n; i++) {
+        a = (a + p[i]) % 65521;
+        b = (b + a) % 65521;
+    }
+    return b << 16 | a;
+}
+
+/* Decode an RGB 8-bit PNG of stored deflate blocks; 0 with the reason in `why` if the
+ * file is not one or is damaged. */
+static int png_decode(const char *path, png_image *img, char *why, size_t why_size)
+{
+    memset(img, 0, sizeof *img);
+    int ok = 0;
+    uint8_t *file = NULL, *z = NULL, *raw = NULL;
+    size_t size = 0, z_len = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(why, why_size, "cannot open %s", path);
+        goto done;
+    }
+    fseek(f, 0, SEEK_END);
+    size = (size_t)ftell(f);
+    fseek(f, 0, SEEK_SET);
+    file = malloc(size ? size : 1);
+    z = malloc(size ? size : 1);
+    if (!file || !z || fread(file, 1, size, f) != size) {
+        snprintf(why, why_size, "cannot read %s", path);
+        goto done;
+    }
+    static const uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (size < 8 || memcmp(file, signature, 8) != 0) {
+        snprintf(why, why_size, "no PNG signature");
+        goto done;
+    }
+    size_t pos = 8;
+    int seen_end = 0;
+    while (!seen_end) {
+        if (size - pos < 12) {
+            snprintf(why, why_size, "truncated chunk at byte %zu", pos);
+            goto done;
+        }
+        uint32_t len = be32(file + pos);
+        if (len > size - pos - 12) {
+            snprintf(why, why_size, "chunk at byte %zu runs past the end", pos);
+            goto done;
+        }
+        const uint8_t *type = file + pos + 4, *data = file + pos + 8;
+        if (crc32_of(type, 4 + (size_t)len) != be32(data + len)) {
+            snprintf(why, why_size, "bad CRC of chunk %.4s at byte %zu", (const char *)type, pos);
+            goto done;
+        }
+        img->n_chunks++;
+        if (memcmp(type, "IHDR", 4) == 0) {
+            if (img->n_chunks != 1 || len != 13 || data[8] != 8 || data[9] != 2 || data[10] ||
+                data[11] || data[12]) {
+                snprintf(why, why_size, "IHDR: not first, or not 8-bit RGB, deflate, filter "
+                         "set 0, no interlace");
+                goto done;
+            }
+            img->width = be32(data);
+            img->height = be32(data + 4);
+        } else if (memcmp(type, "IDAT", 4) == 0) {
+            memcpy(z + z_len, data, len);
+            z_len += len;
+            img->n_idat++;
+        } else if (memcmp(type, "IEND", 4) == 0) {
+            seen_end = 1;
+        } else if (!(type[0] & 0x20)) {
+            snprintf(why, why_size, "unknown critical chunk %.4s", (const char *)type);
+            goto done;
+        }
+        pos += 12 + (size_t)len;
+    }
+    if (pos != size || !img->width || !img->height) {
+        snprintf(why, why_size, "bytes after IEND, or no IHDR");
+        goto done;
+    }
+    /* zlib: CMF, FLG; then stored blocks; then Adler-32 */
+    if (z_len < 6 || (z[0] & 0x0f) != 8 || (z[0] * 256 + z[1]) % 31 != 0 || (z[1] & 0x20)) {
+        snprintf(why, why_size, "bad zlib header");
+        goto done;
+    }
+    size_t row_bytes = 3 * (size_t)img->width + 1, raw_len = row_bytes * img->height, got = 0;
+    raw = malloc(raw_len);
+    if (!raw) {
+        snprintf(why, why_size, "no memory");
+        goto done;
+    }
+    size_t zp = 2;
+    int final = 0;
+    while (!final) {
+        if (z_len - zp < 5 || (z[zp] & 0x06) != 0) {
+            snprintf(why, why_size, "block %zu: truncated or not stored", img->n_blocks);
+            goto done;
+        }
+        final = z[zp] & 1;
+        size_t len = (size_t)z[zp + 1] | (size_t)z[zp + 2] << 8;
+        size_t nlen = (size_t)z[zp + 3] | (size_t)z[zp + 4] << 8;
+        zp += 5;
+        if ((len ^ 0xffff) != nlen || len > z_len - zp || len > raw_len - got) {
+            snprintf(why, why_size, "block %zu: bad LEN/NLEN or too long", img->n_blocks);
+            goto done;
+        }
+        memcpy(raw + got, z + zp, len);
+        got += len;
+        zp += len;
+        img->n_blocks++;
+    }
+    if (got != raw_len || z_len - zp != 4 || be32(z + zp) != adler32_of(raw, raw_len)) {
+        snprintf(why, why_size, "%zu of %zu bytes, or a bad Adler-32", got, raw_len);
+        goto done;
+    }
+    if (!(img->rgb = malloc(raw_len))) {
+        snprintf(why, why_size, "no memory");
+        goto done;
+    }
+    for (size_t y = 0; y < img->height; y++) {
+        if (raw[y * row_bytes] != 0) {
+            snprintf(why, why_size, "row %zu has filter %d, want 0 (none)", y, raw[y * row_bytes]);
+            goto done;
+        }
+        memcpy(img->rgb + y * (row_bytes - 1), raw + y * row_bytes + 1, row_bytes - 1);
+    }
+    ok = 1;
+done:
+    if (f)
+        fclose(f);
+    free(file);
+    free(z);
+    free(raw);
+    if (!ok) {
+        free(img->rgb);
+        img->rgb = NULL;
+    }
+    return ok;
+}
+
+/* Decode, with one check that says what was verified. */
+static int load(const char *path, png_image *img)
+{
+    char why[200] = "";
+    int ok = png_decode(path, img, why, sizeof why);
+    CHECK(ok, "%s decodes: signature, %zu chunks with good CRCs, IHDR %u x %u 8-bit RGB, "
+          "%zu IDAT of %zu stored blocks, Adler-32, filter 0 on every row%s%s",
+          path, img->n_chunks, img->width, img->height, img->n_idat, img->n_blocks,
+          ok ? "" : ": ", why);
+    return ok;
+}
+
+static const uint8_t *pixel(const png_image *img, size_t x, size_t y)
+{
+    return img->rgb + 3 * (y * img->width + x);
+}
+
+static double luma(const uint8_t *c)
+{
+    return 0.299 * c[0] + 0.587 * c[1] + 0.114 * c[2];
+}
+
+static int near_rgb(const uint8_t *got, const uint8_t *want, int tol)
+{
+    for (int k = 0; k < 3; k++)
+        if (abs((int)got[k] - (int)want[k]) > tol)
+            return 0;
+    return 1;
+}
+
+/* The whole file, or NULL; *size its length. */
+static uint8_t *read_all(const char *path, size_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    *size = 0;
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    uint8_t *data = len >= 0 ? malloc((size_t)len + 1) : NULL;
+    if (data && fread(data, 1, (size_t)len, f) == (size_t)len) {
+        *size = (size_t)len;
+    } else {
+        free(data);
+        data = NULL;
+    }
+    fclose(f);
+    return data;
+}
+
+/* ---- scenes -------------------------------------------------------------------------- */
+
+static char tmp_dir[1024];
+
+static void out_path(char *buf, size_t size, const char *name)
+{
+    snprintf(buf, size, "%s/%s", tmp_dir, name);
+}
+
+/* How many entries of tmp_dir start with `prefix`. */
+static int count_files(const char *prefix)
+{
+    int n = 0;
+    DIR *d = opendir(tmp_dir);
+    if (!d)
+        return -1;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        n += strncmp(e->d_name, prefix, strlen(prefix)) == 0;
+    closedir(d);
+    return n;
+}
+
+/* The icosphere coloured by height, grey where y > 0.5. */
+static uint8_t *sphere_colors(const geob_mesh *mesh)
+{
+    size_t n = geob_mesh_n_verts(mesh);
+    const double *x = geob_mesh_coords(mesh);
+    uint8_t *rgb = malloc(3 * n);
+    for (size_t v = 0; v < n; v++) {
+        double value = x[3 * v + 1] > 0.5 ? INFINITY : x[3 * v + 2];
+        geob_colormap(&value, 1, -1.0, 1.0, rgb + 3 * v);
+    }
+    return rgb;
+}
+
+static void test_sphere(void)
+{
+    printf("-- an icosphere coloured by height, 3 views of 200 x 160, title and bar\n");
+    geob_mesh *sphere = shape_icosphere(4, 1.0);
+    uint8_t *rgb = sphere_colors(sphere);
+    char path[1200];
+    out_path(path, sizeof path, "render_sphere.png");
+    geob_render_options o;
+    geob_render_options_init(&o);
+    o.width = 200;
+    o.height = 160;
+    o.up_axis = 2;
+    o.title = "icosphere: height z (grey where y > 0.5)";
+    o.bar_lo = -1.0;
+    o.bar_hi = 1.0;
+    o.bar_label = "height";
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
+    png_image img;
+    if (!load(path, &img))
+        goto done;
+    /* text scale 1 (height 160 < 480): title band 16 rows, bar band 40 */
+    const size_t top = 16, w = 200, h = 160;
+    CHECK(img.width == 3 * w && img.height == top + h + 40,
+          "size %u x %u (want 3 views of 200 = 600 wide, 16 + 160 + 40 = 216 tall)", img.width,
+          img.height);
+    if (img.width != 3 * w || img.height != top + h + 40)
+        goto done_img;
+    static const uint8_t white[3] = {255, 255, 255};
+    const size_t corners[][2] = {{0, 0}, {599, 0}, {0, 215}, {599, 215}, {0, 16}, {199, 175},
+                                 {200, 16}, {399, 175}};
+    int corners_ok = 1;
+    for (size_t i = 0; i < sizeof corners / sizeof *corners; i++)
+        corners_ok &= near_rgb(pixel(&img, corners[i][0], corners[i][1]), white, 0);
+    CHECK(corners_ok, "picture and view corners are the white background");
+
+    /* view 0 looks along +x (z up; x before y on the tie), screen right is +y; the
+     * sphere's radius is 0.9 * 160 / 2 = 72 pixels */
+    const double r = 72.0;
+    const size_t cy = top + h / 2;
+    uint8_t mid[3];
+    double zero = 0.0;
+    geob_colormap(&zero, 1, -1.0, 1.0, mid);
+    const uint8_t *c = pixel(&img, w / 2, cy);
+    CHECK(near_rgb(c, mid, 8), "view 0 centre (%u %u %u) is the colour of height 0 (%u %u %u), "
+          "fully lit, +-8", c[0], c[1], c[2], mid[0], mid[1], mid[2]);
+    const uint8_t *left = pixel(&img, (size_t)(w / 2 - 0.8 * r), cy);
+    double ratio = luma(left) / luma(c);
+    /* at y = -0.8 the normal is 53 degrees off the headlight: 0.3 + 0.7 * 0.6 = 0.72 */
+    CHECK(ratio > 0.6 && ratio < 0.85, "lit by a headlight: at 0.8 radius left of the centre "
+          "luminance is %.3f of the centre's (want about 0.72)", ratio);
+    const uint8_t *up = pixel(&img, w / 2, (size_t)(cy - 0.6 * r));
+    const uint8_t *down = pixel(&img, w / 2, (size_t)(cy + 0.6 * r));
+    CHECK(luma(up) > luma(down) + 40, "z is up: 0.6 above the centre (luminance %.0f) is "
+          "lighter than 0.6 below (%.0f), as the map rises", luma(up), luma(down));
+    const uint8_t *g = pixel(&img, (size_t)(w / 2 + 0.75 * r), cy);
+    CHECK(g[0] == g[1] && g[1] == g[2] && g[0] > 80 && g[0] < 118,
+          "unreachable stays grey: at y = 0.75 (%u %u %u), 128 shaded to about 97", g[0], g[1],
+          g[2]);
+    const uint8_t *edge = pixel(&img, (size_t)(w / 2 + 0.45 * r), cy);
+    CHECK(!(edge[0] == edge[1] && edge[1] == edge[2]), "at y = 0.45, just short of the grey, "
+          "still coloured (%u %u %u)", edge[0], edge[1], edge[2]);
+    /* view 1 turns 120 degrees: its centre is the sphere point (-1/2, sqrt(3)/2, 0),
+     * grey; view 2 sees (-1/2, -sqrt(3)/2, 0), coloured as view 0's centre */
+    const uint8_t *c1 = pixel(&img, w + w / 2, cy), *c2 = pixel(&img, 2 * w + w / 2, cy);
+    CHECK(c1[0] == c1[1] && c1[1] == c1[2] && c1[0] > 120 && c1[0] <= 128,
+          "view 1 (120 degrees) faces the grey side: centre %u %u %u", c1[0], c1[1], c1[2]);
+    CHECK(near_rgb(c2, mid, 8), "view 2 (240 degrees) centre %u %u %u is height 0 again",
+          c2[0], c2[1], c2[2]);
+
+    size_t ink = 0;
+    for (size_t y = 0; y < top; y++)
+        for (size_t x = 0; x < img.width; x++)
+            ink += luma(pixel(&img, x, y)) < 100;
+    CHECK(ink > 100, "the title is drawn: %zu dark pixels in the top band", ink);
+    /* the bar: rows 14..23 of the band; its middle shows the middle of the map */
+    const size_t bar_y = top + h + 19;
+    const uint8_t *b = pixel(&img, img.width / 2, bar_y);
+    CHECK(near_rgb(b, mid, 3), "bar middle %u %u %u = colour of 0, the middle of -1..1", b[0],
+          b[1], b[2]);
+    size_t x0 = img.width / 2; /* to the bar's outline, the last column before white */
+    while (x0 > 0 && !near_rgb(pixel(&img, x0 - 1, bar_y), white, 0))
+        x0--;
+    uint8_t lo[3], hi[3];
+    double m1 = -1.0, p1 = 1.0;
+    geob_colormap(&m1, 1, -1.0, 1.0, lo);
+    geob_colormap(&p1, 1, -1.0, 1.0, hi);
+    size_t x1 = img.width - 1 - x0; /* centred */
+    const uint8_t *bl = pixel(&img, x0 + 1, bar_y), *bh = pixel(&img, x1 - 1, bar_y);
+    CHECK(near_rgb(bl, lo, 6) && near_rgb(bh, hi, 6) && x1 - x0 >= 120,
+          "bar from column %zu to %zu: ends %u %u %u and %u %u %u are the map's ends", x0, x1,
+          bl[0], bl[1], bl[2], bh[0], bh[1], bh[2]);
+    ink = 0;
+    for (size_t y = top + h + 27; y < top + h + 34; y++)
+        for (size_t x = 0; x < x0 + 20; x++)
+            ink += luma(pixel(&img, x, y)) < 100;
+    CHECK(ink > 10, "the low end's label is printed below the bar (%zu dark pixels)", ink);
+done_img:
+    free(img.rgb);
+done:
+    free(rgb);
+    geob_mesh_free(sphere);
+}
+
+static void test_layout(void)
+{
+    printf("-- defaults, view counts, background\n");
+    geob_mesh *sphere = shape_icosphere(2, 1.0);
+    uint8_t *rgb = sphere_colors(sphere);
+    char path[1200];
+    out_path(path, sizeof path, "render_layout.png");
+    png_image img;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, NULL), GEOB_OK, NULL);
+    if (load(path, &img)) {
+        CHECK(img.width == 1440 && img.height == 480, "defaults: 3 views of 480 x 480, no "
+              "bands: %u x %u", img.width, img.height);
+        /* rows of 1 filter byte and 3 * 1440 bytes */
+        CHECK(img.n_blocks == (4321 * 480 + 65534) / 65535 && img.n_idat == img.n_blocks,
+              "%zu stored blocks, one an IDAT chunk, for %d bytes of rows (at most 65535 each)",
+              img.n_blocks, 4321 * 480);
+        size_t size;
+        free(read_all(path, &size));
+        /* signature 8, IHDR 25, IEND 12, zlib header 2, Adler-32 4; 17 per block */
+        CHECK(size == 4321 * 480 + 51 + 17 * img.n_blocks, "file of %zu bytes: the rows, "
+              "51 bytes and 17 per block, nothing more", size);
+        free(img.rgb);
+    }
+    geob_render_options o;
+    geob_render_options_init(&o);
+    o.width = 64;
+    o.height = 48;
+    const int views[] = {1, 4, 6};
+    for (int i = 0; i < 3; i++) {
+        o.n_views = views[i];
+        CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
+        if (load(path, &img)) {
+            CHECK(img.width == (uint32_t)(64 * views[i]) && img.height == 48,
+                  "%d view(s) of 64 x 48: %u x %u", views[i], img.width, img.height);
+            free(img.rgb);
+        }
+    }
+    static const uint8_t navy[3] = {20, 30, 60};
+    o.n_views = 2;
+    o.height = 480; /* text scale 2: bands of 32 and 80 rows */
+    o.background = navy;
+    o.title = "dark";
+    o.bar_label = "";
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
+    if (load(path, &img)) {
+        CHECK(img.width == 128 && img.height == 32 + 480 + 80, "height 480: bands of 32 and 80 "
+              "rows: %u x %u (want 128 x 592)", img.width, img.height);
+        const uint8_t *c = pixel(&img, 0, 0), *d = pixel(&img, 127, img.height - 1);
+        CHECK(near_rgb(c, navy, 0) && near_rgb(d, navy, 0), "background 20 30 60 at the corners "
+              "(%u %u %u, %u %u %u)", c[0], c[1], c[2], d[0], d[1], d[2]);
+        size_t light = 0;
+        for (size_t y = 0; y < 32; y++)
+            for (size_t x = 0; x < img.width; x++)
+                light += luma(pixel(&img, x, y)) > 200;
+        CHECK(light > 50, "on a dark background the title is light (%zu light pixels)", light);
+        free(img.rgb);
+    }
+    free(rgb);
+    geob_mesh_free(sphere);
+}
+
+/* Rows and columns of non-background pixels through the centre of view 0. */
+static void extents(const png_image *img, size_t w, size_t h, size_t *rows, size_t *cols)
+{
+    *rows = *cols = 0;
+    for (size_t y = 0; y < h; y++)
+        *rows += pixel(img, w / 2, y)[0] != 255 || pixel(img, w / 2, y)[1] != 255;
+    for (size_t x = 0; x < w; x++)
+        *cols += pixel(img, x, h / 2)[0] != 255 || pixel(img, x, h / 2)[1] != 255;
+}
+
+static void test_up_axis(void)
+{
+    printf("-- the automatic up axis: a cylinder of radius 1 and height 4 along z\n");
+    geob_mesh *cyl = shape_cylinder(48, 17, 1.0, 4.0);
+    size_t n = geob_mesh_n_verts(cyl);
+    uint8_t *rgb = malloc(3 * n);
+    const double *x = geob_mesh_coords(cyl);
+    for (size_t v = 0; v < n; v++)
+        geob_colormap(&x[3 * v + 2], 1, 0.0, 4.0, rgb + 3 * v);
+    char path[1200];
+    out_path(path, sizeof path, "render_cylinder.png");
+    geob_render_options o;
+    geob_render_options_init(&o);
+    o.width = o.height = 100;
+    o.n_views = 1;
+    png_image img;
+    size_t rows, cols;
+    CHECK_STATUS(geob_render_png(cyl, rgb, path, &o), GEOB_OK, NULL);
+    if (load(path, &img)) {
+        extents(&img, 100, 100, &rows, &cols);
+        /* fitted to 90 rows; 45 columns wide */
+        CHECK(rows >= 88 && rows <= 92 && cols >= 43 && cols <= 47, "up_axis -1: standing, "
+              "%zu rows tall (want 90) and %zu columns wide (want 45)", rows, cols);
+        const uint8_t *t = pixel(&img, 50, 10), *b = pixel(&img, 50, 89);
+        CHECK(luma(t) > luma(b) + 40, "its top (z = 4, luminance %.0f) is up, lighter than its "
+              "bottom (%.0f)", luma(t), luma(b));
+        free(img.rgb);
+    }
+    o.up_axis = 0;
+    CHECK_STATUS(geob_render_png(cyl, rgb, path, &o), GEOB_OK, NULL);
+    if (load(path, &img)) {
+        extents(&img, 100, 100, &rows, &cols);
+        CHECK(cols >= 88 && cols <= 92 && rows >= 43 && rows <= 47, "up_axis 0 (x): lying, "
+              "%zu columns wide (want 90), %zu rows tall (want 45)", cols, rows);
+        free(img.rgb);
+    }
+    free(rgb);
+    geob_mesh_free(cyl);
+}
+
+static void test_nonfinite(void)
+{
+    printf("-- faces with non-finite coordinates, meshes with nothing to draw\n");
+    const double xyz[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, NAN, 0.5, 0};
+    const geob_id faces[] = {0, 1, 2, 0, 2, 3, 1, 4, 2};
+    const uint8_t rgb[15] = {200, 40, 40, 200, 40, 40, 200, 40, 40, 200, 40, 40, 0, 0, 0};
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.keep_invalid = 1;
+    geob_mesh *mesh = NULL;
+    CHECK_STATUS(geob_mesh_create(5, xyz, 3, faces, &mo, &mesh), GEOB_OK, NULL);
+    char path[1200];
+    out_path(path, sizeof path, "render_nan.png");
+    geob_render_options o;
+    geob_render_options_init(&o);
+    o.n_views = 1;
+    o.width = o.height = 50;
+    CHECK_STATUS(geob_render_png(mesh, rgb, path, &o), GEOB_OK, NULL);
+    png_image img;
+    if (load(path, &img)) {
+        /* the unit square seen face on fills 45 x 45 pixels in the middle, lit fully */
+        const uint8_t *c = pixel(&img, 25, 25), *k = pixel(&img, 1, 25);
+        CHECK(c[0] >= 195 && c[1] <= 45 && k[0] == 255 && k[1] == 255,
+              "the face with a NaN corner is left out; the square is drawn red (%u %u %u), "
+              "outside it white (%u %u %u)", c[0], c[1], c[2], k[0], k[1], k[2]);
+        free(img.rgb);
+    }
+    geob_mesh_free(mesh);
+
+    const geob_id only_nan[] = {1, 4, 2};
+    CHECK_STATUS(geob_mesh_create(5, xyz, 1, only_nan, &mo, &mesh), GEOB_OK, NULL);
+    CHECK_STATUS(geob_render_png(mesh, rgb, path, &o), GEOB_EMESH, "non-finite coordinate");
+    geob_mesh_free(mesh);
+    CHECK_STATUS(geob_mesh_create(3, xyz, 0, NULL, &mo, &mesh), GEOB_OK, NULL);
+    CHECK_STATUS(geob_render_png(mesh, rgb, path, &o), GEOB_EMESH, "has no faces");
+    geob_mesh_free(mesh);
+}
+
+static void test_errors(void)
+{
+    printf("-- errors\n");
+    geob_mesh *sphere = shape_icosphere(1, 1.0);
+    uint8_t *rgb = sphere_colors(sphere);
+    char path[1200];
+    out_path(path, sizeof path, "render_error.png");
+    CHECK_STATUS(geob_render_png(NULL, rgb, path, NULL), GEOB_EINVAL, "mesh is NULL");
+    CHECK_STATUS(geob_render_png(sphere, NULL, path, NULL), GEOB_EINVAL, "rgb is NULL");
+    CHECK_STATUS(geob_render_png(sphere, rgb, NULL, NULL), GEOB_EINVAL, "path is NULL");
+
+    geob_render_options o;
+    geob_render_options_init(&o);
+    o.width = 15;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL,
+                 "width = 15, must be 16..4096");
+    geob_render_options_init(&o);
+    o.height = 4097;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "height = 4097");
+    geob_render_options_init(&o);
+    o.n_views = 0;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "n_views = 0, must be 1..6");
+    o.n_views = 7;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "n_views = 7");
+    geob_render_options_init(&o);
+    o.up_axis = 3;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "up_axis = 3");
+    geob_render_options_init(&o);
+    o.bar_label = "d";
+    o.bar_lo = NAN;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "bar_lo = nan");
+    o.bar_lo = 2.0;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL,
+                 "bar_lo = 2 is above bar_hi = 1");
+    o.bar_label = NULL;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL); /* no bar: unused */
+    o.struct_size = 0;
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "struct_size = 0");
+
+    printf("-- failing writes\n");
+    char bad[1300];
+    snprintf(bad, sizeof bad, "%s/no-such-directory/x.png", tmp_dir);
+    CHECK_STATUS(geob_render_png(sphere, rgb, bad, NULL), GEOB_EIO, "no-such-directory/x.png");
+    /* a directory as the target: the temporary is written, the rename fails */
+    char dir[1200];
+    out_path(dir, sizeof dir, "render_target_dir");
+    mkdir(dir, 0755);
+    CHECK_STATUS(geob_render_png(sphere, rgb, dir, NULL), GEOB_EIO, "cannot rename");
+    CHECK(count_files("render_target_dir.tmp") == 0, "no temporary left beside the directory");
+    free(rgb);
+    geob_mesh_free(sphere);
+}
+
+static void test_alloc_failures(void)
+{
+    printf("-- allocation failures\n");
+    geob_mesh *sphere = shape_icosphere(2, 1.0);
+    uint8_t *rgb = sphere_colors(sphere);
+    char path[1200];
+    out_path(path, sizeof path, "render_alloc.png");
+    geob_render_options o;
+    geob_render_options_init(&o);
+    o.width = o.height = 32;
+    o.title = "old";
+    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
+    size_t old_size, now_size;
+    uint8_t *old = read_all(path, &old_size);
+    o.title = "new";
+    o.bar_label = "bar";
+    size_t k, failures = 0, intact = 0;
+    for (k = 1; k < 100; k++) {
+        geob_alloc_fail_after(k);
+        geob_status st = geob_render_png(sphere, rgb, path, &o);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK)
+            break;
+        failures += st == GEOB_ENOMEM && strstr(geob_errmsg(), "memory") != NULL;
+        uint8_t *now = read_all(path, &now_size);
+        intact += old && now && now_size == old_size && memcmp(now, old, old_size) == 0;
+        free(now);
+    }
+    CHECK(failures == k - 1 && k > 3, "allocations 1..%zu failing each give GEOB_ENOMEM with a "
+          "message; with allocation %zu failing the call succeeds", k - 1, k);
+    CHECK(intact == k - 1, "after each failure the old picture is intact (%zu of %zu)", intact,
+          k - 1);
+    CHECK(count_files("render_alloc.png.tmp") == 0, "no temporary files left");
+    png_image img;
+    if (load(path, &img)) {
+        CHECK(img.height == 16 + 32 + 40, "the last call wrote the new picture, with its bar "
+              "(%u rows, want 88)", img.height);
+        free(img.rgb);
+    }
+    free(old);
+    free(rgb);
+    geob_mesh_free(sphere);
+}
+
+int main(void)
+{
+    const char *dir = getenv("GEOB_TEST_TMP");
+    snprintf(tmp_dir, sizeof tmp_dir, "%s", dir && *dir ? dir : "/tmp");
+    test_sphere();
+    test_layout();
+    test_up_axis();
+    test_nonfinite();
+    test_errors();
+    test_alloc_failures();
+    return check_report("test_render");
+}
