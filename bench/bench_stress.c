@@ -101,11 +101,13 @@ typedef struct variant {
 
 static void bench_kernel(const size_t *sizes, int n_sizes, int k, double budget)
 {
+    /* BLAS last: OpenBLAS's threads spin for a while after a call and slow down an
+     * OpenMP team that runs right after them on 2 cores */
     static const variant variants[] = {
         {"FUSED", GEOB_KERNEL_FUSED, 0, 1},
-        {"BLAS", GEOB_KERNEL_BLAS, 0, 1},
         {"FUSED any-k loop", GEOB_KERNEL_FUSED, 1, 1},
         {"FUSED unweighted", GEOB_KERNEL_FUSED, 0, 0},
+        {"BLAS", GEOB_KERNEL_BLAS, 0, 1},
     };
     printf("== stress + gradient kernel, k = %d, weighted unless said (best of repeats over "
            "%.2g s)\n", k, budget);
@@ -120,8 +122,9 @@ static void bench_kernel(const size_t *sizes, int n_sizes, int k, double budget)
             x[i] = 2 * cmds_random(&seed);
         for (int threads = 1; threads <= 2; threads++) {
             double fused = 0;
-            openblas_set_num_threads(threads);
             for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
+                if (variants[v].kernel == GEOB_KERNEL_BLAS)
+                    openblas_set_num_threads(threads);
                 stress_problem p = {.delta = d, .weight = variants[v].weighted ? w : NULL,
                                     .n = n, .ld = n, .k = k};
                 stress_workspace *ws = NULL;

@@ -15,6 +15,10 @@ foreach(src ${GEOB_TEST_SOURCES})
     "GEOB_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;GEOB_EXAMPLE_DATA=${PROJECT_SOURCE_DIR}/examples/data;GEOB_SHARED_DIR=${GEOB_SHARED_DIR};GEOB_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}")
 endforeach()
 
+# The command end to end, on the shipped scan.
+add_test(NAME test_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh
+         $<TARGET_FILE:geobound_cli> ${PROJECT_SOURCE_DIR}/examples/data ${CMAKE_CURRENT_BINARY_DIR})
+
 # The public header alone, in C++ too, when a C++ compiler is at hand.
 include(CheckLanguage)
 check_language(CXX)

@@ -556,7 +556,7 @@ static void check_field(const char *name, const geob_mesh *mesh, geob_id source,
         printf("     measure: %s, reuse_after %zu: mean relative excess over %s %.3g, "
                "largest %.3g\n", name, r, ref_name, m.mean, m.max);
 #ifdef _OPENMP
-        /* the waves make the result independent of the number of threads */
+        /* which traces a trace may reuse depends on dist alone, not on the threads */
         int threads = omp_get_max_threads();
         omp_set_num_threads(1);
         trace_field(mesh, dist, source, r, again);

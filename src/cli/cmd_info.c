@@ -39,7 +39,9 @@ static void print_text(const char *path, const geob_mesh *mesh)
         printf("  problems              none\n");
         return;
     }
-    printf("  problems              %zu (%zu errors)\n", n_problems, geob_mesh_n_errors(mesh));
+    size_t n_errors = geob_mesh_n_errors(mesh);
+    printf("  problems              %zu (%zu error%s)\n", n_problems, n_errors,
+           n_errors == 1 ? "" : "s");
     for (int k = 0; k < GEOB_PROBLEM_KIND_COUNT; k++) {
         size_t count = geob_mesh_problem_count(mesh, (geob_problem_kind)k);
         if (count)

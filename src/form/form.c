@@ -228,6 +228,17 @@ geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh *mesh)
 /* ---- the file -------------------------------------------------------------------- */
 
 /* 64-bit FNV-1a, continued from `h`. */
+static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n);
+
+uint64_t form_file_checksum(const void *data, size_t size)
+{
+    const unsigned char *p = data;
+    if (size < FORM_HEADER_SIZE)
+        return 0;
+    return fnv1a(fnv1a(0xcbf29ce484222325ull, p + 32, 32), p + FORM_HEADER_SIZE,
+                 size - FORM_HEADER_SIZE);
+}
+
 static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n)
 {
     for (size_t i = 0; i < n; i++) {

@@ -43,6 +43,10 @@ geob_status form_gower_prepare(const double *coords, size_t n, int k, form_gower
 double form_insert_point(const geob_form *form, const form_gower *gower, const double *delta,
                          const double *weight, double *scratch, double *x);
 
+/* The checksum a form file of `size` bytes should carry at bytes 24..31 (0 if it is
+ * shorter than a header): for the fuzz target, which repairs it to reach the decoder. */
+uint64_t form_file_checksum(const void *data, size_t size);
+
 /* form->vertex_coords from every vertex's nearest samples. */
 geob_status form_embed_vertices(geob_form *form, const dissim_knn *knn, int n_threads);
 

@@ -34,18 +34,18 @@ void trace_path_length(const geob_mesh *mesh, const double *dist, geob_id source
 /*
  * The traced length from every vertex at once: upper[v] for all v (n_verts values,
  * caller-allocated), each a certified upper bound as above. Vertices are traced in
- * order of increasing dist, in waves of dist bands (see trace.c). With reuse_after > 0,
- * a trace may end, after at least `reuse_after` segments and while dist there is at
- * least reuse_after mean edge lengths, on the traces of vertices of earlier waves: at
- * such a vertex, adding its length; from a point of an edge, straight within one of the
- * edge's faces to such a corner (adding its length) or to where that corner's path
- * leaves it across the same face (adding the rest). Of the ways met before 2 reuse_after
- * segments (or the first after that), the shortest whole path is kept, so every value is
- * a path's length; it may be longer or shorter than trace_path_length's (mean excess over
- * exact geodesics on a 100K-vertex plane: 6e-4 for reuse_after 8, 1e-4 for 16). Cost:
- * about 2 reuse_after steps per vertex. reuse_after = 0 traces every vertex to the
- * source and gives exactly trace_path_length's values. Unreachable vertices get
- * INFINITY, the source 0.
+ * order of increasing dist. With reuse_after > 0, a trace may end, after at least
+ * `reuse_after` segments and while dist there is at least reuse_after mean edge lengths,
+ * on the traces of vertices of lower dist (by a quarter of reuse_after mean edge
+ * lengths; see trace.c): at such a vertex, adding its length; from a point of an edge,
+ * straight within one of the edge's faces to such a corner (adding its length) or to
+ * where that corner's path leaves it across the same face (adding the rest). Of the ways
+ * met before 2 reuse_after segments (or the first after that), the shortest whole path
+ * is kept, so every value is a path's length; it may be longer or shorter than
+ * trace_path_length's (mean excess over exact geodesics on a 100K-vertex plane: 6e-4 for
+ * reuse_after 8, 1e-4 for 16). Cost: about 2 reuse_after steps per vertex.
+ * reuse_after = 0 traces every vertex to the source and gives exactly
+ * trace_path_length's values. Unreachable vertices get INFINITY, the source 0.
  * @return GEOB_OK; GEOB_EINVAL for a NULL argument or source >= n_verts; GEOB_EMESH for a
  *         mesh with errors; GEOB_ENOMEM. On failure upper is untouched.
  * Threads: OpenMP inside (all available threads); the result does not depend on their

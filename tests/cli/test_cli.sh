@@ -1,0 +1,91 @@
+#!/bin/sh
+# The geobound command end to end: every subcommand on the shipped scan, the files it
+# writes, and its answers to bad input (exit status 1 for failed work, 2 for a bad
+# command line, with the message naming what is wrong and where).
+#   test_cli.sh GEOBOUND EXAMPLE_DATA_DIR TMP_DIR
+set -u
+geobound=$1
+data=$2
+tmp=$3/cli
+mesh=$data/demosthenes_photoscan_lowres.ply
+rm -rf "$tmp"
+mkdir -p "$tmp"
+failures=0
+checks=0
+
+# expect CODE NEEDLE -- command...: the exit status is CODE and stdout+stderr contain NEEDLE
+expect() {
+    want=$1
+    needle=$2
+    shift 3
+    checks=$((checks + 1))
+    out=$("$@" 2>&1)
+    code=$?
+    if [ "$code" -eq "$want" ] && printf '%s' "$out" | grep -qF -- "$needle"; then
+        echo "ok   exit $code, '$needle': $*"
+    else
+        echo "FAIL exit $code (want $want), want '$needle' in output of: $*"
+        printf '%s\n' "$out" | head -5 | sed 's/^/     /'
+        failures=$((failures + 1))
+    fi
+}
+
+# check DESCRIPTION -- test...
+check() {
+    what=$1
+    shift 2
+    checks=$((checks + 1))
+    if "$@"; then
+        echo "ok   $what"
+    else
+        echo "FAIL $what"
+        failures=$((failures + 1))
+    fi
+}
+
+expect 0 "rim loops             1" -- "$geobound" info "$mesh"
+expect 0 '"rim_loops": 1' -- "$geobound" info "$mesh" --json
+expect 0 '"non_manifold_vertices": 0' -- "$geobound" info "$mesh" --json
+expect 2 "unknown command 'infos'" -- "$geobound" infos "$mesh"
+expect 1 "cannot open" -- "$geobound" info "$tmp/none.ply"
+
+# a mesh with an error: info lists it and fails; distance refuses it
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 7\n' > "$tmp/bad.ply"
+expect 1 "bad.ply: line 14: face 1 uses vertex 7 of 3" -- "$geobound" info "$tmp/bad.ply"
+expect 1 "face 1 uses vertex 7 of 3" -- "$geobound" distance "$tmp/bad.ply" --source 0
+
+expect 0 "wrote $tmp/d.ply" -- "$geobound" distance "$mesh" --source 0 -o "$tmp/d.ply" --tsv "$tmp/d.tsv"
+check "distance TSV header and one row per vertex" -- \
+    sh -c "head -1 '$tmp/d.tsv' | grep -qx 'vertex	distance	edges	rim_edges' && [ \$(wc -l < '$tmp/d.tsv') -eq 8395 ]"
+expect 2 "vertex 99999 does not exist; the mesh has 8394" -- "$geobound" distance "$mesh" --source 99999 -o "$tmp/x.ply"
+expect 2 "'abc' is not a vertex id" -- "$geobound" distance "$mesh" --source abc -o "$tmp/x.ply"
+
+expect 0 "60 samples in R^3" -- "$geobound" build "$mesh" -o "$tmp/d.form" --samples 60 --seed 3
+expect 0 "samples               60" -- "$geobound" info "$tmp/d.form"
+expect 2 "--dim: '17' is not an integer in 1..16" -- "$geobound" build "$mesh" -o "$tmp/e.form" --dim 17
+head -c 500 "$tmp/d.form" > "$tmp/cut.form"
+expect 1 "truncated form file" -- "$geobound" info "$tmp/cut.form"
+
+printf 'i\tj\tnote\n0\t100\tfirst\n# a comment\n\n5 8000 extra\n8393\t0\n' > "$tmp/pairs.tsv"
+expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers.tsv"
+check "answers: the header and 3 rows" -- \
+    sh -c "head -1 '$tmp/answers.tsv' | grep -qx 'i	j	estimate	lower	upper	error_bound	holed_geodesic	exact' && [ \$(wc -l < '$tmp/answers.tsv') -eq 4 ]"
+expect 0 "3 pairs answered (paper bounds)" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers_paper.tsv" --bounds paper
+printf 'i\tj\n0\t1\n2\tthree\n' > "$tmp/junk.tsv"
+expect 1 "junk.tsv: line 3:  'three' is not a vertex id" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/junk.tsv" -o "$tmp/a.tsv"
+printf '0\t1\n2\t9000\n' > "$tmp/far.tsv"
+expect 1 "far.tsv: line 2: vertex 9000 does not exist" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/far.tsv" -o "$tmp/a.tsv"
+check "no answers file after a failure" -- test ! -e "$tmp/a.tsv"
+expect 1 "the form was built from a mesh of 8394 vertices" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/a.tsv" --mesh "$data/makehuman_body.ply"
+expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/a.tsv" --mesh "$mesh"
+expect 1 "cannot" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/no/dir/a.tsv"
+
+expect 0 "estimate" -- "$geobound" query "$tmp/d.form" 0 100
+expect 2 "vertex 8394 does not exist" -- "$geobound" query "$tmp/d.form" 0 8394
+expect 0 "wrote $tmp/f.png" -- "$geobound" field "$tmp/d.form" --source 0 -o "$tmp/f.ply" --png "$tmp/f.png"
+check "the PNG has a PNG signature" -- sh -c "head -c 4 '$tmp/f.png' | od -c | grep -q 'P   N   G'"
+check "the field PLY carries estimate, lower, upper, error_bound and colours" -- \
+    sh -c "grep -a -q 'property double error_bound' '$tmp/f.ply' && grep -a -q 'property uchar red' '$tmp/f.ply'"
+
+echo "test_cli: $checks checks, $failures failed"
+[ "$failures" -eq 0 ]
