@@ -11,16 +11,19 @@
  * demosthenes_photoscan_lowres.ply, a scan with a hole, and
  * stanford_bun000_rangescan.ply, 32 components: a disconnected weight graph) and each
  * size, farthest-point samples and their dissimilarity store (geob_sample_farthest,
- * geob_dissim_create; cached as raw float64 in --cache, default /tmp/geob-bench-cache);
- * a size whose store would take longer than --max-build seconds (default 240,
- * extrapolated from the smaller sizes as n x vertices) is skipped, and the run says so.
+ * geob_dissim_create; cached as raw float64 in --cache, default /tmp/geob-bench-cache,
+ * with its build time); a size whose store would take longer than --max-build seconds
+ * (default 240, extrapolated from the smaller sizes as n x vertices) is skipped, and
+ * the run says so.
  * And synthetic point sets: samples of a bent sheet in R^3 with 1 % jitter, their
  * distances stretched at random by up to 3 % (no exact embedding), weights in
  * [0.5, 1].
  *
  * Each solver runs geob_lsmds from the same geob_cmds start with rel_tol 1e-9, the
  * default grad_tol and at most --max-seconds (default 60; the progress callback then
- * cancels); the fastest of --repeat runs (default 3; one once a run takes 10 s) counts. Printed per solver: iterations, stress evaluations, seconds, final
+ * cancels); the fastest of --repeat runs (default 3; one once a run takes 10 s) counts,
+ * each started 0.25 s after the last (OpenBLAS's threads spin for a while after a call
+ * and slow an OpenMP team on 2 cores). Printed per solver: iterations, stress evaluations, seconds, final
  * normalised stress, and the seconds to reach within 1e-3 (relative) of the best
  * stress either found (SMACOF's include forming V+); the curve of stress against
  * time of every run goes to --csv (problem, solver, iteration, seconds, stress) and,
@@ -43,6 +46,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 enum { MAX_LIST = 16, MAX_CURVE = 200000 };
 
@@ -124,15 +128,21 @@ static void check_finite(problem *p)
 static int mesh_problem(const settings *s, const geob_mesh *mesh, const char *mesh_name,
                         size_t n, problem *p, double *seconds)
 {
-    char dpath[4096], wpath[4096];
+    char dpath[4096], wpath[4096], tpath[4096];
     snprintf(p->name, sizeof p->name, "%s n=%zu", mesh_name, n);
     snprintf(dpath, sizeof dpath, "%s/%s-%zu-delta.f64", s->cache, mesh_name, n);
     snprintf(wpath, sizeof wpath, "%s/%s-%zu-weight.f64", s->cache, mesh_name, n);
+    snprintf(tpath, sizeof tpath, "%s/%s-%zu-seconds.txt", s->cache, mesh_name, n);
     p->n = n;
     *seconds = 0;
     p->delta = read_f64(dpath, n, n);
     p->weight = read_f64(wpath, n, n);
     if (p->delta && p->weight) {
+        FILE *t = fopen(tpath, "r"); /* how long the cached store took to build */
+        if (t && fscanf(t, "%lf", seconds) != 1)
+            *seconds = 0;
+        if (t)
+            fclose(t);
         check_finite(p);
         return 0;
     }
@@ -156,8 +166,12 @@ static int mesh_problem(const settings *s, const geob_mesh *mesh, const char *me
     geob_dissim_free(dissim);
     free(samples);
     mkdir(s->cache, 0755);
-    if (write_f64(dpath, p->delta, n, n) || write_f64(wpath, p->weight, n, n))
+    FILE *t = fopen(tpath, "w");
+    if (write_f64(dpath, p->delta, n, n) || write_f64(wpath, p->weight, n, n) || !t ||
+        fprintf(t, "%.3f\n", *seconds) < 0)
         printf("(could not cache %s)\n", dpath);
+    if (t)
+        fclose(t);
     check_finite(p);
     return 0;
 }
@@ -219,9 +233,18 @@ typedef struct run {
     int canceled;
 } run;
 
+/* OpenBLAS's threads spin for about 0.1 s after a call (classical MDS, SMACOF's V+)
+ * and slow an OpenMP team down meanwhile on 2 cores: let them sleep before a run. */
+static void settle(void)
+{
+    struct timespec pause = {.tv_sec = 0, .tv_nsec = 250000000};
+    nanosleep(&pause, NULL);
+}
+
 static void run_solver(const problem *p, const double *weight, geob_solver solver,
                        const double *start, int k, double limit, run *r)
 {
+    settle();
     r->solver = solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS";
     r->curve = (curve){.limit = limit, .seconds = malloc(MAX_CURVE * sizeof(double)),
                        .stress = malloc(MAX_CURVE * sizeof(double))};
@@ -412,7 +435,7 @@ static void bench_mesh(const settings *s, const char *mesh_name, FILE *csv)
             continue;
         if (built > 0) {
             per_unit = built / ((double)n * (double)verts);
-            printf("(%s: store built in %.1f s, %zu mesh component(s), cached in %s)\n", p.name,
+            printf("(%s: store built in %.1f s, %zu mesh component(s); cached in %s)\n", p.name,
                    built, geob_mesh_n_components(mesh), s->cache);
         }
         bench_problem(s, &p, csv);

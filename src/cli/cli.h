@@ -29,6 +29,10 @@ int cli_error(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3
 bool cli_parse_id(const char *text, size_t limit, const char *what, geob_id *out);
 bool cli_parse_int(const char *text, long lo, long hi, const char *what, long *out);
 
+/* The options every query command takes (--bounds, --slack, --threads) at argv[a]:
+ * how many arguments it took (0: none of them, -1: a bad value, reported). */
+int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo);
+
 /* Output files are written beside their target and renamed into place when complete,
  * so an interrupted run never leaves a half-written file where a good one was. */
 typedef struct cli_output {

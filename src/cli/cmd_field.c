@@ -8,7 +8,6 @@
  */
 #include "cli.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,32 +21,20 @@ int cmd_field(int argc, char **argv)
     for (int a = 1; a < argc; a++) {
         const char *arg = argv[a];
         bool has_value = a + 1 < argc;
+        int took = cli_parse_query_option(argc, argv, a, &qo);
+        if (took < 0)
+            return CLI_USAGE;
+        if (took) {
+            a += took - 1;
+            continue;
+        }
         if (strcmp(arg, "--source") == 0 && has_value)
             source_text = argv[++a];
         else if (strcmp(arg, "-o") == 0 && has_value)
             ply_path = argv[++a];
         else if (strcmp(arg, "--png") == 0 && has_value)
             png_path = argv[++a];
-        else if (strcmp(arg, "--bounds") == 0 && has_value) {
-            const char *v = argv[++a];
-            if (strcmp(v, "tight") == 0)
-                qo.bounds = GEOB_BOUNDS_TIGHT;
-            else if (strcmp(v, "paper") == 0)
-                qo.bounds = GEOB_BOUNDS_PAPER;
-            else
-                return cli_error(CLI_USAGE, "field: --bounds %s: use tight or paper", v);
-        } else if (strcmp(arg, "--slack") == 0 && has_value) {
-            char *end;
-            errno = 0;
-            qo.fmm_slack = strtod(argv[++a], &end);
-            if (errno || *end || !(qo.fmm_slack >= 0 && qo.fmm_slack < 1))
-                return cli_error(CLI_USAGE, "field: --slack %s: a number in [0, 1)", argv[a]);
-        } else if (strcmp(arg, "--threads") == 0 && has_value) {
-            long t;
-            if (!cli_parse_int(argv[++a], 0, 4096, "field: --threads", &t))
-                return CLI_USAGE;
-            qo.n_threads = (int)t;
-        } else if (arg[0] == '-' && arg[1])
+        else if (arg[0] == '-' && arg[1])
             return cli_error(CLI_USAGE, "field: unknown option '%s'%s", arg,
                              has_value ? "" : " (or its value is missing)");
         else if (!form_path)

@@ -17,47 +17,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Options shared by the query commands; returns how many arguments it took (0: not
- * one of them, -1: a bad value, reported). */
-static int parse_query_option(int argc, char **argv, int a, geob_query_options *qo)
-{
-    const char *arg = argv[a];
-    if (a + 1 >= argc)
-        return 0;
-    if (strcmp(arg, "--bounds") == 0) {
-        const char *v = argv[a + 1];
-        if (strcmp(v, "tight") == 0)
-            qo->bounds = GEOB_BOUNDS_TIGHT;
-        else if (strcmp(v, "paper") == 0)
-            qo->bounds = GEOB_BOUNDS_PAPER;
-        else {
-            cli_error(CLI_USAGE, "--bounds %s: use tight or paper", v);
-            return -1;
-        }
-        return 2;
-    }
-    if (strcmp(arg, "--slack") == 0) {
-        char *end;
-        errno = 0;
-        double s = strtod(argv[a + 1], &end);
-        if (errno || *end || !(s >= 0 && s < 1)) {
-            cli_error(CLI_USAGE, "--slack %s: a number in [0, 1) (fast marching's allowed excess)",
-                      argv[a + 1]);
-            return -1;
-        }
-        qo->fmm_slack = s;
-        return 2;
-    }
-    if (strcmp(arg, "--threads") == 0) {
-        long t;
-        if (!cli_parse_int(argv[a + 1], 0, 4096, "--threads", &t))
-            return -1;
-        qo->n_threads = (int)t;
-        return 2;
-    }
-    return 0;
-}
-
 static void put_number(FILE *f, double x)
 {
     if (isinf(x))
@@ -199,7 +158,7 @@ int cmd_pairs(int argc, char **argv)
     geob_query_options qo;
     geob_query_options_init(&qo);
     for (int a = 1; a < argc; a++) {
-        int took = parse_query_option(argc, argv, a, &qo);
+        int took = cli_parse_query_option(argc, argv, a, &qo);
         if (took < 0)
             return CLI_USAGE;
         if (took) {
@@ -280,7 +239,7 @@ int cmd_query(int argc, char **argv)
     geob_query_options qo;
     geob_query_options_init(&qo);
     for (int a = 1; a < argc; a++) {
-        int took = parse_query_option(argc, argv, a, &qo);
+        int took = cli_parse_query_option(argc, argv, a, &qo);
         if (took < 0)
             return CLI_USAGE;
         if (took) {

@@ -126,6 +126,45 @@ bool cli_parse_id(const char *text, size_t limit, const char *what, geob_id *out
     return true;
 }
 
+int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo)
+{
+    const char *arg = argv[a];
+    if (a + 1 >= argc)
+        return 0;
+    if (strcmp(arg, "--bounds") == 0) {
+        const char *v = argv[a + 1];
+        if (strcmp(v, "tight") == 0)
+            qo->bounds = GEOB_BOUNDS_TIGHT;
+        else if (strcmp(v, "paper") == 0)
+            qo->bounds = GEOB_BOUNDS_PAPER;
+        else {
+            cli_error(CLI_USAGE, "--bounds %s: use tight or paper", v);
+            return -1;
+        }
+        return 2;
+    }
+    if (strcmp(arg, "--slack") == 0) {
+        char *end;
+        errno = 0;
+        double s = strtod(argv[a + 1], &end);
+        if (errno || *end || !(s >= 0 && s < 1)) {
+            cli_error(CLI_USAGE, "--slack %s: a number in [0, 1) (fast marching's allowed excess)",
+                      argv[a + 1]);
+            return -1;
+        }
+        qo->fmm_slack = s;
+        return 2;
+    }
+    if (strcmp(arg, "--threads") == 0) {
+        long t;
+        if (!cli_parse_int(argv[a + 1], 0, 4096, "--threads", &t))
+            return -1;
+        qo->n_threads = (int)t;
+        return 2;
+    }
+    return 0;
+}
+
 bool cli_output_open(cli_output *out, const char *path)
 {
     memset(out, 0, sizeof *out);

@@ -77,6 +77,19 @@ void mesh_problems_add(mesh_problems *p, geob_problem_kind kind, int is_error, g
                        geob_id other, const char *fmt, ...) GEOB_PRINTF(6, 7);
 void mesh_problems_release(mesh_problems *p);
 
+/* A stretch of a text input: a token or a name (token.c). */
+typedef struct mesh_token {
+    const char *s;
+    size_t n;
+} mesh_token;
+
+bool mesh_token_is(mesh_token t, const char *word);
+/* Width for "%.*s": messages show at most 40 characters of a token. */
+int mesh_token_width(mesh_token t);
+/* The whole token as a double / as a base-10 integer fitting int64_t. */
+bool mesh_token_double(mesh_token t, double *out);
+bool mesh_token_integer(mesh_token t, int64_t *out);
+
 /* The file parsers: fill md from buf, or fail (GEOB_EPARSE: "name: line L: ..."). */
 geob_status mesh_parse_ply(const char *buf, size_t len, mesh_data *md);
 geob_status mesh_parse_off(const char *buf, size_t len, mesh_data *md);

@@ -16,14 +16,8 @@
  */
 #include "mesh/mesh.h"
 
-#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
-
-typedef struct obj_token {
-    const char *s;
-    size_t n;
-} obj_token;
 
 typedef struct obj_reader {
     const char *buf;
@@ -33,14 +27,6 @@ typedef struct obj_reader {
     int64_t *idx;      /* one polygon's indices */
     size_t cap_idx;
 } obj_reader;
-
-enum { OBJ_NUMBER_MAX = 255 };
-
-/* Width for "%.*s": messages show at most 40 characters of a token. */
-static int obj_width(size_t n)
-{
-    return n < 40 ? (int)n : 40;
-}
 
 /* The next logical line [*start, *end), comment cut off, continuation lines joined;
  * *first is the number of its first physical line. False at the end of the buffer. */
@@ -82,7 +68,7 @@ static bool obj_is_space(const char *p, const char *end)
     return p[1] == '\r' && (p + 2 == end || p[2] == '\n');
 }
 
-static bool obj_next_token(const char **p, const char *end, obj_token *t)
+static bool obj_next_token(const char **p, const char *end, mesh_token *t)
 {
     const char *s = *p;
     while (s < end && obj_is_space(s, end))
@@ -97,40 +83,6 @@ static bool obj_next_token(const char **p, const char *end, obj_token *t)
     t->s = s;
     t->n = (size_t)(e - s);
     *p = e;
-    return true;
-}
-
-static bool obj_token_is(obj_token t, const char *word)
-{
-    size_t n = strlen(word);
-    return t.n == n && memcmp(t.s, word, n) == 0;
-}
-
-static bool obj_parse_double(obj_token t, double *out)
-{
-    char text[OBJ_NUMBER_MAX + 1];
-    if (t.n == 0 || t.n > OBJ_NUMBER_MAX)
-        return false;
-    memcpy(text, t.s, t.n);
-    text[t.n] = '\0';
-    char *end;
-    *out = strtod(text, &end);
-    return end == text + t.n;
-}
-
-static bool obj_parse_integer(obj_token t, int64_t *out)
-{
-    char text[OBJ_NUMBER_MAX + 1];
-    if (t.n == 0 || t.n > OBJ_NUMBER_MAX)
-        return false;
-    memcpy(text, t.s, t.n);
-    text[t.n] = '\0';
-    char *end;
-    errno = 0;
-    long long v = strtoll(text, &end, 10);
-    if (end != text + t.n || errno == ERANGE)
-        return false;
-    *out = v;
     return true;
 }
 
@@ -154,24 +106,24 @@ static geob_status obj_read_vertex(obj_reader *r, const char *s, const char *e, 
 {
     const char *name = r->md->name;
     double xyz[3];
-    obj_token t;
+    mesh_token t;
     for (int k = 0; k < 3; k++) {
         if (!obj_next_token(&s, e, &t))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu has %d coordinates; x y z "
                              "needed", name, line, r->md->n_verts + 1, k);
-        if (!obj_parse_double(t, &xyz[k]))
+        if (!mesh_token_double(t, &xyz[k]))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu: '%.*s' is not a number",
-                             name, line, r->md->n_verts + 1, obj_width(t.n), t.s);
+                             name, line, r->md->n_verts + 1, mesh_token_width(t), t.s);
     }
     return mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], line);
 }
 
 /* One corner "a", "a/b", "a//c" or "a/b/c" into a 0-based vertex index. */
-static geob_status obj_parse_corner(obj_reader *r, obj_token t, size_t line, int64_t *out)
+static geob_status obj_parse_corner(obj_reader *r, mesh_token t, size_t line, int64_t *out)
 {
     const char *name = r->md->name;
     size_t face = r->md->n_polygons;
-    obj_token part[3];
+    mesh_token part[3];
     size_t n_parts = 0;
     const char *s = t.s, *end = t.s + t.n;
     for (;;) {
@@ -179,25 +131,25 @@ static geob_status obj_parse_corner(obj_reader *r, obj_token t, size_t line, int
         const char *e = slash ? slash : end;
         if (n_parts == 3)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: corner '%.*s' has more than "
-                             "three parts (v/vt/vn)", name, line, face, obj_width(t.n), t.s);
-        part[n_parts++] = (obj_token){s, (size_t)(e - s)};
+                             "three parts (v/vt/vn)", name, line, face, mesh_token_width(t), t.s);
+        part[n_parts++] = (mesh_token){s, (size_t)(e - s)};
         if (!slash)
             break;
         s = slash + 1;
     }
     int64_t v, other;
-    if (!obj_parse_integer(part[0], &v))
+    if (!mesh_token_integer(part[0], &v))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: vertex index '%.*s' is not an "
-                         "integer", name, line, face, obj_width(t.n), t.s);
+                         "integer", name, line, face, mesh_token_width(t), t.s);
     if (v == 0)
         return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: vertex index 0 (OBJ indices "
                          "start at 1; negative ones count back from the last vertex)", name,
                          line, face);
     for (size_t k = 1; k < n_parts; k++)
-        if (part[k].n > 0 && !obj_parse_integer(part[k], &other))
+        if (part[k].n > 0 && !mesh_token_integer(part[k], &other))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: corner '%.*s' has a "
                              "texture or normal index that is not an integer", name, line,
-                             face, obj_width(t.n), t.s);
+                             face, mesh_token_width(t), t.s);
     /* Both stay in int64: v > INT64_MIN here and n_verts is far below INT64_MAX. */
     *out = v > 0 ? v - 1 : (int64_t)r->md->n_verts + v;
     return GEOB_OK;
@@ -206,7 +158,7 @@ static geob_status obj_parse_corner(obj_reader *r, obj_token t, size_t line, int
 static geob_status obj_read_face(obj_reader *r, const char *s, const char *e, size_t line)
 {
     size_t n = 0;
-    obj_token t;
+    mesh_token t;
     while (obj_next_token(&s, e, &t)) {
         int64_t v = 0;
         geob_status st = obj_parse_corner(r, t, line, &v);
@@ -228,12 +180,12 @@ geob_status mesh_parse_obj(const char *buf, size_t len, mesh_data *md)
     const char *s, *e;
     size_t line;
     while (!st && obj_next_line(&r, &s, &e, &line)) {
-        obj_token t;
+        mesh_token t;
         if (!obj_next_token(&s, e, &t))
             continue;
-        if (obj_token_is(t, "v"))
+        if (mesh_token_is(t, "v"))
             st = obj_read_vertex(&r, s, e, line);
-        else if (obj_token_is(t, "f"))
+        else if (mesh_token_is(t, "f"))
             st = obj_read_face(&r, s, e, line);
     }
     geob_free(r.idx);

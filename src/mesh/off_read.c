@@ -15,14 +15,8 @@
  */
 #include "mesh/mesh.h"
 
-#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
-
-typedef struct off_token {
-    const char *s;
-    size_t n;
-} off_token;
 
 typedef struct off_reader {
     const char *buf;
@@ -32,14 +26,6 @@ typedef struct off_reader {
     int64_t *idx;      /* one polygon's indices */
     size_t cap_idx;
 } off_reader;
-
-enum { OFF_NUMBER_MAX = 255 };
-
-/* Width for "%.*s": messages show at most 40 characters of a token. */
-static int off_width(size_t n)
-{
-    return n < 40 ? (int)n : 40;
-}
 
 static bool off_is_space(char c)
 {
@@ -70,7 +56,7 @@ static bool off_next_data_line(off_reader *r, const char **start, const char **e
     return false;
 }
 
-static bool off_next_token(const char **p, const char *end, off_token *t)
+static bool off_next_token(const char **p, const char *end, mesh_token *t)
 {
     const char *s = *p;
     while (s < end && off_is_space(*s))
@@ -88,38 +74,10 @@ static bool off_next_token(const char **p, const char *end, off_token *t)
     return true;
 }
 
-static bool off_parse_double(off_token t, double *out)
-{
-    char text[OFF_NUMBER_MAX + 1];
-    if (t.n == 0 || t.n > OFF_NUMBER_MAX)
-        return false;
-    memcpy(text, t.s, t.n);
-    text[t.n] = '\0';
-    char *end;
-    *out = strtod(text, &end);
-    return end == text + t.n;
-}
-
-static bool off_parse_integer(off_token t, int64_t *out)
-{
-    char text[OFF_NUMBER_MAX + 1];
-    if (t.n == 0 || t.n > OFF_NUMBER_MAX)
-        return false;
-    memcpy(text, t.s, t.n);
-    text[t.n] = '\0';
-    char *end;
-    errno = 0;
-    long long v = strtoll(text, &end, 10);
-    if (end != text + t.n || errno == ERANGE)
-        return false;
-    *out = v;
-    return true;
-}
-
-static bool off_parse_count(off_token t, size_t *out)
+static bool off_parse_count(mesh_token t, size_t *out)
 {
     int64_t v;
-    if (!off_parse_integer(t, &v) || v < 0 || (uint64_t)v > SIZE_MAX)
+    if (!mesh_token_integer(t, &v) || v < 0 || (uint64_t)v > SIZE_MAX)
         return false;
     *out = (size_t)v;
     return true;
@@ -127,7 +85,7 @@ static bool off_parse_count(off_token t, size_t *out)
 
 /* Is t a keyword of the OFF family ("...OFF")? Then *supported says whether it is one
  * of [ST][C][N]OFF (4OFF, nOFF and the like are not). */
-static bool off_is_keyword(off_token t, bool *supported)
+static bool off_is_keyword(mesh_token t, bool *supported)
 {
     if (t.n < 3 || memcmp(t.s + t.n - 3, "OFF", 3) != 0)
         return false;
@@ -147,7 +105,7 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
 {
     const char *name = r->md->name;
     const char *s, *e;
-    off_token t = {NULL, 0};
+    mesh_token t = {NULL, 0};
     if (!off_next_data_line(r, &s, &e))
         return geob_fail(GEOB_EPARSE, "%s: the file is empty (no OFF header)", name);
     const char *p = s;
@@ -157,17 +115,17 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
         if (!supported)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: OFF variant '%.*s' is not supported "
                              "(OFF, COFF, NOFF, CNOFF, STOFF are)", name, r->line,
-                             off_width(t.n), t.s);
+                             mesh_token_width(t), t.s);
         const char *q = p;
-        off_token next;
+        mesh_token next;
         if (off_next_token(&q, e, &next) && next.n == 6 && memcmp(next.s, "BINARY", 6) == 0)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: binary OFF is not supported; convert "
                              "the file to ASCII OFF or to PLY", name, r->line);
     } else {
         int64_t v;
-        if (!off_parse_integer(t, &v))
+        if (!mesh_token_integer(t, &v))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: not an OFF file (it starts with "
-                             "'%.*s', not OFF)", name, r->line, off_width(t.n), t.s);
+                             "'%.*s', not OFF)", name, r->line, mesh_token_width(t), t.s);
         p = s; /* no keyword: this line holds the counts */
     }
 
@@ -179,10 +137,10 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
             bool edges_here = n_counts == 2 && on_this_line > 0;
             if (n_counts >= 2 && !edges_here)
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: extra text '%.*s' after the counts "
-                                 "'nv nf ne'", name, r->line, off_width(t.n), t.s);
+                                 "'nv nf ne'", name, r->line, mesh_token_width(t), t.s);
             if (!off_parse_count(t, &counts[n_counts]))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: %s '%.*s' is not a non-negative "
-                                 "integer", name, r->line, what[n_counts], off_width(t.n), t.s);
+                                 "integer", name, r->line, what[n_counts], mesh_token_width(t), t.s);
             n_counts++;
             on_this_line++;
         }
@@ -218,7 +176,7 @@ static geob_status off_read_vertices(off_reader *r, size_t nv)
 {
     const char *name = r->md->name;
     const char *s, *e;
-    off_token t = {NULL, 0};
+    mesh_token t = {NULL, 0};
     for (size_t v = 0; v < nv; v++) {
         if (!off_next_data_line(r, &s, &e))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: expected %zu vertices, the file ends "
@@ -228,9 +186,9 @@ static geob_status off_read_vertices(off_reader *r, size_t nv)
             if (!off_next_token(&s, e, &t))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu has %d coordinates; "
                                  "x y z needed", name, r->line, v, k);
-            if (!off_parse_double(t, &xyz[k]))
+            if (!mesh_token_double(t, &xyz[k]))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu: '%.*s' is not a number",
-                                 name, r->line, v, off_width(t.n), t.s);
+                                 name, r->line, v, mesh_token_width(t), t.s);
         }
         geob_status st = mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
         if (st)
@@ -243,25 +201,25 @@ static geob_status off_read_faces(off_reader *r, size_t nf)
 {
     const char *name = r->md->name;
     const char *s, *e;
-    off_token t = {NULL, 0};
+    mesh_token t = {NULL, 0};
     for (size_t f = 0; f < nf; f++) {
         if (!off_next_data_line(r, &s, &e))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: expected %zu faces, the file ends after "
                              "%zu", name, r->line, nf, f);
         int64_t n;
         off_next_token(&s, e, &t);
-        if (!off_parse_integer(t, &n) || n < 0)
+        if (!mesh_token_integer(t, &n) || n < 0)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: vertex count '%.*s' is not a "
-                             "non-negative integer", name, r->line, f, off_width(t.n), t.s);
+                             "non-negative integer", name, r->line, f, mesh_token_width(t), t.s);
         size_t n_idx = 0;
         for (; (int64_t)n_idx < n; n_idx++) {
             if (!off_next_token(&s, e, &t))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu says %lld vertices but the "
                                  "line has %zu", name, r->line, f, (long long)n, n_idx);
             int64_t v;
-            if (!off_parse_integer(t, &v))
+            if (!mesh_token_integer(t, &v))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: vertex index '%.*s' is "
-                                 "not an integer", name, r->line, f, off_width(t.n), t.s);
+                                 "not an integer", name, r->line, f, mesh_token_width(t), t.s);
             geob_status st = off_reserve_indices(r, n_idx + 1);
             if (st)
                 return st;

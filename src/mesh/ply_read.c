@@ -23,7 +23,6 @@
 #include "mesh/mesh.h"
 
 #include <assert.h>
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,14 +65,8 @@ typedef enum ply_role {
 
 typedef enum ply_kind { PLY_ELEMENT_OTHER, PLY_ELEMENT_VERTEX, PLY_ELEMENT_FACE } ply_kind;
 
-/* A stretch of the buffer: a token or a name. */
-typedef struct ply_token {
-    const char *s;
-    size_t n;
-} ply_token;
-
 typedef struct ply_property {
-    ply_token name;
+    mesh_token name;
     bool is_list;
     ply_type count_type; /* lists only */
     ply_type type;       /* the value's, or a list item's */
@@ -81,7 +74,7 @@ typedef struct ply_property {
 } ply_property;
 
 typedef struct ply_element {
-    ply_token name;
+    mesh_token name;
     ply_kind kind;
     size_t count;
     size_t first_prop, n_props;
@@ -106,20 +99,6 @@ typedef struct ply_reader {
 } ply_reader;
 
 /* Longest token taken for a number; longer ones are refused. */
-enum { PLY_NUMBER_MAX = 255 };
-
-/* Width for "%.*s": messages show at most 40 characters of a token. */
-static int ply_width(size_t n)
-{
-    return n < 40 ? (int)n : 40;
-}
-
-static bool ply_token_is(ply_token t, const char *word)
-{
-    size_t n = strlen(word);
-    return t.n == n && memcmp(t.s, word, n) == 0;
-}
-
 static bool ply_is_space(char c)
 {
     return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
@@ -143,7 +122,7 @@ static bool ply_next_line(ply_reader *r, const char **start, const char **end)
 }
 
 /* The next whitespace-separated token of [*p, end); false when none is left. */
-static bool ply_next_token(const char **p, const char *end, ply_token *t)
+static bool ply_next_token(const char **p, const char *end, mesh_token *t)
 {
     const char *s = *p;
     while (s < end && ply_is_space(*s))
@@ -162,10 +141,10 @@ static bool ply_next_token(const char **p, const char *end, ply_token *t)
 }
 
 /* Split a line into at most max tokens; returns how many there are in all. */
-static size_t ply_split(const char *s, const char *e, ply_token *tok, size_t max)
+static size_t ply_split(const char *s, const char *e, mesh_token *tok, size_t max)
 {
     size_t n = 0;
-    ply_token t;
+    mesh_token t;
     while (ply_next_token(&s, e, &t)) {
         if (n < max)
             tok[n] = t;
@@ -174,38 +153,8 @@ static size_t ply_split(const char *s, const char *e, ply_token *tok, size_t max
     return n;
 }
 
-/* A whole token as a double, parsed from a NUL-terminated copy. */
-static bool ply_parse_double(ply_token t, double *out)
-{
-    char text[PLY_NUMBER_MAX + 1];
-    if (t.n == 0 || t.n > PLY_NUMBER_MAX)
-        return false;
-    memcpy(text, t.s, t.n);
-    text[t.n] = '\0';
-    char *end;
-    *out = strtod(text, &end);
-    return end == text + t.n;
-}
-
-/* A whole token as a base-10 integer that fits int64_t. */
-static bool ply_parse_integer(ply_token t, int64_t *out)
-{
-    char text[PLY_NUMBER_MAX + 1];
-    if (t.n == 0 || t.n > PLY_NUMBER_MAX)
-        return false;
-    memcpy(text, t.s, t.n);
-    text[t.n] = '\0';
-    char *end;
-    errno = 0;
-    long long v = strtoll(text, &end, 10);
-    if (end != text + t.n || errno == ERANGE)
-        return false;
-    *out = v;
-    return true;
-}
-
 /* An element count: decimal digits only, no sign, fitting size_t. */
-static bool ply_parse_count(ply_token t, size_t *out)
+static bool ply_parse_count(mesh_token t, size_t *out)
 {
     size_t v = 0;
     if (t.n == 0)
@@ -220,10 +169,10 @@ static bool ply_parse_count(ply_token t, size_t *out)
     return true;
 }
 
-static bool ply_lookup_type(ply_token t, ply_type *out)
+static bool ply_lookup_type(mesh_token t, ply_type *out)
 {
     for (size_t k = 0; k < sizeof ply_type_names / sizeof *ply_type_names; k++) {
-        if (ply_token_is(t, ply_type_names[k].name)) {
+        if (mesh_token_is(t, ply_type_names[k].name)) {
             *out = ply_type_names[k].type;
             return true;
         }
@@ -244,12 +193,12 @@ static void ply_name_records(const ply_element *e, char *buf, size_t size)
     else if (e->kind == PLY_ELEMENT_FACE)
         snprintf(buf, size, "faces");
     else
-        snprintf(buf, size, "'%.*s' records", ply_width(e->name.n), e->name.s);
+        snprintf(buf, size, "'%.*s' records", mesh_token_width(e->name), e->name.s);
 }
 
 /* ---- header ------------------------------------------------------------- */
 
-static geob_status ply_add_element(ply_reader *r, ply_token name, size_t count)
+static geob_status ply_add_element(ply_reader *r, mesh_token name, size_t count)
 {
     if (r->n_elems == r->cap_elems) {
         size_t cap = r->cap_elems ? 2 * r->cap_elems : 4;
@@ -259,13 +208,13 @@ static geob_status ply_add_element(ply_reader *r, ply_token name, size_t count)
         r->elems = e;
         r->cap_elems = cap;
     }
-    ply_kind kind = ply_token_is(name, "vertex") ? PLY_ELEMENT_VERTEX
-                    : ply_token_is(name, "face") ? PLY_ELEMENT_FACE
+    ply_kind kind = mesh_token_is(name, "vertex") ? PLY_ELEMENT_VERTEX
+                    : mesh_token_is(name, "face") ? PLY_ELEMENT_FACE
                                                  : PLY_ELEMENT_OTHER;
     for (size_t k = 0; k < r->n_elems && kind != PLY_ELEMENT_OTHER; k++)
         if (r->elems[k].kind == kind)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: a second '%.*s' element (the first is "
-                             "on line %zu)", r->md->name, r->line, ply_width(name.n), name.s,
+                             "on line %zu)", r->md->name, r->line, mesh_token_width(name), name.s,
                              r->elems[k].line);
     r->elems[r->n_elems++] = (ply_element){
         .name = name, .kind = kind, .count = count, .first_prop = r->n_props, .line = r->line};
@@ -282,7 +231,7 @@ static geob_status ply_assign_role(ply_reader *r, ply_element *e, ply_property *
     if (e->kind == PLY_ELEMENT_VERTEX) {
         static const char *const axes[3] = {"x", "y", "z"};
         for (int k = 0; k < 3; k++) {
-            if (!ply_token_is(p->name, axes[k]))
+            if (!mesh_token_is(p->name, axes[k]))
                 continue;
             ply_role role = (ply_role)(PLY_ROLE_X + k);
             if (p->is_list)
@@ -294,14 +243,14 @@ static geob_status ply_assign_role(ply_reader *r, ply_element *e, ply_property *
             p->role = role;
         }
     } else if (e->kind == PLY_ELEMENT_FACE &&
-               (ply_token_is(p->name, "vertex_indices") || ply_token_is(p->name, "vertex_index"))) {
+               (mesh_token_is(p->name, "vertex_indices") || mesh_token_is(p->name, "vertex_index"))) {
         if (!p->is_list)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: face property %.*s is not a list",
-                             name, r->line, ply_width(p->name.n), p->name.s);
+                             name, r->line, mesh_token_width(p->name), p->name.s);
         if (!ply_type_is_integer(p->type))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: face property %.*s is a list of "
                              "floating-point numbers; vertex indices must be integers", name,
-                             r->line, ply_width(p->name.n), p->name.s);
+                             r->line, mesh_token_width(p->name), p->name.s);
         if (!(e->roles & (1u << PLY_ROLE_INDICES)))
             p->role = PLY_ROLE_INDICES; /* a second index list is skipped */
     }
@@ -309,28 +258,28 @@ static geob_status ply_assign_role(ply_reader *r, ply_element *e, ply_property *
     return GEOB_OK;
 }
 
-static geob_status ply_add_property(ply_reader *r, const ply_token *tok, size_t n_tok)
+static geob_status ply_add_property(ply_reader *r, const mesh_token *tok, size_t n_tok)
 {
     const char *name = r->md->name;
     if (r->n_elems == 0)
         return geob_fail(GEOB_EPARSE, "%s: line %zu: a property before any element", name,
                          r->line);
     ply_property p = {0};
-    bool list = n_tok >= 2 && ply_token_is(tok[1], "list");
+    bool list = n_tok >= 2 && mesh_token_is(tok[1], "list");
     if (list ? n_tok != 5 : n_tok != 3)
         return geob_fail(GEOB_EPARSE, "%s: line %zu: malformed property line; expected "
                          "'property TYPE NAME' or 'property list COUNTTYPE ITEMTYPE NAME'",
                          name, r->line);
-    const ply_token *type_tok = list ? &tok[3] : &tok[1];
+    const mesh_token *type_tok = list ? &tok[3] : &tok[1];
     if (list && !ply_lookup_type(tok[2], &p.count_type))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown PLY type '%.*s'", name, r->line,
-                         ply_width(tok[2].n), tok[2].s);
+                         mesh_token_width(tok[2]), tok[2].s);
     if (list && !ply_type_is_integer(p.count_type))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: list count type '%.*s' is not an "
-                         "integer type", name, r->line, ply_width(tok[2].n), tok[2].s);
+                         "integer type", name, r->line, mesh_token_width(tok[2]), tok[2].s);
     if (!ply_lookup_type(*type_tok, &p.type))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown PLY type '%.*s'", name, r->line,
-                         ply_width(type_tok->n), type_tok->s);
+                         mesh_token_width(*type_tok), type_tok->s);
     p.is_list = list;
     p.name = tok[n_tok - 1];
 
@@ -355,7 +304,7 @@ static geob_status ply_add_property(ply_reader *r, const ply_token *tok, size_t 
     return GEOB_OK;
 }
 
-static geob_status ply_set_format(ply_reader *r, const ply_token *tok, size_t n_tok,
+static geob_status ply_set_format(ply_reader *r, const mesh_token *tok, size_t n_tok,
                                   bool *has_format)
 {
     const char *name = r->md->name;
@@ -365,19 +314,19 @@ static geob_status ply_set_format(ply_reader *r, const ply_token *tok, size_t n_
         return geob_fail(GEOB_EPARSE, "%s: line %zu: malformed format line; expected "
                          "'format ascii 1.0' (or binary_little_endian, binary_big_endian)",
                          name, r->line);
-    if (ply_token_is(tok[1], "ascii"))
+    if (mesh_token_is(tok[1], "ascii"))
         r->format = PLY_ASCII;
-    else if (ply_token_is(tok[1], "binary_little_endian"))
+    else if (mesh_token_is(tok[1], "binary_little_endian"))
         r->format = PLY_BINARY_LE;
-    else if (ply_token_is(tok[1], "binary_big_endian"))
+    else if (mesh_token_is(tok[1], "binary_big_endian"))
         r->format = PLY_BINARY_BE;
     else
         return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown PLY format '%.*s' (ascii, "
                          "binary_little_endian or binary_big_endian)", name, r->line,
-                         ply_width(tok[1].n), tok[1].s);
-    if (!ply_token_is(tok[2], "1.0") && !ply_token_is(tok[2], "1"))
+                         mesh_token_width(tok[1]), tok[1].s);
+    if (!mesh_token_is(tok[2], "1.0") && !mesh_token_is(tok[2], "1"))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: PLY version '%.*s'; only 1.0 is known",
-                         name, r->line, ply_width(tok[2].n), tok[2].s);
+                         name, r->line, mesh_token_width(tok[2]), tok[2].s);
     *has_format = true;
     return GEOB_OK;
 }
@@ -387,8 +336,8 @@ static geob_status ply_read_header(ply_reader *r)
 {
     const char *name = r->md->name;
     const char *s, *e;
-    ply_token tok[6];
-    if (!ply_next_line(r, &s, &e) || ply_split(s, e, tok, 6) != 1 || !ply_token_is(tok[0], "ply"))
+    mesh_token tok[6];
+    if (!ply_next_line(r, &s, &e) || ply_split(s, e, tok, 6) != 1 || !mesh_token_is(tok[0], "ply"))
         return geob_fail(GEOB_EPARSE, "%s: line 1: not a PLY file (the first line must be "
                          "'ply')", name);
     bool has_format = false;
@@ -400,30 +349,30 @@ static geob_status ply_read_header(ply_reader *r)
         if (n_tok == 0)
             continue;
         geob_status st = GEOB_OK;
-        if (ply_token_is(tok[0], "comment") || ply_token_is(tok[0], "obj_info")) {
+        if (mesh_token_is(tok[0], "comment") || mesh_token_is(tok[0], "obj_info")) {
             continue;
-        } else if (ply_token_is(tok[0], "format")) {
+        } else if (mesh_token_is(tok[0], "format")) {
             st = ply_set_format(r, tok, n_tok, &has_format);
-        } else if (ply_token_is(tok[0], "element")) {
+        } else if (mesh_token_is(tok[0], "element")) {
             size_t count;
             if (n_tok != 3)
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: malformed element line; expected "
                                  "'element NAME COUNT'", name, r->line);
             if (!ply_parse_count(tok[2], &count))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: element count '%.*s' is not a "
-                                 "non-negative integer", name, r->line, ply_width(tok[2].n),
+                                 "non-negative integer", name, r->line, mesh_token_width(tok[2]),
                                  tok[2].s);
             st = ply_add_element(r, tok[1], count);
-        } else if (ply_token_is(tok[0], "property")) {
+        } else if (mesh_token_is(tok[0], "property")) {
             st = ply_add_property(r, tok, n_tok); /* reads tok[] only if n_tok is 3 or 5 */
-        } else if (ply_token_is(tok[0], "end_header")) {
+        } else if (mesh_token_is(tok[0], "end_header")) {
             if (n_tok != 1)
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: extra text after end_header",
                                  name, r->line);
             break;
         } else {
             return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown header line '%.*s'", name,
-                             r->line, ply_width(tok[0].n), tok[0].s);
+                             r->line, mesh_token_width(tok[0]), tok[0].s);
         }
         if (st)
             return st;
@@ -475,61 +424,61 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
                                          const char *s, const char *e)
 {
     const char *name = r->md->name;
-    const ply_token word = el->name; /* "vertex 12", "face 7" */
+    const mesh_token word = el->name; /* "vertex 12", "face 7" */
     double xyz[3] = {0, 0, 0};
     size_t n_idx = 0;
-    ply_token t;
+    mesh_token t;
     for (size_t k = 0; k < el->n_props; k++) {
         const ply_property *p = &r->props[el->first_prop + k];
         if (!ply_next_token(&s, e, &t))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: the line ends before "
-                             "property %.*s", name, r->line, ply_width(word.n), word.s, rec,
-                             ply_width(p->name.n), p->name.s);
+                             "property %.*s", name, r->line, mesh_token_width(word), word.s, rec,
+                             mesh_token_width(p->name), p->name.s);
         if (!p->is_list) {
             double v;
-            if (!ply_parse_double(t, &v))
+            if (!mesh_token_double(t, &v))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: '%.*s' is not a number "
-                                 "(property %.*s)", name, r->line, ply_width(word.n), word.s,
-                                 rec, ply_width(t.n), t.s, ply_width(p->name.n), p->name.s);
+                                 "(property %.*s)", name, r->line, mesh_token_width(word), word.s,
+                                 rec, mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
             if (p->role >= PLY_ROLE_X && p->role <= PLY_ROLE_Z)
                 xyz[p->role - PLY_ROLE_X] = v;
             continue;
         }
         int64_t count;
-        if (!ply_parse_integer(t, &count) || count < 0)
+        if (!mesh_token_integer(t, &count) || count < 0)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: list count '%.*s' of %.*s is "
-                             "not a non-negative integer", name, r->line, ply_width(word.n),
-                             word.s, rec, ply_width(t.n), t.s, ply_width(p->name.n), p->name.s);
+                             "not a non-negative integer", name, r->line, mesh_token_width(word),
+                             word.s, rec, mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
         for (int64_t i = 0; i < count; i++) {
             if (!ply_next_token(&s, e, &t))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: list %.*s says %lld "
                                  "items but the line ends after %lld", name, r->line,
-                                 ply_width(word.n), word.s, rec, ply_width(p->name.n), p->name.s,
+                                 mesh_token_width(word), word.s, rec, mesh_token_width(p->name), p->name.s,
                                  (long long)count, (long long)i);
             if (p->role == PLY_ROLE_INDICES) {
                 int64_t v;
-                if (!ply_parse_integer(t, &v))
+                if (!mesh_token_integer(t, &v))
                     return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: vertex index '%.*s' "
-                                     "is not an integer", name, r->line, ply_width(word.n),
-                                     word.s, rec, ply_width(t.n), t.s);
+                                     "is not an integer", name, r->line, mesh_token_width(word),
+                                     word.s, rec, mesh_token_width(t), t.s);
                 geob_status st = ply_reserve_indices(r, n_idx + 1);
                 if (st)
                     return st;
                 r->idx[n_idx++] = v;
             } else {
                 double v;
-                if (!ply_parse_double(t, &v))
+                if (!mesh_token_double(t, &v))
                     return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: '%.*s' is not a "
-                                     "number (list %.*s)", name, r->line, ply_width(word.n),
-                                     word.s, rec, ply_width(t.n), t.s, ply_width(p->name.n),
+                                     "number (list %.*s)", name, r->line, mesh_token_width(word),
+                                     word.s, rec, mesh_token_width(t), t.s, mesh_token_width(p->name),
                                      p->name.s);
             }
         }
     }
     if (ply_next_token(&s, e, &t))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: extra text '%.*s' after its last "
-                         "property", name, r->line, ply_width(word.n), word.s, rec,
-                         ply_width(t.n), t.s);
+                         "property", name, r->line, mesh_token_width(word), word.s, rec,
+                         mesh_token_width(t), t.s);
     if (el->kind == PLY_ELEMENT_VERTEX)
         return mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
     if (el->kind == PLY_ELEMENT_FACE)
@@ -542,7 +491,7 @@ static bool ply_next_data_line(ply_reader *r, const char **s, const char **e)
 {
     while (ply_next_line(r, s, e)) {
         const char *p = *s;
-        ply_token t;
+        mesh_token t;
         if (ply_next_token(&p, *e, &t))
             return true;
     }
@@ -669,8 +618,8 @@ static geob_status ply_walk_binary(ply_reader *r, const ply_element *el, size_t 
             pos += size;
             if (count < 0)
                 return geob_fail(GEOB_EPARSE, "%s: byte %zu: %.*s %zu: list %.*s has a "
-                                 "negative count (%lld)", name, start, ply_width(el->name.n),
-                                 el->name.s, rec, ply_width(p->name.n), p->name.s,
+                                 "negative count (%lld)", name, start, mesh_token_width(el->name),
+                                 el->name.s, rec, mesh_token_width(p->name), p->name.s,
                                  (long long)count);
             size_t item = ply_type_size[p->type];
             if ((uint64_t)count > (r->len - pos) / item) {
@@ -678,7 +627,7 @@ static geob_status ply_walk_binary(ply_reader *r, const ply_element *el, size_t 
                 return geob_fail(GEOB_EPARSE, "%s: byte %zu: expected %zu %s, the file ends "
                                  "inside %.*s %zu (its list %.*s says %lld items; %zu bytes "
                                  "are left)", name, start, el->count, what,
-                                 ply_width(el->name.n), el->name.s, rec, ply_width(p->name.n),
+                                 mesh_token_width(el->name), el->name.s, rec, mesh_token_width(p->name),
                                  p->name.s, (long long)count, r->len - pos);
             }
             pos += (size_t)count * item;

@@ -1,0 +1,51 @@
+/*
+ * Tokens of the text mesh formats (PLY headers and ASCII bodies, OFF, OBJ): a stretch
+ * of the input buffer, which is not NUL-terminated, read as a number through a
+ * bounded, terminated copy so that nothing past the token is ever looked at.
+ */
+#include "mesh/mesh.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { TOKEN_NUMBER_MAX = 255 };
+
+bool mesh_token_is(mesh_token t, const char *word)
+{
+    size_t n = strlen(word);
+    return t.n == n && memcmp(t.s, word, n) == 0;
+}
+
+int mesh_token_width(mesh_token t)
+{
+    return t.n < 40 ? (int)t.n : 40;
+}
+
+bool mesh_token_double(mesh_token t, double *out)
+{
+    char text[TOKEN_NUMBER_MAX + 1];
+    if (t.n == 0 || t.n > TOKEN_NUMBER_MAX)
+        return false;
+    memcpy(text, t.s, t.n);
+    text[t.n] = '\0';
+    char *end;
+    *out = strtod(text, &end);
+    return end == text + t.n;
+}
+
+bool mesh_token_integer(mesh_token t, int64_t *out)
+{
+    char text[TOKEN_NUMBER_MAX + 1];
+    if (t.n == 0 || t.n > TOKEN_NUMBER_MAX)
+        return false;
+    memcpy(text, t.s, t.n);
+    text[t.n] = '\0';
+    char *end;
+    errno = 0;
+    long long v = strtoll(text, &end, 10);
+    if (end != text + t.n || errno == ERANGE)
+        return false;
+    *out = v;
+    return true;
+}
