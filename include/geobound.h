@@ -746,9 +746,9 @@ GEOB_API geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh
 
 /**
  * How a query bounds the true geodesic (on the complete surface the scan came from).
- * Both modes share the upper bound: the length of a path traced on the mesh down the
- * fast-marching field, a path on the scan and so on the complete surface; infinite
- * across components.
+ * Both modes share the upper bound: the length of a path traced on the mesh down a
+ * fast-marching field (the shorter of the paths down i's field and down j's), a path
+ * on the scan and so on the complete surface; infinite across components.
  */
 typedef enum geob_bounds {
     /**
@@ -791,7 +791,7 @@ typedef struct geob_answer {
     double estimate;       /**< d: the canonical form's distance (tight: clamped into the bounds) */
     double lower, upper;   /**< the interval; upper = INFINITY across components */
     double error_bound;    /**< e = max(|d - lower|, |upper - d|) / d; INFINITY with upper */
-    double holed_geodesic; /**< geodesic on the mesh: the traced path's length (= upper) */
+    double holed_geodesic; /**< geodesic on the mesh: the shorter traced path (= upper) */
     double fmm_distance;   /**< fast marching's value of the same geodesic */
     uint32_t n_edges;      /**< m: edges of the fast-marching path */
     uint32_t n_rim;        /**< m_h: of those, along rim edges */

@@ -246,7 +246,11 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
     f.fmm = di[j];
     f.n_edges = ws->n_edges[j];
     f.n_rim = ws->n_rim[j];
+    /* each march gives a path; either is a bound, the shorter the better one */
+    double back;
     trace_path_length(mesh, di, i, j, ws->trace, &f.traced, NULL);
+    trace_path_length(mesh, dj, j, i, ws->trace, &back, NULL);
+    f.traced = fmin(f.traced, back);
     f.rim = INFINITY;
     if (o.bounds == GEOB_BOUNDS_TIGHT && R > 0) {
         mesh_rim_lower(&form->rim, di, ws->lb);

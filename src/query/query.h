@@ -26,7 +26,8 @@ typedef struct query_facts {
     geob_id i, j;
     double x_i[FORM_MAX_DIM], x_j[FORM_MAX_DIM]; /* positions in the form */
     double fmm;     /* fast marching's delta_ij */
-    double traced;  /* the traced path's length */
+    double traced;  /* the shorter of the paths traced j -> i and i -> j */
+    double traced_back; /* batches: the path i -> j, traced in j's march */
     double rim;     /* the rim term R_ij; INFINITY when not computed or no rim */
     uint32_t n_edges, n_rim;
 } query_facts;

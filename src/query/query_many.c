@@ -3,8 +3,9 @@
  *
  * Pairs: the distinct vertices are marched once each, on all threads (one query
  * workspace per thread); a vertex's march serves the pairs it starts (their geodesic,
- * counts and traced path) and leaves behind its position in the form and its rim lower
- * bounds, so that a second pass can assemble every answer in O(R) each.
+ * counts and traced path) and those it ends (the path traced the other way), and
+ * leaves behind its position in the form and its rim lower bounds, so that a second
+ * pass can assemble every answer in O(R) each.
  * Field: see geob_query_field() in geobound.h.
  */
 #include "query/query.h"
@@ -36,13 +37,29 @@ static size_t slot_of(const geob_id *verts, size_t n, geob_id v)
     return lo;
 }
 
+/* CSR of the pairs by their vertex in column `col`: the pairs of slot s are
+ * by[first[s] .. first[s + 1]). first has n_slots + 1 zeros on entry. */
+static void group_pairs(const geob_id *verts, size_t n_slots, const geob_id *pairs,
+                        size_t n_pairs, int col, size_t *first, size_t *by)
+{
+    for (size_t p = 0; p < n_pairs; p++)
+        first[slot_of(verts, n_slots, pairs[2 * p + col]) + 1]++;
+    for (size_t s = 0; s < n_slots; s++)
+        first[s + 1] += first[s];
+    for (size_t p = 0; p < n_pairs; p++)
+        by[first[slot_of(verts, n_slots, pairs[2 * p + col])]++] = p;
+    for (size_t s = n_slots; s > 0; s--)
+        first[s] = first[s - 1];
+    first[0] = 0;
+}
+
 geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t n_pairs,
                              const geob_query_options *options, geob_answer *answers)
 {
     geob_status st = GEOB_OK;
     geob_query_options o;
     geob_id *verts = NULL;
-    size_t *first = NULL, *by_owner = NULL;
+    size_t *first = NULL, *by_owner = NULL, *first_back = NULL, *by_partner = NULL;
     double *lb = NULL, *reach = NULL, *x = NULL;
     query_facts *facts = NULL;
     geob_query_workspace **ws = NULL;
@@ -74,6 +91,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             verts[n_slots++] = verts[t];
     if (!(first = geob_calloc(n_slots + 1, sizeof *first)) ||
         !(by_owner = geob_alloc_array(n_pairs, sizeof *by_owner)) ||
+        !(first_back = geob_calloc(n_slots + 1, sizeof *first_back)) ||
+        !(by_partner = geob_alloc_array(n_pairs, sizeof *by_partner)) ||
         !(lb = geob_alloc_array(n_slots * (R + 1), sizeof *lb)) ||
         !(reach = geob_alloc_array(n_slots * (R + 1), sizeof *reach)) ||
         !(x = geob_alloc_array(n_slots, k * sizeof *x)) ||
@@ -82,17 +101,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
                        n_pairs);
         goto done;
     }
-    for (size_t p = 0; p < n_pairs; p++)
-        first[slot_of(verts, n_slots, pairs[2 * p]) + 1]++;
-    for (size_t s = 0; s < n_slots; s++)
-        first[s + 1] += first[s];
-    for (size_t p = 0; p < n_pairs; p++) {
-        size_t s = slot_of(verts, n_slots, pairs[2 * p]);
-        by_owner[first[s]++] = p;
-    }
-    for (size_t s = n_slots; s > 0; s--)
-        first[s] = first[s - 1];
-    first[0] = 0;
+    group_pairs(verts, n_slots, pairs, n_pairs, 0, first, by_owner);
+    group_pairs(verts, n_slots, pairs, n_pairs, 1, first_back, by_partner);
 
     n_threads = geob_threads_resolve(o.n_threads);
     if ((size_t)n_threads > n_slots)
@@ -143,6 +153,13 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
                 f->n_rim = w->n_rim[j];
                 trace_path_length(mesh, w->dist, v, j, w->trace, &f->traced, NULL);
             }
+            /* the pairs v ends: their path traced the other way, in v's march (a
+             * field of facts apart from the one the owner's thread writes) */
+            for (size_t t = first_back[s]; t < first_back[s + 1]; t++) {
+                size_t p = by_partner[t];
+                trace_path_length(mesh, w->dist, v, pairs[2 * p], w->trace,
+                                  &facts[p].traced_back, NULL);
+            }
             size_t done_now;
 #pragma omp atomic capture
             done_now = ++n_done;
@@ -169,6 +186,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         memcpy(f->x_i, x + si * k, k * sizeof *x);
         memcpy(f->x_j, x + sj * k, k * sizeof *x);
         f->rim = tight ? mesh_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1)) : INFINITY;
+        f->traced = fmin(f->traced, f->traced_back);
         query_answer(form, &o, f, &answers[p]);
     }
 done:
@@ -178,6 +196,8 @@ done:
     geob_free(verts);
     geob_free(first);
     geob_free(by_owner);
+    geob_free(first_back);
+    geob_free(by_partner);
     geob_free(lb);
     geob_free(reach);
     geob_free(x);
