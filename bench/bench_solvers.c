@@ -23,23 +23,22 @@
  * default grad_tol and at most --max-seconds (default 60; the progress callback then
  * cancels); the fastest of --repeat runs (default 3; one once a run takes 10 s) counts,
  * each started 0.25 s after the last (OpenBLAS's threads spin for a while after a call
- * and slow an OpenMP team on 2 cores). Printed per solver: iterations, stress evaluations, seconds, final
- * normalised stress, and the seconds to reach within 1e-3 (relative) of the best
- * stress either found (SMACOF's include forming V+); the curve of stress against
- * time of every run goes to --csv (problem, solver, iteration, seconds, stress) and,
- * where matplotlib is importable, plot_solvers.py draws it into --png.
+ * and slow an OpenMP team on 2 cores). Printed per solver: iterations, stress
+ * evaluations, seconds, final normalised stress, and the seconds to reach within 1e-3
+ * (relative) of the best stress either found (SMACOF's include forming V+); the curve
+ * of stress against time of every run goes to --csv (problem, solver, iteration,
+ * seconds, stress) and, where matplotlib is importable, plot_solvers.py draws it into
+ * --png.
  *
  * scikit-learn: where `--python` (default python3, else /usr/bin/python3) imports
  * sklearn, sklearn_smacof.py runs sklearn.manifold.smacof on the unweighted problem
  * (finite dissimilarities only, n <= --sklearn-max-n, default 2000) from the same
- * start; geobound's time (L-BFGS and SMACOF, unweighted, run here in the same
- * process run) to reach sklearn's final stress is printed as a ratio to sklearn's
- * time. Both sides measure E = sum_{i<j} (delta_ij - d_ij)^2: the script recomputes it
+ * start; geobound's time (L-BFGS and SMACOF, unweighted, in this run) to reach
+ * sklearn's final stress is printed as a ratio to sklearn's time. Both sides measure E = sum_{i<j} (delta_ij - d_ij)^2: the script recomputes it
  * from sklearn's returned X (see sklearn_smacof.py for sklearn's own definition).
  * Data pass through raw little-endian float64 files with a one-line text header.
  */
 #include "cmds/cmds.h"
-#include "lsmds/lsmds.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -421,6 +420,11 @@ static void bench_mesh(const settings *s, const char *mesh_name, FILE *csv)
     for (int i = 0; i < s->n_sizes; i++) {
         size_t n = s->sizes[i];
         double guess = per_unit * (double)n * (double)verts;
+        char cached[4096];
+        snprintf(cached, sizeof cached, "%s/%s-%zu-delta.f64", s->cache, mesh_name, n);
+        struct stat info;
+        if (stat(cached, &info) == 0)
+            guess = 0; /* in the cache: no build */
         if (n > verts || guess > s->max_build) {
             printf("(%s n=%zu skipped: %s)\n", mesh_name, n, n > verts ? "more samples than "
                    "vertices" : "the store would take too long");

@@ -211,7 +211,8 @@ static void bench_cmds_on(const char *name, const double *d, size_t n_max, const
             size_t n = sizes[s];
             if ((size_t)k >= n || n > n_max)
                 continue;
-            double *xe = malloc(n * (size_t)k * sizeof *xe), *xs = malloc(n * (size_t)k * sizeof *xs);
+            double *xe = malloc(n * (size_t)k * sizeof *xe);
+            double *xs = malloc(n * (size_t)k * sizeof *xs);
             double ee[16], es[16];
             cmds_info info = {0};
             int reps = n < 2000 ? 3 : 1;

@@ -81,9 +81,9 @@ def main(argv):
                   max_iter=max_iter, eps=eps, return_n_iter=True)
     if "normalized_stress" in inspect.signature(smacof).parameters:
         kwargs["normalized_stress"] = False
+    at_start = e0 / np.sqrt((start ** 2).sum(axis=1)).sum()
     print(f"sklearn {sklearn.__version__}: stress definition {stress_definition()}; "
-          f"eps {eps:.3g} ({eps_rel:g} of the start's {e0 / np.sqrt((start ** 2).sum(axis=1)).sum():.4g}), "
-          f"max_iter {max_iter}")
+          f"eps {eps:.3g} ({eps_rel:g} of the start's {at_start:.4g}), max_iter {max_iter}")
     t0 = time.perf_counter()
     x, own, n_iter = smacof(delta, **kwargs)
     seconds = time.perf_counter() - t0

@@ -27,6 +27,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geoboundConfig.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound)
 
 string(JOIN " -l" GEOB_PC_PRIVATE_LIBS "" ${GEOB_STATIC_DEPS})
+# from the .pc file's folder back up to the prefix: lib/pkgconfig -> ../..
+string(REGEX REPLACE "[^/]+" ".." GEOB_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 configure_file(cmake/geobound.pc.in ${CMAKE_CURRENT_BINARY_DIR}/geobound.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geobound.pc
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -331,7 +331,8 @@ static void test_errors(void)
                  "delta(0, 3) = inf but delta(3, 0)");
     for (size_t i = 0; i < n * n; i++)
         d[i] = good[i] * 1e160;
-    CHECK_STATUS(geob_cmds(d, n, n, 2, GEOB_CMDS_AUTO, x, NULL), GEOB_EINVAL, "too large to square");
+    CHECK_STATUS(geob_cmds(d, n, n, 2, GEOB_CMDS_AUTO, x, NULL), GEOB_EINVAL,
+                 "too large to square");
     free(d);
     free(good);
     free(p);

@@ -27,9 +27,10 @@
  *   The start is seeded (splitmix64), so results repeat exactly.
  *   The cap on iterations is about what one DSYEVR costs: max(50, n / 80) (an
  *   iteration reads B once; DSYEVR costs 35-55 iterations at n = 300-4000 on the
- *   project's machine, bench_stress, and grows like n beyond). From the moves of the Ritz values over the last 4 iterations the
- *   rate is estimated after 8; a run that will not converge within the cap stops
- *   then, and one that reaches the cap stops there: DSYEVR finishes either, so
+ *   project's machine, bench_stress, and grows like n beyond). From the moves of
+ *   the Ritz values over the last 4 iterations the rate is estimated after 8; a run
+ *   that will not converge within the cap stops then, and one that reaches the cap
+ *   stops there: DSYEVR finishes either, so
  *   SUBSPACE always returns converged eigenpairs, at worst for about twice DSYEVR's
  *   cost (1.2-1.6x measured on a noise-bulk spectrum).
  * Each eigenvector's sign is fixed (its largest-magnitude entry is positive, the
@@ -116,7 +117,8 @@ static geob_status check_delta(const double *delta, size_t n, size_t ld, double 
     size_t r, c;
     if (cmds_find_asymmetry(delta, n, ld, &r, &c))
         return geob_fail(GEOB_EINVAL, "cmds: delta is not symmetric: delta(%zu, %zu) = %.17g but "
-                         "delta(%zu, %zu) = %.17g", r, c, delta[r * ld + c], c, r, delta[c * ld + r]);
+                         "delta(%zu, %zu) = %.17g", r, c, delta[r * ld + c], c, r,
+                         delta[c * ld + r]);
     /* the squares of 2 * big, summed over a row, must stay finite */
     if (!(4.0 * big * big * (double)n < DBL_MAX))
         return geob_fail(GEOB_EINVAL, "cmds: the largest dissimilarity, %g, is too large to "
@@ -211,7 +213,8 @@ static geob_status top_dsyevr(double *b, int n, int k, double *theta, double *ve
         goto done;
     }
     info = LAPACKE_dsyevr_work(LAPACK_COL_MAJOR, 'V', 'I', 'L', n, b, n, 0.0, 0.0, n - k + 1, n,
-                               0.0, &m, w, z, n, isuppz, work, lwork_int, iwork, (lapack_int)liwork);
+                               0.0, &m, w, z, n, isuppz, work, lwork_int, iwork,
+                               (lapack_int)liwork);
     if (info || m != k) {
         st = lapack_failed("dsyevr", info ? info : -1);
         goto done;
