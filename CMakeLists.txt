@@ -35,8 +35,11 @@ target_include_directories(geobound_objects
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(geobound_objects PRIVATE GEOB_SHARED_BUILD _POSIX_C_SOURCE=200809L)
 set_target_properties(geobound_objects PROPERTIES C_VISIBILITY_PRESET hidden)
-# Vectorised loops over pairs; errno-free maths lets sqrt inline. Never -ffast-math.
-target_compile_options(geobound_objects PRIVATE -fno-math-errno)
+# Vectorised loops over pairs: errno-free maths lets sqrt inline, and without trapping
+# maths the masked selects of the stress kernel vectorise. Neither changes a value
+# (the library never reads errno from maths, enables traps or reads FP flags). Never
+# -ffast-math.
+target_compile_options(geobound_objects PRIVATE -fno-math-errno -fno-trapping-math)
 target_link_libraries(geobound_objects PRIVATE geob_warnings geob::deps)
 if(GEOB_FUZZ)
   # coverage instrumentation for libFuzzer in the code the fuzz targets exercise

@@ -534,12 +534,12 @@ typedef enum geob_cmds_method {
 /**
  * Classical MDS: B = -1/2 J D2 J (D2 the squared dissimilarities, J the centring
  * matrix), its k largest eigenpairs, X = V Lambda^1/2 with negative eigenvalues
- * clamped to 0. Infinite dissimilarities (samples in different components) are
- * replaced by twice the largest finite one (1 if none is positive), which places
- * components apart; least squares MDS gives those pairs weight 0, so this only shapes
- * its start. The replaced matrix is not Euclidean: with k below the components' total
- * dimension, the geometry within each component is not kept (least squares MDS
- * restores it).
+ * clamped to 0. Infinite dissimilarities (samples in different components) split the
+ * samples into groups joined by finite ones: each group is embedded on its own (in
+ * min(k, size - 1) dimensions), so that its geometry is kept, and the groups are laid
+ * side by side along the first axis, a largest finite dissimilarity apart (their
+ * relative place is arbitrary; least squares MDS gives the pairs between them weight
+ * 0). The eigenvalues are then those of the largest group.
  * Both methods give the same eigenvalues to about 1e-13 of the largest; eigenvector
  * signs are fixed (the largest-magnitude entry positive), so X is reproducible.
  *

@@ -3,7 +3,7 @@
  * recovered up to a rigid motion (all pairwise distances of the result against the
  * input), by DSYEVR and by subspace iteration, which agree with each other; surplus
  * dimensions get eigenvalue 0; non-Euclidean (great-circle) dissimilarities, where
- * B has negative eigenvalues; infinite entries as documented; every bad input and
+ * B has negative eigenvalues; infinite entries, component by component; every bad input and
  * allocation failure.
  */
 #include "check.h"
@@ -204,59 +204,45 @@ static void test_non_euclidean(void)
 
 static void test_infinite(void)
 {
-    printf("-- infinite entries: replaced by twice the largest finite one\n");
+    printf("-- infinite entries: each component embedded on its own, then laid apart\n");
     const size_t na = 30, nb = 25, n = na + nb;
     const int k = 3;
     double *p = random_points(n, 3, 1.25, 77);
     for (size_t i = na; i < n; i++)
         p[i * 3] += 40.0; /* far apart; the distances between clusters are dropped anyway */
-    double *delta = distances(p, n, 3), *replaced = malloc(n * n * sizeof *replaced);
-    double big = 0;
+    double *delta = distances(p, n, 3);
     for (size_t i = 0; i < n; i++)
         for (size_t j = 0; j < n; j++)
             if ((i < na) != (j < na))
                 delta[i * n + j] = INFINITY;
-            else
-                big = fmax(big, delta[i * n + j]);
-    for (size_t i = 0; i < n * n; i++)
-        replaced[i] = isinf(delta[i]) ? 2 * big : delta[i];
-    double *x = malloc(n * 8 * sizeof *x), *y = malloc(n * 8 * sizeof *y), ex[8], ey[8];
-    CHECK_STATUS(geob_cmds(delta, n, n, k, GEOB_CMDS_DSYEVR, x, ex), GEOB_OK, NULL);
-    CHECK_STATUS(geob_cmds(replaced, n, n, k, GEOB_CMDS_DSYEVR, y, ey), GEOB_OK, NULL);
-    CHECK(memcmp(x, y, n * (size_t)k * sizeof *x) == 0 && memcmp(ex, ey, sizeof ex[0] * k) == 0,
-          "two clusters with inf between them: X equals (bit for bit) cmds of the matrix with "
-          "inf replaced by 2 x %.4g", big);
-    double closest = INFINITY, widest = 0;
-    for (size_t i = 0; i < n; i++)
-        for (size_t j = i + 1; j < n; j++) {
-            double d = distance(x + i * (size_t)k, x + j * (size_t)k, k);
-            if ((i < na) != (j < na))
-                closest = fmin(closest, d);
-            else
-                widest = fmax(widest, d);
-        }
-    CHECK(closest > widest, "the clusters are placed apart: closest pair across %.4g > widest "
-          "pair within %.4g", closest, widest);
-    /* Not a check: the replaced matrix is not Euclidean (all distances between the
-     * clusters equal), so within-cluster geometry is not kept; see the report. */
-    for (int kk = 3; kk <= 7; kk += 4) {
-        double *z = malloc(n * (size_t)kk * sizeof *z);
-        geob_cmds(delta, n, n, kk, GEOB_CMDS_DSYEVR, z, NULL);
-        printf("     note: k = %d: within-cluster distances off by up to %.3g (relative to the "
-               "largest)\n", kk, fmax(distance_error(z, kk, delta, n, 0, na),
-                                      distance_error(z, kk, delta, n, na, n)));
-        free(z);
+    double *x = malloc(n * 8 * sizeof *x), ex[8];
+    for (int m = 1; m <= 2; m++) {
+        geob_cmds_method method = m == 1 ? GEOB_CMDS_DSYEVR : GEOB_CMDS_SUBSPACE;
+        CHECK_STATUS(geob_cmds(delta, n, n, k, method, x, ex), GEOB_OK, NULL);
+        double ea = distance_error(x, k, delta, n, 0, na), eb = distance_error(x, k, delta, n, na, n);
+        CHECK(ea < 1e-10 && eb < 1e-10, "%s: two clusters with inf between them: each cluster's "
+              "distances recovered (%.2g, %.2g; < 1e-10)", m == 1 ? "DSYEVR" : "SUBSPACE", ea, eb);
+        double closest = INFINITY, widest = 0;
+        for (size_t i = 0; i < n; i++)
+            for (size_t j = i + 1; j < n; j++) {
+                double d = distance(x + i * (size_t)k, x + j * (size_t)k, k);
+                if ((i < na) != (j < na))
+                    closest = fmin(closest, d);
+                else
+                    widest = fmax(widest, d);
+            }
+        CHECK(closest > 0.5 * widest && ex[0] > 0,
+              "the clusters are placed apart: closest pair across %.4g, widest within %.4g", closest,
+              widest);
     }
 
     /* no finite positive entry at all: every sample is its own component */
     double lone[9] = {0, INFINITY, INFINITY, INFINITY, 0, INFINITY, INFINITY, INFINITY, 0};
     double xl[3];
     CHECK_STATUS(geob_cmds(lone, 3, 3, 1, GEOB_CMDS_AUTO, xl, NULL), GEOB_OK, NULL);
-    CHECK(isfinite(xl[0]) && isfinite(xl[1]) && isfinite(xl[2]) && xl[0] != xl[1],
+    CHECK(isfinite(xl[0]) && isfinite(xl[1]) && isfinite(xl[2]) && xl[0] != xl[1] && xl[1] != xl[2],
           "all entries infinite: finite X, samples apart (%.4g %.4g %.4g)", xl[0], xl[1], xl[2]);
     free(x);
-    free(y);
-    free(replaced);
     free(delta);
     free(p);
 }

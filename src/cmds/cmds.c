@@ -8,8 +8,10 @@
  * B is formed once, in O(n^2) time, by double centring with the row means r and the
  * grand mean m of D2: b_ij = -1/2 (d2_ij - r_i - r_j + m); only the upper triangle of
  * the row-major B is written (the lower triangle of the column-major matrix LAPACK and
- * BLAS see: the two are the same matrix). Infinite dissimilarities (different
- * components) become twice the largest finite one.
+ * BLAS see: the two are the same matrix). geob_cmds() embeds the groups that infinite
+ * dissimilarities (different components) separate one by one and lays them apart
+ * (cmds_by_group); cmds_run() itself replaces infinite entries by twice the largest
+ * finite one.
  *
  * The top k eigenpairs, two ways:
  * - DSYEVR: LAPACK's MRRR solver, range 'I' (il = n-k+1 .. n): tridiagonalisation,
@@ -409,14 +411,10 @@ static int subspace_cap(size_t n)
  * From n = 300 the typical gain outweighs the worst case's loss; below it both take
  * under 4 ms.
  */
-geob_status cmds_run(const double *delta, size_t n, size_t ld, int k, geob_cmds_method method,
-                     double *x, double *eigenvalues, cmds_info *info)
+/* Everything about the call but the entries; nothing is read. */
+static geob_status check_arguments(const double *delta, size_t n, size_t ld, int k,
+                                   geob_cmds_method method, const double *x)
 {
-    geob_status st = GEOB_OK;
-    double *b = NULL, *mean = NULL, *theta = NULL, *vec = NULL;
-    cmds_info local = {0};
-    int n_int;
-
     if (!delta || !x)
         return geob_fail(GEOB_EINVAL, "cmds: %s is NULL", delta ? "x" : "delta");
     if (n < 2)
@@ -429,8 +427,24 @@ geob_status cmds_run(const double *delta, size_t n, size_t ld, int k, geob_cmds_
         return geob_fail(GEOB_EINVAL, "cmds: method = %d, must be GEOB_CMDS_AUTO, "
                          "GEOB_CMDS_DSYEVR or GEOB_CMDS_SUBSPACE", (int)method);
     size_t cells, span;
+    int n_int;
     if (!geob_blas_int(n, &n_int) || !geob_mul_ok(n, n, &cells) || !geob_mul_ok(n, ld, &span))
         return geob_fail(GEOB_ELIMIT, "cmds: n = %zu is too large for LAPACK's integers", n);
+    return GEOB_OK;
+}
+
+geob_status cmds_run(const double *delta, size_t n, size_t ld, int k, geob_cmds_method method,
+                     double *x, double *eigenvalues, cmds_info *info)
+{
+    geob_status st = GEOB_OK;
+    double *b = NULL, *mean = NULL, *theta = NULL, *vec = NULL;
+    cmds_info local = {0};
+    int n_int;
+
+    if ((st = check_arguments(delta, n, ld, k, method, x)))
+        return st;
+    size_t cells = n * n;   /* checked by check_arguments */
+    n_int = (int)n;
 
     double big = 0;
     if ((st = check_delta(delta, n, ld, &big)))
@@ -474,8 +488,113 @@ done:
     return st;
 }
 
+/* Union-find root with path halving. */
+static size_t group_root(size_t *parent, size_t i)
+{
+    while (parent[i] != i) {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    return i;
+}
+
+/*
+ * Samples joined by finite dissimilarities form groups (the mesh's components): each
+ * group is embedded on its own, so that its geometry is kept, and the groups are laid
+ * side by side along the first axis, a largest finite dissimilarity apart (where they
+ * sit relative to each other is arbitrary: least-squares MDS gives the pairs between
+ * them weight 0). A group of one sample sits at its slot's origin. eigenvalues: those
+ * of the largest group (0 beyond its size).
+ */
+static geob_status cmds_by_group(const double *delta, size_t n, size_t ld, int k,
+                                 geob_cmds_method method, double big, double *x,
+                                 double *eigenvalues)
+{
+    geob_status st = GEOB_OK;
+    size_t *parent = geob_alloc_array(n, sizeof *parent);
+    size_t *members = geob_alloc_array(n, sizeof *members);
+    double *sub = geob_alloc_array(n, n * sizeof *sub);
+    double *y = geob_alloc_array(n, (size_t)k * sizeof *y);
+    if (!parent || !members || !sub || !y) {
+        st = geob_fail(GEOB_ENOMEM, "cmds: no memory to embed the components apart");
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++)
+        parent[i] = i;
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++)
+            if (delta[i * ld + j] != INFINITY) {
+                size_t a = group_root(parent, i), b = group_root(parent, j);
+                if (a != b)
+                    parent[a < b ? b : a] = a < b ? a : b;
+            }
+    size_t largest = 0;
+    for (size_t r = 0; r < n; r++) { /* find the largest group, for the eigenvalues */
+        size_t m = 0;
+        for (size_t i = 0; i < n; i++)
+            m += group_root(parent, i) == r;
+        largest = m > largest ? m : largest;
+    }
+    if (eigenvalues)
+        for (int c = 0; c < k; c++)
+            eigenvalues[c] = 0;
+    double gap = big > 0 ? big : 1.0, next = 0; /* where the next group starts on axis 0 */
+    bool eigen_done = false;
+    for (size_t r = 0; r < n; r++) {
+        size_t m = 0;
+        for (size_t i = 0; i < n; i++)
+            if (group_root(parent, i) == r)
+                members[m++] = i;
+        if (m == 0)
+            continue;
+        int kk = (size_t)k < m ? k : (int)m - 1;
+        double ev[16] = {0};
+        if (kk >= 1) {
+            for (size_t a = 0; a < m; a++)
+                for (size_t b = 0; b < m; b++)
+                    sub[a * m + b] = delta[members[a] * ld + members[b]];
+            if ((st = cmds_run(sub, m, m, kk, method, y, ev, NULL)))
+                goto done;
+        }
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t a = 0; a < m; a++) {
+            double v = kk >= 1 ? y[a * (size_t)kk] : 0.0;
+            lo = fmin(lo, v);
+            hi = fmax(hi, v);
+        }
+        for (size_t a = 0; a < m; a++) {
+            double *row = x + members[a] * (size_t)k;
+            for (int c = 0; c < k; c++)
+                row[c] = c < kk ? y[a * (size_t)kk + (size_t)c] : 0.0;
+            row[0] += next - lo;
+        }
+        next += (hi - lo) + gap;
+        if (eigenvalues && m == largest && !eigen_done) {
+            for (int c = 0; c < kk; c++)
+                eigenvalues[c] = ev[c];
+            eigen_done = true;
+        }
+    }
+done:
+    geob_free(parent);
+    geob_free(members);
+    geob_free(sub);
+    geob_free(y);
+    return st;
+}
+
 geob_status geob_cmds(const double *delta, size_t n, size_t ld, int k, geob_cmds_method method,
                       double *x, double *eigenvalues)
 {
-    return cmds_run(delta, n, ld, k, method, x, eigenvalues, NULL);
+    geob_status st;
+    double big = 0;
+    if ((st = check_arguments(delta, n, ld, k, method, x)) || (st = check_delta(delta, n, ld, &big)))
+        return st;
+    bool split = false;
+    for (size_t i = 0; i < n && !split; i++)
+        for (size_t j = i + 1; j < n && !split; j++)
+            split = delta[i * ld + j] == INFINITY;
+    if (!split)
+        return cmds_run(delta, n, ld, k, method, x, eigenvalues, NULL);
+    return cmds_by_group(delta, n, ld, k, method, big, x, eigenvalues);
 }

@@ -37,15 +37,12 @@
 
 /* The pair loops mask with selects (w > 0, d > 0). Under GCC's default
  * -ftrapping-math a select of a comparison that could raise an FP exception is not
- * if-converted, so SSE2 and AVX2 code stays scalar. -fno-trapping-math changes no
- * value (the library never enables FP traps or reads exception flags); it is set for
- * this file only (the whole library could take it next to -fno-math-errno). The two
- * hot loops are also compiled for AVX-512 and AVX2 and picked at run time (ifunc).
+ * if-converted, so SSE2 and AVX2 code stays scalar: the library is built with
+ * -fno-trapping-math, which changes no value (it never enables FP traps or reads
+ * exception flags). The two hot loops are also compiled for AVX-512 and AVX2 and
+ * picked at run time (ifunc).
  * Measured when this was written (n = 1000, k = 3, weighted, one thread, data in
  * cache): 4.4 ns per pair scalar, 2.6 SSE2, 1.3 AVX2, 0.66 AVX-512 (masked selects). */
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC optimize("no-trapping-math")
-#endif
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
