@@ -48,6 +48,8 @@ typedef struct mesh_data {
     int64_t *tris;          /* n_tris by 3 vertex indices as read (0-based, unchecked) */
     size_t *tri_polygon;    /* polygon each triangle came from */
     uint64_t *tri_loc;      /* location of that polygon */
+    int64_t *polygon;       /* the polygon a reader is reading (mesh_data_polygon_room) */
+    size_t cap_polygon;
     mesh_problems problems;
 } mesh_data;
 
@@ -57,6 +59,10 @@ void mesh_data_release(mesh_data *md);
 /* Room for this many more vertices / triangles (readers that know counts call these
  * once, so the adds below never reallocate). GEOB_ENOMEM with a message. */
 geob_status mesh_data_reserve(mesh_data *md, size_t more_verts, size_t more_tris);
+
+/* Room for a polygon of n indices in md->polygon (kept between polygons).
+ * GEOB_ENOMEM with a message. */
+geob_status mesh_data_polygon_room(mesh_data *md, size_t n);
 
 geob_status mesh_data_add_vertex(mesh_data *md, double x, double y, double z, uint64_t loc);
 
@@ -82,6 +88,11 @@ typedef struct mesh_token {
     const char *s;
     size_t n;
 } mesh_token;
+
+/* Blank space inside a line of PLY and OFF: space, tab, CR, VT, FF. */
+bool mesh_is_blank(char c);
+/* The next blank-separated token of [*p, end), *p moved past it; false when none is left. */
+bool mesh_next_token(const char **p, const char *end, mesh_token *t);
 
 bool mesh_token_is(mesh_token t, const char *word);
 /* Width for "%.*s": messages show at most 40 characters of a token. */

@@ -39,6 +39,7 @@ void mesh_data_release(mesh_data *md)
     geob_free(md->tris);
     geob_free(md->tri_polygon);
     geob_free(md->tri_loc);
+    geob_free(md->polygon);
     mesh_problems_release(&md->problems);
     mesh_data_init(md, md->name, md->loc_kind);
 }
@@ -91,6 +92,21 @@ geob_status mesh_data_reserve(mesh_data *md, size_t more_verts, size_t more_tris
         return geob_fail(GEOB_ENOMEM, "%s: element counts overflow", md->name);
     geob_status st = grow_verts(md, nv);
     return st ? st : grow_tris(md, nt);
+}
+
+geob_status mesh_data_polygon_room(mesh_data *md, size_t n)
+{
+    if (n <= md->cap_polygon)
+        return GEOB_OK;
+    size_t cap = md->cap_polygon ? md->cap_polygon : 16;
+    while (cap < n)
+        cap = cap > SIZE_MAX / 2 ? n : 2 * cap;
+    int64_t *polygon = geob_realloc_array(md->polygon, cap, sizeof *polygon);
+    if (!polygon)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for a polygon of %zu vertices", md->name, n);
+    md->polygon = polygon;
+    md->cap_polygon = cap;
+    return GEOB_OK;
 }
 
 geob_status mesh_data_add_vertex(mesh_data *md, double x, double y, double z, uint64_t loc)

@@ -24,8 +24,6 @@ typedef struct obj_reader {
     size_t len, pos;   /* pos: the next byte to read */
     size_t line;       /* physical lines read so far */
     mesh_data *md;
-    int64_t *idx;      /* one polygon's indices */
-    size_t cap_idx;
 } obj_reader;
 
 /* The next logical line [*start, *end), comment cut off, continuation lines joined;
@@ -84,22 +82,6 @@ static bool obj_next_token(const char **p, const char *end, mesh_token *t)
     t->n = (size_t)(e - s);
     *p = e;
     return true;
-}
-
-static geob_status obj_reserve_indices(obj_reader *r, size_t n)
-{
-    if (n <= r->cap_idx)
-        return GEOB_OK;
-    size_t cap = r->cap_idx ? r->cap_idx : 16;
-    while (cap < n)
-        cap = cap > SIZE_MAX / 2 ? n : 2 * cap;
-    int64_t *idx = geob_realloc_array(r->idx, cap, sizeof *idx);
-    if (!idx)
-        return geob_fail(GEOB_ENOMEM, "%s: no memory for a polygon of %zu vertices", r->md->name,
-                         n);
-    r->idx = idx;
-    r->cap_idx = cap;
-    return GEOB_OK;
 }
 
 static geob_status obj_read_vertex(obj_reader *r, const char *s, const char *e, size_t line)
@@ -163,12 +145,12 @@ static geob_status obj_read_face(obj_reader *r, const char *s, const char *e, si
         int64_t v = 0;
         geob_status st = obj_parse_corner(r, t, line, &v);
         if (!st)
-            st = obj_reserve_indices(r, n + 1);
+            st = mesh_data_polygon_room(r->md, n + 1);
         if (st)
             return st;
-        r->idx[n++] = v;
+        r->md->polygon[n++] = v;
     }
-    return mesh_data_add_polygon(r->md, n, r->idx, line);
+    return mesh_data_add_polygon(r->md, n, r->md->polygon, line);
 }
 
 geob_status mesh_parse_obj(const char *buf, size_t len, mesh_data *md)
@@ -188,6 +170,5 @@ geob_status mesh_parse_obj(const char *buf, size_t len, mesh_data *md)
         else if (mesh_token_is(t, "f"))
             st = obj_read_face(&r, s, e, line);
     }
-    geob_free(r.idx);
     return st;
 }

@@ -23,14 +23,7 @@ typedef struct off_reader {
     size_t len, pos;   /* pos: the next byte to read */
     size_t line;       /* the current line's number */
     mesh_data *md;
-    int64_t *idx;      /* one polygon's indices */
-    size_t cap_idx;
 } off_reader;
-
-static bool off_is_space(char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
 
 /* The next line that has a token outside comments, without its comment and line end;
  * false at the end of the buffer. */
@@ -46,7 +39,7 @@ static bool off_next_data_line(off_reader *r, const char **start, const char **e
         if (hash)
             e = hash;
         for (const char *p = s; p < e; p++) {
-            if (!off_is_space(*p)) {
+            if (!mesh_is_blank(*p)) {
                 *start = s;
                 *end = e;
                 return true;
@@ -54,24 +47,6 @@ static bool off_next_data_line(off_reader *r, const char **start, const char **e
         }
     }
     return false;
-}
-
-static bool off_next_token(const char **p, const char *end, mesh_token *t)
-{
-    const char *s = *p;
-    while (s < end && off_is_space(*s))
-        s++;
-    if (s == end) {
-        *p = s;
-        return false;
-    }
-    const char *e = s;
-    while (e < end && !off_is_space(*e))
-        e++;
-    t->s = s;
-    t->n = (size_t)(e - s);
-    *p = e;
-    return true;
 }
 
 static bool off_parse_count(mesh_token t, size_t *out)
@@ -109,7 +84,7 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
     if (!off_next_data_line(r, &s, &e))
         return geob_fail(GEOB_EPARSE, "%s: the file is empty (no OFF header)", name);
     const char *p = s;
-    off_next_token(&p, e, &t);
+    mesh_next_token(&p, e, &t);
     bool supported;
     if (off_is_keyword(t, &supported)) {
         if (!supported)
@@ -118,7 +93,7 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
                              mesh_token_width(t), t.s);
         const char *q = p;
         mesh_token next;
-        if (off_next_token(&q, e, &next) && next.n == 6 && memcmp(next.s, "BINARY", 6) == 0)
+        if (mesh_next_token(&q, e, &next) && next.n == 6 && memcmp(next.s, "BINARY", 6) == 0)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: binary OFF is not supported; convert "
                              "the file to ASCII OFF or to PLY", name, r->line);
     } else {
@@ -133,7 +108,7 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
     size_t counts[3] = {0, 0, 0}, n_counts = 0;
     for (;;) {
         size_t on_this_line = 0;
-        while (off_next_token(&p, e, &t)) {
+        while (mesh_next_token(&p, e, &t)) {
             bool edges_here = n_counts == 2 && on_this_line > 0;
             if (n_counts >= 2 && !edges_here)
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: extra text '%.*s' after the counts "
@@ -156,22 +131,6 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
     return GEOB_OK;
 }
 
-static geob_status off_reserve_indices(off_reader *r, size_t n)
-{
-    if (n <= r->cap_idx)
-        return GEOB_OK;
-    size_t cap = r->cap_idx ? r->cap_idx : 16;
-    while (cap < n)
-        cap = cap > SIZE_MAX / 2 ? n : 2 * cap;
-    int64_t *idx = geob_realloc_array(r->idx, cap, sizeof *idx);
-    if (!idx)
-        return geob_fail(GEOB_ENOMEM, "%s: no memory for a polygon of %zu vertices", r->md->name,
-                         n);
-    r->idx = idx;
-    r->cap_idx = cap;
-    return GEOB_OK;
-}
-
 static geob_status off_read_vertices(off_reader *r, size_t nv)
 {
     const char *name = r->md->name;
@@ -183,7 +142,7 @@ static geob_status off_read_vertices(off_reader *r, size_t nv)
                              "after %zu", name, r->line, nv, v);
         double xyz[3];
         for (int k = 0; k < 3; k++) {
-            if (!off_next_token(&s, e, &t))
+            if (!mesh_next_token(&s, e, &t))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu has %d coordinates; "
                                  "x y z needed", name, r->line, v, k);
             if (!mesh_token_double(t, &xyz[k]))
@@ -207,25 +166,25 @@ static geob_status off_read_faces(off_reader *r, size_t nf)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: expected %zu faces, the file ends after "
                              "%zu", name, r->line, nf, f);
         int64_t n;
-        off_next_token(&s, e, &t);
+        mesh_next_token(&s, e, &t);
         if (!mesh_token_integer(t, &n) || n < 0)
             return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: vertex count '%.*s' is not a "
                              "non-negative integer", name, r->line, f, mesh_token_width(t), t.s);
         size_t n_idx = 0;
         for (; (int64_t)n_idx < n; n_idx++) {
-            if (!off_next_token(&s, e, &t))
+            if (!mesh_next_token(&s, e, &t))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu says %lld vertices but the "
                                  "line has %zu", name, r->line, f, (long long)n, n_idx);
             int64_t v;
             if (!mesh_token_integer(t, &v))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: face %zu: vertex index '%.*s' is "
                                  "not an integer", name, r->line, f, mesh_token_width(t), t.s);
-            geob_status st = off_reserve_indices(r, n_idx + 1);
+            geob_status st = mesh_data_polygon_room(r->md, n_idx + 1);
             if (st)
                 return st;
-            r->idx[n_idx] = v;
+            r->md->polygon[n_idx] = v;
         }
-        geob_status st = mesh_data_add_polygon(r->md, n_idx, r->idx, r->line);
+        geob_status st = mesh_data_add_polygon(r->md, n_idx, r->md->polygon, r->line);
         if (st)
             return st;
     }
@@ -254,6 +213,5 @@ geob_status mesh_parse_off(const char *buf, size_t len, mesh_data *md)
         st = geob_fail(GEOB_EPARSE, "%s: line %zu: data after the last face; the header says "
                        "%zu vertices and %zu faces", md->name, r.line, nv, nf);
 done:
-    geob_free(r.idx);
     return st;
 }

@@ -94,15 +94,7 @@ typedef struct ply_reader {
     size_t n_elems, cap_elems;
     ply_property *props;
     size_t n_props, cap_props;
-    int64_t *idx;        /* one polygon's indices */
-    size_t cap_idx;
 } ply_reader;
-
-/* Longest token taken for a number; longer ones are refused. */
-static bool ply_is_space(char c)
-{
-    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
 
 /* The next line, without its "\n" or "\r\n"; false at the end of the buffer. */
 static bool ply_next_line(ply_reader *r, const char **start, const char **end)
@@ -121,31 +113,12 @@ static bool ply_next_line(ply_reader *r, const char **start, const char **end)
     return true;
 }
 
-/* The next whitespace-separated token of [*p, end); false when none is left. */
-static bool ply_next_token(const char **p, const char *end, mesh_token *t)
-{
-    const char *s = *p;
-    while (s < end && ply_is_space(*s))
-        s++;
-    if (s == end) {
-        *p = s;
-        return false;
-    }
-    const char *e = s;
-    while (e < end && !ply_is_space(*e))
-        e++;
-    t->s = s;
-    t->n = (size_t)(e - s);
-    *p = e;
-    return true;
-}
-
 /* Split a line into at most max tokens; returns how many there are in all. */
 static size_t ply_split(const char *s, const char *e, mesh_token *tok, size_t max)
 {
     size_t n = 0;
     mesh_token t;
-    while (ply_next_token(&s, e, &t)) {
+    while (mesh_next_token(&s, e, &t)) {
         if (n < max)
             tok[n] = t;
         n++;
@@ -400,23 +373,6 @@ static geob_status ply_read_header(ply_reader *r)
     return GEOB_OK;
 }
 
-/* Room for n indices of one polygon. */
-static geob_status ply_reserve_indices(ply_reader *r, size_t n)
-{
-    if (n <= r->cap_idx)
-        return GEOB_OK;
-    size_t cap = r->cap_idx ? r->cap_idx : 16;
-    while (cap < n)
-        cap = cap > SIZE_MAX / 2 ? n : 2 * cap;
-    int64_t *idx = geob_realloc_array(r->idx, cap, sizeof *idx);
-    if (!idx)
-        return geob_fail(GEOB_ENOMEM, "%s: no memory for a polygon of %zu vertices", r->md->name,
-                         n);
-    r->idx = idx;
-    r->cap_idx = cap;
-    return GEOB_OK;
-}
-
 /* ---- ASCII body --------------------------------------------------------- */
 
 /* One record on the line [s, e): every property's tokens, nothing more. */
@@ -430,7 +386,7 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
     mesh_token t;
     for (size_t k = 0; k < el->n_props; k++) {
         const ply_property *p = &r->props[el->first_prop + k];
-        if (!ply_next_token(&s, e, &t))
+        if (!mesh_next_token(&s, e, &t))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: the line ends before "
                              "property %.*s", name, r->line, mesh_token_width(word), word.s, rec,
                              mesh_token_width(p->name), p->name.s);
@@ -450,7 +406,7 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
                              "not a non-negative integer", name, r->line, mesh_token_width(word),
                              word.s, rec, mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
         for (int64_t i = 0; i < count; i++) {
-            if (!ply_next_token(&s, e, &t))
+            if (!mesh_next_token(&s, e, &t))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: list %.*s says %lld "
                                  "items but the line ends after %lld", name, r->line,
                                  mesh_token_width(word), word.s, rec, mesh_token_width(p->name), p->name.s,
@@ -461,10 +417,10 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
                     return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: vertex index '%.*s' "
                                      "is not an integer", name, r->line, mesh_token_width(word),
                                      word.s, rec, mesh_token_width(t), t.s);
-                geob_status st = ply_reserve_indices(r, n_idx + 1);
+                geob_status st = mesh_data_polygon_room(r->md, n_idx + 1);
                 if (st)
                     return st;
-                r->idx[n_idx++] = v;
+                r->md->polygon[n_idx++] = v;
             } else {
                 double v;
                 if (!mesh_token_double(t, &v))
@@ -475,14 +431,14 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
             }
         }
     }
-    if (ply_next_token(&s, e, &t))
+    if (mesh_next_token(&s, e, &t))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: extra text '%.*s' after its last "
                          "property", name, r->line, mesh_token_width(word), word.s, rec,
                          mesh_token_width(t), t.s);
     if (el->kind == PLY_ELEMENT_VERTEX)
         return mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
     if (el->kind == PLY_ELEMENT_FACE)
-        return mesh_data_add_polygon(r->md, n_idx, r->idx, r->line);
+        return mesh_data_add_polygon(r->md, n_idx, r->md->polygon, r->line);
     return GEOB_OK;
 }
 
@@ -492,7 +448,7 @@ static bool ply_next_data_line(ply_reader *r, const char **s, const char **e)
     while (ply_next_line(r, s, e)) {
         const char *p = *s;
         mesh_token t;
-        if (ply_next_token(&p, *e, &t))
+        if (mesh_next_token(&p, *e, &t))
             return true;
     }
     return false;
@@ -668,11 +624,11 @@ static geob_status ply_read_binary_element(ply_reader *r, const ply_element *el)
             r->pos += ply_type_size[p->count_type];
             assert(count <= (r->len - r->pos) / item);
             if (p->role == PLY_ROLE_INDICES) {
-                geob_status st = ply_reserve_indices(r, count);
+                geob_status st = mesh_data_polygon_room(r->md, count);
                 if (st)
                     return st;
                 for (size_t i = 0; i < count; i++)
-                    r->idx[i] = ply_load_integer(buf + r->pos + i * item, p->type, big);
+                    r->md->polygon[i] = ply_load_integer(buf + r->pos + i * item, p->type, big);
                 n_idx = count;
             }
             r->pos += count * item;
@@ -681,7 +637,7 @@ static geob_status ply_read_binary_element(ply_reader *r, const ply_element *el)
         if (el->kind == PLY_ELEMENT_VERTEX)
             st = mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], start);
         else if (el->kind == PLY_ELEMENT_FACE)
-            st = mesh_data_add_polygon(r->md, n_idx, r->idx, start);
+            st = mesh_data_add_polygon(r->md, n_idx, r->md->polygon, start);
         if (st)
             return st;
     }
@@ -718,7 +674,6 @@ geob_status mesh_parse_ply(const char *buf, size_t len, mesh_data *md)
     geob_status st = ply_read_header(&r);
     if (!st)
         st = r.format == PLY_ASCII ? ply_read_ascii(&r) : ply_read_binary(&r);
-    geob_free(r.idx);
     geob_free(r.props);
     geob_free(r.elems);
     return st;

@@ -11,6 +11,29 @@
 
 enum { TOKEN_NUMBER_MAX = 255 };
 
+bool mesh_is_blank(char c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+bool mesh_next_token(const char **p, const char *end, mesh_token *t)
+{
+    const char *s = *p;
+    while (s < end && mesh_is_blank(*s))
+        s++;
+    if (s == end) {
+        *p = s;
+        return false;
+    }
+    const char *e = s;
+    while (e < end && !mesh_is_blank(*e))
+        e++;
+    t->s = s;
+    t->n = (size_t)(e - s);
+    *p = e;
+    return true;
+}
+
 bool mesh_token_is(mesh_token t, const char *word)
 {
     size_t n = strlen(word);
