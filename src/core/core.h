@@ -1,6 +1,6 @@
 /*
  * Core services every module uses: failing with a message, allocation that tests can
- * make fail, checked size arithmetic, options structs, thread counts, timing.
+ * make fail, checked size arithmetic, options structs, thread counts, timing, paced progress reports.
  * Private to the library.
  */
 #ifndef GEOB_CORE_H
@@ -117,5 +117,17 @@ double geob_seconds(void);
 
 /* Bytes of physical memory (0 if unknown). */
 size_t geob_physical_memory(void);
+
+/* A progress callback paced to one call every 50 ms at most, as geobound.h promises:
+ * a loop offers every step, the pacer passes on those that come late enough. */
+typedef struct geob_pacer {
+    geob_progress_fn fn; /* NULL: never reports */
+    void *user;
+    double last;         /* when it last called fn */
+} geob_pacer;
+
+void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user);
+/* Report `fraction` of `stage` if 50 ms have passed; true when the callback asks to stop. */
+bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction);
 
 #endif

@@ -1,6 +1,7 @@
-/* Thread counts, a monotonic clock, the machine's memory. */
+/* Thread counts, a monotonic clock, the machine's memory, paced progress reports. */
 #include "core.h"
 
+#include <math.h>
 #include <time.h>
 #include <unistd.h>
 #ifdef _OPENMP
@@ -31,4 +32,23 @@ size_t geob_physical_memory(void)
     if (pages <= 0 || page <= 0)
         return 0;
     return (size_t)pages * (size_t)page;
+}
+
+void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user)
+{
+    p->fn = fn;
+    p->user = user;
+    p->last = geob_seconds();
+}
+
+bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction)
+{
+    if (!p->fn)
+        return false;
+    double now = geob_seconds();
+    if (now - p->last < 0.05)
+        return false;
+    p->last = now;
+    geob_progress report = {.stage = stage, .fraction = fraction, .stress = NAN};
+    return p->fn(p->user, &report) != 0;
 }

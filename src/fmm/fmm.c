@@ -589,7 +589,8 @@ geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sou
     }
 
     int canceled = 0;
-    double last_report = geob_seconds();
+    geob_pacer pacer;
+    geob_pacer_start(&pacer, o.progress, o.progress_user);
     size_t n_done = 0;
 #pragma omp parallel num_threads(n_threads)
     {
@@ -614,15 +615,10 @@ geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sou
 #pragma omp atomic capture
             done_now = ++n_done;
             /* only the thread that entered the library calls back */
-            if (me == 0 && o.progress && geob_seconds() - last_report >= 0.05) {
-                last_report = geob_seconds();
-                geob_progress p = {.stage = GEOB_STAGE_FMM,
-                                   .fraction = (double)done_now / (double)n_sources,
-                                   .stress = NAN};
-                if (o.progress(o.progress_user, &p)) {
+            if (me == 0 &&
+                geob_pacer_offer(&pacer, GEOB_STAGE_FMM, (double)done_now / (double)n_sources)) {
 #pragma omp atomic write
-                    canceled = 1;
-                }
+                canceled = 1;
             }
         }
     }

@@ -119,7 +119,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     const bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
     int canceled = 0;
     size_t n_done = 0;
-    double last_report = geob_seconds();
+    geob_pacer pacer;
+    geob_pacer_start(&pacer, o.progress, o.progress_user);
 #pragma omp parallel num_threads(n_threads)
     {
         int me = 0;
@@ -163,14 +164,10 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             size_t done_now;
 #pragma omp atomic capture
             done_now = ++n_done;
-            if (me == 0 && o.progress && geob_seconds() - last_report >= 0.05) {
-                last_report = geob_seconds();
-                geob_progress pr = {.stage = GEOB_STAGE_QUERY,
-                                    .fraction = (double)done_now / (double)n_slots, .stress = NAN};
-                if (o.progress(o.progress_user, &pr)) {
+            if (me == 0 &&
+                geob_pacer_offer(&pacer, GEOB_STAGE_QUERY, (double)done_now / (double)n_slots)) {
 #pragma omp atomic write
-                    canceled = 1;
-                }
+                canceled = 1;
             }
         }
     }

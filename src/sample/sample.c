@@ -146,7 +146,8 @@ geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64
             break;
         }
     size_t next_unreached = 0; /* vertices below it are reached or unusable */
-    double last_report = geob_seconds();
+    geob_pacer pacer;
+    geob_pacer_start(&pacer, o.progress, o.progress_user);
     geob_id chosen = (geob_id)first;
     for (size_t k = 0; k < n_samples; k++) {
         samples[k] = chosen;
@@ -175,15 +176,10 @@ geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64
             chosen = far.e[0].v;
             far_pop(&far);
         }
-        if (o.progress && geob_seconds() - last_report >= 0.05) {
-            last_report = geob_seconds();
-            geob_progress p = {.stage = GEOB_STAGE_SAMPLE,
-                               .fraction = (double)(k + 1) / (double)n_samples, .stress = NAN};
-            if (o.progress(o.progress_user, &p)) {
-                st = geob_fail(GEOB_ECANCELED, "sample: canceled after %zu of %zu samples", k + 1,
-                               n_samples);
-                goto done;
-            }
+        if (geob_pacer_offer(&pacer, GEOB_STAGE_SAMPLE, (double)(k + 1) / (double)n_samples)) {
+            st = geob_fail(GEOB_ECANCELED, "sample: canceled after %zu of %zu samples", k + 1,
+                           n_samples);
+            goto done;
         }
     }
 done:
