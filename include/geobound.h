@@ -776,8 +776,8 @@ typedef struct geob_query_options {
     size_t struct_size;        /**< set by geob_query_options_init(); leave alone */
     geob_bounds bounds;        /**< GEOB_BOUNDS_TIGHT (default) or GEOB_BOUNDS_PAPER */
     double fmm_slack;          /**< tight mode: allowance for fast marching's excess; default 0.02 */
-    int n_threads;             /**< batch calls: 0 = all (default) */
-    geob_progress_fn progress; /**< batch calls, GEOB_STAGE_QUERY; NULL = none */
+    int n_threads;             /**< pairs and field calls: 0 = all (default) */
+    geob_progress_fn progress; /**< pairs calls, GEOB_STAGE_QUERY; NULL = none */
     void *progress_user;
     /* new fields are appended here, never inserted */
 } geob_query_options;

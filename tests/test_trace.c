@@ -18,9 +18,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 static double euclid(const double *p, const double *q)
 {
@@ -293,7 +290,7 @@ static void check_robust(const char *name, const geob_mesh *mesh, const double *
           "infinite; most segments %zu); mean excess %.3g", name, e.n, e.n_short, e.n_inf,
           max_steps, e.mean);
     double *field = malloc(n * sizeof *field);
-    CHECK(trace_field(mesh, dist, source, 8, field) == GEOB_OK,
+    CHECK(trace_field(mesh, dist, source, 8, 0, field) == GEOB_OK,
           "%s: trace_field with reuse_after 8 runs", name);
     excess ef = compare_to(field, chord, n, 0);
     CHECK(ef.n == n - 1 && ef.n_short == 0, "%s: trace_field, none shorter than euclidean (%zu)",
@@ -477,7 +474,7 @@ static void test_unreachable(void)
     len = trace_one(two, d, 0, 0, &steps);
     CHECK(len == 0 && steps == 0, "the source itself: %g in %zu segments", len, steps);
     double upper[6];
-    CHECK(trace_field(two, d, 0, 8, upper) == GEOB_OK && isinf(upper[3]) && isinf(upper[4]) &&
+    CHECK(trace_field(two, d, 0, 8, 0, upper) == GEOB_OK && isinf(upper[3]) && isinf(upper[4]) &&
           isinf(upper[5]) && upper[0] == 0 && upper[1] == 1.0,
           "trace_field: INFINITY on the other component, 0 at the source, 1 next to it");
     /* a field that lies: finite on the other component */
@@ -485,7 +482,7 @@ static void test_unreachable(void)
         d[v] = 7.0;
     len = trace_one(two, d, 0, 4, &steps);
     CHECK(isinf(len), "other component with a finite (false) dist: %g", len);
-    CHECK(trace_field(two, d, 0, 0, upper) == GEOB_OK && isinf(upper[4]),
+    CHECK(trace_field(two, d, 0, 0, 0, upper) == GEOB_OK && isinf(upper[4]),
           "trace_field on it: %g", upper[4]);
     free(d);
     geob_mesh_free(two);
@@ -509,7 +506,7 @@ static void check_field(const char *name, const geob_mesh *mesh, geob_id source,
         ref = dist;
     double *single = trace_all(mesh, dist, source, NULL);
     double *field = malloc(n * sizeof *field), *again = malloc(n * sizeof *again);
-    CHECK(trace_field(mesh, dist, source, 0, field) == GEOB_OK, "%s: trace_field, no reuse",
+    CHECK(trace_field(mesh, dist, source, 0, 0, field) == GEOB_OK, "%s: trace_field, no reuse",
           name);
     size_t differ = 0;
     for (size_t v = 0; v < n; v++)
@@ -517,7 +514,7 @@ static void check_field(const char *name, const geob_mesh *mesh, geob_id source,
     CHECK(differ == 0, "%s: reuse_after 0 equals trace_path_length exactly (%zu differ)", name,
           differ);
     for (size_t r = 8; r <= 16; r += 8) {
-        CHECK(trace_field(mesh, dist, source, r, field) == GEOB_OK,
+        CHECK(trace_field(mesh, dist, source, r, 0, field) == GEOB_OK,
               "%s: trace_field, reuse_after %zu", name, r);
         size_t shorter = 0, inf_differ = 0, n_fin = 0;
         double max_rel = 0, mean_rel = 0, worst_short = 0;
@@ -555,18 +552,11 @@ static void check_field(const char *name, const geob_mesh *mesh, geob_id source,
         excess m = compare_to(field, ref, n, 0);
         printf("     measure: %s, reuse_after %zu: mean relative excess over %s %.3g, "
                "largest %.3g\n", name, r, ref_name, m.mean, m.max);
-#ifdef _OPENMP
         /* which traces a trace may reuse depends on dist alone, not on the threads */
-        int threads = omp_get_max_threads();
-        omp_set_num_threads(1);
-        trace_field(mesh, dist, source, r, again);
-        omp_set_num_threads(threads > 1 ? threads : 2);
-        trace_field(mesh, dist, source, r, field);
-        omp_set_num_threads(threads);
+        trace_field(mesh, dist, source, r, 1, again);
+        trace_field(mesh, dist, source, r, 2, field);
         CHECK(memcmp(again, field, n * sizeof *field) == 0,
-              "%s, reuse_after %zu: 1 and %d threads give identical results", name, r,
-              threads > 1 ? threads : 2);
-#endif
+              "%s, reuse_after %zu: 1 and 2 threads give identical results", name, r);
     }
     free(again);
     free(field);
@@ -616,10 +606,10 @@ static void test_errors(void)
     geob_mesh *grid = shape_grid(11, 11, 1.0, 1.0, 0.2, 0, 3);
     size_t n = geob_mesh_n_verts(grid);
     double *dist = march(grid, 0), *upper = malloc(n * sizeof *upper);
-    CHECK_STATUS(trace_field(grid, dist, 121, 8, upper), GEOB_EINVAL, "source vertex 121 of 121");
-    CHECK_STATUS(trace_field(NULL, dist, 0, 8, upper), GEOB_EINVAL, "mesh is NULL");
-    CHECK_STATUS(trace_field(grid, NULL, 0, 8, upper), GEOB_EINVAL, "dist is NULL");
-    CHECK_STATUS(trace_field(grid, dist, 0, 8, NULL), GEOB_EINVAL, "upper is NULL");
+    CHECK_STATUS(trace_field(grid, dist, 121, 8, 0, upper), GEOB_EINVAL, "source vertex 121 of 121");
+    CHECK_STATUS(trace_field(NULL, dist, 0, 8, 0, upper), GEOB_EINVAL, "mesh is NULL");
+    CHECK_STATUS(trace_field(grid, NULL, 0, 8, 0, upper), GEOB_EINVAL, "dist is NULL");
+    CHECK_STATUS(trace_field(grid, dist, 0, 8, 0, NULL), GEOB_EINVAL, "upper is NULL");
     trace_workspace *ws = NULL;
     CHECK_STATUS(trace_workspace_create(NULL, &ws), GEOB_EINVAL, "mesh is NULL");
     CHECK_STATUS(trace_workspace_create(grid, NULL), GEOB_EINVAL, "ws (the output) is NULL");
@@ -633,7 +623,7 @@ static void test_errors(void)
     geob_mesh *broken = NULL;
     geob_mesh_create(3, bad_xyz, 1, tri, &mo, &broken);
     double d3[3] = {0, 1, 1}, u3[3];
-    CHECK_STATUS(trace_field(broken, d3, 0, 0, u3), GEOB_EMESH,
+    CHECK_STATUS(trace_field(broken, d3, 0, 0, 0, u3), GEOB_EMESH,
                  "vertex 2 has a non-finite coordinate");
     geob_mesh_free(broken);
 
@@ -649,12 +639,13 @@ static void test_errors(void)
         }
         failures += st == GEOB_ENOMEM && ws == NULL;
     }
-    CHECK(failures == k - 1 && k > 4, "trace_workspace_create: allocations 1..%zu failing each "
+    /* three allocations: the workspace, its nodes, its heap (the incidences are the mesh's) */
+    CHECK(failures == k - 1 && k > 3, "trace_workspace_create: allocations 1..%zu failing each "
           "give GEOB_ENOMEM", k - 1);
     failures = 0;
     for (k = 1; k < 100; k++) {
         geob_alloc_fail_after(k);
-        geob_status st = trace_field(grid, dist, 0, 8, upper);
+        geob_status st = trace_field(grid, dist, 0, 8, 0, upper);
         geob_alloc_fail_after(0);
         if (st == GEOB_OK)
             break;
@@ -682,7 +673,7 @@ static void measure_big(void)
     int threads = geob_threads_resolve(0);
     for (size_t r = 0; r <= 16; r += 8) {
         double t0 = geob_seconds();
-        geob_status st = trace_field(grid, dist, s, r, upper);
+        geob_status st = trace_field(grid, dist, s, r, 0, upper);
         double t = geob_seconds() - t0;
         excess e = compare_to(upper, exact, n, 0);
         printf("     measure: %zu vertices, reuse_after %2zu: %.3f s on %d threads (%s); mean "

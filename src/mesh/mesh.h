@@ -179,6 +179,12 @@ struct geob_mesh {
     geob_id *edge_faces;   /* n_edges by 2, the first two faces; GEOB_NONE if fewer */
     uint32_t *edge_n_faces;
     geob_id *face_edges;   /* n_faces by 3: edge k joins corners k and k+1 */
+    /* faces of vertex v: vert_face[vert_face_start[v] .. vert_face_start[v + 1]), and
+     * of edge e (all of them): edge_face[edge_face_start[e] .. [e + 1]); increasing */
+    size_t *vert_face_start;
+    geob_id *vert_face;
+    size_t *edge_face_start;
+    geob_id *edge_face;
 
     /* one-rings: neighbours of v are nbr[nbr_start[v] .. nbr_start[v+1]) */
     size_t *nbr_start;

@@ -204,6 +204,10 @@ void geob_mesh_free(geob_mesh *mesh)
     geob_free(mesh->edge_faces);
     geob_free(mesh->edge_n_faces);
     geob_free(mesh->face_edges);
+    geob_free(mesh->vert_face_start);
+    geob_free(mesh->vert_face);
+    geob_free(mesh->edge_face_start);
+    geob_free(mesh->edge_face);
     geob_free(mesh->nbr_start);
     geob_free(mesh->nbr);
     geob_free(mesh->is_rim_vertex);

@@ -1,7 +1,8 @@
 /*
- * Topology of a triangle mesh: edges with their faces, one-rings, rim (boundary)
- * edges and rim loops, connected components, and the topology problems (non-manifold
- * edges and vertices, unreferenced vertices, faces of opposite orientation).
+ * Topology of a triangle mesh: edges, the faces of each vertex and of each edge,
+ * one-rings, rim (boundary) edges and rim loops, connected components, and the
+ * topology problems (non-manifold edges and vertices, unreferenced vertices, faces of
+ * opposite orientation).
  *
  * Edges are found per vertex from its incident faces (no global sort), so they come
  * out ordered by (lower id, higher id). A vertex is non-manifold when its faces,
@@ -80,30 +81,49 @@ static double distance3(const double *p, const double *q)
 }
 
 /* Vertex -> incident faces, as CSR. */
-static geob_status build_vertex_faces(const geob_mesh *mesh, size_t **start_out, geob_id **face_out)
+/* Faces of each vertex, and of each edge (all of them, also at non-manifold edges), in
+ * increasing face order: counted, summed, then filled. */
+static void fill_incidence(const geob_id *item, size_t n_items, size_t n_slots, size_t *start,
+                           geob_id *face)
+{
+    for (size_t k = 0; k < 3 * n_items; k++)
+        start[item[k] + 1]++;
+    for (size_t s = 0; s < n_slots; s++)
+        start[s + 1] += start[s];
+    for (size_t k = 0; k < 3 * n_items; k++)
+        face[start[item[k]]++] = (geob_id)(k / 3);
+    for (size_t s = n_slots; s > 0; s--)
+        start[s] = start[s - 1];
+    start[0] = 0;
+}
+
+static geob_status build_vertex_faces(geob_mesh *mesh)
 {
     size_t n = mesh->n_verts, nf = mesh->n_faces;
-    size_t *start = geob_calloc(n + 1, sizeof *start);
-    geob_id *face = geob_alloc_array(3 * nf, sizeof *face);
-    if (!start || !face) {
-        geob_free(start);
-        geob_free(face);
+    if (!(mesh->vert_face_start = geob_calloc(n + 1, sizeof *mesh->vert_face_start)) ||
+        !(mesh->vert_face = geob_alloc_array(3 * nf + 1, sizeof *mesh->vert_face)))
         return geob_fail(GEOB_ENOMEM, "%s: no memory for the vertex-face incidences", mesh->name);
+    fill_incidence(mesh->faces, nf, n, mesh->vert_face_start, mesh->vert_face);
+    return GEOB_OK;
+}
+
+static size_t most_vertex_faces(const geob_mesh *mesh)
+{
+    size_t most = 0;
+    for (size_t v = 0; v < mesh->n_verts; v++) {
+        size_t deg = mesh->vert_face_start[v + 1] - mesh->vert_face_start[v];
+        most = deg > most ? deg : most;
     }
-    for (size_t k = 0; k < 3 * nf; k++)
-        start[mesh->faces[k] + 1]++;
-    for (size_t v = 0; v < n; v++)
-        start[v + 1] += start[v];
-    for (size_t f = 0; f < nf; f++)
-        for (int k = 0; k < 3; k++) {
-            geob_id v = mesh->faces[3 * f + k];
-            face[start[v]++] = (geob_id)f;
-        }
-    for (size_t v = n; v > 0; v--)
-        start[v] = start[v - 1];
-    start[0] = 0;
-    *start_out = start;
-    *face_out = face;
+    return most;
+}
+
+static geob_status build_edge_faces(geob_mesh *mesh)
+{
+    size_t ne = mesh->n_edges, nf = mesh->n_faces;
+    if (!(mesh->edge_face_start = geob_calloc(ne + 1, sizeof *mesh->edge_face_start)) ||
+        !(mesh->edge_face = geob_alloc_array(3 * nf + 1, sizeof *mesh->edge_face)))
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the edge-face incidences", mesh->name);
+    fill_incidence(mesh->face_edges, nf, ne, mesh->edge_face_start, mesh->edge_face);
     return GEOB_OK;
 }
 
@@ -114,16 +134,15 @@ static int corner_of(const geob_id *face, geob_id v)
 }
 
 /* Edges from the incidences, with their faces; face_edges; edge problems. */
-static geob_status build_edges(geob_mesh *mesh, const size_t *vf_start, const geob_id *vf_face,
-                               const mesh_locations *where, bool allow_nonmanifold)
+static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where,
+                               bool allow_nonmanifold)
 {
     geob_status st = GEOB_OK;
     size_t n = mesh->n_verts, nf = mesh->n_faces, cap = 3 * nf, ne = 0;
-    size_t max_degree = 0;
+    const size_t *vf_start = mesh->vert_face_start;
+    const geob_id *vf_face = mesh->vert_face;
+    size_t max_degree = most_vertex_faces(mesh);
     edge_use *uses = NULL;
-    for (size_t v = 0; v < n; v++)
-        if (vf_start[v + 1] - vf_start[v] > max_degree)
-            max_degree = vf_start[v + 1] - vf_start[v];
 
     mesh->edge_verts = geob_alloc_array(cap, 2 * sizeof *mesh->edge_verts);
     mesh->edge_faces = geob_alloc_array(cap, 2 * sizeof *mesh->edge_faces);
@@ -243,14 +262,12 @@ static geob_status build_one_rings(geob_mesh *mesh)
 }
 
 /* Fans around each vertex; non-manifold and unreferenced vertices. */
-static geob_status check_vertex_fans(geob_mesh *mesh, const size_t *vf_start,
-                                     const geob_id *vf_face, const mesh_locations *where,
+static geob_status check_vertex_fans(geob_mesh *mesh, const mesh_locations *where,
                                      bool allow_nonmanifold)
 {
-    size_t max_degree = 0;
-    for (size_t v = 0; v < mesh->n_verts; v++)
-        if (vf_start[v + 1] - vf_start[v] > max_degree)
-            max_degree = vf_start[v + 1] - vf_start[v];
+    const size_t *vf_start = mesh->vert_face_start;
+    const geob_id *vf_face = mesh->vert_face;
+    size_t max_degree = most_vertex_faces(mesh);
     uint32_t *parent = geob_alloc_array(max_degree ? max_degree : 1, sizeof *parent);
     slot_edge *edge_of = geob_alloc_array(max_degree ? 2 * max_degree : 1, sizeof *edge_of);
     if (!parent || !edge_of) {
@@ -469,23 +486,21 @@ static double bbox_diagonal(const geob_mesh *mesh)
 geob_status mesh_topology_build(geob_mesh *mesh, const mesh_locations *where,
                                 bool allow_nonmanifold)
 {
-    size_t *vf_start = NULL;
-    geob_id *vf_face = NULL;
-    geob_status st = build_vertex_faces(mesh, &vf_start, &vf_face);
+    geob_status st = build_vertex_faces(mesh);
     if (!st)
-        st = build_edges(mesh, vf_start, vf_face, where, allow_nonmanifold);
+        st = build_edges(mesh, where, allow_nonmanifold);
+    if (!st)
+        st = build_edge_faces(mesh);
     if (!st)
         st = build_one_rings(mesh);
     if (!st)
         st = find_bend_vertices(mesh);
     if (!st)
-        st = check_vertex_fans(mesh, vf_start, vf_face, where, allow_nonmanifold);
+        st = check_vertex_fans(mesh, where, allow_nonmanifold);
     if (!st)
         st = build_components(mesh);
     if (!st)
         st = build_rim_loops(mesh);
     mesh->bbox_diagonal = bbox_diagonal(mesh);
-    geob_free(vf_start);
-    geob_free(vf_face);
     return st;
 }

@@ -294,9 +294,9 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
             goto done;
     }
     /* the field's own march is still in ws->dist: the seeded one used ws->fmm's nodes */
-    if ((st = trace_field(mesh, ws->dist, source, 16, traced)))
-        goto done;
     int n_threads = geob_threads_resolve(o.n_threads);
+    if ((st = trace_field(mesh, ws->dist, source, 16, n_threads, traced)))
+        goto done;
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t v = 0; v < n; v++) {
         query_facts f = {.i = source, .j = (geob_id)v, .fmm = ws->dist[v], .traced = traced[v],

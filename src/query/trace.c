@@ -80,8 +80,8 @@
  * Cost: trace_path_length takes about 2 L / h steps on a field close to exact (L the
  * distance, h the edge length), each O(vertex degree); no allocation. trace_field sorts
  * once (O(n log n)) and takes about 2 reuse_after steps per vertex (2 L / h per vertex for
- * reuse_after = 0). A workspace holds the vertex-face and edge-face incidences
- * (O(n_faces)) and the A* search's state (O(n_verts)); trace_field adds 57 bytes per
+ * reuse_after = 0). A workspace holds the A* search's state (O(n_verts)); the
+ * vertex-face and edge-face incidences are the mesh's. trace_field adds 57 bytes per
  * vertex (sort key, first segment, flag).
  */
 #include "query/trace.h"
@@ -135,12 +135,6 @@ typedef struct trace_heap_entry {
 
 struct trace_workspace {
     size_t n_verts;
-    /* faces of vertex v: vert_face[vert_face_start[v] .. vert_face_start[v + 1]) */
-    size_t *vert_face_start;
-    geob_id *vert_face;
-    /* faces of edge e, all of them: edge_face[edge_face_start[e] .. [e + 1]) */
-    size_t *edge_face_start;
-    geob_id *edge_face;
     /* the A* search */
     uint32_t run;
     trace_node *node;
@@ -188,39 +182,6 @@ typedef struct trace_reuse {
 /* ---- workspace ------------------------------------------------------------------ */
 
 /* Vertex-face and edge-face incidences of the mesh, as CSR tables. */
-static geob_status build_incidence(const geob_mesh *mesh, trace_workspace *ws)
-{
-    size_t n = mesh->n_verts, nf = mesh->n_faces, ne = mesh->n_edges;
-    ws->vert_face_start = geob_calloc(n + 1, sizeof *ws->vert_face_start);
-    ws->edge_face_start = geob_calloc(ne + 1, sizeof *ws->edge_face_start);
-    ws->vert_face = geob_alloc_array(3 * nf + 1, sizeof *ws->vert_face);
-    ws->edge_face = geob_alloc_array(3 * nf + 1, sizeof *ws->edge_face);
-    if (!ws->vert_face_start || !ws->edge_face_start || !ws->vert_face || !ws->edge_face)
-        return geob_fail(GEOB_ENOMEM, "trace: no memory for the incidences of %zu faces", nf);
-    for (size_t k = 0; k < 3 * nf; k++) {
-        ws->vert_face_start[mesh->faces[k] + 1]++;
-        ws->edge_face_start[mesh->face_edges[k] + 1]++;
-    }
-    for (size_t v = 0; v < n; v++)
-        ws->vert_face_start[v + 1] += ws->vert_face_start[v];
-    for (size_t e = 0; e < ne; e++)
-        ws->edge_face_start[e + 1] += ws->edge_face_start[e];
-    /* fill from the back, each start [v + 1] (the end of v) counting down to the start
-     * of v; then move the starts down one place */
-    for (size_t k = 3 * nf; k-- > 0;) {
-        geob_id f = (geob_id)(k / 3);
-        ws->vert_face[--ws->vert_face_start[mesh->faces[k] + 1]] = f;
-        ws->edge_face[--ws->edge_face_start[mesh->face_edges[k] + 1]] = f;
-    }
-    for (size_t v = 0; v < n; v++)
-        ws->vert_face_start[v] = ws->vert_face_start[v + 1];
-    ws->vert_face_start[n] = 3 * nf;
-    for (size_t e = 0; e < ne; e++)
-        ws->edge_face_start[e] = ws->edge_face_start[e + 1];
-    ws->edge_face_start[ne] = 3 * nf;
-    return GEOB_OK;
-}
-
 geob_status trace_workspace_create(const geob_mesh *mesh, trace_workspace **ws)
 {
     if (!ws)
@@ -238,8 +199,6 @@ geob_status trace_workspace_create(const geob_mesh *mesh, trace_workspace **ws)
     w->heap = geob_alloc_array(n + 1, sizeof *w->heap);
     if (!w->node || !w->heap)
         st = geob_fail(GEOB_ENOMEM, "trace: no memory for a workspace of %zu vertices", n);
-    else
-        st = build_incidence(mesh, w);
     if (st)
         trace_workspace_free(w);
     else
@@ -251,10 +210,6 @@ void trace_workspace_free(trace_workspace *ws)
 {
     if (!ws)
         return;
-    geob_free(ws->vert_face_start);
-    geob_free(ws->vert_face);
-    geob_free(ws->edge_face_start);
-    geob_free(ws->edge_face);
     geob_free(ws->node);
     geob_free(ws->heap);
     geob_free(ws);
@@ -415,22 +370,21 @@ static int slot_in(const geob_mesh *mesh, geob_id f, geob_id e)
 }
 
 /* The faces incident to pt: faces[0 .. *count). */
-static const geob_id *incident_faces(const trace_workspace *ws, trace_point pt, size_t *count)
+static const geob_id *incident_faces(const geob_mesh *mesh, trace_point pt, size_t *count)
 {
     if (pt.v != GEOB_NONE) {
-        *count = ws->vert_face_start[pt.v + 1] - ws->vert_face_start[pt.v];
-        return ws->vert_face + ws->vert_face_start[pt.v];
+        *count = mesh->vert_face_start[pt.v + 1] - mesh->vert_face_start[pt.v];
+        return mesh->vert_face + mesh->vert_face_start[pt.v];
     }
-    *count = ws->edge_face_start[pt.e + 1] - ws->edge_face_start[pt.e];
-    return ws->edge_face + ws->edge_face_start[pt.e];
+    *count = mesh->edge_face_start[pt.e + 1] - mesh->edge_face_start[pt.e];
+    return mesh->edge_face + mesh->edge_face_start[pt.e];
 }
 
 /* A face incident to pt that has the source as a corner (the first such), or GEOB_NONE. */
-static geob_id face_with_source(const geob_mesh *mesh, const trace_workspace *ws,
-                                trace_point pt, geob_id source)
+static geob_id face_with_source(const geob_mesh *mesh, trace_point pt, geob_id source)
 {
     size_t count;
-    const geob_id *faces = incident_faces(ws, pt, &count);
+    const geob_id *faces = incident_faces(mesh, pt, &count);
     for (size_t i = 0; i < count; i++) {
         const geob_id *c = mesh->faces + 3 * (size_t)faces[i];
         if (c[0] == source || c[1] == source || c[2] == source)
@@ -442,11 +396,11 @@ static geob_id face_with_source(const geob_mesh *mesh, const trace_workspace *ws
 /* The face moves from pt (at x) into c (here, tiny, rise and skip set by the caller):
  * through every face of pt but the one the trace came through, which would lead back
  * (a forward move may tie with it where a face is folded over its neighbour). */
-static void find_moves(const geob_mesh *mesh, const double *dist, const trace_workspace *ws,
-                       trace_point pt, const double *x, trace_choice *c)
+static void find_moves(const geob_mesh *mesh, const double *dist, trace_point pt,
+                       const double *x, trace_choice *c)
 {
     size_t count;
-    const geob_id *faces = incident_faces(ws, pt, &count);
+    const geob_id *faces = incident_faces(mesh, pt, &count);
     c->best = c->down = (trace_move){.cost = INFINITY, .d = INFINITY};
     for (size_t i = 0; i < count; i++) {
         geob_id f = faces[i];
@@ -621,16 +575,15 @@ static bool is_finished(const trace_reuse *r, geob_id u)
  *     (across F, or along its edge, to u, then u's path), and |x - y| + rest where u's
  *     trace begins by crossing F to y (across F to y, then on as u's path, without the
  *     bend at u). */
-static double reuse_length(const geob_mesh *mesh, const trace_workspace *ws,
-                           const trace_reuse *r, trace_point pt, const double *x,
-                           bool *at_finished)
+static double reuse_length(const geob_mesh *mesh, const trace_reuse *r, trace_point pt,
+                           const double *x, bool *at_finished)
 {
     *at_finished = pt.v != GEOB_NONE && is_finished(r, pt.v) && r->upper[pt.v] < INFINITY;
     if (*at_finished)
         return r->upper[pt.v];
     double on = INFINITY;
     size_t count;
-    const geob_id *faces = incident_faces(ws, pt, &count);
+    const geob_id *faces = incident_faces(mesh, pt, &count);
     for (size_t i = 0; i < count; i++) {
         geob_id f = faces[i];
         for (int k = 0; k < 3; k++) {
@@ -679,7 +632,7 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
         if (pt.v == source)
             goto done;
         locate_point(mesh, pt, x);
-        geob_id last = face_with_source(mesh, ws, pt, source);
+        geob_id last = face_with_source(mesh, pt, source);
         if (last != GEOB_NONE) {
             if (steps == 0)
                 start = (trace_first){{xs[0], xs[1], xs[2]}, -trace_span(x, xs), last};
@@ -690,7 +643,7 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
         c.here = point_potential(mesh, dist, pt);
         if (reuse && steps >= reuse->after && c.here >= reuse->near) {
             bool at_finished;
-            double on = reuse_length(mesh, ws, reuse, pt, x, &at_finished);
+            double on = reuse_length(mesh, reuse, pt, x, &at_finished);
             if (len + on < via)
                 via = len + on;
             /* at a finished vertex the trace would go on as that vertex's did */
@@ -703,7 +656,7 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
             break;
         if (pt.v != GEOB_NONE)
             c.floor = dist[pt.v];
-        find_moves(mesh, dist, ws, pt, x, &c);
+        find_moves(mesh, dist, pt, x, &c);
         trace_move move = c.best;
         double up = fmax(0.0, move.d - c.here);
         bool may_rise = (last_rise == SIZE_MAX || steps >= last_rise + TRACE_RISE_GAP) &&
@@ -821,7 +774,7 @@ static size_t order_vertices(const geob_mesh *mesh, const double *dist, trace_ke
 }
 
 geob_status trace_field(const geob_mesh *mesh, const double *dist, geob_id source,
-                        size_t reuse_after, double *upper)
+                        size_t reuse_after, int n_threads, double *upper)
 {
     geob_status st = GEOB_OK;
     trace_key *order = NULL;
@@ -848,7 +801,7 @@ geob_status trace_field(const geob_mesh *mesh, const double *dist, geob_id sourc
     if ((st = trace_workspace_create(mesh, &ws)))
         goto done;
     size_t n_order = order_vertices(mesh, dist, order);
-    int n_threads = geob_threads_resolve(0);
+    n_threads = geob_threads_resolve(n_threads);
     if ((size_t)n_threads * TRACE_VERTS_PER_THREAD > n_order)
         n_threads = (int)(n_order / TRACE_VERTS_PER_THREAD) + 1;
     const double near = TRACE_REUSE_NEAR * (double)reuse_after * mesh->mean_edge_length;

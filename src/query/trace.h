@@ -48,10 +48,10 @@ void trace_path_length(const geob_mesh *mesh, const double *dist, geob_id source
  * trace_path_length's values. Unreachable vertices get INFINITY, the source 0.
  * @return GEOB_OK; GEOB_EINVAL for a NULL argument or source >= n_verts; GEOB_EMESH for a
  *         mesh with errors; GEOB_ENOMEM. On failure upper is untouched.
- * Threads: OpenMP inside (all available threads); the result does not depend on their
+ * Threads: n_threads OpenMP threads (0 = all); the result does not depend on their
  * number. Any number of calls at once on one mesh.
  */
 geob_status trace_field(const geob_mesh *mesh, const double *dist, geob_id source,
-                        size_t reuse_after, double *upper);
+                        size_t reuse_after, int n_threads, double *upper);
 
 #endif
