@@ -29,24 +29,28 @@ if(CMAKE_CXX_COMPILER)
   add_test(NAME test_header_cpp COMMAND test_header_cpp)
 endif()
 
-# Fuzz targets: tests/fuzz/fuzz_<format>.c. Each replays tests/fuzz/corpus/<format>/
-# under CTest with the plain compiler; with GEOB_FUZZ (clang) it is also built for
-# libFuzzer as fuzz_<format>.
-file(GLOB GEOB_FUZZ_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.c")
-foreach(src ${GEOB_FUZZ_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  string(REPLACE "fuzz_" "" format ${name})
+# Fuzz targets, one per parser: fuzz_ply, fuzz_off and fuzz_obj from fuzz/fuzz_mesh.c,
+# fuzz_form from fuzz/fuzz_form.c. Each replays tests/fuzz/corpus/<format>/ under CTest
+# with the plain compiler; with GEOB_FUZZ (clang) it is also built for libFuzzer.
+function(geob_fuzz_target format src)
+  set(name fuzz_${format})
   add_executable(${name}_replay ${src} fuzz/replay.c)
   target_include_directories(${name}_replay PRIVATE ${PROJECT_SOURCE_DIR}/src)
-  target_compile_definitions(${name}_replay PRIVATE _POSIX_C_SOURCE=200809L)
+  target_compile_definitions(${name}_replay PRIVATE _POSIX_C_SOURCE=200809L ${ARGN})
   target_link_libraries(${name}_replay PRIVATE geobound_static geob_warnings)
   add_test(NAME ${name}_replay
            COMMAND ${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${format})
   if(GEOB_FUZZ)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_compile_definitions(${name} PRIVATE ${ARGN})
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${name} PRIVATE geobound_static)
   endif()
+endfunction()
+foreach(format ply off obj)
+  string(TOUPPER ${format} FORMAT)
+  geob_fuzz_target(${format} fuzz/fuzz_mesh.c GEOB_FUZZ_FORMAT=GEOB_FORMAT_${FORMAT})
 endforeach()
+geob_fuzz_target(form fuzz/fuzz_form.c)
