@@ -406,7 +406,8 @@ GEOB_API void geob_fmm_options_init_sized(geob_fmm_options *options, size_t stru
 typedef struct geob_fmm_workspace geob_fmm_workspace;
 
 /**
- * Make a workspace for marching on `mesh` (or any mesh with as many vertices).
+ * Make a workspace for marching on `mesh`, and on no other mesh: it is bound to it
+ * (marches on another mesh are refused with GEOB_EMISMATCH). Free it before the mesh.
  * @return GEOB_OK; GEOB_ENOMEM.
  */
 GEOB_API geob_status geob_fmm_workspace_create(const geob_mesh *mesh, geob_fmm_workspace **ws);
@@ -423,12 +424,12 @@ GEOB_API void geob_fmm_workspace_free(geob_fmm_workspace *ws);
  * @param[in]     mesh     Mesh to march on; not modified.
  * @param[in]     source   Vertex id, < geob_mesh_n_verts(mesh).
  * @param[in]     options  NULL for defaults; stop_at_targets, n_threads, progress unused.
- * @param[in,out] ws       From geob_fmm_workspace_create(); one per thread.
+ * @param[in,out] ws       From geob_fmm_workspace_create(mesh); one per thread.
  * @param[out]    dist     n_verts distances; caller-allocated.
  * @param[out]    n_edges  n_verts path edge counts m, or NULL.
  * @param[out]    n_rim    n_verts path rim edge counts m_h, or NULL.
- * @return GEOB_OK; GEOB_EINVAL if source is out of range or ws is too small (outputs
- *         untouched); GEOB_EMESH if the mesh has errors.
+ * @return GEOB_OK; GEOB_EINVAL if source is out of range (outputs untouched);
+ *         GEOB_EMISMATCH if ws was made for another mesh; GEOB_EMESH if the mesh has errors.
  * Thread safety: any number of threads on one mesh, each with its own ws.
  */
 GEOB_API geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,

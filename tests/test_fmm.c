@@ -450,14 +450,21 @@ static void test_components_and_stops(void)
     for (int v = 0; v < 441; v++)
         ok &= full[v] <= 0.5 ? part[v] == full[v] : isinf(part[v]);
     CHECK(ok, "stop radius 0.5: equal inside, inf beyond");
-    /* a workspace made for a smaller mesh is refused */
+    /* a workspace is bound to its mesh: a smaller one, or one of as many vertices, is
+     * refused (with acute-only stencils it would march on the first mesh's) */
     geob_fmm_workspace *small = NULL;
     geob_mesh *tiny = shape_grid(3, 3, 1.0, 1.0, 0.0, 0, 1);
     geob_fmm_workspace_create(tiny, &small);
-    CHECK_STATUS(geob_fmm_distance(grid, 0, NULL, small, full, NULL, NULL), GEOB_EINVAL,
-                 "workspace is for 9 vertices");
+    CHECK_STATUS(geob_fmm_distance(grid, 0, NULL, small, full, NULL, NULL), GEOB_EMISMATCH,
+                 "made for another mesh (of 9 vertices; this one has 441)");
     geob_fmm_workspace_free(small);
     geob_mesh_free(tiny);
+    geob_mesh *twin = shape_grid(21, 21, 2.0, 1.0, 0.0, 1, 1);
+    o.unfold_obtuse = 0;
+    CHECK_STATUS(geob_fmm_distance(grid, 0, &o, ws, full, NULL, NULL), GEOB_OK, NULL);
+    CHECK_STATUS(geob_fmm_distance(twin, 0, &o, ws, full, NULL, NULL), GEOB_EMISMATCH,
+                 "made for another mesh");
+    geob_mesh_free(twin);
     free(full);
     free(part);
     geob_fmm_workspace_free(ws);

@@ -105,6 +105,7 @@ geob_status geob_fmm_workspace_create(const geob_mesh *mesh, geob_fmm_workspace 
     size_t n = mesh->n_verts;
     geob_fmm_workspace *ws = geob_calloc(1, sizeof *ws);
     if (ws) {
+        ws->mesh = mesh;
         ws->n_verts = n;
         ws->node = geob_calloc(n + 1, sizeof *ws->node);
         ws->heap = geob_alloc_array(n + 1, sizeof *ws->heap);
@@ -467,9 +468,11 @@ static geob_status check_ws(const geob_mesh *mesh, const geob_fmm_workspace *ws)
 {
     if (!ws)
         return geob_fail(GEOB_EINVAL, "fmm: ws is NULL; make one with geob_fmm_workspace_create()");
-    if (ws->n_verts < mesh->n_verts)
-        return geob_fail(GEOB_EINVAL, "fmm: the workspace is for %zu vertices, the mesh has %zu",
-                         ws->n_verts, mesh->n_verts);
+    /* its caches (the acute-only stencils) belong to one mesh */
+    if (ws->mesh != mesh)
+        return geob_fail(GEOB_EMISMATCH, "fmm: the workspace was made for another mesh (of %zu "
+                         "vertices; this one has %zu): make one per mesh with "
+                         "geob_fmm_workspace_create()", ws->n_verts, mesh->n_verts);
     return GEOB_OK;
 }
 

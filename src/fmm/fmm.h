@@ -32,6 +32,7 @@ typedef struct fmm_heap_entry {
 } fmm_heap_entry;
 
 struct geob_fmm_workspace {
+    const geob_mesh *mesh; /* the mesh it was made for, and the only one it marches on */
     size_t n_verts;
     uint32_t run;
     fmm_node *node;
