@@ -8,3 +8,6 @@ foreach(src ${GEOB_BENCH_SOURCES})
   target_compile_definitions(${name} PRIVATE _POSIX_C_SOURCE=200809L)
   target_link_libraries(${name} PRIVATE geob_shapes geobound_static geob_warnings m)
 endforeach()
+# bench_exact reads the shipped closed mesh (and subdivides it to the 50K-vertex case).
+target_compile_definitions(bench_exact PRIVATE
+  GEOB_EXAMPLE_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/data")

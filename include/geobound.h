@@ -458,6 +458,125 @@ GEOB_API geob_status geob_fmm_distance_many(const geob_mesh *mesh, const geob_id
                                             double *dist, size_t ld_dist, double *weight,
                                             size_t ld_weight);
 
+/* ================================================================ exact */
+
+/**
+ * Exact polyhedral geodesics: the length of the shortest path on the surface of the
+ * mesh (a polyline through faces, bending only at rim, saddle and non-manifold
+ * vertices), computed by window propagation (Mitchell, Mount & Papadimitriou 1987, as
+ * made practical by Surazhsky et al. 2005; docs/exact.md). Exact up to floating point,
+ * where fast marching errs by a few tenths of a percent; slower than it (bench_exact).
+ */
+
+/** Options of exact geodesics. */
+typedef struct geob_exact_options {
+    size_t struct_size;        /**< set by geob_exact_options_init(); leave alone */
+    double stop_radius;        /**< vertices farther than this get INFINITY (and the run
+                                    stops there); > 0; default INFINITY */
+    int n_threads;             /**< many-sources call: 0 = all (default) */
+    geob_progress_fn progress; /**< many-sources call, reported as GEOB_STAGE_FMM (the
+                                    geodesics stage); NULL = no reports */
+    void *progress_user;       /**< passed back to progress */
+    /* new fields are appended here, never inserted */
+} geob_exact_options;
+
+GEOB_API void geob_exact_options_init_sized(geob_exact_options *options, size_t struct_size);
+#define geob_exact_options_init(o) geob_exact_options_init_sized((o), sizeof *(o))
+
+/** Scratch memory of exact runs on one mesh, and the windows of the last run (which
+ *  geob_exact_path() reads); one per thread. */
+typedef struct geob_exact_workspace geob_exact_workspace;
+
+/**
+ * Make a workspace for exact runs on `mesh`, which must outlive it. Memory: about
+ * 75 bytes per face now, then the windows of the largest run so far (56 bytes each;
+ * bench_exact measured 3-15 per vertex on smooth meshes, 20-45 on scans), kept for the
+ * next run.
+ * @return GEOB_OK; GEOB_EINVAL for NULL arguments; GEOB_ENOMEM.
+ */
+GEOB_API geob_status geob_exact_workspace_create(const geob_mesh *mesh,
+                                                 geob_exact_workspace **ws);
+GEOB_API void geob_exact_workspace_free(geob_exact_workspace *ws);
+
+/**
+ * Exact geodesic distance from one source vertex to every vertex.
+ *
+ * Optionally also the counts of each vertex's shortest path, as geob_exact_path()
+ * defines them (m, m_h), by tracing every path: that costs 2-4 times the run on scans
+ * (geob_exact_path() for a few targets costs little).
+ * Vertices of other components, and those beyond stop_radius, get INFINITY and
+ * counts 0. The source gets 0 and counts 0.
+ *
+ * @param[in]     mesh     Mesh without errors; not modified.
+ * @param[in]     source   Vertex id, < geob_mesh_n_verts(mesh).
+ * @param[in]     options  NULL for defaults; n_threads and progress unused.
+ * @param[in,out] ws       From geob_exact_workspace_create(mesh); afterwards it holds
+ *                         this run for geob_exact_path().
+ * @param[out]    dist     n_verts distances; caller-allocated.
+ * @param[out]    n_edges  n_verts path segment counts m, or NULL.
+ * @param[out]    n_rim    n_verts path rim segment counts m_h, or NULL.
+ * @return GEOB_OK; GEOB_EINVAL (NULL arguments, source out of range, bad options:
+ *         named; outputs untouched); GEOB_EMISMATCH if ws was made for another mesh;
+ *         GEOB_EMESH if the mesh has errors; GEOB_ENOMEM; GEOB_ELIMIT past 2^32
+ *         windows (outputs untouched, ws holds no run).
+ * Thread safety: any number of threads on one mesh, each with its own ws.
+ */
+GEOB_API geob_status geob_exact_distance(const geob_mesh *mesh, geob_id source,
+                                         const geob_exact_options *options,
+                                         geob_exact_workspace *ws, double *dist,
+                                         uint32_t *n_edges, uint32_t *n_rim);
+
+/** A traced exact path. */
+typedef struct geob_exact_path_info {
+    double length;   /**< sum of the segment lengths: a path on the surface, so a certified
+                          upper bound; equals distance up to rounding (3e-15 relative at
+                          worst in the tests); INFINITY if the target was not reached */
+    double distance; /**< the run's distance to the target */
+    size_t n_points; /**< polyline points, source and target included; 0 if not reached */
+    uint32_t n_edges; /**< m: segments of the polyline (n_points - 1). Points are the
+                           source, each place where the path crosses an edge or passes a
+                           vertex, and the target, so each segment lies in one face */
+    uint32_t n_rim;   /**< m_h: of those, the segments that run along a rim edge (an edge
+                           with one face), from a vertex or a point of the edge to another */
+} geob_exact_path_info;
+
+/**
+ * The exact shortest path from the source of ws's last geob_exact_distance() run to
+ * `target`, as a polyline on the surface, source first.
+ *
+ * @param[in]  mesh    The mesh of that run.
+ * @param[in]  ws      The workspace of that run; not modified (several threads may
+ *                     trace paths of one run at once).
+ * @param[in]  target  Vertex id, < n_verts.
+ * @param[out] xyz     cap by 3 coordinates: the n_points points, source first; or NULL
+ *                     to learn n_points only.
+ * @param[in]  cap     Points xyz has room for.
+ * @param[out] info    Length, counts and n_points (also when xyz is NULL).
+ * @return GEOB_OK (also for a target the run did not reach: info says so, xyz
+ *         untouched); GEOB_EINVAL (NULL mesh, ws or info, target out of range, ws
+ *         without a run); GEOB_EMISMATCH (ws of another mesh); GEOB_ELIMIT if xyz is
+ *         given and cap < n_points (xyz untouched; info not written).
+ * Thread safety: any number of threads on one ws after its run.
+ */
+GEOB_API geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                                     geob_id target, double *xyz, size_t cap,
+                                     geob_exact_path_info *info);
+
+/**
+ * Exact distances from many sources to every vertex, on many threads: row r holds the
+ * distances from sources[r] (INFINITY where unreachable or beyond stop_radius).
+ *
+ * @param[in]  sources  n_sources vertex ids.
+ * @param[in]  options  NULL for defaults.
+ * @param[out] dist     n_sources by n_verts, leading dimension ld_dist >= n_verts.
+ * @return GEOB_OK; GEOB_EINVAL for an id out of range or a bad ld (outputs untouched);
+ *         GEOB_EMESH; GEOB_ENOMEM; GEOB_ELIMIT; GEOB_ECANCELED (outputs partly written).
+ * Thread safety: any number of calls at once on one mesh.
+ */
+GEOB_API geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sources,
+                                              size_t n_sources, const geob_exact_options *options,
+                                              double *dist, size_t ld_dist);
+
 /* ================================================================ sample */
 
 /**

@@ -1,0 +1,1144 @@
+/*
+ * Exact polyhedral geodesics from one source vertex to every vertex, by window
+ * propagation: the continuous Dijkstra of Mitchell, Mount & Papadimitriou ("The discrete
+ * geodesic problem", SIAM J. Comput. 1987) as made practical by Surazhsky, Surazhsky,
+ * Kirsanov, Gortler & Hoppe ("Fast exact and approximate geodesics on meshes", SIGGRAPH
+ * 2005, sections 3.1-3.4).
+ *
+ * A window (exact.h) is an interval of an edge whose points are seen straight from one
+ * pseudo-source across the faces behind them, unfolded into a plane. Each edge keeps the
+ * lower envelope of the windows that reached it, as a list of intervals sorted along the
+ * edge. A heap orders the work by the least distance a window carries:
+ *   - a popped window crosses each other face of its edge: the rays from its image
+ *     through [b0, b1] meet the face's other two edges in one or two child windows,
+ *     split where the ray through the face's third vertex C passes (section 3.2);
+ *   - a child entering an edge is first clipped where a straight run along the edge
+ *     from one of the edge's vertices is shorter (a real path, so that part can carry
+ *     no shortest path), then compared with the windows it overlaps: on each overlap the
+ *     points where the two distances are equal solve a quadratic (at most two roots,
+ *     section 3.3); whichever is shorter keeps each piece, so old windows are trimmed,
+ *     split or removed and the newcomer keeps only where it wins;
+ *   - neighbours on an edge from one image (two children of a window split at a flat
+ *     vertex meet again beyond it) are joined while both wait (same_image);
+ *   - vertices take the least distance of the windows that end on them. A vertex where
+ *     shortest paths may bend (the source, rims, saddles with angle sum > 2 pi,
+ *     non-manifold vertices, vertices of degenerate faces) is opened as a pseudo-source
+ *     when the heap reaches its distance: it sends one window across the far edge of
+ *     each of its faces. Shortest paths run straight through every other vertex.
+ * Keys are lower bounds of everything a window can still produce (children are farther
+ * than their parents, pseudo-sources open at their own distance), so when a vertex is
+ * opened no later window can shorten it: each opens once, as in Dijkstra's algorithm.
+ *
+ * Guarantee: every value is the length of a path on the surface (windows only ever
+ * carry unfolded straight lines), and the shortest path to every vertex is carried
+ * (nothing is discarded but where something else is shorter), so the distances are the
+ * exact polyhedral geodesics up to floating point: against an independent window
+ * propagation (CGAL) on ../shared/eval, 1.9e-15 relative at worst over 6,915 pairs
+ * (test_exact). Tolerances: a newcomer must win by EXACT_TIE (relative) to take a
+ * piece, so equal windows from the same image do not split each other; pieces narrower
+ * than EXACT_SLIVER of their edge are left to their neighbour (whose value there is
+ * within rounding) rather than kept.
+ *
+ * Cost (bench_exact, one thread): windows grow like n^1.5 where half the vertices are
+ * saddles (scans: 20-45 windows a vertex, 87% of them from saddles and rims on the
+ * bunny), 3-15 a vertex on smooth or subdivided meshes; 56 bytes each, the pool grown
+ * by half. 0.24 s and 53 MB for one source on a 53,514-vertex closed mesh, 11 times
+ * fast marching; 0.7 s and 106 MB on the 34,834-vertex bunny scan.
+ */
+#include "exact/exact.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+/* A newcomer takes a piece of an edge only where it is shorter by this relative
+ * margin: windows equal within rounding (the same image reached along two strips of a
+ * flat region) would otherwise split each other forever. */
+#define EXACT_TIE 1e-12
+/* Pieces of windows narrower than this share of their edge are not kept: the windows
+ * beside them carry their points to within rounding. */
+#define EXACT_SLIVER 1e-11
+/* A window ending this close (share of its edge) to a vertex gives the vertex a value. */
+#define EXACT_REACH 1e-9
+/* A vertex whose angles sum to more than 2 pi (1 + this) is a saddle: paths bend there.
+ * Tighter than the mesh's own flag (1e-9), so that no shadow of a nearly flat saddle
+ * is left without windows; flat vertices of planar grids sum to 2 pi within 1e-15. */
+#define EXACT_SADDLE 1e-12
+/* A face whose height over an edge is below this share of the edge is degenerate. */
+#define EXACT_FLAT 1e-12
+
+static const geob_exact_options exact_defaults = {
+    .struct_size = sizeof(geob_exact_options),
+    .stop_radius = INFINITY,
+    .n_threads = 0,
+    .progress = NULL,
+    .progress_user = NULL,
+};
+
+void geob_exact_options_init_sized(geob_exact_options *options, size_t struct_size)
+{
+    geob_options_fill(options, struct_size, &exact_defaults, sizeof exact_defaults);
+}
+
+static geob_status take_options(const geob_exact_options *user, geob_exact_options *o)
+{
+    *o = exact_defaults;
+    geob_status st = geob_options_take(o, sizeof *o, user, "exact options");
+    if (st)
+        return st;
+    if (!(o->stop_radius > 0))
+        return geob_fail(GEOB_EINVAL, "exact options: stop_radius = %g, must be > 0 (INFINITY "
+                         "for none)", o->stop_radius);
+    if (o->n_threads < 0)
+        return geob_fail(GEOB_EINVAL, "exact options: n_threads = %d, must be >= 0 (0 = all)",
+                         o->n_threads);
+    return GEOB_OK;
+}
+
+/* ---- workspace ------------------------------------------------------------------- */
+
+static double norm3(const double *a)
+{
+    return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
+
+/* Charts of every face over each of its edges, from 3D dot and cross products (the
+ * height from a cross product keeps its relative precision on thin faces, where the
+ * law of cosines would lose it). Marks the vertices of degenerate faces as sources:
+ * unfolding across them is ill-conditioned, and opening them costs little. */
+static void build_charts(const geob_mesh *mesh, geob_exact_workspace *ws)
+{
+    for (size_t e = 0; e < mesh->n_edges; e++) {
+        const double *p = mesh->xyz + 3 * mesh->edge_verts[2 * e];
+        const double *q = mesh->xyz + 3 * mesh->edge_verts[2 * e + 1];
+        double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+        ws->edge_len[e] = norm3(d);
+    }
+    for (size_t f = 0; f < mesh->n_faces; f++)
+        for (int k = 0; k < 3; k++) {
+            geob_id e = mesh->face_edges[3 * f + (size_t)k];
+            const double *p = mesh->xyz + 3 * mesh->edge_verts[2 * e];
+            const double *q = mesh->xyz + 3 * mesh->edge_verts[2 * e + 1];
+            geob_id c = mesh->faces[3 * f + (size_t)(k + 2) % 3];
+            const double *r = mesh->xyz + 3 * c;
+            double a[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+            double b[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+            double cr[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                            a[0] * b[1] - a[1] * b[0]};
+            double len = ws->edge_len[e];
+            exact_chart *ch = &ws->chart[3 * f + (size_t)k];
+            if (len > 0) {
+                ch->cx = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / len;
+                ch->h = norm3(cr) / len;
+            } else {
+                ch->cx = 0;
+                ch->h = norm3(b);
+            }
+            if (!(ch->h > EXACT_FLAT * len) || !(len > 0))
+                for (int j = 0; j < 3; j++)
+                    ws->is_source[mesh->faces[3 * f + (size_t)j]] = 1;
+        }
+}
+
+/* Saddles by their angle sums (see EXACT_SADDLE), and the mesh's own bend vertices. */
+static geob_status find_sources(const geob_mesh *mesh, geob_exact_workspace *ws)
+{
+    size_t n = mesh->n_verts;
+    double *angle = geob_calloc(n ? n : 1, sizeof *angle);
+    if (!angle)
+        return geob_fail(GEOB_ENOMEM, "exact: no memory for the angles of %zu vertices", n);
+    for (size_t f = 0; f < mesh->n_faces; f++)
+        for (int k = 0; k < 3; k++) {
+            const geob_id *t = mesh->faces + 3 * f;
+            const double *c = mesh->xyz + 3 * t[k], *a = mesh->xyz + 3 * t[(k + 1) % 3],
+                         *b = mesh->xyz + 3 * t[(k + 2) % 3];
+            double u[3] = {a[0] - c[0], a[1] - c[1], a[2] - c[2]};
+            double w[3] = {b[0] - c[0], b[1] - c[1], b[2] - c[2]};
+            double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
+                            u[0] * w[1] - u[1] * w[0]};
+            angle[t[k]] += atan2(norm3(cr), u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
+        }
+    for (size_t v = 0; v < n; v++)
+        ws->is_source[v] = mesh->can_bend[v] || angle[v] > 2 * GEOB_PI * (1 + EXACT_SADDLE);
+    geob_free(angle);
+    return GEOB_OK;
+}
+
+geob_status geob_exact_workspace_create(const geob_mesh *mesh, geob_exact_workspace **out)
+{
+    if (!out)
+        return geob_fail(GEOB_EINVAL, "geob_exact_workspace_create: ws (the output) is NULL");
+    *out = NULL;
+    if (!mesh)
+        return geob_fail(GEOB_EINVAL, "geob_exact_workspace_create: mesh is NULL");
+    geob_status st = GEOB_OK;
+    size_t nv = mesh->n_verts, ne = mesh->n_edges, nf = mesh->n_faces;
+    size_t n_chart;
+    geob_exact_workspace *ws = geob_calloc(1, sizeof *ws);
+    if (!ws || !geob_mul_ok(nf, 3, &n_chart)) {
+        st = geob_fail(GEOB_ENOMEM, "exact: no memory for a workspace of %zu vertices", nv);
+        goto done;
+    }
+    ws->mesh = mesh;
+    ws->source = GEOB_NONE;
+    ws->edge_len = geob_alloc_array(ne + 1, sizeof *ws->edge_len);
+    ws->chart = geob_alloc_array(n_chart + 1, sizeof *ws->chart);
+    ws->is_source = geob_calloc(nv + 1, 1);
+    ws->dist = geob_alloc_array(nv + 1, sizeof *ws->dist);
+    ws->opened = geob_alloc_array(nv + 1, sizeof *ws->opened);
+    ws->head = geob_alloc_array(ne + 1, sizeof *ws->head);
+    if (!ws->edge_len || !ws->chart || !ws->is_source || !ws->dist || !ws->opened || !ws->head) {
+        st = geob_fail(GEOB_ENOMEM, "exact: no memory for a workspace of %zu vertices", nv);
+        goto done;
+    }
+    if ((st = find_sources(mesh, ws)))
+        goto done;
+    build_charts(mesh, ws);
+    ws->free_win = EXACT_NIL;
+done:
+    if (st) {
+        geob_exact_workspace_free(ws);
+        return st;
+    }
+    *out = ws;
+    return GEOB_OK;
+}
+
+void geob_exact_workspace_free(geob_exact_workspace *ws)
+{
+    if (!ws)
+        return;
+    geob_free(ws->edge_len);
+    geob_free(ws->chart);
+    geob_free(ws->is_source);
+    geob_free(ws->dist);
+    geob_free(ws->opened);
+    geob_free(ws->head);
+    geob_free(ws->win);
+    geob_free(ws->heap);
+    geob_free(ws->over);
+    geob_free(ws->piece);
+    geob_free(ws->piece_of);
+    geob_free(ws->by_dist);
+    geob_free(ws->known);
+    geob_free(ws->known_m);
+    geob_free(ws->known_m_h);
+    geob_free(ws->target);
+    geob_free(ws);
+}
+
+size_t exact_workspace_bytes(const geob_exact_workspace *ws)
+{
+    const geob_mesh *m = ws->mesh;
+    return m->n_edges * (sizeof *ws->edge_len + sizeof *ws->head) +
+           3 * m->n_faces * sizeof *ws->chart +
+           m->n_verts * (1 + sizeof *ws->dist + sizeof *ws->opened) +
+           ws->cap_win * sizeof *ws->win + ws->cap_heap * sizeof *ws->heap +
+           ws->cap_over * sizeof *ws->over +
+           ws->cap_piece * (2 * sizeof *ws->piece + sizeof *ws->piece_of);
+}
+
+/* ---- pool and heap ----------------------------------------------------------------- */
+
+/* Room for `more` windows beyond those in use, so that taking them moves nothing. */
+static geob_status reserve_windows(geob_exact_workspace *ws, size_t more)
+{
+    if (ws->n_win + more <= ws->cap_win)
+        return GEOB_OK;
+    /* grown by half: the pool is most of the memory, doubling would waste a third */
+    size_t cap = ws->cap_win ? ws->cap_win + ws->cap_win / 2 : 4096;
+    while (cap < ws->n_win + more)
+        cap += cap / 2;
+    if (cap > (size_t)EXACT_NIL)
+        cap = EXACT_NIL;
+    if (ws->n_win + more > cap)
+        return GEOB_ELIMIT;
+    exact_window *w = geob_realloc_array(ws->win, cap, sizeof *w);
+    if (!w)
+        return GEOB_ENOMEM;
+    ws->win = w;
+    ws->cap_win = cap;
+    return GEOB_OK;
+}
+
+/* A window slot; reserve_windows() made room. */
+static uint32_t take_window(geob_exact_workspace *ws)
+{
+    uint32_t i;
+    if (ws->free_win != EXACT_NIL) {
+        i = ws->free_win;
+        ws->free_win = ws->win[i].next;
+    } else {
+        assert(ws->n_win < ws->cap_win);
+        i = (uint32_t)ws->n_win++;
+    }
+    if (++ws->n_live > ws->peak_live)
+        ws->peak_live = ws->n_live;
+    return i;
+}
+
+static void give_window(geob_exact_workspace *ws, uint32_t i)
+{
+    ws->win[i].state = EXACT_FREE;
+    ws->win[i].next = ws->free_win;
+    ws->free_win = i;
+    ws->n_live--;
+}
+
+static geob_status heap_push(geob_exact_workspace *ws, double key, uint32_t id, uint32_t is_vertex)
+{
+    if (ws->heap_size == ws->cap_heap) {
+        size_t cap = ws->cap_heap ? 2 * ws->cap_heap : 4096;
+        exact_heap_entry *h = geob_realloc_array(ws->heap, cap, sizeof *h);
+        if (!h)
+            return GEOB_ENOMEM;
+        ws->heap = h;
+        ws->cap_heap = cap;
+    }
+    exact_heap_entry e = {key, id, is_vertex};
+    size_t i = ws->heap_size++;
+    while (i > 0) {
+        size_t parent = (i - 1) / 2;
+        if (ws->heap[parent].key <= key)
+            break;
+        ws->heap[i] = ws->heap[parent];
+        i = parent;
+    }
+    ws->heap[i] = e;
+    if (ws->heap_size > ws->peak_heap)
+        ws->peak_heap = ws->heap_size;
+    return GEOB_OK;
+}
+
+static exact_heap_entry heap_pop(geob_exact_workspace *ws)
+{
+    exact_heap_entry top = ws->heap[0];
+    exact_heap_entry last = ws->heap[--ws->heap_size];
+    size_t n = ws->heap_size, i = 0;
+    if (n == 0)
+        return top;
+    for (;;) {
+        size_t c = 2 * i + 1;
+        if (c >= n)
+            break;
+        if (c + 1 < n && ws->heap[c + 1].key < ws->heap[c].key)
+            c++;
+        if (ws->heap[c].key >= last.key)
+            break;
+        ws->heap[i] = ws->heap[c];
+        i = c;
+    }
+    ws->heap[i] = last;
+    return top;
+}
+
+/* Scratch for an insertion that overlaps n_over windows. */
+static geob_status reserve_scratch(geob_exact_workspace *ws, size_t n_over, size_t n_piece)
+{
+    if (n_over > ws->cap_over) {
+        size_t cap = 2 * n_over + 16;
+        uint32_t *o = geob_realloc_array(ws->over, cap, sizeof *o);
+        if (!o)
+            return GEOB_ENOMEM;
+        ws->over = o;
+        ws->cap_over = cap;
+    }
+    if (n_piece > ws->cap_piece) {
+        size_t cap = 2 * n_piece + 32;
+        double *p = geob_realloc_array(ws->piece, cap, 2 * sizeof *p);
+        if (!p)
+            return GEOB_ENOMEM;
+        ws->piece = p;
+        uint32_t *of = geob_realloc_array(ws->piece_of, cap, sizeof *of);
+        if (!of)
+            return GEOB_ENOMEM;
+        ws->piece_of = of;
+        ws->cap_piece = cap;
+    }
+    return GEOB_OK;
+}
+
+/* ---- vertices ------------------------------------------------------------------------ */
+
+/* A window reaching vertex v with distance d: lower its value, and queue it to open if
+ * paths may bend there. */
+static geob_status reach_vertex(geob_exact_workspace *ws, geob_id v, double d)
+{
+    if (!(d < ws->dist[v]))
+        return GEOB_OK;
+    ws->dist[v] = d;
+    if (ws->is_source[v] && d < ws->opened[v] * (1 - EXACT_TIE))
+        return heap_push(ws, d, v, 1);
+    return GEOB_OK;
+}
+
+/* ---- insertion: the lower envelope of an edge ---------------------------------------- */
+
+/* Least distance w carries on [b0, b1]: the heap key. */
+static double window_key(const exact_window *w)
+{
+    double x = w->sx < w->b0 ? w->b0 : w->sx > w->b1 ? w->b1 : w->sx;
+    return exact_window_dist(w, x);
+}
+
+/* Clip w to where it is not longer than a straight run along its edge from either end
+ * vertex (both real paths): D(x) - x never increases and D(x) + x never decreases, so
+ * each clip cuts one end. False if nothing is left. */
+static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double len)
+{
+    const geob_mesh *mesh = ws->mesh;
+    double d0 = ws->dist[mesh->edge_verts[2 * w->edge]];
+    double d1 = ws->dist[mesh->edge_verts[2 * w->edge + 1]];
+    if (d0 < INFINITY) {
+        double limit = d0 * (1 + EXACT_TIE); /* keep where D(x) - x <= limit */
+        if (exact_window_dist(w, w->b1) - w->b1 > limit)
+            return false;
+        if (exact_window_dist(w, w->b0) - w->b0 > limit) {
+            /* sqrt((x - sx)^2 + sy^2) = x + k */
+            double k = limit - w->sigma;
+            double x = (w->sx * w->sx + w->sy * w->sy - k * k) / (2 * (w->sx + k));
+            if (x >= w->b0 && x <= w->b1) /* else rounding: keeping more stays exact */
+                w->b0 = x;
+        }
+    }
+    if (d1 < INFINITY) {
+        double limit = (d1 + len) * (1 + EXACT_TIE); /* keep where D(x) + x <= limit */
+        if (exact_window_dist(w, w->b0) + w->b0 > limit)
+            return false;
+        if (exact_window_dist(w, w->b1) + w->b1 > limit) {
+            /* sqrt((x - sx)^2 + sy^2) = k - x */
+            double k = limit - w->sigma;
+            double x = (k * k - w->sx * w->sx - w->sy * w->sy) / (2 * (k - w->sx));
+            if (x >= w->b0 && x <= w->b1)
+                w->b1 = x;
+        }
+    }
+    return w->b1 - w->b0 > EXACT_SLIVER * len;
+}
+
+/* Points of (a, b) where p and q carry equal distances: the roots of the quadratic
+ * obtained by squaring sigma_p + r_p(x) = sigma_q + r_q(x) twice (Surazhsky et al.,
+ * section 3.3). Spurious roots of the squaring only add a split point. Returns how
+ * many, sorted, in root[0..1]. */
+static int crossings(const exact_window *p, const exact_window *q, double a, double b,
+                     double *root)
+{
+    double px = p->sx - a, qx = q->sx - a; /* origin at a, for precision */
+    double ds = q->sigma - p->sigma;
+    double lin = 2 * (qx - px);
+    double con = px * px + p->sy * p->sy - qx * qx - q->sy * q->sy - ds * ds;
+    double t[2];
+    int n = 0;
+    if (ds == 0) {
+        if (lin != 0)
+            t[n++] = -con / lin;
+    } else {
+        double ds2 = ds * ds;
+        double qa = lin * lin - 4 * ds2;
+        double qb = 2 * lin * con + 8 * ds2 * qx;
+        double qc = con * con - 4 * ds2 * (qx * qx + q->sy * q->sy);
+        if (fabs(qa) <= 1e-14 * (lin * lin + 4 * ds2)) {
+            if (qb != 0)
+                t[n++] = -qc / qb;
+        } else {
+            double disc = qb * qb - 4 * qa * qc;
+            if (disc >= 0) {
+                double r = -0.5 * (qb + copysign(sqrt(disc), qb));
+                t[n++] = r / qa;
+                if (r != 0)
+                    t[n++] = qc / r;
+            }
+        }
+    }
+    int m = 0;
+    for (int i = 0; i < n; i++)
+        if (t[i] > 0 && t[i] < b - a)
+            root[m++] = t[i] + a;
+    if (m == 2 && root[0] > root[1]) {
+        double s = root[0];
+        root[0] = root[1];
+        root[1] = s;
+    }
+    return m;
+}
+
+/* Append [a, b] to the pieces of the newcomer, joining it to the last one when they
+ * meet or the gap between them is a sliver (the newcomer is valid across it: it covered
+ * the whole overlap). */
+static void add_piece(geob_exact_workspace *ws, size_t *n, double a, double b, double sliver)
+{
+    if (!(b > a))
+        return;
+    if (*n > 0 && a - ws->piece[2 * (*n - 1) + 1] <= sliver) {
+        ws->piece[2 * (*n - 1) + 1] = b;
+        return;
+    }
+    ws->piece[2 * *n] = a;
+    ws->piece[2 * *n + 1] = b;
+    (*n)++;
+}
+
+/* Where the newcomer w beats the window o on [a, b], appended to the pieces. */
+static void pieces_won(geob_exact_workspace *ws, const exact_window *w, const exact_window *o,
+                       double a, double b, size_t *n, double sliver)
+{
+    double cut[4];
+    int n_cut = 0;
+    cut[n_cut++] = a;
+    double root[2];
+    int n_root = crossings(w, o, a, b, root);
+    for (int i = 0; i < n_root; i++)
+        cut[n_cut++] = root[i];
+    cut[n_cut++] = b;
+    for (int i = 0; i + 1 < n_cut; i++) {
+        double mid = 0.5 * (cut[i] + cut[i + 1]);
+        double dw = exact_window_dist(w, mid), dout = exact_window_dist(o, mid);
+        if (dw < dout * (1 - EXACT_TIE))
+            add_piece(ws, n, cut[i], cut[i + 1], sliver);
+    }
+}
+
+/* Whether two neighbours on an edge carry one field and may be one window: both
+ * waiting, at least one of them new, touching, from one face with one image and
+ * sigma. Splitting a window at a vertex (section 3.2) gives two children that meet
+ * again beyond a flat vertex, and without joining them planar regions would split
+ * every window at every vertex it passes (151 windows a vertex on a 50K grid). Beyond
+ * a vertex with any curvature the two images differ by far more than the tolerance. */
+static bool same_image(const exact_window *a, const exact_window *b, double sliver)
+{
+    if (a->state == EXACT_DONE || b->state == EXACT_DONE ||
+        (a->state != EXACT_FRESH && b->state != EXACT_FRESH))
+        return false;
+    double tol = 1e-13 * (fabs(a->sx) + a->sy + a->sigma) + 1e-3 * sliver;
+    return a->face == b->face && a->sigma == b->sigma && b->b0 - a->b1 <= sliver &&
+           fabs(a->sx - b->sx) <= tol && fabs(a->sy - b->sy) <= tol;
+}
+
+/* Insert a window into its edge's envelope (the newcomer keeps where it is shorter, the
+ * windows it overlaps lose those parts), queue what it keeps, and give its end vertices
+ * their values. */
+static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
+{
+    const geob_mesh *mesh = ws->mesh;
+    geob_status st;
+    geob_id e = w.edge;
+    double len = ws->edge_len[e];
+    double sliver = EXACT_SLIVER * len;
+    if (!clip_by_ends(ws, &w, len))
+        return GEOB_OK;
+
+    /* the windows it overlaps: consecutive in the sorted list */
+    uint32_t pred = EXACT_NIL, cur = ws->head[e];
+    while (cur != EXACT_NIL && ws->win[cur].b1 <= w.b0) {
+        pred = cur;
+        cur = ws->win[cur].next;
+    }
+    size_t n_over = 0;
+    for (uint32_t c = cur; c != EXACT_NIL && ws->win[c].b0 < w.b1; c = ws->win[c].next)
+        n_over++;
+    size_t max_won = 3 * n_over + 2;
+    if ((st = reserve_scratch(ws, n_over, max_won + n_over + max_won)))
+        return st;
+    n_over = 0;
+    while (cur != EXACT_NIL && ws->win[cur].b0 < w.b1) {
+        ws->over[n_over++] = cur;
+        cur = ws->win[cur].next;
+    }
+    uint32_t succ = cur;
+
+    /* the newcomer's pieces: gaps between the old windows, and where it wins */
+    size_t n_won = 0;
+    double pos = w.b0;
+    for (size_t i = 0; i < n_over; i++) {
+        const exact_window *o = &ws->win[ws->over[i]];
+        double a = fmax(o->b0, w.b0), b = fmin(o->b1, w.b1);
+        if (a > pos)
+            add_piece(ws, &n_won, pos, a, sliver);
+        if (b > a)
+            pieces_won(ws, &w, o, a, b, &n_won, sliver);
+        pos = fmax(pos, b);
+    }
+    if (pos < w.b1)
+        add_piece(ws, &n_won, pos, w.b1, sliver);
+    size_t n_keep = 0;
+    for (size_t i = 0; i < n_won; i++)
+        if (ws->piece[2 * i + 1] - ws->piece[2 * i] > sliver) {
+            ws->piece[2 * n_keep] = ws->piece[2 * i];
+            ws->piece[2 * n_keep + 1] = ws->piece[2 * i + 1];
+            n_keep++;
+        }
+    n_won = n_keep;
+    if (n_won == 0)
+        return GEOB_OK;
+
+    /* what each old window keeps outside the won pieces (sorted, as the old windows are) */
+    double *rem = ws->piece + 2 * n_won;
+    uint32_t *rem_of = ws->piece_of + n_won;
+    size_t n_rem = 0, k0 = 0;
+    for (size_t i = 0; i < n_over; i++) {
+        const exact_window *o = &ws->win[ws->over[i]];
+        double a = o->b0;
+        while (k0 < n_won && ws->piece[2 * k0 + 1] <= o->b0)
+            k0++;
+        for (size_t k = k0; k < n_won && ws->piece[2 * k] < o->b1; k++) {
+            if (ws->piece[2 * k] - a > sliver) {
+                rem[2 * n_rem] = a;
+                rem[2 * n_rem + 1] = ws->piece[2 * k];
+                rem_of[n_rem++] = ws->over[i];
+            }
+            a = fmax(a, ws->piece[2 * k + 1]);
+        }
+        if (o->b1 - a > sliver) {
+            rem[2 * n_rem] = a;
+            rem[2 * n_rem + 1] = o->b1;
+            rem_of[n_rem++] = ws->over[i];
+        }
+    }
+    if ((st = reserve_windows(ws, n_won + n_rem)))
+        return st;
+    /* old windows that keep nothing go (a queued one when the heap gives it back) */
+    for (size_t i = 0, r = 0; i < n_over; i++) {
+        uint32_t o = ws->over[i];
+        bool kept = false;
+        for (; r < n_rem && rem_of[r] == o; r++)
+            kept = true; /* remainders come grouped, in the order of the old windows */
+        if (kept)
+            continue;
+        if (ws->win[o].state == EXACT_QUEUED)
+            ws->win[o].state = EXACT_DEAD;
+        else
+            give_window(ws, o);
+    }
+    /* relink pred, the pieces in order, succ; new windows are FRESH until pushed */
+    uint32_t last = pred, prev_of = EXACT_NIL;
+    size_t iw = 0, ir = 0;
+    while (iw < n_won || ir < n_rem) {
+        bool take_new = ir == n_rem || (iw < n_won && ws->piece[2 * iw] < rem[2 * ir]);
+        uint32_t slot;
+        if (take_new) {
+            slot = take_window(ws);
+            ws->win[slot] = w;
+            ws->win[slot].state = EXACT_FRESH;
+            ws->win[slot].b0 = ws->piece[2 * iw];
+            ws->win[slot].b1 = ws->piece[2 * iw + 1];
+            iw++;
+        } else {
+            uint32_t o = rem_of[ir];
+            if (o != prev_of) {
+                slot = o; /* its first piece keeps its slot (and its heap entry) */
+            } else {
+                slot = take_window(ws);
+                ws->win[slot] = ws->win[o];
+                if (ws->win[slot].state == EXACT_QUEUED)
+                    ws->win[slot].state = EXACT_FRESH; /* a queued clone needs its entry */
+            }
+            prev_of = o;
+            ws->win[slot].b0 = rem[2 * ir];
+            ws->win[slot].b1 = rem[2 * ir + 1];
+            ir++;
+        }
+        if (last == EXACT_NIL)
+            ws->head[e] = slot;
+        else
+            ws->win[last].next = slot;
+        last = slot;
+    }
+    if (last == EXACT_NIL)
+        ws->head[e] = succ;
+    else
+        ws->win[last].next = succ;
+
+    /* join neighbours from one image (see same_image), then queue what is fresh */
+    uint32_t before = pred, a = pred != EXACT_NIL ? pred : ws->head[e];
+    while (a != EXACT_NIL) {
+        if (a != pred && ws->win[a].state != EXACT_FRESH && ws->win[a].b0 >= w.b1)
+            break; /* past the pieces: nothing fresh beyond */
+        uint32_t b = ws->win[a].next;
+        if (b != EXACT_NIL && same_image(&ws->win[a], &ws->win[b], sliver)) {
+            uint32_t keep = ws->win[a].state == EXACT_FRESH ? a : b, gone = keep == a ? b : a;
+            if (keep == a)
+                ws->win[a].b1 = ws->win[b].b1;
+            else
+                ws->win[b].b0 = ws->win[a].b0;
+            uint32_t after = ws->win[b].next;
+            if (keep == a) {
+                ws->win[a].next = after;
+            } else {
+                if (a == pred) { /* pred's own predecessor: walk to it (rare) */
+                    before = EXACT_NIL;
+                    for (uint32_t c = ws->head[e]; c != a; c = ws->win[c].next)
+                        before = c;
+                    pred = b;
+                }
+                if (before == EXACT_NIL)
+                    ws->head[e] = b;
+                else
+                    ws->win[before].next = b;
+            }
+            if (ws->win[gone].state == EXACT_FRESH)
+                give_window(ws, gone);
+            else
+                ws->win[gone].state = EXACT_DEAD; /* queued: the heap gives it back */
+            if (keep == b)
+                a = b;
+            continue; /* a may join its new neighbour too */
+        }
+        if (ws->win[a].state == EXACT_FRESH) {
+            ws->win[a].state = EXACT_QUEUED;
+            if ((st = heap_push(ws, window_key(&ws->win[a]), a, 0)))
+                return st;
+        }
+        before = a;
+        a = b;
+    }
+
+    /* the end vertices */
+    ws->n_created += n_won;
+    const double *first = ws->piece, *end = ws->piece + 2 * (n_won - 1);
+    if (first[0] <= EXACT_REACH * len &&
+        (st = reach_vertex(ws, mesh->edge_verts[2 * e], exact_window_dist(&w, 0))))
+        return st;
+    if (end[1] >= (1 - EXACT_REACH) * len &&
+        (st = reach_vertex(ws, mesh->edge_verts[2 * e + 1], exact_window_dist(&w, len))))
+        return st;
+    return GEOB_OK;
+}
+
+/* ---- propagation ----------------------------------------------------------------------- */
+
+/* The slot of edge e in face f. */
+static int face_slot(const geob_mesh *mesh, geob_id f, geob_id e)
+{
+    const geob_id *fe = mesh->face_edges + 3 * (size_t)f;
+    return fe[0] == e ? 0 : fe[1] == e ? 1 : 2;
+}
+
+typedef struct point2 {
+    double x, y;
+} point2;
+
+static double cross2(point2 a, point2 b)
+{
+    return a.x * b.y - a.y * b.x;
+}
+
+/* The child of window w (on edge e, image I) in face f across e, on f's edge ec: the
+ * rays through [lo, hi] of e, where C is where the ray through the third vertex passes
+ * (lo or hi equal to xc then maps to C itself). pos[] are the 2D positions of f's
+ * corners in e's chart. */
+static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, geob_id f,
+                              geob_id ec, const point2 *pos, const geob_id *corner,
+                              double lo, double hi, int lo_at_c, int hi_at_c)
+{
+    const geob_mesh *mesh = ws->mesh;
+    double len = ws->edge_len[ec];
+    if (!(len > 0))
+        return GEOB_OK;
+    geob_id p = mesh->edge_verts[2 * ec], q = mesh->edge_verts[2 * ec + 1];
+    int ip = corner[0] == p ? 0 : corner[1] == p ? 1 : 2;
+    int iq = corner[0] == q ? 0 : corner[1] == q ? 1 : 2;
+    int it = 3 - ip - iq; /* f's corner off ec */
+    point2 P = pos[ip], Q = pos[iq];
+    double ux = Q.x - P.x, uy = Q.y - P.y;
+    double l2 = sqrt(ux * ux + uy * uy);
+    if (!(l2 > 0))
+        return GEOB_OK;
+    point2 u = {ux / l2, uy / l2};
+    point2 I = {w->sx, w->sy};
+    /* y of ec's chart towards f's third corner; the image's side where f is degenerate */
+    double side = cross2(u, (point2){pos[it].x - P.x, pos[it].y - P.y});
+    if (!(fabs(side) > EXACT_FLAT * l2))
+        side = cross2(u, (point2){I.x - P.x, I.y - P.y});
+    double sgn = side < 0 ? -1.0 : 1.0;
+    point2 rel = {I.x - P.x, I.y - P.y};
+    double ix = u.x * rel.x + u.y * rel.y;
+    double iy = fabs(cross2(u, rel)); /* >= 0 but where a grazing ray rounds across */
+    double hit[2];
+    double ends[2] = {lo, hi};
+    int at_c[2] = {lo_at_c, hi_at_c};
+    double xc = corner[2] == p ? 0.0 : len; /* C's position on ec, if C is an end of it */
+    for (int k = 0; k < 2; k++) {
+        if (at_c[k]) {
+            hit[k] = xc;
+            continue;
+        }
+        point2 xb = {ends[k] - P.x, -P.y}; /* the point of e, relative to P */
+        double bx = u.x * xb.x + u.y * xb.y;
+        double by = sgn * cross2(u, xb);
+        double drop = iy - by;
+        hit[k] = drop > 0 ? ix + (bx - ix) * iy / drop : bx;
+    }
+    double b0 = fmin(hit[0], hit[1]), b1 = fmax(hit[0], hit[1]);
+    b0 = fmax(b0, 0.0);
+    b1 = fmin(b1, len);
+    if (!(b1 - b0 > EXACT_SLIVER * len))
+        return GEOB_OK;
+    exact_window c = {.b0 = b0, .b1 = b1, .sx = ix, .sy = iy, .sigma = w->sigma, .edge = ec,
+                      .face = f, .state = EXACT_QUEUED};
+    return insert_window(ws, c);
+}
+
+/* Propagate window w across every face of its edge but the one it came through. */
+static geob_status propagate(geob_exact_workspace *ws, exact_window w)
+{
+    const geob_mesh *mesh = ws->mesh;
+    geob_status st;
+    geob_id e = w.edge;
+    double len = ws->edge_len[e];
+    if (!(w.sy > EXACT_FLAT * len))
+        return GEOB_OK; /* rays along the edge's line enter no face */
+    geob_id v0 = mesh->edge_verts[2 * e];
+    for (size_t i = mesh->edge_face_start[e]; i < mesh->edge_face_start[e + 1]; i++) {
+        geob_id f = mesh->edge_face[i];
+        if (f == w.face)
+            continue;
+        int k = face_slot(mesh, f, e);
+        const geob_id *fv = mesh->faces + 3 * (size_t)f;
+        exact_chart ch = ws->chart[3 * (size_t)f + (size_t)k];
+        /* corners in e's chart: v0, v1, then the third at (cx, -h), across e */
+        geob_id corner[3] = {v0, mesh->edge_verts[2 * e + 1], fv[(k + 2) % 3]};
+        point2 pos[3] = {{0, 0}, {len, 0}, {ch.cx, -ch.h}};
+        /* the face's edges from v0 and from v1 to the third corner */
+        bool v0_first = fv[k] == v0;
+        geob_id e_v0 = mesh->face_edges[3 * (size_t)f + (size_t)(v0_first ? (k + 2) % 3 : (k + 1) % 3)];
+        geob_id e_v1 = mesh->face_edges[3 * (size_t)f + (size_t)(v0_first ? (k + 1) % 3 : (k + 2) % 3)];
+        double xc = w.sx + (ch.cx - w.sx) * w.sy / (w.sy + ch.h);
+        if (w.b0 < xc &&
+            (st = make_child(ws, &w, f, e_v0, pos, corner, w.b0, fmin(w.b1, xc), 0, w.b1 > xc)))
+            return st;
+        if (w.b1 > xc &&
+            (st = make_child(ws, &w, f, e_v1, pos, corner, fmax(w.b0, xc), w.b1, w.b0 < xc, 0)))
+            return st;
+    }
+    return GEOB_OK;
+}
+
+/* Open vertex v as a pseudo-source: one window across the far edge of each face. Only
+ * the shadow of a saddle (directions at least pi from the arriving path on both sides)
+ * can carry shortest paths, but limiting the windows to it was measured to save under
+ * 2% of the windows on scans: the others lose at once to the windows already there. */
+static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
+{
+    const geob_mesh *mesh = ws->mesh;
+    geob_status st;
+    double d = ws->dist[v];
+    ws->opened[v] = d;
+    for (size_t i = mesh->vert_face_start[v]; i < mesh->vert_face_start[v + 1]; i++) {
+        geob_id f = mesh->vert_face[i];
+        const geob_id *fv = mesh->faces + 3 * (size_t)f;
+        int c = fv[0] == v ? 0 : fv[1] == v ? 1 : 2;
+        int k = (c + 1) % 3; /* the far edge: corners c + 1, c + 2; v is its corner k + 2 */
+        geob_id e = mesh->face_edges[3 * (size_t)f + (size_t)k];
+        double len = ws->edge_len[e];
+        if (!(len > 0))
+            continue;
+        exact_chart ch = ws->chart[3 * (size_t)f + (size_t)k];
+        exact_window w = {.b0 = 0, .b1 = len, .sx = ch.cx, .sy = ch.h, .sigma = d, .edge = e,
+                          .face = f, .state = EXACT_QUEUED};
+        if ((st = insert_window(ws, w)))
+            return st;
+    }
+    return GEOB_OK;
+}
+
+
+geob_status exact_run(const geob_mesh *mesh, geob_id source, double stop_radius,
+                      geob_exact_workspace *ws)
+{
+    geob_status st = GEOB_OK;
+    ws->source = GEOB_NONE;
+    ws->stop_radius = stop_radius;
+    for (size_t v = 0; v < mesh->n_verts; v++) {
+        ws->dist[v] = INFINITY;
+        ws->opened[v] = INFINITY;
+    }
+    for (size_t e = 0; e < mesh->n_edges; e++)
+        ws->head[e] = EXACT_NIL;
+    ws->n_win = 0;
+    ws->free_win = EXACT_NIL;
+    ws->n_live = ws->peak_live = 0;
+    ws->heap_size = ws->peak_heap = 0;
+    ws->n_created = ws->n_propagated = 0;
+
+    ws->dist[source] = 0;
+    if ((st = heap_push(ws, 0.0, source, 1)))
+        return st;
+    while (ws->heap_size > 0) {
+        if (ws->heap[0].key > stop_radius)
+            break;
+        exact_heap_entry top = heap_pop(ws);
+        if (top.is_vertex) {
+            if (top.key == ws->dist[top.id] && ws->dist[top.id] < ws->opened[top.id] &&
+                (st = open_vertex(ws, top.id)))
+                return st;
+            continue;
+        }
+        exact_window *w = &ws->win[top.id];
+        if (w->state == EXACT_DEAD) {
+            give_window(ws, top.id);
+            continue;
+        }
+        w->state = EXACT_DONE;
+        /* vertices reached since it was queued may show part of it useless now */
+        exact_window go = *w;
+        if (!clip_by_ends(ws, &go, ws->edge_len[go.edge]))
+            continue;
+        ws->n_propagated++;
+        if ((st = propagate(ws, go)))
+            return st;
+    }
+    ws->source = source;
+    return GEOB_OK;
+}
+
+/* ---- public calls ------------------------------------------------------------------------ */
+
+static geob_status check_ws(const geob_mesh *mesh, const geob_exact_workspace *ws)
+{
+    if (!ws)
+        return geob_fail(GEOB_EINVAL,
+                         "exact: ws is NULL; make one with geob_exact_workspace_create()");
+    if (ws->mesh != mesh)
+        return geob_fail(GEOB_EMISMATCH, "exact: the workspace was made for another mesh "
+                         "(%zu vertices; this one has %zu)", ws->mesh->n_verts, mesh->n_verts);
+    return GEOB_OK;
+}
+
+static geob_status vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws);
+
+/* The message of a failed run, on the thread that entered the library. */
+static geob_status run_failed(geob_status st, const geob_exact_workspace *ws, geob_id source)
+{
+    char from[48] = "";
+    if (source != GEOB_NONE)
+        snprintf(from, sizeof from, " from vertex %u", source);
+    if (st == GEOB_ELIMIT)
+        return geob_fail(st, "exact: the run%s needs more than %u windows", from, EXACT_NIL - 1);
+    return geob_fail(st, "exact: no memory for the run%s (%zu windows of %zu bytes held)", from,
+                     ws->cap_win, sizeof *ws->win);
+}
+
+/* One row of output from the last run. */
+static void fill_dist(const geob_exact_workspace *ws, size_t n, double *dist)
+{
+    for (size_t v = 0; v < n; v++)
+        dist[v] = ws->dist[v] <= ws->stop_radius ? ws->dist[v] : INFINITY;
+}
+
+geob_status geob_exact_distance(const geob_mesh *mesh, geob_id source,
+                                const geob_exact_options *options, geob_exact_workspace *ws,
+                                double *dist, uint32_t *n_edges, uint32_t *n_rim)
+{
+    geob_exact_options o;
+    geob_status st;
+    if (!mesh || !dist)
+        return geob_fail(GEOB_EINVAL, "geob_exact_distance: %s is NULL", mesh ? "dist" : "mesh");
+    if ((st = take_options(options, &o)) || (st = mesh_require_valid(mesh, "exact")) ||
+        (st = check_ws(mesh, ws)))
+        return st;
+    if (source >= mesh->n_verts)
+        return geob_fail(GEOB_EINVAL, "exact: source vertex %u of %zu", source, mesh->n_verts);
+    if ((st = exact_run(mesh, source, o.stop_radius, ws)))
+        return run_failed(st, ws, source);
+    fill_dist(ws, mesh->n_verts, dist);
+    if (!n_edges && !n_rim)
+        return GEOB_OK;
+    if ((st = vertex_counts(mesh, ws)))
+        return st;
+    for (size_t v = 0; v < mesh->n_verts; v++) {
+        bool reached = dist[v] < INFINITY;
+        if (n_edges)
+            n_edges[v] = reached ? ws->known_m[v] : 0;
+        if (n_rim)
+            n_rim[v] = reached ? ws->known_m_h[v] : 0;
+    }
+    return GEOB_OK;
+}
+
+/* Move the windows of each edge next to each other, in edge order, so that tracing
+ * (which scans an edge's windows at every step) reads memory in order instead of
+ * chasing the list through the pool: per-vertex counts got about twice as fast (spot,
+ * bunny). Drops free and dead slots and the spent heap; the run's lists stay valid.
+ * Skipped (nothing changes) if the index cannot be allocated. */
+static void compact_windows(geob_exact_workspace *ws)
+{
+    const geob_mesh *mesh = ws->mesh;
+    if (ws->cap_target < ws->cap_win) {
+        uint32_t *t = geob_realloc_array(ws->target, ws->cap_win, sizeof *t);
+        if (!t)
+            return;
+        ws->target = t;
+        ws->cap_target = ws->cap_win;
+    }
+    uint32_t *target = ws->target;
+    for (size_t i = 0; i < ws->n_win; i++)
+        target[i] = EXACT_NIL;
+    uint32_t k = 0;
+    for (size_t e = 0; e < mesh->n_edges; e++) {
+        uint32_t first = k;
+        for (uint32_t w = ws->head[e]; w != EXACT_NIL; w = ws->win[w].next)
+            target[w] = k++;
+        ws->head[e] = k > first ? first : EXACT_NIL;
+    }
+    /* each swap puts one window in its place for good */
+    for (size_t i = 0; i < ws->n_win; i++)
+        while (target[i] != EXACT_NIL && target[i] != i) {
+            uint32_t j = target[i];
+            exact_window w = ws->win[i];
+            ws->win[i] = ws->win[j];
+            ws->win[j] = w;
+            target[i] = target[j];
+            target[j] = j;
+        }
+    for (uint32_t i = 0; i < k; i++)
+        ws->win[i].next = i + 1 < k && ws->win[i + 1].edge == ws->win[i].edge ? i + 1 : EXACT_NIL;
+    ws->n_win = k;
+    ws->n_live = k;
+    ws->free_win = EXACT_NIL;
+    ws->heap_size = 0;
+}
+
+static int by_distance(const void *a, const void *b)
+{
+    const exact_by_dist *p = a, *q = b;
+    return p->dist < q->dist ? -1 : p->dist > q->dist ? 1 : (p->v > q->v) - (p->v < q->v);
+}
+
+/* The counts of every reached vertex's path into ws->known_m, known_m_h. Vertices go
+ * in order of distance, and a trace stops at the first vertex it reaches whose counts
+ * are known (the rest of its path is that vertex's): on scans, where paths bend at
+ * saddles every few faces, this is several times cheaper than tracing each path. */
+static geob_status vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws)
+{
+    size_t n = mesh->n_verts;
+    if (!ws->by_dist) {
+        ws->by_dist = geob_alloc_array(n + 1, sizeof *ws->by_dist);
+        ws->known = geob_alloc_array(n + 1, 1);
+        ws->known_m = geob_alloc_array(n + 1, sizeof *ws->known_m);
+        ws->known_m_h = geob_alloc_array(n + 1, sizeof *ws->known_m_h);
+        if (!ws->by_dist || !ws->known || !ws->known_m || !ws->known_m_h) {
+            geob_free(ws->by_dist);
+            geob_free(ws->known);
+            geob_free(ws->known_m);
+            geob_free(ws->known_m_h);
+            ws->by_dist = NULL;
+            ws->known = NULL;
+            ws->known_m = ws->known_m_h = NULL;
+            return geob_fail(GEOB_ENOMEM, "exact: no memory for the path counts of %zu vertices",
+                             n);
+        }
+    }
+    compact_windows(ws);
+    size_t n_reached = 0;
+    for (size_t v = 0; v < n; v++) {
+        ws->known[v] = 0;
+        if (ws->dist[v] < INFINITY && ws->dist[v] <= ws->stop_radius)
+            ws->by_dist[n_reached++] = (exact_by_dist){ws->dist[v], (geob_id)v};
+    }
+    qsort(ws->by_dist, n_reached, sizeof *ws->by_dist, by_distance);
+    for (size_t i = 0; i < n_reached; i++) {
+        geob_id v = ws->by_dist[i].v;
+        exact_sink sink = {.known = ws->known, .known_m = ws->known_m,
+                           .known_m_h = ws->known_m_h};
+        geob_status st = exact_trace(mesh, ws, v, &sink);
+        if (st)
+            return geob_fail(st, "exact: the path from vertex %u back to source %u did not "
+                             "arrive", v, ws->source);
+        ws->known_m[v] = sink.n_edges;
+        ws->known_m_h[v] = sink.n_rim;
+        ws->known[v] = 1;
+    }
+    return GEOB_OK;
+}
+
+geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sources,
+                                     size_t n_sources, const geob_exact_options *options,
+                                     double *dist, size_t ld_dist)
+{
+    geob_status st = GEOB_OK;
+    geob_exact_options o;
+    geob_exact_workspace **ws = NULL;
+    geob_status *row_status = NULL;
+    int n_threads = 0;
+
+    if (!mesh || (n_sources && (!sources || !dist)))
+        return geob_fail(GEOB_EINVAL, "geob_exact_distance_many: %s is NULL",
+                         !mesh ? "mesh" : !sources ? "sources" : "dist");
+    if ((st = take_options(options, &o)) || (st = mesh_require_valid(mesh, "exact")))
+        return st;
+    if (ld_dist < mesh->n_verts)
+        return geob_fail(GEOB_EINVAL, "exact: ld_dist = %zu is less than n_verts = %zu",
+                         ld_dist, mesh->n_verts);
+    for (size_t r = 0; r < n_sources; r++)
+        if (sources[r] >= mesh->n_verts)
+            return geob_fail(GEOB_EINVAL, "exact: source %zu is vertex %u of %zu", r,
+                             sources[r], mesh->n_verts);
+    if (n_sources == 0)
+        return GEOB_OK;
+
+    n_threads = geob_threads_resolve(o.n_threads);
+    if ((size_t)n_threads > n_sources)
+        n_threads = (int)n_sources;
+    if (!(ws = geob_calloc((size_t)n_threads, sizeof *ws)) ||
+        !(row_status = geob_calloc((size_t)n_threads, sizeof *row_status))) {
+        st = geob_fail(GEOB_ENOMEM, "exact: no memory for %d workspaces", n_threads);
+        goto done;
+    }
+    for (int t = 0; t < n_threads; t++)
+        if ((st = geob_exact_workspace_create(mesh, &ws[t])))
+            goto done;
+
+    int stop = 0;
+    geob_pacer pacer;
+    geob_pacer_start(&pacer, o.progress, o.progress_user);
+    size_t n_done = 0;
+#pragma omp parallel num_threads(n_threads)
+    {
+        int me = 0;
+#ifdef _OPENMP
+        me = omp_get_thread_num();
+#endif
+        geob_exact_workspace *mine = ws[me];
+#pragma omp for schedule(dynamic, 1)
+        for (size_t r = 0; r < n_sources; r++) {
+            int halt;
+#pragma omp atomic read
+            halt = stop;
+            if (halt)
+                continue;
+            /* workers return a status; the message is written below, on this thread */
+            geob_status rs = exact_run(mesh, sources[r], o.stop_radius, mine);
+            if (rs) {
+                row_status[me] = rs;
+#pragma omp atomic write
+                stop = 2;
+                continue;
+            }
+            fill_dist(mine, mesh->n_verts, dist + r * ld_dist);
+            size_t done_now;
+#pragma omp atomic capture
+            done_now = ++n_done;
+            if (me == 0 &&
+                geob_pacer_offer(&pacer, GEOB_STAGE_FMM, (double)done_now / (double)n_sources)) {
+#pragma omp atomic write
+                stop = 1;
+            }
+        }
+    }
+    for (int t = 0; t < n_threads && !st; t++)
+        if (row_status[t])
+            st = run_failed(row_status[t], ws[t], GEOB_NONE);
+    if (!st && stop == 1)
+        st = geob_fail(GEOB_ECANCELED, "exact: canceled after %zu of %zu sources", n_done,
+                       n_sources);
+done:
+    for (int t = 0; ws && t < n_threads; t++)
+        geob_exact_workspace_free(ws[t]);
+    geob_free(ws);
+    geob_free(row_status);
+    return st;
+}

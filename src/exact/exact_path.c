@@ -1,0 +1,320 @@
+/*
+ * The shortest path of the last exact run to a vertex, traced back through the windows
+ * left on the edges (Surazhsky et al. 2005, section 3.5): from a point p of an edge,
+ * the window that gives p its distance says the path arrives straight from its image,
+ * through the face behind it; the segment towards the image leaves that face through
+ * another edge (or a vertex), where the window of that point is looked up in turn,
+ * until the source. Each step takes the window with the least distance at the point,
+ * so the distance left plus the length traced stays the target's distance (within
+ * rounding) whatever ties are broken; the polyline lies on the surface (its points are
+ * vertices or points of edges), so its length is a certified upper bound.
+ *
+ * Counts (defined in geobound.h): m = the polyline's segments; m_h = the segments that
+ * run along a rim edge. A shortest path meets each face in one segment at most (a
+ * second visit could be cut short inside the convex face), which bounds the steps.
+ */
+#include "exact/exact.h"
+
+#include <math.h>
+
+/* The edge of two vertices of one face, or GEOB_NONE. */
+static geob_id edge_between(const geob_mesh *mesh, geob_id a, geob_id b)
+{
+    for (size_t i = mesh->vert_face_start[a]; i < mesh->vert_face_start[a + 1]; i++) {
+        geob_id f = mesh->vert_face[i];
+        for (int k = 0; k < 3; k++) {
+            geob_id e = mesh->face_edges[3 * (size_t)f + (size_t)k];
+            geob_id p = mesh->edge_verts[2 * e], q = mesh->edge_verts[2 * e + 1];
+            if ((p == a && q == b) || (p == b && q == a))
+                return e;
+        }
+    }
+    return GEOB_NONE;
+}
+
+static void spot_xyz(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_spot s,
+                     double *out)
+{
+    if (s.v != GEOB_NONE) {
+        for (int k = 0; k < 3; k++)
+            out[k] = mesh->xyz[3 * (size_t)s.v + (size_t)k];
+        return;
+    }
+    const double *p = mesh->xyz + 3 * mesh->edge_verts[2 * s.e];
+    const double *q = mesh->xyz + 3 * mesh->edge_verts[2 * s.e + 1];
+    double len = ws->edge_len[s.e];
+    double t = len > 0 ? s.x / len : 0;
+    for (int k = 0; k < 3; k++)
+        out[k] = p[k] + t * (q[k] - p[k]);
+}
+
+/* The edge a segment between two consecutive points runs along, or GEOB_NONE when it
+ * crosses a face's interior. Consecutive points share a face, so two vertices are the
+ * ends of one of its edges. */
+static geob_id segment_edge(const geob_mesh *mesh, exact_spot a, exact_spot b)
+{
+    if (a.v != GEOB_NONE && b.v != GEOB_NONE)
+        return edge_between(mesh, a.v, b.v);
+    if (a.v == GEOB_NONE && b.v == GEOB_NONE)
+        return a.e == b.e ? a.e : GEOB_NONE;
+    exact_spot on_edge = a.v == GEOB_NONE ? a : b;
+    geob_id v = a.v == GEOB_NONE ? b.v : a.v;
+    const geob_id *ends = mesh->edge_verts + 2 * (size_t)on_edge.e;
+    return ends[0] == v || ends[1] == v ? on_edge.e : GEOB_NONE;
+}
+
+static void emit(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_sink *sink,
+                 exact_spot s)
+{
+    double xyz[3];
+    spot_xyz(mesh, ws, s, xyz);
+    if (sink->n_points > 0) {
+        double d[3] = {xyz[0] - sink->last_xyz[0], xyz[1] - sink->last_xyz[1],
+                       xyz[2] - sink->last_xyz[2]};
+        sink->length += sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        sink->n_edges++;
+        geob_id e = segment_edge(mesh, sink->last, s);
+        if (e != GEOB_NONE && mesh->edge_n_faces[e] == 1)
+            sink->n_rim++;
+    }
+    if (sink->xyz && sink->n_points < sink->n_total) {
+        size_t at = sink->n_total - 1 - sink->n_points;
+        if (at < sink->cap)
+            for (int k = 0; k < 3; k++)
+                sink->xyz[3 * at + (size_t)k] = xyz[k];
+    }
+    sink->n_points++;
+    sink->last = s;
+    for (int k = 0; k < 3; k++)
+        sink->last_xyz[k] = xyz[k];
+}
+
+/* The window with the least distance at the point x of edge e (its ends within the
+ * reach tolerance); windows through `avoid` lose ties. EXACT_NIL if none covers x. */
+static uint32_t window_at(const geob_exact_workspace *ws, geob_id e, double x, geob_id avoid,
+                          double *best_dist)
+{
+    double len = ws->edge_len[e], tol = 1e-9 * len;
+    uint32_t best = EXACT_NIL;
+    double best_key = INFINITY;
+    for (uint32_t i = ws->head[e]; i != EXACT_NIL; i = ws->win[i].next) {
+        const exact_window *w = &ws->win[i];
+        if (w->b0 - tol > x)
+            break;
+        if (w->b1 + tol < x)
+            continue;
+        double d = exact_window_dist(w, x);
+        double key = w->face == avoid ? d * (1 + 1e-12) : d;
+        if (key < best_key) {
+            best_key = key;
+            best = i;
+            *best_dist = d;
+        }
+    }
+    return best;
+}
+
+/* Whether the segment from vertex x of w's edge (an end) towards w's image starts
+ * into w's face. A window's end may meet the vertex with a ray that arrived there
+ * through another face (a child ends where its parent's ray passed a vertex); tracing
+ * back from the vertex then takes a window whose ray comes through its own face, as
+ * the children of the window that split at the vertex do. */
+static bool ray_in_face(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                        const exact_window *w, double x)
+{
+    const geob_id *fe = mesh->face_edges + 3 * (size_t)w->face;
+    int k = fe[0] == w->edge ? 0 : fe[1] == w->edge ? 1 : 2;
+    exact_chart ch = ws->chart[3 * (size_t)w->face + (size_t)k];
+    double dx = w->sx - x, dy = w->sy, px = ch.cx - x, py = ch.h;
+    double orient = px * dy - py * dx;
+    double tol = 1e-9 * hypot(px, py) * hypot(dx, dy);
+    return x == 0 ? orient <= tol : orient >= -tol;
+}
+
+/* The window with the least distance at vertex v among those ending on it (over v's
+ * edges); *x is v's place on that window's edge. Windows whose ray reaches v through
+ * their own face win over those whose ray arrived through another. EXACT_NIL if none
+ * ends on v. */
+static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                                 geob_id v, double *x, double *best_dist)
+{
+    uint32_t best = EXACT_NIL;
+    double best_key = INFINITY;
+    *best_dist = INFINITY;
+    for (size_t i = mesh->vert_face_start[v]; i < mesh->vert_face_start[v + 1]; i++) {
+        geob_id f = mesh->vert_face[i];
+        const geob_id *fv = mesh->faces + 3 * (size_t)f;
+        int c = fv[0] == v ? 0 : fv[1] == v ? 1 : 2;
+        geob_id both[2] = {mesh->face_edges[3 * (size_t)f + (size_t)c],
+                           mesh->face_edges[3 * (size_t)f + (size_t)(c + 2) % 3]};
+        for (int k = 0; k < 2; k++) {
+            geob_id e = both[k];
+            double len = ws->edge_len[e];
+            double at = mesh->edge_verts[2 * e] == v ? 0.0 : len;
+            double tol = 1e-9 * len;
+            for (uint32_t j = ws->head[e]; j != EXACT_NIL; j = ws->win[j].next) {
+                const exact_window *w = &ws->win[j];
+                if (at == 0 ? w->b0 > tol : w->b1 < len - tol)
+                    continue;
+                double d = exact_window_dist(w, at);
+                /* a ray from outside the face counts only when nothing else reaches v */
+                double key = ray_in_face(mesh, ws, w, at) ? d : d * 2 + 1;
+                if (key < best_key) {
+                    best_key = key;
+                    best = j;
+                    *best_dist = d;
+                    *x = at;
+                }
+            }
+        }
+    }
+    return best;
+}
+
+/* Where the segment from the point x of w's edge towards w's image leaves w's face. */
+static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                            const exact_window *w, double x)
+{
+    geob_id e = w->edge, f = w->face;
+    double len = ws->edge_len[e];
+    const geob_id *fe = mesh->face_edges + 3 * (size_t)f;
+    const geob_id *fv = mesh->faces + 3 * (size_t)f;
+    int k = fe[0] == e ? 0 : fe[1] == e ? 1 : 2;
+    exact_chart ch = ws->chart[3 * (size_t)f + (size_t)k];
+    geob_id v0 = mesh->edge_verts[2 * e], v1 = mesh->edge_verts[2 * e + 1];
+    geob_id apex = fv[(k + 2) % 3];
+    bool v0_first = fv[k] == v0;
+    geob_id side0 = fe[v0_first ? (k + 2) % 3 : (k + 1) % 3]; /* v0 to the apex */
+    geob_id side1 = fe[v0_first ? (k + 1) % 3 : (k + 2) % 3]; /* v1 to the apex */
+    exact_spot at_apex = {apex, GEOB_NONE, 0};
+
+    double ax = ch.cx, ay = ch.h;
+    double dx = w->sx - x, dy = w->sy;     /* towards the image */
+    double px = ax - x, py = ay;           /* towards the apex */
+    double gap = hypot(w->sx - ax, w->sy - ay);
+    if (gap <= 1e-9 * len)
+        return at_apex; /* the image is the apex: the window came from there */
+    double orient = px * dy - py * dx;
+    double scale = hypot(px, py) * hypot(dx, dy);
+    if (!(fabs(orient) > 1e-12 * scale))
+        return at_apex; /* straight through the apex */
+    bool to_v0 = orient > 0;
+    if ((to_v0 && x <= 1e-9 * len) || (!to_v0 && x >= (1 - 1e-9) * len))
+        return at_apex; /* along the face's side from that vertex, rounded off it */
+    /* origin at the side's vertex: P = (x - ox, 0), A = (ax - ox, ay), solve P + sD = uA */
+    double ox = to_v0 ? 0.0 : len;
+    double qx = x - ox, bx = ax - ox;
+    double den = bx * dy - ay * dx;           /* cross(A, D) */
+    double u = (qx * dy) / den;               /* cross(P, D) / cross(A, D) */
+    double s = (qx * ay) / den;               /* cross(P, A) / cross(A, D) */
+    if (!isfinite(u) || u >= 1 - 1e-9 || s > 1 + 1e-9)
+        return at_apex;
+    geob_id side = to_v0 ? side0 : side1, base = to_v0 ? v0 : v1;
+    if (u <= 1e-9)
+        return (exact_spot){base, GEOB_NONE, 0};
+    double slen = ws->edge_len[side];
+    double xs = mesh->edge_verts[2 * side] == base ? u * slen : (1 - u) * slen;
+    return (exact_spot){GEOB_NONE, side, xs};
+}
+
+/* When no window covers a point (rounding at a window's end), step to the end vertex,
+ * or to the neighbour, that is nearer the source: still a path on the surface. */
+static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_spot s)
+{
+    if (s.v == GEOB_NONE) {
+        geob_id p = mesh->edge_verts[2 * s.e], q = mesh->edge_verts[2 * s.e + 1];
+        double len = ws->edge_len[s.e];
+        geob_id v = ws->dist[p] + s.x <= ws->dist[q] + (len - s.x) ? p : q;
+        return (exact_spot){v, GEOB_NONE, 0};
+    }
+    geob_id best = GEOB_NONE;
+    double best_d = ws->dist[s.v];
+    for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++)
+        if (ws->dist[mesh->nbr[i].v] < best_d) {
+            best_d = ws->dist[mesh->nbr[i].v];
+            best = mesh->nbr[i].v;
+        }
+    return (exact_spot){best, GEOB_NONE, 0};
+}
+
+geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id target,
+                        exact_sink *sink)
+{
+    if (ws->source == GEOB_NONE || !(ws->dist[target] < INFINITY))
+        return GEOB_EINVAL;
+    exact_spot cur = {target, GEOB_NONE, 0};
+    geob_id came = GEOB_NONE;
+    emit(mesh, ws, sink, cur);
+    size_t max_steps = 2 * mesh->n_faces + mesh->n_verts + 16;
+    for (size_t step = 0; !(cur.v != GEOB_NONE && cur.v == ws->source); step++) {
+        if (step > max_steps)
+            return GEOB_EMESH;
+        if (sink->known && cur.v != GEOB_NONE && cur.v != target && sink->known[cur.v]) {
+            /* from a vertex the trace goes on as that vertex's own did */
+            sink->n_edges += sink->known_m[cur.v];
+            sink->n_rim += sink->known_m_h[cur.v];
+            return GEOB_OK;
+        }
+        double x, d;
+        uint32_t wi;
+        if (cur.v != GEOB_NONE) {
+            wi = window_at_vertex(mesh, ws, cur.v, &x, &d);
+        } else {
+            x = cur.x;
+            wi = window_at(ws, cur.e, x, came, &d);
+        }
+        exact_spot next;
+        if (wi == EXACT_NIL) {
+            next = fall_back(mesh, ws, cur);
+            if (next.v == GEOB_NONE)
+                return GEOB_EMESH;
+            came = GEOB_NONE;
+        } else {
+            next = step_back(mesh, ws, &ws->win[wi], x);
+            came = ws->win[wi].face;
+        }
+        emit(mesh, ws, sink, next);
+        cur = next;
+    }
+    return GEOB_OK;
+}
+
+geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id target,
+                            double *xyz, size_t cap, geob_exact_path_info *info)
+{
+    if (!mesh || !info)
+        return geob_fail(GEOB_EINVAL, "geob_exact_path: %s is NULL", mesh ? "info" : "mesh");
+    if (!ws)
+        return geob_fail(GEOB_EINVAL, "exact path: ws is NULL; pass the workspace of a "
+                         "geob_exact_distance() call");
+    if (ws->mesh != mesh)
+        return geob_fail(GEOB_EMISMATCH, "exact path: the workspace was made for another mesh "
+                         "(%zu vertices; this one has %zu)", ws->mesh->n_verts, mesh->n_verts);
+    if (ws->source == GEOB_NONE)
+        return geob_fail(GEOB_EINVAL, "exact path: the workspace holds no distances; call "
+                         "geob_exact_distance() with it first");
+    if (target >= mesh->n_verts)
+        return geob_fail(GEOB_EINVAL, "exact path: target vertex %u of %zu", target,
+                         mesh->n_verts);
+    double dist = ws->dist[target] <= ws->stop_radius ? ws->dist[target] : INFINITY;
+    if (!(dist < INFINITY)) {
+        *info = (geob_exact_path_info){.length = INFINITY, .distance = INFINITY};
+        return GEOB_OK;
+    }
+    exact_sink count = {.xyz = NULL};
+    geob_status st = exact_trace(mesh, ws, target, &count);
+    if (st)
+        return geob_fail(st, "exact path: the trace from vertex %u back to source %u did not "
+                         "arrive", target, ws->source);
+    if (xyz && cap < count.n_points)
+        return geob_fail(GEOB_ELIMIT, "exact path: the path to vertex %u has %zu points, xyz "
+                         "has room for %zu", target, count.n_points, cap);
+    if (xyz) {
+        exact_sink put = {.xyz = xyz, .cap = cap, .n_total = count.n_points};
+        exact_trace(mesh, ws, target, &put);
+    }
+    *info = (geob_exact_path_info){.length = count.length, .distance = dist,
+                                   .n_points = count.n_points, .n_edges = count.n_edges,
+                                   .n_rim = count.n_rim};
+    return GEOB_OK;
+}
