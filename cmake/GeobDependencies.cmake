@@ -1,4 +1,5 @@
-# The three dependencies of geobound and OpenMP, gathered in the target geob::deps.
+# The dependencies of geobound (OpenBLAS, LAPACKE, libLBFGS, CHOLMOD) and OpenMP, gathered
+# in the target geob::deps.
 # Each missing one stops the configuration with the Debian package that provides it.
 function(geob_missing what package)
   message(FATAL_ERROR "geobound needs ${what}, which was not found: install the Debian "
@@ -56,6 +57,12 @@ if(NOT LBFGS_FOUND)
   geob_missing("libLBFGS" "liblbfgs-dev")
 endif()
 
+# CHOLMOD (SuiteSparse): the sparse Cholesky of the fill's fairing (src/fill/fill_fair.c).
+find_package(CHOLMOD QUIET)
+if(NOT CHOLMOD_FOUND)
+  geob_missing("CHOLMOD (SuiteSparse)" "libsuitesparse-dev")
+endif()
+
 find_package(OpenMP QUIET COMPONENTS C)
 if(NOT OpenMP_C_FOUND)
   geob_missing("OpenMP for C" "libgomp1 (part of gcc)")
@@ -63,7 +70,7 @@ endif()
 
 add_library(geob_deps INTERFACE)
 target_link_libraries(geob_deps INTERFACE ${GEOB_LAPACKE_TARGET} ${GEOB_BLAS_TARGET}
-                      LBFGS::LBFGS OpenMP::OpenMP_C m)
+                      LBFGS::LBFGS CHOLMOD::CHOLMOD OpenMP::OpenMP_C m)
 add_library(geob::deps ALIAS geob_deps)
 message(STATUS "geobound: BLAS ${GEOB_BLAS_TARGET}, LAPACKE ${GEOB_LAPACKE_TARGET}, "
-               "libLBFGS ${LBFGS_LIBRARY}, OpenMP ${OpenMP_C_VERSION}")
+               "libLBFGS ${LBFGS_LIBRARY}, CHOLMOD ${CHOLMOD_LIBRARY}, OpenMP ${OpenMP_C_VERSION}")

@@ -4,7 +4,10 @@
 include(CMakePackageConfigHelpers)
 
 # Consumers of the static library link its dependencies themselves.
-set(GEOB_STATIC_DEPS lapacke openblas lbfgs gomp m)
+# CHOLMOD comes with the SuiteSparse parts a static CHOLMOD needs (a shared one needs
+# only -lcholmod, and the extra names are harmless).
+set(GEOB_STATIC_DEPS lapacke openblas lbfgs cholmod amd colamd camd ccolamd suitesparseconfig
+    gomp m)
 target_link_libraries(geobound_static INTERFACE $<INSTALL_INTERFACE:${GEOB_STATIC_DEPS}>)
 
 install(FILES include/geobound.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -89,7 +89,8 @@ typedef enum geob_stage {
     GEOB_STAGE_CMDS = 4,
     GEOB_STAGE_LSMDS = 5,
     GEOB_STAGE_QUERY = 6,
-    GEOB_STAGE_VERTICES = 7 /* embedding every vertex in the form */
+    GEOB_STAGE_VERTICES = 7, /* embedding every vertex in the form */
+    GEOB_STAGE_FILL = 8      /* filling the holes of a mesh */
 } geob_stage;
 
 /** What a progress callback is told. */
@@ -576,6 +577,101 @@ GEOB_API geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_wor
 GEOB_API geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sources,
                                               size_t n_sources, const geob_exact_options *options,
                                               double *dist, size_t ld_dist);
+
+/* ================================================================ fill */
+
+/**
+ * A scan with its holes filled: every closed rim loop that can be closed without a new
+ * non-manifold edge or vertex gets a patch (Liepa 2003, "Filling holes in meshes"): a
+ * minimum-weight triangulation of the loop (largest dihedral angle, then area), refined
+ * until its edges match the rim's local edge length, and faired (bi-Laplacian, the rim
+ * and the scan around it held fixed). A loop that passes twice through a bow-tie
+ * vertex is cut there and each part patched. Loops that cannot be closed stay open,
+ * and the report says which and why: open chains (a non-manifold edge cuts the rim),
+ * loops over max_loop_edges, patches that would cross the scan or themselves (faces
+ * with a corner on the loop excepted: a scan folded over its own rim crosses every
+ * patch). The fill adds no non-manifold edge or vertex; the filled mesh keeps every
+ * scan vertex (same id, same coordinates bit for bit) and every scan face (same
+ * order), the patches' vertices and faces after them. docs/fill.md gives the
+ * algorithm, its measurements and limits.
+ * Immutable once made; any number of threads may read one fill at once.
+ */
+typedef struct geob_fill geob_fill;
+
+/** Options of geob_fill_create(). */
+typedef struct geob_fill_options {
+    size_t struct_size;        /**< set by geob_fill_options_init(); leave alone */
+    int fair;                  /**< 1 (default): bi-Laplacian fairing; 0: the refined patch as triangulated */
+    int cotangent;             /**< 1 (default): cotangent weights; 0: uniform */
+    int fixed_rings;           /**< rings of scan vertices around each rim held fixed, the rim
+                                    included: 1 (the rim alone) or 2 (default: the rim and
+                                    the scan's ring next to it, so the patch meets the scan
+                                    with a matching slope) */
+    double density;            /**< Liepa's density factor alpha, > 0; default sqrt(2) */
+    size_t max_loop_edges;     /**< loops with more rim edges are left open (reported);
+                                    0 = no limit; default GEOB_FILL_MAX_LOOP_EDGES */
+    geob_progress_fn progress; /**< GEOB_STAGE_FILL, once per loop; NULL = none */
+    void *progress_user;       /**< passed back to progress */
+    /* new fields are appended here, never inserted */
+} geob_fill_options;
+
+/** Default of geob_fill_options.max_loop_edges: a loop of 10,000 edges takes 2.7 s to
+ *  fill on one core, one of 20,000 7 s (docs/fill.md); scans' loops reach 3,000. */
+#define GEOB_FILL_MAX_LOOP_EDGES 10000
+
+GEOB_API void geob_fill_options_init_sized(geob_fill_options *options, size_t struct_size);
+#define geob_fill_options_init(o) geob_fill_options_init_sized((o), sizeof *(o))
+
+/** What the fill did with one rim loop of the scan. */
+typedef struct geob_fill_loop {
+    size_t loop;          /**< the scan's rim loop id (geob_mesh_rim_loop()) */
+    size_t n_rim_edges;   /**< of that loop */
+    size_t n_verts_added; /**< patch vertices (0 when left open) */
+    size_t n_faces_added; /**< patch faces (0 when left open) */
+    int filled;           /**< 1: closed by a patch; 0: left open */
+    const char *reason;   /**< "" when filled; else why not, naming the vertex or edge
+                               ("passes through non-manifold vertex 812"); valid as long
+                               as the fill */
+} geob_fill_loop;
+
+/**
+ * Fill the holes of a scan.
+ *
+ * @param[in]  scan     A mesh without errors (one read with allow_nonmanifold is fine:
+ *                      loops through its non-manifold elements stay open); not modified.
+ *                      A mesh without rim loops gives a fill with 0 loops whose mesh
+ *                      equals the scan.
+ * @param[in]  options  NULL for defaults.
+ * @param[out] fill     The fill, or NULL on failure; free with geob_fill_free().
+ * @return GEOB_OK, also when loops are left open (see geob_fill_loop_report());
+ *         GEOB_EINVAL (options, named); GEOB_EMESH for a mesh with errors, naming the
+ *         first; GEOB_ENOMEM; GEOB_ECANCELED (everything freed).
+ * Thread safety: any number of calls at once, on one scan too.
+ */
+GEOB_API geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *options,
+                                      geob_fill **fill);
+GEOB_API void geob_fill_free(geob_fill *fill);
+
+/**
+ * The filled mesh: the scan's vertices first with the same ids and coordinates, then
+ * the patch vertices; the scan's faces first in the same order, then the patch faces.
+ * Valid as long as the fill.
+ */
+GEOB_API const geob_mesh *geob_fill_mesh(const geob_fill *fill);
+/** Vertices of the scan: vertex v of the filled mesh is a patch vertex iff v >= this. */
+GEOB_API size_t geob_fill_n_scan_verts(const geob_fill *fill);
+/** Faces of the scan: face f of the filled mesh is a patch face iff f >= this. */
+GEOB_API size_t geob_fill_n_scan_faces(const geob_fill *fill);
+/** Rim loops of the scan (filled or not). */
+GEOB_API size_t geob_fill_n_loops(const geob_fill *fill);
+/** Of those, how many were closed by a patch. */
+GEOB_API size_t geob_fill_n_filled(const geob_fill *fill);
+
+/**
+ * What happened to loop k, 0..geob_fill_n_loops()-1 (k is the scan's loop id).
+ * @return GEOB_OK; GEOB_EINVAL if k is out of range (output untouched).
+ */
+GEOB_API geob_status geob_fill_loop_report(const geob_fill *fill, size_t k, geob_fill_loop *out);
 
 /* ================================================================ sample */
 

@@ -1,0 +1,77 @@
+/*
+ * Hole filling: the patch of one rim loop while it is made (triangulated, refined,
+ * faired), and the steps that make it. Private to the library.
+ *
+ * A patch has its own local vertex ids: the loop's vertices first (0..n_rim-1, in the
+ * patch's order, which runs each rim edge against the scan face beside it, so that
+ * patch and scan are oriented alike), then the vertices the refinement adds. Faces
+ * keep their neighbours across each edge (FILL_NONE across a rim edge), so that
+ * splits and swaps are local.
+ */
+#ifndef GEOB_FILL_H
+#define GEOB_FILL_H
+
+#include "mesh/mesh.h"
+
+#define FILL_NONE 0xffffffffu
+
+/* Edges between two bow-tie vertices of the scan that patches already have, as
+ * keys lo << 32 | hi of scan ids: an open-addressing set (0 = empty slot). */
+typedef struct fill_pairs {
+    size_t n, cap; /* cap a power of two, or 0 */
+    uint64_t *key;
+} fill_pairs;
+
+typedef struct fill_patch {
+    const geob_mesh *scan;
+    const fill_pairs *taken; /* edges other patches have; NULL = none */
+    size_t n_rim;           /* loop vertices: local ids 0..n_rim-1 */
+    geob_id *rim;           /* n_rim scan ids of the loop vertices, in patch order */
+    size_t n_verts, cap_verts;
+    double *xyz;            /* n_verts by 3 */
+    double *sigma;          /* n_verts: the edge length wanted around each vertex */
+    uint32_t *vert_face;    /* n_verts: a face at the vertex */
+    size_t n_faces, cap_faces;
+    uint32_t *faces;        /* n_faces by 3 local ids; edge k joins corners k and k+1 */
+    uint32_t *adj;          /* n_faces by 3: the face across edge k, or FILL_NONE */
+} fill_patch;
+
+/* An empty patch for the scan loop `loop_verts` (n closed-loop vertices): rim ids in
+ * patch order, their coordinates and sigma. GEOB_ENOMEM with a message. */
+geob_status fill_patch_init(fill_patch *p, const geob_mesh *scan, const geob_id *loop_verts,
+                            size_t n, bool reverse);
+void fill_patch_release(fill_patch *p);
+
+/* Room for `more` vertices / faces. */
+geob_status fill_patch_reserve(fill_patch *p, size_t more_verts, size_t more_faces);
+
+/* The scan's edge u-v, or GEOB_NONE. */
+geob_id fill_scan_edge(const geob_mesh *scan, geob_id u, geob_id v);
+
+/* Whether the patch may not have an edge between its rim vertices a and b: the scan
+ * has that edge (it would get a third face), or another patch has it (only possible
+ * between two bow-tie vertices, which several loops, or parts of one, pass). */
+bool fill_rim_pair_taken(const fill_patch *p, uint32_t a, uint32_t b);
+
+/* Record the patch's edges between two bow-tie vertices in `taken`. GEOB_ENOMEM. */
+geob_status fill_pairs_add_patch(fill_pairs *taken, const fill_patch *p);
+void fill_pairs_release(fill_pairs *taken);
+
+/* Triangulate the patch's polygon (faces and adjacency). On a loop that cannot be
+ * triangulated without reusing a scan edge, returns GEOB_OK with p->n_faces = 0 and
+ * `reason` written. fill_triangulate.c. */
+geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t reason_size);
+
+/* Liepa's refinement with edge relaxation. fill_refine.c. */
+geob_status fill_refine(fill_patch *p, double density);
+
+/* Bi-Laplacian fairing of the vertices the refinement added. false in *faired when
+ * the system could not be solved (the patch is left as it was). fill_fair.c. */
+geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, bool *faired);
+
+/* Whether the patch crosses itself or the scan: the first crossing patch face into
+ * *face, and what it crosses into `reason`. fill_check.c. */
+geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *face, char *reason,
+                               size_t reason_size);
+
+#endif

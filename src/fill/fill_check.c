@@ -1,0 +1,341 @@
+/*
+ * Whether a patch crosses the scan or itself. Two triangles that share no vertex
+ * cross when an edge of one passes through the other (Moller 1997's cases reduce to
+ * this for triangles in general position); coplanar overlapping triangles (the
+ * patch of a planar outer border lies on the scan itself) cross when an edge of one
+ * crosses an edge of the other in their plane, or a corner of one lies inside the
+ * other. Triangles sharing a vertex are not tested: next to the rim they touch by
+ * construction. Scan faces with a corner on the loop are not tested either: they are
+ * the rim's own faces, and where a range scan folds over its own hole (grazing angles
+ * next to an occlusion) they cross every surface that spans the loop; no patch could
+ * avoid them without moving scan vertices, and fast marching, which follows the
+ * mesh's connectivity, is not misled by them. Measured on stanford_bun000_rangescan
+ * (docs/fill.md): with every scan face tested, 10 of its 133 loops crossed; the first
+ * crossing of 7 of the 9 examined was with a face of their own rim, of 2 with the patch
+ * itself; without the rim's faces, 6 of the 10 close.
+ *
+ * Candidates come from a uniform grid over the patch's bounding box, cells about the
+ * patch's mean edge length, holding the patch's faces and the scan's faces that reach
+ * into the box; each patch face is tested against the faces in the cells its box
+ * covers. Cost: O(F_scan) to select scan faces, O(F_patch) cells, about 20 tests per
+ * patch face on the scans of docs/fill.md.
+ */
+#include "fill/fill.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Coordinates closer than this, relative to the patch's size, count as touching, not
+ * crossing: rim vertices are shared, and a patch may meet the scan along the rim. */
+#define FILL_TOUCH_TOL 1e-9
+/* Cap on grid cells per axis. */
+#define FILL_GRID_MAX 128
+
+typedef struct tri3 {
+    const double *p[3];
+    geob_id v[3]; /* scan ids of the corners (GEOB_NONE for new patch vertices) */
+    uint32_t id;  /* the patch's face id, or the scan's */
+    bool is_scan;
+} tri3;
+
+static void sub(const double *a, const double *b, double *o)
+{
+    o[0] = a[0] - b[0], o[1] = a[1] - b[1], o[2] = a[2] - b[2];
+}
+
+static double dot(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void cross(const double *a, const double *b, double *o)
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* Whether segment p-q passes through the interior of triangle t (not merely touching
+ * it within tol), for a segment not in the triangle's plane. */
+static bool segment_crosses(const double *p, const double *q, const tri3 *t, double tol)
+{
+    double e1[3], e2[3], n[3], dp[3], dq[3];
+    sub(t->p[1], t->p[0], e1);
+    sub(t->p[2], t->p[0], e2);
+    cross(e1, e2, n);
+    double nn = sqrt(dot(n, n));
+    if (!(nn > 0))
+        return false;
+    sub(p, t->p[0], dp);
+    sub(q, t->p[0], dq);
+    double sp = dot(dp, n) / nn, sq = dot(dq, n) / nn;
+    if ((sp > -tol && sq > -tol) || (sp < tol && sq < tol))
+        return false; /* both on one side, or touching the plane only */
+    double s = sp / (sp - sq), x[3];
+    for (int k = 0; k < 3; k++)
+        x[k] = p[k] + s * (q[k] - p[k]);
+    /* inside, with a margin, by barycentric signs */
+    for (int k = 0; k < 3; k++) {
+        double a[3], b[3], c[3];
+        sub(t->p[(k + 1) % 3], t->p[k], a);
+        sub(x, t->p[k], b);
+        cross(a, b, c);
+        if (dot(c, n) / nn < tol * sqrt(dot(a, a)))
+            return false;
+    }
+    return true;
+}
+
+/* Coplanar overlap: projected on the dominant axis plane of t's normal, an edge of
+ * one crosses an edge of the other properly, or a corner of one is inside the other. */
+static double orient2(const double *a, const double *b, const double *c, int i, int j)
+{
+    return (b[i] - a[i]) * (c[j] - a[j]) - (b[j] - a[j]) * (c[i] - a[i]);
+}
+
+static bool inside2(const double *x, const tri3 *t, int i, int j, double tol)
+{
+    double s0 = orient2(t->p[0], t->p[1], x, i, j), s1 = orient2(t->p[1], t->p[2], x, i, j),
+           s2 = orient2(t->p[2], t->p[0], x, i, j);
+    return (s0 > tol && s1 > tol && s2 > tol) || (s0 < -tol && s1 < -tol && s2 < -tol);
+}
+
+static bool coplanar_overlap(const tri3 *a, const tri3 *b, const double *n, double tol)
+{
+    int axis = fabs(n[0]) > fabs(n[1]) ? (fabs(n[0]) > fabs(n[2]) ? 0 : 2)
+                                       : (fabs(n[1]) > fabs(n[2]) ? 1 : 2);
+    int i = (axis + 1) % 3, j = (axis + 2) % 3;
+    double tol2 = tol * tol;
+    for (int k = 0; k < 3; k++)
+        for (int l = 0; l < 3; l++) {
+            const double *p = a->p[k], *q = a->p[(k + 1) % 3], *r = b->p[l], *s = b->p[(l + 1) % 3];
+            double d1 = orient2(p, q, r, i, j), d2 = orient2(p, q, s, i, j);
+            double d3 = orient2(r, s, p, i, j), d4 = orient2(r, s, q, i, j);
+            if (((d1 > tol2 && d2 < -tol2) || (d1 < -tol2 && d2 > tol2)) &&
+                ((d3 > tol2 && d4 < -tol2) || (d3 < -tol2 && d4 > tol2)))
+                return true;
+        }
+    for (int k = 0; k < 3; k++)
+        if (inside2(a->p[k], b, i, j, tol2) || inside2(b->p[k], a, i, j, tol2))
+            return true;
+    return false;
+}
+
+static bool triangles_cross(const tri3 *a, const tri3 *b, double tol)
+{
+    for (int k = 0; k < 3; k++)
+        for (int l = 0; l < 3; l++)
+            if (a->p[k] == b->p[l] || (a->v[k] != GEOB_NONE && a->v[k] == b->v[l]))
+                return false; /* sharing a vertex: touching by construction */
+    for (int k = 0; k < 3; k++)
+        if (segment_crosses(a->p[k], a->p[(k + 1) % 3], b, tol) ||
+            segment_crosses(b->p[k], b->p[(k + 1) % 3], a, tol))
+            return true;
+    /* coplanar: every corner of b in a's plane */
+    double e1[3], e2[3], n[3];
+    sub(a->p[1], a->p[0], e1);
+    sub(a->p[2], a->p[0], e2);
+    cross(e1, e2, n);
+    double nn = sqrt(dot(n, n));
+    if (!(nn > 0))
+        return false;
+    for (int l = 0; l < 3; l++) {
+        double d[3];
+        sub(b->p[l], a->p[0], d);
+        if (fabs(dot(d, n)) / nn > tol)
+            return false;
+    }
+    return coplanar_overlap(a, b, n, tol);
+}
+
+static int compare_loop_ids(const void *pa, const void *pb)
+{
+    geob_id a = *(const geob_id *)pa, b = *(const geob_id *)pb;
+    return a < b ? -1 : a > b;
+}
+
+/* Whether scan face t has a corner on the loop (sorted: n ids). */
+static bool touches_loop(const geob_id *t, const geob_id *sorted, size_t n)
+{
+    for (int k = 0; k < 3; k++)
+        if (bsearch(&t[k], sorted, n, sizeof *sorted, compare_loop_ids))
+            return true;
+    return false;
+}
+
+static void tri_box(const tri3 *t, double *lo, double *hi)
+{
+    for (int k = 0; k < 3; k++) {
+        lo[k] = fmin(t->p[0][k], fmin(t->p[1][k], t->p[2][k]));
+        hi[k] = fmax(t->p[0][k], fmax(t->p[1][k], t->p[2][k]));
+    }
+}
+
+geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *face, char *reason,
+                               size_t reason_size)
+{
+    geob_status st = GEOB_OK;
+    const geob_mesh *scan = p->scan;
+    tri3 *tris = NULL;
+    geob_id *loop = NULL;
+    int (*range)[2][3] = NULL; /* per triangle: the lowest and highest cell on each axis */
+    size_t *cell_start = NULL, *cell_item = NULL, n_tris = 0;
+    *crosses = false;
+    *face = FILL_NONE;
+    if (p->n_faces == 0)
+        return GEOB_OK;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    double edge_sum = 0;
+    for (size_t f = 0; f < p->n_faces; f++)
+        for (int k = 0; k < 3; k++) {
+            const double *x = p->xyz + 3 * (size_t)p->faces[3 * f + k],
+                         *y = p->xyz + 3 * (size_t)p->faces[3 * f + (k + 1) % 3];
+            double d[3];
+            sub(x, y, d);
+            edge_sum += sqrt(dot(d, d));
+            for (int c = 0; c < 3; c++) {
+                lo[c] = fmin(lo[c], x[c]);
+                hi[c] = fmax(hi[c], x[c]);
+            }
+        }
+    double size = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+    double tol = FILL_TOUCH_TOL * fmax(size, 1e-300);
+    double cell = fmax(edge_sum / (double)(3 * p->n_faces), size / FILL_GRID_MAX);
+    if (!(cell > 0))
+        return GEOB_OK;
+    int dims[3];
+    size_t n_cells = 1;
+    for (int c = 0; c < 3; c++) {
+        lo[c] -= tol;
+        hi[c] += tol;
+        dims[c] = (int)fmin(FILL_GRID_MAX, floor((hi[c] - lo[c]) / cell) + 1);
+        n_cells *= (size_t)dims[c];
+    }
+
+    /* the patch's faces, then the scan's that reach into the box, off the loop */
+    if (!(loop = geob_alloc_array(p->n_rim, sizeof *loop))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
+    }
+    memcpy(loop, p->rim, p->n_rim * sizeof *loop);
+    qsort(loop, p->n_rim, sizeof *loop, compare_loop_ids);
+    size_t cap = p->n_faces;
+    for (size_t f = 0; f < scan->n_faces; f++) {
+        const geob_id *t = scan->faces + 3 * f;
+        bool out = false;
+        for (int c = 0; c < 3 && !out; c++) {
+            double a = scan->xyz[3 * (size_t)t[0] + c], b = scan->xyz[3 * (size_t)t[1] + c],
+                   d = scan->xyz[3 * (size_t)t[2] + c];
+            out = fmax(a, fmax(b, d)) < lo[c] || fmin(a, fmin(b, d)) > hi[c];
+        }
+        cap += !out && !touches_loop(t, loop, p->n_rim);
+    }
+    if (!(tris = geob_alloc_array(cap, sizeof *tris))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
+    }
+    for (size_t f = 0; f < p->n_faces; f++) {
+        tri3 *t = &tris[n_tris++];
+        for (int k = 0; k < 3; k++) {
+            uint32_t l = p->faces[3 * f + k];
+            t->p[k] = p->xyz + 3 * (size_t)l;
+            t->v[k] = l < p->n_rim ? p->rim[l] : GEOB_NONE;
+        }
+        t->id = (uint32_t)f;
+        t->is_scan = false;
+    }
+    for (size_t f = 0; f < scan->n_faces; f++) {
+        const geob_id *v = scan->faces + 3 * f;
+        bool out = false;
+        for (int c = 0; c < 3 && !out; c++) {
+            double a = scan->xyz[3 * (size_t)v[0] + c], b = scan->xyz[3 * (size_t)v[1] + c],
+                   d = scan->xyz[3 * (size_t)v[2] + c];
+            out = fmax(a, fmax(b, d)) < lo[c] || fmin(a, fmin(b, d)) > hi[c];
+        }
+        if (out || touches_loop(v, loop, p->n_rim))
+            continue;
+        tri3 *t = &tris[n_tris++];
+        for (int k = 0; k < 3; k++) {
+            t->p[k] = scan->xyz + 3 * (size_t)v[k];
+            t->v[k] = v[k];
+        }
+        t->id = (uint32_t)f;
+        t->is_scan = true;
+    }
+
+    /* the grid: counted, summed, filled (CSR) */
+    size_t n_items = 0;
+    if (!(range = geob_alloc_array(n_tris, sizeof *range)) ||
+        !(cell_start = geob_calloc(n_cells + 1, sizeof *cell_start))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
+    }
+    for (size_t i = 0; i < n_tris; i++) {
+        double blo[3], bhi[3];
+        tri_box(&tris[i], blo, bhi);
+        size_t count = 1;
+        for (int c = 0; c < 3; c++) {
+            range[i][0][c] = (int)fmax(0, fmin(dims[c] - 1, floor((blo[c] - tol - lo[c]) / cell)));
+            range[i][1][c] = (int)fmax(0, fmin(dims[c] - 1, floor((bhi[c] + tol - lo[c]) / cell)));
+            count *= (size_t)(range[i][1][c] - range[i][0][c] + 1);
+        }
+        n_items += count;
+    }
+    if (!(cell_item = geob_alloc_array(n_items ? n_items : 1, sizeof *cell_item))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t i = 0; i < n_tris; i++)
+            for (int z = range[i][0][2]; z <= range[i][1][2]; z++)
+                for (int y = range[i][0][1]; y <= range[i][1][1]; y++)
+                    for (int x = range[i][0][0]; x <= range[i][1][0]; x++) {
+                        size_t c = ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] +
+                                   (size_t)x;
+                        if (pass == 0)
+                            cell_start[c + 1]++;
+                        else
+                            cell_item[cell_start[c]++] = i;
+                    }
+        if (pass == 0)
+            for (size_t c = 0; c < n_cells; c++)
+                cell_start[c + 1] += cell_start[c];
+        else {
+            for (size_t c = n_cells; c > 0; c--)
+                cell_start[c] = cell_start[c - 1];
+            cell_start[0] = 0;
+        }
+    }
+    /* each patch face against the faces sharing a cell with it (patch pairs once) */
+    for (size_t i = 0; i < p->n_faces && !*crosses; i++)
+        for (int z = range[i][0][2]; z <= range[i][1][2] && !*crosses; z++)
+            for (int y = range[i][0][1]; y <= range[i][1][1] && !*crosses; y++)
+                for (int x = range[i][0][0]; x <= range[i][1][0] && !*crosses; x++) {
+                    size_t c = ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] +
+                               (size_t)x;
+                    for (size_t s = cell_start[c]; s < cell_start[c + 1]; s++) {
+                        size_t j = cell_item[s];
+                        if (j == i || (!tris[j].is_scan && j < i))
+                            continue;
+                        if (!triangles_cross(&tris[i], &tris[j], tol))
+                            continue;
+                        *crosses = true;
+                        *face = (uint32_t)i;
+                        if (tris[j].is_scan)
+                            snprintf(reason, reason_size, "the patch would cross scan face %u",
+                                     tris[j].id);
+                        else
+                            snprintf(reason, reason_size, "the patch would cross itself");
+                        break;
+                    }
+                }
+done:
+    geob_free(range);
+    geob_free(cell_item);
+    geob_free(cell_start);
+    geob_free(tris);
+    geob_free(loop);
+    return st;
+}

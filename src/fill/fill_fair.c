@@ -1,0 +1,310 @@
+/*
+ * Fairing of a patch: its new vertices move to where the discrete bi-Laplacian
+ * vanishes, Delta^2 x = 0, with the loop's vertices and the scan held fixed (Liepa
+ * 2003, section 3.3; the symmetric form of Botsch & Kobbelt 2004 / Botsch et al.,
+ * "Polygon Mesh Processing", 2010, section 4.3).
+ *
+ * With the Laplacian Delta = M^-1 C (C the cotangent matrix, C_vw = (cot a + cot b)/2
+ * over the angles facing edge v-w, M the barycentric areas; or uniform: C_vw = 1, M
+ * the valences), x minimises the membrane-bending energy sum_v M_v |(Delta x)_v|^2
+ * over the rows v whose Laplacian involves a free vertex: the patch's vertices, rim
+ * included. Its normal equations are
+ *     (C_RU^T M^-1 C_RU) x_U = -C_RU^T M^-1 C_RF x_F,
+ * U the free vertices, F the fixed ones: a sparse symmetric positive definite system
+ * (C_RU has full column rank: every free vertex is joined to the rim), solved by
+ * CHOLMOD's sparse Cholesky, one factorisation for the three coordinates.
+ *
+ * fixed_rings says what the rim vertices' Laplacians see: 2 (default), their whole
+ * one-ring, scan faces included, so the patch meets the scan with the scan's slope
+ * (the rim and the ring of scan vertices next to it are held); 1, the patch faces only,
+ * so the patch depends on the rim alone (positions only: a crease at the rim).
+ *
+ * Cotangents are clamped to [FILL_COT_MIN, FILL_COT_MAX]: a near-degenerate triangle
+ * of the first triangulation would otherwise give a weight of either sign without
+ * bound and the system could lose definiteness.
+ * Cost: one sparse factorisation (about 50 non-zeros per row) and three solves per
+ * call; measured 0.1 s for 10,000 free vertices and 0.23 s for 25,000 (docs/fill.md).
+ */
+#include "fill/fill.h"
+
+#include <cholmod.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define FILL_COT_MIN 1e-3
+#define FILL_COT_MAX 1e3
+
+/* One term of a Laplacian row: column `key` (a patch vertex id < n_verts, or n_verts
+ * plus a scan vertex id) with weight w. */
+typedef struct lap_term {
+    size_t row, key;
+    double w;
+} lap_term;
+
+static int compare_terms(const void *pa, const void *pb)
+{
+    const lap_term *a = pa, *b = pb;
+    if (a->row != b->row)
+        return a->row < b->row ? -1 : 1;
+    return a->key < b->key ? -1 : a->key > b->key;
+}
+
+/* cot of the angle at b in triangle a, b, c, clamped; and the triangle's area. */
+static double clamped_cot(const double *a, const double *b, const double *c)
+{
+    double u[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    double w[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
+    double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    double s = sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+    double d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+    double cot = s > 0 ? d / s : FILL_COT_MAX;
+    return fmin(fmax(cot, FILL_COT_MIN), FILL_COT_MAX);
+}
+
+static double area3(const double *a, const double *b, const double *c)
+{
+    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    return 0.5 * sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+}
+
+/* A scan vertex -> its patch id if it is on the loop: search of the sorted rim. */
+typedef struct rim_entry {
+    geob_id scan;
+    uint32_t local;
+} rim_entry;
+
+static int compare_rim(const void *pa, const void *pb)
+{
+    const rim_entry *a = pa, *b = pb;
+    return a->scan < b->scan ? -1 : a->scan > b->scan;
+}
+
+static size_t key_of(const fill_patch *p, const rim_entry *sorted, geob_id v)
+{
+    size_t a = 0, b = p->n_rim;
+    while (a < b) {
+        size_t mid = a + (b - a) / 2;
+        if (sorted[mid].scan < v)
+            a = mid + 1;
+        else
+            b = mid;
+    }
+    if (a < p->n_rim && sorted[a].scan == v)
+        return sorted[a].local;
+    return p->n_verts + v;
+}
+
+static const double *key_coords(const fill_patch *p, size_t key)
+{
+    return key < p->n_verts ? p->xyz + 3 * key : p->scan->xyz + 3 * (key - p->n_verts);
+}
+
+geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, bool *faired)
+{
+    geob_status st = GEOB_OK;
+    const geob_mesh *scan = p->scan;
+    size_t n = p->n_verts, n_free = n - p->n_rim, n_terms = 0, cap_terms;
+    lap_term *terms = NULL;
+    rim_entry *sorted = NULL;
+    double *mass = NULL;
+    size_t *row_start = NULL;
+    int *row_u = NULL;
+    double *row_w = NULL;
+    cholmod_common cc;
+    cholmod_triplet *T = NULL;
+    cholmod_sparse *A = NULL;
+    cholmod_factor *L = NULL;
+    cholmod_dense *B = NULL, *X = NULL;
+    bool started = false;
+    int n_int;
+    *faired = false;
+    if (n_free == 0) {
+        *faired = true;
+        return GEOB_OK;
+    }
+    if (!geob_blas_int(n_free, &n_int))
+        return geob_fail(GEOB_ELIMIT, "fill: a patch of %zu free vertices is too large for "
+                         "CHOLMOD's int indices", n_free);
+
+    size_t scan_corners = 0;
+    if (fixed_rings >= 2)
+        for (size_t q = 0; q < p->n_rim; q++)
+            scan_corners += scan->vert_face_start[p->rim[q] + 1] - scan->vert_face_start[p->rim[q]];
+    cap_terms = 6 * (p->n_faces + scan_corners);
+    if (!(terms = geob_alloc_array(cap_terms ? cap_terms : 1, sizeof *terms)) ||
+        !(sorted = geob_alloc_array(p->n_rim, sizeof *sorted)) ||
+        !(mass = geob_calloc(n, sizeof *mass)) ||
+        !(row_start = geob_alloc_array(n + 1, sizeof *row_start))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to fair a patch of %zu vertices", n);
+        goto done;
+    }
+    for (size_t q = 0; q < p->n_rim; q++)
+        sorted[q] = (rim_entry){p->rim[q], (uint32_t)q};
+    qsort(sorted, p->n_rim, sizeof *sorted, compare_rim);
+
+    /* the Laplacian rows: each face corner weighs the edge facing it, in both rows */
+    for (size_t f = 0; f < p->n_faces; f++) {
+        const uint32_t *t = p->faces + 3 * f;
+        const double *x[3] = {p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
+                              p->xyz + 3 * (size_t)t[2]};
+        double third = area3(x[0], x[1], x[2]) / 3.0;
+        for (int k = 0; k < 3; k++) {
+            size_t a = t[(k + 1) % 3], b = t[(k + 2) % 3];
+            double w = 0.5 * clamped_cot(x[(k + 1) % 3], x[k], x[(k + 2) % 3]);
+            terms[n_terms++] = (lap_term){a, b, w};
+            terms[n_terms++] = (lap_term){b, a, w};
+            mass[t[k]] += third;
+        }
+    }
+    if (fixed_rings >= 2)
+        for (size_t q = 0; q < p->n_rim; q++) {
+            geob_id r = p->rim[q];
+            for (size_t i = scan->vert_face_start[r]; i < scan->vert_face_start[r + 1]; i++) {
+                const geob_id *t = scan->faces + 3 * (size_t)scan->vert_face[i];
+                int k = t[0] == r ? 0 : t[1] == r ? 1 : 2;
+                geob_id s = t[(k + 1) % 3], u = t[(k + 2) % 3];
+                const double *pr = scan->xyz + 3 * (size_t)r, *ps = scan->xyz + 3 * (size_t)s,
+                             *pu = scan->xyz + 3 * (size_t)u;
+                terms[n_terms++] = (lap_term){q, key_of(p, sorted, s), 0.5 * clamped_cot(pr, pu, ps)};
+                terms[n_terms++] = (lap_term){q, key_of(p, sorted, u), 0.5 * clamped_cot(pr, ps, pu)};
+                mass[q] += area3(pr, ps, pu) / 3.0;
+            }
+        }
+    qsort(terms, n_terms, sizeof *terms, compare_terms);
+    /* merge the terms of one edge; uniform weights: 1 per neighbour, mass = valence */
+    size_t m = 0;
+    for (size_t i = 0; i < n_terms; i++) {
+        if (m && terms[m - 1].row == terms[i].row && terms[m - 1].key == terms[i].key)
+            terms[m - 1].w += terms[i].w;
+        else
+            terms[m++] = terms[i];
+    }
+    n_terms = m;
+    memset(row_start, 0, (n + 1) * sizeof *row_start);
+    for (size_t i = 0; i < n_terms; i++)
+        row_start[terms[i].row + 1]++;
+    for (size_t v = 0; v < n; v++)
+        row_start[v + 1] += row_start[v];
+    double mean_mass = 0;
+    for (size_t v = 0; v < n; v++) {
+        if (!cotangent) {
+            for (size_t i = row_start[v]; i < row_start[v + 1]; i++)
+                terms[i].w = 1.0;
+            mass[v] = (double)(row_start[v + 1] - row_start[v]);
+        }
+        mean_mass += mass[v] / (double)n;
+    }
+
+    /* the normal equations, upper triangle, as triplets (duplicates are summed) */
+    size_t n_entries = 0, longest = 0;
+    for (size_t v = 0; v < n; v++)
+        longest = row_start[v + 1] - row_start[v] > longest ? row_start[v + 1] - row_start[v] : longest;
+    if (!(row_u = geob_alloc_array(longest + 1, sizeof *row_u)) ||
+        !(row_w = geob_alloc_array(longest + 1, sizeof *row_w))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to fair a patch of %zu vertices", n);
+        goto done;
+    }
+    for (size_t v = 0; v < n; v++) {
+        size_t u = v >= p->n_rim;
+        for (size_t i = row_start[v]; i < row_start[v + 1]; i++)
+            u += terms[i].key >= p->n_rim && terms[i].key < n;
+        n_entries += u * u;
+    }
+    cholmod_start(&cc);
+    started = true;
+    cc.print = 0; /* the library never prints */
+    if (!(T = cholmod_allocate_triplet(n_free, n_free, n_entries, 1, CHOLMOD_REAL, &cc)) ||
+        !(B = cholmod_zeros(n_free, 3, CHOLMOD_REAL, &cc))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
+                       n_free);
+        goto done;
+    }
+    int *Ti = T->i, *Tj = T->j;
+    double *Tx = T->x, *b = B->x;
+    size_t nz = 0;
+    for (size_t v = 0; v < n; v++) {
+        double inv_mass = 1.0 / fmax(mass[v], 1e-12 * mean_mass + 1e-300);
+        /* the row: neighbours, then v itself with minus their sum */
+        double diag = 0, known[3] = {0, 0, 0};
+        for (size_t i = row_start[v]; i < row_start[v + 1]; i++) {
+            diag -= terms[i].w;
+            size_t key = terms[i].key;
+            if (key < p->n_rim || key >= n) {
+                const double *x = key_coords(p, key);
+                for (int c = 0; c < 3; c++)
+                    known[c] += terms[i].w * x[c];
+            }
+        }
+        if (v < p->n_rim)
+            for (int c = 0; c < 3; c++)
+                known[c] += diag * p->xyz[3 * v + c];
+        /* the free entries of the row: v itself when free, then its free neighbours */
+        size_t n_row = 0;
+        if (v >= p->n_rim) {
+            row_u[n_row] = (int)(v - p->n_rim);
+            row_w[n_row++] = diag;
+        }
+        for (size_t i = row_start[v]; i < row_start[v + 1]; i++)
+            if (terms[i].key >= p->n_rim && terms[i].key < n) {
+                row_u[n_row] = (int)(terms[i].key - p->n_rim);
+                row_w[n_row++] = terms[i].w;
+            }
+        for (size_t i = 0; i < n_row; i++) {
+            for (int c = 0; c < 3; c++)
+                b[(size_t)row_u[i] + (size_t)c * n_free] -= inv_mass * row_w[i] * known[c];
+            for (size_t j = 0; j < n_row; j++)
+                if (row_u[i] <= row_u[j]) {
+                    Ti[nz] = row_u[i];
+                    Tj[nz] = row_u[j];
+                    Tx[nz++] = inv_mass * row_w[i] * row_w[j];
+                }
+        }
+    }
+    T->nnz = nz;
+    if (!(A = cholmod_triplet_to_sparse(T, nz, &cc)) || !(L = cholmod_analyze(A, &cc))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
+                       n_free);
+        goto done;
+    }
+    cholmod_factorize(A, L, &cc);
+    if (cc.status == CHOLMOD_OUT_OF_MEMORY) {
+        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory to factorise a system of %zu "
+                       "unknowns", n_free);
+        goto done;
+    }
+    if (cc.status != CHOLMOD_OK || L->minor < L->n)
+        goto done; /* not positive definite: left unfaired, the caller decides */
+    if (!(X = cholmod_solve(CHOLMOD_A, L, B, &cc))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory to solve a system of %zu "
+                       "unknowns", n_free);
+        goto done;
+    }
+    const double *x = X->x;
+    for (size_t u = 0; u < n_free; u++)
+        for (int c = 0; c < 3; c++)
+            if (!isfinite(x[u + (size_t)c * n_free]))
+                goto done;
+    for (size_t u = 0; u < n_free; u++)
+        for (int c = 0; c < 3; c++)
+            p->xyz[3 * (p->n_rim + u) + c] = x[u + (size_t)c * n_free];
+    *faired = true;
+done:
+    if (started) {
+        cholmod_free_dense(&X, &cc);
+        cholmod_free_dense(&B, &cc);
+        cholmod_free_factor(&L, &cc);
+        cholmod_free_sparse(&A, &cc);
+        cholmod_free_triplet(&T, &cc);
+        cholmod_finish(&cc);
+    }
+    geob_free(row_w);
+    geob_free(row_u);
+    geob_free(row_start);
+    geob_free(mass);
+    geob_free(sorted);
+    geob_free(terms);
+    return st;
+}

@@ -1,0 +1,375 @@
+/*
+ * The first patch of a rim loop: a minimum-weight triangulation of the loop as a 3D
+ * polygon (Barequet & Sharir 1995, "Filling gaps in the boundary of a polyhedron";
+ * Liepa 2003, "Filling holes in meshes", section 3.1). The weight of a triangulation
+ * is the pair (largest dihedral angle between neighbouring triangles, the rim's scan
+ * faces included; total area), compared lexicographically: first no folds, then the
+ * least area. Dynamic programming over the sub-polygons i..k, each closed by the edge
+ * i-k: W(i, k) = min over i < m < k of W(i, m) + W(m, k) + the triangle (i, m, k), its
+ * dihedral angles taken against the triangles the sub-solutions chose beside it.
+ * O(n^3) time, O(n^2) memory for a polygon of n vertices.
+ *
+ * A diagonal that is already an edge of the scan is never used: the patch would give
+ * that edge a third face; nor one that another patch has already (only possible
+ * between two bow-tie vertices, fill_rim_pair_taken()). The loop's vertices are all distinct (the caller leaves
+ * loops through bow-tie vertices open), so the patch, a disk glued along the loop,
+ * adds no non-manifold vertex.
+ *
+ * Long loops: the O(n^3) programme takes 0.46 s at n = 300 and 1.3 s at n = 500
+ * (FILL_MAX_DP_VERTS in fill.c, measured in docs/fill.md), and loops of 1,000-3,000
+ * edges exist (outer borders of range scans, large scanner holes). Polygons of more
+ * than FILL_MAX_DP_VERTS vertices are first split in two by the chord i-j that is
+ * shortest against the shorter of the two rim arcs it cuts off (a neck of the hole),
+ * among chords leaving at least a quarter of the vertices on each side, so that
+ * splitting goes O(log n) levels deep: O(n^2) per level, then the programme on pieces
+ * of at most FILL_MAX_DP_VERTS vertices. Each piece is optimal inside; the chords are
+ * where the optimum is given up.
+ */
+#include "fill/fill.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* One dynamic-programming cell: the best triangulation of the sub-polygon i..k. */
+typedef struct dp_cell {
+    double angle;  /* largest dihedral angle inside it and against its known neighbours */
+    double area;
+    uint32_t apex; /* the m of its triangle (i, m, k); FILL_NONE for an edge or none */
+} dp_cell;
+
+/* A polygon to triangulate: local vertex ids, and for each edge t (poly[t] to
+ * poly[t + 1], the last one back to poly[0]) the third vertex of the face outside it,
+ * or NULL where there is none (a chord that split the loop). */
+typedef struct fill_polygon {
+    size_t n;
+    uint32_t *poly;
+    const double **outside;
+} fill_polygon;
+
+static void vec_sub(const double *a, const double *b, double *out)
+{
+    out[0] = a[0] - b[0];
+    out[1] = a[1] - b[1];
+    out[2] = a[2] - b[2];
+}
+
+static double vec_dot(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void vec_cross(const double *a, const double *b, double *out)
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static double triangle_area(const double *a, const double *b, const double *c)
+{
+    double u[3], v[3], n[3];
+    vec_sub(b, a, u);
+    vec_sub(c, a, v);
+    vec_cross(u, v, n);
+    return 0.5 * sqrt(vec_dot(n, n));
+}
+
+/* How far two triangles on edge a-b, with apexes c and d, fold away from flat: pi
+ * minus the angle between the half-planes, 0 when flat, pi when folded onto each
+ * other. Independent of the faces' orientations (scans are not always consistent). */
+static double fold_angle(const double *a, const double *b, const double *c, const double *d)
+{
+    double e[3], u[3], w[3];
+    vec_sub(b, a, e);
+    vec_sub(c, a, u);
+    vec_sub(d, a, w);
+    double ee = vec_dot(e, e);
+    if (!(ee > 0))
+        return GEOB_PI;
+    double su = vec_dot(u, e) / ee, sw = vec_dot(w, e) / ee;
+    for (int k = 0; k < 3; k++) {
+        u[k] -= su * e[k];
+        w[k] -= sw * e[k];
+    }
+    double cr[3];
+    vec_cross(u, w, cr);
+    return GEOB_PI - atan2(sqrt(vec_dot(cr, cr)), vec_dot(u, w));
+}
+
+/* The third vertex of the scan face on rim edge u-v. */
+static const double *outside_apex(const geob_mesh *scan, geob_id u, geob_id v)
+{
+    geob_id e = fill_scan_edge(scan, u, v);
+    if (e == GEOB_NONE || scan->edge_faces[2 * e] == GEOB_NONE)
+        return NULL;
+    const geob_id *t = scan->faces + 3 * (size_t)scan->edge_faces[2 * e];
+    geob_id w = t[0] != u && t[0] != v ? t[0] : t[1] != u && t[1] != v ? t[1] : t[2];
+    return scan->xyz + 3 * (size_t)w;
+}
+
+/* Whether a-b may not be a diagonal (fill_rim_pair_taken()). */
+static bool is_forbidden(const fill_patch *p, uint32_t a, uint32_t b)
+{
+    return fill_rim_pair_taken(p, a, b);
+}
+
+/* Append triangle (a, b, c) to the patch (room reserved by the caller). */
+static void add_face(fill_patch *p, uint32_t a, uint32_t b, uint32_t c)
+{
+    uint32_t *t = p->faces + 3 * p->n_faces++;
+    t[0] = a;
+    t[1] = b;
+    t[2] = c;
+}
+
+/* Minimum-weight triangulation of one polygon of at most FILL_MAX_DP_VERTS vertices.
+ * *ok = false (nothing added) when every triangulation uses a forbidden diagonal; then
+ * `bad` is one forbidden diagonal met. */
+static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bool *ok,
+                                       uint32_t bad[2])
+{
+    geob_status st = GEOB_OK;
+    size_t n = pg->n, cells;
+    dp_cell *dp = NULL;
+    uint8_t *forbidden = NULL;
+    size_t *stack = NULL;
+    *ok = false;
+    if (!geob_mul_ok(n, n, &cells) || !(dp = geob_alloc_array(cells, sizeof *dp)) ||
+        !(forbidden = geob_calloc(cells, 1)) || !(stack = geob_alloc_array(2 * n, sizeof *stack))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to triangulate a loop of %zu vertices", n);
+        goto done;
+    }
+    if ((st = fill_patch_reserve(p, 0, n - 2)))
+        goto done;
+    const double *x = p->xyz;
+    const uint32_t *v = pg->poly;
+    bad[0] = bad[1] = FILL_NONE;
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = i + 2; k < n; k++)
+            if (!(i == 0 && k == n - 1) && is_forbidden(p, v[i], v[k])) {
+                forbidden[i * n + k] = 1;
+                if (bad[0] == FILL_NONE) {
+                    bad[0] = v[i];
+                    bad[1] = v[k];
+                }
+            }
+    for (size_t i = 0; i + 1 < n; i++)
+        dp[i * n + i + 1] = (dp_cell){0.0, 0.0, FILL_NONE};
+    for (size_t len = 2; len < n; len++)
+        for (size_t i = 0; i + len < n; i++) {
+            size_t k = i + len;
+            dp_cell best = {INFINITY, INFINITY, FILL_NONE};
+            if (!forbidden[i * n + k]) {
+                const double *pi = x + 3 * (size_t)v[i], *pk = x + 3 * (size_t)v[k];
+                for (size_t m = i + 1; m < k; m++) {
+                    const dp_cell *left = &dp[i * n + m], *right = &dp[m * n + k];
+                    double angle = fmax(left->angle, right->angle);
+                    if (!(angle <= best.angle))
+                        continue; /* cannot win: its angle is already worse */
+                    const double *pm = x + 3 * (size_t)v[m];
+                    /* across i-m: the left part's triangle, or the scan outside */
+                    const double *o = left->apex != FILL_NONE ? x + 3 * (size_t)v[left->apex]
+                                      : m == i + 1 ? pg->outside[i] : NULL;
+                    if (o)
+                        angle = fmax(angle, fold_angle(pi, pm, pk, o));
+                    o = right->apex != FILL_NONE ? x + 3 * (size_t)v[right->apex]
+                        : k == m + 1 ? pg->outside[m] : NULL;
+                    if (o)
+                        angle = fmax(angle, fold_angle(pm, pk, pi, o));
+                    if (i == 0 && k == n - 1 && pg->outside[n - 1])
+                        angle = fmax(angle, fold_angle(pk, pi, pm, pg->outside[n - 1]));
+                    double area = left->area + right->area + triangle_area(pi, pm, pk);
+                    if (angle < best.angle || (angle == best.angle && area < best.area))
+                        best = (dp_cell){angle, area, (uint32_t)m};
+                }
+            }
+            dp[i * n + k] = best;
+        }
+    if (dp[n - 1].apex == FILL_NONE)
+        goto done;
+    /* the triangles, from the whole polygon down */
+    size_t top = 0;
+    stack[top++] = 0;
+    stack[top++] = n - 1;
+    while (top) {
+        size_t k = stack[--top], i = stack[--top];
+        uint32_t m = dp[i * n + k].apex;
+        if (m == FILL_NONE)
+            continue;
+        add_face(p, v[i], v[m], v[k]);
+        stack[top++] = i;
+        stack[top++] = m;
+        stack[top++] = m;
+        stack[top++] = k;
+    }
+    *ok = true;
+done:
+    geob_free(stack);
+    geob_free(forbidden);
+    geob_free(dp);
+    return st;
+}
+
+static double point_distance(const double *a, const double *b)
+{
+    double d[3];
+    vec_sub(a, b, d);
+    return sqrt(vec_dot(d, d));
+}
+
+/* The chord a-b (a < b, indices into the polygon) that splits it best, or false if
+ * every admissible chord is a scan edge. */
+static bool choose_chord(const fill_patch *p, const fill_polygon *pg, const double *arc,
+                         size_t *out_a, size_t *out_b)
+{
+    size_t n = pg->n, min_side = n / 4 > 2 ? n / 4 : 2;
+    double total = arc[n], best = INFINITY;
+    bool found = false;
+    for (size_t a = 0; a < n; a++)
+        for (size_t b = a + min_side; b < n && n - (b - a) >= min_side; b++) {
+            double along = arc[b] - arc[a];
+            double shorter = fmin(along, total - along);
+            double score = point_distance(p->xyz + 3 * (size_t)pg->poly[a],
+                                     p->xyz + 3 * (size_t)pg->poly[b]) / fmax(shorter, 1e-300);
+            if (score < best && !is_forbidden(p, pg->poly[a], pg->poly[b])) {
+                best = score;
+                *out_a = a;
+                *out_b = b;
+                found = true;
+            }
+        }
+    return found;
+}
+
+/* Triangulate a polygon, splitting it while it is too long for the programme. */
+static geob_status triangulate_split(fill_patch *p, const fill_polygon *pg, size_t max_dp,
+                                     bool *ok, uint32_t bad[2])
+{
+    if (pg->n <= max_dp)
+        return triangulate_polygon(p, pg, ok, bad);
+    geob_status st = GEOB_OK;
+    size_t n = pg->n, a = 0, b = 0;
+    double *arc = geob_alloc_array(n + 1, sizeof *arc);
+    fill_polygon part[2] = {{0, NULL, NULL}, {0, NULL, NULL}};
+    *ok = false;
+    for (int s = 0; s < 2; s++) {
+        part[s].poly = geob_alloc_array(n, sizeof *part[s].poly);
+        part[s].outside = geob_alloc_array(n, sizeof *part[s].outside);
+    }
+    if (!arc || !part[0].poly || !part[0].outside || !part[1].poly || !part[1].outside) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to split a loop of %zu vertices", n);
+        goto done;
+    }
+    arc[0] = 0;
+    for (size_t t = 0; t < n; t++)
+        arc[t + 1] = arc[t] + point_distance(p->xyz + 3 * (size_t)pg->poly[t],
+                                        p->xyz + 3 * (size_t)pg->poly[(t + 1) % n]);
+    if (!choose_chord(p, pg, arc, &a, &b)) {
+        bad[0] = pg->poly[0];
+        bad[1] = pg->poly[n / 2];
+        goto done;
+    }
+    /* part 0: a..b, closed by the chord b-a; part 1: b..n-1, 0..a, closed by a-b */
+    for (size_t t = a; t <= b; t++) {
+        part[0].poly[part[0].n] = pg->poly[t];
+        part[0].outside[part[0].n++] = t < b ? pg->outside[t] : NULL;
+    }
+    for (size_t t = b; t != a; t = (t + 1) % n) {
+        part[1].poly[part[1].n] = pg->poly[t];
+        part[1].outside[part[1].n++] = pg->outside[t];
+    }
+    part[1].poly[part[1].n] = pg->poly[a];
+    part[1].outside[part[1].n++] = NULL;
+    size_t faces_before = p->n_faces;
+    for (int s = 0; s < 2 && !st; s++) {
+        st = triangulate_split(p, &part[s], max_dp, ok, bad);
+        if (!*ok)
+            break;
+    }
+    if (!*ok)
+        p->n_faces = faces_before;
+done:
+    for (int s = 0; s < 2; s++) {
+        geob_free(part[s].poly);
+        geob_free(part[s].outside);
+    }
+    geob_free(arc);
+    return st;
+}
+
+/* One half-edge, for pairing the faces on either side of each edge. */
+typedef struct half_edge {
+    uint32_t lo, hi, face, k;
+} half_edge;
+
+static int compare_half_edges(const void *pa, const void *pb)
+{
+    const half_edge *a = pa, *b = pb;
+    if (a->lo != b->lo)
+        return a->lo < b->lo ? -1 : 1;
+    if (a->hi != b->hi)
+        return a->hi < b->hi ? -1 : 1;
+    return a->face < b->face ? -1 : a->face > b->face;
+}
+
+/* Face adjacency and a face at every vertex, from the faces alone. */
+static geob_status link_faces(fill_patch *p)
+{
+    size_t nh = 3 * p->n_faces;
+    half_edge *h = geob_alloc_array(nh ? nh : 1, sizeof *h);
+    if (!h)
+        return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu faces", p->n_faces);
+    for (size_t f = 0; f < p->n_faces; f++)
+        for (uint32_t k = 0; k < 3; k++) {
+            uint32_t a = p->faces[3 * f + k], b = p->faces[3 * f + (k + 1) % 3];
+            h[3 * f + k] = (half_edge){a < b ? a : b, a < b ? b : a, (uint32_t)f, k};
+            p->adj[3 * f + k] = FILL_NONE;
+            p->vert_face[a] = (uint32_t)f;
+        }
+    qsort(h, nh, sizeof *h, compare_half_edges);
+    for (size_t i = 0; i + 1 < nh; i++)
+        if (h[i].lo == h[i + 1].lo && h[i].hi == h[i + 1].hi) {
+            p->adj[3 * (size_t)h[i].face + h[i].k] = h[i + 1].face;
+            p->adj[3 * (size_t)h[i + 1].face + h[i + 1].k] = h[i].face;
+            i++;
+        }
+    geob_free(h);
+    return GEOB_OK;
+}
+
+geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t reason_size)
+{
+    geob_status st = GEOB_OK;
+    size_t n = p->n_rim;
+    fill_polygon pg = {n, NULL, NULL};
+    bool ok = false;
+    uint32_t bad[2] = {FILL_NONE, FILL_NONE};
+    p->n_faces = 0;
+    if (!(pg.poly = geob_alloc_array(n, sizeof *pg.poly)) ||
+        !(pg.outside = geob_alloc_array(n, sizeof *pg.outside))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory for a loop of %zu vertices", n);
+        goto done;
+    }
+    for (size_t t = 0; t < n; t++) {
+        pg.poly[t] = (uint32_t)t;
+        pg.outside[t] = outside_apex(p->scan, p->rim[t], p->rim[(t + 1) % n]);
+    }
+    if ((st = triangulate_split(p, &pg, max_dp < 4 ? 4 : max_dp, &ok, bad)))
+        goto done;
+    if (!ok) {
+        p->n_faces = 0;
+        if (bad[0] != FILL_NONE)
+            snprintf(reason, reason_size, "every triangulation would use an edge that the scan "
+                     "or another patch has, such as %u-%u", p->rim[bad[0]], p->rim[bad[1]]);
+        else
+            snprintf(reason, reason_size, "no triangulation found");
+        goto done;
+    }
+    st = link_faces(p);
+done:
+    geob_free(pg.poly);
+    geob_free(pg.outside);
+    return st;
+}

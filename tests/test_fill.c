@@ -1,0 +1,549 @@
+/*
+ * Tests of hole filling: a planar square hole refilled flat (geodesics across it are
+ * straight lines), a spherical cap cut off and refilled (geodesics across it follow the
+ * great circle), bow-ties and non-manifold edges, the filled mesh's invariants (scan
+ * ids, coordinates and faces kept bit for bit; no new non-manifold element), bad
+ * input, cancel, allocation failures, and the real scans of ../shared when present.
+ */
+#include "check.h"
+#include "core/core.h"
+#include "shapes.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The nearest vertex of the mesh (among the first n) to (x, y, z). */
+static geob_id nearest_vertex(const geob_mesh *mesh, size_t n, double x, double y, double z)
+{
+    const double *p = geob_mesh_coords(mesh);
+    geob_id best = 0;
+    double best_d = INFINITY;
+    for (size_t v = 0; v < n; v++) {
+        double dx = p[3 * v] - x, dy = p[3 * v + 1] - y, dz = p[3 * v + 2] - z;
+        double d = dx * dx + dy * dy + dz * dz;
+        if (d < best_d) {
+            best_d = d;
+            best = (geob_id)v;
+        }
+    }
+    return best;
+}
+
+/* Fast-marching distance between two vertices of a mesh. */
+static double fmm_between(const geob_mesh *mesh, geob_id a, geob_id b)
+{
+    geob_fmm_workspace *ws = NULL;
+    double *dist = malloc(geob_mesh_n_verts(mesh) * sizeof *dist);
+    double d = NAN;
+    if (dist && geob_fmm_workspace_create(mesh, &ws) == GEOB_OK &&
+        geob_fmm_distance(mesh, a, NULL, ws, dist, NULL, NULL) == GEOB_OK)
+        d = dist[b];
+    geob_fmm_workspace_free(ws);
+    free(dist);
+    return d;
+}
+
+/* The filled mesh keeps the scan: same vertex ids and coordinates bit for bit, the
+ * scan's faces first in order, and no non-manifold element the scan lacks. */
+static void check_keeps_scan(const geob_mesh *scan, const geob_fill *fill, const char *what)
+{
+    const geob_mesh *m = geob_fill_mesh(fill);
+    size_t nv = geob_mesh_n_verts(scan), nf = geob_mesh_n_faces(scan);
+    CHECK(geob_fill_n_scan_verts(fill) == nv && geob_fill_n_scan_faces(fill) == nf &&
+          geob_mesh_n_verts(m) >= nv && geob_mesh_n_faces(m) >= nf,
+          "%s: %zu scan vertices and %zu faces first, of %zu and %zu", what, nv, nf,
+          geob_mesh_n_verts(m), geob_mesh_n_faces(m));
+    CHECK(memcmp(geob_mesh_coords(m), geob_mesh_coords(scan), 3 * nv * sizeof(double)) == 0,
+          "%s: every scan vertex keeps its id and coordinates bit for bit", what);
+    CHECK(memcmp(geob_mesh_faces(m), geob_mesh_faces(scan), 3 * nf * sizeof(geob_id)) == 0,
+          "%s: the scan's faces come first, in order", what);
+    CHECK(geob_mesh_n_nonmanifold_edges(m) <= geob_mesh_n_nonmanifold_edges(scan) &&
+          geob_mesh_n_nonmanifold_vertices(m) <= geob_mesh_n_nonmanifold_vertices(scan),
+          "%s: non-manifold edges %zu (scan %zu), vertices %zu (scan %zu)", what,
+          geob_mesh_n_nonmanifold_edges(m), geob_mesh_n_nonmanifold_edges(scan),
+          geob_mesh_n_nonmanifold_vertices(m), geob_mesh_n_nonmanifold_vertices(scan));
+    size_t open = geob_fill_n_loops(fill) - geob_fill_n_filled(fill);
+    CHECK(geob_mesh_n_rim_loops(m) <= open + 0,
+          "%s: %zu rim loops left in the filled mesh, %zu loops reported open", what,
+          geob_mesh_n_rim_loops(m), open);
+    CHECK(geob_mesh_problem_count(m, GEOB_PROBLEM_REPEATED_VERTEX) == 0 && geob_mesh_n_errors(m) ==
+          geob_mesh_n_errors(scan), "%s: no face repeats a vertex; errors %zu as in the scan",
+          what, geob_mesh_n_errors(m));
+}
+
+static void test_planar_hole(void)
+{
+    printf("-- a square hole in a plane\n");
+    geob_mesh *scan = shape_holed_plane(20, 1.0, 0.4);
+    geob_fill *fill = NULL;
+    CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
+    if (!fill) {
+        geob_mesh_free(scan);
+        return;
+    }
+    /* two loops: the hole's, and the outer border's, whose only patch would lie on
+     * the scan itself (a plane): that one stays open */
+    CHECK(geob_fill_n_loops(fill) == 2 && geob_fill_n_filled(fill) == 1,
+          "two loops, one filled (%zu of %zu)", geob_fill_n_filled(fill), geob_fill_n_loops(fill));
+    for (size_t k = 0; k < geob_fill_n_loops(fill); k++) {
+        geob_fill_loop r;
+        CHECK_STATUS(geob_fill_loop_report(fill, k, &r), GEOB_OK, NULL);
+        if (r.n_rim_edges == 32)
+            CHECK(r.filled && r.n_verts_added > 10 && r.reason[0] == '\0',
+                  "the hole (loop %zu, %zu rim edges): filled, %zu vertices and %zu faces added",
+                  r.loop, r.n_rim_edges, r.n_verts_added, r.n_faces_added);
+        else
+            CHECK(!r.filled && r.n_rim_edges == 80 && strstr(r.reason, "would cross scan face"),
+                  "the outer border (loop %zu, %zu rim edges): open, \"%s\"", r.loop,
+                  r.n_rim_edges, r.reason);
+    }
+    check_keeps_scan(scan, fill, "square hole");
+    const geob_mesh *m = geob_fill_mesh(fill);
+    const double *x = geob_mesh_coords(m);
+    double worst_z = 0;
+    for (size_t v = geob_fill_n_scan_verts(fill); v < geob_mesh_n_verts(m); v++)
+        worst_z = fmax(worst_z, fabs(x[3 * v + 2]));
+    CHECK(worst_z < 1e-12, "the patch lies in the plane: largest |z| %.3g", worst_z);
+    /* patch edges as long as the scan's (0.1): the density rule */
+    double longest = 0;
+    const geob_id *t = geob_mesh_faces(m);
+    for (size_t f = geob_fill_n_scan_faces(fill); f < geob_mesh_n_faces(m); f++)
+        for (int k = 0; k < 3; k++) {
+            const double *p = x + 3 * (size_t)t[3 * f + k], *q = x + 3 * (size_t)t[3 * f + (k + 1) % 3];
+            longest = fmax(longest, hypot(p[0] - q[0], p[1] - q[1]));
+        }
+    CHECK(longest < 0.25, "patch edges refined to the scan's scale: longest %.4g (scan 0.1, "
+          "diagonals 0.141)", longest);
+
+    const double ends[][4] = {{-0.8, 0.0, 0.8, 0.0}, {-0.8, -0.3, 0.7, 0.5}, {0.0, -0.9, 0.1, 0.9}};
+    for (size_t i = 0; i < sizeof ends / sizeof *ends; i++) {
+        size_t n = geob_fill_n_scan_verts(fill);
+        geob_id a = nearest_vertex(m, n, ends[i][0], ends[i][1], 0);
+        geob_id b = nearest_vertex(m, n, ends[i][2], ends[i][3], 0);
+        const double *pa = x + 3 * (size_t)a, *pb = x + 3 * (size_t)b;
+        double straight = hypot(pa[0] - pb[0], pa[1] - pb[1]);
+        double on_scan = fmm_between(scan, a, b), on_fill = fmm_between(m, a, b);
+        CHECK(fabs(on_fill - straight) <= 0.005 * straight,
+              "across the hole (%g,%g)-(%g,%g): filled %.6f, straight %.6f (%.3f %%), on the scan "
+              "%.6f", pa[0], pa[1], pb[0], pb[1], on_fill, straight,
+              100 * (on_fill / straight - 1), on_scan);
+    }
+    geob_fill_free(fill);
+
+    /* fixed_rings 1 and uniform weights: flat too; no fairing: flat */
+    geob_fill_options o;
+    geob_fill_options_init(&o);
+    o.fixed_rings = 1;
+    o.cotangent = 0;
+    CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_OK, NULL);
+    CHECK(fill && geob_fill_n_filled(fill) == 1, "uniform weights, rim alone held: the hole filled");
+    geob_fill_free(fill);
+    o.fair = 0;
+    CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_OK, NULL);
+    CHECK(fill && geob_fill_n_filled(fill) == 1, "without fairing: the hole filled");
+    geob_fill_free(fill);
+    geob_mesh_free(scan);
+}
+
+/* An icosphere without the faces whose corners all lie above z = cut, vertices
+ * renumbered so that none is left unreferenced. */
+static geob_mesh *sphere_without_cap(int levels, double radius, double cut)
+{
+    geob_mesh *sphere = shape_icosphere(levels, radius);
+    size_t nv = geob_mesh_n_verts(sphere), nf = geob_mesh_n_faces(sphere), kept = 0, n_new = 0;
+    const double *x = geob_mesh_coords(sphere);
+    const geob_id *t = geob_mesh_faces(sphere);
+    geob_id *faces = malloc(3 * nf * sizeof *faces), *map = malloc(nv * sizeof *map);
+    double *xyz = malloc(3 * nv * sizeof *xyz);
+    for (size_t v = 0; v < nv; v++)
+        map[v] = GEOB_NONE;
+    for (size_t f = 0; f < nf; f++) {
+        const geob_id *c = t + 3 * f;
+        if (x[3 * c[0] + 2] > cut && x[3 * c[1] + 2] > cut && x[3 * c[2] + 2] > cut)
+            continue;
+        for (int k = 0; k < 3; k++) {
+            if (map[c[k]] == GEOB_NONE) {
+                map[c[k]] = (geob_id)n_new;
+                memcpy(xyz + 3 * n_new++, x + 3 * (size_t)c[k], 3 * sizeof *xyz);
+            }
+            faces[3 * kept + k] = map[c[k]];
+        }
+        kept++;
+    }
+    geob_mesh *mesh = NULL;
+    geob_mesh_create(n_new, xyz, kept, faces, NULL, &mesh);
+    free(xyz);
+    free(map);
+    free(faces);
+    geob_mesh_free(sphere);
+    return mesh;
+}
+
+static void test_sphere_cap(void)
+{
+    printf("-- a sphere with its cap cut off\n");
+    const double radius = 2.385;
+    /* the cap of 37 degrees about the pole; the bi-Laplacian patch is flatter than the
+     * sphere, more so on larger caps (docs/fill.md: 1.5 % short at 46 degrees) */
+    geob_mesh *scan = sphere_without_cap(4, radius, 0.8 * radius);
+    geob_fill *fill = NULL;
+    CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
+    if (!fill) {
+        geob_mesh_free(scan);
+        return;
+    }
+    CHECK(geob_fill_n_loops(fill) == 1 && geob_fill_n_filled(fill) == 1,
+          "one loop, filled (%zu of %zu)", geob_fill_n_filled(fill), geob_fill_n_loops(fill));
+    check_keeps_scan(scan, fill, "sphere cap");
+    const geob_mesh *m = geob_fill_mesh(fill);
+    const double *x = geob_mesh_coords(m);
+    double worst = 0;
+    for (size_t v = geob_fill_n_scan_verts(fill); v < geob_mesh_n_verts(m); v++) {
+        const double *p = x + 3 * v;
+        worst = fmax(worst, fabs(sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / radius - 1));
+    }
+    CHECK(worst < 0.02, "patch vertices near the sphere: largest radial error %.3f %%",
+          100 * worst);
+    /* pairs at 45 degrees from the pole on opposite sides: the great circle crosses the cap */
+    const double az[][2] = {{0.0, SHAPE_PI}, {0.5, 0.5 + SHAPE_PI}, {1.3, 1.3 + 0.8 * SHAPE_PI}};
+    size_t n = geob_fill_n_scan_verts(fill);
+    for (size_t i = 0; i < sizeof az / sizeof *az; i++) {
+        double th = 45.0 * SHAPE_PI / 180.0;
+        geob_id a = nearest_vertex(m, n, radius * sin(th) * cos(az[i][0]),
+                                   radius * sin(th) * sin(az[i][0]), radius * cos(th));
+        geob_id b = nearest_vertex(m, n, radius * sin(th) * cos(az[i][1]),
+                                   radius * sin(th) * sin(az[i][1]), radius * cos(th));
+        const double *pa = x + 3 * (size_t)a, *pb = x + 3 * (size_t)b;
+        double cosang = (pa[0] * pb[0] + pa[1] * pb[1] + pa[2] * pb[2]) / (radius * radius);
+        double great = radius * acos(fmax(-1.0, fmin(1.0, cosang)));
+        double on_scan = fmm_between(scan, a, b), on_fill = fmm_between(m, a, b);
+        CHECK(fabs(on_fill - great) <= 0.01 * great,
+              "across the cap, vertices %u-%u: filled %.5f, great circle %.5f (%.3f %%), on the "
+              "scan %.5f (%.2f %%)", a, b, on_fill, great, 100 * (on_fill / great - 1), on_scan,
+              100 * (on_scan / great - 1));
+    }
+    geob_fill_free(fill);
+    geob_mesh_free(scan);
+}
+
+/* A grid of n by n unit cells in the plane without the cells listed (i, j). */
+static geob_mesh *grid_without(size_t n, const size_t (*cells)[2], size_t n_cells,
+                               const geob_mesh_options *mo)
+{
+    size_t nv = (n + 1) * (n + 1);
+    double *xyz = malloc(3 * nv * sizeof *xyz);
+    geob_id *faces = malloc(6 * n * n * sizeof *faces);
+    for (size_t j = 0; j <= n; j++)
+        for (size_t i = 0; i <= n; i++) {
+            double *p = xyz + 3 * (j * (n + 1) + i);
+            p[0] = (double)i, p[1] = (double)j, p[2] = 0;
+        }
+    size_t nf = 0;
+    for (size_t j = 0; j < n; j++)
+        for (size_t i = 0; i < n; i++) {
+            bool removed = false;
+            for (size_t c = 0; c < n_cells; c++)
+                removed |= cells[c][0] == i && cells[c][1] == j;
+            if (removed)
+                continue;
+            geob_id a = (geob_id)(j * (n + 1) + i), b = a + 1, c = a + (geob_id)n + 2,
+                    d = a + (geob_id)n + 1;
+            geob_id tri[6] = {a, b, c, a, c, d};
+            memcpy(faces + 3 * nf, tri, sizeof tri);
+            nf += 2;
+        }
+    geob_mesh *mesh = NULL;
+    geob_mesh_create(nv, xyz, nf, faces, mo, &mesh);
+    free(xyz);
+    free(faces);
+    return mesh;
+}
+
+static void test_bowtie_and_nonmanifold(void)
+{
+    printf("-- bow-ties and non-manifold edges\n");
+    /* two holes touching at the corner (3, 3): the rim walk passes that vertex twice */
+    const size_t cells[][2] = {{2, 2}, {3, 3}};
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.allow_nonmanifold = 1;
+    geob_mesh *scan = grid_without(6, cells, 2, &mo);
+    geob_id bowtie = 3 * 7 + 3;
+    CHECK(scan && geob_mesh_n_nonmanifold_vertices(scan) == 1 && geob_mesh_n_rim_loops(scan) >= 1,
+          "the scan: %zu non-manifold vertex (the bow-tie %u), %zu rim loops",
+          scan ? geob_mesh_n_nonmanifold_vertices(scan) : 0, bowtie,
+          scan ? geob_mesh_n_rim_loops(scan) : 0);
+    geob_fill *fill = NULL;
+    CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
+    if (fill) {
+        /* the outer border (24 edges) lies in the plane of the scan: open */
+        for (size_t k = 0; k < geob_fill_n_loops(fill); k++) {
+            geob_fill_loop r;
+            geob_fill_loop_report(fill, k, &r);
+            if (r.n_rim_edges == 24)
+                CHECK(!r.filled, "the outer border (loop %zu): open, \"%s\"", r.loop, r.reason);
+            else
+                CHECK(r.filled && r.n_rim_edges == 8 && r.n_faces_added >= 4,
+                      "the loop through the bow-tie twice (loop %zu, %zu rim edges) is cut there "
+                      "and both parts filled: %zu faces added", r.loop, r.n_rim_edges,
+                      r.n_faces_added);
+        }
+        check_keeps_scan(scan, fill, "bow-tie");
+        CHECK(geob_mesh_n_nonmanifold_vertices(geob_fill_mesh(fill)) == 0,
+              "the bow-tie is manifold once both sides are filled");
+        geob_fill_free(fill);
+    }
+    geob_mesh_free(scan);
+
+    /* a hole with two fins on one of its rim edges: that edge has three faces and cuts
+     * the rim into an open chain, which stays open, its ends named */
+    const size_t hole[][2] = {{2, 2}};
+    geob_mesh *grid = grid_without(5, hole, 1, NULL);
+    size_t nv = geob_mesh_n_verts(grid), nf = geob_mesh_n_faces(grid);
+    double *xyz = malloc(3 * (nv + 2) * sizeof *xyz);
+    geob_id *faces = malloc(3 * (nf + 2) * sizeof *faces);
+    memcpy(xyz, geob_mesh_coords(grid), 3 * nv * sizeof *xyz);
+    memcpy(faces, geob_mesh_faces(grid), 3 * nf * sizeof *faces);
+    const double fin_tip[2][3] = {{2.5, 2.3, 1.0}, {2.5, 2.3, -1.0}};
+    geob_id u = 2 * 6 + 2, w = u + 1; /* the hole's lower edge */
+    for (int k = 0; k < 2; k++) {
+        memcpy(xyz + 3 * (nv + (size_t)k), fin_tip[k], sizeof fin_tip[k]);
+        geob_id tri[3] = {u, w, (geob_id)(nv + (size_t)k)};
+        memcpy(faces + 3 * (nf + (size_t)k), tri, sizeof tri);
+    }
+    geob_mesh *finned = NULL;
+    CHECK_STATUS(geob_mesh_create(nv + 2, xyz, nf + 2, faces, &mo, &finned), GEOB_OK, NULL);
+    if (finned) {
+        CHECK_STATUS(geob_fill_create(finned, NULL, &fill), GEOB_OK, NULL);
+        size_t open = 0;
+        for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++) {
+            geob_fill_loop r;
+            geob_fill_loop_report(fill, k, &r);
+            if (!r.filled && strstr(r.reason, "open chain from vertex") &&
+                strstr(r.reason, "non-manifold edge")) {
+                open++;
+                CHECK(r.n_verts_added == 0 && r.n_faces_added == 0,
+                      "loop %zu (%zu rim edges) left open: \"%s\"", r.loop, r.n_rim_edges,
+                      r.reason);
+            }
+        }
+        CHECK(open >= 1, "%zu open chains cut by the non-manifold edge %u-%u left open", open,
+              u, w);
+        if (fill)
+            check_keeps_scan(finned, fill, "fins");
+        geob_fill_free(fill);
+    }
+    geob_mesh_free(finned);
+    geob_mesh_free(grid);
+    free(xyz);
+    free(faces);
+}
+
+static void test_bad_input(void)
+{
+    printf("-- bad input\n");
+    geob_mesh *closed = shape_icosphere(2, 1.0);
+    geob_fill *fill = NULL;
+    CHECK_STATUS(geob_fill_create(closed, NULL, &fill), GEOB_OK, NULL);
+    if (fill) {
+        const geob_mesh *m = geob_fill_mesh(fill);
+        CHECK(geob_fill_n_loops(fill) == 0 && geob_fill_n_filled(fill) == 0,
+              "a closed mesh: nothing to fill (0 loops)");
+        CHECK(geob_mesh_n_verts(m) == geob_mesh_n_verts(closed) &&
+              geob_mesh_n_faces(m) == geob_mesh_n_faces(closed) &&
+              memcmp(geob_mesh_coords(m), geob_mesh_coords(closed),
+                     3 * geob_mesh_n_verts(m) * sizeof(double)) == 0 &&
+              memcmp(geob_mesh_faces(m), geob_mesh_faces(closed),
+                     3 * geob_mesh_n_faces(m) * sizeof(geob_id)) == 0,
+              "its fill's mesh equals it: %zu vertices, %zu faces", geob_mesh_n_verts(m),
+              geob_mesh_n_faces(m));
+        geob_fill_loop r;
+        CHECK_STATUS(geob_fill_loop_report(fill, 0, &r), GEOB_EINVAL, "loop 0 of 0");
+        geob_fill_free(fill);
+    }
+    geob_fill_free(NULL);
+
+    const double bad_xyz[] = {0, 0, 0, 1, 0, 0, 0, NAN, 0};
+    const geob_id tri[] = {0, 1, 2};
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.keep_invalid = 1;
+    geob_mesh *broken = NULL;
+    geob_mesh_create(3, bad_xyz, 1, tri, &mo, &broken);
+    fill = (geob_fill *)1;
+    CHECK_STATUS(geob_fill_create(broken, NULL, &fill), GEOB_EMESH,
+                 "vertex 2 has a non-finite coordinate");
+    CHECK(fill == NULL, "refused: the output is NULL");
+    geob_mesh_free(broken);
+
+    geob_fill_options o;
+    geob_fill_options_init(&o);
+    o.fixed_rings = 3;
+    CHECK_STATUS(geob_fill_create(closed, &o, &fill), GEOB_EINVAL, "fixed_rings = 3");
+    geob_fill_options_init(&o);
+    o.density = 0;
+    CHECK_STATUS(geob_fill_create(closed, &o, &fill), GEOB_EINVAL, "density = 0");
+    geob_fill_options_init(&o);
+    o.fair = 2;
+    CHECK_STATUS(geob_fill_create(closed, &o, &fill), GEOB_EINVAL, "fair = 2");
+    CHECK_STATUS(geob_fill_create(closed, NULL, NULL), GEOB_EINVAL, "NULL");
+    geob_mesh_free(closed);
+
+    /* a loop longer than max_loop_edges stays open, saying so */
+    geob_mesh *scan = shape_holed_plane(20, 1.0, 0.4);
+    geob_fill_options_init(&o);
+    o.max_loop_edges = 31;
+    CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_OK, NULL);
+    if (fill) {
+        geob_fill_loop r;
+        geob_fill_loop_report(fill, 0, &r);
+        CHECK(!r.filled && strstr(r.reason, "more than max_loop_edges = 31") &&
+              geob_mesh_n_verts(geob_fill_mesh(fill)) == geob_mesh_n_verts(scan),
+              "a loop of 32 edges with max_loop_edges 31: open, \"%s\"", r.reason);
+        geob_fill_free(fill);
+    }
+    geob_mesh_free(scan);
+}
+
+static int stop_at_once(void *user, const geob_progress *p)
+{
+    (void)user;
+    return p->stage == GEOB_STAGE_FILL;
+}
+
+/* Progress reports: how many, and whether the fraction never fell and ended at 1. */
+typedef struct progress_log {
+    int calls, ordered;
+    double last;
+} progress_log;
+
+static int log_progress(void *user, const geob_progress *p)
+{
+    progress_log *log = user;
+    log->ordered &= p->stage == GEOB_STAGE_FILL && p->fraction >= log->last;
+    log->last = p->fraction;
+    log->calls++;
+    return 0;
+}
+
+static void test_cancel_and_alloc_failures(void)
+{
+    printf("-- progress, cancel and allocation failures\n");
+    geob_mesh *scan = shape_holed_plane(12, 1.0, 0.5);
+    geob_fill_options o;
+    geob_fill_options_init(&o);
+    progress_log log = {0, 1, 0.0};
+    o.progress = log_progress;
+    o.progress_user = &log;
+    geob_fill *done = NULL;
+    CHECK_STATUS(geob_fill_create(scan, &o, &done), GEOB_OK, NULL);
+    CHECK(log.calls == 3 && log.ordered && log.last == 1.0,
+          "progress: %d reports (one per loop and the end), GEOB_STAGE_FILL, fractions never "
+          "falling, the last %g", log.calls, log.last);
+    geob_fill_free(done);
+    o.progress = stop_at_once;
+    geob_fill *fill = (geob_fill *)1;
+    CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_ECANCELED, "canceled");
+    CHECK(fill == NULL, "canceled: the output is NULL");
+
+    size_t k, failures = 0;
+    for (k = 1; k < 2000; k++) {
+        fill = (geob_fill *)1;
+        geob_alloc_fail_after(k);
+        geob_status st = geob_fill_create(scan, NULL, &fill);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK) {
+            geob_fill_free(fill);
+            break;
+        }
+        failures += st == GEOB_ENOMEM && fill == NULL;
+    }
+    CHECK(failures == k - 1 && k > 20, "holed plane: allocations 1..%zu failing each give "
+          "GEOB_ENOMEM (and leak nothing: the sanitizer build checks)", k - 1);
+    geob_mesh_free(scan);
+
+    /* a loop cut at a bow-tie into two patches, and a loop left open */
+    const size_t cells[][2] = {{2, 2}, {3, 3}};
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.allow_nonmanifold = 1;
+    scan = grid_without(6, cells, 2, &mo);
+    failures = 0;
+    for (k = 1; k < 2000; k++) {
+        fill = (geob_fill *)1;
+        geob_alloc_fail_after(k);
+        geob_status st = geob_fill_create(scan, NULL, &fill);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK) {
+            geob_fill_free(fill);
+            break;
+        }
+        failures += st == GEOB_ENOMEM && fill == NULL;
+    }
+    CHECK(failures == k - 1 && k > 20, "bow-tie grid: allocations 1..%zu failing each give "
+          "GEOB_ENOMEM", k - 1);
+    geob_mesh_free(scan);
+}
+
+static void test_real_scans(void)
+{
+    printf("-- real scans\n");
+    const char *shared = getenv("GEOB_SHARED_DIR");
+    const char *names[] = {"stanford_bun000_rangescan.ply", "stanford_bunny_zipper.ply",
+                           "stanford_bunny_zipper_res3.ply", "demosthenes_photoscan_lowres.ply"};
+    for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
+        char path[4096];
+        snprintf(path, sizeof path, "%s/data/meshes/%s", shared ? shared : ".", names[i]);
+        FILE *probe = fopen(path, "rb");
+        if (!shared || !probe) {
+            printf("skipped: %s not present\n", path);
+            continue;
+        }
+        fclose(probe);
+        geob_mesh_options mo;
+        geob_mesh_options_init(&mo);
+        mo.allow_nonmanifold = 1;
+        geob_mesh *scan = NULL;
+        geob_fill *fill = NULL;
+        CHECK_STATUS(geob_mesh_read(path, &mo, &scan), GEOB_OK, NULL);
+        if (!scan)
+            continue;
+        double t0 = geob_seconds();
+        CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
+        double seconds = geob_seconds() - t0;
+        if (fill) {
+            size_t n_loops = geob_fill_n_loops(fill), filled = geob_fill_n_filled(fill);
+            size_t closed = 0, closed_filled = 0;
+            for (size_t k = 0; k < n_loops; k++) {
+                geob_fill_loop r;
+                geob_fill_loop_report(fill, k, &r);
+                geob_rim_loop rl;
+                geob_mesh_rim_loop(scan, k, &rl);
+                closed += rl.closed;
+                closed_filled += rl.closed && r.filled;
+            }
+            printf("     %s: %zu of %zu loops filled (%zu of %zu closed loops; the rest are "
+                   "open chains ending at non-manifold edges) in %.2f s\n", names[i], filled,
+                   n_loops, closed_filled, closed, seconds);
+            CHECK(closed_filled >= 0.95 * (double)closed,
+                  "%s: %zu of %zu closed rim loops filled (>= 95 %%)", names[i], closed_filled,
+                  closed);
+            check_keeps_scan(scan, fill, names[i]);
+        }
+        geob_fill_free(fill);
+        geob_mesh_free(scan);
+    }
+}
+
+int main(void)
+{
+    test_planar_hole();
+    test_sphere_cap();
+    test_bowtie_and_nonmanifold();
+    test_bad_input();
+    test_cancel_and_alloc_failures();
+    test_real_scans();
+    return check_report("test_fill");
+}
