@@ -53,7 +53,14 @@ typedef struct knn_fill {
     dissim_knn *knn;
 } knn_fill;
 
-/* Sift a vertex's heap (max-heap on delta) after its top was replaced. */
+/* The heap's order: by delta, ties by sample. A total order, so that the k kept are
+ * the same whatever order the marches end in (threads): forms are reproducible. */
+static bool knn_before(dissim_neighbor a, dissim_neighbor b)
+{
+    return a.delta < b.delta || (a.delta == b.delta && a.sample < b.sample);
+}
+
+/* Sift a vertex's heap (max-heap in knn_before's order) after its top was replaced. */
 static void knn_sift_down(dissim_neighbor *h, int n, int i)
 {
     dissim_neighbor x = h[i];
@@ -61,9 +68,9 @@ static void knn_sift_down(dissim_neighbor *h, int n, int i)
         int c = 2 * i + 1;
         if (c >= n)
             break;
-        if (c + 1 < n && h[c + 1].delta > h[c].delta)
+        if (c + 1 < n && knn_before(h[c], h[c + 1]))
             c++;
-        if (h[c].delta <= x.delta)
+        if (!knn_before(x, h[c]))
             break;
         h[i] = h[c];
         i = c;
@@ -77,13 +84,13 @@ static void knn_add(dissim_knn *knn, size_t v, dissim_neighbor e)
     int n = knn->count[v];
     if (n < knn->k) {
         int i = n;
-        while (i > 0 && h[(i - 1) / 2].delta < e.delta) {
+        while (i > 0 && knn_before(h[(i - 1) / 2], e)) {
             h[i] = h[(i - 1) / 2];
             i = (i - 1) / 2;
         }
         h[i] = e;
         knn->count[v] = (uint8_t)(n + 1);
-    } else if (e.delta < h[0].delta) {
+    } else if (knn_before(e, h[0])) {
         h[0] = e;
         knn_sift_down(h, n, 0);
     }
