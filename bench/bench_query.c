@@ -3,6 +3,7 @@
  *
  *   bench_query [--mesh MESH] [--samples N] [--pairs P]
  *   bench_query --case DIR [--samples N]
+ *   bench_query --scan MESH [--pairs P]
  *
  * Without --case: builds the form of MESH (default ../shared/data/meshes/igea.ply, the
  * largest shipped mesh), then times pair queries (one workspace, P random pairs), a
@@ -11,6 +12,10 @@
  * and the traced path's length with the exact geodesic on the incomplete mesh
  * (holed_dist) and prints their relative excess: the tight lower bound stays a bound
  * while min(fmm, traced) exceeds the exact geodesic by at most fmm_slack (2 %).
+ * With --scan: queries on a mesh itself (its fill made once, no canonical form), one
+ * pair at a time, as a multiple of one fast-marching pass of the mesh measured in the
+ * same run: all pairs, and the pairs that are not exact (those march the filled mesh
+ * too).
  */
 #include "core/core.h"
 
@@ -86,7 +91,8 @@ static int time_queries(const char *path, size_t n_samples, size_t n_pairs)
             geob_query_field(form, pairs[round], &o, est, lo, hi);
             t_field = fmin(t_field, geob_seconds() - t0);
         }
-        printf("  %s: pair query %.1f ms (one thread, two marches per pair); batch of %zu pairs "
+        printf("  %s: pair query %.1f ms (one thread; two marches per pair, and one on the filled "
+               "mesh for pairs that are not exact); batch of %zu pairs "
                "%.2f s on all threads (%.1f ms per pair); field from one vertex to all %.0f ms\n",
                name, 1e3 * t_pair, n_pairs, t_batch, 1e3 * t_batch / (double)n_pairs, 1e3 * t_field);
     }
@@ -97,6 +103,76 @@ static int time_queries(const char *path, size_t n_samples, size_t n_pairs)
     free(lo);
     free(hi);
     geob_form_free(form);
+    geob_mesh_free(mesh);
+    return 0;
+}
+
+static int time_scan_queries(const char *path, size_t n_pairs)
+{
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.allow_nonmanifold = 1;
+    geob_mesh *mesh = NULL;
+    geob_form *model = NULL;
+    geob_form_options fo;
+    geob_form_options_init(&fo);
+    fo.n_samples = 0;
+    if (geob_mesh_read(path, &mo, &mesh)) {
+        fprintf(stderr, "bench_query: %s\n", geob_errmsg());
+        return 1;
+    }
+    double t0 = geob_seconds();
+    if (geob_form_build(mesh, &fo, &model)) {
+        fprintf(stderr, "bench_query: %s\n", geob_errmsg());
+        geob_mesh_free(mesh);
+        return 1;
+    }
+    double t_fill = geob_seconds() - t0;
+    const geob_fill *fill = geob_form_fill(model);
+    size_t n = geob_mesh_n_verts(mesh);
+    printf("%s: %zu vertices, %zu of %zu rim loops filled in %.3f s (%zu vertices added)\n",
+           path, n, geob_fill_n_filled(fill), geob_fill_n_loops(fill), t_fill,
+           geob_mesh_n_verts(geob_fill_mesh(fill)) - n);
+
+    double *dist = malloc(n * sizeof *dist);
+    geob_fmm_workspace *fws = NULL;
+    geob_fmm_workspace_create(mesh, &fws);
+    double t_fmm = INFINITY;
+    for (int round = 0; round < 5; round++) {
+        t0 = geob_seconds();
+        geob_fmm_distance(mesh, (geob_id)(round * 7919 % n), NULL, fws, dist, NULL, NULL);
+        t_fmm = fmin(t_fmm, geob_seconds() - t0);
+    }
+    geob_query_workspace *ws = NULL;
+    geob_query_workspace_create(model, &ws);
+    uint64_t state = 2024;
+    double t_all = 0, t_detoured = 0;
+    size_t n_detoured = 0;
+    for (size_t p = 0; p < n_pairs; p++) {
+        geob_id ij[2];
+        for (int k = 0; k < 2; k++) {
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            ij[k] = (geob_id)((state >> 33) % n);
+        }
+        geob_answer a;
+        t0 = geob_seconds();
+        geob_query_pair(model, ij[0], ij[1], NULL, ws, &a);
+        double t = geob_seconds() - t0;
+        t_all += t;
+        if (!a.exact) {
+            t_detoured += t;
+            n_detoured++;
+        }
+    }
+    printf("  one fast-marching pass %.2f ms (best of 5); pair query on the mesh: %.2f ms = %.2f "
+           "passes over %zu pairs; %.2f ms = %.2f passes over the %zu that are not exact\n",
+           1e3 * t_fmm, 1e3 * t_all / (double)n_pairs, t_all / (double)n_pairs / t_fmm, n_pairs,
+           n_detoured ? 1e3 * t_detoured / (double)n_detoured : 0.0,
+           n_detoured ? t_detoured / (double)n_detoured / t_fmm : 0.0, n_detoured);
+    geob_query_workspace_free(ws);
+    geob_fmm_workspace_free(fws);
+    free(dist);
+    geob_form_free(model);
     geob_mesh_free(mesh);
     return 0;
 }
@@ -167,22 +243,26 @@ static int measure_case(const char *dir, size_t n_samples)
 
 int main(int argc, char **argv)
 {
-    const char *mesh = "../shared/data/meshes/igea.ply", *case_dir = NULL;
+    const char *mesh = "../shared/data/meshes/igea.ply", *case_dir = NULL, *scan = NULL;
     size_t n_samples = 1000, n_pairs = 200;
     for (int a = 1; a < argc; a++) {
         if (strcmp(argv[a], "--mesh") == 0 && a + 1 < argc)
             mesh = argv[++a];
         else if (strcmp(argv[a], "--case") == 0 && a + 1 < argc)
             case_dir = argv[++a];
+        else if (strcmp(argv[a], "--scan") == 0 && a + 1 < argc)
+            scan = argv[++a];
         else if (strcmp(argv[a], "--samples") == 0 && a + 1 < argc)
             n_samples = (size_t)atol(argv[++a]);
         else if (strcmp(argv[a], "--pairs") == 0 && a + 1 < argc)
             n_pairs = (size_t)atol(argv[++a]);
         else {
             fprintf(stderr, "usage: bench_query [--mesh MESH] [--samples N] [--pairs P] | "
-                            "--case DIR [--samples N]\n");
+                            "--case DIR [--samples N] | --scan MESH [--pairs P]\n");
             return 2;
         }
     }
+    if (scan)
+        return time_scan_queries(scan, n_pairs);
     return case_dir ? measure_case(case_dir, n_samples) : time_queries(mesh, n_samples, n_pairs);
 }

@@ -5,12 +5,15 @@
                     [--samples 1000] [--dims 3,4] [--out docs/evaluation.md] [--work DIR]
 
 For every case folder (incomplete.ply, pairs.tsv, pairs_all.tsv) and every dimension:
-builds the canonical form of the incomplete mesh with `geobound build`, answers all
-pairs of pairs.tsv and pairs_all.tsv in both bound modes with `geobound pairs`, runs
-the case's scorer (score.py, next to the cases folder) and collects its JSON summary.
-Writes a Markdown report: coverage per set, the paper's Table 1 percentages, the true
-relative error of the estimate against the two naive answers (the incomplete mesh's
-geodesic and the straight segment), and the fast-marching error behind each miss.
+builds the canonical form of the incomplete mesh with `geobound build` (which also
+fills its holes), answers all pairs of pairs.tsv and pairs_all.tsv with `geobound
+pairs` in three configurations: the paper's (paper bounds, the form's estimate), tight
+bounds with the form's estimate, and tight bounds with the filled scan's estimate (the
+default; once, as it does not depend on the dimension), runs the case's scorer
+(score.py, next to the cases folder) and collects its JSON summary. Writes a Markdown
+report: coverage per set, the paper's Table 1 percentages, the true relative error of
+each estimate against the two naive answers (the incomplete mesh's geodesic and the
+straight segment), and the fast-marching error behind each miss.
 Only the incomplete mesh is read by geobound; the truth is read by the scorer.
 """
 import argparse
@@ -21,6 +24,12 @@ import sys
 import time
 
 SETS = ["hole", "hole_b>=20", "detour>=5%", "all_sample"]
+# (bounds, estimate) answered for each case; the first is the paper's method
+CONFIGS = [("paper", "form"), ("tight", "form"), ("tight", "filled")]
+
+
+def label(config):
+    return {"paper": "paper", "tight": "tight"}[config[0]] + ", " + config[1]
 
 
 def run(cmd):
@@ -103,63 +112,76 @@ def main():
     os.makedirs(args.work, exist_ok=True)
     dims = [int(d) for d in args.dims.split(",")]
     cases = sorted(d for d in os.listdir(args.cases) if os.path.isdir(os.path.join(args.cases, d)))
-    results = {}
+    results, fills = {}, {}
     for name in cases:
         case = os.path.join(args.cases, name)
         pairs, n_pairs = pairs_file(case, args.work)
         for dim in dims:
             form = os.path.join(args.work, "%s_k%d.form" % (name, dim))
-            t_build, _ = run([args.geobound, "build", os.path.join(case, "incomplete.ply"), "-o", form,
-                              "--samples", str(args.samples), "--dim", str(dim)])
-            for mode in ("paper", "tight"):
-                answers = os.path.join(args.work, "%s_k%d_%s.tsv" % (name, dim, mode))
+            t_build, log = run([args.geobound, "build", os.path.join(case, "incomplete.ply"), "-o", form,
+                                "--samples", str(args.samples), "--dim", str(dim)])
+            fills[name] = [line.split(": ", 1)[1] for line in log.splitlines() if "rim loops filled" in line]
+            for config in CONFIGS:
+                if config[1] == "filled" and dim != dims[0]:
+                    results[(name, dim, config)] = results[(name, dims[0], config)]
+                    continue
+                tag = "%s_k%d_%s_%s" % (name, dim, config[0], config[1])
+                answers = os.path.join(args.work, tag + ".tsv")
                 t_query, _ = run([args.geobound, "pairs", form, "--pairs", pairs, "-o", answers,
-                                  "--bounds", mode])
-                summary = os.path.join(args.work, "%s_k%d_%s.json" % (name, dim, mode))
+                                  "--bounds", config[0], "--estimate", config[1]])
+                summary = os.path.join(args.work, tag + ".json")
                 run(["/usr/bin/python3", scorer, case, answers, "--quiet", "--json", summary])
                 with open(summary) as f:
-                    results[(name, dim, mode)] = {"score": json.load(f), "build_s": t_build,
-                                                  "query_s": t_query, "n_pairs": n_pairs,
-                                                  "misses": misses(case, answers)}
-                print("%s k=%d %s: built in %.1f s, %d pairs in %.1f s" % (name, dim, mode, t_build,
-                                                                             n_pairs, t_query))
-    write_report(args, cases, dims, results)
+                    results[(name, dim, config)] = {"score": json.load(f), "build_s": t_build,
+                                                    "query_s": t_query, "n_pairs": n_pairs,
+                                                    "misses": misses(case, answers)}
+                print("%s k=%d %s: built in %.1f s, %d pairs in %.1f s" % (
+                    name, dim, label(config), t_build, n_pairs, t_query))
+    write_report(args, cases, dims, results, fills)
 
 
 def pct(x):
     return "%.2f" % (100 * x)
 
 
-def write_report(args, cases, dims, results):
+def write_report(args, cases, dims, results, fills):
     L = []
     L.append("# Evaluation on the cases of ../shared/eval")
     L.append("")
     L.append("Made by `bench/evaluate.py --samples %d --dims %s`: for each case, the canonical form of the"
-             " incomplete mesh (%d farthest point samples, L-BFGS), every pair of pairs.tsv and"
-             " pairs_all.tsv answered in both bound modes, scored by the case's score.py against the"
+             " incomplete mesh (%d farthest point samples, L-BFGS) and the fill of its holes, every pair of"
+             " pairs.tsv and pairs_all.tsv answered in three configurations (paper bounds with the form's"
+             " estimate, as in the paper; tight bounds with the form's estimate; tight bounds with the"
+             " filled scan's estimate, the default), scored by the case's score.py against the"
              " true geodesic on the complete mesh. Sets: `hole` = pairs whose incomplete-mesh geodesic"
              " goes around a hole; `hole_b>=20` = those with at least 20 rim edges on the path (the"
              " paper's test set); `detour>=5%%` = those whose incomplete-mesh geodesic is at least 5 %%"
              " too long; `all_sample` = a random sample of all pairs." % (args.samples, args.dims, args.samples))
     L.append("")
-    L.append("## Which mode to use")
+    L.append("## Which to use")
     L.append("")
-    L.append("Use **tight** (the default). Both modes share the upper bound, the length of a path traced"
-             " on the scan (certified); tight's lower bound takes the paths that may leave the scan through"
-             " its holes into account, so its intervals are narrower, its estimate is clamped into them,"
-             " and its \"exact\" flag is certified rather than guessed. Paper mode is kept to reproduce"
-             " the paper's method and figures.")
+    L.append("Use **tight bounds with the filled estimate** (the defaults). Both bound modes share the upper"
+             " bound, the length of a path traced on the scan (certified); tight's lower bound takes the paths"
+             " that may leave the scan through its holes into account, so its intervals are narrower, and its"
+             " \"exact\" flag is certified rather than guessed. The estimate never moves a bound: it is"
+             " clamped into the interval, and the filled scan's geodesic is far closer to the truth than the"
+             " canonical form's distance (tables below). Paper mode with the form's estimate is kept to"
+             " reproduce the paper's method and figures; the form's estimate stays for pairs the fill cannot"
+             " join (separate components) and as a shape descriptor.")
+    L.append("")
+    L.append("Fill of each case's incomplete mesh: " + "; ".join(
+        "%s %s" % (name, ", ".join(fills.get(name, [])) or "-") for name in cases) + ".")
     L.append("")
     for dim in dims:
         L.append("## R^%d" % dim)
         L.append("")
         L.append("### Coverage: the truth inside [lower, upper] (relative tolerance 1e-6)")
         L.append("")
-        L.append("| case | mode | " + " | ".join(SETS) + " |")
+        L.append("| case | bounds, estimate | " + " | ".join(SETS) + " |")
         L.append("|---|---|" + "---|" * len(SETS))
         for name in cases:
-            for mode in ("paper", "tight"):
-                r = results.get((name, dim, mode))
+            for config in CONFIGS:
+                r = results.get((name, dim, config))
                 if not r:
                     continue
                 sets = r["score"]["sets"]
@@ -167,45 +189,47 @@ def write_report(args, cases, dims, results):
                 for s in SETS:
                     v = sets.get(s, {})
                     cells.append("%s %% (%d pairs)" % (pct(v["coverage_tol"]), v["answered"]) if "coverage_tol" in v else "-")
-                L.append("| %s | %s | %s |" % (name, mode, " | ".join(cells)))
+                L.append("| %s | %s | %s |" % (name, label(config), " | ".join(cells)))
         L.append("")
         L.append("### The paper's Table 1: share of pairs with error bound e under 0.25 / 0.5 / 0.75 / 1 (%)")
         L.append("")
-        L.append("| case | set | mode | < 0.25 | < 0.5 | < 0.75 | < 1 |")
+        L.append("| case | set | bounds, estimate | < 0.25 | < 0.5 | < 0.75 | < 1 |")
         L.append("|---|---|---|---|---|---|---|")
         for name in cases:
             for s in ("hole", "hole_b>=20", "detour>=5%"):
-                for mode in ("paper", "tight"):
-                    r = results.get((name, dim, mode))
+                for config in CONFIGS:
+                    r = results.get((name, dim, config))
                     if not r or s not in r["score"]["sets"] or "table1_answer_bounds" not in r["score"]["sets"][s]:
                         continue
                     t = r["score"]["sets"][s]["table1_answer_bounds"]
                     L.append("| %s | %s | %s | %.2f | %.2f | %.2f | %.2f |" % (
-                        name, s, mode, t["0.25"], t["0.5"], t["0.75"], t["1.0"]))
+                        name, s, label(config), t["0.25"], t["0.5"], t["0.75"], t["1.0"]))
         L.append("")
         L.append("### True relative error |d - true| / true, median (p90)")
         L.append("")
-        L.append("| case | set | tight estimate | paper estimate | incomplete-mesh geodesic | straight segment | tight / better naive |")
-        L.append("|---|---|---|---|---|---|---|")
+        L.append("| case | set | tight, filled | tight, form | paper, form | incomplete-mesh geodesic"
+                 " | straight segment | filled / better naive |")
+        L.append("|---|---|---|---|---|---|---|---|")
         for name in cases:
             for s in ("hole", "detour>=5%", "all_sample"):
-                rt, rp = results.get((name, dim, "tight")), results.get((name, dim, "paper"))
-                if not rt or not rp or s not in rt["score"]["sets"]:
+                rs = [results.get((name, dim, c)) for c in (("tight", "filled"), ("tight", "form"),
+                                                             ("paper", "form"))]
+                if not all(rs) or s not in rs[0]["score"]["sets"]:
                     continue
-                et = rt["score"]["sets"][s]["true_rel_error"]
-                ep = rp["score"]["sets"][s]["true_rel_error"]
+                e = [r["score"]["sets"][s]["true_rel_error"] for r in rs]
                 f = lambda x: "%.4f (%.4f)" % (x["median"], x["p90"])
-                better = min(et["holed_dist"]["median"], et["euclid"]["median"])
-                ratio = et["estimate"]["median"] / better if better > 0 else float("nan")
-                L.append("| %s | %s | %s | %s | %s | %s | %.2f |" % (
-                    name, s, f(et["estimate"]), f(ep["estimate"]), f(et["holed_dist"]), f(et["euclid"]), ratio))
+                better = min(e[0]["holed_dist"]["median"], e[0]["euclid"]["median"])
+                ratio = "%.2f" % (e[0]["estimate"]["median"] / better) if better > 0 else "-"
+                L.append("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                    name, s, f(e[0]["estimate"]), f(e[1]["estimate"]), f(e[2]["estimate"]),
+                    f(e[0]["holed_dist"]), f(e[0]["euclid"]), ratio))
         L.append("")
         L.append("### Misses")
         L.append("")
         any_miss = False
         for name in cases:
-            for mode in ("paper", "tight"):
-                r = results.get((name, dim, mode))
+            for config in CONFIGS:
+                r = results.get((name, dim, config))
                 if not r or not r["misses"]:
                     continue
                 any_miss = True
@@ -213,25 +237,26 @@ def write_report(args, cases, dims, results):
                 lows = [x for x in m if x["side"] == "lower"]
                 ups = [x for x in m if x["side"] == "upper"]
                 L.append("- %s, %s: %d pairs (%d with the lower bound above the truth, %d with the upper"
-                         " below it)." % (name, mode, len(m), len(lows), len(ups)))
+                         " below it)." % (name, label(config), len(m), len(lows), len(ups)))
                 for x in m[:5]:
                     L.append("  - %d-%d: true %.6g, interval [%.6g, %.6g]; exact incomplete-mesh geodesic"
                              " %.6g, traced %.6g (%+.3f %%)" % (x["i"], x["j"], x["true"], x["lower"], x["upper"],
                                                              x["holed_exact"], x["traced"],
                                                              100 * (x["traced"] / x["holed_exact"] - 1)))
         if not any_miss:
-            L.append("None: every true geodesic lies in its interval, in both modes, for every case.")
+            L.append("None: every true geodesic lies in its interval, in every configuration, for every case.")
         L.append("")
     L.append("## Time")
     L.append("")
-    L.append("| case | k | form build (s) | pairs | answering, paper (s) | answering, tight (s) |")
-    L.append("|---|---|---|---|---|---|")
+    L.append("| case | k | form build and fill (s) | pairs | " +
+             " | ".join("answering, %s (s)" % label(c) for c in CONFIGS) + " |")
+    L.append("|---|---|---|---|" + "---|" * len(CONFIGS))
     for name in cases:
         for dim in dims:
-            rp, rt = results.get((name, dim, "paper")), results.get((name, dim, "tight"))
-            if rp and rt:
-                L.append("| %s | %d | %.1f | %d | %.1f | %.1f |" % (name, dim, rp["build_s"], rp["n_pairs"],
-                                                                   rp["query_s"], rt["query_s"]))
+            rs = [results.get((name, dim, c)) for c in CONFIGS]
+            if all(rs):
+                L.append("| %s | %d | %.1f | %d | %s |" % (name, dim, rs[0]["build_s"], rs[0]["n_pairs"],
+                                                          " | ".join("%.1f" % r["query_s"] for r in rs)))
     L.append("")
     with open(args.out, "w") as f:
         f.write("\n".join(L) + "\n")

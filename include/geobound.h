@@ -879,17 +879,22 @@ GEOB_API geob_status geob_stress(const double *delta, const double *weight, size
 /* ================================================================ form */
 
 /**
- * The canonical form: a copy of the mesh, the sample vertices, their coordinates in
- * R^k from weighted least-squares MDS, the options used and the solver's report. A
- * form file holds all a query needs. Immutable once made; queries read it from any
- * number of threads.
+ * The canonical form: what queries read. A copy of the mesh (the scan); the scan with
+ * its holes filled (geob_fill), from which estimates come by default; and, unless it
+ * was built with n_samples = 0, the canonical embedding: the sample vertices, their
+ * coordinates in R^k from weighted least-squares MDS, every vertex's coordinates, and
+ * the solver's report. A form file holds all a query needs (the fill is made again,
+ * deterministically, when a form is loaded). Immutable once made; queries read it from
+ * any number of threads.
  */
 typedef struct geob_form geob_form;
 
 /** Options of geob_form_build(). */
 typedef struct geob_form_options {
     size_t struct_size;        /**< set by geob_form_options_init(); leave alone */
-    size_t n_samples;          /**< samples to draw; default 500 */
+    size_t n_samples;          /**< samples to draw; default 500; 0: no canonical embedding
+                                    (the form holds the scan and its fill only: enough for
+                                    GEOB_ESTIMATE_FILLED queries, and fast to make) */
     int dim;                   /**< embedding dimension k, 1..16; default 3 */
     geob_solver solver;        /**< GEOB_SOLVER_LBFGS (default) or GEOB_SOLVER_SMACOF */
     double rel_tol;            /**< as in geob_stress_options; default 1e-6 */
@@ -900,6 +905,8 @@ typedef struct geob_form_options {
     size_t memory_limit;       /**< for the dissimilarity store; 0 = half of physical memory */
     geob_progress_fn progress; /**< stage and fraction; NULL = no reports */
     void *progress_user;       /**< passed back to progress */
+    int fill;                  /**< 1 (default): fill the scan's holes (geob_fill_create(),
+                                    default options) for the estimates; 0: no fill */
     /* new fields are appended here, never inserted */
 } geob_form_options;
 
@@ -907,8 +914,10 @@ GEOB_API void geob_form_options_init_sized(geob_form_options *options, size_t st
 #define geob_form_options_init(o) geob_form_options_init_sized((o), sizeof *(o))
 
 /**
- * Build the canonical form of a mesh: farthest point sampling, the dissimilarity
- * store, classical MDS, then least-squares MDS by the chosen solver.
+ * Build the canonical form of a mesh: the fill of its holes (unless options->fill is
+ * 0), then (unless options->n_samples is 0) farthest point sampling, the dissimilarity
+ * store, classical MDS, least-squares MDS by the chosen solver, and every vertex's
+ * coordinates.
  *
  * @param[in]  mesh     Mesh without errors; copied into the form.
  * @param[in]  options  NULL for defaults.
@@ -940,6 +949,10 @@ GEOB_API geob_status geob_form_load_buffer(const void *data, size_t size, const 
 
 /** The form's mesh; valid as long as the form. */
 GEOB_API const geob_mesh *geob_form_mesh(const geob_form *form);
+/** The scan with its holes filled, or NULL if the form was built with fill = 0; valid as
+ *  long as the form. */
+GEOB_API const geob_fill *geob_form_fill(const geob_form *form);
+/** 0 when the form has no canonical embedding (built with n_samples = 0). */
 GEOB_API size_t geob_form_n_samples(const geob_form *form);
 GEOB_API int geob_form_dim(const geob_form *form);
 /** n_samples sample vertex ids; valid as long as the form. */
@@ -960,41 +973,93 @@ GEOB_API geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh
 
 /* ================================================================ query */
 
+/** Which geodesics on the scan a query (or a form build) computes. */
+typedef enum geob_geodesics {
+    /** Fast marching: a few tenths of a percent long in the median, up to a few percent
+     *  at worst; the tight bounds allow for it with fmm_slack. */
+    GEOB_GEODESICS_FMM = 0,
+    /** Exact polyhedral geodesics (window propagation, geob_exact_distance()): the
+     *  bounds need no slack, only GEOB_EXACT_ROUNDING. Slower per march (bench_exact). */
+    GEOB_GEODESICS_EXACT = 1
+} geob_geodesics;
+
+/** Relative rounding allowance of bounds computed from exact geodesics: the distances
+ *  and path lengths are sums of floating-point segment lengths (1e-12 relative in the
+ *  tests); the bounds give them a thousand times that. */
+#define GEOB_EXACT_ROUNDING 1e-9
+
 /**
  * How a query bounds the true geodesic (on the complete surface the scan came from).
- * Both modes share the upper bound: the length of a path traced on the mesh down a
- * fast-marching field (the shorter of the paths down i's field and down j's), a path
- * on the scan and so on the complete surface; infinite across components.
+ * Both modes share the upper bound: the length of a path on the scan (exact geodesics:
+ * the exact shortest path; fast marching: the shorter of the paths traced down i's
+ * field and down j's), and so on the complete surface; infinite across components.
+ * Below, s is the allowance for the geodesics' error: fmm_slack with fast marching,
+ * GEOB_EXACT_ROUNDING with exact geodesics, and delta(i, .) the geodesics on the scan.
  */
 typedef enum geob_bounds {
     /**
-     * Lower bound L* = max(|p_i - p_j|, min(delta_ij, R_ij) / (1 + fmm_slack)), where
-     * delta_ij is the smaller of fast marching's value and the traced path, and R_ij the
-     * rim term: min over rim edges e, f of lb_e(i) + segdist(e, f) + lb_f(j), with
-     * lb_e(i) = max(0, (delta(i,u) + delta(i,v) - |uv|) / 2) for e = (u, v). A path
+     * Lower bound L* = max(|p_i - p_j|, min(delta_ij / (1 + s), R_ij)), where delta_ij
+     * is the smaller of the marching value and the path's length, and R_ij the rim term:
+     * min over rim edges e, f of lb_e(i) + segdist(e, f) + lb_f(j), with lb_e(i) =
+     * max(0, ((delta(i,u) + delta(i,v)) / (1 + s) - |uv|) / 2) for e = (u, v). A path
      * of the complete surface that leaves the scan does so through some rim edges e
      * and f, so it is at least R_ij long; one that does not is at least delta_ij. The
-     * estimate is clamped into the interval; "exact" is certified: delta_ij <= R_ij.
-     * Holds when fast marching's distances exceed the exact ones by at most fmm_slack
-     * (relative); docs/bounds.md says how often that was measured to fail.
+     * estimate is clamped into the interval. "Exact" is certified when the path's
+     * length is at most R_ij: no hole can shorten it; with exact geodesics the interval
+     * is then a point (up to s). Guaranteed with exact geodesics; with fast marching,
+     * when its distances exceed the exact ones by at most fmm_slack (docs/bounds.md).
      */
     GEOB_BOUNDS_TIGHT = 0,
     /**
-     * The paper's: lower = |p_i - p_j| (always valid), estimate = the canonical form's
-     * distance; "exact" by the paper's rule m_h = 0, a heuristic: then estimate =
-     * delta_ij, the interval unchanged.
+     * The paper's (Wuhrer et al., section 4.3): lower = |p_i - p_j|, the estimate is
+     * the model's (GEOB_ESTIMATE_FORM for the paper's method), and a pair whose path
+     * runs along no rim edge (m_h = 0) is taken as exact, with error bound 0: its
+     * interval is the point [upper, upper]. That rule is the paper's heuristic, not a
+     * guarantee: a path can pass near a hole without touching its rim, and then the
+     * true geodesic lies below the point (docs/evaluation.md counts how often).
      */
     GEOB_BOUNDS_PAPER = 1
 } geob_bounds;
+
+/** Where a query's estimate comes from (the bounds never depend on it). */
+typedef enum geob_estimate {
+    /** The geodesic on the filled scan (fast marching on geob_form_fill()'s mesh):
+     *  the most accurate. Default. */
+    GEOB_ESTIMATE_FILLED = 0,
+    /** The canonical form's distance (Wuhrer et al.); needs an embedding. */
+    GEOB_ESTIMATE_FORM = 1
+} geob_estimate;
+
+/** What produced an answer's estimate. */
+typedef enum geob_answer_source {
+    GEOB_SOURCE_FILLED = 0, /**< the geodesic on the filled scan, clamped into the bounds */
+    GEOB_SOURCE_FORM = 1,   /**< the canonical form's distance, clamped into the bounds */
+    GEOB_SOURCE_SCAN = 2,   /**< exact: the scan's own geodesic (see geob_bounds) */
+    GEOB_SOURCE_BRIDGE = 3  /**< i and j lie in different components of the filled scan and
+                                 the form has no embedding: the shortest bridge across the
+                                 gap, min over rim edges e of i's component and f of j's of
+                                 d_e(i) + segdist(e, f) + d_f(j), d_e(i) the scan geodesic
+                                 from i to the nearer end of e */
+} geob_answer_source;
+
+/** Stable lower-case name of a source ("filled", "form", "scan", "bridge"); static storage. */
+GEOB_API const char *geob_answer_source_name(geob_answer_source source);
 
 /** Options of queries. */
 typedef struct geob_query_options {
     size_t struct_size;        /**< set by geob_query_options_init(); leave alone */
     geob_bounds bounds;        /**< GEOB_BOUNDS_TIGHT (default) or GEOB_BOUNDS_PAPER */
-    double fmm_slack;          /**< tight mode: allowance for fast marching's excess; default 0.02 */
+    double fmm_slack;          /**< tight mode with fast marching: the allowance for its
+                                    excess over the exact geodesics; default 0.05 (the
+                                    largest measured, docs/bounds.md: 3.64 %) */
     int n_threads;             /**< pairs and field calls: 0 = all (default) */
     geob_progress_fn progress; /**< pairs calls, GEOB_STAGE_QUERY; NULL = none */
     void *progress_user;
+    geob_estimate estimate;    /**< GEOB_ESTIMATE_FILLED (default): from the filled scan, or
+                                    from the form where the form has no fill */
+    geob_geodesics geodesics;  /**< on the scan, for the bounds: GEOB_GEODESICS_EXACT
+                                    (default) or GEOB_GEODESICS_FMM; the filled scan's
+                                    estimate is always by fast marching */
     /* new fields are appended here, never inserted */
 } geob_query_options;
 
@@ -1004,14 +1069,19 @@ GEOB_API void geob_query_options_init_sized(geob_query_options *options, size_t 
 /** The answer for a pair of vertices. */
 typedef struct geob_answer {
     geob_id i, j;
-    double estimate;       /**< d: the canonical form's distance (tight: clamped into the bounds) */
+    double estimate;       /**< d: from the filled scan, the form, the scan or a bridge (see
+                                source), clamped into the bounds */
     double lower, upper;   /**< the interval; upper = INFINITY across components */
     double error_bound;    /**< e = max(|d - lower|, |upper - d|) / d; INFINITY with upper */
-    double holed_geodesic; /**< geodesic on the mesh: the shorter traced path (= upper) */
-    double fmm_distance;   /**< fast marching's value of the same geodesic */
-    uint32_t n_edges;      /**< m: edges of the fast-marching path */
+    double holed_geodesic; /**< geodesic on the mesh: the length of its path (exact
+                                geodesics), or the shorter traced path (fast marching):
+                                the upper bound */
+    double fmm_distance;   /**< the marching value of the same geodesic (exact or fast
+                                marching, as options->geodesics says) */
+    uint32_t n_edges;      /**< m: edges (exact: segments) of the path */
     uint32_t n_rim;        /**< m_h: of those, along rim edges */
     int exact;             /**< 1: the mesh's geodesic is the answer (see geob_bounds) */
+    geob_answer_source source; /**< what produced the estimate */
 } geob_answer;
 
 /** Scratch of queries on one form; one per thread. */

@@ -292,6 +292,38 @@ static void test_determinism_and_options(void)
     geob_form *a = build(plane, 50, 3, 4), *b = build(plane, 50, 3, 4), *c = build(plane, 50, 3, 5);
     CHECK(a && b && same_form(a, b), "same seed and threads: the same form bit for bit");
     CHECK(a && c && !same_form(a, c), "another seed: another form");
+    /* and the same file, byte for byte, which records the thread count used */
+    char path_a[512], path_b[512];
+    snprintf(path_a, sizeof path_a, "%s/repro_a.form", tmp_dir());
+    snprintf(path_b, sizeof path_b, "%s/repro_b.form", tmp_dir());
+    if (a && b) {
+        CHECK_STATUS(geob_form_save(a, path_a), GEOB_OK, NULL);
+        CHECK_STATUS(geob_form_save(b, path_b), GEOB_OK, NULL);
+        void *bytes_a = NULL, *bytes_b = NULL;
+        size_t len_a = 0, len_b = 0;
+        geob_read_file(path_a, &bytes_a, &len_a);
+        geob_read_file(path_b, &bytes_b, &len_b);
+        CHECK(bytes_a && bytes_b && len_a == len_b && memcmp(bytes_a, bytes_b, len_a) == 0,
+              "two builds of the same inputs, seed and threads save the same %zu bytes", len_a);
+        geob_free(bytes_a);
+        geob_free(bytes_b);
+        geob_form_options used;
+        geob_form_options_init(&used);
+        geob_form_options_used(a, &used);
+        CHECK(used.n_threads == 2, "the form records the threads it used: %d", used.n_threads);
+        geob_form_options dflt;
+        geob_form_options_init(&dflt);
+        dflt.n_samples = 50;
+        geob_form *d = NULL;
+        if (geob_form_build(plane, &dflt, &d) == GEOB_OK) {
+            geob_form_options_used(d, &used);
+            CHECK(used.n_threads >= 1, "a default build (n_threads = 0) records the %d it used",
+                  used.n_threads);
+        }
+        geob_form_free(d);
+        unlink(path_a);
+        unlink(path_b);
+    }
     geob_form_free(a);
     geob_form_free(b);
     geob_form_free(c);

@@ -10,6 +10,7 @@
 #include "query/query.h"
 
 #include <stdlib.h>
+#include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -38,10 +39,13 @@ static void test_insertion(void)
     geob_query_workspace *ws = NULL;
     geob_query_workspace_create(form, &ws);
     size_t n = geob_mesh_n_verts(plane);
+    geob_query_options qo; /* the form's own geodesics: fast marching */
+    geob_query_options_init(&qo);
+    qo.geodesics = GEOB_GEODESICS_FMM;
 
     /* a sample inserted as if it were not one returns (nearly) to its own place */
     geob_id s = form->samples[17];
-    query_march(ws, s, 0);
+    query_march(ws, &qo, s, 0, true);
     double x[FORM_MAX_DIM];
     for (size_t r = 0; r < form->n_samples; r++) {
         ws->delta_r[r] = ws->dist[form->samples[r]];
@@ -60,7 +64,7 @@ static void test_insertion(void)
     for (size_t u = 0; u < n; u++)
         if (fabs(p[3 * u] + 1.1) < 1e-9 && fabs(p[3 * u + 1] + 1.3) < 1e-9)
             v = (geob_id)u;
-    query_march(ws, v, 0);
+    query_march(ws, &qo, v, 0, true);
     query_insert(ws, v, ws->dist, ws->n_edges, ws->n_rim, x);
     size_t m = form->n_samples;
     double ca[2] = {0, 0}, cb[2] = {0, 0};
@@ -130,17 +134,26 @@ static void check_cover(const char *name, const geob_mesh *mesh, const geob_form
             k++;
         }
     geob_answer *ans = malloc(n_pairs * sizeof *ans);
-    for (int mode = 0; mode < 2; mode++) {
+    for (int run = 0; run < 4; run++) {
+        int mode = run & 1;
         geob_query_options o;
         geob_query_options_init(&o);
         o.bounds = mode ? GEOB_BOUNDS_PAPER : GEOB_BOUNDS_TIGHT;
+        o.geodesics = run < 2 ? GEOB_GEODESICS_EXACT : GEOB_GEODESICS_FMM;
         geob_status st = geob_query_pairs(form, pairs, n_pairs, &o, ans);
-        size_t missed = 0, tighter = 0, holes = 0;
+        size_t missed = 0, tighter = 0, holes = 0, guessed = 0, wrong_guess = 0;
         for (size_t q = 0; q < n_pairs && st == GEOB_OK; q++) {
             double t = truth(p + 3 * ans[q].i, p + 3 * ans[q].j);
             /* the paper's estimate is not clamped into its interval; tight's is */
             bool inside = mode || (ans[q].lower <= ans[q].estimate && ans[q].estimate <= ans[q].upper);
-            missed += !(ans[q].lower <= t * (1 + tol) && t * (1 - tol) <= ans[q].upper && inside);
+            bool held = ans[q].lower <= t * (1 + tol) && t * (1 - tol) <= ans[q].upper && inside;
+            if (mode && ans[q].exact) {
+                /* the paper's rule (no rim edge on the path: exact) is a guess; count it */
+                guessed++;
+                wrong_guess += !held;
+                continue;
+            }
+            missed += !held;
             double eu = sqrt(pow(p[3 * ans[q].i] - p[3 * ans[q].j], 2) +
                              pow(p[3 * ans[q].i + 1] - p[3 * ans[q].j + 1], 2) +
                              pow(p[3 * ans[q].i + 2] - p[3 * ans[q].j + 2], 2));
@@ -148,9 +161,13 @@ static void check_cover(const char *name, const geob_mesh *mesh, const geob_form
             holes += ans[q].upper > t * (1 + 0.01);
         }
         CHECK(st == GEOB_OK && missed == 0,
-              "%s, %s bounds: %zu pairs, truth inside [lower, upper] (tight: the estimate too) "
-              "for all (%zu missed); %zu pairs detour by > 1%%, %zu lower bounds above the chord",
-              name, mode ? "paper" : "tight", n_pairs, missed, holes, tighter);
+              "%s, %s bounds, %s geodesics: %zu pairs, truth inside [lower, upper] (tight: the "
+              "estimate too) for all (%zu missed); %zu pairs detour by > 1%%, %zu lower bounds "
+              "above the chord", name, mode ? "paper" : "tight", run < 2 ? "exact" : "fmm",
+              n_pairs - guessed, missed, holes, tighter);
+        if (mode)
+            printf("     the paper's rule (a heuristic) took %zu pairs for exact, %zu of them "
+                   "wrongly\n", guessed, wrong_guess);
     }
     free(pairs);
     free(ans);
@@ -247,24 +264,37 @@ static void test_consistency(void)
           one.upper);
     CHECK(est[45] == 0 && hi[45] == 0, "field at its source: 0");
 
-    /* concurrent queries on one form, one workspace per thread */
+    /* concurrent queries on one form from 4 threads, one workspace each, interleaved
+     * (schedule 1) so that the threads read the form at the same time; the TSan build
+     * (GEOB_SANITIZE=thread) runs this to show that queries share nothing writable */
     geob_answer par[64], seq[64];
     for (int q = 0; q < 64; q++)
         geob_query_pair(form, (geob_id)(q * 13 % n), (geob_id)(q * 29 % n), &o, ws, &seq[q]);
-    int ok = 1;
-#pragma omp parallel num_threads(2)
+    int ok = 1, field_ok = 1;
+#pragma omp parallel num_threads(4) reduction(&& : field_ok)
     {
         geob_query_workspace *mine = NULL;
         geob_query_workspace_create(form, &mine);
-#pragma omp for
+#pragma omp for schedule(dynamic, 1)
         for (int q = 0; q < 64; q++)
             geob_query_pair(form, (geob_id)(q * 13 % n), (geob_id)(q * 29 % n), &o, mine, &par[q]);
         geob_query_workspace_free(mine);
+        /* the field too, one per thread into its own arrays */
+        double *f_est = malloc(n * sizeof *f_est), *f_lo = malloc(n * sizeof *f_lo),
+               *f_hi = malloc(n * sizeof *f_hi);
+        field_ok = f_est && f_lo && f_hi &&
+                   geob_query_field(form, (geob_id)(7 * omp_get_thread_num()), &o, f_est, f_lo,
+                                    f_hi) == GEOB_OK &&
+                   f_lo[700] <= f_hi[700];
+        free(f_est);
+        free(f_lo);
+        free(f_hi);
     }
     for (int q = 0; q < 64; q++)
         ok &= par[q].estimate == seq[q].estimate && par[q].lower == seq[q].lower &&
               par[q].upper == seq[q].upper;
-    CHECK(ok, "64 queries on 2 threads equal the sequential ones");
+    CHECK(ok, "64 queries on 4 threads equal the sequential ones");
+    CHECK(field_ok, "4 fields at once on 4 threads: computed, lower <= upper");
 
     /* errors */
     CHECK_STATUS(geob_query_pair(form, 3, (geob_id)n, &o, ws, &one), GEOB_EINVAL,
@@ -285,10 +315,170 @@ static void test_consistency(void)
     geob_mesh_free(plane);
 }
 
+/* Two copies of a cylinder, one above the other with a gap: two components. */
+static geob_mesh *cut_cylinder(double gap)
+{
+    geob_mesh *tube = shape_cylinder(32, 12, 1.0, 2.0);
+    size_t nv = geob_mesh_n_verts(tube), nf = geob_mesh_n_faces(tube);
+    double *xyz = malloc(6 * nv * sizeof *xyz);
+    geob_id *faces = malloc(6 * nf * sizeof *faces);
+    memcpy(xyz, geob_mesh_coords(tube), 3 * nv * sizeof *xyz);
+    memcpy(faces, geob_mesh_faces(tube), 3 * nf * sizeof *faces);
+    for (size_t i = 0; i < 3 * nv; i++)
+        xyz[3 * nv + i] = xyz[i] + (i % 3 == 2 ? 2.0 + gap : 0.0);
+    for (size_t i = 0; i < 3 * nf; i++)
+        faces[3 * nf + i] = faces[i] + (geob_id)nv;
+    geob_mesh *mesh = NULL;
+    if (geob_mesh_create(2 * nv, xyz, 2 * nf, faces, NULL, &mesh))
+        printf("FAIL cut cylinder: %s\n", geob_errmsg());
+    free(xyz);
+    free(faces);
+    geob_mesh_free(tube);
+    return mesh;
+}
+
+static geob_id nearest_vertex(const geob_mesh *mesh, double x, double y, double z)
+{
+    const double *p = geob_mesh_coords(mesh);
+    geob_id best = 0;
+    double best_d = INFINITY;
+    for (size_t v = 0; v < geob_mesh_n_verts(mesh); v++) {
+        double d = hypot(hypot(p[3 * v] - x, p[3 * v + 1] - y), p[3 * v + 2] - z);
+        if (d < best_d) {
+            best_d = d;
+            best = (geob_id)v;
+        }
+    }
+    return best;
+}
+
+/* Estimates from the filled scan: inside the bounds the form has without them, and
+ * near the truth across a filled hole; the bridge across two components; exact pairs
+ * keep the scan's answer; batches, single pairs and the field agree. */
+static void test_filled_estimates(void)
+{
+    printf("-- estimates from the filled scan\n");
+    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
+    geob_form_options fo;
+    geob_form_options_init(&fo);
+    fo.n_samples = 0;
+    geob_form *filled = NULL, *form = build(plane, 80, 2);
+    CHECK_STATUS(geob_form_build(plane, &fo, &filled), GEOB_OK, NULL);
+    if (!filled || !form)
+        goto done;
+    CHECK(geob_form_n_samples(filled) == 0 && geob_form_fill(filled) != NULL,
+          "a form of n_samples = 0 holds the fill and no embedding");
+
+    geob_id a = nearest_vertex(plane, -1.5, 0.1, 0), b = nearest_vertex(plane, 1.5, -0.1, 0);
+    /* c and d: far from the hole and from the outer border, close to each other */
+    geob_id c = nearest_vertex(plane, -1.3, 1.0, 0), d = nearest_vertex(plane, -1.0, 1.3, 0);
+    const double *p = geob_mesh_coords(plane);
+    double across = hypot(p[3 * a] - p[3 * b], p[3 * a + 1] - p[3 * b + 1]);
+    geob_answer x, y, z;
+    geob_query_options qo;
+    geob_query_options_init(&qo);
+    CHECK_STATUS(geob_query_pair(filled, a, b, &qo, NULL, &x), GEOB_OK, NULL);
+    CHECK(x.source == GEOB_SOURCE_FILLED && !x.exact, "across the hole: estimate from the %s",
+          geob_answer_source_name(x.source));
+    CHECK(fabs(x.estimate - across) <= 0.005 * across,
+          "across the filled hole: estimate %.6f, straight line %.6f (%.3f %%, at most 0.5 %%)",
+          x.estimate, across, 100 * fabs(x.estimate - across) / across);
+    CHECK(x.lower <= across && across <= x.upper, "the interval [%.6f, %.6f] holds %.6f",
+          x.lower, x.upper, across);
+
+    /* the fill never moves a bound: the form's interval is the same */
+    CHECK_STATUS(geob_query_pair(form, a, b, &qo, NULL, &y), GEOB_OK, NULL);
+    CHECK(y.lower == x.lower && y.upper == x.upper && y.estimate == x.estimate,
+          "a form with an embedding gives the same bounds and filled estimate");
+    qo.estimate = GEOB_ESTIMATE_FORM;
+    CHECK_STATUS(geob_query_pair(form, a, b, &qo, NULL, &z), GEOB_OK, NULL);
+    CHECK(z.source == GEOB_SOURCE_FORM && z.lower == x.lower && z.upper == x.upper,
+          "--estimate form: from the %s (%.6f), same interval", geob_answer_source_name(z.source),
+          z.estimate);
+    CHECK_STATUS(geob_query_pair(filled, a, b, &qo, NULL, &z), GEOB_EINVAL, "has none");
+    qo.estimate = GEOB_ESTIMATE_FILLED;
+
+    /* a pair no hole touches keeps the scan's geodesic */
+    CHECK_STATUS(geob_query_pair(filled, c, d, &qo, NULL, &z), GEOB_OK, NULL);
+    CHECK(z.exact && z.source == GEOB_SOURCE_SCAN &&
+          z.estimate == fmin(z.fmm_distance, z.holed_geodesic),
+          "beside the hole: exact, estimate %.6f from the %s", z.estimate,
+          geob_answer_source_name(z.source));
+    CHECK(z.upper - z.lower <= 2 * GEOB_EXACT_ROUNDING * z.upper,
+          "exact geodesics (the default): its interval is a point, [%.12f, %.12f]", z.lower,
+          z.upper);
+    qo.geodesics = GEOB_GEODESICS_FMM;
+    CHECK_STATUS(geob_query_pair(filled, c, d, &qo, NULL, &y), GEOB_OK, NULL);
+    CHECK(y.exact && y.lower <= z.lower && z.upper <= y.upper * (1 + 1e-12),
+          "fast marching: [%.9f, %.9f] (the chord below: a plane) holds the exact interval",
+          y.lower, y.upper);
+    qo.geodesics = (geob_geodesics)7;
+    CHECK_STATUS(geob_query_pair(filled, c, d, &qo, NULL, &y), GEOB_EINVAL, "geodesics = 7");
+    qo.geodesics = GEOB_GEODESICS_EXACT;
+
+    /* batches and single pairs agree bit for bit; the field to within its march */
+    geob_id pairs[6] = {a, b, c, d, b, a};
+    geob_answer many[3];
+    CHECK_STATUS(geob_query_pairs(filled, pairs, 3, &qo, many), GEOB_OK, NULL);
+    CHECK(many[0].estimate == x.estimate && many[0].lower == x.lower &&
+          many[0].upper == x.upper && many[0].source == x.source && many[1].estimate == z.estimate,
+          "pairs: the same answers as one pair at a time (%.6f, %.6f)", many[0].estimate,
+          many[1].estimate);
+    CHECK(fabs(many[2].estimate - x.estimate) <= 1e-6 * x.estimate,
+          "b to a: %.9f, a to b: %.9f", many[2].estimate, x.estimate);
+    size_t n = geob_mesh_n_verts(plane);
+    double *est = malloc(n * sizeof *est), *lo = malloc(n * sizeof *lo);
+    CHECK_STATUS(geob_query_field(filled, c, &qo, est, lo, NULL), GEOB_OK, NULL);
+    CHECK(est[d] == z.estimate, "field from c: %.9f to d (pair %.9f)", est[d], z.estimate);
+    CHECK_STATUS(geob_query_field(filled, a, &qo, est, lo, NULL), GEOB_OK, NULL);
+    CHECK(fabs(est[b] - x.estimate) <= 1e-6 * x.estimate && lo[b] <= est[b],
+          "field from a: %.9f to b (pair %.9f)", est[b], x.estimate);
+    free(est);
+    free(lo);
+
+    /* fill = 0 with no embedding would hold nothing to estimate from */
+    fo.fill = 0;
+    geob_form *none = NULL;
+    CHECK_STATUS(geob_form_build(plane, &fo, &none), GEOB_EINVAL, "nothing to estimate from");
+
+    /* a cylinder cut in two: no fill joins the halves, the bridge crosses the cut */
+    geob_mesh *cut = cut_cylinder(0.3);
+    geob_form *halves = NULL;
+    fo.fill = 1;
+    CHECK_STATUS(geob_form_build(cut, &fo, &halves), GEOB_OK, NULL);
+    if (halves) {
+        geob_id lo_v = nearest_vertex(cut, 1, 0, 1.0), hi_v = nearest_vertex(cut, 1, 0, 3.3);
+        const double *q = geob_mesh_coords(cut);
+        /* on the complete cylinder, the two lie on one line along its axis */
+        double up = q[3 * hi_v + 2] - q[3 * lo_v + 2];
+        CHECK_STATUS(geob_query_pair(halves, lo_v, hi_v, &qo, NULL, &x), GEOB_OK, NULL);
+        CHECK(x.source == GEOB_SOURCE_BRIDGE && isinf(x.upper) && x.estimate >= x.lower &&
+              fabs(x.estimate - up) < 1e-9 * up,
+              "across the cut: estimate %.6f from the %s (straight up: %.6f), interval "
+              "[%.6f, %g]", x.estimate, geob_answer_source_name(x.source), up, x.lower, x.upper);
+        CHECK_STATUS(geob_query_pairs(halves, (geob_id[]){lo_v, hi_v}, 1, &qo, &y), GEOB_OK, NULL);
+        CHECK(y.estimate == x.estimate && y.source == GEOB_SOURCE_BRIDGE,
+              "pairs: the same bridge (%.6f)", y.estimate);
+        size_t m = geob_mesh_n_verts(cut);
+        double *field = malloc(m * sizeof *field);
+        CHECK_STATUS(geob_query_field(halves, lo_v, &qo, field, NULL, NULL), GEOB_OK, NULL);
+        CHECK(isfinite(field[hi_v]) && fabs(field[hi_v] - up) < 0.02 * up,
+              "field across the cut: %.6f (bridge of the pair: %.6f)", field[hi_v], x.estimate);
+        free(field);
+    }
+    geob_form_free(halves);
+    geob_mesh_free(cut);
+done:
+    geob_form_free(filled);
+    geob_form_free(form);
+    geob_mesh_free(plane);
+}
+
 int main(void)
 {
     test_insertion();
     test_cover();
     test_consistency();
+    test_filled_estimates();
     return check_report("test_query");
 }

@@ -1,7 +1,8 @@
 /*
  * geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof]
- *                     [--threads T] [--seed S] [--max-iter I]
- * Builds the canonical form of a mesh and saves it. On a terminal, a progress bar
+ *                     [--threads T] [--seed S] [--max-iter I] [--no-fill]
+ * Builds the canonical form of a mesh (with the fill of its holes, unless --no-fill;
+ * --samples 0: the fill alone, no embedding) and saves it. On a terminal, a progress bar
  * shows the stage and how far it is; Ctrl-C cancels cleanly (the old FORM file, if
  * any, stays).
  */
@@ -38,6 +39,7 @@ static double now(void)
 static const char *stage_name(geob_stage s)
 {
     switch (s) {
+    case GEOB_STAGE_FILL: return "filling";
     case GEOB_STAGE_FMM: return "marching";
     case GEOB_STAGE_SAMPLE: return "sampling";
     case GEOB_STAGE_DISSIM: return "geodesics";
@@ -82,9 +84,11 @@ int cmd_build(int argc, char **argv)
         if (strcmp(arg, "-o") == 0 && has_value)
             out_path = argv[++a];
         else if (strcmp(arg, "--samples") == 0 && has_value) {
-            if (!cli_parse_int(argv[++a], 2, 1000000000L, "build: --samples", &v))
+            if (!cli_parse_int(argv[++a], 0, 1000000000L, "build: --samples", &v))
                 return CLI_USAGE;
             fo.n_samples = (size_t)v;
+        } else if (strcmp(arg, "--no-fill") == 0) {
+            fo.fill = 0;
         } else if (strcmp(arg, "--dim") == 0 && has_value) {
             if (!cli_parse_int(argv[++a], 1, 16, "build: --dim", &v))
                 return CLI_USAGE;
@@ -124,7 +128,8 @@ int cmd_build(int argc, char **argv)
     }
     if (!path || !out_path)
         return cli_error(CLI_USAGE, "usage: geobound build MESH -o FORM [--samples N] [--dim K] "
-                         "[--solver lbfgs|smacof] [--threads T] [--seed S] [--max-iter I]");
+                         "[--solver lbfgs|smacof] [--threads T] [--seed S] [--max-iter I] "
+                         "[--no-fill]");
 
     geob_mesh *mesh = NULL;
     geob_form *form = NULL;
@@ -138,8 +143,12 @@ int cmd_build(int argc, char **argv)
     fo.progress = show_progress;
     fo.progress_user = &bar;
     signal(SIGINT, on_interrupt);
-    fprintf(stderr, "%s: %zu vertices; building a form of %zu samples in R^%d\n", path,
-            geob_mesh_n_verts(mesh), fo.n_samples, fo.dim);
+    if (fo.n_samples)
+        fprintf(stderr, "%s: %zu vertices; building a form of %zu samples in R^%d%s\n", path,
+                geob_mesh_n_verts(mesh), fo.n_samples, fo.dim, fo.fill ? ", holes filled" : "");
+    else
+        fprintf(stderr, "%s: %zu vertices; filling its holes (no embedding: --samples 0)\n",
+                path, geob_mesh_n_verts(mesh));
     st = geob_form_build(mesh, &fo, &form);
     if (bar.tty)
         fprintf(stderr, "\n");
@@ -155,9 +164,16 @@ int cmd_build(int argc, char **argv)
     geob_stress_report r;
     geob_stress_report_init(&r);
     geob_form_report(form, &r);
-    printf("%s: %zu samples in R^%d, normalised stress %.6g after %d iterations (%s), %.2f s\n",
-           out_path, geob_form_n_samples(form), geob_form_dim(form), r.normalized_stress,
-           r.iterations, fo.solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS", now() - bar.t0);
+    const geob_fill *fill = geob_form_fill(form);
+    if (fill)
+        cli_report_fill(path, fill, -1);
+    if (geob_form_n_samples(form))
+        printf("%s: %zu samples in R^%d, normalised stress %.6g after %d iterations (%s), "
+               "%.2f s\n", out_path, geob_form_n_samples(form), geob_form_dim(form),
+               r.normalized_stress, r.iterations,
+               fo.solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS", now() - bar.t0);
+    else
+        printf("%s: the scan and its fill, no embedding, %.2f s\n", out_path, now() - bar.t0);
     code = CLI_OK;
 done:
     geob_form_free(form);

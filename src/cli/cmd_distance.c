@@ -1,6 +1,7 @@
 /*
- * geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv]: the fast-marching
- * distance field from one vertex, with the path counts m (edges) and m_h (rim edges).
+ * geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv] [--geodesics exact|fmm]:
+ * the geodesic distance field from one vertex on the scan (exact by default, or by fast
+ * marching), with the path counts m (edges; exact: segments) and m_h (along rim edges).
  * The PLY carries the distance as a scalar and as colour (unreachable vertices grey),
  * the TSV one row per vertex: vertex, distance ("inf" where unreachable), edges,
  * rim_edges.
@@ -10,7 +11,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 static bool write_tsv(const char *path, size_t n, const double *dist, const uint32_t *m,
                       const uint32_t *m_h)
@@ -33,6 +33,7 @@ int cmd_distance(int argc, char **argv)
     const char *path = NULL, *ply_path = NULL, *tsv_path = NULL, *source_text = NULL;
     geob_fmm_options fo;
     geob_fmm_options_init(&fo);
+    geob_geodesics geodesics = GEOB_GEODESICS_EXACT;
     for (int a = 1; a < argc; a++) {
         const char *arg = argv[a];
         bool has_value = a + 1 < argc;
@@ -52,6 +53,10 @@ int cmd_distance(int argc, char **argv)
                 return cli_error(CLI_USAGE, "distance: --update %s: use point or planar", kind);
         } else if (strcmp(arg, "--no-unfold") == 0)
             fo.unfold_obtuse = 0;
+        else if (strcmp(arg, "--geodesics") == 0 && has_value) {
+            if (!cli_parse_geodesics(argv[++a], &geodesics))
+                return CLI_USAGE;
+        }
         else if (arg[0] == '-' && arg[1])
             return cli_error(CLI_USAGE, "distance: unknown option '%s'%s", arg,
                              has_value ? "" : " (or its value is missing)");
@@ -62,11 +67,13 @@ int cmd_distance(int argc, char **argv)
     }
     if (!path || !source_text)
         return cli_error(CLI_USAGE, "usage: geobound distance MESH --source V [-o FIELD.ply] "
-                         "[--tsv FIELD.tsv]");
+                         "[--tsv FIELD.tsv] [--geodesics exact|fmm] [--update point|planar] "
+                         "[--no-unfold]");
 
     int code = CLI_FAILED;
     geob_mesh *mesh = NULL;
     geob_fmm_workspace *ws = NULL;
+    geob_exact_workspace *exact_ws = NULL;
     double *dist = NULL;
     uint32_t *m = NULL, *m_h = NULL;
     uint8_t *rgb = NULL;
@@ -89,17 +96,19 @@ int cmd_distance(int argc, char **argv)
         cli_error(CLI_FAILED, "distance: out of memory for %zu vertices", n);
         goto done;
     }
-    if ((st = geob_fmm_workspace_create(mesh, &ws))) {
+    bool exact = geodesics == GEOB_GEODESICS_EXACT;
+    if ((st = exact ? geob_exact_workspace_create(mesh, &exact_ws)
+                    : geob_fmm_workspace_create(mesh, &ws))) {
         code = cli_fail_status(st, "distance");
         goto done;
     }
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    if ((st = geob_fmm_distance(mesh, source, &fo, ws, dist, m, m_h))) {
+    double t0 = cli_seconds();
+    if ((st = exact ? geob_exact_distance(mesh, source, NULL, exact_ws, dist, m, m_h)
+                    : geob_fmm_distance(mesh, source, &fo, ws, dist, m, m_h))) {
         code = cli_fail_status(st, "distance");
         goto done;
     }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
+    double seconds = cli_seconds() - t0;
 
     double max_dist = 0;
     size_t unreachable = 0, hugging = 0;
@@ -110,8 +119,8 @@ int cmd_distance(int argc, char **argv)
             max_dist = dist[v];
         hugging += m_h[v] > 0;
     }
-    printf("%s: distance from vertex %u to %zu vertices in %.3f ms\n", path, source, n,
-           1e3 * ((double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec)));
+    printf("%s: %s distance from vertex %u to %zu vertices in %.3f ms\n", path,
+           exact ? "exact" : "fast-marching", source, n, 1e3 * seconds);
     printf("  farthest %.6g, unreachable %zu, paths along a rim (m_h > 0) %zu\n", max_dist,
            unreachable, hugging);
 
@@ -141,7 +150,10 @@ int cmd_distance(int argc, char **argv)
         po.scalar_names = names;
         po.scalars = values;
         po.rgb = rgb;
-        po.comment = "geobound distance field: distance (inf where unreachable), edges, rim_edges";
+        po.comment = exact ? "geobound exact distance field: distance (inf where unreachable), "
+                             "edges, rim_edges"
+                           : "geobound fast-marching distance field: distance (inf where "
+                             "unreachable), edges, rim_edges";
         if ((st = geob_mesh_write_ply(mesh, ply_path, &po))) {
             code = cli_fail_status(st, "distance");
             goto done;
@@ -157,6 +169,7 @@ done:
     free(m_real);
     free(m_h_real);
     geob_fmm_workspace_free(ws);
+    geob_exact_workspace_free(exact_ws);
     geob_mesh_free(mesh);
     return code;
 }

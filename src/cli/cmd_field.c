@@ -1,6 +1,6 @@
 /*
- * geobound field FORM --source V -o FIELD.ply [--png FIELD.png] [--bounds tight|paper]
- *                [--slack S] [--threads T]
+ * geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png] [--bounds tight|paper]
+ *                [--estimate filled|form] [--slack S] [--threads T]
  * The estimate and bounds from one vertex to every vertex (the paper's Figure 8). The
  * PLY carries the scalars estimate, lower, upper and error_bound (relative) per vertex,
  * and the estimate as colour; the PNG, rendered by geobound, shows the estimate from a
@@ -43,18 +43,17 @@ int cmd_field(int argc, char **argv)
             return cli_error(CLI_USAGE, "field: one form at a time ('%s' and '%s')", form_path, arg);
     }
     if (!form_path || !source_text || (!ply_path && !png_path))
-        return cli_error(CLI_USAGE, "usage: geobound field FORM --source V -o FIELD.ply "
-                         "[--png FIELD.png] [--bounds tight|paper] [--slack S]");
+        return cli_error(CLI_USAGE, "usage: geobound field FORM|MESH --source V -o FIELD.ply "
+                         "[--png FIELD.png] [--bounds tight|paper] [--estimate filled|form] "
+                         "[--slack S]");
 
     int code = CLI_FAILED;
     geob_form *form = NULL;
     double *est = NULL, *lo = NULL, *hi = NULL, *err = NULL;
     uint8_t *rgb = NULL;
-    geob_status st = geob_form_load(form_path, &form);
-    if (st) {
-        code = cli_fail_status(st, "field");
+    geob_status st;
+    if (!(form = cli_load_model(form_path, NULL, "field")))
         goto done;
-    }
     const geob_mesh *mesh = geob_form_mesh(form);
     size_t n = geob_mesh_n_verts(mesh);
     geob_id source;

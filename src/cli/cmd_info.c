@@ -143,32 +143,45 @@ static int info_form(const char *path, bool json)
     geob_stress_report r;
     geob_stress_report_init(&r);
     geob_form_report(form, &r);
+    const geob_fill *fill = geob_form_fill(form);
+    size_t n_loops = fill ? geob_fill_n_loops(fill) : 0, n_filled = fill ? geob_fill_n_filled(fill) : 0;
     if (json) {
         printf("{\"file\": ");
         cli_json_string(stdout, path);
         printf(", \"kind\": \"form\", \"vertices\": %zu, \"faces\": %zu, \"rim_edges\": %zu, "
                "\"rim_loops\": %zu, \"components\": %zu, \"samples\": %zu, \"dim\": %d, "
                "\"solver\": \"%s\", \"seed\": %llu, \"iterations\": %d, \"evaluations\": %d, "
-               "\"stress\": %.9g, \"normalized_stress\": %.9g}\n",
+               "\"stress\": %.9g, \"normalized_stress\": %.9g, \"filled\": %s, "
+               "\"loops_filled\": %zu}\n",
                geob_mesh_n_verts(mesh), geob_mesh_n_faces(mesh), geob_mesh_n_rim_edges(mesh),
                geob_mesh_n_rim_loops(mesh), geob_mesh_n_components(mesh), geob_form_n_samples(form),
                geob_form_dim(form), solver_name(o.solver), (unsigned long long)o.seed, r.iterations,
-               r.evaluations, r.stress, r.normalized_stress);
+               r.evaluations, r.stress, r.normalized_stress, fill ? "true" : "false", n_filled);
     } else {
         printf("%s (canonical form)\n", path);
         printf("  mesh                  %zu vertices, %zu faces, %zu rim edges in %zu loops, "
                "%zu components\n", geob_mesh_n_verts(mesh), geob_mesh_n_faces(mesh),
                geob_mesh_n_rim_edges(mesh), geob_mesh_n_rim_loops(mesh),
                geob_mesh_n_components(mesh));
-        printf("  samples               %zu (farthest point sampling, seed %llu)\n",
-               geob_form_n_samples(form), (unsigned long long)o.seed);
-        printf("  embedding             R^%d\n", geob_form_dim(form));
-        printf("  solver                %s: %d iterations, %d evaluations, stopped by %s\n",
-               solver_name(o.solver), r.iterations, r.evaluations, stop_name(r.reason));
-        printf("  stress                %.6g (from %.6g), normalised %.6g\n", r.stress,
-               r.initial_stress, r.normalized_stress);
-        printf("  tolerances            rel_tol %g, grad_tol %g, max_iter %d\n", o.rel_tol,
-               o.grad_tol, o.max_iter);
+        if (fill)
+            printf("  fill                  %zu of %zu rim loops filled (%zu vertices added)\n",
+                   n_filled, n_loops,
+                   geob_mesh_n_verts(geob_fill_mesh(fill)) - geob_fill_n_scan_verts(fill));
+        else
+            printf("  fill                  none (built with --no-fill)\n");
+        if (geob_form_n_samples(form) == 0) {
+            printf("  samples               0: no canonical embedding (built with --samples 0)\n");
+        } else {
+            printf("  samples               %zu (farthest point sampling, seed %llu)\n",
+                   geob_form_n_samples(form), (unsigned long long)o.seed);
+            printf("  embedding             R^%d\n", geob_form_dim(form));
+            printf("  solver                %s: %d iterations, %d evaluations, stopped by %s\n",
+                   solver_name(o.solver), r.iterations, r.evaluations, stop_name(r.reason));
+            printf("  stress                %.6g (from %.6g), normalised %.6g\n", r.stress,
+                   r.initial_stress, r.normalized_stress);
+            printf("  tolerances            rel_tol %g, grad_tol %g, max_iter %d\n", o.rel_tol,
+                   o.grad_tol, o.max_iter);
+        }
     }
     geob_form_free(form);
     return CLI_OK;

@@ -1,12 +1,12 @@
 /*
- * The query commands:
- *   geobound pairs FORM --pairs PAIRS.tsv -o ANSWERS.tsv [--bounds tight|paper]
- *                  [--mesh MESH] [--threads T] [--slack S]
- *   geobound query FORM I J [--bounds tight|paper] [--slack S]
+ * The query commands, on a form or on a mesh (filled once, then answered):
+ *   geobound pairs FORM|MESH --pairs PAIRS.tsv -o ANSWERS.tsv [--bounds tight|paper]
+ *                  [--estimate filled|form] [--mesh MESH] [--threads T] [--slack S]
+ *   geobound query FORM|MESH I J [--bounds tight|paper] [--estimate filled|form] [--slack S]
  * PAIRS has the columns `i j` (0-based vertex ids), separated by tabs or spaces; a
  * header line, blank lines, `#` comments and further columns are allowed. ANSWERS is
  * tab separated with the header `i j estimate lower upper error_bound holed_geodesic
- * exact` ("inf" where infinite).
+ * exact source` ("inf" where infinite; source: filled, form, scan or bridge).
  */
 #include "cli.h"
 
@@ -126,32 +126,6 @@ static bool read_pairs(const char *path, size_t n_verts, geob_id **pairs_out, si
     return true;
 }
 
-static geob_form *load_form(const char *path, const char *mesh_path, const char *cmd)
-{
-    geob_form *form = NULL;
-    geob_status st = geob_form_load(path, &form);
-    if (st) {
-        cli_fail_status(st, cmd);
-        return NULL;
-    }
-    if (mesh_path) {
-        geob_mesh_options mo;
-        geob_mesh_options_init(&mo);
-        mo.allow_nonmanifold = 1;
-        geob_mesh *mesh = NULL;
-        if ((st = geob_mesh_read(mesh_path, &mo, &mesh)) ||
-            (st = geob_form_check_mesh(form, mesh))) {
-            cli_error(CLI_FAILED, "%s: %s: %s", cmd, st == GEOB_EMISMATCH ? mesh_path : "mesh",
-                      geob_errmsg());
-            geob_mesh_free(mesh);
-            geob_form_free(form);
-            return NULL;
-        }
-        geob_mesh_free(mesh);
-    }
-    return form;
-}
-
 int cmd_pairs(int argc, char **argv)
 {
     const char *form_path = NULL, *pairs_path = NULL, *out_path = NULL, *mesh_path = NULL;
@@ -181,14 +155,15 @@ int cmd_pairs(int argc, char **argv)
                              argv[a]);
     }
     if (!form_path || !pairs_path || !out_path)
-        return cli_error(CLI_USAGE, "usage: geobound pairs FORM --pairs PAIRS.tsv -o ANSWERS.tsv "
-                         "[--bounds tight|paper] [--mesh MESH] [--threads T] [--slack S]");
+        return cli_error(CLI_USAGE, "usage: geobound pairs FORM|MESH --pairs PAIRS.tsv -o "
+                         "ANSWERS.tsv [--bounds tight|paper] [--estimate filled|form] "
+                         "[--mesh MESH] [--threads T] [--slack S]");
 
     int code = CLI_FAILED;
     geob_id *pairs = NULL;
     geob_answer *answers = NULL;
     size_t n = 0;
-    geob_form *form = load_form(form_path, mesh_path, "pairs");
+    geob_form *form = cli_load_model(form_path, mesh_path, "pairs");
     if (!form)
         goto done;
     if (!read_pairs(pairs_path, geob_mesh_n_verts(geob_form_mesh(form)), &pairs, &n))
@@ -205,7 +180,8 @@ int cmd_pairs(int argc, char **argv)
     cli_output out;
     if (!cli_output_open(&out, out_path))
         goto done;
-    fprintf(out.file, "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\n");
+    fprintf(out.file,
+            "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource\n");
     for (size_t p = 0; p < n; p++) {
         const geob_answer *a = &answers[p];
         fprintf(out.file, "%u\t%u\t", a->i, a->j);
@@ -218,7 +194,7 @@ int cmd_pairs(int argc, char **argv)
         put_number(out.file, a->error_bound);
         fputc('\t', out.file);
         put_number(out.file, a->holed_geodesic);
-        fprintf(out.file, "\t%d\n", a->exact);
+        fprintf(out.file, "\t%d\t%s\n", a->exact, geob_answer_source_name(a->source));
     }
     if (!cli_output_commit(&out))
         goto done;
@@ -256,9 +232,9 @@ int cmd_query(int argc, char **argv)
             return cli_error(CLI_USAGE, "query: one pair at a time");
     }
     if (!form_path || n_ids != 2)
-        return cli_error(CLI_USAGE, "usage: geobound query FORM I J [--bounds tight|paper] "
-                         "[--slack S]");
-    geob_form *form = load_form(form_path, NULL, "query");
+        return cli_error(CLI_USAGE, "usage: geobound query FORM|MESH I J [--bounds tight|paper] "
+                         "[--estimate filled|form] [--slack S]");
+    geob_form *form = cli_load_model(form_path, NULL, "query");
     if (!form)
         return CLI_FAILED;
     int code = CLI_FAILED;
@@ -276,7 +252,12 @@ int cmd_query(int argc, char **argv)
     }
     printf("vertices %u and %u (%s bounds)\n", i, j,
            qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
-    printf("  estimate        %.6g\n", a.estimate);
+    static const char *const from[] = {
+        [GEOB_SOURCE_FILLED] = "the geodesic on the scan with its holes filled",
+        [GEOB_SOURCE_FORM] = "the canonical form",
+        [GEOB_SOURCE_SCAN] = "the scan's geodesic",
+        [GEOB_SOURCE_BRIDGE] = "the shortest bridge between the two components"};
+    printf("  estimate        %.6g, from %s\n", a.estimate, from[a.source]);
     if (isfinite(a.upper))
         printf("  bounds          [%.6g, %.6g]: the true geodesic is at most %.1f %% from the "
                "estimate\n", a.lower, a.upper, 100 * a.error_bound);

@@ -14,6 +14,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 static void usage(FILE *f)
@@ -30,19 +31,25 @@ static void usage(FILE *f)
             "      the fast-marching distance field from vertex V (0-based), with each\n"
             "      path's edge and rim-edge counts\n"
             "  geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof]\n"
-            "                 [--threads T] [--seed S] [--max-iter I]\n"
-            "      the canonical form: farthest point samples embedded in R^K by weighted\n"
-            "      least-squares MDS (defaults: 500 samples, K = 3, L-BFGS)\n"
-
-            "  geobound pairs FORM --pairs PAIRS.tsv -o ANSWERS.tsv [--bounds tight|paper]\n"
-            "                 [--mesh MESH] [--threads T] [--slack S]\n"
+            "                 [--threads T] [--seed S] [--max-iter I] [--no-fill]\n"
+            "      the canonical form: the scan with its holes filled, and farthest point\n"
+            "      samples embedded in R^K by weighted least-squares MDS (defaults: 500\n"
+            "      samples, K = 3, L-BFGS; --samples 0: the fill alone)\n"
+            "  geobound pairs FORM|MESH --pairs PAIRS.tsv -o ANSWERS.tsv [--bounds tight|paper]\n"
+            "                 [--estimate filled|form] [--mesh MESH] [--threads T] [--slack S]\n"
             "      estimates with bounds for the pairs `i j` of PAIRS (tab separated)\n"
-            "  geobound query FORM I J [--bounds tight|paper] [--slack S]\n"
+            "  geobound query FORM|MESH I J [--bounds tight|paper] [--estimate filled|form]\n"
             "      one pair, for a person to read\n"
-            "  geobound field FORM --source V -o FIELD.ply [--png FIELD.png] [--bounds ...]\n"
+            "  geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png] [--bounds ...]\n"
             "      estimate and bounds from V to every vertex, as PLY scalars and colours\n"
+            "  geobound fill MESH -o FILLED.ply [--png PICTURE.png] [--allow-nonmanifold]\n"
+            "      the mesh with its holes filled (scan vertices first, same ids; a per-vertex\n"
+            "      `patch` property); one line per rim loop: filled, or why not\n"
             "\n"
-            "MESH is a PLY, OFF or OBJ file. Exit status: 0 success, 1 failure, 2 usage.\n",
+            "MESH is a PLY, OFF or OBJ file. Given a MESH, pairs, query and field fill its\n"
+            "holes first (as build does) and answer on it; estimates come from the filled\n"
+            "scan (--estimate filled, the default) or the canonical form (--estimate form, a\n"
+            "FORM built with samples only). Exit status: 0 success, 1 failure, 2 usage.\n",
             geob_version_string());
 }
 
@@ -73,6 +80,8 @@ int main(int argc, char **argv)
         return cmd_query(argc - 1, argv + 1);
     if (strcmp(cmd, "field") == 0)
         return cmd_field(argc - 1, argv + 1);
+    if (strcmp(cmd, "fill") == 0)
+        return cmd_fill(argc - 1, argv + 1);
     fprintf(stderr, "geobound: unknown command '%s'\n\n", cmd);
     usage(stderr);
     return CLI_USAGE;
@@ -126,6 +135,19 @@ bool cli_parse_id(const char *text, size_t limit, const char *what, geob_id *out
     return true;
 }
 
+bool cli_parse_geodesics(const char *text, geob_geodesics *out)
+{
+    if (strcmp(text, "exact") == 0)
+        *out = GEOB_GEODESICS_EXACT;
+    else if (strcmp(text, "fmm") == 0)
+        *out = GEOB_GEODESICS_FMM;
+    else {
+        cli_error(CLI_USAGE, "--geodesics %s: use exact or fmm", text);
+        return false;
+    }
+    return true;
+}
+
 int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo)
 {
     const char *arg = argv[a];
@@ -155,6 +177,20 @@ int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo)
         qo->fmm_slack = s;
         return 2;
     }
+    if (strcmp(arg, "--estimate") == 0) {
+        const char *v = argv[a + 1];
+        if (strcmp(v, "filled") == 0)
+            qo->estimate = GEOB_ESTIMATE_FILLED;
+        else if (strcmp(v, "form") == 0)
+            qo->estimate = GEOB_ESTIMATE_FORM;
+        else {
+            cli_error(CLI_USAGE, "--estimate %s: use filled or form", v);
+            return -1;
+        }
+        return 2;
+    }
+    if (strcmp(arg, "--geodesics") == 0)
+        return cli_parse_geodesics(argv[a + 1], &qo->geodesics) ? 2 : -1;
     if (strcmp(arg, "--threads") == 0) {
         long t;
         if (!cli_parse_int(argv[a + 1], 0, 4096, "--threads", &t))
@@ -163,6 +199,80 @@ int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo)
         return 2;
     }
     return 0;
+}
+
+geob_form *cli_load_model(const char *path, const char *mesh_path, const char *cmd)
+{
+    char magic[8] = {0};
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        cli_error(CLI_FAILED, "%s: %s: cannot open: %s", cmd, path, strerror(errno));
+        return NULL;
+    }
+    bool is_form = fread(magic, 1, sizeof magic, f) == sizeof magic &&
+                   memcmp(magic, "GEOBFORM", sizeof magic) == 0;
+    fclose(f);
+
+    geob_form *form = NULL;
+    geob_mesh *mesh = NULL;
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.allow_nonmanifold = 1; /* as a form's mesh is accepted when loaded */
+    geob_status st;
+    if (!is_form) {
+        if (mesh_path) {
+            cli_error(CLI_USAGE, "%s: --mesh checks a form against its mesh; %s is a mesh", cmd,
+                      path);
+            return NULL;
+        }
+        geob_form_options fo;
+        geob_form_options_init(&fo);
+        fo.n_samples = 0; /* the scan and its fill: all the default estimates need */
+        double t0 = cli_seconds();
+        if ((st = geob_mesh_read(path, &mo, &mesh)) || (st = geob_form_build(mesh, &fo, &form)))
+            cli_fail_status(st, cmd);
+        else
+            cli_report_fill(path, geob_form_fill(form), cli_seconds() - t0);
+        geob_mesh_free(mesh);
+        return form;
+    }
+    if ((st = geob_form_load(path, &form))) {
+        cli_fail_status(st, cmd);
+        return NULL;
+    }
+    if (mesh_path) {
+        if ((st = geob_mesh_read(mesh_path, &mo, &mesh)) ||
+            (st = geob_form_check_mesh(form, mesh))) {
+            cli_error(CLI_FAILED, "%s: %s: %s", cmd, st == GEOB_EMISMATCH ? mesh_path : "mesh",
+                      geob_errmsg());
+            geob_form_free(form);
+            form = NULL;
+        }
+        geob_mesh_free(mesh);
+    }
+    return form;
+}
+
+void cli_report_fill(const char *path, const geob_fill *fill, double seconds)
+{
+    size_t n_loops = geob_fill_n_loops(fill);
+    fprintf(stderr, "%s: %zu of %zu rim loops filled", path, geob_fill_n_filled(fill), n_loops);
+    if (seconds >= 0)
+        fprintf(stderr, " (%.2f s)", seconds);
+    fputc('\n', stderr);
+    for (size_t k = 0; k < n_loops; k++) {
+        geob_fill_loop r;
+        if (geob_fill_loop_report(fill, k, &r) == GEOB_OK && !r.filled)
+            fprintf(stderr, "  loop %zu (%zu rim edges) left open: %s; estimates near it come from "
+                    "the scan\n", r.loop, r.n_rim_edges, r.reason);
+    }
+}
+
+double cli_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 bool cli_output_open(cli_output *out, const char *path)

@@ -10,7 +10,9 @@
  *   payload:           xyz (n_verts x 3 f64), faces (n_faces x 3 u32), samples
  *                      (n_samples u32), sample coordinates (n_samples x dim f64),
  *                      vertex coordinates (n_verts x dim f64; NaN for unused
- *                      vertices), the options used, the stress report
+ *                      vertices; none when n_samples is 0), the options used, the
+ *                      stress report
+ * The filled mesh is not stored: a load fills the holes again, as the build did.
  * The checksum is 64-bit FNV-1a over header bytes 32..63 and the payload, so a count
  * that was damaged is caught as surely as a coordinate. A load checks the magic, the
  * version, the sizes against the counts and the file, the checksum, then every value
@@ -41,6 +43,7 @@ static const geob_form_options form_defaults = {
     .memory_limit = 0,
     .progress = NULL,
     .progress_user = NULL,
+    .fill = 1,
 };
 
 void geob_form_options_init_sized(geob_form_options *options, size_t struct_size)
@@ -50,11 +53,12 @@ void geob_form_options_init_sized(geob_form_options *options, size_t struct_size
 
 static geob_status check_form_options(const geob_form_options *o)
 {
-    if (o->n_samples < 2)
-        return geob_fail(GEOB_EINVAL, "form options: n_samples = %zu, must be >= 2", o->n_samples);
+    if (o->n_samples == 1)
+        return geob_fail(GEOB_EINVAL, "form options: n_samples = 1, must be >= 2 (or 0: no "
+                         "canonical embedding)");
     if (o->dim < 1 || o->dim > FORM_MAX_DIM)
         return geob_fail(GEOB_EINVAL, "form options: dim = %d, must be 1..%d", o->dim, FORM_MAX_DIM);
-    if ((size_t)o->dim >= o->n_samples)
+    if (o->n_samples && (size_t)o->dim >= o->n_samples)
         return geob_fail(GEOB_EINVAL, "form options: dim = %d needs more than %d samples, not %zu",
                          o->dim, o->dim, o->n_samples);
     if (o->solver != GEOB_SOLVER_LBFGS && o->solver != GEOB_SOLVER_SMACOF)
@@ -70,6 +74,11 @@ static geob_status check_form_options(const geob_form_options *o)
     if (o->n_threads < 0)
         return geob_fail(GEOB_EINVAL, "form options: n_threads = %d, must be >= 0 (0 = all)",
                          o->n_threads);
+    if (o->fill != 0 && o->fill != 1)
+        return geob_fail(GEOB_EINVAL, "form options: fill = %d, must be 0 or 1", o->fill);
+    if (o->n_samples == 0 && !o->fill)
+        return geob_fail(GEOB_EINVAL, "form options: n_samples = 0 and fill = 0: the form would "
+                         "hold nothing to estimate from");
     return GEOB_OK;
 }
 
@@ -77,6 +86,7 @@ void geob_form_free(geob_form *form)
 {
     if (!form)
         return;
+    geob_fill_free(form->fill);
     geob_mesh_free(form->mesh);
     geob_free(form->samples);
     geob_free(form->coords);
@@ -95,6 +105,18 @@ static int report_stage(const geob_form_options *o, geob_stage stage, double fra
     return o->progress(o->progress_user, &p);
 }
 
+/* The fill of the form's mesh, as the options ask (the same on build and on load). */
+static geob_status form_fill(geob_form *form, const geob_form_options *o)
+{
+    if (!o->fill)
+        return GEOB_OK;
+    geob_fill_options fo;
+    geob_fill_options_init(&fo);
+    fo.progress = o->progress;
+    fo.progress_user = o->progress_user;
+    return geob_fill_create(form->mesh, &fo, &form->fill);
+}
+
 geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *options,
                             geob_form **out)
 {
@@ -111,20 +133,22 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
     if ((st = geob_options_take(&o, sizeof o, options, "form options")) ||
         (st = check_form_options(&o)) || (st = mesh_require_valid(mesh, "form")))
         return st;
-    double t0 = geob_seconds();
-
     size_t n = o.n_samples;
     int k = o.dim;
     if (!(form = geob_calloc(1, sizeof *form)) ||
-        !(form->samples = geob_alloc_array(n, sizeof *form->samples)) ||
-        !(form->coords = geob_alloc_array(n, (size_t)k * sizeof *form->coords))) {
+        !(form->samples = geob_alloc_array(n + 1, sizeof *form->samples)) ||
+        !(form->coords = geob_alloc_array(n + 1, (size_t)k * sizeof *form->coords))) {
         st = geob_fail(GEOB_ENOMEM, "form: no memory for %zu samples", n);
         goto done;
     }
     form->n_samples = n;
     form->dim = k;
-    if ((st = mesh_copy(mesh, &form->mesh)))
+    geob_stress_report_init(&form->report);
+    if ((st = mesh_copy(mesh, &form->mesh)) || (st = mesh_rim_table_build(form->mesh, &form->rim)) ||
+        (st = form_fill(form, &o)))
         goto done;
+    if (n == 0)
+        goto built;
 
     geob_fmm_options fo;
     geob_fmm_options_init(&fo);
@@ -157,7 +181,6 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
     so.n_threads = o.n_threads;
     so.progress = o.progress;
     so.progress_user = o.progress_user;
-    geob_stress_report_init(&form->report);
     if ((st = geob_lsmds(delta, weight, n, n, k, &so, form->coords, &form->report)))
         goto done;
 
@@ -165,14 +188,15 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
         st = geob_fail(GEOB_ECANCELED, "form: canceled before embedding the vertices");
         goto done;
     }
-    if ((st = form_embed_vertices(form, &knn, o.n_threads)) ||
-        (st = mesh_rim_table_build(form->mesh, &form->rim)))
+    if ((st = form_embed_vertices(form, &knn, o.n_threads)))
         goto done;
-
+built:
     form->options = o;
     form->options.progress = NULL;
     form->options.progress_user = NULL;
-    form->build_seconds = geob_seconds() - t0;
+    /* the count used, which the file records: the coordinates depend on it (per-thread
+     * partial sums), so it is what reproduces them */
+    form->options.n_threads = geob_threads_resolve(o.n_threads);
     *out = form;
     form = NULL;
 done:
@@ -187,6 +211,7 @@ done:
 /* ---- getters --------------------------------------------------------------------- */
 
 const geob_mesh *geob_form_mesh(const geob_form *form) { return form->mesh; }
+const geob_fill *geob_form_fill(const geob_form *form) { return form->fill; }
 size_t geob_form_n_samples(const geob_form *form) { return form->n_samples; }
 int geob_form_dim(const geob_form *form) { return form->dim; }
 const geob_id *geob_form_samples(const geob_form *form) { return form->samples; }
@@ -286,7 +311,8 @@ static bool payload_size(uint64_t nv, uint64_t nf, uint64_t ns, uint64_t dim, ui
         __builtin_mul_overflow(nf, 12u, &part) || __builtin_add_overflow(total, part, &total) ||
         __builtin_mul_overflow(ns, 4u, &part) || __builtin_add_overflow(total, part, &total) ||
         __builtin_mul_overflow(ns, dim * 8u, &part) || __builtin_add_overflow(total, part, &total) ||
-        __builtin_mul_overflow(nv, dim * 8u, &part) || __builtin_add_overflow(total, part, &total) ||
+        __builtin_mul_overflow(ns ? nv : 0, dim * 8u, &part) ||
+        __builtin_add_overflow(total, part, &total) ||
         __builtin_add_overflow(total, (uint64_t)(FORM_OPTIONS_SIZE + FORM_REPORT_SIZE), &total))
         return false;
     *out = total;
@@ -305,9 +331,10 @@ static void encode_options(unsigned char *p, const geob_form_options *o)
     put_le(p + 36, (uint32_t)o->n_threads, 4);
     put_le(p + 40, o->seed, 8);
     put_le(p + 48, o->memory_limit, 8);
+    put_le(p + 56, (uint32_t)!o->fill, 4);
 }
 
-static void encode_report(unsigned char *p, const geob_stress_report *r, double build_seconds)
+static void encode_report(unsigned char *p, const geob_stress_report *r)
 {
     memset(p, 0, FORM_REPORT_SIZE);
     put_le(p + 0, (uint32_t)r->iterations, 4);
@@ -316,7 +343,8 @@ static void encode_report(unsigned char *p, const geob_stress_report *r, double 
     put_double(p + 16, r->stress);
     put_double(p + 24, r->normalized_stress);
     put_le(p + 32, (uint32_t)r->reason, 4);
-    put_double(p + 40, build_seconds);
+    /* bytes 40..47: 0. Version 1 files once held the build's wall-clock seconds there,
+     * which made two builds of the same inputs differ; loading ignores them. */
 }
 
 geob_status geob_form_save(const geob_form *form, const char *path)
@@ -339,7 +367,7 @@ geob_status geob_form_save(const geob_form *form, const char *path)
     put_le(header + 48, form->n_samples, 8);
     put_le(header + 56, (uint32_t)form->dim, 4);
     encode_options(options, &form->options);
-    encode_report(report, &form->report, form->build_seconds);
+    encode_report(report, &form->report);
 
     /* the checksum first, by the same encoding as the file */
     uint64_t h = fnv1a(FNV_OFFSET, header + 32, 32);
@@ -360,7 +388,8 @@ geob_status geob_form_save(const geob_form *form, const char *path)
         put_double(b, form->coords[i]);
         h = fnv1a(h, b, 8);
     }
-    for (size_t i = 0; i < mesh->n_verts * (size_t)form->dim; i++) {
+    size_t n_vertex_coords = form->n_samples ? mesh->n_verts * (size_t)form->dim : 0;
+    for (size_t i = 0; i < n_vertex_coords; i++) {
         put_double(b, form->vertex_coords[i]);
         h = fnv1a(h, b, 8);
     }
@@ -381,7 +410,7 @@ geob_status geob_form_save(const geob_form *form, const char *path)
         geob_out_le(&out, form->samples[i], 4);
     for (size_t i = 0; i < form->n_samples * (size_t)form->dim; i++)
         geob_out_double(&out, form->coords[i]);
-    for (size_t i = 0; i < mesh->n_verts * (size_t)form->dim; i++)
+    for (size_t i = 0; i < n_vertex_coords; i++)
         geob_out_double(&out, form->vertex_coords[i]);
     geob_out_bytes(&out, options, sizeof options);
     geob_out_bytes(&out, report, sizeof report);
@@ -400,9 +429,11 @@ static geob_status decode_options(const unsigned char *p, const char *name, geob
     o->n_threads = (int)(uint32_t)get_le(p + 36, 4);
     o->seed = get_le(p + 40, 8);
     o->memory_limit = (size_t)get_le(p + 48, 8);
-    if (check_form_options(o))
-        return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its options are out of range (%s)",
-                         name, geob_errmsg());
+    uint32_t no_fill = (uint32_t)get_le(p + 56, 4);
+    o->fill = no_fill == 0 ? 1 : no_fill == 1 ? 0 : -1;
+    if (check_form_options(o)) /* prefixes the check's own message, naming the option */
+        return geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its options are out of "
+                                "range: ", name);
     return GEOB_OK;
 }
 
@@ -434,7 +465,7 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     uint64_t size = get_le(p + 16, 8), stored_sum = get_le(p + 24, 8);
     uint64_t nv = get_le(p + 32, 8), nf = get_le(p + 40, 8), ns = get_le(p + 48, 8);
     uint64_t dim = get_le(p + 56, 4), want;
-    if (nv >= GEOB_NONE || nf >= GEOB_NONE || ns > nv || ns < 2 || dim < 1 || dim > FORM_MAX_DIM ||
+    if (nv >= GEOB_NONE || nf >= GEOB_NONE || ns > nv || ns == 1 || dim < 1 || dim > FORM_MAX_DIM ||
         !payload_size(nv, nf, ns, dim, &want) || want != size)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: counts (%llu vertices, %llu "
                          "faces, %llu samples, dimension %llu) disagree with the payload size",
@@ -463,9 +494,9 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
         mesh_data_add_polygon(&md, 3, idx, f);
     }
     if (!(form = geob_calloc(1, sizeof *form)) ||
-        !(form->samples = geob_alloc_array((size_t)ns, sizeof *form->samples)) ||
-        !(form->coords = geob_alloc_array((size_t)ns, (size_t)dim * sizeof *form->coords)) ||
-        !(form->vertex_coords = geob_alloc_array((size_t)nv + 1, (size_t)dim * sizeof(double)))) {
+        !(form->samples = geob_alloc_array((size_t)ns + 1, sizeof *form->samples)) ||
+        !(form->coords = geob_alloc_array((size_t)ns + 1, (size_t)dim * sizeof *form->coords)) ||
+        (ns && !(form->vertex_coords = geob_alloc_array((size_t)nv + 1, (size_t)dim * sizeof(double))))) {
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for the form", name);
         goto done;
     }
@@ -488,7 +519,7 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
             goto done;
         }
     }
-    for (uint64_t i = 0; i < nv * dim; i++, q += 8) {
+    for (uint64_t i = 0; i < (ns ? nv : 0) * dim; i++, q += 8) {
         form->vertex_coords[i] = get_double(q);
         if (isinf(form->vertex_coords[i])) {
             st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of vertex %llu "
@@ -512,7 +543,6 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     form->report.stress = get_double(q + 16);
     form->report.normalized_stress = get_double(q + 24);
     form->report.reason = (geob_stop_reason)(uint32_t)get_le(q + 32, 4);
-    form->build_seconds = get_double(q + 40);
 
     geob_mesh_options mo;
     geob_mesh_options_init(&mo);
@@ -522,7 +552,7 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
             st = geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its mesh: ", name);
         goto done;
     }
-    if ((st = mesh_rim_table_build(form->mesh, &form->rim)))
+    if ((st = mesh_rim_table_build(form->mesh, &form->rim)) || (st = form_fill(form, &form->options)))
         goto done;
     *out = form;
     form = NULL;

@@ -18,11 +18,12 @@ struct geob_form {
     int dim;
     geob_id *samples;          /* n_samples */
     double *coords;            /* n_samples by dim */
-    double *vertex_coords;     /* n_verts by dim: every vertex inserted; NAN where unused */
+    double *vertex_coords;     /* n_verts by dim: every vertex inserted; NAN where unused;
+                                  NULL without an embedding (n_samples = 0) */
     geob_form_options options; /* as used; progress cleared */
     geob_stress_report report;
-    double build_seconds;
     mesh_rim_table rim;        /* derived from the mesh, for the rim lower bound */
+    geob_fill *fill;           /* the mesh with its holes filled, or NULL (options.fill = 0) */
 };
 
 /* What Gower's add-a-point formula needs of the samples' coordinates. */

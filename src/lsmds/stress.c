@@ -43,7 +43,11 @@
  * picked at run time (ifunc).
  * Measured when this was written (n = 1000, k = 3, weighted, one thread, data in
  * cache): 4.4 ns per pair scalar, 2.6 SSE2, 1.3 AVX2, 0.66 AVX-512 (masked selects). */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+/* Not under ThreadSanitizer (GEOB_NO_KERNEL_CLONES, or GCC's own __SANITIZE_THREAD__):
+ * the ifunc resolver runs during relocation, before TSan's runtime is set up, and a GCC
+ * TSan build crashed there at start. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(GEOB_NO_KERNEL_CLONES) && !defined(__SANITIZE_THREAD__)
 #define KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define KERNEL_CLONES

@@ -249,13 +249,20 @@ geob_status mesh_rim_table_build(const geob_mesh *mesh, mesh_rim_table *table);
 double mesh_rim_gap(const geob_mesh *mesh, const mesh_rim_table *table, size_t e, size_t f);
 void mesh_rim_table_release(mesh_rim_table *table);
 
-/* lb_e for every rim edge from one march's distances (INFINITY if unreachable). */
-void mesh_rim_lower(const mesh_rim_table *table, const double *dist, double *lb);
+/* lb_e = max(0, (scale (dist(u) + dist(v)) - |uv|) / 2) for every rim edge e = (u, v)
+ * from one march's distances (INFINITY if unreachable); scale = 1 / (1 + s) allows
+ * for distances up to s too long. */
+void mesh_rim_lower(const mesh_rim_table *table, const double *dist, double scale, double *lb);
 /* reach(f) = min_e lb(e) + segdist(e, f); order: table->n scratch. */
 void mesh_rim_reach(const geob_mesh *mesh, const mesh_rim_table *table, const double *lb,
                     uint32_t *order, double *reach);
 /* The rim term min_f reach_i(f) + lb_j(f). */
 double mesh_rim_term(const mesh_rim_table *table, const double *reach_i, const double *lb_j);
+/* The same term for one pair, without reach_i: min over e, f of lb_i(e) + segdist(e, f) +
+ * lb_j(f), bit for bit as reach and term give it, pruned by sorting both; order_i and
+ * order_j: table->n scratch each. */
+double mesh_rim_pair_term(const geob_mesh *mesh, const mesh_rim_table *table, const double *lb_i,
+                          const double *lb_j, uint32_t *order_i, uint32_t *order_j);
 
 /* A copy of a mesh without errors (ids kept, topology rebuilt). */
 geob_status mesh_copy(const geob_mesh *src, geob_mesh **out);

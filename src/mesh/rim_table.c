@@ -137,11 +137,12 @@ void mesh_rim_table_release(mesh_rim_table *t)
     memset(t, 0, sizeof *t);
 }
 
-void mesh_rim_lower(const mesh_rim_table *t, const double *dist, double *lb)
+void mesh_rim_lower(const mesh_rim_table *t, const double *dist, double scale, double *lb)
 {
     for (size_t e = 0; e < t->n; e++) {
         double du = dist[t->ends[2 * e]], dv = dist[t->ends[2 * e + 1]];
-        lb[e] = isfinite(du) && isfinite(dv) ? fmax(0.0, 0.5 * (du + dv - t->len[e])) : INFINITY;
+        lb[e] = isfinite(du) && isfinite(dv) ? fmax(0.0, 0.5 * (scale * (du + dv) - t->len[e]))
+                                             : INFINITY;
     }
 }
 
@@ -181,6 +182,35 @@ void mesh_rim_reach(const geob_mesh *mesh, const mesh_rim_table *t, const double
         }
         reach[f] = best;
     }
+}
+
+double mesh_rim_pair_term(const geob_mesh *mesh, const mesh_rim_table *t, const double *lb_i,
+                          const double *lb_j, uint32_t *order_i, uint32_t *order_j)
+{
+    size_t n = t->n;
+    if (n == 0)
+        return INFINITY;
+    double best = INFINITY;
+    for (size_t f = 0; f < n; f++)
+        best = fmin(best, lb_i[f] + lb_j[f]); /* e = f */
+    order_by(lb_i, n, order_i);
+    order_by(lb_j, n, order_j);
+    /* rounding is monotone and gaps are >= 0, so (lb_i(e) + gap) + lb_j(f) is never below
+     * lb_i(e) + lb_j(f): once that reaches best, nothing later in the order can beat it */
+    for (size_t a = 0; a < n; a++) {
+        size_t e = order_i[a];
+        if (!(lb_i[e] + lb_j[order_j[0]] < best))
+            break;
+        for (size_t b = 0; b < n; b++) {
+            size_t f = order_j[b];
+            if (!(lb_i[e] + lb_j[f] < best))
+                break;
+            double c = (lb_i[e] + mesh_rim_gap(mesh, t, e, f)) + lb_j[f];
+            if (c < best)
+                best = c;
+        }
+    }
+    return best;
 }
 
 double mesh_rim_term(const mesh_rim_table *t, const double *reach_i, const double *lb_j)

@@ -12,6 +12,15 @@
  * reach_i(f) = min_e lb_e(i) + segdist(e, f), once per vertex (O(R^2), R rim edges,
  * pruned by sorting lb_e(i)), then min_f reach_i(f) + lb_f(j) per pair (O(R)).
  *
+ * The estimate comes, by default, from the scan with its holes filled (geob_fill): one
+ * more march, on the filled mesh, from i until j is settled; it is clamped into the
+ * interval, which the fill never changes. Pairs in different components (which no
+ * fill joins) take the canonical form's distance, or without one the bridge
+ * min_{e,f} d_e(i) + segdist(e, f) + d_f(j), d_e(v) the scan geodesic from v to the
+ * nearer end of rim edge e: the rim term's sum with distances in place of their lower
+ * bounds, by the same split into reach and term. Certified-exact pairs keep the scan's
+ * geodesic.
+ *
  * Batches march each distinct vertex once, on all threads; the field from one vertex
  * takes, besides its own march, one march seeded at the rim vertices for a relaxed
  * rim term (lb_f(j) >= min(delta(j,u), delta(j,v)) - |uv| / 2) and one tracing of
@@ -29,11 +38,24 @@
 static const geob_query_options query_defaults = {
     .struct_size = sizeof(geob_query_options),
     .bounds = GEOB_BOUNDS_TIGHT,
-    .fmm_slack = 0.02,
+    .fmm_slack = QUERY_FMM_SLACK,
     .n_threads = 0,
     .progress = NULL,
     .progress_user = NULL,
+    .estimate = GEOB_ESTIMATE_FILLED,
+    .geodesics = GEOB_GEODESICS_EXACT,
 };
+
+const char *geob_answer_source_name(geob_answer_source source)
+{
+    switch (source) {
+    case GEOB_SOURCE_FILLED: return "filled";
+    case GEOB_SOURCE_FORM: return "form";
+    case GEOB_SOURCE_SCAN: return "scan";
+    case GEOB_SOURCE_BRIDGE: return "bridge";
+    }
+    return "unknown";
+}
 
 void geob_query_options_init_sized(geob_query_options *options, size_t struct_size)
 {
@@ -55,7 +77,36 @@ geob_status query_take_options(const geob_query_options *user, geob_query_option
     if (o->n_threads < 0)
         return geob_fail(GEOB_EINVAL, "query options: n_threads = %d, must be >= 0 (0 = all)",
                          o->n_threads);
+    if (o->geodesics != GEOB_GEODESICS_FMM && o->geodesics != GEOB_GEODESICS_EXACT)
+        return geob_fail(GEOB_EINVAL, "query options: geodesics = %d, must be GEOB_GEODESICS_FMM "
+                         "or GEOB_GEODESICS_EXACT", (int)o->geodesics);
+    if (o->estimate != GEOB_ESTIMATE_FILLED && o->estimate != GEOB_ESTIMATE_FORM)
+        return geob_fail(GEOB_EINVAL, "query options: estimate = %d, must be GEOB_ESTIMATE_FILLED "
+                         "or GEOB_ESTIMATE_FORM", (int)o->estimate);
     return GEOB_OK;
+}
+
+geob_status query_check_form(const geob_form *form, const geob_query_options *o)
+{
+    if (o->estimate == GEOB_ESTIMATE_FORM && form->n_samples == 0)
+        return geob_fail(GEOB_EINVAL, "query: estimates from the form need a canonical embedding, "
+                         "and this form has none (built with n_samples = 0)");
+    return GEOB_OK;
+}
+
+bool query_wants_filled(const geob_form *form, const geob_query_options *o)
+{
+    return form->fill && o->estimate == GEOB_ESTIMATE_FILLED;
+}
+
+bool query_needs_form(const geob_form *form, const geob_query_options *o, bool connected)
+{
+    return form->n_samples && (!query_wants_filled(form, o) || !connected);
+}
+
+bool query_wants_bridge(const geob_form *form, const geob_query_options *o)
+{
+    return form->n_samples == 0 && form->mesh->n_components > 1 && query_wants_filled(form, o);
 }
 
 /* ---- workspace ------------------------------------------------------------------ */
@@ -75,6 +126,7 @@ geob_status geob_query_workspace_create(const geob_form *form, geob_query_worksp
         return geob_fail(GEOB_ENOMEM, "query: no memory for a workspace");
     ws->form = form;
     if ((st = geob_fmm_workspace_create(mesh, &ws->fmm)) ||
+        (st = geob_exact_workspace_create(mesh, &ws->exact)) ||
         (st = trace_workspace_create(mesh, &ws->trace)))
         goto done;
     if (!(ws->dist = geob_alloc_array(2 * n + 1, sizeof *ws->dist)) ||
@@ -83,12 +135,29 @@ geob_status geob_query_workspace_create(const geob_form *form, geob_query_worksp
         !(ws->lb = geob_alloc_array(2 * r, sizeof *ws->lb)) ||
         !(ws->reach = geob_alloc_array(r, sizeof *ws->reach)) ||
         !(ws->order = geob_alloc_array(r, sizeof *ws->order)) ||
+        !(ws->order_j = geob_alloc_array(r, sizeof *ws->order_j)) ||
         !(ws->delta_r = geob_alloc_array(s, sizeof *ws->delta_r)) ||
         !(ws->weight_r = geob_alloc_array(s, sizeof *ws->weight_r))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for a workspace of %zu vertices", n);
         goto done;
     }
-    form_gower_prepare(form->coords, form->n_samples, form->dim, &ws->gower);
+    if (form->fill) {
+        const geob_mesh *filled = geob_fill_mesh(form->fill);
+        if ((st = geob_fmm_workspace_create(filled, &ws->filled_fmm)))
+            goto done;
+        if (!(ws->is_target = geob_calloc(filled->n_verts + 1, sizeof *ws->is_target)) ||
+            !(ws->targets = geob_alloc_array(filled->n_verts + 1, sizeof *ws->targets))) {
+            st = geob_fail(GEOB_ENOMEM, "query: no memory for a workspace of %zu vertices",
+                           filled->n_verts);
+            goto done;
+        }
+    }
+    if (!(ws->near = geob_alloc_array(2 * r, sizeof *ws->near))) {
+        st = geob_fail(GEOB_ENOMEM, "query: no memory for a workspace of %zu rim edges", r);
+        goto done;
+    }
+    if (form->n_samples)
+        form_gower_prepare(form->coords, form->n_samples, form->dim, &ws->gower);
 done:
     if (st) {
         geob_query_workspace_free(ws);
@@ -103,6 +172,7 @@ void geob_query_workspace_free(geob_query_workspace *ws)
     if (!ws)
         return;
     geob_fmm_workspace_free(ws->fmm);
+    geob_exact_workspace_free(ws->exact);
     trace_workspace_free(ws->trace);
     geob_free(ws->dist);
     geob_free(ws->n_edges);
@@ -110,8 +180,13 @@ void geob_query_workspace_free(geob_query_workspace *ws)
     geob_free(ws->lb);
     geob_free(ws->reach);
     geob_free(ws->order);
+    geob_free(ws->order_j);
     geob_free(ws->delta_r);
     geob_free(ws->weight_r);
+    geob_fmm_workspace_free(ws->filled_fmm);
+    geob_free(ws->is_target);
+    geob_free(ws->targets);
+    geob_free(ws->near);
     geob_free(ws);
 }
 
@@ -126,13 +201,80 @@ static size_t sample_index(const geob_form *form, geob_id v)
     return form->n_samples;
 }
 
-void query_march(geob_query_workspace *ws, geob_id v, size_t slot)
+geob_status query_march(geob_query_workspace *ws, const geob_query_options *o, geob_id v,
+                        size_t slot, bool counts)
 {
     const geob_mesh *mesh = ws->form->mesh;
     size_t n = mesh->n_verts;
+    double *dist = ws->dist + slot * n;
+    uint32_t *m = ws->n_edges + slot * n, *m_h = ws->n_rim + slot * n;
+    if (o->geodesics == GEOB_GEODESICS_EXACT)
+        return geob_exact_distance(mesh, v, NULL, ws->exact, dist, counts ? m : NULL,
+                                   counts ? m_h : NULL);
     /* defaults: point-source update with obtuse corners unfolded */
-    geob_fmm_distance(mesh, v, NULL, ws->fmm, ws->dist + slot * n, ws->n_edges + slot * n,
-                      ws->n_rim + slot * n);
+    return geob_fmm_distance(mesh, v, NULL, ws->fmm, dist, m, m_h);
+}
+
+void query_path(geob_query_workspace *ws, const geob_query_options *o, geob_id v, size_t slot,
+                geob_id other, double *length, uint32_t *n_edges, uint32_t *n_rim)
+{
+    const geob_mesh *mesh = ws->form->mesh;
+    size_t n = mesh->n_verts;
+    if (o->geodesics == GEOB_GEODESICS_EXACT) {
+        geob_exact_path_info info;
+        if (geob_exact_path(mesh, ws->exact, other, NULL, 0, &info) != GEOB_OK)
+            info = (geob_exact_path_info){.length = INFINITY}; /* cannot fail on a run of v */
+        *length = info.length;
+        *n_edges = info.n_edges;
+        *n_rim = info.n_rim;
+        return;
+    }
+    trace_path_length(mesh, ws->dist + slot * n, v, other, ws->trace, length, NULL);
+    *n_edges = ws->n_edges[slot * n + other];
+    *n_rim = ws->n_rim[slot * n + other];
+}
+
+double query_slack(const geob_query_options *o)
+{
+    return o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : o->fmm_slack;
+}
+
+void query_filled_flag(geob_query_workspace *ws, geob_id target)
+{
+    if (!ws->is_target[target]) {
+        ws->is_target[target] = 1;
+        ws->targets[ws->n_targets++] = target;
+    }
+}
+
+void query_filled_march(geob_query_workspace *ws, geob_id v)
+{
+    const geob_mesh *filled = geob_fill_mesh(ws->form->fill);
+    geob_fmm_options fo;
+    geob_fmm_options_init(&fo);
+    fmm_march how;
+    /* default options need no stencils of the workspace's own: this cannot fail */
+    fmm_march_for(filled, &fo, ws->filled_fmm, &how);
+    if (ws->n_targets) {
+        how.is_target = ws->is_target;
+        how.n_targets = ws->n_targets;
+    }
+    fmm_run(filled, v, &how, ws->filled_fmm);
+    for (size_t t = 0; t < ws->n_targets; t++)
+        ws->is_target[ws->targets[t]] = 0;
+    ws->n_targets = 0;
+}
+
+double query_filled_dist(const geob_query_workspace *ws, geob_id target)
+{
+    return fmm_reached(ws->filled_fmm, target) ? ws->filled_fmm->node[target].dist : INFINITY;
+}
+
+void query_near_rim(const geob_form *form, const double *dist, double *near)
+{
+    const mesh_rim_table *t = &form->rim;
+    for (size_t e = 0; e < t->n; e++)
+        near[e] = fmin(dist[t->ends[2 * e]], dist[t->ends[2 * e + 1]]);
 }
 
 void query_insert(geob_query_workspace *ws, geob_id v, const double *dist, const uint32_t *m,
@@ -140,6 +282,8 @@ void query_insert(geob_query_workspace *ws, geob_id v, const double *dist, const
 {
     const geob_form *form = ws->form;
     int k = form->dim;
+    if (form->n_samples == 0)
+        return; /* no embedding: nothing to insert into */
     size_t r = sample_index(form, v);
     if (r < form->n_samples) {
         memcpy(x, form->coords + r * (size_t)k, (size_t)k * sizeof *x);
@@ -169,35 +313,72 @@ static double form_distance(const double *x, const double *y, int k)
     return sqrt(s);
 }
 
+bool query_is_exact(const geob_query_options *o, const query_facts *f)
+{
+    if (o->bounds == GEOB_BOUNDS_PAPER)
+        return isfinite(f->traced) && f->n_rim == 0; /* the paper's rule, a heuristic */
+    /* a path on the scan no longer than every path that might cross a hole: the rim
+     * term is built from distances scaled down for their error, the path's length is
+     * certified */
+    return isfinite(f->traced) && f->traced <= f->rim;
+}
+
+/* The estimate of a pair that is not exact, before clamping, and what made it. */
+static double model_estimate(const geob_form *form, const geob_query_options *o,
+                             const query_facts *f, geob_answer_source *source)
+{
+    if (query_wants_filled(form, o)) {
+        if (isfinite(f->filled)) {
+            *source = GEOB_SOURCE_FILLED;
+            return f->filled;
+        }
+        if (form->n_samples == 0) {
+            *source = GEOB_SOURCE_BRIDGE;
+            return f->bridge;
+        }
+    }
+    *source = GEOB_SOURCE_FORM;
+    return form_distance(f->x_i, f->x_j, form->dim);
+}
+
 void query_answer(const geob_form *form, const geob_query_options *o, const query_facts *f,
                   geob_answer *a)
 {
     const double *xyz = form->mesh->xyz;
     double euclid = euclid3(xyz + 3 * f->i, xyz + 3 * f->j);
-    double d = form_distance(f->x_i, f->x_j, form->dim);
     *a = (geob_answer){.i = f->i, .j = f->j, .holed_geodesic = f->traced,
-                       .fmm_distance = f->fmm, .n_edges = f->n_edges, .n_rim = f->n_rim};
+                       .fmm_distance = f->fmm, .n_edges = f->n_edges, .n_rim = f->n_rim,
+                       .source = GEOB_SOURCE_SCAN};
     if (f->i == f->j) {
         a->estimate = a->lower = a->upper = a->error_bound = 0.0;
         a->exact = 1;
         return;
     }
     a->upper = f->traced; /* INFINITY across components */
+    a->exact = query_is_exact(o, f);
+    double on_mesh = fmin(f->fmm, f->traced);
     if (o->bounds == GEOB_BOUNDS_PAPER) {
+        if (a->exact) {
+            /* the paper's rule: error bound 0, the interval a point */
+            a->estimate = a->lower = a->upper;
+            a->error_bound = 0.0;
+            return;
+        }
         a->lower = euclid;
-        a->exact = isfinite(f->traced) && f->n_rim == 0;
-        a->estimate = a->exact ? fmin(fmax(f->fmm, a->lower), a->upper) : d;
     } else {
-        /* the mesh's geodesic is at most the traced path and about fast marching's value:
-         * the smaller of the two, less the slack, stays below it */
-        double on_mesh = fmin(f->fmm, f->traced);
-        double held = fmin(on_mesh, f->rim);
-        a->lower = fmax(euclid, isfinite(held) ? held / (1 + o->fmm_slack) : euclid);
+        /* the scan's geodesic is at most the path and about the marching value: the
+         * smaller of the two, less the allowance for the geodesics' error, stays below it */
+        double held = fmin(on_mesh / (1 + query_slack(o)), f->rim);
+        a->lower = fmax(euclid, isfinite(held) ? held : euclid);
         a->lower = fmin(a->lower, a->upper);
-        a->exact = isfinite(on_mesh) && on_mesh <= f->rim;
-        double raw = a->exact ? on_mesh : d;
-        a->estimate = isfinite(a->upper) ? fmin(fmax(raw, a->lower), a->upper) : fmax(raw, a->lower);
     }
+    double raw = a->exact ? on_mesh : model_estimate(form, o, f, &a->source);
+    if (!isfinite(raw))
+        raw = a->lower; /* a closed component apart from i's: nothing better is known */
+    if (o->bounds == GEOB_BOUNDS_PAPER && a->source == GEOB_SOURCE_FORM)
+        a->estimate = raw; /* the paper's estimate, as it is */
+    else
+        a->estimate = fmin(fmax(raw, a->lower), a->upper);
     if (!isfinite(a->upper) || !(a->estimate > 0))
         a->error_bound = INFINITY;
     else
@@ -224,7 +405,8 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
     geob_status st;
     if (!form || !answer)
         return geob_fail(GEOB_EINVAL, "geob_query_pair: %s is NULL", form ? "answer" : "form");
-    if ((st = query_take_options(options, &o)) || (st = query_check_ids(form, i, j, "query: ")))
+    if ((st = query_take_options(options, &o)) || (st = query_check_form(form, &o)) ||
+        (st = query_check_ids(form, i, j, "query: ")))
         return st;
     geob_query_workspace *own = NULL;
     if (!ws) {
@@ -238,27 +420,48 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
     const geob_mesh *mesh = form->mesh;
     size_t n = mesh->n_verts, R = form->rim.n;
     query_facts f = {.i = i, .j = j};
-    query_march(ws, i, 0);
-    query_march(ws, j, 1);
-    const double *di = ws->dist, *dj = ws->dist + n;
-    query_insert(ws, i, di, ws->n_edges, ws->n_rim, f.x_i);
-    query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
-    f.fmm = di[j];
-    f.n_edges = ws->n_edges[j];
-    f.n_rim = ws->n_rim[j];
-    /* each march gives a path; either is a bound, the shorter the better one */
+    /* the form's estimate needs every vertex's path counts, to weigh the samples */
+    bool form_wanted = query_needs_form(form, &o, mesh->component[i] == mesh->component[j]);
+    /* each march gives a path; either is a bound, the shorter the better one (exact
+     * paths: the same length, up to rounding); its path is read before the next run */
     double back;
-    trace_path_length(mesh, di, i, j, ws->trace, &f.traced, NULL);
-    trace_path_length(mesh, dj, j, i, ws->trace, &back, NULL);
+    uint32_t m_back, m_h_back;
+    if ((st = query_march(ws, &o, i, 0, form_wanted)))
+        goto done;
+    query_path(ws, &o, i, 0, j, &f.traced, &f.n_edges, &f.n_rim);
+    if ((st = query_march(ws, &o, j, 1, form_wanted)))
+        goto done;
+    query_path(ws, &o, j, 1, i, &back, &m_back, &m_h_back);
+    const double *di = ws->dist, *dj = ws->dist + n;
+    f.fmm = di[j];
     f.traced = fmin(f.traced, back);
     f.rim = INFINITY;
     if (o.bounds == GEOB_BOUNDS_TIGHT && R > 0) {
-        mesh_rim_lower(&form->rim, di, ws->lb);
-        mesh_rim_lower(&form->rim, dj, ws->lb + R);
-        mesh_rim_reach(form->mesh, &form->rim, ws->lb, ws->order, ws->reach);
-        f.rim = mesh_rim_term(&form->rim, ws->reach, ws->lb + R);
+        double scale = 1 / (1 + query_slack(&o));
+        mesh_rim_lower(&form->rim, di, scale, ws->lb);
+        mesh_rim_lower(&form->rim, dj, scale, ws->lb + R);
+        f.rim = mesh_rim_pair_term(mesh, &form->rim, ws->lb, ws->lb + R, ws->order, ws->order_j);
+    }
+    f.filled = f.bridge = INFINITY;
+    bool exact = query_is_exact(&o, &f);
+    if (!exact && form_wanted) {
+        query_insert(ws, i, di, ws->n_edges, ws->n_rim, f.x_i);
+        query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
+    }
+    if (!exact && query_wants_filled(form, &o)) {
+        if (isfinite(f.traced)) {
+            query_filled_flag(ws, j);
+            query_filled_march(ws, i);
+            f.filled = query_filled_dist(ws, j);
+        } else if (query_wants_bridge(form, &o)) {
+            query_near_rim(form, di, ws->near);
+            query_near_rim(form, dj, ws->near + R);
+            f.bridge = mesh_rim_pair_term(mesh, &form->rim, ws->near, ws->near + R, ws->order,
+                                          ws->order_j);
+        }
     }
     query_answer(form, &o, &f, answer);
+done:
     geob_query_workspace_free(own);
-    return GEOB_OK;
+    return st;
 }

@@ -60,14 +60,14 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     geob_query_options o;
     geob_id *verts = NULL;
     size_t *first = NULL, *by_owner = NULL, *first_back = NULL, *by_partner = NULL;
-    double *lb = NULL, *reach = NULL, *x = NULL;
+    double *lb = NULL, *reach = NULL, *x = NULL, *near = NULL;
     query_facts *facts = NULL;
     geob_query_workspace **ws = NULL;
     int n_threads = 0;
     if (!form || (n_pairs && (!pairs || !answers)))
         return geob_fail(GEOB_EINVAL, "geob_query_pairs: %s is NULL",
                          !form ? "form" : !pairs ? "pairs" : "answers");
-    if ((st = query_take_options(options, &o)))
+    if ((st = query_take_options(options, &o)) || (st = query_check_form(form, &o)))
         return st;
     for (size_t p = 0; p < n_pairs; p++) {
         char where[64];
@@ -80,6 +80,11 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
 
     /* the distinct vertices, and the pairs each starts */
     size_t n_ids = 2 * n_pairs, n_slots = 0, R = form->rim.n, k = (size_t)form->dim;
+    const bool filled = query_wants_filled(form, &o), bridge = query_wants_bridge(form, &o);
+    /* the form's estimates: wanted, or for pairs between components */
+    const bool form_needed = query_needs_form(form, &o, form->mesh->n_components == 1);
+    /* with the filled mesh's marches, the scan's are the first half of the work */
+    const double share = filled ? 0.5 : 1.0;
     if (!(verts = geob_alloc_array(n_ids, sizeof *verts))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for %zu pairs", n_pairs);
         goto done;
@@ -96,6 +101,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         !(lb = geob_alloc_array(n_slots * (R + 1), sizeof *lb)) ||
         !(reach = geob_alloc_array(n_slots * (R + 1), sizeof *reach)) ||
         !(x = geob_alloc_array(n_slots, k * sizeof *x)) ||
+        (bridge && !(near = geob_alloc_array(n_slots * (R + 1), sizeof *near))) ||
         !(facts = geob_alloc_array(n_pairs, sizeof *facts))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for %zu vertices of %zu pairs", n_slots,
                        n_pairs);
@@ -115,9 +121,11 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         if ((st = geob_query_workspace_create(form, &ws[t])))
             goto done;
 
-    const geob_mesh *mesh = form->mesh;
     const bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
+    const double scale = 1 / (1 + query_slack(&o));
     int canceled = 0;
+    geob_status failed = GEOB_OK; /* a march that failed (exact: out of memory for windows) */
+    geob_id failed_vertex = GEOB_NONE;
     size_t n_done = 0;
     geob_pacer pacer;
     geob_pacer_start(&pacer, o.progress, o.progress_user);
@@ -136,13 +144,26 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             if (stop)
                 continue;
             geob_id v = verts[s];
-            query_march(w, v, 0);
-            query_insert(w, v, w->dist, w->n_edges, w->n_rim, x + s * k);
+            geob_status mine = query_march(w, &o, v, 0, form_needed);
+            if (mine) {
+#pragma omp critical(geob_query_failed)
+                if (!failed) {
+                    failed = mine;
+                    failed_vertex = v;
+                }
+#pragma omp atomic write
+                canceled = 1;
+                continue;
+            }
+            if (form_needed)
+                query_insert(w, v, w->dist, w->n_edges, w->n_rim, x + s * k);
             if (tight) {
-                mesh_rim_lower(&form->rim, w->dist, lb + s * (R + 1));
+                mesh_rim_lower(&form->rim, w->dist, scale, lb + s * (R + 1));
                 if (first[s + 1] > first[s])
                     mesh_rim_reach(form->mesh, &form->rim, lb + s * (R + 1), w->order, reach + s * (R + 1));
             }
+            if (bridge)
+                query_near_rim(form, w->dist, near + s * (R + 1));
             for (size_t t = first[s]; t < first[s + 1]; t++) {
                 size_t p = by_owner[t];
                 geob_id j = pairs[2 * p + 1];
@@ -150,26 +171,30 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
                 f->i = v;
                 f->j = j;
                 f->fmm = w->dist[j];
-                f->n_edges = w->n_edges[j];
-                f->n_rim = w->n_rim[j];
-                trace_path_length(mesh, w->dist, v, j, w->trace, &f->traced, NULL);
+                query_path(w, &o, v, 0, j, &f->traced, &f->n_edges, &f->n_rim);
             }
-            /* the pairs v ends: their path traced the other way, in v's march (a
-             * field of facts apart from the one the owner's thread writes) */
+            /* the pairs v ends: their path the other way, in v's march (a field of
+             * facts apart from the one the owner's thread writes) */
             for (size_t t = first_back[s]; t < first_back[s + 1]; t++) {
                 size_t p = by_partner[t];
-                trace_path_length(mesh, w->dist, v, pairs[2 * p], w->trace,
-                                  &facts[p].traced_back, NULL);
+                uint32_t m, m_h;
+                query_path(w, &o, v, 0, pairs[2 * p], &facts[p].traced_back, &m, &m_h);
             }
             size_t done_now;
 #pragma omp atomic capture
             done_now = ++n_done;
-            if (me == 0 &&
-                geob_pacer_offer(&pacer, GEOB_STAGE_QUERY, (double)done_now / (double)n_slots)) {
+            if (me == 0 && geob_pacer_offer(&pacer, GEOB_STAGE_QUERY,
+                                            share * (double)done_now / (double)n_slots)) {
 #pragma omp atomic write
                 canceled = 1;
             }
         }
+    }
+    if (failed) {
+        /* the worker's message stays on its thread: say it again on this one */
+        st = geob_fail(failed, "query: the geodesics from vertex %u failed: %s", failed_vertex,
+                       geob_strerror(failed));
+        goto done;
     }
     if (canceled) {
         st = geob_fail(GEOB_ECANCELED, "query: canceled after %zu of %zu vertices", n_done,
@@ -184,8 +209,71 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         memcpy(f->x_j, x + sj * k, k * sizeof *x);
         f->rim = tight ? mesh_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1)) : INFINITY;
         f->traced = fmin(f->traced, f->traced_back);
-        query_answer(form, &o, f, &answers[p]);
+        f->filled = f->bridge = INFINITY;
     }
+    /* the estimates of the pairs that are not exact: one march on the filled mesh per
+     * vertex that starts such pairs, until their other ends are settled */
+    if (filled) {
+        n_done = 0;
+#pragma omp parallel num_threads(n_threads)
+        {
+            int me = 0;
+#ifdef _OPENMP
+            me = omp_get_thread_num();
+#endif
+            geob_query_workspace *w = ws[me];
+#pragma omp for schedule(dynamic, 1)
+            for (size_t s = 0; s < n_slots; s++) {
+                int stop;
+#pragma omp atomic read
+                stop = canceled;
+                if (stop)
+                    continue;
+                bool reached = false, crossing = false;
+                for (size_t t = first[s]; t < first[s + 1]; t++) {
+                    const query_facts *f = &facts[by_owner[t]];
+                    if (query_is_exact(&o, f))
+                        continue;
+                    if (isfinite(f->traced)) {
+                        query_filled_flag(w, f->j);
+                        reached = true;
+                    } else {
+                        crossing = true;
+                    }
+                }
+                if (reached)
+                    query_filled_march(w, verts[s]);
+                if (crossing && bridge)
+                    mesh_rim_reach(form->mesh, &form->rim, near + s * (R + 1), w->order, w->reach);
+                for (size_t t = first[s]; t < first[s + 1]; t++) {
+                    query_facts *f = &facts[by_owner[t]];
+                    if (query_is_exact(&o, f))
+                        continue;
+                    if (isfinite(f->traced))
+                        f->filled = query_filled_dist(w, f->j);
+                    else if (bridge)
+                        f->bridge = mesh_rim_term(&form->rim, w->reach,
+                                                  near + slot_of(verts, n_slots, f->j) * (R + 1));
+                }
+                size_t done_now;
+#pragma omp atomic capture
+                done_now = ++n_done;
+                if (me == 0 && geob_pacer_offer(&pacer, GEOB_STAGE_QUERY,
+                                                0.5 + 0.5 * (double)done_now / (double)n_slots)) {
+#pragma omp atomic write
+                    canceled = 1;
+                }
+            }
+        }
+        if (canceled) {
+            st = geob_fail(GEOB_ECANCELED, "query: canceled after %zu of %zu vertices on the "
+                           "filled mesh", n_done, n_slots);
+            goto done;
+        }
+    }
+#pragma omp parallel for num_threads(n_threads) schedule(static)
+    for (size_t p = 0; p < n_pairs; p++)
+        query_answer(form, &o, &facts[p], &answers[p]);
 done:
     for (int t = 0; ws && t < n_threads; t++)
         geob_query_workspace_free(ws[t]);
@@ -198,13 +286,16 @@ done:
     geob_free(lb);
     geob_free(reach);
     geob_free(x);
+    geob_free(near);
     geob_free(facts);
     return st;
 }
 
-/* The relaxed rim term from the source's reach: one march from the rim vertices,
- * vertex u starting at K(u) = min over rim edges f at u of reach(f) - |f| / 2. */
-static geob_status relaxed_rim_terms(const geob_form *form, const double *reach,
+/* The relaxed rim term from the source's reach: min over rim vertices u of K(u) +
+ * c d(u, v), K(u) = min over rim edges f at u of reach(f) - |f| / 2, by one fast march
+ * from the rim vertices, u starting at K(u) / c. c = 1 / (1 + s) allows for the march's
+ * distances running up to s long (c = 1: an estimate, not a bound). */
+static geob_status relaxed_rim_terms(const geob_form *form, const double *reach, double c,
                                      geob_fmm_workspace *fws, double *rim)
 {
     const geob_mesh *mesh = form->mesh;
@@ -225,7 +316,7 @@ static geob_status relaxed_rim_terms(const geob_form *form, const double *reach,
         floor = fmin(floor, reach[f]);
         for (int end = 0; end < 2; end++) {
             geob_id u = t->ends[2 * f + end];
-            start[u] = fmin(start[u], reach[f] - 0.5 * t->len[f]);
+            start[u] = fmin(start[u], (reach[f] - 0.5 * t->len[f]) / c);
         }
     }
     size_t n_seeds = 0;
@@ -249,7 +340,7 @@ static geob_status relaxed_rim_terms(const geob_form *form, const double *reach,
         goto done;
     fmm_run_seeded(mesh, seeds, values, n_seeds, &how, fws);
     for (size_t v = 0; v < n; v++) {
-        double e = fmm_reached(fws, (geob_id)v) ? fws->node[v].dist + low : INFINITY;
+        double e = fmm_reached(fws, (geob_id)v) ? c * (fws->node[v].dist + low) : INFINITY;
         rim[v] = fmax(e, floor);
     }
 done:
@@ -266,10 +357,10 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     geob_status st;
     geob_query_options o;
     geob_query_workspace *ws = NULL;
-    double *traced = NULL, *rim = NULL;
+    double *traced = NULL, *rim = NULL, *bridge = NULL;
     if (!form)
         return geob_fail(GEOB_EINVAL, "geob_query_field: form is NULL");
-    if ((st = query_take_options(options, &o)) ||
+    if ((st = query_take_options(options, &o)) || (st = query_check_form(form, &o)) ||
         (st = query_check_ids(form, source, source, "query: source: ")))
         return st;
     const geob_mesh *mesh = form->mesh;
@@ -277,35 +368,58 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
     if ((st = geob_query_workspace_create(form, &ws)))
         return st;
+    bool filled = query_wants_filled(form, &o);
     if (!(traced = geob_alloc_array(n + 1, sizeof *traced)) ||
-        !(rim = geob_alloc_array(n + 1, sizeof *rim))) {
+        !(rim = geob_alloc_array(n + 1, sizeof *rim)) ||
+        (query_wants_bridge(form, &o) && !(bridge = geob_alloc_array(n + 1, sizeof *bridge)))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for a field of %zu vertices", n);
         goto done;
     }
-    query_march(ws, source, 0);
+    /* counts: for the paper's rule, and the source's insertion into the form */
+    bool exact_geodesics = o.geodesics == GEOB_GEODESICS_EXACT;
+    if ((st = query_march(ws, &o, source, 0, o.bounds == GEOB_BOUNDS_PAPER || form->n_samples)))
+        goto done;
     double x_s[FORM_MAX_DIM];
     query_insert(ws, source, ws->dist, ws->n_edges, ws->n_rim, x_s);
     for (size_t v = 0; v < n; v++)
         rim[v] = INFINITY;
     if (tight) {
-        mesh_rim_lower(&form->rim, ws->dist, ws->lb);
+        /* the relaxation's own march is fast marching, exact geodesics or not */
+        double scale = 1 / (1 + query_slack(&o));
+        mesh_rim_lower(&form->rim, ws->dist, scale, ws->lb);
         mesh_rim_reach(form->mesh, &form->rim, ws->lb, ws->order, ws->reach);
-        if ((st = relaxed_rim_terms(form, ws->reach, ws->fmm, rim)))
+        if ((st = relaxed_rim_terms(form, ws->reach, 1 / (1 + o.fmm_slack), ws->fmm, rim)))
             goto done;
     }
-    /* the field's own march is still in ws->dist: the seeded one used ws->fmm's nodes */
+    if (bridge) {
+        /* the same relaxation, from distances instead of their lower bounds: an estimate */
+        query_near_rim(form, ws->dist, ws->near);
+        mesh_rim_reach(form->mesh, &form->rim, ws->near, ws->order, ws->reach);
+        if ((st = relaxed_rim_terms(form, ws->reach, 1.0, ws->fmm, bridge)))
+            goto done;
+    }
+    if (filled)
+        query_filled_march(ws, source); /* no targets: the whole filled mesh */
+    /* the field's own march is still in ws->dist: the seeded one used ws->fmm's nodes.
+     * Exact geodesics are the lengths of the shortest paths: the upper bounds as they are */
     int n_threads = geob_threads_resolve(o.n_threads);
-    if ((st = trace_field(mesh, ws->dist, source, 16, n_threads, traced)))
+    if (exact_geodesics)
+        memcpy(traced, ws->dist, n * sizeof *traced);
+    else if ((st = trace_field(mesh, ws->dist, source, 16, n_threads, traced)))
         goto done;
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t v = 0; v < n; v++) {
         query_facts f = {.i = source, .j = (geob_id)v, .fmm = ws->dist[v], .traced = traced[v],
-                         .rim = rim[v], .n_edges = ws->n_edges[v], .n_rim = ws->n_rim[v]};
-        memcpy(f.x_i, x_s, k * sizeof *x_s);
-        if (v == source)
-            memcpy(f.x_j, x_s, k * sizeof *x_s);
-        else
-            memcpy(f.x_j, form->vertex_coords + v * k, k * sizeof *x_s);
+                         .rim = rim[v], .n_edges = ws->n_edges[v], .n_rim = ws->n_rim[v],
+                         .filled = filled ? query_filled_dist(ws, (geob_id)v) : INFINITY,
+                         .bridge = bridge ? bridge[v] : INFINITY};
+        if (form->n_samples) {
+            memcpy(f.x_i, x_s, k * sizeof *x_s);
+            if (v == source)
+                memcpy(f.x_j, x_s, k * sizeof *x_s);
+            else
+                memcpy(f.x_j, form->vertex_coords + v * k, k * sizeof *x_s);
+        }
         geob_answer a;
         query_answer(form, &o, &f, &a);
         if (estimate)
@@ -318,6 +432,7 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
 done:
     geob_free(traced);
     geob_free(rim);
+    geob_free(bridge);
     geob_query_workspace_free(ws);
     return st;
 }

@@ -69,7 +69,7 @@ expect 1 "truncated form file" -- "$geobound" info "$tmp/cut.form"
 printf 'i\tj\tnote\n0\t100\tfirst\n# a comment\n\n5 8000 extra\n8393\t0\n' > "$tmp/pairs.tsv"
 expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers.tsv"
 check "answers: the header and 3 rows" -- \
-    sh -c "head -1 '$tmp/answers.tsv' | grep -qx 'i	j	estimate	lower	upper	error_bound	holed_geodesic	exact' && [ \$(wc -l < '$tmp/answers.tsv') -eq 4 ]"
+    sh -c "head -1 '$tmp/answers.tsv' | grep -qx 'i	j	estimate	lower	upper	error_bound	holed_geodesic	exact	source' && [ \$(wc -l < '$tmp/answers.tsv') -eq 4 ]"
 expect 0 "3 pairs answered (paper bounds)" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers_paper.tsv" --bounds paper
 printf 'i\tj\n0\t1\n2\tthree\n' > "$tmp/junk.tsv"
 expect 1 "junk.tsv: line 3:  'three' is not a vertex id" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/junk.tsv" -o "$tmp/a.tsv"
@@ -81,11 +81,36 @@ expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pai
 expect 1 "cannot" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/no/dir/a.tsv"
 
 expect 0 "estimate" -- "$geobound" query "$tmp/d.form" 0 100
+expect 0 "from the canonical form" -- "$geobound" query "$tmp/d.form" 4391 1161 --estimate form
+
+# on a mesh directly: its holes are filled, then the pairs answered from the filled scan
+expect 0 "3 pairs answered" -- "$geobound" pairs "$mesh" --pairs "$tmp/pairs.tsv" -o "$tmp/mesh_answers.tsv"
+check "answers on the mesh: every estimate from the filled scan or the scan itself" -- \
+    sh -c "! tail -n +2 '$tmp/mesh_answers.tsv' | cut -f9 | grep -qvx -e filled -e scan"
+check "answers on the mesh: the same bounds as the form's" -- \
+    sh -c "[ \"\$(cut -f1,2,4,5 '$tmp/answers.tsv')\" = \"\$(cut -f1,2,4,5 '$tmp/mesh_answers.tsv')\" ]"
+expect 0 "from the geodesic on the scan with its holes filled" -- "$geobound" query "$mesh" 4391 1161
+expect 1 "this form has none (built with n_samples = 0)" -- "$geobound" query "$mesh" 4391 1161 --estimate form
+expect 2 "--estimate guess: use filled or form" -- "$geobound" query "$mesh" 4391 1161 --estimate guess
+expect 0 "the scan and its fill, no embedding" -- "$geobound" build "$mesh" -o "$tmp/fill.form" --samples 0
+expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/fill.form" --pairs "$tmp/pairs.tsv" -o "$tmp/fill_answers.tsv"
+check "a fill-only form answers as the mesh does" -- cmp -s "$tmp/fill_answers.tsv" "$tmp/mesh_answers.tsv"
 expect 2 "vertex 8394 does not exist" -- "$geobound" query "$tmp/d.form" 0 8394
 expect 0 "wrote $tmp/f.png" -- "$geobound" field "$tmp/d.form" --source 0 -o "$tmp/f.ply" --png "$tmp/f.png"
 check "the PNG has a PNG signature" -- sh -c "head -c 4 '$tmp/f.png' | od -c | grep -q 'P   N   G'"
 check "the field PLY carries estimate, lower, upper, error_bound and colours" -- \
     sh -c "grep -a -q 'property double error_bound' '$tmp/f.ply' && grep -a -q 'property uchar red' '$tmp/f.ply'"
+
+# fill: the holes closed, scan vertices first with their ids; info then shows no loop
+expect 0 "1 of 1 rim loops filled" -- "$geobound" fill "$mesh" -o "$tmp/filled.ply" --png "$tmp/filled.png"
+expect 0 "rim loops             0" -- "$geobound" info "$tmp/filled.ply"
+check "the filled PLY carries the patch property and colours" -- \
+    sh -c "grep -a -q 'property double patch' '$tmp/filled.ply' && grep -a -q 'property uchar red' '$tmp/filled.ply'"
+check "the fill's PNG has a PNG signature" -- sh -c "head -c 4 '$tmp/filled.png' | od -c | grep -q 'P   N   G'"
+expect 0 "nothing to fill" -- "$geobound" fill "$data/makehuman_body.ply" -o "$tmp/closed.ply"
+expect 0 "vertices              13380" -- "$geobound" info "$tmp/closed.ply"
+expect 2 "usage: geobound fill" -- "$geobound" fill "$mesh"
+expect 1 "face 1 uses vertex 7 of 3" -- "$geobound" fill "$tmp/bad.ply" -o "$tmp/x.ply"
 
 echo "test_cli: $checks checks, $failures failed"
 [ "$failures" -eq 0 ]
