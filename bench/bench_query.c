@@ -10,12 +10,13 @@
  * batch of the same pairs on all threads, and the field from one vertex to all.
  * With --case: for every pair of DIR/pairs_all.tsv, compares fast marching's geodesic
  * and the traced path's length with the exact geodesic on the incomplete mesh
- * (holed_dist) and prints their relative excess: the tight lower bound stays a bound
- * while min(fmm, traced) exceeds the exact geodesic by at most fmm_slack (2 %).
+ * (holed_dist) and prints their relative excess: on fast marching, the tight lower
+ * bound stays a bound while those distances exceed the exact ones by at most
+ * fmm_slack (the library's default, printed).
  * With --scan: queries on a mesh itself (its fill made once, no canonical form), one
- * pair at a time, as a multiple of one fast-marching pass of the mesh measured in the
- * same run: all pairs, and the pairs that are not exact (those march the filled mesh
- * too).
+ * pair at a time, on fast marching and on exact geodesics (a tenth of the pairs), as a
+ * multiple of one fast-marching pass of the mesh measured in the same run: all pairs,
+ * and the pairs that are not exact (those march the filled mesh too).
  */
 #include "core/core.h"
 
@@ -145,30 +146,37 @@ static int time_scan_queries(const char *path, size_t n_pairs)
     }
     geob_query_workspace *ws = NULL;
     geob_query_workspace_create(model, &ws);
-    uint64_t state = 2024;
-    double t_all = 0, t_detoured = 0;
-    size_t n_detoured = 0;
-    for (size_t p = 0; p < n_pairs; p++) {
-        geob_id ij[2];
-        for (int k = 0; k < 2; k++) {
-            state = state * 6364136223846793005ull + 1442695040888963407ull;
-            ij[k] = (geob_id)((state >> 33) % n);
+    printf("  one fast-marching pass %.2f ms (best of 5)\n", 1e3 * t_fmm);
+    for (int kind = 0; kind < 2; kind++) {
+        geob_query_options qo;
+        geob_query_options_init(&qo);
+        qo.geodesics = kind ? GEOB_GEODESICS_EXACT : GEOB_GEODESICS_FMM;
+        uint64_t state = 2024;
+        double t_all = 0, t_detoured = 0;
+        size_t n_detoured = 0, n_run = kind ? (n_pairs + 9) / 10 : n_pairs; /* exact: slower */
+        for (size_t p = 0; p < n_run; p++) {
+            geob_id ij[2];
+            for (int k = 0; k < 2; k++) {
+                state = state * 6364136223846793005ull + 1442695040888963407ull;
+                ij[k] = (geob_id)((state >> 33) % n);
+            }
+            geob_answer a;
+            t0 = geob_seconds();
+            geob_query_pair(model, ij[0], ij[1], &qo, ws, &a);
+            double t = geob_seconds() - t0;
+            t_all += t;
+            if (!a.exact) {
+                t_detoured += t;
+                n_detoured++;
+            }
         }
-        geob_answer a;
-        t0 = geob_seconds();
-        geob_query_pair(model, ij[0], ij[1], NULL, ws, &a);
-        double t = geob_seconds() - t0;
-        t_all += t;
-        if (!a.exact) {
-            t_detoured += t;
-            n_detoured++;
-        }
+        printf("  pair query on the mesh, %s geodesics: %.2f ms = %.2f passes over %zu pairs; "
+               "%.2f ms = %.2f passes over the %zu that are not exact\n",
+               kind ? "exact" : "fast-marching", 1e3 * t_all / (double)n_run,
+               t_all / (double)n_run / t_fmm, n_run,
+               n_detoured ? 1e3 * t_detoured / (double)n_detoured : 0.0,
+               n_detoured ? t_detoured / (double)n_detoured / t_fmm : 0.0, n_detoured);
     }
-    printf("  one fast-marching pass %.2f ms (best of 5); pair query on the mesh: %.2f ms = %.2f "
-           "passes over %zu pairs; %.2f ms = %.2f passes over the %zu that are not exact\n",
-           1e3 * t_fmm, 1e3 * t_all / (double)n_pairs, t_all / (double)n_pairs / t_fmm, n_pairs,
-           n_detoured ? 1e3 * t_detoured / (double)n_detoured : 0.0,
-           n_detoured ? t_detoured / (double)n_detoured / t_fmm : 0.0, n_detoured);
     geob_query_workspace_free(ws);
     geob_fmm_workspace_free(fws);
     free(dist);
@@ -208,7 +216,11 @@ static int measure_case(const char *dir, size_t n_samples)
     }
     fclose(f);
     geob_answer *a = malloc(n * sizeof *a);
-    geob_query_pairs(form, pairs, n, NULL, a);
+    geob_query_options qo;
+    geob_query_options_init(&qo);
+    qo.geodesics = GEOB_GEODESICS_FMM;
+    double slack = qo.fmm_slack;
+    geob_query_pairs(form, pairs, n, &qo, a);
     double *ex_fmm = malloc(n * sizeof *ex_fmm), *ex_tr = malloc(n * sizeof *ex_tr),
            *ex_min = malloc(n * sizeof *ex_min);
     size_t over = 0;
@@ -216,7 +228,7 @@ static int measure_case(const char *dir, size_t n_samples)
         ex_fmm[p] = a[p].fmm_distance / exact[p] - 1;
         ex_tr[p] = a[p].holed_geodesic / exact[p] - 1;
         ex_min[p] = fmin(a[p].fmm_distance, a[p].holed_geodesic) / exact[p] - 1;
-        over += ex_min[p] > 0.02;
+        over += ex_fmm[p] > slack;
     }
     qsort(ex_fmm, n, sizeof *ex_fmm, compare_doubles);
     qsort(ex_tr, n, sizeof *ex_tr, compare_doubles);
@@ -228,8 +240,8 @@ static int measure_case(const char *dir, size_t n_samples)
                "p99.9 %+.3f%%  max %+.3f%%\n", names[s], 100 * sets[s][0],
                100 * quantile(sets[s], n, 0.5), 100 * quantile(sets[s], n, 0.99),
                100 * quantile(sets[s], n, 0.999), 100 * sets[s][n - 1]);
-    printf("  %zu pairs; %zu (%.3f%%) with the smaller more than 2%% over\n", n, over,
-           100.0 * (double)over / (double)n);
+    printf("  %zu pairs; %zu (%.3f%%) with fast marching more than the default fmm_slack "
+           "(%.0f%%) over\n", n, over, 100.0 * (double)over / (double)n, 100 * slack);
     free(pairs);
     free(exact);
     free(a);

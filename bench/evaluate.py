@@ -7,9 +7,11 @@
 For every case folder (incomplete.ply, pairs.tsv, pairs_all.tsv) and every dimension:
 builds the canonical form of the incomplete mesh with `geobound build` (which also
 fills its holes), answers all pairs of pairs.tsv and pairs_all.tsv with `geobound
-pairs` in three configurations: the paper's (paper bounds, the form's estimate), tight
-bounds with the form's estimate, and tight bounds with the filled scan's estimate (the
-default; once, as it does not depend on the dimension), runs the case's scorer
+pairs` in several configurations (CONFIGS: bounds, estimate, geodesics on the scan):
+the paper's (paper bounds, the form's estimate, fast marching), tight bounds with the
+form's or the filled scan's estimate, on fast marching and on exact geodesics (the
+default: tight, filled, exact); those that do not depend on the form's dimension, and
+the slower exact ones, once, at the first dimension. It runs the case's scorer
 (score.py, next to the cases folder) and collects its JSON summary. Writes a Markdown
 report: coverage per set, the paper's Table 1 percentages, the true relative error of
 each estimate against the two naive answers (the incomplete mesh's geodesic and the
@@ -24,12 +26,21 @@ import sys
 import time
 
 SETS = ["hole", "hole_b>=20", "detour>=5%", "all_sample"]
-# (bounds, estimate) answered for each case; the first is the paper's method
-CONFIGS = [("paper", "form"), ("tight", "form"), ("tight", "filled")]
+# (bounds, estimate, geodesics) answered for each case; the first is the paper's method,
+# the last geobound's defaults
+CONFIGS = [("paper", "form", "fmm"), ("paper", "form", "exact"), ("tight", "form", "fmm"),
+           ("tight", "form", "exact"), ("tight", "filled", "fmm"), ("tight", "filled", "exact")]
+DEFAULT = ("tight", "filled", "exact")
 
 
 def label(config):
-    return {"paper": "paper", "tight": "tight"}[config[0]] + ", " + config[1]
+    return ", ".join(config)
+
+
+def first_dim_only(config):
+    """Answered once per case: the filled estimate does not use the form, and exact
+    geodesics cost a window propagation per vertex."""
+    return config[1] == "filled" or config[2] == "exact"
 
 
 def run(cmd):
@@ -91,7 +102,8 @@ def misses(case, answers):
                 holed = float(r[c["holed_dist"]])
                 out.append({"i": i, "j": j, "true": true, "lower": lo, "upper": up,
                             "holed_exact": holed, "traced": float(a[col["holed_geodesic"]]),
-                            "side": "lower" if lo > true else "upper"})
+                            "side": "lower" if lo > true else "upper",
+                            "flagged": a[col["exact"]] == "1"})
     return out
 
 
@@ -122,13 +134,13 @@ def main():
                                 "--samples", str(args.samples), "--dim", str(dim)])
             fills[name] = [line.split(": ", 1)[1] for line in log.splitlines() if "rim loops filled" in line]
             for config in CONFIGS:
-                if config[1] == "filled" and dim != dims[0]:
-                    results[(name, dim, config)] = results[(name, dims[0], config)]
+                if first_dim_only(config) and dim != dims[0]:
                     continue
-                tag = "%s_k%d_%s_%s" % (name, dim, config[0], config[1])
+                tag = "%s_k%d_%s" % (name, dim, "_".join(config))
                 answers = os.path.join(args.work, tag + ".tsv")
                 t_query, _ = run([args.geobound, "pairs", form, "--pairs", pairs, "-o", answers,
-                                  "--bounds", config[0], "--estimate", config[1]])
+                                  "--bounds", config[0], "--estimate", config[1],
+                                  "--geodesics", config[2]])
                 summary = os.path.join(args.work, tag + ".json")
                 run(["/usr/bin/python3", scorer, case, answers, "--quiet", "--json", summary])
                 with open(summary) as f:
@@ -160,14 +172,18 @@ def write_report(args, cases, dims, results, fills):
     L.append("")
     L.append("## Which to use")
     L.append("")
-    L.append("Use **tight bounds with the filled estimate** (the defaults). Both bound modes share the upper"
-             " bound, the length of a path traced on the scan (certified); tight's lower bound takes the paths"
-             " that may leave the scan through its holes into account, so its intervals are narrower, and its"
-             " \"exact\" flag is certified rather than guessed. The estimate never moves a bound: it is"
-             " clamped into the interval, and the filled scan's geodesic is far closer to the truth than the"
-             " canonical form's distance (tables below). Paper mode with the form's estimate is kept to"
-             " reproduce the paper's method and figures; the form's estimate stays for pairs the fill cannot"
-             " join (separate components) and as a shape descriptor.")
+    L.append("Use **tight bounds, the filled estimate and exact geodesics** (the defaults). Both bound modes"
+             " share the upper bound, the length of a path on the scan (certified); tight's lower bound takes"
+             " the paths that may leave the scan through its holes into account, so its intervals are"
+             " narrower, and its \"exact\" flag is certified rather than guessed. On exact geodesics the tight"
+             " bounds need no slack (a rounding allowance of 1e-9 only) and hold unconditionally; on fast"
+             " marching they assume it runs at most fmm_slack (5 %) long. The estimate never moves a bound:"
+             " it is clamped into the interval, and the filled scan's geodesic is far closer to the truth"
+             " than the canonical form's distance (tables below). Paper mode with the form's estimate is the"
+             " paper's method, its rule that a path along no rim edge is exact (error bound 0) included: a"
+             " heuristic, whose misses the coverage table counts. The form's estimate stays for pairs the fill"
+             " cannot join (separate components) and as a shape descriptor. Fast marching stays for speed:"
+             " answering is 10-40 times faster (the time table).")
     L.append("")
     L.append("Fill of each case's incomplete mesh: " + "; ".join(
         "%s %s" % (name, ", ".join(fills.get(name, [])) or "-") for name in cases) + ".")
@@ -177,7 +193,7 @@ def write_report(args, cases, dims, results, fills):
         L.append("")
         L.append("### Coverage: the truth inside [lower, upper] (relative tolerance 1e-6)")
         L.append("")
-        L.append("| case | bounds, estimate | " + " | ".join(SETS) + " |")
+        L.append("| case | bounds, estimate, geodesics | " + " | ".join(SETS) + " |")
         L.append("|---|---|" + "---|" * len(SETS))
         for name in cases:
             for config in CONFIGS:
@@ -193,7 +209,7 @@ def write_report(args, cases, dims, results, fills):
         L.append("")
         L.append("### The paper's Table 1: share of pairs with error bound e under 0.25 / 0.5 / 0.75 / 1 (%)")
         L.append("")
-        L.append("| case | set | bounds, estimate | < 0.25 | < 0.5 | < 0.75 | < 1 |")
+        L.append("| case | set | bounds, estimate, geodesics | < 0.25 | < 0.5 | < 0.75 | < 1 |")
         L.append("|---|---|---|---|---|---|---|")
         for name in cases:
             for s in ("hole", "hole_b>=20", "detour>=5%"):
@@ -207,13 +223,13 @@ def write_report(args, cases, dims, results, fills):
         L.append("")
         L.append("### True relative error |d - true| / true, median (p90)")
         L.append("")
-        L.append("| case | set | tight, filled | tight, form | paper, form | incomplete-mesh geodesic"
-                 " | straight segment | filled / better naive |")
+        L.append("| case | set | tight, filled, exact | tight, form, fmm | paper, form, fmm | incomplete-mesh"
+                 " geodesic | straight segment | filled / better naive |")
         L.append("|---|---|---|---|---|---|---|---|")
         for name in cases:
             for s in ("hole", "detour>=5%", "all_sample"):
-                rs = [results.get((name, dim, c)) for c in (("tight", "filled"), ("tight", "form"),
-                                                             ("paper", "form"))]
+                rs = [results.get((name, dims[0], DEFAULT)), results.get((name, dim, ("tight", "form", "fmm"))),
+                      results.get((name, dim, ("paper", "form", "fmm")))]
                 if not all(rs) or s not in rs[0]["score"]["sets"]:
                     continue
                 e = [r["score"]["sets"][s]["true_rel_error"] for r in rs]
@@ -236,8 +252,11 @@ def write_report(args, cases, dims, results, fills):
                 m = r["misses"]
                 lows = [x for x in m if x["side"] == "lower"]
                 ups = [x for x in m if x["side"] == "upper"]
+                flagged = sum(x["flagged"] for x in m)
                 L.append("- %s, %s: %d pairs (%d with the lower bound above the truth, %d with the upper"
-                         " below it)." % (name, label(config), len(m), len(lows), len(ups)))
+                         " below it; %d flagged exact%s)." % (
+                             name, label(config), len(m), len(lows), len(ups), flagged,
+                             ", by the paper's rule m_h = 0: its heuristic" if config[0] == "paper" else ""))
                 for x in m[:5]:
                     L.append("  - %d-%d: true %.6g, interval [%.6g, %.6g]; exact incomplete-mesh geodesic"
                              " %.6g, traced %.6g (%+.3f %%)" % (x["i"], x["j"], x["true"], x["lower"], x["upper"],
@@ -254,9 +273,10 @@ def write_report(args, cases, dims, results, fills):
     for name in cases:
         for dim in dims:
             rs = [results.get((name, dim, c)) for c in CONFIGS]
-            if all(rs):
+            if rs[0]:
                 L.append("| %s | %d | %.1f | %d | %s |" % (name, dim, rs[0]["build_s"], rs[0]["n_pairs"],
-                                                          " | ".join("%.1f" % r["query_s"] for r in rs)))
+                                                          " | ".join("%.1f" % r["query_s"] if r else "-"
+                                                                     for r in rs)))
     L.append("")
     with open(args.out, "w") as f:
         f.write("\n".join(L) + "\n")

@@ -602,6 +602,12 @@ static void test_eval_case(const char *dir, const char *name)
     printf("     %s: signed error p1 %+.4f%%, median %+.4f%%, p99 %+.4f%%; too long %zu, too "
            "short %zu\n", name, 100 * signed_rel[n / 100], 100 * signed_rel[n / 2],
            100 * signed_rel[n - 1 - n / 100], too_long, too_short);
+    /* the tight bounds on fast marching assume it runs at most fmm_slack long */
+    geob_query_options qo;
+    geob_query_options_init(&qo);
+    CHECK(signed_rel[n - 1] <= qo.fmm_slack,
+          "%s: the largest excess over the exact geodesic, %+.3f%%, within the default "
+          "fmm_slack of the bounds (%.0f%%)", name, 100 * signed_rel[n - 1], 100 * qo.fmm_slack);
     free(pi);
     free(pj);
     free(exact);
