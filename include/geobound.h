@@ -586,9 +586,12 @@ GEOB_API geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_
  * minimum-weight triangulation of the loop (largest dihedral angle, then area), refined
  * until its edges match the rim's local edge length, and faired (bi-Laplacian, the rim
  * and the scan around it held fixed). A loop that passes twice through a bow-tie
- * vertex is cut there and each part patched. Loops that cannot be closed stay open,
- * and the report says which and why: open chains (a non-manifold edge cuts the rim),
- * loops over max_loop_edges, patches that would cross the scan or themselves (faces
+ * vertex is cut there and each part patched. An open chain of rim edges (a rim cut by
+ * a non-manifold edge) is closed by walking on along the non-manifold edges until the
+ * walk returns to its first rim edge, and that walk is patched (a face hanging on such
+ * edges, a "fin", gets its reversed twin). Loops that cannot be closed stay open, and
+ * the report says which and why: chains whose walk does not close, loops over
+ * max_loop_edges, patches that would cross the scan or themselves (faces
  * with a corner on the loop excepted: a scan folded over its own rim crosses every
  * patch). The fill adds no non-manifold edge or vertex; the filled mesh keeps every
  * scan vertex (same id, same coordinates bit for bit) and every scan face (same
@@ -638,7 +641,7 @@ typedef struct geob_fill_loop {
  * Fill the holes of a scan.
  *
  * @param[in]  scan     A mesh without errors (one read with allow_nonmanifold is fine:
- *                      loops through its non-manifold elements stay open); not modified.
+ *                      its non-manifold edges gain faces, never new ones); not modified.
  *                      A mesh without rim loops gives a fill with 0 loops whose mesh
  *                      equals the scan.
  * @param[in]  options  NULL for defaults.

@@ -297,13 +297,18 @@ static void test_bowtie_and_nonmanifold(void)
     }
     geob_mesh_free(scan);
 
-    /* a hole with two fins on one of its rim edges: that edge has three faces and cuts
-     * the rim into an open chain, which stays open, its ends named */
+    /* a hole with two fins on its lower edge u-w: that edge has three faces (the grid's
+     * below it and the fins) and cuts the hole's rim. The mesh module's rim walk makes
+     * one closed loop of the hole and the first fin (it takes the first rim edge left
+     * at u and w) and an open chain u - tip - w of the second fin, ending at u-w. The
+     * rim walk of the fill crosses u-w and closes that chain: its patch is the fin's
+     * reversed twin (the only triangle on its three vertices), which gives u-w a fourth
+     * face, and nothing non-manifold is new */
     const size_t hole[][2] = {{2, 2}};
     geob_mesh *grid = grid_without(5, hole, 1, NULL);
     size_t nv = geob_mesh_n_verts(grid), nf = geob_mesh_n_faces(grid);
     double *xyz = malloc(3 * (nv + 2) * sizeof *xyz);
-    geob_id *faces = malloc(3 * (nf + 2) * sizeof *faces);
+    geob_id *faces = malloc(3 * (nf + 3) * sizeof *faces);
     memcpy(xyz, geob_mesh_coords(grid), 3 * nv * sizeof *xyz);
     memcpy(faces, geob_mesh_faces(grid), 3 * nf * sizeof *faces);
     const double fin_tip[2][3] = {{2.5, 2.3, 1.0}, {2.5, 2.3, -1.0}};
@@ -316,26 +321,109 @@ static void test_bowtie_and_nonmanifold(void)
     geob_mesh *finned = NULL;
     CHECK_STATUS(geob_mesh_create(nv + 2, xyz, nf + 2, faces, &mo, &finned), GEOB_OK, NULL);
     if (finned) {
+        size_t chains = 0;
+        for (size_t k = 0; k < geob_mesh_n_rim_loops(finned); k++) {
+            geob_rim_loop rl;
+            geob_mesh_rim_loop(finned, k, &rl);
+            chains += !rl.closed;
+        }
+        CHECK(geob_mesh_n_nonmanifold_edges(finned) == 1 && chains == 1,
+              "fins: the scan has 1 non-manifold edge (%zu) and %zu open chain, of %zu rim loops",
+              geob_mesh_n_nonmanifold_edges(finned), chains, geob_mesh_n_rim_loops(finned));
         CHECK_STATUS(geob_fill_create(finned, NULL, &fill), GEOB_OK, NULL);
-        size_t open = 0;
         for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++) {
             geob_fill_loop r;
+            geob_rim_loop rl;
             geob_fill_loop_report(fill, k, &r);
-            if (!r.filled && strstr(r.reason, "open chain from vertex") &&
-                strstr(r.reason, "non-manifold edge")) {
-                open++;
-                CHECK(r.n_verts_added == 0 && r.n_faces_added == 0,
-                      "loop %zu (%zu rim edges) left open: \"%s\"", r.loop, r.n_rim_edges,
+            geob_mesh_rim_loop(finned, k, &rl);
+            if (r.n_rim_edges == 20)
+                CHECK(!r.filled, "fins: the outer border (loop %zu): open, \"%s\"", r.loop,
                       r.reason);
-            }
+            else
+                CHECK(r.filled && r.reason[0] == '\0', "fins: loop %zu (%zu rim edges, %s) "
+                      "filled, %zu faces added", r.loop, r.n_rim_edges,
+                      rl.closed ? "closed" : "an open chain", r.n_faces_added);
         }
-        CHECK(open >= 1, "%zu open chains cut by the non-manifold edge %u-%u left open", open,
-              u, w);
-        if (fill)
+        if (fill) {
+            const geob_mesh *m = geob_fill_mesh(fill);
+            const geob_id *t = geob_mesh_faces(m);
+            size_t on_uw = 0, twins = 0;
+            for (size_t f = 0; f < geob_mesh_n_faces(m); f++) {
+                const geob_id *c = t + 3 * f;
+                on_uw += (c[0] == u || c[1] == u || c[2] == u) &&
+                         (c[0] == w || c[1] == w || c[2] == w);
+                /* a fin runs u -> w -> tip; its twin must run w -> u -> tip */
+                for (int r = 0; f >= nf + 2 && r < 3; r++)
+                    twins += c[r] == w && c[(r + 1) % 3] == u && c[(r + 2) % 3] >= nv;
+            }
+            CHECK(twins == 1 && on_uw == 4, "fins: the open chain closed by its fin's reversed "
+                  "twin (%zu twin), edge %u-%u with %zu faces (3 in the scan and the twin)",
+                  twins, u, w, on_uw);
             check_keeps_scan(finned, fill, "fins");
+        }
         geob_fill_free(fill);
+        /* the rim walks' allocations fail like the others' */
+        size_t k, failures = 0;
+        for (k = 1; k < 2000; k++) {
+            fill = (geob_fill *)1;
+            geob_alloc_fail_after(k);
+            geob_status st = geob_fill_create(finned, NULL, &fill);
+            geob_alloc_fail_after(0);
+            if (st == GEOB_OK) {
+                geob_fill_free(fill);
+                break;
+            }
+            failures += st == GEOB_ENOMEM && fill == NULL;
+        }
+        CHECK(failures == k - 1 && k > 20, "fins: allocations 1..%zu failing each give "
+              "GEOB_ENOMEM", k - 1);
+        geob_mesh_free(finned);
     }
-    geob_mesh_free(finned);
+
+    /* a fin as Stanford's decimation leaves them (stanford_bunny_zipper_res3 has 54):
+     * face a-b-c lying over the grid, on its edges a-c and b-c (three faces each), its
+     * edge a-b free: an open chain of one rim edge whose ends meet a-c and b-c. The rim
+     * walk a -> b -> c -> a closes it with the fin's reversed twin */
+    geob_id a = 3 * 6 + 2, b = 2 * 6 + 3, c = 3 * 6 + 3; /* (2, 3), (3, 2), (3, 3) */
+    geob_id tri[3] = {a, b, c};
+    const size_t no_hole[][2] = {{9, 9}};
+    geob_mesh *full = grid_without(5, no_hole, 1, NULL), *fin = NULL;
+    nf = full ? geob_mesh_n_faces(full) : 0;
+    if (full && nf + 1 <= geob_mesh_n_faces(grid) + 3) { /* room in `faces` */
+        memcpy(faces, geob_mesh_faces(full), 3 * nf * sizeof *faces);
+        memcpy(faces + 3 * nf, tri, sizeof tri);
+        CHECK_STATUS(geob_mesh_create(nv, geob_mesh_coords(full), nf + 1, faces, &mo, &fin),
+                     GEOB_OK, NULL);
+    }
+    if (fin) {
+        CHECK(geob_mesh_n_nonmanifold_edges(fin) == 2 && geob_mesh_n_rim_loops(fin) == 2,
+              "fin: the scan has 2 non-manifold edges (%zu) and 2 rim loops (%zu)",
+              geob_mesh_n_nonmanifold_edges(fin), geob_mesh_n_rim_loops(fin));
+        CHECK_STATUS(geob_fill_create(fin, NULL, &fill), GEOB_OK, NULL);
+        if (fill) {
+            const geob_mesh *m = geob_fill_mesh(fill);
+            const geob_id *t = geob_mesh_faces(m);
+            size_t twins = 0;
+            for (size_t f = nf + 1; f < geob_mesh_n_faces(m); f++)
+                for (int r = 0; r < 3; r++)
+                    twins += t[3 * f + r] == b && t[3 * f + (r + 1) % 3] == a &&
+                             t[3 * f + (r + 2) % 3] == c;
+            geob_fill_loop r;
+            for (size_t k = 0; k < geob_fill_n_loops(fill); k++) {
+                geob_fill_loop_report(fill, k, &r);
+                if (r.n_rim_edges == 1)
+                    break;
+            }
+            CHECK(r.n_rim_edges == 1 && r.filled && twins == 1 &&
+                      geob_mesh_n_faces(m) == nf + 2,
+                  "fin: its rim edge %u-%u (loop %zu) filled by 1 face, the reversed twin (%zu), "
+                  "%zu faces in all", a, b, r.loop, twins, geob_mesh_n_faces(m));
+            check_keeps_scan(fin, fill, "fin");
+        }
+        geob_fill_free(fill);
+        geob_mesh_free(fin);
+    }
+    geob_mesh_free(full);
     geob_mesh_free(grid);
     free(xyz);
     free(faces);
@@ -524,12 +612,11 @@ static void test_real_scans(void)
                 closed += rl.closed;
                 closed_filled += rl.closed && r.filled;
             }
-            printf("     %s: %zu of %zu loops filled (%zu of %zu closed loops; the rest are "
-                   "open chains ending at non-manifold edges) in %.2f s\n", names[i], filled,
-                   n_loops, closed_filled, closed, seconds);
-            CHECK(closed_filled >= 0.95 * (double)closed,
-                  "%s: %zu of %zu closed rim loops filled (>= 95 %%)", names[i], closed_filled,
-                  closed);
+            printf("     %s: %zu of %zu closed loops filled, %zu of %zu open chains (closed "
+                   "across non-manifold edges), in %.2f s\n", names[i], closed_filled, closed,
+                   filled - closed_filled, n_loops - closed, seconds);
+            CHECK(filled >= 0.95 * (double)n_loops,
+                  "%s: %zu of %zu rim loops filled (>= 95 %%)", names[i], filled, n_loops);
             check_keeps_scan(scan, fill, names[i]);
         }
         geob_fill_free(fill);

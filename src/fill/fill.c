@@ -10,29 +10,42 @@
  * tried again unfaired (the refined triangulation), and the loop is left open if that
  * crosses too.
  *
+ * Open chains (a non-manifold edge cuts the rim, so the mesh module's rim walk cannot
+ * close the loop) are closed across their non-manifold edges (trace_walks()): the
+ * rim walk goes on along an edge of three or more faces, within the faces of the edge
+ * it came on, until it returns to its first rim edge. Each such closed walk is
+ * patched like a loop. Most of those of stanford_bunny_zipper_res3 (Stanford's
+ * decimation) bound a fin, one face hanging on non-manifold edges, and their patch is
+ * the fin's reversed twin.
+ *
  * A loop is left open, with the reason, when
- *   - it is an open chain (a non-manifold edge cuts the rim there);
+ *   - it is an open chain whose rim walk does not close (it meets a closed loop's rim,
+ *     or a rim edge twice, or turns back with no rim edge left);
  *   - it has more than max_loop_edges edges;
  *   - every triangulation would reuse an edge of the scan;
  *   - its patch crosses the scan or itself.
  * Nothing else needs refusing, bow-ties and non-manifold edges near a loop included
- * (a loop through a bow-tie twice is cut there into simple loops, make_loop_patches()):
+ * (a loop through a vertex twice is cut there into simple loops, make_loop_patches()):
  * a patch is a disk glued along distinct loop vertices; each rim edge gets one face (2
- * in all), every other patch edge is new (diagonals that the scan or an earlier patch
- * has are never used: fill_rim_pair_taken()), and at each loop vertex the patch's
- * faces form one fan joined to the scan's faces through the two rim edges, so no
- * vertex gets a new separate fan. A bow-tie whose two fans lie on two loops stays as
- * non-manifold as it was (each patch closes its own fan); one that a loop passes twice
- * becomes manifold (its two parts' patches join the fans). The filled mesh therefore
- * has no non-manifold edge or vertex that the scan lacks (checked at the end).
+ * in all; no two walks share a rim edge), each non-manifold edge on a walk one more
+ * (it stays as non-manifold as it was), every other patch edge is new (diagonals that
+ * the scan or an earlier patch has are never used: fill_rim_pair_taken()), and at
+ * each loop vertex the patch's faces form one fan joined to the scan's faces through
+ * the two walk edges, so no vertex gets a new separate fan. A bow-tie whose two fans
+ * lie on two loops stays as non-manifold as it was (each patch closes its own fan);
+ * one that a loop passes twice becomes manifold (its two parts' patches join the
+ * fans). The filled mesh therefore has no non-manifold edge or vertex that the scan
+ * lacks (checked at the end).
  *
  * The filled mesh keeps the scan's vertices (ids, coordinates bit for bit) and faces
- * (order), then appends each filled loop's new vertices and faces, loop by loop.
+ * (order), then appends each filled loop's new vertices and faces, loop by loop, then
+ * each closed walk's.
  * Cost: O(n^3) for a loop of n <= FILL_MAX_DP_VERTS edges, O(F) per refinement round
  * and one sparse factorisation per patch; docs/fill.md has the timings.
  */
 #include "fill/fill.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -100,18 +113,246 @@ static geob_status take_fill_options(const geob_fill_options *user, geob_fill_op
     return GEOB_OK;
 }
 
-/* Why loop k cannot be filled as it is, into `reason`; "" if it can. */
+/* Why closed loop k cannot be filled as it is, into `reason`; "" if it can. */
 static void check_loop(const geob_mesh *scan, size_t k, size_t max_edges, char *reason,
                        size_t size)
 {
-    const geob_id *v = scan->loop_verts + scan->loop_start[k];
     size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
     reason[0] = '\0';
-    if (!scan->loop_closed[k])
-        snprintf(reason, size, "open chain from vertex %u to %u (a non-manifold edge cuts the "
-                 "rim there)", v[0], v[n - 1]);
-    else if (max_edges && n > max_edges)
+    if (max_edges && n > max_edges)
         snprintf(reason, size, "%zu rim edges, more than max_loop_edges = %zu", n, max_edges);
+}
+
+/* The closed rim walks through the open chains (trace_walks()): walk w has the
+ * vertices verts[start[w] .. start[w + 1]) and, beside each of its edges
+ * verts[q] - verts[q + 1], the scan face faces[q]; owner[w] is the chain whose rim
+ * edge starts it. */
+typedef struct rim_walks {
+    size_t n;
+    size_t *start;       /* n + 1 */
+    size_t *owner;       /* n */
+    geob_id *verts, *faces;
+    geob_id *edge_chain; /* n_edges: the open chain of each rim edge, else GEOB_NONE */
+} rim_walks;
+
+static void rim_walks_release(rim_walks *w)
+{
+    geob_free(w->edge_chain);
+    geob_free(w->start);
+    geob_free(w->owner);
+    geob_free(w->verts);
+    geob_free(w->faces);
+    memset(w, 0, sizeof *w);
+}
+
+static geob_id other_end(const geob_mesh *scan, geob_id e, geob_id v)
+{
+    return scan->edge_verts[2 * e] == v ? scan->edge_verts[2 * e + 1] : scan->edge_verts[2 * e];
+}
+
+/* Arrived at v along edge `in` of face *face: turn around v, from face to face across
+ * edges with two faces, to the first edge with one face or with three or more: that
+ * edge into *out, the face last turned through into *face. false where the turn does
+ * not end within v's faces (it always does on a mesh mesh_finish() accepted). */
+static bool turn_at(const geob_mesh *scan, geob_id v, geob_id in, geob_id *face, geob_id *out)
+{
+    geob_id f = *face, came = in;
+    size_t deg = scan->vert_face_start[v + 1] - scan->vert_face_start[v];
+    for (size_t step = 0; step <= deg; step++) {
+        const geob_id *t = scan->faces + 3 * (size_t)f;
+        int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+        geob_id e1 = scan->face_edges[3 * (size_t)f + k],
+                e2 = scan->face_edges[3 * (size_t)f + (k + 2) % 3];
+        geob_id e = e1 == came ? e2 : e1;
+        if (scan->edge_n_faces[e] != 2) {
+            *out = e;
+            *face = f;
+            return true;
+        }
+        f = scan->edge_faces[2 * e] == f ? scan->edge_faces[2 * e + 1] : scan->edge_faces[2 * e];
+        came = e;
+    }
+    return false;
+}
+
+/* A rim edge of an open chain at v that no walk has taken: s if v is u (the walk's
+ * start), else the first in v's one-ring; GEOB_NONE if none. */
+static geob_id rim_edge_left(const geob_mesh *scan, geob_id v, const geob_id *edge_chain,
+                             const uint8_t *walked, geob_id s, geob_id u)
+{
+    if (v == u)
+        return s;
+    for (size_t i = scan->nbr_start[v]; i < scan->nbr_start[v + 1]; i++) {
+        if (!scan->nbr[i].rim)
+            continue;
+        geob_id e = fill_scan_edge(scan, v, scan->nbr[i].v);
+        if (e != GEOB_NONE && edge_chain[e] != GEOB_NONE && !walked[e])
+            return e;
+    }
+    return GEOB_NONE;
+}
+
+/* The rim walk from rim edge s, run u -> v: at each vertex, turn within the faces of
+ * the edge arrived on (turn_at()); an edge with three or more faces met so is walked
+ * along, holding the face turned through, an edge with one face (a rim edge of an open
+ * chain) is walked and marked in `walked`. The walk is closed when it turns into s at
+ * u. The step (vertex, edge, face) -> next is invertible (turning back retraces it),
+ * so a walk from s either returns to s or stops at a rim edge it may not take. Where
+ * the faces of a non-manifold edge pair up differently at its two ends, the turn can
+ * lead back onto the edge itself; the walk then takes a rim edge left at that vertex
+ * (rim_edge_left(); on stanford_bunny_zipper_res3 this closes its one real hole cut
+ * by a non-manifold edge, 24 rim edges in two chains). At most `room` steps (each
+ * rim edge once, each non-manifold edge's face and direction about once). Into
+ * verts, faces and *len; false and `reason` (its rim edges unmarked) where it stops.
+ * walked: 0 free, 1 on a walk, 2 the first edge of a walk that did not close. */
+static bool trace_walk(const geob_mesh *scan, geob_id s, geob_id u, geob_id v,
+                       const geob_id *edge_chain, uint8_t *walked, size_t room, size_t max_edges,
+                       geob_id *verts, geob_id *faces, size_t *len, char *reason, size_t size)
+{
+    geob_id f = scan->edge_faces[2 * s], e = s, cur = v, next = GEOB_NONE;
+    size_t n = 0;
+    if (room == 0) {
+        snprintf(reason, size, "open chain: no room for its rim walk");
+        return false;
+    }
+    verts[n] = u;
+    faces[n++] = f;
+    walked[s] = 1;
+    for (;;) {
+        if (!turn_at(scan, cur, e, &f, &next)) {
+            snprintf(reason, size, "open chain: its rim walk finds no way on at vertex %u", cur);
+            break;
+        }
+        if (next == e) {
+            /* the faces of the edge arrived on close around cur (its faces pair up
+             * differently at its two ends): go on along a rim edge left at cur */
+            geob_id alt = rim_edge_left(scan, cur, edge_chain, walked, s, u);
+            if (alt == GEOB_NONE) {
+                snprintf(reason, size, "open chain: its rim walk turns back along non-manifold "
+                         "edge %u-%u", scan->edge_verts[2 * e], scan->edge_verts[2 * e + 1]);
+                break;
+            }
+            next = alt;
+            f = scan->edge_faces[2 * alt];
+        }
+        if (next == s && cur == u) {
+            *len = n;
+            return true;
+        }
+        geob_id a = scan->edge_verts[2 * next], b = scan->edge_verts[2 * next + 1];
+        if (n == room || (max_edges && n == max_edges)) {
+            snprintf(reason, size, "open chain: its rim walk across non-manifold edges has more "
+                     "than %zu edges", n);
+            break;
+        }
+        if (scan->edge_n_faces[next] == 1 && edge_chain[next] == GEOB_NONE) {
+            snprintf(reason, size, "open chain: its rim walk across non-manifold edges meets "
+                     "closed loop edge %u-%u", a, b);
+            break;
+        }
+        if (scan->edge_n_faces[next] == 1 && walked[next]) {
+            snprintf(reason, size, "open chain: its rim walk across non-manifold edges meets "
+                     "rim edge %u-%u %s", a, b, walked[next] == 1 ? "twice" :
+                     "of a chain whose own walk does not close");
+            break;
+        }
+        if (scan->edge_n_faces[next] == 1)
+            walked[next] = 1;
+        verts[n] = cur;
+        faces[n++] = f;
+        e = next;
+        cur = other_end(scan, e, cur);
+    }
+    for (size_t q = 0; q < n; q++) {
+        geob_id g = fill_scan_edge(scan, verts[q], q + 1 < n ? verts[q + 1] : cur);
+        if (g != GEOB_NONE && scan->edge_n_faces[g] == 1 && g != s && walked[g] == 1)
+            walked[g] = 0;
+    }
+    return false;
+}
+
+/* The closed walks that join the open chains' rim edges across non-manifold edges:
+ * where an edge with three or more faces cuts a rim (Stanford's decimation leaves
+ * fins, single faces hanging on such edges), the hole is bounded by rim edges and
+ * non-manifold edges together. Each rim edge of an open chain is on one walk or none;
+ * a non-manifold edge may be on several (each gives it one more face, and an edge of
+ * three faces is already non-manifold). Walks start at the chains' rim edges in
+ * order, each tried both ways round; one that closes neither way writes its reason
+ * to the chain of its first edge (reasons: n_loops by size). O(walk length) each. */
+static geob_status trace_walks(const geob_mesh *scan, size_t max_edges, rim_walks *w,
+                               char *reasons, size_t size)
+{
+    geob_status st = GEOB_OK;
+    size_t n_loops = scan->n_rim_loops, room = 0;
+    memset(w, 0, sizeof *w);
+    geob_id *edge_chain = w->edge_chain = geob_alloc_array(scan->n_edges + 1, sizeof *edge_chain);
+    uint8_t *walked = geob_calloc(scan->n_edges + 1, 1);
+    if (!edge_chain || !walked)
+        goto nomem;
+    for (size_t e = 0; e < scan->n_edges; e++) {
+        edge_chain[e] = GEOB_NONE;
+        if (scan->edge_n_faces[e] > 2)
+            room += 2 * (size_t)scan->edge_n_faces[e];
+    }
+    size_t n_chain_edges = 0;
+    for (size_t k = 0; k < n_loops; k++) {
+        if (scan->loop_closed[k])
+            continue;
+        const geob_id *v = scan->loop_verts + scan->loop_start[k];
+        size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
+        for (size_t q = 0; q + 1 < n; q++) {
+            geob_id e = fill_scan_edge(scan, v[q], v[q + 1]);
+            assert(e != GEOB_NONE && scan->edge_n_faces[e] == 1);
+            edge_chain[e] = (geob_id)k;
+            n_chain_edges++;
+        }
+    }
+    if (n_chain_edges == 0)
+        goto done;
+    room += n_chain_edges;
+    if (!(w->start = geob_alloc_array(n_chain_edges + 1, sizeof *w->start)) ||
+        !(w->owner = geob_alloc_array(n_chain_edges, sizeof *w->owner)) ||
+        !(w->verts = geob_alloc_array(room, sizeof *w->verts)) ||
+        !(w->faces = geob_alloc_array(room, sizeof *w->faces)))
+        goto nomem;
+    w->start[0] = 0;
+    for (size_t k = 0; k < n_loops; k++) {
+        if (scan->loop_closed[k])
+            continue;
+        const geob_id *v = scan->loop_verts + scan->loop_start[k];
+        size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
+        for (size_t q = 0; q + 1 < n; q++) {
+            geob_id e = fill_scan_edge(scan, v[q], v[q + 1]);
+            size_t at = w->start[w->n], len = 0;
+            char *reason = reasons + k * size;
+            assert(size <= FILL_REASON_SIZE);
+            if (walked[e])
+                continue;
+            /* the walk, else the walk the other way (the two differ where a turn led
+             * back onto a non-manifold edge); the first way's reason if neither closes */
+            bool closed = false;
+            char why[2][FILL_REASON_SIZE] = {"", ""};
+            for (int way = 0; way < 2 && !closed; way++)
+                closed = trace_walk(scan, e, v[q + (size_t)way], v[q + 1 - (size_t)way],
+                                    edge_chain, walked, room - at, max_edges, w->verts + at,
+                                    w->faces + at, &len, why[way], sizeof why[way]);
+            if (closed) {
+                w->owner[w->n] = k;
+                w->start[++w->n] = at + len;
+            } else {
+                if (!reason[0])
+                    snprintf(reason, size, "%s", why[0]);
+                walked[e] = 2; /* the chain stays open; tried both ways */
+            }
+        }
+    }
+    goto done;
+nomem:
+    st = geob_fail(GEOB_ENOMEM, "fill: no memory for the rim walks of %zu edges", scan->n_edges);
+    rim_walks_release(w);
+done:
+    geob_free(walked);
+    return st;
 }
 
 /* The patches of one loop. */
@@ -132,15 +373,19 @@ static void loop_parts_release(loop_parts *lp)
 /* Whether the patch should run the loop backwards: the scan face on each rim edge
  * u -> v runs u -> v itself, so the patch, oriented alike, must run v -> u. By
  * majority, as scans are not always consistently oriented. */
-static bool loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, size_t n)
+static bool loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
+                                size_t n)
 {
     size_t with = 0;
     for (size_t q = 0; q < n; q++) {
-        geob_id a = v[q], b = v[(q + 1) % n];
-        geob_id e = fill_scan_edge(scan, a, b);
-        if (e == GEOB_NONE)
-            continue;
-        const geob_id *t = scan->faces + 3 * (size_t)scan->edge_faces[2 * e];
+        geob_id a = v[q], b = v[(q + 1) % n], face = faces ? faces[q] : GEOB_NONE;
+        if (!faces) {
+            geob_id e = fill_scan_edge(scan, a, b);
+            if (e == GEOB_NONE)
+                continue;
+            face = scan->edge_faces[2 * e];
+        }
+        const geob_id *t = scan->faces + 3 * (size_t)face;
         int c = t[0] == a ? 0 : t[1] == a ? 1 : 2;
         with += t[(c + 1) % 3] == b;
     }
@@ -188,12 +433,12 @@ static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool 
  * again with other triangulations: banning the diagonals of the crossing triangle and
  * triangulating again (up to 4 and 16 tries) closed none of the 4 loops of
  * stanford_bun000_rangescan that cross, in 1.3 and 2.6 times the time (docs/fill.md). */
-static geob_status make_patch(const geob_mesh *scan, const geob_id *v, size_t n,
-                              const geob_fill_options *o, fill_pairs *taken, fill_patch *p,
-                              char *reason, size_t size)
+static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
+                              size_t n, const geob_fill_options *o, fill_pairs *taken,
+                              fill_patch *p, char *reason, size_t size)
 {
     bool crosses = false;
-    geob_status st = fill_patch_init(p, scan, v, n, loop_runs_with_scan(scan, v, n));
+    geob_status st = fill_patch_init(p, scan, v, faces, n, loop_runs_with_scan(scan, v, faces, n));
     p->taken = taken;
     if (!st)
         st = fill_triangulate(p, FILL_MAX_DP_VERTS, reason, size);
@@ -208,30 +453,36 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, size_t n,
     return st;
 }
 
-/* The patches of loop k. A loop that passes through a bow-tie vertex twice is cut
- * there into simple loops, each patched on its own: the two patches at the vertex
- * each join one of its scan fans to the other, so it ends with one fan (manifold),
- * where a single patch would have had to use the vertex twice. Cutting: walk the
- * loop with a stack of the vertices since the last cut; a vertex already on the stack
- * closes the simple loop above it. `pos`: n_verts entries, all 0, left so. On a loop
- * it cannot fill, no parts and `reason`. */
-static geob_status make_loop_patches(const geob_mesh *scan, size_t k, const geob_fill_options *o,
-                                     uint32_t *pos, fill_pairs *taken, loop_parts *lp,
-                                     char *reason, size_t size)
+/* The patches of the closed walk v (n vertices; faces: the scan face beside each edge
+ * v[q] - v[q + 1], or NULL: each edge's first), loop or rim walk k. A walk that passes
+ * through a vertex twice (a bow-tie, or the end of a non-manifold edge) is cut there
+ * into simple loops, each patched on its own: the two patches at the vertex each join
+ * one of its scan fans to the other, so it ends with one fan (manifold), where a
+ * single patch would have had to use the vertex twice. Cutting: walk the loop with a
+ * stack of the vertices since the last cut; a vertex already on the stack closes the
+ * simple loop above it. `pos`: n_verts entries, all 0, left so. On a loop it cannot
+ * fill, no parts and `reason`. */
+static geob_status make_loop_patches(const geob_mesh *scan, const geob_id *v,
+                                     const geob_id *faces, size_t n, size_t k,
+                                     const geob_fill_options *o, uint32_t *pos,
+                                     fill_pairs *taken, loop_parts *lp, char *reason,
+                                     size_t size)
 {
     geob_status st = GEOB_OK;
-    const geob_id *v = scan->loop_verts + scan->loop_start[k];
-    size_t n = scan->loop_start[k + 1] - scan->loop_start[k], top = 0, cap_parts = 1;
+    size_t top = 0, cap_parts = 1;
     geob_id *stack = geob_alloc_array(n, sizeof *stack);
+    geob_id *stack_face = faces ? geob_alloc_array(n, sizeof *stack_face) : NULL;
     lp->n = 0;
     lp->part = geob_calloc(1, sizeof *lp->part);
-    if (!stack || !lp->part) {
+    if (!stack || !lp->part || (faces && !stack_face)) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory for a loop of %zu vertices", n);
         goto done;
     }
     for (size_t q = 0; q <= n && !reason[0]; q++) {
         size_t from;
         if (q < n && !pos[v[q]]) {
+            if (faces)
+                stack_face[top] = faces[q]; /* the face beside the edge leaving v[q] */
             stack[top++] = v[q];
             pos[v[q]] = (uint32_t)top;
             continue;
@@ -254,28 +505,33 @@ static geob_status make_loop_patches(const geob_mesh *scan, size_t k, const geob
         }
         fill_patch *p = &lp->part[lp->n++];
         memset(p, 0, sizeof *p);
-        if ((st = make_patch(scan, stack + from, top - from, o, taken, p, reason, size)))
+        if ((st = make_patch(scan, stack + from, faces ? stack_face + from : NULL, top - from, o,
+                             taken, p, reason, size)))
             goto done;
         if (!p->n_faces && !reason[0])
             snprintf(reason, size, "no patch found");
         for (size_t i = from + 1; i < top; i++)
             pos[stack[i]] = 0;
         top = from + 1;
+        if (faces && q < n)
+            stack_face[from] = faces[q]; /* the walk goes on from v[q] */
     }
 done:
     for (size_t i = 0; stack && i < top; i++)
         pos[stack[i]] = 0;
     geob_free(stack);
+    geob_free(stack_face);
     if (st || reason[0])
         loop_parts_release(lp);
     return st;
 }
 
 /* The filled mesh: the scan, then every patch's new vertices and faces. */
-static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, geob_mesh **out)
+static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, size_t n_parts,
+                            geob_mesh **out)
 {
     size_t n_verts = scan->n_verts, n_faces = scan->n_faces;
-    for (size_t k = 0; k < scan->n_rim_loops; k++)
+    for (size_t k = 0; k < n_parts; k++)
         for (size_t i = 0; i < parts[k].n; i++) {
             n_verts += parts[k].part[i].n_verts - parts[k].part[i].n_rim;
             n_faces += parts[k].part[i].n_faces;
@@ -290,7 +546,7 @@ static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, geob
     /* adds cannot fail: room reserved */
     for (size_t v = 0; v < scan->n_verts; v++)
         mesh_data_add_vertex(&md, scan->xyz[3 * v], scan->xyz[3 * v + 1], scan->xyz[3 * v + 2], v);
-    for (size_t k = 0; k < scan->n_rim_loops; k++)
+    for (size_t k = 0; k < n_parts; k++)
         for (size_t i = 0; i < parts[k].n; i++) {
             const fill_patch *p = &parts[k].part[i];
             for (size_t v = p->n_rim; v < p->n_verts; v++)
@@ -302,7 +558,7 @@ static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, geob
         mesh_data_add_polygon(&md, 3, idx, f);
     }
     size_t first_new = scan->n_verts;
-    for (size_t k = 0; k < scan->n_rim_loops; k++)
+    for (size_t k = 0; k < n_parts; k++)
         for (size_t i = 0; i < parts[k].n; i++) {
             const fill_patch *p = &parts[k].part[i];
             for (size_t f = 0; f < p->n_faces; f++) {
@@ -345,47 +601,89 @@ geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *opt
     if ((st = mesh_require_valid(scan, "fill")))
         return st;
 
-    size_t n_loops = scan->n_rim_loops;
+    size_t n_loops = scan->n_rim_loops, n_parts = 0;
     loop_parts *parts = NULL;
     uint32_t *pos = NULL;
     fill_pairs taken = {0, 0, NULL};
+    rim_walks walks = {0, NULL, NULL, NULL, NULL, NULL};
+    char walk_reason[FILL_REASON_SIZE];
     geob_fill *f = geob_calloc(1, sizeof *f);
     if (!f || !(pos = geob_calloc(scan->n_verts + 1, sizeof *pos)) || !(f->loops = geob_calloc(n_loops + 1, sizeof *f->loops)) ||
-        !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE)) ||
-        !(parts = geob_calloc(n_loops + 1, sizeof *parts))) {
+        !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory for the report of %zu loops", n_loops);
+        goto done;
+    }
+    if ((st = trace_walks(scan, o.max_loop_edges, &walks, f->reasons, FILL_REASON_SIZE)))
+        goto done;
+    /* parts: the closed loops' (by loop id), then the walks' */
+    n_parts = n_loops + walks.n;
+    if (!(parts = geob_calloc(n_parts + 1, sizeof *parts))) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory for the report of %zu loops", n_loops);
         goto done;
     }
     f->n_scan_verts = scan->n_verts;
     f->n_scan_faces = scan->n_faces;
     f->n_loops = n_loops;
-    for (size_t k = 0; k < n_loops; k++) {
-        if (report_progress(&o, (double)k / (double)n_loops)) {
+    for (size_t k = 0; k < n_parts; k++) {
+        if (report_progress(&o, (double)k / (double)n_parts)) {
             st = geob_fail(GEOB_ECANCELED, "fill: canceled by the progress callback");
             goto done;
         }
-        char *reason = f->reasons + k * FILL_REASON_SIZE;
-        check_loop(scan, k, o.max_loop_edges, reason, FILL_REASON_SIZE);
-        if (!reason[0] &&
-            (st = make_loop_patches(scan, k, &o, pos, &taken, &parts[k], reason,
-                                    FILL_REASON_SIZE)))
+        if (k < n_loops) {
+            char *reason = f->reasons + k * FILL_REASON_SIZE;
+            if (!scan->loop_closed[k])
+                continue; /* by its walks, below */
+            check_loop(scan, k, o.max_loop_edges, reason, FILL_REASON_SIZE);
+            if (!reason[0] &&
+                (st = make_loop_patches(scan, scan->loop_verts + scan->loop_start[k], NULL,
+                                        scan->loop_start[k + 1] - scan->loop_start[k], k, &o,
+                                        pos, &taken, &parts[k], reason, FILL_REASON_SIZE)))
+                goto done;
+            continue;
+        }
+        size_t w = k - n_loops, a = walks.start[w], n = walks.start[w + 1] - a;
+        walk_reason[0] = '\0';
+        if ((st = make_loop_patches(scan, walks.verts + a, walks.faces + a, n, k, &o, pos, &taken,
+                                    &parts[k], walk_reason, FILL_REASON_SIZE)))
             goto done;
+        /* a walk left open leaves every chain it passes open */
+        for (size_t q = 0; walk_reason[0] && q < n; q++) {
+            geob_id e = fill_scan_edge(scan, walks.verts[a + q], walks.verts[a + (q + 1) % n]);
+            if (e == GEOB_NONE || scan->edge_n_faces[e] != 1)
+                continue;
+            char *reason = f->reasons + (size_t)walks.edge_chain[e] * FILL_REASON_SIZE;
+            if (!reason[0])
+                snprintf(reason, FILL_REASON_SIZE, "open chain, closed across non-manifold "
+                         "edges, but %s", walk_reason);
+        }
+    }
+    for (size_t k = 0; k < n_loops; k++) {
+        const char *reason = f->reasons + k * FILL_REASON_SIZE;
         size_t n = scan->loop_start[k + 1] - scan->loop_start[k], added_v = 0, added_f = 0;
         for (size_t i = 0; i < parts[k].n; i++) {
             added_v += parts[k].part[i].n_verts - parts[k].part[i].n_rim;
             added_f += parts[k].part[i].n_faces;
         }
+        /* an open chain is filled when every rim walk through it is (no reason) */
+        bool filled = scan->loop_closed[k] ? parts[k].n > 0 : !reason[0];
         f->loops[k] = (geob_fill_loop){
             .loop = k,
             .n_rim_edges = scan->loop_closed[k] ? n : n - 1,
             .n_verts_added = added_v,
             .n_faces_added = added_f,
-            .filled = parts[k].n > 0,
+            .filled = filled,
             .reason = reason,
         };
-        f->n_filled += parts[k].n > 0;
+        f->n_filled += filled;
     }
-    if ((st = assemble(scan, parts, &f->mesh)))
+    for (size_t w = 0; w < walks.n; w++) { /* a walk's patches count for its first chain */
+        const loop_parts *lp = &parts[n_loops + w];
+        for (size_t i = 0; i < lp->n; i++) {
+            f->loops[walks.owner[w]].n_verts_added += lp->part[i].n_verts - lp->part[i].n_rim;
+            f->loops[walks.owner[w]].n_faces_added += lp->part[i].n_faces;
+        }
+    }
+    if ((st = assemble(scan, parts, n_parts, &f->mesh)))
         goto done;
     if (report_progress(&o, 1.0)) {
         st = geob_fail(GEOB_ECANCELED, "fill: canceled by the progress callback");
@@ -401,8 +699,9 @@ geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *opt
         goto done;
     }
 done:
-    for (size_t k = 0; parts && k < n_loops; k++)
+    for (size_t k = 0; parts && k < n_parts; k++)
         loop_parts_release(&parts[k]);
+    rim_walks_release(&walks);
     geob_free(parts);
     geob_free(pos);
     fill_pairs_release(&taken);

@@ -15,8 +15,8 @@
 
 #define FILL_NONE 0xffffffffu
 
-/* Edges between two bow-tie vertices of the scan that patches already have, as
- * keys lo << 32 | hi of scan ids: an open-addressing set (0 = empty slot). */
+/* Edges between two rim vertices of the scan that patches already have, as keys
+ * lo << 32 | hi of scan ids: an open-addressing set (0 = empty slot). */
 typedef struct fill_pairs {
     size_t n, cap; /* cap a power of two, or 0 */
     uint64_t *key;
@@ -27,6 +27,9 @@ typedef struct fill_patch {
     const fill_pairs *taken; /* edges other patches have; NULL = none */
     size_t n_rim;           /* loop vertices: local ids 0..n_rim-1 */
     geob_id *rim;           /* n_rim scan ids of the loop vertices, in patch order */
+    geob_id *rim_face;      /* n_rim: the scan face beside edge rim[q] - rim[q + 1] (the
+                               one the rim walk held on an edge of 3+ faces), or NULL:
+                               each edge's first face */
     size_t n_verts, cap_verts;
     double *xyz;            /* n_verts by 3 */
     double *sigma;          /* n_verts: the edge length wanted around each vertex */
@@ -36,10 +39,11 @@ typedef struct fill_patch {
     uint32_t *adj;          /* n_faces by 3: the face across edge k, or FILL_NONE */
 } fill_patch;
 
-/* An empty patch for the scan loop `loop_verts` (n closed-loop vertices): rim ids in
- * patch order, their coordinates and sigma. GEOB_ENOMEM with a message. */
+/* An empty patch for the scan loop `loop_verts` (n closed-loop vertices; loop_faces:
+ * n scan faces, the one beside each edge loop_verts[q] - loop_verts[q + 1], or NULL):
+ * rim ids in patch order, their coordinates and sigma. GEOB_ENOMEM with a message. */
 geob_status fill_patch_init(fill_patch *p, const geob_mesh *scan, const geob_id *loop_verts,
-                            size_t n, bool reverse);
+                            const geob_id *loop_faces, size_t n, bool reverse);
 void fill_patch_release(fill_patch *p);
 
 /* Room for `more` vertices / faces. */
@@ -50,10 +54,11 @@ geob_id fill_scan_edge(const geob_mesh *scan, geob_id u, geob_id v);
 
 /* Whether the patch may not have an edge between its rim vertices a and b: the scan
  * has that edge (it would get a third face), or another patch has it (only possible
- * between two bow-tie vertices, which several loops, or parts of one, pass). */
+ * between two vertices that several loops, or parts of one, pass: bow-ties, and the
+ * ends of non-manifold edges that rim walks cross). */
 bool fill_rim_pair_taken(const fill_patch *p, uint32_t a, uint32_t b);
 
-/* Record the patch's edges between two bow-tie vertices in `taken`. GEOB_ENOMEM. */
+/* Record the patch's edges between two rim vertices in `taken`. GEOB_ENOMEM. */
 geob_status fill_pairs_add_patch(fill_pairs *taken, const fill_patch *p);
 void fill_pairs_release(fill_pairs *taken);
 

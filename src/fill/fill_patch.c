@@ -26,14 +26,6 @@ geob_id fill_scan_edge(const geob_mesh *scan, geob_id u, geob_id v)
     return GEOB_NONE;
 }
 
-static bool is_bowtie(const geob_mesh *scan, geob_id v)
-{
-    size_t rim_edges = 0;
-    for (size_t i = scan->nbr_start[v]; i < scan->nbr_start[v + 1]; i++)
-        rim_edges += scan->nbr[i].rim;
-    return rim_edges > 2;
-}
-
 static uint64_t pair_key(geob_id u, geob_id v)
 {
     geob_id lo = u < v ? u : v, hi = u < v ? v : u;
@@ -60,7 +52,7 @@ static geob_status pairs_insert(fill_pairs *set, uint64_t key)
         size_t cap = set->cap ? 2 * set->cap : 64;
         fill_pairs grown = {0, cap, geob_calloc(cap, sizeof *grown.key)};
         if (!grown.key)
-            return geob_fail(GEOB_ENOMEM, "fill: no memory for the edges between bow-ties");
+            return geob_fail(GEOB_ENOMEM, "fill: no memory for the edges between rim vertices");
         for (size_t i = 0; i < set->cap; i++)
             if (set->key[i]) {
                 grown.key[pair_slot(&grown, set->key[i])] = set->key[i];
@@ -90,8 +82,9 @@ geob_status fill_pairs_add_patch(fill_pairs *taken, const fill_patch *p)
     for (size_t f = 0; f < p->n_faces; f++)
         for (int k = 0; k < 3; k++) {
             uint32_t a = p->faces[3 * f + k], b = p->faces[3 * f + (k + 1) % 3];
-            if (a >= p->n_rim || b >= p->n_rim || !is_bowtie(p->scan, p->rim[a]) ||
-                !is_bowtie(p->scan, p->rim[b]))
+            /* every rim pair, not only bow-ties': a vertex at a non-manifold edge may
+             * be on several rim walks without being a bow-tie */
+            if (a >= p->n_rim || b >= p->n_rim)
                 continue;
             geob_status st = pairs_insert(taken, pair_key(p->rim[a], p->rim[b]));
             if (st)
@@ -156,7 +149,7 @@ static double scan_edge_scale(const geob_mesh *scan, geob_id v)
 }
 
 geob_status fill_patch_init(fill_patch *p, const geob_mesh *scan, const geob_id *loop_verts,
-                            size_t n, bool reverse)
+                            const geob_id *loop_faces, size_t n, bool reverse)
 {
     memset(p, 0, sizeof *p);
     p->scan = scan;
@@ -164,6 +157,8 @@ geob_status fill_patch_init(fill_patch *p, const geob_mesh *scan, const geob_id 
     if (st)
         return st;
     if (!(p->rim = geob_alloc_array(n, sizeof *p->rim)))
+        return geob_fail(GEOB_ENOMEM, "fill: no memory for a loop of %zu vertices", n);
+    if (loop_faces && !(p->rim_face = geob_alloc_array(n, sizeof *p->rim_face)))
         return geob_fail(GEOB_ENOMEM, "fill: no memory for a loop of %zu vertices", n);
     p->n_rim = n;
     p->n_verts = n;
@@ -173,6 +168,9 @@ geob_status fill_patch_init(fill_patch *p, const geob_mesh *scan, const geob_id 
         memcpy(p->xyz + 3 * q, scan->xyz + 3 * (size_t)v, 3 * sizeof *p->xyz);
         p->sigma[q] = scan_edge_scale(scan, v);
         p->vert_face[q] = FILL_NONE;
+        /* reversed, patch edge q runs loop edge n - 1 - q backwards */
+        if (loop_faces)
+            p->rim_face[q] = loop_faces[reverse ? n - 1 - q : q];
     }
     return GEOB_OK;
 }
@@ -180,6 +178,7 @@ geob_status fill_patch_init(fill_patch *p, const geob_mesh *scan, const geob_id 
 void fill_patch_release(fill_patch *p)
 {
     geob_free(p->rim);
+    geob_free(p->rim_face);
     geob_free(p->xyz);
     geob_free(p->sigma);
     geob_free(p->vert_face);

@@ -11,9 +11,9 @@
  *
  * A diagonal that is already an edge of the scan is never used: the patch would give
  * that edge a third face; nor one that another patch has already (only possible
- * between two bow-tie vertices, fill_rim_pair_taken()). The loop's vertices are all distinct (the caller leaves
- * loops through bow-tie vertices open), so the patch, a disk glued along the loop,
- * adds no non-manifold vertex.
+ * between two vertices that several loops or rim walks pass, fill_rim_pair_taken()).
+ * The polygon's vertices are all distinct (the caller cuts loops at a vertex they
+ * pass twice), so the patch, a disk glued along the loop, adds no non-manifold vertex.
  *
  * Long loops: the O(n^3) programme takes 0.46 s at n = 300 and 1.3 s at n = 500
  * (FILL_MAX_DP_VERTS in fill.c, measured in docs/fill.md), and loops of 1,000-3,000
@@ -98,13 +98,22 @@ static double fold_angle(const double *a, const double *b, const double *c, cons
     return GEOB_PI - atan2(sqrt(vec_dot(cr, cr)), vec_dot(u, w));
 }
 
-/* The third vertex of the scan face on rim edge u-v. */
-static const double *outside_apex(const geob_mesh *scan, geob_id u, geob_id v)
+/* The third vertex of the scan face beside the patch's rim edge q (rim[q] - rim[q + 1]):
+ * the one the rim walk held (p->rim_face), else the edge's first face. */
+static const double *outside_apex(const fill_patch *p, size_t q)
 {
-    geob_id e = fill_scan_edge(scan, u, v);
-    if (e == GEOB_NONE || scan->edge_faces[2 * e] == GEOB_NONE)
+    const geob_mesh *scan = p->scan;
+    geob_id u = p->rim[q], v = p->rim[(q + 1) % p->n_rim], face = GEOB_NONE;
+    if (p->rim_face)
+        face = p->rim_face[q];
+    else {
+        geob_id e = fill_scan_edge(scan, u, v);
+        if (e != GEOB_NONE)
+            face = scan->edge_faces[2 * e];
+    }
+    if (face == GEOB_NONE)
         return NULL;
-    const geob_id *t = scan->faces + 3 * (size_t)scan->edge_faces[2 * e];
+    const geob_id *t = scan->faces + 3 * (size_t)face;
     geob_id w = t[0] != u && t[0] != v ? t[0] : t[1] != u && t[1] != v ? t[1] : t[2];
     return scan->xyz + 3 * (size_t)w;
 }
@@ -354,7 +363,7 @@ geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t 
     }
     for (size_t t = 0; t < n; t++) {
         pg.poly[t] = (uint32_t)t;
-        pg.outside[t] = outside_apex(p->scan, p->rim[t], p->rim[(t + 1) % n]);
+        pg.outside[t] = outside_apex(p, t);
     }
     if ((st = triangulate_split(p, &pg, max_dp < 4 ? 4 : max_dp, &ok, bad)))
         goto done;
