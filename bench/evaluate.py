@@ -162,9 +162,10 @@ def write_report(args, cases, dims, results, fills):
     L.append("")
     L.append("Made by `bench/evaluate.py --samples %d --dims %s`: for each case, the canonical form of the"
              " incomplete mesh (%d farthest point samples, L-BFGS) and the fill of its holes, every pair of"
-             " pairs.tsv and pairs_all.tsv answered in three configurations (paper bounds with the form's"
-             " estimate, as in the paper; tight bounds with the form's estimate; tight bounds with the"
-             " filled scan's estimate, the default), scored by the case's score.py against the"
+             " pairs.tsv and pairs_all.tsv answered in six configurations (bounds, estimate, geodesics on"
+             " the scan: the paper's method is paper, form, fmm; geobound's defaults tight, filled, exact;"
+             " the filled and the exact ones at the first dimension only), scored by the case's score.py"
+             " against the"
              " true geodesic on the complete mesh. Sets: `hole` = pairs whose incomplete-mesh geodesic"
              " goes around a hole; `hole_b>=20` = those with at least 20 rim edges on the path (the"
              " paper's test set); `detour>=5%%` = those whose incomplete-mesh geodesic is at least 5 %%"
@@ -266,6 +267,9 @@ def write_report(args, cases, dims, results, fills):
             L.append("None: every true geodesic lies in its interval, in every configuration, for every case.")
         L.append("")
     L.append("## Time")
+    L.append("")
+    L.append("Wall-clock seconds on the 2-core machine that ran the evaluation, with other work running beside it:"
+             " compare within a row, not across runs.")
     L.append("")
     L.append("| case | k | form build and fill (s) | pairs | " +
              " | ".join("answering, %s (s)" % label(c) for c in CONFIGS) + " |")
