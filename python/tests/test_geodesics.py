@@ -1,0 +1,143 @@
+"""Distances from one and many sources: analytic answers on a plane, scaling, the many-
+sources calls against the single ones, progress callbacks, cancelling and Ctrl-C."""
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import geobound
+from conftest import grid
+
+
+def test_exact_on_plane_is_euclidean(plane):
+    V = plane.vertices
+    for source in (0, 220, 437):
+        d = plane.distance(source)
+        euclid = np.linalg.norm(V - V[source], axis=1)
+        assert np.max(np.abs(d - euclid)) < 1e-12 * 2.385
+    fmm = plane.distance(220, geodesics="fmm")
+    euclid = np.linalg.norm(V - V[220], axis=1)
+    away = euclid > 0
+    rel = np.abs(fmm - euclid)[away] / euclid[away]
+    assert rel.max() < 0.02
+    print(f"exact = |p - q| to 1e-12 on a plane; fmm within {100 * rel.max():.2f} %")
+
+
+def test_scaling_scales_distances():
+    V, F = grid(15, 11)
+    a = geobound.Mesh(V, F).distance(3, geodesics="fmm")
+    b = geobound.Mesh(2.5 * V, F).distance(3, geodesics="fmm")
+    assert np.allclose(b, 2.5 * a, rtol=1e-13, atol=0)
+    print("scaling the mesh by 2.5 scales fast marching by 2.5")
+
+
+def test_counts_around_a_hole(holed):
+    d, m, m_h = holed.distance(8 * 21 + 10, geodesics="fmm", counts=True)
+    assert d.dtype == np.float64 and m.dtype == np.uint32 and m_h.dtype == np.uint32
+    assert m[8 * 21 + 10] == 0 and (m_h <= m).all()
+    across = 12 * 21 + 10  # the far side of the hole: the path hugs its rim
+    assert m_h[across] > 0
+    de, me, mhe = holed.distance(8 * 21 + 10, counts=True)
+    assert de[across] <= d[across] and mhe[across] > 0
+    print(f"across the hole: m = {m[across]}, m_h = {m_h[across]} (fmm), m_h = {mhe[across]} (exact)")
+
+
+@pytest.mark.parametrize("geodesics", ["fmm", "exact"])
+def test_many_equals_single(scan, geodesics):
+    sources = np.array([0, 17, 4000, 8393], dtype=np.int32)
+    D = scan.distances(sources, geodesics=geodesics)
+    assert D.shape == (4, scan.n_verts) and D.flags.c_contiguous
+    for r, s in enumerate(sources):
+        assert np.array_equal(D[r], scan.distance(int(s), geodesics=geodesics))
+    D1 = scan.distances(sources, geodesics=geodesics, threads=1)
+    assert np.array_equal(D, D1)
+    print(f"{geodesics}: the many-sources rows equal the single calls bit for bit, any threads")
+
+
+def test_weights(scan):
+    D, W = scan.distances([0, 5], geodesics="fmm", weights=True)
+    _, m, m_h = scan.distance(0, geodesics="fmm", counts=True)
+    ok = m > 0
+    assert np.allclose(W[0][ok], 1 - m_h[ok] / m[ok], rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match="weights"):
+        scan.distances([0], weights=True)
+    print("weights are 1 - m_h / m")
+
+
+def test_bad_arguments(plane):
+    for call, needle in [
+        (lambda: plane.distance(441), "source: 441 is not a vertex id"),
+        (lambda: plane.distance(-1), "source: -1"),
+        (lambda: plane.distance(0, geodesics="dijkstra"), "geodesics: 'dijkstra'"),
+        (lambda: plane.distances([[0, 1]]), "sources: shape (1, 2)"),
+        (lambda: plane.distances([0.5]), "sources: dtype float64"),
+        (lambda: plane.distances([0, 999]), "sources: [1] = 999 is not a vertex id"),
+        (lambda: plane.distances([0], threads=-2), "threads: -2"),
+    ]:
+        with pytest.raises(ValueError) as e:
+            call()
+        assert needle in str(e.value), str(e.value)
+    with pytest.raises(TypeError, match="source: a vertex id"):
+        plane.distance(1.5)
+    with pytest.raises(TypeError, match="progress"):
+        plane.distances([0], progress=3)
+    assert plane.distances([]).shape == (0, plane.n_verts)
+    print("bad sources, geodesics and threads are refused by name")
+
+
+def test_progress_reports(scan):
+    seen = []
+    D = scan.distances(np.arange(0, 8000, 40), geodesics="fmm", threads=1,
+                       progress=lambda stage, fraction, stress: seen.append((stage, fraction)))
+    assert D.shape == (200, scan.n_verts)
+    assert seen and all(s == "fmm" for s, _ in seen)
+    fractions = [f for _, f in seen]
+    assert fractions == sorted(fractions) and 0 <= fractions[0] and fractions[-1] <= 1
+    print(f"{len(seen)} progress reports, fraction {fractions[0]:.2f}..{fractions[-1]:.2f}")
+
+
+def test_cancel_and_callback_errors(scan):
+    with pytest.raises(geobound.CanceledError) as e:
+        scan.distances(np.arange(300), threads=1, progress=lambda *a: True)
+    assert e.value.status == 6
+
+    def boom(*args):
+        raise RuntimeError("from the callback")
+
+    with pytest.raises(RuntimeError, match="from the callback"):
+        geobound.Form.build(scan, samples=50, progress=boom)
+    print("True from the callback raises CanceledError; its exception propagates")
+
+
+def test_ctrl_c_cancels(scan):
+    # all 8394 sources, exact: tens of seconds; Ctrl-C after 0.3 s must stop it
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    t0 = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        scan.distances(np.arange(scan.n_verts))
+    took = time.perf_counter() - t0
+    timer.join()
+    assert took < 10
+    print(f"Ctrl-C stopped a many-sources call after {took:.2f} s")
+
+
+def test_threads_run_beside_the_gil(scan):
+    # distances() releases the GIL: another Python thread makes progress meanwhile
+    ticks = []
+    stop = threading.Event()
+
+    def tick():
+        while not stop.is_set():
+            ticks.append(1)
+            time.sleep(0.001)
+
+    t = threading.Thread(target=tick)
+    t.start()
+    scan.distances(np.arange(0, 8000, 20), geodesics="fmm", threads=1)
+    stop.set()
+    t.join()
+    assert len(ticks) > 5
+    print(f"{len(ticks)} ticks of another thread during the call")
