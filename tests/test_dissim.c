@@ -1,14 +1,18 @@
 /*
  * The dissimilarity store: symmetric, zero diagonal, equal to the marches it is made
  * of; weights from the rim counts; infinite across components; the memory limit;
- * bad samples; allocation failures.
+ * bad samples; allocation failures. With exact geodesics: the entries equal exact
+ * runs, the weights the exact paths' counts, every vertex's nearest samples those of
+ * the exact distances with their paths' weights.
  */
 #include "check.h"
 #include "shapes.h"
 
 #include "core/core.h"
+#include "dissim/dissim.h"
 
 #include <stdlib.h>
+#include <string.h>
 
 static void test_store(void)
 {
@@ -99,9 +103,180 @@ static void test_refusals(void)
     geob_mesh_free(grid);
 }
 
+/* The k nearest samples of vertex v from the exact rows: by distance, ties by sample. */
+static int nearer(const double *dist, size_t n, const geob_id *samples, int a, int b, size_t v)
+{
+    double da = dist[(size_t)a * n + v], db = dist[(size_t)b * n + v];
+    (void)samples;
+    return da < db || (da == db && a < b);
+}
+
+typedef struct cancel_state {
+    int calls, wrong_stage;
+} cancel_state;
+
+static int cancel_at_once(void *user, const geob_progress *p)
+{
+    cancel_state *c = user;
+    c->calls++;
+    c->wrong_stage += p->stage != GEOB_STAGE_DISSIM;
+    return 1;
+}
+
+static void test_exact_store(void)
+{
+    printf("-- exact geodesics: a store and every vertex's nearest samples on a holed plane\n");
+    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
+    enum { N = 30, K = 6 };
+    geob_id samples[N];
+    geob_sample_farthest(plane, N, 4, NULL, samples, NULL);
+    size_t n = geob_mesh_n_verts(plane);
+    geob_dissim *d = NULL;
+    dissim_knn knn;
+    geob_fmm_options fo;
+    geob_fmm_options_init(&fo);
+    fo.n_threads = 2;
+    CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_EXACT, 0, K, &d,
+                                        &knn), GEOB_OK, NULL);
+    if (!d)
+        return;
+    const double *delta = geob_dissim_delta(d), *w = geob_dissim_weight(d);
+
+    /* the reference: one exact run per sample, every vertex's counts */
+    double *from = malloc(N * n * sizeof *from);
+    uint32_t *m = malloc(N * n * sizeof *m), *mh = malloc(N * n * sizeof *mh);
+    geob_exact_workspace *ws = NULL;
+    geob_exact_workspace_create(plane, &ws);
+    for (int i = 0; i < N; i++)
+        geob_exact_distance(plane, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
+    double worst = 0, worst_w = 0;
+    int hugging = 0, asym = 0;
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++) {
+            asym += delta[N * i + j] != delta[N * j + i] || w[N * i + j] != w[N * j + i];
+            if (i == j)
+                continue;
+            double want = from[i * n + samples[j]];
+            worst = fmax(worst, fabs(delta[N * i + j] - want) / want);
+            double wi = 1.0 - (double)mh[i * n + samples[j]] / m[i * n + samples[j]];
+            double wj = 1.0 - (double)mh[j * n + samples[i]] / m[j * n + samples[i]];
+            worst_w = fmax(worst_w, fabs(w[N * i + j] - fmin(wi, wj)));
+            hugging += i < j && w[N * i + j] < 1;
+        }
+    CHECK(worst <= 1e-12 && asym == 0, "entries equal the exact distances (worst relative "
+          "difference %.2g, <= 1e-12), symmetric", worst);
+    CHECK(worst_w == 0 && hugging > 10, "weights 1 - m_h/m of the exact paths, the smaller of "
+          "the two (worst difference %.2g); %d of %d pairs hug the rim (w < 1)", worst_w,
+          hugging, N * (N - 1) / 2);
+
+    /* every vertex not a sample: its K nearest by the exact distances, in order, with the
+     * weights of their exact paths (traced for these only) */
+    uint8_t *is_sample = calloc(n, 1);
+    for (int i = 0; i < N; i++)
+        is_sample[samples[i]] = 1;
+    size_t wrong_set = 0, wrong_w = 0, checked = 0, weight_below_1 = 0;
+    for (size_t v = 0; v < n; v++) {
+        if (is_sample[v] || !isfinite(from[v]))
+            continue;
+        int best[K];
+        for (int r = 0; r < K; r++) {
+            int pick = -1;
+            for (int i = 0; i < N; i++) {
+                int used = 0;
+                for (int q = 0; q < r; q++)
+                    used |= best[q] == i;
+                if (!used && (pick < 0 || nearer(from, n, samples, i, pick, v)))
+                    pick = i;
+            }
+            best[r] = pick;
+        }
+        checked++;
+        wrong_set += knn.count[v] != K;
+        for (int r = 0; r < K && r < knn.count[v]; r++) {
+            const dissim_neighbor *e = &knn.nb[v * K + (size_t)r];
+            size_t i = (size_t)best[r];
+            float want_w = (float)(m[i * n + v] ? 1.0 - (double)mh[i * n + v] / m[i * n + v] : 1.0);
+            wrong_set += e->sample != i || e->delta != from[i * n + v];
+            wrong_w += e->weight != want_w;
+            weight_below_1 += e->weight < 1;
+        }
+    }
+    CHECK(checked == n - N - 9 * 9 && wrong_set == 0, "%zu vertices: the %d nearest samples by "
+          "the exact distances, nearest first (%zu differ)", checked, K, wrong_set);
+    CHECK(wrong_w == 0 && weight_below_1 > 50, "their weights are the exact paths' 1 - m_h/m "
+          "(%zu differ; %zu below 1)", wrong_w, weight_below_1);
+
+    /* the same store with one thread; and fmm, then a bad kind, named */
+    geob_dissim *d1 = NULL;
+    dissim_knn knn1;
+    fo.n_threads = 1;
+    dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_EXACT, 0, K, &d1, &knn1);
+    size_t differ = 0;
+    for (size_t v = 0; d1 && v < n; v++) {
+        differ += knn1.count[v] != knn.count[v];
+        for (int r = 0; r < knn.count[v] && r < knn1.count[v]; r++) {
+            const dissim_neighbor *a = &knn.nb[v * K + (size_t)r], *b = &knn1.nb[v * K + (size_t)r];
+            differ += a->delta != b->delta || a->weight != b->weight || a->sample != b->sample;
+        }
+    }
+    CHECK(d1 && memcmp(geob_dissim_delta(d1), delta, N * N * sizeof *delta) == 0 &&
+          memcmp(geob_dissim_weight(d1), w, N * N * sizeof *w) == 0 && differ == 0,
+          "1 thread gives the same store and nearest samples as 2 (%zu entries differ)", differ);
+    geob_dissim *bad = NULL;
+    dissim_knn knn_bad;
+    CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, (geob_geodesics)7, 0, K, &bad,
+                                        &knn_bad), GEOB_EINVAL, "geodesics = 7");
+    free(is_sample);
+    free(from);
+    free(m);
+    free(mh);
+    geob_exact_workspace_free(ws);
+    dissim_knn_release(&knn);
+    dissim_knn_release(&knn1);
+    geob_dissim_free(d);
+    geob_dissim_free(d1);
+
+    /* allocation failures: GEOB_ENOMEM, nothing leaked (ASan) */
+    geob_mesh *grid = shape_holed_plane(12, 1.0, 0.3);
+    geob_id s4[4] = {0, 20, 60, 100};
+    size_t k, failures = 0, in_rows = 0;
+    for (k = 1; k < 200; k++) {
+        geob_alloc_fail_after(k);
+        geob_status st = dissim_create_with_knn(grid, s4, 4, &fo, GEOB_GEODESICS_EXACT, 0, 3, &d,
+                                                &knn);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK)
+            break;
+        failures += st == GEOB_ENOMEM && d == NULL;
+        in_rows += strstr(geob_errmsg(), "no memory for the exact geodesics from sample") != NULL;
+    }
+    CHECK(failures == k - 1 && k > 6 && in_rows > 0, "exact store: allocations 1..%zu failing "
+          "each give GEOB_ENOMEM; %zu in a row, named with its sample and vertex", k - 1,
+          in_rows);
+    dissim_knn_release(&knn);
+    geob_dissim_free(d);
+    geob_mesh_free(grid);
+
+    /* cancel from the progress callback, on the calling thread, stage dissim */
+    geob_mesh *big = shape_holed_plane(80, 2.0, 0.5);
+    geob_id s60[60];
+    geob_sample_farthest(big, 60, 4, NULL, s60, NULL);
+    cancel_state cs = {0, 0};
+    fo.progress = cancel_at_once;
+    fo.progress_user = &cs;
+    d = NULL;
+    CHECK_STATUS(dissim_create_with_knn(big, s60, 60, &fo, GEOB_GEODESICS_EXACT, 0, 8, &d, &knn),
+                 GEOB_ECANCELED, "canceled after");
+    CHECK(d == NULL && cs.calls == 1 && cs.wrong_stage == 0, "nothing made; the callback was "
+          "called once, with GEOB_STAGE_DISSIM");
+    geob_mesh_free(big);
+    geob_mesh_free(plane);
+}
+
 int main(void)
 {
     test_store();
     test_refusals();
+    test_exact_store();
     return check_report("test_dissim");
 }

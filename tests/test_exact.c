@@ -11,6 +11,7 @@
 #include "shapes.h"
 
 #include "core/core.h"
+#include "exact/exact.h"
 
 #include <dirent.h>
 #include <math.h>
@@ -812,6 +813,173 @@ static void test_alloc_failures(void)
     geob_mesh_free(grid);
 }
 
+/* ---- seeded runs ------------------------------------------------------------------------- */
+
+/* A seeded run from seeds at values against min over k of values[k] + a single run from
+ * seeds[k]: the largest relative difference (INFINITY where one is infinite and the
+ * other not), and how many vertices were compared (finite on both). */
+static double seeded_error(const geob_mesh *mesh, const geob_id *seeds, const double *values,
+                           size_t n_seeds, double stop_radius, size_t *n_finite)
+{
+    size_t nv = geob_mesh_n_verts(mesh);
+    double *want = malloc(nv * sizeof *want), *one = malloc(nv * sizeof *one);
+    geob_exact_workspace *ws = NULL;
+    geob_exact_workspace_create(mesh, &ws);
+    for (size_t v = 0; v < nv; v++)
+        want[v] = INFINITY;
+    for (size_t k = 0; k < n_seeds; k++) {
+        geob_exact_distance(mesh, seeds[k], NULL, ws, one, NULL, NULL);
+        for (size_t v = 0; v < nv; v++)
+            want[v] = fmin(want[v], values[k] + one[v]);
+    }
+    double worst = INFINITY;
+    *n_finite = 0;
+    if (exact_run_seeded(mesh, seeds, values, n_seeds, stop_radius, ws) == GEOB_OK) {
+        worst = 0;
+        for (size_t v = 0; v < nv; v++) {
+            double w = want[v] <= stop_radius ? want[v] : INFINITY, got = ws->dist[v];
+            if (isinf(w) || isinf(got)) {
+                if (isinf(w) != isinf(got))
+                    worst = INFINITY;
+                continue;
+            }
+            (*n_finite)++;
+            worst = fmax(worst, w > 0 ? fabs(got - w) / w : fabs(got));
+        }
+    } else {
+        printf("FAIL seeded run: %s\n", geob_errmsg());
+    }
+    free(want);
+    free(one);
+    geob_exact_workspace_free(ws);
+    return worst;
+}
+
+static void test_seeded(void)
+{
+    printf("-- seeded runs: min over seeds of value + exact distance\n");
+    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
+    const double *x = geob_mesh_coords(plane);
+    const double at[5][3] = {{0.5, 0.5, 0}, {-0.5, -0.5, 0}, {1.9, -1.3, 0}, {-1.5, 1.5, 0},
+                             {0.0, -0.5, 0}};
+    geob_id seeds[7];
+    double values[7] = {0.0, 0.35, 1.125, 0.5, 0.8, 0.2, 2.5};
+    for (int k = 0; k < 5; k++)
+        seeds[k] = nearest_vertex(plane, at[k]);
+    seeds[5] = seeds[2]; /* repeated, at a lower value: that one counts */
+    seeds[6] = seeds[0]; /* repeated, higher: ignored */
+    size_t n_finite;
+    double err = seeded_error(plane, seeds, values, 7, INFINITY, &n_finite);
+    CHECK(err <= 1e-12 && n_finite == geob_mesh_n_verts(plane) - 9 * 9,
+          "holed plane, 7 seeds (hole corners, the open side, the far corner, repeats) at "
+          "values 0..2.5: max relative difference to the min over single runs %.2g (<= 1e-12) "
+          "over %zu vertices", err, n_finite);
+    err = seeded_error(plane, seeds + 2, values + 2, 1, INFINITY, &n_finite);
+    CHECK(err <= 1e-12, "one seed at value 1.125 (%.2f, %.2f): the single run plus 1.125, "
+          "max relative difference %.2g", x[3 * seeds[2]], x[3 * seeds[2] + 1], err);
+    err = seeded_error(plane, seeds, values, 5, 1.7, &n_finite);
+    CHECK(err <= 1e-12 && n_finite > 100, "stop_radius 1.7 (a value): the same within it, "
+          "INFINITY beyond; max relative difference %.2g over %zu vertices", err, n_finite);
+
+    /* no path tracing from a seeded run */
+    geob_exact_workspace *ws = NULL;
+    geob_exact_workspace_create(plane, &ws);
+    exact_run_seeded(plane, seeds, values, 5, INFINITY, ws);
+    geob_exact_path_info info;
+    CHECK_STATUS(geob_exact_path(plane, ws, 3, NULL, 0, &info), GEOB_EINVAL, "holds no distances");
+
+    /* bad input, named */
+    geob_mesh *other = shape_grid(5, 5, 1.0, 1.0, 0.0, 0, 1);
+    geob_exact_workspace *ws_other = NULL;
+    geob_exact_workspace_create(other, &ws_other);
+    geob_id bad_seed[2] = {seeds[0], 100000};
+    double bad_value[2] = {0.5, -0.25}, inf_value[1] = {INFINITY}, nan_value[1] = {NAN};
+    CHECK_STATUS(exact_run_seeded(NULL, seeds, values, 1, INFINITY, ws), GEOB_EINVAL,
+                 "mesh is NULL");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, values, 1, INFINITY, NULL), GEOB_EINVAL,
+                 "ws is NULL");
+    CHECK_STATUS(exact_run_seeded(plane, NULL, values, 1, INFINITY, ws), GEOB_EINVAL,
+                 "seeds is NULL");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, NULL, 1, INFINITY, ws), GEOB_EINVAL,
+                 "values is NULL");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, values, 0, INFINITY, ws), GEOB_EINVAL,
+                 "no seeds");
+    CHECK_STATUS(exact_run_seeded(plane, bad_seed, values, 2, INFINITY, ws), GEOB_EINVAL,
+                 "seed 1 is vertex 100000 of");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, bad_value, 2, INFINITY, ws), GEOB_EINVAL,
+                 "seed 1 (vertex");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, bad_value, 2, INFINITY, ws), GEOB_EINVAL,
+                 "value -0.25, must be finite and >= 0");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, inf_value, 1, INFINITY, ws), GEOB_EINVAL,
+                 "value inf");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, nan_value, 1, INFINITY, ws), GEOB_EINVAL,
+                 "value nan");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, values, 1, 0.0, ws), GEOB_EINVAL,
+                 "stop_radius = 0");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, values, 1, NAN, ws), GEOB_EINVAL,
+                 "stop_radius = nan");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, values, 1, INFINITY, ws_other), GEOB_EMISMATCH,
+                 "made for another mesh");
+
+    /* allocation failures: GEOB_ENOMEM with a message, and the workspace works after */
+    size_t k, failures = 0;
+    int recovered = 1;
+    for (k = 1; k < 100; k++) {
+        geob_exact_workspace_free(ws);
+        ws = NULL;
+        geob_exact_workspace_create(plane, &ws); /* fresh: its pool and heap must grow */
+        geob_alloc_fail_after(k);
+        geob_status st = exact_run_seeded(plane, seeds, values, 5, INFINITY, ws);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK)
+            break;
+        failures += st == GEOB_ENOMEM && strstr(geob_errmsg(), "no memory") != NULL;
+        recovered &= exact_run_seeded(plane, seeds, values, 5, INFINITY, ws) == GEOB_OK;
+    }
+    CHECK(failures == k - 1 && k > 2 && recovered, "seeded run: allocations 1..%zu failing "
+          "each give GEOB_ENOMEM with a message; the next run works", k - 1);
+    geob_exact_workspace_free(ws);
+    geob_exact_workspace_free(ws_other);
+    geob_mesh_free(other);
+    geob_mesh_free(plane);
+}
+
+/* A seeded run on an evaluation scan: 6 seeds spread by vertex id, values up to a
+ * fifth of the scan's size. */
+static void test_seeded_eval(const char *dir, const char *name)
+{
+    char path[2048];
+    snprintf(path, sizeof path, "%s/%s/incomplete.ply", dir, name);
+    geob_mesh *mesh = NULL;
+    if (geob_mesh_read(path, NULL, &mesh) != GEOB_OK) {
+        CHECK(0, "%s: %s", path, geob_errmsg());
+        return;
+    }
+    size_t nv = geob_mesh_n_verts(mesh);
+    const double *x = geob_mesh_coords(mesh);
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t v = 0; v < nv; v++)
+        for (int a = 0; a < 3; a++) {
+            lo[a] = fmin(lo[a], x[3 * v + (size_t)a]);
+            hi[a] = fmax(hi[a], x[3 * v + (size_t)a]);
+        }
+    double size = dist3(lo, hi);
+    geob_id seeds[6];
+    double values[6];
+    uint64_t rng = 7;
+    for (int k = 0; k < 6; k++) {
+        seeds[k] = (geob_id)((size_t)(k * 2 + 1) * nv / 12);
+        values[k] = 0.2 * size * shape_random(&rng);
+    }
+    values[0] = 0;
+    size_t n_finite;
+    double err = seeded_error(mesh, seeds, values, 6, INFINITY, &n_finite);
+    CHECK(err <= 1e-12 && n_finite > nv / 2, "%s: 6 seeds at values 0..%.3g: max relative "
+          "difference to the min over single runs %.2g (<= 1e-12) over %zu vertices", name,
+          0.2 * size, err, n_finite);
+    geob_mesh_free(mesh);
+}
+
 /* ---- evaluation cases -------------------------------------------------------------------- */
 
 /* holed_dist of pairs_all.tsv against exact runs from the first `max_sources` distinct
@@ -931,6 +1099,8 @@ static void test_eval_cases(void)
     qsort(names, n, sizeof *names, compare_names);
     for (size_t c = 0; c < n; c++) {
         test_eval_case(dir, names[c], 8);
+        if (c == 0)
+            test_seeded_eval(dir, names[c]);
         free(names[c]);
     }
     if (n == 0)
@@ -948,6 +1118,7 @@ int main(void)
     test_many();
     test_errors();
     test_alloc_failures();
+    test_seeded();
     test_eval_cases();
     return check_report("test_exact");
 }

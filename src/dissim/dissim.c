@@ -9,14 +9,28 @@
  * the mean of the marches from i and from j, w(i, j) the smaller of their weights
  * (the path that hugged a rim more decides the confidence). The memory is checked
  * against the caller's limit before anything is allocated.
- * Cost: n marches, 16 n^2 bytes.
+ *
+ * With exact geodesics (forms built with GEOB_GEODESICS_EXACT) each row is one exact
+ * run (exact.h) on threads like fmm_many, and the weights come from the exact paths'
+ * counts, traced only where needed: to the other samples, and to the vertices whose
+ * nearest samples the row's sample would join at that moment (exact_row): on
+ * makehuman_scanner, 500 samples, 78 CPU seconds against 106 for tracing every vertex,
+ * the same form byte for byte (docs/exact.md). Symmetrising leaves the
+ * distances as they are (both ends agree to rounding) and keeps the smaller weight.
+ * Cost: n marches (or exact runs), 16 n^2 bytes, and with exact runs one workspace
+ * per thread (the windows of one run: 20-45 per vertex on scans, 56 bytes each).
  */
 #include "dissim/dissim.h"
+
+#include "exact/exact.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 size_t geob_dissim_bytes(size_t n_samples)
 {
@@ -96,6 +110,13 @@ static void knn_add(dissim_knn *knn, size_t v, dissim_neighbor e)
     }
 }
 
+/* The confidence weight of a path of m edges, m_h of them along rims: w = 1 - m_h / m
+ * (Wuhrer et al., section 4.1); 1 for the empty path. */
+static double path_weight(uint32_t m, uint32_t m_h)
+{
+    return m ? 1.0 - (double)m_h / (double)m : 1.0;
+}
+
 static void collect_neighbors(void *user, size_t row, const geob_fmm_workspace *ws)
 {
     dissim_knn *knn = ((knn_fill *)user)->knn;
@@ -103,9 +124,158 @@ static void collect_neighbors(void *user, size_t row, const geob_fmm_workspace *
     for (size_t i = 0; i < ws->n_settled; i++) {
         geob_id v = ws->settled[i];
         const fmm_node *n = &ws->node[v];
-        float w = n->n_edges ? (float)(1.0 - (double)n->n_rim / (double)n->n_edges) : 1.0f;
+        float w = (float)path_weight(n->n_edges, n->n_rim);
         knn_add(knn, v, (dissim_neighbor){n->dist, w, (uint32_t)row});
     }
+}
+
+/* Whether knn_add(knn, v, e) would keep e now (it may not later: the heap only gets
+ * nearer). Call under the lock. */
+static bool knn_wants(const dissim_knn *knn, size_t v, dissim_neighbor e)
+{
+    return knn->count[v] < knn->k || knn_before(e, knn->nb[v * (size_t)knn->k]);
+}
+
+/* What one thread of exact_rows needs. */
+typedef struct exact_lane {
+    geob_exact_workspace *ws;
+    geob_id *targets; /* n_verts: the paths whose counts a row needs */
+} exact_lane;
+
+/* One row of the store from exact geodesics: one run from sample `row`, its distances
+ * to every sample, and (knn) its offer to every vertex not a sample. The weights need
+ * each path's counts, traced (exact_vertex_counts) for the samples and for only the
+ * vertices whose nearest samples this one would join now: the vertices of the first
+ * rows, then fewer and nearer (a quarter less CPU than tracing all, docs/exact.md).
+ * A vertex left out could not have kept it (its k kept only get nearer), so the
+ * result is that of offering all.
+ * Returns a status without a message (a worker). */
+static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
+                             const uint8_t *is_sample, size_t row, exact_lane *lane,
+                             double *delta, double *weight, dissim_knn *knn)
+{
+    geob_exact_workspace *ws = lane->ws;
+    geob_status st = exact_run(mesh, samples[row], INFINITY, ws);
+    if (st)
+        return st;
+    size_t n_targets = 0;
+    for (size_t j = 0; j < n_samples; j++)
+        lane->targets[n_targets++] = samples[j];
+    if (knn) {
+#pragma omp critical(geob_dissim_knn)
+        for (size_t v = 0; v < mesh->n_verts; v++)
+            if (!is_sample[v] && isfinite(ws->dist[v]) &&
+                knn_wants(knn, v, (dissim_neighbor){ws->dist[v], 0.0f, (uint32_t)row}))
+                lane->targets[n_targets++] = (geob_id)v;
+    }
+    if ((st = exact_vertex_counts(mesh, ws, lane->targets, n_targets)))
+        return st;
+    for (size_t j = 0; j < n_samples; j++) {
+        geob_id v = samples[j];
+        delta[j] = ws->dist[v];
+        weight[j] = isfinite(ws->dist[v]) && j != row
+                        ? path_weight(ws->known_m[v], ws->known_m_h[v]) : 0.0;
+    }
+    if (knn) {
+#pragma omp critical(geob_dissim_knn)
+        for (size_t i = n_samples; i < n_targets; i++) {
+            geob_id v = lane->targets[i];
+            float w = (float)path_weight(ws->known_m[v], ws->known_m_h[v]);
+            knn_add(knn, v, (dissim_neighbor){ws->dist[v], w, (uint32_t)row});
+        }
+    }
+    return GEOB_OK;
+}
+
+/* Every row of the store from exact geodesics, on threads like fmm_many: one exact
+ * workspace per thread, rows handed out one at a time, progress and cancel from the
+ * calling thread through the pacer, a failed row reported with its sample. */
+static geob_status exact_rows(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
+                              const uint8_t *is_sample, const geob_fmm_options *o,
+                              double *delta, double *weight, dissim_knn *knn)
+{
+    geob_status st = GEOB_OK;
+    int n_threads = geob_threads_resolve(o->n_threads);
+    if ((size_t)n_threads > n_samples)
+        n_threads = (int)n_samples;
+    exact_lane *lane = geob_calloc((size_t)n_threads, sizeof *lane);
+    geob_status *row_status = geob_calloc((size_t)n_threads, sizeof *row_status);
+    size_t *failed_row = geob_calloc((size_t)n_threads, sizeof *failed_row);
+    if (!lane || !row_status || !failed_row) {
+        st = geob_fail(GEOB_ENOMEM, "dissim: no memory for %d exact workspaces", n_threads);
+        goto done;
+    }
+    for (int t = 0; t < n_threads; t++) {
+        if ((st = geob_exact_workspace_create(mesh, &lane[t].ws)))
+            goto done;
+        if (!(lane[t].targets = geob_alloc_array(mesh->n_verts + 1, sizeof *lane[t].targets))) {
+            st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the path targets of %zu "
+                           "vertices", mesh->n_verts);
+            goto done;
+        }
+    }
+
+    int stop = 0;
+    size_t n_done = 0;
+    geob_pacer pacer;
+    geob_pacer_start(&pacer, o->progress, o->progress_user);
+#pragma omp parallel num_threads(n_threads)
+    {
+        int me = 0;
+#ifdef _OPENMP
+        me = omp_get_thread_num();
+#endif
+#pragma omp for schedule(dynamic, 1)
+        for (size_t r = 0; r < n_samples; r++) {
+            int halt;
+#pragma omp atomic read
+            halt = stop;
+            if (halt)
+                continue;
+            geob_status rs = exact_row(mesh, samples, n_samples, is_sample, r, &lane[me],
+                                       delta + r * n_samples, weight + r * n_samples, knn);
+            if (rs) {
+                if (!row_status[me]) {
+                    row_status[me] = rs;
+                    failed_row[me] = r;
+                }
+#pragma omp atomic write
+                stop = 2;
+                continue;
+            }
+            size_t done_now;
+#pragma omp atomic capture
+            done_now = ++n_done;
+            if (me == 0 && geob_pacer_offer(&pacer, GEOB_STAGE_DISSIM,
+                                            (double)done_now / (double)n_samples)) {
+#pragma omp atomic write
+                stop = 1;
+            }
+        }
+    }
+    for (int t = 0; t < n_threads && !st; t++)
+        if (row_status[t]) {
+            size_t r = failed_row[t];
+            st = row_status[t] == GEOB_ENOMEM
+                     ? geob_fail(GEOB_ENOMEM, "dissim: no memory for the exact geodesics from "
+                                 "sample %zu (vertex %u; %zu windows held)", r, samples[r],
+                                 lane[t].ws->cap_win)
+                     : geob_fail(row_status[t], "dissim: the exact geodesics from sample %zu "
+                                 "(vertex %u) failed: %s", r, samples[r],
+                                 geob_strerror(row_status[t]));
+        }
+    if (!st && stop == 1)
+        st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu exact rows", n_done,
+                       n_samples);
+done:
+    for (int t = 0; lane && t < n_threads; t++) {
+        geob_exact_workspace_free(lane[t].ws);
+        geob_free(lane[t].targets);
+    }
+    geob_free(lane);
+    geob_free(row_status);
+    geob_free(failed_row);
+    return st;
 }
 
 static int compare_neighbors(const void *pa, const void *pb)
@@ -124,8 +294,9 @@ void dissim_knn_release(dissim_knn *knn)
 }
 
 static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
-                                const geob_fmm_options *options, size_t memory_limit, int knn_k,
-                                geob_dissim **out, dissim_knn *knn)
+                                const geob_fmm_options *options, geob_geodesics geodesics,
+                                size_t memory_limit, int knn_k, geob_dissim **out,
+                                dissim_knn *knn)
 {
     geob_status st = GEOB_OK;
     geob_dissim *d = NULL;
@@ -198,8 +369,12 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         o.progress_user = &relay;
     }
     o.stop_at_targets = knn == NULL; /* the neighbours need whole marches */
-    if ((st = fmm_many(mesh, samples, n_samples, samples, n_samples, &o, d->delta, n_samples,
-                       d->weight, n_samples, knn ? collect_neighbors : NULL, &fill)))
+    if (geodesics == GEOB_GEODESICS_EXACT)
+        st = exact_rows(mesh, samples, n_samples, is_sample, &o, d->delta, d->weight, knn);
+    else
+        st = fmm_many(mesh, samples, n_samples, samples, n_samples, &o, d->delta, n_samples,
+                      d->weight, n_samples, knn ? collect_neighbors : NULL, &fill);
+    if (st)
         goto done;
 
     size_t n = n_samples;
@@ -231,17 +406,21 @@ geob_status geob_dissim_create(const geob_mesh *mesh, const geob_id *samples, si
                                const geob_fmm_options *options, size_t memory_limit,
                                geob_dissim **out)
 {
-    return create_store(mesh, samples, n_samples, options, memory_limit, 0, out, NULL);
+    return create_store(mesh, samples, n_samples, options, GEOB_GEODESICS_FMM, memory_limit, 0,
+                        out, NULL);
 }
 
 geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples,
                                    size_t n_samples, const geob_fmm_options *options,
-                                   size_t memory_limit, int k, geob_dissim **out,
-                                   dissim_knn *knn)
+                                   geob_geodesics geodesics, size_t memory_limit, int k,
+                                   geob_dissim **out, dissim_knn *knn)
 {
     if (k < 1 || k > 255)
         return geob_fail(GEOB_EINVAL, "dissim: %d nearest samples; 1..255", k);
-    return create_store(mesh, samples, n_samples, options, memory_limit, k, out, knn);
+    if (geodesics != GEOB_GEODESICS_FMM && geodesics != GEOB_GEODESICS_EXACT)
+        return geob_fail(GEOB_EINVAL, "dissim: geodesics = %d, must be GEOB_GEODESICS_FMM or "
+                         "GEOB_GEODESICS_EXACT", (int)geodesics);
+    return create_store(mesh, samples, n_samples, options, geodesics, memory_limit, k, out, knn);
 }
 
 void geob_dissim_free(geob_dissim *d)

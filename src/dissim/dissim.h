@@ -30,11 +30,15 @@ typedef struct dissim_knn {
 } dissim_knn;
 
 /* geob_dissim_create(), with each march run over the whole mesh so that it also
- * gives every vertex its k (1..255) nearest samples. The memory limit covers both. */
+ * gives every vertex its k (1..255) nearest samples. The memory limit covers both.
+ * geodesics: GEOB_GEODESICS_FMM (fast marching, options as given) or
+ * GEOB_GEODESICS_EXACT (exact runs, exact.h: n_threads and progress of options used;
+ * delta and w from the exact paths, w = 1 - m_h / m; every vertex's counts traced,
+ * 2-4 times a run); else GEOB_EINVAL, named. */
 geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples,
                                    size_t n_samples, const geob_fmm_options *options,
-                                   size_t memory_limit, int k, geob_dissim **dissim,
-                                   dissim_knn *knn);
+                                   geob_geodesics geodesics, size_t memory_limit, int k,
+                                   geob_dissim **dissim, dissim_knn *knn);
 void dissim_knn_release(dissim_knn *knn);
 
 #endif

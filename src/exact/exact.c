@@ -68,6 +68,10 @@
  * Tighter than the mesh's own flag (1e-9), so that no shadow of a nearly flat saddle
  * is left without windows; flat vertices of planar grids sum to 2 pi within 1e-15. */
 #define EXACT_SADDLE 1e-12
+/* Path counts for fewer than 1/this of the vertices skip compacting the windows: one
+ * pass over the pool, which halves the cost of tracing every vertex (compact_windows)
+ * but not of a few traces. A guess, not measured on subsets. */
+#define EXACT_COMPACT_SHARE 8
 /* A face whose height over an edge is below this share of the edge is degenerate. */
 #define EXACT_FLAT 1e-12
 
@@ -846,8 +850,10 @@ static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
 }
 
 
-geob_status exact_run(const geob_mesh *mesh, geob_id source, double stop_radius,
-                      geob_exact_workspace *ws)
+/* The continuous Dijkstra from seeds[k] opened at values[k] (>= 0, checked by the
+ * callers): the single run is one seed at 0. Leaves ws->source at GEOB_NONE. */
+static geob_status run_seeds(const geob_mesh *mesh, const geob_id *seeds, const double *values,
+                             size_t n_seeds, double stop_radius, geob_exact_workspace *ws)
 {
     geob_status st = GEOB_OK;
     ws->source = GEOB_NONE;
@@ -864,9 +870,14 @@ geob_status exact_run(const geob_mesh *mesh, geob_id source, double stop_radius,
     ws->heap_size = ws->peak_heap = 0;
     ws->n_created = ws->n_propagated = 0;
 
-    ws->dist[source] = 0;
-    if ((st = heap_push(ws, 0.0, source, 1)))
-        return st;
+    for (size_t k = 0; k < n_seeds; k++) {
+        geob_id v = seeds[k];
+        if (!(values[k] < ws->dist[v]))
+            continue; /* a repeated seed: the least value opens it */
+        ws->dist[v] = values[k];
+        if ((st = heap_push(ws, values[k], v, 1)))
+            return st;
+    }
     while (ws->heap_size > 0) {
         if (ws->heap[0].key > stop_radius)
             break;
@@ -891,8 +902,17 @@ geob_status exact_run(const geob_mesh *mesh, geob_id source, double stop_radius,
         if ((st = propagate(ws, go)))
             return st;
     }
-    ws->source = source;
     return GEOB_OK;
+}
+
+geob_status exact_run(const geob_mesh *mesh, geob_id source, double stop_radius,
+                      geob_exact_workspace *ws)
+{
+    const double zero = 0.0;
+    geob_status st = run_seeds(mesh, &source, &zero, 1, stop_radius, ws);
+    if (!st)
+        ws->source = source;
+    return st;
 }
 
 /* ---- public calls ------------------------------------------------------------------------ */
@@ -920,6 +940,39 @@ static geob_status run_failed(geob_status st, const geob_exact_workspace *ws, ge
         return geob_fail(st, "exact: the run%s needs more than %u windows", from, EXACT_NIL - 1);
     return geob_fail(st, "exact: no memory for the run%s (%zu windows of %zu bytes held)", from,
                      ws->cap_win, sizeof *ws->win);
+}
+
+geob_status exact_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const double *values,
+                             size_t n_seeds, double stop_radius, geob_exact_workspace *ws)
+{
+    geob_status st;
+    if (!mesh || !ws || (n_seeds && (!seeds || !values)))
+        return geob_fail(GEOB_EINVAL, "exact seeded run: %s is NULL",
+                         !mesh ? "mesh" : !ws ? "ws" : !seeds ? "seeds" : "values");
+    if ((st = mesh_require_valid(mesh, "exact seeded run")) || (st = check_ws(mesh, ws)))
+        return st;
+    if (n_seeds == 0)
+        return geob_fail(GEOB_EINVAL, "exact seeded run: no seeds");
+    if (!(stop_radius > 0))
+        return geob_fail(GEOB_EINVAL, "exact seeded run: stop_radius = %g, must be > 0 "
+                         "(INFINITY for none)", stop_radius);
+    for (size_t k = 0; k < n_seeds; k++) {
+        if (seeds[k] >= mesh->n_verts)
+            return geob_fail(GEOB_EINVAL, "exact seeded run: seed %zu is vertex %u of %zu", k,
+                             seeds[k], mesh->n_verts);
+        if (!(values[k] >= 0) || !isfinite(values[k]))
+            return geob_fail(GEOB_EINVAL, "exact seeded run: seed %zu (vertex %u) has value "
+                             "%g, must be finite and >= 0", k, seeds[k], values[k]);
+    }
+    ws->source = GEOB_NONE;
+    if ((st = run_seeds(mesh, seeds, values, n_seeds, stop_radius, ws)))
+        return run_failed(st, ws, GEOB_NONE);
+    /* no path tracing from a seeded run (ws->source stays GEOB_NONE), so the values
+     * beyond the radius, which are not final, can be cleared in place */
+    for (size_t v = 0; v < mesh->n_verts; v++)
+        if (!(ws->dist[v] <= stop_radius))
+            ws->dist[v] = INFINITY;
+    return GEOB_OK;
 }
 
 /* One row of output from the last run. */
@@ -1008,11 +1061,13 @@ static int by_distance(const void *a, const void *b)
     return p->dist < q->dist ? -1 : p->dist > q->dist ? 1 : (p->v > q->v) - (p->v < q->v);
 }
 
-/* The counts of every reached vertex's path into ws->known_m, known_m_h. Vertices go
- * in order of distance, and a trace stops at the first vertex it reaches whose counts
- * are known (the rest of its path is that vertex's): on scans, where paths bend at
- * saddles every few faces, this is several times cheaper than tracing each path. */
-static geob_status vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws)
+/* The counts of the paths to targets (NULL: every reached vertex) into ws->known_m,
+ * known_m_h, with ws->known set where they are. Vertices go in order of distance, and
+ * a trace stops at the first vertex it reaches whose counts are known (the rest of its
+ * path is that vertex's): on scans, where paths bend at saddles every few faces, this
+ * is several times cheaper than tracing each path. */
+static geob_status counts_of(const geob_mesh *mesh, geob_exact_workspace *ws,
+                             const geob_id *targets, size_t n_targets)
 {
     size_t n = mesh->n_verts;
     if (!ws->by_dist) {
@@ -1032,16 +1087,21 @@ static geob_status vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws
                              n);
         }
     }
-    compact_windows(ws);
+    /* compaction costs a pass over the windows: worth it for many traces only */
+    if (!targets || n_targets >= n / EXACT_COMPACT_SHARE)
+        compact_windows(ws);
     size_t n_reached = 0;
-    for (size_t v = 0; v < n; v++) {
-        ws->known[v] = 0;
+    memset(ws->known, 0, n);
+    for (size_t i = 0; i < (targets ? n_targets : n); i++) {
+        geob_id v = targets ? targets[i] : (geob_id)i;
         if (ws->dist[v] < INFINITY && ws->dist[v] <= ws->stop_radius)
-            ws->by_dist[n_reached++] = (exact_by_dist){ws->dist[v], (geob_id)v};
+            ws->by_dist[n_reached++] = (exact_by_dist){ws->dist[v], v};
     }
     qsort(ws->by_dist, n_reached, sizeof *ws->by_dist, by_distance);
     for (size_t i = 0; i < n_reached; i++) {
         geob_id v = ws->by_dist[i].v;
+        if (ws->known[v])
+            continue; /* a repeated target */
         exact_sink sink = {.known = ws->known, .known_m = ws->known_m,
                            .known_m_h = ws->known_m_h};
         geob_status st = exact_trace(mesh, ws, v, &sink);
@@ -1053,6 +1113,22 @@ static geob_status vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws
         ws->known[v] = 1;
     }
     return GEOB_OK;
+}
+
+static geob_status vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws)
+{
+    return counts_of(mesh, ws, NULL, 0);
+}
+
+geob_status exact_vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws,
+                                const geob_id *targets, size_t n_targets)
+{
+    if (ws->source == GEOB_NONE)
+        return geob_fail(GEOB_EINVAL, "exact: the workspace holds no single-source run");
+    if (targets && n_targets > mesh->n_verts) /* room in ws->by_dist */
+        return geob_fail(GEOB_EINVAL, "exact: %zu targets, more than the %zu vertices",
+                         n_targets, mesh->n_verts);
+    return counts_of(mesh, ws, targets, n_targets);
 }
 
 geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sources,

@@ -99,6 +99,38 @@ struct geob_exact_workspace {
 geob_status exact_run(const geob_mesh *mesh, geob_id source, double stop_radius,
                       geob_exact_workspace *ws);
 
+/*
+ * A run from many seeds: seeds[k] is opened as a pseudo-source at distance values[k]
+ * (finite, >= 0), so that afterwards ws->dist[v] = min_k values[k] + d(seeds[k], v)
+ * exactly, for every vertex v (n_verts values; INFINITY where no seed reaches, and
+ * beyond stop_radius: values there are cleared). A repeated seed counts at its least
+ * value. Stops before opening anything farther than stop_radius (> 0; INFINITY for
+ * none): a value, not a distance from one seed, since the seeds start at their values.
+ * No path tracing: ws then holds no single-source run (geob_exact_path() and
+ * exact_trace() refuse it as "without a run"); trace from single runs (exact_run).
+ * Cost: one run, whatever the number of seeds (they share one heap).
+ * Errors, with their message written on the calling thread (call it on the thread that
+ * entered the library, not from workers): GEOB_EINVAL for NULL arguments, no seeds, a
+ * seed out of range, a value negative or not finite, stop_radius not > 0 (named; ws
+ * untouched); GEOB_EMISMATCH for a ws of another mesh; GEOB_EMESH for a mesh with
+ * errors; GEOB_ENOMEM; GEOB_ELIMIT past 2^32 windows (ws holds no run).
+ * Thread safety: any number of threads on one mesh, each with its own ws.
+ */
+geob_status exact_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const double *values,
+                             size_t n_seeds, double stop_radius, geob_exact_workspace *ws);
+
+/* The counts m, m_h of the paths from the last single-source run (exact_run) to
+ * targets (n_targets ids, at most n_verts of them, repeats allowed; NULL: every
+ * vertex) into ws->known_m[v], ws->known_m_h[v], with ws->known[v] = 1 where set (0 at
+ * the source; not set where ws->dist[v] is INFINITY, nor for other vertices), by
+ * tracing in order of distance, each trace ending at the first vertex already known:
+ * every vertex costs 2-4 times the run on scans. May rearrange the windows (the run's
+ * lists stay valid for tracing). GEOB_EINVAL without a single-source run or with too
+ * many targets; GEOB_ENOMEM; GEOB_EMESH if a trace fails (a bug); the message is
+ * written on the calling thread. */
+geob_status exact_vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws,
+                                const geob_id *targets, size_t n_targets);
+
 /* The distance the window carries to the point x of its edge. */
 static inline double exact_window_dist(const exact_window *w, double x)
 {
