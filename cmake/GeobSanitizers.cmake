@@ -1,6 +1,19 @@
-# GEOB_SANITIZE=ON: AddressSanitizer + UndefinedBehaviorSanitizer on everything, with
-# undefined behaviour made fatal so that a test fails instead of printing.
-if(GEOB_SANITIZE)
+# GEOB_SANITIZE selects a sanitizer build of everything:
+#   ON (or address)  AddressSanitizer + UndefinedBehaviorSanitizer, undefined behaviour made
+#                    fatal so that a test fails instead of printing;
+#   thread           ThreadSanitizer. With it the stress kernels are built once, without
+#                    target_clones (GEOB_NO_KERNEL_CLONES): the clones' ifunc resolver runs
+#                    while the program is relocated, before TSan's runtime is up, and a
+#                    GCC build crashed there at start (exit 139). Use clang with libomp
+#                    (tests/run does): libgomp is not instrumented, so TSan cannot see its
+#                    barriers and reports every OpenMP loop; with libomp, the archer tool
+#                    (OMP_TOOL_LIBRARIES=libarcher.so) tells TSan about them.
+string(TOLOWER "${GEOB_SANITIZE}" geob_sanitize)
+if(geob_sanitize STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
+  add_compile_definitions(GEOB_NO_KERNEL_CLONES)
+elseif(geob_sanitize STREQUAL "address" OR GEOB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)

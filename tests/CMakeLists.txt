@@ -30,7 +30,7 @@ if(CMAKE_CXX_COMPILER)
 endif()
 
 # Fuzz targets, one per parser: fuzz_ply, fuzz_off and fuzz_obj from fuzz/fuzz_mesh.c,
-# fuzz_form from fuzz/fuzz_form.c. Each replays tests/fuzz/corpus/<format>/ under CTest
+# fuzz_form from fuzz/fuzz_form.c; and the four below. Each replays tests/fuzz/corpus/<format>/ under CTest
 # with the plain compiler; with GEOB_FUZZ (clang) it is also built for libFuzzer.
 function(geob_fuzz_target format src)
   set(name fuzz_${format})
@@ -54,3 +54,15 @@ foreach(format ply off obj)
   geob_fuzz_target(${format} fuzz/fuzz_mesh.c GEOB_FUZZ_FORMAT=GEOB_FORMAT_${FORMAT})
 endforeach()
 geob_fuzz_target(form fuzz/fuzz_form.c)
+# Past the parsers: the pairs reader of the command (its source compiled in), format
+# detection with default options, geob_mesh_create with fuzzed arrays, and the pipeline
+# on small fuzzed meshes (fast marching, exact geodesics, fill, forms, queries).
+geob_fuzz_target(pairs fuzz/fuzz_pairs.c)
+foreach(t fuzz_pairs_replay fuzz_pairs)
+  if(TARGET ${t})
+    target_sources(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src/cli/pairs_read.c)
+  endif()
+endforeach()
+geob_fuzz_target(detect fuzz/fuzz_detect.c)
+geob_fuzz_target(create fuzz/fuzz_create.c)
+geob_fuzz_target(pipeline fuzz/fuzz_pipeline.c)

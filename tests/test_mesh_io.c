@@ -1338,6 +1338,71 @@ static void test_files_and_arguments(void)
                  "cut.off: line 3: vertex 0 has 2 coordinates");
 }
 
+/* The public writer (geob_output) and the garbage the readers refuse by their start. */
+static void test_output_and_heads(void)
+{
+    printf("-- geob_output: temporaries named .NAME.geobound-tmp.*, check, commit, free\n");
+    char path[512], missing[600], tmp[700];
+    tmp_path(path, sizeof path, "out.txt");
+    snprintf(missing, sizeof missing, "%s.dir/none/out.txt", path);
+    geob_output *o = NULL;
+    CHECK_STATUS(geob_output_check(missing), GEOB_EIO, "none/out.txt: cannot create a temporary");
+    CHECK_STATUS(geob_output_open(missing, &o), GEOB_EIO, "No such file or directory");
+    CHECK(o == NULL, "a failed open gives no writer");
+    CHECK_STATUS(geob_output_check(tmp_dir()), GEOB_EIO, "is a directory");
+    CHECK_STATUS(geob_output_check(path), GEOB_OK, NULL);
+    CHECK(access(path, F_OK) != 0, "the check leaves nothing at the target");
+    CHECK_STATUS(geob_output_open(path, &o), GEOB_OK, NULL);
+    const char *t = o ? geob_output_temp_path(o) : "";
+    const char *base = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
+    snprintf(tmp, sizeof tmp, "/.%s.geobound-tmp.", base);
+    CHECK(strstr(t, tmp) != NULL && access(t, F_OK) == 0,
+          "the temporary %s exists, beside the target, named .NAME.geobound-tmp.XXXXXX", t);
+    char kept[700];
+    snprintf(kept, sizeof kept, "%s", t);
+    geob_output_write(o, "2.385\n", 6);
+    geob_output_free(o);
+    CHECK(access(kept, F_OK) != 0 && access(path, F_OK) != 0,
+          "geob_output_free removes the temporary and writes nothing");
+    CHECK_STATUS(geob_output_open(path, &o), GEOB_OK, NULL);
+    geob_output_write(o, "2.385\n", 6);
+    CHECK_STATUS(geob_output_commit(o), GEOB_OK, NULL);
+    size_t n = 0;
+    char *back = slurp(path, &n);
+    CHECK(back && n == 6 && memcmp(back, "2.385\n", 6) == 0, "committed: %zu bytes in place", n);
+    free(back);
+    geob_output_free(NULL);
+    remove(path);
+
+    printf("-- files refused by their first bytes, before being read whole\n");
+    char obj[512], ply[512];
+    tmp_path(obj, sizeof obj, "random.obj");
+    tmp_path(ply, sizeof ply, "zeros.ply");
+    FILE *f = fopen(obj, "wb");
+    for (int k = 0; f && k < 100000; k++)
+        fputc((k * 7919 + 13) % 251, f); /* bytes of every value, 0 among them */
+    if (f)
+        fclose(f);
+    geob_mesh *m = NULL;
+    CHECK_STATUS(geob_mesh_read(obj, NULL, &m), GEOB_EPARSE, "random.obj: byte ");
+    f = fopen(obj, "wb");
+    if (f)
+        fclose(f);
+    CHECK_STATUS(geob_mesh_read(obj, NULL, &m), GEOB_EPARSE, "random.obj: no vertex");
+    CHECK_STATUS(geob_mesh_read_buffer("# nothing\n", 10, "c.obj", NULL, &m), GEOB_EPARSE, NULL);
+    f = fopen(ply, "wb");
+    if (f) {
+        fseek(f, 64L << 20, SEEK_SET); /* 64 MB of zeros, sparse */
+        fputc(0, f);
+        fclose(f);
+    }
+    CHECK_STATUS(geob_mesh_read(ply, NULL, &m), GEOB_EPARSE,
+                 "zeros.ply: not a PLY file (it does not start with the line 'ply')");
+    CHECK(m == NULL, "no mesh from either");
+    remove(obj);
+    remove(ply);
+}
+
 int main(void)
 {
     test_ply_round_trip();
@@ -1353,6 +1418,7 @@ int main(void)
     test_obj();
     test_alloc_failure();
     test_files_and_arguments();
+    test_output_and_heads();
     test_real_meshes();
     return check_report("test_mesh_io");
 }

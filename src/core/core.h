@@ -81,6 +81,9 @@ void geob_options_fill(void *options, size_t struct_size, const void *defaults, 
 
 /* The whole file in memory, NUL-terminated after its size bytes; free with geob_free. */
 geob_status geob_read_file(const char *path, void **data, size_t *size);
+/* The first bytes of a regular file, up to cap (*got may be less: a short file), so that
+ * a reader can refuse a file by its start before reading it whole. */
+geob_status geob_read_head(const char *path, void *buf, size_t cap, size_t *got);
 
 /* ---- output files -------------------------------------------------------- */
 

@@ -1,10 +1,13 @@
 /*
- * Reading a whole file into memory, and output files that are never left half written: bytes go to "PATH.tmp.XXXXXX"
- * (mkstemp) beside the target through a buffer that remembers its first error; commit
- * flushes, syncs and closes with every step checked, then renames over the target. On
- * any failure the temporary is removed and an old file at PATH is left as it was. The
- * temporary gets the old file's permission bits, or 0644 for a new file. Binary values
- * are encoded little-endian byte by byte, whatever the host.
+ * Reading a whole file into memory, and output files that are never left half written:
+ * bytes go to a temporary beside the target, `DIR/.NAME.geobound-tmp.XXXXXX` (mkstemp;
+ * hidden, and named so that leftovers of a SIGKILL can be found and told from anything
+ * else), through a buffer that remembers its first error; commit flushes, syncs and
+ * closes with every step checked, then renames over the target. On any failure the
+ * temporary is removed and an old file at PATH is left as it was. The temporary gets
+ * the old file's permission bits, or 0644 for a new file. Binary values are encoded
+ * little-endian byte by byte, whatever the host. geob_output is the same writer behind
+ * the public API, for programs (the geobound command) that write their own files.
  */
 #include "core.h"
 
@@ -18,19 +21,31 @@
 
 enum { OUT_BUFFER = 1 << 16 };
 
+/* "DIR/.NAME.geobound-tmp.XXXXXX" for "DIR/NAME" (or ".NAME..." for "NAME"), ready for
+ * mkstemp; NULL without memory. */
+static char *temp_name(const char *path)
+{
+    static const char suffix[] = ".geobound-tmp.XXXXXX";
+    const char *slash = strrchr(path, '/');
+    size_t dir_len = slash ? (size_t)(slash - path) + 1 : 0, n = strlen(path), size;
+    char *tmp;
+    if (!geob_add_ok(n, 1 + sizeof suffix, &size) || !(tmp = geob_malloc(size)))
+        return NULL;
+    memcpy(tmp, path, dir_len);
+    tmp[dir_len] = '.';
+    memcpy(tmp + dir_len + 1, path + dir_len, n - dir_len);
+    memcpy(tmp + n + 1, suffix, sizeof suffix);
+    return tmp;
+}
+
 geob_status geob_out_open(geob_out *o, const char *path)
 {
     memset(o, 0, sizeof *o);
     o->path = path;
-    size_t n = strlen(path), size;
-    static const char suffix[] = ".tmp.XXXXXX";
-    if (!geob_add_ok(n, sizeof suffix, &size) || !(o->tmp = geob_malloc(size)) ||
-        !(o->buf = geob_malloc(OUT_BUFFER))) {
+    if (!(o->tmp = temp_name(path)) || !(o->buf = geob_malloc(OUT_BUFFER))) {
         geob_out_abandon(o);
         return geob_fail(GEOB_ENOMEM, "%s: no memory to start writing", path);
     }
-    memcpy(o->tmp, path, n);
-    memcpy(o->tmp + n, suffix, sizeof suffix);
     int fd = mkstemp(o->tmp);
     if (fd < 0) {
         geob_status st = geob_fail(GEOB_EIO, "%s: cannot create a temporary file beside it: %s",
@@ -156,6 +171,22 @@ void geob_out_abandon(geob_out *o)
     memset(o, 0, sizeof *o);
 }
 
+geob_status geob_read_head(const char *path, void *buf, size_t cap, size_t *got)
+{
+    *got = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return geob_fail(GEOB_EIO, "%s: cannot open: %s", path, strerror(errno));
+    struct stat sb;
+    geob_status st = GEOB_OK;
+    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode))
+        st = geob_fail(GEOB_EIO, "%s: not a regular file", path);
+    else if ((*got = fread(buf, 1, cap, f)) < cap && ferror(f))
+        st = geob_fail(GEOB_EIO, "%s: read error: %s", path, strerror(errno));
+    fclose(f);
+    return st;
+}
+
 geob_status geob_read_file(const char *path, void **data, size_t *size)
 {
     geob_status st = GEOB_OK;
@@ -192,5 +223,79 @@ geob_status geob_read_file(const char *path, void **data, size_t *size)
 done:
     geob_free(buf);
     fclose(f);
+    return st;
+}
+
+/* ---- the public writer ------------------------------------------------------ */
+
+struct geob_output {
+    geob_out out;
+    char *path; /* owned copy: geob_out keeps only a pointer */
+};
+
+geob_status geob_output_open(const char *path, geob_output **out)
+{
+    geob_status st = GEOB_OK;
+    geob_output *o = NULL;
+    *out = NULL;
+    if (!path)
+        return geob_fail(GEOB_EINVAL, "output: path is NULL");
+    size_t n = strlen(path);
+    if (!(o = geob_calloc(1, sizeof *o)) || !(o->path = geob_malloc(n + 1))) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory to start writing", path);
+        goto done;
+    }
+    memcpy(o->path, path, n + 1);
+    if ((st = geob_out_open(&o->out, o->path)))
+        goto done;
+    *out = o;
+    o = NULL;
+done:
+    if (o)
+        geob_free(o->path);
+    geob_free(o);
+    return st;
+}
+
+void geob_output_write(geob_output *out, const void *data, size_t n)
+{
+    geob_out_bytes(&out->out, data, n);
+}
+
+const char *geob_output_temp_path(const geob_output *out)
+{
+    return out ? out->out.tmp : NULL;
+}
+
+geob_status geob_output_commit(geob_output *out)
+{
+    geob_status st = geob_out_commit(&out->out);
+    geob_free(out->path);
+    geob_free(out);
+    return st;
+}
+
+void geob_output_free(geob_output *out)
+{
+    if (!out)
+        return;
+    geob_out_abandon(&out->out);
+    geob_free(out->path);
+    geob_free(out);
+}
+
+geob_status geob_output_check(const char *path)
+{
+    struct stat sb;
+    if (!path)
+        return geob_fail(GEOB_EINVAL, "output: path is NULL");
+    if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode))
+        return geob_fail(GEOB_EIO, "%s: is a directory", path);
+    /* the same temporary a write would make, made and removed: this is the test that
+     * matters (directory exists, is writable, has room for an inode) */
+    geob_out o;
+    geob_status st = geob_out_open(&o, path);
+    if (st == GEOB_OK)
+        geob_out_abandon(&o);
     return st;
 }

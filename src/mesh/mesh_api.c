@@ -69,6 +69,33 @@ static geob_mesh_format format_from_extension(const char *path)
     return GEOB_FORMAT_AUTO;
 }
 
+/* Bytes of a file's start that geob_mesh_read() checks before reading it whole. */
+enum { HEAD_BYTES = 4096 };
+
+/* Whether a file's first bytes can start `format`: PLY starts with its magic line;
+ * ASCII OFF and OBJ are text, so a NUL byte in their first bytes means binary data
+ * (the parsers say the same of the whole file, later and slower). */
+static geob_status check_head(const char *head, size_t n, const char *path,
+                              geob_mesh_format format)
+{
+    const char *nul = memchr(head, '\0', n);
+    switch (format) {
+    case GEOB_FORMAT_PLY:
+        if (n < 4 || memcmp(head, "ply", 3) != 0 || (head[3] != '\n' && head[3] != '\r'))
+            return geob_fail(GEOB_EPARSE, "%s: not a PLY file (it does not start with the line "
+                             "'ply')", path);
+        return GEOB_OK;
+    case GEOB_FORMAT_OFF:
+    case GEOB_FORMAT_OBJ:
+        if (nul)
+            return geob_fail(GEOB_EPARSE, "%s: byte %zu: a NUL byte: binary data, not an %s file",
+                             path, (size_t)(nul - head), format == GEOB_FORMAT_OFF ? "OFF" : "OBJ");
+        return GEOB_OK;
+    default:
+        return GEOB_OK;
+    }
+}
+
 static geob_status parse_buffer(const char *buf, size_t len, const char *name,
                                 geob_mesh_format format, const geob_mesh_options *o,
                                 geob_mesh **out)
@@ -128,13 +155,24 @@ geob_status geob_mesh_read(const char *path, const geob_mesh_options *options, g
     if (st)
         return st;
 
-    void *buf = NULL;
-    size_t size = 0;
-    if ((st = geob_read_file(path, &buf, &size)))
+    /* the start first: a file that cannot be the format (a 2 GB file of zeros named
+     * .ply took 6.9 s and 2.1 GB to be refused when read whole) fails at once */
+    char head[HEAD_BYTES];
+    size_t n_head;
+    if ((st = geob_read_head(path, head, sizeof head, &n_head)))
         return st;
     geob_mesh_format format = o.format;
     if (format == GEOB_FORMAT_AUTO)
         format = format_from_extension(path);
+    if (format == GEOB_FORMAT_AUTO && (format = sniff_format(head, n_head)) == GEOB_FORMAT_AUTO)
+        return geob_fail(GEOB_EPARSE, "%s: not a PLY, OFF or OBJ file (unknown extension, and "
+                         "the content starts with none of their headers)", path);
+    if ((st = check_head(head, n_head, path, format)))
+        return st;
+    void *buf = NULL;
+    size_t size = 0;
+    if ((st = geob_read_file(path, &buf, &size)))
+        return st;
     st = parse_buffer(buf, size, path, format, &o, mesh);
     geob_free(buf);
     return st;

@@ -10,6 +10,8 @@
  *   int64 here; an index of 0 or one that does not parse is an error, one out of range
  *   is left to mesh_finish() to report.
  * - vn vt vp l p g o s usemtl mtllib and unknown keywords: skipped.
+ * A file with a NUL byte (binary data) or without a vertex (empty, or text that is not
+ * OBJ) is refused, though every line in it is skippable.
  * Polygons are fan-triangulated by mesh_data_add_polygon(). Locations are 1-based lines
  * (a continued line is named by its first). Nothing is read past len.
  * Cost: O(len) time; memory is the mesh's plus the longest polygon's indices.
@@ -159,6 +161,12 @@ geob_status mesh_parse_obj(const char *buf, size_t len, mesh_data *md)
     geob_status st = GEOB_OK;
     md->loc_kind = MESH_LOC_LINE;
     md->index_base = 1; /* messages name vertices as the file does */
+    /* OBJ has no magic number, and the reader skips what it does not know: without
+     * these two checks random bytes or an empty file would read as a mesh of nothing */
+    const char *nul = memchr(buf, '\0', len);
+    if (nul)
+        return geob_fail(GEOB_EPARSE, "%s: byte %zu: a NUL byte: binary data, not an OBJ file",
+                         md->name, (size_t)(nul - buf));
     const char *s, *e;
     size_t line;
     while (!st && obj_next_line(&r, &s, &e, &line)) {
@@ -170,5 +178,8 @@ geob_status mesh_parse_obj(const char *buf, size_t len, mesh_data *md)
         else if (mesh_token_is(t, "f"))
             st = obj_read_face(&r, s, e, line);
     }
+    if (!st && md->n_verts == 0)
+        st = geob_fail(GEOB_EPARSE, "%s: no vertex (no 'v' line in %zu lines): %s", md->name,
+                       r.line, len ? "not an OBJ file" : "the file is empty");
     return st;
 }
