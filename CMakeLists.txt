@@ -7,7 +7,8 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 option(GEOB_BUILD_TESTS "Build the tests" ON)
 option(GEOB_BUILD_EXAMPLES "Build the example programs" ON)
 option(GEOB_BUILD_BENCH "Build the benchmarks" ON)
-option(GEOB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(GEOB_SANITIZE OFF CACHE STRING
+    "OFF; ON or address: AddressSanitizer + UndefinedBehaviorSanitizer; thread: ThreadSanitizer")
 option(GEOB_WERROR "Treat warnings as errors" OFF)
 option(GEOB_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
@@ -86,5 +87,7 @@ endif()
 if(GEOB_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
+# The Python package (GEOB_BUILD_PYTHON: on when Python 3's headers and numpy are found).
+add_subdirectory(python)
 
 include(GeobInstall)

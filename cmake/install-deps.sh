@@ -1,13 +1,16 @@
 #!/bin/sh
 # Installs, from Debian's archive, what geobound needs and a fresh machine lacks.
 #   cmake/install-deps.sh          to build and test: compiler, CMake, OpenBLAS, LAPACKE, libLBFGS,
-#                                  CHOLMOD (SuiteSparse)
+#                                  CHOLMOD (SuiteSparse); Python's headers, numpy and pytest
+#                                  for the Python package
 #   cmake/install-deps.sh eval     also what the evaluation and benchmarks use (Python, numpy,
 #                                  scikit-learn, matplotlib)
 # Packages already installed are left alone; nothing is fetched when none is missing.
 set -eu
 
 packages="build-essential cmake pkg-config libopenblas-dev liblapacke-dev liblbfgs-dev libsuitesparse-dev"
+# the Python package (python/, GEOB_BUILD_PYTHON) and its tests under CTest
+packages="$packages python3-dev python3-numpy python3-pytest"
 if [ "${1:-}" = eval ]; then
     packages="$packages python3 python3-numpy python3-sklearn python3-matplotlib"
 fi

@@ -108,6 +108,60 @@ typedef struct geob_progress {
  */
 typedef int (*geob_progress_fn)(void *user, const geob_progress *progress);
 
+/* ================================================================ output files */
+
+/**
+ * Every file the library writes (forms, PLY, PNG), and any a program writes through
+ * geob_output, goes first to a temporary beside its target, named
+ * `DIR/.NAME.geobound-tmp.XXXXXX` (hidden, and recognisable: a process killed with
+ * SIGKILL or a power loss can leave one; `find DIR -name '.*.geobound-tmp.*'` lists
+ * them), and is flushed, synced and renamed over the target when complete: a failed
+ * or interrupted write leaves an old file at the target as it was. The temporary
+ * takes the old file's permission bits, or 0644.
+ */
+typedef struct geob_output geob_output;
+
+/**
+ * Start writing `path`: create its temporary.
+ * @param[in]  path  Target file; its directory must exist and be writable.
+ * @param[out] out   The writer, NULL on failure; geob_output_commit() or
+ *                   geob_output_free() ends it.
+ * @return GEOB_OK; GEOB_EIO naming path and why (no such directory, no permission);
+ *         GEOB_ENOMEM.
+ * Thread safety: any number of threads, each with its own writer.
+ */
+GEOB_API geob_status geob_output_open(const char *path, geob_output **out);
+
+/**
+ * Append n bytes. Buffered; the first failure is remembered and reported by
+ * geob_output_commit(), so a loop of writes needs no checks.
+ */
+GEOB_API void geob_output_write(geob_output *out, const void *data, size_t n);
+
+/**
+ * The temporary's path, for a program that must remove it from a signal handler
+ * (unlink(2) is async-signal-safe); valid until the writer ends. NULL for NULL.
+ */
+GEOB_API const char *geob_output_temp_path(const geob_output *out);
+
+/**
+ * Flush, sync, close and rename over the target, then free the writer (always).
+ * @return GEOB_OK; GEOB_EIO naming the step that failed (the temporary then removed,
+ *         an old target untouched).
+ */
+GEOB_API geob_status geob_output_commit(geob_output *out);
+
+/** Abandon: remove the temporary and free the writer. NULL is a no-op. */
+GEOB_API void geob_output_free(geob_output *out);
+
+/**
+ * Whether `path` can be written, checked without touching it: it is not a directory,
+ * and a temporary can be made (and is removed) beside it. For programs that check
+ * their outputs before long work.
+ * @return GEOB_OK; GEOB_EIO naming path and why.
+ */
+GEOB_API geob_status geob_output_check(const char *path);
+
 /* ================================================================ mesh */
 
 /**
@@ -578,6 +632,16 @@ GEOB_API geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_
                                               size_t n_sources, const geob_exact_options *options,
                                               double *dist, size_t ld_dist);
 
+/** Which geodesics on the scan a query (or a form build) computes. */
+typedef enum geob_geodesics {
+    /** Fast marching: a few tenths of a percent long in the median, up to a few percent
+     *  at worst; the tight bounds allow for it with fmm_slack. */
+    GEOB_GEODESICS_FMM = 0,
+    /** Exact polyhedral geodesics (window propagation, geob_exact_distance()): the
+     *  bounds need no slack, only GEOB_EXACT_ROUNDING. Slower per march (bench_exact). */
+    GEOB_GEODESICS_EXACT = 1
+} geob_geodesics;
+
 /* ================================================================ fill */
 
 /**
@@ -910,6 +974,12 @@ typedef struct geob_form_options {
     void *progress_user;       /**< passed back to progress */
     int fill;                  /**< 1 (default): fill the scan's holes (geob_fill_create(),
                                     default options) for the estimates; 0: no fill */
+    geob_geodesics geodesics;  /**< of the dissimilarity store and every vertex's nearest
+                                    samples: GEOB_GEODESICS_FMM (default: on the evaluation
+                                    scans, 500 samples, exact geodesics cost 19-59 times
+                                    the CPU time, 80-180 s against 3-4 s, for a normalised
+                                    stress within 1 %; docs/exact.md) or
+                                    GEOB_GEODESICS_EXACT (one exact run per sample) */
     /* new fields are appended here, never inserted */
 } geob_form_options;
 
@@ -976,15 +1046,7 @@ GEOB_API geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh
 
 /* ================================================================ query */
 
-/** Which geodesics on the scan a query (or a form build) computes. */
-typedef enum geob_geodesics {
-    /** Fast marching: a few tenths of a percent long in the median, up to a few percent
-     *  at worst; the tight bounds allow for it with fmm_slack. */
-    GEOB_GEODESICS_FMM = 0,
-    /** Exact polyhedral geodesics (window propagation, geob_exact_distance()): the
-     *  bounds need no slack, only GEOB_EXACT_ROUNDING. Slower per march (bench_exact). */
-    GEOB_GEODESICS_EXACT = 1
-} geob_geodesics;
+/* geob_geodesics (fast marching or exact) is declared with the exact geodesics above. */
 
 /** Relative rounding allowance of bounds computed from exact geodesics: the distances
  *  and path lengths are sums of floating-point segment lengths (1e-12 relative in the
@@ -1073,7 +1135,8 @@ GEOB_API void geob_query_options_init_sized(geob_query_options *options, size_t 
 typedef struct geob_answer {
     geob_id i, j;
     double estimate;       /**< d: from the filled scan, the form, the scan or a bridge (see
-                                source), clamped into the bounds */
+                                source), clamped into the bounds; paper bounds with the
+                                form's estimate give it unclamped, as the paper does */
     double lower, upper;   /**< the interval; upper = INFINITY across components */
     double error_bound;    /**< e = max(|d - lower|, |upper - d|) / d; INFINITY with upper */
     double holed_geodesic; /**< geodesic on the mesh: the length of its path (exact

@@ -9,6 +9,7 @@
 #include "shapes.h"
 
 #include "core/core.h"
+#include "form/form.h"
 
 #include <stdlib.h>
 #include <unistd.h>
@@ -350,11 +351,128 @@ static void test_determinism_and_options(void)
     geob_mesh_free(plane);
 }
 
+/* The stress of the form's coordinates against dissimilarities from exact (or fast
+ * marching) runs, each pair the mean of both ends with the smaller weight. */
+static double stress_against(const geob_mesh *mesh, const geob_form *form, int exact)
+{
+    size_t n = geob_form_n_samples(form), nv = geob_mesh_n_verts(mesh);
+    const geob_id *s = geob_form_samples(form);
+    double *row = malloc(nv * sizeof *row), *delta = malloc(n * n * sizeof *delta);
+    double *w = malloc(n * n * sizeof *w);
+    uint32_t *m = malloc(nv * sizeof *m), *mh = malloc(nv * sizeof *mh);
+    geob_exact_workspace *ews = NULL;
+    geob_fmm_workspace *fws = NULL;
+    geob_exact_workspace_create(mesh, &ews);
+    geob_fmm_workspace_create(mesh, &fws);
+    for (size_t i = 0; i < n; i++) {
+        if (exact)
+            geob_exact_distance(mesh, s[i], NULL, ews, row, m, mh);
+        else
+            geob_fmm_distance(mesh, s[i], NULL, fws, row, m, mh);
+        for (size_t j = 0; j < n; j++) {
+            delta[i * n + j] = i == j ? 0 : row[s[j]];
+            w[i * n + j] = i == j ? 0 : 1.0 - (double)mh[s[j]] / m[s[j]];
+        }
+    }
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++) {
+            delta[i * n + j] = delta[j * n + i] = 0.5 * (delta[i * n + j] + delta[j * n + i]);
+            w[i * n + j] = w[j * n + i] = fmin(w[i * n + j], w[j * n + i]);
+        }
+    double e = NAN;
+    geob_stress(delta, w, n, n, geob_form_dim(form), geob_form_coords(form), GEOB_KERNEL_AUTO, 1,
+                &e, NULL);
+    geob_exact_workspace_free(ews);
+    geob_fmm_workspace_free(fws);
+    free(row);
+    free(delta);
+    free(w);
+    free(m);
+    free(mh);
+    return e;
+}
+
+static void test_exact_geodesics(void)
+{
+    printf("-- a form built on exact geodesics\n");
+    geob_mesh *plane = shape_holed_plane(20, 2.0, 0.5);
+    geob_form_options o;
+    geob_form_options_init(&o);
+    CHECK(o.geodesics == GEOB_GEODESICS_FMM, "builds default to fast marching");
+    o.n_samples = 40;
+    o.seed = 9;
+    o.n_threads = 2;
+    o.geodesics = GEOB_GEODESICS_EXACT;
+    geob_form *form = NULL, *back = NULL;
+    CHECK_STATUS(geob_form_build(plane, &o, &form), GEOB_OK, NULL);
+    if (!form) {
+        geob_mesh_free(plane);
+        return;
+    }
+    geob_stress_report r;
+    geob_stress_report_init(&r);
+    geob_form_report(form, &r);
+    double e_exact = stress_against(plane, form, 1), e_fmm = stress_against(plane, form, 0);
+    CHECK(fabs(e_exact - r.stress) <= 1e-9 * r.stress && fabs(e_fmm - r.stress) > 1e-6 * r.stress,
+          "its dissimilarities are the exact distances: the stress of its coordinates against "
+          "them %.10g equals the report's %.10g (against fast marching: %.10g)", e_exact,
+          r.stress, e_fmm);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/test_form_exact.form", tmp_dir());
+    CHECK_STATUS(geob_form_save(form, path), GEOB_OK, NULL);
+    CHECK_STATUS(geob_form_load(path, &back), GEOB_OK, NULL);
+    geob_form_options used;
+    geob_form_options_init(&used);
+    if (back)
+        geob_form_options_used(back, &used);
+    CHECK(back && same_form(form, back) && used.geodesics == GEOB_GEODESICS_EXACT,
+          "saved and loaded: the same form, its options say exact geodesics (%d)",
+          (int)used.geodesics);
+    /* byte 60 of the options block holds the kind; a file with 0 there (older) is fmm */
+    long size;
+    unsigned char *bytes = slurp(path, &size);
+    long at = size - 48 - 64 + 60; /* the options block precedes the 48-byte report */
+    CHECK(size > 0 && bytes[at] == 1, "the file stores the kind at options byte 60 (%d)",
+          size > 0 ? bytes[at] : -1);
+    geob_form_free(back);
+    back = NULL;
+    if (size > 0) {
+        bytes[at] = 0;
+        uint64_t sum = form_file_checksum(bytes, (size_t)size);
+        for (int k = 0; k < 8; k++)
+            bytes[24 + k] = (unsigned char)(sum >> (8 * k));
+        CHECK_STATUS(geob_form_load_buffer(bytes, (size_t)size, "old.form", &back), GEOB_OK, NULL);
+        if (back)
+            geob_form_options_used(back, &used);
+        CHECK(back && used.geodesics == GEOB_GEODESICS_FMM, "0 there reads as fast marching (%d)",
+              (int)used.geodesics);
+        geob_form_free(back);
+        back = NULL;
+        bytes[at] = 9;
+        sum = form_file_checksum(bytes, (size_t)size);
+        for (int k = 0; k < 8; k++)
+            bytes[24 + k] = (unsigned char)(sum >> (8 * k));
+        CHECK_STATUS(geob_form_load_buffer(bytes, (size_t)size, "bad.form", &back), GEOB_ECORRUPT,
+                     "geodesics = 9");
+    }
+    free(bytes);
+    unlink(path);
+    geob_form_free(form);
+    geob_form *f = NULL;
+    geob_form_options_init(&o);
+    o.geodesics = (geob_geodesics)5;
+    CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_EINVAL,
+                 "form options: geodesics = 5, must be GEOB_GEODESICS_FMM or GEOB_GEODESICS_EXACT");
+    CHECK(f == NULL, "nothing made");
+    geob_mesh_free(plane);
+}
+
 int main(void)
 {
     test_developable();
     test_sphere();
     test_files();
     test_determinism_and_options();
+    test_exact_geodesics();
     return check_report("test_form");
 }

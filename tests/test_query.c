@@ -433,6 +433,27 @@ static void test_filled_estimates(void)
     CHECK_STATUS(geob_query_field(filled, a, &qo, est, lo, NULL), GEOB_OK, NULL);
     CHECK(fabs(est[b] - x.estimate) <= 1e-6 * x.estimate && lo[b] <= est[b],
           "field from a: %.9f to b (pair %.9f)", est[b], x.estimate);
+    /* every vertex's field interval holds the plane's straight line, on both geodesics */
+    double *hi = malloc(n * sizeof *hi);
+    for (int g = 0; g < 2; g++) {
+        qo.geodesics = g ? GEOB_GEODESICS_FMM : GEOB_GEODESICS_EXACT;
+        CHECK_STATUS(geob_query_field(filled, a, &qo, est, lo, hi), GEOB_OK, NULL);
+        size_t bad = 0, above_chord = 0, n_in = 0;
+        for (size_t v = 0; v < n; v++) {
+            if (!isfinite(hi[v]))
+                continue; /* the unreferenced vertices inside the hole */
+            double t = hypot(p[3 * a] - p[3 * v], p[3 * a + 1] - p[3 * v + 1]);
+            bad += !(lo[v] <= t * (1 + 1e-9) && t <= hi[v] * (1 + 1e-9) && lo[v] <= est[v] &&
+                     est[v] <= hi[v]);
+            n_in++;
+            above_chord += lo[v] > t * (1 - 1e-9) && t > 0;
+        }
+        CHECK(bad == 0, "field from a, %s geodesics: the straight line inside [lower, upper] at "
+              "all %zu vertices (%zu missed; %zu lower bounds at the line)", g ? "fmm" : "exact",
+              n_in, bad, above_chord);
+    }
+    qo.geodesics = GEOB_GEODESICS_EXACT;
+    free(hi);
     free(est);
     free(lo);
 

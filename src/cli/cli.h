@@ -47,18 +47,63 @@ void cli_report_fill(const char *path, const geob_fill *fill, double seconds);
 /* Monotonic seconds. */
 double cli_seconds(void);
 
-/* Output files are written beside their target and renamed into place when complete,
- * so an interrupted run never leaves a half-written file where a good one was. */
+/* Signals: SIGINT and SIGTERM kill the command at once, after removing its own
+ * temporary, except inside a library call bracketed by cli_defer_signals() and
+ * cli_undefer_signals(), where the signal waits for the call to return (a save: always;
+ * other calls, whose progress callback is cli_stop_requested: until a second signal).
+ * Nothing is left behind either way (see main.c). */
+void cli_defer_signals(bool save);
+void cli_undefer_signals(bool save);
+/* A progress callback: non-zero once SIGINT or SIGTERM has arrived. */
+int cli_stop_requested(void *user, const geob_progress *p);
+/* The library's writers, with signals deferred while they run. */
+geob_status cli_form_save(const geob_form *form, const char *path);
+geob_status cli_write_ply(const geob_mesh *mesh, const char *path, const geob_ply_options *po);
+geob_status cli_render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
+                           const geob_render_options *ro);
+/* Whether an output can be written, before the work: false after printing why; NULL
+ * path: true. */
+bool cli_check_output(const char *path, const char *cmd);
+
+/* A size "500M", "2G" (powers of 1024; plain bytes without a unit); false with a
+ * message if bad. */
+bool cli_parse_size(const char *text, const char *what, size_t *out);
+/* Whether n items of bytes_each, for `what`, fit the limit (0: half the physical memory,
+ * as the library's default); false after printing the figure [GEOB_ELIMIT]. */
+bool cli_memory_ok(size_t limit, size_t n, size_t bytes_each, const char *what, const char *cmd);
+
+/* The command's own output files, through the library's writer (geob_output):
+ * written beside the target as `.NAME.geobound-tmp.XXXXXX`, synced and renamed into
+ * place when complete, so an interrupted run never leaves a half-written file where a
+ * good one was; the temporary is removed on failure and on SIGINT and SIGTERM. */
 typedef struct cli_output {
-    FILE *file;
-    char *path;
-    char *tmp_path;
+    geob_output *w;
 } cli_output;
 
-bool cli_output_open(cli_output *out, const char *path);
-/* Close and rename into place; false (and the temporary removed) on any error. */
+bool cli_output_open(cli_output *out, const char *path); /* false after printing why */
+void cli_output_printf(cli_output *out, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+void cli_output_bytes(cli_output *out, const void *data, size_t n);
+/* Sync, close and rename into place; false after printing why (temporary removed). */
 bool cli_output_commit(cli_output *out);
 void cli_output_abandon(cli_output *out);
+
+/* The pairs file of `geobound pairs`, read a block at a time (pairs_read.c). */
+typedef struct cli_pairs_reader {
+    FILE *f;
+    const char *path;  /* for messages */
+    size_t n_verts;    /* ids must be below it */
+    size_t line_no;    /* lines read so far */
+    size_t n_pairs;    /* pairs read so far */
+    bool seen_line;    /* a line other than blank or comment has been read */
+    bool failed;
+    char msg[512];     /* after a false return: "PATH: line L: what is wrong" */
+} cli_pairs_reader;
+
+void cli_pairs_reader_init(cli_pairs_reader *r, FILE *f, const char *path, size_t n_verts);
+/* Up to max pairs into pairs (max by 2 ids); *n_out = 0 at the end of the file. False
+ * with r->msg on a bad line or a read error. */
+bool cli_pairs_read(cli_pairs_reader *r, geob_id *pairs, size_t max, size_t *n_out);
 
 /* Print a JSON string literal. */
 void cli_json_string(FILE *f, const char *s);

@@ -1,27 +1,19 @@
 /*
  * geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof]
  *                     [--threads T] [--seed S] [--max-iter I] [--no-fill]
+ *                     [--geodesics fmm|exact]
  * Builds the canonical form of a mesh (with the fill of its holes, unless --no-fill;
  * --samples 0: the fill alone, no embedding) and saves it. On a terminal, a progress bar
- * shows the stage and how far it is; Ctrl-C cancels cleanly (the old FORM file, if
- * any, stays).
+ * shows the stage and how far it is; Ctrl-C or SIGTERM cancels cleanly (the old FORM
+ * file, if any, stays; docs/cli.md). --memory-limit SIZE bounds the dissimilarity store.
  */
 #include "cli.h"
 
 #include <math.h>
-#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
-
-static volatile sig_atomic_t interrupted;
-
-static void on_interrupt(int sig)
-{
-    (void)sig;
-    interrupted = 1;
-}
 
 typedef struct progress_bar {
     bool tty;
@@ -69,7 +61,7 @@ static int show_progress(void *user, const geob_progress *p)
         fprintf(stderr, "  %s (%.1f s)\n", stage_name(p->stage), now() - bar->t0);
     }
     bar->stage = p->stage;
-    return interrupted;
+    return cli_stop_requested(NULL, p); /* SIGINT or SIGTERM: stop at the next safe point */
 }
 
 int cmd_build(int argc, char **argv)
@@ -87,8 +79,14 @@ int cmd_build(int argc, char **argv)
             if (!cli_parse_int(argv[++a], 0, 1000000000L, "build: --samples", &v))
                 return CLI_USAGE;
             fo.n_samples = (size_t)v;
+        } else if (strcmp(arg, "--memory-limit") == 0 && has_value) {
+            if (!cli_parse_size(argv[++a], "build: --memory-limit", &fo.memory_limit))
+                return CLI_USAGE;
         } else if (strcmp(arg, "--no-fill") == 0) {
             fo.fill = 0;
+        } else if (strcmp(arg, "--geodesics") == 0 && has_value) {
+            if (!cli_parse_geodesics(argv[++a], &fo.geodesics))
+                return CLI_USAGE;
         } else if (strcmp(arg, "--dim") == 0 && has_value) {
             if (!cli_parse_int(argv[++a], 1, 16, "build: --dim", &v))
                 return CLI_USAGE;
@@ -129,35 +127,38 @@ int cmd_build(int argc, char **argv)
     if (!path || !out_path)
         return cli_error(CLI_USAGE, "usage: geobound build MESH -o FORM [--samples N] [--dim K] "
                          "[--solver lbfgs|smacof] [--threads T] [--seed S] [--max-iter I] "
-                         "[--no-fill]");
+                         "[--no-fill] [--geodesics fmm|exact] [--memory-limit SIZE]");
 
     geob_mesh *mesh = NULL;
     geob_form *form = NULL;
     int code = CLI_FAILED;
-    geob_status st = geob_mesh_read(path, NULL, &mesh);
-    if (st) {
+    geob_status st = GEOB_OK;
+    /* before any work: a missing directory must not cost the whole build */
+    if (!cli_check_output(out_path, "build"))
+        goto done;
+    if ((st = geob_mesh_read(path, NULL, &mesh))) {
         code = cli_fail_status(st, "build");
         goto done;
     }
     progress_bar bar = {.tty = isatty(STDERR_FILENO) != 0, .stage = 0, .t0 = now()};
     fo.progress = show_progress;
     fo.progress_user = &bar;
-    signal(SIGINT, on_interrupt);
     if (fo.n_samples)
         fprintf(stderr, "%s: %zu vertices; building a form of %zu samples in R^%d%s\n", path,
                 geob_mesh_n_verts(mesh), fo.n_samples, fo.dim, fo.fill ? ", holes filled" : "");
     else
         fprintf(stderr, "%s: %zu vertices; filling its holes (no embedding: --samples 0)\n",
                 path, geob_mesh_n_verts(mesh));
+    cli_defer_signals(false);
     st = geob_form_build(mesh, &fo, &form);
     if (bar.tty)
         fprintf(stderr, "\n");
-    signal(SIGINT, SIG_DFL);
+    cli_undefer_signals(false); /* interrupted: the process ends here, nothing written */
     if (st) {
         code = cli_fail_status(st, "build");
         goto done;
     }
-    if ((st = geob_form_save(form, out_path))) {
+    if ((st = cli_form_save(form, out_path))) {
         code = cli_fail_status(st, "build");
         goto done;
     }

@@ -18,12 +18,12 @@ static bool write_tsv(const char *path, size_t n, const double *dist, const uint
     cli_output out;
     if (!cli_output_open(&out, path))
         return false;
-    fprintf(out.file, "vertex\tdistance\tedges\trim_edges\n");
+    cli_output_printf(&out, "vertex\tdistance\tedges\trim_edges\n");
     for (size_t v = 0; v < n; v++) {
         if (isfinite(dist[v]))
-            fprintf(out.file, "%zu\t%.12g\t%u\t%u\n", v, dist[v], m[v], m_h[v]);
+            cli_output_printf(&out, "%zu\t%.12g\t%u\t%u\n", v, dist[v], m[v], m_h[v]);
         else
-            fprintf(out.file, "%zu\tinf\t%u\t%u\n", v, m[v], m_h[v]);
+            cli_output_printf(&out, "%zu\tinf\t%u\t%u\n", v, m[v], m_h[v]);
     }
     return cli_output_commit(&out);
 }
@@ -31,6 +31,7 @@ static bool write_tsv(const char *path, size_t n, const double *dist, const uint
 int cmd_distance(int argc, char **argv)
 {
     const char *path = NULL, *ply_path = NULL, *tsv_path = NULL, *source_text = NULL;
+    size_t memory_limit = 0;
     geob_fmm_options fo;
     geob_fmm_options_init(&fo);
     geob_geodesics geodesics = GEOB_GEODESICS_EXACT;
@@ -51,6 +52,9 @@ int cmd_distance(int argc, char **argv)
                 fo.update = GEOB_FMM_PLANAR;
             else
                 return cli_error(CLI_USAGE, "distance: --update %s: use point or planar", kind);
+        } else if (strcmp(arg, "--memory-limit") == 0 && has_value) {
+            if (!cli_parse_size(argv[++a], "distance: --memory-limit", &memory_limit))
+                return CLI_USAGE;
         } else if (strcmp(arg, "--no-unfold") == 0)
             fo.unfold_obtuse = 0;
         else if (strcmp(arg, "--geodesics") == 0 && has_value) {
@@ -68,7 +72,7 @@ int cmd_distance(int argc, char **argv)
     if (!path || !source_text)
         return cli_error(CLI_USAGE, "usage: geobound distance MESH --source V [-o FIELD.ply] "
                          "[--tsv FIELD.tsv] [--geodesics exact|fmm] [--update point|planar] "
-                         "[--no-unfold]");
+                         "[--no-unfold] [--memory-limit SIZE]");
 
     int code = CLI_FAILED;
     geob_mesh *mesh = NULL;
@@ -78,8 +82,11 @@ int cmd_distance(int argc, char **argv)
     uint32_t *m = NULL, *m_h = NULL;
     uint8_t *rgb = NULL;
     double *m_real = NULL, *m_h_real = NULL;
-    geob_status st = geob_mesh_read(path, NULL, &mesh);
-    if (st) {
+    geob_status st = GEOB_OK;
+    /* before any work: the outputs can be written */
+    if (!cli_check_output(ply_path, "distance") || !cli_check_output(tsv_path, "distance"))
+        goto done;
+    if ((st = geob_mesh_read(path, NULL, &mesh))) {
         code = cli_fail_status(st, "distance");
         goto done;
     }
@@ -89,6 +96,10 @@ int cmd_distance(int argc, char **argv)
         code = CLI_USAGE;
         goto done;
     }
+    /* distances, counts, and for the PLY colours and the counts as doubles */
+    if (!cli_memory_ok(memory_limit, n + 1, sizeof *dist + 4 * sizeof *m + 3 + 2 * sizeof *m_real,
+                       "the distance field's arrays", "distance"))
+        goto done;
     dist = malloc((n + 1) * sizeof *dist);
     m = malloc((n + 1) * sizeof *m);
     m_h = malloc((n + 1) * sizeof *m_h);
@@ -154,7 +165,7 @@ int cmd_distance(int argc, char **argv)
                              "edges, rim_edges"
                            : "geobound fast-marching distance field: distance (inf where "
                              "unreachable), edges, rim_edges";
-        if ((st = geob_mesh_write_ply(mesh, ply_path, &po))) {
+        if ((st = cli_write_ply(mesh, ply_path, &po))) {
             code = cli_fail_status(st, "distance");
             goto done;
         }

@@ -16,6 +16,7 @@
 int cmd_field(int argc, char **argv)
 {
     const char *form_path = NULL, *ply_path = NULL, *png_path = NULL, *source_text = NULL;
+    size_t memory_limit = 0;
     geob_query_options qo;
     geob_query_options_init(&qo);
     for (int a = 1; a < argc; a++) {
@@ -34,6 +35,10 @@ int cmd_field(int argc, char **argv)
             ply_path = argv[++a];
         else if (strcmp(arg, "--png") == 0 && has_value)
             png_path = argv[++a];
+        else if (strcmp(arg, "--memory-limit") == 0 && has_value) {
+            if (!cli_parse_size(argv[++a], "field: --memory-limit", &memory_limit))
+                return CLI_USAGE;
+        }
         else if (arg[0] == '-' && arg[1])
             return cli_error(CLI_USAGE, "field: unknown option '%s'%s", arg,
                              has_value ? "" : " (or its value is missing)");
@@ -45,13 +50,16 @@ int cmd_field(int argc, char **argv)
     if (!form_path || !source_text || (!ply_path && !png_path))
         return cli_error(CLI_USAGE, "usage: geobound field FORM|MESH --source V -o FIELD.ply "
                          "[--png FIELD.png] [--bounds tight|paper] [--estimate filled|form] "
-                         "[--slack S]");
+                         "[--slack S] [--memory-limit SIZE]");
 
     int code = CLI_FAILED;
     geob_form *form = NULL;
     double *est = NULL, *lo = NULL, *hi = NULL, *err = NULL;
     uint8_t *rgb = NULL;
     geob_status st;
+    /* before any work: both outputs can be written */
+    if (!cli_check_output(ply_path, "field") || !cli_check_output(png_path, "field"))
+        goto done;
     if (!(form = cli_load_model(form_path, NULL, "field")))
         goto done;
     const geob_mesh *mesh = geob_form_mesh(form);
@@ -61,6 +69,9 @@ int cmd_field(int argc, char **argv)
         code = CLI_USAGE;
         goto done;
     }
+    /* estimate, lower, upper, error bound and colour per vertex */
+    if (!cli_memory_ok(memory_limit, n + 1, 4 * sizeof *est + 3, "the field's arrays", "field"))
+        goto done;
     est = malloc((n + 1) * sizeof *est);
     lo = malloc((n + 1) * sizeof *lo);
     hi = malloc((n + 1) * sizeof *hi);
@@ -108,7 +119,7 @@ int cmd_field(int argc, char **argv)
         po.rgb = rgb;
         po.comment = "geobound field: estimate, lower, upper (inf across components), "
                      "error_bound (relative)";
-        if ((st = geob_mesh_write_ply(mesh, ply_path, &po))) {
+        if ((st = cli_write_ply(mesh, ply_path, &po))) {
             code = cli_fail_status(st, "field");
             goto done;
         }
@@ -123,7 +134,7 @@ int cmd_field(int argc, char **argv)
         ro.bar_lo = 0.0;
         ro.bar_hi = far;
         ro.bar_label = "estimate";
-        if ((st = geob_render_png(mesh, rgb, png_path, &ro))) {
+        if ((st = cli_render_png(mesh, rgb, png_path, &ro))) {
             code = cli_fail_status(st, "field");
             goto done;
         }

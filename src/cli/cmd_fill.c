@@ -54,8 +54,11 @@ int cmd_fill(int argc, char **argv)
     geob_fill *fill = NULL;
     double *patch = NULL;
     uint8_t *rgb = NULL;
-    geob_status st = geob_mesh_read(path, &mo, &scan);
-    if (st) {
+    geob_status st = GEOB_OK;
+    /* before any work: both outputs can be written */
+    if (!cli_check_output(out_path, "fill") || !cli_check_output(png_path, "fill"))
+        goto done;
+    if ((st = geob_mesh_read(path, &mo, &scan))) {
         code = cli_fail_status(st, "fill");
         goto done;
     }
@@ -104,7 +107,7 @@ int cmd_fill(int argc, char **argv)
     po.scalars = scalars;
     po.rgb = rgb;
     po.comment = "geobound fill: scan vertices first (same ids), then patch vertices (patch = 1)";
-    if ((st = geob_mesh_write_ply(filled, out_path, &po))) {
+    if ((st = cli_write_ply(filled, out_path, &po))) {
         code = cli_fail_status(st, "fill");
         goto done;
     }
@@ -112,7 +115,7 @@ int cmd_fill(int argc, char **argv)
         geob_render_options ro;
         geob_render_options_init(&ro);
         ro.title = "holes filled: patches in orange";
-        if ((st = geob_render_png(filled, rgb, png_path, &ro))) {
+        if ((st = cli_render_png(filled, rgb, png_path, &ro))) {
             code = cli_fail_status(st, "fill");
             goto done;
         }

@@ -152,11 +152,12 @@ static int info_form(const char *path, bool json)
                "\"rim_loops\": %zu, \"components\": %zu, \"samples\": %zu, \"dim\": %d, "
                "\"solver\": \"%s\", \"seed\": %llu, \"iterations\": %d, \"evaluations\": %d, "
                "\"stress\": %.9g, \"normalized_stress\": %.9g, \"filled\": %s, "
-               "\"loops_filled\": %zu}\n",
+               "\"loops_filled\": %zu, \"geodesics\": \"%s\"}\n",
                geob_mesh_n_verts(mesh), geob_mesh_n_faces(mesh), geob_mesh_n_rim_edges(mesh),
                geob_mesh_n_rim_loops(mesh), geob_mesh_n_components(mesh), geob_form_n_samples(form),
                geob_form_dim(form), solver_name(o.solver), (unsigned long long)o.seed, r.iterations,
-               r.evaluations, r.stress, r.normalized_stress, fill ? "true" : "false", n_filled);
+               r.evaluations, r.stress, r.normalized_stress, fill ? "true" : "false", n_filled,
+               o.geodesics == GEOB_GEODESICS_EXACT ? "exact" : "fmm");
     } else {
         printf("%s (canonical form)\n", path);
         printf("  mesh                  %zu vertices, %zu faces, %zu rim edges in %zu loops, "
@@ -175,6 +176,9 @@ static int info_form(const char *path, bool json)
             printf("  samples               %zu (farthest point sampling, seed %llu)\n",
                    geob_form_n_samples(form), (unsigned long long)o.seed);
             printf("  embedding             R^%d\n", geob_form_dim(form));
+            printf("  geodesics             %s\n", o.geodesics == GEOB_GEODESICS_EXACT
+                                                      ? "exact (window propagation)"
+                                                      : "fast marching");
             printf("  solver                %s: %d iterations, %d evaluations, stopped by %s\n",
                    solver_name(o.solver), r.iterations, r.evaluations, stop_name(r.reason));
             printf("  stress                %.6g (from %.6g), normalised %.6g\n", r.stress,

@@ -4,7 +4,9 @@
  *                  [--estimate filled|form] [--mesh MESH] [--threads T] [--slack S]
  *   geobound query FORM|MESH I J [--bounds tight|paper] [--estimate filled|form] [--slack S]
  * PAIRS has the columns `i j` (0-based vertex ids), separated by tabs or spaces; a
- * header line, blank lines, `#` comments and further columns are allowed. ANSWERS is
+ * header line (words such as `i j`: pairs_read.c), blank lines, `#` comments and
+ * further columns are allowed. It is read and answered a block at a time, so memory
+ * does not grow with the file (--memory-limit SIZE bounds the block). ANSWERS is
  * tab separated with the header `i j estimate lower upper error_bound holed_geodesic
  * exact source` ("inf" where infinite; source: filled, form, scan or bridge).
  */
@@ -17,118 +19,39 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void put_number(FILE *f, double x)
+static void put_number(char *text, size_t size, double x)
 {
     if (isinf(x))
-        fputs(x > 0 ? "inf" : "-inf", f);
+        snprintf(text, size, "%s", x > 0 ? "inf" : "-inf");
     else
-        fprintf(f, "%.10g", x);
+        snprintf(text, size, "%.10g", x);
 }
 
-/* One token of a line: [start, end), or false at the end of the line. */
-static bool next_token(const char **s, const char **start, const char **end)
-{
-    const char *p = *s;
-    while (*p == ' ' || *p == '\t' || *p == ',' || *p == '\r')
-        p++;
-    if (!*p || *p == '\n')
-        return false;
-    *start = p;
-    while (*p && *p != ' ' && *p != '\t' && *p != ',' && *p != '\r' && *p != '\n')
-        p++;
-    *end = p;
-    *s = p;
-    return true;
-}
+/* Pairs per block: ids, answers and the lines for them are held for one block only, so
+ * memory does not grow with the file. Per pair: 8 bytes of ids, sizeof(geob_answer) (72)
+ * of answers, and what geob_query_pairs takes for its batch, PAIRS_LIBRARY_BYTES:
+ * measured on a 64-vertex mesh (tight bounds), 10^6 pairs in one block peaked at 421 MB
+ * RSS against 48 MB for 10^5, so 373 bytes a pair in all, about 290 of them the
+ * library's. 2^18 pairs (about 100 MB) keep every thread busy; --memory-limit makes
+ * blocks smaller, down to PAIRS_BLOCK_MIN. */
+enum { PAIRS_BLOCK = 1 << 18, PAIRS_BLOCK_MIN = 1 << 10, PAIRS_LIBRARY_BYTES = 300 };
 
-static bool token_id(const char *start, const char *end, unsigned long long *out)
+static void write_answer(cli_output *out, const geob_answer *a)
 {
-    if (start == end || !isdigit((unsigned char)*start))
-        return false;
-    unsigned long long v = 0;
-    for (const char *p = start; p < end; p++) {
-        if (!isdigit((unsigned char)*p) || v > (ULLONG_MAX - 9) / 10)
-            return false;
-        v = 10 * v + (unsigned long long)(*p - '0');
-    }
-    *out = v;
-    return true;
-}
-
-/* Read the pairs file: n by 2 ids, checked against n_verts. */
-static bool read_pairs(const char *path, size_t n_verts, geob_id **pairs_out, size_t *n_out)
-{
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        cli_error(CLI_FAILED, "%s: cannot open: %s", path, strerror(errno));
-        return false;
-    }
-    size_t cap = 1024, n = 0, line_no = 0;
-    geob_id *pairs = malloc(2 * cap * sizeof *pairs);
-    char line[4096];
-    bool ok = pairs != NULL, seen_data = false;
-    while (ok && fgets(line, sizeof line, f)) {
-        line_no++;
-        if (!strchr(line, '\n') && !feof(f)) {
-            cli_error(CLI_FAILED, "%s: line %zu: longer than %zu characters", path, line_no,
-                      sizeof line - 1);
-            ok = false;
-            break;
-        }
-        const char *s = line, *a0, *a1, *b0, *b1;
-        if (!next_token(&s, &a0, &a1) || *a0 == '#')
-            continue;
-        unsigned long long i, j;
-        bool have_b = next_token(&s, &b0, &b1);
-        if (!have_b || !token_id(a0, a1, &i) || !token_id(b0, b1, &j)) {
-            if (!seen_data && line_no == 1)
-                continue; /* a header */
-            const char *bad = have_b && token_id(a0, a1, &i) ? b0 : a0;
-            const char *bad_end = have_b && token_id(a0, a1, &i) ? b1 : a1;
-            cli_error(CLI_FAILED, "%s: line %zu: %s '%.*s' is not a vertex id (0-based)", path,
-                      line_no, have_b ? "" : "one column only:", (int)(bad_end - bad), bad);
-            ok = false;
-            break;
-        }
-        seen_data = true;
-        if (i >= n_verts || j >= n_verts) {
-            cli_error(CLI_FAILED, "%s: line %zu: vertex %llu does not exist; the form's mesh has "
-                      "%zu (ids 0..%zu)", path, line_no, i >= n_verts ? i : j, n_verts,
-                      n_verts ? n_verts - 1 : 0);
-            ok = false;
-            break;
-        }
-        if (n == cap) {
-            geob_id *bigger = realloc(pairs, 4 * cap * sizeof *pairs);
-            if (!bigger) {
-                cli_error(CLI_FAILED, "%s: out of memory after %zu pairs", path, n);
-                ok = false;
-                break;
-            }
-            pairs = bigger;
-            cap *= 2;
-        }
-        pairs[2 * n] = (geob_id)i;
-        pairs[2 * n + 1] = (geob_id)j;
-        n++;
-    }
-    if (ok && ferror(f)) {
-        cli_error(CLI_FAILED, "%s: read error", path);
-        ok = false;
-    }
-    fclose(f);
-    if (!ok) {
-        free(pairs);
-        return false;
-    }
-    *pairs_out = pairs;
-    *n_out = n;
-    return true;
+    char est[32], lo[32], hi[32], err[32], holed[32];
+    put_number(est, sizeof est, a->estimate);
+    put_number(lo, sizeof lo, a->lower);
+    put_number(hi, sizeof hi, a->upper);
+    put_number(err, sizeof err, a->error_bound);
+    put_number(holed, sizeof holed, a->holed_geodesic);
+    cli_output_printf(out, "%u\t%u\t%s\t%s\t%s\t%s\t%s\t%d\t%s\n", a->i, a->j, est, lo, hi, err,
+                      holed, a->exact, geob_answer_source_name(a->source));
 }
 
 int cmd_pairs(int argc, char **argv)
 {
     const char *form_path = NULL, *pairs_path = NULL, *out_path = NULL, *mesh_path = NULL;
+    size_t memory_limit = 0;
     geob_query_options qo;
     geob_query_options_init(&qo);
     for (int a = 1; a < argc; a++) {
@@ -145,7 +68,10 @@ int cmd_pairs(int argc, char **argv)
             out_path = argv[++a];
         else if (strcmp(argv[a], "--mesh") == 0 && a + 1 < argc)
             mesh_path = argv[++a];
-        else if (argv[a][0] == '-' && argv[a][1])
+        else if (strcmp(argv[a], "--memory-limit") == 0 && a + 1 < argc) {
+            if (!cli_parse_size(argv[++a], "pairs: --memory-limit", &memory_limit))
+                return CLI_USAGE;
+        } else if (argv[a][0] == '-' && argv[a][1])
             return cli_error(CLI_USAGE, "pairs: unknown option '%s' (or its value is missing)",
                              argv[a]);
         else if (!form_path)
@@ -157,51 +83,71 @@ int cmd_pairs(int argc, char **argv)
     if (!form_path || !pairs_path || !out_path)
         return cli_error(CLI_USAGE, "usage: geobound pairs FORM|MESH --pairs PAIRS.tsv -o "
                          "ANSWERS.tsv [--bounds tight|paper] [--estimate filled|form] "
-                         "[--mesh MESH] [--threads T] [--slack S]");
+                         "[--mesh MESH] [--threads T] [--slack S] [--memory-limit SIZE]");
 
     int code = CLI_FAILED;
     geob_id *pairs = NULL;
     geob_answer *answers = NULL;
-    size_t n = 0;
-    geob_form *form = cli_load_model(form_path, mesh_path, "pairs");
-    if (!form)
+    geob_form *form = NULL;
+    cli_output out = {0};
+    FILE *f = NULL;
+    /* the block, from the limit: ids and answers; refused if not even the smallest fits */
+    size_t per_pair = 2 * sizeof *pairs + sizeof *answers + PAIRS_LIBRARY_BYTES;
+    size_t block = PAIRS_BLOCK;
+    if (!cli_memory_ok(memory_limit, PAIRS_BLOCK_MIN, per_pair, "the smallest block of pairs",
+                       "pairs"))
         goto done;
-    if (!read_pairs(pairs_path, geob_mesh_n_verts(geob_form_mesh(form)), &pairs, &n))
+    if (memory_limit && memory_limit / per_pair < block)
+        block = memory_limit / per_pair;
+    /* before any work: the output can be written, the pairs can be read */
+    if (!cli_check_output(out_path, "pairs"))
         goto done;
-    if (!(answers = malloc((n + 1) * sizeof *answers))) {
-        cli_error(CLI_FAILED, "pairs: out of memory for %zu answers", n);
+    if (!(f = fopen(pairs_path, "r"))) {
+        cli_error(CLI_FAILED, "pairs: %s: cannot open: %s", pairs_path, strerror(errno));
         goto done;
     }
-    geob_status st = geob_query_pairs(form, pairs, n, &qo, answers);
-    if (st) {
-        code = cli_fail_status(st, "pairs");
+    if (!(form = cli_load_model(form_path, mesh_path, "pairs")))
+        goto done;
+    if (!(pairs = malloc(block * 2 * sizeof *pairs)) ||
+        !(answers = malloc(block * sizeof *answers))) {
+        cli_error(CLI_FAILED, "pairs: no memory for a block of %zu pairs (%zu bytes)", block,
+                  block * per_pair);
         goto done;
     }
-    cli_output out;
+    cli_pairs_reader r;
+    cli_pairs_reader_init(&r, f, pairs_path, geob_mesh_n_verts(geob_form_mesh(form)));
     if (!cli_output_open(&out, out_path))
         goto done;
-    fprintf(out.file,
-            "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource\n");
-    for (size_t p = 0; p < n; p++) {
-        const geob_answer *a = &answers[p];
-        fprintf(out.file, "%u\t%u\t", a->i, a->j);
-        put_number(out.file, a->estimate);
-        fputc('\t', out.file);
-        put_number(out.file, a->lower);
-        fputc('\t', out.file);
-        put_number(out.file, a->upper);
-        fputc('\t', out.file);
-        put_number(out.file, a->error_bound);
-        fputc('\t', out.file);
-        put_number(out.file, a->holed_geodesic);
-        fprintf(out.file, "\t%d\t%s\n", a->exact, geob_answer_source_name(a->source));
+    cli_output_printf(&out,
+                      "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource\n");
+    qo.progress = cli_stop_requested; /* SIGINT, SIGTERM: stop within the block */
+    size_t n;
+    while (cli_pairs_read(&r, pairs, block, &n) && n) {
+        cli_defer_signals(false);
+        geob_status st = geob_query_pairs(form, pairs, n, &qo, answers);
+        cli_undefer_signals(false); /* interrupted: ends here, the temporary removed */
+        if (st) {
+            code = cli_fail_status(st, "pairs");
+            goto done;
+        }
+        for (size_t p = 0; p < n; p++)
+            write_answer(&out, &answers[p]);
     }
-    if (!cli_output_commit(&out))
+    if (r.failed) {
+        cli_error(CLI_FAILED, "pairs: %s", r.msg);
         goto done;
-    fprintf(stderr, "%s: %zu pairs answered (%s bounds)\n", out_path, n,
+    }
+    bool ok = cli_output_commit(&out);
+    if (!ok)
+        goto done;
+    fprintf(stderr, "%s: %zu pairs answered (%s bounds)\n", out_path, r.n_pairs,
             qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
     code = CLI_OK;
 done:
+    if (out.w)
+        cli_output_abandon(&out);
+    if (f)
+        fclose(f);
     free(pairs);
     free(answers);
     geob_form_free(form);
@@ -222,7 +168,8 @@ int cmd_query(int argc, char **argv)
             a += took - 1;
             continue;
         }
-        if (argv[a][0] == '-' && argv[a][1])
+        /* "-1" is a bad vertex id, not an option: cli_parse_id says so below */
+        if (argv[a][0] == '-' && argv[a][1] && !isdigit((unsigned char)argv[a][1]))
             return cli_error(CLI_USAGE, "query: unknown option '%s'", argv[a]);
         if (!form_path)
             form_path = argv[a];

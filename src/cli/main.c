@@ -10,12 +10,16 @@
  */
 #include "cli.h"
 
+#include <assert.h>
 #include <errno.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
+
+static void install_signals(void);
 
 static void usage(FILE *f)
 {
@@ -27,9 +31,9 @@ static void usage(FILE *f)
             "      a mesh's topology report (counts, rim loops, components, problems), or\n"
             "      what a form file holds (a damaged file is refused)\n"
             "  geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv]\n"
-            "                   [--update point|planar] [--no-unfold]\n"
-            "      the fast-marching distance field from vertex V (0-based), with each\n"
-            "      path's edge and rim-edge counts\n"
+            "                   [--geodesics exact|fmm] [--update point|planar] [--no-unfold]\n"
+            "      the geodesic distance field from vertex V (0-based; exact by default, or\n"
+            "      by fast marching), with each path's edge and rim-edge counts\n"
             "  geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof]\n"
             "                 [--threads T] [--seed S] [--max-iter I] [--no-fill]\n"
             "      the canonical form: the scan with its holes filled, and farthest point\n"
@@ -49,12 +53,18 @@ static void usage(FILE *f)
             "MESH is a PLY, OFF or OBJ file. Given a MESH, pairs, query and field fill its\n"
             "holes first (as build does) and answer on it; estimates come from the filled\n"
             "scan (--estimate filled, the default) or the canonical form (--estimate form, a\n"
-            "FORM built with samples only). Exit status: 0 success, 1 failure, 2 usage.\n",
+            "FORM built with samples only). Their bounds use exact geodesics on the scan\n"
+            "(--geodesics exact, the default) or fast marching (--geodesics fmm, faster,\n"
+            "allowing --slack S for its error). build, pairs, field and distance take\n"
+            "--memory-limit SIZE (500M, 2G; default half the memory). Outputs are written\n"
+            "whole or not at all; SIGINT and SIGTERM stop cleanly (docs/cli.md). Exit\n"
+            "status: 0 success, 1 failure, 2 usage; stopped by a signal: by that signal.\n",
             geob_version_string());
 }
 
 int main(int argc, char **argv)
 {
+    install_signals();
     if (argc < 2) {
         usage(stderr);
         return CLI_USAGE;
@@ -275,55 +285,216 @@ double cli_seconds(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* ---- signals ---------------------------------------------------------------
+ * SIGINT and SIGTERM end any command cleanly: no temporary is left and an old output
+ * stays as it was. Outside the library the handler removes the command's own
+ * temporary (unlink is async-signal-safe) and lets the signal kill the process, so
+ * that the caller sees death by that signal (the shell's 130 or 143). Inside a
+ * library call that makes files or polls a progress callback, killing would leave the
+ * library's temporary, so the signal is only noted there (sigaction with SA_RESTART,
+ * so the writes it interrupts resume) and acted on when the call returns; progress
+ * callbacks return it, so a long build or batch stops at its next safe point. Blocking
+ * the signals instead would not do: OpenMP's worker threads, started earlier with
+ * open masks, would take them. A second signal during a long call acts at once. */
+static volatile sig_atomic_t caught_signal; /* SIGINT or SIGTERM, 0 before either */
+static volatile sig_atomic_t deferring;     /* > 0: inside a library call */
+static volatile sig_atomic_t deferring_save; /* > 0: a save, never cut short */
+static volatile sig_atomic_t have_temp;
+static char temp_path[4096];                /* the command's temporary, if have_temp */
+
+static void die_by_signal(int sig)
+{
+    if (have_temp)
+        unlink(temp_path);
+    signal(sig, SIG_DFL);
+    raise(sig); /* from the handler, delivered on its return */
+}
+
+static void on_signal(int sig)
+{
+    bool again = caught_signal != 0;
+    caught_signal = sig;
+    if (deferring_save || (deferring && !again))
+        return;
+    die_by_signal(sig);
+}
+
+static void install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sa.sa_flags = SA_RESTART;
+    sigemptyset(&sa.sa_mask);
+    sigaddset(&sa.sa_mask, SIGINT);
+    sigaddset(&sa.sa_mask, SIGTERM);
+    /* a signal ignored when the command started (nohup, a background job of a script)
+     * stays ignored, as the shell meant */
+    int sigs[] = {SIGINT, SIGTERM};
+    for (size_t k = 0; k < sizeof sigs / sizeof *sigs; k++) {
+        struct sigaction old;
+        if (sigaction(sigs[k], NULL, &old) == 0 && old.sa_handler != SIG_IGN)
+            sigaction(sigs[k], &sa, NULL);
+    }
+}
+
+void cli_defer_signals(bool save)
+{
+    deferring++;
+    if (save)
+        deferring_save++;
+}
+
+void cli_undefer_signals(bool save)
+{
+    if (save)
+        deferring_save--;
+    if (--deferring == 0 && caught_signal)
+        die_by_signal(caught_signal);
+}
+
+int cli_stop_requested(void *user, const geob_progress *p)
+{
+    (void)user;
+    (void)p;
+    return caught_signal != 0;
+}
+
+geob_status cli_form_save(const geob_form *form, const char *path)
+{
+    cli_defer_signals(true);
+    geob_status st = geob_form_save(form, path);
+    cli_undefer_signals(true);
+    return st;
+}
+
+geob_status cli_write_ply(const geob_mesh *mesh, const char *path, const geob_ply_options *po)
+{
+    cli_defer_signals(true);
+    geob_status st = geob_mesh_write_ply(mesh, path, po);
+    cli_undefer_signals(true);
+    return st;
+}
+
+geob_status cli_render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
+                           const geob_render_options *ro)
+{
+    cli_defer_signals(true);
+    geob_status st = geob_render_png(mesh, rgb, path, ro);
+    cli_undefer_signals(true);
+    return st;
+}
+
+bool cli_check_output(const char *path, const char *cmd)
+{
+    if (!path)
+        return true;
+    cli_defer_signals(true); /* the check makes and removes a temporary */
+    geob_status st = geob_output_check(path);
+    cli_undefer_signals(true);
+    if (st)
+        cli_error(CLI_FAILED, "%s: %s", cmd, geob_errmsg());
+    return st == GEOB_OK;
+}
+
+/* ---- output files: the library's writer, its temporary known to the handler ---- */
+
 bool cli_output_open(cli_output *out, const char *path)
 {
     memset(out, 0, sizeof *out);
-    size_t n = strlen(path) + 16;
-    out->path = strdup(path);
-    out->tmp_path = malloc(n);
-    if (!out->path || !out->tmp_path) {
-        cli_output_abandon(out);
-        cli_error(CLI_FAILED, "%s: out of memory", path);
-        return false;
+    cli_defer_signals(true);
+    geob_status st = geob_output_open(path, &out->w);
+    const char *tmp = geob_output_temp_path(out->w);
+    assert(!have_temp); /* one output of the command's own at a time */
+    if (st == GEOB_OK && strlen(tmp) < sizeof temp_path) {
+        memcpy(temp_path, tmp, strlen(tmp) + 1);
+        have_temp = 1;
     }
-    snprintf(out->tmp_path, n, "%s.tmp.XXXXXX", path);
-    int fd = mkstemp(out->tmp_path);
-    if (fd < 0 || !(out->file = fdopen(fd, "w"))) {
-        cli_error(CLI_FAILED, "%s: cannot write: %s", path, strerror(errno));
-        if (fd >= 0) {
-            close(fd);
-            unlink(out->tmp_path);
-        }
-        free(out->tmp_path);
-        out->tmp_path = NULL;
-        cli_output_abandon(out);
+    cli_undefer_signals(true);
+    if (st)
+        cli_error(CLI_FAILED, "%s", geob_errmsg());
+    return st == GEOB_OK;
+}
+
+void cli_output_printf(cli_output *out, const char *fmt, ...)
+{
+    char line[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    /* lines are short by design; a longer one is a bug of the command */
+    assert(n >= 0 && (size_t)n < sizeof line);
+    if (n > 0)
+        geob_output_write(out->w, line, (size_t)n < sizeof line ? (size_t)n : sizeof line - 1);
+}
+
+void cli_output_bytes(cli_output *out, const void *data, size_t n)
+{
+    geob_output_write(out->w, data, n);
+}
+
+bool cli_output_commit(cli_output *out)
+{
+    cli_defer_signals(true);
+    geob_status st = geob_output_commit(out->w);
+    out->w = NULL;
+    have_temp = 0; /* renamed, or removed by the commit */
+    cli_undefer_signals(true);
+    if (st)
+        cli_error(CLI_FAILED, "%s", geob_errmsg());
+    return st == GEOB_OK;
+}
+
+void cli_output_abandon(cli_output *out)
+{
+    cli_defer_signals(true);
+    geob_output_free(out->w);
+    out->w = NULL;
+    have_temp = 0;
+    cli_undefer_signals(true);
+}
+
+/* ---- sizes ---------------------------------------------------------------- */
+
+bool cli_memory_ok(size_t limit, size_t n, size_t bytes_each, const char *what, const char *cmd)
+{
+    if (!limit) {
+        /* the library's default for its own store: half the physical memory */
+        long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+        limit = pages > 0 && page > 0 ? (size_t)pages / 2 * (size_t)page : SIZE_MAX;
+    }
+    if (bytes_each && n > limit / bytes_each) {
+        cli_error(CLI_FAILED, "%s: %s: %zu x %zu bytes = %.4g MiB, more than the memory limit "
+                  "of %.4g MiB (--memory-limit) [GEOB_ELIMIT]", cmd, what, n, bytes_each,
+                  (double)n * (double)bytes_each / 1048576.0, (double)limit / 1048576.0);
         return false;
     }
     return true;
 }
 
-bool cli_output_commit(cli_output *out)
+bool cli_parse_size(const char *text, const char *what, size_t *out)
 {
-    bool ok = !ferror(out->file);
-    ok = (fclose(out->file) == 0) && ok;
-    out->file = NULL;
-    if (ok && rename(out->tmp_path, out->path) != 0)
-        ok = false;
-    if (!ok)
-        cli_error(CLI_FAILED, "%s: write failed: %s", out->path, strerror(errno));
-    cli_output_abandon(out);
-    return ok;
-}
-
-void cli_output_abandon(cli_output *out)
-{
-    if (out->file)
-        fclose(out->file);
-    if (out->tmp_path)
-        unlink(out->tmp_path); /* after a successful rename there is nothing to remove */
-    free(out->tmp_path);
-    free(out->path);
-    memset(out, 0, sizeof *out);
+    char *end;
+    errno = 0;
+    double v = strtod(text, &end);
+    double unit = 1;
+    switch (*end) {
+    case 'k': case 'K': unit = 1024.0; end++; break;
+    case 'm': case 'M': unit = 1024.0 * 1024; end++; break;
+    case 'g': case 'G': unit = 1024.0 * 1024 * 1024; end++; break;
+    case 't': case 'T': unit = 1024.0 * 1024 * 1024 * 1024; end++; break;
+    default: break;
+    }
+    if (*end == 'B' || *end == 'b')
+        end++;
+    if (errno || end == text || *end || !(v > 0) || v * unit >= 0x1p63) {
+        cli_error(CLI_USAGE, "%s %s: a size such as 500M or 2G (bytes; K, M, G, T: powers "
+                  "of 1024)", what, text);
+        return false;
+    }
+    *out = (size_t)(v * unit);
+    return true;
 }
 
 void cli_json_string(FILE *f, const char *s)

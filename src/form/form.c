@@ -44,6 +44,7 @@ static const geob_form_options form_defaults = {
     .progress = NULL,
     .progress_user = NULL,
     .fill = 1,
+    .geodesics = GEOB_GEODESICS_FMM,
 };
 
 void geob_form_options_init_sized(geob_form_options *options, size_t struct_size)
@@ -76,6 +77,9 @@ static geob_status check_form_options(const geob_form_options *o)
                          o->n_threads);
     if (o->fill != 0 && o->fill != 1)
         return geob_fail(GEOB_EINVAL, "form options: fill = %d, must be 0 or 1", o->fill);
+    if (o->geodesics != GEOB_GEODESICS_FMM && o->geodesics != GEOB_GEODESICS_EXACT)
+        return geob_fail(GEOB_EINVAL, "form options: geodesics = %d, must be GEOB_GEODESICS_FMM "
+                         "or GEOB_GEODESICS_EXACT", (int)o->geodesics);
     if (o->n_samples == 0 && !o->fill)
         return geob_fail(GEOB_EINVAL, "form options: n_samples = 0 and fill = 0: the form would "
                          "hold nothing to estimate from");
@@ -156,7 +160,7 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
     fo.progress = o.progress;
     fo.progress_user = o.progress_user;
     if ((st = geob_sample_farthest(mesh, n, o.seed, &fo, form->samples, NULL)) ||
-        (st = dissim_create_with_knn(mesh, form->samples, n, &fo, o.memory_limit,
+        (st = dissim_create_with_knn(mesh, form->samples, n, &fo, o.geodesics, o.memory_limit,
                                      FORM_VERTEX_ANCHORS, &dissim, &knn)))
         goto done;
 
@@ -332,6 +336,7 @@ static void encode_options(unsigned char *p, const geob_form_options *o)
     put_le(p + 40, o->seed, 8);
     put_le(p + 48, o->memory_limit, 8);
     put_le(p + 56, (uint32_t)!o->fill, 4);
+    put_le(p + 60, (uint32_t)o->geodesics, 4);
 }
 
 static void encode_report(unsigned char *p, const geob_stress_report *r)
@@ -431,6 +436,8 @@ static geob_status decode_options(const unsigned char *p, const char *name, geob
     o->memory_limit = (size_t)get_le(p + 48, 8);
     uint32_t no_fill = (uint32_t)get_le(p + 56, 4);
     o->fill = no_fill == 0 ? 1 : no_fill == 1 ? 0 : -1;
+    /* 0 = fast marching, also in files written before the field existed */
+    o->geodesics = (geob_geodesics)(uint32_t)get_le(p + 60, 4);
     if (check_form_options(o)) /* prefixes the check's own message, naming the option */
         return geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its options are out of "
                                 "range: ", name);

@@ -364,7 +364,7 @@ void query_answer(const geob_form *form, const geob_query_options *o, const quer
             a->error_bound = 0.0;
             return;
         }
-        a->lower = euclid;
+        a->lower = fmin(euclid, a->upper); /* a straight path: equal up to rounding */
     } else {
         /* the scan's geodesic is at most the path and about the marching value: the
          * smaller of the two, less the allowance for the geodesics' error, stays below it */

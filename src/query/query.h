@@ -4,6 +4,7 @@
 #ifndef GEOB_QUERY_H
 #define GEOB_QUERY_H
 
+#include "exact/exact.h"
 #include "form/form.h"
 #include "query/trace.h"
 

@@ -292,11 +292,13 @@ done:
 }
 
 /* The relaxed rim term from the source's reach: min over rim vertices u of K(u) +
- * c d(u, v), K(u) = min over rim edges f at u of reach(f) - |f| / 2, by one fast march
- * from the rim vertices, u starting at K(u) / c. c = 1 / (1 + s) allows for the march's
- * distances running up to s long (c = 1: an estimate, not a bound). */
+ * c d(u, v), K(u) = min over rim edges f at u of reach(f) - |f| / 2, by one march from
+ * the rim vertices (exact, with exact_ws; else fast marching), u starting at K(u) / c.
+ * c = 1 / (1 + s) allows for the march's distances running up to s long (c = 1: an
+ * estimate, not a bound). */
 static geob_status relaxed_rim_terms(const geob_form *form, const double *reach, double c,
-                                     geob_fmm_workspace *fws, double *rim)
+                                     geob_fmm_workspace *fws, geob_exact_workspace *exact_ws,
+                                     double *rim)
 {
     const geob_mesh *mesh = form->mesh;
     const mesh_rim_table *t = &form->rim;
@@ -333,6 +335,13 @@ static geob_status relaxed_rim_terms(const geob_form *form, const double *reach,
         }
     for (size_t s = 0; s < n_seeds; s++)
         values[s] -= low; /* march from values >= 0; shifted back below */
+    if (exact_ws) {
+        if (n_seeds && (st = exact_run_seeded(mesh, seeds, values, n_seeds, INFINITY, exact_ws)))
+            goto done;
+        for (size_t v = 0; v < n; v++)
+            rim[v] = fmax(n_seeds ? c * (exact_ws->dist[v] + low) : INFINITY, floor);
+        goto done;
+    }
     geob_fmm_options fo;
     geob_fmm_options_init(&fo);
     fmm_march how;
@@ -383,29 +392,30 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     query_insert(ws, source, ws->dist, ws->n_edges, ws->n_rim, x_s);
     for (size_t v = 0; v < n; v++)
         rim[v] = INFINITY;
+    /* exact geodesics are the lengths of the shortest paths: the upper bounds as they are */
+    if (exact_geodesics)
+        memcpy(traced, ws->dist, n * sizeof *traced);
     if (tight) {
-        /* the relaxation's own march is fast marching, exact geodesics or not */
         double scale = 1 / (1 + query_slack(&o));
         mesh_rim_lower(&form->rim, ws->dist, scale, ws->lb);
         mesh_rim_reach(form->mesh, &form->rim, ws->lb, ws->order, ws->reach);
-        if ((st = relaxed_rim_terms(form, ws->reach, 1 / (1 + o.fmm_slack), ws->fmm, rim)))
+        if ((st = relaxed_rim_terms(form, ws->reach, scale, ws->fmm,
+                                    exact_geodesics ? ws->exact : NULL, rim)))
             goto done;
     }
     if (bridge) {
         /* the same relaxation, from distances instead of their lower bounds: an estimate */
         query_near_rim(form, ws->dist, ws->near);
         mesh_rim_reach(form->mesh, &form->rim, ws->near, ws->order, ws->reach);
-        if ((st = relaxed_rim_terms(form, ws->reach, 1.0, ws->fmm, bridge)))
+        if ((st = relaxed_rim_terms(form, ws->reach, 1.0, ws->fmm, NULL, bridge)))
             goto done;
     }
     if (filled)
         query_filled_march(ws, source); /* no targets: the whole filled mesh */
-    /* the field's own march is still in ws->dist: the seeded one used ws->fmm's nodes.
-     * Exact geodesics are the lengths of the shortest paths: the upper bounds as they are */
+    /* the field's own march is still in ws->dist: the seeded ones used ws->fmm's nodes
+     * and ws->exact's own distances */
     int n_threads = geob_threads_resolve(o.n_threads);
-    if (exact_geodesics)
-        memcpy(traced, ws->dist, n * sizeof *traced);
-    else if ((st = trace_field(mesh, ws->dist, source, 16, n_threads, traced)))
+    if (!exact_geodesics && (st = trace_field(mesh, ws->dist, source, 16, n_threads, traced)))
         goto done;
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t v = 0; v < n; v++) {

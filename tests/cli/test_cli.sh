@@ -62,6 +62,8 @@ expect 2 "'abc' is not a vertex id" -- "$geobound" distance "$mesh" --source abc
 
 expect 0 "60 samples in R^3" -- "$geobound" build "$mesh" -o "$tmp/d.form" --samples 60 --seed 3
 expect 0 "samples               60" -- "$geobound" info "$tmp/d.form"
+expect 0 "20 samples in R^3" -- "$geobound" build "$mesh" -o "$tmp/x.form" --samples 20 --geodesics exact
+expect 0 '"geodesics": "exact"' -- "$geobound" info "$tmp/x.form" --json
 expect 2 "--dim: '17' is not an integer in 1..16" -- "$geobound" build "$mesh" -o "$tmp/e.form" --dim 17
 head -c 500 "$tmp/d.form" > "$tmp/cut.form"
 expect 1 "truncated form file" -- "$geobound" info "$tmp/cut.form"
@@ -72,7 +74,7 @@ check "answers: the header and 3 rows" -- \
     sh -c "head -1 '$tmp/answers.tsv' | grep -qx 'i	j	estimate	lower	upper	error_bound	holed_geodesic	exact	source' && [ \$(wc -l < '$tmp/answers.tsv') -eq 4 ]"
 expect 0 "3 pairs answered (paper bounds)" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers_paper.tsv" --bounds paper
 printf 'i\tj\n0\t1\n2\tthree\n' > "$tmp/junk.tsv"
-expect 1 "junk.tsv: line 3:  'three' is not a vertex id" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/junk.tsv" -o "$tmp/a.tsv"
+expect 1 "junk.tsv: line 3: 'three' is not a vertex id" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/junk.tsv" -o "$tmp/a.tsv"
 printf '0\t1\n2\t9000\n' > "$tmp/far.tsv"
 expect 1 "far.tsv: line 2: vertex 9000 does not exist" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/far.tsv" -o "$tmp/a.tsv"
 check "no answers file after a failure" -- test ! -e "$tmp/a.tsv"
@@ -92,6 +94,10 @@ check "answers on the mesh: the same bounds as the form's" -- \
 expect 0 "from the geodesic on the scan with its holes filled" -- "$geobound" query "$mesh" 4391 1161
 expect 1 "this form has none (built with n_samples = 0)" -- "$geobound" query "$mesh" 4391 1161 --estimate form
 expect 2 "--estimate guess: use filled or form" -- "$geobound" query "$mesh" 4391 1161 --estimate guess
+expect 0 "estimate" -- "$geobound" query "$mesh" 4391 1161 --geodesics fmm
+expect 2 "--geodesics mmp: use exact or fmm" -- "$geobound" query "$mesh" 4391 1161 --geodesics mmp
+expect 0 "exact distance from vertex 0" -- "$geobound" distance "$mesh" --source 0
+expect 0 "fast-marching distance from vertex 0" -- "$geobound" distance "$mesh" --source 0 --geodesics fmm
 expect 0 "the scan and its fill, no embedding" -- "$geobound" build "$mesh" -o "$tmp/fill.form" --samples 0
 expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/fill.form" --pairs "$tmp/pairs.tsv" -o "$tmp/fill_answers.tsv"
 check "a fill-only form answers as the mesh does" -- cmp -s "$tmp/fill_answers.tsv" "$tmp/mesh_answers.tsv"
@@ -111,6 +117,40 @@ expect 0 "nothing to fill" -- "$geobound" fill "$data/makehuman_body.ply" -o "$t
 expect 0 "vertices              13380" -- "$geobound" info "$tmp/closed.ply"
 expect 2 "usage: geobound fill" -- "$geobound" fill "$mesh"
 expect 1 "face 1 uses vertex 7 of 3" -- "$geobound" fill "$tmp/bad.ply" -o "$tmp/x.ply"
+
+# reliability (issue 8): outputs checked before work, garbage refused, signals clean
+expect 1 "cannot create a temporary file beside it" -- "$geobound" build "$mesh" -o "$tmp/missing/dir/x.form"
+expect 1 "cannot create a temporary file beside it" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/missing/a.tsv"
+head -c 100000 /dev/urandom > "$tmp/random.obj"
+expect 1 "random.obj: byte" -- "$geobound" info "$tmp/random.obj"
+: > "$tmp/empty.obj"
+expect 1 "empty.obj: no vertex" -- "$geobound" info "$tmp/empty.obj"
+dd if=/dev/zero of="$tmp/zeros.ply" bs=1 count=0 seek=1G 2>/dev/null
+expect 1 "zeros.ply: not a PLY file" -- "$geobound" info "$tmp/zeros.ply"
+rm -f "$tmp/zeros.ply"
+expect 2 "'-1' is not a vertex id" -- "$geobound" query "$tmp/d.form" -1 5
+printf 'x\ty\n0\t1\n' > "$tmp/noheader.tsv"
+expect 1 "noheader.tsv: line 1: 'x' is not a vertex id" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/noheader.tsv" -o "$tmp/a.tsv"
+printf 'source,target\n0,1\n2,3\n' > "$tmp/words.tsv"
+expect 0 "2 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv"
+expect 0 "2 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit 1M
+expect 1 "more than" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit 10K
+expect 2 "a size such as 500M" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit lots
+# SIGTERM and SIGINT during a build: the process ends by the signal, no temporary stays,
+# the old form stays. A background job of a script starts with SIGINT ignored (and
+# geobound keeps it so): env --default-signal gives it back its default.
+cp "$tmp/d.form" "$tmp/old.form"
+sigs=TERM
+env --default-signal=INT true 2>/dev/null && sigs="TERM INT"
+# 3000 samples on one thread: a build of several seconds, long past the signal
+for sig in $sigs; do
+    for delay in 0.2 1; do
+        cp "$tmp/old.form" "$tmp/d.form"
+        sh -c "env --default-signal=INT '$geobound' build '$mesh' -o '$tmp/d.form' --samples 3000 --threads 1 >/dev/null 2>&1 & p=\$!; sleep $delay; kill -$sig \$p; wait \$p; echo \$? > '$tmp/rc'"
+        check "SIG$sig after $delay s: ended by it (status $(cat "$tmp/rc")), no temporary, old form intact" -- \
+            sh -c "[ $(cat "$tmp/rc") -gt 128 ] && ! ls -A '$tmp' | grep -q geobound-tmp && cmp -s '$tmp/d.form' '$tmp/old.form'"
+    done
+done
 
 echo "test_cli: $checks checks, $failures failed"
 [ "$failures" -eq 0 ]
