@@ -120,6 +120,8 @@ double geob_seconds(void);
 
 /* Bytes of physical memory (0 if unknown). */
 size_t geob_physical_memory(void);
+/* "1.5 MiB" / "2.25 GiB", for messages about memory. */
+void geob_format_bytes(char *buf, size_t size, size_t bytes);
 
 /* A progress callback paced to one call every 50 ms at most, as geobound.h promises:
  * a loop offers every step, the pacer passes on those that come late enough. */

@@ -1,7 +1,9 @@
-/* Thread counts, a monotonic clock, the machine's memory, paced progress reports. */
+/* Thread counts, a monotonic clock, the machine's memory and how to say it, paced progress
+ * reports. */
 #include "core.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <time.h>
 #include <unistd.h>
 #ifdef _OPENMP
@@ -32,6 +34,14 @@ size_t geob_physical_memory(void)
     if (pages <= 0 || page <= 0)
         return 0;
     return (size_t)pages * (size_t)page;
+}
+
+void geob_format_bytes(char *buf, size_t size, size_t bytes)
+{
+    if (bytes >= (size_t)1 << 30)
+        snprintf(buf, size, "%.2f GiB", (double)bytes / (double)((size_t)1 << 30));
+    else
+        snprintf(buf, size, "%.1f MiB", (double)bytes / (double)((size_t)1 << 20));
 }
 
 void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user)

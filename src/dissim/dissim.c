@@ -54,14 +54,6 @@ static int relay_progress(void *user, const geob_progress *p)
     return r->fn(r->user, &q);
 }
 
-static void format_bytes(char *buf, size_t size, size_t bytes)
-{
-    if (bytes >= (size_t)1 << 30)
-        snprintf(buf, size, "%.2f GiB", (double)bytes / (double)((size_t)1 << 30));
-    else
-        snprintf(buf, size, "%.1f MiB", (double)bytes / (double)((size_t)1 << 20));
-}
-
 /* What the row hook of the marches needs. */
 typedef struct knn_fill {
     dissim_knn *knn;
@@ -319,8 +311,8 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         bytes = SIZE_MAX;
     if (bytes == SIZE_MAX || (limit && bytes > limit)) {
         char need[32], have[32];
-        format_bytes(need, sizeof need, bytes);
-        format_bytes(have, sizeof have, limit);
+        geob_format_bytes(need, sizeof need, bytes);
+        geob_format_bytes(have, sizeof have, limit);
         return geob_fail(GEOB_ELIMIT, "dissim: %zu samples need %s (two %zu x %zu matrices of "
                          "doubles%s), over the limit of %s", n_samples, need, n_samples, n_samples,
                          knn ? ", and the nearest samples of every vertex" : "", have);
@@ -345,7 +337,7 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
     if (!(d = geob_calloc(1, sizeof *d)) || !(d->delta = geob_malloc(matrix)) ||
         !(d->weight = geob_malloc(matrix))) {
         char need[32];
-        format_bytes(need, sizeof need, bytes);
+        geob_format_bytes(need, sizeof need, bytes);
         st = geob_fail(GEOB_ENOMEM, "dissim: no memory for %zu samples (%s)", n_samples, need);
         goto done;
     }

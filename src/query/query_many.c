@@ -94,6 +94,20 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     for (size_t t = 0; t < n_ids; t++)
         if (t == 0 || verts[t] != verts[n_slots - 1])
             verts[n_slots++] = verts[t];
+    /* the per-vertex rim tables grow as distinct vertices times rim edges: refuse, with
+     * the figure, what would not fit in half of the memory, before allocating any */
+    size_t per_slot = (R + 1) * (bridge ? 3 : 2) * sizeof(double) + k * sizeof(double), need;
+    size_t limit = geob_physical_memory() / 2;
+    if (!geob_mul_ok(n_slots, per_slot, &need) || (limit && need > limit)) {
+        char need_text[32], have_text[32];
+        geob_format_bytes(need_text, sizeof need_text, geob_mul_ok(n_slots, per_slot, &need)
+                                                          ? need : SIZE_MAX);
+        geob_format_bytes(have_text, sizeof have_text, limit);
+        st = geob_fail(GEOB_ELIMIT, "query: %zu distinct vertices and %zu rim edges need %s of "
+                       "rim tables, over half the memory (%s): answer the pairs in smaller "
+                       "batches", n_slots, R, need_text, have_text);
+        goto done;
+    }
     if (!(first = geob_calloc(n_slots + 1, sizeof *first)) ||
         !(by_owner = geob_alloc_array(n_pairs, sizeof *by_owner)) ||
         !(first_back = geob_calloc(n_slots + 1, sizeof *first_back)) ||
