@@ -37,6 +37,8 @@ bool cli_parse_geodesics(const char *text, geob_geodesics *out);
  * how many arguments it took (0: none of them, -1: a bad value, reported). */
 int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo);
 
+/* Whether the file starts with a form file's magic (false if it cannot be read). */
+bool cli_is_form_file(const char *path);
 /* The model a query command answers on: a form file, or a mesh file whose holes are
  * filled here (a form without embedding). With mesh_path, a form is checked against
  * that mesh. NULL after printing why. */

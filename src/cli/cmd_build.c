@@ -12,7 +12,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 typedef struct progress_bar {
@@ -20,13 +19,6 @@ typedef struct progress_bar {
     geob_stage stage;
     double t0;
 } progress_bar;
-
-static double now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static const char *stage_name(geob_stage s)
 {
@@ -58,7 +50,7 @@ static int show_progress(void *user, const geob_progress *p)
         fprintf(stderr, "   ");
         fflush(stderr);
     } else if (p->stage != bar->stage) {
-        fprintf(stderr, "  %s (%.1f s)\n", stage_name(p->stage), now() - bar->t0);
+        fprintf(stderr, "  %s (%.1f s)\n", stage_name(p->stage), cli_seconds() - bar->t0);
     }
     bar->stage = p->stage;
     return cli_stop_requested(NULL, p); /* SIGINT or SIGTERM: stop at the next safe point */
@@ -140,7 +132,7 @@ int cmd_build(int argc, char **argv)
         code = cli_fail_status(st, "build");
         goto done;
     }
-    progress_bar bar = {.tty = isatty(STDERR_FILENO) != 0, .stage = 0, .t0 = now()};
+    progress_bar bar = {.tty = isatty(STDERR_FILENO) != 0, .stage = 0, .t0 = cli_seconds()};
     fo.progress = show_progress;
     fo.progress_user = &bar;
     if (fo.n_samples)
@@ -172,9 +164,9 @@ int cmd_build(int argc, char **argv)
         printf("%s: %zu samples in R^%d, normalised stress %.6g after %d iterations (%s), "
                "%.2f s\n", out_path, geob_form_n_samples(form), geob_form_dim(form),
                r.normalized_stress, r.iterations,
-               fo.solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS", now() - bar.t0);
+               fo.solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS", cli_seconds() - bar.t0);
     else
-        printf("%s: the scan and its fill, no embedding, %.2f s\n", out_path, now() - bar.t0);
+        printf("%s: the scan and its fill, no embedding, %.2f s\n", out_path, cli_seconds() - bar.t0);
     code = CLI_OK;
 done:
     geob_form_free(form);

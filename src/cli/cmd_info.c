@@ -103,17 +103,6 @@ static void print_json(const char *path, const geob_mesh *mesh)
     printf("]}\n");
 }
 
-static bool is_form_file(const char *path)
-{
-    char magic[8] = {0};
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return false;
-    size_t got = fread(magic, 1, sizeof magic, f);
-    fclose(f);
-    return got == sizeof magic && memcmp(magic, "GEOBFORM", 8) == 0;
-}
-
 static const char *solver_name(geob_solver s)
 {
     return s == GEOB_SOLVER_SMACOF ? "smacof" : "lbfgs";
@@ -207,7 +196,7 @@ int cmd_info(int argc, char **argv)
     }
     if (!path)
         return cli_error(CLI_USAGE, "usage: geobound info MESH|FORM [--json]");
-    if (is_form_file(path))
+    if (cli_is_form_file(path))
         return info_form(path, json);
 
     geob_mesh_options o;

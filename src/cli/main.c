@@ -211,18 +211,21 @@ int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo)
     return 0;
 }
 
-geob_form *cli_load_model(const char *path, const char *mesh_path, const char *cmd)
+bool cli_is_form_file(const char *path)
 {
     char magic[8] = {0};
     FILE *f = fopen(path, "rb");
-    if (!f) {
-        cli_error(CLI_FAILED, "%s: %s: cannot open: %s", cmd, path, strerror(errno));
-        return NULL;
-    }
-    bool is_form = fread(magic, 1, sizeof magic, f) == sizeof magic &&
-                   memcmp(magic, "GEOBFORM", sizeof magic) == 0;
+    if (!f)
+        return false;
+    size_t got = fread(magic, 1, sizeof magic, f);
     fclose(f);
+    return got == sizeof magic && memcmp(magic, "GEOBFORM", sizeof magic) == 0;
+}
 
+geob_form *cli_load_model(const char *path, const char *mesh_path, const char *cmd)
+{
+    /* not a form (or not readable): the mesh reader says what is wrong with it */
+    bool is_form = cli_is_form_file(path);
     geob_form *form = NULL;
     geob_mesh *mesh = NULL;
     geob_mesh_options mo;

@@ -58,6 +58,13 @@ static inline bool geob_add_ok(size_t a, size_t b, size_t *out)
 
 /* The one place sizes become BLAS and LAPACK integers (32-bit here): false if n does
  * not fit. Callers fail with GEOB_ELIMIT. */
+/* The confidence weight of a path of m edges, m_h of them along rims: w = 1 - m_h / m
+ * (Wuhrer et al., section 4.1); 1 for the empty path (the source itself). */
+static inline double geob_path_weight(uint32_t m, uint32_t m_h)
+{
+    return m ? 1.0 - (double)m_h / (double)m : 1.0;
+}
+
 static inline bool geob_blas_int(size_t n, int *out)
 {
     if (n > (size_t)0x7fffffff)

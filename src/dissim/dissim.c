@@ -102,13 +102,6 @@ static void knn_add(dissim_knn *knn, size_t v, dissim_neighbor e)
     }
 }
 
-/* The confidence weight of a path of m edges, m_h of them along rims: w = 1 - m_h / m
- * (Wuhrer et al., section 4.1); 1 for the empty path. */
-static double path_weight(uint32_t m, uint32_t m_h)
-{
-    return m ? 1.0 - (double)m_h / (double)m : 1.0;
-}
-
 static void collect_neighbors(void *user, size_t row, const geob_fmm_workspace *ws)
 {
     dissim_knn *knn = ((knn_fill *)user)->knn;
@@ -116,7 +109,7 @@ static void collect_neighbors(void *user, size_t row, const geob_fmm_workspace *
     for (size_t i = 0; i < ws->n_settled; i++) {
         geob_id v = ws->settled[i];
         const fmm_node *n = &ws->node[v];
-        float w = (float)path_weight(n->n_edges, n->n_rim);
+        float w = (float)geob_path_weight(n->n_edges, n->n_rim);
         knn_add(knn, v, (dissim_neighbor){n->dist, w, (uint32_t)row});
     }
 }
@@ -166,13 +159,13 @@ static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size
         geob_id v = samples[j];
         delta[j] = ws->dist[v];
         weight[j] = isfinite(ws->dist[v]) && j != row
-                        ? path_weight(ws->known_m[v], ws->known_m_h[v]) : 0.0;
+                        ? geob_path_weight(ws->known_m[v], ws->known_m_h[v]) : 0.0;
     }
     if (knn) {
 #pragma omp critical(geob_dissim_knn)
         for (size_t i = n_samples; i < n_targets; i++) {
             geob_id v = lane->targets[i];
-            float w = (float)path_weight(ws->known_m[v], ws->known_m_h[v]);
+            float w = (float)geob_path_weight(ws->known_m[v], ws->known_m_h[v]);
             knn_add(knn, v, (dissim_neighbor){ws->dist[v], w, (uint32_t)row});
         }
     }

@@ -516,9 +516,7 @@ static void fill_row(const geob_fmm_workspace *ws, const geob_id *targets, size_
         bool settled = fmm_reached(ws, v);
         dist[c] = settled ? n->dist : INFINITY;
         if (weight)
-            weight[c] = !settled ? 0.0
-                        : n->n_edges == 0 ? 1.0
-                                          : 1.0 - (double)n->n_rim / (double)n->n_edges;
+            weight[c] = settled ? geob_path_weight(n->n_edges, n->n_rim) : 0.0;
     }
 }
 

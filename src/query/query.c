@@ -292,9 +292,7 @@ void query_insert(geob_query_workspace *ws, geob_id v, const double *dist, const
     for (size_t s = 0; s < form->n_samples; s++) {
         geob_id u = form->samples[s];
         ws->delta_r[s] = dist[u];
-        ws->weight_r[s] = !isfinite(dist[u]) ? 0.0
-                          : m[u] ? 1.0 - (double)m_h[u] / (double)m[u]
-                                 : 1.0;
+        ws->weight_r[s] = isfinite(dist[u]) ? geob_path_weight(m[u], m_h[u]) : 0.0;
     }
     form_insert_point(form, &ws->gower, ws->delta_r, ws->weight_r, ws->scratch, x);
 }
