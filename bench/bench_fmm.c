@@ -7,8 +7,8 @@
  *
  * Meshes: jittered planar grids of about 20K, 100K and 250K vertices, and the real
  * meshes of DIR/data/meshes that are present (default ../shared). For each it prints
- * the time per source and ns per vertex of both methods and their ratio, best of
- * three rounds of N sources (default 20) spread over the mesh.
+ * the time per source (thread CPU time) and ns per vertex of both methods and their
+ * ratio, best of three rounds of N sources (default 20) spread over the mesh.
  */
 #include "fmm/fmm.h"
 #include "shapes.h"
@@ -17,93 +17,67 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
-/* ---- the baseline: Dijkstra with a 4-ary indexed heap, keys inline --------------- */
+/* ---- the baseline: Dijkstra with the marches' heap, keys inline ------------------- */
 
 typedef struct dijkstra {
     size_t n;
     double *dist;
-    uint32_t *pos; /* heap index, or UINT32_MAX - 1 once settled, UINT32_MAX when far */
-    fmm_heap_entry *heap;
-    size_t size;
+    index_heap heap; /* heap.pos[v]: also FAR before v is reached, DONE once settled */
 } dijkstra;
 
 enum { FAR = 0xffffffffu, DONE = 0xfffffffeu };
 
-static void dj_place(dijkstra *d, size_t i, fmm_heap_entry e)
-{
-    d->heap[i] = e;
-    d->pos[e.v] = (uint32_t)i;
-}
-
-static void dj_sift_up(dijkstra *d, size_t i, fmm_heap_entry e)
-{
-    while (i > 0 && d->heap[(i - 1) / 4].key > e.key) {
-        dj_place(d, i, d->heap[(i - 1) / 4]);
-        i = (i - 1) / 4;
-    }
-    dj_place(d, i, e);
-}
-
-static geob_id dj_pop(dijkstra *d)
-{
-    geob_id top = d->heap[0].v;
-    fmm_heap_entry last = d->heap[--d->size];
-    size_t i = 0, n = d->size;
-    while (n) {
-        size_t c = 4 * i + 1, best = c;
-        if (c >= n)
-            break;
-        for (size_t k = c + 1; k < c + 4 && k < n; k++)
-            if (d->heap[k].key < d->heap[best].key)
-                best = k;
-        if (d->heap[best].key >= last.key)
-            break;
-        dj_place(d, i, d->heap[best]);
-        i = best;
-    }
-    if (n)
-        dj_place(d, i, last);
-    return top;
-}
-
 static void dijkstra_run(const geob_mesh *mesh, dijkstra *d, geob_id source)
 {
+    uint32_t *state = d->heap.pos;
     for (size_t v = 0; v < d->n; v++) {
         d->dist[v] = INFINITY;
-        d->pos[v] = FAR;
+        state[v] = FAR;
     }
-    d->size = 0;
+    d->heap.size = 0;
     d->dist[source] = 0;
-    d->size = 1;
-    dj_place(d, 0, (fmm_heap_entry){0, source});
-    while (d->size) {
-        geob_id v = dj_pop(d);
-        d->pos[v] = DONE;
+    index_heap_push(&d->heap, 0.0, source);
+    while (d->heap.size) {
+        geob_id v = index_heap_pop(&d->heap).v;
+        state[v] = DONE;
         double dv = d->dist[v];
         for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
             const mesh_nbr *e = &mesh->nbr[i];
             double nd = dv + e->length;
-            if (d->pos[e->v] == DONE || nd >= d->dist[e->v])
+            if (state[e->v] == DONE || nd >= d->dist[e->v])
                 continue;
             d->dist[e->v] = nd;
-            size_t at = d->pos[e->v] == FAR ? d->size++ : d->pos[e->v];
-            dj_sift_up(d, at, (fmm_heap_entry){nd, e->v});
+            if (state[e->v] == FAR)
+                index_heap_push(&d->heap, nd, e->v);
+            else
+                index_heap_lower(&d->heap, e->v, nd);
         }
     }
 }
 
 /* ---- timing ------------------------------------------------------------------------ */
 
+/* CPU time of the calling thread: on a shared machine the single-thread ratio should
+ * not count the time other processes hold the core (the many-sources call is timed
+ * on the wall clock, as its threads must be). */
+static double thread_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 static double time_fmm(const geob_mesh *mesh, const geob_id *sources, size_t n_sources,
                        geob_fmm_workspace *ws, double *dist)
 {
     double best = INFINITY;
     for (int round = 0; round < 3; round++) {
-        double t0 = geob_seconds();
+        double t0 = thread_seconds();
         for (size_t s = 0; s < n_sources; s++)
             geob_fmm_distance(mesh, sources[s], NULL, ws, dist, NULL, NULL);
-        best = fmin(best, geob_seconds() - t0);
+        best = fmin(best, thread_seconds() - t0);
     }
     return best / (double)n_sources;
 }
@@ -113,10 +87,10 @@ static double time_dijkstra(const geob_mesh *mesh, const geob_id *sources, size_
 {
     double best = INFINITY;
     for (int round = 0; round < 3; round++) {
-        double t0 = geob_seconds();
+        double t0 = thread_seconds();
         for (size_t s = 0; s < n_sources; s++)
             dijkstra_run(mesh, d, sources[s]);
-        best = fmin(best, geob_seconds() - t0);
+        best = fmin(best, thread_seconds() - t0);
     }
     return best / (double)n_sources;
 }
@@ -143,10 +117,10 @@ static void bench_mesh(const char *name, const geob_mesh *mesh, size_t n_sources
     geob_id *sources = malloc(n_sources * sizeof *sources);
     double *dist = malloc(n * sizeof *dist);
     double *rows = malloc(n_sources * n * sizeof *rows);
-    dijkstra d = {.n = n, .dist = malloc(n * sizeof(double)), .pos = malloc(n * sizeof(uint32_t)),
-                  .heap = malloc((n + 1) * sizeof(fmm_heap_entry))};
+    dijkstra d = {.n = n, .dist = malloc(n * sizeof(double))};
+    bool heap_ok = index_heap_init(&d.heap, n);
     geob_fmm_workspace *ws = NULL;
-    if (!sources || !dist || !rows || !d.dist || !d.pos || !d.heap ||
+    if (!sources || !dist || !rows || !d.dist || !heap_ok ||
         geob_fmm_workspace_create(mesh, &ws)) {
         printf("%-34s skipped: out of memory\n", name);
         goto done;
@@ -166,8 +140,7 @@ done:
     free(dist);
     free(rows);
     free(d.dist);
-    free(d.pos);
-    free(d.heap);
+    index_heap_release(&d.heap);
 }
 
 int main(int argc, char **argv)
@@ -185,8 +158,8 @@ int main(int argc, char **argv)
         }
     }
     printf("fast marching (point-source update, obtuse corners unfolded) against Dijkstra\n"
-           "over the edge graph (4-ary indexed heap); best of 3 rounds of %zu sources;\n"
-           "speed-up: distance_many on 2 threads over 1\n\n", n_sources);
+           "over the edge graph (the same heap); thread CPU time, best of 3 rounds of %zu\n"
+           "sources; speed-up: distance_many on 2 threads over 1 (wall clock)\n\n", n_sources);
     printf("%-34s %8s  %8s %7s  %8s %7s  %6s   %5s\n", "mesh", "vertices", "fmm ms", "ns/v",
            "dijk ms", "ns/v", "ratio", "2T/1T");
     const size_t sizes[] = {141, 317, 500}; /* ~20K, ~100K, ~250K vertices */

@@ -313,6 +313,33 @@ static void test_invariants(void)
         if (a.dist[v] > 0)
             ratio_err = fmax(ratio_err, fabs(c.dist[v] / a.dist[v] - 2.385));
     CHECK(ratio_err < 1e-9, "scaling by 2.385: worst |ratio - 2.385| = %.2g", ratio_err);
+
+    /* the march numbers vertices its own way inside: numbering the mesh backwards
+     * must give the same field, vertex for vertex */
+    double *reversed = malloc(3 * n * sizeof *reversed);
+    geob_id *faces = malloc(3 * nf * sizeof *faces);
+    for (size_t v = 0; v < n; v++)
+        memcpy(reversed + 3 * (n - 1 - v), x + 3 * v, 3 * sizeof *x);
+    for (size_t k = 0; k < 3 * nf; k++)
+        faces[k] = (geob_id)(n - 1) - geob_mesh_faces(sphere)[k];
+    geob_mesh *backwards = NULL;
+    geob_mesh_create(n, reversed, nf, faces, NULL, &backwards);
+    field r = march(backwards, (geob_id)(n - 1 - 5), GEOB_FMM_POINT_SOURCE, 1);
+    double worst_rel = 0;
+    size_t count_diff = 0;
+    for (size_t v = 0; v < n; v++) {
+        size_t w = n - 1 - v;
+        if (a.dist[v] > 0)
+            worst_rel = fmax(worst_rel, fabs(r.dist[w] - a.dist[v]) / a.dist[v]);
+        count_diff += r.m[w] != a.m[v] || r.m_h[w] != a.m_h[v];
+    }
+    CHECK(worst_rel < 1e-12 && count_diff == 0,
+          "vertices numbered backwards: worst relative difference %.2g, %zu counts differ",
+          worst_rel, count_diff);
+    field_free(&r);
+    geob_mesh_free(backwards);
+    free(reversed);
+    free(faces);
     free(scaled);
     field_free(&a);
     field_free(&b);

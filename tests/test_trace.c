@@ -58,7 +58,7 @@ static double *march_edges(const geob_mesh *mesh, geob_id source)
     fmm_march how = {.stencils = NULL, .stop_radius = INFINITY};
     fmm_run(mesh, source, &how, ws);
     for (size_t v = 0; v < n; v++)
-        dist[v] = fmm_reached(ws, (geob_id)v) ? ws->node[v].dist : INFINITY;
+        dist[v] = fmm_reached_dist(ws, (geob_id)v);
     geob_fmm_workspace_free(ws);
     return dist;
 }

@@ -33,8 +33,17 @@
  * (FMM_REOPEN_GAIN). This keeps planar meshes exact and costs a few pops.
  *
  * State lives in a workspace stamped per run, so a run touches only what it reaches:
- * no O(n) clearing, no allocation. Cost: O(n log n) per source, ~12 stencil
- * evaluations and ~6 edge relaxations per settled vertex.
+ * no O(n) clearing, no allocation. Cost: O(n log n) per source; per settled vertex
+ * ~6 edge relaxations, ~12 stencil filings checked and ~3 of them evaluated.
+ *
+ * A pass is bound by memory latency, not arithmetic (docs/fmm.md has the figures), so
+ * the layout is chosen for it: the march runs in the stencils' own numbering of the
+ * vertices (Morton order, stencil.c), mapped back at every call that takes or gives
+ * a vertex; per-vertex state is split into what every neighbour check reads
+ * (distance, stamp, flags: 16 bytes) and what only updates read (pseudo-source and
+ * counts); and while one vertex is settled, the lists of the next one (one-ring,
+ * filings, charts) are prefetched. Without the chart prefetch a pass on a 20K grid
+ * takes 1.4 times as long.
  */
 #include "fmm/fmm.h"
 
@@ -104,14 +113,18 @@ geob_status geob_fmm_workspace_create(const geob_mesh *mesh, geob_fmm_workspace 
         return geob_fail(GEOB_EINVAL, "geob_fmm_workspace_create: mesh is NULL");
     size_t n = mesh->n_verts;
     geob_fmm_workspace *ws = geob_calloc(1, sizeof *ws);
+    bool heap_ok = false;
     if (ws) {
         ws->mesh = mesh;
         ws->n_verts = n;
-        ws->node = geob_calloc(n + 1, sizeof *ws->node);
-        ws->heap = geob_alloc_array(n + 1, sizeof *ws->heap);
+        ws->order = mesh->stencils.order;
+        ws->rank = mesh->stencils.rank;
+        ws->state = geob_calloc(n + 1, sizeof *ws->state);
+        ws->path = geob_calloc(n + 1, sizeof *ws->path);
         ws->settled = geob_alloc_array(n + 1, sizeof *ws->settled);
+        heap_ok = index_heap_init(&ws->heap, n);
     }
-    if (!ws || !ws->node || !ws->heap || !ws->settled) {
+    if (!ws || !ws->state || !ws->path || !ws->settled || !heap_ok) {
         geob_fmm_workspace_free(ws);
         return geob_fail(GEOB_ENOMEM, "fmm: no memory for a workspace of %zu vertices", n);
     }
@@ -123,68 +136,31 @@ void geob_fmm_workspace_free(geob_fmm_workspace *ws)
 {
     if (!ws)
         return;
-    geob_free(ws->node);
-    geob_free(ws->heap);
+    geob_free(ws->state);
+    geob_free(ws->path);
     geob_free(ws->settled);
+    index_heap_release(&ws->heap);
     mesh_stencils_release(&ws->acute_only);
     geob_free(ws);
 }
 
-/* A new run: bump the stamp (all vertices far again); clear stamps on wrap-around. */
+/* A new run: new stamps (all vertices far again); clear them on wrap-around. */
 static void begin_run(geob_fmm_workspace *ws)
 {
-    if (++ws->run == 0) {
-        for (size_t v = 0; v < ws->n_verts; v++)
-            ws->node[v].stamp = 0;
-        ws->run = 1;
+    ws->open += 2;
+    if (ws->open == 0) {
+        for (size_t u = 0; u < ws->n_verts; u++)
+            ws->state[u].stamp = 0;
+        ws->open = 2;
     }
-    ws->heap_size = 0;
+    ws->heap.size = 0;
     ws->n_settled = 0;
 }
 
-/* ---- 4-ary indexed heap ------------------------------------------------------ */
-
-static void heap_place(geob_fmm_workspace *ws, size_t i, fmm_heap_entry e)
+/* In this section vertices are march numbers. */
+static inline bool is_settled(const geob_fmm_workspace *ws, geob_id u)
 {
-    ws->heap[i] = e;
-    ws->node[e.v].pos = (uint32_t)i;
-}
-
-static void heap_sift_up(geob_fmm_workspace *ws, size_t i, fmm_heap_entry e)
-{
-    while (i > 0) {
-        size_t parent = (i - 1) / 4;
-        if (ws->heap[parent].key <= e.key)
-            break;
-        heap_place(ws, i, ws->heap[parent]);
-        i = parent;
-    }
-    heap_place(ws, i, e);
-}
-
-static fmm_heap_entry heap_pop(geob_fmm_workspace *ws)
-{
-    fmm_heap_entry top = ws->heap[0];
-    fmm_heap_entry last = ws->heap[--ws->heap_size];
-    size_t n = ws->heap_size, i = 0;
-    if (n == 0)
-        return top;
-    for (;;) {
-        size_t child = 4 * i + 1;
-        if (child >= n)
-            break;
-        size_t best = child;
-        size_t end = child + 4 < n ? child + 4 : n;
-        for (size_t c = child + 1; c < end; c++)
-            if (ws->heap[c].key < ws->heap[best].key)
-                best = c;
-        if (ws->heap[best].key >= last.key)
-            break;
-        heap_place(ws, i, ws->heap[best]);
-        i = best;
-    }
-    heap_place(ws, i, last);
-    return top;
+    return ws->state[u].stamp == ws->open + 1;
 }
 
 /* What an update proposes for a vertex. */
@@ -199,12 +175,12 @@ typedef struct candidate {
 /* Whether `c` should replace the current value of w: it must be shorter by the tie
  * margin, except that a triangle update may replace an equal edge update; a settled
  * vertex is reopened only for a clear gain. */
-static bool improves(const geob_fmm_workspace *ws, geob_id w, const candidate *c)
+static inline bool improves(const geob_fmm_workspace *ws, geob_id w, const candidate *c)
 {
-    const fmm_node *n = &ws->node[w];
-    if (n->stamp != ws->run)
+    const fmm_state *n = &ws->state[w];
+    if (!fmm_state_current(ws, w))
         return true;
-    if (n->pos == FMM_SETTLED)
+    if (n->stamp == ws->open + 1)
         return c->dist < n->dist * (1 - FMM_REOPEN_GAIN);
     double margin = FMM_TIE_MARGIN * n->dist;
     if (c->dist < n->dist - margin)
@@ -214,35 +190,30 @@ static bool improves(const geob_fmm_workspace *ws, geob_id w, const candidate *c
 
 /* The value a candidate for w must beat: above it by the tie margin where an edge
  * update set it (a triangle update may replace an equal one), INFINITY if none. */
-static double current_value(const geob_fmm_workspace *ws, geob_id w)
+static inline double current_value(const geob_fmm_workspace *ws, geob_id w)
 {
-    const fmm_node *n = &ws->node[w];
-    if (n->stamp != ws->run)
+    const fmm_state *n = &ws->state[w];
+    if (!fmm_state_current(ws, w))
         return INFINITY;
     return n->flags & FMM_BY_EDGE ? n->dist * (1 + 2 * FMM_TIE_MARGIN) : n->dist;
 }
 
-/* Give w (not settled) the candidate's value. */
-static void lower_to(geob_fmm_workspace *ws, geob_id w, const candidate *c)
+/* Give w the candidate's value: w enters the heap, or is reopened, or moves up in it. */
+static inline void lower_to(geob_fmm_workspace *ws, geob_id w, const candidate *c)
 {
-    fmm_node *n = &ws->node[w];
-    size_t i;
-    if (n->stamp != ws->run) {
-        n->stamp = ws->run;
+    fmm_state *n = &ws->state[w];
+    bool in_heap = n->stamp == ws->open;
+    if (!fmm_state_current(ws, w))
         n->flags = 0;
-        i = ws->heap_size++;
-    } else if (n->pos == FMM_SETTLED) {
-        i = ws->heap_size++; /* reopened */
-    } else {
-        i = n->pos;
-    }
+    n->stamp = ws->open;
     n->dist = c->dist;
-    n->sigma = c->sigma;
-    n->n_edges = c->n_edges;
-    n->n_rim = c->n_rim;
-    n->pseudo = c->pseudo;
     n->flags = (n->flags & ~FMM_BY_EDGE) | (c->by_edge ? FMM_BY_EDGE : 0);
-    heap_sift_up(ws, i, (fmm_heap_entry){c->dist, w});
+    ws->path[w] = (fmm_path){.sigma = c->sigma, .n_edges = c->n_edges, .n_rim = c->n_rim,
+                             .pseudo = c->pseudo};
+    if (in_heap)
+        index_heap_lower(&ws->heap, w, c->dist);
+    else
+        index_heap_push(&ws->heap, c->dist, w);
 }
 
 /* ---- triangle updates ---------------------------------------------------------- */
@@ -257,7 +228,7 @@ typedef struct update {
     double tau;
 } update;
 
-static update point_source_update(const mesh_trigger *s, double ra, double rb, double beat)
+static inline update point_source_update(const mesh_chart *s, double ra, double rb, double beat)
 {
     update none = {NAN, 0};
     double along = ((ra - rb) * (ra + rb) + s->len * s->len) * s->half_inv_len;
@@ -281,7 +252,7 @@ static update point_source_update(const mesh_trigger *s, double ra, double rb, d
 /* The plane wave through (a, da) and (b, db) with unit slope, moving towards C:
  * gradient n with n_x = (db - da) / len and n_y = -sqrt(1 - n_x^2); valid when its
  * characteristic through C, followed back, crosses a-b. */
-static update planar_update(const mesh_trigger *s, double da, double db)
+static inline update planar_update(const mesh_chart *s, double da, double db)
 {
     update none = {NAN, 0};
     double nx = (db - da) / s->len;
@@ -295,76 +266,75 @@ static update planar_update(const mesh_trigger *s, double da, double db)
 }
 
 /* Counts of a path that crosses a-b at tau and ends at C. */
-static void count_steps(const mesh_trigger *s, const fmm_node *na, const fmm_node *nb,
-                        double tau, candidate *c)
+static inline void count_steps(uint32_t flags, const fmm_path *pa, const fmm_path *pb,
+                               double tau, candidate *c)
 {
-    if (tau < FMM_EDGE_CROSSING && (s->flags & STENCIL_EDGE_A)) {
-        c->n_edges = na->n_edges + 1;
-        c->n_rim = na->n_rim + ((s->flags & STENCIL_RIM_A) != 0);
-    } else if (tau > 1 - FMM_EDGE_CROSSING && (s->flags & STENCIL_EDGE_B)) {
-        c->n_edges = nb->n_edges + 1;
-        c->n_rim = nb->n_rim + ((s->flags & STENCIL_RIM_B) != 0);
+    if (tau < FMM_EDGE_CROSSING && (flags & STENCIL_EDGE_A)) {
+        c->n_edges = pa->n_edges + 1;
+        c->n_rim = pa->n_rim + ((flags & STENCIL_RIM_A) != 0);
+    } else if (tau > 1 - FMM_EDGE_CROSSING && (flags & STENCIL_EDGE_B)) {
+        c->n_edges = pb->n_edges + 1;
+        c->n_rim = pb->n_rim + ((flags & STENCIL_RIM_B) != 0);
     } else {
-        const fmm_node *parent = tau <= 0.5 ? na : nb;
+        const fmm_path *parent = tau <= 0.5 ? pa : pb;
         c->n_edges = parent->n_edges + 1;
         c->n_rim = parent->n_rim;
     }
 }
 
-/* The point-source candidate through pseudo-source (p, sigma); false if not valid. */
-static bool through_pseudo(const mesh_trigger *s, const fmm_node *na, const fmm_node *nb,
-                           geob_id p, double sigma, double beat, candidate *c)
+/* Evaluate filing k of stencils st, filed under `self`, for its vertex w; both its
+ * vertices (self and the other) are settled. */
+static inline __attribute__((always_inline)) void apply_stencil(const mesh_stencils *st, geob_fmm_workspace *ws, geob_id self,
+                                 size_t k, bool point_source, const double *bound)
 {
-    update u = point_source_update(s, na->dist - sigma, nb->dist - sigma, beat - sigma);
-    if (!(u.dist >= 0))
-        return false;
-    *c = (candidate){.dist = sigma + u.dist, .pseudo = p, .sigma = sigma};
-    count_steps(s, na, nb, u.tau, c);
-    return true;
-}
-
-/* Evaluate stencil s, filed under `self`, for its vertex w; both its vertices (self
- * and s->other) are settled. */
-static void apply_stencil(const geob_mesh *mesh, geob_fmm_workspace *ws, geob_id self,
-                          const mesh_trigger *s, geob_fmm_update kind, const double *bound)
-{
-    geob_id a = s->flags & STENCIL_SELF_B ? s->other : self;
-    geob_id b = s->flags & STENCIL_SELF_B ? self : s->other;
-    geob_id w = s->w;
-    const fmm_node *na = &ws->node[a], *nb = &ws->node[b];
+    const mesh_trigger *t = &st->trigger[k];
+    const mesh_chart *s = &st->chart[k];
+    uint32_t flags = st->trigger_flags[k];
+    geob_id a = flags & STENCIL_SELF_B ? t->other : self;
+    geob_id b = flags & STENCIL_SELF_B ? self : t->other;
+    geob_id w = t->w;
+    double da = ws->state[a].dist, db = ws->state[b].dist;
+    const fmm_path *pa = &ws->path[a], *pb = &ws->path[b];
     candidate best = {.dist = INFINITY};
     bool found = false;
-    if (kind == GEOB_FMM_PLANAR) {
-        update u = planar_update(s, na->dist, nb->dist);
+    if (!point_source) {
+        update u = planar_update(s, da, db);
         found = u.dist >= 0;
         if (found) {
             best = (candidate){.dist = u.dist, .pseudo = GEOB_NONE};
-            count_steps(s, na, nb, u.tau, &best);
+            count_steps(flags, pa, pb, u.tau, &best);
         }
     } else {
         /* a and b reached along different bends: the flatter front, from the pseudo-
          * source with the smaller sigma, errs long rather than short */
-        const fmm_node *q = na->sigma <= nb->sigma ? na : nb;
-        found = through_pseudo(s, na, nb, q->pseudo, q->sigma, current_value(ws, w), &best);
+        const fmm_path *q = pa->sigma <= pb->sigma ? pa : pb;
+        double sigma = q->sigma;
+        update u = point_source_update(s, da - sigma, db - sigma, current_value(ws, w) - sigma);
+        found = u.dist >= 0;
+        if (found) {
+            best = (candidate){.dist = sigma + u.dist, .pseudo = q->pseudo, .sigma = sigma};
+            count_steps(flags, pa, pb, u.tau, &best);
+        }
     }
     /* a virtual vertex also offers the straight path to it across the unfolded strip,
      * the counterpart of an edge update (taken when the front runs through it) */
-    if (!(s->flags & STENCIL_EDGE_A) || !(s->flags & STENCIL_EDGE_B)) {
-        bool virtual_a = !(s->flags & STENCIL_EDGE_A);
-        const fmm_node *nv = virtual_a ? na : nb;
+    if (!(flags & STENCIL_EDGE_A) || !(flags & STENCIL_EDGE_B)) {
+        bool virtual_a = !(flags & STENCIL_EDGE_A);
         geob_id v = virtual_a ? a : b;
+        const fmm_path *pv = virtual_a ? pa : pb;
+        double dv = virtual_a ? da : db;
         double bx = virtual_a ? s->cx : s->len - s->cx;
         double reach = sqrt(bx * bx + s->cy * s->cy); /* |C - v| */
-        bool bend = mesh->can_bend[v];
-        candidate c = {.dist = nv->dist + reach, .n_edges = nv->n_edges + 1, .n_rim = nv->n_rim,
-                       .pseudo = bend ? v : nv->pseudo, .sigma = bend ? nv->dist : nv->sigma,
+        bool bend = st->can_bend[v];
+        candidate c = {.dist = dv + reach, .n_edges = pv->n_edges + 1, .n_rim = pv->n_rim,
+                       .pseudo = bend ? v : pv->pseudo, .sigma = bend ? dv : pv->sigma,
                        .by_edge = 1};
         if (!found || c.dist < best.dist) {
             best = c;
             found = true;
         }
     }
-    if (found && improves(ws, w, &best) && (!bound || best.dist < bound[w]))
+    if (found && improves(ws, w, &best) && (!bound || best.dist < bound[ws->order[w]]))
         lower_to(ws, w, &best);
 }
 
@@ -375,7 +345,8 @@ static void march_from_seeds(const geob_mesh *mesh, const fmm_march *how, geob_f
 void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_fmm_workspace *ws)
 {
     begin_run(ws);
-    lower_to(ws, source, &(candidate){.dist = 0.0, .pseudo = source, .sigma = 0.0});
+    geob_id u = ws->rank[source];
+    lower_to(ws, u, &(candidate){.dist = 0.0, .pseudo = u, .sigma = 0.0});
     march_from_seeds(mesh, how, ws);
 }
 
@@ -384,66 +355,92 @@ void fmm_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const double *v
 {
     begin_run(ws);
     for (size_t i = 0; i < n_seeds; i++) {
-        candidate c = {.dist = values[i], .pseudo = seeds[i], .sigma = values[i]};
-        if (improves(ws, seeds[i], &c))
-            lower_to(ws, seeds[i], &c);
+        geob_id u = ws->rank[seeds[i]];
+        candidate c = {.dist = values[i], .pseudo = u, .sigma = values[i]};
+        if (improves(ws, u, &c))
+            lower_to(ws, u, &c);
     }
     march_from_seeds(mesh, how, ws);
 }
 
-/* The march proper, from whatever the heap holds. */
-static void march_from_seeds(const geob_mesh *mesh, const fmm_march *how, geob_fmm_workspace *ws)
+/* The march proper, from whatever the heap holds, on graph g (the stencils' numbering,
+ * their triangles only with `triangles`). Inlined into one copy per combination of the
+ * constant flags that march_from_seeds() passes, so that the common march (point
+ * source, no bound) tests neither per update. */
+static inline __attribute__((always_inline)) void
+march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, bool triangles,
+         bool point_source, const double *bound)
 {
     size_t targets_left = how->n_targets;
-    const mesh_stencils *st = how->stencils;
-    const double *bound = how->bound;
+    const geob_id *order = ws->order;
+    index_heap *heap = &ws->heap;
+    const uint32_t settled_stamp = ws->open + 1;
 
-    while (ws->heap_size > 0) {
-        if (ws->heap[0].key > how->stop_radius)
+    while (heap->size > 0) {
+        if (heap->entry[0].key > how->stop_radius)
             break;
-        fmm_heap_entry top = heap_pop(ws);
-        geob_id v = top.v;
-        if (ws->heap_size > 0) {
-            /* the likely next vertex: start loading its lists while this one runs */
-            geob_id next = ws->heap[0].v;
-            __builtin_prefetch(&mesh->nbr[mesh->nbr_start[next]]);
-            if (st)
-                __builtin_prefetch(&st->trigger[st->trigger_start[next]]);
+        geob_id v = index_heap_pop(heap).v;
+        if (heap->size > 0) {
+            /* the likely next vertex: start loading its lists while this one runs
+             * (the charts are most of its bytes) */
+            geob_id next = heap->entry[0].v;
+            __builtin_prefetch(&g->nbr[g->nbr_start[next]]);
+            if (triangles) {
+                size_t first = g->trigger_start[next], end = g->trigger_start[next + 1];
+                __builtin_prefetch(&g->trigger[first]);
+                __builtin_prefetch(&g->trigger[end > first ? end - 1 : first]);
+                const char *chart = (const char *)&g->chart[first];
+                const char *chart_end = (const char *)&g->chart[end];
+                for (; chart < chart_end; chart += 64)
+                    __builtin_prefetch(chart);
+            }
         }
-        fmm_node *nv = &ws->node[v];
-        nv->pos = FMM_SETTLED;
-        if (!(nv->flags & FMM_LISTED)) {
-            nv->flags |= FMM_LISTED;
+        fmm_state *sv = &ws->state[v];
+        sv->stamp = settled_stamp;
+        if (!(sv->flags & FMM_LISTED)) {
+            sv->flags |= FMM_LISTED;
             ws->settled[ws->n_settled++] = v;
-            if (how->is_target && how->is_target[v] && --targets_left == 0)
+            if (how->is_target && how->is_target[order[v]] && --targets_left == 0)
                 break;
         }
 
-        const double dv = nv->dist;
-        for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
-            const mesh_nbr *e = &mesh->nbr[i];
+        const double dv = sv->dist;
+        const fmm_path pv = ws->path[v];
+        const bool bend = g->can_bend[v];
+        for (size_t i = g->nbr_start[v]; i < g->nbr_start[v + 1]; i++) {
+            const mesh_nbr *e = &g->nbr[i];
             double d = dv + e->length;
-            const fmm_node *nw = &ws->node[e->v];
-            if (nw->stamp == ws->run && d >= nw->dist * (1 - FMM_TIE_MARGIN))
+            const fmm_state *sw = &ws->state[e->v];
+            if ((sw->stamp | 1u) == settled_stamp && d >= sw->dist * (1 - FMM_TIE_MARGIN))
                 continue; /* the common case: no gain */
             /* a path bends only where it may: elsewhere it keeps its pseudo-source */
-            bool bend = mesh->can_bend[v];
-            candidate c = {.dist = d, .n_edges = nv->n_edges + 1,
-                           .n_rim = nv->n_rim + e->rim, .pseudo = bend ? v : nv->pseudo,
-                           .sigma = bend ? dv : nv->sigma, .by_edge = 1};
-            if (improves(ws, e->v, &c) && (!bound || c.dist < bound[e->v]))
+            candidate c = {.dist = d, .n_edges = pv.n_edges + 1, .n_rim = pv.n_rim + e->rim,
+                           .pseudo = bend ? v : pv.pseudo, .sigma = bend ? dv : pv.sigma,
+                           .by_edge = 1};
+            if (improves(ws, e->v, &c) && (!bound || c.dist < bound[order[e->v]]))
                 lower_to(ws, e->v, &c);
         }
-        if (!st)
+        if (!triangles)
             continue;
-        for (size_t i = st->trigger_start[v]; i < st->trigger_start[v + 1]; i++) {
-            const mesh_trigger *t = &st->trigger[i];
+        for (size_t k = g->trigger_start[v]; k < g->trigger_start[v + 1]; k++) {
+            const mesh_trigger *t = &g->trigger[k];
             /* a settled w can only gain from a wide corner (see FMM_REOPEN_GAIN) */
-            if (fmm_is_settled(ws, t->other) &&
-                ((t->flags & STENCIL_WIDE) || !fmm_is_settled(ws, t->w)))
-                apply_stencil(mesh, ws, v, t, how->update, bound);
+            if (ws->state[t->other].stamp == settled_stamp &&
+                (ws->state[t->w].stamp != settled_stamp || (g->trigger_flags[k] & STENCIL_WIDE)))
+                apply_stencil(g, ws, v, k, point_source, bound);
         }
     }
+}
+
+static void march_from_seeds(const geob_mesh *mesh, const fmm_march *how, geob_fmm_workspace *ws)
+{
+    const mesh_stencils *st = how->stencils;
+    if (!st)
+        march_on(&mesh->stencils, how, ws, false, true, how->bound);
+    else if (how->update == GEOB_FMM_POINT_SOURCE && !how->bound)
+        march_on(st, how, ws, true, true, NULL);
+    else
+        march_on(st, how, ws, true, how->update == GEOB_FMM_POINT_SOURCE, how->bound);
 }
 
 geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o,
@@ -495,13 +492,14 @@ geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
 
     fmm_run(mesh, source, &how, ws);
     for (size_t v = 0; v < mesh->n_verts; v++) {
-        const fmm_node *n = &ws->node[v];
-        bool settled = fmm_reached(ws, (geob_id)v);
-        dist[v] = settled ? n->dist : INFINITY;
+        fmm_value n = {INFINITY, 0, 0};
+        if (fmm_reached(ws, (geob_id)v))
+            n = fmm_reached_value(ws, (geob_id)v);
+        dist[v] = n.dist;
         if (n_edges)
-            n_edges[v] = settled ? n->n_edges : 0;
+            n_edges[v] = n.n_edges;
         if (n_rim)
-            n_rim[v] = settled ? n->n_rim : 0;
+            n_rim[v] = n.n_rim;
     }
     return GEOB_OK;
 }
@@ -512,11 +510,16 @@ static void fill_row(const geob_fmm_workspace *ws, const geob_id *targets, size_
 {
     for (size_t c = 0; c < n_targets; c++) {
         geob_id v = targets ? targets[c] : (geob_id)c;
-        const fmm_node *n = &ws->node[v];
-        bool settled = fmm_reached(ws, v);
-        dist[c] = settled ? n->dist : INFINITY;
+        if (!fmm_reached(ws, v)) {
+            dist[c] = INFINITY;
+            if (weight)
+                weight[c] = 0.0;
+            continue;
+        }
+        fmm_value n = fmm_reached_value(ws, v);
+        dist[c] = n.dist;
         if (weight)
-            weight[c] = settled ? geob_path_weight(n->n_edges, n->n_rim) : 0.0;
+            weight[c] = geob_path_weight(n.n_edges, n.n_rim);
     }
 }
 

@@ -6,39 +6,42 @@
 #ifndef GEOB_FMM_H
 #define GEOB_FMM_H
 
+#include "core/index_heap.h"
 #include "mesh/mesh.h"
 
-/* Per-vertex state of a march, packed so that one vertex is one cache access.
- * Entries are this run's only if stamp == the workspace's run; otherwise the vertex
- * is far (distance +inf). */
-typedef struct fmm_node {
+#include <math.h>
+
+/* Per-vertex state of a march, split by how often the march reads it, both indexed
+ * by march number (mesh_stencils.rank). A state is this run's only if its stamp is
+ * the workspace's `open` (in the heap) or open + 1 (settled); otherwise the vertex is
+ * far (distance +inf) and the rest of its state is stale. */
+typedef struct fmm_state {
     double dist;
-    double sigma;      /* distance at the pseudo-source */
     uint32_t stamp;
-    uint32_t pos;      /* index in the heap, or FMM_SETTLED */
+    uint32_t flags;    /* FMM_BY_EDGE, FMM_LISTED */
+} fmm_state;
+
+/* How the value was reached: written with it, read by the updates from the vertex. */
+typedef struct fmm_path {
+    double sigma;      /* distance at the pseudo-source */
     uint32_t n_edges;  /* m: edges of the path that produced dist */
     uint32_t n_rim;    /* m_h: of those, rim edges */
-    geob_id pseudo;    /* pseudo-source: the vertex where the path last bent */
-    uint32_t flags;    /* FMM_BY_EDGE, FMM_LISTED */
-} fmm_node;
+    geob_id pseudo;    /* pseudo-source (march number): the vertex where the path last bent */
+} fmm_path;
 
-#define FMM_SETTLED 0xffffffffu
 #define FMM_BY_EDGE 1u /* dist came from an edge update */
 #define FMM_LISTED 2u  /* the vertex is in ws->settled */
-
-typedef struct fmm_heap_entry {
-    double key;
-    geob_id v;
-} fmm_heap_entry;
 
 struct geob_fmm_workspace {
     const geob_mesh *mesh; /* the mesh it was made for, and the only one it marches on */
     size_t n_verts;
-    uint32_t run;
-    fmm_node *node;
-    fmm_heap_entry *heap;  /* 4-ary min-heap, keys inline */
-    size_t heap_size;
-    geob_id *settled;      /* vertices in the order they were settled */
+    uint32_t open;         /* stamp of this run's vertices in the heap (even); open + 1: settled */
+    const geob_id *order;  /* mesh->stencils.order and .rank */
+    const geob_id *rank;
+    fmm_state *state;
+    fmm_path *path;
+    index_heap heap;       /* keys are distances, ids march numbers */
+    geob_id *settled;      /* march numbers, in the order they were settled */
     size_t n_settled;
     mesh_stencils acute_only; /* built on the first run that asks for them */
 };
@@ -48,13 +51,14 @@ typedef struct fmm_march {
     const mesh_stencils *stencils; /* NULL: edges only (Dijkstra) */
     geob_fmm_update update;
     double stop_radius;            /* stop before settling a vertex farther than this */
-    const uint8_t *is_target;      /* n_verts flags, or NULL */
+    const uint8_t *is_target;      /* n_verts flags (by mesh vertex, as bound), or NULL */
     size_t n_targets;              /* stop once this many flagged vertices are settled */
     const double *bound;           /* n_verts: never settle v at bound[v] or beyond; or NULL */
 } fmm_march;
 
-/* One march from `source`. Afterwards ws->settled lists the settled vertices, and
- * fmm_settled_dist() etc. read their values. No allocation. */
+/* One march from `source`. Afterwards fmm_settled_vertex() and fmm_settled_value()
+ * list the settled vertices in order, and fmm_reached() etc. read any vertex. No
+ * allocation. */
 void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_fmm_workspace *ws);
 
 /* One march from many seeds, seed k starting at values[k] (>= 0) as its own
@@ -62,18 +66,53 @@ void fmm_run(const geob_mesh *mesh, geob_id source, const fmm_march *how, geob_f
 void fmm_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const double *values,
                     size_t n_seeds, const fmm_march *how, geob_fmm_workspace *ws);
 
-static inline bool fmm_is_settled(const geob_fmm_workspace *ws, geob_id v)
+/* Whether the state of march number u is this run's. */
+static inline bool fmm_state_current(const geob_fmm_workspace *ws, geob_id u)
 {
-    const fmm_node *n = &ws->node[v];
-    return n->stamp == ws->run && n->pos == FMM_SETTLED;
+    return (ws->state[u].stamp | 1u) == ws->open + 1;
 }
 
-/* Whether v was settled in this run (it may have been reopened since, with a
- * shorter value that stands). */
+/* Whether v (a mesh vertex, as in all calls below) was settled in this run (it may
+ * have been reopened since, with a shorter value that stands). */
 static inline bool fmm_reached(const geob_fmm_workspace *ws, geob_id v)
 {
-    const fmm_node *n = &ws->node[v];
-    return n->stamp == ws->run && (n->flags & FMM_LISTED);
+    geob_id u = ws->rank[v];
+    return fmm_state_current(ws, u) && (ws->state[u].flags & FMM_LISTED);
+}
+
+/* Reading a finished march by mesh vertex id. */
+typedef struct fmm_value {
+    double dist;
+    uint32_t n_edges; /* m */
+    uint32_t n_rim;   /* m_h */
+} fmm_value;
+
+/* v's distance if this run reached it, else INFINITY. */
+static inline double fmm_reached_dist(const geob_fmm_workspace *ws, geob_id v)
+{
+    return fmm_reached(ws, v) ? ws->state[ws->rank[v]].dist : INFINITY;
+}
+
+static inline fmm_value fmm_value_at(const geob_fmm_workspace *ws, geob_id u)
+{
+    return (fmm_value){ws->state[u].dist, ws->path[u].n_edges, ws->path[u].n_rim};
+}
+
+/* The value of v, which this run reached. */
+static inline fmm_value fmm_reached_value(const geob_fmm_workspace *ws, geob_id v)
+{
+    return fmm_value_at(ws, ws->rank[v]);
+}
+
+/* The i-th vertex settled (i < ws->n_settled), and its value. */
+static inline geob_id fmm_settled_vertex(const geob_fmm_workspace *ws, size_t i)
+{
+    return ws->order[ws->settled[i]];
+}
+
+static inline fmm_value fmm_settled_value(const geob_fmm_workspace *ws, size_t i)
+{
+    return fmm_value_at(ws, ws->settled[i]);
 }
 
 /* The march description for options `o` (taken already) on `mesh`; builds the

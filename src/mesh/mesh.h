@@ -1,10 +1,11 @@
 /*
  * The mesh object and what builds it. Private to the library.
  *
- * A mesh is built in two steps: a reader (ply_read.c, off_read.c, obj_read.c) or
- * geob_mesh_create() fills a mesh_data with vertices and polygons as the input says,
- * each with where it came from (line or byte offset); mesh_finish() then checks it,
- * builds the topology and the fast-marching stencils, and records every problem.
+ * A mesh is built in two steps: a reader (ply_read.c, off_read.c, obj_read.c,
+ * stl_read.c) or geob_mesh_create() fills a mesh_data with vertices and polygons as the
+ * input says, each with where it came from (line or byte offset); mesh_finish() then
+ * checks it, builds the topology and the fast-marching stencils, and records every
+ * problem.
  */
 #ifndef GEOB_MESH_H
 #define GEOB_MESH_H
@@ -105,6 +106,17 @@ bool mesh_token_integer(mesh_token t, int64_t *out);
 geob_status mesh_parse_ply(const char *buf, size_t len, mesh_data *md);
 geob_status mesh_parse_off(const char *buf, size_t len, mesh_data *md);
 geob_status mesh_parse_obj(const char *buf, size_t len, mesh_data *md);
+/* STL, ASCII or binary (stl_read.c), corners at equal positions welded into one vertex. */
+geob_status mesh_parse_stl(const char *buf, size_t len, mesh_data *md);
+/* The first len bytes of a file of file_size bytes: binary STL by its size (84 + 50 x
+ * the count at byte 80); ASCII STL by its "solid" and no NUL byte. */
+bool mesh_stl_is_binary_size(const void *buf, size_t len, uint64_t file_size);
+bool mesh_stl_starts_ascii(const char *buf, size_t len);
+/* GEOB_EPARSE, naming the bytes, if a file whose first bytes are head (n_head of them)
+ * is not ASCII STL and its file_size is not the binary size its count says; so that a
+ * large file can be refused before it is read whole. */
+geob_status mesh_stl_check_size(const void *head, size_t n_head, uint64_t file_size,
+                                const char *name);
 
 /* ---- the mesh ------------------------------------------------------------ */
 
@@ -138,27 +150,41 @@ typedef struct mesh_stencil {
 } mesh_stencil;
 
 /* A stencil as filed under one of its two vertices (the list's vertex): when that
- * vertex and `other` are settled, the stencil may give `w` a new value. The stencil is
- * copied into both lists, so that settling a vertex streams through memory in order
- * instead of chasing indices. STENCIL_SELF_B: the list's vertex is the stencil's b
- * (else its a). */
+ * vertex and `other` are settled, the stencil may give `w` a new value. Each stencil
+ * is filed under both its vertices, so that settling a vertex streams through memory
+ * in order instead of chasing indices. A filing is split over three parallel arrays
+ * by when the march reads it: the two vertices for every filing, the flags when w is
+ * settled or the stencil is evaluated, the chart only when it is evaluated (about
+ * half the filings). STENCIL_SELF_B: the list's vertex is the stencil's b (else a). */
 enum { STENCIL_SELF_B = 16u };
 
 typedef struct mesh_trigger {
-    geob_id w;
     geob_id other;
-    uint32_t flags; /* STENCIL_* of the stencil, and STENCIL_SELF_B */
-    uint32_t unused;
-    double cx, cy, len, half_inv_len;
+    geob_id w;
 } mesh_trigger;
 
-/* All stencils of a mesh, filed under their vertices (CSR). */
+typedef struct mesh_chart {
+    double cx, cy, len, half_inv_len; /* as in mesh_stencil */
+} mesh_chart;
+
+/* The graph fast marching runs on: all stencils filed under their vertices (CSR),
+ * the one-rings and the bend flags, all in the march's own numbering of the vertices,
+ * in which vertices near in space are near in memory (see stencil.c). Every id here,
+ * and every index of an n_verts array, is a march number; order and rank convert. */
 typedef struct mesh_stencils {
+    size_t n_verts;
     size_t n_stencils;
-    size_t *trigger_start;  /* n_verts + 1: the list of v is [trigger_start[v], trigger_start[v+1]) */
-    mesh_trigger *trigger;
-    size_t n_obtuse;        /* obtuse corners met */
-    size_t n_split;         /* of those, split by unfolding */
+    geob_id *order;          /* n_verts: the mesh vertex of each march number */
+    geob_id *rank;           /* n_verts: the march number of each mesh vertex */
+    size_t *nbr_start;       /* n_verts + 1: one-rings, as mesh->nbr */
+    mesh_nbr *nbr;
+    uint8_t *can_bend;       /* n_verts: as mesh->can_bend */
+    size_t *trigger_start;   /* n_verts + 1: the list of v is [trigger_start[v], trigger_start[v+1]) */
+    mesh_trigger *trigger;   /* these three: one entry per filing */
+    uint8_t *trigger_flags;  /* STENCIL_* of the stencil, and STENCIL_SELF_B */
+    mesh_chart *chart;
+    size_t n_obtuse;         /* obtuse corners met */
+    size_t n_split;          /* of those, split by unfolding */
 } mesh_stencils;
 
 /* Build stencils: with `unfold`, obtuse corners are split by unfolding neighbouring
@@ -248,21 +274,6 @@ geob_status mesh_rim_table_build(const geob_mesh *mesh, mesh_rim_table *table);
  * true distance. */
 double mesh_rim_gap(const geob_mesh *mesh, const mesh_rim_table *table, size_t e, size_t f);
 void mesh_rim_table_release(mesh_rim_table *table);
-
-/* lb_e = max(0, (scale (dist(u) + dist(v)) - |uv|) / 2) for every rim edge e = (u, v)
- * from one march's distances (INFINITY if unreachable); scale = 1 / (1 + s) allows
- * for distances up to s too long. */
-void mesh_rim_lower(const mesh_rim_table *table, const double *dist, double scale, double *lb);
-/* reach(f) = min_e lb(e) + segdist(e, f); order: table->n scratch. */
-void mesh_rim_reach(const geob_mesh *mesh, const mesh_rim_table *table, const double *lb,
-                    uint32_t *order, double *reach);
-/* The rim term min_f reach_i(f) + lb_j(f). */
-double mesh_rim_term(const mesh_rim_table *table, const double *reach_i, const double *lb_j);
-/* The same term for one pair, without reach_i: min over e, f of lb_i(e) + segdist(e, f) +
- * lb_j(f), bit for bit as reach and term give it, pruned by sorting both; order_i and
- * order_j: table->n scratch each. */
-double mesh_rim_pair_term(const geob_mesh *mesh, const mesh_rim_table *table, const double *lb_i,
-                          const double *lb_j, uint32_t *order_i, uint32_t *order_j);
 
 /* A copy of a mesh without errors (ids kept, topology rebuilt). */
 geob_status mesh_copy(const geob_mesh *src, geob_mesh **out);

@@ -12,12 +12,22 @@
  * corner keeps its obtuse stencil.
  *
  * Each stencil is filed, as a trigger, under a and under b: when fast marching
- * settles a, the stencils that use a are the ones that may change. Cost:
- * O(F * MAX_UNFOLD) time, about 6 stencils per vertex, each stored twice (48 bytes).
+ * settles a, the stencils that use a are the ones that may change.
+ *
+ * Everything is filed in the march's own numbering of the vertices, by Morton code
+ * (the bounding box cut in 2^21 slices per axis, bits interleaved): vertices near in
+ * space get near numbers, so that a march, which settles its front in space order,
+ * touches nearby memory. On igea (134K vertices, in scan order) this made a pass 1.6
+ * times as fast; on a row-major grid it changes little. The one-rings and bend flags
+ * are copied into that numbering too, and order/rank convert at the API.
+ *
+ * Cost: O(F * MAX_UNFOLD + n log n) time; about 6 stencils per vertex, each filed
+ * twice (41 bytes a filing), and a copy of the one-rings (16 bytes an edge end).
  */
 #include "mesh/mesh.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 enum { MAX_UNFOLD = 64 };
@@ -122,6 +132,87 @@ static geob_id unfold_corner(const geob_mesh *mesh, geob_id f, geob_id c, geob_i
     return GEOB_NONE;
 }
 
+/* Spread the low 21 bits of x to every third bit. */
+static uint64_t spread_bits(uint64_t x)
+{
+    x &= 0x1fffff;
+    x = (x | x << 32) & 0x1f00000000ffffull;
+    x = (x | x << 16) & 0x1f0000ff0000ffull;
+    x = (x | x << 8) & 0x100f00f00f00f00full;
+    x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+    x = (x | x << 2) & 0x1249249249249249ull;
+    return x;
+}
+
+typedef struct morton_key {
+    uint64_t code;
+    geob_id v;
+} morton_key;
+
+static int compare_morton(const void *p, const void *q)
+{
+    const morton_key *a = p, *b = q;
+    if (a->code != b->code)
+        return a->code < b->code ? -1 : 1;
+    return a->v < b->v ? -1 : a->v > b->v;
+}
+
+/* The march numbering (by Morton code, ties by id) and the one-rings and bend flags in
+ * it. */
+static geob_status number_vertices(const geob_mesh *mesh, mesh_stencils *s)
+{
+    size_t n = mesh->n_verts;
+    geob_status st = GEOB_OK;
+    morton_key *key = geob_alloc_array(n + 1, sizeof *key);
+    s->n_verts = n;
+    s->order = geob_alloc_array(n + 1, sizeof *s->order);
+    s->rank = geob_alloc_array(n + 1, sizeof *s->rank);
+    s->nbr_start = geob_alloc_array(n + 1, sizeof *s->nbr_start);
+    s->nbr = geob_alloc_array(mesh->nbr_start[n] + 1, sizeof *s->nbr);
+    s->can_bend = geob_alloc_array(n + 1, sizeof *s->can_bend);
+    if (!key || !s->order || !s->rank || !s->nbr_start || !s->nbr || !s->can_bend) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the fast-marching vertex order",
+                       mesh->name);
+        goto done;
+    }
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, extent = 0;
+    for (size_t v = 0; v < n; v++)
+        for (int k = 0; k < 3; k++)
+            lo[k] = fmin(lo[k], mesh->xyz[3 * v + k]);
+    for (size_t v = 0; v < n; v++)
+        for (int k = 0; k < 3; k++)
+            extent = fmax(extent, mesh->xyz[3 * v + k] - lo[k]);
+    double scale = extent > 0 ? 2097151.0 / extent : 0; /* 2^21 - 1 */
+    for (size_t v = 0; v < n; v++) {
+        uint64_t code = 0;
+        for (int k = 0; k < 3; k++) {
+            double x = (mesh->xyz[3 * v + k] - lo[k]) * scale;
+            uint64_t cell = x > 0 ? (x < 2097151.0 ? (uint64_t)x : 2097151u) : 0;
+            code |= spread_bits(cell) << k;
+        }
+        key[v] = (morton_key){code, (geob_id)v};
+    }
+    qsort(key, n, sizeof *key, compare_morton);
+    for (size_t i = 0; i < n; i++) {
+        s->order[i] = key[i].v;
+        s->rank[key[i].v] = (geob_id)i;
+    }
+    s->nbr_start[0] = 0;
+    for (size_t i = 0; i < n; i++) {
+        geob_id v = s->order[i];
+        size_t at = s->nbr_start[i];
+        for (size_t k = mesh->nbr_start[v]; k < mesh->nbr_start[v + 1]; k++) {
+            s->nbr[at] = mesh->nbr[k];
+            s->nbr[at++].v = s->rank[mesh->nbr[k].v];
+        }
+        s->nbr_start[i + 1] = at;
+        s->can_bend[i] = mesh->can_bend[v];
+    }
+done:
+    geob_free(key);
+    return st;
+}
+
 geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencils *out)
 {
     geob_status st = GEOB_OK;
@@ -185,28 +276,35 @@ geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencil
         goto done;
     }
     s.n_stencils = count;
+    if ((st = number_vertices(mesh, &s)))
+        goto done;
     s.trigger = geob_alloc_array(2 * count + 1, sizeof *s.trigger);
-    if (!s.trigger) {
+    s.trigger_flags = geob_alloc_array(2 * count + 1, sizeof *s.trigger_flags);
+    s.chart = geob_alloc_array(2 * count + 1, sizeof *s.chart);
+    if (!s.trigger || !s.trigger_flags || !s.chart) {
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for %zu fast-marching stencils", mesh->name,
                        count);
         goto done;
     }
     for (size_t i = 0; i < count; i++) {
-        s.trigger_start[tmp[i].a + 1]++;
-        s.trigger_start[tmp[i].b + 1]++;
+        s.trigger_start[s.rank[tmp[i].a] + 1]++;
+        s.trigger_start[s.rank[tmp[i].b] + 1]++;
     }
     for (size_t v = 0; v < n; v++)
         s.trigger_start[v + 1] += s.trigger_start[v];
     memcpy(fill, s.trigger_start, n * sizeof *fill);
     for (size_t i = 0; i < count; i++) {
         const mesh_stencil *t = &tmp[i];
-        mesh_trigger under_a = {.w = owner[i], .other = t->b, .flags = t->flags, .cx = t->cx,
-                                .cy = t->cy, .len = t->len, .half_inv_len = t->half_inv_len};
-        mesh_trigger under_b = under_a;
-        under_b.other = t->a;
-        under_b.flags |= STENCIL_SELF_B;
-        s.trigger[fill[t->a]++] = under_a;
-        s.trigger[fill[t->b]++] = under_b;
+        geob_id a = s.rank[t->a], b = s.rank[t->b], w = s.rank[owner[i]];
+        mesh_chart chart = {.cx = t->cx, .cy = t->cy, .len = t->len,
+                            .half_inv_len = t->half_inv_len};
+        size_t under_a = fill[a]++, under_b = fill[b]++;
+        s.trigger[under_a] = (mesh_trigger){.other = b, .w = w};
+        s.trigger_flags[under_a] = (uint8_t)t->flags;
+        s.chart[under_a] = chart;
+        s.trigger[under_b] = (mesh_trigger){.other = a, .w = w};
+        s.trigger_flags[under_b] = (uint8_t)(t->flags | STENCIL_SELF_B);
+        s.chart[under_b] = chart;
     }
     *out = s;
     memset(&s, 0, sizeof s);
@@ -220,7 +318,14 @@ done:
 
 void mesh_stencils_release(mesh_stencils *s)
 {
+    geob_free(s->order);
+    geob_free(s->rank);
+    geob_free(s->nbr_start);
+    geob_free(s->nbr);
+    geob_free(s->can_bend);
     geob_free(s->trigger_start);
     geob_free(s->trigger);
+    geob_free(s->trigger_flags);
+    geob_free(s->chart);
     memset(s, 0, sizeof *s);
 }

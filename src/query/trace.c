@@ -86,6 +86,8 @@
  */
 #include "query/trace.h"
 
+#include "core/index_heap.h"
+
 #include <assert.h>
 #include <math.h>
 #include <sched.h>
@@ -119,27 +121,19 @@
 
 /* Per-vertex state of the A* search. */
 typedef struct trace_node {
-    double g;       /* length of the best path found from the start */
-    uint32_t stamp; /* the entry is this search's only if stamp == run */
-    uint32_t pos;   /* index in the heap, or TRACE_CLOSED */
-    uint32_t hops;  /* edges of that path */
+    double g;        /* length of the best path found from the start */
+    uint32_t stamp;  /* the entry is this search's only if stamp == run */
+    uint32_t closed; /* settled at its final g */
+    uint32_t hops;   /* edges of that path */
     uint32_t unused;
 } trace_node;
-
-#define TRACE_CLOSED 0xffffffffu
-
-typedef struct trace_heap_entry {
-    double key; /* g + |x - x_source| */
-    geob_id v;
-} trace_heap_entry;
 
 struct trace_workspace {
     size_t n_verts;
     /* the A* search */
     uint32_t run;
     trace_node *node;
-    trace_heap_entry *heap;
-    size_t heap_size;
+    index_heap heap; /* keys g + |x - x_source| */
 };
 
 /* Where a trace is: vertex v, or (v = GEOB_NONE) the point (1 - t) x_a + t x_b of edge
@@ -196,8 +190,8 @@ geob_status trace_workspace_create(const geob_mesh *mesh, trace_workspace **ws)
         return geob_fail(GEOB_ENOMEM, "trace: no memory for a workspace");
     w->n_verts = n;
     w->node = geob_calloc(n + 1, sizeof *w->node);
-    w->heap = geob_alloc_array(n + 1, sizeof *w->heap);
-    if (!w->node || !w->heap)
+    bool heap_ok = index_heap_init(&w->heap, n);
+    if (!w->node || !heap_ok)
         st = geob_fail(GEOB_ENOMEM, "trace: no memory for a workspace of %zu vertices", n);
     if (st)
         trace_workspace_free(w);
@@ -211,7 +205,7 @@ void trace_workspace_free(trace_workspace *ws)
     if (!ws)
         return;
     geob_free(ws->node);
-    geob_free(ws->heap);
+    index_heap_release(&ws->heap);
     geob_free(ws);
 }
 
@@ -463,45 +457,6 @@ static geob_id near_end(const geob_mesh *mesh, trace_point pt)
 
 /* ---- the A* search: the last resort on a corrupted field ---------------------------- */
 
-static void trace_heap_place(trace_workspace *ws, size_t i, trace_heap_entry x)
-{
-    ws->heap[i] = x;
-    ws->node[x.v].pos = (uint32_t)i;
-}
-
-static void trace_heap_up(trace_workspace *ws, size_t i, trace_heap_entry x)
-{
-    while (i > 0) {
-        size_t parent = (i - 1) / 2;
-        if (ws->heap[parent].key <= x.key)
-            break;
-        trace_heap_place(ws, i, ws->heap[parent]);
-        i = parent;
-    }
-    trace_heap_place(ws, i, x);
-}
-
-static trace_heap_entry trace_heap_pop(trace_workspace *ws)
-{
-    trace_heap_entry top = ws->heap[0], last = ws->heap[--ws->heap_size];
-    size_t n = ws->heap_size, i = 0;
-    if (n == 0)
-        return top;
-    for (;;) {
-        size_t child = 2 * i + 1;
-        if (child >= n)
-            break;
-        if (child + 1 < n && ws->heap[child + 1].key < ws->heap[child].key)
-            child++;
-        if (ws->heap[child].key >= last.key)
-            break;
-        trace_heap_place(ws, i, ws->heap[child]);
-        i = child;
-    }
-    trace_heap_place(ws, i, last);
-    return top;
-}
-
 /* Length of a shortest edge path from `start` to `source` (INFINITY if none), by A*
  * with the Euclidean distance to the source as heuristic (consistent: each vertex is
  * closed once, at its final value); *hops its edges. */
@@ -514,14 +469,13 @@ static double search_source(const geob_mesh *mesh, geob_id start, geob_id source
             ws->node[v].stamp = 0;
         ws->run = 1;
     }
-    ws->heap_size = 0;
+    ws->heap.size = 0;
     ws->node[start] = (trace_node){.g = 0, .stamp = ws->run};
-    trace_heap_up(ws, ws->heap_size++,
-                  (trace_heap_entry){trace_span(mesh->xyz + 3 * (size_t)start, xs), start});
-    while (ws->heap_size > 0) {
-        geob_id v = trace_heap_pop(ws).v;
+    index_heap_push(&ws->heap, trace_span(mesh->xyz + 3 * (size_t)start, xs), start);
+    while (ws->heap.size > 0) {
+        geob_id v = index_heap_pop(&ws->heap).v;
         trace_node *nv = &ws->node[v];
-        nv->pos = TRACE_CLOSED;
+        nv->closed = 1;
         if (v == source) {
             *hops = nv->hops;
             return nv->g;
@@ -530,20 +484,20 @@ static double search_source(const geob_mesh *mesh, geob_id start, geob_id source
             const mesh_nbr *e = &mesh->nbr[i];
             trace_node *nw = &ws->node[e->v];
             double g = nv->g + e->length;
-            size_t at;
-            if (nw->stamp != ws->run) {
+            bool fresh = nw->stamp != ws->run;
+            if (fresh) {
                 nw->stamp = ws->run;
-                at = ws->heap_size++;
-            } else if (nw->pos != TRACE_CLOSED && g < nw->g) {
-                at = nw->pos;
-            } else {
+                nw->closed = 0;
+            } else if (nw->closed || !(g < nw->g)) {
                 continue;
             }
             nw->g = g;
             nw->hops = nv->hops + 1;
-            trace_heap_up(ws, at,
-                          (trace_heap_entry){g + trace_span(mesh->xyz + 3 * (size_t)e->v, xs),
-                                             e->v});
+            double key = g + trace_span(mesh->xyz + 3 * (size_t)e->v, xs);
+            if (fresh)
+                index_heap_push(&ws->heap, key, e->v);
+            else
+                index_heap_lower(&ws->heap, e->v, key);
         }
     }
     *hops = 0;

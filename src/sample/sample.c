@@ -155,8 +155,8 @@ geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64
             radius[k] = nearest[chosen];
         fmm_run(mesh, chosen, &how, ws);
         for (size_t i = 0; i < ws->n_settled; i++) {
-            geob_id v = ws->settled[i];
-            nearest[v] = ws->node[v].dist;
+            geob_id v = fmm_settled_vertex(ws, i);
+            nearest[v] = fmm_settled_value(ws, i).dist;
             if (!far_push(&far, nearest[v], v)) {
                 st = geob_fail(GEOB_ENOMEM, "sample: no memory for the farthest-vertex heap");
                 goto done;
