@@ -22,7 +22,7 @@
  * Timings on a shared machine are noisy: read ratios within one run.
  */
 #include "cmds/cmds.h"
-#include "lsmds/lsmds.h"
+#include "stress/stress.h"
 
 #include <cblas.h>
 #include <math.h>

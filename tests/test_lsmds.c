@@ -323,9 +323,9 @@ static void test_point(void)
     delta[5] = INFINITY;
     point_anchors a = {.y = p.points, .delta = delta, .w = w, .m = m, .k = k};
     double found[3] = {x[0] + 0.4, x[1] - 0.3, x[2] + 0.25};
-    lsmds_rules rules = {.rel_tol = 0, .grad_stop = 1e-12, .max_iter = 200,
+    stress_rules rules = {.rel_tol = 0, .grad_stop = 1e-12, .max_iter = 200,
                          .stage = GEOB_STAGE_QUERY, .who = "query"};
-    lsmds_outcome out;
+    stress_outcome out;
     double scratch[6];
     CHECK_STATUS(lsmds_lbfgs(point_stress, &a, (size_t)k, &rules, scratch, found, &out), GEOB_OK,
                  NULL);
@@ -357,9 +357,9 @@ static void test_driver(void)
     printf("-- the libLBFGS driver on another objective\n");
     size_t n = 7;
     double x[7] = {2.385, -1, 0.5, 3, 0, 1, -2}, scratch[14];
-    lsmds_rules rules = {.rel_tol = 0, .grad_stop = 1e-7, .max_iter = 500,
+    stress_rules rules = {.rel_tol = 0, .grad_stop = 1e-7, .max_iter = 500,
                          .stage = GEOB_STAGE_QUERY, .who = "query"};
-    lsmds_outcome out;
+    stress_outcome out;
     CHECK_STATUS(lsmds_lbfgs(bowl, &n, n, &rules, scratch, x, &out), GEOB_OK, NULL);
     double g[7], e = bowl(&n, x, g), gnorm = 0;
     for (size_t i = 0; i < n; i++)

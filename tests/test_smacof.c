@@ -8,7 +8,7 @@
 #include "check.h"
 
 #include "cmds/cmds.h"
-#include "lsmds/lsmds.h"
+#include "smacof/smacof.h"
 
 #include <math.h>
 #include <stdbool.h>
@@ -149,9 +149,9 @@ static double smacof_steps(const problem *p, const double *weight, int allow_uni
 {
     stress_problem sp = {.delta = p->delta, .weight = weight, .n = p->n, .ld = p->n, .k = 3};
     stress_workspace *ws = NULL;
-    lsmds_rules rules = {.rel_tol = 0, .grad_stop = 0, .max_iter = steps,
+    stress_rules rules = {.rel_tol = 0, .grad_stop = 0, .max_iter = steps,
                          .stage = GEOB_STAGE_LSMDS, .who = "smacof"};
-    lsmds_outcome out = {0};
+    stress_outcome out = {0};
     memcpy(x, start, p->n * 3 * sizeof *x);
     if (stress_workspace_create(&sp, GEOB_KERNEL_FUSED, 1, 0, &ws) ||
         smacof_minimize(&sp, ws, &rules, allow_uniform, x, &out))

@@ -24,6 +24,23 @@
 #include <omp.h>
 #endif
 
+/* Insertion stops when an iteration lowers the point's stress by less than
+ * INSERT_REL_TOL of it, or its gradient falls below INSERT_GRAD_TOL sqrt(sum_r w_r
+ * delta_r^2). Measured on the forms of the two shipped meshes (500 samples in R^3,
+ * every vertex inserted; positions against a run to 1e-15, in units of the median
+ * distance between samples): 1e-10 is off by at most 2.6e-7 (demosthenes) and 1.1e-5
+ * (makehuman); 1e-8 and 1e-6 stop a few makehuman vertices early on a plateau, 0.18
+ * and 0.19 away, and save under 0.1 s of a 13 s build. */
+#define INSERT_REL_TOL 1e-10
+#define INSERT_GRAD_TOL 1e-10
+/* A guard that does not bind: on those forms no vertex took more than 13
+ * (demosthenes) or 42 (makehuman) iterations, even to 1e-15. */
+#define INSERT_MAX_ITER 200
+/* Gower's start needs the samples' centred Gram matrix inverted; a pivot that is not
+ * above this (0, underflow, NaN) means the samples lie on a flat of fewer than k
+ * dimensions, and the nearest-sample start is used alone. */
+#define GOWER_MIN_PIVOT 1e-300
+
 typedef struct point_problem {
     const double *anchors; /* m by k, leading dimension ldy */
     size_t ldy;
@@ -45,9 +62,10 @@ static double minimise_point(const point_problem *p, double *scratch, double *x)
     for (size_t r = 0; r < p->m; r++)
         if (p->weight[r] > 0)
             scale += p->weight[r] * p->delta[r] * p->delta[r];
-    lsmds_rules rules = {.rel_tol = 1e-10, .grad_stop = 1e-10 * sqrt(scale), .max_iter = 200,
-                         .stage = GEOB_STAGE_QUERY, .who = "insertion"};
-    lsmds_outcome out;
+    stress_rules rules = {.rel_tol = INSERT_REL_TOL, .grad_stop = INSERT_GRAD_TOL * sqrt(scale),
+                          .max_iter = INSERT_MAX_ITER, .stage = GEOB_STAGE_QUERY,
+                          .who = "insertion"};
+    stress_outcome out;
     if (lsmds_lbfgs(point_stress, (void *)p, (size_t)p->k, &rules, scratch, x, &out) != GEOB_OK)
         return point_stress((void *)p, x, scratch);
     return out.stress;
@@ -82,8 +100,8 @@ geob_status form_gower_prepare(const double *coords, size_t n, int k, form_gower
         for (int r = c + 1; r < k; r++)
             if (fabs(aug[r * 2 * k + c]) > fabs(aug[piv * 2 * k + c]))
                 piv = r;
-        if (!(fabs(aug[piv * 2 * k + c]) > 1e-300)) {
-            g->usable = false; /* samples on a lower-dimensional flat: no Gower start */
+        if (!(fabs(aug[piv * 2 * k + c]) > GOWER_MIN_PIVOT)) {
+            g->usable = false;
             return GEOB_OK;
         }
         for (int b = 0; b < 2 * k; b++) {

@@ -27,16 +27,15 @@
  * A block whose weights are all equal (w0 > 0; always so with weight NULL) has
  * V_c+ = J_c / (w0 n_c): no inverse, O(n_c k) per transform.
  *
- * Stopping rules, evaluation count and report as for L-BFGS (lsmds.c): one evaluation
+ * Stopping rules (stress/rules.c), evaluation count and report as for L-BFGS: one evaluation
  * per iteration, at the new iterate. Cost: blocks O(n^2); the inverse 1/3 + 2/3 n_c^3
  * flops per general block, once; per iteration one kernel pass plus 2 n_c^2 k flops
  * (reading 4 n_c^2 bytes) per general block. Memory: 8 sum n_c^2 bytes (general
  * blocks) plus O(T n k).
  */
-#include "lsmds/lsmds.h"
+#include "smacof/smacof.h"
 
 #include <lapacke.h>
-#include <math.h>
 #include <string.h>
 
 /* One connected block of the weight graph. */
@@ -237,17 +236,9 @@ static void guttman_transform(const guttman *t, int k, const double *g, double *
     }
 }
 
-static double norm2(const double *v, size_t n)
-{
-    double s = 0;
-    for (size_t i = 0; i < n; i++)
-        s += v[i] * v[i];
-    return sqrt(s);
-}
-
 geob_status smacof_minimize(const stress_problem *p, stress_workspace *ws,
-                            const lsmds_rules *rules, int allow_uniform, double *x,
-                            lsmds_outcome *out)
+                            const stress_rules *rules, int allow_uniform, double *x,
+                            stress_outcome *out)
 {
     geob_status st = GEOB_OK;
     const size_t n = p->n, nk = n * (size_t)p->k;
@@ -272,9 +263,9 @@ geob_status smacof_minimize(const stress_problem *p, stress_workspace *ws,
             goto done;
 
     double e = stress_eval(ws, x, g);
-    *out = (lsmds_outcome){.evaluations = 1, .initial_stress = e, .stress = e};
-    lsmds_monitor m;
-    if (lsmds_monitor_start(&m, rules, e, norm2(g, nk))) {
+    *out = (stress_outcome){.evaluations = 1, .initial_stress = e, .stress = e};
+    stress_monitor m;
+    if (stress_monitor_start(&m, rules, e, stress_norm(g, nk))) {
         out->reason = m.reason;
         goto done;
     }
@@ -282,7 +273,7 @@ geob_status smacof_minimize(const stress_problem *p, stress_workspace *ws,
         guttman_transform(&t, p->k, g, x);
         e = stress_eval(ws, x, g);
         out->evaluations++;
-    } while (!lsmds_monitor_step(&m, e, norm2(g, nk)));
+    } while (!stress_monitor_step(&m, e, stress_norm(g, nk)));
     out->iterations = m.iter;
     out->stress = m.stress;
     out->reason = m.reason;

@@ -27,7 +27,7 @@
  * reading 16 bytes (8 unweighted); O(n k) for the transposition and reduction per
  * block. Memory: O(T n k) (FUSED), 8 n^2 bytes (BLAS).
  */
-#include "lsmds/lsmds.h"
+#include "stress/stress.h"
 
 #include "cmds/cmds.h"
 
