@@ -1,12 +1,13 @@
 # Benchmarks: each prints its figures with a baseline measured in the same run.
 # Run them from the build tree, e.g. ./bench/bench_fmm --shared ../shared
+# (bench_build: form building at the paper's 200K vertices and 3,707 samples, minutes.)
 file(GLOB GEOB_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.c")
 foreach(src ${GEOB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE _POSIX_C_SOURCE=200809L)
-  target_link_libraries(${name} PRIVATE geob_shapes geobound_static geob_warnings m)
+  target_link_libraries(${name} PRIVATE geob_shapes geobound_internal geob_warnings m)
 endforeach()
 # bench_exact reads the shipped closed mesh (and subdivides it to the 50K-vertex case).
 target_compile_definitions(bench_exact PRIVATE

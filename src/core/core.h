@@ -8,6 +8,7 @@
 
 #include "geobound.h"
 
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -84,6 +85,14 @@ geob_status geob_options_take(void *out, size_t size, const void *user, const ch
 /* Fill `options` (of the caller's `struct_size`) with the defaults in `defaults`. */
 void geob_options_fill(void *options, size_t struct_size, const void *defaults, size_t size);
 
+/* ---- numbers in text, whatever the caller's locale (locale.c) ----------------- */
+
+/* strtod, vsnprintf and snprintf as in the "C" locale: '.' is the decimal point even
+ * after the program's setlocale(LC_ALL, "de_DE.UTF-8"). Thread-safe. */
+double geob_strtod_c(const char *s, char **end);
+int geob_vsnprintf_c(char *buf, size_t size, const char *fmt, va_list ap) GEOB_PRINTF(3, 0);
+int geob_snprintf_c(char *buf, size_t size, const char *fmt, ...) GEOB_PRINTF(3, 4);
+
 /* ---- files ------------------------------------------------------------------ */
 
 /* The whole file in memory, NUL-terminated after its size bytes; free with geob_free. */
@@ -95,11 +104,14 @@ geob_status geob_read_head(const char *path, void *buf, size_t cap, size_t *got)
 /* ---- output files -------------------------------------------------------- */
 
 /* A file written beside its target and renamed into place by geob_out_commit(), so
- * that a failed write never leaves a half-written file where a good one was. Writes
- * are buffered; the first error is remembered and reported by the commit. */
+ * that a failed write never leaves a half-written file where a good one was; a device,
+ * a fifo or an open descriptor ("/dev/stdout", "/dev/fd/N") is written in place.
+ * Writes are buffered; the first error is remembered and reported by the commit. */
 typedef struct geob_out {
-    const char *path; /* the target; not owned */
-    char *tmp;        /* the temporary beside it */
+    const char *path; /* as given, for messages; not owned */
+    char *target;     /* the file written: path with its symbolic links followed */
+    char *tmp;        /* the temporary beside it; NULL when written in place */
+    bool direct;      /* written in place: a device, a fifo, an open descriptor */
     FILE *f;
     unsigned char *buf;
     size_t n;
@@ -121,6 +133,18 @@ void geob_out_abandon(geob_out *o);
 
 /* Threads to use for a request of `n_threads` (0 = all available), at least 1. */
 int geob_threads_resolve(int n_threads);
+
+/* A call's bound on OpenBLAS's threads, on the caller's stack from geob_blas_enter()
+ * to geob_blas_leave(). While calls hold bounds, OpenBLAS runs the smallest of them;
+ * when the last one leaves, the count from before the first is restored. Any threads
+ * may enter and leave at once; a BLAS without openblas_set_num_threads is left as is. */
+typedef struct geob_blas_bound {
+    int n_threads;
+    struct geob_blas_bound *next;
+} geob_blas_bound;
+
+void geob_blas_enter(geob_blas_bound *b, int n_threads);
+void geob_blas_leave(geob_blas_bound *b);
 
 /* Monotonic seconds. */
 double geob_seconds(void);

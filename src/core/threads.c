@@ -1,14 +1,19 @@
-/* Thread counts, a monotonic clock, the machine's memory and how to say it, paced progress
- * reports. */
+/* Thread counts, OpenBLAS's bound, a monotonic clock, the machine's memory and how to
+ * say it, paced progress reports. */
 #include "core.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <time.h>
 #include <unistd.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
+
+/* OpenBLAS's own calls (cblas.h declares them); weak, so that another BLAS links too. */
+void openblas_set_num_threads(int num_threads) __attribute__((weak));
+int openblas_get_num_threads(void) __attribute__((weak));
 
 int geob_threads_resolve(int n_threads)
 {
@@ -19,6 +24,53 @@ int geob_threads_resolve(int n_threads)
     if (n_threads <= 0)
         return available > 0 ? available : 1;
     return n_threads;
+}
+
+/* The bounds held now, and OpenBLAS's count from before the first of them. */
+static pthread_mutex_t blas_lock = PTHREAD_MUTEX_INITIALIZER;
+static geob_blas_bound *blas_bounds;
+static int blas_saved, blas_set;
+
+/* Set OpenBLAS to the smallest bound held, or back to the saved count. Under the lock. */
+static void blas_apply(void)
+{
+    int want = blas_bounds ? blas_bounds->n_threads : blas_saved;
+    for (const geob_blas_bound *b = blas_bounds; b; b = b->next)
+        if (b->n_threads < want)
+            want = b->n_threads;
+    if (want != blas_set) {
+        openblas_set_num_threads(want);
+        blas_set = want;
+    }
+}
+
+void geob_blas_enter(geob_blas_bound *b, int n_threads)
+{
+    b->n_threads = geob_threads_resolve(n_threads);
+    b->next = NULL;
+    if (!openblas_set_num_threads || !openblas_get_num_threads)
+        return;
+    pthread_mutex_lock(&blas_lock);
+    if (!blas_bounds)
+        blas_saved = blas_set = openblas_get_num_threads();
+    b->next = blas_bounds;
+    blas_bounds = b;
+    blas_apply();
+    pthread_mutex_unlock(&blas_lock);
+}
+
+void geob_blas_leave(geob_blas_bound *b)
+{
+    if (!openblas_set_num_threads || !openblas_get_num_threads)
+        return;
+    pthread_mutex_lock(&blas_lock);
+    for (geob_blas_bound **p = &blas_bounds; *p; p = &(*p)->next)
+        if (*p == b) {
+            *p = b->next;
+            break;
+        }
+    blas_apply();
+    pthread_mutex_unlock(&blas_lock);
 }
 
 double geob_seconds(void)
@@ -39,9 +91,9 @@ size_t geob_physical_memory(void)
 void geob_format_bytes(char *buf, size_t size, size_t bytes)
 {
     if (bytes >= (size_t)1 << 30)
-        snprintf(buf, size, "%.2f GiB", (double)bytes / (double)((size_t)1 << 30));
+        geob_snprintf_c(buf, size, "%.2f GiB", (double)bytes / (double)((size_t)1 << 30));
     else
-        snprintf(buf, size, "%.1f MiB", (double)bytes / (double)((size_t)1 << 20));
+        geob_snprintf_c(buf, size, "%.1f MiB", (double)bytes / (double)((size_t)1 << 20));
 }
 
 void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user)

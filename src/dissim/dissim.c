@@ -3,7 +3,9 @@
  * march per sample (fmm_many, all threads, each march stopping once all samples are
  * settled). For a form, the marches run over the whole mesh and also keep, for every
  * vertex, its k nearest samples: a max-heap of k entries per vertex, filled under a
- * lock as each march ends, sorted at the end.
+ * lock as each march ends with only the vertices the march comes nearer to than their
+ * k-th so far (read from its settled list, nearest first, without the lock), sorted at
+ * the end. The store and the neighbours are those of offering every vertex.
  *
  * Fast marching is not exactly symmetric, so the store is symmetrised: delta(i, j) is
  * the mean of the marches from i and from j, w(i, j) the smaller of their weights
@@ -54,10 +56,27 @@ static int relay_progress(void *user, const geob_progress *p)
     return r->fn(r->user, &q);
 }
 
-/* What the row hook of the marches needs. */
+/* What the row hook of the marches needs. reach[v] is the distance of v's k-th
+ * nearest sample so far (INFINITY until it has k): it only decreases, so a value read
+ * while another thread lowers it is never below the true one, and a vertex farther
+ * than it can be passed over without the lock. Most are: on a march over the whole
+ * mesh only a few vertices in a hundred take the sample, and reach is 8 bytes a vertex
+ * where the heaps are k * 16. The settled list is in the march's order, nearest
+ * first, so a row stops reading it beyond its component's largest reach (with a
+ * margin for the vertices a later corner lowered after they were listed: such a gain
+ * is second order, far below the margin). */
 typedef struct knn_fill {
     dissim_knn *knn;
+    const geob_mesh *mesh;
+    double *reach;        /* n_verts; 0 for vertices no face uses (never settled) */
+    double *comp_reach;   /* n_components: the largest reach in each; as many aside */
+    size_t rows_since;    /* rows since comp_reach was refreshed */
+    geob_id **candidate;  /* per thread, n_verts: places in the settled list reach lets through */
+    int n_lanes;
 } knn_fill;
+
+#define KNN_READ_MARGIN 1.25
+enum { KNN_REFRESH_ROWS = 8 };
 
 /* The heap's order: by delta, ties by sample. A total order, so that the k kept are
  * the same whatever order the marches end in (threads): forms are reproducible. */
@@ -102,15 +121,70 @@ static void knn_add(dissim_knn *knn, size_t v, dissim_neighbor e)
     }
 }
 
+/* The largest reach of every component, gathered aside and then written, so that a
+ * row reading it meanwhile never sees a value below the true one. Under the lock. */
+static void refresh_comp_reach(knn_fill *fill)
+{
+    const geob_mesh *mesh = fill->mesh;
+    double *next = fill->comp_reach + mesh->n_components;
+    for (size_t c = 0; c < mesh->n_components; c++)
+        next[c] = 0.0;
+    for (size_t v = 0; v < mesh->n_verts; v++) {
+        double *m = &next[mesh->component[v]];
+        if (fill->reach[v] > *m)
+            *m = fill->reach[v];
+    }
+    for (size_t c = 0; c < mesh->n_components; c++) {
+#pragma omp atomic write
+        fill->comp_reach[c] = next[c];
+    }
+}
+
 static void collect_neighbors(void *user, size_t row, const geob_fmm_workspace *ws)
 {
-    dissim_knn *knn = ((knn_fill *)user)->knn;
-#pragma omp critical(geob_dissim_knn)
+    knn_fill *fill = user;
+    dissim_knn *knn = fill->knn;
+    int me = 0;
+#ifdef _OPENMP
+    me = omp_get_thread_num();
+#endif
+    geob_id *cand = fill->candidate[me < fill->n_lanes ? me : 0];
+    size_t n_cand = 0;
+    double limit = INFINITY;
+    if (ws->n_settled) {
+        geob_id c = fill->mesh->component[fmm_settled_vertex(ws, 0)];
+#pragma omp atomic read
+        limit = fill->comp_reach[c];
+        limit *= KNN_READ_MARGIN;
+    }
+    /* without the lock: drop the vertices this sample cannot join (ties go through,
+     * for knn_add's order to decide); keep the others' places in the settled list */
     for (size_t i = 0; i < ws->n_settled; i++) {
-        geob_id v = ws->settled[i];
-        const fmm_node *n = &ws->node[v];
-        float w = (float)geob_path_weight(n->n_edges, n->n_rim);
-        knn_add(knn, v, (dissim_neighbor){n->dist, w, (uint32_t)row});
+        geob_id v = fmm_settled_vertex(ws, i);
+        double d = fmm_settled_value(ws, i).dist, reach;
+        if (d > limit)
+            break;
+#pragma omp atomic read
+        reach = fill->reach[v];
+        if (!(d > reach))
+            cand[n_cand++] = (geob_id)i;
+    }
+#pragma omp critical(geob_dissim_knn)
+    {
+        for (size_t c = 0; c < n_cand; c++) {
+            geob_id v = fmm_settled_vertex(ws, cand[c]);
+            fmm_value n = fmm_settled_value(ws, cand[c]);
+            float w = (float)geob_path_weight(n.n_edges, n.n_rim);
+            knn_add(knn, v, (dissim_neighbor){n.dist, w, (uint32_t)row});
+            if (knn->count[v] == knn->k) {
+#pragma omp atomic write
+                fill->reach[v] = knn->nb[(size_t)v * (size_t)knn->k].delta;
+            }
+        }
+        if (++fill->rows_since >= KNN_REFRESH_ROWS) {
+            fill->rows_since = 0;
+            refresh_comp_reach(fill);
+        }
     }
 }
 
@@ -287,6 +361,7 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
     geob_dissim *d = NULL;
     uint8_t *is_sample = NULL;
     geob_fmm_options o;
+    knn_fill fill = {0};
     if (!out)
         return geob_fail(GEOB_EINVAL, "geob_dissim_create: dissim (the output) is NULL");
     *out = NULL;
@@ -299,8 +374,12 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
 
     size_t limit = memory_limit ? memory_limit : geob_physical_memory() / 2;
     size_t bytes = geob_dissim_bytes(n_samples), knn_bytes = 0;
-    if (knn && (!geob_mul_ok(mesh->n_verts, (size_t)knn_k * (sizeof(dissim_neighbor) + 1),
-                             &knn_bytes) || !geob_add_ok(bytes, knn_bytes, &bytes)))
+    /* per vertex: its k heap entries and count, its reach, a candidate slot per thread,
+     * and at most two components' reaches */
+    size_t knn_per_vertex = (size_t)knn_k * (sizeof(dissim_neighbor) + 1) + 3 * sizeof(double) +
+                            (size_t)geob_threads_resolve(o.n_threads) * sizeof(geob_id);
+    if (knn && (!geob_mul_ok(mesh->n_verts, knn_per_vertex, &knn_bytes) ||
+                !geob_add_ok(bytes, knn_bytes, &bytes)))
         bytes = SIZE_MAX;
     if (bytes == SIZE_MAX || (limit && bytes > limit)) {
         char need[32], have[32];
@@ -335,17 +414,32 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         goto done;
     }
     d->n = n_samples;
-    knn_fill fill = {knn};
     if (knn) {
         memset(knn, 0, sizeof *knn);
         knn->n_verts = mesh->n_verts;
         knn->k = knn_k;
+        fill.knn = knn;
+        fill.mesh = mesh;
+        fill.n_lanes = geob_threads_resolve(o.n_threads);
         if (!(knn->nb = geob_alloc_array(mesh->n_verts + 1, (size_t)knn_k * sizeof *knn->nb)) ||
-            !(knn->count = geob_calloc(mesh->n_verts + 1, 1))) {
+            !(knn->count = geob_calloc(mesh->n_verts + 1, 1)) ||
+            !(fill.reach = geob_alloc_array(mesh->n_verts + 1, sizeof *fill.reach)) ||
+            !(fill.comp_reach = geob_alloc_array(2 * mesh->n_components + 1,
+                                                 sizeof *fill.comp_reach)) ||
+            !(fill.candidate = geob_calloc((size_t)fill.n_lanes, sizeof *fill.candidate))) {
             st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest samples of %zu "
                            "vertices", mesh->n_verts);
             goto done;
         }
+        for (int t = 0; t < fill.n_lanes; t++)
+            if (!(fill.candidate[t] = geob_alloc_array(mesh->n_verts + 1, sizeof(geob_id)))) {
+                st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest samples of %zu "
+                               "vertices", mesh->n_verts);
+                goto done;
+            }
+        for (size_t v = 0; v < mesh->n_verts; v++)
+            fill.reach[v] = mesh->nbr_start[v + 1] > mesh->nbr_start[v] ? INFINITY : 0.0;
+        refresh_comp_reach(&fill);
     }
 
     stage_relay relay = {o.progress, o.progress_user};
@@ -382,6 +476,11 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
 done:
     if (st && knn)
         dissim_knn_release(knn);
+    for (int t = 0; fill.candidate && t < fill.n_lanes; t++)
+        geob_free(fill.candidate[t]);
+    geob_free(fill.candidate);
+    geob_free(fill.reach);
+    geob_free(fill.comp_reach);
     geob_free(is_sample);
     geob_dissim_free(d);
     return st;

@@ -20,13 +20,17 @@
  */
 #include "form/form.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
 #define FORM_MAGIC "GEOBFORM"
 enum { FORM_VERSION = 1, FORM_HEADER_SIZE = 64 };
+/* the checksum covers the header from here (the counts) */
+enum { FORM_CHECKED_FROM = 32 };
 /* bytes of the options and report blocks of version 1 */
 enum { FORM_OPTIONS_SIZE = 64, FORM_REPORT_SIZE = 48 };
 
@@ -139,6 +143,8 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
         return st;
     size_t n = o.n_samples;
     int k = o.dim;
+    geob_blas_bound blas; /* n_threads bounds OpenBLAS too, for the whole build */
+    geob_blas_enter(&blas, o.n_threads);
     if (!(form = geob_calloc(1, sizeof *form)) ||
         !(form->samples = geob_alloc_array(n + 1, sizeof *form->samples)) ||
         !(form->coords = geob_alloc_array(n + 1, (size_t)k * sizeof *form->coords))) {
@@ -159,8 +165,18 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
     fo.n_threads = o.n_threads;
     fo.progress = o.progress;
     fo.progress_user = o.progress_user;
-    if ((st = geob_sample_farthest(mesh, n, o.seed, &fo, form->samples, NULL)) ||
-        (st = dissim_create_with_knn(mesh, form->samples, n, &fo, o.geodesics, o.memory_limit,
+    /* each stage says when it starts, so that its time counts from there */
+    if (report_stage(&o, GEOB_STAGE_SAMPLE, 0.0)) {
+        st = geob_fail(GEOB_ECANCELED, "form: canceled before sampling");
+        goto done;
+    }
+    if ((st = geob_sample_farthest(mesh, n, o.seed, &fo, form->samples, NULL)))
+        goto done;
+    if (report_stage(&o, GEOB_STAGE_DISSIM, 0.0)) {
+        st = geob_fail(GEOB_ECANCELED, "form: canceled before the geodesics");
+        goto done;
+    }
+    if ((st = dissim_create_with_knn(mesh, form->samples, n, &fo, o.geodesics, o.memory_limit,
                                      FORM_VERTEX_ANCHORS, &dissim, &knn)))
         goto done;
 
@@ -185,6 +201,10 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
     so.n_threads = o.n_threads;
     so.progress = o.progress;
     so.progress_user = o.progress_user;
+    if (report_stage(&o, GEOB_STAGE_LSMDS, 0.0)) {
+        st = geob_fail(GEOB_ECANCELED, "form: canceled before least squares");
+        goto done;
+    }
     if ((st = geob_lsmds(delta, weight, n, n, k, &so, form->coords, &form->report)))
         goto done;
 
@@ -209,6 +229,7 @@ done:
     dissim_knn_release(&knn);
     geob_dissim_free(dissim);
     geob_form_free(form);
+    geob_blas_leave(&blas);
     return st;
 }
 
@@ -256,7 +277,8 @@ geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh *mesh)
 
 /* ---- the file -------------------------------------------------------------------- */
 
-/* 64-bit FNV-1a, continued from `h`. */
+/* 64-bit FNV-1a, continued from `h`; FNV_OFFSET starts it. */
+#define FNV_OFFSET 0xcbf29ce484222325ull
 static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n);
 
 uint64_t form_file_checksum(const void *data, size_t size)
@@ -264,8 +286,8 @@ uint64_t form_file_checksum(const void *data, size_t size)
     const unsigned char *p = data;
     if (size < FORM_HEADER_SIZE)
         return 0;
-    return fnv1a(fnv1a(0xcbf29ce484222325ull, p + 32, 32), p + FORM_HEADER_SIZE,
-                 size - FORM_HEADER_SIZE);
+    return fnv1a(fnv1a(FNV_OFFSET, p + FORM_CHECKED_FROM, FORM_HEADER_SIZE - FORM_CHECKED_FROM),
+                 p + FORM_HEADER_SIZE, size - FORM_HEADER_SIZE);
 }
 
 static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n)
@@ -276,7 +298,6 @@ static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n)
     }
     return h;
 }
-#define FNV_OFFSET 0xcbf29ce484222325ull
 
 static void put_le(unsigned char *p, uint64_t v, size_t n)
 {
@@ -323,33 +344,116 @@ static bool payload_size(uint64_t nv, uint64_t nf, uint64_t ns, uint64_t dim, ui
     return true;
 }
 
-static void encode_options(unsigned char *p, const geob_form_options *o)
+/* The header's numbers, the counts a load checks before it reads on. */
+typedef struct form_header {
+    uint64_t version, header_size, payload_size, checksum;
+    uint64_t n_verts, n_faces, n_samples, dim, reserved;
+} form_header;
+
+/* One value of the file: `bytes` little-endian bytes at `at`, from or into the struct
+ * member at `member` (`member_size` 4 or 8 bytes: an int, enum, size_t, uint64_t, or a
+ * double as its IEEE 754 bits). Save and load both read the tables below, so the
+ * layout is written once. */
+typedef struct file_field {
+    unsigned char at, bytes, member_size;
+    size_t member;
+} file_field;
+
+#define FILE_FIELD(type, name, at, bytes) \
+    {(at), (bytes), sizeof(((type *)0)->name), offsetof(type, name)}
+
+/* Bytes 0..7 hold FORM_MAGIC. */
+static const file_field header_layout[] = {
+    FILE_FIELD(form_header, version, 8, 4),
+    FILE_FIELD(form_header, header_size, 12, 4),
+    FILE_FIELD(form_header, payload_size, 16, 8),
+    FILE_FIELD(form_header, checksum, 24, 8),
+    FILE_FIELD(form_header, n_verts, FORM_CHECKED_FROM, 8),
+    FILE_FIELD(form_header, n_faces, 40, 8),
+    FILE_FIELD(form_header, n_samples, 48, 8),
+    FILE_FIELD(form_header, dim, 56, 4),
+    FILE_FIELD(form_header, reserved, 60, 4),
+};
+
+/* The options used. `fill` is stored inverted ("no fill"), so that files written
+ * before the field existed read as filled; geodesics 0 is fast marching, likewise. */
+static const file_field options_layout[] = {
+    FILE_FIELD(geob_form_options, n_samples, 0, 8),
+    FILE_FIELD(geob_form_options, dim, 8, 4),
+    FILE_FIELD(geob_form_options, solver, 12, 4),
+    FILE_FIELD(geob_form_options, rel_tol, 16, 8),
+    FILE_FIELD(geob_form_options, grad_tol, 24, 8),
+    FILE_FIELD(geob_form_options, max_iter, 32, 4),
+    FILE_FIELD(geob_form_options, n_threads, 36, 4),
+    FILE_FIELD(geob_form_options, seed, 40, 8),
+    FILE_FIELD(geob_form_options, memory_limit, 48, 8),
+    FILE_FIELD(geob_form_options, fill, 56, 4),
+    FILE_FIELD(geob_form_options, geodesics, 60, 4),
+};
+
+/* Bytes 36..47 are 0. Version 1 files once held the build's wall-clock seconds at
+ * 40..47, which made two builds of the same inputs differ; loading ignores them. */
+static const file_field report_layout[] = {
+    FILE_FIELD(geob_stress_report, iterations, 0, 4),
+    FILE_FIELD(geob_stress_report, evaluations, 4, 4),
+    FILE_FIELD(geob_stress_report, initial_stress, 8, 8),
+    FILE_FIELD(geob_stress_report, stress, 16, 8),
+    FILE_FIELD(geob_stress_report, normalized_stress, 24, 8),
+    FILE_FIELD(geob_stress_report, reason, 32, 4),
+};
+
+#define LAYOUT_SIZE(layout) (sizeof(layout) / sizeof(layout)[0])
+_Static_assert(sizeof(geob_solver) == 4 && sizeof(geob_geodesics) == 4 &&
+               sizeof(geob_stop_reason) == 4 && sizeof(int) == 4,
+               "the form file's 4-byte fields are read into 4-byte members");
+
+/* The block of `size` bytes at p from the struct at s: 0 where no field lies. */
+static void encode_fields(unsigned char *p, size_t size, const void *s, const file_field *f,
+                          size_t n_fields)
 {
-    memset(p, 0, FORM_OPTIONS_SIZE);
-    put_le(p + 0, o->n_samples, 8);
-    put_le(p + 8, (uint32_t)o->dim, 4);
-    put_le(p + 12, (uint32_t)o->solver, 4);
-    put_double(p + 16, o->rel_tol);
-    put_double(p + 24, o->grad_tol);
-    put_le(p + 32, (uint32_t)o->max_iter, 4);
-    put_le(p + 36, (uint32_t)o->n_threads, 4);
-    put_le(p + 40, o->seed, 8);
-    put_le(p + 48, o->memory_limit, 8);
-    put_le(p + 56, (uint32_t)!o->fill, 4);
-    put_le(p + 60, (uint32_t)o->geodesics, 4);
+    memset(p, 0, size);
+    for (size_t i = 0; i < n_fields; i++) {
+        const unsigned char *m = (const unsigned char *)s + f[i].member;
+        uint64_t v;
+        if (f[i].member_size == 4) {
+            uint32_t v32;
+            memcpy(&v32, m, 4);
+            v = v32;
+        } else {
+            assert(f[i].member_size == 8);
+            memcpy(&v, m, 8);
+        }
+        put_le(p + f[i].at, v, f[i].bytes);
+    }
 }
 
-static void encode_report(unsigned char *p, const geob_stress_report *r)
+/* The struct at s from the block at p; members no field names are left as they are. */
+static void decode_fields(const unsigned char *p, void *s, const file_field *f, size_t n_fields)
 {
-    memset(p, 0, FORM_REPORT_SIZE);
-    put_le(p + 0, (uint32_t)r->iterations, 4);
-    put_le(p + 4, (uint32_t)r->evaluations, 4);
-    put_double(p + 8, r->initial_stress);
-    put_double(p + 16, r->stress);
-    put_double(p + 24, r->normalized_stress);
-    put_le(p + 32, (uint32_t)r->reason, 4);
-    /* bytes 40..47: 0. Version 1 files once held the build's wall-clock seconds there,
-     * which made two builds of the same inputs differ; loading ignores them. */
+    for (size_t i = 0; i < n_fields; i++) {
+        unsigned char *m = (unsigned char *)s + f[i].member;
+        uint64_t v = get_le(p + f[i].at, f[i].bytes);
+        if (f[i].member_size == 4) {
+            uint32_t v32 = (uint32_t)v;
+            memcpy(m, &v32, 4);
+        } else {
+            assert(f[i].member_size == 8);
+            memcpy(m, &v, 8);
+        }
+    }
+}
+
+static void encode_header(unsigned char *p, const form_header *hd)
+{
+    encode_fields(p, FORM_HEADER_SIZE, hd, header_layout, LAYOUT_SIZE(header_layout));
+    memcpy(p, FORM_MAGIC, 8);
+}
+
+static void encode_options(unsigned char *p, const geob_form_options *o)
+{
+    geob_form_options stored = *o;
+    stored.fill = !o->fill;
+    encode_fields(p, FORM_OPTIONS_SIZE, &stored, options_layout, LAYOUT_SIZE(options_layout));
 }
 
 geob_status geob_form_save(const geob_form *form, const char *path)
@@ -361,21 +465,20 @@ geob_status geob_form_save(const geob_form *form, const char *path)
     if (!payload_size(mesh->n_verts, mesh->n_faces, form->n_samples, (uint64_t)form->dim, &size))
         return geob_fail(GEOB_EINVAL, "%s: the form is too large to save", path);
 
-    unsigned char header[FORM_HEADER_SIZE] = {0};
+    unsigned char header[FORM_HEADER_SIZE];
     unsigned char options[FORM_OPTIONS_SIZE], report[FORM_REPORT_SIZE];
-    memcpy(header, FORM_MAGIC, 8);
-    put_le(header + 8, FORM_VERSION, 4);
-    put_le(header + 12, FORM_HEADER_SIZE, 4);
-    put_le(header + 16, size, 8);
-    put_le(header + 32, mesh->n_verts, 8);
-    put_le(header + 40, mesh->n_faces, 8);
-    put_le(header + 48, form->n_samples, 8);
-    put_le(header + 56, (uint32_t)form->dim, 4);
+    form_header hd = {.version = FORM_VERSION, .header_size = FORM_HEADER_SIZE,
+                      .payload_size = size, .n_verts = mesh->n_verts,
+                      .n_faces = mesh->n_faces, .n_samples = form->n_samples,
+                      .dim = (uint32_t)form->dim};
+    encode_header(header, &hd);
     encode_options(options, &form->options);
-    encode_report(report, &form->report);
+    encode_fields(report, sizeof report, &form->report, report_layout,
+                  LAYOUT_SIZE(report_layout));
 
     /* the checksum first, by the same encoding as the file */
-    uint64_t h = fnv1a(FNV_OFFSET, header + 32, 32);
+    uint64_t h = fnv1a(FNV_OFFSET, header + FORM_CHECKED_FROM,
+                       FORM_HEADER_SIZE - FORM_CHECKED_FROM);
     unsigned char b[8];
     for (size_t i = 0; i < 3 * mesh->n_verts; i++) {
         put_double(b, mesh->xyz[i]);
@@ -400,7 +503,8 @@ geob_status geob_form_save(const geob_form *form, const char *path)
     }
     h = fnv1a(h, options, sizeof options);
     h = fnv1a(h, report, sizeof report);
-    put_le(header + 24, h, 8);
+    hd.checksum = h;
+    encode_header(header, &hd);
 
     geob_out out;
     geob_status st = geob_out_open(&out, path);
@@ -425,19 +529,9 @@ geob_status geob_form_save(const geob_form *form, const char *path)
 static geob_status decode_options(const unsigned char *p, const char *name, geob_form_options *o)
 {
     *o = form_defaults;
-    o->n_samples = (size_t)get_le(p + 0, 8);
-    o->dim = (int)(uint32_t)get_le(p + 8, 4);
-    o->solver = (geob_solver)(uint32_t)get_le(p + 12, 4);
-    o->rel_tol = get_double(p + 16);
-    o->grad_tol = get_double(p + 24);
-    o->max_iter = (int)(uint32_t)get_le(p + 32, 4);
-    o->n_threads = (int)(uint32_t)get_le(p + 36, 4);
-    o->seed = get_le(p + 40, 8);
-    o->memory_limit = (size_t)get_le(p + 48, 8);
-    uint32_t no_fill = (uint32_t)get_le(p + 56, 4);
-    o->fill = no_fill == 0 ? 1 : no_fill == 1 ? 0 : -1;
-    /* 0 = fast marching, also in files written before the field existed */
-    o->geodesics = (geob_geodesics)(uint32_t)get_le(p + 60, 4);
+    decode_fields(p, o, options_layout, LAYOUT_SIZE(options_layout));
+    int no_fill = o->fill;
+    o->fill = no_fill == 0 ? 1 : no_fill == 1 ? 0 : -1; /* -1: out of range, refused below */
     if (check_form_options(o)) /* prefixes the check's own message, naming the option */
         return geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its options are out of "
                                 "range: ", name);
@@ -463,15 +557,16 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     if (len < FORM_HEADER_SIZE)
         return geob_fail(GEOB_ECORRUPT, "%s: truncated form file: %zu bytes, the header alone "
                          "has %d", name, len, FORM_HEADER_SIZE);
-    uint32_t version = (uint32_t)get_le(p + 8, 4);
-    if (version > FORM_VERSION)
+    form_header hd;
+    decode_fields(p, &hd, header_layout, LAYOUT_SIZE(header_layout));
+    if (hd.version > FORM_VERSION)
         return geob_fail(GEOB_ECORRUPT, "%s: form format version %u is newer than this "
-                         "geobound's (%d); update geobound", name, version, FORM_VERSION);
-    if (version == 0 || get_le(p + 12, 4) != FORM_HEADER_SIZE || get_le(p + 60, 4) != 0)
+                         "geobound's (%d); update geobound", name, (uint32_t)hd.version,
+                         FORM_VERSION);
+    if (hd.version == 0 || hd.header_size != FORM_HEADER_SIZE || hd.reserved != 0)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: bad header", name);
-    uint64_t size = get_le(p + 16, 8), stored_sum = get_le(p + 24, 8);
-    uint64_t nv = get_le(p + 32, 8), nf = get_le(p + 40, 8), ns = get_le(p + 48, 8);
-    uint64_t dim = get_le(p + 56, 4), want;
+    uint64_t size = hd.payload_size, stored_sum = hd.checksum;
+    uint64_t nv = hd.n_verts, nf = hd.n_faces, ns = hd.n_samples, dim = hd.dim, want;
     if (nv >= GEOB_NONE || nf >= GEOB_NONE || ns > nv || ns == 1 || dim < 1 || dim > FORM_MAX_DIM ||
         !payload_size(nv, nf, ns, dim, &want) || want != size)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: counts (%llu vertices, %llu "
@@ -485,7 +580,7 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: %llu bytes after its end", name,
                          (unsigned long long)(len - FORM_HEADER_SIZE - size));
     const unsigned char *body = p + FORM_HEADER_SIZE;
-    uint64_t sum = fnv1a(fnv1a(FNV_OFFSET, p + 32, 32), body, (size_t)size);
+    uint64_t sum = form_file_checksum(p, FORM_HEADER_SIZE + (size_t)size);
     if (sum != stored_sum)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: checksum mismatch", name);
 
@@ -544,12 +639,7 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     }
     q += FORM_OPTIONS_SIZE;
     geob_stress_report_init(&form->report);
-    form->report.iterations = (int)(uint32_t)get_le(q, 4);
-    form->report.evaluations = (int)(uint32_t)get_le(q + 4, 4);
-    form->report.initial_stress = get_double(q + 8);
-    form->report.stress = get_double(q + 16);
-    form->report.normalized_stress = get_double(q + 24);
-    form->report.reason = (geob_stop_reason)(uint32_t)get_le(q + 32, 4);
+    decode_fields(q, &form->report, report_layout, LAYOUT_SIZE(report_layout));
 
     geob_mesh_options mo;
     geob_mesh_options_init(&mo);
