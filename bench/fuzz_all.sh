@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 jobs=${2:-1}
 build=${GEOB_FUZZ_BUILD_DIR:-build-fuzz}
-targets="ply off obj form pairs detect create pipeline"
+targets="ply off obj stl form pairs detect create pipeline"
 cmake -S . -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DGEOB_FUZZ=ON -DGEOB_BUILD_EXAMPLES=OFF -DGEOB_BUILD_BENCH=OFF >/dev/null
 for t in $targets; do

@@ -1,4 +1,4 @@
-# The dependencies of geobound (OpenBLAS, LAPACKE, libLBFGS, CHOLMOD) and OpenMP, gathered
+# The dependencies of geobound (OpenBLAS, LAPACKE, libLBFGS, CHOLMOD, zlib) and OpenMP, gathered
 # in the target geob::deps.
 # Each missing one stops the configuration with the Debian package that provides it.
 function(geob_missing what package)
@@ -63,6 +63,12 @@ if(NOT CHOLMOD_FOUND)
   geob_missing("CHOLMOD (SuiteSparse)" "libsuitesparse-dev")
 endif()
 
+# zlib: deflate for the PNG pictures (src/render/render.c).
+find_package(ZLIB QUIET)
+if(NOT ZLIB_FOUND)
+  geob_missing("zlib" "zlib1g-dev")
+endif()
+
 find_package(OpenMP QUIET COMPONENTS C)
 if(NOT OpenMP_C_FOUND)
   geob_missing("OpenMP for C" "libgomp1 (part of gcc)")
@@ -70,7 +76,8 @@ endif()
 
 add_library(geob_deps INTERFACE)
 target_link_libraries(geob_deps INTERFACE ${GEOB_LAPACKE_TARGET} ${GEOB_BLAS_TARGET}
-                      LBFGS::LBFGS CHOLMOD::CHOLMOD OpenMP::OpenMP_C m)
+                      LBFGS::LBFGS CHOLMOD::CHOLMOD ZLIB::ZLIB OpenMP::OpenMP_C m)
 add_library(geob::deps ALIAS geob_deps)
 message(STATUS "geobound: BLAS ${GEOB_BLAS_TARGET}, LAPACKE ${GEOB_LAPACKE_TARGET}, "
-               "libLBFGS ${LBFGS_LIBRARY}, CHOLMOD ${CHOLMOD_LIBRARY}, OpenMP ${OpenMP_C_VERSION}")
+               "libLBFGS ${LBFGS_LIBRARY}, CHOLMOD ${CHOLMOD_LIBRARY}, zlib ${ZLIB_VERSION_STRING}, "
+               "OpenMP ${OpenMP_C_VERSION}")

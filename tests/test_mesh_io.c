@@ -1,8 +1,9 @@
 /*
- * Mesh input and output: the PLY, OFF and OBJ readers and the PLY writer.
+ * Mesh input and output: the PLY, OFF, OBJ and STL readers and the PLY writer.
  *
  * Round trips (PLY written as ASCII and as binary, read back bit for bit), small OFF
- * and OBJ texts against the arrays they describe, binary PLY of both byte orders and
+ * and OBJ texts against the arrays they describe, a cube in ASCII and binary STL welded
+ * into the vertices a plain search finds, binary PLY of both byte orders and
  * of float, double and integer coordinates, polygons fan-triangulated, every parse
  * error and every content error provoked with its message checked for the place (line
  * or byte, vertex or face), keep_invalid listing the problems, the writer's options
@@ -1228,6 +1229,209 @@ static void check_alloc_failures(const void *data, size_t size, const char *name
           "returned GEOB_ENOMEM and no mesh; then it succeeded", name, k - 2);
 }
 
+/* ---- STL ---------------------------------------------------------------- */
+
+/* A unit cube (coordinates float holds exactly) as 12 outward triangles by corner. */
+static const double cube_corner[8][3] = {{0, 0, 0}, {1.5, 0, 0}, {1.5, 1.5, 0}, {0, 1.5, 0},
+                                         {0, 0, 1.5}, {1.5, 0, 1.5}, {1.5, 1.5, 1.5}, {0, 1.5, 1.5}};
+static const int cube_tri[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                                    {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+
+/* What welding must give, found here by a plain search: vertices in order of first
+ * appearance, faces on them. */
+static size_t cube_welded(double *xyz, geob_id *faces)
+{
+    int id_of[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    size_t n = 0;
+    for (int f = 0; f < 12; f++)
+        for (int c = 0; c < 3; c++) {
+            int k = cube_tri[f][c];
+            if (id_of[k] < 0) {
+                id_of[k] = (int)n;
+                memcpy(xyz + 3 * n++, cube_corner[k], 3 * sizeof(double));
+            }
+            faces[3 * f + c] = (geob_id)id_of[k];
+        }
+    return n;
+}
+
+static void cube_ascii(char *buf, size_t size, const char *eol)
+{
+    size_t n = (size_t)snprintf(buf, size, "solid cube%s", eol);
+    for (int f = 0; f < 12; f++) {
+        n += (size_t)snprintf(buf + n, size - n, "  facet normal 0 0 0%s    outer loop%s", eol, eol);
+        for (int c = 0; c < 3; c++) {
+            const double *p = cube_corner[cube_tri[f][c]];
+            n += (size_t)snprintf(buf + n, size - n, "      vertex %g %g %g%s", p[0], p[1], p[2], eol);
+        }
+        n += (size_t)snprintf(buf + n, size - n, "    endloop%s  endfacet%s", eol, eol);
+    }
+    snprintf(buf + n, size - n, "endsolid cube%s", eol);
+}
+
+/* Binary STL of the cube; count_delta changes the count written at byte 80. */
+static void cube_binary(bytes *b, const char *header, long count_delta)
+{
+    memset(b->data, 0, 80);
+    memcpy(b->data, header, strlen(header));
+    b->n = 80;
+    put_uint(b, (uint64_t)(12 + count_delta), 4, 0);
+    for (int f = 0; f < 12; f++) {
+        for (int k = 0; k < 3; k++)
+            put_f32(b, 0.0f, 0);
+        for (int c = 0; c < 3; c++)
+            for (int k = 0; k < 3; k++)
+                put_f32(b, (float)cube_corner[cube_tri[f][c]][k], 0);
+        put_uint(b, 0, 2, 0);
+    }
+}
+
+static geob_status read_stl(const void *data, size_t size, const char *name, int keep_invalid,
+                            geob_mesh **m)
+{
+    geob_mesh_options o = read_options(GEOB_FORMAT_STL, keep_invalid);
+    return geob_mesh_read_buffer(data, size, name, &o, m);
+}
+
+static void test_stl(void)
+{
+    printf("-- STL, ASCII and binary, welded\n");
+    double want_xyz[24];
+    geob_id want_faces[36];
+    size_t nv = cube_welded(want_xyz, want_faces);
+    char text[4096];
+    geob_mesh *m = NULL;
+
+    cube_ascii(text, sizeof text, "\n");
+    CHECK_STATUS(read_stl(text, strlen(text), "cube.stl", 0, &m), GEOB_OK, NULL);
+    check_mesh_equals(m, nv, want_xyz, 12, want_faces, "ASCII cube: 36 corners welded into 8 "
+                      "vertices in order of first appearance");
+    CHECK(m && geob_mesh_n_rim_edges(m) == 0 && geob_mesh_n_errors(m) == 0 &&
+              geob_mesh_problem_count(m, GEOB_PROBLEM_DUPLICATE_VERTEX) == 0,
+          "welded, the cube is closed (no rim edges), without errors or duplicate vertices");
+    geob_mesh_free(m);
+    cube_ascii(text, sizeof text, "\r\n");
+    for (char *p = text; *p; p++) /* keywords in upper case, as some exporters write them */
+        if (*p >= 'a' && *p <= 'z')
+            *p = (char)(*p - 'a' + 'A');
+    CHECK_STATUS(read_text(text, "CUBE.STL", GEOB_FORMAT_AUTO, 0, &m), GEOB_OK, NULL);
+    check_mesh_equals(m, nv, want_xyz, 12, want_faces, "ASCII cube with CRLF and upper-case "
+                      "keywords, found by its 'solid'");
+    geob_mesh_free(m);
+
+    bytes b;
+    cube_binary(&b, "binary cube", 0);
+    CHECK_STATUS(read_stl(b.data, b.n, "cube.stl", 0, &m), GEOB_OK, NULL);
+    check_mesh_equals(m, nv, want_xyz, 12, want_faces, "binary cube (684 bytes) welded the same");
+    geob_mesh_free(m);
+    cube_binary(&b, "solid cube, written by a CAD program", 0);
+    CHECK_STATUS(geob_mesh_read_buffer(b.data, b.n, "cube", NULL, &m), GEOB_OK, NULL);
+    check_mesh_equals(m, nv, want_xyz, 12, want_faces, "a binary cube whose header starts with "
+                      "'solid' is found as binary by its size");
+    geob_mesh_free(m);
+
+    /* from files: by extension, and by content alone */
+    char path[512];
+    tmp_path(path, sizeof path, "cube.stl");
+    FILE *f = fopen(path, "wb");
+    CHECK(f && fwrite(b.data, 1, b.n, f) == b.n && fclose(f) == 0, "wrote %s", path);
+    CHECK_STATUS(geob_mesh_read(path, NULL, &m), GEOB_OK, NULL);
+    CHECK(m && geob_mesh_n_verts(m) == 8 && geob_mesh_n_faces(m) == 12, "a .stl file is read");
+    geob_mesh_free(m);
+    remove(path);
+    tmp_path(path, sizeof path, "cube.mesh");
+    cube_binary(&b, "no magic", 0);
+    f = fopen(path, "wb");
+    CHECK(f && fwrite(b.data, 1, b.n, f) == b.n && fclose(f) == 0, "wrote %s", path);
+    CHECK_STATUS(geob_mesh_read(path, NULL, &m), GEOB_OK, NULL);
+    CHECK(m && geob_mesh_n_verts(m) == 8 && geob_mesh_n_faces(m) == 12, "binary STL without "
+          "'solid' under an unknown extension is found by its size");
+    geob_mesh_free(m);
+    remove(path);
+
+    /* welding: exactly equal positions only; -0 is 0 */
+    const char *near = "solid w\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                       "vertex 0 1 0\nendloop\nendfacet\nfacet normal 0 0 1\nouter loop\n"
+                       "vertex -0 -0 0\nvertex 1.0000000000000002 0 0\nvertex 0 1 0\nendloop\n"
+                       "endfacet\nendsolid w\n";
+    geob_mesh_options o = read_options(GEOB_FORMAT_STL, 0);
+    o.allow_nonmanifold = 1;
+    CHECK_STATUS(geob_mesh_read_buffer(near, strlen(near), "weld.stl", &o, &m), GEOB_OK, NULL);
+    const geob_id weld_faces[6] = {0, 1, 2, 0, 3, 2};
+    const double weld_xyz[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1.0000000000000002, 0, 0};
+    check_mesh_equals(m, 4, weld_xyz, 2, weld_faces, "-0 -0 0 welds with 0 0 0; 1 + 2^-52 stays "
+                      "apart from 1");
+    geob_mesh_free(m);
+
+    /* errors, each naming the place */
+    static const parse_case cases[] = {
+        {"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0,5 0\n", GEOB_EPARSE,
+         "bad.stl: line 5: facet 0: vertex y '0,5' is not a number"},
+        {"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n", GEOB_EPARSE,
+         "bad.stl: line 6: the file ends inside facet 0 (begun at line 2), before 'endloop'"},
+        {"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendfacet\n", GEOB_EPARSE,
+         "bad.stl: line 7: the file ends inside the solid begun at line 1: no 'endsolid'"},
+        {"solid x\nfacet normal 0 0 1\nloop\n", GEOB_EPARSE,
+         "bad.stl: line 3: facet 0: expected 'outer', found 'loop'"},
+        {"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendloop\n", GEOB_EPARSE,
+         "bad.stl: line 6: facet 0: expected 'endfacet', found 'endloop'"},
+        {"solid x\nvertex 0 0 0\n", GEOB_EPARSE,
+         "bad.stl: line 2: expected 'facet' or 'endsolid', found 'vertex'"},
+        {"solid x\nendsolid x\nfacet\n", GEOB_EPARSE,
+         "bad.stl: line 3: 'facet' after 'endsolid'; only another 'solid' may follow"},
+        {"solid", GEOB_EPARSE, "bad.stl: line 1: the file ends inside the solid begun at line 1"},
+        {"sol", GEOB_EPARSE, "bad.stl: 3 bytes: too short for binary STL"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        m = (geob_mesh *)&m;
+        CHECK_STATUS(read_stl(cases[k].text, strlen(cases[k].text), "bad.stl", 0, &m),
+                     cases[k].want, cases[k].needle);
+        CHECK(m == NULL, "bad.stl case %zu: no mesh", k);
+    }
+    cube_binary(&b, "cut", 0);
+    CHECK_STATUS(read_stl(b.data, b.n - 7, "cut.stl", 0, &m), GEOB_EPARSE,
+                 "cut.stl: byte 677: the file ends inside triangle 11: the count at byte 80 says "
+                 "12 triangles, 684 bytes, and the file has 677");
+    cube_binary(&b, "long", -2);
+    CHECK_STATUS(read_stl(b.data, b.n, "long.stl", 0, &m), GEOB_EPARSE,
+                 "long.stl: byte 584: 100 bytes after the last of the 10 triangles that the count "
+                 "at byte 80 says");
+    cube_binary(&b, "many", 1000);
+    CHECK_STATUS(read_stl(b.data, b.n, "many.stl", 0, &m), GEOB_EPARSE,
+                 "many.stl: byte 684: the file ends inside triangle 12: the count at byte 80 says "
+                 "1012 triangles");
+    CHECK(m == NULL, "no mesh from a truncated or padded binary STL");
+    tmp_path(path, sizeof path, "cut.stl");
+    f = fopen(path, "wb");
+    CHECK(f && fwrite(b.data, 1, b.n - 50, f) == b.n - 50 && fclose(f) == 0, "wrote %s", path);
+    CHECK_STATUS(geob_mesh_read(path, NULL, &m), GEOB_EPARSE, "cut.stl: byte 634: the file ends "
+                 "inside triangle 11");
+    remove(path);
+
+    /* non-finite coordinates: errors at their own line or byte */
+    const char *nan_text = "solid n\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\n"
+                           "vertex 0 1 0\nendloop\nendfacet\nendsolid n\n";
+    CHECK_STATUS(read_stl(nan_text, strlen(nan_text), "nan.stl", 0, &m), GEOB_EPARSE,
+                 "nan.stl: line 5: vertex 1 has a non-finite coordinate");
+    check_kept_problem(nan_text, "nan.stl", GEOB_FORMAT_STL, 1, GEOB_PROBLEM_NONFINITE,
+                       "nan.stl: line 5: vertex 1 has a non-finite coordinate (nan 0 0)");
+    b.n = 0;
+    cube_binary(&b, "nan", 0);
+    float not_a_number = NAN;
+    memcpy(b.data + 84 + 50 * 3 + 12 + 12 * 1, &not_a_number, 4); /* triangle 3, corner 1, x */
+    CHECK_STATUS(read_stl(b.data, b.n, "nan.stl", 0, &m), GEOB_EPARSE,
+                 "nan.stl: byte 258: vertex 7 has a non-finite coordinate (nan 1.5 1.5)");
+    /* a triangle with two equal corners repeats its vertex once welded: left out */
+    const char *flat = "solid d\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0 0 0\n"
+                       "vertex 0 1 0\nendloop\nendfacet\nendsolid d\n";
+    check_kept_problem(flat, "flat.stl", GEOB_FORMAT_STL, 0, GEOB_PROBLEM_REPEATED_VERTEX,
+                       "flat.stl: line 2: face 0 uses vertex 0 twice");
+
+    check_alloc_failures(text, strlen(text), "ASCII STL", GEOB_FORMAT_STL);
+    cube_binary(&b, "alloc", 0);
+    check_alloc_failures(b.data, b.n, "binary STL", GEOB_FORMAT_STL);
+}
+
 static void test_alloc_failure(void)
 {
     const char *ply =
@@ -1319,7 +1523,7 @@ static void test_files_and_arguments(void)
     remove(path);
 
     CHECK_STATUS(geob_mesh_read_buffer("hello", 5, "what", NULL, &m), GEOB_EPARSE,
-                 "what: not a PLY, OFF or OBJ file");
+                 "what: not a PLY, OFF, OBJ or STL file");
     geob_mesh_options o;
     geob_mesh_options_init(&o);
     o.format = (geob_mesh_format)7;
@@ -1416,6 +1620,7 @@ int main(void)
     test_keep_invalid();
     test_off();
     test_obj();
+    test_stl();
     test_alloc_failure();
     test_files_and_arguments();
     test_output_and_heads();

@@ -1,12 +1,14 @@
 /*
  * The PNG renderer. Every picture is read back by the minimal PNG decoder below
- * (signature, chunk by chunk with every CRC-32, IHDR, the zlib header, the stored
- * deflate blocks, Adler-32, filter byte 0 on every row) and checked pixel by pixel
- * against what the scene must show: an icosphere of radius 1 coloured by height (z) with
- * geob_colormap(), one side of it grey (unreachable), seen with z up: the layout of the
- * views and bands, the background at the corners, the colour of height 0 at the centre
- * of a view, lit more there than towards the rim, higher parts lighter (the map rises),
- * the grey staying grey, views turned by 360 / n_views, the title and the colour bar.
+ * (signature, chunk by chunk with every CRC-32 computed here and by zlib, IHDR, the
+ * IDAT stream inflated by zlib with its Adler-32, the five row filters undone) and
+ * checked pixel by pixel against what the scene must show: an icosphere of radius 1
+ * coloured by height (z) with geob_colormap(), one side of it grey (unreachable), seen
+ * with z up: the layout of the views and bands, the background at the corners, the
+ * colour of height 0 at the centre of a view, lit more there than towards the rim,
+ * higher parts lighter (the map rises), the grey staying grey, views turned by
+ * 360 / n_views, the title and the colour bar; the file deflated to a fraction of its
+ * rows.
  * Also the automatic up axis (a tall cylinder stands up), faces with non-finite
  * coordinates, every error (messages naming the option), a failing write (nothing left
  * behind, an old file intact) and allocation failures. Pictures go to GEOB_TEST_TMP
@@ -21,13 +23,15 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <sys/stat.h>
+#include <zlib.h>
 
 /* ---- a minimal PNG decoder -------------------------------------------------------- */
 
 typedef struct png_image {
     uint32_t width, height;
     uint8_t *rgb;      /* height by width by 3 */
-    size_t n_chunks, n_idat, n_blocks;
+    size_t n_chunks, n_idat;
+    size_t n_filter[5]; /* rows by filter type: none, sub, up, average, Paeth */
 } png_image;
 
 static uint32_t be32(const uint8_t *p)
@@ -35,33 +39,26 @@ static uint32_t be32(const uint8_t *p)
     return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
 }
 
+/* CRC-32 bit by bit from its definition, not from zlib's table. */
 static uint32_t crc32_of(const uint8_t *p, size_t n)
 {
-    uint32_t table[256];
-    for (uint32_t k = 0; k < 256; k++) {
-        uint32_t c = k;
+    uint32_t c = 0xffffffffu;
+    for (size_t i = 0; i < n; i++) {
+        c ^= p[i];
         for (int b = 0; b < 8; b++)
             c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
-        table[k] = c;
     }
-    uint32_t c = 0xffffffffu;
-    for (size_t i = 0; i < n; i++)
-        c = table[(c ^ p[i]) & 0xff] ^ (c >> 8);
     return c ^ 0xffffffffu;
 }
 
-static uint32_t adler32_of(const uint8_t *p, size_t n)
+static int paeth(int a, int b, int c)
 {
-    uint32_t a = 1, b = 0;
-    for (size_t i = 0; i < n; i++) {
-        a = (a + p[i]) % 65521;
-        b = (b + a) % 65521;
-    }
-    return b << 16 | a;
+    int p = a + b - c, pa = abs(p - a), pb = abs(p - b), pc = abs(p - c);
+    return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
 }
 
-/* Decode an RGB 8-bit PNG of stored deflate blocks; 0 with the reason in `why` if the
- * file is not one or is damaged. */
+/* Decode an RGB 8-bit PNG; 0 with the reason in `why` if the file is not one or is
+ * damaged. The zlib stream is inflated by zlib, which checks its Adler-32. */
 static int png_decode(const char *path, png_image *img, char *why, size_t why_size)
 {
     memset(img, 0, sizeof *img);
@@ -100,7 +97,8 @@ static int png_decode(const char *path, png_image *img, char *why, size_t why_si
             goto done;
         }
         const uint8_t *type = file + pos + 4, *data = file + pos + 8;
-        if (crc32_of(type, 4 + (size_t)len) != be32(data + len)) {
+        uint32_t crc = crc32_of(type, 4 + (size_t)len);
+        if (crc != be32(data + len) || crc != (uint32_t)crc32(0L, type, 4 + len)) {
             snprintf(why, why_size, "bad CRC of chunk %.4s at byte %zu", (const char *)type, pos);
             goto done;
         }
@@ -130,51 +128,53 @@ static int png_decode(const char *path, png_image *img, char *why, size_t why_si
         snprintf(why, why_size, "bytes after IEND, or no IHDR");
         goto done;
     }
-    /* zlib: CMF, FLG; then stored blocks; then Adler-32 */
-    if (z_len < 6 || (z[0] & 0x0f) != 8 || (z[0] * 256 + z[1]) % 31 != 0 || (z[1] & 0x20)) {
-        snprintf(why, why_size, "bad zlib header");
-        goto done;
-    }
-    size_t row_bytes = 3 * (size_t)img->width + 1, raw_len = row_bytes * img->height, got = 0;
-    raw = malloc(raw_len);
+    size_t row_bytes = 3 * (size_t)img->width + 1, raw_len = row_bytes * img->height;
+    raw = malloc(raw_len + 1);
     if (!raw) {
         snprintf(why, why_size, "no memory");
         goto done;
     }
-    size_t zp = 2;
-    int final = 0;
-    while (!final) {
-        if (z_len - zp < 5 || (z[zp] & 0x06) != 0) {
-            snprintf(why, why_size, "block %zu: truncated or not stored", img->n_blocks);
-            goto done;
-        }
-        final = z[zp] & 1;
-        size_t len = (size_t)z[zp + 1] | (size_t)z[zp + 2] << 8;
-        size_t nlen = (size_t)z[zp + 3] | (size_t)z[zp + 4] << 8;
-        zp += 5;
-        if ((len ^ 0xffff) != nlen || len > z_len - zp || len > raw_len - got) {
-            snprintf(why, why_size, "block %zu: bad LEN/NLEN or too long", img->n_blocks);
-            goto done;
-        }
-        memcpy(raw + got, z + zp, len);
-        got += len;
-        zp += len;
-        img->n_blocks++;
+    /* one byte more than the rows: a stream that holds more is caught */
+    z_stream zs = {0};
+    if (inflateInit(&zs) != Z_OK) {
+        snprintf(why, why_size, "inflateInit fails");
+        goto done;
     }
-    if (got != raw_len || z_len - zp != 4 || be32(z + zp) != adler32_of(raw, raw_len)) {
-        snprintf(why, why_size, "%zu of %zu bytes, or a bad Adler-32", got, raw_len);
+    zs.next_in = z;
+    zs.avail_in = (uInt)z_len;
+    zs.next_out = raw;
+    zs.avail_out = (uInt)(raw_len + 1);
+    int rc = inflate(&zs, Z_FINISH);
+    size_t got = raw_len + 1 - zs.avail_out, left = zs.avail_in;
+    inflateEnd(&zs);
+    if (rc != Z_STREAM_END || got != raw_len || left != 0) {
+        snprintf(why, why_size, "zlib stream: %s (inflate %d), %zu of %zu bytes of rows, %zu "
+                 "bytes after its end", zs.msg ? zs.msg : "ends early or runs long", rc, got,
+                 raw_len, left);
         goto done;
     }
     if (!(img->rgb = malloc(raw_len))) {
         snprintf(why, why_size, "no memory");
         goto done;
     }
+    size_t n = row_bytes - 1;
     for (size_t y = 0; y < img->height; y++) {
-        if (raw[y * row_bytes] != 0) {
-            snprintf(why, why_size, "row %zu has filter %d, want 0 (none)", y, raw[y * row_bytes]);
+        const uint8_t *in = raw + y * row_bytes + 1;
+        uint8_t *row = img->rgb + y * n;
+        const uint8_t *above = y ? row - n : NULL;
+        int type = raw[y * row_bytes];
+        if (type > 4) {
+            snprintf(why, why_size, "row %zu has filter type %d, not 0..4", y, type);
             goto done;
         }
-        memcpy(img->rgb + y * (row_bytes - 1), raw + y * row_bytes + 1, row_bytes - 1);
+        img->n_filter[type]++;
+        for (size_t i = 0; i < n; i++) {
+            int a = i >= 3 ? row[i - 3] : 0, b = above ? above[i] : 0;
+            int c = above && i >= 3 ? above[i - 3] : 0;
+            int pred = type == 1 ? a : type == 2 ? b : type == 3 ? (a + b) / 2
+                     : type == 4 ? paeth(a, b, c) : 0;
+            row[i] = (uint8_t)(in[i] + pred);
+        }
     }
     ok = 1;
 done:
@@ -193,11 +193,13 @@ done:
 /* Decode, with one check that says what was verified. */
 static int load(const char *path, png_image *img)
 {
-    char why[200] = "";
+    char why[300] = "";
     int ok = png_decode(path, img, why, sizeof why);
     CHECK(ok, "%s decodes: signature, %zu chunks with good CRCs, IHDR %u x %u 8-bit RGB, "
-          "%zu IDAT of %zu stored blocks, Adler-32, filter 0 on every row%s%s",
-          path, img->n_chunks, img->width, img->height, img->n_idat, img->n_blocks,
+          "%zu IDAT inflated by zlib (Adler-32 checked), rows by filter type none %zu, sub %zu, "
+          "up %zu, average %zu, Paeth %zu%s%s",
+          path, img->n_chunks, img->width, img->height, img->n_idat, img->n_filter[0],
+          img->n_filter[1], img->n_filter[2], img->n_filter[3], img->n_filter[4],
           ok ? "" : ": ", why);
     return ok;
 }
@@ -392,15 +394,13 @@ static void test_layout(void)
     if (load(path, &img)) {
         CHECK(img.width == 1440 && img.height == 480, "defaults: 3 views of 480 x 480, no "
               "bands: %u x %u", img.width, img.height);
-        /* rows of 1 filter byte and 3 * 1440 bytes */
-        CHECK(img.n_blocks == (4321 * 480 + 65534) / 65535 && img.n_idat == img.n_blocks,
-              "%zu stored blocks, one an IDAT chunk, for %d bytes of rows (at most 65535 each)",
-              img.n_blocks, 4321 * 480);
-        size_t size;
+        size_t size, raw = (3 * 1440 + 1) * 480;
         free(read_all(path, &size));
-        /* signature 8, IHDR 25, IEND 12, zlib header 2, Adler-32 4; 17 per block */
-        CHECK(size == 4321 * 480 + 51 + 17 * img.n_blocks, "file of %zu bytes: the rows, "
-              "51 bytes and 17 per block, nothing more", size);
+        CHECK(size < raw / 8, "deflated: a file of %zu bytes for %zu bytes of rows (%.1f %%)",
+              size, raw, 100.0 * (double)size / (double)raw);
+        CHECK(img.n_filter[0] + img.n_filter[1] + img.n_filter[2] + img.n_filter[3] +
+              img.n_filter[4] == 480 && img.n_filter[0] < 480, "every row filtered, not all "
+              "by none (the filters a row's bytes chose)");
         free(img.rgb);
     }
     geob_render_options o;
@@ -572,11 +572,11 @@ static void test_errors(void)
     char bad[1300];
     snprintf(bad, sizeof bad, "%s/no-such-directory/x.png", tmp_dir);
     CHECK_STATUS(geob_render_png(sphere, rgb, bad, NULL), GEOB_EIO, "no-such-directory/x.png");
-    /* a directory as the target: the temporary is written, the rename fails */
+    /* a directory as the target: refused before anything is written */
     char dir[1200];
     out_path(dir, sizeof dir, "render_target_dir");
     mkdir(dir, 0755);
-    CHECK_STATUS(geob_render_png(sphere, rgb, dir, NULL), GEOB_EIO, "cannot rename");
+    CHECK_STATUS(geob_render_png(sphere, rgb, dir, NULL), GEOB_EIO, "render_target_dir: is a directory");
     CHECK(count_files("render_target_dir.tmp") == 0, "no temporary left beside the directory");
     free(rgb);
     geob_mesh_free(sphere);

@@ -393,14 +393,14 @@ static int mesh_options_from(geob_mesh_options *mo, int keep_invalid, int allow_
     geob_mesh_options_init(mo);
     mo->keep_invalid = keep_invalid;
     mo->allow_nonmanifold = allow_nonmanifold;
-    static const char *const formats[] = {"auto", "ply", "off", "obj", NULL};
+    static const char *const formats[] = {"auto", "ply", "off", "obj", "stl", NULL};
     int f = 0;
     if (format) {
         for (f = 0; formats[f] && strcmp(formats[f], format) != 0; f++)
             ;
         if (!formats[f]) {
-            PyErr_Format(PyExc_ValueError, "format: '%s'; use 'auto', 'ply', 'off' or 'obj'",
-                         format);
+            PyErr_Format(PyExc_ValueError,
+                         "format: '%s'; use 'auto', 'ply', 'off', 'obj' or 'stl'", format);
             return -1;
         }
     }
@@ -1416,7 +1416,7 @@ static PyObject *query_field(PyObject *self, PyObject *args, PyObject *kwargs)
     double *hi = PyArray_DATA((PyArrayObject *)items[2]);
     geob_status st;
     Py_BEGIN_ALLOW_THREADS
-    st = geob_query_field(form, source, &o, est, lo, hi);
+    st = geob_query_field(form, source, &o, NULL, est, lo, hi);
     Py_END_ALLOW_THREADS
     if (st) {
         for (int k = 0; k < 3; k++)
@@ -1684,7 +1684,7 @@ static PyTypeObject *new_record_type(const char *name, const char *doc,
 static PyMethodDef module_methods[] = {
     {"read_mesh", (PyCFunction)(void (*)(void))read_mesh, METH_VARARGS | METH_KEYWORDS,
      "read_mesh(path, *, keep_invalid=False, allow_nonmanifold=False, format='auto')\n--\n\n"
-     "Read a PLY, OFF or OBJ file."},
+     "Read a PLY, OFF, OBJ or STL file."},
     {"query_pairs", (PyCFunction)(void (*)(void))query_pairs, METH_VARARGS | METH_KEYWORDS,
      "query_pairs(model, pairs, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "            threads=0, slack=None, progress=None)\n--\n\n"

@@ -73,8 +73,10 @@ def test_read_mesh_errors(tmp):
     with pytest.raises(geobound.ParseError) as e:
         geobound.read_mesh(bad)
     assert "bad.ply: line 14: face 1 uses vertex 7 of 3" in e.value.message
-    with pytest.raises(ValueError, match="format: 'stl'"):
-        geobound.read_mesh(bad, format="stl")
+    with pytest.raises(ValueError, match="format: 'xyz'"):
+        geobound.read_mesh(bad, format="xyz")
+    with pytest.raises(geobound.ParseError, match="not binary STL"):
+        geobound.read_mesh(bad, format="stl")  # read as the format it is told
     print(f"read errors: {e.value.message}")
 
 

@@ -53,7 +53,7 @@ geob_status geob_fail(geob_status status, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(last_message, sizeof last_message, fmt, ap);
+    geob_vsnprintf_c(last_message, sizeof last_message, fmt, ap);
     va_end(ap);
     return status;
 }
@@ -64,7 +64,7 @@ geob_status geob_fail_prefix(geob_status status, const char *fmt, ...)
     char old[MESSAGE_CAPACITY];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(prefix, sizeof prefix, fmt, ap);
+    geob_vsnprintf_c(prefix, sizeof prefix, fmt, ap);
     va_end(ap);
     memcpy(old, last_message, sizeof old);
     size_t n = strlen(prefix);

@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 static const geob_mesh_options mesh_defaults = {
     .struct_size = sizeof(geob_mesh_options),
@@ -28,17 +29,20 @@ static geob_status take_mesh_options(const geob_mesh_options *user, geob_mesh_op
     geob_status st = geob_options_take(o, sizeof *o, user, "mesh options");
     if (st)
         return st;
-    if (o->format < GEOB_FORMAT_AUTO || o->format > GEOB_FORMAT_OBJ)
+    if (o->format < GEOB_FORMAT_AUTO || o->format > GEOB_FORMAT_STL)
         return geob_fail(GEOB_EINVAL, "mesh options: format = %d, must be one of "
-                         "GEOB_FORMAT_AUTO, _PLY, _OFF, _OBJ", (int)o->format);
+                         "GEOB_FORMAT_AUTO, _PLY, _OFF, _OBJ, _STL", (int)o->format);
     return GEOB_OK;
 }
 
-/* The format a file's first bytes announce, or AUTO if they announce none. */
-static geob_mesh_format sniff_format(const char *buf, size_t len)
+/* The format a file's first len bytes announce, or AUTO if they announce none; binary
+ * STL has no magic, only its size (file_size bytes) against the count it holds. */
+static geob_mesh_format sniff_format(const char *buf, size_t len, uint64_t file_size)
 {
     if (len >= 3 && memcmp(buf, "ply", 3) == 0)
         return GEOB_FORMAT_PLY;
+    if (mesh_stl_is_binary_size(buf, len, file_size) || mesh_stl_starts_ascii(buf, len))
+        return GEOB_FORMAT_STL;
     size_t i = 0;
     while (i < len && (buf[i] == ' ' || buf[i] == '\t' || buf[i] == '\r' || buf[i] == '\n'))
         i++;
@@ -66,6 +70,8 @@ static geob_mesh_format format_from_extension(const char *path)
         return GEOB_FORMAT_OFF;
     if (strcasecmp(dot, ".obj") == 0)
         return GEOB_FORMAT_OBJ;
+    if (strcasecmp(dot, ".stl") == 0)
+        return GEOB_FORMAT_STL;
     return GEOB_FORMAT_AUTO;
 }
 
@@ -101,7 +107,7 @@ static geob_status parse_buffer(const char *buf, size_t len, const char *name,
                                 geob_mesh **out)
 {
     if (format == GEOB_FORMAT_AUTO)
-        format = sniff_format(buf, len);
+        format = sniff_format(buf, len, len);
     mesh_data md;
     geob_status st;
     switch (format) {
@@ -117,9 +123,13 @@ static geob_status parse_buffer(const char *buf, size_t len, const char *name,
         mesh_data_init(&md, name, MESH_LOC_LINE);
         st = mesh_parse_obj(buf, len, &md);
         break;
+    case GEOB_FORMAT_STL:
+        mesh_data_init(&md, name, MESH_LOC_LINE); /* binary STL switches to bytes */
+        st = mesh_parse_stl(buf, len, &md);
+        break;
     default:
-        return geob_fail(GEOB_EPARSE, "%s: not a PLY, OFF or OBJ file (unknown extension, and "
-                         "the content starts with none of their headers)", name);
+        return geob_fail(GEOB_EPARSE, "%s: not a PLY, OFF, OBJ or STL file (unknown extension, "
+                         "and the content starts with none of their headers)", name);
     }
     if (st) {
         mesh_data_release(&md);
@@ -161,13 +171,18 @@ geob_status geob_mesh_read(const char *path, const geob_mesh_options *options, g
     size_t n_head;
     if ((st = geob_read_head(path, head, sizeof head, &n_head)))
         return st;
+    struct stat sb; /* binary STL is known by its size; geob_read_head saw a regular file */
+    uint64_t file_size = stat(path, &sb) == 0 ? (uint64_t)sb.st_size : 0;
     geob_mesh_format format = o.format;
     if (format == GEOB_FORMAT_AUTO)
         format = format_from_extension(path);
-    if (format == GEOB_FORMAT_AUTO && (format = sniff_format(head, n_head)) == GEOB_FORMAT_AUTO)
-        return geob_fail(GEOB_EPARSE, "%s: not a PLY, OFF or OBJ file (unknown extension, and "
-                         "the content starts with none of their headers)", path);
-    if ((st = check_head(head, n_head, path, format)))
+    if (format == GEOB_FORMAT_AUTO && (format = sniff_format(head, n_head, file_size)) ==
+                                          GEOB_FORMAT_AUTO)
+        return geob_fail(GEOB_EPARSE, "%s: not a PLY, OFF, OBJ or STL file (unknown extension, "
+                         "and the content starts with none of their headers)", path);
+    if ((st = check_head(head, n_head, path, format)) ||
+        (format == GEOB_FORMAT_STL &&
+         (st = mesh_stl_check_size(head, n_head, file_size, path))))
         return st;
     void *buf = NULL;
     size_t size = 0;

@@ -160,7 +160,7 @@ void mesh_problems_add(mesh_problems *p, geob_problem_kind kind, int is_error, g
     char text[512];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(text, sizeof text, fmt, ap);
+    geob_vsnprintf_c(text, sizeof text, fmt, ap);
     va_end(ap);
     char *message = geob_strdup(text);
     if (!message) {

@@ -1,7 +1,8 @@
 /*
  * Tokens of the text mesh formats (PLY headers and ASCII bodies, OFF, OBJ): a stretch
  * of the input buffer, which is not NUL-terminated, read as a number through a
- * bounded, terminated copy so that nothing past the token is ever looked at.
+ * bounded, terminated copy so that nothing past the token is ever looked at. Numbers
+ * are read as in the "C" locale (geob_strtod_c), whatever locale the program set.
  */
 #include "mesh/mesh.h"
 
@@ -53,7 +54,7 @@ bool mesh_token_double(mesh_token t, double *out)
     memcpy(text, t.s, t.n);
     text[t.n] = '\0';
     char *end;
-    *out = strtod(text, &end);
+    *out = geob_strtod_c(text, &end); /* "1.5" whatever the program's locale */
     return end == text + t.n;
 }
 

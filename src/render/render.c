@@ -1,7 +1,6 @@
 /*
- * geob_render_png(): a picture of a coloured mesh from a few viewpoints, drawn and
- * encoded here without any library, so that a distance field can be looked at without a
- * mesh viewer.
+ * geob_render_png(): a picture of a coloured mesh from a few viewpoints, drawn here and
+ * encoded with zlib, so that a distance field can be looked at without a mesh viewer.
  *
  * Drawing. The up axis and the first view's axis come from the bounding box of the
  * vertices that drawable faces use (faces with a non-finite coordinate are left out).
@@ -21,22 +20,27 @@
  * integer scale: the title in a band above the views, and below them a colour bar of
  * geob_colormap() with its end values and caption.
  *
- * Encoding (PNG, ISO/IEC 15948; zlib, RFC 1950; deflate, RFC 1951): signature, IHDR
- * (colour type 2, 8 bits), IDAT chunks, IEND. The zlib stream holds the rows, each
- * after its filter byte 0 (none), in "stored" (uncompressed) deflate blocks of at most
- * 65535 bytes, one block an IDAT chunk, then the Adler-32 of the rows. The CRC-32 table
- * of the chunks is built on the stack for each call: no global state.
+ * Encoding (PNG, ISO/IEC 15948): signature, IHDR (colour type 2, 8 bits), IDAT chunks
+ * of at most 64 KiB, IEND. Each row goes after the filter (none, sub, up, average,
+ * Paeth) that leaves the smallest sum of its bytes taken as signed, libpng's rule, and
+ * zlib deflates the rows at level 6. On the field picture of the shipped scan (1440 x
+ * 592) the file is 0.29 MB, against 2.56 MB stored, 0.40 MB deflated without filters
+ * and 0.288 MB at level 9 (measured). zlib allocates through the library's allocator.
+ * The CRC-32 table of the chunks is built on the stack for each call: no global state.
  *
  * Cost: O(n_views (V + F + S)) time for V vertices, F faces and S samples a view (each
  * face scans the samples of its bounding box); memory: 3 bytes a pixel of the picture,
- * 7 bytes a sample of the view being drawn, 25 bytes a vertex. The file is H (3 W + 1)
- * bytes for W x H pixels, plus 17 for each block of 65535 and 51 more.
+ * 7 bytes a sample of the view being drawn, 25 bytes a vertex, and about 300 KiB for
+ * zlib's compressor and six rows of filters.
  */
 #include "mesh/mesh.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <zlib.h>
 
 #define RENDER_MARGIN 0.05        /* of each side of a view left empty */
 #define RENDER_AMBIENT 0.3        /* light on a face seen edge on */
@@ -48,8 +52,8 @@
 #define GLYPH_W 5
 #define GLYPH_H 9                 /* 7 rows down to the baseline, 2 of descenders */
 #define GLYPH_ADVANCE 6
-#define STORED_MAX 65535u         /* bytes of one stored deflate block */
-#define ADLER_MOD 65521u
+#define PNG_IDAT_BYTES 65536u     /* compressed bytes an IDAT chunk */
+#define PNG_DEFLATE_LEVEL 6        /* zlib's default; 9 saves 2 % (see above) */
 
 static const geob_render_options render_defaults = {
     .struct_size = sizeof(geob_render_options),
@@ -579,8 +583,8 @@ static void draw_bar(picture *pic, const geob_render_options *o, int scale, size
               ink);
 
     char lo[32], hi[32];
-    snprintf(lo, sizeof lo, "%.4g", o->bar_lo + 0.0); /* + 0.0: no "-0" */
-    snprintf(hi, sizeof hi, "%.4g", o->bar_hi + 0.0);
+    geob_snprintf_c(lo, sizeof lo, "%.4g", o->bar_lo + 0.0); /* + 0.0: no "-0" */
+    geob_snprintf_c(hi, sizeof hi, "%.4g", o->bar_hi + 0.0);
     long ny = (long)y0 + 27L * scale;
     int sl = text_fit(lo, scale, bar_w / 2), sh = text_fit(hi, scale, bar_w / 2);
     draw_text(pic, bx, ny, lo, sl, ink);
@@ -594,7 +598,8 @@ typedef struct png_writer {
     geob_out *out;
     uint32_t crc_table[256]; /* of the polynomial 0xedb88320 (reflected) */
     uint32_t crc;            /* of the chunk being written, not yet inverted */
-    uint32_t adler_a, adler_b;
+    z_stream z;
+    uint8_t *idat;           /* PNG_IDAT_BYTES of compressed data for the next IDAT chunk */
 } png_writer;
 
 static void crc_table_build(uint32_t *table)
@@ -626,48 +631,100 @@ static void put_be32(uint8_t *p, uint32_t v)
     p[3] = (uint8_t)v;
 }
 
-static void png_chunk_begin(png_writer *w, const char *type, uint32_t length)
+static void png_chunk(png_writer *w, const char *type, const uint8_t *data, uint32_t length)
 {
-    uint8_t len[4];
-    put_be32(len, length);
-    geob_out_bytes(w->out, len, 4);
+    uint8_t word[4];
+    put_be32(word, length);
+    geob_out_bytes(w->out, word, 4);
     w->crc = 0xffffffffu;
     png_put(w, type, 4);
+    png_put(w, data, length);
+    put_be32(word, w->crc ^ 0xffffffffu);
+    geob_out_bytes(w->out, word, 4);
 }
 
-static void png_chunk_end(png_writer *w)
+/* zlib's memory from the library's allocator, so that tests can make it fail. */
+static voidpf png_zalloc(voidpf opaque, uInt items, uInt size)
 {
-    uint8_t crc[4];
-    put_be32(crc, w->crc ^ 0xffffffffu);
-    geob_out_bytes(w->out, crc, 4);
+    (void)opaque;
+    return geob_alloc_array(items, size);
 }
 
-/* Bytes of the zlib stream's data: into the chunk, and into the Adler-32. */
-static void png_put_data(png_writer *w, const uint8_t *p, size_t n)
+static void png_zfree(voidpf opaque, voidpf p)
 {
-    png_put(w, p, n);
-    uint32_t a = w->adler_a, b = w->adler_b;
-    while (n) {
-        size_t run = n < 5552 ? n : 5552; /* the longest run whose sums fit in 32 bits */
-        for (size_t i = 0; i < run; i++) {
-            a += p[i];
-            b += a;
+    (void)opaque;
+    geob_free(p);
+}
+
+/* n bytes of filtered rows into the zlib stream (flush Z_FINISH: and end it), each
+ * PNG_IDAT_BYTES of output an IDAT chunk, the rest in one more at the end. */
+static void png_deflate(png_writer *w, const uint8_t *p, size_t n, int flush)
+{
+    w->z.next_in = (Bytef *)(uintptr_t)p; /* zlib's pointer is not const; it only reads */
+    w->z.avail_in = (uInt)n;
+    int rc;
+    do {
+        rc = deflate(&w->z, flush);
+        assert(rc != Z_STREAM_ERROR); /* the stream is set up and never misused */
+        if (w->z.avail_out == 0 || (rc == Z_STREAM_END && w->z.avail_out < PNG_IDAT_BYTES)) {
+            png_chunk(w, "IDAT", w->idat, (uint32_t)(PNG_IDAT_BYTES - w->z.avail_out));
+            w->z.next_out = w->idat;
+            w->z.avail_out = PNG_IDAT_BYTES;
         }
-        a %= ADLER_MOD;
-        b %= ADLER_MOD;
-        p += run;
-        n -= run;
-    }
-    w->adler_a = a;
-    w->adler_b = b;
+    } while (w->z.avail_in > 0 || (flush == Z_FINISH && rc != Z_STREAM_END));
 }
 
-/* The picture as PNG into out: rows after filter byte 0, in stored deflate blocks of at
- * most STORED_MAX bytes, one IDAT chunk each. */
-static void png_write(geob_out *out, const picture *pic)
+/* Filter type k of the PNG specification (0 none, 1 sub, 2 up, 3 average, 4 Paeth) of
+ * one row of n bytes after the row above (zeros for the first), 3 bytes a pixel. */
+static void png_filter_row(int k, const uint8_t *row, const uint8_t *above, size_t n,
+                           uint8_t *out)
+{
+    for (size_t i = 0; i < n; i++) {
+        int a = i >= 3 ? row[i - 3] : 0, b = above[i], c = i >= 3 ? above[i - 3] : 0;
+        int pred = 0;
+        if (k == 1)
+            pred = a;
+        else if (k == 2)
+            pred = b;
+        else if (k == 3)
+            pred = (a + b) / 2;
+        else if (k == 4) {
+            int pa = abs(b - c), pb = abs(a - c), pc = abs(a + b - 2 * c);
+            pred = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+        }
+        out[i] = (uint8_t)(row[i] - pred);
+    }
+}
+
+/* The picture as PNG into out: each row after the filter that leaves the least sum of
+ * |bytes| as signed (libpng's choice, PNG specification 12.8), deflated. */
+static geob_status png_write(geob_out *out, const picture *pic)
 {
     static const uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    png_writer w = {.out = out, .adler_a = 1, .adler_b = 0};
+    geob_status st = GEOB_OK;
+    png_writer w = {.out = out};
+    size_t row_bytes = 3 * pic->width;
+    uint8_t *scratch = NULL; /* the zero row, and a filtered row for each filter type */
+    bool z_open = false;
+    w.z.zalloc = png_zalloc;
+    w.z.zfree = png_zfree;
+    w.z.opaque = Z_NULL;
+    if (!(w.idat = geob_malloc(PNG_IDAT_BYTES)) ||
+        !(scratch = geob_calloc(6, row_bytes + 1))) {
+        st = geob_fail(GEOB_ENOMEM, "render: no memory to encode the PNG");
+        goto done;
+    }
+    int rc = deflateInit2(&w.z, PNG_DEFLATE_LEVEL, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY);
+    if (rc != Z_OK) {
+        st = rc == Z_MEM_ERROR ? geob_fail(GEOB_ENOMEM, "render: no memory for zlib's compressor")
+                               : geob_fail(GEOB_EINVAL, "render: zlib refuses to start (%s; "
+                                           "zlib %s)", w.z.msg ? w.z.msg : "no reason given",
+                                           zlibVersion());
+        goto done;
+    }
+    z_open = true;
+    w.z.next_out = w.idat;
+    w.z.avail_out = PNG_IDAT_BYTES;
     crc_table_build(w.crc_table);
     geob_out_bytes(out, signature, sizeof signature);
 
@@ -676,43 +733,36 @@ static void png_write(geob_out *out, const picture *pic)
     put_be32(ihdr + 4, (uint32_t)pic->height);
     ihdr[8] = 8; /* bits a channel; then colour type 2 (RGB), deflate, filter set 0, no interlace */
     ihdr[9] = 2;
-    png_chunk_begin(&w, "IHDR", sizeof ihdr);
-    png_put(&w, ihdr, sizeof ihdr);
-    png_chunk_end(&w);
+    png_chunk(&w, "IHDR", ihdr, sizeof ihdr);
 
-    size_t row_bytes = 3 * pic->width, raw = (row_bytes + 1) * pic->height, pos = 0;
-    static const uint8_t zlib_header[2] = {0x78, 0x01}; /* deflate, 32 KiB window, no dictionary */
-    while (pos < raw) {
-        size_t block = raw - pos < STORED_MAX ? raw - pos : STORED_MAX;
-        bool first = pos == 0, last = pos + block == raw;
-        png_chunk_begin(&w, "IDAT", (uint32_t)((first ? 2 : 0) + 5 + block + (last ? 4 : 0)));
-        if (first)
-            png_put(&w, zlib_header, 2);
-        uint8_t head[5] = {last ? 1 : 0, (uint8_t)block, (uint8_t)(block >> 8),
-                           (uint8_t)~block, (uint8_t)(~block >> 8)};
-        png_put(&w, head, 5);
-        for (size_t end = pos + block; pos < end;) {
-            size_t row = pos / (row_bytes + 1), col = pos % (row_bytes + 1);
-            if (col == 0) {
-                static const uint8_t filter_none = 0;
-                png_put_data(&w, &filter_none, 1);
-                pos++;
-                continue;
+    const uint8_t *zero = scratch;
+    for (size_t y = 0; y < pic->height; y++) {
+        const uint8_t *row = pic->rgb + y * row_bytes;
+        const uint8_t *above = y ? row - row_bytes : zero;
+        uint8_t *best = NULL;
+        uint64_t best_sum = UINT64_MAX;
+        for (int k = 0; k < 5; k++) {
+            uint8_t *f = scratch + (size_t)(k + 1) * (row_bytes + 1);
+            f[0] = (uint8_t)k;
+            png_filter_row(k, row, above, row_bytes, f + 1);
+            uint64_t sum = 0;
+            for (size_t i = 1; i <= row_bytes; i++)
+                sum += f[i] < 128 ? f[i] : 256 - f[i];
+            if (sum < best_sum) {
+                best_sum = sum;
+                best = f;
             }
-            size_t take = row_bytes + 1 - col;
-            take = take < end - pos ? take : end - pos;
-            png_put_data(&w, pic->rgb + row * row_bytes + (col - 1), take);
-            pos += take;
         }
-        if (last) {
-            uint8_t adler[4];
-            put_be32(adler, (w.adler_b << 16) | w.adler_a);
-            png_put(&w, adler, 4);
-        }
-        png_chunk_end(&w);
+        png_deflate(&w, best, row_bytes + 1, Z_NO_FLUSH);
     }
-    png_chunk_begin(&w, "IEND", 0);
-    png_chunk_end(&w);
+    png_deflate(&w, NULL, 0, Z_FINISH);
+    png_chunk(&w, "IEND", NULL, 0);
+done:
+    if (z_open)
+        deflateEnd(&w.z);
+    geob_free(scratch);
+    geob_free(w.idat);
+    return st;
 }
 
 /* ---- the call --------------------------------------------------------------------- */
@@ -787,7 +837,8 @@ geob_status geob_render_png(const geob_mesh *mesh, const uint8_t *rgb, const cha
     if ((st = geob_out_open(&out, path)))
         goto done;
     out_open = true;
-    png_write(&out, &pic);
+    if ((st = png_write(&out, &pic)))
+        goto done;
     out_open = false;
     st = geob_out_commit(&out);
 done:

@@ -1,7 +1,7 @@
 /*
  * libFuzzer target for format detection: geob_mesh_read_buffer with default options
- * (GEOB_FORMAT_AUTO), so the content alone picks PLY, OFF, OBJ or a refusal, and then
- * that parser and the topology run with the default checks. A refusal must leave a
+ * (GEOB_FORMAT_AUTO), so the content alone picks PLY, OFF, OBJ, STL or a refusal, and
+ * then that parser and the topology run with the default checks. A refusal must leave a
  * message. Under CTest the same target replays tests/fuzz/corpus/detect/.
  */
 #include "geobound.h"
