@@ -6,8 +6,9 @@
  * Fills the scan's holes (geobound keeps the scan for the bounds and takes the
  * estimates from the filled surface), then answers each pair: the estimate of the
  * geodesic on the complete surface, what it came from, and an interval that contains
- * it, beside the scan's own geodesic (too long where a hole is in the way). Without
- * pairs it picks pairs across the first hole, and one beside it. No canonical form is
+ * it, whose upper end is the scan's own geodesic (too long where a hole is in the way).
+ * Without pairs it picks pairs across and along the first hole, and one from it to the
+ * far side. No canonical form is
  * needed for this: the form (geob_form_build with samples) is the paper's model, for
  * the form's estimate (GEOB_ESTIMATE_FORM) and as a shape descriptor.
  */
@@ -45,24 +46,34 @@ int main(int argc, char **argv)
            geob_fill_n_filled(fill), geob_fill_n_loops(fill),
            geob_mesh_n_verts(geob_fill_mesh(fill)) - n);
 
-    /* the default pairs: opposite vertices of the first rim loop, whose path on the
-     * scan must run around the hole, and one pair from the loop to the far side */
-    enum { DEFAULT_PAIRS = 5 };
+    /* the default pairs, all about the first hole: three across it (opposite vertices
+     * of its rim loop), whose path on the scan must run around the rim; one along it
+     * (a quarter of the loop apart), whose path follows the rim; and one from the rim
+     * to the far side of the scan */
+    enum { DEFAULT_PAIRS = 5, ACROSS = 3 };
     geob_id picked[2 * DEFAULT_PAIRS];
     int n_pairs = (argc - 2) / 2;
     geob_rim_loop loop;
     if (n_pairs == 0 && geob_mesh_rim_loop(mesh, 0, &loop) == GEOB_OK && loop.n_verts >= 8) {
-        for (int p = 0; p < DEFAULT_PAIRS - 1; p++) {
-            size_t k = (size_t)p * loop.n_verts / (2 * (DEFAULT_PAIRS - 1));
+        size_t m = loop.n_verts;
+        for (int p = 0; p < ACROSS; p++) {
+            size_t k = (size_t)p * m / (2 * ACROSS);
             picked[2 * p] = loop.verts[k];
-            picked[2 * p + 1] = loop.verts[(k + loop.n_verts / 2) % loop.n_verts];
+            picked[2 * p + 1] = loop.verts[(k + m / 2) % m];
         }
-        picked[2 * DEFAULT_PAIRS - 2] = loop.verts[0];
-        picked[2 * DEFAULT_PAIRS - 1] = (geob_id)(n / 2);
+        picked[2 * ACROSS] = loop.verts[m / 8];
+        picked[2 * ACROSS + 1] = loop.verts[m / 8 + m / 4];
+        picked[2 * ACROSS + 2] = loop.verts[0];
+        picked[2 * ACROSS + 3] = (geob_id)(n / 2);
         n_pairs = DEFAULT_PAIRS;
     }
-    printf("%6s %6s  %9s %-7s %-21s %6s  %s\n", "i", "j", "estimate", "from",
-           "true geodesic within", "error", "scan geodesic");
+    /* every column named for what it is; in tight bounds (the default) the upper bound
+     * is the length of the scan's own geodesic path, so it is shown once, and the
+     * scan's excess over the estimate beside it */
+    printf("%6s %6s  %9s  %-6s  %9s  %13s  %11s  %10s  %s\n", "i", "j", "estimate", "source",
+           "lower", "upper = scan", "error bound", "scan path", "scan path on");
+    printf("%6s %6s  %9s  %-6s  %9s  %13s  %11s  %10s  %s\n", "", "", "", "", "bound",
+           "geodesic", "(relative)", "longer by", "the rim");
     for (int p = 0; p < n_pairs; p++) {
         geob_id i = argc > 2 ? (geob_id)atol(argv[2 + 2 * p]) : picked[2 * p];
         geob_id j = argc > 2 ? (geob_id)atol(argv[3 + 2 * p]) : picked[2 * p + 1];
@@ -73,15 +84,17 @@ int main(int argc, char **argv)
             printf("%6u %6u  %s\n", i, j, geob_errmsg());
             continue;
         }
-        char bounds[64];
-        snprintf(bounds, sizeof bounds, "[%.4f, %.4f]", a.lower, a.upper);
-        printf("%6u %6u  %9.4f %-7s %-21s %5.1f%%  %.4f (%+.1f%%)\n", i, j, a.estimate,
-               geob_answer_source_name(a.source), bounds, 100 * a.error_bound,
-               a.holed_geodesic, 100 * (a.holed_geodesic / a.estimate - 1));
+        char rim[32];
+        snprintf(rim, sizeof rim, "%u of %u edges", a.n_rim, a.n_edges);
+        printf("%6u %6u  %9.4f  %-6s  %9.4f  %13.4f  %10.1f%%  %+9.1f%%  %s\n", i, j, a.estimate,
+               geob_answer_source_name(a.source), a.lower, a.upper,
+               100 * a.error_bound, 100 * (a.holed_geodesic / a.estimate - 1), rim);
     }
-    printf("error: the largest relative distance from the estimate to a bound; scan "
-           "geodesic: the\nshortest path on the scan itself, and how much longer it is "
-           "than the estimate\n");
+    printf("estimate: of the geodesic on the complete surface, from the source (filled: the\n"
+           "scan with its holes filled); the true geodesic lies in [lower bound, upper bound];\n"
+           "the upper bound is the scan's own geodesic, and the error bound the largest\n"
+           "relative distance from the estimate to a bound. A scan path that runs along the\n"
+           "rim is one the hole may lengthen; the estimate then comes from the filled scan.\n");
     code = 0;
 done:
     geob_query_workspace_free(ws);

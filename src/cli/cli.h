@@ -7,11 +7,104 @@
 
 #include "geobound.h"
 
+#include <getopt.h>
 #include <stdbool.h>
 #include <stdio.h>
 
 /* Exit statuses: 0 success, 1 failure of the work, 2 bad command line. */
 enum { CLI_OK = 0, CLI_FAILED = 1, CLI_USAGE = 2 };
+
+/* ---- the command line: getopt_long over each subcommand's arguments ----------
+ * Options are `--opt value` or `--opt=value` (and unique prefixes, as getopt_long
+ * allows); short ones keep their letter as id, long ones have ids above 255. */
+enum cli_option_id {
+    OPT_OUTPUT = 'o',
+    OPT_QUIET = 'q',
+    OPT_HELP = 'h',
+    OPT_BOUNDS = 256,
+    OPT_ESTIMATE,
+    OPT_GEODESICS,
+    OPT_SLACK,
+    OPT_THREADS,
+    OPT_MEMORY_LIMIT,
+    OPT_ALLOW_NONMANIFOLD,
+    OPT_SOURCE,
+    OPT_TSV,
+    OPT_PNG,
+    OPT_UPDATE,
+    OPT_NO_UNFOLD,
+    OPT_SAMPLES,
+    OPT_DIM,
+    OPT_SOLVER,
+    OPT_SEED,
+    OPT_MAX_ITER,
+    OPT_REL_TOL,
+    OPT_NO_FILL,
+    OPT_PAIRS,
+    OPT_MESH,
+    OPT_JSON,
+};
+/* What cli_getopt returns besides an option id. */
+enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
+
+/* The entries of every command's table, and of every query command's. */
+#define CLI_COMMON_OPTIONS                                                             \
+    {"help", no_argument, NULL, OPT_HELP}, {"quiet", no_argument, NULL, OPT_QUIET}
+#define CLI_QUERY_OPTIONS                                                              \
+    {"bounds", required_argument, NULL, OPT_BOUNDS},                                   \
+        {"estimate", required_argument, NULL, OPT_ESTIMATE},                           \
+        {"geodesics", required_argument, NULL, OPT_GEODESICS},                         \
+        {"slack", required_argument, NULL, OPT_SLACK},                                 \
+        {"threads", required_argument, NULL, OPT_THREADS},                             \
+        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD}
+
+/* The next option of a subcommand (argv[0] is its name; positional arguments are left
+ * in argv[optind..argc)): its id with *value set, CLI_OPT_END, CLI_OPT_HELP after
+ * printing the command's help on stdout, or CLI_OPT_BAD after saying what is wrong (an
+ * unknown option, a missing value). --quiet is handled here. opts ends with a zero
+ * entry. */
+int cli_getopt(int argc, char **argv, const char *cmd, const struct option *opts,
+               const char **value);
+/* "geobound: CMD: <message>", the command's synopsis and where its help is, on
+ * stderr; returns CLI_USAGE. */
+int cli_usage(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* A command's help (synopsis and options), or the global one for NULL; false if there
+ * is no such command. */
+bool cli_help(FILE *f, const char *cmd);
+
+/* A summary line on stderr, unless --quiet (errors and warnings are printed even
+ * then): data goes to files or stdout, never mixed with what the command says. */
+void cli_note(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* An output argument as the writers take it: "-" is standard output (/dev/stdout,
+ * which the library writes in place). */
+const char *cli_output_path(const char *arg);
+/* How an output is named in messages: its path, or "standard output". */
+const char *cli_output_name(const char *arg);
+/* Outputs of one command: at most one of them "-"; a binary one ("-" for PLY, PNG or
+ * a form) not on a terminal. False after saying why. */
+bool cli_outputs_ok(const char *cmd, const char *const *args, const bool *binary, size_t n);
+
+/* The shared progress display of long library calls: on a terminal a bar redrawn in
+ * place; elsewhere (a log, a pipe) one line per report, at most one per
+ * CLI_PROGRESS_INTERVAL seconds per stage: each stage's start, and its end if it took
+ * longer than that. Its
+ * callback also stops the call once SIGINT or SIGTERM has arrived. */
+typedef struct cli_progress {
+    bool tty;
+    bool drawn;             /* a bar is on the terminal's line */
+    int stage;              /* the last stage reported, -1 before any */
+    double t0;              /* when the command started */
+    double last_line;       /* when the last line was printed (off a terminal) */
+    double last_fraction;   /* of the stage, at that line */
+    int lines_in_stage;     /* lines printed for the current stage */
+} cli_progress;
+void cli_progress_init(cli_progress *p);
+int cli_progress_report(void *user, const geob_progress *p); /* a geob_progress_fn */
+/* Ends the bar's line (on a terminal); call after the library call returns. */
+void cli_progress_end(cli_progress *p);
+/* A stage's name for a person ("filling", "geodesics", ...). */
+const char *cli_stage_name(geob_stage s);
 
 int cmd_info(int argc, char **argv);
 int cmd_distance(int argc, char **argv);
@@ -32,19 +125,24 @@ bool cli_parse_int(const char *text, long lo, long hi, const char *what, long *o
 
 /* "exact" or "fmm"; false with a message if neither. */
 bool cli_parse_geodesics(const char *text, geob_geodesics *out);
-/* The options every query command takes (--bounds, --estimate, --geodesics, --slack,
- * --threads) at argv[a]:
- * how many arguments it took (0: none of them, -1: a bad value, reported). */
-int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo);
+/* One of the options every query command takes (--bounds, --estimate, --geodesics,
+ * --slack, --threads; CLI_QUERY_OPTIONS): 1 taken, 0 not one of them, -1 a bad value
+ * (reported). --allow-nonmanifold is the command's own. */
+int cli_query_option(int id, const char *value, const char *cmd, geob_query_options *qo);
 
 /* Whether the file starts with a form file's magic (false if it cannot be read). */
 bool cli_is_form_file(const char *path);
 /* The model a query command answers on: a form file, or a mesh file whose holes are
- * filled here (a form without embedding). With mesh_path, a form is checked against
- * that mesh. NULL after printing why. */
-geob_form *cli_load_model(const char *path, const char *mesh_path, const char *cmd);
-/* "PATH: N of M rim loops filled (S s)", and each loop left open with its reason, on
- * stderr; seconds < 0: not said. */
+ * filled here (a form without embedding; a non-manifold mesh only with
+ * allow_nonmanifold). With mesh_path, a form is checked against that mesh. NULL after
+ * printing why. */
+geob_form *cli_load_model(const char *path, const char *mesh_path, bool allow_nonmanifold,
+                          const char *cmd);
+/* Read a mesh for a command, saying what is wrong if it cannot (with a hint for a
+ * non-manifold mesh); NULL then. */
+geob_mesh *cli_read_mesh(const char *path, bool allow_nonmanifold, const char *cmd);
+/* "PATH: N of M rim loops filled (S s)" (unless --quiet), and each loop left open with
+ * its reason, on stderr; seconds < 0: not said. */
 void cli_report_fill(const char *path, const geob_fill *fill, double seconds);
 /* Monotonic seconds. */
 double cli_seconds(void);

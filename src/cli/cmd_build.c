@@ -3,123 +3,108 @@
  *                     [--threads T] [--seed S] [--max-iter I] [--no-fill]
  *                     [--geodesics fmm|exact]
  * Builds the canonical form of a mesh (with the fill of its holes, unless --no-fill;
- * --samples 0: the fill alone, no embedding) and saves it. On a terminal, a progress bar
- * shows the stage and how far it is; Ctrl-C or SIGTERM cancels cleanly (the old FORM
- * file, if any, stays; docs/cli.md). --memory-limit SIZE bounds the dissimilarity store.
+ * --samples 0: the fill alone, no embedding) and saves it. Progress goes to stderr (a
+ * bar on a terminal, lines elsewhere: cli_progress_report); Ctrl-C or SIGTERM cancels
+ * cleanly (the old FORM file, if any, stays; docs/cli.md). --memory-limit SIZE bounds
+ * the dissimilarity store.
  */
 #include "cli.h"
 
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
-
-typedef struct progress_bar {
-    bool tty;
-    geob_stage stage;
-    double t0;
-} progress_bar;
-
-static const char *stage_name(geob_stage s)
-{
-    switch (s) {
-    case GEOB_STAGE_FILL: return "filling";
-    case GEOB_STAGE_FMM: return "marching";
-    case GEOB_STAGE_SAMPLE: return "sampling";
-    case GEOB_STAGE_DISSIM: return "geodesics";
-    case GEOB_STAGE_CMDS: return "classical MDS";
-    case GEOB_STAGE_LSMDS: return "least squares";
-    case GEOB_STAGE_QUERY: return "queries";
-    case GEOB_STAGE_VERTICES: return "vertices";
-    }
-    return "working";
-}
-
-static int show_progress(void *user, const geob_progress *p)
-{
-    progress_bar *bar = user;
-    if (bar->tty) {
-        int filled = (int)lrint(30 * fmin(fmax(p->fraction, 0.0), 1.0));
-        char cells[31];
-        memset(cells, '#', (size_t)filled);
-        memset(cells + filled, '.', (size_t)(30 - filled));
-        cells[30] = '\0';
-        fprintf(stderr, "\r  %-14s [%s] %3.0f%%", stage_name(p->stage), cells, 100 * p->fraction);
-        if (!isnan(p->stress))
-            fprintf(stderr, "  stress %.6g", p->stress);
-        fprintf(stderr, "   ");
-        fflush(stderr);
-    } else if (p->stage != bar->stage) {
-        fprintf(stderr, "  %s (%.1f s)\n", stage_name(p->stage), cli_seconds() - bar->t0);
-    }
-    bar->stage = p->stage;
-    return cli_stop_requested(NULL, p); /* SIGINT or SIGTERM: stop at the next safe point */
-}
 
 int cmd_build(int argc, char **argv)
 {
-    const char *path = NULL, *out_path = NULL;
+    static const struct option opts[] = {
+        {"output", required_argument, NULL, OPT_OUTPUT},
+        {"samples", required_argument, NULL, OPT_SAMPLES},
+        {"dim", required_argument, NULL, OPT_DIM},
+        {"solver", required_argument, NULL, OPT_SOLVER},
+        {"geodesics", required_argument, NULL, OPT_GEODESICS},
+        {"threads", required_argument, NULL, OPT_THREADS},
+        {"seed", required_argument, NULL, OPT_SEED},
+        {"max-iter", required_argument, NULL, OPT_MAX_ITER},
+        {"rel-tol", required_argument, NULL, OPT_REL_TOL},
+        {"no-fill", no_argument, NULL, OPT_NO_FILL},
+        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
+        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+        CLI_COMMON_OPTIONS,
+        {NULL, 0, NULL, 0}};
+    const char *out_arg = NULL, *value;
+    bool allow_nonmanifold = false;
     geob_form_options fo;
     geob_form_options_init(&fo);
-    for (int a = 1; a < argc; a++) {
-        const char *arg = argv[a];
-        bool has_value = a + 1 < argc;
+    for (int c; (c = cli_getopt(argc, argv, "build", opts, &value)) != CLI_OPT_END;) {
         long v;
-        if (strcmp(arg, "-o") == 0 && has_value)
-            out_path = argv[++a];
-        else if (strcmp(arg, "--samples") == 0 && has_value) {
-            if (!cli_parse_int(argv[++a], 0, 1000000000L, "build: --samples", &v))
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return CLI_USAGE;
+        case OPT_OUTPUT: out_arg = value; break;
+        case OPT_SAMPLES:
+            if (!cli_parse_int(value, 0, 1000000000L, "build: --samples", &v))
                 return CLI_USAGE;
             fo.n_samples = (size_t)v;
-        } else if (strcmp(arg, "--memory-limit") == 0 && has_value) {
-            if (!cli_parse_size(argv[++a], "build: --memory-limit", &fo.memory_limit))
+            break;
+        case OPT_MEMORY_LIMIT:
+            if (!cli_parse_size(value, "build: --memory-limit", &fo.memory_limit))
                 return CLI_USAGE;
-        } else if (strcmp(arg, "--no-fill") == 0) {
-            fo.fill = 0;
-        } else if (strcmp(arg, "--geodesics") == 0 && has_value) {
-            if (!cli_parse_geodesics(argv[++a], &fo.geodesics))
+            break;
+        case OPT_NO_FILL: fo.fill = 0; break;
+        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        case OPT_GEODESICS:
+            if (!cli_parse_geodesics(value, &fo.geodesics))
                 return CLI_USAGE;
-        } else if (strcmp(arg, "--dim") == 0 && has_value) {
-            if (!cli_parse_int(argv[++a], 1, 16, "build: --dim", &v))
+            break;
+        case OPT_DIM:
+            if (!cli_parse_int(value, 1, 16, "build: --dim", &v))
                 return CLI_USAGE;
             fo.dim = (int)v;
-        } else if (strcmp(arg, "--threads") == 0 && has_value) {
-            if (!cli_parse_int(argv[++a], 0, 4096, "build: --threads", &v))
+            break;
+        case OPT_THREADS:
+            if (!cli_parse_int(value, 0, 4096, "build: --threads", &v))
                 return CLI_USAGE;
             fo.n_threads = (int)v;
-        } else if (strcmp(arg, "--seed") == 0 && has_value) {
-            if (!cli_parse_int(argv[++a], 0, 2147483647L, "build: --seed", &v))
+            break;
+        case OPT_SEED:
+            if (!cli_parse_int(value, 0, 2147483647L, "build: --seed", &v))
                 return CLI_USAGE;
             fo.seed = (uint64_t)v;
-        } else if (strcmp(arg, "--max-iter") == 0 && has_value) {
-            if (!cli_parse_int(argv[++a], 0, 100000000L, "build: --max-iter", &v))
+            break;
+        case OPT_MAX_ITER:
+            if (!cli_parse_int(value, 0, 100000000L, "build: --max-iter", &v))
                 return CLI_USAGE;
             fo.max_iter = (int)v;
-        } else if (strcmp(arg, "--rel-tol") == 0 && has_value) {
+            break;
+        case OPT_REL_TOL: {
             char *end;
-            fo.rel_tol = strtod(argv[++a], &end);
-            if (*end || !(fo.rel_tol >= 0))
-                return cli_error(CLI_USAGE, "build: --rel-tol %s: a number >= 0", argv[a]);
-        } else if (strcmp(arg, "--solver") == 0 && has_value) {
-            const char *s = argv[++a];
-            if (strcmp(s, "lbfgs") == 0)
+            fo.rel_tol = strtod(value, &end);
+            if (end == value || *end || !(fo.rel_tol >= 0))
+                return cli_usage("build", "--rel-tol %s: a number >= 0", value);
+            break;
+        }
+        case OPT_SOLVER:
+            if (strcmp(value, "lbfgs") == 0)
                 fo.solver = GEOB_SOLVER_LBFGS;
-            else if (strcmp(s, "smacof") == 0)
+            else if (strcmp(value, "smacof") == 0)
                 fo.solver = GEOB_SOLVER_SMACOF;
             else
-                return cli_error(CLI_USAGE, "build: --solver %s: use lbfgs or smacof", s);
-        } else if (arg[0] == '-' && arg[1])
-            return cli_error(CLI_USAGE, "build: unknown option '%s'%s", arg,
-                             has_value ? "" : " (or its value is missing)");
-        else if (!path)
-            path = arg;
-        else
-            return cli_error(CLI_USAGE, "build: one mesh at a time ('%s' and '%s')", path, arg);
+                return cli_usage("build", "--solver %s: use lbfgs or smacof", value);
+            break;
+        default: return cli_usage("build", "option %d not handled", c);
+        }
     }
-    if (!path || !out_path)
-        return cli_error(CLI_USAGE, "usage: geobound build MESH -o FORM [--samples N] [--dim K] "
-                         "[--solver lbfgs|smacof] [--threads T] [--seed S] [--max-iter I] "
-                         "[--no-fill] [--geodesics fmm|exact] [--memory-limit SIZE]");
+    if (optind == argc)
+        return cli_usage("build", "a MESH is needed");
+    if (argc - optind > 1)
+        return cli_usage("build", "one mesh at a time ('%s' and '%s')", argv[optind],
+                         argv[optind + 1]);
+    if (!out_arg)
+        return cli_usage("build", "-o FORM is needed: where to save the form");
+    const char *path = argv[optind], *out_path = cli_output_path(out_arg);
+    const char *outs[] = {out_arg};
+    const bool binary[] = {true};
+    if (!cli_outputs_ok("build", outs, binary, 1))
+        return CLI_USAGE;
 
     geob_mesh *mesh = NULL;
     geob_form *form = NULL;
@@ -128,23 +113,21 @@ int cmd_build(int argc, char **argv)
     /* before any work: a missing directory must not cost the whole build */
     if (!cli_check_output(out_path, "build"))
         goto done;
-    if ((st = geob_mesh_read(path, NULL, &mesh))) {
-        code = cli_fail_status(st, "build");
+    if (!(mesh = cli_read_mesh(path, allow_nonmanifold, "build")))
         goto done;
-    }
-    progress_bar bar = {.tty = isatty(STDERR_FILENO) != 0, .stage = 0, .t0 = cli_seconds()};
-    fo.progress = show_progress;
+    cli_progress bar;
+    cli_progress_init(&bar);
+    fo.progress = cli_progress_report;
     fo.progress_user = &bar;
     if (fo.n_samples)
-        fprintf(stderr, "%s: %zu vertices; building a form of %zu samples in R^%d%s\n", path,
-                geob_mesh_n_verts(mesh), fo.n_samples, fo.dim, fo.fill ? ", holes filled" : "");
+        cli_note("%s: %zu vertices; building a form of %zu samples in R^%d%s\n", path,
+                 geob_mesh_n_verts(mesh), fo.n_samples, fo.dim, fo.fill ? ", holes filled" : "");
     else
-        fprintf(stderr, "%s: %zu vertices; filling its holes (no embedding: --samples 0)\n",
-                path, geob_mesh_n_verts(mesh));
+        cli_note("%s: %zu vertices; filling its holes (no embedding: --samples 0)\n", path,
+                 geob_mesh_n_verts(mesh));
     cli_defer_signals(false);
     st = geob_form_build(mesh, &fo, &form);
-    if (bar.tty)
-        fprintf(stderr, "\n");
+    cli_progress_end(&bar);
     cli_undefer_signals(false); /* interrupted: the process ends here, nothing written */
     if (st) {
         code = cli_fail_status(st, "build");
@@ -160,13 +143,15 @@ int cmd_build(int argc, char **argv)
     const geob_fill *fill = geob_form_fill(form);
     if (fill)
         cli_report_fill(path, fill, -1);
+    const char *name = cli_output_name(out_arg);
     if (geob_form_n_samples(form))
-        printf("%s: %zu samples in R^%d, normalised stress %.6g after %d iterations (%s), "
-               "%.2f s\n", out_path, geob_form_n_samples(form), geob_form_dim(form),
-               r.normalized_stress, r.iterations,
-               fo.solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS", cli_seconds() - bar.t0);
+        cli_note("%s: %zu samples in R^%d, normalised stress %.6g after %d iterations (%s), "
+                 "%.2f s\n", name, geob_form_n_samples(form), geob_form_dim(form),
+                 r.normalized_stress, r.iterations,
+                 fo.solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS", cli_seconds() - bar.t0);
     else
-        printf("%s: the scan and its fill, no embedding, %.2f s\n", out_path, cli_seconds() - bar.t0);
+        cli_note("%s: the scan and its fill, no embedding, %.2f s\n", name,
+                 cli_seconds() - bar.t0);
     code = CLI_OK;
 done:
     geob_form_free(form);

@@ -4,7 +4,7 @@
  * marching), with the path counts m (edges; exact: segments) and m_h (along rim edges).
  * The PLY carries the distance as a scalar and as colour (unreachable vertices grey),
  * the TSV one row per vertex: vertex, distance ("inf" where unreachable), edges,
- * rim_edges.
+ * rim_edges. Either may be '-', standard output; the summary goes to stderr.
  */
 #include "cli.h"
 
@@ -30,49 +30,64 @@ static bool write_tsv(const char *path, size_t n, const double *dist, const uint
 
 int cmd_distance(int argc, char **argv)
 {
-    const char *path = NULL, *ply_path = NULL, *tsv_path = NULL, *source_text = NULL;
+    static const struct option opts[] = {
+        {"source", required_argument, NULL, OPT_SOURCE},
+        {"output", required_argument, NULL, OPT_OUTPUT},
+        {"tsv", required_argument, NULL, OPT_TSV},
+        {"geodesics", required_argument, NULL, OPT_GEODESICS},
+        {"update", required_argument, NULL, OPT_UPDATE},
+        {"no-unfold", no_argument, NULL, OPT_NO_UNFOLD},
+        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
+        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+        CLI_COMMON_OPTIONS,
+        {NULL, 0, NULL, 0}};
+    const char *ply_arg = NULL, *tsv_arg = NULL, *source_text = NULL, *value;
     size_t memory_limit = 0;
+    bool allow_nonmanifold = false;
     geob_fmm_options fo;
     geob_fmm_options_init(&fo);
     geob_geodesics geodesics = GEOB_GEODESICS_EXACT;
-    for (int a = 1; a < argc; a++) {
-        const char *arg = argv[a];
-        bool has_value = a + 1 < argc;
-        if (strcmp(arg, "--source") == 0 && has_value)
-            source_text = argv[++a];
-        else if (strcmp(arg, "-o") == 0 && has_value)
-            ply_path = argv[++a];
-        else if (strcmp(arg, "--tsv") == 0 && has_value)
-            tsv_path = argv[++a];
-        else if (strcmp(arg, "--update") == 0 && has_value) {
-            const char *kind = argv[++a];
-            if (strcmp(kind, "point") == 0)
+    for (int c; (c = cli_getopt(argc, argv, "distance", opts, &value)) != CLI_OPT_END;) {
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return CLI_USAGE;
+        case OPT_SOURCE: source_text = value; break;
+        case OPT_OUTPUT: ply_arg = value; break;
+        case OPT_TSV: tsv_arg = value; break;
+        case OPT_UPDATE:
+            if (strcmp(value, "point") == 0)
                 fo.update = GEOB_FMM_POINT_SOURCE;
-            else if (strcmp(kind, "planar") == 0)
+            else if (strcmp(value, "planar") == 0)
                 fo.update = GEOB_FMM_PLANAR;
             else
-                return cli_error(CLI_USAGE, "distance: --update %s: use point or planar", kind);
-        } else if (strcmp(arg, "--memory-limit") == 0 && has_value) {
-            if (!cli_parse_size(argv[++a], "distance: --memory-limit", &memory_limit))
+                return cli_usage("distance", "--update %s: use point or planar", value);
+            break;
+        case OPT_MEMORY_LIMIT:
+            if (!cli_parse_size(value, "distance: --memory-limit", &memory_limit))
                 return CLI_USAGE;
-        } else if (strcmp(arg, "--no-unfold") == 0)
-            fo.unfold_obtuse = 0;
-        else if (strcmp(arg, "--geodesics") == 0 && has_value) {
-            if (!cli_parse_geodesics(argv[++a], &geodesics))
+            break;
+        case OPT_NO_UNFOLD: fo.unfold_obtuse = 0; break;
+        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        case OPT_GEODESICS:
+            if (!cli_parse_geodesics(value, &geodesics))
                 return CLI_USAGE;
+            break;
+        default: return cli_usage("distance", "option %d not handled", c);
         }
-        else if (arg[0] == '-' && arg[1])
-            return cli_error(CLI_USAGE, "distance: unknown option '%s'%s", arg,
-                             has_value ? "" : " (or its value is missing)");
-        else if (!path)
-            path = arg;
-        else
-            return cli_error(CLI_USAGE, "distance: one mesh at a time ('%s' and '%s')", path, arg);
     }
-    if (!path || !source_text)
-        return cli_error(CLI_USAGE, "usage: geobound distance MESH --source V [-o FIELD.ply] "
-                         "[--tsv FIELD.tsv] [--geodesics exact|fmm] [--update point|planar] "
-                         "[--no-unfold] [--memory-limit SIZE]");
+    if (optind == argc)
+        return cli_usage("distance", "a MESH is needed");
+    if (argc - optind > 1)
+        return cli_usage("distance", "one mesh at a time ('%s' and '%s')", argv[optind],
+                         argv[optind + 1]);
+    if (!source_text)
+        return cli_usage("distance", "--source V is needed: the vertex to measure from");
+    const char *path = argv[optind];
+    const char *ply_path = cli_output_path(ply_arg), *tsv_path = cli_output_path(tsv_arg);
+    const char *outs[] = {ply_arg, tsv_arg};
+    const bool binary[] = {true, false};
+    if (!cli_outputs_ok("distance", outs, binary, 2))
+        return CLI_USAGE;
 
     int code = CLI_FAILED;
     geob_mesh *mesh = NULL;
@@ -86,10 +101,8 @@ int cmd_distance(int argc, char **argv)
     /* before any work: the outputs can be written */
     if (!cli_check_output(ply_path, "distance") || !cli_check_output(tsv_path, "distance"))
         goto done;
-    if ((st = geob_mesh_read(path, NULL, &mesh))) {
-        code = cli_fail_status(st, "distance");
+    if (!(mesh = cli_read_mesh(path, allow_nonmanifold, "distance")))
         goto done;
-    }
     size_t n = geob_mesh_n_verts(mesh);
     geob_id source;
     if (!cli_parse_id(source_text, n, "distance: --source", &source)) {
@@ -130,15 +143,15 @@ int cmd_distance(int argc, char **argv)
             max_dist = dist[v];
         hugging += m_h[v] > 0;
     }
-    printf("%s: %s distance from vertex %u to %zu vertices in %.3f ms\n", path,
-           exact ? "exact" : "fast-marching", source, n, 1e3 * seconds);
-    printf("  farthest %.6g, unreachable %zu, paths along a rim (m_h > 0) %zu\n", max_dist,
-           unreachable, hugging);
+    cli_note("%s: %s distance from vertex %u to %zu vertices in %.3f ms\n", path,
+             exact ? "exact" : "fast-marching", source, n, 1e3 * seconds);
+    cli_note("  farthest %.6g, unreachable %zu, paths along a rim (m_h > 0) %zu\n", max_dist,
+             unreachable, hugging);
 
     if (tsv_path) {
         if (!write_tsv(tsv_path, n, dist, m, m_h))
             goto done;
-        printf("  wrote %s\n", tsv_path);
+        cli_note("  wrote %s\n", cli_output_name(tsv_arg));
     }
     if (ply_path) {
         rgb = malloc(3 * (n + 1));
@@ -169,7 +182,7 @@ int cmd_distance(int argc, char **argv)
             code = cli_fail_status(st, "distance");
             goto done;
         }
-        printf("  wrote %s\n", ply_path);
+        cli_note("  wrote %s\n", cli_output_name(ply_arg));
     }
     code = CLI_OK;
 done:

@@ -15,42 +15,54 @@
 
 int cmd_field(int argc, char **argv)
 {
-    const char *form_path = NULL, *ply_path = NULL, *png_path = NULL, *source_text = NULL;
+    static const struct option opts[] = {
+        {"source", required_argument, NULL, OPT_SOURCE},
+        {"output", required_argument, NULL, OPT_OUTPUT},
+        {"png", required_argument, NULL, OPT_PNG},
+        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
+        CLI_QUERY_OPTIONS,
+        CLI_COMMON_OPTIONS,
+        {NULL, 0, NULL, 0}};
+    const char *ply_arg = NULL, *png_arg = NULL, *source_text = NULL, *value;
     size_t memory_limit = 0;
+    bool allow_nonmanifold = false;
     geob_query_options qo;
     geob_query_options_init(&qo);
-    for (int a = 1; a < argc; a++) {
-        const char *arg = argv[a];
-        bool has_value = a + 1 < argc;
-        int took = cli_parse_query_option(argc, argv, a, &qo);
+    for (int c; (c = cli_getopt(argc, argv, "field", opts, &value)) != CLI_OPT_END;) {
+        int took = cli_query_option(c, value, "field", &qo);
         if (took < 0)
             return CLI_USAGE;
-        if (took) {
-            a += took - 1;
+        if (took)
             continue;
-        }
-        if (strcmp(arg, "--source") == 0 && has_value)
-            source_text = argv[++a];
-        else if (strcmp(arg, "-o") == 0 && has_value)
-            ply_path = argv[++a];
-        else if (strcmp(arg, "--png") == 0 && has_value)
-            png_path = argv[++a];
-        else if (strcmp(arg, "--memory-limit") == 0 && has_value) {
-            if (!cli_parse_size(argv[++a], "field: --memory-limit", &memory_limit))
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return CLI_USAGE;
+        case OPT_SOURCE: source_text = value; break;
+        case OPT_OUTPUT: ply_arg = value; break;
+        case OPT_PNG: png_arg = value; break;
+        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        case OPT_MEMORY_LIMIT:
+            if (!cli_parse_size(value, "field: --memory-limit", &memory_limit))
                 return CLI_USAGE;
+            break;
+        default: return cli_usage("field", "option %d not handled", c);
         }
-        else if (arg[0] == '-' && arg[1])
-            return cli_error(CLI_USAGE, "field: unknown option '%s'%s", arg,
-                             has_value ? "" : " (or its value is missing)");
-        else if (!form_path)
-            form_path = arg;
-        else
-            return cli_error(CLI_USAGE, "field: one form at a time ('%s' and '%s')", form_path, arg);
     }
-    if (!form_path || !source_text || (!ply_path && !png_path))
-        return cli_error(CLI_USAGE, "usage: geobound field FORM|MESH --source V -o FIELD.ply "
-                         "[--png FIELD.png] [--bounds tight|paper] [--estimate filled|form] "
-                         "[--slack S] [--memory-limit SIZE]");
+    if (optind == argc)
+        return cli_usage("field", "a FORM or MESH is needed");
+    if (argc - optind > 1)
+        return cli_usage("field", "one form at a time ('%s' and '%s')", argv[optind],
+                         argv[optind + 1]);
+    if (!source_text)
+        return cli_usage("field", "--source V is needed: the vertex to measure from");
+    if (!ply_arg && !png_arg)
+        return cli_usage("field", "-o FIELD.ply, --png FIELD.png or both are needed");
+    const char *form_path = argv[optind];
+    const char *ply_path = cli_output_path(ply_arg), *png_path = cli_output_path(png_arg);
+    const char *outs[] = {ply_arg, png_arg};
+    const bool binary[] = {true, true};
+    if (!cli_outputs_ok("field", outs, binary, 2))
+        return CLI_USAGE;
 
     int code = CLI_FAILED;
     geob_form *form = NULL;
@@ -60,7 +72,7 @@ int cmd_field(int argc, char **argv)
     /* before any work: both outputs can be written */
     if (!cli_check_output(ply_path, "field") || !cli_check_output(png_path, "field"))
         goto done;
-    if (!(form = cli_load_model(form_path, NULL, "field")))
+    if (!(form = cli_load_model(form_path, NULL, allow_nonmanifold, "field")))
         goto done;
     const geob_mesh *mesh = geob_form_mesh(form);
     size_t n = geob_mesh_n_verts(mesh);
@@ -83,7 +95,7 @@ int cmd_field(int argc, char **argv)
     }
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    if ((st = geob_query_field(form, source, &qo, est, lo, hi))) {
+    if ((st = geob_query_field(form, source, &qo, NULL, est, lo, hi))) {
         code = cli_fail_status(st, "field");
         goto done;
     }
@@ -100,7 +112,7 @@ int cmd_field(int argc, char **argv)
             bounded++;
         }
     }
-    printf("%s: field from vertex %u to %zu vertices in %.3f s (%s bounds); farthest estimate "
+    cli_note("%s: field from vertex %u to %zu vertices in %.3f s (%s bounds); farthest estimate "
            "%.6g, largest relative error bound %.3g\n", form_path, source, n,
            (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec),
            qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper", far, worst);
@@ -123,7 +135,7 @@ int cmd_field(int argc, char **argv)
             code = cli_fail_status(st, "field");
             goto done;
         }
-        printf("  wrote %s\n", ply_path);
+        cli_note("  wrote %s\n", cli_output_name(ply_arg));
     }
     if (png_path) {
         char title[160];
@@ -138,7 +150,7 @@ int cmd_field(int argc, char **argv)
             code = cli_fail_status(st, "field");
             goto done;
         }
-        printf("  wrote %s\n", png_path);
+        cli_note("  wrote %s\n", cli_output_name(png_arg));
     }
     code = CLI_OK;
 done:

@@ -10,44 +10,44 @@
 
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 /* Colours: the scan light grey, patches orange, so that patches stand out in grey too. */
 static const uint8_t scan_rgb[3] = {200, 200, 200};
 static const uint8_t patch_rgb[3] = {230, 120, 30};
 
-static double seconds_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 int cmd_fill(int argc, char **argv)
 {
-    const char *path = NULL, *out_path = NULL, *png_path = NULL;
-    geob_mesh_options mo;
-    geob_mesh_options_init(&mo);
-    for (int a = 1; a < argc; a++) {
-        const char *arg = argv[a];
-        bool has_value = a + 1 < argc;
-        if (strcmp(arg, "-o") == 0 && has_value)
-            out_path = argv[++a];
-        else if (strcmp(arg, "--png") == 0 && has_value)
-            png_path = argv[++a];
-        else if (strcmp(arg, "--allow-nonmanifold") == 0)
-            mo.allow_nonmanifold = 1;
-        else if (arg[0] == '-' && arg[1])
-            return cli_error(CLI_USAGE, "fill: unknown option '%s'%s", arg,
-                             has_value ? "" : " (or its value is missing)");
-        else if (!path)
-            path = arg;
-        else
-            return cli_error(CLI_USAGE, "fill: one mesh at a time ('%s' and '%s')", path, arg);
+    static const struct option opts[] = {
+        {"output", required_argument, NULL, OPT_OUTPUT},
+        {"png", required_argument, NULL, OPT_PNG},
+        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+        CLI_COMMON_OPTIONS,
+        {NULL, 0, NULL, 0}};
+    const char *out_arg = NULL, *png_arg = NULL, *value;
+    bool allow_nonmanifold = false;
+    for (int c; (c = cli_getopt(argc, argv, "fill", opts, &value)) != CLI_OPT_END;) {
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return CLI_USAGE;
+        case OPT_OUTPUT: out_arg = value; break;
+        case OPT_PNG: png_arg = value; break;
+        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        default: return cli_usage("fill", "option %d not handled", c);
+        }
     }
-    if (!path || !out_path)
-        return cli_error(CLI_USAGE, "usage: geobound fill MESH -o FILLED.ply [--png PICTURE.png] "
-                         "[--allow-nonmanifold]");
+    if (optind == argc)
+        return cli_usage("fill", "a MESH is needed");
+    if (argc - optind > 1)
+        return cli_usage("fill", "one mesh at a time ('%s' and '%s')", argv[optind],
+                         argv[optind + 1]);
+    if (!out_arg)
+        return cli_usage("fill", "-o FILLED.ply is needed: where to write the filled mesh");
+    const char *path = argv[optind];
+    const char *out_path = cli_output_path(out_arg), *png_path = cli_output_path(png_arg);
+    const char *outs[] = {out_arg, png_arg};
+    const bool binary[] = {true, true};
+    if (!cli_outputs_ok("fill", outs, binary, 2))
+        return CLI_USAGE;
 
     int code = CLI_FAILED;
     geob_mesh *scan = NULL;
@@ -58,31 +58,37 @@ int cmd_fill(int argc, char **argv)
     /* before any work: both outputs can be written */
     if (!cli_check_output(out_path, "fill") || !cli_check_output(png_path, "fill"))
         goto done;
-    if ((st = geob_mesh_read(path, &mo, &scan))) {
+    if (!(scan = cli_read_mesh(path, allow_nonmanifold, "fill")))
+        goto done;
+    cli_progress bar;
+    cli_progress_init(&bar);
+    geob_fill_options fo;
+    geob_fill_options_init(&fo);
+    fo.progress = cli_progress_report;
+    fo.progress_user = &bar;
+    double t0 = cli_seconds();
+    st = geob_fill_create(scan, &fo, &fill);
+    cli_progress_end(&bar);
+    if (st) {
         code = cli_fail_status(st, "fill");
         goto done;
     }
-    double t0 = seconds_now();
-    if ((st = geob_fill_create(scan, NULL, &fill))) {
-        code = cli_fail_status(st, "fill");
-        goto done;
-    }
-    double seconds = seconds_now() - t0;
+    double seconds = cli_seconds() - t0;
     const geob_mesh *filled = geob_fill_mesh(fill);
     size_t n_loops = geob_fill_n_loops(fill), n_scan = geob_fill_n_scan_verts(fill);
     size_t n = geob_mesh_n_verts(filled);
     if (n_loops == 0)
-        fprintf(stderr, "%s: no rim loops: nothing to fill\n", path);
+        cli_note("%s: no rim loops: nothing to fill\n", path);
     else
-        fprintf(stderr, "%s: %zu of %zu rim loops filled in %.3f s: %zu vertices and %zu faces "
+        cli_note("%s: %zu of %zu rim loops filled in %.3f s: %zu vertices and %zu faces "
                 "added\n", path, geob_fill_n_filled(fill), n_loops, seconds, n - n_scan,
                 geob_mesh_n_faces(filled) - geob_fill_n_scan_faces(fill));
     for (size_t k = 0; k < n_loops; k++) {
         geob_fill_loop r;
         geob_fill_loop_report(fill, k, &r);
         if (r.filled)
-            fprintf(stderr, "  loop %-4zu %6zu rim edges  %6zu vertices added  filled\n", r.loop,
-                    r.n_rim_edges, r.n_verts_added);
+            cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled\n", r.loop,
+                     r.n_rim_edges, r.n_verts_added);
         else
             fprintf(stderr, "  loop %-4zu %6zu rim edges  %6zu vertices added  open: %s\n",
                     r.loop, r.n_rim_edges, r.n_verts_added, r.reason);

@@ -1,12 +1,15 @@
 /*
  * geobound info MESH|FORM [--json]: the topology report of a mesh, with every problem
  * found (the mesh is read with keep_invalid, so that errors are listed, not just the
- * first); or, for a form file (recognised by its magic), what the form holds. Exits 1
- * when the mesh has errors or the form file is damaged, so that scripts can use it as
- * a check.
+ * first); or, for a form file (recognised by its magic), what the form holds. --json:
+ * one object, null for what is not finite, each problem with its ids and its line or
+ * byte beside the message. Exits 1 when the mesh has errors or the form file is
+ * damaged, so that scripts can use it as a check.
  */
 #include "cli.h"
 
+#include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 static void print_text(const char *path, const geob_mesh *mesh)
@@ -62,6 +65,91 @@ static void print_text(const char *path, const geob_mesh *mesh)
     }
 }
 
+/* A JSON number, or null where it is not finite (JSON has no inf or nan). */
+static void json_number(double x)
+{
+    if (isfinite(x))
+        printf("%.9g", x);
+    else
+        printf("null");
+}
+
+/* An id, or null for GEOB_NONE. */
+static void json_id(geob_id id)
+{
+    if (id == GEOB_NONE)
+        printf("null");
+    else
+        printf("%u", id);
+}
+
+/* Where in the file a problem is: the reader's messages start "PATH: line N: " or
+ * "PATH: byte N: " (mesh_loc_format); false for a problem of the whole mesh. */
+static bool problem_place(const char *path, const char *message, const char **unit,
+                          unsigned long long *at)
+{
+    size_t n = strlen(path);
+    if (strncmp(message, path, n) != 0)
+        return false;
+    const char *p = message + n;
+    if (strncmp(p, ": line ", 7) == 0)
+        *unit = "line";
+    else if (strncmp(p, ": byte ", 7) == 0)
+        *unit = "byte";
+    else
+        return false;
+    char *end;
+    *at = strtoull(p + 7, &end, 10);
+    return end != p + 7 && *end == ':';
+}
+
+/* A problem's ids under the names of what they are (geob_problem: element, other). */
+static void json_problem_ids(const geob_problem *p)
+{
+    switch (p->kind) {
+    case GEOB_PROBLEM_INDEX_RANGE:
+    case GEOB_PROBLEM_DEGENERATE_FACE:
+        printf(", \"face\": ");
+        json_id(p->element);
+        break;
+    case GEOB_PROBLEM_REPEATED_VERTEX:
+        printf(", \"face\": ");
+        json_id(p->element);
+        printf(", \"vertex\": ");
+        json_id(p->other);
+        break;
+    case GEOB_PROBLEM_NONFINITE:
+    case GEOB_PROBLEM_NONMANIFOLD_VERTEX:
+    case GEOB_PROBLEM_UNREFERENCED_VERTEX:
+        printf(", \"vertex\": ");
+        json_id(p->element);
+        break;
+    case GEOB_PROBLEM_DUPLICATE_VERTEX:
+        printf(", \"vertex\": ");
+        json_id(p->element);
+        printf(", \"same_as\": ");
+        json_id(p->other);
+        break;
+    case GEOB_PROBLEM_NONMANIFOLD_EDGE:
+        printf(", \"edge\": [");
+        json_id(p->element);
+        printf(", ");
+        json_id(p->other);
+        printf("]");
+        break;
+    case GEOB_PROBLEM_ORIENTATION:
+        printf(", \"faces\": [");
+        json_id(p->element);
+        printf(", ");
+        json_id(p->other);
+        printf("]");
+        break;
+    case GEOB_PROBLEM_SHORT_FACE:
+    case GEOB_PROBLEM_KIND_COUNT:
+        break;
+    }
+}
+
 static void print_json(const char *path, const geob_mesh *mesh)
 {
     size_t n_loops = geob_mesh_n_rim_loops(mesh);
@@ -81,13 +169,14 @@ static void print_json(const char *path, const geob_mesh *mesh)
     for (size_t l = 0; l < n_loops; l++) {
         geob_rim_loop loop;
         geob_mesh_rim_loop(mesh, l, &loop);
-        printf("%s%.9g", l ? ", " : "", loop.length);
+        printf("%s", l ? ", " : "");
+        json_number(loop.length);
     }
     printf("], \"components\": %zu, \"non_manifold_edges\": %zu, \"non_manifold_vertices\": %zu, "
-           "\"mean_edge_length\": %.9g, \"errors\": %zu, \"problem_counts\": {",
-           geob_mesh_n_components(mesh), geob_mesh_n_nonmanifold_edges(mesh),
-           geob_mesh_n_nonmanifold_vertices(mesh), geob_mesh_mean_edge_length(mesh),
-           geob_mesh_n_errors(mesh));
+           "\"mean_edge_length\": ", geob_mesh_n_components(mesh),
+           geob_mesh_n_nonmanifold_edges(mesh), geob_mesh_n_nonmanifold_vertices(mesh));
+    json_number(geob_mesh_mean_edge_length(mesh));
+    printf(", \"errors\": %zu, \"problem_counts\": {", geob_mesh_n_errors(mesh));
     for (int k = 0; k < GEOB_PROBLEM_KIND_COUNT; k++)
         printf("%s\"%s\": %zu", k ? ", " : "", geob_problem_kind_name((geob_problem_kind)k),
                geob_mesh_problem_count(mesh, (geob_problem_kind)k));
@@ -95,8 +184,14 @@ static void print_json(const char *path, const geob_mesh *mesh)
     for (size_t i = 0; i < geob_mesh_n_problems(mesh); i++) {
         geob_problem p;
         geob_mesh_problem(mesh, i, &p);
-        printf("%s{\"kind\": \"%s\", \"severity\": \"%s\", \"message\": ", i ? ", " : "",
+        printf("%s{\"kind\": \"%s\", \"severity\": \"%s\"", i ? ", " : "",
                geob_problem_kind_name(p.kind), p.is_error ? "error" : "warning");
+        json_problem_ids(&p);
+        const char *unit;
+        unsigned long long at;
+        if (problem_place(path, p.message, &unit, &at))
+            printf(", \"%s\": %llu", unit, at);
+        printf(", \"message\": ");
         cli_json_string(stdout, p.message);
         printf("}");
     }
@@ -135,17 +230,22 @@ static int info_form(const char *path, bool json)
     const geob_fill *fill = geob_form_fill(form);
     size_t n_loops = fill ? geob_fill_n_loops(fill) : 0, n_filled = fill ? geob_fill_n_filled(fill) : 0;
     if (json) {
+        char stress[32] = "null", normalized[32] = "null"; /* null: not finite */
+        if (isfinite(r.stress))
+            snprintf(stress, sizeof stress, "%.9g", r.stress);
+        if (isfinite(r.normalized_stress))
+            snprintf(normalized, sizeof normalized, "%.9g", r.normalized_stress);
         printf("{\"file\": ");
         cli_json_string(stdout, path);
         printf(", \"kind\": \"form\", \"vertices\": %zu, \"faces\": %zu, \"rim_edges\": %zu, "
                "\"rim_loops\": %zu, \"components\": %zu, \"samples\": %zu, \"dim\": %d, "
                "\"solver\": \"%s\", \"seed\": %llu, \"iterations\": %d, \"evaluations\": %d, "
-               "\"stress\": %.9g, \"normalized_stress\": %.9g, \"filled\": %s, "
+               "\"stress\": %s, \"normalized_stress\": %s, \"filled\": %s, "
                "\"loops_filled\": %zu, \"geodesics\": \"%s\"}\n",
                geob_mesh_n_verts(mesh), geob_mesh_n_faces(mesh), geob_mesh_n_rim_edges(mesh),
                geob_mesh_n_rim_loops(mesh), geob_mesh_n_components(mesh), geob_form_n_samples(form),
                geob_form_dim(form), solver_name(o.solver), (unsigned long long)o.seed, r.iterations,
-               r.evaluations, r.stress, r.normalized_stress, fill ? "true" : "false", n_filled,
+               r.evaluations, stress, normalized, fill ? "true" : "false", n_filled,
                o.geodesics == GEOB_GEODESICS_EXACT ? "exact" : "fmm");
     } else {
         printf("%s (canonical form)\n", path);
@@ -182,20 +282,24 @@ static int info_form(const char *path, bool json)
 
 int cmd_info(int argc, char **argv)
 {
-    const char *path = NULL;
+    static const struct option opts[] = {{"json", no_argument, NULL, OPT_JSON}, CLI_COMMON_OPTIONS,
+                                         {NULL, 0, NULL, 0}};
+    const char *value;
     bool json = false;
-    for (int a = 1; a < argc; a++) {
-        if (strcmp(argv[a], "--json") == 0)
-            json = true;
-        else if (argv[a][0] == '-' && argv[a][1])
-            return cli_error(CLI_USAGE, "info: unknown option '%s'", argv[a]);
-        else if (!path)
-            path = argv[a];
-        else
-            return cli_error(CLI_USAGE, "info: one file at a time ('%s' and '%s')", path, argv[a]);
+    for (int c; (c = cli_getopt(argc, argv, "info", opts, &value)) != CLI_OPT_END;) {
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return CLI_USAGE;
+        case OPT_JSON: json = true; break;
+        default: return cli_usage("info", "option %d not handled", c);
+        }
     }
-    if (!path)
-        return cli_error(CLI_USAGE, "usage: geobound info MESH|FORM [--json]");
+    if (optind == argc)
+        return cli_usage("info", "a MESH or FORM is needed");
+    if (argc - optind > 1)
+        return cli_usage("info", "one file at a time ('%s' and '%s')", argv[optind],
+                         argv[optind + 1]);
+    const char *path = argv[optind];
     if (cli_is_form_file(path))
         return info_form(path, json);
 

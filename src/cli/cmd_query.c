@@ -3,18 +3,18 @@
  *   geobound pairs FORM|MESH --pairs PAIRS.tsv -o ANSWERS.tsv [--bounds tight|paper]
  *                  [--estimate filled|form] [--mesh MESH] [--threads T] [--slack S]
  *   geobound query FORM|MESH I J [--bounds tight|paper] [--estimate filled|form] [--slack S]
- * PAIRS has the columns `i j` (0-based vertex ids), separated by tabs or spaces; a
+ * PAIRS ('-': standard input) has the columns `i j` (0-based vertex ids), separated
+ * by tabs, spaces or commas; a
  * header line (words such as `i j`: pairs_read.c), blank lines, `#` comments and
  * further columns are allowed. It is read and answered a block at a time, so memory
  * does not grow with the file (--memory-limit SIZE bounds the block). ANSWERS is
  * tab separated with the header `i j estimate lower upper error_bound holed_geodesic
- * exact source` ("inf" where infinite; source: filled, form, scan or bridge).
+ * exact source` ("inf" where infinite; source: filled, form, scan or bridge); '-' is
+ * standard output.
  */
 #include "cli.h"
 
-#include <ctype.h>
 #include <errno.h>
-#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -50,40 +50,50 @@ static void write_answer(cli_output *out, const geob_answer *a)
 
 int cmd_pairs(int argc, char **argv)
 {
-    const char *form_path = NULL, *pairs_path = NULL, *out_path = NULL, *mesh_path = NULL;
+    static const struct option opts[] = {
+        {"pairs", required_argument, NULL, OPT_PAIRS},
+        {"output", required_argument, NULL, OPT_OUTPUT},
+        {"mesh", required_argument, NULL, OPT_MESH},
+        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
+        CLI_QUERY_OPTIONS,
+        CLI_COMMON_OPTIONS,
+        {NULL, 0, NULL, 0}};
+    const char *pairs_path = NULL, *out_arg = NULL, *mesh_path = NULL, *value;
     size_t memory_limit = 0;
+    bool allow_nonmanifold = false;
     geob_query_options qo;
     geob_query_options_init(&qo);
-    for (int a = 1; a < argc; a++) {
-        int took = cli_parse_query_option(argc, argv, a, &qo);
+    for (int c; (c = cli_getopt(argc, argv, "pairs", opts, &value)) != CLI_OPT_END;) {
+        int took = cli_query_option(c, value, "pairs", &qo);
         if (took < 0)
             return CLI_USAGE;
-        if (took) {
-            a += took - 1;
+        if (took)
             continue;
-        }
-        if (strcmp(argv[a], "--pairs") == 0 && a + 1 < argc)
-            pairs_path = argv[++a];
-        else if (strcmp(argv[a], "-o") == 0 && a + 1 < argc)
-            out_path = argv[++a];
-        else if (strcmp(argv[a], "--mesh") == 0 && a + 1 < argc)
-            mesh_path = argv[++a];
-        else if (strcmp(argv[a], "--memory-limit") == 0 && a + 1 < argc) {
-            if (!cli_parse_size(argv[++a], "pairs: --memory-limit", &memory_limit))
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return CLI_USAGE;
+        case OPT_PAIRS: pairs_path = value; break;
+        case OPT_OUTPUT: out_arg = value; break;
+        case OPT_MESH: mesh_path = value; break;
+        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        case OPT_MEMORY_LIMIT:
+            if (!cli_parse_size(value, "pairs: --memory-limit", &memory_limit))
                 return CLI_USAGE;
-        } else if (argv[a][0] == '-' && argv[a][1])
-            return cli_error(CLI_USAGE, "pairs: unknown option '%s' (or its value is missing)",
-                             argv[a]);
-        else if (!form_path)
-            form_path = argv[a];
-        else
-            return cli_error(CLI_USAGE, "pairs: one form at a time ('%s' and '%s')", form_path,
-                             argv[a]);
+            break;
+        default: return cli_usage("pairs", "option %d not handled", c);
+        }
     }
-    if (!form_path || !pairs_path || !out_path)
-        return cli_error(CLI_USAGE, "usage: geobound pairs FORM|MESH --pairs PAIRS.tsv -o "
-                         "ANSWERS.tsv [--bounds tight|paper] [--estimate filled|form] "
-                         "[--mesh MESH] [--threads T] [--slack S] [--memory-limit SIZE]");
+    if (optind == argc)
+        return cli_usage("pairs", "a FORM or MESH is needed");
+    if (argc - optind > 1)
+        return cli_usage("pairs", "one form at a time ('%s' and '%s')", argv[optind],
+                         argv[optind + 1]);
+    if (!pairs_path)
+        return cli_usage("pairs", "--pairs PAIRS.tsv is needed ('-': standard input)");
+    if (!out_arg)
+        return cli_usage("pairs", "-o ANSWERS.tsv is needed ('-': standard output)");
+    const char *form_path = argv[optind], *out_path = cli_output_path(out_arg);
+    bool from_stdin = strcmp(pairs_path, "-") == 0;
 
     int code = CLI_FAILED;
     geob_id *pairs = NULL;
@@ -102,11 +112,13 @@ int cmd_pairs(int argc, char **argv)
     /* before any work: the output can be written, the pairs can be read */
     if (!cli_check_output(out_path, "pairs"))
         goto done;
-    if (!(f = fopen(pairs_path, "r"))) {
+    if (from_stdin)
+        f = stdin;
+    else if (!(f = fopen(pairs_path, "r"))) {
         cli_error(CLI_FAILED, "pairs: %s: cannot open: %s", pairs_path, strerror(errno));
         goto done;
     }
-    if (!(form = cli_load_model(form_path, mesh_path, "pairs")))
+    if (!(form = cli_load_model(form_path, mesh_path, allow_nonmanifold, "pairs")))
         goto done;
     if (!(pairs = malloc(block * 2 * sizeof *pairs)) ||
         !(answers = malloc(block * sizeof *answers))) {
@@ -115,16 +127,22 @@ int cmd_pairs(int argc, char **argv)
         goto done;
     }
     cli_pairs_reader r;
-    cli_pairs_reader_init(&r, f, pairs_path, geob_mesh_n_verts(geob_form_mesh(form)));
+    cli_pairs_reader_init(&r, f, from_stdin ? "standard input" : pairs_path,
+                          geob_mesh_n_verts(geob_form_mesh(form)));
     if (!cli_output_open(&out, out_path))
         goto done;
     cli_output_printf(&out,
                       "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource\n");
-    qo.progress = cli_stop_requested; /* SIGINT, SIGTERM: stop within the block */
+    /* progress, and SIGINT, SIGTERM: stop within the block */
+    cli_progress bar;
+    cli_progress_init(&bar);
+    qo.progress = cli_progress_report;
+    qo.progress_user = &bar;
     size_t n;
     while (cli_pairs_read(&r, pairs, block, &n) && n) {
         cli_defer_signals(false);
         geob_status st = geob_query_pairs(form, pairs, n, &qo, answers);
+        cli_progress_end(&bar);
         cli_undefer_signals(false); /* interrupted: ends here, the temporary removed */
         if (st) {
             code = cli_fail_status(st, "pairs");
@@ -140,13 +158,13 @@ int cmd_pairs(int argc, char **argv)
     bool ok = cli_output_commit(&out);
     if (!ok)
         goto done;
-    fprintf(stderr, "%s: %zu pairs answered (%s bounds)\n", out_path, r.n_pairs,
-            qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
+    cli_note("%s: %zu pairs answered (%s bounds)\n", cli_output_name(out_arg), r.n_pairs,
+             qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
     code = CLI_OK;
 done:
     if (out.w)
         cli_output_abandon(&out);
-    if (f)
+    if (f && f != stdin)
         fclose(f);
     free(pairs);
     free(answers);
@@ -156,32 +174,29 @@ done:
 
 int cmd_query(int argc, char **argv)
 {
-    const char *form_path = NULL, *ids[2] = {NULL, NULL};
-    int n_ids = 0;
+    static const struct option opts[] = {CLI_QUERY_OPTIONS, CLI_COMMON_OPTIONS, {NULL, 0, NULL, 0}};
+    const char *value;
+    bool allow_nonmanifold = false;
     geob_query_options qo;
     geob_query_options_init(&qo);
-    for (int a = 1; a < argc; a++) {
-        int took = cli_parse_query_option(argc, argv, a, &qo);
+    for (int c; (c = cli_getopt(argc, argv, "query", opts, &value)) != CLI_OPT_END;) {
+        int took = cli_query_option(c, value, "query", &qo);
         if (took < 0)
             return CLI_USAGE;
-        if (took) {
-            a += took - 1;
+        if (took)
             continue;
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return CLI_USAGE;
+        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        default: return cli_usage("query", "option %d not handled", c);
         }
-        /* "-1" is a bad vertex id, not an option: cli_parse_id says so below */
-        if (argv[a][0] == '-' && argv[a][1] && !isdigit((unsigned char)argv[a][1]))
-            return cli_error(CLI_USAGE, "query: unknown option '%s'", argv[a]);
-        if (!form_path)
-            form_path = argv[a];
-        else if (n_ids < 2)
-            ids[n_ids++] = argv[a];
-        else
-            return cli_error(CLI_USAGE, "query: one pair at a time");
     }
-    if (!form_path || n_ids != 2)
-        return cli_error(CLI_USAGE, "usage: geobound query FORM|MESH I J [--bounds tight|paper] "
-                         "[--estimate filled|form] [--slack S]");
-    geob_form *form = cli_load_model(form_path, NULL, "query");
+    if (argc - optind != 3)
+        return cli_usage("query", "%s", argc - optind < 3 ? "a FORM or MESH and two vertex ids "
+                         "I J are needed" : "one pair at a time");
+    const char *form_path = argv[optind], *ids[2] = {argv[optind + 1], argv[optind + 2]};
+    geob_form *form = cli_load_model(form_path, NULL, allow_nonmanifold, "query");
     if (!form)
         return CLI_FAILED;
     int code = CLI_FAILED;

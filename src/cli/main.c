@@ -4,14 +4,17 @@
  *   geobound info MESH|FORM [--json]
  *   geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv]
  *   geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof] ...
+ *   geobound help [COMMAND], geobound COMMAND --help, geobound --version
  *
- * Each subcommand lives in its own cmd_<name>.c; this file dispatches and holds the
+ * Each subcommand lives in its own cmd_<name>.c and parses its arguments with
+ * getopt_long (cli_getopt); this file dispatches, holds each command's help and the
  * helpers they share.
  */
 #include "cli.h"
 
 #include <assert.h>
 #include <errno.h>
+#include <math.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -21,6 +24,122 @@
 
 static void install_signals(void);
 
+/* Lines every command's help ends with. */
+#define COMMON_HELP                                                                        \
+    "  -q, --quiet              no summaries or progress on stderr (errors and warnings\n"   \
+    "                           still)\n"                                                    \
+    "  -h, --help               this help\n"
+#define QUERY_HELP                                                                         \
+    "  --bounds tight|paper     tight (default): certified on exact geodesics; paper:\n"     \
+    "                           Wuhrer et al.'s segment and scan geodesic (docs/bounds.md)\n" \
+    "  --estimate filled|form   from the filled scan (default) or the canonical form (a\n"   \
+    "                           FORM built with samples)\n"                                  \
+    "  --geodesics exact|fmm    the scan's geodesics for the bounds: exact (default) or\n"   \
+    "                           fast marching (10-40 times faster)\n"                        \
+    "  --slack S                fast marching's allowed excess, in [0, 1) (default 0.05)\n"  \
+    "  --threads T              threads (default 0: all)\n"                                  \
+    "  --allow-nonmanifold      accept a MESH with non-manifold edges or vertices\n"
+
+typedef struct command {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *synopsis; /* after "usage: " */
+    const char *help;     /* what it does, then its options */
+} command;
+
+static const command commands[] = {
+    {"info", cmd_info, "geobound info MESH|FORM [--json]",
+     "A mesh's topology report: counts, rim loops, components, and every problem found\n"
+     "with the line or byte where it is; or what a form file holds (a damaged file is\n"
+     "refused). Exits 1 when the mesh has errors.\n"
+     "\n"
+     "  --json                   one JSON object; null where a number is not finite; each\n"
+     "                           problem with kind, severity, ids, line or byte, message\n"
+     COMMON_HELP},
+    {"distance", cmd_distance,
+     "geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv] [OPTIONS]",
+     "The geodesic distance field on the scan from vertex V (0-based), with each path's\n"
+     "edge and rim-edge counts (m and m_h). A summary goes to stderr.\n"
+     "\n"
+     "  --source V               the source vertex (required)\n"
+     "  -o, --output FIELD.ply   the mesh with the scalars distance, edges, rim_edges and\n"
+     "                           colours ('-': standard output)\n"
+     "  --tsv FIELD.tsv          one row per vertex: vertex distance edges rim_edges\n"
+     "                           ('-': standard output)\n"
+     "  --geodesics exact|fmm    exact (window propagation; default) or fast marching\n"
+     "  --update point|planar    fast marching's update (default point)\n"
+     "  --no-unfold              fast marching: no unfolding of obtuse triangles\n"
+     "  --allow-nonmanifold      accept a mesh with non-manifold edges or vertices\n"
+     "  --memory-limit SIZE      refuse arrays larger than SIZE (500M, 2G; default half\n"
+     "                           the memory)\n"
+     COMMON_HELP},
+    {"fill", cmd_fill, "geobound fill MESH -o FILLED.ply [--png PICTURE.png] [OPTIONS]",
+     "The mesh with its holes filled: scan vertices first with their ids, then the\n"
+     "patches' (a per-vertex `patch` property, and colours). One line per rim loop on\n"
+     "stderr: filled, or why not.\n"
+     "\n"
+     "  -o, --output FILLED.ply  the filled mesh (required; '-': standard output)\n"
+     "  --png PICTURE.png        a picture of it, patches in orange ('-': standard output)\n"
+     "  --allow-nonmanifold      accept a mesh with non-manifold edges or vertices\n"
+     COMMON_HELP},
+    {"build", cmd_build, "geobound build MESH -o FORM [OPTIONS]",
+     "The canonical form: the scan with its holes filled, and farthest point samples\n"
+     "embedded in R^K by weighted least-squares MDS, saved to FORM. Progress on stderr:\n"
+     "a bar on a terminal, otherwise a line per stage and every few seconds.\n"
+     "\n"
+     "  -o, --output FORM        the form file (required; '-': standard output)\n"
+     "  --samples N              samples (default 500; 0: the fill alone, no embedding)\n"
+     "  --dim K                  embedding dimension, 1..16 (default 3)\n"
+     "  --solver lbfgs|smacof    the stress minimiser (default lbfgs)\n"
+     "  --geodesics exact|fmm    the samples' geodesics (default fmm: exact costs 19-59\n"
+     "                           times the time, for a stress within 1 %)\n"
+     "  --seed S                 farthest point sampling's first sample\n"
+     "  --max-iter I             iteration cap (0: none)\n"
+     "  --rel-tol R              stop when stress falls by less than R\n"
+     "  --no-fill                keep the holes (estimates then come from the scan)\n"
+     "  --threads T              threads (default 0: all)\n"
+     "  --allow-nonmanifold      accept a mesh with non-manifold edges or vertices\n"
+     "  --memory-limit SIZE      refuse a dissimilarity store larger than SIZE\n"
+     COMMON_HELP},
+    {"pairs", cmd_pairs, "geobound pairs FORM|MESH --pairs PAIRS.tsv -o ANSWERS.tsv [OPTIONS]",
+     "Estimates with bounds for many pairs. PAIRS has two vertex ids per line (tabs,\n"
+     "spaces or commas; a header such as `i j`, blank lines and # comments allowed);\n"
+     "ANSWERS the columns i j estimate lower upper error_bound holed_geodesic exact\n"
+     "source. Given a MESH, its holes are filled first.\n"
+     "\n"
+     "  --pairs PAIRS.tsv        the pairs (required; '-': standard input)\n"
+     "  -o, --output ANSWERS.tsv the answers (required; '-': standard output)\n"
+     "  --mesh MESH              check that FORM was built from MESH\n"
+     QUERY_HELP
+     "  --memory-limit SIZE      smaller blocks of pairs, to fit SIZE\n"
+     COMMON_HELP},
+    {"query", cmd_query, "geobound query FORM|MESH I J [OPTIONS]",
+     "One pair, for a person to read: the estimate and where it comes from, the bounds,\n"
+     "the scan's own geodesic, whether the pair is exact.\n"
+     "\n"
+     QUERY_HELP
+     COMMON_HELP},
+    {"field", cmd_field, "geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png] [OPTIONS]",
+     "The estimate and bounds from vertex V to every vertex: PLY scalars estimate, lower,\n"
+     "upper, error_bound (relative) and the estimate as colour; a PNG picture of it.\n"
+     "\n"
+     "  --source V               the source vertex (required)\n"
+     "  -o, --output FIELD.ply   the PLY ('-': standard output)\n"
+     "  --png FIELD.png          the picture ('-': standard output); -o, --png or both\n"
+     QUERY_HELP
+     "  --memory-limit SIZE      refuse per-vertex arrays larger than SIZE\n"
+     COMMON_HELP},
+};
+enum { N_COMMANDS = sizeof commands / sizeof *commands };
+
+static const command *find_command(const char *name)
+{
+    for (size_t k = 0; k < N_COMMANDS; k++)
+        if (strcmp(commands[k].name, name) == 0)
+            return &commands[k];
+    return NULL;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -29,37 +148,43 @@ static void usage(FILE *f)
             "usage:\n"
             "  geobound info MESH|FORM [--json]\n"
             "      a mesh's topology report (counts, rim loops, components, problems), or\n"
-            "      what a form file holds (a damaged file is refused)\n"
+            "      what a form file holds\n"
             "  geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv]\n"
-            "                   [--geodesics exact|fmm] [--update point|planar] [--no-unfold]\n"
-            "      the geodesic distance field from vertex V (0-based; exact by default, or\n"
-            "      by fast marching), with each path's edge and rim-edge counts\n"
+            "      the geodesic distance field on the scan from vertex V, with rim counts\n"
+            "  geobound fill MESH -o FILLED.ply [--png PICTURE.png]\n"
+            "      the mesh with its holes filled, and what was done to each\n"
             "  geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof]\n"
-            "                 [--threads T] [--seed S] [--max-iter I] [--no-fill]\n"
-            "      the canonical form: the scan with its holes filled, and farthest point\n"
-            "      samples embedded in R^K by weighted least-squares MDS (defaults: 500\n"
-            "      samples, K = 3, L-BFGS; --samples 0: the fill alone)\n"
+            "      the canonical form and the fill (default 500 samples in R^3; --samples 0:\n"
+            "      the fill alone)\n"
             "  geobound pairs FORM|MESH --pairs PAIRS.tsv -o ANSWERS.tsv [--bounds tight|paper]\n"
-            "                 [--estimate filled|form] [--mesh MESH] [--threads T] [--slack S]\n"
-            "      estimates with bounds for the pairs `i j` of PAIRS (tab separated)\n"
-            "  geobound query FORM|MESH I J [--bounds tight|paper] [--estimate filled|form]\n"
+            "      estimates with bounds for many pairs\n"
+            "  geobound query FORM|MESH I J\n"
             "      one pair, for a person to read\n"
-            "  geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png] [--bounds ...]\n"
-            "      estimate and bounds from V to every vertex, as PLY scalars and colours\n"
-            "  geobound fill MESH -o FILLED.ply [--png PICTURE.png] [--allow-nonmanifold]\n"
-            "      the mesh with its holes filled (scan vertices first, same ids; a per-vertex\n"
-            "      `patch` property); one line per rim loop: filled, or why not\n"
+            "  geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png]\n"
+            "      estimate and bounds from V to every vertex\n"
+            "  geobound help COMMAND     (or geobound COMMAND --help): a command's options\n"
+            "  geobound --version\n"
             "\n"
-            "MESH is a PLY, OFF or OBJ file. Given a MESH, pairs, query and field fill its\n"
-            "holes first (as build does) and answer on it; estimates come from the filled\n"
-            "scan (--estimate filled, the default) or the canonical form (--estimate form, a\n"
-            "FORM built with samples only). Their bounds use exact geodesics on the scan\n"
-            "(--geodesics exact, the default) or fast marching (--geodesics fmm, faster,\n"
-            "allowing --slack S for its error). build, pairs, field and distance take\n"
-            "--memory-limit SIZE (500M, 2G; default half the memory). Outputs are written\n"
-            "whole or not at all; SIGINT and SIGTERM stop cleanly (docs/cli.md). Exit\n"
-            "status: 0 success, 1 failure, 2 usage; stopped by a signal: by that signal.\n",
+            "MESH is a PLY, OFF, OBJ or STL file; vertex ids are 0-based. Options take\n"
+            "`--opt value` or `--opt=value`; an output '-' is standard output, --pairs -\n"
+            "standard input. Data goes to files or standard output, summaries and progress to\n"
+            "stderr (-q, --quiet: none). Outputs are written whole or not at all; SIGINT and\n"
+            "SIGTERM stop cleanly (docs/cli.md). Exit status: 0 success, 1 failure, 2 usage;\n"
+            "stopped by a signal: by that signal.\n",
             geob_version_string());
+}
+
+bool cli_help(FILE *f, const char *name)
+{
+    if (!name) {
+        usage(f);
+        return true;
+    }
+    const command *c = find_command(name);
+    if (!c)
+        return false;
+    fprintf(f, "usage: %s\n\n%s", c->synopsis, c->help);
+    return true;
 }
 
 int main(int argc, char **argv)
@@ -71,30 +196,223 @@ int main(int argc, char **argv)
     }
     const char *cmd = argv[1];
     if (strcmp(cmd, "-h") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "help") == 0) {
+        if (argc > 2 && strcmp(cmd, "help") == 0) {
+            if (cli_help(stdout, argv[2]))
+                return CLI_OK;
+            cli_error(CLI_USAGE, "help: unknown command '%s'", argv[2]);
+            usage(stderr);
+            return CLI_USAGE;
+        }
         usage(stdout);
         return CLI_OK;
     }
-    if (strcmp(cmd, "--version") == 0) {
+    if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "-V") == 0) {
         printf("geobound %s\n", geob_version_string());
         return CLI_OK;
     }
-    if (strcmp(cmd, "info") == 0)
-        return cmd_info(argc - 1, argv + 1);
-    if (strcmp(cmd, "distance") == 0)
-        return cmd_distance(argc - 1, argv + 1);
-    if (strcmp(cmd, "build") == 0)
-        return cmd_build(argc - 1, argv + 1);
-    if (strcmp(cmd, "pairs") == 0)
-        return cmd_pairs(argc - 1, argv + 1);
-    if (strcmp(cmd, "query") == 0)
-        return cmd_query(argc - 1, argv + 1);
-    if (strcmp(cmd, "field") == 0)
-        return cmd_field(argc - 1, argv + 1);
-    if (strcmp(cmd, "fill") == 0)
-        return cmd_fill(argc - 1, argv + 1);
+    const command *c = find_command(cmd);
+    if (c)
+        return c->run(argc - 1, argv + 1);
     fprintf(stderr, "geobound: unknown command '%s'\n\n", cmd);
     usage(stderr);
     return CLI_USAGE;
+}
+
+/* ---- options ---------------------------------------------------------------- */
+
+static bool quiet; /* --quiet, set while the options are parsed */
+
+void cli_note(const char *fmt, ...)
+{
+    if (quiet)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+}
+
+/* How an option is written, for messages: "-o" or "--source". */
+static void option_label(char *buf, size_t size, const struct option *opts, int id)
+{
+    for (const struct option *o = opts; o->name; o++)
+        if (o->val == id && id >= 256) {
+            snprintf(buf, size, "--%s", o->name);
+            return;
+        }
+    snprintf(buf, size, id > 0 && id < 256 ? "-%c" : "an option", id);
+}
+
+int cli_getopt(int argc, char **argv, const char *cmd, const struct option *opts,
+               const char **value)
+{
+    /* the short options: the table's entries with a character id; ':' first, so that a
+     * missing value is told from an unknown option */
+    char shorts[64] = ":";
+    size_t n = 1;
+    for (const struct option *o = opts; o->name; o++)
+        if (o->val > 0 && o->val < 256 && n + 3 < sizeof shorts) {
+            shorts[n++] = (char)o->val;
+            if (o->has_arg == required_argument)
+                shorts[n++] = ':';
+        }
+    shorts[n] = '\0';
+    for (;;) {
+        opterr = 0;
+        int c = getopt_long(argc, argv, shorts, opts, NULL);
+        *value = optarg;
+        if (c == OPT_QUIET) {
+            quiet = true;
+            continue;
+        }
+        if (c == -1)
+            return CLI_OPT_END;
+        if (c == OPT_HELP) {
+            cli_help(stdout, cmd);
+            return CLI_OPT_HELP;
+        }
+        /* a long option that failed: getopt_long has stepped past it */
+        const char *text = optind > 0 && optind <= argc ? argv[optind - 1] : "";
+        char label[64];
+        option_label(label, sizeof label, opts, optopt);
+        if (c == ':') {
+            cli_usage(cmd, "%s needs a value", strncmp(text, "--", 2) == 0 ? text : label);
+            return CLI_OPT_BAD;
+        }
+        if (c == '?') {
+            if (optopt >= 256 || (optopt && strncmp(text, "--", 2) == 0 && strchr(text, '=')))
+                cli_usage(cmd, "%.*s takes no value ('%s')", (int)strcspn(text, "="), text, text);
+            else if (optopt >= '0' && optopt <= '9') {
+                /* "-1" where an id goes: a bad vertex id, not an option; the whole
+                 * argument, which getopt_long steps past once it is used up */
+                const char *id = optind < argc && argv[optind][0] == '-' &&
+                                         argv[optind][1] == optopt ? argv[optind] : text;
+                cli_usage(cmd, "'%s' is not a vertex id (0-based)", id);
+            }
+            else if (optopt)
+                cli_usage(cmd, "unknown option '-%c'", optopt);
+            else if (strchr(text, '=') && strncmp(text, "--", 2) == 0)
+                cli_usage(cmd, "'%s': unknown option, or one that takes no value", text);
+            else
+                cli_usage(cmd, "unknown or ambiguous option '%s'", text);
+            return CLI_OPT_BAD;
+        }
+        return c;
+    }
+}
+
+int cli_usage(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "geobound: %s: ", cmd);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    const command *c = find_command(cmd);
+    if (c)
+        fprintf(stderr, "usage: %s\n(geobound help %s: every option)\n", c->synopsis, cmd);
+    return CLI_USAGE;
+}
+
+const char *cli_output_path(const char *arg)
+{
+    return arg && strcmp(arg, "-") == 0 ? "/dev/stdout" : arg;
+}
+
+const char *cli_output_name(const char *arg)
+{
+    return arg && strcmp(arg, "-") == 0 ? "standard output" : arg;
+}
+
+bool cli_outputs_ok(const char *cmd, const char *const *args, const bool *binary, size_t n)
+{
+    size_t n_stdout = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!args[k] || strcmp(args[k], "-") != 0)
+            continue;
+        if (++n_stdout > 1) {
+            cli_usage(cmd, "one output at a time can go to standard output ('-')");
+            return false;
+        }
+        if (binary[k] && isatty(STDOUT_FILENO)) {
+            cli_error(CLI_USAGE, "%s: standard output is a terminal: not writing a binary "
+                      "file to it (redirect it, or name a file)", cmd);
+            return false;
+        }
+    }
+    return true;
+}
+
+/* ---- progress ------------------------------------------------------------------ */
+
+/* Off a terminal, at most one line a stage this often: a log shows a long stage moving
+ * without filling up (the library reports every few seconds at least, often more). */
+#define CLI_PROGRESS_INTERVAL 2.0
+
+const char *cli_stage_name(geob_stage s)
+{
+    switch (s) {
+    case GEOB_STAGE_FILL: return "filling";
+    case GEOB_STAGE_FMM: return "marching";
+    case GEOB_STAGE_SAMPLE: return "sampling";
+    case GEOB_STAGE_DISSIM: return "geodesics";
+    case GEOB_STAGE_CMDS: return "classical MDS";
+    case GEOB_STAGE_LSMDS: return "least squares";
+    case GEOB_STAGE_QUERY: return "queries";
+    case GEOB_STAGE_VERTICES: return "vertices";
+    }
+    return "working";
+}
+
+void cli_progress_init(cli_progress *p)
+{
+    memset(p, 0, sizeof *p);
+    p->tty = isatty(STDERR_FILENO) != 0;
+    p->stage = -1;
+    p->t0 = cli_seconds();
+}
+
+int cli_progress_report(void *user, const geob_progress *p)
+{
+    cli_progress *bar = user;
+    double fraction = fmin(fmax(p->fraction, 0.0), 1.0), now = cli_seconds();
+    bool new_stage = (int)p->stage != bar->stage;
+    if (quiet) {
+        /* nothing shown */
+    } else if (bar->tty) {
+        int filled = (int)lrint(30 * fraction);
+        char cells[31];
+        memset(cells, '#', (size_t)filled);
+        memset(cells + filled, '.', (size_t)(30 - filled));
+        cells[30] = '\0';
+        fprintf(stderr, "\r  %-14s [%s] %3.0f%%", cli_stage_name(p->stage), cells, 100 * fraction);
+        if (!isnan(p->stress))
+            fprintf(stderr, "  stress %.6g", p->stress);
+        fprintf(stderr, "   ");
+        fflush(stderr);
+        bar->drawn = true;
+    } else if (new_stage || now - bar->last_line >= CLI_PROGRESS_INTERVAL ||
+               (fraction >= 1.0 && bar->last_fraction < 1.0 && bar->lines_in_stage > 1)) {
+        /* a line per report: a log or a pipe cannot take \r updates */
+        fprintf(stderr, "  %-14s %3.0f%%", cli_stage_name(p->stage), 100 * fraction);
+        if (!isnan(p->stress))
+            fprintf(stderr, "  stress %.6g", p->stress);
+        fprintf(stderr, "  (%.1f s)\n", now - bar->t0);
+        fflush(stderr);
+        bar->last_line = now;
+        bar->last_fraction = fraction;
+        bar->lines_in_stage = new_stage ? 1 : bar->lines_in_stage + 1;
+    }
+    bar->stage = (int)p->stage;
+    return cli_stop_requested(NULL, p); /* SIGINT or SIGTERM: stop at the next safe point */
+}
+
+void cli_progress_end(cli_progress *p)
+{
+    if (p->drawn)
+        fputc('\n', stderr);
+    p->drawn = false;
 }
 
 int cli_fail_status(geob_status st, const char *what)
@@ -158,57 +476,47 @@ bool cli_parse_geodesics(const char *text, geob_geodesics *out)
     return true;
 }
 
-int cli_parse_query_option(int argc, char **argv, int a, geob_query_options *qo)
+int cli_query_option(int id, const char *value, const char *cmd, geob_query_options *qo)
 {
-    const char *arg = argv[a];
-    if (a + 1 >= argc)
-        return 0;
-    if (strcmp(arg, "--bounds") == 0) {
-        const char *v = argv[a + 1];
-        if (strcmp(v, "tight") == 0)
+    switch (id) {
+    case OPT_BOUNDS:
+        if (strcmp(value, "tight") == 0)
             qo->bounds = GEOB_BOUNDS_TIGHT;
-        else if (strcmp(v, "paper") == 0)
+        else if (strcmp(value, "paper") == 0)
             qo->bounds = GEOB_BOUNDS_PAPER;
-        else {
-            cli_error(CLI_USAGE, "--bounds %s: use tight or paper", v);
-            return -1;
-        }
-        return 2;
-    }
-    if (strcmp(arg, "--slack") == 0) {
+        else
+            return cli_usage(cmd, "--bounds %s: use tight or paper", value), -1;
+        return 1;
+    case OPT_SLACK: {
         char *end;
         errno = 0;
-        double s = strtod(argv[a + 1], &end);
-        if (errno || *end || !(s >= 0 && s < 1)) {
-            cli_error(CLI_USAGE, "--slack %s: a number in [0, 1) (fast marching's allowed excess)",
-                      argv[a + 1]);
-            return -1;
-        }
+        double s = strtod(value, &end);
+        if (errno || end == value || *end || !(s >= 0 && s < 1))
+            return cli_usage(cmd, "--slack %s: a number in [0, 1) (fast marching's allowed "
+                             "excess)", value), -1;
         qo->fmm_slack = s;
-        return 2;
+        return 1;
     }
-    if (strcmp(arg, "--estimate") == 0) {
-        const char *v = argv[a + 1];
-        if (strcmp(v, "filled") == 0)
+    case OPT_ESTIMATE:
+        if (strcmp(value, "filled") == 0)
             qo->estimate = GEOB_ESTIMATE_FILLED;
-        else if (strcmp(v, "form") == 0)
+        else if (strcmp(value, "form") == 0)
             qo->estimate = GEOB_ESTIMATE_FORM;
-        else {
-            cli_error(CLI_USAGE, "--estimate %s: use filled or form", v);
-            return -1;
-        }
-        return 2;
-    }
-    if (strcmp(arg, "--geodesics") == 0)
-        return cli_parse_geodesics(argv[a + 1], &qo->geodesics) ? 2 : -1;
-    if (strcmp(arg, "--threads") == 0) {
+        else
+            return cli_usage(cmd, "--estimate %s: use filled or form", value), -1;
+        return 1;
+    case OPT_GEODESICS:
+        return cli_parse_geodesics(value, &qo->geodesics) ? 1 : -1;
+    case OPT_THREADS: {
         long t;
-        if (!cli_parse_int(argv[a + 1], 0, 4096, "--threads", &t))
+        if (!cli_parse_int(value, 0, 4096, "--threads", &t))
             return -1;
         qo->n_threads = (int)t;
-        return 2;
+        return 1;
     }
-    return 0;
+    default:
+        return 0;
+    }
 }
 
 bool cli_is_form_file(const char *path)
@@ -222,30 +530,58 @@ bool cli_is_form_file(const char *path)
     return got == sizeof magic && memcmp(magic, "GEOBFORM", sizeof magic) == 0;
 }
 
-geob_form *cli_load_model(const char *path, const char *mesh_path, const char *cmd)
+geob_mesh *cli_read_mesh(const char *path, bool allow_nonmanifold, const char *cmd)
+{
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.allow_nonmanifold = allow_nonmanifold;
+    geob_mesh *mesh = NULL;
+    geob_status st = geob_mesh_read(path, &mo, &mesh);
+    if (st) {
+        cli_fail_status(st, cmd);
+        /* refused for its non-manifold edges or vertices alone: say how to run on it */
+        mo.keep_invalid = 1;
+        if (!allow_nonmanifold && geob_mesh_read(path, &mo, &mesh) == GEOB_OK) {
+            size_t topology = geob_mesh_problem_count(mesh, GEOB_PROBLEM_NONMANIFOLD_EDGE) +
+                              geob_mesh_problem_count(mesh, GEOB_PROBLEM_NONMANIFOLD_VERTEX);
+            if (topology && topology == geob_mesh_n_errors(mesh))
+                fprintf(stderr, "  (a non-manifold mesh: --allow-nonmanifold runs on it)\n");
+        }
+        geob_mesh_free(mesh);
+        mesh = NULL;
+    }
+    return mesh;
+}
+
+geob_form *cli_load_model(const char *path, const char *mesh_path, bool allow_nonmanifold,
+                          const char *cmd)
 {
     /* not a form (or not readable): the mesh reader says what is wrong with it */
     bool is_form = cli_is_form_file(path);
     geob_form *form = NULL;
     geob_mesh *mesh = NULL;
-    geob_mesh_options mo;
-    geob_mesh_options_init(&mo);
-    mo.allow_nonmanifold = 1; /* as a form's mesh is accepted when loaded */
     geob_status st;
     if (!is_form) {
         if (mesh_path) {
-            cli_error(CLI_USAGE, "%s: --mesh checks a form against its mesh; %s is a mesh", cmd,
-                      path);
+            cli_usage(cmd, "--mesh checks a form against its mesh; %s is a mesh", path);
             return NULL;
         }
         geob_form_options fo;
         geob_form_options_init(&fo);
         fo.n_samples = 0; /* the scan and its fill: all the default estimates need */
-        double t0 = cli_seconds();
-        if ((st = geob_mesh_read(path, &mo, &mesh)) || (st = geob_form_build(mesh, &fo, &form)))
+        cli_progress bar;
+        cli_progress_init(&bar);
+        fo.progress = cli_progress_report;
+        fo.progress_user = &bar;
+        if (!(mesh = cli_read_mesh(path, allow_nonmanifold, cmd)))
+            return NULL;
+        /* signals not deferred: nothing is written, so a signal ends it at once */
+        st = geob_form_build(mesh, &fo, &form);
+        cli_progress_end(&bar);
+        if (st)
             cli_fail_status(st, cmd);
         else
-            cli_report_fill(path, geob_form_fill(form), cli_seconds() - t0);
+            cli_report_fill(path, geob_form_fill(form), cli_seconds() - bar.t0);
         geob_mesh_free(mesh);
         return form;
     }
@@ -254,6 +590,9 @@ geob_form *cli_load_model(const char *path, const char *mesh_path, const char *c
         return NULL;
     }
     if (mesh_path) {
+        geob_mesh_options mo;
+        geob_mesh_options_init(&mo);
+        mo.allow_nonmanifold = 1; /* as the form's own mesh is accepted when loaded */
         if ((st = geob_mesh_read(mesh_path, &mo, &mesh)) ||
             (st = geob_form_check_mesh(form, mesh))) {
             cli_error(CLI_FAILED, "%s: %s: %s", cmd, st == GEOB_EMISMATCH ? mesh_path : "mesh",
@@ -269,15 +608,18 @@ geob_form *cli_load_model(const char *path, const char *mesh_path, const char *c
 void cli_report_fill(const char *path, const geob_fill *fill, double seconds)
 {
     size_t n_loops = geob_fill_n_loops(fill);
-    fprintf(stderr, "%s: %zu of %zu rim loops filled", path, geob_fill_n_filled(fill), n_loops);
-    if (seconds >= 0)
-        fprintf(stderr, " (%.2f s)", seconds);
-    fputc('\n', stderr);
+    if (!quiet) {
+        fprintf(stderr, "%s: %zu of %zu rim loops filled", path, geob_fill_n_filled(fill),
+                n_loops);
+        if (seconds >= 0)
+            fprintf(stderr, " (%.2f s)", seconds);
+        fputc('\n', stderr);
+    }
     for (size_t k = 0; k < n_loops; k++) {
         geob_fill_loop r;
         if (geob_fill_loop_report(fill, k, &r) == GEOB_OK && !r.filled)
-            fprintf(stderr, "  loop %zu (%zu rim edges) left open: %s; estimates near it come from "
-                    "the scan\n", r.loop, r.n_rim_edges, r.reason);
+            fprintf(stderr, "  %s: loop %zu (%zu rim edges) left open: %s; estimates near it "
+                    "come from the scan\n", path, r.loop, r.n_rim_edges, r.reason);
     }
 }
 
@@ -407,9 +749,9 @@ bool cli_output_open(cli_output *out, const char *path)
     memset(out, 0, sizeof *out);
     cli_defer_signals(true);
     geob_status st = geob_output_open(path, &out->w);
-    const char *tmp = geob_output_temp_path(out->w);
+    const char *tmp = geob_output_temp_path(out->w); /* NULL: written in place */
     assert(!have_temp); /* one output of the command's own at a time */
-    if (st == GEOB_OK && strlen(tmp) < sizeof temp_path) {
+    if (st == GEOB_OK && tmp && strlen(tmp) < sizeof temp_path) {
         memcpy(temp_path, tmp, strlen(tmp) + 1);
         have_temp = 1;
     }

@@ -152,5 +152,106 @@ for sig in $sigs; do
     done
 done
 
+# the command line (issue 11): help, --version, --opt=value, missing values
+expect 0 "usage: geobound distance MESH --source V" -- "$geobound" help distance
+expect 0 "usage: geobound fill MESH -o FILLED.ply" -- "$geobound" fill --help
+expect 0 "--allow-nonmanifold" -- "$geobound" pairs --help
+check "a command's help goes to stdout" -- sh -c "'$geobound' help build 2>/dev/null | grep -q -- '--samples N'"
+expect 0 "geobound 0." -- "$geobound" --version
+expect 2 "help: unknown command 'nope'" -- "$geobound" help nope
+expect 2 "distance: --source needs a value" -- "$geobound" distance "$mesh" --source
+expect 2 "fill: --output needs a value" -- "$geobound" fill "$mesh" --output
+expect 2 "unknown or ambiguous option '--bogus'" -- "$geobound" distance "$mesh" --bogus 1
+expect 2 "--no-unfold takes no value" -- "$geobound" distance "$mesh" --source 0 --no-unfold=1
+expect 2 "--source V is needed" -- "$geobound" distance "$mesh"
+expect 0 "exact distance from vertex 5 " -- "$geobound" distance "$mesh" --source=5
+expect 0 "3 pairs answered (paper bounds)" -- "$geobound" pairs "$tmp/d.form" --pairs="$tmp/pairs.tsv" --output="$tmp/a.tsv" --bounds=paper
+
+# data to stdout or files, summaries to stderr; -q: no summaries
+for cmd in "distance $mesh --source 0 --geodesics fmm --tsv $tmp/q.tsv" \
+           "fill $mesh -o $tmp/q.ply" "field $tmp/d.form --source 0 -o $tmp/q.ply" \
+           "pairs $tmp/d.form --pairs $tmp/pairs.tsv -o $tmp/q.tsv" \
+           "build $mesh -o $tmp/q.form --samples 0"; do
+    check "nothing on stdout: geobound $cmd" -- sh -c "[ -z \"\$('$geobound' $cmd 2>/dev/null)\" ]"
+    check "nothing at all with -q: geobound $cmd" -- sh -c "[ -z \"\$('$geobound' $cmd -q 2>&1)\" ]"
+done
+
+# outputs: '-' is standard output (no file named '-'), --pairs - standard input
+(cd "$tmp" && "$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv - > "$tmp/stdout.tsv" 2>/dev/null)
+"$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv "$tmp/file.tsv" -q
+check "distance --tsv - writes the TSV to stdout, no file named '-'" -- \
+    sh -c "cmp -s '$tmp/stdout.tsv' '$tmp/file.tsv' && [ ! -e '$tmp/-' ]"
+(cd "$tmp" && "$geobound" fill "$mesh" -o - -q > "$tmp/stdout.ply")
+check "fill -o - writes the PLY to stdout, as to a file" -- cmp -s "$tmp/stdout.ply" "$tmp/filled.ply"
+"$geobound" build "$mesh" -o - --samples 0 -q > "$tmp/stdout.form"
+expect 0 "fill                  1 of 1 rim loops filled" -- "$geobound" info "$tmp/stdout.form"
+printf '0 100\n5 8000\n' | "$geobound" pairs "$tmp/d.form" --pairs - -o - > "$tmp/piped.tsv" 2> "$tmp/piped.err"
+check "pairs --pairs - -o -: stdin to stdout, the summary on stderr" -- \
+    sh -c "[ \$(wc -l < '$tmp/piped.tsv') -eq 3 ] && grep -q 'standard output: 2 pairs answered' '$tmp/piped.err'"
+printf '0 1\n2 x\n' > "$tmp/x.tsv"
+expect 1 "standard input: line 2: 'x' is not a vertex id" -- sh -c "'$geobound' pairs '$tmp/d.form' --pairs - -o '$tmp/a.tsv' < '$tmp/x.tsv'"
+"$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv - >> "$tmp/stdout.tsv" 2>/dev/null
+check "-o - to a file opened for appending appends" -- sh -c "[ \$(wc -l < '$tmp/stdout.tsv') -eq 16790 ]"
+expect 2 "one output at a time can go to standard output" -- "$geobound" field "$tmp/d.form" --source 0 -o - --png -
+
+# a symbolic link is followed: its target is replaced, the link stays
+rm -f "$tmp/real.tsv" "$tmp/link.tsv"
+printf 'old\n' > "$tmp/real.tsv"
+ln -s real.tsv "$tmp/link.tsv"
+"$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv "$tmp/link.tsv" -q
+check "a symlink output: the link kept, its target written" -- \
+    sh -c "[ -L '$tmp/link.tsv' ] && cmp -s '$tmp/real.tsv' '$tmp/file.tsv'"
+ln -s dangling_target.tsv "$tmp/dangling.tsv"
+"$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv "$tmp/dangling.tsv" -q
+check "a dangling symlink output: the link kept, the file made where it points" -- \
+    sh -c "[ -L '$tmp/dangling.tsv' ] && cmp -s '$tmp/dangling_target.tsv' '$tmp/file.tsv'"
+# a device or a fifo is written in place, never replaced by a regular file
+ln -s /dev/null "$tmp/null.ply"
+expect 0 "wrote $tmp/null.ply" -- "$geobound" distance "$mesh" --source 0 --geodesics fmm -o "$tmp/null.ply"
+check "a symlink to /dev/null: still the link, /dev/null still a device, no temporary" -- \
+    sh -c "[ -L '$tmp/null.ply' ] && [ -c /dev/null ] && ! ls -A '$tmp' | grep -q geobound-tmp"
+if mkfifo "$tmp/fifo" 2>/dev/null; then
+    cat "$tmp/fifo" > "$tmp/from_fifo.tsv" &
+    reader=$!
+    "$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv "$tmp/fifo" -q
+    wait $reader
+    check "a fifo output: written through, still a fifo" -- \
+        sh -c "[ -p '$tmp/fifo' ] && cmp -s '$tmp/from_fifo.tsv' '$tmp/file.tsv'"
+fi
+# permissions: a new file gets 0666 less the umask, an old one keeps its own
+rm -f "$tmp/m1.tsv" "$tmp/m2.tsv"
+(umask 027 && "$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv "$tmp/m1.tsv" -q)
+(umask 002 && "$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv "$tmp/m2.tsv" -o "$tmp/m2.ply" -q)
+check "new outputs: mode 0666 & ~umask (027: 640, 002: 664 for TSV and PLY)" -- \
+    sh -c "[ \$(stat -c %a '$tmp/m1.tsv') = 640 ] && [ \$(stat -c %a '$tmp/m2.tsv') = 664 ] && [ \$(stat -c %a '$tmp/m2.ply') = 664 ]"
+chmod 600 "$tmp/m2.tsv"
+"$geobound" distance "$mesh" --source 0 --geodesics fmm --tsv "$tmp/m2.tsv" -q
+check "an old output keeps its mode (600)" -- sh -c "[ \$(stat -c %a '$tmp/m2.tsv') = 600 ]"
+
+# info --json on a broken mesh: valid JSON (null, not nan), each problem's fields
+printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\nnan 1 0\n0 0 1\n3 0 1 2\n3 0 1 7\n' > "$tmp/broken.ply"
+"$geobound" info "$tmp/broken.ply" --json > "$tmp/broken.json"
+check "info --json: null where not finite, no nan or inf" -- \
+    sh -c "grep -q '\"mean_edge_length\": null' '$tmp/broken.json' && ! sed 's/\"message\": \"[^\"]*\"//g' '$tmp/broken.json' | grep -q -w -e nan -e inf"
+check "info --json: a problem's kind, ids and line beside its message" -- \
+    sh -c "grep -q '{\"kind\": \"nonfinite_coordinate\", \"severity\": \"error\", \"vertex\": 2, \"line\": 12, \"message\": ' '$tmp/broken.json' && grep -q '\"kind\": \"index_out_of_range\", \"severity\": \"error\", \"face\": 1, \"line\": 15' '$tmp/broken.json'"
+if command -v python3 >/dev/null 2>&1; then
+    check "info --json on a broken mesh parses as JSON" -- python3 -c "import json, sys; json.load(open(sys.argv[1]))" "$tmp/broken.json"
+fi
+
+# --allow-nonmanifold: three faces on edge 0-1
+printf 'OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0.5 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n' > "$tmp/nm.off"
+expect 1 "--allow-nonmanifold runs on it" -- "$geobound" distance "$tmp/nm.off" --source 0
+expect 0 "exact distance from vertex 0" -- "$geobound" distance "$tmp/nm.off" --source 0 --allow-nonmanifold
+expect 1 "edge 0-1 has 3 faces" -- "$geobound" query "$tmp/nm.off" 2 3
+expect 0 "estimate        2," -- "$geobound" query "$tmp/nm.off" 2 3 --allow-nonmanifold
+expect 0 "4 samples in R^3" -- "$geobound" build "$tmp/nm.off" -o "$tmp/nm.form" --samples 4 --allow-nonmanifold
+expect 0 "2 of 2 rim loops filled" -- "$geobound" fill "$tmp/nm.off" -o "$tmp/nm.ply" --allow-nonmanifold
+
+# progress off a terminal: lines, not \r redraws
+"$geobound" build "$mesh" -o "$tmp/p.form" --samples 100 2> "$tmp/progress.err" < /dev/null
+check "build's progress off a terminal: a line per stage with its percentage, no \\r" -- \
+    sh -c "grep -q '^  geodesics  *[0-9]*%  (' '$tmp/progress.err' && ! grep -q \"\$(printf '\\r')\" '$tmp/progress.err'"
+
 echo "test_cli: $checks checks, $failures failed"
 [ "$failures" -eq 0 ]
