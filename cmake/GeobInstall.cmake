@@ -1,14 +1,19 @@
 # Installation: the header, both libraries, the geobound command, a CMake package
 # (find_package(geobound) gives geobound::geobound and geobound::geobound_static) and a
-# pkg-config file (geobound.pc).
+# pkg-config file (geobound.pc), the licence. tests/abi/package/ installs to a temporary
+# prefix and builds a program against both libraries of the package.
 include(CMakePackageConfigHelpers)
 
-# Consumers of the static library link its dependencies themselves.
-# CHOLMOD comes with the SuiteSparse parts a static CHOLMOD needs (a shared one needs
-# only -lcholmod, and the extra names are harmless).
-set(GEOB_STATIC_DEPS lapacke openblas lbfgs cholmod amd colamd camd ccolamd suitesparseconfig
-    gomp m)
-target_link_libraries(geobound_static INTERFACE $<INSTALL_INTERFACE:${GEOB_STATIC_DEPS}>)
+# Consumers of the static library link its dependencies themselves. The installed
+# package finds each one again (geoboundConfig.cmake: find_dependency, with the find
+# modules installed beside it) and the static target names the targets found there, so
+# that libraries outside the system's paths are linked by their full paths. A new
+# dependency is added in three places: this list, the config's find_dependency calls,
+# and GEOB_STATIC_DEPS (the pkg-config names).
+set(GEOB_STATIC_DEP_TARGETS geobound::lapacke BLAS::BLAS LBFGS::LBFGS CHOLMOD::CHOLMOD
+    ZLIB::ZLIB OpenMP::OpenMP_C m)
+target_link_libraries(geobound_static INTERFACE
+  "$<INSTALL_INTERFACE:${GEOB_STATIC_DEP_TARGETS}>")
 
 install(FILES include/geobound.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS geobound geobound_static EXPORT geoboundTargets
@@ -19,16 +24,32 @@ install(TARGETS geobound geobound_static EXPORT geoboundTargets
 install(TARGETS geobound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT geoboundTargets NAMESPACE geobound::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound)
+# share/doc/geobound/LICENSE
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 configure_package_config_file(cmake/geoboundConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/geoboundConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound)
+# Before 1.0 a minor release may break the ABI (the soname is MAJOR.MINOR), so a request
+# for 0.1 accepts 0.1.x only; from 1.0 on, any 1.y (docs/api.md, "Versions and ABI").
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(GEOB_VERSION_COMPATIBILITY SameMinorVersion)
+else()
+  set(GEOB_VERSION_COMPATIBILITY SameMajorVersion)
+endif()
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/geoboundConfigVersion.cmake
-  COMPATIBILITY SameMinorVersion)
+  COMPATIBILITY ${GEOB_VERSION_COMPATIBILITY})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geoboundConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/geoboundConfigVersion.cmake
+              cmake/FindLBFGS.cmake cmake/FindCHOLMOD.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound)
 
+# pkg-config: the static library's dependencies by name (the OpenMP runtime the library
+# was built with: gomp for GCC, omp for clang). CHOLMOD comes with the SuiteSparse parts
+# a static CHOLMOD needs (a shared one needs only -lcholmod; the extra names are harmless).
+set(GEOB_STATIC_DEPS lapacke openblas lbfgs cholmod amd colamd camd ccolamd suitesparseconfig
+    z ${OpenMP_C_LIB_NAMES} m)
+list(REMOVE_DUPLICATES GEOB_STATIC_DEPS)
 string(JOIN " -l" GEOB_PC_PRIVATE_LIBS "" ${GEOB_STATIC_DEPS})
 # from the .pc file's folder back up to the prefix: lib/pkgconfig -> ../..
 string(REGEX REPLACE "[^/]+" ".." GEOB_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")

@@ -1,16 +1,23 @@
 #!/bin/sh
 # Installs, from Debian's archive, what geobound needs and a fresh machine lacks.
 #   cmake/install-deps.sh          to build and test: compiler, CMake, OpenBLAS, LAPACKE, libLBFGS,
-#                                  CHOLMOD (SuiteSparse); Python's headers, numpy and pytest
-#                                  for the Python package
+#                                  CHOLMOD (SuiteSparse), zlib; the locale sources (a test
+#                                  reads meshes under a comma locale); Python's headers, numpy
+#                                  and pytest for the Python package; doxygen for the API
+#                                  reference
 #   cmake/install-deps.sh eval     also what the evaluation and benchmarks use (Python, numpy,
 #                                  scikit-learn, matplotlib)
 # Packages already installed are left alone; nothing is fetched when none is missing.
 set -eu
 
 packages="build-essential cmake pkg-config libopenblas-dev liblapacke-dev liblbfgs-dev libsuitesparse-dev"
+# zlib for the PNG pictures; locales: the locale sources test_locale compiles a comma locale from
+packages="$packages zlib1g-dev locales"
 # the Python package (python/, GEOB_BUILD_PYTHON) and its tests under CTest
 packages="$packages python3-dev python3-numpy python3-pytest"
+# doxygen: the API reference (target docs) and test_docs, which fails on an undocumented
+# member of geobound.h
+packages="$packages doxygen"
 if [ "${1:-}" = eval ]; then
     packages="$packages python3 python3-numpy python3-sklearn python3-matplotlib"
 fi
