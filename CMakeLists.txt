@@ -47,9 +47,36 @@ if(GEOB_FUZZ)
   target_compile_options(geobound_objects PRIVATE -fsanitize=fuzzer-no-link)
 endif()
 
-add_library(geobound_static STATIC $<TARGET_OBJECTS:geobound_objects>)
 add_library(geobound SHARED $<TARGET_OBJECTS:geobound_objects>)
-foreach(t geobound geobound_static)
+# The static library that is installed (and that the command and examples link, like any
+# program): one relocatable object of all the objects, in which only the public geob_
+# API stays global. Internal functions (mesh_copy, fmm_run, hidden geob_ helpers) become
+# local, so a program that defines a function of the same name still links
+# (tests/abi/). Hidden symbols are localised, then anything else not named geob_ (the
+# locks of named OpenMP critical sections, made with default visibility).
+find_program(GEOB_OBJCOPY NAMES ${CMAKE_OBJCOPY} objcopy llvm-objcopy)
+set(GEOB_STATIC_OBJECT "${CMAKE_CURRENT_BINARY_DIR}/geobound_static.o")
+if(GEOB_OBJCOPY AND NOT APPLE AND NOT WIN32)
+  # -d gives common symbols (those OpenMP locks) storage, so they can be made local
+  add_custom_command(OUTPUT "${GEOB_STATIC_OBJECT}"
+    COMMAND ${CMAKE_C_COMPILER} -r -nostdlib -Wl,-d -o "${GEOB_STATIC_OBJECT}.all"
+            $<TARGET_OBJECTS:geobound_objects>
+    COMMAND ${GEOB_OBJCOPY} --localize-hidden --wildcard --keep-global-symbol=geob_*
+            "${GEOB_STATIC_OBJECT}.all" "${GEOB_STATIC_OBJECT}"
+    COMMAND ${CMAKE_COMMAND} -E rm -f "${GEOB_STATIC_OBJECT}.all"
+    DEPENDS geobound_objects $<TARGET_OBJECTS:geobound_objects>
+    COMMAND_EXPAND_LISTS VERBATIM
+    COMMENT "Localising the internal symbols of the static library")
+  add_library(geobound_static STATIC "${GEOB_STATIC_OBJECT}")
+  set_target_properties(geobound_static PROPERTIES LINKER_LANGUAGE C)
+else()
+  message(WARNING "geobound: no objcopy: the static library exports its internal symbols")
+  add_library(geobound_static STATIC $<TARGET_OBJECTS:geobound_objects>)
+endif()
+# Tests, benchmarks and fuzz targets call internal functions: they link this archive,
+# which keeps every symbol global. It is never installed.
+add_library(geobound_internal STATIC $<TARGET_OBJECTS:geobound_objects>)
+foreach(t geobound geobound_static geobound_internal)
   target_include_directories(${t} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -57,9 +84,23 @@ endforeach()
 target_link_libraries(geobound PRIVATE geob::deps)
 # the static library's users link its dependencies (installed: see GeobInstall.cmake)
 target_link_libraries(geobound_static PUBLIC $<BUILD_INTERFACE:geob::deps>)
+target_link_libraries(geobound_internal PUBLIC geob::deps)
 set_target_properties(geobound_static PROPERTIES OUTPUT_NAME geobound)
+# ABI policy (docs/api.md, "Versions and ABI"): before 1.0 every minor release may break
+# the ABI, so the soname carries MAJOR.MINOR (libgeobound.so.0.1); from 1.0 on, MAJOR.
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(GEOB_SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+else()
+  set(GEOB_SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
 set_target_properties(geobound PROPERTIES
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR} C_VISIBILITY_PRESET hidden)
+  VERSION ${PROJECT_VERSION} SOVERSION ${GEOB_SOVERSION} C_VISIBILITY_PRESET hidden)
+if(NOT APPLE AND NOT WIN32)
+  target_link_options(geobound PRIVATE
+    "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/cmake/geobound.map")
+  set_target_properties(geobound PROPERTIES
+    LINK_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmake/geobound.map")
+endif()
 add_library(geobound::geobound ALIAS geobound)
 add_library(geobound::geobound_static ALIAS geobound_static)
 
@@ -73,8 +114,9 @@ target_link_libraries(geobound_cli PRIVATE geobound_static geob_warnings m)
 # Meshes of known shape (planes, spheres, cylinders, holed planes) for tests and benches.
 if(GEOB_BUILD_TESTS OR GEOB_BUILD_BENCH)
   add_library(geob_shapes STATIC tests/shapes.c)
-  target_include_directories(geob_shapes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  target_link_libraries(geob_shapes PRIVATE geobound_static geob_warnings m)
+  target_include_directories(geob_shapes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests
+                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(geob_shapes PRIVATE geobound_internal geob_warnings m)
 endif()
 
 if(GEOB_BUILD_TESTS)
@@ -91,3 +133,17 @@ endif()
 add_subdirectory(python)
 
 include(GeobInstall)
+
+# The API reference (docs/api.md): Doxygen on geobound.h alone, into docs/api/html/ of
+# the build tree; an undocumented member fails it (and test_docs). Without doxygen
+# (Debian: doxygen, cmake/install-deps.sh) there is no target docs.
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(GEOB_DOXYGEN_OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/docs/api")
+  configure_file(docs/Doxyfile.in "${CMAKE_CURRENT_BINARY_DIR}/docs/Doxyfile" @ONLY)
+  add_custom_target(docs
+    COMMAND "${DOXYGEN_EXECUTABLE}" "${CMAKE_CURRENT_BINARY_DIR}/docs/Doxyfile"
+    COMMAND ${CMAKE_COMMAND} -E echo "API reference: ${GEOB_DOXYGEN_OUTPUT}/html/index.html"
+    DEPENDS include/geobound.h docs/Doxyfile.in
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" VERBATIM)
+endif()

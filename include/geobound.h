@@ -1,5 +1,6 @@
-/*
- * geobound — geodesic distances on triangle meshes with holes, with bounded error.
+/**
+ * @file geobound.h
+ * @brief geobound — geodesic distances on triangle meshes with holes, with bounded error.
  *
  * The whole public API, in pipeline order: core (versions, statuses, ids), mesh (input,
  * topology, checks, output), fmm (fast marching with rim-edge counts), sample (farthest
@@ -17,6 +18,18 @@
  * - Options structs are filled by their _init macro, then changed field by field;
  *   passing NULL means all defaults. Fields are only ever appended.
  * - The library never prints, exits or aborts on bad input.
+ * - Units: every length (coordinates, distances, bounds, estimates, radii such as
+ *   stop_radius, edge and rim loop lengths) is in the units of the mesh's coordinates,
+ *   whatever they are; nothing is rescaled, so scaling a mesh scales every length it
+ *   gives by the same factor. Weights, fractions, fmm_slack and error_bound have none.
+ * - Threads: no mutable global state. Unless a call says otherwise, any number of
+ *   threads may make it at once, on the same objects too: meshes, fills,
+ *   dissimilarity stores and forms are immutable once made and taken const. What a
+ *   call writes (a workspace, a writer, an output struct or array) belongs to one
+ *   thread at a time, and an object is freed only once no thread uses it. Calls with
+ *   n_threads run their OpenMP threads inside the call.
+ * - Versions: the ABI policy, and how output structs will grow, are in docs/api.md
+ *   ("Versions and ABI"). Calls for tests and benchmarks are not in this header.
  */
 #ifndef GEOBOUND_H
 #define GEOBOUND_H
@@ -40,8 +53,11 @@ extern "C" {
 
 /* ================================================================ core */
 
+/** Major version of this header (0: every minor release may change the ABI). */
 #define GEOB_VERSION_MAJOR 0
+/** Minor version of this header. */
 #define GEOB_VERSION_MINOR 1
+/** Patch version of this header; a patch release never changes the ABI. */
 #define GEOB_VERSION_PATCH 0
 /** MAJOR * 10000 + MINOR * 100 + PATCH of this header. */
 #define GEOB_VERSION_NUMBER \
@@ -73,6 +89,7 @@ GEOB_API const char *geob_strerror(geob_status status);
  * The calling thread's last error message: what is wrong and where, for example
  * "scan.ply: line 4127: face 3308 uses vertex 9120 of 9000".
  * Valid until the next failing call on this thread; "" when there has been none.
+ * Thread safety: each thread has its own message (thread-local storage).
  */
 GEOB_API const char *geob_errmsg(void);
 
@@ -95,7 +112,7 @@ typedef enum geob_stage {
 
 /** What a progress callback is told. */
 typedef struct geob_progress {
-    geob_stage stage;
+    geob_stage stage; /**< the stage running */
     double fraction; /**< of the current stage, 0..1, never decreasing within it */
     double stress;   /**< current stress while minimising, else NAN */
 } geob_progress;
@@ -117,7 +134,11 @@ typedef int (*geob_progress_fn)(void *user, const geob_progress *progress);
  * SIGKILL or a power loss can leave one; `find DIR -name '.*.geobound-tmp.*'` lists
  * them), and is flushed, synced and renamed over the target when complete: a failed
  * or interrupted write leaves an old file at the target as it was. The temporary
- * takes the old file's permission bits, or 0644.
+ * takes the old file's permission bits, or 0666 less the umask for a new file.
+ * Symbolic links are followed: the file a link points to is replaced, the link stays.
+ * A target that is not a regular file (a device such as /dev/null, a fifo) or that
+ * names an open descriptor ("/dev/stdout", "/dev/stderr", "/dev/fd/N") is written in
+ * place, without a temporary: an interrupted write there leaves what was written.
  */
 typedef struct geob_output geob_output;
 
@@ -135,12 +156,14 @@ GEOB_API geob_status geob_output_open(const char *path, geob_output **out);
 /**
  * Append n bytes. Buffered; the first failure is remembered and reported by
  * geob_output_commit(), so a loop of writes needs no checks.
+ * Thread safety: one thread at a time per writer (any number of writers at once).
  */
 GEOB_API void geob_output_write(geob_output *out, const void *data, size_t n);
 
 /**
  * The temporary's path, for a program that must remove it from a signal handler
- * (unlink(2) is async-signal-safe); valid until the writer ends. NULL for NULL.
+ * (unlink(2) is async-signal-safe); valid until the writer ends. NULL for NULL and
+ * for a target written in place.
  */
 GEOB_API const char *geob_output_temp_path(const geob_output *out);
 
@@ -148,6 +171,7 @@ GEOB_API const char *geob_output_temp_path(const geob_output *out);
  * Flush, sync, close and rename over the target, then free the writer (always).
  * @return GEOB_OK; GEOB_EIO naming the step that failed (the temporary then removed,
  *         an old target untouched).
+ * Thread safety: one thread at a time per writer.
  */
 GEOB_API geob_status geob_output_commit(geob_output *out);
 
@@ -159,6 +183,7 @@ GEOB_API void geob_output_free(geob_output *out);
  * and a temporary can be made (and is removed) beside it. For programs that check
  * their outputs before long work.
  * @return GEOB_OK; GEOB_EIO naming path and why.
+ * Thread safety: any number of calls at once.
  */
 GEOB_API geob_status geob_output_check(const char *path);
 
@@ -187,7 +212,8 @@ GEOB_API geob_status geob_output_check(const char *path);
  *   (each is a component of its own, unreachable from the rest); neighbouring faces
  *   of opposite orientation (geodesics do not depend on orientation).
  * Nothing is repaired silently. Vertex ids are the file's (0-based; OBJ's 1-based
- * indices minus one). Polygons are fan-triangulated from their first vertex, so the
+ * indices minus one; STL, which has no vertex list, welds corners at exactly equal
+ * positions into one vertex, numbered in order of first appearance). Polygons are fan-triangulated from their first vertex, so the
  * mesh's faces are the file's triangles, in order, less any left out; messages name
  * faces by their number in the file and vertices as the file numbers them, adding the
  * mesh's face id where it differs.
@@ -196,10 +222,11 @@ typedef struct geob_mesh geob_mesh;
 
 /** Mesh file formats. */
 typedef enum geob_mesh_format {
-    GEOB_FORMAT_AUTO = 0, /**< by file extension (.ply .off .obj), else by content */
+    GEOB_FORMAT_AUTO = 0, /**< by file extension (.ply .off .obj .stl), else by content */
     GEOB_FORMAT_PLY = 1,  /**< ASCII or binary (either endianness) PLY */
     GEOB_FORMAT_OFF = 2,  /**< ASCII OFF (also COFF, NOFF, CNOFF, STOFF headers) */
-    GEOB_FORMAT_OBJ = 3   /**< Wavefront OBJ: v and f lines; the rest is skipped */
+    GEOB_FORMAT_OBJ = 3,  /**< Wavefront OBJ: v and f lines; the rest is skipped */
+    GEOB_FORMAT_STL = 4   /**< ASCII or binary STL; corners at equal positions welded */
 } geob_mesh_format;
 
 /** Options of mesh reading and creation. */
@@ -211,11 +238,15 @@ typedef struct geob_mesh_options {
     /* new fields are appended here, never inserted */
 } geob_mesh_options;
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_mesh_options_init(). */
 GEOB_API void geob_mesh_options_init_sized(geob_mesh_options *options, size_t struct_size);
+/** geob_mesh_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_mesh_options_init(o) geob_mesh_options_init_sized((o), sizeof *(o))
 
 /**
- * Read a triangle mesh from a PLY, OFF or OBJ file.
+ * Read a triangle mesh from a PLY, OFF, OBJ or STL file. Numbers are read with '.' as
+ * the decimal point whatever the program's locale (setlocale()).
  *
  * @param[in]  path     File to read.
  * @param[in]  options  NULL for defaults.
@@ -231,6 +262,7 @@ GEOB_API geob_status geob_mesh_read(const char *path, const geob_mesh_options *o
 /**
  * Read a mesh from memory; as geob_mesh_read(), with `name` used in messages.
  * GEOB_FORMAT_AUTO picks the format by content (the first bytes).
+ * Thread safety: as geob_mesh_read().
  */
 GEOB_API geob_status geob_mesh_read_buffer(const void *data, size_t size, const char *name,
                                            const geob_mesh_options *options, geob_mesh **mesh);
@@ -247,16 +279,20 @@ GEOB_API geob_status geob_mesh_read_buffer(const void *data, size_t size, const 
  * @param[out] mesh     The mesh, or NULL on failure.
  * @return GEOB_OK; GEOB_EINVAL for NULL arrays with non-zero counts or more than
  *         GEOB_NONE - 1 elements; otherwise as geob_mesh_read().
+ * Thread safety: any number of calls at once, each with its own output.
  */
 GEOB_API geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,
                                       const geob_id *faces, const geob_mesh_options *options,
                                       geob_mesh **mesh);
 
+/** Free the mesh; NULL does nothing. No other thread may be using it. */
 GEOB_API void geob_mesh_free(geob_mesh *mesh);
 
+/** Vertices, those no face uses included. */
 GEOB_API size_t geob_mesh_n_verts(const geob_mesh *mesh);
 /** Triangles after fan triangulation, without the faces left out as errors. */
 GEOB_API size_t geob_mesh_n_faces(const geob_mesh *mesh);
+/** Edges: distinct vertex pairs of faces. */
 GEOB_API size_t geob_mesh_n_edges(const geob_mesh *mesh);
 /** Edges with exactly one face: the rims of holes and outer borders. */
 GEOB_API size_t geob_mesh_n_rim_edges(const geob_mesh *mesh);
@@ -268,7 +304,7 @@ GEOB_API size_t geob_mesh_n_components(const geob_mesh *mesh);
 GEOB_API size_t geob_mesh_n_nonmanifold_edges(const geob_mesh *mesh);
 /** Vertices whose faces form more than one fan. */
 GEOB_API size_t geob_mesh_n_nonmanifold_vertices(const geob_mesh *mesh);
-/** Mean length of the edges; 0 for a mesh without edges. */
+/** Mean length of the edges, in coordinate units; 0 for a mesh without edges. */
 GEOB_API double geob_mesh_mean_edge_length(const geob_mesh *mesh);
 
 /** n_verts by 3 coordinates; valid as long as the mesh. */
@@ -282,9 +318,9 @@ GEOB_API geob_id geob_mesh_component(const geob_mesh *mesh, geob_id v);
  *  a rim, an open chain). */
 typedef struct geob_rim_loop {
     const geob_id *verts; /**< n_verts vertices in walking order; valid as long as the mesh */
-    size_t n_verts;
+    size_t n_verts;       /**< vertices of the walk */
     size_t n_edges;       /**< n_verts when closed (the first vertex is not repeated), else n_verts - 1 */
-    double length;        /**< sum of the edge lengths */
+    double length;        /**< sum of the edge lengths (coordinate units) */
     int closed;           /**< 1: the walk returned to its first vertex */
 } geob_rim_loop;
 
@@ -292,6 +328,7 @@ typedef struct geob_rim_loop {
  * Rim loop `loop`, 0..n_rim_loops-1. Loops that meet at a non-manifold (bow-tie)
  * vertex are kept apart: a walk turns within the fan of the edge it arrived on.
  * @return GEOB_OK; GEOB_EINVAL if loop is out of range (output untouched).
+ * Thread safety: any number of calls at once on one mesh, each with its own out.
  */
 GEOB_API geob_status geob_mesh_rim_loop(const geob_mesh *mesh, size_t loop, geob_rim_loop *out);
 
@@ -312,7 +349,7 @@ typedef enum geob_problem_kind {
 
 /** One problem found in a mesh. */
 typedef struct geob_problem {
-    geob_problem_kind kind;
+    geob_problem_kind kind; /**< what is wrong */
     int is_error;        /**< 1: stages refuse the mesh; 0: a warning */
     geob_id element;     /**< the vertex, mesh face (for a face left out: its number in
                               the file) or, for an edge, its first vertex */
@@ -332,11 +369,13 @@ GEOB_API size_t geob_mesh_n_errors(const geob_mesh *mesh);
  * per kind; geob_mesh_problem_count() gives the full counts.
  */
 GEOB_API size_t geob_mesh_n_problems(const geob_mesh *mesh);
+/** Problems of each kind recorded in detail (geob_mesh_problem()); more are counted. */
 #define GEOB_PROBLEMS_RECORDED 100
 
 /**
  * One recorded problem, errors first, then in the order of the kinds and of the file.
  * @return GEOB_OK; GEOB_EINVAL if index >= geob_mesh_n_problems() (output untouched).
+ * Thread safety: any number of calls at once on one mesh, each with its own output.
  */
 GEOB_API geob_status geob_mesh_problem(const geob_mesh *mesh, size_t index, geob_problem *problem);
 
@@ -352,13 +391,18 @@ typedef struct geob_ply_options {
     /* new fields are appended here, never inserted */
 } geob_ply_options;
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_ply_options_init(). */
 GEOB_API void geob_ply_options_init_sized(geob_ply_options *options, size_t struct_size);
+/** geob_ply_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_ply_options_init(o) geob_ply_options_init_sized((o), sizeof *(o))
 
 /**
  * Write the mesh as PLY, with optional per-vertex scalars and colours. The file is
  * written beside `path` and renamed into place: on failure an old file there is intact.
+ * ASCII numbers are written with '.' as the decimal point whatever the locale.
  * @return GEOB_OK; GEOB_EINVAL for bad names or NULL arrays; GEOB_EIO; GEOB_ENOMEM.
+ * Thread safety: any number of calls at once, to different paths.
  */
 GEOB_API geob_status geob_mesh_write_ply(const geob_mesh *mesh, const char *path,
                                          const geob_ply_options *options);
@@ -368,25 +412,32 @@ GEOB_API geob_status geob_mesh_write_ply(const geob_mesh *mesh, const char *path
  * steadily from dark blue through teal and green to pale yellow; readable in grey).
  *
  * @param[in]  values  n values; non-finite ones get grey.
+ * @param[in]  n       Number of values.
  * @param[in]  lo, hi  The range mapped onto the map; values outside are clamped.
  * @param[out] rgb     n by 3 bytes.
+ * Thread safety: any number of calls at once, each with its own rgb.
  */
 GEOB_API void geob_colormap(const double *values, size_t n, double lo, double hi, uint8_t *rgb);
 
 /** Options of geob_render_png(). */
 typedef struct geob_render_options {
     size_t struct_size;        /**< set by geob_render_options_init(); leave alone */
-    int width, height;         /**< of each view in pixels, 16..4096; default 480 x 480 */
+    int width;                 /**< of each view in pixels, 16..4096; default 480 */
+    int height;                /**< of each view in pixels, 16..4096; default 480 */
     int n_views;               /**< views side by side, 1..6; default 3 */
     int up_axis;               /**< 0, 1, 2 = x, y, z; -1 (default): automatic (see below) */
     const uint8_t *background; /**< 3 bytes (red, green, blue), or NULL for white (default) */
     const char *title;         /**< one line centred at the top; NULL or "" (default): none */
-    double bar_lo, bar_hi;     /**< values at the ends of the colour bar; default 0, 1 */
+    double bar_lo;             /**< value at the low end of the colour bar; default 0 */
+    double bar_hi;             /**< value at the high end of the colour bar; default 1 */
     const char *bar_label;     /**< the bar's caption; NULL (default): no bar */
     /* new fields are appended here, never inserted */
 } geob_render_options;
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_render_options_init(). */
 GEOB_API void geob_render_options_init_sized(geob_render_options *options, size_t struct_size);
+/** geob_render_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_render_options_init(o) geob_render_options_init_sized((o), sizeof *(o))
 
 /**
@@ -446,7 +497,8 @@ typedef struct geob_fmm_options {
     size_t struct_size;        /**< set by geob_fmm_options_init(); leave alone */
     geob_fmm_update update;    /**< GEOB_FMM_POINT_SOURCE (default) */
     int unfold_obtuse;         /**< 1 (default): split obtuse corners by unfolding; 0: acute-only */
-    double stop_radius;        /**< stop once the front passes this distance; default INFINITY */
+    double stop_radius;        /**< stop once the front passes this distance (coordinate
+                                    units); default INFINITY */
     int stop_at_targets;       /**< 1: stop once every target (column) is settled; default 1 */
     int n_threads;             /**< many-sources call: 0 = all (default) */
     geob_progress_fn progress; /**< many-sources call: NULL = no reports */
@@ -454,7 +506,10 @@ typedef struct geob_fmm_options {
     /* new fields are appended here, never inserted */
 } geob_fmm_options;
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_fmm_options_init(). */
 GEOB_API void geob_fmm_options_init_sized(geob_fmm_options *options, size_t struct_size);
+/** geob_fmm_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_fmm_options_init(o) geob_fmm_options_init_sized((o), sizeof *(o))
 
 /** Scratch memory for one fast marching run at a time; one per thread. */
@@ -464,8 +519,11 @@ typedef struct geob_fmm_workspace geob_fmm_workspace;
  * Make a workspace for marching on `mesh`, and on no other mesh: it is bound to it
  * (marches on another mesh are refused with GEOB_EMISMATCH). Free it before the mesh.
  * @return GEOB_OK; GEOB_ENOMEM.
+ * Thread safety: any number of calls at once on one mesh; a workspace is then used by
+ *   one thread at a time.
  */
 GEOB_API geob_status geob_fmm_workspace_create(const geob_mesh *mesh, geob_fmm_workspace **ws);
+/** Free the workspace (before its mesh); NULL does nothing. No other thread may be using it. */
 GEOB_API void geob_fmm_workspace_free(geob_fmm_workspace *ws);
 
 /**
@@ -496,13 +554,18 @@ GEOB_API geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
  * row r holds, for source sources[r], the distance to targets[c] in column c and the
  * weight w = 1 - m_h / m (0 where unreachable). This fills the dissimilarity store.
  *
+ * @param[in]  mesh       Mesh without errors; not modified.
  * @param[in]  sources    n_sources vertex ids.
+ * @param[in]  n_sources  Number of sources (the rows).
  * @param[in]  targets    n_targets vertex ids (the columns), or NULL for all vertices
  *                        (then n_targets must be n_verts).
+ * @param[in]  n_targets  Number of targets (the columns).
  * @param[in]  options    NULL for defaults. With stop_at_targets, each march ends once
  *                        its targets are settled.
- * @param[out] dist       n_sources by n_targets, leading dimension ld_dist >= n_targets.
- * @param[out] weight     n_sources by n_targets, leading dimension ld_weight, or NULL.
+ * @param[out] dist       n_sources by n_targets distances (coordinate units).
+ * @param[in]  ld_dist    Leading dimension of dist, >= n_targets.
+ * @param[out] weight     n_sources by n_targets weights, or NULL.
+ * @param[in]  ld_weight  Leading dimension of weight, >= n_targets (unused for NULL).
  * @return GEOB_OK; GEOB_EINVAL for an id out of range or a bad ld (outputs untouched);
  *         GEOB_EMESH; GEOB_ENOMEM; GEOB_ECANCELED (outputs partly written).
  * Thread safety: any number of calls at once on one mesh.
@@ -535,7 +598,10 @@ typedef struct geob_exact_options {
     /* new fields are appended here, never inserted */
 } geob_exact_options;
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_exact_options_init(). */
 GEOB_API void geob_exact_options_init_sized(geob_exact_options *options, size_t struct_size);
+/** geob_exact_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_exact_options_init(o) geob_exact_options_init_sized((o), sizeof *(o))
 
 /** Scratch memory of exact runs on one mesh, and the windows of the last run (which
@@ -548,9 +614,12 @@ typedef struct geob_exact_workspace geob_exact_workspace;
  * bench_exact measured 3-15 per vertex on smooth meshes, 20-45 on scans), kept for the
  * next run.
  * @return GEOB_OK; GEOB_EINVAL for NULL arguments; GEOB_ENOMEM.
+ * Thread safety: any number of calls at once on one mesh; a workspace is then used by
+ *   one thread at a time.
  */
 GEOB_API geob_status geob_exact_workspace_create(const geob_mesh *mesh,
                                                  geob_exact_workspace **ws);
+/** Free the workspace (before its mesh); NULL does nothing. No other thread may be using it. */
 GEOB_API void geob_exact_workspace_free(geob_exact_workspace *ws);
 
 /**
@@ -621,9 +690,12 @@ GEOB_API geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_wor
  * Exact distances from many sources to every vertex, on many threads: row r holds the
  * distances from sources[r] (INFINITY where unreachable or beyond stop_radius).
  *
- * @param[in]  sources  n_sources vertex ids.
- * @param[in]  options  NULL for defaults.
- * @param[out] dist     n_sources by n_verts, leading dimension ld_dist >= n_verts.
+ * @param[in]  mesh       Mesh without errors; not modified.
+ * @param[in]  sources    n_sources vertex ids.
+ * @param[in]  n_sources  Number of sources (the rows).
+ * @param[in]  options    NULL for defaults.
+ * @param[out] dist       n_sources by n_verts distances (coordinate units).
+ * @param[in]  ld_dist    Leading dimension of dist, >= n_verts.
  * @return GEOB_OK; GEOB_EINVAL for an id out of range or a bad ld (outputs untouched);
  *         GEOB_EMESH; GEOB_ENOMEM; GEOB_ELIMIT; GEOB_ECANCELED (outputs partly written).
  * Thread safety: any number of calls at once on one mesh.
@@ -686,7 +758,10 @@ typedef struct geob_fill_options {
  *  fill on one core, one of 20,000 7 s (docs/fill.md); scans' loops reach 3,000. */
 #define GEOB_FILL_MAX_LOOP_EDGES 10000
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_fill_options_init(). */
 GEOB_API void geob_fill_options_init_sized(geob_fill_options *options, size_t struct_size);
+/** geob_fill_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_fill_options_init(o) geob_fill_options_init_sized((o), sizeof *(o))
 
 /** What the fill did with one rim loop of the scan. */
@@ -717,6 +792,7 @@ typedef struct geob_fill_loop {
  */
 GEOB_API geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *options,
                                       geob_fill **fill);
+/** Free the fill and its mesh; NULL does nothing. No other thread may be using it. */
 GEOB_API void geob_fill_free(geob_fill *fill);
 
 /**
@@ -737,6 +813,7 @@ GEOB_API size_t geob_fill_n_filled(const geob_fill *fill);
 /**
  * What happened to loop k, 0..geob_fill_n_loops()-1 (k is the scan's loop id).
  * @return GEOB_OK; GEOB_EINVAL if k is out of range (output untouched).
+ * Thread safety: any number of calls at once on one fill.
  */
 GEOB_API geob_status geob_fill_loop_report(const geob_fill *fill, size_t k, geob_fill_loop *out);
 
@@ -784,7 +861,9 @@ GEOB_API size_t geob_dissim_bytes(size_t n_samples);
 /**
  * Fill the store by fast marching from every sample, on all threads.
  *
+ * @param[in]  mesh          Mesh without errors; not modified.
  * @param[in]  samples       n_samples distinct vertex ids.
+ * @param[in]  n_samples     Number of samples n, >= 2.
  * @param[in]  options       Fast-marching options (threads, progress with
  *                           GEOB_STAGE_DISSIM), or NULL.
  * @param[in]  memory_limit  Refuse, before allocating, if geob_dissim_bytes() exceeds
@@ -792,11 +871,14 @@ GEOB_API size_t geob_dissim_bytes(size_t n_samples);
  * @param[out] dissim        The store, or NULL on failure.
  * @return GEOB_OK; GEOB_EINVAL (bad or repeated sample ids); GEOB_ELIMIT (the message
  *         says how much it would need); GEOB_EMESH; GEOB_ENOMEM; GEOB_ECANCELED.
+ * Thread safety: any number of calls at once on one mesh; each runs options->n_threads.
  */
 GEOB_API geob_status geob_dissim_create(const geob_mesh *mesh, const geob_id *samples,
                                         size_t n_samples, const geob_fmm_options *options,
                                         size_t memory_limit, geob_dissim **dissim);
+/** Free the store; NULL does nothing. No other thread may be using it. */
 GEOB_API void geob_dissim_free(geob_dissim *dissim);
+/** Number of samples n: the matrices are n by n. */
 GEOB_API size_t geob_dissim_n(const geob_dissim *dissim);
 /** n by n dissimilarities, leading dimension n; valid as long as the store. */
 GEOB_API const double *geob_dissim_delta(const geob_dissim *dissim);
@@ -829,7 +911,10 @@ typedef enum geob_cmds_method {
  * @param[in]  delta        n by n dissimilarities, leading dimension ld: >= 0, inf
  *                          allowed, a zero diagonal, symmetric up to 1e-12 relative
  *                          (the upper triangle is used).
- * @param[in]  k            Dimension, 1..16 and < n; n >= 2.
+ * @param[in]  n            Number of points, >= 2.
+ * @param[in]  ld           Leading dimension of delta, >= n.
+ * @param[in]  k            Dimension, 1..16 and < n.
+ * @param[in]  method       GEOB_CMDS_AUTO, or the method to use.
  * @param[out] x            n by k coordinates, leading dimension k; written on success only.
  * @param[out] eigenvalues  k eigenvalues of B, descending, before clamping; or NULL.
  * @return GEOB_OK; GEOB_EINVAL (bad sizes or method, NaN, negative, asymmetric or
@@ -847,14 +932,6 @@ typedef enum geob_solver {
     GEOB_SOLVER_LBFGS = 0, /**< libLBFGS on the stress and its gradient (default) */
     GEOB_SOLVER_SMACOF = 1 /**< weighted SMACOF (Guttman transform), the reference */
 } geob_solver;
-
-/** How the stress and its gradient are computed. */
-typedef enum geob_stress_kernel {
-    GEOB_KERNEL_AUTO = 0,  /**< the faster one on this machine's benchmark: FUSED */
-    GEOB_KERNEL_FUSED = 1, /**< one vectorised, threaded pass over the upper triangle */
-    GEOB_KERNEL_BLAS = 2   /**< C = w (1 - delta / d), gradient 2 (diag(C 1) X - C X) by BLAS;
-                                8 n^2 bytes more; the product uses OpenBLAS's threads */
-} geob_stress_kernel;
 
 /** Why a minimisation stopped. */
 typedef enum geob_stop_reason {
@@ -874,7 +951,8 @@ typedef enum geob_stop_reason {
 typedef struct geob_stress_options {
     size_t struct_size;         /**< set by geob_stress_options_init(); leave alone */
     geob_solver solver;         /**< GEOB_SOLVER_LBFGS (default) */
-    geob_stress_kernel kernel;  /**< GEOB_KERNEL_AUTO (default) */
+    int kernel;                 /**< 0 (default): the library's choice of stress kernel;
+                                     other values are for tests and benchmarks */
     double rel_tol;             /**< stop when (E_prev - E) / E_prev < rel_tol, E_prev the
                                      stress one iteration before; >= 0; default 1e-6 */
     double grad_tol;            /**< stop when |grad E| < grad_tol sqrt(sum w delta^2)
@@ -882,11 +960,14 @@ typedef struct geob_stress_options {
     int max_iter;               /**< iteration cap, 0 = none; default 1000 */
     int n_threads;              /**< 0 = all (default); fewer are used for small n */
     geob_progress_fn progress;  /**< once per iteration, GEOB_STAGE_LSMDS; NULL = none */
-    void *progress_user;
+    void *progress_user;        /**< passed back to progress */
     /* new fields are appended here, never inserted */
 } geob_stress_options;
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_stress_options_init(). */
 GEOB_API void geob_stress_options_init_sized(geob_stress_options *options, size_t struct_size);
+/** geob_stress_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_stress_options_init(o) geob_stress_options_init_sized((o), sizeof *(o))
 
 /** What a minimisation did. */
@@ -897,12 +978,15 @@ typedef struct geob_stress_report {
     double initial_stress;    /**< E at the start */
     double stress;            /**< E = sum_{i<j} w_ij (delta_ij - |x_i - x_j|)^2 at the end */
     double normalized_stress; /**< E / sum_{i<j} w_ij delta_ij^2 (0 if both are 0) */
-    geob_stop_reason reason;
-    double seconds;
+    geob_stop_reason reason;  /**< which rule stopped it */
+    double seconds;           /**< wall-clock time of the minimisation */
     /* new fields are appended here, never inserted */
 } geob_stress_report;
 
+/** Set every field of *report to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_stress_report_init(). */
 GEOB_API void geob_stress_report_init_sized(geob_stress_report *report, size_t struct_size);
+/** geob_stress_report_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_stress_report_init(r) geob_stress_report_init_sized((r), sizeof *(r))
 
 /**
@@ -918,8 +1002,12 @@ GEOB_API void geob_stress_report_init_sized(geob_stress_report *report, size_t s
  *                        symmetric up to 1e-12 relative (the upper triangle is used).
  * @param[in]     weight  n by n in [0, 1], leading dimension ld, symmetric as delta;
  *                        NULL = all 1.
- * @param[in]     k       1..16; n >= 2.
- * @param[in,out] x       n by k (leading dimension k): the start (finite), then the result.
+ * @param[in]     n       Number of points, >= 2.
+ * @param[in]     ld      Leading dimension of delta and weight, >= n.
+ * @param[in]     k       1..16.
+ * @param[in]     options NULL for defaults.
+ * @param[in,out] x       n by k (leading dimension k): the start (finite), then the result,
+ *                        in the units of delta.
  * @param[out]    report  Or NULL; written on GEOB_OK and GEOB_ECANCELED.
  * @return GEOB_OK, also when max_iter ends it (see report->reason); GEOB_EINVAL (bad
  *         sizes or options, NaN, negative or asymmetric entries, infinite delta with
@@ -931,17 +1019,6 @@ GEOB_API void geob_stress_report_init_sized(geob_stress_report *report, size_t s
 GEOB_API geob_status geob_lsmds(const double *delta, const double *weight, size_t n, size_t ld,
                                 int k, const geob_stress_options *options, double *x,
                                 geob_stress_report *report);
-
-/**
- * The weighted stress E at x and, if grad is not NULL, its gradient (n by k), in one
- * pass over the pairs. For tests and benchmarks; geob_lsmds() calls the same kernel.
- * Inputs are checked as by geob_lsmds() (a pass over them, and a workspace, per call).
- * n_threads: 0 = all. The same inputs and n_threads give the same result bit for bit.
- * @return GEOB_OK; GEOB_EINVAL (named); GEOB_ENOMEM; GEOB_ELIMIT.
- */
-GEOB_API geob_status geob_stress(const double *delta, const double *weight, size_t n, size_t ld,
-                                 int k, const double *x, geob_stress_kernel kernel, int n_threads,
-                                 double *stress, double *grad);
 
 /* ================================================================ form */
 
@@ -968,7 +1045,8 @@ typedef struct geob_form_options {
     double grad_tol;           /**< as in geob_stress_options; default 1e-7 */
     int max_iter;              /**< as in geob_stress_options; default 1000 */
     uint64_t seed;             /**< draws the first sample; default 1 */
-    int n_threads;             /**< 0 = all (default) */
+    int n_threads;             /**< 0 = all (default); OpenBLAS's threads too, during the
+                                    build (docs/api.md, "OpenBLAS threads") */
     size_t memory_limit;       /**< for the dissimilarity store; 0 = half of physical memory */
     geob_progress_fn progress; /**< stage and fraction; NULL = no reports */
     void *progress_user;       /**< passed back to progress */
@@ -983,7 +1061,10 @@ typedef struct geob_form_options {
     /* new fields are appended here, never inserted */
 } geob_form_options;
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_form_options_init(). */
 GEOB_API void geob_form_options_init_sized(geob_form_options *options, size_t struct_size);
+/** geob_form_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_form_options_init(o) geob_form_options_init_sized((o), sizeof *(o))
 
 /**
@@ -997,9 +1078,11 @@ GEOB_API void geob_form_options_init_sized(geob_form_options *options, size_t st
  * @param[out] form     The form, or NULL on failure; free with geob_form_free().
  * @return GEOB_OK; GEOB_EINVAL (options, named); GEOB_EMESH; GEOB_ELIMIT; GEOB_ENOMEM;
  *         GEOB_ECANCELED (everything freed).
+ * Thread safety: any number of calls at once on one mesh; each runs options->n_threads.
  */
 GEOB_API geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *options,
                                      geob_form **form);
+/** Free the form, its mesh and its fill; NULL does nothing. No other thread may be using it. */
 GEOB_API void geob_form_free(geob_form *form);
 
 /**
@@ -1007,6 +1090,7 @@ GEOB_API void geob_form_free(geob_form *form);
  * file is written beside `path` and renamed into place: a failed save leaves an
  * existing file intact.
  * @return GEOB_OK; GEOB_EIO; GEOB_ENOMEM.
+ * Thread safety: any number of calls at once on one form, to different paths.
  */
 GEOB_API geob_status geob_form_save(const geob_form *form, const char *path);
 
@@ -1014,6 +1098,7 @@ GEOB_API geob_status geob_form_save(const geob_form *form, const char *path);
  * Load a form file.
  * @return GEOB_OK; GEOB_EIO; GEOB_ECORRUPT for a truncated, damaged or foreign file or
  *         a newer format version (the message says which); GEOB_ENOMEM.
+ * Thread safety: any number of calls at once, each with its own output.
  */
 GEOB_API geob_status geob_form_load(const char *path, geob_form **form);
 /** Load from memory; `name` is used in messages. */
@@ -1027,6 +1112,7 @@ GEOB_API const geob_mesh *geob_form_mesh(const geob_form *form);
 GEOB_API const geob_fill *geob_form_fill(const geob_form *form);
 /** 0 when the form has no canonical embedding (built with n_samples = 0). */
 GEOB_API size_t geob_form_n_samples(const geob_form *form);
+/** Embedding dimension k: the columns of geob_form_coords(). */
 GEOB_API int geob_form_dim(const geob_form *form);
 /** n_samples sample vertex ids; valid as long as the form. */
 GEOB_API const geob_id *geob_form_samples(const geob_form *form);
@@ -1041,6 +1127,7 @@ GEOB_API void geob_form_report(const geob_form *form, geob_stress_report *report
  * Whether `mesh` is the mesh the form was built from: the same vertices, bit for bit,
  * and the same faces.
  * @return GEOB_OK; GEOB_EMISMATCH saying the first difference.
+ * Thread safety: any number of calls at once.
  */
 GEOB_API geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh *mesh);
 
@@ -1119,7 +1206,7 @@ typedef struct geob_query_options {
                                     largest measured, docs/bounds.md: 3.64 %) */
     int n_threads;             /**< pairs and field calls: 0 = all (default) */
     geob_progress_fn progress; /**< pairs calls, GEOB_STAGE_QUERY; NULL = none */
-    void *progress_user;
+    void *progress_user;        /**< passed back to progress */
     geob_estimate estimate;    /**< GEOB_ESTIMATE_FILLED (default): from the filled scan, or
                                     from the form where the form has no fill */
     geob_geodesics geodesics;  /**< on the scan, for the bounds: GEOB_GEODESICS_EXACT
@@ -1128,16 +1215,21 @@ typedef struct geob_query_options {
     /* new fields are appended here, never inserted */
 } geob_query_options;
 
+/** Set every field of *options to its default, for a struct of struct_size bytes
+ *  (the caller's sizeof); call it through geob_query_options_init(). */
 GEOB_API void geob_query_options_init_sized(geob_query_options *options, size_t struct_size);
+/** geob_query_options_init(&x): the defaults, for the struct as the caller compiled it. */
 #define geob_query_options_init(o) geob_query_options_init_sized((o), sizeof *(o))
 
 /** The answer for a pair of vertices. */
 typedef struct geob_answer {
-    geob_id i, j;
+    geob_id i;             /**< the first vertex of the pair */
+    geob_id j;             /**< the second vertex of the pair */
     double estimate;       /**< d: from the filled scan, the form, the scan or a bridge (see
                                 source), clamped into the bounds; paper bounds with the
                                 form's estimate give it unclamped, as the paper does */
-    double lower, upper;   /**< the interval; upper = INFINITY across components */
+    double lower;          /**< lower bound of the true geodesic (coordinate units) */
+    double upper;          /**< upper bound; INFINITY across components */
     double error_bound;    /**< e = max(|d - lower|, |upper - d|) / d; INFINITY with upper */
     double holed_geodesic; /**< geodesic on the mesh: the length of its path (exact
                                 geodesics), or the shorter traced path (fast marching):
@@ -1153,13 +1245,25 @@ typedef struct geob_answer {
 /** Scratch of queries on one form; one per thread. */
 typedef struct geob_query_workspace geob_query_workspace;
 
+/**
+ * Make a workspace for queries on `form`, and on no other form (queries with it on
+ * another are refused with GEOB_EMISMATCH). Free it before the form.
+ * @param[in]  form  A built or loaded form.
+ * @param[out] ws    The workspace, NULL on failure.
+ * @return GEOB_OK; GEOB_EINVAL for NULL arguments; GEOB_ENOMEM.
+ * Thread safety: any number of calls at once; each thread then uses its own.
+ */
 GEOB_API geob_status geob_query_workspace_create(const geob_form *form, geob_query_workspace **ws);
+/** Free the workspace (before its form); NULL does nothing. No other thread may be using it. */
 GEOB_API void geob_query_workspace_free(geob_query_workspace *ws);
 
 /**
- * Estimate and bounds for one pair: fast marching from i and from j, the insertion of
- * both into the form (samples keep their coordinates), the traced upper bound and, in
- * tight mode, the rim term.
+ * Estimate and bounds for one pair: the geodesics from i (and from j where the rim term
+ * or the estimate needs them), the traced upper bound, in tight mode the rim term, and
+ * the estimate: the filled scan's geodesic (a march from i kept to the ellipse about i
+ * and j), or the form's distance after inserting both into it (samples keep their
+ * coordinates). The same bounds as in geob_query_pairs(); the filled estimate may
+ * differ from a batch's by fast marching's rounding.
  *
  * @param[in]     form     A built or loaded form; not modified.
  * @param[in]     i, j     Vertex ids of the form's mesh.
@@ -1179,9 +1283,13 @@ GEOB_API geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j
  * Many pairs at once, on all threads: each distinct vertex is marched and inserted
  * once, whatever the number of pairs it is in.
  *
+ * @param[in]  form     A built or loaded form; not modified.
  * @param[in]  pairs    n_pairs by 2 vertex ids.
+ * @param[in]  n_pairs  Number of pairs.
+ * @param[in]  options  NULL for defaults; n_threads and progress are used.
  * @param[out] answers  n_pairs answers, in the order of the pairs.
  * @return as geob_query_pair(), naming the pair at fault; GEOB_ECANCELED.
+ * Thread safety: any number of calls at once on one form, each on its own n_threads.
  */
 GEOB_API geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t n_pairs,
                                       const geob_query_options *options, geob_answer *answers);
@@ -1193,11 +1301,20 @@ GEOB_API geob_status geob_query_pairs(const geob_form *form, const geob_id *pair
  * form, min over rim vertices u of K(u) + delta(u, j), from one more march, and the
  * upper bound reuses traced paths (both still bounds).
  *
- * @param[out] estimate, lower, upper  n_verts values each (any may be NULL).
+ * @param[in]  form     A built or loaded form; not modified.
+ * @param[in]  source   Vertex id of the form's mesh.
+ * @param[in]  options  NULL for defaults; n_threads is used, progress is not.
+ * @param[in,out] ws    From geob_query_workspace_create(form); NULL makes one for this
+ *                      call (slower: it allocates). Its first field allocates 3 n_verts
+ *                      values more, kept for the next.
+ * @param[out] estimate, lower, upper  n_verts values each, in coordinate units (any
+ *                      may be NULL).
  * @return as geob_query_pair().
+ * Thread safety: any number of calls at once on one form, each on its own n_threads.
  */
 GEOB_API geob_status geob_query_field(const geob_form *form, geob_id source,
-                                      const geob_query_options *options, double *estimate,
+                                      const geob_query_options *options,
+                                      geob_query_workspace *ws, double *estimate,
                                       double *lower, double *upper);
 
 #ifdef __cplusplus
