@@ -3,7 +3,7 @@
  *
  *   bench_query [--mesh MESH] [--samples N] [--pairs P]
  *   bench_query --case DIR [--samples N]
- *   bench_query --scan MESH [--pairs P]
+ *   bench_query --scan MESH [--pairs P] [--fmm-only]
  *
  * Without --case: builds the form of MESH (default ../shared/data/meshes/igea.ply, the
  * largest shipped mesh), then times pair queries (one workspace, P random pairs), a
@@ -15,10 +15,12 @@
  * fmm_slack (the library's default, printed).
  * With --scan: queries on a mesh itself (its fill made once, no canonical form), one
  * pair at a time, on fast marching and on exact geodesics (a tenth of the pairs), as a
- * multiple of one fast-marching pass of the mesh measured in the same run: all pairs,
- * and the pairs that are not exact (those march the filled mesh too).
+ * multiple of one fast-marching pass of the mesh timed beside each query: all pairs,
+ * and the pairs that are not exact (those march the filled mesh too); --fmm-only skips
+ * the exact geodesics.
  */
 #include "core/core.h"
+#include "query/query.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -89,7 +91,7 @@ static int time_queries(const char *path, size_t n_samples, size_t n_pairs)
         double t_field = INFINITY;
         for (int round = 0; round < 3; round++) {
             t0 = geob_seconds();
-            geob_query_field(form, pairs[round], &o, est, lo, hi);
+            geob_query_field(form, pairs[round], &o, NULL, est, lo, hi);
             t_field = fmin(t_field, geob_seconds() - t0);
         }
         printf("  %s: pair query %.1f ms (one thread; two marches per pair, and one on the filled "
@@ -108,7 +110,7 @@ static int time_queries(const char *path, size_t n_samples, size_t n_pairs)
     return 0;
 }
 
-static int time_scan_queries(const char *path, size_t n_pairs)
+static int time_scan_queries(const char *path, size_t n_pairs, bool fmm_only)
 {
     geob_mesh_options mo;
     geob_mesh_options_init(&mo);
@@ -147,12 +149,12 @@ static int time_scan_queries(const char *path, size_t n_pairs)
     geob_query_workspace *ws = NULL;
     geob_query_workspace_create(model, &ws);
     printf("  one fast-marching pass %.2f ms (best of 5)\n", 1e3 * t_fmm);
-    for (int kind = 0; kind < 2; kind++) {
+    for (int kind = 0; kind < (fmm_only ? 1 : 2); kind++) {
         geob_query_options qo;
         geob_query_options_init(&qo);
         qo.geodesics = kind ? GEOB_GEODESICS_EXACT : GEOB_GEODESICS_FMM;
         uint64_t state = 2024;
-        double t_all = 0, t_detoured = 0;
+        double t_all = 0, t_detoured = 0, t_passes = 0;
         size_t n_detoured = 0, n_run = kind ? (n_pairs + 9) / 10 : n_pairs; /* exact: slower */
         for (size_t p = 0; p < n_run; p++) {
             geob_id ij[2];
@@ -160,6 +162,11 @@ static int time_scan_queries(const char *path, size_t n_pairs)
                 state = state * 6364136223846793005ull + 1442695040888963407ull;
                 ij[k] = (geob_id)((state >> 33) % n);
             }
+            /* a pass from a random vertex beside each query: load that drifts during
+             * the run weighs on both sides of the ratio alike */
+            t0 = geob_seconds();
+            geob_fmm_distance(mesh, ij[1], NULL, fws, dist, NULL, NULL);
+            t_passes += geob_seconds() - t0;
             geob_answer a;
             t0 = geob_seconds();
             geob_query_pair(model, ij[0], ij[1], &qo, ws, &a);
@@ -170,12 +177,48 @@ static int time_scan_queries(const char *path, size_t n_pairs)
                 n_detoured++;
             }
         }
+        double t_pass = t_passes / (double)n_run;
         printf("  pair query on the mesh, %s geodesics: %.2f ms = %.2f passes over %zu pairs; "
-               "%.2f ms = %.2f passes over the %zu that are not exact\n",
+               "%.2f ms = %.2f passes over the %zu that are not exact (one pass: %.2f ms, "
+               "the mean of one beside each query)\n",
                kind ? "exact" : "fast-marching", 1e3 * t_all / (double)n_run,
-               t_all / (double)n_run / t_fmm, n_run,
+               t_all / (double)n_run / t_pass, n_run,
                n_detoured ? 1e3 * t_detoured / (double)n_detoured : 0.0,
-               n_detoured ? t_detoured / (double)n_detoured / t_fmm : 0.0, n_detoured);
+               n_detoured ? t_detoured / (double)n_detoured / t_pass : 0.0, n_detoured,
+               1e3 * t_pass);
+    }
+    /* the estimate's march kept to its ellipse against the whole ball, on the pairs that
+     * are not exact (QUERY_FILLED_MARGIN) */
+    if (geob_form_fill(model)) {
+        geob_query_options qo;
+        geob_query_options_init(&qo);
+        qo.geodesics = GEOB_GEODESICS_FMM;
+        uint64_t state = 2024;
+        size_t n_cmp = 0, n_same = 0, settled_ellipse = 0, settled_all = 0;
+        double worst = 0;
+        for (size_t p = 0; p < n_pairs; p++) {
+            geob_id ij[2];
+            for (int k = 0; k < 2; k++) {
+                state = state * 6364136223846793005ull + 1442695040888963407ull;
+                ij[k] = (geob_id)((state >> 33) % n);
+            }
+            geob_answer a;
+            geob_query_pair(model, ij[0], ij[1], &qo, ws, &a);
+            if (a.exact || !isfinite(a.upper))
+                continue;
+            double pruned = query_filled_pair(ws, ij[0], ij[1], a.upper);
+            settled_ellipse += ws->filled_fmm->n_settled;
+            query_filled_march(ws, ij[0]);
+            double ball = query_filled_dist(ws, ij[1]);
+            settled_all += ws->filled_fmm->n_settled;
+            n_cmp++;
+            n_same += pruned == ball;
+            worst = fmax(worst, fabs(pruned - ball) / ball);
+        }
+        printf("  filled estimate in the ellipse against the whole ball: %zu of %zu pairs the "
+               "same bit for bit, largest relative difference %.3g; the ellipses settle %.1f %% "
+               "of the filled mesh's vertices\n", n_same, n_cmp, worst,
+               100.0 * (double)settled_ellipse / (double)(settled_all ? settled_all : 1));
     }
     geob_query_workspace_free(ws);
     geob_fmm_workspace_free(fws);
@@ -257,6 +300,7 @@ int main(int argc, char **argv)
 {
     const char *mesh = "../shared/data/meshes/igea.ply", *case_dir = NULL, *scan = NULL;
     size_t n_samples = 1000, n_pairs = 200;
+    bool fmm_only = false;
     for (int a = 1; a < argc; a++) {
         if (strcmp(argv[a], "--mesh") == 0 && a + 1 < argc)
             mesh = argv[++a];
@@ -268,13 +312,15 @@ int main(int argc, char **argv)
             n_samples = (size_t)atol(argv[++a]);
         else if (strcmp(argv[a], "--pairs") == 0 && a + 1 < argc)
             n_pairs = (size_t)atol(argv[++a]);
+        else if (strcmp(argv[a], "--fmm-only") == 0)
+            fmm_only = true;
         else {
             fprintf(stderr, "usage: bench_query [--mesh MESH] [--samples N] [--pairs P] | "
-                            "--case DIR [--samples N] | --scan MESH [--pairs P]\n");
+                            "--case DIR [--samples N] | --scan MESH [--pairs P] [--fmm-only]\n");
             return 2;
         }
     }
     if (scan)
-        return time_scan_queries(scan, n_pairs);
+        return time_scan_queries(scan, n_pairs, fmm_only);
     return case_dir ? measure_case(case_dir, n_samples) : time_queries(mesh, n_samples, n_pairs);
 }

@@ -43,7 +43,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "out of memory\n");
         goto done;
     }
-    if (geob_query_field(form, (geob_id)source, NULL, est, lo, hi) != GEOB_OK) {
+    if (geob_query_field(form, (geob_id)source, NULL, NULL, est, lo, hi) != GEOB_OK) {
         fprintf(stderr, "%s\n", geob_errmsg());
         goto done;
     }

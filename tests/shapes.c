@@ -4,6 +4,7 @@
  * then fails on the NULL).
  */
 #include "shapes.h"
+#include "mesh/mesh.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -373,4 +374,34 @@ int square_hole_path_hugs(const double *p, const double *q, double hole, double 
                     return 1;
     }
     return 0;
+}
+
+geob_mesh *shape_subdivide(const geob_mesh *mesh, const geob_mesh_options *options)
+{
+    size_t nv = mesh->n_verts, ne = mesh->n_edges, nf = mesh->n_faces;
+    double *xyz = malloc(3 * (nv + ne) * sizeof *xyz);
+    geob_id *faces = malloc(12 * nf * sizeof *faces);
+    geob_mesh *out = NULL;
+    if (!xyz || !faces)
+        goto done;
+    memcpy(xyz, mesh->xyz, 3 * nv * sizeof *xyz);
+    for (size_t e = 0; e < ne; e++) {
+        const double *p = mesh->xyz + 3 * mesh->edge_verts[2 * e];
+        const double *q = mesh->xyz + 3 * mesh->edge_verts[2 * e + 1];
+        for (int k = 0; k < 3; k++)
+            xyz[3 * (nv + e) + (size_t)k] = 0.5 * (p[k] + q[k]);
+    }
+    for (size_t f = 0; f < nf; f++) {
+        const geob_id *t = mesh->faces + 3 * f;
+        geob_id m[3]; /* midpoint of the edge from corner k to corner k + 1 */
+        for (int k = 0; k < 3; k++)
+            m[k] = (geob_id)(nv + mesh->face_edges[3 * f + (size_t)k]);
+        geob_id quad[12] = {t[0], m[0], m[2], t[1], m[1], m[0], t[2], m[2], m[1], m[0], m[1], m[2]};
+        memcpy(faces + 12 * f, quad, sizeof quad);
+    }
+    geob_mesh_create(nv + ne, xyz, 4 * nf, faces, options, &out);
+done:
+    free(xyz);
+    free(faces);
+    return out;
 }

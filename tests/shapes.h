@@ -43,4 +43,9 @@ double square_hole_distance(const double *p, const double *q, double hole);
  * corner), for a length of at least `min_run`. */
 int square_hole_path_hugs(const double *p, const double *q, double hole, double min_run);
 
+/* Every triangle split into four at its edge midpoints: a closed mesh stays closed,
+ * the new vertices are flat (angle sum 2 pi), the surface is unchanged. Read with
+ * `options` (NULL: defaults); NULL when out of memory or refused. */
+geob_mesh *shape_subdivide(const geob_mesh *mesh, const geob_mesh_options *options);
+
 #endif

@@ -244,10 +244,33 @@ static void test_consistency(void)
     geob_query_workspace_create(form, &ws);
     for (int p = 0; p < 5; p++) {
         geob_query_pair(form, pairs[2 * p], pairs[2 * p + 1], &o, ws, &one);
-        same &= one.estimate == batch[p].estimate && one.lower == batch[p].lower &&
+        same &= fabs(one.estimate - batch[p].estimate) <= 1e-6 * one.estimate &&
+                one.lower == batch[p].lower &&
                 one.upper == batch[p].upper && one.exact == batch[p].exact;
     }
     CHECK(same, "batch answers equal single answers");
+    /* and in every mode: which marches a pair needs differs between them */
+    for (int mode = 0; mode < 8; mode++) {
+        geob_query_options m;
+        geob_query_options_init(&m);
+        m.bounds = mode & 1 ? GEOB_BOUNDS_PAPER : GEOB_BOUNDS_TIGHT;
+        m.estimate = mode & 2 ? GEOB_ESTIMATE_FORM : GEOB_ESTIMATE_FILLED;
+        m.geodesics = mode & 4 ? GEOB_GEODESICS_FMM : GEOB_GEODESICS_EXACT;
+        geob_answer many[5];
+        int agree = geob_query_pairs(form, pairs, 5, &m, many) == GEOB_OK;
+        for (int p = 0; p < 5 && agree; p++) {
+            agree = geob_query_pair(form, pairs[2 * p], pairs[2 * p + 1], &m, ws, &one) ==
+                    GEOB_OK;
+            /* the bounds bit for bit; the estimate to fast marching's rounding (a batch
+             * marches the filled mesh to all of a vertex's partners at once) */
+            agree = agree && fabs(one.estimate - many[p].estimate) <= 1e-6 * one.estimate &&
+                    one.lower == many[p].lower && one.upper == many[p].upper &&
+                    one.exact == many[p].exact && one.source == many[p].source;
+        }
+        CHECK(agree, "%s bounds, %s estimate, %s geodesics: batch answers equal single answers",
+              mode & 1 ? "paper" : "tight", mode & 2 ? "form" : "filled",
+              mode & 4 ? "fmm" : "exact");
+    }
     CHECK(batch[3].estimate == 0 && batch[3].upper == 0 && batch[3].exact,
           "a vertex with itself: 0, exact");
     CHECK(fabs(batch[0].upper - batch[1].upper) < 1e-6 * batch[0].upper,
@@ -256,13 +279,24 @@ static void test_consistency(void)
     /* the field: bounds looser than the pairs' or equal, and the same upper ends */
     size_t n = geob_mesh_n_verts(plane);
     double *est = malloc(n * sizeof *est), *lo = malloc(n * sizeof *lo), *hi = malloc(n * sizeof *hi);
-    CHECK_STATUS(geob_query_field(form, 45, &o, est, lo, hi), GEOB_OK, NULL);
+    CHECK_STATUS(geob_query_field(form, 45, &o, NULL, est, lo, hi), GEOB_OK, NULL);
     geob_query_pair(form, 45, 700, &o, ws, &one);
     CHECK(lo[700] <= one.lower * (1 + 1e-12) && hi[700] >= one.upper * (1 - 1e-12) &&
               lo[700] <= est[700] && est[700] <= hi[700],
           "field at 700: [%.6f, %.6f] holds the pair's [%.6f, %.6f]", lo[700], hi[700], one.lower,
           one.upper);
     CHECK(est[45] == 0 && hi[45] == 0, "field at its source: 0");
+    /* a workspace reused by fields and pairs gives what a fresh one gives */
+    double *est2 = malloc(n * sizeof *est2), *lo2 = malloc(n * sizeof *lo2),
+           *hi2 = malloc(n * sizeof *hi2);
+    CHECK_STATUS(geob_query_field(form, 7, &o, ws, est2, lo2, hi2), GEOB_OK, NULL);
+    CHECK_STATUS(geob_query_field(form, 45, &o, ws, est2, lo2, hi2), GEOB_OK, NULL);
+    CHECK(memcmp(est, est2, n * sizeof *est) == 0 && memcmp(lo, lo2, n * sizeof *lo) == 0 &&
+              memcmp(hi, hi2, n * sizeof *hi) == 0,
+          "the field from 45 in a workspace that made the field from 7: the same, bit for bit");
+    free(est2);
+    free(lo2);
+    free(hi2);
 
     /* concurrent queries on one form from 4 threads, one workspace each, interleaved
      * (schedule 1) so that the threads read the form at the same time; the TSan build
@@ -283,8 +317,8 @@ static void test_consistency(void)
         double *f_est = malloc(n * sizeof *f_est), *f_lo = malloc(n * sizeof *f_lo),
                *f_hi = malloc(n * sizeof *f_hi);
         field_ok = f_est && f_lo && f_hi &&
-                   geob_query_field(form, (geob_id)(7 * omp_get_thread_num()), &o, f_est, f_lo,
-                                    f_hi) == GEOB_OK &&
+                   geob_query_field(form, (geob_id)(7 * omp_get_thread_num()), &o, NULL, f_est,
+                                    f_lo, f_hi) == GEOB_OK &&
                    f_lo[700] <= f_hi[700];
         free(f_est);
         free(f_lo);
@@ -416,11 +450,13 @@ static void test_filled_estimates(void)
     CHECK_STATUS(geob_query_pair(filled, c, d, &qo, NULL, &y), GEOB_EINVAL, "geodesics = 7");
     qo.geodesics = GEOB_GEODESICS_EXACT;
 
-    /* batches and single pairs agree bit for bit; the field to within its march */
+    /* batches and single pairs: the same bounds, and the filled estimate to fast
+     * marching's rounding (a pair alone keeps to its ellipse); the field to within its
+     * march */
     geob_id pairs[6] = {a, b, c, d, b, a};
     geob_answer many[3];
     CHECK_STATUS(geob_query_pairs(filled, pairs, 3, &qo, many), GEOB_OK, NULL);
-    CHECK(many[0].estimate == x.estimate && many[0].lower == x.lower &&
+    CHECK(fabs(many[0].estimate - x.estimate) <= 1e-6 * x.estimate && many[0].lower == x.lower &&
           many[0].upper == x.upper && many[0].source == x.source && many[1].estimate == z.estimate,
           "pairs: the same answers as one pair at a time (%.6f, %.6f)", many[0].estimate,
           many[1].estimate);
@@ -428,16 +464,16 @@ static void test_filled_estimates(void)
           "b to a: %.9f, a to b: %.9f", many[2].estimate, x.estimate);
     size_t n = geob_mesh_n_verts(plane);
     double *est = malloc(n * sizeof *est), *lo = malloc(n * sizeof *lo);
-    CHECK_STATUS(geob_query_field(filled, c, &qo, est, lo, NULL), GEOB_OK, NULL);
+    CHECK_STATUS(geob_query_field(filled, c, &qo, NULL, est, lo, NULL), GEOB_OK, NULL);
     CHECK(est[d] == z.estimate, "field from c: %.9f to d (pair %.9f)", est[d], z.estimate);
-    CHECK_STATUS(geob_query_field(filled, a, &qo, est, lo, NULL), GEOB_OK, NULL);
+    CHECK_STATUS(geob_query_field(filled, a, &qo, NULL, est, lo, NULL), GEOB_OK, NULL);
     CHECK(fabs(est[b] - x.estimate) <= 1e-6 * x.estimate && lo[b] <= est[b],
           "field from a: %.9f to b (pair %.9f)", est[b], x.estimate);
     /* every vertex's field interval holds the plane's straight line, on both geodesics */
     double *hi = malloc(n * sizeof *hi);
     for (int g = 0; g < 2; g++) {
         qo.geodesics = g ? GEOB_GEODESICS_FMM : GEOB_GEODESICS_EXACT;
-        CHECK_STATUS(geob_query_field(filled, a, &qo, est, lo, hi), GEOB_OK, NULL);
+        CHECK_STATUS(geob_query_field(filled, a, &qo, NULL, est, lo, hi), GEOB_OK, NULL);
         size_t bad = 0, above_chord = 0, n_in = 0;
         for (size_t v = 0; v < n; v++) {
             if (!isfinite(hi[v]))
@@ -482,7 +518,8 @@ static void test_filled_estimates(void)
               "pairs: the same bridge (%.6f)", y.estimate);
         size_t m = geob_mesh_n_verts(cut);
         double *field = malloc(m * sizeof *field);
-        CHECK_STATUS(geob_query_field(halves, lo_v, &qo, field, NULL, NULL), GEOB_OK, NULL);
+        CHECK_STATUS(geob_query_field(halves, lo_v, &qo, NULL, field, NULL, NULL), GEOB_OK,
+                     NULL);
         CHECK(isfinite(field[hi_v]) && fabs(field[hi_v] - up) < 0.02 * up,
               "field across the cut: %.6f (bridge of the pair: %.6f)", field[hi_v], x.estimate);
         free(field);
@@ -495,11 +532,71 @@ done:
     geob_mesh_free(plane);
 }
 
+/* The march on the filled mesh kept to a pair's ellipse gives what the whole ball gives. */
+static void test_filled_ellipse(void)
+{
+    printf("-- a pair's march on the filled mesh, kept to its ellipse\n");
+    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
+    geob_form_options fo;
+    geob_form_options_init(&fo);
+    fo.n_samples = 0;
+    geob_form *filled = NULL;
+    geob_query_workspace *ws = NULL;
+    CHECK_STATUS(geob_form_build(plane, &fo, &filled), GEOB_OK, NULL);
+    if (!filled || geob_query_workspace_create(filled, &ws))
+        goto done;
+    const geob_mesh *full = geob_fill_mesh(geob_form_fill(filled));
+    size_t n = geob_mesh_n_verts(plane), n_full = geob_mesh_n_verts(full);
+    double *dist = malloc(n * sizeof *dist);
+    geob_fmm_workspace *fws = NULL;
+    geob_fmm_workspace_create(plane, &fws);
+    size_t n_pairs = 0, n_same = 0, pruned_settled = 0, ball_settled = 0;
+    double worst = 0;
+    uint64_t state = 7;
+    for (int p = 0; p < 40; p++) {
+        geob_id ij[2];
+        for (int k = 0; k < 2; k++) {
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            ij[k] = (geob_id)((state >> 33) % n);
+        }
+        geob_fmm_distance(plane, ij[0], NULL, fws, dist, NULL, NULL);
+        if (!isfinite(dist[ij[1]]) || ij[0] == ij[1])
+            continue; /* a vertex inside the hole */
+        double upper = dist[ij[1]] * 1.01; /* a path's length: a little over the march */
+        double pruned = query_filled_pair(ws, ij[0], ij[1], upper);
+        pruned_settled += ws->filled_fmm->n_settled;
+        query_filled_march(ws, ij[0]);
+        double ball = query_filled_dist(ws, ij[1]);
+        ball_settled += ws->filled_fmm->n_settled < n_full ? ws->filled_fmm->n_settled : n_full;
+        n_pairs++;
+        n_same += pruned == ball;
+        worst = fmax(worst, fabs(pruned - ball) / ball);
+    }
+    CHECK(n_pairs >= 30 && worst <= 1e-9, "%zu pairs: the ellipse's geodesic equals the ball's "
+          "(%zu bit for bit, worst relative difference %.2g)", n_pairs, n_same, worst);
+    CHECK(pruned_settled * 3 < ball_settled, "the ellipses settle %zu vertices, the balls %zu",
+          pruned_settled, ball_settled);
+    /* an upper bound below the filled geodesic (not one) still gives the geodesic */
+    geob_id a = nearest_vertex(plane, -1.5, 0.1, 0), b = nearest_vertex(plane, 1.5, -0.1, 0);
+    query_filled_march(ws, a);
+    double ball = query_filled_dist(ws, b);
+    double short_cap = query_filled_pair(ws, a, b, 0.5 * ball);
+    CHECK(fabs(short_cap - ball) <= 1e-9 * ball, "too short an upper bound: the ball's %.9f "
+          "(%.9f)", short_cap, ball);
+    free(dist);
+    geob_fmm_workspace_free(fws);
+done:
+    geob_query_workspace_free(ws);
+    geob_form_free(filled);
+    geob_mesh_free(plane);
+}
+
 int main(void)
 {
     test_insertion();
     test_cover();
     test_consistency();
     test_filled_estimates();
+    test_filled_ellipse();
     return check_report("test_query");
 }

@@ -174,7 +174,7 @@ int main(int argc, char **argv)
         pairs_out("pairs_fmm", answers, n_pairs))
         goto fail;
     qo.geodesics = GEOB_GEODESICS_EXACT;
-    if (geob_query_field(model, sources[0], &qo, field[0], field[1], field[2]))
+    if (geob_query_field(model, sources[0], &qo, NULL, field[0], field[1], field[2]))
         goto fail;
     if (put("field_estimate.f64", field[0], sizeof(double), n) ||
         put("field_lower.f64", field[1], sizeof(double), n) ||

@@ -8,12 +8,7 @@
  * 4 R^2 bytes for R rim edges; past RIM_TABLE_MAX_BYTES it is not stored and
  * mesh_rim_gap() computes each distance when asked.
  * Cost: O(R^2) segment-segment distances, about 30 ns each.
- *
- * With them, the rim term of a pair (i, j): lb_e(i) = max(0, (d(i,u) + d(i,v) - |uv|)
- * / 2) bounds from below the geodesic from i to any point of rim edge e = (u, v) (the
- * triangle inequality along the edge); reach_i(f) = min_e lb_e(i) + segdist(e, f),
- * once per vertex in O(R^2) (pruned by sorting lb), then min_f reach_i(f) + lb_f(j)
- * per pair in O(R).
+ * The rim term built from them is in query/bounds.c.
  */
 #include "mesh/mesh.h"
 
@@ -135,88 +130,4 @@ void mesh_rim_table_release(mesh_rim_table *t)
     geob_free(t->len);
     geob_free(t->gap);
     memset(t, 0, sizeof *t);
-}
-
-void mesh_rim_lower(const mesh_rim_table *t, const double *dist, double scale, double *lb)
-{
-    for (size_t e = 0; e < t->n; e++) {
-        double du = dist[t->ends[2 * e]], dv = dist[t->ends[2 * e + 1]];
-        lb[e] = isfinite(du) && isfinite(dv) ? fmax(0.0, 0.5 * (scale * (du + dv) - t->len[e]))
-                                             : INFINITY;
-    }
-}
-
-/* Indices 0..n-1 ordered by key, ascending: a shell sort, with no comparator context
- * and no allocation. */
-static void order_by(const double *key, size_t n, uint32_t *order)
-{
-    for (size_t i = 0; i < n; i++)
-        order[i] = (uint32_t)i;
-    static const size_t gaps[] = {701, 301, 132, 57, 23, 10, 4, 1};
-    for (size_t g = 0; g < sizeof gaps / sizeof *gaps; g++)
-        for (size_t i = gaps[g]; i < n; i++) {
-            uint32_t x = order[i];
-            size_t j = i;
-            while (j >= gaps[g] && key[order[j - gaps[g]]] > key[x]) {
-                order[j] = order[j - gaps[g]];
-                j -= gaps[g];
-            }
-            order[j] = x;
-        }
-}
-
-void mesh_rim_reach(const geob_mesh *mesh, const mesh_rim_table *t, const double *lb,
-                    uint32_t *order, double *reach)
-{
-    size_t n = t->n;
-    order_by(lb, n, order);
-    for (size_t f = 0; f < n; f++) {
-        double best = lb[f]; /* e = f: out and back in through one edge */
-        for (size_t k = 0; k < n; k++) {
-            size_t e = order[k];
-            if (!(lb[e] < best))
-                break; /* sorted: no later e can beat it */
-            double c = lb[e] + mesh_rim_gap(mesh, t, e, f);
-            if (c < best)
-                best = c;
-        }
-        reach[f] = best;
-    }
-}
-
-double mesh_rim_pair_term(const geob_mesh *mesh, const mesh_rim_table *t, const double *lb_i,
-                          const double *lb_j, uint32_t *order_i, uint32_t *order_j)
-{
-    size_t n = t->n;
-    if (n == 0)
-        return INFINITY;
-    double best = INFINITY;
-    for (size_t f = 0; f < n; f++)
-        best = fmin(best, lb_i[f] + lb_j[f]); /* e = f */
-    order_by(lb_i, n, order_i);
-    order_by(lb_j, n, order_j);
-    /* rounding is monotone and gaps are >= 0, so (lb_i(e) + gap) + lb_j(f) is never below
-     * lb_i(e) + lb_j(f): once that reaches best, nothing later in the order can beat it */
-    for (size_t a = 0; a < n; a++) {
-        size_t e = order_i[a];
-        if (!(lb_i[e] + lb_j[order_j[0]] < best))
-            break;
-        for (size_t b = 0; b < n; b++) {
-            size_t f = order_j[b];
-            if (!(lb_i[e] + lb_j[f] < best))
-                break;
-            double c = (lb_i[e] + mesh_rim_gap(mesh, t, e, f)) + lb_j[f];
-            if (c < best)
-                best = c;
-        }
-    }
-    return best;
-}
-
-double mesh_rim_term(const mesh_rim_table *t, const double *reach_i, const double *lb_j)
-{
-    double best = INFINITY;
-    for (size_t f = 0; f < t->n; f++)
-        best = fmin(best, reach_i[f] + lb_j[f]);
-    return best;
 }

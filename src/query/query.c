@@ -3,17 +3,18 @@
  * vertices, the canonical form's estimate of their geodesic on the complete surface,
  * and an interval that contains it.
  *
- * For each vertex involved, one fast march over the mesh gives: its geodesics to the
+ * For each vertex involved, one march over the scan gives: its geodesics to the
  * samples (to insert it into the form, form_insert_point), its geodesic to the other
  * vertex with the path's counts m and m_h, and its rim lower bounds lb_e for every rim
- * edge e. The upper bound is the length of a path traced on the mesh down the march's
- * field (trace.c): certified whatever fast marching's error. The tight lower bound's
- * rim term R_ij = min_{e,f} lb_e(i) + segdist(e, f) + lb_f(j) is split as
- * reach_i(f) = min_e lb_e(i) + segdist(e, f), once per vertex (O(R^2), R rim edges,
- * pruned by sorting lb_e(i)), then min_f reach_i(f) + lb_f(j) per pair (O(R)).
+ * edge e. The upper bound is the length of a path traced on the mesh from j down i's
+ * field (trace.c): certified whatever fast marching's error. j is marched only when
+ * something needs it: the rim term, or an estimate from the form or the bridge. The
+ * tight lower bound's rim term and the interval are assembled in bounds.c.
  *
  * The estimate comes, by default, from the scan with its holes filled (geob_fill): one
- * more march, on the filled mesh, from i until j is settled; it is clamped into the
+ * more march, on the filled mesh, from i until j is settled (a pair alone: kept to the
+ * ellipse about i and j that holds the shortest paths, query_filled_pair; a batch: one
+ * march per vertex to all its partners); it is clamped into the
  * interval, which the fill never changes. Pairs in different components (which no
  * fill joins) take the canonical form's distance, or without one the bridge
  * min_{e,f} d_e(i) + segdist(e, f) + d_f(j), d_e(v) the scan geodesic from v to the
@@ -109,6 +110,17 @@ bool query_wants_bridge(const geob_form *form, const geob_query_options *o)
     return form->n_samples == 0 && form->mesh->n_components > 1 && query_wants_filled(form, o);
 }
 
+bool query_wants_j(const geob_form *form, const geob_query_options *o, const query_facts *f)
+{
+    if (o->bounds == GEOB_BOUNDS_TIGHT && form->rim.n > 0)
+        return true;
+    if (query_is_exact(o, f))
+        return false;
+    const geob_mesh *mesh = form->mesh;
+    bool connected = mesh->component[f->i] == mesh->component[f->j];
+    return query_needs_form(form, o, connected) || (!connected && query_wants_bridge(form, o));
+}
+
 /* ---- workspace ------------------------------------------------------------------ */
 
 geob_status geob_query_workspace_create(const geob_form *form, geob_query_workspace **out)
@@ -146,13 +158,16 @@ geob_status geob_query_workspace_create(const geob_form *form, geob_query_worksp
         if ((st = geob_fmm_workspace_create(filled, &ws->filled_fmm)))
             goto done;
         if (!(ws->is_target = geob_calloc(filled->n_verts + 1, sizeof *ws->is_target)) ||
-            !(ws->targets = geob_alloc_array(filled->n_verts + 1, sizeof *ws->targets))) {
+            !(ws->targets = geob_alloc_array(filled->n_verts + 1, sizeof *ws->targets)) ||
+            !(ws->cap = geob_alloc_array(filled->n_verts + 1, sizeof *ws->cap))) {
             st = geob_fail(GEOB_ENOMEM, "query: no memory for a workspace of %zu vertices",
                            filled->n_verts);
             goto done;
         }
     }
-    if (!(ws->near = geob_alloc_array(2 * r, sizeof *ws->near))) {
+    if (!(ws->near = geob_alloc_array(2 * r, sizeof *ws->near)) ||
+        !(ws->seeds = geob_alloc_array(2 * r, sizeof *ws->seeds)) ||
+        !(ws->seed_values = geob_alloc_array(2 * r, sizeof *ws->seed_values))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for a workspace of %zu rim edges", r);
         goto done;
     }
@@ -165,6 +180,19 @@ done:
     }
     *out = ws;
     return GEOB_OK;
+}
+
+geob_status query_workspace_for(const geob_form *form, geob_query_workspace **ws,
+                                geob_query_workspace **own)
+{
+    *own = NULL;
+    if (*ws)
+        return (*ws)->form == form ? GEOB_OK
+                                   : geob_fail(GEOB_EMISMATCH, "query: the workspace was made "
+                                               "for another form");
+    geob_status st = geob_query_workspace_create(form, own);
+    *ws = *own;
+    return st;
 }
 
 void geob_query_workspace_free(geob_query_workspace *ws)
@@ -186,7 +214,12 @@ void geob_query_workspace_free(geob_query_workspace *ws)
     geob_fmm_workspace_free(ws->filled_fmm);
     geob_free(ws->is_target);
     geob_free(ws->targets);
+    geob_free(ws->cap);
     geob_free(ws->near);
+    geob_free(ws->seeds);
+    geob_free(ws->seed_values);
+    geob_free(ws->field);
+    geob_free(ws->rim_start);
     geob_free(ws);
 }
 
@@ -234,11 +267,6 @@ void query_path(geob_query_workspace *ws, const geob_query_options *o, geob_id v
     *n_rim = ws->n_rim[slot * n + other];
 }
 
-double query_slack(const geob_query_options *o)
-{
-    return o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : o->fmm_slack;
-}
-
 void query_filled_flag(geob_query_workspace *ws, geob_id target)
 {
     if (!ws->is_target[target]) {
@@ -265,9 +293,41 @@ void query_filled_march(geob_query_workspace *ws, geob_id v)
     ws->n_targets = 0;
 }
 
+double query_filled_pair(geob_query_workspace *ws, geob_id i, geob_id j, double upper)
+{
+    const geob_mesh *filled = geob_fill_mesh(ws->form->fill);
+    geob_fmm_options fo;
+    geob_fmm_options_init(&fo);
+    fmm_march how;
+    fmm_march_for(filled, &fo, ws->filled_fmm, &how);
+    ws->is_target[j] = 1;
+    how.is_target = ws->is_target;
+    how.n_targets = 1;
+    /* A vertex v of a shortest path on the filled mesh has d(i, v) + |v - j| <= d(i, j),
+     * and d(i, j) <= upper: the scan is part of the filled mesh. So the march may stop
+     * short of every v with d(i, v) >= reach - |v - j|: the ellipse with foci i and j,
+     * widened by fast marching's error and a few edges for the updates beside the path. */
+    double reach = (1 + QUERY_FMM_SLACK) * upper + QUERY_FILLED_MARGIN * filled->mean_edge_length;
+    if (isfinite(reach)) {
+        const double *p = filled->xyz, *q = filled->xyz + 3 * (size_t)j;
+        for (size_t v = 0; v < filled->n_verts; v++) {
+            double dx = p[3 * v] - q[0], dy = p[3 * v + 1] - q[1], dz = p[3 * v + 2] - q[2];
+            ws->cap[v] = reach - sqrt(dx * dx + dy * dy + dz * dz);
+        }
+        how.bound = ws->cap;
+        fmm_run(filled, i, &how, ws->filled_fmm);
+        how.bound = NULL;
+    }
+    /* fast marching longer than its allowance: the whole ball, as sure as it gets */
+    if (!fmm_reached(ws->filled_fmm, j))
+        fmm_run(filled, i, &how, ws->filled_fmm);
+    ws->is_target[j] = 0;
+    return query_filled_dist(ws, j);
+}
+
 double query_filled_dist(const geob_query_workspace *ws, geob_id target)
 {
-    return fmm_reached(ws->filled_fmm, target) ? ws->filled_fmm->node[target].dist : INFINITY;
+    return fmm_reached_dist(ws->filled_fmm, target);
 }
 
 void query_near_rim(const geob_form *form, const double *dist, double *near)
@@ -311,16 +371,6 @@ static double form_distance(const double *x, const double *y, int k)
     return sqrt(s);
 }
 
-bool query_is_exact(const geob_query_options *o, const query_facts *f)
-{
-    if (o->bounds == GEOB_BOUNDS_PAPER)
-        return isfinite(f->traced) && f->n_rim == 0; /* the paper's rule, a heuristic */
-    /* a path on the scan no longer than every path that might cross a hole: the rim
-     * term is built from distances scaled down for their error, the path's length is
-     * certified */
-    return isfinite(f->traced) && f->traced <= f->rim;
-}
-
 /* The estimate of a pair that is not exact, before clamping, and what made it. */
 static double model_estimate(const geob_form *form, const geob_query_options *o,
                              const query_facts *f, geob_answer_source *source)
@@ -352,25 +402,14 @@ void query_answer(const geob_form *form, const geob_query_options *o, const quer
         a->exact = 1;
         return;
     }
-    a->upper = f->traced; /* INFINITY across components */
-    a->exact = query_is_exact(o, f);
-    double on_mesh = fmin(f->fmm, f->traced);
-    if (o->bounds == GEOB_BOUNDS_PAPER) {
-        if (a->exact) {
-            /* the paper's rule: error bound 0, the interval a point */
-            a->estimate = a->lower = a->upper;
-            a->error_bound = 0.0;
-            return;
-        }
-        a->lower = fmin(euclid, a->upper); /* a straight path: equal up to rounding */
-    } else {
-        /* the scan's geodesic is at most the path and about the marching value: the
-         * smaller of the two, less the allowance for the geodesics' error, stays below it */
-        double held = fmin(on_mesh / (1 + query_slack(o)), f->rim);
-        a->lower = fmax(euclid, isfinite(held) ? held : euclid);
-        a->lower = fmin(a->lower, a->upper);
+    a->exact = bounds_interval(o, f, euclid, &a->lower, &a->upper);
+    if (o->bounds == GEOB_BOUNDS_PAPER && a->exact) {
+        /* the paper's rule: error bound 0, the interval a point */
+        a->estimate = a->upper;
+        a->error_bound = 0.0;
+        return;
     }
-    double raw = a->exact ? on_mesh : model_estimate(form, o, f, &a->source);
+    double raw = a->exact ? fmin(f->fmm, f->traced) : model_estimate(form, o, f, &a->source);
     if (!isfinite(raw))
         raw = a->lower; /* a closed component apart from i's: nothing better is known */
     if (o->bounds == GEOB_BOUNDS_PAPER && a->source == GEOB_SOURCE_FORM)
@@ -407,55 +446,49 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
         (st = query_check_ids(form, i, j, "query: ")))
         return st;
     geob_query_workspace *own = NULL;
-    if (!ws) {
-        if ((st = geob_query_workspace_create(form, &own)))
-            return st;
-        ws = own;
-    } else if (ws->form != form) {
-        return geob_fail(GEOB_EMISMATCH, "query: the workspace was made for another form");
-    }
+    if ((st = query_workspace_for(form, &ws, &own)))
+        return st;
 
     const geob_mesh *mesh = form->mesh;
     size_t n = mesh->n_verts, R = form->rim.n;
-    query_facts f = {.i = i, .j = j};
+    query_facts f = {.i = i, .j = j, .rim = INFINITY, .filled = INFINITY, .bridge = INFINITY,
+                     .traced_back = INFINITY};
+    bool connected = mesh->component[i] == mesh->component[j];
     /* the form's estimate needs every vertex's path counts, to weigh the samples */
-    bool form_wanted = query_needs_form(form, &o, mesh->component[i] == mesh->component[j]);
-    /* each march gives a path; either is a bound, the shorter the better one (exact
-     * paths: the same length, up to rounding); its path is read before the next run */
-    double back;
-    uint32_t m_back, m_h_back;
+    bool form_wanted = query_needs_form(form, &o, connected);
+    bool bridge = !connected && query_wants_bridge(form, &o);
+    const double *di = ws->dist, *dj = ws->dist + n;
     if ((st = query_march(ws, &o, i, 0, form_wanted)))
         goto done;
     query_path(ws, &o, i, 0, j, &f.traced, &f.n_edges, &f.n_rim);
-    if ((st = query_march(ws, &o, j, 1, form_wanted)))
-        goto done;
-    query_path(ws, &o, j, 1, i, &back, &m_back, &m_h_back);
-    const double *di = ws->dist, *dj = ws->dist + n;
     f.fmm = di[j];
-    f.traced = fmin(f.traced, back);
-    f.rim = INFINITY;
+    if (query_wants_j(form, &o, &f)) {
+        /* each march gives a path; either is a bound, the shorter the better one (exact
+         * paths: the same length, up to rounding); its path is read before the next run */
+        uint32_t m_back, m_h_back;
+        if ((st = query_march(ws, &o, j, 1, form_wanted)))
+            goto done;
+        query_path(ws, &o, j, 1, i, &f.traced_back, &m_back, &m_h_back);
+        f.traced = fmin(f.traced, f.traced_back);
+    }
     if (o.bounds == GEOB_BOUNDS_TIGHT && R > 0) {
-        double scale = 1 / (1 + query_slack(&o));
-        mesh_rim_lower(&form->rim, di, scale, ws->lb);
-        mesh_rim_lower(&form->rim, dj, scale, ws->lb + R);
-        f.rim = mesh_rim_pair_term(mesh, &form->rim, ws->lb, ws->lb + R, ws->order, ws->order_j);
+        double scale = bounds_scale(&o);
+        bounds_rim_lower(&form->rim, di, scale, ws->lb);
+        bounds_rim_lower(&form->rim, dj, scale, ws->lb + R);
+        f.rim = bounds_rim_pair_term(mesh, &form->rim, ws->lb, ws->lb + R, ws->order, ws->order_j);
     }
-    f.filled = f.bridge = INFINITY;
-    bool exact = query_is_exact(&o, &f);
-    if (!exact && form_wanted) {
-        query_insert(ws, i, di, ws->n_edges, ws->n_rim, f.x_i);
-        query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
-    }
-    if (!exact && query_wants_filled(form, &o)) {
-        if (isfinite(f.traced)) {
-            query_filled_flag(ws, j);
-            query_filled_march(ws, i);
-            f.filled = query_filled_dist(ws, j);
-        } else if (query_wants_bridge(form, &o)) {
+    if (!query_is_exact(&o, &f)) {
+        if (form_wanted) {
+            query_insert(ws, i, di, ws->n_edges, ws->n_rim, f.x_i);
+            query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
+        }
+        if (query_wants_filled(form, &o) && isfinite(f.traced)) {
+            f.filled = query_filled_pair(ws, i, j, f.traced);
+        } else if (bridge) {
             query_near_rim(form, di, ws->near);
             query_near_rim(form, dj, ws->near + R);
-            f.bridge = mesh_rim_pair_term(mesh, &form->rim, ws->near, ws->near + R, ws->order,
-                                          ws->order_j);
+            f.bridge = bounds_rim_pair_term(mesh, &form->rim, ws->near, ws->near + R, ws->order,
+                                            ws->order_j);
         }
     }
     query_answer(form, &o, &f, answer);

@@ -12,6 +12,18 @@
  * (bench_query --case, docs/bounds.md), and 5 % covers that with a margin. */
 #define QUERY_FMM_SLACK 0.05
 
+/* A pair's march on the filled mesh keeps to its ellipse widened by this many mean edge
+ * lengths, so that the updates beside the shortest path run as in the whole ball
+ * (bench_query --scan, the pairs that are not exact: on armadillo_scanner 192 of 192
+ * estimates the ball's bit for bit, on makehuman_scanner 189 of 192, the others within
+ * 1.3e-6; on the bunny zipper 53 of 56, within 3e-14). */
+#define QUERY_FILLED_MARGIN 4.0
+
+/* The field traces its upper bounds reusing the paths already traced after this many
+ * segments (trace_field): mean excess over the exact geodesics on a 100K-vertex plane
+ * 1e-4, against 6e-4 for 8, at about twice the segments per vertex. */
+#define QUERY_FIELD_TRACE_REUSE 16
+
 struct geob_query_workspace {
     const geob_form *form;
     geob_fmm_workspace *fmm;
@@ -27,7 +39,12 @@ struct geob_query_workspace {
     uint8_t *is_target;     /* the filled mesh's n_verts, all 0 between marches */
     geob_id *targets;       /* the flagged targets (distinct) */
     size_t n_targets;
+    double *cap;            /* the filled mesh's n_verts: a pair's march stops short of these */
     double *near;           /* 2 slots of n_rim: d_e(v) of the bridge, for i and for j */
+    geob_id *seeds;         /* 2 n_rim: the rim vertices a field's relaxed rim term starts from */
+    double *seed_values;    /* 2 n_rim: their start values */
+    double *field;          /* fields only, made by the first: 2 n_verts, rim term and bridge */
+    double *rim_start;      /* fields only: n_verts, all INFINITY between calls */
     double scratch[2 * FORM_MAX_DIM];
     form_gower gower;
 };
@@ -37,14 +54,19 @@ typedef struct query_facts {
     geob_id i, j;
     double x_i[FORM_MAX_DIM], x_j[FORM_MAX_DIM]; /* positions in the form */
     double fmm;     /* fast marching's delta_ij */
-    double traced;  /* the shorter of the paths traced j -> i and i -> j */
-    double traced_back; /* batches: the path i -> j, traced in j's march */
+    double traced;  /* the path traced from j down i's geodesics; then the shorter of
+                     * that and traced_back where j is marched (query_wants_j) */
+    double traced_back; /* batches: the path from i down j's geodesics */
     double rim;     /* the rim term R_ij; INFINITY when not computed or no rim */
     double filled;  /* the geodesic on the filled mesh; INFINITY when not computed */
     double bridge;  /* the bridge estimate; INFINITY when not computed */
     uint32_t n_edges, n_rim;
 } query_facts;
 
+/* The caller's workspace *ws, checked to be form's; or, when *ws is NULL, a new one in
+ * both *ws and *own (free *own afterwards). GEOB_EMISMATCH, GEOB_ENOMEM. */
+geob_status query_workspace_for(const geob_form *form, geob_query_workspace **ws,
+                                geob_query_workspace **own);
 /* Validated copy of the caller's options. */
 geob_status query_take_options(const geob_query_options *user, geob_query_options *o);
 /* GEOB_EINVAL unless i and j are vertices of the form's mesh; `where` starts the message. */
@@ -59,30 +81,70 @@ geob_status query_march(geob_query_workspace *ws, const geob_query_options *o, g
  * run must be v's): its length, and its edge and rim edge counts. */
 void query_path(geob_query_workspace *ws, const geob_query_options *o, geob_id v, size_t slot,
                 geob_id other, double *length, uint32_t *n_edges, uint32_t *n_rim);
-/* The allowance s for the geodesics' error: fmm_slack, or GEOB_EXACT_ROUNDING. */
-double query_slack(const geob_query_options *o);
 /* v's position in the form from its march (samples keep theirs). */
 void query_insert(geob_query_workspace *ws, geob_id v, const double *dist, const uint32_t *m,
                   const uint32_t *m_h, double *x);
 /* GEOB_EINVAL if the options ask of the form what it does not have. */
 geob_status query_check_form(const geob_form *form, const geob_query_options *o);
-/* Whether the scan's geodesic is the answer (the facts' fmm, traced, rim, n_rim set). */
-bool query_is_exact(const geob_query_options *o, const query_facts *f);
 /* Whether a pair that is not exact needs the filled mesh's geodesic, or the bridge
  * (the pair's upper bound infinite). */
 bool query_wants_filled(const geob_form *form, const geob_query_options *o);
 bool query_wants_bridge(const geob_form *form, const geob_query_options *o);
+/* Whether a pair needs j's geodesics besides i's (f: the facts of i's march, rim
+ * INFINITY): for the rim term, or for an estimate from the form or the bridge. Then the
+ * path traced in j's march is taken too, alone and in batches alike. */
+bool query_wants_j(const geob_form *form, const geob_query_options *o, const query_facts *f);
 /* Whether the estimate of a pair that is not exact comes from the form (so the pair's
  * vertices must be inserted): connected = its upper bound is finite. */
 bool query_needs_form(const geob_form *form, const geob_query_options *o, bool connected);
 /* Geodesics on the filled mesh: flag the targets (scan ids), then march from v until
  * every flagged target is settled (all vertices when none is) and read the values
- * (INFINITY where unreachable) until the next march. The flags are cleared by the march. */
+ * (INFINITY where unreachable) until the next march. The flags are cleared by the march.
+ * Batches march so from each vertex to all its partners at once. */
 void query_filled_flag(geob_query_workspace *ws, geob_id target);
 void query_filled_march(geob_query_workspace *ws, geob_id v);
 double query_filled_dist(const geob_query_workspace *ws, geob_id target);
+/* The geodesic from i to j on the filled mesh for a pair alone, whose path on the scan
+ * is `upper` long: a march from i kept to the ellipse about i and j that holds its
+ * shortest paths (the whole ball when fast marching falls outside it). Against a
+ * batch's march to many targets it may differ by fast marching's rounding (values
+ * reopened after j is settled): 1.3e-6 relative at most, in 3 of 192 pairs, on the
+ * evaluation cases. */
+double query_filled_pair(geob_query_workspace *ws, geob_id i, geob_id j, double upper);
 /* d_e(v) = the smaller of dist at the ends of each rim edge e. */
 void query_near_rim(const geob_form *form, const double *dist, double *near);
+/* ---- bounds.c: the allowance, the rim term, the interval ---- */
+
+/* The allowance s for the geodesics' error: fmm_slack, or GEOB_EXACT_ROUNDING; and
+ * 1 / (1 + s), which scales distances down to lower bounds. */
+double query_slack(const geob_query_options *o);
+double bounds_scale(const geob_query_options *o);
+/* lb_e = max(0, (scale (dist(u) + dist(v)) - |uv|) / 2) for every rim edge e = (u, v)
+ * from one march's distances (INFINITY if unreachable); scale = 1 / (1 + s) allows
+ * for distances up to s too long. */
+void bounds_rim_lower(const mesh_rim_table *table, const double *dist, double scale, double *lb);
+/* reach(f) = min_e lb(e) + segdist(e, f); order: table->n scratch. */
+void bounds_rim_reach(const geob_mesh *mesh, const mesh_rim_table *table, const double *lb,
+                      uint32_t *order, double *reach);
+/* The rim term min_f reach_i(f) + lb_j(f). */
+double bounds_rim_term(const mesh_rim_table *table, const double *reach_i, const double *lb_j);
+/* The same term for one pair, without reach_i: min over e, f of lb_i(e) + segdist(e, f) +
+ * lb_j(f), bit for bit as reach and term give it, pruned by sorting both; order_i and
+ * order_j: table->n scratch each. */
+double bounds_rim_pair_term(const geob_mesh *mesh, const mesh_rim_table *table,
+                            const double *lb_i, const double *lb_j, uint32_t *order_i,
+                            uint32_t *order_j);
+/* The relaxed rim term of a field from its source's reach, at every vertex (see
+ * bounds.c), on exact geodesics or by fast marching; ws's field arrays allocated. */
+geob_status bounds_relaxed_rim(geob_query_workspace *ws, const double *reach, double c,
+                               bool exact, double *rim);
+/* Whether the scan's geodesic is the answer (the facts' fmm, traced, rim, n_rim set). */
+bool query_is_exact(const geob_query_options *o, const query_facts *f);
+/* The pair's interval [lower, upper] from its facts and the chord |p_i - p_j|; returns
+ * query_is_exact(). */
+bool bounds_interval(const geob_query_options *o, const query_facts *f, double euclid,
+                     double *lower, double *upper);
+
 /* The answer from its facts under options o (taken already). */
 void query_answer(const geob_form *form, const geob_query_options *o, const query_facts *f,
                   geob_answer *a);

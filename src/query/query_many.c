@@ -5,7 +5,10 @@
  * workspace per thread); a vertex's march serves the pairs it starts (their geodesic,
  * counts and traced path) and those it ends (the path traced the other way), and
  * leaves behind its position in the form and its rim lower bounds, so that a second
- * pass can assemble every answer in O(R) each.
+ * pass can assemble every answer in O(R) each. A vertex that only ends pairs is marched
+ * only where a pair alone would march it (query_wants_j), so that a pair's bounds do
+ * not depend on the batch it comes in; its estimate differs from a pair alone's by fast
+ * marching's rounding at most (query_filled_pair).
  * Field: see geob_query_field() in geobound.h.
  */
 #include "query/query.h"
@@ -121,6 +124,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
                        n_pairs);
         goto done;
     }
+    for (size_t p = 0; p < n_pairs; p++)
+        facts[p].traced_back = INFINITY; /* stays so where j is not marched */
     group_pairs(verts, n_slots, pairs, n_pairs, 0, first, by_owner);
     group_pairs(verts, n_slots, pairs, n_pairs, 1, first_back, by_partner);
 
@@ -136,7 +141,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             goto done;
 
     const bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
-    const double scale = 1 / (1 + query_slack(&o));
+    const double scale = bounds_scale(&o);
     int canceled = 0;
     geob_status failed = GEOB_OK; /* a march that failed (exact: out of memory for windows) */
     geob_id failed_vertex = GEOB_NONE;
@@ -158,6 +163,10 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             if (stop)
                 continue;
             geob_id v = verts[s];
+            /* a vertex that only ends pairs serves them with its rim bounds, its position
+             * or its bridge distances: without any of those, no pair needs its march */
+            if (first[s + 1] == first[s] && !tight && !form_needed && !bridge)
+                continue;
             geob_status mine = query_march(w, &o, v, 0, form_needed);
             if (mine) {
 #pragma omp critical(geob_query_failed)
@@ -172,9 +181,10 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             if (form_needed)
                 query_insert(w, v, w->dist, w->n_edges, w->n_rim, x + s * k);
             if (tight) {
-                mesh_rim_lower(&form->rim, w->dist, scale, lb + s * (R + 1));
+                bounds_rim_lower(&form->rim, w->dist, scale, lb + s * (R + 1));
                 if (first[s + 1] > first[s])
-                    mesh_rim_reach(form->mesh, &form->rim, lb + s * (R + 1), w->order, reach + s * (R + 1));
+                    bounds_rim_reach(form->mesh, &form->rim, lb + s * (R + 1), w->order,
+                                     reach + s * (R + 1));
             }
             if (bridge)
                 query_near_rim(form, w->dist, near + s * (R + 1));
@@ -221,12 +231,16 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         size_t si = slot_of(verts, n_slots, f->i), sj = slot_of(verts, n_slots, f->j);
         memcpy(f->x_i, x + si * k, k * sizeof *x);
         memcpy(f->x_j, x + sj * k, k * sizeof *x);
-        f->rim = tight ? mesh_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1)) : INFINITY;
-        f->traced = fmin(f->traced, f->traced_back);
+        f->rim = INFINITY;
+        if (query_wants_j(form, &o, f)) /* as a pair alone: the path from j's march too */
+            f->traced = fmin(f->traced, f->traced_back);
+        if (tight)
+            f->rim = bounds_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1));
         f->filled = f->bridge = INFINITY;
     }
     /* the estimates of the pairs that are not exact: one march on the filled mesh per
-     * vertex that starts such pairs, until their other ends are settled */
+     * vertex that starts such pairs, until their other ends are settled, or the bridge
+     * across the gap */
     if (filled) {
         n_done = 0;
 #pragma omp parallel num_threads(n_threads)
@@ -255,19 +269,23 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
                         crossing = true;
                     }
                 }
-                if (reached)
+                if (reached) {
                     query_filled_march(w, verts[s]);
-                if (crossing && bridge)
-                    mesh_rim_reach(form->mesh, &form->rim, near + s * (R + 1), w->order, w->reach);
-                for (size_t t = first[s]; t < first[s + 1]; t++) {
-                    query_facts *f = &facts[by_owner[t]];
-                    if (query_is_exact(&o, f))
-                        continue;
-                    if (isfinite(f->traced))
-                        f->filled = query_filled_dist(w, f->j);
-                    else if (bridge)
-                        f->bridge = mesh_rim_term(&form->rim, w->reach,
-                                                  near + slot_of(verts, n_slots, f->j) * (R + 1));
+                    for (size_t t = first[s]; t < first[s + 1]; t++) {
+                        query_facts *f = &facts[by_owner[t]];
+                        if (!query_is_exact(&o, f) && isfinite(f->traced))
+                            f->filled = query_filled_dist(w, f->j);
+                    }
+                }
+                if (crossing && bridge) {
+                    bounds_rim_reach(form->mesh, &form->rim, near + s * (R + 1), w->order,
+                                     w->reach);
+                    for (size_t t = first[s]; t < first[s + 1]; t++) {
+                        query_facts *f = &facts[by_owner[t]];
+                        size_t sj = slot_of(verts, n_slots, f->j);
+                        if (!query_is_exact(&o, f) && !isfinite(f->traced))
+                            f->bridge = bounds_rim_term(&form->rim, w->reach, near + sj * (R + 1));
+                    }
                 }
                 size_t done_now;
 #pragma omp atomic capture
@@ -305,99 +323,49 @@ done:
     return st;
 }
 
-/* The relaxed rim term from the source's reach: min over rim vertices u of K(u) +
- * c d(u, v), K(u) = min over rim edges f at u of reach(f) - |f| / 2, by one march from
- * the rim vertices (exact, with exact_ws; else fast marching), u starting at K(u) / c.
- * c = 1 / (1 + s) allows for the march's distances running up to s long (c = 1: an
- * estimate, not a bound). */
-static geob_status relaxed_rim_terms(const geob_form *form, const double *reach, double c,
-                                     geob_fmm_workspace *fws, geob_exact_workspace *exact_ws,
-                                     double *rim)
+/* The field arrays of ws, on its first field: GEOB_ENOMEM, ws unchanged, if they cannot be. */
+static geob_status field_arrays(geob_query_workspace *ws)
 {
-    const geob_mesh *mesh = form->mesh;
-    const mesh_rim_table *t = &form->rim;
-    size_t n = mesh->n_verts;
-    geob_status st = GEOB_OK;
+    size_t n = ws->form->mesh->n_verts;
+    if (ws->field)
+        return GEOB_OK;
+    double *field = geob_alloc_array(2 * n + 1, sizeof *field);
     double *start = geob_alloc_array(n + 1, sizeof *start);
-    geob_id *seeds = geob_alloc_array(2 * t->n + 1, sizeof *seeds);
-    double *values = geob_alloc_array(2 * t->n + 1, sizeof *values);
-    if (!start || !seeds || !values) {
-        st = geob_fail(GEOB_ENOMEM, "query: no memory for the rim seeds");
-        goto done;
+    if (!field || !start) {
+        geob_free(field);
+        geob_free(start);
+        return geob_fail(GEOB_ENOMEM, "query: no memory for a field of %zu vertices", n);
     }
-    double floor = INFINITY; /* min_f reach(f): the rim term is never below it */
     for (size_t v = 0; v < n; v++)
         start[v] = INFINITY;
-    for (size_t f = 0; f < t->n; f++) {
-        floor = fmin(floor, reach[f]);
-        for (int end = 0; end < 2; end++) {
-            geob_id u = t->ends[2 * f + end];
-            start[u] = fmin(start[u], (reach[f] - 0.5 * t->len[f]) / c);
-        }
-    }
-    size_t n_seeds = 0;
-    double low = INFINITY;
-    for (size_t f = 0; f < t->n; f++)
-        for (int end = 0; end < 2; end++) {
-            geob_id u = t->ends[2 * f + end];
-            if (isfinite(start[u])) {
-                seeds[n_seeds] = u;
-                values[n_seeds++] = start[u];
-                low = fmin(low, start[u]);
-                start[u] = INFINITY; /* each vertex seeded once */
-            }
-        }
-    for (size_t s = 0; s < n_seeds; s++)
-        values[s] -= low; /* march from values >= 0; shifted back below */
-    if (exact_ws) {
-        if (n_seeds && (st = exact_run_seeded(mesh, seeds, values, n_seeds, INFINITY, exact_ws)))
-            goto done;
-        for (size_t v = 0; v < n; v++)
-            rim[v] = fmax(n_seeds ? c * (exact_ws->dist[v] + low) : INFINITY, floor);
-        goto done;
-    }
-    geob_fmm_options fo;
-    geob_fmm_options_init(&fo);
-    fmm_march how;
-    if ((st = fmm_march_for(mesh, &fo, fws, &how)))
-        goto done;
-    fmm_run_seeded(mesh, seeds, values, n_seeds, &how, fws);
-    for (size_t v = 0; v < n; v++) {
-        double e = fmm_reached(fws, (geob_id)v) ? c * (fws->node[v].dist + low) : INFINITY;
-        rim[v] = fmax(e, floor);
-    }
-done:
-    geob_free(start);
-    geob_free(seeds);
-    geob_free(values);
-    return st;
+    ws->field = field;
+    ws->rim_start = start;
+    return GEOB_OK;
 }
 
 geob_status geob_query_field(const geob_form *form, geob_id source,
-                             const geob_query_options *options, double *estimate, double *lower,
-                             double *upper)
+                             const geob_query_options *options, geob_query_workspace *ws,
+                             double *estimate, double *lower, double *upper)
 {
     geob_status st;
     geob_query_options o;
-    geob_query_workspace *ws = NULL;
-    double *traced = NULL, *rim = NULL, *bridge = NULL;
     if (!form)
         return geob_fail(GEOB_EINVAL, "geob_query_field: form is NULL");
     if ((st = query_take_options(options, &o)) || (st = query_check_form(form, &o)) ||
         (st = query_check_ids(form, source, source, "query: source: ")))
         return st;
+    geob_query_workspace *own = NULL;
+    if ((st = query_workspace_for(form, &ws, &own)))
+        return st;
     const geob_mesh *mesh = form->mesh;
     size_t n = mesh->n_verts, R = form->rim.n, k = (size_t)form->dim;
     bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
-    if ((st = geob_query_workspace_create(form, &ws)))
-        return st;
     bool filled = query_wants_filled(form, &o);
-    if (!(traced = geob_alloc_array(n + 1, sizeof *traced)) ||
-        !(rim = geob_alloc_array(n + 1, sizeof *rim)) ||
-        (query_wants_bridge(form, &o) && !(bridge = geob_alloc_array(n + 1, sizeof *bridge)))) {
-        st = geob_fail(GEOB_ENOMEM, "query: no memory for a field of %zu vertices", n);
+    if ((st = field_arrays(ws)))
         goto done;
-    }
+    /* the upper bounds in the march's second slot, unused by a field */
+    double *traced = ws->dist + n, *rim = ws->field;
+    double *bridge = query_wants_bridge(form, &o) ? ws->field + n : NULL;
     /* counts: for the paper's rule, and the source's insertion into the form */
     bool exact_geodesics = o.geodesics == GEOB_GEODESICS_EXACT;
     if ((st = query_march(ws, &o, source, 0, o.bounds == GEOB_BOUNDS_PAPER || form->n_samples)))
@@ -410,18 +378,17 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     if (exact_geodesics)
         memcpy(traced, ws->dist, n * sizeof *traced);
     if (tight) {
-        double scale = 1 / (1 + query_slack(&o));
-        mesh_rim_lower(&form->rim, ws->dist, scale, ws->lb);
-        mesh_rim_reach(form->mesh, &form->rim, ws->lb, ws->order, ws->reach);
-        if ((st = relaxed_rim_terms(form, ws->reach, scale, ws->fmm,
-                                    exact_geodesics ? ws->exact : NULL, rim)))
+        double scale = bounds_scale(&o);
+        bounds_rim_lower(&form->rim, ws->dist, scale, ws->lb);
+        bounds_rim_reach(form->mesh, &form->rim, ws->lb, ws->order, ws->reach);
+        if ((st = bounds_relaxed_rim(ws, ws->reach, scale, exact_geodesics, rim)))
             goto done;
     }
     if (bridge) {
         /* the same relaxation, from distances instead of their lower bounds: an estimate */
         query_near_rim(form, ws->dist, ws->near);
-        mesh_rim_reach(form->mesh, &form->rim, ws->near, ws->order, ws->reach);
-        if ((st = relaxed_rim_terms(form, ws->reach, 1.0, ws->fmm, NULL, bridge)))
+        bounds_rim_reach(form->mesh, &form->rim, ws->near, ws->order, ws->reach);
+        if ((st = bounds_relaxed_rim(ws, ws->reach, 1.0, false, bridge)))
             goto done;
     }
     if (filled)
@@ -429,7 +396,8 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     /* the field's own march is still in ws->dist: the seeded ones used ws->fmm's nodes
      * and ws->exact's own distances */
     int n_threads = geob_threads_resolve(o.n_threads);
-    if (!exact_geodesics && (st = trace_field(mesh, ws->dist, source, 16, n_threads, traced)))
+    if (!exact_geodesics && (st = trace_field(mesh, ws->dist, source, QUERY_FIELD_TRACE_REUSE,
+                                              n_threads, traced)))
         goto done;
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t v = 0; v < n; v++) {
@@ -454,9 +422,6 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
             upper[v] = a.upper;
     }
 done:
-    geob_free(traced);
-    geob_free(rim);
-    geob_free(bridge);
-    geob_query_workspace_free(ws);
+    geob_query_workspace_free(own);
     return st;
 }
