@@ -1232,8 +1232,9 @@ typedef struct geob_answer {
     double upper;          /**< upper bound; INFINITY across components */
     double error_bound;    /**< e = max(|d - lower|, |upper - d|) / d; INFINITY with upper */
     double holed_geodesic; /**< geodesic on the mesh: the length of its path (exact
-                                geodesics), or the shorter traced path (fast marching):
-                                the upper bound */
+                                geodesics), or the path traced down i's march (fast
+                                marching; the shorter of it and the one down j's where j
+                                is marched too): the upper bound */
     double fmm_distance;   /**< the marching value of the same geodesic (exact or fast
                                 marching, as options->geodesics says) */
     uint32_t n_edges;      /**< m: edges (exact: segments) of the path */
@@ -1241,6 +1242,14 @@ typedef struct geob_answer {
     int exact;             /**< 1: the mesh's geodesic is the answer (see geob_bounds) */
     geob_answer_source source; /**< what produced the estimate */
 } geob_answer;
+
+/**
+ * The paper's confidence weight of the answer's path on the scan, w = 1 - m_h / m
+ * (Wuhrer et al., section 4.1): 1 for a path along no rim edge, 0 for one along rims
+ * only, 1 for the empty path (m = 0).
+ * Thread safety: any number of calls at once.
+ */
+GEOB_API double geob_answer_weight(const geob_answer *answer);
 
 /** Scratch of queries on one form; one per thread. */
 typedef struct geob_query_workspace geob_query_workspace;

@@ -226,7 +226,7 @@ int cmd_query(int argc, char **argv)
     else
         printf("  bounds          [%.6g, inf]: different components of the scan\n", a.lower);
     if (isfinite(a.holed_geodesic)) {
-        double w = a.n_edges ? 1.0 - (double)a.n_rim / a.n_edges : 1.0;
+        double w = geob_answer_weight(&a);
         printf("  on the scan     %.6g along a traced path (fast marching %.6g: %u edges, %u on a "
                "rim, weight %.2f)\n", a.holed_geodesic, a.fmm_distance, a.n_edges, a.n_rim, w);
     }

@@ -58,6 +58,11 @@ const char *geob_answer_source_name(geob_answer_source source)
     return "unknown";
 }
 
+double geob_answer_weight(const geob_answer *answer)
+{
+    return answer ? geob_path_weight(answer->n_edges, answer->n_rim) : NAN;
+}
+
 void geob_query_options_init_sized(geob_query_options *options, size_t struct_size)
 {
     geob_options_fill(options, struct_size, &query_defaults, sizeof query_defaults);
