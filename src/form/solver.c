@@ -14,9 +14,12 @@ geob_status geob_lsmds(const double *delta, const double *weight, size_t n, size
     geob_status st = stress_run_start(&run, delta, weight, n, ld, k, options, x, report);
     if (st)
         return st;
+    geob_blas_bound blas; /* n_threads bounds OpenBLAS's threads too */
+    geob_blas_enter(&blas, run.options.n_threads);
     if (run.options.solver == GEOB_SOLVER_SMACOF)
         st = smacof_minimize(&run.problem, run.ws, &run.rules, 1, x, &run.outcome);
     else
         st = lsmds_minimize(&run.problem, run.ws, &run.rules, x, &run.outcome);
+    geob_blas_leave(&blas);
     return stress_run_finish(&run, st, report);
 }
