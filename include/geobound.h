@@ -1267,8 +1267,8 @@ GEOB_API geob_status geob_query_workspace_create(const geob_form *form, geob_que
 GEOB_API void geob_query_workspace_free(geob_query_workspace *ws);
 
 /**
- * Estimate and bounds for one pair: the geodesics from i (and from j where the rim term
- * or the estimate needs them), the traced upper bound, in tight mode the rim term, and
+ * Estimate and bounds for one pair: the geodesics from i (and from j on a scan with
+ * holes, or for the form's estimate), the traced upper bound, in tight mode the rim term, and
  * the estimate: the filled scan's geodesic (a march from i kept to the ellipse about i
  * and j), or the form's distance after inserting both into it (samples keep their
  * coordinates). The same bounds as in geob_query_pairs(); the filled estimate may

@@ -7,9 +7,10 @@
  * samples (to insert it into the form, form_insert_point), its geodesic to the other
  * vertex with the path's counts m and m_h, and its rim lower bounds lb_e for every rim
  * edge e. The upper bound is the length of a path traced on the mesh from j down i's
- * field (trace.c): certified whatever fast marching's error. j is marched only when
- * something needs it: the rim term, or an estimate from the form or the bridge. The
- * tight lower bound's rim term and the interval are assembled in bounds.c.
+ * field (trace.c): certified whatever fast marching's error. j is marched too on a scan
+ * with holes (the rim term), and on one without only for an estimate from the form
+ * (query_wants_j). The tight lower bound's rim term and the interval are assembled in
+ * bounds.c.
  *
  * The estimate comes, by default, from the scan with its holes filled (geob_fill): one
  * more march, on the filled mesh, from i until j is settled (a pair alone: kept to the
@@ -117,7 +118,9 @@ bool query_wants_bridge(const geob_form *form, const geob_query_options *o)
 
 bool query_wants_j(const geob_form *form, const geob_query_options *o, const query_facts *f)
 {
-    if (o->bounds == GEOB_BOUNDS_TIGHT && form->rim.n > 0)
+    /* on a scan with holes: tight bounds need lb_f(j); the paper's exact pairs take the
+     * shorter of the two traced paths, as its method does */
+    if (form->rim.n > 0)
         return true;
     if (query_is_exact(o, f))
         return false;

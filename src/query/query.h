@@ -91,8 +91,9 @@ geob_status query_check_form(const geob_form *form, const geob_query_options *o)
 bool query_wants_filled(const geob_form *form, const geob_query_options *o);
 bool query_wants_bridge(const geob_form *form, const geob_query_options *o);
 /* Whether a pair needs j's geodesics besides i's (f: the facts of i's march, rim
- * INFINITY): for the rim term, or for an estimate from the form or the bridge. Then the
- * path traced in j's march is taken too, alone and in batches alike. */
+ * INFINITY): on a scan with holes always (the rim term; the paper's exact pairs), on one
+ * without for an estimate from the form. Then the path traced in j's march is taken
+ * too, alone and in batches alike. */
 bool query_wants_j(const geob_form *form, const geob_query_options *o, const query_facts *f);
 /* Whether the estimate of a pair that is not exact comes from the form (so the pair's
  * vertices must be inserted): connected = its upper bound is finite. */

@@ -165,7 +165,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             geob_id v = verts[s];
             /* a vertex that only ends pairs serves them with its rim bounds, its position
              * or its bridge distances: without any of those, no pair needs its march */
-            if (first[s + 1] == first[s] && !tight && !form_needed && !bridge)
+            if (first[s + 1] == first[s] && R == 0 && !form_needed && !bridge)
                 continue;
             geob_status mine = query_march(w, &o, v, 0, form_needed);
             if (mine) {
