@@ -51,6 +51,22 @@ set(GEOB_STATIC_DEPS lapacke openblas lbfgs cholmod amd colamd camd ccolamd suit
     z ${OpenMP_C_LIB_NAMES} m)
 list(REMOVE_DUPLICATES GEOB_STATIC_DEPS)
 string(JOIN " -l" GEOB_PC_PRIVATE_LIBS "" ${GEOB_STATIC_DEPS})
+# an OpenMP runtime outside the linker's own folders (clang's libomp in its llvm tree):
+# its folder for the link, and for the loader
+set(GEOB_PC_LIB_DIRS)
+foreach(name ${OpenMP_C_LIB_NAMES})
+  if(OpenMP_${name}_LIBRARY)
+    get_filename_component(dir "${OpenMP_${name}_LIBRARY}" DIRECTORY)
+    if(NOT dir IN_LIST CMAKE_C_IMPLICIT_LINK_DIRECTORIES)
+      list(APPEND GEOB_PC_LIB_DIRS "-L${dir} -Wl,-rpath,${dir}")
+    endif()
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES GEOB_PC_LIB_DIRS)
+if(GEOB_PC_LIB_DIRS)
+  string(JOIN " " GEOB_PC_LIB_DIRS ${GEOB_PC_LIB_DIRS})
+  set(GEOB_PC_PRIVATE_LIBS " ${GEOB_PC_LIB_DIRS}${GEOB_PC_PRIVATE_LIBS}")
+endif()
 # from the .pc file's folder back up to the prefix: lib/pkgconfig -> ../..
 string(REGEX REPLACE "[^/]+" ".." GEOB_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 configure_file(cmake/geobound.pc.in ${CMAKE_CURRENT_BINARY_DIR}/geobound.pc @ONLY)

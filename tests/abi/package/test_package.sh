@@ -58,7 +58,7 @@ if command -v pkg-config >/dev/null 2>&1; then
     # shellcheck disable=SC2046
     "$cc" $flags "$here/../clash.c" -o "$work/pc_static" $(pkg-config --cflags geobound) \
         "$(pkg-config --variable=libdir geobound)/libgeobound.a" \
-        $(pkg-config --libs-only-l --static geobound | sed 's/-lgeobound//')
+        $(pkg-config --libs --static geobound | sed 's/-lgeobound//')
     echo "-- static: the archive and pkg-config --libs --static geobound"
     "$work/pc_static"
 fi
