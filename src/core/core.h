@@ -166,4 +166,17 @@ void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user);
 /* Report `fraction` of `stage` if 50 ms have passed; true when the callback asks to stop. */
 bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction);
 
+/* One row of a parallel loop, on OpenMP thread `thread`: GEOB_OK, or a status that
+ * stops the loop (the message stays on that thread: say it again on the caller's). */
+typedef geob_status (*geob_row_fn)(void *user, int thread, size_t row);
+
+/* Rows 0 .. n_rows - 1 on n_threads OpenMP threads, handed out one at a time. After
+ * each row the calling thread (thread 0) offers `stage` at from + (to - from) * done /
+ * n_rows to the pacer. No row starts after a failure or a cancel. Returns GEOB_OK, the
+ * first failure's status (its thread in *failed_thread, if not NULL), or GEOB_ECANCELED
+ * (no message set); *n_done, if not NULL: the rows finished. */
+geob_status geob_parallel_rows(size_t n_rows, int n_threads, geob_row_fn fn, void *user,
+                               geob_pacer *pacer, geob_stage stage, double from, double to,
+                               size_t *n_done, int *failed_thread);
+
 #endif

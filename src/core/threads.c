@@ -114,3 +114,56 @@ bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction)
     geob_progress report = {.stage = stage, .fraction = fraction, .stress = NAN};
     return p->fn(p->user, &report) != 0;
 }
+
+geob_status geob_parallel_rows(size_t n_rows, int n_threads, geob_row_fn fn, void *user,
+                               geob_pacer *pacer, geob_stage stage, double from, double to,
+                               size_t *n_done, int *failed_thread)
+{
+    int halt = 0; /* 1: canceled, 2: a row failed */
+    geob_status failed = GEOB_OK;
+    int failed_on = -1;
+    size_t done = 0;
+#pragma omp parallel num_threads(n_threads)
+    {
+        int me = 0;
+#ifdef _OPENMP
+        me = omp_get_thread_num();
+#endif
+#pragma omp for schedule(dynamic, 1)
+        for (size_t r = 0; r < n_rows; r++) {
+            int stop;
+#pragma omp atomic read
+            stop = halt;
+            if (stop)
+                continue;
+            geob_status st = fn(user, me, r);
+            if (st) {
+#pragma omp critical(geob_rows_failed)
+                if (!failed) {
+                    failed = st;
+                    failed_on = me;
+                }
+#pragma omp atomic write
+                halt = 2;
+                continue;
+            }
+            size_t done_now;
+#pragma omp atomic capture
+            done_now = ++done;
+            /* only the thread that entered the library calls back */
+            if (me == 0 && geob_pacer_offer(pacer, stage,
+                                            from + (to - from) * (double)done_now /
+                                                       (double)n_rows)) {
+#pragma omp atomic write
+                halt = 1;
+            }
+        }
+    }
+    if (n_done)
+        *n_done = done;
+    if (failed_thread)
+        *failed_thread = failed_on;
+    if (failed)
+        return failed;
+    return halt ? GEOB_ECANCELED : GEOB_OK;
+}

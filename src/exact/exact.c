@@ -51,9 +51,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 /* A newcomer takes a piece of an edge only where it is shorter by this relative
  * margin: windows equal within rounding (the same image reached along two strips of a
@@ -1131,6 +1128,27 @@ geob_status exact_vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws,
     return counts_of(mesh, ws, targets, n_targets);
 }
 
+/* What the rows of geob_exact_distance_many share. */
+typedef struct exact_rows {
+    const geob_mesh *mesh;
+    const geob_id *sources;
+    double stop_radius;
+    geob_exact_workspace **ws; /* one per thread */
+    double *dist;
+    size_t ld_dist;
+} exact_rows;
+
+static geob_status exact_row(void *user, int thread, size_t r)
+{
+    const exact_rows *rows = user;
+    geob_exact_workspace *mine = rows->ws[thread];
+    /* a failure's message is said again on the calling thread (run_failed) */
+    geob_status st = exact_run(rows->mesh, rows->sources[r], rows->stop_radius, mine);
+    if (!st)
+        fill_dist(mine, rows->mesh->n_verts, rows->dist + r * rows->ld_dist);
+    return st;
+}
+
 geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sources,
                                      size_t n_sources, const geob_exact_options *options,
                                      double *dist, size_t ld_dist)
@@ -1138,7 +1156,6 @@ geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sourc
     geob_status st = GEOB_OK;
     geob_exact_options o;
     geob_exact_workspace **ws = NULL;
-    geob_status *row_status = NULL;
     int n_threads = 0;
 
     if (!mesh || (n_sources && (!sources || !dist)))
@@ -1159,8 +1176,7 @@ geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sourc
     n_threads = geob_threads_resolve(o.n_threads);
     if ((size_t)n_threads > n_sources)
         n_threads = (int)n_sources;
-    if (!(ws = geob_calloc((size_t)n_threads, sizeof *ws)) ||
-        !(row_status = geob_calloc((size_t)n_threads, sizeof *row_status))) {
+    if (!(ws = geob_calloc((size_t)n_threads, sizeof *ws))) {
         st = geob_fail(GEOB_ENOMEM, "exact: no memory for %d workspaces", n_threads);
         goto done;
     }
@@ -1168,53 +1184,22 @@ geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sourc
         if ((st = geob_exact_workspace_create(mesh, &ws[t])))
             goto done;
 
-    int stop = 0;
+    exact_rows rows = {.mesh = mesh, .sources = sources, .stop_radius = o.stop_radius,
+                       .ws = ws, .dist = dist, .ld_dist = ld_dist};
     geob_pacer pacer;
     geob_pacer_start(&pacer, o.progress, o.progress_user);
     size_t n_done = 0;
-#pragma omp parallel num_threads(n_threads)
-    {
-        int me = 0;
-#ifdef _OPENMP
-        me = omp_get_thread_num();
-#endif
-        geob_exact_workspace *mine = ws[me];
-#pragma omp for schedule(dynamic, 1)
-        for (size_t r = 0; r < n_sources; r++) {
-            int halt;
-#pragma omp atomic read
-            halt = stop;
-            if (halt)
-                continue;
-            /* workers return a status; the message is written below, on this thread */
-            geob_status rs = exact_run(mesh, sources[r], o.stop_radius, mine);
-            if (rs) {
-                row_status[me] = rs;
-#pragma omp atomic write
-                stop = 2;
-                continue;
-            }
-            fill_dist(mine, mesh->n_verts, dist + r * ld_dist);
-            size_t done_now;
-#pragma omp atomic capture
-            done_now = ++n_done;
-            if (me == 0 &&
-                geob_pacer_offer(&pacer, GEOB_STAGE_FMM, (double)done_now / (double)n_sources)) {
-#pragma omp atomic write
-                stop = 1;
-            }
-        }
-    }
-    for (int t = 0; t < n_threads && !st; t++)
-        if (row_status[t])
-            st = run_failed(row_status[t], ws[t], GEOB_NONE);
-    if (!st && stop == 1)
+    int failed_on = -1;
+    st = geob_parallel_rows(n_sources, n_threads, exact_row, &rows, &pacer, GEOB_STAGE_FMM, 0,
+                            1, &n_done, &failed_on);
+    if (st == GEOB_ECANCELED)
         st = geob_fail(GEOB_ECANCELED, "exact: canceled after %zu of %zu sources", n_done,
                        n_sources);
+    else if (st)
+        st = run_failed(st, ws[failed_on], GEOB_NONE);
 done:
     for (int t = 0; ws && t < n_threads; t++)
         geob_exact_workspace_free(ws[t]);
     geob_free(ws);
-    geob_free(row_status);
     return st;
 }

@@ -49,9 +49,6 @@
 
 #include <math.h>
 #include <string.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 /* A triangle update must beat the current value by this relative margin: where it
  * only equals the edge update (a path along the edge), the edge update and its count
@@ -532,6 +529,32 @@ geob_status geob_fmm_distance_many(const geob_mesh *mesh, const geob_id *sources
                     ld_weight, NULL, NULL);
 }
 
+/* What the rows of fmm_many share. */
+typedef struct fmm_rows {
+    const geob_mesh *mesh;
+    const geob_id *sources;
+    const fmm_march *how;
+    geob_fmm_workspace **ws; /* one per thread */
+    const geob_id *targets;
+    size_t n_targets;
+    double *dist, *weight;
+    size_t ld_dist, ld_weight;
+    fmm_row_fn row_done;
+    void *row_user;
+} fmm_rows;
+
+static geob_status fmm_row(void *user, int thread, size_t r)
+{
+    const fmm_rows *rows = user;
+    geob_fmm_workspace *mine = rows->ws[thread];
+    fmm_run(rows->mesh, rows->sources[r], rows->how, mine);
+    fill_row(mine, rows->targets, rows->n_targets, rows->dist + r * rows->ld_dist,
+             rows->weight ? rows->weight + r * rows->ld_weight : NULL);
+    if (rows->row_done)
+        rows->row_done(rows->row_user, r, mine);
+    return GEOB_OK;
+}
+
 geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sources,
                      const geob_id *targets, size_t n_targets, const geob_fmm_options *options,
                      double *dist, size_t ld_dist, double *weight, size_t ld_weight,
@@ -592,43 +615,17 @@ geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sou
         how.n_targets = n_distinct_targets;
     }
 
-    int canceled = 0;
+    fmm_rows rows = {.mesh = mesh, .sources = sources, .how = &how, .ws = ws,
+                     .targets = targets, .n_targets = n_targets, .dist = dist,
+                     .ld_dist = ld_dist, .weight = weight, .ld_weight = ld_weight,
+                     .row_done = row_done, .row_user = row_user};
     geob_pacer pacer;
     geob_pacer_start(&pacer, o.progress, o.progress_user);
     size_t n_done = 0;
-#pragma omp parallel num_threads(n_threads)
-    {
-        int me = 0;
-#ifdef _OPENMP
-        me = omp_get_thread_num();
-#endif
-        geob_fmm_workspace *mine = ws[me];
-#pragma omp for schedule(dynamic, 1)
-        for (size_t r = 0; r < n_sources; r++) {
-            int stop;
-#pragma omp atomic read
-            stop = canceled;
-            if (stop)
-                continue;
-            fmm_run(mesh, sources[r], &how, mine);
-            fill_row(mine, targets, n_targets, dist + r * ld_dist,
-                     weight ? weight + r * ld_weight : NULL);
-            if (row_done)
-                row_done(row_user, r, mine);
-            size_t done_now;
-#pragma omp atomic capture
-            done_now = ++n_done;
-            /* only the thread that entered the library calls back */
-            if (me == 0 &&
-                geob_pacer_offer(&pacer, GEOB_STAGE_FMM, (double)done_now / (double)n_sources)) {
-#pragma omp atomic write
-                canceled = 1;
-            }
-        }
-    }
-    if (canceled)
+    if (geob_parallel_rows(n_sources, n_threads, fmm_row, &rows, &pacer, GEOB_STAGE_FMM, 0, 1,
+                           &n_done, NULL))
         st = geob_fail(GEOB_ECANCELED, "fmm: canceled after %zu of %zu sources", n_done,
-                       n_sources);
+                       n_sources); /* rows cannot fail: only a cancel stops them */
 done:
     for (int t = 0; ws && t < n_threads; t++)
         geob_fmm_workspace_free(ws[t]);

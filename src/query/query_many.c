@@ -17,9 +17,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 static int compare_ids(const void *a, const void *b)
 {
@@ -56,6 +53,110 @@ static void group_pairs(const geob_id *verts, size_t n_slots, const geob_id *pai
     first[0] = 0;
 }
 
+/* What the rows of a batch share: per distinct vertex (slot) its march's results. */
+typedef struct batch {
+    const geob_form *form;
+    const geob_query_options *o;
+    const geob_id *pairs, *verts;
+    size_t n_slots;
+    const size_t *first, *by_owner, *first_back, *by_partner;
+    geob_query_workspace **ws; /* one per thread */
+    bool form_needed, tight, bridge;
+    double scale;
+    double *lb, *reach, *x, *near; /* n_slots by R + 1 (x: by the form's dim) */
+    query_facts *facts;
+    geob_id *failed_at;            /* per thread: the vertex whose march failed there */
+} batch;
+
+/* Slot s's march on the scan: its position, rim bounds and bridge distances, and the
+ * facts of the pairs it starts and the path of those it ends. */
+static geob_status batch_march(void *user, int thread, size_t s)
+{
+    batch *b = user;
+    const geob_form *form = b->form;
+    const geob_query_options *o = b->o;
+    geob_query_workspace *w = b->ws[thread];
+    size_t R = form->rim.n, k = (size_t)form->dim;
+    geob_id v = b->verts[s];
+    /* a vertex that only ends pairs serves them with its rim bounds, its position or its
+     * bridge distances: without any of those, no pair needs its march */
+    if (b->first[s + 1] == b->first[s] && R == 0 && !b->form_needed && !b->bridge)
+        return GEOB_OK;
+    geob_status st = query_march(w, o, v, 0, b->form_needed);
+    if (st) {
+        b->failed_at[thread] = v;
+        return st;
+    }
+    if (b->form_needed)
+        query_insert(w, v, w->dist, w->n_edges, w->n_rim, b->x + s * k);
+    if (b->tight) {
+        bounds_rim_lower(&form->rim, w->dist, b->scale, b->lb + s * (R + 1));
+        if (b->first[s + 1] > b->first[s])
+            bounds_rim_reach(form->mesh, &form->rim, b->lb + s * (R + 1), w->order,
+                             b->reach + s * (R + 1));
+    }
+    if (b->bridge)
+        query_near_rim(form, w->dist, b->near + s * (R + 1));
+    for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
+        size_t p = b->by_owner[t];
+        geob_id j = b->pairs[2 * p + 1];
+        query_facts *f = &b->facts[p];
+        f->i = v;
+        f->j = j;
+        f->fmm = w->dist[j];
+        query_path(w, o, v, 0, j, &f->traced, &f->n_edges, &f->n_rim);
+    }
+    /* the pairs v ends: their path the other way, in v's march (a field of facts apart
+     * from the one the owner's thread writes) */
+    for (size_t t = b->first_back[s]; t < b->first_back[s + 1]; t++) {
+        size_t p = b->by_partner[t];
+        uint32_t m, m_h;
+        query_path(w, o, v, 0, b->pairs[2 * p], &b->facts[p].traced_back, &m, &m_h);
+    }
+    return GEOB_OK;
+}
+
+/* The estimates of the pairs slot s starts that are not exact: one march on the filled
+ * mesh until their other ends are settled, or the bridge across the gap. */
+static geob_status batch_estimate(void *user, int thread, size_t s)
+{
+    batch *b = user;
+    const geob_form *form = b->form;
+    const geob_query_options *o = b->o;
+    geob_query_workspace *w = b->ws[thread];
+    size_t R = form->rim.n;
+    bool reached = false, crossing = false;
+    for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
+        const query_facts *f = &b->facts[b->by_owner[t]];
+        if (query_is_exact(o, f))
+            continue;
+        if (isfinite(f->traced)) {
+            query_filled_flag(w, f->j);
+            reached = true;
+        } else {
+            crossing = true;
+        }
+    }
+    if (reached) {
+        query_filled_march(w, b->verts[s]);
+        for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
+            query_facts *f = &b->facts[b->by_owner[t]];
+            if (!query_is_exact(o, f) && isfinite(f->traced))
+                f->filled = query_filled_dist(w, f->j);
+        }
+    }
+    if (crossing && b->bridge) {
+        bounds_rim_reach(form->mesh, &form->rim, b->near + s * (R + 1), w->order, w->reach);
+        for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
+            query_facts *f = &b->facts[b->by_owner[t]];
+            size_t sj = slot_of(b->verts, b->n_slots, f->j);
+            if (!query_is_exact(o, f) && !isfinite(f->traced))
+                f->bridge = bounds_rim_term(&form->rim, w->reach, b->near + sj * (R + 1));
+        }
+    }
+    return GEOB_OK;
+}
+
 geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t n_pairs,
                              const geob_query_options *options, geob_answer *answers)
 {
@@ -66,6 +167,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     double *lb = NULL, *reach = NULL, *x = NULL, *near = NULL;
     query_facts *facts = NULL;
     geob_query_workspace **ws = NULL;
+    geob_id *failed_at = NULL;
     int n_threads = 0;
     if (!form || (n_pairs && (!pairs || !answers)))
         return geob_fail(GEOB_EINVAL, "geob_query_pairs: %s is NULL",
@@ -132,7 +234,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     n_threads = geob_threads_resolve(o.n_threads);
     if ((size_t)n_threads > n_slots)
         n_threads = (int)n_slots;
-    if (!(ws = geob_calloc((size_t)n_threads, sizeof *ws))) {
+    if (!(ws = geob_calloc((size_t)n_threads, sizeof *ws)) ||
+        !(failed_at = geob_alloc_array((size_t)n_threads, sizeof *failed_at))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for %d workspaces", n_threads);
         goto done;
     }
@@ -141,88 +244,27 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             goto done;
 
     const bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
-    const double scale = bounds_scale(&o);
-    int canceled = 0;
-    geob_status failed = GEOB_OK; /* a march that failed (exact: out of memory for windows) */
-    geob_id failed_vertex = GEOB_NONE;
+    batch run = {.form = form, .o = &o, .pairs = pairs, .verts = verts, .n_slots = n_slots,
+                 .first = first, .by_owner = by_owner, .first_back = first_back,
+                 .by_partner = by_partner, .ws = ws, .form_needed = form_needed,
+                 .tight = tight, .bridge = bridge, .scale = bounds_scale(&o), .lb = lb,
+                 .reach = reach, .x = x, .near = near, .facts = facts,
+                 .failed_at = failed_at};
     size_t n_done = 0;
     geob_pacer pacer;
     geob_pacer_start(&pacer, o.progress, o.progress_user);
-#pragma omp parallel num_threads(n_threads)
-    {
-        int me = 0;
-#ifdef _OPENMP
-        me = omp_get_thread_num();
-#endif
-        geob_query_workspace *w = ws[me];
-#pragma omp for schedule(dynamic, 1)
-        for (size_t s = 0; s < n_slots; s++) {
-            int stop;
-#pragma omp atomic read
-            stop = canceled;
-            if (stop)
-                continue;
-            geob_id v = verts[s];
-            /* a vertex that only ends pairs serves them with its rim bounds, its position
-             * or its bridge distances: without any of those, no pair needs its march */
-            if (first[s + 1] == first[s] && R == 0 && !form_needed && !bridge)
-                continue;
-            geob_status mine = query_march(w, &o, v, 0, form_needed);
-            if (mine) {
-#pragma omp critical(geob_query_failed)
-                if (!failed) {
-                    failed = mine;
-                    failed_vertex = v;
-                }
-#pragma omp atomic write
-                canceled = 1;
-                continue;
-            }
-            if (form_needed)
-                query_insert(w, v, w->dist, w->n_edges, w->n_rim, x + s * k);
-            if (tight) {
-                bounds_rim_lower(&form->rim, w->dist, scale, lb + s * (R + 1));
-                if (first[s + 1] > first[s])
-                    bounds_rim_reach(form->mesh, &form->rim, lb + s * (R + 1), w->order,
-                                     reach + s * (R + 1));
-            }
-            if (bridge)
-                query_near_rim(form, w->dist, near + s * (R + 1));
-            for (size_t t = first[s]; t < first[s + 1]; t++) {
-                size_t p = by_owner[t];
-                geob_id j = pairs[2 * p + 1];
-                query_facts *f = &facts[p];
-                f->i = v;
-                f->j = j;
-                f->fmm = w->dist[j];
-                query_path(w, &o, v, 0, j, &f->traced, &f->n_edges, &f->n_rim);
-            }
-            /* the pairs v ends: their path the other way, in v's march (a field of
-             * facts apart from the one the owner's thread writes) */
-            for (size_t t = first_back[s]; t < first_back[s + 1]; t++) {
-                size_t p = by_partner[t];
-                uint32_t m, m_h;
-                query_path(w, &o, v, 0, pairs[2 * p], &facts[p].traced_back, &m, &m_h);
-            }
-            size_t done_now;
-#pragma omp atomic capture
-            done_now = ++n_done;
-            if (me == 0 && geob_pacer_offer(&pacer, GEOB_STAGE_QUERY,
-                                            share * (double)done_now / (double)n_slots)) {
-#pragma omp atomic write
-                canceled = 1;
-            }
-        }
-    }
-    if (failed) {
-        /* the worker's message stays on its thread: say it again on this one */
-        st = geob_fail(failed, "query: the geodesics from vertex %u failed: %s", failed_vertex,
-                       geob_strerror(failed));
-        goto done;
-    }
-    if (canceled) {
+    int failed_on = -1;
+    st = geob_parallel_rows(n_slots, n_threads, batch_march, &run, &pacer, GEOB_STAGE_QUERY,
+                            0, share, &n_done, &failed_on);
+    if (st == GEOB_ECANCELED) {
         st = geob_fail(GEOB_ECANCELED, "query: canceled after %zu of %zu vertices", n_done,
                        n_slots);
+        goto done;
+    }
+    if (st) {
+        /* the worker's message stays on its thread: say it again on this one */
+        st = geob_fail(st, "query: the geodesics from vertex %u failed: %s",
+                       failed_at[failed_on], geob_strerror(st));
         goto done;
     }
 #pragma omp parallel for num_threads(n_threads) schedule(static)
@@ -238,70 +280,12 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
             f->rim = bounds_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1));
         f->filled = f->bridge = INFINITY;
     }
-    /* the estimates of the pairs that are not exact: one march on the filled mesh per
-     * vertex that starts such pairs, until their other ends are settled, or the bridge
-     * across the gap */
-    if (filled) {
-        n_done = 0;
-#pragma omp parallel num_threads(n_threads)
-        {
-            int me = 0;
-#ifdef _OPENMP
-            me = omp_get_thread_num();
-#endif
-            geob_query_workspace *w = ws[me];
-#pragma omp for schedule(dynamic, 1)
-            for (size_t s = 0; s < n_slots; s++) {
-                int stop;
-#pragma omp atomic read
-                stop = canceled;
-                if (stop)
-                    continue;
-                bool reached = false, crossing = false;
-                for (size_t t = first[s]; t < first[s + 1]; t++) {
-                    const query_facts *f = &facts[by_owner[t]];
-                    if (query_is_exact(&o, f))
-                        continue;
-                    if (isfinite(f->traced)) {
-                        query_filled_flag(w, f->j);
-                        reached = true;
-                    } else {
-                        crossing = true;
-                    }
-                }
-                if (reached) {
-                    query_filled_march(w, verts[s]);
-                    for (size_t t = first[s]; t < first[s + 1]; t++) {
-                        query_facts *f = &facts[by_owner[t]];
-                        if (!query_is_exact(&o, f) && isfinite(f->traced))
-                            f->filled = query_filled_dist(w, f->j);
-                    }
-                }
-                if (crossing && bridge) {
-                    bounds_rim_reach(form->mesh, &form->rim, near + s * (R + 1), w->order,
-                                     w->reach);
-                    for (size_t t = first[s]; t < first[s + 1]; t++) {
-                        query_facts *f = &facts[by_owner[t]];
-                        size_t sj = slot_of(verts, n_slots, f->j);
-                        if (!query_is_exact(&o, f) && !isfinite(f->traced))
-                            f->bridge = bounds_rim_term(&form->rim, w->reach, near + sj * (R + 1));
-                    }
-                }
-                size_t done_now;
-#pragma omp atomic capture
-                done_now = ++n_done;
-                if (me == 0 && geob_pacer_offer(&pacer, GEOB_STAGE_QUERY,
-                                                0.5 + 0.5 * (double)done_now / (double)n_slots)) {
-#pragma omp atomic write
-                    canceled = 1;
-                }
-            }
-        }
-        if (canceled) {
-            st = geob_fail(GEOB_ECANCELED, "query: canceled after %zu of %zu vertices on the "
-                           "filled mesh", n_done, n_slots);
-            goto done;
-        }
+    /* the estimates of the pairs that are not exact (batch_estimate); it cannot fail */
+    if (filled && geob_parallel_rows(n_slots, n_threads, batch_estimate, &run, &pacer,
+                                     GEOB_STAGE_QUERY, 0.5, 1, &n_done, NULL)) {
+        st = geob_fail(GEOB_ECANCELED, "query: canceled after %zu of %zu vertices on the "
+                       "filled mesh", n_done, n_slots);
+        goto done;
     }
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t p = 0; p < n_pairs; p++)
@@ -310,6 +294,7 @@ done:
     for (int t = 0; ws && t < n_threads; t++)
         geob_query_workspace_free(ws[t]);
     geob_free(ws);
+    geob_free(failed_at);
     geob_free(verts);
     geob_free(first);
     geob_free(by_owner);
