@@ -246,9 +246,31 @@ static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size
     return GEOB_OK;
 }
 
-/* Every row of the store from exact geodesics, on threads like fmm_many: one exact
- * workspace per thread, rows handed out one at a time, progress and cancel from the
- * calling thread through the pacer, a failed row reported with its sample. */
+/* What the exact rows share. */
+typedef struct exact_store {
+    const geob_mesh *mesh;
+    const geob_id *samples;
+    size_t n_samples;
+    const uint8_t *is_sample;
+    exact_lane *lane;  /* one per thread */
+    size_t *failed_row; /* per thread: the row that failed there */
+    double *delta, *weight;
+    dissim_knn *knn;
+} exact_store;
+
+static geob_status exact_store_row(void *user, int thread, size_t r)
+{
+    exact_store *x = user;
+    geob_status st = exact_row(x->mesh, x->samples, x->n_samples, x->is_sample, r,
+                               &x->lane[thread], x->delta + r * x->n_samples,
+                               x->weight + r * x->n_samples, x->knn);
+    if (st)
+        x->failed_row[thread] = r;
+    return st;
+}
+
+/* Every row of the store from exact geodesics, on threads as fmm_many: one exact
+ * workspace per thread (geob_parallel_rows), a failed row reported with its sample. */
 static geob_status exact_rows(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
                               const uint8_t *is_sample, const geob_fmm_options *o,
                               double *delta, double *weight, dissim_knn *knn)
@@ -258,9 +280,8 @@ static geob_status exact_rows(const geob_mesh *mesh, const geob_id *samples, siz
     if ((size_t)n_threads > n_samples)
         n_threads = (int)n_samples;
     exact_lane *lane = geob_calloc((size_t)n_threads, sizeof *lane);
-    geob_status *row_status = geob_calloc((size_t)n_threads, sizeof *row_status);
     size_t *failed_row = geob_calloc((size_t)n_threads, sizeof *failed_row);
-    if (!lane || !row_status || !failed_row) {
+    if (!lane || !failed_row) {
         st = geob_fail(GEOB_ENOMEM, "dissim: no memory for %d exact workspaces", n_threads);
         goto done;
     }
@@ -274,65 +295,33 @@ static geob_status exact_rows(const geob_mesh *mesh, const geob_id *samples, siz
         }
     }
 
-    int stop = 0;
+    exact_store store = {.mesh = mesh, .samples = samples, .n_samples = n_samples,
+                         .is_sample = is_sample, .lane = lane, .failed_row = failed_row,
+                         .delta = delta, .weight = weight, .knn = knn};
     size_t n_done = 0;
+    int t = -1;
     geob_pacer pacer;
     geob_pacer_start(&pacer, o->progress, o->progress_user);
-#pragma omp parallel num_threads(n_threads)
-    {
-        int me = 0;
-#ifdef _OPENMP
-        me = omp_get_thread_num();
-#endif
-#pragma omp for schedule(dynamic, 1)
-        for (size_t r = 0; r < n_samples; r++) {
-            int halt;
-#pragma omp atomic read
-            halt = stop;
-            if (halt)
-                continue;
-            geob_status rs = exact_row(mesh, samples, n_samples, is_sample, r, &lane[me],
-                                       delta + r * n_samples, weight + r * n_samples, knn);
-            if (rs) {
-                if (!row_status[me]) {
-                    row_status[me] = rs;
-                    failed_row[me] = r;
-                }
-#pragma omp atomic write
-                stop = 2;
-                continue;
-            }
-            size_t done_now;
-#pragma omp atomic capture
-            done_now = ++n_done;
-            if (me == 0 && geob_pacer_offer(&pacer, GEOB_STAGE_DISSIM,
-                                            (double)done_now / (double)n_samples)) {
-#pragma omp atomic write
-                stop = 1;
-            }
-        }
-    }
-    for (int t = 0; t < n_threads && !st; t++)
-        if (row_status[t]) {
-            size_t r = failed_row[t];
-            st = row_status[t] == GEOB_ENOMEM
-                     ? geob_fail(GEOB_ENOMEM, "dissim: no memory for the exact geodesics from "
-                                 "sample %zu (vertex %u; %zu windows held)", r, samples[r],
-                                 lane[t].ws->cap_win)
-                     : geob_fail(row_status[t], "dissim: the exact geodesics from sample %zu "
-                                 "(vertex %u) failed: %s", r, samples[r],
-                                 geob_strerror(row_status[t]));
-        }
-    if (!st && stop == 1)
+    st = geob_parallel_rows(n_samples, n_threads, exact_store_row, &store, &pacer,
+                            GEOB_STAGE_DISSIM, 0, 1, &n_done, &t);
+    if (st == GEOB_ECANCELED) {
         st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu exact rows", n_done,
                        n_samples);
+    } else if (st) {
+        size_t r = failed_row[t];
+        st = st == GEOB_ENOMEM
+                 ? geob_fail(GEOB_ENOMEM, "dissim: no memory for the exact geodesics from "
+                             "sample %zu (vertex %u; %zu windows held)", r, samples[r],
+                             lane[t].ws->cap_win)
+                 : geob_fail(st, "dissim: the exact geodesics from sample %zu (vertex %u) "
+                             "failed: %s", r, samples[r], geob_strerror(st));
+    }
 done:
-    for (int t = 0; lane && t < n_threads; t++) {
-        geob_exact_workspace_free(lane[t].ws);
-        geob_free(lane[t].targets);
+    for (int i = 0; lane && i < n_threads; i++) {
+        geob_exact_workspace_free(lane[i].ws);
+        geob_free(lane[i].targets);
     }
     geob_free(lane);
-    geob_free(row_status);
     geob_free(failed_row);
     return st;
 }
