@@ -1,6 +1,7 @@
 /*
  * The dissimilarity store: symmetric, zero diagonal, equal to the marches it is made
- * of; weights from the rim counts; infinite across components; the memory limit;
+ * of (where a march stopped early, the other one); weights from the rim counts; infinite
+ * across components; every vertex's nearest samples those of whole marches; the memory limit;
  * bad samples; allocation failures. With exact geodesics: the entries equal exact
  * runs, the weights the exact paths' counts, every vertex's nearest samples those of
  * the exact distances with their paths' weights.
@@ -36,7 +37,8 @@ static void test_store(void)
     CHECK(geob_dissim_n(d) == 30 && asym == 0 && diag == 0 && range == 0,
           "symmetric, zero diagonal with weight 0, delta > 0 and w in [0, 1] elsewhere");
 
-    /* each entry: the mean of the marches from both ends, the smaller weight */
+    /* each entry: the mean of the marches from both ends and the smaller weight, or,
+     * where one march stopped before the other sample, the other march's */
     size_t n = geob_mesh_n_verts(plane);
     double *from = malloc(30 * n * sizeof *from);
     uint32_t *m = malloc(30 * n * sizeof *m), *mh = malloc(30 * n * sizeof *mh);
@@ -45,18 +47,23 @@ static void test_store(void)
     for (int i = 0; i < 30; i++)
         geob_fmm_distance(plane, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
     double worst = 0;
-    int hugging = 0;
+    int hugging = 0, one_sided = 0;
     for (int i = 0; i < 30; i++)
         for (int j = i + 1; j < 30; j++) {
-            double want = 0.5 * (from[i * n + samples[j]] + from[j * n + samples[i]]);
+            double dij = from[i * n + samples[j]], dji = from[j * n + samples[i]];
             double wi = 1.0 - (double)mh[i * n + samples[j]] / m[i * n + samples[j]];
             double wj = 1.0 - (double)mh[j * n + samples[i]] / m[j * n + samples[i]];
-            worst = fmax(worst, fabs(delta[30 * i + j] - want));
-            worst = fmax(worst, fabs(w[30 * i + j] - fmin(wi, wj)));
+            double got = delta[30 * i + j], got_w = w[30 * i + j];
+            double as_mean = fmax(fabs(got - 0.5 * (dij + dji)), fabs(got_w - fmin(wi, wj)));
+            double as_i = fmax(fabs(got - dij), fabs(got_w - wi));
+            double as_j = fmax(fabs(got - dji), fabs(got_w - wj));
+            worst = fmax(worst, fmin(as_mean, fmin(as_i, as_j)));
+            one_sided += as_mean > 1e-15;
             hugging += w[30 * i + j] < 1;
         }
-    CHECK(worst < 1e-15, "entries equal the mean of the two marches, weights the smaller (worst "
-          "difference %.2g)", worst);
+    CHECK(worst < 1e-15 && one_sided > 30, "entries equal the mean of the two marches with the "
+          "smaller weight, or one march's (worst difference %.2g); %d of 435 from one march",
+          worst, one_sided);
     CHECK(hugging > 10, "pairs whose path hugs the hole's rim have weight < 1: %d of 435", hugging);
     geob_fmm_workspace_free(ws);
     free(from);
@@ -109,6 +116,199 @@ static int nearer(const double *dist, size_t n, const geob_id *samples, int a, i
     double da = dist[(size_t)a * n + v], db = dist[(size_t)b * n + v];
     (void)samples;
     return da < db || (da == db && a < b);
+}
+
+/* Vertices whose counts differ plus entries that differ between two neighbour sets. */
+static size_t knn_entries_differing(const dissim_knn *x, const dissim_knn *y)
+{
+    size_t differ = 0;
+    for (size_t v = 0; v < x->n_verts; v++) {
+        differ += x->count[v] != y->count[v];
+        for (int r = 0; r < x->count[v] && r < y->count[v]; r++) {
+            const dissim_neighbor *a = &x->nb[v * (size_t)x->k + (size_t)r];
+            const dissim_neighbor *b = &y->nb[v * (size_t)y->k + (size_t)r];
+            differ += a->delta != b->delta || a->weight != b->weight || a->sample != b->sample;
+        }
+    }
+    return differ;
+}
+
+/* The fast-marching and exact tests below share this: every vertex not a sample gets
+ * its K nearest samples by `from` (N rows of n), nearest first, with the weights of
+ * their paths (counts m, mh). Returns the number of entries that differ; *checked: the
+ * vertices looked at. */
+static size_t knn_differences(const dissim_knn *knn, const double *from, const uint32_t *m,
+                              const uint32_t *mh, size_t n, const geob_id *samples, int N,
+                              int K, size_t *checked, size_t *weight_below_1, size_t *wrong_w)
+{
+    uint8_t *is_sample = calloc(n, 1);
+    for (int i = 0; i < N; i++)
+        is_sample[samples[i]] = 1;
+    size_t wrong_set = 0;
+    *checked = *weight_below_1 = *wrong_w = 0;
+    for (size_t v = 0; v < n; v++) {
+        if (is_sample[v] || !isfinite(from[v]))
+            continue;
+        int best[64];
+        for (int r = 0; r < K; r++) {
+            int pick = -1;
+            for (int i = 0; i < N; i++) {
+                int used = 0;
+                for (int q = 0; q < r; q++)
+                    used |= best[q] == i;
+                if (!used && (pick < 0 || nearer(from, n, samples, i, pick, v)))
+                    pick = i;
+            }
+            best[r] = pick;
+        }
+        (*checked)++;
+        wrong_set += knn->count[v] != K;
+        for (int r = 0; r < K && r < knn->count[v]; r++) {
+            const dissim_neighbor *e = &knn->nb[v * (size_t)K + (size_t)r];
+            size_t i = (size_t)best[r];
+            float want_w = (float)(m[i * n + v] ? 1.0 - (double)mh[i * n + v] / m[i * n + v] : 1.0);
+            wrong_set += e->sample != i || e->delta != from[i * n + v];
+            *wrong_w += e->weight != want_w;
+            *weight_below_1 += e->weight < 1;
+        }
+    }
+    free(is_sample);
+    return wrong_set;
+}
+
+/* Fast-marching store for a form: the marches stop once past the samples after theirs
+ * in the order and the nearest-sample radius, and still give every vertex the nearest
+ * samples that whole marches give. */
+static void test_fmm_knn(void)
+{
+    printf("-- fast marching: a store and every vertex's nearest samples on a holed plane\n");
+    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
+    enum { N = 30, K = 6 };
+    geob_id samples[N];
+    geob_sample_farthest(plane, N, 4, NULL, samples, NULL);
+    size_t n = geob_mesh_n_verts(plane);
+    geob_fmm_options fo;
+    geob_fmm_options_init(&fo);
+    fo.n_threads = 2;
+    geob_dissim *d = NULL, *plain = NULL;
+    dissim_knn knn;
+    CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K, &d,
+                                        &knn), GEOB_OK, NULL);
+    CHECK_STATUS(geob_dissim_create(plane, samples, N, &fo, 0, &plain), GEOB_OK, NULL);
+    if (!d || !plain)
+        return;
+    double *from = malloc(N * n * sizeof *from);
+    uint32_t *m = malloc(N * n * sizeof *m), *mh = malloc(N * n * sizeof *mh);
+    geob_fmm_workspace *ws = NULL;
+    geob_fmm_workspace_create(plane, &ws);
+    for (int i = 0; i < N; i++)
+        geob_fmm_distance(plane, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
+    size_t checked, below_1, wrong_w;
+    size_t wrong_set = knn_differences(&knn, from, m, mh, n, samples, N, K, &checked, &below_1,
+                                       &wrong_w);
+    CHECK(checked == n - N - 9 * 9 && wrong_set == 0 && wrong_w == 0 && below_1 > 50,
+          "%zu vertices: the %d nearest samples of whole marches, nearest first, with their "
+          "paths' weights (%zu samples and %zu weights differ; %zu weights below 1)", checked,
+          K, wrong_set, wrong_w, below_1);
+    /* the marches go on to the nearest-sample radius, so more entries have both ends than
+     * in the store alone (test_store checks what each entry is) */
+    size_t one_sided = 0, plain_one_sided = 0;
+    const double *delta = geob_dissim_delta(d);
+    for (int i = 0; i < N; i++)
+        for (int j = i + 1; j < N; j++) {
+            double mean = 0.5 * (from[i * n + samples[j]] + from[j * n + samples[i]]);
+            one_sided += fabs(delta[N * i + j] - mean) > 1e-15;
+            plain_one_sided += fabs(geob_dissim_delta(plain)[N * i + j] - mean) > 1e-15;
+        }
+    CHECK(one_sided > 30 && plain_one_sided > one_sided, "%zu of %d entries from one march (%zu "
+          "in the store alone)", one_sided, N * (N - 1) / 2, plain_one_sided);
+
+    /* one thread: the same bytes */
+    geob_dissim *d1 = NULL;
+    dissim_knn knn1;
+    fo.n_threads = 1;
+    dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K, &d1, &knn1);
+    size_t knn_differ = d1 ? knn_entries_differing(&knn, &knn1) : 0;
+    CHECK(d1 && memcmp(geob_dissim_delta(d1), delta, N * N * sizeof *delta) == 0 &&
+          memcmp(geob_dissim_weight(d1), geob_dissim_weight(d), N * N * sizeof *delta) == 0 &&
+          knn_differ == 0, "1 thread gives the same store and nearest samples as 2 (%zu "
+          "nearest samples differ)", knn_differ);
+    geob_fmm_workspace_free(ws);
+    free(from);
+    free(m);
+    free(mh);
+    dissim_knn_release(&knn);
+    dissim_knn_release(&knn1);
+    geob_dissim_free(d);
+    geob_dissim_free(d1);
+    geob_dissim_free(plain);
+    geob_mesh_free(plane);
+}
+
+/* Two grids apart: entries across them are infinite with weight 0; within each, the
+ * geodesics (both kinds). */
+static void test_two_components(void)
+{
+    printf("-- two components\n");
+    geob_mesh *grid = shape_grid(15, 15, 1.0, 1.0, 0.1, 7, 1);
+    size_t nv = geob_mesh_n_verts(grid), nf = geob_mesh_n_faces(grid);
+    double *xyz = malloc(2 * nv * 3 * sizeof *xyz);
+    geob_id *faces = malloc(2 * nf * 3 * sizeof *faces);
+    for (size_t i = 0; i < 3 * nv; i++) {
+        xyz[i] = geob_mesh_coords(grid)[i];
+        xyz[3 * nv + i] = xyz[i] + (i % 3 == 2 ? 5.0 : 0.0);
+    }
+    for (size_t i = 0; i < 3 * nf; i++) {
+        faces[i] = geob_mesh_faces(grid)[i];
+        faces[3 * nf + i] = faces[i] + (geob_id)nv;
+    }
+    geob_mesh *two = NULL;
+    geob_mesh_create(2 * nv, xyz, 2 * nf, faces, NULL, &two);
+    enum { N = 24 };
+    geob_id samples[N];
+    geob_sample_farthest(two, N, 3, NULL, samples, NULL);
+    geob_fmm_workspace *fws = NULL;
+    geob_exact_workspace *ews = NULL;
+    geob_fmm_workspace_create(two, &fws);
+    geob_exact_workspace_create(two, &ews);
+    double *from = malloc(2 * nv * sizeof *from);
+    for (int exact = 0; exact < 2; exact++) {
+        geob_dissim *d = NULL;
+        dissim_knn knn;
+        CHECK_STATUS(dissim_create_with_knn(two, samples, N, NULL, exact ? GEOB_GEODESICS_EXACT
+                                            : GEOB_GEODESICS_FMM, 0, 4, &d, &knn), GEOB_OK, NULL);
+        if (!d)
+            continue;
+        size_t wrong = 0, n_across = 0;
+        for (int i = 0; i < N; i++) {
+            if (exact)
+                geob_exact_distance(two, samples[i], NULL, ews, from, NULL, NULL);
+            else
+                geob_fmm_distance(two, samples[i], NULL, fws, from, NULL, NULL);
+            for (int j = 0; j < N; j++) {
+                double got = geob_dissim_delta(d)[N * i + j];
+                double gw = geob_dissim_weight(d)[N * i + j];
+                bool across = (samples[i] < nv) != (samples[j] < nv);
+                n_across += across;
+                if (across) /* else the march's, within its asymmetry (exact: rounding) */
+                    wrong += !(isinf(got) && gw == 0);
+                else
+                    wrong += !(fabs(got - from[samples[j]]) <= (exact ? 1e-12 : 1e-3) * got);
+            }
+        }
+        CHECK(n_across > 100 && wrong == 0, "%s: %zu entries across the components infinite "
+              "with weight 0, the others the geodesics (%zu wrong)", exact ? "exact" : "fmm",
+              n_across, wrong);
+        dissim_knn_release(&knn);
+        geob_dissim_free(d);
+    }
+    free(from);
+    free(xyz);
+    free(faces);
+    geob_fmm_workspace_free(fws);
+    geob_exact_workspace_free(ews);
+    geob_mesh_free(two);
+    geob_mesh_free(grid);
 }
 
 typedef struct cancel_state {
@@ -171,36 +371,9 @@ static void test_exact_store(void)
 
     /* every vertex not a sample: its K nearest by the exact distances, in order, with the
      * weights of their exact paths (traced for these only) */
-    uint8_t *is_sample = calloc(n, 1);
-    for (int i = 0; i < N; i++)
-        is_sample[samples[i]] = 1;
-    size_t wrong_set = 0, wrong_w = 0, checked = 0, weight_below_1 = 0;
-    for (size_t v = 0; v < n; v++) {
-        if (is_sample[v] || !isfinite(from[v]))
-            continue;
-        int best[K];
-        for (int r = 0; r < K; r++) {
-            int pick = -1;
-            for (int i = 0; i < N; i++) {
-                int used = 0;
-                for (int q = 0; q < r; q++)
-                    used |= best[q] == i;
-                if (!used && (pick < 0 || nearer(from, n, samples, i, pick, v)))
-                    pick = i;
-            }
-            best[r] = pick;
-        }
-        checked++;
-        wrong_set += knn.count[v] != K;
-        for (int r = 0; r < K && r < knn.count[v]; r++) {
-            const dissim_neighbor *e = &knn.nb[v * K + (size_t)r];
-            size_t i = (size_t)best[r];
-            float want_w = (float)(m[i * n + v] ? 1.0 - (double)mh[i * n + v] / m[i * n + v] : 1.0);
-            wrong_set += e->sample != i || e->delta != from[i * n + v];
-            wrong_w += e->weight != want_w;
-            weight_below_1 += e->weight < 1;
-        }
-    }
+    size_t checked, weight_below_1, wrong_w;
+    size_t wrong_set = knn_differences(&knn, from, m, mh, n, samples, N, K, &checked,
+                                       &weight_below_1, &wrong_w);
     CHECK(checked == n - N - 9 * 9 && wrong_set == 0, "%zu vertices: the %d nearest samples by "
           "the exact distances, nearest first (%zu differ)", checked, K, wrong_set);
     CHECK(wrong_w == 0 && weight_below_1 > 50, "their weights are the exact paths' 1 - m_h/m "
@@ -211,14 +384,7 @@ static void test_exact_store(void)
     dissim_knn knn1;
     fo.n_threads = 1;
     dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_EXACT, 0, K, &d1, &knn1);
-    size_t differ = 0;
-    for (size_t v = 0; d1 && v < n; v++) {
-        differ += knn1.count[v] != knn.count[v];
-        for (int r = 0; r < knn.count[v] && r < knn1.count[v]; r++) {
-            const dissim_neighbor *a = &knn.nb[v * K + (size_t)r], *b = &knn1.nb[v * K + (size_t)r];
-            differ += a->delta != b->delta || a->weight != b->weight || a->sample != b->sample;
-        }
-    }
+    size_t differ = d1 ? knn_entries_differing(&knn, &knn1) : 0;
     CHECK(d1 && memcmp(geob_dissim_delta(d1), delta, N * N * sizeof *delta) == 0 &&
           memcmp(geob_dissim_weight(d1), w, N * N * sizeof *w) == 0 && differ == 0,
           "1 thread gives the same store and nearest samples as 2 (%zu entries differ)", differ);
@@ -226,7 +392,6 @@ static void test_exact_store(void)
     dissim_knn knn_bad;
     CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, (geob_geodesics)7, 0, K, &bad,
                                         &knn_bad), GEOB_EINVAL, "geodesics = 7");
-    free(is_sample);
     free(from);
     free(m);
     free(mh);
@@ -278,5 +443,7 @@ int main(void)
     test_store();
     test_refusals();
     test_exact_store();
+    test_fmm_knn();
+    test_two_components();
     return check_report("test_dissim");
 }

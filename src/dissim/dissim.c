@@ -1,16 +1,20 @@
 /*
  * The dissimilarity store: delta and w for every pair of samples, from one fast
- * march per sample (fmm_many, all threads, each march stopping once all samples are
- * settled). For a form, the marches run over the whole mesh and also keep, for every
- * vertex, its k nearest samples: a max-heap of k entries per vertex, filled under a
- * lock as each march ends with only the vertices the march comes nearer to than their
- * k-th so far (read from its settled list, nearest first, without the lock), sorted at
- * the end. The store and the neighbours are those of offering every vertex.
+ * march per sample (all threads). delta(i, j) needs only one of the marches from i and
+ * j, so each march stops once it has settled the samples after its own in an order
+ * that peels the surface from the outside in (plan_rows): about half of what full
+ * marches settle on a body. For a form, the marches also keep, for every vertex, its k
+ * nearest samples, and so go on to the radius within which every vertex finds them
+ * (knn_radius): a max-heap of k entries per vertex, filled under a lock as each march
+ * ends with only the vertices the march comes nearer to than their k-th so far (read
+ * from its settled list, nearest first, without the lock), sorted at the end. The
+ * neighbours are those of whole marches.
  *
- * Fast marching is not exactly symmetric, so the store is symmetrised: delta(i, j) is
- * the mean of the marches from i and from j, w(i, j) the smaller of their weights
- * (the path that hugged a rim more decides the confidence). The memory is checked
- * against the caller's limit before anything is allocated.
+ * Fast marching is not exactly symmetric, so where both marches reached the other
+ * sample the store is symmetrised: delta(i, j) is the mean of the two, w(i, j) the
+ * smaller of their weights (the path that hugged a rim more decides the confidence);
+ * elsewhere it is the one march's. The memory is checked against the caller's limit
+ * before anything is allocated.
  *
  * With exact geodesics (forms built with GEOB_GEODESICS_EXACT) each row is one exact
  * run (exact.h) on threads like fmm_many, and the weights come from the exact paths'
@@ -195,26 +199,348 @@ static bool knn_wants(const dissim_knn *knn, size_t v, dissim_neighbor e)
     return knn->count[v] < knn->k || knn_before(e, knn->nb[v * (size_t)knn->k]);
 }
 
-/* What one thread of exact_rows needs. */
+/* ---- the rows' order ---------------------------------------------------------------- */
+
+/* delta(i, j) needs only one of the rows of i and j. So the samples are put in an order
+ * and each row goes only as far as the samples after it in its component (and, for a
+ * form, the nearest-sample radius, below). The order peels the surface from the
+ * outside in: first the first DISSIM_PROBES samples (farthest point sampling's first:
+ * the extremities), then each component's centre (the sample whose farthest probe is
+ * nearest), then the others, farthest from their centre first. A sample late in the
+ * order lies near its centre, as do the samples after it, so its row covers a small
+ * ball: on makehuman_body (1,000 samples) the marches settle 55 % of what whole
+ * marches would, on armadillo (500) 78 %, on igea (300) 82 %.
+ *   - A march stops once it has settled every sample after its own (fmm_march's
+ *     targets).
+ *   - An exact run cannot tell when a vertex is final before its radius, so it runs to
+ *     d(c, s) + max d(c, t) over the samples t after s, c its centre: no farther than
+ *     that by the triangle inequality, which exact geodesics obey. 56 % on
+ *     makehuman_body.
+ * Each row is fixed by its sample and the order, whatever the threads do, so the store
+ * is reproducible. A component without a probe keeps the samples' order. */
+enum { DISSIM_PROBES = 8 };
+
+/* The radius within which every vertex of a component is sure to find its k nearest
+ * samples: at most min over samples s of rho_s + d(s, v), with rho_s the edge-graph
+ * distance from s to its k-th nearest sample (s itself the first), because edge-graph
+ * distances obey the triangle inequality and neither fast marching nor exact geodesics
+ * exceed them. One short Dijkstra per sample and one seeded from all: a few passes'
+ * worth. INFINITY for a component with fewer than k samples. ws: any fast-marching
+ * workspace of the mesh. */
+static geob_status knn_radius(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
+                              const uint8_t *is_sample, int k, geob_fmm_workspace *ws,
+                              double *radius)
+{
+    geob_id *seeds = geob_alloc_array(n_samples + 1, sizeof *seeds);
+    double *rho = geob_alloc_array(n_samples + 1, sizeof *rho);
+    if (!seeds || !rho) {
+        geob_free(seeds);
+        geob_free(rho);
+        return geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest-sample radius");
+    }
+    for (size_t c = 0; c < mesh->n_components; c++)
+        radius[c] = 0.0;
+    fmm_march edges = {.stencils = NULL, .stop_radius = INFINITY, .is_target = is_sample,
+                       .n_targets = (size_t)k};
+    size_t n_seeds = 0;
+    for (size_t i = 0; i < n_samples; i++) {
+        fmm_run(mesh, samples[i], &edges, ws);
+        size_t found = 0;
+        for (size_t s = 0; s < ws->n_settled; s++)
+            found += is_sample[fmm_settled_vertex(ws, s)];
+        if (found < (size_t)k) {
+            radius[mesh->component[samples[i]]] = INFINITY;
+            continue;
+        }
+        seeds[n_seeds] = samples[i];
+        rho[n_seeds++] = fmm_settled_value(ws, ws->n_settled - 1).dist;
+    }
+    edges.is_target = NULL;
+    fmm_run_seeded(mesh, seeds, rho, n_seeds, &edges, ws);
+    for (size_t s = 0; s < ws->n_settled; s++) {
+        geob_id v = fmm_settled_vertex(ws, s);
+        double *r = &radius[mesh->component[v]];
+        *r = fmax(*r, fmm_settled_value(ws, s).dist);
+    }
+    /* fast marching may exceed the edge graph by its tie margins (1e-12 a step) */
+    for (size_t c = 0; c < mesh->n_components; c++)
+        radius[c] *= 1 + 1e-6;
+    geob_free(seeds);
+    geob_free(rho);
+    return GEOB_OK;
+}
+
+/* The rows' order and how far each must go. One pass of rows runs positions first ..
+ * first + n - 1 through `row`. */
+typedef struct row_plan {
+    const geob_mesh *mesh;
+    const geob_id *samples;
+    size_t n_samples;
+    size_t *order;            /* position -> sample */
+    double *reach;            /* per position: within it of its sample lie all samples after
+                                 it (INFINITY for probes, centres and unordered rows) */
+    const double *knn_radius; /* per component; 0 without nearest samples */
+    double *delta, *weight;   /* rows by sample */
+    size_t first;
+    geob_row_fn row;          /* (user, thread, position) */
+    void *row_user;
+} row_plan;
+
+static geob_status plan_row(void *user, int thread, size_t r)
+{
+    const row_plan *plan = user;
+    return plan->row(plan->row_user, thread, plan->first + r);
+}
+
+/* A sample's place in the order after the probes and centres: farthest from its
+ * centre first, ties by sample. */
+typedef struct order_key {
+    double key;
+    size_t sample;
+} order_key;
+
+static int compare_order_keys(const void *pa, const void *pb)
+{
+    const order_key *a = pa, *b = pb;
+    if (a->key != b->key)
+        return a->key > b->key ? -1 : 1;
+    return a->sample < b->sample ? -1 : a->sample > b->sample;
+}
+
+/* After the probes' rows: each component's centre, the sample whose farthest probe
+ * of the component is nearest (SIZE_MAX for a component without a probe); best: scratch,
+ * one per component. */
+static void choose_centres(const row_plan *plan, size_t n_probes, size_t *centre, double *best)
+{
+    const geob_mesh *mesh = plan->mesh;
+    size_t n = plan->n_samples;
+    for (size_t c = 0; c < mesh->n_components; c++)
+        centre[c] = SIZE_MAX;
+    for (size_t s = n_probes; s < n; s++) {
+        geob_id comp = mesh->component[plan->samples[s]];
+        double farthest = -1.0; /* stays -1 without a probe in the component */
+        for (size_t t = 0; t < n_probes; t++)
+            if (mesh->component[plan->samples[t]] == comp)
+                farthest = fmax(farthest, plan->delta[t * n + s]);
+        if (farthest < 0)
+            continue;
+        if (centre[comp] == SIZE_MAX || farthest < best[comp]) {
+            centre[comp] = s;
+            best[comp] = farthest;
+        }
+    }
+}
+
+/* The samples neither probes nor centres, from order[first] on: with the centres' rows
+ * done, each component's farthest from its centre first, with its reach (in sample
+ * order without a centre); before them (`by_centre` false), in sample order. far:
+ * scratch, one per component. */
+static void order_rest(row_plan *plan, size_t n_probes, const size_t *centre, bool by_centre,
+                       order_key *keys, double *far, size_t first)
+{
+    const geob_mesh *mesh = plan->mesh;
+    size_t n = plan->n_samples, n_rest = 0;
+    for (size_t s = n_probes; s < n; s++) {
+        size_t c = centre[mesh->component[plan->samples[s]]];
+        if (c == s)
+            continue;
+        double key = c == SIZE_MAX || !by_centre ? INFINITY : plan->delta[c * n + s];
+        keys[n_rest++] = (order_key){key, s};
+    }
+    qsort(keys, n_rest, sizeof *keys, compare_order_keys);
+    for (size_t c = 0; c < mesh->n_components; c++)
+        far[c] = -1.0; /* no sample after it yet */
+    for (size_t i = n_rest; i-- > 0;) {
+        double *f = &far[mesh->component[plan->samples[keys[i].sample]]];
+        order_key k = keys[i];
+        plan->order[first + i] = k.sample;
+        plan->reach[first + i] = *f < 0 ? 0.0 : k.key + *f; /* d(c, s) + the farthest after */
+        *f = fmax(*f, k.key);
+    }
+}
+
+/* Every row, in the order above: the probes, the centres, the rest, each a pass of
+ * geob_parallel_rows on n_threads. Returns its status (no message) and *n_done, the
+ * rows done, and *failed_thread as it says. */
+static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, size_t *n_done,
+                             int *failed_thread)
+{
+    const geob_mesh *mesh = plan->mesh;
+    size_t n = plan->n_samples, n_comp = mesh->n_components;
+    size_t *centre = geob_alloc_array(n_comp + 1, sizeof *centre);
+    double *scratch = geob_alloc_array(n_comp + 1, sizeof *scratch);
+    order_key *keys = geob_alloc_array(n + 1, sizeof *keys);
+    if (!centre || !scratch || !keys) {
+        geob_free(centre);
+        geob_free(scratch);
+        geob_free(keys);
+        return GEOB_ENOMEM;
+    }
+    /* a row's targets are the samples after it: a set, whatever its order */
+    for (size_t i = 0; i < n; i++) {
+        plan->order[i] = i;
+        plan->reach[i] = INFINITY;
+    }
+    size_t n_probes = n < DISSIM_PROBES ? n : DISSIM_PROBES, n_centres = 0;
+    size_t pass[4] = {0, n_probes, n_probes, n};
+    geob_status st = GEOB_OK;
+    *n_done = 0;
+    for (int p = 0; p < 3 && !st; p++) {
+        if (p == 1) {
+            choose_centres(plan, n_probes, centre, scratch);
+            for (size_t c = 0; c < n_comp; c++)
+                if (centre[c] != SIZE_MAX)
+                    plan->order[n_probes + n_centres++] = centre[c];
+            pass[2] = n_probes + n_centres;
+            order_rest(plan, n_probes, centre, false, keys, scratch, pass[2]);
+        } else if (p == 2) {
+            order_rest(plan, n_probes, centre, true, keys, scratch, pass[2]);
+        }
+        size_t done = 0;
+        plan->first = pass[p];
+        st = geob_parallel_rows(pass[p + 1] - pass[p], n_threads, plan_row, plan, pacer,
+                                GEOB_STAGE_DISSIM, (double)pass[p] / (double)n,
+                                (double)pass[p + 1] / (double)n, &done, failed_thread);
+        *n_done += done;
+    }
+    geob_free(centre);
+    geob_free(scratch);
+    geob_free(keys);
+    return st;
+}
+
+/* ---- rows by fast marching -------------------------------------------------------------- */
+
+/* What one thread of the marches needs. */
+typedef struct march_lane {
+    geob_fmm_workspace *ws;
+    uint8_t *is_target; /* n_verts: the samples after this row's in the order */
+} march_lane;
+
+typedef struct march_rows {
+    const row_plan *plan;
+    const fmm_march *how; /* stencils, update, stop radius */
+    march_lane *lane;     /* one per thread */
+    fmm_row_fn row_done;
+    void *row_user;
+} march_rows;
+
+static geob_status march_row(void *user, int thread, size_t p)
+{
+    const march_rows *x = user;
+    const row_plan *plan = x->plan;
+    march_lane *lane = &x->lane[thread];
+    size_t n = plan->n_samples, row = plan->order[p];
+    geob_id source = plan->samples[row];
+    geob_id comp = plan->mesh->component[source];
+    size_t n_targets = 0;
+    for (size_t q = p + 1; q < n; q++) {
+        geob_id v = plan->samples[plan->order[q]];
+        if (plan->mesh->component[v] == comp) {
+            lane->is_target[v] = 1;
+            n_targets++;
+        }
+    }
+    fmm_march how = *x->how;
+    if (n_targets) {
+        how.is_target = lane->is_target;
+        how.n_targets = n_targets;
+        how.radius_after_targets = plan->knn_radius[comp];
+    } else {
+        how.stop_radius = fmin(how.stop_radius, plan->knn_radius[comp]);
+    }
+    fmm_run(plan->mesh, source, &how, lane->ws);
+    for (size_t q = p + 1; q < n; q++)
+        lane->is_target[plan->samples[plan->order[q]]] = 0;
+    fmm_fill_row(lane->ws, plan->samples, n, plan->delta + row * n, plan->weight + row * n);
+    if (x->row_done)
+        x->row_done(x->row_user, row, lane->ws);
+    return GEOB_OK;
+}
+
+/* Every row of the store by fast marching, in the plan's order, on threads as fmm_many
+ * (one workspace per thread), each row handed to row_done (or NULL) on its thread. */
+static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o,
+                                  fmm_row_fn row_done, void *row_user)
+{
+    geob_status st = GEOB_OK;
+    const geob_mesh *mesh = plan->mesh;
+    int n_threads = geob_threads_resolve(o->n_threads);
+    if ((size_t)n_threads > plan->n_samples)
+        n_threads = (int)plan->n_samples;
+    march_lane *lane = geob_calloc((size_t)n_threads, sizeof *lane);
+    if (!lane)
+        return geob_fail(GEOB_ENOMEM, "dissim: no memory for %d workspaces", n_threads);
+    for (int t = 0; t < n_threads; t++) {
+        if ((st = geob_fmm_workspace_create(mesh, &lane[t].ws)))
+            goto done;
+        if (!(lane[t].is_target = geob_calloc(mesh->n_verts + 1, 1))) {
+            st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the target flags of %zu "
+                           "vertices", mesh->n_verts);
+            goto done;
+        }
+    }
+    fmm_march how;
+    if ((st = fmm_march_for(mesh, o, lane[0].ws, &how)))
+        goto done;
+    march_rows x = {.plan = plan, .how = &how, .lane = lane, .row_done = row_done,
+                    .row_user = row_user};
+    plan->row = march_row;
+    plan->row_user = &x;
+    geob_pacer pacer;
+    geob_pacer_start(&pacer, o->progress, o->progress_user);
+    size_t n_done = 0;
+    st = plan_rows(plan, n_threads, &pacer, &n_done, NULL);
+    if (st == GEOB_ENOMEM)
+        st = geob_fail(GEOB_ENOMEM, "dissim: no memory to order %zu samples", plan->n_samples);
+    else if (st) /* rows cannot fail: only a cancel stops them */
+        st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu marches", n_done,
+                       plan->n_samples);
+done:
+    for (int t = 0; t < n_threads; t++) {
+        geob_fmm_workspace_free(lane[t].ws);
+        geob_free(lane[t].is_target);
+    }
+    geob_free(lane);
+    return st;
+}
+
+/* ---- rows by exact geodesics ------------------------------------------------------------ */
+
+/* What one thread of the exact rows needs. */
 typedef struct exact_lane {
     geob_exact_workspace *ws;
     geob_id *targets; /* n_verts: the paths whose counts a row needs */
 } exact_lane;
 
-/* One row of the store from exact geodesics: one run from sample `row`, its distances
- * to every sample, and (knn) its offer to every vertex not a sample. The weights need
- * each path's counts, traced (exact_vertex_counts) for the samples and for only the
+/* Whether the run in ws, to `radius`, reached v: values beyond are not final. */
+static inline bool exact_reached(const geob_exact_workspace *ws, geob_id v, double radius)
+{
+    return isfinite(ws->dist[v]) && ws->dist[v] <= radius;
+}
+
+/* One row of the store from exact geodesics: one run from sample `row` to `radius`
+ * (values beyond it are not final: they count as not reached), its distances to every
+ * sample, and (knn) its offer to every vertex not a sample. The weights need each
+ * path's counts, traced (exact_vertex_counts) for the samples and for only the
  * vertices whose nearest samples this one would join now: the vertices of the first
  * rows, then fewer and nearer (a quarter less CPU than tracing all, docs/exact.md).
  * A vertex left out could not have kept it (its k kept only get nearer), so the
  * result is that of offering all.
  * Returns a status without a message (a worker). */
 static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
-                             const uint8_t *is_sample, size_t row, exact_lane *lane,
-                             double *delta, double *weight, dissim_knn *knn)
+                             const uint8_t *is_sample, size_t row, double radius,
+                             exact_lane *lane, double *delta, double *weight, dissim_knn *knn)
 {
     geob_exact_workspace *ws = lane->ws;
-    geob_status st = exact_run(mesh, samples[row], INFINITY, ws);
+    if (!(radius > 0)) { /* no sample after it and no neighbours to find */
+        for (size_t j = 0; j < n_samples; j++) {
+            delta[j] = j == row ? 0.0 : INFINITY;
+            weight[j] = 0.0;
+        }
+        return GEOB_OK;
+    }
+    geob_status st = exact_run(mesh, samples[row], radius, ws);
     if (st)
         return st;
     size_t n_targets = 0;
@@ -223,7 +549,7 @@ static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size
     if (knn) {
 #pragma omp critical(geob_dissim_knn)
         for (size_t v = 0; v < mesh->n_verts; v++)
-            if (!is_sample[v] && isfinite(ws->dist[v]) &&
+            if (!is_sample[v] && exact_reached(ws, v, radius) &&
                 knn_wants(knn, v, (dissim_neighbor){ws->dist[v], 0.0f, (uint32_t)row}))
                 lane->targets[n_targets++] = (geob_id)v;
     }
@@ -231,8 +557,9 @@ static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size
         return st;
     for (size_t j = 0; j < n_samples; j++) {
         geob_id v = samples[j];
-        delta[j] = ws->dist[v];
-        weight[j] = isfinite(ws->dist[v]) && j != row
+        bool reached = exact_reached(ws, v, radius);
+        delta[j] = reached ? ws->dist[v] : INFINITY;
+        weight[j] = reached && j != row
                         ? geob_path_weight(ws->known_m[v], ws->known_m_h[v]) : 0.0;
     }
     if (knn) {
@@ -248,34 +575,37 @@ static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size
 
 /* What the exact rows share. */
 typedef struct exact_store {
-    const geob_mesh *mesh;
-    const geob_id *samples;
-    size_t n_samples;
+    const row_plan *plan;
     const uint8_t *is_sample;
-    exact_lane *lane;  /* one per thread */
+    exact_lane *lane;   /* one per thread */
     size_t *failed_row; /* per thread: the row that failed there */
-    double *delta, *weight;
     dissim_knn *knn;
 } exact_store;
 
-static geob_status exact_store_row(void *user, int thread, size_t r)
+static geob_status exact_store_row(void *user, int thread, size_t p)
 {
     exact_store *x = user;
-    geob_status st = exact_row(x->mesh, x->samples, x->n_samples, x->is_sample, r,
-                               &x->lane[thread], x->delta + r * x->n_samples,
-                               x->weight + r * x->n_samples, x->knn);
+    const row_plan *plan = x->plan;
+    size_t n = plan->n_samples, r = plan->order[p];
+    geob_id comp = plan->mesh->component[plan->samples[r]];
+    /* exact geodesics keep the triangle inequality to rounding */
+    double radius = fmax(plan->reach[p] * (1 + 1e-9), plan->knn_radius[comp]);
+    geob_status st = exact_row(plan->mesh, plan->samples, n, x->is_sample, r, radius,
+                               &x->lane[thread], plan->delta + r * n, plan->weight + r * n,
+                               x->knn);
     if (st)
         x->failed_row[thread] = r;
     return st;
 }
 
-/* Every row of the store from exact geodesics, on threads as fmm_many: one exact
- * workspace per thread (geob_parallel_rows), a failed row reported with its sample. */
-static geob_status exact_rows(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
-                              const uint8_t *is_sample, const geob_fmm_options *o,
-                              double *delta, double *weight, dissim_knn *knn)
+/* Every row of the store from exact geodesics, in the plan's order, on threads as
+ * fmm_many: one exact workspace per thread, a failed row reported with its sample. */
+static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample,
+                              const geob_fmm_options *o, dissim_knn *knn)
 {
     geob_status st = GEOB_OK;
+    const geob_mesh *mesh = plan->mesh;
+    size_t n_samples = plan->n_samples;
     int n_threads = geob_threads_resolve(o->n_threads);
     if ((size_t)n_threads > n_samples)
         n_threads = (int)n_samples;
@@ -295,20 +625,23 @@ static geob_status exact_rows(const geob_mesh *mesh, const geob_id *samples, siz
         }
     }
 
-    exact_store store = {.mesh = mesh, .samples = samples, .n_samples = n_samples,
-                         .is_sample = is_sample, .lane = lane, .failed_row = failed_row,
-                         .delta = delta, .weight = weight, .knn = knn};
+    exact_store store = {.plan = plan, .is_sample = is_sample, .lane = lane,
+                         .failed_row = failed_row, .knn = knn};
+    plan->row = exact_store_row;
+    plan->row_user = &store;
     size_t n_done = 0;
     int t = -1;
     geob_pacer pacer;
     geob_pacer_start(&pacer, o->progress, o->progress_user);
-    st = geob_parallel_rows(n_samples, n_threads, exact_store_row, &store, &pacer,
-                            GEOB_STAGE_DISSIM, 0, 1, &n_done, &t);
+    st = plan_rows(plan, n_threads, &pacer, &n_done, &t);
     if (st == GEOB_ECANCELED) {
         st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu exact rows", n_done,
                        n_samples);
+    } else if (st && t < 0) {
+        st = geob_fail(GEOB_ENOMEM, "dissim: no memory to order %zu samples", n_samples);
     } else if (st) {
         size_t r = failed_row[t];
+        const geob_id *samples = plan->samples;
         st = st == GEOB_ENOMEM
                  ? geob_fail(GEOB_ENOMEM, "dissim: no memory for the exact geodesics from "
                              "sample %zu (vertex %u; %zu windows held)", r, samples[r],
@@ -351,6 +684,8 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
     uint8_t *is_sample = NULL;
     geob_fmm_options o;
     knn_fill fill = {0};
+    row_plan plan = {0};
+    double *knn_reach = NULL;
     if (!out)
         return geob_fail(GEOB_EINVAL, "geob_dissim_create: dissim (the output) is NULL");
     *out = NULL;
@@ -436,12 +771,28 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         o.progress = relay_progress;
         o.progress_user = &relay;
     }
-    o.stop_at_targets = knn == NULL; /* the neighbours need whole marches */
+    plan = (row_plan){.mesh = mesh, .samples = samples, .n_samples = n_samples,
+                      .delta = d->delta, .weight = d->weight};
+    if (!(plan.order = geob_alloc_array(n_samples + 1, sizeof *plan.order)) ||
+        !(plan.reach = geob_alloc_array(n_samples + 1, sizeof *plan.reach)) ||
+        !(knn_reach = geob_calloc(mesh->n_components + 1, sizeof *knn_reach))) {
+        st = geob_fail(GEOB_ENOMEM, "dissim: no memory to order %zu samples", n_samples);
+        goto done;
+    }
+    plan.knn_radius = knn_reach;
+    if (knn) {
+        geob_fmm_workspace *ws = NULL;
+        if ((st = geob_fmm_workspace_create(mesh, &ws)))
+            goto done;
+        st = knn_radius(mesh, samples, n_samples, is_sample, knn_k, ws, knn_reach);
+        geob_fmm_workspace_free(ws);
+        if (st)
+            goto done;
+    }
     if (geodesics == GEOB_GEODESICS_EXACT)
-        st = exact_rows(mesh, samples, n_samples, is_sample, &o, d->delta, d->weight, knn);
+        st = exact_rows(&plan, is_sample, &o, knn);
     else
-        st = fmm_many(mesh, samples, n_samples, samples, n_samples, &o, d->delta, n_samples,
-                      d->weight, n_samples, knn ? collect_neighbors : NULL, &fill);
+        st = march_rows_all(&plan, &o, knn ? collect_neighbors : NULL, &fill);
     if (st)
         goto done;
 
@@ -452,8 +803,14 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         for (size_t j = i + 1; j < n; j++) {
             double *dij = &d->delta[i * n + j], *dji = &d->delta[j * n + i];
             double *wij = &d->weight[i * n + j], *wji = &d->weight[j * n + i];
-            double mean = isfinite(*dij) && isfinite(*dji) ? 0.5 * (*dij + *dji) : INFINITY;
-            double w = isfinite(mean) ? fmin(*wij, *wji) : 0.0;
+            double mean, w;
+            if (isfinite(*dij) && isfinite(*dji)) {
+                mean = 0.5 * (*dij + *dji);
+                w = fmin(*wij, *wji);
+            } else { /* one march stopped before the other sample, or both (apart) */
+                mean = isfinite(*dij) ? *dij : *dji;
+                w = isfinite(*dij) ? *wij : isfinite(*dji) ? *wji : 0.0;
+            }
             *dij = *dji = mean;
             *wij = *wji = w;
         }
@@ -470,6 +827,9 @@ done:
     geob_free(fill.candidate);
     geob_free(fill.reach);
     geob_free(fill.comp_reach);
+    geob_free(plan.order);
+    geob_free(plan.reach);
+    geob_free(knn_reach);
     geob_free(is_sample);
     geob_dissim_free(d);
     return st;

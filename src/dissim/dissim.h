@@ -29,8 +29,8 @@ typedef struct dissim_knn {
     uint8_t *count;      /* n_verts: how many of the k are filled */
 } dissim_knn;
 
-/* geob_dissim_create(), with each march run over the whole mesh so that it also
- * gives every vertex its k (1..255) nearest samples. The memory limit covers both.
+/* geob_dissim_create(), with each march run on far enough that it also gives every
+ * vertex its k (1..255) nearest samples. The memory limit covers both.
  * geodesics: GEOB_GEODESICS_FMM (fast marching, options as given) or
  * GEOB_GEODESICS_EXACT (exact runs, exact.h: n_threads and progress of options used;
  * delta and w from the exact paths, w = 1 - m_h / m; every vertex's counts traced,

@@ -369,12 +369,13 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
          bool point_source, const double *bound)
 {
     size_t targets_left = how->n_targets;
+    double stop_radius = how->stop_radius;
     const geob_id *order = ws->order;
     index_heap *heap = &ws->heap;
     const uint32_t settled_stamp = ws->open + 1;
 
     while (heap->size > 0) {
-        if (heap->entry[0].key > how->stop_radius)
+        if (heap->entry[0].key > stop_radius)
             break;
         geob_id v = index_heap_pop(heap).v;
         if (heap->size > 0) {
@@ -397,8 +398,12 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
         if (!(sv->flags & FMM_LISTED)) {
             sv->flags |= FMM_LISTED;
             ws->settled[ws->n_settled++] = v;
-            if (how->is_target && how->is_target[order[v]] && --targets_left == 0)
-                break;
+            if (targets_left && how->is_target && how->is_target[order[v]] &&
+                --targets_left == 0) {
+                stop_radius = fmin(stop_radius, how->radius_after_targets);
+                if (!(sv->dist < stop_radius))
+                    break;
+            }
         }
 
         const double dv = sv->dist;
@@ -501,9 +506,8 @@ geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
     return GEOB_OK;
 }
 
-/* One row of the many-sources call. */
-static void fill_row(const geob_fmm_workspace *ws, const geob_id *targets, size_t n_targets,
-                     double *dist, double *weight)
+void fmm_fill_row(const geob_fmm_workspace *ws, const geob_id *targets, size_t n_targets,
+                  double *dist, double *weight)
 {
     for (size_t c = 0; c < n_targets; c++) {
         geob_id v = targets ? targets[c] : (geob_id)c;
@@ -548,8 +552,8 @@ static geob_status fmm_row(void *user, int thread, size_t r)
     const fmm_rows *rows = user;
     geob_fmm_workspace *mine = rows->ws[thread];
     fmm_run(rows->mesh, rows->sources[r], rows->how, mine);
-    fill_row(mine, rows->targets, rows->n_targets, rows->dist + r * rows->ld_dist,
-             rows->weight ? rows->weight + r * rows->ld_weight : NULL);
+    fmm_fill_row(mine, rows->targets, rows->n_targets, rows->dist + r * rows->ld_dist,
+                 rows->weight ? rows->weight + r * rows->ld_weight : NULL);
     if (rows->row_done)
         rows->row_done(rows->row_user, r, mine);
     return GEOB_OK;

@@ -52,7 +52,8 @@ typedef struct fmm_march {
     geob_fmm_update update;
     double stop_radius;            /* stop before settling a vertex farther than this */
     const uint8_t *is_target;      /* n_verts flags (by mesh vertex, as bound), or NULL */
-    size_t n_targets;              /* stop once this many flagged vertices are settled */
+    size_t n_targets;              /* stop once this many flagged vertices are settled... */
+    double radius_after_targets;   /* ...and every vertex up to this distance (0: at once) */
     const double *bound;           /* n_verts: never settle v at bound[v] or beyond; or NULL */
 } fmm_march;
 
@@ -119,6 +120,11 @@ static inline fmm_value fmm_settled_value(const geob_fmm_workspace *ws, size_t i
  * acute-only stencils into ws on first use. */
 geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o,
                           geob_fmm_workspace *ws, fmm_march *how);
+
+/* One row of geob_fmm_distance_many() from the march in ws: each target's distance
+ * (INFINITY if not reached) and, if weight is not NULL, its path weight (0 if not). */
+void fmm_fill_row(const geob_fmm_workspace *ws, const geob_id *targets, size_t n_targets,
+                  double *dist, double *weight);
 
 /* Called on the worker thread that marched from sources[row], while its workspace
  * still holds the march: the caller synchronises what it shares. */
