@@ -41,7 +41,8 @@
 size_t geob_dissim_bytes(size_t n_samples)
 {
     size_t cells, bytes;
-    if (!geob_mul_ok(n_samples, n_samples, &cells) || !geob_mul_ok(cells, 2 * sizeof(double), &bytes))
+    if (!geob_mul_ok(n_samples, n_samples, &cells) ||
+        !geob_mul_ok(cells, 2 * sizeof(double), &bytes))
         return SIZE_MAX;
     return bytes;
 }
