@@ -850,10 +850,12 @@ GEOB_API geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_sample
  * dissimilarities delta (fast-marching geodesics on the mesh) and confidence weights
  * w = 1 - m_h / m, row-major and contiguous (leading dimension n), ready for BLAS.
  * delta(i, j) is the mean of the marches from i and from j, w(i, j) the smaller of
- * their weights, where both reached the other sample; else the one march's (each march
- * stops once past the samples after its own in a fixed order, from the surface's
- * extremities inwards: the store is the same whatever the threads). The diagonal is 0
- * with weight 0; pairs in different components have delta = INFINITY and w = 0.
+ * their weights, where both reached the other sample; else the one march's. Each march
+ * stops once past the samples after its own in an order from the surface's outside in,
+ * which starts from the first 8 samples (farthest point sampling's first lie at the
+ * extremities; any samples work, in any order, at most at the cost of longer marches).
+ * The store is the same whatever the threads. The diagonal is 0 with weight 0; pairs in
+ * different components have delta = INFINITY and w = 0.
  * Immutable once made.
  */
 typedef struct geob_dissim geob_dissim;
