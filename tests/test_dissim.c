@@ -118,6 +118,26 @@ static int nearer(const double *dist, size_t n, const geob_id *samples, int a, i
     return da < db || (da == db && a < b);
 }
 
+typedef struct cancel_state {
+    int calls, wrong_stage;
+    int cancel_at; /* the call that cancels (cancel_on_call) */
+} cancel_state;
+
+static int cancel_at_once(void *user, const geob_progress *p)
+{
+    cancel_state *c = user;
+    c->calls++;
+    c->wrong_stage += p->stage != GEOB_STAGE_DISSIM;
+    return 1;
+}
+
+static int cancel_on_call(void *user, const geob_progress *p)
+{
+    cancel_state *c = user;
+    c->wrong_stage += p->stage != GEOB_STAGE_DISSIM;
+    return ++c->calls >= c->cancel_at;
+}
+
 /* Vertices whose counts differ plus entries that differ between two neighbour sets. */
 static size_t knn_entries_differing(const dissim_knn *x, const dissim_knn *y)
 {
@@ -242,6 +262,45 @@ static void test_fmm_knn(void)
     geob_dissim_free(d);
     geob_dissim_free(d1);
     geob_dissim_free(plain);
+
+    /* allocation failures: GEOB_ENOMEM, nothing leaked (ASan); a cancel in any pass */
+    geob_mesh *grid = shape_holed_plane(12, 1.0, 0.3);
+    geob_id s12[12];
+    geob_sample_farthest(grid, 12, 4, NULL, s12, NULL);
+    size_t k, failures = 0;
+    for (k = 1; k < 300; k++) {
+        geob_alloc_fail_after(k);
+        geob_status st = dissim_create_with_knn(grid, s12, 12, &fo, GEOB_GEODESICS_FMM, 0, 3, &d,
+                                                &knn);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK)
+            break;
+        failures += st == GEOB_ENOMEM && d == NULL;
+    }
+    CHECK(failures == k - 1 && k > 10, "fmm store with nearest samples: allocations 1..%zu "
+          "failing each give GEOB_ENOMEM", k - 1);
+    dissim_knn_release(&knn);
+    geob_dissim_free(d);
+    geob_mesh_free(grid);
+    /* a plane large enough for reports (one every 50 ms at most) */
+    geob_mesh *big = shape_holed_plane(200, 2.0, 0.5);
+    geob_sample_farthest(big, N, 4, NULL, samples, NULL);
+    size_t canceled = 0, named = 0;
+    for (int at = 1; at <= 3; at++) {
+        cancel_state cs = {0, 0, at};
+        fo.progress = cancel_on_call;
+        fo.progress_user = &cs;
+        d = NULL;
+        geob_status st = dissim_create_with_knn(big, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K,
+                                                &d, &knn);
+        canceled += st == GEOB_ECANCELED && d == NULL && cs.wrong_stage == 0;
+        named += strstr(geob_errmsg(), "canceled after") != NULL &&
+                 strstr(geob_errmsg(), "of 30 marches") != NULL;
+    }
+    fo.progress = NULL;
+    CHECK(canceled == 3 && named == 3, "canceled at the 1st, 2nd or 3rd report: GEOB_ECANCELED, "
+          "nothing made, \"canceled after M of 30 marches\"");
+    geob_mesh_free(big);
     geob_mesh_free(plane);
 }
 
@@ -311,17 +370,6 @@ static void test_two_components(void)
     geob_mesh_free(grid);
 }
 
-typedef struct cancel_state {
-    int calls, wrong_stage;
-} cancel_state;
-
-static int cancel_at_once(void *user, const geob_progress *p)
-{
-    cancel_state *c = user;
-    c->calls++;
-    c->wrong_stage += p->stage != GEOB_STAGE_DISSIM;
-    return 1;
-}
 
 static void test_exact_store(void)
 {
@@ -426,7 +474,7 @@ static void test_exact_store(void)
     geob_mesh *big = shape_holed_plane(80, 2.0, 0.5);
     geob_id s60[60];
     geob_sample_farthest(big, 60, 4, NULL, s60, NULL);
-    cancel_state cs = {0, 0};
+    cancel_state cs = {0, 0, 1};
     fo.progress = cancel_at_once;
     fo.progress_user = &cs;
     d = NULL;
