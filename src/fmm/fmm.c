@@ -41,9 +41,10 @@
  * vertices (Morton order, stencil.c), mapped back at every call that takes or gives
  * a vertex; per-vertex state is split into what every neighbour check reads
  * (distance, stamp, flags: 16 bytes) and what only updates read (pseudo-source and
- * counts); and while one vertex is settled, the lists of the next one (one-ring,
- * filings, charts) are prefetched. Without the chart prefetch a pass on a 20K grid
- * takes 1.4 times as long.
+ * counts); while one vertex is settled, the lists of the next one (one-ring, path,
+ * filings with their flags, charts) are prefetched, and a vertex first reached gets
+ * where its lists start prefetched, which that prefetch reads. Without the chart
+ * prefetch a pass on a 20K grid takes 1.4 times as long.
  */
 #include "fmm/fmm.h"
 
@@ -379,14 +380,16 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
             break;
         geob_id v = index_heap_pop(heap).v;
         if (heap->size > 0) {
-            /* the likely next vertex: start loading its lists while this one runs
-             * (the charts are most of its bytes) */
+            /* the likely next vertex: start loading its lists and path while this
+             * one runs (the charts are most of its bytes) */
             geob_id next = heap->entry[0].v;
             __builtin_prefetch(&g->nbr[g->nbr_start[next]]);
+            __builtin_prefetch(&ws->path[next]);
             if (triangles) {
                 size_t first = g->trigger_start[next], end = g->trigger_start[next + 1];
                 __builtin_prefetch(&g->trigger[first]);
                 __builtin_prefetch(&g->trigger[end > first ? end - 1 : first]);
+                __builtin_prefetch(&g->trigger_flags[first]);
                 const char *chart = (const char *)&g->chart[first];
                 const char *chart_end = (const char *)&g->chart[end];
                 for (; chart < chart_end; chart += 64)
@@ -419,8 +422,16 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
             candidate c = {.dist = d, .n_edges = pv.n_edges + 1, .n_rim = pv.n_rim + e->rim,
                            .pseudo = bend ? v : pv.pseudo, .sigma = bend ? dv : pv.sigma,
                            .by_edge = 1};
-            if (improves(ws, e->v, &c) && (!bound || c.dist < bound[order[e->v]]))
+            if (improves(ws, e->v, &c) && (!bound || c.dist < bound[order[e->v]])) {
+                if (!fmm_state_current(ws, e->v)) {
+                    /* first reached: where its lists start, read by the prefetch
+                     * above when it comes to the top of the heap, is a miss otherwise */
+                    __builtin_prefetch(&g->nbr_start[e->v]);
+                    if (triangles)
+                        __builtin_prefetch(&g->trigger_start[e->v]);
+                }
                 lower_to(ws, e->v, &c);
+            }
         }
         if (!triangles)
             continue;
