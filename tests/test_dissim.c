@@ -370,7 +370,6 @@ static void test_two_components(void)
     geob_mesh_free(grid);
 }
 
-
 static void test_exact_store(void)
 {
     printf("-- exact geodesics: a store and every vertex's nearest samples on a holed plane\n");
