@@ -9,7 +9,8 @@
  * Default mesh: DIR/data/meshes/makehuman_body.ply (default ../shared) subdivided
  * twice at edge midpoints (214,050 vertices), 3,707 samples, 2 threads. The passes
  * baseline marches from M of the form's samples (default min(n_P, 400); 0 = all n_P)
- * over the whole mesh, as the geodesic stage does, and scales the time to n_P.
+ * over the whole mesh, as the geodesic stage did before its rows stopped past the
+ * samples they serve (docs/performance.md), and scales the time to n_P.
  * --sweep builds at three mesh sizes (makehuman_body subdivided 0, 1, 2 times, or MESH
  * as given and subdivided once and twice) and three sample counts, and fits how the
  * build time grows with each (the exponent of a least-squares line in log-log).
