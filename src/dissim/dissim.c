@@ -271,28 +271,6 @@ static geob_status knn_radius(const geob_mesh *mesh, const geob_id *samples, siz
     return GEOB_OK;
 }
 
-/* The rows' order and how far each must go. One pass of rows runs positions first ..
- * first + n - 1 through `row`. */
-typedef struct row_plan {
-    const geob_mesh *mesh;
-    const geob_id *samples;
-    size_t n_samples;
-    size_t *order;            /* position -> sample */
-    double *reach;            /* per position: within it of its sample lie all samples after
-                                 it (INFINITY for probes, centres and unordered rows) */
-    const double *knn_radius; /* per component; 0 without nearest samples */
-    double *delta, *weight;   /* rows by sample */
-    size_t first;
-    geob_row_fn row;          /* (user, thread, position) */
-    void *row_user;
-} row_plan;
-
-static geob_status plan_row(void *user, int thread, size_t r)
-{
-    const row_plan *plan = user;
-    return plan->row(plan->row_user, thread, plan->first + r);
-}
-
 /* A sample's place in the order after the probes and centres: farthest from its
  * centre first, ties by sample. */
 typedef struct order_key {
@@ -306,6 +284,31 @@ static int compare_order_keys(const void *pa, const void *pb)
     if (a->key != b->key)
         return a->key > b->key ? -1 : 1;
     return a->sample < b->sample ? -1 : a->sample > b->sample;
+}
+
+/* The rows' order and how far each must go. One pass of rows runs positions first ..
+ * first + n - 1 through `row`. */
+typedef struct row_plan {
+    const geob_mesh *mesh;
+    const geob_id *samples;
+    size_t n_samples;
+    size_t *order;            /* position -> sample */
+    double *reach;            /* per position: within it of its sample lie all samples after
+                                 it (INFINITY for probes, centres and unordered rows) */
+    const double *knn_radius; /* per component; 0 without nearest samples */
+    double *delta, *weight;   /* rows by sample */
+    size_t *centre;           /* per component: its centre (SIZE_MAX: none) */
+    double *scratch;          /* per component, for choose_centres and order_rest */
+    order_key *keys;          /* n_samples, for order_rest */
+    size_t first;
+    geob_row_fn row;          /* (user, thread, position) */
+    void *row_user;
+} row_plan;
+
+static geob_status plan_row(void *user, int thread, size_t r)
+{
+    const row_plan *plan = user;
+    return plan->row(plan->row_user, thread, plan->first + r);
 }
 
 /* After the probes' rows: each component's centre, the sample whose farthest probe
@@ -361,22 +364,14 @@ static void order_rest(row_plan *plan, size_t n_probes, const size_t *centre, bo
 }
 
 /* Every row, in the order above: the probes, the centres, the rest, each a pass of
- * geob_parallel_rows on n_threads. Returns its status (no message) and *n_done, the
- * rows done, and *failed_thread as it says. */
+ * geob_parallel_rows on n_threads. Returns its status (a row's failure, without a
+ * message, or GEOB_ECANCELED) and *n_done, the rows done, and *failed_thread as it
+ * says. */
 static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, size_t *n_done,
                              int *failed_thread)
 {
-    const geob_mesh *mesh = plan->mesh;
-    size_t n = plan->n_samples, n_comp = mesh->n_components;
-    size_t *centre = geob_alloc_array(n_comp + 1, sizeof *centre);
-    double *scratch = geob_alloc_array(n_comp + 1, sizeof *scratch);
-    order_key *keys = geob_alloc_array(n + 1, sizeof *keys);
-    if (!centre || !scratch || !keys) {
-        geob_free(centre);
-        geob_free(scratch);
-        geob_free(keys);
-        return GEOB_ENOMEM;
-    }
+    size_t n = plan->n_samples, n_comp = plan->mesh->n_components;
+    size_t *centre = plan->centre;
     /* a row's targets are the samples after it: a set, whatever its order */
     for (size_t i = 0; i < n; i++) {
         plan->order[i] = i;
@@ -388,14 +383,14 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
     *n_done = 0;
     for (int p = 0; p < 3 && !st; p++) {
         if (p == 1) {
-            choose_centres(plan, n_probes, centre, scratch);
+            choose_centres(plan, n_probes, centre, plan->scratch);
             for (size_t c = 0; c < n_comp; c++)
                 if (centre[c] != SIZE_MAX)
                     plan->order[n_probes + n_centres++] = centre[c];
             pass[2] = n_probes + n_centres;
-            order_rest(plan, n_probes, centre, false, keys, scratch, pass[2]);
+            order_rest(plan, n_probes, centre, false, plan->keys, plan->scratch, pass[2]);
         } else if (p == 2) {
-            order_rest(plan, n_probes, centre, true, keys, scratch, pass[2]);
+            order_rest(plan, n_probes, centre, true, plan->keys, plan->scratch, pass[2]);
         }
         size_t done = 0;
         plan->first = pass[p];
@@ -404,9 +399,6 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
                                 (double)pass[p + 1] / (double)n, &done, failed_thread);
         *n_done += done;
     }
-    geob_free(centre);
-    geob_free(scratch);
-    geob_free(keys);
     return st;
 }
 
@@ -491,10 +483,7 @@ static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o,
     geob_pacer pacer;
     geob_pacer_start(&pacer, o->progress, o->progress_user);
     size_t n_done = 0;
-    st = plan_rows(plan, n_threads, &pacer, &n_done, NULL);
-    if (st == GEOB_ENOMEM)
-        st = geob_fail(GEOB_ENOMEM, "dissim: no memory to order %zu samples", plan->n_samples);
-    else if (st) /* rows cannot fail: only a cancel stops them */
+    if (plan_rows(plan, n_threads, &pacer, &n_done, NULL)) /* only a cancel stops them */
         st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu marches", n_done,
                        plan->n_samples);
 done:
@@ -513,12 +502,6 @@ typedef struct exact_lane {
     geob_exact_workspace *ws;
     geob_id *targets; /* n_verts: the paths whose counts a row needs */
 } exact_lane;
-
-/* Whether the run in ws, to `radius`, reached v: values beyond are not final. */
-static inline bool exact_reached(const geob_exact_workspace *ws, geob_id v, double radius)
-{
-    return isfinite(ws->dist[v]) && ws->dist[v] <= radius;
-}
 
 /* One row of the store from exact geodesics: one run from sample `row` to `radius`
  * (values beyond it are not final: they count as not reached), its distances to every
@@ -550,7 +533,7 @@ static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size
     if (knn) {
 #pragma omp critical(geob_dissim_knn)
         for (size_t v = 0; v < mesh->n_verts; v++)
-            if (!is_sample[v] && exact_reached(ws, v, radius) &&
+            if (!is_sample[v] && exact_reached(ws, v) &&
                 knn_wants(knn, v, (dissim_neighbor){ws->dist[v], 0.0f, (uint32_t)row}))
                 lane->targets[n_targets++] = (geob_id)v;
     }
@@ -558,7 +541,7 @@ static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size
         return st;
     for (size_t j = 0; j < n_samples; j++) {
         geob_id v = samples[j];
-        bool reached = exact_reached(ws, v, radius);
+        bool reached = exact_reached(ws, v);
         delta[j] = reached ? ws->dist[v] : INFINITY;
         weight[j] = reached && j != row
                         ? geob_path_weight(ws->known_m[v], ws->known_m_h[v]) : 0.0;
@@ -638,8 +621,6 @@ static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample,
     if (st == GEOB_ECANCELED) {
         st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu exact rows", n_done,
                        n_samples);
-    } else if (st && t < 0) {
-        st = geob_fail(GEOB_ENOMEM, "dissim: no memory to order %zu samples", n_samples);
     } else if (st) {
         size_t r = failed_row[t];
         const geob_id *samples = plan->samples;
@@ -776,6 +757,9 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
                       .delta = d->delta, .weight = d->weight};
     if (!(plan.order = geob_alloc_array(n_samples + 1, sizeof *plan.order)) ||
         !(plan.reach = geob_alloc_array(n_samples + 1, sizeof *plan.reach)) ||
+        !(plan.keys = geob_alloc_array(n_samples + 1, sizeof *plan.keys)) ||
+        !(plan.centre = geob_alloc_array(mesh->n_components + 1, sizeof *plan.centre)) ||
+        !(plan.scratch = geob_alloc_array(mesh->n_components + 1, sizeof *plan.scratch)) ||
         !(knn_reach = geob_calloc(mesh->n_components + 1, sizeof *knn_reach))) {
         st = geob_fail(GEOB_ENOMEM, "dissim: no memory to order %zu samples", n_samples);
         goto done;
@@ -830,6 +814,9 @@ done:
     geob_free(fill.comp_reach);
     geob_free(plan.order);
     geob_free(plan.reach);
+    geob_free(plan.keys);
+    geob_free(plan.centre);
+    geob_free(plan.scratch);
     geob_free(knn_reach);
     geob_free(is_sample);
     geob_dissim_free(d);

@@ -976,7 +976,7 @@ geob_status exact_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const 
 static void fill_dist(const geob_exact_workspace *ws, size_t n, double *dist)
 {
     for (size_t v = 0; v < n; v++)
-        dist[v] = ws->dist[v] <= ws->stop_radius ? ws->dist[v] : INFINITY;
+        dist[v] = exact_reached(ws, (geob_id)v) ? ws->dist[v] : INFINITY;
 }
 
 geob_status geob_exact_distance(const geob_mesh *mesh, geob_id source,
@@ -1091,7 +1091,7 @@ static geob_status counts_of(const geob_mesh *mesh, geob_exact_workspace *ws,
     memset(ws->known, 0, n);
     for (size_t i = 0; i < (targets ? n_targets : n); i++) {
         geob_id v = targets ? targets[i] : (geob_id)i;
-        if (ws->dist[v] < INFINITY && ws->dist[v] <= ws->stop_radius)
+        if (exact_reached(ws, v))
             ws->by_dist[n_reached++] = (exact_by_dist){ws->dist[v], v};
     }
     qsort(ws->by_dist, n_reached, sizeof *ws->by_dist, by_distance);

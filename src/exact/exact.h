@@ -131,6 +131,12 @@ geob_status exact_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const 
 geob_status exact_vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws,
                                 const geob_id *targets, size_t n_targets);
 
+/* Whether the last run reached v: its value is final only up to the run's stop radius. */
+static inline bool exact_reached(const geob_exact_workspace *ws, geob_id v)
+{
+    return ws->dist[v] < INFINITY && ws->dist[v] <= ws->stop_radius;
+}
+
 /* The distance the window carries to the point x of its edge. */
 static inline double exact_window_dist(const exact_window *w, double x)
 {
