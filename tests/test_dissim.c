@@ -15,6 +15,43 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* How the store's entries compare with whole marches from every sample: each should
+ * be the mean of the marches from both ends with the smaller weight, or, where one
+ * march stopped before the other sample, the other march's. Returns the worst
+ * difference; *one_sided: the entries from one march, *hugging: weights below 1. */
+static double store_against_marches(const geob_mesh *mesh, const geob_id *samples, int ns,
+                                    const geob_dissim *d, int *one_sided, int *hugging)
+{
+    const double *delta = geob_dissim_delta(d), *w = geob_dissim_weight(d);
+    size_t n = geob_mesh_n_verts(mesh);
+    double *from = malloc((size_t)ns * n * sizeof *from);
+    uint32_t *m = malloc((size_t)ns * n * sizeof *m), *mh = malloc((size_t)ns * n * sizeof *mh);
+    geob_fmm_workspace *ws = NULL;
+    geob_fmm_workspace_create(mesh, &ws);
+    for (int i = 0; i < ns; i++)
+        geob_fmm_distance(mesh, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
+    double worst = 0;
+    *one_sided = *hugging = 0;
+    for (int i = 0; i < ns; i++)
+        for (int j = i + 1; j < ns; j++) {
+            double dij = from[i * n + samples[j]], dji = from[j * n + samples[i]];
+            double wi = 1.0 - (double)mh[i * n + samples[j]] / m[i * n + samples[j]];
+            double wj = 1.0 - (double)mh[j * n + samples[i]] / m[j * n + samples[i]];
+            double got = delta[ns * i + j], got_w = w[ns * i + j];
+            double as_mean = fmax(fabs(got - 0.5 * (dij + dji)), fabs(got_w - fmin(wi, wj)));
+            double as_i = fmax(fabs(got - dij), fabs(got_w - wi));
+            double as_j = fmax(fabs(got - dji), fabs(got_w - wj));
+            worst = fmax(worst, fmin(as_mean, fmin(as_i, as_j)));
+            *one_sided += as_mean > 1e-15;
+            *hugging += got_w < 1;
+        }
+    geob_fmm_workspace_free(ws);
+    free(from);
+    free(m);
+    free(mh);
+    return worst;
+}
+
 static void test_store(void)
 {
     printf("-- a store on a holed plane\n");
@@ -36,41 +73,25 @@ static void test_store(void)
     }
     CHECK(geob_dissim_n(d) == 30 && asym == 0 && diag == 0 && range == 0,
           "symmetric, zero diagonal with weight 0, delta > 0 and w in [0, 1] elsewhere");
-
-    /* each entry: the mean of the marches from both ends and the smaller weight, or,
-     * where one march stopped before the other sample, the other march's */
-    size_t n = geob_mesh_n_verts(plane);
-    double *from = malloc(30 * n * sizeof *from);
-    uint32_t *m = malloc(30 * n * sizeof *m), *mh = malloc(30 * n * sizeof *mh);
-    geob_fmm_workspace *ws = NULL;
-    geob_fmm_workspace_create(plane, &ws);
-    for (int i = 0; i < 30; i++)
-        geob_fmm_distance(plane, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
-    double worst = 0;
-    int hugging = 0, one_sided = 0;
-    for (int i = 0; i < 30; i++)
-        for (int j = i + 1; j < 30; j++) {
-            double dij = from[i * n + samples[j]], dji = from[j * n + samples[i]];
-            double wi = 1.0 - (double)mh[i * n + samples[j]] / m[i * n + samples[j]];
-            double wj = 1.0 - (double)mh[j * n + samples[i]] / m[j * n + samples[i]];
-            double got = delta[30 * i + j], got_w = w[30 * i + j];
-            double as_mean = fmax(fabs(got - 0.5 * (dij + dji)), fabs(got_w - fmin(wi, wj)));
-            double as_i = fmax(fabs(got - dij), fabs(got_w - wi));
-            double as_j = fmax(fabs(got - dji), fabs(got_w - wj));
-            worst = fmax(worst, fmin(as_mean, fmin(as_i, as_j)));
-            one_sided += as_mean > 1e-15;
-            hugging += w[30 * i + j] < 1;
-        }
+    int one_sided, hugging;
+    double worst = store_against_marches(plane, samples, 30, d, &one_sided, &hugging);
     CHECK(worst < 1e-15 && one_sided > 30, "entries equal the mean of the two marches with the "
           "smaller weight, or one march's (worst difference %.2g); %d of 435 from one march",
           worst, one_sided);
     CHECK(hugging > 10, "pairs whose path hugs the hole's rim have weight < 1: %d of 435", hugging);
-    geob_fmm_workspace_free(ws);
-    free(from);
-    free(m);
-    free(mh);
     geob_dissim_free(d);
     geob_mesh_free(plane);
+
+    /* 200 samples on a long strip: 12 foci, and 188 rows in corridors */
+    printf("-- a store on a strip\n");
+    geob_mesh *strip = shape_grid(161, 21, 8.0, 1.0, 0.2, 0, 3);
+    geob_id many[200];
+    geob_sample_farthest(strip, 200, 4, NULL, many, NULL);
+    CHECK_STATUS(geob_dissim_create(strip, many, 200, NULL, 0, &d), GEOB_OK, NULL);
+    worst = d ? store_against_marches(strip, many, 200, d, &one_sided, &hugging) : 1.0;
+    CHECK(worst < 1e-15, "entries as whole marches give them (worst difference %.2g)", worst);
+    geob_dissim_free(d);
+    geob_mesh_free(strip);
 }
 
 static void test_refusals(void)
@@ -87,7 +108,7 @@ static void test_refusals(void)
     for (int i = 0; i < 3000; i++)
         big[i] = (geob_id)(i % 121);
     CHECK_STATUS(geob_dissim_create(grid, big, 3000, NULL, 1000000, &d), GEOB_ELIMIT,
-                 "3000 samples need 137.3 MiB");
+                 "3000 samples need 137.4 MiB");
     geob_id repeat[3] = {4, 9, 4};
     CHECK_STATUS(geob_dissim_create(grid, repeat, 3, NULL, 0, &d), GEOB_EINVAL,
                  "sample 2 repeats vertex 4");

@@ -8,6 +8,7 @@
 #include "shapes.h"
 
 #include "core/core.h"
+#include "fmm/fmm.h"
 
 #include <float.h>
 #include <math.h>
@@ -512,6 +513,104 @@ static void test_components_and_stops(void)
     geob_mesh_free(broken);
 }
 
+/* A corridor (fmm_corridor): on a plane, a march from the left to targets around two
+ * foci on the right settles only the vertices of the ellipses and the radius, gives
+ * the targets the values of a whole march and every vertex within the radius the same
+ * bits, and leaves out a target its corridor does not admit. */
+static void test_corridor(void)
+{
+    printf("-- corridor\n");
+    geob_mesh *grid = shape_grid(121, 121, 6.0, 6.0, 0.2, 0, 5);
+    size_t n = geob_mesh_n_verts(grid);
+    const double at_source[3] = {0.3, 3.0, 0}, at_foci[2][3] = {{5.5, 1.5, 0}, {5.5, 4.5, 0}};
+    geob_id source = nearest_vertex(grid, at_source);
+    geob_id focus[2] = {nearest_vertex(grid, at_foci[0]), nearest_vertex(grid, at_foci[1])};
+    geob_fmm_workspace *ws = NULL;
+    geob_fmm_workspace_create(grid, &ws);
+    fmm_march whole = {.stencils = &grid->stencils, .update = GEOB_FMM_POINT_SOURCE,
+                       .stop_radius = INFINITY};
+    float *to_focus = malloc(n * FMM_FOCI * sizeof *to_focus);
+    for (size_t i = 0; i < n * FMM_FOCI; i++)
+        to_focus[i] = INFINITY;
+    double *from_focus[2], *from_source = malloc(n * sizeof *from_source);
+    for (int g = 0; g < 2; g++) {
+        from_focus[g] = malloc(n * sizeof *from_focus[g]);
+        fmm_run(grid, focus[g], &whole, ws);
+        for (size_t v = 0; v < n; v++) {
+            from_focus[g][v] = fmm_reached_dist(ws, (geob_id)v);
+            to_focus[(size_t)ws->rank[v] * FMM_FOCI + (size_t)g] = (float)from_focus[g][v] * 0.999f;
+        }
+    }
+    fmm_run(grid, source, &whole, ws);
+    for (size_t v = 0; v < n; v++)
+        from_source[v] = fmm_reached_dist(ws, (geob_id)v);
+    /* targets: the vertices within 0.15 of either focus */
+    uint8_t *is_target = calloc(n, 1);
+    size_t n_targets = 0;
+    for (size_t v = 0; v < n; v++)
+        if (from_focus[0][v] < 0.15 || from_focus[1][v] < 0.15) {
+            is_target[v] = 1;
+            n_targets++;
+        }
+    float sum[FMM_FOCI];
+    for (int g = 0; g < FMM_FOCI; g++)
+        sum[g] = g < 2 ? (float)(from_source[focus[g]] + 2 * 0.15 + 0.05) : -INFINITY;
+    fmm_corridor corridor = {.focus_dist = to_focus, .sum = sum, .radius = 0.4};
+    for (int update = 0; update < 2; update++) {
+        fmm_march how = whole;
+        how.update = update ? GEOB_FMM_PLANAR : GEOB_FMM_POINT_SOURCE;
+        fmm_run(grid, source, &how, ws);
+        double *plain = malloc(n * sizeof *plain);
+        for (size_t v = 0; v < n; v++)
+            plain[v] = fmm_reached_dist(ws, (geob_id)v);
+        how.is_target = is_target;
+        how.n_targets = n_targets;
+        how.radius_after_targets = corridor.radius;
+        how.corridor = &corridor;
+        fmm_run(grid, source, &how, ws);
+        size_t targets_off = 0, near_off = 0, outside = 0;
+        double worst = 0;
+        for (size_t v = 0; v < n; v++) {
+            double d = fmm_reached_dist(ws, (geob_id)v);
+            if (is_target[v]) {
+                worst = fmax(worst, fabs(d - plain[v]) / plain[v]);
+                targets_off += d != plain[v];
+            }
+            if (plain[v] < corridor.radius)
+                near_off += d != plain[v];
+            const float *f = to_focus + (size_t)ws->rank[v] * FMM_FOCI;
+            bool in = plain[v] < corridor.radius || sum[0] - f[0] > (float)plain[v] ||
+                      sum[1] - f[1] > (float)plain[v];
+            outside += isfinite(d) && !in;
+        }
+        /* a margin of one cell leaves the targets' values to rounding: the updates that
+         * reach them come in another order */
+        CHECK(worst < 1e-9 && near_off == 0 && outside == 0 && ws->n_settled < n / 2,
+              "%s: %zu targets as a whole march to %.2g (%zu not bit for bit), every vertex "
+              "within the radius bit for bit (%zu differ); %zu of %zu vertices settled, none "
+              "outside the ellipses (%zu)", update ? "planar" : "point source", n_targets,
+              worst, targets_off, near_off, ws->n_settled, n, outside);
+        free(plain);
+    }
+    /* an ellipse too short for its targets: they are not reached, which tells the caller
+     * to march again without the corridor */
+    sum[1] = (float)from_source[focus[1]] * 0.5f;
+    fmm_march how = whole;
+    how.is_target = is_target;
+    how.n_targets = n_targets;
+    how.corridor = &corridor;
+    fmm_run(grid, source, &how, ws);
+    CHECK(!fmm_reached(ws, focus[1]) && fmm_reached(ws, focus[0]),
+          "a focus outside its shortened ellipse is not reached; the other is");
+    geob_fmm_workspace_free(ws);
+    for (int g = 0; g < 2; g++)
+        free(from_focus[g]);
+    free(from_source);
+    free(to_focus);
+    free(is_target);
+    geob_mesh_free(grid);
+}
+
 static void test_alloc_failures(void)
 {
     printf("-- allocation failures\n");
@@ -676,6 +775,7 @@ int main(void)
     test_invariants();
     test_many();
     test_components_and_stops();
+    test_corridor();
     test_alloc_failures();
     test_eval_cases();
     return check_report("test_fmm");

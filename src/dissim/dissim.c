@@ -2,8 +2,9 @@
  * The dissimilarity store: delta and w for every pair of samples, from one fast
  * march per sample (all threads). delta(i, j) needs only one of the marches from i and
  * j, so each march stops once it has settled the samples after its own in an order
- * that peels the surface from the outside in (plan_rows): about half of what full
- * marches settle on a body. For a form, the marches also keep, for every vertex, its k
+ * that peels the surface from the outside in (plan_rows), and settles only the
+ * vertices that can lie on a short path to them (a corridor, march_row): about a third
+ * of what full marches settle on a body. For a form, the marches also keep, for every vertex, its k
  * nearest samples, and so go on to the radius within which every vertex finds them
  * (knn_radius): a max-heap of k entries per vertex, filled under a lock as each march
  * ends with only the vertices the march comes nearer to than their k-th so far (read
@@ -67,14 +68,16 @@ static int relay_progress(void *user, const geob_progress *p)
  * than it can be passed over without the lock. Most are: on a march over the whole
  * mesh only a few vertices in a hundred take the sample, and reach is 8 bytes a vertex
  * where the heaps are k * 16. The settled list is in the march's order, nearest
- * first, so a row stops reading it beyond its component's largest reach (with a
- * margin for the vertices a later corner lowered after they were listed: such a gain
- * is second order, far below the margin). */
+ * first, so a row stops reading it beyond its component's largest reach, or its
+ * nearest-sample radius if less, which every vertex's k-th lies within (with a margin
+ * for the vertices a later corner lowered after they were listed: such a gain is
+ * second order, far below the margin). */
 typedef struct knn_fill {
     dissim_knn *knn;
     const geob_mesh *mesh;
     double *reach;        /* n_verts; 0 for vertices no face uses (never settled) */
     double *comp_reach;   /* n_components: the largest reach in each; as many aside */
+    const double *radius; /* n_components: no vertex's k-th nearest sample is farther */
     size_t rows_since;    /* rows since comp_reach was refreshed */
     geob_id **candidate;  /* per thread, n_verts: places in the settled list reach lets through */
     int n_lanes;
@@ -160,7 +163,7 @@ static void collect_neighbors(void *user, size_t row, const geob_fmm_workspace *
         geob_id c = fill->mesh->component[fmm_settled_vertex(ws, 0)];
 #pragma omp atomic read
         limit = fill->comp_reach[c];
-        limit *= KNN_READ_MARGIN;
+        limit = fmin(limit, fill->radius[c]) * KNN_READ_MARGIN;
     }
     /* without the lock: drop the vertices this sample cannot join (ties go through,
      * for knn_add's order to decide); keep the others' places in the settled list */
@@ -300,9 +303,12 @@ typedef struct row_plan {
     size_t *centre;           /* per component: its centre (SIZE_MAX: none) */
     double *scratch;          /* per component, for choose_centres and order_rest */
     order_key *keys;          /* n_samples, for order_rest */
+    size_t n_whole;           /* the first rows, marched whole: the probes, and for fast
+                                 marching the foci of the corridors (march_rows_all) */
     size_t first;
     geob_row_fn row;          /* (user, thread, position) */
     void *row_user;
+    void (*whole_done)(void *row_user); /* after the whole rows, or NULL */
 } row_plan;
 
 static geob_status plan_row(void *user, int thread, size_t r)
@@ -311,16 +317,16 @@ static geob_status plan_row(void *user, int thread, size_t r)
     return plan->row(plan->row_user, thread, plan->first + r);
 }
 
-/* After the probes' rows: each component's centre, the sample whose farthest probe
- * of the component is nearest (SIZE_MAX for a component without a probe); best: scratch,
- * one per component. */
+/* After the whole rows: each component's centre among the other samples, the one whose
+ * farthest probe of the component is nearest (SIZE_MAX for a component without a
+ * probe); best: scratch, one per component. */
 static void choose_centres(const row_plan *plan, size_t n_probes, size_t *centre, double *best)
 {
     const geob_mesh *mesh = plan->mesh;
     size_t n = plan->n_samples;
     for (size_t c = 0; c < mesh->n_components; c++)
         centre[c] = SIZE_MAX;
-    for (size_t s = n_probes; s < n; s++) {
+    for (size_t s = plan->n_whole; s < n; s++) {
         geob_id comp = mesh->component[plan->samples[s]];
         double farthest = -1.0; /* stays -1 without a probe in the component */
         for (size_t t = 0; t < n_probes; t++)
@@ -335,16 +341,16 @@ static void choose_centres(const row_plan *plan, size_t n_probes, size_t *centre
     }
 }
 
-/* The samples neither probes nor centres, from order[first] on: with the centres' rows
- * done, each component's farthest from its centre first, with its reach (in sample
+/* The samples neither whole rows nor centres, from order[first] on: with the centres'
+ * rows done, each component's farthest from its centre first, with its reach (in sample
  * order without a centre); before them (`by_centre` false), in sample order. far:
  * scratch, one per component. */
-static void order_rest(row_plan *plan, size_t n_probes, const size_t *centre, bool by_centre,
-                       order_key *keys, double *far, size_t first)
+static void order_rest(row_plan *plan, const size_t *centre, bool by_centre, order_key *keys,
+                       double *far, size_t first)
 {
     const geob_mesh *mesh = plan->mesh;
     size_t n = plan->n_samples, n_rest = 0;
-    for (size_t s = n_probes; s < n; s++) {
+    for (size_t s = plan->n_whole; s < n; s++) {
         size_t c = centre[mesh->component[plan->samples[s]]];
         if (c == s)
             continue;
@@ -363,10 +369,10 @@ static void order_rest(row_plan *plan, size_t n_probes, const size_t *centre, bo
     }
 }
 
-/* Every row, in the order above: the probes, the centres, the rest, each a pass of
- * geob_parallel_rows on n_threads. Returns its status (a row's failure, without a
- * message, or GEOB_ECANCELED) and *n_done, the rows done, and *failed_thread as it
- * says. */
+/* Every row, in the order above: the whole rows (the probes first), the centres, the
+ * rest, each a pass of geob_parallel_rows on n_threads. Returns its status (a row's
+ * failure, without a message, or GEOB_ECANCELED) and *n_done, the rows done, and
+ * *failed_thread as it says. */
 static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, size_t *n_done,
                              int *failed_thread)
 {
@@ -378,19 +384,22 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
         plan->reach[i] = INFINITY;
     }
     size_t n_probes = n < DISSIM_PROBES ? n : DISSIM_PROBES, n_centres = 0;
-    size_t pass[4] = {0, n_probes, n_probes, n};
+    size_t n_whole = plan->n_whole;
+    size_t pass[4] = {0, n_whole, n_whole, n};
     geob_status st = GEOB_OK;
     *n_done = 0;
     for (int p = 0; p < 3 && !st; p++) {
         if (p == 1) {
+            if (plan->whole_done)
+                plan->whole_done(plan->row_user);
             choose_centres(plan, n_probes, centre, plan->scratch);
             for (size_t c = 0; c < n_comp; c++)
                 if (centre[c] != SIZE_MAX)
-                    plan->order[n_probes + n_centres++] = centre[c];
-            pass[2] = n_probes + n_centres;
-            order_rest(plan, n_probes, centre, false, plan->keys, plan->scratch, pass[2]);
+                    plan->order[n_whole + n_centres++] = centre[c];
+            pass[2] = n_whole + n_centres;
+            order_rest(plan, centre, false, plan->keys, plan->scratch, pass[2]);
         } else if (p == 2) {
-            order_rest(plan, n_probes, centre, true, plan->keys, plan->scratch, pass[2]);
+            order_rest(plan, centre, true, plan->keys, plan->scratch, pass[2]);
         }
         size_t done = 0;
         plan->first = pass[p];
@@ -404,19 +413,108 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
 
 /* ---- rows by fast marching -------------------------------------------------------------- */
 
+/* A row's march need only settle the vertices that can lie on a short path to its
+ * targets (fmm_corridor). The first rows, marched whole, are its foci: farthest point
+ * sampling's first, spread over the surface. Each target belongs to its nearest focus
+ * g, within r_g of it, and the row's corridor is the union of one ellipse per focus,
+ * widened by a margin for fast marching's error. On makehuman_body at 1,000 samples
+ * (62 foci) the marches then settle 41 % of whole marches' vertices instead of 55 %; on
+ * it subdivided to 214,050 vertices, at 3,707 samples (64 foci), 36 % instead of 56 %;
+ * on compact shapes the share stays higher (armadillo, igea at 1,000: 73 %, 77 %). A
+ * row whose march missed a target all the same is marched again without a corridor
+ * (none did on these).
+ * The values of other vertices can come out long near the corridor's edge, so such a
+ * row gives only its targets' entries; within the nearest-sample radius, which the
+ * corridor always admits, every vertex gets the value of a whole march. */
+#define DISSIM_CORRIDOR_SLACK 0.02 /* relative margin of the ellipses */
+#define DISSIM_CORRIDOR_EDGES 3.0  /* and absolute, in mean edge lengths */
+
 /* What one thread of the marches needs. */
 typedef struct march_lane {
     geob_fmm_workspace *ws;
     uint8_t *is_target; /* n_verts: the samples after this row's in the order */
+    float *sum;         /* FMM_FOCI: the corridor's ellipses */
 } march_lane;
 
 typedef struct march_rows {
     const row_plan *plan;
-    const fmm_march *how; /* stencils, update, stop radius */
-    march_lane *lane;     /* one per thread */
+    const fmm_march *how;   /* stencils, update, stop radius */
+    march_lane *lane;       /* one per thread */
     fmm_row_fn row_done;
     void *row_user;
+    size_t n_foci;          /* at most FMM_FOCI */
+    float *focus_dist;      /* n_verts x FMM_FOCI, by march number (INFINITY past n_foci) */
+    uint32_t *focus_of;     /* per sample: its nearest focus (UINT32_MAX: none) */
 } march_rows;
+
+/* Focus f's whole march, kept by march number and rounded down. */
+static void keep_focus(const march_rows *x, size_t f, const geob_fmm_workspace *ws)
+{
+    for (size_t u = 0; u < ws->n_verts; u++) {
+        double d = fmm_reached_dist(ws, ws->order[u]);
+        float down = (float)d;
+        if ((double)down > d)
+            down = nextafterf(down, 0.0f);
+        x->focus_dist[u * FMM_FOCI + f] = down;
+    }
+}
+
+/* Each sample's nearest focus, from the foci's rows. */
+static void find_foci(void *user)
+{
+    march_rows *x = user;
+    const row_plan *plan = x->plan;
+    size_t n = plan->n_samples;
+    for (size_t s = 0; s < n; s++) {
+        double best = INFINITY;
+        x->focus_of[s] = UINT32_MAX;
+        for (size_t f = 0; f < x->n_foci; f++)
+            if (plan->delta[f * n + s] < best) {
+                best = plan->delta[f * n + s];
+                x->focus_of[s] = (uint32_t)f;
+            }
+    }
+}
+
+/* The corridor of the row at position p to the samples after it (in its component):
+ * false when a target has no focus. */
+static bool plan_corridor(const march_rows *x, size_t p, float *sum)
+{
+    const row_plan *plan = x->plan;
+    size_t n = plan->n_samples, row = plan->order[p];
+    geob_id comp = plan->mesh->component[plan->samples[row]];
+    for (size_t f = 0; f < FMM_FOCI; f++)
+        sum[f] = -1.0f; /* r_f: no target yet */
+    for (size_t q = p + 1; q < n; q++) {
+        size_t t = plan->order[q];
+        if (plan->mesh->component[plan->samples[t]] != comp)
+            continue;
+        uint32_t f = x->focus_of[t];
+        if (f == UINT32_MAX)
+            return false;
+        sum[f] = fmaxf(sum[f], (float)plan->delta[f * n + t]);
+    }
+    double edges = DISSIM_CORRIDOR_EDGES * plan->mesh->mean_edge_length;
+    for (size_t f = 0; f < FMM_FOCI; f++) {
+        double to_source = sum[f] < 0 ? INFINITY : plan->delta[f * n + row];
+        sum[f] = !isfinite(to_source)
+                     ? -INFINITY
+                     : (float)((to_source + 2 * sum[f]) * (1 + DISSIM_CORRIDOR_SLACK) + edges);
+    }
+    return true;
+}
+
+/* Whether the march in ws settled every target of the row at position p. */
+static bool reached_targets(const row_plan *plan, size_t p, const geob_fmm_workspace *ws)
+{
+    for (size_t q = p + 1; q < plan->n_samples; q++) {
+        geob_id v = plan->samples[plan->order[q]];
+        if (plan->mesh->component[v] == plan->mesh->component[plan->samples[plan->order[p]]] &&
+            !fmm_reached(ws, v))
+            return false;
+    }
+    return true;
+}
 
 static geob_status march_row(void *user, int thread, size_t p)
 {
@@ -426,8 +524,9 @@ static geob_status march_row(void *user, int thread, size_t p)
     size_t n = plan->n_samples, row = plan->order[p];
     geob_id source = plan->samples[row];
     geob_id comp = plan->mesh->component[source];
+    bool whole = p < plan->n_whole;
     size_t n_targets = 0;
-    for (size_t q = p + 1; q < n; q++) {
+    for (size_t q = p + 1; q < n && !whole; q++) {
         geob_id v = plan->samples[plan->order[q]];
         if (plan->mesh->component[v] == comp) {
             lane->is_target[v] = 1;
@@ -439,13 +538,30 @@ static geob_status march_row(void *user, int thread, size_t p)
         how.is_target = lane->is_target;
         how.n_targets = n_targets;
         how.radius_after_targets = plan->knn_radius[comp];
-    } else {
+    } else if (!whole) {
         how.stop_radius = fmin(how.stop_radius, plan->knn_radius[comp]);
     }
+    fmm_corridor corridor = {.focus_dist = x->focus_dist, .sum = lane->sum,
+                             .radius = plan->knn_radius[comp]};
+    bool narrow = n_targets && !whole && plan_corridor(x, p, lane->sum);
+    if (narrow)
+        how.corridor = &corridor;
     fmm_run(plan->mesh, source, &how, lane->ws);
+    if (narrow && !reached_targets(plan, p, lane->ws)) {
+        narrow = false;
+        how.corridor = NULL;
+        fmm_run(plan->mesh, source, &how, lane->ws);
+    }
     for (size_t q = p + 1; q < n; q++)
         lane->is_target[plan->samples[plan->order[q]]] = 0;
-    fmm_fill_row(lane->ws, plan->samples, n, plan->delta + row * n, plan->weight + row * n);
+    double *delta = plan->delta + row * n, *weight = plan->weight + row * n;
+    fmm_fill_row(lane->ws, plan->samples, n, delta, weight);
+    for (size_t q = 0; narrow && q < p; q++) {
+        delta[plan->order[q]] = INFINITY;
+        weight[plan->order[q]] = 0.0;
+    }
+    if (whole)
+        keep_focus(x, p, lane->ws);
     if (x->row_done)
         x->row_done(x->row_user, row, lane->ws);
     return GEOB_OK;
@@ -458,40 +574,62 @@ static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o,
 {
     geob_status st = GEOB_OK;
     const geob_mesh *mesh = plan->mesh;
+    size_t n = plan->n_samples;
     int n_threads = geob_threads_resolve(o->n_threads);
-    if ((size_t)n_threads > plan->n_samples)
-        n_threads = (int)plan->n_samples;
+    if ((size_t)n_threads > n)
+        n_threads = (int)n;
+    /* foci pay for themselves from about 16 samples each */
+    size_t n_foci = n / 16 < FMM_FOCI ? n / 16 : FMM_FOCI;
+    if (n_foci < DISSIM_PROBES)
+        n_foci = n < DISSIM_PROBES ? n : DISSIM_PROBES;
+    march_rows x = {.plan = plan, .row_done = row_done, .row_user = row_user,
+                    .n_foci = n_foci};
     march_lane *lane = geob_calloc((size_t)n_threads, sizeof *lane);
     if (!lane)
         return geob_fail(GEOB_ENOMEM, "dissim: no memory for %d workspaces", n_threads);
     for (int t = 0; t < n_threads; t++) {
         if ((st = geob_fmm_workspace_create(mesh, &lane[t].ws)))
             goto done;
-        if (!(lane[t].is_target = geob_calloc(mesh->n_verts + 1, 1))) {
-            st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the target flags of %zu "
-                           "vertices", mesh->n_verts);
+        if (!(lane[t].is_target = geob_calloc(mesh->n_verts + 1, 1)) ||
+            !(lane[t].sum = geob_alloc_array(FMM_FOCI, sizeof *lane[t].sum))) {
+            st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the targets of %zu vertices",
+                           mesh->n_verts);
             goto done;
         }
     }
+    size_t cells;
+    if (!geob_mul_ok(mesh->n_verts + 1, FMM_FOCI, &cells) ||
+        !(x.focus_dist = geob_alloc_array(cells, sizeof *x.focus_dist)) ||
+        !(x.focus_of = geob_alloc_array(n + 1, sizeof *x.focus_of))) {
+        st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the distances of %zu foci to %zu "
+                       "vertices", n_foci, mesh->n_verts);
+        goto done;
+    }
+    for (size_t c = 0; c < cells; c++)
+        x.focus_dist[c] = INFINITY;
     fmm_march how;
     if ((st = fmm_march_for(mesh, o, lane[0].ws, &how)))
         goto done;
-    march_rows x = {.plan = plan, .how = &how, .lane = lane, .row_done = row_done,
-                    .row_user = row_user};
+    x.how = &how;
+    x.lane = lane;
+    plan->n_whole = n_foci;
     plan->row = march_row;
     plan->row_user = &x;
+    plan->whole_done = find_foci;
     geob_pacer pacer;
     geob_pacer_start(&pacer, o->progress, o->progress_user);
     size_t n_done = 0;
     if (plan_rows(plan, n_threads, &pacer, &n_done, NULL)) /* only a cancel stops them */
-        st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu marches", n_done,
-                       plan->n_samples);
+        st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu marches", n_done, n);
 done:
     for (int t = 0; t < n_threads; t++) {
         geob_fmm_workspace_free(lane[t].ws);
         geob_free(lane[t].is_target);
+        geob_free(lane[t].sum);
     }
     geob_free(lane);
+    geob_free(x.focus_dist);
+    geob_free(x.focus_of);
     return st;
 }
 
@@ -611,6 +749,7 @@ static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample,
 
     exact_store store = {.plan = plan, .is_sample = is_sample, .lane = lane,
                          .failed_row = failed_row, .knn = knn};
+    plan->n_whole = plan->n_samples < DISSIM_PROBES ? plan->n_samples : DISSIM_PROBES;
     plan->row = exact_store_row;
     plan->row_user = &store;
     size_t n_done = 0;
@@ -687,12 +826,19 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
     if (knn && (!geob_mul_ok(mesh->n_verts, knn_per_vertex, &knn_bytes) ||
                 !geob_add_ok(bytes, knn_bytes, &bytes)))
         bytes = SIZE_MAX;
+    /* fast marching's corridors: every vertex's distance to each focus, as a float */
+    size_t foci_bytes = 0;
+    if (geodesics == GEOB_GEODESICS_FMM &&
+        (!geob_mul_ok(mesh->n_verts + 1, FMM_FOCI * sizeof(float), &foci_bytes) ||
+         !geob_add_ok(bytes, foci_bytes, &bytes)))
+        bytes = SIZE_MAX;
     if (bytes == SIZE_MAX || (limit && bytes > limit)) {
         char need[32], have[32];
         geob_format_bytes(need, sizeof need, bytes);
         geob_format_bytes(have, sizeof have, limit);
         return geob_fail(GEOB_ELIMIT, "dissim: %zu samples need %s (two %zu x %zu matrices of "
-                         "doubles%s), over the limit of %s", n_samples, need, n_samples, n_samples,
+                         "doubles%s%s), over the limit of %s", n_samples, need, n_samples,
+                         n_samples, foci_bytes ? ", a float for every vertex and focus" : "",
                          knn ? ", and the nearest samples of every vertex" : "", have);
     }
     if (!(is_sample = geob_calloc(mesh->n_verts + 1, 1))) {
@@ -764,7 +910,7 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         st = geob_fail(GEOB_ENOMEM, "dissim: no memory to order %zu samples", n_samples);
         goto done;
     }
-    plan.knn_radius = knn_reach;
+    plan.knn_radius = fill.radius = knn_reach;
     if (knn) {
         geob_fmm_workspace *ws = NULL;
         if ((st = geob_fmm_workspace_create(mesh, &ws)))

@@ -214,6 +214,30 @@ static inline void lower_to(geob_fmm_workspace *ws, geob_id w, const candidate *
         index_heap_push(&ws->heap, c->dist, w);
 }
 
+/* Whether the corridor admits march number u at distance d: first by the ellipse that
+ * admitted the last vertex (*hint; neighbours mostly share it), then by any. */
+static inline bool corridor_admits(const fmm_corridor *c, geob_id u, double d, size_t *hint)
+{
+    if (d < c->radius)
+        return true;
+    const float *to_focus = c->focus_dist + (size_t)u * FMM_FOCI;
+    float x = (float)d;
+    if (c->sum[*hint] - to_focus[*hint] > x)
+        return true;
+    for (size_t g = 0; g < FMM_FOCI; g++)
+        if (c->sum[g] - to_focus[g] > x) {
+            *hint = g;
+            return true;
+        }
+    return false;
+}
+
+/* Whether a march with a bound may give w the value d. */
+static inline bool admits(const geob_fmm_workspace *ws, const fmm_march *how, geob_id w, double d)
+{
+    return !how->bound || d < how->bound[ws->order[w]];
+}
+
 /* ---- triangle updates ---------------------------------------------------------- */
 
 /* Distance from C to a point source S at distance ra from a and rb from b, on the far
@@ -283,7 +307,7 @@ static inline void count_steps(uint32_t flags, const fmm_path *pa, const fmm_pat
 /* Evaluate filing k of stencils st, filed under `self`, for its vertex w; both its
  * vertices (self and the other) are settled. */
 static inline __attribute__((always_inline)) void apply_stencil(const mesh_stencils *st, geob_fmm_workspace *ws, geob_id self,
-                                 size_t k, bool point_source, const double *bound)
+                                 size_t k, bool point_source, const fmm_march *how, bool bounded)
 {
     const mesh_trigger *t = &st->trigger[k];
     const mesh_chart *s = &st->chart[k];
@@ -332,7 +356,7 @@ static inline __attribute__((always_inline)) void apply_stencil(const mesh_stenc
             found = true;
         }
     }
-    if (found && improves(ws, w, &best) && (!bound || best.dist < bound[ws->order[w]]))
+    if (found && improves(ws, w, &best) && (!bounded || admits(ws, how, w, best.dist)))
         lower_to(ws, w, &best);
 }
 
@@ -364,16 +388,21 @@ void fmm_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const double *v
 /* The march proper, from whatever the heap holds, on graph g (the stencils' numbering,
  * their triangles only with `triangles`). Inlined into one copy per combination of the
  * constant flags that march_from_seeds() passes, so that the common march (point
- * source, no bound) tests neither per update. */
+ * source, no bound, no corridor) tests none of them per update.
+ * A corridor is checked when a vertex comes to the top of the heap (its distance to
+ * the last admitting focus prefetched meanwhile): one outside is left unsettled with
+ * the value -INFINITY, which every later update and stencil passes over, and is never
+ * listed. */
 static inline __attribute__((always_inline)) void
 march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, bool triangles,
-         bool point_source, const double *bound)
+         bool point_source, bool bounded, bool narrow)
 {
     size_t targets_left = how->n_targets;
     double stop_radius = how->stop_radius;
     const geob_id *order = ws->order;
     index_heap *heap = &ws->heap;
     const uint32_t settled_stamp = ws->open + 1;
+    size_t hint = 0; /* the corridor's ellipse that admitted the last vertex */
 
     while (heap->size > 0) {
         if (heap->entry[0].key > stop_radius)
@@ -395,9 +424,15 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
                 for (; chart < chart_end; chart += 64)
                     __builtin_prefetch(chart);
             }
+            if (narrow)
+                __builtin_prefetch(how->corridor->focus_dist + (size_t)next * FMM_FOCI + hint);
         }
         fmm_state *sv = &ws->state[v];
         sv->stamp = settled_stamp;
+        if (narrow && !corridor_admits(how->corridor, v, sv->dist, &hint)) {
+            sv->dist = -INFINITY;
+            continue;
+        }
         if (!(sv->flags & FMM_LISTED)) {
             sv->flags |= FMM_LISTED;
             ws->settled[ws->n_settled++] = v;
@@ -422,7 +457,7 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
             candidate c = {.dist = d, .n_edges = pv.n_edges + 1, .n_rim = pv.n_rim + e->rim,
                            .pseudo = bend ? v : pv.pseudo, .sigma = bend ? dv : pv.sigma,
                            .by_edge = 1};
-            if (improves(ws, e->v, &c) && (!bound || c.dist < bound[order[e->v]])) {
+            if (improves(ws, e->v, &c) && (!bounded || admits(ws, how, e->v, c.dist))) {
                 if (!fmm_state_current(ws, e->v)) {
                     /* first reached: where its lists start, read by the prefetch
                      * above when it comes to the top of the heap, is a miss otherwise */
@@ -439,8 +474,9 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
             const mesh_trigger *t = &g->trigger[k];
             /* a settled w can only gain from a wide corner (see FMM_REOPEN_GAIN) */
             if (ws->state[t->other].stamp == settled_stamp &&
+                (!narrow || ws->state[t->other].dist >= 0) &&
                 (ws->state[t->w].stamp != settled_stamp || (g->trigger_flags[k] & STENCIL_WIDE)))
-                apply_stencil(g, ws, v, k, point_source, bound);
+                apply_stencil(g, ws, v, k, point_source, how, bounded);
         }
     }
 }
@@ -448,12 +484,16 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
 static void march_from_seeds(const geob_mesh *mesh, const fmm_march *how, geob_fmm_workspace *ws)
 {
     const mesh_stencils *st = how->stencils;
+    bool bounded = how->bound, narrow = how->corridor, point_source =
+        how->update == GEOB_FMM_POINT_SOURCE;
     if (!st)
-        march_on(&mesh->stencils, how, ws, false, true, how->bound);
-    else if (how->update == GEOB_FMM_POINT_SOURCE && !how->bound)
-        march_on(st, how, ws, true, true, NULL);
+        march_on(&mesh->stencils, how, ws, false, true, bounded, narrow);
+    else if (point_source && !bounded && !narrow)
+        march_on(st, how, ws, true, true, false, false);
+    else if (point_source && !bounded)
+        march_on(st, how, ws, true, true, false, true);
     else
-        march_on(st, how, ws, true, how->update == GEOB_FMM_POINT_SOURCE, how->bound);
+        march_on(st, how, ws, true, point_source, bounded, narrow);
 }
 
 geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o,

@@ -46,6 +46,20 @@ struct geob_fmm_workspace {
     mesh_stencils acute_only; /* built on the first run that asks for them */
 };
 
+/* Where a march to targets may go: the vertices that can lie on a short path to one of
+ * them. Around each of FMM_FOCI foci g, an ellipse with foci source and g: u is
+ * admitted when d(u) + d(g, u) < sum[g] for some g (sum[g] = -INFINITY: none), or
+ * d(u) < radius. If every target t lies within r_g of its focus, sum[g] = d(g, source) +
+ * 2 r_g admits every shortest path to t: d(u) + d(g, u) <= d(u) + d(u, t) + r_g =
+ * d(source, t) + r_g. focus_dist by march number, FMM_FOCI a vertex, rounded down
+ * (INFINITY: apart, or no such focus). */
+enum { FMM_FOCI = 64 };
+typedef struct fmm_corridor {
+    const float *focus_dist;
+    const float *sum;
+    double radius;
+} fmm_corridor;
+
 /* How one march runs and when it stops. */
 typedef struct fmm_march {
     const mesh_stencils *stencils; /* NULL: edges only (Dijkstra) */
@@ -55,6 +69,7 @@ typedef struct fmm_march {
     size_t n_targets;              /* stop once this many flagged vertices are settled... */
     double radius_after_targets;   /* ...and every vertex up to this distance (0: at once) */
     const double *bound;           /* n_verts: never settle v at bound[v] or beyond; or NULL */
+    const fmm_corridor *corridor;  /* settle only vertices it admits; or NULL */
 } fmm_march;
 
 /* One march from `source`. Afterwards fmm_settled_vertex() and fmm_settled_value()
