@@ -8,6 +8,7 @@
 #include "shapes.h"
 
 #include "core/core.h"
+#include "mesh/mesh.h"
 
 #include <stdlib.h>
 
@@ -212,6 +213,111 @@ static void test_alloc_failures(void)
     geob_mesh_free(grid);
 }
 
+/* Whether n elements of two arrays (either may be NULL only with the other) agree. */
+#define SAME(a, b, n) (((a) == NULL && (b) == NULL) || \
+                       ((a) && (b) && memcmp((a), (b), (n) * sizeof *(a)) == 0))
+
+/* mesh_copy() gives every array the rebuild of the same vertices and faces gives (the
+ * problems aside: a copy keeps the original's, with their places in the file), and
+ * fails cleanly. */
+static void test_copy(void)
+{
+    printf("-- copy\n");
+    /* a holed plane beside a lone triangle: rim loops, components (the hole's unused
+     * vertices are each one) */
+    geob_mesh *plane = shape_holed_plane(10, 2.0, 0.8);
+    size_t np = geob_mesh_n_verts(plane), fp = geob_mesh_n_faces(plane);
+    double *xyz = malloc(3 * (np + 3) * sizeof *xyz);
+    geob_id *faces = malloc(3 * (fp + 1) * sizeof *faces);
+    memcpy(xyz, geob_mesh_coords(plane), 3 * np * sizeof *xyz);
+    memcpy(faces, geob_mesh_faces(plane), 3 * fp * sizeof *faces);
+    const double lone[9] = {5, 0, 0, 7, 0, 0, 6, 0.2, 0};
+    memcpy(xyz + 3 * np, lone, sizeof lone);
+    for (int c = 0; c < 3; c++)
+        faces[3 * fp + c] = (geob_id)(np + c);
+    geob_mesh *m = NULL, *copy = NULL, *rebuilt = NULL;
+    geob_mesh_create(np + 3, xyz, fp + 1, faces, NULL, &m);
+    geob_mesh_create(np + 3, xyz, fp + 1, faces, NULL, &rebuilt);
+    CHECK_STATUS(m ? mesh_copy(m, &copy) : GEOB_ENOMEM, GEOB_OK, NULL);
+    if (!m || !copy || !rebuilt)
+        return;
+    const geob_mesh *a = copy, *b = rebuilt;
+    size_t n = a->n_verts, e = a->n_edges, f = a->n_faces, l = a->n_rim_loops;
+    const mesh_stencils *sa = &a->stencils, *sb = &b->stencils;
+    size_t filings = sb->trigger_start[n];
+    bool same = n == b->n_verts && e == b->n_edges && f == b->n_faces && l == b->n_rim_loops &&
+                a->n_components == b->n_components && a->n_components >= 2 && l >= 2 &&
+                SAME(a->xyz, b->xyz, 3 * n) && SAME(a->faces, b->faces, 3 * f) &&
+                SAME(a->edge_verts, b->edge_verts, 2 * e) &&
+                SAME(a->edge_faces, b->edge_faces, 2 * e) &&
+                SAME(a->edge_n_faces, b->edge_n_faces, e) &&
+                SAME(a->face_edges, b->face_edges, 3 * f) &&
+                SAME(a->vert_face_start, b->vert_face_start, n + 1) &&
+                SAME(a->vert_face, b->vert_face, b->vert_face_start[n]) &&
+                SAME(a->edge_face_start, b->edge_face_start, e + 1) &&
+                SAME(a->edge_face, b->edge_face, b->edge_face_start[e]) &&
+                SAME(a->nbr_start, b->nbr_start, n + 1) && SAME(a->nbr, b->nbr, b->nbr_start[n]) &&
+                SAME(a->is_rim_vertex, b->is_rim_vertex, n) && SAME(a->can_bend, b->can_bend, n) &&
+                SAME(a->loop_start, b->loop_start, l + 1) &&
+                SAME(a->loop_verts, b->loop_verts, b->loop_start[l]) &&
+                SAME(a->loop_length, b->loop_length, l) && SAME(a->loop_closed, b->loop_closed, l) &&
+                SAME(a->component, b->component, n) && a->n_rim_edges == b->n_rim_edges &&
+                a->mean_edge_length == b->mean_edge_length &&
+                a->bbox_diagonal == b->bbox_diagonal && sa->n_stencils == sb->n_stencils &&
+                SAME(sa->order, sb->order, n) && SAME(sa->rank, sb->rank, n) &&
+                SAME(sa->nbr_start, sb->nbr_start, n + 1) &&
+                SAME(sa->nbr, sb->nbr, sb->nbr_start[n]) && SAME(sa->can_bend, sb->can_bend, n) &&
+                SAME(sa->trigger_start, sb->trigger_start, n + 1) &&
+                SAME(sa->trigger, sb->trigger, filings) &&
+                SAME(sa->trigger_flags, sb->trigger_flags, filings) &&
+                SAME(sa->chart, sb->chart, filings) && strcmp(a->name, b->name) == 0;
+    CHECK(same, "every array as the rebuild gives it (%zu vertices, %zu edges, %zu rim loops, "
+          "%zu components, %zu filings)", n, e, l, a->n_components, filings);
+    geob_mesh_free(copy);
+
+    copy = NULL;
+    /* a mesh with a problem recorded (vertex 3 unused) keeps it */
+    const char *ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                      "property float y\nproperty float z\nelement face 1\n"
+                      "property list uchar int vertex_indices\nend_header\n"
+                      "0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n";
+    geob_mesh *warned = NULL;
+    geob_mesh_read_buffer(ply, strlen(ply), "warned.ply", NULL, &warned);
+    size_t n_problems = warned ? geob_mesh_n_problems(warned) : 0;
+    geob_problem first = {0}, kept = {0};
+    if (warned)
+        geob_mesh_problem(warned, 0, &first);
+    CHECK_STATUS(warned ? mesh_copy(warned, &copy) : GEOB_ENOMEM, GEOB_OK, NULL);
+    if (copy)
+        geob_mesh_problem(copy, 0, &kept);
+    CHECK(n_problems > 0 && copy && geob_mesh_n_problems(copy) == n_problems &&
+          first.message && kept.message && strcmp(first.message, kept.message) == 0,
+          "the problems kept: %zu, the first \"%s\"", n_problems,
+          first.message ? first.message : "");
+    geob_mesh_free(copy);
+
+    size_t k, failures = 0;
+    for (k = 1; k < 100; k++) {
+        copy = NULL;
+        geob_alloc_fail_after(k);
+        geob_status st = mesh_copy(warned ? warned : m, &copy);
+        geob_alloc_fail_after(0);
+        if (st == GEOB_OK) {
+            geob_mesh_free(copy);
+            break;
+        }
+        failures += st == GEOB_ENOMEM && copy == NULL;
+    }
+    CHECK(failures == k - 1 && k > 20, "allocations 1..%zu failing each give GEOB_ENOMEM, "
+          "nothing leaked", k - 1);
+    geob_mesh_free(warned);
+    geob_mesh_free(m);
+    geob_mesh_free(rebuilt);
+    geob_mesh_free(plane);
+    free(xyz);
+    free(faces);
+}
+
 /* The scan that ships with geobound. */
 static void test_demosthenes(void)
 {
@@ -285,6 +391,7 @@ int main(void)
     test_grid_topology();
     test_errors();
     test_alloc_failures();
+    test_copy();
     test_demosthenes();
     test_shared_meshes();
     return check_report("test_mesh");

@@ -683,7 +683,11 @@ geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *opt
             f->loops[walks.owner[w]].n_faces_added += lp->part[i].n_faces;
         }
     }
-    if ((st = assemble(scan, parts, n_parts, &f->mesh)))
+    size_t n_patches = 0;
+    for (size_t k = 0; k < n_parts; k++)
+        n_patches += parts[k].n;
+    /* nothing to add (a closed surface, or no hole filled): the scan as it is */
+    if ((st = n_patches ? assemble(scan, parts, n_parts, &f->mesh) : mesh_copy(scan, &f->mesh)))
         goto done;
     if (report_progress(&o, 1.0)) {
         st = geob_fail(GEOB_ECANCELED, "fill: canceled by the progress callback");

@@ -193,7 +193,7 @@ typedef struct mesh_stencils {
 geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencils *out);
 void mesh_stencils_release(mesh_stencils *s);
 
-struct geob_mesh {
+struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies each */
     char *name;
     size_t n_verts, n_faces;
     double *xyz;           /* n_verts by 3 */
@@ -275,7 +275,8 @@ geob_status mesh_rim_table_build(const geob_mesh *mesh, mesh_rim_table *table);
 double mesh_rim_gap(const geob_mesh *mesh, const mesh_rim_table *table, size_t e, size_t f);
 void mesh_rim_table_release(mesh_rim_table *table);
 
-/* A copy of a mesh without errors (ids kept, topology rebuilt). */
+/* A copy of a mesh, every array as it is (a new array in geob_mesh must be copied
+ * there). */
 geob_status mesh_copy(const geob_mesh *src, geob_mesh **out);
 
 /* GEOB_EMESH naming the mesh's first error, for stages that cannot work on it; the
