@@ -426,8 +426,14 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
  * The values of other vertices can come out long near the corridor's edge, so such a
  * row gives only its targets' entries; within the nearest-sample radius, which the
  * corridor always admits, every vertex gets the value of a whole march. */
-#define DISSIM_CORRIDOR_SLACK 0.02 /* relative margin of the ellipses */
-#define DISSIM_CORRIDOR_EDGES 3.0  /* and absolute, in mean edge lengths */
+static double corridor_slack = 0.01; /* relative margin of the ellipses */
+static double corridor_edges = 1.5;  /* and absolute, in mean edge lengths */
+
+void dissim_set_corridor_margin(double slack, double edges)
+{
+    corridor_slack = slack;
+    corridor_edges = edges;
+}
 
 /* What one thread of the marches needs. */
 typedef struct march_lane {
@@ -494,26 +500,26 @@ static bool plan_corridor(const march_rows *x, size_t p, float *sum)
             return false;
         sum[f] = fmaxf(sum[f], (float)plan->delta[f * n + t]);
     }
-    double edges = DISSIM_CORRIDOR_EDGES * plan->mesh->mean_edge_length;
+    double edges = corridor_edges * plan->mesh->mean_edge_length;
     for (size_t f = 0; f < FMM_FOCI; f++) {
         double to_source = sum[f] < 0 ? INFINITY : plan->delta[f * n + row];
         sum[f] = !isfinite(to_source)
                      ? -INFINITY
-                     : (float)((to_source + 2 * sum[f]) * (1 + DISSIM_CORRIDOR_SLACK) + edges);
+                     : (float)((to_source + 2 * sum[f]) * (1 + corridor_slack) + edges);
     }
     return true;
 }
 
-/* Whether the march in ws settled every target of the row at position p. */
-static bool reached_targets(const row_plan *plan, size_t p, const geob_fmm_workspace *ws)
+/* Whether the row at position p, filled, misses one of its targets. */
+static bool missed_target(const row_plan *plan, size_t p, const double *delta)
 {
+    geob_id comp = plan->mesh->component[plan->samples[plan->order[p]]];
     for (size_t q = p + 1; q < plan->n_samples; q++) {
-        geob_id v = plan->samples[plan->order[q]];
-        if (plan->mesh->component[v] == plan->mesh->component[plan->samples[plan->order[p]]] &&
-            !fmm_reached(ws, v))
-            return false;
+        size_t t = plan->order[q];
+        if (!isfinite(delta[t]) && plan->mesh->component[plan->samples[t]] == comp)
+            return true;
     }
-    return true;
+    return false;
 }
 
 static geob_status march_row(void *user, int thread, size_t p)
@@ -544,18 +550,21 @@ static geob_status march_row(void *user, int thread, size_t p)
     fmm_corridor corridor = {.focus_dist = x->focus_dist, .sum = lane->sum,
                              .radius = plan->knn_radius[comp]};
     bool narrow = n_targets && !whole && plan_corridor(x, p, lane->sum);
+    while (corridor.first_active < FMM_FOCI - 1 && lane->sum[corridor.first_active] == -INFINITY)
+        corridor.first_active++;
     if (narrow)
         how.corridor = &corridor;
+    double *delta = plan->delta + row * n, *weight = plan->weight + row * n;
     fmm_run(plan->mesh, source, &how, lane->ws);
-    if (narrow && !reached_targets(plan, p, lane->ws)) {
+    fmm_fill_row(lane->ws, plan->samples, n, delta, weight);
+    if (narrow && missed_target(plan, p, delta)) {
         narrow = false;
         how.corridor = NULL;
         fmm_run(plan->mesh, source, &how, lane->ws);
+        fmm_fill_row(lane->ws, plan->samples, n, delta, weight);
     }
     for (size_t q = p + 1; q < n; q++)
         lane->is_target[plan->samples[plan->order[q]]] = 0;
-    double *delta = plan->delta + row * n, *weight = plan->weight + row * n;
-    fmm_fill_row(lane->ws, plan->samples, n, delta, weight);
     for (size_t q = 0; narrow && q < p; q++) {
         delta[plan->order[q]] = INFINITY;
         weight[plan->order[q]] = 0.0;

@@ -29,6 +29,11 @@ typedef struct dissim_knn {
     uint8_t *count;      /* n_verts: how many of the k are filled */
 } dissim_knn;
 
+/* The margins of fast marching's corridors (dissim.c): relative, and in mean edge
+ * lengths; 0.01 and 1.5 unless a test sets others (one too small makes marches miss
+ * targets, and march again without a corridor). */
+void dissim_set_corridor_margin(double slack, double edges);
+
 /* geob_dissim_create(), with each march run on far enough that it also gives every
  * vertex its k (1..255) nearest samples. The memory limit covers both.
  * geodesics: GEOB_GEODESICS_FMM (fast marching, options as given) or

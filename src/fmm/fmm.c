@@ -224,7 +224,7 @@ static inline bool corridor_admits(const fmm_corridor *c, geob_id u, double d, s
     float x = (float)d;
     if (c->sum[*hint] - to_focus[*hint] > x)
         return true;
-    for (size_t g = 0; g < FMM_FOCI; g++)
+    for (size_t g = c->first_active; g < FMM_FOCI; g++)
         if (c->sum[g] - to_focus[g] > x) {
             *hint = g;
             return true;
@@ -424,8 +424,11 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
                 for (; chart < chart_end; chart += 64)
                     __builtin_prefetch(chart);
             }
-            if (narrow)
-                __builtin_prefetch(how->corridor->focus_dist + (size_t)next * FMM_FOCI + hint);
+            if (narrow) {
+                const float *to_focus = how->corridor->focus_dist + (size_t)next * FMM_FOCI;
+                __builtin_prefetch(to_focus + hint);
+                __builtin_prefetch(to_focus + how->corridor->first_active);
+            }
         }
         fmm_state *sv = &ws->state[v];
         sv->stamp = settled_stamp;

@@ -57,6 +57,7 @@ enum { FMM_FOCI = 64 };
 typedef struct fmm_corridor {
     const float *focus_dist;
     const float *sum;
+    size_t first_active; /* sum[g] = -INFINITY below it */
     double radius;
 } fmm_corridor;
 
