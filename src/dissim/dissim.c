@@ -550,10 +550,11 @@ static geob_status march_row(void *user, int thread, size_t p)
     fmm_corridor corridor = {.focus_dist = x->focus_dist, .sum = lane->sum,
                              .radius = plan->knn_radius[comp]};
     bool narrow = n_targets && !whole && plan_corridor(x, p, lane->sum);
-    while (corridor.first_active < FMM_FOCI - 1 && lane->sum[corridor.first_active] == -INFINITY)
-        corridor.first_active++;
-    if (narrow)
+    if (narrow) {
+        while (corridor.first_active < FMM_FOCI - 1 && lane->sum[corridor.first_active] < 0)
+            corridor.first_active++;
         how.corridor = &corridor;
+    }
     double *delta = plan->delta + row * n, *weight = plan->weight + row * n;
     fmm_run(plan->mesh, source, &how, lane->ws);
     fmm_fill_row(lane->ws, plan->samples, n, delta, weight);
@@ -570,7 +571,7 @@ static geob_status march_row(void *user, int thread, size_t p)
         weight[plan->order[q]] = 0.0;
     }
     if (whole)
-        keep_focus(x, p, lane->ws);
+        keep_focus(x, row, lane->ws); /* the whole rows keep the samples' order */
     if (x->row_done)
         x->row_done(x->row_user, row, lane->ws);
     return GEOB_OK;
