@@ -850,11 +850,14 @@ GEOB_API geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_sample
  * dissimilarities delta (fast-marching geodesics on the mesh) and confidence weights
  * w = 1 - m_h / m, row-major and contiguous (leading dimension n), ready for BLAS.
  * delta(i, j) is the mean of the marches from i and from j, w(i, j) the smaller of
- * their weights, where both reached the other sample; else the one march's. Each march
+ * their weights, where both reached the other sample; else the one march's. The first
+ * samples (8 to 64 of them, one for every 16) are marched whole; each other march
  * stops once past the samples after its own in an order from the surface's outside in,
- * which starts from the first 8 samples (farthest point sampling's first lie at the
- * extremities; any samples work, in any order, at most at the cost of longer marches).
- * The store is the same whatever the threads. The diagonal is 0 with weight 0; pairs in
+ * and settles only the vertices that can lie on a short path to them (ellipses about
+ * the whole-marched samples). Farthest point sampling puts the extremities first and
+ * spreads them; any samples work, in any order, at most at the cost of longer marches.
+ * The entries are those of whole marches, to rounding. The store is the same
+ * whatever the threads. The diagonal is 0 with weight 0; pairs in
  * different components have delta = INFINITY and w = 0.
  * Immutable once made.
  */
@@ -871,7 +874,8 @@ GEOB_API size_t geob_dissim_bytes(size_t n_samples);
  * @param[in]  n_samples     Number of samples n, >= 2.
  * @param[in]  options       Fast-marching options (threads, progress with
  *                           GEOB_STAGE_DISSIM), or NULL.
- * @param[in]  memory_limit  Refuse, before allocating, if geob_dissim_bytes() exceeds
+ * @param[in]  memory_limit  Refuse, before allocating, if geob_dissim_bytes() and 256
+ *                           bytes a vertex (the whole marches' distances) exceed
  *                           this; 0 means half of the physical memory.
  * @param[out] dissim        The store, or NULL on failure.
  * @return GEOB_OK; GEOB_EINVAL (bad or repeated sample ids); GEOB_ELIMIT (the message
