@@ -20,7 +20,8 @@
  * march stopped before the other sample, the other march's. Returns the worst
  * difference; *one_sided: the entries from one march, *hugging: weights below 1. */
 static double store_against_marches(const geob_mesh *mesh, const geob_id *samples, int ns,
-                                    const geob_dissim *d, int *one_sided, int *hugging)
+                                    const geob_fmm_options *o, const geob_dissim *d,
+                                    int *one_sided, int *hugging)
 {
     const double *delta = geob_dissim_delta(d), *w = geob_dissim_weight(d);
     size_t n = geob_mesh_n_verts(mesh);
@@ -29,15 +30,19 @@ static double store_against_marches(const geob_mesh *mesh, const geob_id *sample
     geob_fmm_workspace *ws = NULL;
     geob_fmm_workspace_create(mesh, &ws);
     for (int i = 0; i < ns; i++)
-        geob_fmm_distance(mesh, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
+        geob_fmm_distance(mesh, samples[i], o, ws, from + i * n, m + i * n, mh + i * n);
     double worst = 0;
     *one_sided = *hugging = 0;
     for (int i = 0; i < ns; i++)
         for (int j = i + 1; j < ns; j++) {
             double dij = from[i * n + samples[j]], dji = from[j * n + samples[i]];
+            double got = delta[ns * i + j], got_w = w[ns * i + j];
+            if (isinf(dij) && isinf(dji)) { /* beyond a stop radius both ways */
+                worst = fmax(worst, isinf(got) && got_w == 0 ? 0.0 : INFINITY);
+                continue;
+            }
             double wi = 1.0 - (double)mh[i * n + samples[j]] / m[i * n + samples[j]];
             double wj = 1.0 - (double)mh[j * n + samples[i]] / m[j * n + samples[i]];
-            double got = delta[ns * i + j], got_w = w[ns * i + j];
             double as_mean = fmax(fabs(got - 0.5 * (dij + dji)), fabs(got_w - fmin(wi, wj)));
             double as_i = fmax(fabs(got - dij), fabs(got_w - wi));
             double as_j = fmax(fabs(got - dji), fabs(got_w - wj));
@@ -74,7 +79,7 @@ static void test_store(void)
     CHECK(geob_dissim_n(d) == 30 && asym == 0 && diag == 0 && range == 0,
           "symmetric, zero diagonal with weight 0, delta > 0 and w in [0, 1] elsewhere");
     int one_sided, hugging;
-    double worst = store_against_marches(plane, samples, 30, d, &one_sided, &hugging);
+    double worst = store_against_marches(plane, samples, 30, NULL, d, &one_sided, &hugging);
     CHECK(worst < 1e-15 && one_sided > 30, "entries equal the mean of the two marches with the "
           "smaller weight, or one march's (worst difference %.2g); %d of 435 from one march",
           worst, one_sided);
@@ -88,15 +93,25 @@ static void test_store(void)
     geob_id many[200];
     geob_sample_farthest(strip, 200, 4, NULL, many, NULL);
     CHECK_STATUS(geob_dissim_create(strip, many, 200, NULL, 0, &d), GEOB_OK, NULL);
-    worst = d ? store_against_marches(strip, many, 200, d, &one_sided, &hugging) : 1.0;
+    worst = d ? store_against_marches(strip, many, 200, NULL, d, &one_sided, &hugging) : 1.0;
     CHECK(worst < 1e-15, "entries as whole marches give them (worst difference %.2g)", worst);
+    geob_dissim_free(d);
+    /* a stop radius: the pairs beyond it infinite with weight 0, the others as before */
+    geob_fmm_options fo;
+    geob_fmm_options_init(&fo);
+    fo.stop_radius = 3.0;
+    d = NULL;
+    CHECK_STATUS(geob_dissim_create(strip, many, 200, &fo, 0, &d), GEOB_OK, NULL);
+    worst = d ? store_against_marches(strip, many, 200, &fo, d, &one_sided, &hugging) : 1.0;
+    CHECK(worst < 1e-15, "stop radius 3 of 8: entries as marches stopped there give them "
+          "(worst difference %.2g)", worst);
     geob_dissim_free(d);
     /* corridors too short for their targets: those rows are marched again, whole */
     dissim_set_corridor_margin(-0.3, 0.0);
     d = NULL;
     CHECK_STATUS(geob_dissim_create(strip, many, 200, NULL, 0, &d), GEOB_OK, NULL);
     dissim_set_corridor_margin(0.01, 1.5);
-    worst = d ? store_against_marches(strip, many, 200, d, &one_sided, &hugging) : 1.0;
+    worst = d ? store_against_marches(strip, many, 200, NULL, d, &one_sided, &hugging) : 1.0;
     CHECK(worst < 1e-15, "with ellipses 30 %% short, the same (worst difference %.2g)", worst);
     geob_dissim_free(d);
     geob_mesh_free(strip);

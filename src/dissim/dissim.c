@@ -549,7 +549,9 @@ static geob_status march_row(void *user, int thread, size_t p)
     }
     fmm_corridor corridor = {.focus_dist = x->focus_dist, .sum = lane->sum,
                              .radius = plan->knn_radius[comp]};
-    bool narrow = n_targets && !whole && plan_corridor(x, p, lane->sum);
+    /* with a stop radius some targets are out of reach anyway: no corridor to rule out */
+    bool narrow = n_targets && !whole && isinf(x->how->stop_radius) &&
+                  plan_corridor(x, p, lane->sum);
     if (narrow) {
         while (corridor.first_active < FMM_FOCI - 1 && lane->sum[corridor.first_active] < 0)
             corridor.first_active++;
