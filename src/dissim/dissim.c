@@ -414,10 +414,11 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
 /* ---- rows by fast marching -------------------------------------------------------------- */
 
 /* A row's march need only settle the vertices that can lie on a short path to its
- * targets (fmm_corridor). The first rows, marched whole, are its foci: farthest point
- * sampling's first, spread over the surface. Each target belongs to its nearest focus
- * g, within r_g of it, and the row's corridor is the union of one ellipse per focus,
- * widened by a margin for fast marching's error. On makehuman_body at 1,000 samples
+ * targets (fmm_corridor). The first rows, marched whole, give the corridors' foci:
+ * farthest point sampling's first, spread over the surface. Each target belongs to its
+ * nearest focus g, within r_g of it, and the row's corridor is the union of one ellipse
+ * per focus, widened for fast marching's error (by 1 % and 1.5 mean edge lengths: on
+ * the meshes below the store is then that of whole marches). On makehuman_body at 1,000 samples
  * (62 foci) the marches then settle 41 % of whole marches' vertices instead of 55 %; on
  * it subdivided to 214,050 vertices, at 3,707 samples (64 foci), 36 % instead of 56 %;
  * on compact shapes the share stays higher (armadillo, igea at 1,000: 73 %, 77 %). A

@@ -50,9 +50,9 @@ struct geob_fmm_workspace {
  * them. Around each of FMM_FOCI foci g, an ellipse with foci source and g: u is
  * admitted when d(u) + d(g, u) < sum[g] for some g (sum[g] = -INFINITY: none), or
  * d(u) < radius. If every target t lies within r_g of its focus, sum[g] = d(g, source) +
- * 2 r_g admits every shortest path to t: d(u) + d(g, u) <= d(u) + d(u, t) + r_g =
- * d(source, t) + r_g. focus_dist by march number, FMM_FOCI a vertex, rounded down
- * (INFINITY: apart, or no such focus). */
+ * 2 r_g admits every shortest path to t: on it, d(u) + d(g, u) <= d(u) + d(u, t) + r_g =
+ * d(source, t) + r_g <= d(g, source) + 2 r_g. focus_dist by march number, FMM_FOCI a
+ * vertex, rounded down (INFINITY: apart, or no such focus). */
 enum { FMM_FOCI = 64 };
 typedef struct fmm_corridor {
     const float *focus_dist;
