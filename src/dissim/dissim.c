@@ -483,24 +483,39 @@ static void find_foci(void *user)
     }
 }
 
-/* The corridor of the row at position p to the samples after it (in its component):
- * false when a target has no focus. */
-static bool plan_corridor(const march_rows *x, size_t p, float *sum)
+/* Flags the targets of the row at position p, the samples after it in its component,
+ * and gathers in lane->sum each focus's r_f (-1 without targets; the foci must be
+ * known). Returns their number; *focused: whether each has a focus. */
+static size_t mark_targets(const march_rows *x, size_t p, march_lane *lane, bool *focused)
+{
+    const row_plan *plan = x->plan;
+    size_t n = plan->n_samples, n_targets = 0;
+    geob_id comp = plan->mesh->component[plan->samples[plan->order[p]]];
+    for (size_t f = 0; f < FMM_FOCI; f++)
+        lane->sum[f] = -1.0f;
+    *focused = true;
+    for (size_t q = p + 1; q < n; q++) {
+        size_t t = plan->order[q];
+        geob_id v = plan->samples[t];
+        if (plan->mesh->component[v] != comp)
+            continue;
+        lane->is_target[v] = 1;
+        n_targets++;
+        uint32_t f = x->focus_of[t];
+        if (f == UINT32_MAX)
+            *focused = false;
+        else
+            lane->sum[f] = fmaxf(lane->sum[f], (float)plan->delta[f * n + t]);
+    }
+    return n_targets;
+}
+
+/* The corridor of the row at position p from the r_f that mark_targets() left in sum:
+ * each focus's ellipse (-INFINITY without targets), widened by the margins. */
+static void plan_corridor(const march_rows *x, size_t p, float *sum, fmm_corridor *corridor)
 {
     const row_plan *plan = x->plan;
     size_t n = plan->n_samples, row = plan->order[p];
-    geob_id comp = plan->mesh->component[plan->samples[row]];
-    for (size_t f = 0; f < FMM_FOCI; f++)
-        sum[f] = -1.0f; /* r_f: no target yet */
-    for (size_t q = p + 1; q < n; q++) {
-        size_t t = plan->order[q];
-        if (plan->mesh->component[plan->samples[t]] != comp)
-            continue;
-        uint32_t f = x->focus_of[t];
-        if (f == UINT32_MAX)
-            return false;
-        sum[f] = fmaxf(sum[f], (float)plan->delta[f * n + t]);
-    }
     double edges = corridor_edges * plan->mesh->mean_edge_length;
     for (size_t f = 0; f < FMM_FOCI; f++) {
         double to_source = sum[f] < 0 ? INFINITY : plan->delta[f * n + row];
@@ -508,7 +523,8 @@ static bool plan_corridor(const march_rows *x, size_t p, float *sum)
                      ? -INFINITY
                      : (float)((to_source + 2 * sum[f]) * (1 + corridor_slack) + edges);
     }
-    return true;
+    while (corridor->first_active < FMM_FOCI - 1 && sum[corridor->first_active] < 0)
+        corridor->first_active++;
 }
 
 /* Whether the row at position p, filled, misses one of its targets. */
@@ -531,15 +547,8 @@ static geob_status march_row(void *user, int thread, size_t p)
     size_t n = plan->n_samples, row = plan->order[p];
     geob_id source = plan->samples[row];
     geob_id comp = plan->mesh->component[source];
-    bool whole = p < plan->n_whole;
-    size_t n_targets = 0;
-    for (size_t q = p + 1; q < n && !whole; q++) {
-        geob_id v = plan->samples[plan->order[q]];
-        if (plan->mesh->component[v] == comp) {
-            lane->is_target[v] = 1;
-            n_targets++;
-        }
-    }
+    bool whole = p < plan->n_whole, focused = false;
+    size_t n_targets = whole ? 0 : mark_targets(x, p, lane, &focused);
     fmm_march how = *x->how;
     if (n_targets) {
         how.is_target = lane->is_target;
@@ -551,11 +560,9 @@ static geob_status march_row(void *user, int thread, size_t p)
     fmm_corridor corridor = {.focus_dist = x->focus_dist, .sum = lane->sum,
                              .radius = plan->knn_radius[comp]};
     /* with a stop radius some targets are out of reach anyway: no corridor to rule out */
-    bool narrow = n_targets && !whole && isinf(x->how->stop_radius) &&
-                  plan_corridor(x, p, lane->sum);
+    bool narrow = n_targets && focused && isinf(x->how->stop_radius);
     if (narrow) {
-        while (corridor.first_active < FMM_FOCI - 1 && lane->sum[corridor.first_active] < 0)
-            corridor.first_active++;
+        plan_corridor(x, p, lane->sum, &corridor);
         how.corridor = &corridor;
     }
     double *delta = plan->delta + row * n, *weight = plan->weight + row * n;
