@@ -267,8 +267,8 @@ static inline update point_source_update(const mesh_chart *s, double ra, double 
     double dist2 = dx * dx + height * height;
     if (!(dist2 < beat * beat))
         return none; /* cannot improve: spare the square root */
-    double tau = cross / (s->len * height);
-    return (update){sqrt(dist2), fmin(fmax(tau, 0.0), 1.0)};
+    /* tau is only compared (count_steps), so it needs no clamping to [0, 1] */
+    return (update){sqrt(dist2), cross / (s->len * height)};
 }
 
 /* The plane wave through (a, da) and (b, db) with unit slope, moving towards C:
@@ -447,13 +447,15 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
             }
         }
 
+        /* the lists' ends kept in locals: the heap's size_t stores could alias them */
         const double dv = sv->dist;
         const fmm_path pv = ws->path[v];
         const bool bend = g->can_bend[v];
-        for (size_t i = g->nbr_start[v]; i < g->nbr_start[v + 1]; i++) {
+        const fmm_state *state = ws->state;
+        for (size_t i = g->nbr_start[v], end = g->nbr_start[v + 1]; i < end; i++) {
             const mesh_nbr *e = &g->nbr[i];
             double d = dv + e->length;
-            const fmm_state *sw = &ws->state[e->v];
+            const fmm_state *sw = &state[e->v];
             if ((sw->stamp | 1u) == settled_stamp && d >= sw->dist * (1 - FMM_TIE_MARGIN))
                 continue; /* the common case: no gain */
             /* a path bends only where it may: elsewhere it keeps its pseudo-source */
@@ -473,12 +475,13 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
         }
         if (!triangles)
             continue;
-        for (size_t k = g->trigger_start[v]; k < g->trigger_start[v + 1]; k++) {
-            const mesh_trigger *t = &g->trigger[k];
+        const mesh_trigger *trigger = g->trigger;
+        const uint8_t *trigger_flags = g->trigger_flags;
+        for (size_t k = g->trigger_start[v], end = g->trigger_start[v + 1]; k < end; k++) {
+            const mesh_trigger t = trigger[k];
             /* a settled w can only gain from a wide corner (see FMM_REOPEN_GAIN) */
-            if (ws->state[t->other].stamp == settled_stamp &&
-                (!narrow || ws->state[t->other].dist >= 0) &&
-                (ws->state[t->w].stamp != settled_stamp || (g->trigger_flags[k] & STENCIL_WIDE)))
+            if (state[t.other].stamp == settled_stamp && (!narrow || state[t.other].dist >= 0) &&
+                (state[t.w].stamp != settled_stamp || (trigger_flags[k] & STENCIL_WIDE)))
                 apply_stencil(g, ws, v, k, point_source, how, bounded);
         }
     }
