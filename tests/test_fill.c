@@ -575,6 +575,42 @@ static void test_cancel_and_alloc_failures(void)
     geob_mesh_free(scan);
 }
 
+/* The mesh of a fuzzed form (tests/data/fill_degenerate.off: a grid whose coordinates
+ * were overwritten, many with subnormals, some near 1e103). Its long loop refines to a
+ * patch of 6,273 vertices in fans of slivers, whose system (about 800 entries per
+ * unknown, 6.7e10 flops to factorise) took 13 s, factorised six times; the patch then
+ * crossed the scan. Now it is refused before the factorisation, saying why. */
+static void test_degenerate_patch(void)
+{
+    printf("-- a patch too degenerate to fair\n");
+    const char *dir = getenv("GEOB_TEST_DATA");
+    char path[4096];
+    snprintf(path, sizeof path, "%s/fill_degenerate.off", dir ? dir : "tests/data");
+    geob_mesh *scan = NULL;
+    CHECK_STATUS(geob_mesh_read(path, NULL, &scan), GEOB_OK, NULL);
+    geob_fill *fill = NULL;
+    if (scan)
+        CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
+    size_t refused = 0, n_loops = fill ? geob_fill_n_loops(fill) : 0;
+    for (size_t k = 0; k < n_loops; k++) {
+        geob_fill_loop r;
+        geob_fill_loop_report(fill, k, &r);
+        if (r.n_rim_edges == 24) {
+            refused++;
+            CHECK(!r.filled && strstr(r.reason, "its patch of 6273 vertices is too degenerate "
+                                      "to fair: ") && strstr(r.reason, "(limit 1000)"),
+                  "the loop of 24 edges: left open as too degenerate to fair (filled %d, "
+                  "\"%s\")", r.filled, r.reason);
+        }
+    }
+    CHECK(n_loops == 2 && refused == 1, "%zu loops, %zu of 24 edges (2 and 1 expected)",
+          n_loops, refused);
+    if (fill)
+        check_keeps_scan(scan, fill, "the degenerate scan");
+    geob_fill_free(fill);
+    geob_mesh_free(scan);
+}
+
 static void test_real_scans(void)
 {
     printf("-- real scans\n");
@@ -631,6 +667,7 @@ int main(void)
     test_bowtie_and_nonmanifold();
     test_bad_input();
     test_cancel_and_alloc_failures();
+    test_degenerate_patch();
     test_real_scans();
     return check_report("test_fill");
 }

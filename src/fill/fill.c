@@ -23,7 +23,9 @@
  *     or a rim edge twice, or turns back with no rim edge left);
  *   - it has more than max_loop_edges edges;
  *   - every triangulation would reuse an edge of the scan;
- *   - its patch crosses the scan or itself.
+ *   - its patch crosses the scan or itself;
+ *   - its patch is too degenerate to fair (fill_fair.c: a system far denser than
+ *     well-shaped triangles give, which would take minutes to factorise).
  * Nothing else needs refusing, bow-ties and non-manifold edges near a loop included
  * (a loop through a vertex twice is cut there into simple loops, make_loop_patches()):
  * a patch is a disk glued along distinct loop vertices; each rim edge gets one face (2
@@ -392,14 +394,15 @@ static bool loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const g
     return 2 * with > n;
 }
 
-/* Refine, fair, and check the patch of the triangulation in p. *crosses when it
- * crosses the scan or itself, faired and unfaired (the refined triangulation). */
-static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool *crosses,
+/* Refine, fair, and check the patch of the triangulation in p. *refused when it
+ * crosses the scan or itself, faired and unfaired (the refined triangulation), or is
+ * too degenerate to fair; `reason` says which. */
+static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool *refused,
                                 char *reason, size_t size)
 {
     geob_status st = fill_refine(p, o->density);
     uint32_t face;
-    *crosses = false;
+    *refused = false;
     if (st)
         return st;
     if (o->fair) {
@@ -408,24 +411,29 @@ static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool 
             return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu vertices",
                              p->n_verts);
         memcpy(unfaired, p->xyz, 3 * p->n_verts * sizeof *unfaired);
-        bool faired = false;
+        fill_fairing fairing = FILL_NOT_DEFINITE;
         /* weights from the faired shape again: the first round's come from the flat
          * triangulation across the hole (FILL_FAIR_ROUNDS) */
         int rounds = p->n_verts - p->n_rim <= FILL_REFAIR_MAX_VERTS ? FILL_FAIR_ROUNDS : 1;
-        for (int round = 0; round < rounds && !st; round++) {
-            st = fill_fair(p, o->cotangent, o->fixed_rings, &faired);
-            if (!st && !faired && o->cotangent) /* uniform weights: always definite */
-                st = fill_fair(p, false, o->fixed_rings, &faired);
+        for (int round = 0; round < rounds && !st && fairing != FILL_DEGENERATE; round++) {
+            st = fill_fair(p, o->cotangent, o->fixed_rings, &fairing, reason, size);
+            if (!st && fairing == FILL_NOT_DEFINITE && o->cotangent) /* uniform: definite */
+                st = fill_fair(p, false, o->fixed_rings, &fairing, reason, size);
+        }
+        if (!st && fairing == FILL_DEGENERATE) {
+            geob_free(unfaired);
+            *refused = true;
+            return GEOB_OK;
         }
         if (!st)
-            st = fill_find_crossing(p, crosses, &face, reason, size);
-        if (!st && *crosses) /* the faired patch crosses: the refined one may not */
+            st = fill_find_crossing(p, refused, &face, reason, size);
+        if (!st && *refused) /* the faired patch crosses: the refined one may not */
             memcpy(p->xyz, unfaired, 3 * p->n_verts * sizeof *unfaired);
         geob_free(unfaired);
-        if (st || !*crosses)
+        if (st || !*refused)
             return st;
     }
-    return fill_find_crossing(p, crosses, &face, reason, size);
+    return fill_find_crossing(p, refused, &face, reason, size);
 }
 
 /* Make the patch of one simple polygon of scan vertices; on one it cannot fill,
@@ -437,14 +445,14 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
                               size_t n, const geob_fill_options *o, fill_pairs *taken,
                               fill_patch *p, char *reason, size_t size)
 {
-    bool crosses = false;
+    bool refused = false;
     geob_status st = fill_patch_init(p, scan, v, faces, n, loop_runs_with_scan(scan, v, faces, n));
     p->taken = taken;
     if (!st)
         st = fill_triangulate(p, FILL_MAX_DP_VERTS, reason, size);
     if (!st && p->n_faces)
-        st = finish_patch(p, o, &crosses, reason, size);
-    if (!st && crosses)
+        st = finish_patch(p, o, &refused, reason, size);
+    if (!st && refused)
         p->n_faces = 0;
     else if (!st && p->n_faces)
         reason[0] = '\0'; /* the faired patch may have crossed, the unfaired one not */

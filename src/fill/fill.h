@@ -70,9 +70,18 @@ geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t 
 /* Liepa's refinement with edge relaxation. fill_refine.c. */
 geob_status fill_refine(fill_patch *p, double density);
 
-/* Bi-Laplacian fairing of the vertices the refinement added. false in *faired when
- * the system could not be solved (the patch is left as it was). fill_fair.c. */
-geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, bool *faired);
+/* How a fairing ended. */
+typedef enum fill_fairing {
+    FILL_FAIRED,       /* the patch's new vertices moved */
+    FILL_NOT_DEFINITE, /* the system could not be solved: the patch is left as it was */
+    FILL_DEGENERATE    /* the system is far denser than a patch of well-shaped triangles
+                        * gives (a fan of thousands of slivers): not factorised, the patch
+                        * left as it was, and `reason` says so */
+} fill_fairing;
+
+/* Bi-Laplacian fairing of the vertices the refinement added. fill_fair.c. */
+geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairing *outcome,
+                      char *reason, size_t reason_size);
 
 /* Whether the patch crosses itself or the scan: the first crossing patch face into
  * *face, and what it crosses into `reason`. fill_check.c. */

@@ -24,16 +24,27 @@
  * bound and the system could lose definiteness.
  * Cost: one sparse factorisation (about 50 non-zeros per row) and three solves per
  * call; measured 0.1 s for 10,000 free vertices and 0.23 s for 25,000 (docs/fill.md).
+ * A patch of degenerate triangles can make the system dense (a vertex in thousands of
+ * slivers couples all their vertices): such a system is refused before it is factorised
+ * (FILL_FAIR_MAX_ENTRIES, FILL_FAIR_MAX_FLOPS), so that no patch can take minutes.
  */
 #include "fill/fill.h"
 
 #include <cholmod.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define FILL_COT_MIN 1e-3
 #define FILL_COT_MAX 1e3
+/* Limits of a system worth factorising, for n unknowns: entries of the normal equations
+ * before merging, per unknown, and CHOLMOD's flop count of the factorisation over n^1.5
+ * (nested dissection's growth). The 263 fairings of bench_fill (cylinder disks, the
+ * scans' loops, the evaluation cases' holes) reach 49 and 206. At 30,000 unknowns (the
+ * refinement's cap) the flop limit is about 1e10, some 2 s. */
+#define FILL_FAIR_MAX_ENTRIES 1000
+#define FILL_FAIR_MAX_FLOPS 2000
 
 /* One term of a Laplacian row: column `key` (a patch vertex id < n_verts, or n_verts
  * plus a scan vertex id) with weight w. */
@@ -102,7 +113,8 @@ static const double *key_coords(const fill_patch *p, size_t key)
     return key < p->n_verts ? p->xyz + 3 * key : p->scan->xyz + 3 * (key - p->n_verts);
 }
 
-geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, bool *faired)
+geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairing *outcome,
+                      char *reason, size_t reason_size)
 {
     geob_status st = GEOB_OK;
     const geob_mesh *scan = p->scan;
@@ -120,9 +132,9 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, bool *fair
     cholmod_dense *B = NULL, *X = NULL;
     bool started = false;
     int n_int;
-    *faired = false;
+    *outcome = FILL_NOT_DEFINITE;
     if (n_free == 0) {
-        *faired = true;
+        *outcome = FILL_FAIRED;
         return GEOB_OK;
     }
     if (!geob_blas_int(n_free, &n_int))
@@ -213,6 +225,13 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, bool *fair
             u += terms[i].key >= p->n_rim && terms[i].key < n;
         n_entries += u * u;
     }
+    if (n_entries > FILL_FAIR_MAX_ENTRIES * n_free) {
+        *outcome = FILL_DEGENERATE;
+        snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "
+                 "%zu system entries per unknown (limit %d)", n, n_entries / n_free,
+                 FILL_FAIR_MAX_ENTRIES);
+        goto done;
+    }
     cholmod_start(&cc);
     started = true;
     cc.print = 0; /* the library never prints */
@@ -269,6 +288,14 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, bool *fair
                        n_free);
         goto done;
     }
+    double flop_limit = FILL_FAIR_MAX_FLOPS * pow((double)n_free, 1.5);
+    if (cc.fl > flop_limit) {
+        *outcome = FILL_DEGENERATE;
+        snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "
+                 "factorising its system would take %.2g flops (limit %.2g)", n, cc.fl,
+                 flop_limit);
+        goto done;
+    }
     cholmod_factorize(A, L, &cc);
     if (cc.status == CHOLMOD_OUT_OF_MEMORY) {
         st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory to factorise a system of %zu "
@@ -290,7 +317,7 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, bool *fair
     for (size_t u = 0; u < n_free; u++)
         for (int c = 0; c < 3; c++)
             p->xyz[3 * (p->n_rim + u) + c] = x[u + (size_t)c * n_free];
-    *faired = true;
+    *outcome = FILL_FAIRED;
 done:
     if (started) {
         cholmod_free_dense(&X, &cc);
