@@ -133,6 +133,9 @@ void geob_out_abandon(geob_out *o);
 
 /* Threads to use for a request of `n_threads` (0 = all available), at least 1. */
 int geob_threads_resolve(int n_threads);
+/* Threads for n_rows independent rows: as geob_threads_resolve(), but no more than
+ * one a row (0 for no rows). */
+int geob_threads_for_rows(int n_threads, size_t n_rows);
 
 /* A call's bound on OpenBLAS's threads, on the caller's stack from geob_blas_enter()
  * to geob_blas_leave(). While calls hold bounds, OpenBLAS runs the smallest of them;

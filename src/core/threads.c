@@ -26,6 +26,12 @@ int geob_threads_resolve(int n_threads)
     return n_threads;
 }
 
+int geob_threads_for_rows(int n_threads, size_t n_rows)
+{
+    int resolved = geob_threads_resolve(n_threads);
+    return (size_t)resolved > n_rows ? (int)n_rows : resolved;
+}
+
 /* The bounds held now, and OpenBLAS's count from before the first of them. */
 static pthread_mutex_t blas_lock = PTHREAD_MUTEX_INITIALIZER;
 static geob_blas_bound *blas_bounds;

@@ -595,9 +595,7 @@ static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o,
     geob_status st = GEOB_OK;
     const geob_mesh *mesh = plan->mesh;
     size_t n = plan->n_samples;
-    int n_threads = geob_threads_resolve(o->n_threads);
-    if ((size_t)n_threads > n)
-        n_threads = (int)n;
+    int n_threads = geob_threads_for_rows(o->n_threads, n);
     /* foci pay for themselves from about 16 samples each */
     size_t n_foci = n / 16 < FMM_FOCI ? n / 16 : FMM_FOCI;
     if (n_foci < DISSIM_PROBES)
@@ -748,9 +746,7 @@ static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample,
     geob_status st = GEOB_OK;
     const geob_mesh *mesh = plan->mesh;
     size_t n_samples = plan->n_samples;
-    int n_threads = geob_threads_resolve(o->n_threads);
-    if ((size_t)n_threads > n_samples)
-        n_threads = (int)n_samples;
+    int n_threads = geob_threads_for_rows(o->n_threads, n_samples);
     exact_lane *lane = geob_calloc((size_t)n_threads, sizeof *lane);
     size_t *failed_row = geob_calloc((size_t)n_threads, sizeof *failed_row);
     if (!lane || !failed_row) {

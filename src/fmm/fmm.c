@@ -649,9 +649,7 @@ geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sou
     if (n_sources == 0)
         return GEOB_OK;
 
-    n_threads = geob_threads_resolve(o.n_threads);
-    if ((size_t)n_threads > n_sources)
-        n_threads = (int)n_sources;
+    n_threads = geob_threads_for_rows(o.n_threads, n_sources);
     if (!(ws = geob_calloc((size_t)n_threads, sizeof *ws))) {
         st = geob_fail(GEOB_ENOMEM, "fmm: no memory for %d workspaces", n_threads);
         goto done;

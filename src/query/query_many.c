@@ -231,9 +231,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     group_pairs(verts, n_slots, pairs, n_pairs, 0, first, by_owner);
     group_pairs(verts, n_slots, pairs, n_pairs, 1, first_back, by_partner);
 
-    n_threads = geob_threads_resolve(o.n_threads);
-    if ((size_t)n_threads > n_slots)
-        n_threads = (int)n_slots;
+    n_threads = geob_threads_for_rows(o.n_threads, n_slots);
     if (!(ws = geob_calloc((size_t)n_threads, sizeof *ws)) ||
         !(failed_at = geob_alloc_array((size_t)n_threads, sizeof *failed_at))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for %d workspaces", n_threads);
