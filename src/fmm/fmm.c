@@ -156,10 +156,6 @@ static void begin_run(geob_fmm_workspace *ws)
 }
 
 /* In this section vertices are march numbers. */
-static inline bool is_settled(const geob_fmm_workspace *ws, geob_id u)
-{
-    return ws->state[u].stamp == ws->open + 1;
-}
 
 /* What an update proposes for a vertex. */
 typedef struct candidate {
