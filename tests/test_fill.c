@@ -575,40 +575,49 @@ static void test_cancel_and_alloc_failures(void)
     geob_mesh_free(scan);
 }
 
-/* The mesh of a fuzzed form (tests/data/fill_degenerate.off: a grid whose coordinates
- * were overwritten, many with subnormals, some near 1e103). Its long loop refines to a
- * patch of 6,273 vertices in fans of slivers, whose system (about 800 entries per
- * unknown, 6.7e10 flops to factorise) took 13 s, factorised six times; the patch then
- * crossed the scan. Now it is refused before the factorisation, saying why. */
-static void test_degenerate_patch(void)
+/* Whether the fill of tests/data/<file> leaves its loop of n_edges rim edges open with
+ * a reason that starts with `why`, and keeps the scan. */
+static void check_refused_loop(const char *file, size_t n_edges, const char *why)
 {
-    printf("-- a patch too degenerate to fair\n");
     const char *dir = getenv("GEOB_TEST_DATA");
     char path[4096];
-    snprintf(path, sizeof path, "%s/fill_degenerate.off", dir ? dir : "tests/data");
+    snprintf(path, sizeof path, "%s/%s", dir ? dir : "tests/data", file);
     geob_mesh *scan = NULL;
-    CHECK_STATUS(geob_mesh_read(path, NULL, &scan), GEOB_OK, NULL);
     geob_fill *fill = NULL;
+    CHECK_STATUS(geob_mesh_read(path, NULL, &scan), GEOB_OK, NULL);
     if (scan)
         CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
-    size_t refused = 0, n_loops = fill ? geob_fill_n_loops(fill) : 0;
+    size_t found = 0, n_loops = fill ? geob_fill_n_loops(fill) : 0;
     for (size_t k = 0; k < n_loops; k++) {
         geob_fill_loop r;
         geob_fill_loop_report(fill, k, &r);
-        if (r.n_rim_edges == 24) {
-            refused++;
-            CHECK(!r.filled && strstr(r.reason, "its patch of 6273 vertices is too degenerate "
-                                      "to fair: ") && strstr(r.reason, "(limit 1000)"),
-                  "the loop of 24 edges: left open as too degenerate to fair (filled %d, "
-                  "\"%s\")", r.filled, r.reason);
-        }
+        if (r.n_rim_edges != n_edges)
+            continue;
+        found++;
+        CHECK(!r.filled && strncmp(r.reason, why, strlen(why)) == 0,
+              "%s, the loop of %zu edges: left open, \"%s...\" (filled %d, \"%s\")", file,
+              n_edges, why, r.filled, r.reason);
     }
-    CHECK(n_loops == 2 && refused == 1, "%zu loops, %zu of 24 edges (2 and 1 expected)",
-          n_loops, refused);
+    CHECK(found == 1, "%s: %zu loops of %zu edges (1 expected)", file, found, n_edges);
     if (fill)
-        check_keeps_scan(scan, fill, "the degenerate scan");
+        check_keeps_scan(scan, fill, file);
     geob_fill_free(fill);
     geob_mesh_free(scan);
+}
+
+/* Two fuzzed forms' meshes, grids whose coordinates were overwritten (from 1e-315 to
+ * 1e103 and beyond).
+ * - fill_degenerate.off: its loop of 24 edges refines to a patch of 6,273 vertices in
+ *   fans of slivers, whose system (about 800 entries per unknown, 6.7e10 flops to
+ *   factorise) took 13 s, factorised six times. Now refused before the factorisation.
+ * - fill_runaway.off: the 6-face patch of its loop of 8 edges split in every round,
+ *   tripling, to 116 million faces in a minute. Now refused past 60,000 vertices. */
+static void test_degenerate_patches(void)
+{
+    printf("-- patches too degenerate to refine or fair\n");
+    check_refused_loop("fill_degenerate.off", 24, "its patch of 6273 vertices is too "
+                       "degenerate to fair: 1633 system entries per unknown (limit 1000)");
+    check_refused_loop("fill_runaway.off", 8, "its refinement runs away: ");
 }
 
 static void test_real_scans(void)
@@ -667,7 +676,7 @@ int main(void)
     test_bowtie_and_nonmanifold();
     test_bad_input();
     test_cancel_and_alloc_failures();
-    test_degenerate_patch();
+    test_degenerate_patches();
     test_real_scans();
     return check_report("test_fill");
 }

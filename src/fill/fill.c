@@ -24,8 +24,9 @@
  *   - it has more than max_loop_edges edges;
  *   - every triangulation would reuse an edge of the scan;
  *   - its patch crosses the scan or itself;
- *   - its patch is too degenerate to fair (fill_fair.c: a system far denser than
- *     well-shaped triangles give, which would take minutes to factorise).
+ *   - its patch's refinement runs away (fill_refine.c: past twice its cap), or the patch
+ *     is too degenerate to fair (fill_fair.c: a system far denser than well-shaped
+ *     triangles give, which would take minutes to factorise).
  * Nothing else needs refusing, bow-ties and non-manifold edges near a loop included
  * (a loop through a vertex twice is cut there into simple loops, make_loop_patches()):
  * a patch is a disk glued along distinct loop vertices; each rim edge gets one face (2
@@ -394,16 +395,15 @@ static bool loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const g
     return 2 * with > n;
 }
 
-/* Refine, fair, and check the patch of the triangulation in p. *refused when it
- * crosses the scan or itself, faired and unfaired (the refined triangulation), or is
- * too degenerate to fair; `reason` says which. */
+/* Refine, fair, and check the patch of the triangulation in p. *refused when its
+ * refinement runs away, or it is too degenerate to fair, or it crosses the scan or
+ * itself, faired and unfaired (the refined triangulation); `reason` says which. */
 static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool *refused,
                                 char *reason, size_t size)
 {
-    geob_status st = fill_refine(p, o->density);
     uint32_t face;
-    *refused = false;
-    if (st)
+    geob_status st = fill_refine(p, o->density, refused, reason, size);
+    if (st || *refused)
         return st;
     if (o->fair) {
         double *unfaired = geob_alloc_array(3 * p->n_verts, sizeof *unfaired);

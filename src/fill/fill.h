@@ -67,8 +67,10 @@ void fill_pairs_release(fill_pairs *taken);
  * `reason` written. fill_triangulate.c. */
 geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t reason_size);
 
-/* Liepa's refinement with edge relaxation. fill_refine.c. */
-geob_status fill_refine(fill_patch *p, double density);
+/* Liepa's refinement with edge relaxation. A refinement that runs away (past twice
+ * the density cap) is stopped with *refused and `reason`. fill_refine.c. */
+geob_status fill_refine(fill_patch *p, double density, bool *refused, char *reason,
+                        size_t reason_size);
 
 /* How a fairing ended. */
 typedef enum fill_fairing {

@@ -9,7 +9,11 @@
  * around it. After each round of splits every interior edge is relaxed: swapped when
  * the two angles facing it sum to more than pi (it is not locally Delaunay), until
  * none is. Rounds stop when no triangle splits. A patch that would get more than
- * FILL_MAX_PATCH_VERTS vertices is refined to a proportionally coarser scale.
+ * FILL_MAX_PATCH_VERTS vertices is refined to a proportionally coarser scale. Where
+ * the scales and the patch disagree wildly (a fuzzed form's coordinates 200 orders of
+ * magnitude apart: its 6-face patch kept splitting, each round tripling it, to 116
+ * million faces in a minute), the rounds would not end: a patch that passes
+ * FILL_MAX_REFINED_VERTS is refused.
  *
  * A swap is refused where it would make an edge that exists already (in the patch,
  * or in the scan between two rim vertices: either would get a third face), or fold
@@ -19,6 +23,7 @@
 #include "fill/fill.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 /* Caps, not tuning: relaxation in 3D (non-planar quads) can in principle cycle, and
@@ -32,6 +37,9 @@
  * the cap the whole fill of such a loop takes about 1 s (docs/fill.md). Scans' holes
  * stay far below it (the largest patch of the evaluation cases: 548 vertices). */
 #define FILL_MAX_PATCH_VERTS 30000
+/* A refinement that passes this has run away from the cap above (the largest patch of
+ * bench_fill's cylinder disks, aimed at the cap, ends at 29,269 vertices). */
+#define FILL_MAX_REFINED_VERTS (2 * FILL_MAX_PATCH_VERTS)
 
 static double dist3(const double *a, const double *b)
 {
@@ -223,11 +231,19 @@ static void cap_density(fill_patch *p)
         p->sigma[v] *= scale;
 }
 
-geob_status fill_refine(fill_patch *p, double density)
+geob_status fill_refine(fill_patch *p, double density, bool *refused, char *reason,
+                        size_t reason_size)
 {
+    *refused = false;
     cap_density(p);
     relax_all(p);
     for (int round = 0; round < FILL_MAX_ROUNDS; round++) {
+        if (p->n_verts > FILL_MAX_REFINED_VERTS) {
+            *refused = true;
+            snprintf(reason, reason_size, "its refinement runs away: %zu vertices after %d "
+                     "rounds, more than %d", p->n_verts, round, FILL_MAX_REFINED_VERTS);
+            return GEOB_OK;
+        }
         size_t n_faces = p->n_faces, splits = 0;
         geob_status st = fill_patch_reserve(p, n_faces, 2 * n_faces);
         if (st)
