@@ -582,9 +582,12 @@ static void check_refused_loop(const char *file, size_t n_edges, const char *why
     const char *dir = getenv("GEOB_TEST_DATA");
     char path[4096];
     snprintf(path, sizeof path, "%s/%s", dir ? dir : "tests/data", file);
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.allow_nonmanifold = 1;
     geob_mesh *scan = NULL;
     geob_fill *fill = NULL;
-    CHECK_STATUS(geob_mesh_read(path, NULL, &scan), GEOB_OK, NULL);
+    CHECK_STATUS(geob_mesh_read(path, &mo, &scan), GEOB_OK, NULL);
     if (scan)
         CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
     size_t found = 0, n_loops = fill ? geob_fill_n_loops(fill) : 0;
@@ -605,19 +608,24 @@ static void check_refused_loop(const char *file, size_t n_edges, const char *why
     geob_mesh_free(scan);
 }
 
-/* Two fuzzed forms' meshes, grids whose coordinates were overwritten (from 1e-315 to
+/* Three fuzzed forms' meshes, grids whose coordinates were overwritten (from 1e-315 to
  * 1e103 and beyond).
  * - fill_degenerate.off: its loop of 24 edges refines to a patch of 6,273 vertices in
  *   fans of slivers, whose system (about 800 entries per unknown, 6.7e10 flops to
  *   factorise) took 13 s, factorised six times. Now refused before the factorisation.
  * - fill_runaway.off: the 6-face patch of its loop of 8 edges split in every round,
- *   tripling, to 116 million faces in a minute. Now refused past 60,000 vertices. */
+ *   tripling, to 116 million faces in a minute. Now refused past 60,000 vertices.
+ * - fill_unsettled.off (non-manifold): the patch of its open chain of 7 edges grew
+ *   slowly through all 60 rounds, each relaxing 50 sweeps without settling around
+ *   vertices of thousands of faces: 7 s. Now refused past the work budget. */
 static void test_degenerate_patches(void)
 {
     printf("-- patches too degenerate to refine or fair\n");
     check_refused_loop("fill_degenerate.off", 24, "its patch of 6273 vertices is too "
                        "degenerate to fair: 1633 system entries per unknown (limit 1000)");
     check_refused_loop("fill_runaway.off", 8, "its refinement runs away: ");
+    check_refused_loop("fill_unsettled.off", 7, "open chain, closed across non-manifold "
+                       "edges, but its refinement does not settle: ");
 }
 
 static void test_real_scans(void)

@@ -37,6 +37,8 @@ typedef struct fill_patch {
     size_t n_faces, cap_faces;
     uint32_t *faces;        /* n_faces by 3 local ids; edge k joins corners k and k+1 */
     uint32_t *adj;          /* n_faces by 3: the face across edge k, or FILL_NONE */
+    size_t refine_steps;    /* the refinement's work so far (edges tried, steps around
+                               vertices), which fill_refine() bounds */
 } fill_patch;
 
 /* An empty patch for the scan loop `loop_verts` (n closed-loop vertices; loop_faces:
@@ -68,7 +70,8 @@ void fill_pairs_release(fill_pairs *taken);
 geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t reason_size);
 
 /* Liepa's refinement with edge relaxation. A refinement that runs away (past twice
- * the density cap) is stopped with *refused and `reason`. fill_refine.c. */
+ * the density cap) or does not settle (past its work budget) is stopped with *refused
+ * and `reason`. fill_refine.c. */
 geob_status fill_refine(fill_patch *p, double density, bool *refused, char *reason,
                         size_t reason_size);
 

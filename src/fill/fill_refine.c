@@ -13,7 +13,9 @@
  * the scales and the patch disagree wildly (a fuzzed form's coordinates 200 orders of
  * magnitude apart: its 6-face patch kept splitting, each round tripling it, to 116
  * million faces in a minute), the rounds would not end: a patch that passes
- * FILL_MAX_REFINED_VERTS is refused.
+ * FILL_MAX_REFINED_VERTS is refused. So is one whose relaxation does not settle within
+ * FILL_MAX_REFINE_STEPS (another fuzzed form: swaps cycling through all 50 sweeps of
+ * every round, around vertices of thousands of faces, 7 s for one patch).
  *
  * A swap is refused where it would make an edge that exists already (in the patch,
  * or in the scan between two rim vertices: either would get a third face), or fold
@@ -40,6 +42,10 @@
 /* A refinement that passes this has run away from the cap above (the largest patch of
  * bench_fill's cylinder disks, aimed at the cap, ends at 29,269 vertices). */
 #define FILL_MAX_REFINED_VERTS (2 * FILL_MAX_PATCH_VERTS)
+/* The refinement's work budget: edges tried plus steps around vertices. The 394
+ * patches of bench_fill take at most 2.7 million (11 rounds, 29,269 vertices, 91 a
+ * vertex); the budget is that of 220,000 such vertices, about 0.3 s where it binds. */
+#define FILL_MAX_REFINE_STEPS 20000000u
 
 static double dist3(const double *a, const double *b)
 {
@@ -96,7 +102,7 @@ static void repoint(fill_patch *p, uint32_t f, uint32_t from, uint32_t to)
 }
 
 /* Whether vertices v and w are joined by an edge of the patch: a walk around v. */
-static bool patch_has_edge(const fill_patch *p, uint32_t v, uint32_t w)
+static bool patch_has_edge(fill_patch *p, uint32_t v, uint32_t w)
 {
     uint32_t f0 = p->vert_face[v];
     if (f0 == FILL_NONE)
@@ -106,6 +112,7 @@ static bool patch_has_edge(const fill_patch *p, uint32_t v, uint32_t w)
         for (size_t step = 0; step <= p->n_faces; step++) {
             const uint32_t *t = p->faces + 3 * (size_t)f;
             int k = corner_index(t, v);
+            p->refine_steps++;
             if (t[(k + 1) % 3] == w || t[(k + 2) % 3] == w)
                 return true;
             /* forward across the edge v -> next, backward across prev -> v */
@@ -124,6 +131,7 @@ static bool patch_has_edge(const fill_patch *p, uint32_t v, uint32_t w)
 static bool relax_edge(fill_patch *p, uint32_t f, int k)
 {
     uint32_t g = p->adj[3 * (size_t)f + k];
+    p->refine_steps++;
     if (g == FILL_NONE)
         return false;
     uint32_t *tf = p->faces + 3 * (size_t)f, *tg = p->faces + 3 * (size_t)g;
@@ -174,7 +182,7 @@ static void relax_all(fill_patch *p)
             for (int k = 0; k < 3; k++)
                 if (p->adj[3 * f + k] != FILL_NONE && p->adj[3 * f + k] > f)
                     swaps += relax_edge(p, (uint32_t)f, k);
-        if (!swaps)
+        if (!swaps || p->refine_steps > FILL_MAX_REFINE_STEPS)
             break;
     }
 }
@@ -231,19 +239,30 @@ static void cap_density(fill_patch *p)
         p->sigma[v] *= scale;
 }
 
+/* Whether the refinement has run away or failed to settle after `rounds` rounds; if so
+ * `reason` says which. */
+static bool refinement_refused(const fill_patch *p, int rounds, char *reason, size_t size)
+{
+    if (p->n_verts > FILL_MAX_REFINED_VERTS)
+        snprintf(reason, size, "its refinement runs away: %zu vertices after %d rounds, more "
+                 "than %d", p->n_verts, rounds, FILL_MAX_REFINED_VERTS);
+    else if (p->refine_steps > FILL_MAX_REFINE_STEPS)
+        snprintf(reason, size, "its refinement does not settle: %zu steps after %d rounds, "
+                 "more than %u", p->refine_steps, rounds, FILL_MAX_REFINE_STEPS);
+    else
+        return false;
+    return true;
+}
+
 geob_status fill_refine(fill_patch *p, double density, bool *refused, char *reason,
                         size_t reason_size)
 {
-    *refused = false;
+    p->refine_steps = 0;
     cap_density(p);
     relax_all(p);
-    for (int round = 0; round < FILL_MAX_ROUNDS; round++) {
-        if (p->n_verts > FILL_MAX_REFINED_VERTS) {
-            *refused = true;
-            snprintf(reason, reason_size, "its refinement runs away: %zu vertices after %d "
-                     "rounds, more than %d", p->n_verts, round, FILL_MAX_REFINED_VERTS);
-            return GEOB_OK;
-        }
+    int round = 0;
+    for (; round < FILL_MAX_ROUNDS && !refinement_refused(p, round, reason, reason_size);
+         round++) {
         size_t n_faces = p->n_faces, splits = 0;
         geob_status st = fill_patch_reserve(p, n_faces, 2 * n_faces);
         if (st)
@@ -271,5 +290,6 @@ geob_status fill_refine(fill_patch *p, double density, bool *refused, char *reas
             break;
         relax_all(p);
     }
+    *refused = refinement_refused(p, round, reason, reason_size);
     return GEOB_OK;
 }
