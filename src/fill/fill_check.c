@@ -17,8 +17,12 @@
  * Candidates come from a uniform grid over the patch's bounding box, cells about the
  * patch's mean edge length, holding the patch's faces and the scan's faces that reach
  * into the box; each patch face is tested against the faces in the cells its box
- * covers. Cost: O(F_scan) to select scan faces, O(F_patch) cells, about 20 tests per
- * patch face on the scans of docs/fill.md.
+ * covers, each pair once (in the lowest cell both cover). Cost: O(F_scan) to select
+ * scan faces, O(F_patch) cells, about 20 tests per patch face on the scans of
+ * docs/fill.md. Triangles of wildly different sizes (fuzzed coordinates 200 orders of
+ * magnitude apart) would cover millions of cells each: the grid is coarsened until the
+ * cells held stay within FILL_GRID_ITEMS per triangle, and a check that would visit
+ * more than FILL_CHECK_MAX_VISITS candidates refuses the patch instead.
  */
 #include "fill/fill.h"
 
@@ -32,6 +36,11 @@
 #define FILL_TOUCH_TOL 1e-9
 /* Cap on grid cells per axis. */
 #define FILL_GRID_MAX 128
+/* Cells a triangle is held in, on average, beyond which the grid is coarsened. */
+#define FILL_GRID_ITEMS 16
+/* Candidates a check may visit: the 400 checks of bench_fill visit at most 2.3 million
+ * (a patch of 56,536 faces), at most 53 a patch face. */
+#define FILL_CHECK_MAX_VISITS 30000000u
 
 typedef struct tri3 {
     const double *p[3];
@@ -173,6 +182,36 @@ static void tri_box(const tri3 *t, double *lo, double *hi)
     }
 }
 
+/* The grid of cells of side `cell` from lo to hi: dims per axis; the number of cells. */
+static size_t grid_dims(const double *lo, const double *hi, double cell, int *dims)
+{
+    size_t n_cells = 1;
+    for (int c = 0; c < 3; c++) {
+        dims[c] = (int)fmin(FILL_GRID_MAX, floor((hi[c] - lo[c]) / cell) + 1);
+        n_cells *= (size_t)dims[c];
+    }
+    return n_cells;
+}
+
+/* Each triangle's lowest and highest cell on each axis; the cells held in all. */
+static size_t grid_ranges(const tri3 *tris, size_t n_tris, const double *lo, double cell,
+                          const int *dims, double tol, int (*range)[2][3])
+{
+    size_t n_items = 0;
+    for (size_t i = 0; i < n_tris; i++) {
+        double blo[3], bhi[3];
+        tri_box(&tris[i], blo, bhi);
+        size_t count = 1;
+        for (int c = 0; c < 3; c++) {
+            range[i][0][c] = (int)fmax(0, fmin(dims[c] - 1, floor((blo[c] - tol - lo[c]) / cell)));
+            range[i][1][c] = (int)fmax(0, fmin(dims[c] - 1, floor((bhi[c] + tol - lo[c]) / cell)));
+            count *= (size_t)(range[i][1][c] - range[i][0][c] + 1);
+        }
+        n_items += count;
+    }
+    return n_items;
+}
+
 geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *face, char *reason,
                                size_t reason_size)
 {
@@ -205,13 +244,9 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
     double cell = fmax(edge_sum / (double)(3 * p->n_faces), size / FILL_GRID_MAX);
     if (!(cell > 0))
         return GEOB_OK;
-    int dims[3];
-    size_t n_cells = 1;
     for (int c = 0; c < 3; c++) {
         lo[c] -= tol;
         hi[c] += tol;
-        dims[c] = (int)fmin(FILL_GRID_MAX, floor((hi[c] - lo[c]) / cell) + 1);
-        n_cells *= (size_t)dims[c];
     }
 
     /* the patch's faces, then the scan's that reach into the box, off the loop */
@@ -265,23 +300,23 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
         t->is_scan = true;
     }
 
-    /* the grid: counted, summed, filled (CSR) */
-    size_t n_items = 0;
-    if (!(range = geob_alloc_array(n_tris, sizeof *range)) ||
-        !(cell_start = geob_calloc(n_cells + 1, sizeof *cell_start))) {
+    /* the grid: coarsened until its cells hold few copies of each triangle, then
+     * counted, summed, filled (CSR) */
+    int dims[3];
+    size_t n_cells = grid_dims(lo, hi, cell, dims);
+    if (!(range = geob_alloc_array(n_tris, sizeof *range))) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
         goto done;
     }
-    for (size_t i = 0; i < n_tris; i++) {
-        double blo[3], bhi[3];
-        tri_box(&tris[i], blo, bhi);
-        size_t count = 1;
-        for (int c = 0; c < 3; c++) {
-            range[i][0][c] = (int)fmax(0, fmin(dims[c] - 1, floor((blo[c] - tol - lo[c]) / cell)));
-            range[i][1][c] = (int)fmax(0, fmin(dims[c] - 1, floor((bhi[c] + tol - lo[c]) / cell)));
-            count *= (size_t)(range[i][1][c] - range[i][0][c] + 1);
-        }
-        n_items += count;
+    size_t n_items = grid_ranges(tris, n_tris, lo, cell, dims, tol, range);
+    while (n_items > FILL_GRID_ITEMS * n_tris && n_cells > 1) {
+        cell *= 2;
+        n_cells = grid_dims(lo, hi, cell, dims);
+        n_items = grid_ranges(tris, n_tris, lo, cell, dims, tol, range);
+    }
+    if (!(cell_start = geob_calloc(n_cells + 1, sizeof *cell_start))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
     }
     if (!(cell_item = geob_alloc_array(n_items ? n_items : 1, sizeof *cell_item))) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
@@ -308,17 +343,33 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
             cell_start[0] = 0;
         }
     }
-    /* each patch face against the faces sharing a cell with it (patch pairs once) */
+    /* each patch face against the faces sharing a cell with it, each pair in the
+     * lowest cell both cover (patch pairs once) */
+    size_t visits = 0;
     for (size_t i = 0; i < p->n_faces && !*crosses; i++)
         for (int z = range[i][0][2]; z <= range[i][1][2] && !*crosses; z++)
             for (int y = range[i][0][1]; y <= range[i][1][1] && !*crosses; y++)
                 for (int x = range[i][0][0]; x <= range[i][1][0] && !*crosses; x++) {
                     size_t c = ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] +
                                (size_t)x;
+                    visits += cell_start[c + 1] - cell_start[c];
+                    if (visits > FILL_CHECK_MAX_VISITS) {
+                        *crosses = true;
+                        *face = (uint32_t)i;
+                        snprintf(reason, reason_size, "its patch's triangles are too uneven to "
+                                 "check for crossings (more than %u candidate pairs)",
+                                 FILL_CHECK_MAX_VISITS);
+                        break;
+                    }
                     for (size_t s = cell_start[c]; s < cell_start[c + 1]; s++) {
                         size_t j = cell_item[s];
                         if (j == i || (!tris[j].is_scan && j < i))
                             continue;
+                        const int *lo_j = range[j][0], *lo_i = range[i][0];
+                        if (x != (lo_i[0] > lo_j[0] ? lo_i[0] : lo_j[0]) ||
+                            y != (lo_i[1] > lo_j[1] ? lo_i[1] : lo_j[1]) ||
+                            z != (lo_i[2] > lo_j[2] ? lo_i[2] : lo_j[2]))
+                            continue; /* tested in a lower cell they share */
                         if (!triangles_cross(&tris[i], &tris[j], tol))
                             continue;
                         *crosses = true;
