@@ -23,10 +23,11 @@
  *     or a rim edge twice, or turns back with no rim edge left);
  *   - it has more than max_loop_edges edges;
  *   - every triangulation would reuse an edge of the scan;
- *   - its patch crosses the scan or itself;
- *   - its patch's refinement runs away (fill_refine.c: past twice its cap), or the patch
- *     is too degenerate to fair (fill_fair.c: a system far denser than well-shaped
- *     triangles give, which would take minutes to factorise).
+ *   - its patch crosses the scan or itself, or is too uneven to check (fill_check.c);
+ *   - its patch's refinement runs away or does not settle (fill_refine.c: past twice
+ *     its density cap, or past its work budget), or the patch is too degenerate to
+ *     fair (fill_fair.c: a system far denser than well-shaped triangles give, which
+ *     would take minutes to factorise).
  * Nothing else needs refusing, bow-ties and non-manifold edges near a loop included
  * (a loop through a vertex twice is cut there into simple loops, make_loop_patches()):
  * a patch is a disk glued along distinct loop vertices; each rim edge gets one face (2
