@@ -7,6 +7,7 @@
  */
 #include "check.h"
 #include "core/core.h"
+#include "fill/fill.h"
 #include "shapes.h"
 
 #include <math.h>
@@ -628,6 +629,55 @@ static void test_degenerate_patches(void)
                        "edges, but its refinement does not settle: ");
 }
 
+/* Each bound on a fill's work, lowered on the holed plane: the hole's loop is refused
+ * with that bound's reason, left open, and the scan kept; put back, it fills again. */
+static void test_work_limits(void)
+{
+    printf("-- each bound on a fill's work refuses the patch that passes it\n");
+    geob_mesh *scan = shape_holed_plane(12, 1.0, 0.5);
+    struct {
+        const char *name;
+        fill_limits limits;
+        const char *why;
+    } cases[] = {
+        {"refined_verts", fill_default_limits, "its refinement runs away: "},
+        {"refine_steps", fill_default_limits, "its refinement does not settle: "},
+        {"fair_entries", fill_default_limits, "too degenerate to fair: 34 system entries per "
+                                              "unknown (limit 1)"},
+        {"fair_flops", fill_default_limits, "too degenerate to fair: factorising its system"},
+        {"check_visits", fill_default_limits, "its patch's triangles are too uneven to check"},
+    };
+    cases[0].limits.refined_verts = 20;
+    cases[1].limits.refine_steps = 20;
+    cases[2].limits.fair_entries = 1;
+    cases[3].limits.fair_flops = 1e-3;
+    cases[4].limits.check_visits = 20;
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        fill_limits_in_force = cases[c].limits;
+        geob_fill *fill = NULL;
+        CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
+        fill_limits_in_force = fill_default_limits;
+        /* the hole: the shorter of the two loops (the outer border stays open anyway) */
+        geob_fill_loop hole = {.reason = ""}, r;
+        for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++)
+            if (geob_fill_loop_report(fill, k, &r) == GEOB_OK &&
+                (hole.n_rim_edges == 0 || r.n_rim_edges < hole.n_rim_edges))
+                hole = r;
+        CHECK(hole.n_rim_edges > 0 && !hole.filled && strstr(hole.reason, cases[c].why),
+              "%s lowered: the hole (%zu rim edges) is left open, \"...%s...\" (\"%s\")",
+              cases[c].name, hole.n_rim_edges, cases[c].why, hole.reason);
+        if (fill)
+            check_keeps_scan(scan, fill, cases[c].name);
+        geob_fill_free(fill);
+    }
+    geob_fill *fill = NULL;
+    CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
+    CHECK(fill && geob_fill_n_filled(fill) == 1, "the bounds put back: the hole fills again "
+          "(%zu filled)", fill ? geob_fill_n_filled(fill) : 0);
+    geob_fill_free(fill);
+    geob_mesh_free(scan);
+}
+
 static void test_real_scans(void)
 {
     printf("-- real scans\n");
@@ -685,6 +735,7 @@ int main(void)
     test_bad_input();
     test_cancel_and_alloc_failures();
     test_degenerate_patches();
+    test_work_limits();
     test_real_scans();
     return check_report("test_fill");
 }

@@ -70,6 +70,12 @@
  * detour medians by under 0.02 points (0.449 / 0.274 / 0.254 % with one round, 0.445 /
  * 0.257 / 0.276 % with three). */
 #define FILL_REFAIR_MAX_VERTS 10000
+#define FILL_DEFAULT_LIMITS                                                            \
+    {.refined_verts = 60000, .refine_steps = 20000000, .fair_entries = 1000,            \
+     .fair_flops = 2000, .check_visits = 30000000}
+const fill_limits fill_default_limits = FILL_DEFAULT_LIMITS;
+fill_limits fill_limits_in_force = FILL_DEFAULT_LIMITS;
+
 /* Room for one loop's reason. */
 #define FILL_REASON_SIZE 160
 

@@ -15,6 +15,33 @@
 
 #define FILL_NONE 0xffffffffu
 
+/* The bounds on a fill's work, so that no input keeps it busy for long (docs/fill.md):
+ * a patch that passes one is refused and its loop left open with the reason. Measured
+ * on bench_fill (cylinder disks of up to 29,269 vertices, the real scans' loops, the
+ * evaluation cases' holes), each from fuzzed form files that ran 7 to 60 s and more. */
+typedef struct fill_limits {
+    /* fill_refine.c: vertices, past which a refinement has run away from its density
+     * cap (30,000; bench_fill's largest patch ends at 29,269) */
+    size_t refined_verts;
+    /* fill_refine.c: edges tried plus steps around vertices (bench_fill's 394 patches:
+     * at most 2.7 million, 91 a vertex; this is about 0.3 s where it binds) */
+    size_t refine_steps;
+    /* fill_fair.c: entries of the normal equations per unknown, before merging, and
+     * CHOLMOD's flop count over n^1.5 for n unknowns (nested dissection's growth;
+     * bench_fill's 263 fairings: at most 49 and 206; at 30,000 unknowns the flop
+     * limit is about 1e10, some 2 s) */
+    size_t fair_entries;
+    double fair_flops;
+    /* fill_check.c: candidates one crossing check visits (bench_fill's 400 checks: at
+     * most 2.3 million, 53 a patch face) */
+    size_t check_visits;
+} fill_limits;
+
+/* The bounds every fill obeys: fill_default_limits, unless a test lowered one to reach
+ * its refusal (and put it back; no fill may run meanwhile). */
+extern const fill_limits fill_default_limits;
+extern fill_limits fill_limits_in_force;
+
 /* Edges between two rim vertices of the scan that patches already have, as keys
  * lo << 32 | hi of scan ids: an open-addressing set (0 = empty slot). */
 typedef struct fill_pairs {

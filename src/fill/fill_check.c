@@ -22,7 +22,7 @@
  * docs/fill.md. Triangles of wildly different sizes (fuzzed coordinates 200 orders of
  * magnitude apart) would cover millions of cells each: the grid is coarsened until the
  * cells held stay within FILL_GRID_ITEMS per triangle, and a check that would visit
- * more than FILL_CHECK_MAX_VISITS candidates refuses the patch instead.
+ * more than fill_limits.check_visits candidates refuses the patch instead.
  */
 #include "fill/fill.h"
 
@@ -38,9 +38,6 @@
 #define FILL_GRID_MAX 128
 /* Cells a triangle is held in, on average, beyond which the grid is coarsened. */
 #define FILL_GRID_ITEMS 16
-/* Candidates a check may visit: the 400 checks of bench_fill visit at most 2.3 million
- * (a patch of 56,536 faces), at most 53 a patch face. */
-#define FILL_CHECK_MAX_VISITS 30000000u
 
 typedef struct tri3 {
     const double *p[3];
@@ -353,12 +350,12 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
                     size_t c = ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] +
                                (size_t)x;
                     visits += cell_start[c + 1] - cell_start[c];
-                    if (visits > FILL_CHECK_MAX_VISITS) {
+                    if (visits > fill_limits_in_force.check_visits) {
                         *crosses = true;
                         *face = (uint32_t)i;
                         snprintf(reason, reason_size, "its patch's triangles are too uneven to "
-                                 "check for crossings (more than %u candidate pairs)",
-                                 FILL_CHECK_MAX_VISITS);
+                                 "check for crossings (more than %zu candidate pairs)",
+                                 fill_limits_in_force.check_visits);
                         break;
                     }
                     for (size_t s = cell_start[c]; s < cell_start[c + 1]; s++) {

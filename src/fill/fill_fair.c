@@ -26,7 +26,7 @@
  * call; measured 0.1 s for 10,000 free vertices and 0.23 s for 25,000 (docs/fill.md).
  * A patch of degenerate triangles can make the system dense (a vertex in thousands of
  * slivers couples all their vertices): such a system is refused before it is factorised
- * (FILL_FAIR_MAX_ENTRIES, FILL_FAIR_MAX_FLOPS), so that no patch can take minutes.
+ * (fill_limits.fair_entries and .fair_flops), so that no patch can take minutes.
  */
 #include "fill/fill.h"
 
@@ -38,13 +38,6 @@
 
 #define FILL_COT_MIN 1e-3
 #define FILL_COT_MAX 1e3
-/* Limits of a system worth factorising, for n unknowns: entries of the normal equations
- * before merging, per unknown, and CHOLMOD's flop count of the factorisation over n^1.5
- * (nested dissection's growth). The 263 fairings of bench_fill (cylinder disks, the
- * scans' loops, the evaluation cases' holes) reach 49 and 206. At 30,000 unknowns (the
- * refinement's cap) the flop limit is about 1e10, some 2 s. */
-#define FILL_FAIR_MAX_ENTRIES 1000
-#define FILL_FAIR_MAX_FLOPS 2000
 
 /* One term of a Laplacian row: column `key` (a patch vertex id < n_verts, or n_verts
  * plus a scan vertex id) with weight w. */
@@ -225,11 +218,12 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
             u += terms[i].key >= p->n_rim && terms[i].key < n;
         n_entries += u * u;
     }
-    if (n_entries > FILL_FAIR_MAX_ENTRIES * n_free) {
+    const fill_limits *limit = &fill_limits_in_force;
+    if (n_entries > limit->fair_entries * n_free) {
         *outcome = FILL_DEGENERATE;
         snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "
-                 "%zu system entries per unknown (limit %d)", n, n_entries / n_free,
-                 FILL_FAIR_MAX_ENTRIES);
+                 "%zu system entries per unknown (limit %zu)", n, n_entries / n_free,
+                 limit->fair_entries);
         goto done;
     }
     cholmod_start(&cc);
@@ -288,7 +282,7 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
                        n_free);
         goto done;
     }
-    double flop_limit = FILL_FAIR_MAX_FLOPS * pow((double)n_free, 1.5);
+    double flop_limit = limit->fair_flops * pow((double)n_free, 1.5);
     if (cc.fl > flop_limit) {
         *outcome = FILL_DEGENERATE;
         snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "

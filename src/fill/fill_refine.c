@@ -13,9 +13,9 @@
  * the scales and the patch disagree wildly (a fuzzed form's coordinates 200 orders of
  * magnitude apart: its 6-face patch kept splitting, each round tripling it, to 116
  * million faces in a minute), the rounds would not end: a patch that passes
- * FILL_MAX_REFINED_VERTS is refused. So is one whose relaxation does not settle within
- * FILL_MAX_REFINE_STEPS (another fuzzed form: swaps cycling through all 50 sweeps of
- * every round, around vertices of thousands of faces, 7 s for one patch).
+ * fill_limits.refined_verts is refused. So is one whose relaxation does not settle
+ * within fill_limits.refine_steps (another fuzzed form: swaps cycling through all 50
+ * sweeps of every round, around vertices of thousands of faces, 7 s for one patch).
  *
  * A swap is refused where it would make an edge that exists already (in the patch,
  * or in the scan between two rim vertices: either would get a third face), or fold
@@ -39,13 +39,6 @@
  * the cap the whole fill of such a loop takes about 1 s (docs/fill.md). Scans' holes
  * stay far below it (the largest patch of the evaluation cases: 548 vertices). */
 #define FILL_MAX_PATCH_VERTS 30000
-/* A refinement that passes this has run away from the cap above (the largest patch of
- * bench_fill's cylinder disks, aimed at the cap, ends at 29,269 vertices). */
-#define FILL_MAX_REFINED_VERTS (2 * FILL_MAX_PATCH_VERTS)
-/* The refinement's work budget: edges tried plus steps around vertices. The 394
- * patches of bench_fill take at most 2.7 million (11 rounds, 29,269 vertices, 91 a
- * vertex); the budget is that of 220,000 such vertices, about 0.3 s where it binds. */
-#define FILL_MAX_REFINE_STEPS 20000000u
 
 static double dist3(const double *a, const double *b)
 {
@@ -182,7 +175,7 @@ static void relax_all(fill_patch *p)
             for (int k = 0; k < 3; k++)
                 if (p->adj[3 * f + k] != FILL_NONE && p->adj[3 * f + k] > f)
                     swaps += relax_edge(p, (uint32_t)f, k);
-        if (!swaps || p->refine_steps > FILL_MAX_REFINE_STEPS)
+        if (!swaps || p->refine_steps > fill_limits_in_force.refine_steps)
             break;
     }
 }
@@ -243,12 +236,13 @@ static void cap_density(fill_patch *p)
  * `reason` says which. */
 static bool refinement_refused(const fill_patch *p, int rounds, char *reason, size_t size)
 {
-    if (p->n_verts > FILL_MAX_REFINED_VERTS)
+    const fill_limits *limit = &fill_limits_in_force;
+    if (p->n_verts > limit->refined_verts)
         snprintf(reason, size, "its refinement runs away: %zu vertices after %d rounds, more "
-                 "than %d", p->n_verts, rounds, FILL_MAX_REFINED_VERTS);
-    else if (p->refine_steps > FILL_MAX_REFINE_STEPS)
+                 "than %zu", p->n_verts, rounds, limit->refined_verts);
+    else if (p->refine_steps > limit->refine_steps)
         snprintf(reason, size, "its refinement does not settle: %zu steps after %d rounds, "
-                 "more than %u", p->refine_steps, rounds, FILL_MAX_REFINE_STEPS);
+                 "more than %zu", p->refine_steps, rounds, limit->refine_steps);
     else
         return false;
     return true;
