@@ -16,9 +16,10 @@
 #define FILL_NONE 0xffffffffu
 
 /* The bounds on a fill's work, so that no input keeps it busy for long (docs/fill.md):
- * a patch that passes one is refused and its loop left open with the reason. Measured
- * on bench_fill (cylinder disks of up to 29,269 vertices, the real scans' loops, the
- * evaluation cases' holes), each from fuzzed form files that ran 7 to 60 s and more. */
+ * a patch that passes one is refused and its loop left open with the reason. Each was
+ * set after a fuzzed form file whose load ran 7 to 60 s and more, with its headroom
+ * measured on bench_fill (cylinder disks of up to 29,269 vertices, the real scans'
+ * loops, the evaluation cases' holes). */
 typedef struct fill_limits {
     /* fill_refine.c: vertices, past which a refinement has run away from its density
      * cap (30,000; bench_fill's largest patch ends at 29,269) */

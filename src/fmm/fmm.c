@@ -228,10 +228,10 @@ static inline bool corridor_admits(const fmm_corridor *c, geob_id u, double d, s
     return false;
 }
 
-/* Whether a march with a bound may give w the value d. */
+/* Whether the march's bound (how->bound, not NULL) lets w take the value d. */
 static inline bool admits(const geob_fmm_workspace *ws, const fmm_march *how, geob_id w, double d)
 {
-    return !how->bound || d < how->bound[ws->order[w]];
+    return d < how->bound[ws->order[w]];
 }
 
 /* ---- triangle updates ---------------------------------------------------------- */
