@@ -280,6 +280,34 @@ done:
     return mesh;
 }
 
+geob_mesh *shape_punch(const geob_mesh *mesh, const uint8_t *inside, int *nonmanifold)
+{
+    size_t nf = geob_mesh_n_faces(mesh), kept = 0;
+    const geob_id *faces = geob_mesh_faces(mesh);
+    geob_id *out = malloc((3 * nf + 1) * sizeof *out);
+    if (!out)
+        return NULL;
+    for (size_t f = 0; f < nf; f++) {
+        const geob_id *t = faces + 3 * f;
+        if (!(inside[t[0]] && inside[t[1]] && inside[t[2]]))
+            memcpy(out + 3 * kept++, t, 3 * sizeof *t);
+    }
+    geob_mesh_options o;
+    geob_mesh_options_init(&o);
+    geob_mesh *punched = NULL;
+    size_t nv = geob_mesh_n_verts(mesh);
+    const double *xyz = geob_mesh_coords(mesh);
+    int bow_tie = geob_mesh_create(nv, xyz, kept, out, &o, &punched) == GEOB_EMESH;
+    if (bow_tie) {
+        o.allow_nonmanifold = 1;
+        geob_mesh_create(nv, xyz, kept, out, &o, &punched);
+    }
+    if (nonmanifold)
+        *nonmanifold = bow_tie && punched;
+    free(out);
+    return punched;
+}
+
 /* ---- the square obstacle -------------------------------------------------------------- */
 
 /* Whether segment p-q passes through the open square (-hole, hole)^2. */

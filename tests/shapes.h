@@ -43,6 +43,13 @@ double square_hole_distance(const double *p, const double *q, double hole);
  * corner), for a length of at least `min_run`. */
 int square_hole_path_hugs(const double *p, const double *q, double hole, double min_run);
 
+/* `mesh` without the faces whose three vertices are all flagged in `inside`: every
+ * vertex stays (those inside, unreferenced), so ids agree with `mesh`. Holes that
+ * meet at a vertex make it non-manifold: then the mesh is read with
+ * allow_nonmanifold, and *nonmanifold (if not NULL) is set. NULL when out of memory
+ * or refused. */
+geob_mesh *shape_punch(const geob_mesh *mesh, const uint8_t *inside, int *nonmanifold);
+
 /* Every triangle split into four at its edge midpoints: a closed mesh stays closed,
  * the new vertices are flat (angle sum 2 pi), the surface is unchanged. Read with
  * `options` (NULL: defaults); NULL when out of memory or refused. */

@@ -216,6 +216,30 @@ static void test_cover(void)
     geob_form_free(form);
     geob_mesh_free(plane);
 
+    /* a concave hole: three overlapping discs along a bend, cut out of a jittered
+     * grid on [0, 4]^2, so that shortest paths wrap into its inner side */
+    geob_mesh *grid = shape_grid(41, 41, 4.0, 4.0, 0.25, 0, 5);
+    uint8_t *inside = grid ? calloc(geob_mesh_n_verts(grid), 1) : NULL;
+    geob_mesh *bent = NULL;
+    if (inside) {
+        const double centre[3][2] = {{1.3, 1.5}, {2.0, 2.1}, {2.7, 1.5}};
+        const double *x = geob_mesh_coords(grid);
+        for (size_t v = 0; v < geob_mesh_n_verts(grid); v++)
+            for (int c = 0; c < 3; c++)
+                inside[v] |= hypot(x[3 * v] - centre[c][0], x[3 * v + 1] - centre[c][1]) < 0.55;
+        bent = shape_punch(grid, inside, NULL);
+    }
+    form = bent ? build(bent, 100, 2) : NULL;
+    CHECK(bent && geob_mesh_n_rim_loops(bent) == 2, "the bent hole is one rim loop beside the "
+          "grid's border (%zu loops)", bent ? geob_mesh_n_rim_loops(bent) : 0);
+    if (form)
+        check_cover("plane with a bent hole of three discs (truth: the plane)", bent, form,
+                    plane_truth, 1e-9);
+    geob_form_free(form);
+    geob_mesh_free(bent);
+    geob_mesh_free(grid);
+    free(inside);
+
     /* truth: great circles; the inscribed level-4 icosphere is shorter by up to 0.3 %,
      * so bounds are checked within 0.5 % */
     geob_mesh *sphere = capped_sphere(4, 0.6);
