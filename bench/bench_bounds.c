@@ -3,10 +3,11 @@
  * meshes, every answer's interval against the true geodesic of the complete mesh.
  *
  *   bench_bounds [--shared DIR] [--trials T] [--seed S] [--keep DIR] [--fmm-slack S]
+ *                [--only NAME]
  *
  * Meshes: a jittered plane, a sphere and an open cylinder (the test shapes), and the
  * small meshes of DIR/data/meshes that are present (default ../shared): spot,
- * smpl_woman, max_planck_decimated, bunny_npm. Each of T trials (default 10) a mesh
+ * smpl_woman, max_planck_decimated, bunny_npm (--only: those whose name holds NAME). Each of T trials (default 10) a mesh
  * punches 1 to 3 holes, each the union of 1 to 4 geodesic discs along a random walk
  * (round, elongated and concave holes; discs that meet make bow-tie rims, read with
  * allow_nonmanifold), and asks for 8 x 8 pairs among the vertices near the holes, so
@@ -53,6 +54,11 @@ typedef struct mesh_tally {
     tally mode[3];
     size_t field_verts, field_missed;
     double fmm_excess, delta_excess; /* largest: fast marching's, and min(it, traced path)'s */
+    size_t past_slack;               /* pairs whose fast marching ran longer than fmm_slack */
+    double rim_excess;               /* largest at rim vertices, from the pairs' vertices */
+    size_t rims_past_slack;          /* trials where that passed fmm_slack */
+    uint64_t excess_seed;            /* where fast marching ran the longest */
+    geob_id excess_pair[2];
 } mesh_tally;
 
 static const char *const MODE_NAME[3] = {"tight, exact", "tight, fmm", "paper"};
@@ -167,6 +173,40 @@ static void record(tally *t, double truth, const geob_answer *a, bool paper, dou
     }
 }
 
+/* The largest excess of fast marching over exact geodesics on `holed`, from each of
+ * the vertices `from` to every rim vertex: the rim term of the tight bound on fast
+ * marching assumes it to be at most fmm_slack. -1 if a run failed. */
+static double rim_excess(const geob_mesh *holed, const geob_id *from, size_t n_from,
+                         double *fmm_dist, double *exact_dist)
+{
+    geob_fmm_workspace *fw = NULL;
+    geob_exact_workspace *xw = NULL;
+    double worst = -1;
+    if (geob_fmm_workspace_create(holed, &fw) || geob_exact_workspace_create(holed, &xw))
+        goto done;
+    worst = 0;
+    for (size_t k = 0; k < n_from && worst >= 0; k++) {
+        if (geob_fmm_distance(holed, from[k], NULL, fw, fmm_dist, NULL, NULL) ||
+            geob_exact_distance(holed, from[k], NULL, xw, exact_dist, NULL, NULL)) {
+            worst = -1;
+            break;
+        }
+        for (size_t l = 0; l < geob_mesh_n_rim_loops(holed); l++) {
+            geob_rim_loop loop;
+            geob_mesh_rim_loop(holed, l, &loop);
+            for (size_t i = 0; i < loop.n_verts; i++) {
+                geob_id u = loop.verts[i];
+                if (exact_dist[u] > 0 && isfinite(exact_dist[u]))
+                    worst = fmax(worst, fmm_dist[u] / exact_dist[u] - 1);
+            }
+        }
+    }
+done:
+    geob_exact_workspace_free(xw);
+    geob_fmm_workspace_free(fw);
+    return worst;
+}
+
 /* One trial on `mesh`: punch, answer, compare. */
 static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspace *fmm,
                       geob_exact_workspace *exact, double hole_radius, uint64_t seed,
@@ -209,6 +249,9 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
             pairs[2 * (a * N_SIDE + b) + 1] = side[N_SIDE + b];
         }
     }
+    geob_query_options defaults;
+    geob_query_options_init(&defaults);
+    double slack_in_force = fmm_slack >= 0 ? fmm_slack : defaults.fmm_slack;
     geob_answer answers[3][N_PAIRS];
     for (int mode = 0; mode < 3; mode++) {
         geob_query_options qo;
@@ -230,13 +273,22 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
         double excess = answers[1][p].fmm_distance / exact_holed - 1;
         double delta = fmin(answers[1][p].fmm_distance, answers[1][p].holed_geodesic);
         if (isfinite(exact_holed)) {
-            mt->fmm_excess = fmax(mt->fmm_excess, excess);
+            mt->past_slack += excess > slack_in_force;
+            if (excess > mt->fmm_excess) {
+                mt->fmm_excess = excess;
+                mt->excess_seed = seed;
+                mt->excess_pair[0] = answers[0][p].i;
+                mt->excess_pair[1] = answers[0][p].j;
+            }
             mt->delta_excess = fmax(mt->delta_excess, delta / exact_holed - 1);
         }
         for (int mode = 0; mode < 3; mode++)
             record(&mt->mode[mode], t, &answers[mode][p], mode == 2, mode == 1 ? &excess : NULL,
                    name, seed, mode);
     }
+    double at_rims = rim_excess(holed, side, 2 * N_SIDE, lower, upper);
+    mt->rim_excess = fmax(mt->rim_excess, at_rims);
+    mt->rims_past_slack += at_rims > slack_in_force;
     /* the field from the first vertex: its bounds at every vertex a face uses */
     if (geob_query_field(form, side[0], NULL, NULL, NULL, lower, upper) == GEOB_OK)
         for (size_t v = 0; v < n; v++) {
@@ -295,8 +347,12 @@ static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint6
     printf("%-22s %6zu verts, %zu trials (%zu with bow-tie rims, %zu skipped); field: %zu "
            "vertices, %zu missed\n", name, n, mt.trials, mt.nonmanifold, mt.skipped,
            mt.field_verts, mt.field_missed);
-    printf("  fast marching on the holed mesh: at most %.2f %% long; min(it, traced path): "
-           "%.2f %%\n", 100 * mt.fmm_excess, 100 * mt.delta_excess);
+    printf("  fast marching on the holed mesh: at most %.2f %% long (seed %llu, pair %u %u), "
+           "%zu pairs past fmm_slack; min(it, traced path): %.2f %%\n", 100 * mt.fmm_excess,
+           (unsigned long long)mt.excess_seed, mt.excess_pair[0], mt.excess_pair[1],
+           mt.past_slack, 100 * mt.delta_excess);
+    printf("  fast marching at rim vertices, from the pairs' vertices: at most %.2f %% long, "
+           "past fmm_slack in %zu trials\n", 100 * mt.rim_excess, mt.rims_past_slack);
     for (int m = 0; m < 3; m++) {
         tally *t = &mt.mode[m];
         printf("  %-13s %6zu pairs %6zu detoured %4zu missed (worst %.1e)", MODE_NAME[m],
@@ -321,6 +377,7 @@ done:
 int main(int argc, char **argv)
 {
     const char *shared = "../shared", *keep = NULL;
+    const char *only = NULL;
     double slack = -1;
     size_t n_trials = 10;
     uint64_t seed = 1;
@@ -335,9 +392,11 @@ int main(int argc, char **argv)
             keep = argv[++i];
         else if (!strcmp(argv[i], "--fmm-slack") && i + 1 < argc)
             slack = strtod(argv[++i], NULL);
+        else if (!strcmp(argv[i], "--only") && i + 1 < argc)
+            only = argv[++i];
         else {
             fprintf(stderr, "usage: bench_bounds [--shared DIR] [--trials T] [--seed S] "
-                            "[--keep DIR] [--fmm-slack S]\n");
+                            "[--keep DIR] [--fmm-slack S] [--only NAME]\n");
             return 2;
         }
     }
@@ -349,13 +408,15 @@ int main(int argc, char **argv)
                             shape_cylinder(48, 30, 0.5, 2.0)};
     const char *shape_names[3] = {"jittered plane", "sphere", "open cylinder"};
     for (int s = 0; s < 3; s++) {
-        if (shapes[s])
+        if (shapes[s] && (!only || strstr(shape_names[s], only)))
             bench_mesh(shape_names[s], shapes[s], n_trials, seed, keep, slack);
         geob_mesh_free(shapes[s]);
     }
     const char *files[] = {"spot.ply", "smpl_woman.ply", "max_planck_decimated.ply",
                            "bunny_npm.ply"};
     for (size_t k = 0; k < sizeof files / sizeof *files; k++) {
+        if (only && !strstr(files[k], only))
+            continue;
         char path[4096];
         snprintf(path, sizeof path, "%s/data/meshes/%s", shared, files[k]);
         geob_mesh *mesh = NULL;
