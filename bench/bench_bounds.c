@@ -57,6 +57,8 @@ typedef struct mesh_tally {
     size_t past_slack;               /* pairs whose fast marching ran longer than fmm_slack */
     double rim_excess;               /* largest at rim vertices, from the pairs' vertices */
     size_t rims_past_slack;          /* trials where that passed fmm_slack */
+    uint64_t rim_seed;               /* where it was largest: from rim_where[0] to [1] */
+    geob_id rim_where[2];
     uint64_t excess_seed;            /* where fast marching ran the longest */
     geob_id excess_pair[2];
 } mesh_tally;
@@ -177,7 +179,7 @@ static void record(tally *t, double truth, const geob_answer *a, bool paper, dou
  * the vertices `from` to every rim vertex: the rim term of the tight bound on fast
  * marching assumes it to be at most fmm_slack. -1 if a run failed. */
 static double rim_excess(const geob_mesh *holed, const geob_id *from, size_t n_from,
-                         double *fmm_dist, double *exact_dist)
+                         double *fmm_dist, double *exact_dist, geob_id where[2])
 {
     geob_fmm_workspace *fw = NULL;
     geob_exact_workspace *xw = NULL;
@@ -196,8 +198,12 @@ static double rim_excess(const geob_mesh *holed, const geob_id *from, size_t n_f
             geob_mesh_rim_loop(holed, l, &loop);
             for (size_t i = 0; i < loop.n_verts; i++) {
                 geob_id u = loop.verts[i];
-                if (exact_dist[u] > 0 && isfinite(exact_dist[u]))
-                    worst = fmax(worst, fmm_dist[u] / exact_dist[u] - 1);
+                if (exact_dist[u] > 0 && isfinite(exact_dist[u]) &&
+                    fmm_dist[u] / exact_dist[u] - 1 > worst) {
+                    worst = fmm_dist[u] / exact_dist[u] - 1;
+                    where[0] = from[k];
+                    where[1] = u;
+                }
             }
         }
     }
@@ -286,8 +292,13 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
             record(&mt->mode[mode], t, &answers[mode][p], mode == 2, mode == 1 ? &excess : NULL,
                    name, seed, mode);
     }
-    double at_rims = rim_excess(holed, side, 2 * N_SIDE, lower, upper);
-    mt->rim_excess = fmax(mt->rim_excess, at_rims);
+    geob_id where[2];
+    double at_rims = rim_excess(holed, side, 2 * N_SIDE, lower, upper, where);
+    if (at_rims > mt->rim_excess) {
+        mt->rim_excess = at_rims;
+        mt->rim_seed = seed;
+        memcpy(mt->rim_where, where, sizeof where);
+    }
     mt->rims_past_slack += at_rims > slack_in_force;
     /* the field from the first vertex: its bounds at every vertex a face uses */
     if (geob_query_field(form, side[0], NULL, NULL, NULL, lower, upper) == GEOB_OK)
@@ -351,8 +362,10 @@ static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint6
            "%zu pairs past fmm_slack; min(it, traced path): %.2f %%\n", 100 * mt.fmm_excess,
            (unsigned long long)mt.excess_seed, mt.excess_pair[0], mt.excess_pair[1],
            mt.past_slack, 100 * mt.delta_excess);
-    printf("  fast marching at rim vertices, from the pairs' vertices: at most %.2f %% long, "
-           "past fmm_slack in %zu trials\n", 100 * mt.rim_excess, mt.rims_past_slack);
+    printf("  fast marching at rim vertices, from the pairs' vertices: at most %.2f %% long "
+           "(seed %llu, from %u to %u), past fmm_slack in %zu trials\n", 100 * mt.rim_excess,
+           (unsigned long long)mt.rim_seed, mt.rim_where[0], mt.rim_where[1],
+           mt.rims_past_slack);
     for (int m = 0; m < 3; m++) {
         tally *t = &mt.mode[m];
         printf("  %-13s %6zu pairs %6zu detoured %4zu missed (worst %.1e)", MODE_NAME[m],

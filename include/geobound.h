@@ -1211,8 +1211,10 @@ typedef struct geob_query_options {
     size_t struct_size;        /**< set by geob_query_options_init(); leave alone */
     geob_bounds bounds;        /**< GEOB_BOUNDS_TIGHT (default) or GEOB_BOUNDS_PAPER */
     double fmm_slack;          /**< tight mode with fast marching: the allowance for its
-                                    excess over the exact geodesics; default 0.05 (the
-                                    largest measured, docs/bounds.md: 3.64 %) */
+                                    excess over the exact geodesics; default 0.05 (3.64 %
+                                    the largest on the evaluation cases' pairs; rim
+                                    vertices just behind a bend can run longer:
+                                    docs/bounds.md) */
     int n_threads;             /**< pairs and field calls: 0 = all (default) */
     geob_progress_fn progress; /**< pairs calls, GEOB_STAGE_QUERY; NULL = none */
     void *progress_user;        /**< passed back to progress */

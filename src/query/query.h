@@ -8,8 +8,9 @@
 #include "form/form.h"
 #include "query/trace.h"
 
-/* The default fmm_slack: fast marching ran up to 3.64 % long on the evaluation cases
- * (bench_query --case, docs/bounds.md), and 5 % covers that with a margin. */
+/* The default fmm_slack: fast marching ran up to 3.64 % long on the evaluation cases'
+ * pairs (bench_query --case), and 5 % covers that with a margin; rim vertices just
+ * behind a bend can run longer (bench_bounds, docs/bounds.md). */
 #define QUERY_FMM_SLACK 0.05
 
 /* A pair's march on the filled mesh keeps to its ellipse widened by this many mean edge
