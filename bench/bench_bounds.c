@@ -6,8 +6,9 @@
  *                [--only NAME]
  *
  * Meshes: a jittered plane, a sphere and an open cylinder (the test shapes), and the
- * small meshes of DIR/data/meshes that are present (default ../shared): spot,
- * smpl_woman, max_planck_decimated, bunny_npm (--only: those whose name holds NAME). Each of T trials (default 10) a mesh
+ * complete meshes of DIR/data/meshes that are present (default ../shared) up to 14K
+ * vertices: spot, smpl_woman, makehuman_body, max_planck_decimated, fertility (genus 4)
+ * and bunny_npm (--only: those whose name holds NAME). Each of T trials (default 10) a mesh
  * punches 1 to 3 holes, each the union of 1 to 4 geodesic discs along a random walk
  * (round, elongated and concave holes; discs that meet make bow-tie rims, read with
  * allow_nonmanifold), and asks for 8 x 8 pairs among the vertices near the holes, so
@@ -425,8 +426,8 @@ int main(int argc, char **argv)
             bench_mesh(shape_names[s], shapes[s], n_trials, seed, keep, slack);
         geob_mesh_free(shapes[s]);
     }
-    const char *files[] = {"spot.ply", "smpl_woman.ply", "max_planck_decimated.ply",
-                           "bunny_npm.ply"};
+    const char *files[] = {"spot.ply", "smpl_woman.ply", "makehuman_body.ply",
+                           "max_planck_decimated.ply", "fertility.ply", "bunny_npm.ply"};
     for (size_t k = 0; k < sizeof files / sizeof *files; k++) {
         if (only && !strstr(files[k], only))
             continue;
