@@ -28,9 +28,8 @@
  * and the paper's bounds, whose "exact" rule is a heuristic: its wrong guesses are
  * counted apart from its misses.
  */
+#include "mesh/mesh.h"
 #include "shapes.h"
-
-#include "geobound.h"
 
 #include <math.h>
 #include <stdbool.h>
@@ -188,25 +187,19 @@ static double rim_excess(const geob_mesh *holed, const geob_id *from, size_t n_f
     if (geob_fmm_workspace_create(holed, &fw) || geob_exact_workspace_create(holed, &xw))
         goto done;
     worst = 0;
-    for (size_t k = 0; k < n_from && worst >= 0; k++) {
+    for (size_t k = 0; k < n_from; k++) {
         if (geob_fmm_distance(holed, from[k], NULL, fw, fmm_dist, NULL, NULL) ||
             geob_exact_distance(holed, from[k], NULL, xw, exact_dist, NULL, NULL)) {
             worst = -1;
             break;
         }
-        for (size_t l = 0; l < geob_mesh_n_rim_loops(holed); l++) {
-            geob_rim_loop loop;
-            geob_mesh_rim_loop(holed, l, &loop);
-            for (size_t i = 0; i < loop.n_verts; i++) {
-                geob_id u = loop.verts[i];
-                if (exact_dist[u] > 0 && isfinite(exact_dist[u]) &&
-                    fmm_dist[u] / exact_dist[u] - 1 > worst) {
-                    worst = fmm_dist[u] / exact_dist[u] - 1;
-                    where[0] = from[k];
-                    where[1] = u;
-                }
+        for (size_t u = 0; u < holed->n_verts; u++)
+            if (holed->is_rim_vertex[u] && exact_dist[u] > 0 && isfinite(exact_dist[u]) &&
+                fmm_dist[u] / exact_dist[u] - 1 > worst) {
+                worst = fmm_dist[u] / exact_dist[u] - 1;
+                where[0] = from[k];
+                where[1] = (geob_id)u;
             }
-        }
     }
 done:
     geob_exact_workspace_free(xw);
@@ -249,8 +242,10 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
 
     geob_id pairs[2 * N_PAIRS];
     for (size_t a = 0; a < N_SIDE; a++) {
-        if (geob_exact_distance(mesh, side[a], NULL, exact, truth + a * n, NULL, NULL))
+        if (geob_exact_distance(mesh, side[a], NULL, exact, truth + a * n, NULL, NULL)) {
+            printf("  %s seed %llu: %s\n", name, (unsigned long long)seed, geob_errmsg());
             goto done;
+        }
         for (size_t b = 0; b < N_SIDE; b++) {
             pairs[2 * (a * N_SIDE + b)] = side[a];
             pairs[2 * (a * N_SIDE + b) + 1] = side[N_SIDE + b];
@@ -295,6 +290,9 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
     }
     geob_id where[2];
     double at_rims = rim_excess(holed, side, 2 * N_SIDE, lower, upper, where);
+    if (at_rims < 0)
+        printf("  %s seed %llu: rim excess not measured: %s\n", name,
+               (unsigned long long)seed, geob_errmsg());
     if (at_rims > mt->rim_excess) {
         mt->rim_excess = at_rims;
         mt->rim_seed = seed;
@@ -320,18 +318,6 @@ done:
     geob_mesh_free(holed);
 }
 
-static double bbox_diagonal(const geob_mesh *mesh)
-{
-    const double *x = geob_mesh_coords(mesh);
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (size_t v = 0; v < geob_mesh_n_verts(mesh); v++)
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fmin(lo[k], x[3 * v + k]);
-            hi[k] = fmax(hi[k], x[3 * v + k]);
-        }
-    return sqrt(pow(hi[0] - lo[0], 2) + pow(hi[1] - lo[1], 2) + pow(hi[2] - lo[2], 2));
-}
-
 static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint64_t seed,
                        const char *keep, double fmm_slack)
 {
@@ -352,7 +338,7 @@ static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint6
         printf("%-22s skipped: out of memory\n", name);
         goto done;
     }
-    double hole_radius = 0.06 * bbox_diagonal(mesh); /* discs of 0.03 to 0.09 diagonals */
+    double hole_radius = 0.06 * mesh->bbox_diagonal; /* discs of 0.03 to 0.09 diagonals */
     for (size_t t = 0; t < n_trials; t++)
         run_trial(name, mesh, fmm, exact, hole_radius, seed + t, keep, fmm_slack, &mt, buf,
                   flags);
