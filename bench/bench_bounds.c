@@ -237,7 +237,9 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
     if (keep) {
         char path[4096];
         snprintf(path, sizeof path, "%s/%s-%llu.ply", keep, name, (unsigned long long)seed);
-        geob_mesh_write_ply(holed, path, NULL);
+        if (geob_mesh_write_ply(holed, path, NULL))
+            printf("  %s seed %llu: not kept: %s\n", name, (unsigned long long)seed,
+                   geob_errmsg());
     }
 
     geob_id pairs[2 * N_PAIRS];
