@@ -790,8 +790,20 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w)
     geob_status st;
     geob_id e = w.edge;
     double len = ws->edge_len[e];
-    if (!(w.sy > EXACT_FLAT * len))
-        return GEOB_OK; /* rays along the edge's line enter no face */
+    bool point_source = false;
+    if (!(w.sy > EXACT_FLAT * len)) {
+        /* The image lies on e's line. Rays from an image beyond the window run along the
+         * line and enter no face; an image on the window itself (a pseudo-source on the
+         * edge, as behind a zero-area cap) sends rays into every face across e at every
+         * angle: it spreads from that point as from a vertex. */
+        double x = fmin(fmax(w.sx, w.b0), w.b1);
+        if (fabs(x - w.sx) > EXACT_SLIVER * len)
+            return GEOB_OK;
+        w.sigma = exact_window_dist(&w, x);
+        w.sx = x;
+        w.sy = 0;
+        point_source = true;
+    }
     geob_id v0 = mesh->edge_verts[2 * e];
     for (size_t i = mesh->edge_face_start[e]; i < mesh->edge_face_start[e + 1]; i++) {
         geob_id f = mesh->edge_face[i];
@@ -807,6 +819,14 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w)
         bool v0_first = fv[k] == v0;
         geob_id e_v0 = mesh->face_edges[3 * (size_t)f + (size_t)(v0_first ? (k + 2) % 3 : (k + 1) % 3)];
         geob_id e_v1 = mesh->face_edges[3 * (size_t)f + (size_t)(v0_first ? (k + 1) % 3 : (k + 2) % 3)];
+        if (point_source) {
+            /* the whole of both far edges, seen from the point (x = 0 and len are the
+             * edges' ends at v0 and v1, the other ends at the third corner) */
+            if ((st = make_child(ws, &w, f, e_v0, pos, corner, 0, 0, 0, 1)) ||
+                (st = make_child(ws, &w, f, e_v1, pos, corner, len, len, 1, 0)))
+                return st;
+            continue;
+        }
         double xc = w.sx + (ch.cx - w.sx) * w.sy / (w.sy + ch.h);
         if (w.b0 < xc &&
             (st = make_child(ws, &w, f, e_v0, pos, corner, w.b0, fmin(w.b1, xc), 0, w.b1 > xc)))

@@ -126,6 +126,9 @@ static bool ray_in_face(const geob_mesh *mesh, const geob_exact_workspace *ws,
     int k = fe[0] == w->edge ? 0 : fe[1] == w->edge ? 1 : 2;
     exact_chart ch = ws->chart[3 * (size_t)w->face + (size_t)k];
     double dx = w->sx - x, dy = w->sy, px = ch.cx - x, py = ch.h;
+    double tol_len = 1e-9 * ws->edge_len[w->edge];
+    if (!(hypot(px, py) > tol_len) || !(hypot(dx, dy) > tol_len))
+        return false; /* the apex or the image is the vertex's twin: no step back */
     double orient = px * dy - py * dx;
     double tol = 1e-9 * hypot(px, py) * hypot(dx, dy);
     return x == 0 ? orient <= tol : orient >= -tol;
@@ -171,6 +174,18 @@ static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspa
     return best;
 }
 
+/* The point at share u (< 1) of edge `side` from its vertex `base`: base itself when u
+ * rounds to 0. */
+static exact_spot spot_on_side(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                               geob_id base, geob_id side, double u)
+{
+    if (u <= 1e-9)
+        return (exact_spot){base, GEOB_NONE, 0};
+    double slen = ws->edge_len[side];
+    double xs = mesh->edge_verts[2 * side] == base ? u * slen : (1 - u) * slen;
+    return (exact_spot){GEOB_NONE, side, xs};
+}
+
 /* Where the segment from the point x of w's edge towards w's image leaves w's face. */
 static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *ws,
                             const exact_window *w, double x)
@@ -196,11 +211,17 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
         return at_apex; /* the image is the apex: the window came from there */
     double orient = px * dy - py * dx;
     double scale = hypot(px, py) * hypot(dx, dy);
-    if (!(fabs(orient) > 1e-12 * scale))
-        return at_apex; /* straight through the apex */
     bool to_v0 = orient > 0;
-    if ((to_v0 && x <= 1e-9 * len) || (!to_v0 && x >= (1 - 1e-9) * len))
-        return at_apex; /* along the face's side from that vertex, rounded off it */
+    bool at_v0 = x <= 1e-9 * len, at_v1 = x >= (1 - 1e-9) * len;
+    if (!(fabs(orient) > 1e-12 * scale) || (to_v0 && at_v0) || (!to_v0 && at_v1)) {
+        /* towards the apex, or from an end of e along the face's side there (rounded
+         * off it): an image on that side itself (a point source on an edge, exact.c
+         * propagate) is reached before the apex */
+        double reach = hypot(dx, dy) / hypot(px, py);
+        if (!(at_v0 || at_v1) || !(reach < 1 - 1e-9))
+            return at_apex;
+        return spot_on_side(mesh, ws, at_v0 ? v0 : v1, at_v0 ? side0 : side1, reach);
+    }
     /* origin at the side's vertex: P = (x - ox, 0), A = (ax - ox, ay), solve P + sD = uA */
     double ox = to_v0 ? 0.0 : len;
     double qx = x - ox, bx = ax - ox;
@@ -209,17 +230,16 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     double s = (qx * ay) / den;               /* cross(P, A) / cross(A, D) */
     if (!isfinite(u) || u >= 1 - 1e-9 || s > 1 + 1e-9)
         return at_apex;
-    geob_id side = to_v0 ? side0 : side1, base = to_v0 ? v0 : v1;
-    if (u <= 1e-9)
-        return (exact_spot){base, GEOB_NONE, 0};
-    double slen = ws->edge_len[side];
-    double xs = mesh->edge_verts[2 * side] == base ? u * slen : (1 - u) * slen;
-    return (exact_spot){GEOB_NONE, side, xs};
+    return spot_on_side(mesh, ws, to_v0 ? v0 : v1, to_v0 ? side0 : side1, u);
 }
 
-/* When no window covers a point (rounding at a window's end), step to the end vertex,
- * or to the neighbour, that is nearer the source: still a path on the surface. */
-static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_spot s)
+/* When no window covers a point (rounding at a window's end), or a vertex's window
+ * shows no way back (its image is the vertex's twin), step to the end vertex, or to the
+ * neighbour, through which the source is nearest: still a path on the surface. A twin
+ * (a neighbour at the same place, as duplicate vertices are) qualifies at an equal
+ * distance; `prev`, where the trace just came from, does not. */
+static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_spot s,
+                            geob_id prev)
 {
     if (s.v == GEOB_NONE) {
         geob_id p = mesh->edge_verts[2 * s.e], q = mesh->edge_verts[2 * s.e + 1];
@@ -228,12 +248,16 @@ static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *w
         return (exact_spot){v, GEOB_NONE, 0};
     }
     geob_id best = GEOB_NONE;
-    double best_d = ws->dist[s.v];
-    for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++)
-        if (ws->dist[mesh->nbr[i].v] < best_d) {
-            best_d = ws->dist[mesh->nbr[i].v];
-            best = mesh->nbr[i].v;
+    double best_d = INFINITY, here = ws->dist[s.v];
+    for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++) {
+        geob_id u = mesh->nbr[i].v;
+        double step = mesh->nbr[i].length;
+        bool nearer = ws->dist[u] < here || (step == 0 && ws->dist[u] <= here);
+        if (u != prev && nearer && ws->dist[u] + step < best_d) {
+            best_d = ws->dist[u] + step;
+            best = u;
         }
+    }
     return (exact_spot){best, GEOB_NONE, 0};
 }
 
@@ -243,7 +267,7 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
     if (ws->source == GEOB_NONE || !(ws->dist[target] < INFINITY))
         return GEOB_EINVAL;
     exact_spot cur = {target, GEOB_NONE, 0};
-    geob_id came = GEOB_NONE;
+    geob_id came = GEOB_NONE, prev = GEOB_NONE;
     emit(mesh, ws, sink, cur);
     size_t max_steps = 2 * mesh->n_faces + mesh->n_verts + 16;
     for (size_t step = 0; !(cur.v != GEOB_NONE && cur.v == ws->source); step++) {
@@ -263,16 +287,18 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
             x = cur.x;
             wi = window_at(ws, cur.e, x, came, &d);
         }
-        exact_spot next;
-        if (wi == EXACT_NIL) {
-            next = fall_back(mesh, ws, cur);
-            if (next.v == GEOB_NONE)
-                return GEOB_EMESH;
-            came = GEOB_NONE;
-        } else {
+        exact_spot next = {GEOB_NONE, GEOB_NONE, 0};
+        if (wi != EXACT_NIL) {
             next = step_back(mesh, ws, &ws->win[wi], x);
             came = ws->win[wi].face;
         }
+        if (wi == EXACT_NIL || (next.v != GEOB_NONE && next.v == cur.v)) {
+            next = fall_back(mesh, ws, cur, prev);
+            if (next.v == GEOB_NONE)
+                return GEOB_EMESH;
+            came = GEOB_NONE;
+        }
+        prev = cur.v;
         emit(mesh, ws, sink, next);
         cur = next;
     }
