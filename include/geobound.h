@@ -118,8 +118,9 @@ typedef struct geob_progress {
 } geob_progress;
 
 /**
- * Progress callback: called on the thread that entered the library, about every 50 ms
- * or once per outer iteration, never from worker threads. Return non-zero to stop:
+ * Progress callback: called on the thread that entered the library, at most every
+ * progress_interval seconds of the options (50 ms by default) or once per outer
+ * iteration, never from worker threads. Return non-zero to stop:
  * the call then frees what it made and returns GEOB_ECANCELED.
  * It must not touch the object being built.
  */
@@ -503,6 +504,8 @@ typedef struct geob_fmm_options {
     int n_threads;             /**< many-sources call: 0 = all (default) */
     geob_progress_fn progress; /**< many-sources call: NULL = no reports */
     void *progress_user;       /**< passed back to progress */
+    double progress_interval;  /**< seconds between progress reports at least; default
+                                    0.05; 0: a report after every step (each source of a many-sources call, each sample drawn, each row of a store) */
     /* new fields are appended here, never inserted */
 } geob_fmm_options;
 
@@ -595,6 +598,8 @@ typedef struct geob_exact_options {
     geob_progress_fn progress; /**< many-sources call, reported as GEOB_STAGE_FMM (the
                                     geodesics stage); NULL = no reports */
     void *progress_user;       /**< passed back to progress */
+    double progress_interval;  /**< seconds between progress reports at least; default
+                                    0.05; 0: a report after every step (each source of a many-sources call) */
     /* new fields are appended here, never inserted */
 } geob_exact_options;
 
@@ -1067,6 +1072,8 @@ typedef struct geob_form_options {
                                     the CPU time, 80-180 s against 3-4 s, for a normalised
                                     stress within 1 %; docs/exact.md) or
                                     GEOB_GEODESICS_EXACT (one exact run per sample) */
+    double progress_interval;  /**< seconds between progress reports at least; default
+                                    0.05; 0: a report after every step (each sample and each row of the store; the other stages report once per step already) */
     /* new fields are appended here, never inserted */
 } geob_form_options;
 
@@ -1223,6 +1230,8 @@ typedef struct geob_query_options {
     geob_geodesics geodesics;  /**< on the scan, for the bounds: GEOB_GEODESICS_EXACT
                                     (default) or GEOB_GEODESICS_FMM; the filled scan's
                                     estimate is always by fast marching */
+    double progress_interval;  /**< seconds between progress reports at least; default
+                                    0.05; 0: a report after every step (each block of pairs) */
     /* new fields are appended here, never inserted */
 } geob_query_options;
 

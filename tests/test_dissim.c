@@ -326,24 +326,26 @@ static void test_fmm_knn(void)
     dissim_knn_release(&knn);
     geob_dissim_free(d);
     geob_mesh_free(grid);
-    /* a plane large enough for reports (one every 50 ms at most) */
-    geob_mesh *big = shape_holed_plane(200, 2.0, 0.5);
+    /* a report after every march (progress_interval 0), whatever the machine's speed */
+    geob_mesh *big = shape_holed_plane(60, 2.0, 0.5);
     geob_sample_farthest(big, N, 4, NULL, samples, NULL);
     size_t canceled = 0, named = 0;
     for (int at = 1; at <= 3; at++) {
         cancel_state cs = {0, 0, at};
         fo.progress = cancel_on_call;
         fo.progress_user = &cs;
+        fo.progress_interval = 0;
         d = NULL;
         geob_status st = dissim_create_with_knn(big, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K,
                                                 &d, &knn);
         canceled += st == GEOB_ECANCELED && d == NULL && cs.wrong_stage == 0;
         named += strstr(geob_errmsg(), "canceled after") != NULL &&
-                 strstr(geob_errmsg(), "of 30 marches") != NULL;
+                 strstr(geob_errmsg(), "of 30 marches") != NULL && cs.calls == at;
     }
     fo.progress = NULL;
+    fo.progress_interval = 0.05;
     CHECK(canceled == 3 && named == 3, "canceled at the 1st, 2nd or 3rd report: GEOB_ECANCELED, "
-          "nothing made, \"canceled after M of 30 marches\"");
+          "nothing made, \"canceled after M of 30 marches\", no report after the cancel");
     geob_mesh_free(big);
     geob_mesh_free(plane);
 }
@@ -520,6 +522,7 @@ static void test_exact_store(void)
     cancel_state cs = {0, 0, 1};
     fo.progress = cancel_at_once;
     fo.progress_user = &cs;
+    fo.progress_interval = 0;
     d = NULL;
     CHECK_STATUS(dissim_create_with_knn(big, s60, 60, &fo, GEOB_GEODESICS_EXACT, 0, 8, &d, &knn),
                  GEOB_ECANCELED, "canceled after");

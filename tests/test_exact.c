@@ -639,7 +639,7 @@ static void test_many(void)
     }
     CHECK(same, "6 sources on 2 threads, ld = n_verts + 3: each row equal bit for bit to its "
           "single-source call");
-    /* cancel from the progress callback: enough sources to pass 50 ms */
+    /* cancel from the progress callback, reported after every source */
     geob_id many[400];
     for (int k = 0; k < 400; k++)
         many[k] = (geob_id)(k * 4);
@@ -647,11 +647,12 @@ static void test_many(void)
     int calls = 0;
     o.progress = cancel_at_once;
     o.progress_user = &calls;
+    o.progress_interval = 0;
     o.n_threads = 1;
     geob_status st = geob_exact_distance_many(plane, many, 400, &o, all, nv);
-    CHECK(st == GEOB_ECANCELED && calls == 1 ? strstr(geob_errmsg(), "canceled after") != NULL
-                                             : (st == GEOB_OK && calls == 0),
-          "cancel: %s after %d callback calls (%s)", geob_strerror(st), calls, geob_errmsg());
+    CHECK(st == GEOB_ECANCELED && calls == 1 && strstr(geob_errmsg(), "canceled after"),
+          "cancel at the first report: %s after %d callback calls (%s)", geob_strerror(st), calls,
+          geob_errmsg());
     free(all);
     geob_exact_workspace_free(ws);
     free(rows);
@@ -685,6 +686,10 @@ static void test_errors(void)
     o.stop_radius = 0;
     CHECK_STATUS(geob_exact_distance(grid, 0, &o, ws, dist, NULL, NULL), GEOB_EINVAL,
                  "stop_radius = 0");
+    geob_exact_options_init(&o);
+    o.progress_interval = INFINITY;
+    CHECK_STATUS(geob_exact_distance(grid, 0, &o, ws, dist, NULL, NULL), GEOB_EINVAL,
+                 "exact options: progress_interval = inf");
     geob_exact_options_init(&o);
     o.n_threads = -2;
     CHECK_STATUS(geob_exact_distance_many(grid, (const geob_id[]){0}, 1, &o, dist, 25),

@@ -411,7 +411,7 @@ static void test_many(void)
     CHECK_STATUS(geob_fmm_distance_many(sphere, sources, 5, NULL, 5, NULL, dist, 8, NULL, 0),
                  GEOB_EINVAL, "targets is NULL");
 
-    /* cancel from the progress callback: needs enough sources to pass 50 ms */
+    /* cancel from the progress callback, reported after every source */
     size_t n_src = 400;
     geob_id *many = malloc(n_src * sizeof *many);
     double *rows = malloc(n_src * 5 * sizeof *rows);
@@ -421,11 +421,13 @@ static void test_many(void)
     geob_fmm_options_init(&o);
     o.progress = cancel_at_once;
     o.progress_user = &calls;
+    o.progress_interval = 0;
     o.stop_at_targets = 0;
     o.n_threads = 1;
     st = geob_fmm_distance_many(sphere, many, n_src, targets, 5, &o, rows, 5, NULL, 0);
-    CHECK(st == GEOB_ECANCELED && calls == 1 ? 1 : (st == GEOB_OK && calls == 0),
-          "cancel: %s after %d callback calls (%s)", geob_strerror(st), calls, geob_errmsg());
+    CHECK(st == GEOB_ECANCELED && calls == 1 && strstr(geob_errmsg(), "canceled after"),
+          "cancel at the first report: %s after %d callback calls (%s)", geob_strerror(st), calls,
+          geob_errmsg());
     free(many);
     free(rows);
     geob_mesh_free(sphere);
@@ -460,6 +462,13 @@ static void test_components_and_stops(void)
     geob_fmm_options_init(&o);
     o.stop_radius = -1;
     CHECK_STATUS(geob_fmm_distance(two, 0, &o, ws, dist, NULL, NULL), GEOB_EINVAL, "stop_radius");
+    geob_fmm_options_init(&o);
+    o.progress_interval = -0.5;
+    CHECK_STATUS(geob_fmm_distance(two, 0, &o, ws, dist, NULL, NULL), GEOB_EINVAL,
+                 "fmm options: progress_interval = -0.5, must be >= 0 seconds");
+    o.progress_interval = NAN;
+    CHECK_STATUS(geob_fmm_distance(two, 0, &o, ws, dist, NULL, NULL), GEOB_EINVAL,
+                 "progress_interval = nan");
     o.struct_size = 0;
     CHECK_STATUS(geob_fmm_distance(two, 0, &o, ws, dist, NULL, NULL), GEOB_EINVAL,
                  "initialise the struct");

@@ -342,6 +342,10 @@ static void test_determinism_and_options(void)
     o.solver = (geob_solver)7;
     CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_EINVAL, "solver = 7");
     geob_form_options_init(&o);
+    o.progress_interval = -1;
+    CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_EINVAL,
+                 "form options: progress_interval = -1");
+    geob_form_options_init(&o);
     o.memory_limit = 1000;
     CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_ELIMIT, "over the limit");
     geob_form_options_init(&o);

@@ -361,6 +361,10 @@ static void test_consistency(void)
     CHECK_STATUS(geob_query_pairs(form, bad, 2, &o, batch), GEOB_EINVAL, "pair 1: vertex 5000");
     o.fmm_slack = -1;
     CHECK_STATUS(geob_query_pair(form, 3, 4, &o, ws, &one), GEOB_EINVAL, "fmm_slack = -1");
+    geob_query_options_init(&o);
+    o.progress_interval = -1;
+    CHECK_STATUS(geob_query_pair(form, 3, 4, &o, ws, &one), GEOB_EINVAL,
+                 "query options: progress_interval = -1");
     geob_form *other = build(plane, 60, 3);
     geob_query_options_init(&o);
     CHECK_STATUS(geob_query_pair(other, 3, 4, &o, ws, &one), GEOB_EMISMATCH, "another form");

@@ -112,15 +112,16 @@ static int cancel_now(void *user, const geob_progress *p)
 static void test_cancel_and_alloc(void)
 {
     printf("-- cancel, allocation failures\n");
-    geob_mesh *grid = shape_grid(201, 201, 1.0, 1.0, 0.0, 1, 1);
-    geob_id *s = malloc(2000 * sizeof *s);
+    geob_mesh *grid = shape_grid(41, 41, 1.0, 1.0, 0.0, 1, 1);
+    geob_id *s = malloc(200 * sizeof *s);
     geob_fmm_options o;
     geob_fmm_options_init(&o);
     o.progress = cancel_now;
-    geob_status st = geob_sample_farthest(grid, 2000, 1, &o, s, NULL);
-    /* 2000 marches over 40401 vertices take well over the 50 ms between reports */
-    CHECK(st == GEOB_ECANCELED && strstr(geob_errmsg(), "canceled after"),
-          "a callback that asks to stop: %s (%s)", geob_strerror(st), geob_errmsg());
+    o.progress_interval = 0; /* a report after every sample, whatever the machine's speed */
+    geob_status st = geob_sample_farthest(grid, 200, 1, &o, s, NULL);
+    CHECK(st == GEOB_ECANCELED && strstr(geob_errmsg(), "canceled after 1 of 200"),
+          "a callback that asks to stop at the first report: %s (%s)", geob_strerror(st),
+          geob_errmsg());
     geob_mesh_free(grid);
     free(s);
 

@@ -694,14 +694,19 @@ done:
 
 static PyObject *mesh_distances(PyObject *self, PyObject *args, PyObject *kwargs)
 {
-    static char *kw[] = {"sources", "geodesics", "threads", "weights", "progress", NULL};
+    static char *kw[] = {"sources", "geodesics", "threads", "weights", "progress",
+                         "progress_interval", NULL};
     const geob_mesh *mesh = MESH(self);
     PyObject *sources_obj, *progress = Py_None;
     const char *geodesics = "exact";
     int threads = 0, weights = 0, kind;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O|$sipO:distances", kw, &sources_obj,
-                                     &geodesics, &threads, &weights, &progress))
+    double interval = 0.05;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O|$sipOd:distances", kw, &sources_obj,
+                                     &geodesics, &threads, &weights, &progress, &interval))
         return NULL;
+    if (!(interval >= 0) || !isfinite(interval))
+        return PyErr_Format(PyExc_ValueError, "progress_interval: must be finite and >= 0 "
+                            "seconds (0: a report after every source)");
     progress_ctx ctx;
     if (choice(geodesics, "geodesics", geodesics_names, &kind) < 0 ||
         progress_init(&ctx, progress) < 0)
@@ -731,6 +736,7 @@ static PyObject *mesh_distances(PyObject *self, PyObject *args, PyObject *kwargs
             eo.n_threads = threads;
             eo.progress = forward_progress;
             eo.progress_user = &ctx;
+            eo.progress_interval = interval;
             WITHOUT_GIL(ctx, st, geob_exact_distance_many(mesh, sources, n_sources, &eo, d, n));
         } else {
             geob_fmm_options fo;
@@ -738,6 +744,7 @@ static PyObject *mesh_distances(PyObject *self, PyObject *args, PyObject *kwargs
             fo.n_threads = threads;
             fo.progress = forward_progress;
             fo.progress_user = &ctx;
+            fo.progress_interval = interval;
             WITHOUT_GIL(ctx, st, geob_fmm_distance_many(mesh, sources, n_sources, NULL, n, &fo,
                                                         d, n, w, n));
         }

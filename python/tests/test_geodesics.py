@@ -89,10 +89,11 @@ def test_bad_arguments(plane):
 
 def test_progress_reports(scan):
     seen = []
-    D = scan.distances(np.arange(0, 8000, 40), geodesics="fmm", threads=1,
+    # a report after every source: as many reports on a fast machine as on a slow one
+    D = scan.distances(np.arange(0, 8000, 40), geodesics="fmm", threads=1, progress_interval=0,
                        progress=lambda stage, fraction, stress: seen.append((stage, fraction)))
     assert D.shape == (200, scan.n_verts)
-    assert seen and all(s == "fmm" for s, _ in seen)
+    assert len(seen) == 200 and all(s == "fmm" for s, _ in seen)
     fractions = [f for _, f in seen]
     assert fractions == sorted(fractions) and 0 <= fractions[0] and fractions[-1] <= 1
     print(f"{len(seen)} progress reports, fraction {fractions[0]:.2f}..{fractions[-1]:.2f}")
@@ -100,8 +101,10 @@ def test_progress_reports(scan):
 
 def test_cancel_and_callback_errors(scan):
     with pytest.raises(geobound.CanceledError) as e:
-        scan.distances(np.arange(300), threads=1, progress=lambda *a: True)
-    assert e.value.status == 6
+        scan.distances(np.arange(300), threads=1, progress=lambda *a: True, progress_interval=0)
+    assert e.value.status == 6 and "canceled after 1 of 300" in str(e.value)
+    with pytest.raises(ValueError, match="progress_interval"):
+        scan.distances([0], progress_interval=-1)
 
     def boom(*args):
         raise RuntimeError("from the callback")
@@ -112,20 +115,29 @@ def test_cancel_and_callback_errors(scan):
 
 
 def test_ctrl_c_cancels(scan):
-    # all 8394 sources, exact: tens of seconds; Ctrl-C after 0.3 s must stop it
-    timer = threading.Timer(0.3, _thread.interrupt_main)
+    # Ctrl-C arrives during the call, at its first report (all 8394 sources, exact: tens
+    # of seconds were it not stopped); the hook that forwards reports also checks for
+    # signals, so the call stops there, whatever the machine's speed
+    reports = []
+
+    def press_ctrl_c(*args):
+        reports.append(args)
+        if len(reports) == 1:
+            _thread.interrupt_main()
+        return False
+
     t0 = time.perf_counter()
-    timer.start()
     with pytest.raises(KeyboardInterrupt):
-        scan.distances(np.arange(scan.n_verts))
-    took = time.perf_counter() - t0
-    timer.join()
-    assert took < 10
-    print(f"Ctrl-C stopped a many-sources call after {took:.2f} s")
+        scan.distances(np.arange(scan.n_verts), progress=press_ctrl_c, progress_interval=0)
+    assert len(reports) == 1
+    print(f"Ctrl-C stopped a many-sources call at its first report, "
+          f"{time.perf_counter() - t0:.2f} s in")
 
 
 def test_threads_run_beside_the_gil(scan):
-    # distances() releases the GIL: another Python thread makes progress meanwhile
+    # distances() releases the GIL: another Python thread ticks meanwhile, and the call
+    # is canceled once it has ticked 5 times; were the GIL held, the ticks would wait
+    # and the call would run through all its sources
     ticks = []
     stop = threading.Event()
 
@@ -136,8 +148,11 @@ def test_threads_run_beside_the_gil(scan):
 
     t = threading.Thread(target=tick)
     t.start()
-    scan.distances(np.arange(0, 8000, 20), geodesics="fmm", threads=1)
-    stop.set()
-    t.join()
-    assert len(ticks) > 5
+    try:
+        with pytest.raises(geobound.CanceledError):
+            scan.distances(np.arange(scan.n_verts), geodesics="fmm", threads=1,
+                           progress_interval=0, progress=lambda *a: len(ticks) > 5)
+    finally:
+        stop.set()
+        t.join()
     print(f"{len(ticks)} ticks of another thread during the call")

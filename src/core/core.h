@@ -157,17 +157,26 @@ size_t geob_physical_memory(void);
 /* "1.5 MiB" / "2.25 GiB", for messages about memory. */
 void geob_format_bytes(char *buf, size_t size, size_t bytes);
 
-/* A progress callback paced to one call every 50 ms at most, as geobound.h promises:
- * a loop offers every step, the pacer passes on those that come late enough. */
+/* A progress callback paced to one call every `interval` seconds at most (the options'
+ * progress_interval, 50 ms by default, as geobound.h promises): a loop offers every
+ * step, the pacer passes on those that come late enough; at 0, every one. */
 typedef struct geob_pacer {
     geob_progress_fn fn; /* NULL: never reports */
     void *user;
+    double interval;
     double last;         /* when it last called fn */
 } geob_pacer;
 
-void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user);
-/* Report `fraction` of `stage` if 50 ms have passed; true when the callback asks to stop. */
+/* The default progress_interval of every options struct that has one. */
+#define GEOB_PROGRESS_INTERVAL 0.05
+
+void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user, double interval);
+/* Report `fraction` of `stage` if the interval has passed; true when the callback asks
+ * to stop. */
 bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction);
+/* GEOB_OK if `interval` is a valid progress_interval (finite, >= 0), else GEOB_EINVAL
+ * naming `what` ("fmm options"). */
+geob_status geob_check_progress_interval(double interval, const char *what);
 
 /* One row of a parallel loop, on OpenMP thread `thread`: GEOB_OK, or a status that
  * stops the loop (the message stays on that thread: say it again on the caller's). */

@@ -102,11 +102,20 @@ void geob_format_bytes(char *buf, size_t size, size_t bytes)
         geob_snprintf_c(buf, size, "%.1f MiB", (double)bytes / (double)((size_t)1 << 20));
 }
 
-void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user)
+void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user, double interval)
 {
     p->fn = fn;
     p->user = user;
+    p->interval = interval;
     p->last = geob_seconds();
+}
+
+geob_status geob_check_progress_interval(double interval, const char *what)
+{
+    if (interval >= 0 && isfinite(interval))
+        return GEOB_OK;
+    return geob_fail(GEOB_EINVAL, "%s: progress_interval = %g, must be >= 0 seconds (0: a "
+                     "report after every step)", what, interval);
 }
 
 bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction)
@@ -114,7 +123,7 @@ bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction)
     if (!p->fn)
         return false;
     double now = geob_seconds();
-    if (now - p->last < 0.05)
+    if (now - p->last < p->interval)
         return false;
     p->last = now;
     geob_progress report = {.stage = stage, .fraction = fraction, .stress = NAN};

@@ -635,7 +635,7 @@ static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o,
     plan->row_user = &x;
     plan->whole_done = find_foci;
     geob_pacer pacer;
-    geob_pacer_start(&pacer, o->progress, o->progress_user);
+    geob_pacer_start(&pacer, o->progress, o->progress_user, o->progress_interval);
     size_t n_done = 0;
     if (plan_rows(plan, n_threads, &pacer, &n_done, NULL)) /* only a cancel stops them */
         st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu marches", n_done, n);
@@ -771,7 +771,7 @@ static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample,
     size_t n_done = 0;
     int t = -1;
     geob_pacer pacer;
-    geob_pacer_start(&pacer, o->progress, o->progress_user);
+    geob_pacer_start(&pacer, o->progress, o->progress_user, o->progress_interval);
     st = plan_rows(plan, n_threads, &pacer, &n_done, &t);
     if (st == GEOB_ECANCELED) {
         st = geob_fail(GEOB_ECANCELED, "dissim: canceled after %zu of %zu exact rows", n_done,

@@ -78,6 +78,7 @@ static const geob_exact_options exact_defaults = {
     .n_threads = 0,
     .progress = NULL,
     .progress_user = NULL,
+    .progress_interval = GEOB_PROGRESS_INTERVAL,
 };
 
 void geob_exact_options_init_sized(geob_exact_options *options, size_t struct_size)
@@ -97,7 +98,7 @@ static geob_status take_options(const geob_exact_options *user, geob_exact_optio
     if (o->n_threads < 0)
         return geob_fail(GEOB_EINVAL, "exact options: n_threads = %d, must be >= 0 (0 = all)",
                          o->n_threads);
-    return GEOB_OK;
+    return geob_check_progress_interval(o->progress_interval, "exact options");
 }
 
 /* ---- workspace ------------------------------------------------------------------- */
@@ -1205,7 +1206,7 @@ geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sourc
     exact_rows rows = {.mesh = mesh, .sources = sources, .stop_radius = o.stop_radius,
                        .ws = ws, .dist = dist, .ld_dist = ld_dist};
     geob_pacer pacer;
-    geob_pacer_start(&pacer, o.progress, o.progress_user);
+    geob_pacer_start(&pacer, o.progress, o.progress_user, o.progress_interval);
     size_t n_done = 0;
     int failed_on = -1;
     st = geob_parallel_rows(n_sources, n_threads, exact_row, &rows, &pacer, GEOB_STAGE_FMM, 0,

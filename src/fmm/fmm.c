@@ -72,6 +72,7 @@ static const geob_fmm_options fmm_defaults = {
     .n_threads = 0,
     .progress = NULL,
     .progress_user = NULL,
+    .progress_interval = GEOB_PROGRESS_INTERVAL,
 };
 
 void geob_fmm_options_init_sized(geob_fmm_options *options, size_t struct_size)
@@ -97,7 +98,7 @@ geob_status fmm_take_options(const geob_fmm_options *user, geob_fmm_options *o)
     if (o->n_threads < 0)
         return geob_fail(GEOB_EINVAL, "fmm options: n_threads = %d, must be >= 0 (0 = all)",
                          o->n_threads);
-    return GEOB_OK;
+    return geob_check_progress_interval(o->progress_interval, "fmm options");
 }
 
 /* ---- workspace ------------------------------------------------------------ */
@@ -675,7 +676,7 @@ geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sou
                      .ld_dist = ld_dist, .weight = weight, .ld_weight = ld_weight,
                      .row_done = row_done, .row_user = row_user};
     geob_pacer pacer;
-    geob_pacer_start(&pacer, o.progress, o.progress_user);
+    geob_pacer_start(&pacer, o.progress, o.progress_user, o.progress_interval);
     size_t n_done = 0;
     if (geob_parallel_rows(n_sources, n_threads, fmm_row, &rows, &pacer, GEOB_STAGE_FMM, 0, 1,
                            &n_done, NULL))

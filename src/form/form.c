@@ -49,6 +49,7 @@ static const geob_form_options form_defaults = {
     .progress_user = NULL,
     .fill = 1,
     .geodesics = GEOB_GEODESICS_FMM,
+    .progress_interval = GEOB_PROGRESS_INTERVAL,
 };
 
 void geob_form_options_init_sized(geob_form_options *options, size_t struct_size)
@@ -87,7 +88,7 @@ static geob_status check_form_options(const geob_form_options *o)
     if (o->n_samples == 0 && !o->fill)
         return geob_fail(GEOB_EINVAL, "form options: n_samples = 0 and fill = 0: the form would "
                          "hold nothing to estimate from");
-    return GEOB_OK;
+    return geob_check_progress_interval(o->progress_interval, "form options");
 }
 
 void geob_form_free(geob_form *form)
@@ -165,6 +166,7 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
     fo.n_threads = o.n_threads;
     fo.progress = o.progress;
     fo.progress_user = o.progress_user;
+    fo.progress_interval = o.progress_interval;
     /* each stage says when it starts, so that its time counts from there */
     if (report_stage(&o, GEOB_STAGE_SAMPLE, 0.0)) {
         st = geob_fail(GEOB_ECANCELED, "form: canceled before sampling");

@@ -46,6 +46,7 @@ static const geob_query_options query_defaults = {
     .progress_user = NULL,
     .estimate = GEOB_ESTIMATE_FILLED,
     .geodesics = GEOB_GEODESICS_EXACT,
+    .progress_interval = GEOB_PROGRESS_INTERVAL,
 };
 
 const char *geob_answer_source_name(geob_answer_source source)
@@ -90,7 +91,7 @@ geob_status query_take_options(const geob_query_options *user, geob_query_option
     if (o->estimate != GEOB_ESTIMATE_FILLED && o->estimate != GEOB_ESTIMATE_FORM)
         return geob_fail(GEOB_EINVAL, "query options: estimate = %d, must be GEOB_ESTIMATE_FILLED "
                          "or GEOB_ESTIMATE_FORM", (int)o->estimate);
-    return GEOB_OK;
+    return geob_check_progress_interval(o->progress_interval, "query options");
 }
 
 geob_status query_check_form(const geob_form *form, const geob_query_options *o)

@@ -250,7 +250,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
                  .failed_at = failed_at};
     size_t n_done = 0;
     geob_pacer pacer;
-    geob_pacer_start(&pacer, o.progress, o.progress_user);
+    geob_pacer_start(&pacer, o.progress, o.progress_user, o.progress_interval);
     int failed_on = -1;
     st = geob_parallel_rows(n_slots, n_threads, batch_march, &run, &pacer, GEOB_STAGE_QUERY,
                             0, share, &n_done, &failed_on);

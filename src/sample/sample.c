@@ -147,7 +147,7 @@ geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64
         }
     size_t next_unreached = 0; /* vertices below it are reached or unusable */
     geob_pacer pacer;
-    geob_pacer_start(&pacer, o.progress, o.progress_user);
+    geob_pacer_start(&pacer, o.progress, o.progress_user, o.progress_interval);
     geob_id chosen = (geob_id)first;
     for (size_t k = 0; k < n_samples; k++) {
         samples[k] = chosen;

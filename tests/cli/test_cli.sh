@@ -136,20 +136,59 @@ expect 0 "2 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/wor
 expect 0 "2 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit 1M
 expect 1 "more than" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit 10K
 expect 2 "a size such as 500M" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit lots
-# SIGTERM and SIGINT during a build: the process ends by the signal, no temporary stays,
-# the old form stays. A background job of a script starts with SIGINT ignored (and
-# geobound keeps it so): env --default-signal gives it back its default.
-cp "$tmp/d.form" "$tmp/old.form"
+# SIGTERM and SIGINT in the middle of work: the process ends by the signal, no temporary
+# stays, the old output stays. Each signal is sent once the process is seen mid-work,
+# never after a fixed delay, so that no speed of the machine lets the work end first. A
+# background job of a script starts with SIGINT ignored (and geobound keeps it so): env
+# --default-signal gives it back its default.
 sigs=TERM
 env --default-signal=INT true 2>/dev/null && sigs="TERM INT"
-# 3000 samples on one thread: a build of several seconds, long past the signal
-for sig in $sigs; do
-    for delay in 0.2 1; do
-        cp "$tmp/old.form" "$tmp/d.form"
-        sh -c "env --default-signal=INT '$geobound' build '$mesh' -o '$tmp/d.form' --samples 3000 --threads 1 >/dev/null 2>&1 & p=\$!; sleep $delay; kill -$sig \$p; wait \$p; echo \$? > '$tmp/rc'"
-        check "SIG$sig after $delay s: ended by it (status $(cat "$tmp/rc")), no temporary, old form intact" -- \
-            sh -c "[ $(cat "$tmp/rc") -gt 128 ] && ! ls -A '$tmp' | grep -q geobound-tmp && cmp -s '$tmp/d.form' '$tmp/old.form'"
+# wait_for SECONDS TEST...: poll TEST every 20 ms until it holds (0) or time runs out (1)
+wait_for() {
+    tries=$(($1 * 50))
+    shift
+    while [ "$tries" -gt 0 ]; do
+        "$@" && return 0
+        sleep 0.02
+        tries=$((tries - 1))
     done
+    return 1
+}
+has_temporary() { ls -A "$tmp" | grep -q geobound-tmp; }
+cp "$tmp/d.form" "$tmp/old.form"
+printf 'old answers\n' > "$tmp/old.tsv"
+for sig in $sigs; do
+    # a build, signalled once it reports its geodesics stage (seconds of work left)
+    cp "$tmp/old.form" "$tmp/d.form"
+    rm -f "$tmp/build.err"
+    env --default-signal=INT "$geobound" build "$mesh" -o "$tmp/d.form" --samples 3000 \
+        --threads 1 >/dev/null 2>"$tmp/build.err" &
+    p=$!
+    wait_for 60 grep -q geodesics "$tmp/build.err"
+    kill -"$sig" "$p"
+    wait "$p"
+    rc=$?
+    check "SIG$sig during a build's geodesics: ended by it (status $rc), no temporary, old form intact" -- \
+        sh -c "[ $rc -gt 128 ] && ! ls -A '$tmp' | grep -q geobound-tmp && cmp -s '$tmp/d.form' '$tmp/old.form'"
+    # pairs with half its answers written: its input stays open, so it waits for more
+    # with the output's temporary in place until the signal comes
+    cp "$tmp/old.tsv" "$tmp/s.tsv"
+    rm -f "$tmp/in"
+    mkfifo "$tmp/in"
+    env --default-signal=INT "$geobound" pairs "$tmp/d.form" --pairs - -o "$tmp/s.tsv" \
+        <"$tmp/in" >/dev/null 2>&1 &
+    p=$!
+    exec 3>"$tmp/in"
+    printf 'i\tj\n0\t5\n1\t7\n' >&3
+    wait_for 60 has_temporary
+    seen=$?
+    kill -"$sig" "$p"
+    wait "$p"
+    rc=$?
+    exec 3>&-
+    rm -f "$tmp/in"
+    check "SIG$sig while pairs waits with its output's temporary open (seen: $([ $seen -eq 0 ] && echo yes || echo no)): ended by it (status $rc), no temporary, old answers intact" -- \
+        sh -c "[ $seen -eq 0 ] && [ $rc -gt 128 ] && ! ls -A '$tmp' | grep -q geobound-tmp && cmp -s '$tmp/s.tsv' '$tmp/old.tsv'"
 done
 
 # the command line (issue 11): help, --version, --opt=value, missing values
