@@ -71,6 +71,9 @@
 #define EXACT_COMPACT_SHARE 8
 /* A face whose height over an edge is below this share of the edge is degenerate. */
 #define EXACT_FLAT 1e-12
+/* A pseudo-source this close to the far edge of one of its faces (share of the edge)
+ * sends its window across that edge at once (open_vertex). */
+#define EXACT_NEAR_EDGE 1e-6
 
 static const geob_exact_options exact_defaults = {
     .struct_size = sizeof(geob_exact_options),
@@ -701,11 +704,15 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
     /* the end vertices */
     ws->n_created += n_won;
     const double *first = ws->piece, *end = ws->piece + 2 * (n_won - 1);
+    /* to the vertex from the piece's end along the edge: a path, where the window's own
+     * distance there would extrapolate past the rays it holds */
     if (first[0] <= EXACT_REACH * len &&
-        (st = reach_vertex(ws, mesh->edge_verts[2 * e], exact_window_dist(&w, 0))))
+        (st = reach_vertex(ws, mesh->edge_verts[2 * e], exact_window_dist(&w, first[0]) +
+                                                            first[0])))
         return st;
     if (end[1] >= (1 - EXACT_REACH) * len &&
-        (st = reach_vertex(ws, mesh->edge_verts[2 * e + 1], exact_window_dist(&w, len))))
+        (st = reach_vertex(ws, mesh->edge_verts[2 * e + 1], exact_window_dist(&w, end[1]) +
+                                                                (len - end[1]))))
         return st;
     return GEOB_OK;
 }
@@ -730,11 +737,13 @@ static double cross2(point2 a, point2 b)
 
 /* The child of window w (on edge e, image I) in face f across e, on f's edge ec: the
  * rays through [lo, hi] of e, where C is where the ray through the third vertex passes
- * (lo or hi equal to xc then maps to C itself). pos[] are the 2D positions of f's
- * corners in e's chart. */
+ * (lo or hi equal to xc then maps to C itself); or, for an image on e itself (`whole`),
+ * all of ec, which that point sees across f whatever f's shape (no ray to intersect:
+ * where f is flat too, the intersections would be 0 / 0). pos[] are the 2D positions of
+ * f's corners in e's chart. */
 static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, geob_id f,
                               geob_id ec, const point2 *pos, const geob_id *corner,
-                              double lo, double hi, int lo_at_c, int hi_at_c)
+                              double lo, double hi, int lo_at_c, int hi_at_c, bool whole)
 {
     const geob_mesh *mesh = ws->mesh;
     double len = ws->edge_len[ec];
@@ -764,6 +773,10 @@ static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, g
     int at_c[2] = {lo_at_c, hi_at_c};
     double xc = corner[2] == p ? 0.0 : len; /* C's position on ec, if C is an end of it */
     for (int k = 0; k < 2; k++) {
+        if (whole) {
+            hit[k] = k ? len : 0.0;
+            continue;
+        }
         if (at_c[k]) {
             hit[k] = xc;
             continue;
@@ -784,6 +797,89 @@ static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, g
     return insert_window(ws, c);
 }
 
+/* Face f across edge e, in e's chart: its corners v0 (0, 0), v1 (len, 0) and the third
+ * at (cx, -h), and its edges from v0 and from v1 to the third corner. */
+typedef struct face_across {
+    geob_id corner[3];
+    point2 pos[3];
+    geob_id e_v0, e_v1;
+    exact_chart ch;
+} face_across;
+
+static face_across across(const geob_exact_workspace *ws, geob_id e, geob_id f)
+{
+    const geob_mesh *mesh = ws->mesh;
+    int k = face_slot(mesh, f, e);
+    const geob_id *fv = mesh->faces + 3 * (size_t)f;
+    const geob_id *fe = mesh->face_edges + 3 * (size_t)f;
+    geob_id v0 = mesh->edge_verts[2 * e];
+    bool v0_first = fv[k] == v0;
+    face_across a = {.corner = {v0, mesh->edge_verts[2 * e + 1], fv[(k + 2) % 3]},
+                     .ch = ws->chart[3 * (size_t)f + (size_t)k],
+                     .e_v0 = fe[v0_first ? (k + 2) % 3 : (k + 1) % 3],
+                     .e_v1 = fe[v0_first ? (k + 1) % 3 : (k + 2) % 3]};
+    a.pos[0] = (point2){0, 0};
+    a.pos[1] = (point2){ws->edge_len[e], 0};
+    a.pos[2] = (point2){a.ch.cx, -a.ch.h};
+    return a;
+}
+
+/* Faces a point source crosses in a row where each is flat and holds the point on its
+ * far side (a chain of zero-area caps); a bound on the recursion, never met in the
+ * property bench (bench_exact_props). */
+#define EXACT_SPREAD_DEPTH 32
+
+/* A pseudo-source at (x, y) of edge e's chart, on the edge or within EXACT_FLAT of it (a
+ * vertex that a zero-area face puts on e, at distance sigma), sends rays into every face
+ * across e but `from`, at every angle: one window across each of the face's other two
+ * edges, as from a vertex of it. It must not wait on e's windows: at x they tie with
+ * the windows that pass straight over the point, which carry no bend there. A face
+ * across that is flat too holds the point on one of its other edges (the two cover e),
+ * and the rays go on across that. */
+static geob_status spread_from_point(geob_exact_workspace *ws, geob_id e, geob_id from,
+                                     double x, double y, double sigma, int depth)
+{
+    const geob_mesh *mesh = ws->mesh;
+    geob_status st;
+    double len = ws->edge_len[e];
+    exact_window w = {.b0 = x, .b1 = x, .sx = x, .sy = y, .sigma = sigma, .edge = e,
+                      .face = from};
+    if (depth > 0) {
+        /* an edge the rays reach through a flat face: along it too, to its ends */
+        exact_window along = {.b0 = 0, .b1 = len, .sx = x, .sy = y, .sigma = sigma, .edge = e,
+                              .face = from, .state = EXACT_QUEUED};
+        if ((st = insert_window(ws, along)))
+            return st;
+    }
+    for (size_t i = mesh->edge_face_start[e]; i < mesh->edge_face_start[e + 1]; i++) {
+        geob_id f = mesh->edge_face[i];
+        if (f == from)
+            continue;
+        face_across a = across(ws, e, f);
+        if (a.ch.h > EXACT_FLAT * len) {
+            if ((st = make_child(ws, &w, f, a.e_v0, a.pos, a.corner, 0, 0, 0, 0, true)) ||
+                (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, 0, 0, 0, 0, true)))
+                return st;
+            continue;
+        }
+        if (depth >= EXACT_SPREAD_DEPTH)
+            continue;
+        /* all on e's line: v0 at 0, v1 at len, the third corner at cx */
+        for (int side = 0; side < 2; side++) {
+            double end = side ? len : 0.0, lo = fmin(end, a.ch.cx), hi = fmax(end, a.ch.cx);
+            double tol = EXACT_SLIVER * fmax(len, hi - lo);
+            if (!(x >= lo - tol && x <= hi + tol))
+                continue;
+            geob_id ec = side ? a.e_v1 : a.e_v0;
+            double first = mesh->edge_verts[2 * ec] == a.corner[2] ? a.ch.cx : end;
+            double at = fmin(fabs(x - first), ws->edge_len[ec]);
+            if ((st = spread_from_point(ws, ec, f, at, y, sigma, depth + 1)))
+                return st;
+        }
+    }
+    return GEOB_OK;
+}
+
 /* Propagate window w across every face of its edge but the one it came through. */
 static geob_status propagate(geob_exact_workspace *ws, exact_window w)
 {
@@ -791,49 +887,29 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w)
     geob_status st;
     geob_id e = w.edge;
     double len = ws->edge_len[e];
-    bool point_source = false;
     if (!(w.sy > EXACT_FLAT * len)) {
         /* The image lies on e's line. Rays from an image beyond the window run along the
-         * line and enter no face; an image on the window itself (a pseudo-source on the
-         * edge, as behind a zero-area cap) sends rays into every face across e at every
-         * angle: it spreads from that point as from a vertex. */
+         * line and enter no face; an image on the window itself is a pseudo-source on
+         * the edge, spreading from that point (from the window's end where the image
+         * rounds past it: to the end, then on, is a path). */
+        if (w.sx >= w.b0 && w.sx <= w.b1)
+            return spread_from_point(ws, e, w.face, w.sx, w.sy, w.sigma, 0);
         double x = fmin(fmax(w.sx, w.b0), w.b1);
         if (fabs(x - w.sx) > EXACT_SLIVER * len)
             return GEOB_OK;
-        w.sigma = exact_window_dist(&w, x);
-        w.sx = x;
-        w.sy = 0;
-        point_source = true;
+        return spread_from_point(ws, e, w.face, x, 0, exact_window_dist(&w, x), 0);
     }
-    geob_id v0 = mesh->edge_verts[2 * e];
     for (size_t i = mesh->edge_face_start[e]; i < mesh->edge_face_start[e + 1]; i++) {
         geob_id f = mesh->edge_face[i];
         if (f == w.face)
             continue;
-        int k = face_slot(mesh, f, e);
-        const geob_id *fv = mesh->faces + 3 * (size_t)f;
-        exact_chart ch = ws->chart[3 * (size_t)f + (size_t)k];
-        /* corners in e's chart: v0, v1, then the third at (cx, -h), across e */
-        geob_id corner[3] = {v0, mesh->edge_verts[2 * e + 1], fv[(k + 2) % 3]};
-        point2 pos[3] = {{0, 0}, {len, 0}, {ch.cx, -ch.h}};
-        /* the face's edges from v0 and from v1 to the third corner */
-        bool v0_first = fv[k] == v0;
-        geob_id e_v0 = mesh->face_edges[3 * (size_t)f + (size_t)(v0_first ? (k + 2) % 3 : (k + 1) % 3)];
-        geob_id e_v1 = mesh->face_edges[3 * (size_t)f + (size_t)(v0_first ? (k + 1) % 3 : (k + 2) % 3)];
-        if (point_source) {
-            /* the whole of both far edges, seen from the point (x = 0 and len are the
-             * edges' ends at v0 and v1, the other ends at the third corner) */
-            if ((st = make_child(ws, &w, f, e_v0, pos, corner, 0, 0, 0, 1)) ||
-                (st = make_child(ws, &w, f, e_v1, pos, corner, len, len, 1, 0)))
-                return st;
-            continue;
-        }
-        double xc = w.sx + (ch.cx - w.sx) * w.sy / (w.sy + ch.h);
-        if (w.b0 < xc &&
-            (st = make_child(ws, &w, f, e_v0, pos, corner, w.b0, fmin(w.b1, xc), 0, w.b1 > xc)))
+        face_across a = across(ws, e, f);
+        double xc = w.sx + (a.ch.cx - w.sx) * w.sy / (w.sy + a.ch.h);
+        if (w.b0 < xc && (st = make_child(ws, &w, f, a.e_v0, a.pos, a.corner, w.b0,
+                                          fmin(w.b1, xc), 0, w.b1 > xc, false)))
             return st;
-        if (w.b1 > xc &&
-            (st = make_child(ws, &w, f, e_v1, pos, corner, fmax(w.b0, xc), w.b1, w.b0 < xc, 0)))
+        if (w.b1 > xc && (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, fmax(w.b0, xc),
+                                          w.b1, w.b0 < xc, 0, false)))
             return st;
     }
     return GEOB_OK;
@@ -862,6 +938,14 @@ static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
         exact_window w = {.b0 = 0, .b1 = len, .sx = ch.cx, .sy = ch.h, .sigma = d, .edge = e,
                           .face = f, .state = EXACT_QUEUED};
         if ((st = insert_window(ws, w)))
+            return st;
+        /* v on that edge or a hair's breadth from it (a zero-area cap, a sliver): its
+         * rays cross at once, not only where its window wins on the edge. There it
+         * ties, within rounding, with the windows that pass straight over v; past the
+         * edge its fan covers a shadow that those cannot reach. */
+        if (!(ch.h > EXACT_NEAR_EDGE * len) && ch.cx >= 0 && ch.cx <= len &&
+            (st = ch.h > EXACT_FLAT * len ? propagate(ws, w)
+                                          : spread_from_point(ws, e, f, ch.cx, ch.h, d, 0)))
             return st;
     }
     return GEOB_OK;
