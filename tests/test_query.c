@@ -1,8 +1,11 @@
 /*
  * Queries: insertion (a sample returns to its own place; a vertex of a flat holed plane
- * lands where the plane says), bounds that contain the truth on a plane with a hole
- * and on a sphere with a cap cut off, both bound modes, batches equal single queries,
- * the field, concurrent queries, bad ids and mismatched workspaces.
+ * lands where the plane says); the bounds of pairs picked near a hole (on its rim and
+ * a few edges off it) against the truth of the surface without it, on a plane with a
+ * square hole, a plane with a bent hole and a sphere with a cap cut off, both bound
+ * modes on both geodesics, fast marching held to what it promises, and the bounds not
+ * looser than docs/bounds.md says; batches equal single queries, the field,
+ * concurrent queries, bad ids and mismatched workspaces.
  */
 #include "check.h"
 #include "shapes.h"
@@ -104,73 +107,503 @@ static void test_insertion(void)
     geob_mesh_free(plane);
 }
 
-/* Every pair of a set of vertices, answered in both modes, against the true distance
- * `truth` (at most `tol` relative off, for the discretisation of the truth). */
+/* ---- bounds around holes ------------------------------------------------------------ */
+
+/* Vertices picked near a hole, each set spread by farthest point sampling: on its rim
+ * (where the rim term is nearly attained across the hole, and fast marching runs
+ * longest), 3 edge lengths off it, and farther (where the rim term has long distances
+ * to scale down). Up to PICK_ALONE rim pairs are answered alone too. */
+enum { PICK_RIM = 10, PICK_NEAR = 6, PICK_FAR = 6, PICKS = PICK_RIM + PICK_NEAR + PICK_FAR };
+enum { PICK_PAIRS = PICKS * (PICKS - 1) / 2, PICK_ALONE = 12 };
+
 typedef double (*truth_fn)(const double *p, const double *q);
 
-static void check_cover(const char *name, const geob_mesh *mesh, const geob_form *form,
-                        truth_fn truth, double tol)
+/* A mesh with a hole, and the truth on the surface without it. */
+typedef struct holed_shape {
+    const char *name;
+    const geob_mesh *holed;
+    const geob_mesh *complete; /* the mesh without the hole, ids as holed's: its exact
+                                  geodesics are the truth; NULL: `truth` is */
+    truth_fn truth;            /* the truth from two points, where complete is NULL */
+    double hole[3];            /* a point in the hole: its loop has the rim vertex nearest */
+    double far;                /* edge lengths off the rim of the third set */
+    double square;             /* a square hole's half width: the upper bound is the path
+                                  around it (square_hole_distance); 0: another hole */
+    bool flat;                 /* the truth is the chord, which the lower bound must reach */
+    double max_gap, mean_gap;  /* curved: the largest and the mean (truth - lower) / truth
+                                  allowed on the pairs a hole detours by > 1 % */
+} holed_shape;
+
+/* `want` of the `n_cand` candidates, spread: each the farthest from those taken. */
+static size_t pick_spread(const double *x, const geob_id *cand, size_t n_cand, size_t want,
+                          double *nearest, geob_id *out)
 {
-    size_t n = geob_mesh_n_verts(mesh);
-    const double *p = geob_mesh_coords(mesh);
-    geob_id picks[24];
-    int n_picks = 0;
-    for (size_t v = 0; v < n && n_picks < 24; v += n / 24 + 1)
-        if (geob_mesh_component(mesh, (geob_id)v) == geob_mesh_component(mesh, form->samples[0]) &&
-            geob_mesh_n_verts(mesh) > 0) {
-            bool used = false;
-            for (size_t f = 0; f < geob_mesh_n_faces(mesh) && !used; f++)
-                for (int c = 0; c < 3; c++)
-                    used |= geob_mesh_faces(mesh)[3 * f + c] == v;
-            if (used)
-                picks[n_picks++] = (geob_id)v;
+    size_t got = 0;
+    for (size_t c = 0; c < n_cand; c++)
+        nearest[c] = INFINITY;
+    for (size_t next = 0; got < want && got < n_cand;) {
+        out[got++] = cand[next];
+        const double *p = x + 3 * cand[next];
+        double best = -1;
+        for (size_t c = 0; c < n_cand; c++) {
+            const double *q = x + 3 * cand[c];
+            nearest[c] = fmin(nearest[c], hypot(hypot(p[0] - q[0], p[1] - q[1]), p[2] - q[2]));
+            if (nearest[c] > best) {
+                best = nearest[c];
+                next = c;
+            }
         }
-    size_t n_pairs = (size_t)n_picks * (n_picks - 1) / 2, k = 0;
-    geob_id *pairs = malloc(2 * n_pairs * sizeof *pairs);
-    for (int a = 0; a < n_picks; a++)
-        for (int b = a + 1; b < n_picks; b++) {
+        if (best <= 0)
+            break; /* every candidate taken */
+    }
+    return got;
+}
+
+/* PICKS vertices around the hole of `s`: PICK_RIM on its rim loop, PICK_NEAR and
+ * PICK_FAR in the bands 2.5-3.5 and far +- 0.5 mean edge lengths from it (in space,
+ * from the loop's nearest vertex); fewer where a band is too thin. */
+static size_t pick_near_hole(const holed_shape *s, geob_id *picks)
+{
+    const geob_mesh *m = s->holed;
+    size_t n = geob_mesh_n_verts(m), got = 0, best_loop = 0;
+    const double *x = geob_mesh_coords(m);
+    double best = INFINITY;
+    geob_rim_loop loop;
+    for (size_t l = 0; l < geob_mesh_n_rim_loops(m); l++) {
+        geob_mesh_rim_loop(m, l, &loop);
+        for (size_t k = 0; k < loop.n_verts; k++) {
+            const double *p = x + 3 * loop.verts[k];
+            double d = hypot(hypot(p[0] - s->hole[0], p[1] - s->hole[1]), p[2] - s->hole[2]);
+            if (d < best) {
+                best = d;
+                best_loop = l;
+            }
+        }
+    }
+    if (!isfinite(best) || geob_mesh_rim_loop(m, best_loop, &loop))
+        return 0;
+    geob_id *cand = malloc(n * sizeof *cand);
+    double *scratch = malloc(n * sizeof *scratch), *off = malloc(n * sizeof *off);
+    uint8_t *used = calloc(n, 1);
+    if (!cand || !scratch || !off || !used)
+        goto done;
+    for (size_t f = 0; f < 3 * geob_mesh_n_faces(m); f++)
+        used[geob_mesh_faces(m)[f]] = 1;
+    for (size_t v = 0; v < n; v++) {
+        off[v] = INFINITY;
+        for (size_t k = 0; k < loop.n_verts; k++) {
+            const double *p = x + 3 * v, *q = x + 3 * loop.verts[k];
+            off[v] = fmin(off[v], hypot(hypot(p[0] - q[0], p[1] - q[1]), p[2] - q[2]));
+        }
+    }
+    got = pick_spread(x, loop.verts, loop.n_verts, PICK_RIM, scratch, picks);
+    double edge = geob_mesh_mean_edge_length(m);
+    const double band[2][2] = {{2.5, 3.5}, {s->far - 0.5, s->far + 0.5}};
+    const size_t want[2] = {PICK_NEAR, PICK_FAR};
+    for (int b = 0; b < 2; b++) {
+        size_t n_cand = 0;
+        for (size_t v = 0; v < n; v++)
+            if (used[v] && off[v] >= band[b][0] * edge && off[v] <= band[b][1] * edge)
+                cand[n_cand++] = (geob_id)v;
+        got += pick_spread(x, cand, n_cand, want[b], scratch, picks + got);
+    }
+done:
+    free(cand);
+    free(scratch);
+    free(off);
+    free(used);
+    return got;
+}
+
+static double dist3(const double *p, const double *q)
+{
+    return hypot(hypot(p[0] - q[0], p[1] - q[1]), p[2] - q[2]);
+}
+
+static double point_segment(const double *p, const double *a, const double *b)
+{
+    double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, len2 = 0, t = 0;
+    for (int c = 0; c < 3; c++) {
+        len2 += ab[c] * ab[c];
+        t += (p[c] - a[c]) * ab[c];
+    }
+    t = len2 > 0 ? fmax(0.0, fmin(1.0, t / len2)) : 0;
+    double at[3] = {a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]};
+    return dist3(p, at);
+}
+
+/* Distance between segments a0-a1 and b0-b1, not as src/mesh/rim_table.c finds it:
+ * at the lines' closest points where both lie inside the segments, else at an end of
+ * one of them (the smallest of four point-segment distances). */
+static double segment_gap(const double *a0, const double *a1, const double *b0, const double *b1)
+{
+    double best = fmin(fmin(point_segment(a0, b0, b1), point_segment(a1, b0, b1)),
+                       fmin(point_segment(b0, a0, a1), point_segment(b1, a0, a1)));
+    double u[3], v[3], w[3], uu = 0, uv = 0, vv = 0, uw = 0, vw = 0;
+    for (int c = 0; c < 3; c++) {
+        u[c] = a1[c] - a0[c];
+        v[c] = b1[c] - b0[c];
+        w[c] = a0[c] - b0[c];
+        uu += u[c] * u[c], uv += u[c] * v[c], vv += v[c] * v[c];
+        uw += u[c] * w[c], vw += v[c] * w[c];
+    }
+    double det = uu * vv - uv * uv;
+    if (det > 1e-12 * uu * vv) {
+        double s = (uv * vw - vv * uw) / det, t = (uu * vw - uv * uw) / det;
+        if (s > 0 && s < 1 && t > 0 && t < 1) {
+            double p[3] = {a0[0] + s * u[0], a0[1] + s * u[1], a0[2] + s * u[2]};
+            double q[3] = {b0[0] + t * v[0], b0[1] + t * v[1], b0[2] + t * v[2]};
+            best = fmin(best, dist3(p, q));
+        }
+    }
+    return best;
+}
+
+/* What the test knows of a shape's picks: the truth between them, the holed mesh's
+ * exact geodesics, fast marching's excess over them (to the other picks, and the
+ * largest at any rim vertex), and every rim edge's lb_e from each pick for both
+ * geodesics (docs/bounds.md; the allowance s of each), with the distances between rim
+ * edges: enough to compute the tight lower bound here. */
+typedef struct pick_facts {
+    double truth[PICKS][PICKS], holed[PICKS][PICKS], fmm_long[PICKS][PICKS];
+    double rim_long[PICKS];
+    size_t n_rim;    /* rim edges, of every loop */
+    double *lb[2];   /* exact, fmm: PICKS by n_rim */
+    double *rim_gap; /* n_rim by n_rim segment distances */
+} pick_facts;
+
+static void pick_facts_free(pick_facts *pf)
+{
+    if (!pf)
+        return;
+    free(pf->lb[0]);
+    free(pf->lb[1]);
+    free(pf->rim_gap);
+    free(pf);
+}
+
+/* lb_e(v) = max(0, ((d(v, u) + d(v, w)) / (1 + s) - |uw|) / 2) for each rim edge e = (u, w). */
+static void rim_lower(const geob_mesh *m, const geob_id *ends, size_t n_rim, const double *dist,
+                      double s, double *lb)
+{
+    const double *x = geob_mesh_coords(m);
+    for (size_t e = 0; e < n_rim; e++) {
+        geob_id u = ends[2 * e], w = ends[2 * e + 1];
+        lb[e] = isfinite(dist[u]) && isfinite(dist[w])
+                    ? fmax(0.0, ((dist[u] + dist[w]) / (1 + s) - dist3(x + 3 * u, x + 3 * w)) / 2)
+                    : INFINITY;
+    }
+}
+
+static pick_facts *measure_picks(const holed_shape *s, const geob_id *picks)
+{
+    const geob_mesh *m = s->holed;
+    size_t n = geob_mesh_n_verts(m), n_rim = geob_mesh_n_rim_edges(m), got = 0;
+    const double *x = geob_mesh_coords(m);
+    pick_facts *pf = calloc(1, sizeof *pf);
+    double *exact = malloc(PICKS * n * sizeof *exact), *complete = malloc(PICKS * n * sizeof *complete);
+    double *fmm = malloc(n * sizeof *fmm);
+    geob_id *ends = malloc(2 * n_rim * sizeof *ends);
+    geob_fmm_workspace *fw = NULL;
+    geob_exact_options eo;
+    geob_exact_options_init(&eo);
+    eo.n_threads = 2;
+    geob_query_options qo;
+    geob_query_options_init(&qo); /* the default fmm_slack */
+    bool ok = pf && exact && complete && fmm && ends;
+    if (ok) {
+        pf->n_rim = n_rim;
+        pf->lb[0] = malloc(PICKS * n_rim * sizeof(double));
+        pf->lb[1] = malloc(PICKS * n_rim * sizeof(double));
+        pf->rim_gap = malloc(n_rim * n_rim * sizeof(double));
+        ok = pf->lb[0] && pf->lb[1] && pf->rim_gap && !geob_fmm_workspace_create(m, &fw) &&
+             !geob_exact_distance_many(m, picks, PICKS, &eo, exact, n) &&
+             (!s->complete ||
+              !geob_exact_distance_many(s->complete, picks, PICKS, &eo, complete, n));
+    }
+    /* the rim edges, from the loops */
+    geob_rim_loop loop;
+    for (size_t l = 0; ok && l < geob_mesh_n_rim_loops(m); l++) {
+        geob_mesh_rim_loop(m, l, &loop);
+        for (size_t k = 0; k < loop.n_edges && got < n_rim; k++, got++) {
+            ends[2 * got] = loop.verts[k];
+            ends[2 * got + 1] = loop.verts[(k + 1) % loop.n_verts];
+        }
+    }
+    ok = ok && got == n_rim;
+    for (size_t e = 0; ok && e < n_rim; e++)
+        for (size_t f = 0; f < n_rim; f++)
+            pf->rim_gap[e * n_rim + f] =
+                e == f ? 0
+                       : segment_gap(x + 3 * ends[2 * e], x + 3 * ends[2 * e + 1],
+                                     x + 3 * ends[2 * f], x + 3 * ends[2 * f + 1]);
+    for (size_t a = 0; a < PICKS && ok; a++) {
+        const double *dist = exact + a * n;
+        ok = !geob_fmm_distance(m, picks[a], NULL, fw, fmm, NULL, NULL);
+        rim_lower(m, ends, n_rim, dist, GEOB_EXACT_ROUNDING, pf->lb[0] + a * n_rim);
+        rim_lower(m, ends, n_rim, fmm, qo.fmm_slack, pf->lb[1] + a * n_rim);
+        pf->rim_long[a] = 0;
+        for (size_t v = 0; v < n && ok; v++)
+            if (m->is_rim_vertex[v] && dist[v] > 0 && isfinite(dist[v]))
+                pf->rim_long[a] = fmax(pf->rim_long[a], fmm[v] / dist[v] - 1);
+        for (size_t b = 0; b < PICKS && ok; b++) {
+            double d = dist[picks[b]];
+            pf->holed[a][b] = d;
+            pf->fmm_long[a][b] = d > 0 ? fmm[picks[b]] / d - 1 : 0;
+            pf->truth[a][b] = s->complete ? complete[a * n + picks[b]]
+                                          : s->truth(x + 3 * picks[a], x + 3 * picks[b]);
+        }
+    }
+    geob_fmm_workspace_free(fw);
+    free(exact);
+    free(complete);
+    free(fmm);
+    free(ends);
+    if (!ok) {
+        pick_facts_free(pf);
+        return NULL;
+    }
+    return pf;
+}
+
+/* The tight lower bound of docs/bounds.md from the test's own rim term:
+ * max(|p_i - p_j|, min(delta_ij / (1 + s), R_ij)), at most the upper bound. */
+static double tight_lower(const pick_facts *pf, int geodesics, size_t a, size_t b,
+                          const geob_answer *ans, double chord, double s)
+{
+    size_t n_rim = pf->n_rim;
+    const double *lb_i = pf->lb[geodesics] + a * n_rim, *lb_j = pf->lb[geodesics] + b * n_rim;
+    double rim = INFINITY;
+    for (size_t e = 0; e < n_rim; e++)
+        for (size_t f = 0; f < n_rim; f++)
+            rim = fmin(rim, lb_i[e] + pf->rim_gap[e * n_rim + f] + lb_j[f]);
+    double held = fmin(fmin(ans->fmm_distance, ans->holed_geodesic) / (1 + s), rim);
+    return fmin(fmax(chord, isfinite(held) ? held : chord), ans->upper);
+}
+
+/* Whether `truth` lies in [lower, upper] up to `tol` relative. */
+static bool holds(double truth, double lower, double upper, double tol)
+{
+    return lower <= truth * (1 + tol) && truth <= upper * (1 + tol);
+}
+
+/* What one mode's answers showed. */
+typedef struct cover_tally {
+    size_t pairs, missed, above, differ; /* pairs checked; answers outside [lower, upper],
+                                            below the truth; pairs alone unlike the batch */
+    size_t guessed, wrong_guess;         /* paper: pairs its rule took for exact */
+    size_t unpromised, unpromised_missed; /* fmm: pairs past fmm_slack, not promised */
+    size_t rim_pairs, rim_missed, rim_unpromised;
+    double rim_long;                     /* fmm: the largest excess from a rim pair's ends */
+    double formula_off;                  /* tight: the largest relative difference from
+                                            the lower bound computed here */
+    size_t detoured, below_chord, off_square;
+    double worst_square, worst_gap, sum_gap;
+} cover_tally;
+
+/* `ans` for the pair of picks a, b: tallied into *c (the gaps to the truth from the
+ * batch's answers only, each pair once). */
+static void tally_answer(const holed_shape *s, const pick_facts *pf, const geob_query_options *o,
+                         size_t a, size_t b, const geob_answer *ans, bool in_batch,
+                         cover_tally *c)
+{
+    const double tol = GEOB_EXACT_ROUNDING, t = pf->truth[a][b];
+    bool paper = o->bounds == GEOB_BOUNDS_PAPER, use_fmm = o->geodesics == GEOB_GEODESICS_FMM;
+    bool rim_pair = a < PICK_RIM && b < PICK_RIM;
+    /* the condition of fast marching's promise: at most fmm_slack long from both ends
+     * at every rim vertex, and to the other end */
+    double too_long = fmax(fmax(pf->rim_long[a], pf->rim_long[b]), pf->fmm_long[a][b]);
+    bool promised = !use_fmm || paper || too_long <= o->fmm_slack;
+    c->above += t > ans->upper * (1 + tol); /* every mode, whatever the geodesics */
+    /* the paper's estimate is not clamped into its interval; tight's is */
+    bool held = holds(t, ans->lower, ans->upper, tol) &&
+                (paper || (ans->lower <= ans->estimate && ans->estimate <= ans->upper));
+    if (paper && ans->exact) {
+        c->guessed++; /* the paper's rule, a heuristic */
+        c->wrong_guess += !held;
+    } else if (!promised) {
+        c->unpromised++;
+        c->unpromised_missed += !held;
+        c->rim_unpromised += rim_pair;
+    } else {
+        c->pairs++;
+        c->missed += !held;
+        c->rim_pairs += rim_pair;
+        c->rim_missed += !held && rim_pair;
+    }
+    if (use_fmm && rim_pair)
+        c->rim_long = fmax(c->rim_long, too_long);
+    if (paper)
+        return;
+    const double *x = geob_mesh_coords(s->holed);
+    const double *p = x + 3 * ans->i, *q = x + 3 * ans->j;
+    double want = tight_lower(pf, use_fmm, a, b, ans, dist3(p, q),
+                              use_fmm ? o->fmm_slack : GEOB_EXACT_ROUNDING);
+    c->formula_off = fmax(c->formula_off, fabs(ans->lower - want) / want);
+    if (use_fmm)
+        return;
+    /* not loose, on exact geodesics */
+    if (s->flat)
+        c->below_chord += ans->lower < t * (1 - tol);
+    if (s->square > 0) {
+        double around = square_hole_distance(p, q, s->square);
+        double off = fabs(ans->upper - around) / around;
+        c->worst_square = fmax(c->worst_square, off);
+        c->off_square += off > tol;
+    }
+    if (in_batch && pf->holed[a][b] > t * 1.01) {
+        c->detoured++;
+        c->worst_gap = fmax(c->worst_gap, (t - ans->lower) / t);
+        c->sum_gap += (t - ans->lower) / t;
+    }
+}
+
+/*
+ * Every pair of the vertices picked near the hole of `s`, in both bound modes on both
+ * geodesics, against the truth on the complete surface, in one batch
+ * (geob_query_pairs); and alone (geob_query_pair) in tight mode for the PICK_ALONE rim
+ * pairs a hole lengthens most, whose path across the hole is nearly straight (the two
+ * calls compute the rim term in two ways). Checked:
+ * - the truth in [lower, upper] (tight: the estimate too), up to GEOB_EXACT_ROUNDING;
+ *   the pairs the paper's rule takes for exact are counted apart (a heuristic);
+ * - with fast marching, what docs/bounds.md promises: the upper bound always; the lower
+ *   bound where fast marching ran at most fmm_slack long from both ends, to the other
+ *   end and at every rim vertex (against exact geodesics on the holed mesh); the pairs
+ *   past that are counted and shown, not failed;
+ * - rim vertex pairs on their own, where fast marching runs longest (docs/bounds.md);
+ * - tight: the lower bound is the formula of docs/bounds.md, computed here from the
+ *   holed mesh's geodesics (to the float rounding of segdist), so neither looser nor
+ *   tighter; and on exact geodesics, against the truth: flat, at the chord (the
+ *   truth); curved, within the gap measured on the pairs a hole detours; a square
+ *   hole's upper bound at the path around it.
+ */
+static void check_holed_shape(const holed_shape *s)
+{
+    printf("-- bounds around holes: %s\n", s->name);
+    const geob_mesh *m = s->holed;
+    geob_id picks[PICKS];
+    size_t n_picks = m ? pick_near_hole(s, picks) : 0;
+    geob_form_options fo;
+    geob_form_options_init(&fo);
+    fo.n_samples = 0; /* the bounds never depend on the embedding (test_filled_estimates) */
+    fo.n_threads = 2;
+    geob_form *form = NULL;
+    if (m && geob_form_build(m, &fo, &form))
+        printf("     form: %s\n", geob_errmsg());
+    CHECK(m && form && n_picks == PICKS, "%s: mesh and form built, %zu of %d vertices picked "
+          "near the hole (on its rim, 3 and %g edge lengths off it)", s->name, n_picks, PICKS,
+          s->far);
+    pick_facts *pf = form && n_picks == PICKS ? measure_picks(s, picks) : NULL;
+    geob_id pairs[2 * PICK_PAIRS];
+    size_t at[PICK_PAIRS][2], alone_of[PICK_ALONE], n_alone = 0;
+    geob_answer batch[PICK_PAIRS], alone[PICK_ALONE];
+    geob_query_workspace *qw = NULL;
+    bool ready = pf && !geob_query_workspace_create(form, &qw);
+    size_t k = 0, n_detoured = 0;
+    for (size_t a = 0; a < PICKS && pf; a++)
+        for (size_t b = a + 1; b < PICKS; b++, k++) {
             pairs[2 * k] = picks[a];
             pairs[2 * k + 1] = picks[b];
-            k++;
+            at[k][0] = a;
+            at[k][1] = b;
+            n_detoured += pf->holed[a][b] > pf->truth[a][b] * 1.01;
         }
-    geob_answer *ans = malloc(n_pairs * sizeof *ans);
+    CHECK(ready, "%s: the truth, and the holed mesh's exact and fast-marching geodesics from "
+          "every pick (the hole detours %zu of the %d pairs by > 1 %%)", s->name, n_detoured,
+          PICK_PAIRS);
+    if (!ready)
+        goto done;
+    /* alone: the rim pairs a hole lengthens most */
+    for (; n_alone < PICK_ALONE; n_alone++) {
+        double most = 1.01;
+        size_t best = PICK_PAIRS;
+        for (k = 0; k < PICK_PAIRS; k++) {
+            size_t a = at[k][0], b = at[k][1];
+            double ratio = pf->holed[a][b] / pf->truth[a][b];
+            bool taken = false;
+            for (size_t q = 0; q < n_alone; q++)
+                taken |= alone_of[q] == k;
+            if (b < PICK_RIM && ratio > most && !taken) {
+                most = ratio;
+                best = k;
+            }
+        }
+        if (best == PICK_PAIRS)
+            break;
+        alone_of[n_alone] = best;
+    }
+
     for (int run = 0; run < 4; run++) {
-        int mode = run & 1;
+        bool paper = run & 1, use_fmm = run >= 2;
         geob_query_options o;
         geob_query_options_init(&o);
-        o.bounds = mode ? GEOB_BOUNDS_PAPER : GEOB_BOUNDS_TIGHT;
-        o.geodesics = run < 2 ? GEOB_GEODESICS_EXACT : GEOB_GEODESICS_FMM;
-        geob_status st = geob_query_pairs(form, pairs, n_pairs, &o, ans);
-        size_t missed = 0, tighter = 0, holes = 0, guessed = 0, wrong_guess = 0;
-        for (size_t q = 0; q < n_pairs && st == GEOB_OK; q++) {
-            double t = truth(p + 3 * ans[q].i, p + 3 * ans[q].j);
-            /* the paper's estimate is not clamped into its interval; tight's is */
-            bool inside = mode || (ans[q].lower <= ans[q].estimate && ans[q].estimate <= ans[q].upper);
-            bool held = ans[q].lower <= t * (1 + tol) && t * (1 - tol) <= ans[q].upper && inside;
-            if (mode && ans[q].exact) {
-                /* the paper's rule (no rim edge on the path: exact) is a guess; count it */
-                guessed++;
-                wrong_guess += !held;
-                continue;
-            }
-            missed += !held;
-            double eu = sqrt(pow(p[3 * ans[q].i] - p[3 * ans[q].j], 2) +
-                             pow(p[3 * ans[q].i + 1] - p[3 * ans[q].j + 1], 2) +
-                             pow(p[3 * ans[q].i + 2] - p[3 * ans[q].j + 2], 2));
-            tighter += ans[q].lower > eu * (1 + 1e-9);
-            holes += ans[q].upper > t * (1 + 0.01);
+        o.bounds = paper ? GEOB_BOUNDS_PAPER : GEOB_BOUNDS_TIGHT;
+        o.geodesics = use_fmm ? GEOB_GEODESICS_FMM : GEOB_GEODESICS_EXACT;
+        const char *mode = paper ? (use_fmm ? "paper, fmm" : "paper, exact")
+                                 : (use_fmm ? "tight, fmm" : "tight, exact");
+        size_t by_itself = paper ? 0 : n_alone;
+        bool answered = geob_query_pairs(form, pairs, PICK_PAIRS, &o, batch) == GEOB_OK;
+        for (size_t q = 0; q < by_itself && answered; q++)
+            answered = geob_query_pair(form, pairs[2 * alone_of[q]], pairs[2 * alone_of[q] + 1],
+                                       &o, qw, &alone[q]) == GEOB_OK;
+        CHECK(answered, "%s, %s: %d pairs answered in a batch, %zu of them alone too", s->name,
+              mode, PICK_PAIRS, by_itself);
+        if (!answered)
+            continue;
+        cover_tally c = {0};
+        for (k = 0; k < PICK_PAIRS; k++)
+            tally_answer(s, pf, &o, at[k][0], at[k][1], &batch[k], true, &c);
+        size_t differ = 0;
+        for (size_t q = 0; q < by_itself; q++) {
+            const geob_answer *one = &alone[q], *many = &batch[alone_of[q]];
+            tally_answer(s, pf, &o, at[alone_of[q]][0], at[alone_of[q]][1], one, false, &c);
+            differ += one->lower != many->lower || one->upper != many->upper ||
+                      one->exact != many->exact;
         }
-        CHECK(st == GEOB_OK && missed == 0,
-              "%s, %s bounds, %s geodesics: %zu pairs, truth inside [lower, upper] (tight: the "
-              "estimate too) for all (%zu missed); %zu pairs detour by > 1%%, %zu lower bounds "
-              "above the chord", name, mode ? "paper" : "tight", run < 2 ? "exact" : "fmm",
-              n_pairs - guessed, missed, holes, tighter);
-        if (mode)
+        CHECK(c.missed == 0 && c.above == 0 && differ == 0,
+              "%s, %s: %zu answers%s, truth in [lower, upper]%s for all (%zu missed; upper "
+              "below the truth in %zu of all answers; %zu pairs alone unlike the batch)",
+              s->name, mode, c.pairs, use_fmm && !paper ? " within fmm's promise" : "",
+              paper ? "" : " with the estimate", c.missed, c.above, differ);
+        if (paper) {
             printf("     the paper's rule (a heuristic) took %zu pairs for exact, %zu of them "
-                   "wrongly\n", guessed, wrong_guess);
+                   "wrongly\n", c.guessed, c.wrong_guess);
+            continue;
+        }
+        CHECK(c.rim_missed == 0, "%s, %s: the %zu answers for rim vertex pairs%s hold the "
+              "truth (%zu missed)", s->name, mode, c.rim_pairs,
+              use_fmm ? " within fmm's promise" : ", unconditionally,", c.rim_missed);
+        if (use_fmm)
+            printf("     fast marching ran up to %.2f %% long from the rim pairs' ends (fmm_slack "
+                   "%.0f %%); %zu answers past the slack (%zu for rim pairs) are not promised, "
+                   "%zu of them missed\n", 100 * c.rim_long, 100 * o.fmm_slack, c.unpromised,
+                   c.rim_unpromised, c.unpromised_missed);
+        /* segdist is rounded down to float in the library (6e-8 relative) */
+        CHECK(c.formula_off <= 1e-6, "%s, %s: every lower bound is docs/bounds.md's, as "
+              "computed here from the rim's %zu edges (%.1e relative at most, want <= 1e-6)",
+              s->name, mode, pf->n_rim, c.formula_off);
+        if (use_fmm)
+            continue;
+        if (s->flat)
+            CHECK(c.below_chord == 0, "%s, tight, exact: the lower bound at the truth (the "
+                  "chord) for every pair, up to rounding (%zu below)", s->name, c.below_chord);
+        if (s->square > 0)
+            CHECK(c.off_square == 0, "%s, tight, exact: the upper bound is the path around the "
+                  "square for every pair (worst %.1e relative; %zu past %.0e)", s->name,
+                  c.worst_square, c.off_square, GEOB_EXACT_ROUNDING);
+        if (!s->flat) {
+            double mean = c.detoured ? c.sum_gap / (double)c.detoured : NAN;
+            CHECK(c.detoured >= 20 && c.worst_gap <= s->max_gap && mean <= s->mean_gap,
+                  "%s, tight, exact: on the %zu answers a hole detours by > 1 %%, the lower "
+                  "bound %.2f %% below the truth at worst (at most %.2f %%), %.2f %% on average "
+                  "(at most %.2f %%)", s->name, c.detoured, 100 * c.worst_gap, 100 * s->max_gap,
+                  100 * mean, 100 * s->mean_gap);
+        }
     }
-    free(pairs);
-    free(ans);
+done:
+    geob_query_workspace_free(qw);
+    pick_facts_free(pf);
+    geob_form_free(form);
 }
 
 static double plane_truth(const double *p, const double *q)
@@ -178,20 +611,16 @@ static double plane_truth(const double *p, const double *q)
     return hypot(p[0] - q[0], p[1] - q[1]); /* the plane without the hole */
 }
 
-static double sphere_truth(const double *p, const double *q)
+/* An icosphere without the faces within `cap` radians of the north pole (every vertex
+ * kept, so ids agree with the complete sphere). */
+static geob_mesh *capped_sphere(const geob_mesh *s, double cap)
 {
-    double c = (p[0] * q[0] + p[1] * q[1] + p[2] * q[2]) /
-               sqrt((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) * (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
-    return acos(fmax(-1.0, fmin(1.0, c)));
-}
-
-/* An icosphere without the faces within `cap` radians of the north pole. */
-static geob_mesh *capped_sphere(int level, double cap)
-{
-    geob_mesh *s = shape_icosphere(level, 1.0);
     size_t nv = geob_mesh_n_verts(s), nf = geob_mesh_n_faces(s), kept = 0;
     const double *x = geob_mesh_coords(s);
     geob_id *faces = malloc(3 * nf * sizeof *faces);
+    geob_mesh *holed = NULL;
+    if (!faces)
+        return NULL;
     for (size_t f = 0; f < nf; f++) {
         const geob_id *t = geob_mesh_faces(s) + 3 * f;
         double cz = (x[3 * t[0] + 2] + x[3 * t[1] + 2] + x[3 * t[2] + 2]) / 3;
@@ -199,21 +628,19 @@ static geob_mesh *capped_sphere(int level, double cap)
             continue;
         memcpy(faces + 3 * kept++, t, 3 * sizeof *t);
     }
-    geob_mesh *holed = NULL;
     geob_mesh_create(nv, x, kept, faces, NULL, &holed);
     free(faces);
-    geob_mesh_free(s);
     return holed;
 }
 
 static void test_cover(void)
 {
-    printf("-- bounds around holes\n");
+    /* a square hole in a plane: the truth is the straight line, the upper bound the
+     * path around the square (both analytic) */
     geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
-    geob_form *form = build(plane, 100, 2);
-    if (form)
-        check_cover("plane with a square hole (truth: the plane)", plane, form, plane_truth, 1e-9);
-    geob_form_free(form);
+    check_holed_shape(&(holed_shape){.name = "plane with a square hole", .holed = plane,
+                                     .truth = plane_truth, .hole = {0, 0, 0}, .far = 8,
+                                     .square = 0.5, .flat = true});
     geob_mesh_free(plane);
 
     /* a concave hole: three overlapping discs along a bend, cut out of a jittered
@@ -229,25 +656,28 @@ static void test_cover(void)
                 inside[v] |= hypot(x[3 * v] - centre[c][0], x[3 * v + 1] - centre[c][1]) < 0.55;
         bent = shape_punch(grid, inside, NULL);
     }
-    form = bent ? build(bent, 100, 2) : NULL;
     CHECK(bent && geob_mesh_n_rim_loops(bent) == 2, "the bent hole is one rim loop beside the "
           "grid's border (%zu loops)", bent ? geob_mesh_n_rim_loops(bent) : 0);
-    if (form)
-        check_cover("plane with a bent hole of three discs (truth: the plane)", bent, form,
-                    plane_truth, 1e-9);
-    geob_form_free(form);
+    check_holed_shape(&(holed_shape){.name = "plane with a bent hole of three discs",
+                                     .holed = bent, .truth = plane_truth, .hole = {2.0, 2.1, 0},
+                                     .far = 6, .flat = true});
     geob_mesh_free(bent);
     geob_mesh_free(grid);
     free(inside);
 
-    /* truth: great circles; the inscribed level-4 icosphere is shorter by up to 0.3 %,
-     * so bounds are checked within 0.5 % */
-    geob_mesh *sphere = capped_sphere(4, 0.6);
-    form = build(sphere, 150, 3);
-    if (form)
-        check_cover("sphere without a 0.6 rad polar cap (truth: great circles)", sphere, form,
-                    sphere_truth, 5e-3);
-    geob_form_free(form);
+    /* a cap cut off a sphere: the truth is the exact geodesic of the complete icosphere
+     * (exact geodesics agree with an independent solver to 1.5e-14 on complete meshes;
+     * the great circles differ from them by up to 0.3 %, which would hide a bound 0.3 %
+     * off). The rim term falls short of the truth by the chord across the cap and by
+     * up to half an edge at each end: measured 10.06 % at worst, 5.80 % on average;
+     * the limits are a little wider (a rim term from distances 2 % shorter gave 10.71 %
+     * and 6.03 %) */
+    geob_mesh *sphere = shape_icosphere(4, 1.0);
+    geob_mesh *capped = sphere ? capped_sphere(sphere, 0.6) : NULL;
+    check_holed_shape(&(holed_shape){.name = "sphere without a 0.6 rad polar cap",
+                                     .holed = capped, .complete = sphere, .hole = {0, 0, 1},
+                                     .far = 8, .max_gap = 0.103, .mean_gap = 0.059});
+    geob_mesh_free(capped);
     geob_mesh_free(sphere);
 }
 
