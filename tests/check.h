@@ -1,12 +1,14 @@
 /*
  * A small test harness: every check prints what it compared, and a failed check makes
- * the test program exit non-zero at the end (the remaining checks still run).
+ * the test program exit non-zero at the end (the remaining checks still run); and the
+ * rule for data of ../shared that is missing.
  */
 #ifndef GEOB_TEST_CHECK_H
 #define GEOB_TEST_CHECK_H
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int check_failures;
@@ -44,6 +46,25 @@ static int check_count;
               st_ == GEOB_OK ? "" : msg_, geob_strerror(want), n_ ? " with " : "",     \
               n_ ? n_ : "");                                                          \
     } while (0)
+
+/* The folder of ../shared (GEOB_SHARED_DIR, set by CTest; else ../shared). */
+static inline const char *check_shared_dir(void)
+{
+    const char *dir = getenv("GEOB_SHARED_DIR");
+    return dir && *dir ? dir : "../shared";
+}
+
+/* A file of ../shared that a check needs is missing: under CI (CI set, and not "false"
+ * or "0") a failed check, for CI must run every check; elsewhere a line that says it
+ * was skipped. */
+static inline void check_shared_missing(const char *path)
+{
+    const char *ci = getenv("CI");
+    if (ci && *ci && strcmp(ci, "false") && strcmp(ci, "0"))
+        CHECK(0, "%s not present, and CI=%s: the shared data must be there", path, ci);
+    else
+        printf("skipped: %s not present\n", path);
+}
 
 static inline int check_report(const char *name)
 {

@@ -1,8 +1,10 @@
 /*
  * Fast marching against analytic geodesics: planes (regular, jittered, obtuse), the
  * sphere and the cylinder under refinement, a plane with a square hole (distances and
- * rim counts); invariants; the many-sources call; errors and allocation failures; and,
- * when ../shared/eval is present, the exact geodesics of the evaluation cases.
+ * rim counts); invariants; the many-sources call; errors and allocation failures; and
+ * the exact geodesics of the evaluation cases of ../shared/eval, with fast marching's
+ * largest excess within the bounds' slack (skipped where they are missing, failed
+ * under CI: tests/check.h).
  */
 #include "check.h"
 #include "shapes.h"
@@ -706,6 +708,14 @@ static void test_eval_case(const char *dir, const char *name)
     }
     if (f)
         fclose(f);
+    if (n == 0) {
+        CHECK(0, "%s: no pairs with a finite holed_dist read", path);
+        free(pi);
+        free(pj);
+        free(exact);
+        geob_mesh_free(mesh);
+        return;
+    }
     /* group by source i: one march per distinct source */
     size_t nv = geob_mesh_n_verts(mesh);
     double *dist = malloc(nv * sizeof *dist);
@@ -757,16 +767,15 @@ static void test_eval_case(const char *dir, const char *name)
 static void test_eval_cases(void)
 {
     printf("-- evaluation cases: fmm against exact geodesics on the incomplete meshes\n");
-    const char *shared = getenv("GEOB_SHARED_DIR");
     char dir[1024];
-    snprintf(dir, sizeof dir, "%s/eval/cases", shared ? shared : "../shared");
+    snprintf(dir, sizeof dir, "%s/eval/cases", check_shared_dir());
     const char *cases[] = {"armadillo_scanner", "makehuman_scanner", "spot_balls"};
     for (int c = 0; c < 3; c++) {
         char path[2048];
         snprintf(path, sizeof path, "%s/%s/pairs_all.tsv", dir, cases[c]);
         FILE *probe = fopen(path, "r");
         if (!probe) {
-            printf("skipped: %s not present\n", path);
+            check_shared_missing(path); /* a failure under CI */
             continue;
         }
         fclose(probe);
