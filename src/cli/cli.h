@@ -205,6 +205,22 @@ void cli_pairs_reader_init(cli_pairs_reader *r, FILE *f, const char *path, size_
  * with r->msg on a bad line or a read error. */
 bool cli_pairs_read(cli_pairs_reader *r, geob_id *pairs, size_t max, size_t *n_out);
 
+/* ---- numbers in text output (numbers.c) -----------------------------------------
+ * How a double is printed: to the nearest decimal, or on a chosen side of it, so that a
+ * printed bound is still a bound. */
+typedef enum cli_rounding {
+    CLI_NEAREST, /* the nearest decimal; with 17 digits it reads back bit for bit */
+    CLI_DOWN,    /* a decimal <= x, for a lower bound */
+    CLI_UP       /* a decimal >= x, for an upper bound */
+} cli_rounding;
+/* Significant digits that read back as the same double; the buffer of cli_number. */
+enum { CLI_ROUND_TRIP_DIGITS = 17, CLI_NUMBER_SIZE = 32 };
+/* x with at most `digits` significant digits (1..17) as printf's %.*g writes them ("2.5",
+ * "1e-05"), rounded as asked, into text (CLI_NUMBER_SIZE bytes); "inf", "-inf" or "nan"
+ * where not finite. A decimal that holds x exactly, zeros and infinities are printed as
+ * they are in every rounding. Returns text. */
+const char *cli_number(char *text, double x, int digits, cli_rounding rounding);
+
 /* Print a JSON string literal. */
 void cli_json_string(FILE *f, const char *s);
 
