@@ -3,8 +3,9 @@
  * the geodesic distance field from one vertex on the scan (exact by default, or by fast
  * marching), with the path counts m (edges; exact: segments) and m_h (along rim edges).
  * The PLY carries the distance as a scalar and as colour (unreachable vertices grey),
- * the TSV one row per vertex: vertex, distance ("inf" where unreachable), edges,
- * rim_edges. Either may be '-', standard output; the summary goes to stderr.
+ * the TSV one row per vertex: vertex, distance ("inf" where unreachable; 17 significant
+ * digits, which read back as the same double), edges, rim_edges. Either may be '-',
+ * standard output; the summary goes to stderr.
  */
 #include "cli.h"
 
@@ -19,12 +20,12 @@ static bool write_tsv(const char *path, size_t n, const double *dist, const uint
     if (!cli_output_open(&out, path))
         return false;
     cli_output_printf(&out, "vertex\tdistance\tedges\trim_edges\n");
-    for (size_t v = 0; v < n; v++) {
-        if (isfinite(dist[v]))
-            cli_output_printf(&out, "%zu\t%.12g\t%u\t%u\n", v, dist[v], m[v], m_h[v]);
-        else
-            cli_output_printf(&out, "%zu\tinf\t%u\t%u\n", v, m[v], m_h[v]);
-    }
+    /* the distance to the nearest, in digits enough to read back as the same double */
+    char text[CLI_NUMBER_SIZE];
+    for (size_t v = 0; v < n; v++)
+        cli_output_printf(&out, "%zu\t%s\t%u\t%u\n", v,
+                          cli_number(text, dist[v], CLI_ROUND_TRIP_DIGITS, CLI_NEAREST), m[v],
+                          m_h[v]);
     return cli_output_commit(&out);
 }
 

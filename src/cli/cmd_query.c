@@ -10,7 +10,8 @@
  * does not grow with the file (--memory-limit SIZE bounds the block). ANSWERS is
  * tab separated with the header `i j estimate lower upper error_bound holed_geodesic
  * exact source` ("inf" where infinite; source: filled, form, scan or bridge); '-' is
- * standard output.
+ * standard output. Its numbers have 17 significant digits: lower rounded down, upper
+ * and error_bound up, the others to the nearest (numbers.c).
  */
 #include "cli.h"
 
@@ -18,14 +19,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static void put_number(char *text, size_t size, double x)
-{
-    if (isinf(x))
-        snprintf(text, size, "%s", x > 0 ? "inf" : "-inf");
-    else
-        snprintf(text, size, "%.10g", x);
-}
 
 /* Pairs per block: ids, answers and the lines for them are held for one block only, so
  * memory does not grow with the file. Per pair: 8 bytes of ids, sizeof(geob_answer) (72)
@@ -36,16 +29,20 @@ static void put_number(char *text, size_t size, double x)
  * blocks smaller, down to PAIRS_BLOCK_MIN. */
 enum { PAIRS_BLOCK = 1 << 18, PAIRS_BLOCK_MIN = 1 << 10, PAIRS_LIBRARY_BYTES = 300 };
 
+/* One line of ANSWERS: the bounds rounded outward, so that the printed interval holds
+ * the computed one, and error_bound up (a bound too); the other numbers to the nearest,
+ * reading back as the same doubles. */
 static void write_answer(cli_output *out, const geob_answer *a)
 {
-    char est[32], lo[32], hi[32], err[32], holed[32];
-    put_number(est, sizeof est, a->estimate);
-    put_number(lo, sizeof lo, a->lower);
-    put_number(hi, sizeof hi, a->upper);
-    put_number(err, sizeof err, a->error_bound);
-    put_number(holed, sizeof holed, a->holed_geodesic);
-    cli_output_printf(out, "%u\t%u\t%s\t%s\t%s\t%s\t%s\t%d\t%s\n", a->i, a->j, est, lo, hi, err,
-                      holed, a->exact, geob_answer_source_name(a->source));
+    enum { P = CLI_ROUND_TRIP_DIGITS };
+    char est[CLI_NUMBER_SIZE], lo[CLI_NUMBER_SIZE], hi[CLI_NUMBER_SIZE], err[CLI_NUMBER_SIZE],
+        holed[CLI_NUMBER_SIZE];
+    cli_output_printf(out, "%u\t%u\t%s\t%s\t%s\t%s\t%s\t%d\t%s\n", a->i, a->j,
+                      cli_number(est, a->estimate, P, CLI_NEAREST),
+                      cli_number(lo, a->lower, P, CLI_DOWN), cli_number(hi, a->upper, P, CLI_UP),
+                      cli_number(err, a->error_bound, P, CLI_UP),
+                      cli_number(holed, a->holed_geodesic, P, CLI_NEAREST), a->exact,
+                      geob_answer_source_name(a->source));
 }
 
 int cmd_pairs(int argc, char **argv)
@@ -220,11 +217,14 @@ int cmd_query(int argc, char **argv)
         [GEOB_SOURCE_SCAN] = "the scan's geodesic",
         [GEOB_SOURCE_BRIDGE] = "the shortest bridge between the two components"};
     printf("  estimate        %.6g, from %s\n", a.estimate, from[a.source]);
+    /* 6 digits for a person, rounded outward: the printed interval holds the computed one */
+    char lo[CLI_NUMBER_SIZE], hi[CLI_NUMBER_SIZE];
+    cli_number(lo, a.lower, 6, CLI_DOWN);
     if (isfinite(a.upper))
-        printf("  bounds          [%.6g, %.6g]: the true geodesic is at most %.1f %% from the "
-               "estimate\n", a.lower, a.upper, 100 * a.error_bound);
+        printf("  bounds          [%s, %s]: the true geodesic is at most %.1f %% from the "
+               "estimate\n", lo, cli_number(hi, a.upper, 6, CLI_UP), 100 * a.error_bound);
     else
-        printf("  bounds          [%.6g, inf]: different components of the scan\n", a.lower);
+        printf("  bounds          [%s, inf]: different components of the scan\n", lo);
     if (isfinite(a.holed_geodesic)) {
         double w = geob_answer_weight(&a);
         printf("  on the scan     %.6g along a traced path (fast marching %.6g: %u edges, %u on a "

@@ -58,6 +58,11 @@ expect 0 "wrote $tmp/d.ply" -- "$geobound" distance "$mesh" --source 0 -o "$tmp/
 check "distance TSV header and one row per vertex" -- \
     sh -c "head -1 '$tmp/d.tsv' | grep -qx 'vertex	distance	edges	rim_edges' && [ \$(wc -l < '$tmp/d.tsv') -eq 8395 ]"
 expect 2 "vertex 99999 does not exist; the mesh has 8394" -- "$geobound" distance "$mesh" --source 99999 -o "$tmp/x.ply"
+# distances with 17 significant digits (they read back as the same doubles), never more
+check "distance TSV: distances of up to 17 significant digits, most of them 17" -- \
+    sh -c "tail -n +2 '$tmp/d.tsv' | LC_ALL=C awk '\$2 != \"inf\" { s = \$2; sub(/^-/, \"\", s); sub(/e.*/, \"\", s);
+        sub(/\\./, \"\", s); sub(/^0+/, \"\", s); sub(/0+\$/, \"\", s); n = length(s); if (n > 17) more++; if (n == 17) full++ }
+        END { exit !(more == 0 && full > NR / 2) }'"
 expect 2 "'abc' is not a vertex id" -- "$geobound" distance "$mesh" --source abc -o "$tmp/x.ply"
 
 expect 0 "60 samples in R^3" -- "$geobound" build "$mesh" -o "$tmp/d.form" --samples 60 --seed 3
@@ -286,6 +291,34 @@ expect 1 "edge 0-1 has 3 faces" -- "$geobound" query "$tmp/nm.off" 2 3
 expect 0 "estimate        2," -- "$geobound" query "$tmp/nm.off" 2 3 --allow-nonmanifold
 expect 0 "4 samples in R^3" -- "$geobound" build "$tmp/nm.off" -o "$tmp/nm.form" --samples 4 --allow-nonmanifold
 expect 0 "2 of 2 rim loops filled" -- "$geobound" fill "$tmp/nm.off" -o "$tmp/nm.ply" --allow-nonmanifold
+
+# printed bounds are still bounds: on a flat grid the geodesic is the straight segment,
+# and tight bounds are its length on both sides (lower |p_i - p_j|, upper the path), so
+# the printed lower must read back <= the length and the printed upper >= it, up to the
+# library's own rounding (1e-13 relative; 10 digits to the nearest missed by up to 5e-11)
+LC_ALL=C awk 'BEGIN { n = 8
+    printf "ply\nformat ascii 1.0\nelement vertex %d\nproperty double x\nproperty double y\n", n * n
+    printf "property double z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n", 2 * (n - 1) * (n - 1)
+    for (j = 0; j < n; j++) for (i = 0; i < n; i++) printf "%.2f %.2f 0\n", 0.37 * i, 0.29 * j
+    for (j = 0; j < n - 1; j++) for (i = 0; i < n - 1; i++) { v = j * n + i
+        printf "3 %d %d %d\n3 %d %d %d\n", v, v + 1, v + n + 1, v, v + n + 1, v + n } }' > "$tmp/flat.ply"
+LC_ALL=C awk 'BEGIN { print "i\tj"; for (k = 1; k < 64; k++) print 0 "\t" k
+    for (k = 0; k < 40; k++) print (k * 17 + 5) % 64 "\t" (k * 29 + 11) % 64 }' > "$tmp/flat_pairs.tsv"
+# flat.ply's vertices, then rows of lower in $lo, upper in $hi: exits 1 if a bound misses
+flat_lengths='NR == FNR { if (body && nv < 64) { x[nv] = $1; y[nv] = $2; nv++ } if ($1 == "end_header") body = 1; next }
+    { dx = x[$2] - x[$1]; dy = y[$2] - y[$1]; t = sqrt(dx * dx + dy * dy); n++
+      if (!($lo + 0 <= t * (1 + 1e-13) && $hi + 0 >= t * (1 - 1e-13))) { missed++; print "missed", $0, t }
+      if (!($lo + 0 >= t * (1 - tight) && $hi + 0 <= t * (1 + tight))) { loose++; print "loose", $0, t } }
+    END { printf "%d pairs, %d bounds missed the length, %d looser than %g\n", n, missed, loose, tight
+          exit !(n > 0 && missed + loose == 0) }'
+expect 0 "103 pairs answered" -- "$geobound" pairs "$tmp/flat.ply" --pairs "$tmp/flat_pairs.tsv" -o "$tmp/flat_answers.tsv"
+check "flat grid: every printed lower bound reads back <= the segment's length, every upper >= it" -- \
+    sh -c "tail -n +2 '$tmp/flat_answers.tsv' | LC_ALL=C awk -v lo=4 -v hi=5 -v tight=1e-12 '$flat_lengths' '$tmp/flat.ply' -"
+# the same for a person: query's 6 digits, rounded outward
+"$geobound" query "$tmp/flat.ply" 0 62 -q > "$tmp/flat_query.txt" 2>&1
+check "flat grid: query 0 62 prints bounds [down, up] around the length at 6 digits" -- \
+    sh -c "sed -n 's/^  bounds *\\[\\([^,]*\\), \\([^]]*\\)\\].*/0 62 \\1 \\2/p' '$tmp/flat_query.txt' |
+           LC_ALL=C awk -v lo=3 -v hi=4 -v tight=2e-5 '$flat_lengths' '$tmp/flat.ply' -"
 
 # progress off a terminal: lines, not \r redraws
 "$geobound" build "$mesh" -o "$tmp/p.form" --samples 100 2> "$tmp/progress.err" < /dev/null
