@@ -252,6 +252,41 @@ static void check_value(double x)
     }
 }
 
+/* a < b: -1, 0, 1, for signed decimals (-0 = 0) */
+static int compare_signed(bool neg_a, const digits *a, bool neg_b, const digits *b)
+{
+    bool zero_a = top_exponent(a) < EXP_BOTTOM, zero_b = top_exponent(b) < EXP_BOTTOM;
+    int sa = zero_a ? 0 : neg_a ? -1 : 1, sb = zero_b ? 0 : neg_b ? -1 : 1;
+    if (sa != sb)
+        return sa < sb ? -1 : 1;
+    int c = compare(a, b);
+    return sa < 0 ? -c : c;
+}
+
+/* The nearest decimal lies between the bounds, x's own ones: so the printed estimate of
+ * a pair lies in its printed interval, also where it is one of the computed bounds. */
+static tally outside_bounds[N_TEST_DIGITS];
+
+static void check_nearest_between(double x)
+{
+    for (int i = 0; i < N_TEST_DIGITS; i++) {
+        bool neg[3];
+        digits printed[3];
+        char text[3][CLI_NUMBER_SIZE];
+        int n_sig;
+        bool read = true;
+        for (int r = CLI_NEAREST; r <= CLI_UP; r++) {
+            cli_number(text[r], x, test_digits[i], (cli_rounding)r);
+            read = read_printed(text[r], &neg[r], &printed[r], &n_sig) && read;
+        }
+        if (read && (compare_signed(neg[CLI_DOWN], &printed[CLI_DOWN], neg[CLI_NEAREST],
+                                    &printed[CLI_NEAREST]) > 0 ||
+                     compare_signed(neg[CLI_NEAREST], &printed[CLI_NEAREST], neg[CLI_UP],
+                                    &printed[CLI_UP]) > 0))
+            count(&outside_bounds[i], x, test_digits[i], text[CLI_NEAREST]);
+    }
+}
+
 static uint64_t rng_state = 0x2385a7c3d1f0e9b1u;
 
 static uint64_t next_random(void) /* splitmix64 */
@@ -271,6 +306,8 @@ static void check_value_both_signs(double x)
 {
     check_value(x);
     check_value(-x);
+    check_nearest_between(x);
+    check_nearest_between(-x);
 }
 
 static size_t check_edge_cases(void)
@@ -431,6 +468,14 @@ static void check_decimal_is_double(void)
           wrong, n, doubles, first);
 }
 
+static void report_nearest_between(void)
+{
+    for (int i = 0; i < N_TEST_DIGITS; i++)
+        CHECK(outside_bounds[i].n == 0, "%d digits: %zu values' nearest decimal below their "
+              "rounding down or above their rounding up%s", test_digits[i], outside_bounds[i].n,
+              outside_bounds[i].first);
+}
+
 static void report(void)
 {
     static const char *const names[] = {"nearest", "down", "up"};
@@ -482,5 +527,6 @@ int main(void)
     printf("     %zu edge cases, %zu random values\n", n_edge, n_random);
     report();
     report_nearest_on_side();
+    report_nearest_between();
     return check_report("test_cli_numbers");
 }

@@ -1,10 +1,11 @@
 /*
  * Numbers in the command's text output, each rounded to the side it must be on: a bound
  * printed to the nearest decimal can land on the wrong side of the value it bounds (10
- * digits to the nearest excluded the truth from 517 of 2,821 exact pairs' point
- * intervals on the evaluation cases, by up to 4.8e-10), so a lower bound is printed as
- * a decimal <= it, an upper bound as a decimal >= it, and other numbers to the nearest:
- * with 17 significant digits, which read back (strtod) as the same double, bit for bit.
+ * digits to the nearest: 8,771 of the 154,822 printed intervals of the evaluation cases
+ * excluded the truth that the computed interval held, by up to 5e-10 relative), so a
+ * lower bound is printed as a decimal <= it, an upper bound as a decimal >= it, and
+ * other numbers to the nearest: with 17 significant digits, which read back (strtod) as
+ * the same double, bit for bit.
  * The command never sets a locale, so '.' is the decimal point here as everywhere in it.
  *
  * Method, for p significant digits (1..17) and a finite x != 0:
