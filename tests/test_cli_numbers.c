@@ -227,7 +227,9 @@ static void check_value(double x)
                 if (EXP_TOP - k < top_x - p + 1)
                     truncated.d[k] = 0;
             if (compare(&truncated, &exact_x) == 0) {
-                if (c != 0 || neg != x_neg)
+                char g[64];
+                snprintf(g, sizeof g, "%.*g", p, x);
+                if (c != 0 || neg != x_neg || strcmp(g, text) != 0)
                     count(&t->exact_changed, x, p, text);
                 continue;
             }
@@ -489,7 +491,7 @@ static void report(void)
                 {&t->not_decimal, "not a decimal"},
                 {&t->too_many_digits, "with more significant digits than asked"},
                 {&t->not_g_style, "not as %.*g writes a decimal"},
-                {&t->exact_changed, "changed though the digits hold the value exactly"},
+                {&t->exact_changed, "held exactly by the digits, yet not %.*g's text"},
                 {&t->wrong_side, r == CLI_NEAREST ? "of the wrong sign"
                                  : r == CLI_DOWN  ? "above the value (exact comparison)"
                                                   : "below the value (exact comparison)"},

@@ -127,31 +127,32 @@ static void put_decimal(char *text, const decimal *d, int digits)
     char *s = text;
     if (d->neg)
         *s++ = '-';
-    int x = d->exp;
-    if (x < -4 || x >= digits) {
+    int exponent = d->exp;
+    if (exponent < -4 || exponent >= digits) {
         *s++ = d->dig[0];
         if (n > 1) {
             *s++ = '.';
             memcpy(s, d->dig + 1, (size_t)(n - 1));
             s += n - 1;
         }
-        snprintf(s, CLI_NUMBER_SIZE - (size_t)(s - text), "e%c%02d", x < 0 ? '-' : '+', abs(x));
+        snprintf(s, CLI_NUMBER_SIZE - (size_t)(s - text), "e%c%02d", exponent < 0 ? '-' : '+',
+                 abs(exponent));
         return;
     }
-    if (x < 0) {
+    if (exponent < 0) {
         *s++ = '0';
         *s++ = '.';
-        for (int k = 0; k < -x - 1; k++)
+        for (int k = 0; k < -exponent - 1; k++)
             *s++ = '0';
         memcpy(s, d->dig, (size_t)n);
         s += n;
     } else {
-        for (int k = 0; k <= x; k++)
-            *s++ = k < n ? d->dig[k] : '0';
-        if (n > x + 1) {
+        for (int k = 0; k <= exponent; k++) /* exponent < digits: dropped zeros are in dig */
+            *s++ = d->dig[k];
+        if (n > exponent + 1) {
             *s++ = '.';
-            memcpy(s, d->dig + x + 1, (size_t)(n - x - 1));
-            s += n - x - 1;
+            memcpy(s, d->dig + exponent + 1, (size_t)(n - exponent - 1));
+            s += n - exponent - 1;
         }
     }
     *s = '\0';
@@ -164,19 +165,21 @@ const char *cli_number(char *text, double x, int digits, cli_rounding rounding)
         snprintf(text, CLI_NUMBER_SIZE, "%s", isnan(x) ? "nan" : x > 0 ? "inf" : "-inf");
         return text;
     }
+    if (rounding == CLI_NEAREST || x == 0) {
+        snprintf(text, CLI_NUMBER_SIZE, "%.*g", digits, x);
+        return text;
+    }
     char e[CLI_NUMBER_SIZE];
     snprintf(e, sizeof e, "%.*e", digits - 1, x);
     decimal d;
     read_decimal(e, digits, &d);
-    if (rounding != CLI_NEAREST && x != 0) {
-        /* a lower bound below zero, or an upper one above, may grow in magnitude;
-         * the others must not */
-        bool away = (rounding == CLI_UP) == (x > 0);
-        long double back = strtold(e, NULL);
-        bool on_its_side = away ? fabsl(back) > fabsl(x) : fabsl(back) < fabsl(x);
-        if (!on_its_side && !(back == x && decimal_is_double(&d)))
-            step_magnitude(&d, away);
-    }
+    /* a lower bound below zero, or an upper one above, may grow in magnitude; the others
+     * must not */
+    bool away = (rounding == CLI_UP) == (x > 0);
+    long double back = strtold(e, NULL);
+    bool on_its_side = away ? fabsl(back) > fabsl(x) : fabsl(back) < fabsl(x);
+    if (!on_its_side && !(back == x && decimal_is_double(&d)))
+        step_magnitude(&d, away);
     put_decimal(text, &d, digits);
     return text;
 }
