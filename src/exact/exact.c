@@ -74,6 +74,9 @@
 /* A pseudo-source this close to the far edge of one of its faces (share of the edge)
  * sends its window across that edge at once (open_vertex). */
 #define EXACT_NEAR_EDGE 1e-6
+/* An edge this much shorter than the longest of a face makes its ends sources
+ * (build_charts). */
+#define EXACT_NEEDLE 1e-6
 
 static const geob_exact_options exact_defaults = {
     .struct_size = sizeof(geob_exact_options),
@@ -114,7 +117,10 @@ static double norm3(const double *a)
 /* Charts of every face over each of its edges, from 3D dot and cross products (the
  * height from a cross product keeps its relative precision on thin faces, where the
  * law of cosines would lose it). Marks the vertices of degenerate faces as sources:
- * unfolding across them is ill-conditioned, and opening them costs little. */
+ * unfolding across them is ill-conditioned, and opening them costs little. So are the
+ * ends of a needle's short edge (EXACT_NEEDLE): two vertices that close act as one,
+ * whose angles may make a saddle that neither is alone, and the rays that would pass
+ * between them are too thin to keep. */
 static void build_charts(const geob_mesh *mesh, geob_exact_workspace *ws)
 {
     for (size_t e = 0; e < mesh->n_edges; e++) {
@@ -147,6 +153,15 @@ static void build_charts(const geob_mesh *mesh, geob_exact_workspace *ws)
                 for (int j = 0; j < 3; j++)
                     ws->is_source[mesh->faces[3 * f + (size_t)j]] = 1;
         }
+    for (size_t f = 0; f < mesh->n_faces; f++) {
+        const geob_id *fe = mesh->face_edges + 3 * f;
+        double longest = fmax(ws->edge_len[fe[0]], fmax(ws->edge_len[fe[1]], ws->edge_len[fe[2]]));
+        for (int k = 0; k < 3; k++)
+            if (!(ws->edge_len[fe[k]] > EXACT_NEEDLE * longest)) {
+                ws->is_source[mesh->edge_verts[2 * fe[k]]] = 1;
+                ws->is_source[mesh->edge_verts[2 * fe[k] + 1]] = 1;
+            }
+    }
 }
 
 /* Saddles by their angle sums (see EXACT_SADDLE), and the mesh's own bend vertices. */
@@ -824,28 +839,57 @@ static face_across across(const geob_exact_workspace *ws, geob_id e, geob_id f)
     return a;
 }
 
-/* Faces a point source crosses in a row where each is flat and holds the point on its
- * far side (a chain of zero-area caps); a bound on the recursion, never met in the
- * property bench (bench_exact_props). */
-#define EXACT_SPREAD_DEPTH 32
+/* Edges a point source crosses at once, each holding the point (a chain of zero-area
+ * caps and slivers): a bound on its work, never met in the property bench
+ * (bench_exact_props). */
+#define EXACT_SPREAD_EDGES 64
 
-/* A pseudo-source at (x, y) of edge e's chart, on the edge or within EXACT_FLAT of it (a
- * vertex that a zero-area face puts on e, at distance sigma), sends rays into every face
- * across e but `from`, at every angle: one window across each of the face's other two
- * edges, as from a vertex of it. It must not wait on e's windows: at x they tie with
- * the windows that pass straight over the point, which carry no bend there. A face
- * across that is flat too holds the point on one of its other edges (the two cover e),
- * and the rays go on across that. */
-static geob_status spread_from_point(geob_exact_workspace *ws, geob_id e, geob_id from,
-                                     double x, double y, double sigma, int depth)
+/* The edges a spread from one point has crossed. */
+typedef struct spread_trail {
+    geob_id edge[EXACT_SPREAD_EDGES];
+    size_t n;
+} spread_trail;
+
+/* Where the point (x, y) of e's chart lies in the chart of the edge ec of face f across
+ * e: its place along ec and its distance from ec's line. */
+static void point_on_edge(const geob_exact_workspace *ws, const face_across *a, geob_id ec,
+                          double x, double y, double *along, double *off)
+{
+    const geob_mesh *mesh = ws->mesh;
+    geob_id p = mesh->edge_verts[2 * ec], q = mesh->edge_verts[2 * ec + 1];
+    point2 P = a->pos[a->corner[0] == p ? 0 : a->corner[1] == p ? 1 : 2];
+    point2 Q = a->pos[a->corner[0] == q ? 0 : a->corner[1] == q ? 1 : 2];
+    double lx = Q.x - P.x, ly = Q.y - P.y, l = sqrt(lx * lx + ly * ly);
+    point2 u = {lx / l, ly / l}, rel = {x - P.x, y - P.y};
+    *along = u.x * rel.x + u.y * rel.y;
+    *off = fabs(cross2(u, rel));
+}
+
+/* A pseudo-source at (x, y) of edge e's chart, on the edge or within EXACT_NEAR_EDGE of
+ * it (a vertex that a zero-area face or a sliver puts on e, at distance sigma), sends
+ * rays into every face across e but `from`, at every angle: one window across each of
+ * the face's other two edges, as from a vertex of it. It must not wait on e's windows:
+ * near the point they tie, within rounding, with the windows that pass straight over
+ * it, which carry no bend there. Where the point lies on (or that close to) one of
+ * those other edges too, as in a flat face or a sliver behind a cap, the rays cross
+ * that edge at once in turn, and run along it. */
+static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob_id e,
+                             geob_id from, double x, double y, double sigma)
 {
     const geob_mesh *mesh = ws->mesh;
     geob_status st;
     double len = ws->edge_len[e];
+    for (size_t k = 0; k < trail->n; k++)
+        if (trail->edge[k] == e)
+            return GEOB_OK; /* crossed already (flat faces can ring a point) */
+    if (trail->n == EXACT_SPREAD_EDGES)
+        return GEOB_OK;
+    int depth = trail->n > 0;
+    trail->edge[trail->n++] = e;
     exact_window w = {.b0 = x, .b1 = x, .sx = x, .sy = y, .sigma = sigma, .edge = e,
                       .face = from};
     if (depth > 0) {
-        /* an edge the rays reach through a flat face: along it too, to its ends */
+        /* an edge reached this way: along it too, to its ends */
         exact_window along = {.b0 = 0, .b1 = len, .sx = x, .sy = y, .sigma = sigma, .edge = e,
                               .face = from, .state = EXACT_QUEUED};
         if ((st = insert_window(ws, along)))
@@ -856,28 +900,30 @@ static geob_status spread_from_point(geob_exact_workspace *ws, geob_id e, geob_i
         if (f == from)
             continue;
         face_across a = across(ws, e, f);
-        if (a.ch.h > EXACT_FLAT * len) {
-            if ((st = make_child(ws, &w, f, a.e_v0, a.pos, a.corner, 0, 0, 0, 0, true)) ||
-                (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, 0, 0, 0, 0, true)))
-                return st;
-            continue;
-        }
-        if (depth >= EXACT_SPREAD_DEPTH)
-            continue;
-        /* all on e's line: v0 at 0, v1 at len, the third corner at cx */
+        bool flat = !(a.ch.h > EXACT_FLAT * len);
         for (int side = 0; side < 2; side++) {
-            double end = side ? len : 0.0, lo = fmin(end, a.ch.cx), hi = fmax(end, a.ch.cx);
-            double tol = EXACT_SLIVER * fmax(len, hi - lo);
-            if (!(x >= lo - tol && x <= hi + tol))
-                continue;
             geob_id ec = side ? a.e_v1 : a.e_v0;
-            double first = mesh->edge_verts[2 * ec] == a.corner[2] ? a.ch.cx : end;
-            double at = fmin(fabs(x - first), ws->edge_len[ec]);
-            if ((st = spread_from_point(ws, ec, f, at, y, sigma, depth + 1)))
+            double lec = ws->edge_len[ec], at = 0, off = INFINITY;
+            if (lec > 0)
+                point_on_edge(ws, &a, ec, x, y, &at, &off);
+            double tol = EXACT_SLIVER * lec;
+            if (off <= EXACT_NEAR_EDGE * lec && at >= -tol && at <= lec + tol) {
+                if ((st = spread_on(ws, trail, ec, f, at, off, sigma)))
+                    return st;
+            } else if (!flat &&
+                       (st = make_child(ws, &w, f, ec, a.pos, a.corner, 0, 0, 0, 0, true))) {
                 return st;
+            }
         }
     }
     return GEOB_OK;
+}
+
+static geob_status spread_from_point(geob_exact_workspace *ws, geob_id e, geob_id from,
+                                     double x, double y, double sigma)
+{
+    spread_trail trail = {.n = 0};
+    return spread_on(ws, &trail, e, from, x, y, sigma);
 }
 
 /* Propagate window w across every face of its edge but the one it came through. */
@@ -893,11 +939,11 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w)
          * the edge, spreading from that point (from the window's end where the image
          * rounds past it: to the end, then on, is a path). */
         if (w.sx >= w.b0 && w.sx <= w.b1)
-            return spread_from_point(ws, e, w.face, w.sx, w.sy, w.sigma, 0);
+            return spread_from_point(ws, e, w.face, w.sx, w.sy, w.sigma);
         double x = fmin(fmax(w.sx, w.b0), w.b1);
         if (fabs(x - w.sx) > EXACT_SLIVER * len)
             return GEOB_OK;
-        return spread_from_point(ws, e, w.face, x, 0, exact_window_dist(&w, x), 0);
+        return spread_from_point(ws, e, w.face, x, 0, exact_window_dist(&w, x));
     }
     for (size_t i = mesh->edge_face_start[e]; i < mesh->edge_face_start[e + 1]; i++) {
         geob_id f = mesh->edge_face[i];
@@ -945,7 +991,7 @@ static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
          * edge its fan covers a shadow that those cannot reach. */
         if (!(ch.h > EXACT_NEAR_EDGE * len) && ch.cx >= 0 && ch.cx <= len &&
             (st = ch.h > EXACT_FLAT * len ? propagate(ws, w)
-                                          : spread_from_point(ws, e, f, ch.cx, ch.h, d, 0)))
+                                          : spread_from_point(ws, e, f, ch.cx, ch.h, d)))
             return st;
     }
     return GEOB_OK;

@@ -139,8 +139,9 @@ static bool ray_in_face(const geob_mesh *mesh, const geob_exact_workspace *ws,
  * their own face win over those whose ray arrived through another. EXACT_NIL if none
  * ends on v. */
 static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspace *ws,
-                                 geob_id v, double *x, double *best_dist)
+                                 geob_id v, double *x, double *best_dist, bool *in_face)
 {
+    *in_face = false;
     uint32_t best = EXACT_NIL;
     double best_key = INFINITY;
     *best_dist = INFINITY;
@@ -161,12 +162,14 @@ static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspa
                     continue;
                 double d = exact_window_dist(w, at);
                 /* a ray from outside the face counts only when nothing else reaches v */
-                double key = ray_in_face(mesh, ws, w, at) ? d : d * 2 + 1;
+                bool inside = ray_in_face(mesh, ws, w, at);
+                double key = inside ? d : d * 2 + 1;
                 if (key < best_key) {
                     best_key = key;
                     best = j;
                     *best_dist = d;
                     *x = at;
+                    *in_face = inside;
                 }
             }
         }
@@ -233,13 +236,37 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     return spot_on_side(mesh, ws, to_v0 ? v0 : v1, to_v0 ? side0 : side1, u);
 }
 
+/* The vertices a trace passed last: a step back to one of them would go round in a
+ * circle (twins, duplicate vertices joined by zero-length edges, each show the other as
+ * the way back). */
+enum { TRACE_RECENT = 8 };
+typedef struct trace_recent {
+    geob_id v[TRACE_RECENT];
+    size_t n;
+} trace_recent;
+
+static bool was_recent(const trace_recent *r, geob_id v)
+{
+    size_t n = r->n < TRACE_RECENT ? r->n : TRACE_RECENT;
+    for (size_t i = 0; i < n; i++)
+        if (r->v[i] == v)
+            return true;
+    return false;
+}
+
+static void remember(trace_recent *r, geob_id v)
+{
+    if (v != GEOB_NONE)
+        r->v[r->n++ % TRACE_RECENT] = v;
+}
+
 /* When no window covers a point (rounding at a window's end), or a vertex's window
- * shows no way back (its image is the vertex's twin), step to the end vertex, or to the
- * neighbour, through which the source is nearest: still a path on the surface. A twin
- * (a neighbour at the same place, as duplicate vertices are) qualifies at an equal
- * distance; `prev`, where the trace just came from, does not. */
+ * shows no way back (its image is the vertex's twin, or a vertex just passed), step to
+ * the end vertex, or to the neighbour, through which the source is nearest: still a
+ * path on the surface. A twin (a neighbour at the same place) qualifies at an equal
+ * distance; the vertices just passed do not. */
 static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_spot s,
-                            geob_id prev)
+                            const trace_recent *recent)
 {
     if (s.v == GEOB_NONE) {
         geob_id p = mesh->edge_verts[2 * s.e], q = mesh->edge_verts[2 * s.e + 1];
@@ -253,12 +280,43 @@ static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *w
         geob_id u = mesh->nbr[i].v;
         double step = mesh->nbr[i].length;
         bool nearer = ws->dist[u] < here || (step == 0 && ws->dist[u] <= here);
-        if (u != prev && nearer && ws->dist[u] + step < best_d) {
+        if (nearer && !was_recent(recent, u) && ws->dist[u] + step < best_d) {
             best_d = ws->dist[u] + step;
             best = u;
         }
     }
     return (exact_spot){best, GEOB_NONE, 0};
+}
+
+/* Where a path that reaches vertex v through a twin goes on: among the vertices at v's
+ * place joined to it by zero-length edges (duplicate vertices), the source if it is one
+ * of them, else the first whose own window shows the way back through its own face at
+ * its distance; GEOB_NONE if none does. */
+enum { TWINS_MAX = 32 };
+static geob_id twin_to_follow(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id v)
+{
+    geob_id twins[TWINS_MAX] = {v};
+    size_t n = 1;
+    for (size_t k = 0; k < n; k++)
+        for (size_t i = mesh->nbr_start[twins[k]]; i < mesh->nbr_start[twins[k] + 1]; i++) {
+            geob_id u = mesh->nbr[i].v;
+            bool seen = false;
+            for (size_t j = 0; j < n && !seen; j++)
+                seen = twins[j] == u;
+            if (mesh->nbr[i].length == 0 && !seen && n < TWINS_MAX)
+                twins[n++] = u;
+        }
+    for (size_t k = 1; k < n; k++)
+        if (twins[k] == ws->source)
+            return twins[k];
+    for (size_t k = 1; k < n; k++) {
+        double x, d;
+        bool in_face;
+        if (window_at_vertex(mesh, ws, twins[k], &x, &d, &in_face) != EXACT_NIL && in_face &&
+            d <= ws->dist[v] * (1 + 1e-9))
+            return twins[k];
+    }
+    return GEOB_NONE;
 }
 
 geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id target,
@@ -267,7 +325,8 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
     if (ws->source == GEOB_NONE || !(ws->dist[target] < INFINITY))
         return GEOB_EINVAL;
     exact_spot cur = {target, GEOB_NONE, 0};
-    geob_id came = GEOB_NONE, prev = GEOB_NONE;
+    geob_id came = GEOB_NONE;
+    trace_recent recent = {.n = 0};
     emit(mesh, ws, sink, cur);
     size_t max_steps = 2 * mesh->n_faces + mesh->n_verts + 16;
     for (size_t step = 0; !(cur.v != GEOB_NONE && cur.v == ws->source); step++) {
@@ -281,8 +340,21 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
         }
         double x, d;
         uint32_t wi;
+        bool in_face = true;
+        remember(&recent, cur.v);
         if (cur.v != GEOB_NONE) {
-            wi = window_at_vertex(mesh, ws, cur.v, &x, &d);
+            wi = window_at_vertex(mesh, ws, cur.v, &x, &d, &in_face);
+            geob_id twin = GEOB_NONE;
+            if (!in_face || !(d <= ws->dist[cur.v] * (1 + 1e-9)))
+                twin = twin_to_follow(mesh, ws, cur.v);
+            if (twin != GEOB_NONE) {
+                /* the path arrives through a twin: no window of v's own shows it */
+                exact_spot at_twin = {twin, GEOB_NONE, 0};
+                emit(mesh, ws, sink, at_twin);
+                cur = at_twin;
+                came = GEOB_NONE;
+                continue;
+            }
         } else {
             x = cur.x;
             wi = window_at(ws, cur.e, x, came, &d);
@@ -292,13 +364,12 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
             next = step_back(mesh, ws, &ws->win[wi], x);
             came = ws->win[wi].face;
         }
-        if (wi == EXACT_NIL || (next.v != GEOB_NONE && next.v == cur.v)) {
-            next = fall_back(mesh, ws, cur, prev);
+        if (wi == EXACT_NIL || (next.v != GEOB_NONE && was_recent(&recent, next.v))) {
+            next = fall_back(mesh, ws, cur, &recent);
             if (next.v == GEOB_NONE)
                 return GEOB_EMESH;
             came = GEOB_NONE;
         }
-        prev = cur.v;
         emit(mesh, ws, sink, next);
         cur = next;
     }
