@@ -69,8 +69,6 @@
  * pass over the pool, which halves the cost of tracing every vertex (compact_windows)
  * but not of a few traces. A guess, not measured on subsets. */
 #define EXACT_COMPACT_SHARE 8
-/* A face whose height over an edge is below this share of the edge is degenerate. */
-#define EXACT_FLAT 1e-12
 /* A pseudo-source this close to the far edge of one of its faces (share of the edge)
  * sends its window across that edge at once (open_vertex). */
 #define EXACT_NEAR_EDGE 1e-6

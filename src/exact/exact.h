@@ -12,6 +12,10 @@
 
 #define EXACT_NIL 0xffffffffu
 
+/* A face whose height over an edge is below this share of the edge is degenerate
+ * (exact.c; exact_path.c finds the caps' vertices by it). */
+#define EXACT_FLAT 1e-12
+
 /* What a window is doing. */
 enum {
     EXACT_QUEUED = 0, /* on its edge, waiting in the heap to cross its next face */

@@ -236,6 +236,18 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     return spot_on_side(mesh, ws, to_v0 ? v0 : v1, to_v0 ? side0 : side1, u);
 }
 
+/* Whether a window's distance d at vertex v is v's own distance (within the reach
+ * tolerance, relative to the distance and to v's shortest edge): the window shows
+ * the way the path arrives. */
+static bool shows_distance(const geob_mesh *mesh, double d, double dist, geob_id v)
+{
+    double shortest = INFINITY;
+    for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
+        if (mesh->nbr[i].length > 0)
+            shortest = fmin(shortest, mesh->nbr[i].length);
+    return d <= dist * (1 + 1e-9) + 1e-9 * (isfinite(shortest) ? shortest : 0);
+}
+
 /* The vertices a trace passed last: a step back to one of them would go round in a
  * circle (twins, duplicate vertices joined by zero-length edges, each show the other as
  * the way back). */
@@ -313,10 +325,32 @@ static geob_id twin_to_follow(const geob_mesh *mesh, const geob_exact_workspace 
         double x, d;
         bool in_face;
         if (window_at_vertex(mesh, ws, twins[k], &x, &d, &in_face) != EXACT_NIL && in_face &&
-            d <= ws->dist[v] * (1 + 1e-9))
+            shows_distance(mesh, d, ws->dist[v], twins[k]))
             return twins[k];
     }
     return GEOB_NONE;
+}
+
+/* Where vertex v lies on the far edge of one of its faces (a zero-area cap): that spot
+ * of the edge, the same place as v, from which windows across the edge go on. The
+ * face in *cap. A spot with GEOB_NONE for its edge if v is no cap's vertex. */
+static exact_spot cap_spot(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id v,
+                           geob_id *cap)
+{
+    for (size_t i = mesh->vert_face_start[v]; i < mesh->vert_face_start[v + 1]; i++) {
+        geob_id f = mesh->vert_face[i];
+        const geob_id *fv = mesh->faces + 3 * (size_t)f;
+        int c = fv[0] == v ? 0 : fv[1] == v ? 1 : 2;
+        int k = (c + 1) % 3; /* the far edge: corners c + 1, c + 2 */
+        geob_id e = mesh->face_edges[3 * (size_t)f + (size_t)k];
+        double len = ws->edge_len[e];
+        exact_chart ch = ws->chart[3 * (size_t)f + (size_t)k];
+        if (len > 0 && !(ch.h > EXACT_FLAT * len) && ch.cx > 0 && ch.cx < len) {
+            *cap = f;
+            return (exact_spot){GEOB_NONE, e, ch.cx};
+        }
+    }
+    return (exact_spot){GEOB_NONE, GEOB_NONE, 0};
 }
 
 geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id target,
@@ -345,7 +379,7 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
         if (cur.v != GEOB_NONE) {
             wi = window_at_vertex(mesh, ws, cur.v, &x, &d, &in_face);
             geob_id twin = GEOB_NONE;
-            if (!in_face || !(d <= ws->dist[cur.v] * (1 + 1e-9)))
+            if (!in_face || !shows_distance(mesh, d, ws->dist[cur.v], cur.v))
                 twin = twin_to_follow(mesh, ws, cur.v);
             if (twin != GEOB_NONE) {
                 /* the path arrives through a twin: no window of v's own shows it */
@@ -354,6 +388,20 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
                 cur = at_twin;
                 came = GEOB_NONE;
                 continue;
+            }
+            geob_id cap;
+            exact_spot on_edge = in_face ? (exact_spot){GEOB_NONE, GEOB_NONE, 0}
+                                         : cap_spot(mesh, ws, cur.v, &cap);
+            if (on_edge.e != GEOB_NONE) {
+                /* or through the edge that a cap puts v on: go on from that spot */
+                double dx;
+                if (window_at(ws, on_edge.e, on_edge.x, cap, &dx) != EXACT_NIL &&
+                    shows_distance(mesh, dx, ws->dist[cur.v], cur.v)) {
+                    emit(mesh, ws, sink, on_edge);
+                    cur = on_edge;
+                    came = cap;
+                    continue;
+                }
             }
         } else {
             x = cur.x;
