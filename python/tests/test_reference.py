@@ -1,7 +1,8 @@
 """The package's results equal the C API's bit for bit on the same inputs: the C program
 tests/reference.c (built as geob_python_reference) writes raw arrays, compared here with
-np.array_equal (NaN-free; inf equals inf); and the command's `pairs` output, printed
-with %.10g, equals the package's answers printed the same way."""
+np.array_equal (NaN-free; inf equals inf); and the command's `pairs` output equals the
+package's answers printed with %.17g, but for the bounds: rounded outward, they read
+back at or just beyond the package's."""
 import os
 import subprocess
 
@@ -95,11 +96,16 @@ def test_cli_pairs_agree(tmp, scan_model):
     a = geobound.query_pairs(scan_model, pairs, geodesics="fmm")
 
     def g(x):
-        return "inf" if np.isinf(x) else "%.10g" % x
+        return "inf" if np.isinf(x) else "%.17g" % x
 
     for p, row in enumerate(rows):
-        mine = [str(a.i[p]), str(a.j[p]), g(a.estimate[p]), g(a.lower[p]), g(a.upper[p]),
-                g(a.error_bound[p]), g(a.holed_geodesic[p]), str(int(a.exact[p])),
-                str(geobound.SOURCE_NAMES[a.source[p]])]
-        assert row == mine, (p, row, mine)
+        mine = [str(a.i[p]), str(a.j[p]), g(a.estimate[p]), g(a.holed_geodesic[p]),
+                str(int(a.exact[p])), str(geobound.SOURCE_NAMES[a.source[p]])]
+        assert [row[k] for k in (0, 1, 2, 6, 7, 8)] == mine, (p, row, mine)
+        # the bounds rounded outward (docs/formats.md): they read back at or beyond the
+        # package's, by at most two units of their 17th digit (two doubles)
+        lower, upper, err = (float(row[k]) for k in (3, 4, 5))
+        for got, want, side in ((lower, a.lower[p], -1), (upper, a.upper[p], 1),
+                                (err, a.error_bound[p], 1)):
+            assert got == want or 0 <= side * (got - want) <= 2 * np.spacing(want), (p, row, want)
     print(f"geobound pairs and query_pairs agree on {len(rows)} answers, as printed")
