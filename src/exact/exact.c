@@ -69,9 +69,6 @@
  * pass over the pool, which halves the cost of tracing every vertex (compact_windows)
  * but not of a few traces. A guess, not measured on subsets. */
 #define EXACT_COMPACT_SHARE 8
-/* A pseudo-source this close to the far edge of one of its faces (share of the edge)
- * sends its window across that edge at once (open_vertex). */
-#define EXACT_NEAR_EDGE 1e-6
 /* An edge this much shorter than the longest of a face makes its ends sources
  * (build_charts). */
 #define EXACT_NEEDLE 1e-6

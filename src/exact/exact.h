@@ -15,6 +15,10 @@
 /* A face whose height over an edge is below this share of the edge is degenerate
  * (exact.c; exact_path.c finds the caps' vertices by it). */
 #define EXACT_FLAT 1e-12
+/* A pseudo-source this close to the far edge of one of its faces (share of the edge)
+ * sends its window across that edge at once, and a point source this close to an edge
+ * crosses it at once (exact.c); the trace follows it back the same way (exact_path.c). */
+#define EXACT_NEAR_EDGE 1e-6
 
 /* What a window is doing. */
 enum {

@@ -189,6 +189,58 @@ static exact_spot spot_on_side(const geob_mesh *mesh, const geob_exact_workspace
     return (exact_spot){GEOB_NONE, side, xs};
 }
 
+typedef struct point2 {
+    double x, y;
+} point2;
+
+/* The spot of edge e at x: its end vertex when x rounds to one. */
+static exact_spot spot_on_edge(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id e,
+                               double x)
+{
+    double len = ws->edge_len[e];
+    if (x <= 1e-9 * len)
+        return (exact_spot){mesh->edge_verts[2 * e], GEOB_NONE, 0};
+    if (x >= (1 - 1e-9) * len)
+        return (exact_spot){mesh->edge_verts[2 * e + 1], GEOB_NONE, 0};
+    return (exact_spot){GEOB_NONE, e, x};
+}
+
+/* The way back along a window whose image lies on its own edge: a point source there
+ * (exact.c, spread_from_point). From x the path runs along the edge to the point; at
+ * the point, it arrived across w's face from another of its edges that holds the point
+ * (a flat face, or a sliver behind a cap): the same place on that edge. `apex` is the
+ * face's third corner, at apex_at in the edge's chart; the way back goes there when no
+ * other edge holds the point. */
+static exact_spot to_point_source(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                                  const exact_window *w, double x, point2 apex_at, geob_id apex)
+{
+    geob_id e = w->edge;
+    double len = ws->edge_len[e];
+    if (fabs(x - w->sx) > 1e-9 * len)
+        return spot_on_edge(mesh, ws, e, fmin(fmax(w->sx, 0.0), len));
+    const geob_id *fe = mesh->face_edges + 3 * (size_t)w->face;
+    for (int k = 0; k < 3; k++) {
+        geob_id ec = fe[k];
+        if (ec == e)
+            continue;
+        /* ec runs from one end of e (at 0 or len) to the apex */
+        bool from_v0 = mesh->edge_verts[2 * ec] == mesh->edge_verts[2 * e] ||
+                       mesh->edge_verts[2 * ec + 1] == mesh->edge_verts[2 * e];
+        double ox = from_v0 ? 0.0 : len;
+        double lx = apex_at.x - ox, ly = apex_at.y, l = hypot(lx, ly);
+        if (!(l > 0))
+            continue;
+        double rx = w->sx - ox, ry = w->sy;
+        double along = (lx * rx + ly * ry) / l, off = fabs(lx * ry - ly * rx) / l;
+        if (!(off <= EXACT_NEAR_EDGE * l) || along < -1e-9 * l || along > (1 + 1e-9) * l)
+            continue;
+        geob_id base = from_v0 ? mesh->edge_verts[2 * e] : mesh->edge_verts[2 * e + 1];
+        double xs = mesh->edge_verts[2 * ec] == base ? along : l - along;
+        return spot_on_edge(mesh, ws, ec, fmin(fmax(xs, 0.0), ws->edge_len[ec]));
+    }
+    return (exact_spot){apex, GEOB_NONE, 0};
+}
+
 /* Where the segment from the point x of w's edge towards w's image leaves w's face. */
 static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *ws,
                             const exact_window *w, double x)
@@ -207,6 +259,8 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     exact_spot at_apex = {apex, GEOB_NONE, 0};
 
     double ax = ch.cx, ay = ch.h;
+    if (!(w->sy > EXACT_FLAT * len))
+        return to_point_source(mesh, ws, w, x, (point2){ax, ay}, apex);
     double dx = w->sx - x, dy = w->sy;     /* towards the image */
     double px = ax - x, py = ay;           /* towards the apex */
     double gap = hypot(w->sx - ax, w->sy - ay);
