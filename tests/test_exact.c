@@ -8,6 +8,7 @@
  * geodesics of the evaluation cases (an independent window propagation, CGAL).
  */
 #include "check.h"
+#include "degenerate.h"
 #include "shapes.h"
 
 #include "core/core.h"
@@ -17,6 +18,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 /* Exact distances from one source, and the workspace holding the run (for paths). */
 typedef struct run {
@@ -1078,12 +1080,11 @@ static int compare_names(const void *a, const void *b)
 static void test_eval_cases(void)
 {
     printf("-- evaluation cases: exact against the independent exact geodesics\n");
-    const char *shared = getenv("GEOB_SHARED_DIR");
     char dir[1024];
-    snprintf(dir, sizeof dir, "%s/eval/cases", shared && *shared ? shared : "../shared");
+    snprintf(dir, sizeof dir, "%s/eval/cases", check_shared_dir());
     DIR *d = opendir(dir);
     if (!d) {
-        printf("skipped: %s not present\n", dir);
+        check_shared_missing(dir);
         return;
     }
     char *names[64];
@@ -1109,7 +1110,143 @@ static void test_eval_cases(void)
         free(names[c]);
     }
     if (n == 0)
-        printf("skipped: no case in %s\n", dir);
+        check_shared_missing(dir);
+}
+
+/* Generated degenerate sheets (tests/degenerate.h): exact geodesics on flat ones are the
+ * straight segments, and on bumpy ones symmetric, triangular and never longer than a
+ * traced path, within 1e-12; every path traced arrives. Seeds 1..50 of each kind that
+ * bench/bench_exact_props finds sound on its 2,000 (caps, slivers, twins) and of sheets
+ * with every kind mixed; vertices on edges in chains and clustered needles still fail
+ * there, and are left to the bench (docs/exact.md). */
+static void test_degenerate_sheets(void)
+{
+    printf("-- degenerate sheets: caps, slivers, twins, and every kind mixed\n");
+    static const sheet_defect kinds[] = {SHEET_CAP, SHEET_SLIVER, SHEET_TWIN, SHEET_DEFECT_COUNT};
+    static const char *const names[] = {"caps", "slivers", "twins", "every kind"};
+    for (size_t k = 0; k < sizeof kinds / sizeof *kinds; k++) {
+        exact_properties r;
+        memset(&r, 0, sizeof r);
+        size_t sheets = 0, moved = 0;
+        for (uint64_t seed = 1; seed <= 50; seed++) {
+            /* as bench_exact_props draws them: odd seeds flat, 8 sources */
+            degenerate_sheet sheet = shape_degenerate_sheet(seed, seed % 2 == 1, kinds[k]);
+            check_exact_properties(&sheet, 8, seed, &r);
+            sheets += sheet.mesh != NULL;
+            moved += sheet.n_moved;
+            degenerate_sheet_free(&sheet);
+        }
+        CHECK(sheets == 50 && moved >= 50 && exact_properties_violations(&r) == 0,
+              "%s: %zu sheets, %zu vertices moved, %zu runs, %zu comparisons: %zu off the "
+              "straight segment (worst %.2g), %zu asymmetric (%.2g), %zu past the triangle "
+              "inequality (%.2g), %zu longer than a traced path (%.2g), %zu failed calls%s%s",
+              names[k], sheets, moved, r.n_sources, r.n_compared, r.flat, r.worst_flat,
+              r.symmetry, r.worst_symmetry, r.triangle, r.worst_triangle, r.path,
+              r.worst_path, r.failed, r.first[0] ? "; first: " : "", r.first);
+    }
+}
+
+/* ../shared/repro/exact_caps: a vertex on the midpoint of its own face's far edge (a
+ * flat sheet, and the same glued into a closed pillow), and a holed sheet with 169
+ * vertices on or next to edges: every distance within 1e-12 of the straight segment
+ * (the sheets are flat), CGAL's truth for the four pairs, and every path traced. */
+static void test_repro_caps(void)
+{
+    printf("-- ../shared/repro/exact_caps: zero-area caps\n");
+    char dir[1024];
+    snprintf(dir, sizeof dir, "%s/repro/exact_caps", check_shared_dir());
+    static const char *const sheets[] = {"single_cap.off", "pillow_cap.off"};
+    for (int k = 0; k < 2; k++) {
+        char path[2048];
+        snprintf(path, sizeof path, "%s/%s", dir, sheets[k]);
+        geob_mesh *mesh = NULL;
+        if (access(path, R_OK) != 0) {
+            check_shared_missing(path);
+            continue;
+        }
+        CHECK_STATUS(geob_mesh_read(path, NULL, &mesh), GEOB_OK, NULL);
+        if (!mesh)
+            continue;
+        size_t n = geob_mesh_n_verts(mesh), top = 41 * 41; /* the flat sheet's vertices */
+        const double *xyz = geob_mesh_coords(mesh);
+        double *dist = malloc(n * sizeof *dist), worst = 0, h = geob_mesh_mean_edge_length(mesh);
+        uint32_t *m = malloc(n * sizeof *m), *mh = malloc(n * sizeof *mh);
+        geob_exact_workspace *ws = NULL;
+        geob_exact_workspace_create(mesh, &ws);
+        const geob_id from[] = {828, 948, 0, 840};
+        size_t over = 0, failed = 0;
+        for (int s = 0; s < 4; s++) {
+            if (geob_exact_distance(mesh, from[s], NULL, ws, dist, m, mh) != GEOB_OK) {
+                failed++;
+                continue;
+            }
+            const double *p = xyz + 3 * (size_t)from[s];
+            for (size_t v = 0; v < top && v < n; v++) {
+                const double *q = xyz + 3 * v;
+                double truth = sqrt((q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
+                                    (q[2] - p[2]) * (q[2] - p[2]));
+                double rel = fabs(dist[v] - truth) / fmax(truth, h);
+                worst = fmax(worst, rel);
+                over += rel > 1e-12;
+            }
+        }
+        CHECK(failed == 0 && over == 0, "%s: distances from 4 vertices (the cap's among them), "
+              "paths traced to every vertex, each within 1e-12 of the straight segment "
+              "(worst %.2g, %zu over, %zu runs failed)", sheets[k], worst, over, failed);
+        free(dist);
+        free(m);
+        free(mh);
+        geob_exact_workspace_free(ws);
+        geob_mesh_free(mesh);
+    }
+    /* the holed sheet: CGAL's truth, and every source traced */
+    char path[2048], truth_path[2048];
+    snprintf(path, sizeof path, "%s/incomplete.ply", dir);
+    snprintf(truth_path, sizeof truth_path, "%s/truth.tsv", dir);
+    FILE *tf = fopen(truth_path, "r");
+    geob_mesh *mesh = NULL;
+    if (!tf || access(path, R_OK) != 0) {
+        check_shared_missing(tf ? path : truth_path);
+        if (tf)
+            fclose(tf);
+        return;
+    }
+    CHECK_STATUS(geob_mesh_read(path, NULL, &mesh), GEOB_OK, NULL);
+    char line[512];
+    size_t pairs = 0, off = 0;
+    double worst = 0;
+    geob_exact_workspace *ws = NULL;
+    size_t n = mesh ? geob_mesh_n_verts(mesh) : 0;
+    double *dist = malloc((n ? n : 1) * sizeof *dist);
+    uint32_t *m = malloc((n ? n : 1) * sizeof *m), *mh = malloc((n ? n : 1) * sizeof *mh);
+    if (mesh)
+        geob_exact_workspace_create(mesh, &ws);
+    while (mesh && fgets(line, sizeof line, tf)) {
+        unsigned i, j;
+        double truth, holed;
+        if (sscanf(line, "%u %u %lf %lf", &i, &j, &truth, &holed) != 4)
+            continue; /* the header */
+        if (geob_exact_distance(mesh, i, NULL, ws, dist, NULL, NULL) != GEOB_OK)
+            continue;
+        double rel = fabs(dist[j] - holed) / holed;
+        worst = fmax(worst, rel);
+        off += rel > 1e-12;
+        pairs++;
+    }
+    fclose(tf);
+    CHECK(pairs == 4 && off == 0, "incomplete.ply: %zu pairs against CGAL's holed geodesic, "
+          "worst %.2g (%zu past 1e-12)", pairs, worst, off);
+    size_t failed = 0, runs = 0;
+    for (size_t s = 0; mesh && s < n; s += 7, runs++)
+        failed += geob_exact_distance(mesh, (geob_id)s, NULL, ws, dist, m, mh) != GEOB_OK;
+    CHECK(mesh && failed == 0, "incomplete.ply: %zu sources (every 7th vertex, 840 and 882 "
+          "among them), every vertex's path traced: %zu failed (%s)", runs, failed,
+          failed ? geob_errmsg() : "none");
+    free(dist);
+    free(m);
+    free(mh);
+    geob_exact_workspace_free(ws);
+    geob_mesh_free(mesh);
 }
 
 int main(void)
@@ -1125,5 +1262,7 @@ int main(void)
     test_alloc_failures();
     test_seeded();
     test_eval_cases();
+    test_degenerate_sheets();
+    test_repro_caps();
     return check_report("test_exact");
 }
