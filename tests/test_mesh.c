@@ -153,18 +153,23 @@ static void test_errors(void)
     geob_mesh_free(m);
 
     printf("-- warnings: reported, nothing refused\n");
-    /* vertex 4 duplicates vertex 1; face 1 has zero area (1, 2, 5 on a line); face 2
-     * runs the other way; vertices 4, 6, 7 are used by no face */
+    /* vertex 4 duplicates vertex 1; face 1 has zero area (1, 2, 5 on a line: a cap),
+     * and so has face 3 (1 and 4 at one place: a needle); face 2 runs the other way;
+     * vertex 7 is used by no face */
     const double w_xyz[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 1, 0, 0, 1, 2, 0, 3, 3, 0, 9, 9, 9};
-    const geob_id w_faces[] = {0, 1, 2, 1, 2, 5, 0, 3, 2};
-    m = make(8, w_xyz, 3, w_faces, 0, 0, &st);
+    const geob_id w_faces[] = {0, 1, 2, 1, 2, 5, 0, 3, 2, 1, 0, 4};
+    m = make(8, w_xyz, 4, w_faces, 0, 0, &st);
     CHECK(m && geob_mesh_n_errors(m) == 0, "a mesh with warnings only is accepted (%s)",
           m ? "" : geob_errmsg());
     if (m) {
         CHECK(has_problem(m, GEOB_PROBLEM_DUPLICATE_VERTEX, "vertex 4 has the coordinates of vertex 1"),
               "duplicate vertex reported");
-        CHECK(has_problem(m, GEOB_PROBLEM_DEGENERATE_FACE, "face 1 (1 2 5) has zero area"),
-              "degenerate face reported");
+        CHECK(has_problem(m, GEOB_PROBLEM_DEGENERATE_FACE, "face 1 (1 2 5) has zero area: a cap: "
+                          "vertex 2 lies on the edge 5-1"),
+              "degenerate face reported, a cap named with the vertex on the edge");
+        CHECK(has_problem(m, GEOB_PROBLEM_DEGENERATE_FACE, "face 3 (1 0 4) has zero area: a "
+                          "needle: vertices 1 and 4 coincide"),
+              "a needle named with its two vertices");
         CHECK(has_problem(m, GEOB_PROBLEM_UNREFERENCED_VERTEX, "vertex 7 is used by no face"),
               "unreferenced vertex reported");
         CHECK(has_problem(m, GEOB_PROBLEM_ORIENTATION, "face 0 and face 2 run along their shared edge 0-2"),

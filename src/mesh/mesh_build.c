@@ -352,13 +352,30 @@ static void check_degenerate(mesh_data *md, const geob_mesh *mesh, const mesh_lo
         double l3 = e3[0] * e3[0] + e3[1] * e3[1] + e3[2] * e3[2];
         double longest2 = fmax(l1, fmax(l2, l3));
         if (!(twice_area > 1e-12 * longest2)) {
-            char where[256], face[64];
+            char where[256], face[64], shape[160];
             mesh_loc_format(where, sizeof where, md->name, md->loc_kind, where_at->face_loc[f]);
             mesh_face_label(face, sizeof face, where_at, f);
             long long base = md->index_base;
+            /* a needle: two corners (nearly) at one place; else a cap: one corner on the
+             * side across from it (edges p-q, p-r, q-r hold l1, l2, l3) */
+            double shortest2 = fmin(l1, fmin(l2, l3));
+            if (!(shortest2 > 1e-12 * longest2)) {
+                geob_id a = shortest2 == l1 ? v[0] : shortest2 == l2 ? v[0] : v[1];
+                geob_id b = shortest2 == l1 ? v[1] : v[2];
+                if (shortest2 == 0)
+                    snprintf(shape, sizeof shape, "a needle: vertices %lld and %lld coincide",
+                             a + base, b + base);
+                else
+                    geob_snprintf_c(shape, sizeof shape, "a needle: vertices %lld and %lld are "
+                                    "%.3g apart", a + base, b + base, sqrt(shortest2));
+            } else {
+                int far = longest2 == l3 ? 0 : longest2 == l2 ? 1 : 2; /* across the longest */
+                snprintf(shape, sizeof shape, "a cap: vertex %lld lies on the edge %lld-%lld",
+                         v[far] + base, v[(far + 1) % 3] + base, v[(far + 2) % 3] + base);
+            }
             mesh_problems_add(&md->problems, GEOB_PROBLEM_DEGENERATE_FACE, 0, (geob_id)f,
-                              GEOB_NONE, "%s%s (%lld %lld %lld) has zero area", where, face,
-                              v[0] + base, v[1] + base, v[2] + base);
+                              GEOB_NONE, "%s%s (%lld %lld %lld) has zero area: %s", where, face,
+                              v[0] + base, v[1] + base, v[2] + base, shape);
         }
     }
 }
