@@ -1153,14 +1153,16 @@ GEOB_API geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh
 
 /** Relative rounding allowance of bounds computed from exact geodesics: the distances
  *  and path lengths are sums of floating-point segment lengths (1e-12 relative in the
- *  tests); the bounds give them a thousand times that. */
+ *  tests); the bounds give them a thousand times that, the lower bound below and the
+ *  upper bound (a path's length, in either mode) above. */
 #define GEOB_EXACT_ROUNDING 1e-9
 
 /**
  * How a query bounds the true geodesic (on the complete surface the scan came from).
  * Both modes share the upper bound: the length of a path on the scan (exact geodesics:
  * the exact shortest path; fast marching: the shorter of the paths traced down i's
- * field and down j's), and so on the complete surface; infinite across components.
+ * field and down j's), and so on the complete surface, rounded up by
+ * GEOB_EXACT_ROUNDING; infinite across components.
  * Below, s is the allowance for the geodesics' error: fmm_slack with fast marching,
  * GEOB_EXACT_ROUNDING with exact geodesics, and delta(i, .) the geodesics on the scan.
  */

@@ -447,9 +447,10 @@ static void tally_answer(const holed_shape *s, const pick_facts *pf, const geob_
         c->below_chord += ans->lower < t * (1 - tol);
     if (s->square > 0) {
         double around = square_hole_distance(p, q, s->square);
+        /* the upper bound is the path's length rounded up by GEOB_EXACT_ROUNDING */
         double off = fabs(ans->upper - around) / around;
         c->worst_square = fmax(c->worst_square, off);
-        c->off_square += off > tol;
+        c->off_square += off > 2 * tol;
     }
     if (in_batch && pf->holed[a][b] > t * 1.01) {
         c->detoured++;
@@ -590,7 +591,7 @@ static void check_holed_shape(const holed_shape *s)
         if (s->square > 0)
             CHECK(c.off_square == 0, "%s, tight, exact: the upper bound is the path around the "
                   "square for every pair (worst %.1e relative; %zu past %.0e)", s->name,
-                  c.worst_square, c.off_square, GEOB_EXACT_ROUNDING);
+                  c.worst_square, c.off_square, 2 * GEOB_EXACT_ROUNDING);
         if (!s->flat) {
             double mean = c.detoured ? c.sum_gap / (double)c.detoured : NAN;
             CHECK(c.detoured >= 20 && c.worst_gap <= s->max_gap && mean <= s->mean_gap,

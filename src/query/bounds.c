@@ -184,11 +184,14 @@ bool bounds_interval(const geob_query_options *o, const query_facts *f, double e
                      double *lower, double *upper)
 {
     bool exact = query_is_exact(o, f);
-    *upper = f->traced; /* INFINITY across components */
+    /* the path's length, summed in floating point, may round below the real length by
+     * about 1e-15 of it: rounded up by the same allowance the lower bound gets (INFINITY
+     * across components) */
+    *upper = f->traced * (1 + GEOB_EXACT_ROUNDING);
     if (o->bounds == GEOB_BOUNDS_PAPER) {
-        /* the paper's rule for exact pairs: the interval a point; else a straight path,
-         * equal to the chord up to rounding */
-        *lower = exact ? *upper : fmin(euclid, *upper);
+        /* the paper's rule for exact pairs: the interval a point (up to rounding); else
+         * a straight path, equal to the chord up to rounding */
+        *lower = exact ? f->traced : fmin(euclid, *upper);
         return exact;
     }
     /* the scan's geodesic is at most the path and about the marching value: the smaller
