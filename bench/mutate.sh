@@ -27,8 +27,7 @@ window_2pc|src/exact/exact.h|return w->sigma + sqrt(dx * dx + w->sy * w->sy);|re
 drop_child|src/exact/exact.c|        if (w.b1 > xc && (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, fmax(w.b0, xc),|        if (0 && w.b1 > xc && (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, fmax(w.b0, xc),|a dropped window: no child across a face's second edge
 tie_flipped|src/exact/exact.c|        if (dw < dout * (1 - EXACT_TIE))|        if (dw > dout * (1 - EXACT_TIE))|a flipped comparison: a newcomer takes the pieces where it is longer
 no_cap_spread|src/exact/exact.c|        if (!(ch.h > EXACT_NEAR_EDGE * len) && ch.cx >= 0 && ch.cx <= len &&|        if (0 && !(ch.h > EXACT_NEAR_EDGE * len) && ch.cx >= 0 && ch.cx <= len &&|a cap's vertex no longer spreads across its far edge at once
-no_point_source|src/exact/exact.c|        if (w.sx >= w.b0 && w.sx <= w.b1)\n            return spread_from_point(ws, e, w.face, w.sx, w.sy, w.sigma);|        if (0)\n            return spread_from_point(ws, e, w.face, w.sx, w.sy, w.sigma);|a window whose image lies on its edge no longer spreads from that point
-no_saddles|src/exact/exact.c|angle[v] > 2 * GEOB_PI * (1 + EXACT_SADDLE);|angle[v] > 4 * GEOB_PI;|saddles no longer opened as pseudo-sources
+no_saddles|src/exact/exact.c|ws->is_source[v] = mesh->can_bend[v] || angle[v] > 2 * GEOB_PI * (1 + EXACT_SADDLE);|ws->is_source[v] = mesh->is_rim_vertex[v];|saddles (and non-manifold vertices) no longer opened as pseudo-sources
 vertex_reach|src/exact/exact.c|    if (!(d < ws->dist[v]))\n        return GEOB_OK;\n    ws->dist[v] = d;|    if (!(d < ws->dist[v]))\n        return GEOB_OK;\n    ws->dist[v] = 0.98 * d;|a vertex reached 2 % short of its window's distance
 fill_density|src/fill/fill_refine.c|        double d = alpha * dist3(c, corner[m]);|        double d = 0.5 * alpha * dist3(c, corner[m]);|the patch refined to half the rim's density
 fill_crossing|src/fill/fill_check.c|        return false; /* both on one side, or touching the plane only */|        return true; /* both on one side, or touching the plane only */|the crossing check sees every patch cross the scan
@@ -59,7 +58,7 @@ PY
 
 rm -f "$work/tally"
 printf '%-16s %-8s %s\n' mutation result "failed tests (what it breaks)"
-echo "$mutations" | while IFS='|' read -r name file old new what; do
+printf '%s\n' "$mutations" | while IFS='|' read -r name file old new what; do
     [ -n "$name" ] || continue
     if [ $# -gt 0 ]; then
         case " $* " in *" $name "*) ;; *) continue ;; esac
@@ -75,11 +74,11 @@ echo "$mutations" | while IFS='|' read -r name file old new what; do
         echo caught >> "$work/tally"
         continue
     fi
-    if ctest --test-dir "$build" -j "$jobs" --timeout 600 >"$work/$name.log" 2>&1; then
+    if ctest --test-dir "$build" -j "$jobs" --timeout 300 >"$work/$name.log" 2>&1; then
         printf '%-16s %-8s %s\n' "$name" "MISSED" "($what)"
         echo missed >> "$work/tally"
     else
-        failed=$(sed -n 's/^ *[0-9]* - \([a-z_0-9]*\) .*/\1/p' "$work/$name.log" | tr '\n' ' ')
+        failed=$(sed -n 's/^[[:space:]]*[0-9]* - \([a-z_0-9]*\) .*/\1/p' "$work/$name.log" | tr '\n' ' ')
         printf '%-16s %-8s %s\n' "$name" "caught" "$failed($what)"
         echo caught >> "$work/tally"
     fi

@@ -928,18 +928,10 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w)
     geob_status st;
     geob_id e = w.edge;
     double len = ws->edge_len[e];
-    if (!(w.sy > EXACT_FLAT * len)) {
-        /* The image lies on e's line. Rays from an image beyond the window run along the
-         * line and enter no face; an image on the window itself is a pseudo-source on
-         * the edge, spreading from that point (from the window's end where the image
-         * rounds past it: to the end, then on, is a path). */
-        if (w.sx >= w.b0 && w.sx <= w.b1)
-            return spread_from_point(ws, e, w.face, w.sx, w.sy, w.sigma);
-        double x = fmin(fmax(w.sx, w.b0), w.b1);
-        if (fabs(x - w.sx) > EXACT_SLIVER * len)
-            return GEOB_OK;
-        return spread_from_point(ws, e, w.face, x, 0, exact_window_dist(&w, x));
-    }
+    if (!(w.sy > EXACT_FLAT * len))
+        return GEOB_OK; /* rays along e's line enter no face; an image on e itself is a
+                           point that was spread from when it was reached (open_vertex,
+                           spread_from_point) */
     for (size_t i = mesh->edge_face_start[e]; i < mesh->edge_face_start[e + 1]; i++) {
         geob_id f = mesh->edge_face[i];
         if (f == w.face)
