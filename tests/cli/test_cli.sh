@@ -295,7 +295,8 @@ expect 0 "2 of 2 rim loops filled" -- "$geobound" fill "$tmp/nm.off" -o "$tmp/nm
 # printed bounds are still bounds: on a flat grid the geodesic is the straight segment,
 # and tight bounds are its length on both sides (lower |p_i - p_j|, upper the path), so
 # the printed lower must read back <= the length and the printed upper >= it, up to the
-# library's own rounding (1e-13 relative; 10 digits to the nearest missed by up to 5e-11)
+# library's own rounding (1e-13 relative; 10 digits to the nearest missed by up to 5e-11),
+# and neither looser than the bounds' allowance for rounding (GEOB_EXACT_ROUNDING, 1e-9)
 LC_ALL=C awk 'BEGIN { n = 8
     printf "ply\nformat ascii 1.0\nelement vertex %d\nproperty double x\nproperty double y\n", n * n
     printf "property double z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n", 2 * (n - 1) * (n - 1)
@@ -313,7 +314,7 @@ flat_lengths='NR == FNR { if (body && nv < 64) { x[nv] = $1; y[nv] = $2; nv++ } 
           exit !(n > 0 && missed + loose == 0) }'
 expect 0 "103 pairs answered" -- "$geobound" pairs "$tmp/flat.ply" --pairs "$tmp/flat_pairs.tsv" -o "$tmp/flat_answers.tsv"
 check "flat grid: every printed lower bound reads back <= the segment's length, every upper >= it" -- \
-    sh -c "tail -n +2 '$tmp/flat_answers.tsv' | LC_ALL=C awk -v lo=4 -v hi=5 -v tight=1e-12 '$flat_lengths' '$tmp/flat.ply' -"
+    sh -c "tail -n +2 '$tmp/flat_answers.tsv' | LC_ALL=C awk -v lo=4 -v hi=5 -v tight=2e-9 '$flat_lengths' '$tmp/flat.ply' -"
 # the same for a person: query's 6 digits, rounded outward
 "$geobound" query "$tmp/flat.ply" 0 62 -q > "$tmp/flat_query.txt" 2>&1
 check "flat grid: query 0 62 prints bounds [down, up] around the length at 6 digits" -- \
