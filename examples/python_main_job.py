@@ -97,7 +97,7 @@ def main():
     with open(out / f"{name}_distance.tsv", "w") as f:
         f.write("vertex\tdistance\tedges\trim_edges\n")
         for v in range(mesh.n_verts):
-            d = "%.12g" % dist[v] if finite[v] else "inf"
+            d = "%.17g" % dist[v] if finite[v] else "inf"
             f.write(f"{v}\t{d}\t{m[v]}\t{m_h[v]}\n")
     print(f"wrote {out / f'{name}_distance.ply'}: up to {dist[finite].max():.4f}, "
           f"{np.count_nonzero(m_h)} paths along a rim")
