@@ -14,9 +14,10 @@ as floats, so an interval that misses by one unit of its 17th digit counts. Exac
 allowance of the lower bound.
 
 A miss is the printing's when the computed upper bound holds the truth and the printed
-one does not. The computed upper bound is holed_geodesic (the path's length, with these
-options), which geobound prints to the nearest with 17 digits, reading back as the very
-double; --computed takes it from another run's answers, for answers printed with fewer
+one does not. The computed upper bound is taken as holed_geodesic (the path's length,
+with these options; the library's upper bound is that rounded up by GEOB_EXACT_ROUNDING,
+so this attribution errs towards blaming the printing), which geobound prints to the
+nearest with 17 digits, reading back as the very double; --computed takes it from another run's answers, for answers printed with fewer
 digits. Columns: pairs checked (true_dist finite), exact pairs, printed intervals that
 exclude the truth (all; exact pairs'), printed lower bounds above it, computed upper
 bounds below it, misses of the printing, and the largest miss relative to the truth.
