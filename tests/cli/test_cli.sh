@@ -188,9 +188,11 @@ for sig in $sigs; do
     wait_for 60 has_temporary
     seen=$?
     kill -"$sig" "$p"
+    # then its input ends: a ThreadSanitizer build holds a signal back until the read
+    # it arrived in returns (the signal is pending by now, so it still ends the process)
+    exec 3>&-
     wait "$p"
     rc=$?
-    exec 3>&-
     rm -f "$tmp/in"
     check "SIG$sig while pairs waits with its output's temporary open (seen: $([ $seen -eq 0 ] && echo yes || echo no)): ended by it (status $rc), no temporary, old answers intact" -- \
         sh -c "[ $seen -eq 0 ] && [ $rc -gt 128 ] && ! ls -A '$tmp' | grep -q geobound-tmp && cmp -s '$tmp/s.tsv' '$tmp/old.tsv'"
