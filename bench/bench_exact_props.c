@@ -8,7 +8,7 @@
  *
  *   bench_exact_props [--cases N] [--seed S] [--sources K] [--only KIND] [--keep DIR]
  *                     [--quiet]
- * N sheets (default 10000), half flat and half bumpy, from seeds S .. S + N - 1
+ * N sheets (default 10000), flat for odd seeds, bumpy for even, from seeds S .. S + N - 1
  * (default 1); K sources a sheet (default 8: its moved vertices first). --keep writes
  * each sheet with a violation as DIR/sheet-SEED.ply (ASCII, full precision). --only
  * gives the sheets defects of one kind: cap, on_edge, sliver, needle or twin.
@@ -63,7 +63,7 @@ int main(int argc, char **argv)
     memset(found, 0, sizeof found);
     size_t defects[SHEET_DEFECT_COUNT] = {0}, n_verts = 0, bad_cases = 0;
     for (size_t c = 0; c < n_cases; c++) {
-        int flat = c % 2 == 0;
+        int flat = (seed + c) % 2 == 1; /* odd seeds flat, as in test_exact: a seed names its sheet */
         degenerate_sheet sheet = shape_degenerate_sheet(seed + c, flat, only);
         size_t before = exact_properties_violations(&found[flat]);
         check_exact_properties(&sheet, n_sources, seed + c, &found[flat]);

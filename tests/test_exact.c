@@ -1146,6 +1146,34 @@ static void test_degenerate_sheets(void)
     }
 }
 
+/* Sheets of bench_exact_props that once failed, each for its own reason: two images a
+ * hair apart whose crossing rounding lost (a needle's ends, seed 376), traces stuck at
+ * a needle's far end (91), behind a vertex on a straight line (33), between twins and a
+ * needle (587, 997, 439, 464, 480), and a vertex whose every face is degenerate, left
+ * unreached beside its twin (13700). */
+static void test_sheets_that_broke(void)
+{
+    printf("-- degenerate sheets that once broke exact geodesics\n");
+    static const struct {
+        uint64_t seed;
+        sheet_defect kind;
+    } cases[] = {{376, SHEET_NEEDLE},       {91, SHEET_NEEDLE},        {33, SHEET_NEEDLE},
+                 {587, SHEET_DEFECT_COUNT}, {997, SHEET_DEFECT_COUNT}, {439, SHEET_DEFECT_COUNT},
+                 {464, SHEET_DEFECT_COUNT}, {480, SHEET_DEFECT_COUNT}, {13700, SHEET_DEFECT_COUNT}};
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        exact_properties r;
+        memset(&r, 0, sizeof r);
+        degenerate_sheet sheet = shape_degenerate_sheet(cases[k].seed, cases[k].seed % 2 == 1,
+                                                        cases[k].kind);
+        check_exact_properties(&sheet, 8, cases[k].seed, &r);
+        CHECK(sheet.mesh != NULL && r.n_sources == 8 && exact_properties_violations(&r) == 0,
+              "sheet %llu: %zu runs, %zu comparisons, %zu violations%s%s",
+              (unsigned long long)cases[k].seed, r.n_sources, r.n_compared,
+              exact_properties_violations(&r), r.first[0] ? "; first: " : "", r.first);
+        degenerate_sheet_free(&sheet);
+    }
+}
+
 /* ../shared/repro/exact_caps: a vertex on the midpoint of its own face's far edge (a
  * flat sheet, and the same glued into a closed pillow), and a holed sheet with 169
  * vertices on or next to edges: every distance within 1e-12 of the straight segment
@@ -1263,6 +1291,7 @@ int main(void)
     test_seeded();
     test_eval_cases();
     test_degenerate_sheets();
+    test_sheets_that_broke();
     test_repro_caps();
     return check_report("test_exact");
 }

@@ -386,8 +386,15 @@ static geob_status reach_vertex(geob_exact_workspace *ws, geob_id v, double d)
     if (!(d < ws->dist[v]))
         return GEOB_OK;
     ws->dist[v] = d;
-    if (ws->is_source[v] && d < ws->opened[v] * (1 - EXACT_TIE))
-        return heap_push(ws, d, v, 1);
+    geob_status st;
+    if (ws->is_source[v] && d < ws->opened[v] * (1 - EXACT_TIE) && (st = heap_push(ws, d, v, 1)))
+        return st;
+    /* its twins (duplicates, a zero-length edge away) are where it is: when every face
+     * round a twin is degenerate, no window would reach it */
+    const geob_mesh *mesh = ws->mesh;
+    for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
+        if (mesh->nbr[i].length == 0 && (st = reach_vertex(ws, mesh->nbr[i].v, d)))
+            return st;
     return GEOB_OK;
 }
 
@@ -466,6 +473,12 @@ static int crossings(const exact_window *p, const exact_window *q, double a, dou
                 t[n++] = r / qa;
                 if (r != 0)
                     t[n++] = qc / r;
+            } else {
+                /* no real root, or a double one that rounding pushed below zero: two
+                 * images a hair apart with sigmas a hair apart (the ends of a needle)
+                 * cross there, where disc cancels to nothing. An extra split point
+                 * costs nothing; a missed crossing gives the loser the whole overlap. */
+                t[n++] = -qb / (2 * qa);
             }
         }
     }

@@ -205,6 +205,57 @@ static exact_spot spot_on_edge(const geob_mesh *mesh, const geob_exact_workspace
     return (exact_spot){GEOB_NONE, e, x};
 }
 
+/* The vertex at the point x of edge e where a pseudo-source at distance sigma lies
+ * within `off` of the edge (a vertex that flat faces put on e's line, maybe beyond e's
+ * faces): the nearest vertex of the two rings round e's ends that is that close and
+ * carries that distance. GEOB_NONE if none does. */
+static geob_id vertex_at_point(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id e,
+                               double x, double off, double sigma)
+{
+    geob_id p = mesh->edge_verts[2 * e], q = mesh->edge_verts[2 * e + 1];
+    double len = ws->edge_len[e], t = len > 0 ? x / len : 0, at[3];
+    for (int k = 0; k < 3; k++)
+        at[k] = mesh->xyz[3 * p + k] + t * (mesh->xyz[3 * q + k] - mesh->xyz[3 * p + k]);
+    double reach = off + 1e-9 * len, slack = 1e-9 * fmax(sigma, len);
+    geob_id best = GEOB_NONE;
+    double best_gap = INFINITY;
+    geob_id ends[2] = {p, q};
+    for (int end = 0; end < 2; end++)
+        for (size_t i = mesh->nbr_start[ends[end]]; i < mesh->nbr_start[ends[end] + 1]; i++) {
+            geob_id u = mesh->nbr[i].v;
+            for (size_t j = mesh->nbr_start[u]; j <= mesh->nbr_start[u + 1]; j++) {
+                /* u's neighbours, then u itself */
+                geob_id c = j < mesh->nbr_start[u + 1] ? mesh->nbr[j].v : u;
+                const double *cx = mesh->xyz + 3 * (size_t)c;
+                double gap = sqrt((cx[0] - at[0]) * (cx[0] - at[0]) +
+                                  (cx[1] - at[1]) * (cx[1] - at[1]) +
+                                  (cx[2] - at[2]) * (cx[2] - at[2]));
+                if (gap <= reach && fabs(ws->dist[c] - sigma) <= slack && gap < best_gap) {
+                    best_gap = gap;
+                    best = c;
+                }
+            }
+        }
+    return best;
+}
+
+/* The way back to w's image from the spot of an edge where that image lies, `off` from
+ * the edge's line: the pseudo-source vertex there, when flat faces put one there (past
+ * that point no window of the edge shows the way on), reached through the spot, which
+ * goes in *via; else the spot itself. */
+static exact_spot vertex_at_image(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                                  const exact_window *w, exact_spot spot, double off,
+                                  exact_spot *via)
+{
+    if (spot.v != GEOB_NONE)
+        return spot;
+    geob_id there = vertex_at_point(mesh, ws, spot.e, spot.x, off, w->sigma);
+    if (there == GEOB_NONE)
+        return spot;
+    *via = spot;
+    return (exact_spot){there, GEOB_NONE, 0};
+}
+
 /* The way back along a window whose image lies on its own edge: a point source there
  * (exact.c, spread_from_point). From x the path runs along the edge to the point; at
  * the point, it arrived across w's face from another of its edges that holds the point
@@ -212,12 +263,17 @@ static exact_spot spot_on_edge(const geob_mesh *mesh, const geob_exact_workspace
  * face's third corner, at apex_at in the edge's chart; the way back goes there when no
  * other edge holds the point. */
 static exact_spot to_point_source(const geob_mesh *mesh, const geob_exact_workspace *ws,
-                                  const exact_window *w, double x, point2 apex_at, geob_id apex)
+                                  const exact_window *w, double x, point2 apex_at, geob_id apex,
+                                  exact_spot *via)
 {
     geob_id e = w->edge;
     double len = ws->edge_len[e];
     if (fabs(x - w->sx) > 1e-9 * len)
-        return spot_on_edge(mesh, ws, e, fmin(fmax(w->sx, 0.0), len));
+        return vertex_at_image(mesh, ws, w, spot_on_edge(mesh, ws, e, fmin(fmax(w->sx, 0.0), len)),
+                               w->sy, via);
+    geob_id there = vertex_at_point(mesh, ws, e, w->sx, w->sy, w->sigma);
+    if (there != GEOB_NONE)
+        return (exact_spot){there, GEOB_NONE, 0}; /* at the point: the vertex there */
     const geob_id *fe = mesh->face_edges + 3 * (size_t)w->face;
     for (int k = 0; k < 3; k++) {
         geob_id ec = fe[k];
@@ -241,9 +297,11 @@ static exact_spot to_point_source(const geob_mesh *mesh, const geob_exact_worksp
     return (exact_spot){apex, GEOB_NONE, 0};
 }
 
-/* Where the segment from the point x of w's edge towards w's image leaves w's face. */
+/* Where the segment from the point x of w's edge towards w's image leaves w's face; no
+ * spot (both GEOB_NONE) where the image lies straight behind the vertex x. A spot the
+ * path passes on its way to a vertex there goes in *via (see vertex_at_image). */
 static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *ws,
-                            const exact_window *w, double x)
+                            const exact_window *w, double x, exact_spot *via)
 {
     geob_id e = w->edge, f = w->face;
     double len = ws->edge_len[e];
@@ -260,7 +318,7 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
 
     double ax = ch.cx, ay = ch.h;
     if (!(w->sy > EXACT_FLAT * len))
-        return to_point_source(mesh, ws, w, x, (point2){ax, ay}, apex);
+        return to_point_source(mesh, ws, w, x, (point2){ax, ay}, apex, via);
     double dx = w->sx - x, dy = w->sy;     /* towards the image */
     double px = ax - x, py = ay;           /* towards the apex */
     double gap = hypot(w->sx - ax, w->sy - ay);
@@ -275,9 +333,15 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
          * off it): an image on that side itself (a point source on an edge, exact.c
          * propagate) is reached before the apex */
         double reach = hypot(dx, dy) / hypot(px, py);
+        if ((at_v0 || at_v1) && dx * px + dy * py < 0)
+            return (exact_spot){GEOB_NONE, GEOB_NONE, 0}; /* behind the vertex: the way
+                                         back leaves through the vertex, not the face */
         if (!(at_v0 || at_v1) || !(reach < 1 - 1e-9))
             return at_apex;
-        return spot_on_side(mesh, ws, at_v0 ? v0 : v1, at_v0 ? side0 : side1, reach);
+        return vertex_at_image(mesh, ws, w,
+                               spot_on_side(mesh, ws, at_v0 ? v0 : v1, at_v0 ? side0 : side1,
+                                            reach),
+                               fabs(orient) / hypot(px, py), via);
     }
     /* origin at the side's vertex: P = (x - ox, 0), A = (ax - ox, ay), solve P + sD = uA */
     double ox = to_v0 ? 0.0 : len;
@@ -287,6 +351,10 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     double s = (qx * ay) / den;               /* cross(P, A) / cross(A, D) */
     if (!isfinite(u) || u >= 1 - 1e-9 || s > 1 + 1e-9)
         return at_apex;
+    if (s >= 1 - 1e-9) /* the image itself lies on that side */
+        return vertex_at_image(mesh, ws, w,
+                               spot_on_side(mesh, ws, to_v0 ? v0 : v1, to_v0 ? side0 : side1, u),
+                               (1 - s) * hypot(dx, dy), via);
     return spot_on_side(mesh, ws, to_v0 ? v0 : v1, to_v0 ? side0 : side1, u);
 }
 
@@ -300,6 +368,13 @@ static bool shows_distance(const geob_mesh *mesh, double d, double dist, geob_id
         if (mesh->nbr[i].length > 0)
             shortest = fmin(shortest, mesh->nbr[i].length);
     return d <= dist * (1 + 1e-9) + 1e-9 * (isfinite(shortest) ? shortest : 0);
+}
+
+/* The longest edge of face f. */
+static double longest_side(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id f)
+{
+    const geob_id *fe = mesh->face_edges + 3 * (size_t)f;
+    return fmax(ws->edge_len[fe[0]], fmax(ws->edge_len[fe[1]], ws->edge_len[fe[2]]));
 }
 
 /* The vertices a trace passed last: a step back to one of them would go round in a
@@ -346,12 +421,41 @@ static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *w
         geob_id u = mesh->nbr[i].v;
         double step = mesh->nbr[i].length;
         bool nearer = ws->dist[u] < here || (step == 0 && ws->dist[u] <= here);
-        if (nearer && !was_recent(recent, u) && ws->dist[u] + step < best_d) {
+        /* a twin ties with the source beside it: the nearer one goes first */
+        bool better = ws->dist[u] + step < best_d ||
+                      (best != GEOB_NONE && ws->dist[u] + step == best_d &&
+                       ws->dist[u] < ws->dist[best]);
+        if (nearer && !was_recent(recent, u) && better) {
             best_d = ws->dist[u] + step;
             best = u;
         }
     }
     return (exact_spot){best, GEOB_NONE, 0};
+}
+
+/* The neighbour u of v, not one just passed, nearer the source, from which the edge to v
+ * gives v its distance, to 1e-9 of v's longest edge (not of its shortest, as for
+ * windows: that may be the needle itself); the least such sum, GEOB_NONE if none.
+ * Twins, a zero-length edge away, are twin_to_follow's: their distances tie with v's
+ * to rounding, either way. */
+static geob_id edge_to_follow(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id v,
+                              const trace_recent *recent)
+{
+    double longest = 0;
+    for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
+        longest = fmax(longest, mesh->nbr[i].length);
+    geob_id best = GEOB_NONE;
+    double best_d = INFINITY, limit = ws->dist[v] * (1 + 1e-9) + 1e-9 * longest;
+    for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
+        geob_id u = mesh->nbr[i].v;
+        double d = ws->dist[u] + mesh->nbr[i].length;
+        if (mesh->nbr[i].length > 0 && ws->dist[u] < ws->dist[v] && !was_recent(recent, u) &&
+            d <= limit && d < best_d) {
+            best_d = d;
+            best = u;
+        }
+    }
+    return best;
 }
 
 /* Where a path that reaches vertex v through a twin goes on: among the vertices at v's
@@ -433,8 +537,19 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
         if (cur.v != GEOB_NONE) {
             wi = window_at_vertex(mesh, ws, cur.v, &x, &d, &in_face);
             geob_id twin = GEOB_NONE;
-            if (!in_face || !shows_distance(mesh, d, ws->dist[cur.v], cur.v))
+            if (!in_face || !shows_distance(mesh, d, ws->dist[cur.v], cur.v)) {
+                /* no window of v's own shows the way: an edge whose other end explains
+                 * v's distance does (the other end of a needle), or else a twin */
+                geob_id u = edge_to_follow(mesh, ws, cur.v, &recent);
+                if (u != GEOB_NONE) {
+                    exact_spot at_u = {u, GEOB_NONE, 0};
+                    emit(mesh, ws, sink, at_u);
+                    cur = at_u;
+                    came = GEOB_NONE;
+                    continue;
+                }
                 twin = twin_to_follow(mesh, ws, cur.v);
+            }
             if (twin != GEOB_NONE) {
                 /* the path arrives through a twin: no window of v's own shows it */
                 exact_spot at_twin = {twin, GEOB_NONE, 0};
@@ -462,16 +577,34 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
             wi = window_at(ws, cur.e, x, came, &d);
         }
         exact_spot next = {GEOB_NONE, GEOB_NONE, 0};
+        if (wi != EXACT_NIL && cur.v != GEOB_NONE &&
+            d - ws->win[wi].sigma <= 1e-9 * longest_side(mesh, ws, ws->win[wi].face)) {
+            /* the image is, to rounding, the vertex itself: the pseudo-source is a
+             * neighbour that close (the other end of a needle), whose direction the
+             * window cannot resolve */
+            next = fall_back(mesh, ws, cur, &recent);
+            if (next.v != GEOB_NONE) {
+                emit(mesh, ws, sink, next);
+                cur = next;
+                came = GEOB_NONE;
+                continue;
+            }
+        }
+        exact_spot via = {GEOB_NONE, GEOB_NONE, 0};
         if (wi != EXACT_NIL) {
-            next = step_back(mesh, ws, &ws->win[wi], x);
+            next = step_back(mesh, ws, &ws->win[wi], x, &via);
             came = ws->win[wi].face;
         }
-        if (wi == EXACT_NIL || (next.v != GEOB_NONE && was_recent(&recent, next.v))) {
+        bool nowhere = next.v == GEOB_NONE && next.e == GEOB_NONE;
+        if (wi == EXACT_NIL || nowhere || (next.v != GEOB_NONE && was_recent(&recent, next.v))) {
             next = fall_back(mesh, ws, cur, &recent);
             if (next.v == GEOB_NONE)
                 return GEOB_EMESH;
             came = GEOB_NONE;
+            via.e = GEOB_NONE;
         }
+        if (via.e != GEOB_NONE)
+            emit(mesh, ws, sink, via);
         emit(mesh, ws, sink, next);
         cur = next;
     }
