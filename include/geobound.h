@@ -1273,6 +1273,24 @@ typedef struct geob_answer {
  */
 GEOB_API double geob_answer_weight(const geob_answer *answer);
 
+/**
+ * Whether the answer's interval is guaranteed: 1 for tight bounds with exact geodesics,
+ * and for paper bounds on a pair not flagged exact (up to GEOB_EXACT_ROUNDING either
+ * way), on a form whose mesh is a manifold. 0 otherwise: fast marching's proviso (its
+ * distances within fmm_slack of the exact ones), the paper's point interval of a
+ * flagged pair (a guess, docs/bounds.md), and every answer on a mesh with non-manifold
+ * edges or vertices (read with allow_nonmanifold): the argument of the bounds assumes
+ * the scan is a manifold surface with pieces missing, and geodesics through a fin or a
+ * pinched vertex are no geodesics of such a surface.
+ * @param[in] form     The form the answer came from.
+ * @param[in] options  The options it was answered with; NULL for the defaults.
+ * @param[in] answer   The answer.
+ * @return 1 or 0; 0 for NULL arguments or invalid options.
+ * Thread safety: any number of calls at once.
+ */
+GEOB_API int geob_answer_certified(const geob_form *form, const geob_query_options *options,
+                                   const geob_answer *answer);
+
 /** Scratch of queries on one form; one per thread. */
 typedef struct geob_query_workspace geob_query_workspace;
 

@@ -1050,6 +1050,85 @@ done:
     geob_mesh_free(plane);
 }
 
+/* geob_answer_certified: which intervals are guaranteed. A plane (a manifold) with
+ * samples=0: tight bounds with exact geodesics yes, with fast marching no; paper bounds
+ * yes off the exact flag, no on it. The same sheet with a fin on one edge (read with
+ * allow_nonmanifold): never. */
+static void test_certified(void)
+{
+    printf("-- which answers are certified\n");
+    geob_mesh *plane = shape_grid(6, 6, 1.0, 1.0, 0.0, 0, 1);
+    geob_form *form = plane ? build(plane, 0, 3) : NULL;
+    CHECK(form != NULL, "a form on a 6 x 6 plane");
+    if (form) {
+        geob_query_options o;
+        geob_query_options_init(&o);
+        geob_answer a;
+        CHECK_STATUS(geob_query_pair(form, 0, 35, &o, NULL, &a), GEOB_OK, NULL);
+        CHECK(geob_answer_certified(form, &o, &a) == 1 && geob_answer_certified(form, NULL, &a) == 1,
+              "tight bounds, exact geodesics: certified");
+        o.geodesics = GEOB_GEODESICS_FMM;
+        CHECK_STATUS(geob_query_pair(form, 0, 35, &o, NULL, &a), GEOB_OK, NULL);
+        CHECK(geob_answer_certified(form, &o, &a) == 0, "tight bounds, fast marching: not certified");
+        o.geodesics = GEOB_GEODESICS_EXACT;
+        o.bounds = GEOB_BOUNDS_PAPER;
+        a.exact = 0;
+        CHECK(geob_answer_certified(form, &o, &a) == 1, "paper bounds off the exact flag: certified");
+        a.exact = 1;
+        CHECK(geob_answer_certified(form, &o, &a) == 0, "paper bounds on the exact flag: not certified");
+        CHECK(geob_answer_certified(NULL, &o, &a) == 0 && geob_answer_certified(form, &o, NULL) == 0,
+              "NULL arguments: 0");
+        o.bounds = 7;
+        CHECK(geob_answer_certified(form, &o, &a) == 0, "invalid options: 0");
+    }
+    geob_form_free(form);
+    /* a fin: a third face on an inner edge of the plane */
+    size_t nv = geob_mesh_n_verts(plane), nf = geob_mesh_n_faces(plane);
+    double *xyz = malloc(3 * (nv + 1) * sizeof *xyz);
+    geob_id *faces = malloc(3 * (nf + 1) * sizeof *faces);
+    geob_mesh *finned = NULL;
+    if (plane && xyz && faces) {
+        memcpy(xyz, geob_mesh_coords(plane), 3 * nv * sizeof *xyz);
+        memcpy(faces, geob_mesh_faces(plane), 3 * nf * sizeof *faces);
+        geob_id a = 0, b = 0; /* an inner edge: on two faces */
+        for (size_t f = 0; f < nf && a == b; f++)
+            for (int k = 0; k < 3 && a == b; k++) {
+                geob_id u = faces[3 * f + (size_t)k], w = faces[3 * f + (size_t)(k + 1) % 3];
+                size_t on = 0;
+                for (size_t g = 0; g < nf; g++) {
+                    const geob_id *t = faces + 3 * g;
+                    on += (t[0] == u || t[1] == u || t[2] == u) && (t[0] == w || t[1] == w || t[2] == w);
+                }
+                if (on == 2) {
+                    a = u;
+                    b = w;
+                }
+            }
+        for (int k = 0; k < 3; k++)
+            xyz[3 * nv + (size_t)k] = 0.5 * (xyz[3 * a + (size_t)k] + xyz[3 * b + (size_t)k]);
+        xyz[3 * nv + 2] = 0.3;
+        geob_id fin[3] = {a, b, (geob_id)nv};
+        memcpy(faces + 3 * nf, fin, sizeof fin);
+        geob_mesh_options mo;
+        geob_mesh_options_init(&mo);
+        mo.allow_nonmanifold = 1;
+        CHECK_STATUS(geob_mesh_create(nv + 1, xyz, nf + 1, faces, &mo, &finned), GEOB_OK, NULL);
+    }
+    form = finned ? build(finned, 0, 3) : NULL;
+    CHECK(form != NULL && geob_mesh_n_nonmanifold_edges(finned) == 1, "a form on the plane with a fin");
+    if (form) {
+        geob_answer a;
+        CHECK_STATUS(geob_query_pair(form, 0, 35, NULL, NULL, &a), GEOB_OK, NULL);
+        CHECK(geob_answer_certified(form, NULL, &a) == 0,
+              "a non-manifold mesh: not certified (lower %g, upper %g)", a.lower, a.upper);
+    }
+    geob_form_free(form);
+    geob_mesh_free(finned);
+    geob_mesh_free(plane);
+    free(xyz);
+    free(faces);
+}
+
 int main(void)
 {
     test_insertion();
@@ -1057,5 +1136,6 @@ int main(void)
     test_consistency();
     test_filled_estimates();
     test_filled_ellipse();
+    test_certified();
     return check_report("test_query");
 }

@@ -1318,10 +1318,10 @@ static PyObject *query_pairs(PyObject *self, PyObject *args, PyObject *kwargs)
     }
     /* one array per field, filled in one pass over the answers */
     npy_intp dim = (npy_intp)n;
-    enum { N_FIELDS = 12 };
+    enum { N_FIELDS = 13 };
     static const int types[N_FIELDS] = {NPY_UINT32, NPY_UINT32, NPY_DOUBLE, NPY_DOUBLE,
                                         NPY_DOUBLE, NPY_DOUBLE, NPY_DOUBLE, NPY_DOUBLE,
-                                        NPY_UINT32, NPY_UINT32, NPY_BOOL, NPY_UINT8};
+                                        NPY_UINT32, NPY_UINT32, NPY_BOOL, NPY_UINT8, NPY_BOOL};
     PyObject *items[N_FIELDS];
     int ok = 1;
     for (int k = 0; k < N_FIELDS; k++)
@@ -1339,6 +1339,7 @@ static PyObject *query_pairs(PyObject *self, PyObject *args, PyObject *kwargs)
         uint32_t *mr = PyArray_DATA((PyArrayObject *)items[9]);
         npy_bool *ex = PyArray_DATA((PyArrayObject *)items[10]);
         uint8_t *src = PyArray_DATA((PyArrayObject *)items[11]);
+        npy_bool *cert = PyArray_DATA((PyArrayObject *)items[12]);
         for (size_t p = 0; p < n; p++) {
             const geob_answer *a = &answers[p];
             pi[p] = a->i;
@@ -1353,6 +1354,7 @@ static PyObject *query_pairs(PyObject *self, PyObject *args, PyObject *kwargs)
             mr[p] = a->n_rim;
             ex[p] = a->exact != 0;
             src[p] = (uint8_t)a->source;
+            cert[p] = geob_answer_certified(form, &o, a) != 0;
         }
     }
     result = record(answers_type, N_FIELDS, items);
@@ -1392,8 +1394,9 @@ static PyObject *query_pair(PyObject *self, PyObject *args, PyObject *kwargs)
                          PyFloat_FromDouble(a.holed_geodesic), PyFloat_FromDouble(a.fmm_distance),
                          PyLong_FromUnsignedLong(a.n_edges), PyLong_FromUnsignedLong(a.n_rim),
                          PyBool_FromLong(a.exact),
-                         PyUnicode_FromString(geob_answer_source_name(a.source))};
-    return record(answer_type, 12, items);
+                         PyUnicode_FromString(geob_answer_source_name(a.source)),
+                         PyBool_FromLong(geob_answer_certified(form, &o, &a))};
+    return record(answer_type, 13, items);
 }
 
 static PyObject *query_field(PyObject *self, PyObject *args, PyObject *kwargs)
@@ -1665,11 +1668,14 @@ static PyStructSequence_Field fill_loop_fields[] = {
     {"fmm_distance", "the marching value of the same geodesic"},                           \
     {"n_edges", "m: edges of the path"}, {"n_rim", "m_h: of those, along rim edges"},      \
     {"exact", "the scan's geodesic is the answer"}
+#define CERTIFIED_FIELD                                                                      \
+    {"certified", "the interval is guaranteed (tight bounds, exact geodesics, a manifold)"}
 static PyStructSequence_Field answers_fields[] = {
     ANSWER_FIELDS, {"source", "uint8 codes of geobound.Source (FILLED, FORM, SCAN, BRIDGE)"},
-    {NULL, NULL}};
+    CERTIFIED_FIELD, {NULL, NULL}};
 static PyStructSequence_Field answer_fields[] = {
-    ANSWER_FIELDS, {"source", "'filled', 'form', 'scan' or 'bridge'"}, {NULL, NULL}};
+    ANSWER_FIELDS, {"source", "'filled', 'form', 'scan' or 'bridge'"}, CERTIFIED_FIELD,
+    {NULL, NULL}};
 static PyStructSequence_Field field_fields[] = {
     {"estimate", "(n_verts,) estimates"}, {"lower", "(n_verts,) lower bounds"},
     {"upper", "(n_verts,) upper bounds"}, {NULL, NULL}};

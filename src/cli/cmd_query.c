@@ -9,8 +9,8 @@
  * further columns are allowed. It is read and answered a block at a time, so memory
  * does not grow with the file (--memory-limit SIZE bounds the block). ANSWERS is
  * tab separated with the header `i j estimate lower upper error_bound holed_geodesic
- * exact source` ("inf" where infinite; source: filled, form, scan or bridge); '-' is
- * standard output. Its numbers have 17 significant digits: lower rounded down, upper
+ * exact source certified` ("inf" where infinite; source: filled, form, scan or bridge;
+ * certified: geob_answer_certified); '-' is standard output. Its numbers have 17 significant digits: lower rounded down, upper
  * and error_bound up, the others to the nearest (numbers.c).
  */
 #include "cli.h"
@@ -32,17 +32,17 @@ enum { PAIRS_BLOCK = 1 << 18, PAIRS_BLOCK_MIN = 1 << 10, PAIRS_LIBRARY_BYTES = 3
 /* One line of ANSWERS: the bounds rounded outward, so that the printed interval holds
  * the computed one, and error_bound up (a bound too); the other numbers to the nearest,
  * reading back as the same doubles. */
-static void write_answer(cli_output *out, const geob_answer *a)
+static void write_answer(cli_output *out, const geob_answer *a, int certified)
 {
     enum { P = CLI_ROUND_TRIP_DIGITS };
     char est[CLI_NUMBER_SIZE], lo[CLI_NUMBER_SIZE], hi[CLI_NUMBER_SIZE], err[CLI_NUMBER_SIZE],
         holed[CLI_NUMBER_SIZE];
-    cli_output_printf(out, "%u\t%u\t%s\t%s\t%s\t%s\t%s\t%d\t%s\n", a->i, a->j,
+    cli_output_printf(out, "%u\t%u\t%s\t%s\t%s\t%s\t%s\t%d\t%s\t%d\n", a->i, a->j,
                       cli_number(est, a->estimate, P, CLI_NEAREST),
                       cli_number(lo, a->lower, P, CLI_DOWN), cli_number(hi, a->upper, P, CLI_UP),
                       cli_number(err, a->error_bound, P, CLI_UP),
                       cli_number(holed, a->holed_geodesic, P, CLI_NEAREST), a->exact,
-                      geob_answer_source_name(a->source));
+                      geob_answer_source_name(a->source), certified);
 }
 
 int cmd_pairs(int argc, char **argv)
@@ -129,7 +129,8 @@ int cmd_pairs(int argc, char **argv)
     if (!cli_output_open(&out, out_path))
         goto done;
     cli_output_printf(&out,
-                      "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource\n");
+                      "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource"
+                      "\tcertified\n");
     /* progress, and SIGINT, SIGTERM: stop within the block */
     cli_progress bar;
     cli_progress_init(&bar);
@@ -146,7 +147,7 @@ int cmd_pairs(int argc, char **argv)
             goto done;
         }
         for (size_t p = 0; p < n; p++)
-            write_answer(&out, &answers[p]);
+            write_answer(&out, &answers[p], geob_answer_certified(form, &qo, &answers[p]));
     }
     if (r.failed) {
         cli_error(CLI_FAILED, "pairs: %s", r.msg);
@@ -230,6 +231,16 @@ int cmd_query(int argc, char **argv)
         printf("  on the scan     %.6g along a traced path (fast marching %.6g: %u edges, %u on a "
                "rim, weight %.2f)\n", a.holed_geodesic, a.fmm_distance, a.n_edges, a.n_rim, w);
     }
+    static const char *const why_not[] = {"fast marching's bounds assume its error is "
+                                          "within --slack", "the paper's exact flag is a guess",
+                                          "the mesh is not a manifold"};
+    const geob_mesh *mesh = geob_form_mesh(form);
+    int reason = geob_mesh_n_nonmanifold_edges(mesh) || geob_mesh_n_nonmanifold_vertices(mesh)
+                     ? 2 : qo.bounds == GEOB_BOUNDS_PAPER ? 1 : 0;
+    if (geob_answer_certified(form, &qo, &a))
+        printf("  certified       yes: the true geodesic lies in the bounds\n");
+    else
+        printf("  certified       no: %s\n", why_not[reason]);
     printf("  exact           %s\n", a.exact ? (qo.bounds == GEOB_BOUNDS_TIGHT
                                                      ? "yes: no hole can shorten this path"
                                                      : "yes, by the paper's rule (no rim edge on the path)")

@@ -105,7 +105,8 @@ static const command commands[] = {
      "Estimates with bounds for many pairs. PAIRS has two vertex ids per line (tabs,\n"
      "spaces or commas; a header such as `i j`, blank lines and # comments allowed);\n"
      "ANSWERS the columns i j estimate lower upper error_bound holed_geodesic exact\n"
-     "source. Given a MESH, its holes are filled first.\n"
+     "source certified (1: the interval is guaranteed). Given a MESH, its holes are\n"
+     "filled first.\n"
      "\n"
      "  --pairs PAIRS.tsv        the pairs (required; '-': standard input)\n"
      "  -o, --output ANSWERS.tsv the answers (required; '-': standard output)\n"
@@ -553,6 +554,20 @@ geob_mesh *cli_read_mesh(const char *path, bool allow_nonmanifold, const char *c
     return mesh;
 }
 
+/* A form on a non-manifold mesh answers, but the bounds' argument assumes a manifold
+ * surface (geob_answer_certified): say so once, whatever -q says. */
+static geob_form *warn_if_uncertified(geob_form *form, const char *path, const char *cmd)
+{
+    const geob_mesh *mesh = form ? geob_form_mesh(form) : NULL;
+    size_t edges = mesh ? geob_mesh_n_nonmanifold_edges(mesh) : 0;
+    size_t verts = mesh ? geob_mesh_n_nonmanifold_vertices(mesh) : 0;
+    if (edges || verts)
+        fprintf(stderr, "geobound: %s: %s: %zu non-manifold edges and %zu non-manifold "
+                "vertices: the bounds assume a manifold surface, so none is certified "
+                "(certified 0)\n", cmd, path, edges, verts);
+    return form;
+}
+
 geob_form *cli_load_model(const char *path, const char *mesh_path, bool allow_nonmanifold,
                           const char *cmd)
 {
@@ -583,7 +598,7 @@ geob_form *cli_load_model(const char *path, const char *mesh_path, bool allow_no
         else
             cli_report_fill(path, geob_form_fill(form), cli_seconds() - bar.t0);
         geob_mesh_free(mesh);
-        return form;
+        return warn_if_uncertified(form, path, cmd);
     }
     if ((st = geob_form_load(path, &form))) {
         cli_fail_status(st, cmd);
@@ -602,7 +617,7 @@ geob_form *cli_load_model(const char *path, const char *mesh_path, bool allow_no
         }
         geob_mesh_free(mesh);
     }
-    return form;
+    return warn_if_uncertified(form, path, cmd);
 }
 
 void cli_report_fill(const char *path, const geob_fill *fill, double seconds)

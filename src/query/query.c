@@ -65,6 +65,20 @@ double geob_answer_weight(const geob_answer *answer)
     return answer ? geob_path_weight(answer->n_edges, answer->n_rim) : NAN;
 }
 
+int geob_answer_certified(const geob_form *form, const geob_query_options *options,
+                          const geob_answer *answer)
+{
+    geob_query_options o;
+    if (!form || !answer || query_take_options(options, &o) != GEOB_OK)
+        return 0;
+    const geob_mesh *mesh = geob_form_mesh(form);
+    if (geob_mesh_n_nonmanifold_edges(mesh) > 0 || geob_mesh_n_nonmanifold_vertices(mesh) > 0)
+        return 0;
+    if (o.bounds == GEOB_BOUNDS_PAPER)
+        return !answer->exact;
+    return o.geodesics == GEOB_GEODESICS_EXACT;
+}
+
 void geob_query_options_init_sized(geob_query_options *options, size_t struct_size)
 {
     geob_options_fill(options, struct_size, &query_defaults, sizeof query_defaults);

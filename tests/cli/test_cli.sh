@@ -76,7 +76,12 @@ expect 1 "truncated form file" -- "$geobound" info "$tmp/cut.form"
 printf 'i\tj\tnote\n0\t100\tfirst\n# a comment\n\n5 8000 extra\n8393\t0\n' > "$tmp/pairs.tsv"
 expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers.tsv"
 check "answers: the header and 3 rows" -- \
-    sh -c "head -1 '$tmp/answers.tsv' | grep -qx 'i	j	estimate	lower	upper	error_bound	holed_geodesic	exact	source' && [ \$(wc -l < '$tmp/answers.tsv') -eq 4 ]"
+    sh -c "head -1 '$tmp/answers.tsv' | grep -qx 'i	j	estimate	lower	upper	error_bound	holed_geodesic	exact	source	certified' && [ \$(wc -l < '$tmp/answers.tsv') -eq 4 ]"
+check "answers: tight bounds with exact geodesics on a manifold scan, every one certified" -- \
+    sh -c "[ \$(tail -n +2 '$tmp/answers.tsv' | cut -f 10 | grep -cx 1) -eq 3 ]"
+expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers_fmm.tsv" --geodesics fmm
+check "answers: with fast marching's proviso, none certified" -- \
+    sh -c "[ \$(tail -n +2 '$tmp/answers_fmm.tsv' | cut -f 10 | grep -cx 0) -eq 3 ]"
 expect 0 "3 pairs answered (paper bounds)" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers_paper.tsv" --bounds paper
 printf 'i\tj\n0\t1\n2\tthree\n' > "$tmp/junk.tsv"
 expect 1 "junk.tsv: line 3: 'three' is not a vertex id" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/junk.tsv" -o "$tmp/a.tsv"
@@ -291,6 +296,13 @@ expect 1 "--allow-nonmanifold runs on it" -- "$geobound" distance "$tmp/nm.off" 
 expect 0 "exact distance from vertex 0" -- "$geobound" distance "$tmp/nm.off" --source 0 --allow-nonmanifold
 expect 1 "edge 0-1 has 3 faces" -- "$geobound" query "$tmp/nm.off" 2 3
 expect 0 "estimate        2," -- "$geobound" query "$tmp/nm.off" 2 3 --allow-nonmanifold
+expect 0 "certified       no: the mesh is not a manifold" -- "$geobound" query "$tmp/nm.off" 2 3 --allow-nonmanifold
+printf '2\t3\n2\t4\n' > "$tmp/nm_pairs.tsv"
+expect 0 "1 non-manifold edges and 0 non-manifold vertices: the bounds assume a manifold surface" -- \
+    "$geobound" pairs "$tmp/nm.off" --pairs "$tmp/nm_pairs.tsv" -o "$tmp/nm_answers.tsv" --allow-nonmanifold
+check "answers on a non-manifold mesh: none certified" -- \
+    sh -c "[ \$(tail -n +2 '$tmp/nm_answers.tsv' | cut -f 10 | grep -cx 0) -eq 2 ]"
+expect 0 "certified       yes" -- "$geobound" query "$tmp/d.form" 0 100
 expect 0 "4 samples in R^3" -- "$geobound" build "$tmp/nm.off" -o "$tmp/nm.form" --samples 4 --allow-nonmanifold
 expect 0 "2 of 2 rim loops filled" -- "$geobound" fill "$tmp/nm.off" -o "$tmp/nm.ply" --allow-nonmanifold
 
