@@ -24,7 +24,7 @@
  *
  * Evaluation cases (--eval; by default when DIR/eval/cases is present, --no-eval: not):
  * every pair of pairs.tsv and pairs_all.tsv of each case, answered on its
- * incomplete.ply in the three modes against true_dist, the exact geodesic on the
+ * incomplete.ply in the four modes against true_dist, the exact geodesic on the
  * complete mesh computed by an independent solver (case.json: CGAL's
  * Surface_mesh_shortest_path); and geob_exact_distance on the case's complete.ply (ids
  * through vertex_map.txt) against true_dist, for every pair whose i is one of the first
@@ -34,8 +34,8 @@
  * miss fails the run); tight on fast marching (guaranteed while fast marching runs at
  * most fmm_slack long, the library's default or S, to the pair's other end and at every
  * rim vertex from both ends: a miss there fails the run, one past that is reported);
- * and the paper's bounds, whose "exact" rule is a heuristic: its misses and wrong
- * guesses are reported, never failed. The field (tight, exact) fails as the pairs do.
+ * and the paper's bounds on each, whose "exact" rule is a heuristic: its misses and
+ * wrong guesses (of the pairs it flags) are reported, never failed. The field (tight, exact) fails as the pairs do.
  *
  * A miss is a truth more than GEOB_EXACT_ROUNDING (1e-9) relative outside its interval:
  * the bounds on exact geodesics hold to that allowance (docs/bounds.md), and the
@@ -67,19 +67,25 @@ static const double TOLERANCE = GEOB_EXACT_ROUNDING;
  * at worst); past this the random trials' truth is in doubt, and the run fails. */
 static const double SOLVER_AGREEMENT = 1e-12;
 
+/* The modes compared: tight bounds on exact geodesics and on fast marching, the paper's on
+ * each (modes 2 and 3, whose pairs flagged exact are counted apart). */
+enum { N_MODES = 4 };
+static const char *const MODE_NAME[N_MODES] = {"tight, exact", "tight, fmm", "paper, exact",
+                                               "paper, fmm"};
+
 /* What the whole run found: what fails it, and what is only reported. */
 static struct {
-    size_t failed[3];   /* misses where a mode's bound is guaranteed (paper: never) */
+    size_t failed[N_MODES]; /* misses where a mode's bound is guaranteed (paper: never) */
     size_t field_failed, errors;
-    size_t unpromised_missed, paper_missed, wrong_exact; /* reported */
-    size_t checked[3];  /* answers checked (the paper's "exact" ones apart) */
+    size_t unpromised_missed, paper_missed, wrong_exact, flagged; /* reported */
+    size_t checked[N_MODES]; /* answers checked (the paper's "exact" ones apart) */
     size_t field_checked;
     size_t eval_cases, solver_pairs, solver_failed;
     double solver_worst;
 } run;
 
 typedef struct tally {
-    size_t pairs, detoured, missed, failed, wrong_exact, unpromised;
+    size_t pairs, detoured, missed, failed, wrong_exact, flagged, unpromised;
     double worst_miss; /* relative: how far outside its interval the worst truth lay */
     double *width, *error; /* on detoured pairs */
     size_t n_width;
@@ -87,7 +93,7 @@ typedef struct tally {
 
 typedef struct mesh_tally {
     size_t trials, nonmanifold, skipped;
-    tally mode[3];
+    tally mode[N_MODES];
     size_t field_verts, field_missed;
     double fmm_excess, delta_excess; /* largest: fast marching's, and min(it, traced path)'s */
     size_t past_slack;               /* pairs whose fast marching ran longer than fmm_slack */
@@ -99,7 +105,6 @@ typedef struct mesh_tally {
     geob_id excess_pair[2];
 } mesh_tally;
 
-static const char *const MODE_NAME[3] = {"tight, exact", "tight, fmm", "paper"};
 
 static int compare_doubles(const void *a, const void *b)
 {
@@ -140,9 +145,11 @@ static void record(tally *t, int mode, double truth, const geob_answer *a, bool 
         t->error[t->n_width++] = fabs(a->estimate - truth) / truth;
     }
     double off = miss(truth, a->lower, a->upper);
-    if (mode == 2 && a->exact) {
+    if (mode >= 2 && a->exact) {
         t->wrong_exact += off > 0; /* the paper's heuristic, counted apart */
         run.wrong_exact += off > 0;
+        t->flagged++;
+        run.flagged++;
         return;
     }
     bool guaranteed = mode == 0 || (mode == 1 && promised);
@@ -316,12 +323,12 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
     geob_query_options defaults;
     geob_query_options_init(&defaults);
     double slack_in_force = fmm_slack >= 0 ? fmm_slack : defaults.fmm_slack;
-    geob_answer answers[3][N_PAIRS];
-    for (int mode = 0; mode < 3; mode++) {
+    geob_answer answers[N_MODES][N_PAIRS];
+    for (int mode = 0; mode < N_MODES; mode++) {
         geob_query_options qo;
         geob_query_options_init(&qo);
-        qo.geodesics = mode == 1 ? GEOB_GEODESICS_FMM : GEOB_GEODESICS_EXACT;
-        qo.bounds = mode == 2 ? GEOB_BOUNDS_PAPER : GEOB_BOUNDS_TIGHT;
+        qo.geodesics = mode % 2 ? GEOB_GEODESICS_FMM : GEOB_GEODESICS_EXACT;
+        qo.bounds = mode >= 2 ? GEOB_BOUNDS_PAPER : GEOB_BOUNDS_TIGHT;
         if (mode == 1 && fmm_slack >= 0)
             qo.fmm_slack = fmm_slack;
         if (geob_query_pairs(form, pairs, N_PAIRS, &qo, answers[mode])) {
@@ -367,7 +374,7 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
         }
         double longest = fmax(fmax(isfinite(exact_holed) ? excess : 0, rim_long[p / N_SIDE]),
                               rim_long[N_SIDE + p % N_SIDE]);
-        for (int mode = 0; mode < 3; mode++)
+        for (int mode = 0; mode < N_MODES; mode++)
             record(&mt->mode[mode], mode, t, &answers[mode][p], longest <= slack_in_force,
                    longest, where_trial);
     }
@@ -408,8 +415,9 @@ static void print_mode(const tally *t, int mode, bool every_pair)
                t->failed, t->unpromised);
     else if (mode == 1)
         printf(", %zu where fast marching stayed within fmm_slack", t->failed);
-    if (mode == 2)
-        printf(" %4zu wrong 'exact'", t->wrong_exact);
+    if (mode >= 2)
+        printf(" %4zu wrong 'exact' of %zu flagged (%.1f %%)", t->wrong_exact, t->flagged,
+               t->flagged ? 100.0 * (double)t->wrong_exact / (double)t->flagged : 0.0);
 }
 
 static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint64_t seed,
@@ -422,7 +430,7 @@ static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint6
     double *rows = malloc(2 * N_SIDE * n * sizeof *rows);
     uint8_t *flags = malloc(3 * n);
     bool ok = buf && rows && flags;
-    for (int m = 0; m < 3; m++) {
+    for (int m = 0; m < N_MODES; m++) {
         mt.mode[m].width = malloc((width_cap + 1) * sizeof(double));
         mt.mode[m].error = malloc((width_cap + 1) * sizeof(double));
         ok = ok && mt.mode[m].width && mt.mode[m].error;
@@ -448,7 +456,7 @@ static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint6
            "(seed %llu, from %u to %u), past fmm_slack in %zu trials\n", 100 * mt.rim_excess,
            (unsigned long long)mt.rim_seed, mt.rim_where[0], mt.rim_where[1],
            mt.rims_past_slack);
-    for (int m = 0; m < 3; m++) {
+    for (int m = 0; m < N_MODES; m++) {
         tally *t = &mt.mode[m];
         print_mode(t, m, true);
         size_t k = t->n_width;
@@ -456,7 +464,7 @@ static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint6
         printf("  detoured: median width %.1f %%, estimate error %.2f %%\n", 100 * w, 100 * e);
     }
 done:
-    for (int m = 0; m < 3; m++) {
+    for (int m = 0; m < N_MODES; m++) {
         free(mt.mode[m].width);
         free(mt.mode[m].error);
     }
@@ -649,7 +657,7 @@ static void eval_case(const char *cases, const char *name, double fmm_slack)
     eval_pairs ep = {0};
     geob_mesh *mesh = NULL;
     geob_form *form = NULL;
-    geob_answer *answers[3] = {NULL, NULL, NULL};
+    geob_answer *answers[N_MODES] = {NULL};
     double *rim_cache = NULL;
     const char *files[2] = {"pairs.tsv", "pairs_all.tsv"};
     size_t listed = 0;
@@ -687,11 +695,11 @@ static void eval_case(const char *cases, const char *name, double fmm_slack)
     geob_query_options defaults;
     geob_query_options_init(&defaults);
     double slack_in_force = fmm_slack >= 0 ? fmm_slack : defaults.fmm_slack;
-    for (int mode = 0; mode < 3; mode++) {
+    for (int mode = 0; mode < N_MODES; mode++) {
         geob_query_options qo;
         geob_query_options_init(&qo);
-        qo.geodesics = mode == 1 ? GEOB_GEODESICS_FMM : GEOB_GEODESICS_EXACT;
-        qo.bounds = mode == 2 ? GEOB_BOUNDS_PAPER : GEOB_BOUNDS_TIGHT;
+        qo.geodesics = mode % 2 ? GEOB_GEODESICS_FMM : GEOB_GEODESICS_EXACT;
+        qo.bounds = mode >= 2 ? GEOB_BOUNDS_PAPER : GEOB_BOUNDS_TIGHT;
         qo.fmm_slack = slack_in_force;
         if (!(answers[mode] = malloc(ep.n * sizeof *answers[mode])) ||
             geob_query_pairs(form, ep.ij, ep.n, &qo, answers[mode])) {
@@ -707,9 +715,9 @@ static void eval_case(const char *cases, const char *name, double fmm_slack)
     }
     for (size_t v = 0; v < n; v++)
         rim_cache[v] = NAN;
-    tally t[3] = {{0}};
+    tally t[N_MODES] = {{0}};
     for (size_t p = 0; p < ep.n; p++)
-        for (int mode = 0; mode < 3; mode++) {
+        for (int mode = 0; mode < N_MODES; mode++) {
             const geob_answer *a = &answers[mode][p];
             double longest = 0;
             /* the condition of the fmm mode's guarantee, measured only where it matters:
@@ -720,7 +728,7 @@ static void eval_case(const char *cases, const char *name, double fmm_slack)
                                rim_excess_from(mesh, a->j, rim_cache));
             record(&t[mode], mode, ep.truth[p], a, longest <= slack_in_force, longest, name);
         }
-    for (int mode = 0; mode < 3; mode++) {
+    for (int mode = 0; mode < N_MODES; mode++) {
         print_mode(&t[mode], mode, false);
         printf("\n");
     }
@@ -728,7 +736,7 @@ static void eval_case(const char *cases, const char *name, double fmm_slack)
         run.errors++;
     printf("  %.0f s\n", geob_seconds() - t0);
 done:
-    for (int mode = 0; mode < 3; mode++)
+    for (int mode = 0; mode < N_MODES; mode++)
         free(answers[mode]);
     free(rim_cache);
     free(ep.ij);
@@ -852,7 +860,8 @@ int main(int argc, char **argv)
         printf("the exact solver not checked against the independent one (no evaluation "
                "case); ");
     printf("%zu errors. Reported, not failed: fast marching past fmm_slack %zu misses, paper "
-           "%zu misses and %zu wrong 'exact'. %.0f s\n", run.errors, run.unpromised_missed,
-           run.paper_missed, run.wrong_exact, geob_seconds() - t0);
+           "%zu misses and %zu wrong 'exact' of %zu flagged. %.0f s\n", run.errors,
+           run.unpromised_missed, run.paper_missed, run.wrong_exact, run.flagged,
+           geob_seconds() - t0);
     return fail ? 1 : 0;
 }

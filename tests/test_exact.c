@@ -1121,9 +1121,11 @@ static void test_eval_cases(void)
  * there, and are left to the bench (docs/exact.md). */
 static void test_degenerate_sheets(void)
 {
-    printf("-- degenerate sheets: caps, slivers, twins, and every kind mixed\n");
-    static const sheet_defect kinds[] = {SHEET_CAP, SHEET_SLIVER, SHEET_TWIN, SHEET_DEFECT_COUNT};
-    static const char *const names[] = {"caps", "slivers", "twins", "every kind"};
+    printf("-- degenerate sheets: caps, vertices on edges, slivers, twins, every kind mixed\n");
+    static const sheet_defect kinds[] = {SHEET_CAP, SHEET_ON_EDGE, SHEET_SLIVER, SHEET_TWIN,
+                                         SHEET_DEFECT_COUNT};
+    static const char *const names[] = {"caps", "vertices on edges", "slivers", "twins",
+                                        "every kind"};
     for (size_t k = 0; k < sizeof kinds / sizeof *kinds; k++) {
         exact_properties r;
         memset(&r, 0, sizeof r);
