@@ -333,11 +333,16 @@ typedef struct geob_rim_loop {
  */
 GEOB_API geob_status geob_mesh_rim_loop(const geob_mesh *mesh, size_t loop, geob_rim_loop *out);
 
+/** The largest coordinate magnitude a mesh may have: geometry squares cross products of
+ *  edges, fourth powers of lengths, which overflow past about 2.5e76. */
+#define GEOB_COORD_LIMIT 1e75
+
 /** Kinds of mesh problems. */
 typedef enum geob_problem_kind {
     GEOB_PROBLEM_INDEX_RANGE = 0,      /**< a face uses a vertex id >= n_verts (error) */
     GEOB_PROBLEM_SHORT_FACE = 1,       /**< a face with fewer than 3 vertices (error) */
-    GEOB_PROBLEM_NONFINITE = 2,        /**< a coordinate is NaN or infinite (error) */
+    GEOB_PROBLEM_NONFINITE = 2,        /**< a coordinate is NaN, infinite or larger in
+                                            magnitude than GEOB_COORD_LIMIT (error) */
     GEOB_PROBLEM_REPEATED_VERTEX = 3,  /**< a face uses one vertex twice (error) */
     GEOB_PROBLEM_NONMANIFOLD_EDGE = 4, /**< an edge with more than two faces */
     GEOB_PROBLEM_NONMANIFOLD_VERTEX = 5, /**< a vertex whose faces form several fans */

@@ -116,6 +116,20 @@ static void test_errors(void)
     m = make(5, bad_xyz, 2, two, 0, 0, &st);
     CHECK(!m && st == GEOB_EPARSE && strstr(geob_errmsg(), "vertex 2 has a non-finite coordinate"),
           "non-finite coordinate: %s", geob_errmsg());
+    /* finite but too large: squared cross products would overflow (an inf lower bound
+     * for a finite geodesic); at the limit itself still fine */
+    bad_xyz[7] = -2 * GEOB_COORD_LIMIT;
+    m = make(5, bad_xyz, 2, two, 0, 0, &st);
+    CHECK(!m && st == GEOB_EPARSE && strstr(geob_errmsg(), "vertex 2 has a coordinate beyond 1e+75"),
+          "coordinate past GEOB_COORD_LIMIT: %s", geob_errmsg());
+    for (int k = 0; k < 15; k++)
+        bad_xyz[k] = xyz[k] * GEOB_COORD_LIMIT / 4;
+    m = make(5, bad_xyz, 2, two, 0, 0, &st);
+    CHECK(m && isfinite(geob_mesh_mean_edge_length(m)) && geob_mesh_mean_edge_length(m) > 0 &&
+              geob_mesh_problem_count(m, GEOB_PROBLEM_DEGENERATE_FACE) == 0,
+          "coordinates up to a quarter of the limit: accepted, lengths finite, no face "
+          "degenerate (mean edge %g)", geob_mesh_mean_edge_length(m));
+    geob_mesh_free(m);
 
     /* three faces on the edge 0-2: non-manifold */
     const geob_id fin[] = {0, 1, 2, 0, 2, 3, 0, 2, 4};

@@ -19,6 +19,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 /* Pairs per block: ids, answers and the lines for them are held for one block only, so
  * memory does not grow with the file. Per pair: 8 bytes of ids, sizeof(geob_answer) (72)
@@ -113,6 +114,11 @@ int cmd_pairs(int argc, char **argv)
         f = stdin;
     else if (!(f = fopen(pairs_path, "r"))) {
         cli_error(CLI_FAILED, "pairs: %s: cannot open: %s", pairs_path, strerror(errno));
+        goto done;
+    }
+    struct stat sb; /* a fifo or a pipe is fine (pairs may stream in), a directory is not */
+    if (f != stdin && fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        cli_error(CLI_FAILED, "pairs: %s: a directory, not a file of pairs", pairs_path);
         goto done;
     }
     if (!(form = cli_load_model(form_path, mesh_path, allow_nonmanifold, "pairs")))

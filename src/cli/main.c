@@ -14,11 +14,13 @@
 
 #include <assert.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -522,13 +524,15 @@ int cli_query_option(int id, const char *value, const char *cmd, geob_query_opti
 
 bool cli_is_form_file(const char *path)
 {
+    /* without blocking: a fifo is no form, and the mesh reader then says what it is */
     char magic[8] = {0};
-    FILE *f = fopen(path, "rb");
-    if (!f)
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
         return false;
-    size_t got = fread(magic, 1, sizeof magic, f);
-    fclose(f);
-    return got == sizeof magic && memcmp(magic, "GEOBFORM", sizeof magic) == 0;
+    struct stat sb;
+    ssize_t got = fstat(fd, &sb) == 0 && S_ISREG(sb.st_mode) ? read(fd, magic, sizeof magic) : 0;
+    close(fd);
+    return got == (ssize_t)sizeof magic && memcmp(magic, "GEOBFORM", sizeof magic) == 0;
 }
 
 geob_mesh *cli_read_mesh(const char *path, bool allow_nonmanifold, const char *cmd)
@@ -853,14 +857,45 @@ bool cli_parse_size(const char *text, const char *what, size_t *out)
                   "of 1024)", what, text);
         return false;
     }
+    if (v * unit < 1024) { /* 0.5 would round to 0, and no run fits in less than 1K */
+        cli_error(CLI_USAGE, "%s %s: under 1K; a size such as 500M or 2G (bytes; K, M, G, "
+                  "T: powers of 1024)", what, text);
+        return false;
+    }
     *out = (size_t)(v * unit);
     return true;
+}
+
+/* The length of the well-formed UTF-8 sequence at p (1 to 4), or 0 if it is none: a
+ * stray continuation byte, a truncated or overlong sequence, a surrogate or a code
+ * point past U+10FFFF. */
+static int utf8_length(const unsigned char *p)
+{
+    int n = p[0] < 0x80 ? 1 : p[0] >= 0xc2 && p[0] < 0xe0 ? 2 : p[0] >= 0xe0 && p[0] < 0xf0 ? 3
+          : p[0] >= 0xf0 && p[0] < 0xf5 ? 4 : 0;
+    for (int k = 1; k < n; k++)
+        if ((p[k] & 0xc0) != 0x80)
+            return 0;
+    if ((n == 3 && p[0] == 0xe0 && p[1] < 0xa0) || (n == 3 && p[0] == 0xed && p[1] >= 0xa0) ||
+        (n == 4 && p[0] == 0xf0 && p[1] < 0x90) || (n == 4 && p[0] == 0xf4 && p[1] >= 0x90))
+        return 0;
+    return n;
 }
 
 void cli_json_string(FILE *f, const char *s)
 {
     fputc('"', f);
     for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        int n = *p >= 0x80 ? utf8_length(p) : 1;
+        if (n == 0) {
+            fputs("\\ufffd", f); /* not UTF-8 (a file name's raw bytes): JSON cannot hold it */
+            continue;
+        }
+        if (n > 1) {
+            fwrite(p, 1, (size_t)n, f);
+            p += n - 1;
+            continue;
+        }
         if (*p == '"' || *p == '\\')
             fprintf(f, "\\%c", *p);
         else if (*p == '\n')

@@ -1,5 +1,6 @@
 /*
- * Reading a whole file into memory, and output files that are never left half written:
+ * Reading a whole file into memory (a regular file only: a fifo or a device is refused
+ * at once, never waited on), and output files that are never left half written:
  * bytes go to a temporary beside the target, `DIR/.NAME.geobound-tmp.XXXXXX` (random,
  * created with O_EXCL; hidden, and named so that leftovers of a SIGKILL can be found
  * and told from anything else), through a buffer that remembers its first error;
@@ -350,17 +351,46 @@ void geob_out_abandon(geob_out *o)
     memset(o, 0, sizeof *o);
 }
 
+/* Open path for reading if it is a regular file. Opened without blocking, so that a
+ * fifo (whose open waits for a writer) or a device is refused at once, not waited on. */
+static geob_status open_regular(const char *path, FILE **out)
+{
+    *out = NULL;
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        return geob_fail(GEOB_EIO, "%s: cannot open: %s", path, strerror(errno));
+    struct stat sb;
+    if (fstat(fd, &sb) != 0) {
+        geob_status st = geob_fail(GEOB_EIO, "%s: cannot read: %s", path, strerror(errno));
+        close(fd);
+        return st;
+    }
+    if (!S_ISREG(sb.st_mode)) {
+        close(fd);
+        return geob_fail(GEOB_EIO, "%s: not a regular file (%s)", path,
+                         S_ISDIR(sb.st_mode)    ? "a directory"
+                         : S_ISFIFO(sb.st_mode) ? "a fifo"
+                                                : "a device or a socket");
+    }
+    int flags = fcntl(fd, F_GETFL);
+    FILE *f = flags < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) < 0 ? NULL : fdopen(fd, "rb");
+    if (!f) {
+        geob_status st = geob_fail(GEOB_EIO, "%s: cannot open: %s", path, strerror(errno));
+        close(fd);
+        return st;
+    }
+    *out = f;
+    return GEOB_OK;
+}
+
 geob_status geob_read_head(const char *path, void *buf, size_t cap, size_t *got)
 {
     *got = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return geob_fail(GEOB_EIO, "%s: cannot open: %s", path, strerror(errno));
-    struct stat sb;
-    geob_status st = GEOB_OK;
-    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode))
-        st = geob_fail(GEOB_EIO, "%s: not a regular file", path);
-    else if ((*got = fread(buf, 1, cap, f)) < cap && ferror(f))
+    FILE *f;
+    geob_status st = open_regular(path, &f);
+    if (st)
+        return st;
+    if ((*got = fread(buf, 1, cap, f)) < cap && ferror(f))
         st = geob_fail(GEOB_EIO, "%s: read error: %s", path, strerror(errno));
     fclose(f);
     return st;
@@ -372,14 +402,9 @@ geob_status geob_read_file(const char *path, void **data, size_t *size)
     char *buf = NULL;
     *data = NULL;
     *size = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return geob_fail(GEOB_EIO, "%s: cannot open: %s", path, strerror(errno));
-    struct stat sb;
-    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
-        fclose(f);
-        return geob_fail(GEOB_EIO, "%s: not a regular file", path);
-    }
+    FILE *f;
+    if ((st = open_regular(path, &f)))
+        return st;
     long len = -1;
     if (fseek(f, 0, SEEK_END) == 0)
         len = ftell(f);

@@ -264,13 +264,21 @@ static void check_coordinates(mesh_data *md)
 {
     for (size_t v = 0; v < md->n_verts; v++) {
         const double *p = md->xyz + 3 * v;
-        if (isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))
+        bool finite = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+        if (finite && fabs(p[0]) <= GEOB_COORD_LIMIT && fabs(p[1]) <= GEOB_COORD_LIMIT &&
+            fabs(p[2]) <= GEOB_COORD_LIMIT)
             continue;
         char where[256];
         mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->vert_loc[v]);
-        mesh_problems_add(&md->problems, GEOB_PROBLEM_NONFINITE, 1, (geob_id)v, GEOB_NONE,
-                          "%svertex %lld has a non-finite coordinate (%g %g %g)", where,
-                          (long long)v + md->index_base, p[0], p[1], p[2]);
+        if (finite) /* past the limit: lengths' fourth powers would overflow */
+            mesh_problems_add(&md->problems, GEOB_PROBLEM_NONFINITE, 1, (geob_id)v, GEOB_NONE,
+                              "%svertex %lld has a coordinate beyond %g (%g %g %g): too large "
+                              "for its geometry to be computed; scale the mesh down", where,
+                              (long long)v + md->index_base, GEOB_COORD_LIMIT, p[0], p[1], p[2]);
+        else
+            mesh_problems_add(&md->problems, GEOB_PROBLEM_NONFINITE, 1, (geob_id)v, GEOB_NONE,
+                              "%svertex %lld has a non-finite coordinate (%g %g %g)", where,
+                              (long long)v + md->index_base, p[0], p[1], p[2]);
     }
 }
 

@@ -146,6 +146,15 @@ expect 0 "2 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/wor
 expect 0 "2 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit 1M
 expect 1 "more than" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit 10K
 expect 2 "a size such as 500M" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit lots
+expect 2 "--memory-limit 0.5: under 1K" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv" --memory-limit 0.5
+expect 1 "a directory, not a file of pairs" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp" -o "$tmp/a.tsv"
+# a fifo or a directory as the mesh: refused at once (a fifo's open would wait for a writer)
+if mkfifo "$tmp/mesh_fifo.ply" 2>/dev/null; then
+    expect 1 "mesh_fifo.ply: not a regular file (a fifo)" -- timeout 20 "$geobound" info "$tmp/mesh_fifo.ply"
+    expect 1 "not a regular file (a fifo)" -- timeout 20 "$geobound" pairs "$tmp/mesh_fifo.ply" --pairs "$tmp/words.tsv" -o "$tmp/a.tsv"
+    rm -f "$tmp/mesh_fifo.ply"
+fi
+expect 1 "not a regular file (a directory)" -- "$geobound" distance "$tmp" --source 0
 # SIGTERM and SIGINT in the middle of work: the process ends by the signal, no temporary
 # stays, the old output stays. Each signal is sent once the process is seen mid-work,
 # never after a fixed delay, so that no speed of the machine lets the work end first. A
@@ -282,6 +291,15 @@ check "an old output keeps its mode (600)" -- sh -c "[ \$(stat -c %a '$tmp/m2.ts
 # info --json on a broken mesh: valid JSON (null, not nan), each problem's fields
 printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\nnan 1 0\n0 0 1\n3 0 1 2\n3 0 1 7\n' > "$tmp/broken.ply"
 "$geobound" info "$tmp/broken.ply" --json > "$tmp/broken.json"
+# a file name that is not UTF-8 (byte 0xe9): still valid JSON, the byte as U+FFFD
+latin1="$tmp/caf$(printf '\351').ply"
+cp "$tmp/broken.ply" "$latin1"
+"$geobound" info "$latin1" --json > "$tmp/latin1.json"
+if command -v python3 >/dev/null 2>&1; then
+    check "info --json of a file name that is not UTF-8 parses as UTF-8 JSON, the byte as U+FFFD" -- \
+        python3 -c "import json, sys; d = json.load(open(sys.argv[1], encoding='utf-8')); assert '\ufffd' in json.dumps(d, ensure_ascii=False)" "$tmp/latin1.json"
+fi
+rm -f "$latin1"
 check "info --json: null where not finite, no nan or inf" -- \
     sh -c "grep -q '\"mean_edge_length\": null' '$tmp/broken.json' && ! sed 's/\"message\": \"[^\"]*\"//g' '$tmp/broken.json' | grep -q -w -e nan -e inf"
 check "info --json: a problem's kind, ids and line beside its message" -- \
