@@ -576,9 +576,15 @@ static void test_cancel_and_alloc_failures(void)
     geob_mesh_free(scan);
 }
 
-/* Whether the fill of tests/data/<file> leaves its loop of n_edges rim edges open with
- * a reason that starts with `why`, and keeps the scan. */
-static void check_refused_loop(const char *file, size_t n_edges, const char *why)
+/* Three fuzzed forms' meshes, grids whose coordinates were overwritten (from 1e-315 to
+ * 1e103 and beyond), once filled with runaway work: fill_degenerate.off refined its
+ * loop of 24 edges to 6,273 vertices in fans of slivers, whose system took 13 s to
+ * factorise six times; fill_runaway.off split its 6-face patch to 116 million faces in
+ * a minute; fill_unsettled.off relaxed 60 rounds without settling (7 s). The fill's
+ * bounds on that work refused them (test_work_limits checks each bound); now the mesh
+ * reader refuses them first, their coordinates past GEOB_COORD_LIMIT, naming the
+ * vertex, and nothing is filled. */
+static void check_refused_mesh(const char *file, const char *why)
 {
     const char *dir = getenv("GEOB_TEST_DATA");
     char path[4096];
@@ -587,46 +593,17 @@ static void check_refused_loop(const char *file, size_t n_edges, const char *why
     geob_mesh_options_init(&mo);
     mo.allow_nonmanifold = 1;
     geob_mesh *scan = NULL;
-    geob_fill *fill = NULL;
-    CHECK_STATUS(geob_mesh_read(path, &mo, &scan), GEOB_OK, NULL);
-    if (scan)
-        CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
-    size_t found = 0, n_loops = fill ? geob_fill_n_loops(fill) : 0;
-    for (size_t k = 0; k < n_loops; k++) {
-        geob_fill_loop r;
-        geob_fill_loop_report(fill, k, &r);
-        if (r.n_rim_edges != n_edges)
-            continue;
-        found++;
-        CHECK(!r.filled && strncmp(r.reason, why, strlen(why)) == 0,
-              "%s, the loop of %zu edges: left open, \"%s...\" (filled %d, \"%s\")", file,
-              n_edges, why, r.filled, r.reason);
-    }
-    CHECK(found == 1, "%s: %zu loops of %zu edges (1 expected)", file, found, n_edges);
-    if (fill)
-        check_keeps_scan(scan, fill, file);
-    geob_fill_free(fill);
+    CHECK_STATUS(geob_mesh_read(path, &mo, &scan), GEOB_EPARSE, why);
+    CHECK(scan == NULL, "%s: no mesh", file);
     geob_mesh_free(scan);
 }
 
-/* Three fuzzed forms' meshes, grids whose coordinates were overwritten (from 1e-315 to
- * 1e103 and beyond).
- * - fill_degenerate.off: its loop of 24 edges refines to a patch of 6,273 vertices in
- *   fans of slivers, whose system (about 800 entries per unknown, 6.7e10 flops to
- *   factorise) took 13 s, factorised six times. Now refused before the factorisation.
- * - fill_runaway.off: the 6-face patch of its loop of 8 edges split in every round,
- *   tripling, to 116 million faces in a minute. Now refused past 60,000 vertices.
- * - fill_unsettled.off (non-manifold): the patch of its open chain of 7 edges grew
- *   slowly through all 60 rounds, each relaxing 50 sweeps without settling around
- *   vertices of thousands of faces: 7 s. Now refused past the work budget. */
 static void test_degenerate_patches(void)
 {
-    printf("-- patches too degenerate to refine or fair\n");
-    check_refused_loop("fill_degenerate.off", 24, "its patch of 6273 vertices is too "
-                       "degenerate to fair: 1633 system entries per unknown (limit 1000)");
-    check_refused_loop("fill_runaway.off", 8, "its refinement runs away: ");
-    check_refused_loop("fill_unsettled.off", 7, "open chain, closed across non-manifold "
-                       "edges, but its refinement does not settle: ");
+    printf("-- fuzzed meshes whose patches ran away: refused at reading\n");
+    check_refused_mesh("fill_degenerate.off", "line 37: vertex 34 has a coordinate beyond 1e+75");
+    check_refused_mesh("fill_runaway.off", "line 5: vertex 2 has a coordinate beyond 1e+75");
+    check_refused_mesh("fill_unsettled.off", "line 10: vertex 7 has a coordinate beyond 1e+75");
 }
 
 /* Each bound on a fill's work, lowered on the holed plane: the hole's loop is refused
