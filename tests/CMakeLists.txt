@@ -108,3 +108,10 @@ endforeach()
 geob_fuzz_target(detect fuzz/fuzz_detect.c)
 geob_fuzz_target(create fuzz/fuzz_create.c)
 geob_fuzz_target(pipeline fuzz/fuzz_pipeline.c)
+if(GEOB_FUZZ)
+  # the fuzzers fuzz an instrumented library, asserts on (cmake/GeobSanitizers.cmake)
+  add_test(NAME fuzz_build_instrumented
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/check_instrumented.sh
+                   $<TARGET_OBJECTS:geobound_objects>
+           COMMAND_EXPAND_LISTS)
+endif()
