@@ -169,7 +169,19 @@ GEOB_API void geob_output_write(geob_output *out, const void *data, size_t n);
 GEOB_API const char *geob_output_temp_path(const geob_output *out);
 
 /**
- * Flush, sync, close and rename over the target, then free the writer (always).
+ * Flush, sync and close the temporary, and keep it, without touching the target: for
+ * a program with several outputs, which finishes each and renames (commits) them only
+ * when all are complete, so that a failure leaves every old file as it was. After it,
+ * geob_output_commit() only renames; geob_output_free() still removes the temporary.
+ * @return GEOB_OK; GEOB_EIO naming the step that failed (a full disk shows here). The
+ *         writer is to be committed or freed either way.
+ * Thread safety: one thread at a time per writer.
+ */
+GEOB_API geob_status geob_output_finish(geob_output *out);
+
+/**
+ * Flush, sync, close and rename over the target (after geob_output_finish(), only
+ * rename), then free the writer (always).
  * @return GEOB_OK; GEOB_EIO naming the step that failed (the temporary then removed,
  *         an old target untouched).
  * Thread safety: one thread at a time per writer.
@@ -414,6 +426,15 @@ GEOB_API geob_status geob_mesh_write_ply(const geob_mesh *mesh, const char *path
                                          const geob_ply_options *options);
 
 /**
+ * geob_mesh_write_ply() into an open writer, which the caller finishes and commits
+ * (with the other outputs of a set) or frees.
+ * @return as geob_mesh_write_ply(), but write errors show at geob_output_finish().
+ * Thread safety: one thread at a time per writer.
+ */
+GEOB_API geob_status geob_mesh_write_ply_to(const geob_mesh *mesh, geob_output *out,
+                                            const geob_ply_options *options);
+
+/**
  * Map values to colours with geobound's perceptual colour map (lightness rises
  * steadily from dark blue through teal and green to pale yellow; readable in grey).
  *
@@ -486,6 +507,15 @@ GEOB_API void geob_render_options_init_sized(geob_render_options *options, size_
  */
 GEOB_API geob_status geob_render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
                                      const geob_render_options *options);
+
+/**
+ * geob_render_png() into an open writer, which the caller finishes and commits (with
+ * the other outputs of a set) or frees.
+ * @return as geob_render_png(), but write errors show at geob_output_finish().
+ * Thread safety: one thread at a time per writer.
+ */
+GEOB_API geob_status geob_render_png_to(const geob_mesh *mesh, const uint8_t *rgb,
+                                        geob_output *out, const geob_render_options *options);
 
 /* ================================================================ fmm */
 

@@ -1575,6 +1575,34 @@ static void test_output_and_heads(void)
     char *back = slurp(path, &n);
     CHECK(back && n == 6 && memcmp(back, "2.385\n", 6) == 0, "committed: %zu bytes in place", n);
     free(back);
+    /* finished: complete on disk beside the target, which is untouched until the
+     * commit (the rename); freed after a finish, the temporary goes */
+    CHECK_STATUS(geob_output_open(path, &o), GEOB_OK, NULL);
+    geob_output_write(o, "7.5\n", 4);
+    snprintf(kept, sizeof kept, "%s", geob_output_temp_path(o));
+    CHECK_STATUS(geob_output_finish(o), GEOB_OK, NULL);
+    back = slurp(path, &n);
+    char *staged = slurp(kept, &(size_t){0});
+    CHECK(back && n == 6 && memcmp(back, "2.385\n", 6) == 0 && staged &&
+              memcmp(staged, "7.5\n", 4) == 0,
+          "finished: the new bytes in the temporary, the old file in place");
+    free(back);
+    free(staged);
+    geob_output_free(o);
+    back = slurp(path, &n);
+    CHECK(access(kept, F_OK) != 0 && back && n == 6, "freed after the finish: temporary gone, "
+          "old file intact");
+    free(back);
+    CHECK_STATUS(geob_output_open(path, &o), GEOB_OK, NULL);
+    geob_output_write(o, "7.5\n", 4);
+    CHECK_STATUS(geob_output_finish(o), GEOB_OK, NULL);
+    CHECK_STATUS(geob_output_finish(o), GEOB_OK, NULL); /* twice: nothing more to do */
+    CHECK_STATUS(geob_output_commit(o), GEOB_OK, NULL);
+    back = slurp(path, &n);
+    CHECK(back && n == 4 && memcmp(back, "7.5\n", 4) == 0, "committed after the finish: "
+          "the new file in place");
+    free(back);
+    CHECK_STATUS(geob_output_finish(NULL), GEOB_EINVAL, "writer is NULL");
     geob_output_free(NULL);
     remove(path);
 

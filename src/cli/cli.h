@@ -156,11 +156,8 @@ void cli_defer_signals(bool save);
 void cli_undefer_signals(bool save);
 /* A progress callback: non-zero once SIGINT or SIGTERM has arrived. */
 int cli_stop_requested(void *user, const geob_progress *p);
-/* The library's writers, with signals deferred while they run. */
+/* The library's form writer, with signals deferred while it runs. */
 geob_status cli_form_save(const geob_form *form, const char *path);
-geob_status cli_write_ply(const geob_mesh *mesh, const char *path, const geob_ply_options *po);
-geob_status cli_render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
-                           const geob_render_options *ro);
 /* Whether an output can be written, before the work: false after printing why; NULL
  * path: true. */
 bool cli_check_output(const char *path, const char *cmd);
@@ -175,17 +172,28 @@ bool cli_memory_ok(size_t limit, size_t n, size_t bytes_each, const char *what, 
 /* The command's own output files, through the library's writer (geob_output):
  * written beside the target as `.NAME.geobound-tmp.XXXXXX`, synced and renamed into
  * place when complete, so an interrupted run never leaves a half-written file where a
- * good one was; the temporary is removed on failure and on SIGINT and SIGTERM. */
+ * good one was; the temporary is removed on failure and on SIGINT and SIGTERM. A
+ * command with several outputs (up to 4) commits them as a set: every one complete
+ * on disk before any is renamed, so a failure leaves every old file as it was. */
 typedef struct cli_output {
     geob_output *w;
+    int slot; /* its temporary's place in the signal handler's list; -1: none */
 } cli_output;
 
 bool cli_output_open(cli_output *out, const char *path); /* false after printing why */
 void cli_output_printf(cli_output *out, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 void cli_output_bytes(cli_output *out, const void *data, size_t n);
+/* A PLY or PNG file of the library's into an open output; false after printing why. */
+bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const geob_ply_options *po);
+bool cli_output_png(cli_output *out, const geob_mesh *mesh, const uint8_t *rgb,
+                    const geob_render_options *ro);
 /* Sync, close and rename into place; false after printing why (temporary removed). */
 bool cli_output_commit(cli_output *out);
+/* The n outputs as a set: all synced and closed, then all renamed; on a failure none
+ * is renamed and every temporary is removed (false after printing why). Every output
+ * is ended either way. */
+bool cli_outputs_commit(cli_output *outs, size_t n);
 void cli_output_abandon(cli_output *out);
 
 /* The pairs file of `geobound pairs`, read a block at a time (pairs_read.c). */

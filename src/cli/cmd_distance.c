@@ -13,20 +13,17 @@
 #include <stdlib.h>
 #include <string.h>
 
-static bool write_tsv(const char *path, size_t n, const double *dist, const uint32_t *m,
+/* The distance table into an open output (committed with the command's others). */
+static void write_tsv(cli_output *out, size_t n, const double *dist, const uint32_t *m,
                       const uint32_t *m_h)
 {
-    cli_output out;
-    if (!cli_output_open(&out, path))
-        return false;
-    cli_output_printf(&out, "vertex\tdistance\tedges\trim_edges\n");
+    cli_output_printf(out, "vertex\tdistance\tedges\trim_edges\n");
     /* the distance to the nearest, in digits enough to read back as the same double */
     char text[CLI_NUMBER_SIZE];
     for (size_t v = 0; v < n; v++)
-        cli_output_printf(&out, "%zu\t%s\t%u\t%u\n", v,
+        cli_output_printf(out, "%zu\t%s\t%u\t%u\n", v,
                           cli_number(text, dist[v], CLI_ROUND_TRIP_DIGITS, CLI_NEAREST), m[v],
                           m_h[v]);
-    return cli_output_commit(&out);
 }
 
 int cmd_distance(int argc, char **argv)
@@ -97,6 +94,8 @@ int cmd_distance(int argc, char **argv)
     double *dist = NULL;
     uint32_t *m = NULL, *m_h = NULL;
     uint8_t *rgb = NULL;
+    cli_output files[2]; /* the TSV and the PLY, committed together */
+    size_t n_files = 0;
     double *m_real = NULL, *m_h_real = NULL;
     geob_status st = GEOB_OK;
     /* before any work: the outputs can be written */
@@ -149,10 +148,11 @@ int cmd_distance(int argc, char **argv)
     cli_note("  farthest %.6g, unreachable %zu, paths along a rim (m_h > 0) %zu\n", max_dist,
              unreachable, hugging);
 
+    /* the outputs as a set: both written in full before either replaces a file */
     if (tsv_path) {
-        if (!write_tsv(tsv_path, n, dist, m, m_h))
+        if (!cli_output_open(&files[n_files], tsv_path))
             goto done;
-        cli_note("  wrote %s\n", cli_output_name(tsv_arg));
+        write_tsv(&files[n_files++], n, dist, m, m_h);
     }
     if (ply_path) {
         rgb = malloc(3 * (n + 1));
@@ -179,14 +179,22 @@ int cmd_distance(int argc, char **argv)
                              "edges, rim_edges"
                            : "geobound fast-marching distance field: distance (inf where "
                              "unreachable), edges, rim_edges";
-        if ((st = cli_write_ply(mesh, ply_path, &po))) {
-            code = cli_fail_status(st, "distance");
+        if (!cli_output_open(&files[n_files], ply_path) ||
+            !cli_output_ply(&files[n_files++], mesh, &po))
             goto done;
-        }
-        cli_note("  wrote %s\n", cli_output_name(ply_arg));
     }
+    bool committed = cli_outputs_commit(files, n_files);
+    n_files = 0;
+    if (!committed)
+        goto done;
+    if (tsv_path)
+        cli_note("  wrote %s\n", cli_output_name(tsv_arg));
+    if (ply_path)
+        cli_note("  wrote %s\n", cli_output_name(ply_arg));
     code = CLI_OK;
 done:
+    for (size_t k = 0; k < n_files; k++)
+        cli_output_abandon(&files[k]);
     free(dist);
     free(m);
     free(m_h);

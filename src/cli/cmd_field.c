@@ -68,6 +68,8 @@ int cmd_field(int argc, char **argv)
     geob_form *form = NULL;
     double *est = NULL, *lo = NULL, *hi = NULL, *err = NULL;
     uint8_t *rgb = NULL;
+    cli_output files[2]; /* the PLY and the PNG, committed together */
+    size_t n_files = 0;
     geob_status st;
     /* before any work: both outputs can be written */
     if (!cli_check_output(ply_path, "field") || !cli_check_output(png_path, "field"))
@@ -131,11 +133,10 @@ int cmd_field(int argc, char **argv)
         po.rgb = rgb;
         po.comment = "geobound field: estimate, lower, upper (inf across components), "
                      "error_bound (relative)";
-        if ((st = cli_write_ply(mesh, ply_path, &po))) {
-            code = cli_fail_status(st, "field");
+        /* the outputs as a set: both written in full before either replaces a file */
+        if (!cli_output_open(&files[n_files], ply_path) ||
+            !cli_output_ply(&files[n_files++], mesh, &po))
             goto done;
-        }
-        cli_note("  wrote %s\n", cli_output_name(ply_arg));
     }
     if (png_path) {
         char title[160];
@@ -146,14 +147,22 @@ int cmd_field(int argc, char **argv)
         ro.bar_lo = 0.0;
         ro.bar_hi = far;
         ro.bar_label = "estimate";
-        if ((st = cli_render_png(mesh, rgb, png_path, &ro))) {
-            code = cli_fail_status(st, "field");
+        if (!cli_output_open(&files[n_files], png_path) ||
+            !cli_output_png(&files[n_files++], mesh, rgb, &ro))
             goto done;
-        }
-        cli_note("  wrote %s\n", cli_output_name(png_arg));
     }
+    bool committed = cli_outputs_commit(files, n_files);
+    n_files = 0;
+    if (!committed)
+        goto done;
+    if (ply_path)
+        cli_note("  wrote %s\n", cli_output_name(ply_arg));
+    if (png_path)
+        cli_note("  wrote %s\n", cli_output_name(png_arg));
     code = CLI_OK;
 done:
+    for (size_t k = 0; k < n_files; k++)
+        cli_output_abandon(&files[k]);
     free(est);
     free(lo);
     free(hi);

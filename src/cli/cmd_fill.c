@@ -54,6 +54,8 @@ int cmd_fill(int argc, char **argv)
     geob_fill *fill = NULL;
     double *patch = NULL;
     uint8_t *rgb = NULL;
+    cli_output files[2]; /* the PLY and the PNG, committed together */
+    size_t n_files = 0;
     geob_status st = GEOB_OK;
     /* before any work: both outputs can be written */
     if (!cli_check_output(out_path, "fill") || !cli_check_output(png_path, "fill"))
@@ -113,21 +115,26 @@ int cmd_fill(int argc, char **argv)
     po.scalars = scalars;
     po.rgb = rgb;
     po.comment = "geobound fill: scan vertices first (same ids), then patch vertices (patch = 1)";
-    if ((st = cli_write_ply(filled, out_path, &po))) {
-        code = cli_fail_status(st, "fill");
+    /* the outputs as a set: both written in full before either replaces a file */
+    if (!cli_output_open(&files[n_files], out_path) ||
+        !cli_output_ply(&files[n_files++], filled, &po))
         goto done;
-    }
     if (png_path) {
         geob_render_options ro;
         geob_render_options_init(&ro);
         ro.title = "holes filled: patches in orange";
-        if ((st = cli_render_png(filled, rgb, png_path, &ro))) {
-            code = cli_fail_status(st, "fill");
+        if (!cli_output_open(&files[n_files], png_path) ||
+            !cli_output_png(&files[n_files++], filled, rgb, &ro))
             goto done;
-        }
     }
+    bool committed = cli_outputs_commit(files, n_files);
+    n_files = 0;
+    if (!committed)
+        goto done;
     code = CLI_OK;
 done:
+    for (size_t k = 0; k < n_files; k++)
+        cli_output_abandon(&files[k]);
     free(rgb);
     free(patch);
     geob_fill_free(fill);

@@ -663,13 +663,16 @@ double cli_seconds(void)
 static volatile sig_atomic_t caught_signal; /* SIGINT or SIGTERM, 0 before either */
 static volatile sig_atomic_t deferring;     /* > 0: inside a library call */
 static volatile sig_atomic_t deferring_save; /* > 0: a save, never cut short */
-static volatile sig_atomic_t have_temp;
-static char temp_path[4096];                /* the command's temporary, if have_temp */
+/* The command's own temporaries: a command writes up to CLI_OUTPUTS outputs as a set */
+enum { CLI_OUTPUTS = 4 };
+static volatile sig_atomic_t have_temp[CLI_OUTPUTS];
+static char temp_path[CLI_OUTPUTS][4096]; /* temporary k, if have_temp[k] */
 
 static void die_by_signal(int sig)
 {
-    if (have_temp)
-        unlink(temp_path);
+    for (int k = 0; k < CLI_OUTPUTS; k++)
+        if (have_temp[k])
+            unlink(temp_path[k]);
     signal(sig, SIG_DFL);
     raise(sig); /* from the handler, delivered on its return */
 }
@@ -732,23 +735,6 @@ geob_status cli_form_save(const geob_form *form, const char *path)
     return st;
 }
 
-geob_status cli_write_ply(const geob_mesh *mesh, const char *path, const geob_ply_options *po)
-{
-    cli_defer_signals(true);
-    geob_status st = geob_mesh_write_ply(mesh, path, po);
-    cli_undefer_signals(true);
-    return st;
-}
-
-geob_status cli_render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
-                           const geob_render_options *ro)
-{
-    cli_defer_signals(true);
-    geob_status st = geob_render_png(mesh, rgb, path, ro);
-    cli_undefer_signals(true);
-    return st;
-}
-
 bool cli_check_output(const char *path, const char *cmd)
 {
     if (!path)
@@ -766,18 +752,29 @@ bool cli_check_output(const char *path, const char *cmd)
 bool cli_output_open(cli_output *out, const char *path)
 {
     memset(out, 0, sizeof *out);
+    out->slot = -1;
     cli_defer_signals(true);
     geob_status st = geob_output_open(path, &out->w);
     const char *tmp = geob_output_temp_path(out->w); /* NULL: written in place */
-    assert(!have_temp); /* one output of the command's own at a time */
-    if (st == GEOB_OK && tmp && strlen(tmp) < sizeof temp_path) {
-        memcpy(temp_path, tmp, strlen(tmp) + 1);
-        have_temp = 1;
-    }
+    for (int k = 0; st == GEOB_OK && tmp && k < CLI_OUTPUTS && out->slot < 0; k++)
+        if (!have_temp[k] && strlen(tmp) < sizeof temp_path[k]) {
+            memcpy(temp_path[k], tmp, strlen(tmp) + 1);
+            have_temp[k] = 1;
+            out->slot = k;
+        }
+    assert(!tmp || st || out->slot >= 0); /* at most CLI_OUTPUTS outputs at a time */
     cli_undefer_signals(true);
     if (st)
         cli_error(CLI_FAILED, "%s", geob_errmsg());
     return st == GEOB_OK;
+}
+
+/* The temporary is renamed or removed: the handler no longer needs it. */
+static void forget_temp(cli_output *out)
+{
+    if (out->slot >= 0)
+        have_temp[out->slot] = 0;
+    out->slot = -1;
 }
 
 void cli_output_printf(cli_output *out, const char *fmt, ...)
@@ -798,15 +795,46 @@ void cli_output_bytes(cli_output *out, const void *data, size_t n)
     geob_output_write(out->w, data, n);
 }
 
-bool cli_output_commit(cli_output *out)
+bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const geob_ply_options *po)
 {
-    cli_defer_signals(true);
-    geob_status st = geob_output_commit(out->w);
-    out->w = NULL;
-    have_temp = 0; /* renamed, or removed by the commit */
-    cli_undefer_signals(true);
+    geob_status st = geob_mesh_write_ply_to(mesh, out->w, po);
     if (st)
         cli_error(CLI_FAILED, "%s", geob_errmsg());
+    return st == GEOB_OK;
+}
+
+bool cli_output_png(cli_output *out, const geob_mesh *mesh, const uint8_t *rgb,
+                    const geob_render_options *ro)
+{
+    geob_status st = geob_render_png_to(mesh, rgb, out->w, ro);
+    if (st)
+        cli_error(CLI_FAILED, "%s", geob_errmsg());
+    return st == GEOB_OK;
+}
+
+bool cli_output_commit(cli_output *out)
+{
+    return cli_outputs_commit(out, 1);
+}
+
+bool cli_outputs_commit(cli_output *outs, size_t n)
+{
+    cli_defer_signals(true);
+    geob_status st = GEOB_OK;
+    /* every output complete on disk first: a full disk shows here, before any rename */
+    for (size_t k = 0; k < n && st == GEOB_OK; k++)
+        st = geob_output_finish(outs[k].w);
+    for (size_t k = 0; k < n; k++) {
+        if (st == GEOB_OK)
+            st = geob_output_commit(outs[k].w); /* a rename */
+        else
+            geob_output_free(outs[k].w);
+        outs[k].w = NULL;
+        forget_temp(&outs[k]);
+    }
+    if (st)
+        cli_error(CLI_FAILED, "%s", geob_errmsg());
+    cli_undefer_signals(true);
     return st == GEOB_OK;
 }
 
@@ -815,7 +843,7 @@ void cli_output_abandon(cli_output *out)
     cli_defer_signals(true);
     geob_output_free(out->w);
     out->w = NULL;
-    have_temp = 0;
+    forget_temp(out);
     cli_undefer_signals(true);
 }
 

@@ -116,6 +116,7 @@ typedef struct geob_out {
     unsigned char *buf;
     size_t n;
     bool failed;
+    bool finished;    /* flushed, synced and closed (geob_out_finish) */
     int err;          /* errno of the first failure, 0 if none was given */
 } geob_out;
 
@@ -124,10 +125,16 @@ void geob_out_bytes(geob_out *o, const void *data, size_t n);
 void geob_out_le(geob_out *o, uint64_t bits, size_t n_bytes); /* little-endian integer */
 void geob_out_double(geob_out *o, double d);                  /* little-endian IEEE 754 */
 void geob_out_printf(geob_out *o, const char *fmt, ...) GEOB_PRINTF(2, 3);
-/* Flush, sync, close and rename into place; frees o. GEOB_EIO naming the step. */
+/* Flush, sync and close the temporary, and keep it: what a command with several
+ * outputs does to each before it renames any (geob_out_commit then only renames).
+ * GEOB_EIO naming the step; o is still to be committed or abandoned either way. */
+geob_status geob_out_finish(geob_out *o);
+/* Finish if not yet done, and rename into place; frees o. GEOB_EIO naming the step. */
 geob_status geob_out_commit(geob_out *o);
 /* Remove the temporary and free o. */
 void geob_out_abandon(geob_out *o);
+/* The stream of a public writer, for the library's own formats written into it. */
+geob_out *geob_output_stream(geob_output *out);
 
 /* ---- threads and time -------------------------------------------------- */
 

@@ -297,9 +297,10 @@ static void sync_parent(const char *path)
     }
 }
 
-geob_status geob_out_commit(geob_out *o)
+geob_status geob_out_finish(geob_out *o)
 {
-    geob_status st = GEOB_OK;
+    if (o->finished)
+        return GEOB_OK;
     const char *what = o->tmp ? o->tmp : "it";
     out_flush(o);
     errno = 0;
@@ -307,24 +308,25 @@ geob_status geob_out_commit(geob_out *o)
         o->failed = true;
         o->err = errno;
     }
-    if (o->failed) {
-        st = geob_fail(GEOB_EIO, "%s: cannot write %s: %s", o->path, what,
-                       o->err ? strerror(o->err) : "write error");
-        goto done;
-    }
+    if (o->failed)
+        return geob_fail(GEOB_EIO, "%s: cannot write %s: %s", o->path, what,
+                         o->err ? strerror(o->err) : "write error");
     /* EINVAL: the file does not support syncing (a pipe, a terminal, some special file
      * systems); written in place, only a failed write-back (EIO) is an error */
-    if (fsync(fileno(o->f)) != 0 && errno != EINVAL && (!o->direct || errno == EIO)) {
-        st = geob_fail(GEOB_EIO, "%s: cannot sync %s: %s", o->path, what, strerror(errno));
-        goto done;
-    }
+    if (fsync(fileno(o->f)) != 0 && errno != EINVAL && (!o->direct || errno == EIO))
+        return geob_fail(GEOB_EIO, "%s: cannot sync %s: %s", o->path, what, strerror(errno));
     FILE *f = o->f;
     o->f = NULL;
-    if (fclose(f) != 0) {
-        st = geob_fail(GEOB_EIO, "%s: cannot close %s: %s", o->path, what, strerror(errno));
-        goto done;
-    }
-    if (o->direct)
+    if (fclose(f) != 0)
+        return geob_fail(GEOB_EIO, "%s: cannot close %s: %s", o->path, what, strerror(errno));
+    o->finished = true;
+    return GEOB_OK;
+}
+
+geob_status geob_out_commit(geob_out *o)
+{
+    geob_status st = geob_out_finish(o);
+    if (st || o->direct)
         goto done;
     if (rename(o->tmp, o->target) != 0) {
         st = geob_fail(GEOB_EIO, "%s: cannot rename %s over it: %s", o->path, o->tmp,
@@ -469,6 +471,16 @@ void geob_output_write(geob_output *out, const void *data, size_t n)
 const char *geob_output_temp_path(const geob_output *out)
 {
     return out ? out->out.tmp : NULL;
+}
+
+geob_status geob_output_finish(geob_output *out)
+{
+    return out ? geob_out_finish(&out->out) : geob_fail(GEOB_EINVAL, "output: writer is NULL");
+}
+
+geob_out *geob_output_stream(geob_output *out)
+{
+    return &out->out;
 }
 
 geob_status geob_output_commit(geob_output *out)

@@ -133,14 +133,23 @@ static void ply_write_body(geob_out *out, const geob_mesh *mesh, const geob_ply_
     }
 }
 
+/* The caller's options, defaults filled in and checked against the mesh. */
+static geob_status take_ply_options(const geob_mesh *mesh, const geob_ply_options *options,
+                                    geob_ply_options *o)
+{
+    *o = ply_defaults;
+    geob_status st = geob_options_take(o, sizeof *o, options, "ply options");
+    return st ? st : ply_check_options(o, mesh->n_verts);
+}
+
 geob_status geob_mesh_write_ply(const geob_mesh *mesh, const char *path,
                                 const geob_ply_options *options)
 {
     if (!mesh || !path)
         return geob_fail(GEOB_EINVAL, "geob_mesh_write_ply: %s is NULL", mesh ? "path" : "mesh");
-    geob_ply_options o = ply_defaults;
-    geob_status st = geob_options_take(&o, sizeof o, options, "ply options");
-    if (st || (st = ply_check_options(&o, mesh->n_verts)))
+    geob_ply_options o;
+    geob_status st = take_ply_options(mesh, options, &o);
+    if (st)
         return st;
     geob_out out;
     if ((st = geob_out_open(&out, path)))
@@ -148,4 +157,18 @@ geob_status geob_mesh_write_ply(const geob_mesh *mesh, const char *path,
     ply_write_header(&out, mesh, &o);
     ply_write_body(&out, mesh, &o);
     return geob_out_commit(&out); /* reports the first write error, if any */
+}
+
+geob_status geob_mesh_write_ply_to(const geob_mesh *mesh, geob_output *out,
+                                   const geob_ply_options *options)
+{
+    if (!mesh || !out)
+        return geob_fail(GEOB_EINVAL, "geob_mesh_write_ply_to: %s is NULL", mesh ? "out" : "mesh");
+    geob_ply_options o;
+    geob_status st = take_ply_options(mesh, options, &o);
+    if (st)
+        return st;
+    ply_write_header(geob_output_stream(out), mesh, &o);
+    ply_write_body(geob_output_stream(out), mesh, &o); /* errors show at the finish */
+    return GEOB_OK;
 }

@@ -767,12 +767,11 @@ done:
 
 /* ---- the call --------------------------------------------------------------------- */
 
-geob_status geob_render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
-                            const geob_render_options *options)
+/* The picture, into the file at path (a writer of its own, committed), or into the
+ * caller's writer `into` (left to the caller to finish and commit). */
+static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
+                              geob_out *into, const geob_render_options *options)
 {
-    if (!mesh || !rgb || !path)
-        return geob_fail(GEOB_EINVAL, "geob_render_png: %s is NULL",
-                         !mesh ? "mesh" : !rgb ? "rgb" : "path");
     geob_render_options o;
     geob_status st = render_take_options(options, &o);
     if (st)
@@ -834,6 +833,10 @@ geob_status geob_render_png(const geob_mesh *mesh, const uint8_t *rgb, const cha
     if (has_bar)
         draw_bar(&pic, &o, scale, top + (size_t)o.height, ink);
 
+    if (into) {
+        st = png_write(into, &pic);
+        goto done;
+    }
     if ((st = geob_out_open(&out, path)))
         goto done;
     out_open = true;
@@ -850,4 +853,22 @@ done:
     geob_free(screen);
     geob_free(used);
     return st;
+}
+
+geob_status geob_render_png(const geob_mesh *mesh, const uint8_t *rgb, const char *path,
+                            const geob_render_options *options)
+{
+    if (!mesh || !rgb || !path)
+        return geob_fail(GEOB_EINVAL, "geob_render_png: %s is NULL",
+                         !mesh ? "mesh" : !rgb ? "rgb" : "path");
+    return render_png(mesh, rgb, path, NULL, options);
+}
+
+geob_status geob_render_png_to(const geob_mesh *mesh, const uint8_t *rgb, geob_output *out,
+                               const geob_render_options *options)
+{
+    if (!mesh || !rgb || !out)
+        return geob_fail(GEOB_EINVAL, "geob_render_png_to: %s is NULL",
+                         !mesh ? "mesh" : !rgb ? "rgb" : "out");
+    return render_png(mesh, rgb, NULL, geob_output_stream(out), options);
 }

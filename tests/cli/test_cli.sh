@@ -212,6 +212,18 @@ for sig in $sigs; do
         sh -c "[ $seen -eq 0 ] && [ $rc -gt 128 ] && ! ls -A '$tmp' | grep -q geobound-tmp && cmp -s '$tmp/s.tsv' '$tmp/old.tsv'"
 done
 
+# several outputs are one set: with the file size limit between the TSV (245 KB) and
+# the PLY (645 KB), the PLY's write fails (EFBIG; SIGXFSZ ignored, as a shell's trap
+# leaves it) and neither old file is replaced, no temporary stays
+printf 'old tsv\n' > "$tmp/set.tsv"
+printf 'old ply\n' > "$tmp/set.ply"
+expect 1 "set.ply: cannot write" -- sh -c "trap '' XFSZ; ulimit -f 600; exec '$geobound' distance '$mesh' --source 0 --tsv '$tmp/set.tsv' -o '$tmp/set.ply'"
+check "a full disk on the second output: both old files intact, no temporary" -- \
+    sh -c "grep -qx 'old tsv' '$tmp/set.tsv' && grep -qx 'old ply' '$tmp/set.ply' && ! ls -A '$tmp' | grep -q geobound-tmp"
+expect 0 "wrote" -- "$geobound" distance "$mesh" --source 0 --tsv "$tmp/set.tsv" -o "$tmp/set.ply"
+check "without the limit: both written" -- \
+    sh -c "head -1 '$tmp/set.tsv' | grep -q '^vertex' && head -1 '$tmp/set.ply' | grep -qx ply"
+
 # the command line (issue 11): help, --version, --opt=value, missing values
 expect 0 "usage: geobound distance MESH --source V" -- "$geobound" help distance
 expect 0 "usage: geobound fill MESH -o FILLED.ply" -- "$geobound" fill --help
