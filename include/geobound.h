@@ -136,7 +136,9 @@ typedef int (*geob_progress_fn)(void *user, const geob_progress *progress);
  * them), and is flushed, synced and renamed over the target when complete: a failed
  * or interrupted write leaves an old file at the target as it was. The temporary
  * takes the old file's permission bits, or 0666 less the umask for a new file.
- * Symbolic links are followed: the file a link points to is replaced, the link stays.
+ * Symbolic links are followed: the file a link points to is replaced, the link stays;
+ * but not a link in a sticky world-writable directory owned by neither the caller nor
+ * the directory's owner (the kernel's protected_symlinks rule): GEOB_EIO says so.
  * A target that is not a regular file (a device such as /dev/null, a fifo) or that
  * names an open descriptor ("/dev/stdout", "/dev/stderr", "/dev/fd/N") is written in
  * place, without a temporary: an interrupted write there leaves what was written.

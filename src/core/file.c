@@ -7,7 +7,8 @@
  * commit flushes, syncs and closes with every step checked, then renames over the
  * target and syncs its directory. On any failure the temporary is removed and an old
  * file at PATH is left as it was. Symbolic links are followed, so the rename replaces
- * the file a link points to and the link stays. A new file gets 0666 less the umask,
+ * the file a link points to and the link stays, by the kernel's rule for links in
+ * sticky world-writable directories (may_follow). A new file gets 0666 less the umask,
  * an old one keeps its permission bits. A target that is not a regular file (a device,
  * a fifo) or names an open descriptor ("/dev/stdout", "/dev/fd/N") is written in
  * place: renaming over /dev/null would replace the device node. Binary values are
@@ -15,6 +16,7 @@
  * writer behind the public API, for programs (the geobound command) that write their
  * own files.
  */
+#define _XOPEN_SOURCE 700 /* S_ISVTX, the sticky bit */
 #include "core.h"
 
 #include <errno.h>
@@ -79,6 +81,29 @@ static int path_fd(const char *path)
  * target and keeps the link (a dangling last link: the new file is made where it
  * points). *target is owned by the caller; *fd a descriptor it names (path_fd) or -1;
  * *exists whether the target exists, with its status in *sb. */
+/* Whether the symbolic link at cur (lstat in *link) may be followed, by the rule the
+ * kernel applies to opens (fs.protected_symlinks): not when it lies in a sticky
+ * world-writable directory (/tmp) and belongs neither to the caller nor to the
+ * directory's owner, since anyone may plant a link there. Following it here, then
+ * renaming over its target, would bypass that rule. */
+static bool may_follow(const char *cur, const struct stat *link)
+{
+    const char *slash = strrchr(cur, '/');
+    char dir[4096] = ".";
+    if (slash) {
+        size_t n = slash == cur ? 1 : (size_t)(slash - cur);
+        if (n >= sizeof dir)
+            return false;
+        memcpy(dir, cur, n);
+        dir[n] = '\0';
+    }
+    struct stat d;
+    if (stat(dir, &d) != 0)
+        return false;
+    bool sticky_public = (d.st_mode & S_ISVTX) && (d.st_mode & S_IWOTH);
+    return !sticky_public || link->st_uid == geteuid() || link->st_uid == d.st_uid;
+}
+
 static geob_status resolve_target(const char *path, char **target, int *fd, bool *exists,
                                   struct stat *sb)
 {
@@ -105,6 +130,14 @@ static geob_status resolve_target(const char *path, char **target, int *fd, bool
             geob_free(cur);
             return geob_fail(GEOB_EIO, "%s: more than %d symbolic links in a row", path,
                              SYMLINK_HOPS);
+        }
+        if (!may_follow(cur, sb)) {
+            geob_status st = geob_fail(GEOB_EIO, "%s: the symbolic link %s is in a sticky "
+                                       "world-writable directory and owned by another user: "
+                                       "not followed (as the kernel's protected_symlinks)",
+                                       path, cur);
+            geob_free(cur);
+            return st;
         }
         size_t cap = sb->st_size > 0 ? (size_t)sb->st_size + 1 : 4096;
         ssize_t got = -1;

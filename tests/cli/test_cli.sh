@@ -212,6 +212,27 @@ for sig in $sigs; do
         sh -c "[ $seen -eq 0 ] && [ $rc -gt 128 ] && ! ls -A '$tmp' | grep -q geobound-tmp && cmp -s '$tmp/s.tsv' '$tmp/old.tsv'"
 done
 
+# a symbolic link planted by another user in a sticky world-writable directory (as
+# /tmp) is not followed, as the kernel's protected_symlinks would not; the caller's own
+# link there is. Needs root, to plant a link owned by another user.
+if [ "$(id -u)" -eq 0 ] && id nobody >/dev/null 2>&1; then
+    mkdir -p "$tmp/public"
+    chmod 1777 "$tmp/public"
+    printf 'precious\n' > "$tmp/precious.txt"
+    ln -sf "$tmp/precious.txt" "$tmp/public/planted.tsv"
+    chown -h nobody "$tmp/public/planted.tsv"
+    expect 1 "is in a sticky world-writable directory and owned by another user: not followed" -- \
+        "$geobound" distance "$mesh" --source 0 --tsv "$tmp/public/planted.tsv"
+    check "the planted link's target intact" -- grep -qx precious "$tmp/precious.txt"
+    ln -sf "$tmp/own.tsv" "$tmp/public/own.tsv"
+    expect 0 "wrote" -- "$geobound" distance "$mesh" --source 0 --tsv "$tmp/public/own.tsv" --geodesics fmm
+    check "the caller's own link in it: followed, its target written" -- \
+        sh -c "[ -L '$tmp/public/own.tsv' ] && head -1 '$tmp/own.tsv' | grep -q '^vertex'"
+    rm -rf "$tmp/public"
+else
+    echo "skipped: the planted-symlink case needs root (uid $(id -u))"
+fi
+
 # several outputs are one set: with the file size limit between the TSV (245 KB) and
 # the PLY (645 KB), the PLY's write fails (EFBIG; SIGXFSZ ignored, as a shell's trap
 # leaves it) and neither old file is replaced, no temporary stays
