@@ -156,6 +156,18 @@ typedef struct geob_output geob_output;
  */
 GEOB_API geob_status geob_output_open(const char *path, geob_output **out);
 
+/** Replace a target that is read-only to the caller, or that has other hard links
+ *  (which keep the old content: a rename splits them), both refused by default. */
+#define GEOB_OUTPUT_REPLACE_ANY 1u
+
+/**
+ * geob_output_open() with flags: GEOB_OUTPUT_REPLACE_ANY, or 0 (the same as it). By
+ * default an existing file the caller may not write (as a shell's `>` would refuse
+ * it), or one with other hard links, is refused with GEOB_EIO saying which.
+ * Thread safety: as geob_output_open().
+ */
+GEOB_API geob_status geob_output_open_flags(const char *path, unsigned flags, geob_output **out);
+
 /**
  * Append n bytes. Buffered; the first failure is remembered and reported by
  * geob_output_commit(), so a loop of writes needs no checks.
@@ -201,6 +213,9 @@ GEOB_API void geob_output_free(geob_output *out);
  * Thread safety: any number of calls at once.
  */
 GEOB_API geob_status geob_output_check(const char *path);
+
+/** geob_output_check() with the flags of geob_output_open_flags(). */
+GEOB_API geob_status geob_output_check_flags(const char *path, unsigned flags);
 
 /* ================================================================ mesh */
 
@@ -1146,6 +1161,13 @@ GEOB_API void geob_form_free(geob_form *form);
  * Thread safety: any number of calls at once on one form, to different paths.
  */
 GEOB_API geob_status geob_form_save(const geob_form *form, const char *path);
+
+/**
+ * geob_form_save() into an open writer, which the caller finishes and commits or frees.
+ * @return as geob_form_save(), but write errors show at geob_output_finish().
+ * Thread safety: one thread at a time per writer.
+ */
+GEOB_API geob_status geob_form_save_to(const geob_form *form, geob_output *out);
 
 /**
  * Load a form file.

@@ -1603,6 +1603,28 @@ static void test_output_and_heads(void)
           "the new file in place");
     free(back);
     CHECK_STATUS(geob_output_finish(NULL), GEOB_EINVAL, "writer is NULL");
+    /* read-only to the caller (root may write anything, as with a shell's >) */
+    chmod(path, 0444);
+    if (geteuid() != 0) {
+        CHECK_STATUS(geob_output_check(path), GEOB_EIO, "is read-only: not replaced");
+        CHECK_STATUS(geob_output_open(path, &o), GEOB_EIO, "is read-only: not replaced");
+    } else {
+        printf("skipped: a read-only target is writable to root\n");
+    }
+    CHECK_STATUS(geob_output_open_flags(path, GEOB_OUTPUT_REPLACE_ANY, &o), GEOB_OK, NULL);
+    geob_output_write(o, "1\n", 2);
+    CHECK_STATUS(geob_output_commit(o), GEOB_OK, NULL);
+    chmod(path, 0644);
+    /* another hard link: a rename would split them */
+    char twin[600];
+    snprintf(twin, sizeof twin, "%s.link", path);
+    remove(twin);
+    CHECK(link(path, twin) == 0, "a second hard link to %s", path);
+    CHECK_STATUS(geob_output_check(path), GEOB_EIO, "has 1 other hard links");
+    CHECK_STATUS(geob_output_open(path, &o), GEOB_EIO, "has 1 other hard links");
+    CHECK_STATUS(geob_output_open_flags(path, GEOB_OUTPUT_REPLACE_ANY, &o), GEOB_OK, NULL);
+    geob_output_free(o);
+    remove(twin);
     geob_output_free(NULL);
     remove(path);
 

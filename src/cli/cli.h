@@ -43,13 +43,15 @@ enum cli_option_id {
     OPT_PAIRS,
     OPT_MESH,
     OPT_JSON,
+    OPT_FORCE,
 };
 /* What cli_getopt returns besides an option id. */
 enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
 
 /* The entries of every command's table, and of every query command's. */
 #define CLI_COMMON_OPTIONS                                                             \
-    {"help", no_argument, NULL, OPT_HELP}, {"quiet", no_argument, NULL, OPT_QUIET}
+    {"help", no_argument, NULL, OPT_HELP}, {"quiet", no_argument, NULL, OPT_QUIET},    \
+        {"force", no_argument, NULL, OPT_FORCE}
 #define CLI_QUERY_OPTIONS                                                              \
     {"bounds", required_argument, NULL, OPT_BOUNDS},                                   \
         {"estimate", required_argument, NULL, OPT_ESTIMATE},                           \
@@ -61,7 +63,7 @@ enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
 /* The next option of a subcommand (argv[0] is its name; positional arguments are left
  * in argv[optind..argc)): its id with *value set, CLI_OPT_END, CLI_OPT_HELP after
  * printing the command's help on stdout, or CLI_OPT_BAD after saying what is wrong (an
- * unknown option, a missing value). --quiet is handled here. opts ends with a zero
+ * unknown option, a missing value). --quiet and --force are handled here. opts ends with a zero
  * entry. */
 int cli_getopt(int argc, char **argv, const char *cmd, const struct option *opts,
                const char **value);
@@ -156,8 +158,8 @@ void cli_defer_signals(bool save);
 void cli_undefer_signals(bool save);
 /* A progress callback: non-zero once SIGINT or SIGTERM has arrived. */
 int cli_stop_requested(void *user, const geob_progress *p);
-/* The library's form writer, with signals deferred while it runs. */
-geob_status cli_form_save(const geob_form *form, const char *path);
+/* The form into path, through the command's writer; false after printing why. */
+bool cli_form_save(const geob_form *form, const char *path);
 /* Whether an output can be written, before the work: false after printing why; NULL
  * path: true. */
 bool cli_check_output(const char *path, const char *cmd);

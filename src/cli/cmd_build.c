@@ -133,10 +133,8 @@ int cmd_build(int argc, char **argv)
         code = cli_fail_status(st, "build");
         goto done;
     }
-    if ((st = cli_form_save(form, out_path))) {
-        code = cli_fail_status(st, "build");
+    if (!cli_form_save(form, out_path))
         goto done;
-    }
     geob_stress_report r;
     geob_stress_report_init(&r);
     geob_form_report(form, &r);

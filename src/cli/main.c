@@ -30,6 +30,8 @@ static void install_signals(void);
 #define COMMON_HELP                                                                        \
     "  -q, --quiet              no summaries or progress on stderr (errors and warnings\n"   \
     "                           still)\n"                                                    \
+    "  --force                  replace an output that is read-only or has other hard\n"     \
+    "                           links (refused by default)\n"                               \
     "  -h, --help               this help\n"
 #define QUERY_HELP                                                                         \
     "  --bounds tight|paper     tight (default): certified on exact geodesics; paper:\n"     \
@@ -224,6 +226,7 @@ int main(int argc, char **argv)
 /* ---- options ---------------------------------------------------------------- */
 
 static bool quiet; /* --quiet, set while the options are parsed */
+static bool force; /* --force: outputs replaced whatever their mode and links */
 
 void cli_note(const char *fmt, ...)
 {
@@ -264,8 +267,8 @@ int cli_getopt(int argc, char **argv, const char *cmd, const struct option *opts
         opterr = 0;
         int c = getopt_long(argc, argv, shorts, opts, NULL);
         *value = optarg;
-        if (c == OPT_QUIET) {
-            quiet = true;
+        if (c == OPT_QUIET || c == OPT_FORCE) {
+            *(c == OPT_QUIET ? &quiet : &force) = true;
             continue;
         }
         if (c == -1)
@@ -727,12 +730,18 @@ int cli_stop_requested(void *user, const geob_progress *p)
     return caught_signal != 0;
 }
 
-geob_status cli_form_save(const geob_form *form, const char *path)
+bool cli_form_save(const geob_form *form, const char *path)
 {
-    cli_defer_signals(true);
-    geob_status st = geob_form_save(form, path);
-    cli_undefer_signals(true);
-    return st;
+    cli_output out;
+    if (!cli_output_open(&out, path))
+        return false;
+    geob_status st = geob_form_save_to(form, out.w);
+    if (st) {
+        cli_error(CLI_FAILED, "%s", geob_errmsg());
+        cli_output_abandon(&out);
+        return false;
+    }
+    return cli_output_commit(&out);
 }
 
 bool cli_check_output(const char *path, const char *cmd)
@@ -740,7 +749,7 @@ bool cli_check_output(const char *path, const char *cmd)
     if (!path)
         return true;
     cli_defer_signals(true); /* the check makes and removes a temporary */
-    geob_status st = geob_output_check(path);
+    geob_status st = geob_output_check_flags(path, force ? GEOB_OUTPUT_REPLACE_ANY : 0);
     cli_undefer_signals(true);
     if (st)
         cli_error(CLI_FAILED, "%s: %s", cmd, geob_errmsg());
@@ -754,7 +763,7 @@ bool cli_output_open(cli_output *out, const char *path)
     memset(out, 0, sizeof *out);
     out->slot = -1;
     cli_defer_signals(true);
-    geob_status st = geob_output_open(path, &out->w);
+    geob_status st = geob_output_open_flags(path, force ? GEOB_OUTPUT_REPLACE_ANY : 0, &out->w);
     const char *tmp = geob_output_temp_path(out->w); /* NULL: written in place */
     for (int k = 0; st == GEOB_OK && tmp && k < CLI_OUTPUTS && out->slot < 0; k++)
         if (!have_temp[k] && strlen(tmp) < sizeof temp_path[k]) {

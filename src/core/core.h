@@ -121,6 +121,8 @@ typedef struct geob_out {
 } geob_out;
 
 geob_status geob_out_open(geob_out *o, const char *path);
+/* With GEOB_OUTPUT_* flags (geob_out_open: none). */
+geob_status geob_out_open_flags(geob_out *o, const char *path, unsigned flags);
 void geob_out_bytes(geob_out *o, const void *data, size_t n);
 void geob_out_le(geob_out *o, uint64_t bits, size_t n_bytes); /* little-endian integer */
 void geob_out_double(geob_out *o, double d);                  /* little-endian IEEE 754 */

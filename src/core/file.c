@@ -22,6 +22,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -199,6 +200,28 @@ static int create_temp(char *tmp, mode_t mode)
 
 geob_status geob_out_open(geob_out *o, const char *path)
 {
+    return geob_out_open_flags(o, path, 0);
+}
+
+/* Whether the existing regular file target may be replaced by a rename: not when the
+ * caller may not write it (a shell's > would be refused), nor when other hard links
+ * share it (they would keep the old content), unless the caller says so. */
+static geob_status may_replace(const char *path, const char *target, const struct stat *sb,
+                               unsigned flags)
+{
+    if (flags & GEOB_OUTPUT_REPLACE_ANY)
+        return GEOB_OK;
+    if (access(target, W_OK) != 0)
+        return geob_fail(GEOB_EIO, "%s: is read-only: not replaced (force to replace it)", path);
+    if (sb->st_nlink > 1)
+        return geob_fail(GEOB_EIO, "%s: has %ju other hard links, which would keep the old "
+                         "content: not replaced (force to replace it)", path,
+                         (uintmax_t)(sb->st_nlink - 1));
+    return GEOB_OK;
+}
+
+geob_status geob_out_open_flags(geob_out *o, const char *path, unsigned flags)
+{
     geob_status st = GEOB_OK;
     struct stat sb;
     bool exists;
@@ -229,6 +252,8 @@ geob_status geob_out_open(geob_out *o, const char *path)
             goto done;
         }
     } else {
+        if (exists && (st = may_replace(path, o->target, &sb, flags)))
+            goto done;
         if (!(o->tmp = temp_name(o->target))) {
             st = geob_fail(GEOB_ENOMEM, "%s: no memory to start writing", path);
             goto done;
@@ -474,6 +499,11 @@ struct geob_output {
 
 geob_status geob_output_open(const char *path, geob_output **out)
 {
+    return geob_output_open_flags(path, 0, out);
+}
+
+geob_status geob_output_open_flags(const char *path, unsigned flags, geob_output **out)
+{
     geob_status st = GEOB_OK;
     geob_output *o = NULL;
     *out = NULL;
@@ -485,7 +515,7 @@ geob_status geob_output_open(const char *path, geob_output **out)
         goto done;
     }
     memcpy(o->path, path, n + 1);
-    if ((st = geob_out_open(&o->out, o->path)))
+    if ((st = geob_out_open_flags(&o->out, o->path, flags)))
         goto done;
     *out = o;
     o = NULL;
@@ -535,6 +565,11 @@ void geob_output_free(geob_output *out)
 
 geob_status geob_output_check(const char *path)
 {
+    return geob_output_check_flags(path, 0);
+}
+
+geob_status geob_output_check_flags(const char *path, unsigned flags)
+{
     struct stat sb;
     bool exists;
     int fd;
@@ -545,8 +580,8 @@ geob_status geob_output_check(const char *path)
     if (st)
         return st;
     if (fd >= 0) {
-        int flags = fcntl(fd, F_GETFL);
-        if (flags < 0 || (flags & O_ACCMODE) == O_RDONLY)
+        int mode = fcntl(fd, F_GETFL);
+        if (mode < 0 || (mode & O_ACCMODE) == O_RDONLY)
             st = geob_fail(GEOB_EIO, "%s: descriptor %d is not open for writing", path, fd);
     } else if (exists && S_ISDIR(sb.st_mode)) {
         st = geob_fail(GEOB_EIO, "%s: is a directory", path);
@@ -558,7 +593,7 @@ geob_status geob_output_check(const char *path)
         /* the same temporary a write would make, made and removed: this is the test
          * that matters (directory exists, is writable, has room for an inode) */
         geob_out o;
-        if ((st = geob_out_open(&o, path)) == GEOB_OK)
+        if ((st = geob_out_open_flags(&o, path, flags)) == GEOB_OK)
             geob_out_abandon(&o);
     }
     geob_free(target);

@@ -458,14 +458,15 @@ static void encode_options(unsigned char *p, const geob_form_options *o)
     encode_fields(p, FORM_OPTIONS_SIZE, &stored, options_layout, LAYOUT_SIZE(options_layout));
 }
 
-geob_status geob_form_save(const geob_form *form, const char *path)
+/* The form file into the writer `out` (opened on path when out is NULL, then
+ * committed; else left to the caller). */
+static geob_status save_form(const geob_form *form, const char *path, geob_out *into)
 {
-    if (!form || !path)
-        return geob_fail(GEOB_EINVAL, "geob_form_save: %s is NULL", form ? "path" : "form");
     const geob_mesh *mesh = form->mesh;
     uint64_t size;
     if (!payload_size(mesh->n_verts, mesh->n_faces, form->n_samples, (uint64_t)form->dim, &size))
-        return geob_fail(GEOB_EINVAL, "%s: the form is too large to save", path);
+        return geob_fail(GEOB_EINVAL, "%s: the form is too large to save",
+                         path ? path : into->path);
 
     unsigned char header[FORM_HEADER_SIZE];
     unsigned char options[FORM_OPTIONS_SIZE], report[FORM_REPORT_SIZE];
@@ -508,24 +509,40 @@ geob_status geob_form_save(const geob_form *form, const char *path)
     hd.checksum = h;
     encode_header(header, &hd);
 
-    geob_out out;
-    geob_status st = geob_out_open(&out, path);
-    if (st)
-        return st;
-    geob_out_bytes(&out, header, sizeof header);
+    geob_out own, *out = into ? into : &own;
+    if (!into) {
+        geob_status st = geob_out_open(&own, path);
+        if (st)
+            return st;
+    }
+    geob_out_bytes(out, header, sizeof header);
     for (size_t i = 0; i < 3 * mesh->n_verts; i++)
-        geob_out_double(&out, mesh->xyz[i]);
+        geob_out_double(out, mesh->xyz[i]);
     for (size_t i = 0; i < 3 * mesh->n_faces; i++)
-        geob_out_le(&out, mesh->faces[i], 4);
+        geob_out_le(out, mesh->faces[i], 4);
     for (size_t i = 0; i < form->n_samples; i++)
-        geob_out_le(&out, form->samples[i], 4);
+        geob_out_le(out, form->samples[i], 4);
     for (size_t i = 0; i < form->n_samples * (size_t)form->dim; i++)
-        geob_out_double(&out, form->coords[i]);
+        geob_out_double(out, form->coords[i]);
     for (size_t i = 0; i < n_vertex_coords; i++)
-        geob_out_double(&out, form->vertex_coords[i]);
-    geob_out_bytes(&out, options, sizeof options);
-    geob_out_bytes(&out, report, sizeof report);
-    return geob_out_commit(&out);
+        geob_out_double(out, form->vertex_coords[i]);
+    geob_out_bytes(out, options, sizeof options);
+    geob_out_bytes(out, report, sizeof report);
+    return into ? GEOB_OK : geob_out_commit(&own); /* errors show at the finish */
+}
+
+geob_status geob_form_save(const geob_form *form, const char *path)
+{
+    if (!form || !path)
+        return geob_fail(GEOB_EINVAL, "geob_form_save: %s is NULL", form ? "path" : "form");
+    return save_form(form, path, NULL);
+}
+
+geob_status geob_form_save_to(const geob_form *form, geob_output *out)
+{
+    if (!form || !out)
+        return geob_fail(GEOB_EINVAL, "geob_form_save_to: %s is NULL", form ? "out" : "form");
+    return save_form(form, NULL, geob_output_stream(out));
 }
 
 static geob_status decode_options(const unsigned char *p, const char *name, geob_form_options *o)

@@ -233,6 +233,19 @@ else
     echo "skipped: the planted-symlink case needs root (uid $(id -u))"
 fi
 
+# an output with another hard link is not split by the rename unless --force; a
+# read-only one is refused to a caller who may not write it (root may, as with >)
+printf 'linked\n' > "$tmp/linked.tsv"
+ln -f "$tmp/linked.tsv" "$tmp/other_name.tsv"
+expect 1 "linked.tsv: has 1 other hard links, which would keep the old content: not replaced" -- \
+    "$geobound" distance "$mesh" --source 0 --tsv "$tmp/linked.tsv" --geodesics fmm
+check "both names of the hard link still the old file" -- \
+    sh -c "grep -qx linked '$tmp/linked.tsv' && grep -qx linked '$tmp/other_name.tsv'"
+expect 0 "wrote" -- "$geobound" distance "$mesh" --source 0 --tsv "$tmp/linked.tsv" --geodesics fmm --force
+check "with --force: replaced, the other name keeps the old content" -- \
+    sh -c "head -1 '$tmp/linked.tsv' | grep -q '^vertex' && grep -qx linked '$tmp/other_name.tsv'"
+rm -f "$tmp/linked.tsv" "$tmp/other_name.tsv"
+
 # several outputs are one set: with the file size limit between the TSV (245 KB) and
 # the PLY (645 KB), the PLY's write fails (EFBIG; SIGXFSZ ignored, as a shell's trap
 # leaves it) and neither old file is replaced, no temporary stays
