@@ -61,6 +61,14 @@ static void test_farthest(void)
     geob_mesh_free(grid);
 }
 
+/* A progress callback that counts its reports. */
+static int count_reports(void *user, const geob_progress *p)
+{
+    (void)p;
+    ++*(size_t *)user;
+    return 0;
+}
+
 static void test_components(void)
 {
     printf("-- components\n");
@@ -94,9 +102,21 @@ static void test_components(void)
           "both components sampled, the second sample in the other one, the lone vertex never "
           "(%d left, %d right)", left, right);
     CHECK_STATUS(geob_sample_farthest(two, 1, 3, NULL, s, NULL), GEOB_EINVAL,
-                 "needs at least 2 (one per component)");
+                 "n_samples = 1, fewer than the mesh's 2 components (one sample each)");
     CHECK_STATUS(geob_sample_farthest(two, 73, 3, NULL, s, NULL), GEOB_EINVAL,
-                 "has 72 vertices that faces use");
+                 "n_samples = 73, more than the 72 vertices that faces use");
+    /* the form refuses the same count before its fill: nothing reported as filled */
+    geob_form_options fo;
+    geob_form_options_init(&fo);
+    fo.n_samples = 73;
+    fo.progress_interval = 0;
+    fo.progress = count_reports;
+    size_t reports = 0;
+    fo.progress_user = &reports;
+    geob_form *form = NULL;
+    CHECK_STATUS(geob_form_build(two, &fo, &form), GEOB_EINVAL,
+                 "n_samples = 73, more than the 72 vertices that faces use");
+    CHECK(form == NULL && reports == 0, "no form, and no stage reported (%zu reports)", reports);
     free(xyz);
     free(faces);
     geob_mesh_free(g);

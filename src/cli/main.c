@@ -461,8 +461,12 @@ bool cli_parse_id(const char *text, size_t limit, const char *what, geob_id *out
         return false;
     }
     if (v >= limit) {
-        cli_error(CLI_USAGE, "%s: vertex %llu does not exist; the mesh has %zu (ids 0..%zu)",
-                  what, v, limit, limit ? limit - 1 : 0);
+        if (limit == 0)
+            cli_error(CLI_USAGE, "%s: vertex %llu does not exist; the mesh has no vertices",
+                      what, v);
+        else
+            cli_error(CLI_USAGE, "%s: vertex %llu does not exist; the mesh has %zu (ids 0..%zu)",
+                      what, v, limit, limit - 1);
         return false;
     }
     *out = (geob_id)v;

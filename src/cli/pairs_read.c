@@ -124,8 +124,12 @@ bool cli_pairs_read(cli_pairs_reader *r, geob_id *pairs, size_t max, size_t *n_o
             return false;
         }
         if (i >= r->n_verts || j >= r->n_verts) {
-            reader_fail(r, "vertex %llu does not exist; the mesh has %zu (ids 0..%zu)",
-                        i >= r->n_verts ? i : j, r->n_verts, r->n_verts ? r->n_verts - 1 : 0);
+            if (r->n_verts == 0)
+                reader_fail(r, "vertex %llu does not exist; the mesh has no vertices",
+                            i >= r->n_verts ? i : j);
+            else
+                reader_fail(r, "vertex %llu does not exist; the mesh has %zu (ids 0..%zu)",
+                            i >= r->n_verts ? i : j, r->n_verts, r->n_verts - 1);
             return false;
         }
         pairs[2 * n] = (geob_id)i;

@@ -19,6 +19,7 @@
  * (ids in range, finite coordinates, options in range) before anything is built.
  */
 #include "form/form.h"
+#include "sample/sample.h"
 
 #include <assert.h>
 #include <errno.h>
@@ -140,8 +141,9 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
     if (!mesh)
         return geob_fail(GEOB_EINVAL, "geob_form_build: mesh is NULL");
     if ((st = geob_options_take(&o, sizeof o, options, "form options")) ||
-        (st = check_form_options(&o)) || (st = mesh_require_valid(mesh, "form")))
-        return st;
+        (st = check_form_options(&o)) || (st = mesh_require_valid(mesh, "form")) ||
+        (o.n_samples && (st = sample_check_count(mesh, o.n_samples))))
+        return st; /* the sample count too: before the fill, not after */
     size_t n = o.n_samples;
     int k = o.dim;
     geob_blas_bound blas; /* n_threads bounds OpenBLAS too, for the whole build */

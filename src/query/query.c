@@ -451,9 +451,12 @@ void query_answer(const geob_form *form, const geob_query_options *o, const quer
 geob_status query_check_ids(const geob_form *form, geob_id i, geob_id j, const char *where)
 {
     size_t n = form->mesh->n_verts;
+    if (n == 0)
+        return geob_fail(GEOB_EINVAL, "%svertex %u does not exist; the form's mesh has no "
+                         "vertices", where, i >= n ? i : j);
     if (i >= n || j >= n)
         return geob_fail(GEOB_EINVAL, "%svertex %u does not exist; the form's mesh has %zu "
-                         "(ids 0..%zu)", where, i >= n ? i : j, n, n ? n - 1 : 0);
+                         "(ids 0..%zu)", where, i >= n ? i : j, n, n - 1);
     return GEOB_OK;
 }
 

@@ -13,6 +13,7 @@
  * Cost: one march over each new cell, O(total cell sizes log n), about
  * O(n log n log n_samples) for well-spread samples.
  */
+#include "sample/sample.h"
 #include "fmm/fmm.h"
 
 #include <math.h>
@@ -101,6 +102,24 @@ static geob_status count_usable(const geob_mesh *mesh, size_t *n_usable, size_t 
     return GEOB_OK;
 }
 
+geob_status sample_check_count(const geob_mesh *mesh, size_t n_samples)
+{
+    size_t n_components = 0, n_usable = 0;
+    geob_status st = count_usable(mesh, &n_usable, &n_components);
+    if (st)
+        return st;
+    if (n_usable == 0)
+        return geob_fail(GEOB_EINVAL, "sample: %s: no face uses any of its %zu vertices: "
+                         "nothing to sample", mesh->name, mesh->n_verts);
+    if (n_samples == 0 || n_samples < n_components)
+        return geob_fail(GEOB_EINVAL, "sample: n_samples = %zu, fewer than the mesh's %zu "
+                         "components (one sample each)", n_samples, n_components);
+    if (n_samples > n_usable)
+        return geob_fail(GEOB_EINVAL, "sample: n_samples = %zu, more than the %zu vertices "
+                         "that faces use", n_samples, n_usable);
+    return GEOB_OK;
+}
+
 geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64_t seed,
                                  const geob_fmm_options *options, geob_id *samples,
                                  double *radius)
@@ -116,12 +135,9 @@ geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64
     if ((st = fmm_take_options(options, &o)) || (st = mesh_require_valid(mesh, "sample")))
         return st;
     size_t n_components = 0, n_usable = 0;
-    if ((st = count_usable(mesh, &n_usable, &n_components)))
+    if ((st = sample_check_count(mesh, n_samples)) ||
+        (st = count_usable(mesh, &n_usable, &n_components)))
         return st;
-    if (n_samples < n_components || n_samples > n_usable || n_samples == 0)
-        return geob_fail(GEOB_EINVAL, "sample: n_samples = %zu; the mesh needs at least %zu (one "
-                         "per component) and has %zu vertices that faces use", n_samples,
-                         n_components, n_usable);
 
     size_t n = mesh->n_verts;
     if ((st = geob_fmm_workspace_create(mesh, &ws)))
