@@ -260,6 +260,14 @@ static void test_copy(void)
     CHECK_STATUS(m ? mesh_copy(m, &copy) : GEOB_ENOMEM, GEOB_OK, NULL);
     if (!m || !copy || !rebuilt)
         return;
+    /* the stencils wait for the first march; the copy builds its own */
+    CHECK(!atomic_load(&m->stencils_built) && !atomic_load(&copy->stencils_built) &&
+              m->stencils.trigger_start == NULL,
+          "a mesh read or copied has no stencils until a march needs them");
+    CHECK_STATUS(mesh_stencils_ready(copy), GEOB_OK, NULL);
+    CHECK_STATUS(mesh_stencils_ready(rebuilt), GEOB_OK, NULL);
+    CHECK(atomic_load(&copy->stencils_built) && copy->stencils.trigger_start != NULL,
+          "built on first use");
     const geob_mesh *a = copy, *b = rebuilt;
     size_t n = a->n_verts, e = a->n_edges, f = a->n_faces, l = a->n_rim_loops;
     const mesh_stencils *sa = &a->stencils, *sb = &b->stencils;

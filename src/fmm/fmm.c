@@ -110,6 +110,9 @@ geob_status geob_fmm_workspace_create(const geob_mesh *mesh, geob_fmm_workspace 
     *out = NULL;
     if (!mesh)
         return geob_fail(GEOB_EINVAL, "geob_fmm_workspace_create: mesh is NULL");
+    geob_status st = mesh_stencils_ready(mesh); /* the march's numbering is theirs */
+    if (st)
+        return st;
     size_t n = mesh->n_verts;
     geob_fmm_workspace *ws = geob_calloc(1, sizeof *ws);
     bool heap_ok = false;

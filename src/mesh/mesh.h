@@ -12,6 +12,9 @@
 
 #include "core/core.h"
 
+#include <pthread.h>
+#include <stdatomic.h>
+
 /* ---- what a reader produces --------------------------------------------- */
 
 typedef enum mesh_loc_kind {
@@ -236,8 +239,20 @@ struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies e
     double bbox_diagonal;
 
     mesh_problems problems;
-    mesh_stencils stencils; /* with obtuse corners unfolded */
+    /* with obtuse corners unfolded; built on first use (mesh_stencils_ready), since
+     * most of a mesh's memory (1.5 KB a vertex) and many runs never march */
+    mesh_stencils stencils;
+    atomic_bool stencils_built;    /* set, with release, once stencils is complete */
+    pthread_mutex_t stencils_lock; /* held while they are built */
+    bool lock_made;                /* stencils_lock initialised */
 };
+
+/* A new mesh's lock (after its calloc): GEOB_ENOMEM if the system has none left. */
+geob_status mesh_lock_init(geob_mesh *mesh);
+
+/* The fast-marching stencils of a mesh without errors, built by the first caller
+ * (any thread; the others wait for it) and then shared read-only. */
+geob_status mesh_stencils_ready(const geob_mesh *mesh);
 
 /* Where the elements of a mesh came from, for messages. Messages name faces by their
  * number in the input (a polygon split into triangles keeps its number) and add the

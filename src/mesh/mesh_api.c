@@ -240,23 +240,6 @@ static void *copy_bytes(const void *src, size_t count, size_t size, bool *ok)
 
 #define COPY(field, count) (out->field = copy_bytes(src->field, (count), sizeof *src->field, &ok))
 
-static bool copy_stencils(const mesh_stencils *src, mesh_stencils *out)
-{
-    bool ok = true;
-    size_t n = src->n_verts, filings = src->trigger_start ? src->trigger_start[n] : 0;
-    *out = *src;
-    COPY(order, n);
-    COPY(rank, n);
-    COPY(nbr_start, n + 1);
-    COPY(nbr, src->nbr_start ? src->nbr_start[n] : 0);
-    COPY(can_bend, n);
-    COPY(trigger_start, n + 1);
-    COPY(trigger, filings);
-    COPY(trigger_flags, filings);
-    COPY(chart, filings);
-    return ok;
-}
-
 static bool copy_problems(const mesh_problems *src, mesh_problems *out)
 {
     bool ok = true;
@@ -277,7 +260,8 @@ static bool copy_problems(const mesh_problems *src, mesh_problems *out)
 }
 
 /* Every array copied as it is: the mesh_finish() of the same vertices and faces would
- * give the same arrays, in a twentieth of the time at 200,000 vertices. */
+ * give the same arrays, in a twentieth of the time at 200,000 vertices. The stencils
+ * are not: the copy builds its own on first use, if it ever marches. */
 geob_status mesh_copy(const geob_mesh *src, geob_mesh **out_mesh)
 {
     *out_mesh = NULL;
@@ -289,6 +273,12 @@ geob_status mesh_copy(const geob_mesh *src, geob_mesh **out_mesh)
     *out = *src;
     out->problems = (mesh_problems){0};
     out->stencils = (mesh_stencils){0};
+    atomic_init(&out->stencils_built, false); /* built again on first use, if ever */
+    out->lock_made = false;
+    if (mesh_lock_init(out)) {
+        geob_free(out);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory to copy the mesh", src->name);
+    }
     out->name = geob_strdup(src->name);
     ok = out->name != NULL;
     COPY(xyz, 3 * n);
@@ -311,7 +301,6 @@ geob_status mesh_copy(const geob_mesh *src, geob_mesh **out_mesh)
     COPY(loop_closed, l);
     COPY(component, n);
     ok = copy_problems(&src->problems, &out->problems) && ok;
-    ok = copy_stencils(&src->stencils, &out->stencils) && ok;
     if (!ok) {
         geob_mesh_free(out);
         return geob_fail(GEOB_ENOMEM, "%s: no memory to copy the mesh", src->name);
@@ -348,7 +337,32 @@ void geob_mesh_free(geob_mesh *mesh)
     geob_free(mesh->component);
     mesh_problems_release(&mesh->problems);
     mesh_stencils_release(&mesh->stencils);
+    if (mesh->lock_made)
+        pthread_mutex_destroy(&mesh->stencils_lock);
     geob_free(mesh);
+}
+
+geob_status mesh_lock_init(geob_mesh *mesh)
+{
+    atomic_init(&mesh->stencils_built, false);
+    mesh->lock_made = pthread_mutex_init(&mesh->stencils_lock, NULL) == 0;
+    return mesh->lock_made ? GEOB_OK : GEOB_ENOMEM;
+}
+
+geob_status mesh_stencils_ready(const geob_mesh *mesh)
+{
+    geob_mesh *m = (geob_mesh *)mesh; /* a cache: built once, read-only after */
+    if (atomic_load_explicit(&m->stencils_built, memory_order_acquire))
+        return GEOB_OK;
+    if (mesh->problems.n_errors > 0)
+        return GEOB_OK; /* nothing marches on such a mesh (mesh_require_valid) */
+    pthread_mutex_lock(&m->stencils_lock);
+    geob_status st = GEOB_OK;
+    if (!atomic_load_explicit(&m->stencils_built, memory_order_relaxed) &&
+        (st = mesh_stencils_build(mesh, true, &m->stencils)) == GEOB_OK)
+        atomic_store_explicit(&m->stencils_built, true, memory_order_release);
+    pthread_mutex_unlock(&m->stencils_lock);
+    return st;
 }
 
 size_t geob_mesh_n_verts(const geob_mesh *mesh) { return mesh->n_verts; }

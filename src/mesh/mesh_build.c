@@ -3,8 +3,8 @@
  *
  * mesh_data collects vertices and polygons with their locations in the input;
  * mesh_finish() checks indices, coordinates and repeated vertices, keeps the valid
- * triangles, builds the topology (topology.c) and the fast-marching stencils
- * (stencil.c), and decides, from the errors found and the options, whether the mesh
+ * triangles, builds the topology (topology.c) (the fast-marching stencils, stencil.c,
+ * wait for their first use), and decides, from the errors found and the options, whether the mesh
  * is returned. Every problem is counted; the first GEOB_PROBLEMS_RECORDED of each
  * kind keep a message naming the element and its line or byte in the input.
  * Cost: O(V + F) apart from the duplicate-vertex sort, O(V log V).
@@ -431,7 +431,8 @@ geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_me
                        "than %u of each", md->name, md->n_verts, md->n_tris, GEOB_NONE);
         goto done;
     }
-    if (!(mesh = geob_calloc(1, sizeof *mesh)) || !(mesh->name = geob_strdup(md->name))) {
+    if (!(mesh = geob_calloc(1, sizeof *mesh)) || !(mesh->name = geob_strdup(md->name)) ||
+        mesh_lock_init(mesh)) {
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for the mesh", md->name);
         goto done;
     }
@@ -476,10 +477,6 @@ geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_me
             geob_fail(st, "%s (and %zu more errors)", first->message, n_errors - 1);
         goto done;
     }
-    if (mesh->problems.n_errors == 0 &&
-        (st = mesh_stencils_build(mesh, true, &mesh->stencils)))
-        goto done;
-
     *out = mesh;
     mesh = NULL;
 done:
