@@ -107,10 +107,10 @@ static void test_store(void)
           "(worst difference %.2g)", worst);
     geob_dissim_free(d);
     /* corridors too short for their targets: those rows are marched again, whole */
-    dissim_set_corridor_margin(-0.3, 0.0);
     d = NULL;
-    CHECK_STATUS(geob_dissim_create(strip, many, 200, NULL, 0, &d), GEOB_OK, NULL);
-    dissim_set_corridor_margin(0.01, 1.5);
+    CHECK_STATUS(dissim_create_with_margin(strip, many, 200, NULL,
+                                           &(dissim_margin){.slack = -0.3, .edges = 0.0}, &d),
+                 GEOB_OK, NULL);
     worst = d ? store_against_marches(strip, many, 200, NULL, d, &one_sided, &hugging) : 1.0;
     CHECK(worst < 1e-15, "with ellipses 30 %% short, the same (worst difference %.2g)", worst);
     geob_dissim_free(d);

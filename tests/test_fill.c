@@ -630,10 +630,8 @@ static void test_work_limits(void)
     cases[3].limits.fair_flops = 1e-3;
     cases[4].limits.check_visits = 20;
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        fill_limits_in_force = cases[c].limits;
         geob_fill *fill = NULL;
-        CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
-        fill_limits_in_force = fill_default_limits;
+        CHECK_STATUS(fill_create_limited(scan, NULL, &cases[c].limits, &fill), GEOB_OK, NULL);
         /* the hole: the shorter of the two loops (the outer border stays open anyway) */
         geob_fill_loop hole = {.reason = ""}, r;
         for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++)

@@ -309,6 +309,7 @@ typedef struct row_plan {
     geob_row_fn row;          /* (user, thread, position) */
     void *row_user;
     void (*whole_done)(void *row_user); /* after the whole rows, or NULL */
+    dissim_margin margin;     /* of fast marching's corridors */
 } row_plan;
 
 static geob_status plan_row(void *user, int thread, size_t r)
@@ -427,14 +428,7 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
  * The values of other vertices can come out long near the corridor's edge, so such a
  * row gives only its targets' entries; within the nearest-sample radius, which the
  * corridor always admits, every vertex gets the value of a whole march. */
-static double corridor_slack = 0.01; /* relative margin of the ellipses */
-static double corridor_edges = 1.5;  /* and absolute, in mean edge lengths */
-
-void dissim_set_corridor_margin(double slack, double edges)
-{
-    corridor_slack = slack;
-    corridor_edges = edges;
-}
+const dissim_margin dissim_default_margin = {.slack = 0.01, .edges = 1.5};
 
 /* What one thread of the marches needs. */
 typedef struct march_lane {
@@ -516,12 +510,12 @@ static void plan_corridor(const march_rows *x, size_t p, float *sum, fmm_corrido
 {
     const row_plan *plan = x->plan;
     size_t n = plan->n_samples, row = plan->order[p];
-    double edges = corridor_edges * plan->mesh->mean_edge_length;
+    double edges = plan->margin.edges * plan->mesh->mean_edge_length;
     for (size_t f = 0; f < FMM_FOCI; f++) {
         double to_source = sum[f] < 0 ? INFINITY : plan->delta[f * n + row];
         sum[f] = !isfinite(to_source)
                      ? -INFINITY
-                     : (float)((to_source + 2 * sum[f]) * (1 + corridor_slack) + edges);
+                     : (float)((to_source + 2 * sum[f]) * (1 + plan->margin.slack) + edges);
     }
     while (corridor->first_active < FMM_FOCI - 1 && sum[corridor->first_active] < 0)
         corridor->first_active++;
@@ -813,8 +807,8 @@ void dissim_knn_release(dissim_knn *knn)
 
 static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
                                 const geob_fmm_options *options, geob_geodesics geodesics,
-                                size_t memory_limit, int knn_k, geob_dissim **out,
-                                dissim_knn *knn)
+                                size_t memory_limit, int knn_k, const dissim_margin *margin,
+                                geob_dissim **out, dissim_knn *knn)
 {
     geob_status st = GEOB_OK;
     geob_dissim *d = NULL;
@@ -916,7 +910,7 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         o.progress_user = &relay;
     }
     plan = (row_plan){.mesh = mesh, .samples = samples, .n_samples = n_samples,
-                      .delta = d->delta, .weight = d->weight};
+                      .delta = d->delta, .weight = d->weight, .margin = *margin};
     if (!(plan.order = geob_alloc_array(n_samples + 1, sizeof *plan.order)) ||
         !(plan.reach = geob_alloc_array(n_samples + 1, sizeof *plan.reach)) ||
         !(plan.keys = geob_alloc_array(n_samples + 1, sizeof *plan.keys)) ||
@@ -990,6 +984,14 @@ geob_status geob_dissim_create(const geob_mesh *mesh, const geob_id *samples, si
                                geob_dissim **out)
 {
     return create_store(mesh, samples, n_samples, options, GEOB_GEODESICS_FMM, memory_limit, 0,
+                        &dissim_default_margin, out, NULL);
+}
+
+geob_status dissim_create_with_margin(const geob_mesh *mesh, const geob_id *samples,
+                                      size_t n_samples, const geob_fmm_options *options,
+                                      const dissim_margin *margin, geob_dissim **out)
+{
+    return create_store(mesh, samples, n_samples, options, GEOB_GEODESICS_FMM, 0, 0, margin,
                         out, NULL);
 }
 
@@ -1003,7 +1005,8 @@ geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples
     if (geodesics != GEOB_GEODESICS_FMM && geodesics != GEOB_GEODESICS_EXACT)
         return geob_fail(GEOB_EINVAL, "dissim: geodesics = %d, must be GEOB_GEODESICS_FMM or "
                          "GEOB_GEODESICS_EXACT", (int)geodesics);
-    return create_store(mesh, samples, n_samples, options, geodesics, memory_limit, k, out, knn);
+    return create_store(mesh, samples, n_samples, options, geodesics, memory_limit, k,
+                        &dissim_default_margin, out, knn);
 }
 
 void geob_dissim_free(geob_dissim *d)

@@ -30,9 +30,17 @@ typedef struct dissim_knn {
 } dissim_knn;
 
 /* The margins of fast marching's corridors (dissim.c): relative, and in mean edge
- * lengths; 0.01 and 1.5 unless a test sets others (one too small makes marches miss
- * targets, and march again without a corridor). */
-void dissim_set_corridor_margin(double slack, double edges);
+ * lengths. */
+typedef struct dissim_margin {
+    double slack, edges;
+} dissim_margin;
+extern const dissim_margin dissim_default_margin; /* 0.01 and 1.5 */
+
+/* geob_dissim_create() (no memory limit) with other margins: for the test that makes
+ * them too small, so that marches miss targets and march again without a corridor. */
+geob_status dissim_create_with_margin(const geob_mesh *mesh, const geob_id *samples,
+                                      size_t n_samples, const geob_fmm_options *options,
+                                      const dissim_margin *margin, geob_dissim **dissim);
 
 /* geob_dissim_create(), with each march run on far enough that it also gives every
  * vertex its k (1..255) nearest samples. The memory limit covers both.

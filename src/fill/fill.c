@@ -74,7 +74,6 @@
     {.refined_verts = 60000, .refine_steps = 20000000, .fair_entries = 1000,            \
      .fair_flops = 2000, .check_visits = 30000000}
 const fill_limits fill_default_limits = FILL_DEFAULT_LIMITS;
-fill_limits fill_limits_in_force = FILL_DEFAULT_LIMITS;
 
 /* Room for one loop's reason. */
 #define FILL_REASON_SIZE 160
@@ -449,12 +448,13 @@ static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool 
  * triangulating again (up to 4 and 16 tries) closed none of the 4 loops of
  * stanford_bun000_rangescan that cross, in 1.3 and 2.6 times the time (docs/fill.md). */
 static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
-                              size_t n, const geob_fill_options *o, fill_pairs *taken,
-                              fill_patch *p, char *reason, size_t size)
+                              size_t n, const geob_fill_options *o, const fill_limits *limits,
+                              fill_pairs *taken, fill_patch *p, char *reason, size_t size)
 {
     bool refused = false;
     geob_status st = fill_patch_init(p, scan, v, faces, n, loop_runs_with_scan(scan, v, faces, n));
     p->taken = taken;
+    p->limits = limits;
     if (!st)
         st = fill_triangulate(p, FILL_MAX_DP_VERTS, reason, size);
     if (!st && p->n_faces)
@@ -479,9 +479,9 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
  * fill, no parts and `reason`. */
 static geob_status make_loop_patches(const geob_mesh *scan, const geob_id *v,
                                      const geob_id *faces, size_t n, size_t k,
-                                     const geob_fill_options *o, uint32_t *pos,
-                                     fill_pairs *taken, loop_parts *lp, char *reason,
-                                     size_t size)
+                                     const geob_fill_options *o, const fill_limits *limits,
+                                     uint32_t *pos, fill_pairs *taken, loop_parts *lp,
+                                     char *reason, size_t size)
 {
     geob_status st = GEOB_OK;
     size_t top = 0, cap_parts = 1;
@@ -521,7 +521,7 @@ static geob_status make_loop_patches(const geob_mesh *scan, const geob_id *v,
         fill_patch *p = &lp->part[lp->n++];
         memset(p, 0, sizeof *p);
         if ((st = make_patch(scan, stack + from, faces ? stack_face + from : NULL, top - from, o,
-                             taken, p, reason, size)))
+                             limits, taken, p, reason, size)))
             goto done;
         if (!p->n_faces && !reason[0])
             snprintf(reason, size, "no patch found");
@@ -604,6 +604,12 @@ static bool report_progress(const geob_fill_options *o, double fraction)
 geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *options,
                              geob_fill **fill)
 {
+    return fill_create_limited(scan, options, &fill_default_limits, fill);
+}
+
+geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *options,
+                                const fill_limits *limits, geob_fill **fill)
+{
     if (!fill)
         return geob_fail(GEOB_EINVAL, "geob_fill_create: fill (the output) is NULL");
     *fill = NULL;
@@ -652,14 +658,15 @@ geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *opt
             if (!reason[0] &&
                 (st = make_loop_patches(scan, scan->loop_verts + scan->loop_start[k], NULL,
                                         scan->loop_start[k + 1] - scan->loop_start[k], k, &o,
-                                        pos, &taken, &parts[k], reason, FILL_REASON_SIZE)))
+                                        limits, pos, &taken, &parts[k], reason,
+                                        FILL_REASON_SIZE)))
                 goto done;
             continue;
         }
         size_t w = k - n_loops, a = walks.start[w], n = walks.start[w + 1] - a;
         walk_reason[0] = '\0';
-        if ((st = make_loop_patches(scan, walks.verts + a, walks.faces + a, n, k, &o, pos, &taken,
-                                    &parts[k], walk_reason, FILL_REASON_SIZE)))
+        if ((st = make_loop_patches(scan, walks.verts + a, walks.faces + a, n, k, &o, limits, pos,
+                                    &taken, &parts[k], walk_reason, FILL_REASON_SIZE)))
             goto done;
         /* a walk left open leaves every chain it passes open */
         for (size_t q = 0; walk_reason[0] && q < n; q++) {

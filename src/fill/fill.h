@@ -38,10 +38,13 @@ typedef struct fill_limits {
     size_t check_visits;
 } fill_limits;
 
-/* The bounds every fill obeys: fill_default_limits, unless a test lowered one to reach
- * its refusal (and put it back; no fill may run meanwhile). */
+/* The bounds geob_fill_create() obeys. */
 extern const fill_limits fill_default_limits;
-extern fill_limits fill_limits_in_force;
+
+/* geob_fill_create() under other bounds: for the tests that lower one to reach its
+ * refusal. */
+geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *options,
+                                const fill_limits *limits, geob_fill **fill);
 
 /* Edges between two rim vertices of the scan that patches already have, as keys
  * lo << 32 | hi of scan ids: an open-addressing set (0 = empty slot). */
@@ -67,6 +70,7 @@ typedef struct fill_patch {
     uint32_t *adj;          /* n_faces by 3: the face across edge k, or FILL_NONE */
     size_t refine_steps;    /* the refinement's work so far (edges tried, steps around
                                vertices), which fill_refine() bounds */
+    const fill_limits *limits; /* the bounds on its work */
 } fill_patch;
 
 /* An empty patch for the scan loop `loop_verts` (n closed-loop vertices; loop_faces:

@@ -350,12 +350,12 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
                     size_t c = ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] +
                                (size_t)x;
                     visits += cell_start[c + 1] - cell_start[c];
-                    if (visits > fill_limits_in_force.check_visits) {
+                    if (visits > p->limits->check_visits) {
                         *crosses = true;
                         *face = (uint32_t)i;
                         snprintf(reason, reason_size, "its patch's triangles are too uneven to "
                                  "check for crossings (more than %zu candidate pairs)",
-                                 fill_limits_in_force.check_visits);
+                                 p->limits->check_visits);
                         break;
                     }
                     for (size_t s = cell_start[c]; s < cell_start[c + 1]; s++) {

@@ -218,7 +218,7 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
             u += terms[i].key >= p->n_rim && terms[i].key < n;
         n_entries += u * u;
     }
-    const fill_limits *limit = &fill_limits_in_force;
+    const fill_limits *limit = p->limits;
     if (n_entries > limit->fair_entries * n_free) {
         *outcome = FILL_DEGENERATE;
         snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "
