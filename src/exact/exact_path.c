@@ -536,25 +536,19 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
         remember(&recent, cur.v);
         if (cur.v != GEOB_NONE) {
             wi = window_at_vertex(mesh, ws, cur.v, &x, &d, &in_face);
-            geob_id twin = GEOB_NONE;
+            geob_id onward = GEOB_NONE;
             if (!in_face || !shows_distance(mesh, d, ws->dist[cur.v], cur.v)) {
                 /* no window of v's own shows the way: an edge whose other end explains
-                 * v's distance does (the other end of a needle), or else a twin */
-                geob_id u = edge_to_follow(mesh, ws, cur.v, &recent);
-                if (u != GEOB_NONE) {
-                    exact_spot at_u = {u, GEOB_NONE, 0};
-                    emit(mesh, ws, sink, at_u);
-                    cur = at_u;
-                    came = GEOB_NONE;
-                    continue;
-                }
-                twin = twin_to_follow(mesh, ws, cur.v);
+                 * v's distance does (the other end of a needle), or the path arrives
+                 * through a twin */
+                onward = edge_to_follow(mesh, ws, cur.v, &recent);
+                if (onward == GEOB_NONE)
+                    onward = twin_to_follow(mesh, ws, cur.v);
             }
-            if (twin != GEOB_NONE) {
-                /* the path arrives through a twin: no window of v's own shows it */
-                exact_spot at_twin = {twin, GEOB_NONE, 0};
-                emit(mesh, ws, sink, at_twin);
-                cur = at_twin;
+            if (onward != GEOB_NONE) {
+                exact_spot to = {onward, GEOB_NONE, 0};
+                emit(mesh, ws, sink, to);
+                cur = to;
                 came = GEOB_NONE;
                 continue;
             }
