@@ -50,9 +50,6 @@
 #include <math.h>
 #include <string.h>
 
-/* Tiles of the symmetry check: 64 x 64 doubles, two tiles = 64 KiB in cache. */
-enum { SYMMETRY_TILE = 64 };
-
 /* The convergence rate of the subspace iteration is estimated over this many
  * iterations, once twice as many have run. */
 enum { SUBSPACE_RATE_SPAN = 4 };
@@ -67,34 +64,6 @@ double cmds_random(uint64_t *state)
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
     z ^= z >> 31;
     return (double)(z >> 11) * 0x1.0p-52 - 1.0;
-}
-
-static bool entries_differ(double a, double b)
-{
-    if (a == b)
-        return false; /* also equal infinities */
-    if (isinf(a) || isinf(b))
-        return true;
-    double scale = fmax(fabs(a), fabs(b));
-    return !(fabs(a - b) <= CMDS_SYMMETRY_TOL * scale); /* true for NaN */
-}
-
-bool cmds_find_asymmetry(const double *a, size_t n, size_t ld, size_t *row, size_t *col)
-{
-    for (size_t i0 = 0; i0 < n; i0 += SYMMETRY_TILE) {
-        size_t i1 = i0 + SYMMETRY_TILE < n ? i0 + SYMMETRY_TILE : n;
-        for (size_t j0 = i0; j0 < n; j0 += SYMMETRY_TILE) {
-            size_t j1 = j0 + SYMMETRY_TILE < n ? j0 + SYMMETRY_TILE : n;
-            for (size_t i = i0; i < i1; i++)
-                for (size_t j = j0 > i + 1 ? j0 : i + 1; j < j1; j++)
-                    if (entries_differ(a[i * ld + j], a[j * ld + i])) {
-                        *row = i;
-                        *col = j;
-                        return true;
-                    }
-        }
-    }
-    return false;
 }
 
 /* Checks the entries and finds the largest finite one (0 if none is positive). */
@@ -117,7 +86,7 @@ static geob_status check_delta(const double *delta, size_t n, size_t ld, double 
                              i, i, row[i]);
     }
     size_t r, c;
-    if (cmds_find_asymmetry(delta, n, ld, &r, &c))
+    if (geob_find_asymmetry(delta, n, ld, &r, &c))
         return geob_fail(GEOB_EINVAL, "cmds: delta is not symmetric: delta(%zu, %zu) = %.17g but "
                          "delta(%zu, %zu) = %.17g", r, c, delta[r * ld + c], c, r,
                          delta[c * ld + r]);

@@ -18,10 +18,6 @@
 #define CMDS_SUBSPACE_EXTRA 8
 #define CMDS_SUBSPACE_TOL 1e-13
 
-/* Two entries a(i, j) and a(j, i) count as equal when they differ by at most this
- * much relative to the larger: rounding, not a different value. */
-#define CMDS_SYMMETRY_TOL 1e-12
-
 /* What a run of classical MDS did. */
 typedef struct cmds_info {
     geob_cmds_method method;  /* the path that produced the result: DSYEVR or SUBSPACE */
@@ -34,12 +30,6 @@ typedef struct cmds_info {
 /* geob_cmds() with its diagnostics in `info` (or NULL). */
 geob_status cmds_run(const double *delta, size_t n, size_t ld, int k, geob_cmds_method method,
                      double *x, double *eigenvalues, cmds_info *info);
-
-/* Whether a(i, j) and a(j, i) differ beyond rounding (CMDS_SYMMETRY_TOL) for some
- * i < j; if so, the first such pair in tile order goes to *row < *col. Reads the n by n
- * matrix (leading dimension ld) in tiles, so the transposed reads stay in cache. Equal
- * infinities agree; a NaN agrees with nothing. */
-bool cmds_find_asymmetry(const double *a, size_t n, size_t ld, size_t *row, size_t *col);
 
 /* A reproducible pseudo-random number in [-1, 1) (splitmix64 on *state). */
 double cmds_random(uint64_t *state);

@@ -101,6 +101,18 @@ geob_status geob_read_file(const char *path, void **data, size_t *size);
  * a reader can refuse a file by its start before reading it whole. */
 geob_status geob_read_head(const char *path, void *buf, size_t cap, size_t *got);
 
+/* ---- dense matrices (matrix.c) ------------------------------------------------ */
+
+/* Two entries a(i, j) and a(j, i) count as equal when they differ by at most this
+ * much relative to the larger: rounding, not a different value. */
+#define GEOB_SYMMETRY_TOL 1e-12
+
+/* Whether a(i, j) and a(j, i) differ beyond rounding (GEOB_SYMMETRY_TOL) for some
+ * i < j; if so, the first such pair in tile order goes to *row < *col. Reads the n by n
+ * matrix (leading dimension ld) in tiles, so the transposed reads stay in cache. Equal
+ * infinities agree; a NaN agrees with nothing. */
+bool geob_find_asymmetry(const double *a, size_t n, size_t ld, size_t *row, size_t *col);
+
 /* ---- output files -------------------------------------------------------- */
 
 /* A file written beside its target and renamed into place by geob_out_commit(), so

@@ -29,8 +29,6 @@
  */
 #include "stress/stress.h"
 
-#include "cmds/cmds.h"
-
 #include <cblas.h>
 #include <math.h>
 #include <string.h>
@@ -119,7 +117,7 @@ geob_status stress_check(const stress_problem *p, const char *who, double *scale
     for (int m = 0; m < 2; m++) {
         const double *a = m ? p->weight : p->delta;
         const char *name = m ? "weight" : "delta";
-        if (a && cmds_find_asymmetry(a, n, ld, &r, &c))
+        if (a && geob_find_asymmetry(a, n, ld, &r, &c))
             return geob_fail(GEOB_EINVAL, "%s: %s is not symmetric: %s(%zu, %zu) = %.17g but "
                              "%s(%zu, %zu) = %.17g", who, name, name, r, c, a[r * ld + c], name,
                              c, r, a[c * ld + r]);

@@ -47,7 +47,7 @@ void stress_split_rows(size_t n, int n_blocks, size_t *start);
 typedef struct stress_workspace stress_workspace;
 
 /* Checks p's entries: delta not NaN; weight in [0, 1]; where w > 0, delta finite and
- * >= 0; both symmetric up to rounding (CMDS_SYMMETRY_TOL). Messages start with `who`
+ * >= 0; both symmetric up to rounding (GEOB_SYMMETRY_TOL). Messages start with `who`
  * and name the entry. Sets *scale = sum_{i<j} w_ij delta_ij^2 (over w > 0). */
 geob_status stress_check(const stress_problem *p, const char *who, double *scale);
 
