@@ -47,7 +47,7 @@ static int keeps_orientation(const double *xyz, const geob_id *faces, size_t nf,
 /* The corners of a face of v other than v, in the face's order after v. */
 static void far_edge(const geob_id *t, geob_id v, geob_id *a, geob_id *b)
 {
-    int c = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+    int c = mesh_slot_of(t, v);
     *a = t[(c + 1) % 3];
     *b = t[(c + 2) % 3];
 }

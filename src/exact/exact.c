@@ -742,13 +742,6 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
 
 /* ---- propagation ----------------------------------------------------------------------- */
 
-/* The slot of edge e in face f. */
-static int face_slot(const geob_mesh *mesh, geob_id f, geob_id e)
-{
-    const geob_id *fe = mesh->face_edges + 3 * (size_t)f;
-    return fe[0] == e ? 0 : fe[1] == e ? 1 : 2;
-}
-
 typedef struct point2 {
     double x, y;
 } point2;
@@ -773,8 +766,8 @@ static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, g
     if (!(len > 0))
         return GEOB_OK;
     geob_id p = mesh->edge_verts[2 * ec], q = mesh->edge_verts[2 * ec + 1];
-    int ip = corner[0] == p ? 0 : corner[1] == p ? 1 : 2;
-    int iq = corner[0] == q ? 0 : corner[1] == q ? 1 : 2;
+    int ip = mesh_slot_of(corner, p);
+    int iq = mesh_slot_of(corner, q);
     int it = 3 - ip - iq; /* f's corner off ec */
     point2 P = pos[ip], Q = pos[iq];
     double ux = Q.x - P.x, uy = Q.y - P.y;
@@ -832,7 +825,7 @@ typedef struct face_across {
 static face_across across(const geob_exact_workspace *ws, geob_id e, geob_id f)
 {
     const geob_mesh *mesh = ws->mesh;
-    int k = face_slot(mesh, f, e);
+    int k = mesh_edge_slot(mesh, f, e);
     const geob_id *fv = mesh->faces + 3 * (size_t)f;
     const geob_id *fe = mesh->face_edges + 3 * (size_t)f;
     geob_id v0 = mesh->edge_verts[2 * e];
@@ -865,8 +858,8 @@ static void point_on_edge(const geob_exact_workspace *ws, const face_across *a, 
 {
     const geob_mesh *mesh = ws->mesh;
     geob_id p = mesh->edge_verts[2 * ec], q = mesh->edge_verts[2 * ec + 1];
-    point2 P = a->pos[a->corner[0] == p ? 0 : a->corner[1] == p ? 1 : 2];
-    point2 Q = a->pos[a->corner[0] == q ? 0 : a->corner[1] == q ? 1 : 2];
+    point2 P = a->pos[mesh_slot_of(a->corner, p)];
+    point2 Q = a->pos[mesh_slot_of(a->corner, q)];
     double lx = Q.x - P.x, ly = Q.y - P.y, l = sqrt(lx * lx + ly * ly);
     point2 u = {lx / l, ly / l}, rel = {x - P.x, y - P.y};
     *along = u.x * rel.x + u.y * rel.y;
@@ -974,7 +967,7 @@ static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
     for (size_t i = mesh->vert_face_start[v]; i < mesh->vert_face_start[v + 1]; i++) {
         geob_id f = mesh->vert_face[i];
         const geob_id *fv = mesh->faces + 3 * (size_t)f;
-        int c = fv[0] == v ? 0 : fv[1] == v ? 1 : 2;
+        int c = mesh_slot_of(fv, v);
         int k = (c + 1) % 3; /* the far edge: corners c + 1, c + 2; v is its corner k + 2 */
         geob_id e = mesh->face_edges[3 * (size_t)f + (size_t)k];
         double len = ws->edge_len[e];

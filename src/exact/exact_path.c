@@ -123,7 +123,7 @@ static bool ray_in_face(const geob_mesh *mesh, const geob_exact_workspace *ws,
                         const exact_window *w, double x)
 {
     const geob_id *fe = mesh->face_edges + 3 * (size_t)w->face;
-    int k = fe[0] == w->edge ? 0 : fe[1] == w->edge ? 1 : 2;
+    int k = mesh_slot_of(fe, w->edge);
     exact_chart ch = ws->chart[3 * (size_t)w->face + (size_t)k];
     double dx = w->sx - x, dy = w->sy, px = ch.cx - x, py = ch.h;
     double tol_len = 1e-9 * ws->edge_len[w->edge];
@@ -148,7 +148,7 @@ static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspa
     for (size_t i = mesh->vert_face_start[v]; i < mesh->vert_face_start[v + 1]; i++) {
         geob_id f = mesh->vert_face[i];
         const geob_id *fv = mesh->faces + 3 * (size_t)f;
-        int c = fv[0] == v ? 0 : fv[1] == v ? 1 : 2;
+        int c = mesh_slot_of(fv, v);
         geob_id both[2] = {mesh->face_edges[3 * (size_t)f + (size_t)c],
                            mesh->face_edges[3 * (size_t)f + (size_t)(c + 2) % 3]};
         for (int k = 0; k < 2; k++) {
@@ -307,7 +307,7 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     double len = ws->edge_len[e];
     const geob_id *fe = mesh->face_edges + 3 * (size_t)f;
     const geob_id *fv = mesh->faces + 3 * (size_t)f;
-    int k = fe[0] == e ? 0 : fe[1] == e ? 1 : 2;
+    int k = mesh_slot_of(fe, e);
     exact_chart ch = ws->chart[3 * (size_t)f + (size_t)k];
     geob_id v0 = mesh->edge_verts[2 * e], v1 = mesh->edge_verts[2 * e + 1];
     geob_id apex = fv[(k + 2) % 3];
@@ -498,7 +498,7 @@ static exact_spot cap_spot(const geob_mesh *mesh, const geob_exact_workspace *ws
     for (size_t i = mesh->vert_face_start[v]; i < mesh->vert_face_start[v + 1]; i++) {
         geob_id f = mesh->vert_face[i];
         const geob_id *fv = mesh->faces + 3 * (size_t)f;
-        int c = fv[0] == v ? 0 : fv[1] == v ? 1 : 2;
+        int c = mesh_slot_of(fv, v);
         int k = (c + 1) % 3; /* the far edge: corners c + 1, c + 2 */
         geob_id e = mesh->face_edges[3 * (size_t)f + (size_t)k];
         double len = ws->edge_len[e];

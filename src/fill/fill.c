@@ -169,7 +169,7 @@ static bool turn_at(const geob_mesh *scan, geob_id v, geob_id in, geob_id *face,
     size_t deg = scan->vert_face_start[v + 1] - scan->vert_face_start[v];
     for (size_t step = 0; step <= deg; step++) {
         const geob_id *t = scan->faces + 3 * (size_t)f;
-        int k = t[0] == v ? 0 : t[1] == v ? 1 : 2;
+        int k = mesh_slot_of(t, v);
         geob_id e1 = scan->face_edges[3 * (size_t)f + k],
                 e2 = scan->face_edges[3 * (size_t)f + (k + 2) % 3];
         geob_id e = e1 == came ? e2 : e1;
@@ -395,7 +395,7 @@ static bool loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const g
             face = scan->edge_faces[2 * e];
         }
         const geob_id *t = scan->faces + 3 * (size_t)face;
-        int c = t[0] == a ? 0 : t[1] == a ? 1 : 2;
+        int c = mesh_slot_of(t, a);
         with += t[(c + 1) % 3] == b;
     }
     return 2 * with > n;

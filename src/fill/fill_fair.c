@@ -169,7 +169,7 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
             geob_id r = p->rim[q];
             for (size_t i = scan->vert_face_start[r]; i < scan->vert_face_start[r + 1]; i++) {
                 const geob_id *t = scan->faces + 3 * (size_t)scan->vert_face[i];
-                int k = t[0] == r ? 0 : t[1] == r ? 1 : 2;
+                int k = mesh_slot_of(t, r);
                 geob_id s = t[(k + 1) % 3], u = t[(k + 2) % 3];
                 const double *pr = scan->xyz + 3 * (size_t)r, *ps = scan->xyz + 3 * (size_t)s,
                              *pu = scan->xyz + 3 * (size_t)u;

@@ -77,11 +77,6 @@ static bool fill_wants_split(const double *c, double sigma_c, const double *cons
     return true;
 }
 
-static int corner_index(const uint32_t *t, uint32_t v)
-{
-    return t[0] == v ? 0 : t[1] == v ? 1 : 2;
-}
-
 /* Replace, in face f, the neighbour `from` by `to`. */
 static void repoint(fill_patch *p, uint32_t f, uint32_t from, uint32_t to)
 {
@@ -104,7 +99,7 @@ static bool patch_has_edge(fill_patch *p, uint32_t v, uint32_t w)
         uint32_t f = f0;
         for (size_t step = 0; step <= p->n_faces; step++) {
             const uint32_t *t = p->faces + 3 * (size_t)f;
-            int k = corner_index(t, v);
+            int k = mesh_slot_of(t, v);
             p->refine_steps++;
             if (t[(k + 1) % 3] == w || t[(k + 2) % 3] == w)
                 return true;
@@ -129,7 +124,7 @@ static bool relax_edge(fill_patch *p, uint32_t f, int k)
         return false;
     uint32_t *tf = p->faces + 3 * (size_t)f, *tg = p->faces + 3 * (size_t)g;
     uint32_t a = tf[k], b = tf[(k + 1) % 3], c = tf[(k + 2) % 3];
-    int kg = corner_index(tg, b);
+    int kg = mesh_slot_of(tg, b);
     if (tg[(kg + 1) % 3] != a)
         return false; /* inconsistent orientation: cannot happen in a patch */
     uint32_t d = tg[(kg + 2) % 3];

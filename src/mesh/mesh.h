@@ -131,6 +131,13 @@ typedef struct mesh_nbr {
     double length;
 } mesh_nbr;
 
+/* The slot (0, 1 or 2) of x among the three ids t[0..2] (a face's corners, or its
+ * edges); 2 when x is neither of the first two. */
+static inline int mesh_slot_of(const geob_id *t, geob_id x)
+{
+    return t[0] == x ? 0 : t[1] == x ? 1 : 2;
+}
+
 /* Stencil flags: which sides of a stencil are real mesh edges, and which are rims. */
 enum {
     STENCIL_EDGE_A = 1u, /* C-a is an edge of the mesh */
@@ -246,6 +253,12 @@ struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies e
     pthread_mutex_t stencils_lock; /* held while they are built */
     bool lock_made;                /* stencils_lock initialised */
 };
+
+/* The slot (0..2) of edge e in face f: slot k joins corners k and k + 1. */
+static inline int mesh_edge_slot(const geob_mesh *mesh, geob_id f, geob_id e)
+{
+    return mesh_slot_of(mesh->face_edges + 3 * (size_t)f, e);
+}
 
 /* A new mesh's lock (after its calloc): GEOB_ENOMEM if the system has none left. */
 geob_status mesh_lock_init(geob_mesh *mesh);

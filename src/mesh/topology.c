@@ -127,12 +127,6 @@ static geob_status build_edge_faces(geob_mesh *mesh)
     return GEOB_OK;
 }
 
-/* Corner of v in face f. */
-static int corner_of(const geob_id *face, geob_id v)
-{
-    return face[0] == v ? 0 : face[1] == v ? 1 : 2;
-}
-
 /* Edges from the incidences, with their faces; face_edges; edge problems. */
 static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where,
                                bool allow_nonmanifold)
@@ -160,7 +154,7 @@ static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where,
         for (size_t i = vf_start[u]; i < vf_start[u + 1]; i++) {
             geob_id f = vf_face[i];
             const geob_id *t = mesh->faces + 3 * f;
-            int k = corner_of(t, (geob_id)u);
+            int k = mesh_slot_of(t, (geob_id)u);
             geob_id next = t[(k + 1) % 3], prev = t[(k + 2) % 3];
             if (next > u)
                 uses[n_uses++] = (edge_use){next, f, (uint8_t)k, 1};
@@ -288,7 +282,7 @@ static geob_status check_vertex_fans(geob_mesh *mesh, const mesh_locations *wher
         /* each face at v touches two edges at v; faces sharing one are in one fan */
         for (size_t i = 0; i < deg; i++) {
             geob_id f = vf_face[first + i];
-            int k = corner_of(mesh->faces + 3 * f, (geob_id)v);
+            int k = mesh_slot_of(mesh->faces + 3 * f, (geob_id)v);
             parent[i] = (uint32_t)i;
             edge_of[2 * i] = (slot_edge){mesh->face_edges[3 * f + k], (uint32_t)i};
             edge_of[2 * i + 1] = (slot_edge){mesh->face_edges[3 * f + (k + 2) % 3], (uint32_t)i};
@@ -347,7 +341,7 @@ static geob_id continue_rim(const geob_mesh *mesh, geob_id v, geob_id in)
     geob_id f = mesh->edge_faces[2 * in], came = in;
     for (size_t step = 0; step <= mesh->n_faces; step++) {
         const geob_id *t = mesh->faces + 3 * f;
-        int k = corner_of(t, v);
+        int k = mesh_slot_of(t, v);
         geob_id e1 = mesh->face_edges[3 * f + k], e2 = mesh->face_edges[3 * f + (k + 2) % 3];
         geob_id e = e1 == came ? e2 : e1;
         if (mesh->edge_n_faces[e] == 1)

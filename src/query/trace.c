@@ -351,18 +351,6 @@ static void offer_edge(const geob_mesh *mesh, const double *dist, const double *
     consider_move(c, trace_span(x, q), d, (trace_point){GEOB_NONE, e, t});
 }
 
-static int corner_in(const geob_id *corners, geob_id v)
-{
-    return corners[0] == v ? 0 : corners[1] == v ? 1 : 2;
-}
-
-/* The edge slot (0..2) of edge e in face f: slot k joins corners k and k + 1. */
-static int slot_in(const geob_mesh *mesh, geob_id f, geob_id e)
-{
-    const geob_id *fe = mesh->face_edges + 3 * (size_t)f;
-    return fe[0] == e ? 0 : fe[1] == e ? 1 : 2;
-}
-
 /* The faces incident to pt: faces[0 .. *count). */
 static const geob_id *incident_faces(const geob_mesh *mesh, trace_point pt, size_t *count)
 {
@@ -405,12 +393,12 @@ static void find_moves(const geob_mesh *mesh, const double *dist, trace_point pt
         c->face = f;
         if (pt.v != GEOB_NONE) {
             /* the edge opposite corner k is slot k + 1 */
-            int k = corner_in(corner, pt.v);
+            int k = mesh_slot_of(corner, pt.v);
             offer_edge(mesh, dist, x, fe[(k + 1) % 3], corner[(k + 1) % 3], corner[(k + 2) % 3],
                        c);
         } else {
             /* pt's edge is slot j: the other two meet at the apex */
-            int j = slot_in(mesh, f, pt.e);
+            int j = mesh_edge_slot(mesh, f, pt.e);
             geob_id apex = corner[(j + 2) % 3];
             offer_edge(mesh, dist, x, fe[(j + 1) % 3], corner[(j + 1) % 3], apex, c);
             offer_edge(mesh, dist, x, fe[(j + 2) % 3], apex, corner[j], c);
