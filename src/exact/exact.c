@@ -46,6 +46,7 @@
  * fast marching; 0.7 s and 106 MB on the 34,834-vertex bunny scan.
  */
 #include "exact/exact.h"
+#include "core/vec3.h"
 
 #include <assert.h>
 #include <math.h>
@@ -104,11 +105,6 @@ static geob_status take_options(const geob_exact_options *user, geob_exact_optio
 
 /* ---- workspace ------------------------------------------------------------------- */
 
-static double norm3(const double *a)
-{
-    return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-}
-
 /* Charts of every face over each of its edges, from 3D dot and cross products (the
  * height from a cross product keeps its relative precision on thin faces, where the
  * law of cosines would lose it). Marks the vertices of degenerate faces as sources:
@@ -122,7 +118,7 @@ static void build_charts(const geob_mesh *mesh, geob_exact_workspace *ws)
         const double *p = mesh->xyz + 3 * mesh->edge_verts[2 * e];
         const double *q = mesh->xyz + 3 * mesh->edge_verts[2 * e + 1];
         double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-        ws->edge_len[e] = norm3(d);
+        ws->edge_len[e] = vec3_norm(d);
     }
     for (size_t f = 0; f < mesh->n_faces; f++)
         for (int k = 0; k < 3; k++) {
@@ -131,18 +127,18 @@ static void build_charts(const geob_mesh *mesh, geob_exact_workspace *ws)
             const double *q = mesh->xyz + 3 * mesh->edge_verts[2 * e + 1];
             geob_id c = mesh->faces[3 * f + (size_t)(k + 2) % 3];
             const double *r = mesh->xyz + 3 * c;
-            double a[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-            double b[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
-            double cr[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                            a[0] * b[1] - a[1] * b[0]};
+            double a[3], b[3], cr[3];
+            vec3_sub(q, p, a);
+            vec3_sub(r, p, b);
+            vec3_cross(a, b, cr);
             double len = ws->edge_len[e];
             exact_chart *ch = &ws->chart[3 * f + (size_t)k];
             if (len > 0) {
                 ch->cx = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / len;
-                ch->h = norm3(cr) / len;
+                ch->h = vec3_norm(cr) / len;
             } else {
                 ch->cx = 0;
-                ch->h = norm3(b);
+                ch->h = vec3_norm(b);
             }
             if (!(ch->h > EXACT_FLAT * len) || !(len > 0))
                 for (int j = 0; j < 3; j++)
@@ -171,11 +167,7 @@ static geob_status find_sources(const geob_mesh *mesh, geob_exact_workspace *ws)
             const geob_id *t = mesh->faces + 3 * f;
             const double *c = mesh->xyz + 3 * t[k], *a = mesh->xyz + 3 * t[(k + 1) % 3],
                          *b = mesh->xyz + 3 * t[(k + 2) % 3];
-            double u[3] = {a[0] - c[0], a[1] - c[1], a[2] - c[2]};
-            double w[3] = {b[0] - c[0], b[1] - c[1], b[2] - c[2]};
-            double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-                            u[0] * w[1] - u[1] * w[0]};
-            angle[t[k]] += atan2(norm3(cr), u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
+            angle[t[k]] += vec3_angle(c, a, b);
         }
     for (size_t v = 0; v < n; v++)
         ws->is_source[v] = mesh->can_bend[v] || angle[v] > 2 * GEOB_PI * (1 + EXACT_SADDLE);

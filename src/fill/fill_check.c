@@ -25,6 +25,7 @@
  * more than fill_limits.check_visits candidates refuses the patch instead.
  */
 #include "fill/fill.h"
+#include "core/vec3.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -46,37 +47,20 @@ typedef struct tri3 {
     bool is_scan;
 } tri3;
 
-static void sub(const double *a, const double *b, double *o)
-{
-    o[0] = a[0] - b[0], o[1] = a[1] - b[1], o[2] = a[2] - b[2];
-}
-
-static double dot(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static void cross(const double *a, const double *b, double *o)
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* Whether segment p-q passes through the interior of triangle t (not merely touching
  * it within tol), for a segment not in the triangle's plane. */
 static bool segment_crosses(const double *p, const double *q, const tri3 *t, double tol)
 {
     double e1[3], e2[3], n[3], dp[3], dq[3];
-    sub(t->p[1], t->p[0], e1);
-    sub(t->p[2], t->p[0], e2);
-    cross(e1, e2, n);
-    double nn = sqrt(dot(n, n));
+    vec3_sub(t->p[1], t->p[0], e1);
+    vec3_sub(t->p[2], t->p[0], e2);
+    vec3_cross(e1, e2, n);
+    double nn = sqrt(vec3_dot(n, n));
     if (!(nn > 0))
         return false;
-    sub(p, t->p[0], dp);
-    sub(q, t->p[0], dq);
-    double sp = dot(dp, n) / nn, sq = dot(dq, n) / nn;
+    vec3_sub(p, t->p[0], dp);
+    vec3_sub(q, t->p[0], dq);
+    double sp = vec3_dot(dp, n) / nn, sq = vec3_dot(dq, n) / nn;
     if ((sp > -tol && sq > -tol) || (sp < tol && sq < tol))
         return false; /* both on one side, or touching the plane only */
     double s = sp / (sp - sq), x[3];
@@ -85,10 +69,10 @@ static bool segment_crosses(const double *p, const double *q, const tri3 *t, dou
     /* inside, with a margin, by barycentric signs */
     for (int k = 0; k < 3; k++) {
         double a[3], b[3], c[3];
-        sub(t->p[(k + 1) % 3], t->p[k], a);
-        sub(x, t->p[k], b);
-        cross(a, b, c);
-        if (dot(c, n) / nn < tol * sqrt(dot(a, a)))
+        vec3_sub(t->p[(k + 1) % 3], t->p[k], a);
+        vec3_sub(x, t->p[k], b);
+        vec3_cross(a, b, c);
+        if (vec3_dot(c, n) / nn < tol * sqrt(vec3_dot(a, a)))
             return false;
     }
     return true;
@@ -141,16 +125,16 @@ static bool triangles_cross(const tri3 *a, const tri3 *b, double tol)
             return true;
     /* coplanar: every corner of b in a's plane */
     double e1[3], e2[3], n[3];
-    sub(a->p[1], a->p[0], e1);
-    sub(a->p[2], a->p[0], e2);
-    cross(e1, e2, n);
-    double nn = sqrt(dot(n, n));
+    vec3_sub(a->p[1], a->p[0], e1);
+    vec3_sub(a->p[2], a->p[0], e2);
+    vec3_cross(e1, e2, n);
+    double nn = sqrt(vec3_dot(n, n));
     if (!(nn > 0))
         return false;
     for (int l = 0; l < 3; l++) {
         double d[3];
-        sub(b->p[l], a->p[0], d);
-        if (fabs(dot(d, n)) / nn > tol)
+        vec3_sub(b->p[l], a->p[0], d);
+        if (fabs(vec3_dot(d, n)) / nn > tol)
             return false;
     }
     return coplanar_overlap(a, b, n, tol);
@@ -229,8 +213,8 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
             const double *x = p->xyz + 3 * (size_t)p->faces[3 * f + k],
                          *y = p->xyz + 3 * (size_t)p->faces[3 * f + (k + 1) % 3];
             double d[3];
-            sub(x, y, d);
-            edge_sum += sqrt(dot(d, d));
+            vec3_sub(x, y, d);
+            edge_sum += sqrt(vec3_dot(d, d));
             for (int c = 0; c < 3; c++) {
                 lo[c] = fmin(lo[c], x[c]);
                 hi[c] = fmax(hi[c], x[c]);

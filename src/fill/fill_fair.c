@@ -29,6 +29,7 @@
  * (fill_limits.fair_entries and .fair_flops), so that no patch can take minutes.
  */
 #include "fill/fill.h"
+#include "core/vec3.h"
 
 #include <cholmod.h>
 #include <math.h>
@@ -57,21 +58,22 @@ static int compare_terms(const void *pa, const void *pb)
 /* cot of the angle at b in triangle a, b, c, clamped; and the triangle's area. */
 static double clamped_cot(const double *a, const double *b, const double *c)
 {
-    double u[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-    double w[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
-    double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    double s = sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
-    double d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+    double u[3], w[3], cr[3];
+    vec3_sub(a, b, u);
+    vec3_sub(c, b, w);
+    vec3_cross(u, w, cr);
+    double s = vec3_norm(cr), d = vec3_dot(u, w);
     double cot = s > 0 ? d / s : FILL_COT_MAX;
     return fmin(fmax(cot, FILL_COT_MIN), FILL_COT_MAX);
 }
 
 static double area3(const double *a, const double *b, const double *c)
 {
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    return 0.5 * sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+    double u[3], w[3], cr[3];
+    vec3_sub(b, a, u);
+    vec3_sub(c, a, w);
+    vec3_cross(u, w, cr);
+    return 0.5 * vec3_norm(cr);
 }
 
 /* A scan vertex -> its patch id if it is on the loop: search of the sorted rim. */

@@ -23,6 +23,7 @@
  * Cost: O(F) per round, O(log(F)) rounds for a patch of F final faces.
  */
 #include "fill/fill.h"
+#include "core/vec3.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -40,29 +41,12 @@
  * stay far below it (the largest patch of the evaluation cases: 548 vertices). */
 #define FILL_MAX_PATCH_VERTS 30000
 
-static double dist3(const double *a, const double *b)
-{
-    double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-    return sqrt(dx * dx + dy * dy + dz * dz);
-}
-
-/* The angle at b of the triangle a, b, c. */
-static double corner_angle(const double *a, const double *b, const double *c)
-{
-    double u[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-    double w[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
-    double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    return atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]),
-                 u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
-}
-
 static void face_normal(const double *a, const double *b, const double *c, double *n)
 {
-    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    n[0] = u[1] * w[2] - u[2] * w[1];
-    n[1] = u[2] * w[0] - u[0] * w[2];
-    n[2] = u[0] * w[1] - u[1] * w[0];
+    double u[3], w[3];
+    vec3_sub(b, a, u);
+    vec3_sub(c, a, w);
+    vec3_cross(u, w, n);
 }
 
 /* Liepa's density rule for one triangle (section 3.2). */
@@ -70,7 +54,7 @@ static bool fill_wants_split(const double *c, double sigma_c, const double *cons
                              const double sigma[3], double alpha)
 {
     for (int m = 0; m < 3; m++) {
-        double d = alpha * dist3(c, corner[m]);
+        double d = alpha * vec3_dist(c, corner[m]);
         if (!(d > sigma_c && d > sigma[m]))
             return false;
     }
@@ -130,7 +114,7 @@ static bool relax_edge(fill_patch *p, uint32_t f, int k)
     uint32_t d = tg[(kg + 2) % 3];
     const double *pa = p->xyz + 3 * (size_t)a, *pb = p->xyz + 3 * (size_t)b,
                  *pc = p->xyz + 3 * (size_t)c, *pd = p->xyz + 3 * (size_t)d;
-    if (corner_angle(pa, pc, pb) + corner_angle(pa, pd, pb) <= GEOB_PI + 1e-9)
+    if (vec3_angle(pc, pa, pb) + vec3_angle(pd, pa, pb) <= GEOB_PI + 1e-9)
         return false;
     if (c == d || patch_has_edge(p, c, d) || fill_rim_pair_taken(p, c, d))
         return false;

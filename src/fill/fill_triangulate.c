@@ -26,6 +26,7 @@
  * where the optimum is given up.
  */
 #include "fill/fill.h"
+#include "core/vec3.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -48,32 +49,13 @@ typedef struct fill_polygon {
     const double **outside;
 } fill_polygon;
 
-static void vec_sub(const double *a, const double *b, double *out)
-{
-    out[0] = a[0] - b[0];
-    out[1] = a[1] - b[1];
-    out[2] = a[2] - b[2];
-}
-
-static double vec_dot(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static void vec_cross(const double *a, const double *b, double *out)
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 static double triangle_area(const double *a, const double *b, const double *c)
 {
     double u[3], v[3], n[3];
-    vec_sub(b, a, u);
-    vec_sub(c, a, v);
-    vec_cross(u, v, n);
-    return 0.5 * sqrt(vec_dot(n, n));
+    vec3_sub(b, a, u);
+    vec3_sub(c, a, v);
+    vec3_cross(u, v, n);
+    return 0.5 * sqrt(vec3_dot(n, n));
 }
 
 /* How far two triangles on edge a-b, with apexes c and d, fold away from flat: pi
@@ -82,20 +64,20 @@ static double triangle_area(const double *a, const double *b, const double *c)
 static double fold_angle(const double *a, const double *b, const double *c, const double *d)
 {
     double e[3], u[3], w[3];
-    vec_sub(b, a, e);
-    vec_sub(c, a, u);
-    vec_sub(d, a, w);
-    double ee = vec_dot(e, e);
+    vec3_sub(b, a, e);
+    vec3_sub(c, a, u);
+    vec3_sub(d, a, w);
+    double ee = vec3_dot(e, e);
     if (!(ee > 0))
         return GEOB_PI;
-    double su = vec_dot(u, e) / ee, sw = vec_dot(w, e) / ee;
+    double su = vec3_dot(u, e) / ee, sw = vec3_dot(w, e) / ee;
     for (int k = 0; k < 3; k++) {
         u[k] -= su * e[k];
         w[k] -= sw * e[k];
     }
     double cr[3];
-    vec_cross(u, w, cr);
-    return GEOB_PI - atan2(sqrt(vec_dot(cr, cr)), vec_dot(u, w));
+    vec3_cross(u, w, cr);
+    return GEOB_PI - atan2(sqrt(vec3_dot(cr, cr)), vec3_dot(u, w));
 }
 
 /* The third vertex of the scan face beside the patch's rim edge q (rim[q] - rim[q + 1]):
@@ -221,13 +203,6 @@ done:
     return st;
 }
 
-static double point_distance(const double *a, const double *b)
-{
-    double d[3];
-    vec_sub(a, b, d);
-    return sqrt(vec_dot(d, d));
-}
-
 /* The chord a-b (a < b, indices into the polygon) that splits it best, or false if
  * every admissible chord is a scan edge. */
 static bool choose_chord(const fill_patch *p, const fill_polygon *pg, const double *arc,
@@ -240,7 +215,7 @@ static bool choose_chord(const fill_patch *p, const fill_polygon *pg, const doub
         for (size_t b = a + min_side; b < n && n - (b - a) >= min_side; b++) {
             double along = arc[b] - arc[a];
             double shorter = fmin(along, total - along);
-            double score = point_distance(p->xyz + 3 * (size_t)pg->poly[a],
+            double score = vec3_dist(p->xyz + 3 * (size_t)pg->poly[a],
                                      p->xyz + 3 * (size_t)pg->poly[b]) / fmax(shorter, 1e-300);
             if (score < best && !is_forbidden(p, pg->poly[a], pg->poly[b])) {
                 best = score;
@@ -273,7 +248,7 @@ static geob_status triangulate_split(fill_patch *p, const fill_polygon *pg, size
     }
     arc[0] = 0;
     for (size_t t = 0; t < n; t++)
-        arc[t + 1] = arc[t] + point_distance(p->xyz + 3 * (size_t)pg->poly[t],
+        arc[t + 1] = arc[t] + vec3_dist(p->xyz + 3 * (size_t)pg->poly[t],
                                         p->xyz + 3 * (size_t)pg->poly[(t + 1) % n]);
     if (!choose_chord(p, pg, arc, &a, &b)) {
         bad[0] = pg->poly[0];

@@ -11,16 +11,12 @@
  * The rim term built from them is in query/bounds.c.
  */
 #include "mesh/mesh.h"
+#include "core/vec3.h"
 
 #include <math.h>
 #include <string.h>
 
 #define RIM_TABLE_MAX_BYTES ((size_t)256 << 20)
-
-static double dot3(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 
 static double clamp01(double x)
 {
@@ -39,7 +35,7 @@ static double segment_distance(const double *p0, const double *p1, const double 
         d2[k] = q1[k] - q0[k];
         r[k] = p0[k] - q0[k];
     }
-    double a = dot3(d1, d1), e = dot3(d2, d2), f = dot3(d2, r);
+    double a = vec3_dot(d1, d1), e = vec3_dot(d2, d2), f = vec3_dot(d2, r);
     double s, t;
     if (a <= 0 && e <= 0) {
         s = t = 0;
@@ -47,12 +43,12 @@ static double segment_distance(const double *p0, const double *p1, const double 
         s = 0;
         t = clamp01(f / e);
     } else {
-        double c = dot3(d1, r);
+        double c = vec3_dot(d1, r);
         if (e <= 0) {
             t = 0;
             s = clamp01(-c / a);
         } else {
-            double b = dot3(d1, d2), denom = a * e - b * b;
+            double b = vec3_dot(d1, d2), denom = a * e - b * b;
             s = denom > 0 ? clamp01((b * f - c * e) / denom) : 0;
             t = (b * s + f) / e;
             if (t < 0) {
@@ -67,7 +63,7 @@ static double segment_distance(const double *p0, const double *p1, const double 
     double gap[3];
     for (int k = 0; k < 3; k++)
         gap[k] = r[k] + s * d1[k] - t * d2[k];
-    return sqrt(dot3(gap, gap));
+    return sqrt(vec3_dot(gap, gap));
 }
 
 static double rim_edge_distance(const geob_mesh *mesh, const mesh_rim_table *t, size_t e, size_t f)
@@ -101,7 +97,7 @@ geob_status mesh_rim_table_build(const geob_mesh *mesh, mesh_rim_table *out)
             t.ends[2 * t.n + 1] = v;
             const double *a = mesh->xyz + 3 * u, *b = mesh->xyz + 3 * v;
             double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-            t.len[t.n++] = sqrt(dot3(d, d));
+            t.len[t.n++] = sqrt(vec3_dot(d, d));
         }
     if (geob_mul_ok(n, n, &cells) && cells <= RIM_TABLE_MAX_BYTES / sizeof(float)) {
         if (!(t.gap = geob_alloc_array(cells ? cells : 1, sizeof *t.gap))) {

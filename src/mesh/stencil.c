@@ -25,6 +25,7 @@
  * twice (41 bytes a filing), and a copy of the one-rings (16 bytes an edge end).
  */
 #include "mesh/mesh.h"
+#include "core/vec3.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -39,12 +40,6 @@ typedef struct vec2 {
 static double dot2(vec2 a, vec2 b) { return a.x * b.x + a.y * b.y; }
 static double cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
 static double norm2(vec2 a) { return sqrt(dot2(a, a)); }
-
-static double length3(const double *p, const double *q)
-{
-    double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-    return sqrt(dx * dx + dy * dy + dz * dz);
-}
 
 /* Stencil of C (at the origin of its chart) from (first, second) at chart positions
  * p and q: express C in the chart of the edge p-q. */
@@ -101,7 +96,7 @@ static geob_id unfold_corner(const geob_mesh *mesh, geob_id f, geob_id c, geob_i
         /* place r across p-q, on the side away from the current face */
         const double *xp = mesh->xyz + 3 * p, *xq = mesh->xyz + 3 * q, *xr = mesh->xyz + 3 * r;
         double lpq = norm2((vec2){pq.x - pp.x, pq.y - pp.y});
-        double lpr = length3(xp, xr), lqr = length3(xq, xr);
+        double lpr = vec3_dist(xp, xr), lqr = vec3_dist(xq, xr);
         if (!(lpq > 0))
             return GEOB_NONE;
         vec2 u = {(pq.x - pp.x) / lpq, (pq.y - pp.y) / lpq};

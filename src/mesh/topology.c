@@ -10,6 +10,7 @@
  * Cost: O(V + F) time and memory, with small per-vertex sorts.
  */
 #include "mesh/mesh.h"
+#include "core/vec3.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -72,12 +73,6 @@ static void where_vertex(char *buf, size_t size, const mesh_locations *w, geob_i
 static void where_face(char *buf, size_t size, const mesh_locations *w, geob_id f)
 {
     mesh_loc_format(buf, size, w->name, w->kind, w->face_loc ? w->face_loc[f] : 0);
-}
-
-static double distance3(const double *p, const double *q)
-{
-    double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-    return sqrt(dx * dx + dy * dy + dz * dz);
 }
 
 /* Vertex -> incident faces, as CSR. */
@@ -240,7 +235,7 @@ static geob_status build_one_rings(geob_mesh *mesh)
     double total = 0;
     for (size_t e = 0; e < ne; e++) {
         geob_id u = mesh->edge_verts[2 * e], v = mesh->edge_verts[2 * e + 1];
-        double len = distance3(mesh->xyz + 3 * u, mesh->xyz + 3 * v);
+        double len = vec3_dist(mesh->xyz + 3 * u, mesh->xyz + 3 * v);
         uint32_t rim = mesh->edge_n_faces[e] == 1;
         total += len;
         mesh->nbr[fill[u]++] = (mesh_nbr){v, rim, len};
@@ -394,7 +389,7 @@ static geob_status build_rim_loops(geob_mesh *mesh)
         if (mesh->edge_n_faces[e0] != 1 || used[e0])
             continue;
         geob_id start = mesh->edge_verts[2 * e0], cur = mesh->edge_verts[2 * e0 + 1];
-        double length = distance3(mesh->xyz + 3 * start, mesh->xyz + 3 * cur);
+        double length = vec3_dist(mesh->xyz + 3 * start, mesh->xyz + 3 * cur);
         geob_id in_edge = (geob_id)e0;
         used[e0] = 1;
         mesh->loop_verts[n_loop_verts++] = start;
@@ -412,7 +407,7 @@ static geob_status build_rim_loops(geob_mesh *mesh)
             in_edge = next_edge;
             geob_id a = mesh->edge_verts[2 * next_edge], b = mesh->edge_verts[2 * next_edge + 1];
             geob_id next = a == cur ? b : a;
-            length += distance3(mesh->xyz + 3 * cur, mesh->xyz + 3 * next);
+            length += vec3_dist(mesh->xyz + 3 * cur, mesh->xyz + 3 * next);
             cur = next;
         }
         bool closed = cur == start;
@@ -446,13 +441,7 @@ static geob_status find_bend_vertices(geob_mesh *mesh)
             const geob_id *t = mesh->faces + 3 * f;
             const double *c = mesh->xyz + 3 * t[k], *a = mesh->xyz + 3 * t[(k + 1) % 3],
                          *b = mesh->xyz + 3 * t[(k + 2) % 3];
-            double u[3] = {a[0] - c[0], a[1] - c[1], a[2] - c[2]};
-            double w[3] = {b[0] - c[0], b[1] - c[1], b[2] - c[2]};
-            double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2],
-                            u[0] * w[1] - u[1] * w[0]};
-            double angle = atan2(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]),
-                                 u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
-            angle_sum[t[k]] += angle;
+            angle_sum[t[k]] += vec3_angle(c, a, b);
         }
     for (size_t v = 0; v < n; v++)
         mesh->can_bend[v] = mesh->is_rim_vertex[v] || angle_sum[v] > 2 * GEOB_PI * (1 + 1e-9);

@@ -29,6 +29,7 @@
  * the whole field.
  */
 #include "query/query.h"
+#include "core/vec3.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -380,12 +381,6 @@ void query_insert(geob_query_workspace *ws, geob_id v, const double *dist, const
     form_insert_point(form, &ws->gower, ws->delta_r, ws->weight_r, ws->scratch, x);
 }
 
-static double euclid3(const double *p, const double *q)
-{
-    double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-    return sqrt(dx * dx + dy * dy + dz * dz);
-}
-
 static double form_distance(const double *x, const double *y, int k)
 {
     double s = 0;
@@ -416,7 +411,7 @@ void query_answer(const geob_form *form, const geob_query_options *o, const quer
                   geob_answer *a)
 {
     const double *xyz = form->mesh->xyz;
-    double euclid = euclid3(xyz + 3 * f->i, xyz + 3 * f->j);
+    double euclid = vec3_dist(xyz + 3 * f->i, xyz + 3 * f->j);
     *a = (geob_answer){.i = f->i, .j = f->j, .holed_geodesic = f->traced,
                        .fmm_distance = f->fmm, .n_edges = f->n_edges, .n_rim = f->n_rim,
                        .source = GEOB_SOURCE_SCAN};

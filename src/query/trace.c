@@ -85,6 +85,7 @@
  * vertex (sort key, first segment, flag).
  */
 #include "query/trace.h"
+#include "core/vec3.h"
 
 #include "core/index_heap.h"
 
@@ -211,12 +212,6 @@ void trace_workspace_free(trace_workspace *ws)
 
 /* ---- geometry ------------------------------------------------------------------- */
 
-static double trace_span(const double *p, const double *q)
-{
-    double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-    return sqrt(dx * dx + dy * dy + dz * dz);
-}
-
 /* Coordinates of an edge point: the one formula every use of (e, t) goes through, so
  * that a segment ends exactly where the next begins. */
 static void edge_point(const geob_mesh *mesh, geob_id e, double t, double *x)
@@ -257,7 +252,7 @@ static double interpolate(double da, double db, double len, double s)
 static double edge_potential(const geob_mesh *mesh, const double *dist, geob_id e, double t)
 {
     geob_id a = mesh->edge_verts[2 * (size_t)e], b = mesh->edge_verts[2 * (size_t)e + 1];
-    double len = trace_span(mesh->xyz + 3 * (size_t)a, mesh->xyz + 3 * (size_t)b);
+    double len = vec3_dist(mesh->xyz + 3 * (size_t)a, mesh->xyz + 3 * (size_t)b);
     return interpolate(dist[a], dist[b], len, t);
 }
 
@@ -298,7 +293,7 @@ static void offer_vertex(const geob_mesh *mesh, const double *dist, const double
     double d = dist[a];
     /* the move costs at least d: spare the square root where that cannot win */
     if (d < c->floor && d < c->here + c->rise && (d < c->best.cost || d < c->down.cost))
-        consider_move(c, trace_span(x, mesh->xyz + 3 * (size_t)a), d,
+        consider_move(c, vec3_dist(x, mesh->xyz + 3 * (size_t)a), d,
                       (trace_point){a, GEOB_NONE, 0});
 }
 
@@ -348,7 +343,7 @@ static void offer_edge(const geob_mesh *mesh, const double *dist, const double *
     edge_point(mesh, e, t, q);
     /* as edge_potential(), which takes the edge's ends in its order */
     double d = a_first ? interpolate(da, db, len, t) : interpolate(db, da, len, t);
-    consider_move(c, trace_span(x, q), d, (trace_point){GEOB_NONE, e, t});
+    consider_move(c, vec3_dist(x, q), d, (trace_point){GEOB_NONE, e, t});
 }
 
 /* The faces incident to pt: faces[0 .. *count). */
@@ -459,7 +454,7 @@ static double search_source(const geob_mesh *mesh, geob_id start, geob_id source
     }
     ws->heap.size = 0;
     ws->node[start] = (trace_node){.g = 0, .stamp = ws->run};
-    index_heap_push(&ws->heap, trace_span(mesh->xyz + 3 * (size_t)start, xs), start);
+    index_heap_push(&ws->heap, vec3_dist(mesh->xyz + 3 * (size_t)start, xs), start);
     while (ws->heap.size > 0) {
         geob_id v = index_heap_pop(&ws->heap).v;
         trace_node *nv = &ws->node[v];
@@ -481,7 +476,7 @@ static double search_source(const geob_mesh *mesh, geob_id start, geob_id source
             }
             nw->g = g;
             nw->hops = nv->hops + 1;
-            double key = g + trace_span(mesh->xyz + 3 * (size_t)e->v, xs);
+            double key = g + vec3_dist(mesh->xyz + 3 * (size_t)e->v, xs);
             if (fresh)
                 index_heap_push(&ws->heap, key, e->v);
             else
@@ -532,9 +527,9 @@ static double reuse_length(const geob_mesh *mesh, const trace_reuse *r, trace_po
             geob_id u = mesh->faces[3 * (size_t)f + (size_t)k];
             if (u == pt.v || !is_finished(r, u))
                 continue;
-            on = fmin(on, trace_span(x, mesh->xyz + 3 * (size_t)u) + r->upper[u]);
+            on = fmin(on, vec3_dist(x, mesh->xyz + 3 * (size_t)u) + r->upper[u]);
             if (r->first[u].face == f)
-                on = fmin(on, trace_span(x, r->first[u].x) + r->first[u].rest);
+                on = fmin(on, vec3_dist(x, r->first[u].x) + r->first[u].rest);
         }
     }
     return on;
@@ -577,8 +572,8 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
         geob_id last = face_with_source(mesh, pt, source);
         if (last != GEOB_NONE) {
             if (steps == 0)
-                start = (trace_first){{xs[0], xs[1], xs[2]}, -trace_span(x, xs), last};
-            len += trace_span(x, xs);
+                start = (trace_first){{xs[0], xs[1], xs[2]}, -vec3_dist(x, xs), last};
+            len += vec3_dist(x, xs);
             steps++;
             goto done;
         }
@@ -616,7 +611,7 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
              * its edges disagree); on through the vertex */
             risen += fmax(0.0, dist[end] - c.here);
             last_rise = steps;
-            move = (trace_move){.step = trace_span(x, mesh->xyz + 3 * (size_t)end),
+            move = (trace_move){.step = vec3_dist(x, mesh->xyz + 3 * (size_t)end),
                                 .to = {end, GEOB_NONE, 0}, .face = GEOB_NONE};
         } else if (c.down.cost < INFINITY) {
             move = c.down;
@@ -626,7 +621,7 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
                                            : lower_end(mesh, dist, pt.e);
             if (w == GEOB_NONE || (w != source && !(dist[w] < c.floor)))
                 break;
-            move = (trace_move){.step = trace_span(x, mesh->xyz + 3 * (size_t)w),
+            move = (trace_move){.step = vec3_dist(x, mesh->xyz + 3 * (size_t)w),
                                 .to = {w, GEOB_NONE, 0}, .face = GEOB_NONE};
         }
         if (steps == 0) {
@@ -644,7 +639,7 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
     if (pt.v == GEOB_NONE) {
         geob_id w = lower_end(mesh, dist, pt.e);
         locate_point(mesh, pt, x);
-        len += trace_span(x, mesh->xyz + 3 * (size_t)w);
+        len += vec3_dist(x, mesh->xyz + 3 * (size_t)w);
         steps++;
         pt = (trace_point){w, GEOB_NONE, 0};
     }
@@ -664,7 +659,7 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
             steps += hops;
             break;
         }
-        len += trace_span(mesh->xyz + 3 * (size_t)v, mesh->xyz + 3 * (size_t)w);
+        len += vec3_dist(mesh->xyz + 3 * (size_t)v, mesh->xyz + 3 * (size_t)w);
         steps++;
         v = w;
     }

@@ -34,6 +34,7 @@
  * zlib's compressor and six rows of filters.
  */
 #include "mesh/mesh.h"
+#include "core/vec3.h"
 
 #include <assert.h>
 #include <math.h>
@@ -300,18 +301,6 @@ typedef struct view_buffer {
     float *depth;         /* height by width; -INFINITY: no face seen */
 } view_buffer;
 
-static double dot3(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static void cross3(const double *a, const double *b, double *out)
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 /* Whether face f has three finite corners. */
 static bool face_drawable(const geob_mesh *mesh, size_t f)
 {
@@ -346,7 +335,7 @@ static view_frame frame_of_view(int up, int depth, int k, int n)
     double u[3] = {0, 0, 0}, d[3] = {0, 0, 0}, r[3];
     u[up] = 1.0;
     d[depth] = 1.0;
-    cross3(u, d, r);
+    vec3_cross(u, d, r);
     double a = 2.0 * GEOB_PI * k / n, ca = cos(a), sa = sin(a);
     for (int i = 0; i < 3; i++) {
         fr.toward[i] = ca * d[i] + sa * r[i];
@@ -406,9 +395,9 @@ static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb
     double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
     double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
     double n[3];
-    cross3(e1, e2, n);
-    double len = sqrt(dot3(n, n));
-    double lambert = len > 0 ? fabs(dot3(n, fr->toward)) / len : 0.0;
+    vec3_cross(e1, e2, n);
+    double len = sqrt(vec3_dot(n, n));
+    double lambert = len > 0 ? fabs(vec3_dot(n, fr->toward)) / len : 0.0;
     double light = RENDER_AMBIENT + (1.0 - RENDER_AMBIENT) * lambert;
 
     const uint8_t *c[3];
@@ -477,7 +466,7 @@ static double fit_views(const geob_mesh *mesh, const uint8_t *used, const double
                 continue;
             const double *p = mesh->xyz + 3 * v;
             double q[3] = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
-            double s[2] = {dot3(q, frames[k].right), dot3(q, frames[k].up)};
+            double s[2] = {vec3_dot(q, frames[k].right), vec3_dot(q, frames[k].up)};
             for (int i = 0; i < 2; i++) {
                 lo[i] = fmin(lo[i], s[i]);
                 hi[i] = fmax(hi[i], s[i]);
@@ -526,9 +515,9 @@ static void draw_views(const geob_mesh *mesh, const uint8_t *rgb, const uint8_t 
                 continue;
             const double *p = mesh->xyz + 3 * v;
             double q[3] = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
-            screen[3 * v] = 0.5 * (double)vb->width + scale * (dot3(q, fr->right) - mid[k][0]);
-            screen[3 * v + 1] = 0.5 * (double)vb->height - scale * (dot3(q, fr->up) - mid[k][1]);
-            screen[3 * v + 2] = dot3(q, fr->toward);
+            screen[3 * v] = 0.5 * (double)vb->width + scale * (vec3_dot(q, fr->right) - mid[k][0]);
+            screen[3 * v + 1] = 0.5 * (double)vb->height - scale * (vec3_dot(q, fr->up) - mid[k][1]);
+            screen[3 * v + 2] = vec3_dot(q, fr->toward);
         }
         size_t n_samples = vb->width * vb->height;
         for (size_t s = 0; s < n_samples; s++)

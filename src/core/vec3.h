@@ -1,0 +1,51 @@
+/*
+ * Vectors of three doubles, the one spelling of them every stage uses.
+ */
+#ifndef GEOB_VEC3_H
+#define GEOB_VEC3_H
+
+#include <math.h>
+
+static inline void vec3_sub(const double *a, const double *b, double *out)
+{
+    out[0] = a[0] - b[0];
+    out[1] = a[1] - b[1];
+    out[2] = a[2] - b[2];
+}
+
+static inline double vec3_dot(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void vec3_cross(const double *a, const double *b, double *out)
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static inline double vec3_norm(const double *a)
+{
+    return sqrt(vec3_dot(a, a));
+}
+
+/* The angle at the corner `at` between the directions to a and to b, in [0, pi]: from
+ * the cross and the dot product (atan2), accurate for thin corners too. */
+static inline double vec3_angle(const double *at, const double *a, const double *b)
+{
+    double u[3], w[3], cr[3];
+    vec3_sub(a, at, u);
+    vec3_sub(b, at, w);
+    vec3_cross(u, w, cr);
+    return atan2(vec3_norm(cr), vec3_dot(u, w));
+}
+
+/* |p - q|. */
+static inline double vec3_dist(const double *p, const double *q)
+{
+    double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+#endif
