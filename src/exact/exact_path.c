@@ -17,6 +17,14 @@
 
 #include <math.h>
 
+/* The trace's tolerance, a share of the length it is compared with (an edge, a
+ * distance): points this close to a vertex are at it, distances this close agree.
+ * Windows end on their vertices to rounding (EXACT_REACH in exact.c), far inside it. */
+#define TRACE_TOL 1e-9
+/* Orientations this small against their scale are collinear; windows through the face
+ * to avoid lose ties by this share. */
+#define TRACE_TIE 1e-12
+
 /* The edge of two vertices of one face, or GEOB_NONE. */
 static geob_id edge_between(const geob_mesh *mesh, geob_id a, geob_id b)
 {
@@ -94,7 +102,7 @@ static void emit(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_si
 static uint32_t window_at(const geob_exact_workspace *ws, geob_id e, double x, geob_id avoid,
                           double *best_dist)
 {
-    double len = ws->edge_len[e], tol = 1e-9 * len;
+    double len = ws->edge_len[e], tol = TRACE_TOL * len;
     uint32_t best = EXACT_NIL;
     double best_key = INFINITY;
     for (uint32_t i = ws->head[e]; i != EXACT_NIL; i = ws->win[i].next) {
@@ -104,7 +112,7 @@ static uint32_t window_at(const geob_exact_workspace *ws, geob_id e, double x, g
         if (w->b1 + tol < x)
             continue;
         double d = exact_window_dist(w, x);
-        double key = w->face == avoid ? d * (1 + 1e-12) : d;
+        double key = w->face == avoid ? d * (1 + TRACE_TIE) : d;
         if (key < best_key) {
             best_key = key;
             best = i;
@@ -126,11 +134,11 @@ static bool ray_in_face(const geob_mesh *mesh, const geob_exact_workspace *ws,
     int k = mesh_slot_of(fe, w->edge);
     exact_chart ch = ws->chart[3 * (size_t)w->face + (size_t)k];
     double dx = w->sx - x, dy = w->sy, px = ch.cx - x, py = ch.h;
-    double tol_len = 1e-9 * ws->edge_len[w->edge];
+    double tol_len = TRACE_TOL * ws->edge_len[w->edge];
     if (!(hypot(px, py) > tol_len) || !(hypot(dx, dy) > tol_len))
         return false; /* the apex or the image is the vertex's twin: no step back */
     double orient = px * dy - py * dx;
-    double tol = 1e-9 * hypot(px, py) * hypot(dx, dy);
+    double tol = TRACE_TOL * hypot(px, py) * hypot(dx, dy);
     return x == 0 ? orient <= tol : orient >= -tol;
 }
 
@@ -155,7 +163,7 @@ static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspa
             geob_id e = both[k];
             double len = ws->edge_len[e];
             double at = mesh->edge_verts[2 * e] == v ? 0.0 : len;
-            double tol = 1e-9 * len;
+            double tol = TRACE_TOL * len;
             for (uint32_t j = ws->head[e]; j != EXACT_NIL; j = ws->win[j].next) {
                 const exact_window *w = &ws->win[j];
                 if (at == 0 ? w->b0 > tol : w->b1 < len - tol)
@@ -182,7 +190,7 @@ static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspa
 static exact_spot spot_on_side(const geob_mesh *mesh, const geob_exact_workspace *ws,
                                geob_id base, geob_id side, double u)
 {
-    if (u <= 1e-9)
+    if (u <= TRACE_TOL)
         return (exact_spot){base, GEOB_NONE, 0};
     double slen = ws->edge_len[side];
     double xs = mesh->edge_verts[2 * side] == base ? u * slen : (1 - u) * slen;
@@ -198,9 +206,9 @@ static exact_spot spot_on_edge(const geob_mesh *mesh, const geob_exact_workspace
                                double x)
 {
     double len = ws->edge_len[e];
-    if (x <= 1e-9 * len)
+    if (x <= TRACE_TOL * len)
         return (exact_spot){mesh->edge_verts[2 * e], GEOB_NONE, 0};
-    if (x >= (1 - 1e-9) * len)
+    if (x >= (1 - TRACE_TOL) * len)
         return (exact_spot){mesh->edge_verts[2 * e + 1], GEOB_NONE, 0};
     return (exact_spot){GEOB_NONE, e, x};
 }
@@ -216,7 +224,7 @@ static geob_id vertex_at_point(const geob_mesh *mesh, const geob_exact_workspace
     double len = ws->edge_len[e], t = len > 0 ? x / len : 0, at[3];
     for (int k = 0; k < 3; k++)
         at[k] = mesh->xyz[3 * p + k] + t * (mesh->xyz[3 * q + k] - mesh->xyz[3 * p + k]);
-    double reach = off + 1e-9 * len, slack = 1e-9 * fmax(sigma, len);
+    double reach = off + TRACE_TOL * len, slack = TRACE_TOL * fmax(sigma, len);
     geob_id best = GEOB_NONE;
     double best_gap = INFINITY;
     geob_id ends[2] = {p, q};
@@ -268,7 +276,7 @@ static exact_spot to_point_source(const geob_mesh *mesh, const geob_exact_worksp
 {
     geob_id e = w->edge;
     double len = ws->edge_len[e];
-    if (fabs(x - w->sx) > 1e-9 * len)
+    if (fabs(x - w->sx) > TRACE_TOL * len)
         return vertex_at_image(mesh, ws, w, spot_on_edge(mesh, ws, e, fmin(fmax(w->sx, 0.0), len)),
                                w->sy, via);
     geob_id there = vertex_at_point(mesh, ws, e, w->sx, w->sy, w->sigma);
@@ -288,7 +296,8 @@ static exact_spot to_point_source(const geob_mesh *mesh, const geob_exact_worksp
             continue;
         double rx = w->sx - ox, ry = w->sy;
         double along = (lx * rx + ly * ry) / l, off = fabs(lx * ry - ly * rx) / l;
-        if (!(off <= EXACT_NEAR_EDGE * l) || along < -1e-9 * l || along > (1 + 1e-9) * l)
+        if (!(off <= EXACT_NEAR_EDGE * l) || along < -TRACE_TOL * l ||
+            along > (1 + TRACE_TOL) * l)
             continue;
         geob_id base = from_v0 ? mesh->edge_verts[2 * e] : mesh->edge_verts[2 * e + 1];
         double xs = mesh->edge_verts[2 * ec] == base ? along : l - along;
@@ -322,13 +331,13 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     double dx = w->sx - x, dy = w->sy;     /* towards the image */
     double px = ax - x, py = ay;           /* towards the apex */
     double gap = hypot(w->sx - ax, w->sy - ay);
-    if (gap <= 1e-9 * len)
+    if (gap <= TRACE_TOL * len)
         return at_apex; /* the image is the apex: the window came from there */
     double orient = px * dy - py * dx;
     double scale = hypot(px, py) * hypot(dx, dy);
     bool to_v0 = orient > 0;
-    bool at_v0 = x <= 1e-9 * len, at_v1 = x >= (1 - 1e-9) * len;
-    if (!(fabs(orient) > 1e-12 * scale) || (to_v0 && at_v0) || (!to_v0 && at_v1)) {
+    bool at_v0 = x <= TRACE_TOL * len, at_v1 = x >= (1 - TRACE_TOL) * len;
+    if (!(fabs(orient) > TRACE_TIE * scale) || (to_v0 && at_v0) || (!to_v0 && at_v1)) {
         /* towards the apex, or from an end of e along the face's side there (rounded
          * off it): an image on that side itself (a point source on an edge, exact.c
          * propagate) is reached before the apex */
@@ -336,7 +345,7 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
         if ((at_v0 || at_v1) && dx * px + dy * py < 0)
             return (exact_spot){GEOB_NONE, GEOB_NONE, 0}; /* behind the vertex: the way
                                          back leaves through the vertex, not the face */
-        if (!(at_v0 || at_v1) || !(reach < 1 - 1e-9))
+        if (!(at_v0 || at_v1) || !(reach < 1 - TRACE_TOL))
             return at_apex;
         return vertex_at_image(mesh, ws, w,
                                spot_on_side(mesh, ws, at_v0 ? v0 : v1, at_v0 ? side0 : side1,
@@ -349,9 +358,9 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     double den = bx * dy - ay * dx;           /* cross(A, D) */
     double u = (qx * dy) / den;               /* cross(P, D) / cross(A, D) */
     double s = (qx * ay) / den;               /* cross(P, A) / cross(A, D) */
-    if (!isfinite(u) || u >= 1 - 1e-9 || s > 1 + 1e-9)
+    if (!isfinite(u) || u >= 1 - TRACE_TOL || s > 1 + TRACE_TOL)
         return at_apex;
-    if (s >= 1 - 1e-9) /* the image itself lies on that side */
+    if (s >= 1 - TRACE_TOL) /* the image itself lies on that side */
         return vertex_at_image(mesh, ws, w,
                                spot_on_side(mesh, ws, to_v0 ? v0 : v1, to_v0 ? side0 : side1, u),
                                (1 - s) * hypot(dx, dy), via);
@@ -367,7 +376,7 @@ static bool shows_distance(const geob_mesh *mesh, double d, double dist, geob_id
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
         if (mesh->nbr[i].length > 0)
             shortest = fmin(shortest, mesh->nbr[i].length);
-    return d <= dist * (1 + 1e-9) + 1e-9 * (isfinite(shortest) ? shortest : 0);
+    return d <= dist * (1 + TRACE_TOL) + TRACE_TOL * (isfinite(shortest) ? shortest : 0);
 }
 
 /* The longest edge of face f. */
@@ -434,7 +443,7 @@ static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *w
 }
 
 /* The neighbour u of v, not one just passed, nearer the source, from which the edge to v
- * gives v its distance, to 1e-9 of v's longest edge (not of its shortest, as for
+ * gives v its distance, to TRACE_TOL of v's longest edge (not of its shortest, as for
  * windows: that may be the needle itself); the least such sum, GEOB_NONE if none.
  * Twins, a zero-length edge away, are twin_to_follow's: their distances tie with v's
  * to rounding, either way. */
@@ -445,7 +454,7 @@ static geob_id edge_to_follow(const geob_mesh *mesh, const geob_exact_workspace 
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
         longest = fmax(longest, mesh->nbr[i].length);
     geob_id best = GEOB_NONE;
-    double best_d = INFINITY, limit = ws->dist[v] * (1 + 1e-9) + 1e-9 * longest;
+    double best_d = INFINITY, limit = ws->dist[v] * (1 + TRACE_TOL) + TRACE_TOL * longest;
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
         geob_id u = mesh->nbr[i].v;
         double d = ws->dist[u] + mesh->nbr[i].length;
@@ -572,7 +581,7 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
         }
         exact_spot next = {GEOB_NONE, GEOB_NONE, 0};
         if (wi != EXACT_NIL && cur.v != GEOB_NONE &&
-            d - ws->win[wi].sigma <= 1e-9 * longest_side(mesh, ws, ws->win[wi].face)) {
+            d - ws->win[wi].sigma <= TRACE_TOL * longest_side(mesh, ws, ws->win[wi].face)) {
             /* the image is, to rounding, the vertex itself: the pseudo-source is a
              * neighbour that close (the other end of a needle), whose direction the
              * window cannot resolve */
