@@ -63,8 +63,8 @@ enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
 /* The next option of a subcommand (argv[0] is its name; positional arguments are left
  * in argv[optind..argc)): its id with *value set, CLI_OPT_END, CLI_OPT_HELP after
  * printing the command's help on stdout, or CLI_OPT_BAD after saying what is wrong (an
- * unknown option, a missing value). --quiet and --force are handled here. opts ends with a zero
- * entry. */
+ * unknown option, a missing value). --quiet and --force are handled here. opts ends
+ * with a zero entry. */
 int cli_getopt(int argc, char **argv, const char *cmd, const struct option *opts,
                const char **value);
 /* "geobound: CMD: <message>", the command's synopsis and where its help is, on

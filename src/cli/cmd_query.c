@@ -10,8 +10,9 @@
  * does not grow with the file (--memory-limit SIZE bounds the block). ANSWERS is
  * tab separated with the header `i j estimate lower upper error_bound holed_geodesic
  * exact source certified` ("inf" where infinite; source: filled, form, scan or bridge;
- * certified: geob_answer_certified); '-' is standard output. Its numbers have 17 significant digits: lower rounded down, upper
- * and error_bound up, the others to the nearest (numbers.c).
+ * certified: geob_answer_certified); '-' is standard output. Its numbers have 17
+ * significant digits: lower rounded down, upper and error_bound up, the others to the
+ * nearest (numbers.c).
  */
 #include "cli.h"
 
@@ -237,16 +238,17 @@ int cmd_query(int argc, char **argv)
         printf("  on the scan     %.6g along a traced path (fast marching %.6g: %u edges, %u on a "
                "rim, weight %.2f)\n", a.holed_geodesic, a.fmm_distance, a.n_edges, a.n_rim, w);
     }
-    static const char *const why_not[] = {"fast marching's bounds assume its error is "
-                                          "within --slack", "the paper's exact flag is a guess",
-                                          "the mesh is not a manifold"};
+    /* what geob_answer_certified found wanting, in its order */
     const geob_mesh *mesh = geob_form_mesh(form);
-    int reason = geob_mesh_n_nonmanifold_edges(mesh) || geob_mesh_n_nonmanifold_vertices(mesh)
-                     ? 2 : qo.bounds == GEOB_BOUNDS_PAPER ? 1 : 0;
+    const char *why_not =
+        geob_mesh_n_nonmanifold_edges(mesh) || geob_mesh_n_nonmanifold_vertices(mesh)
+            ? "the mesh is not a manifold"
+        : qo.bounds == GEOB_BOUNDS_PAPER ? "the paper's exact flag is a guess"
+                                         : "fast marching's bounds assume its error is within --slack";
     if (geob_answer_certified(form, &qo, &a))
         printf("  certified       yes: the true geodesic lies in the bounds\n");
     else
-        printf("  certified       no: %s\n", why_not[reason]);
+        printf("  certified       no: %s\n", why_not);
     printf("  exact           %s\n", a.exact ? (qo.bounds == GEOB_BOUNDS_TIGHT
                                                      ? "yes: no hole can shorten this path"
                                                      : "yes, by the paper's rule (no rim edge on the path)")

@@ -78,10 +78,6 @@ static int path_fd(const char *path)
     return fd;
 }
 
-/* The file `path` leads to, its symbolic links followed, so that a rename replaces the
- * target and keeps the link (a dangling last link: the new file is made where it
- * points). *target is owned by the caller; *fd a descriptor it names (path_fd) or -1;
- * *exists whether the target exists, with its status in *sb. */
 /* Whether the symbolic link at cur (lstat in *link) may be followed, by the rule the
  * kernel applies to opens (fs.protected_symlinks): not when it lies in a sticky
  * world-writable directory (/tmp) and belongs neither to the caller nor to the
@@ -105,6 +101,10 @@ static bool may_follow(const char *cur, const struct stat *link)
     return !sticky_public || link->st_uid == geteuid() || link->st_uid == d.st_uid;
 }
 
+/* The file `path` leads to, its symbolic links followed, so that a rename replaces the
+ * target and keeps the link (a dangling last link: the new file is made where it
+ * points). *target is owned by the caller; *fd a descriptor it names (path_fd) or -1;
+ * *exists whether the target exists, with its status in *sb. */
 static geob_status resolve_target(const char *path, char **target, int *fd, bool *exists,
                                   struct stat *sb)
 {

@@ -14,6 +14,7 @@
  * second visit could be cut short inside the convex face), which bounds the steps.
  */
 #include "exact/exact.h"
+#include "core/vec3.h"
 
 #include <math.h>
 
@@ -221,9 +222,8 @@ static geob_id vertex_at_point(const geob_mesh *mesh, const geob_exact_workspace
                                double x, double off, double sigma)
 {
     geob_id p = mesh->edge_verts[2 * e], q = mesh->edge_verts[2 * e + 1];
-    double len = ws->edge_len[e], t = len > 0 ? x / len : 0, at[3];
-    for (int k = 0; k < 3; k++)
-        at[k] = mesh->xyz[3 * p + k] + t * (mesh->xyz[3 * q + k] - mesh->xyz[3 * p + k]);
+    double len = ws->edge_len[e], at[3];
+    spot_xyz(mesh, ws, (exact_spot){GEOB_NONE, e, x}, at);
     double reach = off + TRACE_TOL * len, slack = TRACE_TOL * fmax(sigma, len);
     geob_id best = GEOB_NONE;
     double best_gap = INFINITY;
@@ -234,10 +234,7 @@ static geob_id vertex_at_point(const geob_mesh *mesh, const geob_exact_workspace
             for (size_t j = mesh->nbr_start[u]; j <= mesh->nbr_start[u + 1]; j++) {
                 /* u's neighbours, then u itself */
                 geob_id c = j < mesh->nbr_start[u + 1] ? mesh->nbr[j].v : u;
-                const double *cx = mesh->xyz + 3 * (size_t)c;
-                double gap = sqrt((cx[0] - at[0]) * (cx[0] - at[0]) +
-                                  (cx[1] - at[1]) * (cx[1] - at[1]) +
-                                  (cx[2] - at[2]) * (cx[2] - at[2]));
+                double gap = vec3_dist(mesh->xyz + 3 * (size_t)c, at);
                 if (gap <= reach && fabs(ws->dist[c] - sigma) <= slack && gap < best_gap) {
                     best_gap = gap;
                     best = c;

@@ -55,7 +55,7 @@ static bool segment_crosses(const double *p, const double *q, const tri3 *t, dou
     vec3_sub(t->p[1], t->p[0], e1);
     vec3_sub(t->p[2], t->p[0], e2);
     vec3_cross(e1, e2, n);
-    double nn = sqrt(vec3_dot(n, n));
+    double nn = vec3_norm(n);
     if (!(nn > 0))
         return false;
     vec3_sub(p, t->p[0], dp);
@@ -72,7 +72,7 @@ static bool segment_crosses(const double *p, const double *q, const tri3 *t, dou
         vec3_sub(t->p[(k + 1) % 3], t->p[k], a);
         vec3_sub(x, t->p[k], b);
         vec3_cross(a, b, c);
-        if (vec3_dot(c, n) / nn < tol * sqrt(vec3_dot(a, a)))
+        if (vec3_dot(c, n) / nn < tol * vec3_norm(a))
             return false;
     }
     return true;
@@ -128,7 +128,7 @@ static bool triangles_cross(const tri3 *a, const tri3 *b, double tol)
     vec3_sub(a->p[1], a->p[0], e1);
     vec3_sub(a->p[2], a->p[0], e2);
     vec3_cross(e1, e2, n);
-    double nn = sqrt(vec3_dot(n, n));
+    double nn = vec3_norm(n);
     if (!(nn > 0))
         return false;
     for (int l = 0; l < 3; l++) {
@@ -214,7 +214,7 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
                          *y = p->xyz + 3 * (size_t)p->faces[3 * f + (k + 1) % 3];
             double d[3];
             vec3_sub(x, y, d);
-            edge_sum += sqrt(vec3_dot(d, d));
+            edge_sum += vec3_norm(d);
             for (int c = 0; c < 3; c++) {
                 lo[c] = fmin(lo[c], x[c]);
                 hi[c] = fmax(hi[c], x[c]);

@@ -55,7 +55,7 @@ static double triangle_area(const double *a, const double *b, const double *c)
     vec3_sub(b, a, u);
     vec3_sub(c, a, v);
     vec3_cross(u, v, n);
-    return 0.5 * sqrt(vec3_dot(n, n));
+    return 0.5 * vec3_norm(n);
 }
 
 /* How far two triangles on edge a-b, with apexes c and d, fold away from flat: pi
@@ -77,7 +77,7 @@ static double fold_angle(const double *a, const double *b, const double *c, cons
     }
     double cr[3];
     vec3_cross(u, w, cr);
-    return GEOB_PI - atan2(sqrt(vec3_dot(cr, cr)), vec3_dot(u, w));
+    return GEOB_PI - atan2(vec3_norm(cr), vec3_dot(u, w));
 }
 
 /* The third vertex of the scan face beside the patch's rim edge q (rim[q] - rim[q + 1]):

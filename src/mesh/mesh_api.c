@@ -273,9 +273,7 @@ geob_status mesh_copy(const geob_mesh *src, geob_mesh **out_mesh)
     *out = *src;
     out->problems = (mesh_problems){0};
     out->stencils = (mesh_stencils){0};
-    atomic_init(&out->stencils_built, false); /* built again on first use, if ever */
-    out->lock_made = false;
-    if (mesh_lock_init(out)) {
+    if (mesh_lock_init(out)) { /* its own lock; its stencils built on first use, if ever */
         geob_free(out);
         return geob_fail(GEOB_ENOMEM, "%s: no memory to copy the mesh", src->name);
     }

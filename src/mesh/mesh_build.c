@@ -3,9 +3,9 @@
  *
  * mesh_data collects vertices and polygons with their locations in the input;
  * mesh_finish() checks indices, coordinates and repeated vertices, keeps the valid
- * triangles, builds the topology (topology.c) (the fast-marching stencils, stencil.c,
- * wait for their first use), and decides, from the errors found and the options, whether the mesh
- * is returned. Every problem is counted; the first GEOB_PROBLEMS_RECORDED of each
+ * triangles, builds the topology (topology.c; the fast-marching stencils, stencil.c,
+ * wait for their first use), and decides, from the errors found and the options,
+ * whether the mesh is returned. Every problem is counted; the first GEOB_PROBLEMS_RECORDED of each
  * kind keep a message naming the element and its line or byte in the input.
  * Cost: O(V + F) apart from the duplicate-vertex sort, O(V log V).
  */

@@ -63,7 +63,7 @@ static double segment_distance(const double *p0, const double *p1, const double 
     double gap[3];
     for (int k = 0; k < 3; k++)
         gap[k] = r[k] + s * d1[k] - t * d2[k];
-    return sqrt(vec3_dot(gap, gap));
+    return vec3_norm(gap);
 }
 
 static double rim_edge_distance(const geob_mesh *mesh, const mesh_rim_table *t, size_t e, size_t f)
@@ -95,9 +95,7 @@ geob_status mesh_rim_table_build(const geob_mesh *mesh, mesh_rim_table *out)
             geob_id u = mesh->edge_verts[2 * e], v = mesh->edge_verts[2 * e + 1];
             t.ends[2 * t.n] = u;
             t.ends[2 * t.n + 1] = v;
-            const double *a = mesh->xyz + 3 * u, *b = mesh->xyz + 3 * v;
-            double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-            t.len[t.n++] = sqrt(vec3_dot(d, d));
+            t.len[t.n++] = vec3_dist(mesh->xyz + 3 * u, mesh->xyz + 3 * v);
         }
     if (geob_mul_ok(n, n, &cells) && cells <= RIM_TABLE_MAX_BYTES / sizeof(float)) {
         if (!(t.gap = geob_alloc_array(cells ? cells : 1, sizeof *t.gap))) {

@@ -396,7 +396,7 @@ static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb
     double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
     double n[3];
     vec3_cross(e1, e2, n);
-    double len = sqrt(vec3_dot(n, n));
+    double len = vec3_norm(n);
     double lambert = len > 0 ? fabs(vec3_dot(n, fr->toward)) / len : 0.0;
     double light = RENDER_AMBIENT + (1.0 - RENDER_AMBIENT) * lambert;
 
@@ -515,8 +515,10 @@ static void draw_views(const geob_mesh *mesh, const uint8_t *rgb, const uint8_t 
                 continue;
             const double *p = mesh->xyz + 3 * v;
             double q[3] = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
-            screen[3 * v] = 0.5 * (double)vb->width + scale * (vec3_dot(q, fr->right) - mid[k][0]);
-            screen[3 * v + 1] = 0.5 * (double)vb->height - scale * (vec3_dot(q, fr->up) - mid[k][1]);
+            screen[3 * v] =
+                0.5 * (double)vb->width + scale * (vec3_dot(q, fr->right) - mid[k][0]);
+            screen[3 * v + 1] =
+                0.5 * (double)vb->height - scale * (vec3_dot(q, fr->up) - mid[k][1]);
             screen[3 * v + 2] = vec3_dot(q, fr->toward);
         }
         size_t n_samples = vb->width * vb->height;

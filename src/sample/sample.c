@@ -102,10 +102,12 @@ static geob_status count_usable(const geob_mesh *mesh, size_t *n_usable, size_t 
     return GEOB_OK;
 }
 
-geob_status sample_check_count(const geob_mesh *mesh, size_t n_samples)
+/* sample_check_count(), giving the usable vertices' count in *n_usable. */
+static geob_status check_count(const geob_mesh *mesh, size_t n_samples, size_t *n_usable_out)
 {
     size_t n_components = 0, n_usable = 0;
     geob_status st = count_usable(mesh, &n_usable, &n_components);
+    *n_usable_out = n_usable;
     if (st)
         return st;
     if (n_usable == 0)
@@ -118,6 +120,12 @@ geob_status sample_check_count(const geob_mesh *mesh, size_t n_samples)
         return geob_fail(GEOB_EINVAL, "sample: n_samples = %zu, more than the %zu vertices "
                          "that faces use", n_samples, n_usable);
     return GEOB_OK;
+}
+
+geob_status sample_check_count(const geob_mesh *mesh, size_t n_samples)
+{
+    size_t n_usable;
+    return check_count(mesh, n_samples, &n_usable);
 }
 
 geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64_t seed,
@@ -134,9 +142,8 @@ geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64
         return geob_fail(GEOB_EINVAL, "geob_sample_farthest: %s is NULL", mesh ? "samples" : "mesh");
     if ((st = fmm_take_options(options, &o)) || (st = mesh_require_valid(mesh, "sample")))
         return st;
-    size_t n_components = 0, n_usable = 0;
-    if ((st = sample_check_count(mesh, n_samples)) ||
-        (st = count_usable(mesh, &n_usable, &n_components)))
+    size_t n_usable;
+    if ((st = check_count(mesh, n_samples, &n_usable)))
         return st;
 
     size_t n = mesh->n_verts;
