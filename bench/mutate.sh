@@ -30,6 +30,7 @@ no_cap_spread~src/exact/exact.c~        if (!(ch.h > EXACT_NEAR_EDGE * len) && c
 no_saddles~src/exact/exact.c~ws->is_source[v] = mesh->can_bend[v] || angle[v] > 2 * GEOB_PI * (1 + EXACT_SADDLE);~ws->is_source[v] = mesh->is_rim_vertex[v];~saddles (and non-manifold vertices) no longer opened as pseudo-sources
 vertex_reach~src/exact/exact.c~    if (!(d < ws->dist[v]))\n        return GEOB_OK;\n    ws->dist[v] = d;~    if (!(d < ws->dist[v]))\n        return GEOB_OK;\n    ws->dist[v] = 0.98 * d;~a vertex reached 2 % short of its window's distance
 lost_crossing~src/exact/exact.c~                t[n++] = -qb / (2 * qa);~                (void)qb;~a crossing of two nearly equal windows lost to rounding (a needle's ends)
+fan_dropped~src/exact/exact.c~    return fan_at_once(ws, c);~    return st;~a child whose image sits on its edge crosses only where it wins there: the fan past a needle lost
 twins_unreached~src/exact/exact.c~        if (mesh->nbr[i].length == 0 && (st = reach_vertex(ws, mesh->nbr[i].v, d)))~        if (0 && (st = reach_vertex(ws, mesh->nbr[i].v, d)))~a twin whose every face is degenerate no longer takes its twin's distance
 fill_density~src/fill/fill_refine.c~        double d = alpha * vec3_dist(c, corner[m]);~        double d = 0.5 * alpha * vec3_dist(c, corner[m]);~the patch refined to half the rim's density
 fill_crossing~src/fill/fill_check.c~        return false; /* both on one side, or touching the plane only */~        return true; /* both on one side, or touching the plane only */~the crossing check sees every patch cross the scan

@@ -441,10 +441,12 @@ static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double
 static int crossings(const exact_window *p, const exact_window *q, double a, double b,
                      double *root)
 {
-    double px = p->sx - a, qx = q->sx - a; /* origin at a, for precision */
-    double ds = q->sigma - p->sigma;
-    double lin = 2 * (qx - px);
-    double con = px * px + p->sy * p->sy - qx * qx - q->sy * q->sy - ds * ds;
+    /* origin at p's image: the coefficients come from the differences of the images,
+     * which keep their precision where the images are a hair apart (the ends of a
+     * needle) and coordinates from an origin farther off would cancel */
+    double qx = q->sx - p->sx, ds = q->sigma - p->sigma;
+    double lin = 2 * qx;
+    double con = (p->sy - q->sy) * (p->sy + q->sy) - qx * qx - ds * ds;
     double t[2];
     int n = 0;
     if (ds == 0) {
@@ -476,8 +478,8 @@ static int crossings(const exact_window *p, const exact_window *q, double a, dou
     }
     int m = 0;
     for (int i = 0; i < n; i++)
-        if (t[i] > 0 && t[i] < b - a)
-            root[m++] = t[i] + a;
+        if (p->sx + t[i] > a && p->sx + t[i] < b)
+            root[m++] = p->sx + t[i];
     if (m == 2 && root[0] > root[1]) {
         double s = root[0];
         root[0] = root[1];
@@ -743,6 +745,12 @@ static double cross2(point2 a, point2 b)
     return a.x * b.y - a.y * b.x;
 }
 
+/* Children crossing at once inside each other (fan_at_once): a chain of needles and
+ * slivers past one point. */
+#define EXACT_FAN_DEPTH 8
+
+static geob_status fan_at_once(geob_exact_workspace *ws, exact_window w);
+
 /* The child of window w (on edge e, image I) in face f across e, on f's edge ec: the
  * rays through [lo, hi] of e, where C is where the ray through the third vertex passes
  * (lo or hi equal to xc then maps to C itself); or, for an image on e itself (`whole`),
@@ -802,7 +810,11 @@ static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, g
         return GEOB_OK;
     exact_window c = {.b0 = b0, .b1 = b1, .sx = ix, .sy = iy, .sigma = w->sigma, .edge = ec,
                       .face = f, .state = EXACT_QUEUED};
-    return insert_window(ws, c);
+    geob_status st = insert_window(ws, c);
+    double near = EXACT_NEAR_EDGE * len;
+    if (st || whole || !(iy <= near) || ix < b0 || ix > b1)
+        return st; /* a whole child comes from a point that spread_on spreads itself */
+    return fan_at_once(ws, c);
 }
 
 /* Face f across edge e, in e's chart: its corners v0 (0, 0), v1 (len, 0) and the third
@@ -944,6 +956,25 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w)
             return st;
     }
     return GEOB_OK;
+}
+
+/* A child whose image lies on its edge or a hair's breadth from it (EXACT_NEAR_EDGE),
+ * over a point of the child: its rays cross the edge through that point at every angle,
+ * so its fan beyond covers a wedge although on the edge itself it may win only a sliver
+ * around the point, or nothing (it ties there, within rounding, with windows passing
+ * straight over the point). A needle or a sliver past a pseudo-source near an edge
+ * makes such children. Like a vertex opened on an edge, it crosses at once, whole
+ * (every value it gives is still a path); EXACT_SPREAD_EDGES bounds a chain of them. */
+static geob_status fan_at_once(geob_exact_workspace *ws, exact_window w)
+{
+    if (ws->fan_depth == EXACT_FAN_DEPTH)
+        return GEOB_OK;
+    ws->fan_depth++;
+    geob_status st = w.sy > EXACT_FLAT * ws->edge_len[w.edge]
+                         ? propagate(ws, w)
+                         : spread_from_point(ws, w.edge, w.face, w.sx, w.sy, w.sigma);
+    ws->fan_depth--;
+    return st;
 }
 
 /* Open vertex v as a pseudo-source: one window across the far edge of each face. Only

@@ -92,6 +92,7 @@ struct geob_exact_workspace {
     double *piece;          /* intervals, 2 doubles each */
     uint32_t *piece_of;     /* window each interval belongs to (EXACT_NIL: the new one) */
     size_t cap_over, cap_piece;
+    unsigned fan_depth;     /* children crossing at once inside each other (fan_at_once) */
 
     /* per-vertex counts, made on first use: vertices by distance, and the counts */
     exact_by_dist *by_dist;
