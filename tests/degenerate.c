@@ -124,13 +124,19 @@ degenerate_sheet shape_degenerate_sheet(uint64_t seed, int flat, sheet_defect on
     if (!xyz || !faces || (flat && !s.plane_xy))
         goto done;
     double h = 1.0 / (double)(n - 1);
+    double *jittered = malloc(3 * nv * sizeof *jittered);
+    if (!jittered)
+        goto done;
     for (size_t j = 0; j < n; j++)
         for (size_t i = 0; i < n; i++) {
-            double *p = xyz + 3 * (j * n + i);
+            double *p = xyz + 3 * (j * n + i), *q = jittered + 3 * (j * n + i);
             int inside = i > 0 && j > 0 && i + 1 < n && j + 1 < n;
-            p[0] = (double)i * h + (inside ? jitter * h * (2 * shape_random(&state) - 1) : 0);
-            p[1] = (double)j * h + (inside ? jitter * h * (2 * shape_random(&state) - 1) : 0);
-            p[2] = flat || !inside ? 0 : 0.4 * h * (2 * shape_random(&state) - 1);
+            q[0] = (double)i * h + (inside ? jitter * h * (2 * shape_random(&state) - 1) : 0);
+            q[1] = (double)j * h + (inside ? jitter * h * (2 * shape_random(&state) - 1) : 0);
+            q[2] = flat || !inside ? 0 : 0.4 * h * (2 * shape_random(&state) - 1);
+            p[0] = (double)i * h;
+            p[1] = (double)j * h;
+            p[2] = q[2];
         }
     geob_id *f = faces;
     for (size_t j = 0; j + 1 < n; j++)
@@ -141,6 +147,13 @@ degenerate_sheet shape_degenerate_sheet(uint64_t seed, int flat, sheet_defect on
             memcpy(f, quad, sizeof quad);
             f += 6;
         }
+    /* the jitter, vertex by vertex, where it turns no face over: a flat sheet with a face
+     * turned over overlaps itself, and its geodesics are no longer straight segments
+     * (bumpy sheets keep their folds, a surface like any other) */
+    for (size_t v = 0; v < nv; v++)
+        if (!flat || keeps_orientation(xyz, faces, nf, (geob_id)v, jittered + 3 * v))
+            memcpy(xyz + 3 * v, jittered + 3 * v, 3 * sizeof *xyz);
+    free(jittered);
     /* the defects, each on an interior vertex not moved before */
     size_t want = 1 + draw(&state, n < SHEET_MAX_MOVED ? n : SHEET_MAX_MOVED);
     for (size_t tries = 0; tries < 20 * want && s.n_moved < want; tries++) {
