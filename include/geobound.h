@@ -2,11 +2,12 @@
  * @file geobound.h
  * @brief geobound — geodesic distances on triangle meshes with holes, with bounded error.
  *
- * The whole public API, in pipeline order: core (versions, statuses, ids), mesh (input,
- * topology, checks, output), fmm (fast marching with rim-edge counts), sample (farthest
- * point sampling), dissim (the dissimilarity store), cmds (classical MDS), lsmds and
- * smacof (weighted least-squares MDS), form (the canonical form), query (estimates
- * with bounds).
+ * The whole public API, in pipeline order: core (versions, statuses, ids), output files,
+ * mesh (input, topology, checks, output, pictures), fmm (fast marching with rim-edge
+ * counts), exact (window-propagation geodesics and their paths), fill (holes patched),
+ * sample (farthest point sampling), dissim (the dissimilarity store), cmds (classical
+ * MDS), lsmds and smacof (weighted least-squares MDS), form (the canonical form), query
+ * (estimates with bounds).
  *
  * Conventions
  * - Every fallible function returns a geob_status; GEOB_OK is 0. On failure,

@@ -1,10 +1,15 @@
 /*
  * geobound: the command-line face of the library.
  *
- *   geobound info MESH|FORM [--json]
- *   geobound distance MESH --source V [-o FIELD.ply] [--tsv FIELD.tsv]
- *   geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof] ...
+ *   geobound info MESH|FORM [--json]          what a mesh or a form holds
+ *   geobound distance MESH --source V ...     geodesics on the scan
+ *   geobound fill MESH -o FILLED.ply ...      the scan with its holes patched
+ *   geobound build MESH -o FORM ...           the canonical form
+ *   geobound pairs FORM|MESH --pairs P ...    estimates with bounds, many pairs
+ *   geobound query FORM|MESH I J ...          one pair
+ *   geobound field FORM|MESH --source V ...   one source to every vertex
  *   geobound help [COMMAND], geobound COMMAND --help, geobound --version
+ * (the table `commands` below holds each one's usage and help).
  *
  * Each subcommand lives in its own cmd_<name>.c and parses its arguments with
  * getopt_long (cli_getopt); this file dispatches, holds each command's help and the
