@@ -7,8 +7,17 @@
 #                                  reference
 #   cmake/install-deps.sh eval     also what the evaluation and benchmarks use (Python, numpy,
 #                                  scikit-learn, matplotlib)
+#   cmake/install-deps.sh --check  installs nothing: names what is missing and exits 1 if
+#                                  anything is (nothing to check without dpkg: CMake's own
+#                                  checks then say what is missing)
 # Packages already installed are left alone; nothing is fetched when none is missing.
 set -eu
+check=no
+if [ "${1:-}" = --check ]; then
+    check=yes
+    shift
+    command -v dpkg-query >/dev/null 2>&1 || exit 0
+fi
 
 packages="build-essential cmake pkg-config libopenblas-dev liblapacke-dev liblbfgs-dev libsuitesparse-dev"
 # zlib for the PNG pictures; locales: the locale sources test_locale compiles a comma locale from
@@ -28,6 +37,11 @@ for p in $packages; do
         missing="$missing $p"
 done
 [ -z "$missing" ] && exit 0
+if [ "$check" = yes ]; then
+    echo "geobound: missing packages:$missing; tests/run --install-deps (or" \
+         "cmake/install-deps.sh) installs them" >&2
+    exit 1
+fi
 
 if [ "$(id -u)" -eq 0 ]; then
     sudo=""
