@@ -1372,7 +1372,8 @@ GEOB_API void geob_query_workspace_free(geob_query_workspace *ws);
  * the estimate: the filled scan's geodesic (a march from i kept to the ellipse about i
  * and j), or the form's distance after inserting both into it (samples keep their
  * coordinates). The same bounds as in geob_query_pairs(); the filled estimate may
- * differ from a batch's by fast marching's rounding.
+ * differ from a batch's by fast marching's rounding. (i, j) and (j, i) give one answer
+ * bit for bit, i and j aside: every pair is answered with its smaller id first.
  *
  * @param[in]     form     A built or loaded form; not modified.
  * @param[in]     i, j     Vertex ids of the form's mesh.
@@ -1396,7 +1397,8 @@ GEOB_API geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j
  * @param[in]  pairs    n_pairs by 2 vertex ids.
  * @param[in]  n_pairs  Number of pairs.
  * @param[in]  options  NULL for defaults; n_threads and progress are used.
- * @param[out] answers  n_pairs answers, in the order of the pairs.
+ * @param[out] answers  n_pairs answers, in the order of the pairs; a pair and its
+ *                      mirror get one answer bit for bit, so matrices are symmetric.
  * @return as geob_query_pair(), naming the pair at fault; GEOB_ECANCELED.
  * Thread safety: any number of calls at once on one form, each on its own n_threads.
  */

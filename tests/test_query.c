@@ -1129,6 +1129,86 @@ static void test_certified(void)
     free(faces);
 }
 
+/* Whether two answers are one, bit for bit, but for which vertex is first. */
+static bool same_answer(const geob_answer *x, const geob_answer *y)
+{
+    return x->i == y->j && x->j == y->i && !memcmp(&x->estimate, &y->estimate, sizeof(double)) &&
+           !memcmp(&x->lower, &y->lower, sizeof(double)) &&
+           !memcmp(&x->upper, &y->upper, sizeof(double)) &&
+           !memcmp(&x->holed_geodesic, &y->holed_geodesic, sizeof(double)) &&
+           !memcmp(&x->fmm_distance, &y->fmm_distance, sizeof(double)) &&
+           x->n_edges == y->n_edges && x->n_rim == y->n_rim && x->exact == y->exact &&
+           x->source == y->source;
+}
+
+/* (i, j) and (j, i) give one answer in every mode, alone and in batches, so that the
+ * matrices of pairwise distances are symmetric: the estimate's marches start from one
+ * vertex, and from the other they differ by rounding (fast marching: up to 4.6 %). */
+static void test_symmetric(void)
+{
+    printf("-- (i, j) and (j, i): one answer\n");
+    geob_mesh *plane = shape_holed_plane(30, 2.0, 0.5);
+    geob_form *form = build(plane, 60, 2);
+    if (!form)
+        goto done;
+    const double picks[][2] = {{-1.5, 0.1}, {1.5, -0.1}, {0.0, 1.2}, {-0.3, -1.4}, {1.1, 1.1}};
+    enum { N = sizeof picks / sizeof *picks };
+    geob_id v[N];
+    for (size_t k = 0; k < N; k++)
+        v[k] = nearest_vertex(plane, picks[k][0], picks[k][1], 0);
+    geob_id pairs[2 * N * (N - 1)];
+    size_t n_pairs = 0;
+    for (size_t a = 0; a < N; a++)
+        for (size_t b = 0; b < N; b++)
+            if (a != b) {
+                pairs[2 * n_pairs] = v[a];
+                pairs[2 * n_pairs++ + 1] = v[b];
+            }
+    static const struct {
+        geob_bounds bounds;
+        geob_estimate estimate;
+        geob_geodesics geodesics;
+    } modes[] = {{GEOB_BOUNDS_TIGHT, GEOB_ESTIMATE_FILLED, GEOB_GEODESICS_EXACT},
+                 {GEOB_BOUNDS_TIGHT, GEOB_ESTIMATE_FILLED, GEOB_GEODESICS_FMM},
+                 {GEOB_BOUNDS_TIGHT, GEOB_ESTIMATE_FORM, GEOB_GEODESICS_EXACT},
+                 {GEOB_BOUNDS_TIGHT, GEOB_ESTIMATE_FORM, GEOB_GEODESICS_FMM},
+                 {GEOB_BOUNDS_PAPER, GEOB_ESTIMATE_FORM, GEOB_GEODESICS_FMM},
+                 {GEOB_BOUNDS_PAPER, GEOB_ESTIMATE_FILLED, GEOB_GEODESICS_EXACT}};
+    for (size_t m = 0; m < sizeof modes / sizeof *modes; m++) {
+        geob_query_options qo;
+        geob_query_options_init(&qo);
+        qo.bounds = modes[m].bounds;
+        qo.estimate = modes[m].estimate;
+        qo.geodesics = modes[m].geodesics;
+        geob_answer batch[2 * N * (N - 1)];
+        CHECK_STATUS(geob_query_pairs(form, pairs, n_pairs, &qo, batch), GEOB_OK, NULL);
+        size_t n_alone = 0, n_batch = 0, n_both = 0;
+        for (size_t p = 0; p < n_pairs; p++) {
+            size_t q = 0; /* the pair the other way */
+            while (pairs[2 * q] != pairs[2 * p + 1] || pairs[2 * q + 1] != pairs[2 * p])
+                q++;
+            geob_answer x, y;
+            if (geob_query_pair(form, pairs[2 * p], pairs[2 * p + 1], &qo, NULL, &x) ||
+                geob_query_pair(form, pairs[2 * q], pairs[2 * q + 1], &qo, NULL, &y))
+                continue;
+            n_alone += same_answer(&x, &y);
+            n_batch += same_answer(&batch[p], &batch[q]);
+            n_both += same_answer(&x, &batch[q]);
+        }
+        CHECK(n_alone == n_pairs && n_batch == n_pairs,
+              "mode %zu (%s bounds, %s estimate, %s geodesics): %zu of %zu pairs alone and "
+              "%zu in a batch equal to the pair the other way, bit for bit", m,
+              modes[m].bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper",
+              modes[m].estimate == GEOB_ESTIMATE_FILLED ? "filled" : "form",
+              modes[m].geodesics == GEOB_GEODESICS_EXACT ? "exact" : "fmm", n_alone, n_pairs,
+              n_batch);
+        printf("     (alone and in the batch the same: %zu of %zu)\n", n_both, n_pairs);
+    }
+done:
+    geob_form_free(form);
+    geob_mesh_free(plane);
+}
+
 int main(void)
 {
     test_insertion();
@@ -1137,5 +1217,6 @@ int main(void)
     test_filled_estimates();
     test_filled_ellipse();
     test_certified();
+    test_symmetric();
     return check_report("test_query");
 }

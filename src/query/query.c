@@ -469,6 +469,8 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
     geob_query_workspace *own = NULL;
     if ((st = query_workspace_for(form, &ws, &own)))
         return st;
+    /* the smaller id first: (j, i) is then (i, j) bit for bit (see query_order) */
+    const bool swapped = query_order(&i, &j);
 
     const geob_mesh *mesh = form->mesh;
     size_t n = mesh->n_verts, R = form->rim.n;
@@ -513,6 +515,8 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
         }
     }
     query_answer(form, &o, &f, answer);
+    if (swapped)
+        query_order(&answer->j, &answer->i); /* the caller's order back */
 done:
     geob_query_workspace_free(own);
     return st;

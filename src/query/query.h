@@ -70,6 +70,19 @@ geob_status query_workspace_for(const geob_form *form, geob_query_workspace **ws
                                 geob_query_workspace **own);
 /* Validated copy of the caller's options. */
 geob_status query_take_options(const geob_query_options *user, geob_query_options *o);
+/* Puts the smaller id of a pair first; true if it swapped them. Every pair is answered
+ * in that order, so that (i, j) and (j, i) give one answer bit for bit (the marches from
+ * either end round differently: up to 1.9 % apart on exact geodesics' estimates, 4.6 % on
+ * fast marching's) and matrices of pairwise answers are symmetric. */
+static inline bool query_order(geob_id *i, geob_id *j)
+{
+    if (*i <= *j)
+        return false;
+    geob_id t = *i;
+    *i = *j;
+    *j = t;
+    return true;
+}
 /* GEOB_EINVAL unless i and j are vertices of the form's mesh; `where` starts the message. */
 geob_status query_check_ids(const geob_form *form, geob_id i, geob_id j, const char *where);
 

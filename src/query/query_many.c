@@ -162,7 +162,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
 {
     geob_status st = GEOB_OK;
     geob_query_options o;
-    geob_id *verts = NULL;
+    geob_id *verts = NULL, *ordered = NULL;
     size_t *first = NULL, *by_owner = NULL, *first_back = NULL, *by_partner = NULL;
     double *lb = NULL, *reach = NULL, *x = NULL, *near = NULL;
     query_facts *facts = NULL;
@@ -185,6 +185,16 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
 
     /* the distinct vertices, and the pairs each starts */
     size_t n_ids = 2 * n_pairs, n_slots = 0, R = form->rim.n, k = (size_t)form->dim;
+    /* every pair with its smaller id first, as a pair alone (query_order) */
+    if (!(ordered = geob_alloc_array(n_ids, sizeof *ordered))) {
+        st = geob_fail(GEOB_ENOMEM, "query: no memory for %zu pairs", n_pairs);
+        goto done;
+    }
+    memcpy(ordered, pairs, n_ids * sizeof *ordered);
+    for (size_t p = 0; p < n_pairs; p++)
+        query_order(&ordered[2 * p], &ordered[2 * p + 1]);
+    const geob_id *callers = pairs;
+    pairs = ordered;
     const bool filled = query_wants_filled(form, &o), bridge = query_wants_bridge(form, &o);
     /* the form's estimates: wanted, or for pairs between components */
     const bool form_needed = query_needs_form(form, &o, form->mesh->n_components == 1);
@@ -286,9 +296,13 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         goto done;
     }
 #pragma omp parallel for num_threads(n_threads) schedule(static)
-    for (size_t p = 0; p < n_pairs; p++)
+    for (size_t p = 0; p < n_pairs; p++) {
         query_answer(form, &o, &facts[p], &answers[p]);
+        if (callers[2 * p] > callers[2 * p + 1])
+            query_order(&answers[p].j, &answers[p].i); /* the caller's order back */
+    }
 done:
+    geob_free(ordered);
     for (int t = 0; ws && t < n_threads; t++)
         geob_query_workspace_free(ws[t]);
     geob_free(ws);
