@@ -17,6 +17,27 @@ double shape_random(uint64_t *state)
     return (double)(*state >> 11) * (1.0 / 9007199254740992.0);
 }
 
+geob_id shape_nearest_vertex_of(const geob_mesh *mesh, size_t n, double x, double y, double z)
+{
+    const double *p = geob_mesh_coords(mesh);
+    geob_id best = 0;
+    double best_d = INFINITY;
+    for (size_t v = 0; v < n; v++) {
+        double dx = p[3 * v] - x, dy = p[3 * v + 1] - y, dz = p[3 * v + 2] - z;
+        double d = dx * dx + dy * dy + dz * dz;
+        if (d < best_d) {
+            best_d = d;
+            best = (geob_id)v;
+        }
+    }
+    return best;
+}
+
+geob_id shape_nearest_vertex(const geob_mesh *mesh, double x, double y, double z)
+{
+    return shape_nearest_vertex_of(mesh, geob_mesh_n_verts(mesh), x, y, z);
+}
+
 static geob_mesh *make_mesh(size_t nv, const double *xyz, size_t nf, const geob_id *faces)
 {
     geob_mesh *mesh = NULL;

@@ -13,6 +13,11 @@
 /* A reproducible pseudo-random number in [0, 1). */
 double shape_random(uint64_t *state);
 
+/* The vertex nearest to (x, y, z) among the first n of the mesh (all of them with
+ * shape_nearest_vertex), the first of equally near ones; 0 for an empty mesh. */
+geob_id shape_nearest_vertex(const geob_mesh *mesh, double x, double y, double z);
+geob_id shape_nearest_vertex_of(const geob_mesh *mesh, size_t n, double x, double y, double z);
+
 /* nx by ny vertices on [0, width] x [0, height] in the plane z = 0; each cell split
  * by a diagonal (alternating when `alternate`); interior vertices moved by up to
  * `jitter` cell sizes at random (seeded). */

@@ -57,16 +57,6 @@ static double dist3(const double *p, const double *q)
                 (p[2] - q[2]) * (p[2] - q[2]));
 }
 
-static geob_id nearest_vertex(const geob_mesh *mesh, const double *p)
-{
-    const double *x = geob_mesh_coords(mesh);
-    geob_id best = 0;
-    for (size_t v = 1; v < geob_mesh_n_verts(mesh); v++)
-        if (dist3(x + 3 * v, p) < dist3(x + 3 * best, p))
-            best = (geob_id)v;
-    return best;
-}
-
 /* Largest |got - want| / want over vertices with want > 0 (and want finite). */
 static double max_rel_error(const run *r, const double *want)
 {
@@ -138,7 +128,7 @@ static void test_plane(void)
     const double centre[3] = {1, 1, 0};
     for (int jittered = 0; jittered < 2; jittered++) {
         geob_mesh *grid = shape_grid(41, 41, 2.0, 2.0, jittered ? 0.2 : 0.0, !jittered, 7);
-        geob_id s = nearest_vertex(grid, centre);
+        geob_id s = shape_nearest_vertex(grid, centre[0], centre[1], centre[2]);
         run r = exact_from(grid, s, 1);
         const double *x = geob_mesh_coords(grid);
         double *want = malloc(r.n * sizeof *want);
@@ -209,7 +199,7 @@ static void test_holed_plane(void)
     hole_info hi = {hole};
     const double from[2][3] = {{0.15, -1.5, 0}, {0.5, 0.5, 0}}; /* below; a hole corner */
     for (int k = 0; k < 2; k++) {
-        geob_id s = nearest_vertex(plane, from[k]);
+        geob_id s = shape_nearest_vertex(plane, from[k][0], from[k][1], from[k][2]);
         run r = exact_from(plane, s, 1);
         double *want = malloc(r.n * sizeof *want);
         size_t unreached = 0, n_inside = 0;
@@ -256,7 +246,7 @@ static void test_holed_plane(void)
     }
     /* straight behind the hole: around one side, 2 sqrt(0.5^2 + 1^2) + 1, along 20 rim edges */
     const double below[3] = {0, -1.5, 0}, behind[3] = {0, 1.5, 0};
-    geob_id s = nearest_vertex(plane, below), t = nearest_vertex(plane, behind);
+    geob_id s = shape_nearest_vertex(plane, below[0], below[1], below[2]), t = shape_nearest_vertex(plane, behind[0], behind[1], behind[2]);
     run r = exact_from(plane, s, 0);
     geob_exact_path_info info;
     geob_exact_path(plane, r.ws, t, NULL, 0, &info);
@@ -872,7 +862,7 @@ static void test_seeded(void)
     geob_id seeds[7];
     double values[7] = {0.0, 0.35, 1.125, 0.5, 0.8, 0.2, 2.5};
     for (int k = 0; k < 5; k++)
-        seeds[k] = nearest_vertex(plane, at[k]);
+        seeds[k] = shape_nearest_vertex(plane, at[k][0], at[k][1], at[k][2]);
     seeds[5] = seeds[2]; /* repeated, at a lower value: that one counts */
     seeds[6] = seeds[0]; /* repeated, higher: ignored */
     size_t n_finite;

@@ -15,23 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The nearest vertex of the mesh (among the first n) to (x, y, z). */
-static geob_id nearest_vertex(const geob_mesh *mesh, size_t n, double x, double y, double z)
-{
-    const double *p = geob_mesh_coords(mesh);
-    geob_id best = 0;
-    double best_d = INFINITY;
-    for (size_t v = 0; v < n; v++) {
-        double dx = p[3 * v] - x, dy = p[3 * v + 1] - y, dz = p[3 * v + 2] - z;
-        double d = dx * dx + dy * dy + dz * dz;
-        if (d < best_d) {
-            best_d = d;
-            best = (geob_id)v;
-        }
-    }
-    return best;
-}
-
 /* Fast-marching distance between two vertices of a mesh. */
 static double fmm_between(const geob_mesh *mesh, geob_id a, geob_id b)
 {
@@ -121,8 +104,8 @@ static void test_planar_hole(void)
     const double ends[][4] = {{-0.8, 0.0, 0.8, 0.0}, {-0.8, -0.3, 0.7, 0.5}, {0.0, -0.9, 0.1, 0.9}};
     for (size_t i = 0; i < sizeof ends / sizeof *ends; i++) {
         size_t n = geob_fill_n_scan_verts(fill);
-        geob_id a = nearest_vertex(m, n, ends[i][0], ends[i][1], 0);
-        geob_id b = nearest_vertex(m, n, ends[i][2], ends[i][3], 0);
+        geob_id a = shape_nearest_vertex_of(m, n, ends[i][0], ends[i][1], 0);
+        geob_id b = shape_nearest_vertex_of(m, n, ends[i][2], ends[i][3], 0);
         const double *pa = x + 3 * (size_t)a, *pb = x + 3 * (size_t)b;
         double straight = hypot(pa[0] - pb[0], pa[1] - pb[1]);
         double on_scan = fmm_between(scan, a, b), on_fill = fmm_between(m, a, b);
@@ -212,9 +195,9 @@ static void test_sphere_cap(void)
     size_t n = geob_fill_n_scan_verts(fill);
     for (size_t i = 0; i < sizeof az / sizeof *az; i++) {
         double th = 45.0 * SHAPE_PI / 180.0;
-        geob_id a = nearest_vertex(m, n, radius * sin(th) * cos(az[i][0]),
+        geob_id a = shape_nearest_vertex_of(m, n, radius * sin(th) * cos(az[i][0]),
                                    radius * sin(th) * sin(az[i][0]), radius * cos(th));
-        geob_id b = nearest_vertex(m, n, radius * sin(th) * cos(az[i][1]),
+        geob_id b = shape_nearest_vertex_of(m, n, radius * sin(th) * cos(az[i][1]),
                                    radius * sin(th) * sin(az[i][1]), radius * cos(th));
         const double *pa = x + 3 * (size_t)a, *pb = x + 3 * (size_t)b;
         double cosang = (pa[0] * pb[0] + pa[1] * pb[1] + pa[2] * pb[2]) / (radius * radius);

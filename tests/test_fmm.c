@@ -79,23 +79,13 @@ static errors plane_errors(const geob_mesh *mesh, geob_id source, const field *f
     return e;
 }
 
-static geob_id nearest_vertex(const geob_mesh *mesh, const double *p)
-{
-    const double *x = geob_mesh_coords(mesh);
-    geob_id best = 0;
-    for (size_t v = 1; v < geob_mesh_n_verts(mesh); v++)
-        if (euclid(x + 3 * v, p) < euclid(x + 3 * best, p))
-            best = (geob_id)v;
-    return best;
-}
-
 static void test_plane(void)
 {
     printf("-- plane\n");
     /* 41 x 41 regular grid on [0, 2]^2, cell 0.05, source in the middle */
     geob_mesh *grid = shape_grid(41, 41, 2.0, 2.0, 0.0, 1, 1);
     const double centre[3] = {1, 1, 0};
-    geob_id s = nearest_vertex(grid, centre);
+    geob_id s = shape_nearest_vertex(grid, centre[0], centre[1], centre[2]);
     field f = march(grid, s, GEOB_FMM_POINT_SOURCE, 1);
     errors e = plane_errors(grid, s, &f, 0);
     /* the point-source update reconstructs the source exactly from exact values, so on
@@ -114,7 +104,7 @@ static void test_plane(void)
 
     /* jittered grid: irregular triangles, some obtuse */
     geob_mesh *jit = shape_grid(41, 41, 2.0, 2.0, 0.3, 0, 7);
-    s = nearest_vertex(jit, centre);
+    s = shape_nearest_vertex(jit, centre[0], centre[1], centre[2]);
     f = march(jit, s, GEOB_FMM_POINT_SOURCE, 1);
     e = plane_errors(jit, s, &f, 0);
     CHECK(e.max_rel < 1e-3, "jittered grid, point source: max error %.3g, max relative %.3g "
@@ -133,7 +123,7 @@ static void test_obtuse(void)
     /* rows 0.02 apart, vertices 0.1 apart: every triangle has a 136-degree angle */
     geob_mesh *strip = shape_obtuse_strip(41, 101, 0.1, 0.02);
     const double corner[3] = {0.3, 0.3, 0};
-    geob_id s = nearest_vertex(strip, corner);
+    geob_id s = shape_nearest_vertex(strip, corner[0], corner[1], corner[2]);
     for (int update = 0; update < 2; update++) {
         const char *name = update ? "planar" : "point source";
         field unf = march(strip, s, (geob_fmm_update)update, 1);
@@ -222,7 +212,7 @@ static void test_holed_plane(void)
     const double hole = 0.5, h = 0.05;
     geob_mesh *plane = shape_holed_plane(80, 2.0, hole);
     const double below[3] = {0.0, -1.5, 0};
-    geob_id s = nearest_vertex(plane, below);
+    geob_id s = shape_nearest_vertex(plane, below[0], below[1], below[2]);
     field f = march(plane, s, GEOB_FMM_POINT_SOURCE, 1);
     const double *x = geob_mesh_coords(plane);
     double max_rel = 0, max_short = 0, max_front_rel = 0, max_shadow_rel = 0;
@@ -278,7 +268,7 @@ static void test_holed_plane(void)
 
     /* a point straight behind the hole: around one side, 2 * sqrt(0.5^2 + 1^2) + 1 */
     const double behind[3] = {0.0, 1.5, 0};
-    geob_id t = nearest_vertex(plane, behind);
+    geob_id t = shape_nearest_vertex(plane, behind[0], behind[1], behind[2]);
     double want = 2 * sqrt(0.25 + 1.0) + 1.0;
     CHECK_NEAR(f.dist[t], want, 1e-9, "distance from (0, -1.5) to (0, 1.5) around the hole");
     CHECK(f.m_h[t] == 20 && f.m[t] > f.m_h[t],
@@ -534,8 +524,8 @@ static void test_corridor(void)
     geob_mesh *grid = shape_grid(121, 121, 6.0, 6.0, 0.2, 0, 5);
     size_t n = geob_mesh_n_verts(grid);
     const double at_source[3] = {0.3, 3.0, 0}, at_foci[2][3] = {{5.5, 1.5, 0}, {5.5, 4.5, 0}};
-    geob_id source = nearest_vertex(grid, at_source);
-    geob_id focus[2] = {nearest_vertex(grid, at_foci[0]), nearest_vertex(grid, at_foci[1])};
+    geob_id source = shape_nearest_vertex(grid, at_source[0], at_source[1], at_source[2]);
+    geob_id focus[2] = {shape_nearest_vertex(grid, at_foci[0][0], at_foci[0][1], at_foci[0][2]), shape_nearest_vertex(grid, at_foci[1][0], at_foci[1][1], at_foci[1][2])};
     geob_fmm_workspace *ws = NULL;
     geob_fmm_workspace_create(grid, &ws);
     fmm_march whole = {.stencils = &grid->stencils, .update = GEOB_FMM_POINT_SOURCE,

@@ -830,21 +830,6 @@ static geob_mesh *cut_cylinder(double gap)
     return mesh;
 }
 
-static geob_id nearest_vertex(const geob_mesh *mesh, double x, double y, double z)
-{
-    const double *p = geob_mesh_coords(mesh);
-    geob_id best = 0;
-    double best_d = INFINITY;
-    for (size_t v = 0; v < geob_mesh_n_verts(mesh); v++) {
-        double d = hypot(hypot(p[3 * v] - x, p[3 * v + 1] - y), p[3 * v + 2] - z);
-        if (d < best_d) {
-            best_d = d;
-            best = (geob_id)v;
-        }
-    }
-    return best;
-}
-
 /* Estimates from the filled scan: inside the bounds the form has without them, and
  * near the truth across a filled hole; the bridge across two components; exact pairs
  * keep the scan's answer; batches, single pairs and the field agree. */
@@ -862,9 +847,9 @@ static void test_filled_estimates(void)
     CHECK(geob_form_n_samples(filled) == 0 && geob_form_fill(filled) != NULL,
           "a form of n_samples = 0 holds the fill and no embedding");
 
-    geob_id a = nearest_vertex(plane, -1.5, 0.1, 0), b = nearest_vertex(plane, 1.5, -0.1, 0);
+    geob_id a = shape_nearest_vertex(plane, -1.5, 0.1, 0), b = shape_nearest_vertex(plane, 1.5, -0.1, 0);
     /* c and d: far from the hole and from the outer border, close to each other */
-    geob_id c = nearest_vertex(plane, -1.3, 1.0, 0), d = nearest_vertex(plane, -1.0, 1.3, 0);
+    geob_id c = shape_nearest_vertex(plane, -1.3, 1.0, 0), d = shape_nearest_vertex(plane, -1.0, 1.3, 0);
     const double *p = geob_mesh_coords(plane);
     double across = hypot(p[3 * a] - p[3 * b], p[3 * a + 1] - p[3 * b + 1]);
     geob_answer x, y, z;
@@ -963,7 +948,7 @@ static void test_filled_estimates(void)
     fo.fill = 1;
     CHECK_STATUS(geob_form_build(cut, &fo, &halves), GEOB_OK, NULL);
     if (halves) {
-        geob_id lo_v = nearest_vertex(cut, 1, 0, 1.0), hi_v = nearest_vertex(cut, 1, 0, 3.3);
+        geob_id lo_v = shape_nearest_vertex(cut, 1, 0, 1.0), hi_v = shape_nearest_vertex(cut, 1, 0, 3.3);
         const double *q = geob_mesh_coords(cut);
         /* on the complete cylinder, the two lie on one line along its axis */
         double up = q[3 * hi_v + 2] - q[3 * lo_v + 2];
@@ -1036,7 +1021,7 @@ static void test_filled_ellipse(void)
     CHECK(pruned_settled * 3 < ball_settled, "the ellipses settle %zu vertices, the balls %zu",
           pruned_settled, ball_settled);
     /* an upper bound below the filled geodesic (not one) still gives the geodesic */
-    geob_id a = nearest_vertex(plane, -1.5, 0.1, 0), b = nearest_vertex(plane, 1.5, -0.1, 0);
+    geob_id a = shape_nearest_vertex(plane, -1.5, 0.1, 0), b = shape_nearest_vertex(plane, 1.5, -0.1, 0);
     query_filled_march(ws, a);
     double ball = query_filled_dist(ws, b);
     double short_cap = query_filled_pair(ws, a, b, 0.5 * ball);
@@ -1155,7 +1140,7 @@ static void test_symmetric(void)
     enum { N = sizeof picks / sizeof *picks };
     geob_id v[N];
     for (size_t k = 0; k < N; k++)
-        v[k] = nearest_vertex(plane, picks[k][0], picks[k][1], 0);
+        v[k] = shape_nearest_vertex(plane, picks[k][0], picks[k][1], 0);
     geob_id pairs[2 * N * (N - 1)];
     size_t n_pairs = 0;
     for (size_t a = 0; a < N; a++)

@@ -25,16 +25,6 @@ static double euclid(const double *p, const double *q)
                 (p[2] - q[2]) * (p[2] - q[2]));
 }
 
-static geob_id nearest_vertex(const geob_mesh *mesh, const double *p)
-{
-    const double *x = geob_mesh_coords(mesh);
-    geob_id best = 0;
-    for (size_t v = 1; v < geob_mesh_n_verts(mesh); v++)
-        if (euclid(x + 3 * v, p) < euclid(x + 3 * best, p))
-            best = (geob_id)v;
-    return best;
-}
-
 /* The fast-marching field from `source` (default options); caller frees. */
 static double *march(const geob_mesh *mesh, geob_id source)
 {
@@ -133,7 +123,7 @@ static void test_plane(const char *name, geob_mesh *plane, double h, double marg
 {
     const double centre[3] = {1.0, 1.0, 0};
     size_t n = geob_mesh_n_verts(plane), max_steps;
-    geob_id s = nearest_vertex(plane, centre);
+    geob_id s = shape_nearest_vertex(plane, centre[0], centre[1], centre[2]);
     double *dist = march(plane, s), *exact = straight_from(plane, s);
     double *len = trace_all(plane, dist, s, &max_steps);
     excess e = compare_to(len, exact, n, 0);
@@ -177,7 +167,7 @@ static void test_holed_plane(void)
     size_t n = geob_mesh_n_verts(plane);
     const double *x = geob_mesh_coords(plane);
     const double below[3] = {0.0, -1.5, 0};
-    geob_id s = nearest_vertex(plane, below);
+    geob_id s = shape_nearest_vertex(plane, below[0], below[1], below[2]);
     double *dist = march(plane, s);
     double *len = trace_all(plane, dist, s, NULL);
     double *exact = malloc(n * sizeof *exact);
@@ -214,7 +204,7 @@ static void test_holed_plane(void)
           "in the shadow of the hole (%zu vertices): largest relative excess %.3g (<= 0.01), "
           "mean %.3g", shadow.n, shadow.max, shadow.mean);
     const double behind[3] = {0.0, 1.5, 0};
-    geob_id t = nearest_vertex(plane, behind);
+    geob_id t = shape_nearest_vertex(plane, behind[0], behind[1], behind[2]);
     double want = 2 * sqrt(0.25 + 1.0) + 1.0;
     CHECK(len[t] >= want * (1 - 1e-12) && len[t] <= want * (1 + 1e-3),
           "(0, -1.5) to (0, 1.5): traced %.9f, around the hole %.9f (above it, within 1e-3)",
@@ -306,7 +296,7 @@ static void test_corrupted(void)
     geob_mesh *jit = shape_grid(41, 41, 2.0, 2.0, 0.3, 0, 7);
     size_t n = geob_mesh_n_verts(jit);
     const double centre[3] = {1.0, 1.0, 0};
-    geob_id s = nearest_vertex(jit, centre);
+    geob_id s = shape_nearest_vertex(jit, centre[0], centre[1], centre[2]);
     double *dist = march(jit, s);
     uint64_t seed = 2385;
     double *noisy = malloc(n * sizeof *noisy);
@@ -323,7 +313,7 @@ static void test_corrupted(void)
         noisy[v] = 1.0;
     check_robust("jittered grid, constant field (1 at the source too)", jit, noisy, s);
     const double off[3] = {0.3, 1.7, 0};
-    double *elsewhere = march(jit, nearest_vertex(jit, off));
+    double *elsewhere = march(jit, shape_nearest_vertex(jit, off[0], off[1], off[2]));
     check_robust("jittered grid, the field of another source", jit, elsewhere, s);
     free(elsewhere);
     for (size_t v = 0; v < n; v++)
@@ -572,7 +562,7 @@ static void test_field(void)
      * here for reuse_after 8 and 16 (measured: under 1 %) */
     geob_mesh *jit = shape_grid(61, 61, 3.0, 3.0, 0.3, 0, 11);
     const double corner[3] = {0.4, 0.7, 0};
-    geob_id s = nearest_vertex(jit, corner);
+    geob_id s = shape_nearest_vertex(jit, corner[0], corner[1], corner[2]);
     double *exact = straight_from(jit, s);
     check_field("jittered grid", jit, s, exact, 1, exact, "exact", 0.02);
     free(exact);
@@ -583,7 +573,7 @@ static void test_field(void)
     size_t n = geob_mesh_n_verts(plane);
     const double *x = geob_mesh_coords(plane);
     const double below[3] = {0.3, -1.5, 0};
-    s = nearest_vertex(plane, below);
+    s = shape_nearest_vertex(plane, below[0], below[1], below[2]);
     exact = malloc(n * sizeof *exact);
     for (size_t v = 0; v < n; v++)
         exact[v] = square_hole_distance(x + 3 * (size_t)s, x + 3 * v, hole);
@@ -667,7 +657,7 @@ static void measure_big(void)
     geob_mesh *grid = shape_grid(side, side, 10.0, 10.0, 0.3, 0, 5);
     size_t n = geob_mesh_n_verts(grid);
     const double centre[3] = {3.0, 4.0, 0};
-    geob_id s = nearest_vertex(grid, centre);
+    geob_id s = shape_nearest_vertex(grid, centre[0], centre[1], centre[2]);
     double *dist = march(grid, s), *exact = straight_from(grid, s);
     double *upper = malloc(n * sizeof *upper);
     int threads = geob_threads_resolve(0);
