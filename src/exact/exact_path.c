@@ -17,6 +17,7 @@
 #include "core/vec3.h"
 
 #include <math.h>
+#include <string.h>
 
 /* The trace's tolerance, a share of the length it is compared with (an edge, a
  * distance): points this close to a vertex are at it, distances this close agree.
@@ -25,6 +26,8 @@
 /* Orientations this small against their scale are collinear; windows through the face
  * to avoid lose ties by this share. */
 #define TRACE_TIE 1e-12
+/* Steps this many times as short as TRACE_TOL of their edge in a row are no progress. */
+#define TRACE_STALLED 4
 
 /* The edge of two vertices of one face, or GEOB_NONE. */
 static geob_id edge_between(const geob_mesh *mesh, geob_id a, geob_id b)
@@ -411,7 +414,10 @@ static void remember(trace_recent *r, geob_id v)
  * shows no way back (its image is the vertex's twin, or a vertex just passed), step to
  * the end vertex, or to the neighbour, through which the source is nearest: still a
  * path on the surface. A twin (a neighbour at the same place) qualifies at an equal
- * distance; the vertices just passed do not. */
+ * distance; the vertices just passed do not. Where no neighbour is nearer, in a cluster
+ * of vertices a hair apart (needles beside twins) whose distances tie to rounding, a
+ * neighbour within TRACE_TOL of v's longest edge whose edge explains v's distance to
+ * that tolerance does. */
 static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_spot s,
                             const trace_recent *recent)
 {
@@ -421,19 +427,26 @@ static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *w
         geob_id v = ws->dist[p] + s.x <= ws->dist[q] + (len - s.x) ? p : q;
         return (exact_spot){v, GEOB_NONE, 0};
     }
+    double here = ws->dist[s.v], longest = 0;
+    for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++)
+        longest = fmax(longest, mesh->nbr[i].length);
+    double hair = TRACE_TOL * longest, limit = here * (1 + TRACE_TOL) + hair;
     geob_id best = GEOB_NONE;
-    double best_d = INFINITY, here = ws->dist[s.v];
-    for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++) {
-        geob_id u = mesh->nbr[i].v;
-        double step = mesh->nbr[i].length;
-        bool nearer = ws->dist[u] < here || (step == 0 && ws->dist[u] <= here);
-        /* a twin ties with the source beside it: the nearer one goes first */
-        bool better = ws->dist[u] + step < best_d ||
-                      (best != GEOB_NONE && ws->dist[u] + step == best_d &&
-                       ws->dist[u] < ws->dist[best]);
-        if (nearer && !was_recent(recent, u) && better) {
-            best_d = ws->dist[u] + step;
-            best = u;
+    for (int in_cluster = 0; in_cluster < 2 && best == GEOB_NONE; in_cluster++) {
+        double best_d = INFINITY;
+        for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++) {
+            geob_id u = mesh->nbr[i].v;
+            double step = mesh->nbr[i].length;
+            bool nearer = in_cluster ? step <= hair && ws->dist[u] + step <= limit
+                                     : ws->dist[u] < here || (step == 0 && ws->dist[u] <= here);
+            /* a twin ties with the source beside it: the nearer one goes first */
+            bool better = ws->dist[u] + step < best_d ||
+                          (best != GEOB_NONE && ws->dist[u] + step == best_d &&
+                           ws->dist[u] < ws->dist[best]);
+            if (nearer && !was_recent(recent, u) && better) {
+                best_d = ws->dist[u] + step;
+                best = u;
+            }
         }
     }
     return (exact_spot){best, GEOB_NONE, 0};
@@ -527,9 +540,30 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
     trace_recent recent = {.n = 0};
     emit(mesh, ws, sink, cur);
     size_t max_steps = 2 * mesh->n_faces + mesh->n_verts + 16;
+    double at[3];
+    spot_xyz(mesh, ws, cur, at);
+    size_t stalled = 0;
     for (size_t step = 0; !(cur.v != GEOB_NONE && cur.v == ws->source); step++) {
         if (step > max_steps)
             return GEOB_EMESH;
+        if (cur.v == GEOB_NONE) {
+            /* steps of a hair's breadth between the edges of a needle, each the other's
+             * way back to rounding: after TRACE_STALLED of them, go to the edge's nearer
+             * end along the edge (a path still) and on from that vertex */
+            double here[3];
+            spot_xyz(mesh, ws, cur, here);
+            double len = ws->edge_len[cur.e];
+            stalled = vec3_dist(here, at) <= TRACE_TOL * len ? stalled + 1 : 0;
+            memcpy(at, here, sizeof at);
+            if (stalled == TRACE_STALLED) {
+                exact_spot end = {mesh->edge_verts[2 * cur.e + (cur.x > 0.5 * len)], GEOB_NONE, 0};
+                emit(mesh, ws, sink, end);
+                cur = end;
+                came = GEOB_NONE;
+                stalled = 0;
+                spot_xyz(mesh, ws, cur, at);
+            }
+        }
         if (sink->known && cur.v != GEOB_NONE && cur.v != target && sink->known[cur.v]) {
             /* from a vertex the trace goes on as that vertex's own did */
             sink->n_edges += sink->known_m[cur.v];
