@@ -18,11 +18,11 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 # name ~ file ~ text as it is ~ text mutated ~ what it breaks
 mutations=$(cat <<'EOF'
-rim_term_2pc~src/query/bounds.c~    return best;\n}\n\ndouble bounds_rim_term~    return best * 1.02;\n}\n\ndouble bounds_rim_term~the tight lower bound's rim term of a pair 2 % too large
-rim_reach_gap~src/query/bounds.c~double c = lb[e] + mesh_rim_gap(mesh, t, e, f);~double c = lb[e] + 1.02 * mesh_rim_gap(mesh, t, e, f);~the gap between rim edges 2 % too long in a field's reach
-rim_lower_half~src/query/bounds.c~fmax(0.0, 0.5 * (scale * (du + dv) - t->len[e]))~fmax(0.0, 0.5 * (scale * (du + dv) - 0.9 * t->len[e]))~lb_e(i) of a rim edge with its length 10 % short
-held_max~src/query/bounds.c~double held = fmin(fmin(f->fmm, f->traced) / (1 + query_slack(o)), f->rim);~double held = fmax(fmin(f->fmm, f->traced) / (1 + query_slack(o)), f->rim);~the lower bound takes the larger of the geodesic and the rim term
-no_slack~src/query/bounds.c~return o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : o->fmm_slack;~return o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : 0.0;~fast marching's slack dropped from the bounds
+rim_term_2pc~src/bounds/bounds.c~    return best;\n}\n\ndouble bounds_rim_term~    return best * 1.02;\n}\n\ndouble bounds_rim_term~the tight lower bound's rim term of a pair 2 % too large
+rim_reach_gap~src/bounds/bounds.c~double c = lb[e] + mesh_rim_gap(mesh, t, e, f);~double c = lb[e] + 1.02 * mesh_rim_gap(mesh, t, e, f);~the gap between rim edges 2 % too long in a field's reach
+rim_lower_half~src/bounds/bounds.c~fmax(0.0, 0.5 * (scale * (du + dv) - t->len[e]))~fmax(0.0, 0.5 * (scale * (du + dv) - 0.9 * t->len[e]))~lb_e(i) of a rim edge with its length 10 % short
+held_max~src/bounds/bounds.c~double held = fmin(fmin(f->fmm, f->traced) / (1 + bounds_slack(o)), f->rim);~double held = fmax(fmin(f->fmm, f->traced) / (1 + bounds_slack(o)), f->rim);~the lower bound takes the larger of the geodesic and the rim term
+no_slack~src/bounds/bounds.c~return o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : o->fmm_slack;~return o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : 0.0;~fast marching's slack dropped from the bounds
 window_2pc~src/exact/exact.h~return w->sigma + sqrt(dx * dx + w->sy * w->sy);~return w->sigma + 1.02 * sqrt(dx * dx + w->sy * w->sy);~every window's distance 2 % too long past its pseudo-source
 drop_child~src/exact/exact.c~        if (w.b1 > xc && (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, fmax(w.b0, xc),~        if (0 && w.b1 > xc && (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, fmax(w.b0, xc),~a dropped window: no child across a face's second edge
 tie_flipped~src/exact/exact.c~        if (dw < dout * (1 - EXACT_TIE))~        if (dw > dout * (1 - EXACT_TIE))~a flipped comparison: a newcomer takes the pieces where it is longer

@@ -36,6 +36,10 @@ endif()
 # functions of geobound.h; a program defining its own mesh_copy, fmm_run, ... links
 # against the static library; the installed package works with find_package (shared and
 # static targets) and pkg-config.
+# the modules' include graph follows src/README.md's order (no cycle; bounds/ reads no
+# form or fill)
+add_test(NAME test_modules COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_modules.sh
+                                      ${PROJECT_SOURCE_DIR})
 add_test(NAME test_abi_symbols
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/abi/check_symbols.sh ${CMAKE_NM}
                  ${PROJECT_SOURCE_DIR}/include/geobound.h $<TARGET_FILE:geobound_static>

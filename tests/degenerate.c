@@ -3,7 +3,7 @@
  */
 #include "degenerate.h"
 #include "shapes.h"
-#include "query/trace.h"
+#include "bounds/trace.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -1,5 +1,5 @@
 /*
- * Traced paths down fast-marching fields (src/query/trace.c) against analytic geodesics
+ * Traced paths down fast-marching fields (src/bounds/trace.c) against analytic geodesics
  * and independent lower bounds: planes (regular and jittered grids), a plane with a
  * square hole, the sphere; robustness on corrupted fields (noise, an edge-graph
  * Dijkstra, garbage) and awkward meshes (a non-manifold fin, a degenerate face, a
@@ -13,7 +13,7 @@
 
 #include "core/core.h"
 #include "fmm/fmm.h"
-#include "query/trace.h"
+#include "bounds/trace.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -8,7 +8,7 @@
  * 4 R^2 bytes for R rim edges; past RIM_TABLE_MAX_BYTES it is not stored and
  * mesh_rim_gap() computes each distance when asked.
  * Cost: O(R^2) segment-segment distances, about 30 ns each.
- * The rim term built from them is in query/bounds.c.
+ * The rim term built from them is in bounds/bounds.c.
  */
 #include "mesh/mesh.h"
 #include "core/vec3.h"

@@ -7,10 +7,10 @@
  * samples (to insert it into the form, form_insert_point), its geodesic to the other
  * vertex with the path's counts m and m_h, and its rim lower bounds lb_e for every rim
  * edge e. The upper bound is the length of a path traced on the mesh from j down i's
- * field (trace.c): certified whatever fast marching's error. j is marched too on a scan
+ * field (bounds/trace.c): certified whatever fast marching's error. j is marched too on a scan
  * with holes (the rim term), and on one without only for an estimate from the form
  * (query_wants_j). The tight lower bound's rim term and the interval are assembled in
- * bounds.c.
+ * bounds/bounds.c, from these facts of the scan alone (bounds_facts).
  *
  * The estimate comes, by default, from the scan with its holes filled (geob_fill): one
  * more march, on the filled mesh, from i until j is settled (a pair alone: kept to the
@@ -138,7 +138,7 @@ bool query_wants_j(const geob_form *form, const geob_query_options *o, const que
      * shorter of the two traced paths, as its method does */
     if (form->rim.n > 0)
         return true;
-    if (query_is_exact(o, f))
+    if (bounds_is_exact(o, &f->b))
         return false;
     const geob_mesh *mesh = form->mesh;
     bool connected = mesh->component[f->i] == mesh->component[f->j];
@@ -412,22 +412,22 @@ void query_answer(const geob_form *form, const geob_query_options *o, const quer
 {
     const double *xyz = form->mesh->xyz;
     double euclid = vec3_dist(xyz + 3 * f->i, xyz + 3 * f->j);
-    *a = (geob_answer){.i = f->i, .j = f->j, .holed_geodesic = f->traced,
-                       .fmm_distance = f->fmm, .n_edges = f->n_edges, .n_rim = f->n_rim,
+    *a = (geob_answer){.i = f->i, .j = f->j, .holed_geodesic = f->b.traced,
+                       .fmm_distance = f->b.fmm, .n_edges = f->b.n_edges, .n_rim = f->b.n_rim,
                        .source = GEOB_SOURCE_SCAN};
     if (f->i == f->j) {
         a->estimate = a->lower = a->upper = a->error_bound = 0.0;
         a->exact = 1;
         return;
     }
-    a->exact = bounds_interval(o, f, euclid, &a->lower, &a->upper);
+    a->exact = bounds_interval(o, &f->b, euclid, &a->lower, &a->upper);
     if (o->bounds == GEOB_BOUNDS_PAPER && a->exact) {
         /* the paper's rule: error bound 0, the interval a point */
         a->estimate = a->upper;
         a->error_bound = 0.0;
         return;
     }
-    double raw = a->exact ? fmin(f->fmm, f->traced) : model_estimate(form, o, f, &a->source);
+    double raw = a->exact ? fmin(f->b.fmm, f->b.traced) : model_estimate(form, o, f, &a->source);
     if (!isfinite(raw))
         raw = a->lower; /* a closed component apart from i's: nothing better is known */
     if (o->bounds == GEOB_BOUNDS_PAPER && a->source == GEOB_SOURCE_FORM)
@@ -474,8 +474,8 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
 
     const geob_mesh *mesh = form->mesh;
     size_t n = mesh->n_verts, R = form->rim.n;
-    query_facts f = {.i = i, .j = j, .rim = INFINITY, .filled = INFINITY, .bridge = INFINITY,
-                     .traced_back = INFINITY};
+    query_facts f = {.i = i, .j = j, .b = {.rim = INFINITY, .traced_back = INFINITY},
+                     .filled = INFINITY, .bridge = INFINITY};
     bool connected = mesh->component[i] == mesh->component[j];
     /* the form's estimate needs every vertex's path counts, to weigh the samples */
     bool form_wanted = query_needs_form(form, &o, connected);
@@ -483,30 +483,30 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
     const double *di = ws->dist, *dj = ws->dist + n;
     if ((st = query_march(ws, &o, i, 0, form_wanted)))
         goto done;
-    query_path(ws, &o, i, 0, j, &f.traced, &f.n_edges, &f.n_rim);
-    f.fmm = di[j];
+    query_path(ws, &o, i, 0, j, &f.b.traced, &f.b.n_edges, &f.b.n_rim);
+    f.b.fmm = di[j];
     if (query_wants_j(form, &o, &f)) {
         /* each march gives a path; either is a bound, the shorter the better one (exact
          * paths: the same length, up to rounding); its path is read before the next run */
         uint32_t m_back, m_h_back;
         if ((st = query_march(ws, &o, j, 1, form_wanted)))
             goto done;
-        query_path(ws, &o, j, 1, i, &f.traced_back, &m_back, &m_h_back);
-        f.traced = fmin(f.traced, f.traced_back);
+        query_path(ws, &o, j, 1, i, &f.b.traced_back, &m_back, &m_h_back);
+        f.b.traced = fmin(f.b.traced, f.b.traced_back);
     }
     if (o.bounds == GEOB_BOUNDS_TIGHT && R > 0) {
         double scale = bounds_scale(&o);
         bounds_rim_lower(&form->rim, di, scale, ws->lb);
         bounds_rim_lower(&form->rim, dj, scale, ws->lb + R);
-        f.rim = bounds_rim_pair_term(mesh, &form->rim, ws->lb, ws->lb + R, ws->order, ws->order_j);
+        f.b.rim = bounds_rim_pair_term(mesh, &form->rim, ws->lb, ws->lb + R, ws->order, ws->order_j);
     }
-    if (!query_is_exact(&o, &f)) {
+    if (!bounds_is_exact(&o, &f.b)) {
         if (form_wanted) {
             query_insert(ws, i, di, ws->n_edges, ws->n_rim, f.x_i);
             query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
         }
-        if (query_wants_filled(form, &o) && isfinite(f.traced)) {
-            f.filled = query_filled_pair(ws, i, j, f.traced);
+        if (query_wants_filled(form, &o) && isfinite(f.b.traced)) {
+            f.filled = query_filled_pair(ws, i, j, f.b.traced);
         } else if (bridge) {
             query_near_rim(form, di, ws->near);
             query_near_rim(form, dj, ws->near + R);

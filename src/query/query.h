@@ -4,9 +4,8 @@
 #ifndef GEOB_QUERY_H
 #define GEOB_QUERY_H
 
-#include "exact/exact.h"
+#include "bounds/bounds.h"
 #include "form/form.h"
-#include "query/trace.h"
 
 /* The default fmm_slack: fast marching ran up to 3.64 % long on the evaluation cases'
  * pairs (bench_query --case), and 5 % covers that with a margin; rim vertices just
@@ -50,18 +49,13 @@ struct geob_query_workspace {
     form_gower gower;
 };
 
-/* What an answer is made of. */
+/* What an answer is made of: the bounds' facts (from the scan), and the estimate's. */
 typedef struct query_facts {
     geob_id i, j;
+    bounds_facts b; /* traced is the shorter path where j is marched (query_wants_j) */
     double x_i[FORM_MAX_DIM], x_j[FORM_MAX_DIM]; /* positions in the form */
-    double fmm;     /* fast marching's delta_ij */
-    double traced;  /* the path traced from j down i's geodesics; then the shorter of
-                     * that and traced_back where j is marched (query_wants_j) */
-    double traced_back; /* batches: the path from i down j's geodesics */
-    double rim;     /* the rim term R_ij; INFINITY when not computed or no rim */
     double filled;  /* the geodesic on the filled mesh; INFINITY when not computed */
     double bridge;  /* the bridge estimate; INFINITY when not computed */
-    uint32_t n_edges, n_rim;
 } query_facts;
 
 /* The caller's workspace *ws, checked to be form's; or, when *ws is NULL, a new one in
@@ -128,38 +122,6 @@ double query_filled_dist(const geob_query_workspace *ws, geob_id target);
 double query_filled_pair(geob_query_workspace *ws, geob_id i, geob_id j, double upper);
 /* d_e(v) = the smaller of dist at the ends of each rim edge e. */
 void query_near_rim(const geob_form *form, const double *dist, double *near);
-/* ---- bounds.c: the allowance, the rim term, the interval ---- */
-
-/* The allowance s for the geodesics' error: fmm_slack, or GEOB_EXACT_ROUNDING; and
- * 1 / (1 + s), which scales distances down to lower bounds. */
-double query_slack(const geob_query_options *o);
-double bounds_scale(const geob_query_options *o);
-/* lb_e = max(0, (scale (dist(u) + dist(v)) - |uv|) / 2) for every rim edge e = (u, v)
- * from one march's distances (INFINITY if unreachable); scale = 1 / (1 + s) allows
- * for distances up to s too long. */
-void bounds_rim_lower(const mesh_rim_table *table, const double *dist, double scale, double *lb);
-/* reach(f) = min_e lb(e) + segdist(e, f); order: table->n scratch. */
-void bounds_rim_reach(const geob_mesh *mesh, const mesh_rim_table *table, const double *lb,
-                      uint32_t *order, double *reach);
-/* The rim term min_f reach_i(f) + lb_j(f). */
-double bounds_rim_term(const mesh_rim_table *table, const double *reach_i, const double *lb_j);
-/* The same term for one pair, without reach_i: min over e, f of lb_i(e) + segdist(e, f) +
- * lb_j(f), bit for bit as reach and term give it, pruned by sorting both; order_i and
- * order_j: table->n scratch each. */
-double bounds_rim_pair_term(const geob_mesh *mesh, const mesh_rim_table *table,
-                            const double *lb_i, const double *lb_j, uint32_t *order_i,
-                            uint32_t *order_j);
-/* The relaxed rim term of a field from its source's reach, at every vertex (see
- * bounds.c), on exact geodesics or by fast marching; ws's field arrays allocated. */
-geob_status bounds_relaxed_rim(geob_query_workspace *ws, const double *reach, double c,
-                               bool exact, double *rim);
-/* Whether the scan's geodesic is the answer (the facts' fmm, traced, rim, n_rim set). */
-bool query_is_exact(const geob_query_options *o, const query_facts *f);
-/* The pair's interval [lower, upper] from its facts and the chord |p_i - p_j|; returns
- * query_is_exact(). */
-bool bounds_interval(const geob_query_options *o, const query_facts *f, double euclid,
-                     double *lower, double *upper);
-
 /* The answer from its facts under options o (taken already). */
 void query_answer(const geob_form *form, const geob_query_options *o, const query_facts *f,
                   geob_answer *a);

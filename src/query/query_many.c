@@ -103,15 +103,15 @@ static geob_status batch_march(void *user, int thread, size_t s)
         query_facts *f = &b->facts[p];
         f->i = v;
         f->j = j;
-        f->fmm = w->dist[j];
-        query_path(w, o, v, 0, j, &f->traced, &f->n_edges, &f->n_rim);
+        f->b.fmm = w->dist[j];
+        query_path(w, o, v, 0, j, &f->b.traced, &f->b.n_edges, &f->b.n_rim);
     }
     /* the pairs v ends: their path the other way, in v's march (a field of facts apart
      * from the one the owner's thread writes) */
     for (size_t t = b->first_back[s]; t < b->first_back[s + 1]; t++) {
         size_t p = b->by_partner[t];
         uint32_t m, m_h;
-        query_path(w, o, v, 0, b->pairs[2 * p], &b->facts[p].traced_back, &m, &m_h);
+        query_path(w, o, v, 0, b->pairs[2 * p], &b->facts[p].b.traced_back, &m, &m_h);
     }
     return GEOB_OK;
 }
@@ -128,9 +128,9 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
     bool reached = false, crossing = false;
     for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
         const query_facts *f = &b->facts[b->by_owner[t]];
-        if (query_is_exact(o, f))
+        if (bounds_is_exact(o, &f->b))
             continue;
-        if (isfinite(f->traced)) {
+        if (isfinite(f->b.traced)) {
             query_filled_flag(w, f->j);
             reached = true;
         } else {
@@ -141,7 +141,7 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
         query_filled_march(w, b->verts[s]);
         for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
             query_facts *f = &b->facts[b->by_owner[t]];
-            if (!query_is_exact(o, f) && isfinite(f->traced))
+            if (!bounds_is_exact(o, &f->b) && isfinite(f->b.traced))
                 f->filled = query_filled_dist(w, f->j);
         }
     }
@@ -150,7 +150,7 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
         for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
             query_facts *f = &b->facts[b->by_owner[t]];
             size_t sj = slot_of(b->verts, b->n_slots, f->j);
-            if (!query_is_exact(o, f) && !isfinite(f->traced))
+            if (!bounds_is_exact(o, &f->b) && !isfinite(f->b.traced))
                 f->bridge = bounds_rim_term(&form->rim, w->reach, b->near + sj * (R + 1));
         }
     }
@@ -237,7 +237,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         goto done;
     }
     for (size_t p = 0; p < n_pairs; p++)
-        facts[p].traced_back = INFINITY; /* stays so where j is not marched */
+        facts[p].b.traced_back = INFINITY; /* stays so where j is not marched */
     group_pairs(verts, n_slots, pairs, n_pairs, 0, first, by_owner);
     group_pairs(verts, n_slots, pairs, n_pairs, 1, first_back, by_partner);
 
@@ -281,11 +281,11 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         size_t si = slot_of(verts, n_slots, f->i), sj = slot_of(verts, n_slots, f->j);
         memcpy(f->x_i, x + si * k, k * sizeof *x);
         memcpy(f->x_j, x + sj * k, k * sizeof *x);
-        f->rim = INFINITY;
+        f->b.rim = INFINITY;
         if (query_wants_j(form, &o, f)) /* as a pair alone: the path from j's march too */
-            f->traced = fmin(f->traced, f->traced_back);
+            f->b.traced = fmin(f->b.traced, f->b.traced_back);
         if (tight)
-            f->rim = bounds_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1));
+            f->b.rim = bounds_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1));
         f->filled = f->bridge = INFINITY;
     }
     /* the estimates of the pairs that are not exact (batch_estimate); it cannot fail */
@@ -369,6 +369,8 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
         goto done;
     double x_s[FORM_MAX_DIM];
     query_insert(ws, source, ws->dist, ws->n_edges, ws->n_rim, x_s);
+    const bounds_seeds seeds = {.start = ws->rim_start, .seeds = ws->seeds,
+                                .values = ws->seed_values};
     for (size_t v = 0; v < n; v++)
         rim[v] = INFINITY;
     /* exact geodesics are the lengths of the shortest paths: the upper bounds as they are */
@@ -378,14 +380,16 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
         double scale = bounds_scale(&o);
         bounds_rim_lower(&form->rim, ws->dist, scale, ws->lb);
         bounds_rim_reach(form->mesh, &form->rim, ws->lb, ws->order, ws->reach);
-        if ((st = bounds_relaxed_rim(ws, ws->reach, scale, exact_geodesics, rim)))
+        if ((st = bounds_relaxed_rim(form->mesh, &form->rim, ws->reach, scale, &seeds,
+                                     exact_geodesics ? ws->exact : NULL, ws->fmm, rim)))
             goto done;
     }
     if (bridge) {
         /* the same relaxation, from distances instead of their lower bounds: an estimate */
         query_near_rim(form, ws->dist, ws->near);
         bounds_rim_reach(form->mesh, &form->rim, ws->near, ws->order, ws->reach);
-        if ((st = bounds_relaxed_rim(ws, ws->reach, 1.0, false, bridge)))
+        if ((st = bounds_relaxed_rim(form->mesh, &form->rim, ws->reach, 1.0, &seeds, NULL,
+                                     ws->fmm, bridge)))
             goto done;
     }
     if (filled)
@@ -398,8 +402,9 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
         goto done;
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t v = 0; v < n; v++) {
-        query_facts f = {.i = source, .j = (geob_id)v, .fmm = ws->dist[v], .traced = traced[v],
-                         .rim = rim[v], .n_edges = ws->n_edges[v], .n_rim = ws->n_rim[v],
+        query_facts f = {.i = source, .j = (geob_id)v,
+                         .b = {.fmm = ws->dist[v], .traced = traced[v], .rim = rim[v],
+                               .n_edges = ws->n_edges[v], .n_rim = ws->n_rim[v]},
                          .filled = filled ? query_filled_dist(ws, (geob_id)v) : INFINITY,
                          .bridge = bridge ? bridge[v] : INFINITY};
         if (form->n_samples) {

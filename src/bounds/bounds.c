@@ -10,18 +10,18 @@
  * sorting lb), then min_f reach_i(f) + lb_f(j) per pair in O(R). segdist comes from the
  * mesh's rim table (mesh/rim_table.c), rounded down so that the term stays a bound.
  */
-#include "query/query.h"
+#include "bounds/bounds.h"
 
 #include <math.h>
 
-double query_slack(const geob_query_options *o)
+double bounds_slack(const geob_query_options *o)
 {
     return o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : o->fmm_slack;
 }
 
 double bounds_scale(const geob_query_options *o)
 {
-    return 1 / (1 + query_slack(o));
+    return 1 / (1 + bounds_slack(o));
 }
 
 void bounds_rim_lower(const mesh_rim_table *t, const double *dist, double scale, double *lb)
@@ -113,18 +113,17 @@ double bounds_rim_term(const mesh_rim_table *t, const double *reach_i, const dou
  * the rim vertices (exact geodesics with `exact`; else fast marching), u starting at
  * K(u) / c. c = 1 / (1 + s) allows for the march's distances running up to s long
  * (c = 1: an estimate, not a bound). */
-geob_status bounds_relaxed_rim(geob_query_workspace *ws, const double *reach, double c,
-                               bool exact, double *rim)
+geob_status bounds_relaxed_rim(const geob_mesh *mesh, const mesh_rim_table *t,
+                               const double *reach, double c, const bounds_seeds *scratch,
+                               geob_exact_workspace *exact, geob_fmm_workspace *fmm,
+                               double *rim)
 {
-    const geob_form *form = ws->form;
-    const geob_mesh *mesh = form->mesh;
-    const mesh_rim_table *t = &form->rim;
     size_t n = mesh->n_verts;
     geob_status st;
     /* per vertex, all INFINITY between calls */
-    double *start = ws->rim_start;
-    geob_id *seeds = ws->seeds;
-    double *values = ws->seed_values;
+    double *start = scratch->start;
+    geob_id *seeds = scratch->seeds;
+    double *values = scratch->values;
     double floor = INFINITY; /* min_f reach(f): the rim term is never below it */
     for (size_t f = 0; f < t->n; f++) {
         floor = fmin(floor, reach[f]);
@@ -148,29 +147,27 @@ geob_status bounds_relaxed_rim(geob_query_workspace *ws, const double *reach, do
     for (size_t s = 0; s < n_seeds; s++)
         values[s] -= low; /* march from values >= 0; shifted back below */
     if (exact) {
-        if (n_seeds &&
-            (st = exact_run_seeded(mesh, seeds, values, n_seeds, INFINITY, ws->exact)))
+        if (n_seeds && (st = exact_run_seeded(mesh, seeds, values, n_seeds, INFINITY, exact)))
             return st;
         for (size_t v = 0; v < n; v++)
-            rim[v] = fmax(n_seeds ? c * (ws->exact->dist[v] + low) : INFINITY, floor);
+            rim[v] = fmax(n_seeds ? c * (exact->dist[v] + low) : INFINITY, floor);
         return GEOB_OK;
     }
     geob_fmm_options fo;
     geob_fmm_options_init(&fo);
     fmm_march how;
-    if ((st = fmm_march_for(mesh, &fo, ws->fmm, &how)))
+    if ((st = fmm_march_for(mesh, &fo, fmm, &how)))
         return st;
-    fmm_run_seeded(mesh, seeds, values, n_seeds, &how, ws->fmm);
+    fmm_run_seeded(mesh, seeds, values, n_seeds, &how, fmm);
     for (size_t v = 0; v < n; v++) {
-        double e = fmm_reached(ws->fmm, (geob_id)v)
-                       ? c * (fmm_reached_dist(ws->fmm, (geob_id)v) + low)
-                       : INFINITY;
+        double e = fmm_reached(fmm, (geob_id)v) ? c * (fmm_reached_dist(fmm, (geob_id)v) + low)
+                                                : INFINITY;
         rim[v] = fmax(e, floor);
     }
     return GEOB_OK;
 }
 
-bool query_is_exact(const geob_query_options *o, const query_facts *f)
+bool bounds_is_exact(const geob_query_options *o, const bounds_facts *f)
 {
     if (o->bounds == GEOB_BOUNDS_PAPER)
         return isfinite(f->traced) && f->n_rim == 0; /* the paper's rule, a heuristic */
@@ -180,10 +177,10 @@ bool query_is_exact(const geob_query_options *o, const query_facts *f)
     return isfinite(f->traced) && f->traced <= f->rim;
 }
 
-bool bounds_interval(const geob_query_options *o, const query_facts *f, double euclid,
+bool bounds_interval(const geob_query_options *o, const bounds_facts *f, double euclid,
                      double *lower, double *upper)
 {
-    bool exact = query_is_exact(o, f);
+    bool exact = bounds_is_exact(o, f);
     /* the path's length, summed in floating point, may round below the real length by
      * about 1e-15 of it: rounded up by the same allowance the lower bound gets (INFINITY
      * across components) */
@@ -196,7 +193,7 @@ bool bounds_interval(const geob_query_options *o, const query_facts *f, double e
     }
     /* the scan's geodesic is at most the path and about the marching value: the smaller
      * of the two, less the allowance for the geodesics' error, stays below it */
-    double held = fmin(fmin(f->fmm, f->traced) / (1 + query_slack(o)), f->rim);
+    double held = fmin(fmin(f->fmm, f->traced) / (1 + bounds_slack(o)), f->rim);
     *lower = fmin(fmax(euclid, isfinite(held) ? held : euclid), *upper);
     return exact;
 }

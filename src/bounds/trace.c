@@ -84,7 +84,7 @@
  * vertex-face and edge-face incidences are the mesh's. trace_field adds 57 bytes per
  * vertex (sort key, first segment, flag).
  */
-#include "query/trace.h"
+#include "bounds/trace.h"
 #include "core/vec3.h"
 
 #include "core/index_heap.h"
