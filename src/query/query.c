@@ -9,7 +9,7 @@
  * edge e. The upper bound is the length of a path traced on the mesh from j down i's
  * field (bounds/trace.c): certified whatever fast marching's error. j is marched too on a scan
  * with holes (the rim term), and on one without only for an estimate from the form
- * (query_wants_j). The tight lower bound's rim term and the interval are assembled in
+ * (query_plan_j). The tight lower bound's rim term and the interval are assembled in
  * bounds/bounds.c, from these facts of the scan alone (bounds_facts).
  *
  * The estimate comes, by default, from the scan with its holes filled (geob_fill): one
@@ -117,32 +117,27 @@ geob_status query_check_form(const geob_form *form, const geob_query_options *o)
     return GEOB_OK;
 }
 
-bool query_wants_filled(const geob_form *form, const geob_query_options *o)
+query_plan query_plan_for(const geob_form *form, const geob_query_options *o)
 {
-    return form->fill && o->estimate == GEOB_ESTIMATE_FILLED;
+    bool filled = form->fill && o->estimate == GEOB_ESTIMATE_FILLED;
+    bool samples = form->n_samples > 0;
+    return (query_plan){.filled = filled,
+                        .form_all = samples && !filled,
+                        .form_across = samples && filled,
+                        .bridge = !samples && filled && form->mesh->n_components > 1,
+                        .both_ends = form->rim.n > 0};
 }
 
-bool query_needs_form(const geob_form *form, const geob_query_options *o, bool connected)
-{
-    return form->n_samples && (!query_wants_filled(form, o) || !connected);
-}
-
-bool query_wants_bridge(const geob_form *form, const geob_query_options *o)
-{
-    return form->n_samples == 0 && form->mesh->n_components > 1 && query_wants_filled(form, o);
-}
-
-bool query_wants_j(const geob_form *form, const geob_query_options *o, const query_facts *f)
+bool query_plan_j(const query_plan *p, const geob_query_options *o, const bounds_facts *b,
+                  bool connected)
 {
     /* on a scan with holes: tight bounds need lb_f(j); the paper's exact pairs take the
      * shorter of the two traced paths, as its method does */
-    if (form->rim.n > 0)
+    if (p->both_ends)
         return true;
-    if (bounds_is_exact(o, &f->b))
+    if (bounds_is_exact(o, b))
         return false;
-    const geob_mesh *mesh = form->mesh;
-    bool connected = mesh->component[f->i] == mesh->component[f->j];
-    return query_needs_form(form, o, connected) || (!connected && query_wants_bridge(form, o));
+    return query_plan_form(p, connected) || (!connected && p->bridge);
 }
 
 /* ---- workspace ------------------------------------------------------------------ */
@@ -390,10 +385,10 @@ static double form_distance(const double *x, const double *y, int k)
 }
 
 /* The estimate of a pair that is not exact, before clamping, and what made it. */
-static double model_estimate(const geob_form *form, const geob_query_options *o,
+static double model_estimate(const geob_form *form, const query_plan *plan,
                              const query_facts *f, geob_answer_source *source)
 {
-    if (query_wants_filled(form, o)) {
+    if (plan->filled) {
         if (isfinite(f->filled)) {
             *source = GEOB_SOURCE_FILLED;
             return f->filled;
@@ -407,8 +402,8 @@ static double model_estimate(const geob_form *form, const geob_query_options *o,
     return form_distance(f->x_i, f->x_j, form->dim);
 }
 
-void query_answer(const geob_form *form, const geob_query_options *o, const query_facts *f,
-                  geob_answer *a)
+void query_answer(const geob_form *form, const geob_query_options *o, const query_plan *plan,
+                  const query_facts *f, geob_answer *a)
 {
     const double *xyz = form->mesh->xyz;
     double euclid = vec3_dist(xyz + 3 * f->i, xyz + 3 * f->j);
@@ -427,7 +422,7 @@ void query_answer(const geob_form *form, const geob_query_options *o, const quer
         a->error_bound = 0.0;
         return;
     }
-    double raw = a->exact ? fmin(f->b.fmm, f->b.traced) : model_estimate(form, o, f, &a->source);
+    double raw = a->exact ? fmin(f->b.fmm, f->b.traced) : model_estimate(form, plan, f, &a->source);
     if (!isfinite(raw))
         raw = a->lower; /* a closed component apart from i's: nothing better is known */
     if (o->bounds == GEOB_BOUNDS_PAPER && a->source == GEOB_SOURCE_FORM)
@@ -477,15 +472,16 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
     query_facts f = {.i = i, .j = j, .b = {.rim = INFINITY, .traced_back = INFINITY},
                      .filled = INFINITY, .bridge = INFINITY};
     bool connected = mesh->component[i] == mesh->component[j];
+    const query_plan plan = query_plan_for(form, &o);
     /* the form's estimate needs every vertex's path counts, to weigh the samples */
-    bool form_wanted = query_needs_form(form, &o, connected);
-    bool bridge = !connected && query_wants_bridge(form, &o);
+    bool form_wanted = query_plan_form(&plan, connected);
+    bool bridge = !connected && plan.bridge;
     const double *di = ws->dist, *dj = ws->dist + n;
     if ((st = query_march(ws, &o, i, 0, form_wanted)))
         goto done;
     query_path(ws, &o, i, 0, j, &f.b.traced, &f.b.n_edges, &f.b.n_rim);
     f.b.fmm = di[j];
-    if (query_wants_j(form, &o, &f)) {
+    if (query_plan_j(&plan, &o, &f.b, connected)) {
         /* each march gives a path; either is a bound, the shorter the better one (exact
          * paths: the same length, up to rounding); its path is read before the next run */
         uint32_t m_back, m_h_back;
@@ -505,7 +501,7 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
             query_insert(ws, i, di, ws->n_edges, ws->n_rim, f.x_i);
             query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
         }
-        if (query_wants_filled(form, &o) && isfinite(f.b.traced)) {
+        if (plan.filled && isfinite(f.b.traced)) {
             f.filled = query_filled_pair(ws, i, j, f.b.traced);
         } else if (bridge) {
             query_near_rim(form, di, ws->near);
@@ -514,7 +510,7 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
                                             ws->order_j);
         }
     }
-    query_answer(form, &o, &f, answer);
+    query_answer(form, &o, &plan, &f, answer);
     if (swapped)
         query_order(&answer->j, &answer->i); /* the caller's order back */
 done:

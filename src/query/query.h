@@ -52,7 +52,7 @@ struct geob_query_workspace {
 /* What an answer is made of: the bounds' facts (from the scan), and the estimate's. */
 typedef struct query_facts {
     geob_id i, j;
-    bounds_facts b; /* traced is the shorter path where j is marched (query_wants_j) */
+    bounds_facts b; /* traced is the shorter path where j is marched (query_plan_j) */
     double x_i[FORM_MAX_DIM], x_j[FORM_MAX_DIM]; /* positions in the form */
     double filled;  /* the geodesic on the filled mesh; INFINITY when not computed */
     double bridge;  /* the bridge estimate; INFINITY when not computed */
@@ -94,18 +94,29 @@ void query_insert(geob_query_workspace *ws, geob_id v, const double *dist, const
                   const uint32_t *m_h, double *x);
 /* GEOB_EINVAL if the options ask of the form what it does not have. */
 geob_status query_check_form(const geob_form *form, const geob_query_options *o);
-/* Whether a pair that is not exact needs the filled mesh's geodesic, or the bridge
- * (the pair's upper bound infinite). */
-bool query_wants_filled(const geob_form *form, const geob_query_options *o);
-bool query_wants_bridge(const geob_form *form, const geob_query_options *o);
-/* Whether a pair needs j's geodesics besides i's (f: the facts of i's march, rim
- * INFINITY): on a scan with holes always (the rim term; the paper's exact pairs), on one
- * without for an estimate from the form. Then the path traced in j's march is taken
- * too, alone and in batches alike. */
-bool query_wants_j(const geob_form *form, const geob_query_options *o, const query_facts *f);
-/* Whether the estimate of a pair that is not exact comes from the form (so the pair's
- * vertices must be inserted): connected = its upper bound is finite. */
-bool query_needs_form(const geob_form *form, const geob_query_options *o, bool connected);
+/* What a query needs besides the bounds, decided once from the form and the options
+ * (query_plan_for), for its pairs:
+ *                               filled   form_all   form_across   bridge
+ *   filled estimate, a fill     yes      -          samples       no samples, > 1 component
+ *   form estimate (or no fill)  -        samples    -             -
+ * and both_ends on a scan with holes (the rim term needs j's march, whatever the rest). */
+typedef struct query_plan {
+    bool filled;      /* the estimate is the filled mesh's geodesic where it has one */
+    bool form_all;    /* every pair that is not exact is inserted into the form */
+    bool form_across; /* pairs between components are: the filled mesh joins none */
+    bool bridge;      /* pairs between components get the bridge: no form to ask */
+    bool both_ends;   /* j is marched for every pair */
+} query_plan;
+query_plan query_plan_for(const geob_form *form, const geob_query_options *o);
+/* Whether a pair's vertices are inserted into the form (connected: one component). */
+static inline bool query_plan_form(const query_plan *p, bool connected)
+{
+    return p->form_all || (!connected && p->form_across);
+}
+/* Whether a pair needs j's geodesics besides i's (b: the facts of i's march, rim
+ * INFINITY). Then the path traced in j's march is taken too, alone and in batches. */
+bool query_plan_j(const query_plan *p, const geob_query_options *o, const bounds_facts *b,
+                  bool connected);
 /* Geodesics on the filled mesh: flag the targets (scan ids), then march from v until
  * every flagged target is settled (all vertices when none is) and read the values
  * (INFINITY where unreachable) until the next march. The flags are cleared by the march.
@@ -122,8 +133,8 @@ double query_filled_dist(const geob_query_workspace *ws, geob_id target);
 double query_filled_pair(geob_query_workspace *ws, geob_id i, geob_id j, double upper);
 /* d_e(v) = the smaller of dist at the ends of each rim edge e. */
 void query_near_rim(const geob_form *form, const double *dist, double *near);
-/* The answer from its facts under options o (taken already). */
-void query_answer(const geob_form *form, const geob_query_options *o, const query_facts *f,
-                  geob_answer *a);
+/* The answer from its facts under options o (taken already) and their plan. */
+void query_answer(const geob_form *form, const geob_query_options *o, const query_plan *plan,
+                  const query_facts *f, geob_answer *a);
 
 #endif

@@ -6,7 +6,7 @@
  * counts and traced path) and those it ends (the path traced the other way), and
  * leaves behind its position in the form and its rim lower bounds, so that a second
  * pass can assemble every answer in O(R) each. A vertex that only ends pairs is marched
- * only where a pair alone would march it (query_wants_j), so that a pair's bounds do
+ * only where a pair alone would march it (query_plan_j), so that a pair's bounds do
  * not depend on the batch it comes in; its estimate differs from a pair alone's by fast
  * marching's rounding at most (query_filled_pair).
  * Field: see geob_query_field() in geobound.h.
@@ -195,9 +195,10 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         query_order(&ordered[2 * p], &ordered[2 * p + 1]);
     const geob_id *callers = pairs;
     pairs = ordered;
-    const bool filled = query_wants_filled(form, &o), bridge = query_wants_bridge(form, &o);
+    const query_plan plan = query_plan_for(form, &o);
+    const bool filled = plan.filled, bridge = plan.bridge;
     /* the form's estimates: wanted, or for pairs between components */
-    const bool form_needed = query_needs_form(form, &o, form->mesh->n_components == 1);
+    const bool form_needed = query_plan_form(&plan, form->mesh->n_components == 1);
     /* with the filled mesh's marches, the scan's are the first half of the work */
     const double share = filled ? 0.5 : 1.0;
     if (!(verts = geob_alloc_array(n_ids, sizeof *verts))) {
@@ -282,7 +283,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         memcpy(f->x_i, x + si * k, k * sizeof *x);
         memcpy(f->x_j, x + sj * k, k * sizeof *x);
         f->b.rim = INFINITY;
-        if (query_wants_j(form, &o, f)) /* as a pair alone: the path from j's march too */
+        bool connected = form->mesh->component[f->i] == form->mesh->component[f->j];
+        if (query_plan_j(&plan, &o, &f->b, connected)) /* as a pair alone: j's path too */
             f->b.traced = fmin(f->b.traced, f->b.traced_back);
         if (tight)
             f->b.rim = bounds_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1));
@@ -297,7 +299,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     }
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t p = 0; p < n_pairs; p++) {
-        query_answer(form, &o, &facts[p], &answers[p]);
+        query_answer(form, &o, &plan, &facts[p], &answers[p]);
         if (callers[2 * p] > callers[2 * p + 1])
             query_order(&answers[p].j, &answers[p].i); /* the caller's order back */
     }
@@ -357,12 +359,13 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     const geob_mesh *mesh = form->mesh;
     size_t n = mesh->n_verts, R = form->rim.n, k = (size_t)form->dim;
     bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
-    bool filled = query_wants_filled(form, &o);
+    const query_plan plan = query_plan_for(form, &o);
+    bool filled = plan.filled;
     if ((st = field_arrays(ws)))
         goto done;
     /* the upper bounds in the march's second slot, unused by a field */
     double *traced = ws->dist + n, *rim = ws->field;
-    double *bridge = query_wants_bridge(form, &o) ? ws->field + n : NULL;
+    double *bridge = plan.bridge ? ws->field + n : NULL;
     /* counts: for the paper's rule, and the source's insertion into the form */
     bool exact_geodesics = o.geodesics == GEOB_GEODESICS_EXACT;
     if ((st = query_march(ws, &o, source, 0, o.bounds == GEOB_BOUNDS_PAPER || form->n_samples)))
@@ -415,7 +418,7 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
                 memcpy(f.x_j, form->vertex_coords + v * k, k * sizeof *x_s);
         }
         geob_answer a;
-        query_answer(form, &o, &f, &a);
+        query_answer(form, &o, &plan, &f, &a);
         if (estimate)
             estimate[v] = a.estimate;
         if (lower)
