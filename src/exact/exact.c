@@ -540,52 +540,25 @@ static bool same_image(const exact_window *a, const exact_window *b, double sliv
            fabs(a->sx - b->sx) <= tol && fabs(a->sy - b->sy) <= tol;
 }
 
-/* Insert a window into its edge's envelope (the newcomer keeps where it is shorter, the
- * windows it overlaps lose those parts), queue what it keeps, and give its end vertices
- * their values. */
-static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
+/* The newcomer w's pieces among the n_over windows it overlaps (ws->over): the gaps
+ * between them, and where it wins; pieces no wider than a sliver are dropped. Returns
+ * how many, in ws->piece. */
+static size_t newcomer_pieces(geob_exact_workspace *ws, const exact_window *w, size_t n_over,
+                              double sliver)
 {
-    const geob_mesh *mesh = ws->mesh;
-    geob_status st;
-    geob_id e = w.edge;
-    double len = ws->edge_len[e];
-    double sliver = EXACT_SLIVER * len;
-    if (!clip_by_ends(ws, &w, len))
-        return GEOB_OK;
-
-    /* the windows it overlaps: consecutive in the sorted list */
-    uint32_t pred = EXACT_NIL, cur = ws->head[e];
-    while (cur != EXACT_NIL && ws->win[cur].b1 <= w.b0) {
-        pred = cur;
-        cur = ws->win[cur].next;
-    }
-    size_t n_over = 0;
-    for (uint32_t c = cur; c != EXACT_NIL && ws->win[c].b0 < w.b1; c = ws->win[c].next)
-        n_over++;
-    size_t max_won = 3 * n_over + 2;
-    if ((st = reserve_scratch(ws, n_over, max_won + n_over + max_won)))
-        return st;
-    n_over = 0;
-    while (cur != EXACT_NIL && ws->win[cur].b0 < w.b1) {
-        ws->over[n_over++] = cur;
-        cur = ws->win[cur].next;
-    }
-    uint32_t succ = cur;
-
-    /* the newcomer's pieces: gaps between the old windows, and where it wins */
     size_t n_won = 0;
-    double pos = w.b0;
+    double pos = w->b0;
     for (size_t i = 0; i < n_over; i++) {
         const exact_window *o = &ws->win[ws->over[i]];
-        double a = fmax(o->b0, w.b0), b = fmin(o->b1, w.b1);
+        double a = fmax(o->b0, w->b0), b = fmin(o->b1, w->b1);
         if (a > pos)
             add_piece(ws, &n_won, pos, a, sliver);
         if (b > a)
-            pieces_won(ws, &w, o, a, b, &n_won, sliver);
+            pieces_won(ws, w, o, a, b, &n_won, sliver);
         pos = fmax(pos, b);
     }
-    if (pos < w.b1)
-        add_piece(ws, &n_won, pos, w.b1, sliver);
+    if (pos < w->b1)
+        add_piece(ws, &n_won, pos, w->b1, sliver);
     size_t n_keep = 0;
     for (size_t i = 0; i < n_won; i++)
         if (ws->piece[2 * i + 1] - ws->piece[2 * i] > sliver) {
@@ -593,11 +566,15 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
             ws->piece[2 * n_keep + 1] = ws->piece[2 * i + 1];
             n_keep++;
         }
-    n_won = n_keep;
-    if (n_won == 0)
-        return GEOB_OK;
+    return n_keep;
+}
 
-    /* what each old window keeps outside the won pieces (sorted, as the old windows are) */
+/* What each overlapped window keeps outside the n_won pieces of the newcomer, sorted as
+ * the old windows are: intervals after the pieces in ws->piece, with their windows in
+ * ws->piece_of after the pieces'. Returns how many. */
+static size_t old_remainders(geob_exact_workspace *ws, size_t n_over, size_t n_won,
+                             double sliver)
+{
     double *rem = ws->piece + 2 * n_won;
     uint32_t *rem_of = ws->piece_of + n_won;
     size_t n_rem = 0, k0 = 0;
@@ -620,9 +597,17 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
             rem_of[n_rem++] = ws->over[i];
         }
     }
-    if ((st = reserve_windows(ws, n_won + n_rem)))
-        return st;
-    /* old windows that keep nothing go (a queued one when the heap gives it back) */
+    return n_rem;
+}
+
+/* Edge e's list from pred to succ rebuilt: the old windows that keep nothing go (a
+ * queued one when the heap gives it back), then the newcomer's pieces and the
+ * remainders in order; new windows are FRESH until pushed. Slots reserved. */
+static void relink(geob_exact_workspace *ws, geob_id e, const exact_window *w, uint32_t pred,
+                   uint32_t succ, size_t n_over, size_t n_won, size_t n_rem)
+{
+    const double *rem = ws->piece + 2 * n_won;
+    const uint32_t *rem_of = ws->piece_of + n_won;
     for (size_t i = 0, r = 0; i < n_over; i++) {
         uint32_t o = ws->over[i];
         bool kept = false;
@@ -635,7 +620,6 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
         else
             give_window(ws, o);
     }
-    /* relink pred, the pieces in order, succ; new windows are FRESH until pushed */
     uint32_t last = pred, prev_of = EXACT_NIL;
     size_t iw = 0, ir = 0;
     while (iw < n_won || ir < n_rem) {
@@ -643,7 +627,7 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
         uint32_t slot;
         if (take_new) {
             slot = take_window(ws);
-            ws->win[slot] = w;
+            ws->win[slot] = *w;
             ws->win[slot].state = EXACT_FRESH;
             ws->win[slot].b0 = ws->piece[2 * iw];
             ws->win[slot].b1 = ws->piece[2 * iw + 1];
@@ -673,11 +657,17 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
         ws->head[e] = succ;
     else
         ws->win[last].next = succ;
+}
 
-    /* join neighbours from one image (see same_image), then queue what is fresh */
+/* From pred (or the head) to past `end`, where the fresh windows of an insertion lie:
+ * neighbours from one image joined (see same_image), then what is fresh queued. */
+static geob_status join_and_queue(geob_exact_workspace *ws, geob_id e, uint32_t pred,
+                                  double end, double sliver)
+{
+    geob_status st;
     uint32_t before = pred, a = pred != EXACT_NIL ? pred : ws->head[e];
     while (a != EXACT_NIL) {
-        if (a != pred && ws->win[a].state != EXACT_FRESH && ws->win[a].b0 >= w.b1)
+        if (a != pred && ws->win[a].state != EXACT_FRESH && ws->win[a].b0 >= end)
             break; /* past the pieces: nothing fresh beyond */
         uint32_t b = ws->win[a].next;
         if (b != EXACT_NIL && same_image(&ws->win[a], &ws->win[b], sliver)) {
@@ -717,6 +707,50 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
         before = a;
         a = b;
     }
+    return GEOB_OK;
+}
+
+/* Insert a window into its edge's envelope (the newcomer keeps where it is shorter, the
+ * windows it overlaps lose those parts), queue what it keeps, and give its end vertices
+ * their values. */
+static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
+{
+    const geob_mesh *mesh = ws->mesh;
+    geob_status st;
+    geob_id e = w.edge;
+    double len = ws->edge_len[e];
+    double sliver = EXACT_SLIVER * len;
+    if (!clip_by_ends(ws, &w, len))
+        return GEOB_OK;
+
+    /* the windows it overlaps: consecutive in the sorted list */
+    uint32_t pred = EXACT_NIL, cur = ws->head[e];
+    while (cur != EXACT_NIL && ws->win[cur].b1 <= w.b0) {
+        pred = cur;
+        cur = ws->win[cur].next;
+    }
+    size_t n_over = 0;
+    for (uint32_t c = cur; c != EXACT_NIL && ws->win[c].b0 < w.b1; c = ws->win[c].next)
+        n_over++;
+    size_t max_won = 3 * n_over + 2;
+    if ((st = reserve_scratch(ws, n_over, max_won + n_over + max_won)))
+        return st;
+    n_over = 0;
+    while (cur != EXACT_NIL && ws->win[cur].b0 < w.b1) {
+        ws->over[n_over++] = cur;
+        cur = ws->win[cur].next;
+    }
+    uint32_t succ = cur;
+
+    size_t n_won = newcomer_pieces(ws, &w, n_over, sliver);
+    if (n_won == 0)
+        return GEOB_OK;
+    size_t n_rem = old_remainders(ws, n_over, n_won, sliver);
+    if ((st = reserve_windows(ws, n_won + n_rem)))
+        return st;
+    relink(ws, e, &w, pred, succ, n_over, n_won, n_rem);
+    if ((st = join_and_queue(ws, e, pred, w.b1, sliver)))
+        return st;
 
     /* the end vertices */
     ws->n_created += n_won;
