@@ -108,51 +108,18 @@ static const double *key_coords(const fill_patch *p, size_t key)
     return key < p->n_verts ? p->xyz + 3 * key : p->scan->xyz + 3 * (key - p->n_verts);
 }
 
-geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairing *outcome,
-                      char *reason, size_t reason_size)
+/* The Laplacian's terms, unsorted: each face corner weighs the edge facing it, in both
+ * rows; with fixed_rings >= 2 the rim vertices' rows take their scan faces too (keys of
+ * scan vertices from key_of, by the rim sorted in `sorted`). Fills mass with each
+ * vertex's third of its faces' areas; returns how many terms. */
+static size_t laplacian_terms(const fill_patch *p, int fixed_rings, rim_entry *sorted,
+                              lap_term *terms, double *mass)
 {
-    geob_status st = GEOB_OK;
     const geob_mesh *scan = p->scan;
-    size_t n = p->n_verts, n_free = n - p->n_rim, n_terms = 0, cap_terms;
-    lap_term *terms = NULL;
-    rim_entry *sorted = NULL;
-    double *mass = NULL;
-    size_t *row_start = NULL;
-    int *row_u = NULL;
-    double *row_w = NULL;
-    cholmod_common cc;
-    cholmod_triplet *T = NULL;
-    cholmod_sparse *A = NULL;
-    cholmod_factor *L = NULL;
-    cholmod_dense *B = NULL, *X = NULL;
-    bool started = false;
-    int n_int;
-    *outcome = FILL_NOT_DEFINITE;
-    if (n_free == 0) {
-        *outcome = FILL_FAIRED;
-        return GEOB_OK;
-    }
-    if (!geob_blas_int(n_free, &n_int))
-        return geob_fail(GEOB_ELIMIT, "fill: a patch of %zu free vertices is too large for "
-                         "CHOLMOD's int indices", n_free);
-
-    size_t scan_corners = 0;
-    if (fixed_rings >= 2)
-        for (size_t q = 0; q < p->n_rim; q++)
-            scan_corners += scan->vert_face_start[p->rim[q] + 1] - scan->vert_face_start[p->rim[q]];
-    cap_terms = 6 * (p->n_faces + scan_corners);
-    if (!(terms = geob_alloc_array(cap_terms ? cap_terms : 1, sizeof *terms)) ||
-        !(sorted = geob_alloc_array(p->n_rim, sizeof *sorted)) ||
-        !(mass = geob_calloc(n, sizeof *mass)) ||
-        !(row_start = geob_alloc_array(n + 1, sizeof *row_start))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: no memory to fair a patch of %zu vertices", n);
-        goto done;
-    }
+    size_t n_terms = 0;
     for (size_t q = 0; q < p->n_rim; q++)
         sorted[q] = (rim_entry){p->rim[q], (uint32_t)q};
     qsort(sorted, p->n_rim, sizeof *sorted, compare_rim);
-
-    /* the Laplacian rows: each face corner weighs the edge facing it, in both rows */
     for (size_t f = 0; f < p->n_faces; f++) {
         const uint32_t *t = p->faces + 3 * f;
         const double *x[3] = {p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
@@ -180,18 +147,27 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
                 mass[q] += area3(pr, ps, pu) / 3.0;
             }
         }
-    qsort(terms, n_terms, sizeof *terms, compare_terms);
-    /* merge the terms of one edge; uniform weights: 1 per neighbour, mass = valence */
+    return n_terms;
+}
+
+/* The terms sorted into rows (row_start, n_verts + 1), those of one edge merged; with
+ * uniform weights (not cotangent) 1 per neighbour and mass = valence. Returns the mean
+ * mass. */
+static double laplacian_rows(const fill_patch *p, bool cotangent, lap_term *terms,
+                             size_t *n_terms, size_t *row_start, double *mass)
+{
+    size_t n = p->n_verts;
+    qsort(terms, *n_terms, sizeof *terms, compare_terms);
     size_t m = 0;
-    for (size_t i = 0; i < n_terms; i++) {
+    for (size_t i = 0; i < *n_terms; i++) {
         if (m && terms[m - 1].row == terms[i].row && terms[m - 1].key == terms[i].key)
             terms[m - 1].w += terms[i].w;
         else
             terms[m++] = terms[i];
     }
-    n_terms = m;
+    *n_terms = m;
     memset(row_start, 0, (n + 1) * sizeof *row_start);
-    for (size_t i = 0; i < n_terms; i++)
+    for (size_t i = 0; i < m; i++)
         row_start[terms[i].row + 1]++;
     for (size_t v = 0; v < n; v++)
         row_start[v + 1] += row_start[v];
@@ -204,39 +180,35 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
         }
         mean_mass += mass[v] / (double)n;
     }
+    return mean_mass;
+}
 
-    /* the normal equations, upper triangle, as triplets (duplicates are summed) */
-    size_t n_entries = 0, longest = 0;
-    for (size_t v = 0; v < n; v++)
-        longest = row_start[v + 1] - row_start[v] > longest ? row_start[v + 1] - row_start[v] : longest;
-    if (!(row_u = geob_alloc_array(longest + 1, sizeof *row_u)) ||
-        !(row_w = geob_alloc_array(longest + 1, sizeof *row_w))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: no memory to fair a patch of %zu vertices", n);
-        goto done;
-    }
+/* The triplets the normal equations take (each row's free entries squared), and the
+ * longest row in *longest. */
+static size_t system_entries(const fill_patch *p, const lap_term *terms, const size_t *row_start,
+                             size_t *longest)
+{
+    size_t n = p->n_verts, n_entries = 0;
+    *longest = 0;
     for (size_t v = 0; v < n; v++) {
-        size_t u = v >= p->n_rim;
+        size_t row = row_start[v + 1] - row_start[v], u = v >= p->n_rim;
+        *longest = row > *longest ? row : *longest;
         for (size_t i = row_start[v]; i < row_start[v + 1]; i++)
             u += terms[i].key >= p->n_rim && terms[i].key < n;
         n_entries += u * u;
     }
-    const fill_limits *limit = p->limits;
-    if (n_entries > limit->fair_entries * n_free) {
-        *outcome = FILL_DEGENERATE;
-        snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "
-                 "%zu system entries per unknown (limit %zu)", n, n_entries / n_free,
-                 limit->fair_entries);
-        goto done;
-    }
-    cholmod_start(&cc);
-    started = true;
-    cc.print = 0; /* the library never prints */
-    if (!(T = cholmod_allocate_triplet(n_free, n_free, n_entries, 1, CHOLMOD_REAL, &cc)) ||
-        !(B = cholmod_zeros(n_free, 3, CHOLMOD_REAL, &cc))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
-                       n_free);
-        goto done;
-    }
+    return n_entries;
+}
+
+/* The normal equations of the rows, mass-weighted: the upper triangle of the free
+ * unknowns' matrix as triplets into T (duplicates are summed later) and the known
+ * vertices' share into the right-hand sides B (zero on entry); row_u and row_w hold one
+ * row's free entries. Returns how many triplets. */
+static size_t normal_equations(const fill_patch *p, const lap_term *terms,
+                               const size_t *row_start, const double *mass, double mean_mass,
+                               int *row_u, double *row_w, cholmod_triplet *T, cholmod_dense *B)
+{
+    size_t n = p->n_verts, n_free = n - p->n_rim;
     int *Ti = T->i, *Tj = T->j;
     double *Tx = T->x, *b = B->x;
     size_t nz = 0;
@@ -279,6 +251,77 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
         }
     }
     T->nnz = nz;
+    return nz;
+}
+
+geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairing *outcome,
+                      char *reason, size_t reason_size)
+{
+    geob_status st = GEOB_OK;
+    const geob_mesh *scan = p->scan;
+    size_t n = p->n_verts, n_free = n - p->n_rim, n_terms = 0, cap_terms;
+    lap_term *terms = NULL;
+    rim_entry *sorted = NULL;
+    double *mass = NULL;
+    size_t *row_start = NULL;
+    int *row_u = NULL;
+    double *row_w = NULL;
+    cholmod_common cc;
+    cholmod_triplet *T = NULL;
+    cholmod_sparse *A = NULL;
+    cholmod_factor *L = NULL;
+    cholmod_dense *B = NULL, *X = NULL;
+    bool started = false;
+    int n_int;
+    *outcome = FILL_NOT_DEFINITE;
+    if (n_free == 0) {
+        *outcome = FILL_FAIRED;
+        return GEOB_OK;
+    }
+    if (!geob_blas_int(n_free, &n_int))
+        return geob_fail(GEOB_ELIMIT, "fill: a patch of %zu free vertices is too large for "
+                         "CHOLMOD's int indices", n_free);
+
+    size_t scan_corners = 0;
+    if (fixed_rings >= 2)
+        for (size_t q = 0; q < p->n_rim; q++)
+            scan_corners += scan->vert_face_start[p->rim[q] + 1] - scan->vert_face_start[p->rim[q]];
+    cap_terms = 6 * (p->n_faces + scan_corners);
+    if (!(terms = geob_alloc_array(cap_terms ? cap_terms : 1, sizeof *terms)) ||
+        !(sorted = geob_alloc_array(p->n_rim, sizeof *sorted)) ||
+        !(mass = geob_calloc(n, sizeof *mass)) ||
+        !(row_start = geob_alloc_array(n + 1, sizeof *row_start))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to fair a patch of %zu vertices", n);
+        goto done;
+    }
+    n_terms = laplacian_terms(p, fixed_rings, sorted, terms, mass);
+    double mean_mass = laplacian_rows(p, cotangent, terms, &n_terms, row_start, mass);
+
+    /* the normal equations, upper triangle, as triplets (duplicates are summed) */
+    size_t longest, n_entries = system_entries(p, terms, row_start, &longest);
+    if (!(row_u = geob_alloc_array(longest + 1, sizeof *row_u)) ||
+        !(row_w = geob_alloc_array(longest + 1, sizeof *row_w))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to fair a patch of %zu vertices", n);
+        goto done;
+    }
+    const fill_limits *limit = p->limits;
+    if (n_entries > limit->fair_entries * n_free) {
+        *outcome = FILL_DEGENERATE;
+        snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "
+                 "%zu system entries per unknown (limit %zu)", n, n_entries / n_free,
+                 limit->fair_entries);
+        goto done;
+    }
+    cholmod_start(&cc);
+    started = true;
+    cc.print = 0; /* the library never prints */
+    if (!(T = cholmod_allocate_triplet(n_free, n_free, n_entries, 1, CHOLMOD_REAL, &cc)) ||
+        !(B = cholmod_zeros(n_free, 3, CHOLMOD_REAL, &cc))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
+                       n_free);
+        goto done;
+    }
+    size_t nz = normal_equations(p, terms, row_start, mass, mean_mass, row_u, row_w, T, B);
     if (!(A = cholmod_triplet_to_sparse(T, nz, &cc)) || !(L = cholmod_analyze(A, &cc))) {
         st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
                        n_free);
