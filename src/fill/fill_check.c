@@ -193,21 +193,16 @@ static size_t grid_ranges(const tri3 *tris, size_t n_tris, const double *lo, dou
     return n_items;
 }
 
-geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *face, char *reason,
-                               size_t reason_size)
+/* The box of the patch widened by the touch tolerance, that tolerance, and the grid's
+ * first cell size (the mean edge, at least FILL_GRID_MAX cells a side); false if the
+ * patch has no extent. */
+static bool patch_box(const fill_patch *p, double *lo, double *hi, double *tol, double *cell)
 {
-    geob_status st = GEOB_OK;
-    const geob_mesh *scan = p->scan;
-    tri3 *tris = NULL;
-    geob_id *loop = NULL;
-    int (*range)[2][3] = NULL; /* per triangle: the lowest and highest cell on each axis */
-    size_t *cell_start = NULL, *cell_item = NULL, n_tris = 0;
-    *crosses = false;
-    *face = FILL_NONE;
-    if (p->n_faces == 0)
-        return GEOB_OK;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     double edge_sum = 0;
+    for (int c = 0; c < 3; c++) {
+        lo[c] = INFINITY;
+        hi[c] = -INFINITY;
+    }
     for (size_t f = 0; f < p->n_faces; f++)
         for (int k = 0; k < 3; k++) {
             const double *x = p->xyz + 3 * (size_t)p->faces[3 * f + k],
@@ -221,37 +216,38 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
             }
         }
     double size = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
-    double tol = FILL_TOUCH_TOL * fmax(size, 1e-300);
-    double cell = fmax(edge_sum / (double)(3 * p->n_faces), size / FILL_GRID_MAX);
-    if (!(cell > 0))
-        return GEOB_OK;
+    *tol = FILL_TOUCH_TOL * fmax(size, 1e-300);
+    *cell = fmax(edge_sum / (double)(3 * p->n_faces), size / FILL_GRID_MAX);
+    if (!(*cell > 0))
+        return false;
     for (int c = 0; c < 3; c++) {
-        lo[c] -= tol;
-        hi[c] += tol;
+        lo[c] -= *tol;
+        hi[c] += *tol;
     }
+    return true;
+}
 
-    /* the patch's faces, then the scan's that reach into the box, off the loop */
-    if (!(loop = geob_alloc_array(p->n_rim, sizeof *loop))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
-        goto done;
+/* Whether scan face f reaches into the box [lo, hi]. */
+static bool reaches_box(const geob_mesh *scan, size_t f, const double *lo, const double *hi)
+{
+    const geob_id *t = scan->faces + 3 * f;
+    for (int c = 0; c < 3; c++) {
+        double a = scan->xyz[3 * (size_t)t[0] + c], b = scan->xyz[3 * (size_t)t[1] + c],
+               d = scan->xyz[3 * (size_t)t[2] + c];
+        if (fmax(a, fmax(b, d)) < lo[c] || fmin(a, fmin(b, d)) > hi[c])
+            return false;
     }
-    memcpy(loop, p->rim, p->n_rim * sizeof *loop);
-    qsort(loop, p->n_rim, sizeof *loop, compare_loop_ids);
-    size_t cap = p->n_faces;
-    for (size_t f = 0; f < scan->n_faces; f++) {
-        const geob_id *t = scan->faces + 3 * f;
-        bool out = false;
-        for (int c = 0; c < 3 && !out; c++) {
-            double a = scan->xyz[3 * (size_t)t[0] + c], b = scan->xyz[3 * (size_t)t[1] + c],
-                   d = scan->xyz[3 * (size_t)t[2] + c];
-            out = fmax(a, fmax(b, d)) < lo[c] || fmin(a, fmin(b, d)) > hi[c];
-        }
-        cap += !out && !touches_loop(t, loop, p->n_rim);
-    }
-    if (!(tris = geob_alloc_array(cap, sizeof *tris))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
-        goto done;
-    }
+    return true;
+}
+
+/* The triangles to check: the patch's faces first, then the scan's that reach into the
+ * box and touch no loop vertex (loop: sorted), into tris (room for all). Returns how
+ * many. */
+static size_t gather_triangles(const fill_patch *p, const geob_id *loop, const double *lo,
+                               const double *hi, tri3 *tris)
+{
+    const geob_mesh *scan = p->scan;
+    size_t n_tris = 0;
     for (size_t f = 0; f < p->n_faces; f++) {
         tri3 *t = &tris[n_tris++];
         for (int k = 0; k < 3; k++) {
@@ -264,13 +260,7 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
     }
     for (size_t f = 0; f < scan->n_faces; f++) {
         const geob_id *v = scan->faces + 3 * f;
-        bool out = false;
-        for (int c = 0; c < 3 && !out; c++) {
-            double a = scan->xyz[3 * (size_t)v[0] + c], b = scan->xyz[3 * (size_t)v[1] + c],
-                   d = scan->xyz[3 * (size_t)v[2] + c];
-            out = fmax(a, fmax(b, d)) < lo[c] || fmin(a, fmin(b, d)) > hi[c];
-        }
-        if (out || touches_loop(v, loop, p->n_rim))
+        if (!reaches_box(scan, f, lo, hi) || touches_loop(v, loop, p->n_rim))
             continue;
         tri3 *t = &tris[n_tris++];
         for (int k = 0; k < 3; k++) {
@@ -280,36 +270,26 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
         t->id = (uint32_t)f;
         t->is_scan = true;
     }
+    return n_tris;
+}
 
-    /* the grid: coarsened until its cells hold few copies of each triangle, then
-     * counted, summed, filled (CSR) */
-    int dims[3];
-    size_t n_cells = grid_dims(lo, hi, cell, dims);
-    if (!(range = geob_alloc_array(n_tris, sizeof *range))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
-        goto done;
-    }
-    size_t n_items = grid_ranges(tris, n_tris, lo, cell, dims, tol, range);
-    while (n_items > FILL_GRID_ITEMS * n_tris && n_cells > 1) {
-        cell *= 2;
-        n_cells = grid_dims(lo, hi, cell, dims);
-        n_items = grid_ranges(tris, n_tris, lo, cell, dims, tol, range);
-    }
-    if (!(cell_start = geob_calloc(n_cells + 1, sizeof *cell_start))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
-        goto done;
-    }
-    if (!(cell_item = geob_alloc_array(n_items ? n_items : 1, sizeof *cell_item))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
-        goto done;
-    }
+/* The grid's cell of (x, y, z). */
+static size_t grid_cell(const int *dims, int x, int y, int z)
+{
+    return ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] + (size_t)x;
+}
+
+/* The cells' lists of triangles (CSR): counted, summed, filled; cell_start zeroed, of
+ * n_cells + 1, cell_item of all the ranges' cells. */
+static void grid_fill(size_t n_tris, int (*range)[2][3], const int *dims, size_t n_cells,
+                      size_t *cell_start, size_t *cell_item)
+{
     for (int pass = 0; pass < 2; pass++) {
         for (size_t i = 0; i < n_tris; i++)
             for (int z = range[i][0][2]; z <= range[i][1][2]; z++)
                 for (int y = range[i][0][1]; y <= range[i][1][1]; y++)
                     for (int x = range[i][0][0]; x <= range[i][1][0]; x++) {
-                        size_t c = ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] +
-                                   (size_t)x;
+                        size_t c = grid_cell(dims, x, y, z);
                         if (pass == 0)
                             cell_start[c + 1]++;
                         else
@@ -324,26 +304,40 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
             cell_start[0] = 0;
         }
     }
-    /* each patch face against the faces sharing a cell with it, each pair in the
-     * lowest cell both cover (patch pairs once) */
-    size_t visits = 0;
+}
+
+/* The grid of a check: the triangles, their cell ranges and the cells' lists. */
+typedef struct crossing_grid {
+    const tri3 *tris;
+    int (*range)[2][3];
+    int dims[3];
+    const size_t *cell_start, *cell_item;
+} crossing_grid;
+
+/* Each patch face against the faces sharing a cell with it, each pair in the lowest
+ * cell both cover (patch pairs once), until one crosses or the visits pass the limit. */
+static void find_in_grid(const fill_patch *p, const crossing_grid *g, double tol, bool *crosses,
+                         uint32_t *face, char *reason, size_t reason_size)
+{
+    const tri3 *tris = g->tris;
+    int (*range)[2][3] = g->range;
+    size_t visits = 0, visit_limit = p->limits->check_visits;
     for (size_t i = 0; i < p->n_faces && !*crosses; i++)
         for (int z = range[i][0][2]; z <= range[i][1][2] && !*crosses; z++)
             for (int y = range[i][0][1]; y <= range[i][1][1] && !*crosses; y++)
                 for (int x = range[i][0][0]; x <= range[i][1][0] && !*crosses; x++) {
-                    size_t c = ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] +
-                               (size_t)x;
-                    visits += cell_start[c + 1] - cell_start[c];
-                    if (visits > p->limits->check_visits) {
+                    size_t c = grid_cell(g->dims, x, y, z);
+                    visits += g->cell_start[c + 1] - g->cell_start[c];
+                    if (visits > visit_limit) {
                         *crosses = true;
                         *face = (uint32_t)i;
                         snprintf(reason, reason_size, "its patch's triangles are too uneven to "
                                  "check for crossings (more than %zu candidate pairs)",
-                                 p->limits->check_visits);
+                                 visit_limit);
                         break;
                     }
-                    for (size_t s = cell_start[c]; s < cell_start[c + 1]; s++) {
-                        size_t j = cell_item[s];
+                    for (size_t s = g->cell_start[c]; s < g->cell_start[c + 1]; s++) {
+                        size_t j = g->cell_item[s];
                         if (j == i || (!tris[j].is_scan && j < i))
                             continue;
                         const int *lo_j = range[j][0], *lo_i = range[i][0];
@@ -363,6 +357,63 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
                         break;
                     }
                 }
+}
+
+geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *face, char *reason,
+                               size_t reason_size)
+{
+    geob_status st = GEOB_OK;
+    const geob_mesh *scan = p->scan;
+    tri3 *tris = NULL;
+    geob_id *loop = NULL;
+    int (*range)[2][3] = NULL; /* per triangle: the lowest and highest cell on each axis */
+    size_t *cell_start = NULL, *cell_item = NULL;
+    *crosses = false;
+    *face = FILL_NONE;
+    double lo[3], hi[3], tol, cell;
+    if (p->n_faces == 0 || !patch_box(p, lo, hi, &tol, &cell))
+        return GEOB_OK;
+
+    /* the patch's faces, then the scan's that reach into the box, off the loop */
+    if (!(loop = geob_alloc_array(p->n_rim, sizeof *loop))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
+    }
+    memcpy(loop, p->rim, p->n_rim * sizeof *loop);
+    qsort(loop, p->n_rim, sizeof *loop, compare_loop_ids);
+    size_t cap = p->n_faces;
+    for (size_t f = 0; f < scan->n_faces; f++)
+        cap += reaches_box(scan, f, lo, hi) && !touches_loop(scan->faces + 3 * f, loop, p->n_rim);
+    if (!(tris = geob_alloc_array(cap, sizeof *tris))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
+    }
+    size_t n_tris = gather_triangles(p, loop, lo, hi, tris);
+
+    /* the grid: coarsened until its cells hold few copies of each triangle, then
+     * counted, summed, filled (CSR) */
+    crossing_grid g = {.tris = tris};
+    size_t n_cells = grid_dims(lo, hi, cell, g.dims);
+    if (!(range = geob_alloc_array(n_tris, sizeof *range))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
+    }
+    size_t n_items = grid_ranges(tris, n_tris, lo, cell, g.dims, tol, range);
+    while (n_items > FILL_GRID_ITEMS * n_tris && n_cells > 1) {
+        cell *= 2;
+        n_cells = grid_dims(lo, hi, cell, g.dims);
+        n_items = grid_ranges(tris, n_tris, lo, cell, g.dims, tol, range);
+    }
+    if (!(cell_start = geob_calloc(n_cells + 1, sizeof *cell_start)) ||
+        !(cell_item = geob_alloc_array(n_items ? n_items : 1, sizeof *cell_item))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
+        goto done;
+    }
+    grid_fill(n_tris, range, g.dims, n_cells, cell_start, cell_item);
+    g.range = range;
+    g.cell_start = cell_start;
+    g.cell_item = cell_item;
+    find_in_grid(p, &g, tol, crosses, face, reason, reason_size);
 done:
     geob_free(range);
     geob_free(cell_item);
