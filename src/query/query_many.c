@@ -157,6 +157,100 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
     return GEOB_OK;
 }
 
+/* A copy of the pairs, each with its smaller id first (query_order); NULL without
+ * memory. */
+static geob_id *ordered_pairs(const geob_id *pairs, size_t n_pairs)
+{
+    geob_id *ordered = geob_alloc_array(2 * n_pairs, sizeof *ordered);
+    if (!ordered)
+        return NULL;
+    memcpy(ordered, pairs, 2 * n_pairs * sizeof *ordered);
+    for (size_t p = 0; p < n_pairs; p++)
+        query_order(&ordered[2 * p], &ordered[2 * p + 1]);
+    return ordered;
+}
+
+/* The distinct ids among n_ids, sorted, their count in *n; NULL without memory. */
+static geob_id *distinct_vertices(const geob_id *ids, size_t n_ids, size_t *n)
+{
+    geob_id *verts = geob_alloc_array(n_ids, sizeof *verts);
+    if (!verts)
+        return NULL;
+    memcpy(verts, ids, n_ids * sizeof *verts);
+    qsort(verts, n_ids, sizeof *verts, compare_ids);
+    *n = 0;
+    for (size_t t = 0; t < n_ids; t++)
+        if (t == 0 || verts[t] != verts[*n - 1])
+            verts[(*n)++] = verts[t];
+    return verts;
+}
+
+/* One query workspace per thread (*ws, n_threads of them, NULL where not made: free
+ * them all on failure too) and the per-thread failed vertex. */
+static geob_status batch_workspaces(const geob_form *form, int n_threads,
+                                    geob_query_workspace ***ws, geob_id **failed_at)
+{
+    if (!(*ws = geob_calloc((size_t)n_threads, sizeof **ws)) ||
+        !(*failed_at = geob_alloc_array((size_t)n_threads, sizeof **failed_at)))
+        return geob_fail(GEOB_ENOMEM, "query: no memory for %d workspaces", n_threads);
+    geob_status st;
+    for (int t = 0; t < n_threads; t++)
+        if ((st = geob_query_workspace_create(form, &(*ws)[t])))
+            return st;
+    return GEOB_OK;
+}
+
+/* The batch's failure said on the calling thread (a worker's message stays on its
+ * own): canceled after n_done of n_slots vertices, or the march from vertex v. */
+static geob_status batch_failed(geob_status st, size_t n_done, size_t n_slots, geob_id v)
+{
+    if (st == GEOB_ECANCELED)
+        return geob_fail(GEOB_ECANCELED, "query: canceled after %zu of %zu vertices", n_done,
+                         n_slots);
+    return geob_fail(st, "query: the geodesics from vertex %u failed: %s", v, geob_strerror(st));
+}
+
+/* Refuses, with the figure, per-vertex rim tables (distinct vertices times rim edges)
+ * that would not fit in half of the memory, before any is allocated. */
+static geob_status check_rim_tables(size_t n_slots, size_t R, size_t k, bool bridge)
+{
+    size_t per_slot = (R + 1) * (bridge ? 3 : 2) * sizeof(double) + k * sizeof(double), need;
+    size_t limit = geob_physical_memory() / 2;
+    if (geob_mul_ok(n_slots, per_slot, &need) && !(limit && need > limit))
+        return GEOB_OK;
+    char need_text[32], have_text[32];
+    geob_format_bytes(need_text, sizeof need_text,
+                      geob_mul_ok(n_slots, per_slot, &need) ? need : SIZE_MAX);
+    geob_format_bytes(have_text, sizeof have_text, limit);
+    return geob_fail(GEOB_ELIMIT, "query: %zu distinct vertices and %zu rim edges need %s of "
+                     "rim tables, over half the memory (%s): answer the pairs in smaller "
+                     "batches", n_slots, R, need_text, have_text);
+}
+
+/* Each pair's facts completed from its two slots: positions in the form, the shorter
+ * path where j is marched (as a pair alone), the rim term. */
+static void batch_assemble(const batch *b, const query_plan *plan, size_t n_pairs,
+                           int n_threads)
+{
+    const geob_form *form = b->form;
+    size_t R = form->rim.n, k = (size_t)form->dim;
+#pragma omp parallel for num_threads(n_threads) schedule(static)
+    for (size_t p = 0; p < n_pairs; p++) {
+        query_facts *f = &b->facts[p];
+        size_t si = slot_of(b->verts, b->n_slots, f->i), sj = slot_of(b->verts, b->n_slots, f->j);
+        memcpy(f->x_i, b->x + si * k, k * sizeof *b->x);
+        memcpy(f->x_j, b->x + sj * k, k * sizeof *b->x);
+        f->b.rim = INFINITY;
+        bool connected = form->mesh->component[f->i] == form->mesh->component[f->j];
+        if (query_plan_j(plan, b->o, &f->b, connected)) /* as a pair alone: j's path too */
+            f->b.traced = fmin(f->b.traced, f->b.traced_back);
+        if (b->tight)
+            f->b.rim = bounds_rim_term(&form->rim, b->reach + si * (R + 1),
+                                       b->lb + sj * (R + 1));
+        f->filled = f->bridge = INFINITY;
+    }
+}
+
 geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t n_pairs,
                              const geob_query_options *options, geob_answer *answers)
 {
@@ -186,13 +280,11 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     /* the distinct vertices, and the pairs each starts */
     size_t n_ids = 2 * n_pairs, n_slots = 0, R = form->rim.n, k = (size_t)form->dim;
     /* every pair with its smaller id first, as a pair alone (query_order) */
-    if (!(ordered = geob_alloc_array(n_ids, sizeof *ordered))) {
+    if (!(ordered = ordered_pairs(pairs, n_pairs)) ||
+        !(verts = distinct_vertices(ordered, n_ids, &n_slots))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for %zu pairs", n_pairs);
         goto done;
     }
-    memcpy(ordered, pairs, n_ids * sizeof *ordered);
-    for (size_t p = 0; p < n_pairs; p++)
-        query_order(&ordered[2 * p], &ordered[2 * p + 1]);
     const geob_id *callers = pairs;
     pairs = ordered;
     const query_plan plan = query_plan_for(form, &o);
@@ -201,29 +293,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     const bool form_needed = query_plan_form(&plan, form->mesh->n_components == 1);
     /* with the filled mesh's marches, the scan's are the first half of the work */
     const double share = filled ? 0.5 : 1.0;
-    if (!(verts = geob_alloc_array(n_ids, sizeof *verts))) {
-        st = geob_fail(GEOB_ENOMEM, "query: no memory for %zu pairs", n_pairs);
+    if ((st = check_rim_tables(n_slots, R, k, bridge)))
         goto done;
-    }
-    memcpy(verts, pairs, n_ids * sizeof *verts);
-    qsort(verts, n_ids, sizeof *verts, compare_ids);
-    for (size_t t = 0; t < n_ids; t++)
-        if (t == 0 || verts[t] != verts[n_slots - 1])
-            verts[n_slots++] = verts[t];
-    /* the per-vertex rim tables grow as distinct vertices times rim edges: refuse, with
-     * the figure, what would not fit in half of the memory, before allocating any */
-    size_t per_slot = (R + 1) * (bridge ? 3 : 2) * sizeof(double) + k * sizeof(double), need;
-    size_t limit = geob_physical_memory() / 2;
-    if (!geob_mul_ok(n_slots, per_slot, &need) || (limit && need > limit)) {
-        char need_text[32], have_text[32];
-        geob_format_bytes(need_text, sizeof need_text, geob_mul_ok(n_slots, per_slot, &need)
-                                                          ? need : SIZE_MAX);
-        geob_format_bytes(have_text, sizeof have_text, limit);
-        st = geob_fail(GEOB_ELIMIT, "query: %zu distinct vertices and %zu rim edges need %s of "
-                       "rim tables, over half the memory (%s): answer the pairs in smaller "
-                       "batches", n_slots, R, need_text, have_text);
-        goto done;
-    }
     if (!(first = geob_calloc(n_slots + 1, sizeof *first)) ||
         !(by_owner = geob_alloc_array(n_pairs, sizeof *by_owner)) ||
         !(first_back = geob_calloc(n_slots + 1, sizeof *first_back)) ||
@@ -243,14 +314,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     group_pairs(verts, n_slots, pairs, n_pairs, 1, first_back, by_partner);
 
     n_threads = geob_threads_for_rows(o.n_threads, n_slots);
-    if (!(ws = geob_calloc((size_t)n_threads, sizeof *ws)) ||
-        !(failed_at = geob_alloc_array((size_t)n_threads, sizeof *failed_at))) {
-        st = geob_fail(GEOB_ENOMEM, "query: no memory for %d workspaces", n_threads);
+    if ((st = batch_workspaces(form, n_threads, &ws, &failed_at)))
         goto done;
-    }
-    for (int t = 0; t < n_threads; t++)
-        if ((st = geob_query_workspace_create(form, &ws[t])))
-            goto done;
 
     const bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
     batch run = {.form = form, .o = &o, .pairs = pairs, .verts = verts, .n_slots = n_slots,
@@ -265,31 +330,12 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     int failed_on = -1;
     st = geob_parallel_rows(n_slots, n_threads, batch_march, &run, &pacer, GEOB_STAGE_QUERY,
                             0, share, &n_done, &failed_on);
-    if (st == GEOB_ECANCELED) {
-        st = geob_fail(GEOB_ECANCELED, "query: canceled after %zu of %zu vertices", n_done,
-                       n_slots);
-        goto done;
-    }
     if (st) {
-        /* the worker's message stays on its thread: say it again on this one */
-        st = geob_fail(st, "query: the geodesics from vertex %u failed: %s",
-                       failed_at[failed_on], geob_strerror(st));
+        st = batch_failed(st, n_done, n_slots, st == GEOB_ECANCELED ? GEOB_NONE
+                                                                     : failed_at[failed_on]);
         goto done;
     }
-#pragma omp parallel for num_threads(n_threads) schedule(static)
-    for (size_t p = 0; p < n_pairs; p++) {
-        query_facts *f = &facts[p];
-        size_t si = slot_of(verts, n_slots, f->i), sj = slot_of(verts, n_slots, f->j);
-        memcpy(f->x_i, x + si * k, k * sizeof *x);
-        memcpy(f->x_j, x + sj * k, k * sizeof *x);
-        f->b.rim = INFINITY;
-        bool connected = form->mesh->component[f->i] == form->mesh->component[f->j];
-        if (query_plan_j(&plan, &o, &f->b, connected)) /* as a pair alone: j's path too */
-            f->b.traced = fmin(f->b.traced, f->b.traced_back);
-        if (tight)
-            f->b.rim = bounds_rim_term(&form->rim, reach + si * (R + 1), lb + sj * (R + 1));
-        f->filled = f->bridge = INFINITY;
-    }
+    batch_assemble(&run, &plan, n_pairs, n_threads);
     /* the estimates of the pairs that are not exact (batch_estimate); it cannot fail */
     if (filled && geob_parallel_rows(n_slots, n_threads, batch_estimate, &run, &pacer,
                                      GEOB_STAGE_QUERY, 0.5, 1, &n_done, NULL)) {
