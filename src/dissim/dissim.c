@@ -805,6 +805,111 @@ void dissim_knn_release(dissim_knn *knn)
     memset(knn, 0, sizeof *knn);
 }
 
+/* The bytes a store of n_samples takes with what its marches hold (with_knn: knn_k
+ * nearest samples a vertex, on n_lanes threads; fast marching's corridors), in *bytes;
+ * GEOB_ELIMIT, with the figures, past memory_limit (0: half the memory). */
+static geob_status store_bytes(const geob_mesh *mesh, size_t n_samples, geob_geodesics geodesics,
+                               size_t memory_limit, bool with_knn, int knn_k, int n_lanes,
+                               size_t *bytes)
+{
+    size_t limit = memory_limit ? memory_limit : geob_physical_memory() / 2;
+    size_t knn_bytes = 0;
+    *bytes = geob_dissim_bytes(n_samples);
+    /* per vertex: its k heap entries and count, its reach, a candidate slot per thread,
+     * and at most two components' reaches */
+    size_t knn_per_vertex = (size_t)knn_k * (sizeof(dissim_neighbor) + 1) + 3 * sizeof(double) +
+                            (size_t)n_lanes * sizeof(geob_id);
+    if (with_knn && (!geob_mul_ok(mesh->n_verts, knn_per_vertex, &knn_bytes) ||
+                     !geob_add_ok(*bytes, knn_bytes, bytes)))
+        *bytes = SIZE_MAX;
+    /* fast marching's corridors: every vertex's distance to each focus, as a float */
+    size_t foci_bytes = 0;
+    if (geodesics == GEOB_GEODESICS_FMM &&
+        (!geob_mul_ok(mesh->n_verts + 1, FMM_FOCI * sizeof(float), &foci_bytes) ||
+         !geob_add_ok(*bytes, foci_bytes, bytes)))
+        *bytes = SIZE_MAX;
+    if (*bytes != SIZE_MAX && !(limit && *bytes > limit))
+        return GEOB_OK;
+    char need[32], have[32];
+    geob_format_bytes(need, sizeof need, *bytes);
+    geob_format_bytes(have, sizeof have, limit);
+    return geob_fail(GEOB_ELIMIT, "dissim: %zu samples need %s (two %zu x %zu matrices of "
+                     "doubles%s%s), over the limit of %s", n_samples, need, n_samples,
+                     n_samples, foci_bytes ? ", a float for every vertex and focus" : "",
+                     with_knn ? ", and the nearest samples of every vertex" : "", have);
+}
+
+/* Every sample a vertex of the mesh, none twice: marked in is_sample (zero on entry). */
+static geob_status mark_samples(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
+                                uint8_t *is_sample)
+{
+    for (size_t i = 0; i < n_samples; i++) {
+        if (samples[i] >= mesh->n_verts)
+            return geob_fail(GEOB_EINVAL, "dissim: sample %zu is vertex %u of %zu", i,
+                             samples[i], mesh->n_verts);
+        if (is_sample[samples[i]])
+            return geob_fail(GEOB_EINVAL, "dissim: sample %zu repeats vertex %u", i, samples[i]);
+        is_sample[samples[i]] = 1;
+    }
+    return GEOB_OK;
+}
+
+/* The nearest-samples lists (knn, zeroed first) and the marches' share of them (fill)
+ * allocated and started: every vertex with edges unreached. The caller frees both,
+ * on failure too. */
+static geob_status knn_start(const geob_mesh *mesh, int knn_k, int n_lanes, dissim_knn *knn,
+                             knn_fill *fill)
+{
+    memset(knn, 0, sizeof *knn);
+    knn->n_verts = mesh->n_verts;
+    knn->k = knn_k;
+    fill->knn = knn;
+    fill->mesh = mesh;
+    fill->n_lanes = n_lanes;
+    if (!(knn->nb = geob_alloc_array(mesh->n_verts + 1, (size_t)knn_k * sizeof *knn->nb)) ||
+        !(knn->count = geob_calloc(mesh->n_verts + 1, 1)) ||
+        !(fill->reach = geob_alloc_array(mesh->n_verts + 1, sizeof *fill->reach)) ||
+        !(fill->comp_reach = geob_alloc_array(2 * mesh->n_components + 1,
+                                              sizeof *fill->comp_reach)) ||
+        !(fill->candidate = geob_calloc((size_t)fill->n_lanes, sizeof *fill->candidate)))
+        return geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest samples of %zu "
+                         "vertices", mesh->n_verts);
+    for (int t = 0; t < fill->n_lanes; t++)
+        if (!(fill->candidate[t] = geob_alloc_array(mesh->n_verts + 1, sizeof(geob_id))))
+            return geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest samples of %zu "
+                             "vertices", mesh->n_verts);
+    for (size_t v = 0; v < mesh->n_verts; v++)
+        fill->reach[v] = mesh->nbr_start[v + 1] > mesh->nbr_start[v] ? INFINITY : 0.0;
+    refresh_comp_reach(fill);
+    return GEOB_OK;
+}
+
+/* delta and w made symmetric: the mean of the two marches' values where both reached,
+ * the one that did where one stopped short, weight 0 where neither (apart); zero
+ * diagonal. */
+static void symmetrise(geob_dissim *d)
+{
+    size_t n = d->n;
+    for (size_t i = 0; i < n; i++) {
+        d->delta[i * n + i] = 0.0;
+        d->weight[i * n + i] = 0.0;
+        for (size_t j = i + 1; j < n; j++) {
+            double *dij = &d->delta[i * n + j], *dji = &d->delta[j * n + i];
+            double *wij = &d->weight[i * n + j], *wji = &d->weight[j * n + i];
+            double mean, w;
+            if (isfinite(*dij) && isfinite(*dji)) {
+                mean = 0.5 * (*dij + *dji);
+                w = fmin(*wij, *wji);
+            } else { /* one march stopped before the other sample, or both (apart) */
+                mean = isfinite(*dij) ? *dij : *dji;
+                w = isfinite(*dij) ? *wij : isfinite(*dji) ? *wji : 0.0;
+            }
+            *dij = *dji = mean;
+            *wij = *wji = w;
+        }
+    }
+}
+
 static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
                                 const geob_fmm_options *options, geob_geodesics geodesics,
                                 size_t memory_limit, int knn_k, const dissim_margin *margin,
@@ -827,46 +932,16 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
     if (n_samples < 2)
         return geob_fail(GEOB_EINVAL, "dissim: n_samples = %zu; at least 2", n_samples);
 
-    size_t limit = memory_limit ? memory_limit : geob_physical_memory() / 2;
-    size_t bytes = geob_dissim_bytes(n_samples), knn_bytes = 0;
-    /* per vertex: its k heap entries and count, its reach, a candidate slot per thread,
-     * and at most two components' reaches */
-    size_t knn_per_vertex = (size_t)knn_k * (sizeof(dissim_neighbor) + 1) + 3 * sizeof(double) +
-                            (size_t)geob_threads_resolve(o.n_threads) * sizeof(geob_id);
-    if (knn && (!geob_mul_ok(mesh->n_verts, knn_per_vertex, &knn_bytes) ||
-                !geob_add_ok(bytes, knn_bytes, &bytes)))
-        bytes = SIZE_MAX;
-    /* fast marching's corridors: every vertex's distance to each focus, as a float */
-    size_t foci_bytes = 0;
-    if (geodesics == GEOB_GEODESICS_FMM &&
-        (!geob_mul_ok(mesh->n_verts + 1, FMM_FOCI * sizeof(float), &foci_bytes) ||
-         !geob_add_ok(bytes, foci_bytes, &bytes)))
-        bytes = SIZE_MAX;
-    if (bytes == SIZE_MAX || (limit && bytes > limit)) {
-        char need[32], have[32];
-        geob_format_bytes(need, sizeof need, bytes);
-        geob_format_bytes(have, sizeof have, limit);
-        return geob_fail(GEOB_ELIMIT, "dissim: %zu samples need %s (two %zu x %zu matrices of "
-                         "doubles%s%s), over the limit of %s", n_samples, need, n_samples,
-                         n_samples, foci_bytes ? ", a float for every vertex and focus" : "",
-                         knn ? ", and the nearest samples of every vertex" : "", have);
-    }
+    size_t bytes;
+    if ((st = store_bytes(mesh, n_samples, geodesics, memory_limit, knn != NULL, knn_k,
+                          geob_threads_resolve(o.n_threads), &bytes)))
+        return st;
     if (!(is_sample = geob_calloc(mesh->n_verts + 1, 1))) {
         st = geob_fail(GEOB_ENOMEM, "dissim: no memory to check the samples");
         goto done;
     }
-    for (size_t i = 0; i < n_samples; i++) {
-        if (samples[i] >= mesh->n_verts) {
-            st = geob_fail(GEOB_EINVAL, "dissim: sample %zu is vertex %u of %zu", i, samples[i],
-                           mesh->n_verts);
-            goto done;
-        }
-        if (is_sample[samples[i]]) {
-            st = geob_fail(GEOB_EINVAL, "dissim: sample %zu repeats vertex %u", i, samples[i]);
-            goto done;
-        }
-        is_sample[samples[i]] = 1;
-    }
+    if ((st = mark_samples(mesh, samples, n_samples, is_sample)))
+        goto done;
     size_t matrix = geob_dissim_bytes(n_samples) / 2;
     if (!(d = geob_calloc(1, sizeof *d)) || !(d->delta = geob_malloc(matrix)) ||
         !(d->weight = geob_malloc(matrix))) {
@@ -876,33 +951,8 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         goto done;
     }
     d->n = n_samples;
-    if (knn) {
-        memset(knn, 0, sizeof *knn);
-        knn->n_verts = mesh->n_verts;
-        knn->k = knn_k;
-        fill.knn = knn;
-        fill.mesh = mesh;
-        fill.n_lanes = geob_threads_resolve(o.n_threads);
-        if (!(knn->nb = geob_alloc_array(mesh->n_verts + 1, (size_t)knn_k * sizeof *knn->nb)) ||
-            !(knn->count = geob_calloc(mesh->n_verts + 1, 1)) ||
-            !(fill.reach = geob_alloc_array(mesh->n_verts + 1, sizeof *fill.reach)) ||
-            !(fill.comp_reach = geob_alloc_array(2 * mesh->n_components + 1,
-                                                 sizeof *fill.comp_reach)) ||
-            !(fill.candidate = geob_calloc((size_t)fill.n_lanes, sizeof *fill.candidate))) {
-            st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest samples of %zu "
-                           "vertices", mesh->n_verts);
-            goto done;
-        }
-        for (int t = 0; t < fill.n_lanes; t++)
-            if (!(fill.candidate[t] = geob_alloc_array(mesh->n_verts + 1, sizeof(geob_id)))) {
-                st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest samples of %zu "
-                               "vertices", mesh->n_verts);
-                goto done;
-            }
-        for (size_t v = 0; v < mesh->n_verts; v++)
-            fill.reach[v] = mesh->nbr_start[v + 1] > mesh->nbr_start[v] ? INFINITY : 0.0;
-        refresh_comp_reach(&fill);
-    }
+    if (knn && (st = knn_start(mesh, knn_k, geob_threads_resolve(o.n_threads), knn, &fill)))
+        goto done;
 
     stage_relay relay = {o.progress, o.progress_user};
     if (o.progress) {
@@ -937,25 +987,7 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
     if (st)
         goto done;
 
-    size_t n = n_samples;
-    for (size_t i = 0; i < n; i++) {
-        d->delta[i * n + i] = 0.0;
-        d->weight[i * n + i] = 0.0;
-        for (size_t j = i + 1; j < n; j++) {
-            double *dij = &d->delta[i * n + j], *dji = &d->delta[j * n + i];
-            double *wij = &d->weight[i * n + j], *wji = &d->weight[j * n + i];
-            double mean, w;
-            if (isfinite(*dij) && isfinite(*dji)) {
-                mean = 0.5 * (*dij + *dji);
-                w = fmin(*wij, *wji);
-            } else { /* one march stopped before the other sample, or both (apart) */
-                mean = isfinite(*dij) ? *dij : *dji;
-                w = isfinite(*dij) ? *wij : isfinite(*dji) ? *wji : 0.0;
-            }
-            *dij = *dji = mean;
-            *wij = *wji = w;
-        }
-    }
+    symmetrise(d);
     for (size_t v = 0; knn && v < knn->n_verts; v++)
         qsort(knn->nb + v * (size_t)knn->k, knn->count[v], sizeof *knn->nb, compare_neighbors);
     *out = d;
