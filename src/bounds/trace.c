@@ -537,6 +537,42 @@ static double reuse_length(const geob_mesh *mesh, const trace_reuse *r, trace_po
 
 /* ---- one trace -------------------------------------------------------------------------- */
 
+/* The end of a trace where the face descent stopped at pt: to the end of lower dist,
+ * then down the edges (strictly, so at most n_verts steps), and where that is stuck
+ * the A* search (under a lock with `shared`); its length and steps added. */
+static void edge_walk(const geob_mesh *mesh, const double *dist, geob_id source, trace_point pt,
+                      trace_workspace *ws, bool shared, double *len, size_t *steps)
+{
+    if (pt.v == GEOB_NONE) {
+        double x[3];
+        geob_id w = lower_end(mesh, dist, pt.e);
+        locate_point(mesh, pt, x);
+        *len += vec3_dist(x, mesh->xyz + 3 * (size_t)w);
+        (*steps)++;
+        pt = (trace_point){w, GEOB_NONE, 0};
+    }
+    geob_id v = pt.v;
+    while (v != source) {
+        geob_id w = lowest_neighbour(mesh, dist, v, source);
+        if (w == GEOB_NONE || (w != source && !(dist[w] < dist[v]))) {
+            size_t hops;
+            double rest;
+            if (shared) {
+#pragma omp critical(trace_search)
+                rest = search_source(mesh, v, source, ws, &hops);
+            } else {
+                rest = search_source(mesh, v, source, ws, &hops);
+            }
+            *len += rest;
+            *steps += hops;
+            break;
+        }
+        *len += vec3_dist(mesh->xyz + 3 * (size_t)v, mesh->xyz + 3 * (size_t)w);
+        (*steps)++;
+        v = w;
+    }
+}
+
 /* Trace from `from` to `source`; with `reuse`, ending on finished traces (see trace_field).
  * *length is always the length of one real path: the traced polyline, or a prefix of it
  * followed by a finished trace. With `shared`, threads share ws: only its A* state
@@ -634,35 +670,7 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
         pt = move.to;
         c.skip = move.face;
     }
-    /* the edge walk: to the end of lower dist, then down the edges (strictly, so at most
-     * n_verts steps), and where that is stuck the A* search */
-    if (pt.v == GEOB_NONE) {
-        geob_id w = lower_end(mesh, dist, pt.e);
-        locate_point(mesh, pt, x);
-        len += vec3_dist(x, mesh->xyz + 3 * (size_t)w);
-        steps++;
-        pt = (trace_point){w, GEOB_NONE, 0};
-    }
-    geob_id v = pt.v;
-    while (v != source) {
-        geob_id w = lowest_neighbour(mesh, dist, v, source);
-        if (w == GEOB_NONE || (w != source && !(dist[w] < dist[v]))) {
-            size_t hops;
-            double rest;
-            if (shared) {
-#pragma omp critical(trace_search)
-                rest = search_source(mesh, v, source, ws, &hops);
-            } else {
-                rest = search_source(mesh, v, source, ws, &hops);
-            }
-            len += rest;
-            steps += hops;
-            break;
-        }
-        len += vec3_dist(mesh->xyz + 3 * (size_t)v, mesh->xyz + 3 * (size_t)w);
-        steps++;
-        v = w;
-    }
+    edge_walk(mesh, dist, source, pt, ws, shared, &len, &steps);
 done:
     len = fmin(len, via);
     *length = len;
