@@ -607,6 +607,57 @@ geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *opt
     return fill_create_limited(scan, options, &fill_default_limits, fill);
 }
 
+/* A walk left open (walk w, for `why`) leaves every chain it passes open: their
+ * reasons, where they have none yet, say so. */
+static void open_walk_chains(const geob_mesh *scan, const rim_walks *walks, size_t w,
+                             const char *why, char *reasons)
+{
+    size_t a = walks->start[w], n = walks->start[w + 1] - a;
+    for (size_t q = 0; q < n; q++) {
+        geob_id e = fill_scan_edge(scan, walks->verts[a + q], walks->verts[a + (q + 1) % n]);
+        if (e == GEOB_NONE || scan->edge_n_faces[e] != 1)
+            continue;
+        char *reason = reasons + (size_t)walks->edge_chain[e] * FILL_REASON_SIZE;
+        if (!reason[0])
+            snprintf(reason, FILL_REASON_SIZE, "open chain, closed across non-manifold "
+                     "edges, but %s", why);
+    }
+}
+
+/* The report of every loop from the parts made: what each added, whether it is filled
+ * (an open chain when every rim walk through it is), a walk's patches counted for its
+ * first chain. */
+static void report_loops(const geob_mesh *scan, const loop_parts *parts, const rim_walks *walks,
+                         geob_fill *f)
+{
+    size_t n_loops = scan->n_rim_loops;
+    for (size_t k = 0; k < n_loops; k++) {
+        const char *reason = f->reasons + k * FILL_REASON_SIZE;
+        size_t n = scan->loop_start[k + 1] - scan->loop_start[k], added_v = 0, added_f = 0;
+        for (size_t i = 0; i < parts[k].n; i++) {
+            added_v += parts[k].part[i].n_verts - parts[k].part[i].n_rim;
+            added_f += parts[k].part[i].n_faces;
+        }
+        bool filled = scan->loop_closed[k] ? parts[k].n > 0 : !reason[0];
+        f->loops[k] = (geob_fill_loop){
+            .loop = k,
+            .n_rim_edges = scan->loop_closed[k] ? n : n - 1,
+            .n_verts_added = added_v,
+            .n_faces_added = added_f,
+            .filled = filled,
+            .reason = reason,
+        };
+        f->n_filled += filled;
+    }
+    for (size_t w = 0; w < walks->n; w++) {
+        const loop_parts *lp = &parts[n_loops + w];
+        for (size_t i = 0; i < lp->n; i++) {
+            f->loops[walks->owner[w]].n_verts_added += lp->part[i].n_verts - lp->part[i].n_rim;
+            f->loops[walks->owner[w]].n_faces_added += lp->part[i].n_faces;
+        }
+    }
+}
+
 geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *options,
                                 const fill_limits *limits, geob_fill **fill)
 {
@@ -668,43 +719,10 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
         if ((st = make_loop_patches(scan, walks.verts + a, walks.faces + a, n, k, &o, limits, pos,
                                     &taken, &parts[k], walk_reason, FILL_REASON_SIZE)))
             goto done;
-        /* a walk left open leaves every chain it passes open */
-        for (size_t q = 0; walk_reason[0] && q < n; q++) {
-            geob_id e = fill_scan_edge(scan, walks.verts[a + q], walks.verts[a + (q + 1) % n]);
-            if (e == GEOB_NONE || scan->edge_n_faces[e] != 1)
-                continue;
-            char *reason = f->reasons + (size_t)walks.edge_chain[e] * FILL_REASON_SIZE;
-            if (!reason[0])
-                snprintf(reason, FILL_REASON_SIZE, "open chain, closed across non-manifold "
-                         "edges, but %s", walk_reason);
-        }
+        if (walk_reason[0])
+            open_walk_chains(scan, &walks, w, walk_reason, f->reasons);
     }
-    for (size_t k = 0; k < n_loops; k++) {
-        const char *reason = f->reasons + k * FILL_REASON_SIZE;
-        size_t n = scan->loop_start[k + 1] - scan->loop_start[k], added_v = 0, added_f = 0;
-        for (size_t i = 0; i < parts[k].n; i++) {
-            added_v += parts[k].part[i].n_verts - parts[k].part[i].n_rim;
-            added_f += parts[k].part[i].n_faces;
-        }
-        /* an open chain is filled when every rim walk through it is (no reason) */
-        bool filled = scan->loop_closed[k] ? parts[k].n > 0 : !reason[0];
-        f->loops[k] = (geob_fill_loop){
-            .loop = k,
-            .n_rim_edges = scan->loop_closed[k] ? n : n - 1,
-            .n_verts_added = added_v,
-            .n_faces_added = added_f,
-            .filled = filled,
-            .reason = reason,
-        };
-        f->n_filled += filled;
-    }
-    for (size_t w = 0; w < walks.n; w++) { /* a walk's patches count for its first chain */
-        const loop_parts *lp = &parts[n_loops + w];
-        for (size_t i = 0; i < lp->n; i++) {
-            f->loops[walks.owner[w]].n_verts_added += lp->part[i].n_verts - lp->part[i].n_rim;
-            f->loops[walks.owner[w]].n_faces_added += lp->part[i].n_faces;
-        }
-    }
+    report_loops(scan, parts, &walks, f);
     size_t n_patches = 0;
     for (size_t k = 0; k < n_parts; k++)
         n_patches += parts[k].n;
