@@ -26,7 +26,18 @@ static void write_tsv(cli_output *out, size_t n, const double *dist, const uint3
                           m_h[v]);
 }
 
-int cmd_distance(int argc, char **argv)
+/* What the command was asked. */
+typedef struct distance_args {
+    const char *path, *ply_arg, *tsv_arg, *source_text;
+    size_t memory_limit;
+    bool allow_nonmanifold;
+    geob_fmm_options fo;
+    geob_geodesics geodesics;
+} distance_args;
+
+/* The arguments into *a: -1 when they are whole, else the exit code (help, a usage
+ * message said). */
+static int parse_distance(int argc, char **argv, distance_args *a)
 {
     static const struct option opts[] = {
         {"source", required_argument, NULL, OPT_SOURCE},
@@ -39,35 +50,32 @@ int cmd_distance(int argc, char **argv)
         {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
-    const char *ply_arg = NULL, *tsv_arg = NULL, *source_text = NULL, *value;
-    size_t memory_limit = 0;
-    bool allow_nonmanifold = false;
-    geob_fmm_options fo;
-    geob_fmm_options_init(&fo);
-    geob_geodesics geodesics = GEOB_GEODESICS_EXACT;
+    const char *value;
+    *a = (distance_args){.geodesics = GEOB_GEODESICS_EXACT};
+    geob_fmm_options_init(&a->fo);
     for (int c; (c = cli_getopt(argc, argv, "distance", opts, &value)) != CLI_OPT_END;) {
         switch (c) {
         case CLI_OPT_HELP: return CLI_OK;
         case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_SOURCE: source_text = value; break;
-        case OPT_OUTPUT: ply_arg = value; break;
-        case OPT_TSV: tsv_arg = value; break;
+        case OPT_SOURCE: a->source_text = value; break;
+        case OPT_OUTPUT: a->ply_arg = value; break;
+        case OPT_TSV: a->tsv_arg = value; break;
         case OPT_UPDATE:
             if (strcmp(value, "point") == 0)
-                fo.update = GEOB_FMM_POINT_SOURCE;
+                a->fo.update = GEOB_FMM_POINT_SOURCE;
             else if (strcmp(value, "planar") == 0)
-                fo.update = GEOB_FMM_PLANAR;
+                a->fo.update = GEOB_FMM_PLANAR;
             else
                 return cli_usage("distance", "--update %s: use point or planar", value);
             break;
         case OPT_MEMORY_LIMIT:
-            if (!cli_parse_size(value, "distance: --memory-limit", &memory_limit))
+            if (!cli_parse_size(value, "distance: --memory-limit", &a->memory_limit))
                 return CLI_USAGE;
             break;
-        case OPT_NO_UNFOLD: fo.unfold_obtuse = 0; break;
-        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        case OPT_NO_UNFOLD: a->fo.unfold_obtuse = 0; break;
+        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
         case OPT_GEODESICS:
-            if (!cli_parse_geodesics(value, &geodesics))
+            if (!cli_parse_geodesics(value, &a->geodesics))
                 return CLI_USAGE;
             break;
         default: return cli_usage("distance", "option %d not handled", c);
@@ -78,39 +86,85 @@ int cmd_distance(int argc, char **argv)
     if (argc - optind > 1)
         return cli_usage("distance", "one mesh at a time ('%s' and '%s')", argv[optind],
                          argv[optind + 1]);
-    if (!source_text)
+    if (!a->source_text)
         return cli_usage("distance", "--source V is needed: the vertex to measure from");
-    const char *path = argv[optind];
-    const char *ply_path = cli_output_path(ply_arg), *tsv_path = cli_output_path(tsv_arg);
-    const char *outs[] = {ply_arg, tsv_arg};
+    a->path = argv[optind];
+    const char *outs[] = {a->ply_arg, a->tsv_arg};
     const bool binary[] = {true, false};
     if (!cli_outputs_ok("distance", outs, binary, 2))
         return CLI_USAGE;
+    return -1;
+}
 
+/* The field as a PLY into an open output: the distance as a scalar and as colour, the
+ * counts as scalars. False after saying why. */
+static bool field_ply(cli_output *out, const geob_mesh *mesh, const double *dist,
+                      const uint32_t *m, const uint32_t *m_h, double max_dist, bool exact)
+{
+    size_t n = geob_mesh_n_verts(mesh);
+    uint8_t *rgb = malloc(3 * (n + 1));
+    double *m_real = malloc((n + 1) * sizeof *m_real);
+    double *m_h_real = malloc((n + 1) * sizeof *m_h_real);
+    bool ok = false;
+    if (!rgb || !m_real || !m_h_real) {
+        cli_error(CLI_FAILED, "distance: out of memory for the colours");
+        goto done;
+    }
+    for (size_t v = 0; v < n; v++) {
+        m_real[v] = m[v];
+        m_h_real[v] = m_h[v];
+    }
+    geob_colormap(dist, n, 0.0, max_dist, rgb);
+    const char *names[] = {"distance", "edges", "rim_edges"};
+    const double *values[] = {dist, m_real, m_h_real};
+    geob_ply_options po;
+    geob_ply_options_init(&po);
+    po.n_scalars = 3;
+    po.scalar_names = names;
+    po.scalars = values;
+    po.rgb = rgb;
+    po.comment = exact ? "geobound exact distance field: distance (inf where unreachable), "
+                         "edges, rim_edges"
+                       : "geobound fast-marching distance field: distance (inf where "
+                         "unreachable), edges, rim_edges";
+    ok = cli_output_ply(out, mesh, &po);
+done:
+    free(rgb);
+    free(m_real);
+    free(m_h_real);
+    return ok;
+}
+
+int cmd_distance(int argc, char **argv)
+{
+    distance_args a;
+    int parsed = parse_distance(argc, argv, &a);
+    if (parsed >= 0)
+        return parsed;
+    const char *path = a.path, *ply_arg = a.ply_arg, *tsv_arg = a.tsv_arg;
+    const char *ply_path = cli_output_path(ply_arg), *tsv_path = cli_output_path(tsv_arg);
     int code = CLI_FAILED;
     geob_mesh *mesh = NULL;
     geob_fmm_workspace *ws = NULL;
     geob_exact_workspace *exact_ws = NULL;
     double *dist = NULL;
     uint32_t *m = NULL, *m_h = NULL;
-    uint8_t *rgb = NULL;
     cli_output files[2]; /* the TSV and the PLY, committed together */
     size_t n_files = 0;
-    double *m_real = NULL, *m_h_real = NULL;
     geob_status st = GEOB_OK;
     /* before any work: the outputs can be written */
     if (!cli_check_output(ply_path, "distance") || !cli_check_output(tsv_path, "distance"))
         goto done;
-    if (!(mesh = cli_read_mesh(path, allow_nonmanifold, "distance")))
+    if (!(mesh = cli_read_mesh(path, a.allow_nonmanifold, "distance")))
         goto done;
     size_t n = geob_mesh_n_verts(mesh);
     geob_id source;
-    if (!cli_parse_id(source_text, n, "distance: --source", &source)) {
+    if (!cli_parse_id(a.source_text, n, "distance: --source", &source)) {
         code = CLI_USAGE;
         goto done;
     }
     /* distances, counts, and for the PLY colours and the counts as doubles */
-    if (!cli_memory_ok(memory_limit, n + 1, sizeof *dist + 4 * sizeof *m + 3 + 2 * sizeof *m_real,
+    if (!cli_memory_ok(a.memory_limit, n + 1, sizeof *dist + 4 * sizeof *m + 3 + 2 * sizeof(double),
                        "the distance field's arrays", "distance"))
         goto done;
     dist = malloc((n + 1) * sizeof *dist);
@@ -120,7 +174,7 @@ int cmd_distance(int argc, char **argv)
         cli_error(CLI_FAILED, "distance: out of memory for %zu vertices", n);
         goto done;
     }
-    bool exact = geodesics == GEOB_GEODESICS_EXACT;
+    bool exact = a.geodesics == GEOB_GEODESICS_EXACT;
     if ((st = exact ? geob_exact_workspace_create(mesh, &exact_ws)
                     : geob_fmm_workspace_create(mesh, &ws))) {
         code = cli_fail_status(st, "distance");
@@ -128,7 +182,7 @@ int cmd_distance(int argc, char **argv)
     }
     double t0 = cli_seconds();
     if ((st = exact ? geob_exact_distance(mesh, source, NULL, exact_ws, dist, m, m_h)
-                    : geob_fmm_distance(mesh, source, &fo, ws, dist, m, m_h))) {
+                    : geob_fmm_distance(mesh, source, &a.fo, ws, dist, m, m_h))) {
         code = cli_fail_status(st, "distance");
         goto done;
     }
@@ -154,35 +208,9 @@ int cmd_distance(int argc, char **argv)
             goto done;
         write_tsv(&files[n_files++], n, dist, m, m_h);
     }
-    if (ply_path) {
-        rgb = malloc(3 * (n + 1));
-        m_real = malloc((n + 1) * sizeof *m_real);
-        m_h_real = malloc((n + 1) * sizeof *m_h_real);
-        if (!rgb || !m_real || !m_h_real) {
-            cli_error(CLI_FAILED, "distance: out of memory for the colours");
-            goto done;
-        }
-        for (size_t v = 0; v < n; v++) {
-            m_real[v] = m[v];
-            m_h_real[v] = m_h[v];
-        }
-        geob_colormap(dist, n, 0.0, max_dist, rgb);
-        const char *names[] = {"distance", "edges", "rim_edges"};
-        const double *values[] = {dist, m_real, m_h_real};
-        geob_ply_options po;
-        geob_ply_options_init(&po);
-        po.n_scalars = 3;
-        po.scalar_names = names;
-        po.scalars = values;
-        po.rgb = rgb;
-        po.comment = exact ? "geobound exact distance field: distance (inf where unreachable), "
-                             "edges, rim_edges"
-                           : "geobound fast-marching distance field: distance (inf where "
-                             "unreachable), edges, rim_edges";
-        if (!cli_output_open(&files[n_files], ply_path) ||
-            !cli_output_ply(&files[n_files++], mesh, &po))
-            goto done;
-    }
+    if (ply_path && (!cli_output_open(&files[n_files], ply_path) ||
+                     !field_ply(&files[n_files++], mesh, dist, m, m_h, max_dist, exact)))
+        goto done;
     bool committed = cli_outputs_commit(files, n_files);
     n_files = 0;
     if (!committed)
@@ -198,9 +226,6 @@ done:
     free(dist);
     free(m);
     free(m_h);
-    free(rgb);
-    free(m_real);
-    free(m_h_real);
     geob_fmm_workspace_free(ws);
     geob_exact_workspace_free(exact_ws);
     geob_mesh_free(mesh);
