@@ -13,7 +13,17 @@
 #include <string.h>
 #include <time.h>
 
-int cmd_field(int argc, char **argv)
+/* What the command was asked. */
+typedef struct field_args {
+    const char *form_path, *ply_arg, *png_arg, *source_text;
+    size_t memory_limit;
+    bool allow_nonmanifold;
+    geob_query_options qo;
+} field_args;
+
+/* The arguments into *a: -1 when they are whole, else the exit code (help, a usage
+ * message said). */
+static int parse_field(int argc, char **argv, field_args *a)
 {
     static const struct option opts[] = {
         {"source", required_argument, NULL, OPT_SOURCE},
@@ -23,13 +33,11 @@ int cmd_field(int argc, char **argv)
         CLI_QUERY_OPTIONS,
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
-    const char *ply_arg = NULL, *png_arg = NULL, *source_text = NULL, *value;
-    size_t memory_limit = 0;
-    bool allow_nonmanifold = false;
-    geob_query_options qo;
-    geob_query_options_init(&qo);
+    const char *value;
+    *a = (field_args){.form_path = NULL};
+    geob_query_options_init(&a->qo);
     for (int c; (c = cli_getopt(argc, argv, "field", opts, &value)) != CLI_OPT_END;) {
-        int took = cli_query_option(c, value, "field", &qo);
+        int took = cli_query_option(c, value, "field", &a->qo);
         if (took < 0)
             return CLI_USAGE;
         if (took)
@@ -37,12 +45,12 @@ int cmd_field(int argc, char **argv)
         switch (c) {
         case CLI_OPT_HELP: return CLI_OK;
         case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_SOURCE: source_text = value; break;
-        case OPT_OUTPUT: ply_arg = value; break;
-        case OPT_PNG: png_arg = value; break;
-        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        case OPT_SOURCE: a->source_text = value; break;
+        case OPT_OUTPUT: a->ply_arg = value; break;
+        case OPT_PNG: a->png_arg = value; break;
+        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
         case OPT_MEMORY_LIMIT:
-            if (!cli_parse_size(value, "field: --memory-limit", &memory_limit))
+            if (!cli_parse_size(value, "field: --memory-limit", &a->memory_limit))
                 return CLI_USAGE;
             break;
         default: return cli_usage("field", "option %d not handled", c);
@@ -53,17 +61,27 @@ int cmd_field(int argc, char **argv)
     if (argc - optind > 1)
         return cli_usage("field", "one form at a time ('%s' and '%s')", argv[optind],
                          argv[optind + 1]);
-    if (!source_text)
+    if (!a->source_text)
         return cli_usage("field", "--source V is needed: the vertex to measure from");
-    if (!ply_arg && !png_arg)
+    if (!a->ply_arg && !a->png_arg)
         return cli_usage("field", "-o FIELD.ply, --png FIELD.png or both are needed");
-    const char *form_path = argv[optind];
-    const char *ply_path = cli_output_path(ply_arg), *png_path = cli_output_path(png_arg);
-    const char *outs[] = {ply_arg, png_arg};
+    a->form_path = argv[optind];
+    const char *outs[] = {a->ply_arg, a->png_arg};
     const bool binary[] = {true, true};
     if (!cli_outputs_ok("field", outs, binary, 2))
         return CLI_USAGE;
+    return -1;
+}
 
+int cmd_field(int argc, char **argv)
+{
+    field_args a;
+    int parsed = parse_field(argc, argv, &a);
+    if (parsed >= 0)
+        return parsed;
+    const char *form_path = a.form_path, *ply_arg = a.ply_arg, *png_arg = a.png_arg;
+    const char *ply_path = cli_output_path(ply_arg), *png_path = cli_output_path(png_arg);
+    const geob_query_options qo = a.qo;
     int code = CLI_FAILED;
     geob_form *form = NULL;
     double *est = NULL, *lo = NULL, *hi = NULL, *err = NULL;
@@ -74,17 +92,17 @@ int cmd_field(int argc, char **argv)
     /* before any work: both outputs can be written */
     if (!cli_check_output(ply_path, "field") || !cli_check_output(png_path, "field"))
         goto done;
-    if (!(form = cli_load_model(form_path, NULL, allow_nonmanifold, "field")))
+    if (!(form = cli_load_model(form_path, NULL, a.allow_nonmanifold, "field")))
         goto done;
     const geob_mesh *mesh = geob_form_mesh(form);
     size_t n = geob_mesh_n_verts(mesh);
     geob_id source;
-    if (!cli_parse_id(source_text, n, "field: --source", &source)) {
+    if (!cli_parse_id(a.source_text, n, "field: --source", &source)) {
         code = CLI_USAGE;
         goto done;
     }
     /* estimate, lower, upper, error bound and colour per vertex */
-    if (!cli_memory_ok(memory_limit, n + 1, 4 * sizeof *est + 3, "the field's arrays", "field"))
+    if (!cli_memory_ok(a.memory_limit, n + 1, 4 * sizeof *est + 3, "the field's arrays", "field"))
         goto done;
     est = malloc((n + 1) * sizeof *est);
     lo = malloc((n + 1) * sizeof *lo);
