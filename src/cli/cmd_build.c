@@ -13,7 +13,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-int cmd_build(int argc, char **argv)
+/* What the command was asked. */
+typedef struct build_args {
+    const char *path, *out_arg;
+    bool allow_nonmanifold;
+    geob_form_options fo;
+} build_args;
+
+/* The arguments into *a: -1 when they are whole, else the exit code (help, a usage
+ * message said). */
+static int parse_build(int argc, char **argv, build_args *a)
 {
     static const struct option opts[] = {
         {"output", required_argument, NULL, OPT_OUTPUT},
@@ -30,63 +39,63 @@ int cmd_build(int argc, char **argv)
         {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
-    const char *out_arg = NULL, *value;
-    bool allow_nonmanifold = false;
-    geob_form_options fo;
-    geob_form_options_init(&fo);
+    const char *value;
+    *a = (build_args){.path = NULL};
+    geob_form_options *fo = &a->fo;
+    geob_form_options_init(fo);
     for (int c; (c = cli_getopt(argc, argv, "build", opts, &value)) != CLI_OPT_END;) {
         long v;
         switch (c) {
         case CLI_OPT_HELP: return CLI_OK;
         case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_OUTPUT: out_arg = value; break;
+        case OPT_OUTPUT: a->out_arg = value; break;
         case OPT_SAMPLES:
             if (!cli_parse_int(value, 0, 1000000000L, "build: --samples", &v))
                 return CLI_USAGE;
-            fo.n_samples = (size_t)v;
+            fo->n_samples = (size_t)v;
             break;
         case OPT_MEMORY_LIMIT:
-            if (!cli_parse_size(value, "build: --memory-limit", &fo.memory_limit))
+            if (!cli_parse_size(value, "build: --memory-limit", &fo->memory_limit))
                 return CLI_USAGE;
             break;
-        case OPT_NO_FILL: fo.fill = 0; break;
-        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        case OPT_NO_FILL: fo->fill = 0; break;
+        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
         case OPT_GEODESICS:
-            if (!cli_parse_geodesics(value, &fo.geodesics))
+            if (!cli_parse_geodesics(value, &fo->geodesics))
                 return CLI_USAGE;
             break;
         case OPT_DIM:
             if (!cli_parse_int(value, 1, 16, "build: --dim", &v))
                 return CLI_USAGE;
-            fo.dim = (int)v;
+            fo->dim = (int)v;
             break;
         case OPT_THREADS:
             if (!cli_parse_int(value, 0, 4096, "build: --threads", &v))
                 return CLI_USAGE;
-            fo.n_threads = (int)v;
+            fo->n_threads = (int)v;
             break;
         case OPT_SEED:
             if (!cli_parse_int(value, 0, 2147483647L, "build: --seed", &v))
                 return CLI_USAGE;
-            fo.seed = (uint64_t)v;
+            fo->seed = (uint64_t)v;
             break;
         case OPT_MAX_ITER:
             if (!cli_parse_int(value, 0, 100000000L, "build: --max-iter", &v))
                 return CLI_USAGE;
-            fo.max_iter = (int)v;
+            fo->max_iter = (int)v;
             break;
         case OPT_REL_TOL: {
             char *end;
-            fo.rel_tol = strtod(value, &end);
-            if (end == value || *end || !(fo.rel_tol >= 0))
+            fo->rel_tol = strtod(value, &end);
+            if (end == value || *end || !(fo->rel_tol >= 0))
                 return cli_usage("build", "--rel-tol %s: a number >= 0", value);
             break;
         }
         case OPT_SOLVER:
             if (strcmp(value, "lbfgs") == 0)
-                fo.solver = GEOB_SOLVER_LBFGS;
+                fo->solver = GEOB_SOLVER_LBFGS;
             else if (strcmp(value, "smacof") == 0)
-                fo.solver = GEOB_SOLVER_SMACOF;
+                fo->solver = GEOB_SOLVER_SMACOF;
             else
                 return cli_usage("build", "--solver %s: use lbfgs or smacof", value);
             break;
@@ -98,14 +107,25 @@ int cmd_build(int argc, char **argv)
     if (argc - optind > 1)
         return cli_usage("build", "one mesh at a time ('%s' and '%s')", argv[optind],
                          argv[optind + 1]);
-    if (!out_arg)
+    if (!a->out_arg)
         return cli_usage("build", "-o FORM is needed: where to save the form");
-    const char *path = argv[optind], *out_path = cli_output_path(out_arg);
-    const char *outs[] = {out_arg};
+    a->path = argv[optind];
+    const char *outs[] = {a->out_arg};
     const bool binary[] = {true};
     if (!cli_outputs_ok("build", outs, binary, 1))
         return CLI_USAGE;
+    return -1;
+}
 
+int cmd_build(int argc, char **argv)
+{
+    build_args a;
+    int parsed = parse_build(argc, argv, &a);
+    if (parsed >= 0)
+        return parsed;
+    const char *path = a.path, *out_arg = a.out_arg, *out_path = cli_output_path(out_arg);
+    bool allow_nonmanifold = a.allow_nonmanifold;
+    geob_form_options fo = a.fo;
     geob_mesh *mesh = NULL;
     geob_form *form = NULL;
     int code = CLI_FAILED;
