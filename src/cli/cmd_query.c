@@ -47,6 +47,24 @@ static void write_answer(cli_output *out, const geob_answer *a, int certified)
                       geob_answer_source_name(a->source), certified);
 }
 
+/* The file of pairs, open for reading: a fifo or a pipe is fine (pairs may stream in), a
+ * directory is not. NULL after saying why. */
+static FILE *open_pairs(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        cli_error(CLI_FAILED, "pairs: %s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    struct stat sb;
+    if (fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
+        cli_error(CLI_FAILED, "pairs: %s: a directory, not a file of pairs", path);
+        fclose(f);
+        return NULL;
+    }
+    return f;
+}
+
 int cmd_pairs(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -111,17 +129,8 @@ int cmd_pairs(int argc, char **argv)
     /* before any work: the output can be written, the pairs can be read */
     if (!cli_check_output(out_path, "pairs"))
         goto done;
-    if (from_stdin)
-        f = stdin;
-    else if (!(f = fopen(pairs_path, "r"))) {
-        cli_error(CLI_FAILED, "pairs: %s: cannot open: %s", pairs_path, strerror(errno));
+    if (!(f = from_stdin ? stdin : open_pairs(pairs_path)))
         goto done;
-    }
-    struct stat sb; /* a fifo or a pipe is fine (pairs may stream in), a directory is not */
-    if (f != stdin && fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
-        cli_error(CLI_FAILED, "pairs: %s: a directory, not a file of pairs", pairs_path);
-        goto done;
-    }
     if (!(form = cli_load_model(form_path, mesh_path, allow_nonmanifold, "pairs")))
         goto done;
     if (!(pairs = malloc(block * 2 * sizeof *pairs)) ||
