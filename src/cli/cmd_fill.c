@@ -15,6 +15,31 @@
 static const uint8_t scan_rgb[3] = {200, 200, 200};
 static const uint8_t patch_rgb[3] = {230, 120, 30};
 
+/* What the fill did, on stderr: the summary (unless quiet), and a line a loop (an open
+ * loop's even when quiet, with its reason). */
+static void report_fill(const char *path, const geob_fill *fill, double seconds)
+{
+    const geob_mesh *filled = geob_fill_mesh(fill);
+    size_t n_loops = geob_fill_n_loops(fill), n_scan = geob_fill_n_scan_verts(fill);
+    size_t n = geob_mesh_n_verts(filled);
+    if (n_loops == 0)
+        cli_note("%s: no rim loops: nothing to fill\n", path);
+    else
+        cli_note("%s: %zu of %zu rim loops filled in %.3f s: %zu vertices and %zu faces "
+                "added\n", path, geob_fill_n_filled(fill), n_loops, seconds, n - n_scan,
+                geob_mesh_n_faces(filled) - geob_fill_n_scan_faces(fill));
+    for (size_t k = 0; k < n_loops; k++) {
+        geob_fill_loop r;
+        geob_fill_loop_report(fill, k, &r);
+        if (r.filled)
+            cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled\n", r.loop,
+                     r.n_rim_edges, r.n_verts_added);
+        else
+            fprintf(stderr, "  loop %-4zu %6zu rim edges  %6zu vertices added  open: %s\n",
+                    r.loop, r.n_rim_edges, r.n_verts_added, r.reason);
+    }
+}
+
 int cmd_fill(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -75,26 +100,9 @@ int cmd_fill(int argc, char **argv)
         code = cli_fail_status(st, "fill");
         goto done;
     }
-    double seconds = cli_seconds() - t0;
+    report_fill(path, fill, cli_seconds() - t0);
     const geob_mesh *filled = geob_fill_mesh(fill);
-    size_t n_loops = geob_fill_n_loops(fill), n_scan = geob_fill_n_scan_verts(fill);
-    size_t n = geob_mesh_n_verts(filled);
-    if (n_loops == 0)
-        cli_note("%s: no rim loops: nothing to fill\n", path);
-    else
-        cli_note("%s: %zu of %zu rim loops filled in %.3f s: %zu vertices and %zu faces "
-                "added\n", path, geob_fill_n_filled(fill), n_loops, seconds, n - n_scan,
-                geob_mesh_n_faces(filled) - geob_fill_n_scan_faces(fill));
-    for (size_t k = 0; k < n_loops; k++) {
-        geob_fill_loop r;
-        geob_fill_loop_report(fill, k, &r);
-        if (r.filled)
-            cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled\n", r.loop,
-                     r.n_rim_edges, r.n_verts_added);
-        else
-            fprintf(stderr, "  loop %-4zu %6zu rim edges  %6zu vertices added  open: %s\n",
-                    r.loop, r.n_rim_edges, r.n_verts_added, r.reason);
-    }
+    size_t n_scan = geob_fill_n_scan_verts(fill), n = geob_mesh_n_verts(filled);
 
     patch = malloc((n + 1) * sizeof *patch);
     rgb = malloc(3 * (n + 1));
