@@ -111,10 +111,10 @@ set_target_properties(geobound_cli PROPERTIES OUTPUT_NAME geobound)
 target_compile_definitions(geobound_cli PRIVATE _POSIX_C_SOURCE=200809L)
 target_link_libraries(geobound_cli PRIVATE geobound_static geob_warnings m)
 
-# Meshes of known shape (planes, spheres, cylinders, holed planes, degenerate sheets) for
-# tests and benches.
+# Meshes of known shape (planes, spheres, cylinders, holed planes, degenerate sheets) and
+# the small helpers (tests/util.c) for tests and benches.
 if(GEOB_BUILD_TESTS OR GEOB_BUILD_BENCH)
-  add_library(geob_shapes STATIC tests/shapes.c tests/degenerate.c)
+  add_library(geob_shapes STATIC tests/shapes.c tests/degenerate.c tests/util.c)
   target_include_directories(geob_shapes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests
                              PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(geob_shapes PRIVATE geobound_internal geob_warnings m)

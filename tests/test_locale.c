@@ -13,6 +13,7 @@
  */
 #include "check.h"
 #include "shapes.h"
+#include "util.h"
 
 #include "core/core.h"
 #include "geobound.h"
@@ -104,28 +105,6 @@ static void test_readers(void)
     geob_mesh_free(m);
 }
 
-/* The file's bytes; NULL if it cannot be read. */
-static char *slurp(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    *size = 0;
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *buf = n >= 0 ? malloc((size_t)n + 1) : NULL;
-    if (buf && fread(buf, 1, (size_t)n, f) == (size_t)n) {
-        buf[n] = '\0';
-        *size = (size_t)n;
-    } else {
-        free(buf);
-        buf = NULL;
-    }
-    fclose(f);
-    return buf;
-}
-
 static geob_status write_ascii(const geob_mesh *mesh, const char *path, const double *scalar)
 {
     geob_ply_options o;
@@ -156,7 +135,7 @@ static void test_writer(const char *comma)
     setlocale(LC_ALL, comma);
     CHECK_STATUS(write_ascii(grid, in_comma, value), GEOB_OK, NULL);
     size_t na, nb;
-    char *a = slurp(in_c, &na), *b = slurp(in_comma, &nb);
+    char *a = test_slurp(in_c, &na), *b = test_slurp(in_comma, &nb);
     CHECK(a && b && na == nb && memcmp(a, b, na) == 0, "the file written under the comma locale "
           "is byte for byte the one written under \"C\" (%zu and %zu bytes)", na, nb);
     CHECK(b && !strchr(b, ','), "no comma in it");
@@ -219,7 +198,7 @@ static void test_messages_and_png(const char *comma)
     setlocale(LC_ALL, comma);
     CHECK_STATUS(geob_render_png(sphere, rgb, in_comma, &o), GEOB_OK, NULL);
     size_t na, nb;
-    char *a = slurp(in_c, &na), *b = slurp(in_comma, &nb);
+    char *a = test_slurp(in_c, &na), *b = test_slurp(in_comma, &nb);
     CHECK(a && b && na == nb && memcmp(a, b, na) == 0, "the picture with a bar from 0.125 to "
           "2.75 is the same bytes under both locales (%zu and %zu)", na, nb);
     free(a);

@@ -13,6 +13,7 @@
 #include "check.h"
 #include "core/core.h"
 #include "shapes.h"
+#include "util.h"
 
 #include "geobound.h"
 
@@ -37,35 +38,6 @@ static const char *tmp_dir(void)
 static void tmp_path(char *buf, size_t size, const char *name)
 {
     snprintf(buf, size, "%s/mesh_io_%ld_%s", tmp_dir(), (long)getpid(), name);
-}
-
-/* The whole file, NUL terminated; NULL if it cannot be read. */
-static char *slurp(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    size_t cap = 4096, n = 0, got;
-    char *buf = malloc(cap + 1);
-    while (buf && (got = fread(buf + n, 1, cap - n, f)) > 0) {
-        n += got;
-        if (n == cap) {
-            char *bigger = realloc(buf, 2 * cap + 1);
-            if (!bigger) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = bigger;
-            cap *= 2;
-        }
-    }
-    fclose(f);
-    if (buf)
-        buf[n] = '\0';
-    if (size)
-        *size = n;
-    return buf;
 }
 
 static int write_file(const char *path, const char *text)
@@ -306,7 +278,7 @@ static void test_ply_round_trip(void)
             check_same_mesh(back, meshes[m], what);
             geob_mesh_free(back);
 
-            char *text = slurp(path, NULL);
+            char *text = test_slurp(path, NULL);
             const char *format = ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n";
             CHECK(text && strncmp(text, "ply\n", 4) == 0 && strstr(text, format),
                   "%s: the header says '%.*s'", what, (int)strlen(format) - 1, format);
@@ -329,7 +301,7 @@ static void test_ply_round_trip(void)
         char path[512];
         tmp_path(path, sizeof path, "null_options.ply");
         CHECK_STATUS(geob_mesh_write_ply(grid, path, NULL), GEOB_OK, NULL);
-        char *text = slurp(path, NULL);
+        char *text = test_slurp(path, NULL);
         CHECK(text && strstr(text, "format binary_little_endian 1.0\n"),
               "NULL ply options write binary little-endian");
         free(text);
@@ -394,7 +366,7 @@ static void test_ply_scalars_and_colours(void)
         o.comment = "distances from vertex 0, by test_mesh_io";
         CHECK_STATUS(geob_mesh_write_ply(m, path, &o), GEOB_OK, NULL);
         size_t size = 0;
-        char *text = slurp(path, &size);
+        char *text = test_slurp(path, &size);
         const char *want_header =
             "comment distances from vertex 0, by test_mesh_io\n"
             "element vertex 4\nproperty double x\nproperty double y\nproperty double z\n"
@@ -555,7 +527,7 @@ static void test_ply_write_failures(void)
         if (st == GEOB_OK)
             break;
         n_failed++;
-        char *text = slurp(path, NULL);
+        char *text = test_slurp(path, NULL);
         CHECK(st == GEOB_ENOMEM && text && strcmp(text, old) == 0 &&
                   count_files_with_prefix(prefix) == before,
               "writer with allocation %zu failing: %s (\"%s\"), old file intact, no temporary left",
@@ -1572,7 +1544,7 @@ static void test_output_and_heads(void)
     geob_output_write(o, "2.385\n", 6);
     CHECK_STATUS(geob_output_commit(o), GEOB_OK, NULL);
     size_t n = 0;
-    char *back = slurp(path, &n);
+    char *back = test_slurp(path, &n);
     CHECK(back && n == 6 && memcmp(back, "2.385\n", 6) == 0, "committed: %zu bytes in place", n);
     free(back);
     /* finished: complete on disk beside the target, which is untouched until the
@@ -1581,15 +1553,15 @@ static void test_output_and_heads(void)
     geob_output_write(o, "7.5\n", 4);
     snprintf(kept, sizeof kept, "%s", geob_output_temp_path(o));
     CHECK_STATUS(geob_output_finish(o), GEOB_OK, NULL);
-    back = slurp(path, &n);
-    char *staged = slurp(kept, &(size_t){0});
+    back = test_slurp(path, &n);
+    char *staged = test_slurp(kept, &(size_t){0});
     CHECK(back && n == 6 && memcmp(back, "2.385\n", 6) == 0 && staged &&
               memcmp(staged, "7.5\n", 4) == 0,
           "finished: the new bytes in the temporary, the old file in place");
     free(back);
     free(staged);
     geob_output_free(o);
-    back = slurp(path, &n);
+    back = test_slurp(path, &n);
     CHECK(access(kept, F_OK) != 0 && back && n == 6, "freed after the finish: temporary gone, "
           "old file intact");
     free(back);
@@ -1598,7 +1570,7 @@ static void test_output_and_heads(void)
     CHECK_STATUS(geob_output_finish(o), GEOB_OK, NULL);
     CHECK_STATUS(geob_output_finish(o), GEOB_OK, NULL); /* twice: nothing more to do */
     CHECK_STATUS(geob_output_commit(o), GEOB_OK, NULL);
-    back = slurp(path, &n);
+    back = test_slurp(path, &n);
     CHECK(back && n == 4 && memcmp(back, "7.5\n", 4) == 0, "committed after the finish: "
           "the new file in place");
     free(back);
