@@ -6,7 +6,7 @@
  * bounds (bounds/trace.h). Private to the library.
  *
  * Nothing here reads a form, a fill or an estimate: the module includes neither
- * form.h nor fill.h (test_bounds_includes checks it), so that the interval of a pair
+ * form.h nor fill.h (CTest test_modules checks it), so that the interval of a pair
  * cannot depend on how its estimate is made. query/ adds the estimate and the clamp.
  */
 #ifndef GEOB_BOUNDS_H
