@@ -1152,7 +1152,8 @@ static void test_sheets_that_broke(void)
     } cases[] = {{376, SHEET_NEEDLE},       {91, SHEET_NEEDLE},        {33, SHEET_NEEDLE},
                  {587, SHEET_DEFECT_COUNT}, {997, SHEET_DEFECT_COUNT}, {439, SHEET_DEFECT_COUNT},
                  {464, SHEET_DEFECT_COUNT}, {480, SHEET_DEFECT_COUNT}, {13700, SHEET_DEFECT_COUNT},
-                 {808, SHEET_DEFECT_COUNT}, {4474, SHEET_DEFECT_COUNT}, {5309, SHEET_DEFECT_COUNT}};
+                 {808, SHEET_DEFECT_COUNT}, {4474, SHEET_DEFECT_COUNT}, {5309, SHEET_DEFECT_COUNT},
+                 {4666, SHEET_DEFECT_COUNT}, {6784, SHEET_DEFECT_COUNT}};
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
         exact_properties r;
         memset(&r, 0, sizeof r);
