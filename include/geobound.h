@@ -867,6 +867,11 @@ GEOB_API size_t geob_fill_n_scan_faces(const geob_fill *fill);
 GEOB_API size_t geob_fill_n_loops(const geob_fill *fill);
 /** Of those, how many were closed by a patch. */
 GEOB_API size_t geob_fill_n_filled(const geob_fill *fill);
+/** Of the loops left open, how many are a fin's rim, not a hole: a loop of three whose
+ *  only closure is a face the scan already has (a triangle hanging by an edge or a
+ *  vertex). Left alone: a coincident duplicate face closes nothing. Their reason starts
+ *  "a fin, not a hole". */
+GEOB_API size_t geob_fill_n_fins(const geob_fill *fill);
 
 /**
  * What happened to loop k, 0..geob_fill_n_loops()-1 (k is the scan's loop id).

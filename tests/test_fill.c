@@ -285,9 +285,9 @@ static void test_bowtie_and_nonmanifold(void)
      * below it and the fins) and cuts the hole's rim. The mesh module's rim walk makes
      * one closed loop of the hole and the first fin (it takes the first rim edge left
      * at u and w) and an open chain u - tip - w of the second fin, ending at u-w. The
-     * rim walk of the fill crosses u-w and closes that chain: its patch is the fin's
-     * reversed twin (the only triangle on its three vertices), which gives u-w a fourth
-     * face, and nothing non-manifold is new */
+     * rim walk of the fill crosses u-w and closes that chain, but its only patch would
+     * be the fin's reversed twin (the only triangle on its three vertices): a fin, not
+     * a hole, left open with no face added */
     const size_t hole[][2] = {{2, 2}};
     geob_mesh *grid = grid_without(5, hole, 1, NULL);
     size_t nv = geob_mesh_n_verts(grid), nf = geob_mesh_n_faces(grid);
@@ -323,10 +323,15 @@ static void test_bowtie_and_nonmanifold(void)
             if (r.n_rim_edges == 20)
                 CHECK(!r.filled, "fins: the outer border (loop %zu): open, \"%s\"", r.loop,
                       r.reason);
+            else if (rl.closed)
+                CHECK(r.filled && r.reason[0] == '\0', "fins: loop %zu (%zu rim edges, "
+                      "closed) filled, %zu faces added", r.loop, r.n_rim_edges,
+                      r.n_faces_added);
             else
-                CHECK(r.filled && r.reason[0] == '\0', "fins: loop %zu (%zu rim edges, %s) "
-                      "filled, %zu faces added", r.loop, r.n_rim_edges,
-                      rl.closed ? "closed" : "an open chain", r.n_faces_added);
+                CHECK(!r.filled && strstr(r.reason, "a fin, not a hole") &&
+                          r.n_faces_added == 0, "fins: loop %zu (%zu rim edges, an open "
+                      "chain) left open, %zu faces added: \"%s\"", r.loop, r.n_rim_edges,
+                      r.n_faces_added, r.reason);
         }
         if (fill) {
             const geob_mesh *m = geob_fill_mesh(fill);
@@ -340,9 +345,8 @@ static void test_bowtie_and_nonmanifold(void)
                 for (int r = 0; f >= nf + 2 && r < 3; r++)
                     twins += c[r] == w && c[(r + 1) % 3] == u && c[(r + 2) % 3] >= nv;
             }
-            CHECK(twins == 1 && on_uw == 4, "fins: the open chain closed by its fin's reversed "
-                  "twin (%zu twin), edge %u-%u with %zu faces (3 in the scan and the twin)",
-                  twins, u, w, on_uw);
+            CHECK(twins == 0 && on_uw == 3, "fins: no reversed twin of a fin (%zu), edge "
+                  "%u-%u with its %zu scan faces only", twins, u, w, on_uw);
             check_keeps_scan(finned, fill, "fins");
         }
         geob_fill_free(fill);
@@ -367,7 +371,8 @@ static void test_bowtie_and_nonmanifold(void)
     /* a fin as Stanford's decimation leaves them (stanford_bunny_zipper_res3 has 54):
      * face a-b-c lying over the grid, on its edges a-c and b-c (three faces each), its
      * edge a-b free: an open chain of one rim edge whose ends meet a-c and b-c. The rim
-     * walk a -> b -> c -> a closes it with the fin's reversed twin */
+     * walk a -> b -> c -> a would close it with the fin's reversed twin: a fin, left open,
+     * no face added */
     geob_id a = 3 * 6 + 2, b = 2 * 6 + 3, c = 3 * 6 + 3; /* (2, 3), (3, 2), (3, 3) */
     geob_id tri[3] = {a, b, c};
     const size_t no_hole[][2] = {{9, 9}};
@@ -398,10 +403,11 @@ static void test_bowtie_and_nonmanifold(void)
                 if (r.n_rim_edges == 1)
                     break;
             }
-            CHECK(r.n_rim_edges == 1 && r.filled && twins == 1 &&
-                      geob_mesh_n_faces(m) == nf + 2,
-                  "fin: its rim edge %u-%u (loop %zu) filled by 1 face, the reversed twin (%zu), "
-                  "%zu faces in all", a, b, r.loop, twins, geob_mesh_n_faces(m));
+            CHECK(r.n_rim_edges == 1 && !r.filled && strstr(r.reason, "a fin, not a hole") &&
+                      twins == 0 && geob_mesh_n_faces(m) == nf + 1,
+                  "fin: its rim edge %u-%u (loop %zu) left open, \"%s\"; no reversed twin "
+                  "(%zu), %zu faces in all", a, b, r.loop, r.reason, twins,
+                  geob_mesh_n_faces(m));
             check_keeps_scan(fin, fill, "fin");
         }
         geob_fill_free(fill);
@@ -676,8 +682,11 @@ static void test_real_scans(void)
             printf("     %s: %zu of %zu closed loops filled, %zu of %zu open chains (closed "
                    "across non-manifold edges), in %.2f s\n", names[i], closed_filled, closed,
                    filled - closed_filled, n_loops - closed, seconds);
-            CHECK(filled >= 0.95 * (double)n_loops,
-                  "%s: %zu of %zu rim loops filled (>= 95 %%)", names[i], filled, n_loops);
+            /* fins (a loop of three the scan already closes) are not holes */
+            size_t fins = geob_fill_n_fins(fill);
+            CHECK(filled >= 0.95 * (double)(n_loops - fins),
+                  "%s: %zu of %zu rim loops filled, %zu fins left alone (>= 95 %% of the "
+                  "others)", names[i], filled, n_loops, fins);
             check_keeps_scan(scan, fill, names[i]);
         }
         geob_fill_free(fill);

@@ -28,6 +28,9 @@ static void report_fill(const char *path, const geob_fill *fill, double seconds)
         cli_note("%s: %zu of %zu rim loops filled in %.3f s: %zu vertices and %zu faces "
                 "added\n", path, geob_fill_n_filled(fill), n_loops, seconds, n - n_scan,
                 geob_mesh_n_faces(filled) - geob_fill_n_scan_faces(fill));
+    if (geob_fill_n_fins(fill))
+        cli_note("  %zu of the loops left open are fins, not holes: left alone\n",
+                 geob_fill_n_fins(fill));
     for (size_t k = 0; k < n_loops; k++) {
         geob_fill_loop r;
         geob_fill_loop_report(fill, k, &r);

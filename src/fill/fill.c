@@ -81,7 +81,7 @@ const fill_limits fill_default_limits = FILL_DEFAULT_LIMITS;
 struct geob_fill {
     geob_mesh *mesh;
     size_t n_scan_verts, n_scan_faces;
-    size_t n_loops, n_filled;
+    size_t n_loops, n_filled, n_fins;
     geob_fill_loop *loops;
     char *reasons; /* n_loops by FILL_REASON_SIZE */
 };
@@ -447,6 +447,43 @@ static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool 
  * again with other triangulations: banning the diagonals of the crossing triangle and
  * triangulating again (up to 4 and 16 tries) closed none of the 4 loops of
  * stanford_bun000_rangescan that cross, in 1.3 and 2.6 times the time (docs/fill.md). */
+/* The scan face on vertices a, b and c, in any order; GEOB_NONE if there is none. */
+static geob_id scan_face_on(const geob_mesh *scan, geob_id a, geob_id b, geob_id c)
+{
+    for (size_t i = scan->vert_face_start[a]; i < scan->vert_face_start[a + 1]; i++) {
+        geob_id f = scan->vert_face[i];
+        const geob_id *t = scan->faces + 3 * (size_t)f;
+        bool has_b = t[0] == b || t[1] == b || t[2] == b;
+        bool has_c = t[0] == c || t[1] == c || t[2] == c;
+        if (has_b && has_c)
+            return f;
+    }
+    return GEOB_NONE;
+}
+
+/* Whether the triangulated patch (every corner a rim vertex) repeats a face the scan
+ * has: a coincident duplicate face closes nothing. A loop of three whose triangle is a
+ * scan face is a fin's rim, not a hole (the loop of a triangle hanging by an edge or a
+ * vertex); then the reason says so. */
+static bool repeats_scan_face(const fill_patch *p, char *reason, size_t size)
+{
+    for (size_t f = 0; f < p->n_faces; f++) {
+        const uint32_t *t = p->faces + 3 * f;
+        if (t[0] >= p->n_rim || t[1] >= p->n_rim || t[2] >= p->n_rim)
+            continue;
+        geob_id twin = scan_face_on(p->scan, p->rim[t[0]], p->rim[t[1]], p->rim[t[2]]);
+        if (twin == GEOB_NONE)
+            continue;
+        if (p->n_rim == 3)
+            snprintf(reason, size, FILL_FIN_REASON ": scan face %u already closes its three "
+                     "vertices", twin);
+        else
+            snprintf(reason, size, "its patch would repeat scan face %u", twin);
+        return true;
+    }
+    return false;
+}
+
 static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
                               size_t n, const geob_fill_options *o, const fill_limits *limits,
                               fill_pairs *taken, fill_patch *p, char *reason, size_t size)
@@ -457,6 +494,10 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
     p->limits = limits;
     if (!st)
         st = fill_triangulate(p, FILL_MAX_DP_VERTS, reason, size);
+    if (!st && p->n_faces && repeats_scan_face(p, reason, size)) {
+        p->n_faces = 0;
+        return GEOB_OK;
+    }
     if (!st && p->n_faces)
         st = finish_patch(p, o, &refused, reason, size);
     if (!st && refused)
@@ -648,6 +689,7 @@ static void report_loops(const geob_mesh *scan, const loop_parts *parts, const r
             .reason = reason,
         };
         f->n_filled += filled;
+        f->n_fins += !filled && strstr(reason, FILL_FIN_REASON) != NULL;
     }
     for (size_t w = 0; w < walks->n; w++) {
         const loop_parts *lp = &parts[n_loops + w];
@@ -772,6 +814,7 @@ size_t geob_fill_n_scan_verts(const geob_fill *fill) { return fill->n_scan_verts
 size_t geob_fill_n_scan_faces(const geob_fill *fill) { return fill->n_scan_faces; }
 size_t geob_fill_n_loops(const geob_fill *fill) { return fill->n_loops; }
 size_t geob_fill_n_filled(const geob_fill *fill) { return fill->n_filled; }
+size_t geob_fill_n_fins(const geob_fill *fill) { return fill->n_fins; }
 
 geob_status geob_fill_loop_report(const geob_fill *fill, size_t k, geob_fill_loop *out)
 {

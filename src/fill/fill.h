@@ -125,4 +125,8 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
 geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *face, char *reason,
                                size_t reason_size);
 
+/* How a loop's reason starts (after "open chain, ... but " for a chain) where the loop
+ * is a fin's rim, not a hole (fill.c, repeats_scan_face): geob_fill_n_fins counts them. */
+#define FILL_FIN_REASON "a fin, not a hole"
+
 #endif

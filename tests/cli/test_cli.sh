@@ -368,7 +368,9 @@ check "answers on a non-manifold mesh: none certified" -- \
     sh -c "[ \$(tail -n +2 '$tmp/nm_answers.tsv' | cut -f 10 | grep -cx 0) -eq 2 ]"
 expect 0 "certified       yes" -- "$geobound" query "$tmp/d.form" 0 100
 expect 0 "4 samples in R^3" -- "$geobound" build "$tmp/nm.off" -o "$tmp/nm.form" --samples 4 --allow-nonmanifold
-expect 0 "2 of 2 rim loops filled" -- "$geobound" fill "$tmp/nm.off" -o "$tmp/nm.ply" --allow-nonmanifold
+# the chain closed by face 0-1-4's twin is a fin, not a hole: left open, no face repeated
+expect 0 "1 of 2 rim loops filled" -- "$geobound" fill "$tmp/nm.off" -o "$tmp/nm.ply" --allow-nonmanifold
+expect 0 "1 of the loops left open are fins, not holes" -- "$geobound" fill "$tmp/nm.off" -o "$tmp/nm.ply" --allow-nonmanifold
 
 # printed bounds are still bounds: on a flat grid the geodesic is the straight segment,
 # and tight bounds are its length on both sides (lower |p_i - p_j|, upper the path), so
