@@ -1752,9 +1752,11 @@ PyMODINIT_FUNC PyInit__geobound(void)
         goto fail;
     for (int st = 1; st <= GEOB_EMISMATCH; st++) {
         snprintf(qualified, sizeof qualified, "geobound.%s", error_names[st]);
-        /* InvalidArgumentError is a ValueError too, NoMemoryError a MemoryError, FileError
-         * an OSError: code that catches the built-in kinds keeps working */
-        PyObject *extra = st == GEOB_EINVAL ? PyExc_ValueError
+        /* InvalidArgumentError and ParseError are ValueErrors too (a bad value, a bad
+         * file's content: as numpy's and the csv module's parsers raise), NoMemoryError a
+         * MemoryError, FileError an OSError: code that catches the built-in kinds keeps
+         * working */
+        PyObject *extra = st == GEOB_EINVAL || st == GEOB_EPARSE ? PyExc_ValueError
                           : st == GEOB_ENOMEM ? PyExc_MemoryError
                           : st == GEOB_EIO    ? PyExc_OSError
                                               : NULL;

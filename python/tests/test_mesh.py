@@ -52,6 +52,7 @@ def test_library_checks_raise_error_with_status():
         geobound.Mesh(np.eye(3), [[0, 1, 7]])
     assert e.value.status == 4 and "face 0 uses vertex 7 of 3" in e.value.message
     assert isinstance(e.value, geobound.Error)
+    assert isinstance(e.value, ValueError)  # a bad file's content, as numpy's parsers say
     m = geobound.Mesh(np.eye(3), [[0, 1, 7], [0, 1, 2]], keep_invalid=True)
     assert m.n_errors == 1 and m.n_faces == 1
     p = m.problems[0]
