@@ -89,7 +89,9 @@ GEOB_API const char *geob_strerror(geob_status status);
 /**
  * The calling thread's last error message: what is wrong and where, for example
  * "scan.ply: line 4127: face 3308 uses vertex 9120 of 9000".
- * Valid until the next failing call on this thread; "" when there has been none.
+ * Valid until the next failing call on this thread; "" when there has been none. A call
+ * that succeeds leaves it as it was, so it is the message of the last failure, not of the
+ * last call: read it right after a call returned a status other than GEOB_OK.
  * Thread safety: each thread has its own message (thread-local storage).
  */
 GEOB_API const char *geob_errmsg(void);
