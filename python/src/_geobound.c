@@ -235,14 +235,17 @@ static geob_id *ids_from(PyObject *obj, const char *name, int ndim, npy_intp col
     for (size_t k = 0; k < n; k++) {
         if (v[k] < 0 || (uint64_t)v[k] >= limit) {
             size_t per = cols ? (size_t)cols : 1;
-            if (ndim == 2)
+            if (limit == 0)
+                PyErr_Format(PyExc_ValueError, "%s: %lld is not a vertex id: %s no vertices",
+                             name, (long long)v[k], limit_what);
+            else if (ndim == 2)
                 PyErr_Format(PyExc_ValueError, "%s: [%zu, %zu] = %lld is not a vertex id: %s "
                              "%zu vertices (0..%zu)", name, k / per, k % per, (long long)v[k],
-                             limit_what, limit, limit ? limit - 1 : 0);
+                             limit_what, limit, limit - 1);
             else
                 PyErr_Format(PyExc_ValueError, "%s: [%zu] = %lld is not a vertex id: %s %zu "
                              "vertices (0..%zu)", name, k, (long long)v[k], limit_what, limit,
-                             limit ? limit - 1 : 0);
+                             limit - 1);
             PyMem_Free(ids);
             Py_DECREF(c);
             return NULL;
@@ -257,7 +260,8 @@ static geob_id *ids_from(PyObject *obj, const char *name, int ndim, npy_intp col
 /* One vertex id, < limit. */
 static int id_from(PyObject *obj, const char *name, size_t limit, geob_id *out)
 {
-    if (!PyIndex_Check(obj)) {
+    /* a bool is an int to Python, but True for vertex 1 is a slip, not an id */
+    if (!PyIndex_Check(obj) || PyBool_Check(obj)) {
         PyErr_Format(PyExc_TypeError, "%s: a vertex id (int), not %R", name, obj);
         return -1;
     }
@@ -269,8 +273,12 @@ static int id_from(PyObject *obj, const char *name, size_t limit, geob_id *out)
     if (v == -1 && PyErr_Occurred())
         return -1;
     if (v < 0 || (unsigned long long)v >= limit) {
-        PyErr_Format(PyExc_ValueError, "%s: %lld is not a vertex id: the mesh has %zu vertices "
-                     "(0..%zu)", name, v, limit, limit ? limit - 1 : 0);
+        if (limit == 0)
+            PyErr_Format(PyExc_ValueError, "%s: %lld is not a vertex id: the mesh has no "
+                         "vertices", name, v);
+        else
+            PyErr_Format(PyExc_ValueError, "%s: %lld is not a vertex id: the mesh has %zu "
+                         "vertices (0..%zu)", name, v, limit, limit - 1);
         return -1;
     }
     *out = (geob_id)v;

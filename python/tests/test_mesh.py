@@ -139,3 +139,16 @@ def test_write_ply_roundtrip(plane, tmp):
                      title="distance", bar_lo=0, bar_hi=float(d.max()), bar_label="d")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     print("PLY written and read back; PNG rendered")
+
+
+def test_vertex_ids_refused_plainly():
+    m = geobound.Mesh(np.eye(3), [[0, 1, 2]])
+    with pytest.raises(TypeError, match="a vertex id"):
+        m.distance(True)  # an int to Python, but vertex 1 by a slip
+    assert m.distance(np.int64(1)).shape == (3,)
+    empty = geobound.Mesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
+    with pytest.raises(ValueError, match="the mesh has no vertices$"):
+        empty.distance(0)
+    with pytest.raises(ValueError, match="3 is not a vertex id: the mesh has 3 vertices \\(0..2\\)"):
+        m.distance(3)
+    print("ids: a bool refused, an empty mesh has no range")
