@@ -1578,9 +1578,10 @@ static PyMethodDef mesh_methods[] = {
      "(len(sources), n_verts) float64 distances, row r from sources[r], on all threads with\n"
      "the GIL released. weights=True (fmm only): (dist, weight), w = 1 - m_h / m."},
     {"fill", (PyCFunction)(void (*)(void))mesh_fill, METH_VARARGS | METH_KEYWORDS,
-     "fill(*, fair=True, cotangent=True, fixed_rings=2, density=sqrt(2), max_loop_edges=10000,\n"
-     "     progress=None)\n--\n\n"
-     "The mesh with its holes filled: Fill(mesh, patch_verts, patch_faces, loops, n_filled)."},
+     "fill(*, fair=True, cotangent=True, fixed_rings=2, density=1.4142135623730951,\n"
+     "     max_loop_edges=10000, progress=None)\n--\n\n"
+     "The mesh with its holes filled: Fill(mesh, patch_verts, patch_faces, loops, n_filled).\n"
+     "density: the patch's refinement, sqrt(2) by default (geob_fill_options)."},
     {"write_ply", (PyCFunction)(void (*)(void))mesh_write_ply, METH_VARARGS | METH_KEYWORDS,
      "write_ply(path, *, scalars=None, rgb=None, ascii=False, comment=None)\n--\n\n"
      "Write as PLY with per-vertex scalars (dict name -> (n_verts,) array) and colours."},

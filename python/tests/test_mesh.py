@@ -152,3 +152,14 @@ def test_vertex_ids_refused_plainly():
     with pytest.raises(ValueError, match="3 is not a vertex id: the mesh has 3 vertices \\(0..2\\)"):
         m.distance(3)
     print("ids: a bool refused, an empty mesh has no range")
+
+
+def test_every_signature_reads():
+    import inspect
+    for cls in (geobound.Mesh, geobound.Form):
+        for name in dir(cls):
+            member = getattr(cls, name)
+            if not name.startswith("_") and callable(member):
+                inspect.signature(member)  # a text signature that does not parse raises
+    assert inspect.signature(geobound.Mesh.fill).parameters["density"].default == 2 ** 0.5
+    print("every method's signature reads")
