@@ -546,23 +546,22 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
     for (size_t step = 0; !(cur.v != GEOB_NONE && cur.v == ws->source); step++) {
         if (step > max_steps)
             return GEOB_EMESH;
-        if (cur.v == GEOB_NONE) {
-            /* steps of a hair's breadth between the edges of a needle, each the other's
-             * way back to rounding: after TRACE_STALLED of them, go to the edge's nearer
-             * end along the edge (a path still) and on from that vertex */
-            double here[3];
-            spot_xyz(mesh, ws, cur, here);
+        /* steps of a hair's breadth between the edges of a needle, each the other's way
+         * back to rounding: after TRACE_STALLED of them in a row, go to the edge's nearer
+         * end along the edge (a path still) and on from that vertex */
+        double here[3];
+        spot_xyz(mesh, ws, cur, here);
+        bool tiny = cur.v == GEOB_NONE && vec3_dist(here, at) <= TRACE_TOL * ws->edge_len[cur.e];
+        stalled = tiny ? stalled + 1 : 0;
+        memcpy(at, here, sizeof at);
+        if (stalled == TRACE_STALLED) {
             double len = ws->edge_len[cur.e];
-            stalled = vec3_dist(here, at) <= TRACE_TOL * len ? stalled + 1 : 0;
-            memcpy(at, here, sizeof at);
-            if (stalled == TRACE_STALLED) {
-                exact_spot end = {mesh->edge_verts[2 * cur.e + (cur.x > 0.5 * len)], GEOB_NONE, 0};
-                emit(mesh, ws, sink, end);
-                cur = end;
-                came = GEOB_NONE;
-                stalled = 0;
-                spot_xyz(mesh, ws, cur, at);
-            }
+            exact_spot end = {mesh->edge_verts[2 * cur.e + (cur.x > 0.5 * len)], GEOB_NONE, 0};
+            emit(mesh, ws, sink, end);
+            cur = end;
+            came = GEOB_NONE;
+            stalled = 0;
+            spot_xyz(mesh, ws, cur, at);
         }
         if (sink->known && cur.v != GEOB_NONE && cur.v != target && sink->known[cur.v]) {
             /* from a vertex the trace goes on as that vertex's own did */
