@@ -787,9 +787,14 @@ typedef enum geob_geodesics {
  * walk returns to its first rim edge, and that walk is patched (a face hanging on such
  * edges, a "fin", gets its reversed twin). Loops that cannot be closed stay open, and
  * the report says which and why: chains whose walk does not close, loops over
- * max_loop_edges, patches that would cross the scan or themselves (faces
- * with a corner on the loop excepted: a scan folded over its own rim crosses every
- * patch). The fill adds no non-manifold edge or vertex; the filled mesh keeps every
+ * max_loop_edges, patches whose refinement or fairing runs past the fill's work limits.
+ * A faired patch that crosses the scan or itself (faces with a corner on the loop
+ * excepted: a scan folded over its own rim crosses every patch) gives way to the
+ * unfaired one where that does not cross; where both cross, the faired patch is kept
+ * (keep_crossing) and its crossings reported (geob_fill_loop_crossings()): fast
+ * marching and window propagation follow the mesh's connectivity, not its embedding,
+ * so the geodesics across it are as good as across any patch, and far better than the
+ * scan's way around the hole. The fill adds no non-manifold edge or vertex; the filled mesh keeps every
  * scan vertex (same id, same coordinates bit for bit) and every scan face (same
  * order), the patches' vertices and faces after them. docs/fill.md gives the
  * algorithm, its measurements and limits.
@@ -811,6 +816,11 @@ typedef struct geob_fill_options {
                                     0 = no limit; default GEOB_FILL_MAX_LOOP_EDGES */
     geob_progress_fn progress; /**< GEOB_STAGE_FILL, once per loop; NULL = none */
     void *progress_user;       /**< passed back to progress */
+    int keep_crossing;         /**< 1 (default): a patch that crosses the scan or itself,
+                                    faired and unfaired, is kept and reported
+                                    (geob_fill_loop_crossings()); 0: its loop is left
+                                    open (a mesh without self-intersections, for
+                                    rendering or printing) */
     /* new fields are appended here, never inserted */
 } geob_fill_options;
 
@@ -874,6 +884,9 @@ GEOB_API size_t geob_fill_n_filled(const geob_fill *fill);
  *  vertex). Left alone: a coincident duplicate face closes nothing. Their reason starts
  *  "a fin, not a hole". */
 GEOB_API size_t geob_fill_n_fins(const geob_fill *fill);
+/** Of the loops filled, how many have a patch that crosses the scan or itself (kept
+ *  under geob_fill_options.keep_crossing; see geob_fill_loop_crossings()). */
+GEOB_API size_t geob_fill_n_crossing(const geob_fill *fill);
 
 /**
  * What happened to loop k, 0..geob_fill_n_loops()-1 (k is the scan's loop id).
@@ -881,6 +894,17 @@ GEOB_API size_t geob_fill_n_fins(const geob_fill *fill);
  * Thread safety: any number of calls at once on one fill.
  */
 GEOB_API geob_status geob_fill_loop_report(const geob_fill *fill, size_t k, geob_fill_loop *out);
+
+/**
+ * Where loop k's patch crosses the scan or itself: the face pairs that cross into
+ * *n_pairs (0 when none, or the loop is open), the first of them in words into *first
+ * ("it crosses scan face 2518", "it crosses itself"; "" when none; valid as long as
+ * the fill). Either may be NULL.
+ * @return GEOB_OK; GEOB_EINVAL if k is out of range (outputs untouched).
+ * Thread safety: any number of calls at once on one fill.
+ */
+GEOB_API geob_status geob_fill_loop_crossings(const geob_fill *fill, size_t k, size_t *n_pairs,
+                                              const char **first);
 
 /* ================================================================ sample */
 

@@ -79,7 +79,9 @@ static void test_planar_hole(void)
                   "the hole (loop %zu, %zu rim edges): filled, %zu vertices and %zu faces added",
                   r.loop, r.n_rim_edges, r.n_verts_added, r.n_faces_added);
         else
-            CHECK(!r.filled && r.n_rim_edges == 80 && strstr(r.reason, "would cross scan face"),
+            CHECK(!r.filled && r.n_rim_edges == 80 &&
+                  strstr(r.reason, "would lie on scan face") &&
+                  strstr(r.reason, "the scan's outer border, not a hole"),
                   "the outer border (loop %zu, %zu rim edges): open, \"%s\"", r.loop,
                   r.n_rim_edges, r.reason);
     }
@@ -128,6 +130,93 @@ static void test_planar_hole(void)
     CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_OK, NULL);
     CHECK(fill && geob_fill_n_filled(fill) == 1, "without fairing: the hole filled");
     geob_fill_free(fill);
+    geob_mesh_free(scan);
+}
+
+/* A square hole in a plane with a triangle standing through it (a piece of scan of its
+ * own, in x = 0, whose loop is a fin's): every patch across the hole crosses it. The
+ * patch is kept and its crossings reported, since geodesics follow the mesh's
+ * connectivity; keep_crossing = 0 leaves the hole open. */
+static void test_crossing_patch(void)
+{
+    printf("-- a patch that crosses the scan is kept, with its crossings\n");
+    geob_mesh *plane = shape_holed_plane(20, 1.0, 0.4);
+    size_t nv = geob_mesh_n_verts(plane), nf = geob_mesh_n_faces(plane);
+    double *xyz = malloc(3 * (nv + 3) * sizeof *xyz);
+    geob_id *faces = malloc(3 * (nf + 1) * sizeof *faces);
+    memcpy(xyz, geob_mesh_coords(plane), 3 * nv * sizeof *xyz);
+    memcpy(faces, geob_mesh_faces(plane), 3 * nf * sizeof *faces);
+    const double standing[3][3] = {{0, -0.1, -0.5}, {0, 0.1, -0.5}, {0, 0.0, 0.5}};
+    memcpy(xyz + 3 * nv, standing, sizeof standing);
+    const geob_id standing_face[3] = {(geob_id)nv, (geob_id)nv + 1, (geob_id)nv + 2};
+    memcpy(faces + 3 * nf, standing_face, sizeof standing_face);
+    geob_mesh *scan = NULL;
+    CHECK_STATUS(geob_mesh_create(nv + 3, xyz, nf + 1, faces, NULL, &scan), GEOB_OK, NULL);
+    free(xyz);
+    free(faces);
+    geob_mesh_free(plane);
+    if (!scan)
+        return;
+    geob_fill *fill = NULL;
+    CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
+    if (!fill) {
+        geob_mesh_free(scan);
+        return;
+    }
+    size_t hole = GEOB_NONE;
+    for (size_t k = 0; k < geob_fill_n_loops(fill); k++) {
+        geob_fill_loop r;
+        size_t n_pairs = 99;
+        const char *first = NULL;
+        geob_fill_loop_report(fill, k, &r);
+        CHECK_STATUS(geob_fill_loop_crossings(fill, k, &n_pairs, &first), GEOB_OK, NULL);
+        if (r.n_rim_edges == 32) {
+            hole = k;
+            char want[64];
+            snprintf(want, sizeof want, "it crosses scan face %zu", nf);
+            CHECK(r.filled && n_pairs > 0 && first && strcmp(first, want) == 0,
+                  "the hole (loop %zu): filled, crossing the standing triangle in %zu face pairs (\"%s\")",
+                  k, n_pairs, first ? first : "(null)");
+        } else
+            CHECK(!r.filled && n_pairs == 0 && first && !first[0],
+                  "loop %zu (%zu rim edges, the border or the fin's): open, no crossings "
+                  "reported (\"%s\")", k, r.n_rim_edges, r.reason);
+    }
+    CHECK(geob_fill_n_filled(fill) == 1 && geob_fill_n_crossing(fill) == 1,
+          "1 loop filled, 1 with crossings (%zu, %zu)", geob_fill_n_filled(fill),
+          geob_fill_n_crossing(fill));
+    CHECK_STATUS(geob_fill_loop_crossings(fill, geob_fill_n_loops(fill), NULL, NULL),
+                 GEOB_EINVAL, "fill loop");
+    check_keeps_scan(scan, fill, "crossed hole");
+    /* geodesics across the hole pass the strip by, as if it were not there */
+    const geob_mesh *m = geob_fill_mesh(fill);
+    const double *x = geob_mesh_coords(m);
+    const double ends[][4] = {{-0.8, 0.0, 0.8, 0.0}, {0.0, -0.9, 0.1, 0.9}};
+    for (size_t i = 0; i < sizeof ends / sizeof *ends; i++) {
+        geob_id a = shape_nearest_vertex_of(m, nv, ends[i][0], ends[i][1], 0);
+        geob_id b = shape_nearest_vertex_of(m, nv, ends[i][2], ends[i][3], 0);
+        const double *pa = x + 3 * (size_t)a, *pb = x + 3 * (size_t)b;
+        double straight = hypot(pa[0] - pb[0], pa[1] - pb[1]), on_fill = fmm_between(m, a, b);
+        CHECK(fabs(on_fill - straight) <= 0.005 * straight,
+              "across the crossed patch, vertices %u-%u: filled %.6f, straight %.6f (%.3f %%)", a,
+              b, on_fill, straight, 100 * (on_fill / straight - 1));
+    }
+    geob_fill_free(fill);
+
+    geob_fill_options o;
+    geob_fill_options_init(&o);
+    o.keep_crossing = 0;
+    CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_OK, NULL);
+    geob_fill_loop r = {.reason = ""};
+    if (fill && hole != GEOB_NONE)
+        geob_fill_loop_report(fill, hole, &r);
+    CHECK(fill && !r.filled && geob_fill_n_filled(fill) == 0 && geob_fill_n_crossing(fill) == 0 &&
+          strstr(r.reason, "would cross the scan or itself in") &&
+          strstr(r.reason, "keep_crossing = 0"),
+          "keep_crossing = 0: the hole left open, \"%s\"", r.reason);
+    geob_fill_free(fill);
+    o.keep_crossing = 2;
+    CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_EINVAL, "keep_crossing = 2");
     geob_mesh_free(scan);
 }
 
@@ -697,6 +786,7 @@ static void test_real_scans(void)
 int main(void)
 {
     test_planar_hole();
+    test_crossing_patch();
     test_sphere_cap();
     test_bowtie_and_nonmanifold();
     test_bad_input();

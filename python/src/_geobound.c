@@ -803,10 +803,14 @@ static PyObject *fill_record(const geob_fill *fill, PyObject *owner)
     for (size_t k = 0; loops && k < n_loops; k++) {
         geob_fill_loop l;
         geob_fill_loop_report(fill, k, &l);
+        size_t n_crossings;
+        const char *crossing;
+        geob_fill_loop_crossings(fill, k, &n_crossings, &crossing);
         PyObject *items[] = {PyLong_FromSize_t(l.loop), PyLong_FromSize_t(l.n_rim_edges),
                              PyLong_FromSize_t(l.n_verts_added), PyLong_FromSize_t(l.n_faces_added),
-                             PyBool_FromLong(l.filled), PyUnicode_FromString(l.reason)};
-        PyObject *r = record(fill_loop_type, 6, items);
+                             PyBool_FromLong(l.filled), PyUnicode_FromString(l.reason),
+                             PyLong_FromSize_t(n_crossings), PyUnicode_FromString(crossing)};
+        PyObject *r = record(fill_loop_type, 8, items);
         if (!r) {
             Py_CLEAR(loops);
             break;
@@ -821,13 +825,14 @@ static PyObject *fill_record(const geob_fill *fill, PyObject *owner)
 static PyObject *mesh_fill(PyObject *self, PyObject *args, PyObject *kwargs)
 {
     static char *kw[] = {"fair", "cotangent", "fixed_rings", "density", "max_loop_edges",
-                         "progress", NULL};
+                         "progress", "keep_crossing", NULL};
     geob_fill_options o;
     geob_fill_options_init(&o);
     PyObject *progress = Py_None;
     Py_ssize_t max_loop_edges = (Py_ssize_t)o.max_loop_edges;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|$ppidnO:fill", kw, &o.fair, &o.cotangent,
-                                     &o.fixed_rings, &o.density, &max_loop_edges, &progress))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "|$ppidnOp:fill", kw, &o.fair, &o.cotangent,
+                                     &o.fixed_rings, &o.density, &max_loop_edges, &progress,
+                                     &o.keep_crossing))
         return NULL;
     if (max_loop_edges < 0)
         return PyErr_Format(PyExc_ValueError, "max_loop_edges: %zd; 0 = no limit, or a count",
@@ -1579,9 +1584,11 @@ static PyMethodDef mesh_methods[] = {
      "the GIL released. weights=True (fmm only): (dist, weight), w = 1 - m_h / m."},
     {"fill", (PyCFunction)(void (*)(void))mesh_fill, METH_VARARGS | METH_KEYWORDS,
      "fill(*, fair=True, cotangent=True, fixed_rings=2, density=1.4142135623730951,\n"
-     "     max_loop_edges=10000, progress=None)\n--\n\n"
+     "     max_loop_edges=10000, progress=None, keep_crossing=True)\n--\n\n"
      "The mesh with its holes filled: Fill(mesh, patch_verts, patch_faces, loops, n_filled).\n"
-     "density: the patch's refinement, sqrt(2) by default (geob_fill_options)."},
+     "density: the patch's refinement, sqrt(2) by default (geob_fill_options).\n"
+     "keep_crossing: keep a patch that crosses the scan or itself (its FillLoop's\n"
+     "n_crossings says where); False leaves its loop open."},
     {"write_ply", (PyCFunction)(void (*)(void))mesh_write_ply, METH_VARARGS | METH_KEYWORDS,
      "write_ply(path, *, scalars=None, rgb=None, ascii=False, comment=None)\n--\n\n"
      "Write as PLY with per-vertex scalars (dict name -> (n_verts,) array) and colours."},
@@ -1667,7 +1674,10 @@ static PyStructSequence_Field fill_fields[] = {
 static PyStructSequence_Field fill_loop_fields[] = {
     {"loop", "the scan's rim loop id"}, {"n_rim_edges", "edges of the loop"},
     {"n_verts_added", "patch vertices"}, {"n_faces_added", "patch faces"},
-    {"filled", "closed by a patch"}, {"reason", "why not ('' when filled)"}, {NULL, NULL}};
+    {"filled", "closed by a patch"}, {"reason", "why not ('' when filled)"},
+    {"n_crossings", "face pairs where its patch crosses the scan or itself (kept; attribute "
+                    "only, not in the tuple)"},
+    {"crossing", "the first of them in words, or '' (attribute only)"}, {NULL, NULL}};
 #define ANSWER_FIELDS                                                                        \
     {"i", "first vertex"}, {"j", "second vertex"},                                          \
     {"estimate", "estimated geodesic on the complete surface, clamped into the bounds"},   \
@@ -1693,13 +1703,15 @@ static PyStructSequence_Field pairwise_fields[] = {
     {"upper", "(len, len) upper bounds"}, {"error_bound", "(len, len) error bounds"},
     {"exact", "(len, len) bool"}, {NULL, NULL}};
 
+/* A record type of `fields`; the first n_in_tuple of them (0: all) are its tuple, the
+ * rest attributes only, so that fields added later leave unpacking as it was. */
 static PyTypeObject *new_record_type(const char *name, const char *doc,
-                                     PyStructSequence_Field *fields)
+                                     PyStructSequence_Field *fields, int n_in_tuple)
 {
     int n = 0;
     while (fields[n].name)
         n++;
-    PyStructSequence_Desc desc = {name, doc, fields, n};
+    PyStructSequence_Desc desc = {name, doc, fields, n_in_tuple ? n_in_tuple : n};
     return PyStructSequence_NewType(&desc);
 }
 
@@ -1788,24 +1800,30 @@ PyMODINIT_FUNC PyInit__geobound(void)
     Py_INCREF(form_type);
     if (add(m, "Mesh", (PyObject *)mesh_type) < 0 || add(m, "Form", (PyObject *)form_type) < 0)
         goto fail;
-    if (!(rim_loop_type = new_record_type("geobound.RimLoop", "One rim loop of a mesh.",
-                                          rim_loop_fields)) ||
-        !(problem_type = new_record_type("geobound.Problem", "One problem found in a mesh.",
-                                         problem_fields)) ||
-        !(fill_type = new_record_type("geobound.Fill", "A mesh with its holes filled.",
-                                      fill_fields)) ||
+    if (!(rim_loop_type = new_record_type("geobound.RimLoop",
+                                          "One rim loop of a mesh.",
+                                          rim_loop_fields, 0)) ||
+        !(problem_type = new_record_type("geobound.Problem",
+                                         "One problem found in a mesh.",
+                                         problem_fields, 0)) ||
+        !(fill_type = new_record_type("geobound.Fill",
+                                      "A mesh with its holes filled.",
+                                      fill_fields, 0)) ||
         !(fill_loop_type = new_record_type("geobound.FillLoop",
                                            "What the fill did with one rim loop.",
-                                           fill_loop_fields)) ||
+                                           fill_loop_fields, 6)) ||
         !(answers_type = new_record_type("geobound.Answers",
                                          "Answers of query_pairs(): one array per field.",
-                                         answers_fields)) ||
-        !(answer_type = new_record_type("geobound.Answer", "The answer for one pair.",
-                                        answer_fields)) ||
-        !(field_type = new_record_type("geobound.Field", "Estimate and bounds from one vertex.",
-                                       field_fields)) ||
+                                         answers_fields, 0)) ||
+        !(answer_type = new_record_type("geobound.Answer",
+                                        "The answer for one pair.",
+                                        answer_fields, 0)) ||
+        !(field_type = new_record_type("geobound.Field",
+                                       "Estimate and bounds from one vertex.",
+                                       field_fields, 0)) ||
         !(pairwise_type = new_record_type("geobound.Pairwise",
-                                          "Matrices of estimates and bounds.", pairwise_fields)))
+                                          "Matrices of estimates and bounds.",
+                                          pairwise_fields, 0)))
         goto fail;
     PyTypeObject *records[] = {rim_loop_type, problem_type, fill_type, fill_loop_type,
                                answers_type, answer_type, field_type, pairwise_type};

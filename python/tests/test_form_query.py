@@ -21,6 +21,24 @@ def test_fill(scan):
     print(f"1 loop of 67 edges filled with {patch_verts.sum()} vertices")
 
 
+def test_fill_keeps_a_crossing_patch():
+    # a triangle standing through the hole of a plane: every patch across it crosses it
+    from conftest import grid
+
+    V, F = grid(11, 11, size=2.0, hole=(3, 7, 3, 7))
+    V = np.vstack([V, [(1.0, 0.9, -0.5), (1.0, 1.1, -0.5), (1.0, 1.0, 0.5)]])
+    F = np.vstack([F, [(121, 122, 123)]])
+    mesh = geobound.Mesh(V, F)
+    f = mesh.fill()
+    hole = [lp for lp in f.loops if lp.n_rim_edges == 16][0]
+    assert hole.filled and hole.n_crossings > 0
+    assert hole.crossing == f"it crosses scan face {len(F) - 1}"
+    assert len(tuple(hole)) == 6  # the attributes added later are not in the tuple
+    refused = mesh.fill(keep_crossing=False)
+    hole = [lp for lp in refused.loops if lp.n_rim_edges == 16][0]
+    assert not hole.filled and hole.n_crossings == 0 and "keep_crossing = 0" in hole.reason
+
+
 def test_form_build_save_load(scan, tmp):
     stages = set()
     form = geobound.Form.build(scan, samples=60, dim=3, seed=7,

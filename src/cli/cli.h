@@ -44,6 +44,7 @@ enum cli_option_id {
     OPT_MESH,
     OPT_JSON,
     OPT_FORCE,
+    OPT_REFUSE_CROSSING,
 };
 /* What cli_getopt returns besides an option id. */
 enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };

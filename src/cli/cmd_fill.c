@@ -1,5 +1,6 @@
 /*
- * geobound fill MESH -o FILLED.ply [--png PICTURE.png] [--allow-nonmanifold]: the mesh
+ * geobound fill MESH -o FILLED.ply [--png PICTURE.png] [--allow-nonmanifold]
+ * [--refuse-crossing]: the mesh
  * with its holes filled (geob_fill_create()). The PLY has the scan's vertices first,
  * with their ids, then the patches'; a per-vertex scalar `patch` (0 scan, 1 patch) and
  * colours (scan light grey, patches orange) mark them. stderr gets one line per loop:
@@ -31,10 +32,20 @@ static void report_fill(const char *path, const geob_fill *fill, double seconds)
     if (geob_fill_n_fins(fill))
         cli_note("  %zu of the loops left open are fins, not holes: left alone\n",
                  geob_fill_n_fins(fill));
+    if (geob_fill_n_crossing(fill))
+        cli_note("  %zu of the loops filled have a patch that crosses the scan or itself: "
+                 "kept (--refuse-crossing leaves them open)\n", geob_fill_n_crossing(fill));
     for (size_t k = 0; k < n_loops; k++) {
         geob_fill_loop r;
         geob_fill_loop_report(fill, k, &r);
-        if (r.filled)
+        size_t n_pairs;
+        const char *first;
+        geob_fill_loop_crossings(fill, k, &n_pairs, &first);
+        if (r.filled && n_pairs)
+            cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled; its patch "
+                     "crosses in %zu face pairs (%s)\n", r.loop, r.n_rim_edges,
+                     r.n_verts_added, n_pairs, first);
+        else if (r.filled)
             cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled\n", r.loop,
                      r.n_rim_edges, r.n_verts_added);
         else
@@ -49,10 +60,11 @@ int cmd_fill(int argc, char **argv)
         {"output", required_argument, NULL, OPT_OUTPUT},
         {"png", required_argument, NULL, OPT_PNG},
         {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+        {"refuse-crossing", no_argument, NULL, OPT_REFUSE_CROSSING},
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *out_arg = NULL, *png_arg = NULL, *value;
-    bool allow_nonmanifold = false;
+    bool allow_nonmanifold = false, refuse_crossing = false;
     for (int c; (c = cli_getopt(argc, argv, "fill", opts, &value)) != CLI_OPT_END;) {
         switch (c) {
         case CLI_OPT_HELP: return CLI_OK;
@@ -60,6 +72,7 @@ int cmd_fill(int argc, char **argv)
         case OPT_OUTPUT: out_arg = value; break;
         case OPT_PNG: png_arg = value; break;
         case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        case OPT_REFUSE_CROSSING: refuse_crossing = true; break;
         default: return cli_usage("fill", "option %d not handled", c);
         }
     }
@@ -96,6 +109,7 @@ int cmd_fill(int argc, char **argv)
     geob_fill_options_init(&fo);
     fo.progress = cli_progress_report;
     fo.progress_user = &bar;
+    fo.keep_crossing = !refuse_crossing;
     double t0 = cli_seconds();
     st = geob_fill_create(scan, &fo, &fill);
     cli_progress_end(&bar);

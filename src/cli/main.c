@@ -90,6 +90,9 @@ static const command commands[] = {
      "  -o, --output FILLED.ply  the filled mesh (required; '-': standard output)\n"
      "  --png PICTURE.png        a picture of it, patches in orange ('-': standard output)\n"
      "  --allow-nonmanifold      accept a mesh with non-manifold edges or vertices\n"
+     "  --refuse-crossing        leave open a loop whose patch crosses the scan or itself\n"
+     "                           (default: kept and reported; geodesics follow the mesh's\n"
+     "                           connectivity, not its embedding)\n"
      COMMON_HELP},
     {"build", cmd_build, "geobound build MESH -o FORM [OPTIONS]",
      "The canonical form: the scan with its holes filled, and farthest point samples\n"

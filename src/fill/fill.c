@@ -81,9 +81,11 @@ const fill_limits fill_default_limits = FILL_DEFAULT_LIMITS;
 struct geob_fill {
     geob_mesh *mesh;
     size_t n_scan_verts, n_scan_faces;
-    size_t n_loops, n_filled, n_fins;
+    size_t n_loops, n_filled, n_fins, n_crossing;
     geob_fill_loop *loops;
     char *reasons; /* n_loops by FILL_REASON_SIZE */
+    size_t *crossings; /* n_loops: face pairs where the loop's patches cross */
+    char *crossing;    /* n_loops by FILL_CROSSING_SIZE: the first of them, or "" */
 };
 
 static const geob_fill_options fill_defaults = {
@@ -95,6 +97,7 @@ static const geob_fill_options fill_defaults = {
     .max_loop_edges = GEOB_FILL_MAX_LOOP_EDGES,
     .progress = NULL,
     .progress_user = NULL,
+    .keep_crossing = 1,
 };
 
 void geob_fill_options_init_sized(geob_fill_options *options, size_t struct_size)
@@ -116,6 +119,9 @@ static geob_status take_fill_options(const geob_fill_options *user, geob_fill_op
     if (o->fixed_rings != 1 && o->fixed_rings != 2)
         return geob_fail(GEOB_EINVAL, "fill options: fixed_rings = %d, must be 1 or 2",
                          o->fixed_rings);
+    if (o->keep_crossing != 0 && o->keep_crossing != 1)
+        return geob_fail(GEOB_EINVAL, "fill options: keep_crossing = %d, must be 0 or 1",
+                         o->keep_crossing);
     if (!(o->density > 0) || !isfinite(o->density))
         return geob_fail(GEOB_EINVAL, "fill options: density = %g, must be a positive number",
                          o->density);
@@ -401,45 +407,94 @@ static bool loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const g
     return 2 * with > n;
 }
 
+/* The finished patch's crossings into p->n_crossings and p->crossing; *refused where
+ * the check cannot be made, and `reason` says why. */
+static geob_status count_crossings(fill_patch *p, bool *refused, char *reason, size_t size)
+{
+    fill_crossings found;
+    geob_status st = fill_count_crossings(p, &found, p->crossing, sizeof p->crossing);
+    if (!st && found.too_uneven) {
+        snprintf(reason, size, "%s", p->crossing);
+        p->crossing[0] = '\0';
+        *refused = true;
+    }
+    p->n_crossings = found.n_pairs;
+    p->n_on_scan = found.n_on_scan;
+    p->on_scan_face = found.on_scan_face;
+    return st;
+}
+
+/* Fair the refined patch, FILL_FAIR_ROUNDS times; *refused if it is too degenerate to
+ * fair. A faired patch that crosses the scan or itself gives way to the refined one
+ * as triangulated where that does not cross; where both cross, the faired one stays:
+ * it lies nearer the true surface, and the marches follow the mesh's connectivity, not
+ * its embedding, so they are not misled by the overlap. */
+static geob_status fair_patch(fill_patch *p, const geob_fill_options *o, bool *refused,
+                              char *reason, size_t size)
+{
+    size_t n = 3 * p->n_verts;
+    double *unfaired = geob_alloc_array(n, sizeof *unfaired);
+    if (!unfaired)
+        return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu vertices",
+                         p->n_verts);
+    memcpy(unfaired, p->xyz, n * sizeof *unfaired);
+    geob_status st = GEOB_OK;
+    fill_fairing fairing = FILL_NOT_DEFINITE;
+    /* weights from the faired shape again: the first round's come from the flat
+     * triangulation across the hole (FILL_FAIR_ROUNDS) */
+    int rounds = p->n_verts - p->n_rim <= FILL_REFAIR_MAX_VERTS ? FILL_FAIR_ROUNDS : 1;
+    for (int round = 0; round < rounds && !st && fairing != FILL_DEGENERATE; round++) {
+        st = fill_fair(p, o->cotangent, o->fixed_rings, &fairing, reason, size);
+        if (!st && fairing == FILL_NOT_DEFINITE && o->cotangent) /* uniform: definite */
+            st = fill_fair(p, false, o->fixed_rings, &fairing, reason, size);
+    }
+    *refused = !st && fairing == FILL_DEGENERATE;
+    if (!st && !*refused)
+        st = count_crossings(p, refused, reason, size);
+    if (!st && !*refused && p->n_crossings) {
+        fill_patch faired = *p; /* its counts; the coordinates go into unfaired */
+        for (size_t i = 0; i < n; i++) {
+            double x = p->xyz[i];
+            p->xyz[i] = unfaired[i];
+            unfaired[i] = x;
+        }
+        st = count_crossings(p, refused, reason, size);
+        if (!st && (*refused || p->n_crossings)) { /* the faired one, then */
+            memcpy(p->xyz, unfaired, n * sizeof *unfaired);
+            p->n_crossings = faired.n_crossings;
+            p->n_on_scan = faired.n_on_scan;
+            p->on_scan_face = faired.on_scan_face;
+            memcpy(p->crossing, faired.crossing, sizeof p->crossing);
+            *refused = false;
+            reason[0] = '\0';
+        }
+    }
+    geob_free(unfaired);
+    return st;
+}
+
 /* Refine, fair, and check the patch of the triangulation in p. *refused when its
- * refinement runs away, or it is too degenerate to fair, or it crosses the scan or
- * itself, faired and unfaired (the refined triangulation); `reason` says which. */
+ * refinement runs away, or it is too degenerate to fair or to check, or it lies on
+ * the scan (a patch that covers surface the scan has closes no hole: the outer border
+ * of a flat sheet), or it crosses the scan or itself and o->keep_crossing is 0;
+ * `reason` says which. */
 static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool *refused,
                                 char *reason, size_t size)
 {
-    uint32_t face;
     geob_status st = fill_refine(p, o->density, refused, reason, size);
     if (st || *refused)
         return st;
-    if (o->fair) {
-        double *unfaired = geob_alloc_array(3 * p->n_verts, sizeof *unfaired);
-        if (!unfaired)
-            return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu vertices",
-                             p->n_verts);
-        memcpy(unfaired, p->xyz, 3 * p->n_verts * sizeof *unfaired);
-        fill_fairing fairing = FILL_NOT_DEFINITE;
-        /* weights from the faired shape again: the first round's come from the flat
-         * triangulation across the hole (FILL_FAIR_ROUNDS) */
-        int rounds = p->n_verts - p->n_rim <= FILL_REFAIR_MAX_VERTS ? FILL_FAIR_ROUNDS : 1;
-        for (int round = 0; round < rounds && !st && fairing != FILL_DEGENERATE; round++) {
-            st = fill_fair(p, o->cotangent, o->fixed_rings, &fairing, reason, size);
-            if (!st && fairing == FILL_NOT_DEFINITE && o->cotangent) /* uniform: definite */
-                st = fill_fair(p, false, o->fixed_rings, &fairing, reason, size);
-        }
-        if (!st && fairing == FILL_DEGENERATE) {
-            geob_free(unfaired);
-            *refused = true;
-            return GEOB_OK;
-        }
-        if (!st)
-            st = fill_find_crossing(p, refused, &face, reason, size);
-        if (!st && *refused) /* the faired patch crosses: the refined one may not */
-            memcpy(p->xyz, unfaired, 3 * p->n_verts * sizeof *unfaired);
-        geob_free(unfaired);
-        if (st || !*refused)
-            return st;
+    st = o->fair ? fair_patch(p, o, refused, reason, size) : count_crossings(p, refused, reason, size);
+    if (!st && !*refused && p->n_on_scan) {
+        snprintf(reason, size, "its patch would lie on scan face %u (and %zu more): the "
+                 "scan's outer border, not a hole", p->on_scan_face, p->n_on_scan - 1);
+        *refused = true;
+    } else if (!st && !*refused && p->n_crossings && !o->keep_crossing) {
+        snprintf(reason, size, "its patch would cross the scan or itself in %zu face pairs "
+                 "(%s; keep_crossing = 0)", p->n_crossings, p->crossing);
+        *refused = true;
     }
-    return fill_find_crossing(p, refused, &face, reason, size);
+    return st;
 }
 
 /* Make the patch of one simple polygon of scan vertices; on one it cannot fill,
@@ -502,8 +557,6 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
         st = finish_patch(p, o, &refused, reason, size);
     if (!st && refused)
         p->n_faces = 0;
-    else if (!st && p->n_faces)
-        reason[0] = '\0'; /* the faired patch may have crossed, the unfaired one not */
     if (!st && p->n_faces)
         st = fill_pairs_add_patch(taken, p);
     return st;
@@ -665,6 +718,20 @@ static void open_walk_chains(const geob_mesh *scan, const rim_walks *walks, size
     }
 }
 
+/* Loop k's report gains the patches of `lp`: what they added, and their crossings. */
+static void count_parts(geob_fill *f, size_t k, const loop_parts *lp)
+{
+    for (size_t i = 0; i < lp->n; i++) {
+        const fill_patch *p = &lp->part[i];
+        f->loops[k].n_verts_added += p->n_verts - p->n_rim;
+        f->loops[k].n_faces_added += p->n_faces;
+        char *first = f->crossing + k * FILL_CROSSING_SIZE;
+        if (p->n_crossings && !first[0])
+            memcpy(first, p->crossing, FILL_CROSSING_SIZE);
+        f->crossings[k] += p->n_crossings;
+    }
+}
+
 /* The report of every loop from the parts made: what each added, whether it is filled
  * (an open chain when every rim walk through it is), a walk's patches counted for its
  * first chain. */
@@ -674,30 +741,22 @@ static void report_loops(const geob_mesh *scan, const loop_parts *parts, const r
     size_t n_loops = scan->n_rim_loops;
     for (size_t k = 0; k < n_loops; k++) {
         const char *reason = f->reasons + k * FILL_REASON_SIZE;
-        size_t n = scan->loop_start[k + 1] - scan->loop_start[k], added_v = 0, added_f = 0;
-        for (size_t i = 0; i < parts[k].n; i++) {
-            added_v += parts[k].part[i].n_verts - parts[k].part[i].n_rim;
-            added_f += parts[k].part[i].n_faces;
-        }
+        size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
         bool filled = scan->loop_closed[k] ? parts[k].n > 0 : !reason[0];
         f->loops[k] = (geob_fill_loop){
             .loop = k,
             .n_rim_edges = scan->loop_closed[k] ? n : n - 1,
-            .n_verts_added = added_v,
-            .n_faces_added = added_f,
             .filled = filled,
             .reason = reason,
         };
+        count_parts(f, k, &parts[k]);
         f->n_filled += filled;
         f->n_fins += !filled && strstr(reason, FILL_FIN_REASON) != NULL;
     }
-    for (size_t w = 0; w < walks->n; w++) {
-        const loop_parts *lp = &parts[n_loops + w];
-        for (size_t i = 0; i < lp->n; i++) {
-            f->loops[walks->owner[w]].n_verts_added += lp->part[i].n_verts - lp->part[i].n_rim;
-            f->loops[walks->owner[w]].n_faces_added += lp->part[i].n_faces;
-        }
-    }
+    for (size_t w = 0; w < walks->n; w++)
+        count_parts(f, walks->owner[w], &parts[n_loops + w]);
+    for (size_t k = 0; k < n_loops; k++)
+        f->n_crossing += f->loops[k].filled && f->crossings[k];
 }
 
 geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *options,
@@ -723,7 +782,9 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
     char walk_reason[FILL_REASON_SIZE];
     geob_fill *f = geob_calloc(1, sizeof *f);
     if (!f || !(pos = geob_calloc(scan->n_verts + 1, sizeof *pos)) || !(f->loops = geob_calloc(n_loops + 1, sizeof *f->loops)) ||
-        !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE))) {
+        !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE)) ||
+        !(f->crossings = geob_calloc(n_loops + 1, sizeof *f->crossings)) ||
+        !(f->crossing = geob_calloc(n_loops + 1, FILL_CROSSING_SIZE))) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory for the report of %zu loops", n_loops);
         goto done;
     }
@@ -806,6 +867,8 @@ void geob_fill_free(geob_fill *fill)
     geob_mesh_free(fill->mesh);
     geob_free(fill->loops);
     geob_free(fill->reasons);
+    geob_free(fill->crossings);
+    geob_free(fill->crossing);
     geob_free(fill);
 }
 
@@ -815,11 +878,24 @@ size_t geob_fill_n_scan_faces(const geob_fill *fill) { return fill->n_scan_faces
 size_t geob_fill_n_loops(const geob_fill *fill) { return fill->n_loops; }
 size_t geob_fill_n_filled(const geob_fill *fill) { return fill->n_filled; }
 size_t geob_fill_n_fins(const geob_fill *fill) { return fill->n_fins; }
+size_t geob_fill_n_crossing(const geob_fill *fill) { return fill->n_crossing; }
 
 geob_status geob_fill_loop_report(const geob_fill *fill, size_t k, geob_fill_loop *out)
 {
     if (k >= fill->n_loops)
         return geob_fail(GEOB_EINVAL, "fill loop %zu of %zu", k, fill->n_loops);
     *out = fill->loops[k];
+    return GEOB_OK;
+}
+
+geob_status geob_fill_loop_crossings(const geob_fill *fill, size_t k, size_t *n_pairs,
+                                     const char **first)
+{
+    if (k >= fill->n_loops)
+        return geob_fail(GEOB_EINVAL, "fill loop %zu of %zu", k, fill->n_loops);
+    if (n_pairs)
+        *n_pairs = fill->crossings[k];
+    if (first)
+        *first = fill->crossing + k * FILL_CROSSING_SIZE;
     return GEOB_OK;
 }

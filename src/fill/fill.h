@@ -14,6 +14,8 @@
 #include "mesh/mesh.h"
 
 #define FILL_NONE 0xffffffffu
+/* Room for the words on a patch's first crossing. */
+#define FILL_CROSSING_SIZE 48
 
 /* The bounds on a fill's work, so that no input keeps it busy for long (docs/fill.md):
  * a patch that passes one is refused and its loop left open with the reason. Each was
@@ -70,6 +72,11 @@ typedef struct fill_patch {
     uint32_t *adj;          /* n_faces by 3: the face across edge k, or FILL_NONE */
     size_t refine_steps;    /* the refinement's work so far (edges tried, steps around
                                vertices), which fill_refine() bounds */
+    size_t n_crossings;     /* face pairs where the finished patch crosses the scan or
+                               itself (kept: geob_fill_options.keep_crossing) */
+    size_t n_on_scan;       /* of those, patch faces lying on scan faces, and the */
+    geob_id on_scan_face;   /* first such scan face */
+    char crossing[FILL_CROSSING_SIZE]; /* the first of them, or "" */
     const fill_limits *limits; /* the bounds on its work */
 } fill_patch;
 
@@ -120,10 +127,22 @@ typedef enum fill_fairing {
 geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairing *outcome,
                       char *reason, size_t reason_size);
 
-/* Whether the patch crosses itself or the scan: the first crossing patch face into
- * *face, and what it crosses into `reason`. fill_check.c. */
-geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *face, char *reason,
-                               size_t reason_size);
+/* What a crossing check found: the face pairs where the patch crosses the scan or
+ * itself; of those, the pairs where a patch face lies on a scan face (coplanar and
+ * overlapping: the patch of a flat scan's outer border covers the scan), the first
+ * such scan face; unless the check would have passed fill_limits.check_visits
+ * (too_uneven: not made, the patch refused). */
+typedef struct fill_crossings {
+    size_t n_pairs, n_on_scan;
+    geob_id on_scan_face;
+    bool too_uneven;
+} fill_crossings;
+
+/* Count the pairs where the patch crosses the scan or itself; the first into `what`
+ * ("it crosses scan face 2518", "it crosses itself"), or why the check was not made;
+ * "" when neither. fill_check.c. */
+geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, char *what,
+                                 size_t what_size);
 
 /* How a loop's reason starts (after "open chain, ... but " for a chain) where the loop
  * is a fin's rim, not a hole (fill.c, repeats_scan_face): geob_fill_n_fins counts them. */

@@ -113,16 +113,19 @@ static bool coplanar_overlap(const tri3 *a, const tri3 *b, const double *n, doub
     return false;
 }
 
-static bool triangles_cross(const tri3 *a, const tri3 *b, double tol)
+/* How two triangles meet. */
+typedef enum meeting { APART, CROSSING, OVERLAPPING /* coplanar, overlapping */ } meeting;
+
+static meeting triangles_meet(const tri3 *a, const tri3 *b, double tol)
 {
     for (int k = 0; k < 3; k++)
         for (int l = 0; l < 3; l++)
             if (a->p[k] == b->p[l] || (a->v[k] != GEOB_NONE && a->v[k] == b->v[l]))
-                return false; /* sharing a vertex: touching by construction */
+                return APART; /* sharing a vertex: touching by construction */
     for (int k = 0; k < 3; k++)
         if (segment_crosses(a->p[k], a->p[(k + 1) % 3], b, tol) ||
             segment_crosses(b->p[k], b->p[(k + 1) % 3], a, tol))
-            return true;
+            return CROSSING;
     /* coplanar: every corner of b in a's plane */
     double e1[3], e2[3], n[3];
     vec3_sub(a->p[1], a->p[0], e1);
@@ -130,14 +133,14 @@ static bool triangles_cross(const tri3 *a, const tri3 *b, double tol)
     vec3_cross(e1, e2, n);
     double nn = vec3_norm(n);
     if (!(nn > 0))
-        return false;
+        return APART;
     for (int l = 0; l < 3; l++) {
         double d[3];
         vec3_sub(b->p[l], a->p[0], d);
         if (fabs(vec3_dot(d, n)) / nn > tol)
-            return false;
+            return APART;
     }
-    return coplanar_overlap(a, b, n, tol);
+    return coplanar_overlap(a, b, n, tol) ? OVERLAPPING : APART;
 }
 
 static int compare_loop_ids(const void *pa, const void *pb)
@@ -315,23 +318,23 @@ typedef struct crossing_grid {
 } crossing_grid;
 
 /* Each patch face against the faces sharing a cell with it, each pair in the lowest
- * cell both cover (patch pairs once), until one crosses or the visits pass the limit. */
-static void find_in_grid(const fill_patch *p, const crossing_grid *g, double tol, bool *crosses,
-                         uint32_t *face, char *reason, size_t reason_size)
+ * cell both cover (patch pairs once): every crossing pair counted, the first one's
+ * partner described in `what`, until the visits pass the limit. */
+static void count_in_grid(const fill_patch *p, const crossing_grid *g, double tol,
+                          fill_crossings *found, char *what, size_t what_size)
 {
     const tri3 *tris = g->tris;
     int (*range)[2][3] = g->range;
     size_t visits = 0, visit_limit = p->limits->check_visits;
-    for (size_t i = 0; i < p->n_faces && !*crosses; i++)
-        for (int z = range[i][0][2]; z <= range[i][1][2] && !*crosses; z++)
-            for (int y = range[i][0][1]; y <= range[i][1][1] && !*crosses; y++)
-                for (int x = range[i][0][0]; x <= range[i][1][0] && !*crosses; x++) {
+    for (size_t i = 0; i < p->n_faces && !found->too_uneven; i++)
+        for (int z = range[i][0][2]; z <= range[i][1][2] && !found->too_uneven; z++)
+            for (int y = range[i][0][1]; y <= range[i][1][1] && !found->too_uneven; y++)
+                for (int x = range[i][0][0]; x <= range[i][1][0]; x++) {
                     size_t c = grid_cell(g->dims, x, y, z);
                     visits += g->cell_start[c + 1] - g->cell_start[c];
                     if (visits > visit_limit) {
-                        *crosses = true;
-                        *face = (uint32_t)i;
-                        snprintf(reason, reason_size, "its patch's triangles are too uneven to "
+                        found->too_uneven = true;
+                        snprintf(what, what_size, "its patch's triangles are too uneven to "
                                  "check for crossings (more than %zu candidate pairs)",
                                  visit_limit);
                         break;
@@ -345,22 +348,24 @@ static void find_in_grid(const fill_patch *p, const crossing_grid *g, double tol
                             y != (lo_i[1] > lo_j[1] ? lo_i[1] : lo_j[1]) ||
                             z != (lo_i[2] > lo_j[2] ? lo_i[2] : lo_j[2]))
                             continue; /* tested in a lower cell they share */
-                        if (!triangles_cross(&tris[i], &tris[j], tol))
+                        meeting how = triangles_meet(&tris[i], &tris[j], tol);
+                        if (how == APART)
                             continue;
-                        *crosses = true;
-                        *face = (uint32_t)i;
-                        if (tris[j].is_scan)
-                            snprintf(reason, reason_size, "the patch would cross scan face %u",
-                                     tris[j].id);
-                        else
-                            snprintf(reason, reason_size, "the patch would cross itself");
-                        break;
+                        if (how == OVERLAPPING && tris[j].is_scan && found->n_on_scan++ == 0)
+                            found->on_scan_face = tris[j].id;
+                        if (found->n_pairs++ == 0) {
+                            if (tris[j].is_scan)
+                                snprintf(what, what_size, "it crosses scan face %u",
+                                         tris[j].id);
+                            else
+                                snprintf(what, what_size, "it crosses itself");
+                        }
                     }
                 }
 }
 
-geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *face, char *reason,
-                               size_t reason_size)
+geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, char *what,
+                                 size_t what_size)
 {
     geob_status st = GEOB_OK;
     const geob_mesh *scan = p->scan;
@@ -368,8 +373,8 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
     geob_id *loop = NULL;
     int (*range)[2][3] = NULL; /* per triangle: the lowest and highest cell on each axis */
     size_t *cell_start = NULL, *cell_item = NULL;
-    *crosses = false;
-    *face = FILL_NONE;
+    *found = (fill_crossings){0, 0, 0, false};
+    what[0] = '\0';
     double lo[3], hi[3], tol, cell;
     if (p->n_faces == 0 || !patch_box(p, lo, hi, &tol, &cell))
         return GEOB_OK;
@@ -413,7 +418,7 @@ geob_status fill_find_crossing(const fill_patch *p, bool *crosses, uint32_t *fac
     g.range = range;
     g.cell_start = cell_start;
     g.cell_item = cell_item;
-    find_in_grid(p, &g, tol, crosses, face, reason, reason_size);
+    count_in_grid(p, &g, tol, found, what, what_size);
 done:
     geob_free(range);
     geob_free(cell_item);
