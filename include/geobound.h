@@ -782,7 +782,9 @@ typedef enum geob_geodesics {
  * minimum-weight triangulation of the loop (largest dihedral angle, then area), refined
  * until its edges match the rim's local edge length, and faired (bi-Laplacian, the rim
  * and the scan around it held fixed). A loop that passes twice through a bow-tie
- * vertex is cut there and each part patched. An open chain of rim edges (a rim cut by
+ * vertex is cut there and each part patched. Two loops that together bound one
+ * missing region (an island in a hole, the rims of two components a hole cut apart)
+ * get one strip joining them instead of two caps (geob_fill_loop_joined()). An open chain of rim edges (a rim cut by
  * a non-manifold edge) is closed by walking on along the non-manifold edges until the
  * walk returns to its first rim edge, and that walk is patched (a face hanging on such
  * edges, a "fin", gets its reversed twin). Loops that cannot be closed stay open, and
@@ -894,6 +896,20 @@ GEOB_API size_t geob_fill_n_crossing(const geob_fill *fill);
  * Thread safety: any number of calls at once on one fill.
  */
 GEOB_API geob_status geob_fill_loop_report(const geob_fill *fill, size_t k, geob_fill_loop *out);
+
+/** What geob_fill_loop_joined() returns for a loop joined to none. */
+#define GEOB_FILL_NO_LOOP ((size_t)-1)
+
+/**
+ * The loop that loop k is joined to by one patch, or GEOB_FILL_NO_LOOP (also for k out
+ * of range). Two loops that together bound one missing region (an island in a hole,
+ * the rims of two components a hole cut apart) are closed by one tube between them,
+ * not two caps, so the filled surface is connected where the true one is
+ * (docs/fill.md says when). Both loops are reported filled; the tube's vertices,
+ * faces and crossings are counted for the lower loop id, 0 for the other.
+ * Thread safety: any number of calls at once on one fill.
+ */
+GEOB_API size_t geob_fill_loop_joined(const geob_fill *fill, size_t k);
 
 /**
  * Where loop k's patch crosses the scan or itself: the face pairs that cross into

@@ -9,6 +9,7 @@
 #include "core/core.h"
 #include "fill/fill.h"
 #include "shapes.h"
+#include "core/vec3.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -220,21 +221,25 @@ static void test_crossing_patch(void)
     geob_mesh_free(scan);
 }
 
-/* An icosphere without the faces whose corners all lie above z = cut, vertices
- * renumbered so that none is left unreferenced. */
-static geob_mesh *sphere_without_cap(int levels, double radius, double cut)
+/* Which faces a test cuts out of a mesh: by their three corners, and the cut's
+ * parameters. */
+typedef bool (*face_cut)(const double *const corner[3], const double *param);
+
+/* `mesh` without the faces `cut` takes (freed), vertices renumbered so that none is
+ * left unreferenced. */
+static geob_mesh *mesh_without(geob_mesh *mesh, face_cut cut, const double *param)
 {
-    geob_mesh *sphere = shape_icosphere(levels, radius);
-    size_t nv = geob_mesh_n_verts(sphere), nf = geob_mesh_n_faces(sphere), kept = 0, n_new = 0;
-    const double *x = geob_mesh_coords(sphere);
-    const geob_id *t = geob_mesh_faces(sphere);
+    size_t nv = geob_mesh_n_verts(mesh), nf = geob_mesh_n_faces(mesh), kept = 0, n_new = 0;
+    const double *x = geob_mesh_coords(mesh);
+    const geob_id *t = geob_mesh_faces(mesh);
     geob_id *faces = malloc(3 * nf * sizeof *faces), *map = malloc(nv * sizeof *map);
     double *xyz = malloc(3 * nv * sizeof *xyz);
     for (size_t v = 0; v < nv; v++)
         map[v] = GEOB_NONE;
     for (size_t f = 0; f < nf; f++) {
         const geob_id *c = t + 3 * f;
-        if (x[3 * c[0] + 2] > cut && x[3 * c[1] + 2] > cut && x[3 * c[2] + 2] > cut)
+        const double *corner[3] = {x + 3 * (size_t)c[0], x + 3 * (size_t)c[1], x + 3 * (size_t)c[2]};
+        if (cut(corner, param))
             continue;
         for (int k = 0; k < 3; k++) {
             if (map[c[k]] == GEOB_NONE) {
@@ -245,13 +250,167 @@ static geob_mesh *sphere_without_cap(int levels, double radius, double cut)
         }
         kept++;
     }
-    geob_mesh *mesh = NULL;
-    geob_mesh_create(n_new, xyz, kept, faces, NULL, &mesh);
+    geob_mesh *out = NULL;
+    geob_mesh_create(n_new, xyz, kept, faces, NULL, &out);
     free(xyz);
     free(map);
     free(faces);
-    geob_mesh_free(sphere);
-    return mesh;
+    geob_mesh_free(mesh);
+    return out;
+}
+
+/* Every corner above z = param[0]. */
+static bool above(const double *const corner[3], const double *param)
+{
+    return corner[0][2] > param[0] && corner[1][2] > param[0] && corner[2][2] > param[0];
+}
+
+/* An icosphere without the faces whose corners all lie above z = cut. */
+static geob_mesh *sphere_without_cap(int levels, double radius, double cut)
+{
+    return mesh_without(shape_icosphere(levels, radius), above, &cut);
+}
+
+/* The centroid of a face's corners. */
+static void centroid_of(const double *const corner[3], double *c)
+{
+    for (int k = 0; k < 3; k++)
+        c[k] = (corner[0][k] + corner[1][k] + corner[2][k]) / 3;
+}
+
+/* Centroid in the square annulus param[2] < max(|x - param[0]|, |y - param[1]|) <
+ * param[3]. */
+static bool in_square_annulus(const double *const corner[3], const double *param)
+{
+    double c[3];
+    centroid_of(corner, c);
+    double r = fmax(fabs(c[0] - param[0]), fabs(c[1] - param[1]));
+    return r > param[2] && r < param[3];
+}
+
+/* Centroid with |z| < param[0]: a band about the equator. */
+static bool in_band(const double *const corner[3], const double *param)
+{
+    double c[3];
+    centroid_of(corner, c);
+    return fabs(c[2]) < param[0];
+}
+
+/* Centroid off the cap about the pole of half-angle param[1], or within param[0] of
+ * the pole (both angles, on a sphere about the origin). */
+static bool off_dome(const double *const corner[3], const double *param)
+{
+    double c[3];
+    centroid_of(corner, c);
+    double angle = acos(c[2] / vec3_norm(c));
+    return angle < param[0] || angle > param[1];
+}
+
+/* Loops that bound one missing region get one patch joining them: an island in a hole
+ * of a plane (the tube is the flat annulus: geodesics across it straight), and the
+ * two halves of a sphere without its equatorial band (two components, joined). Loops
+ * that do not are capped each: two holes side by side, and a shallow dome's border
+ * and the hole in its middle, whose strip would run under the dome (it folds back
+ * against both rims). */
+static void test_joined_loops(void)
+{
+    printf("-- loops that bound one missing region get one patch\n");
+    const double annulus[4] = {1.0, 1.0, 0.3, 0.7};
+    geob_mesh *island = mesh_without(shape_grid(41, 41, 2.0, 2.0, 0, 1, 1), in_square_annulus,
+                                     annulus);
+    geob_fill *fill = NULL;
+    CHECK_STATUS(geob_fill_create(island, NULL, &fill), GEOB_OK, NULL);
+    size_t outer = GEOB_FILL_NO_LOOP, inner = GEOB_FILL_NO_LOOP;
+    for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++) {
+        geob_fill_loop r;
+        geob_fill_loop_report(fill, k, &r);
+        if (r.n_rim_edges == 4 * 28)
+            outer = k;
+        else if (r.n_rim_edges == 4 * 12)
+            inner = k;
+    }
+    size_t n_pairs = 1;
+    if (fill && outer != GEOB_FILL_NO_LOOP)
+        geob_fill_loop_crossings(fill, outer < inner ? outer : inner, &n_pairs, NULL);
+    CHECK(fill && outer != GEOB_FILL_NO_LOOP && inner != GEOB_FILL_NO_LOOP &&
+          geob_fill_loop_joined(fill, outer) == inner &&
+          geob_fill_loop_joined(fill, inner) == outer && n_pairs == 0,
+          "an island: the hole's loop (%zu) and the island's (%zu) joined, %zu crossings", outer,
+          inner, n_pairs);
+    if (fill) {
+        const geob_mesh *m = geob_fill_mesh(fill);
+        size_t nv = geob_mesh_n_verts(island);
+        CHECK(geob_mesh_n_components(island) == 2 && geob_mesh_n_components(m) == 1 &&
+              geob_mesh_n_rim_loops(m) == 1,
+              "the island: %zu components, filled %zu; %zu rim loop left (the border)",
+              geob_mesh_n_components(island), geob_mesh_n_components(m),
+              geob_mesh_n_rim_loops(m));
+        check_keeps_scan(island, fill, "island");
+        const double ends[][4] = {{0.1, 1.0, 1.0, 1.0}, {0.15, 0.15, 1.1, 0.9}, {1.9, 1.5, 1.05, 1.0}};
+        for (size_t i = 0; i < sizeof ends / sizeof *ends; i++) {
+            geob_id a = shape_nearest_vertex_of(m, nv, ends[i][0], ends[i][1], 0);
+            geob_id b = shape_nearest_vertex_of(m, nv, ends[i][2], ends[i][3], 0);
+            const double *x = geob_mesh_coords(m), *pa = x + 3 * (size_t)a, *pb = x + 3 * (size_t)b;
+            double straight = hypot(pa[0] - pb[0], pa[1] - pb[1]), on_fill = fmm_between(m, a, b);
+            CHECK(fabs(on_fill - straight) <= 0.005 * straight,
+                  "onto the island, vertices %u-%u: filled %.6f, straight %.6f (%.3f %%), on the "
+                  "scan %g", a, b, on_fill, straight, 100 * (on_fill / straight - 1),
+                  fmm_between(island, a, b));
+        }
+    }
+    geob_fill_free(fill);
+    geob_mesh_free(island);
+
+    const double radius = 2.0, band = 0.25 * radius;
+    geob_mesh *halves = mesh_without(shape_icosphere(4, radius), in_band, &band);
+    CHECK_STATUS(geob_fill_create(halves, NULL, &fill), GEOB_OK, NULL);
+    if (fill) {
+        const geob_mesh *m = geob_fill_mesh(fill);
+        CHECK(geob_fill_n_loops(fill) == 2 && geob_fill_loop_joined(fill, 0) == 1 &&
+              geob_mesh_n_components(halves) == 2 && geob_mesh_n_components(m) == 1,
+              "a sphere without its equatorial band: its 2 loops joined (%zu), %zu components, "
+              "filled %zu", geob_fill_loop_joined(fill, 0), geob_mesh_n_components(halves),
+              geob_mesh_n_components(m));
+        check_keeps_scan(halves, fill, "halves");
+        /* pole to pole along a meridian: half the great circle */
+        size_t nv = geob_mesh_n_verts(halves);
+        geob_id n = shape_nearest_vertex_of(m, nv, 0, 0, radius);
+        geob_id s = shape_nearest_vertex_of(m, nv, 0, 0, -radius);
+        double on_fill = fmm_between(m, n, s), truth = GEOB_PI * radius;
+        CHECK(fabs(on_fill - truth) <= 0.02 * truth,
+              "pole to pole across the tube: filled %.5f, half a great circle %.5f (%.2f %%)",
+              on_fill, truth, 100 * (on_fill / truth - 1));
+    }
+    geob_fill_free(fill);
+    geob_mesh_free(halves);
+
+    /* two square holes side by side */
+    const double left[4] = {0.6, 1.0, -1, 0.2}, right[4] = {1.4, 1.0, -1, 0.2};
+    geob_mesh *two = mesh_without(mesh_without(shape_grid(41, 41, 2.0, 2.0, 0, 1, 1),
+                                               in_square_annulus, left),
+                                  in_square_annulus, right);
+    CHECK_STATUS(geob_fill_create(two, NULL, &fill), GEOB_OK, NULL);
+    size_t joined = 0, filled = fill ? geob_fill_n_filled(fill) : 0;
+    for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++)
+        joined += geob_fill_loop_joined(fill, k) != GEOB_FILL_NO_LOOP;
+    CHECK(fill && filled == 2 && joined == 0, "two holes side by side: capped each (%zu filled, "
+          "%zu joined)", filled, joined);
+    geob_fill_free(fill);
+    geob_mesh_free(two);
+
+    /* a shallow dome (40 degrees of a sphere) with a hole of 12 degrees at its top */
+    const double dome[2] = {12 * GEOB_PI / 180, 40 * GEOB_PI / 180};
+    geob_mesh *holed_dome = mesh_without(shape_icosphere(4, 3.0), off_dome, dome);
+    CHECK_STATUS(geob_fill_create(holed_dome, NULL, &fill), GEOB_OK, NULL);
+    joined = 0;
+    filled = fill ? geob_fill_n_filled(fill) : 0;
+    for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++)
+        joined += geob_fill_loop_joined(fill, k) != GEOB_FILL_NO_LOOP;
+    CHECK(fill && geob_fill_n_loops(fill) == 2 && filled == 2 && joined == 0,
+          "a dome's border and the hole in it: capped each (%zu of %zu filled, %zu joined)",
+          filled, fill ? geob_fill_n_loops(fill) : 0, joined);
+    geob_fill_free(fill);
+    geob_mesh_free(holed_dome);
 }
 
 static void test_sphere_cap(void)
@@ -787,6 +946,7 @@ int main(void)
 {
     test_planar_hole();
     test_crossing_patch();
+    test_joined_loops();
     test_sphere_cap();
     test_bowtie_and_nonmanifold();
     test_bad_input();

@@ -831,7 +831,8 @@ static geob_mesh *cut_cylinder(double gap)
 }
 
 /* Estimates from the filled scan: inside the bounds the form has without them, and
- * near the truth across a filled hole; the bridge across two components; exact pairs
+ * near the truth across a filled hole; across two components the filled mesh where a
+ * patch joins them, else the bridge; exact pairs
  * keep the scan's answer; batches, single pairs and the field agree. */
 static void test_filled_estimates(void)
 {
@@ -942,34 +943,45 @@ static void test_filled_estimates(void)
     geob_form *none = NULL;
     CHECK_STATUS(geob_form_build(plane, &fo, &none), GEOB_EINVAL, "nothing to estimate from");
 
-    /* a cylinder cut in two: no fill joins the halves, the bridge crosses the cut */
-    geob_mesh *cut = cut_cylinder(0.3);
-    geob_form *halves = NULL;
-    fo.fill = 1;
-    CHECK_STATUS(geob_form_build(cut, &fo, &halves), GEOB_OK, NULL);
-    if (halves) {
-        geob_id lo_v = shape_nearest_vertex(cut, 1, 0, 1.0), hi_v = shape_nearest_vertex(cut, 1, 0, 3.3);
+    /* a cylinder cut in two: a narrow cut (0.3 of the radius) is one missing band, which
+     * the fill closes with a tube joining the halves, so estimates across it come from
+     * the filled mesh; across a wide one (1.5) each rim is capped and the bridge
+     * crosses the gap */
+    const double gaps[2] = {0.3, 1.5};
+    for (int g = 0; g < 2; g++) {
+        geob_mesh *cut = cut_cylinder(gaps[g]);
+        geob_form *halves = NULL;
+        fo.fill = 1;
+        CHECK_STATUS(geob_form_build(cut, &fo, &halves), GEOB_OK, NULL);
+        if (!halves) {
+            geob_mesh_free(cut);
+            continue;
+        }
+        geob_answer_source want = g ? GEOB_SOURCE_BRIDGE : GEOB_SOURCE_FILLED;
+        geob_id lo_v = shape_nearest_vertex(cut, 1, 0, 1.0);
+        geob_id hi_v = shape_nearest_vertex(cut, 1, 0, 3.0 + gaps[g]);
         const double *q = geob_mesh_coords(cut);
         /* on the complete cylinder, the two lie on one line along its axis */
         double up = q[3 * hi_v + 2] - q[3 * lo_v + 2];
         CHECK_STATUS(geob_query_pair(halves, lo_v, hi_v, &qo, NULL, &x), GEOB_OK, NULL);
-        CHECK(x.source == GEOB_SOURCE_BRIDGE && isinf(x.upper) && x.estimate >= x.lower &&
-              fabs(x.estimate - up) < 1e-9 * up,
-              "across the cut: estimate %.6f from the %s (straight up: %.6f), interval "
-              "[%.6f, %g]", x.estimate, geob_answer_source_name(x.source), up, x.lower, x.upper);
+        CHECK(x.source == want && isinf(x.upper) && x.estimate >= x.lower &&
+              fabs(x.estimate - up) < (g ? 1e-9 : 5e-3) * up,
+              "across a cut of %.1f: estimate %.6f from the %s (straight up: %.6f), interval "
+              "[%.6f, %g]", gaps[g], x.estimate, geob_answer_source_name(x.source), up, x.lower,
+              x.upper);
         CHECK_STATUS(geob_query_pairs(halves, (geob_id[]){lo_v, hi_v}, 1, &qo, &y), GEOB_OK, NULL);
-        CHECK(y.estimate == x.estimate && y.source == GEOB_SOURCE_BRIDGE,
-              "pairs: the same bridge (%.6f)", y.estimate);
+        CHECK(y.estimate == x.estimate && y.source == want, "pairs: the same %s (%.6f)",
+              geob_answer_source_name(want), y.estimate);
         size_t m = geob_mesh_n_verts(cut);
         double *field = malloc(m * sizeof *field);
         CHECK_STATUS(geob_query_field(halves, lo_v, &qo, NULL, field, NULL, NULL), GEOB_OK,
                      NULL);
         CHECK(isfinite(field[hi_v]) && fabs(field[hi_v] - up) < 0.02 * up,
-              "field across the cut: %.6f (bridge of the pair: %.6f)", field[hi_v], x.estimate);
+              "field across the cut: %.6f (the pair's: %.6f)", field[hi_v], x.estimate);
         free(field);
+        geob_form_free(halves);
+        geob_mesh_free(cut);
     }
-    geob_form_free(halves);
-    geob_mesh_free(cut);
 done:
     geob_form_free(filled);
     geob_form_free(form);

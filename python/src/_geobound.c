@@ -806,11 +806,14 @@ static PyObject *fill_record(const geob_fill *fill, PyObject *owner)
         size_t n_crossings;
         const char *crossing;
         geob_fill_loop_crossings(fill, k, &n_crossings, &crossing);
+        size_t joined = geob_fill_loop_joined(fill, k);
         PyObject *items[] = {PyLong_FromSize_t(l.loop), PyLong_FromSize_t(l.n_rim_edges),
                              PyLong_FromSize_t(l.n_verts_added), PyLong_FromSize_t(l.n_faces_added),
                              PyBool_FromLong(l.filled), PyUnicode_FromString(l.reason),
-                             PyLong_FromSize_t(n_crossings), PyUnicode_FromString(crossing)};
-        PyObject *r = record(fill_loop_type, 8, items);
+                             PyLong_FromSize_t(n_crossings), PyUnicode_FromString(crossing),
+                             joined == GEOB_FILL_NO_LOOP ? (Py_INCREF(Py_None), Py_None)
+                                                         : PyLong_FromSize_t(joined)};
+        PyObject *r = record(fill_loop_type, 9, items);
         if (!r) {
             Py_CLEAR(loops);
             break;
@@ -1677,7 +1680,9 @@ static PyStructSequence_Field fill_loop_fields[] = {
     {"filled", "closed by a patch"}, {"reason", "why not ('' when filled)"},
     {"n_crossings", "face pairs where its patch crosses the scan or itself (kept; attribute "
                     "only, not in the tuple)"},
-    {"crossing", "the first of them in words, or '' (attribute only)"}, {NULL, NULL}};
+    {"crossing", "the first of them in words, or '' (attribute only)"},
+    {"joined", "the loop joined to it by one patch (both bound one missing region), or None "
+               "(attribute only)"}, {NULL, NULL}};
 #define ANSWER_FIELDS                                                                        \
     {"i", "first vertex"}, {"j", "second vertex"},                                          \
     {"estimate", "estimated geodesic on the complete surface, clamped into the bounds"},   \

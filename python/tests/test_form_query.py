@@ -39,6 +39,20 @@ def test_fill_keeps_a_crossing_patch():
     assert not hole.filled and hole.n_crossings == 0 and "keep_crossing = 0" in hole.reason
 
 
+def test_fill_joins_an_island():
+    # a plane with a square annulus cut out: the hole's loop and the island's, joined
+    from conftest import grid
+
+    V, F = grid(21, 21, size=2.0)
+    c = V[F].mean(axis=1)
+    r = np.maximum(abs(c[:, 0] - 1), abs(c[:, 1] - 1))
+    mesh = geobound.Mesh(V, F[(r < 0.3) | (r > 0.7)])
+    f = mesh.fill()
+    joined = {lp.loop: lp.joined for lp in f.loops if lp.joined is not None}
+    assert len(joined) == 2 and all(joined[joined[k]] == k for k in joined)
+    assert f.n_filled == 2 and f.mesh.n_rim_loops == 1  # the outer border is left open
+
+
 def test_form_build_save_load(scan, tmp):
     stages = set()
     form = geobound.Form.build(scan, samples=60, dim=3, seed=7,

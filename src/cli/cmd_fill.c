@@ -41,7 +41,13 @@ static void report_fill(const char *path, const geob_fill *fill, double seconds)
         size_t n_pairs;
         const char *first;
         geob_fill_loop_crossings(fill, k, &n_pairs, &first);
-        if (r.filled && n_pairs)
+        size_t joined = geob_fill_loop_joined(fill, k);
+        if (joined != GEOB_FILL_NO_LOOP)
+            cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled, joined to loop "
+                     "%zu by one patch (the two bound one missing region)%s\n", r.loop,
+                     r.n_rim_edges, r.n_verts_added, joined,
+                     n_pairs ? "; it crosses the scan or itself" : "");
+        else if (r.filled && n_pairs)
             cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled; its patch "
                      "crosses in %zu face pairs (%s)\n", r.loop, r.n_rim_edges,
                      r.n_verts_added, n_pairs, first);

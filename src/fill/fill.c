@@ -54,11 +54,6 @@
 #include <stdio.h>
 #include <string.h>
 
-/* Longest polygon the O(n^3) programme takes before a split. Measured on circular
- * loops, one core (docs/fill.md): unsplit, 0.009 s at 100 vertices, 0.16 s at 200,
- * 0.46 s at 300, 1.3 s at 500; split at 200, loops of 1,000 / 2,000 / 3,000 edges take
- * 0.17 / 0.37 / 0.45 s (at 100: 0.05 s for 1,000, at 400: 1.0 s). */
-#define FILL_MAX_DP_VERTS 200
 /* Fairing solves, each with cotangent weights from the shape the previous one gave
  * (the first round's are those of the flat triangulation across the hole). Measured
  * on a sphere without a cap of 46 degrees (docs/fill.md): a geodesic across the patch
@@ -85,6 +80,7 @@ struct geob_fill {
     geob_fill_loop *loops;
     char *reasons; /* n_loops by FILL_REASON_SIZE */
     size_t *crossings; /* n_loops: face pairs where the loop's patches cross */
+    size_t *partner;   /* n_loops: the loop joined to it by one patch, or GEOB_FILL_NO_LOOP */
     char *crossing;    /* n_loops by FILL_CROSSING_SIZE: the first of them, or "" */
 };
 
@@ -388,8 +384,8 @@ static void loop_parts_release(loop_parts *lp)
 /* Whether the patch should run the loop backwards: the scan face on each rim edge
  * u -> v runs u -> v itself, so the patch, oriented alike, must run v -> u. By
  * majority, as scans are not always consistently oriented. */
-static bool loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
-                                size_t n)
+bool fill_loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
+                              size_t n)
 {
     size_t with = 0;
     for (size_t q = 0; q < n; q++) {
@@ -412,7 +408,7 @@ static bool loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const g
 static geob_status count_crossings(fill_patch *p, bool *refused, char *reason, size_t size)
 {
     fill_crossings found;
-    geob_status st = fill_count_crossings(p, &found, p->crossing, sizeof p->crossing);
+    geob_status st = fill_count_crossings(p, 0, &found, p->crossing, sizeof p->crossing);
     if (!st && found.too_uneven) {
         snprintf(reason, size, "%s", p->crossing);
         p->crossing[0] = '\0';
@@ -478,8 +474,8 @@ static geob_status fair_patch(fill_patch *p, const geob_fill_options *o, bool *r
  * the scan (a patch that covers surface the scan has closes no hole: the outer border
  * of a flat sheet), or it crosses the scan or itself and o->keep_crossing is 0;
  * `reason` says which. */
-static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool *refused,
-                                char *reason, size_t size)
+geob_status fill_finish_patch(fill_patch *p, const geob_fill_options *o, bool *refused,
+                              char *reason, size_t size)
 {
     geob_status st = fill_refine(p, o->density, refused, reason, size);
     if (st || *refused)
@@ -502,20 +498,6 @@ static geob_status finish_patch(fill_patch *p, const geob_fill_options *o, bool 
  * again with other triangulations: banning the diagonals of the crossing triangle and
  * triangulating again (up to 4 and 16 tries) closed none of the 4 loops of
  * stanford_bun000_rangescan that cross, in 1.3 and 2.6 times the time (docs/fill.md). */
-/* The scan face on vertices a, b and c, in any order; GEOB_NONE if there is none. */
-static geob_id scan_face_on(const geob_mesh *scan, geob_id a, geob_id b, geob_id c)
-{
-    for (size_t i = scan->vert_face_start[a]; i < scan->vert_face_start[a + 1]; i++) {
-        geob_id f = scan->vert_face[i];
-        const geob_id *t = scan->faces + 3 * (size_t)f;
-        bool has_b = t[0] == b || t[1] == b || t[2] == b;
-        bool has_c = t[0] == c || t[1] == c || t[2] == c;
-        if (has_b && has_c)
-            return f;
-    }
-    return GEOB_NONE;
-}
-
 /* Whether the triangulated patch (every corner a rim vertex) repeats a face the scan
  * has: a coincident duplicate face closes nothing. A loop of three whose triangle is a
  * scan face is a fin's rim, not a hole (the loop of a triangle hanging by an edge or a
@@ -526,7 +508,7 @@ static bool repeats_scan_face(const fill_patch *p, char *reason, size_t size)
         const uint32_t *t = p->faces + 3 * f;
         if (t[0] >= p->n_rim || t[1] >= p->n_rim || t[2] >= p->n_rim)
             continue;
-        geob_id twin = scan_face_on(p->scan, p->rim[t[0]], p->rim[t[1]], p->rim[t[2]]);
+        geob_id twin = fill_scan_face(p->scan, p->rim[t[0]], p->rim[t[1]], p->rim[t[2]]);
         if (twin == GEOB_NONE)
             continue;
         if (p->n_rim == 3)
@@ -544,7 +526,8 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
                               fill_pairs *taken, fill_patch *p, char *reason, size_t size)
 {
     bool refused = false;
-    geob_status st = fill_patch_init(p, scan, v, faces, n, loop_runs_with_scan(scan, v, faces, n));
+    geob_status st =
+        fill_patch_init(p, scan, v, faces, n, fill_loop_runs_with_scan(scan, v, faces, n));
     p->taken = taken;
     p->limits = limits;
     if (!st)
@@ -554,7 +537,7 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
         return GEOB_OK;
     }
     if (!st && p->n_faces)
-        st = finish_patch(p, o, &refused, reason, size);
+        st = fill_finish_patch(p, o, &refused, reason, size);
     if (!st && refused)
         p->n_faces = 0;
     if (!st && p->n_faces)
@@ -742,7 +725,8 @@ static void report_loops(const geob_mesh *scan, const loop_parts *parts, const r
     for (size_t k = 0; k < n_loops; k++) {
         const char *reason = f->reasons + k * FILL_REASON_SIZE;
         size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
-        bool filled = scan->loop_closed[k] ? parts[k].n > 0 : !reason[0];
+        bool filled = scan->loop_closed[k] ? parts[k].n > 0 || f->partner[k] != GEOB_FILL_NO_LOOP
+                                           : !reason[0];
         f->loops[k] = (geob_fill_loop){
             .loop = k,
             .n_rim_edges = scan->loop_closed[k] ? n : n - 1,
@@ -780,15 +764,20 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
     fill_pairs taken = {0, 0, NULL};
     rim_walks walks = {0, NULL, NULL, NULL, NULL, NULL};
     char walk_reason[FILL_REASON_SIZE];
+    fill_patch *joined = NULL; /* by the lower loop id: the patch joining two loops */
     geob_fill *f = geob_calloc(1, sizeof *f);
     if (!f || !(pos = geob_calloc(scan->n_verts + 1, sizeof *pos)) || !(f->loops = geob_calloc(n_loops + 1, sizeof *f->loops)) ||
         !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE)) ||
         !(f->crossings = geob_calloc(n_loops + 1, sizeof *f->crossings)) ||
-        !(f->crossing = geob_calloc(n_loops + 1, FILL_CROSSING_SIZE))) {
+        !(f->crossing = geob_calloc(n_loops + 1, FILL_CROSSING_SIZE)) ||
+        !(f->partner = geob_calloc(n_loops + 1, sizeof *f->partner)) ||
+        !(joined = geob_calloc(n_loops + 1, sizeof *joined))) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory for the report of %zu loops", n_loops);
         goto done;
     }
     if ((st = trace_walks(scan, o.max_loop_edges, &walks, f->reasons, FILL_REASON_SIZE)))
+        goto done;
+    if ((st = fill_join_loops(scan, &o, limits, &taken, f->partner, joined)))
         goto done;
     /* parts: the closed loops' (by loop id), then the walks' */
     n_parts = n_loops + walks.n;
@@ -808,6 +797,18 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
             char *reason = f->reasons + k * FILL_REASON_SIZE;
             if (!scan->loop_closed[k])
                 continue; /* by its walks, below */
+            if (f->partner[k] != GEOB_FILL_NO_LOOP) { /* joined: the patch is the lower's */
+                if (k < f->partner[k]) {
+                    if (!(parts[k].part = geob_alloc_array(1, sizeof *parts[k].part))) {
+                        st = geob_fail(GEOB_ENOMEM, "fill: no memory for the patch of loop %zu", k);
+                        goto done;
+                    }
+                    parts[k].part[0] = joined[k];
+                    parts[k].n = 1;
+                    memset(&joined[k], 0, sizeof joined[k]);
+                }
+                continue;
+            }
             check_loop(scan, k, o.max_loop_edges, reason, FILL_REASON_SIZE);
             if (!reason[0] &&
                 (st = make_loop_patches(scan, scan->loop_verts + scan->loop_start[k], NULL,
@@ -848,6 +849,9 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
 done:
     for (size_t k = 0; parts && k < n_parts; k++)
         loop_parts_release(&parts[k]);
+    for (size_t k = 0; joined && k < n_loops; k++)
+        fill_patch_release(&joined[k]);
+    geob_free(joined);
     rim_walks_release(&walks);
     geob_free(parts);
     geob_free(pos);
@@ -869,6 +873,7 @@ void geob_fill_free(geob_fill *fill)
     geob_free(fill->reasons);
     geob_free(fill->crossings);
     geob_free(fill->crossing);
+    geob_free(fill->partner);
     geob_free(fill);
 }
 
@@ -898,4 +903,9 @@ geob_status geob_fill_loop_crossings(const geob_fill *fill, size_t k, size_t *n_
     if (first)
         *first = fill->crossing + k * FILL_CROSSING_SIZE;
     return GEOB_OK;
+}
+
+size_t geob_fill_loop_joined(const geob_fill *fill, size_t k)
+{
+    return k < fill->n_loops ? fill->partner[k] : GEOB_FILL_NO_LOOP;
 }

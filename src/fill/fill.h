@@ -14,6 +14,11 @@
 #include "mesh/mesh.h"
 
 #define FILL_NONE 0xffffffffu
+/* Longest polygon the O(n^3) programme takes before a split. Measured on circular
+ * loops, one core (docs/fill.md): unsplit, 0.009 s at 100 vertices, 0.16 s at 200,
+ * 0.46 s at 300, 1.3 s at 500; split at 200, loops of 1,000 / 2,000 / 3,000 edges take
+ * 0.17 / 0.37 / 0.45 s (at 100: 0.05 s for 1,000, at 400: 1.0 s). */
+#define FILL_MAX_DP_VERTS 200
 /* Room for the words on a patch's first crossing. */
 #define FILL_CROSSING_SIZE 48
 
@@ -92,6 +97,8 @@ geob_status fill_patch_reserve(fill_patch *p, size_t more_verts, size_t more_fac
 
 /* The scan's edge u-v, or GEOB_NONE. */
 geob_id fill_scan_edge(const geob_mesh *scan, geob_id u, geob_id v);
+/* The scan face on vertices a, b and c, in any order, or GEOB_NONE. */
+geob_id fill_scan_face(const geob_mesh *scan, geob_id a, geob_id b, geob_id c);
 
 /* Whether the patch may not have an edge between its rim vertices a and b: the scan
  * has that edge (it would get a third face), or another patch has it (only possible
@@ -107,6 +114,19 @@ void fill_pairs_release(fill_pairs *taken);
  * triangulated without reusing a scan edge, returns GEOB_OK with p->n_faces = 0 and
  * `reason` written. fill_triangulate.c. */
 geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t reason_size);
+
+/* A strip's area, and its mean fold angle (0 flat, pi folded back) against the scan
+ * faces beside each loop's rim edges. */
+typedef struct fill_strip {
+    double area, fold[2];
+} fill_strip;
+
+/* Triangulate the strip between the patch's two loops: local ids 0..n_first-1 the
+ * first loop's, n_first..n_rim-1 the second's, each in its patch order (a tube joining
+ * two loops that bound one missing region). The least total area, from the closest
+ * pair of vertices; area = INFINITY and p->n_faces = 0 where every strip would use an
+ * edge the scan or another patch has. fill_triangulate.c. */
+geob_status fill_triangulate_strip(fill_patch *p, size_t n_first, fill_strip *strip);
 
 /* Liepa's refinement with edge relaxation. A refinement that runs away (past twice
  * the density cap) or does not settle (past its work budget) is stopped with *refused
@@ -138,11 +158,29 @@ typedef struct fill_crossings {
     bool too_uneven;
 } fill_crossings;
 
-/* Count the pairs where the patch crosses the scan or itself; the first into `what`
- * ("it crosses scan face 2518", "it crosses itself"), or why the check was not made;
- * "" when neither. fill_check.c. */
-geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, char *what,
-                                 size_t what_size);
+/* Count the pairs where the patch crosses the scan or itself, stopping at `enough`
+ * (0: count all); the first into `what` ("it crosses scan face 2518", "it crosses
+ * itself"), or why the check was not made; "" when neither. fill_check.c. */
+geob_status fill_count_crossings(const fill_patch *p, size_t enough, fill_crossings *found,
+                                 char *what, size_t what_size);
+
+/* Whether the patch should run the loop v (n vertices; faces: the scan face beside
+ * each edge, or NULL) backwards to be oriented like the scan. fill.c. */
+bool fill_loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
+                              size_t n);
+
+/* Refine, fair and check the triangulated patch (fill.c); *refused, with `reason`,
+ * where it cannot be finished or is not kept (geob_fill_options.keep_crossing). */
+geob_status fill_finish_patch(fill_patch *p, const geob_fill_options *o, bool *refused,
+                              char *reason, size_t size);
+
+/* Join the loops that together bound one missing region (fill_join.c): for each pair
+ * joined, partner[a] = b and partner[b] = a (SIZE_MAX for the others; n_rim_loops
+ * entries), and their finished patch, which the caller then owns, into joined[a] (a
+ * the lower id); its rim edges are added to `taken`. */
+geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
+                            const fill_limits *limits, fill_pairs *taken, size_t *partner,
+                            fill_patch *joined);
 
 /* How a loop's reason starts (after "open chain, ... but " for a chain) where the loop
  * is a fin's rim, not a hole (fill.c, repeats_scan_face): geob_fill_n_fins counts them. */

@@ -318,15 +318,18 @@ typedef struct crossing_grid {
 } crossing_grid;
 
 /* Each patch face against the faces sharing a cell with it, each pair in the lowest
- * cell both cover (patch pairs once): every crossing pair counted, the first one's
- * partner described in `what`, until the visits pass the limit. */
+ * cell both cover (patch pairs once): every crossing pair counted (checking no face
+ * past the one that makes them `enough`), the first one's partner described in
+ * `what`, until the visits pass the limit. */
 static void count_in_grid(const fill_patch *p, const crossing_grid *g, double tol,
-                          fill_crossings *found, char *what, size_t what_size)
+                          size_t enough, fill_crossings *found, char *what, size_t what_size)
 {
     const tri3 *tris = g->tris;
     int (*range)[2][3] = g->range;
     size_t visits = 0, visit_limit = p->limits->check_visits;
-    for (size_t i = 0; i < p->n_faces && !found->too_uneven; i++)
+    for (size_t i = 0; i < p->n_faces && !found->too_uneven; i++) {
+        if (enough && found->n_pairs >= enough)
+            break;
         for (int z = range[i][0][2]; z <= range[i][1][2] && !found->too_uneven; z++)
             for (int y = range[i][0][1]; y <= range[i][1][1] && !found->too_uneven; y++)
                 for (int x = range[i][0][0]; x <= range[i][1][0]; x++) {
@@ -362,10 +365,11 @@ static void count_in_grid(const fill_patch *p, const crossing_grid *g, double to
                         }
                     }
                 }
+    }
 }
 
-geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, char *what,
-                                 size_t what_size)
+geob_status fill_count_crossings(const fill_patch *p, size_t enough, fill_crossings *found,
+                                 char *what, size_t what_size)
 {
     geob_status st = GEOB_OK;
     const geob_mesh *scan = p->scan;
@@ -418,7 +422,7 @@ geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, cha
     g.range = range;
     g.cell_start = cell_start;
     g.cell_item = cell_item;
-    count_in_grid(p, &g, tol, found, what, what_size);
+    count_in_grid(p, &g, tol, enough, found, what, what_size);
 done:
     geob_free(range);
     geob_free(cell_item);

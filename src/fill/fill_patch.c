@@ -26,6 +26,19 @@ geob_id fill_scan_edge(const geob_mesh *scan, geob_id u, geob_id v)
     return GEOB_NONE;
 }
 
+geob_id fill_scan_face(const geob_mesh *scan, geob_id a, geob_id b, geob_id c)
+{
+    for (size_t i = scan->vert_face_start[a]; i < scan->vert_face_start[a + 1]; i++) {
+        geob_id f = scan->vert_face[i];
+        const geob_id *t = scan->faces + 3 * (size_t)f;
+        bool has_b = t[0] == b || t[1] == b || t[2] == b;
+        bool has_c = t[0] == c || t[1] == c || t[2] == c;
+        if (has_b && has_c)
+            return f;
+    }
+    return GEOB_NONE;
+}
+
 static uint64_t pair_key(geob_id u, geob_id v)
 {
     geob_id lo = u < v ? u : v, hi = u < v ? v : u;

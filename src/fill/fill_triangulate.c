@@ -357,3 +357,145 @@ done:
     geob_free(pg.outside);
     return st;
 }
+
+/* The strip between the patch's two loops (local ids 0..n_first-1 and n_first..n_rim-1,
+ * each in patch order), from the cross edge `a0`-`b0` round to it again. The patch is
+ * oriented like each loop's patch would be, so it runs the second loop the other way
+ * round: a step along the first loop makes face (a, a + 1, b), a step along the second
+ * face (a, b + 1, b) (b + 1 the next vertex in the second loop's patch order). Minimum total area over the monotone paths of the
+ * (n + 1) by (m + 1) grid (Fuchs, Kedem and Uselton 1977), cross edges the scan or
+ * another patch has never used. */
+typedef struct strip_grid {
+    size_t n, m, a0, b0;
+    double *area;  /* (n + 1)(m + 1): the least area to reach (i, j); INFINITY: none */
+    uint8_t *from; /* 1: came along the first loop, 2: along the second */
+} strip_grid;
+
+static uint32_t strip_a(const strip_grid *g, size_t i) { return (uint32_t)((g->a0 + i) % g->n); }
+static uint32_t strip_b(const strip_grid *g, size_t j)
+{
+    return (uint32_t)(g->n + (g->b0 + g->m - j % g->m) % g->m);
+}
+
+static void strip_programme(const fill_patch *p, strip_grid *g)
+{
+    size_t n = g->n, m = g->m, w = m + 1;
+    for (size_t i = 0; i <= n; i++)
+        for (size_t j = 0; j <= m; j++) {
+            double *best = &g->area[i * w + j];
+            uint32_t a = strip_a(g, i), b = strip_b(g, j);
+            *best = INFINITY;
+            g->from[i * w + j] = 0;
+            if (i == 0 && j == 0) {
+                *best = 0;
+                continue;
+            }
+            if (fill_rim_pair_taken(p, a, b))
+                continue;
+            if (i > 0) {
+                uint32_t a1 = strip_a(g, i - 1);
+                double t = g->area[(i - 1) * w + j] +
+                           triangle_area(p->xyz + 3 * a1, p->xyz + 3 * a, p->xyz + 3 * b);
+                if (t < *best) {
+                    *best = t;
+                    g->from[i * w + j] = 1;
+                }
+            }
+            if (j > 0) {
+                uint32_t b1 = strip_b(g, j - 1);
+                double t = g->area[i * w + j - 1] +
+                           triangle_area(p->xyz + 3 * a, p->xyz + 3 * b1, p->xyz + 3 * b);
+                if (t < *best) {
+                    *best = t;
+                    g->from[i * w + j] = 2;
+                }
+            }
+        }
+}
+
+/* The third vertex of the scan's first face on edge u-v, or NULL. */
+static const double *apex_beside(const geob_mesh *scan, geob_id u, geob_id v)
+{
+    geob_id e = fill_scan_edge(scan, u, v);
+    if (e == GEOB_NONE)
+        return NULL;
+    const geob_id *t = scan->faces + 3 * (size_t)scan->edge_faces[2 * e];
+    geob_id w = t[0] != u && t[0] != v ? t[0] : t[1] != u && t[1] != v ? t[1] : t[2];
+    return scan->xyz + 3 * (size_t)w;
+}
+
+/* The strip's mean fold against the scan faces beside each loop's rim edges. */
+static void strip_folds(const fill_patch *p, size_t n_first, double *fold)
+{
+    double sum[2] = {0, 0};
+    size_t count[2] = {0, 0};
+    for (size_t f = 0; f < p->n_faces; f++) {
+        const uint32_t *t = p->faces + 3 * f;
+        for (int k = 0; k < 3; k++) {
+            uint32_t a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
+            if ((a < n_first) != (b < n_first))
+                continue; /* a cross edge */
+            const double *apex = apex_beside(p->scan, p->rim[a], p->rim[b]);
+            if (!apex)
+                continue;
+            int loop = a >= n_first;
+            sum[loop] += fold_angle(p->xyz + 3 * a, p->xyz + 3 * b, p->xyz + 3 * c, apex);
+            count[loop]++;
+        }
+    }
+    for (int loop = 0; loop < 2; loop++)
+        fold[loop] = count[loop] ? sum[loop] / (double)count[loop] : GEOB_PI;
+}
+
+geob_status fill_triangulate_strip(fill_patch *p, size_t n_first, fill_strip *strip)
+{
+    double *area = &strip->area;
+    strip->fold[0] = strip->fold[1] = GEOB_PI;
+    strip_grid g = {n_first, p->n_rim - n_first, 0, 0, NULL, NULL};
+    size_t cells = (g.n + 1) * (g.m + 1);
+    *area = INFINITY;
+    p->n_faces = 0;
+    /* from the closest pair of vertices, one on each loop */
+    double closest = INFINITY;
+    for (size_t i = 0; i < g.n; i++)
+        for (size_t j = 0; j < g.m; j++) {
+            double d = vec3_dist(p->xyz + 3 * i, p->xyz + 3 * (g.n + j));
+            if (d < closest && !fill_rim_pair_taken(p, (uint32_t)i, (uint32_t)(g.n + j))) {
+                closest = d;
+                g.a0 = i;
+                g.b0 = j;
+            }
+        }
+    if (!(closest < INFINITY))
+        return GEOB_OK;
+    geob_status st = fill_patch_reserve(p, 0, g.n + g.m);
+    if (st)
+        return st;
+    g.area = geob_alloc_array(cells, sizeof *g.area);
+    g.from = geob_alloc_array(cells, sizeof *g.from);
+    if (!g.area || !g.from) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory to join loops of %zu and %zu vertices", g.n,
+                       g.m);
+        goto done;
+    }
+    strip_programme(p, &g);
+    if (!(g.area[cells - 1] < INFINITY))
+        goto done;
+    *area = g.area[cells - 1];
+    for (size_t i = g.n, j = g.m; i > 0 || j > 0;) {
+        uint32_t a = strip_a(&g, i), b = strip_b(&g, j);
+        if (g.from[i * (g.m + 1) + j] == 1) {
+            add_face(p, strip_a(&g, i - 1), a, b);
+            i--;
+        } else {
+            add_face(p, a, b, strip_b(&g, j - 1));
+            j--;
+        }
+    }
+    strip_folds(p, n_first, strip->fold);
+    st = link_faces(p);
+done:
+    geob_free(g.area);
+    geob_free(g.from);
+    return st;
+}

@@ -16,8 +16,9 @@
  * more march, on the filled mesh, from i until j is settled (a pair alone: kept to the
  * ellipse about i and j that holds the shortest paths, query_filled_pair; a batch: one
  * march per vertex to all its partners); it is clamped into the
- * interval, which the fill never changes. Pairs in different components (which no
- * fill joins) take the canonical form's distance, or without one the bridge
+ * interval, which the fill never changes. Pairs in different components take the
+ * filled mesh's geodesic where a patch joins the two (fill_join.c), else the
+ * canonical form's distance, or without one the bridge
  * min_{e,f} d_e(i) + segdist(e, f) + d_f(j), d_e(v) the scan geodesic from v to the
  * nearer end of rim edge e: the rim term's sum with distances in place of their lower
  * bounds, by the same split into reach and term. Certified-exact pairs keep the scan's
@@ -473,9 +474,10 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
                      .filled = INFINITY, .bridge = INFINITY};
     bool connected = mesh->component[i] == mesh->component[j];
     const query_plan plan = query_plan_for(form, &o);
+    bool joined = plan.filled && query_fill_joins(form, i, j);
     /* the form's estimate needs every vertex's path counts, to weigh the samples */
-    bool form_wanted = query_plan_form(&plan, connected);
-    bool bridge = !connected && plan.bridge;
+    bool form_wanted = query_plan_form(&plan, connected || joined);
+    bool bridge = !connected && !joined && plan.bridge;
     const double *di = ws->dist, *dj = ws->dist + n;
     if ((st = query_march(ws, &o, i, 0, form_wanted)))
         goto done;
@@ -501,7 +503,7 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
             query_insert(ws, i, di, ws->n_edges, ws->n_rim, f.x_i);
             query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
         }
-        if (plan.filled && isfinite(f.b.traced)) {
+        if (joined) {
             f.filled = query_filled_pair(ws, i, j, f.b.traced);
         } else if (bridge) {
             query_near_rim(form, di, ws->near);

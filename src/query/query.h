@@ -108,6 +108,13 @@ typedef struct query_plan {
     bool both_ends;   /* j is marched for every pair */
 } query_plan;
 query_plan query_plan_for(const geob_form *form, const geob_query_options *o);
+/* Whether the filled mesh joins i and j: always where the scan does, and where a patch
+ * joins the rims of two components (fill/fill_join.c). */
+static inline bool query_fill_joins(const geob_form *form, geob_id i, geob_id j)
+{
+    const geob_mesh *filled = form->fill ? geob_fill_mesh(form->fill) : NULL;
+    return filled && filled->component[i] == filled->component[j];
+}
 /* Whether a pair's vertices are inserted into the form (connected: one component). */
 static inline bool query_plan_form(const query_plan *p, bool connected)
 {

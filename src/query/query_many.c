@@ -130,7 +130,7 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
         const query_facts *f = &b->facts[b->by_owner[t]];
         if (bounds_is_exact(o, &f->b))
             continue;
-        if (isfinite(f->b.traced)) {
+        if (query_fill_joins(form, f->i, f->j)) {
             query_filled_flag(w, f->j);
             reached = true;
         } else {
@@ -141,7 +141,7 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
         query_filled_march(w, b->verts[s]);
         for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
             query_facts *f = &b->facts[b->by_owner[t]];
-            if (!bounds_is_exact(o, &f->b) && isfinite(f->b.traced))
+            if (!bounds_is_exact(o, &f->b) && query_fill_joins(form, f->i, f->j))
                 f->filled = query_filled_dist(w, f->j);
         }
     }
