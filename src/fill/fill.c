@@ -480,7 +480,8 @@ geob_status fill_finish_patch(fill_patch *p, const geob_fill_options *o, bool *r
     geob_status st = fill_refine(p, o->density, refused, reason, size);
     if (st || *refused)
         return st;
-    st = o->fair ? fair_patch(p, o, refused, reason, size) : count_crossings(p, refused, reason, size);
+    st = o->fair ? fair_patch(p, o, refused, reason, size)
+                 : count_crossings(p, refused, reason, size);
     if (!st && !*refused && p->n_on_scan) {
         snprintf(reason, size, "its patch would lie on scan face %u (and %zu more): the "
                  "scan's outer border, not a hole", p->on_scan_face, p->n_on_scan - 1);
@@ -766,7 +767,8 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
     char walk_reason[FILL_REASON_SIZE];
     fill_patch *joined = NULL; /* by the lower loop id: the patch joining two loops */
     geob_fill *f = geob_calloc(1, sizeof *f);
-    if (!f || !(pos = geob_calloc(scan->n_verts + 1, sizeof *pos)) || !(f->loops = geob_calloc(n_loops + 1, sizeof *f->loops)) ||
+    if (!f || !(pos = geob_calloc(scan->n_verts + 1, sizeof *pos)) ||
+        !(f->loops = geob_calloc(n_loops + 1, sizeof *f->loops)) ||
         !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE)) ||
         !(f->crossings = geob_calloc(n_loops + 1, sizeof *f->crossings)) ||
         !(f->crossing = geob_calloc(n_loops + 1, FILL_CROSSING_SIZE)) ||

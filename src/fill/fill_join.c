@@ -16,11 +16,12 @@
  * kept on the same terms: a strip that crosses the scan or itself is kept and reported
  * under keep_crossing, and refused otherwise, when the two loops get caps instead.
  * Candidates are pairs of loops whose boxes come near, with no vertex on another loop
- * (bow-ties are cut by the caps' own rule instead), fins' loops left out; the pairs that gain most area are
- * joined first, each loop at most once. Pants (three loops bounding one region) are
- * not joined: each of their loops is capped.
- * Cost: O(L^2) box tests for L loops; for each candidate O(n m) (the strip programme)
- * and one crossing check, both bounded (FILL_JOIN_MAX_CELLS, FILL_JOIN_MAX_WORK).
+ * (bow-ties are cut by the caps' own rule instead), fins' loops left out; the pairs
+ * that gain most area are joined first, each loop at most once. Pants (three loops
+ * bounding one region) are not joined: each of their loops is capped.
+ * Cost: O(L^2) box tests for L loops; for each candidate O(n m), the strip programme
+ * (bounded: FILL_JOIN_MAX_CELLS, FILL_JOIN_MAX_WORK), and where its folds pass, the
+ * caps' triangulations, once a loop (fill_triangulate.c's cost).
  */
 #include "fill/fill.h"
 #include "core/vec3.h"

@@ -359,12 +359,12 @@ done:
 }
 
 /* The strip between the patch's two loops (local ids 0..n_first-1 and n_first..n_rim-1,
- * each in patch order), from the cross edge `a0`-`b0` round to it again. The patch is
+ * each in patch order), from the cross edge a0-b0 round to it again. The patch is
  * oriented like each loop's patch would be, so it runs the second loop the other way
  * round: a step along the first loop makes face (a, a + 1, b), a step along the second
- * face (a, b + 1, b) (b + 1 the next vertex in the second loop's patch order). Minimum total area over the monotone paths of the
- * (n + 1) by (m + 1) grid (Fuchs, Kedem and Uselton 1977), cross edges the scan or
- * another patch has never used. */
+ * face (a, b + 1, b), b + 1 the next vertex in the second loop's patch order. Least
+ * total area over the monotone paths of the (n + 1) by (m + 1) grid (Fuchs, Kedem and
+ * Uselton 1977), cross edges the scan or another patch has never used. */
 typedef struct strip_grid {
     size_t n, m, a0, b0;
     double *area;  /* (n + 1)(m + 1): the least area to reach (i, j); INFINITY: none */
