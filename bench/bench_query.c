@@ -206,9 +206,10 @@ static int time_scan_queries(const char *path, size_t n_pairs, bool fmm_only)
             geob_query_pair(model, ij[0], ij[1], &qo, ws, &a);
             if (a.exact || !isfinite(a.upper))
                 continue;
-            double pruned = query_filled_pair(ws, ij[0], ij[1], a.upper);
+            double pruned;
+            query_filled_pair(ws, &qo, ij[0], ij[1], a.upper, &pruned);
             settled_ellipse += ws->filled_fmm->n_settled;
-            query_filled_march(ws, ij[0]);
+            query_filled_march(ws, &qo, ij[0]);
             double ball = query_filled_dist(ws, ij[1]);
             settled_all += ws->filled_fmm->n_settled;
             n_cmp++;

@@ -988,10 +988,16 @@ done:
     geob_mesh_free(plane);
 }
 
-/* The march on the filled mesh kept to a pair's ellipse gives what the whole ball gives. */
+/* The march on the filled mesh kept to a pair's ellipse gives what the whole ball gives;
+ * so does the exact run kept to the ball of the pair's upper bound. */
 static void test_filled_ellipse(void)
 {
     printf("-- a pair's march on the filled mesh, kept to its ellipse\n");
+    geob_query_options fmm, exact;
+    geob_query_options_init(&fmm);
+    geob_query_options_init(&exact);
+    fmm.geodesics = GEOB_GEODESICS_FMM;
+    exact.geodesics = GEOB_GEODESICS_EXACT;
     geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
     geob_form_options fo;
     geob_form_options_init(&fo);
@@ -1006,7 +1012,7 @@ static void test_filled_ellipse(void)
     double *dist = malloc(n * sizeof *dist);
     geob_fmm_workspace *fws = NULL;
     geob_fmm_workspace_create(plane, &fws);
-    size_t n_pairs = 0, n_same = 0, pruned_settled = 0, ball_settled = 0;
+    size_t n_pairs = 0, n_same = 0, pruned_settled = 0, ball_settled = 0, exact_same = 0;
     double worst = 0;
     uint64_t state = 7;
     for (int p = 0; p < 40; p++) {
@@ -1019,26 +1025,36 @@ static void test_filled_ellipse(void)
         if (!isfinite(dist[ij[1]]) || ij[0] == ij[1])
             continue; /* a vertex inside the hole */
         double upper = dist[ij[1]] * 1.01; /* a path's length: a little over the march */
-        double pruned = query_filled_pair(ws, ij[0], ij[1], upper);
+        double pruned, in_ball;
+        query_filled_pair(ws, &fmm, ij[0], ij[1], upper, &pruned);
         pruned_settled += ws->filled_fmm->n_settled;
-        query_filled_march(ws, ij[0]);
+        query_filled_march(ws, &fmm, ij[0]);
         double ball = query_filled_dist(ws, ij[1]);
         ball_settled += ws->filled_fmm->n_settled < n_full ? ws->filled_fmm->n_settled : n_full;
         n_pairs++;
         n_same += pruned == ball;
         worst = fmax(worst, fabs(pruned - ball) / ball);
+        /* exact: the run to the ball of radius upper, and the whole mesh's */
+        query_filled_pair(ws, &exact, ij[0], ij[1], upper, &in_ball);
+        query_filled_march(ws, &exact, ij[0]);
+        exact_same += in_ball == query_filled_dist(ws, ij[1]);
     }
+    CHECK(exact_same == n_pairs, "exact: %zu of %zu pairs' runs kept to the ball of their upper "
+          "bound give the whole run's geodesic bit for bit", exact_same, n_pairs);
     CHECK(n_pairs >= 30 && worst <= 1e-9, "%zu pairs: the ellipse's geodesic equals the ball's "
           "(%zu bit for bit, worst relative difference %.2g)", n_pairs, n_same, worst);
     CHECK(pruned_settled * 3 < ball_settled, "the ellipses settle %zu vertices, the balls %zu",
           pruned_settled, ball_settled);
     /* an upper bound below the filled geodesic (not one) still gives the geodesic */
     geob_id a = shape_nearest_vertex(plane, -1.5, 0.1, 0), b = shape_nearest_vertex(plane, 1.5, -0.1, 0);
-    query_filled_march(ws, a);
-    double ball = query_filled_dist(ws, b);
-    double short_cap = query_filled_pair(ws, a, b, 0.5 * ball);
-    CHECK(fabs(short_cap - ball) <= 1e-9 * ball, "too short an upper bound: the ball's %.9f "
-          "(%.9f)", short_cap, ball);
+    for (int g = 0; g < 2; g++) {
+        const geob_query_options *o = g ? &exact : &fmm;
+        query_filled_march(ws, o, a);
+        double ball = query_filled_dist(ws, b), short_cap;
+        query_filled_pair(ws, o, a, b, 0.5 * ball, &short_cap);
+        CHECK(fabs(short_cap - ball) <= 1e-9 * ball, "%s: too short an upper bound: the ball's "
+              "%.9f (%.9f)", g ? "exact" : "fmm", short_cap, ball);
+    }
     free(dist);
     geob_fmm_workspace_free(fws);
 done:

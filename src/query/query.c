@@ -175,7 +175,8 @@ geob_status geob_query_workspace_create(const geob_form *form, geob_query_worksp
     }
     if (form->fill) {
         const geob_mesh *filled = geob_fill_mesh(form->fill);
-        if ((st = geob_fmm_workspace_create(filled, &ws->filled_fmm)))
+        if ((st = geob_fmm_workspace_create(filled, &ws->filled_fmm)) ||
+            (st = geob_exact_workspace_create(filled, &ws->filled_exact)))
             goto done;
         if (!(ws->is_target = geob_calloc(filled->n_verts + 1, sizeof *ws->is_target)) ||
             !(ws->targets = geob_alloc_array(filled->n_verts + 1, sizeof *ws->targets)) ||
@@ -232,6 +233,7 @@ void geob_query_workspace_free(geob_query_workspace *ws)
     geob_free(ws->delta_r);
     geob_free(ws->weight_r);
     geob_fmm_workspace_free(ws->filled_fmm);
+    geob_exact_workspace_free(ws->filled_exact);
     geob_free(ws->is_target);
     geob_free(ws->targets);
     geob_free(ws->cap);
@@ -287,33 +289,51 @@ void query_path(geob_query_workspace *ws, const geob_query_options *o, geob_id v
     *n_rim = ws->n_rim[slot * n + other];
 }
 
-void query_filled_flag(geob_query_workspace *ws, geob_id target)
+void query_filled_flag(geob_query_workspace *ws, geob_id target, double upper)
 {
     if (!ws->is_target[target]) {
         ws->is_target[target] = 1;
         ws->targets[ws->n_targets++] = target;
     }
+    ws->filled_reach = fmax(ws->filled_reach, upper);
 }
 
-void query_filled_march(geob_query_workspace *ws, geob_id v)
+/* The stop radius of an exact run on the filled mesh that settles every vertex within
+ * `upper` of its source: its rounding allowed for. */
+static double filled_stop(double upper)
+{
+    return isfinite(upper) ? upper * (1 + QUERY_FILLED_EXACT_SLACK) : INFINITY;
+}
+
+geob_status query_filled_march(geob_query_workspace *ws, const geob_query_options *o, geob_id v)
 {
     const geob_mesh *filled = geob_fill_mesh(ws->form->fill);
-    geob_fmm_options fo;
-    geob_fmm_options_init(&fo);
-    fmm_march how;
-    /* default options need no stencils of the workspace's own: this cannot fail */
-    fmm_march_for(filled, &fo, ws->filled_fmm, &how);
-    if (ws->n_targets) {
-        how.is_target = ws->is_target;
-        how.n_targets = ws->n_targets;
+    geob_status st = GEOB_OK;
+    ws->filled_exact_run = o->geodesics == GEOB_GEODESICS_EXACT;
+    if (ws->filled_exact_run) {
+        st = exact_run(filled, v, ws->n_targets ? filled_stop(ws->filled_reach) : INFINITY,
+                       ws->filled_exact);
+    } else {
+        geob_fmm_options fo;
+        geob_fmm_options_init(&fo);
+        fmm_march how;
+        /* default options need no stencils of the workspace's own: this cannot fail */
+        fmm_march_for(filled, &fo, ws->filled_fmm, &how);
+        if (ws->n_targets) {
+            how.is_target = ws->is_target;
+            how.n_targets = ws->n_targets;
+        }
+        fmm_run(filled, v, &how, ws->filled_fmm);
     }
-    fmm_run(filled, v, &how, ws->filled_fmm);
     for (size_t t = 0; t < ws->n_targets; t++)
         ws->is_target[ws->targets[t]] = 0;
     ws->n_targets = 0;
+    ws->filled_reach = 0;
+    return st;
 }
 
-double query_filled_pair(geob_query_workspace *ws, geob_id i, geob_id j, double upper)
+/* A pair's fast march on the filled mesh, kept to its ellipse. */
+static void filled_pair_fmm(geob_query_workspace *ws, geob_id i, geob_id j, double upper)
 {
     const geob_mesh *filled = geob_fill_mesh(ws->form->fill);
     geob_fmm_options fo;
@@ -342,11 +362,32 @@ double query_filled_pair(geob_query_workspace *ws, geob_id i, geob_id j, double 
     if (!fmm_reached(ws->filled_fmm, j))
         fmm_run(filled, i, &how, ws->filled_fmm);
     ws->is_target[j] = 0;
-    return query_filled_dist(ws, j);
+}
+
+geob_status query_filled_pair(geob_query_workspace *ws, const geob_query_options *o, geob_id i,
+                              geob_id j, double upper, double *d)
+{
+    geob_status st = GEOB_OK;
+    ws->filled_exact_run = o->geodesics == GEOB_GEODESICS_EXACT;
+    if (ws->filled_exact_run) {
+        /* the filled mesh's geodesic is at most the scan's, `upper`: the ball of that
+         * radius about i holds it */
+        const geob_mesh *filled = geob_fill_mesh(ws->form->fill);
+        st = exact_run(filled, i, filled_stop(upper), ws->filled_exact);
+        if (!st && !exact_reached(ws->filled_exact, j) && isfinite(upper))
+            st = exact_run(filled, i, INFINITY, ws->filled_exact);
+    } else {
+        filled_pair_fmm(ws, i, j, upper);
+    }
+    *d = st ? INFINITY : query_filled_dist(ws, j);
+    return st;
 }
 
 double query_filled_dist(const geob_query_workspace *ws, geob_id target)
 {
+    if (ws->filled_exact_run)
+        return exact_reached(ws->filled_exact, target) ? ws->filled_exact->dist[target]
+                                                        : INFINITY;
     return fmm_reached_dist(ws->filled_fmm, target);
 }
 
@@ -504,7 +545,8 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
             query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
         }
         if (joined) {
-            f.filled = query_filled_pair(ws, i, j, f.b.traced);
+            if ((st = query_filled_pair(ws, &o, i, j, f.b.traced, &f.filled)))
+                goto done;
         } else if (bridge) {
             query_near_rim(form, di, ws->near);
             query_near_rim(form, dj, ws->near + R);

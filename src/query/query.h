@@ -19,6 +19,11 @@
  * 1.3e-6; on the bunny zipper 53 of 56, within 3e-14). */
 #define QUERY_FILLED_MARGIN 4.0
 
+/* An exact run on the filled mesh for targets whose scan paths are at most `upper`
+ * long stops at upper (1 + this): the filled geodesic is at most the scan's, and the
+ * scan's at most the traced path, up to rounding. */
+#define QUERY_FILLED_EXACT_SLACK 1e-9
+
 /* The field traces its upper bounds reusing the paths already traced after this many
  * segments (trace_field): mean excess over the exact geodesics on a 100K-vertex plane
  * 1e-4, against 6e-4 for 8, at about twice the segments per vertex. */
@@ -36,6 +41,9 @@ struct geob_query_workspace {
     uint32_t *order, *order_j; /* n_rim each */
     double *delta_r, *weight_r; /* n_samples: one vertex's geodesics to the samples */
     geob_fmm_workspace *filled_fmm; /* marches on the filled mesh; NULL without a fill */
+    geob_exact_workspace *filled_exact; /* exact runs on it; NULL without a fill */
+    bool filled_exact_run;  /* the last run on it was exact (else fast marching) */
+    double filled_reach;    /* the longest scan path of the targets flagged */
     uint8_t *is_target;     /* the filled mesh's n_verts, all 0 between marches */
     geob_id *targets;       /* the flagged targets (distinct) */
     size_t n_targets;
@@ -124,20 +132,26 @@ static inline bool query_plan_form(const query_plan *p, bool connected)
  * INFINITY). Then the path traced in j's march is taken too, alone and in batches. */
 bool query_plan_j(const query_plan *p, const geob_query_options *o, const bounds_facts *b,
                   bool connected);
-/* Geodesics on the filled mesh: flag the targets (scan ids), then march from v until
- * every flagged target is settled (all vertices when none is) and read the values
- * (INFINITY where unreachable) until the next march. The flags are cleared by the march.
- * Batches march so from each vertex to all its partners at once. */
-void query_filled_flag(geob_query_workspace *ws, geob_id target);
-void query_filled_march(geob_query_workspace *ws, geob_id v);
+/* Geodesics on the filled mesh, exact or by fast marching as o->geodesics says: flag
+ * the targets (scan ids) with the length of their path on the scan (upper, INFINITY
+ * across components), then march from v until every flagged target is settled (all
+ * vertices when none is; exact: the ball of the longest upper, since the filled mesh
+ * holds the scan) and read the values (INFINITY where unreachable) until the next
+ * march. The flags are cleared by the march. Batches march so from each vertex to all
+ * its partners at once. GEOB_ENOMEM, GEOB_ELIMIT (exact windows). */
+void query_filled_flag(geob_query_workspace *ws, geob_id target, double upper);
+geob_status query_filled_march(geob_query_workspace *ws, const geob_query_options *o,
+                               geob_id v);
 double query_filled_dist(const geob_query_workspace *ws, geob_id target);
 /* The geodesic from i to j on the filled mesh for a pair alone, whose path on the scan
- * is `upper` long: a march from i kept to the ellipse about i and j that holds its
+ * is `upper` long, into *d: exact, a run stopped at the ball of radius upper about i;
+ * fast marching, a march from i kept to the ellipse about i and j that holds its
  * shortest paths (the whole ball when fast marching falls outside it). Against a
- * batch's march to many targets it may differ by fast marching's rounding (values
+ * batch's march to many targets fast marching may differ by its rounding (values
  * reopened after j is settled): 1.3e-6 relative at most, in 3 of 192 pairs, on the
- * evaluation cases. */
-double query_filled_pair(geob_query_workspace *ws, geob_id i, geob_id j, double upper);
+ * evaluation cases; exact runs agree bit for bit. GEOB_ENOMEM, GEOB_ELIMIT. */
+geob_status query_filled_pair(geob_query_workspace *ws, const geob_query_options *o, geob_id i,
+                              geob_id j, double upper, double *d);
 /* d_e(v) = the smaller of dist at the ends of each rim edge e. */
 void query_near_rim(const geob_form *form, const double *dist, double *near);
 /* The answer from its facts under options o (taken already) and their plan. */

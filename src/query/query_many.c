@@ -131,14 +131,16 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
         if (bounds_is_exact(o, &f->b))
             continue;
         if (query_fill_joins(form, f->i, f->j)) {
-            query_filled_flag(w, f->j);
+            query_filled_flag(w, f->j, f->b.traced);
             reached = true;
         } else {
             crossing = true;
         }
     }
     if (reached) {
-        query_filled_march(w, b->verts[s]);
+        geob_status st = query_filled_march(w, o, b->verts[s]);
+        if (st)
+            return st;
         for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
             query_facts *f = &b->facts[b->by_owner[t]];
             if (!bounds_is_exact(o, &f->b) && query_fill_joins(form, f->i, f->j))
@@ -441,8 +443,8 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
                                      ws->fmm, bridge)))
             goto done;
     }
-    if (filled)
-        query_filled_march(ws, source); /* no targets: the whole filled mesh */
+    if (filled && (st = query_filled_march(ws, &o, source))) /* no targets: all of it */
+        goto done;
     /* the field's own march is still in ws->dist: the seeded ones used ws->fmm's nodes
      * and ws->exact's own distances */
     int n_threads = geob_threads_resolve(o.n_threads);
