@@ -1048,10 +1048,25 @@ static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
 }
 
 
+/* Pops between two looks at the targets of a run that stops once they are settled. */
+#define EXACT_TARGET_LOOK 64
+
+/* The farthest of the targets, INFINITY while one is unreached. */
+static double farthest_target(const geob_exact_workspace *ws, const exact_targets *t)
+{
+    double far = 0;
+    for (size_t k = 0; k < t->n && far < INFINITY; k++)
+        far = fmax(far, ws->dist[t->id[k]]);
+    return far;
+}
+
 /* The continuous Dijkstra from seeds[k] opened at values[k] (>= 0, checked by the
- * callers): the single run is one seed at 0. Leaves ws->source at GEOB_NONE. */
+ * callers): the single run is one seed at 0. With targets (not NULL), it stops once
+ * they are all settled: nothing left to open lies nearer than the farthest of them,
+ * which becomes the run's stop radius. Leaves ws->source at GEOB_NONE. */
 static geob_status run_seeds(const geob_mesh *mesh, const geob_id *seeds, const double *values,
-                             size_t n_seeds, double stop_radius, geob_exact_workspace *ws)
+                             size_t n_seeds, double stop_radius, const exact_targets *targets,
+                             geob_exact_workspace *ws)
 {
     geob_status st = GEOB_OK;
     ws->source = GEOB_NONE;
@@ -1076,7 +1091,9 @@ static geob_status run_seeds(const geob_mesh *mesh, const geob_id *seeds, const 
         if ((st = heap_push(ws, values[k], v, 1)))
             return st;
     }
-    while (ws->heap_size > 0) {
+    for (size_t pops = 0; ws->heap_size > 0; pops++) {
+        if (targets && pops % EXACT_TARGET_LOOK == 0 && farthest_target(ws, targets) < stop_radius)
+            ws->stop_radius = stop_radius = farthest_target(ws, targets);
         if (ws->heap[0].key > stop_radius)
             break;
         exact_heap_entry top = heap_pop(ws);
@@ -1106,8 +1123,16 @@ static geob_status run_seeds(const geob_mesh *mesh, const geob_id *seeds, const 
 geob_status exact_run(const geob_mesh *mesh, geob_id source, double stop_radius,
                       geob_exact_workspace *ws)
 {
+    return exact_run_to(mesh, source, NULL, stop_radius, ws);
+}
+
+geob_status exact_run_to(const geob_mesh *mesh, geob_id source, const exact_targets *targets,
+                         double stop_radius, geob_exact_workspace *ws)
+{
     const double zero = 0.0;
-    geob_status st = run_seeds(mesh, &source, &zero, 1, stop_radius, ws);
+    if (targets && targets->n == 0)
+        targets = NULL;
+    geob_status st = run_seeds(mesh, &source, &zero, 1, stop_radius, targets, ws);
     if (!st)
         ws->source = source;
     return st;
@@ -1163,7 +1188,7 @@ geob_status exact_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const 
                              "%g, must be finite and >= 0", k, seeds[k], values[k]);
     }
     ws->source = GEOB_NONE;
-    if ((st = run_seeds(mesh, seeds, values, n_seeds, stop_radius, ws)))
+    if ((st = run_seeds(mesh, seeds, values, n_seeds, stop_radius, NULL, ws)))
         return run_failed(st, ws, GEOB_NONE);
     /* no path tracing from a seeded run (ws->source stays GEOB_NONE), so the values
      * beyond the radius, which are not final, can be cleared in place */

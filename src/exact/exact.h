@@ -108,6 +108,19 @@ struct geob_exact_workspace {
 geob_status exact_run(const geob_mesh *mesh, geob_id source, double stop_radius,
                       geob_exact_workspace *ws);
 
+/* Vertices a run may stop at once they are settled. */
+typedef struct exact_targets {
+    const geob_id *id;
+    size_t n;
+} exact_targets;
+
+/* exact_run() that also stops once every target is settled (NULL or none: as
+ * exact_run()): then its stop radius is the farthest target's distance, so every
+ * vertex within it is final (exact_reached()) and the targets among them. Looked at
+ * every EXACT_TARGET_LOOK pops, so it may run a little past that point, never short. */
+geob_status exact_run_to(const geob_mesh *mesh, geob_id source, const exact_targets *targets,
+                         double stop_radius, geob_exact_workspace *ws);
+
 /*
  * A run from many seeds: seeds[k] is opened as a pseudo-source at distance values[k]
  * (finite, >= 0), so that afterwards ws->dist[v] = min_k values[k] + d(seeds[k], v)

@@ -311,8 +311,10 @@ geob_status query_filled_march(geob_query_workspace *ws, const geob_query_option
     geob_status st = GEOB_OK;
     ws->filled_exact_run = o->geodesics == GEOB_GEODESICS_EXACT;
     if (ws->filled_exact_run) {
-        st = exact_run(filled, v, ws->n_targets ? filled_stop(ws->filled_reach) : INFINITY,
-                       ws->filled_exact);
+        exact_targets targets = {ws->targets, ws->n_targets};
+        st = exact_run_to(filled, v, &targets,
+                          ws->n_targets ? filled_stop(ws->filled_reach) : INFINITY,
+                          ws->filled_exact);
     } else {
         geob_fmm_options fo;
         geob_fmm_options_init(&fo);
@@ -370,12 +372,13 @@ geob_status query_filled_pair(geob_query_workspace *ws, const geob_query_options
     geob_status st = GEOB_OK;
     ws->filled_exact_run = o->geodesics == GEOB_GEODESICS_EXACT;
     if (ws->filled_exact_run) {
-        /* the filled mesh's geodesic is at most the scan's, `upper`: the ball of that
-         * radius about i holds it */
+        /* stopped once j is settled, and at the latest at `upper`: the filled mesh's
+         * geodesic is at most the scan's */
         const geob_mesh *filled = geob_fill_mesh(ws->form->fill);
-        st = exact_run(filled, i, filled_stop(upper), ws->filled_exact);
+        exact_targets target = {&j, 1};
+        st = exact_run_to(filled, i, &target, filled_stop(upper), ws->filled_exact);
         if (!st && !exact_reached(ws->filled_exact, j) && isfinite(upper))
-            st = exact_run(filled, i, INFINITY, ws->filled_exact);
+            st = exact_run_to(filled, i, &target, INFINITY, ws->filled_exact);
     } else {
         filled_pair_fmm(ws, i, j, upper);
     }

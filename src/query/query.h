@@ -135,16 +135,18 @@ bool query_plan_j(const query_plan *p, const geob_query_options *o, const bounds
 /* Geodesics on the filled mesh, exact or by fast marching as o->geodesics says: flag
  * the targets (scan ids) with the length of their path on the scan (upper, INFINITY
  * across components), then march from v until every flagged target is settled (all
- * vertices when none is; exact: the ball of the longest upper, since the filled mesh
- * holds the scan) and read the values (INFINITY where unreachable) until the next
- * march. The flags are cleared by the march. Batches march so from each vertex to all
- * its partners at once. GEOB_ENOMEM, GEOB_ELIMIT (exact windows). */
+ * vertices when none is; an exact run stops there too, exact_run_to(), and at the
+ * latest at the longest upper, since the filled mesh holds the scan) and read the
+ * values (INFINITY where unreachable) until the next march. The flags are cleared by
+ * the march. Batches march so from each vertex to all its partners at once.
+ * GEOB_ENOMEM, GEOB_ELIMIT (exact windows). */
 void query_filled_flag(geob_query_workspace *ws, geob_id target, double upper);
 geob_status query_filled_march(geob_query_workspace *ws, const geob_query_options *o,
                                geob_id v);
 double query_filled_dist(const geob_query_workspace *ws, geob_id target);
 /* The geodesic from i to j on the filled mesh for a pair alone, whose path on the scan
- * is `upper` long, into *d: exact, a run stopped at the ball of radius upper about i;
+ * is `upper` long, into *d: exact, a run stopped once j is settled (at the latest at
+ * the ball of radius upper about i);
  * fast marching, a march from i kept to the ellipse about i and j that holds its
  * shortest paths (the whole ball when fast marching falls outside it). Against a
  * batch's march to many targets fast marching may differ by its rounding (values
