@@ -3,20 +3,23 @@
  * same scan (the baseline, measured in the same run), and on the evaluation cases the
  * accuracy of fast marching on the filled mesh against the true geodesic.
  *
- *   bench_fill [--shared DIR]
+ *   bench_fill [--shared DIR] [--write-punched PLY]
  *
  * 1. Open cylinders of radius 1 with 300 / 1,000 / 2,000 vertices around and square
  *    cells: two rim loops of that length, each closed by a disk of about (n / pi)^2
  *    vertices at the rim's density: fill time.
  * 2. The real scans of DIR/data/meshes (default ../shared): loops, filled, non-manifold
  *    elements before and after, fill time and its ratio to one march.
- * 3. DIR/eval/cases/ *: median relative error of fast marching on the filled
+ * 3. Holes at scale: 1,000 one-ring holes punched into igea subdivided once (537K
+ *    vertices): fill time (--write-punched PLY writes that scan, for the fill peer).
+ * 4. DIR/eval/cases/ *: median relative error of fast marching on the filled
  *    incomplete mesh against the cases' true geodesics, over all pairs of pairs.tsv
  *    and over those whose geodesic on the scan is at least 5 % too long, beside the
  *    scan's own error on the latter.
  * Options are the library's defaults (geob_fill_options_init()).
  */
 #include "core/core.h"
+#include "mesh/mesh.h"
 #include "shapes.h"
 
 #include <math.h>
@@ -124,14 +127,55 @@ static void bench_case(const char *dir, const char *name)
     geob_mesh_free(scan);
 }
 
+/* Holes at scale: `n_holes` one-ring holes punched into `mesh` (vertices spread by a
+ * stride, their rings apart), filled; the punched mesh written to `out` when given (for
+ * the fill peer). */
+static void bench_punched(const char *name, const geob_mesh *mesh, size_t n_holes,
+                          const char *out)
+{
+    size_t n = mesh->n_verts;
+    uint8_t *inside = calloc(n, 1), *near = calloc(n, 1);
+    size_t stride = n / n_holes, made = 0;
+    for (size_t v = stride / 2; v < n && made < n_holes; v += stride) {
+        bool apart = !near[v];
+        for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1] && apart; i++)
+            apart = !near[mesh->nbr[i].v];
+        if (!apart)
+            continue;
+        inside[v] = near[v] = 1;
+        for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
+            geob_id u = mesh->nbr[i].v;
+            inside[u] = near[u] = 1;
+            for (size_t k = mesh->nbr_start[u]; k < mesh->nbr_start[u + 1]; k++)
+                near[mesh->nbr[k].v] = 1; /* the next hole's ring keeps off this one */
+        }
+        made++;
+    }
+    geob_mesh *punched = shape_punch(mesh, inside, NULL);
+    free(inside);
+    free(near);
+    if (!punched) {
+        printf("%-32s punching failed\n", name);
+        return;
+    }
+    char label[96];
+    snprintf(label, sizeof label, "%s, %zu one-ring holes", name, made);
+    bench_mesh(label, punched);
+    if (out && geob_mesh_write_ply(punched, out, NULL))
+        printf("  could not write %s: %s\n", out, geob_errmsg());
+    geob_mesh_free(punched);
+}
+
 int main(int argc, char **argv)
 {
-    const char *shared = "../shared";
+    const char *shared = "../shared", *punched_out = NULL;
     for (int a = 1; a < argc; a++) {
         if (strcmp(argv[a], "--shared") == 0 && a + 1 < argc)
             shared = argv[++a];
+        else if (strcmp(argv[a], "--write-punched") == 0 && a + 1 < argc)
+            punched_out = argv[++a];
         else {
-            fprintf(stderr, "usage: bench_fill [--shared DIR]\n");
+            fprintf(stderr, "usage: bench_fill [--shared DIR] [--write-punched PLY]\n");
             return 2;
         }
     }
@@ -167,6 +211,20 @@ int main(int argc, char **argv)
         }
         bench_mesh(scans[i], scan);
         geob_mesh_free(scan);
+    }
+
+    printf("-- holes at scale: igea subdivided once (%s/data/meshes/igea.ply)\n", shared);
+    char igea_path[4096];
+    snprintf(igea_path, sizeof igea_path, "%s/data/meshes/igea.ply", shared);
+    geob_mesh *igea = NULL;
+    if (geob_mesh_read(igea_path, NULL, &igea)) {
+        printf("%-32s skipped: %s\n", "igea", geob_errmsg());
+    } else {
+        geob_mesh *fine = shape_subdivide(igea, NULL);
+        if (fine)
+            bench_punched("igea subdivided", fine, 1000, punched_out);
+        geob_mesh_free(fine);
+        geob_mesh_free(igea);
     }
 
     printf("-- evaluation cases (%s/eval/cases): fast marching on the filled mesh\n", shared);

@@ -179,12 +179,13 @@ def write_report(args, cases, dims, results, fills):
              " narrower, and its \"exact\" flag is certified rather than guessed. On exact geodesics the tight"
              " bounds need no slack (a rounding allowance of 1e-9 only) and hold unconditionally; on fast"
              " marching they assume it runs at most fmm_slack (5 %) long. The estimate never moves a bound:"
-             " it is clamped into the interval, and the filled scan's geodesic is far closer to the truth"
+             " it is clamped into the interval, and the filled scan's geodesic (exact on exact geodesics) is"
+             " far closer to the truth"
              " than the canonical form's distance (tables below). Paper mode with the form's estimate is the"
              " paper's method, its rule that a path along no rim edge is exact (error bound 0) included: a"
              " heuristic, whose misses the coverage table counts. The form's estimate stays for pairs the fill"
-             " cannot join (separate components) and as a shape descriptor. Fast marching stays for speed:"
-             " answering is 10-40 times faster (the time table).")
+             " cannot join (separate components that no patch joins) and as a shape descriptor. Fast"
+             " marching stays for speed: answering is 10-50 times faster (the time table).")
     L.append("")
     L.append("Fill of each case's incomplete mesh: " + "; ".join(
         "%s %s" % (name, ", ".join(fills.get(name, [])) or "-") for name in cases) + ".")

@@ -1300,8 +1300,8 @@ typedef enum geob_bounds {
 
 /** Where a query's estimate comes from (the bounds never depend on it). */
 typedef enum geob_estimate {
-    /** The geodesic on the filled scan (fast marching on geob_form_fill()'s mesh):
-     *  the most accurate. Default. */
+    /** The geodesic on the filled scan (geob_form_fill()'s mesh), exact or by fast
+     *  marching as geob_query_options.geodesics says: the most accurate. Default. */
     GEOB_ESTIMATE_FILLED = 0,
     /** The canonical form's distance (Wuhrer et al.); needs an embedding. */
     GEOB_ESTIMATE_FORM = 1
@@ -1336,9 +1336,9 @@ typedef struct geob_query_options {
     void *progress_user;        /**< passed back to progress */
     geob_estimate estimate;    /**< GEOB_ESTIMATE_FILLED (default): from the filled scan, or
                                     from the form where the form has no fill */
-    geob_geodesics geodesics;  /**< on the scan, for the bounds: GEOB_GEODESICS_EXACT
-                                    (default) or GEOB_GEODESICS_FMM; the filled scan's
-                                    estimate is always by fast marching */
+    geob_geodesics geodesics;  /**< GEOB_GEODESICS_EXACT (default) or GEOB_GEODESICS_FMM:
+                                    on the scan, for the bounds, and on the filled scan,
+                                    for its estimate */
     double progress_interval;  /**< seconds between progress reports at least; default
                                     0.05; 0: a report after every step (each block of pairs) */
     /* new fields are appended here, never inserted */
@@ -1416,10 +1416,11 @@ GEOB_API void geob_query_workspace_free(geob_query_workspace *ws);
 /**
  * Estimate and bounds for one pair: the geodesics from i (and from j on a scan with
  * holes, or for the form's estimate), the traced upper bound, in tight mode the rim term, and
- * the estimate: the filled scan's geodesic (a march from i kept to the ellipse about i
- * and j), or the form's distance after inserting both into it (samples keep their
- * coordinates). The same bounds as in geob_query_pairs(); the filled estimate may
- * differ from a batch's by fast marching's rounding. (i, j) and (j, i) give one answer
+ * the estimate: the filled scan's geodesic (exact: a run from i stopped once j is
+ * settled; fast marching: a march from i kept to the ellipse about i and j), or the
+ * form's distance after inserting both into it (samples keep their coordinates). The
+ * same bounds as in geob_query_pairs(); on fast marching the filled estimate may
+ * differ from a batch's by its rounding. (i, j) and (j, i) give one answer
  * bit for bit, i and j aside: every pair is answered with its smaller id first.
  *
  * @param[in]     form     A built or loaded form; not modified.

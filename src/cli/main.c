@@ -43,8 +43,8 @@ static void install_signals(void);
     "                           Wuhrer et al.'s segment and scan geodesic (docs/bounds.md)\n" \
     "  --estimate filled|form   from the filled scan (default) or the canonical form (a\n"   \
     "                           FORM built with samples)\n"                                  \
-    "  --geodesics exact|fmm    the scan's geodesics for the bounds: exact (default) or\n"   \
-    "                           fast marching (10-40 times faster)\n"                        \
+    "  --geodesics exact|fmm    geodesics on the scan (the bounds) and on the filled scan\n" \
+    "                           (its estimate): exact (default) or fast marching (faster)\n" \
     "  --slack S                fast marching's allowed excess, in [0, 1) (default 0.05)\n"  \
     "  --threads T              threads (default 0: all)\n"                                  \
     "  --allow-nonmanifold      accept a MESH with non-manifold edges or vertices\n"
