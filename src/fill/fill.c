@@ -523,14 +523,13 @@ static bool repeats_scan_face(const fill_patch *p, char *reason, size_t size)
 }
 
 static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
-                              size_t n, const geob_fill_options *o, const fill_limits *limits,
-                              fill_pairs *taken, fill_patch *p, char *reason, size_t size)
+                              size_t n, const geob_fill_options *o, fill_shared *shared,
+                              fill_patch *p, char *reason, size_t size)
 {
     bool refused = false;
     geob_status st =
         fill_patch_init(p, scan, v, faces, n, fill_loop_runs_with_scan(scan, v, faces, n));
-    p->taken = taken;
-    p->limits = limits;
+    p->shared = shared;
     if (!st)
         st = fill_triangulate(p, FILL_MAX_DP_VERTS, reason, size);
     if (!st && p->n_faces && repeats_scan_face(p, reason, size)) {
@@ -542,7 +541,7 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
     if (!st && refused)
         p->n_faces = 0;
     if (!st && p->n_faces)
-        st = fill_pairs_add_patch(taken, p);
+        st = fill_pairs_add_patch(&shared->taken, p);
     return st;
 }
 
@@ -557,9 +556,8 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
  * fill, no parts and `reason`. */
 static geob_status make_loop_patches(const geob_mesh *scan, const geob_id *v,
                                      const geob_id *faces, size_t n, size_t k,
-                                     const geob_fill_options *o, const fill_limits *limits,
-                                     uint32_t *pos, fill_pairs *taken, loop_parts *lp,
-                                     char *reason, size_t size)
+                                     const geob_fill_options *o, fill_shared *shared,
+                                     uint32_t *pos, loop_parts *lp, char *reason, size_t size)
 {
     geob_status st = GEOB_OK;
     size_t top = 0, cap_parts = 1;
@@ -599,7 +597,7 @@ static geob_status make_loop_patches(const geob_mesh *scan, const geob_id *v,
         fill_patch *p = &lp->part[lp->n++];
         memset(p, 0, sizeof *p);
         if ((st = make_patch(scan, stack + from, faces ? stack_face + from : NULL, top - from, o,
-                             limits, taken, p, reason, size)))
+                             shared, p, reason, size)))
             goto done;
         if (!p->n_faces && !reason[0])
             snprintf(reason, size, "no patch found");
@@ -744,6 +742,17 @@ static void report_loops(const geob_mesh *scan, const loop_parts *parts, const r
         f->n_crossing += f->loops[k].filled && f->crossings[k];
 }
 
+/* The patch joining loop k to a higher one becomes loop k's one part. */
+static geob_status take_joined(fill_patch *joined, size_t k, loop_parts *lp)
+{
+    if (!(lp->part = geob_alloc_array(1, sizeof *lp->part)))
+        return geob_fail(GEOB_ENOMEM, "fill: no memory for the patch of loop %zu", k);
+    lp->part[0] = *joined;
+    lp->n = 1;
+    memset(joined, 0, sizeof *joined);
+    return GEOB_OK;
+}
+
 geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *options,
                                 const fill_limits *limits, geob_fill **fill)
 {
@@ -762,7 +771,7 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
     size_t n_loops = scan->n_rim_loops, n_parts = 0;
     loop_parts *parts = NULL;
     uint32_t *pos = NULL;
-    fill_pairs taken = {0, 0, NULL};
+    fill_shared shared = {.limits = limits};
     rim_walks walks = {0, NULL, NULL, NULL, NULL, NULL};
     char walk_reason[FILL_REASON_SIZE];
     fill_patch *joined = NULL; /* by the lower loop id: the patch joining two loops */
@@ -779,7 +788,8 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
     }
     if ((st = trace_walks(scan, o.max_loop_edges, &walks, f->reasons, FILL_REASON_SIZE)))
         goto done;
-    if ((st = fill_join_loops(scan, &o, limits, &taken, f->partner, joined)))
+    if ((st = fill_scan_index_build(scan, &shared.index)) ||
+        (st = fill_join_loops(scan, &o, &shared, f->partner, joined)))
         goto done;
     /* parts: the closed loops' (by loop id), then the walks' */
     n_parts = n_loops + walks.n;
@@ -800,30 +810,22 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
             if (!scan->loop_closed[k])
                 continue; /* by its walks, below */
             if (f->partner[k] != GEOB_FILL_NO_LOOP) { /* joined: the patch is the lower's */
-                if (k < f->partner[k]) {
-                    if (!(parts[k].part = geob_alloc_array(1, sizeof *parts[k].part))) {
-                        st = geob_fail(GEOB_ENOMEM, "fill: no memory for the patch of loop %zu", k);
-                        goto done;
-                    }
-                    parts[k].part[0] = joined[k];
-                    parts[k].n = 1;
-                    memset(&joined[k], 0, sizeof joined[k]);
-                }
+                if (k < f->partner[k] && (st = take_joined(&joined[k], k, &parts[k])))
+                    goto done;
                 continue;
             }
             check_loop(scan, k, o.max_loop_edges, reason, FILL_REASON_SIZE);
             if (!reason[0] &&
                 (st = make_loop_patches(scan, scan->loop_verts + scan->loop_start[k], NULL,
                                         scan->loop_start[k + 1] - scan->loop_start[k], k, &o,
-                                        limits, pos, &taken, &parts[k], reason,
-                                        FILL_REASON_SIZE)))
+                                        &shared, pos, &parts[k], reason, FILL_REASON_SIZE)))
                 goto done;
             continue;
         }
         size_t w = k - n_loops, a = walks.start[w], n = walks.start[w + 1] - a;
         walk_reason[0] = '\0';
-        if ((st = make_loop_patches(scan, walks.verts + a, walks.faces + a, n, k, &o, limits, pos,
-                                    &taken, &parts[k], walk_reason, FILL_REASON_SIZE)))
+        if ((st = make_loop_patches(scan, walks.verts + a, walks.faces + a, n, k, &o, &shared,
+                                    pos, &parts[k], walk_reason, FILL_REASON_SIZE)))
             goto done;
         if (walk_reason[0])
             open_walk_chains(scan, &walks, w, walk_reason, f->reasons);
@@ -857,7 +859,8 @@ done:
     rim_walks_release(&walks);
     geob_free(parts);
     geob_free(pos);
-    fill_pairs_release(&taken);
+    fill_pairs_release(&shared.taken);
+    fill_scan_index_release(&shared.index);
     if (st) {
         geob_fill_free(f);
         return st;

@@ -60,9 +60,34 @@ typedef struct fill_pairs {
     uint64_t *key;
 } fill_pairs;
 
+/* The scan's faces by the cells of a uniform grid their boxes cover, built once per
+ * fill so that each patch's crossing check visits the faces near it only (fill_check.c).
+ * Cells of two mean edge lengths, at most FILL_INDEX_MAX a side, coarsened until a face
+ * is held in 16 cells on average. Its stamps make it one thread's at a time. */
+typedef struct fill_scan_index {
+    double lo[3], cell;
+    int dims[3];
+    size_t n_cells;
+    size_t *cell_start;  /* n_cells + 1, CSR into cell_face; NULL: no index */
+    uint32_t *cell_face;
+    uint32_t *stamp;     /* n_faces: the round that listed the face last */
+    uint32_t round;
+} fill_scan_index;
+
+geob_status fill_scan_index_build(const geob_mesh *scan, fill_scan_index *ix);
+void fill_scan_index_release(fill_scan_index *ix);
+
+/* What the patches of one fill share: the bounds on their work, the edges between rim
+ * vertices that patches already have, the scan's faces by cell. */
+typedef struct fill_shared {
+    const fill_limits *limits;
+    fill_pairs taken;
+    fill_scan_index index;
+} fill_shared;
+
 typedef struct fill_patch {
     const geob_mesh *scan;
-    const fill_pairs *taken; /* edges other patches have; NULL = none */
+    fill_shared *shared;    /* the fill's, for every patch of it */
     size_t n_rim;           /* loop vertices: local ids 0..n_rim-1 */
     geob_id *rim;           /* n_rim scan ids of the loop vertices, in patch order */
     geob_id *rim_face;      /* n_rim: the scan face beside edge rim[q] - rim[q + 1] (the
@@ -82,7 +107,6 @@ typedef struct fill_patch {
     size_t n_on_scan;       /* of those, patch faces lying on scan faces, and the */
     geob_id on_scan_face;   /* first such scan face */
     char crossing[FILL_CROSSING_SIZE]; /* the first of them, or "" */
-    const fill_limits *limits; /* the bounds on its work */
 } fill_patch;
 
 /* An empty patch for the scan loop `loop_verts` (n closed-loop vertices; loop_faces:
@@ -177,10 +201,9 @@ geob_status fill_finish_patch(fill_patch *p, const geob_fill_options *o, bool *r
 /* Join the loops that together bound one missing region (fill_join.c): for each pair
  * joined, partner[a] = b and partner[b] = a (SIZE_MAX for the others; n_rim_loops
  * entries), and their finished patch, which the caller then owns, into joined[a] (a
- * the lower id); its rim edges are added to `taken`. */
+ * the lower id); its rim edges are added to shared->taken. */
 geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
-                            const fill_limits *limits, fill_pairs *taken, size_t *partner,
-                            fill_patch *joined);
+                            fill_shared *shared, size_t *partner, fill_patch *joined);
 
 /* How a loop's reason starts (after "open chain, ... but " for a chain) where the loop
  * is a fin's rim, not a hole (fill.c, repeats_scan_face): geob_fill_n_fins counts them. */

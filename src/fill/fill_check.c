@@ -39,6 +39,8 @@
 #define FILL_GRID_MAX 128
 /* Cells a triangle is held in, on average, beyond which the grid is coarsened. */
 #define FILL_GRID_ITEMS 16
+/* Cap on the scan index's cells per axis (fill_scan_index: 2 million cells at most). */
+#define FILL_INDEX_MAX 128
 
 typedef struct tri3 {
     const double *p[3];
@@ -243,11 +245,179 @@ static bool reaches_box(const geob_mesh *scan, size_t f, const double *lo, const
     return true;
 }
 
+/* The grid's cell of (x, y, z). */
+static size_t grid_cell(const int *dims, int x, int y, int z)
+{
+    return ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] + (size_t)x;
+}
+
+/* ---- the scan's faces by cell, built once per fill ---------------------------- */
+
+/* The scan face f's box, widened by tol. */
+static void scan_face_box(const geob_mesh *scan, size_t f, double tol, double *lo, double *hi)
+{
+    const geob_id *t = scan->faces + 3 * f;
+    for (int c = 0; c < 3; c++) {
+        double a = scan->xyz[3 * (size_t)t[0] + c], b = scan->xyz[3 * (size_t)t[1] + c],
+               d = scan->xyz[3 * (size_t)t[2] + c];
+        lo[c] = fmin(a, fmin(b, d)) - tol;
+        hi[c] = fmax(a, fmax(b, d)) + tol;
+    }
+}
+
+/* The cells [first, last] a box covers, clamped to the grid. */
+static void index_cells(const fill_scan_index *ix, const double *lo, const double *hi,
+                        int *first, int *last)
+{
+    for (int c = 0; c < 3; c++) {
+        first[c] = (int)fmax(0, fmin(ix->dims[c] - 1, floor((lo[c] - ix->lo[c]) / ix->cell)));
+        last[c] = (int)fmax(0, fmin(ix->dims[c] - 1, floor((hi[c] - ix->lo[c]) / ix->cell)));
+    }
+}
+
+/* The cells every face covers, counted (count: NULL) or listed into ix (CSR). */
+static size_t index_items(const geob_mesh *scan, fill_scan_index *ix, size_t *count)
+{
+    size_t n_items = 0;
+    for (size_t f = 0; f < scan->n_faces; f++) {
+        double lo[3], hi[3];
+        int first[3], last[3];
+        scan_face_box(scan, f, 0, lo, hi);
+        index_cells(ix, lo, hi, first, last);
+        for (int z = first[2]; z <= last[2]; z++)
+            for (int y = first[1]; y <= last[1]; y++)
+                for (int x = first[0]; x <= last[0]; x++) {
+                    size_t c = grid_cell(ix->dims, x, y, z);
+                    if (count)
+                        count[c + 1]++;
+                    else
+                        ix->cell_face[ix->cell_start[c + 1]++] = (uint32_t)f;
+                    n_items++;
+                }
+    }
+    return n_items;
+}
+
+geob_status fill_scan_index_build(const geob_mesh *scan, fill_scan_index *ix)
+{
+    memset(ix, 0, sizeof *ix);
+    if (scan->n_faces == 0)
+        return GEOB_OK;
+    double hi[3];
+    for (int c = 0; c < 3; c++) {
+        ix->lo[c] = INFINITY;
+        hi[c] = -INFINITY;
+    }
+    for (size_t v = 0; v < scan->n_verts; v++)
+        for (int c = 0; c < 3; c++) {
+            ix->lo[c] = fmin(ix->lo[c], scan->xyz[3 * v + c]);
+            hi[c] = fmax(hi[c], scan->xyz[3 * v + c]);
+        }
+    double size = fmax(hi[0] - ix->lo[0], fmax(hi[1] - ix->lo[1], hi[2] - ix->lo[2]));
+    /* cells of two mean edges, at most FILL_INDEX_MAX a side, coarsened until a face
+     * is held in FILL_GRID_ITEMS cells on average */
+    ix->cell = fmax(2 * scan->mean_edge_length, size / FILL_INDEX_MAX);
+    if (!(ix->cell > 0) || !isfinite(ix->cell))
+        ix->cell = fmax(size, 1.0);
+    size_t n_cells = 0, n_items = 0;
+    for (;;) {
+        n_cells = 1;
+        for (int c = 0; c < 3; c++) {
+            ix->dims[c] = (int)fmin(FILL_INDEX_MAX, floor((hi[c] - ix->lo[c]) / ix->cell) + 1);
+            n_cells *= (size_t)ix->dims[c];
+        }
+        if (!(ix->cell_start = geob_calloc(n_cells + 1, sizeof *ix->cell_start)))
+            return geob_fail(GEOB_ENOMEM, "fill: no memory for an index of %zu cells", n_cells);
+        n_items = index_items(scan, ix, ix->cell_start);
+        if (n_items <= FILL_GRID_ITEMS * scan->n_faces || n_cells == 1)
+            break;
+        geob_free(ix->cell_start);
+        ix->cell *= 2;
+    }
+    for (size_t c = 0; c < n_cells; c++)
+        ix->cell_start[c + 1] += ix->cell_start[c];
+    ix->n_cells = n_cells;
+    if (!(ix->cell_face = geob_alloc_array(n_items, sizeof *ix->cell_face)) ||
+        !(ix->stamp = geob_calloc(scan->n_faces, sizeof *ix->stamp))) {
+        fill_scan_index_release(ix);
+        return geob_fail(GEOB_ENOMEM, "fill: no memory for an index of %zu faces", scan->n_faces);
+    }
+    /* filled from each cell's start, shifted one cell down: start[c + 1] runs over cell
+     * c's slots, then the starts are put back */
+    for (size_t c = n_cells; c > 0; c--)
+        ix->cell_start[c] = ix->cell_start[c - 1];
+    ix->cell_start[0] = 0;
+    index_items(scan, ix, NULL);
+    return GEOB_OK;
+}
+
+void fill_scan_index_release(fill_scan_index *ix)
+{
+    geob_free(ix->cell_start);
+    geob_free(ix->cell_face);
+    geob_free(ix->stamp);
+    memset(ix, 0, sizeof *ix);
+}
+
+/* The scan faces that may reach into [lo, hi] into *faces (n_faces of them, each once;
+ * grown as needed): from the index, or every face without one. */
+static geob_status scan_candidates(const fill_patch *p, const double *lo, const double *hi,
+                                   uint32_t **faces, size_t *n_faces)
+{
+    const geob_mesh *scan = p->scan;
+    fill_scan_index *ix = &p->shared->index;
+    size_t n = 0, cap = 0;
+    uint32_t *list = NULL;
+    if (!ix->cell_start) {
+        if (!(list = geob_alloc_array(scan->n_faces + 1, sizeof *list)))
+            return geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces",
+                             p->n_faces);
+        for (size_t f = 0; f < scan->n_faces; f++)
+            list[n++] = (uint32_t)f;
+        *faces = list;
+        *n_faces = n;
+        return GEOB_OK;
+    }
+    if (++ix->round == 0) { /* the stamps wrapped: start them again */
+        memset(ix->stamp, 0, scan->n_faces * sizeof *ix->stamp);
+        ix->round = 1;
+    }
+    int first[3], last[3];
+    index_cells(ix, lo, hi, first, last);
+    for (int z = first[2]; z <= last[2]; z++)
+        for (int y = first[1]; y <= last[1]; y++)
+            for (int x = first[0]; x <= last[0]; x++) {
+                size_t c = grid_cell(ix->dims, x, y, z);
+                for (size_t s = ix->cell_start[c]; s < ix->cell_start[c + 1]; s++) {
+                    uint32_t f = ix->cell_face[s];
+                    if (ix->stamp[f] == ix->round)
+                        continue;
+                    ix->stamp[f] = ix->round;
+                    if (n == cap) {
+                        size_t grown_cap = cap ? 2 * cap : 256;
+                        uint32_t *grown = geob_realloc_array(list, grown_cap, sizeof *grown);
+                        if (!grown) {
+                            geob_free(list);
+                            return geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch "
+                                             "of %zu faces", p->n_faces);
+                        }
+                        list = grown;
+                        cap = grown_cap;
+                    }
+                    list[n++] = f;
+                }
+            }
+    *faces = list;
+    *n_faces = n;
+    return GEOB_OK;
+}
+
 /* The triangles to check: the patch's faces first, then the scan's that reach into the
  * box and touch no loop vertex (loop: sorted), into tris (room for all). Returns how
  * many. */
 static size_t gather_triangles(const fill_patch *p, const geob_id *loop, const double *lo,
-                               const double *hi, tri3 *tris)
+                               const double *hi, const uint32_t *candidates, size_t n_candidates,
+                               tri3 *tris)
 {
     const geob_mesh *scan = p->scan;
     size_t n_tris = 0;
@@ -261,7 +431,8 @@ static size_t gather_triangles(const fill_patch *p, const geob_id *loop, const d
         t->id = (uint32_t)f;
         t->is_scan = false;
     }
-    for (size_t f = 0; f < scan->n_faces; f++) {
+    for (size_t i = 0; i < n_candidates; i++) {
+        size_t f = candidates[i];
         const geob_id *v = scan->faces + 3 * f;
         if (!reaches_box(scan, f, lo, hi) || touches_loop(v, loop, p->n_rim))
             continue;
@@ -276,11 +447,6 @@ static size_t gather_triangles(const fill_patch *p, const geob_id *loop, const d
     return n_tris;
 }
 
-/* The grid's cell of (x, y, z). */
-static size_t grid_cell(const int *dims, int x, int y, int z)
-{
-    return ((size_t)z * (size_t)dims[1] + (size_t)y) * (size_t)dims[0] + (size_t)x;
-}
 
 /* The cells' lists of triangles (CSR): counted, summed, filled; cell_start zeroed, of
  * n_cells + 1, cell_item of all the ranges' cells. */
@@ -326,7 +492,7 @@ static void count_in_grid(const fill_patch *p, const crossing_grid *g, double to
 {
     const tri3 *tris = g->tris;
     int (*range)[2][3] = g->range;
-    size_t visits = 0, visit_limit = p->limits->check_visits;
+    size_t visits = 0, visit_limit = p->shared->limits->check_visits;
     for (size_t i = 0; i < p->n_faces && !found->too_uneven; i++) {
         if (enough && found->n_pairs >= enough)
             break;
@@ -372,11 +538,11 @@ geob_status fill_count_crossings(const fill_patch *p, size_t enough, fill_crossi
                                  char *what, size_t what_size)
 {
     geob_status st = GEOB_OK;
-    const geob_mesh *scan = p->scan;
     tri3 *tris = NULL;
     geob_id *loop = NULL;
     int (*range)[2][3] = NULL; /* per triangle: the lowest and highest cell on each axis */
     size_t *cell_start = NULL, *cell_item = NULL;
+    uint32_t *candidates = NULL;
     *found = (fill_crossings){0, 0, 0, false};
     what[0] = '\0';
     double lo[3], hi[3], tol, cell;
@@ -390,14 +556,14 @@ geob_status fill_count_crossings(const fill_patch *p, size_t enough, fill_crossi
     }
     memcpy(loop, p->rim, p->n_rim * sizeof *loop);
     qsort(loop, p->n_rim, sizeof *loop, compare_loop_ids);
-    size_t cap = p->n_faces;
-    for (size_t f = 0; f < scan->n_faces; f++)
-        cap += reaches_box(scan, f, lo, hi) && !touches_loop(scan->faces + 3 * f, loop, p->n_rim);
-    if (!(tris = geob_alloc_array(cap, sizeof *tris))) {
+    size_t n_candidates = 0;
+    if ((st = scan_candidates(p, lo, hi, &candidates, &n_candidates)))
+        goto done;
+    if (!(tris = geob_alloc_array(p->n_faces + n_candidates, sizeof *tris))) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
         goto done;
     }
-    size_t n_tris = gather_triangles(p, loop, lo, hi, tris);
+    size_t n_tris = gather_triangles(p, loop, lo, hi, candidates, n_candidates, tris);
 
     /* the grid: coarsened until its cells hold few copies of each triangle, then
      * counted, summed, filled (CSR) */
@@ -429,5 +595,6 @@ done:
     geob_free(cell_start);
     geob_free(tris);
     geob_free(loop);
+    geob_free(candidates);
     return st;
 }

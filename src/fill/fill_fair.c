@@ -304,7 +304,7 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
         st = geob_fail(GEOB_ENOMEM, "fill: no memory to fair a patch of %zu vertices", n);
         goto done;
     }
-    const fill_limits *limit = p->limits;
+    const fill_limits *limit = p->shared->limits;
     if (n_entries > limit->fair_entries * n_free) {
         *outcome = FILL_DEGENERATE;
         snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "

@@ -108,8 +108,8 @@ static geob_status shape_loops(const geob_mesh *scan, size_t max_edges, loop_sha
 }
 
 /* The patch joining loops a and b, each in its patch order, triangulated as a strip. */
-static geob_status strip_patch(const geob_mesh *scan, size_t a, size_t b, fill_pairs *taken,
-                               const fill_limits *limits, fill_patch *p, fill_strip *strip)
+static geob_status strip_patch(const geob_mesh *scan, size_t a, size_t b, fill_shared *shared,
+                               fill_patch *p, fill_strip *strip)
 {
     size_t na = scan->loop_start[a + 1] - scan->loop_start[a];
     size_t nb = scan->loop_start[b + 1] - scan->loop_start[b];
@@ -129,8 +129,7 @@ static geob_status strip_patch(const geob_mesh *scan, size_t a, size_t b, fill_p
     }
     geob_status st = fill_patch_init(p, scan, rim, NULL, na + nb, false);
     geob_free(rim);
-    p->taken = taken;
-    p->limits = limits;
+    p->shared = shared;
     if (!st)
         st = fill_triangulate_strip(p, na, strip);
     return st;
@@ -138,8 +137,8 @@ static geob_status strip_patch(const geob_mesh *scan, size_t a, size_t b, fill_p
 
 /* The area of loop k's cap as fill_triangulate() makes it, into shapes[k].cap; INFINITY
  * where it makes none. */
-static geob_status cap_area(const geob_mesh *scan, size_t k, fill_pairs *taken,
-                            const fill_limits *limits, loop_shape *shape)
+static geob_status cap_area(const geob_mesh *scan, size_t k, fill_shared *shared,
+                            loop_shape *shape)
 {
     if (!isnan(shape->cap))
         return GEOB_OK;
@@ -149,8 +148,7 @@ static geob_status cap_area(const geob_mesh *scan, size_t k, fill_pairs *taken,
     char reason[FILL_CROSSING_SIZE * 3];
     geob_status st =
         fill_patch_init(&p, scan, v, NULL, n, fill_loop_runs_with_scan(scan, v, NULL, n));
-    p.taken = taken;
-    p.limits = limits;
+    p.shared = shared;
     if (!st)
         st = fill_triangulate(&p, FILL_MAX_DP_VERTS, reason, sizeof reason);
     shape->cap = p.n_faces ? 0 : INFINITY;
@@ -169,16 +167,15 @@ static geob_status cap_area(const geob_mesh *scan, size_t k, fill_pairs *taken,
 /* Whether the strip of loops a and b is worth joining them (the rules above), its gain
  * into *gain. */
 static geob_status judge_pair(const geob_mesh *scan, loop_shape *shapes, size_t a,
-                              size_t b, fill_pairs *taken, const fill_limits *limits,
-                              bool *worth, double *gain)
+                              size_t b, fill_shared *shared, bool *worth, double *gain)
 {
     fill_patch p;
     fill_strip strip;
     *worth = false;
-    geob_status st = strip_patch(scan, a, b, taken, limits, &p, &strip);
+    geob_status st = strip_patch(scan, a, b, shared, &p, &strip);
     bool leaves_well = strip.fold[0] < FILL_JOIN_MAX_FOLD && strip.fold[1] < FILL_JOIN_MAX_FOLD;
-    if (!st && p.n_faces && leaves_well && !(st = cap_area(scan, a, taken, limits, &shapes[a])) &&
-        !(st = cap_area(scan, b, taken, limits, &shapes[b])) &&
+    if (!st && p.n_faces && leaves_well && !(st = cap_area(scan, a, shared, &shapes[a])) &&
+        !(st = cap_area(scan, b, shared, &shapes[b])) &&
         strip.area < shapes[a].cap + shapes[b].cap) {
         *worth = true;
         *gain = shapes[a].cap + shapes[b].cap - strip.area;
@@ -197,8 +194,8 @@ static int by_gain(const void *pa, const void *pb)
 
 /* The pairs worth joining, into *out (n_out of them). */
 static geob_status find_candidates(const geob_mesh *scan, loop_shape *shapes,
-                                   fill_pairs *taken, const fill_limits *limits,
-                                   join_candidate **out, size_t *n_out)
+                                   fill_shared *shared, join_candidate **out,
+                                   size_t *n_out)
 {
     size_t n_loops = scan->n_rim_loops, n = 0, cap = 0, work = 0;
     join_candidate *c = NULL;
@@ -214,7 +211,7 @@ static geob_status find_candidates(const geob_mesh *scan, loop_shape *shapes,
             work += cells;
             bool worth;
             double gain = 0;
-            if ((st = judge_pair(scan, shapes, a, b, taken, limits, &worth, &gain)) || !worth)
+            if ((st = judge_pair(scan, shapes, a, b, shared, &worth, &gain)) || !worth)
                 continue;
             if (n == cap) {
                 size_t grown_cap = cap ? 2 * cap : 8;
@@ -240,8 +237,7 @@ static geob_status find_candidates(const geob_mesh *scan, loop_shape *shapes,
 }
 
 geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
-                            const fill_limits *limits, fill_pairs *taken, size_t *partner,
-                            fill_patch *joined)
+                            fill_shared *shared, size_t *partner, fill_patch *joined)
 {
     size_t n_loops = scan->n_rim_loops, n_candidates = 0;
     join_candidate *candidates = NULL;
@@ -252,7 +248,7 @@ geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
         return geob_fail(GEOB_ENOMEM, "fill: no memory to join %zu loops", n_loops);
     geob_status st = shape_loops(scan, o->max_loop_edges, shapes);
     if (!st)
-        st = find_candidates(scan, shapes, taken, limits, &candidates, &n_candidates);
+        st = find_candidates(scan, shapes, shared, &candidates, &n_candidates);
     for (size_t i = 0; i < n_candidates && !st; i++) {
         size_t a = candidates[i].a, b = candidates[i].b;
         if (partner[a] != SIZE_MAX || partner[b] != SIZE_MAX)
@@ -262,11 +258,11 @@ geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
         bool refused = false;
         char reason[FILL_CROSSING_SIZE * 3];
         reason[0] = '\0';
-        st = strip_patch(scan, a, b, taken, limits, &p, &strip);
+        st = strip_patch(scan, a, b, shared, &p, &strip);
         if (!st && p.n_faces)
             st = fill_finish_patch(&p, o, &refused, reason, sizeof reason);
         if (!st && p.n_faces && !refused) {
-            st = fill_pairs_add_patch(taken, &p);
+            st = fill_pairs_add_patch(&shared->taken, &p);
             partner[a] = b;
             partner[b] = a;
             joined[a] = p; /* the caller owns it now */

@@ -87,7 +87,7 @@ bool fill_rim_pair_taken(const fill_patch *p, uint32_t a, uint32_t b)
     if (a >= p->n_rim || b >= p->n_rim)
         return false;
     geob_id u = p->rim[a], v = p->rim[b];
-    return fill_scan_edge(p->scan, u, v) != GEOB_NONE || pairs_contain(p->taken, pair_key(u, v));
+    return fill_scan_edge(p->scan, u, v) != GEOB_NONE || pairs_contain(&p->shared->taken, pair_key(u, v));
 }
 
 geob_status fill_pairs_add_patch(fill_pairs *taken, const fill_patch *p)

@@ -154,7 +154,7 @@ static void relax_all(fill_patch *p)
             for (int k = 0; k < 3; k++)
                 if (p->adj[3 * f + k] != FILL_NONE && p->adj[3 * f + k] > f)
                     swaps += relax_edge(p, (uint32_t)f, k);
-        if (!swaps || p->refine_steps > p->limits->refine_steps)
+        if (!swaps || p->refine_steps > p->shared->limits->refine_steps)
             break;
     }
 }
@@ -215,7 +215,7 @@ static void cap_density(fill_patch *p)
  * `reason` says which. */
 static bool refinement_refused(const fill_patch *p, int rounds, char *reason, size_t size)
 {
-    const fill_limits *limit = p->limits;
+    const fill_limits *limit = p->shared->limits;
     if (p->n_verts > limit->refined_verts)
         snprintf(reason, size, "its refinement runs away: %zu vertices after %d rounds, more "
                  "than %zu", p->n_verts, rounds, limit->refined_verts);
