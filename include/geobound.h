@@ -913,7 +913,9 @@ GEOB_API size_t geob_fill_loop_joined(const geob_fill *fill, size_t k);
 
 /**
  * Where loop k's patch crosses the scan or itself: the face pairs that cross into
- * *n_pairs (0 when none, or the loop is open), the first of them in words into *first
+ * *n_pairs (0 when none, or the loop is open; counting stops a million candidate pairs
+ * after the first crossing, so on a patch folded through itself everywhere it is a
+ * lower bound), the first of them in words into *first
  * ("it crosses scan face 2518", "it crosses itself"; "" when none; valid as long as
  * the fill). Either may be NULL.
  * @return GEOB_OK; GEOB_EINVAL if k is out of range (outputs untouched).

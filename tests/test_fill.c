@@ -843,6 +843,51 @@ static void test_degenerate_patches(void)
     check_refused_mesh("fill_unsettled.off", "line 10: vertex 7 has a coordinate beyond 1e+75");
 }
 
+/* R / (2 r) of a patch's face f: 1 equilateral, INFINITY flat. */
+static double patch_face_shape(const fill_patch *p, size_t f)
+{
+    const double *x = p->xyz;
+    const uint32_t *t = p->faces + 3 * f;
+    double a = vec3_dist(x + 3 * t[1], x + 3 * t[2]), b = vec3_dist(x + 3 * t[2], x + 3 * t[0]),
+           c = vec3_dist(x + 3 * t[0], x + 3 * t[1]), s = 0.5 * (a + b + c);
+    double area2 = s * (s - a) * (s - b) * (s - c);
+    return area2 > 0 ? a * b * c * s / (8 * area2) : INFINITY;
+}
+
+/* A rim of collinear runs (a square hole in a grid, and in a range scan's rows): the
+ * triangulation takes no flat triangle where it need not. Planar, every triangulation
+ * has the same area and no fold, so the choice is the tie rule's (the better worst
+ * triangle); before it, rounding chose: worst aspects of 11 and 27 on the first two. */
+static void test_collinear_rim(void)
+{
+    printf("-- a rim of collinear runs: no sliver it does not force\n");
+    for (int cells = 2; cells <= 6; cells += 2) {
+        double hole = 0.1 * cells;
+        geob_mesh *scan = shape_holed_plane(20, 1.0, hole);
+        size_t k = 0;
+        for (size_t l = 0; l < scan->n_rim_loops; l++)
+            if (scan->loop_start[l + 1] - scan->loop_start[l] == (size_t)(8 * cells))
+                k = l;
+        fill_shared shared = {.limits = &fill_default_limits};
+        fill_patch p;
+        char reason[160] = "";
+        const geob_id *v = scan->loop_verts + scan->loop_start[k];
+        size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
+        geob_status st = fill_patch_init(&p, scan, v, NULL, n, false);
+        p.shared = &shared;
+        if (!st)
+            st = fill_triangulate(&p, FILL_MAX_DP_VERTS, reason, sizeof reason);
+        double worst = 0;
+        for (size_t f = 0; f < p.n_faces; f++)
+            worst = fmax(worst, patch_face_shape(&p, f));
+        CHECK(st == GEOB_OK && p.n_faces == n - 2 && worst < 10,
+              "a square hole of %zu rim edges (%d collinear a side): %zu triangles, worst aspect "
+              "R/(2r) %.3g (< 10)", n, 2 * cells + 1, p.n_faces, worst);
+        fill_patch_release(&p);
+        geob_mesh_free(scan);
+    }
+}
+
 /* Each bound on a fill's work, lowered on the holed plane: the hole's loop is refused
  * with that bound's reason, left open, and the scan kept; put back, it fills again. */
 static void test_work_limits(void)
@@ -952,6 +997,7 @@ int main(void)
     test_bad_input();
     test_cancel_and_alloc_failures();
     test_degenerate_patches();
+    test_collinear_rim();
     test_work_limits();
     test_real_scans();
     return check_report("test_fill");

@@ -408,7 +408,7 @@ bool fill_loop_runs_with_scan(const geob_mesh *scan, const geob_id *v, const geo
 static geob_status count_crossings(fill_patch *p, bool *refused, char *reason, size_t size)
 {
     fill_crossings found;
-    geob_status st = fill_count_crossings(p, 0, &found, p->crossing, sizeof p->crossing);
+    geob_status st = fill_count_crossings(p, &found, p->crossing, sizeof p->crossing);
     if (!st && found.too_uneven) {
         snprintf(reason, size, "%s", p->crossing);
         p->crossing[0] = '\0';

@@ -180,13 +180,14 @@ typedef struct fill_crossings {
     size_t n_pairs, n_on_scan;
     geob_id on_scan_face;
     bool too_uneven;
+    bool partial; /* the count stopped early (fill_check.c): n_pairs is a lower bound */
 } fill_crossings;
 
-/* Count the pairs where the patch crosses the scan or itself, stopping at `enough`
- * (0: count all); the first into `what` ("it crosses scan face 2518", "it crosses
- * itself"), or why the check was not made; "" when neither. fill_check.c. */
-geob_status fill_count_crossings(const fill_patch *p, size_t enough, fill_crossings *found,
-                                 char *what, size_t what_size);
+/* Count the pairs where the patch crosses the scan or itself; the first into `what`
+ * ("it crosses scan face 2518", "it crosses itself"), or why the check was not made;
+ * "" when neither. fill_check.c. */
+geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, char *what,
+                                 size_t what_size);
 
 /* Whether the patch should run the loop v (n vertices; faces: the scan face beside
  * each edge, or NULL) backwards to be oriented like the scan. fill.c. */

@@ -39,6 +39,11 @@
 #define FILL_GRID_MAX 128
 /* Cells a triangle is held in, on average, beyond which the grid is coarsened. */
 #define FILL_GRID_ITEMS 16
+/* Candidates a check visits past its first crossing before it stops counting (about
+ * 0.1 s): a patch crossing itself everywhere, a fuzzed folded one, would otherwise go
+ * on to check_visits (30 million, 3 s here, 10 s under the sanitizers), where a check
+ * that only looked for a crossing stopped at the first. */
+#define FILL_COUNT_VISITS 1000000
 /* Cap on the scan index's cells per axis (fill_scan_index: 2 million cells at most). */
 #define FILL_INDEX_MAX 128
 
@@ -484,23 +489,30 @@ typedef struct crossing_grid {
 } crossing_grid;
 
 /* Each patch face against the faces sharing a cell with it, each pair in the lowest
- * cell both cover (patch pairs once): every crossing pair counted (checking no face
- * past the one that makes them `enough`), the first one's partner described in
- * `what`, until the visits pass the limit. */
+ * cell both cover (patch pairs once): every crossing pair counted (but no more than
+ * FILL_COUNT_VISITS candidates past the first crossing are visited: then partial), the
+ * first one's partner described in `what`, until the visits pass the limit. */
+static bool check_stopped(const fill_crossings *found)
+{
+    return found->too_uneven || found->partial;
+}
+
 static void count_in_grid(const fill_patch *p, const crossing_grid *g, double tol,
-                          size_t enough, fill_crossings *found, char *what, size_t what_size)
+                          fill_crossings *found, char *what, size_t what_size)
 {
     const tri3 *tris = g->tris;
     int (*range)[2][3] = g->range;
-    size_t visits = 0, visit_limit = p->shared->limits->check_visits;
-    for (size_t i = 0; i < p->n_faces && !found->too_uneven; i++) {
-        if (enough && found->n_pairs >= enough)
-            break;
-        for (int z = range[i][0][2]; z <= range[i][1][2] && !found->too_uneven; z++)
-            for (int y = range[i][0][1]; y <= range[i][1][1] && !found->too_uneven; y++)
+    size_t visits = 0, visit_limit = p->shared->limits->check_visits, first_visits = 0;
+    for (size_t i = 0; i < p->n_faces && !check_stopped(found); i++)
+        for (int z = range[i][0][2]; z <= range[i][1][2] && !check_stopped(found); z++)
+            for (int y = range[i][0][1]; y <= range[i][1][1] && !check_stopped(found); y++)
                 for (int x = range[i][0][0]; x <= range[i][1][0]; x++) {
                     size_t c = grid_cell(g->dims, x, y, z);
                     visits += g->cell_start[c + 1] - g->cell_start[c];
+                    if (found->n_pairs && visits > first_visits + FILL_COUNT_VISITS) {
+                        found->partial = true; /* crossing everywhere: counted so far */
+                        break;
+                    }
                     if (visits > visit_limit) {
                         found->too_uneven = true;
                         snprintf(what, what_size, "its patch's triangles are too uneven to "
@@ -523,6 +535,7 @@ static void count_in_grid(const fill_patch *p, const crossing_grid *g, double to
                         if (how == OVERLAPPING && tris[j].is_scan && found->n_on_scan++ == 0)
                             found->on_scan_face = tris[j].id;
                         if (found->n_pairs++ == 0) {
+                            first_visits = visits;
                             if (tris[j].is_scan)
                                 snprintf(what, what_size, "it crosses scan face %u",
                                          tris[j].id);
@@ -531,11 +544,10 @@ static void count_in_grid(const fill_patch *p, const crossing_grid *g, double to
                         }
                     }
                 }
-    }
 }
 
-geob_status fill_count_crossings(const fill_patch *p, size_t enough, fill_crossings *found,
-                                 char *what, size_t what_size)
+geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, char *what,
+                                 size_t what_size)
 {
     geob_status st = GEOB_OK;
     tri3 *tris = NULL;
@@ -543,7 +555,7 @@ geob_status fill_count_crossings(const fill_patch *p, size_t enough, fill_crossi
     int (*range)[2][3] = NULL; /* per triangle: the lowest and highest cell on each axis */
     size_t *cell_start = NULL, *cell_item = NULL;
     uint32_t *candidates = NULL;
-    *found = (fill_crossings){0, 0, 0, false};
+    *found = (fill_crossings){0, 0, 0, false, false};
     what[0] = '\0';
     double lo[3], hi[3], tol, cell;
     if (p->n_faces == 0 || !patch_box(p, lo, hi, &tol, &cell))
@@ -588,7 +600,7 @@ geob_status fill_count_crossings(const fill_patch *p, size_t enough, fill_crossi
     g.range = range;
     g.cell_start = cell_start;
     g.cell_item = cell_item;
-    count_in_grid(p, &g, tol, enough, found, what, what_size);
+    count_in_grid(p, &g, tol, found, what, what_size);
 done:
     geob_free(range);
     geob_free(cell_item);

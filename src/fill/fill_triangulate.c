@@ -7,7 +7,9 @@
  * least area. Dynamic programming over the sub-polygons i..k, each closed by the edge
  * i-k: W(i, k) = min over i < m < k of W(i, m) + W(m, k) + the triangle (i, m, k), its
  * dihedral angles taken against the triangles the sub-solutions chose beside it.
- * O(n^3) time, O(n^2) memory for a polygon of n vertices.
+ * O(n^3) time, O(n^2) memory for a polygon of n vertices. Largest angles that tie within
+ * FILL_ANGLE_TIE (rounding on a planar loop, or a fold the rim forces) go to the
+ * triangulation with the better worst triangle, then to the smaller area.
  *
  * A diagonal that is already an edge of the scan is never used: the patch would give
  * that edge a third face; nor one that another patch has already (only possible
@@ -36,9 +38,20 @@
 /* One dynamic-programming cell: the best triangulation of the sub-polygon i..k. */
 typedef struct dp_cell {
     double angle;  /* largest dihedral angle inside it and against its known neighbours */
+    double shape;  /* its worst triangle's aspect ratio R / (2 r): 1 equilateral */
     double area;
     uint32_t apex; /* the m of its triangle (i, m, k); FILL_NONE for an edge or none */
 } dp_cell;
+
+/* Largest dihedral angles closer than this (radians) tie: rounding apart, on a planar
+ * loop, or folded flat (pi) where the rim forces a fold. Ties go to the better worst
+ * triangle, then to the smaller area: area alone takes zero-area triangles on the
+ * collinear vertices of a range grid's rim (aspect ratios of 1e8 on
+ * stanford_bun000_rangescan). */
+#define FILL_ANGLE_TIE 1e-9
+/* Worst aspect ratios within this factor of each other tie (then: area). */
+#define FILL_SHAPE_TIE 1e-6
+
 
 /* A polygon to triangulate: local vertex ids, and for each edge t (poly[t] to
  * poly[t + 1], the last one back to poly[0]) the third vertex of the face outside it,
@@ -56,6 +69,29 @@ static double triangle_area(const double *a, const double *b, const double *c)
     vec3_sub(c, a, v);
     vec3_cross(u, v, n);
     return 0.5 * vec3_norm(n);
+}
+
+/* R / (2 r) of triangle (a, b, c): 1 for an equilateral one, INFINITY for a flat one. */
+static double triangle_shape(const double *a, const double *b, const double *c)
+{
+    double ab = vec3_dist(a, b), bc = vec3_dist(b, c), ca = vec3_dist(c, a);
+    double s = 0.5 * (ab + bc + ca), area = triangle_area(a, b, c);
+    double q = ab * bc * ca * s / (8 * area * area);
+    return q >= 1 ? q : area > 0 ? 1 : INFINITY; /* 1: rounding below the equilateral */
+}
+
+/* Whether (angle, shape, area) beats the cell's best: by angle, ties by shape, then area. */
+static bool dp_better(double angle, double shape, double area, const dp_cell *best)
+{
+    if (angle < best->angle - FILL_ANGLE_TIE)
+        return true;
+    if (!(angle <= best->angle + FILL_ANGLE_TIE))
+        return false;
+    if (shape < best->shape * (1 - FILL_SHAPE_TIE))
+        return true;
+    if (!(shape <= best->shape * (1 + FILL_SHAPE_TIE)))
+        return false;
+    return area < best->area;
 }
 
 /* How far two triangles on edge a-b, with apexes c and d, fold away from flat: pi
@@ -147,17 +183,17 @@ static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bo
                 }
             }
     for (size_t i = 0; i + 1 < n; i++)
-        dp[i * n + i + 1] = (dp_cell){0.0, 0.0, FILL_NONE};
+        dp[i * n + i + 1] = (dp_cell){0.0, 1.0, 0.0, FILL_NONE};
     for (size_t len = 2; len < n; len++)
         for (size_t i = 0; i + len < n; i++) {
             size_t k = i + len;
-            dp_cell best = {INFINITY, INFINITY, FILL_NONE};
+            dp_cell best = {INFINITY, INFINITY, INFINITY, FILL_NONE};
             if (!forbidden[i * n + k]) {
                 const double *pi = x + 3 * (size_t)v[i], *pk = x + 3 * (size_t)v[k];
                 for (size_t m = i + 1; m < k; m++) {
                     const dp_cell *left = &dp[i * n + m], *right = &dp[m * n + k];
                     double angle = fmax(left->angle, right->angle);
-                    if (!(angle <= best.angle))
+                    if (!(angle <= best.angle + FILL_ANGLE_TIE))
                         continue; /* cannot win: its angle is already worse */
                     const double *pm = x + 3 * (size_t)v[m];
                     /* across i-m: the left part's triangle, or the scan outside */
@@ -172,8 +208,10 @@ static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bo
                     if (i == 0 && k == n - 1 && pg->outside[n - 1])
                         angle = fmax(angle, fold_angle(pk, pi, pm, pg->outside[n - 1]));
                     double area = left->area + right->area + triangle_area(pi, pm, pk);
-                    if (angle < best.angle || (angle == best.angle && area < best.area))
-                        best = (dp_cell){angle, area, (uint32_t)m};
+                    double shape = fmax(fmax(left->shape, right->shape),
+                                        triangle_shape(pi, pm, pk));
+                    if (dp_better(angle, shape, area, &best))
+                        best = (dp_cell){angle, shape, area, (uint32_t)m};
                 }
             }
             dp[i * n + k] = best;
