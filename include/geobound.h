@@ -790,15 +790,16 @@ typedef enum geob_geodesics {
  * edges, a "fin", gets its reversed twin). Loops that cannot be closed stay open, and
  * the report says which and why: chains whose walk does not close, loops over
  * max_loop_edges, patches whose refinement or fairing runs past the fill's work limits.
- * A faired patch that crosses the scan or itself (faces with a corner on the loop
- * excepted: a scan folded over its own rim crosses every patch) gives way to the
- * unfaired one where that does not cross; where both cross, the faired patch is kept
- * (keep_crossing) and its crossings reported (geob_fill_loop_crossings()): fast
- * marching and window propagation follow the mesh's connectivity, not its embedding,
- * so the geodesics across it are as good as across any patch, and far better than the
- * scan's way around the hole. The fill adds no non-manifold edge or vertex; the filled mesh keeps every
- * scan vertex (same id, same coordinates bit for bit) and every scan face (same
- * order), the patches' vertices and faces after them. docs/fill.md gives the
+ * A faired patch that crosses the scan, itself or a patch made before it (faces with a
+ * corner on the loop excepted: a scan folded over its own rim crosses every patch)
+ * gives way to the unfaired one where that does not cross; where both cross, the
+ * faired patch is kept (keep_crossing) and its crossings reported
+ * (geob_fill_loop_crossings()): fast marching and window propagation follow the
+ * mesh's connectivity, not its embedding, so the geodesics across it are as good as
+ * across any patch, and far better than the scan's way around the hole. The fill adds
+ * no non-manifold edge or vertex; the filled mesh keeps every scan vertex (same id,
+ * same coordinates bit for bit) and every scan face (same order), the patches'
+ * vertices and faces after them. docs/fill.md gives the
  * algorithm, its measurements and limits.
  * Immutable once made; any number of threads may read one fill at once.
  */
@@ -916,8 +917,9 @@ GEOB_API size_t geob_fill_loop_joined(const geob_fill *fill, size_t k);
  * *n_pairs (0 when none, or the loop is open; counting stops a million candidate pairs
  * after the first crossing, so on a patch folded through itself everywhere it is a
  * lower bound), the first of them in words into *first
- * ("it crosses scan face 2518", "it crosses itself"; "" when none; valid as long as
- * the fill). Either may be NULL.
+ * ("it crosses scan face 2518", "it crosses itself", "it crosses another patch": one of
+ * the loops' patches made before it; "" when none; valid as long as the fill). Either
+ * may be NULL.
  * @return GEOB_OK; GEOB_EINVAL if k is out of range (outputs untouched).
  * Thread safety: any number of calls at once on one fill.
  */

@@ -306,6 +306,61 @@ static bool off_dome(const double *const corner[3], const double *param)
     return angle < param[0] || angle > param[1];
 }
 
+/* Two holed planes crossing at right angles (z = 0 and x = 1/30), their holes about the
+ * line where they meet: each hole's flat patch crosses the other's, and only there.
+ * The patch made second is checked against the first and reports the crossing. (The
+ * two loops would be joined by a strip, interlocked as they are: the search for loops
+ * to join is turned off, join_cells = 0.) */
+static void test_patches_cross(void)
+{
+    printf("-- a patch is checked against the patches made before it\n");
+    geob_mesh *plane = shape_holed_plane(20, 1.0, 0.4);
+    size_t nv = geob_mesh_n_verts(plane), nf = geob_mesh_n_faces(plane);
+    double *xyz = malloc(6 * nv * sizeof *xyz);
+    geob_id *faces = malloc(6 * nf * sizeof *faces);
+    const double *x = geob_mesh_coords(plane);
+    for (size_t v = 0; v < nv; v++) {
+        memcpy(xyz + 3 * v, x + 3 * v, 3 * sizeof *xyz);
+        /* the copy turned upright: (x, y, 0) -> (c, y + c, x), c a third of a cell,
+         * so that no edge of one lies on a grid line of the other */
+        xyz[3 * (nv + v)] = 0.1 / 3;
+        xyz[3 * (nv + v) + 1] = x[3 * v + 1] + 0.1 / 3;
+        xyz[3 * (nv + v) + 2] = x[3 * v];
+    }
+    memcpy(faces, geob_mesh_faces(plane), 3 * nf * sizeof *faces);
+    for (size_t i = 0; i < 3 * nf; i++)
+        faces[3 * nf + i] = faces[i] + (geob_id)nv;
+    geob_mesh *scan = NULL;
+    CHECK_STATUS(geob_mesh_create(2 * nv, xyz, 2 * nf, faces, NULL, &scan), GEOB_OK, NULL);
+    free(xyz);
+    free(faces);
+    geob_mesh_free(plane);
+    geob_fill *fill = NULL;
+    fill_limits no_join = fill_default_limits;
+    no_join.join_cells = 0;
+    if (scan)
+        CHECK_STATUS(fill_create_limited(scan, NULL, &no_join, &fill), GEOB_OK, NULL);
+    size_t holes = 0, crossing = 0, other = 0;
+    for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++) {
+        geob_fill_loop r;
+        size_t n_pairs;
+        const char *first;
+        geob_fill_loop_report(fill, k, &r);
+        geob_fill_loop_crossings(fill, k, &n_pairs, &first);
+        if (r.n_rim_edges != 32)
+            continue;
+        holes += r.filled;
+        crossing += n_pairs > 0;
+        other += strcmp(first, "it crosses another patch") == 0;
+    }
+    CHECK(holes == 2 && crossing == 1 && other == 1 &&
+              geob_fill_loop_joined(fill, 0) == GEOB_FILL_NO_LOOP,
+          "two holes filled (%zu), the second patch crossing the first (%zu with crossings, "
+          "%zu naming another patch)", holes, crossing, other);
+    geob_fill_free(fill);
+    geob_mesh_free(scan);
+}
+
 /* Loops that bound one missing region get one patch joining them: an island in a hole
  * of a plane (the tube is the flat annulus: geodesics across it straight), and the
  * two halves of a sphere without its equatorial band (two components, joined). Loops
@@ -991,6 +1046,7 @@ int main(void)
 {
     test_planar_hole();
     test_crossing_patch();
+    test_patches_cross();
     test_joined_loops();
     test_sphere_cap();
     test_bowtie_and_nonmanifold();

@@ -67,7 +67,7 @@
 #define FILL_REFAIR_MAX_VERTS 10000
 #define FILL_DEFAULT_LIMITS                                                            \
     {.refined_verts = 60000, .refine_steps = 20000000, .fair_entries = 1000,            \
-     .fair_flops = 2000, .check_visits = 30000000}
+     .fair_flops = 2000, .check_visits = 30000000, .join_cells = 50000000}
 const fill_limits fill_default_limits = FILL_DEFAULT_LIMITS;
 
 /* Room for one loop's reason. */
@@ -541,7 +541,7 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
     if (!st && refused)
         p->n_faces = 0;
     if (!st && p->n_faces)
-        st = fill_pairs_add_patch(&shared->taken, p);
+        st = fill_shared_add_patch(shared, p);
     return st;
 }
 
@@ -859,8 +859,7 @@ done:
     rim_walks_release(&walks);
     geob_free(parts);
     geob_free(pos);
-    fill_pairs_release(&shared.taken);
-    fill_scan_index_release(&shared.index);
+    fill_shared_release(&shared);
     if (st) {
         geob_fill_free(f);
         return st;

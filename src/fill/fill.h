@@ -43,6 +43,9 @@ typedef struct fill_limits {
     /* fill_check.c: candidates one crossing check visits (bench_fill's 400 checks: at
      * most 2.3 million, 53 a patch face) */
     size_t check_visits;
+    /* fill_join.c: cells of all the strip programmes of one fill, the search for loops
+     * to join (50 million, about 0.5 s; 0: no loop is joined) */
+    size_t join_cells;
 } fill_limits;
 
 /* The bounds geob_fill_create() obeys. */
@@ -77,13 +80,23 @@ typedef struct fill_scan_index {
 geob_status fill_scan_index_build(const geob_mesh *scan, fill_scan_index *ix);
 void fill_scan_index_release(fill_scan_index *ix);
 
+/* The faces of the patches made so far, which later patches are checked against: 9
+ * coordinates a face, and the scan ids of its corners (GEOB_NONE for a new vertex). */
+typedef struct fill_made {
+    size_t n, cap;
+    double *xyz;
+    geob_id *v;
+} fill_made;
+
 /* What the patches of one fill share: the bounds on their work, the edges between rim
- * vertices that patches already have, the scan's faces by cell. */
+ * vertices that patches already have, the scan's faces by cell, the patches made. */
 typedef struct fill_shared {
     const fill_limits *limits;
     fill_pairs taken;
     fill_scan_index index;
+    fill_made made;
 } fill_shared;
+
 
 typedef struct fill_patch {
     const geob_mesh *scan;
@@ -108,6 +121,11 @@ typedef struct fill_patch {
     geob_id on_scan_face;   /* first such scan face */
     char crossing[FILL_CROSSING_SIZE]; /* the first of them, or "" */
 } fill_patch;
+
+/* A patch kept: its rim edges into shared->taken, its faces into shared->made (so that
+ * the patches after it are checked against it). GEOB_ENOMEM. */
+geob_status fill_shared_add_patch(fill_shared *shared, const fill_patch *p);
+void fill_shared_release(fill_shared *shared);
 
 /* An empty patch for the scan loop `loop_verts` (n closed-loop vertices; loop_faces:
  * n scan faces, the one beside each edge loop_verts[q] - loop_verts[q + 1], or NULL):

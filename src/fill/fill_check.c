@@ -1,25 +1,28 @@
 /*
- * Whether a patch crosses the scan or itself. Two triangles that share no vertex
- * cross when an edge of one passes through the other (Moller 1997's cases reduce to
- * this for triangles in general position); coplanar overlapping triangles (the
- * patch of a planar outer border lies on the scan itself) cross when an edge of one
- * crosses an edge of the other in their plane, or a corner of one lies inside the
- * other. Triangles sharing a vertex are not tested: next to the rim they touch by
+ * Whether a patch crosses the scan, itself or the patches made before it (their faces
+ * are kept in fill_shared.made and tested like scan faces). Two triangles that share no
+ * vertex cross when an edge of one passes through the other (Moller 1997's cases reduce
+ * to this for triangles in general position); coplanar overlapping triangles (the patch
+ * of a planar outer border lies on the scan itself) cross when an edge of one crosses
+ * an edge of the other in their plane, or a corner of one lies inside the other.
+ * Triangles sharing a vertex are not tested: next to the rim they touch by
  * construction. Scan faces with a corner on the loop are not tested either: they are
  * the rim's own faces, and where a range scan folds over its own hole (grazing angles
  * next to an occlusion) they cross every surface that spans the loop; no patch could
- * avoid them without moving scan vertices, and fast marching, which follows the
- * mesh's connectivity, is not misled by them. Measured on stanford_bun000_rangescan
+ * avoid them without moving scan vertices, and fast marching, which follows the mesh's
+ * connectivity, is not misled by them. Measured on stanford_bun000_rangescan
  * (docs/fill.md): with every scan face tested, 10 of its 133 loops crossed; the first
  * crossing of 7 of the 9 examined was with a face of their own rim, of 2 with the patch
  * itself; without the rim's faces, 6 of the 10 close.
  *
  * Candidates come from a uniform grid over the patch's bounding box, cells about the
- * patch's mean edge length, holding the patch's faces and the scan's faces that reach
- * into the box; each patch face is tested against the faces in the cells its box
- * covers, each pair once (in the lowest cell both cover). Cost: O(F_scan) to select
- * scan faces, O(F_patch) cells, about 20 tests per patch face on the scans of
- * docs/fill.md. Triangles of wildly different sizes (fuzzed coordinates 200 orders of
+ * patch's mean edge length, holding the patch's faces and the scan's and the earlier
+ * patches' faces that reach into the box (the scan's read from fill_scan_index, the
+ * patches' by a pass over them all); each patch face is tested against the faces in the
+ * cells its box covers, each pair once (in the lowest cell both cover). Cost: the scan
+ * faces in the index cells the box covers and one pass over the patch faces made so
+ * far to select candidates, O(F_patch) cells, about 20 tests per patch face on the
+ * scans of docs/fill.md. Triangles of wildly different sizes (fuzzed coordinates 200 orders of
  * magnitude apart) would cover millions of cells each: the grid is coarsened until the
  * cells held stay within FILL_GRID_ITEMS per triangle, and a check that would visit
  * more than fill_limits.check_visits candidates refuses the patch instead.
@@ -50,8 +53,9 @@
 typedef struct tri3 {
     const double *p[3];
     geob_id v[3]; /* scan ids of the corners (GEOB_NONE for new patch vertices) */
-    uint32_t id;  /* the patch's face id, or the scan's */
-    bool is_scan;
+    uint32_t id;  /* the patch's face id, the scan's, or the made patches' */
+    bool is_scan; /* the scan's, or another patch's: not the patch checked */
+    bool is_made; /* another patch's */
 } tri3;
 
 /* Whether segment p-q passes through the interior of triangle t (not merely touching
@@ -234,6 +238,17 @@ static bool patch_box(const fill_patch *p, double *lo, double *hi, double *tol, 
         lo[c] -= *tol;
         hi[c] += *tol;
     }
+    return true;
+}
+
+/* Whether the made patches' face f reaches into the box [lo, hi]. */
+static bool made_reaches(const fill_made *made, size_t f, const double *lo, const double *hi)
+{
+    const double *x = made->xyz + 9 * f;
+    for (int c = 0; c < 3; c++)
+        if (fmax(x[c], fmax(x[3 + c], x[6 + c])) < lo[c] ||
+            fmin(x[c], fmin(x[3 + c], x[6 + c])) > hi[c])
+            return false;
     return true;
 }
 
@@ -434,7 +449,7 @@ static size_t gather_triangles(const fill_patch *p, const geob_id *loop, const d
             t->v[k] = l < p->n_rim ? p->rim[l] : GEOB_NONE;
         }
         t->id = (uint32_t)f;
-        t->is_scan = false;
+        t->is_scan = t->is_made = false;
     }
     for (size_t i = 0; i < n_candidates; i++) {
         size_t f = candidates[i];
@@ -448,6 +463,19 @@ static size_t gather_triangles(const fill_patch *p, const geob_id *loop, const d
         }
         t->id = (uint32_t)f;
         t->is_scan = true;
+        t->is_made = false;
+    }
+    const fill_made *made = &p->shared->made;
+    for (size_t f = 0; f < made->n; f++) {
+        if (!made_reaches(made, f, lo, hi) || touches_loop(made->v + 3 * f, loop, p->n_rim))
+            continue;
+        tri3 *t = &tris[n_tris++];
+        for (int k = 0; k < 3; k++) {
+            t->p[k] = made->xyz + 9 * f + 3 * k;
+            t->v[k] = made->v[3 * f + k];
+        }
+        t->id = (uint32_t)f;
+        t->is_scan = t->is_made = true;
     }
     return n_tris;
 }
@@ -532,11 +560,14 @@ static void count_in_grid(const fill_patch *p, const crossing_grid *g, double to
                         meeting how = triangles_meet(&tris[i], &tris[j], tol);
                         if (how == APART)
                             continue;
-                        if (how == OVERLAPPING && tris[j].is_scan && found->n_on_scan++ == 0)
+                        if (how == OVERLAPPING && tris[j].is_scan && !tris[j].is_made &&
+                            found->n_on_scan++ == 0)
                             found->on_scan_face = tris[j].id;
                         if (found->n_pairs++ == 0) {
                             first_visits = visits;
-                            if (tris[j].is_scan)
+                            if (tris[j].is_made)
+                                snprintf(what, what_size, "it crosses another patch");
+                            else if (tris[j].is_scan)
                                 snprintf(what, what_size, "it crosses scan face %u",
                                          tris[j].id);
                             else
@@ -571,7 +602,7 @@ geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, cha
     size_t n_candidates = 0;
     if ((st = scan_candidates(p, lo, hi, &candidates, &n_candidates)))
         goto done;
-    if (!(tris = geob_alloc_array(p->n_faces + n_candidates, sizeof *tris))) {
+    if (!(tris = geob_alloc_array(p->n_faces + n_candidates + p->shared->made.n, sizeof *tris))) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch of %zu faces", p->n_faces);
         goto done;
     }

@@ -20,7 +20,7 @@
  * that gain most area are joined first, each loop at most once. Pants (three loops
  * bounding one region) are not joined: each of their loops is capped.
  * Cost: O(L^2) box tests for L loops; for each candidate O(n m), the strip programme
- * (bounded: FILL_JOIN_MAX_CELLS, FILL_JOIN_MAX_WORK), and where its folds pass, the
+ * (bounded: FILL_JOIN_MAX_CELLS, fill_limits.join_cells), and where its folds pass, the
  * caps' triangulations, once a loop (fill_triangulate.c's cost).
  */
 #include "fill/fill.h"
@@ -35,8 +35,6 @@
 #define FILL_JOIN_MAX_FOLD (GEOB_PI / 2)
 /* Cells of one strip programme, (n + 1)(m + 1): 9 bytes each. */
 #define FILL_JOIN_MAX_CELLS 4000000
-/* Cells of all the strip programmes of one fill, about 0.5 s. */
-#define FILL_JOIN_MAX_WORK 50000000
 /* How near two loops' boxes must come, in their larger diagonal. */
 #define FILL_JOIN_NEAR 0.25
 
@@ -206,7 +204,7 @@ static geob_status find_candidates(const geob_mesh *scan, loop_shape *shapes,
                 continue;
             size_t cells = (scan->loop_start[a + 1] - scan->loop_start[a] + 1) *
                            (scan->loop_start[b + 1] - scan->loop_start[b] + 1);
-            if (cells > FILL_JOIN_MAX_CELLS || work + cells > FILL_JOIN_MAX_WORK)
+            if (cells > FILL_JOIN_MAX_CELLS || work + cells > shared->limits->join_cells)
                 continue;
             work += cells;
             bool worth;
@@ -262,7 +260,7 @@ geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
         if (!st && p.n_faces)
             st = fill_finish_patch(&p, o, &refused, reason, sizeof reason);
         if (!st && p.n_faces && !refused) {
-            st = fill_pairs_add_patch(&shared->taken, &p);
+            st = fill_shared_add_patch(shared, &p);
             partner[a] = b;
             partner[b] = a;
             joined[a] = p; /* the caller owns it now */

@@ -87,7 +87,8 @@ bool fill_rim_pair_taken(const fill_patch *p, uint32_t a, uint32_t b)
     if (a >= p->n_rim || b >= p->n_rim)
         return false;
     geob_id u = p->rim[a], v = p->rim[b];
-    return fill_scan_edge(p->scan, u, v) != GEOB_NONE || pairs_contain(&p->shared->taken, pair_key(u, v));
+    return fill_scan_edge(p->scan, u, v) != GEOB_NONE ||
+           pairs_contain(&p->shared->taken, pair_key(u, v));
 }
 
 geob_status fill_pairs_add_patch(fill_pairs *taken, const fill_patch *p)
@@ -110,6 +111,42 @@ void fill_pairs_release(fill_pairs *taken)
 {
     geob_free(taken->key);
     memset(taken, 0, sizeof *taken);
+}
+
+geob_status fill_shared_add_patch(fill_shared *shared, const fill_patch *p)
+{
+    geob_status st = fill_pairs_add_patch(&shared->taken, p);
+    fill_made *m = &shared->made;
+    if (st)
+        return st;
+    if (m->n + p->n_faces > m->cap) {
+        size_t cap = m->n + p->n_faces > 2 * m->cap ? m->n + p->n_faces : 2 * m->cap;
+        double *xyz = geob_realloc_array(m->xyz, cap, 9 * sizeof *xyz);
+        if (!xyz)
+            return geob_fail(GEOB_ENOMEM, "fill: no memory for %zu patch faces", cap);
+        m->xyz = xyz;
+        geob_id *v = geob_realloc_array(m->v, cap, 3 * sizeof *v);
+        if (!v)
+            return geob_fail(GEOB_ENOMEM, "fill: no memory for %zu patch faces", cap);
+        m->v = v;
+        m->cap = cap;
+    }
+    for (size_t f = 0; f < p->n_faces; f++, m->n++)
+        for (int k = 0; k < 3; k++) {
+            uint32_t l = p->faces[3 * f + k];
+            memcpy(m->xyz + 9 * m->n + 3 * k, p->xyz + 3 * (size_t)l, 3 * sizeof *m->xyz);
+            m->v[3 * m->n + k] = l < p->n_rim ? p->rim[l] : GEOB_NONE;
+        }
+    return GEOB_OK;
+}
+
+void fill_shared_release(fill_shared *shared)
+{
+    fill_pairs_release(&shared->taken);
+    fill_scan_index_release(&shared->index);
+    geob_free(shared->made.xyz);
+    geob_free(shared->made.v);
+    memset(&shared->made, 0, sizeof shared->made);
 }
 
 geob_status fill_patch_reserve(fill_patch *p, size_t more_verts, size_t more_faces)
