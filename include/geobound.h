@@ -1245,6 +1245,10 @@ GEOB_API int geob_form_dim(const geob_form *form);
 GEOB_API const geob_id *geob_form_samples(const geob_form *form);
 /** n_samples by dim coordinates, leading dimension dim; valid as long as the form. */
 GEOB_API const double *geob_form_coords(const geob_form *form);
+/** Every vertex's place in the canonical form: n_verts by dim, leading dimension dim
+ *  (samples keep theirs, the others inserted by the same optimiser, as the form file
+ *  holds them); NULL without an embedding (n_samples = 0). Valid as long as the form. */
+GEOB_API const double *geob_form_vertex_coords(const geob_form *form);
 /** The options the form was built with (struct_size set to the caller's). */
 GEOB_API void geob_form_options_used(const geob_form *form, geob_form_options *options);
 /** The least-squares MDS report of the build. */

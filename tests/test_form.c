@@ -88,6 +88,25 @@ static void test_developable(void)
      * sheet's, 0.1 % shorter (arc^2 / 24 r^2) */
     CHECK(worst < 3e-3, "pairwise distances of the samples equal the flat sheet's (worst %.2g)",
           worst);
+    /* every vertex's place: the samples' rows are theirs, and the others, inserted,
+     * keep the sheet's distances to the samples too */
+    const double *all = geob_form_vertex_coords(form);
+    size_t n = geob_mesh_n_verts(sheet), same = 0;
+    double worst_v = 0;
+    for (int a = 0; all && a < 80; a++)
+        same += memcmp(all + 2 * (size_t)s[a], x + 2 * a, 2 * sizeof *x) == 0;
+    for (size_t v = 0; all && v < n; v++)
+        for (int a = 0; a < 80; a += 16) {
+            double want = hypot(p[3 * v] - p[3 * s[a]], p[3 * v + 1] - p[3 * s[a] + 1]);
+            double got = hypot(all[2 * v] - x[2 * a], all[2 * v + 1] - x[2 * a + 1]);
+            worst_v = fmax(worst_v, fabs(got - want));
+        }
+    CHECK(all && same == 80 && worst_v < 1e-2, "geob_form_vertex_coords: the 80 samples' rows "
+          "theirs (%zu), all %zu vertices at the sheet's distances from 5 samples (worst %.2g)",
+          same, n, worst_v);
+    geob_form *bare = build(sheet, 0, 2, 3);
+    CHECK(bare && geob_form_vertex_coords(bare) == NULL, "no embedding: no vertex coordinates");
+    geob_form_free(bare);
     geob_mesh_free(flat);
     geob_form_free(form);
     geob_mesh_free(sheet);

@@ -1182,6 +1182,18 @@ static PyObject *form_embedding(PyObject *self, void *unused)
     return (PyObject *)a;
 }
 
+static PyObject *form_coordinates(PyObject *self, void *unused)
+{
+    (void)unused;
+    const double *x = geob_form_vertex_coords(FORM(self));
+    npy_intp dims[2] = {x ? (npy_intp)geob_mesh_n_verts(geob_form_mesh(FORM(self))) : 0,
+                        x ? geob_form_dim(FORM(self)) : 0};
+    PyArrayObject *a = new_array(2, dims, NPY_DOUBLE);
+    if (a && x)
+        memcpy(PyArray_DATA(a), x, (size_t)dims[0] * (size_t)dims[1] * sizeof(double));
+    return (PyObject *)a;
+}
+
 static PyObject *form_report(PyObject *self, void *unused)
 {
     (void)unused;
@@ -1620,6 +1632,9 @@ static PyGetSetDef form_getset[] = {
     {"dim", form_dim, NULL, "Embedding dimension k.", NULL},
     {"samples", form_samples, NULL, "(n_samples,) uint32 sample vertex ids.", NULL},
     {"embedding", form_embedding, NULL, "(n_samples, dim) float64 canonical coordinates.", NULL},
+    {"coordinates", form_coordinates, NULL,
+     "(n_verts, dim) float64: every vertex's place in the canonical form (a copy; (0, 0) "
+     "without an embedding).", NULL},
     {"report", form_report, NULL, "Dict: the least-squares MDS report of the build.", NULL},
     {"options", form_options, NULL, "Dict: the options the form was built with.", NULL},
     {NULL, NULL, NULL, NULL, NULL}};

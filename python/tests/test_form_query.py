@@ -60,6 +60,8 @@ def test_form_build_save_load(scan, tmp):
     assert {"fill", "dissim", "cmds", "lsmds", "vertices"} <= stages
     assert form.n_samples == 60 and form.dim == 3
     assert form.embedding.shape == (60, 3) and form.samples.shape == (60,)
+    assert form.coordinates.shape == (scan.n_verts, 3)
+    assert np.array_equal(form.coordinates[form.samples], form.embedding)
     assert len(set(form.samples.tolist())) == 60
     assert form.options["seed"] == 7 and form.options["samples"] == 60
     assert form.report["stress"] <= form.report["initial_stress"]
@@ -68,6 +70,7 @@ def test_form_build_save_load(scan, tmp):
     back = geobound.Form.load(path)
     assert np.array_equal(back.embedding, form.embedding)
     assert np.array_equal(back.samples, form.samples)
+    assert np.array_equal(back.coordinates, form.coordinates)
     back.check_mesh(scan)
     other = geobound.Mesh(scan.vertices * 2, scan.faces)
     with pytest.raises(geobound.MismatchError):

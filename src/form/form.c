@@ -245,6 +245,10 @@ size_t geob_form_n_samples(const geob_form *form) { return form->n_samples; }
 int geob_form_dim(const geob_form *form) { return form->dim; }
 const geob_id *geob_form_samples(const geob_form *form) { return form->samples; }
 const double *geob_form_coords(const geob_form *form) { return form->coords; }
+const double *geob_form_vertex_coords(const geob_form *form)
+{
+    return form->n_samples ? form->vertex_coords : NULL;
+}
 
 void geob_form_options_used(const geob_form *form, geob_form_options *options)
 {
