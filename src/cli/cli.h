@@ -45,6 +45,7 @@ enum cli_option_id {
     OPT_JSON,
     OPT_FORCE,
     OPT_REFUSE_CROSSING,
+    OPT_EMBEDDED_MESH,
 };
 /* What cli_getopt returns besides an option id. */
 enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
@@ -159,8 +160,6 @@ void cli_defer_signals(bool save);
 void cli_undefer_signals(bool save);
 /* A progress callback: non-zero once SIGINT or SIGTERM has arrived. */
 int cli_stop_requested(void *user, const geob_progress *p);
-/* The form into path, through the command's writer; false after printing why. */
-bool cli_form_save(const geob_form *form, const char *path);
 /* Whether an output can be written, before the work: false after printing why; NULL
  * path: true. */
 bool cli_check_output(const char *path, const char *cmd);

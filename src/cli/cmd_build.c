@@ -1,12 +1,14 @@
 /*
  * geobound build MESH -o FORM [--samples N] [--dim K] [--solver lbfgs|smacof]
  *                     [--threads T] [--seed S] [--max-iter I] [--no-fill]
- *                     [--geodesics fmm|exact]
+ *                     [--geodesics fmm|exact] [--embedded-mesh OUT.ply]
  * Builds the canonical form of a mesh (with the fill of its holes, unless --no-fill;
  * --samples 0: the fill alone, no embedding) and saves it. Progress goes to stderr (a
  * bar on a terminal, lines elsewhere: cli_progress_report); Ctrl-C or SIGTERM cancels
  * cleanly (the old FORM file, if any, stays; docs/cli.md). --memory-limit SIZE bounds
- * the dissimilarity store.
+ * the dissimilarity store. --embedded-mesh writes the form as a mesh too (every vertex
+ * at its place in R^K, the scan's faces), the picture canonical forms are shown by; FORM
+ * and it are committed as a set.
  */
 #include "cli.h"
 
@@ -15,7 +17,7 @@
 
 /* What the command was asked. */
 typedef struct build_args {
-    const char *path, *out_arg;
+    const char *path, *out_arg, *embedded_arg;
     bool allow_nonmanifold;
     geob_form_options fo;
 } build_args;
@@ -37,6 +39,7 @@ static int parse_build(int argc, char **argv, build_args *a)
         {"no-fill", no_argument, NULL, OPT_NO_FILL},
         {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
         {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+        {"embedded-mesh", required_argument, NULL, OPT_EMBEDDED_MESH},
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *value;
@@ -49,6 +52,7 @@ static int parse_build(int argc, char **argv, build_args *a)
         case CLI_OPT_HELP: return CLI_OK;
         case CLI_OPT_BAD: return CLI_USAGE;
         case OPT_OUTPUT: a->out_arg = value; break;
+        case OPT_EMBEDDED_MESH: a->embedded_arg = value; break;
         case OPT_SAMPLES:
             if (!cli_parse_int(value, 0, 1000000000L, "build: --samples", &v))
                 return CLI_USAGE;
@@ -109,12 +113,76 @@ static int parse_build(int argc, char **argv, build_args *a)
                          argv[optind + 1]);
     if (!a->out_arg)
         return cli_usage("build", "-o FORM is needed: where to save the form");
+    if (a->embedded_arg && fo->n_samples == 0)
+        return cli_usage("build", "--embedded-mesh needs an embedding: --samples 0 makes none");
     a->path = argv[optind];
-    const char *outs[] = {a->out_arg};
-    const bool binary[] = {true};
-    if (!cli_outputs_ok("build", outs, binary, 1))
+    const char *outs[] = {a->out_arg, a->embedded_arg};
+    const bool binary[] = {true, true};
+    if (!cli_outputs_ok("build", outs, binary, a->embedded_arg ? 2 : 1))
         return CLI_USAGE;
     return -1;
+}
+
+/* The form as a mesh: every vertex at its place in R^K (the first three coordinates, 0
+ * past K), the scan's faces; kept with whatever errors the embedding gives it (folded
+ * or flat faces), as it is a picture. NULL after printing why. */
+static geob_mesh *embedded_mesh(const geob_form *form)
+{
+    const geob_mesh *scan = geob_form_mesh(form);
+    size_t n = geob_mesh_n_verts(scan), k = (size_t)geob_form_dim(form);
+    const double *x = geob_form_vertex_coords(form);
+    double *xyz = malloc((3 * n + 1) * sizeof *xyz);
+    geob_mesh *mesh = NULL;
+    if (!xyz) {
+        cli_error(CLI_FAILED, "build: out of memory for %zu vertices", n);
+        return NULL;
+    }
+    for (size_t v = 0; v < n; v++)
+        for (size_t c = 0; c < 3; c++)
+            xyz[3 * v + c] = c < k ? x[v * k + c] : 0.0;
+    geob_mesh_options mo;
+    geob_mesh_options_init(&mo);
+    mo.keep_invalid = 1;
+    mo.allow_nonmanifold = 1;
+    geob_status st = geob_mesh_create(n, xyz, geob_mesh_n_faces(scan), geob_mesh_faces(scan),
+                                      &mo, &mesh);
+    free(xyz);
+    if (st)
+        cli_error(CLI_FAILED, "build: the embedded mesh: %s", geob_errmsg());
+    return st ? NULL : mesh;
+}
+
+/* The form, and the embedded mesh where asked, written and committed as a set. */
+static bool save_outputs(const geob_form *form, const char *out_path, const char *mesh_path)
+{
+    cli_output files[2];
+    size_t n_files = 0;
+    bool ok = false;
+    geob_mesh *embedded = NULL;
+    if (mesh_path && !(embedded = embedded_mesh(form)))
+        return false;
+    if (!cli_output_open(&files[n_files], out_path))
+        goto done;
+    geob_status st = geob_form_save_to(form, files[n_files++].w);
+    if (st) {
+        cli_error(CLI_FAILED, "%s", geob_errmsg());
+        goto done;
+    }
+    if (embedded) {
+        geob_ply_options po;
+        geob_ply_options_init(&po);
+        po.comment = "geobound build: the canonical form, each vertex at its place in R^K";
+        if (!cli_output_open(&files[n_files], mesh_path) ||
+            !cli_output_ply(&files[n_files++], embedded, &po))
+            goto done;
+    }
+    ok = cli_outputs_commit(files, n_files);
+    n_files = 0;
+done:
+    for (size_t k = 0; k < n_files; k++)
+        cli_output_abandon(&files[k]);
+    geob_mesh_free(embedded);
+    return ok;
 }
 
 int cmd_build(int argc, char **argv)
@@ -124,6 +192,7 @@ int cmd_build(int argc, char **argv)
     if (parsed >= 0)
         return parsed;
     const char *path = a.path, *out_arg = a.out_arg, *out_path = cli_output_path(out_arg);
+    const char *mesh_path = cli_output_path(a.embedded_arg);
     bool allow_nonmanifold = a.allow_nonmanifold;
     geob_form_options fo = a.fo;
     geob_mesh *mesh = NULL;
@@ -131,7 +200,7 @@ int cmd_build(int argc, char **argv)
     int code = CLI_FAILED;
     geob_status st = GEOB_OK;
     /* before any work: a missing directory must not cost the whole build */
-    if (!cli_check_output(out_path, "build"))
+    if (!cli_check_output(out_path, "build") || !cli_check_output(mesh_path, "build"))
         goto done;
     if (!(mesh = cli_read_mesh(path, allow_nonmanifold, "build")))
         goto done;
@@ -153,7 +222,7 @@ int cmd_build(int argc, char **argv)
         code = cli_fail_status(st, "build");
         goto done;
     }
-    if (!cli_form_save(form, out_path))
+    if (!save_outputs(form, out_path, mesh_path))
         goto done;
     geob_stress_report r;
     geob_stress_report_init(&r);

@@ -112,6 +112,9 @@ static const command commands[] = {
      "  --threads T              threads (default 0: all)\n"
      "  --allow-nonmanifold      accept a mesh with non-manifold edges or vertices\n"
      "  --memory-limit SIZE      refuse a dissimilarity store larger than SIZE\n"
+     "  --embedded-mesh OUT.ply  the canonical form as a mesh: every vertex at its place\n"
+     "                           in R^K (the first 3 coordinates; 0 past K), the scan's\n"
+     "                           faces; written with FORM, as a set\n"
      COMMON_HELP},
     {"pairs", cmd_pairs, "geobound pairs FORM|MESH --pairs PAIRS.tsv -o ANSWERS.tsv [OPTIONS]",
      "Estimates with bounds for many pairs. PAIRS has two vertex ids per line (tabs,\n"
@@ -740,20 +743,6 @@ int cli_stop_requested(void *user, const geob_progress *p)
     (void)user;
     (void)p;
     return caught_signal != 0;
-}
-
-bool cli_form_save(const geob_form *form, const char *path)
-{
-    cli_output out;
-    if (!cli_output_open(&out, path))
-        return false;
-    geob_status st = geob_form_save_to(form, out.w);
-    if (st) {
-        cli_error(CLI_FAILED, "%s", geob_errmsg());
-        cli_output_abandon(&out);
-        return false;
-    }
-    return cli_output_commit(&out);
 }
 
 bool cli_check_output(const char *path, const char *cmd)

@@ -70,6 +70,17 @@ expect 0 "samples               60" -- "$geobound" info "$tmp/d.form"
 expect 0 "20 samples in R^3" -- "$geobound" build "$mesh" -o "$tmp/x.form" --samples 20 --geodesics exact
 expect 0 '"geodesics": "exact"' -- "$geobound" info "$tmp/x.form" --json
 expect 2 "--dim: '17' is not an integer in 1..16" -- "$geobound" build "$mesh" -o "$tmp/e.form" --dim 17
+# the canonical form as a mesh, written with the form as a set
+expect 0 "20 samples in R^2" -- "$geobound" build "$mesh" -o "$tmp/em.form" --samples 20 --dim 2 \
+    --embedded-mesh "$tmp/em.ply"
+expect 0 "vertices              8394" -- "$geobound" info "$tmp/em.ply"
+expect 0 "samples               20" -- "$geobound" info "$tmp/em.form"
+expect 2 "--embedded-mesh needs an embedding" -- "$geobound" build "$mesh" -o "$tmp/en.form" \
+    --samples 0 --embedded-mesh "$tmp/en.ply"
+expect 1 "cannot create a temporary file beside it" -- "$geobound" build "$mesh" \
+    -o "$tmp/eo.form" --samples 20 --embedded-mesh "$tmp/missing/dir/eo.ply"
+check "an embedded mesh that cannot be written: no form written either" -- \
+    test ! -e "$tmp/eo.form"
 head -c 500 "$tmp/d.form" > "$tmp/cut.form"
 expect 1 "truncated form file" -- "$geobound" info "$tmp/cut.form"
 
