@@ -1247,7 +1247,9 @@ GEOB_API const geob_id *geob_form_samples(const geob_form *form);
 GEOB_API const double *geob_form_coords(const geob_form *form);
 /** Every vertex's place in the canonical form: n_verts by dim, leading dimension dim
  *  (samples keep theirs, the others inserted by the same optimiser, as the form file
- *  holds them); NULL without an embedding (n_samples = 0). Valid as long as the form. */
+ *  holds them); NULL without an embedding (n_samples = 0). Valid as long as the form.
+ *  Where the embedding keeps some stress, a sample sits apart from the vertices
+ *  inserted around it: a picture of the embedded mesh shows each as a spike or dent. */
 GEOB_API const double *geob_form_vertex_coords(const geob_form *form);
 /** The options the form was built with (struct_size set to the caller's). */
 GEOB_API void geob_form_options_used(const geob_form *form, geob_form_options *options);
