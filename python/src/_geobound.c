@@ -641,14 +641,26 @@ static geob_status take_workspace(mesh_object *m, int exact, void **ws, int *mad
 
 static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
 {
-    static char *kw[] = {"source", "geodesics", "counts", NULL};
+    static char *kw[] = {"source", "geodesics", "counts", "stop_radius", NULL};
     mesh_object *m = (mesh_object *)self;
-    PyObject *source_obj;
+    PyObject *source_obj, *stop_obj = Py_None;
     const char *geodesics = "exact";
     int counts = 0, kind;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O|$sp:distance", kw, &source_obj,
-                                     &geodesics, &counts))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O|$spO:distance", kw, &source_obj,
+                                     &geodesics, &counts, &stop_obj))
         return NULL;
+    double stop_radius = INFINITY;
+    if (stop_obj != Py_None) {
+        if (PyBool_Check(stop_obj) || !PyNumber_Check(stop_obj))
+            return PyErr_Format(PyExc_TypeError, "stop_radius: a number, or None for no "
+                                "limit");
+        stop_radius = PyFloat_AsDouble(stop_obj);
+        if (stop_radius == -1.0 && PyErr_Occurred())
+            return NULL;
+        if (!(stop_radius > 0))
+            return PyErr_Format(PyExc_ValueError, "stop_radius: %R; a distance > 0, or None "
+                                "for no limit", stop_obj);
+    }
     geob_id source;
     size_t n = geob_mesh_n_verts(m->mesh);
     if (choice(geodesics, "geodesics", geodesics_names, &kind) < 0 ||
@@ -671,9 +683,14 @@ static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
     }
     double *d = PyArray_DATA(dist);
     uint32_t *pm = counts ? PyArray_DATA(m_arr) : NULL, *pmh = counts ? PyArray_DATA(mh_arr) : NULL;
+    geob_exact_options eo;
+    geob_fmm_options fo;
+    geob_exact_options_init(&eo);
+    geob_fmm_options_init(&fo);
+    eo.stop_radius = fo.stop_radius = stop_radius;
     Py_BEGIN_ALLOW_THREADS
-    st = exact ? geob_exact_distance(m->mesh, source, NULL, ws, d, pm, pmh)
-               : geob_fmm_distance(m->mesh, source, NULL, ws, d, pm, pmh);
+    st = exact ? geob_exact_distance(m->mesh, source, &eo, ws, d, pm, pmh)
+               : geob_fmm_distance(m->mesh, source, &fo, ws, d, pm, pmh);
     Py_END_ALLOW_THREADS
     if (made) {
         if (exact)
@@ -1589,10 +1606,11 @@ static PyGetSetDef mesh_getset[] = {
 
 static PyMethodDef mesh_methods[] = {
     {"distance", (PyCFunction)(void (*)(void))mesh_distance, METH_VARARGS | METH_KEYWORDS,
-     "distance(source, *, geodesics='exact', counts=False)\n--\n\n"
+     "distance(source, *, geodesics='exact', counts=False, stop_radius=None)\n--\n\n"
      "Geodesic distance from vertex `source` to every vertex: (n_verts,) float64, inf where\n"
      "unreachable. geodesics='exact' (window propagation) or 'fmm' (fast marching). With\n"
-     "counts=True: (dist, m, m_h), the path edge counts and rim edge counts (uint32)."},
+     "counts=True: (dist, m, m_h), the path edge counts and rim edge counts (uint32).\n"
+     "stop_radius: stop there (gdist's max_distance): vertices farther get inf."},
     {"distances", (PyCFunction)(void (*)(void))mesh_distances, METH_VARARGS | METH_KEYWORDS,
      "distances(sources, *, geodesics='exact', threads=0, weights=False, progress=None)\n--\n\n"
      "(len(sources), n_verts) float64 distances, row r from sources[r], on all threads with\n"

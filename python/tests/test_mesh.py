@@ -123,6 +123,24 @@ def test_views_are_read_only_and_outlive_the_mesh():
     print(f"views of {len(V)} vertices survive their Mesh")
 
 
+def test_distance_stop_radius(plane):
+    # gdist's max_distance: the values within the radius as the whole run's, inf past it
+    for geodesics in ("exact", "fmm"):
+        full = plane.distance(0, geodesics=geodesics)
+        near = plane.distance(0, geodesics=geodesics, stop_radius=1.0)
+        inside = full <= 1.0
+        assert inside.sum() > 10 and (~inside).sum() > 10
+        assert np.array_equal(near[inside], full[inside])
+        assert np.isinf(near[full > 1.0 + 1e-9]).all()
+    assert np.array_equal(plane.distance(0, stop_radius=None), plane.distance(0))
+    with pytest.raises(ValueError, match="stop_radius: 0; a distance > 0"):
+        plane.distance(0, stop_radius=0)
+    with pytest.raises(TypeError, match="stop_radius: a number"):
+        plane.distance(0, stop_radius="far")
+    with pytest.raises(TypeError, match="stop_radius: a number"):
+        plane.distance(0, stop_radius=True)
+
+
 def test_write_ply_roundtrip(plane, tmp):
     d = plane.distance(0)
     path = tmp / "d.ply"
