@@ -342,9 +342,38 @@ const char *cli_output_name(const char *arg)
     return arg && strcmp(arg, "-") == 0 ? "standard output" : arg;
 }
 
+/* Whether two output paths name one file, whatever their spelling: the same file, or
+ * the same name in the same directory (compared by device and inode). The set's second
+ * rename would replace the first output. */
+static bool same_output(const char *a, const char *b)
+{
+    if (strcmp(a, b) == 0)
+        return true;
+    struct stat sa, sb;
+    if (stat(a, &sa) == 0 && stat(b, &sb) == 0)
+        return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    const char *na = strrchr(a, '/'), *nb = strrchr(b, '/');
+    if (strcmp(na ? na + 1 : a, nb ? nb + 1 : b) != 0)
+        return false;
+    char *da = na ? strndup(a, (size_t)(na - a) + (na == a)) : strdup(".");
+    char *db = nb ? strndup(b, (size_t)(nb - b) + (nb == b)) : strdup(".");
+    bool same = da && db && stat(da, &sa) == 0 && stat(db, &sb) == 0 &&
+                sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    free(da);
+    free(db);
+    return same;
+}
+
 bool cli_outputs_ok(const char *cmd, const char *const *args, const bool *binary, size_t n)
 {
     size_t n_stdout = 0;
+    for (size_t k = 0; k < n; k++)
+        for (size_t l = k + 1; args[k] && strcmp(args[k], "-") != 0 && l < n; l++)
+            if (args[l] && strcmp(args[l], "-") != 0 && same_output(args[k], args[l])) {
+                cli_usage(cmd, "'%s' and '%s' name the same file: each output needs its own",
+                          args[k], args[l]);
+                return false;
+            }
     for (size_t k = 0; k < n; k++) {
         if (!args[k] || strcmp(args[k], "-") != 0)
             continue;

@@ -1092,8 +1092,11 @@ static geob_status run_seeds(const geob_mesh *mesh, const geob_id *seeds, const 
             return st;
     }
     for (size_t pops = 0; ws->heap_size > 0; pops++) {
-        if (targets && pops % EXACT_TARGET_LOOK == 0 && farthest_target(ws, targets) < stop_radius)
-            ws->stop_radius = stop_radius = farthest_target(ws, targets);
+        if (targets && pops % EXACT_TARGET_LOOK == 0) {
+            double far = farthest_target(ws, targets);
+            if (far < stop_radius)
+                ws->stop_radius = stop_radius = far;
+        }
         if (ws->heap[0].key > stop_radius)
             break;
         exact_heap_entry top = heap_pop(ws);

@@ -157,6 +157,9 @@ void fill_pairs_release(fill_pairs *taken);
  * `reason` written. fill_triangulate.c. */
 geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t reason_size);
 
+/* The total area of the patch's faces. fill_triangulate.c. */
+double fill_patch_area(const fill_patch *p);
+
 /* A strip's area, and its mean fold angle (0 flat, pi folded back) against the scan
  * faces beside each loop's rim edges. */
 typedef struct fill_strip {

@@ -149,15 +149,7 @@ static geob_status cap_area(const geob_mesh *scan, size_t k, fill_shared *shared
     p.shared = shared;
     if (!st)
         st = fill_triangulate(&p, FILL_MAX_DP_VERTS, reason, sizeof reason);
-    shape->cap = p.n_faces ? 0 : INFINITY;
-    for (size_t f = 0; f < p.n_faces; f++) {
-        const uint32_t *t = p.faces + 3 * f;
-        double e1[3], e2[3], x[3];
-        vec3_sub(p.xyz + 3 * t[1], p.xyz + 3 * t[0], e1);
-        vec3_sub(p.xyz + 3 * t[2], p.xyz + 3 * t[0], e2);
-        vec3_cross(e1, e2, x);
-        shape->cap += 0.5 * vec3_norm(x);
-    }
+    shape->cap = p.n_faces ? fill_patch_area(&p) : INFINITY;
     fill_patch_release(&p);
     return st;
 }

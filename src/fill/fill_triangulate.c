@@ -361,6 +361,17 @@ static geob_status link_faces(fill_patch *p)
     return GEOB_OK;
 }
 
+double fill_patch_area(const fill_patch *p)
+{
+    double area = 0;
+    for (size_t f = 0; f < p->n_faces; f++) {
+        const uint32_t *t = p->faces + 3 * f;
+        area += triangle_area(p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
+                              p->xyz + 3 * (size_t)t[2]);
+    }
+    return area;
+}
+
 geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t reason_size)
 {
     geob_status st = GEOB_OK;

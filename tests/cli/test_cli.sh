@@ -81,6 +81,11 @@ expect 1 "cannot create a temporary file beside it" -- "$geobound" build "$mesh"
     -o "$tmp/eo.form" --samples 20 --embedded-mesh "$tmp/missing/dir/eo.ply"
 check "an embedded mesh that cannot be written: no form written either" -- \
     test ! -e "$tmp/eo.form"
+# two outputs naming one file: the second rename would replace the first
+expect 2 "name the same file" -- "$geobound" build "$mesh" -o "$tmp/same.x" --samples 20 \
+    --embedded-mesh "$tmp/same.x"
+expect 2 "name the same file" -- "$geobound" fill "$mesh" -o "$tmp/same.ply" --png "$tmp/./same.ply"
+check "outputs naming one file: nothing written" -- test ! -e "$tmp/same.x" -a ! -e "$tmp/same.ply"
 head -c 500 "$tmp/d.form" > "$tmp/cut.form"
 expect 1 "truncated form file" -- "$geobound" info "$tmp/cut.form"
 
