@@ -48,11 +48,13 @@ static void test_insertion(void)
 
     /* a sample inserted as if it were not one returns (nearly) to its own place */
     geob_id s = form->samples[17];
-    query_march(ws, &qo, s, 0, true);
+    const query_plan plan = query_plan_for(form, &qo);
+    bounds_workspace *scan = &ws->scan;
+    bounds_march(&plan.scan, scan, s, 0, true);
     double x[FORM_MAX_DIM];
     for (size_t r = 0; r < form->n_samples; r++) {
-        ws->delta_r[r] = ws->dist[form->samples[r]];
-        uint32_t m = ws->n_edges[form->samples[r]], mh = ws->n_rim[form->samples[r]];
+        ws->delta_r[r] = scan->dist[form->samples[r]];
+        uint32_t m = scan->n_edges[form->samples[r]], mh = scan->n_rim[form->samples[r]];
         ws->weight_r[r] = m ? 1.0 - (double)mh / m : 1.0;
     }
     form_insert_point(form, &ws->gower, ws->delta_r, ws->weight_r, ws->scratch, x);
@@ -67,8 +69,8 @@ static void test_insertion(void)
     for (size_t u = 0; u < n; u++)
         if (fabs(p[3 * u] + 1.1) < 1e-9 && fabs(p[3 * u + 1] + 1.3) < 1e-9)
             v = (geob_id)u;
-    query_march(ws, &qo, v, 0, true);
-    query_insert(ws, v, ws->dist, ws->n_edges, ws->n_rim, x);
+    bounds_march(&plan.scan, scan, v, 0, true);
+    query_insert(ws, v, scan->dist, scan->n_edges, scan->n_rim, x);
     size_t m = form->n_samples;
     double ca[2] = {0, 0}, cb[2] = {0, 0};
     for (size_t r = 0; r < m; r++)

@@ -14,14 +14,141 @@
 
 #include <math.h>
 
-double bounds_slack(const geob_query_options *o)
+void bounds_plan_init(bounds_plan *plan, const geob_mesh *mesh, const mesh_rim_table *rim,
+                      const geob_query_options *o)
 {
-    return o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : o->fmm_slack;
+    double slack = o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : o->fmm_slack;
+    *plan = (bounds_plan){.mesh = mesh, .rim = rim, .mode = o->bounds,
+                          .geodesics = o->geodesics, .slack = slack, .scale = 1 / (1 + slack)};
 }
 
-double bounds_scale(const geob_query_options *o)
+geob_status bounds_plan_create(bounds_plan *plan, const geob_mesh *mesh,
+                               const geob_query_options *o)
 {
-    return 1 / (1 + bounds_slack(o));
+    bounds_plan_init(plan, mesh, &plan->own_rim, o);
+    geob_status st = mesh_rim_table_build(mesh, &plan->own_rim);
+    if (st)
+        bounds_plan_release(plan);
+    return st;
+}
+
+void bounds_plan_release(bounds_plan *plan)
+{
+    mesh_rim_table_release(&plan->own_rim);
+    plan->rim = NULL;
+}
+
+/* ---- a pair's facts ------------------------------------------------------------------ */
+
+geob_status bounds_workspace_init(bounds_workspace *w, const bounds_plan *plan)
+{
+    const geob_mesh *mesh = plan->mesh;
+    size_t n = mesh->n_verts, r = plan->rim->n + 1;
+    geob_status st;
+    *w = (bounds_workspace){0};
+    if ((st = geob_fmm_workspace_create(mesh, &w->fmm)) ||
+        (st = geob_exact_workspace_create(mesh, &w->exact)) ||
+        (st = trace_workspace_create(mesh, &w->trace)))
+        goto failed;
+    if (!(w->dist = geob_alloc_array(2 * n + 1, sizeof *w->dist)) ||
+        !(w->n_edges = geob_alloc_array(2 * n + 1, sizeof *w->n_edges)) ||
+        !(w->n_rim = geob_alloc_array(2 * n + 1, sizeof *w->n_rim)) ||
+        !(w->lb = geob_alloc_array(2 * r, sizeof *w->lb)) ||
+        !(w->reach = geob_alloc_array(r, sizeof *w->reach)) ||
+        !(w->order = geob_alloc_array(r, sizeof *w->order)) ||
+        !(w->order_j = geob_alloc_array(r, sizeof *w->order_j))) {
+        st = geob_fail(GEOB_ENOMEM, "bounds: no memory for the marches of %zu vertices", n);
+        goto failed;
+    }
+    return GEOB_OK;
+failed:
+    bounds_workspace_release(w);
+    return st;
+}
+
+void bounds_workspace_release(bounds_workspace *w)
+{
+    geob_fmm_workspace_free(w->fmm);
+    geob_exact_workspace_free(w->exact);
+    trace_workspace_free(w->trace);
+    geob_free(w->dist);
+    geob_free(w->n_edges);
+    geob_free(w->n_rim);
+    geob_free(w->lb);
+    geob_free(w->reach);
+    geob_free(w->order);
+    geob_free(w->order_j);
+    *w = (bounds_workspace){0};
+}
+
+geob_status bounds_march(const bounds_plan *plan, bounds_workspace *w, geob_id v, size_t slot,
+                         bool counts)
+{
+    const geob_mesh *mesh = plan->mesh;
+    size_t n = mesh->n_verts;
+    double *dist = w->dist + slot * n;
+    uint32_t *m = w->n_edges + slot * n, *m_h = w->n_rim + slot * n;
+    if (plan->geodesics == GEOB_GEODESICS_EXACT)
+        return geob_exact_distance(mesh, v, NULL, w->exact, dist, counts ? m : NULL,
+                                   counts ? m_h : NULL);
+    /* defaults: point-source update with obtuse corners unfolded */
+    return geob_fmm_distance(mesh, v, NULL, w->fmm, dist, m, m_h);
+}
+
+void bounds_path(const bounds_plan *plan, bounds_workspace *w, geob_id v, size_t slot,
+                 geob_id other, double *length, uint32_t *n_edges, uint32_t *n_rim)
+{
+    const geob_mesh *mesh = plan->mesh;
+    size_t n = mesh->n_verts;
+    if (plan->geodesics == GEOB_GEODESICS_EXACT) {
+        geob_exact_path_info info;
+        if (geob_exact_path(mesh, w->exact, other, NULL, 0, &info) != GEOB_OK)
+            info = (geob_exact_path_info){.length = INFINITY}; /* cannot fail on a run of v */
+        *length = info.length;
+        *n_edges = info.n_edges;
+        *n_rim = info.n_rim;
+        return;
+    }
+    trace_path_length(mesh, w->dist + slot * n, v, other, w->trace, length, NULL);
+    *n_edges = w->n_edges[slot * n + other];
+    *n_rim = w->n_rim[slot * n + other];
+}
+
+bool bounds_marches_j(const bounds_plan *plan, const bounds_facts *after_i, bool for_estimate)
+{
+    /* on a scan with holes: tight bounds need lb_f(j); the paper's exact pairs take the
+     * shorter of the two traced paths, as its method does */
+    if (plan->rim->n > 0)
+        return true;
+    return for_estimate && !bounds_is_exact(plan, after_i);
+}
+
+geob_status bounds_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i, geob_id j,
+                        bool counts, bool for_estimate, bounds_facts *f)
+{
+    size_t n = plan->mesh->n_verts, R = plan->rim->n;
+    geob_status st;
+    *f = (bounds_facts){.rim = INFINITY, .traced_back = INFINITY};
+    if ((st = bounds_march(plan, w, i, 0, counts)))
+        return st;
+    bounds_path(plan, w, i, 0, j, &f->traced, &f->n_edges, &f->n_rim);
+    f->fmm = w->dist[j];
+    if (bounds_marches_j(plan, f, for_estimate)) {
+        /* each march gives a path; either is a bound, the shorter the better one (exact
+         * paths: the same length, up to rounding); its path is read before the next run */
+        uint32_t m_back, m_h_back;
+        if ((st = bounds_march(plan, w, j, 1, counts)))
+            return st;
+        bounds_path(plan, w, j, 1, i, &f->traced_back, &m_back, &m_h_back);
+        f->traced = fmin(f->traced, f->traced_back);
+    }
+    if (plan->mode == GEOB_BOUNDS_TIGHT && R > 0) {
+        bounds_rim_lower(plan->rim, w->dist, plan->scale, w->lb);
+        bounds_rim_lower(plan->rim, w->dist + n, plan->scale, w->lb + R);
+        f->rim = bounds_rim_pair_term(plan->mesh, plan->rim, w->lb, w->lb + R, w->order,
+                                      w->order_j);
+    }
+    return GEOB_OK;
 }
 
 void bounds_rim_lower(const mesh_rim_table *t, const double *dist, double scale, double *lb)
@@ -167,9 +294,9 @@ geob_status bounds_relaxed_rim(const geob_mesh *mesh, const mesh_rim_table *t,
     return GEOB_OK;
 }
 
-bool bounds_is_exact(const geob_query_options *o, const bounds_facts *f)
+bool bounds_is_exact(const bounds_plan *plan, const bounds_facts *f)
 {
-    if (o->bounds == GEOB_BOUNDS_PAPER)
+    if (plan->mode == GEOB_BOUNDS_PAPER)
         return isfinite(f->traced) && f->n_rim == 0; /* the paper's rule, a heuristic */
     /* a path on the scan no longer than every path that might cross a hole: the rim
      * term is built from distances scaled down for their error, the path's length is
@@ -177,15 +304,15 @@ bool bounds_is_exact(const geob_query_options *o, const bounds_facts *f)
     return isfinite(f->traced) && f->traced <= f->rim;
 }
 
-bool bounds_interval(const geob_query_options *o, const bounds_facts *f, double euclid,
+bool bounds_interval(const bounds_plan *plan, const bounds_facts *f, double euclid,
                      double *lower, double *upper)
 {
-    bool exact = bounds_is_exact(o, f);
+    bool exact = bounds_is_exact(plan, f);
     /* the path's length, summed in floating point, may round below the real length by
      * about 1e-15 of it: rounded up by the same allowance the lower bound gets (INFINITY
      * across components) */
     *upper = f->traced * (1 + GEOB_EXACT_ROUNDING);
-    if (o->bounds == GEOB_BOUNDS_PAPER) {
+    if (plan->mode == GEOB_BOUNDS_PAPER) {
         /* the paper's rule for exact pairs: the interval a point (up to rounding); else
          * a straight path, equal to the chord up to rounding */
         *lower = exact ? f->traced : fmin(euclid, *upper);
@@ -193,7 +320,7 @@ bool bounds_interval(const geob_query_options *o, const bounds_facts *f, double 
     }
     /* the scan's geodesic is at most the path and about the marching value: the smaller
      * of the two, less the allowance for the geodesics' error, stays below it */
-    double held = fmin(fmin(f->fmm, f->traced) / (1 + bounds_slack(o)), f->rim);
+    double held = fmin(fmin(f->fmm, f->traced) / (1 + plan->slack), f->rim);
     *lower = fmin(fmax(euclid, isfinite(held) ? held : euclid), *upper);
     return exact;
 }

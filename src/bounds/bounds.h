@@ -17,6 +17,29 @@
 #include "fmm/fmm.h"
 #include "mesh/mesh.h"
 
+/* The scan's side of every query, settled once from the scan and the options, as FFTW
+ * settles a plan: the mesh, its rim table, which bounds on which geodesics, and the
+ * allowance for their error. Immutable once made: threads share one. */
+typedef struct bounds_plan {
+    const geob_mesh *mesh;
+    const mesh_rim_table *rim; /* the scan's rim table: own_rim, or a form's */
+    mesh_rim_table own_rim;    /* made by bounds_plan_create; empty otherwise */
+    geob_bounds mode;          /* GEOB_BOUNDS_TIGHT or GEOB_BOUNDS_PAPER */
+    geob_geodesics geodesics;  /* the marches: exact or fast marching */
+    double slack;              /* s: fmm_slack, or GEOB_EXACT_ROUNDING on exact geodesics */
+    double scale;              /* 1 / (1 + s), which scales distances down to lower bounds */
+} bounds_plan;
+
+/* The plan of options o (validated already) on mesh and its rim table, kept by the
+ * caller (a form's): nothing to release. */
+void bounds_plan_init(bounds_plan *plan, const geob_mesh *mesh, const mesh_rim_table *rim,
+                      const geob_query_options *o);
+/* A plan with a rim table of its own, built from the mesh: GEOB_ENOMEM, GEOB_ELIMIT;
+ * release it with bounds_plan_release. */
+geob_status bounds_plan_create(bounds_plan *plan, const geob_mesh *mesh,
+                               const geob_query_options *o);
+void bounds_plan_release(bounds_plan *plan);
+
 /* What a pair's bounds are made of, all from the scan. */
 typedef struct bounds_facts {
     double fmm;         /* the marching value of the geodesic (fast marching or exact) */
@@ -27,10 +50,45 @@ typedef struct bounds_facts {
     uint32_t n_edges, n_rim; /* the path's counts m, m_h */
 } bounds_facts;
 
-/* The allowance s for the geodesics' error: fmm_slack, or GEOB_EXACT_ROUNDING; and
- * 1 / (1 + s), which scales distances down to lower bounds. */
-double bounds_slack(const geob_query_options *o);
-double bounds_scale(const geob_query_options *o);
+/* One thread's scratch for the scan's marches: two slots of per-vertex geodesics and
+ * counts (a pair's ends, i in 0 and j in 1), two of rim lower bounds, and the orders
+ * and reach of the rim term. */
+typedef struct bounds_workspace {
+    geob_fmm_workspace *fmm;
+    geob_exact_workspace *exact; /* its last run is the last exact bounds_march() */
+    trace_workspace *trace;
+    double *dist;                /* 2 slots of n_verts */
+    uint32_t *n_edges, *n_rim;   /* 2 slots of n_verts: the paths' counts m, m_h */
+    double *lb;                  /* 2 slots of the rim's n: rim lower bounds */
+    double *reach;               /* the rim's n: reach_i(f) */
+    uint32_t *order, *order_j;   /* the rim's n each */
+} bounds_workspace;
+
+/* GEOB_ENOMEM (w then released); w zeroed before, or released. */
+geob_status bounds_workspace_init(bounds_workspace *w, const bounds_plan *plan);
+void bounds_workspace_release(bounds_workspace *w);
+
+/* The geodesics from v on the scan into slot 0 or 1 of w's dist, n_edges, n_rim; exact
+ * geodesics count the paths (n_edges, n_rim) only with `counts` (that doubles the
+ * cost). GEOB_ENOMEM, GEOB_ELIMIT (exact windows), GEOB_ECANCELED never (no progress). */
+geob_status bounds_march(const bounds_plan *plan, bounds_workspace *w, geob_id v, size_t slot,
+                         bool counts);
+/* The path on the scan from `other` to v, in v's geodesics (slot; exact: w->exact's last
+ * run must be v's): its length, and its edge and rim edge counts. */
+void bounds_path(const bounds_plan *plan, bounds_workspace *w, geob_id v, size_t slot,
+                 geob_id other, double *length, uint32_t *n_edges, uint32_t *n_rim);
+/* Whether a pair is marched from j too, given the facts of i's march (rim INFINITY):
+ * always on a scan with holes (the rim term needs lb_f(j)); else where its estimate
+ * wants j (`for_estimate`) and the pair is not exact. Then the path traced in j's march
+ * is taken too, alone and in batches, so that a pair's bounds do not depend on the
+ * batch it comes in. */
+bool bounds_marches_j(const bounds_plan *plan, const bounds_facts *after_i, bool for_estimate);
+/* A pair's facts, i's geodesics left in slot 0 and j's in slot 1 where j is marched
+ * (bounds_marches_j with for_estimate): the marching value, the
+ * shorter of the two traced paths, the rim term on tight bounds. `counts`: every
+ * vertex's path counts too, on exact geodesics (for the form). Status of bounds_march. */
+geob_status bounds_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i, geob_id j,
+                        bool counts, bool for_estimate, bounds_facts *f);
 
 /* lb_e = max(0, (scale (dist(u) + dist(v)) - |uv|) / 2) for every rim edge e = (u, v)
  * from one march's distances (INFINITY if unreachable); scale = 1 / (1 + s) allows
@@ -64,10 +122,10 @@ geob_status bounds_relaxed_rim(const geob_mesh *mesh, const mesh_rim_table *tabl
                                double *rim);
 
 /* Whether the scan's geodesic is the answer (the facts' fmm, traced, rim, n_rim set). */
-bool bounds_is_exact(const geob_query_options *o, const bounds_facts *f);
+bool bounds_is_exact(const bounds_plan *plan, const bounds_facts *f);
 /* The pair's interval [lower, upper] from its facts and the chord |p_i - p_j|; returns
  * bounds_is_exact(). */
-bool bounds_interval(const geob_query_options *o, const bounds_facts *f, double euclid,
+bool bounds_interval(const bounds_plan *plan, const bounds_facts *f, double euclid,
                      double *lower, double *upper);
 
 #endif

@@ -122,23 +122,12 @@ query_plan query_plan_for(const geob_form *form, const geob_query_options *o)
 {
     bool filled = form->fill && o->estimate == GEOB_ESTIMATE_FILLED;
     bool samples = form->n_samples > 0;
-    return (query_plan){.filled = filled,
-                        .form_all = samples && !filled,
-                        .form_across = samples && filled,
-                        .bridge = !samples && filled && form->mesh->n_components > 1,
-                        .both_ends = form->rim.n > 0};
-}
-
-bool query_plan_j(const query_plan *p, const geob_query_options *o, const bounds_facts *b,
-                  bool connected)
-{
-    /* on a scan with holes: tight bounds need lb_f(j); the paper's exact pairs take the
-     * shorter of the two traced paths, as its method does */
-    if (p->both_ends)
-        return true;
-    if (bounds_is_exact(o, b))
-        return false;
-    return query_plan_form(p, connected) || (!connected && p->bridge);
+    query_plan plan = {.filled = filled,
+                       .form_all = samples && !filled,
+                       .form_across = samples && filled,
+                       .bridge = !samples && filled && form->mesh->n_components > 1};
+    bounds_plan_init(&plan.scan, form->mesh, &form->rim, o);
+    return plan;
 }
 
 /* ---- workspace ------------------------------------------------------------------ */
@@ -157,18 +146,11 @@ geob_status geob_query_workspace_create(const geob_form *form, geob_query_worksp
     if (!ws)
         return geob_fail(GEOB_ENOMEM, "query: no memory for a workspace");
     ws->form = form;
-    if ((st = geob_fmm_workspace_create(mesh, &ws->fmm)) ||
-        (st = geob_exact_workspace_create(mesh, &ws->exact)) ||
-        (st = trace_workspace_create(mesh, &ws->trace)))
+    /* the scan's marches depend on the mesh and its rim alone, not on the options */
+    const query_plan plan = query_plan_for(form, &query_defaults);
+    if ((st = bounds_workspace_init(&ws->scan, &plan.scan)))
         goto done;
-    if (!(ws->dist = geob_alloc_array(2 * n + 1, sizeof *ws->dist)) ||
-        !(ws->n_edges = geob_alloc_array(2 * n + 1, sizeof *ws->n_edges)) ||
-        !(ws->n_rim = geob_alloc_array(2 * n + 1, sizeof *ws->n_rim)) ||
-        !(ws->lb = geob_alloc_array(2 * r, sizeof *ws->lb)) ||
-        !(ws->reach = geob_alloc_array(r, sizeof *ws->reach)) ||
-        !(ws->order = geob_alloc_array(r, sizeof *ws->order)) ||
-        !(ws->order_j = geob_alloc_array(r, sizeof *ws->order_j)) ||
-        !(ws->delta_r = geob_alloc_array(s, sizeof *ws->delta_r)) ||
+    if (!(ws->delta_r = geob_alloc_array(s, sizeof *ws->delta_r)) ||
         !(ws->weight_r = geob_alloc_array(s, sizeof *ws->weight_r))) {
         st = geob_fail(GEOB_ENOMEM, "query: no memory for a workspace of %zu vertices", n);
         goto done;
@@ -220,16 +202,7 @@ void geob_query_workspace_free(geob_query_workspace *ws)
 {
     if (!ws)
         return;
-    geob_fmm_workspace_free(ws->fmm);
-    geob_exact_workspace_free(ws->exact);
-    trace_workspace_free(ws->trace);
-    geob_free(ws->dist);
-    geob_free(ws->n_edges);
-    geob_free(ws->n_rim);
-    geob_free(ws->lb);
-    geob_free(ws->reach);
-    geob_free(ws->order);
-    geob_free(ws->order_j);
+    bounds_workspace_release(&ws->scan);
     geob_free(ws->delta_r);
     geob_free(ws->weight_r);
     geob_fmm_workspace_free(ws->filled_fmm);
@@ -254,39 +227,6 @@ static size_t sample_index(const geob_form *form, geob_id v)
         if (form->samples[r] == v)
             return r;
     return form->n_samples;
-}
-
-geob_status query_march(geob_query_workspace *ws, const geob_query_options *o, geob_id v,
-                        size_t slot, bool counts)
-{
-    const geob_mesh *mesh = ws->form->mesh;
-    size_t n = mesh->n_verts;
-    double *dist = ws->dist + slot * n;
-    uint32_t *m = ws->n_edges + slot * n, *m_h = ws->n_rim + slot * n;
-    if (o->geodesics == GEOB_GEODESICS_EXACT)
-        return geob_exact_distance(mesh, v, NULL, ws->exact, dist, counts ? m : NULL,
-                                   counts ? m_h : NULL);
-    /* defaults: point-source update with obtuse corners unfolded */
-    return geob_fmm_distance(mesh, v, NULL, ws->fmm, dist, m, m_h);
-}
-
-void query_path(geob_query_workspace *ws, const geob_query_options *o, geob_id v, size_t slot,
-                geob_id other, double *length, uint32_t *n_edges, uint32_t *n_rim)
-{
-    const geob_mesh *mesh = ws->form->mesh;
-    size_t n = mesh->n_verts;
-    if (o->geodesics == GEOB_GEODESICS_EXACT) {
-        geob_exact_path_info info;
-        if (geob_exact_path(mesh, ws->exact, other, NULL, 0, &info) != GEOB_OK)
-            info = (geob_exact_path_info){.length = INFINITY}; /* cannot fail on a run of v */
-        *length = info.length;
-        *n_edges = info.n_edges;
-        *n_rim = info.n_rim;
-        return;
-    }
-    trace_path_length(mesh, ws->dist + slot * n, v, other, ws->trace, length, NULL);
-    *n_edges = ws->n_edges[slot * n + other];
-    *n_rim = ws->n_rim[slot * n + other];
 }
 
 void query_filled_flag(geob_query_workspace *ws, geob_id target, double upper)
@@ -447,9 +387,10 @@ static double model_estimate(const geob_form *form, const query_plan *plan,
     return form_distance(f->x_i, f->x_j, form->dim);
 }
 
-void query_answer(const geob_form *form, const geob_query_options *o, const query_plan *plan,
-                  const query_facts *f, geob_answer *a)
+void query_answer(const geob_form *form, const query_plan *plan, const query_facts *f,
+                  geob_answer *a)
 {
+    const bounds_plan *scan = &plan->scan;
     const double *xyz = form->mesh->xyz;
     double euclid = vec3_dist(xyz + 3 * f->i, xyz + 3 * f->j);
     *a = (geob_answer){.i = f->i, .j = f->j, .holed_geodesic = f->b.traced,
@@ -460,8 +401,8 @@ void query_answer(const geob_form *form, const geob_query_options *o, const quer
         a->exact = 1;
         return;
     }
-    a->exact = bounds_interval(o, &f->b, euclid, &a->lower, &a->upper);
-    if (o->bounds == GEOB_BOUNDS_PAPER && a->exact) {
+    a->exact = bounds_interval(scan, &f->b, euclid, &a->lower, &a->upper);
+    if (scan->mode == GEOB_BOUNDS_PAPER && a->exact) {
         /* the paper's rule: error bound 0, the interval a point */
         a->estimate = a->upper;
         a->error_bound = 0.0;
@@ -470,7 +411,7 @@ void query_answer(const geob_form *form, const geob_query_options *o, const quer
     double raw = a->exact ? fmin(f->b.fmm, f->b.traced) : model_estimate(form, plan, f, &a->source);
     if (!isfinite(raw))
         raw = a->lower; /* a closed component apart from i's: nothing better is known */
-    if (o->bounds == GEOB_BOUNDS_PAPER && a->source == GEOB_SOURCE_FORM)
+    if (scan->mode == GEOB_BOUNDS_PAPER && a->source == GEOB_SOURCE_FORM)
         a->estimate = raw; /* the paper's estimate, as it is */
     else
         a->estimate = fmin(fmax(raw, a->lower), a->upper);
@@ -514,38 +455,22 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
 
     const geob_mesh *mesh = form->mesh;
     size_t n = mesh->n_verts, R = form->rim.n;
-    query_facts f = {.i = i, .j = j, .b = {.rim = INFINITY, .traced_back = INFINITY},
-                     .filled = INFINITY, .bridge = INFINITY};
+    query_facts f = {.i = i, .j = j, .filled = INFINITY, .bridge = INFINITY};
     bool connected = mesh->component[i] == mesh->component[j];
     const query_plan plan = query_plan_for(form, &o);
     bool joined = plan.filled && query_fill_joins(form, i, j);
     /* the form's estimate needs every vertex's path counts, to weigh the samples */
     bool form_wanted = query_plan_form(&plan, connected || joined);
     bool bridge = !connected && !joined && plan.bridge;
-    const double *di = ws->dist, *dj = ws->dist + n;
-    if ((st = query_march(ws, &o, i, 0, form_wanted)))
+    bounds_workspace *scan = &ws->scan;
+    if ((st = bounds_pair(&plan.scan, scan, i, j, form_wanted,
+                          query_plan_estimate_j(&plan, connected), &f.b)))
         goto done;
-    query_path(ws, &o, i, 0, j, &f.b.traced, &f.b.n_edges, &f.b.n_rim);
-    f.b.fmm = di[j];
-    if (query_plan_j(&plan, &o, &f.b, connected)) {
-        /* each march gives a path; either is a bound, the shorter the better one (exact
-         * paths: the same length, up to rounding); its path is read before the next run */
-        uint32_t m_back, m_h_back;
-        if ((st = query_march(ws, &o, j, 1, form_wanted)))
-            goto done;
-        query_path(ws, &o, j, 1, i, &f.b.traced_back, &m_back, &m_h_back);
-        f.b.traced = fmin(f.b.traced, f.b.traced_back);
-    }
-    if (o.bounds == GEOB_BOUNDS_TIGHT && R > 0) {
-        double scale = bounds_scale(&o);
-        bounds_rim_lower(&form->rim, di, scale, ws->lb);
-        bounds_rim_lower(&form->rim, dj, scale, ws->lb + R);
-        f.b.rim = bounds_rim_pair_term(mesh, &form->rim, ws->lb, ws->lb + R, ws->order, ws->order_j);
-    }
-    if (!bounds_is_exact(&o, &f.b)) {
+    if (!bounds_is_exact(&plan.scan, &f.b)) {
+        const double *di = scan->dist, *dj = scan->dist + n;
         if (form_wanted) {
-            query_insert(ws, i, di, ws->n_edges, ws->n_rim, f.x_i);
-            query_insert(ws, j, dj, ws->n_edges + n, ws->n_rim + n, f.x_j);
+            query_insert(ws, i, di, scan->n_edges, scan->n_rim, f.x_i);
+            query_insert(ws, j, dj, scan->n_edges + n, scan->n_rim + n, f.x_j);
         }
         if (joined) {
             if ((st = query_filled_pair(ws, &o, i, j, f.b.traced, &f.filled)))
@@ -553,11 +478,11 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
         } else if (bridge) {
             query_near_rim(form, di, ws->near);
             query_near_rim(form, dj, ws->near + R);
-            f.bridge = bounds_rim_pair_term(mesh, &form->rim, ws->near, ws->near + R, ws->order,
-                                            ws->order_j);
+            f.bridge = bounds_rim_pair_term(mesh, &form->rim, ws->near, ws->near + R,
+                                            scan->order, scan->order_j);
         }
     }
-    query_answer(form, &o, &plan, &f, answer);
+    query_answer(form, &plan, &f, answer);
     if (swapped)
         query_order(&answer->j, &answer->i); /* the caller's order back */
 done:

@@ -31,14 +31,7 @@
 
 struct geob_query_workspace {
     const geob_form *form;
-    geob_fmm_workspace *fmm;
-    geob_exact_workspace *exact; /* its last run is the last exact query_march() */
-    trace_workspace *trace;
-    double *dist;           /* 2 slots of n_verts: the marches from i and from j */
-    uint32_t *n_edges, *n_rim;
-    double *lb;             /* 2 slots of n_rim: rim lower bounds of i and of j */
-    double *reach;          /* n_rim: reach_i(f) */
-    uint32_t *order, *order_j; /* n_rim each */
+    bounds_workspace scan;  /* the scan's marches from i (slot 0) and from j (slot 1) */
     double *delta_r, *weight_r; /* n_samples: one vertex's geodesics to the samples */
     geob_fmm_workspace *filled_fmm; /* marches on the filled mesh; NULL without a fill */
     geob_exact_workspace *filled_exact; /* exact runs on it; NULL without a fill */
@@ -60,7 +53,7 @@ struct geob_query_workspace {
 /* What an answer is made of: the bounds' facts (from the scan), and the estimate's. */
 typedef struct query_facts {
     geob_id i, j;
-    bounds_facts b; /* traced is the shorter path where j is marched (query_plan_j) */
+    bounds_facts b; /* traced is the shorter path where j is marched (bounds_marches_j) */
     double x_i[FORM_MAX_DIM], x_j[FORM_MAX_DIM]; /* positions in the form */
     double filled;  /* the geodesic on the filled mesh; INFINITY when not computed */
     double bridge;  /* the bridge estimate; INFINITY when not computed */
@@ -88,33 +81,24 @@ static inline bool query_order(geob_id *i, geob_id *j)
 /* GEOB_EINVAL unless i and j are vertices of the form's mesh; `where` starts the message. */
 geob_status query_check_ids(const geob_form *form, geob_id i, geob_id j, const char *where);
 
-/* The geodesics from v on the scan (fast marching or exact, as o says) into slot 0 or 1
- * of ws's dist, n_edges, n_rim; exact geodesics count the paths (n_edges, n_rim) only
- * with `counts` (that doubles the cost). GEOB_ENOMEM, GEOB_ELIMIT (exact windows). */
-geob_status query_march(geob_query_workspace *ws, const geob_query_options *o, geob_id v,
-                        size_t slot, bool counts);
-/* The path on the scan from `other` to v, in v's geodesics (slot; exact: ws->exact's last
- * run must be v's): its length, and its edge and rim edge counts. */
-void query_path(geob_query_workspace *ws, const geob_query_options *o, geob_id v, size_t slot,
-                geob_id other, double *length, uint32_t *n_edges, uint32_t *n_rim);
 /* v's position in the form from its march (samples keep theirs). */
 void query_insert(geob_query_workspace *ws, geob_id v, const double *dist, const uint32_t *m,
                   const uint32_t *m_h, double *x);
 /* GEOB_EINVAL if the options ask of the form what it does not have. */
 geob_status query_check_form(const geob_form *form, const geob_query_options *o);
-/* What a query needs besides the bounds, decided once from the form and the options
- * (query_plan_for), for its pairs:
+/* What a query needs, decided once from the form and the options (query_plan_for): the
+ * scan's plan for the bounds, and for the estimate of its pairs
  *                               filled   form_all   form_across   bridge
  *   filled estimate, a fill     yes      -          samples       no samples, > 1 component
- *   form estimate (or no fill)  -        samples    -             -
- * and both_ends on a scan with holes (the rim term needs j's march, whatever the rest). */
+ *   form estimate (or no fill)  -        samples    -             -                        */
 typedef struct query_plan {
+    bounds_plan scan; /* the bounds, from the scan alone (the form's rim table) */
     bool filled;      /* the estimate is the filled mesh's geodesic where it has one */
     bool form_all;    /* every pair that is not exact is inserted into the form */
     bool form_across; /* pairs between components are: the filled mesh joins none */
     bool bridge;      /* pairs between components get the bridge: no form to ask */
-    bool both_ends;   /* j is marched for every pair */
 } query_plan;
+/* o: validated (query_take_options). */
 query_plan query_plan_for(const geob_form *form, const geob_query_options *o);
 /* Whether the filled mesh joins i and j: always where the scan does, and where a patch
  * joins the rims of two components (fill/fill_join.c). */
@@ -128,10 +112,12 @@ static inline bool query_plan_form(const query_plan *p, bool connected)
 {
     return p->form_all || (!connected && p->form_across);
 }
-/* Whether a pair needs j's geodesics besides i's (b: the facts of i's march, rim
- * INFINITY). Then the path traced in j's march is taken too, alone and in batches. */
-bool query_plan_j(const query_plan *p, const geob_query_options *o, const bounds_facts *b,
-                  bool connected);
+/* Whether a pair's estimate wants j's geodesics besides i's, unless the pair is exact
+ * (bounds_marches_j's for_estimate): j's place in the form, or its bridge distances. */
+static inline bool query_plan_estimate_j(const query_plan *p, bool connected)
+{
+    return query_plan_form(p, connected) || (!connected && p->bridge);
+}
 /* Geodesics on the filled mesh, exact or by fast marching as o->geodesics says: flag
  * the targets (scan ids) with the length of their path on the scan (upper, INFINITY
  * across components), then march from v until every flagged target is settled (all
@@ -156,8 +142,8 @@ geob_status query_filled_pair(geob_query_workspace *ws, const geob_query_options
                               geob_id j, double upper, double *d);
 /* d_e(v) = the smaller of dist at the ends of each rim edge e. */
 void query_near_rim(const geob_form *form, const double *dist, double *near);
-/* The answer from its facts under options o (taken already) and their plan. */
-void query_answer(const geob_form *form, const geob_query_options *o, const query_plan *plan,
-                  const query_facts *f, geob_answer *a);
+/* The answer from its facts under the query's plan. */
+void query_answer(const geob_form *form, const query_plan *plan, const query_facts *f,
+                  geob_answer *a);
 
 #endif

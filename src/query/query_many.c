@@ -57,12 +57,12 @@ static void group_pairs(const geob_id *verts, size_t n_slots, const geob_id *pai
 typedef struct batch {
     const geob_form *form;
     const geob_query_options *o;
+    const query_plan *plan;
     const geob_id *pairs, *verts;
     size_t n_slots;
     const size_t *first, *by_owner, *first_back, *by_partner;
     geob_query_workspace **ws; /* one per thread */
     bool form_needed, tight, bridge;
-    double scale;
     double *lb, *reach, *x, *near; /* n_slots by R + 1 (x: by the form's dim) */
     query_facts *facts;
     geob_id *failed_at;            /* per thread: the vertex whose march failed there */
@@ -74,23 +74,23 @@ static geob_status batch_march(void *user, int thread, size_t s)
 {
     batch *b = user;
     const geob_form *form = b->form;
-    const geob_query_options *o = b->o;
-    geob_query_workspace *w = b->ws[thread];
+    const bounds_plan *plan = &b->plan->scan;
+    bounds_workspace *w = &b->ws[thread]->scan;
     size_t R = form->rim.n, k = (size_t)form->dim;
     geob_id v = b->verts[s];
     /* a vertex that only ends pairs serves them with its rim bounds, its position or its
      * bridge distances: without any of those, no pair needs its march */
     if (b->first[s + 1] == b->first[s] && R == 0 && !b->form_needed && !b->bridge)
         return GEOB_OK;
-    geob_status st = query_march(w, o, v, 0, b->form_needed);
+    geob_status st = bounds_march(plan, w, v, 0, b->form_needed);
     if (st) {
         b->failed_at[thread] = v;
         return st;
     }
     if (b->form_needed)
-        query_insert(w, v, w->dist, w->n_edges, w->n_rim, b->x + s * k);
+        query_insert(b->ws[thread], v, w->dist, w->n_edges, w->n_rim, b->x + s * k);
     if (b->tight) {
-        bounds_rim_lower(&form->rim, w->dist, b->scale, b->lb + s * (R + 1));
+        bounds_rim_lower(&form->rim, w->dist, plan->scale, b->lb + s * (R + 1));
         if (b->first[s + 1] > b->first[s])
             bounds_rim_reach(form->mesh, &form->rim, b->lb + s * (R + 1), w->order,
                              b->reach + s * (R + 1));
@@ -104,14 +104,14 @@ static geob_status batch_march(void *user, int thread, size_t s)
         f->i = v;
         f->j = j;
         f->b.fmm = w->dist[j];
-        query_path(w, o, v, 0, j, &f->b.traced, &f->b.n_edges, &f->b.n_rim);
+        bounds_path(plan, w, v, 0, j, &f->b.traced, &f->b.n_edges, &f->b.n_rim);
     }
     /* the pairs v ends: their path the other way, in v's march (a field of facts apart
      * from the one the owner's thread writes) */
     for (size_t t = b->first_back[s]; t < b->first_back[s + 1]; t++) {
         size_t p = b->by_partner[t];
         uint32_t m, m_h;
-        query_path(w, o, v, 0, b->pairs[2 * p], &b->facts[p].b.traced_back, &m, &m_h);
+        bounds_path(plan, w, v, 0, b->pairs[2 * p], &b->facts[p].b.traced_back, &m, &m_h);
     }
     return GEOB_OK;
 }
@@ -128,7 +128,7 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
     bool reached = false, crossing = false;
     for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
         const query_facts *f = &b->facts[b->by_owner[t]];
-        if (bounds_is_exact(o, &f->b))
+        if (bounds_is_exact(&b->plan->scan, &f->b))
             continue;
         if (query_fill_joins(form, f->i, f->j)) {
             query_filled_flag(w, f->j, f->b.traced);
@@ -143,17 +143,18 @@ static geob_status batch_estimate(void *user, int thread, size_t s)
             return st;
         for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
             query_facts *f = &b->facts[b->by_owner[t]];
-            if (!bounds_is_exact(o, &f->b) && query_fill_joins(form, f->i, f->j))
+            if (!bounds_is_exact(&b->plan->scan, &f->b) && query_fill_joins(form, f->i, f->j))
                 f->filled = query_filled_dist(w, f->j);
         }
     }
     if (crossing && b->bridge) {
-        bounds_rim_reach(form->mesh, &form->rim, b->near + s * (R + 1), w->order, w->reach);
+        bounds_rim_reach(form->mesh, &form->rim, b->near + s * (R + 1), w->scan.order,
+                         w->scan.reach);
         for (size_t t = b->first[s]; t < b->first[s + 1]; t++) {
             query_facts *f = &b->facts[b->by_owner[t]];
             size_t sj = slot_of(b->verts, b->n_slots, f->j);
-            if (!bounds_is_exact(o, &f->b) && !isfinite(f->b.traced))
-                f->bridge = bounds_rim_term(&form->rim, w->reach, b->near + sj * (R + 1));
+            if (!bounds_is_exact(&b->plan->scan, &f->b) && !isfinite(f->b.traced))
+                f->bridge = bounds_rim_term(&form->rim, w->scan.reach, b->near + sj * (R + 1));
         }
     }
     return GEOB_OK;
@@ -231,9 +232,9 @@ static geob_status check_rim_tables(size_t n_slots, size_t R, size_t k, bool bri
 
 /* Each pair's facts completed from its two slots: positions in the form, the shorter
  * path where j is marched (as a pair alone), the rim term. */
-static void batch_assemble(const batch *b, const query_plan *plan, size_t n_pairs,
-                           int n_threads)
+static void batch_assemble(const batch *b, size_t n_pairs, int n_threads)
 {
+    const query_plan *plan = b->plan;
     const geob_form *form = b->form;
     size_t R = form->rim.n, k = (size_t)form->dim;
 #pragma omp parallel for num_threads(n_threads) schedule(static)
@@ -244,7 +245,8 @@ static void batch_assemble(const batch *b, const query_plan *plan, size_t n_pair
         memcpy(f->x_j, b->x + sj * k, k * sizeof *b->x);
         f->b.rim = INFINITY;
         bool connected = form->mesh->component[f->i] == form->mesh->component[f->j];
-        if (query_plan_j(plan, b->o, &f->b, connected)) /* as a pair alone: j's path too */
+        /* as a pair alone: j's path too */
+        if (bounds_marches_j(&plan->scan, &f->b, query_plan_estimate_j(plan, connected)))
             f->b.traced = fmin(f->b.traced, f->b.traced_back);
         if (b->tight)
             f->b.rim = bounds_rim_term(&form->rim, b->reach + si * (R + 1),
@@ -320,10 +322,10 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         goto done;
 
     const bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
-    batch run = {.form = form, .o = &o, .pairs = pairs, .verts = verts, .n_slots = n_slots,
+    batch run = {.form = form, .o = &o, .plan = &plan, .pairs = pairs, .verts = verts, .n_slots = n_slots,
                  .first = first, .by_owner = by_owner, .first_back = first_back,
                  .by_partner = by_partner, .ws = ws, .form_needed = form_needed,
-                 .tight = tight, .bridge = bridge, .scale = bounds_scale(&o), .lb = lb,
+                 .tight = tight, .bridge = bridge, .lb = lb,
                  .reach = reach, .x = x, .near = near, .facts = facts,
                  .failed_at = failed_at};
     size_t n_done = 0;
@@ -337,7 +339,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
                                                                      : failed_at[failed_on]);
         goto done;
     }
-    batch_assemble(&run, &plan, n_pairs, n_threads);
+    batch_assemble(&run, n_pairs, n_threads);
     /* the estimates of the pairs that are not exact (batch_estimate); it cannot fail */
     if (filled && geob_parallel_rows(n_slots, n_threads, batch_estimate, &run, &pacer,
                                      GEOB_STAGE_QUERY, 0.5, 1, &n_done, NULL)) {
@@ -347,7 +349,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     }
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t p = 0; p < n_pairs; p++) {
-        query_answer(form, &o, &plan, &facts[p], &answers[p]);
+        query_answer(form, &plan, &facts[p], &answers[p]);
         if (callers[2 * p] > callers[2 * p + 1])
             query_order(&answers[p].j, &answers[p].i); /* the caller's order back */
     }
@@ -412,50 +414,52 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     if ((st = field_arrays(ws)))
         goto done;
     /* the upper bounds in the march's second slot, unused by a field */
-    double *traced = ws->dist + n, *rim = ws->field;
+    bounds_workspace *scan = &ws->scan;
+    double *traced = scan->dist + n, *rim = ws->field;
     double *bridge = plan.bridge ? ws->field + n : NULL;
     /* counts: for the paper's rule, and the source's insertion into the form */
     bool exact_geodesics = o.geodesics == GEOB_GEODESICS_EXACT;
-    if ((st = query_march(ws, &o, source, 0, o.bounds == GEOB_BOUNDS_PAPER || form->n_samples)))
+    if ((st = bounds_march(&plan.scan, scan, source, 0,
+                           o.bounds == GEOB_BOUNDS_PAPER || form->n_samples)))
         goto done;
     double x_s[FORM_MAX_DIM];
-    query_insert(ws, source, ws->dist, ws->n_edges, ws->n_rim, x_s);
+    query_insert(ws, source, scan->dist, scan->n_edges, scan->n_rim, x_s);
     const bounds_seeds seeds = {.start = ws->rim_start, .seeds = ws->seeds,
                                 .values = ws->seed_values};
     for (size_t v = 0; v < n; v++)
         rim[v] = INFINITY;
     /* exact geodesics are the lengths of the shortest paths: the upper bounds as they are */
     if (exact_geodesics)
-        memcpy(traced, ws->dist, n * sizeof *traced);
+        memcpy(traced, scan->dist, n * sizeof *traced);
     if (tight) {
-        double scale = bounds_scale(&o);
-        bounds_rim_lower(&form->rim, ws->dist, scale, ws->lb);
-        bounds_rim_reach(form->mesh, &form->rim, ws->lb, ws->order, ws->reach);
-        if ((st = bounds_relaxed_rim(form->mesh, &form->rim, ws->reach, scale, &seeds,
-                                     exact_geodesics ? ws->exact : NULL, ws->fmm, rim)))
+        double scale = plan.scan.scale;
+        bounds_rim_lower(&form->rim, scan->dist, scale, scan->lb);
+        bounds_rim_reach(form->mesh, &form->rim, scan->lb, scan->order, scan->reach);
+        if ((st = bounds_relaxed_rim(form->mesh, &form->rim, scan->reach, scale, &seeds,
+                                     exact_geodesics ? scan->exact : NULL, scan->fmm, rim)))
             goto done;
     }
     if (bridge) {
         /* the same relaxation, from distances instead of their lower bounds: an estimate */
-        query_near_rim(form, ws->dist, ws->near);
-        bounds_rim_reach(form->mesh, &form->rim, ws->near, ws->order, ws->reach);
-        if ((st = bounds_relaxed_rim(form->mesh, &form->rim, ws->reach, 1.0, &seeds, NULL,
-                                     ws->fmm, bridge)))
+        query_near_rim(form, scan->dist, ws->near);
+        bounds_rim_reach(form->mesh, &form->rim, ws->near, scan->order, scan->reach);
+        if ((st = bounds_relaxed_rim(form->mesh, &form->rim, scan->reach, 1.0, &seeds, NULL,
+                                     scan->fmm, bridge)))
             goto done;
     }
     if (filled && (st = query_filled_march(ws, &o, source))) /* no targets: all of it */
         goto done;
-    /* the field's own march is still in ws->dist: the seeded ones used ws->fmm's nodes
-     * and ws->exact's own distances */
+    /* the field's own march is still in scan->dist: the seeded ones used scan->fmm's
+     * nodes and scan->exact's own distances */
     int n_threads = geob_threads_resolve(o.n_threads);
-    if (!exact_geodesics && (st = trace_field(mesh, ws->dist, source, QUERY_FIELD_TRACE_REUSE,
+    if (!exact_geodesics && (st = trace_field(mesh, scan->dist, source, QUERY_FIELD_TRACE_REUSE,
                                               n_threads, traced)))
         goto done;
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t v = 0; v < n; v++) {
         query_facts f = {.i = source, .j = (geob_id)v,
-                         .b = {.fmm = ws->dist[v], .traced = traced[v], .rim = rim[v],
-                               .n_edges = ws->n_edges[v], .n_rim = ws->n_rim[v]},
+                         .b = {.fmm = scan->dist[v], .traced = traced[v], .rim = rim[v],
+                               .n_edges = scan->n_edges[v], .n_rim = scan->n_rim[v]},
                          .filled = filled ? query_filled_dist(ws, (geob_id)v) : INFINITY,
                          .bridge = bridge ? bridge[v] : INFINITY};
         if (form->n_samples) {
@@ -466,7 +470,7 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
                 memcpy(f.x_j, form->vertex_coords + v * k, k * sizeof *x_s);
         }
         geob_answer a;
-        query_answer(form, &o, &plan, &f, &a);
+        query_answer(form, &plan, &f, &a);
         if (estimate)
             estimate[v] = a.estimate;
         if (lower)
