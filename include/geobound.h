@@ -1486,6 +1486,57 @@ GEOB_API geob_status geob_query_field(const geob_form *form, geob_id source,
                                       geob_query_workspace *ws, double *estimate,
                                       double *lower, double *upper);
 
+/**
+ * The bounds of a scan alone: certified intervals without a form, a fill or an
+ * embedding, for a caller who wants to know how far the scan's own geodesic can be
+ * trusted. The same bounds as geob_query_pair() (geob_bounds), from the same marches;
+ * the estimate is the scan's geodesic clamped into them (source GEOB_SOURCE_SCAN), so
+ * for a pair not flagged exact it is an upper bound, not a guess at the complete
+ * surface. Made once per mesh (its rim table, like an FFTW plan); each pair then costs
+ * its marches. It holds one thread's workspace: one per thread.
+ */
+typedef struct geob_scan_bounds geob_scan_bounds;
+
+/**
+ * Make the bounds of `mesh` under `options` (checked here, once).
+ * @param[in]  mesh     A mesh without errors; it must outlive the bounds.
+ * @param[in]  options  NULL for defaults (tight bounds on exact geodesics); estimate,
+ *                      n_threads and progress unused.
+ * @param[out] out      The bounds; NULL on failure.
+ * @return GEOB_OK; GEOB_EINVAL (NULL arguments, bad options); GEOB_EMESH (a mesh with
+ *         errors); GEOB_ENOMEM.
+ * Thread safety: any number of calls at once, on one mesh too.
+ */
+GEOB_API geob_status geob_scan_bounds_create(const geob_mesh *mesh,
+                                             const geob_query_options *options,
+                                             geob_scan_bounds **out);
+/** Free the bounds; NULL does nothing. */
+GEOB_API void geob_scan_bounds_free(geob_scan_bounds *bounds);
+
+/**
+ * The interval of one pair on the scan alone: lower, upper, exact, holed_geodesic,
+ * fmm_distance, n_edges and n_rim as geob_query_pair() gives them, bit for bit, for
+ * the same options on a form of this mesh; the estimate is the scan's geodesic clamped
+ * into the interval. (i, j) and (j, i) give one answer, i and j aside.
+ * @param[in,out] bounds  From geob_scan_bounds_create().
+ * @param[in]     i, j    Vertex ids of its mesh.
+ * @param[out]    answer  The answer (untouched on failure).
+ * @return GEOB_OK; GEOB_EINVAL (NULL arguments, an id out of range); GEOB_ENOMEM;
+ *         GEOB_ELIMIT (exact geodesics' window limit).
+ * Thread safety: one call at a time on one geob_scan_bounds.
+ */
+GEOB_API geob_status geob_scan_bounds_pair(geob_scan_bounds *bounds, geob_id i, geob_id j,
+                                           geob_answer *answer);
+
+/**
+ * Whether the answer's interval is guaranteed, by the rule of geob_answer_certified():
+ * tight bounds on exact geodesics, or paper bounds on a pair not flagged exact, on a
+ * manifold mesh.
+ * @return 1 or 0; 0 for NULL arguments.
+ */
+GEOB_API int geob_scan_bounds_certified(const geob_scan_bounds *bounds,
+                                        const geob_answer *answer);
+
 #ifdef __cplusplus
 }
 #endif

@@ -10,6 +10,7 @@
 #include "check.h"
 #include "shapes.h"
 
+#include "core/vec3.h"
 #include "query/query.h"
 
 #include <stdlib.h>
@@ -1224,6 +1225,92 @@ done:
     geob_mesh_free(plane);
 }
 
+/* The bounds of the scan alone (geob_scan_bounds), without a form: the same interval as
+ * a form's query, bit for bit, in every mode; the scan's geodesic as the estimate; the
+ * truth (the plane's chord) inside; the ids and options checked. */
+static void test_scan_bounds(void)
+{
+    printf("-- the bounds of the scan alone\n");
+    geob_mesh *plane = shape_holed_plane(30, 2.0, 0.5);
+    geob_form *form = build(plane, 60, 2);
+    geob_scan_bounds *sb = NULL;
+    if (!form)
+        goto done;
+    const double picks[][2] = {{-1.5, 0.1}, {1.5, -0.1}, {0.0, 1.2}, {-0.3, -1.4}, {1.1, 1.1},
+                               {-0.6, 0.0}, {0.6, 0.05}};
+    enum { N = sizeof picks / sizeof *picks };
+    geob_id v[N];
+    for (size_t k = 0; k < N; k++)
+        v[k] = shape_nearest_vertex(plane, picks[k][0], picks[k][1], 0);
+    const double *xyz = geob_mesh_coords(plane);
+    static const struct {
+        geob_bounds bounds;
+        geob_geodesics geodesics;
+    } modes[] = {{GEOB_BOUNDS_TIGHT, GEOB_GEODESICS_EXACT}, {GEOB_BOUNDS_TIGHT, GEOB_GEODESICS_FMM},
+                 {GEOB_BOUNDS_PAPER, GEOB_GEODESICS_EXACT}, {GEOB_BOUNDS_PAPER, GEOB_GEODESICS_FMM}};
+    for (size_t m = 0; m < sizeof modes / sizeof *modes; m++) {
+        geob_query_options qo;
+        geob_query_options_init(&qo);
+        qo.bounds = modes[m].bounds;
+        qo.geodesics = modes[m].geodesics;
+        CHECK_STATUS(geob_scan_bounds_create(plane, &qo, &sb), GEOB_OK, NULL);
+        if (!sb)
+            continue;
+        size_t n_same = 0, n_pairs = 0, n_holding = 0, n_detour = 0, n_certified = 0;
+        for (size_t a = 0; a < N; a++)
+            for (size_t b = 0; b < N; b++) {
+                geob_answer x, y, q;
+                if (a == b || geob_scan_bounds_pair(sb, v[a], v[b], &x) ||
+                    geob_scan_bounds_pair(sb, v[b], v[a], &y) ||
+                    geob_query_pair(form, v[a], v[b], &qo, NULL, &q))
+                    continue;
+                n_pairs++;
+                n_same += x.i == v[a] && x.j == v[b] && same_answer(&x, &y) &&
+                          !memcmp(&x.lower, &q.lower, sizeof(double)) &&
+                          !memcmp(&x.upper, &q.upper, sizeof(double)) &&
+                          !memcmp(&x.holed_geodesic, &q.holed_geodesic, sizeof(double)) &&
+                          !memcmp(&x.fmm_distance, &q.fmm_distance, sizeof(double)) &&
+                          x.n_edges == q.n_edges && x.n_rim == q.n_rim && x.exact == q.exact &&
+                          x.source == GEOB_SOURCE_SCAN && x.estimate >= x.lower &&
+                          x.estimate <= x.upper;
+                double chord = vec3_dist(xyz + 3 * (size_t)v[a], xyz + 3 * (size_t)v[b]);
+                n_holding += x.lower <= chord && chord <= x.upper;
+                n_detour += !x.exact && x.upper > 1.01 * chord; /* the path around the hole */
+                n_certified += geob_scan_bounds_certified(sb, &x) ==
+                               geob_answer_certified(form, &qo, &q);
+            }
+        CHECK(n_pairs == N * (N - 1) && n_same == n_pairs && n_certified == n_pairs,
+              "mode %zu (%s bounds, %s geodesics): %zu of %zu pairs as the form's query gives "
+              "them, both ways; certified as geob_answer_certified says: %zu", m,
+              modes[m].bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper",
+              modes[m].geodesics == GEOB_GEODESICS_EXACT ? "exact" : "fmm", n_same, n_pairs,
+              n_certified);
+        if (modes[m].bounds == GEOB_BOUNDS_TIGHT)
+            CHECK(n_holding == n_pairs && n_detour >= 2, "tight mode %zu: %zu of %zu intervals "
+                  "hold the plane's chord; %zu pairs go round the hole, not exact", m, n_holding,
+                  n_pairs, n_detour);
+        geob_scan_bounds_free(sb);
+        sb = NULL;
+    }
+    /* what a caller can get wrong */
+    geob_answer a;
+    geob_query_options bad;
+    geob_query_options_init(&bad);
+    bad.fmm_slack = 1.5;
+    CHECK_STATUS(geob_scan_bounds_create(plane, &bad, &sb), GEOB_EINVAL, "fmm_slack");
+    CHECK(sb == NULL, "no bounds made from bad options");
+    CHECK_STATUS(geob_scan_bounds_create(NULL, NULL, &sb), GEOB_EINVAL, "mesh is NULL");
+    CHECK_STATUS(geob_scan_bounds_create(plane, NULL, &sb), GEOB_OK, NULL);
+    size_t n = geob_mesh_n_verts(plane);
+    CHECK_STATUS(geob_scan_bounds_pair(sb, 0, (geob_id)n, &a), GEOB_EINVAL, "does not exist");
+    CHECK_STATUS(geob_scan_bounds_pair(sb, 0, 1, NULL), GEOB_EINVAL, "answer is NULL");
+    CHECK(geob_scan_bounds_certified(NULL, &a) == 0, "no bounds, nothing certified");
+done:
+    geob_scan_bounds_free(sb);
+    geob_form_free(form);
+    geob_mesh_free(plane);
+}
+
 int main(void)
 {
     test_insertion();
@@ -1233,5 +1320,6 @@ int main(void)
     test_filled_ellipse();
     test_certified();
     test_symmetric();
+    test_scan_bounds();
     return check_report("test_query");
 }

@@ -11,6 +11,7 @@
  * mesh's rim table (mesh/rim_table.c), rounded down so that the term stays a bound.
  */
 #include "bounds/bounds.h"
+#include "core/vec3.h"
 
 #include <math.h>
 
@@ -323,4 +324,37 @@ bool bounds_interval(const bounds_plan *plan, const bounds_facts *f, double eucl
     double held = fmin(fmin(f->fmm, f->traced) / (1 + plan->slack), f->rim);
     *lower = fmin(fmax(euclid, isfinite(held) ? held : euclid), *upper);
     return exact;
+}
+
+void bounds_answer(const bounds_plan *plan, geob_id i, geob_id j, const bounds_facts *f,
+                   geob_answer *a)
+{
+    const double *xyz = plan->mesh->xyz;
+    double euclid = vec3_dist(xyz + 3 * (size_t)i, xyz + 3 * (size_t)j);
+    *a = (geob_answer){.i = i, .j = j, .holed_geodesic = f->traced, .fmm_distance = f->fmm,
+                       .n_edges = f->n_edges, .n_rim = f->n_rim, .source = GEOB_SOURCE_SCAN};
+    if (i == j) {
+        a->estimate = a->lower = a->upper = a->error_bound = 0.0;
+        a->exact = 1;
+        return;
+    }
+    a->exact = bounds_interval(plan, f, euclid, &a->lower, &a->upper);
+    if (plan->mode == GEOB_BOUNDS_PAPER && a->exact) {
+        /* the paper's rule: error bound 0, the interval a point */
+        a->estimate = a->upper;
+        a->error_bound = 0.0;
+        return;
+    }
+    double raw = fmin(f->fmm, f->traced);
+    if (!isfinite(raw))
+        raw = a->lower; /* a closed component apart from i's: nothing better is known */
+    a->estimate = fmin(fmax(raw, a->lower), a->upper);
+    a->error_bound = bounds_error_bound(a->estimate, a->lower, a->upper);
+}
+
+double bounds_error_bound(double estimate, double lower, double upper)
+{
+    if (!isfinite(upper) || !(estimate > 0))
+        return INFINITY;
+    return fmax(fabs(estimate - lower), fabs(upper - estimate)) / estimate;
 }

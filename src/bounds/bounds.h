@@ -17,6 +17,17 @@
 #include "fmm/fmm.h"
 #include "mesh/mesh.h"
 
+/* The default fmm_slack: fast marching ran up to 3.64 % long on the evaluation cases'
+ * pairs (bench_query --case), and 5 % covers that with a margin; rim vertices just
+ * behind a bend can run longer (bench_bounds, docs/bounds.md). */
+#define BOUNDS_FMM_SLACK 0.05
+
+/* The query options' defaults (geob_query_options_init), and a validated copy of the
+ * caller's options, every field checked (GEOB_EINVAL naming it): queries on a form and
+ * on a scan alone take the same options. */
+extern const geob_query_options bounds_defaults;
+geob_status bounds_take_options(const geob_query_options *user, geob_query_options *o);
+
 /* The scan's side of every query, settled once from the scan and the options, as FFTW
  * settles a plan: the mesh, its rim table, which bounds on which geodesics, and the
  * allowance for their error. Immutable once made: threads share one. */
@@ -121,11 +132,22 @@ geob_status bounds_relaxed_rim(const geob_mesh *mesh, const mesh_rim_table *tabl
                                geob_exact_workspace *exact, geob_fmm_workspace *fmm,
                                double *rim);
 
+/* Whether intervals on `mesh` under options o (validated) are guaranteed, for an
+ * answer flagged `exact` or not (geob_answer_certified says which). */
+bool bounds_certified(const geob_mesh *mesh, const geob_query_options *o, bool exact);
+
 /* Whether the scan's geodesic is the answer (the facts' fmm, traced, rim, n_rim set). */
 bool bounds_is_exact(const bounds_plan *plan, const bounds_facts *f);
 /* The pair's interval [lower, upper] from its facts and the chord |p_i - p_j|; returns
  * bounds_is_exact(). */
 bool bounds_interval(const bounds_plan *plan, const bounds_facts *f, double euclid,
                      double *lower, double *upper);
+/* The answer of the scan alone for the pair (i, j) from its facts: the interval, and the
+ * scan's geodesic clamped into it as the estimate (source GEOB_SOURCE_SCAN); a pair
+ * flagged exact keeps it whatever estimates the other pairs. */
+void bounds_answer(const bounds_plan *plan, geob_id i, geob_id j, const bounds_facts *f,
+                   geob_answer *a);
+/* e = max(|d - lower|, |upper - d|) / d; INFINITY where upper is or d is not > 0. */
+double bounds_error_bound(double estimate, double lower, double upper);
 
 #endif

@@ -39,18 +39,6 @@
 #include <omp.h>
 #endif
 
-static const geob_query_options query_defaults = {
-    .struct_size = sizeof(geob_query_options),
-    .bounds = GEOB_BOUNDS_TIGHT,
-    .fmm_slack = QUERY_FMM_SLACK,
-    .n_threads = 0,
-    .progress = NULL,
-    .progress_user = NULL,
-    .estimate = GEOB_ESTIMATE_FILLED,
-    .geodesics = GEOB_GEODESICS_EXACT,
-    .progress_interval = GEOB_PROGRESS_INTERVAL,
-};
-
 const char *geob_answer_source_name(geob_answer_source source)
 {
     switch (source) {
@@ -71,43 +59,9 @@ int geob_answer_certified(const geob_form *form, const geob_query_options *optio
                           const geob_answer *answer)
 {
     geob_query_options o;
-    if (!form || !answer || query_take_options(options, &o) != GEOB_OK)
+    if (!form || !answer || bounds_take_options(options, &o) != GEOB_OK)
         return 0;
-    const geob_mesh *mesh = geob_form_mesh(form);
-    if (geob_mesh_n_nonmanifold_edges(mesh) > 0 || geob_mesh_n_nonmanifold_vertices(mesh) > 0)
-        return 0;
-    if (o.bounds == GEOB_BOUNDS_PAPER)
-        return !answer->exact;
-    return o.geodesics == GEOB_GEODESICS_EXACT;
-}
-
-void geob_query_options_init_sized(geob_query_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &query_defaults, sizeof query_defaults);
-}
-
-geob_status query_take_options(const geob_query_options *user, geob_query_options *o)
-{
-    *o = query_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, user, "query options");
-    if (st)
-        return st;
-    if (o->bounds != GEOB_BOUNDS_TIGHT && o->bounds != GEOB_BOUNDS_PAPER)
-        return geob_fail(GEOB_EINVAL, "query options: bounds = %d, must be GEOB_BOUNDS_TIGHT or "
-                         "GEOB_BOUNDS_PAPER", (int)o->bounds);
-    if (!(o->fmm_slack >= 0 && o->fmm_slack < 1))
-        return geob_fail(GEOB_EINVAL, "query options: fmm_slack = %g, must be in [0, 1)",
-                         o->fmm_slack);
-    if (o->n_threads < 0)
-        return geob_fail(GEOB_EINVAL, "query options: n_threads = %d, must be >= 0 (0 = all)",
-                         o->n_threads);
-    if (o->geodesics != GEOB_GEODESICS_FMM && o->geodesics != GEOB_GEODESICS_EXACT)
-        return geob_fail(GEOB_EINVAL, "query options: geodesics = %d, must be GEOB_GEODESICS_FMM "
-                         "or GEOB_GEODESICS_EXACT", (int)o->geodesics);
-    if (o->estimate != GEOB_ESTIMATE_FILLED && o->estimate != GEOB_ESTIMATE_FORM)
-        return geob_fail(GEOB_EINVAL, "query options: estimate = %d, must be GEOB_ESTIMATE_FILLED "
-                         "or GEOB_ESTIMATE_FORM", (int)o->estimate);
-    return geob_check_progress_interval(o->progress_interval, "query options");
+    return bounds_certified(geob_form_mesh(form), &o, answer->exact);
 }
 
 geob_status query_check_form(const geob_form *form, const geob_query_options *o)
@@ -147,7 +101,7 @@ geob_status geob_query_workspace_create(const geob_form *form, geob_query_worksp
         return geob_fail(GEOB_ENOMEM, "query: no memory for a workspace");
     ws->form = form;
     /* the scan's marches depend on the mesh and its rim alone, not on the options */
-    const query_plan plan = query_plan_for(form, &query_defaults);
+    const query_plan plan = query_plan_for(form, &bounds_defaults);
     if ((st = bounds_workspace_init(&ws->scan, &plan.scan)))
         goto done;
     if (!(ws->delta_r = geob_alloc_array(s, sizeof *ws->delta_r)) ||
@@ -289,7 +243,7 @@ static void filled_pair_fmm(geob_query_workspace *ws, geob_id i, geob_id j, doub
      * and d(i, j) <= upper: the scan is part of the filled mesh. So the march may stop
      * short of every v with d(i, v) >= reach - |v - j|: the ellipse with foci i and j,
      * widened by fast marching's error and a few edges for the updates beside the path. */
-    double reach = (1 + QUERY_FMM_SLACK) * upper + QUERY_FILLED_MARGIN * filled->mean_edge_length;
+    double reach = (1 + BOUNDS_FMM_SLACK) * upper + QUERY_FILLED_MARGIN * filled->mean_edge_length;
     if (isfinite(reach)) {
         const double *p = filled->xyz, *q = filled->xyz + 3 * (size_t)j;
         for (size_t v = 0; v < filled->n_verts; v++) {
@@ -390,36 +344,17 @@ static double model_estimate(const geob_form *form, const query_plan *plan,
 void query_answer(const geob_form *form, const query_plan *plan, const query_facts *f,
                   geob_answer *a)
 {
-    const bounds_plan *scan = &plan->scan;
-    const double *xyz = form->mesh->xyz;
-    double euclid = vec3_dist(xyz + 3 * f->i, xyz + 3 * f->j);
-    *a = (geob_answer){.i = f->i, .j = f->j, .holed_geodesic = f->b.traced,
-                       .fmm_distance = f->b.fmm, .n_edges = f->b.n_edges, .n_rim = f->b.n_rim,
-                       .source = GEOB_SOURCE_SCAN};
-    if (f->i == f->j) {
-        a->estimate = a->lower = a->upper = a->error_bound = 0.0;
-        a->exact = 1;
-        return;
-    }
-    a->exact = bounds_interval(scan, &f->b, euclid, &a->lower, &a->upper);
-    if (scan->mode == GEOB_BOUNDS_PAPER && a->exact) {
-        /* the paper's rule: error bound 0, the interval a point */
-        a->estimate = a->upper;
-        a->error_bound = 0.0;
-        return;
-    }
-    double raw = a->exact ? fmin(f->b.fmm, f->b.traced) : model_estimate(form, plan, f, &a->source);
+    bounds_answer(&plan->scan, f->i, f->j, &f->b, a);
+    if (a->exact)
+        return; /* the scan's geodesic is the answer */
+    double raw = model_estimate(form, plan, f, &a->source);
     if (!isfinite(raw))
         raw = a->lower; /* a closed component apart from i's: nothing better is known */
-    if (scan->mode == GEOB_BOUNDS_PAPER && a->source == GEOB_SOURCE_FORM)
+    if (plan->scan.mode == GEOB_BOUNDS_PAPER && a->source == GEOB_SOURCE_FORM)
         a->estimate = raw; /* the paper's estimate, as it is */
     else
         a->estimate = fmin(fmax(raw, a->lower), a->upper);
-    if (!isfinite(a->upper) || !(a->estimate > 0))
-        a->error_bound = INFINITY;
-    else
-        a->error_bound = fmax(fabs(a->estimate - a->lower), fabs(a->upper - a->estimate)) /
-                         a->estimate;
+    a->error_bound = bounds_error_bound(a->estimate, a->lower, a->upper);
 }
 
 /* ---- one pair ----------------------------------------------------------------------- */
@@ -444,7 +379,7 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
     geob_status st;
     if (!form || !answer)
         return geob_fail(GEOB_EINVAL, "geob_query_pair: %s is NULL", form ? "answer" : "form");
-    if ((st = query_take_options(options, &o)) || (st = query_check_form(form, &o)) ||
+    if ((st = bounds_take_options(options, &o)) || (st = query_check_form(form, &o)) ||
         (st = query_check_ids(form, i, j, "query: ")))
         return st;
     geob_query_workspace *own = NULL;

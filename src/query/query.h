@@ -7,11 +7,6 @@
 #include "bounds/bounds.h"
 #include "form/form.h"
 
-/* The default fmm_slack: fast marching ran up to 3.64 % long on the evaluation cases'
- * pairs (bench_query --case), and 5 % covers that with a margin; rim vertices just
- * behind a bend can run longer (bench_bounds, docs/bounds.md). */
-#define QUERY_FMM_SLACK 0.05
-
 /* A pair's march on the filled mesh keeps to its ellipse widened by this many mean edge
  * lengths, so that the updates beside the shortest path run as in the whole ball
  * (bench_query --scan, the pairs that are not exact: on armadillo_scanner 192 of 192
@@ -63,8 +58,6 @@ typedef struct query_facts {
  * both *ws and *own (free *own afterwards). GEOB_EMISMATCH, GEOB_ENOMEM. */
 geob_status query_workspace_for(const geob_form *form, geob_query_workspace **ws,
                                 geob_query_workspace **own);
-/* Validated copy of the caller's options. */
-geob_status query_take_options(const geob_query_options *user, geob_query_options *o);
 /* Puts the smaller id of a pair first; true if it swapped them. Every pair is answered
  * in that order, so that (i, j) and (j, i) give one answer bit for bit (the marches from
  * either end round differently: up to 1.9 % apart on exact geodesics' estimates, 4.6 % on
@@ -98,7 +91,7 @@ typedef struct query_plan {
     bool form_across; /* pairs between components are: the filled mesh joins none */
     bool bridge;      /* pairs between components get the bridge: no form to ask */
 } query_plan;
-/* o: validated (query_take_options). */
+/* o: validated (bounds_take_options). */
 query_plan query_plan_for(const geob_form *form, const geob_query_options *o);
 /* Whether the filled mesh joins i and j: always where the scan does, and where a patch
  * joins the rims of two components (fill/fill_join.c). */

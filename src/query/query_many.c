@@ -270,7 +270,7 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     if (!form || (n_pairs && (!pairs || !answers)))
         return geob_fail(GEOB_EINVAL, "geob_query_pairs: %s is NULL",
                          !form ? "form" : !pairs ? "pairs" : "answers");
-    if ((st = query_take_options(options, &o)) || (st = query_check_form(form, &o)))
+    if ((st = bounds_take_options(options, &o)) || (st = query_check_form(form, &o)))
         return st;
     for (size_t p = 0; p < n_pairs; p++) {
         char where[64];
@@ -400,7 +400,7 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     geob_query_options o;
     if (!form)
         return geob_fail(GEOB_EINVAL, "geob_query_field: form is NULL");
-    if ((st = query_take_options(options, &o)) || (st = query_check_form(form, &o)) ||
+    if ((st = bounds_take_options(options, &o)) || (st = query_check_form(form, &o)) ||
         (st = query_check_ids(form, source, source, "query: source: ")))
         return st;
     geob_query_workspace *own = NULL;
