@@ -35,6 +35,32 @@ static int check_count;
               (what), g_, w_, t_);                                                    \
     } while (0)
 
+/* Allocation failures (geob_alloc_fail_after, core.h): `call` (a geob_status
+ * expression) is run with its k-th allocation failing, k = 1, 2, ..., after `reset` (a
+ * statement) each time, until it succeeds, where `release` frees what it made. Every
+ * failed run must give GEOB_ENOMEM with `failed_ok` true (what a failure leaves: an
+ * output set to NULL, ...), the call must succeed before allocation `limit`, and it must
+ * have failed at least `least` times (so the loop met the allocations it is about). */
+#define CHECK_ALLOC_FAILURES(what, limit, least, reset, call, failed_ok, release)     \
+    do {                                                                              \
+        size_t k_, failed_ = 0;                                                       \
+        int succeeded_ = 0;                                                           \
+        for (k_ = 1; k_ < (size_t)(limit); k_++) {                                    \
+            reset;                                                                    \
+            geob_alloc_fail_after(k_);                                                \
+            geob_status st_ = (call);                                                 \
+            geob_alloc_fail_after(0);                                                 \
+            if (st_ == GEOB_OK) {                                                     \
+                succeeded_ = 1;                                                       \
+                release;                                                              \
+                break;                                                                \
+            }                                                                         \
+            failed_ += st_ == GEOB_ENOMEM && (failed_ok);                             \
+        }                                                                             \
+        CHECK(succeeded_ && failed_ == k_ - 1 && k_ - 1 >= (size_t)(least),             \
+              "%s: allocations 1..%zu failing each give GEOB_ENOMEM", (what), k_ - 1); \
+    } while (0)
+
 /* A call returns the expected status, and its message contains `needle` (or NULL). */
 #define CHECK_STATUS(call, want, needle)                                              \
     do {                                                                              \

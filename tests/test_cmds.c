@@ -330,19 +330,10 @@ static void test_alloc_failures(void)
     const size_t n = 60;
     double *p = random_points(n, 3, 2.0, 12), *delta = distances(p, n, 3), *x = malloc(n * 3 * 8);
     const geob_cmds_method methods[2] = {GEOB_CMDS_DSYEVR, GEOB_CMDS_SUBSPACE};
-    for (int m = 0; m < 2; m++) {
-        size_t k, failures = 0;
-        for (k = 1; k < 100; k++) {
-            geob_alloc_fail_after(k);
-            geob_status st = geob_cmds(delta, n, n, 3, methods[m], x, NULL);
-            geob_alloc_fail_after(0);
-            if (st == GEOB_OK)
-                break;
-            failures += st == GEOB_ENOMEM && strstr(geob_errmsg(), "no memory") != NULL;
-        }
-        CHECK(failures == k - 1 && k > 3, "%s: allocations 1..%zu failing each give GEOB_ENOMEM "
-              "with a message", m ? "SUBSPACE" : "DSYEVR", k - 1);
-    }
+    for (int m = 0; m < 2; m++)
+        CHECK_ALLOC_FAILURES(m ? "SUBSPACE, with a message" : "DSYEVR, with a message", 100, 3,
+                             (void)0, geob_cmds(delta, n, n, 3, methods[m], x, NULL),
+                             strstr(geob_errmsg(), "no memory") != NULL, (void)0);
     free(x);
     free(delta);
     free(p);

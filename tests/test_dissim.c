@@ -140,16 +140,8 @@ static void test_refusals(void)
                  "sample 1 is vertex 121 of 121");
     CHECK(d == NULL, "nothing made");
 
-    size_t k, failures = 0;
-    for (k = 1; k < 100; k++) {
-        geob_alloc_fail_after(k);
-        geob_status st = geob_dissim_create(grid, s, 4, NULL, 0, &d);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK)
-            break;
-        failures += st == GEOB_ENOMEM && d == NULL;
-    }
-    CHECK(failures == k - 1 && k > 4, "allocations 1..%zu failing each give GEOB_ENOMEM", k - 1);
+    CHECK_ALLOC_FAILURES("the store", 100, 4, d = NULL,
+                         geob_dissim_create(grid, s, 4, NULL, 0, &d), d == NULL, (void)0);
     geob_dissim_free(d);
     geob_mesh_free(grid);
 }
@@ -311,18 +303,10 @@ static void test_fmm_knn(void)
     geob_mesh *grid = shape_holed_plane(12, 1.0, 0.3);
     geob_id s12[12];
     geob_sample_farthest(grid, 12, 4, NULL, s12, NULL);
-    size_t k, failures = 0;
-    for (k = 1; k < 300; k++) {
-        geob_alloc_fail_after(k);
-        geob_status st = dissim_create_with_knn(grid, s12, 12, &fo, GEOB_GEODESICS_FMM, 0, 3, &d,
-                                                &knn);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK)
-            break;
-        failures += st == GEOB_ENOMEM && d == NULL;
-    }
-    CHECK(failures == k - 1 && k > 10, "fmm store with nearest samples: allocations 1..%zu "
-          "failing each give GEOB_ENOMEM", k - 1);
+    CHECK_ALLOC_FAILURES("fmm store with nearest samples", 300, 10, d = NULL,
+                         dissim_create_with_knn(grid, s12, 12, &fo, GEOB_GEODESICS_FMM, 0, 3,
+                                                &d, &knn),
+                         d == NULL, (void)0);
     dissim_knn_release(&knn);
     geob_dissim_free(d);
     geob_mesh_free(grid);

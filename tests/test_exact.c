@@ -727,22 +727,11 @@ static void test_alloc_failures(void)
     printf("-- allocation failures\n");
     geob_mesh *grid = shape_holed_plane(20, 1.0, 0.2);
     size_t nv = geob_mesh_n_verts(grid), k, failures = 0;
-    for (k = 1; k < 100; k++) {
-        geob_exact_workspace *ws = NULL;
-        geob_alloc_fail_after(k);
-        geob_status st = geob_exact_workspace_create(grid, &ws);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            geob_exact_workspace_free(ws);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && ws == NULL;
-    }
-    CHECK(failures == k - 1 && k > 5, "workspace: allocations 1..%zu failing each give "
-          "GEOB_ENOMEM", k - 1);
+    geob_exact_workspace *ws = NULL;
+    CHECK_ALLOC_FAILURES("workspace", 100, 5, ws = NULL, geob_exact_workspace_create(grid, &ws),
+                         ws == NULL, geob_exact_workspace_free(ws));
     /* runs that cannot grow their pool fail cleanly, and the workspace works after */
     double *dist = malloc(nv * sizeof *dist), *want = malloc(nv * sizeof *want);
-    geob_exact_workspace *ws = NULL;
     geob_exact_workspace_create(grid, &ws);
     geob_exact_distance(grid, 5, NULL, ws, want, NULL, NULL);
     geob_exact_workspace_free(ws);
@@ -791,19 +780,10 @@ static void test_alloc_failures(void)
           n_enomem, n_right - 1);
     free(m);
     free(m_want);
-    failures = 0;
     const geob_id src[] = {0, 5, 9};
     double *rows = malloc(3 * nv * sizeof *rows);
-    for (k = 1; k < 200; k++) {
-        geob_alloc_fail_after(k);
-        geob_status st = geob_exact_distance_many(grid, src, 3, NULL, rows, nv);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK)
-            break;
-        failures += st == GEOB_ENOMEM;
-    }
-    CHECK(failures == k - 1 && k > 3, "distance_many: allocations 1..%zu failing each give "
-          "GEOB_ENOMEM", k - 1);
+    CHECK_ALLOC_FAILURES("distance_many", 200, 3, (void)0,
+                         geob_exact_distance_many(grid, src, 3, NULL, rows, nv), 1, (void)0);
     free(rows);
     free(dist);
     free(want);

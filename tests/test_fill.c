@@ -654,20 +654,9 @@ static void test_bowtie_and_nonmanifold(void)
         }
         geob_fill_free(fill);
         /* the rim walks' allocations fail like the others' */
-        size_t k, failures = 0;
-        for (k = 1; k < 2000; k++) {
-            fill = (geob_fill *)1;
-            geob_alloc_fail_after(k);
-            geob_status st = geob_fill_create(finned, NULL, &fill);
-            geob_alloc_fail_after(0);
-            if (st == GEOB_OK) {
-                geob_fill_free(fill);
-                break;
-            }
-            failures += st == GEOB_ENOMEM && fill == NULL;
-        }
-        CHECK(failures == k - 1 && k > 20, "fins: allocations 1..%zu failing each give "
-              "GEOB_ENOMEM", k - 1);
+        CHECK_ALLOC_FAILURES("fins", 2000, 20, fill = (geob_fill *)1,
+                             geob_fill_create(finned, NULL, &fill), fill == NULL,
+                             geob_fill_free(fill));
         geob_mesh_free(finned);
     }
 
@@ -829,20 +818,9 @@ static void test_cancel_and_alloc_failures(void)
     CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_ECANCELED, "canceled");
     CHECK(fill == NULL, "canceled: the output is NULL");
 
-    size_t k, failures = 0;
-    for (k = 1; k < 2000; k++) {
-        fill = (geob_fill *)1;
-        geob_alloc_fail_after(k);
-        geob_status st = geob_fill_create(scan, NULL, &fill);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            geob_fill_free(fill);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && fill == NULL;
-    }
-    CHECK(failures == k - 1 && k > 20, "holed plane: allocations 1..%zu failing each give "
-          "GEOB_ENOMEM (and leak nothing: the sanitizer build checks)", k - 1);
+    /* nothing leaks either: the sanitizer build checks */
+    CHECK_ALLOC_FAILURES("holed plane", 2000, 20, fill = (geob_fill *)1,
+                         geob_fill_create(scan, NULL, &fill), fill == NULL, geob_fill_free(fill));
     geob_mesh_free(scan);
 
     /* a loop cut at a bow-tie into two patches, and a loop left open */
@@ -851,20 +829,8 @@ static void test_cancel_and_alloc_failures(void)
     geob_mesh_options_init(&mo);
     mo.allow_nonmanifold = 1;
     scan = grid_without(6, cells, 2, &mo);
-    failures = 0;
-    for (k = 1; k < 2000; k++) {
-        fill = (geob_fill *)1;
-        geob_alloc_fail_after(k);
-        geob_status st = geob_fill_create(scan, NULL, &fill);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            geob_fill_free(fill);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && fill == NULL;
-    }
-    CHECK(failures == k - 1 && k > 20, "bow-tie grid: allocations 1..%zu failing each give "
-          "GEOB_ENOMEM", k - 1);
+    CHECK_ALLOC_FAILURES("bow-tie grid", 2000, 20, fill = (geob_fill *)1,
+                         geob_fill_create(scan, NULL, &fill), fill == NULL, geob_fill_free(fill));
     geob_mesh_free(scan);
 }
 

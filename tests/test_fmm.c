@@ -616,53 +616,25 @@ static void test_alloc_failures(void)
 {
     printf("-- allocation failures\n");
     geob_mesh *grid = shape_grid(11, 11, 1.0, 1.0, 0.2, 0, 3);
-    size_t k, failures = 0;
-    for (k = 1; k < 100; k++) {
-        geob_fmm_workspace *ws = NULL;
-        geob_alloc_fail_after(k);
-        geob_status st = geob_fmm_workspace_create(grid, &ws);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            geob_fmm_workspace_free(ws);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && ws == NULL;
-    }
-    CHECK(failures == k - 1, "workspace: allocations 1..%zu failing each give GEOB_ENOMEM", k - 1);
+    geob_fmm_workspace *ws = NULL;
+    CHECK_ALLOC_FAILURES("workspace", 100, 1, ws = NULL, geob_fmm_workspace_create(grid, &ws),
+                         ws == NULL, geob_fmm_workspace_free(ws));
 
     const geob_id src[] = {0, 5, 9}, tgt[] = {1, 2};
     double d[6];
     geob_fmm_options o;
     geob_fmm_options_init(&o);
     o.unfold_obtuse = 0; /* also the acute-only stencils */
-    failures = 0;
-    for (k = 1; k < 100; k++) {
-        geob_alloc_fail_after(k);
-        geob_status st = geob_fmm_distance_many(grid, src, 3, tgt, 2, &o, d, 2, NULL, 0);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK)
-            break;
-        failures += st == GEOB_ENOMEM;
-    }
-    CHECK(failures == k - 1 && k > 3, "distance_many: allocations 1..%zu failing each give "
-          "GEOB_ENOMEM", k - 1);
+    CHECK_ALLOC_FAILURES("distance_many", 100, 3, (void)0,
+                         geob_fmm_distance_many(grid, src, 3, tgt, 2, &o, d, 2, NULL, 0), 1,
+                         (void)0);
 
-    failures = 0;
     const double *x = geob_mesh_coords(grid);
-    for (k = 1; k < 200; k++) {
-        geob_mesh *copy = NULL;
-        geob_alloc_fail_after(k);
-        geob_status st = geob_mesh_create(geob_mesh_n_verts(grid), x, geob_mesh_n_faces(grid),
-                                          geob_mesh_faces(grid), NULL, &copy);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            geob_mesh_free(copy);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && copy == NULL;
-    }
-    CHECK(failures == k - 1 && k > 10, "mesh_create: allocations 1..%zu failing each give "
-          "GEOB_ENOMEM", k - 1);
+    geob_mesh *copy = NULL;
+    CHECK_ALLOC_FAILURES("mesh_create", 200, 10, copy = NULL,
+                         geob_mesh_create(geob_mesh_n_verts(grid), x, geob_mesh_n_faces(grid),
+                                          geob_mesh_faces(grid), NULL, &copy),
+                         copy == NULL, geob_mesh_free(copy));
     geob_mesh_free(grid);
 }
 

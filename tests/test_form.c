@@ -7,6 +7,7 @@
  */
 #include "check.h"
 #include "shapes.h"
+#include "util.h"
 
 #include "core/core.h"
 #include "form/form.h"
@@ -164,27 +165,13 @@ static bool same_form(const geob_form *a, const geob_form *b)
            memcmp(geob_form_coords(a), geob_form_coords(b), n * k * sizeof(double)) == 0;
 }
 
-static long file_size(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return -1;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fclose(f);
-    return n;
-}
-
+/* The file's bytes (test_slurp), their count in *n, -1 if it cannot be read. */
 static unsigned char *slurp(const char *path, long *n)
 {
-    *n = file_size(path);
-    FILE *f = fopen(path, "rb");
-    unsigned char *buf = malloc((size_t)*n + 1);
-    if (f && buf && fread(buf, 1, (size_t)*n, f) != (size_t)*n)
-        *n = -1;
-    if (f)
-        fclose(f);
-    return buf;
+    size_t size;
+    char *bytes = test_slurp(path, &size);
+    *n = bytes ? (long)size : -1;
+    return (unsigned char *)bytes;
 }
 
 static void test_files(void)
@@ -272,20 +259,10 @@ static void test_files(void)
           "save with allocations 1..%zu failing: GEOB_ENOMEM each, the file unchanged", k - 1);
     free(after);
 
-    failures = 0;
-    for (k = 1; k < 400; k++) {
-        geob_form *g = NULL;
-        geob_alloc_fail_after(k);
-        geob_status st = geob_form_load_buffer(bytes, (size_t)n, "alloc.form", &g);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            geob_form_free(g);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && !g;
-    }
-    CHECK(failures == k - 1 && k > 10, "load with allocations 1..%zu failing: GEOB_ENOMEM each",
-          k - 1);
+    geob_form *g = NULL;
+    CHECK_ALLOC_FAILURES("load", 400, 10, g = NULL,
+                         geob_form_load_buffer(bytes, (size_t)n, "alloc.form", &g), !g,
+                         geob_form_free(g));
     free(bytes);
     free(damaged);
     remove(again);

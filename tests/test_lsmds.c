@@ -611,31 +611,16 @@ static void test_alloc_failures(void)
         o.solver = variant & 1 ? GEOB_SOLVER_SMACOF : GEOB_SOLVER_LBFGS;
         o.kernel = variant & 2 ? GEOB_KERNEL_BLAS : GEOB_KERNEL_FUSED;
         o.n_threads = 1;
-        size_t kk, failures = 0;
-        for (kk = 1; kk < 100; kk++) {
-            memcpy(x, x0, n * 3 * sizeof *x);
-            geob_alloc_fail_after(kk);
-            geob_status st = geob_lsmds(p.delta, p.weight, n, n, k, &o, x, NULL);
-            geob_alloc_fail_after(0);
-            if (st == GEOB_OK)
-                break;
-            failures += st == GEOB_ENOMEM && memcmp(x, x0, n * 3 * sizeof *x) == 0;
-        }
-        CHECK(failures == kk - 1 && kk > 3, "geob_lsmds, %s, %s kernel: allocations 1..%zu "
-              "failing each give GEOB_ENOMEM, x untouched", o.solver ? "SMACOF" : "L-BFGS",
-              o.kernel == GEOB_KERNEL_BLAS ? "BLAS" : "FUSED", kk - 1);
+        char what[64];
+        snprintf(what, sizeof what, "geob_lsmds, %s, %s kernel, x untouched",
+                 o.solver ? "SMACOF" : "L-BFGS", o.kernel == GEOB_KERNEL_BLAS ? "BLAS" : "FUSED");
+        CHECK_ALLOC_FAILURES(what, 100, 3, memcpy(x, x0, n * 3 * sizeof *x),
+                             geob_lsmds(p.delta, p.weight, n, n, k, &o, x, NULL),
+                             memcmp(x, x0, n * 3 * sizeof *x) == 0, (void)0);
     }
-    size_t kk, failures = 0;
-    for (kk = 1; kk < 100; kk++) {
-        geob_alloc_fail_after(kk);
-        geob_status st = geob_stress(p.delta, p.weight, n, n, k, x0, GEOB_KERNEL_BLAS, 2, &e, x);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK)
-            break;
-        failures += st == GEOB_ENOMEM;
-    }
-    CHECK(failures == kk - 1 && kk > 3, "geob_stress: allocations 1..%zu failing each give "
-          "GEOB_ENOMEM", kk - 1);
+    CHECK_ALLOC_FAILURES("geob_stress", 100, 3, (void)0,
+                         geob_stress(p.delta, p.weight, n, n, k, x0, GEOB_KERNEL_BLAS, 2, &e, x),
+                         1, (void)0);
     free(x);
     free(x0);
     problem_free(&p);

@@ -212,23 +212,13 @@ static void test_alloc_failures(void)
     printf("-- allocation failures\n");
     geob_mesh *grid = shape_holed_plane(8, 2.0, 0.5);
     const double *x = geob_mesh_coords(grid);
-    size_t k, failures = 0;
-    for (k = 1; k < 400; k++) {
-        geob_mesh *copy = NULL;
-        geob_mesh_options o;
-        geob_mesh_options_init(&o);
-        geob_alloc_fail_after(k);
-        geob_status st = geob_mesh_create(geob_mesh_n_verts(grid), x, geob_mesh_n_faces(grid),
-                                          geob_mesh_faces(grid), &o, &copy);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            geob_mesh_free(copy);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && copy == NULL;
-    }
-    CHECK(failures == k - 1 && k > 10, "mesh_create with a problem to record: allocations "
-          "1..%zu failing each give GEOB_ENOMEM", k - 1);
+    geob_mesh *copy = NULL;
+    geob_mesh_options o;
+    geob_mesh_options_init(&o);
+    CHECK_ALLOC_FAILURES("mesh_create with a problem to record", 400, 10, copy = NULL,
+                         geob_mesh_create(geob_mesh_n_verts(grid), x, geob_mesh_n_faces(grid),
+                                          geob_mesh_faces(grid), &o, &copy),
+                         copy == NULL, geob_mesh_free(copy));
     geob_mesh_free(grid);
 }
 
@@ -323,20 +313,9 @@ static void test_copy(void)
           first.message ? first.message : "");
     geob_mesh_free(copy);
 
-    size_t k, failures = 0;
-    for (k = 1; k < 100; k++) {
-        copy = NULL;
-        geob_alloc_fail_after(k);
-        geob_status st = mesh_copy(warned ? warned : m, &copy);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            geob_mesh_free(copy);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && copy == NULL;
-    }
-    CHECK(failures == k - 1 && k > 20, "allocations 1..%zu failing each give GEOB_ENOMEM, "
-          "nothing leaked", k - 1);
+    CHECK_ALLOC_FAILURES("mesh_copy, nothing leaked", 100, 20, copy = NULL,
+                         mesh_copy(warned ? warned : m, &copy), copy == NULL,
+                         geob_mesh_free(copy));
     geob_mesh_free(warned);
     geob_mesh_free(m);
     geob_mesh_free(rebuilt);

@@ -147,16 +147,8 @@ static void test_cancel_and_alloc(void)
 
     geob_mesh *small = shape_grid(9, 9, 1.0, 1.0, 0.1, 0, 2);
     geob_id t[10];
-    size_t k, failures = 0;
-    for (k = 1; k < 100; k++) {
-        geob_alloc_fail_after(k);
-        geob_status r = geob_sample_farthest(small, 10, 1, NULL, t, NULL);
-        geob_alloc_fail_after(0);
-        if (r == GEOB_OK)
-            break;
-        failures += r == GEOB_ENOMEM;
-    }
-    CHECK(failures == k - 1 && k > 2, "allocations 1..%zu failing each give GEOB_ENOMEM", k - 1);
+    CHECK_ALLOC_FAILURES("sampling", 100, 2, (void)0,
+                         geob_sample_farthest(small, 10, 1, NULL, t, NULL), 1, (void)0);
     geob_mesh_free(small);
 }
 

@@ -617,32 +617,11 @@ static void test_errors(void)
                  "vertex 2 has a non-finite coordinate");
     geob_mesh_free(broken);
 
-    size_t k, failures = 0;
-    for (k = 1; k < 100; k++) {
-        ws = NULL;
-        geob_alloc_fail_after(k);
-        geob_status st = trace_workspace_create(grid, &ws);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK) {
-            trace_workspace_free(ws);
-            break;
-        }
-        failures += st == GEOB_ENOMEM && ws == NULL;
-    }
     /* three allocations: the workspace, its nodes, its heap (the incidences are the mesh's) */
-    CHECK(failures == k - 1 && k > 3, "trace_workspace_create: allocations 1..%zu failing each "
-          "give GEOB_ENOMEM", k - 1);
-    failures = 0;
-    for (k = 1; k < 100; k++) {
-        geob_alloc_fail_after(k);
-        geob_status st = trace_field(grid, dist, 0, 8, 0, upper);
-        geob_alloc_fail_after(0);
-        if (st == GEOB_OK)
-            break;
-        failures += st == GEOB_ENOMEM;
-    }
-    CHECK(failures == k - 1 && k > 4, "trace_field: allocations 1..%zu failing each give "
-          "GEOB_ENOMEM", k - 1);
+    CHECK_ALLOC_FAILURES("trace_workspace_create", 100, 3, ws = NULL,
+                         trace_workspace_create(grid, &ws), ws == NULL, trace_workspace_free(ws));
+    CHECK_ALLOC_FAILURES("trace_field", 100, 4, (void)0, trace_field(grid, dist, 0, 8, 0, upper),
+                         1, (void)0);
     free(dist);
     free(upper);
     geob_mesh_free(grid);
