@@ -110,6 +110,20 @@ void cli_progress_end(cli_progress *p);
 /* A stage's name for a person ("filling", "geodesics", ...). */
 const char *cli_stage_name(geob_stage s);
 
+/* The pairs read from f (named pairs_name in messages) answered on the form into
+ * out_path, written whole or not at all, a block at a time within memory_limit
+ * (ANSWERS, as `geobound pairs` writes it); *n_answered pairs. CLI_OK, or CLI_FAILED
+ * after saying why (cmd starts the message). */
+int cli_pairs_answer(const geob_form *form, const geob_query_options *options, FILE *f,
+                     const char *pairs_name, const char *out_path, size_t memory_limit,
+                     const char *cmd, size_t *n_answered);
+/* The field from `source` on the form (named model_name in the summary) into ply_path
+ * and png_path (either NULL), committed as a set, as `geobound field` writes them.
+ * CLI_OK, or CLI_FAILED after saying why. */
+int cli_field_write(const geob_form *form, const char *model_name, geob_id source,
+                    const geob_query_options *options, const char *ply_path,
+                    const char *png_path, size_t memory_limit, const char *cmd);
+
 int cmd_info(int argc, char **argv);
 int cmd_distance(int argc, char **argv);
 int cmd_build(int argc, char **argv);

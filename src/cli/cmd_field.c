@@ -73,36 +73,21 @@ static int parse_field(int argc, char **argv, field_args *a)
     return -1;
 }
 
-int cmd_field(int argc, char **argv)
+int cli_field_write(const geob_form *form, const char *model_name, geob_id source,
+                    const geob_query_options *options, const char *ply_path,
+                    const char *png_path, size_t memory_limit, const char *cmd)
 {
-    field_args a;
-    int parsed = parse_field(argc, argv, &a);
-    if (parsed >= 0)
-        return parsed;
-    const char *form_path = a.form_path, *ply_arg = a.ply_arg, *png_arg = a.png_arg;
-    const char *ply_path = cli_output_path(ply_arg), *png_path = cli_output_path(png_arg);
-    const geob_query_options qo = a.qo;
+    const geob_query_options qo = *options;
     int code = CLI_FAILED;
-    geob_form *form = NULL;
     double *est = NULL, *lo = NULL, *hi = NULL, *err = NULL;
     uint8_t *rgb = NULL;
     cli_output files[2]; /* the PLY and the PNG, committed together */
     size_t n_files = 0;
     geob_status st;
-    /* before any work: both outputs can be written */
-    if (!cli_check_output(ply_path, "field") || !cli_check_output(png_path, "field"))
-        goto done;
-    if (!(form = cli_load_model(form_path, NULL, a.allow_nonmanifold, "field")))
-        goto done;
     const geob_mesh *mesh = geob_form_mesh(form);
     size_t n = geob_mesh_n_verts(mesh);
-    geob_id source;
-    if (!cli_parse_id(a.source_text, n, "field: --source", &source)) {
-        code = CLI_USAGE;
-        goto done;
-    }
     /* estimate, lower, upper, error bound and colour per vertex */
-    if (!cli_memory_ok(a.memory_limit, n + 1, 4 * sizeof *est + 3, "the field's arrays", "field"))
+    if (!cli_memory_ok(memory_limit, n + 1, 4 * sizeof *est + 3, "the field's arrays", cmd))
         goto done;
     est = malloc((n + 1) * sizeof *est);
     lo = malloc((n + 1) * sizeof *lo);
@@ -110,13 +95,13 @@ int cmd_field(int argc, char **argv)
     err = malloc((n + 1) * sizeof *err);
     rgb = malloc(3 * (n + 1));
     if (!est || !lo || !hi || !err || !rgb) {
-        cli_error(CLI_FAILED, "field: out of memory for %zu vertices", n);
+        cli_error(CLI_FAILED, "%s: out of memory for %zu vertices", cmd, n);
         goto done;
     }
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     if ((st = geob_query_field(form, source, &qo, NULL, est, lo, hi))) {
-        code = cli_fail_status(st, "field");
+        code = cli_fail_status(st, cmd);
         goto done;
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
@@ -133,7 +118,7 @@ int cmd_field(int argc, char **argv)
         }
     }
     cli_note("%s: field from vertex %u to %zu vertices in %.3f s (%s bounds); farthest estimate "
-           "%.6g, largest relative error bound %.3g\n", form_path, source, n,
+           "%.6g, largest relative error bound %.3g\n", model_name, source, n,
            (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec),
            qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper", far, worst);
     for (size_t v = 0; v < n; v++) {
@@ -169,15 +154,9 @@ int cmd_field(int argc, char **argv)
             !cli_output_png(&files[n_files++], mesh, rgb, &ro))
             goto done;
     }
-    bool committed = cli_outputs_commit(files, n_files);
+    if (cli_outputs_commit(files, n_files))
+        code = CLI_OK;
     n_files = 0;
-    if (!committed)
-        goto done;
-    if (ply_path)
-        cli_note("  wrote %s\n", cli_output_name(ply_arg));
-    if (png_path)
-        cli_note("  wrote %s\n", cli_output_name(png_arg));
-    code = CLI_OK;
 done:
     for (size_t k = 0; k < n_files; k++)
         cli_output_abandon(&files[k]);
@@ -186,6 +165,36 @@ done:
     free(hi);
     free(err);
     free(rgb);
+    return code;
+}
+
+int cmd_field(int argc, char **argv)
+{
+    field_args a;
+    int parsed = parse_field(argc, argv, &a);
+    if (parsed >= 0)
+        return parsed;
+    const char *ply_path = cli_output_path(a.ply_arg), *png_path = cli_output_path(a.png_arg);
+    int code = CLI_FAILED;
+    geob_form *form = NULL;
+    /* before any work: both outputs can be written */
+    if (!cli_check_output(ply_path, "field") || !cli_check_output(png_path, "field"))
+        goto done;
+    if (!(form = cli_load_model(a.form_path, NULL, a.allow_nonmanifold, "field")))
+        goto done;
+    geob_id source;
+    if (!cli_parse_id(a.source_text, geob_mesh_n_verts(geob_form_mesh(form)), "field: --source",
+                      &source)) {
+        code = CLI_USAGE;
+        goto done;
+    }
+    code = cli_field_write(form, a.form_path, source, &a.qo, ply_path, png_path, a.memory_limit,
+                           "field");
+    if (code == CLI_OK && ply_path)
+        cli_note("  wrote %s\n", cli_output_name(a.ply_arg));
+    if (code == CLI_OK && png_path)
+        cli_note("  wrote %s\n", cli_output_name(a.png_arg));
+done:
     geob_form_free(form);
     return code;
 }

@@ -65,6 +65,79 @@ static FILE *open_pairs(const char *path)
     return f;
 }
 
+/* The smallest block of pairs must fit the limit; *block: the pairs a block holds. */
+static bool pairs_block(size_t memory_limit, const char *cmd, size_t *block)
+{
+    /* the block, from the limit: ids and answers; refused if not even the smallest fits */
+    size_t per_pair = 2 * sizeof(geob_id) + sizeof(geob_answer) + PAIRS_LIBRARY_BYTES;
+    if (!cli_memory_ok(memory_limit, PAIRS_BLOCK_MIN, per_pair, "the smallest block of pairs",
+                       cmd))
+        return false;
+    *block = PAIRS_BLOCK;
+    if (memory_limit && memory_limit / per_pair < *block)
+        *block = memory_limit / per_pair;
+    return true;
+}
+
+int cli_pairs_answer(const geob_form *form, const geob_query_options *options, FILE *f,
+                     const char *pairs_name, const char *out_path, size_t memory_limit,
+                     const char *cmd, size_t *n_answered)
+{
+    int code = CLI_FAILED;
+    geob_id *pairs = NULL;
+    geob_answer *answers = NULL;
+    cli_output out = {0};
+    size_t block;
+    geob_query_options qo = *options;
+    *n_answered = 0;
+    if (!pairs_block(memory_limit, cmd, &block))
+        return CLI_FAILED;
+    if (!(pairs = malloc(block * 2 * sizeof *pairs)) ||
+        !(answers = malloc(block * sizeof *answers))) {
+        cli_error(CLI_FAILED, "%s: no memory for a block of %zu pairs", cmd, block);
+        goto done;
+    }
+    cli_pairs_reader r;
+    cli_pairs_reader_init(&r, f, pairs_name, geob_mesh_n_verts(geob_form_mesh(form)));
+    if (!cli_output_open(&out, out_path))
+        goto done;
+    cli_output_printf(&out,
+                      "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource"
+                      "\tcertified\n");
+    /* progress, and SIGINT, SIGTERM: stop within the block */
+    cli_progress bar;
+    cli_progress_init(&bar);
+    qo.progress = cli_progress_report;
+    qo.progress_user = &bar;
+    size_t n;
+    while (cli_pairs_read(&r, pairs, block, &n) && n) {
+        cli_defer_signals(false);
+        geob_status st = geob_query_pairs(form, pairs, n, &qo, answers);
+        cli_progress_end(&bar);
+        cli_undefer_signals(false); /* interrupted: ends here, the temporary removed */
+        if (st) {
+            code = cli_fail_status(st, cmd);
+            goto done;
+        }
+        for (size_t p = 0; p < n; p++)
+            write_answer(&out, &answers[p], geob_answer_certified(form, &qo, &answers[p]));
+    }
+    if (r.failed) {
+        cli_error(CLI_FAILED, "%s: %s", cmd, r.msg);
+        goto done;
+    }
+    if (!cli_output_commit(&out))
+        goto done;
+    *n_answered = r.n_pairs;
+    code = CLI_OK;
+done:
+    if (out.w)
+        cli_output_abandon(&out);
+    free(pairs);
+    free(answers);
+    return code;
+}
+
 int cmd_pairs(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -113,75 +186,25 @@ int cmd_pairs(int argc, char **argv)
     bool from_stdin = strcmp(pairs_path, "-") == 0;
 
     int code = CLI_FAILED;
-    geob_id *pairs = NULL;
-    geob_answer *answers = NULL;
     geob_form *form = NULL;
-    cli_output out = {0};
     FILE *f = NULL;
-    /* the block, from the limit: ids and answers; refused if not even the smallest fits */
-    size_t per_pair = 2 * sizeof *pairs + sizeof *answers + PAIRS_LIBRARY_BYTES;
-    size_t block = PAIRS_BLOCK;
-    if (!cli_memory_ok(memory_limit, PAIRS_BLOCK_MIN, per_pair, "the smallest block of pairs",
-                       "pairs"))
-        goto done;
-    if (memory_limit && memory_limit / per_pair < block)
-        block = memory_limit / per_pair;
-    /* before any work: the output can be written, the pairs can be read */
-    if (!cli_check_output(out_path, "pairs"))
+    size_t block, n_answered;
+    /* before any work: the limit holds a block, the output can be written, the pairs
+     * can be read */
+    if (!pairs_block(memory_limit, "pairs", &block) || !cli_check_output(out_path, "pairs"))
         goto done;
     if (!(f = from_stdin ? stdin : open_pairs(pairs_path)))
         goto done;
     if (!(form = cli_load_model(form_path, mesh_path, allow_nonmanifold, "pairs")))
         goto done;
-    if (!(pairs = malloc(block * 2 * sizeof *pairs)) ||
-        !(answers = malloc(block * sizeof *answers))) {
-        cli_error(CLI_FAILED, "pairs: no memory for a block of %zu pairs (%zu bytes)", block,
-                  block * per_pair);
-        goto done;
-    }
-    cli_pairs_reader r;
-    cli_pairs_reader_init(&r, f, from_stdin ? "standard input" : pairs_path,
-                          geob_mesh_n_verts(geob_form_mesh(form)));
-    if (!cli_output_open(&out, out_path))
-        goto done;
-    cli_output_printf(&out,
-                      "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource"
-                      "\tcertified\n");
-    /* progress, and SIGINT, SIGTERM: stop within the block */
-    cli_progress bar;
-    cli_progress_init(&bar);
-    qo.progress = cli_progress_report;
-    qo.progress_user = &bar;
-    size_t n;
-    while (cli_pairs_read(&r, pairs, block, &n) && n) {
-        cli_defer_signals(false);
-        geob_status st = geob_query_pairs(form, pairs, n, &qo, answers);
-        cli_progress_end(&bar);
-        cli_undefer_signals(false); /* interrupted: ends here, the temporary removed */
-        if (st) {
-            code = cli_fail_status(st, "pairs");
-            goto done;
-        }
-        for (size_t p = 0; p < n; p++)
-            write_answer(&out, &answers[p], geob_answer_certified(form, &qo, &answers[p]));
-    }
-    if (r.failed) {
-        cli_error(CLI_FAILED, "pairs: %s", r.msg);
-        goto done;
-    }
-    bool ok = cli_output_commit(&out);
-    if (!ok)
-        goto done;
-    cli_note("%s: %zu pairs answered (%s bounds)\n", cli_output_name(out_arg), r.n_pairs,
-             qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
-    code = CLI_OK;
+    code = cli_pairs_answer(form, &qo, f, from_stdin ? "standard input" : pairs_path, out_path,
+                            memory_limit, "pairs", &n_answered);
+    if (code == CLI_OK)
+        cli_note("%s: %zu pairs answered (%s bounds)\n", cli_output_name(out_arg), n_answered,
+                 qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
 done:
-    if (out.w)
-        cli_output_abandon(&out);
     if (f && f != stdin)
         fclose(f);
-    free(pairs);
-    free(answers);
     geob_form_free(form);
     return code;
 }
