@@ -131,6 +131,7 @@ int cmd_pairs(int argc, char **argv);
 int cmd_query(int argc, char **argv);
 int cmd_field(int argc, char **argv);
 int cmd_fill(int argc, char **argv);
+int cmd_batch(int argc, char **argv);
 
 /* "geobound: <what>: <library message>" on stderr; returns CLI_FAILED. */
 int cli_fail_status(geob_status st, const char *what);

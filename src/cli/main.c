@@ -8,6 +8,7 @@
  *   geobound pairs FORM|MESH --pairs P ...    estimates with bounds, many pairs
  *   geobound query FORM|MESH I J ...          one pair
  *   geobound field FORM|MESH --source V ...   one source to every vertex
+ *   geobound batch MANIFEST -o DIR ...        a data set, scan after scan
  *   geobound help [COMMAND], geobound COMMAND --help, geobound --version
  * (the table `commands` below holds each one's usage and help).
  *
@@ -135,6 +136,27 @@ static const command commands[] = {
      "\n"
      QUERY_HELP
      COMMON_HELP},
+    {"batch", cmd_batch, "geobound batch MANIFEST -o DIR [OPTIONS]",
+     "A data set, scan after scan. MANIFEST is tab separated; its first line names the\n"
+     "columns: mesh (required), name, pairs (a file of pairs), sources (vertex ids for\n"
+     "fields, separated by commas); paths are relative to the manifest's folder. Each\n"
+     "scan gets DIR/NAME/: NAME.form, fill.tsv (a line a rim loop), answers.tsv (with\n"
+     "pairs), field-V.ply (a source each), log.txt, and done.tsv once complete;\n"
+     "DIR/summary.tsv has a row a scan: status ok, failed (with the reason) or skipped,\n"
+     "vertices, rim loops, loops patched, samples, normalised stress, seconds, peak\n"
+     "memory. A scan that fails does not stop the batch. Run again, the same command\n"
+     "skips every scan done with the same options and inputs whose outputs are whole.\n"
+     "Exit status: 0 no scan failed, 1..100 that many failed, 101 more, 255 the batch\n"
+     "could not run (usage, manifest, DIR).\n"
+     "\n"
+     "  -o, --output DIR         the folder of the outputs (required; made if missing)\n"
+     "  --samples N              samples of each form (default 500; 0: the fill alone)\n"
+     "  --dim K                  embedding dimension, 1..16 (default 3)\n"
+     "  --seed S                 farthest point sampling's first sample\n"
+     "  --no-fill                keep the holes\n"
+     QUERY_HELP
+     "  --memory-limit SIZE      for each scan's store, blocks of pairs and fields\n"
+     COMMON_HELP},
     {"field", cmd_field, "geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png] [OPTIONS]",
      "The estimate and bounds from vertex V to every vertex: PLY scalars estimate, lower,\n"
      "upper, error_bound (relative) and the estimate as colour; a PNG picture of it.\n"
@@ -178,6 +200,9 @@ static void usage(FILE *f)
             "      one pair, for a person to read\n"
             "  geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png]\n"
             "      estimate and bounds from V to every vertex\n"
+            "  geobound batch MANIFEST -o DIR\n"
+            "      a data set: every scan's form, fill report, answers and fields, a summary,\n"
+            "      resumed where it stopped\n"
             "  geobound help COMMAND     (or geobound COMMAND --help): a command's options\n"
             "  geobound --version\n"
             "\n"

@@ -1,0 +1,830 @@
+/*
+ * geobound batch MANIFEST -o DIR [OPTIONS]: a data set, scan after scan.
+ *
+ * MANIFEST is tab separated, its first line naming the columns: `mesh` (required),
+ * `name`, `pairs` (a file of pairs) and `sources` (vertex ids for fields, separated by
+ * commas); paths are relative to the manifest's folder. Each scan gets DIR/NAME/ with
+ * what the single commands write: NAME.form (build), fill.tsv (a line a rim loop),
+ * answers.tsv (pairs), field-V.ply (field) and log.txt (what the commands said), and
+ * done.tsv last, which records the options, the inputs' sizes and times, the figures
+ * and every output's size and checksum. DIR/summary.tsv has a row a scan, rewritten
+ * whole after each.
+ *
+ * Each scan runs in a child process of its own (batch_fork), so that a scan that fails
+ * in any way, a bad file, a refused mesh, memory exhausted or a crash, is recorded with
+ * its reason and the batch goes on; the child's resource use gives the scan's peak
+ * memory. Every file is written beside its target and renamed whole (cli_output). A
+ * rerun of the same command skips each scan whose done.tsv matches the options and
+ * inputs and whose outputs still have the recorded sizes and checksums, so a batch that
+ * was killed resumes where it stopped.
+ *
+ * Exit status, as GNU parallel's: 0 when no scan failed; 1..100 that many failed; 101
+ * more than 100; 255 the batch itself could not run (a bad manifest, DIR unwritable,
+ * usage).
+ */
+#include "cli.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+enum { BATCH_ERROR = 255, BATCH_MANY_FAILED = 101, BATCH_FIELD = 4096 };
+
+/* The version of done.tsv: a record of another version is not trusted. */
+#define BATCH_RECORD_VERSION "geobound batch record 1"
+
+/* One line of the manifest. */
+typedef struct batch_scan {
+    size_t line;
+    char *name, *mesh, *pairs, *sources; /* sources: "0,15,200" as written, or NULL */
+} batch_scan;
+
+/* What the batch was asked, once for all scans. */
+typedef struct batch_args {
+    const char *manifest, *dir;
+    geob_form_options fo;
+    geob_query_options qo;
+    bool allow_nonmanifold;
+    size_t memory_limit;
+} batch_args;
+
+typedef enum { SCAN_OK, SCAN_FAILED, SCAN_SKIPPED } scan_status;
+
+/* A scan's row of the summary. */
+typedef struct batch_result {
+    scan_status status;
+    char reason[512];
+    size_t n_verts, n_loops, n_filled, n_samples;
+    double stress, seconds, peak_mib;
+} batch_result;
+
+/* ---- the manifest ------------------------------------------------------------------ */
+
+static char *copy_text(const char *s, size_t n)
+{
+    char *c = malloc(n + 1);
+    if (c) {
+        memcpy(c, s, n);
+        c[n] = '\0';
+    }
+    return c;
+}
+
+/* path as written, or under the manifest's folder when relative; NULL without memory */
+static char *resolve_path(const char *folder, const char *path)
+{
+    if (path[0] == '/' || !folder[0])
+        return copy_text(path, strlen(path));
+    size_t n = strlen(folder) + strlen(path) + 2;
+    char *p = malloc(n);
+    if (p)
+        snprintf(p, n, "%s/%s", folder, path);
+    return p;
+}
+
+/* A scan's name: letters, digits, '.', '_', '-', not starting with '.'. */
+static bool name_ok(const char *name)
+{
+    if (!name[0] || name[0] == '.' || strlen(name) > 200)
+        return false;
+    for (const char *c = name; *c; c++)
+        if (!(isalnum((unsigned char)*c) || *c == '.' || *c == '_' || *c == '-'))
+            return false;
+    return true;
+}
+
+/* The mesh file's name without its folder and extension. */
+static char *name_from_mesh(const char *mesh)
+{
+    const char *base = strrchr(mesh, '/');
+    base = base ? base + 1 : mesh;
+    const char *dot = strrchr(base, '.');
+    return copy_text(base, dot && dot > base ? (size_t)(dot - base) : strlen(base));
+}
+
+static void free_scans(batch_scan *scans, size_t n)
+{
+    for (size_t k = 0; k < n; k++) {
+        free(scans[k].name);
+        free(scans[k].mesh);
+        free(scans[k].pairs);
+        free(scans[k].sources);
+    }
+    free(scans);
+}
+
+/* The columns of the header line: which field holds what (-1: absent). */
+typedef struct manifest_columns {
+    int mesh, name, pairs, sources, n;
+} manifest_columns;
+
+static bool read_header(char *line, const char *path, size_t line_no, manifest_columns *c)
+{
+    *c = (manifest_columns){-1, -1, -1, -1, 0};
+    for (char *field = strtok(line, "\t"); field; field = strtok(NULL, "\t"), c->n++) {
+        int *slot = !strcmp(field, "mesh")      ? &c->mesh
+                    : !strcmp(field, "name")    ? &c->name
+                    : !strcmp(field, "pairs")   ? &c->pairs
+                    : !strcmp(field, "sources") ? &c->sources
+                                                : NULL;
+        if (!slot || *slot >= 0) {
+            cli_error(CLI_FAILED, "batch: %s: line %zu: column '%s' %s (columns: mesh, and "
+                      "name, pairs, sources if wanted)", path, line_no, field,
+                      slot ? "twice" : "unknown");
+            return false;
+        }
+        *slot = c->n;
+    }
+    if (c->mesh < 0) {
+        cli_error(CLI_FAILED, "batch: %s: line %zu: no 'mesh' column in the header (tab "
+                  "separated: mesh, and name, pairs, sources if wanted)", path, line_no);
+        return false;
+    }
+    return true;
+}
+
+/* One scan from a data line (fields split at tabs in place); false after saying why. */
+static bool read_scan(char *line, const char *path, size_t line_no, const manifest_columns *c,
+                      const char *folder, batch_scan *s)
+{
+    const char *field[BATCH_FIELD / 64] = {0};
+    int n = 0;
+    *s = (batch_scan){.line = line_no};
+    for (char *start = line;; n++) {
+        char *tab = strchr(start, '\t');
+        if (n < (int)(sizeof field / sizeof *field))
+            field[n] = start;
+        if (!tab) {
+            n++;
+            break;
+        }
+        *tab = '\0';
+        start = tab + 1;
+    }
+    if (n > c->n) {
+        cli_error(CLI_FAILED, "batch: %s: line %zu: %d fields, the header names %d", path,
+                  line_no, n, c->n);
+        return false;
+    }
+    const char *mesh = field[c->mesh];
+    if (!mesh || !mesh[0]) {
+        cli_error(CLI_FAILED, "batch: %s: line %zu: no mesh", path, line_no);
+        return false;
+    }
+    const char *name = c->name >= 0 ? field[c->name] : NULL;
+    const char *pairs = c->pairs >= 0 ? field[c->pairs] : NULL;
+    const char *sources = c->sources >= 0 ? field[c->sources] : NULL;
+    s->mesh = resolve_path(folder, mesh);
+    s->name = name && name[0] ? copy_text(name, strlen(name)) : name_from_mesh(mesh);
+    s->pairs = pairs && pairs[0] ? resolve_path(folder, pairs) : NULL;
+    s->sources = sources && sources[0] ? copy_text(sources, strlen(sources)) : NULL;
+    if (!s->mesh || !s->name || (pairs && pairs[0] && !s->pairs) ||
+        (sources && sources[0] && !s->sources)) {
+        cli_error(CLI_FAILED, "batch: no memory for the manifest");
+        return false;
+    }
+    if (!name_ok(s->name)) {
+        cli_error(CLI_FAILED, "batch: %s: line %zu: '%s' cannot name a scan's folder (letters, "
+                  "digits, '.', '_' and '-', not starting with '.'; a 'name' column gives "
+                  "one)", path, line_no, s->name);
+        return false;
+    }
+    return true;
+}
+
+/* The scans of the manifest, in its order; NULL after saying why. */
+static batch_scan *read_manifest(const char *path, size_t *n_scans)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        cli_error(CLI_FAILED, "batch: %s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    char *folder = copy_text(path, strrchr(path, '/') ? (size_t)(strrchr(path, '/') - path) : 0);
+    batch_scan *scans = NULL;
+    size_t n = 0, cap = 0, line_no = 0;
+    manifest_columns columns;
+    bool header = false, ok = folder != NULL;
+    char line[BATCH_FIELD];
+    while (ok && fgets(line, sizeof line, f)) {
+        line_no++;
+        size_t len = strlen(line);
+        if (len == sizeof line - 1 && line[len - 1] != '\n') {
+            cli_error(CLI_FAILED, "batch: %s: line %zu: longer than %d bytes", path, line_no,
+                      BATCH_FIELD - 2);
+            ok = false;
+            break;
+        }
+        while (len && (line[len - 1] == '\n' || line[len - 1] == '\r'))
+            line[--len] = '\0';
+        if (!len || line[0] == '#')
+            continue;
+        if (!header) {
+            ok = header = read_header(line, path, line_no, &columns);
+            continue;
+        }
+        if (n == cap) {
+            batch_scan *more = realloc(scans, (cap = cap ? 2 * cap : 16) * sizeof *scans);
+            if (!more) {
+                cli_error(CLI_FAILED, "batch: no memory for the manifest");
+                ok = false;
+                break;
+            }
+            scans = more;
+        }
+        ok = read_scan(line, path, line_no, &columns, folder, &scans[n]);
+        n++; /* freed with the others, whole or not */
+        for (size_t k = 0; ok && k + 1 < n; k++)
+            if (!strcmp(scans[k].name, scans[n - 1].name)) {
+                cli_error(CLI_FAILED, "batch: %s: lines %zu and %zu both name the scan '%s' (a "
+                          "'name' column tells them apart)", path, scans[k].line, line_no,
+                          scans[n - 1].name);
+                ok = false;
+            }
+    }
+    if (ok && (ferror(f) || !header)) {
+        cli_error(CLI_FAILED, "batch: %s: %s", path, ferror(f) ? "read error" : "no header line "
+                  "(tab separated: mesh, and name, pairs, sources if wanted)");
+        ok = false;
+    }
+    fclose(f);
+    free(folder);
+    if (!ok) {
+        free_scans(scans, n);
+        return NULL;
+    }
+    *n_scans = n;
+    return scans;
+}
+
+/* ---- the record of a scan done ------------------------------------------------------ */
+
+/* 64-bit FNV-1a of a file's bytes and its size; false if it cannot be read. */
+static bool file_digest(const char *path, uint64_t *digest, uint64_t *size)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return false;
+    uint64_t h = 0xcbf29ce484222325ull, n = 0;
+    unsigned char buf[1 << 16];
+    size_t got;
+    while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
+        for (size_t k = 0; k < got; k++)
+            h = (h ^ buf[k]) * 0x100000001b3ull;
+        n += got;
+    }
+    bool ok = !ferror(f);
+    fclose(f);
+    *digest = h;
+    *size = n;
+    return ok;
+}
+
+/* What makes a scan's outputs what they are: the options and the inputs (path, size,
+ * modification time), one line each, as done.tsv keeps them. */
+static void scan_inputs(const batch_args *a, const batch_scan *s, char *text, size_t size)
+{
+    const geob_form_options *fo = &a->fo;
+    const geob_query_options *qo = &a->qo;
+    int n = snprintf(text, size,
+                     "%s\noptions\tsamples=%zu dim=%d solver=%d seed=%llu max_iter=%d "
+                     "rel_tol=%.17g fill=%d form_geodesics=%d bounds=%d estimate=%d "
+                     "geodesics=%d slack=%.17g allow_nonmanifold=%d\nsources\t%s\n",
+                     BATCH_RECORD_VERSION, fo->n_samples, fo->dim, (int)fo->solver,
+                     (unsigned long long)fo->seed, fo->max_iter, fo->rel_tol, fo->fill,
+                     (int)fo->geodesics, (int)qo->bounds, (int)qo->estimate,
+                     (int)qo->geodesics, qo->fmm_slack, a->allow_nonmanifold,
+                     s->sources ? s->sources : "");
+    const char *inputs[2] = {s->mesh, s->pairs};
+    for (int k = 0; k < 2 && n > 0 && (size_t)n < size; k++) {
+        struct stat sb;
+        if (!inputs[k])
+            continue;
+        bool seen = stat(inputs[k], &sb) == 0;
+        n += snprintf(text + n, size - (size_t)n, "%s\t%s\t%lld\t%lld.%09ld\n",
+                      k ? "pairs" : "mesh", inputs[k], seen ? (long long)sb.st_size : -1LL,
+                      seen ? (long long)sb.st_mtim.tv_sec : 0LL, seen ? sb.st_mtim.tv_nsec : 0L);
+    }
+}
+
+/* DIR/NAME/FILE into buf. */
+static const char *scan_file(char *buf, size_t size, const char *dir, const char *name,
+                             const char *file)
+{
+    snprintf(buf, size, "%s/%s/%s", dir, name, file);
+    return buf;
+}
+
+/* The whole of a small file, NUL terminated; NULL if it cannot be read. */
+static char *read_small_file(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 4096, n = 0, got;
+    char *buf = malloc(cap + 1);
+    while (buf && (got = fread(buf + n, 1, cap - n, f)) > 0)
+        if ((n += got) == cap) {
+            char *more = cap < (1u << 24) ? realloc(buf, 2 * cap + 1) : NULL;
+            if (!more)
+                free(buf);
+            buf = more;
+            cap *= 2;
+        }
+    fclose(f);
+    if (buf)
+        buf[n] = '\0';
+    return buf;
+}
+
+/* The outputs of a scan: NAME.form, fill.tsv, answers.tsv with pairs, field-V.ply a
+ * source (the ids as the manifest writes them, checked to be numbers). */
+typedef struct scan_outputs {
+    size_t n;
+    char file[64][64];
+} scan_outputs;
+
+/* false with the reason in `reason` if a source is not a number or there are too many */
+static bool list_outputs(const batch_scan *s, scan_outputs *out, char *reason, size_t size)
+{
+    out->n = 0;
+    snprintf(out->file[out->n++], sizeof out->file[0], "%s.form", s->name);
+    snprintf(out->file[out->n++], sizeof out->file[0], "fill.tsv");
+    if (s->pairs)
+        snprintf(out->file[out->n++], sizeof out->file[0], "answers.tsv");
+    for (const char *t = s->sources; t && *t;) {
+        size_t len = strcspn(t, ", ");
+        bool digits = len > 0 && len < 11;
+        for (size_t k = 0; k < len; k++)
+            digits = digits && isdigit((unsigned char)t[k]);
+        if (!digits || out->n == sizeof out->file / sizeof *out->file) {
+            snprintf(reason, size, "sources: '%.*s' %s", (int)len, t,
+                     digits ? "is one too many (at most 61 a scan)" : "is not a vertex id");
+            return false;
+        }
+        snprintf(out->file[out->n++], sizeof out->file[0], "field-%.*s.ply", (int)len, t);
+        t += len;
+        t += strspn(t, ", ");
+    }
+    return true;
+}
+
+/* Whether the scan's done.tsv starts with `inputs`, ends whole, and every output it
+ * lists is there with its size and checksum; then its figures into *r. */
+static bool done_before(const char *dir, const batch_scan *s, const char *inputs,
+                        batch_result *r)
+{
+    char path[4096];
+    char *record = read_small_file(scan_file(path, sizeof path, dir, s->name, "done.tsv"));
+    bool ok = record && !strncmp(record, inputs, strlen(inputs));
+    char *line = ok ? record + strlen(inputs) : NULL;
+    ok = ok && sscanf(line, "figures\t%zu\t%zu\t%zu\t%zu\t%lf\t%lf\t%lf\n", &r->n_verts,
+                      &r->n_loops, &r->n_filled, &r->n_samples, &r->stress, &r->seconds,
+                      &r->peak_mib) == 7;
+    while (ok && (line = strchr(line, '\n')) && *++line && strcmp(line, "end\n") != 0) {
+        char file[256];
+        unsigned long long size, digest, got_size, got_digest;
+        ok = sscanf(line, "output\t%255[^\t]\t%llu\t%llx\n", file, &size, &digest) == 3 &&
+             !strchr(file, '/') &&
+             file_digest(scan_file(path, sizeof path, dir, s->name, file),
+                         (uint64_t *)&got_digest, (uint64_t *)&got_size) &&
+             got_size == size && got_digest == digest;
+    }
+    ok = ok && line && !strcmp(line, "end\n");
+    free(record);
+    return ok;
+}
+
+/* done.tsv, written once the scan's outputs are complete: its inputs, its figures and
+ * each output's size and checksum, "end" last. */
+static bool write_record(const char *dir, const batch_scan *s, const char *inputs,
+                         const scan_outputs *outs, const batch_result *r)
+{
+    char path[4096];
+    cli_output out = {0};
+    if (!cli_output_open(&out, scan_file(path, sizeof path, dir, s->name, "done.tsv")))
+        return false;
+    cli_output_printf(&out, "%sfigures\t%zu\t%zu\t%zu\t%zu\t%.17g\t%.17g\t%.17g\n", inputs,
+                      r->n_verts, r->n_loops, r->n_filled, r->n_samples, r->stress, r->seconds,
+                      r->peak_mib);
+    for (size_t k = 0; k < outs->n; k++) {
+        uint64_t digest, size;
+        if (!file_digest(scan_file(path, sizeof path, dir, s->name, outs->file[k]), &digest,
+                         &size)) {
+            cli_error(CLI_FAILED, "batch: %s: cannot be read back", path);
+            cli_output_abandon(&out);
+            return false;
+        }
+        cli_output_printf(&out, "output\t%s\t%llu\t%016llx\n", outs->file[k],
+                          (unsigned long long)size, (unsigned long long)digest);
+    }
+    cli_output_printf(&out, "end\n");
+    return cli_output_commit(&out);
+}
+
+/* ---- one scan ------------------------------------------------------------------------ */
+
+/* fill.tsv: a line a rim loop, as `geobound fill` reports them. */
+static bool write_fill_report(const char *path, const geob_mesh *mesh, const geob_fill *fill)
+{
+    cli_output out = {0};
+    if (!cli_output_open(&out, path))
+        return false;
+    cli_output_printf(&out, "loop\trim_edges\tvertices_added\tfilled\tcrossing_pairs\t"
+                      "joined_to\treason\n");
+    size_t n_loops = fill ? geob_fill_n_loops(fill) : 0;
+    for (size_t k = 0; k < n_loops; k++) {
+        geob_fill_loop l;
+        size_t n_pairs = 0, joined = geob_fill_loop_joined(fill, k);
+        const char *first = NULL;
+        geob_fill_loop_report(fill, k, &l);
+        geob_fill_loop_crossings(fill, k, &n_pairs, &first);
+        char partner[32] = "";
+        if (joined != GEOB_FILL_NO_LOOP)
+            snprintf(partner, sizeof partner, "%zu", joined);
+        cli_output_printf(&out, "%zu\t%zu\t%zu\t%d\t%zu\t%s\t%s\n", l.loop, l.n_rim_edges,
+                          l.n_verts_added, l.filled, n_pairs, partner, l.reason);
+    }
+    if (!fill && geob_mesh_n_rim_loops(mesh))
+        cli_output_printf(&out, "# not filled (--no-fill)\n");
+    return cli_output_commit(&out);
+}
+
+/* The form built and saved, the fill reported, the pairs answered, the fields written:
+ * what build, fill, pairs and field write, into DIR/NAME/. CLI_OK, or CLI_FAILED after
+ * saying why on stderr (the scan's log). */
+static int run_scan(const batch_args *a, const batch_scan *s, const scan_outputs *outs,
+                    batch_result *r)
+{
+    char path[4096];
+    int code = CLI_FAILED;
+    geob_form *form = NULL;
+    FILE *pairs = NULL;
+    cli_output out = {0};
+    geob_mesh *mesh = cli_read_mesh(s->mesh, a->allow_nonmanifold, "batch");
+    if (!mesh)
+        return CLI_FAILED;
+    size_t n = geob_mesh_n_verts(mesh), first_field = s->pairs ? 3 : 2;
+    geob_id sources[64];
+    for (size_t k = first_field; k < outs->n; k++) {
+        const char *id = outs->file[k] + strlen("field-");
+        char text[16];
+        snprintf(text, sizeof text, "%.*s", (int)strcspn(id, "."), id);
+        if (!cli_parse_id(text, n, "batch: sources", &sources[k - first_field]))
+            goto done;
+    }
+    if (s->pairs && !(pairs = fopen(s->pairs, "r"))) {
+        cli_error(CLI_FAILED, "batch: %s: cannot open: %s", s->pairs, strerror(errno));
+        goto done;
+    }
+    cli_progress bar;
+    cli_progress_init(&bar);
+    geob_form_options fo = a->fo;
+    fo.progress = cli_progress_report;
+    fo.progress_user = &bar;
+    geob_status st = geob_form_build(mesh, &fo, &form);
+    cli_progress_end(&bar);
+    if (st) {
+        cli_fail_status(st, "batch: build");
+        goto done;
+    }
+    if (!cli_output_open(&out, scan_file(path, sizeof path, a->dir, s->name, outs->file[0])))
+        goto done;
+    if ((st = geob_form_save_to(form, out.w))) {
+        cli_error(CLI_FAILED, "batch: %s", geob_errmsg());
+        cli_output_abandon(&out);
+        goto done;
+    }
+    if (!cli_output_commit(&out) ||
+        !write_fill_report(scan_file(path, sizeof path, a->dir, s->name, "fill.tsv"), mesh,
+                           geob_form_fill(form)))
+        goto done;
+    size_t n_answered;
+    if (pairs && cli_pairs_answer(form, &a->qo, pairs, s->pairs,
+                                  scan_file(path, sizeof path, a->dir, s->name, "answers.tsv"),
+                                  a->memory_limit, "batch: pairs", &n_answered) != CLI_OK)
+        goto done;
+    for (size_t k = first_field; k < outs->n; k++)
+        if (cli_field_write(form, s->name, sources[k - first_field], &a->qo,
+                            scan_file(path, sizeof path, a->dir, s->name, outs->file[k]), NULL,
+                            a->memory_limit, "batch: field") != CLI_OK)
+            goto done;
+    const geob_fill *fill = geob_form_fill(form);
+    geob_stress_report report;
+    geob_stress_report_init(&report);
+    geob_form_report(form, &report);
+    r->n_verts = n;
+    r->n_loops = geob_mesh_n_rim_loops(mesh);
+    r->n_filled = fill ? geob_fill_n_filled(fill) : 0;
+    r->n_samples = geob_form_n_samples(form);
+    r->stress = r->n_samples ? report.normalized_stress : NAN;
+    code = CLI_OK;
+done:
+    if (pairs)
+        fclose(pairs);
+    geob_form_free(form);
+    geob_mesh_free(mesh);
+    return code;
+}
+
+/* ---- a scan in a child process --------------------------------------------------------- */
+
+static volatile sig_atomic_t batch_signal; /* SIGINT or SIGTERM that arrived, or 0 */
+static volatile pid_t batch_child;         /* the scan running, or 0 */
+
+/* While a scan runs: the signal goes on to it (it removes its temporaries and dies), and
+ * the batch follows once it has. */
+static void forward_signal(int sig)
+{
+    batch_signal = sig;
+    if (batch_child > 0)
+        kill(batch_child, sig);
+}
+
+/* The last "geobound: ..." line the scan wrote to its log: why it failed. */
+static void reason_from_log(const char *log, char *reason, size_t size)
+{
+    char *text = read_small_file(log);
+    const char *last = NULL;
+    for (const char *line = text; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : "")
+        if (!strncmp(line, "geobound: ", 10))
+            last = line + 10;
+    if (last)
+        snprintf(reason, size, "%.*s", (int)strcspn(last, "\n"), last);
+    free(text);
+}
+
+/* A reason or a name as one TSV field: tabs and line breaks become spaces. */
+static void one_field(char *text)
+{
+    for (char *c = text; *c; c++)
+        if (*c == '\t' || *c == '\n' || *c == '\r')
+            *c = ' ';
+}
+
+/* Runs the scan in a child whose stderr is DIR/NAME/log.txt: its figures, its peak
+ * memory (the child's maximum resident set, which it reports), its status and why it
+ * failed. */
+static void batch_fork(const batch_args *a, const batch_scan *s, const scan_outputs *outs,
+                       batch_result *r)
+{
+    char log_tmp[4096], log[4096];
+    scan_file(log_tmp, sizeof log_tmp, a->dir, s->name, ".log.txt.tmp");
+    scan_file(log, sizeof log, a->dir, s->name, "log.txt");
+    int channel[2];
+    if (pipe(channel) != 0) {
+        snprintf(r->reason, sizeof r->reason, "no pipe to a scan: %s", strerror(errno));
+        return;
+    }
+    struct sigaction forward = {.sa_handler = forward_signal}, old_int, old_term;
+    sigemptyset(&forward.sa_mask);
+    sigaction(SIGINT, &forward, &old_int);
+    sigaction(SIGTERM, &forward, &old_term);
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        /* the scan: the command's own signal handling, its stderr into the log */
+        sigaction(SIGINT, &old_int, NULL);
+        sigaction(SIGTERM, &old_term, NULL);
+        close(channel[0]);
+        int fd = open(log_tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+            dup2(fd, STDERR_FILENO);
+            close(fd);
+        }
+        batch_result mine = *r;
+        int code = run_scan(a, s, outs, &mine);
+        struct rusage use;
+        if (getrusage(RUSAGE_SELF, &use) == 0)
+            mine.peak_mib = (double)use.ru_maxrss / 1024.0; /* kilobytes on Linux */
+        ssize_t sent = write(channel[1], &mine, sizeof mine);
+        _exit(code == CLI_OK && sent == (ssize_t)sizeof mine ? 0 : 1);
+    }
+    close(channel[1]);
+    if (pid < 0) {
+        snprintf(r->reason, sizeof r->reason, "cannot start a process for it: %s",
+                 strerror(errno));
+        close(channel[0]);
+    } else {
+        batch_child = pid;
+        batch_result got;
+        ssize_t n_read;
+        while ((n_read = read(channel[0], &got, sizeof got)) < 0 && errno == EINTR)
+            ;
+        close(channel[0]);
+        int wstatus = 0;
+        while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR)
+            ;
+        batch_child = 0;
+        rename(log_tmp, log);
+        if (n_read == (ssize_t)sizeof got)
+            r->peak_mib = got.peak_mib; /* the scan's own maximum resident set */
+        if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && n_read == (ssize_t)sizeof got) {
+            *r = got;
+            r->status = SCAN_OK;
+        } else if (WIFSIGNALED(wstatus)) {
+            int sig = WTERMSIG(wstatus);
+            snprintf(r->reason, sizeof r->reason, "killed by signal %d (%s)%s", sig,
+                     strsignal(sig), sig == SIGKILL ? ", as the kernel kills a process out of "
+                     "memory" : "");
+        } else {
+            snprintf(r->reason, sizeof r->reason, "failed (log.txt has no reason)");
+            reason_from_log(log, r->reason, sizeof r->reason);
+        }
+    }
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+}
+
+/* ---- the summary ----------------------------------------------------------------------- */
+
+static const char *status_name(scan_status st)
+{
+    return st == SCAN_OK ? "ok" : st == SCAN_SKIPPED ? "skipped" : "failed";
+}
+
+/* DIR/summary.tsv: a row for each scan done so far, written whole. */
+static bool write_summary(const char *dir, const batch_scan *scans, const batch_result *results,
+                          size_t n_done)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/summary.tsv", dir);
+    cli_output out = {0};
+    if (!cli_output_open(&out, path))
+        return false;
+    cli_output_printf(&out, "name\tstatus\treason\tvertices\trim_loops\tloops_patched\t"
+                      "samples\tnormalized_stress\tseconds\tpeak_memory_mib\n");
+    for (size_t k = 0; k < n_done; k++) {
+        const batch_result *r = &results[k];
+        if (r->status == SCAN_FAILED)
+            cli_output_printf(&out, "%s\tfailed\t%s\t\t\t\t\t\t%.3f\t%.1f\n", scans[k].name,
+                              r->reason, r->seconds, r->peak_mib);
+        else
+            cli_output_printf(&out, "%s\t%s\t%s\t%zu\t%zu\t%zu\t%zu\t%.9g\t%.3f\t%.1f\n",
+                              scans[k].name, status_name(r->status), r->reason, r->n_verts,
+                              r->n_loops, r->n_filled, r->n_samples, r->stress, r->seconds,
+                              r->peak_mib);
+    }
+    return cli_output_commit(&out);
+}
+
+/* ---- the command ----------------------------------------------------------------------- */
+
+static int parse_batch(int argc, char **argv, batch_args *a)
+{
+    static const struct option opts[] = {
+        {"output", required_argument, NULL, OPT_OUTPUT},
+        {"samples", required_argument, NULL, OPT_SAMPLES},
+        {"dim", required_argument, NULL, OPT_DIM},
+        {"seed", required_argument, NULL, OPT_SEED},
+        {"no-fill", no_argument, NULL, OPT_NO_FILL},
+        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
+        CLI_QUERY_OPTIONS,
+        CLI_COMMON_OPTIONS,
+        {NULL, 0, NULL, 0}};
+    const char *value;
+    long number;
+    *a = (batch_args){.manifest = NULL};
+    geob_form_options_init(&a->fo);
+    geob_query_options_init(&a->qo);
+    for (int c; (c = cli_getopt(argc, argv, "batch", opts, &value)) != CLI_OPT_END;) {
+        int took = cli_query_option(c, value, "batch", &a->qo);
+        if (took < 0)
+            return BATCH_ERROR;
+        if (took)
+            continue;
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return BATCH_ERROR;
+        case OPT_OUTPUT: a->dir = value; break;
+        case OPT_SAMPLES:
+            if (!cli_parse_int(value, 0, 1000000000L, "batch: --samples", &number))
+                return BATCH_ERROR;
+            a->fo.n_samples = (size_t)number;
+            break;
+        case OPT_DIM:
+            if (!cli_parse_int(value, 1, 16, "batch: --dim", &number))
+                return BATCH_ERROR;
+            a->fo.dim = (int)number;
+            break;
+        case OPT_SEED:
+            if (!cli_parse_int(value, 0, 2147483647L, "batch: --seed", &number))
+                return BATCH_ERROR;
+            a->fo.seed = (uint64_t)number;
+            break;
+        case OPT_NO_FILL: a->fo.fill = 0; break;
+        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
+        case OPT_MEMORY_LIMIT:
+            if (!cli_parse_size(value, "batch: --memory-limit", &a->memory_limit))
+                return BATCH_ERROR;
+            break;
+        default: cli_usage("batch", "option %d not handled", c); return BATCH_ERROR;
+        }
+    }
+    if (optind == argc) {
+        cli_usage("batch", "a MANIFEST is needed");
+        return BATCH_ERROR;
+    }
+    if (argc - optind > 1) {
+        cli_usage("batch", "one manifest at a time ('%s' and '%s')", argv[optind],
+                  argv[optind + 1]);
+        return BATCH_ERROR;
+    }
+    if (!a->dir) {
+        cli_usage("batch", "-o DIR is needed: the folder the scans' outputs go to");
+        return BATCH_ERROR;
+    }
+    a->manifest = argv[optind];
+    a->fo.n_threads = a->qo.n_threads;
+    a->fo.memory_limit = a->memory_limit;
+    return -1;
+}
+
+/* A folder that exists, or is made; false after saying why. */
+static bool make_folder(const char *path)
+{
+    struct stat sb;
+    if (mkdir(path, 0755) == 0 || (errno == EEXIST && stat(path, &sb) == 0 && S_ISDIR(sb.st_mode)))
+        return true;
+    cli_error(CLI_FAILED, "batch: %s: cannot make the folder: %s", path,
+              errno == EEXIST ? "a file has that name" : strerror(errno));
+    return false;
+}
+
+int cmd_batch(int argc, char **argv)
+{
+    batch_args a;
+    int parsed = parse_batch(argc, argv, &a);
+    if (parsed >= 0)
+        return parsed;
+    size_t n_scans = 0, n_failed = 0, n_run = 0;
+    batch_scan *scans = read_manifest(a.manifest, &n_scans);
+    batch_result *results = scans ? calloc(n_scans + 1, sizeof *results) : NULL;
+    if (!scans || !results || !make_folder(a.dir)) {
+        if (scans && !results)
+            cli_error(CLI_FAILED, "batch: no memory for %zu scans", n_scans);
+        free_scans(scans, n_scans);
+        free(results);
+        return BATCH_ERROR;
+    }
+    double t0 = cli_seconds(), run_seconds = 0;
+    int code = CLI_OK;
+    for (size_t k = 0; k < n_scans; k++) {
+        const batch_scan *s = &scans[k];
+        batch_result *r = &results[k];
+        *r = (batch_result){.status = SCAN_FAILED, .stress = NAN};
+        char inputs[8192], folder[4096];
+        scan_inputs(&a, s, inputs, sizeof inputs);
+        scan_outputs outs;
+        double t_scan = cli_seconds();
+        snprintf(folder, sizeof folder, "%s/%s", a.dir, s->name);
+        if (!list_outputs(s, &outs, r->reason, sizeof r->reason)) {
+            /* the manifest's fault, said in the summary */
+        } else if (done_before(a.dir, s, inputs, r)) {
+            r->status = SCAN_SKIPPED;
+            snprintf(r->reason, sizeof r->reason, "done before");
+        } else if (!make_folder(folder)) {
+            snprintf(r->reason, sizeof r->reason, "cannot make its folder");
+        } else {
+            batch_fork(&a, s, &outs, r);
+            r->seconds = cli_seconds() - t_scan;
+            if (batch_signal) {
+                raise(batch_signal); /* the batch stops as the scan did */
+                break;
+            }
+            if (r->status == SCAN_OK && !write_record(a.dir, s, inputs, &outs, r)) {
+                r->status = SCAN_FAILED;
+                snprintf(r->reason, sizeof r->reason, "its record done.tsv could not be written");
+            }
+            n_run++;
+            run_seconds += r->seconds;
+        }
+        one_field(r->reason);
+        n_failed += r->status == SCAN_FAILED;
+        double eta = n_run ? run_seconds / (double)n_run * (double)(n_scans - k - 1) : 0;
+        cli_note("[%zu/%zu] %s: %s%s%s (%.1f s)%s%.0f s\n", k + 1, n_scans, s->name,
+                 status_name(r->status), r->reason[0] ? ": " : "", r->reason,
+                 cli_seconds() - t_scan, k + 1 < n_scans ? "; about " : "; total ",
+                 k + 1 < n_scans ? eta : cli_seconds() - t0);
+        if (!write_summary(a.dir, scans, results, k + 1)) {
+            code = BATCH_ERROR;
+            break;
+        }
+    }
+    if (code == CLI_OK) {
+        cli_note("%s: %zu scans, %zu failed; %s/summary.tsv\n", a.manifest, n_scans, n_failed,
+                 a.dir);
+        code = n_failed > 100 ? BATCH_MANY_FAILED : (int)n_failed;
+    }
+    free_scans(scans, n_scans);
+    free(results);
+    return code;
+}
