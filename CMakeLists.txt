@@ -28,7 +28,8 @@ include(GeobDependencies)
 
 # ---- the library: one object library, built as static and shared ----------------
 file(GLOB GEOB_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*/*.c")
-list(FILTER GEOB_SOURCES EXCLUDE REGEX "/src/cli/")
+# the commands and the MPI driver are programs of their own, on the public API
+list(FILTER GEOB_SOURCES EXCLUDE REGEX "/src/(cli|mpi)/")
 
 add_library(geobound_objects OBJECT ${GEOB_SOURCES})
 target_include_directories(geobound_objects
@@ -105,11 +106,34 @@ add_library(geobound::geobound ALIAS geobound)
 add_library(geobound::geobound_static ALIAS geobound_static)
 
 # ---- the command-line tool ------------------------------------------------------
+# The commands (src/cli/), compiled once for geobound and geobound_mpi; each has its
+# own main.
 file(GLOB GEOB_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.c")
-add_executable(geobound_cli ${GEOB_CLI_SOURCES})
+list(REMOVE_ITEM GEOB_CLI_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/geobound_main.c")
+add_library(geob_cli_commands OBJECT ${GEOB_CLI_SOURCES})
+target_compile_definitions(geob_cli_commands PRIVATE _POSIX_C_SOURCE=200809L)
+target_link_libraries(geob_cli_commands PRIVATE geobound_static geob_warnings)
+add_executable(geobound_cli src/cli/geobound_main.c $<TARGET_OBJECTS:geob_cli_commands>)
 set_target_properties(geobound_cli PROPERTIES OUTPUT_NAME geobound)
 target_compile_definitions(geobound_cli PRIVATE _POSIX_C_SOURCE=200809L)
 target_link_libraries(geobound_cli PRIVATE geobound_static geob_warnings m)
+
+# geobound_mpi, for clusters (docs/distributed.md): optional, built where CMake finds
+# MPI for C (Debian: libopenmpi-dev, openmpi-bin); the library itself never links MPI.
+set(GEOB_MPI AUTO CACHE STRING "Build geobound_mpi: AUTO (where MPI is found), ON, OFF")
+if(NOT GEOB_MPI STREQUAL "OFF")
+  if(GEOB_MPI STREQUAL "ON")
+    find_package(MPI REQUIRED COMPONENTS C)
+  else()
+    find_package(MPI QUIET COMPONENTS C)
+  endif()
+endif()
+if(MPI_C_FOUND)
+  add_executable(geobound_mpi src/mpi/geobound_mpi.c $<TARGET_OBJECTS:geob_cli_commands>)
+  target_include_directories(geobound_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
+  target_compile_definitions(geobound_mpi PRIVATE _POSIX_C_SOURCE=200809L)
+  target_link_libraries(geobound_mpi PRIVATE geobound_static MPI::MPI_C geob_warnings m)
+endif()
 
 # Meshes of known shape (planes, spheres, cylinders, holed planes, degenerate sheets) and
 # the small helpers (tests/util.c) for tests and benches.

@@ -4,7 +4,7 @@
 #                                  CHOLMOD (SuiteSparse), zlib; the locale sources (a test
 #                                  reads meshes under a comma locale); Python's headers, numpy
 #                                  and pytest for the Python package; doxygen for the API
-#                                  reference
+#                                  reference; Open MPI for geobound_mpi
 #   cmake/install-deps.sh eval     also what the evaluation and benchmarks use (Python, numpy,
 #                                  scikit-learn, matplotlib)
 #   cmake/install-deps.sh --check  installs nothing: names what is missing and exits 1 if
@@ -27,6 +27,9 @@ packages="$packages python3-dev python3-numpy python3-pytest"
 # doxygen: the API reference (target docs) and test_docs, which fails on an undocumented
 # member of geobound.h
 packages="$packages doxygen"
+# Open MPI: geobound_mpi, the batch across the ranks of a cluster job, and test_mpi
+# (optional: without it everything else builds as it does)
+packages="$packages libopenmpi-dev openmpi-bin"
 if [ "${1:-}" = eval ]; then
     packages="$packages python3 python3-numpy python3-sklearn python3-matplotlib"
 fi

@@ -26,6 +26,13 @@ add_test(NAME test_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh
 add_test(NAME test_batch COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_batch.sh
          $<TARGET_FILE:geobound_cli> ${PROJECT_SOURCE_DIR}/examples/data ${CMAKE_CURRENT_BINARY_DIR})
 
+# geobound_mpi's batch on 3 ranks against the one-process batch (where MPI is found).
+if(TARGET geobound_mpi)
+  add_test(NAME test_mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mpi.sh
+           $<TARGET_FILE:geobound_cli> $<TARGET_FILE:geobound_mpi> ${MPIEXEC_EXECUTABLE}
+           ${PROJECT_SOURCE_DIR}/examples/data ${CMAKE_CURRENT_BINARY_DIR})
+endif()
+
 # The public header alone, in C++ too, when a C++ compiler is at hand.
 include(CheckLanguage)
 check_language(CXX)

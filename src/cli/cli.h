@@ -124,6 +124,11 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
                     const geob_query_options *options, const char *ply_path,
                     const char *png_path, size_t memory_limit, const char *cmd);
 
+/* The geobound command: argv[1] names the subcommand. */
+int cli_main(int argc, char **argv);
+/* SIGINT and SIGTERM handled as the commands need (see below); once, first thing. */
+void cli_install_signals(void);
+
 int cmd_info(int argc, char **argv);
 int cmd_distance(int argc, char **argv);
 int cmd_build(int argc, char **argv);

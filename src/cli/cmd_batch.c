@@ -22,7 +22,7 @@
  * more than 100; 255 the batch itself could not run (a bad manifest, DIR unwritable,
  * usage).
  */
-#include "cli.h"
+#include "batch.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -36,35 +36,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-enum { BATCH_ERROR = 255, BATCH_MANY_FAILED = 101, BATCH_FIELD = 4096 };
+enum { BATCH_FIELD = 4096 }; /* the longest manifest line */
 
 /* The version of done.tsv: a record of another version is not trusted. */
 #define BATCH_RECORD_VERSION "geobound batch record 1"
-
-/* One line of the manifest. */
-typedef struct batch_scan {
-    size_t line;
-    char *name, *mesh, *pairs, *sources; /* sources: "0,15,200" as written, or NULL */
-} batch_scan;
-
-/* What the batch was asked, once for all scans. */
-typedef struct batch_args {
-    const char *manifest, *dir;
-    geob_form_options fo;
-    geob_query_options qo;
-    bool allow_nonmanifold;
-    size_t memory_limit;
-} batch_args;
-
-typedef enum { SCAN_OK, SCAN_FAILED, SCAN_SKIPPED } scan_status;
-
-/* A scan's row of the summary. */
-typedef struct batch_result {
-    scan_status status;
-    char reason[512];
-    size_t n_verts, n_loops, n_filled, n_samples;
-    double stress, seconds, peak_mib;
-} batch_result;
 
 /* ---- the manifest ------------------------------------------------------------------ */
 
@@ -110,7 +85,7 @@ static char *name_from_mesh(const char *mesh)
     return copy_text(base, dot && dot > base ? (size_t)(dot - base) : strlen(base));
 }
 
-static void free_scans(batch_scan *scans, size_t n)
+void batch_free(batch_scan *scans, size_t n)
 {
     for (size_t k = 0; k < n; k++) {
         free(scans[k].name);
@@ -258,7 +233,7 @@ static batch_scan *read_manifest(const char *path, size_t *n_scans)
     fclose(f);
     free(folder);
     if (!ok) {
-        free_scans(scans, n);
+        batch_free(scans, n);
         return NULL;
     }
     *n_scans = n;
@@ -345,14 +320,8 @@ static char *read_small_file(const char *path)
     return buf;
 }
 
-/* The outputs of a scan: NAME.form, fill.tsv, answers.tsv with pairs, field-V.ply a
- * source (the ids as the manifest writes them, checked to be numbers). */
-typedef struct scan_outputs {
-    size_t n;
-    char file[64][64];
-} scan_outputs;
-
-/* false with the reason in `reason` if a source is not a number or there are too many */
+/* The outputs of scan s (the sources as the manifest writes them, checked to be numbers):
+ * false with the reason in `reason` if a source is not a number or there are too many */
 static bool list_outputs(const batch_scan *s, scan_outputs *out, char *reason, size_t size)
 {
     out->n = 0;
@@ -539,6 +508,7 @@ done:
 
 static volatile sig_atomic_t batch_signal; /* SIGINT or SIGTERM that arrived, or 0 */
 static volatile pid_t batch_child;         /* the scan running, or 0 */
+static struct sigaction batch_old_int, batch_old_term; /* the command's own handling */
 
 /* While a scan runs: the signal goes on to it (it removes its temporaries and dies), and
  * the batch follows once it has. */
@@ -549,20 +519,28 @@ static void forward_signal(int sig)
         kill(batch_child, sig);
 }
 
+int batch_signal_arrived(void)
+{
+    return batch_signal;
+}
+
 /* The last "geobound: ..." line the scan wrote to its log: why it failed. */
 static void reason_from_log(const char *log, char *reason, size_t size)
 {
     char *text = read_small_file(log);
     const char *last = NULL;
-    for (const char *line = text; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : "")
+    for (const char *line = text; line && *line;) {
         if (!strncmp(line, "geobound: ", 10))
             last = line + 10;
+        const char *end = strchr(line, '\n');
+        line = end ? end + 1 : "";
+    }
     if (last)
         snprintf(reason, size, "%.*s", (int)strcspn(last, "\n"), last);
     free(text);
 }
 
-/* A reason or a name as one TSV field: tabs and line breaks become spaces. */
+/* A reason as one TSV field: tabs and line breaks become spaces. */
 static void one_field(char *text)
 {
     for (char *c = text; *c; c++)
@@ -570,78 +548,130 @@ static void one_field(char *text)
             *c = ' ';
 }
 
-/* Runs the scan in a child whose stderr is DIR/NAME/log.txt: its figures, its peak
- * memory (the child's maximum resident set, which it reports), its status and why it
- * failed. */
-static void batch_fork(const batch_args *a, const batch_scan *s, const scan_outputs *outs,
-                       batch_result *r)
+/* A folder that exists, or is made; false after saying why. */
+static bool make_folder(const char *path)
 {
-    char log_tmp[4096], log[4096];
-    scan_file(log_tmp, sizeof log_tmp, a->dir, s->name, ".log.txt.tmp");
-    scan_file(log, sizeof log, a->dir, s->name, "log.txt");
+    struct stat sb;
+    if (mkdir(path, 0755) == 0 || (errno == EEXIST && stat(path, &sb) == 0 && S_ISDIR(sb.st_mode)))
+        return true;
+    cli_error(CLI_FAILED, "batch: %s: cannot make the folder: %s", path,
+              errno == EEXIST ? "a file has that name" : strerror(errno));
+    return false;
+}
+
+/* The child: the command's own signal handling, its stderr into the log; its figures and
+ * its peak memory (the maximum resident set) back through the channel. */
+static void child_scan(const batch_args *a, const batch_scan *s, const batch_run *run,
+                       int channel, batch_result r)
+{
+    char log_tmp[4096];
+    sigaction(SIGINT, &batch_old_int, NULL);
+    sigaction(SIGTERM, &batch_old_term, NULL);
+    int fd = open(scan_file(log_tmp, sizeof log_tmp, a->dir, s->name, ".log.txt.tmp"),
+                  O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+        dup2(fd, STDERR_FILENO);
+        close(fd);
+    }
+    int code = run_scan(a, s, &run->outs, &r);
+    struct rusage use;
+    if (getrusage(RUSAGE_SELF, &use) == 0)
+        r.peak_mib = (double)use.ru_maxrss / 1024.0; /* kilobytes on Linux */
+    ssize_t sent = write(channel, &r, sizeof r);
+    _exit(code == CLI_OK && sent == (ssize_t)sizeof r ? 0 : 1);
+}
+
+bool batch_start(const batch_args *a, const batch_scan *s, batch_run *run, batch_result *r)
+{
+    char folder[4096];
+    *run = (batch_run){.pid = 0, .t0 = cli_seconds()};
+    *r = (batch_result){.status = SCAN_FAILED, .stress = NAN};
+    scan_inputs(a, s, run->inputs, sizeof run->inputs);
+    snprintf(folder, sizeof folder, "%s/%s", a->dir, s->name);
     int channel[2];
-    if (pipe(channel) != 0) {
+    if (!list_outputs(s, &run->outs, r->reason, sizeof r->reason)) {
+        /* the manifest's fault, said in the summary */
+    } else if (done_before(a->dir, s, run->inputs, r)) {
+        r->status = SCAN_SKIPPED;
+        snprintf(r->reason, sizeof r->reason, "done before");
+    } else if (!make_folder(folder)) {
+        snprintf(r->reason, sizeof r->reason, "cannot make its folder");
+    } else if (pipe(channel) != 0) {
         snprintf(r->reason, sizeof r->reason, "no pipe to a scan: %s", strerror(errno));
-        return;
-    }
-    struct sigaction forward = {.sa_handler = forward_signal}, old_int, old_term;
-    sigemptyset(&forward.sa_mask);
-    sigaction(SIGINT, &forward, &old_int);
-    sigaction(SIGTERM, &forward, &old_term);
-    fflush(NULL);
-    pid_t pid = fork();
-    if (pid == 0) {
-        /* the scan: the command's own signal handling, its stderr into the log */
-        sigaction(SIGINT, &old_int, NULL);
-        sigaction(SIGTERM, &old_term, NULL);
-        close(channel[0]);
-        int fd = open(log_tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-            dup2(fd, STDERR_FILENO);
-            close(fd);
+    } else {
+        struct sigaction forward = {.sa_handler = forward_signal};
+        sigemptyset(&forward.sa_mask);
+        sigaction(SIGINT, &forward, &batch_old_int);
+        sigaction(SIGTERM, &forward, &batch_old_term);
+        fflush(NULL);
+        pid_t pid = fork();
+        if (pid == 0) {
+            close(channel[0]);
+            child_scan(a, s, run, channel[1], *r);
         }
-        batch_result mine = *r;
-        int code = run_scan(a, s, outs, &mine);
-        struct rusage use;
-        if (getrusage(RUSAGE_SELF, &use) == 0)
-            mine.peak_mib = (double)use.ru_maxrss / 1024.0; /* kilobytes on Linux */
-        ssize_t sent = write(channel[1], &mine, sizeof mine);
-        _exit(code == CLI_OK && sent == (ssize_t)sizeof mine ? 0 : 1);
-    }
-    close(channel[1]);
-    if (pid < 0) {
+        close(channel[1]);
+        if (pid > 0) {
+            batch_child = run->pid = pid;
+            run->channel = channel[0];
+            return true;
+        }
         snprintf(r->reason, sizeof r->reason, "cannot start a process for it: %s",
                  strerror(errno));
         close(channel[0]);
-    } else {
-        batch_child = pid;
-        batch_result got;
-        ssize_t n_read;
-        while ((n_read = read(channel[0], &got, sizeof got)) < 0 && errno == EINTR)
-            ;
-        close(channel[0]);
-        int wstatus = 0;
-        while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR)
-            ;
-        batch_child = 0;
-        rename(log_tmp, log);
-        if (n_read == (ssize_t)sizeof got)
-            r->peak_mib = got.peak_mib; /* the scan's own maximum resident set */
-        if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && n_read == (ssize_t)sizeof got) {
-            *r = got;
-            r->status = SCAN_OK;
-        } else if (WIFSIGNALED(wstatus)) {
-            int sig = WTERMSIG(wstatus);
-            snprintf(r->reason, sizeof r->reason, "killed by signal %d (%s)%s", sig,
-                     strsignal(sig), sig == SIGKILL ? ", as the kernel kills a process out of "
-                     "memory" : "");
-        } else {
-            snprintf(r->reason, sizeof r->reason, "failed (log.txt has no reason)");
-            reason_from_log(log, r->reason, sizeof r->reason);
-        }
+        sigaction(SIGINT, &batch_old_int, NULL);
+        sigaction(SIGTERM, &batch_old_term, NULL);
     }
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
+    r->seconds = cli_seconds() - run->t0;
+    one_field(r->reason);
+    r->done = 1;
+    return false;
+}
+
+bool batch_finish(const batch_args *a, const batch_scan *s, batch_run *run, batch_result *r,
+                  bool wait)
+{
+    int wstatus = 0;
+    pid_t ended;
+    while ((ended = waitpid(run->pid, &wstatus, wait ? 0 : WNOHANG)) < 0 && errno == EINTR)
+        ;
+    if (ended == 0)
+        return false; /* still running */
+    batch_child = 0;
+    sigaction(SIGINT, &batch_old_int, NULL);
+    sigaction(SIGTERM, &batch_old_term, NULL);
+    /* the child has ended: what it sent is all in the pipe */
+    batch_result got;
+    ssize_t n_read;
+    while ((n_read = read(run->channel, &got, sizeof got)) < 0 && errno == EINTR)
+        ;
+    close(run->channel);
+    run->pid = 0;
+    char log_tmp[4096], log[4096];
+    rename(scan_file(log_tmp, sizeof log_tmp, a->dir, s->name, ".log.txt.tmp"),
+           scan_file(log, sizeof log, a->dir, s->name, "log.txt"));
+    bool whole = n_read == (ssize_t)sizeof got;
+    if (whole)
+        r->peak_mib = got.peak_mib;
+    if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && whole) {
+        *r = got;
+        r->status = SCAN_OK;
+    } else if (WIFSIGNALED(wstatus)) {
+        int sig = WTERMSIG(wstatus);
+        snprintf(r->reason, sizeof r->reason, "killed by signal %d (%s)%s", sig, strsignal(sig),
+                 sig == SIGKILL ? ", as the kernel kills a process out of memory" : "");
+    } else {
+        snprintf(r->reason, sizeof r->reason, "failed (log.txt has no reason)");
+        reason_from_log(log, r->reason, sizeof r->reason);
+    }
+    r->seconds = cli_seconds() - run->t0;
+    if (r->status == SCAN_OK && !batch_signal &&
+        !write_record(a->dir, s, run->inputs, &run->outs, r)) {
+        r->status = SCAN_FAILED;
+        snprintf(r->reason, sizeof r->reason, "its record done.tsv could not be written");
+    }
+    one_field(r->reason);
+    r->done = 1;
+    return true;
 }
 
 /* ---- the summary ----------------------------------------------------------------------- */
@@ -651,9 +681,8 @@ static const char *status_name(scan_status st)
     return st == SCAN_OK ? "ok" : st == SCAN_SKIPPED ? "skipped" : "failed";
 }
 
-/* DIR/summary.tsv: a row for each scan done so far, written whole. */
-static bool write_summary(const char *dir, const batch_scan *scans, const batch_result *results,
-                          size_t n_done)
+bool batch_write_summary(const char *dir, const batch_scan *scans, const batch_result *results,
+                         size_t n_scans)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/summary.tsv", dir);
@@ -662,8 +691,10 @@ static bool write_summary(const char *dir, const batch_scan *scans, const batch_
         return false;
     cli_output_printf(&out, "name\tstatus\treason\tvertices\trim_loops\tloops_patched\t"
                       "samples\tnormalized_stress\tseconds\tpeak_memory_mib\n");
-    for (size_t k = 0; k < n_done; k++) {
+    for (size_t k = 0; k < n_scans; k++) {
         const batch_result *r = &results[k];
+        if (!r->done)
+            continue;
         if (r->status == SCAN_FAILED)
             cli_output_printf(&out, "%s\tfailed\t%s\t\t\t\t\t\t%.3f\t%.1f\n", scans[k].name,
                               r->reason, r->seconds, r->peak_mib);
@@ -674,6 +705,22 @@ static bool write_summary(const char *dir, const batch_scan *scans, const batch_
                               r->peak_mib);
     }
     return cli_output_commit(&out);
+}
+
+void batch_note(size_t n_done, size_t n_scans, const batch_scan *s, const batch_result *r,
+                double eta)
+{
+    cli_note("[%zu/%zu] %s: %s%s%s (%.1f s)", n_done, n_scans, s->name, status_name(r->status),
+             r->reason[0] ? ": " : "", r->reason, r->seconds);
+    if (n_done < n_scans)
+        cli_note("; about %.0f s left\n", eta);
+    else
+        cli_note("\n");
+}
+
+int batch_exit_status(size_t n_failed)
+{
+    return n_failed > 100 ? BATCH_MANY_FAILED : (int)n_failed;
 }
 
 /* ---- the command ----------------------------------------------------------------------- */
@@ -690,13 +737,13 @@ static int parse_batch(int argc, char **argv, batch_args *a)
         CLI_QUERY_OPTIONS,
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
-    const char *value;
+    const char *value, *cmd = argv[0];
     long number;
     *a = (batch_args){.manifest = NULL};
     geob_form_options_init(&a->fo);
     geob_query_options_init(&a->qo);
-    for (int c; (c = cli_getopt(argc, argv, "batch", opts, &value)) != CLI_OPT_END;) {
-        int took = cli_query_option(c, value, "batch", &a->qo);
+    for (int c; (c = cli_getopt(argc, argv, cmd, opts, &value)) != CLI_OPT_END;) {
+        int took = cli_query_option(c, value, cmd, &a->qo);
         if (took < 0)
             return BATCH_ERROR;
         if (took)
@@ -726,20 +773,20 @@ static int parse_batch(int argc, char **argv, batch_args *a)
             if (!cli_parse_size(value, "batch: --memory-limit", &a->memory_limit))
                 return BATCH_ERROR;
             break;
-        default: cli_usage("batch", "option %d not handled", c); return BATCH_ERROR;
+        default: cli_usage(cmd, "option %d not handled", c); return BATCH_ERROR;
         }
     }
     if (optind == argc) {
-        cli_usage("batch", "a MANIFEST is needed");
+        cli_usage(cmd, "a MANIFEST is needed");
         return BATCH_ERROR;
     }
     if (argc - optind > 1) {
-        cli_usage("batch", "one manifest at a time ('%s' and '%s')", argv[optind],
+        cli_usage(cmd, "one manifest at a time ('%s' and '%s')", argv[optind],
                   argv[optind + 1]);
         return BATCH_ERROR;
     }
     if (!a->dir) {
-        cli_usage("batch", "-o DIR is needed: the folder the scans' outputs go to");
+        cli_usage(cmd, "-o DIR is needed: the folder the scans' outputs go to");
         return BATCH_ERROR;
     }
     a->manifest = argv[optind];
@@ -748,83 +795,64 @@ static int parse_batch(int argc, char **argv, batch_args *a)
     return -1;
 }
 
-/* A folder that exists, or is made; false after saying why. */
-static bool make_folder(const char *path)
+int batch_setup(int argc, char **argv, batch_args *a, batch_scan **scans, size_t *n_scans)
 {
-    struct stat sb;
-    if (mkdir(path, 0755) == 0 || (errno == EEXIST && stat(path, &sb) == 0 && S_ISDIR(sb.st_mode)))
-        return true;
-    cli_error(CLI_FAILED, "batch: %s: cannot make the folder: %s", path,
-              errno == EEXIST ? "a file has that name" : strerror(errno));
-    return false;
+    int parsed = parse_batch(argc, argv, a);
+    if (parsed >= 0)
+        return parsed;
+    if (!(*scans = read_manifest(a->manifest, n_scans)))
+        return BATCH_ERROR;
+    if (!make_folder(a->dir)) {
+        batch_free(*scans, *n_scans);
+        *scans = NULL;
+        return BATCH_ERROR;
+    }
+    return -1;
 }
 
 int cmd_batch(int argc, char **argv)
 {
     batch_args a;
-    int parsed = parse_batch(argc, argv, &a);
-    if (parsed >= 0)
-        return parsed;
+    batch_scan *scans = NULL;
     size_t n_scans = 0, n_failed = 0, n_run = 0;
-    batch_scan *scans = read_manifest(a.manifest, &n_scans);
-    batch_result *results = scans ? calloc(n_scans + 1, sizeof *results) : NULL;
-    if (!scans || !results || !make_folder(a.dir)) {
-        if (scans && !results)
-            cli_error(CLI_FAILED, "batch: no memory for %zu scans", n_scans);
-        free_scans(scans, n_scans);
-        free(results);
+    int ready = batch_setup(argc, argv, &a, &scans, &n_scans);
+    if (ready >= 0)
+        return ready;
+    batch_result *results = calloc(n_scans + 1, sizeof *results);
+    if (!results) {
+        cli_error(CLI_FAILED, "batch: no memory for %zu scans", n_scans);
+        batch_free(scans, n_scans);
         return BATCH_ERROR;
     }
     double t0 = cli_seconds(), run_seconds = 0;
     int code = CLI_OK;
     for (size_t k = 0; k < n_scans; k++) {
-        const batch_scan *s = &scans[k];
+        batch_run run;
         batch_result *r = &results[k];
-        *r = (batch_result){.status = SCAN_FAILED, .stress = NAN};
-        char inputs[8192], folder[4096];
-        scan_inputs(&a, s, inputs, sizeof inputs);
-        scan_outputs outs;
-        double t_scan = cli_seconds();
-        snprintf(folder, sizeof folder, "%s/%s", a.dir, s->name);
-        if (!list_outputs(s, &outs, r->reason, sizeof r->reason)) {
-            /* the manifest's fault, said in the summary */
-        } else if (done_before(a.dir, s, inputs, r)) {
-            r->status = SCAN_SKIPPED;
-            snprintf(r->reason, sizeof r->reason, "done before");
-        } else if (!make_folder(folder)) {
-            snprintf(r->reason, sizeof r->reason, "cannot make its folder");
-        } else {
-            batch_fork(&a, s, &outs, r);
-            r->seconds = cli_seconds() - t_scan;
-            if (batch_signal) {
-                raise(batch_signal); /* the batch stops as the scan did */
+        if (batch_start(&a, &scans[k], &run, r)) {
+            batch_finish(&a, &scans[k], &run, r, true);
+            if (batch_signal_arrived()) {
+                r->done = 0; /* ended by the signal: no row */
+                raise(batch_signal_arrived());
                 break;
-            }
-            if (r->status == SCAN_OK && !write_record(a.dir, s, inputs, &outs, r)) {
-                r->status = SCAN_FAILED;
-                snprintf(r->reason, sizeof r->reason, "its record done.tsv could not be written");
             }
             n_run++;
             run_seconds += r->seconds;
         }
-        one_field(r->reason);
         n_failed += r->status == SCAN_FAILED;
-        double eta = n_run ? run_seconds / (double)n_run * (double)(n_scans - k - 1) : 0;
-        cli_note("[%zu/%zu] %s: %s%s%s (%.1f s)%s%.0f s\n", k + 1, n_scans, s->name,
-                 status_name(r->status), r->reason[0] ? ": " : "", r->reason,
-                 cli_seconds() - t_scan, k + 1 < n_scans ? "; about " : "; total ",
-                 k + 1 < n_scans ? eta : cli_seconds() - t0);
-        if (!write_summary(a.dir, scans, results, k + 1)) {
+        batch_note(k + 1, n_scans, &scans[k], r,
+                   n_run ? run_seconds / (double)n_run * (double)(n_scans - k - 1) : 0);
+        if (!batch_write_summary(a.dir, scans, results, n_scans)) {
             code = BATCH_ERROR;
             break;
         }
     }
     if (code == CLI_OK) {
-        cli_note("%s: %zu scans, %zu failed; %s/summary.tsv\n", a.manifest, n_scans, n_failed,
-                 a.dir);
-        code = n_failed > 100 ? BATCH_MANY_FAILED : (int)n_failed;
+        cli_note("%s: %zu scans, %zu failed, %.1f s; %s/summary.tsv\n", a.manifest, n_scans,
+                 n_failed, cli_seconds() - t0, a.dir);
+        code = batch_exit_status(n_failed);
     }
-    free_scans(scans, n_scans);
+    batch_free(scans, n_scans);
     free(results);
     return code;
 }

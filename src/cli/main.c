@@ -13,8 +13,8 @@
  * (the table `commands` below holds each one's usage and help).
  *
  * Each subcommand lives in its own cmd_<name>.c and parses its arguments with
- * getopt_long (cli_getopt); this file dispatches, holds each command's help and the
- * helpers they share.
+ * getopt_long (cli_getopt); this file dispatches (cli_main, which geobound_main.c's
+ * main calls), holds each command's help and the helpers they share.
  */
 #include "cli.h"
 
@@ -30,7 +30,6 @@
 #include <time.h>
 #include <unistd.h>
 
-static void install_signals(void);
 
 /* Lines every command's help ends with. */
 #define COMMON_HELP                                                                        \
@@ -228,9 +227,9 @@ bool cli_help(FILE *f, const char *name)
     return true;
 }
 
-int main(int argc, char **argv)
+int cli_main(int argc, char **argv)
 {
-    install_signals();
+    cli_install_signals();
     if (argc < 2) {
         usage(stderr);
         return CLI_USAGE;
@@ -758,7 +757,7 @@ static void on_signal(int sig)
     die_by_signal(sig);
 }
 
-static void install_signals(void)
+void cli_install_signals(void)
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
