@@ -46,6 +46,7 @@ enum cli_option_id {
     OPT_FORCE,
     OPT_REFUSE_CROSSING,
     OPT_EMBEDDED_MESH,
+    OPT_FILLED,
 };
 /* What cli_getopt returns besides an option id. */
 enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
@@ -137,6 +138,7 @@ int cmd_query(int argc, char **argv);
 int cmd_field(int argc, char **argv);
 int cmd_fill(int argc, char **argv);
 int cmd_batch(int argc, char **argv);
+int cmd_path(int argc, char **argv);
 
 /* "geobound: <what>: <library message>" on stderr; returns CLI_FAILED. */
 int cli_fail_status(geob_status st, const char *what);

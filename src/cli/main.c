@@ -8,6 +8,7 @@
  *   geobound pairs FORM|MESH --pairs P ...    estimates with bounds, many pairs
  *   geobound query FORM|MESH I J ...          one pair
  *   geobound field FORM|MESH --source V ...   one source to every vertex
+ *   geobound path MESH|FORM I J ...           the exact shortest path, as points
  *   geobound batch MANIFEST -o DIR ...        a data set, scan after scan
  *   geobound help [COMMAND], geobound COMMAND --help, geobound --version
  * (the table `commands` below holds each one's usage and help).
@@ -135,6 +136,18 @@ static const command commands[] = {
      "\n"
      QUERY_HELP
      COMMON_HELP},
+    {"path", cmd_path, "geobound path MESH|FORM I J [-o PATH.tsv|.obj|.ply] [OPTIONS]",
+     "The exact shortest path from vertex I to vertex J on the scan, as a polyline on the\n"
+     "surface: I, each place the path crosses an edge or passes a vertex, J. Its length,\n"
+     "segments and segments along a rim go to stdout (unless -o is '-').\n"
+     "\n"
+     "  -o, --output PATH        the points: .tsv (x y z a line), .obj (v lines and one l\n"
+     "                           line), .ply (vertices and an edge element); '-': TSV on\n"
+     "                           standard output\n"
+     "  --filled                 on the scan with its holes filled (a MESH is filled\n"
+     "                           first; a FORM's fill is used)\n"
+     "  --allow-nonmanifold      accept a mesh with non-manifold edges or vertices\n"
+     COMMON_HELP},
     {"batch", cmd_batch, "geobound batch MANIFEST -o DIR [OPTIONS]",
      "A data set, scan after scan. MANIFEST is tab separated; its first line names the\n"
      "columns: mesh (required), name, pairs (a file of pairs), sources (vertex ids for\n"
@@ -199,6 +212,8 @@ static void usage(FILE *f)
             "      one pair, for a person to read\n"
             "  geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png]\n"
             "      estimate and bounds from V to every vertex\n"
+            "  geobound path MESH|FORM I J [-o PATH.tsv|.obj|.ply] [--filled]\n"
+            "      the exact shortest path from I to J, as points on the surface\n"
             "  geobound batch MANIFEST -o DIR\n"
             "      a data set: every scan's form, fill report, answers and fields, a summary,\n"
             "      resumed where it stopped\n"

@@ -417,6 +417,24 @@ check "flat grid: query 0 62 prints bounds [down, up] around the length at 6 dig
     sh -c "sed -n 's/^  bounds *\\[\\([^,]*\\), \\([^]]*\\)\\].*/0 62 \\1 \\2/p' '$tmp/flat_query.txt' |
            LC_ALL=C awk -v lo=3 -v hi=4 -v tight=2e-5 '$flat_lengths' '$tmp/flat.ply' -"
 
+# path: on the flat grid the shortest path from 0 to 62 is the straight segment: its
+# length to 1e-13, every point on the segment; the three formats; refusals
+"$geobound" path "$tmp/flat.ply" 0 62 -o "$tmp/flat_path.tsv" -q > "$tmp/flat_path.txt"
+check "path 0 62 on the flat grid: the segment's length to 1e-13, every point on it" -- \
+    sh -c "LC_ALL=C awk 'NR == FNR { if (FNR == 1) next; n++; off = \$1 * 2.03 - \$2 * 2.22
+               if (off < 0) off = -off; if (off > 1e-12) bad++; next }
+           { for (k = 1; k < NF; k++) if (\$k == \"length\") got = \$(k + 1) + 0 }
+           END { want = sqrt(2.22 * 2.22 + 2.03 * 2.03); d = got - want; if (d < 0) d = -d
+                 exit !(n >= 2 && bad == 0 && d <= 1e-13 * want) }' '$tmp/flat_path.tsv' '$tmp/flat_path.txt'"
+"$geobound" path "$mesh" 5 900 -o "$tmp/path.obj" -q > /dev/null
+"$geobound" path "$mesh" 5 900 -o "$tmp/path.ply" -q > /dev/null
+check "path as OBJ: v lines and one l line through them; as PLY: its points and segments" -- \
+    sh -c "[ \$(grep -c '^v ' '$tmp/path.obj') -ge 2 ] && [ \$(grep -c '^l ' '$tmp/path.obj') -eq 1 ] &&
+           '$geobound' info '$tmp/path.ply' 2>&1 | grep -q 'vertices *'\$(grep -c '^v ' '$tmp/path.obj')"
+expect 2 "the points go to a .tsv, .obj or .ply file" -- "$geobound" path "$mesh" 5 900 -o "$tmp/p.xyz"
+expect 2 "J: vertex 99999 does not exist" -- "$geobound" path "$mesh" 5 99999
+expect 0 "on the filled scan" -- "$geobound" path "$mesh" 5 900 --filled
+
 # progress off a terminal: lines, not \r redraws
 "$geobound" build "$mesh" -o "$tmp/p.form" --samples 100 2> "$tmp/progress.err" < /dev/null
 check "build's progress off a terminal: a line per stage with its percentage, no \\r" -- \

@@ -1,0 +1,177 @@
+/*
+ * geobound path MESH|FORM I J [-o PATH.tsv|PATH.obj|PATH.ply] [--filled]: the exact
+ * shortest path from vertex I to vertex J on the scan (or, with --filled, on the scan with
+ * its holes filled), as a polyline on the surface: I first, then each place where the
+ * path crosses an edge or passes a vertex, then J (geob_exact_path). stdout gets its
+ * length, its segments m and the segments along a rim m_h; -o writes the points:
+ *   .tsv  a header `x y z`, a line a point, 17 significant digits (they read back as
+ *         the same doubles);
+ *   .obj  a `v` line a point and one `l` line through them all;
+ *   .ply  the points as vertices and the segments as an edge element (ASCII).
+ * The length is that of the polyline, summed as it is printed: a path on the surface,
+ * so an upper bound of the geodesic.
+ */
+#include "cli.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+typedef enum { PATH_TSV, PATH_OBJ, PATH_PLY } path_format;
+
+/* The format named by the output's extension; false after saying why. */
+static bool path_format_of(const char *arg, path_format *format)
+{
+    const char *dot = arg ? strrchr(arg, '.') : NULL;
+    if (!arg || !strcmp(arg, "-") || (dot && !strcmp(dot, ".tsv")))
+        *format = PATH_TSV;
+    else if (dot && !strcmp(dot, ".obj"))
+        *format = PATH_OBJ;
+    else if (dot && !strcmp(dot, ".ply"))
+        *format = PATH_PLY;
+    else {
+        cli_usage("path", "-o %s: the points go to a .tsv, .obj or .ply file ('-': TSV on "
+                  "standard output)", arg);
+        return false;
+    }
+    return true;
+}
+
+static void write_points(cli_output *out, path_format format, const double *xyz, size_t n,
+                         geob_id i, geob_id j, double length)
+{
+    char x[CLI_NUMBER_SIZE], y[CLI_NUMBER_SIZE], z[CLI_NUMBER_SIZE];
+    enum { P = CLI_ROUND_TRIP_DIGITS };
+    if (format == PATH_TSV)
+        cli_output_printf(out, "x\ty\tz\n");
+    else if (format == PATH_OBJ)
+        cli_output_printf(out, "# geobound path from vertex %u to vertex %u, length %s\n", i,
+                          j, cli_number(x, length, P, CLI_NEAREST));
+    else
+        cli_output_printf(out, "ply\nformat ascii 1.0\ncomment geobound path from vertex %u "
+                          "to vertex %u\nelement vertex %zu\nproperty double x\nproperty "
+                          "double y\nproperty double z\nelement edge %zu\nproperty int "
+                          "vertex1\nproperty int vertex2\nend_header\n", i, j, n,
+                          n ? n - 1 : 0);
+    for (size_t k = 0; k < n; k++)
+        cli_output_printf(out, format == PATH_TSV ? "%s\t%s\t%s\n"
+                               : format == PATH_OBJ ? "v %s %s %s\n" : "%s %s %s\n",
+                          cli_number(x, xyz[3 * k], P, CLI_NEAREST),
+                          cli_number(y, xyz[3 * k + 1], P, CLI_NEAREST),
+                          cli_number(z, xyz[3 * k + 2], P, CLI_NEAREST));
+    if (format == PATH_OBJ && n > 1) {
+        cli_output_printf(out, "l");
+        for (size_t k = 0; k < n; k++)
+            cli_output_printf(out, " %zu", k + 1);
+        cli_output_printf(out, "\n");
+    }
+    for (size_t k = 0; format == PATH_PLY && k + 1 < n; k++)
+        cli_output_printf(out, "%zu %zu\n", k, k + 1);
+}
+
+int cmd_path(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"output", required_argument, NULL, OPT_OUTPUT},
+        {"filled", no_argument, NULL, OPT_FILLED},
+        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+        CLI_COMMON_OPTIONS,
+        {NULL, 0, NULL, 0}};
+    const char *out_arg = NULL, *value;
+    bool filled = false, allow_nonmanifold = false;
+    for (int c; (c = cli_getopt(argc, argv, "path", opts, &value)) != CLI_OPT_END;) {
+        switch (c) {
+        case CLI_OPT_HELP: return CLI_OK;
+        case CLI_OPT_BAD: return CLI_USAGE;
+        case OPT_OUTPUT: out_arg = value; break;
+        case OPT_FILLED: filled = true; break;
+        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
+        default: return cli_usage("path", "option %d not handled", c);
+        }
+    }
+    if (argc - optind != 3)
+        return cli_usage("path", "a MESH or FORM and two vertex ids I J are needed");
+    path_format format;
+    if (!path_format_of(out_arg, &format))
+        return CLI_USAGE;
+    const char *model_path = argv[optind], *out_path = cli_output_path(out_arg);
+    int code = CLI_FAILED;
+    geob_form *form = NULL;
+    geob_mesh *scan = NULL;
+    geob_exact_workspace *ws = NULL;
+    double *dist = NULL, *xyz = NULL;
+    cli_output out = {0};
+    if (!cli_check_output(out_path, "path"))
+        goto done;
+    /* a mesh is filled only when asked: the path on the scan needs no fill */
+    if (cli_is_form_file(model_path) || filled) {
+        if (!(form = cli_load_model(model_path, NULL, allow_nonmanifold, "path")))
+            goto done;
+    } else if (!(scan = cli_read_mesh(model_path, allow_nonmanifold, "path"))) {
+        goto done;
+    }
+    const geob_fill *fill = form ? geob_form_fill(form) : NULL;
+    if (filled && !fill) {
+        cli_error(CLI_FAILED, "path: %s: --filled, but the form was built without a fill",
+                  model_path);
+        goto done;
+    }
+    const geob_mesh *on_scan = form ? geob_form_mesh(form) : scan;
+    const geob_mesh *mesh = filled ? geob_fill_mesh(fill) : on_scan;
+    size_t n_scan = geob_mesh_n_verts(on_scan);
+    geob_id i, j;
+    if (!cli_parse_id(argv[optind + 1], n_scan, "path: I", &i) ||
+        !cli_parse_id(argv[optind + 2], n_scan, "path: J", &j)) {
+        code = CLI_USAGE;
+        goto done;
+    }
+    geob_status st;
+    if (!(dist = malloc((geob_mesh_n_verts(mesh) + 1) * sizeof *dist))) {
+        cli_error(CLI_FAILED, "path: no memory for %zu vertices", geob_mesh_n_verts(mesh));
+        goto done;
+    }
+    geob_exact_path_info info;
+    if ((st = geob_exact_workspace_create(mesh, &ws)) ||
+        (st = geob_exact_distance(mesh, i, NULL, ws, dist, NULL, NULL)) ||
+        (st = geob_exact_path(mesh, ws, j, NULL, 0, &info))) {
+        code = cli_fail_status(st, "path");
+        goto done;
+    }
+    if (info.n_points == 0) {
+        cli_error(CLI_FAILED, "path: vertex %u cannot be reached from vertex %u: another "
+                  "component%s", j, i, filled ? "" : " (--filled follows the patches)");
+        goto done;
+    }
+    if (!(xyz = malloc(3 * info.n_points * sizeof *xyz))) {
+        cli_error(CLI_FAILED, "path: no memory for %zu points", info.n_points);
+        goto done;
+    }
+    if ((st = geob_exact_path(mesh, ws, j, xyz, info.n_points, &info))) {
+        code = cli_fail_status(st, "path");
+        goto done;
+    }
+    if (out_path) {
+        if (!cli_output_open(&out, out_path))
+            goto done;
+        write_points(&out, format, xyz, info.n_points, i, j, info.length);
+        if (!cli_output_commit(&out))
+            goto done;
+    }
+    char length[CLI_NUMBER_SIZE];
+    if (!out_path || strcmp(out_arg, "-") != 0)
+        printf("path %u -> %u on the %s: length %s, %u segments, %u along a rim, %zu points\n",
+               i, j, filled ? "filled scan" : "scan",
+               cli_number(length, info.length, CLI_ROUND_TRIP_DIGITS, CLI_NEAREST),
+               info.n_edges, info.n_rim, info.n_points);
+    if (out_path)
+        cli_note("  wrote %s\n", cli_output_name(out_arg));
+    code = CLI_OK;
+done:
+    if (out.w)
+        cli_output_abandon(&out);
+    free(dist);
+    free(xyz);
+    geob_exact_workspace_free(ws);
+    geob_form_free(form);
+    geob_mesh_free(scan);
+    return code;
+}
