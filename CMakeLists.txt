@@ -129,10 +129,44 @@ if(NOT GEOB_MPI STREQUAL "OFF")
   endif()
 endif()
 if(MPI_C_FOUND)
+  # libgeobound_mpi: the library and geob_form_build_mpi (geobound_mpi.h), which reaches
+  # the build's stages inside it; its internal symbols made local as the static
+  # library's are, so a program links it instead of libgeobound.
+  add_library(geobound_mpi_objects OBJECT src/mpi/form_build_mpi.c)
+  target_include_directories(geobound_mpi_objects
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_compile_definitions(geobound_mpi_objects PRIVATE GEOB_SHARED_BUILD _POSIX_C_SOURCE=200809L)
+  set_target_properties(geobound_mpi_objects PROPERTIES C_VISIBILITY_PRESET hidden)
+  target_link_libraries(geobound_mpi_objects PRIVATE MPI::MPI_C geob::deps geob_warnings)
+  set(GEOB_MPI_OBJECT "${CMAKE_CURRENT_BINARY_DIR}/geobound_mpi.o")
+  if(GEOB_OBJCOPY AND NOT APPLE AND NOT WIN32)
+    add_custom_command(OUTPUT "${GEOB_MPI_OBJECT}"
+      COMMAND ${CMAKE_C_COMPILER} -r -nostdlib -Wl,-d -o "${GEOB_MPI_OBJECT}.all"
+              $<TARGET_OBJECTS:geobound_objects> $<TARGET_OBJECTS:geobound_mpi_objects>
+      COMMAND ${GEOB_OBJCOPY} --localize-hidden --wildcard --keep-global-symbol=geob_*
+              "${GEOB_MPI_OBJECT}.all" "${GEOB_MPI_OBJECT}"
+      COMMAND ${CMAKE_COMMAND} -E rm -f "${GEOB_MPI_OBJECT}.all"
+      DEPENDS geobound_objects geobound_mpi_objects $<TARGET_OBJECTS:geobound_objects>
+              $<TARGET_OBJECTS:geobound_mpi_objects>
+      COMMAND_EXPAND_LISTS VERBATIM
+      COMMENT "Localising the internal symbols of libgeobound_mpi")
+    add_library(geobound_mpi_lib STATIC "${GEOB_MPI_OBJECT}")
+    set_target_properties(geobound_mpi_lib PROPERTIES LINKER_LANGUAGE C)
+  else()
+    add_library(geobound_mpi_lib STATIC $<TARGET_OBJECTS:geobound_objects>
+                $<TARGET_OBJECTS:geobound_mpi_objects>)
+  endif()
+  set_target_properties(geobound_mpi_lib PROPERTIES OUTPUT_NAME geobound_mpi)
+  target_include_directories(geobound_mpi_lib PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(geobound_mpi_lib PUBLIC MPI::MPI_C $<BUILD_INTERFACE:geob::deps>)
+  add_library(geobound::geobound_mpi ALIAS geobound_mpi_lib)
+
   add_executable(geobound_mpi src/mpi/geobound_mpi.c $<TARGET_OBJECTS:geob_cli_commands>)
   target_include_directories(geobound_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/cli)
   target_compile_definitions(geobound_mpi PRIVATE _POSIX_C_SOURCE=200809L)
-  target_link_libraries(geobound_mpi PRIVATE geobound_static MPI::MPI_C geob_warnings m)
+  target_link_libraries(geobound_mpi PRIVATE geobound_mpi_lib MPI::MPI_C geob_warnings m)
 endif()
 
 # Meshes of known shape (planes, spheres, cylinders, holed planes, degenerate sheets) and

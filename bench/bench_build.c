@@ -4,8 +4,10 @@
  * same threads, measured in the same run.
  *
  *   bench_build [MESH] [--shared DIR] [--subdivide S] [--samples N] [--threads T]
- *               [--passes M] [--sweep]
+ *               [--passes M] [--sweep] [--write-mesh OUT.ply]
  *
+ * --write-mesh writes the mesh it would build (the subdivided one) as PLY and stops:
+ * the input of a build elsewhere, on MPI ranks (docs/distributed.md).
  * Default mesh: DIR/data/meshes/makehuman_body.ply (default ../shared) subdivided
  * twice at edge midpoints (214,050 vertices), 3,707 samples, 2 threads. The passes
  * baseline marches from M of the form's samples (default min(n_P, 400); 0 = all n_P)
@@ -189,7 +191,7 @@ static double fit_exponent(const double *x, const double *t, int n)
 
 int main(int argc, char **argv)
 {
-    const char *shared = "../shared", *path = NULL;
+    const char *shared = "../shared", *path = NULL, *write_mesh = NULL;
     int subdiv = -1, threads = 2;
     size_t n_samples = 3707, passes = 400;
     bool sweep = false;
@@ -206,11 +208,13 @@ int main(int argc, char **argv)
             passes = (size_t)strtoull(argv[++a], NULL, 10);
         else if (strcmp(argv[a], "--sweep") == 0)
             sweep = true;
+        else if (strcmp(argv[a], "--write-mesh") == 0 && a + 1 < argc)
+            write_mesh = argv[++a];
         else if (argv[a][0] != '-' && !path)
             path = argv[a];
         else {
             fprintf(stderr, "usage: bench_build [MESH] [--shared DIR] [--subdivide S] "
-                    "[--samples N] [--threads T] [--passes M] [--sweep]\n");
+                    "[--samples N] [--threads T] [--passes M] [--sweep] [--write-mesh OUT.ply]\n");
             return 2;
         }
     }
@@ -241,6 +245,13 @@ int main(int argc, char **argv)
     }
     printf("bench_build: %s subdivided %d times; peak before building %.2f GiB\n", path, subdiv,
            peak_rss_gib());
+    if (write_mesh) {
+        /* the mesh benched, for a build elsewhere (geobound_mpi build: docs/distributed.md) */
+        geob_status st = geob_mesh_write_ply(mesh, write_mesh, NULL);
+        printf("%s: %s\n", write_mesh, st ? geob_errmsg() : "written");
+        geob_mesh_free(mesh);
+        return st ? 1 : 0;
+    }
     if (!sweep) {
         bench_one("build", mesh, n_samples, threads, passes, true, NULL);
         geob_mesh_free(mesh);

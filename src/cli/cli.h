@@ -111,6 +111,19 @@ void cli_progress_end(cli_progress *p);
 /* A stage's name for a person ("filling", "geodesics", ...). */
 const char *cli_stage_name(geob_stage s);
 
+/* What `build` was asked (cmd_build.c). */
+typedef struct build_args {
+    const char *path, *out_arg, *embedded_arg;
+    bool allow_nonmanifold;
+    geob_form_options fo;
+} build_args;
+/* build's arguments (argv[0] the command's name) into *a: -1 when they are whole, else
+ * the exit code (help, a usage message said). */
+int cli_parse_build(int argc, char **argv, build_args *a);
+/* The form, and its embedded mesh where mesh_path is not NULL, written and committed as
+ * a set; false after saying why. */
+bool cli_save_form(const geob_form *form, const char *out_path, const char *mesh_path);
+
 /* The pairs read from f (named pairs_name in messages) answered on the form into
  * out_path, written whole or not at all, a block at a time within memory_limit
  * (ANSWERS, as `geobound pairs` writes it); *n_answered pairs. CLI_OK, or CLI_FAILED

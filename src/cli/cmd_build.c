@@ -15,16 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* What the command was asked. */
-typedef struct build_args {
-    const char *path, *out_arg, *embedded_arg;
-    bool allow_nonmanifold;
-    geob_form_options fo;
-} build_args;
-
-/* The arguments into *a: -1 when they are whole, else the exit code (help, a usage
- * message said). */
-static int parse_build(int argc, char **argv, build_args *a)
+int cli_parse_build(int argc, char **argv, build_args *a)
 {
     static const struct option opts[] = {
         {"output", required_argument, NULL, OPT_OUTPUT},
@@ -46,7 +37,7 @@ static int parse_build(int argc, char **argv, build_args *a)
     *a = (build_args){.path = NULL};
     geob_form_options *fo = &a->fo;
     geob_form_options_init(fo);
-    for (int c; (c = cli_getopt(argc, argv, "build", opts, &value)) != CLI_OPT_END;) {
+    for (int c; (c = cli_getopt(argc, argv, argv[0], opts, &value)) != CLI_OPT_END;) {
         long v;
         switch (c) {
         case CLI_OPT_HELP: return CLI_OK;
@@ -152,8 +143,7 @@ static geob_mesh *embedded_mesh(const geob_form *form)
     return st ? NULL : mesh;
 }
 
-/* The form, and the embedded mesh where asked, written and committed as a set. */
-static bool save_outputs(const geob_form *form, const char *out_path, const char *mesh_path)
+bool cli_save_form(const geob_form *form, const char *out_path, const char *mesh_path)
 {
     cli_output files[2];
     size_t n_files = 0;
@@ -188,7 +178,7 @@ done:
 int cmd_build(int argc, char **argv)
 {
     build_args a;
-    int parsed = parse_build(argc, argv, &a);
+    int parsed = cli_parse_build(argc, argv, &a);
     if (parsed >= 0)
         return parsed;
     const char *path = a.path, *out_arg = a.out_arg, *out_path = cli_output_path(out_arg);
@@ -222,7 +212,7 @@ int cmd_build(int argc, char **argv)
         code = cli_fail_status(st, "build");
         goto done;
     }
-    if (!save_outputs(form, out_path, mesh_path))
+    if (!cli_save_form(form, out_path, mesh_path))
         goto done;
     geob_stress_report r;
     geob_stress_report_init(&r);

@@ -306,6 +306,9 @@ typedef struct row_plan {
     size_t n_whole;           /* the first rows, marched whole: the probes, and for fast
                                  marching the foci of the corridors (march_rows_all) */
     size_t first;
+    const dissim_share *share; /* the rows this process computes, or NULL: all */
+    size_t n_shared;          /* positions below it plan the others: every share computes
+                                 them (the whole rows and the centres) */
     geob_row_fn row;          /* (user, thread, position) */
     void *row_user;
     void (*whole_done)(void *row_user); /* after the whole rows, or NULL */
@@ -315,7 +318,11 @@ typedef struct row_plan {
 static geob_status plan_row(void *user, int thread, size_t r)
 {
     const row_plan *plan = user;
-    return plan->row(plan->row_user, thread, plan->first + r);
+    size_t p = plan->first + r;
+    if (plan->share && p >= plan->n_shared &&
+        p % (size_t)plan->share->n_parts != (size_t)plan->share->part)
+        return GEOB_OK; /* another process's row */
+    return plan->row(plan->row_user, thread, p);
 }
 
 /* After the whole rows: each component's centre among the other samples, the one whose
@@ -389,6 +396,7 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
     size_t pass[4] = {0, n_whole, n_whole, n};
     geob_status st = GEOB_OK;
     *n_done = 0;
+    plan->n_shared = n; /* until the centres are known: every row is everyone's */
     for (int p = 0; p < 3 && !st; p++) {
         if (p == 1) {
             if (plan->whole_done)
@@ -397,7 +405,7 @@ static geob_status plan_rows(row_plan *plan, int n_threads, geob_pacer *pacer, s
             for (size_t c = 0; c < n_comp; c++)
                 if (centre[c] != SIZE_MAX)
                     plan->order[n_whole + n_centres++] = centre[c];
-            pass[2] = n_whole + n_centres;
+            pass[2] = plan->n_shared = n_whole + n_centres;
             order_rest(plan, centre, false, plan->keys, plan->scratch, pass[2]);
         } else if (p == 2) {
             order_rest(plan, centre, true, plan->keys, plan->scratch, pass[2]);
@@ -910,10 +918,14 @@ static void symmetrise(geob_dissim *d)
     }
 }
 
+/* The store (and knn's nearest samples where knn is not NULL); with a share, only its
+ * rows, unsymmetrised, the nearest samples unsorted, and the plan's order in *rows (out
+ * and knn are rows->d and &rows->knn then). */
 static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
                                 const geob_fmm_options *options, geob_geodesics geodesics,
                                 size_t memory_limit, int knn_k, const dissim_margin *margin,
-                                geob_dissim **out, dissim_knn *knn)
+                                geob_dissim **out, dissim_knn *knn, const dissim_share *share,
+                                dissim_rows *rows)
 {
     geob_status st = GEOB_OK;
     geob_dissim *d = NULL;
@@ -960,7 +972,8 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         o.progress_user = &relay;
     }
     plan = (row_plan){.mesh = mesh, .samples = samples, .n_samples = n_samples,
-                      .delta = d->delta, .weight = d->weight, .margin = *margin};
+                      .delta = d->delta, .weight = d->weight, .margin = *margin,
+                      .share = share};
     if (!(plan.order = geob_alloc_array(n_samples + 1, sizeof *plan.order)) ||
         !(plan.reach = geob_alloc_array(n_samples + 1, sizeof *plan.reach)) ||
         !(plan.keys = geob_alloc_array(n_samples + 1, sizeof *plan.keys)) ||
@@ -987,9 +1000,17 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
     if (st)
         goto done;
 
-    symmetrise(d);
-    for (size_t v = 0; knn && v < knn->n_verts; v++)
-        qsort(knn->nb + v * (size_t)knn->k, knn->count[v], sizeof *knn->nb, compare_neighbors);
+    if (share) {
+        /* put together by dissim_rows_finish, once every share's rows are in */
+        rows->order = plan.order;
+        rows->n_shared = plan.n_shared;
+        plan.order = NULL;
+    } else {
+        symmetrise(d);
+        for (size_t v = 0; knn && v < knn->n_verts; v++)
+            qsort(knn->nb + v * (size_t)knn->k, knn->count[v], sizeof *knn->nb,
+                  compare_neighbors);
+    }
     *out = d;
     d = NULL;
 done:
@@ -1016,7 +1037,7 @@ geob_status geob_dissim_create(const geob_mesh *mesh, const geob_id *samples, si
                                geob_dissim **out)
 {
     return create_store(mesh, samples, n_samples, options, GEOB_GEODESICS_FMM, memory_limit, 0,
-                        &dissim_default_margin, out, NULL);
+                        &dissim_default_margin, out, NULL, NULL, NULL);
 }
 
 geob_status dissim_create_with_margin(const geob_mesh *mesh, const geob_id *samples,
@@ -1024,7 +1045,18 @@ geob_status dissim_create_with_margin(const geob_mesh *mesh, const geob_id *samp
                                       const dissim_margin *margin, geob_dissim **out)
 {
     return create_store(mesh, samples, n_samples, options, GEOB_GEODESICS_FMM, 0, 0, margin,
-                        out, NULL);
+                        out, NULL, NULL, NULL);
+}
+
+/* GEOB_EINVAL, named, unless 1 <= k <= 255 and the geodesics are one of the two. */
+static geob_status check_knn_request(int k, geob_geodesics geodesics)
+{
+    if (k < 1 || k > 255)
+        return geob_fail(GEOB_EINVAL, "dissim: %d nearest samples; 1..255", k);
+    if (geodesics != GEOB_GEODESICS_FMM && geodesics != GEOB_GEODESICS_EXACT)
+        return geob_fail(GEOB_EINVAL, "dissim: geodesics = %d, must be GEOB_GEODESICS_FMM or "
+                         "GEOB_GEODESICS_EXACT", (int)geodesics);
+    return GEOB_OK;
 }
 
 geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples,
@@ -1032,13 +1064,74 @@ geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples
                                    geob_geodesics geodesics, size_t memory_limit, int k,
                                    geob_dissim **out, dissim_knn *knn)
 {
-    if (k < 1 || k > 255)
-        return geob_fail(GEOB_EINVAL, "dissim: %d nearest samples; 1..255", k);
-    if (geodesics != GEOB_GEODESICS_FMM && geodesics != GEOB_GEODESICS_EXACT)
-        return geob_fail(GEOB_EINVAL, "dissim: geodesics = %d, must be GEOB_GEODESICS_FMM or "
-                         "GEOB_GEODESICS_EXACT", (int)geodesics);
-    return create_store(mesh, samples, n_samples, options, geodesics, memory_limit, k,
-                        &dissim_default_margin, out, knn);
+    geob_status st = check_knn_request(k, geodesics);
+    return st ? st : create_store(mesh, samples, n_samples, options, geodesics, memory_limit, k,
+                                  &dissim_default_margin, out, knn, NULL, NULL);
+}
+
+/* ---- the rows shared among processes ------------------------------------------------ */
+
+geob_status dissim_create_share(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
+                                const geob_fmm_options *options, geob_geodesics geodesics,
+                                size_t memory_limit, int k, const dissim_share *share,
+                                dissim_rows *rows)
+{
+    *rows = (dissim_rows){.d = NULL};
+    if (!share || share->n_parts < 1 || share->part < 0 || share->part >= share->n_parts)
+        return geob_fail(GEOB_EINVAL, "dissim: part %d of %d parts", share ? share->part : -1,
+                         share ? share->n_parts : 0);
+    geob_status st = check_knn_request(k, geodesics);
+    if (!st)
+        st = create_store(mesh, samples, n_samples, options, geodesics, memory_limit, k,
+                          &dissim_default_margin, &rows->d, &rows->knn, share, rows);
+    if (st)
+        dissim_rows_release(rows);
+    return st;
+}
+
+int dissim_row_part(const dissim_rows *rows, const dissim_share *share, size_t p)
+{
+    return p < rows->n_shared ? -1 : (int)(p % (size_t)share->n_parts);
+}
+
+geob_status dissim_knn_merge(dissim_rows *rows, const uint8_t *count, const dissim_neighbor *nb)
+{
+    dissim_knn *knn = &rows->knn;
+    size_t n = rows->d->n, k = (size_t)knn->k;
+    /* the shared rows' entries are in every part's heaps: taken from this one only */
+    uint8_t *shared = geob_calloc(n + 1, 1);
+    if (!shared)
+        return geob_fail(GEOB_ENOMEM, "dissim: no memory to merge the nearest samples");
+    for (size_t p = 0; p < rows->n_shared; p++)
+        shared[rows->order[p]] = 1;
+    for (size_t v = 0; v < knn->n_verts; v++)
+        for (int e = 0; e < count[v]; e++) {
+            dissim_neighbor x = nb[v * k + (size_t)e];
+            if (!shared[x.sample])
+                knn_add(knn, v, x);
+        }
+    geob_free(shared);
+    return GEOB_OK;
+}
+
+void dissim_rows_finish(dissim_rows *rows, geob_dissim **d, dissim_knn *knn)
+{
+    symmetrise(rows->d);
+    for (size_t v = 0; v < rows->knn.n_verts; v++)
+        qsort(rows->knn.nb + v * (size_t)rows->knn.k, rows->knn.count[v], sizeof *rows->knn.nb,
+              compare_neighbors);
+    *d = rows->d;
+    *knn = rows->knn;
+    rows->d = NULL;
+    rows->knn = (dissim_knn){0};
+}
+
+void dissim_rows_release(dissim_rows *rows)
+{
+    geob_dissim_free(rows->d);
+    dissim_knn_release(&rows->knn);
+    geob_free(rows->order);
+    *rows = (dissim_rows){.d = NULL};
 }
 
 void geob_dissim_free(geob_dissim *d)

@@ -188,6 +188,12 @@ double form_insert_point(const geob_form *form, const form_gower *gower, const d
 
 geob_status form_embed_vertices(geob_form *form, const dissim_knn *knn, int n_threads)
 {
+    return form_embed_vertex_range(form, knn, 0, form->mesh->n_verts, n_threads);
+}
+
+geob_status form_embed_vertex_range(geob_form *form, const dissim_knn *knn, size_t first,
+                                    size_t end, int n_threads)
+{
     size_t nv = form->mesh->n_verts;
     int k = form->dim, kk = knn->k;
     int threads = geob_threads_resolve(n_threads);
@@ -197,7 +203,8 @@ geob_status form_embed_vertices(geob_form *form, const dissim_knn *knn, int n_th
     uint8_t *is_sample = geob_calloc(nv + 1, 1);
     geob_status st = GEOB_OK;
     if (!scratch || !is_sample ||
-        !(form->vertex_coords = geob_alloc_array(nv + 1, (size_t)k * sizeof(double)))) {
+        (!form->vertex_coords &&
+         !(form->vertex_coords = geob_alloc_array(nv + 1, (size_t)k * sizeof(double))))) {
         st = geob_fail(GEOB_ENOMEM, "form: no memory to embed %zu vertices", nv);
         goto done;
     }
@@ -207,7 +214,7 @@ geob_status form_embed_vertices(geob_form *form, const dissim_knn *knn, int n_th
                form->coords + r * (size_t)k, (size_t)k * sizeof(double));
     }
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
-    for (size_t v = 0; v < nv; v++) {
+    for (size_t v = first; v < end; v++) {
         if (is_sample[v])
             continue;
         int me = 0;

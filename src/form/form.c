@@ -127,104 +127,135 @@ static geob_status form_fill(geob_form *form, const geob_form_options *o)
     return geob_fill_create(form->mesh, &fo, &form->fill);
 }
 
+geob_status form_take_options(const geob_mesh *mesh, const geob_form_options *options,
+                              geob_form_options *o)
+{
+    geob_status st;
+    *o = form_defaults;
+    if (!mesh)
+        return geob_fail(GEOB_EINVAL, "geob_form_build: mesh is NULL");
+    if ((st = geob_options_take(o, sizeof *o, options, "form options")) ||
+        (st = check_form_options(o)) || (st = mesh_require_valid(mesh, "form")) ||
+        (o->n_samples && (st = sample_check_count(mesh, o->n_samples))))
+        return st; /* the sample count too: before the fill, not after */
+    return GEOB_OK;
+}
+
+geob_status form_build_begin(const geob_mesh *mesh, const geob_form_options *op, bool with_fill,
+                             geob_form **out)
+{
+    geob_status st;
+    const geob_form_options o = *op;
+    geob_form *form = NULL;
+    *out = NULL;
+    size_t n = o.n_samples;
+    int k = o.dim;
+    if (!(form = geob_calloc(1, sizeof *form)) ||
+        !(form->samples = geob_alloc_array(n + 1, sizeof *form->samples)) ||
+        !(form->coords = geob_alloc_array(n + 1, (size_t)k * sizeof *form->coords))) {
+        geob_form_free(form);
+        return geob_fail(GEOB_ENOMEM, "form: no memory for %zu samples", n);
+    }
+    *out = form;
+    form->n_samples = n;
+    form->dim = k;
+    geob_stress_report_init(&form->report);
+    if ((st = mesh_copy(mesh, &form->mesh)) || (st = mesh_rim_table_build(form->mesh, &form->rim)) ||
+        (with_fill && (st = form_fill(form, &o))))
+        return st;
+    if (n == 0)
+        return GEOB_OK;
+    geob_fmm_options fo = form_fmm_options(&o);
+    /* each stage says when it starts, so that its time counts from there */
+    if (report_stage(&o, GEOB_STAGE_SAMPLE, 0.0))
+        return geob_fail(GEOB_ECANCELED, "form: canceled before sampling");
+    if ((st = geob_sample_farthest(mesh, n, o.seed, &fo, form->samples, NULL)))
+        return st;
+    if (report_stage(&o, GEOB_STAGE_DISSIM, 0.0))
+        return geob_fail(GEOB_ECANCELED, "form: canceled before the geodesics");
+    return GEOB_OK;
+}
+
+geob_fmm_options form_fmm_options(const geob_form_options *o)
+{
+    geob_fmm_options fo;
+    geob_fmm_options_init(&fo);
+    fo.n_threads = o->n_threads;
+    fo.progress = o->progress;
+    fo.progress_user = o->progress_user;
+    fo.progress_interval = o->progress_interval;
+    return fo;
+}
+
+geob_status form_build_embed(geob_form *form, const geob_form_options *o,
+                             const geob_dissim *dissim)
+{
+    size_t n = form->n_samples;
+    int k = form->dim;
+    geob_status st;
+    if (report_stage(o, GEOB_STAGE_CMDS, 0.0))
+        return geob_fail(GEOB_ECANCELED, "form: canceled before classical MDS");
+    const double *delta = geob_dissim_delta(dissim), *weight = geob_dissim_weight(dissim);
+    if ((st = geob_cmds(delta, n, n, k, GEOB_CMDS_AUTO, form->coords, NULL)))
+        return st;
+    if (report_stage(o, GEOB_STAGE_CMDS, 1.0))
+        return geob_fail(GEOB_ECANCELED, "form: canceled after classical MDS");
+
+    geob_stress_options so;
+    geob_stress_options_init(&so);
+    so.solver = o->solver;
+    so.rel_tol = o->rel_tol;
+    so.grad_tol = o->grad_tol;
+    so.max_iter = o->max_iter;
+    so.n_threads = o->n_threads;
+    so.progress = o->progress;
+    so.progress_user = o->progress_user;
+    if (report_stage(o, GEOB_STAGE_LSMDS, 0.0))
+        return geob_fail(GEOB_ECANCELED, "form: canceled before least squares");
+    if ((st = geob_lsmds(delta, weight, n, n, k, &so, form->coords, &form->report)))
+        return st;
+    if (report_stage(o, GEOB_STAGE_VERTICES, 0.0))
+        return geob_fail(GEOB_ECANCELED, "form: canceled before embedding the vertices");
+    return GEOB_OK;
+}
+
+void form_build_end(geob_form *form, const geob_form_options *o)
+{
+    form->options = *o;
+    form->options.progress = NULL;
+    form->options.progress_user = NULL;
+    /* the count used, which the file records: the coordinates depend on it (per-thread
+     * partial sums), so it is what reproduces them */
+    form->options.n_threads = geob_threads_resolve(o->n_threads);
+}
+
 geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *options,
                             geob_form **out)
 {
     geob_status st;
-    geob_form_options o = form_defaults;
+    geob_form_options o;
     geob_form *form = NULL;
     geob_dissim *dissim = NULL;
     dissim_knn knn = {0};
     if (!out)
         return geob_fail(GEOB_EINVAL, "geob_form_build: form (the output) is NULL");
     *out = NULL;
-    if (!mesh)
-        return geob_fail(GEOB_EINVAL, "geob_form_build: mesh is NULL");
-    if ((st = geob_options_take(&o, sizeof o, options, "form options")) ||
-        (st = check_form_options(&o)) || (st = mesh_require_valid(mesh, "form")) ||
-        (o.n_samples && (st = sample_check_count(mesh, o.n_samples))))
-        return st; /* the sample count too: before the fill, not after */
-    size_t n = o.n_samples;
-    int k = o.dim;
+    if ((st = form_take_options(mesh, options, &o)))
+        return st;
     geob_blas_bound blas; /* n_threads bounds OpenBLAS too, for the whole build */
     geob_blas_enter(&blas, o.n_threads);
-    if (!(form = geob_calloc(1, sizeof *form)) ||
-        !(form->samples = geob_alloc_array(n + 1, sizeof *form->samples)) ||
-        !(form->coords = geob_alloc_array(n + 1, (size_t)k * sizeof *form->coords))) {
-        st = geob_fail(GEOB_ENOMEM, "form: no memory for %zu samples", n);
+    if ((st = form_build_begin(mesh, &o, true, &form)))
         goto done;
+    if (form->n_samples) {
+        geob_fmm_options fo = form_fmm_options(&o);
+        if ((st = dissim_create_with_knn(mesh, form->samples, form->n_samples, &fo,
+                                         o.geodesics, o.memory_limit, FORM_VERTEX_ANCHORS,
+                                         &dissim, &knn)) ||
+            (st = form_build_embed(form, &o, dissim)) ||
+            (st = form_embed_vertices(form, &knn, o.n_threads)))
+            goto done;
     }
-    form->n_samples = n;
-    form->dim = k;
-    geob_stress_report_init(&form->report);
-    if ((st = mesh_copy(mesh, &form->mesh)) || (st = mesh_rim_table_build(form->mesh, &form->rim)) ||
-        (st = form_fill(form, &o)))
-        goto done;
-    if (n == 0)
-        goto built;
-
-    geob_fmm_options fo;
-    geob_fmm_options_init(&fo);
-    fo.n_threads = o.n_threads;
-    fo.progress = o.progress;
-    fo.progress_user = o.progress_user;
-    fo.progress_interval = o.progress_interval;
-    /* each stage says when it starts, so that its time counts from there */
-    if (report_stage(&o, GEOB_STAGE_SAMPLE, 0.0)) {
-        st = geob_fail(GEOB_ECANCELED, "form: canceled before sampling");
-        goto done;
-    }
-    if ((st = geob_sample_farthest(mesh, n, o.seed, &fo, form->samples, NULL)))
-        goto done;
-    if (report_stage(&o, GEOB_STAGE_DISSIM, 0.0)) {
-        st = geob_fail(GEOB_ECANCELED, "form: canceled before the geodesics");
-        goto done;
-    }
-    if ((st = dissim_create_with_knn(mesh, form->samples, n, &fo, o.geodesics, o.memory_limit,
-                                     FORM_VERTEX_ANCHORS, &dissim, &knn)))
-        goto done;
-
-    if (report_stage(&o, GEOB_STAGE_CMDS, 0.0)) {
-        st = geob_fail(GEOB_ECANCELED, "form: canceled before classical MDS");
-        goto done;
-    }
-    const double *delta = geob_dissim_delta(dissim), *weight = geob_dissim_weight(dissim);
-    if ((st = geob_cmds(delta, n, n, k, GEOB_CMDS_AUTO, form->coords, NULL)))
-        goto done;
-    if (report_stage(&o, GEOB_STAGE_CMDS, 1.0)) {
-        st = geob_fail(GEOB_ECANCELED, "form: canceled after classical MDS");
-        goto done;
-    }
-
-    geob_stress_options so;
-    geob_stress_options_init(&so);
-    so.solver = o.solver;
-    so.rel_tol = o.rel_tol;
-    so.grad_tol = o.grad_tol;
-    so.max_iter = o.max_iter;
-    so.n_threads = o.n_threads;
-    so.progress = o.progress;
-    so.progress_user = o.progress_user;
-    if (report_stage(&o, GEOB_STAGE_LSMDS, 0.0)) {
-        st = geob_fail(GEOB_ECANCELED, "form: canceled before least squares");
-        goto done;
-    }
-    if ((st = geob_lsmds(delta, weight, n, n, k, &so, form->coords, &form->report)))
-        goto done;
-
-    if (report_stage(&o, GEOB_STAGE_VERTICES, 0.0)) {
-        st = geob_fail(GEOB_ECANCELED, "form: canceled before embedding the vertices");
-        goto done;
-    }
-    if ((st = form_embed_vertices(form, &knn, o.n_threads)))
-        goto done;
-built:
-    form->options = o;
-    form->options.progress = NULL;
-    form->options.progress_user = NULL;
-    /* the count used, which the file records: the coordinates depend on it (per-thread
-     * partial sums), so it is what reproduces them */
-    form->options.n_threads = geob_threads_resolve(o.n_threads);
+    form_build_end(form, &o);
     *out = form;
     form = NULL;
 done:

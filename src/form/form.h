@@ -50,5 +50,26 @@ uint64_t form_file_checksum(const void *data, size_t size);
 
 /* form->vertex_coords from every vertex's nearest samples. */
 geob_status form_embed_vertices(geob_form *form, const dissim_knn *knn, int n_threads);
+/* The same for vertices first .. end - 1 only, into form->vertex_coords (made by the
+ * first call, the samples' rows written; the other vertices' rows left as they are):
+ * the vertices are independent, so the parts of a shared build put together give
+ * form_embed_vertices()'s coordinates bit for bit. */
+geob_status form_embed_vertex_range(geob_form *form, const dissim_knn *knn, size_t first,
+                                    size_t end, int n_threads);
+
+/* geob_form_build() in stages, for a build shared among processes (geob_form_build_mpi):
+ * the options taken and checked (the sample count against the mesh too); the form
+ * begun from them: the mesh copied, its rim table, the fill (with_fill), the samples
+ * (*form: free it on failure too); the samples embedded from the store (classical MDS,
+ * least squares); the options recorded. Each reports its stages' progress. */
+geob_status form_take_options(const geob_mesh *mesh, const geob_form_options *options,
+                              geob_form_options *o);
+geob_status form_build_begin(const geob_mesh *mesh, const geob_form_options *o, bool with_fill,
+                             geob_form **form);
+geob_status form_build_embed(geob_form *form, const geob_form_options *o,
+                             const geob_dissim *dissim);
+void form_build_end(geob_form *form, const geob_form_options *o);
+/* The fast-marching options of a build's sampling and store. */
+geob_fmm_options form_fmm_options(const geob_form_options *o);
 
 #endif

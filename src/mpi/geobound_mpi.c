@@ -1,7 +1,11 @@
 /*
- * geobound_mpi: the batch of geobound across the ranks of an MPI job (mpirun, srun).
+ * geobound_mpi: geobound across the ranks of an MPI job (mpirun, srun).
  *
  *   mpirun -np R geobound_mpi batch MANIFEST -o DIR [the options of geobound batch]
+ *   mpirun -np R geobound_mpi build MESH -o FORM [the options of geobound build]
+ *
+ * build: one form built by all ranks together (geob_form_build_mpi), saved by rank 0:
+ * the file geobound build writes with the same options, byte for byte.
  *
  * Rank 0 deals the scans out one at a time, largest mesh file first (so that one big
  * scan does not finish last), to every rank that asks, itself included: its own scans
@@ -16,6 +20,7 @@
  * rank 0 answers WORK with the next job, or -1: no more.
  */
 #include "batch.h"
+#include "geobound_mpi.h"
 
 #include <mpi.h>
 
@@ -218,6 +223,66 @@ static int mpi_batch(int argc, char **argv, MPI_Comm comm)
     return code;
 }
 
+/* Every rank reads the mesh and builds its share; rank 0 saves the form. */
+static int mpi_build(int argc, char **argv, MPI_Comm comm)
+{
+    int rank, n_ranks;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &n_ranks);
+    build_args a;
+    int parsed = cli_parse_build(argc, argv, &a), code = CLI_FAILED;
+    if (parsed >= 0)
+        return parsed;
+    const char *out_path = cli_output_path(a.out_arg), *mesh_path = cli_output_path(a.embedded_arg);
+    geob_mesh *mesh = NULL;
+    geob_form *form = NULL;
+    int ok = rank != 0 || (cli_check_output(out_path, "build") &&
+                           cli_check_output(mesh_path, "build")), all_ok;
+    MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_MIN, comm);
+    if (!all_ok)
+        return CLI_FAILED;
+    ok = (mesh = cli_read_mesh(a.path, a.allow_nonmanifold, "build")) != NULL;
+    MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_MIN, comm);
+    if (!all_ok)
+        goto done;
+    cli_progress bar;
+    cli_progress_init(&bar);
+    if (rank == 0) {
+        a.fo.progress = cli_progress_report;
+        a.fo.progress_user = &bar;
+        cli_note("%s: %zu vertices; building a form of %zu samples in R^%d on %d ranks\n",
+                 a.path, geob_mesh_n_verts(mesh), a.fo.n_samples, a.fo.dim, n_ranks);
+    } else {
+        a.fo.progress = cli_stop_requested; /* a signal still stops the build here */
+    }
+    geob_status st = geob_form_build_mpi(mesh, &a.fo, comm, &form);
+    if (rank == 0)
+        cli_progress_end(&bar);
+    if (st) {
+        if (rank == 0 || !strstr(geob_errmsg(), "failed: "))
+            cli_fail_status(st, "build");
+        goto done;
+    }
+    if (rank == 0) {
+        if (!cli_save_form(form, out_path, mesh_path))
+            goto done;
+        geob_stress_report r;
+        geob_stress_report_init(&r);
+        geob_form_report(form, &r);
+        if (geob_form_fill(form))
+            cli_report_fill(a.path, geob_form_fill(form), -1);
+        cli_note("%s: %zu samples in R^%d, normalised stress %.6g, %.2f s on %d ranks\n",
+                 cli_output_name(a.out_arg), geob_form_n_samples(form), geob_form_dim(form),
+                 r.normalized_stress, cli_seconds() - bar.t0, n_ranks);
+    }
+    code = CLI_OK;
+done:
+    MPI_Bcast(&code, 1, MPI_INT, 0, comm);
+    geob_form_free(form);
+    geob_mesh_free(mesh);
+    return code;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f, "geobound_mpi %s: geobound's batch across the ranks of an MPI job\n"
@@ -226,7 +291,11 @@ static void usage(FILE *f)
                "  mpirun -np R geobound_mpi batch MANIFEST -o DIR [OPTIONS]\n"
                "      the scans of MANIFEST dealt out to the ranks, largest first; the\n"
                "      outputs, summary and exit status of `geobound batch` (its options:\n"
-               "      geobound help batch); docs/distributed.md\n",
+               "      geobound help batch)\n"
+               "  mpirun -np R geobound_mpi build MESH -o FORM [OPTIONS]\n"
+               "      one form built by all ranks together: the file `geobound build`\n"
+               "      writes with the same options (geobound help build)\n"
+               "docs/distributed.md\n",
                geob_version_string());
 }
 
@@ -237,6 +306,8 @@ int main(int argc, char **argv)
     int code;
     if (argc >= 2 && !strcmp(argv[1], "batch")) {
         code = mpi_batch(argc - 1, argv + 1, MPI_COMM_WORLD);
+    } else if (argc >= 2 && !strcmp(argv[1], "build")) {
+        code = mpi_build(argc - 1, argv + 1, MPI_COMM_WORLD);
     } else {
         int rank;
         MPI_Comm_rank(MPI_COMM_WORLD, &rank);

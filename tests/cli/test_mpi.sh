@@ -94,5 +94,21 @@ n_ok=$(awk -F'\t' '$2 == "ok"' "$tmp/kill/summary.tsv" | wc -l)
 check "resumed: the $n_done scans done skipped ($n_skipped), the rest done now ($n_ok)" -- \
     sh -c "[ $n_skipped -ge $n_done ] && [ $((n_skipped + n_ok)) -eq 7 ]"
 
+# one form built by the ranks together: the file one process writes, byte for byte
+"$geobound" build "$tmp/demo.ply" -o "$tmp/one.form" --samples 150 --threads 1 -q
+"$mpiexec" -np 2 "$geobound_mpi" build "$tmp/demo.ply" -o "$tmp/two.form" --samples 150 --threads 1 -q
+"$mpiexec" -np 3 "$geobound_mpi" build "$tmp/demo.ply" -o "$tmp/three.form" --samples 150 --threads 1 -q
+check "build on 2 and on 3 ranks: the form file of one process, byte for byte" -- \
+    sh -c "cmp -s '$tmp/one.form' '$tmp/two.form' && cmp -s '$tmp/one.form' '$tmp/three.form'"
+"$geobound" build "$tmp/demo.ply" -o "$tmp/one_exact.form" --samples 40 --geodesics exact --threads 2 -q
+"$mpiexec" -np 2 "$geobound_mpi" build "$tmp/demo.ply" -o "$tmp/two_exact.form" --samples 40 \
+    --geodesics exact --threads 2 -q
+check "build on exact geodesics, 2 ranks of 2 threads: the same bytes as one process of 2" -- \
+    cmp -s "$tmp/one_exact.form" "$tmp/two_exact.form"
+"$mpiexec" -np 2 "$geobound_mpi" build "$tmp/broken.ply" -o "$tmp/broken.form" > "$tmp/e.txt" 2>&1
+rc=$?
+check "build of a broken mesh on 2 ranks: exit 1, why, no form" -- \
+    sh -c "[ $rc -eq 1 ] && grep -q 'no y property' '$tmp/e.txt' && [ ! -e '$tmp/broken.form' ]"
+
 echo "test_mpi: $checks checks, $failures failed"
 [ "$failures" -eq 0 ]
