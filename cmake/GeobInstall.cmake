@@ -22,6 +22,14 @@ install(TARGETS geobound geobound_static EXPORT geoboundTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS geobound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# geobound_mpi and libgeobound_mpi.a (geobound_mpi.h), where MPI was found: the archive
+# holds the whole library, so a program links it instead of libgeobound, with the static
+# library's dependencies and MPI's (mpicc adds those)
+if(TARGET geobound_mpi)
+  install(TARGETS geobound_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(TARGETS geobound_mpi_lib ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES include/geobound_mpi.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endif()
 install(EXPORT geoboundTargets NAMESPACE geobound::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound)
 # share/doc/geobound/LICENSE

@@ -2,8 +2,10 @@
  * geobound_mpi.h: geobound across the ranks of an MPI job (libgeobound_mpi).
  *
  * libgeobound_mpi is libgeobound with these calls added: a program that uses MPI links
- * it instead of libgeobound (pkg-config geobound_mpi; CMake geobound::geobound_mpi), and
- * includes this header besides geobound.h. libgeobound itself never links MPI.
+ * it instead of libgeobound (libgeobound_mpi.a, with the static library's dependencies
+ * and MPI's: mpicc prog.c -lgeobound_mpi ...; in geobound's own build tree the CMake
+ * target geobound::geobound_mpi), and includes this header besides geobound.h.
+ * libgeobound itself never links MPI.
  * docs/distributed.md says how the work is split and what it costs.
  */
 #ifndef GEOBOUND_MPI_H
