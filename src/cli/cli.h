@@ -47,6 +47,7 @@ enum cli_option_id {
     OPT_REFUSE_CROSSING,
     OPT_EMBEDDED_MESH,
     OPT_FILLED,
+    OPT_NO_FORM,
 };
 /* What cli_getopt returns besides an option id. */
 enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };

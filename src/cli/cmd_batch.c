@@ -733,6 +733,7 @@ static int parse_batch(int argc, char **argv, batch_args *a)
         {"dim", required_argument, NULL, OPT_DIM},
         {"seed", required_argument, NULL, OPT_SEED},
         {"no-fill", no_argument, NULL, OPT_NO_FILL},
+        {"no-form", no_argument, NULL, OPT_NO_FORM},
         {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
         CLI_QUERY_OPTIONS,
         CLI_COMMON_OPTIONS,
@@ -768,6 +769,7 @@ static int parse_batch(int argc, char **argv, batch_args *a)
             a->fo.seed = (uint64_t)number;
             break;
         case OPT_NO_FILL: a->fo.fill = 0; break;
+        case OPT_NO_FORM: a->fo.n_samples = 0; break; /* the fill alone, as --samples 0 */
         case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
         case OPT_MEMORY_LIMIT:
             if (!cli_parse_size(value, "batch: --memory-limit", &a->memory_limit))
@@ -829,6 +831,7 @@ int cmd_batch(int argc, char **argv)
     for (size_t k = 0; k < n_scans; k++) {
         batch_run run;
         batch_result *r = &results[k];
+        cli_note("[%zu/%zu] %s ...\n", k + 1, n_scans, scans[k].name);
         if (batch_start(&a, &scans[k], &run, r)) {
             batch_finish(&a, &scans[k], &run, r, true);
             if (batch_signal_arrived()) {

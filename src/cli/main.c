@@ -163,6 +163,8 @@ static const command commands[] = {
      "\n"
      "  -o, --output DIR         the folder of the outputs (required; made if missing)\n"
      "  --samples N              samples of each form (default 500; 0: the fill alone)\n"
+     "  --no-form                no embedding: each form the scan and its fill only\n"
+     "                           (as --samples 0), which the estimates need\n"
      "  --dim K                  embedding dimension, 1..16 (default 3)\n"
      "  --seed S                 farthest point sampling's first sample\n"
      "  --no-fill                keep the holes\n"
