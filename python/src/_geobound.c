@@ -40,6 +40,7 @@
 #include <geobound.h>
 
 #include <math.h>
+#include <stdlib.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -714,6 +715,64 @@ done:
     Py_XDECREF(dist);
     Py_XDECREF(m_arr);
     Py_XDECREF(mh_arr);
+    return result;
+}
+
+static PyObject *mesh_geodesic_path(PyObject *self, PyObject *args, PyObject *kwargs)
+{
+    static char *kw[] = {"source", "target", NULL};
+    mesh_object *m = (mesh_object *)self;
+    PyObject *source_obj, *target_obj;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO:geodesic_path", kw, &source_obj,
+                                     &target_obj))
+        return NULL;
+    geob_id source, target;
+    size_t n = geob_mesh_n_verts(m->mesh);
+    if (id_from(source_obj, "source", n, &source) < 0 ||
+        id_from(target_obj, "target", n, &target) < 0)
+        return NULL;
+    double *dist = PyMem_Malloc((n + 1) * sizeof *dist), *xyz = NULL;
+    PyObject *result = NULL;
+    void *ws = NULL;
+    int made = 0;
+    if (!dist)
+        return PyErr_NoMemory();
+    geob_status st = take_workspace(m, 1, &ws, &made);
+    if (st) {
+        raise_status(st);
+        goto done;
+    }
+    geob_exact_path_info info = {.length = INFINITY};
+    Py_BEGIN_ALLOW_THREADS
+    st = geob_exact_distance(m->mesh, source, NULL, ws, dist, NULL, NULL);
+    if (!st)
+        st = geob_exact_path(m->mesh, ws, target, NULL, 0, &info);
+    if (!st && info.n_points && !(xyz = malloc(3 * info.n_points * sizeof *xyz)))
+        st = GEOB_ENOMEM;
+    if (!st && info.n_points)
+        st = geob_exact_path(m->mesh, ws, target, xyz, info.n_points, &info);
+    Py_END_ALLOW_THREADS
+    if (made)
+        geob_exact_workspace_free(ws);
+    else
+        m->ws_busy = 0;
+    if (st) {
+        if (st == GEOB_ENOMEM)
+            PyErr_NoMemory();
+        else
+            raise_status(st);
+        goto done;
+    }
+    npy_intp dims[2] = {(npy_intp)info.n_points, 3};
+    PyArrayObject *points = new_array(2, dims, NPY_DOUBLE);
+    if (!points)
+        goto done;
+    if (info.n_points)
+        memcpy(PyArray_DATA(points), xyz, 3 * info.n_points * sizeof *xyz);
+    result = Py_BuildValue("(dN)", info.length, (PyObject *)points);
+done:
+    free(xyz);
+    PyMem_Free(dist);
     return result;
 }
 
@@ -1611,6 +1670,14 @@ static PyMethodDef mesh_methods[] = {
      "unreachable. geodesics='exact' (window propagation) or 'fmm' (fast marching). With\n"
      "counts=True: (dist, m, m_h), the path edge counts and rim edge counts (uint32).\n"
      "stop_radius: stop there (gdist's max_distance): vertices farther get inf."},
+    {"geodesic_path", (PyCFunction)(void (*)(void))mesh_geodesic_path,
+     METH_VARARGS | METH_KEYWORDS,
+     "geodesic_path(source, target)\n--\n\n"
+     "The exact shortest path from vertex `source` to vertex `target` on the surface:\n"
+     "(length, points), points (N, 3) float64 from source to target, each where the path\n"
+     "crosses an edge or passes a vertex, so that every segment lies in one face; length\n"
+     "is the polyline's (a path on the surface: an upper bound of the geodesic, equal to\n"
+     "it to rounding). (inf, an empty (0, 3) array) where target cannot be reached."},
     {"distances", (PyCFunction)(void (*)(void))mesh_distances, METH_VARARGS | METH_KEYWORDS,
      "distances(sources, *, geodesics='exact', threads=0, weights=False, progress=None)\n--\n\n"
      "(len(sources), n_verts) float64 distances, row r from sources[r], on all threads with\n"

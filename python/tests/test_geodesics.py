@@ -25,6 +25,42 @@ def test_exact_on_plane_is_euclidean(plane):
     print(f"exact = |p - q| to 1e-12 on a plane; fmm within {100 * rel.max():.2f} %")
 
 
+def test_geodesic_path_on_plane_is_the_segment(plane):
+    V = plane.vertices
+    for source, target in ((0, 440), (23, 400), (220, 5)):
+        length, points = plane.geodesic_path(source, target)
+        chord = np.linalg.norm(V[target] - V[source])
+        assert points.shape[1] == 3 and points.dtype == np.float64 and len(points) >= 2
+        assert np.array_equal(points[0], V[source]) and np.array_equal(points[-1], V[target])
+        assert abs(length - chord) <= 1e-13 * chord
+        along = (V[target] - V[source]) / chord
+        off = points - V[source]
+        off -= np.outer(off @ along, along)
+        assert np.abs(off).max() < 1e-12 * 2.385
+        assert abs(length - plane.distance(source)[target]) <= 1e-13 * chord
+    print("geodesic_path on a plane: the straight segment, its length to 1e-13")
+
+
+def test_geodesic_path_around_a_hole(holed):
+    source, target = 10 * 21 + 5, 10 * 21 + 15  # either side of the square hole
+    length, points = holed.geodesic_path(source, target)
+    V = holed.vertices
+    assert length > 1.05 * np.linalg.norm(V[target] - V[source])
+    assert abs(length - np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1))) < 1e-12
+    assert abs(length - holed.distance(source)[target]) < 1e-12 * length
+
+
+def test_geodesic_path_refusals(plane):
+    two = geobound.Mesh(np.vstack([plane.vertices, plane.vertices + [5, 0, 0]]),
+                        np.vstack([plane.faces, plane.faces + len(plane.vertices)]))
+    length, points = two.geodesic_path(0, len(plane.vertices))
+    assert length == np.inf and points.shape == (0, 3)
+    with pytest.raises(ValueError, match="target"):
+        plane.geodesic_path(0, 10**6)
+    with pytest.raises(TypeError):
+        plane.geodesic_path(True, 3)
+
+
 def test_scaling_scales_distances():
     V, F = grid(15, 11)
     a = geobound.Mesh(V, F).distance(3, geodesics="fmm")
