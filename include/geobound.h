@@ -608,6 +608,32 @@ GEOB_API geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
                                        double *dist, uint32_t *n_edges, uint32_t *n_rim);
 
 /**
+ * Geodesic distance by fast marching from the nearest of several sources to every vertex
+ * (gdist's several source indices): one march from all of them at once, each with its
+ * path's counts (m, m_h) from the source it came from. Away from where the fronts of two
+ * sources meet, each vertex gets its nearest source's own march, bit for bit; where
+ * they meet, the stencils mix the two fronts (on a plane whose single marches are exact:
+ * up to 2.3 % off there, test_fmm). geob_exact_distance_from() is exact everywhere.
+ *
+ * @param[in]     mesh       Mesh without errors; not modified.
+ * @param[in]     sources    n_sources vertex ids (repeats allowed).
+ * @param[in]     n_sources  At least 1.
+ * @param[in]     options    NULL for defaults; n_threads and progress unused.
+ * @param[in,out] ws         From geob_fmm_workspace_create(mesh); one per thread.
+ * @param[out]    dist       n_verts distances to the nearest source (INFINITY where none
+ *                           is reachable or beyond stop_radius).
+ * @param[out]    n_edges    n_verts path edge counts, or NULL.
+ * @param[out]    n_rim      n_verts path rim edge counts, or NULL.
+ * @return GEOB_OK; GEOB_EINVAL (NULL arguments, no sources, an id out of range: named);
+ *         GEOB_EMISMATCH; GEOB_EMESH; GEOB_ENOMEM.
+ * Thread safety: any number of threads on one mesh, each with its own ws.
+ */
+GEOB_API geob_status geob_fmm_distance_from(const geob_mesh *mesh, const geob_id *sources,
+                                            size_t n_sources, const geob_fmm_options *options,
+                                            geob_fmm_workspace *ws, double *dist,
+                                            uint32_t *n_edges, uint32_t *n_rim);
+
+/**
  * Distances and weights from many sources to a set of target vertices, on many threads:
  * row r holds, for source sources[r], the distance to targets[c] in column c and the
  * weight w = 1 - m_h / m (0 where unreachable). This fills the dissimilarity store.
@@ -745,6 +771,27 @@ typedef struct geob_exact_path_info {
 GEOB_API geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_workspace *ws,
                                      geob_id target, double *xyz, size_t cap,
                                      geob_exact_path_info *info);
+
+/**
+ * Exact geodesic distance from the nearest of several sources to every vertex (gdist's
+ * several source indices): one run from all of them at once, with its stop_radius.
+ * Paths are traced from one source only, so this run gives no counts and
+ * geob_exact_path() refuses it (GEOB_EINVAL).
+ *
+ * @param[in]     mesh       Mesh without errors; not modified.
+ * @param[in]     sources    n_sources vertex ids (repeats allowed).
+ * @param[in]     n_sources  At least 1.
+ * @param[in]     options    NULL for defaults; n_threads and progress unused.
+ * @param[in,out] ws         From geob_exact_workspace_create(mesh).
+ * @param[out]    dist       n_verts distances: to the nearest source, INFINITY where none
+ *                           is reachable or beyond stop_radius.
+ * @return GEOB_OK; GEOB_EINVAL (NULL arguments, no sources, an id out of range: named);
+ *         GEOB_EMISMATCH; GEOB_EMESH; GEOB_ENOMEM; GEOB_ELIMIT.
+ * Thread safety: any number of threads on one mesh, each with its own ws.
+ */
+GEOB_API geob_status geob_exact_distance_from(const geob_mesh *mesh, const geob_id *sources,
+                                              size_t n_sources, const geob_exact_options *options,
+                                              geob_exact_workspace *ws, double *dist);
 
 /**
  * Exact distances from many sources to every vertex, on many threads: row r holds the

@@ -1251,6 +1251,54 @@ static void test_repro_caps(void)
     geob_mesh_free(mesh);
 }
 
+/* Several sources at once: on a jittered plane the distance to the nearest of them is
+ * the nearest Euclidean one; a source twice changes nothing; the run gives no paths. */
+static void test_several_sources(void)
+{
+    printf("-- several sources\n");
+    geob_mesh *grid = shape_grid(31, 31, 2.385, 2.385, 0.2, 0, 5);
+    size_t n = geob_mesh_n_verts(grid);
+    const double *x = geob_mesh_coords(grid);
+    const geob_id sources[] = {0, 480, 959, 480};
+    geob_exact_workspace *ws = NULL;
+    geob_exact_workspace_create(grid, &ws);
+    double *d = malloc(n * sizeof *d);
+    CHECK_STATUS(geob_exact_distance_from(grid, sources, 4, NULL, ws, d), GEOB_OK, NULL);
+    double worst = 0;
+    for (size_t v = 0; v < n; v++) {
+        double want = INFINITY;
+        for (size_t k = 0; k < 4; k++)
+            want = fmin(want, dist3(x + 3 * (size_t)sources[k], x + 3 * v));
+        worst = fmax(worst, fabs(d[v] - want) / fmax(want, 1e-300));
+    }
+    CHECK(worst < 1e-12, "the nearest of 4 sources (one twice): the nearest segment to %.2g",
+          worst);
+    geob_exact_path_info info;
+    CHECK_STATUS(geob_exact_path(grid, ws, 3, NULL, 0, &info), GEOB_EINVAL, NULL);
+    geob_exact_options o;
+    geob_exact_options_init(&o);
+    o.stop_radius = 0.5;
+    geob_exact_distance_from(grid, sources, 3, &o, ws, d);
+    size_t beyond = 0, wrong = 0;
+    for (size_t v = 0; v < n; v++) {
+        double want = INFINITY;
+        for (size_t k = 0; k < 3; k++)
+            want = fmin(want, dist3(x + 3 * (size_t)sources[k], x + 3 * v));
+        beyond += want > 0.5 + 1e-9 && d[v] < INFINITY;
+        wrong += want < 0.5 - 1e-9 && !(fabs(d[v] - want) <= 1e-12 * want + 1e-15);
+    }
+    CHECK(beyond == 0 && wrong == 0, "stop_radius 0.5: inf beyond it (%zu not), the distance "
+          "within (%zu not)", beyond, wrong);
+    const geob_id bad[] = {0, (geob_id)n};
+    CHECK_STATUS(geob_exact_distance_from(grid, bad, 2, NULL, ws, d), GEOB_EINVAL,
+                 "source 1 is vertex");
+    CHECK_STATUS(geob_exact_distance_from(grid, sources, 0, NULL, ws, d), GEOB_EINVAL,
+                 "no sources");
+    free(d);
+    geob_exact_workspace_free(ws);
+    geob_mesh_free(grid);
+}
+
 int main(void)
 {
     test_plane();
@@ -1267,5 +1315,6 @@ int main(void)
     test_degenerate_sheets();
     test_sheets_that_broke();
     test_repro_caps();
+    test_several_sources();
     return check_report("test_exact");
 }

@@ -745,6 +745,64 @@ static void test_eval_cases(void)
     }
 }
 
+/* Several sources at once: on a plane the distance to the nearest of them is as close
+ * to the nearest Euclidean one as the smallest of the single-source marches is (where
+ * two fronts meet, their stencils mix the two: neither is exact there); a source is at
+ * 0 with no edges. */
+static void test_several_sources(void)
+{
+    printf("-- several sources\n");
+    geob_mesh *grid = shape_grid(31, 31, 2.385, 2.385, 0.0, 1, 5);
+    size_t n = geob_mesh_n_verts(grid);
+    const double *x = geob_mesh_coords(grid);
+    const geob_id sources[] = {0, 480, 959};
+    geob_fmm_workspace *ws = NULL;
+    geob_fmm_workspace_create(grid, &ws);
+    double *d = malloc(n * sizeof *d), *one = malloc(n * sizeof *one);
+    double *low = malloc(n * sizeof *low);
+    uint32_t *m = malloc(n * sizeof *m);
+    CHECK_STATUS(geob_fmm_distance_from(grid, sources, 3, NULL, ws, d, m, NULL), GEOB_OK, NULL);
+    for (size_t v = 0; v < n; v++)
+        low[v] = INFINITY;
+    for (size_t k = 0; k < 3; k++) {
+        geob_fmm_distance(grid, sources[k], NULL, ws, one, NULL, NULL);
+        for (size_t v = 0; v < n; v++)
+            low[v] = fmin(low[v], one[v]);
+    }
+    /* away from where two fronts meet (the second nearest source 3 edges farther) the
+     * march is the nearest source's own; where they meet, the stencils mix the two */
+    double worst = 0, worst_single = 0, worst_apart = 0, edge = 2.385 / 30;
+    for (size_t v = 0; v < n; v++) {
+        double want = INFINITY, second = INFINITY;
+        for (size_t k = 0; k < 3; k++) {
+            double e = hypot(x[3 * sources[k]] - x[3 * v], x[3 * sources[k] + 1] - x[3 * v + 1]);
+            second = e < want ? want : fmin(second, e);
+            want = fmin(want, e);
+        }
+        if (want > 0) {
+            worst = fmax(worst, fabs(d[v] - want) / want);
+            worst_single = fmax(worst_single, fabs(low[v] - want) / want);
+            if (second > want + 3 * edge)
+                worst_apart = fmax(worst_apart, fabs(d[v] - low[v]) / want);
+        }
+    }
+    CHECK(worst_apart < 1e-12 && worst < 0.03 && d[sources[1]] == 0 && m[sources[1]] == 0,
+          "the nearest of 3 sources: as the nearest's own march away from where fronts meet "
+          "(%.2g), %.3g off the nearest segment at worst where they meet (single marches: "
+          "%.2g); a source at 0, no edges", worst_apart, worst, worst_single);
+    const geob_id bad[] = {0, (geob_id)n};
+    CHECK_STATUS(geob_fmm_distance_from(grid, bad, 2, NULL, ws, d, NULL, NULL), GEOB_EINVAL,
+                 "source 1 is vertex");
+    CHECK_STATUS(geob_fmm_distance_from(grid, sources, 0, NULL, ws, d, NULL, NULL), GEOB_EINVAL,
+                 "no sources");
+    free(low);
+    free(d);
+    free(one);
+    free(m);
+    geob_fmm_workspace_free(ws);
+    geob_mesh_free(grid);
+}
+
 int main(void)
 {
     test_plane();
@@ -758,5 +816,6 @@ int main(void)
     test_corridor();
     test_alloc_failures();
     test_eval_cases();
+    test_several_sources();
     return check_report("test_fmm");
 }

@@ -640,15 +640,36 @@ static geob_status take_workspace(mesh_object *m, int exact, void **ws, int *mad
                  : geob_fmm_workspace_create(m->mesh, (geob_fmm_workspace **)ws);
 }
 
+/* The values of `full` at the targets (a new array of its type), or full itself (a new
+ * reference) without targets. */
+static PyObject *at_targets(PyArrayObject *full, const geob_id *targets, size_t n_targets)
+{
+    if (!targets) {
+        Py_INCREF(full);
+        return (PyObject *)full;
+    }
+    npy_intp len = (npy_intp)n_targets;
+    int type = PyArray_TYPE(full);
+    PyArrayObject *picked = new_array(1, &len, type);
+    if (!picked)
+        return NULL;
+    size_t size = (size_t)PyArray_ITEMSIZE(full);
+    const char *from = PyArray_DATA(full);
+    char *to = PyArray_DATA(picked);
+    for (size_t t = 0; t < n_targets; t++)
+        memcpy(to + t * size, from + (size_t)targets[t] * size, size);
+    return (PyObject *)picked;
+}
+
 static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
 {
-    static char *kw[] = {"source", "geodesics", "counts", "stop_radius", NULL};
+    static char *kw[] = {"source", "geodesics", "counts", "stop_radius", "targets", NULL};
     mesh_object *m = (mesh_object *)self;
-    PyObject *source_obj, *stop_obj = Py_None;
+    PyObject *source_obj, *stop_obj = Py_None, *targets_obj = Py_None;
     const char *geodesics = "exact";
     int counts = 0, kind;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O|$spO:distance", kw, &source_obj,
-                                     &geodesics, &counts, &stop_obj))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O|$spOO:distance", kw, &source_obj,
+                                     &geodesics, &counts, &stop_obj, &targets_obj))
         return NULL;
     double stop_radius = INFINITY;
     if (stop_obj != Py_None) {
@@ -662,17 +683,44 @@ static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
             return PyErr_Format(PyExc_ValueError, "stop_radius: %R; a distance > 0, or None "
                                 "for no limit", stop_obj);
     }
-    geob_id source;
-    size_t n = geob_mesh_n_verts(m->mesh);
-    if (choice(geodesics, "geodesics", geodesics_names, &kind) < 0 ||
-        id_from(source_obj, "source", n, &source) < 0)
+    geob_id source, *sources = NULL, *targets = NULL;
+    size_t n = geob_mesh_n_verts(m->mesh), n_sources = 1, n_targets = 0;
+    if (choice(geodesics, "geodesics", geodesics_names, &kind) < 0)
         return NULL;
     int exact = kind == GEOB_GEODESICS_EXACT;
+    /* one id, or several (a list, a tuple, an array of ids): the distance to the nearest */
+    int listed = PyList_Check(source_obj) || PyTuple_Check(source_obj) ||
+                 (PyArray_Check(source_obj) && PyArray_NDIM((PyArrayObject *)source_obj) > 0);
+    if (!listed) {
+        if (id_from(source_obj, "source", n, &source) < 0)
+            return NULL;
+        sources = &source;
+    } else if (!(sources = ids_from(source_obj, "source", 1, 0, n, "the mesh has",
+                                    "a vertex id, or a 1-d integer array of them",
+                                    &n_sources))) {
+        return NULL;
+    } else if (n_sources == 0) {
+        PyMem_Free(sources);
+        return PyErr_Format(PyExc_ValueError, "source: no vertex ids");
+    }
+    int several = sources != &source;
+    if (several && counts && exact) {
+        PyMem_Free(sources);
+        return PyErr_Format(PyExc_ValueError, "counts=True: exact paths are traced from one "
+                            "source; with several, geodesics='fmm' counts");
+    }
+    if (targets_obj != Py_None &&
+        !(targets = ids_from(targets_obj, "targets", 1, 0, n, "the mesh has",
+                             "a 1-d integer array of vertex ids", &n_targets))) {
+        if (several)
+            PyMem_Free(sources);
+        return NULL;
+    }
     npy_intp dim = (npy_intp)n;
     PyArrayObject *dist = new_array(1, &dim, NPY_DOUBLE);
     PyArrayObject *m_arr = counts ? new_array(1, &dim, NPY_UINT32) : NULL;
     PyArrayObject *mh_arr = counts ? new_array(1, &dim, NPY_UINT32) : NULL;
-    PyObject *result = NULL;
+    PyObject *result = NULL, *d_out = NULL, *m_out = NULL, *mh_out = NULL;
     void *ws = NULL;
     int made = 0;
     if (!dist || (counts && (!m_arr || !mh_arr)))
@@ -690,8 +738,12 @@ static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
     geob_fmm_options_init(&fo);
     eo.stop_radius = fo.stop_radius = stop_radius;
     Py_BEGIN_ALLOW_THREADS
-    st = exact ? geob_exact_distance(m->mesh, source, &eo, ws, d, pm, pmh)
-               : geob_fmm_distance(m->mesh, source, &fo, ws, d, pm, pmh);
+    if (!several)
+        st = exact ? geob_exact_distance(m->mesh, source, &eo, ws, d, pm, pmh)
+                   : geob_fmm_distance(m->mesh, source, &fo, ws, d, pm, pmh);
+    else
+        st = exact ? geob_exact_distance_from(m->mesh, sources, n_sources, &eo, ws, d)
+                   : geob_fmm_distance_from(m->mesh, sources, n_sources, &fo, ws, d, pm, pmh);
     Py_END_ALLOW_THREADS
     if (made) {
         if (exact)
@@ -705,13 +757,23 @@ static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
         raise_status(st);
         goto done;
     }
+    if (!(d_out = at_targets(dist, targets, n_targets)) ||
+        (counts && (!(m_out = at_targets(m_arr, targets, n_targets)) ||
+                    !(mh_out = at_targets(mh_arr, targets, n_targets)))))
+        goto done;
     if (counts) {
-        result = Py_BuildValue("(OOO)", dist, m_arr, mh_arr);
+        result = Py_BuildValue("(OOO)", d_out, m_out, mh_out);
     } else {
-        Py_INCREF(dist);
-        result = (PyObject *)dist;
+        Py_INCREF(d_out);
+        result = d_out;
     }
 done:
+    if (several)
+        PyMem_Free(sources);
+    PyMem_Free(targets);
+    Py_XDECREF(d_out);
+    Py_XDECREF(m_out);
+    Py_XDECREF(mh_out);
     Py_XDECREF(dist);
     Py_XDECREF(m_arr);
     Py_XDECREF(mh_arr);
@@ -1665,11 +1727,14 @@ static PyGetSetDef mesh_getset[] = {
 
 static PyMethodDef mesh_methods[] = {
     {"distance", (PyCFunction)(void (*)(void))mesh_distance, METH_VARARGS | METH_KEYWORDS,
-     "distance(source, *, geodesics='exact', counts=False, stop_radius=None)\n--\n\n"
+     "distance(source, *, geodesics='exact', counts=False, stop_radius=None, targets=None)"
+     "\n--\n\n"
      "Geodesic distance from vertex `source` to every vertex: (n_verts,) float64, inf where\n"
-     "unreachable. geodesics='exact' (window propagation) or 'fmm' (fast marching). With\n"
-     "counts=True: (dist, m, m_h), the path edge counts and rim edge counts (uint32).\n"
-     "stop_radius: stop there (gdist's max_distance): vertices farther get inf."},
+     "unreachable. source may be several ids: the distance to the nearest of them, in one\n"
+     "run (gdist's source_indices). geodesics='exact' (window propagation) or 'fmm' (fast\n"
+     "marching). With counts=True: (dist, m, m_h), the path edge counts and rim edge counts\n"
+     "(uint32; from several sources on fmm only). stop_radius: stop there (gdist's\n"
+     "max_distance): vertices farther get inf. targets: ids; the values at those only."},
     {"geodesic_path", (PyCFunction)(void (*)(void))mesh_geodesic_path,
      METH_VARARGS | METH_KEYWORDS,
      "geodesic_path(source, target)\n--\n\n"

@@ -61,6 +61,27 @@ def test_geodesic_path_refusals(plane):
         plane.geodesic_path(True, 3)
 
 
+def test_several_sources_and_targets(scan):
+    both = scan.distance([5, 900])
+    assert np.max(np.abs(both - np.minimum(scan.distance(5), scan.distance(900)))) < 1e-12
+    # the order of the sources, and a repeat, change only the rounding
+    assert np.allclose(scan.distance(np.array([900, 5, 900])), both, rtol=1e-12, atol=0)
+    d, m, m_h = scan.distance([5, 900], geodesics="fmm", counts=True)
+    assert d[5] == 0 and d[900] == 0 and m[900] == 0 and (m_h <= m).all()
+    full = scan.distance(5)
+    picked = scan.distance(5, targets=[900, 17, 900])
+    assert np.array_equal(picked, full[[900, 17, 900]])
+    d, m, m_h = scan.distance(5, counts=True, targets=np.array([3, 4]))
+    assert d.shape == m.shape == m_h.shape == (2,)
+    with pytest.raises(ValueError, match="one source"):
+        scan.distance([5, 900], counts=True)
+    with pytest.raises(ValueError, match="no vertex ids"):
+        scan.distance([])
+    with pytest.raises(ValueError, match="targets"):
+        scan.distance(5, targets=[10**7])
+    print("several sources: the smaller of the two runs to 1e-12; targets pick the values")
+
+
 def test_scaling_scales_distances():
     V, F = grid(15, 11)
     a = geobound.Mesh(V, F).distance(3, geodesics="fmm")

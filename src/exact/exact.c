@@ -1357,6 +1357,35 @@ geob_status exact_vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws,
     return counts_of(mesh, ws, targets, n_targets);
 }
 
+geob_status geob_exact_distance_from(const geob_mesh *mesh, const geob_id *sources,
+                                     size_t n_sources, const geob_exact_options *options,
+                                     geob_exact_workspace *ws, double *dist)
+{
+    geob_exact_options o;
+    geob_status st;
+    if (!mesh || !dist || (n_sources && !sources))
+        return geob_fail(GEOB_EINVAL, "geob_exact_distance_from: %s is NULL",
+                         !mesh ? "mesh" : !dist ? "dist" : "sources");
+    if ((st = take_options(options, &o)) || (st = mesh_require_valid(mesh, "exact")) ||
+        (st = check_ws(mesh, ws)))
+        return st;
+    if (n_sources == 0)
+        return geob_fail(GEOB_EINVAL, "exact: no sources");
+    for (size_t k = 0; k < n_sources; k++)
+        if (sources[k] >= mesh->n_verts)
+            return geob_fail(GEOB_EINVAL, "exact: source %zu is vertex %u of %zu", k,
+                             sources[k], mesh->n_verts);
+    double *zeros = geob_calloc(n_sources, sizeof *zeros);
+    if (!zeros)
+        return geob_fail(GEOB_ENOMEM, "exact: no memory for %zu sources", n_sources);
+    st = exact_run_seeded(mesh, sources, zeros, n_sources, o.stop_radius, ws);
+    geob_free(zeros);
+    if (st)
+        return st;
+    fill_dist(ws, mesh->n_verts, dist);
+    return GEOB_OK;
+}
+
 /* What the rows of geob_exact_distance_many share. */
 typedef struct exact_rows {
     const geob_mesh *mesh;

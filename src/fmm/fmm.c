@@ -532,6 +532,22 @@ static geob_status check_ws(const geob_mesh *mesh, const geob_fmm_workspace *ws)
     return GEOB_OK;
 }
 
+/* The run's values into the caller's arrays (INFINITY and 0 where not reached). */
+static void fill_values(const geob_mesh *mesh, const geob_fmm_workspace *ws, double *dist,
+                        uint32_t *n_edges, uint32_t *n_rim)
+{
+    for (size_t v = 0; v < mesh->n_verts; v++) {
+        fmm_value n = {INFINITY, 0, 0};
+        if (fmm_reached(ws, (geob_id)v))
+            n = fmm_reached_value(ws, (geob_id)v);
+        dist[v] = n.dist;
+        if (n_edges)
+            n_edges[v] = n.n_edges;
+        if (n_rim)
+            n_rim[v] = n.n_rim;
+    }
+}
+
 geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
                               const geob_fmm_options *options, geob_fmm_workspace *ws,
                               double *dist, uint32_t *n_edges, uint32_t *n_rim)
@@ -550,17 +566,39 @@ geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
         return st;
 
     fmm_run(mesh, source, &how, ws);
-    for (size_t v = 0; v < mesh->n_verts; v++) {
-        fmm_value n = {INFINITY, 0, 0};
-        if (fmm_reached(ws, (geob_id)v))
-            n = fmm_reached_value(ws, (geob_id)v);
-        dist[v] = n.dist;
-        if (n_edges)
-            n_edges[v] = n.n_edges;
-        if (n_rim)
-            n_rim[v] = n.n_rim;
-    }
+    fill_values(mesh, ws, dist, n_edges, n_rim);
     return GEOB_OK;
+}
+
+geob_status geob_fmm_distance_from(const geob_mesh *mesh, const geob_id *sources,
+                                   size_t n_sources, const geob_fmm_options *options,
+                                   geob_fmm_workspace *ws, double *dist, uint32_t *n_edges,
+                                   uint32_t *n_rim)
+{
+    geob_fmm_options o;
+    geob_status st;
+    if (!mesh || !dist || (n_sources && !sources))
+        return geob_fail(GEOB_EINVAL, "geob_fmm_distance_from: %s is NULL",
+                         !mesh ? "mesh" : !dist ? "dist" : "sources");
+    if ((st = fmm_take_options(options, &o)) || (st = mesh_require_valid(mesh, "fmm")) ||
+        (st = check_ws(mesh, ws)))
+        return st;
+    if (n_sources == 0)
+        return geob_fail(GEOB_EINVAL, "fmm: no sources");
+    for (size_t k = 0; k < n_sources; k++)
+        if (sources[k] >= mesh->n_verts)
+            return geob_fail(GEOB_EINVAL, "fmm: source %zu is vertex %u of %zu", k, sources[k],
+                             mesh->n_verts);
+    double *zeros = geob_calloc(n_sources, sizeof *zeros);
+    if (!zeros)
+        return geob_fail(GEOB_ENOMEM, "fmm: no memory for %zu sources", n_sources);
+    fmm_march how;
+    if (!(st = fmm_march_for(mesh, &o, ws, &how))) {
+        fmm_run_seeded(mesh, sources, zeros, n_sources, &how, ws);
+        fill_values(mesh, ws, dist, n_edges, n_rim);
+    }
+    geob_free(zeros);
+    return st;
 }
 
 void fmm_fill_row(const geob_fmm_workspace *ws, const geob_id *targets, size_t n_targets,
