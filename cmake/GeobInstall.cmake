@@ -1,6 +1,11 @@
 # Installation: the header, both libraries, the geobound command, a CMake package
 # (find_package(geobound) gives geobound::geobound and geobound::geobound_static) and a
-# pkg-config file (geobound.pc), the licence. tests/abi/package/ installs to a temporary
+# pkg-config file (geobound.pc), the licence; the Python package (python/CMakeLists.txt).
+# Everything under the prefix, in components (cmake --install build --component C):
+#   lib     the shared library and the commands (geobound, geobound_mpi)
+#   dev     the headers, the static libraries, the CMake package, geobound.pc
+#   python  the Python package, in lib/pythonX.Y/site-packages of the prefix
+#   docs    the licence tests/abi/package/ installs to a temporary
 # prefix and builds a program against both libraries of the package.
 include(CMakePackageConfigHelpers)
 
@@ -15,25 +20,25 @@ set(GEOB_STATIC_DEP_TARGETS geobound::lapacke BLAS::BLAS LBFGS::LBFGS CHOLMOD::C
 target_link_libraries(geobound_static INTERFACE
   "$<INSTALL_INTERFACE:${GEOB_STATIC_DEP_TARGETS}>")
 
-install(FILES include/geobound.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES include/geobound.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 install(TARGETS geobound geobound_static EXPORT geoboundTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT lib
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT lib
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS geobound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS geobound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT lib)
 # geobound_mpi and libgeobound_mpi.a (geobound_mpi.h), where MPI was found: the archive
 # holds the whole library, so a program links it instead of libgeobound, with the static
 # library's dependencies and MPI's (mpicc adds those)
 if(TARGET geobound_mpi)
-  install(TARGETS geobound_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(TARGETS geobound_mpi_lib ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(FILES include/geobound_mpi.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS geobound_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT lib)
+  install(TARGETS geobound_mpi_lib ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+  install(FILES include/geobound_mpi.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 endif()
 install(EXPORT geoboundTargets NAMESPACE geobound::
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound)
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound COMPONENT dev)
 # share/doc/geobound/LICENSE
-install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT docs)
 
 configure_package_config_file(cmake/geoboundConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/geoboundConfig.cmake
@@ -50,7 +55,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/geoboundConfigVersi
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geoboundConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/geoboundConfigVersion.cmake
               cmake/FindLBFGS.cmake cmake/FindCHOLMOD.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound)
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geobound COMPONENT dev)
 
 # pkg-config: the static library's dependencies by name (the OpenMP runtime the library
 # was built with: gomp for GCC, omp for clang). CHOLMOD comes with the SuiteSparse parts
@@ -79,4 +84,4 @@ endif()
 string(REGEX REPLACE "[^/]+" ".." GEOB_PC_UP "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 configure_file(cmake/geobound.pc.in ${CMAKE_CURRENT_BINARY_DIR}/geobound.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geobound.pc
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT dev)

@@ -24,6 +24,8 @@ packages="build-essential cmake pkg-config libopenblas-dev liblapacke-dev liblbf
 packages="$packages zlib1g-dev locales"
 # the Python package (python/, GEOB_BUILD_PYTHON) and its tests under CTest
 packages="$packages python3-dev python3-numpy python3-pytest"
+# pip's route to it (python/pyproject.toml, test_pip): a venv, pip, setuptools, wheel
+packages="$packages python3-venv python3-pip python3-setuptools python3-wheel"
 # doxygen: the API reference (target docs) and test_docs, which fails on an undocumented
 # member of geobound.h
 packages="$packages doxygen"

@@ -1,7 +1,7 @@
 # The Python package geobound (python/geobound/, the extension python/src/_geobound.c):
 # built into ${CMAKE_CURRENT_BINARY_DIR}/geobound, so that PYTHONPATH=<build>/python finds
-# it, and installed by `cmake --install` into the interpreter's site-packages
-# (GEOB_PYTHON_INSTALL_DIR). On by default when Python 3 with its headers (Debian:
+# it, and installed by `cmake --install` into lib/pythonX.Y/site-packages of the prefix
+# (GEOB_PYTHON_INSTALL_DIR; component python). On by default when Python 3 with its headers (Debian:
 # python3-dev) and numpy (python3-numpy) is found; the tests (python/tests, pytest:
 # python3-pytest) run under CTest as test_python.
 
@@ -38,16 +38,18 @@ if(NOT geob_python_found)
                       "the Debian packages python3-dev python3-numpy")
 endif()
 
-execute_process(COMMAND "${Python3_EXECUTABLE}" -c
-                        "import sysconfig; print(sysconfig.get_path('platlib'))"
-                OUTPUT_VARIABLE geob_platlib OUTPUT_STRIP_TRAILING_WHITESPACE)
-set(GEOB_PYTHON_INSTALL_DIR "${geob_platlib}" CACHE PATH
-    "Where cmake --install puts the geobound package (default: the interpreter's site-packages)")
+# Under the install prefix, as a venv lays it out (cmake --install build --prefix
+# "$VIRTUAL_ENV" puts it in the venv); an absolute path puts it anywhere.
+set(GEOB_PYTHON_INSTALL_DIR
+    "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages" CACHE STRING
+    "Where cmake --install puts the geobound package: relative to the prefix, or absolute")
 message(STATUS "geobound: Python package for ${Python3_EXECUTABLE} "
                "(${Python3_VERSION}, numpy ${Python3_NumPy_VERSION}), installed into "
-               "${GEOB_PYTHON_INSTALL_DIR}")
+               "<prefix>/${GEOB_PYTHON_INSTALL_DIR}")
 
 set(GEOB_PYTHON_PACKAGE_DIR "${CMAKE_CURRENT_BINARY_DIR}/geobound")
+# the interpreter, for the tests that run it against an install (test_package)
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/interpreter.txt" "${Python3_EXECUTABLE}\n")
 
 # The extension: stable ABI (Py_LIMITED_API in the source), so one .abi3.so serves every
 # CPython 3 from 3.9 on that has the numpy it was built with. The library is linked in
@@ -75,8 +77,10 @@ endforeach()
 add_custom_target(geobound_python_files ALL DEPENDS ${geob_python_copies})
 add_dependencies(geobound_python geobound_python_files)
 
-install(TARGETS geobound_python LIBRARY DESTINATION "${GEOB_PYTHON_INSTALL_DIR}/geobound")
-install(FILES ${geob_python_sources} DESTINATION "${GEOB_PYTHON_INSTALL_DIR}/geobound")
+install(TARGETS geobound_python LIBRARY DESTINATION "${GEOB_PYTHON_INSTALL_DIR}/geobound"
+        COMPONENT python)
+install(FILES ${geob_python_sources} DESTINATION "${GEOB_PYTHON_INSTALL_DIR}/geobound"
+        COMPONENT python)
 
 if(GEOB_BUILD_TESTS)
   # A C program that writes the C API's results as raw doubles, for the bit-for-bit test.
@@ -117,5 +121,12 @@ if(GEOB_BUILD_TESTS)
                      "${CMAKE_CURRENT_SOURCE_DIR}/tests"
              WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
     set_tests_properties(test_python PROPERTIES ENVIRONMENT "${geob_python_env}")
+  endif()
+  # pip's route (python/pyproject.toml), into a venv: a build of its own, in Release, so
+  # the sanitizer builds leave it to the plain one
+  if(NOT GEOB_SANITIZE)
+    add_test(NAME test_pip COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/tests/test_pip.sh"
+             "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/pip")
+    set_tests_properties(test_pip PROPERTIES TIMEOUT 600)
   endif()
 endif()

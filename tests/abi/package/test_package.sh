@@ -3,9 +3,10 @@
 # it three ways and run each: CMake's find_package with the shared and with the static
 # target (package/CMakeLists.txt), and pkg-config's flags for both libraries.
 #   test_package.sh CMAKE BUILD_DIR WORK_DIR C_COMPILER LIBDIR [LINK_FLAGS [CXX_COMPILER]]
-# LIBDIR is CMAKE_INSTALL_LIBDIR, relative to the prefix.
-# DESTDIR keeps every file, even one whose destination is absolute (the Python package:
-# the interpreter's site-packages), under WORK_DIR.
+# LIBDIR is CMAKE_INSTALL_LIBDIR, relative to the prefix. DESTDIR keeps every file under
+# WORK_DIR, even one whose destination would be absolute: the check that none is (the
+# Python package goes to lib/pythonX.Y/site-packages of the prefix), and that each
+# component installs its own files only.
 set -eu
 cmake=$1 build=$2 work=$3 cc=$4 libdir=$5 flags=${6:-} cxx=${7:-}
 here=$(cd "$(dirname "$0")" && pwd)
@@ -18,7 +19,35 @@ inst=$root$prefix
 for f in include/geobound.h share/doc/geobound/LICENSE; do
     [ -f "$inst/$f" ] || { echo "FAIL: $f not installed"; exit 1; }
 done
-echo "installed to $inst"
+outside=$(find "$root" -type f | grep -v "^$inst/" || true)
+[ -z "$outside" ] || { echo "FAIL: installed outside the prefix: $outside"; exit 1; }
+echo "installed to $inst, nothing outside it"
+# the Python package, where it was built: under the prefix, importable from there
+site=$(find "$inst" -path '*/site-packages/geobound/__init__.py' | head -1)
+if [ -n "$site" ]; then
+    site=$(dirname "$(dirname "$site")")
+    python=$(cat "$build/python/interpreter.txt")
+    got=$(cd "$work" && PYTHONPATH="$site" "$python" -c 'import geobound; print(geobound.__file__)')
+    case "$got" in "$site"/*) echo "the Python package imports from $site" ;;
+    *) echo "FAIL: import geobound found $got, not the prefix's"; exit 1 ;; esac
+fi
+# components: each its own files
+for component in lib dev python docs; do
+    DESTDIR=$work/$component "$cmake" --install "$build" --prefix "$prefix" \
+        --component "$component" >/dev/null
+done
+check_component() { # COMPONENT PATTERN: every file of COMPONENT matches PATTERN
+    bad=$(cd "$work/$1$prefix" 2>/dev/null && find . -type f | grep -Ev "$2" || true)
+    [ -z "$bad" ] || { echo "FAIL: component $1 installs $bad"; exit 1; }
+}
+check_component lib '^\./(bin/geobound(_mpi)?|lib[^/]*/libgeobound\.so[.0-9]*)$'
+check_component dev '^\./(include/|lib[^/]*/(libgeobound(_mpi)?\.a|cmake/|pkgconfig/))'
+check_component python '^\./lib/python[0-9.]+/site-packages/geobound/'
+check_component docs '^\./share/doc/'
+[ -f "$work/lib$prefix/bin/geobound" ] && [ -f "$work/dev$prefix/include/geobound.h" ] &&
+    [ -f "$work/docs$prefix/share/doc/geobound/LICENSE" ] ||
+    { echo "FAIL: a component lacks its files"; exit 1; }
+echo "components lib, dev, python and docs: each its own files"
 
 echo "== CMake: find_package(geobound), the shared and the static target"
 "$cmake" -S "$here" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$inst" \
