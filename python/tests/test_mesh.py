@@ -181,3 +181,33 @@ def test_every_signature_reads():
                 inspect.signature(member)  # a text signature that does not parse raises
     assert inspect.signature(geobound.Mesh.fill).parameters["density"].default == 2 ** 0.5
     print("every method's signature reads")
+
+
+def _first_distances(mesh):
+    return mesh.distance(0, geodesics="fmm")[:5]
+
+
+def test_arrays_and_pickling(tmp_path):
+    import multiprocessing
+    import pickle
+    V, F = geobound.read_arrays(SCAN)
+    assert V.shape[1] == 3 and V.dtype == np.float64 and F.dtype == np.uint32
+    V[0, 0] += 1  # a copy: the file's mesh is not touched
+    mesh = geobound.read_mesh(SCAN)
+    back = pickle.loads(pickle.dumps(mesh))
+    assert np.array_equal(back.vertices, mesh.vertices) and np.array_equal(back.faces, mesh.faces)
+    assert np.array_equal(back.distance(3), mesh.distance(3))
+    # a non-manifold mesh comes back as it was accepted
+    fin = geobound.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [0, -1, 0]],
+                        [[0, 1, 2], [0, 1, 3], [0, 1, 4]], allow_nonmanifold=True)
+    assert pickle.loads(pickle.dumps(fin)).n_nonmanifold_edges == 1
+    form = geobound.Form.build(mesh, samples=40)
+    again = pickle.loads(pickle.dumps(form))
+    assert np.array_equal(again.embedding, form.embedding)
+    assert np.array_equal(again.coordinates, form.coordinates)
+    # the way joblib and multiprocessing hand meshes to their workers
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        rows = pool.map(_first_distances, [mesh, back])
+    assert np.array_equal(rows[0], rows[1])
+    assert np.array_equal(rows[0], mesh.distance(0, geodesics="fmm")[:5])
+    print("read_arrays gives copies; Mesh and Form pickle and come back equal, across processes")
