@@ -100,8 +100,9 @@ def test_cli_pairs_agree(tmp, scan_model):
 
     for p, row in enumerate(rows):
         mine = [str(a.i[p]), str(a.j[p]), g(a.estimate[p]), g(a.holed_geodesic[p]),
-                str(int(a.exact[p])), str(geobound.SOURCE_NAMES[a.source[p]])]
-        assert [row[k] for k in (0, 1, 2, 6, 7, 8)] == mine, (p, row, mine)
+                str(int(a.exact[p])), str(geobound.SOURCE_NAMES[a.source[p]]),
+                g(a.fmm_distance[p]), str(a.n_edges[p]), str(a.n_rim[p])]
+        assert [row[k] for k in (0, 1, 2, 6, 7, 8, 10, 11, 12)] == mine, (p, row, mine)
         # the bounds rounded outward (docs/formats.md): they read back at or beyond the
         # package's, by at most two units of their 17th digit (two doubles)
         lower, upper, err = (float(row[k]) for k in (3, 4, 5))

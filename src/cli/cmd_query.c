@@ -9,8 +9,9 @@
  * further columns are allowed. It is read and answered a block at a time, so memory
  * does not grow with the file (--memory-limit SIZE bounds the block). ANSWERS is
  * tab separated with the header `i j estimate lower upper error_bound holed_geodesic
- * exact source certified` ("inf" where infinite; source: filled, form, scan or bridge;
- * certified: geob_answer_certified); '-' is standard output. Its numbers have 17
+ * exact source certified fmm_distance n_edges n_rim` ("inf" where infinite; source:
+ * filled, form, scan or bridge; certified: geob_answer_certified; the last three the
+ * marching value and the path's counts m, m_h); '-' is standard output. Its numbers have 17
  * significant digits: lower rounded down, upper and error_bound up, the others to the
  * nearest (numbers.c).
  */
@@ -38,13 +39,14 @@ static void write_answer(cli_output *out, const geob_answer *a, int certified)
 {
     enum { P = CLI_ROUND_TRIP_DIGITS };
     char est[CLI_NUMBER_SIZE], lo[CLI_NUMBER_SIZE], hi[CLI_NUMBER_SIZE], err[CLI_NUMBER_SIZE],
-        holed[CLI_NUMBER_SIZE];
-    cli_output_printf(out, "%u\t%u\t%s\t%s\t%s\t%s\t%s\t%d\t%s\t%d\n", a->i, a->j,
+        holed[CLI_NUMBER_SIZE], fmm[CLI_NUMBER_SIZE];
+    cli_output_printf(out, "%u\t%u\t%s\t%s\t%s\t%s\t%s\t%d\t%s\t%d\t%s\t%u\t%u\n", a->i, a->j,
                       cli_number(est, a->estimate, P, CLI_NEAREST),
                       cli_number(lo, a->lower, P, CLI_DOWN), cli_number(hi, a->upper, P, CLI_UP),
                       cli_number(err, a->error_bound, P, CLI_UP),
                       cli_number(holed, a->holed_geodesic, P, CLI_NEAREST), a->exact,
-                      geob_answer_source_name(a->source), certified);
+                      geob_answer_source_name(a->source), certified,
+                      cli_number(fmm, a->fmm_distance, P, CLI_NEAREST), a->n_edges, a->n_rim);
 }
 
 /* The file of pairs, open for reading: a fifo or a pipe is fine (pairs may stream in), a
@@ -103,7 +105,7 @@ int cli_pairs_answer(const geob_form *form, const geob_query_options *options, F
         goto done;
     cli_output_printf(&out,
                       "i\tj\testimate\tlower\tupper\terror_bound\tholed_geodesic\texact\tsource"
-                      "\tcertified\n");
+                      "\tcertified\tfmm_distance\tn_edges\tn_rim\n");
     /* progress, and SIGINT, SIGTERM: stop within the block */
     cli_progress bar;
     cli_progress_init(&bar);

@@ -92,7 +92,7 @@ expect 1 "truncated form file" -- "$geobound" info "$tmp/cut.form"
 printf 'i\tj\tnote\n0\t100\tfirst\n# a comment\n\n5 8000 extra\n8393\t0\n' > "$tmp/pairs.tsv"
 expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers.tsv"
 check "answers: the header and 3 rows" -- \
-    sh -c "head -1 '$tmp/answers.tsv' | grep -qx 'i	j	estimate	lower	upper	error_bound	holed_geodesic	exact	source	certified' && [ \$(wc -l < '$tmp/answers.tsv') -eq 4 ]"
+    sh -c "head -1 '$tmp/answers.tsv' | grep -qx 'i	j	estimate	lower	upper	error_bound	holed_geodesic	exact	source	certified	fmm_distance	n_edges	n_rim' && [ \$(wc -l < '$tmp/answers.tsv') -eq 4 ]"
 check "answers: tight bounds with exact geodesics on a manifold scan, every one certified" -- \
     sh -c "[ \$(tail -n +2 '$tmp/answers.tsv' | cut -f 10 | grep -cx 1) -eq 3 ]"
 expect 0 "3 pairs answered" -- "$geobound" pairs "$tmp/d.form" --pairs "$tmp/pairs.tsv" -o "$tmp/answers_fmm.tsv" --geodesics fmm
