@@ -1300,7 +1300,8 @@ GEOB_API const double *geob_form_coords(const geob_form *form);
 GEOB_API const double *geob_form_vertex_coords(const geob_form *form);
 /** The options the form was built with (struct_size set to the caller's). */
 GEOB_API void geob_form_options_used(const geob_form *form, geob_form_options *options);
-/** The least-squares MDS report of the build. */
+/** The least-squares MDS report of the build. A loaded form's seconds are NaN: the file
+ *  keeps no timings, so that two builds of the same inputs are the same bytes. */
 GEOB_API void geob_form_report(const geob_form *form, geob_stress_report *report);
 
 /**

@@ -58,11 +58,18 @@ static PyTypeObject *answers_type, *answer_type, *field_type, *pairwise_type;
 
 /* Raise the geobound.Error subclass of `st` with the calling thread's message; where a
  * Python exception is already pending (Ctrl-C, a callback that raised), keep it. */
+static PyObject *raise_message(geob_status st, const char *msg);
+
 static PyObject *raise_status(geob_status st)
+{
+    return raise_message(st, geob_errmsg());
+}
+
+/* The error of status st with its message (the library's, or a message of one's own). */
+static PyObject *raise_message(geob_status st, const char *msg)
 {
     if (PyErr_Occurred())
         return NULL;
-    const char *msg = geob_errmsg();
     if (!msg || !*msg)
         msg = geob_strerror(st);
     if (st == GEOB_ECANCELED && !*geob_errmsg())
@@ -417,6 +424,45 @@ static int mesh_options_from(geob_mesh_options *mo, int keep_invalid, int allow_
     return 0;
 }
 
+/* A mesh refused (GEOB_EMESH) whose errors, kept, are all non-manifold edges and
+ * vertices: its message and how to accept it. `again` makes it again with keep_invalid
+ * (the arrays or the file, as the caller read it). */
+static PyObject *raise_mesh_refused(geob_status st, int allow_nonmanifold,
+                                    geob_status (*again)(void *user, geob_mesh **out), void *user)
+{
+    char msg[1024];
+    snprintf(msg, sizeof msg, "%s", geob_errmsg());
+    geob_mesh *kept = NULL;
+    if (st == GEOB_EMESH && !allow_nonmanifold && again(user, &kept) == GEOB_OK) {
+        size_t topology = geob_mesh_problem_count(kept, GEOB_PROBLEM_NONMANIFOLD_EDGE) +
+                          geob_mesh_problem_count(kept, GEOB_PROBLEM_NONMANIFOLD_VERTEX);
+        if (topology && topology == geob_mesh_n_errors(kept)) {
+            size_t len = strlen(msg);
+            snprintf(msg + len, sizeof msg - len, " (a non-manifold mesh: allow_nonmanifold=True "
+                     "accepts it)");
+        }
+    }
+    geob_mesh_free(kept);
+    return raise_message(st, msg);
+}
+
+/* What a Mesh is made from, to make it again with keep_invalid. */
+typedef struct mesh_source {
+    size_t n_verts, n_faces;
+    const double *xyz;
+    const geob_id *faces;
+    const char *path;
+    geob_mesh_options options;
+} mesh_source;
+
+static geob_status mesh_again(void *user, geob_mesh **out)
+{
+    mesh_source *m = user;
+    m->options.keep_invalid = 1;
+    return m->path ? geob_mesh_read(m->path, &m->options, out)
+                   : geob_mesh_create(m->n_verts, m->xyz, m->n_faces, m->faces, &m->options, out);
+}
+
 static PyObject *mesh_new(PyTypeObject *type, PyObject *args, PyObject *kwargs)
 {
     (void)type;
@@ -453,7 +499,8 @@ static PyObject *mesh_new(PyTypeObject *type, PyObject *args, PyObject *kwargs)
     st = geob_mesh_create(n_verts, xyz, n_faces, faces, &mo, &mesh);
     Py_END_ALLOW_THREADS
     if (st) {
-        raise_status(st);
+        mesh_source again = {n_verts, n_faces, xyz, faces, NULL, mo};
+        raise_mesh_refused(st, allow_nonmanifold, mesh_again, &again);
         goto done;
     }
     result = wrap_mesh(mesh, mesh, NULL);
@@ -487,9 +534,13 @@ static PyObject *read_mesh(PyObject *self, PyObject *args, PyObject *kwargs)
     Py_BEGIN_ALLOW_THREADS
     st = geob_mesh_read(path, &mo, &mesh);
     Py_END_ALLOW_THREADS
+    if (st) {
+        mesh_source again = {0, 0, NULL, NULL, path, mo};
+        raise_mesh_refused(st, allow_nonmanifold, mesh_again, &again);
+        Py_DECREF(path_obj);
+        return NULL;
+    }
     Py_DECREF(path_obj);
-    if (st)
-        return raise_status(st);
     return wrap_mesh(mesh, mesh, NULL);
 }
 
@@ -1398,6 +1449,19 @@ static const geob_form *model_of(PyObject *model)
     return NULL;
 }
 
+/* The form a query with options o reads (model_of), or NULL with ValueError for
+ * estimate='form' on a Mesh, whose form has no embedding. */
+static const geob_form *model_for(PyObject *model, const geob_query_options *o)
+{
+    if (o->estimate == GEOB_ESTIMATE_FORM && PyObject_TypeCheck(model, mesh_type)) {
+        PyErr_SetString(PyExc_ValueError, "estimate='form' needs a Form built with samples "
+                        "(geobound.Form.build(mesh, samples=500)); a Mesh answers from its "
+                        "filled scan (estimate='filled')");
+        return NULL;
+    }
+    return model_of(model);
+}
+
 /* Query options from keyword values; -1 with ValueError naming the argument. */
 static int query_options_from(geob_query_options *o, const char *bounds, const char *estimate,
                               const char *geodesics, int threads, PyObject *slack)
@@ -1463,7 +1527,7 @@ static PyObject *query_pairs(PyObject *self, PyObject *args, PyObject *kwargs)
     geob_query_options o;
     if (query_options_from(&o, bounds, estimate, geodesics, threads, slack) < 0)
         return NULL;
-    const geob_form *form = model_of(model);
+    const geob_form *form = model_for(model, &o);
     if (!form)
         return NULL;
     size_t n = 0;
@@ -1542,7 +1606,7 @@ static PyObject *query_pair(PyObject *self, PyObject *args, PyObject *kwargs)
     geob_query_options o;
     if (query_options_from(&o, bounds, estimate, geodesics, threads, slack) < 0)
         return NULL;
-    const geob_form *form = model_of(model);
+    const geob_form *form = model_for(model, &o);
     geob_id i, j;
     if (!form || id_from(i_obj, "i", form_n_verts(form), &i) < 0 ||
         id_from(j_obj, "j", form_n_verts(form), &j) < 0)
@@ -1577,7 +1641,7 @@ static PyObject *query_field(PyObject *self, PyObject *args, PyObject *kwargs)
     geob_query_options o;
     if (query_options_from(&o, bounds, estimate, geodesics, threads, slack) < 0)
         return NULL;
-    const geob_form *form = model_of(model);
+    const geob_form *form = model_for(model, &o);
     geob_id source;
     if (!form || id_from(source_obj, "source", form_n_verts(form), &source) < 0)
         return NULL;
@@ -1618,7 +1682,7 @@ static PyObject *pairwise(PyObject *self, PyObject *args, PyObject *kwargs)
     geob_query_options o;
     if (query_options_from(&o, bounds, estimate, geodesics, threads, slack) < 0)
         return NULL;
-    const geob_form *form = model_of(model);
+    const geob_form *form = model_for(model, &o);
     if (!form)
         return NULL;
     size_t len = 0;

@@ -481,8 +481,12 @@ int cli_progress_report(void *user, const geob_progress *p)
         bar->drawn = true;
     } else if (new_stage || now - bar->last_line >= CLI_PROGRESS_INTERVAL ||
                (fraction >= 1.0 && bar->last_fraction < 1.0 && bar->lines_in_stage > 1)) {
-        /* a line per report: a log or a pipe cannot take \r updates */
-        fprintf(stderr, "  %-14s %3.0f%%", cli_stage_name(p->stage), 100 * fraction);
+        /* a line per report: a log or a pipe cannot take \r updates; a stage's first
+         * says it starts, not "0%", which reads as nothing done */
+        if (new_stage && fraction == 0.0)
+            fprintf(stderr, "  %-14s start", cli_stage_name(p->stage));
+        else
+            fprintf(stderr, "  %-14s %3.0f%%", cli_stage_name(p->stage), 100 * fraction);
         if (!isnan(p->stress))
             fprintf(stderr, "  stress %.6g", p->stress);
         fprintf(stderr, "  (%.1f s)\n", now - bar->t0);

@@ -696,6 +696,8 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     q += FORM_OPTIONS_SIZE;
     geob_stress_report_init(&form->report);
     decode_fields(q, &form->report, report_layout, LAYOUT_SIZE(report_layout));
+    /* the file keeps no timings (two builds of the same inputs are the same bytes) */
+    form->report.seconds = NAN;
 
     geob_mesh_options mo;
     geob_mesh_options_init(&mo);

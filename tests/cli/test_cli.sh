@@ -437,8 +437,9 @@ expect 0 "on the filled scan" -- "$geobound" path "$mesh" 5 900 --filled
 
 # progress off a terminal: lines, not \r redraws
 "$geobound" build "$mesh" -o "$tmp/p.form" --samples 100 2> "$tmp/progress.err" < /dev/null
-check "build's progress off a terminal: a line per stage with its percentage, no \\r" -- \
-    sh -c "grep -q '^  geodesics  *[0-9]*%  (' '$tmp/progress.err' && ! grep -q \"\$(printf '\\r')\" '$tmp/progress.err'"
+check "build's progress off a terminal: a line per stage (its start, then percentages), no \\r, no 0%" -- \
+    sh -c "grep -q '^  geodesics  *start  (' '$tmp/progress.err' && ! grep -q ' 0%' '$tmp/progress.err' &&
+           ! grep -q \"\$(printf '\\r')\" '$tmp/progress.err'"
 
 echo "test_cli: $checks checks, $failures failed"
 [ "$failures" -eq 0 ]
