@@ -63,8 +63,10 @@ set_target_properties(geobound_python PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY "${GEOB_PYTHON_PACKAGE_DIR}"
   C_VISIBILITY_PRESET hidden)
 
-# The pure-Python part, copied beside the extension at build time.
-file(GLOB geob_python_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/geobound/*.py")
+# The pure-Python part, copied beside the extension at build time
+# (with the type stubs and py.typed, PEP 561)
+file(GLOB geob_python_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/geobound/*.py"
+     "${CMAKE_CURRENT_SOURCE_DIR}/geobound/*.pyi" "${CMAKE_CURRENT_SOURCE_DIR}/geobound/py.typed")
 set(geob_python_copies "")
 foreach(src ${geob_python_sources})
   get_filename_component(name ${src} NAME)

@@ -51,6 +51,7 @@ class BinaryDistribution(Distribution):
 
 
 setup(packages=["geobound"], package_dir={"geobound": "geobound"},
+      package_data={"geobound": ["*.pyi", "py.typed"]},
       cmdclass={"build_py": BuildWithCMake}, distclass=BinaryDistribution,
       options={"build": {"build_base": os.path.join(WORK, "build")},
                "egg_info": {"egg_base": WORK}})

@@ -211,3 +211,32 @@ def test_arrays_and_pickling(tmp_path):
     assert np.array_equal(rows[0], rows[1])
     assert np.array_equal(rows[0], mesh.distance(0, geodesics="fmm")[:5])
     print("read_arrays gives copies; Mesh and Form pickle and come back equal, across processes")
+
+
+def test_stubs_cover_the_module():
+    """The type stubs (_geobound.pyi, PEP 561) name every public name of the extension,
+    and every method and attribute of Mesh and Form, and nothing it lacks."""
+    import ast
+    import os
+    from geobound import _geobound
+    stub = ast.parse(open(os.path.join(os.path.dirname(_geobound.__file__),
+                                       "_geobound.pyi")).read())
+
+    def names(body):
+        out = set()
+        for node in body:
+            if isinstance(node, (ast.ClassDef, ast.FunctionDef)):
+                out.add(node.name)
+            elif isinstance(node, ast.AnnAssign):
+                out.add(node.target.id)
+        return out
+
+    top = {n for n in names(stub.body) if not n.startswith("_")}
+    public = {n for n in dir(_geobound) if not n.startswith("_")}
+    assert top == public, (top ^ public)
+    classes = {node.name: names(node.body) for node in stub.body if isinstance(node, ast.ClassDef)}
+    for cls in (geobound.Mesh, geobound.Form):
+        members = {n for n in dir(cls) if not n.startswith("_")}
+        assert classes[cls.__name__] - {"__init__"} == members, (cls, classes[cls.__name__] ^ members)
+    assert os.path.exists(os.path.join(os.path.dirname(_geobound.__file__), "py.typed"))
+    print("the stubs name the extension's public names, Mesh's and Form's members")
