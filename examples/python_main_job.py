@@ -138,12 +138,16 @@ def main():
     draw_field(mesh, field.estimate, out / f"{name}_field_matplotlib.png",
                f"{name}: estimated geodesic distance from vertex 0")
 
-    # estimates with bounds for pairs across the hole (examples/estimate_pairs)
-    if mesh.n_rim_loops:
+    # estimates with bounds for the pairs examples/estimate_pairs picks about the first
+    # hole: three across it (opposite vertices of its rim loop), one along it (a quarter
+    # of the loop apart), one from the rim to the far side of the scan
+    if mesh.n_rim_loops and len(mesh.rim_loops[0].verts) >= 8:
         loop = mesh.rim_loops[0].verts
-        k = np.arange(4) * len(loop) // 8
-        pairs = np.stack([loop[k], loop[(k + len(loop) // 2) % len(loop)]], axis=1)
-        pairs = np.vstack([pairs, [[loop[0], mesh.n_verts // 2]]])
+        m = len(loop)
+        k = np.arange(3) * m // 6
+        pairs = np.stack([loop[k], loop[(k + m // 2) % m]], axis=1)
+        pairs = np.vstack([pairs, [[loop[m // 8], loop[m // 8 + m // 4]],
+                                   [loop[0], mesh.n_verts // 2]]])
         a = geobound.query_pairs(form, pairs)
         print(f"{'i':>6} {'j':>6}  {'estimate':>9} {'from':7} {'true geodesic within':21} "
               f"{'error':>6}  scan geodesic")
