@@ -203,6 +203,9 @@ if(DOXYGEN_FOUND)
   add_custom_target(docs
     COMMAND "${DOXYGEN_EXECUTABLE}" "${CMAKE_CURRENT_BINARY_DIR}/docs/Doxyfile"
     COMMAND ${CMAKE_COMMAND} -E echo "API reference: ${GEOB_DOXYGEN_OUTPUT}/html/index.html"
-    DEPENDS include/geobound.h docs/Doxyfile.in
+    DEPENDS include/geobound.h docs/Doxyfile.in docs/api.md
     WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" VERBATIM)
+  # installed (component docs) where the target docs was built before the install
+  install(DIRECTORY "${GEOB_DOXYGEN_OUTPUT}/html/" DESTINATION "${CMAKE_INSTALL_DOCDIR}/api"
+          COMPONENT docs OPTIONAL)
 endif()
