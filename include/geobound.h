@@ -478,6 +478,23 @@ typedef struct geob_render_options {
     double bar_lo;             /**< value at the low end of the colour bar; default 0 */
     double bar_hi;             /**< value at the high end of the colour bar; default 1 */
     const char *bar_label;     /**< the bar's caption; NULL (default): no bar */
+    const double *view_dirs;   /**< n_views by 3: each view's direction from the mesh toward
+                                    the camera (any length > 0); NULL (default): views
+                                    turned about the up axis (see below) */
+    const double *scalars;     /**< n_verts values for isolines (NaN or inf: none there), or
+                                    NULL (default) */
+    double isoline_step;       /**< isolines where scalars cross a multiple of this; 0
+                                    (default): none */
+    geob_id marker;            /**< a vertex ringed in every view that sees it (a source);
+                                    GEOB_NONE (default): none */
+    const uint8_t *rgb_below;  /**< n_verts by 3 colours of a second panel of the same views
+                                    below the first, with its own bar; NULL (default): none */
+    double bar_below_lo;       /**< the second panel's bar, as bar_lo; default 0 */
+    double bar_below_hi;       /**< as bar_hi; default 1 */
+    const char *bar_below_label; /**< as bar_label, for the second panel; NULL: no bar */
+    const double *polyline;    /**< n_polyline by 3 points drawn as a line over the mesh (a
+                                    path), where no face hides it; NULL (default): none */
+    size_t n_polyline;         /**< points of polyline */
     /* new fields are appended here, never inserted */
 } geob_render_options;
 
@@ -511,7 +528,15 @@ GEOB_API void geob_render_options_init_sized(geob_render_options *options, size_
  * geob_colormap() from bar_lo to bar_hi, both printed at its ends ("%.4g"), the
  * caption above it. Text is drawn in a built-in 5 x 7 font, dark on a light
  * background and light on a dark one; characters outside printable ASCII show as '?';
- * text too wide for the picture is drawn smaller, then cut.
+ * text too wide for the picture is drawn smaller, then cut. With rgb_below, a second
+ * row of the same views in those colours comes below the first (and its bar below it).
+ *
+ * Overlays, in ink (the text's colour): isolines one sample wide where the scalars,
+ * interpolated across each face, cross a multiple of isoline_step; the marker vertex
+ * ringed where no face lies in front of it; the polyline, each segment drawn where no
+ * face lies in front of it by more than half a percent of the mesh's size. With
+ * view_dirs, view k looks from view_dirs[k] toward the mesh, its up the up axis made
+ * square to it (another axis where the two are parallel).
  *
  * The file is written beside `path` and renamed into place: on failure an old file
  * there is intact. Memory: 3 bytes a pixel for the picture, and 7 bytes a sample for

@@ -626,6 +626,101 @@ static void test_alloc_failures(void)
     geob_mesh_free(sphere);
 }
 
+/* The overlays: a second panel, views from given directions, isolines, the marker and a
+ * polyline, each where it should be on a flat square seen face on; their option
+ * errors. */
+static void test_overlays(void)
+{
+    printf("-- panels, view directions, isolines, marker, polyline\n");
+    /* the unit square in z = 0, 21 x 21 vertices, white */
+    geob_mesh *sq = shape_grid(21, 21, 1.0, 1.0, 0.0, 0, 1);
+    size_t n = geob_mesh_n_verts(sq);
+    const double *x = geob_mesh_coords(sq);
+    uint8_t *white = malloc(3 * n), *red = malloc(3 * n);
+    double *value = malloc(n * sizeof *value);
+    for (size_t v = 0; v < n; v++) {
+        memset(white + 3 * v, 255, 3);
+        red[3 * v] = 220;
+        red[3 * v + 1] = red[3 * v + 2] = 40;
+        value[v] = x[3 * v]; /* isolines at x = 0.25, 0.5, 0.75 */
+    }
+    char path[1200];
+    out_path(path, sizeof path, "render_overlays.png");
+    static const uint8_t grey_bg[3] = {150, 150, 150};
+    /* from below: x runs right to left (the default view would look from above) */
+    const double from_z[3] = {0, 0, -2.385};
+    geob_render_options o;
+    geob_render_options_init(&o);
+    o.width = o.height = 200;
+    o.n_views = 1;
+    o.view_dirs = from_z;
+    o.background = grey_bg;
+    o.rgb_below = red;
+    png_image img;
+    CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_OK, NULL);
+    if (load(path, &img)) {
+        const uint8_t *top = pixel(&img, 100, 100), *below = pixel(&img, 100, 300);
+        CHECK(img.height == 400 && luma(top) > 200 && below[0] > 150 && below[1] < 80,
+              "a second panel below: 200 x %u, white above (%u), red below (%u %u)", img.height,
+              top[0], below[0], below[1]);
+        free(img.rgb);
+    }
+    o.rgb_below = NULL;
+    o.scalars = value;
+    o.isoline_step = 0.25;
+    o.marker = shape_nearest_vertex(sq, 0.5, 0.5, 0);
+    const double diagonal[6] = {0.1, 0.9, 0.001, 0.9, 0.1, 0.001};
+    o.polyline = diagonal;
+    o.n_polyline = 2;
+    CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_OK, NULL);
+    if (load(path, &img)) {
+        /* the square fills the middle 90 %, seen from below: x = 0.25 is column
+         * 10 + 0.75 * 180 = 145 */
+        size_t dark_at_iso = 0, dark_between = 0;
+        for (size_t y = 150; y < 190; y++) { /* below the polyline's reach */
+            dark_at_iso += luma(pixel(&img, 145, y)) < 100 || luma(pixel(&img, 144, y)) < 100;
+            dark_between += luma(pixel(&img, 160, y)) < 100;
+        }
+        const uint8_t *centre = pixel(&img, 100, 100);
+        size_t ring = 0;
+        for (size_t dx = 1; dx < 12; dx++)
+            ring += luma(pixel(&img, 100 + dx, 100)) < 100;
+        /* the polyline from (0.1, 0.9) to (0.9, 0.1), through (0.3, 0.7): column 136,
+         * row 64 (rows grow down) */
+        double on_line = luma(pixel(&img, 136, 64)), off_line = luma(pixel(&img, 64, 64));
+        CHECK(dark_at_iso >= 35 && dark_between == 0, "isolines at x = 0.25: %zu of 40 rows "
+              "dark there, %zu between", dark_at_iso, dark_between);
+        CHECK(ring >= 2 && luma(centre) < 255, "the marker ringed at the centre (%zu dark "
+              "pixels across its ring)", ring);
+        CHECK(on_line < 100 && off_line > 200, "the polyline drawn on its diagonal (%.0f), not "
+              "off it (%.0f)", on_line, off_line);
+        free(img.rgb);
+    }
+    /* what a caller can get wrong */
+    const double zero[3] = {0, 0, 0};
+    o.view_dirs = zero;
+    CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_EINVAL, "view_dirs[0]");
+    o.view_dirs = from_z;
+    o.scalars = NULL;
+    CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_EINVAL, "without scalars");
+    o.scalars = value;
+    o.isoline_step = -1;
+    CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_EINVAL, "isoline_step = -1");
+    o.isoline_step = 0;
+    o.polyline = NULL;
+    CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_EINVAL, "polyline is NULL");
+    o.polyline = diagonal;
+    o.rgb_below = red;
+    o.bar_below_label = "e";
+    o.bar_below_lo = 2;
+    o.bar_below_hi = 1;
+    CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_EINVAL, "bar_below_lo = 2");
+    free(white);
+    free(red);
+    free(value);
+    geob_mesh_free(sq);
+}
+
 int main(void)
 {
     const char *dir = getenv("GEOB_TEST_TMP");
@@ -636,5 +731,6 @@ int main(void)
     test_nonfinite();
     test_errors();
     test_alloc_failures();
+    test_overlays();
     return check_report("test_render");
 }

@@ -1824,7 +1824,9 @@ static PyMethodDef mesh_methods[] = {
     {"render_png", (PyCFunction)(void (*)(void))mesh_render_png, METH_VARARGS | METH_KEYWORDS,
      "render_png(path, rgb, *, width=480, height=480, views=3, title=None, bar_lo=0, bar_hi=1,\n"
      "           bar_label=None)\n--\n\n"
-     "Render with per-vertex colours (colormap()'s) as a PNG of several views."},
+     "Render with per-vertex colours (colormap()'s) as a PNG of `views` views side by side,\n"
+     "each `width` by `height` pixels (so the picture is views * width wide), a title band\n"
+     "above them and a colour bar below where bar_label is given (geob_render_png)."},
     {NULL, NULL, 0, NULL}};
 
 static PyType_Slot mesh_slots[] = {

@@ -48,6 +48,8 @@ enum cli_option_id {
     OPT_EMBEDDED_MESH,
     OPT_FILLED,
     OPT_NO_FORM,
+    OPT_VIEWS,
+    OPT_SIZE,
 };
 /* What cli_getopt returns besides an option id. */
 enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
@@ -132,12 +134,25 @@ bool cli_save_form(const geob_form *form, const char *out_path, const char *mesh
 int cli_pairs_answer(const geob_form *form, const geob_query_options *options, FILE *f,
                      const char *pairs_name, const char *out_path, size_t memory_limit,
                      const char *cmd, size_t *n_answered);
+/* How a command's picture is drawn: views (0: the default) of size by size pixels (0:
+ * the default). */
+typedef struct cli_picture_size {
+    int views, size;
+} cli_picture_size;
+/* --views N and --size PIXELS into *p: 1 taken, 0 not one of them, -1 a bad value
+ * (reported). */
+int cli_picture_option(int id, const char *value, const char *cmd, cli_picture_size *p);
+#define CLI_PICTURE_OPTIONS                                                                \
+    {"views", required_argument, NULL, OPT_VIEWS}, {"size", required_argument, NULL, OPT_SIZE}
+
 /* The field from `source` on the form (named model_name in the summary) into ply_path
- * and png_path (either NULL), committed as a set, as `geobound field` writes them.
- * CLI_OK, or CLI_FAILED after saying why. */
+ * and png_path (either NULL), committed as a set, as `geobound field` writes them: the
+ * PNG the estimate with the source ringed and isolines, and below it the relative error
+ * bound. CLI_OK, or CLI_FAILED after saying why. */
 int cli_field_write(const geob_form *form, const char *model_name, geob_id source,
                     const geob_query_options *options, const char *ply_path,
-                    const char *png_path, size_t memory_limit, const char *cmd);
+                    const char *png_path, const cli_picture_size *picture, size_t memory_limit,
+                    const char *cmd);
 
 /* The geobound command: argv[1] names the subcommand. */
 int cli_main(int argc, char **argv);

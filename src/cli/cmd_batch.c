@@ -484,7 +484,7 @@ static int run_scan(const batch_args *a, const batch_scan *s, const scan_outputs
     for (size_t k = first_field; k < outs->n; k++)
         if (cli_field_write(form, s->name, sources[k - first_field], &a->qo,
                             scan_file(path, sizeof path, a->dir, s->name, outs->file[k]), NULL,
-                            a->memory_limit, "batch: field") != CLI_OK)
+                            NULL, a->memory_limit, "batch: field") != CLI_OK)
             goto done;
     const geob_fill *fill = geob_form_fill(form);
     geob_stress_report report;

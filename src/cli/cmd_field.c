@@ -19,6 +19,7 @@ typedef struct field_args {
     size_t memory_limit;
     bool allow_nonmanifold;
     geob_query_options qo;
+    cli_picture_size picture;
 } field_args;
 
 /* The arguments into *a: -1 when they are whole, else the exit code (help, a usage
@@ -31,6 +32,7 @@ static int parse_field(int argc, char **argv, field_args *a)
         {"png", required_argument, NULL, OPT_PNG},
         {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
         CLI_QUERY_OPTIONS,
+        CLI_PICTURE_OPTIONS,
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *value;
@@ -38,6 +40,8 @@ static int parse_field(int argc, char **argv, field_args *a)
     geob_query_options_init(&a->qo);
     for (int c; (c = cli_getopt(argc, argv, "field", opts, &value)) != CLI_OPT_END;) {
         int took = cli_query_option(c, value, "field", &a->qo);
+        if (!took)
+            took = cli_picture_option(c, value, "field", &a->picture);
         if (took < 0)
             return CLI_USAGE;
         if (took)
@@ -73,14 +77,25 @@ static int parse_field(int argc, char **argv, field_args *a)
     return -1;
 }
 
+/* A round step for about ten isolines up to `top`: 1, 2 or 5 times a power of ten. */
+static double isoline_step(double top)
+{
+    if (!(top > 0) || !isfinite(top))
+        return 0.0;
+    double raw = top / 10, unit = pow(10.0, floor(log10(raw)));
+    double f = raw / unit;
+    return unit * (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10);
+}
+
 int cli_field_write(const geob_form *form, const char *model_name, geob_id source,
                     const geob_query_options *options, const char *ply_path,
-                    const char *png_path, size_t memory_limit, const char *cmd)
+                    const char *png_path, const cli_picture_size *picture, size_t memory_limit,
+                    const char *cmd)
 {
     const geob_query_options qo = *options;
     int code = CLI_FAILED;
     double *est = NULL, *lo = NULL, *hi = NULL, *err = NULL;
-    uint8_t *rgb = NULL;
+    uint8_t *rgb = NULL, *err_rgb = NULL;
     cli_output files[2]; /* the PLY and the PNG, committed together */
     size_t n_files = 0;
     geob_status st;
@@ -94,7 +109,8 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
     hi = malloc((n + 1) * sizeof *hi);
     err = malloc((n + 1) * sizeof *err);
     rgb = malloc(3 * (n + 1));
-    if (!est || !lo || !hi || !err || !rgb) {
+    err_rgb = png_path ? malloc(3 * (n + 1)) : NULL;
+    if (!est || !lo || !hi || !err || !rgb || (png_path && !err_rgb)) {
         cli_error(CLI_FAILED, "%s: out of memory for %zu vertices", cmd, n);
         goto done;
     }
@@ -142,14 +158,30 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
             goto done;
     }
     if (png_path) {
+        /* the estimate with the source ringed and isolines; below, the relative error
+         * bound of each vertex (grey where it is infinite: other components) */
         char title[160];
-        snprintf(title, sizeof title, "geodesic estimate from vertex %u", source);
+        snprintf(title, sizeof title, "geodesic estimate from vertex %u (ringed); below, its "
+                 "relative error bound", source);
+        double err_top = worst > 0 ? worst : 1.0;
+        geob_colormap(err, n, 0.0, err_top, err_rgb);
         geob_render_options ro;
         geob_render_options_init(&ro);
         ro.title = title;
         ro.bar_lo = 0.0;
         ro.bar_hi = far;
         ro.bar_label = "estimate";
+        ro.scalars = est;
+        ro.isoline_step = isoline_step(far);
+        ro.marker = source;
+        ro.rgb_below = err_rgb;
+        ro.bar_below_lo = 0.0;
+        ro.bar_below_hi = err_top;
+        ro.bar_below_label = "relative error bound";
+        if (picture && picture->views)
+            ro.n_views = picture->views;
+        if (picture && picture->size)
+            ro.width = ro.height = picture->size;
         if (!cli_output_open(&files[n_files], png_path) ||
             !cli_output_png(&files[n_files++], mesh, rgb, &ro))
             goto done;
@@ -165,6 +197,7 @@ done:
     free(hi);
     free(err);
     free(rgb);
+    free(err_rgb);
     return code;
 }
 
@@ -188,8 +221,8 @@ int cmd_field(int argc, char **argv)
         code = CLI_USAGE;
         goto done;
     }
-    code = cli_field_write(form, a.form_path, source, &a.qo, ply_path, png_path, a.memory_limit,
-                           "field");
+    code = cli_field_write(form, a.form_path, source, &a.qo, ply_path, png_path, &a.picture,
+                           a.memory_limit, "field");
     if (code == CLI_OK && ply_path)
         cli_note("  wrote %s\n", cli_output_name(a.ply_arg));
     if (code == CLI_OK && png_path)

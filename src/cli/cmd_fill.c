@@ -9,12 +9,95 @@
  */
 #include "cli.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 /* Colours: the scan light grey, patches orange, so that patches stand out in grey too. */
 static const uint8_t scan_rgb[3] = {200, 200, 200};
 static const uint8_t patch_rgb[3] = {230, 120, 30};
+
+/* A patch seen from its side: its faces' area-weighted normal, turned away from the
+ * mesh's centre, and the area. */
+typedef struct patch_view {
+    double dir[3], area;
+} patch_view;
+
+static int larger_area_first(const void *a, const void *b)
+{
+    double x = ((const patch_view *)a)->area, y = ((const patch_view *)b)->area;
+    return x > y ? -1 : x < y;
+}
+
+/* Directions the picture's views look from, one a patch, the largest patches first,
+ * at most max_views; the count, 0 without patches (or without memory: the default
+ * views then). The patches are the connected groups of added faces. */
+static int patch_view_dirs(const geob_mesh *filled, size_t n_scan_faces, int max_views,
+                           double *dirs)
+{
+    size_t nv = geob_mesh_n_verts(filled), nf = geob_mesh_n_faces(filled);
+    const double *x = geob_mesh_coords(filled);
+    const geob_id *faces = geob_mesh_faces(filled);
+    if (nf <= n_scan_faces)
+        return 0;
+    /* the groups: union-find over the vertices of added faces */
+    geob_id *parent = malloc((nv + 1) * sizeof *parent);
+    patch_view *views = calloc(nv + 1, sizeof *views);
+    if (!parent || !views) {
+        free(parent);
+        free(views);
+        return 0;
+    }
+    for (size_t v = 0; v < nv; v++)
+        parent[v] = (geob_id)v;
+    for (size_t f = n_scan_faces; f < nf; f++)
+        for (int c = 1; c < 3; c++) {
+            geob_id a = faces[3 * f], b = faces[3 * f + c];
+            while (parent[a] != a)
+                a = parent[a] = parent[parent[a]];
+            while (parent[b] != b)
+                b = parent[b] = parent[parent[b]];
+            parent[a < b ? b : a] = a < b ? a : b;
+        }
+    double centre[3] = {0, 0, 0}, centroid[3];
+    for (size_t v = 0; v < nv; v++)
+        for (int i = 0; i < 3; i++)
+            centre[i] += x[3 * v + i] / (double)nv;
+    for (size_t f = n_scan_faces; f < nf; f++) {
+        const double *p = x + 3 * (size_t)faces[3 * f], *q = x + 3 * (size_t)faces[3 * f + 1],
+                     *r = x + 3 * (size_t)faces[3 * f + 2];
+        double u[3], w[3], n[3];
+        for (int i = 0; i < 3; i++) {
+            u[i] = q[i] - p[i];
+            w[i] = r[i] - p[i];
+            centroid[i] = (p[i] + q[i] + r[i]) / 3 - centre[i];
+        }
+        n[0] = u[1] * w[2] - u[2] * w[1];
+        n[1] = u[2] * w[0] - u[0] * w[2];
+        n[2] = u[0] * w[1] - u[1] * w[0];
+        /* faces of one patch may face either way (scans are not oriented): each turned
+         * away from the centre before it is summed */
+        double side = n[0] * centroid[0] + n[1] * centroid[1] + n[2] * centroid[2] < 0 ? -1 : 1;
+        geob_id g = faces[3 * f];
+        while (parent[g] != g)
+            g = parent[g];
+        for (int i = 0; i < 3; i++)
+            views[g].dir[i] += side * n[i];
+        views[g].area += 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    }
+    qsort(views, nv, sizeof *views, larger_area_first);
+    int n = 0;
+    for (size_t g = 0; g < nv && n < max_views && views[g].area > 0; g++) {
+        double len = sqrt(views[g].dir[0] * views[g].dir[0] + views[g].dir[1] * views[g].dir[1] +
+                          views[g].dir[2] * views[g].dir[2]);
+        if (!(len > 0))
+            continue;
+        memcpy(dirs + 3 * n++, views[g].dir, sizeof views[g].dir);
+    }
+    free(parent);
+    free(views);
+    return n;
+}
 
 /* What the fill did, on stderr: the summary (unless quiet), and a line a loop (an open
  * loop's even when quiet, with its reason). */
@@ -67,11 +150,18 @@ int cmd_fill(int argc, char **argv)
         {"png", required_argument, NULL, OPT_PNG},
         {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
         {"refuse-crossing", no_argument, NULL, OPT_REFUSE_CROSSING},
+        CLI_PICTURE_OPTIONS,
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *out_arg = NULL, *png_arg = NULL, *value;
     bool allow_nonmanifold = false, refuse_crossing = false;
+    cli_picture_size picture = {0, 0};
     for (int c; (c = cli_getopt(argc, argv, "fill", opts, &value)) != CLI_OPT_END;) {
+        int took = cli_picture_option(c, value, "fill", &picture);
+        if (took < 0)
+            return CLI_USAGE;
+        if (took)
+            continue;
         switch (c) {
         case CLI_OPT_HELP: return CLI_OK;
         case CLI_OPT_BAD: return CLI_USAGE;
@@ -151,9 +241,23 @@ int cmd_fill(int argc, char **argv)
         !cli_output_ply(&files[n_files++], filled, &po))
         goto done;
     if (png_path) {
+        /* each view from one patch's side, the largest first: the patches are what the
+         * picture is for (a hole under a bust is not seen from the side) */
         geob_render_options ro;
         geob_render_options_init(&ro);
-        ro.title = "holes filled: patches in orange";
+        double dirs[3 * 6];
+        int max_views = picture.views ? picture.views : ro.n_views;
+        int n_dirs = patch_view_dirs(filled, geob_fill_n_scan_faces(fill), max_views, dirs);
+        if (n_dirs) {
+            ro.view_dirs = dirs;
+            ro.n_views = n_dirs;
+        } else if (picture.views) {
+            ro.n_views = picture.views;
+        }
+        if (picture.size)
+            ro.width = ro.height = picture.size;
+        ro.title = n_dirs ? "patches in orange, each seen from its side"
+                          : "holes filled: patches in orange";
         if (!cli_output_open(&files[n_files], png_path) ||
             !cli_output_png(&files[n_files++], filled, rgb, &ro))
             goto done;

@@ -1,5 +1,6 @@
 /*
- * geobound path MESH|FORM I J [-o PATH.tsv|PATH.obj|PATH.ply] [--filled]: the exact
+ * geobound path MESH|FORM I J [-o PATH.tsv|PATH.obj|PATH.ply] [--png PATH.png]
+ * [--filled]: the exact
  * shortest path from vertex I to vertex J on the scan (or, with --filled, on the scan with
  * its holes filled), as a polyline on the surface: I first, then each place where the
  * path crosses an edge or passes a vertex, then J (geob_exact_path). stdout gets its
@@ -9,10 +10,12 @@
  *   .obj  a `v` line a point and one `l` line through them all;
  *   .ply  the points as vertices and the segments as an edge element (ASCII).
  * The length is that of the polyline, summed as it is printed: a path on the surface,
- * so an upper bound of the geodesic.
+ * so an upper bound of the geodesic. --png draws it on the mesh (grey, patches orange
+ * with --filled), I ringed; the points file and the picture are committed as a set.
  */
 #include "cli.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -68,22 +71,63 @@ static void write_points(cli_output *out, path_format format, const double *xyz,
         cli_output_printf(out, "%zu %zu\n", k, k + 1);
 }
 
+/* The picture's views: the first from the path's side (its points' mean, away from the
+ * mesh's centre), the others turned from it about the mesh's longest axis. */
+static void path_view_dirs(const geob_mesh *mesh, const double *xyz, size_t n_points, int n_views,
+                           double *dirs)
+{
+    size_t nv = geob_mesh_n_verts(mesh);
+    const double *x = geob_mesh_coords(mesh);
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t v = 0; v < nv; v++)
+        for (int i = 0; i < 3; i++) {
+            lo[i] = fmin(lo[i], x[3 * v + i]);
+            hi[i] = fmax(hi[i], x[3 * v + i]);
+        }
+    double d[3] = {0, 0, 0};
+    for (size_t k = 0; k < n_points; k++)
+        for (int i = 0; i < 3; i++)
+            d[i] += xyz[3 * k + i] / (double)n_points - 0.5 * (lo[i] + hi[i]) / (double)n_points;
+    int axis = 0;
+    for (int i = 1; i < 3; i++)
+        if (hi[i] - lo[i] > hi[axis] - lo[axis])
+            axis = i;
+    if (!(fabs(d[0]) + fabs(d[1]) + fabs(d[2]) > 0))
+        d[(axis + 1) % 3] = 1.0; /* the path about the centre: a side view */
+    int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    for (int k = 0; k < n_views; k++) {
+        double t = 2.0 * 3.14159265358979323846 * k / n_views, c = cos(t), s = sin(t);
+        dirs[3 * k + axis] = d[axis];
+        dirs[3 * k + a] = c * d[a] - s * d[b];
+        dirs[3 * k + b] = s * d[a] + c * d[b];
+    }
+}
+
 int cmd_path(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"output", required_argument, NULL, OPT_OUTPUT},
         {"filled", no_argument, NULL, OPT_FILLED},
+        {"png", required_argument, NULL, OPT_PNG},
         {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+        CLI_PICTURE_OPTIONS,
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
-    const char *out_arg = NULL, *value;
+    const char *out_arg = NULL, *png_arg = NULL, *value;
     bool filled = false, allow_nonmanifold = false;
+    cli_picture_size picture = {0, 0};
     for (int c; (c = cli_getopt(argc, argv, "path", opts, &value)) != CLI_OPT_END;) {
+        int took = cli_picture_option(c, value, "path", &picture);
+        if (took < 0)
+            return CLI_USAGE;
+        if (took)
+            continue;
         switch (c) {
         case CLI_OPT_HELP: return CLI_OK;
         case CLI_OPT_BAD: return CLI_USAGE;
         case OPT_OUTPUT: out_arg = value; break;
         case OPT_FILLED: filled = true; break;
+        case OPT_PNG: png_arg = value; break;
         case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
         default: return cli_usage("path", "option %d not handled", c);
         }
@@ -93,14 +137,21 @@ int cmd_path(int argc, char **argv)
     path_format format;
     if (!path_format_of(out_arg, &format))
         return CLI_USAGE;
+    const char *outs[] = {out_arg, png_arg};
+    const bool binary[] = {false, true};
+    if (!cli_outputs_ok("path", outs, binary, 2))
+        return CLI_USAGE;
     const char *model_path = argv[optind], *out_path = cli_output_path(out_arg);
+    const char *png_path = cli_output_path(png_arg);
     int code = CLI_FAILED;
     geob_form *form = NULL;
     geob_mesh *scan = NULL;
     geob_exact_workspace *ws = NULL;
     double *dist = NULL, *xyz = NULL;
-    cli_output out = {0};
-    if (!cli_check_output(out_path, "path"))
+    uint8_t *rgb = NULL;
+    cli_output files[2]; /* the points and the picture, committed together */
+    size_t n_files = 0;
+    if (!cli_check_output(out_path, "path") || !cli_check_output(png_path, "path"))
         goto done;
     /* a mesh is filled only when asked: the path on the scan needs no fill */
     if (cli_is_form_file(model_path) || filled) {
@@ -150,12 +201,42 @@ int cmd_path(int argc, char **argv)
         goto done;
     }
     if (out_path) {
-        if (!cli_output_open(&out, out_path))
+        if (!cli_output_open(&files[n_files], out_path))
             goto done;
-        write_points(&out, format, xyz, info.n_points, i, j, info.length);
-        if (!cli_output_commit(&out))
+        write_points(&files[n_files++], format, xyz, info.n_points, i, j, info.length);
+    }
+    if (png_path) {
+        size_t nv = geob_mesh_n_verts(mesh);
+        static const uint8_t scan_grey[3] = {200, 200, 200}, patch_orange[3] = {230, 120, 30};
+        if (!(rgb = malloc(3 * (nv + 1)))) {
+            cli_error(CLI_FAILED, "path: no memory for %zu vertices", nv);
+            goto done;
+        }
+        for (size_t v = 0; v < nv; v++)
+            memcpy(rgb + 3 * v, v < n_scan ? scan_grey : patch_orange, 3);
+        char title[160];
+        snprintf(title, sizeof title, "the shortest path from vertex %u (ringed) to %u", i, j);
+        geob_render_options ro;
+        geob_render_options_init(&ro);
+        ro.title = title;
+        ro.polyline = xyz;
+        ro.n_polyline = info.n_points;
+        ro.marker = i;
+        if (picture.views)
+            ro.n_views = picture.views;
+        double dirs[3 * 6];
+        path_view_dirs(mesh, xyz, info.n_points, ro.n_views, dirs);
+        ro.view_dirs = dirs;
+        if (picture.size)
+            ro.width = ro.height = picture.size;
+        if (!cli_output_open(&files[n_files], png_path) ||
+            !cli_output_png(&files[n_files++], mesh, rgb, &ro))
             goto done;
     }
+    bool committed = cli_outputs_commit(files, n_files);
+    n_files = 0;
+    if (!committed)
+        goto done;
     char length[CLI_NUMBER_SIZE];
     if (!out_path || strcmp(out_arg, "-") != 0)
         printf("path %u -> %u on the %s: length %s, %u segments, %u along a rim, %zu points\n",
@@ -164,10 +245,13 @@ int cmd_path(int argc, char **argv)
                info.n_edges, info.n_rim, info.n_points);
     if (out_path)
         cli_note("  wrote %s\n", cli_output_name(out_arg));
+    if (png_path)
+        cli_note("  wrote %s\n", cli_output_name(png_arg));
     code = CLI_OK;
 done:
-    if (out.w)
-        cli_output_abandon(&out);
+    for (size_t k = 0; k < n_files; k++)
+        cli_output_abandon(&files[k]);
+    free(rgb);
     free(dist);
     free(xyz);
     geob_exact_workspace_free(ws);

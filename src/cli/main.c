@@ -89,7 +89,9 @@ static const command commands[] = {
      "stderr: filled, or why not.\n"
      "\n"
      "  -o, --output FILLED.ply  the filled mesh (required; '-': standard output)\n"
-     "  --png PICTURE.png        a picture of it, patches in orange ('-': standard output)\n"
+     "  --png PICTURE.png        a picture of it, patches in orange, each view from one\n"
+     "                           patch's side ('-': standard output)\n"
+     "  --views N, --size PX     at most N views (1..6, default 3), PX pixels each\n"
      "  --allow-nonmanifold      accept a mesh with non-manifold edges or vertices\n"
      "  --refuse-crossing        leave open a loop whose patch crosses the scan or itself\n"
      "                           (default: kept and reported; geodesics follow the mesh's\n"
@@ -144,6 +146,8 @@ static const command commands[] = {
      "  -o, --output PATH        the points: .tsv (x y z a line), .obj (v lines and one l\n"
      "                           line), .ply (vertices and an edge element); '-': TSV on\n"
      "                           standard output\n"
+     "  --png PATH.png           a picture of the path on the mesh, I ringed\n"
+     "  --views N, --size PX     its views (1..6, default 3) and their size (default 480)\n"
      "  --filled                 on the scan with its holes filled (a MESH is filled\n"
      "                           first; a FORM's fill is used)\n"
      "  --allow-nonmanifold      accept a mesh with non-manifold edges or vertices\n"
@@ -177,7 +181,10 @@ static const command commands[] = {
      "\n"
      "  --source V               the source vertex (required)\n"
      "  -o, --output FIELD.ply   the PLY ('-': standard output)\n"
-     "  --png FIELD.png          the picture ('-': standard output); -o, --png or both\n"
+     "  --png FIELD.png          the picture ('-': standard output): the estimate with V\n"
+     "                           ringed and isolines, below it the relative error bound;\n"
+     "                           -o, --png or both\n"
+     "  --views N, --size PX     its views (1..6, default 3), PX pixels each (default 480)\n"
      QUERY_HELP
      "  --memory-limit SIZE      refuse per-vertex arrays larger than SIZE\n"
      COMMON_HELP},
@@ -929,6 +936,19 @@ void cli_output_abandon(cli_output *out)
     out->w = NULL;
     forget_temp(out);
     cli_undefer_signals(true);
+}
+
+int cli_picture_option(int id, const char *value, const char *cmd, cli_picture_size *p)
+{
+    long v;
+    char what[64];
+    if (id != OPT_VIEWS && id != OPT_SIZE)
+        return 0;
+    snprintf(what, sizeof what, "%s: --%s", cmd, id == OPT_VIEWS ? "views" : "size");
+    if (!cli_parse_int(value, id == OPT_VIEWS ? 1 : 16, id == OPT_VIEWS ? 6 : 4096, what, &v))
+        return -1;
+    *(id == OPT_VIEWS ? &p->views : &p->size) = (int)v;
+    return 1;
 }
 
 /* ---- sizes ---------------------------------------------------------------- */

@@ -67,6 +67,16 @@ static const geob_render_options render_defaults = {
     .bar_lo = 0.0,
     .bar_hi = 1.0,
     .bar_label = NULL,
+    .view_dirs = NULL,
+    .scalars = NULL,
+    .isoline_step = 0.0,
+    .marker = GEOB_NONE,
+    .rgb_below = NULL,
+    .bar_below_lo = 0.0,
+    .bar_below_hi = 1.0,
+    .bar_below_label = NULL,
+    .polyline = NULL,
+    .n_polyline = 0,
 };
 
 void geob_render_options_init_sized(geob_render_options *options, size_t struct_size)
@@ -92,13 +102,35 @@ static geob_status render_take_options(const geob_render_options *user, geob_ren
     if (o->up_axis < -1 || o->up_axis > 2)
         return geob_fail(GEOB_EINVAL, "render options: up_axis = %d, must be 0, 1, 2 (x, y, z) "
                          "or -1 (automatic)", o->up_axis);
-    if (o->bar_label) {
-        if (!isfinite(o->bar_lo) || !isfinite(o->bar_hi))
-            return geob_fail(GEOB_EINVAL, "render options: bar_lo = %g, bar_hi = %g, must be "
-                             "finite", o->bar_lo, o->bar_hi);
-        if (o->bar_lo > o->bar_hi)
-            return geob_fail(GEOB_EINVAL, "render options: bar_lo = %g is above bar_hi = %g",
-                             o->bar_lo, o->bar_hi);
+    const struct {
+        const char *label, *name;
+        double lo, hi;
+    } bars[2] = {{o->bar_label, "bar", o->bar_lo, o->bar_hi},
+                 {o->bar_below_label, "bar_below", o->bar_below_lo, o->bar_below_hi}};
+    for (int b = 0; b < 2; b++) {
+        if (!bars[b].label)
+            continue;
+        if (!isfinite(bars[b].lo) || !isfinite(bars[b].hi))
+            return geob_fail(GEOB_EINVAL, "render options: %s_lo = %g, %s_hi = %g, must be "
+                             "finite", bars[b].name, bars[b].lo, bars[b].name, bars[b].hi);
+        if (bars[b].lo > bars[b].hi)
+            return geob_fail(GEOB_EINVAL, "render options: %s_lo = %g is above %s_hi = %g",
+                             bars[b].name, bars[b].lo, bars[b].name, bars[b].hi);
+    }
+    if (!(o->isoline_step >= 0) || !isfinite(o->isoline_step))
+        return geob_fail(GEOB_EINVAL, "render options: isoline_step = %g, must be finite and "
+                         ">= 0", o->isoline_step);
+    if (o->isoline_step > 0 && !o->scalars)
+        return geob_fail(GEOB_EINVAL, "render options: isoline_step = %g without scalars",
+                         o->isoline_step);
+    if (o->n_polyline && !o->polyline)
+        return geob_fail(GEOB_EINVAL, "render options: n_polyline = %zu, polyline is NULL",
+                         o->n_polyline);
+    for (int k = 0; o->view_dirs && k < o->n_views; k++) {
+        const double *d = o->view_dirs + 3 * k;
+        if (!(isfinite(d[0]) && isfinite(d[1]) && isfinite(d[2])) || !(vec3_norm(d) > 0))
+            return geob_fail(GEOB_EINVAL, "render options: view_dirs[%d] = (%g, %g, %g), must "
+                             "be finite and not 0", k, d[0], d[1], d[2]);
     }
     return GEOB_OK;
 }
@@ -299,6 +331,7 @@ typedef struct view_buffer {
     size_t width, height; /* samples */
     uint8_t *rgb;         /* height by width by 3 */
     float *depth;         /* height by width; -INFINITY: no face seen */
+    float *value;         /* height by width: the scalars interpolated (NaN: none), or NULL */
 } view_buffer;
 
 /* Whether face f has three finite corners. */
@@ -326,6 +359,31 @@ static void choose_axes(const double *extent, int up_axis, int *up, int *depth)
     int a = (up_axis + 1) % 3, b = (up_axis + 2) % 3; /* a comes first on a tie */
     *up = up_axis;
     *depth = extent[b] < extent[a] ? b : a;
+}
+
+/* The frame of a view from direction dir (toward the camera), its up the up axis made
+ * square to it, or the next axis where the two are parallel. */
+static view_frame frame_of_dir(const double *dir, int up)
+{
+    view_frame fr;
+    double len = vec3_norm(dir);
+    for (int i = 0; i < 3; i++)
+        fr.toward[i] = dir[i] / len;
+    for (int attempt = 0; attempt < 3; attempt++) {
+        double u[3] = {0, 0, 0};
+        u[(up + attempt) % 3] = 1.0;
+        double along = vec3_dot(u, fr.toward);
+        for (int i = 0; i < 3; i++)
+            fr.up[i] = u[i] - along * fr.toward[i];
+        double n = vec3_norm(fr.up);
+        if (n > 1e-6) {
+            for (int i = 0; i < 3; i++)
+                fr.up[i] /= n;
+            break;
+        }
+    }
+    vec3_cross(fr.up, fr.toward, fr.right);
+    return fr;
 }
 
 /* The frame of view k of n, turned about up from the first by 2 pi k / n. */
@@ -371,9 +429,11 @@ static void sample_color(const double *w, const uint8_t *const *c, const bool *g
     }
 }
 
-/* Rasterise face f; screen holds each vertex's column, row (in samples) and depth. */
-static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb, size_t f,
-                      const double *screen, const view_frame *fr)
+/* Rasterise face f; screen holds each vertex's column, row (in samples) and depth;
+ * scalars (or NULL) go into vb->value. */
+static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb,
+                      const double *scalars, size_t f, const double *screen,
+                      const view_frame *fr)
 {
     const geob_id *corner = mesh->faces + 3 * f;
     double X[3], Y[3], Z[3];
@@ -408,6 +468,12 @@ static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb
         grey[i] = c[i][0] == 128 && c[i][1] == 128 && c[i][2] == 128;
         n_grey += grey[i];
     }
+    double value[3] = {NAN, NAN, NAN};
+    bool has_value = scalars != NULL;
+    for (int i = 0; has_value && i < 3; i++) {
+        value[i] = scalars[corner[i]];
+        has_value = isfinite(value[i]);
+    }
     /* a sample on an edge belongs to both faces: no cracks between them */
     const double inv_area = 1.0 / area, eps = -1e-9;
     for (long py = y0; py <= y1; py++) {
@@ -426,6 +492,10 @@ static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb
                 continue;
             vb->depth[s] = z;
             sample_color(w, c, grey, n_grey, light, vb->rgb + 3 * s);
+            if (vb->value)
+                vb->value[s] = has_value ? (float)(w[0] * value[0] + w[1] * value[1] +
+                                                   w[2] * value[2])
+                                         : NAN;
         }
     }
 }
@@ -483,10 +553,102 @@ static double fit_views(const geob_mesh *mesh, const uint8_t *used, const double
     return isfinite(scale) ? scale : 1.0; /* all vertices at one point */
 }
 
+/* Ink on the ss by ss samples from (x, y): about a pixel once resolved. */
+static void ink_block(view_buffer *vb, long x, long y, int ss, const uint8_t *ink)
+{
+    for (long dy = 0; dy < ss; dy++)
+        for (long dx = 0; dx < ss; dx++) {
+            long px = x + dx, py = y + dy;
+            if (px >= 0 && py >= 0 && px < (long)vb->width && py < (long)vb->height) {
+                size_t s = (size_t)py * vb->width + (size_t)px;
+                if (vb->depth[s] > -INFINITY)
+                    memcpy(vb->rgb + 3 * s, ink, 3);
+            }
+        }
+}
+
+/* Isolines: ink where the interpolated scalars cross a multiple of step between a
+ * sample and its neighbour to the right or below. */
+static void draw_isolines(view_buffer *vb, double step, int ss, const uint8_t *ink)
+{
+    for (size_t y = 0; y + 1 < vb->height; y++)
+        for (size_t x = 0; x + 1 < vb->width; x++) {
+            size_t s = y * vb->width + x;
+            double v = vb->value[s], right = vb->value[s + 1], below = vb->value[s + vb->width];
+            if (!isfinite(v))
+                continue;
+            double band = floor(v / step);
+            if ((isfinite(right) && floor(right / step) != band) ||
+                (isfinite(below) && floor(below / step) != band))
+                ink_block(vb, (long)x, (long)y, 2 * ss - 1, ink); /* a whole pixel at least */
+        }
+}
+
+/* Whether a point at sample (x, y) and depth z lies in front of, or within slack of, the
+ * face drawn there (or where none is). */
+static bool seen(const view_buffer *vb, long x, long y, double z, double slack)
+{
+    if (x < 0 || y < 0 || x >= (long)vb->width || y >= (long)vb->height)
+        return false;
+    float d = vb->depth[(size_t)y * vb->width + (size_t)x];
+    return !(d > -INFINITY) || z >= d - slack;
+}
+
+/* A ring about the marker vertex, ink outside and white within, where it is seen. */
+static void draw_marker(view_buffer *vb, const double *at, int ss, double slack,
+                        const uint8_t *ink)
+{
+    long cx = lrint(at[0]), cy = lrint(at[1]);
+    if (!seen(vb, cx, cy, at[2], slack))
+        return;
+    static const uint8_t white[3] = {255, 255, 255};
+    double r_out = fmax(6.0 * ss, 0.02 * (double)vb->height), r_mid = r_out - 2.0 * ss,
+           r_in = r_mid - 1.5 * ss;
+    long r = (long)ceil(r_out);
+    for (long dy = -r; dy <= r; dy++)
+        for (long dx = -r; dx <= r; dx++) {
+            double d = hypot((double)dx, (double)dy);
+            long px = cx + dx, py = cy + dy;
+            if (d > r_out || d < r_in || px < 0 || py < 0 || px >= (long)vb->width ||
+                py >= (long)vb->height)
+                continue;
+            memcpy(vb->rgb + 3 * ((size_t)py * vb->width + (size_t)px), d >= r_mid ? ink : white,
+                   3);
+            vb->depth[(size_t)py * vb->width + (size_t)px] = INFINITY; /* drawn over all */
+        }
+}
+
+/* The polyline's segments, projected as the vertices are, where they are seen. */
+static void draw_polyline(view_buffer *vb, const double *points, size_t n, const double *centre,
+                          const view_frame *fr, double scale, const double *mid, int ss,
+                          double slack, const uint8_t *ink)
+{
+    double prev[3] = {0, 0, 0};
+    for (size_t k = 0; k < n; k++) {
+        const double *p = points + 3 * k;
+        double q[3] = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
+        double at[3] = {0.5 * (double)vb->width + scale * (vec3_dot(q, fr->right) - mid[0]),
+                        0.5 * (double)vb->height - scale * (vec3_dot(q, fr->up) - mid[1]),
+                        vec3_dot(q, fr->toward)};
+        if (k > 0 && isfinite(at[0]) && isfinite(at[1]) && isfinite(prev[0])) {
+            double steps = ceil(fmax(fabs(at[0] - prev[0]), fabs(at[1] - prev[1]))) + 1;
+            for (double t = 0; t <= steps; t++) {
+                double a = t / steps;
+                double x = prev[0] + a * (at[0] - prev[0]), y = prev[1] + a * (at[1] - prev[1]);
+                double z = prev[2] + a * (at[2] - prev[2]);
+                if (seen(vb, lrint(x), lrint(y), z, slack))
+                    ink_block(vb, lrint(x) - ss, lrint(y) - ss, 2 * ss, ink);
+            }
+        }
+        memcpy(prev, at, sizeof prev);
+    }
+}
+
 /* Draw every view into the picture, below `top` rows. */
 static void draw_views(const geob_mesh *mesh, const uint8_t *rgb, const uint8_t *used,
                        const geob_render_options *o, const uint8_t *background, int ss,
-                       view_buffer *vb, double *screen, picture *pic, size_t top)
+                       view_buffer *vb, double *screen, picture *pic, size_t top,
+                       const uint8_t *ink)
 {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t v = 0; v < mesh->n_verts; v++)
@@ -505,8 +667,11 @@ static void draw_views(const geob_mesh *mesh, const uint8_t *rgb, const uint8_t 
     view_frame frames[RENDER_MAX_VIEWS];
     double mid[RENDER_MAX_VIEWS][2];
     for (int k = 0; k < o->n_views; k++)
-        frames[k] = frame_of_view(up, depth, k, o->n_views);
+        frames[k] = o->view_dirs ? frame_of_dir(o->view_dirs + 3 * k, up)
+                                 : frame_of_view(up, depth, k, o->n_views);
     double scale = fit_views(mesh, used, centre, frames, o->n_views, vb, mid);
+    /* what counts as in front for the overlays: half a percent of the mesh's size */
+    double slack = 0.005 * fmax(extent[0], fmax(extent[1], extent[2]));
 
     for (int k = 0; k < o->n_views; k++) {
         const view_frame *fr = &frames[k];
@@ -526,7 +691,14 @@ static void draw_views(const geob_mesh *mesh, const uint8_t *rgb, const uint8_t 
             vb->depth[s] = -INFINITY;
         for (size_t f = 0; f < mesh->n_faces; f++)
             if (face_drawable(mesh, f))
-                draw_face(vb, mesh, rgb, f, screen, fr);
+                draw_face(vb, mesh, rgb, o->scalars, f, screen, fr);
+        if (vb->value && o->isoline_step > 0)
+            draw_isolines(vb, o->isoline_step, ss, ink);
+        if (o->n_polyline)
+            draw_polyline(vb, o->polyline, o->n_polyline, centre, fr, scale, mid[k], ss, slack,
+                          ink);
+        if (o->marker != GEOB_NONE && o->marker < mesh->n_verts && used[o->marker])
+            draw_marker(vb, screen + 3 * (size_t)o->marker, ss, slack, ink);
         resolve_view(vb, ss, pic, (size_t)k * (size_t)o->width, top, (size_t)o->width,
                      (size_t)o->height, background);
     }
@@ -795,10 +967,14 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
     }
 
     const bool has_title = o.title && *o.title, has_bar = o.bar_label != NULL;
+    const bool below = o.rgb_below != NULL, has_bar_below = below && o.bar_below_label;
     const int scale = o.height / 240 > 1 ? o.height / 240 : 1;
     const size_t top = has_title ? (size_t)(TITLE_BAND * scale) : 0;
+    const size_t bar_rows = has_bar ? (size_t)(BAR_BAND * scale) : 0;
+    const size_t top_below = top + (size_t)o.height + bar_rows;
     pic.width = (size_t)o.n_views * (size_t)o.width;
-    pic.height = top + (size_t)o.height + (has_bar ? (size_t)(BAR_BAND * scale) : 0);
+    pic.height = top_below + (below ? (size_t)o.height : 0) +
+                 (has_bar_below ? (size_t)(BAR_BAND * scale) : 0);
     const int ss = o.width * o.height <= 640 * 640 ? 3 : o.width * o.height <= 2048 * 2048 ? 2 : 1;
     vb.width = (size_t)o.width * (size_t)ss;
     vb.height = (size_t)o.height * (size_t)ss;
@@ -806,7 +982,8 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
     if (!(screen = geob_alloc_array(mesh->n_verts, 3 * sizeof *screen)) ||
         !(pic.rgb = geob_alloc_array(n_pixels, 3)) ||
         !(vb.rgb = geob_alloc_array(n_samples, 3)) ||
-        !(vb.depth = geob_alloc_array(n_samples, sizeof *vb.depth))) {
+        !(vb.depth = geob_alloc_array(n_samples, sizeof *vb.depth)) ||
+        (o.scalars && !(vb.value = geob_alloc_array(n_samples, sizeof *vb.value)))) {
         st = geob_fail(GEOB_ENOMEM, "render: no memory for a %zu x %zu picture (%zu x %zu "
                        "samples a view)", pic.width, pic.height, vb.width, vb.height);
         goto done;
@@ -818,11 +995,21 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
     static const uint8_t dark_ink[3] = {34, 34, 38}, light_ink[3] = {236, 236, 236};
     const uint8_t *ink = luma >= 128.0 ? dark_ink : light_ink;
     fill_rect(&pic, 0, 0, (long)pic.width, (long)pic.height, background);
-    draw_views(mesh, rgb, used, &o, background, ss, &vb, screen, &pic, top);
+    draw_views(mesh, rgb, used, &o, background, ss, &vb, screen, &pic, top, ink);
+    if (below)
+        draw_views(mesh, o.rgb_below, used, &o, background, ss, &vb, screen, &pic, top_below,
+                   ink);
     if (has_title)
         draw_title(&pic, o.title, scale, ink);
     if (has_bar)
         draw_bar(&pic, &o, scale, top + (size_t)o.height, ink);
+    if (has_bar_below) {
+        geob_render_options bar = o;
+        bar.bar_lo = o.bar_below_lo;
+        bar.bar_hi = o.bar_below_hi;
+        bar.bar_label = o.bar_below_label;
+        draw_bar(&pic, &bar, scale, top_below + (size_t)o.height, ink);
+    }
 
     if (into) {
         st = png_write(into, &pic);
@@ -838,6 +1025,7 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
 done:
     if (out_open)
         geob_out_abandon(&out);
+    geob_free(vb.value);
     geob_free(vb.depth);
     geob_free(vb.rgb);
     geob_free(pic.rgb);

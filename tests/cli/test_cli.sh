@@ -130,6 +130,18 @@ check "a fill-only form answers as the mesh does" -- cmp -s "$tmp/fill_answers.t
 expect 2 "vertex 8394 does not exist" -- "$geobound" query "$tmp/d.form" 0 8394
 expect 0 "wrote $tmp/f.png" -- "$geobound" field "$tmp/d.form" --source 0 -o "$tmp/f.ply" --png "$tmp/f.png"
 check "the PNG has a PNG signature" -- sh -c "head -c 4 '$tmp/f.png' | od -c | grep -q 'P   N   G'"
+# png_size FILE: "WIDTH HEIGHT" from the IHDR chunk
+png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{ print $1 * 16777216 + $2 * 65536 + $3 * 256 + $4, $5 * 16777216 + $6 * 65536 + $7 * 256 + $8 }'; }
+size=$(png_size "$tmp/f.png")
+check "the field's PNG: 3 views of 480, two panels (the estimate, the error bound) and their bars: $size" -- \
+    [ "$size" = "1440 1152" ]
+"$geobound" field "$tmp/d.form" --source 0 --png "$tmp/f2.png" --views 2 --size 200 -q
+check "field --views 2 --size 200: 400 wide (got $(png_size "$tmp/f2.png"))" -- \
+    sh -c "[ '$(png_size "$tmp/f2.png" | cut -d' ' -f1)' = 400 ]"
+expect 2 "--views: '9'" -- "$geobound" field "$tmp/d.form" --source 0 --png "$tmp/f3.png" --views 9
+"$geobound" path "$mesh" 261 5342 --png "$tmp/path.png" --size 160 -q > /dev/null
+check "path --png: 3 views of 160 (got $(png_size "$tmp/path.png"))" -- \
+    sh -c "[ '$(png_size "$tmp/path.png" | cut -d' ' -f1)' = 480 ]"
 check "the field PLY carries estimate, lower, upper, error_bound and colours" -- \
     sh -c "grep -a -q 'property double error_bound' '$tmp/f.ply' && grep -a -q 'property uchar red' '$tmp/f.ply'"
 
@@ -139,6 +151,8 @@ expect 0 "rim loops             0" -- "$geobound" info "$tmp/filled.ply"
 check "the filled PLY carries the patch property and colours" -- \
     sh -c "grep -a -q 'property double patch' '$tmp/filled.ply' && grep -a -q 'property uchar red' '$tmp/filled.ply'"
 check "the fill's PNG has a PNG signature" -- sh -c "head -c 4 '$tmp/filled.png' | od -c | grep -q 'P   N   G'"
+size=$(png_size "$tmp/filled.png")
+check "the fill's PNG: one view from the one patch's side, 480 wide: $size" -- [ "${size% *}" = 480 ]
 expect 0 "nothing to fill" -- "$geobound" fill "$data/makehuman_body.ply" -o "$tmp/closed.ply"
 expect 0 "vertices              13380" -- "$geobound" info "$tmp/closed.ply"
 expect 2 "usage: geobound fill" -- "$geobound" fill "$mesh"
