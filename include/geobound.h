@@ -798,6 +798,18 @@ GEOB_API geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_wor
                                      geob_exact_path_info *info);
 
 /**
+ * geob_exact_path() with where each point lies: ends (cap by 2 vertex ids, or NULL) gets,
+ * for point k, the two ends of the mesh edge it lies on, or its vertex twice where the
+ * path passes a vertex. Consecutive points share a face, so the faces and edges the path
+ * crosses follow from them. xyz may be NULL with ends given, and the other way round.
+ * @return as geob_exact_path(); GEOB_ELIMIT names the array too small.
+ * Thread safety: as geob_exact_path().
+ */
+GEOB_API geob_status geob_exact_path_places(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                                            geob_id target, double *xyz, geob_id *ends,
+                                            size_t cap, geob_exact_path_info *info);
+
+/**
  * Exact geodesic distance from the nearest of several sources to every vertex (gdist's
  * several source indices): one run from all of them at once, with its stop_radius.
  * Paths are traced from one source only, so this run gives no counts and

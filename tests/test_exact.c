@@ -1299,6 +1299,50 @@ static void test_several_sources(void)
     geob_mesh_free(grid);
 }
 
+/* Where a path's points lie (geob_exact_path_places): each on the edge whose ends it
+ * names, the source and the target their own vertex twice; the arrays checked. */
+static void test_path_places(void)
+{
+    printf("-- where a path's points lie\n");
+    geob_mesh *plane = shape_holed_plane(20, 1.0, 0.3);
+    geob_id s = shape_nearest_vertex(plane, -0.8, 0.0, 0), t = shape_nearest_vertex(plane, 0.8,
+                                                                                     0.05, 0);
+    run r = exact_from(plane, s, 0);
+    geob_exact_path_info info;
+    geob_exact_path(plane, r.ws, t, NULL, 0, &info);
+    double *xyz = malloc(3 * info.n_points * sizeof *xyz);
+    geob_id *ends = malloc(2 * info.n_points * sizeof *ends);
+    CHECK_STATUS(geob_exact_path_places(plane, r.ws, t, xyz, ends, info.n_points, &info),
+                 GEOB_OK, NULL);
+    const double *x = geob_mesh_coords(plane);
+    double worst = 0;
+    for (size_t k = 0; k < info.n_points; k++) {
+        const double *a = x + 3 * (size_t)ends[2 * k], *b = x + 3 * (size_t)ends[2 * k + 1];
+        double ab[3], ap[3], l2 = 0, along = 0;
+        for (int i = 0; i < 3; i++) {
+            ab[i] = b[i] - a[i];
+            ap[i] = xyz[3 * k + i] - a[i];
+            l2 += ab[i] * ab[i];
+            along += ab[i] * ap[i];
+        }
+        double u = l2 > 0 ? along / l2 : 0, off = 0;
+        for (int i = 0; i < 3; i++)
+            off = fmax(off, fabs(a[i] + u * ab[i] - xyz[3 * k + i]));
+        worst = fmax(worst, u < -1e-12 || u > 1 + 1e-12 ? INFINITY : off);
+    }
+    size_t last = info.n_points - 1;
+    CHECK(worst < 1e-12 && ends[0] == s && ends[1] == s && ends[2 * last] == t &&
+              ends[2 * last + 1] == t,
+          "%zu points around the hole, each on its edge (%.2g), the ends their vertices",
+          info.n_points, worst);
+    CHECK_STATUS(geob_exact_path_places(plane, r.ws, t, NULL, ends, 2, &info), GEOB_ELIMIT,
+                 "ends has room for 2");
+    free(xyz);
+    free(ends);
+    run_free(&r);
+    geob_mesh_free(plane);
+}
+
 int main(void)
 {
     test_plane();
@@ -1316,5 +1360,6 @@ int main(void)
     test_sheets_that_broke();
     test_repro_caps();
     test_several_sources();
+    test_path_places();
     return check_report("test_exact");
 }

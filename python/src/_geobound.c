@@ -833,11 +833,12 @@ done:
 
 static PyObject *mesh_geodesic_path(PyObject *self, PyObject *args, PyObject *kwargs)
 {
-    static char *kw[] = {"source", "target", NULL};
+    static char *kw[] = {"source", "target", "edges", NULL};
     mesh_object *m = (mesh_object *)self;
     PyObject *source_obj, *target_obj;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO:geodesic_path", kw, &source_obj,
-                                     &target_obj))
+    int want_edges = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO|$p:geodesic_path", kw, &source_obj,
+                                     &target_obj, &want_edges))
         return NULL;
     geob_id source, target;
     size_t n = geob_mesh_n_verts(m->mesh);
@@ -845,6 +846,7 @@ static PyObject *mesh_geodesic_path(PyObject *self, PyObject *args, PyObject *kw
         id_from(target_obj, "target", n, &target) < 0)
         return NULL;
     double *dist = PyMem_Malloc((n + 1) * sizeof *dist), *xyz = NULL;
+    geob_id *ends = NULL;
     PyObject *result = NULL;
     void *ws = NULL;
     int made = 0;
@@ -860,10 +862,11 @@ static PyObject *mesh_geodesic_path(PyObject *self, PyObject *args, PyObject *kw
     st = geob_exact_distance(m->mesh, source, NULL, ws, dist, NULL, NULL);
     if (!st)
         st = geob_exact_path(m->mesh, ws, target, NULL, 0, &info);
-    if (!st && info.n_points && !(xyz = malloc(3 * info.n_points * sizeof *xyz)))
+    if (!st && info.n_points && (!(xyz = malloc(3 * info.n_points * sizeof *xyz)) ||
+                                 (want_edges && !(ends = malloc(2 * info.n_points * sizeof *ends)))))
         st = GEOB_ENOMEM;
     if (!st && info.n_points)
-        st = geob_exact_path(m->mesh, ws, target, xyz, info.n_points, &info);
+        st = geob_exact_path_places(m->mesh, ws, target, xyz, ends, info.n_points, &info);
     Py_END_ALLOW_THREADS
     if (made)
         geob_exact_workspace_free(ws);
@@ -882,9 +885,22 @@ static PyObject *mesh_geodesic_path(PyObject *self, PyObject *args, PyObject *kw
         goto done;
     if (info.n_points)
         memcpy(PyArray_DATA(points), xyz, 3 * info.n_points * sizeof *xyz);
-    result = Py_BuildValue("(dN)", info.length, (PyObject *)points);
+    if (want_edges) {
+        npy_intp edims[2] = {(npy_intp)info.n_points, 2};
+        PyArrayObject *where = new_array(2, edims, NPY_UINT32);
+        if (!where) {
+            Py_DECREF(points);
+            goto done;
+        }
+        if (info.n_points)
+            memcpy(PyArray_DATA(where), ends, 2 * info.n_points * sizeof *ends);
+        result = Py_BuildValue("(dNN)", info.length, (PyObject *)points, (PyObject *)where);
+    } else {
+        result = Py_BuildValue("(dN)", info.length, (PyObject *)points);
+    }
 done:
     free(xyz);
+    free(ends);
     PyMem_Free(dist);
     return result;
 }
@@ -1801,12 +1817,14 @@ static PyMethodDef mesh_methods[] = {
      "max_distance): vertices farther get inf. targets: ids; the values at those only."},
     {"geodesic_path", (PyCFunction)(void (*)(void))mesh_geodesic_path,
      METH_VARARGS | METH_KEYWORDS,
-     "geodesic_path(source, target)\n--\n\n"
+     "geodesic_path(source, target, *, edges=False)\n--\n\n"
      "The exact shortest path from vertex `source` to vertex `target` on the surface:\n"
      "(length, points), points (N, 3) float64 from source to target, each where the path\n"
      "crosses an edge or passes a vertex, so that every segment lies in one face; length\n"
      "is the polyline's (a path on the surface: an upper bound of the geodesic, equal to\n"
-     "it to rounding). (inf, an empty (0, 3) array) where target cannot be reached."},
+     "it to rounding). (inf, an empty (0, 3) array) where target cannot be reached.\n"
+     "edges=True: (length, points, edges), edges (N, 2) uint32, the ends of the mesh edge\n"
+     "each point lies on (its vertex twice where the path passes a vertex)."},
     {"distances", (PyCFunction)(void (*)(void))mesh_distances, METH_VARARGS | METH_KEYWORDS,
      "distances(sources, *, geodesics='exact', threads=0, weights=False, progress=None)\n--\n\n"
      "(len(sources), n_verts) float64 distances, row r from sources[r], on all threads with\n"

@@ -44,6 +44,14 @@ def test_geodesic_path_on_plane_is_the_segment(plane):
 def test_geodesic_path_around_a_hole(holed):
     source, target = 10 * 21 + 5, 10 * 21 + 15  # either side of the square hole
     length, points = holed.geodesic_path(source, target)
+    same, again, ends = holed.geodesic_path(source, target, edges=True)
+    assert same == length and np.array_equal(again, points) and ends.dtype == np.uint32
+    assert tuple(ends[0]) == (source, source) and tuple(ends[-1]) == (target, target)
+    a, b = holed.vertices[ends[:, 0]], holed.vertices[ends[:, 1]]
+    t = np.einsum("ij,ij->i", points - a, b - a) / np.maximum(np.einsum("ij,ij->i", b - a, b - a),
+                                                             1e-300)
+    assert ((t >= -1e-12) & (t <= 1 + 1e-12)).all()
+    assert np.abs(a + t[:, None] * (b - a) - points).max() < 1e-12  # each on its edge
     V = holed.vertices
     assert length > 1.05 * np.linalg.norm(V[target] - V[source])
     assert abs(length - np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1))) < 1e-12

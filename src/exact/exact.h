@@ -181,6 +181,8 @@ typedef struct exact_spot {
 typedef struct exact_sink {
     double *xyz;       /* room for cap points, written from the end (index n_total - 1 - k
                           for the k-th point traced, target first), or NULL */
+    geob_id *ends;     /* room for cap points' places, as xyz: the ends of the edge each
+                          lies on, a vertex twice; or NULL */
     size_t cap;
     size_t n_total;    /* points the path has; known before writing (a counting pass) */
     size_t n_points;   /* points traced so far */

@@ -89,11 +89,15 @@ static void emit(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_si
         if (e != GEOB_NONE && mesh->edge_n_faces[e] == 1)
             sink->n_rim++;
     }
-    if (sink->xyz && sink->n_points < sink->n_total) {
+    if ((sink->xyz || sink->ends) && sink->n_points < sink->n_total) {
         size_t at = sink->n_total - 1 - sink->n_points;
-        if (at < sink->cap)
-            for (int k = 0; k < 3; k++)
-                sink->xyz[3 * at + (size_t)k] = xyz[k];
+        for (int k = 0; sink->xyz && at < sink->cap && k < 3; k++)
+            sink->xyz[3 * at + (size_t)k] = xyz[k];
+        if (sink->ends && at < sink->cap) {
+            sink->ends[2 * at] = s.v != GEOB_NONE ? s.v : mesh->edge_verts[2 * (size_t)s.e];
+            sink->ends[2 * at + 1] = s.v != GEOB_NONE ? s.v
+                                                      : mesh->edge_verts[2 * (size_t)s.e + 1];
+        }
     }
     sink->n_points++;
     sink->last = s;
@@ -647,6 +651,13 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
 geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id target,
                             double *xyz, size_t cap, geob_exact_path_info *info)
 {
+    return geob_exact_path_places(mesh, ws, target, xyz, NULL, cap, info);
+}
+
+geob_status geob_exact_path_places(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                                   geob_id target, double *xyz, geob_id *ends, size_t cap,
+                                   geob_exact_path_info *info)
+{
     if (!mesh || !info)
         return geob_fail(GEOB_EINVAL, "geob_exact_path: %s is NULL", mesh ? "info" : "mesh");
     if (!ws)
@@ -671,11 +682,11 @@ geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_workspace *w
     if (st)
         return geob_fail(st, "exact path: the trace from vertex %u back to source %u did not "
                          "arrive", target, ws->source);
-    if (xyz && cap < count.n_points)
-        return geob_fail(GEOB_ELIMIT, "exact path: the path to vertex %u has %zu points, xyz "
-                         "has room for %zu", target, count.n_points, cap);
-    if (xyz) {
-        exact_sink put = {.xyz = xyz, .cap = cap, .n_total = count.n_points};
+    if ((xyz || ends) && cap < count.n_points)
+        return geob_fail(GEOB_ELIMIT, "exact path: the path to vertex %u has %zu points, %s "
+                         "has room for %zu", target, count.n_points, xyz ? "xyz" : "ends", cap);
+    if (xyz || ends) {
+        exact_sink put = {.xyz = xyz, .ends = ends, .cap = cap, .n_total = count.n_points};
         exact_trace(mesh, ws, target, &put);
     }
     *info = (geob_exact_path_info){.length = count.length, .distance = dist,
