@@ -1877,9 +1877,18 @@ static PyMethodDef form_methods[] = {
     {"build", (PyCFunction)(void (*)(void))form_build, METH_VARARGS | METH_KEYWORDS | METH_CLASS,
      "build(mesh, *, samples=500, dim=3, solver='lbfgs', seed=1, fill=True, threads=0,\n"
      "      max_iter=1000, rel_tol=1e-6, grad_tol=1e-7, memory_limit=0, progress=None)\n--\n\n"
-     "The canonical form of a mesh (samples=0: its scan and fill only)."},
+     "The canonical form of a mesh (Wuhrer et al., section 4): the scan's holes filled\n"
+     "(fill=True), `samples` farthest point samples embedded in R^dim by weighted\n"
+     "least-squares MDS (solver 'lbfgs' or 'smacof', from classical MDS), and every vertex\n"
+     "placed in it. samples=0: the scan and its fill only, which queries with\n"
+     "estimate='filled' need, in about the fill's time. memory_limit: bytes for the\n"
+     "dissimilarity store (0: half the memory). The same mesh and options give the same\n"
+     "form; the GIL is released; progress(stage, fraction, stress) may return True to\n"
+     "cancel."},
     {"load", (PyCFunction)(void (*)(void))form_load, METH_VARARGS | METH_KEYWORDS | METH_CLASS,
-     "load(path)\n--\n\nLoad a form file."},
+     "load(path)\n--\n\n"
+     "Load a form file (checksummed: a damaged one raises CorruptError); the fill is made\n"
+     "again, as the build made it."},
     {"save", (PyCFunction)(void (*)(void))form_save, METH_VARARGS | METH_KEYWORDS,
      "save(path)\n--\n\nSave in geobound's form format (written beside, then renamed)."},
     {"check_mesh", form_check_mesh, METH_O,
@@ -1972,24 +1981,65 @@ static PyTypeObject *new_record_type(const char *name, const char *doc,
 static PyMethodDef module_methods[] = {
     {"read_mesh", (PyCFunction)(void (*)(void))read_mesh, METH_VARARGS | METH_KEYWORDS,
      "read_mesh(path, *, keep_invalid=False, allow_nonmanifold=False, format='auto')\n--\n\n"
-     "Read a PLY, OFF, OBJ or STL file."},
+     "Read a PLY (ASCII or binary), OFF, OBJ or STL file into a Mesh; format: 'auto' (by\n"
+     "the file's contents and extension), 'ply', 'off', 'obj' or 'stl'. A mesh with errors\n"
+     "is refused (MeshError or ParseError naming the line, face or vertex) unless\n"
+     "keep_invalid; one with non-manifold edges or vertices unless allow_nonmanifold (its\n"
+     "answers are then not certified). read_arrays(path) gives (V, F) instead."},
     {"query_pairs", (PyCFunction)(void (*)(void))query_pairs, METH_VARARGS | METH_KEYWORDS,
      "query_pairs(model, pairs, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "            threads=0, slack=None, progress=None)\n--\n\n"
-     "Estimates with bounds for an (m, 2) array of vertex pairs: Answers of (m,) arrays."},
+     "Estimates with bounds for an (m, 2) array of vertex pairs, on all threads with the\n"
+     "GIL released: Answers of (m,) arrays (i, j, estimate, lower, upper, error_bound,\n"
+     "holed_geodesic, fmm_distance, n_edges, n_rim, exact, source codes, certified); the\n"
+     "true geodesic on the complete surface lies in [lower, upper]. A pair and its mirror\n"
+     "get one answer bit for bit. progress(stage, fraction, stress) may return True to\n"
+     "cancel.\n"
+     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"
+     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n"
+     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"
+     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"
+     "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"
+     "what each mode guarantees; `certified` says it per answer."},
     {"query_pair", (PyCFunction)(void (*)(void))query_pair, METH_VARARGS | METH_KEYWORDS,
      "query_pair(model, i, j, *, bounds='tight', estimate='filled', geodesics='exact',\n"
-     "           threads=0, slack=None)\n--\n\nOne pair: an Answer of scalars."},
+     "           threads=0, slack=None)\n--\n\n"
+     "One pair: an Answer of scalars (its fields as query_pairs' arrays; source a name).\n"
+     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"
+     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n"
+     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"
+     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"
+     "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"
+     "what each mode guarantees; `certified` says it per answer."},
     {"query_field", (PyCFunction)(void (*)(void))query_field, METH_VARARGS | METH_KEYWORDS,
      "query_field(model, source, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "            threads=0, slack=None)\n--\n\n"
-     "Estimate and bounds from one vertex to every vertex: Field of (n_verts,) arrays."},
+     "Estimate and bounds from one vertex to every vertex: Field(estimate, lower, upper) of\n"
+     "(n_verts,) arrays (the paper's Figure 8). The rim term of tight bounds is relaxed\n"
+     "for a field (still a bound), from one more march.\n"
+     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"
+     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n"
+     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"
+     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"
+     "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"
+     "what each mode guarantees; `certified` says it per answer."},
     {"pairwise", (PyCFunction)(void (*)(void))pairwise, METH_VARARGS | METH_KEYWORDS,
      "pairwise(model, ids, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "         threads=0, slack=None, progress=None)\n--\n\n"
-     "The (len(ids), len(ids)) matrices of estimates and bounds, in one query call."},
+     "The (len(ids), len(ids)) symmetric matrices of estimates, lower and upper bounds,\n"
+     "error bounds and exact flags of every pair of ids, in one query_pairs call (each\n"
+     "pair answered once): Pairwise(estimate, lower, upper, error_bound, exact).\n"
+     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"
+     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n"
+     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"
+     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"
+     "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"
+     "what each mode guarantees; `certified` says it per answer."},
     {"colormap", (PyCFunction)(void (*)(void))colormap, METH_VARARGS | METH_KEYWORDS,
-     "colormap(values, lo, hi)\n--\n\n(n, 3) uint8 colours of geobound's colour map."},
+     "colormap(values, lo, hi)\n--\n\n"
+     "(n, 3) uint8 colours of geobound's colour map (dark blue to light yellow) for values\n"
+     "from lo to hi (clamped), grey (128, 128, 128) where a value is NaN or infinite: the\n"
+     "colours Mesh.render_png and write_ply take."},
     {NULL, NULL, 0, NULL}};
 
 static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT, "geobound._geobound",
