@@ -1978,6 +1978,15 @@ static PyTypeObject *new_record_type(const char *name, const char *doc,
     return PyStructSequence_NewType(&desc);
 }
 
+/* What every query's docstring says of the model and the keyword arguments. */
+#define QUERY_ARGS_DOC                                                                       \
+    "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"   \
+    "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n" \
+    "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"    \
+    "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"   \
+    "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n" \
+    "what each mode guarantees; `certified` says it per answer."
+
 static PyMethodDef module_methods[] = {
     {"read_mesh", (PyCFunction)(void (*)(void))read_mesh, METH_VARARGS | METH_KEYWORDS,
      "read_mesh(path, *, keep_invalid=False, allow_nonmanifold=False, format='auto')\n--\n\n"
@@ -1995,46 +2004,26 @@ static PyMethodDef module_methods[] = {
      "true geodesic on the complete surface lies in [lower, upper]. A pair and its mirror\n"
      "get one answer bit for bit. progress(stage, fraction, stress) may return True to\n"
      "cancel.\n"
-     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"
-     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n"
-     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"
-     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"
-     "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"
-     "what each mode guarantees; `certified` says it per answer."},
+     QUERY_ARGS_DOC},
     {"query_pair", (PyCFunction)(void (*)(void))query_pair, METH_VARARGS | METH_KEYWORDS,
      "query_pair(model, i, j, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "           threads=0, slack=None)\n--\n\n"
      "One pair: an Answer of scalars (its fields as query_pairs' arrays; source a name).\n"
-     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"
-     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n"
-     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"
-     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"
-     "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"
-     "what each mode guarantees; `certified` says it per answer."},
+     QUERY_ARGS_DOC},
     {"query_field", (PyCFunction)(void (*)(void))query_field, METH_VARARGS | METH_KEYWORDS,
      "query_field(model, source, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "            threads=0, slack=None)\n--\n\n"
      "Estimate and bounds from one vertex to every vertex: Field(estimate, lower, upper) of\n"
      "(n_verts,) arrays (the paper's Figure 8). The rim term of tight bounds is relaxed\n"
      "for a field (still a bound), from one more march.\n"
-     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"
-     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n"
-     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"
-     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"
-     "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"
-     "what each mode guarantees; `certified` says it per answer."},
+     QUERY_ARGS_DOC},
     {"pairwise", (PyCFunction)(void (*)(void))pairwise, METH_VARARGS | METH_KEYWORDS,
      "pairwise(model, ids, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "         threads=0, slack=None, progress=None)\n--\n\n"
      "The (len(ids), len(ids)) symmetric matrices of estimates, lower and upper bounds,\n"
      "error bounds and exact flags of every pair of ids, in one query_pairs call (each\n"
      "pair answered once): Pairwise(estimate, lower, upper, error_bound, exact).\n"
-     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"
-     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n"
-     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"
-     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"
-     "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"
-     "what each mode guarantees; `certified` says it per answer."},
+     QUERY_ARGS_DOC},
     {"colormap", (PyCFunction)(void (*)(void))colormap, METH_VARARGS | METH_KEYWORDS,
      "colormap(values, lo, hi)\n--\n\n"
      "(n, 3) uint8 colours of geobound's colour map (dark blue to light yellow) for values\n"

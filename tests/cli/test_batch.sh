@@ -5,37 +5,13 @@
 # resumed; and the manifest's errors, named with their lines.
 #   test_batch.sh GEOBOUND EXAMPLE_DATA_DIR TMP_DIR
 set -u
+. "$(dirname "$0")/lib.sh"
 geobound=$1
 data=$2
 tmp=$3/batch
 rm -rf "$tmp"
 mkdir -p "$tmp"
-failures=0
-checks=0
 
-# check DESCRIPTION -- test...
-check() {
-    what=$1
-    shift 2
-    checks=$((checks + 1))
-    if "$@"; then
-        echo "ok   $what"
-    else
-        echo "FAIL $what"
-        failures=$((failures + 1))
-    fi
-}
-# wait_for SECONDS TEST...: poll TEST every 20 ms until it holds (0) or time runs out (1)
-wait_for() {
-    tries=$(($1 * 50))
-    shift
-    while [ "$tries" -gt 0 ]; do
-        "$@" && return 0
-        sleep 0.02
-        tries=$((tries - 1))
-    done
-    return 1
-}
 # status NAME: the summary's status of scan NAME
 status() { awk -F'\t' -v n="$1" '$1 == n { print $2 }' "$tmp/out/summary.tsv"; }
 

@@ -4,44 +4,13 @@
 # command line, with the message naming what is wrong and where).
 #   test_cli.sh GEOBOUND EXAMPLE_DATA_DIR TMP_DIR
 set -u
+. "$(dirname "$0")/lib.sh"
 geobound=$1
 data=$2
 tmp=$3/cli
 mesh=$data/demosthenes_photoscan_lowres.ply
 rm -rf "$tmp"
 mkdir -p "$tmp"
-failures=0
-checks=0
-
-# expect CODE NEEDLE -- command...: the exit status is CODE and stdout+stderr contain NEEDLE
-expect() {
-    want=$1
-    needle=$2
-    shift 3
-    checks=$((checks + 1))
-    out=$("$@" 2>&1)
-    code=$?
-    if [ "$code" -eq "$want" ] && printf '%s' "$out" | grep -qF -- "$needle"; then
-        echo "ok   exit $code, '$needle': $*"
-    else
-        echo "FAIL exit $code (want $want), want '$needle' in output of: $*"
-        printf '%s\n' "$out" | head -5 | sed 's/^/     /'
-        failures=$((failures + 1))
-    fi
-}
-
-# check DESCRIPTION -- test...
-check() {
-    what=$1
-    shift 2
-    checks=$((checks + 1))
-    if "$@"; then
-        echo "ok   $what"
-    else
-        echo "FAIL $what"
-        failures=$((failures + 1))
-    fi
-}
 
 expect 0 "rim loops             1" -- "$geobound" info "$mesh"
 expect 0 '"rim_loops": 1' -- "$geobound" info "$mesh" --json
@@ -192,17 +161,6 @@ expect 1 "not a regular file (a directory)" -- "$geobound" distance "$tmp" --sou
 # --default-signal gives it back its default.
 sigs=TERM
 env --default-signal=INT true 2>/dev/null && sigs="TERM INT"
-# wait_for SECONDS TEST...: poll TEST every 20 ms until it holds (0) or time runs out (1)
-wait_for() {
-    tries=$(($1 * 50))
-    shift
-    while [ "$tries" -gt 0 ]; do
-        "$@" && return 0
-        sleep 0.02
-        tries=$((tries - 1))
-    done
-    return 1
-}
 has_temporary() { ls -A "$tmp" | grep -q geobound-tmp; }
 cp "$tmp/d.form" "$tmp/old.form"
 printf 'old answers\n' > "$tmp/old.tsv"

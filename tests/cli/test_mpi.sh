@@ -4,6 +4,7 @@
 # and run again, it does only what is missing.
 #   test_mpi.sh GEOBOUND GEOBOUND_MPI MPIEXEC EXAMPLE_DATA_DIR TMP_DIR
 set -u
+. "$(dirname "$0")/lib.sh"
 geobound=$1
 geobound_mpi=$2
 mpiexec=$3
@@ -11,34 +12,11 @@ data=$4
 tmp=$5/mpi
 rm -rf "$tmp"
 mkdir -p "$tmp"
-failures=0
-checks=0
 # root in CI: Open MPI refuses it unless told
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # one machine: ranks beyond its cores, and no network transport to look for
 export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl=self,vader
 
-check() {
-    what=$1
-    shift 2
-    checks=$((checks + 1))
-    if "$@"; then
-        echo "ok   $what"
-    else
-        echo "FAIL $what"
-        failures=$((failures + 1))
-    fi
-}
-wait_for() {
-    tries=$(($1 * 50))
-    shift
-    while [ "$tries" -gt 0 ]; do
-        "$@" && return 0
-        sleep 0.02
-        tries=$((tries - 1))
-    done
-    return 1
-}
 # rows FILE: the summary's name, status and reason, sorted
 rows() { cut -f1-3 "$1" | sort; }
 
