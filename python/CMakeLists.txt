@@ -40,9 +40,19 @@ endif()
 
 # Under the install prefix, as a venv lays it out (cmake --install build --prefix
 # "$VIRTUAL_ENV" puts it in the venv); an absolute path puts it anywhere.
-set(GEOB_PYTHON_INSTALL_DIR
-    "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages" CACHE STRING
+set(geob_python_site "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages")
+set(GEOB_PYTHON_INSTALL_DIR "${geob_python_site}" CACHE STRING
     "Where cmake --install puts the geobound package: relative to the prefix, or absolute")
+# a build tree configured before kept the old default, the interpreter's own folder
+# outside the prefix: it gives way to the new one (a folder chosen by hand stays)
+execute_process(COMMAND "${Python3_EXECUTABLE}" -c
+                        "import sysconfig; print(sysconfig.get_path('platlib'))"
+                OUTPUT_VARIABLE geob_old_default OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(GEOB_PYTHON_INSTALL_DIR STREQUAL geob_old_default)
+  set(GEOB_PYTHON_INSTALL_DIR "${geob_python_site}" CACHE STRING
+      "Where cmake --install puts the geobound package: relative to the prefix, or absolute"
+      FORCE)
+endif()
 message(STATUS "geobound: Python package for ${Python3_EXECUTABLE} "
                "(${Python3_VERSION}, numpy ${Python3_NumPy_VERSION}), installed into "
                "<prefix>/${GEOB_PYTHON_INSTALL_DIR}")

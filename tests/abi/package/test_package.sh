@@ -24,7 +24,12 @@ outside=$(find "$root" -type f | grep -v "^$inst/" || true)
 echo "installed to $inst, nothing outside it"
 # the Python package, where it was built: under the prefix, importable from there
 site=$(find "$inst" -path '*/site-packages/geobound/__init__.py' | head -1)
-if [ -n "$site" ]; then
+sanitized=$(sed -n 's/^GEOB_SANITIZE:[A-Z]*=//p' "$build/CMakeCache.txt")
+if [ -n "$site" ] && [ "${sanitized:-OFF}" != OFF ]; then
+    # an instrumented extension needs its sanitizer's runtime preloaded into the
+    # interpreter (test_python does that); the plain build checks the import
+    echo "the Python package is under the prefix (its import checked in the plain build)"
+elif [ -n "$site" ]; then
     site=$(dirname "$(dirname "$site")")
     python=$(cat "$build/python/interpreter.txt")
     got=$(cd "$work" && PYTHONPATH="$site" "$python" -c 'import geobound; print(geobound.__file__)')
