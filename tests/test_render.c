@@ -688,8 +688,13 @@ static void test_overlays(void)
         /* the polyline from (0.1, 0.9) to (0.9, 0.1), through (0.3, 0.7): column 136,
          * row 64 (rows grow down) */
         double on_line = luma(pixel(&img, 136, 64)), off_line = luma(pixel(&img, 64, 64));
-        CHECK(dark_at_iso >= 35 && dark_between == 0, "isolines at x = 0.25: %zu of 40 rows "
-              "dark there, %zu between", dark_at_iso, dark_between);
+        /* none along the square's edge (x = 1, column 10): beyond it lies no value */
+        size_t dark_edge = 0;
+        for (size_t y = 150; y < 190; y++)
+            dark_edge += luma(pixel(&img, 10, y)) < 100 || luma(pixel(&img, 11, y)) < 100;
+        CHECK(dark_at_iso >= 35 && dark_between == 0 && dark_edge == 0, "isolines at x = 0.25: "
+              "%zu of 40 rows dark there, %zu between, %zu along the square's edge",
+              dark_at_iso, dark_between, dark_edge);
         CHECK(ring >= 2 && luma(centre) < 255, "the marker ringed at the centre (%zu dark "
               "pixels across its ring)", ring);
         CHECK(on_line < 100 && off_line > 200, "the polyline drawn on its diagonal (%.0f), not "

@@ -689,6 +689,8 @@ static void draw_views(const geob_mesh *mesh, const uint8_t *rgb, const uint8_t 
         size_t n_samples = vb->width * vb->height;
         for (size_t s = 0; s < n_samples; s++)
             vb->depth[s] = -INFINITY;
+        for (size_t s = 0; vb->value && s < n_samples; s++)
+            vb->value[s] = NAN; /* where no face lies: no value, no isoline */
         for (size_t f = 0; f < mesh->n_faces; f++)
             if (face_drawable(mesh, f))
                 draw_face(vb, mesh, rgb, o->scalars, f, screen, fr);
