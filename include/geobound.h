@@ -1249,7 +1249,11 @@ typedef struct geob_form_options {
     uint64_t seed;             /**< draws the first sample; default 1 */
     int n_threads;             /**< 0 = all (default); OpenBLAS's threads too, during the
                                     build (docs/api.md, "OpenBLAS threads") */
-    size_t memory_limit;       /**< for the dissimilarity store; 0 = half of physical memory */
+    size_t memory_limit;       /**< bytes the build may plan to hold besides the caller's mesh
+                                    (its copy and fill, stencils, marches, every vertex's
+                                    nearest samples, the store): refused before anything is
+                                    made, GEOB_ELIMIT with the figure; 0 = no bound but the
+                                    store's, half of physical memory */
     geob_progress_fn progress; /**< stage and fraction; NULL = no reports */
     void *progress_user;       /**< passed back to progress */
     int fill;                  /**< 1 (default): fill the scan's holes (geob_fill_create(),

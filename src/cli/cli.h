@@ -222,6 +222,10 @@ bool cli_parse_size(const char *text, const char *what, size_t *out);
  * as the library's default); false after printing the figure [GEOB_ELIMIT]. */
 bool cli_memory_ok(size_t limit, size_t n, size_t bytes_each, const char *what, const char *cmd);
 
+/* A mesh read holds about this many bytes a vertex (peak RSS of `geobound info` on igea,
+ * 134,345 vertices: 72 MB, 536 bytes a vertex with the program's own 6.6 MB). */
+enum { CLI_MESH_BYTES_PER_VERTEX = 540 };
+
 /* The command's own output files, through the library's writer (geob_output):
  * written beside the target as `.NAME.geobound-tmp.XXXXXX`, synced and renamed into
  * place when complete, so an interrupted run never leaves a half-written file where a

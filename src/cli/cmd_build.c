@@ -189,11 +189,27 @@ int cmd_build(int argc, char **argv)
     geob_form *form = NULL;
     int code = CLI_FAILED;
     geob_status st = GEOB_OK;
+    size_t mesh_held = 0; /* what --memory-limit gave the mesh read */
     /* before any work: a missing directory must not cost the whole build */
     if (!cli_check_output(out_path, "build") || !cli_check_output(mesh_path, "build"))
         goto done;
     if (!(mesh = cli_read_mesh(path, allow_nonmanifold, "build")))
         goto done;
+    /* --memory-limit bounds the whole run: what the mesh read holds, then the build's
+     * plan within the rest (geob_form_options.memory_limit) */
+    if (fo.memory_limit) {
+        size_t held = geob_mesh_n_verts(mesh) * CLI_MESH_BYTES_PER_VERTEX;
+        if (held >= fo.memory_limit) {
+            char need[32], limit[32];
+            snprintf(need, sizeof need, "%.4g MiB", (double)held / 1048576.0);
+            snprintf(limit, sizeof limit, "%.4g MiB", (double)fo.memory_limit / 1048576.0);
+            cli_error(CLI_FAILED, "build: %s: the mesh read holds about %s, over the memory "
+                      "limit of %s (--memory-limit) [GEOB_ELIMIT]", path, need, limit);
+            goto done;
+        }
+        fo.memory_limit -= held;
+        mesh_held = held;
+    }
     cli_progress bar;
     cli_progress_init(&bar);
     fo.progress = cli_progress_report;
@@ -210,6 +226,9 @@ int cmd_build(int argc, char **argv)
     cli_undefer_signals(false); /* interrupted: the process ends here, nothing written */
     if (st) {
         code = cli_fail_status(st, "build");
+        if (st == GEOB_ELIMIT && mesh_held)
+            fprintf(stderr, "  (--memory-limit less the mesh read's %.4g MiB: the build's "
+                    "limit above)\n", (double)mesh_held / 1048576.0);
         goto done;
     }
     if (!cli_save_form(form, out_path, mesh_path))

@@ -127,6 +127,27 @@ static geob_status form_fill(geob_form *form, const geob_form_options *o)
     return geob_fill_create(form->mesh, &fo, &form->fill);
 }
 
+/* What a build holds besides the caller's mesh, per vertex, from peak RSS measured on
+ * igea (134,345 vertices, 2 threads, /usr/bin/time): its copy of the mesh, the rim table
+ * and the fill, 540 bytes; with samples, the fast-marching stencils of the caller's mesh,
+ * every vertex's nearest samples and their places, 1,214 bytes, and the marches' states,
+ * 48 bytes a thread; the store is 16 n_samples^2 on top (geob_dissim_bytes). */
+#define FORM_PLAN_COPY 540
+#define FORM_PLAN_MARCHES 1214
+#define FORM_PLAN_THREAD 48
+
+size_t form_planned_bytes(const geob_mesh *mesh, const geob_form_options *o)
+{
+    size_t n = mesh->n_verts, per = FORM_PLAN_COPY, total, store = 0;
+    if (o->n_samples) {
+        per += FORM_PLAN_MARCHES + FORM_PLAN_THREAD * (size_t)geob_threads_resolve(o->n_threads);
+        store = geob_dissim_bytes(o->n_samples);
+    }
+    if (!geob_mul_ok(n, per, &total) || store == SIZE_MAX || total > SIZE_MAX - store)
+        return SIZE_MAX;
+    return total + store;
+}
+
 geob_status form_take_options(const geob_mesh *mesh, const geob_form_options *options,
                               geob_form_options *o)
 {
@@ -138,6 +159,17 @@ geob_status form_take_options(const geob_mesh *mesh, const geob_form_options *op
         (st = check_form_options(o)) || (st = mesh_require_valid(mesh, "form")) ||
         (o->n_samples && (st = sample_check_count(mesh, o->n_samples))))
         return st; /* the sample count too: before the fill, not after */
+    /* a limit given bounds the whole build, refused before anything is made */
+    size_t planned = form_planned_bytes(mesh, o);
+    if (o->memory_limit && planned > o->memory_limit) {
+        char need[32], limit[32];
+        geob_format_bytes(need, sizeof need, planned);
+        geob_format_bytes(limit, sizeof limit, o->memory_limit);
+        return geob_fail(GEOB_ELIMIT, "form: a build of %zu vertices and %zu samples plans "
+                         "about %s (the mesh's copy and fill, stencils, marches, nearest "
+                         "samples, the store), over the limit of %s (memory_limit)",
+                         mesh->n_verts, o->n_samples, need, limit);
+    }
     return GEOB_OK;
 }
 

@@ -69,6 +69,8 @@ geob_status form_build_begin(const geob_mesh *mesh, const geob_form_options *o, 
 geob_status form_build_embed(geob_form *form, const geob_form_options *o,
                              const geob_dissim *dissim);
 void form_build_end(geob_form *form, const geob_form_options *o);
+/* The bytes a build plans to hold besides the caller's mesh (SIZE_MAX past size_t). */
+size_t form_planned_bytes(const geob_mesh *mesh, const geob_form_options *o);
 /* The fast-marching options of a build's sampling and store. */
 geob_fmm_options form_fmm_options(const geob_form_options *o);
 

@@ -50,6 +50,12 @@ expect 1 "cannot create a temporary file beside it" -- "$geobound" build "$mesh"
     -o "$tmp/eo.form" --samples 20 --embedded-mesh "$tmp/missing/dir/eo.ply"
 check "an embedded mesh that cannot be written: no form written either" -- \
     test ! -e "$tmp/eo.form"
+# --memory-limit bounds the whole build, refused up front with the figure
+expect 1 "the mesh read holds about" -- "$geobound" build "$mesh" -o "$tmp/lim.form" --memory-limit 2M
+expect 1 "plans about" -- "$geobound" build "$mesh" -o "$tmp/lim.form" --samples 100 --memory-limit 6M
+check "a build refused by --memory-limit writes no form" -- test ! -e "$tmp/lim.form"
+expect 0 "100 samples" -- "$geobound" build "$mesh" -o "$tmp/lim.form" --samples 100 --memory-limit 200M
+
 # two outputs naming one file: the second rename would replace the first
 expect 2 "name the same file" -- "$geobound" build "$mesh" -o "$tmp/same.x" --samples 20 \
     --embedded-mesh "$tmp/same.x"
