@@ -33,6 +33,13 @@ if(TARGET geobound_mpi)
            ${PROJECT_SOURCE_DIR}/examples/data ${CMAKE_CURRENT_BINARY_DIR})
 endif()
 
+# Under ThreadSanitizer, CHOLMOD's OpenMP runs on libomp, which archer makes visible.
+string(TOLOWER "${GEOB_SANITIZE}" geob_tests_sanitize)
+if(geob_tests_sanitize STREQUAL "thread")
+  add_test(NAME tsan_cholmod_openmp
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_openmp_runtime.sh $<TARGET_FILE:test_header>)
+endif()
+
 # The public header alone, in C++ too, when a C++ compiler is at hand.
 include(CheckLanguage)
 check_language(CXX)
