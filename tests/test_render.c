@@ -720,6 +720,9 @@ static void test_overlays(void)
     o.bar_below_lo = 2;
     o.bar_below_hi = 1;
     CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_EINVAL, "bar_below_lo = 2");
+    o.bar_below_lo = 0;
+    o.marker = (geob_id)n;
+    CHECK_STATUS(geob_render_png(sq, white, path, &o), GEOB_EINVAL, "marker = 441");
     free(white);
     free(red);
     free(value);

@@ -12,6 +12,8 @@
 
 /* Exit statuses of a batch: the number of failed scans up to 100, then these. */
 enum { BATCH_ERROR = 255, BATCH_MANY_FAILED = 101 };
+/* A scan's name is at most BATCH_NAME bytes, so that NAME.form fits BATCH_FILE_NAME. */
+enum { BATCH_NAME = 200, BATCH_FILE_NAME = BATCH_NAME + 16 };
 
 /* One line of the manifest. */
 typedef struct batch_scan {
@@ -44,7 +46,7 @@ typedef struct batch_result {
  * source. */
 typedef struct scan_outputs {
     size_t n;
-    char file[64][64];
+    char file[64][BATCH_FILE_NAME];
 } scan_outputs;
 
 /* A scan started: its child, and what its record will hold. */

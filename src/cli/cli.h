@@ -127,6 +127,9 @@ int cli_parse_build(int argc, char **argv, build_args *a);
  * a set; false after saying why. */
 bool cli_save_form(const geob_form *form, const char *out_path, const char *mesh_path);
 
+/* A file of pairs, open for reading: a fifo or a pipe is fine (pairs may stream in), a
+ * directory is not. NULL after saying why (cmd starts the message). */
+FILE *cli_open_pairs(const char *path, const char *cmd);
 /* The pairs read from f (named pairs_name in messages) answered on the form into
  * out_path, written whole or not at all, a block at a time within memory_limit
  * (ANSWERS, as `geobound pairs` writes it); *n_answered pairs. CLI_OK, or CLI_FAILED

@@ -65,10 +65,11 @@ static char *resolve_path(const char *folder, const char *path)
     return p;
 }
 
-/* A scan's name: letters, digits, '.', '_', '-', not starting with '.'. */
+/* A scan's name: letters, digits, '.', '_', '-', not starting with '.', at most
+ * BATCH_NAME bytes, and not the summary's. */
 static bool name_ok(const char *name)
 {
-    if (!name[0] || name[0] == '.' || strlen(name) > 200)
+    if (!name[0] || name[0] == '.' || strlen(name) > BATCH_NAME || !strcmp(name, "summary.tsv"))
         return false;
     for (const char *c = name; *c; c++)
         if (!(isalnum((unsigned char)*c) || *c == '.' || *c == '_' || *c == '-'))
@@ -168,8 +169,9 @@ static bool read_scan(char *line, const char *path, size_t line_no, const manife
     }
     if (!name_ok(s->name)) {
         cli_error(CLI_FAILED, "batch: %s: line %zu: '%s' cannot name a scan's folder (letters, "
-                  "digits, '.', '_' and '-', not starting with '.'; a 'name' column gives "
-                  "one)", path, line_no, s->name);
+                  "digits, '.', '_' and '-', not starting with '.', at most %d bytes, not "
+                  "summary.tsv; a 'name' column gives one)", path, line_no, s->name,
+                  BATCH_NAME);
         return false;
     }
     return true;
@@ -450,10 +452,8 @@ static int run_scan(const batch_args *a, const batch_scan *s, const scan_outputs
         if (!cli_parse_id(text, n, "batch: sources", &sources[k - first_field]))
             goto done;
     }
-    if (s->pairs && !(pairs = fopen(s->pairs, "r"))) {
-        cli_error(CLI_FAILED, "batch: %s: cannot open: %s", s->pairs, strerror(errno));
+    if (s->pairs && !(pairs = cli_open_pairs(s->pairs, "batch")))
         goto done;
-    }
     cli_progress bar;
     cli_progress_init(&bar);
     geob_form_options fo = a->fo;

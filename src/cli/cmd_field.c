@@ -122,16 +122,13 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
     }
     clock_gettime(CLOCK_MONOTONIC, &t1);
     double far = 0, worst = 0;
-    size_t bounded = 0;
     for (size_t v = 0; v < n; v++) {
         err[v] = est[v] > 0 && isfinite(hi[v]) ? fmax(est[v] - lo[v], hi[v] - est[v]) / est[v]
                  : v == source ? 0.0 : INFINITY;
         if (isfinite(est[v]) && isfinite(hi[v]))
             far = fmax(far, est[v]);
-        if (isfinite(err[v])) {
+        if (isfinite(err[v]))
             worst = fmax(worst, err[v]);
-            bounded++;
-        }
     }
     cli_note("%s: field from vertex %u to %zu vertices in %.3f s (%s bounds); farthest estimate "
            "%.6g, largest relative error bound %.3g\n", model_name, source, n,

@@ -21,6 +21,8 @@
 
 typedef enum { PATH_TSV, PATH_OBJ, PATH_PLY } path_format;
 
+#define PATH_TURN 6.283185307179586 /* a full turn, 2 pi, between the picture's views */
+
 /* The format named by the output's extension; false after saying why. */
 static bool path_format_of(const char *arg, path_format *format)
 {
@@ -96,7 +98,7 @@ static void path_view_dirs(const geob_mesh *mesh, const double *xyz, size_t n_po
         d[(axis + 1) % 3] = 1.0; /* the path about the centre: a side view */
     int a = (axis + 1) % 3, b = (axis + 2) % 3;
     for (int k = 0; k < n_views; k++) {
-        double t = 2.0 * 3.14159265358979323846 * k / n_views, c = cos(t), s = sin(t);
+        double t = PATH_TURN * k / n_views, c = cos(t), s = sin(t);
         dirs[3 * k + axis] = d[axis];
         dirs[3 * k + a] = c * d[a] - s * d[b];
         dirs[3 * k + b] = s * d[a] + c * d[b];
@@ -238,7 +240,9 @@ int cmd_path(int argc, char **argv)
     if (!committed)
         goto done;
     char length[CLI_NUMBER_SIZE];
-    if (!out_path || strcmp(out_arg, "-") != 0)
+    /* the summary on stdout, unless an output goes there */
+    bool stdout_taken = (out_arg && !strcmp(out_arg, "-")) || (png_arg && !strcmp(png_arg, "-"));
+    if (!stdout_taken)
         printf("path %u -> %u on the %s: length %s, %u segments, %u along a rim, %zu points\n",
                i, j, filled ? "filled scan" : "scan",
                cli_number(length, info.length, CLI_ROUND_TRIP_DIGITS, CLI_NEAREST),

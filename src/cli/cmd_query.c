@@ -49,18 +49,16 @@ static void write_answer(cli_output *out, const geob_answer *a, int certified)
                       cli_number(fmm, a->fmm_distance, P, CLI_NEAREST), a->n_edges, a->n_rim);
 }
 
-/* The file of pairs, open for reading: a fifo or a pipe is fine (pairs may stream in), a
- * directory is not. NULL after saying why. */
-static FILE *open_pairs(const char *path)
+FILE *cli_open_pairs(const char *path, const char *cmd)
 {
     FILE *f = fopen(path, "r");
     if (!f) {
-        cli_error(CLI_FAILED, "pairs: %s: cannot open: %s", path, strerror(errno));
+        cli_error(CLI_FAILED, "%s: %s: cannot open: %s", cmd, path, strerror(errno));
         return NULL;
     }
     struct stat sb;
     if (fstat(fileno(f), &sb) == 0 && S_ISDIR(sb.st_mode)) {
-        cli_error(CLI_FAILED, "pairs: %s: a directory, not a file of pairs", path);
+        cli_error(CLI_FAILED, "%s: %s: a directory, not a file of pairs", cmd, path);
         fclose(f);
         return NULL;
     }
@@ -195,7 +193,7 @@ int cmd_pairs(int argc, char **argv)
      * can be read */
     if (!pairs_block(memory_limit, "pairs", &block) || !cli_check_output(out_path, "pairs"))
         goto done;
-    if (!(f = from_stdin ? stdin : open_pairs(pairs_path)))
+    if (!(f = from_stdin ? stdin : cli_open_pairs(pairs_path, "pairs")))
         goto done;
     if (!(form = cli_load_model(form_path, mesh_path, allow_nonmanifold, "pairs")))
         goto done;

@@ -348,21 +348,20 @@ geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh *mesh)
 
 /* ---- the file -------------------------------------------------------------------- */
 
-/* 64-bit FNV-1a, continued from `h`; FNV_OFFSET starts it. */
-#define FNV_OFFSET 0xcbf29ce484222325ull
-static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n);
 
 uint64_t form_file_checksum(const void *data, size_t size)
 {
     const unsigned char *p = data;
     if (size < FORM_HEADER_SIZE)
         return 0;
-    return fnv1a(fnv1a(FNV_OFFSET, p + FORM_CHECKED_FROM, FORM_HEADER_SIZE - FORM_CHECKED_FROM),
-                 p + FORM_HEADER_SIZE, size - FORM_HEADER_SIZE);
+    return form_fnv1a(form_fnv1a(FORM_FNV_OFFSET, p + FORM_CHECKED_FROM,
+                                 FORM_HEADER_SIZE - FORM_CHECKED_FROM),
+                      p + FORM_HEADER_SIZE, size - FORM_HEADER_SIZE);
 }
 
-static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n)
+uint64_t form_fnv1a(uint64_t h, const void *data, size_t n)
 {
+    const unsigned char *p = data;
     for (size_t i = 0; i < n; i++) {
         h ^= p[i];
         h *= 0x100000001b3ull;
@@ -549,32 +548,32 @@ static geob_status save_form(const geob_form *form, const char *path, geob_out *
                   LAYOUT_SIZE(report_layout));
 
     /* the checksum first, by the same encoding as the file */
-    uint64_t h = fnv1a(FNV_OFFSET, header + FORM_CHECKED_FROM,
+    uint64_t h = form_fnv1a(FORM_FNV_OFFSET, header + FORM_CHECKED_FROM,
                        FORM_HEADER_SIZE - FORM_CHECKED_FROM);
     unsigned char b[8];
     for (size_t i = 0; i < 3 * mesh->n_verts; i++) {
         put_double(b, mesh->xyz[i]);
-        h = fnv1a(h, b, 8);
+        h = form_fnv1a(h, b, 8);
     }
     for (size_t i = 0; i < 3 * mesh->n_faces; i++) {
         put_le(b, mesh->faces[i], 4);
-        h = fnv1a(h, b, 4);
+        h = form_fnv1a(h, b, 4);
     }
     for (size_t i = 0; i < form->n_samples; i++) {
         put_le(b, form->samples[i], 4);
-        h = fnv1a(h, b, 4);
+        h = form_fnv1a(h, b, 4);
     }
     for (size_t i = 0; i < form->n_samples * (size_t)form->dim; i++) {
         put_double(b, form->coords[i]);
-        h = fnv1a(h, b, 8);
+        h = form_fnv1a(h, b, 8);
     }
     size_t n_vertex_coords = form->n_samples ? mesh->n_verts * (size_t)form->dim : 0;
     for (size_t i = 0; i < n_vertex_coords; i++) {
         put_double(b, form->vertex_coords[i]);
-        h = fnv1a(h, b, 8);
+        h = form_fnv1a(h, b, 8);
     }
-    h = fnv1a(h, options, sizeof options);
-    h = fnv1a(h, report, sizeof report);
+    h = form_fnv1a(h, options, sizeof options);
+    h = form_fnv1a(h, report, sizeof report);
     hd.checksum = h;
     encode_header(header, &hd);
 

@@ -44,6 +44,10 @@ geob_status form_gower_prepare(const double *coords, size_t n, int k, form_gower
 double form_insert_point(const geob_form *form, const form_gower *gower, const double *delta,
                          const double *weight, double *scratch, double *x);
 
+/* 64-bit FNV-1a of n bytes, continued from `h` (FORM_FNV_OFFSET starts it): the form
+ * file's checksum, and the shared build's check that its ranks agree. */
+#define FORM_FNV_OFFSET 0xcbf29ce484222325ull
+uint64_t form_fnv1a(uint64_t h, const void *data, size_t n);
 /* The checksum a form file of `size` bytes should carry at bytes 24..31 (0 if it is
  * shorter than a header): for the fuzz target, which repairs it to reach the decoder. */
 uint64_t form_file_checksum(const void *data, size_t size);

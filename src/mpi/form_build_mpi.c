@@ -70,24 +70,15 @@ static void bcast_bytes(void *data, size_t n, MPI_Comm comm)
                   comm);
 }
 
-/* 64-bit FNV-1a over n bytes, continuing h. */
-static uint64_t fnv(uint64_t h, const void *data, size_t n)
-{
-    const unsigned char *p = data;
-    for (size_t k = 0; k < n; k++)
-        h = (h ^ p[k]) * 0x100000001b3ull;
-    return h;
-}
-
 /* GEOB_EMISMATCH unless every rank has the same mesh and the same options. */
 static geob_status check_same(const geob_mesh *mesh, const geob_form_options *o, MPI_Comm comm)
 {
-    uint64_t h = 0xcbf29ce484222325ull;
+    uint64_t h = FORM_FNV_OFFSET;
     size_t nv = geob_mesh_n_verts(mesh), nf = geob_mesh_n_faces(mesh);
-    h = fnv(h, &nv, sizeof nv);
-    h = fnv(h, &nf, sizeof nf);
-    h = fnv(h, geob_mesh_coords(mesh), 3 * nv * sizeof(double));
-    h = fnv(h, geob_mesh_faces(mesh), 3 * nf * sizeof(geob_id));
+    h = form_fnv1a(h, &nv, sizeof nv);
+    h = form_fnv1a(h, &nf, sizeof nf);
+    h = form_fnv1a(h, geob_mesh_coords(mesh), 3 * nv * sizeof(double));
+    h = form_fnv1a(h, geob_mesh_faces(mesh), 3 * nf * sizeof(geob_id));
     /* the options that make the form (not progress, not the memory limit) */
     const struct {
         const void *at;
@@ -98,7 +89,7 @@ static geob_status check_same(const geob_mesh *mesh, const geob_form_options *o,
                   {&o->seed, sizeof o->seed},           {&o->fill, sizeof o->fill},
                   {&o->geodesics, sizeof o->geodesics}};
     for (size_t f = 0; f < sizeof fields / sizeof *fields; f++)
-        h = fnv(h, fields[f].at, fields[f].size);
+        h = form_fnv1a(h, fields[f].at, fields[f].size);
     unsigned long long mine = h, low, high;
     MPI_Allreduce(&mine, &low, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, comm);
     MPI_Allreduce(&mine, &high, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, comm);

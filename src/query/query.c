@@ -35,9 +35,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 const char *geob_answer_source_name(geob_answer_source source)
 {
@@ -245,11 +242,9 @@ static void filled_pair_fmm(geob_query_workspace *ws, geob_id i, geob_id j, doub
      * widened by fast marching's error and a few edges for the updates beside the path. */
     double reach = (1 + BOUNDS_FMM_SLACK) * upper + QUERY_FILLED_MARGIN * filled->mean_edge_length;
     if (isfinite(reach)) {
-        const double *p = filled->xyz, *q = filled->xyz + 3 * (size_t)j;
-        for (size_t v = 0; v < filled->n_verts; v++) {
-            double dx = p[3 * v] - q[0], dy = p[3 * v + 1] - q[1], dz = p[3 * v + 2] - q[2];
-            ws->cap[v] = reach - sqrt(dx * dx + dy * dy + dz * dz);
-        }
+        const double *q = filled->xyz + 3 * (size_t)j;
+        for (size_t v = 0; v < filled->n_verts; v++)
+            ws->cap[v] = reach - vec3_dist(filled->xyz + 3 * v, q);
         how.bound = ws->cap;
         fmm_run(filled, i, &how, ws->filled_fmm);
         how.bound = NULL;

@@ -699,7 +699,7 @@ static void draw_views(const geob_mesh *mesh, const uint8_t *rgb, const uint8_t 
         if (o->n_polyline)
             draw_polyline(vb, o->polyline, o->n_polyline, centre, fr, scale, mid[k], ss, slack,
                           ink);
-        if (o->marker != GEOB_NONE && o->marker < mesh->n_verts && used[o->marker])
+        if (o->marker != GEOB_NONE && used[o->marker]) /* checked: a vertex of the mesh */
             draw_marker(vb, screen + 3 * (size_t)o->marker, ss, slack, ink);
         resolve_view(vb, ss, pic, (size_t)k * (size_t)o->width, top, (size_t)o->width,
                      (size_t)o->height, background);
@@ -943,6 +943,9 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
         return st;
     if (mesh->n_faces == 0)
         return geob_fail(GEOB_EMESH, "render: %s: the mesh has no faces to draw", mesh->name);
+    if (o.marker != GEOB_NONE && o.marker >= mesh->n_verts)
+        return geob_fail(GEOB_EINVAL, "render options: marker = %u, the mesh has %zu vertices "
+                         "(GEOB_NONE: none)", o.marker, mesh->n_verts);
 
     uint8_t *used = NULL;
     double *screen = NULL;

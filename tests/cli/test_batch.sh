@@ -86,6 +86,14 @@ check "an unknown column: named, with its line" -- grep -q "line 1: column 'colo
 printf 'name\nx\n' > "$tmp/nomesh.tsv"
 "$geobound" batch "$tmp/nomesh.tsv" -o "$tmp/o2" > "$tmp/e.txt" 2>&1
 check "no mesh column: said" -- grep -q "no 'mesh' column" "$tmp/e.txt"
+printf 'mesh\tname\ndemo.ply\tsummary.tsv\n' > "$tmp/clash.tsv"
+"$geobound" batch "$tmp/clash.tsv" -o "$tmp/o2" > "$tmp/e.txt" 2>&1
+check "a scan named summary.tsv: refused, with the line" -- grep -q "line 2: 'summary.tsv' cannot name" "$tmp/e.txt"
+mkdir -p "$tmp/pairsdir"
+printf 'mesh\tpairs\ndemo.ply\tpairsdir\n' > "$tmp/dirpairs.tsv"
+"$geobound" batch "$tmp/dirpairs.tsv" -o "$tmp/o4" --samples 40 > /dev/null 2>&1
+check "a folder given as the pairs: the scan failed, saying so" -- \
+    grep -q "a directory, not a file of pairs" "$tmp/o4/summary.tsv"
 printf 'mesh\tsources\ndemo.ply\t0,x\n' > "$tmp/badsource.tsv"
 "$geobound" batch "$tmp/badsource.tsv" -o "$tmp/o3" --samples 60 > /dev/null 2>&1
 rc=$?

@@ -115,6 +115,9 @@ check "field --views 2 --size 200: 400 wide (got $(png_size "$tmp/f2.png"))" -- 
     sh -c "[ '$(png_size "$tmp/f2.png" | cut -d' ' -f1)' = 400 ]"
 expect 2 "--views: '9'" -- "$geobound" field "$tmp/d.form" --source 0 --png "$tmp/f3.png" --views 9
 "$geobound" path "$mesh" 261 5342 --png "$tmp/path.png" --size 160 -q > /dev/null
+"$geobound" path "$mesh" 261 5342 --png - --size 160 -q > "$tmp/path_stdout.png"
+check "path --png -: standard output is the picture alone, no summary line in it" -- \
+    cmp -s "$tmp/path.png" "$tmp/path_stdout.png"
 check "path --png: 3 views of 160 (got $(png_size "$tmp/path.png"))" -- \
     sh -c "[ '$(png_size "$tmp/path.png" | cut -d' ' -f1)' = 480 ]"
 check "the field PLY carries estimate, lower, upper, error_bound and colours" -- \
