@@ -845,7 +845,13 @@ bool cli_output_open(cli_output *out, const char *path)
 {
     memset(out, 0, sizeof *out);
     out->slot = -1;
-    cli_defer_signals(true);
+    /* A fifo or a device is written in place, with no temporary to lose, and its open
+     * waits for a reader: a signal there ends the command at once. Anything else gets a
+     * temporary, which must be known to the handler before a signal may end us. */
+    struct stat sb;
+    bool in_place = stat(path, &sb) == 0 && !S_ISREG(sb.st_mode) && !S_ISDIR(sb.st_mode);
+    if (!in_place)
+        cli_defer_signals(true);
     geob_status st = geob_output_open_flags(path, force ? GEOB_OUTPUT_REPLACE_ANY : 0, &out->w);
     const char *tmp = geob_output_temp_path(out->w); /* NULL: written in place */
     for (int k = 0; st == GEOB_OK && tmp && k < CLI_OUTPUTS && out->slot < 0; k++)
@@ -855,7 +861,8 @@ bool cli_output_open(cli_output *out, const char *path)
             out->slot = k;
         }
     assert(!tmp || st || out->slot >= 0); /* at most CLI_OUTPUTS outputs at a time */
-    cli_undefer_signals(true);
+    if (!in_place)
+        cli_undefer_signals(true);
     if (st)
         cli_error(CLI_FAILED, "%s", geob_errmsg());
     return st == GEOB_OK;
@@ -911,11 +918,13 @@ bool cli_output_commit(cli_output *out)
 
 bool cli_outputs_commit(cli_output *outs, size_t n)
 {
-    cli_defer_signals(true);
     geob_status st = GEOB_OK;
-    /* every output complete on disk first: a full disk shows here, before any rename */
+    /* Every output complete on disk first: a full disk shows here, before any rename.
+     * A signal may still end the command (the handler removes the temporaries), so a
+     * fifo whose reader stalls cannot hold it. The renames are never cut short. */
     for (size_t k = 0; k < n && st == GEOB_OK; k++)
         st = geob_output_finish(outs[k].w);
+    cli_defer_signals(true);
     for (size_t k = 0; k < n; k++) {
         if (st == GEOB_OK)
             st = geob_output_commit(outs[k].w); /* a rename */

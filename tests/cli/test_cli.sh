@@ -254,6 +254,24 @@ check "a full disk on the second output: both old files intact, no temporary" --
 expect 0 "wrote" -- "$geobound" distance "$mesh" --source 0 --tsv "$tmp/set.tsv" -o "$tmp/set.ply"
 check "without the limit: both written" -- \
     sh -c "head -1 '$tmp/set.tsv' | grep -q '^vertex' && head -1 '$tmp/set.ply' | grep -qx ply"
+# a signal between the outputs: the TSV complete in its temporary, the PLY a fifo whose
+# open waits for a reader that never comes. SIGTERM ends the command there (a fifo is
+# written in place, so its open is not shielded), the old TSV intact, no temporary.
+printf 'old tsv\n' > "$tmp/set.tsv"
+if mkfifo "$tmp/set_fifo.ply" 2>/dev/null; then
+    # timeout passes the signal on, and ends a command that would wait for ever
+    timeout -s KILL 60 "$geobound" distance "$mesh" --source 0 --geodesics fmm \
+        --tsv "$tmp/set.tsv" -o "$tmp/set_fifo.ply" >/dev/null 2>&1 &
+    p=$!
+    wait_for 60 has_temporary
+    seen=$?
+    kill -TERM "$p"
+    wait "$p"
+    rc=$?
+    check "SIGTERM between two outputs (TSV's temporary seen: $([ $seen -eq 0 ] && echo yes || echo no)): ended by it (status $rc), old TSV intact, no temporary" -- \
+        sh -c "[ $seen -eq 0 ] && [ $rc -eq 143 ] && grep -qx 'old tsv' '$tmp/set.tsv' && ! ls -A '$tmp' | grep -q geobound-tmp"
+    rm -f "$tmp/set_fifo.ply"
+fi
 
 # the command line (issue 11): help, --version, --opt=value, missing values
 expect 0 "usage: geobound distance MESH --source V" -- "$geobound" help distance
