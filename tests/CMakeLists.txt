@@ -22,6 +22,10 @@ set_tests_properties(test_locale PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME test_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh
          $<TARGET_FILE:geobound_cli> ${PROJECT_SOURCE_DIR}/examples/data ${CMAKE_CURRENT_BINARY_DIR})
 
+# Bad input to every command: one line, no output, no temporary, old files intact.
+add_test(NAME test_bad_inputs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bad_inputs.sh
+         $<TARGET_FILE:geobound_cli> ${PROJECT_SOURCE_DIR}/examples/data ${CMAKE_CURRENT_BINARY_DIR})
+
 # geobound batch: a data set, resumed after a kill.
 add_test(NAME test_batch COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_batch.sh
          $<TARGET_FILE:geobound_cli> ${PROJECT_SOURCE_DIR}/examples/data ${CMAKE_CURRENT_BINARY_DIR})

@@ -106,6 +106,9 @@ int cli_parse_build(int argc, char **argv, build_args *a)
         return cli_usage("build", "-o FORM is needed: where to save the form");
     if (a->embedded_arg && fo->n_samples == 0)
         return cli_usage("build", "--embedded-mesh needs an embedding: --samples 0 makes none");
+    if (fo->n_samples == 1 || (fo->n_samples && fo->n_samples <= (size_t)fo->dim))
+        return cli_usage("build", "--samples %zu: an embedding in R^%d needs at least %d samples "
+                         "(--samples 0: the fill alone)", fo->n_samples, fo->dim, fo->dim + 1);
     a->path = argv[optind];
     const char *outs[] = {a->out_arg, a->embedded_arg};
     const bool binary[] = {true, true};
@@ -209,6 +212,17 @@ int cmd_build(int argc, char **argv)
         }
         fo.memory_limit -= held;
         mesh_held = held;
+    }
+    /* what the sampling would refuse, said before the build's first line */
+    if (fo.n_samples && geob_mesh_n_faces(mesh) == 0) {
+        cli_error(CLI_FAILED, "build: %s: no faces: no surface to sample (--samples %zu)",
+                  path, fo.n_samples);
+        goto done;
+    }
+    if (fo.n_samples > geob_mesh_n_verts(mesh)) {
+        cli_error(CLI_FAILED, "build: --samples %zu: more than the %zu vertices of %s",
+                  fo.n_samples, geob_mesh_n_verts(mesh), path);
+        goto done;
     }
     cli_progress bar;
     cli_progress_init(&bar);

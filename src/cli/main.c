@@ -200,6 +200,49 @@ static const command *find_command(const char *name)
     return NULL;
 }
 
+/* Edits (insert, delete, replace, swap of two neighbours) that turn a into b; names
+ * longer than a command's are far from every one. */
+static size_t edits(const char *a, const char *b)
+{
+    enum { LONGEST = 32 };
+    size_t na = strlen(a), nb = strlen(b);
+    if (na >= LONGEST || nb >= LONGEST)
+        return LONGEST;
+    size_t d[LONGEST + 1][LONGEST + 1];
+    for (size_t i = 0; i <= na; i++)
+        for (size_t j = 0; j <= nb; j++) {
+            if (i == 0 || j == 0) {
+                d[i][j] = i + j;
+                continue;
+            }
+            size_t best = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+            if (d[i - 1][j] + 1 < best)
+                best = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < best)
+                best = d[i][j - 1] + 1;
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
+                d[i - 2][j - 2] + 1 < best)
+                best = d[i - 2][j - 2] + 1;
+            d[i][j] = best;
+        }
+    return d[na][nb];
+}
+
+/* The command a mistyped name most likely meant (two edits at most), or NULL. */
+static const char *nearest_command(const char *name)
+{
+    const char *best = NULL;
+    size_t best_edits = 3;
+    for (size_t k = 0; k < N_COMMANDS; k++) {
+        size_t e = edits(name, commands[k].name);
+        if (e < best_edits) {
+            best_edits = e;
+            best = commands[k].name;
+        }
+    }
+    return best;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -278,8 +321,12 @@ int cli_main(int argc, char **argv)
     const command *c = find_command(cmd);
     if (c)
         return c->run(argc - 1, argv + 1);
-    fprintf(stderr, "geobound: unknown command '%s'\n\n", cmd);
-    usage(stderr);
+    const char *meant = nearest_command(cmd);
+    if (meant)
+        fprintf(stderr, "geobound: unknown command '%s'; did you mean '%s'?\n", cmd, meant);
+    else
+        fprintf(stderr, "geobound: unknown command '%s'\n", cmd);
+    fprintf(stderr, "(geobound help: every command)\n");
     return CLI_USAGE;
 }
 

@@ -115,8 +115,9 @@ bool cli_pairs_read(cli_pairs_reader *r, geob_id *pairs, size_t max, size_t *n_o
         if (!a_ok || !b_ok) {
             if (first && have_b && pairs_header_word(a0, a1) && pairs_header_word(b0, b1))
                 continue; /* a header */
-            if (!have_b && a_ok)
-                reader_fail(r, "one column only: a pair needs two vertex ids");
+            if (!have_b)
+                reader_fail(r, "one column only: a pair needs two vertex ids%s",
+                            first && !a_ok ? " (a header names two columns, such as 'i j')" : "");
             else
                 reader_fail(r, "'%.*s' is not a vertex id (0-based)%s",
                             (int)(a_ok ? b1 - b0 : a1 - a0), a_ok ? b0 : a0,

@@ -646,7 +646,8 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
                          "has %d", name, len, FORM_HEADER_SIZE);
     form_header hd;
     decode_fields(p, &hd, header_layout, LAYOUT_SIZE(header_layout));
-    if (hd.version > FORM_VERSION)
+    /* a newer geobound keeps the header's size; a damaged header seldom does */
+    if (hd.version > FORM_VERSION && hd.header_size == FORM_HEADER_SIZE)
         return geob_fail(GEOB_ECORRUPT, "%s: form format version %u is newer than this "
                          "geobound's (%d); update geobound", name, (uint32_t)hd.version,
                          FORM_VERSION);
