@@ -1294,7 +1294,8 @@ GEOB_API geob_status geob_form_build(const geob_mesh *mesh, const geob_form_opti
 GEOB_API void geob_form_free(geob_form *form);
 
 /**
- * Save in geobound's form format (docs/formats.md): versioned, with a checksum. The
+ * Save in geobound's form format (docs/formats.md): versioned, with a checksum, the
+ * fill included (its patches and what was done with each rim loop). The
  * file is written beside `path` and renamed into place: a failed save leaves an
  * existing file intact.
  * @return GEOB_OK; GEOB_EIO; GEOB_ENOMEM.
@@ -1310,7 +1311,8 @@ GEOB_API geob_status geob_form_save(const geob_form *form, const char *path);
 GEOB_API geob_status geob_form_save_to(const geob_form *form, geob_output *out);
 
 /**
- * Load a form file.
+ * Load a form file. The fill is restored as the build made it, not made again (a
+ * version 1 file, which has none, is filled again with default options).
  * @return GEOB_OK; GEOB_EIO; GEOB_ECORRUPT for a truncated, damaged or foreign file or
  *         a newer format version (the message says which); GEOB_ENOMEM.
  * Thread safety: any number of calls at once, each with its own output.

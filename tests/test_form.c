@@ -174,6 +174,177 @@ static unsigned char *slurp(const char *path, long *n)
     return (unsigned char *)bytes;
 }
 
+static uint64_t read_le(const unsigned char *p, int n)
+{
+    uint64_t v = 0;
+    for (int k = n - 1; k >= 0; k--)
+        v = v << 8 | p[k];
+    return v;
+}
+
+/* Where a form file's options block starts, from its header's counts (docs/formats.md);
+ * the 48-byte report follows it, then the fill block. 0 for a file too short. */
+static size_t options_at(const unsigned char *bytes, long size)
+{
+    if (size < 64)
+        return 0;
+    uint64_t nv = read_le(bytes + 32, 8), nf = read_le(bytes + 40, 8);
+    uint64_t ns = read_le(bytes + 48, 8), dim = read_le(bytes + 56, 4);
+    return (size_t)(64 + 24 * nv + 12 * nf + 4 * ns + 8 * ns * dim + (ns ? 8 * nv * dim : 0));
+}
+
+/* The checksum at bytes 24..31 repaired, so that a change reaches the decoder. */
+static void repair_checksum(unsigned char *bytes, size_t size)
+{
+    uint64_t sum = form_file_checksum(bytes, size);
+    for (int k = 0; k < 8; k++)
+        bytes[24 + k] = (unsigned char)(sum >> (8 * k));
+}
+
+/* Two fills alike: the same filled mesh bit for bit, the same report of every loop. */
+static bool same_fill(const geob_fill *a, const geob_fill *b)
+{
+    const geob_mesh *ma = geob_fill_mesh(a), *mb = geob_fill_mesh(b);
+    size_t nv = geob_mesh_n_verts(ma), nf = geob_mesh_n_faces(ma);
+    if (nv != geob_mesh_n_verts(mb) || nf != geob_mesh_n_faces(mb) ||
+        geob_fill_n_loops(a) != geob_fill_n_loops(b) || geob_fill_n_filled(a) != geob_fill_n_filled(b))
+        return false;
+    if (memcmp(geob_mesh_coords(ma), geob_mesh_coords(mb), 3 * nv * sizeof(double)) != 0 ||
+        memcmp(geob_mesh_faces(ma), geob_mesh_faces(mb), 3 * nf * sizeof(geob_id)) != 0)
+        return false;
+    for (size_t k = 0; k < geob_fill_n_loops(a); k++) {
+        geob_fill_loop la, lb;
+        size_t ca, cb;
+        const char *fa, *fb;
+        geob_fill_loop_report(a, k, &la);
+        geob_fill_loop_report(b, k, &lb);
+        geob_fill_loop_crossings(a, k, &ca, &fa);
+        geob_fill_loop_crossings(b, k, &cb, &fb);
+        if (la.n_rim_edges != lb.n_rim_edges || la.n_verts_added != lb.n_verts_added ||
+            la.n_faces_added != lb.n_faces_added || la.filled != lb.filled ||
+            strcmp(la.reason, lb.reason) != 0 || ca != cb || strcmp(fa, fb) != 0 ||
+            geob_fill_loop_joined(a, k) != geob_fill_loop_joined(b, k))
+            return false;
+    }
+    return true;
+}
+
+/* A form file carries its fill: a load restores it as the build made it (a change to a
+ * stored patch vertex shows in the loaded fill, so it is read, not made again), a
+ * damaged record is refused, and a version 1 file (no fill) is filled again. */
+static void test_stored_fill(void)
+{
+    printf("-- the fill kept in the file\n");
+    geob_mesh *plane = shape_holed_plane(20, 2.0, 0.5);
+    geob_form *form = build(plane, 40, 3, 9);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/test_form_fill.form", tmp_dir());
+    long n = -1;
+    unsigned char *bytes = NULL;
+    if (form && geob_form_save(form, path) == GEOB_OK)
+        bytes = slurp(path, &n);
+    const geob_fill *built = form ? geob_form_fill(form) : NULL;
+    /* two loops: the plane's outer border, left open, and the hole, filled */
+    size_t n_loops = built ? geob_fill_n_loops(built) : 0, filled = n_loops;
+    for (size_t k = 0; k < n_loops; k++) {
+        geob_fill_loop l;
+        geob_fill_loop_report(built, k, &l);
+        if (l.filled)
+            filled = k;
+    }
+    CHECK(built && bytes && n_loops == 2 && geob_fill_n_filled(built) == 1 && filled < 2,
+          "a form of the holed plane, its hole (loop %zu of %zu) filled, saved (%ld bytes)",
+          filled, n_loops, n);
+    if (!built || !bytes || filled >= n_loops) {
+        geob_form_free(form);
+        geob_mesh_free(plane);
+        free(bytes);
+        return;
+    }
+    geob_form *back = NULL;
+    CHECK_STATUS(geob_form_load_buffer(bytes, (size_t)n, "fill.form", &back), GEOB_OK, NULL);
+    CHECK(back && same_fill(built, geob_form_fill(back)),
+          "loaded: the same filled mesh bit for bit and the same report of its loop");
+    geob_form_free(back);
+    back = NULL;
+
+    /* the block: after the options (64) and the report (48); counts, a record a loop
+     * (248 bytes), the new vertices, then the new faces */
+    size_t fill_at = options_at(bytes, n) + 64 + 48;
+    size_t n_new = (size_t)read_le(bytes + fill_at + 8, 8);
+    const geob_mesh *fm = geob_fill_mesh(built);
+    CHECK(fill_at + 32 <= (size_t)n && read_le(bytes + fill_at, 8) == n_loops &&
+              n_new == geob_mesh_n_verts(fm) - geob_mesh_n_verts(plane) && n_new > 0,
+          "the file's fill block: %zu loops, the %zu new vertices", n_loops, n_new);
+    unsigned char *changed = malloc((size_t)n);
+    size_t first_xyz = fill_at + 32 + 248 * n_loops, rec = fill_at + 32 + 248 * filled;
+    if (changed && n_new > 0 && first_xyz + 24 <= (size_t)n) {
+        memcpy(changed, bytes, (size_t)n);
+        double z = 0.125, p[3] = {NAN, NAN, NAN};
+        memcpy(changed + first_xyz + 16, &z, 8); /* little-endian hosts (the tests' own) */
+        repair_checksum(changed, (size_t)n);
+        CHECK_STATUS(geob_form_load_buffer(changed, (size_t)n, "moved.form", &back), GEOB_OK, NULL);
+        if (back)
+            memcpy(p, geob_mesh_coords(geob_fill_mesh(geob_form_fill(back))) +
+                          3 * geob_mesh_n_verts(plane), sizeof p);
+        CHECK(back && p[2] == 0.125, "a stored patch vertex moved to z = 0.125: the loaded fill "
+              "has it there (%g): read, not made again", back ? p[2] : NAN);
+        geob_form_free(back);
+        back = NULL;
+
+        struct { size_t at; unsigned char value; const char *why; } damage[] = {
+            {rec + 32, 5, "filled = 5"},             /* filled */
+            {rec + 24, 7, "joined to loop 7"},       /* partner */
+            {rec, 0xff, "do not add up"},           /* n_verts_added */
+        };
+        for (size_t d = 0; d < sizeof damage / sizeof *damage; d++) {
+            memcpy(changed, bytes, (size_t)n);
+            if (damage[d].at + 8 > (size_t)n)
+                continue;
+            memset(changed + damage[d].at, 0, damage[d].at == rec + 32 ? 4 : 8);
+            changed[damage[d].at] = damage[d].value;
+            repair_checksum(changed, (size_t)n);
+            CHECK_STATUS(geob_form_load_buffer(changed, (size_t)n, "damaged_fill.form", &back),
+                         GEOB_ECORRUPT, damage[d].why);
+            geob_form_free(back);
+            back = NULL;
+        }
+        /* a record for a loop the scan lacks: the block one record longer */
+        unsigned char *longer = malloc((size_t)n + 248);
+        if (longer) {
+            memcpy(longer, bytes, rec + 248);
+            memcpy(longer + rec + 248, bytes + rec, (size_t)n - rec); /* the record twice */
+            longer[fill_at] = (unsigned char)(n_loops + 1);
+            uint64_t payload = read_le(bytes + 16, 8) + 248;
+            for (int k = 0; k < 8; k++)
+                longer[16 + k] = (unsigned char)(payload >> (8 * k));
+            repair_checksum(longer, (size_t)n + 248);
+            CHECK_STATUS(geob_form_load_buffer(longer, (size_t)n + 248, "two_loops.form", &back),
+                         GEOB_ECORRUPT, "3 loops recorded, the scan has 2");
+            geob_form_free(back);
+            back = NULL;
+            free(longer);
+        }
+
+        /* version 1: the same file without its fill block, filled again on load */
+        memcpy(changed, bytes, fill_at);
+        changed[8] = 1;
+        uint64_t payload = fill_at - 64;
+        for (int k = 0; k < 8; k++)
+            changed[16 + k] = (unsigned char)(payload >> (8 * k));
+        repair_checksum(changed, fill_at);
+        CHECK_STATUS(geob_form_load_buffer(changed, fill_at, "version1.form", &back), GEOB_OK, NULL);
+        CHECK(back && same_fill(built, geob_form_fill(back)) && same_form(form, back),
+              "a version 1 file: filled again on load, the same fill as the build's");
+        geob_form_free(back);
+    }
+    free(changed);
+    free(bytes);
+    remove(path);
+    geob_form_free(form);
+    geob_mesh_free(plane);
+}
+
 static void test_files(void)
 {
     printf("-- save, load, damage\n");
@@ -230,9 +401,9 @@ static void test_files(void)
     CHECK_STATUS(geob_form_load_buffer(damaged, (size_t)n, "count.form", &f), GEOB_ECORRUPT,
                  "disagree with the payload size");
     memcpy(damaged, bytes, (size_t)n);
-    damaged[8] = 2; /* version 2 */
+    damaged[8] = 3; /* version 3 */
     CHECK_STATUS(geob_form_load_buffer(damaged, (size_t)n, "new.form", &f), GEOB_ECORRUPT,
-                 "version 2 is newer");
+                 "version 3 is newer");
     memcpy(damaged, "GEOBMESH", 8);
     CHECK_STATUS(geob_form_load_buffer(damaged, (size_t)n, "foreign.bin", &f), GEOB_ECORRUPT,
                  "not a geobound form file");
@@ -432,16 +603,14 @@ static void test_exact_geodesics(void)
     /* byte 60 of the options block holds the kind; a file with 0 there (older) is fmm */
     long size;
     unsigned char *bytes = slurp(path, &size);
-    long at = size - 48 - 64 + 60; /* the options block precedes the 48-byte report */
+    long at = (long)options_at(bytes, size) + 60;
     CHECK(size > 0 && bytes[at] == 1, "the file stores the kind at options byte 60 (%d)",
           size > 0 ? bytes[at] : -1);
     geob_form_free(back);
     back = NULL;
     if (size > 0) {
         bytes[at] = 0;
-        uint64_t sum = form_file_checksum(bytes, (size_t)size);
-        for (int k = 0; k < 8; k++)
-            bytes[24 + k] = (unsigned char)(sum >> (8 * k));
+        repair_checksum(bytes, (size_t)size);
         CHECK_STATUS(geob_form_load_buffer(bytes, (size_t)size, "old.form", &back), GEOB_OK, NULL);
         if (back)
             geob_form_options_used(back, &used);
@@ -450,9 +619,7 @@ static void test_exact_geodesics(void)
         geob_form_free(back);
         back = NULL;
         bytes[at] = 9;
-        sum = form_file_checksum(bytes, (size_t)size);
-        for (int k = 0; k < 8; k++)
-            bytes[24 + k] = (unsigned char)(sum >> (8 * k));
+        repair_checksum(bytes, (size_t)size);
         CHECK_STATUS(geob_form_load_buffer(bytes, (size_t)size, "bad.form", &back), GEOB_ECORRUPT,
                      "geodesics = 9");
     }
@@ -515,6 +682,7 @@ int main(void)
     test_developable();
     test_sphere();
     test_files();
+    test_stored_fill();
     test_determinism_and_options();
     test_exact_geodesics();
     return check_report("test_form");

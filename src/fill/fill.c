@@ -70,9 +70,6 @@
      .fair_flops = 2000, .check_visits = 30000000, .join_cells = 50000000}
 const fill_limits fill_default_limits = FILL_DEFAULT_LIMITS;
 
-/* Room for one loop's reason. */
-#define FILL_REASON_SIZE 160
-
 struct geob_fill {
     geob_mesh *mesh;
     size_t n_scan_verts, n_scan_faces;
@@ -617,19 +614,17 @@ done:
     return st;
 }
 
-/* The filled mesh: the scan, then every patch's new vertices and faces. */
-static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, size_t n_parts,
-                            geob_mesh **out)
+/* The filled mesh: the scan, then the new vertices and faces (ids into the whole);
+ * the scan as it is when nothing was added. fill_restore() makes it the same way. */
+static geob_status filled_mesh(const geob_mesh *scan, const double *new_xyz, size_t n_new_verts,
+                               const geob_id *new_faces, size_t n_new_faces, geob_mesh **out)
 {
-    size_t n_verts = scan->n_verts, n_faces = scan->n_faces;
-    for (size_t k = 0; k < n_parts; k++)
-        for (size_t i = 0; i < parts[k].n; i++) {
-            n_verts += parts[k].part[i].n_verts - parts[k].part[i].n_rim;
-            n_faces += parts[k].part[i].n_faces;
-        }
+    if (!n_new_verts && !n_new_faces)
+        return mesh_copy(scan, out);
     mesh_data md;
     mesh_data_init(&md, scan->name, MESH_LOC_NONE);
-    geob_status st = mesh_data_reserve(&md, n_verts, n_faces);
+    geob_status st = mesh_data_reserve(&md, scan->n_verts + n_new_verts,
+                                       scan->n_faces + n_new_faces);
     if (st) {
         mesh_data_release(&md);
         return st;
@@ -637,35 +632,57 @@ static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, size
     /* adds cannot fail: room reserved */
     for (size_t v = 0; v < scan->n_verts; v++)
         mesh_data_add_vertex(&md, scan->xyz[3 * v], scan->xyz[3 * v + 1], scan->xyz[3 * v + 2], v);
-    for (size_t k = 0; k < n_parts; k++)
-        for (size_t i = 0; i < parts[k].n; i++) {
-            const fill_patch *p = &parts[k].part[i];
-            for (size_t v = p->n_rim; v < p->n_verts; v++)
-                mesh_data_add_vertex(&md, p->xyz[3 * v], p->xyz[3 * v + 1], p->xyz[3 * v + 2],
-                                     md.n_verts);
-        }
-    for (size_t f = 0; f < scan->n_faces; f++) {
-        const int64_t idx[3] = {scan->faces[3 * f], scan->faces[3 * f + 1], scan->faces[3 * f + 2]};
+    for (size_t v = 0; v < n_new_verts; v++)
+        mesh_data_add_vertex(&md, new_xyz[3 * v], new_xyz[3 * v + 1], new_xyz[3 * v + 2],
+                             md.n_verts);
+    for (size_t f = 0; f < scan->n_faces + n_new_faces; f++) {
+        const geob_id *t = f < scan->n_faces ? scan->faces + 3 * f
+                                             : new_faces + 3 * (f - scan->n_faces);
+        const int64_t idx[3] = {t[0], t[1], t[2]};
         mesh_data_add_polygon(&md, 3, idx, f);
     }
-    size_t first_new = scan->n_verts;
-    for (size_t k = 0; k < n_parts; k++)
-        for (size_t i = 0; i < parts[k].n; i++) {
-            const fill_patch *p = &parts[k].part[i];
-            for (size_t f = 0; f < p->n_faces; f++) {
-                int64_t idx[3];
-                for (int c = 0; c < 3; c++) {
-                    uint32_t l = p->faces[3 * f + c];
-                    idx[c] = l < p->n_rim ? (int64_t)p->rim[l] : (int64_t)(first_new + l - p->n_rim);
-                }
-                mesh_data_add_polygon(&md, 3, idx, md.n_tris);
-            }
-            first_new += p->n_verts - p->n_rim;
-        }
     geob_mesh_options mo;
     geob_mesh_options_init(&mo);
     mo.allow_nonmanifold = 1; /* the scan was accepted as it is */
     return mesh_finish(&md, &mo, out);
+}
+
+/* The filled mesh of the patches made: their new vertices and faces in loop order. */
+static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, size_t n_parts,
+                            geob_mesh **out)
+{
+    size_t n_new_verts = 0, n_new_faces = 0;
+    for (size_t k = 0; k < n_parts; k++)
+        for (size_t i = 0; i < parts[k].n; i++) {
+            n_new_verts += parts[k].part[i].n_verts - parts[k].part[i].n_rim;
+            n_new_faces += parts[k].part[i].n_faces;
+        }
+    double *xyz = geob_alloc_array(3 * n_new_verts + 1, sizeof *xyz);
+    geob_id *faces = geob_alloc_array(3 * n_new_faces + 1, sizeof *faces);
+    geob_status st = GEOB_OK;
+    if (!xyz || !faces) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory for %zu new vertices and %zu faces",
+                       n_new_verts, n_new_faces);
+        goto done;
+    }
+    size_t first_new = scan->n_verts, nv = 0, nf = 0;
+    for (size_t k = 0; k < n_parts; k++)
+        for (size_t i = 0; i < parts[k].n; i++) {
+            const fill_patch *p = &parts[k].part[i];
+            memcpy(xyz + 3 * nv, p->xyz + 3 * p->n_rim, 3 * (p->n_verts - p->n_rim) * sizeof *xyz);
+            nv += p->n_verts - p->n_rim;
+            for (size_t c = 0; c < 3 * p->n_faces; c++) {
+                uint32_t l = p->faces[c];
+                faces[3 * nf + c] = l < p->n_rim ? p->rim[l] : (geob_id)(first_new + l - p->n_rim);
+            }
+            nf += p->n_faces;
+            first_new += p->n_verts - p->n_rim;
+        }
+    st = filled_mesh(scan, xyz, n_new_verts, faces, n_new_faces, out);
+done:
+    geob_free(xyz);
+    geob_free(faces);
+    return st;
 }
 
 /* Once per loop (loops are the outer iterations) and once at the end; true: stop. */
@@ -675,6 +692,20 @@ static bool report_progress(const geob_fill_options *o, double fraction)
         return false;
     geob_progress report = {.stage = GEOB_STAGE_FILL, .fraction = fraction, .stress = NAN};
     return o->progress(o->progress_user, &report) != 0;
+}
+
+/* `status`, saying `why`, where the filled mesh has more non-manifold edges or vertices
+ * than the scan: patches only ever close rims. */
+static geob_status check_manifold_kept(const geob_mesh *scan, const geob_mesh *filled,
+                                       geob_status status, const char *why)
+{
+    if (filled->n_nonmanifold_edges <= scan->n_nonmanifold_edges &&
+        filled->n_nonmanifold_vertices <= scan->n_nonmanifold_vertices)
+        return GEOB_OK;
+    return geob_fail(status, "fill: the filled mesh has %zu non-manifold edges and %zu "
+                     "vertices, the scan %zu and %zu %s", filled->n_nonmanifold_edges,
+                     filled->n_nonmanifold_vertices, scan->n_nonmanifold_edges,
+                     scan->n_nonmanifold_vertices, why);
 }
 
 geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *options,
@@ -714,6 +745,18 @@ static void count_parts(geob_fill *f, size_t k, const loop_parts *lp)
     }
 }
 
+/* The fill's totals from its loops' reports. */
+static void tally_loops(geob_fill *f)
+{
+    f->n_filled = f->n_fins = f->n_crossing = 0;
+    for (size_t k = 0; k < f->n_loops; k++) {
+        const geob_fill_loop *l = &f->loops[k];
+        f->n_filled += l->filled != 0;
+        f->n_fins += !l->filled && strstr(l->reason, FILL_FIN_REASON) != NULL;
+        f->n_crossing += l->filled && f->crossings[k];
+    }
+}
+
 /* The report of every loop from the parts made: what each added, whether it is filled
  * (an open chain when every rim walk through it is), a walk's patches counted for its
  * first chain. */
@@ -733,13 +776,10 @@ static void report_loops(const geob_mesh *scan, const loop_parts *parts, const r
             .reason = reason,
         };
         count_parts(f, k, &parts[k]);
-        f->n_filled += filled;
-        f->n_fins += !filled && strstr(reason, FILL_FIN_REASON) != NULL;
     }
     for (size_t w = 0; w < walks->n; w++)
         count_parts(f, walks->owner[w], &parts[n_loops + w]);
-    for (size_t k = 0; k < n_loops; k++)
-        f->n_crossing += f->loops[k].filled && f->crossings[k];
+    tally_loops(f);
 }
 
 /* The patch joining loop k to a higher one becomes loop k's one part. */
@@ -831,25 +871,16 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
             open_walk_chains(scan, &walks, w, walk_reason, f->reasons);
     }
     report_loops(scan, parts, &walks, f);
-    size_t n_patches = 0;
-    for (size_t k = 0; k < n_parts; k++)
-        n_patches += parts[k].n;
     /* nothing to add (a closed surface, or no hole filled): the scan as it is */
-    if ((st = n_patches ? assemble(scan, parts, n_parts, &f->mesh) : mesh_copy(scan, &f->mesh)))
+    if ((st = assemble(scan, parts, n_parts, &f->mesh)))
         goto done;
     if (report_progress(&o, 1.0)) {
         st = geob_fail(GEOB_ECANCELED, "fill: canceled by the progress callback");
         goto done;
     }
     /* the construction adds no non-manifold element; a failure here is a bug */
-    if (f->mesh->n_nonmanifold_edges > scan->n_nonmanifold_edges ||
-        f->mesh->n_nonmanifold_vertices > scan->n_nonmanifold_vertices) {
-        st = geob_fail(GEOB_EMESH, "fill: the filled mesh has %zu non-manifold edges and %zu "
-                       "vertices, the scan %zu and %zu (a bug: please report it)",
-                       f->mesh->n_nonmanifold_edges, f->mesh->n_nonmanifold_vertices,
-                       scan->n_nonmanifold_edges, scan->n_nonmanifold_vertices);
+    if ((st = check_manifold_kept(scan, f->mesh, GEOB_EMESH, "(a bug: please report it)")))
         goto done;
-    }
 done:
     for (size_t k = 0; parts && k < n_parts; k++)
         loop_parts_release(&parts[k]);
@@ -879,6 +910,110 @@ void geob_fill_free(geob_fill *fill)
     geob_free(fill->crossing);
     geob_free(fill->partner);
     geob_free(fill);
+}
+
+/* ---- a fill kept in a file ------------------------------------------------------ */
+
+void fill_loop_record_get(const geob_fill *fill, size_t k, fill_loop_record *out)
+{
+    assert(k < fill->n_loops);
+    memset(out, 0, sizeof *out);
+    const geob_fill_loop *l = &fill->loops[k];
+    out->n_verts_added = l->n_verts_added;
+    out->n_faces_added = l->n_faces_added;
+    out->crossings = fill->crossings[k];
+    out->partner = fill->partner[k];
+    out->filled = l->filled;
+    snprintf(out->reason, sizeof out->reason, "%s", l->reason);
+    snprintf(out->crossing, sizeof out->crossing, "%s", fill->crossing + k * FILL_CROSSING_SIZE);
+}
+
+/* Why loop k's record cannot be the scan's loop k's, into why; "" when it can. */
+static void check_record(const fill_loop_record *r, size_t k, size_t n_loops, char *why,
+                         size_t size)
+{
+    why[0] = '\0';
+    if (r->filled != 0 && r->filled != 1)
+        snprintf(why, size, "filled = %d", r->filled);
+    else if (!memchr(r->reason, '\0', sizeof r->reason) ||
+             !memchr(r->crossing, '\0', sizeof r->crossing))
+        snprintf(why, size, "a reason without its end");
+    else if (r->partner != GEOB_FILL_NO_LOOP && (r->partner >= n_loops || r->partner == k))
+        snprintf(why, size, "joined to loop %zu of %zu", r->partner, n_loops);
+    else if (!r->filled && (r->n_verts_added || r->n_faces_added || r->crossings))
+        snprintf(why, size, "open, yet with a patch");
+}
+
+geob_status fill_restore(const geob_mesh *scan, const fill_loop_record *loops, size_t n_loops,
+                         const double *new_xyz, size_t n_new_verts, const geob_id *new_faces,
+                         size_t n_new_faces, geob_fill **out)
+{
+    *out = NULL;
+    if (n_loops != scan->n_rim_loops)
+        return geob_fail(GEOB_ECORRUPT, "fill: %zu loops recorded, the scan has %zu", n_loops,
+                         scan->n_rim_loops);
+    size_t sum_verts = 0, sum_faces = 0;
+    char why[96];
+    for (size_t k = 0; k < n_loops; k++) {
+        const fill_loop_record *r = &loops[k];
+        check_record(r, k, n_loops, why, sizeof why);
+        if (!why[0] && r->partner != GEOB_FILL_NO_LOOP && loops[r->partner].partner != k)
+            snprintf(why, sizeof why, "joined to loop %zu, which is not joined to it", r->partner);
+        if (why[0])
+            return geob_fail(GEOB_ECORRUPT, "fill: loop %zu's record: %s", k, why);
+        sum_verts += r->n_verts_added; /* no overflow: each is checked against the total */
+        sum_faces += r->n_faces_added;
+        if (r->n_verts_added > n_new_verts || r->n_faces_added > n_new_faces ||
+            sum_verts > n_new_verts || sum_faces > n_new_faces)
+            break;
+    }
+    if (sum_verts != n_new_verts || sum_faces != n_new_faces)
+        return geob_fail(GEOB_ECORRUPT, "fill: the loops' records do not add up to the %zu "
+                         "vertices and %zu faces stored", n_new_verts, n_new_faces);
+    geob_fill *f = geob_calloc(1, sizeof *f);
+    geob_status st = GEOB_OK;
+    if (!f || !(f->loops = geob_calloc(n_loops + 1, sizeof *f->loops)) ||
+        !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE)) ||
+        !(f->crossings = geob_calloc(n_loops + 1, sizeof *f->crossings)) ||
+        !(f->crossing = geob_calloc(n_loops + 1, FILL_CROSSING_SIZE)) ||
+        !(f->partner = geob_calloc(n_loops + 1, sizeof *f->partner))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: no memory for the report of %zu loops", n_loops);
+        goto done;
+    }
+    f->n_scan_verts = scan->n_verts;
+    f->n_scan_faces = scan->n_faces;
+    f->n_loops = n_loops;
+    for (size_t k = 0; k < n_loops; k++) {
+        const fill_loop_record *r = &loops[k];
+        size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
+        char *reason = f->reasons + k * FILL_REASON_SIZE;
+        memcpy(reason, r->reason, FILL_REASON_SIZE);
+        memcpy(f->crossing + k * FILL_CROSSING_SIZE, r->crossing, FILL_CROSSING_SIZE);
+        f->crossings[k] = r->crossings;
+        f->partner[k] = r->partner;
+        f->loops[k] = (geob_fill_loop){
+            .loop = k,
+            .n_rim_edges = scan->loop_closed[k] ? n : n - 1,
+            .n_verts_added = r->n_verts_added,
+            .n_faces_added = r->n_faces_added,
+            .filled = r->filled,
+            .reason = reason,
+        };
+    }
+    tally_loops(f);
+    if ((st = filled_mesh(scan, new_xyz, n_new_verts, new_faces, n_new_faces, &f->mesh))) {
+        if (st != GEOB_ENOMEM)
+            st = geob_fail_prefix(GEOB_ECORRUPT, "fill: the stored patches: ");
+        goto done;
+    }
+    st = check_manifold_kept(scan, f->mesh, GEOB_ECORRUPT, "(the stored patches)");
+done:
+    if (st) {
+        geob_fill_free(f);
+        return st;
+    }
+    *out = f;
+    return GEOB_OK;
 }
 
 const geob_mesh *geob_fill_mesh(const geob_fill *fill) { return fill->mesh; }

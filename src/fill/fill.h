@@ -227,6 +227,32 @@ geob_status fill_finish_patch(fill_patch *p, const geob_fill_options *o, bool *r
 geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
                             fill_shared *shared, size_t *partner, fill_patch *joined);
 
+/* Room for one loop's reason. */
+#define FILL_REASON_SIZE 160
+
+/* What the fill did with one loop, as a file keeps it (the form file, docs/formats.md):
+ * with the patches' vertices and faces, all a load needs to restore the fill without
+ * filling again. The strings end in NUL and are padded with NULs. */
+typedef struct fill_loop_record {
+    size_t n_verts_added, n_faces_added;
+    size_t crossings; /* face pairs where the loop's patches cross */
+    size_t partner;   /* the loop joined to it by one patch, or GEOB_FILL_NO_LOOP */
+    int filled;
+    char reason[FILL_REASON_SIZE];
+    char crossing[FILL_CROSSING_SIZE];
+} fill_loop_record;
+
+/* Loop k's record; k < geob_fill_n_loops(fill). */
+void fill_loop_record_get(const geob_fill *fill, size_t k, fill_loop_record *out);
+
+/* The fill of `scan` from its records: one a rim loop of the scan, then the vertices the
+ * patches added (n_new_verts by 3) and their faces (n_new_faces by 3, ids into the
+ * filled mesh, whose vertices are the scan's then the new ones). Records that disagree
+ * with the scan or with each other give GEOB_ECORRUPT, saying where. */
+geob_status fill_restore(const geob_mesh *scan, const fill_loop_record *loops, size_t n_loops,
+                         const double *new_xyz, size_t n_new_verts, const geob_id *new_faces,
+                         size_t n_new_faces, geob_fill **out);
+
 /* How a loop's reason starts (after "open chain, ... but " for a chain) where the loop
  * is a fin's rim, not a hole (fill.c, repeats_scan_face): geob_fill_n_fins counts them. */
 #define FILL_FIN_REASON "a fin, not a hole"

@@ -11,14 +11,18 @@
  *                      (n_samples u32), sample coordinates (n_samples x dim f64),
  *                      vertex coordinates (n_verts x dim f64; NaN for unused
  *                      vertices; none when n_samples is 0), the options used, the
- *                      stress report
- * The filled mesh is not stored: a load fills the holes again, as the build did.
+ *                      stress report, then (version 2 on) the fill: a record of what
+ *                      was done with each rim loop, the patches' vertices and faces
+ * A load restores the fill from the file as the build made it, so that a form answers
+ * the same whichever geobound loads it; a version 1 file, which has no fill, is filled
+ * again.
  * The checksum is 64-bit FNV-1a over header bytes 32..63 and the payload, so a count
  * that was damaged is caught as surely as a coordinate. A load checks the magic, the
  * version, the sizes against the counts and the file, the checksum, then every value
  * (ids in range, finite coordinates, options in range) before anything is built.
  */
 #include "form/form.h"
+#include "fill/fill.h"
 #include "sample/sample.h"
 
 #include <assert.h>
@@ -29,11 +33,19 @@
 #include <string.h>
 
 #define FORM_MAGIC "GEOBFORM"
-enum { FORM_VERSION = 1, FORM_HEADER_SIZE = 64 };
+enum { FORM_VERSION = 2, FORM_HEADER_SIZE = 64 };
+/* the first version that stores the fill */
+enum { FORM_VERSION_FILL = 2 };
 /* the checksum covers the header from here (the counts) */
 enum { FORM_CHECKED_FROM = 32 };
 /* bytes of the options and report blocks of version 1 */
 enum { FORM_OPTIONS_SIZE = 64, FORM_REPORT_SIZE = 48 };
+/* the fill block's counts (n_loops, n_new_verts, n_new_faces, 0: u64 each), then a
+ * record a loop: n_verts_added, n_faces_added, crossings, partner (u64 each; all ones:
+ * none), filled (u32), 0 (u32), the reason and the first crossing (NUL-padded) */
+enum { FORM_FILL_HEAD_SIZE = 32, FORM_LOOP_SIZE = 40 + FILL_REASON_SIZE + FILL_CROSSING_SIZE };
+_Static_assert(FORM_LOOP_SIZE == 248, "a loop record's size is part of the file format: "
+               "a new size needs a new version");
 
 static const geob_form_options form_defaults = {
     .struct_size = sizeof(geob_form_options),
@@ -414,6 +426,22 @@ static bool payload_size(uint64_t nv, uint64_t nf, uint64_t ns, uint64_t dim, ui
     return true;
 }
 
+/* Size of the fill block for its counts; false on overflow. */
+static bool fill_block_size(uint64_t n_loops, uint64_t n_new_verts, uint64_t n_new_faces,
+                            uint64_t *out)
+{
+    uint64_t total = FORM_FILL_HEAD_SIZE, part;
+    if (__builtin_mul_overflow(n_loops, (uint64_t)FORM_LOOP_SIZE, &part) ||
+        __builtin_add_overflow(total, part, &total) ||
+        __builtin_mul_overflow(n_new_verts, 24u, &part) ||
+        __builtin_add_overflow(total, part, &total) ||
+        __builtin_mul_overflow(n_new_faces, 12u, &part) ||
+        __builtin_add_overflow(total, part, &total))
+        return false;
+    *out = total;
+    return true;
+}
+
 /* The header's numbers, the counts a load checks before it reads on. */
 typedef struct form_header {
     uint64_t version, header_size, payload_size, checksum;
@@ -526,15 +554,63 @@ static void encode_options(unsigned char *p, const geob_form_options *o)
     encode_fields(p, FORM_OPTIONS_SIZE, &stored, options_layout, LAYOUT_SIZE(options_layout));
 }
 
+/* The fill block of the form (all counts 0 without a fill), made in memory. */
+static geob_status encode_fill(const geob_form *form, unsigned char **bytes, uint64_t *size)
+{
+    const geob_fill *fill = form->fill;
+    const geob_mesh *filled = fill ? geob_fill_mesh(fill) : NULL;
+    size_t n_loops = fill ? geob_fill_n_loops(fill) : 0;
+    size_t first_vert = fill ? geob_fill_n_scan_verts(fill) : 0;
+    size_t first_face = fill ? geob_fill_n_scan_faces(fill) : 0;
+    size_t n_new_verts = fill ? filled->n_verts - first_vert : 0;
+    size_t n_new_faces = fill ? filled->n_faces - first_face : 0;
+    *bytes = NULL;
+    if (!fill_block_size(n_loops, n_new_verts, n_new_faces, size) || *size > SIZE_MAX ||
+        !(*bytes = geob_malloc((size_t)*size)))
+        return geob_fail(GEOB_ENOMEM, "form: no memory to save the fill (%zu loops, %zu new "
+                         "vertices)", n_loops, n_new_verts);
+    unsigned char *q = *bytes;
+    put_le(q, n_loops, 8);
+    put_le(q + 8, n_new_verts, 8);
+    put_le(q + 16, n_new_faces, 8);
+    put_le(q + 24, 0, 8);
+    q += FORM_FILL_HEAD_SIZE;
+    for (size_t k = 0; k < n_loops; k++, q += FORM_LOOP_SIZE) {
+        fill_loop_record r;
+        fill_loop_record_get(fill, k, &r);
+        put_le(q, r.n_verts_added, 8);
+        put_le(q + 8, r.n_faces_added, 8);
+        put_le(q + 16, r.crossings, 8);
+        put_le(q + 24, r.partner == GEOB_FILL_NO_LOOP ? UINT64_MAX : r.partner, 8);
+        put_le(q + 32, (uint64_t)r.filled, 4);
+        put_le(q + 36, 0, 4);
+        memcpy(q + 40, r.reason, FILL_REASON_SIZE);
+        memcpy(q + 40 + FILL_REASON_SIZE, r.crossing, FILL_CROSSING_SIZE);
+    }
+    for (size_t i = 0; i < 3 * n_new_verts; i++, q += 8)
+        put_double(q, filled->xyz[3 * first_vert + i]);
+    for (size_t i = 0; i < 3 * n_new_faces; i++, q += 4)
+        put_le(q, filled->faces[3 * first_face + i], 4);
+    assert(q == *bytes + *size);
+    return GEOB_OK;
+}
+
 /* The form file into the writer `out` (opened on path when out is NULL, then
  * committed; else left to the caller). */
 static geob_status save_form(const geob_form *form, const char *path, geob_out *into)
 {
     const geob_mesh *mesh = form->mesh;
-    uint64_t size;
-    if (!payload_size(mesh->n_verts, mesh->n_faces, form->n_samples, (uint64_t)form->dim, &size))
+    uint64_t size, fill_size = 0;
+    unsigned char *fill_bytes;
+    geob_status st = encode_fill(form, &fill_bytes, &fill_size);
+    if (st)
+        return st;
+    if (!payload_size(mesh->n_verts, mesh->n_faces, form->n_samples, (uint64_t)form->dim, &size) ||
+        __builtin_add_overflow(size, fill_size, &size)) {
+        geob_free(fill_bytes);
         return geob_fail(GEOB_EINVAL, "%s: the form is too large to save",
                          path ? path : into->path);
+    }
 
     unsigned char header[FORM_HEADER_SIZE];
     unsigned char options[FORM_OPTIONS_SIZE], report[FORM_REPORT_SIZE];
@@ -574,14 +650,14 @@ static geob_status save_form(const geob_form *form, const char *path, geob_out *
     }
     h = form_fnv1a(h, options, sizeof options);
     h = form_fnv1a(h, report, sizeof report);
+    h = form_fnv1a(h, fill_bytes, (size_t)fill_size);
     hd.checksum = h;
     encode_header(header, &hd);
 
     geob_out own, *out = into ? into : &own;
-    if (!into) {
-        geob_status st = geob_out_open(&own, path);
-        if (st)
-            return st;
+    if (!into && (st = geob_out_open(&own, path))) {
+        geob_free(fill_bytes);
+        return st;
     }
     geob_out_bytes(out, header, sizeof header);
     for (size_t i = 0; i < 3 * mesh->n_verts; i++)
@@ -596,6 +672,8 @@ static geob_status save_form(const geob_form *form, const char *path, geob_out *
         geob_out_double(out, form->vertex_coords[i]);
     geob_out_bytes(out, options, sizeof options);
     geob_out_bytes(out, report, sizeof report);
+    geob_out_bytes(out, fill_bytes, (size_t)fill_size);
+    geob_free(fill_bytes);
     return into ? GEOB_OK : geob_out_commit(&own); /* errors show at the finish */
 }
 
@@ -623,6 +701,61 @@ static geob_status decode_options(const unsigned char *p, const char *name, geob
         return geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its options are out of "
                                 "range: ", name);
     return GEOB_OK;
+}
+
+/* The fill from its block at q, whose size was checked against its counts, restored on
+ * form->mesh (version 2 on). */
+static geob_status decode_fill(const unsigned char *q, const char *name, geob_form *form)
+{
+    uint64_t n_loops = get_le(q, 8), n_new_verts = get_le(q + 8, 8), n_new_faces = get_le(q + 16, 8);
+    if (!form->options.fill) {
+        if (n_loops || n_new_verts || n_new_faces || get_le(q + 24, 8))
+            return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: a fill stored for a form "
+                             "built without one", name);
+        return GEOB_OK;
+    }
+    if (get_le(q + 24, 8))
+        return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its fill's counts", name);
+    q += FORM_FILL_HEAD_SIZE;
+    geob_status st = GEOB_OK;
+    fill_loop_record *loops = geob_alloc_array((size_t)n_loops + 1, sizeof *loops);
+    double *xyz = geob_alloc_array(3 * (size_t)n_new_verts + 1, sizeof *xyz);
+    geob_id *faces = geob_alloc_array(3 * (size_t)n_new_faces + 1, sizeof *faces);
+    if (!loops || !xyz || !faces) {
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the form's fill", name);
+        goto done;
+    }
+    for (uint64_t k = 0; k < n_loops; k++, q += FORM_LOOP_SIZE) {
+        fill_loop_record *r = &loops[k];
+        uint64_t partner = get_le(q + 24, 8), filled = get_le(q + 32, 4);
+        r->n_verts_added = (size_t)get_le(q, 8);
+        r->n_faces_added = (size_t)get_le(q + 8, 8);
+        r->crossings = (size_t)get_le(q + 16, 8);
+        r->partner = partner == UINT64_MAX ? GEOB_FILL_NO_LOOP : (size_t)partner;
+        r->filled = (int)filled;
+        memcpy(r->reason, q + 40, FILL_REASON_SIZE);
+        memcpy(r->crossing, q + 40 + FILL_REASON_SIZE, FILL_CROSSING_SIZE);
+        if (filled > 1 || get_le(q + 36, 4) || (partner != UINT64_MAX && partner >= n_loops)) {
+            st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its fill's record of loop "
+                           "%llu: %s %llu", name, (unsigned long long)k,
+                           filled > 1 ? "filled =" : get_le(q + 36, 4) ? "padding" : "joined to loop",
+                           (unsigned long long)(filled > 1 ? filled : get_le(q + 36, 4) ? get_le(q + 36, 4) : partner));
+            goto done;
+        }
+    }
+    for (uint64_t i = 0; i < 3 * n_new_verts; i++, q += 8)
+        xyz[i] = get_double(q);
+    for (uint64_t i = 0; i < 3 * n_new_faces; i++, q += 4)
+        faces[i] = (geob_id)get_le(q, 4);
+    st = fill_restore(form->mesh, loops, (size_t)n_loops, xyz, (size_t)n_new_verts, faces,
+                      (size_t)n_new_faces, &form->fill);
+    if (st && st != GEOB_ENOMEM)
+        st = geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its ", name);
+done:
+    geob_free(loops);
+    geob_free(xyz);
+    geob_free(faces);
+    return st;
 }
 
 geob_status geob_form_load_buffer(const void *data, size_t len, const char *name, geob_form **out)
@@ -655,8 +788,21 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: bad header", name);
     uint64_t size = hd.payload_size, stored_sum = hd.checksum;
     uint64_t nv = hd.n_verts, nf = hd.n_faces, ns = hd.n_samples, dim = hd.dim, want;
-    if (nv >= GEOB_NONE || nf >= GEOB_NONE || ns > nv || ns == 1 || dim < 1 || dim > FORM_MAX_DIM ||
-        !payload_size(nv, nf, ns, dim, &want) || want != size)
+    bool counts_ok = nv < GEOB_NONE && nf < GEOB_NONE && ns <= nv && ns != 1 && dim >= 1 &&
+                     dim <= FORM_MAX_DIM && payload_size(nv, nf, ns, dim, &want);
+    uint64_t fill_at = want; /* version 2 on: the fill block, sized by its own counts */
+    if (counts_ok && hd.version >= FORM_VERSION_FILL) {
+        if (len - FORM_HEADER_SIZE < want + FORM_FILL_HEAD_SIZE)
+            return geob_fail(GEOB_ECORRUPT, "%s: truncated form file: %zu bytes, ends before "
+                             "its fill at byte %llu", name, len,
+                             (unsigned long long)(FORM_HEADER_SIZE + want));
+        const unsigned char *fb = p + FORM_HEADER_SIZE + fill_at;
+        uint64_t fill_size = 0;
+        counts_ok = fill_block_size(get_le(fb, 8), get_le(fb + 8, 8), get_le(fb + 16, 8),
+                                    &fill_size) &&
+                    !__builtin_add_overflow(want, fill_size, &want);
+    }
+    if (!counts_ok || want != size)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: counts (%llu vertices, %llu "
                          "faces, %llu samples, dimension %llu) disagree with the payload size",
                          name, (unsigned long long)nv, (unsigned long long)nf,
@@ -739,7 +885,9 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
             st = geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its mesh: ", name);
         goto done;
     }
-    if ((st = mesh_rim_table_build(form->mesh, &form->rim)) || (st = form_fill(form, &form->options)))
+    if ((st = mesh_rim_table_build(form->mesh, &form->rim)) ||
+        (st = hd.version >= FORM_VERSION_FILL ? decode_fill(body + fill_at, name, form)
+                                              : form_fill(form, &form->options)))
         goto done;
     *out = form;
     form = NULL;
