@@ -24,6 +24,8 @@
 typedef struct dijkstra {
     size_t n;
     double *dist;
+    mesh_arc *arc; /* the one-rings with their lengths, found once, as fast marching's
+                      graph has them */
     index_heap heap; /* heap.pos[v]: also FAR before v is reached, DONE once settled */
 } dijkstra;
 
@@ -44,7 +46,7 @@ static void dijkstra_run(const geob_mesh *mesh, dijkstra *d, geob_id source)
         state[v] = DONE;
         double dv = d->dist[v];
         for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
-            const mesh_nbr *e = &mesh->nbr[i];
+            const mesh_arc *e = &d->arc[i];
             double nd = dv + e->length;
             if (state[e->v] == DONE || nd >= d->dist[e->v])
                 continue;
@@ -117,10 +119,15 @@ static void bench_mesh(const char *name, const geob_mesh *mesh, size_t n_sources
     geob_id *sources = malloc(n_sources * sizeof *sources);
     double *dist = malloc(n * sizeof *dist);
     double *rows = malloc(n_sources * n * sizeof *rows);
-    dijkstra d = {.n = n, .dist = malloc(n * sizeof(double))};
+    dijkstra d = {.n = n, .dist = malloc(n * sizeof(double)),
+                  .arc = malloc((mesh->nbr_start[n] + 1) * sizeof(mesh_arc))};
     bool heap_ok = index_heap_init(&d.heap, n);
     geob_fmm_workspace *ws = NULL;
-    if (!sources || !dist || !rows || !d.dist || !heap_ok ||
+    for (size_t v = 0; d.arc && v < n; v++)
+        for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
+            d.arc[i] = (mesh_arc){mesh->nbr[i].v, mesh->nbr[i].rim,
+                                  mesh_nbr_length(mesh, (geob_id)v, i)};
+    if (!sources || !dist || !rows || !d.dist || !d.arc || !heap_ok ||
         geob_fmm_workspace_create(mesh, &ws)) {
         printf("%-34s skipped: out of memory\n", name);
         goto done;
@@ -140,6 +147,7 @@ done:
     free(dist);
     free(rows);
     free(d.dist);
+    free(d.arc);
     index_heap_release(&d.heap);
 }
 

@@ -140,6 +140,31 @@ static void test_errors(void)
     CHECK(m && geob_mesh_n_errors(m) == 0 && geob_mesh_n_nonmanifold_edges(m) == 1 &&
               has_problem(m, GEOB_PROBLEM_NONMANIFOLD_EDGE, "edge 0-2 has 3 faces"),
           "allow_nonmanifold: a warning, and fast marching runs");
+    if (m) {
+        /* every face of each edge, increasing: the fin edge's three, the others' one */
+        bool all_found = true;
+        for (size_t e = 0; e < m->n_edges; e++) {
+            size_t count, seen = 0;
+            const geob_id *faces = mesh_edge_all_faces(m, (geob_id)e, &count);
+            for (size_t f = 0; f < m->n_faces; f++)
+                for (int c = 0; c < 3; c++)
+                    seen += m->face_edges[3 * f + c] == e;
+            for (size_t i = 0; i + 1 < count; i++)
+                all_found = all_found && faces[i] < faces[i + 1];
+            for (size_t i = 0; i < count; i++)
+                all_found = all_found && mesh_slot_of(m->face_edges + 3 * (size_t)faces[i],
+                                                      (geob_id)e) < 3 &&
+                            m->face_edges[3 * (size_t)faces[i] +
+                                          mesh_slot_of(m->face_edges + 3 * (size_t)faces[i],
+                                                       (geob_id)e)] == e;
+            all_found = all_found && count == seen;
+        }
+        size_t count;
+        const geob_id *fin_faces = mesh_edge_all_faces(m, m->fin_edge[0], &count);
+        CHECK(all_found && m->n_fin_edges == 1 && count == 3 && fin_faces[0] == 0 &&
+                  fin_faces[1] == 1 && fin_faces[2] == 2,
+              "every edge's faces, all of them and increasing: the fin edge's 0, 1, 2");
+    }
     geob_fmm_workspace *ws = NULL;
     double dist[5];
     geob_fmm_workspace_create(m, &ws);
@@ -271,8 +296,10 @@ static void test_copy(void)
                 SAME(a->face_edges, b->face_edges, 3 * f) &&
                 SAME(a->vert_face_start, b->vert_face_start, n + 1) &&
                 SAME(a->vert_face, b->vert_face, b->vert_face_start[n]) &&
-                SAME(a->edge_face_start, b->edge_face_start, e + 1) &&
-                SAME(a->edge_face, b->edge_face, b->edge_face_start[e]) &&
+                a->n_fin_edges == b->n_fin_edges &&
+                SAME(a->fin_edge, b->fin_edge, b->n_fin_edges) &&
+                SAME(a->fin_face_start, b->fin_face_start, b->n_fin_edges + 1) &&
+                SAME(a->fin_face, b->fin_face, b->fin_face_start[b->n_fin_edges]) &&
                 SAME(a->nbr_start, b->nbr_start, n + 1) && SAME(a->nbr, b->nbr, b->nbr_start[n]) &&
                 SAME(a->is_rim_vertex, b->is_rim_vertex, n) && SAME(a->can_bend, b->can_bend, n) &&
                 SAME(a->loop_start, b->loop_start, l + 1) &&

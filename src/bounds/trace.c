@@ -353,8 +353,7 @@ static const geob_id *incident_faces(const geob_mesh *mesh, trace_point pt, size
         *count = mesh->vert_face_start[pt.v + 1] - mesh->vert_face_start[pt.v];
         return mesh->vert_face + mesh->vert_face_start[pt.v];
     }
-    *count = mesh->edge_face_start[pt.e + 1] - mesh->edge_face_start[pt.e];
-    return mesh->edge_face + mesh->edge_face_start[pt.e];
+    return mesh_edge_all_faces(mesh, pt.e, count);
 }
 
 /* A face incident to pt that has the source as a corner (the first such), or GEOB_NONE. */
@@ -466,7 +465,7 @@ static double search_source(const geob_mesh *mesh, geob_id start, geob_id source
         for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
             const mesh_nbr *e = &mesh->nbr[i];
             trace_node *nw = &ws->node[e->v];
-            double g = nv->g + e->length;
+            double g = nv->g + mesh_nbr_length(mesh, (geob_id)v, i);
             bool fresh = nw->stamp != ws->run;
             if (fresh) {
                 nw->stamp = ws->run;

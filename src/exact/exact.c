@@ -385,7 +385,7 @@ static geob_status reach_vertex(geob_exact_workspace *ws, geob_id v, double d)
      * round a twin is degenerate, no window would reach it */
     const geob_mesh *mesh = ws->mesh;
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
-        if (mesh->nbr[i].length == 0 && (st = reach_vertex(ws, mesh->nbr[i].v, d)))
+        if (mesh_nbr_length(mesh, v, i) == 0 && (st = reach_vertex(ws, mesh->nbr[i].v, d)))
             return st;
     return GEOB_OK;
 }
@@ -934,8 +934,10 @@ static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob
         if ((st = insert_window(ws, along)))
             return st;
     }
-    for (size_t i = mesh->edge_face_start[e]; i < mesh->edge_face_start[e + 1]; i++) {
-        geob_id f = mesh->edge_face[i];
+    size_t n_faces;
+    const geob_id *faces = mesh_edge_all_faces(mesh, e, &n_faces);
+    for (size_t i = 0; i < n_faces; i++) {
+        geob_id f = faces[i];
         if (f == from)
             continue;
         face_across a = across(ws, e, f);
@@ -976,8 +978,10 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w)
         return GEOB_OK; /* rays along e's line enter no face; an image on e itself is a
                            point that was spread from when it was reached (open_vertex,
                            spread_from_point) */
-    for (size_t i = mesh->edge_face_start[e]; i < mesh->edge_face_start[e + 1]; i++) {
-        geob_id f = mesh->edge_face[i];
+    size_t n_faces;
+    const geob_id *faces = mesh_edge_all_faces(mesh, e, &n_faces);
+    for (size_t i = 0; i < n_faces; i++) {
+        geob_id f = faces[i];
         if (f == w.face)
             continue;
         face_across a = across(ws, e, f);

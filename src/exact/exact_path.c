@@ -378,8 +378,8 @@ static bool shows_distance(const geob_mesh *mesh, double d, double dist, geob_id
 {
     double shortest = INFINITY;
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
-        if (mesh->nbr[i].length > 0)
-            shortest = fmin(shortest, mesh->nbr[i].length);
+        if (mesh_nbr_length(mesh, v, i) > 0)
+            shortest = fmin(shortest, mesh_nbr_length(mesh, v, i));
     return d <= dist * (1 + TRACE_TOL) + TRACE_TOL * (isfinite(shortest) ? shortest : 0);
 }
 
@@ -433,14 +433,14 @@ static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *w
     }
     double here = ws->dist[s.v], longest = 0;
     for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++)
-        longest = fmax(longest, mesh->nbr[i].length);
+        longest = fmax(longest, mesh_nbr_length(mesh, s.v, i));
     double hair = TRACE_TOL * longest, limit = here * (1 + TRACE_TOL) + hair;
     geob_id best = GEOB_NONE;
     for (int in_cluster = 0; in_cluster < 2 && best == GEOB_NONE; in_cluster++) {
         double best_d = INFINITY;
         for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++) {
             geob_id u = mesh->nbr[i].v;
-            double step = mesh->nbr[i].length;
+            double step = mesh_nbr_length(mesh, s.v, i);
             bool nearer = in_cluster ? step <= hair && ws->dist[u] + step <= limit
                                      : ws->dist[u] < here || (step == 0 && ws->dist[u] <= here);
             /* a twin ties with the source beside it: the nearer one goes first */
@@ -466,13 +466,13 @@ static geob_id edge_to_follow(const geob_mesh *mesh, const geob_exact_workspace 
 {
     double longest = 0;
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
-        longest = fmax(longest, mesh->nbr[i].length);
+        longest = fmax(longest, mesh_nbr_length(mesh, v, i));
     geob_id best = GEOB_NONE;
     double best_d = INFINITY, limit = ws->dist[v] * (1 + TRACE_TOL) + TRACE_TOL * longest;
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
         geob_id u = mesh->nbr[i].v;
-        double d = ws->dist[u] + mesh->nbr[i].length;
-        if (mesh->nbr[i].length > 0 && ws->dist[u] < ws->dist[v] && !was_recent(recent, u) &&
+        double len = mesh_nbr_length(mesh, v, i), d = ws->dist[u] + len;
+        if (len > 0 && ws->dist[u] < ws->dist[v] && !was_recent(recent, u) &&
             d <= limit && d < best_d) {
             best_d = d;
             best = u;
@@ -496,7 +496,7 @@ static geob_id twin_to_follow(const geob_mesh *mesh, const geob_exact_workspace 
             bool seen = false;
             for (size_t j = 0; j < n && !seen; j++)
                 seen = twins[j] == u;
-            if (mesh->nbr[i].length == 0 && !seen && n < TWINS_MAX)
+            if (mesh_nbr_length(mesh, twins[k], i) == 0 && !seen && n < TWINS_MAX)
                 twins[n++] = u;
         }
     for (size_t k = 1; k < n; k++)

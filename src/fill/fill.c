@@ -871,6 +871,11 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
             open_walk_chains(scan, &walks, w, walk_reason, f->reasons);
     }
     report_loops(scan, parts, &walks, f);
+    /* what made the patches is done with: the filled mesh needs the room */
+    fill_shared_release(&shared);
+    rim_walks_release(&walks);
+    geob_free(pos);
+    pos = NULL;
     /* nothing to add (a closed surface, or no hole filled): the scan as it is */
     if ((st = assemble(scan, parts, n_parts, &f->mesh)))
         goto done;

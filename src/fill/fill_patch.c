@@ -194,7 +194,7 @@ static double scan_edge_scale(const geob_mesh *scan, geob_id v)
     size_t a = scan->nbr_start[v], b = scan->nbr_start[v + 1];
     double sum = 0;
     for (size_t i = a; i < b; i++)
-        sum += scan->nbr[i].length;
+        sum += mesh_nbr_length(scan, v, i);
     return b > a ? sum / (double)(b - a) : 0.0;
 }
 

@@ -453,7 +453,7 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
         const bool bend = g->can_bend[v];
         const fmm_state *state = ws->state;
         for (size_t i = g->nbr_start[v], end = g->nbr_start[v + 1]; i < end; i++) {
-            const mesh_nbr *e = &g->nbr[i];
+            const mesh_arc *e = &g->nbr[i];
             double d = dv + e->length;
             const fmm_state *sw = &state[e->v];
             if ((sw->stamp | 1u) == settled_stamp && d >= sw->dist * (1 - FMM_TIE_MARGIN))

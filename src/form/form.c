@@ -141,10 +141,10 @@ static geob_status form_fill(geob_form *form, const geob_form_options *o)
 
 /* What a build holds besides the caller's mesh, per vertex, from peak RSS measured on
  * igea (134,345 vertices, 2 threads, /usr/bin/time): its copy of the mesh, the rim table
- * and the fill, 540 bytes; with samples, the fast-marching stencils of the caller's mesh,
+ * and the fill, 400 bytes; with samples, the fast-marching stencils of the caller's mesh,
  * every vertex's nearest samples and their places, 1,214 bytes, and the marches' states,
  * 48 bytes a thread; the store is 16 n_samples^2 on top (geob_dissim_bytes). */
-#define FORM_PLAN_COPY 540
+#define FORM_PLAN_COPY 400
 #define FORM_PLAN_MARCHES 1214
 #define FORM_PLAN_THREAD 48
 

@@ -11,6 +11,7 @@
 #define GEOB_MESH_H
 
 #include "core/core.h"
+#include "core/vec3.h"
 
 #include <pthread.h>
 #include <stdatomic.h>
@@ -123,13 +124,21 @@ geob_status mesh_stl_check_size(const void *head, size_t n_head, uint64_t file_s
 
 /* ---- the mesh ------------------------------------------------------------ */
 
-/* An edge of the one-ring of a vertex: the neighbour, the edge's length and whether
- * it is a rim edge. */
+/* An edge of the one-ring of a vertex: the neighbour and whether it is a rim edge.
+ * Its length is computed where it is needed (mesh_nbr_length): stored, it would be half
+ * of the one-rings' memory, held by every mesh whether it marches or not. */
 typedef struct mesh_nbr {
     geob_id v;
     uint32_t rim;
-    double length;
 } mesh_nbr;
+
+/* An edge of a one-ring with its length, as fast marching's graph keeps it, where
+ * every march reads it many times (mesh_stencils). */
+typedef struct mesh_arc {
+    geob_id v;
+    uint32_t rim;
+    double length;
+} mesh_arc;
 
 /* The slot (0, 1 or 2) of x among the three ids t[0..2] (a face's corners, or its
  * edges); 2 when x is neither of the first two. */
@@ -186,8 +195,8 @@ typedef struct mesh_stencils {
     size_t n_stencils;
     geob_id *order;          /* n_verts: the mesh vertex of each march number */
     geob_id *rank;           /* n_verts: the march number of each mesh vertex */
-    size_t *nbr_start;       /* n_verts + 1: one-rings, as mesh->nbr */
-    mesh_nbr *nbr;
+    size_t *nbr_start;       /* n_verts + 1: one-rings, as mesh->nbr, with lengths */
+    mesh_arc *nbr;
     uint8_t *can_bend;       /* n_verts: as mesh->can_bend */
     size_t *trigger_start;   /* n_verts + 1: the list of v is [trigger_start[v], trigger_start[v+1]) */
     mesh_trigger *trigger;   /* these three: one entry per filing */
@@ -215,12 +224,17 @@ struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies e
     geob_id *edge_faces;   /* n_edges by 2, the first two faces; GEOB_NONE if fewer */
     uint32_t *edge_n_faces;
     geob_id *face_edges;   /* n_faces by 3: edge k joins corners k and k+1 */
-    /* faces of vertex v: vert_face[vert_face_start[v] .. vert_face_start[v + 1]), and
-     * of edge e (all of them): edge_face[edge_face_start[e] .. [e + 1]); increasing */
+    /* faces of vertex v: vert_face[vert_face_start[v] .. vert_face_start[v + 1]),
+     * increasing */
     size_t *vert_face_start;
     geob_id *vert_face;
-    size_t *edge_face_start;
-    geob_id *edge_face;
+    /* the edges of more than two faces (non-manifold), increasing, and all their faces:
+     * those of fin_edge[k] are fin_face[fin_face_start[k] .. [k + 1]), increasing;
+     * every other edge's are its edge_faces (mesh_edge_all_faces) */
+    size_t n_fin_edges;
+    geob_id *fin_edge;
+    size_t *fin_face_start;
+    geob_id *fin_face;
 
     /* one-rings: neighbours of v are nbr[nbr_start[v] .. nbr_start[v+1]) */
     size_t *nbr_start;
@@ -253,6 +267,36 @@ struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies e
     pthread_mutex_t stencils_lock; /* held while they are built */
     bool lock_made;                /* stencils_lock initialised */
 };
+
+/* The place k of fin edge e in fin_edge (which holds it): a binary search. */
+static inline size_t mesh_fin_index(const geob_mesh *mesh, geob_id e)
+{
+    size_t lo = 0, hi = mesh->n_fin_edges;
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (mesh->fin_edge[mid] <= e)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* Every face of edge e, increasing: *count of them from the pointer returned. */
+static inline const geob_id *mesh_edge_all_faces(const geob_mesh *mesh, geob_id e, size_t *count)
+{
+    *count = mesh->edge_n_faces[e];
+    if (*count <= 2)
+        return mesh->edge_faces + 2 * (size_t)e;
+    return mesh->fin_face + mesh->fin_face_start[mesh_fin_index(mesh, e)];
+}
+
+/* The length of the edge from v to its one-ring neighbour i (nbr_start[v] <= i <
+ * nbr_start[v + 1]): the same double, bit for bit, whichever end is v. */
+static inline double mesh_nbr_length(const geob_mesh *mesh, geob_id v, size_t i)
+{
+    return vec3_dist(mesh->xyz + 3 * (size_t)v, mesh->xyz + 3 * (size_t)mesh->nbr[i].v);
+}
 
 /* The slot (0..2) of edge e in face f: slot k joins corners k and k + 1. */
 static inline int mesh_edge_slot(const geob_mesh *mesh, geob_id f, geob_id e)

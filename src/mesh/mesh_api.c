@@ -287,8 +287,9 @@ geob_status mesh_copy(const geob_mesh *src, geob_mesh **out_mesh)
     COPY(face_edges, 3 * f);
     COPY(vert_face_start, n + 1);
     COPY(vert_face, src->vert_face_start ? src->vert_face_start[n] : 0);
-    COPY(edge_face_start, e + 1);
-    COPY(edge_face, src->edge_face_start ? src->edge_face_start[e] : 0);
+    COPY(fin_edge, src->n_fin_edges);
+    COPY(fin_face_start, src->n_fin_edges + 1);
+    COPY(fin_face, src->fin_face_start ? src->fin_face_start[src->n_fin_edges] : 0);
     COPY(nbr_start, n + 1);
     COPY(nbr, src->nbr_start ? src->nbr_start[n] : 0);
     COPY(is_rim_vertex, n);
@@ -322,8 +323,9 @@ void geob_mesh_free(geob_mesh *mesh)
     geob_free(mesh->face_edges);
     geob_free(mesh->vert_face_start);
     geob_free(mesh->vert_face);
-    geob_free(mesh->edge_face_start);
-    geob_free(mesh->edge_face);
+    geob_free(mesh->fin_edge);
+    geob_free(mesh->fin_face_start);
+    geob_free(mesh->fin_face);
     geob_free(mesh->nbr_start);
     geob_free(mesh->nbr);
     geob_free(mesh->is_rim_vertex);

@@ -44,11 +44,13 @@ void mesh_data_release(mesh_data *md)
     mesh_data_init(md, md->name, md->loc_kind);
 }
 
-static geob_status grow_verts(mesh_data *md, size_t want)
+/* Room for `want` vertices: exactly that many when the count is known (a reserve), else
+ * doubled, so that adding one at a time costs amortised O(1). */
+static geob_status grow_verts(mesh_data *md, size_t want, bool exact)
 {
     if (want <= md->cap_verts)
         return GEOB_OK;
-    size_t cap = md->cap_verts ? md->cap_verts : 1024;
+    size_t cap = exact ? want : md->cap_verts ? md->cap_verts : 1024;
     while (cap < want)
         cap = cap > SIZE_MAX / 2 ? want : 2 * cap;
     double *xyz = geob_realloc_array(md->xyz, cap, 3 * sizeof *xyz);
@@ -63,11 +65,12 @@ static geob_status grow_verts(mesh_data *md, size_t want)
     return GEOB_OK;
 }
 
-static geob_status grow_tris(mesh_data *md, size_t want)
+/* Room for `want` triangles, as grow_verts(). */
+static geob_status grow_tris(mesh_data *md, size_t want, bool exact)
 {
     if (want <= md->cap_tris)
         return GEOB_OK;
-    size_t cap = md->cap_tris ? md->cap_tris : 2048;
+    size_t cap = exact ? want : md->cap_tris ? md->cap_tris : 2048;
     while (cap < want)
         cap = cap > SIZE_MAX / 2 ? want : 2 * cap;
     int64_t *tris = geob_realloc_array(md->tris, cap, 3 * sizeof *tris);
@@ -90,8 +93,8 @@ geob_status mesh_data_reserve(mesh_data *md, size_t more_verts, size_t more_tris
     size_t nv, nt;
     if (!geob_add_ok(md->n_verts, more_verts, &nv) || !geob_add_ok(md->n_tris, more_tris, &nt))
         return geob_fail(GEOB_ENOMEM, "%s: element counts overflow", md->name);
-    geob_status st = grow_verts(md, nv);
-    return st ? st : grow_tris(md, nt);
+    geob_status st = grow_verts(md, nv, true);
+    return st ? st : grow_tris(md, nt, true);
 }
 
 geob_status mesh_data_polygon_room(mesh_data *md, size_t n)
@@ -112,7 +115,7 @@ geob_status mesh_data_polygon_room(mesh_data *md, size_t n)
 geob_status mesh_data_add_vertex(mesh_data *md, double x, double y, double z, uint64_t loc)
 {
     if (md->n_verts == md->cap_verts) {
-        geob_status st = grow_verts(md, md->n_verts + 1);
+        geob_status st = grow_verts(md, md->n_verts + 1, false);
         if (st)
             return st;
     }
@@ -182,7 +185,7 @@ geob_status mesh_data_add_polygon(mesh_data *md, size_t n, const int64_t *idx, u
                           where, polygon, n);
         return GEOB_OK;
     }
-    geob_status st = grow_tris(md, md->n_tris + (n - 2));
+    geob_status st = grow_tris(md, md->n_tris + (n - 2), false);
     if (st)
         return st;
     for (size_t k = 1; k + 1 < n; k++) {
@@ -442,6 +445,13 @@ geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_me
     if ((st = take_triangles(md, mesh, &tri_loc, &tri_polygon)))
         goto done;
     mesh->n_verts = md->n_verts;
+    if (md->cap_verts > md->n_verts && md->n_verts) {
+        /* the reader's room grew by doubling: the mesh keeps only what it holds (keeping
+         * the larger block is harmless if the shrink fails) */
+        double *fit = geob_realloc_array(md->xyz, md->n_verts, 3 * sizeof *fit);
+        if (fit)
+            md->xyz = fit;
+    }
     mesh->xyz = md->xyz; /* taken over */
     md->xyz = NULL;
     md->cap_verts = 0;

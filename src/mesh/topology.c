@@ -112,13 +112,43 @@ static size_t most_vertex_faces(const geob_mesh *mesh)
     return most;
 }
 
-static geob_status build_edge_faces(geob_mesh *mesh)
+/* The fin edges (more than two faces) and all their faces; any other edge's faces are
+ * its edge_faces already. */
+static geob_status build_fin_faces(geob_mesh *mesh)
 {
-    size_t ne = mesh->n_edges, nf = mesh->n_faces;
-    if (!(mesh->edge_face_start = geob_calloc(ne + 1, sizeof *mesh->edge_face_start)) ||
-        !(mesh->edge_face = geob_alloc_array(3 * nf + 1, sizeof *mesh->edge_face)))
-        return geob_fail(GEOB_ENOMEM, "%s: no memory for the edge-face incidences", mesh->name);
-    fill_incidence(mesh->face_edges, nf, ne, mesh->edge_face_start, mesh->edge_face);
+    size_t ne = mesh->n_edges, nf = mesh->n_faces, n_fins = 0, n_slots = 0;
+    for (size_t e = 0; e < ne; e++)
+        if (mesh->edge_n_faces[e] > 2) {
+            n_fins++;
+            n_slots += mesh->edge_n_faces[e];
+        }
+    mesh->n_fin_edges = n_fins;
+    if (!(mesh->fin_edge = geob_alloc_array(n_fins + 1, sizeof *mesh->fin_edge)) ||
+        !(mesh->fin_face_start = geob_calloc(n_fins + 2, sizeof *mesh->fin_face_start)) ||
+        !(mesh->fin_face = geob_alloc_array(n_slots + 1, sizeof *mesh->fin_face)))
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the faces of %zu non-manifold edges",
+                         mesh->name, n_fins);
+    for (size_t e = 0, k = 0; e < ne; e++)
+        if (mesh->edge_n_faces[e] > 2) {
+            mesh->fin_edge[k] = (geob_id)e;
+            mesh->fin_face_start[k + 1] = mesh->fin_face_start[k] + mesh->edge_n_faces[e];
+            k++;
+        }
+    if (!n_fins)
+        return GEOB_OK;
+    size_t *filled = geob_calloc(n_fins, sizeof *filled);
+    if (!filled)
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the faces of %zu non-manifold edges",
+                         mesh->name, n_fins);
+    for (size_t f = 0; f < nf; f++) /* in face order: each edge's faces increasing */
+        for (int c = 0; c < 3; c++) {
+            geob_id e = mesh->face_edges[3 * f + c];
+            if (mesh->edge_n_faces[e] > 2) {
+                size_t k = mesh_fin_index(mesh, e);
+                mesh->fin_face[mesh->fin_face_start[k] + filled[k]++] = (geob_id)f;
+            }
+        }
+    geob_free(filled);
     return GEOB_OK;
 }
 
@@ -213,7 +243,7 @@ done:
     return st;
 }
 
-/* One-rings (neighbours with edge lengths and rim flags), rim counts, mean edge length. */
+/* One-rings (neighbours and rim flags), rim counts, mean edge length. */
 static geob_status build_one_rings(geob_mesh *mesh)
 {
     size_t n = mesh->n_verts, ne = mesh->n_edges;
@@ -238,8 +268,8 @@ static geob_status build_one_rings(geob_mesh *mesh)
         double len = vec3_dist(mesh->xyz + 3 * u, mesh->xyz + 3 * v);
         uint32_t rim = mesh->edge_n_faces[e] == 1;
         total += len;
-        mesh->nbr[fill[u]++] = (mesh_nbr){v, rim, len};
-        mesh->nbr[fill[v]++] = (mesh_nbr){u, rim, len};
+        mesh->nbr[fill[u]++] = (mesh_nbr){v, rim};
+        mesh->nbr[fill[v]++] = (mesh_nbr){u, rim};
         if (rim) {
             mesh->n_rim_edges++;
             mesh->is_rim_vertex[u] = mesh->is_rim_vertex[v] = 1;
@@ -473,7 +503,7 @@ geob_status mesh_topology_build(geob_mesh *mesh, const mesh_locations *where,
     if (!st)
         st = build_edges(mesh, where, allow_nonmanifold);
     if (!st)
-        st = build_edge_faces(mesh);
+        st = build_fin_faces(mesh);
     if (!st)
         st = build_one_rings(mesh);
     if (!st)
