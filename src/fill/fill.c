@@ -745,6 +745,28 @@ static void count_parts(geob_fill *f, size_t k, const loop_parts *lp)
     }
 }
 
+/* A fill of the scan with its report's arrays, every loop's zeroed; NULL without the
+ * memory. */
+static geob_fill *new_report(const geob_mesh *scan)
+{
+    size_t n = scan->n_rim_loops;
+    geob_fill *f = geob_calloc(1, sizeof *f);
+    if (!f)
+        return NULL;
+    f->n_scan_verts = scan->n_verts;
+    f->n_scan_faces = scan->n_faces;
+    f->n_loops = n;
+    if (!(f->loops = geob_calloc(n + 1, sizeof *f->loops)) ||
+        !(f->reasons = geob_calloc(n + 1, FILL_REASON_SIZE)) ||
+        !(f->crossings = geob_calloc(n + 1, sizeof *f->crossings)) ||
+        !(f->crossing = geob_calloc(n + 1, FILL_CROSSING_SIZE)) ||
+        !(f->partner = geob_calloc(n + 1, sizeof *f->partner))) {
+        geob_fill_free(f);
+        return NULL;
+    }
+    return f;
+}
+
 /* The fill's totals from its loops' reports. */
 static void tally_loops(geob_fill *f)
 {
@@ -815,13 +837,8 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
     rim_walks walks = {0, NULL, NULL, NULL, NULL, NULL};
     char walk_reason[FILL_REASON_SIZE];
     fill_patch *joined = NULL; /* by the lower loop id: the patch joining two loops */
-    geob_fill *f = geob_calloc(1, sizeof *f);
+    geob_fill *f = new_report(scan);
     if (!f || !(pos = geob_calloc(scan->n_verts + 1, sizeof *pos)) ||
-        !(f->loops = geob_calloc(n_loops + 1, sizeof *f->loops)) ||
-        !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE)) ||
-        !(f->crossings = geob_calloc(n_loops + 1, sizeof *f->crossings)) ||
-        !(f->crossing = geob_calloc(n_loops + 1, FILL_CROSSING_SIZE)) ||
-        !(f->partner = geob_calloc(n_loops + 1, sizeof *f->partner)) ||
         !(joined = geob_calloc(n_loops + 1, sizeof *joined))) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory for the report of %zu loops", n_loops);
         goto done;
@@ -837,9 +854,6 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
         st = geob_fail(GEOB_ENOMEM, "fill: no memory for the report of %zu loops", n_loops);
         goto done;
     }
-    f->n_scan_verts = scan->n_verts;
-    f->n_scan_faces = scan->n_faces;
-    f->n_loops = n_loops;
     for (size_t k = 0; k < n_parts; k++) {
         if (report_progress(&o, (double)k / (double)n_parts)) {
             st = geob_fail(GEOB_ECANCELED, "fill: canceled by the progress callback");
@@ -975,19 +989,12 @@ geob_status fill_restore(const geob_mesh *scan, const fill_loop_record *loops, s
     if (sum_verts != n_new_verts || sum_faces != n_new_faces)
         return geob_fail(GEOB_ECORRUPT, "fill: the loops' records do not add up to the %zu "
                          "vertices and %zu faces stored", n_new_verts, n_new_faces);
-    geob_fill *f = geob_calloc(1, sizeof *f);
+    geob_fill *f = new_report(scan);
     geob_status st = GEOB_OK;
-    if (!f || !(f->loops = geob_calloc(n_loops + 1, sizeof *f->loops)) ||
-        !(f->reasons = geob_calloc(n_loops + 1, FILL_REASON_SIZE)) ||
-        !(f->crossings = geob_calloc(n_loops + 1, sizeof *f->crossings)) ||
-        !(f->crossing = geob_calloc(n_loops + 1, FILL_CROSSING_SIZE)) ||
-        !(f->partner = geob_calloc(n_loops + 1, sizeof *f->partner))) {
+    if (!f) {
         st = geob_fail(GEOB_ENOMEM, "fill: no memory for the report of %zu loops", n_loops);
         goto done;
     }
-    f->n_scan_verts = scan->n_verts;
-    f->n_scan_faces = scan->n_faces;
-    f->n_loops = n_loops;
     for (size_t k = 0; k < n_loops; k++) {
         const fill_loop_record *r = &loops[k];
         size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
