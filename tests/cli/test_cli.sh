@@ -266,8 +266,12 @@ if mkfifo "$tmp/set_fifo.ply" 2>/dev/null; then
     wait_for 60 has_temporary
     seen=$?
     kill -TERM "$p"
+    # then a reader comes (a read-write open does not wait): a ThreadSanitizer build
+    # holds a signal back until the call it arrived in, the fifo's open, returns
+    exec 4<>"$tmp/set_fifo.ply"
     wait "$p"
     rc=$?
+    exec 4>&-
     check "SIGTERM between two outputs (TSV's temporary seen: $([ $seen -eq 0 ] && echo yes || echo no)): ended by it (status $rc), old TSV intact, no temporary" -- \
         sh -c "[ $seen -eq 0 ] && [ $rc -eq 143 ] && grep -qx 'old tsv' '$tmp/set.tsv' && ! ls -A '$tmp' | grep -q geobound-tmp"
     rm -f "$tmp/set_fifo.ply"
