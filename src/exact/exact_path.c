@@ -377,9 +377,11 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
 static bool shows_distance(const geob_mesh *mesh, double d, double dist, geob_id v)
 {
     double shortest = INFINITY;
-    for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
-        if (mesh_nbr_length(mesh, v, i) > 0)
-            shortest = fmin(shortest, mesh_nbr_length(mesh, v, i));
+    for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
+        double len = mesh_nbr_length(mesh, v, i);
+        if (len > 0)
+            shortest = fmin(shortest, len);
+    }
     return d <= dist * (1 + TRACE_TOL) + TRACE_TOL * (isfinite(shortest) ? shortest : 0);
 }
 

@@ -27,6 +27,7 @@
 
 #include <assert.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -726,20 +727,21 @@ static geob_status decode_fill(const unsigned char *q, const char *name, geob_fo
         goto done;
     }
     for (uint64_t k = 0; k < n_loops; k++, q += FORM_LOOP_SIZE) {
+        /* the values as stored: fill_restore() checks them against each other */
         fill_loop_record *r = &loops[k];
         uint64_t partner = get_le(q + 24, 8), filled = get_le(q + 32, 4);
         r->n_verts_added = (size_t)get_le(q, 8);
         r->n_faces_added = (size_t)get_le(q + 8, 8);
         r->crossings = (size_t)get_le(q + 16, 8);
-        r->partner = partner == UINT64_MAX ? GEOB_FILL_NO_LOOP : (size_t)partner;
-        r->filled = (int)filled;
+        r->partner = partner == UINT64_MAX ? GEOB_FILL_NO_LOOP
+                     : partner < SIZE_MAX  ? (size_t)partner
+                                           : (size_t)n_loops; /* out of range either way */
+        r->filled = filled <= INT_MAX ? (int)filled : -1;     /* refused either way */
         memcpy(r->reason, q + 40, FILL_REASON_SIZE);
         memcpy(r->crossing, q + 40 + FILL_REASON_SIZE, FILL_CROSSING_SIZE);
-        if (filled > 1 || get_le(q + 36, 4) || (partner != UINT64_MAX && partner >= n_loops)) {
+        if (get_le(q + 36, 4)) {
             st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its fill's record of loop "
-                           "%llu: %s %llu", name, (unsigned long long)k,
-                           filled > 1 ? "filled =" : get_le(q + 36, 4) ? "padding" : "joined to loop",
-                           (unsigned long long)(filled > 1 ? filled : get_le(q + 36, 4) ? get_le(q + 36, 4) : partner));
+                           "%llu: padding not 0", name, (unsigned long long)k);
             goto done;
         }
     }
