@@ -44,6 +44,17 @@ void mesh_data_release(mesh_data *md)
     mesh_data_init(md, md->name, md->loc_kind);
 }
 
+/* Input locations are kept only for inputs that have them (not arrays). */
+static uint64_t vertex_loc(const mesh_data *md, size_t v)
+{
+    return md->vert_loc ? md->vert_loc[v] : 0;
+}
+
+static uint64_t triangle_loc(const mesh_data *md, size_t t)
+{
+    return md->tri_loc ? md->tri_loc[t] : 0;
+}
+
 /* Room for `want` vertices: exactly that many when the count is known (a reserve), else
  * doubled, so that adding one at a time costs amortised O(1). */
 static geob_status grow_verts(mesh_data *md, size_t want, bool exact)
@@ -56,10 +67,11 @@ static geob_status grow_verts(mesh_data *md, size_t want, bool exact)
     double *xyz = geob_realloc_array(md->xyz, cap, 3 * sizeof *xyz);
     if (xyz)
         md->xyz = xyz;
-    uint64_t *loc = xyz ? geob_realloc_array(md->vert_loc, cap, sizeof *loc) : NULL;
+    uint64_t *loc = xyz && md->loc_kind != MESH_LOC_NONE
+                        ? geob_realloc_array(md->vert_loc, cap, sizeof *loc) : NULL;
     if (loc)
         md->vert_loc = loc;
-    if (!xyz || !loc)
+    if (!xyz || (!loc && md->loc_kind != MESH_LOC_NONE))
         return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu vertices", md->name, want);
     md->cap_verts = cap;
     return GEOB_OK;
@@ -79,10 +91,11 @@ static geob_status grow_tris(mesh_data *md, size_t want, bool exact)
     size_t *poly = tris ? geob_realloc_array(md->tri_polygon, cap, sizeof *poly) : NULL;
     if (poly)
         md->tri_polygon = poly;
-    uint64_t *loc = poly ? geob_realloc_array(md->tri_loc, cap, sizeof *loc) : NULL;
+    uint64_t *loc = poly && md->loc_kind != MESH_LOC_NONE
+                        ? geob_realloc_array(md->tri_loc, cap, sizeof *loc) : NULL;
     if (loc)
         md->tri_loc = loc;
-    if (!tris || !poly || !loc)
+    if (!tris || !poly || (!loc && md->loc_kind != MESH_LOC_NONE))
         return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu triangles", md->name, want);
     md->cap_tris = cap;
     return GEOB_OK;
@@ -123,7 +136,9 @@ geob_status mesh_data_add_vertex(mesh_data *md, double x, double y, double z, ui
     p[0] = x;
     p[1] = y;
     p[2] = z;
-    md->vert_loc[md->n_verts++] = loc;
+    if (md->vert_loc)
+        md->vert_loc[md->n_verts] = loc;
+    md->n_verts++;
     return GEOB_OK;
 }
 
@@ -194,7 +209,8 @@ geob_status mesh_data_add_polygon(mesh_data *md, size_t n, const int64_t *idx, u
         t[1] = idx[k];
         t[2] = idx[k + 1];
         md->tri_polygon[md->n_tris] = polygon;
-        md->tri_loc[md->n_tris] = loc;
+        if (md->tri_loc)
+            md->tri_loc[md->n_tris] = loc;
         md->n_tris++;
     }
     return GEOB_OK;
@@ -209,16 +225,18 @@ void mesh_face_label(char *buf, size_t size, const mesh_locations *where, size_t
         snprintf(buf, size, "face %zu (mesh face %zu)", input, face);
 }
 
-/* Copy valid triangles into the mesh, recording the invalid ones. Keeps, per kept
- * triangle, its location for later messages. */
+/* Move the valid triangles into the mesh, recording the invalid ones, and release md's.
+ * Keeps, per kept triangle, its location (where the input has them) and its input
+ * face's number (where that is not the triangle's own) for later messages. */
 static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri_loc_out,
                                   size_t **tri_polygon_out)
 {
     size_t n_kept = 0;
+    bool renumbered = false;
     mesh->faces = geob_alloc_array(md->n_tris, 3 * sizeof *mesh->faces);
-    uint64_t *tri_loc = geob_alloc_array(md->n_tris, sizeof *tri_loc);
+    uint64_t *tri_loc = md->tri_loc ? geob_alloc_array(md->n_tris, sizeof *tri_loc) : NULL;
     size_t *tri_polygon = geob_alloc_array(md->n_tris, sizeof *tri_polygon);
-    if (!mesh->faces || !tri_loc || !tri_polygon) {
+    if (!mesh->faces || (md->tri_loc && !tri_loc) || !tri_polygon) {
         geob_free(tri_loc);
         geob_free(tri_polygon);
         return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu faces", md->name, md->n_tris);
@@ -231,7 +249,7 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
         bool ok = true;
         for (int k = 0; k < 3 && ok; k++) {
             if (v[k] < 0 || (uint64_t)v[k] >= md->n_verts) {
-                mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->tri_loc[t]);
+                mesh_loc_format(where, sizeof where, md->name, md->loc_kind, triangle_loc(md, t));
                 mesh_problems_add(&md->problems, GEOB_PROBLEM_INDEX_RANGE, 1, (geob_id)face,
                                   GEOB_NONE, "%sface %zu uses vertex %lld of %zu%s (left out)",
                                   where, face, (long long)v[k] + base, md->n_verts,
@@ -241,7 +259,7 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
         }
         if (ok && (v[0] == v[1] || v[1] == v[2] || v[0] == v[2])) {
             int64_t rep = v[0] == v[1] || v[0] == v[2] ? v[0] : v[1];
-            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->tri_loc[t]);
+            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, triangle_loc(md, t));
             mesh_problems_add(&md->problems, GEOB_PROBLEM_REPEATED_VERTEX, 1, (geob_id)face,
                               (geob_id)rep, "%sface %zu uses vertex %lld twice (%lld %lld %lld; "
                               "left out)", where, face, (long long)rep + base,
@@ -253,11 +271,25 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
             continue;
         for (int k = 0; k < 3; k++)
             mesh->faces[3 * n_kept + k] = (geob_id)v[k];
-        tri_loc[n_kept] = md->tri_loc[t];
+        if (tri_loc)
+            tri_loc[n_kept] = md->tri_loc[t];
         tri_polygon[n_kept] = face;
+        renumbered = renumbered || face != n_kept;
         n_kept++;
     }
     mesh->n_faces = n_kept;
+    if (!renumbered) { /* every triangle is its input face: no table needed */
+        geob_free(tri_polygon);
+        tri_polygon = NULL;
+    }
+    /* the mesh's copy is all that is read from here on */
+    geob_free(md->tris);
+    geob_free(md->tri_polygon);
+    geob_free(md->tri_loc);
+    md->tris = NULL;
+    md->tri_polygon = NULL;
+    md->tri_loc = NULL;
+    md->cap_tris = 0;
     *tri_loc_out = tri_loc;
     *tri_polygon_out = tri_polygon;
     return GEOB_OK;
@@ -272,7 +304,7 @@ static void check_coordinates(mesh_data *md)
             fabs(p[2]) <= GEOB_COORD_LIMIT)
             continue;
         char where[256];
-        mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->vert_loc[v]);
+        mesh_loc_format(where, sizeof where, md->name, md->loc_kind, vertex_loc(md, v));
         if (finite) /* past the limit: lengths' fourth powers would overflow */
             mesh_problems_add(&md->problems, GEOB_PROBLEM_NONFINITE, 1, (geob_id)v, GEOB_NONE,
                               "%svertex %lld has a coordinate beyond %g (%g %g %g): too large "
@@ -323,7 +355,7 @@ static geob_status check_duplicates(mesh_data *md)
         const vertex_key *a = &keys[first], *b = &keys[k];
         if (a->x == b->x && a->y == b->y && a->z == b->z) {
             char where[256];
-            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, md->vert_loc[b->v]);
+            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, vertex_loc(md, b->v));
             mesh_problems_add(&md->problems, GEOB_PROBLEM_DUPLICATE_VERTEX, 0, b->v, a->v,
                               "%svertex %lld has the coordinates of vertex %lld (%g %g %g)", where,
                               (long long)b->v + md->index_base, (long long)a->v + md->index_base,
@@ -364,7 +396,8 @@ static void check_degenerate(mesh_data *md, const geob_mesh *mesh, const mesh_lo
         double longest2 = fmax(l1, fmax(l2, l3));
         if (!(twice_area > 1e-12 * longest2)) {
             char where[256], face[64], shape[160];
-            mesh_loc_format(where, sizeof where, md->name, md->loc_kind, where_at->face_loc[f]);
+            mesh_loc_format(where, sizeof where, md->name, md->loc_kind,
+                            where_at->face_loc ? where_at->face_loc[f] : 0);
             mesh_face_label(face, sizeof face, where_at, f);
             long long base = md->index_base;
             /* a needle: two corners (nearly) at one place; else a cap: one corner on the
@@ -429,9 +462,10 @@ geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_me
     geob_mesh *mesh = NULL;
     *out = NULL;
 
-    if (md->n_verts >= GEOB_NONE || md->n_tris >= GEOB_NONE) {
-        st = geob_fail(GEOB_ELIMIT, "%s: %zu vertices and %zu faces; geobound takes fewer "
-                       "than %u of each", md->name, md->n_verts, md->n_tris, GEOB_NONE);
+    if (md->n_verts >= GEOB_NONE || md->n_tris > GEOB_MAX_FACES) {
+        st = geob_fail(GEOB_ELIMIT, "%s: %zu vertices and %zu triangles; geobound takes fewer "
+                       "than %u vertices and at most %zu triangles", md->name, md->n_verts,
+                       md->n_tris, GEOB_NONE, GEOB_MAX_FACES);
         goto done;
     }
     if (!(mesh = geob_calloc(1, sizeof *mesh)) || !(mesh->name = geob_strdup(md->name)) ||
