@@ -139,15 +139,15 @@ static void bench_punched(const char *name, const geob_mesh *mesh, size_t n_hole
     for (size_t v = stride / 2; v < n && made < n_holes; v += stride) {
         bool apart = !near[v];
         for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1] && apart; i++)
-            apart = !near[mesh->nbr[i].v];
+            apart = !near[mesh->nbr[i]];
         if (!apart)
             continue;
         inside[v] = near[v] = 1;
         for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
-            geob_id u = mesh->nbr[i].v;
+            geob_id u = mesh->nbr[i];
             inside[u] = near[u] = 1;
             for (size_t k = mesh->nbr_start[u]; k < mesh->nbr_start[u + 1]; k++)
-                near[mesh->nbr[k].v] = 1; /* the next hole's ring keeps off this one */
+                near[mesh->nbr[k]] = 1; /* the next hole's ring keeps off this one */
         }
         made++;
     }

@@ -125,7 +125,7 @@ static void bench_mesh(const char *name, const geob_mesh *mesh, size_t n_sources
     geob_fmm_workspace *ws = NULL;
     for (size_t v = 0; d.arc && v < n; v++)
         for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
-            d.arc[i] = (mesh_arc){mesh->nbr[i].v, mesh->nbr[i].rim,
+            d.arc[i] = (mesh_arc){mesh->nbr[i], mesh_nbr_is_rim(mesh, i),
                                   mesh_nbr_length(mesh, (geob_id)v, i)};
     if (!sources || !dist || !rows || !d.dist || !d.arc || !heap_ok ||
         geob_fmm_workspace_create(mesh, &ws)) {

@@ -100,6 +100,9 @@ GEOB_API const char *geob_errmsg(void);
 typedef uint32_t geob_id;
 /** "No element". */
 #define GEOB_NONE ((geob_id)0xffffffffu)
+/** The most faces a mesh may have (715,827,882): its tables of face corners and of
+ *  one-ring edges, six per face at most, are indexed by 32 bits. */
+#define GEOB_MAX_FACES ((size_t)0xffffffffu / 6)
 
 /** Pipeline stages, as reported to progress callbacks. */
 typedef enum geob_stage {
@@ -310,8 +313,9 @@ GEOB_API geob_status geob_mesh_read_buffer(const void *data, size_t size, const 
  * @param[in]  faces    n_faces by 3 vertex ids.
  * @param[in]  options  NULL for defaults; format is ignored.
  * @param[out] mesh     The mesh, or NULL on failure.
- * @return GEOB_OK; GEOB_EINVAL for NULL arrays with non-zero counts or more than
- *         GEOB_NONE - 1 elements; otherwise as geob_mesh_read().
+ * @return GEOB_OK; GEOB_EINVAL for NULL arrays with non-zero counts, GEOB_NONE or
+ *         more vertices, or more than GEOB_MAX_FACES faces; otherwise as
+ *         geob_mesh_read().
  * Thread safety: any number of calls at once, each with its own output.
  */
 GEOB_API geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,

@@ -408,7 +408,7 @@ static geob_id lowest_neighbour(const geob_mesh *mesh, const double *dist, geob_
     geob_id best = GEOB_NONE;
     double best_d = INFINITY;
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
-        geob_id w = mesh->nbr[i].v;
+        geob_id w = mesh->nbr[i];
         if (w == source)
             return w;
         if (dist[w] < best_d) {
@@ -463,8 +463,8 @@ static double search_source(const geob_mesh *mesh, geob_id start, geob_id source
             return nv->g;
         }
         for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
-            const mesh_nbr *e = &mesh->nbr[i];
-            trace_node *nw = &ws->node[e->v];
+            geob_id w = mesh->nbr[i];
+            trace_node *nw = &ws->node[w];
             double g = nv->g + mesh_nbr_length(mesh, (geob_id)v, i);
             bool fresh = nw->stamp != ws->run;
             if (fresh) {
@@ -475,11 +475,11 @@ static double search_source(const geob_mesh *mesh, geob_id start, geob_id source
             }
             nw->g = g;
             nw->hops = nv->hops + 1;
-            double key = g + vec3_dist(mesh->xyz + 3 * (size_t)e->v, xs);
+            double key = g + vec3_dist(mesh->xyz + 3 * (size_t)w, xs);
             if (fresh)
-                index_heap_push(&ws->heap, key, e->v);
+                index_heap_push(&ws->heap, key, w);
             else
-                index_heap_lower(&ws->heap, e->v, key);
+                index_heap_lower(&ws->heap, w, key);
         }
     }
     *hops = 0;

@@ -385,7 +385,7 @@ static geob_status reach_vertex(geob_exact_workspace *ws, geob_id v, double d)
      * round a twin is degenerate, no window would reach it */
     const geob_mesh *mesh = ws->mesh;
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++)
-        if (mesh_nbr_length(mesh, v, i) == 0 && (st = reach_vertex(ws, mesh->nbr[i].v, d)))
+        if (mesh_nbr_length(mesh, v, i) == 0 && (st = reach_vertex(ws, mesh->nbr[i], d)))
             return st;
     return GEOB_OK;
 }

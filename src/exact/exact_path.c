@@ -237,10 +237,10 @@ static geob_id vertex_at_point(const geob_mesh *mesh, const geob_exact_workspace
     geob_id ends[2] = {p, q};
     for (int end = 0; end < 2; end++)
         for (size_t i = mesh->nbr_start[ends[end]]; i < mesh->nbr_start[ends[end] + 1]; i++) {
-            geob_id u = mesh->nbr[i].v;
+            geob_id u = mesh->nbr[i];
             for (size_t j = mesh->nbr_start[u]; j <= mesh->nbr_start[u + 1]; j++) {
                 /* u's neighbours, then u itself */
-                geob_id c = j < mesh->nbr_start[u + 1] ? mesh->nbr[j].v : u;
+                geob_id c = j < mesh->nbr_start[u + 1] ? mesh->nbr[j] : u;
                 double gap = vec3_dist(mesh->xyz + 3 * (size_t)c, at);
                 if (gap <= reach && fabs(ws->dist[c] - sigma) <= slack && gap < best_gap) {
                     best_gap = gap;
@@ -441,7 +441,7 @@ static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *w
     for (int in_cluster = 0; in_cluster < 2 && best == GEOB_NONE; in_cluster++) {
         double best_d = INFINITY;
         for (size_t i = mesh->nbr_start[s.v]; i < mesh->nbr_start[s.v + 1]; i++) {
-            geob_id u = mesh->nbr[i].v;
+            geob_id u = mesh->nbr[i];
             double step = mesh_nbr_length(mesh, s.v, i);
             bool nearer = in_cluster ? step <= hair && ws->dist[u] + step <= limit
                                      : ws->dist[u] < here || (step == 0 && ws->dist[u] <= here);
@@ -472,7 +472,7 @@ static geob_id edge_to_follow(const geob_mesh *mesh, const geob_exact_workspace 
     geob_id best = GEOB_NONE;
     double best_d = INFINITY, limit = ws->dist[v] * (1 + TRACE_TOL) + TRACE_TOL * longest;
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
-        geob_id u = mesh->nbr[i].v;
+        geob_id u = mesh->nbr[i];
         double len = mesh_nbr_length(mesh, v, i), d = ws->dist[u] + len;
         if (len > 0 && ws->dist[u] < ws->dist[v] && !was_recent(recent, u) &&
             d <= limit && d < best_d) {
@@ -494,7 +494,7 @@ static geob_id twin_to_follow(const geob_mesh *mesh, const geob_exact_workspace 
     size_t n = 1;
     for (size_t k = 0; k < n; k++)
         for (size_t i = mesh->nbr_start[twins[k]]; i < mesh->nbr_start[twins[k] + 1]; i++) {
-            geob_id u = mesh->nbr[i].v;
+            geob_id u = mesh->nbr[i];
             bool seen = false;
             for (size_t j = 0; j < n && !seen; j++)
                 seen = twins[j] == u;

@@ -191,9 +191,9 @@ static geob_id rim_edge_left(const geob_mesh *scan, geob_id v, const geob_id *ed
     if (v == u)
         return s;
     for (size_t i = scan->nbr_start[v]; i < scan->nbr_start[v + 1]; i++) {
-        if (!scan->nbr[i].rim)
+        if (!mesh_nbr_is_rim(scan, i))
             continue;
-        geob_id e = fill_scan_edge(scan, v, scan->nbr[i].v);
+        geob_id e = fill_scan_edge(scan, v, scan->nbr[i]);
         if (e != GEOB_NONE && edge_chain[e] != GEOB_NONE && !walked[e])
             return e;
     }
@@ -299,8 +299,11 @@ static geob_status trace_walks(const geob_mesh *scan, size_t max_edges, rim_walk
         goto nomem;
     for (size_t e = 0; e < scan->n_edges; e++) {
         edge_chain[e] = GEOB_NONE;
-        if (scan->edge_n_faces[e] > 2)
-            room += 2 * (size_t)scan->edge_n_faces[e];
+        size_t n_faces;
+        if (scan->edge_n_faces[e] == MESH_FIN) {
+            mesh_edge_all_faces(scan, (geob_id)e, &n_faces);
+            room += 2 * n_faces;
+        }
     }
     size_t n_chain_edges = 0;
     for (size_t k = 0; k < n_loops; k++) {
@@ -647,8 +650,9 @@ static geob_status filled_mesh(const geob_mesh *scan, const double *new_xyz, siz
     return mesh_finish(&md, &mo, out);
 }
 
-/* The filled mesh of the patches made: their new vertices and faces in loop order. */
-static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, size_t n_parts,
+/* The filled mesh of the patches made: their new vertices and faces in loop order.
+ * The patches are released once copied, before the mesh is built. */
+static geob_status assemble(const geob_mesh *scan, loop_parts *parts, size_t n_parts,
                             geob_mesh **out)
 {
     size_t n_new_verts = 0, n_new_faces = 0;
@@ -678,6 +682,8 @@ static geob_status assemble(const geob_mesh *scan, const loop_parts *parts, size
             nf += p->n_faces;
             first_new += p->n_verts - p->n_rim;
         }
+    for (size_t k = 0; k < n_parts; k++)
+        loop_parts_release(&parts[k]);
     st = filled_mesh(scan, xyz, n_new_verts, faces, n_new_faces, out);
 done:
     geob_free(xyz);

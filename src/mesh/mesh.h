@@ -124,14 +124,6 @@ geob_status mesh_stl_check_size(const void *head, size_t n_head, uint64_t file_s
 
 /* ---- the mesh ------------------------------------------------------------ */
 
-/* An edge of the one-ring of a vertex: the neighbour and whether it is a rim edge.
- * Its length is computed where it is needed (mesh_nbr_length): stored, it would be half
- * of the one-rings' memory, held by every mesh whether it marches or not. */
-typedef struct mesh_nbr {
-    geob_id v;
-    uint32_t rim;
-} mesh_nbr;
-
 /* An edge of a one-ring with its length, as fast marching's graph keeps it, where
  * every march reads it many times (mesh_stencils). */
 typedef struct mesh_arc {
@@ -212,6 +204,14 @@ typedef struct mesh_stencils {
 geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencils *out);
 void mesh_stencils_release(mesh_stencils *s);
 
+/* An index into a table with an entry per face corner or per one-ring edge: fewer than
+ * 2^32 of those, as a mesh has at most GEOB_MAX_FACES faces. */
+typedef uint32_t mesh_offset;
+
+/* edge_n_faces of an edge with more than two faces (a fin): how many, the fin tables
+ * say (mesh_edge_all_faces), as a byte could not */
+#define MESH_FIN 3
+
 struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies each */
     char *name;
     size_t n_verts, n_faces;
@@ -222,11 +222,11 @@ struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies e
     size_t n_edges;
     geob_id *edge_verts;   /* n_edges by 2, lower id first */
     geob_id *edge_faces;   /* n_edges by 2, the first two faces; GEOB_NONE if fewer */
-    uint32_t *edge_n_faces;
+    uint8_t *edge_n_faces; /* n_edges: 1 or 2 faces, or MESH_FIN for more */
     geob_id *face_edges;   /* n_faces by 3: edge k joins corners k and k+1 */
     /* faces of vertex v: vert_face[vert_face_start[v] .. vert_face_start[v + 1]),
      * increasing */
-    size_t *vert_face_start;
+    mesh_offset *vert_face_start;
     geob_id *vert_face;
     /* the edges of more than two faces (non-manifold), increasing, and all their faces:
      * those of fin_edge[k] are fin_face[fin_face_start[k] .. [k + 1]), increasing;
@@ -236,9 +236,13 @@ struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies e
     size_t *fin_face_start;
     geob_id *fin_face;
 
-    /* one-rings: neighbours of v are nbr[nbr_start[v] .. nbr_start[v+1]) */
-    size_t *nbr_start;
-    mesh_nbr *nbr;
+    /* one-rings: neighbours of v are nbr[nbr_start[v] .. nbr_start[v+1]); whether
+     * nbr[i] is across a rim edge is bit i of nbr_rim (mesh_nbr_is_rim). Lengths are
+     * computed where needed (mesh_nbr_length): stored, they would triple the one-rings'
+     * memory, held by every mesh whether it marches or not. */
+    mesh_offset *nbr_start;
+    geob_id *nbr;
+    uint8_t *nbr_rim;
 
     size_t n_rim_edges;
     uint8_t *is_rim_vertex; /* n_verts */
@@ -286,16 +290,24 @@ static inline size_t mesh_fin_index(const geob_mesh *mesh, geob_id e)
 static inline const geob_id *mesh_edge_all_faces(const geob_mesh *mesh, geob_id e, size_t *count)
 {
     *count = mesh->edge_n_faces[e];
-    if (*count <= 2)
+    if (*count != MESH_FIN)
         return mesh->edge_faces + 2 * (size_t)e;
-    return mesh->fin_face + mesh->fin_face_start[mesh_fin_index(mesh, e)];
+    size_t k = mesh_fin_index(mesh, e);
+    *count = mesh->fin_face_start[k + 1] - mesh->fin_face_start[k];
+    return mesh->fin_face + mesh->fin_face_start[k];
 }
 
 /* The length of the edge from v to its one-ring neighbour i (nbr_start[v] <= i <
  * nbr_start[v + 1]): the same double, bit for bit, whichever end is v. */
 static inline double mesh_nbr_length(const geob_mesh *mesh, geob_id v, size_t i)
 {
-    return vec3_dist(mesh->xyz + 3 * (size_t)v, mesh->xyz + 3 * (size_t)mesh->nbr[i].v);
+    return vec3_dist(mesh->xyz + 3 * (size_t)v, mesh->xyz + 3 * (size_t)mesh->nbr[i]);
+}
+
+/* Whether the edge to one-ring neighbour i is a rim edge (one face). */
+static inline bool mesh_nbr_is_rim(const geob_mesh *mesh, size_t i)
+{
+    return mesh->nbr_rim[i >> 3] >> (i & 7) & 1;
 }
 
 /* The slot (0..2) of edge e in face f: slot k joins corners k and k + 1. */

@@ -203,9 +203,10 @@ geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,
     if ((n_verts && !xyz) || (n_faces && !faces))
         return geob_fail(GEOB_EINVAL, "geob_mesh_create: %s is NULL with a count of %zu",
                          n_verts && !xyz ? "xyz" : "faces", n_verts && !xyz ? n_verts : n_faces);
-    if (n_verts >= GEOB_NONE || n_faces >= GEOB_NONE)
+    if (n_verts >= GEOB_NONE || n_faces > GEOB_MAX_FACES)
         return geob_fail(GEOB_EINVAL, "geob_mesh_create: %zu vertices and %zu faces; geobound "
-                         "takes fewer than %u of each", n_verts, n_faces, GEOB_NONE);
+                         "takes fewer than %u vertices and at most %zu faces", n_verts,
+                         n_faces, GEOB_NONE, GEOB_MAX_FACES);
     geob_mesh_options o;
     geob_status st = take_mesh_options(options, &o);
     if (st)
@@ -292,6 +293,7 @@ geob_status mesh_copy(const geob_mesh *src, geob_mesh **out_mesh)
     COPY(fin_face, src->fin_face_start ? src->fin_face_start[src->n_fin_edges] : 0);
     COPY(nbr_start, n + 1);
     COPY(nbr, src->nbr_start ? src->nbr_start[n] : 0);
+    COPY(nbr_rim, src->nbr_start ? src->nbr_start[n] / 8 + 1 : 0);
     COPY(is_rim_vertex, n);
     COPY(can_bend, n);
     COPY(loop_start, l + 1);
@@ -328,6 +330,7 @@ void geob_mesh_free(geob_mesh *mesh)
     geob_free(mesh->fin_face);
     geob_free(mesh->nbr_start);
     geob_free(mesh->nbr);
+    geob_free(mesh->nbr_rim);
     geob_free(mesh->is_rim_vertex);
     geob_free(mesh->can_bend);
     geob_free(mesh->loop_start);

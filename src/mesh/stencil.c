@@ -197,7 +197,7 @@ static geob_status number_vertices(const geob_mesh *mesh, mesh_stencils *s)
         geob_id v = s->order[i];
         size_t at = s->nbr_start[i];
         for (size_t k = mesh->nbr_start[v]; k < mesh->nbr_start[v + 1]; k++)
-            s->nbr[at++] = (mesh_arc){.v = s->rank[mesh->nbr[k].v], .rim = mesh->nbr[k].rim,
+            s->nbr[at++] = (mesh_arc){.v = s->rank[mesh->nbr[k]], .rim = mesh_nbr_is_rim(mesh, k),
                                       .length = mesh_nbr_length(mesh, v, k)};
         s->nbr_start[i + 1] = at;
         s->can_bend[i] = mesh->can_bend[v];

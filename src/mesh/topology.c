@@ -75,11 +75,10 @@ static void where_face(char *buf, size_t size, const mesh_locations *w, geob_id 
     mesh_loc_format(buf, size, w->name, w->kind, w->face_loc ? w->face_loc[f] : 0);
 }
 
-/* Vertex -> incident faces, as CSR. */
-/* Faces of each vertex, and of each edge (all of them, also at non-manifold edges), in
- * increasing face order: counted, summed, then filled. */
-static void fill_incidence(const geob_id *item, size_t n_items, size_t n_slots, size_t *start,
-                           geob_id *face)
+/* The faces of each slot (a vertex) that items (faces' corners) name, in increasing
+ * face order: counted, summed, then filled. */
+static void fill_incidence(const geob_id *item, size_t n_items, size_t n_slots,
+                           mesh_offset *start, geob_id *face)
 {
     for (size_t k = 0; k < 3 * n_items; k++)
         start[item[k] + 1]++;
@@ -112,44 +111,58 @@ static size_t most_vertex_faces(const geob_mesh *mesh)
     return most;
 }
 
-/* The fin edges (more than two faces) and all their faces; any other edge's faces are
- * its edge_faces already. */
+/* The fin edges (more than two faces) and all their faces, counted from face_edges;
+ * any other edge's faces are its edge_faces already. */
 static geob_status build_fin_faces(geob_mesh *mesh)
 {
-    size_t ne = mesh->n_edges, nf = mesh->n_faces, n_fins = 0, n_slots = 0;
+    size_t ne = mesh->n_edges, nf = mesh->n_faces, n_fins = 0;
     for (size_t e = 0; e < ne; e++)
-        if (mesh->edge_n_faces[e] > 2) {
-            n_fins++;
-            n_slots += mesh->edge_n_faces[e];
-        }
+        n_fins += mesh->edge_n_faces[e] == MESH_FIN;
     mesh->n_fin_edges = n_fins;
     if (!(mesh->fin_edge = geob_alloc_array(n_fins + 1, sizeof *mesh->fin_edge)) ||
-        !(mesh->fin_face_start = geob_calloc(n_fins + 2, sizeof *mesh->fin_face_start)) ||
-        !(mesh->fin_face = geob_alloc_array(n_slots + 1, sizeof *mesh->fin_face)))
+        !(mesh->fin_face_start = geob_calloc(n_fins + 2, sizeof *mesh->fin_face_start)))
         return geob_fail(GEOB_ENOMEM, "%s: no memory for the faces of %zu non-manifold edges",
                          mesh->name, n_fins);
     for (size_t e = 0, k = 0; e < ne; e++)
-        if (mesh->edge_n_faces[e] > 2) {
-            mesh->fin_edge[k] = (geob_id)e;
-            mesh->fin_face_start[k + 1] = mesh->fin_face_start[k] + mesh->edge_n_faces[e];
-            k++;
-        }
-    if (!n_fins)
-        return GEOB_OK;
-    size_t *filled = geob_calloc(n_fins, sizeof *filled);
-    if (!filled)
-        return geob_fail(GEOB_ENOMEM, "%s: no memory for the faces of %zu non-manifold edges",
-                         mesh->name, n_fins);
-    for (size_t f = 0; f < nf; f++) /* in face order: each edge's faces increasing */
+        if (mesh->edge_n_faces[e] == MESH_FIN)
+            mesh->fin_edge[k++] = (geob_id)e;
+    size_t *start = mesh->fin_face_start;
+    for (size_t f = 0; f < nf && n_fins; f++)
         for (int c = 0; c < 3; c++) {
             geob_id e = mesh->face_edges[3 * f + c];
-            if (mesh->edge_n_faces[e] > 2) {
-                size_t k = mesh_fin_index(mesh, e);
-                mesh->fin_face[mesh->fin_face_start[k] + filled[k]++] = (geob_id)f;
-            }
+            if (mesh->edge_n_faces[e] == MESH_FIN)
+                start[mesh_fin_index(mesh, e) + 2]++;
         }
-    geob_free(filled);
+    for (size_t k = 0; k < n_fins; k++)
+        start[k + 2] += start[k + 1];
+    /* start[k + 1] is where fin k's faces go while they are placed, then its end */
+    if (!(mesh->fin_face = geob_alloc_array(start[n_fins + 1] + 1, sizeof *mesh->fin_face)))
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the faces of %zu non-manifold edges",
+                         mesh->name, n_fins);
+    for (size_t f = 0; f < nf && n_fins; f++) /* in face order: each edge's faces increasing */
+        for (int c = 0; c < 3; c++) {
+            geob_id e = mesh->face_edges[3 * f + c];
+            if (mesh->edge_n_faces[e] == MESH_FIN)
+                mesh->fin_face[start[mesh_fin_index(mesh, e) + 1]++] = (geob_id)f;
+        }
     return GEOB_OK;
+}
+
+/* Room for cap edges in the per-edge arrays; false when one could not be had (those
+ * resized are kept, so a failed shrink leaves larger blocks, which is harmless). */
+static bool resize_edges(geob_mesh *mesh, size_t cap)
+{
+    cap = cap ? cap : 1;
+    geob_id *ev = geob_realloc_array(mesh->edge_verts, cap, 2 * sizeof *ev);
+    if (ev)
+        mesh->edge_verts = ev;
+    geob_id *ef = geob_realloc_array(mesh->edge_faces, cap, 2 * sizeof *ef);
+    if (ef)
+        mesh->edge_faces = ef;
+    uint8_t *en = geob_realloc_array(mesh->edge_n_faces, cap, sizeof *en);
+    if (en)
+        mesh->edge_n_faces = en;
+    return ev && ef && en;
 }
 
 /* Edges from the incidences, with their faces; face_edges; edge problems. */
@@ -157,19 +170,18 @@ static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where,
                                bool allow_nonmanifold)
 {
     geob_status st = GEOB_OK;
-    size_t n = mesh->n_verts, nf = mesh->n_faces, cap = 3 * nf, ne = 0;
-    const size_t *vf_start = mesh->vert_face_start;
+    size_t n = mesh->n_verts, nf = mesh->n_faces, ne = 0;
+    /* a surface has 3F/2 edges, and half a rim edge more per rim edge: room for a rim
+     * of 3F/16 edges to start with, grown by half when a mesh has more */
+    size_t cap = 3 * nf / 2 + 3 * nf / 32 + 64;
+    const mesh_offset *vf_start = mesh->vert_face_start;
     const geob_id *vf_face = mesh->vert_face;
     size_t max_degree = most_vertex_faces(mesh);
     edge_use *uses = NULL;
 
-    mesh->edge_verts = geob_alloc_array(cap, 2 * sizeof *mesh->edge_verts);
-    mesh->edge_faces = geob_alloc_array(cap, 2 * sizeof *mesh->edge_faces);
-    mesh->edge_n_faces = geob_alloc_array(cap, sizeof *mesh->edge_n_faces);
     mesh->face_edges = geob_alloc_array(nf, 3 * sizeof *mesh->face_edges);
     uses = geob_alloc_array(2 * max_degree, sizeof *uses);
-    if (!mesh->edge_verts || !mesh->edge_faces || !mesh->edge_n_faces || !mesh->face_edges ||
-        !uses) {
+    if (!resize_edges(mesh, cap) || !mesh->face_edges || !uses) {
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for the edges of %zu faces", mesh->name, nf);
         goto done;
     }
@@ -191,12 +203,19 @@ static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where,
             size_t b = a;
             while (b < n_uses && uses[b].other == uses[a].other)
                 b++;
+            if (ne == cap) {
+                cap += cap / 2;
+                if (!resize_edges(mesh, cap)) {
+                    st = geob_fail(GEOB_ENOMEM, "%s: no memory for %zu edges", mesh->name, cap);
+                    goto done;
+                }
+            }
             size_t e = ne++;
             mesh->edge_verts[2 * e] = (geob_id)u;
             mesh->edge_verts[2 * e + 1] = uses[a].other;
             mesh->edge_faces[2 * e] = uses[a].face;
             mesh->edge_faces[2 * e + 1] = b - a > 1 ? uses[a + 1].face : GEOB_NONE;
-            mesh->edge_n_faces[e] = (uint32_t)(b - a);
+            mesh->edge_n_faces[e] = (uint8_t)(b - a > 2 ? MESH_FIN : b - a);
             for (size_t k = a; k < b; k++)
                 mesh->face_edges[3 * uses[k].face + uses[k].edge_in_face] = (geob_id)e;
 
@@ -228,16 +247,7 @@ static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where,
         }
     }
     mesh->n_edges = ne;
-    /* shrink to fit; keeping the larger blocks is harmless if that fails */
-    geob_id *ev = geob_realloc_array(mesh->edge_verts, ne ? ne : 1, 2 * sizeof *ev);
-    if (ev)
-        mesh->edge_verts = ev;
-    geob_id *ef = geob_realloc_array(mesh->edge_faces, ne ? ne : 1, 2 * sizeof *ef);
-    if (ef)
-        mesh->edge_faces = ef;
-    uint32_t *en = geob_realloc_array(mesh->edge_n_faces, ne ? ne : 1, sizeof *en);
-    if (en)
-        mesh->edge_n_faces = en;
+    resize_edges(mesh, ne); /* to fit */
 done:
     geob_free(uses);
     return st;
@@ -249,8 +259,9 @@ static geob_status build_one_rings(geob_mesh *mesh)
     size_t n = mesh->n_verts, ne = mesh->n_edges;
     mesh->nbr_start = geob_calloc(n + 1, sizeof *mesh->nbr_start);
     mesh->nbr = geob_alloc_array(2 * ne, sizeof *mesh->nbr);
+    mesh->nbr_rim = geob_calloc(2 * ne / 8 + 1, 1);
     mesh->is_rim_vertex = geob_calloc(n ? n : 1, 1);
-    if (!mesh->nbr_start || !mesh->nbr || !mesh->is_rim_vertex)
+    if (!mesh->nbr_start || !mesh->nbr || !mesh->nbr_rim || !mesh->is_rim_vertex)
         return geob_fail(GEOB_ENOMEM, "%s: no memory for the one-rings", mesh->name);
     for (size_t e = 0; e < ne; e++) {
         mesh->nbr_start[mesh->edge_verts[2 * e] + 1]++;
@@ -258,24 +269,26 @@ static geob_status build_one_rings(geob_mesh *mesh)
     }
     for (size_t v = 0; v < n; v++)
         mesh->nbr_start[v + 1] += mesh->nbr_start[v];
-    size_t *fill = geob_alloc_array(n ? n : 1, sizeof *fill);
-    if (!fill)
-        return geob_fail(GEOB_ENOMEM, "%s: no memory for the one-rings", mesh->name);
-    memcpy(fill, mesh->nbr_start, n * sizeof *fill);
+    /* placed at nbr_start[v], counted up to v's end meanwhile, then moved back down */
+    mesh_offset *at = mesh->nbr_start;
     double total = 0;
     for (size_t e = 0; e < ne; e++) {
         geob_id u = mesh->edge_verts[2 * e], v = mesh->edge_verts[2 * e + 1];
         double len = vec3_dist(mesh->xyz + 3 * u, mesh->xyz + 3 * v);
-        uint32_t rim = mesh->edge_n_faces[e] == 1;
+        size_t at_u = at[u]++, at_v = at[v]++;
         total += len;
-        mesh->nbr[fill[u]++] = (mesh_nbr){v, rim};
-        mesh->nbr[fill[v]++] = (mesh_nbr){u, rim};
-        if (rim) {
+        mesh->nbr[at_u] = v;
+        mesh->nbr[at_v] = u;
+        if (mesh->edge_n_faces[e] == 1) {
+            mesh->nbr_rim[at_u >> 3] |= (uint8_t)(1u << (at_u & 7));
+            mesh->nbr_rim[at_v >> 3] |= (uint8_t)(1u << (at_v & 7));
             mesh->n_rim_edges++;
             mesh->is_rim_vertex[u] = mesh->is_rim_vertex[v] = 1;
         }
     }
-    geob_free(fill);
+    for (size_t v = n; v > 0; v--)
+        at[v] = at[v - 1];
+    at[0] = 0;
     mesh->mean_edge_length = ne ? total / (double)ne : 0.0;
     return GEOB_OK;
 }
@@ -284,7 +297,7 @@ static geob_status build_one_rings(geob_mesh *mesh)
 static geob_status check_vertex_fans(geob_mesh *mesh, const mesh_locations *where,
                                      bool allow_nonmanifold)
 {
-    const size_t *vf_start = mesh->vert_face_start;
+    const mesh_offset *vf_start = mesh->vert_face_start;
     const geob_id *vf_face = mesh->vert_face;
     size_t max_degree = most_vertex_faces(mesh);
     uint32_t *parent = geob_alloc_array(max_degree ? max_degree : 1, sizeof *parent);
@@ -379,40 +392,39 @@ static geob_id continue_rim(const geob_mesh *mesh, geob_id v, geob_id in)
     return GEOB_NONE;
 }
 
+/* The unused rim edge at v with the lowest id; GEOB_NONE if none. Each rim edge at v
+ * is an edge at v of one face at v. */
+static geob_id first_unused_rim_edge(const geob_mesh *mesh, geob_id v, const uint8_t *used)
+{
+    geob_id best = GEOB_NONE;
+    for (size_t i = mesh->vert_face_start[v]; i < mesh->vert_face_start[v + 1]; i++) {
+        geob_id f = mesh->vert_face[i];
+        int k = mesh_slot_of(mesh->faces + 3 * f, v);
+        geob_id at_v[2] = {mesh->face_edges[3 * f + k], mesh->face_edges[3 * f + (k + 2) % 3]};
+        for (int j = 0; j < 2; j++)
+            if (mesh->edge_n_faces[at_v[j]] == 1 && !used[at_v[j]] && at_v[j] < best)
+                best = at_v[j];
+    }
+    return best;
+}
+
 /* Rim loops: walk rim edges from vertex to vertex until back at the start, turning at
  * each vertex within the fan of the edge walked in on (so that loops meeting at a
  * bow-tie vertex stay apart); where that fails, the first unused rim edge there. */
 static geob_status build_rim_loops(geob_mesh *mesh)
 {
     geob_status st = GEOB_OK;
-    size_t n = mesh->n_verts, n_rim = mesh->n_rim_edges;
-    size_t *rim_start = geob_calloc(n + 1, sizeof *rim_start);
-    geob_id *rim_edge = geob_alloc_array(2 * n_rim + 1, sizeof *rim_edge);
+    size_t n_rim = mesh->n_rim_edges;
     uint8_t *used = geob_calloc(mesh->n_edges + 1, 1);
-    size_t *fill = geob_alloc_array(n + 1, sizeof *fill);
     mesh->loop_verts = geob_alloc_array(2 * n_rim + 1, sizeof *mesh->loop_verts);
     mesh->loop_start = geob_alloc_array(n_rim + 2, sizeof *mesh->loop_start);
     mesh->loop_length = geob_alloc_array(n_rim + 1, sizeof *mesh->loop_length);
     mesh->loop_closed = geob_alloc_array(n_rim + 1, sizeof *mesh->loop_closed);
-    if (!rim_start || !rim_edge || !used || !fill || !mesh->loop_verts || !mesh->loop_start ||
-        !mesh->loop_length || !mesh->loop_closed) {
+    if (!used || !mesh->loop_verts || !mesh->loop_start || !mesh->loop_length ||
+        !mesh->loop_closed) {
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for the rim loops", mesh->name);
         goto done;
     }
-    for (size_t e = 0; e < mesh->n_edges; e++)
-        if (mesh->edge_n_faces[e] == 1) {
-            rim_start[mesh->edge_verts[2 * e] + 1]++;
-            rim_start[mesh->edge_verts[2 * e + 1] + 1]++;
-        }
-    for (size_t v = 0; v < n; v++)
-        rim_start[v + 1] += rim_start[v];
-    memcpy(fill, rim_start, n * sizeof *fill);
-    for (size_t e = 0; e < mesh->n_edges; e++)
-        if (mesh->edge_n_faces[e] == 1) {
-            rim_edge[fill[mesh->edge_verts[2 * e]]++] = (geob_id)e;
-            rim_edge[fill[mesh->edge_verts[2 * e + 1]]++] = (geob_id)e;
-        }
-
     size_t n_loops = 0, n_loop_verts = 0;
     mesh->loop_start[0] = 0;
     for (size_t e0 = 0; e0 < mesh->n_edges; e0++) {
@@ -425,11 +437,8 @@ static geob_status build_rim_loops(geob_mesh *mesh)
         mesh->loop_verts[n_loop_verts++] = start;
         while (cur != start) {
             geob_id next_edge = continue_rim(mesh, cur, in_edge);
-            if (next_edge != GEOB_NONE && used[next_edge])
-                next_edge = GEOB_NONE;
-            for (size_t i = rim_start[cur]; next_edge == GEOB_NONE && i < rim_start[cur + 1]; i++)
-                if (!used[rim_edge[i]])
-                    next_edge = rim_edge[i];
+            if (next_edge == GEOB_NONE || used[next_edge])
+                next_edge = first_unused_rim_edge(mesh, cur, used);
             if (next_edge == GEOB_NONE)
                 break; /* an open chain: only where non-manifold edges cut a rim */
             mesh->loop_verts[n_loop_verts++] = cur;
@@ -449,33 +458,27 @@ static geob_status build_rim_loops(geob_mesh *mesh)
     }
     mesh->n_rim_loops = n_loops;
 done:
-    geob_free(rim_start);
-    geob_free(rim_edge);
     geob_free(used);
-    geob_free(fill);
     return st;
 }
 
-/* Where shortest paths may bend: rims, bow-ties, and saddles. */
+/* Where shortest paths may bend: rims, bow-ties, and saddles. Each vertex's angles are
+ * summed over its faces in increasing order. */
 static geob_status find_bend_vertices(geob_mesh *mesh)
 {
     size_t n = mesh->n_verts;
-    double *angle_sum = geob_calloc(n ? n : 1, sizeof *angle_sum);
-    mesh->can_bend = geob_calloc(n ? n : 1, 1);
-    if (!angle_sum || !mesh->can_bend) {
-        geob_free(angle_sum);
+    if (!(mesh->can_bend = geob_calloc(n ? n : 1, 1)))
         return geob_fail(GEOB_ENOMEM, "%s: no memory for the vertex angles", mesh->name);
-    }
-    for (size_t f = 0; f < mesh->n_faces; f++)
-        for (int k = 0; k < 3; k++) {
-            const geob_id *t = mesh->faces + 3 * f;
-            const double *c = mesh->xyz + 3 * t[k], *a = mesh->xyz + 3 * t[(k + 1) % 3],
-                         *b = mesh->xyz + 3 * t[(k + 2) % 3];
-            angle_sum[t[k]] += vec3_angle(c, a, b);
+    for (size_t v = 0; v < n; v++) {
+        double angle_sum = 0;
+        for (size_t i = mesh->vert_face_start[v]; i < mesh->vert_face_start[v + 1]; i++) {
+            const geob_id *t = mesh->faces + 3 * mesh->vert_face[i];
+            int k = mesh_slot_of(t, (geob_id)v);
+            angle_sum += vec3_angle(mesh->xyz + 3 * v, mesh->xyz + 3 * t[(k + 1) % 3],
+                                    mesh->xyz + 3 * t[(k + 2) % 3]);
         }
-    for (size_t v = 0; v < n; v++)
-        mesh->can_bend[v] = mesh->is_rim_vertex[v] || angle_sum[v] > 2 * GEOB_PI * (1 + 1e-9);
-    geob_free(angle_sum);
+        mesh->can_bend[v] = mesh->is_rim_vertex[v] || angle_sum > 2 * GEOB_PI * (1 + 1e-9);
+    }
     return GEOB_OK;
 }
 
