@@ -214,6 +214,8 @@ int cmd_fill(int argc, char **argv)
         goto done;
     }
     report_fill(path, fill, cli_seconds() - t0);
+    geob_mesh_free(scan); /* the fill holds all the outputs need */
+    scan = NULL;
     const geob_mesh *filled = geob_fill_mesh(fill);
     size_t n_scan = geob_fill_n_scan_verts(fill), n = geob_mesh_n_verts(filled);
 

@@ -8,6 +8,9 @@
 
 #include <stdlib.h>
 #include <string.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 static _Thread_local size_t fail_countdown; /* 0: never fail */
 static _Thread_local size_t n_allocations;
@@ -66,6 +69,13 @@ void *geob_realloc_array(void *p, size_t n, size_t size)
 void geob_free(void *p)
 {
     free(p);
+}
+
+void geob_release_free_memory(void)
+{
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
 }
 
 char *geob_strdup(const char *s)

@@ -41,6 +41,11 @@ void *geob_realloc_array(void *p, size_t n, size_t size);
 void geob_free(void *p);
 char *geob_strdup(const char *s);
 
+/* Hand the pages of freed blocks back to the system, where the C library keeps them
+ * (glibc keeps freed memory between live blocks mapped): for a stage that freed a
+ * large working set before allocating its result. */
+void geob_release_free_memory(void);
+
 /* Test hook: the k-th allocation from now on this thread fails (k >= 1); 0 = never.
  * Returns how many allocations this thread made since the last call. */
 size_t geob_alloc_fail_after(size_t k);

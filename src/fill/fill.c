@@ -624,26 +624,22 @@ static geob_status filled_mesh(const geob_mesh *scan, const double *new_xyz, siz
 {
     if (!n_new_verts && !n_new_faces)
         return mesh_copy(scan, out);
+    size_t nv = scan->n_verts + n_new_verts, nf = scan->n_faces + n_new_faces;
+    double *xyz = geob_alloc_array(nv, 3 * sizeof *xyz);
+    geob_id *faces = geob_alloc_array(nf, 3 * sizeof *faces);
+    if (!xyz || !faces) {
+        geob_free(xyz);
+        geob_free(faces);
+        return geob_fail(GEOB_ENOMEM, "fill: no memory for the filled mesh (%zu vertices, "
+                         "%zu faces)", nv, nf);
+    }
+    memcpy(xyz, scan->xyz, 3 * scan->n_verts * sizeof *xyz);
+    memcpy(xyz + 3 * scan->n_verts, new_xyz, 3 * n_new_verts * sizeof *xyz);
+    memcpy(faces, scan->faces, 3 * scan->n_faces * sizeof *faces);
+    memcpy(faces + 3 * scan->n_faces, new_faces, 3 * n_new_faces * sizeof *faces);
     mesh_data md;
     mesh_data_init(&md, scan->name, MESH_LOC_NONE);
-    geob_status st = mesh_data_reserve(&md, scan->n_verts + n_new_verts,
-                                       scan->n_faces + n_new_faces);
-    if (st) {
-        mesh_data_release(&md);
-        return st;
-    }
-    /* adds cannot fail: room reserved */
-    for (size_t v = 0; v < scan->n_verts; v++)
-        mesh_data_add_vertex(&md, scan->xyz[3 * v], scan->xyz[3 * v + 1], scan->xyz[3 * v + 2], v);
-    for (size_t v = 0; v < n_new_verts; v++)
-        mesh_data_add_vertex(&md, new_xyz[3 * v], new_xyz[3 * v + 1], new_xyz[3 * v + 2],
-                             md.n_verts);
-    for (size_t f = 0; f < scan->n_faces + n_new_faces; f++) {
-        const geob_id *t = f < scan->n_faces ? scan->faces + 3 * f
-                                             : new_faces + 3 * (f - scan->n_faces);
-        const int64_t idx[3] = {t[0], t[1], t[2]};
-        mesh_data_add_polygon(&md, 3, idx, f);
-    }
+    mesh_data_take_arrays(&md, xyz, nv, faces, nf);
     geob_mesh_options mo;
     geob_mesh_options_init(&mo);
     mo.allow_nonmanifold = 1; /* the scan was accepted as it is */
@@ -684,6 +680,7 @@ static geob_status assemble(const geob_mesh *scan, loop_parts *parts, size_t n_p
         }
     for (size_t k = 0; k < n_parts; k++)
         loop_parts_release(&parts[k]);
+    geob_release_free_memory(); /* the patches' and the walks' pages, scattered */
     st = filled_mesh(scan, xyz, n_new_verts, faces, n_new_faces, out);
 done:
     geob_free(xyz);

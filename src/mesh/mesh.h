@@ -51,6 +51,7 @@ typedef struct mesh_data {
     size_t n_polygons;      /* polygons seen, including those left out */
     size_t n_tris, cap_tris;
     int64_t *tris;          /* n_tris by 3 vertex indices as read (0-based, unchecked) */
+    geob_id *faces;         /* or n_tris by 3 as ids, taken over (mesh_data_take_arrays) */
     size_t *tri_polygon;    /* polygon each triangle came from */
     uint64_t *tri_loc;      /* location of that polygon */
     int64_t *polygon;       /* the polygon a reader is reading (mesh_data_polygon_room) */
@@ -75,6 +76,11 @@ geob_status mesh_data_add_vertex(mesh_data *md, double x, double y, double z, ui
  * Indices are checked later, by mesh_finish(); a polygon of fewer than 3 vertices is
  * recorded as GEOB_PROBLEM_SHORT_FACE and left out. GEOB_ENOMEM with a message. */
 geob_status mesh_data_add_polygon(mesh_data *md, size_t n, const int64_t *idx, uint64_t loc);
+
+/* md (initialised, empty) takes over xyz (n_verts by 3) and faces (n_faces by 3 vertex
+ * ids, unchecked): arrays' way to mesh_finish(), which makes them the mesh's own. */
+void mesh_data_take_arrays(mesh_data *md, double *xyz, size_t n_verts, geob_id *faces,
+                           size_t n_faces);
 
 /* Check md, build the mesh, and take md's contents (md is released either way).
  * Fails with the first error unless options->keep_invalid. */

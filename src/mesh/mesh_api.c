@@ -211,18 +211,21 @@ geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,
     geob_status st = take_mesh_options(options, &o);
     if (st)
         return st;
+    double *own_xyz = geob_alloc_array(n_verts + 1, 3 * sizeof *own_xyz);
+    geob_id *own_faces = geob_alloc_array(n_faces + 1, 3 * sizeof *own_faces);
+    if (!own_xyz || !own_faces) {
+        geob_free(own_xyz);
+        geob_free(own_faces);
+        return geob_fail(GEOB_ENOMEM, "geob_mesh_create: no memory for %zu vertices and %zu "
+                         "faces", n_verts, n_faces);
+    }
+    if (n_verts)
+        memcpy(own_xyz, xyz, 3 * n_verts * sizeof *own_xyz);
+    if (n_faces)
+        memcpy(own_faces, faces, 3 * n_faces * sizeof *own_faces);
     mesh_data md;
     mesh_data_init(&md, "mesh arrays", MESH_LOC_NONE);
-    if ((st = mesh_data_reserve(&md, n_verts, n_faces))) {
-        mesh_data_release(&md);
-        return st;
-    }
-    for (size_t v = 0; v < n_verts; v++)
-        mesh_data_add_vertex(&md, xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2], v);
-    for (size_t f = 0; f < n_faces; f++) {
-        const int64_t idx[3] = {faces[3 * f], faces[3 * f + 1], faces[3 * f + 2]};
-        mesh_data_add_polygon(&md, 3, idx, f); /* cannot fail: room reserved */
-    }
+    mesh_data_take_arrays(&md, own_xyz, n_verts, own_faces, n_faces);
     return mesh_finish(&md, &o, mesh);
 }
 

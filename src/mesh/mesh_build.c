@@ -35,6 +35,7 @@ void mesh_problems_release(mesh_problems *p)
 void mesh_data_release(mesh_data *md)
 {
     geob_free(md->xyz);
+    geob_free(md->faces);
     geob_free(md->vert_loc);
     geob_free(md->tris);
     geob_free(md->tri_polygon);
@@ -42,6 +43,15 @@ void mesh_data_release(mesh_data *md)
     geob_free(md->polygon);
     mesh_problems_release(&md->problems);
     mesh_data_init(md, md->name, md->loc_kind);
+}
+
+void mesh_data_take_arrays(mesh_data *md, double *xyz, size_t n_verts, geob_id *faces,
+                           size_t n_faces)
+{
+    md->xyz = xyz;
+    md->n_verts = md->cap_verts = n_verts;
+    md->faces = faces;
+    md->n_tris = md->n_polygons = n_faces;
 }
 
 /* Input locations are kept only for inputs that have them (not arrays). */
@@ -225,26 +235,48 @@ void mesh_face_label(char *buf, size_t size, const mesh_locations *where, size_t
         snprintf(buf, size, "face %zu (mesh face %zu)", input, face);
 }
 
+/* The input face each kept triangle came from, where one differs from the triangle's
+ * own number: made at the first that does, the triangles before it being their own. */
+static bool note_input_face(size_t **table, size_t n_tris, size_t kept, size_t face)
+{
+    if (!*table && face != kept) {
+        if (!(*table = geob_alloc_array(n_tris, sizeof **table)))
+            return false;
+        for (size_t t = 0; t < kept; t++)
+            (*table)[t] = t;
+    }
+    if (*table)
+        (*table)[kept] = face;
+    return true;
+}
+
 /* Move the valid triangles into the mesh, recording the invalid ones, and release md's.
  * Keeps, per kept triangle, its location (where the input has them) and its input
- * face's number (where that is not the triangle's own) for later messages. */
+ * face's number (where that is not the triangle's own) for later messages. Faces taken
+ * as ids (mesh_data_take_arrays) are kept in place. */
 static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri_loc_out,
                                   size_t **tri_polygon_out)
 {
-    size_t n_kept = 0;
-    bool renumbered = false;
-    mesh->faces = geob_alloc_array(md->n_tris, 3 * sizeof *mesh->faces);
-    uint64_t *tri_loc = md->tri_loc ? geob_alloc_array(md->n_tris, sizeof *tri_loc) : NULL;
-    size_t *tri_polygon = geob_alloc_array(md->n_tris, sizeof *tri_polygon);
-    if (!mesh->faces || (md->tri_loc && !tri_loc) || !tri_polygon) {
+    size_t n_kept = 0, n = md->n_tris;
+    bool ok_memory = true;
+    if (md->faces) {
+        mesh->faces = md->faces;
+        md->faces = NULL;
+    } else {
+        mesh->faces = geob_alloc_array(n, 3 * sizeof *mesh->faces);
+    }
+    uint64_t *tri_loc = md->tri_loc ? geob_alloc_array(n, sizeof *tri_loc) : NULL;
+    size_t *tri_polygon = NULL;
+    if (!mesh->faces || (md->tri_loc && !tri_loc)) {
         geob_free(tri_loc);
-        geob_free(tri_polygon);
-        return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu faces", md->name, md->n_tris);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu faces", md->name, n);
     }
     const long long base = md->index_base;
-    for (size_t t = 0; t < md->n_tris; t++) {
-        const int64_t *v = md->tris + 3 * t;
-        size_t face = md->tri_polygon[t];
+    for (size_t t = 0; t < n && ok_memory; t++) {
+        int64_t v[3];
+        for (int k = 0; k < 3; k++)
+            v[k] = md->tris ? md->tris[3 * t + k] : (int64_t)mesh->faces[3 * t + k];
+        size_t face = md->tri_polygon ? md->tri_polygon[t] : t;
         char where[256];
         bool ok = true;
         for (int k = 0; k < 3 && ok; k++) {
@@ -269,19 +301,14 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
         }
         if (!ok)
             continue;
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < 3; k++) /* n_kept <= t: in place is safe */
             mesh->faces[3 * n_kept + k] = (geob_id)v[k];
         if (tri_loc)
             tri_loc[n_kept] = md->tri_loc[t];
-        tri_polygon[n_kept] = face;
-        renumbered = renumbered || face != n_kept;
+        ok_memory = note_input_face(&tri_polygon, n, n_kept, face);
         n_kept++;
     }
     mesh->n_faces = n_kept;
-    if (!renumbered) { /* every triangle is its input face: no table needed */
-        geob_free(tri_polygon);
-        tri_polygon = NULL;
-    }
     /* the mesh's copy is all that is read from here on */
     geob_free(md->tris);
     geob_free(md->tri_polygon);
@@ -290,6 +317,11 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
     md->tri_polygon = NULL;
     md->tri_loc = NULL;
     md->cap_tris = 0;
+    if (!ok_memory) {
+        geob_free(tri_loc);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the input numbers of %zu faces",
+                         md->name, n);
+    }
     *tri_loc_out = tri_loc;
     *tri_polygon_out = tri_polygon;
     return GEOB_OK;
