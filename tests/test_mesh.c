@@ -222,6 +222,11 @@ static void test_errors(void)
     geob_mesh *none = NULL;
     CHECK_STATUS(geob_mesh_create(3, NULL, 1, two, NULL, &none), GEOB_EINVAL, "xyz is NULL");
     CHECK_STATUS(geob_mesh_create(3, xyz, 1, NULL, NULL, &none), GEOB_EINVAL, "faces is NULL");
+    /* the counts are refused before the arrays are read: these point at one face */
+    CHECK_STATUS(geob_mesh_create(3, xyz, GEOB_MAX_FACES + 1, two, NULL, &none), GEOB_EINVAL,
+                 "at most 715827882 faces");
+    CHECK_STATUS(geob_mesh_create(GEOB_NONE, xyz, 1, two, NULL, &none), GEOB_EINVAL,
+                 "fewer than 4294967295 vertices");
     geob_mesh_options o;
     geob_mesh_options_init(&o);
     o.format = (geob_mesh_format)9;

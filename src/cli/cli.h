@@ -226,8 +226,8 @@ bool cli_parse_size(const char *text, const char *what, size_t *out);
 bool cli_memory_ok(size_t limit, size_t n, size_t bytes_each, const char *what, const char *cmd);
 
 /* A mesh read holds about this many bytes a vertex (peak RSS of `geobound info` on igea,
- * 134,345 vertices: 59.6 MB, 402 bytes a vertex less the program's own 6.6 MB). */
-enum { CLI_MESH_BYTES_PER_VERTEX = 400 };
+ * 134,345 vertices: 39.7 MB, 246 bytes a vertex less the program's own 6.9 MB). */
+enum { CLI_MESH_BYTES_PER_VERTEX = 250 };
 
 /* The command's own output files, through the library's writer (geob_output):
  * written beside the target as `.NAME.geobound-tmp.XXXXXX`, synced and renamed into

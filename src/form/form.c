@@ -142,11 +142,12 @@ static geob_status form_fill(geob_form *form, const geob_form_options *o)
 
 /* What a build holds besides the caller's mesh, per vertex, from peak RSS measured on
  * igea (134,345 vertices, 2 threads, /usr/bin/time): its copy of the mesh, the rim table
- * and the fill, 400 bytes; with samples, the fast-marching stencils of the caller's mesh,
- * every vertex's nearest samples and their places, 1,214 bytes, and the marches' states,
- * 48 bytes a thread; the store is 16 n_samples^2 on top (geob_dissim_bytes). */
-#define FORM_PLAN_COPY 400
-#define FORM_PLAN_MARCHES 1214
+ * and the fill, 300 bytes (build --samples 0: 79.8 MB); with samples, the fast-marching
+ * stencils of the caller's mesh, every vertex's nearest samples and their places, 1,300
+ * bytes, and the marches' states, 48 bytes a thread (--samples 100: 266.5 MB); the store
+ * is 16 n_samples^2 on top (geob_dissim_bytes). */
+#define FORM_PLAN_COPY 300
+#define FORM_PLAN_MARCHES 1300
 #define FORM_PLAN_THREAD 48
 
 size_t form_planned_bytes(const geob_mesh *mesh, const geob_form_options *o)

@@ -51,7 +51,7 @@ expect 1 "cannot create a temporary file beside it" -- "$geobound" build "$mesh"
 check "an embedded mesh that cannot be written: no form written either" -- \
     test ! -e "$tmp/eo.form"
 # --memory-limit bounds the whole build, refused up front with the figure
-expect 1 "the mesh read holds about" -- "$geobound" build "$mesh" -o "$tmp/lim.form" --memory-limit 2M
+expect 1 "the mesh read holds about" -- "$geobound" build "$mesh" -o "$tmp/lim.form" --memory-limit 1M
 expect 1 "plans about" -- "$geobound" build "$mesh" -o "$tmp/lim.form" --samples 100 --memory-limit 6M
 check "a build refused by --memory-limit writes no form" -- test ! -e "$tmp/lim.form"
 expect 0 "100 samples" -- "$geobound" build "$mesh" -o "$tmp/lim.form" --samples 100 --memory-limit 200M
