@@ -35,6 +35,9 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 
 enum { BATCH_FIELD = 4096 }; /* the longest manifest line */
 
@@ -559,14 +562,13 @@ static bool make_folder(const char *path)
     return false;
 }
 
-/* The child: the command's own signal handling, its stderr into the log; its figures and
- * its peak memory (the maximum resident set) back through the channel. */
+/* The child, its signals handled as the command's (batch_start): its stderr into the
+ * log; its figures and its peak memory (the maximum resident set) back through the
+ * channel. */
 static void child_scan(const batch_args *a, const batch_scan *s, const batch_run *run,
                        int channel, batch_result r)
 {
     char log_tmp[4096];
-    sigaction(SIGINT, &batch_old_int, NULL);
-    sigaction(SIGTERM, &batch_old_term, NULL);
     int fd = open(scan_file(log_tmp, sizeof log_tmp, a->dir, s->name, ".log.txt.tmp"),
                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
@@ -604,15 +606,34 @@ bool batch_start(const batch_args *a, const batch_scan *s, batch_run *run, batch
         sigaction(SIGINT, &forward, &batch_old_int);
         sigaction(SIGTERM, &forward, &batch_old_term);
         fflush(NULL);
-        pid_t pid = fork();
+        pid_t parent = getpid(), pid = fork();
         if (pid == 0) {
+            /* The command's own handling of signals, which removes the scan's
+             * temporaries; one that came before it was back is acted on now. */
+            sigaction(SIGINT, &batch_old_int, NULL);
+            sigaction(SIGTERM, &batch_old_term, NULL);
+            if (batch_signal)
+                raise(batch_signal);
+            /* The scan gets a process group of its own, so that a signal to the batch's
+             * group (mpiexec ending a job kills each rank's whole group) cannot cut its
+             * clean-up short: the batch forwards signals to it itself, and where the
+             * batch dies first the scan is told by SIGTERM. */
+            setpgid(0, 0);
+#ifdef __linux__
+            prctl(PR_SET_PDEATHSIG, SIGTERM);
+            if (getppid() != parent)
+                raise(SIGTERM); /* the batch died before that was set */
+#endif
             close(channel[0]);
             child_scan(a, s, run, channel[1], *r);
         }
         close(channel[1]);
         if (pid > 0) {
+            setpgid(pid, pid); /* as the child does: whichever runs first */
             batch_child = run->pid = pid;
             run->channel = channel[0];
+            if (batch_signal) /* arrived before the scan could be told */
+                kill(pid, batch_signal);
             return true;
         }
         snprintf(r->reason, sizeof r->reason, "cannot start a process for it: %s",
