@@ -1121,8 +1121,10 @@ static void test_degenerate_sheets(void)
 /* Sheets of bench_exact_props that once failed, each for its own reason: two images a
  * hair apart whose crossing rounding lost (a needle's ends, seed 376), traces stuck at
  * a needle's far end (91), behind a vertex on a straight line (33), between twins and a
- * needle (587, 997, 439, 464, 480), and a vertex whose every face is degenerate, left
- * unreached beside its twin (13700). */
+ * needle (587, 997, 439, 464, 480), a vertex whose every face is degenerate, left
+ * unreached beside its twin (13700), and windows from a needle's two ends that tied in
+ * the middle of a piece, the nearer end's losing what it won at the piece's end (needle
+ * sheets 99, 170 and 270). */
 static void test_sheets_that_broke(void)
 {
     printf("-- degenerate sheets that once broke exact geodesics\n");
@@ -1133,7 +1135,8 @@ static void test_sheets_that_broke(void)
                  {587, SHEET_DEFECT_COUNT}, {997, SHEET_DEFECT_COUNT}, {439, SHEET_DEFECT_COUNT},
                  {464, SHEET_DEFECT_COUNT}, {480, SHEET_DEFECT_COUNT}, {13700, SHEET_DEFECT_COUNT},
                  {808, SHEET_DEFECT_COUNT}, {4474, SHEET_DEFECT_COUNT}, {5309, SHEET_DEFECT_COUNT},
-                 {4666, SHEET_DEFECT_COUNT}, {6784, SHEET_DEFECT_COUNT}};
+                 {4666, SHEET_DEFECT_COUNT}, {6784, SHEET_DEFECT_COUNT}, {99, SHEET_NEEDLE},
+                 {170, SHEET_NEEDLE},       {270, SHEET_NEEDLE}};
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
         exact_properties r;
         memset(&r, 0, sizeof r);

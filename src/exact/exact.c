@@ -517,9 +517,20 @@ static void pieces_won(geob_exact_workspace *ws, const exact_window *w, const ex
         cut[n_cut++] = root[i];
     cut[n_cut++] = b;
     for (int i = 0; i + 1 < n_cut; i++) {
+        /* between crossings one window is shorter all along: the newcomer takes the
+         * piece where it is shorter by the margin in the middle; or, the middle being
+         * where the two come closest, where it is no longer there nor at either end and
+         * shorter by the margin at one of them */
         double mid = 0.5 * (cut[i] + cut[i + 1]);
         double dw = exact_window_dist(w, mid), dout = exact_window_dist(o, mid);
-        if (dw < dout * (1 - EXACT_TIE))
+        bool wins = dw < dout * (1 - EXACT_TIE);
+        if (!wins && dw <= dout) {
+            double w0 = exact_window_dist(w, cut[i]), o0 = exact_window_dist(o, cut[i]);
+            double w1 = exact_window_dist(w, cut[i + 1]), o1 = exact_window_dist(o, cut[i + 1]);
+            wins = w0 <= o0 * (1 + EXACT_TIE) && w1 <= o1 * (1 + EXACT_TIE) &&
+                   (w0 < o0 * (1 - EXACT_TIE) || w1 < o1 * (1 - EXACT_TIE));
+        }
+        if (wins)
             add_piece(ws, n, cut[i], cut[i + 1], sliver);
     }
 }
