@@ -356,6 +356,33 @@ static void test_copy(void)
     free(faces);
 }
 
+/* A soup of separate triangles has 3F edges, twice what a surface has: the edge arrays
+ * grow past their first room (3F/2 and some), and each triangle is a rim loop. */
+static void test_triangle_soup(void)
+{
+    printf("-- a soup of separate triangles\n");
+    enum { N = 500 };
+    double *xyz = malloc(9 * N * sizeof *xyz);
+    geob_id *faces = malloc(3 * N * sizeof *faces);
+    for (size_t f = 0; f < N; f++) {
+        const double corner[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+        for (int k = 0; k < 9; k++)
+            xyz[9 * f + k] = corner[k] + (k % 3 == 2 ? (double)f : 0.0);
+        for (int k = 0; k < 3; k++)
+            faces[3 * f + k] = (geob_id)(3 * f + k);
+    }
+    geob_mesh *m = NULL;
+    CHECK_STATUS(geob_mesh_create(3 * N, xyz, N, faces, NULL, &m), GEOB_OK, NULL);
+    CHECK(m && geob_mesh_n_edges(m) == 3 * N && geob_mesh_n_rim_loops(m) == N &&
+              geob_mesh_n_components(m) == N,
+          "%d triangles: %zu edges (want %d), %zu rim loops, %zu components", N,
+          m ? geob_mesh_n_edges(m) : 0, 3 * N, m ? geob_mesh_n_rim_loops(m) : 0,
+          m ? geob_mesh_n_components(m) : 0);
+    geob_mesh_free(m);
+    free(xyz);
+    free(faces);
+}
+
 /* The scan that ships with geobound. */
 static void test_demosthenes(void)
 {
@@ -430,6 +457,7 @@ int main(void)
     test_errors();
     test_alloc_failures();
     test_copy();
+    test_triangle_soup();
     test_demosthenes();
     test_shared_meshes();
     return check_report("test_mesh");
