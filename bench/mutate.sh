@@ -64,7 +64,8 @@ PY
 
 rm -f "$work/tally"
 printf '%-16s %-8s %s\n' mutation result "failed tests (what it breaks)"
-printf '%s\n' "$mutations" | while IFS='~' read -r name file old new what; do
+# the list comes on descriptor 3: the builds and tests below must not read it from stdin
+printf '%s\n' "$mutations" | while IFS='~' read -r name file old new what <&3; do
     [ -n "$name" ] || continue
     if [ $# -gt 0 ]; then
         case " $* " in *" $name "*) ;; *) continue ;; esac
@@ -88,7 +89,7 @@ printf '%s\n' "$mutations" | while IFS='~' read -r name file old new what; do
         printf '%-16s %-8s %s\n' "$name" "caught" "$failed($what)"
         echo caught >> "$work/tally"
     fi
-done
+done 3<&0 </dev/null
 git -C "$tree" checkout -q -- .
 caught=$(grep -c caught "$work/tally" 2>/dev/null || true)
 missed=$(grep -c missed "$work/tally" 2>/dev/null || true)
