@@ -109,7 +109,7 @@ bool cli_pairs_read(cli_pairs_reader *r, geob_id *pairs, size_t max, size_t *n_o
             continue;
         bool first = !r->seen_line;
         r->seen_line = true;
-        unsigned long long i, j;
+        unsigned long long i = 0, j = 0; /* set by token_id where a_ok, b_ok */
         bool have_b = next_token(&s, &b0, &b1);
         bool a_ok = token_id(a0, a1, &i), b_ok = have_b && token_id(b0, b1, &j);
         if (!a_ok || !b_ok) {
