@@ -790,8 +790,8 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     if (hd.version == 0 || hd.header_size != FORM_HEADER_SIZE || hd.reserved != 0)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: bad header", name);
     uint64_t size = hd.payload_size, stored_sum = hd.checksum;
-    uint64_t nv = hd.n_verts, nf = hd.n_faces, ns = hd.n_samples, dim = hd.dim, want;
-    bool counts_ok = nv < GEOB_NONE && nf < GEOB_NONE && ns <= nv && ns != 1 && dim >= 1 &&
+    uint64_t nv = hd.n_verts, nf = hd.n_faces, ns = hd.n_samples, dim = hd.dim, want = 0;
+    bool counts_ok = nv < GEOB_NONE && nf <= GEOB_MAX_FACES && ns <= nv && ns != 1 && dim >= 1 &&
                      dim <= FORM_MAX_DIM && payload_size(nv, nf, ns, dim, &want);
     uint64_t fill_at = want; /* version 2 on: the fill block, sized by its own counts */
     if (counts_ok && hd.version >= FORM_VERSION_FILL) {
