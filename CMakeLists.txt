@@ -44,8 +44,10 @@ set_target_properties(geobound_objects PROPERTIES C_VISIBILITY_PRESET hidden)
 target_compile_options(geobound_objects PRIVATE -fno-math-errno -fno-trapping-math)
 target_link_libraries(geobound_objects PRIVATE geob_warnings geob::deps)
 if(GEOB_FUZZ)
-  # coverage instrumentation for libFuzzer in the code the fuzz targets exercise
+  # coverage instrumentation for libFuzzer in the code the fuzz targets exercise, and
+  # the fill's tighter work limits (src/fill/fill.c)
   target_compile_options(geobound_objects PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_definitions(geobound_objects PRIVATE GEOB_FUZZ_LIMITS)
 endif()
 
 add_library(geobound SHARED $<TARGET_OBJECTS:geobound_objects>)

@@ -65,9 +65,19 @@
  * detour medians by under 0.02 points (0.449 / 0.274 / 0.254 % with one round, 0.445 /
  * 0.257 / 0.276 % with three). */
 #define FILL_REFAIR_MAX_VERTS 10000
+#ifndef GEOB_FUZZ_LIMITS
 #define FILL_DEFAULT_LIMITS                                                            \
     {.refined_verts = 60000, .refine_steps = 20000000, .fair_entries = 1000,            \
      .fair_flops = 2000, .check_visits = 30000000, .join_cells = 50000000}
+#else
+/* The fuzz build (GEOB_FUZZ) bounds a fill's work tighter, so that a fuzzer runs its
+ * inputs by the thousand: the same checks, with a fill past these limits left open as
+ * any is past the defaults. Its crossing check took 50 s on one 3.4 KB form under the
+ * sanitizers (tests/fuzz/corpus/form/fill_slow_crossing_check), 1 s in a release build. */
+#define FILL_DEFAULT_LIMITS                                                            \
+    {.refined_verts = 6000, .refine_steps = 2000000, .fair_entries = 1000,              \
+     .fair_flops = 2000, .check_visits = 1000000, .join_cells = 5000000}
+#endif
 const fill_limits fill_default_limits = FILL_DEFAULT_LIMITS;
 
 struct geob_fill {
