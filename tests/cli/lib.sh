@@ -1,5 +1,6 @@
-# What the command's end-to-end tests share (sourced by test_cli.sh, test_batch.sh and
-# test_mpi.sh): counted checks, each printing what it looked at, and a poll.
+# What the command's end-to-end tests share (sourced by test_cli.sh, test_bad_inputs.sh,
+# test_batch.sh and test_mpi.sh): counted checks, each printing what it looked at, and a
+# poll.
 checks=0
 failures=0
 

@@ -1,10 +1,10 @@
 #!/bin/sh
 # Bad input to every command, case after case: broken meshes of each format, damaged
 # forms, files that are not files, wrong ids, wrong options. Each case must exit with 1
-# (the input is wrong), 2 (the command line is) or 255 (batch's own error), say what is wrong in one line (a
-# command-line error adds the usage and where to find more), print nothing on stdout,
-# and leave the output directory as it was: old outputs intact, no new file, no
-# temporary.
+# (the input is wrong), 2 (the command line is) or 255 (batch's own error), say what is
+# wrong in one line (a command-line error adds the usage and where to find more), print
+# nothing on stdout, and leave the output directory as it was: old outputs intact, no new
+# file, no temporary.
 #   test_bad_inputs.sh GEOBOUND EXAMPLE_DATA_DIR TMP_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
