@@ -51,7 +51,7 @@ enum cli_option_id {
     OPT_VIEWS,
     OPT_SIZE,
 };
-/* What cli_getopt returns besides an option id. */
+/* What cli_next_option returns besides an option id. */
 enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
 
 /* The entries of every command's table, and of every query command's. */
@@ -66,13 +66,39 @@ enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
         {"threads", required_argument, NULL, OPT_THREADS},                             \
         {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD}
 
-/* The next option of a subcommand (argv[0] is its name; positional arguments are left
- * in argv[optind..argc)): its id with *value set, CLI_OPT_END, CLI_OPT_HELP after
- * printing the command's help on stdout, or CLI_OPT_BAD after saying what is wrong (an
- * unknown option, a missing value). --quiet and --force are handled here. opts ends
- * with a zero entry. */
-int cli_getopt(int argc, char **argv, const char *cmd, const struct option *opts,
-               const char **value);
+#define CLI_PICTURE_OPTIONS                                                                \
+    {"views", required_argument, NULL, OPT_VIEWS}, {"size", required_argument, NULL, OPT_SIZE}
+
+/* The options several commands share, read and checked one way wherever a command's
+ * table lists them: -o/--output, --png, --source, --allow-nonmanifold, --memory-limit,
+ * --views and --size (CLI_PICTURE_OPTIONS), and the query options (CLI_QUERY_OPTIONS)
+ * where qo is set. A command starts from {0}, or {.qo = &its_options}. */
+typedef struct cli_picture_size {
+    int views, size; /* 0: the default (views, pixels a side) */
+} cli_picture_size;
+typedef struct cli_args {
+    const char *out_arg, *png_arg, *source_text; /* NULL: not given */
+    bool allow_nonmanifold;
+    size_t memory_limit;      /* 0: not given (the default) */
+    cli_picture_size picture;
+    geob_query_options *qo;   /* where the query options go; NULL: the command's own ids */
+} cli_args;
+
+/* The next option of a subcommand (argv[0] is its name) that is not a shared one: the
+ * shared ones are taken into *a. Returns the option's id with *value set, CLI_OPT_END
+ * (positional arguments are left in argv[optind..argc)), CLI_OPT_HELP after printing the
+ * command's help on stdout, or CLI_OPT_BAD after saying what is wrong (an unknown
+ * option, a missing or bad value). --quiet and --force are handled here. opts ends with
+ * a zero entry. */
+int cli_next_option(int argc, char **argv, const char *cmd, const struct option *opts,
+                    cli_args *a, const char **value);
+/* A command's exit code for an option its loop does not take: CLI_OK after --help,
+ * CLI_USAGE after a bad one (already said) or one it does not handle (said). */
+int cli_options_stop(int c, const char *cmd);
+/* The command's one positional argument, or NULL after saying "WHAT is needed" or "one
+ * NOUN at a time". */
+const char *cli_one_input(int argc, char **argv, const char *cmd, const char *what,
+                          const char *noun);
 /* "geobound: CMD: <message>", the command's synopsis and where its help is, on
  * stderr; returns CLI_USAGE. */
 int cli_usage(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -137,16 +163,9 @@ FILE *cli_open_pairs(const char *path, const char *cmd);
 int cli_pairs_answer(const geob_form *form, const geob_query_options *options, FILE *f,
                      const char *pairs_name, const char *out_path, size_t memory_limit,
                      const char *cmd, size_t *n_answered);
-/* How a command's picture is drawn: views (0: the default) of size by size pixels (0:
- * the default). */
-typedef struct cli_picture_size {
-    int views, size;
-} cli_picture_size;
-/* --views N and --size PIXELS into *p: 1 taken, 0 not one of them, -1 a bad value
- * (reported). */
-int cli_picture_option(int id, const char *value, const char *cmd, cli_picture_size *p);
-#define CLI_PICTURE_OPTIONS                                                                \
-    {"views", required_argument, NULL, OPT_VIEWS}, {"size", required_argument, NULL, OPT_SIZE}
+/* The colours of pictures and PLY files: the scan light grey, patches orange, so that
+ * patches stand out in grey too. */
+extern const uint8_t cli_scan_rgb[3], cli_patch_rgb[3];
 
 /* The field from `source` on the form (named model_name in the summary) into ply_path
  * and png_path (either NULL), committed as a set, as `geobound field` writes them: the
@@ -183,10 +202,6 @@ bool cli_parse_int(const char *text, long lo, long hi, const char *what, long *o
 
 /* "exact" or "fmm"; false with a message if neither. */
 bool cli_parse_geodesics(const char *text, geob_geodesics *out);
-/* One of the options every query command takes (--bounds, --estimate, --geodesics,
- * --slack, --threads; CLI_QUERY_OPTIONS): 1 taken, 0 not one of them, -1 a bad value
- * (reported). --allow-nonmanifold is the command's own. */
-int cli_query_option(int id, const char *value, const char *cmd, geob_query_options *qo);
 
 /* Whether the file starts with a form file's magic (false if it cannot be read). */
 bool cli_is_form_file(const char *path);

@@ -764,16 +764,9 @@ static int parse_batch(int argc, char **argv, batch_args *a)
     *a = (batch_args){.manifest = NULL};
     geob_form_options_init(&a->fo);
     geob_query_options_init(&a->qo);
-    for (int c; (c = cli_getopt(argc, argv, cmd, opts, &value)) != CLI_OPT_END;) {
-        int took = cli_query_option(c, value, cmd, &a->qo);
-        if (took < 0)
-            return BATCH_ERROR;
-        if (took)
-            continue;
+    cli_args shared = {.qo = &a->qo};
+    for (int c; (c = cli_next_option(argc, argv, cmd, opts, &shared, &value)) != CLI_OPT_END;) {
         switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return BATCH_ERROR;
-        case OPT_OUTPUT: a->dir = value; break;
         case OPT_SAMPLES:
             if (!cli_parse_int(value, 0, 1000000000L, "batch: --samples", &number))
                 return BATCH_ERROR;
@@ -791,28 +784,18 @@ static int parse_batch(int argc, char **argv, batch_args *a)
             break;
         case OPT_NO_FILL: a->fo.fill = 0; break;
         case OPT_NO_FORM: a->fo.n_samples = 0; break; /* the fill alone, as --samples 0 */
-        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
-        case OPT_MEMORY_LIMIT:
-            if (!cli_parse_size(value, "batch: --memory-limit", &a->memory_limit))
-                return BATCH_ERROR;
-            break;
-        default: cli_usage(cmd, "option %d not handled", c); return BATCH_ERROR;
+        default: return cli_options_stop(c, cmd) == CLI_OK ? CLI_OK : BATCH_ERROR;
         }
     }
-    if (optind == argc) {
-        cli_usage(cmd, "a MANIFEST is needed");
+    a->dir = shared.out_arg;
+    a->allow_nonmanifold = shared.allow_nonmanifold;
+    a->memory_limit = shared.memory_limit;
+    if (!(a->manifest = cli_one_input(argc, argv, cmd, "a MANIFEST", "manifest")))
         return BATCH_ERROR;
-    }
-    if (argc - optind > 1) {
-        cli_usage(cmd, "one manifest at a time ('%s' and '%s')", argv[optind],
-                  argv[optind + 1]);
-        return BATCH_ERROR;
-    }
     if (!a->dir) {
         cli_usage(cmd, "-o DIR is needed: the folder the scans' outputs go to");
         return BATCH_ERROR;
     }
-    a->manifest = argv[optind];
     a->fo.n_threads = a->qo.n_threads;
     a->fo.memory_limit = a->memory_limit;
     return -1;

@@ -37,24 +37,17 @@ int cli_parse_build(int argc, char **argv, build_args *a)
     *a = (build_args){.path = NULL};
     geob_form_options *fo = &a->fo;
     geob_form_options_init(fo);
-    for (int c; (c = cli_getopt(argc, argv, argv[0], opts, &value)) != CLI_OPT_END;) {
+    cli_args shared = {0};
+    for (int c; (c = cli_next_option(argc, argv, argv[0], opts, &shared, &value)) != CLI_OPT_END;) {
         long v;
         switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_OUTPUT: a->out_arg = value; break;
         case OPT_EMBEDDED_MESH: a->embedded_arg = value; break;
         case OPT_SAMPLES:
             if (!cli_parse_int(value, 0, 1000000000L, "build: --samples", &v))
                 return CLI_USAGE;
             fo->n_samples = (size_t)v;
             break;
-        case OPT_MEMORY_LIMIT:
-            if (!cli_parse_size(value, "build: --memory-limit", &fo->memory_limit))
-                return CLI_USAGE;
-            break;
         case OPT_NO_FILL: fo->fill = 0; break;
-        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
         case OPT_GEODESICS:
             if (!cli_parse_geodesics(value, &fo->geodesics))
                 return CLI_USAGE;
@@ -94,14 +87,14 @@ int cli_parse_build(int argc, char **argv, build_args *a)
             else
                 return cli_usage("build", "--solver %s: use lbfgs or smacof", value);
             break;
-        default: return cli_usage("build", "option %d not handled", c);
+        default: return cli_options_stop(c, "build");
         }
     }
-    if (optind == argc)
-        return cli_usage("build", "a MESH is needed");
-    if (argc - optind > 1)
-        return cli_usage("build", "one mesh at a time ('%s' and '%s')", argv[optind],
-                         argv[optind + 1]);
+    a->out_arg = shared.out_arg;
+    a->allow_nonmanifold = shared.allow_nonmanifold;
+    fo->memory_limit = shared.memory_limit;
+    if (!(a->path = cli_one_input(argc, argv, "build", "a MESH", "mesh")))
+        return CLI_USAGE;
     if (!a->out_arg)
         return cli_usage("build", "-o FORM is needed: where to save the form");
     if (a->embedded_arg && fo->n_samples == 0)
@@ -109,7 +102,6 @@ int cli_parse_build(int argc, char **argv, build_args *a)
     if (fo->n_samples == 1 || (fo->n_samples && fo->n_samples <= (size_t)fo->dim))
         return cli_usage("build", "--samples %zu: an embedding in R^%d needs at least %d samples "
                          "(--samples 0: the fill alone)", fo->n_samples, fo->dim, fo->dim + 1);
-    a->path = argv[optind];
     const char *outs[] = {a->out_arg, a->embedded_arg};
     const bool binary[] = {true, true};
     if (!cli_outputs_ok("build", outs, binary, a->embedded_arg ? 2 : 1))

@@ -26,13 +26,12 @@ static void write_tsv(cli_output *out, size_t n, const double *dist, const uint3
                           m_h[v]);
 }
 
-/* What the command was asked. */
+/* What the command was asked: shared.out_arg is the PLY. */
 typedef struct distance_args {
-    const char *path, *ply_arg, *tsv_arg, *source_text;
-    size_t memory_limit;
-    bool allow_nonmanifold;
+    const char *path, *tsv_arg;
     geob_fmm_options fo;
     geob_geodesics geodesics;
+    cli_args shared;
 } distance_args;
 
 /* The arguments into *a: -1 when they are whole, else the exit code (help, a usage
@@ -53,12 +52,9 @@ static int parse_distance(int argc, char **argv, distance_args *a)
     const char *value;
     *a = (distance_args){.geodesics = GEOB_GEODESICS_EXACT};
     geob_fmm_options_init(&a->fo);
-    for (int c; (c = cli_getopt(argc, argv, "distance", opts, &value)) != CLI_OPT_END;) {
+    for (int c; (c = cli_next_option(argc, argv, "distance", opts, &a->shared, &value)) !=
+                CLI_OPT_END;) {
         switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_SOURCE: a->source_text = value; break;
-        case OPT_OUTPUT: a->ply_arg = value; break;
         case OPT_TSV: a->tsv_arg = value; break;
         case OPT_UPDATE:
             if (strcmp(value, "point") == 0)
@@ -68,28 +64,19 @@ static int parse_distance(int argc, char **argv, distance_args *a)
             else
                 return cli_usage("distance", "--update %s: use point or planar", value);
             break;
-        case OPT_MEMORY_LIMIT:
-            if (!cli_parse_size(value, "distance: --memory-limit", &a->memory_limit))
-                return CLI_USAGE;
-            break;
         case OPT_NO_UNFOLD: a->fo.unfold_obtuse = 0; break;
-        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
         case OPT_GEODESICS:
             if (!cli_parse_geodesics(value, &a->geodesics))
                 return CLI_USAGE;
             break;
-        default: return cli_usage("distance", "option %d not handled", c);
+        default: return cli_options_stop(c, "distance");
         }
     }
-    if (optind == argc)
-        return cli_usage("distance", "a MESH is needed");
-    if (argc - optind > 1)
-        return cli_usage("distance", "one mesh at a time ('%s' and '%s')", argv[optind],
-                         argv[optind + 1]);
-    if (!a->source_text)
+    if (!(a->path = cli_one_input(argc, argv, "distance", "a MESH", "mesh")))
+        return CLI_USAGE;
+    if (!a->shared.source_text)
         return cli_usage("distance", "--source V is needed: the vertex to measure from");
-    a->path = argv[optind];
-    const char *outs[] = {a->ply_arg, a->tsv_arg};
+    const char *outs[] = {a->shared.out_arg, a->tsv_arg};
     const bool binary[] = {true, false};
     if (!cli_outputs_ok("distance", outs, binary, 2))
         return CLI_USAGE;
@@ -141,7 +128,7 @@ int cmd_distance(int argc, char **argv)
     int parsed = parse_distance(argc, argv, &a);
     if (parsed >= 0)
         return parsed;
-    const char *path = a.path, *ply_arg = a.ply_arg, *tsv_arg = a.tsv_arg;
+    const char *path = a.path, *ply_arg = a.shared.out_arg, *tsv_arg = a.tsv_arg;
     const char *ply_path = cli_output_path(ply_arg), *tsv_path = cli_output_path(tsv_arg);
     int code = CLI_FAILED;
     geob_mesh *mesh = NULL;
@@ -155,16 +142,17 @@ int cmd_distance(int argc, char **argv)
     /* before any work: the outputs can be written */
     if (!cli_check_output(ply_path, "distance") || !cli_check_output(tsv_path, "distance"))
         goto done;
-    if (!(mesh = cli_read_mesh(path, a.allow_nonmanifold, "distance")))
+    if (!(mesh = cli_read_mesh(path, a.shared.allow_nonmanifold, "distance")))
         goto done;
     size_t n = geob_mesh_n_verts(mesh);
     geob_id source;
-    if (!cli_parse_id(a.source_text, n, "distance: --source", &source)) {
+    if (!cli_parse_id(a.shared.source_text, n, "distance: --source", &source)) {
         code = CLI_USAGE;
         goto done;
     }
     /* distances, counts, and for the PLY colours and the counts as doubles */
-    if (!cli_memory_ok(a.memory_limit, n + 1, sizeof *dist + 4 * sizeof *m + 3 + 2 * sizeof(double),
+    if (!cli_memory_ok(a.shared.memory_limit, n + 1,
+                       sizeof *dist + 4 * sizeof *m + 3 + 2 * sizeof(double),
                        "the distance field's arrays", "distance"))
         goto done;
     dist = malloc((n + 1) * sizeof *dist);

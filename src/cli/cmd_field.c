@@ -13,13 +13,11 @@
 #include <string.h>
 #include <time.h>
 
-/* What the command was asked. */
+/* What the command was asked: shared.out_arg is the PLY. */
 typedef struct field_args {
-    const char *form_path, *ply_arg, *png_arg, *source_text;
-    size_t memory_limit;
-    bool allow_nonmanifold;
+    const char *form_path;
     geob_query_options qo;
-    cli_picture_size picture;
+    cli_args shared;
 } field_args;
 
 /* The arguments into *a: -1 when they are whole, else the exit code (help, a usage
@@ -38,39 +36,17 @@ static int parse_field(int argc, char **argv, field_args *a)
     const char *value;
     *a = (field_args){.form_path = NULL};
     geob_query_options_init(&a->qo);
-    for (int c; (c = cli_getopt(argc, argv, "field", opts, &value)) != CLI_OPT_END;) {
-        int took = cli_query_option(c, value, "field", &a->qo);
-        if (!took)
-            took = cli_picture_option(c, value, "field", &a->picture);
-        if (took < 0)
-            return CLI_USAGE;
-        if (took)
-            continue;
-        switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_SOURCE: a->source_text = value; break;
-        case OPT_OUTPUT: a->ply_arg = value; break;
-        case OPT_PNG: a->png_arg = value; break;
-        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; break;
-        case OPT_MEMORY_LIMIT:
-            if (!cli_parse_size(value, "field: --memory-limit", &a->memory_limit))
-                return CLI_USAGE;
-            break;
-        default: return cli_usage("field", "option %d not handled", c);
-        }
-    }
-    if (optind == argc)
-        return cli_usage("field", "a FORM or MESH is needed");
-    if (argc - optind > 1)
-        return cli_usage("field", "one form at a time ('%s' and '%s')", argv[optind],
-                         argv[optind + 1]);
-    if (!a->source_text)
+    a->shared.qo = &a->qo;
+    int c = cli_next_option(argc, argv, "field", opts, &a->shared, &value);
+    if (c != CLI_OPT_END)
+        return cli_options_stop(c, "field");
+    if (!(a->form_path = cli_one_input(argc, argv, "field", "a FORM or MESH", "form")))
+        return CLI_USAGE;
+    if (!a->shared.source_text)
         return cli_usage("field", "--source V is needed: the vertex to measure from");
-    if (!a->ply_arg && !a->png_arg)
+    if (!a->shared.out_arg && !a->shared.png_arg)
         return cli_usage("field", "-o FIELD.ply, --png FIELD.png or both are needed");
-    a->form_path = argv[optind];
-    const char *outs[] = {a->ply_arg, a->png_arg};
+    const char *outs[] = {a->shared.out_arg, a->shared.png_arg};
     const bool binary[] = {true, true};
     if (!cli_outputs_ok("field", outs, binary, 2))
         return CLI_USAGE;
@@ -204,26 +180,28 @@ int cmd_field(int argc, char **argv)
     int parsed = parse_field(argc, argv, &a);
     if (parsed >= 0)
         return parsed;
-    const char *ply_path = cli_output_path(a.ply_arg), *png_path = cli_output_path(a.png_arg);
+    const cli_args *asked = &a.shared;
+    const char *ply_path = cli_output_path(asked->out_arg);
+    const char *png_path = cli_output_path(asked->png_arg);
     int code = CLI_FAILED;
     geob_form *form = NULL;
     /* before any work: both outputs can be written */
     if (!cli_check_output(ply_path, "field") || !cli_check_output(png_path, "field"))
         goto done;
-    if (!(form = cli_load_model(a.form_path, NULL, a.allow_nonmanifold, "field")))
+    if (!(form = cli_load_model(a.form_path, NULL, asked->allow_nonmanifold, "field")))
         goto done;
     geob_id source;
-    if (!cli_parse_id(a.source_text, geob_mesh_n_verts(geob_form_mesh(form)), "field: --source",
-                      &source)) {
+    if (!cli_parse_id(asked->source_text, geob_mesh_n_verts(geob_form_mesh(form)),
+                      "field: --source", &source)) {
         code = CLI_USAGE;
         goto done;
     }
-    code = cli_field_write(form, a.form_path, source, &a.qo, ply_path, png_path, &a.picture,
-                           a.memory_limit, "field");
+    code = cli_field_write(form, a.form_path, source, &a.qo, ply_path, png_path, &asked->picture,
+                           asked->memory_limit, "field");
     if (code == CLI_OK && ply_path)
-        cli_note("  wrote %s\n", cli_output_name(a.ply_arg));
+        cli_note("  wrote %s\n", cli_output_name(asked->out_arg));
     if (code == CLI_OK && png_path)
-        cli_note("  wrote %s\n", cli_output_name(a.png_arg));
+        cli_note("  wrote %s\n", cli_output_name(asked->png_arg));
 done:
     geob_form_free(form);
     return code;

@@ -13,10 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Colours: the scan light grey, patches orange, so that patches stand out in grey too. */
-static const uint8_t scan_rgb[3] = {200, 200, 200};
-static const uint8_t patch_rgb[3] = {230, 120, 30};
-
 /* A patch seen from its side: its faces' area-weighted normal, turned away from the
  * mesh's centre, and the area. */
 typedef struct patch_view {
@@ -143,91 +139,26 @@ static void report_fill(const char *path, const geob_fill *fill, double seconds)
     }
 }
 
-int cmd_fill(int argc, char **argv)
+/* The filled mesh into out_path (scan vertices light grey, patches orange, a `patch`
+ * scalar) and its picture into png_path (NULL: none), committed as a set; false after
+ * saying why. */
+static bool write_filled(const geob_fill *fill, const char *out_path, const char *png_path,
+                         const cli_picture_size *picture)
 {
-    static const struct option opts[] = {
-        {"output", required_argument, NULL, OPT_OUTPUT},
-        {"png", required_argument, NULL, OPT_PNG},
-        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
-        {"refuse-crossing", no_argument, NULL, OPT_REFUSE_CROSSING},
-        CLI_PICTURE_OPTIONS,
-        CLI_COMMON_OPTIONS,
-        {NULL, 0, NULL, 0}};
-    const char *out_arg = NULL, *png_arg = NULL, *value;
-    bool allow_nonmanifold = false, refuse_crossing = false;
-    cli_picture_size picture = {0, 0};
-    for (int c; (c = cli_getopt(argc, argv, "fill", opts, &value)) != CLI_OPT_END;) {
-        int took = cli_picture_option(c, value, "fill", &picture);
-        if (took < 0)
-            return CLI_USAGE;
-        if (took)
-            continue;
-        switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_OUTPUT: out_arg = value; break;
-        case OPT_PNG: png_arg = value; break;
-        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
-        case OPT_REFUSE_CROSSING: refuse_crossing = true; break;
-        default: return cli_usage("fill", "option %d not handled", c);
-        }
-    }
-    if (optind == argc)
-        return cli_usage("fill", "a MESH is needed");
-    if (argc - optind > 1)
-        return cli_usage("fill", "one mesh at a time ('%s' and '%s')", argv[optind],
-                         argv[optind + 1]);
-    if (!out_arg)
-        return cli_usage("fill", "-o FILLED.ply is needed: where to write the filled mesh");
-    const char *path = argv[optind];
-    const char *out_path = cli_output_path(out_arg), *png_path = cli_output_path(png_arg);
-    const char *outs[] = {out_arg, png_arg};
-    const bool binary[] = {true, true};
-    if (!cli_outputs_ok("fill", outs, binary, 2))
-        return CLI_USAGE;
-
-    int code = CLI_FAILED;
-    geob_mesh *scan = NULL;
-    geob_fill *fill = NULL;
-    double *patch = NULL;
-    uint8_t *rgb = NULL;
-    cli_output files[2]; /* the PLY and the PNG, committed together */
-    size_t n_files = 0;
-    geob_status st = GEOB_OK;
-    /* before any work: both outputs can be written */
-    if (!cli_check_output(out_path, "fill") || !cli_check_output(png_path, "fill"))
-        goto done;
-    if (!(scan = cli_read_mesh(path, allow_nonmanifold, "fill")))
-        goto done;
-    cli_progress bar;
-    cli_progress_init(&bar);
-    geob_fill_options fo;
-    geob_fill_options_init(&fo);
-    fo.progress = cli_progress_report;
-    fo.progress_user = &bar;
-    fo.keep_crossing = !refuse_crossing;
-    double t0 = cli_seconds();
-    st = geob_fill_create(scan, &fo, &fill);
-    cli_progress_end(&bar);
-    if (st) {
-        code = cli_fail_status(st, "fill");
-        goto done;
-    }
-    report_fill(path, fill, cli_seconds() - t0);
-    geob_mesh_free(scan); /* the fill holds all the outputs need */
-    scan = NULL;
     const geob_mesh *filled = geob_fill_mesh(fill);
     size_t n_scan = geob_fill_n_scan_verts(fill), n = geob_mesh_n_verts(filled);
-
-    patch = malloc((n + 1) * sizeof *patch);
-    rgb = malloc(3 * (n + 1));
+    bool ok = false;
+    cli_output files[2]; /* the PLY and the PNG, committed together */
+    size_t n_files = 0;
+    double *patch = malloc((n + 1) * sizeof *patch);
+    uint8_t *rgb = malloc(3 * (n + 1));
     if (!patch || !rgb) {
         cli_error(CLI_FAILED, "fill: out of memory for %zu vertices", n);
         goto done;
     }
     for (size_t v = 0; v < n; v++) {
         patch[v] = v >= n_scan;
-        memcpy(rgb + 3 * v, v >= n_scan ? patch_rgb : scan_rgb, 3);
+        memcpy(rgb + 3 * v, v >= n_scan ? cli_patch_rgb : cli_scan_rgb, 3);
     }
     const char *names[] = {"patch"};
     const double *scalars[] = {patch};
@@ -248,32 +179,90 @@ int cmd_fill(int argc, char **argv)
         geob_render_options ro;
         geob_render_options_init(&ro);
         double dirs[3 * 6];
-        int max_views = picture.views ? picture.views : ro.n_views;
+        int max_views = picture->views ? picture->views : ro.n_views;
         int n_dirs = patch_view_dirs(filled, geob_fill_n_scan_faces(fill), max_views, dirs);
         if (n_dirs) {
             ro.view_dirs = dirs;
             ro.n_views = n_dirs;
-        } else if (picture.views) {
-            ro.n_views = picture.views;
+        } else if (picture->views) {
+            ro.n_views = picture->views;
         }
-        if (picture.size)
-            ro.width = ro.height = picture.size;
+        if (picture->size)
+            ro.width = ro.height = picture->size;
         ro.title = n_dirs ? "patches in orange, each seen from its side"
                           : "holes filled: patches in orange";
         if (!cli_output_open(&files[n_files], png_path) ||
             !cli_output_png(&files[n_files++], filled, rgb, &ro))
             goto done;
     }
-    bool committed = cli_outputs_commit(files, n_files);
+    ok = cli_outputs_commit(files, n_files);
     n_files = 0;
-    if (!committed)
-        goto done;
-    code = CLI_OK;
 done:
     for (size_t k = 0; k < n_files; k++)
         cli_output_abandon(&files[k]);
     free(rgb);
     free(patch);
+    return ok;
+}
+
+int cmd_fill(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"output", required_argument, NULL, OPT_OUTPUT},
+        {"png", required_argument, NULL, OPT_PNG},
+        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+        {"refuse-crossing", no_argument, NULL, OPT_REFUSE_CROSSING},
+        CLI_PICTURE_OPTIONS,
+        CLI_COMMON_OPTIONS,
+        {NULL, 0, NULL, 0}};
+    const char *value;
+    cli_args asked = {0};
+    bool refuse_crossing = false;
+    for (int c; (c = cli_next_option(argc, argv, "fill", opts, &asked, &value)) != CLI_OPT_END;) {
+        if (c != OPT_REFUSE_CROSSING)
+            return cli_options_stop(c, "fill");
+        refuse_crossing = true;
+    }
+    const char *path = cli_one_input(argc, argv, "fill", "a MESH", "mesh");
+    if (!path)
+        return CLI_USAGE;
+    if (!asked.out_arg)
+        return cli_usage("fill", "-o FILLED.ply is needed: where to write the filled mesh");
+    const char *out_path = cli_output_path(asked.out_arg);
+    const char *png_path = cli_output_path(asked.png_arg);
+    const char *outs[] = {asked.out_arg, asked.png_arg};
+    const bool binary[] = {true, true};
+    if (!cli_outputs_ok("fill", outs, binary, 2))
+        return CLI_USAGE;
+
+    int code = CLI_FAILED;
+    geob_mesh *scan = NULL;
+    geob_fill *fill = NULL;
+    /* before any work: both outputs can be written */
+    if (!cli_check_output(out_path, "fill") || !cli_check_output(png_path, "fill"))
+        goto done;
+    if (!(scan = cli_read_mesh(path, asked.allow_nonmanifold, "fill")))
+        goto done;
+    cli_progress bar;
+    cli_progress_init(&bar);
+    geob_fill_options fo;
+    geob_fill_options_init(&fo);
+    fo.progress = cli_progress_report;
+    fo.progress_user = &bar;
+    fo.keep_crossing = !refuse_crossing;
+    double t0 = cli_seconds();
+    geob_status st = geob_fill_create(scan, &fo, &fill);
+    cli_progress_end(&bar);
+    if (st) {
+        code = cli_fail_status(st, "fill");
+        goto done;
+    }
+    report_fill(path, fill, cli_seconds() - t0);
+    geob_mesh_free(scan); /* the fill holds all the outputs need */
+    scan = NULL;
+    if (write_filled(fill, out_path, png_path, &asked.picture))
+        code = CLI_OK;
+done:
     geob_fill_free(fill);
     geob_mesh_free(scan);
     return code;

@@ -285,21 +285,16 @@ int cmd_info(int argc, char **argv)
     static const struct option opts[] = {{"json", no_argument, NULL, OPT_JSON}, CLI_COMMON_OPTIONS,
                                          {NULL, 0, NULL, 0}};
     const char *value;
+    cli_args asked = {0};
     bool json = false;
-    for (int c; (c = cli_getopt(argc, argv, "info", opts, &value)) != CLI_OPT_END;) {
-        switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_JSON: json = true; break;
-        default: return cli_usage("info", "option %d not handled", c);
-        }
+    for (int c; (c = cli_next_option(argc, argv, "info", opts, &asked, &value)) != CLI_OPT_END;) {
+        if (c != OPT_JSON)
+            return cli_options_stop(c, "info");
+        json = true;
     }
-    if (optind == argc)
-        return cli_usage("info", "a MESH or FORM is needed");
-    if (argc - optind > 1)
-        return cli_usage("info", "one file at a time ('%s' and '%s')", argv[optind],
-                         argv[optind + 1]);
-    const char *path = argv[optind];
+    const char *path = cli_one_input(argc, argv, "info", "a MESH or FORM", "file");
+    if (!path)
+        return CLI_USAGE;
     if (cli_is_form_file(path))
         return info_form(path, json);
 

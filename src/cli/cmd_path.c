@@ -105,6 +105,86 @@ static void path_view_dirs(const geob_mesh *mesh, const double *xyz, size_t n_po
     }
 }
 
+/* The exact path from i to j on mesh: its points into *xyz (malloc'd, the caller frees)
+ * and *info. False after saying why. */
+static bool find_path(const geob_mesh *mesh, geob_id i, geob_id j, bool filled, double **xyz,
+                     geob_exact_path_info *info)
+{
+    bool found = false;
+    geob_exact_workspace *ws = NULL;
+    size_t nv = geob_mesh_n_verts(mesh);
+    double *dist = malloc((nv + 1) * sizeof *dist);
+    geob_status st;
+    *xyz = NULL;
+    if (!dist) {
+        cli_error(CLI_FAILED, "path: no memory for %zu vertices", nv);
+        goto done;
+    }
+    if ((st = geob_exact_workspace_create(mesh, &ws)) ||
+        (st = geob_exact_distance(mesh, i, NULL, ws, dist, NULL, NULL)) ||
+        (st = geob_exact_path(mesh, ws, j, NULL, 0, info))) {
+        cli_fail_status(st, "path");
+        goto done;
+    }
+    if (info->n_points == 0) {
+        cli_error(CLI_FAILED, "path: vertex %u cannot be reached from vertex %u: another "
+                  "component%s", j, i, filled ? "" : " (--filled follows the patches)");
+        goto done;
+    }
+    if (!(*xyz = malloc(3 * info->n_points * sizeof **xyz))) {
+        cli_error(CLI_FAILED, "path: no memory for %zu points", info->n_points);
+        goto done;
+    }
+    if ((st = geob_exact_path(mesh, ws, j, *xyz, info->n_points, info))) {
+        cli_fail_status(st, "path");
+        goto done;
+    }
+    found = true;
+done:
+    if (!found) {
+        free(*xyz);
+        *xyz = NULL;
+    }
+    free(dist);
+    geob_exact_workspace_free(ws);
+    return found;
+}
+
+/* The picture of the path into an open output: the scan grey, patches (vertices from
+ * n_scan on) orange, the path drawn, i ringed, each view facing a part of the path. False
+ * after saying why. */
+static bool write_picture(cli_output *file, const geob_mesh *mesh, size_t n_scan,
+                          const double *xyz, size_t n_points, geob_id i, geob_id j,
+                          const cli_picture_size *picture)
+{
+    size_t nv = geob_mesh_n_verts(mesh);
+    uint8_t *rgb = malloc(3 * (nv + 1));
+    if (!rgb) {
+        cli_error(CLI_FAILED, "path: no memory for %zu vertices", nv);
+        return false;
+    }
+    for (size_t v = 0; v < nv; v++)
+        memcpy(rgb + 3 * v, v < n_scan ? cli_scan_rgb : cli_patch_rgb, 3);
+    char title[160];
+    snprintf(title, sizeof title, "the shortest path from vertex %u (ringed) to %u", i, j);
+    geob_render_options ro;
+    geob_render_options_init(&ro);
+    ro.title = title;
+    ro.polyline = xyz;
+    ro.n_polyline = n_points;
+    ro.marker = i;
+    if (picture->views)
+        ro.n_views = picture->views;
+    double dirs[3 * 6];
+    path_view_dirs(mesh, xyz, n_points, ro.n_views, dirs);
+    ro.view_dirs = dirs;
+    if (picture->size)
+        ro.width = ro.height = picture->size;
+    bool ok = cli_output_png(file, mesh, rgb, &ro);
+    free(rgb);
+    return ok;
+}
+
 int cmd_path(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -115,51 +195,38 @@ int cmd_path(int argc, char **argv)
         CLI_PICTURE_OPTIONS,
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
-    const char *out_arg = NULL, *png_arg = NULL, *value;
-    bool filled = false, allow_nonmanifold = false;
-    cli_picture_size picture = {0, 0};
-    for (int c; (c = cli_getopt(argc, argv, "path", opts, &value)) != CLI_OPT_END;) {
-        int took = cli_picture_option(c, value, "path", &picture);
-        if (took < 0)
-            return CLI_USAGE;
-        if (took)
-            continue;
-        switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_OUTPUT: out_arg = value; break;
-        case OPT_FILLED: filled = true; break;
-        case OPT_PNG: png_arg = value; break;
-        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
-        default: return cli_usage("path", "option %d not handled", c);
-        }
+    const char *value;
+    cli_args asked = {0};
+    bool filled = false;
+    for (int c; (c = cli_next_option(argc, argv, "path", opts, &asked, &value)) != CLI_OPT_END;) {
+        if (c != OPT_FILLED)
+            return cli_options_stop(c, "path");
+        filled = true;
     }
     if (argc - optind != 3)
         return cli_usage("path", "a MESH or FORM and two vertex ids I J are needed");
     path_format format;
-    if (!path_format_of(out_arg, &format))
+    if (!path_format_of(asked.out_arg, &format))
         return CLI_USAGE;
-    const char *outs[] = {out_arg, png_arg};
+    const char *outs[] = {asked.out_arg, asked.png_arg};
     const bool binary[] = {false, true};
     if (!cli_outputs_ok("path", outs, binary, 2))
         return CLI_USAGE;
-    const char *model_path = argv[optind], *out_path = cli_output_path(out_arg);
-    const char *png_path = cli_output_path(png_arg);
+    const char *model_path = argv[optind], *out_path = cli_output_path(asked.out_arg);
+    const char *png_path = cli_output_path(asked.png_arg);
     int code = CLI_FAILED;
     geob_form *form = NULL;
     geob_mesh *scan = NULL;
-    geob_exact_workspace *ws = NULL;
-    double *dist = NULL, *xyz = NULL;
-    uint8_t *rgb = NULL;
+    double *xyz = NULL;
     cli_output files[2]; /* the points and the picture, committed together */
     size_t n_files = 0;
     if (!cli_check_output(out_path, "path") || !cli_check_output(png_path, "path"))
         goto done;
     /* a mesh is filled only when asked: the path on the scan needs no fill */
     if (cli_is_form_file(model_path) || filled) {
-        if (!(form = cli_load_model(model_path, NULL, allow_nonmanifold, "path")))
+        if (!(form = cli_load_model(model_path, NULL, asked.allow_nonmanifold, "path")))
             goto done;
-    } else if (!(scan = cli_read_mesh(model_path, allow_nonmanifold, "path"))) {
+    } else if (!(scan = cli_read_mesh(model_path, asked.allow_nonmanifold, "path"))) {
         goto done;
     }
     const geob_fill *fill = form ? geob_form_fill(form) : NULL;
@@ -177,88 +244,40 @@ int cmd_path(int argc, char **argv)
         code = CLI_USAGE;
         goto done;
     }
-    geob_status st;
-    if (!(dist = malloc((geob_mesh_n_verts(mesh) + 1) * sizeof *dist))) {
-        cli_error(CLI_FAILED, "path: no memory for %zu vertices", geob_mesh_n_verts(mesh));
-        goto done;
-    }
     geob_exact_path_info info;
-    if ((st = geob_exact_workspace_create(mesh, &ws)) ||
-        (st = geob_exact_distance(mesh, i, NULL, ws, dist, NULL, NULL)) ||
-        (st = geob_exact_path(mesh, ws, j, NULL, 0, &info))) {
-        code = cli_fail_status(st, "path");
+    if (!find_path(mesh, i, j, filled, &xyz, &info))
         goto done;
-    }
-    if (info.n_points == 0) {
-        cli_error(CLI_FAILED, "path: vertex %u cannot be reached from vertex %u: another "
-                  "component%s", j, i, filled ? "" : " (--filled follows the patches)");
-        goto done;
-    }
-    if (!(xyz = malloc(3 * info.n_points * sizeof *xyz))) {
-        cli_error(CLI_FAILED, "path: no memory for %zu points", info.n_points);
-        goto done;
-    }
-    if ((st = geob_exact_path(mesh, ws, j, xyz, info.n_points, &info))) {
-        code = cli_fail_status(st, "path");
-        goto done;
-    }
     if (out_path) {
         if (!cli_output_open(&files[n_files], out_path))
             goto done;
         write_points(&files[n_files++], format, xyz, info.n_points, i, j, info.length);
     }
-    if (png_path) {
-        size_t nv = geob_mesh_n_verts(mesh);
-        static const uint8_t scan_grey[3] = {200, 200, 200}, patch_orange[3] = {230, 120, 30};
-        if (!(rgb = malloc(3 * (nv + 1)))) {
-            cli_error(CLI_FAILED, "path: no memory for %zu vertices", nv);
-            goto done;
-        }
-        for (size_t v = 0; v < nv; v++)
-            memcpy(rgb + 3 * v, v < n_scan ? scan_grey : patch_orange, 3);
-        char title[160];
-        snprintf(title, sizeof title, "the shortest path from vertex %u (ringed) to %u", i, j);
-        geob_render_options ro;
-        geob_render_options_init(&ro);
-        ro.title = title;
-        ro.polyline = xyz;
-        ro.n_polyline = info.n_points;
-        ro.marker = i;
-        if (picture.views)
-            ro.n_views = picture.views;
-        double dirs[3 * 6];
-        path_view_dirs(mesh, xyz, info.n_points, ro.n_views, dirs);
-        ro.view_dirs = dirs;
-        if (picture.size)
-            ro.width = ro.height = picture.size;
-        if (!cli_output_open(&files[n_files], png_path) ||
-            !cli_output_png(&files[n_files++], mesh, rgb, &ro))
-            goto done;
-    }
+    if (png_path && (!cli_output_open(&files[n_files], png_path) ||
+                     !write_picture(&files[n_files++], mesh, n_scan, xyz, info.n_points, i, j,
+                                    &asked.picture)))
+        goto done;
     bool committed = cli_outputs_commit(files, n_files);
     n_files = 0;
     if (!committed)
         goto done;
     char length[CLI_NUMBER_SIZE];
     /* the summary on stdout, unless an output goes there */
-    bool stdout_taken = (out_arg && !strcmp(out_arg, "-")) || (png_arg && !strcmp(png_arg, "-"));
+    bool stdout_taken = (asked.out_arg && !strcmp(asked.out_arg, "-")) ||
+                        (asked.png_arg && !strcmp(asked.png_arg, "-"));
     if (!stdout_taken)
         printf("path %u -> %u on the %s: length %s, %u segments, %u along a rim, %zu points\n",
                i, j, filled ? "filled scan" : "scan",
                cli_number(length, info.length, CLI_ROUND_TRIP_DIGITS, CLI_NEAREST),
                info.n_edges, info.n_rim, info.n_points);
     if (out_path)
-        cli_note("  wrote %s\n", cli_output_name(out_arg));
+        cli_note("  wrote %s\n", cli_output_name(asked.out_arg));
     if (png_path)
-        cli_note("  wrote %s\n", cli_output_name(png_arg));
+        cli_note("  wrote %s\n", cli_output_name(asked.png_arg));
     code = CLI_OK;
 done:
     for (size_t k = 0; k < n_files; k++)
         cli_output_abandon(&files[k]);
-    free(rgb);
-    free(dist);
     free(xyz);
-    geob_exact_workspace_free(ws);
     geob_form_free(form);
     geob_mesh_free(scan);
     return code;

@@ -148,41 +148,25 @@ int cmd_pairs(int argc, char **argv)
         CLI_QUERY_OPTIONS,
         CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
-    const char *pairs_path = NULL, *out_arg = NULL, *mesh_path = NULL, *value;
-    size_t memory_limit = 0;
-    bool allow_nonmanifold = false;
+    const char *pairs_path = NULL, *mesh_path = NULL, *value;
     geob_query_options qo;
     geob_query_options_init(&qo);
-    for (int c; (c = cli_getopt(argc, argv, "pairs", opts, &value)) != CLI_OPT_END;) {
-        int took = cli_query_option(c, value, "pairs", &qo);
-        if (took < 0)
-            return CLI_USAGE;
-        if (took)
-            continue;
+    cli_args asked = {.qo = &qo};
+    for (int c; (c = cli_next_option(argc, argv, "pairs", opts, &asked, &value)) != CLI_OPT_END;) {
         switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return CLI_USAGE;
         case OPT_PAIRS: pairs_path = value; break;
-        case OPT_OUTPUT: out_arg = value; break;
         case OPT_MESH: mesh_path = value; break;
-        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
-        case OPT_MEMORY_LIMIT:
-            if (!cli_parse_size(value, "pairs: --memory-limit", &memory_limit))
-                return CLI_USAGE;
-            break;
-        default: return cli_usage("pairs", "option %d not handled", c);
+        default: return cli_options_stop(c, "pairs");
         }
     }
-    if (optind == argc)
-        return cli_usage("pairs", "a FORM or MESH is needed");
-    if (argc - optind > 1)
-        return cli_usage("pairs", "one form at a time ('%s' and '%s')", argv[optind],
-                         argv[optind + 1]);
+    const char *form_path = cli_one_input(argc, argv, "pairs", "a FORM or MESH", "form");
+    if (!form_path)
+        return CLI_USAGE;
     if (!pairs_path)
         return cli_usage("pairs", "--pairs PAIRS.tsv is needed ('-': standard input)");
-    if (!out_arg)
+    if (!asked.out_arg)
         return cli_usage("pairs", "-o ANSWERS.tsv is needed ('-': standard output)");
-    const char *form_path = argv[optind], *out_path = cli_output_path(out_arg);
+    const char *out_path = cli_output_path(asked.out_arg);
     bool from_stdin = strcmp(pairs_path, "-") == 0;
 
     int code = CLI_FAILED;
@@ -191,17 +175,17 @@ int cmd_pairs(int argc, char **argv)
     size_t block, n_answered;
     /* before any work: the limit holds a block, the output can be written, the pairs
      * can be read */
-    if (!pairs_block(memory_limit, "pairs", &block) || !cli_check_output(out_path, "pairs"))
+    if (!pairs_block(asked.memory_limit, "pairs", &block) || !cli_check_output(out_path, "pairs"))
         goto done;
     if (!(f = from_stdin ? stdin : cli_open_pairs(pairs_path, "pairs")))
         goto done;
-    if (!(form = cli_load_model(form_path, mesh_path, allow_nonmanifold, "pairs")))
+    if (!(form = cli_load_model(form_path, mesh_path, asked.allow_nonmanifold, "pairs")))
         goto done;
     code = cli_pairs_answer(form, &qo, f, from_stdin ? "standard input" : pairs_path, out_path,
-                            memory_limit, "pairs", &n_answered);
+                            asked.memory_limit, "pairs", &n_answered);
     if (code == CLI_OK)
-        cli_note("%s: %zu pairs answered (%s bounds)\n", cli_output_name(out_arg), n_answered,
-                 qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
+        cli_note("%s: %zu pairs answered (%s bounds)\n", cli_output_name(asked.out_arg),
+                 n_answered, qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
 done:
     if (f && f != stdin)
         fclose(f);
@@ -213,27 +197,17 @@ int cmd_query(int argc, char **argv)
 {
     static const struct option opts[] = {CLI_QUERY_OPTIONS, CLI_COMMON_OPTIONS, {NULL, 0, NULL, 0}};
     const char *value;
-    bool allow_nonmanifold = false;
     geob_query_options qo;
     geob_query_options_init(&qo);
-    for (int c; (c = cli_getopt(argc, argv, "query", opts, &value)) != CLI_OPT_END;) {
-        int took = cli_query_option(c, value, "query", &qo);
-        if (took < 0)
-            return CLI_USAGE;
-        if (took)
-            continue;
-        switch (c) {
-        case CLI_OPT_HELP: return CLI_OK;
-        case CLI_OPT_BAD: return CLI_USAGE;
-        case OPT_ALLOW_NONMANIFOLD: allow_nonmanifold = true; break;
-        default: return cli_usage("query", "option %d not handled", c);
-        }
-    }
+    cli_args asked = {.qo = &qo};
+    int c = cli_next_option(argc, argv, "query", opts, &asked, &value);
+    if (c != CLI_OPT_END)
+        return cli_options_stop(c, "query");
     if (argc - optind != 3)
         return cli_usage("query", "%s", argc - optind < 3 ? "a FORM or MESH and two vertex ids "
                          "I J are needed" : "one pair at a time");
     const char *form_path = argv[optind], *ids[2] = {argv[optind + 1], argv[optind + 2]};
-    geob_form *form = cli_load_model(form_path, NULL, allow_nonmanifold, "query");
+    geob_form *form = cli_load_model(form_path, NULL, asked.allow_nonmanifold, "query");
     if (!form)
         return CLI_FAILED;
     int code = CLI_FAILED;

@@ -32,6 +32,8 @@
 #include <unistd.h>
 
 
+const uint8_t cli_scan_rgb[3] = {200, 200, 200}, cli_patch_rgb[3] = {230, 120, 30};
+
 /* Lines every command's help ends with. */
 #define COMMON_HELP                                                                        \
     "  -q, --quiet              no summaries or progress on stderr (errors and warnings\n"   \
@@ -356,8 +358,13 @@ static void option_label(char *buf, size_t size, const struct option *opts, int 
     snprintf(buf, size, id > 0 && id < 256 ? "-%c" : "an option", id);
 }
 
-int cli_getopt(int argc, char **argv, const char *cmd, const struct option *opts,
-               const char **value)
+/* The next option of a subcommand (argv[0] is its name; positional arguments are left
+ * in argv[optind..argc)): its id with *value set, CLI_OPT_END, CLI_OPT_HELP after
+ * printing the command's help on stdout, or CLI_OPT_BAD after saying what is wrong (an
+ * unknown option, a missing value). --quiet and --force are handled here. opts ends
+ * with a zero entry. */
+static int cli_getopt(int argc, char **argv, const char *cmd, const struct option *opts,
+                      const char **value)
 {
     /* the short options: the table's entries with a character id; ':' first, so that a
      * missing value is told from an unknown option */
@@ -626,7 +633,9 @@ bool cli_parse_geodesics(const char *text, geob_geodesics *out)
     return true;
 }
 
-int cli_query_option(int id, const char *value, const char *cmd, geob_query_options *qo)
+/* One of the query options (CLI_QUERY_OPTIONS but --allow-nonmanifold) into *qo: 1 taken,
+ * 0 not one of them, -1 a bad value (reported). */
+static int query_option(int id, const char *value, const char *cmd, geob_query_options *qo)
 {
     switch (id) {
     case OPT_BOUNDS:
@@ -995,7 +1004,9 @@ void cli_output_abandon(cli_output *out)
     cli_undefer_signals(true);
 }
 
-int cli_picture_option(int id, const char *value, const char *cmd, cli_picture_size *p)
+/* --views N and --size PIXELS into *p: 1 taken, 0 not one of them, -1 a bad value
+ * (reported). */
+static int picture_option(int id, const char *value, const char *cmd, cli_picture_size *p)
 {
     long v;
     char what[64];
@@ -1006,6 +1017,56 @@ int cli_picture_option(int id, const char *value, const char *cmd, cli_picture_s
         return -1;
     *(id == OPT_VIEWS ? &p->views : &p->size) = (int)v;
     return 1;
+}
+
+int cli_next_option(int argc, char **argv, const char *cmd, const struct option *opts,
+                    cli_args *a, const char **value)
+{
+    for (;;) {
+        int c = cli_getopt(argc, argv, cmd, opts, value);
+        switch (c) {
+        case OPT_OUTPUT: a->out_arg = *value; continue;
+        case OPT_PNG: a->png_arg = *value; continue;
+        case OPT_SOURCE: a->source_text = *value; continue;
+        case OPT_ALLOW_NONMANIFOLD: a->allow_nonmanifold = true; continue;
+        case OPT_MEMORY_LIMIT: {
+            char what[64];
+            snprintf(what, sizeof what, "%s: --memory-limit", cmd);
+            if (!cli_parse_size(*value, what, &a->memory_limit))
+                return CLI_OPT_BAD;
+            continue;
+        }
+        default: break;
+        }
+        int took = picture_option(c, *value, cmd, &a->picture);
+        if (!took && a->qo)
+            took = query_option(c, *value, cmd, a->qo);
+        if (took < 0)
+            return CLI_OPT_BAD;
+        if (!took)
+            return c;
+    }
+}
+
+int cli_options_stop(int c, const char *cmd)
+{
+    if (c == CLI_OPT_HELP)
+        return CLI_OK;
+    if (c == CLI_OPT_BAD)
+        return CLI_USAGE;
+    return cli_usage(cmd, "option %d not handled", c);
+}
+
+const char *cli_one_input(int argc, char **argv, const char *cmd, const char *what,
+                          const char *noun)
+{
+    if (optind == argc)
+        cli_usage(cmd, "%s is needed", what);
+    else if (argc - optind > 1)
+        cli_usage(cmd, "one %s at a time ('%s' and '%s')", noun, argv[optind], argv[optind + 1]);
+    else
+        return argv[optind];
+    return NULL;
 }
 
 /* ---- sizes ---------------------------------------------------------------- */
