@@ -54,43 +54,37 @@ enum cli_option_id {
 /* What cli_next_option returns besides an option id. */
 enum { CLI_OPT_END = -1, CLI_OPT_BAD = -2, CLI_OPT_HELP = -3 };
 
-/* The entries of every command's table, and of every query command's. */
-#define CLI_COMMON_OPTIONS                                                             \
-    {"help", no_argument, NULL, OPT_HELP}, {"quiet", no_argument, NULL, OPT_QUIET},    \
-        {"force", no_argument, NULL, OPT_FORCE}
-#define CLI_QUERY_OPTIONS                                                              \
-    {"bounds", required_argument, NULL, OPT_BOUNDS},                                   \
-        {"estimate", required_argument, NULL, OPT_ESTIMATE},                           \
-        {"geodesics", required_argument, NULL, OPT_GEODESICS},                         \
-        {"slack", required_argument, NULL, OPT_SLACK},                                 \
-        {"threads", required_argument, NULL, OPT_THREADS},                             \
-        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD}
-
-#define CLI_PICTURE_OPTIONS                                                                \
-    {"views", required_argument, NULL, OPT_VIEWS}, {"size", required_argument, NULL, OPT_SIZE}
-
-/* The options several commands share, read and checked one way wherever a command's
- * table lists them: -o/--output, --png, --source, --allow-nonmanifold, --memory-limit,
- * --views and --size (CLI_PICTURE_OPTIONS), and the query options (CLI_QUERY_OPTIONS)
- * where qo is set. A command starts from {0}, or {.qo = &its_options}. */
+/* The options several commands share, in one table (main.c): each command's args name
+ * those it takes, and cli_next_option reads and checks them one way into its cli_args.
+ * --help, --quiet and --force are every command's. */
+enum cli_shared_option {
+    CLI_TAKES_OUTPUT = 1 << 0,       /* -o, --output FILE */
+    CLI_TAKES_PNG = 1 << 1,          /* --png FILE */
+    CLI_TAKES_PICTURE = 1 << 2,      /* --views N, --size PX */
+    CLI_TAKES_SOURCE = 1 << 3,       /* --source V */
+    CLI_TAKES_NONMANIFOLD = 1 << 4,  /* --allow-nonmanifold */
+    CLI_TAKES_MEMORY_LIMIT = 1 << 5, /* --memory-limit SIZE */
+    CLI_TAKES_QUERY = 1 << 6,        /* --bounds, --estimate, --geodesics, --slack,
+                                      * --threads into *qo, and --allow-nonmanifold */
+};
 typedef struct cli_picture_size {
     int views, size; /* 0: the default (views, pixels a side) */
 } cli_picture_size;
 typedef struct cli_args {
+    unsigned takes;                              /* the cli_shared_option flags */
+    geob_query_options *qo;                      /* where CLI_TAKES_QUERY's go */
     const char *out_arg, *png_arg, *source_text; /* NULL: not given */
     bool allow_nonmanifold;
-    size_t memory_limit;      /* 0: not given (the default) */
+    size_t memory_limit;                         /* 0: not given (the default) */
     cli_picture_size picture;
-    geob_query_options *qo;   /* where the query options go; NULL: the command's own ids */
 } cli_args;
 
-/* The next option of a subcommand (argv[0] is its name) that is not a shared one: the
- * shared ones are taken into *a. Returns the option's id with *value set, CLI_OPT_END
- * (positional arguments are left in argv[optind..argc)), CLI_OPT_HELP after printing the
- * command's help on stdout, or CLI_OPT_BAD after saying what is wrong (an unknown
- * option, a missing or bad value). --quiet and --force are handled here. opts ends with
- * a zero entry. */
-int cli_next_option(int argc, char **argv, const char *cmd, const struct option *opts,
+/* The next of a subcommand's own options (argv[0] is its name; `own` ends with a zero
+ * entry, NULL: none), the shared ones it takes being read into *a: the option's id with
+ * *value set, CLI_OPT_END (positional arguments are left in argv[optind..argc)),
+ * CLI_OPT_HELP after printing the command's help on stdout, or CLI_OPT_BAD after saying
+ * what is wrong (an unknown option, a missing or bad value). */
+int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own,
                     cli_args *a, const char **value);
 /* A command's exit code for an option its loop does not take: CLI_OK after --help,
  * CLI_USAGE after a bad one (already said) or one it does not handle (said). */
@@ -259,8 +253,12 @@ bool cli_output_open(cli_output *out, const char *path); /* false after printing
 void cli_output_printf(cli_output *out, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 void cli_output_bytes(cli_output *out, const void *data, size_t n);
-/* A PLY or PNG file of the library's into an open output; false after printing why. */
-bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const geob_ply_options *po);
+/* A PLY or PNG file of the library's into an open output; false after printing why. The
+ * PLY has a header comment (NULL: none), colours (NULL: none) and n_scalars per-vertex
+ * scalars, names[k] holding values[k]. */
+bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const char *comment,
+                    const uint8_t *rgb, size_t n_scalars, const char *const *names,
+                    const double *const *values);
 bool cli_output_png(cli_output *out, const geob_mesh *mesh, const uint8_t *rgb,
                     const geob_render_options *ro);
 /* Sync, close and rename into place; false after printing why (temporary removed). */
@@ -269,7 +267,8 @@ bool cli_output_commit(cli_output *out);
  * is renamed and every temporary is removed (false after printing why). Every output
  * is ended either way. */
 bool cli_outputs_commit(cli_output *outs, size_t n);
-void cli_output_abandon(cli_output *out);
+/* The n outputs ended, their temporaries removed. */
+void cli_outputs_abandon(cli_output *outs, size_t n);
 
 /* The pairs file of `geobound pairs`, read a block at a time (pairs_read.c). */
 typedef struct cli_pairs_reader {

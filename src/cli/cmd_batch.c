@@ -394,7 +394,7 @@ static bool write_record(const char *dir, const batch_scan *s, const char *input
         if (!file_digest(scan_file(path, sizeof path, dir, s->name, outs->file[k]), &digest,
                          &size)) {
             cli_error(CLI_FAILED, "batch: %s: cannot be read back", path);
-            cli_output_abandon(&out);
+            cli_outputs_abandon(&out, 1);
             return false;
         }
         cli_output_printf(&out, "output\t%s\t%llu\t%016llx\n", outs->file[k],
@@ -472,7 +472,7 @@ static int run_scan(const batch_args *a, const batch_scan *s, const scan_outputs
         goto done;
     if ((st = geob_form_save_to(form, out.w))) {
         cli_error(CLI_FAILED, "batch: %s", geob_errmsg());
-        cli_output_abandon(&out);
+        cli_outputs_abandon(&out, 1);
         goto done;
     }
     if (!cli_output_commit(&out) ||
@@ -749,22 +749,19 @@ int batch_exit_status(size_t n_failed)
 static int parse_batch(int argc, char **argv, batch_args *a)
 {
     static const struct option opts[] = {
-        {"output", required_argument, NULL, OPT_OUTPUT},
         {"samples", required_argument, NULL, OPT_SAMPLES},
         {"dim", required_argument, NULL, OPT_DIM},
         {"seed", required_argument, NULL, OPT_SEED},
         {"no-fill", no_argument, NULL, OPT_NO_FILL},
         {"no-form", no_argument, NULL, OPT_NO_FORM},
-        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
-        CLI_QUERY_OPTIONS,
-        CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *value, *cmd = argv[0];
     long number;
     *a = (batch_args){.manifest = NULL};
     geob_form_options_init(&a->fo);
     geob_query_options_init(&a->qo);
-    cli_args shared = {.qo = &a->qo};
+    cli_args shared = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_MEMORY_LIMIT | CLI_TAKES_QUERY,
+                       .qo = &a->qo};
     for (int c; (c = cli_next_option(argc, argv, cmd, opts, &shared, &value)) != CLI_OPT_END;) {
         switch (c) {
         case OPT_SAMPLES:

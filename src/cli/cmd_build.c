@@ -18,7 +18,6 @@
 int cli_parse_build(int argc, char **argv, build_args *a)
 {
     static const struct option opts[] = {
-        {"output", required_argument, NULL, OPT_OUTPUT},
         {"samples", required_argument, NULL, OPT_SAMPLES},
         {"dim", required_argument, NULL, OPT_DIM},
         {"solver", required_argument, NULL, OPT_SOLVER},
@@ -28,16 +27,13 @@ int cli_parse_build(int argc, char **argv, build_args *a)
         {"max-iter", required_argument, NULL, OPT_MAX_ITER},
         {"rel-tol", required_argument, NULL, OPT_REL_TOL},
         {"no-fill", no_argument, NULL, OPT_NO_FILL},
-        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
-        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
         {"embedded-mesh", required_argument, NULL, OPT_EMBEDDED_MESH},
-        CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *value;
     *a = (build_args){.path = NULL};
     geob_form_options *fo = &a->fo;
     geob_form_options_init(fo);
-    cli_args shared = {0};
+    cli_args shared = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_MEMORY_LIMIT | CLI_TAKES_NONMANIFOLD};
     for (int c; (c = cli_next_option(argc, argv, argv[0], opts, &shared, &value)) != CLI_OPT_END;) {
         long v;
         switch (c) {
@@ -154,18 +150,16 @@ bool cli_save_form(const geob_form *form, const char *out_path, const char *mesh
         goto done;
     }
     if (embedded) {
-        geob_ply_options po;
-        geob_ply_options_init(&po);
-        po.comment = "geobound build: the canonical form, each vertex at its place in R^K";
         if (!cli_output_open(&files[n_files], mesh_path) ||
-            !cli_output_ply(&files[n_files++], embedded, &po))
+            !cli_output_ply(&files[n_files++], embedded,
+                            "geobound build: the canonical form, each vertex at its place in R^K",
+                            NULL, 0, NULL, NULL))
             goto done;
     }
     ok = cli_outputs_commit(files, n_files);
     n_files = 0;
 done:
-    for (size_t k = 0; k < n_files; k++)
-        cli_output_abandon(&files[k]);
+    cli_outputs_abandon(files, n_files);
     geob_mesh_free(embedded);
     return ok;
 }

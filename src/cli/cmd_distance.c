@@ -39,18 +39,15 @@ typedef struct distance_args {
 static int parse_distance(int argc, char **argv, distance_args *a)
 {
     static const struct option opts[] = {
-        {"source", required_argument, NULL, OPT_SOURCE},
-        {"output", required_argument, NULL, OPT_OUTPUT},
         {"tsv", required_argument, NULL, OPT_TSV},
         {"geodesics", required_argument, NULL, OPT_GEODESICS},
         {"update", required_argument, NULL, OPT_UPDATE},
         {"no-unfold", no_argument, NULL, OPT_NO_UNFOLD},
-        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
-        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
-        CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *value;
-    *a = (distance_args){.geodesics = GEOB_GEODESICS_EXACT};
+    *a = (distance_args){.geodesics = GEOB_GEODESICS_EXACT,
+                         .shared = {.takes = CLI_TAKES_SOURCE | CLI_TAKES_OUTPUT |
+                                             CLI_TAKES_MEMORY_LIMIT | CLI_TAKES_NONMANIFOLD}};
     geob_fmm_options_init(&a->fo);
     for (int c; (c = cli_next_option(argc, argv, "distance", opts, &a->shared, &value)) !=
                 CLI_OPT_END;) {
@@ -104,17 +101,11 @@ static bool field_ply(cli_output *out, const geob_mesh *mesh, const double *dist
     geob_colormap(dist, n, 0.0, max_dist, rgb);
     const char *names[] = {"distance", "edges", "rim_edges"};
     const double *values[] = {dist, m_real, m_h_real};
-    geob_ply_options po;
-    geob_ply_options_init(&po);
-    po.n_scalars = 3;
-    po.scalar_names = names;
-    po.scalars = values;
-    po.rgb = rgb;
-    po.comment = exact ? "geobound exact distance field: distance (inf where unreachable), "
-                         "edges, rim_edges"
-                       : "geobound fast-marching distance field: distance (inf where "
-                         "unreachable), edges, rim_edges";
-    ok = cli_output_ply(out, mesh, &po);
+    const char *comment = exact ? "geobound exact distance field: distance (inf where "
+                                  "unreachable), edges, rim_edges"
+                                : "geobound fast-marching distance field: distance (inf where "
+                                  "unreachable), edges, rim_edges";
+    ok = cli_output_ply(out, mesh, comment, rgb, 3, names, values);
 done:
     free(rgb);
     free(m_real);
@@ -209,8 +200,7 @@ int cmd_distance(int argc, char **argv)
         cli_note("  wrote %s\n", cli_output_name(ply_arg));
     code = CLI_OK;
 done:
-    for (size_t k = 0; k < n_files; k++)
-        cli_output_abandon(&files[k]);
+    cli_outputs_abandon(files, n_files);
     free(dist);
     free(m);
     free(m_h);

@@ -24,20 +24,13 @@ typedef struct field_args {
  * message said). */
 static int parse_field(int argc, char **argv, field_args *a)
 {
-    static const struct option opts[] = {
-        {"source", required_argument, NULL, OPT_SOURCE},
-        {"output", required_argument, NULL, OPT_OUTPUT},
-        {"png", required_argument, NULL, OPT_PNG},
-        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
-        CLI_QUERY_OPTIONS,
-        CLI_PICTURE_OPTIONS,
-        CLI_COMMON_OPTIONS,
-        {NULL, 0, NULL, 0}};
     const char *value;
-    *a = (field_args){.form_path = NULL};
+    *a = (field_args){.shared = {.takes = CLI_TAKES_SOURCE | CLI_TAKES_OUTPUT | CLI_TAKES_PNG |
+                                          CLI_TAKES_PICTURE | CLI_TAKES_MEMORY_LIMIT |
+                                          CLI_TAKES_QUERY}};
     geob_query_options_init(&a->qo);
     a->shared.qo = &a->qo;
-    int c = cli_next_option(argc, argv, "field", opts, &a->shared, &value);
+    int c = cli_next_option(argc, argv, "field", NULL, &a->shared, &value);
     if (c != CLI_OPT_END)
         return cli_options_stop(c, "field");
     if (!(a->form_path = cli_one_input(argc, argv, "field", "a FORM or MESH", "form")))
@@ -117,17 +110,11 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
     if (ply_path) {
         const char *names[] = {"estimate", "lower", "upper", "error_bound"};
         const double *values[] = {est, lo, hi, err};
-        geob_ply_options po;
-        geob_ply_options_init(&po);
-        po.n_scalars = 4;
-        po.scalar_names = names;
-        po.scalars = values;
-        po.rgb = rgb;
-        po.comment = "geobound field: estimate, lower, upper (inf across components), "
-                     "error_bound (relative)";
         /* the outputs as a set: both written in full before either replaces a file */
         if (!cli_output_open(&files[n_files], ply_path) ||
-            !cli_output_ply(&files[n_files++], mesh, &po))
+            !cli_output_ply(&files[n_files++], mesh,
+                            "geobound field: estimate, lower, upper (inf across components), "
+                            "error_bound (relative)", rgb, 4, names, values))
             goto done;
     }
     if (png_path) {
@@ -163,8 +150,7 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
         code = CLI_OK;
     n_files = 0;
 done:
-    for (size_t k = 0; k < n_files; k++)
-        cli_output_abandon(&files[k]);
+    cli_outputs_abandon(files, n_files);
     free(est);
     free(lo);
     free(hi);

@@ -162,16 +162,11 @@ static bool write_filled(const geob_fill *fill, const char *out_path, const char
     }
     const char *names[] = {"patch"};
     const double *scalars[] = {patch};
-    geob_ply_options po;
-    geob_ply_options_init(&po);
-    po.n_scalars = 1;
-    po.scalar_names = names;
-    po.scalars = scalars;
-    po.rgb = rgb;
-    po.comment = "geobound fill: scan vertices first (same ids), then patch vertices (patch = 1)";
     /* the outputs as a set: both written in full before either replaces a file */
     if (!cli_output_open(&files[n_files], out_path) ||
-        !cli_output_ply(&files[n_files++], filled, &po))
+        !cli_output_ply(&files[n_files++], filled,
+                        "geobound fill: scan vertices first (same ids), then patch vertices "
+                        "(patch = 1)", rgb, 1, names, scalars))
         goto done;
     if (png_path) {
         /* each view from one patch's side, the largest first: the patches are what the
@@ -198,8 +193,7 @@ static bool write_filled(const geob_fill *fill, const char *out_path, const char
     ok = cli_outputs_commit(files, n_files);
     n_files = 0;
 done:
-    for (size_t k = 0; k < n_files; k++)
-        cli_output_abandon(&files[k]);
+    cli_outputs_abandon(files, n_files);
     free(rgb);
     free(patch);
     return ok;
@@ -208,15 +202,11 @@ done:
 int cmd_fill(int argc, char **argv)
 {
     static const struct option opts[] = {
-        {"output", required_argument, NULL, OPT_OUTPUT},
-        {"png", required_argument, NULL, OPT_PNG},
-        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
         {"refuse-crossing", no_argument, NULL, OPT_REFUSE_CROSSING},
-        CLI_PICTURE_OPTIONS,
-        CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *value;
-    cli_args asked = {0};
+    cli_args asked = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_PNG | CLI_TAKES_PICTURE |
+                                CLI_TAKES_NONMANIFOLD};
     bool refuse_crossing = false;
     for (int c; (c = cli_next_option(argc, argv, "fill", opts, &asked, &value)) != CLI_OPT_END;) {
         if (c != OPT_REFUSE_CROSSING)

@@ -282,8 +282,7 @@ static int info_form(const char *path, bool json)
 
 int cmd_info(int argc, char **argv)
 {
-    static const struct option opts[] = {{"json", no_argument, NULL, OPT_JSON}, CLI_COMMON_OPTIONS,
-                                         {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"json", no_argument, NULL, OPT_JSON}, {NULL, 0, NULL, 0}};
     const char *value;
     cli_args asked = {0};
     bool json = false;

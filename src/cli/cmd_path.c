@@ -188,15 +188,11 @@ static bool write_picture(cli_output *file, const geob_mesh *mesh, size_t n_scan
 int cmd_path(int argc, char **argv)
 {
     static const struct option opts[] = {
-        {"output", required_argument, NULL, OPT_OUTPUT},
         {"filled", no_argument, NULL, OPT_FILLED},
-        {"png", required_argument, NULL, OPT_PNG},
-        {"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
-        CLI_PICTURE_OPTIONS,
-        CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *value;
-    cli_args asked = {0};
+    cli_args asked = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_PNG | CLI_TAKES_PICTURE |
+                                CLI_TAKES_NONMANIFOLD};
     bool filled = false;
     for (int c; (c = cli_next_option(argc, argv, "path", opts, &asked, &value)) != CLI_OPT_END;) {
         if (c != OPT_FILLED)
@@ -275,8 +271,7 @@ int cmd_path(int argc, char **argv)
         cli_note("  wrote %s\n", cli_output_name(asked.png_arg));
     code = CLI_OK;
 done:
-    for (size_t k = 0; k < n_files; k++)
-        cli_output_abandon(&files[k]);
+    cli_outputs_abandon(files, n_files);
     free(xyz);
     geob_form_free(form);
     geob_mesh_free(scan);

@@ -132,7 +132,7 @@ int cli_pairs_answer(const geob_form *form, const geob_query_options *options, F
     code = CLI_OK;
 done:
     if (out.w)
-        cli_output_abandon(&out);
+        cli_outputs_abandon(&out, 1);
     free(pairs);
     free(answers);
     return code;
@@ -142,16 +142,13 @@ int cmd_pairs(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"pairs", required_argument, NULL, OPT_PAIRS},
-        {"output", required_argument, NULL, OPT_OUTPUT},
         {"mesh", required_argument, NULL, OPT_MESH},
-        {"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT},
-        CLI_QUERY_OPTIONS,
-        CLI_COMMON_OPTIONS,
         {NULL, 0, NULL, 0}};
     const char *pairs_path = NULL, *mesh_path = NULL, *value;
     geob_query_options qo;
     geob_query_options_init(&qo);
-    cli_args asked = {.qo = &qo};
+    cli_args asked = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_MEMORY_LIMIT | CLI_TAKES_QUERY,
+                      .qo = &qo};
     for (int c; (c = cli_next_option(argc, argv, "pairs", opts, &asked, &value)) != CLI_OPT_END;) {
         switch (c) {
         case OPT_PAIRS: pairs_path = value; break;
@@ -195,12 +192,11 @@ done:
 
 int cmd_query(int argc, char **argv)
 {
-    static const struct option opts[] = {CLI_QUERY_OPTIONS, CLI_COMMON_OPTIONS, {NULL, 0, NULL, 0}};
     const char *value;
     geob_query_options qo;
     geob_query_options_init(&qo);
-    cli_args asked = {.qo = &qo};
-    int c = cli_next_option(argc, argv, "query", opts, &asked, &value);
+    cli_args asked = {.takes = CLI_TAKES_QUERY, .qo = &qo};
+    int c = cli_next_option(argc, argv, "query", NULL, &asked, &value);
     if (c != CLI_OPT_END)
         return cli_options_stop(c, "query");
     if (argc - optind != 3)

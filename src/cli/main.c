@@ -14,7 +14,7 @@
  * (the table `commands` below holds each one's usage and help).
  *
  * Each subcommand lives in its own cmd_<name>.c and parses its arguments with
- * getopt_long (cli_getopt); this file dispatches (cli_main, which geobound_main.c's
+ * getopt_long (cli_next_option); this file dispatches (cli_main, which geobound_main.c's
  * main calls), holds each command's help and the helpers they share.
  */
 #include "cli.h"
@@ -950,9 +950,18 @@ void cli_output_bytes(cli_output *out, const void *data, size_t n)
     geob_output_write(out->w, data, n);
 }
 
-bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const geob_ply_options *po)
+bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const char *comment,
+                    const uint8_t *rgb, size_t n_scalars, const char *const *names,
+                    const double *const *values)
 {
-    geob_status st = geob_mesh_write_ply_to(mesh, out->w, po);
+    geob_ply_options po;
+    geob_ply_options_init(&po);
+    po.comment = comment;
+    po.rgb = rgb;
+    po.n_scalars = n_scalars;
+    po.scalar_names = names;
+    po.scalars = values;
+    geob_status st = geob_mesh_write_ply_to(mesh, out->w, &po);
     if (st)
         cli_error(CLI_FAILED, "%s", geob_errmsg());
     return st == GEOB_OK;
@@ -995,12 +1004,14 @@ bool cli_outputs_commit(cli_output *outs, size_t n)
     return st == GEOB_OK;
 }
 
-void cli_output_abandon(cli_output *out)
+void cli_outputs_abandon(cli_output *outs, size_t n)
 {
     cli_defer_signals(true);
-    geob_output_free(out->w);
-    out->w = NULL;
-    forget_temp(out);
+    for (size_t k = 0; k < n; k++) {
+        geob_output_free(outs[k].w);
+        outs[k].w = NULL;
+        forget_temp(&outs[k]);
+    }
     cli_undefer_signals(true);
 }
 
@@ -1019,9 +1030,43 @@ static int picture_option(int id, const char *value, const char *cmd, cli_pictur
     return 1;
 }
 
-int cli_next_option(int argc, char **argv, const char *cmd, const struct option *opts,
+/* The options several commands share (cli.h), and which commands take them. */
+static const struct shared_option {
+    struct option entry;
+    unsigned takes; /* 0: every command */
+} shared_options[] = {
+    {{"output", required_argument, NULL, OPT_OUTPUT}, CLI_TAKES_OUTPUT},
+    {{"png", required_argument, NULL, OPT_PNG}, CLI_TAKES_PNG},
+    {{"views", required_argument, NULL, OPT_VIEWS}, CLI_TAKES_PICTURE},
+    {{"size", required_argument, NULL, OPT_SIZE}, CLI_TAKES_PICTURE},
+    {{"source", required_argument, NULL, OPT_SOURCE}, CLI_TAKES_SOURCE},
+    {{"memory-limit", required_argument, NULL, OPT_MEMORY_LIMIT}, CLI_TAKES_MEMORY_LIMIT},
+    {{"bounds", required_argument, NULL, OPT_BOUNDS}, CLI_TAKES_QUERY},
+    {{"estimate", required_argument, NULL, OPT_ESTIMATE}, CLI_TAKES_QUERY},
+    {{"geodesics", required_argument, NULL, OPT_GEODESICS}, CLI_TAKES_QUERY},
+    {{"slack", required_argument, NULL, OPT_SLACK}, CLI_TAKES_QUERY},
+    {{"threads", required_argument, NULL, OPT_THREADS}, CLI_TAKES_QUERY},
+    {{"allow-nonmanifold", no_argument, NULL, OPT_ALLOW_NONMANIFOLD},
+     CLI_TAKES_NONMANIFOLD | CLI_TAKES_QUERY},
+    {{"help", no_argument, NULL, OPT_HELP}, 0},
+    {{"quiet", no_argument, NULL, OPT_QUIET}, 0},
+    {{"force", no_argument, NULL, OPT_FORCE}, 0},
+};
+enum { CLI_MAX_OPTIONS = 48 };
+
+int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own,
                     cli_args *a, const char **value)
 {
+    /* getopt_long's table: the command's own options, then the shared ones it takes */
+    struct option opts[CLI_MAX_OPTIONS];
+    size_t n = 0;
+    for (const struct option *o = own; o && o->name; o++)
+        opts[n++] = *o;
+    for (size_t k = 0; k < sizeof shared_options / sizeof *shared_options; k++)
+        if (!shared_options[k].takes || (shared_options[k].takes & a->takes))
+            opts[n++] = shared_options[k].entry;
+    opts[n] = (struct option){NULL, 0, NULL, 0};
+    assert(n < CLI_MAX_OPTIONS && (!(a->takes & CLI_TAKES_QUERY) || a->qo));
     for (;;) {
         int c = cli_getopt(argc, argv, cmd, opts, value);
         switch (c) {
@@ -1038,8 +1083,8 @@ int cli_next_option(int argc, char **argv, const char *cmd, const struct option 
         }
         default: break;
         }
-        int took = picture_option(c, *value, cmd, &a->picture);
-        if (!took && a->qo)
+        int took = a->takes & CLI_TAKES_PICTURE ? picture_option(c, *value, cmd, &a->picture) : 0;
+        if (!took && (a->takes & CLI_TAKES_QUERY))
             took = query_option(c, *value, cmd, a->qo);
         if (took < 0)
             return CLI_OPT_BAD;
