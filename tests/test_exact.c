@@ -10,6 +10,7 @@
 #include "check.h"
 #include "degenerate.h"
 #include "shapes.h"
+#include "util.h"
 
 #include "core/core.h"
 #include "exact/exact.h"
@@ -963,36 +964,17 @@ static void test_seeded_eval(const char *dir, const char *name)
  * sources of the file. */
 static void test_eval_case(const char *dir, const char *name, size_t max_sources)
 {
-    char path[2048];
-    snprintf(path, sizeof path, "%s/%s/incomplete.ply", dir, name);
-    geob_mesh *mesh = NULL;
-    if (geob_mesh_read(path, NULL, &mesh) != GEOB_OK) {
-        CHECK(0, "%s: %s", path, geob_errmsg());
+    test_eval c;
+    char why[2400];
+    if (!test_eval_read(dir, name, &c, why, sizeof why)) {
+        CHECK(0, "%s", why);
         return;
     }
-    snprintf(path, sizeof path, "%s/%s/pairs_all.tsv", dir, name);
-    FILE *f = fopen(path, "r");
-    char line[512];
-    size_t cap = 65536, n = 0;
-    long *pi = malloc(cap * sizeof *pi), *pj = malloc(cap * sizeof *pj);
-    double *holed = malloc(cap * sizeof *holed);
-    int *rim_run = malloc(cap * sizeof *rim_run); /* exact_path_boundary_edges, or -1 */
-    if (f && fgets(line, sizeof line, f)) {
-        while (n < cap && fgets(line, sizeof line, f)) {
-            double t, euclid;
-            char h[64];
-            int on_path, k = sscanf(line, "%ld %ld %lf %63s %lf %d %d", &pi[n], &pj[n], &t, h,
-                                    &euclid, &on_path, &rim_run[n]);
-            if (k >= 4) {
-                holed[n] = strcmp(h, "inf") == 0 ? INFINITY : atof(h);
-                if (k < 7)
-                    rim_run[n] = -1;
-                n++;
-            }
-        }
-    }
-    if (f)
-        fclose(f);
+    const geob_mesh *mesh = c.mesh;
+    const geob_id *pi = c.i, *pj = c.j;
+    const double *holed = c.holed;
+    const int *rim_run = c.rim_run;
+    size_t n = c.n_pairs;
     size_t nv = geob_mesh_n_verts(mesh);
     double *dist = malloc(nv * sizeof *dist);
     uint8_t *done = calloc(n, 1);
@@ -1003,7 +985,7 @@ static void test_eval_case(const char *dir, const char *name, size_t max_sources
     for (size_t a = 0; a < n && n_sources < max_sources; a++) {
         if (done[a])
             continue;
-        if (geob_exact_distance(mesh, (geob_id)pi[a], NULL, ws, dist, NULL, NULL) != GEOB_OK)
+        if (geob_exact_distance(mesh, pi[a], NULL, ws, dist, NULL, NULL) != GEOB_OK)
             break;
         n_sources++;
         for (size_t b = a; b < n; b++)
@@ -1016,7 +998,7 @@ static void test_eval_case(const char *dir, const char *name, size_t max_sources
                 compared++;
                 geob_exact_path_info info;
                 if (rim_run[b] >= 0 &&
-                    geob_exact_path(mesh, ws, (geob_id)pj[b], NULL, 0, &info) == GEOB_OK) {
+                    geob_exact_path(mesh, ws, pj[b], NULL, 0, &info) == GEOB_OK) {
                     n_rim_known++;
                     rim_differ += info.n_rim != (uint32_t)rim_run[b] ||
                                   (isfinite(want) && fabs(info.length - got) > 1e-12 * got);
@@ -1032,14 +1014,10 @@ static void test_eval_case(const char *dir, const char *name, size_t max_sources
     CHECK(rim_differ == 0, "%s: paths as long as their distance, and m_h equal to the rim "
           "edges the reference path runs along (exact_path_boundary_edges), for %zu of %zu "
           "pairs", name, n_rim_known - rim_differ, n_rim_known);
-    free(pi);
-    free(pj);
-    free(holed);
-    free(rim_run);
     free(dist);
     free(done);
     geob_exact_workspace_free(ws);
-    geob_mesh_free(mesh);
+    test_eval_free(&c);
 }
 
 static int compare_names(const void *a, const void *b)

@@ -8,6 +8,7 @@
  */
 #include "check.h"
 #include "shapes.h"
+#include "util.h"
 
 #include "core/core.h"
 #include "fmm/fmm.h"
@@ -648,34 +649,26 @@ static int compare_doubles(const void *a, const void *b)
 
 static void test_eval_case(const char *dir, const char *name)
 {
-    char path[2048];
-    snprintf(path, sizeof path, "%s/%s/incomplete.ply", dir, name);
-    geob_mesh *mesh = NULL;
-    if (geob_mesh_read(path, NULL, &mesh) != GEOB_OK) {
-        CHECK(0, "%s: %s", path, geob_errmsg());
+    test_eval c;
+    char why[2400];
+    if (!test_eval_read(dir, name, &c, why, sizeof why)) {
+        CHECK(0, "%s", why);
         return;
     }
-    snprintf(path, sizeof path, "%s/%s/pairs_all.tsv", dir, name);
-    FILE *f = fopen(path, "r");
-    char line[512];
-    size_t cap = 32768, n = 0;
-    long *pi = malloc(cap * sizeof *pi), *pj = malloc(cap * sizeof *pj);
-    double *exact = malloc(cap * sizeof *exact);
-    if (f && fgets(line, sizeof line, f)) {
-        while (n < cap && fgets(line, sizeof line, f)) {
-            double t, h;
-            if (sscanf(line, "%ld %ld %lf %lf", &pi[n], &pj[n], &t, &h) == 4 && isfinite(h) && h > 0)
-                exact[n++] = h;
+    /* the pairs with a finite geodesic on the scan */
+    const geob_mesh *mesh = c.mesh;
+    geob_id *pi = c.i, *pj = c.j;
+    double *exact = c.holed;
+    size_t n = 0;
+    for (size_t r = 0; r < c.n_pairs; r++)
+        if (isfinite(c.holed[r]) && c.holed[r] > 0) {
+            pi[n] = c.i[r];
+            pj[n] = c.j[r];
+            exact[n++] = c.holed[r];
         }
-    }
-    if (f)
-        fclose(f);
     if (n == 0) {
-        CHECK(0, "%s: no pairs with a finite holed_dist read", path);
-        free(pi);
-        free(pj);
-        free(exact);
-        geob_mesh_free(mesh);
+        CHECK(0, "%s: no pairs with a finite holed_dist read", name);
+        test_eval_free(&c);
         return;
     }
     /* group by source i: one march per distinct source */
@@ -689,7 +682,7 @@ static void test_eval_case(const char *dir, const char *name)
     for (size_t a = 0; a < n; a++) {
         if (done[a])
             continue;
-        geob_fmm_distance(mesh, (geob_id)pi[a], NULL, ws, dist, NULL, NULL);
+        geob_fmm_distance(mesh, pi[a], NULL, ws, dist, NULL, NULL);
         for (size_t b = a; b < n; b++)
             if (!done[b] && pi[b] == pi[a]) {
                 double r = (dist[pj[b]] - exact[b]) / exact[b];
@@ -715,15 +708,12 @@ static void test_eval_case(const char *dir, const char *name)
     CHECK(signed_rel[n - 1] <= qo.fmm_slack,
           "%s: the largest excess over the exact geodesic, %+.3f%%, within the default "
           "fmm_slack of the bounds (%.0f%%)", name, 100 * signed_rel[n - 1], 100 * qo.fmm_slack);
-    free(pi);
-    free(pj);
-    free(exact);
     free(dist);
     free(rel);
     free(signed_rel);
     free(done);
     geob_fmm_workspace_free(ws);
-    geob_mesh_free(mesh);
+    test_eval_free(&c);
 }
 
 static void test_eval_cases(void)

@@ -3,8 +3,10 @@
  */
 #include "util.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 char *test_slurp(const char *path, size_t *size)
 {
@@ -34,4 +36,78 @@ char *test_slurp(const char *path, size_t *size)
     if (size)
         *size = n;
     return buf;
+}
+
+/* One more row's room in c's arrays; false without memory. */
+static bool eval_rows_reserve(test_eval *c, size_t *cap)
+{
+    if (c->n_pairs < *cap)
+        return true;
+    size_t want = *cap ? 2 * *cap : 4096;
+    geob_id *i = realloc(c->i, want * sizeof *i);
+    if (i)
+        c->i = i;
+    geob_id *j = realloc(c->j, want * sizeof *j);
+    if (j)
+        c->j = j;
+    double *holed = realloc(c->holed, want * sizeof *holed);
+    if (holed)
+        c->holed = holed;
+    int *rim_run = realloc(c->rim_run, want * sizeof *rim_run);
+    if (rim_run)
+        c->rim_run = rim_run;
+    if (!i || !j || !holed || !rim_run)
+        return false;
+    *cap = want;
+    return true;
+}
+
+bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why,
+                         size_t why_size)
+{
+    *c = (test_eval){.mesh = NULL};
+    char path[2048];
+    snprintf(path, sizeof path, "%s/%s/incomplete.ply", dir, name);
+    if (geob_mesh_read(path, NULL, &c->mesh) != GEOB_OK) {
+        snprintf(why, why_size, "%s: %s", path, geob_errmsg());
+        return false;
+    }
+    snprintf(path, sizeof path, "%s/%s/pairs_all.tsv", dir, name);
+    FILE *f = fopen(path, "r");
+    char line[512];
+    size_t cap = 0;
+    bool header = f && fgets(line, sizeof line, f), memory = true;
+    while (header && memory && fgets(line, sizeof line, f)) {
+        long i, j;
+        double t, euclid;
+        char holed[64];
+        int on_path, rim_run;
+        int k = sscanf(line, "%ld %ld %lf %63s %lf %d %d", &i, &j, &t, holed, &euclid, &on_path,
+                       &rim_run);
+        if (k < 4 || !(memory = eval_rows_reserve(c, &cap)))
+            continue;
+        c->i[c->n_pairs] = (geob_id)i;
+        c->j[c->n_pairs] = (geob_id)j;
+        c->holed[c->n_pairs] = strcmp(holed, "inf") == 0 ? INFINITY : atof(holed);
+        c->rim_run[c->n_pairs++] = k == 7 ? rim_run : -1;
+    }
+    if (f)
+        fclose(f);
+    if (!memory || c->n_pairs == 0) {
+        snprintf(why, why_size, "%s: %s", path, !f ? "cannot be read"
+                                                : !memory ? "out of memory" : "no pairs");
+        test_eval_free(c);
+        return false;
+    }
+    return true;
+}
+
+void test_eval_free(test_eval *c)
+{
+    geob_mesh_free(c->mesh);
+    free(c->i);
+    free(c->j);
+    free(c->holed);
+    free(c->rim_run);
+    *c = (test_eval){.mesh = NULL};
 }

@@ -4,10 +4,31 @@
 #ifndef GEOB_TEST_UTIL_H
 #define GEOB_TEST_UTIL_H
 
+#include "geobound.h"
+
+#include <stdbool.h>
 #include <stddef.h>
 
 /* The whole file, NUL terminated, its size in *size (if not NULL); NULL if it cannot
  * be read. Free it. */
 char *test_slurp(const char *path, size_t *size);
+
+/* An evaluation case of ../shared/eval (DIR/NAME): the incomplete scan, and the rows of
+ * pairs_all.tsv: the pair (i, j), the geodesic on the incomplete scan (holed_dist, inf
+ * where there is none) and the rim edges its reference path runs along
+ * (exact_path_boundary_edges, -1 where the file has no such column). */
+typedef struct test_eval {
+    geob_mesh *mesh;
+    size_t n_pairs;
+    geob_id *i, *j;
+    double *holed;
+    int *rim_run;
+} test_eval;
+
+/* The case DIR/NAME into *c (test_eval_free frees it); false, with why in
+ * why[why_size], if a file cannot be read or holds no pair. */
+bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why,
+                         size_t why_size);
+void test_eval_free(test_eval *c);
 
 #endif
