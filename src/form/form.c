@@ -761,45 +761,36 @@ done:
     return st;
 }
 
-geob_status geob_form_load_buffer(const void *data, size_t len, const char *name, geob_form **out)
+/* A form file's header and the size of what follows it checked against each other and
+ * against the checksum, before anything is decoded: *hd the header, *fill_at where the
+ * fill block starts in the payload (version 2 on). */
+static geob_status check_header(const unsigned char *p, size_t len, const char *name,
+                                form_header *hd, uint64_t *fill_at)
 {
-    geob_status st = GEOB_OK;
-    geob_form *form = NULL;
-    mesh_data md;
-    const unsigned char *p = data;
-    if (!out)
-        return geob_fail(GEOB_EINVAL, "geob_form_load: form (the output) is NULL");
-    *out = NULL;
-    if (!data && len)
-        return geob_fail(GEOB_EINVAL, "geob_form_load_buffer: data is NULL");
-    name = name ? name : "(buffer)";
-    mesh_data_init(&md, name, MESH_LOC_NONE);
-
     if (len < 8 || memcmp(p, FORM_MAGIC, 8) != 0)
         return geob_fail(GEOB_ECORRUPT, "%s: not a geobound form file (no GEOBFORM magic)", name);
     if (len < FORM_HEADER_SIZE)
         return geob_fail(GEOB_ECORRUPT, "%s: truncated form file: %zu bytes, the header alone "
                          "has %d", name, len, FORM_HEADER_SIZE);
-    form_header hd;
-    decode_fields(p, &hd, header_layout, LAYOUT_SIZE(header_layout));
+    decode_fields(p, hd, header_layout, LAYOUT_SIZE(header_layout));
     /* a newer geobound keeps the header's size; a damaged header seldom does */
-    if (hd.version > FORM_VERSION && hd.header_size == FORM_HEADER_SIZE)
+    if (hd->version > FORM_VERSION && hd->header_size == FORM_HEADER_SIZE)
         return geob_fail(GEOB_ECORRUPT, "%s: form format version %u is newer than this "
-                         "geobound's (%d); update geobound", name, (uint32_t)hd.version,
+                         "geobound's (%d); update geobound", name, (uint32_t)hd->version,
                          FORM_VERSION);
-    if (hd.version == 0 || hd.header_size != FORM_HEADER_SIZE || hd.reserved != 0)
+    if (hd->version == 0 || hd->header_size != FORM_HEADER_SIZE || hd->reserved != 0)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: bad header", name);
-    uint64_t size = hd.payload_size, stored_sum = hd.checksum;
-    uint64_t nv = hd.n_verts, nf = hd.n_faces, ns = hd.n_samples, dim = hd.dim, want = 0;
+    uint64_t size = hd->payload_size;
+    uint64_t nv = hd->n_verts, nf = hd->n_faces, ns = hd->n_samples, dim = hd->dim, want = 0;
     bool counts_ok = nv < GEOB_NONE && nf <= GEOB_MAX_FACES && ns <= nv && ns != 1 && dim >= 1 &&
                      dim <= FORM_MAX_DIM && payload_size(nv, nf, ns, dim, &want);
-    uint64_t fill_at = want; /* version 2 on: the fill block, sized by its own counts */
-    if (counts_ok && hd.version >= FORM_VERSION_FILL) {
+    *fill_at = want; /* version 2 on: the fill block, sized by its own counts */
+    if (counts_ok && hd->version >= FORM_VERSION_FILL) {
         if (len - FORM_HEADER_SIZE < want + FORM_FILL_HEAD_SIZE)
             return geob_fail(GEOB_ECORRUPT, "%s: truncated form file: %zu bytes, ends before "
                              "its fill at byte %llu", name, len,
                              (unsigned long long)(FORM_HEADER_SIZE + want));
-        const unsigned char *fb = p + FORM_HEADER_SIZE + fill_at;
+        const unsigned char *fb = p + FORM_HEADER_SIZE + *fill_at;
         uint64_t fill_size = 0;
         counts_ok = fill_block_size(get_le(fb, 8), get_le(fb + 8, 8), get_le(fb + 16, 8),
                                     &fill_size) &&
@@ -816,13 +807,62 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     if (len - FORM_HEADER_SIZE > size)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: %llu bytes after its end", name,
                          (unsigned long long)(len - FORM_HEADER_SIZE - size));
-    const unsigned char *body = p + FORM_HEADER_SIZE;
-    uint64_t sum = form_file_checksum(p, FORM_HEADER_SIZE + (size_t)size);
-    if (sum != stored_sum)
+    if (form_file_checksum(p, FORM_HEADER_SIZE + (size_t)size) != hd->checksum)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: checksum mismatch", name);
+    return GEOB_OK;
+}
+
+/* The samples, their coordinates and the vertices' places (with samples) from q into the
+ * form's arrays, each value checked; *q moves past them. */
+static geob_status decode_embedding(const unsigned char **q, const char *name, uint64_t nv,
+                                    geob_form *form)
+{
+    uint64_t ns = form->n_samples, dim = (uint64_t)form->dim;
+    for (uint64_t i = 0; i < ns; i++, *q += 4) {
+        form->samples[i] = (geob_id)get_le(*q, 4);
+        if (form->samples[i] >= nv)
+            return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: sample %llu is vertex %u of "
+                             "%llu", name, (unsigned long long)i, form->samples[i],
+                             (unsigned long long)nv);
+    }
+    for (uint64_t i = 0; i < ns * dim; i++, *q += 8) {
+        form->coords[i] = get_double(*q);
+        if (!isfinite(form->coords[i]))
+            return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of sample "
+                             "%llu is not finite", name, (unsigned long long)(i % dim),
+                             (unsigned long long)(i / dim));
+    }
+    for (uint64_t i = 0; i < (ns ? nv : 0) * dim; i++, *q += 8) {
+        form->vertex_coords[i] = get_double(*q);
+        if (isinf(form->vertex_coords[i]))
+            return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of vertex "
+                             "%llu is infinite", name, (unsigned long long)(i % dim),
+                             (unsigned long long)(i / dim));
+    }
+    return GEOB_OK;
+}
+
+geob_status geob_form_load_buffer(const void *data, size_t len, const char *name, geob_form **out)
+{
+    geob_status st = GEOB_OK;
+    geob_form *form = NULL;
+    mesh_data md;
+    const unsigned char *p = data;
+    if (!out)
+        return geob_fail(GEOB_EINVAL, "geob_form_load: form (the output) is NULL");
+    *out = NULL;
+    if (!data && len)
+        return geob_fail(GEOB_EINVAL, "geob_form_load_buffer: data is NULL");
+    name = name ? name : "(buffer)";
+    form_header hd;
+    uint64_t fill_at = 0;
+    if ((st = check_header(p, len, name, &hd, &fill_at)))
+        return st;
+    mesh_data_init(&md, name, MESH_LOC_NONE);
 
     /* the checksum holds: decode and check every value */
-    const unsigned char *q = body;
+    uint64_t nv = hd.n_verts, nf = hd.n_faces, ns = hd.n_samples, dim = hd.dim;
+    const unsigned char *body = p + FORM_HEADER_SIZE, *q = body;
     if ((st = mesh_data_reserve(&md, (size_t)nv, (size_t)nf)))
         goto done;
     for (uint64_t v = 0; v < nv; v++, q += 24)
@@ -841,33 +881,8 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     }
     form->n_samples = (size_t)ns;
     form->dim = (int)dim;
-    for (uint64_t i = 0; i < ns; i++, q += 4) {
-        form->samples[i] = (geob_id)get_le(q, 4);
-        if (form->samples[i] >= nv) {
-            st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: sample %llu is vertex %u of %llu",
-                           name, (unsigned long long)i, form->samples[i], (unsigned long long)nv);
-            goto done;
-        }
-    }
-    for (uint64_t i = 0; i < ns * dim; i++, q += 8) {
-        form->coords[i] = get_double(q);
-        if (!isfinite(form->coords[i])) {
-            st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of sample %llu "
-                           "is not finite", name, (unsigned long long)(i % dim),
-                           (unsigned long long)(i / dim));
-            goto done;
-        }
-    }
-    for (uint64_t i = 0; i < (ns ? nv : 0) * dim; i++, q += 8) {
-        form->vertex_coords[i] = get_double(q);
-        if (isinf(form->vertex_coords[i])) {
-            st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of vertex %llu "
-                           "is infinite", name, (unsigned long long)(i % dim),
-                           (unsigned long long)(i / dim));
-            goto done;
-        }
-    }
-    if ((st = decode_options(q, name, &form->options)))
+    if ((st = decode_embedding(&q, name, nv, form)) ||
+        (st = decode_options(q, name, &form->options)))
         goto done;
     if (form->options.n_samples != ns || form->options.dim != (int)dim) {
         st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its options disagree with its "
