@@ -62,6 +62,14 @@ endif()
 # form or fill)
 add_test(NAME test_modules COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_modules.sh
                                       ${PROJECT_SOURCE_DIR})
+# no function of src/ over 120 lines; the fixture's 124-line function must fail it
+add_test(NAME test_function_lengths
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_function_lengths.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME test_function_lengths_catches
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_function_lengths.sh
+                 ${CMAKE_CURRENT_SOURCE_DIR}/data/long_function)
+set_tests_properties(test_function_lengths_catches PROPERTIES
+                     PASS_REGULAR_EXPRESSION "too_long.c:2: static int too_long is 124 lines")
 add_test(NAME test_abi_symbols
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/abi/check_symbols.sh ${CMAKE_NM}
                  ${PROJECT_SOURCE_DIR}/include/geobound.h $<TARGET_FILE:geobound_static>
