@@ -59,6 +59,8 @@ typedef struct command {
     const char *help;     /* what it does, then its options */
 } command;
 
+/* the help as a person reads it: clang-format would join the lines */
+/* clang-format off */
 static const command commands[] = {
     {"info", cmd_info, "geobound info MESH|FORM [--json]",
      "A mesh's topology report: counts, rim loops, components, and every problem found\n"
@@ -178,7 +180,8 @@ static const command commands[] = {
      QUERY_HELP
      "  --memory-limit SIZE      for each scan's store, blocks of pairs and fields\n"
      COMMON_HELP},
-    {"field", cmd_field, "geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png] [OPTIONS]",
+    {"field", cmd_field,
+     "geobound field FORM|MESH --source V -o FIELD.ply [--png FIELD.png] [OPTIONS]",
      "The estimate and bounds from vertex V to every vertex: PLY scalars estimate, lower,\n"
      "upper, error_bound (relative) and the estimate as colour; a PNG picture of it.\n"
      "\n"
@@ -192,6 +195,7 @@ static const command commands[] = {
      "  --memory-limit SIZE      refuse per-vertex arrays larger than SIZE\n"
      COMMON_HELP},
 };
+/* clang-format on */
 enum { N_COMMANDS = sizeof commands / sizeof *commands };
 
 static const command *find_command(const char *name)
