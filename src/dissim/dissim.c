@@ -1143,6 +1143,9 @@ void geob_dissim_free(geob_dissim *d)
     geob_free(d);
 }
 
+/* accessors, one a line */
+/* clang-format off */
 size_t geob_dissim_n(const geob_dissim *d) { return d->n; }
 const double *geob_dissim_delta(const geob_dissim *d) { return d->delta; }
 const double *geob_dissim_weight(const geob_dissim *d) { return d->weight; }
+/* clang-format on */

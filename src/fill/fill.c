@@ -1041,6 +1041,8 @@ done:
     return GEOB_OK;
 }
 
+/* accessors, one a line */
+/* clang-format off */
 const geob_mesh *geob_fill_mesh(const geob_fill *fill) { return fill->mesh; }
 size_t geob_fill_n_scan_verts(const geob_fill *fill) { return fill->n_scan_verts; }
 size_t geob_fill_n_scan_faces(const geob_fill *fill) { return fill->n_scan_faces; }
@@ -1048,6 +1050,7 @@ size_t geob_fill_n_loops(const geob_fill *fill) { return fill->n_loops; }
 size_t geob_fill_n_filled(const geob_fill *fill) { return fill->n_filled; }
 size_t geob_fill_n_fins(const geob_fill *fill) { return fill->n_fins; }
 size_t geob_fill_n_crossing(const geob_fill *fill) { return fill->n_crossing; }
+/* clang-format on */
 
 geob_status geob_fill_loop_report(const geob_fill *fill, size_t k, geob_fill_loop *out)
 {

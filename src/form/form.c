@@ -316,12 +316,15 @@ done:
 
 /* ---- getters --------------------------------------------------------------------- */
 
+/* accessors, one a line */
+/* clang-format off */
 const geob_mesh *geob_form_mesh(const geob_form *form) { return form->mesh; }
 const geob_fill *geob_form_fill(const geob_form *form) { return form->fill; }
 size_t geob_form_n_samples(const geob_form *form) { return form->n_samples; }
 int geob_form_dim(const geob_form *form) { return form->dim; }
 const geob_id *geob_form_samples(const geob_form *form) { return form->samples; }
 const double *geob_form_coords(const geob_form *form) { return form->coords; }
+/* clang-format on */
 const double *geob_form_vertex_coords(const geob_form *form)
 {
     return form->n_samples ? form->vertex_coords : NULL;

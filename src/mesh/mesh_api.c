@@ -371,6 +371,8 @@ geob_status mesh_stencils_ready(const geob_mesh *mesh)
     return st;
 }
 
+/* accessors, one a line */
+/* clang-format off */
 size_t geob_mesh_n_verts(const geob_mesh *mesh) { return mesh->n_verts; }
 size_t geob_mesh_n_faces(const geob_mesh *mesh) { return mesh->n_faces; }
 size_t geob_mesh_n_edges(const geob_mesh *mesh) { return mesh->n_edges; }
@@ -382,6 +384,7 @@ size_t geob_mesh_n_nonmanifold_vertices(const geob_mesh *mesh) { return mesh->n_
 double geob_mesh_mean_edge_length(const geob_mesh *mesh) { return mesh->mean_edge_length; }
 const double *geob_mesh_coords(const geob_mesh *mesh) { return mesh->xyz; }
 const geob_id *geob_mesh_faces(const geob_mesh *mesh) { return mesh->faces; }
+/* clang-format on */
 
 geob_id geob_mesh_component(const geob_mesh *mesh, geob_id v)
 {
@@ -426,8 +429,11 @@ size_t geob_mesh_problem_count(const geob_mesh *mesh, geob_problem_kind kind)
     return mesh->problems.count[kind];
 }
 
+/* accessors, one a line */
+/* clang-format off */
 size_t geob_mesh_n_errors(const geob_mesh *mesh) { return mesh->problems.n_errors; }
 size_t geob_mesh_n_problems(const geob_mesh *mesh) { return mesh->problems.n_recorded; }
+/* clang-format on */
 
 geob_status geob_mesh_problem(const geob_mesh *mesh, size_t index, geob_problem *problem)
 {

@@ -37,9 +37,12 @@ typedef struct vec2 {
     double x, y;
 } vec2;
 
+/* accessors, one a line */
+/* clang-format off */
 static double dot2(vec2 a, vec2 b) { return a.x * b.x + a.y * b.y; }
 static double cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
 static double norm2(vec2 a) { return sqrt(dot2(a, a)); }
+/* clang-format on */
 
 /* Stencil of C (at the origin of its chart) from (first, second) at chart positions
  * p and q: express C in the chart of the edge p-q. */
