@@ -142,8 +142,10 @@ static size_t laplacian_terms(const fill_patch *p, int fixed_rings, rim_entry *s
                 geob_id s = t[(k + 1) % 3], u = t[(k + 2) % 3];
                 const double *pr = scan->xyz + 3 * (size_t)r, *ps = scan->xyz + 3 * (size_t)s,
                              *pu = scan->xyz + 3 * (size_t)u;
-                terms[n_terms++] = (lap_term){q, key_of(p, sorted, s), 0.5 * clamped_cot(pr, pu, ps)};
-                terms[n_terms++] = (lap_term){q, key_of(p, sorted, u), 0.5 * clamped_cot(pr, ps, pu)};
+                terms[n_terms++] =
+                    (lap_term){q, key_of(p, sorted, s), 0.5 * clamped_cot(pr, pu, ps)};
+                terms[n_terms++] =
+                    (lap_term){q, key_of(p, sorted, u), 0.5 * clamped_cot(pr, ps, pu)};
                 mass[q] += area3(pr, ps, pu) / 3.0;
             }
         }
@@ -153,8 +155,8 @@ static size_t laplacian_terms(const fill_patch *p, int fixed_rings, rim_entry *s
 /* The terms sorted into rows (row_start, n_verts + 1), those of one edge merged; with
  * uniform weights (not cotangent) 1 per neighbour and mass = valence. Returns the mean
  * mass. */
-static double laplacian_rows(const fill_patch *p, bool cotangent, lap_term *terms,
-                             size_t *n_terms, size_t *row_start, double *mass)
+static double laplacian_rows(const fill_patch *p, bool cotangent, lap_term *terms, size_t *n_terms,
+                             size_t *row_start, double *mass)
 {
     size_t n = p->n_verts;
     qsort(terms, *n_terms, sizeof *terms, compare_terms);
@@ -204,9 +206,9 @@ static size_t system_entries(const fill_patch *p, const lap_term *terms, const s
  * unknowns' matrix as triplets into T (duplicates are summed later) and the known
  * vertices' share into the right-hand sides B (zero on entry); row_u and row_w hold one
  * row's free entries. Returns how many triplets. */
-static size_t normal_equations(const fill_patch *p, const lap_term *terms,
-                               const size_t *row_start, const double *mass, double mean_mass,
-                               int *row_u, double *row_w, cholmod_triplet *T, cholmod_dense *B)
+static size_t normal_equations(const fill_patch *p, const lap_term *terms, const size_t *row_start,
+                               const double *mass, double mean_mass, int *row_u, double *row_w,
+                               cholmod_triplet *T, cholmod_dense *B)
 {
     size_t n = p->n_verts, n_free = n - p->n_rim;
     int *Ti = T->i, *Tj = T->j;
@@ -254,6 +256,82 @@ static size_t normal_equations(const fill_patch *p, const lap_term *terms,
     return nz;
 }
 
+/* The normal equations assembled and solved by CHOLMOD: the free vertices moved to the
+ * solution (*outcome FILL_FAIRED) where it is positive definite and finite, else left
+ * where they are (FILL_NOT_DEFINITE; FILL_DEGENERATE, with *reason, where factorising
+ * would take more than the fill's limit of flops). */
+static geob_status solve_fairing(fill_patch *p, const lap_term *terms, const size_t *row_start,
+                                 const double *mass, double mean_mass, int *row_u, double *row_w,
+                                 size_t n_entries, fill_fairing *outcome, char *reason,
+                                 size_t reason_size)
+{
+    geob_status st = GEOB_OK;
+    size_t n = p->n_verts, n_free = n - p->n_rim;
+    const fill_limits *limit = p->shared->limits;
+    cholmod_common cc;
+    cholmod_triplet *T = NULL;
+    cholmod_sparse *A = NULL;
+    cholmod_factor *L = NULL;
+    cholmod_dense *B = NULL, *X = NULL;
+    cholmod_start(&cc);
+    cc.print = 0; /* the library never prints */
+    if (!(T = cholmod_allocate_triplet(n_free, n_free, n_entries, 1, CHOLMOD_REAL, &cc)) ||
+        !(B = cholmod_zeros(n_free, 3, CHOLMOD_REAL, &cc))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
+                       n_free);
+        goto done;
+    }
+    size_t nz = normal_equations(p, terms, row_start, mass, mean_mass, row_u, row_w, T, B);
+    if (!(A = cholmod_triplet_to_sparse(T, nz, &cc)) || !(L = cholmod_analyze(A, &cc))) {
+        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
+                       n_free);
+        goto done;
+    }
+    double flop_limit = limit->fair_flops * pow((double)n_free, 1.5);
+    if (cc.fl > flop_limit) {
+        *outcome = FILL_DEGENERATE;
+        snprintf(reason, reason_size,
+                 "its patch of %zu vertices is too degenerate to fair: "
+                 "factorising its system would take %.2g flops (limit %.2g)",
+                 n, cc.fl, flop_limit);
+        goto done;
+    }
+    cholmod_factorize(A, L, &cc);
+    if (cc.status == CHOLMOD_OUT_OF_MEMORY) {
+        st = geob_fail(GEOB_ENOMEM,
+                       "fill: CHOLMOD has no memory to factorise a system of %zu "
+                       "unknowns",
+                       n_free);
+        goto done;
+    }
+    if (cc.status != CHOLMOD_OK || L->minor < L->n)
+        goto done; /* not positive definite: left unfaired, the caller decides */
+    if (!(X = cholmod_solve(CHOLMOD_A, L, B, &cc))) {
+        st = geob_fail(GEOB_ENOMEM,
+                       "fill: CHOLMOD has no memory to solve a system of %zu "
+                       "unknowns",
+                       n_free);
+        goto done;
+    }
+    const double *x = X->x;
+    for (size_t u = 0; u < n_free; u++)
+        for (int c = 0; c < 3; c++)
+            if (!isfinite(x[u + (size_t)c * n_free]))
+                goto done;
+    for (size_t u = 0; u < n_free; u++)
+        for (int c = 0; c < 3; c++)
+            p->xyz[3 * (p->n_rim + u) + c] = x[u + (size_t)c * n_free];
+    *outcome = FILL_FAIRED;
+done:
+    cholmod_free_dense(&X, &cc);
+    cholmod_free_dense(&B, &cc);
+    cholmod_free_factor(&L, &cc);
+    cholmod_free_sparse(&A, &cc);
+    cholmod_free_triplet(&T, &cc);
+    cholmod_finish(&cc);
+    return st;
+}
+
 geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairing *outcome,
                       char *reason, size_t reason_size)
 {
@@ -266,12 +344,6 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
     size_t *row_start = NULL;
     int *row_u = NULL;
     double *row_w = NULL;
-    cholmod_common cc;
-    cholmod_triplet *T = NULL;
-    cholmod_sparse *A = NULL;
-    cholmod_factor *L = NULL;
-    cholmod_dense *B = NULL, *X = NULL;
-    bool started = false;
     int n_int;
     *outcome = FILL_NOT_DEFINITE;
     if (n_free == 0) {
@@ -279,8 +351,10 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
         return GEOB_OK;
     }
     if (!geob_blas_int(n_free, &n_int))
-        return geob_fail(GEOB_ELIMIT, "fill: a patch of %zu free vertices is too large for "
-                         "CHOLMOD's int indices", n_free);
+        return geob_fail(GEOB_ELIMIT,
+                         "fill: a patch of %zu free vertices is too large for "
+                         "CHOLMOD's int indices",
+                         n_free);
 
     size_t scan_corners = 0;
     if (fixed_rings >= 2)
@@ -307,65 +381,15 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
     const fill_limits *limit = p->shared->limits;
     if (n_entries > limit->fair_entries * n_free) {
         *outcome = FILL_DEGENERATE;
-        snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "
-                 "%zu system entries per unknown (limit %zu)", n, n_entries / n_free,
-                 limit->fair_entries);
+        snprintf(reason, reason_size,
+                 "its patch of %zu vertices is too degenerate to fair: "
+                 "%zu system entries per unknown (limit %zu)",
+                 n, n_entries / n_free, limit->fair_entries);
         goto done;
     }
-    cholmod_start(&cc);
-    started = true;
-    cc.print = 0; /* the library never prints */
-    if (!(T = cholmod_allocate_triplet(n_free, n_free, n_entries, 1, CHOLMOD_REAL, &cc)) ||
-        !(B = cholmod_zeros(n_free, 3, CHOLMOD_REAL, &cc))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
-                       n_free);
-        goto done;
-    }
-    size_t nz = normal_equations(p, terms, row_start, mass, mean_mass, row_u, row_w, T, B);
-    if (!(A = cholmod_triplet_to_sparse(T, nz, &cc)) || !(L = cholmod_analyze(A, &cc))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
-                       n_free);
-        goto done;
-    }
-    double flop_limit = limit->fair_flops * pow((double)n_free, 1.5);
-    if (cc.fl > flop_limit) {
-        *outcome = FILL_DEGENERATE;
-        snprintf(reason, reason_size, "its patch of %zu vertices is too degenerate to fair: "
-                 "factorising its system would take %.2g flops (limit %.2g)", n, cc.fl,
-                 flop_limit);
-        goto done;
-    }
-    cholmod_factorize(A, L, &cc);
-    if (cc.status == CHOLMOD_OUT_OF_MEMORY) {
-        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory to factorise a system of %zu "
-                       "unknowns", n_free);
-        goto done;
-    }
-    if (cc.status != CHOLMOD_OK || L->minor < L->n)
-        goto done; /* not positive definite: left unfaired, the caller decides */
-    if (!(X = cholmod_solve(CHOLMOD_A, L, B, &cc))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory to solve a system of %zu "
-                       "unknowns", n_free);
-        goto done;
-    }
-    const double *x = X->x;
-    for (size_t u = 0; u < n_free; u++)
-        for (int c = 0; c < 3; c++)
-            if (!isfinite(x[u + (size_t)c * n_free]))
-                goto done;
-    for (size_t u = 0; u < n_free; u++)
-        for (int c = 0; c < 3; c++)
-            p->xyz[3 * (p->n_rim + u) + c] = x[u + (size_t)c * n_free];
-    *outcome = FILL_FAIRED;
+    st = solve_fairing(p, terms, row_start, mass, mean_mass, row_u, row_w, n_entries, outcome,
+                       reason, reason_size);
 done:
-    if (started) {
-        cholmod_free_dense(&X, &cc);
-        cholmod_free_dense(&B, &cc);
-        cholmod_free_factor(&L, &cc);
-        cholmod_free_sparse(&A, &cc);
-        cholmod_free_triplet(&T, &cc);
-        cholmod_finish(&cc);
-    }
     geob_free(row_w);
     geob_free(row_u);
     geob_free(row_start);

@@ -39,8 +39,8 @@ static size_t slot_of(const geob_id *verts, size_t n, geob_id v)
 
 /* CSR of the pairs by their vertex in column `col`: the pairs of slot s are
  * by[first[s] .. first[s + 1]). first has n_slots + 1 zeros on entry. */
-static void group_pairs(const geob_id *verts, size_t n_slots, const geob_id *pairs,
-                        size_t n_pairs, int col, size_t *first, size_t *by)
+static void group_pairs(const geob_id *verts, size_t n_slots, const geob_id *pairs, size_t n_pairs,
+                        int col, size_t *first, size_t *by)
 {
     for (size_t p = 0; p < n_pairs; p++)
         first[slot_of(verts, n_slots, pairs[2 * p + col]) + 1]++;
@@ -65,7 +65,7 @@ typedef struct batch {
     bool form_needed, tight, bridge;
     double *lb, *reach, *x, *near; /* n_slots by R + 1 (x: by the form's dim) */
     query_facts *facts;
-    geob_id *failed_at;            /* per thread: the vertex whose march failed there */
+    geob_id *failed_at; /* per thread: the vertex whose march failed there */
 } batch;
 
 /* Slot s's march on the scan: its position, rim bounds and bridge distances, and the
@@ -225,9 +225,11 @@ static geob_status check_rim_tables(size_t n_slots, size_t R, size_t k, bool bri
     geob_format_bytes(need_text, sizeof need_text,
                       geob_mul_ok(n_slots, per_slot, &need) ? need : SIZE_MAX);
     geob_format_bytes(have_text, sizeof have_text, limit);
-    return geob_fail(GEOB_ELIMIT, "query: %zu distinct vertices and %zu rim edges need %s of "
+    return geob_fail(GEOB_ELIMIT,
+                     "query: %zu distinct vertices and %zu rim edges need %s of "
                      "rim tables, over half the memory (%s): answer the pairs in smaller "
-                     "batches", n_slots, R, need_text, have_text);
+                     "batches",
+                     n_slots, R, need_text, have_text);
 }
 
 /* Each pair's facts completed from its two slots: positions in the form, the shorter
@@ -249,10 +251,44 @@ static void batch_assemble(const batch *b, size_t n_pairs, int n_threads)
         if (bounds_marches_j(&plan->scan, &f->b, query_plan_estimate_j(plan, connected)))
             f->b.traced = fmin(f->b.traced, f->b.traced_back);
         if (b->tight)
-            f->b.rim = bounds_rim_term(&form->rim, b->reach + si * (R + 1),
-                                       b->lb + sj * (R + 1));
+            f->b.rim = bounds_rim_term(&form->rim, b->reach + si * (R + 1), b->lb + sj * (R + 1));
         f->filled = f->bridge = INFINITY;
     }
+}
+
+/* Each pair's answer from its facts, in the caller's order of i and j. */
+static void answer_pairs(const geob_form *form, const query_plan *plan, const query_facts *facts,
+                         const geob_id *callers, size_t n_pairs, int n_threads,
+                         geob_answer *answers)
+{
+#pragma omp parallel for num_threads(n_threads) schedule(static)
+    for (size_t p = 0; p < n_pairs; p++) {
+        query_answer(form, plan, &facts[p], &answers[p]);
+        if (callers[2 * p] > callers[2 * p + 1])
+            query_order(&answers[p].j, &answers[p].i); /* the caller's order back */
+    }
+}
+
+/* geob_query_pairs' arguments: the options into *o, every pair's ids checked. */
+static geob_status check_pairs(const geob_form *form, const geob_id *pairs, size_t n_pairs,
+                               const geob_query_options *options, const geob_answer *answers,
+                               geob_query_options *o)
+{
+    geob_status st;
+    if (!form || (n_pairs && (!pairs || !answers)))
+        return geob_fail(GEOB_EINVAL, "geob_query_pairs: %s is NULL",
+                         !form    ? "form"
+                         : !pairs ? "pairs"
+                                  : "answers");
+    if ((st = bounds_take_options(options, o)) || (st = query_check_form(form, o)))
+        return st;
+    for (size_t p = 0; p < n_pairs; p++) {
+        char where[64];
+        snprintf(where, sizeof where, "query: pair %zu: ", p);
+        if ((st = query_check_ids(form, pairs[2 * p], pairs[2 * p + 1], where)))
+            return st;
+    }
+    return GEOB_OK;
 }
 
 geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t n_pairs,
@@ -267,19 +303,8 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
     geob_query_workspace **ws = NULL;
     geob_id *failed_at = NULL;
     int n_threads = 0;
-    if (!form || (n_pairs && (!pairs || !answers)))
-        return geob_fail(GEOB_EINVAL, "geob_query_pairs: %s is NULL",
-                         !form ? "form" : !pairs ? "pairs" : "answers");
-    if ((st = bounds_take_options(options, &o)) || (st = query_check_form(form, &o)))
+    if ((st = check_pairs(form, pairs, n_pairs, options, answers, &o)) || n_pairs == 0)
         return st;
-    for (size_t p = 0; p < n_pairs; p++) {
-        char where[64];
-        snprintf(where, sizeof where, "query: pair %zu: ", p);
-        if ((st = query_check_ids(form, pairs[2 * p], pairs[2 * p + 1], where)))
-            return st;
-    }
-    if (n_pairs == 0)
-        return GEOB_OK;
 
     /* the distinct vertices, and the pairs each starts */
     size_t n_ids = 2 * n_pairs, n_slots = 0, R = form->rim.n, k = (size_t)form->dim;
@@ -322,37 +347,48 @@ geob_status geob_query_pairs(const geob_form *form, const geob_id *pairs, size_t
         goto done;
 
     const bool tight = o.bounds == GEOB_BOUNDS_TIGHT && R > 0;
-    batch run = {.form = form, .o = &o, .plan = &plan, .pairs = pairs, .verts = verts, .n_slots = n_slots,
-                 .first = first, .by_owner = by_owner, .first_back = first_back,
-                 .by_partner = by_partner, .ws = ws, .form_needed = form_needed,
-                 .tight = tight, .bridge = bridge, .lb = lb,
-                 .reach = reach, .x = x, .near = near, .facts = facts,
+    batch run = {.form = form,
+                 .o = &o,
+                 .plan = &plan,
+                 .pairs = pairs,
+                 .verts = verts,
+                 .n_slots = n_slots,
+                 .first = first,
+                 .by_owner = by_owner,
+                 .first_back = first_back,
+                 .by_partner = by_partner,
+                 .ws = ws,
+                 .form_needed = form_needed,
+                 .tight = tight,
+                 .bridge = bridge,
+                 .lb = lb,
+                 .reach = reach,
+                 .x = x,
+                 .near = near,
+                 .facts = facts,
                  .failed_at = failed_at};
     size_t n_done = 0;
     geob_pacer pacer;
     geob_pacer_start(&pacer, o.progress, o.progress_user, o.progress_interval);
     int failed_on = -1;
-    st = geob_parallel_rows(n_slots, n_threads, batch_march, &run, &pacer, GEOB_STAGE_QUERY,
-                            0, share, &n_done, &failed_on);
+    st = geob_parallel_rows(n_slots, n_threads, batch_march, &run, &pacer, GEOB_STAGE_QUERY, 0,
+                            share, &n_done, &failed_on);
     if (st) {
-        st = batch_failed(st, n_done, n_slots, st == GEOB_ECANCELED ? GEOB_NONE
-                                                                     : failed_at[failed_on]);
+        st = batch_failed(st, n_done, n_slots,
+                          st == GEOB_ECANCELED ? GEOB_NONE : failed_at[failed_on]);
         goto done;
     }
     batch_assemble(&run, n_pairs, n_threads);
     /* the estimates of the pairs that are not exact (batch_estimate); it cannot fail */
     if (filled && geob_parallel_rows(n_slots, n_threads, batch_estimate, &run, &pacer,
                                      GEOB_STAGE_QUERY, 0.5, 1, &n_done, NULL)) {
-        st = geob_fail(GEOB_ECANCELED, "query: canceled after %zu of %zu vertices on the "
-                       "filled mesh", n_done, n_slots);
+        st = geob_fail(GEOB_ECANCELED,
+                       "query: canceled after %zu of %zu vertices on the "
+                       "filled mesh",
+                       n_done, n_slots);
         goto done;
     }
-#pragma omp parallel for num_threads(n_threads) schedule(static)
-    for (size_t p = 0; p < n_pairs; p++) {
-        query_answer(form, &plan, &facts[p], &answers[p]);
-        if (callers[2 * p] > callers[2 * p + 1])
-            query_order(&answers[p].j, &answers[p].i); /* the caller's order back */
-    }
+    answer_pairs(form, &plan, facts, callers, n_pairs, n_threads, answers);
 done:
     geob_free(ordered);
     for (int t = 0; ws && t < n_threads; t++)
@@ -424,7 +460,8 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
         goto done;
     double x_s[FORM_MAX_DIM];
     query_insert(ws, source, scan->dist, scan->n_edges, scan->n_rim, x_s);
-    const bounds_seeds seeds = {.start = ws->rim_start, .seeds = ws->seeds,
+    const bounds_seeds seeds = {.start = ws->rim_start,
+                                .seeds = ws->seeds,
                                 .values = ws->seed_values};
     for (size_t v = 0; v < n; v++)
         rim[v] = INFINITY;
@@ -452,14 +489,18 @@ geob_status geob_query_field(const geob_form *form, geob_id source,
     /* the field's own march is still in scan->dist: the seeded ones used scan->fmm's
      * nodes and scan->exact's own distances */
     int n_threads = geob_threads_resolve(o.n_threads);
-    if (!exact_geodesics && (st = trace_field(mesh, scan->dist, source, QUERY_FIELD_TRACE_REUSE,
-                                              n_threads, traced)))
+    if (!exact_geodesics &&
+        (st = trace_field(mesh, scan->dist, source, QUERY_FIELD_TRACE_REUSE, n_threads, traced)))
         goto done;
 #pragma omp parallel for num_threads(n_threads) schedule(static)
     for (size_t v = 0; v < n; v++) {
-        query_facts f = {.i = source, .j = (geob_id)v,
-                         .b = {.fmm = scan->dist[v], .traced = traced[v], .rim = rim[v],
-                               .n_edges = scan->n_edges[v], .n_rim = scan->n_rim[v]},
+        query_facts f = {.i = source,
+                         .j = (geob_id)v,
+                         .b = {.fmm = scan->dist[v],
+                               .traced = traced[v],
+                               .rim = rim[v],
+                               .n_edges = scan->n_edges[v],
+                               .n_rim = scan->n_rim[v]},
                          .filled = filled ? query_filled_dist(ws, (geob_id)v) : INFINITY,
                          .bridge = bridge ? bridge[v] : INFINITY};
         if (form->n_samples) {
