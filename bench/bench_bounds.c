@@ -35,7 +35,8 @@
  * most fmm_slack long, the library's default or S, to the pair's other end and at every
  * rim vertex from both ends: a miss there fails the run, one past that is reported);
  * and the paper's bounds on each, whose "exact" rule is a heuristic: its misses and
- * wrong guesses (of the pairs it flags) are reported, never failed. The field (tight, exact) fails as the pairs do.
+ * wrong guesses (of the pairs it flags) are reported, never failed. The field (tight,
+ * exact) fails as the pairs do.
  *
  * A miss is a truth more than GEOB_EXACT_ROUNDING (1e-9) relative outside its interval:
  * the bounds on exact geodesics hold to that allowance (docs/bounds.md), and the
@@ -86,7 +87,7 @@ static struct {
 
 typedef struct tally {
     size_t pairs, detoured, missed, failed, wrong_exact, flagged, unpromised;
-    double worst_miss; /* relative: how far outside its interval the worst truth lay */
+    double worst_miss;     /* relative: how far outside its interval the worst truth lay */
     double *width, *error; /* on detoured pairs */
     size_t n_width;
 } tally;
@@ -101,10 +102,9 @@ typedef struct mesh_tally {
     size_t rims_past_slack;          /* trials where that passed fmm_slack */
     uint64_t rim_seed;               /* where it was largest: from rim_where[0] to [1] */
     geob_id rim_where[2];
-    uint64_t excess_seed;            /* where fast marching ran the longest */
+    uint64_t excess_seed; /* where fast marching ran the longest */
     geob_id excess_pair[2];
 } mesh_tally;
-
 
 static int compare_doubles(const void *a, const void *b)
 {
@@ -168,8 +168,8 @@ static void record(tally *t, int mode, double truth, const geob_answer *a, bool 
         run.paper_missed++;
     }
     printf("  %s %s, %s: pair %u %u, truth %.9g outside [%.9g, %.9g]",
-           guaranteed ? "MISS" : "miss (not guaranteed)", where, MODE_NAME[mode], a->i, a->j,
-           truth, a->lower, a->upper);
+           guaranteed ? "MISS" : "miss (not guaranteed)", where, MODE_NAME[mode], a->i, a->j, truth,
+           a->lower, a->upper);
     if (mode == 1)
         printf(", fast marching %.2f %% long", 100 * excess);
     printf("\n");
@@ -304,8 +304,7 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
         char path[4096];
         snprintf(path, sizeof path, "%s/%s-%llu.ply", keep, name, (unsigned long long)seed);
         if (geob_mesh_write_ply(holed, path, NULL))
-            printf("  %s seed %llu: not kept: %s\n", name, (unsigned long long)seed,
-                   geob_errmsg());
+            printf("  %s seed %llu: not kept: %s\n", name, (unsigned long long)seed, geob_errmsg());
     }
 
     geob_id pairs[2 * N_PAIRS];
@@ -375,13 +374,12 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
         double longest = fmax(fmax(isfinite(exact_holed) ? excess : 0, rim_long[p / N_SIDE]),
                               rim_long[N_SIDE + p % N_SIDE]);
         for (int mode = 0; mode < N_MODES; mode++)
-            record(&mt->mode[mode], mode, t, &answers[mode][p], longest <= slack_in_force,
-                   longest, where_trial);
+            record(&mt->mode[mode], mode, t, &answers[mode][p], longest <= slack_in_force, longest,
+                   where_trial);
     }
     /* the field from the first vertex: its bounds at every vertex a face uses */
     if (geob_query_field(form, side[0], NULL, NULL, NULL, lower, upper) != GEOB_OK) {
-        printf("  ERROR %s seed %llu, field: %s\n", name, (unsigned long long)seed,
-               geob_errmsg());
+        printf("  ERROR %s seed %llu, field: %s\n", name, (unsigned long long)seed, geob_errmsg());
         run.errors++;
         goto done;
     }
@@ -395,8 +393,8 @@ static void run_trial(const char *name, const geob_mesh *mesh, geob_fmm_workspac
             mt->field_missed++;
             run.field_failed++;
             printf("  MISS %s seed %llu, field from %u: vertex %zu, truth %.9g outside "
-                   "[%.9g, %.9g]\n", name, (unsigned long long)seed, side[0], v, truth[v],
-                   lower[v], upper[v]);
+                   "[%.9g, %.9g]\n",
+                   name, (unsigned long long)seed, side[0], v, truth[v], lower[v], upper[v]);
         }
     }
 done:
@@ -408,11 +406,11 @@ done:
  * for the pairs that missed (evaluation cases). */
 static void print_mode(const tally *t, int mode, bool every_pair)
 {
-    printf("  %-13s %6zu pairs %6zu detoured %4zu missed (worst %.1e)", MODE_NAME[mode],
-           t->pairs, t->detoured, t->missed, t->worst_miss);
+    printf("  %-13s %6zu pairs %6zu detoured %4zu missed (worst %.1e)", MODE_NAME[mode], t->pairs,
+           t->detoured, t->missed, t->worst_miss);
     if (mode == 1 && every_pair)
-        printf(", %zu where fast marching stayed within fmm_slack (%zu pairs past it)",
-               t->failed, t->unpromised);
+        printf(", %zu where fast marching stayed within fmm_slack (%zu pairs past it)", t->failed,
+               t->unpromised);
     else if (mode == 1)
         printf(", %zu where fast marching stayed within fmm_slack", t->failed);
     if (mode >= 2)
@@ -443,18 +441,17 @@ static void bench_mesh(const char *name, geob_mesh *mesh, size_t n_trials, uint6
     }
     double hole_radius = 0.06 * mesh->bbox_diagonal; /* discs of 0.03 to 0.09 diagonals */
     for (size_t t = 0; t < n_trials; t++)
-        run_trial(name, mesh, fmm, hole_radius, seed + t, keep, fmm_slack, &mt, buf, rows,
-                  flags);
+        run_trial(name, mesh, fmm, hole_radius, seed + t, keep, fmm_slack, &mt, buf, rows, flags);
     printf("%-22s %6zu verts, %zu trials (%zu with bow-tie rims, %zu skipped); field: %zu "
-           "vertices, %zu missed\n", name, n, mt.trials, mt.nonmanifold, mt.skipped,
-           mt.field_verts, mt.field_missed);
+           "vertices, %zu missed\n",
+           name, n, mt.trials, mt.nonmanifold, mt.skipped, mt.field_verts, mt.field_missed);
     printf("  fast marching on the holed mesh: at most %.2f %% long (seed %llu, pair %u %u), "
-           "%zu pairs past fmm_slack; min(it, traced path): %.2f %%\n", 100 * mt.fmm_excess,
-           (unsigned long long)mt.excess_seed, mt.excess_pair[0], mt.excess_pair[1],
-           mt.past_slack, 100 * mt.delta_excess);
+           "%zu pairs past fmm_slack; min(it, traced path): %.2f %%\n",
+           100 * mt.fmm_excess, (unsigned long long)mt.excess_seed, mt.excess_pair[0],
+           mt.excess_pair[1], mt.past_slack, 100 * mt.delta_excess);
     printf("  fast marching at rim vertices, from the pairs' vertices: at most %.2f %% long "
-           "(seed %llu, from %u to %u), past fmm_slack in %zu trials\n", 100 * mt.rim_excess,
-           (unsigned long long)mt.rim_seed, mt.rim_where[0], mt.rim_where[1],
+           "(seed %llu, from %u to %u), past fmm_slack in %zu trials\n",
+           100 * mt.rim_excess, (unsigned long long)mt.rim_seed, mt.rim_where[0], mt.rim_where[1],
            mt.rims_past_slack);
     for (int m = 0; m < N_MODES; m++) {
         tally *t = &mt.mode[m];
@@ -633,8 +630,8 @@ static bool check_solver(const char *dir, const eval_pairs *ep, size_t n_incompl
             }
     }
     printf("  exact geodesics on complete.ply against true_dist: %zu pairs from %zu sources, "
-           "worst relative difference %.1e (at most %.0e)%s\n", compared, n_sources, worst,
-           SOLVER_AGREEMENT, over ? ": FAIL" : "");
+           "worst relative difference %.1e (at most %.0e)%s\n",
+           compared, n_sources, worst, SOLVER_AGREEMENT, over ? ": FAIL" : "");
     run.solver_pairs += compared;
     run.solver_failed += over;
     run.solver_worst = fmax(run.solver_worst, worst);
@@ -689,8 +686,8 @@ static void eval_case(const char *cases, const char *name, double fmm_slack)
             goto done;
         }
     printf("%s: %zu vertices, %zu pairs (%zu listed in pairs.tsv and pairs_all.tsv); truth: "
-           "true_dist, an independent solver's exact geodesics on the complete mesh\n", name, n,
-           ep.n, listed);
+           "true_dist, an independent solver's exact geodesics on the complete mesh\n",
+           name, n, ep.n, listed);
     run.eval_cases++;
     geob_query_options defaults;
     geob_query_options_init(&defaults);
@@ -769,7 +766,8 @@ static bool eval_cases(const char *shared, const char *only, double fmm_slack)
     closedir(d);
     qsort(names, n, sizeof *names, compare_names);
     printf("evaluation cases of %s: every pair of pairs.tsv and pairs_all.tsv, answered on "
-           "incomplete.ply\n", cases);
+           "incomplete.ply\n",
+           cases);
     for (size_t c = 0; c < n; c++) {
         eval_case(cases, names[c], fmm_slack);
         free(names[c]);
@@ -813,18 +811,19 @@ int main(int argc, char **argv)
     if (n_trials > 0) {
         printf("random holes, %zu trials a mesh from seed %llu; %d x %d pairs a trial; truth: "
                "geobound's exact geodesics on the complete mesh (checked against an "
-               "independent solver on the evaluation cases)\n", n_trials,
-               (unsigned long long)seed, N_SIDE, N_SIDE);
-        geob_mesh *shapes[3] = {shape_grid(60, 60, 1.0, 1.0, 0.25, 0, 3),
-                                shape_icosphere(4, 1.0), shape_cylinder(48, 30, 0.5, 2.0)};
+               "independent solver on the evaluation cases)\n",
+               n_trials, (unsigned long long)seed, N_SIDE, N_SIDE);
+        geob_mesh *shapes[3] = {shape_grid(60, 60, 1.0, 1.0, 0.25, 0, 3), shape_icosphere(4, 1.0),
+                                shape_cylinder(48, 30, 0.5, 2.0)};
         const char *shape_names[3] = {"jittered plane", "sphere", "open cylinder"};
         for (int s = 0; s < 3; s++) {
             if (shapes[s] && (!only || strstr(shape_names[s], only)))
                 bench_mesh(shape_names[s], shapes[s], n_trials, seed, keep, slack);
             geob_mesh_free(shapes[s]);
         }
-        const char *files[] = {"spot.ply", "smpl_woman.ply", "makehuman_body.ply",
-                               "max_planck_decimated.ply", "fertility.ply", "bunny_npm.ply"};
+        const char *files[] = {"spot.ply",           "smpl_woman.ply",
+                               "makehuman_body.ply", "max_planck_decimated.ply",
+                               "fertility.ply",      "bunny_npm.ply"};
         for (size_t k = 0; k < sizeof files / sizeof *files; k++) {
             if (only && !strstr(files[k], only))
                 continue;
@@ -849,19 +848,20 @@ int main(int argc, char **argv)
     bool fail = failed || run.solver_failed || run.errors;
     printf("%s: %zu misses where the bounds are guaranteed (tight on exact geodesics: %zu in "
            "%zu answers; tight on fast marching, where it stayed within fmm_slack: %zu in %zu "
-           "answers; fields: %zu in %zu vertices); ", fail ? "FAIL" : "ok", failed,
-           run.failed[0], run.checked[0], run.failed[1], run.checked[1], run.field_failed,
-           run.field_checked);
+           "answers; fields: %zu in %zu vertices); ",
+           fail ? "FAIL" : "ok", failed, run.failed[0], run.checked[0], run.failed[1],
+           run.checked[1], run.field_failed, run.field_checked);
     if (run.eval_cases)
         printf("the exact solver against the independent one: %zu of %zu pairs past %.0e "
-               "(worst %.1e, %zu cases); ", run.solver_failed, run.solver_pairs,
-               SOLVER_AGREEMENT, run.solver_worst, run.eval_cases);
+               "(worst %.1e, %zu cases); ",
+               run.solver_failed, run.solver_pairs, SOLVER_AGREEMENT, run.solver_worst,
+               run.eval_cases);
     else
         printf("the exact solver not checked against the independent one (no evaluation "
                "case); ");
     printf("%zu errors. Reported, not failed: fast marching past fmm_slack %zu misses, paper "
-           "%zu misses and %zu wrong 'exact' of %zu flagged. %.0f s\n", run.errors,
-           run.unpromised_missed, run.paper_missed, run.wrong_exact, run.flagged,
+           "%zu misses and %zu wrong 'exact' of %zu flagged. %.0f s\n",
+           run.errors, run.unpromised_missed, run.paper_missed, run.wrong_exact, run.flagged,
            geob_seconds() - t0);
     return fail ? 1 : 0;
 }

@@ -80,8 +80,8 @@ static double peak_rss_gib(void)
 }
 
 /* Seconds for n_P full passes on `threads` threads, from m of them. */
-static double time_passes(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
-                          size_t m, int threads)
+static double time_passes(const geob_mesh *mesh, const geob_id *samples, size_t n_samples, size_t m,
+                          int threads)
 {
     if (m == 0 || m > n_samples)
         m = n_samples;
@@ -134,11 +134,12 @@ static double bench_one(const char *name, const geob_mesh *mesh, size_t n_sample
     if (cpu_out)
         *cpu_out = total_cpu;
     printf("\n%s: %zu vertices, %zu samples, %d threads: %.2f s (%.2f CPU s), peak %.2f GiB, "
-           "normalised stress %.6g\n", name, geob_mesh_n_verts(mesh), n_samples, threads, total,
-           total_cpu, peak_rss_gib(), rep.normalized_stress);
+           "normalised stress %.6g\n",
+           name, geob_mesh_n_verts(mesh), n_samples, threads, total, total_cpu, peak_rss_gib(),
+           rep.normalized_stress);
     /* stages in pipeline order; each ends where the next one that reported begins */
     static const int order[] = {GEOB_STAGE_FILL, GEOB_STAGE_SAMPLE, GEOB_STAGE_DISSIM,
-                                GEOB_STAGE_CMDS, GEOB_STAGE_LSMDS, GEOB_STAGE_VERTICES};
+                                GEOB_STAGE_CMDS, GEOB_STAGE_LSMDS,  GEOB_STAGE_VERTICES};
     enum { N_ORDER = sizeof order / sizeof order[0] };
     double start[N_ORDER], cstart[N_ORDER];
     for (int i = 0; i < N_ORDER; i++) {
@@ -163,13 +164,14 @@ static double bench_one(const char *name, const geob_mesh *mesh, size_t n_sample
     }
     if (with_passes) {
         double c0 = cpu_seconds();
-        double t = time_passes(geob_form_mesh(form), geob_form_samples(form), n_samples,
-                               passes, threads);
+        double t =
+            time_passes(geob_form_mesh(form), geob_form_samples(form), n_samples, passes, threads);
         size_t m = passes && passes < n_samples ? passes : n_samples;
         double c = (cpu_seconds() - c0) * (double)n_samples / (double)m;
         printf("  n_P passes     %8.2f s (%.2f CPU s; %zu full marches on %d threads%s)\n"
-               "  build / passes = %.2f wall, %.2f CPU\n", t, c, n_samples, threads,
-               m < n_samples ? ", scaled from a subset" : "", total / t, total_cpu / c);
+               "  build / passes = %.2f wall, %.2f CPU\n",
+               t, c, n_samples, threads, m < n_samples ? ", scaled from a subset" : "", total / t,
+               total_cpu / c);
     }
     geob_form_free(form);
     return total;
@@ -213,7 +215,8 @@ int main(int argc, char **argv)
         else if (argv[a][0] != '-' && !path)
             path = argv[a];
         else {
-            fprintf(stderr, "usage: bench_build [MESH] [--shared DIR] [--subdivide S] "
+            fprintf(stderr,
+                    "usage: bench_build [MESH] [--shared DIR] [--subdivide S] "
                     "[--samples N] [--threads T] [--passes M] [--sweep] [--write-mesh OUT.ply]\n");
             return 2;
         }

@@ -124,8 +124,8 @@ int main(int argc, char **argv)
            "may bend (rims, saddles); windows: most held by one run; MB: the exact\n"
            "workspace after the runs; 2T/1T: distance_many's speed-up on 2 threads\n\n",
            n_sources);
-    printf("%-30s %7s %7s  %8s  %8s  %6s  %9s %5s  %7s   %5s\n", "mesh", "verts", "bend",
-           "exact s", "fmm s", "ratio", "windows", "/vert", "MB", "2T/1T");
+    printf("%-30s %7s %7s  %8s  %8s  %6s  %9s %5s  %7s   %5s\n", "mesh", "verts", "bend", "exact s",
+           "fmm s", "ratio", "windows", "/vert", "MB", "2T/1T");
     geob_mesh *grid = shape_grid(224, 224, 1.0, 1.0, 0.2, 0, 11);
     if (grid)
         bench_mesh("jittered grid 224x224", grid, n_sources);

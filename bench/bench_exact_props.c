@@ -19,12 +19,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const defect_keys[SHEET_DEFECT_COUNT] = {
-    [SHEET_CAP] = "cap", [SHEET_ON_EDGE] = "on_edge", [SHEET_SLIVER] = "sliver",
-    [SHEET_NEEDLE] = "needle", [SHEET_TWIN] = "twin"};
-static const char *const defect_names[SHEET_DEFECT_COUNT] = {
-    [SHEET_CAP] = "caps", [SHEET_ON_EDGE] = "vertices on edges", [SHEET_SLIVER] = "slivers",
-    [SHEET_NEEDLE] = "needles", [SHEET_TWIN] = "twins"};
+static const char *const defect_keys[SHEET_DEFECT_COUNT] = {[SHEET_CAP] = "cap",
+                                                            [SHEET_ON_EDGE] = "on_edge",
+                                                            [SHEET_SLIVER] = "sliver",
+                                                            [SHEET_NEEDLE] = "needle",
+                                                            [SHEET_TWIN] = "twin"};
+static const char *const defect_names[SHEET_DEFECT_COUNT] = {[SHEET_CAP] = "caps",
+                                                             [SHEET_ON_EDGE] = "vertices on edges",
+                                                             [SHEET_SLIVER] = "slivers",
+                                                             [SHEET_NEEDLE] = "needles",
+                                                             [SHEET_TWIN] = "twins"};
 
 int main(int argc, char **argv)
 {
@@ -45,8 +49,10 @@ int main(int argc, char **argv)
             for (only = 0; only < SHEET_DEFECT_COUNT && strcmp(kind, defect_keys[only]); only++)
                 ;
             if (only == SHEET_DEFECT_COUNT) {
-                fprintf(stderr, "bench_exact_props: --only %s: not cap, on_edge, sliver, "
-                        "needle or twin\n", kind);
+                fprintf(stderr,
+                        "bench_exact_props: --only %s: not cap, on_edge, sliver, "
+                        "needle or twin\n",
+                        kind);
                 return 2;
             }
         } else if (!strcmp(argv[i], "--keep") && i + 1 < argc)
@@ -55,7 +61,7 @@ int main(int argc, char **argv)
             quiet = 1;
         else {
             fprintf(stderr, "usage: bench_exact_props [--cases N] [--seed S] [--sources K] "
-                    "[--only KIND] [--keep DIR] [--quiet]\n");
+                            "[--only KIND] [--keep DIR] [--quiet]\n");
             return 2;
         }
     }
@@ -63,7 +69,8 @@ int main(int argc, char **argv)
     memset(found, 0, sizeof found);
     size_t defects[SHEET_DEFECT_COUNT] = {0}, n_verts = 0, bad_cases = 0;
     for (size_t c = 0; c < n_cases; c++) {
-        int flat = (seed + c) % 2 == 1; /* odd seeds flat, as in test_exact: a seed names its sheet */
+        int flat =
+            (seed + c) % 2 == 1; /* odd seeds flat, as in test_exact: a seed names its sheet */
         degenerate_sheet sheet = shape_degenerate_sheet(seed + c, flat, only);
         size_t before = exact_properties_violations(&found[flat]);
         check_exact_properties(&sheet, n_sources, seed + c, &found[flat]);
@@ -104,13 +111,14 @@ int main(int argc, char **argv)
         printf("%-6s %zu exact runs, %zu comparisons: straight segment %zu over (worst %.3g), "
                "symmetry %zu (worst %.3g), triangle inequality %zu (worst %.3g), paths shorter "
                "than exact %zu (worst %.3g), failed calls %zu; exact's traced paths at most "
-               "%.3g longer\n", flat ? "flat" : "bumpy", r->n_sources, r->n_compared, r->flat,
-               r->worst_flat, r->symmetry, r->worst_symmetry, r->triangle, r->worst_triangle,
-               r->path, r->worst_path, r->failed, r->worst_trace);
+               "%.3g longer\n",
+               flat ? "flat" : "bumpy", r->n_sources, r->n_compared, r->flat, r->worst_flat,
+               r->symmetry, r->worst_symmetry, r->triangle, r->worst_triangle, r->path,
+               r->worst_path, r->failed, r->worst_trace);
     }
-    size_t violations = exact_properties_violations(&found[0]) +
-                        exact_properties_violations(&found[1]);
-    printf("%zu violations in %zu of %zu sheets (tolerance %g relative)\n", violations,
-           bad_cases, n_cases, EXACT_PROPERTY_TOL);
+    size_t violations =
+        exact_properties_violations(&found[0]) + exact_properties_violations(&found[1]);
+    printf("%zu violations in %zu of %zu sheets (tolerance %g relative)\n", violations, bad_cases,
+           n_cases, EXACT_PROPERTY_TOL);
     return violations ? 1 : 0;
 }

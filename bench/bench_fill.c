@@ -55,7 +55,8 @@ static void bench_mesh(const char *name, const geob_mesh *scan)
     const geob_mesh *m = geob_fill_mesh(fill);
     double march = one_march(scan);
     printf("%-32s %5zu loops, %5zu filled, non-manifold E/V %zu/%zu -> %zu/%zu, %8.3f s = %6.0f "
-           "marches (one: %.4f s)\n", name, geob_fill_n_loops(fill), geob_fill_n_filled(fill),
+           "marches (one: %.4f s)\n",
+           name, geob_fill_n_loops(fill), geob_fill_n_filled(fill),
            geob_mesh_n_nonmanifold_edges(scan), geob_mesh_n_nonmanifold_vertices(scan),
            geob_mesh_n_nonmanifold_edges(m), geob_mesh_n_nonmanifold_vertices(m), seconds,
            seconds / march, march);
@@ -111,9 +112,9 @@ static void bench_case(const char *dir, const char *name)
     qsort(err_scan, n_detour, sizeof *err_scan, compare_doubles);
     if (n && n_detour)
         printf("%-18s %6zu pairs: median error %.3f %%; %5zu detour>=5%% pairs: %.3f %% "
-               "(p90 %.2f %%), the scan's own %.2f %%\n", name, n, 100 * err[n / 2], n_detour,
-               100 * err_detour[n_detour / 2], 100 * err_detour[n_detour * 9 / 10],
-               100 * err_scan[n_detour / 2]);
+               "(p90 %.2f %%), the scan's own %.2f %%\n",
+               name, n, 100 * err[n / 2], n_detour, 100 * err_detour[n_detour / 2],
+               100 * err_detour[n_detour * 9 / 10], 100 * err_scan[n_detour / 2]);
     geob_fmm_workspace_free(ws);
     free(dist);
     free(err_scan);
@@ -130,8 +131,7 @@ static void bench_case(const char *dir, const char *name)
 /* Holes at scale: `n_holes` one-ring holes punched into `mesh` (vertices spread by a
  * stride, their rings apart), filled; the punched mesh written to `out` when given (for
  * the fill peer). */
-static void bench_punched(const char *name, const geob_mesh *mesh, size_t n_holes,
-                          const char *out)
+static void bench_punched(const char *name, const geob_mesh *mesh, size_t n_holes, const char *out)
 {
     size_t n = mesh->n_verts;
     uint8_t *inside = calloc(n, 1), *near = calloc(n, 1);
@@ -188,7 +188,8 @@ int main(int argc, char **argv)
     const size_t around[] = {300, 1000, 2000};
     for (size_t i = 0; i < sizeof around / sizeof *around; i++) {
         /* square cells: the disk patch has about (n / pi)^2 vertices */
-        geob_mesh *cylinder = shape_cylinder(around[i], 8, 1.0, 7 * 2 * SHAPE_PI / (double)around[i]);
+        geob_mesh *cylinder =
+            shape_cylinder(around[i], 8, 1.0, 7 * 2 * SHAPE_PI / (double)around[i]);
         char name[64];
         snprintf(name, sizeof name, "cylinder, loops of %zu", around[i]);
         bench_mesh(name, cylinder);

@@ -24,7 +24,7 @@
 typedef struct dijkstra {
     size_t n;
     double *dist;
-    mesh_arc *arc; /* the one-rings with their lengths, found once, as fast marching's
+    mesh_arc *arc;   /* the one-rings with their lengths, found once, as fast marching's
                       graph has them */
     index_heap heap; /* heap.pos[v]: also FAR before v is reached, DONE once settled */
 } dijkstra;
@@ -119,7 +119,8 @@ static void bench_mesh(const char *name, const geob_mesh *mesh, size_t n_sources
     geob_id *sources = malloc(n_sources * sizeof *sources);
     double *dist = malloc(n * sizeof *dist);
     double *rows = malloc(n_sources * n * sizeof *rows);
-    dijkstra d = {.n = n, .dist = malloc(n * sizeof(double)),
+    dijkstra d = {.n = n,
+                  .dist = malloc(n * sizeof(double)),
                   .arc = malloc((mesh->nbr_start[n] + 1) * sizeof(mesh_arc))};
     bool heap_ok = index_heap_init(&d.heap, n);
     geob_fmm_workspace *ws = NULL;
@@ -167,7 +168,8 @@ int main(int argc, char **argv)
     }
     printf("fast marching (point-source update, obtuse corners unfolded) against Dijkstra\n"
            "over the edge graph (the same heap); thread CPU time, best of 3 rounds of %zu\n"
-           "sources; speed-up: distance_many on 2 threads over 1 (wall clock)\n\n", n_sources);
+           "sources; speed-up: distance_many on 2 threads over 1 (wall clock)\n\n",
+           n_sources);
     printf("%-34s %8s  %8s %7s  %8s %7s  %6s   %5s\n", "mesh", "vertices", "fmm ms", "ns/v",
            "dijk ms", "ns/v", "ratio", "2T/1T");
     const size_t sizes[] = {141, 317, 500}; /* ~20K, ~100K, ~250K vertices */

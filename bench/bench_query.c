@@ -68,7 +68,8 @@ static int time_queries(const char *path, size_t n_samples, size_t n_pairs)
     size_t n = geob_mesh_n_verts(mesh);
     geob_id *pairs = malloc(2 * n_pairs * sizeof *pairs);
     geob_answer *answers = malloc(n_pairs * sizeof *answers);
-    double *est = malloc(n * sizeof *est), *lo = malloc(n * sizeof *lo), *hi = malloc(n * sizeof *hi);
+    double *est = malloc(n * sizeof *est), *lo = malloc(n * sizeof *lo),
+           *hi = malloc(n * sizeof *hi);
     uint64_t state = 12345;
     for (size_t p = 0; p < 2 * n_pairs; p++) {
         state = state * 6364136223846793005ull + 1442695040888963407ull;
@@ -97,7 +98,8 @@ static int time_queries(const char *path, size_t n_samples, size_t n_pairs)
         printf("  %s: pair query %.1f ms (one thread; two marches per pair, and one on the filled "
                "mesh for pairs that are not exact); batch of %zu pairs "
                "%.2f s on all threads (%.1f ms per pair); field from one vertex to all %.0f ms\n",
-               name, 1e3 * t_pair, n_pairs, t_batch, 1e3 * t_batch / (double)n_pairs, 1e3 * t_field);
+               name, 1e3 * t_pair, n_pairs, t_batch, 1e3 * t_batch / (double)n_pairs,
+               1e3 * t_field);
     }
     geob_query_workspace_free(ws);
     free(pairs);
@@ -133,8 +135,8 @@ static int time_scan_queries(const char *path, size_t n_pairs, bool fmm_only)
     double t_fill = geob_seconds() - t0;
     const geob_fill *fill = geob_form_fill(model);
     size_t n = geob_mesh_n_verts(mesh);
-    printf("%s: %zu vertices, %zu of %zu rim loops filled in %.3f s (%zu vertices added)\n",
-           path, n, geob_fill_n_filled(fill), geob_fill_n_loops(fill), t_fill,
+    printf("%s: %zu vertices, %zu of %zu rim loops filled in %.3f s (%zu vertices added)\n", path,
+           n, geob_fill_n_filled(fill), geob_fill_n_loops(fill), t_fill,
            geob_mesh_n_verts(geob_fill_mesh(fill)) - n);
 
     double *dist = malloc(n * sizeof *dist);
@@ -218,7 +220,8 @@ static int time_scan_queries(const char *path, size_t n_pairs, bool fmm_only)
         }
         printf("  filled estimate in the ellipse against the whole ball: %zu of %zu pairs the "
                "same bit for bit, largest relative difference %.3g; the ellipses settle %.1f %% "
-               "of the filled mesh's vertices\n", n_same, n_cmp, worst,
+               "of the filled mesh's vertices\n",
+               n_same, n_cmp, worst,
                100.0 * (double)settled_ellipse / (double)(settled_all ? settled_all : 1));
     }
     geob_query_workspace_free(ws);
@@ -281,11 +284,13 @@ static int measure_case(const char *dir, size_t n_samples)
     double *sets[] = {ex_fmm, ex_tr, ex_min};
     for (int s = 0; s < 3; s++)
         printf("  %-14s excess over the exact geodesic: min %+.3f%%  median %+.3f%%  p99 %+.3f%%  "
-               "p99.9 %+.3f%%  max %+.3f%%\n", names[s], 100 * sets[s][0],
-               100 * quantile(sets[s], n, 0.5), 100 * quantile(sets[s], n, 0.99),
-               100 * quantile(sets[s], n, 0.999), 100 * sets[s][n - 1]);
+               "p99.9 %+.3f%%  max %+.3f%%\n",
+               names[s], 100 * sets[s][0], 100 * quantile(sets[s], n, 0.5),
+               100 * quantile(sets[s], n, 0.99), 100 * quantile(sets[s], n, 0.999),
+               100 * sets[s][n - 1]);
     printf("  %zu pairs; %zu (%.3f%%) with fast marching more than the default fmm_slack "
-           "(%.0f%%) over\n", n, over, 100.0 * (double)over / (double)n, 100 * slack);
+           "(%.0f%%) over\n",
+           n, over, 100.0 * (double)over / (double)n, 100 * slack);
     free(pairs);
     free(exact);
     free(a);

@@ -34,8 +34,9 @@
  * sklearn, sklearn_smacof.py runs sklearn.manifold.smacof on the unweighted problem
  * (finite dissimilarities only, n <= --sklearn-max-n, default 2000) from the same
  * start; geobound's time (L-BFGS and SMACOF, unweighted, in this run) to reach
- * sklearn's final stress is printed as a ratio to sklearn's time. Both sides measure E = sum_{i<j} (delta_ij - d_ij)^2: the script recomputes it
- * from sklearn's returned X (see sklearn_smacof.py for sklearn's own definition).
+ * sklearn's final stress is printed as a ratio to sklearn's time. Both sides measure
+ * E = sum_{i<j} (delta_ij - d_ij)^2: the script recomputes it from sklearn's returned
+ * X (see sklearn_smacof.py for sklearn's own definition).
  * Data pass through raw little-endian float64 files with a one-line text header.
  */
 #include "cmds/cmds.h"
@@ -124,8 +125,8 @@ static void check_finite(problem *p)
 
 /* The store of the first n farthest-point samples of a mesh, from the cache or built
  * (and cached); 0 on success. *seconds: the build time (0 from the cache). */
-static int mesh_problem(const settings *s, const geob_mesh *mesh, const char *mesh_name,
-                        size_t n, problem *p, double *seconds)
+static int mesh_problem(const settings *s, const geob_mesh *mesh, const char *mesh_name, size_t n,
+                        problem *p, double *seconds)
 {
     char dpath[4096], wpath[4096], tpath[4096];
     snprintf(p->name, sizeof p->name, "%s n=%zu", mesh_name, n);
@@ -245,7 +246,8 @@ static void run_solver(const problem *p, const double *weight, geob_solver solve
 {
     settle();
     r->solver = solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS";
-    r->curve = (curve){.limit = limit, .seconds = malloc(MAX_CURVE * sizeof(double)),
+    r->curve = (curve){.limit = limit,
+                       .seconds = malloc(MAX_CURVE * sizeof(double)),
                        .stress = malloc(MAX_CURVE * sizeof(double))};
     double *x = malloc(p->n * (size_t)k * sizeof *x);
     memcpy(x, start, p->n * (size_t)k * sizeof *x);
@@ -334,15 +336,17 @@ static void run_sklearn(const settings *s, const problem *p, const double *start
         printf("(sklearn: cannot write to %s)\n", s->cache);
         return;
     }
-    snprintf(cmd, sizeof cmd, "'%s' '%s/sklearn_smacof.py' '%s' '%s' '%s'", s->python,
-             s->scripts, dpath, xpath, opath);
+    snprintf(cmd, sizeof cmd, "'%s' '%s/sklearn_smacof.py' '%s' '%s' '%s'", s->python, s->scripts,
+             dpath, xpath, opath);
     FILE *pipe = popen(cmd, "r");
     double stress = NAN, seconds = NAN, own = NAN;
     int iterations = 0;
     char version[64] = "?";
     while (pipe && fgets(line, sizeof line, pipe)) {
-        if (sscanf(line, "result stress %lf seconds %lf iterations %d sklearn_stress %lf "
-                   "version %63s", &stress, &seconds, &iterations, &own, version) == 5)
+        if (sscanf(line,
+                   "result stress %lf seconds %lf iterations %d sklearn_stress %lf "
+                   "version %63s",
+                   &stress, &seconds, &iterations, &own, version) == 5)
             continue;
         printf("    sklearn_smacof.py: %s", line);
     }
@@ -351,16 +355,18 @@ static void run_sklearn(const settings *s, const problem *p, const double *start
         return;
     }
     printf("%-34s %-8s %-8s %6d %6s %9.3f %12.6g  (sklearn %s; its own reported stress "
-           "%.10g, at the iterate before its last)\n", p->name, "unweigh.", "sklearn",
-           iterations, "-", seconds, stress, version, own);
+           "%.10g, at the iterate before its last)\n",
+           p->name, "unweigh.", "sklearn", iterations, "-", seconds, stress, version, own);
     for (int r = 0; r < 2; r++) {
         double t = time_to(&unweighted[r], stress);
         if (isfinite(t))
             printf("    geobound %-7s reaches sklearn's final stress %.10g in %.3f s: %.3fx "
-                   "sklearn's %.3f s\n", unweighted[r].solver, stress, t, t / seconds, seconds);
+                   "sklearn's %.3f s\n",
+                   unweighted[r].solver, stress, t, t / seconds, seconds);
         else
             printf("    geobound %-7s does not reach sklearn's final stress %.10g (its own "
-                   "final: %.10g)\n", unweighted[r].solver, stress, unweighted[r].report.stress);
+                   "final: %.10g)\n",
+                   unweighted[r].solver, stress, unweighted[r].report.stress);
     }
 }
 
@@ -399,8 +405,8 @@ static void bench_problem(const settings *s, problem *p, FILE *csv)
 
 static void print_header(void)
 {
-    printf("%-34s %-8s %-8s %6s %6s %9s %12s %10s %9s\n", "problem", "weights", "solver",
-           "iters", "evals", "seconds", "norm.stress", "t(1e-3) s", "vs L-BFGS");
+    printf("%-34s %-8s %-8s %6s %6s %9s %12s %10s %9s\n", "problem", "weights", "solver", "iters",
+           "evals", "seconds", "norm.stress", "t(1e-3) s", "vs L-BFGS");
 }
 
 static void bench_mesh(const settings *s, const char *mesh_name, FILE *csv)
@@ -426,8 +432,10 @@ static void bench_mesh(const settings *s, const char *mesh_name, FILE *csv)
         if (stat(cached, &info) == 0)
             guess = 0; /* in the cache: no build */
         if (n > verts || guess > s->max_build) {
-            printf("(%s n=%zu skipped: %s)\n", mesh_name, n, n > verts ? "more samples than "
-                   "vertices" : "the store would take too long");
+            printf("(%s n=%zu skipped: %s)\n", mesh_name, n,
+                   n > verts ? "more samples than "
+                               "vertices"
+                             : "the store would take too long");
             if (n <= verts)
                 printf("(estimated %.0f s from the smaller sizes, over --max-build %.0f s)\n",
                        guess, s->max_build);
@@ -476,12 +484,22 @@ int main(int argc, char **argv)
     static char scripts[4096];
     script_dir(scripts, sizeof scripts);
     setvbuf(stdout, NULL, _IOLBF, 0); /* progress shows when piped to a file */
-    settings s = {.shared = "../shared", .cache = "/tmp/geob-bench-cache",
-                  .csv = "solvers.csv", .png = "solvers.png", .python = NULL,
-                  .scripts = scripts, .meshes = {"igea.ply", "demosthenes_photoscan_lowres.ply",
-                                                 "stanford_bun000_rangescan.ply"},
-                  .n_meshes = 3, .sizes = {500, 1000, 2000, 4000}, .n_sizes = 4, .k = 3,
-                  .synthetic = 1, .sklearn = 1, .repeat = 3, .max_seconds = 60,
+    settings s = {.shared = "../shared",
+                  .cache = "/tmp/geob-bench-cache",
+                  .csv = "solvers.csv",
+                  .png = "solvers.png",
+                  .python = NULL,
+                  .scripts = scripts,
+                  .meshes = {"igea.ply", "demosthenes_photoscan_lowres.ply",
+                             "stanford_bun000_rangescan.ply"},
+                  .n_meshes = 3,
+                  .sizes = {500, 1000, 2000, 4000},
+                  .n_sizes = 4,
+                  .k = 3,
+                  .synthetic = 1,
+                  .sklearn = 1,
+                  .repeat = 3,
+                  .max_seconds = 60,
                   .max_build = 240,
                   .sklearn_max_n = 2000};
     for (int a = 1; a < argc; a++) {
@@ -521,7 +539,8 @@ int main(int argc, char **argv)
         else if (strcmp(opt, "--no-sklearn") == 0)
             s.sklearn = 0, used = 0;
         else {
-            fprintf(stderr, "usage: bench_solvers [--shared DIR] [--meshes a.ply,b.ply] [--sizes "
+            fprintf(stderr,
+                    "usage: bench_solvers [--shared DIR] [--meshes a.ply,b.ply] [--sizes "
                     "N,N] [--k K] [--max-seconds S] [--max-build S] [--cache DIR] [--csv FILE] "
                     "[--png FILE] [--python EXE] [--scripts DIR] [--sklearn-max-n N] [--repeat N] "
                     "[--no-synthetic] [--no-sklearn]\n");
@@ -540,8 +559,8 @@ int main(int argc, char **argv)
     if (csv)
         fprintf(csv, "problem,solver,iteration,seconds,stress\n");
     printf("bench_solvers: k = %d, rel_tol 1e-9, grad_tol 1e-7, at most %.0f s a run; "
-           "t(1e-3): seconds to within 1e-3 of the best stress of the two\n", s.k,
-           s.max_seconds);
+           "t(1e-3): seconds to within 1e-3 of the best stress of the two\n",
+           s.k, s.max_seconds);
     print_header();
     for (int m = 0; m < s.n_meshes; m++)
         bench_mesh(&s, s.meshes[m], csv);
@@ -554,8 +573,8 @@ int main(int argc, char **argv)
     if (csv && fclose(csv) == 0) {
         printf("curves: %s\n", s.csv);
         char cmd[16384];
-        snprintf(cmd, sizeof cmd, "'%s' '%s/plot_solvers.py' '%s' '%s'", s.python, s.scripts,
-                 s.csv, s.png);
+        snprintf(cmd, sizeof cmd, "'%s' '%s/plot_solvers.py' '%s' '%s'", s.python, s.scripts, s.csv,
+                 s.png);
         if (python_has(s.python, "matplotlib") && system(cmd) == 0)
             printf("plot: %s\n", s.png);
         else

@@ -110,9 +110,10 @@ static void bench_kernel(const size_t *sizes, int n_sizes, int k, double budget)
         {"BLAS", GEOB_KERNEL_BLAS, 0, 1},
     };
     printf("== stress + gradient kernel, k = %d, weighted unless said (best of repeats over "
-           "%.2g s)\n", k, budget);
-    printf("%6s %-18s %3s %10s %9s %8s %10s\n", "n", "kernel", "T", "ms/eval", "ns/pair",
-           "GB/s", "vs FUSED");
+           "%.2g s)\n",
+           k, budget);
+    printf("%6s %-18s %3s %10s %9s %8s %10s\n", "n", "kernel", "T", "ms/eval", "ns/pair", "GB/s",
+           "vs FUSED");
     for (int s = 0; s < n_sizes; s++) {
         size_t n = sizes[s];
         double *w, *d = sheet(n, 0.1, &w, 7 + n), pairs = 0.5 * (double)n * (double)(n - 1);
@@ -125,8 +126,11 @@ static void bench_kernel(const size_t *sizes, int n_sizes, int k, double budget)
             for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
                 if (variants[v].kernel == GEOB_KERNEL_BLAS)
                     openblas_set_num_threads(threads);
-                stress_problem p = {.delta = d, .weight = variants[v].weighted ? w : NULL,
-                                    .n = n, .ld = n, .k = k};
+                stress_problem p = {.delta = d,
+                                    .weight = variants[v].weighted ? w : NULL,
+                                    .n = n,
+                                    .ld = n,
+                                    .k = k};
                 stress_workspace *ws = NULL;
                 if (stress_workspace_create(&p, variants[v].kernel, threads, variants[v].generic,
                                             &ws)) {
@@ -203,8 +207,8 @@ static void bench_cmds_on(const char *name, const double *d, size_t n_max, const
                           int n_sizes)
 {
     printf("\n-- %s\n", name);
-    printf("%6s %2s %11s %11s %8s %6s %10s %12s\n", "n", "k", "DSYEVR s", "SUBSPACE s",
-           "speed-up", "iters", "fell back", "max |dl|/l1");
+    printf("%6s %2s %11s %11s %8s %6s %10s %12s\n", "n", "k", "DSYEVR s", "SUBSPACE s", "speed-up",
+           "iters", "fell back", "max |dl|/l1");
     for (int k = 3; k <= 5; k += 2) {
         size_t crossover = 0;
         for (int s = 0; s < n_sizes; s++) {
@@ -254,7 +258,8 @@ static void bench_cmds(const size_t *sizes, int n_sizes, const char *shared)
     free(geo);
     double *d = sheet(n_max, 0.05, NULL, 11);
     bench_cmds_on("bent sheet, each distance stretched at random by up to 5 % (worst case: "
-                  "eigenvalues 4.. in a noise bulk)", d, n_max, sizes, n_sizes);
+                  "eigenvalues 4.. in a noise bulk)",
+                  d, n_max, sizes, n_sizes);
     free(d);
     printf("crossover used by GEOB_CMDS_AUTO: SUBSPACE from n = %d (CMDS_AUTO_CROSSOVER)\n",
            CMDS_AUTO_CROSSOVER);
@@ -286,7 +291,7 @@ int main(int argc, char **argv)
             n_sizes = 0;
         if (n_sizes == 0 || n_cmds == 0 || k < 1 || k > 16) {
             fprintf(stderr, "usage: bench_stress [--sizes N,N,...] [--cmds-sizes N,N,...] "
-                    "[--k K] [--seconds S] [--shared DIR] [--no-kernel] [--no-cmds]\n");
+                            "[--k K] [--seconds S] [--shared DIR] [--no-kernel] [--no-cmds]\n");
             return 2;
         }
     }

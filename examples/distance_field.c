@@ -72,8 +72,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", geob_errmsg());
         goto done;
     }
-    printf("field from vertex %ld: farthest estimate %.4f; wrote %s and %s\n", source, far,
-           argv[3], argv[4]);
+    printf("field from vertex %ld: farthest estimate %.4f; wrote %s and %s\n", source, far, argv[3],
+           argv[4]);
     code = 0;
 done:
     free(est);

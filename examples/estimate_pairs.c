@@ -72,8 +72,8 @@ int main(int argc, char **argv)
      * scan's excess over the estimate beside it */
     printf("%6s %6s  %9s  %-6s  %9s  %13s  %11s  %10s  %s\n", "i", "j", "estimate", "source",
            "lower", "upper = scan", "error bound", "scan path", "scan path on");
-    printf("%6s %6s  %9s  %-6s  %9s  %13s  %11s  %10s  %s\n", "", "", "", "", "bound",
-           "geodesic", "(relative)", "longer by", "the rim");
+    printf("%6s %6s  %9s  %-6s  %9s  %13s  %11s  %10s  %s\n", "", "", "", "", "bound", "geodesic",
+           "(relative)", "longer by", "the rim");
     for (int p = 0; p < n_pairs; p++) {
         geob_id i = argc > 2 ? (geob_id)atol(argv[2 + 2 * p]) : picked[2 * p];
         geob_id j = argc > 2 ? (geob_id)atol(argv[3 + 2 * p]) : picked[2 * p + 1];
@@ -87,8 +87,8 @@ int main(int argc, char **argv)
         char rim[32];
         snprintf(rim, sizeof rim, "%u of %u edges", a.n_rim, a.n_edges);
         printf("%6u %6u  %9.4f  %-6s  %9.4f  %13.4f  %10.1f%%  %+9.1f%%  %s\n", i, j, a.estimate,
-               geob_answer_source_name(a.source), a.lower, a.upper,
-               100 * a.error_bound, 100 * (a.holed_geodesic / a.estimate - 1), rim);
+               geob_answer_source_name(a.source), a.lower, a.upper, 100 * a.error_bound,
+               100 * (a.holed_geodesic / a.estimate - 1), rim);
     }
     printf("estimate: of the geodesic on the complete surface, from the source (filled: the\n"
            "scan with its holes filled); the true geodesic lies in [lower bound, upper bound];\n"

@@ -72,15 +72,15 @@ GEOB_API const char *geob_version_string(void);
 /** Status codes. Never renumbered; new codes are appended. */
 typedef enum geob_status {
     GEOB_OK = 0,
-    GEOB_EINVAL = 1,     /**< an argument or option is out of its range */
-    GEOB_ENOMEM = 2,     /**< an allocation failed */
-    GEOB_EIO = 3,        /**< a file could not be opened, read, written or renamed */
-    GEOB_EPARSE = 4,     /**< a file is malformed, truncated or inconsistent */
-    GEOB_EMESH = 5,      /**< the mesh has a problem this stage cannot work with */
-    GEOB_ECANCELED = 6,  /**< the progress callback asked to stop */
-    GEOB_ELIMIT = 7,     /**< the work would need more memory than the set limit */
-    GEOB_ECORRUPT = 8,   /**< a saved file is damaged, foreign or of a newer version */
-    GEOB_EMISMATCH = 9   /**< two inputs that must match do not (a form and its mesh) */
+    GEOB_EINVAL = 1,    /**< an argument or option is out of its range */
+    GEOB_ENOMEM = 2,    /**< an allocation failed */
+    GEOB_EIO = 3,       /**< a file could not be opened, read, written or renamed */
+    GEOB_EPARSE = 4,    /**< a file is malformed, truncated or inconsistent */
+    GEOB_EMESH = 5,     /**< the mesh has a problem this stage cannot work with */
+    GEOB_ECANCELED = 6, /**< the progress callback asked to stop */
+    GEOB_ELIMIT = 7,    /**< the work would need more memory than the set limit */
+    GEOB_ECORRUPT = 8,  /**< a saved file is damaged, foreign or of a newer version */
+    GEOB_EMISMATCH = 9  /**< two inputs that must match do not (a form and its mesh) */
 } geob_status;
 
 /** Short name of a status ("GEOB_EPARSE: malformed input"); static storage. */
@@ -119,8 +119,8 @@ typedef enum geob_stage {
 /** What a progress callback is told. */
 typedef struct geob_progress {
     geob_stage stage; /**< the stage running */
-    double fraction; /**< of the current stage, 0..1, never decreasing within it */
-    double stress;   /**< current stress while minimising, else NAN */
+    double fraction;  /**< of the current stage, 0..1, never decreasing within it */
+    double stress;    /**< current stress while minimising, else NAN */
 } geob_progress;
 
 /**
@@ -249,10 +249,11 @@ GEOB_API geob_status geob_output_check_flags(const char *path, unsigned flags);
  *   of opposite orientation (geodesics do not depend on orientation).
  * Nothing is repaired silently. Vertex ids are the file's (0-based; OBJ's 1-based
  * indices minus one; STL, which has no vertex list, welds corners at exactly equal
- * positions into one vertex, numbered in order of first appearance). Polygons are fan-triangulated from their first vertex, so the
- * mesh's faces are the file's triangles, in order, less any left out; messages name
- * faces by their number in the file and vertices as the file numbers them, adding the
- * mesh's face id where it differs.
+ * positions into one vertex, numbered in order of first appearance). Polygons are
+ * fan-triangulated from their first vertex, so the mesh's faces are the file's
+ * triangles, in order, less any left out; messages name faces by their number in the
+ * file and vertices as the file numbers them, adding the mesh's face id where it
+ * differs.
  */
 typedef struct geob_mesh geob_mesh;
 
@@ -356,9 +357,9 @@ GEOB_API geob_id geob_mesh_component(const geob_mesh *mesh, geob_id v);
 typedef struct geob_rim_loop {
     const geob_id *verts; /**< n_verts vertices in walking order; valid as long as the mesh */
     size_t n_verts;       /**< vertices of the walk */
-    size_t n_edges;       /**< n_verts when closed (the first vertex is not repeated), else n_verts - 1 */
-    double length;        /**< sum of the edge lengths (coordinate units) */
-    int closed;           /**< 1: the walk returned to its first vertex */
+    size_t n_edges; /**< n_verts when closed (the first vertex is not repeated), else n_verts - 1 */
+    double length;  /**< sum of the edge lengths (coordinate units) */
+    int closed;     /**< 1: the walk returned to its first vertex */
 } geob_rim_loop;
 
 /**
@@ -375,28 +376,28 @@ GEOB_API geob_status geob_mesh_rim_loop(const geob_mesh *mesh, size_t loop, geob
 
 /** Kinds of mesh problems. */
 typedef enum geob_problem_kind {
-    GEOB_PROBLEM_INDEX_RANGE = 0,      /**< a face uses a vertex id >= n_verts (error) */
-    GEOB_PROBLEM_SHORT_FACE = 1,       /**< a face with fewer than 3 vertices (error) */
-    GEOB_PROBLEM_NONFINITE = 2,        /**< a coordinate is NaN, infinite or larger in
+    GEOB_PROBLEM_INDEX_RANGE = 0,         /**< a face uses a vertex id >= n_verts (error) */
+    GEOB_PROBLEM_SHORT_FACE = 1,          /**< a face with fewer than 3 vertices (error) */
+    GEOB_PROBLEM_NONFINITE = 2,           /**< a coordinate is NaN, infinite or larger in
                                             magnitude than GEOB_COORD_LIMIT (error) */
-    GEOB_PROBLEM_REPEATED_VERTEX = 3,  /**< a face uses one vertex twice (error) */
-    GEOB_PROBLEM_NONMANIFOLD_EDGE = 4, /**< an edge with more than two faces */
-    GEOB_PROBLEM_NONMANIFOLD_VERTEX = 5, /**< a vertex whose faces form several fans */
-    GEOB_PROBLEM_DEGENERATE_FACE = 6,  /**< a face of zero area (warning) */
-    GEOB_PROBLEM_DUPLICATE_VERTEX = 7, /**< two vertices with equal coordinates (warning) */
+    GEOB_PROBLEM_REPEATED_VERTEX = 3,     /**< a face uses one vertex twice (error) */
+    GEOB_PROBLEM_NONMANIFOLD_EDGE = 4,    /**< an edge with more than two faces */
+    GEOB_PROBLEM_NONMANIFOLD_VERTEX = 5,  /**< a vertex whose faces form several fans */
+    GEOB_PROBLEM_DEGENERATE_FACE = 6,     /**< a face of zero area (warning) */
+    GEOB_PROBLEM_DUPLICATE_VERTEX = 7,    /**< two vertices with equal coordinates (warning) */
     GEOB_PROBLEM_UNREFERENCED_VERTEX = 8, /**< a vertex that no face uses (warning) */
-    GEOB_PROBLEM_ORIENTATION = 9,      /**< two faces traverse their edge the same way (warning) */
+    GEOB_PROBLEM_ORIENTATION = 9, /**< two faces traverse their edge the same way (warning) */
     GEOB_PROBLEM_KIND_COUNT = 10
 } geob_problem_kind;
 
 /** One problem found in a mesh. */
 typedef struct geob_problem {
     geob_problem_kind kind; /**< what is wrong */
-    int is_error;        /**< 1: stages refuse the mesh; 0: a warning */
-    geob_id element;     /**< the vertex, mesh face (for a face left out: its number in
+    int is_error;           /**< 1: stages refuse the mesh; 0: a warning */
+    geob_id element;        /**< the vertex, mesh face (for a face left out: its number in
                               the file) or, for an edge, its first vertex */
-    geob_id other;       /**< the second vertex or face involved, or GEOB_NONE */
-    const char *message; /**< "scan.ply: line 4127: face 3308 ..."; valid as long as the mesh */
+    geob_id other;          /**< the second vertex or face involved, or GEOB_NONE */
+    const char *message;    /**< "scan.ply: line 4127: face 3308 ..."; valid as long as the mesh */
 } geob_problem;
 
 /** Stable lower-case name of a problem kind ("nonmanifold_edge"); static storage. */
@@ -423,13 +424,13 @@ GEOB_API geob_status geob_mesh_problem(const geob_mesh *mesh, size_t index, geob
 
 /** What to write along with a mesh. */
 typedef struct geob_ply_options {
-    size_t struct_size;               /**< set by geob_ply_options_init(); leave alone */
-    int ascii;                        /**< 1: ASCII PLY; default 0 (binary little-endian) */
-    size_t n_scalars;                 /**< per-vertex scalar properties; default 0 */
-    const char *const *scalar_names;  /**< n_scalars property names ([A-Za-z0-9_]+) */
-    const double *const *scalars;     /**< n_scalars arrays of n_verts values (written as double) */
-    const uint8_t *rgb;               /**< n_verts by 3 colours, or NULL for none */
-    const char *comment;              /**< one header comment line, or NULL */
+    size_t struct_size;              /**< set by geob_ply_options_init(); leave alone */
+    int ascii;                       /**< 1: ASCII PLY; default 0 (binary little-endian) */
+    size_t n_scalars;                /**< per-vertex scalar properties; default 0 */
+    const char *const *scalar_names; /**< n_scalars property names ([A-Za-z0-9_]+) */
+    const double *const *scalars;    /**< n_scalars arrays of n_verts values (written as double) */
+    const uint8_t *rgb;              /**< n_verts by 3 colours, or NULL for none */
+    const char *comment;             /**< one header comment line, or NULL */
     /* new fields are appended here, never inserted */
 } geob_ply_options;
 
@@ -472,33 +473,33 @@ GEOB_API void geob_colormap(const double *values, size_t n, double lo, double hi
 
 /** Options of geob_render_png(). */
 typedef struct geob_render_options {
-    size_t struct_size;        /**< set by geob_render_options_init(); leave alone */
-    int width;                 /**< of each view in pixels, 16..4096; default 480 */
-    int height;                /**< of each view in pixels, 16..4096; default 480 */
-    int n_views;               /**< views side by side, 1..6; default 3 */
-    int up_axis;               /**< 0, 1, 2 = x, y, z; -1 (default): automatic (see below) */
-    const uint8_t *background; /**< 3 bytes (red, green, blue), or NULL for white (default) */
-    const char *title;         /**< one line centred at the top; NULL or "" (default): none */
-    double bar_lo;             /**< value at the low end of the colour bar; default 0 */
-    double bar_hi;             /**< value at the high end of the colour bar; default 1 */
-    const char *bar_label;     /**< the bar's caption; NULL (default): no bar */
-    const double *view_dirs;   /**< n_views by 3: each view's direction from the mesh toward
+    size_t struct_size;          /**< set by geob_render_options_init(); leave alone */
+    int width;                   /**< of each view in pixels, 16..4096; default 480 */
+    int height;                  /**< of each view in pixels, 16..4096; default 480 */
+    int n_views;                 /**< views side by side, 1..6; default 3 */
+    int up_axis;                 /**< 0, 1, 2 = x, y, z; -1 (default): automatic (see below) */
+    const uint8_t *background;   /**< 3 bytes (red, green, blue), or NULL for white (default) */
+    const char *title;           /**< one line centred at the top; NULL or "" (default): none */
+    double bar_lo;               /**< value at the low end of the colour bar; default 0 */
+    double bar_hi;               /**< value at the high end of the colour bar; default 1 */
+    const char *bar_label;       /**< the bar's caption; NULL (default): no bar */
+    const double *view_dirs;     /**< n_views by 3: each view's direction from the mesh toward
                                     the camera (any length > 0); NULL (default): views
                                     turned about the up axis (see below) */
-    const double *scalars;     /**< n_verts values for isolines (NaN or inf: none there), or
+    const double *scalars;       /**< n_verts values for isolines (NaN or inf: none there), or
                                     NULL (default) */
-    double isoline_step;       /**< isolines where scalars cross a multiple of this; 0
+    double isoline_step;         /**< isolines where scalars cross a multiple of this; 0
                                     (default): none */
-    geob_id marker;            /**< a vertex ringed in every view that sees it (a source);
+    geob_id marker;              /**< a vertex ringed in every view that sees it (a source);
                                     GEOB_NONE (default): none */
-    const uint8_t *rgb_below;  /**< n_verts by 3 colours of a second panel of the same views
+    const uint8_t *rgb_below;    /**< n_verts by 3 colours of a second panel of the same views
                                     below the first, with its own bar; NULL (default): none */
-    double bar_below_lo;       /**< the second panel's bar, as bar_lo; default 0 */
-    double bar_below_hi;       /**< as bar_hi; default 1 */
+    double bar_below_lo;         /**< the second panel's bar, as bar_lo; default 0 */
+    double bar_below_hi;         /**< as bar_hi; default 1 */
     const char *bar_below_label; /**< as bar_label, for the second panel; NULL: no bar */
-    const double *polyline;    /**< n_polyline by 3 points drawn as a line over the mesh (a
+    const double *polyline;      /**< n_polyline by 3 points drawn as a line over the mesh (a
                                     path), where no face hides it; NULL (default): none */
-    size_t n_polyline;         /**< points of polyline */
+    size_t n_polyline;           /**< points of polyline */
     /* new fields are appended here, never inserted */
 } geob_render_options;
 
@@ -563,8 +564,8 @@ GEOB_API geob_status geob_render_png(const geob_mesh *mesh, const uint8_t *rgb, 
  * @return as geob_render_png(), but write errors show at geob_output_finish().
  * Thread safety: one thread at a time per writer.
  */
-GEOB_API geob_status geob_render_png_to(const geob_mesh *mesh, const uint8_t *rgb,
-                                        geob_output *out, const geob_render_options *options);
+GEOB_API geob_status geob_render_png_to(const geob_mesh *mesh, const uint8_t *rgb, geob_output *out,
+                                        const geob_render_options *options);
 
 /* ================================================================ fmm */
 
@@ -589,7 +590,8 @@ typedef struct geob_fmm_options {
     geob_progress_fn progress; /**< many-sources call: NULL = no reports */
     void *progress_user;       /**< passed back to progress */
     double progress_interval;  /**< seconds between progress reports at least; default
-                                    0.05; 0: a report after every step (each source of a many-sources call, each sample drawn, each row of a store) */
+                                    0.05; 0: a report after every step (each source of a
+                                    many-sources call, each sample drawn, each row of a store) */
     /* new fields are appended here, never inserted */
 } geob_fmm_options;
 
@@ -659,8 +661,8 @@ GEOB_API geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
  */
 GEOB_API geob_status geob_fmm_distance_from(const geob_mesh *mesh, const geob_id *sources,
                                             size_t n_sources, const geob_fmm_options *options,
-                                            geob_fmm_workspace *ws, double *dist,
-                                            uint32_t *n_edges, uint32_t *n_rim);
+                                            geob_fmm_workspace *ws, double *dist, uint32_t *n_edges,
+                                            uint32_t *n_rim);
 
 /**
  * Distances and weights from many sources to a set of target vertices, on many threads:
@@ -709,7 +711,8 @@ typedef struct geob_exact_options {
                                     geodesics stage); NULL = no reports */
     void *progress_user;       /**< passed back to progress */
     double progress_interval;  /**< seconds between progress reports at least; default
-                                    0.05; 0: a report after every step (each source of a many-sources call) */
+                                    0.05; 0: a report after every step (each source of a
+                                    many-sources call) */
     /* new fields are appended here, never inserted */
 } geob_exact_options;
 
@@ -732,8 +735,7 @@ typedef struct geob_exact_workspace geob_exact_workspace;
  * Thread safety: any number of calls at once on one mesh; a workspace is then used by
  *   one thread at a time.
  */
-GEOB_API geob_status geob_exact_workspace_create(const geob_mesh *mesh,
-                                                 geob_exact_workspace **ws);
+GEOB_API geob_status geob_exact_workspace_create(const geob_mesh *mesh, geob_exact_workspace **ws);
 /** Free the workspace (before its mesh); NULL does nothing. No other thread may be using it. */
 GEOB_API void geob_exact_workspace_free(geob_exact_workspace *ws);
 
@@ -762,16 +764,16 @@ GEOB_API void geob_exact_workspace_free(geob_exact_workspace *ws);
  */
 GEOB_API geob_status geob_exact_distance(const geob_mesh *mesh, geob_id source,
                                          const geob_exact_options *options,
-                                         geob_exact_workspace *ws, double *dist,
-                                         uint32_t *n_edges, uint32_t *n_rim);
+                                         geob_exact_workspace *ws, double *dist, uint32_t *n_edges,
+                                         uint32_t *n_rim);
 
 /** A traced exact path. */
 typedef struct geob_exact_path_info {
-    double length;   /**< sum of the segment lengths: a path on the surface, so a certified
+    double length;    /**< sum of the segment lengths: a path on the surface, so a certified
                           upper bound; equals distance up to rounding (3e-15 relative at
                           worst in the tests); INFINITY if the target was not reached */
-    double distance; /**< the run's distance to the target */
-    size_t n_points; /**< polyline points, source and target included; 0 if not reached */
+    double distance;  /**< the run's distance to the target */
+    size_t n_points;  /**< polyline points, source and target included; 0 if not reached */
     uint32_t n_edges; /**< m: segments of the polyline (n_points - 1). Points are the
                            source, each place where the path crosses an edge or passes a
                            vertex, and the target, so each segment lies in one face */
@@ -810,8 +812,8 @@ GEOB_API geob_status geob_exact_path(const geob_mesh *mesh, const geob_exact_wor
  * Thread safety: as geob_exact_path().
  */
 GEOB_API geob_status geob_exact_path_places(const geob_mesh *mesh, const geob_exact_workspace *ws,
-                                            geob_id target, double *xyz, geob_id *ends,
-                                            size_t cap, geob_exact_path_info *info);
+                                            geob_id target, double *xyz, geob_id *ends, size_t cap,
+                                            geob_exact_path_info *info);
 
 /**
  * Exact geodesic distance from the nearest of several sources to every vertex (gdist's
@@ -872,12 +874,13 @@ typedef enum geob_geodesics {
  * and the scan around it held fixed). A loop that passes twice through a bow-tie
  * vertex is cut there and each part patched. Two loops that together bound one
  * missing region (an island in a hole, the rims of two components a hole cut apart)
- * get one strip joining them instead of two caps (geob_fill_loop_joined()). An open chain of rim edges (a rim cut by
- * a non-manifold edge) is closed by walking on along the non-manifold edges until the
- * walk returns to its first rim edge, and that walk is patched (a face hanging on such
- * edges, a "fin", gets its reversed twin). Loops that cannot be closed stay open, and
- * the report says which and why: chains whose walk does not close, loops over
- * max_loop_edges, patches whose refinement or fairing runs past the fill's work limits.
+ * get one strip joining them instead of two caps (geob_fill_loop_joined()). An open
+ * chain of rim edges (a rim cut by a non-manifold edge) is closed by walking on along
+ * the non-manifold edges until the walk returns to its first rim edge, and that walk is
+ * patched (a face hanging on such edges, a "fin", gets its reversed twin). Loops that
+ * cannot be closed stay open, and the report says which and why: chains whose walk
+ * does not close, loops over max_loop_edges, patches whose refinement or fairing runs
+ * past the fill's work limits.
  * A faired patch that crosses the scan, itself or a patch made before it (faces with a
  * corner on the loop excepted: a scan folded over its own rim crosses every patch)
  * gives way to the unfaired one where that does not cross; where both cross, the
@@ -895,14 +898,14 @@ typedef struct geob_fill geob_fill;
 
 /** Options of geob_fill_create(). */
 typedef struct geob_fill_options {
-    size_t struct_size;        /**< set by geob_fill_options_init(); leave alone */
-    int fair;                  /**< 1 (default): bi-Laplacian fairing; 0: the refined patch as triangulated */
-    int cotangent;             /**< 1 (default): cotangent weights; 0: uniform */
-    int fixed_rings;           /**< rings of scan vertices around each rim held fixed, the rim
+    size_t struct_size; /**< set by geob_fill_options_init(); leave alone */
+    int fair;        /**< 1 (default): bi-Laplacian fairing; 0: the refined patch as triangulated */
+    int cotangent;   /**< 1 (default): cotangent weights; 0: uniform */
+    int fixed_rings; /**< rings of scan vertices around each rim held fixed, the rim
                                     included: 1 (the rim alone) or 2 (default: the rim and
                                     the scan's ring next to it, so the patch meets the scan
                                     with a matching slope) */
-    double density;            /**< Liepa's density factor alpha, > 0; default sqrt(2) */
+    double density;  /**< Liepa's density factor alpha, > 0; default sqrt(2) */
     size_t max_loop_edges;     /**< loops with more rim edges are left open (reported);
                                     0 = no limit; default GEOB_FILL_MAX_LOOP_EDGES */
     geob_progress_fn progress; /**< GEOB_STAGE_FILL, once per loop; NULL = none */
@@ -1095,9 +1098,9 @@ GEOB_API const double *geob_dissim_weight(const geob_dissim *dissim);
 
 /** How classical MDS finds its top eigenpairs. */
 typedef enum geob_cmds_method {
-    GEOB_CMDS_AUTO = 0,     /**< DSYEVR below n = 300, SUBSPACE from there (measured) */
-    GEOB_CMDS_DSYEVR = 1,   /**< LAPACKE_dsyevr, range 'I': O(n^3) */
-    GEOB_CMDS_SUBSPACE = 2  /**< block subspace iteration with Rayleigh-Ritz: O(n^2 k) per step;
+    GEOB_CMDS_AUTO = 0,    /**< DSYEVR below n = 300, SUBSPACE from there (measured) */
+    GEOB_CMDS_DSYEVR = 1,  /**< LAPACKE_dsyevr, range 'I': O(n^3) */
+    GEOB_CMDS_SUBSPACE = 2 /**< block subspace iteration with Rayleigh-Ritz: O(n^2 k) per step;
                                  where it would not converge within about one DSYEVR's cost
                                  (eigenvalue k close to the next ones), DSYEVR finishes */
 } geob_cmds_method;
@@ -1155,18 +1158,18 @@ typedef enum geob_stop_reason {
  * max_iter; the same rules and order for both solvers.
  */
 typedef struct geob_stress_options {
-    size_t struct_size;         /**< set by geob_stress_options_init(); leave alone */
-    geob_solver solver;         /**< GEOB_SOLVER_LBFGS (default) */
-    int kernel;                 /**< 0 (default): the library's choice of stress kernel;
+    size_t struct_size;        /**< set by geob_stress_options_init(); leave alone */
+    geob_solver solver;        /**< GEOB_SOLVER_LBFGS (default) */
+    int kernel;                /**< 0 (default): the library's choice of stress kernel;
                                      other values are for tests and benchmarks */
-    double rel_tol;             /**< stop when (E_prev - E) / E_prev < rel_tol, E_prev the
+    double rel_tol;            /**< stop when (E_prev - E) / E_prev < rel_tol, E_prev the
                                      stress one iteration before; >= 0; default 1e-6 */
-    double grad_tol;            /**< stop when |grad E| < grad_tol sqrt(sum w delta^2)
+    double grad_tol;           /**< stop when |grad E| < grad_tol sqrt(sum w delta^2)
                                      (Frobenius norm, pairs i < j); >= 0; default 1e-7 */
-    int max_iter;               /**< iteration cap, 0 = none; default 1000 */
-    int n_threads;              /**< 0 = all (default); fewer are used for small n */
-    geob_progress_fn progress;  /**< once per iteration, GEOB_STAGE_LSMDS; NULL = none */
-    void *progress_user;        /**< passed back to progress */
+    int max_iter;              /**< iteration cap, 0 = none; default 1000 */
+    int n_threads;             /**< 0 = all (default); fewer are used for small n */
+    geob_progress_fn progress; /**< once per iteration, GEOB_STAGE_LSMDS; NULL = none */
+    void *progress_user;       /**< passed back to progress */
     /* new fields are appended here, never inserted */
 } geob_stress_options;
 
@@ -1178,11 +1181,11 @@ GEOB_API void geob_stress_options_init_sized(geob_stress_options *options, size_
 
 /** What a minimisation did. */
 typedef struct geob_stress_report {
-    size_t struct_size;       /**< set by geob_stress_report_init(); the library writes no further */
-    int iterations;           /**< accepted L-BFGS steps, or Guttman transforms */
-    int evaluations;          /**< of the stress with its gradient, the start's included */
-    double initial_stress;    /**< E at the start */
-    double stress;            /**< E = sum_{i<j} w_ij (delta_ij - |x_i - x_j|)^2 at the end */
+    size_t struct_size;    /**< set by geob_stress_report_init(); the library writes no further */
+    int iterations;        /**< accepted L-BFGS steps, or Guttman transforms */
+    int evaluations;       /**< of the stress with its gradient, the start's included */
+    double initial_stress; /**< E at the start */
+    double stress;         /**< E = sum_{i<j} w_ij (delta_ij - |x_i - x_j|)^2 at the end */
     double normalized_stress; /**< E / sum_{i<j} w_ij delta_ij^2 (0 if both are 0) */
     geob_stop_reason reason;  /**< which rule stopped it */
     double seconds;           /**< wall-clock time of the minimisation */
@@ -1269,7 +1272,9 @@ typedef struct geob_form_options {
                                     stress within 1 %; docs/exact.md) or
                                     GEOB_GEODESICS_EXACT (one exact run per sample) */
     double progress_interval;  /**< seconds between progress reports at least; default
-                                    0.05; 0: a report after every step (each sample and each row of the store; the other stages report once per step already) */
+                                    0.05; 0: a report after every step (each sample and
+                                    each row of the store; the other stages report once
+                                    per step already) */
     /* new fields are appended here, never inserted */
 } geob_form_options;
 
@@ -1438,7 +1443,7 @@ typedef struct geob_query_options {
                                     docs/bounds.md) */
     int n_threads;             /**< pairs and field calls: 0 = all (default) */
     geob_progress_fn progress; /**< pairs calls, GEOB_STAGE_QUERY; NULL = none */
-    void *progress_user;        /**< passed back to progress */
+    void *progress_user;       /**< passed back to progress */
     geob_estimate estimate;    /**< GEOB_ESTIMATE_FILLED (default): from the filled scan, or
                                     from the form where the form has no fill */
     geob_geodesics geodesics;  /**< GEOB_GEODESICS_EXACT (default) or GEOB_GEODESICS_FMM:
@@ -1457,23 +1462,23 @@ GEOB_API void geob_query_options_init_sized(geob_query_options *options, size_t 
 
 /** The answer for a pair of vertices. */
 typedef struct geob_answer {
-    geob_id i;             /**< the first vertex of the pair */
-    geob_id j;             /**< the second vertex of the pair */
-    double estimate;       /**< d: from the filled scan, the form, the scan or a bridge (see
+    geob_id i;                 /**< the first vertex of the pair */
+    geob_id j;                 /**< the second vertex of the pair */
+    double estimate;           /**< d: from the filled scan, the form, the scan or a bridge (see
                                 source), clamped into the bounds; paper bounds with the
                                 form's estimate give it unclamped, as the paper does */
-    double lower;          /**< lower bound of the true geodesic (coordinate units) */
-    double upper;          /**< upper bound; INFINITY across components */
-    double error_bound;    /**< e = max(|d - lower|, |upper - d|) / d; INFINITY with upper */
-    double holed_geodesic; /**< geodesic on the mesh: the length of its path (exact
+    double lower;              /**< lower bound of the true geodesic (coordinate units) */
+    double upper;              /**< upper bound; INFINITY across components */
+    double error_bound;        /**< e = max(|d - lower|, |upper - d|) / d; INFINITY with upper */
+    double holed_geodesic;     /**< geodesic on the mesh: the length of its path (exact
                                 geodesics), or the path traced down i's march (fast
                                 marching; the shorter of it and the one down j's where j
                                 is marched too): the upper bound */
-    double fmm_distance;   /**< the marching value of the same geodesic (exact or fast
+    double fmm_distance;       /**< the marching value of the same geodesic (exact or fast
                                 marching, as options->geodesics says) */
-    uint32_t n_edges;      /**< m: edges (exact: segments) of the path */
-    uint32_t n_rim;        /**< m_h: of those, along rim edges */
-    int exact;             /**< 1: the mesh's geodesic is the answer (see geob_bounds) */
+    uint32_t n_edges;          /**< m: edges (exact: segments) of the path */
+    uint32_t n_rim;            /**< m_h: of those, along rim edges */
+    int exact;                 /**< 1: the mesh's geodesic is the answer (see geob_bounds) */
     geob_answer_source source; /**< what produced the estimate */
 } geob_answer;
 
@@ -1539,8 +1544,8 @@ GEOB_API void geob_query_workspace_free(geob_query_workspace *ws);
  * Thread safety: any number of threads on one form, each with its own ws.
  */
 GEOB_API geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
-                                     const geob_query_options *options,
-                                     geob_query_workspace *ws, geob_answer *answer);
+                                     const geob_query_options *options, geob_query_workspace *ws,
+                                     geob_answer *answer);
 
 /**
  * Many pairs at once, on all threads: each distinct vertex is marched and inserted
@@ -1577,9 +1582,8 @@ GEOB_API geob_status geob_query_pairs(const geob_form *form, const geob_id *pair
  * Thread safety: any number of calls at once on one form, each on its own n_threads.
  */
 GEOB_API geob_status geob_query_field(const geob_form *form, geob_id source,
-                                      const geob_query_options *options,
-                                      geob_query_workspace *ws, double *estimate,
-                                      double *lower, double *upper);
+                                      const geob_query_options *options, geob_query_workspace *ws,
+                                      double *estimate, double *lower, double *upper);
 
 /**
  * The bounds of a scan alone: certified intervals without a form, a fill or an
@@ -1629,8 +1633,7 @@ GEOB_API geob_status geob_scan_bounds_pair(geob_scan_bounds *bounds, geob_id i, 
  * manifold mesh.
  * @return 1 or 0; 0 for NULL arguments.
  */
-GEOB_API int geob_scan_bounds_certified(const geob_scan_bounds *bounds,
-                                        const geob_answer *answer);
+GEOB_API int geob_scan_bounds_certified(const geob_scan_bounds *bounds, const geob_answer *answer);
 
 #ifdef __cplusplus
 }

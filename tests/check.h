@@ -14,25 +14,25 @@
 static int check_failures;
 static int check_count;
 
-#define CHECK(cond, ...)                                                              \
-    do {                                                                              \
-        check_count++;                                                                \
-        int ok_ = (cond) ? 1 : 0;                                                     \
-        printf("%s ", ok_ ? "ok  " : "FAIL");                                         \
-        printf(__VA_ARGS__);                                                          \
-        printf("\n");                                                                 \
-        if (!ok_) {                                                                   \
-            check_failures++;                                                         \
-            printf("     at %s:%d: %s\n", __FILE__, __LINE__, #cond);                 \
-        }                                                                             \
+#define CHECK(cond, ...)                                              \
+    do {                                                              \
+        check_count++;                                                \
+        int ok_ = (cond) ? 1 : 0;                                     \
+        printf("%s ", ok_ ? "ok  " : "FAIL");                         \
+        printf(__VA_ARGS__);                                          \
+        printf("\n");                                                 \
+        if (!ok_) {                                                   \
+            check_failures++;                                         \
+            printf("     at %s:%d: %s\n", __FILE__, __LINE__, #cond); \
+        }                                                             \
     } while (0)
 
 /* |got - want| <= tol, printing both. */
-#define CHECK_NEAR(got, want, tol, what)                                              \
-    do {                                                                              \
-        double g_ = (got), w_ = (want), t_ = (tol);                                   \
-        CHECK(fabs(g_ - w_) <= t_, "%s: got %.10g, want %.10g (tolerance %.3g)",      \
-              (what), g_, w_, t_);                                                    \
+#define CHECK_NEAR(got, want, tol, what)                                                         \
+    do {                                                                                         \
+        double g_ = (got), w_ = (want), t_ = (tol);                                              \
+        CHECK(fabs(g_ - w_) <= t_, "%s: got %.10g, want %.10g (tolerance %.3g)", (what), g_, w_, \
+              t_);                                                                               \
     } while (0)
 
 /* Allocation failures (geob_alloc_fail_after, core.h): `call` (a geob_status
@@ -41,36 +41,35 @@ static int check_count;
  * failed run must give GEOB_ENOMEM with `failed_ok` true (what a failure leaves: an
  * output set to NULL, ...), the call must succeed before allocation `limit`, and it must
  * have failed at least `least` times (so the loop met the allocations it is about). */
-#define CHECK_ALLOC_FAILURES(what, limit, least, reset, call, failed_ok, release)     \
-    do {                                                                              \
-        size_t k_, failed_ = 0;                                                       \
-        int succeeded_ = 0;                                                           \
-        for (k_ = 1; k_ < (size_t)(limit); k_++) {                                    \
-            reset;                                                                    \
-            geob_alloc_fail_after(k_);                                                \
-            geob_status st_ = (call);                                                 \
-            geob_alloc_fail_after(0);                                                 \
-            if (st_ == GEOB_OK) {                                                     \
-                succeeded_ = 1;                                                       \
-                release;                                                              \
-                break;                                                                \
-            }                                                                         \
-            failed_ += st_ == GEOB_ENOMEM && (failed_ok);                             \
-        }                                                                             \
-        CHECK(succeeded_ && failed_ == k_ - 1 && k_ - 1 >= (size_t)(least),             \
+#define CHECK_ALLOC_FAILURES(what, limit, least, reset, call, failed_ok, release)      \
+    do {                                                                               \
+        size_t k_, failed_ = 0;                                                        \
+        int succeeded_ = 0;                                                            \
+        for (k_ = 1; k_ < (size_t)(limit); k_++) {                                     \
+            reset;                                                                     \
+            geob_alloc_fail_after(k_);                                                 \
+            geob_status st_ = (call);                                                  \
+            geob_alloc_fail_after(0);                                                  \
+            if (st_ == GEOB_OK) {                                                      \
+                succeeded_ = 1;                                                        \
+                release;                                                               \
+                break;                                                                 \
+            }                                                                          \
+            failed_ += st_ == GEOB_ENOMEM && (failed_ok);                              \
+        }                                                                              \
+        CHECK(succeeded_ &&failed_ == k_ - 1 && k_ - 1 >= (size_t)(least),             \
               "%s: allocations 1..%zu failing each give GEOB_ENOMEM", (what), k_ - 1); \
     } while (0)
 
 /* A call returns the expected status, and its message contains `needle` (or NULL). */
-#define CHECK_STATUS(call, want, needle)                                              \
-    do {                                                                              \
-        geob_status st_ = (call);                                                     \
-        const char *msg_ = geob_errmsg();                                             \
-        const char *n_ = (needle);                                                    \
-        CHECK(st_ == (want) && (!n_ || strstr(msg_, n_)),                             \
-              "%s -> %s, message \"%s\" (want %s%s%s)", #call, geob_strerror(st_),     \
-              st_ == GEOB_OK ? "" : msg_, geob_strerror(want), n_ ? " with " : "",     \
-              n_ ? n_ : "");                                                          \
+#define CHECK_STATUS(call, want, needle)                                                          \
+    do {                                                                                          \
+        geob_status st_ = (call);                                                                 \
+        const char *msg_ = geob_errmsg();                                                         \
+        const char *n_ = (needle);                                                                \
+        CHECK(st_ == (want) && (!n_ || strstr(msg_, n_)),                                         \
+              "%s -> %s, message \"%s\" (want %s%s%s)", #call, geob_strerror(st_),                \
+              st_ == GEOB_OK ? "" : msg_, geob_strerror(want), n_ ? " with " : "", n_ ? n_ : ""); \
     } while (0)
 
 /* The folder of ../shared (GEOB_SHARED_DIR, set by CTest; else ../shared). */

@@ -20,8 +20,8 @@ static double signed_area2(const double *p, const double *q, const double *r, do
 {
     double a[2] = {q[0] - p[0], q[1] - p[1]}, b[2] = {r[0] - p[0], r[1] - p[1]};
     double c[2] = {r[0] - q[0], r[1] - q[1]};
-    *longest2 = fmax(a[0] * a[0] + a[1] * a[1],
-                     fmax(b[0] * b[0] + b[1] * b[1], c[0] * c[0] + c[1] * c[1]));
+    *longest2 =
+        fmax(a[0] * a[0] + a[1] * a[1], fmax(b[0] * b[0] + b[1] * b[1], c[0] * c[0] + c[1] * c[1]));
     return a[0] * b[1] - a[1] * b[0];
 }
 
@@ -104,9 +104,9 @@ static void random_rotation(uint64_t *state, double *r)
     for (int k = 0; k < 4; k++)
         q[k] /= n;
     double w = q[0], x = q[1], y = q[2], z = q[3];
-    double m[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-                   2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-                   2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+    double m[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+                   2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                   2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
     memcpy(r, m, sizeof m);
 }
 
@@ -196,8 +196,8 @@ degenerate_sheet shape_degenerate_sheet(uint64_t seed, int flat, sheet_defect on
             s.plane_xy[2 * v + 1] = p[1];
         }
         for (int k = 0; k < 3; k++)
-            q[k] = s.scale * (r[3 * k] * p[0] + r[3 * k + 1] * p[1] + r[3 * k + 2] * p[2]) +
-                   shift[k];
+            q[k] =
+                s.scale * (r[3 * k] * p[0] + r[3 * k + 1] * p[1] + r[3 * k + 2] * p[2]) + shift[k];
         memcpy(p, q, sizeof q);
     }
     geob_mesh_create(nv, xyz, nf, faces, NULL, &s.mesh);
@@ -216,8 +216,7 @@ void degenerate_sheet_free(degenerate_sheet *sheet)
 }
 
 /* Record a violation: count it, keep the worst relative excess, name the first. */
-static void note(exact_properties *r, size_t *count, double *worst, double excess,
-                 const char *what)
+static void note(exact_properties *r, size_t *count, double *worst, double excess, const char *what)
 {
     if (isnan(excess))
         return; /* a failed run, counted as such */
@@ -243,8 +242,7 @@ void check_exact_properties(const degenerate_sheet *sheet, size_t n_sources, uin
     const geob_mesh *mesh = sheet->mesh;
     if (!mesh) {
         if (!r->first[0])
-            snprintf(r->first, sizeof r->first, "the sheet could not be made: %s",
-                     geob_errmsg());
+            snprintf(r->first, sizeof r->first, "the sheet could not be made: %s", geob_errmsg());
         r->failed++;
         return;
     }
@@ -313,8 +311,10 @@ void check_exact_properties(const degenerate_sheet *sheet, size_t n_sources, uin
         if (geob_fmm_distance(mesh, src[a], NULL, fws, fmm, NULL, NULL) == GEOB_OK &&
             trace_field(mesh, fmm, src[a], 0, 1, upper) == GEOB_OK)
             for (size_t v = 0; v < n; v++) {
-                snprintf(what, sizeof what, "vertex %u to %zu: exact %.17g, fast marching's "
-                         "traced path %.17g", src[a], v, row[v], upper[v]);
+                snprintf(what, sizeof what,
+                         "vertex %u to %zu: exact %.17g, fast marching's "
+                         "traced path %.17g",
+                         src[a], v, row[v], upper[v]);
                 note(r, &r->path, &r->worst_path, excess(row[v], upper[v], floor, 1), what);
             }
         if (sheet->flat) {
@@ -322,8 +322,10 @@ void check_exact_properties(const degenerate_sheet *sheet, size_t n_sources, uin
             for (size_t v = 0; v < n; v++) {
                 const double *q = sheet->plane_xy + 2 * v;
                 double truth = sheet->scale * hypot(q[0] - p[0], q[1] - p[1]);
-                snprintf(what, sizeof what, "flat sheet, vertex %u to %zu: exact %.17g, the "
-                         "straight segment %.17g", src[a], v, row[v], truth);
+                snprintf(what, sizeof what,
+                         "flat sheet, vertex %u to %zu: exact %.17g, the "
+                         "straight segment %.17g",
+                         src[a], v, row[v], truth);
                 note(r, &r->flat, &r->worst_flat, excess(row[v], truth, floor, 0), what);
                 r->n_compared++;
             }
@@ -343,8 +345,10 @@ void check_exact_properties(const degenerate_sheet *sheet, size_t n_sources, uin
             for (size_t v = 0; v < n; v++) {
                 double av = d[a * n + v], bv = d[b * n + v];
                 r->n_compared++;
-                snprintf(what, sizeof what, "d(%u, %zu) = %.17g > d(%u, %u) + d(%u, %zu) = "
-                         "%.17g", src[a], v, av, src[a], src[b], src[b], v, ab + bv);
+                snprintf(what, sizeof what,
+                         "d(%u, %zu) = %.17g > d(%u, %u) + d(%u, %zu) = "
+                         "%.17g",
+                         src[a], v, av, src[a], src[b], src[b], v, ab + bv);
                 note(r, &r->triangle, &r->worst_triangle, excess(av, ab + bv, floor, 1), what);
             }
         }

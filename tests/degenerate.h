@@ -29,10 +29,10 @@ typedef enum sheet_defect {
 enum { SHEET_MAX_MOVED = 16 };
 
 typedef struct degenerate_sheet {
-    geob_mesh *mesh;       /* NULL when it could not be made */
-    int flat;              /* 1: a piece of a plane, placed in space at random */
-    double scale;          /* of the unit square */
-    double *plane_xy;      /* flat sheets: 2 n_verts coordinates in the plane (unscaled) */
+    geob_mesh *mesh;  /* NULL when it could not be made */
+    int flat;         /* 1: a piece of a plane, placed in space at random */
+    double scale;     /* of the unit square */
+    double *plane_xy; /* flat sheets: 2 n_verts coordinates in the plane (unscaled) */
     size_t n_defects[SHEET_DEFECT_COUNT];
     geob_id moved[SHEET_MAX_MOVED]; /* the vertices given a defect */
     sheet_defect moved_kind[SHEET_MAX_MOVED];
@@ -50,18 +50,18 @@ void degenerate_sheet_free(degenerate_sheet *sheet);
 #define EXACT_PROPERTY_TOL 1e-12
 
 typedef struct exact_properties {
-    size_t n_sources;      /* exact runs, each with every vertex's path traced (counts) */
-    size_t n_compared;     /* distances compared with a truth or another distance */
-    size_t flat;           /* flat sheets: distances off the straight segment */
-    size_t symmetry;       /* d(a, b) != d(b, a) */
-    size_t triangle;       /* d(a, v) > d(a, b) + d(b, v) */
-    size_t path;           /* a traced path (exact_path, or fast marching's trace)
+    size_t n_sources;  /* exact runs, each with every vertex's path traced (counts) */
+    size_t n_compared; /* distances compared with a truth or another distance */
+    size_t flat;       /* flat sheets: distances off the straight segment */
+    size_t symmetry;   /* d(a, b) != d(b, a) */
+    size_t triangle;   /* d(a, v) > d(a, b) + d(b, v) */
+    size_t path;       /* a traced path (exact_path, or fast marching's trace)
                               shorter than the exact distance */
-    size_t failed;         /* calls that failed ("did not arrive", ...) */
+    size_t failed;     /* calls that failed ("did not arrive", ...) */
     double worst_flat, worst_symmetry, worst_triangle, worst_path; /* relative excess */
-    double worst_trace;    /* exact_path's length over its distance, less 1 (not a
+    double worst_trace; /* exact_path's length over its distance, less 1 (not a
                               violation: a longer path is still a path) */
-    char first[320];       /* the first violation or failure, for a person to read */
+    char first[320];    /* the first violation or failure, for a person to read */
 } exact_properties;
 
 /* Runs exact geodesics from up to n_sources vertices of the sheet (its moved vertices

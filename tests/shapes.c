@@ -175,10 +175,11 @@ geob_mesh *shape_icosphere(int levels, double radius)
     static const double base[12][3] = {{-1, 1, 0}, {1, 1, 0}, {-1, -1, 0}, {1, -1, 0},
                                        {0, -1, 1}, {0, 1, 1}, {0, -1, -1}, {0, 1, -1},
                                        {1, 0, -1}, {1, 0, 1}, {-1, 0, -1}, {-1, 0, 1}};
-    static const geob_id base_faces[20][3] = {
-        {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-        {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-        {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+    static const geob_id base_faces[20][3] = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10},
+                                              {0, 10, 11}, {1, 5, 9},  {5, 11, 4}, {11, 10, 2},
+                                              {10, 7, 6},  {7, 1, 8},  {3, 9, 4},  {3, 4, 2},
+                                              {3, 2, 6},   {3, 6, 8},  {3, 8, 9},  {4, 9, 5},
+                                              {2, 4, 11},  {6, 2, 10}, {8, 6, 7},  {9, 8, 1}};
     size_t nf_final = 20, nv_final = 12;
     for (int l = 0; l < levels; l++) {
         nv_final += nf_final * 3 / 2;
@@ -362,7 +363,7 @@ static int crosses_square(const double *p, const double *q, double hole)
  * length and the node sequence (0 = p, 1 = q, 2..5 = corners). */
 static double square_path(const double *p, const double *q, double hole, int *path, int *n_path)
 {
-    double node[6][2] = {{p[0], p[1]}, {q[0], q[1]},  {-hole, -hole},
+    double node[6][2] = {{p[0], p[1]},  {q[0], q[1]}, {-hole, -hole},
                          {hole, -hole}, {hole, hole}, {-hole, hole}};
     double dist[6], w[6][6];
     int prev[6], done[6] = {0};
@@ -407,7 +408,7 @@ int square_hole_path_hugs(const double *p, const double *q, double hole, double 
 {
     int path[6], n;
     square_path(p, q, hole, path, &n);
-    double node[6][2] = {{p[0], p[1]}, {q[0], q[1]},  {-hole, -hole},
+    double node[6][2] = {{p[0], p[1]},  {q[0], q[1]}, {-hole, -hole},
                          {hole, -hole}, {hole, hole}, {-hole, hole}};
     double eps = 1e-9 * hole;
     for (int k = 0; k + 1 < n; k++) {

@@ -315,14 +315,52 @@ static void check_value_both_signs(double x)
 static size_t check_edge_cases(void)
 {
     size_t n = 0;
-    static const double fixed[] = {
-        0.0, 1.0, 1.5, 2.0, 0.25, 0.1, 0.2, 0.3, 1.0 / 3.0, 2.0 / 3.0, 10.0, 100.0, 1e22, 1e23,
-        123456.0, 1234567.0, 123456.5, 999999.0, 999999.5, 9999995.0, 0.999999999,
-        0.9999995, 9.9999999999999982, 99999999999999999.0, 1e-4, 1e-5, 0.000123456,
-        0.00012345650000000001, 12345678901234567.0, 2.385, 41.25, 1.2154643816481354,
-        0.72874079579328877, DBL_MAX, DBL_MIN, DBL_TRUE_MIN, 3 * DBL_TRUE_MIN,
-        DBL_MIN - DBL_TRUE_MIN, 0x1.fffffffffffffp-1, 0x1.0000000000001p0, 4.9406564584124654e-324,
-        2.2250738585072009e-308, 1.7976931348623157e308, 5e-324, 1e-300, 1e300};
+    static const double fixed[] = {0.0,
+                                   1.0,
+                                   1.5,
+                                   2.0,
+                                   0.25,
+                                   0.1,
+                                   0.2,
+                                   0.3,
+                                   1.0 / 3.0,
+                                   2.0 / 3.0,
+                                   10.0,
+                                   100.0,
+                                   1e22,
+                                   1e23,
+                                   123456.0,
+                                   1234567.0,
+                                   123456.5,
+                                   999999.0,
+                                   999999.5,
+                                   9999995.0,
+                                   0.999999999,
+                                   0.9999995,
+                                   9.9999999999999982,
+                                   99999999999999999.0,
+                                   1e-4,
+                                   1e-5,
+                                   0.000123456,
+                                   0.00012345650000000001,
+                                   12345678901234567.0,
+                                   2.385,
+                                   41.25,
+                                   1.2154643816481354,
+                                   0.72874079579328877,
+                                   DBL_MAX,
+                                   DBL_MIN,
+                                   DBL_TRUE_MIN,
+                                   3 * DBL_TRUE_MIN,
+                                   DBL_MIN - DBL_TRUE_MIN,
+                                   0x1.fffffffffffffp-1,
+                                   0x1.0000000000001p0,
+                                   4.9406564584124654e-324,
+                                   2.2250738585072009e-308,
+                                   1.7976931348623157e308,
+                                   5e-324,
+                                   1e-300,
+                                   1e300};
     for (size_t k = 0; k < sizeof fixed / sizeof *fixed; k++, n++)
         check_value_both_signs(fixed[k]);
     /* powers of two, where the spacing of doubles halves below, and their neighbours */
@@ -373,18 +411,32 @@ static void check_fixed_texts(void)
         cli_rounding rounding;
         const char *want;
     } cases[] = {
-        {0.0, 17, CLI_DOWN, "0"}, {0.0, 17, CLI_UP, "0"}, {0.0, 6, CLI_DOWN, "0"},
-        {-0.0, 17, CLI_NEAREST, "-0"}, {INFINITY, 17, CLI_DOWN, "inf"},
-        {-INFINITY, 17, CLI_UP, "-inf"}, {NAN, 17, CLI_NEAREST, "nan"},
-        {1.5, 17, CLI_DOWN, "1.5"}, {1.5, 6, CLI_UP, "1.5"}, {-2.0, 6, CLI_DOWN, "-2"},
-        {0.1, 17, CLI_NEAREST, "0.10000000000000001"}, {0.1, 17, CLI_DOWN, "0.1"},
-        {0.1, 17, CLI_UP, "0.10000000000000001"}, {0.1, 6, CLI_DOWN, "0.1"},
-        {0.1, 6, CLI_UP, "0.100001"}, {-0.1, 6, CLI_DOWN, "-0.100001"},
-        {1.0 / 3.0, 6, CLI_DOWN, "0.333333"}, {1.0 / 3.0, 6, CLI_UP, "0.333334"},
-        {2.0 / 3.0, 6, CLI_DOWN, "0.666666"}, {2.0 / 3.0, 6, CLI_UP, "0.666667"},
-        {999999.5, 6, CLI_DOWN, "999999"}, {999999.5, 6, CLI_UP, "1e+06"},
-        {1234567.0, 6, CLI_DOWN, "1.23456e+06"}, {1234567.0, 6, CLI_UP, "1.23457e+06"},
-        {1e-5, 6, CLI_NEAREST, "1e-05"}, {0.72874079506454791, 6, CLI_DOWN, "0.72874"},
+        {0.0, 17, CLI_DOWN, "0"},
+        {0.0, 17, CLI_UP, "0"},
+        {0.0, 6, CLI_DOWN, "0"},
+        {-0.0, 17, CLI_NEAREST, "-0"},
+        {INFINITY, 17, CLI_DOWN, "inf"},
+        {-INFINITY, 17, CLI_UP, "-inf"},
+        {NAN, 17, CLI_NEAREST, "nan"},
+        {1.5, 17, CLI_DOWN, "1.5"},
+        {1.5, 6, CLI_UP, "1.5"},
+        {-2.0, 6, CLI_DOWN, "-2"},
+        {0.1, 17, CLI_NEAREST, "0.10000000000000001"},
+        {0.1, 17, CLI_DOWN, "0.1"},
+        {0.1, 17, CLI_UP, "0.10000000000000001"},
+        {0.1, 6, CLI_DOWN, "0.1"},
+        {0.1, 6, CLI_UP, "0.100001"},
+        {-0.1, 6, CLI_DOWN, "-0.100001"},
+        {1.0 / 3.0, 6, CLI_DOWN, "0.333333"},
+        {1.0 / 3.0, 6, CLI_UP, "0.333334"},
+        {2.0 / 3.0, 6, CLI_DOWN, "0.666666"},
+        {2.0 / 3.0, 6, CLI_UP, "0.666667"},
+        {999999.5, 6, CLI_DOWN, "999999"},
+        {999999.5, 6, CLI_UP, "1e+06"},
+        {1234567.0, 6, CLI_DOWN, "1.23456e+06"},
+        {1234567.0, 6, CLI_UP, "1.23457e+06"},
+        {1e-5, 6, CLI_NEAREST, "1e-05"},
+        {0.72874079506454791, 6, CLI_DOWN, "0.72874"},
         {0.72874079506454791, 6, CLI_UP, "0.728741"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
@@ -406,14 +458,15 @@ static void report_nearest_on_side(void)
         for (int i = 0; i < N_TEST_DIGITS; i++) {
             const tallies *t = &tallied[r][i];
             if (LDBL_MANT_DIG > DBL_MANT_DIG)
-                CHECK(t->not_nearest_on_side.n <= t->values / 1000, "%s, %d digits: %zu of %zu "
-                      "values a unit beyond the decimal next to them%s", names[r],
-                      test_digits[i], t->not_nearest_on_side.n, t->values,
+                CHECK(t->not_nearest_on_side.n <= t->values / 1000,
+                      "%s, %d digits: %zu of %zu "
+                      "values a unit beyond the decimal next to them%s",
+                      names[r], test_digits[i], t->not_nearest_on_side.n, t->values,
                       t->not_nearest_on_side.first);
             else
                 printf("     %s, %d digits: %zu of %zu values a unit beyond the decimal next "
-                       "to them (long double is double here)\n", names[r], test_digits[i],
-                       t->not_nearest_on_side.n, t->values);
+                       "to them (long double is double here)\n",
+                       names[r], test_digits[i], t->not_nearest_on_side.n, t->values);
         }
     }
 }
@@ -444,8 +497,10 @@ static void check_decimal_is_double(void)
     for (int k = 0; k < 60000; k++) {
         double x;
         switch (k % 4) {
-        case 0: x = (double)(next_random() % (UINT64_C(100000000000000000) - (UINT64_C(1) << 52)) +
-                             (UINT64_C(1) << 52)); break;
+        case 0:
+            x = (double)(next_random() % (UINT64_C(100000000000000000) - (UINT64_C(1) << 52)) +
+                         (UINT64_C(1) << 52));
+            break;
         case 1: x = ldexp((double)(next_random() >> 40), -(int)(next_random() % 80)); break;
         case 2: x = pow(10.0, (double)(k / 4 % 70) - 30.0); break;
         default: x = pow(10.0, -300.0 + 600.0 * uniform()) * (1.0 + uniform()); break;
@@ -473,9 +528,10 @@ static void check_decimal_is_double(void)
 static void report_nearest_between(void)
 {
     for (int i = 0; i < N_TEST_DIGITS; i++)
-        CHECK(outside_bounds[i].n == 0, "%d digits: %zu values' nearest decimal below their "
-              "rounding down or above their rounding up%s", test_digits[i], outside_bounds[i].n,
-              outside_bounds[i].first);
+        CHECK(outside_bounds[i].n == 0,
+              "%d digits: %zu values' nearest decimal below their "
+              "rounding down or above their rounding up%s",
+              test_digits[i], outside_bounds[i].n, outside_bounds[i].first);
 }
 
 static void report(void)
@@ -496,16 +552,16 @@ static void report(void)
                                  : r == CLI_DOWN  ? "above the value (exact comparison)"
                                                   : "below the value (exact comparison)"},
                 {&t->too_far, "two units of the last digit or more from the value"},
-                {&t->wrong_read_back, r == CLI_DOWN ? "reading back above the value"
-                                                    : "reading back below the value"},
+                {&t->wrong_read_back,
+                 r == CLI_DOWN ? "reading back above the value" : "reading back below the value"},
                 {&t->nearest_not_g, "not %.*g's text"},
                 {&t->no_round_trip, "not reading back as the same bits"},
             };
             for (size_t k = 0; k < sizeof kinds / sizeof *kinds; k++) {
-                bool applies = r == CLI_NEAREST
-                                   ? kinds[k].t != &t->too_far && kinds[k].t != &t->wrong_read_back
-                                   : kinds[k].t != &t->nearest_not_g &&
-                                         kinds[k].t != &t->no_round_trip;
+                bool applies =
+                    r == CLI_NEAREST
+                        ? kinds[k].t != &t->too_far && kinds[k].t != &t->wrong_read_back
+                        : kinds[k].t != &t->nearest_not_g && kinds[k].t != &t->no_round_trip;
                 if (kinds[k].t == &t->no_round_trip && test_digits[i] != CLI_ROUND_TRIP_DIGITS)
                     applies = false;
                 if (kinds[k].t == &t->not_g_style && test_digits[i] > 15)

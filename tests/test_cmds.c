@@ -98,28 +98,36 @@ static void test_known_configurations(void)
         CHECK_STATUS(cmds_run(delta, n, n, k, GEOB_CMDS_SUBSPACE, xs, es, &info), GEOB_OK, NULL);
         double err_e = distance_error(xe, k, delta, n, 0, 0);
         double err_s = distance_error(xs, k, delta, n, 0, 0);
-        CHECK(err_e < 1e-10, "R^%d, n = %zu, DSYEVR: max |d_X - delta| / max delta = %.2e "
-              "(< 1e-10)", dim, n, err_e);
+        CHECK(err_e < 1e-10,
+              "R^%d, n = %zu, DSYEVR: max |d_X - delta| / max delta = %.2e "
+              "(< 1e-10)",
+              dim, n, err_e);
         CHECK(err_s < 1e-10 && info.method == GEOB_CMDS_SUBSPACE && !info.fell_back,
               "R^%d, SUBSPACE (%d iterations, block %d): max |d_X - delta| / max delta = %.2e "
-              "(< 1e-10)", dim, info.iterations, info.block, err_s);
+              "(< 1e-10)",
+              dim, info.iterations, info.block, err_s);
         double de = eigen_mismatch(ee, es, k), dx = distance_mismatch(xs, xe, k, n);
-        CHECK(de < 1e-10, "R^%d: eigenvalues DSYEVR vs SUBSPACE differ by %.2e of the largest "
-              "(%.6g) (< 1e-10)", dim, de, ee[0]);
+        CHECK(de < 1e-10,
+              "R^%d: eigenvalues DSYEVR vs SUBSPACE differ by %.2e of the largest "
+              "(%.6g) (< 1e-10)",
+              dim, de, ee[0]);
         CHECK(dx < 1e-10, "R^%d: distances of the two results differ by %.2e (< 1e-10)", dim, dx);
         bool descending = true;
         for (int c = 1; c < k; c++)
             descending = descending && ee[c] <= ee[c - 1];
-        CHECK(descending && ee[k - 1] > 0, "R^%d: eigenvalues descending and positive: %.6g .. "
-              "%.6g", dim, ee[0], ee[k - 1]);
+        CHECK(descending && ee[k - 1] > 0,
+              "R^%d: eigenvalues descending and positive: %.6g .. "
+              "%.6g",
+              dim, ee[0], ee[k - 1]);
 
         /* one dimension more than the points have: its eigenvalue is 0 (clamped) */
         k = dim + 1;
         CHECK_STATUS(geob_cmds(delta, n, n, k, GEOB_CMDS_AUTO, xe, ee), GEOB_OK, NULL);
         double err = distance_error(xe, k, delta, n, 0, 0);
-        CHECK(fabs(ee[dim]) < 1e-10 * ee[0] && err < 1e-10, "R^%d with k = %d: surplus "
-              "eigenvalue %.2e (|.| < 1e-10 x %.4g), distances still exact (%.2e)", dim, k,
-              ee[dim], ee[0], err);
+        CHECK(fabs(ee[dim]) < 1e-10 * ee[0] && err < 1e-10,
+              "R^%d with k = %d: surplus "
+              "eigenvalue %.2e (|.| < 1e-10 x %.4g), distances still exact (%.2e)",
+              dim, k, ee[dim], ee[0], err);
         free(xe);
         free(xs);
         free(delta);
@@ -172,19 +180,24 @@ static void test_non_euclidean(void)
         CHECK_STATUS(cmds_run(delta, n, n, k, GEOB_CMDS_SUBSPACE, xs, es, &info), GEOB_OK, NULL);
         double de = eigen_mismatch(ee, es, k), dx = distance_mismatch(xs, xe, k, n);
         if (k == 3) {
-            CHECK(de < 1e-10 && info.method == GEOB_CMDS_SUBSPACE, "sphere, n = %zu, k = 3: "
+            CHECK(de < 1e-10 && info.method == GEOB_CMDS_SUBSPACE,
+                  "sphere, n = %zu, k = 3: "
                   "eigenvalues differ by %.2e of the largest (< 1e-10; %d subspace "
-                  "iterations)", n, de, info.iterations);
+                  "iterations)",
+                  n, de, info.iterations);
             /* Ritz vectors converge at half the rate of the values (see cmds.c) */
-            CHECK(dx < 1e-5, "sphere, k = 3: distances of the two results differ by %.2e of "
-                  "the largest (< 1e-5)", dx);
+            CHECK(dx < 1e-5,
+                  "sphere, k = 3: distances of the two results differ by %.2e of "
+                  "the largest (< 1e-5)",
+                  dx);
         } else {
             /* eigenvalues 4..16 of the sphere cluster (spherical harmonics): too slow */
             CHECK(info.fell_back && info.method == GEOB_CMDS_DSYEVR &&
-                  info.iterations <= info.iteration_cap && de == 0 && dx == 0,
+                      info.iterations <= info.iteration_cap && de == 0 && dx == 0,
                   "sphere, k = 5: the subspace iteration gave up after %d iterations (it "
                   "would not converge within its cap of %d), DSYEVR finished: eigenvalues and "
-                  "X equal DSYEVR's (%.2g, %.2g)", info.iterations, info.iteration_cap, de, dx);
+                  "X equal DSYEVR's (%.2g, %.2g)",
+                  info.iterations, info.iteration_cap, de, dx);
         }
         free(xe);
         free(xs);
@@ -219,9 +232,12 @@ static void test_infinite(void)
     for (int m = 1; m <= 2; m++) {
         geob_cmds_method method = m == 1 ? GEOB_CMDS_DSYEVR : GEOB_CMDS_SUBSPACE;
         CHECK_STATUS(geob_cmds(delta, n, n, k, method, x, ex), GEOB_OK, NULL);
-        double ea = distance_error(x, k, delta, n, 0, na), eb = distance_error(x, k, delta, n, na, n);
-        CHECK(ea < 1e-10 && eb < 1e-10, "%s: two clusters with inf between them: each cluster's "
-              "distances recovered (%.2g, %.2g; < 1e-10)", m == 1 ? "DSYEVR" : "SUBSPACE", ea, eb);
+        double ea = distance_error(x, k, delta, n, 0, na),
+               eb = distance_error(x, k, delta, n, na, n);
+        CHECK(ea < 1e-10 && eb < 1e-10,
+              "%s: two clusters with inf between them: each cluster's "
+              "distances recovered (%.2g, %.2g; < 1e-10)",
+              m == 1 ? "DSYEVR" : "SUBSPACE", ea, eb);
         double closest = INFINITY, widest = 0;
         for (size_t i = 0; i < n; i++)
             for (size_t j = i + 1; j < n; j++) {
@@ -232,8 +248,8 @@ static void test_infinite(void)
                     widest = fmax(widest, d);
             }
         CHECK(closest > 0.5 * widest && ex[0] > 0,
-              "the clusters are placed apart: closest pair across %.4g, widest within %.4g", closest,
-              widest);
+              "the clusters are placed apart: closest pair across %.4g, widest within %.4g",
+              closest, widest);
     }
 
     /* no finite positive entry at all: every sample is its own component */
@@ -287,8 +303,7 @@ static void test_errors(void)
     CHECK_STATUS(geob_cmds(good, n, n, 0, GEOB_CMDS_AUTO, x, NULL), GEOB_EINVAL, "k = 0");
     CHECK_STATUS(geob_cmds(good, n, n, 17, GEOB_CMDS_AUTO, x, NULL), GEOB_EINVAL, "k = 17");
     CHECK_STATUS(geob_cmds(good, n, n, 6, GEOB_CMDS_AUTO, x, NULL), GEOB_EINVAL, "less than n");
-    CHECK_STATUS(geob_cmds(good, n, n, 2, (geob_cmds_method)7, x, NULL), GEOB_EINVAL,
-                 "method = 7");
+    CHECK_STATUS(geob_cmds(good, n, n, 2, (geob_cmds_method)7, x, NULL), GEOB_EINVAL, "method = 7");
     /* sizes are refused before any entry is read */
     size_t huge = (size_t)1 << 31;
     CHECK_STATUS(geob_cmds(good, huge, huge, 2, GEOB_CMDS_AUTO, x, NULL), GEOB_ELIMIT,

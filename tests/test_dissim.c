@@ -20,8 +20,8 @@
  * march stopped before the other sample, the other march's. Returns the worst
  * difference; *one_sided: the entries from one march, *hugging: weights below 1. */
 static double store_against_marches(const geob_mesh *mesh, const geob_id *samples, int ns,
-                                    const geob_fmm_options *o, const geob_dissim *d,
-                                    int *one_sided, int *hugging)
+                                    const geob_fmm_options *o, const geob_dissim *d, int *one_sided,
+                                    int *hugging)
 {
     const double *delta = geob_dissim_delta(d), *w = geob_dissim_weight(d);
     size_t n = geob_mesh_n_verts(mesh);
@@ -80,7 +80,8 @@ static void test_store(void)
           "symmetric, zero diagonal with weight 0, delta > 0 and w in [0, 1] elsewhere");
     int one_sided, hugging;
     double worst = store_against_marches(plane, samples, 30, NULL, d, &one_sided, &hugging);
-    CHECK(worst < 1e-15 && one_sided > 30, "entries equal the mean of the two marches with the "
+    CHECK(worst < 1e-15 && one_sided > 30,
+          "entries equal the mean of the two marches with the "
           "smaller weight, or one march's (worst difference %.2g); %d of 435 from one march",
           worst, one_sided);
     CHECK(hugging > 10, "pairs whose path hugs the hole's rim have weight < 1: %d of 435", hugging);
@@ -103,8 +104,10 @@ static void test_store(void)
     d = NULL;
     CHECK_STATUS(geob_dissim_create(strip, many, 200, &fo, 0, &d), GEOB_OK, NULL);
     worst = d ? store_against_marches(strip, many, 200, &fo, d, &one_sided, &hugging) : 1.0;
-    CHECK(worst < 1e-15, "stop radius 3 of 8: entries as marches stopped there give them "
-          "(worst difference %.2g)", worst);
+    CHECK(worst < 1e-15,
+          "stop radius 3 of 8: entries as marches stopped there give them "
+          "(worst difference %.2g)",
+          worst);
     geob_dissim_free(d);
     /* corridors too short for their targets: those rows are marched again, whole */
     d = NULL;
@@ -140,8 +143,8 @@ static void test_refusals(void)
                  "sample 1 is vertex 121 of 121");
     CHECK(d == NULL, "nothing made");
 
-    CHECK_ALLOC_FAILURES("the store", 100, 4, d = NULL,
-                         geob_dissim_create(grid, s, 4, NULL, 0, &d), d == NULL, (void)0);
+    CHECK_ALLOC_FAILURES("the store", 100, 4, d = NULL, geob_dissim_create(grid, s, 4, NULL, 0, &d),
+                         d == NULL, (void)0);
     geob_dissim_free(d);
     geob_mesh_free(grid);
 }
@@ -194,8 +197,8 @@ static size_t knn_entries_differing(const dissim_knn *x, const dissim_knn *y)
  * their paths (counts m, mh). Returns the number of entries that differ; *checked: the
  * vertices looked at. */
 static size_t knn_differences(const dissim_knn *knn, const double *from, const uint32_t *m,
-                              const uint32_t *mh, size_t n, const geob_id *samples, int N,
-                              int K, size_t *checked, size_t *weight_below_1, size_t *wrong_w)
+                              const uint32_t *mh, size_t n, const geob_id *samples, int N, int K,
+                              size_t *checked, size_t *weight_below_1, size_t *wrong_w)
 {
     uint8_t *is_sample = calloc(n, 1);
     for (int i = 0; i < N; i++)
@@ -248,8 +251,8 @@ static void test_fmm_knn(void)
     fo.n_threads = 2;
     geob_dissim *d = NULL, *plain = NULL;
     dissim_knn knn;
-    CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K, &d,
-                                        &knn), GEOB_OK, NULL);
+    CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K, &d, &knn),
+                 GEOB_OK, NULL);
     CHECK_STATUS(geob_dissim_create(plane, samples, N, &fo, 0, &plain), GEOB_OK, NULL);
     if (!d || !plain)
         return;
@@ -260,12 +263,12 @@ static void test_fmm_knn(void)
     for (int i = 0; i < N; i++)
         geob_fmm_distance(plane, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
     size_t checked, below_1, wrong_w;
-    size_t wrong_set = knn_differences(&knn, from, m, mh, n, samples, N, K, &checked, &below_1,
-                                       &wrong_w);
+    size_t wrong_set =
+        knn_differences(&knn, from, m, mh, n, samples, N, K, &checked, &below_1, &wrong_w);
     CHECK(checked == n - N - 9 * 9 && wrong_set == 0 && wrong_w == 0 && below_1 > 50,
           "%zu vertices: the %d nearest samples of whole marches, nearest first, with their "
-          "paths' weights (%zu samples and %zu weights differ; %zu weights below 1)", checked,
-          K, wrong_set, wrong_w, below_1);
+          "paths' weights (%zu samples and %zu weights differ; %zu weights below 1)",
+          checked, K, wrong_set, wrong_w, below_1);
     /* the marches go on to the nearest-sample radius, so more entries have both ends than
      * in the store alone (test_store checks what each entry is) */
     size_t one_sided = 0, plain_one_sided = 0;
@@ -276,8 +279,10 @@ static void test_fmm_knn(void)
             one_sided += fabs(delta[N * i + j] - mean) > 1e-15;
             plain_one_sided += fabs(geob_dissim_delta(plain)[N * i + j] - mean) > 1e-15;
         }
-    CHECK(one_sided > 30 && plain_one_sided > one_sided, "%zu of %d entries from one march (%zu "
-          "in the store alone)", one_sided, N * (N - 1) / 2, plain_one_sided);
+    CHECK(one_sided > 30 && plain_one_sided > one_sided,
+          "%zu of %d entries from one march (%zu "
+          "in the store alone)",
+          one_sided, N * (N - 1) / 2, plain_one_sided);
 
     /* one thread: the same bytes */
     geob_dissim *d1 = NULL;
@@ -286,9 +291,11 @@ static void test_fmm_knn(void)
     dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K, &d1, &knn1);
     size_t knn_differ = d1 ? knn_entries_differing(&knn, &knn1) : 0;
     CHECK(d1 && memcmp(geob_dissim_delta(d1), delta, N * N * sizeof *delta) == 0 &&
-          memcmp(geob_dissim_weight(d1), geob_dissim_weight(d), N * N * sizeof *delta) == 0 &&
-          knn_differ == 0, "1 thread gives the same store and nearest samples as 2 (%zu "
-          "nearest samples differ)", knn_differ);
+              memcmp(geob_dissim_weight(d1), geob_dissim_weight(d), N * N * sizeof *delta) == 0 &&
+              knn_differ == 0,
+          "1 thread gives the same store and nearest samples as 2 (%zu "
+          "nearest samples differ)",
+          knn_differ);
     geob_fmm_workspace_free(ws);
     free(from);
     free(m);
@@ -304,8 +311,8 @@ static void test_fmm_knn(void)
     geob_id s12[12];
     geob_sample_farthest(grid, 12, 4, NULL, s12, NULL);
     CHECK_ALLOC_FAILURES("fmm store with nearest samples", 300, 10, d = NULL,
-                         dissim_create_with_knn(grid, s12, 12, &fo, GEOB_GEODESICS_FMM, 0, 3,
-                                                &d, &knn),
+                         dissim_create_with_knn(grid, s12, 12, &fo, GEOB_GEODESICS_FMM, 0, 3, &d,
+                                                &knn),
                          d == NULL, (void)0);
     dissim_knn_release(&knn);
     geob_dissim_free(d);
@@ -320,15 +327,16 @@ static void test_fmm_knn(void)
         fo.progress_user = &cs;
         fo.progress_interval = 0;
         d = NULL;
-        geob_status st = dissim_create_with_knn(big, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K,
-                                                &d, &knn);
+        geob_status st =
+            dissim_create_with_knn(big, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K, &d, &knn);
         canceled += st == GEOB_ECANCELED && d == NULL && cs.wrong_stage == 0;
         named += strstr(geob_errmsg(), "canceled after") != NULL &&
                  strstr(geob_errmsg(), "of 30 marches") != NULL && cs.calls == at;
     }
     fo.progress = NULL;
     fo.progress_interval = 0.05;
-    CHECK(canceled == 3 && named == 3, "canceled at the 1st, 2nd or 3rd report: GEOB_ECANCELED, "
+    CHECK(canceled == 3 && named == 3,
+          "canceled at the 1st, 2nd or 3rd report: GEOB_ECANCELED, "
           "nothing made, \"canceled after M of 30 marches\", no report after the cancel");
     geob_mesh_free(big);
     geob_mesh_free(plane);
@@ -364,8 +372,10 @@ static void test_two_components(void)
     for (int exact = 0; exact < 2; exact++) {
         geob_dissim *d = NULL;
         dissim_knn knn;
-        CHECK_STATUS(dissim_create_with_knn(two, samples, N, NULL, exact ? GEOB_GEODESICS_EXACT
-                                            : GEOB_GEODESICS_FMM, 0, 4, &d, &knn), GEOB_OK, NULL);
+        CHECK_STATUS(dissim_create_with_knn(two, samples, N, NULL,
+                                            exact ? GEOB_GEODESICS_EXACT : GEOB_GEODESICS_FMM, 0, 4,
+                                            &d, &knn),
+                     GEOB_OK, NULL);
         if (!d)
             continue;
         size_t wrong = 0, n_across = 0;
@@ -385,9 +395,10 @@ static void test_two_components(void)
                     wrong += !(fabs(got - from[samples[j]]) <= (exact ? 1e-12 : 1e-3) * got);
             }
         }
-        CHECK(n_across > 100 && wrong == 0, "%s: %zu entries across the components infinite "
-              "with weight 0, the others the geodesics (%zu wrong)", exact ? "exact" : "fmm",
-              n_across, wrong);
+        CHECK(n_across > 100 && wrong == 0,
+              "%s: %zu entries across the components infinite "
+              "with weight 0, the others the geodesics (%zu wrong)",
+              exact ? "exact" : "fmm", n_across, wrong);
         dissim_knn_release(&knn);
         geob_dissim_free(d);
     }
@@ -414,7 +425,8 @@ static void test_exact_store(void)
     geob_fmm_options_init(&fo);
     fo.n_threads = 2;
     CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_EXACT, 0, K, &d,
-                                        &knn), GEOB_OK, NULL);
+                                        &knn),
+                 GEOB_OK, NULL);
     if (!d)
         return;
     const double *delta = geob_dissim_delta(d), *w = geob_dissim_weight(d);
@@ -440,21 +452,28 @@ static void test_exact_store(void)
             worst_w = fmax(worst_w, fabs(w[N * i + j] - fmin(wi, wj)));
             hugging += i < j && w[N * i + j] < 1;
         }
-    CHECK(worst <= 1e-12 && asym == 0, "entries equal the exact distances (worst relative "
-          "difference %.2g, <= 1e-12), symmetric", worst);
-    CHECK(worst_w == 0 && hugging > 10, "weights 1 - m_h/m of the exact paths, the smaller of "
-          "the two (worst difference %.2g); %d of %d pairs hug the rim (w < 1)", worst_w,
-          hugging, N * (N - 1) / 2);
+    CHECK(worst <= 1e-12 && asym == 0,
+          "entries equal the exact distances (worst relative "
+          "difference %.2g, <= 1e-12), symmetric",
+          worst);
+    CHECK(worst_w == 0 && hugging > 10,
+          "weights 1 - m_h/m of the exact paths, the smaller of "
+          "the two (worst difference %.2g); %d of %d pairs hug the rim (w < 1)",
+          worst_w, hugging, N * (N - 1) / 2);
 
     /* every vertex not a sample: its K nearest by the exact distances, in order, with the
      * weights of their exact paths (traced for these only) */
     size_t checked, weight_below_1, wrong_w;
-    size_t wrong_set = knn_differences(&knn, from, m, mh, n, samples, N, K, &checked,
-                                       &weight_below_1, &wrong_w);
-    CHECK(checked == n - N - 9 * 9 && wrong_set == 0, "%zu vertices: the %d nearest samples by "
-          "the exact distances, nearest first (%zu differ)", checked, K, wrong_set);
-    CHECK(wrong_w == 0 && weight_below_1 > 50, "their weights are the exact paths' 1 - m_h/m "
-          "(%zu differ; %zu below 1)", wrong_w, weight_below_1);
+    size_t wrong_set =
+        knn_differences(&knn, from, m, mh, n, samples, N, K, &checked, &weight_below_1, &wrong_w);
+    CHECK(checked == n - N - 9 * 9 && wrong_set == 0,
+          "%zu vertices: the %d nearest samples by "
+          "the exact distances, nearest first (%zu differ)",
+          checked, K, wrong_set);
+    CHECK(wrong_w == 0 && weight_below_1 > 50,
+          "their weights are the exact paths' 1 - m_h/m "
+          "(%zu differ; %zu below 1)",
+          wrong_w, weight_below_1);
 
     /* the same store with one thread; and fmm, then a bad kind, named */
     geob_dissim *d1 = NULL;
@@ -463,12 +482,13 @@ static void test_exact_store(void)
     dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_EXACT, 0, K, &d1, &knn1);
     size_t differ = d1 ? knn_entries_differing(&knn, &knn1) : 0;
     CHECK(d1 && memcmp(geob_dissim_delta(d1), delta, N * N * sizeof *delta) == 0 &&
-          memcmp(geob_dissim_weight(d1), w, N * N * sizeof *w) == 0 && differ == 0,
+              memcmp(geob_dissim_weight(d1), w, N * N * sizeof *w) == 0 && differ == 0,
           "1 thread gives the same store and nearest samples as 2 (%zu entries differ)", differ);
     geob_dissim *bad = NULL;
     dissim_knn knn_bad;
     CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, (geob_geodesics)7, 0, K, &bad,
-                                        &knn_bad), GEOB_EINVAL, "geodesics = 7");
+                                        &knn_bad),
+                 GEOB_EINVAL, "geodesics = 7");
     free(from);
     free(m);
     free(mh);
@@ -484,17 +504,18 @@ static void test_exact_store(void)
     size_t k, failures = 0, in_rows = 0;
     for (k = 1; k < 200; k++) {
         geob_alloc_fail_after(k);
-        geob_status st = dissim_create_with_knn(grid, s4, 4, &fo, GEOB_GEODESICS_EXACT, 0, 3, &d,
-                                                &knn);
+        geob_status st =
+            dissim_create_with_knn(grid, s4, 4, &fo, GEOB_GEODESICS_EXACT, 0, 3, &d, &knn);
         geob_alloc_fail_after(0);
         if (st == GEOB_OK)
             break;
         failures += st == GEOB_ENOMEM && d == NULL;
         in_rows += strstr(geob_errmsg(), "no memory for the exact geodesics from sample") != NULL;
     }
-    CHECK(failures == k - 1 && k > 6 && in_rows > 0, "exact store: allocations 1..%zu failing "
-          "each give GEOB_ENOMEM; %zu in a row, named with its sample and vertex", k - 1,
-          in_rows);
+    CHECK(failures == k - 1 && k > 6 && in_rows > 0,
+          "exact store: allocations 1..%zu failing "
+          "each give GEOB_ENOMEM; %zu in a row, named with its sample and vertex",
+          k - 1, in_rows);
     dissim_knn_release(&knn);
     geob_dissim_free(d);
     geob_mesh_free(grid);
@@ -511,7 +532,7 @@ static void test_exact_store(void)
     CHECK_STATUS(dissim_create_with_knn(big, s60, 60, &fo, GEOB_GEODESICS_EXACT, 0, 8, &d, &knn),
                  GEOB_ECANCELED, "canceled after");
     CHECK(d == NULL && cs.calls == 1 && cs.wrong_stage == 0, "nothing made; the callback was "
-          "called once, with GEOB_STAGE_DISSIM");
+                                                             "called once, with GEOB_STAGE_DISSIM");
     geob_mesh_free(big);
     geob_mesh_free(plane);
 }

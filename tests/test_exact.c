@@ -107,8 +107,7 @@ static int check_path(const geob_mesh *mesh, const run *r, geob_id source, geob_
     double d = r->dist[target];
     double rel = d > 0 ? fabs(info.length - d) / d : info.length;
     *worst_len = fmax(*worst_len, rel);
-    ok = ok && rel <= 1e-12 && fabs(len - info.length) <= 1e-12 * (1 + len) &&
-         info.distance == d;
+    ok = ok && rel <= 1e-12 && fabs(len - info.length) <= 1e-12 * (1 + len) && info.distance == d;
     if (out)
         *out = info;
     free(xyz);
@@ -155,14 +154,18 @@ static void test_plane(void)
             free(xyz);
         }
         CHECK(jittered ? all_faces_ccw(grid) : 1, "jittered grid folds no face (jitter 0.2)");
-        CHECK(err <= 1e-12, "%s grid 41 x 41, source in the middle: max relative |exact - "
-              "euclid| = %.2g (<= 1e-12)", jittered ? "jittered" : "regular", err);
+        CHECK(err <= 1e-12,
+              "%s grid 41 x 41, source in the middle: max relative |exact - "
+              "euclid| = %.2g (<= 1e-12)",
+              jittered ? "jittered" : "regular", err);
         CHECK(bad == 0 && worst_len <= 1e-12 && off_line <= 1e-12,
               "%s grid: paths to every 7th vertex: length = distance (worst %.2g), points on "
               "the plane and on the straight line (worst %.2g), %zu failed",
               jittered ? "jittered" : "regular", worst_len, off_line, bad);
-        CHECK(bad_counts == 0, "per-vertex counts m, m_h equal those of the traced paths "
-              "(%zu differ)", bad_counts);
+        CHECK(bad_counts == 0,
+              "per-vertex counts m, m_h equal those of the traced paths "
+              "(%zu differ)",
+              bad_counts);
         /* a source on the outer rim (a corner): still the straight line */
         run c = exact_from(grid, 0, 0);
         for (size_t v = 0; v < r.n; v++)
@@ -211,11 +214,14 @@ static void test_holed_plane(void)
             n_inside += inside;
         }
         double err = max_rel_error(&r, want);
-        CHECK(err <= 1e-12, "source (%.2f, %.2f)%s: max relative error against the taut string "
-              "%.2g (<= 1e-12)", x[3 * s], x[3 * s + 1], k ? ", a corner of the hole (rim)" : "",
-              err);
-        CHECK(unreached == n_inside && n_inside == 19 * 19, "the %zu unreferenced vertices inside "
-              "the hole get INFINITY (%zu do)", n_inside, unreached);
+        CHECK(err <= 1e-12,
+              "source (%.2f, %.2f)%s: max relative error against the taut string "
+              "%.2g (<= 1e-12)",
+              x[3 * s], x[3 * s + 1], k ? ", a corner of the hole (rim)" : "", err);
+        CHECK(unreached == n_inside && n_inside == 19 * 19,
+              "the %zu unreferenced vertices inside "
+              "the hole get INFINITY (%zu do)",
+              n_inside, unreached);
         /* m_h: > 0 where the string runs along a side, 0 where it only touches or is free */
         size_t n_hug = 0, wrong_hug = 0, n_free = 0, wrong_free = 0, bad = 0;
         double worst_len = 0;
@@ -235,19 +241,26 @@ static void test_holed_plane(void)
             if (v % 5 == 0)
                 bad += !check_path(plane, &r, s, (geob_id)v, off_hole, &hi, NULL, &worst_len);
         }
-        CHECK(n_hug > 50 && wrong_hug == 0, "m_h > 0 on every string that runs along a side: "
-              "%zu of %zu wrong", wrong_hug, n_hug);
+        CHECK(n_hug > 50 && wrong_hug == 0,
+              "m_h > 0 on every string that runs along a side: "
+              "%zu of %zu wrong",
+              wrong_hug, n_hug);
         if (k == 0)
-            CHECK(n_free > 1000 && wrong_free == 0, "m_h = 0 on every straight string: %zu of "
-                  "%zu wrong", wrong_free, n_free);
-        CHECK(bad == 0 && worst_len <= 1e-12, "paths: length = distance (worst %.2g), never "
-              "inside the hole, end at source and target; %zu failed", worst_len, bad);
+            CHECK(n_free > 1000 && wrong_free == 0,
+                  "m_h = 0 on every straight string: %zu of "
+                  "%zu wrong",
+                  wrong_free, n_free);
+        CHECK(bad == 0 && worst_len <= 1e-12,
+              "paths: length = distance (worst %.2g), never "
+              "inside the hole, end at source and target; %zu failed",
+              worst_len, bad);
         free(want);
         run_free(&r);
     }
     /* straight behind the hole: around one side, 2 sqrt(0.5^2 + 1^2) + 1, along 20 rim edges */
     const double below[3] = {0, -1.5, 0}, behind[3] = {0, 1.5, 0};
-    geob_id s = shape_nearest_vertex(plane, below[0], below[1], below[2]), t = shape_nearest_vertex(plane, behind[0], behind[1], behind[2]);
+    geob_id s = shape_nearest_vertex(plane, below[0], below[1], below[2]),
+            t = shape_nearest_vertex(plane, behind[0], behind[1], behind[2]);
     run r = exact_from(plane, s, 0);
     geob_exact_path_info info;
     geob_exact_path(plane, r.ws, t, NULL, 0, &info);
@@ -272,7 +285,8 @@ static geob_mesh *make_cone(size_t n_around, size_t n_rings, double half_angle, 
     xyz[0] = 0, xyz[1] = 0, xyz[2] = 1;
     for (size_t j = 0; j < n_rings; j++)
         for (size_t i = 0; i < n_around; i++) {
-            double rho = (double)(j + 1) / (double)n_rings, phi = 2 * SHAPE_PI * (double)i / (double)n_around;
+            double rho = (double)(j + 1) / (double)n_rings,
+                   phi = 2 * SHAPE_PI * (double)i / (double)n_around;
             double *p = xyz + 3 * (1 + j * n_around + i);
             p[0] = rho * sin(half_angle) * cos(phi);
             p[1] = rho * sin(half_angle) * sin(phi);
@@ -293,8 +307,8 @@ static geob_mesh *make_cone(size_t n_around, size_t n_rings, double half_angle, 
     /* the angle between neighbouring generators, in the unfolding */
     double g0[3] = {xyz[3] - xyz[0], xyz[4] - xyz[1], xyz[5] - xyz[2]};
     double g1[3] = {xyz[6] - xyz[0], xyz[7] - xyz[1], xyz[8] - xyz[2]};
-    *theta = acos((g0[0] * g1[0] + g0[1] * g1[1] + g0[2] * g1[2]) / (dist3(xyz, xyz + 3) *
-                                                                       dist3(xyz, xyz + 6)));
+    *theta = acos((g0[0] * g1[0] + g0[1] * g1[1] + g0[2] * g1[2]) /
+                  (dist3(xyz, xyz + 3) * dist3(xyz, xyz + 6)));
     free(xyz);
     free(faces);
     return mesh;
@@ -318,7 +332,8 @@ static void test_cone_cylinder(void)
     double theta;
     geob_mesh *cone = make_cone(n_around, n_rings, 0.35, &theta);
     double total = theta * (double)n_around;
-    const geob_id sources[2] = {1 + (n_rings - 1) * (geob_id)n_around, 1 + 3 * (geob_id)n_around + 5};
+    const geob_id sources[2] = {1 + (n_rings - 1) * (geob_id)n_around,
+                                1 + 3 * (geob_id)n_around + 5};
     for (int k = 0; k < 2; k++) {
         run r = exact_from(cone, sources[k], 0);
         double *want = malloc(r.n * sizeof *want);
@@ -338,8 +353,8 @@ static void test_cone_cylinder(void)
         double err = max_rel_error(&r, want);
         CHECK(err <= 1e-12 && across_seam > 10,
               "cone (%zu generators, total angle %.4f rad), source on %s: max relative error "
-              "against the unfolding %.2g (%zu paths cross the unfolding's seam)", n_around, total,
-              k ? "ring 4" : "the rim", err, across_seam);
+              "against the unfolding %.2g (%zu paths cross the unfolding's seam)",
+              n_around, total, k ? "ring 4" : "the rim", err, across_seam);
         free(want);
         run_free(&r);
     }
@@ -360,8 +375,10 @@ static void test_cone_cylinder(void)
         want[v] = sqrt(around * around + dz * dz);
     }
     double err = max_rel_error(&r, want);
-    CHECK(err <= 1e-12, "cylinder (prism of %zu sides): max relative error against the strip "
-          "%.2g", na, err);
+    CHECK(err <= 1e-12,
+          "cylinder (prism of %zu sides): max relative error against the strip "
+          "%.2g",
+          na, err);
     /* the path to the far side stays on the prism: each point on a face's plane */
     geob_id far = (geob_id)(12 * na + 3 + na / 2 - 1);
     geob_exact_path_info info;
@@ -379,9 +396,10 @@ static void test_cone_cylinder(void)
         double apothem = cos(0.5 * step);
         off = fmax(off, fabs(xyz[3 * k] * cos(mid) + xyz[3 * k + 1] * sin(mid) - apothem));
     }
-    CHECK(ok && off <= 1e-12 && info.n_rim == 0, "path half way round: %zu points, length = "
-          "distance (%.2g), on the prism's faces (%.2g off), no rim segment", info.n_points,
-          worst_len, off);
+    CHECK(ok && off <= 1e-12 && info.n_rim == 0,
+          "path half way round: %zu points, length = "
+          "distance (%.2g), on the prism's faces (%.2g off), no rim segment",
+          info.n_points, worst_len, off);
     free(xyz);
     free(want);
     run_free(&r);
@@ -463,28 +481,31 @@ static void test_saddle(void)
     geob_mesh *saddle = make_saddle(6, &polar, &n);
     const double total = 8 * SHAPE_PI / 3;
     CHECK(saddle && geob_mesh_n_verts(saddle) == n && geob_mesh_n_components(saddle) == 1 &&
-          geob_mesh_n_rim_loops(saddle) == 1,
+              geob_mesh_n_rim_loops(saddle) == 1,
           "eight equilateral triangles round one vertex, split 36 ways each: %zu vertices, "
-          "one component, one rim", n);
+          "one component, one rim",
+          n);
     /* sources: a rim vertex, an inner point */
     for (int k = 0; k < 2; k++) {
         geob_id s = GEOB_NONE;
         for (size_t v = 0; v < n && s == GEOB_NONE; v++)
             if (k == 0 ? fabs(polar[2 * v] - 1) < 1e-12 && fabs(polar[2 * v + 1]) < 1e-12
-                       : fabs(polar[2 * v] - 0.5) < 1e-9 && fabs(polar[2 * v + 1] - SHAPE_PI / 3) < 1e-9)
+                       : fabs(polar[2 * v] - 0.5) < 1e-9 &&
+                             fabs(polar[2 * v + 1] - SHAPE_PI / 3) < 1e-9)
                 s = (geob_id)v;
         run r = exact_from(saddle, s, 0);
         double *want = malloc(n * sizeof *want);
         size_t bent = 0;
         for (size_t v = 0; v < n; v++) {
-            want[v] = fan_distance(polar[2 * s], polar[2 * s + 1], polar[2 * v],
-                                   polar[2 * v + 1], total);
+            want[v] =
+                fan_distance(polar[2 * s], polar[2 * s + 1], polar[2 * v], polar[2 * v + 1], total);
             bent += want[v] > 0 && want[v] == polar[2 * s] + polar[2 * v] && polar[2 * v] > 0;
         }
         double err = max_rel_error(&r, want);
         CHECK(s != GEOB_NONE && err <= 1e-12 && bent > 20,
               "source %s: max relative error against the unfolding %.2g; %zu paths bend at the "
-              "saddle", k ? "inside a face" : "on the rim", err, bent);
+              "saddle",
+              k ? "inside a face" : "on the rim", err, bent);
         free(want);
         run_free(&r);
     }
@@ -499,8 +520,21 @@ static void test_odd_meshes(void)
     printf("-- a non-manifold edge, a degenerate face\n");
     /* three isosceles pages on the edge (0,0,0)-(1,0,0), apexes at distance 0.8 from its
      * middle: page to page the path crosses the edge's middle, 1.6 long, at any angle */
-    const double book[] = {0, 0, 0, 1, 0, 0, 0.5, 0.8, 0, 0.5, 0.8 * cos(2.2), 0.8 * sin(2.2),
-                           0.5, 0.8 * cos(4.1), 0.8 * sin(4.1)};
+    const double book[] = {0,
+                           0,
+                           0,
+                           1,
+                           0,
+                           0,
+                           0.5,
+                           0.8,
+                           0,
+                           0.5,
+                           0.8 * cos(2.2),
+                           0.8 * sin(2.2),
+                           0.5,
+                           0.8 * cos(4.1),
+                           0.8 * sin(4.1)};
     const geob_id pages[] = {0, 1, 2, 1, 0, 3, 0, 1, 4};
     geob_mesh_options mo;
     geob_mesh_options_init(&mo);
@@ -509,13 +543,13 @@ static void test_odd_meshes(void)
     CHECK_STATUS(geob_mesh_create(5, book, 3, pages, &mo, &mesh), GEOB_OK, NULL);
     run r = exact_from(mesh, 2, 1);
     CHECK(fabs(r.dist[3] - 1.6) <= 1e-14 && fabs(r.dist[4] - 1.6) <= 1e-14 &&
-          geob_mesh_n_nonmanifold_edges(mesh) == 1,
+              geob_mesh_n_nonmanifold_edges(mesh) == 1,
           "three pages on one edge: from one apex to the others %.15g and %.15g (want 1.6)",
           r.dist[3], r.dist[4]);
     geob_exact_path_info info;
     geob_exact_path(mesh, r.ws, 4, NULL, 0, &info);
     CHECK(info.n_points == 3 && info.n_edges == 2 && info.n_rim == 0 &&
-          fabs(info.length - 1.6) <= 1e-14,
+              fabs(info.length - 1.6) <= 1e-14,
           "its path: %zu points (apex, the edge's middle, apex), m = %u, m_h = %u", info.n_points,
           info.n_edges, info.n_rim);
     run_free(&r);
@@ -528,7 +562,8 @@ static void test_odd_meshes(void)
     CHECK_STATUS(geob_mesh_create(5, flat, 4, tris, NULL, &mesh), GEOB_OK, NULL);
     r = exact_from(mesh, 4, 0);
     CHECK(geob_mesh_problem_count(mesh, GEOB_PROBLEM_DEGENERATE_FACE) == 1 &&
-          fabs(r.dist[3] - sqrt(0.25 + 4)) <= 1e-14 && isfinite(r.dist[0]) && isfinite(r.dist[1]),
+              fabs(r.dist[3] - sqrt(0.25 + 4)) <= 1e-14 && isfinite(r.dist[0]) &&
+              isfinite(r.dist[1]),
           "across a degenerate face: %.15g (want sqrt(4.25) = %.15g), no NaN", r.dist[3],
           sqrt(4.25));
     geob_exact_path(mesh, r.ws, 3, NULL, 0, &info);
@@ -550,14 +585,15 @@ static void test_components_and_stops(void)
     CHECK_STATUS(geob_mesh_create(7, xyz, 2, faces, NULL, &two), GEOB_OK, NULL);
     run r = exact_from(two, 0, 1);
     CHECK(r.dist[0] == 0 && fabs(r.dist[1] - 1) <= 1e-15 && fabs(r.dist[2] - 1) <= 1e-15 &&
-          isinf(r.dist[3]) &&
-          isinf(r.dist[4]) && isinf(r.dist[6]) && r.m[4] == 0 && r.m[1] == 1 && r.m_h[1] == 1,
+              isinf(r.dist[3]) && isinf(r.dist[4]) && isinf(r.dist[6]) && r.m[4] == 0 &&
+              r.m[1] == 1 && r.m_h[1] == 1,
           "other component and unreferenced vertex: INFINITY, counts 0; d(0, 1) = %g along one "
-          "rim edge (m = %u, m_h = %u)", r.dist[1], r.m[1], r.m_h[1]);
+          "rim edge (m = %u, m_h = %u)",
+          r.dist[1], r.m[1], r.m_h[1]);
     geob_exact_path_info info;
     CHECK_STATUS(geob_exact_path(two, r.ws, 4, NULL, 0, &info), GEOB_OK, NULL);
     CHECK(info.n_points == 0 && isinf(info.length), "path to the other component: no points, "
-          "length INFINITY");
+                                                    "length INFINITY");
     CHECK_STATUS(geob_exact_path(two, r.ws, 0, NULL, 0, &info), GEOB_OK, NULL);
     CHECK(info.n_points == 1 && info.length == 0 && info.n_edges == 0,
           "path to the source itself: one point, length 0");
@@ -582,8 +618,8 @@ static void test_components_and_stops(void)
     geob_exact_distance(grid, a, NULL, ws, full, NULL, NULL);
     double ab = full[b];
     geob_exact_distance(grid, b, NULL, ws, full, NULL, NULL);
-    CHECK(fabs(full[a] - ab) <= 1e-14 * ab, "symmetry: d(37, 402) = %.15g, d(402, 37) = %.15g",
-          ab, full[a]);
+    CHECK(fabs(full[a] - ab) <= 1e-14 * ab, "symmetry: d(37, 402) = %.15g, d(402, 37) = %.15g", ab,
+          full[a]);
     size_t nv = geob_mesh_n_verts(grid);
     double *big = malloc(3 * nv * sizeof *big);
     for (size_t k = 0; k < 3 * nv; k++)
@@ -631,7 +667,7 @@ static void test_many(void)
         same &= memcmp(one, rows + (size_t)r * (nv + 3), nv * sizeof *one) == 0;
     }
     CHECK(same, "6 sources on 2 threads, ld = n_verts + 3: each row equal bit for bit to its "
-          "single-source call");
+                "single-source call");
     /* cancel from the progress callback, reported after every source */
     geob_id many[400];
     for (int k = 0; k < 400; k++)
@@ -685,8 +721,8 @@ static void test_errors(void)
                  "exact options: progress_interval = inf");
     geob_exact_options_init(&o);
     o.n_threads = -2;
-    CHECK_STATUS(geob_exact_distance_many(grid, (const geob_id[]){0}, 1, &o, dist, 25),
-                 GEOB_EINVAL, "n_threads = -2");
+    CHECK_STATUS(geob_exact_distance_many(grid, (const geob_id[]){0}, 1, &o, dist, 25), GEOB_EINVAL,
+                 "n_threads = -2");
     o.struct_size = 0;
     CHECK_STATUS(geob_exact_distance(grid, 0, &o, ws, dist, NULL, NULL), GEOB_EINVAL,
                  "initialise the struct");
@@ -695,7 +731,8 @@ static void test_errors(void)
     CHECK_STATUS(geob_exact_distance_many(grid, (const geob_id[]){0}, 1, NULL, dist, 24),
                  GEOB_EINVAL, "ld_dist = 24 is less than n_verts = 25");
     CHECK_STATUS(geob_exact_distance(grid, 0, NULL, ws, dist, NULL, NULL), GEOB_OK, NULL);
-    CHECK_STATUS(geob_exact_path(grid, ws, 99, NULL, 0, &info), GEOB_EINVAL, "target vertex 99 of 25");
+    CHECK_STATUS(geob_exact_path(grid, ws, 99, NULL, 0, &info), GEOB_EINVAL,
+                 "target vertex 99 of 25");
     CHECK_STATUS(geob_exact_path(other, ws, 3, NULL, 0, &info), GEOB_EMISMATCH, "another mesh");
     CHECK_STATUS(geob_exact_path(grid, ws, 24, xyz, 1, &info), GEOB_ELIMIT, "room for 1");
     CHECK_STATUS(geob_exact_workspace_create(grid, NULL), GEOB_EINVAL, "ws (the output) is NULL");
@@ -756,7 +793,8 @@ static void test_alloc_failures(void)
     }
     CHECK(failures == k - 1 && k > 2 && recovered,
           "distance: allocations 1..%zu failing each give GEOB_ENOMEM; the workspace then "
-          "holds no run, and the next run is right", k - 1);
+          "holds no run, and the next run is right",
+          k - 1);
     /* with the counts too: each failure is GEOB_ENOMEM, or skips only the compaction of
      * the windows (an optimisation), with the same answer */
     uint32_t *m = malloc(nv * sizeof *m), *m_want = malloc(nv * sizeof *m_want);
@@ -776,9 +814,10 @@ static void test_alloc_failures(void)
         if (st == GEOB_OK && left < k)
             break; /* no allocation failed: all were tried */
     }
-    CHECK(n_enomem + n_right == k && n_enomem > 2, "distance with counts: allocations 1..%zu "
-          "failing: %zu give GEOB_ENOMEM, %zu the same answer (compaction skipped)", k - 1,
-          n_enomem, n_right - 1);
+    CHECK(n_enomem + n_right == k && n_enomem > 2,
+          "distance with counts: allocations 1..%zu "
+          "failing: %zu give GEOB_ENOMEM, %zu the same answer (compaction skipped)",
+          k - 1, n_enomem, n_right - 1);
     free(m);
     free(m_want);
     const geob_id src[] = {0, 5, 9};
@@ -838,7 +877,10 @@ static void test_seeded(void)
     printf("-- seeded runs: min over seeds of value + exact distance\n");
     geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
     const double *x = geob_mesh_coords(plane);
-    const double at[5][3] = {{0.5, 0.5, 0}, {-0.5, -0.5, 0}, {1.9, -1.3, 0}, {-1.5, 1.5, 0},
+    const double at[5][3] = {{0.5, 0.5, 0},
+                             {-0.5, -0.5, 0},
+                             {1.9, -1.3, 0},
+                             {-1.5, 1.5, 0},
                              {0.0, -0.5, 0}};
     geob_id seeds[7];
     double values[7] = {0.0, 0.35, 1.125, 0.5, 0.8, 0.2, 2.5};
@@ -851,13 +893,18 @@ static void test_seeded(void)
     CHECK(err <= 1e-12 && n_finite == geob_mesh_n_verts(plane) - 9 * 9,
           "holed plane, 7 seeds (hole corners, the open side, the far corner, repeats) at "
           "values 0..2.5: max relative difference to the min over single runs %.2g (<= 1e-12) "
-          "over %zu vertices", err, n_finite);
+          "over %zu vertices",
+          err, n_finite);
     err = seeded_error(plane, seeds + 2, values + 2, 1, INFINITY, &n_finite);
-    CHECK(err <= 1e-12, "one seed at value 1.125 (%.2f, %.2f): the single run plus 1.125, "
-          "max relative difference %.2g", x[3 * seeds[2]], x[3 * seeds[2] + 1], err);
+    CHECK(err <= 1e-12,
+          "one seed at value 1.125 (%.2f, %.2f): the single run plus 1.125, "
+          "max relative difference %.2g",
+          x[3 * seeds[2]], x[3 * seeds[2] + 1], err);
     err = seeded_error(plane, seeds, values, 5, 1.7, &n_finite);
-    CHECK(err <= 1e-12 && n_finite > 100, "stop_radius 1.7 (a value): the same within it, "
-          "INFINITY beyond; max relative difference %.2g over %zu vertices", err, n_finite);
+    CHECK(err <= 1e-12 && n_finite > 100,
+          "stop_radius 1.7 (a value): the same within it, "
+          "INFINITY beyond; max relative difference %.2g over %zu vertices",
+          err, n_finite);
 
     /* no path tracing from a seeded run */
     geob_exact_workspace *ws = NULL;
@@ -880,8 +927,7 @@ static void test_seeded(void)
                  "seeds is NULL");
     CHECK_STATUS(exact_run_seeded(plane, seeds, NULL, 1, INFINITY, ws), GEOB_EINVAL,
                  "values is NULL");
-    CHECK_STATUS(exact_run_seeded(plane, seeds, values, 0, INFINITY, ws), GEOB_EINVAL,
-                 "no seeds");
+    CHECK_STATUS(exact_run_seeded(plane, seeds, values, 0, INFINITY, ws), GEOB_EINVAL, "no seeds");
     CHECK_STATUS(exact_run_seeded(plane, bad_seed, values, 2, INFINITY, ws), GEOB_EINVAL,
                  "seed 1 is vertex 100000 of");
     CHECK_STATUS(exact_run_seeded(plane, seeds, bad_value, 2, INFINITY, ws), GEOB_EINVAL,
@@ -914,8 +960,10 @@ static void test_seeded(void)
         failures += st == GEOB_ENOMEM && strstr(geob_errmsg(), "no memory") != NULL;
         recovered &= exact_run_seeded(plane, seeds, values, 5, INFINITY, ws) == GEOB_OK;
     }
-    CHECK(failures == k - 1 && k > 2 && recovered, "seeded run: allocations 1..%zu failing "
-          "each give GEOB_ENOMEM with a message; the next run works", k - 1);
+    CHECK(failures == k - 1 && k > 2 && recovered,
+          "seeded run: allocations 1..%zu failing "
+          "each give GEOB_ENOMEM with a message; the next run works",
+          k - 1);
     geob_exact_workspace_free(ws);
     geob_exact_workspace_free(ws_other);
     geob_mesh_free(other);
@@ -952,9 +1000,10 @@ static void test_seeded_eval(const char *dir, const char *name)
     values[0] = 0;
     size_t n_finite;
     double err = seeded_error(mesh, seeds, values, 6, INFINITY, &n_finite);
-    CHECK(err <= 1e-12 && n_finite > nv / 2, "%s: 6 seeds at values 0..%.3g: max relative "
-          "difference to the min over single runs %.2g (<= 1e-12) over %zu vertices", name,
-          0.2 * size, err, n_finite);
+    CHECK(err <= 1e-12 && n_finite > nv / 2,
+          "%s: 6 seeds at values 0..%.3g: max relative "
+          "difference to the min over single runs %.2g (<= 1e-12) over %zu vertices",
+          name, 0.2 * size, err, n_finite);
     geob_mesh_free(mesh);
 }
 
@@ -1009,11 +1058,13 @@ static void test_eval_case(const char *dir, const char *name, size_t max_sources
     double seconds = geob_seconds() - t0;
     CHECK(n_sources == max_sources && compared > 100 && over == 0,
           "%s: %zu pairs from %zu sources against holed_dist (CGAL): max relative difference "
-          "%.3g (<= 1e-9), %zu over; %.3f s a source with the paths", name, compared,
-          n_sources, worst, over, seconds / (double)n_sources);
-    CHECK(rim_differ == 0, "%s: paths as long as their distance, and m_h equal to the rim "
+          "%.3g (<= 1e-9), %zu over; %.3f s a source with the paths",
+          name, compared, n_sources, worst, over, seconds / (double)n_sources);
+    CHECK(rim_differ == 0,
+          "%s: paths as long as their distance, and m_h equal to the rim "
           "edges the reference path runs along (exact_path_boundary_edges), for %zu of %zu "
-          "pairs", name, n_rim_known - rim_differ, n_rim_known);
+          "pairs",
+          name, n_rim_known - rim_differ, n_rim_known);
     free(dist);
     free(done);
     geob_exact_workspace_free(ws);
@@ -1090,9 +1141,9 @@ static void test_degenerate_sheets(void)
               "%s: %zu sheets, %zu vertices moved, %zu runs, %zu comparisons: %zu off the "
               "straight segment (worst %.2g), %zu asymmetric (%.2g), %zu past the triangle "
               "inequality (%.2g), %zu longer than a traced path (%.2g), %zu failed calls%s%s",
-              names[k], sheets, moved, r.n_sources, r.n_compared, r.flat, r.worst_flat,
-              r.symmetry, r.worst_symmetry, r.triangle, r.worst_triangle, r.path,
-              r.worst_path, r.failed, r.first[0] ? "; first: " : "", r.first);
+              names[k], sheets, moved, r.n_sources, r.n_compared, r.flat, r.worst_flat, r.symmetry,
+              r.worst_symmetry, r.triangle, r.worst_triangle, r.path, r.worst_path, r.failed,
+              r.first[0] ? "; first: " : "", r.first);
     }
 }
 
@@ -1109,17 +1160,20 @@ static void test_sheets_that_broke(void)
     static const struct {
         uint64_t seed;
         sheet_defect kind;
-    } cases[] = {{376, SHEET_NEEDLE},       {91, SHEET_NEEDLE},        {33, SHEET_NEEDLE},
-                 {587, SHEET_DEFECT_COUNT}, {997, SHEET_DEFECT_COUNT}, {439, SHEET_DEFECT_COUNT},
-                 {464, SHEET_DEFECT_COUNT}, {480, SHEET_DEFECT_COUNT}, {13700, SHEET_DEFECT_COUNT},
-                 {808, SHEET_DEFECT_COUNT}, {4474, SHEET_DEFECT_COUNT}, {5309, SHEET_DEFECT_COUNT},
-                 {4666, SHEET_DEFECT_COUNT}, {6784, SHEET_DEFECT_COUNT}, {99, SHEET_NEEDLE},
-                 {170, SHEET_NEEDLE},       {270, SHEET_NEEDLE}};
+    } cases[] = {{376, SHEET_NEEDLE},         {91, SHEET_NEEDLE},
+                 {33, SHEET_NEEDLE},          {587, SHEET_DEFECT_COUNT},
+                 {997, SHEET_DEFECT_COUNT},   {439, SHEET_DEFECT_COUNT},
+                 {464, SHEET_DEFECT_COUNT},   {480, SHEET_DEFECT_COUNT},
+                 {13700, SHEET_DEFECT_COUNT}, {808, SHEET_DEFECT_COUNT},
+                 {4474, SHEET_DEFECT_COUNT},  {5309, SHEET_DEFECT_COUNT},
+                 {4666, SHEET_DEFECT_COUNT},  {6784, SHEET_DEFECT_COUNT},
+                 {99, SHEET_NEEDLE},          {170, SHEET_NEEDLE},
+                 {270, SHEET_NEEDLE}};
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
         exact_properties r;
         memset(&r, 0, sizeof r);
-        degenerate_sheet sheet = shape_degenerate_sheet(cases[k].seed, cases[k].seed % 2 == 1,
-                                                        cases[k].kind);
+        degenerate_sheet sheet =
+            shape_degenerate_sheet(cases[k].seed, cases[k].seed % 2 == 1, cases[k].kind);
         check_exact_properties(&sheet, 8, cases[k].seed, &r);
         CHECK(sheet.mesh != NULL && r.n_sources == 8 && exact_properties_violations(&r) == 0,
               "sheet %llu: %zu runs, %zu comparisons, %zu violations%s%s",
@@ -1173,9 +1227,11 @@ static void test_repro_caps(void)
                 over += rel > 1e-12;
             }
         }
-        CHECK(failed == 0 && over == 0, "%s: distances from 4 vertices (the cap's among them), "
+        CHECK(failed == 0 && over == 0,
+              "%s: distances from 4 vertices (the cap's among them), "
               "paths traced to every vertex, each within 1e-12 of the straight segment "
-              "(worst %.2g, %zu over, %zu runs failed)", sheets[k], worst, over, failed);
+              "(worst %.2g, %zu over, %zu runs failed)",
+              sheets[k], worst, over, failed);
         free(dist);
         free(m);
         free(mh);
@@ -1217,14 +1273,17 @@ static void test_repro_caps(void)
         pairs++;
     }
     fclose(tf);
-    CHECK(pairs == 4 && off == 0, "incomplete.ply: %zu pairs against CGAL's holed geodesic, "
-          "worst %.2g (%zu past 1e-12)", pairs, worst, off);
+    CHECK(pairs == 4 && off == 0,
+          "incomplete.ply: %zu pairs against CGAL's holed geodesic, "
+          "worst %.2g (%zu past 1e-12)",
+          pairs, worst, off);
     size_t failed = 0, runs = 0;
     for (size_t s = 0; mesh && s < n; s += 7, runs++)
         failed += geob_exact_distance(mesh, (geob_id)s, NULL, ws, dist, m, mh) != GEOB_OK;
-    CHECK(mesh && failed == 0, "incomplete.ply: %zu sources (every 7th vertex, 840 and 882 "
-          "among them), every vertex's path traced: %zu failed (%s)", runs, failed,
-          failed ? geob_errmsg() : "none");
+    CHECK(mesh && failed == 0,
+          "incomplete.ply: %zu sources (every 7th vertex, 840 and 882 "
+          "among them), every vertex's path traced: %zu failed (%s)",
+          runs, failed, failed ? geob_errmsg() : "none");
     free(dist);
     free(m);
     free(mh);
@@ -1268,8 +1327,10 @@ static void test_several_sources(void)
         beyond += want > 0.5 + 1e-9 && d[v] < INFINITY;
         wrong += want < 0.5 - 1e-9 && !(fabs(d[v] - want) <= 1e-12 * want + 1e-15);
     }
-    CHECK(beyond == 0 && wrong == 0, "stop_radius 0.5: inf beyond it (%zu not), the distance "
-          "within (%zu not)", beyond, wrong);
+    CHECK(beyond == 0 && wrong == 0,
+          "stop_radius 0.5: inf beyond it (%zu not), the distance "
+          "within (%zu not)",
+          beyond, wrong);
     const geob_id bad[] = {0, (geob_id)n};
     CHECK_STATUS(geob_exact_distance_from(grid, bad, 2, NULL, ws, d), GEOB_EINVAL,
                  "source 1 is vertex");
@@ -1286,15 +1347,15 @@ static void test_path_places(void)
 {
     printf("-- where a path's points lie\n");
     geob_mesh *plane = shape_holed_plane(20, 1.0, 0.3);
-    geob_id s = shape_nearest_vertex(plane, -0.8, 0.0, 0), t = shape_nearest_vertex(plane, 0.8,
-                                                                                     0.05, 0);
+    geob_id s = shape_nearest_vertex(plane, -0.8, 0.0, 0),
+            t = shape_nearest_vertex(plane, 0.8, 0.05, 0);
     run r = exact_from(plane, s, 0);
     geob_exact_path_info info;
     geob_exact_path(plane, r.ws, t, NULL, 0, &info);
     double *xyz = malloc(3 * info.n_points * sizeof *xyz);
     geob_id *ends = malloc(2 * info.n_points * sizeof *ends);
-    CHECK_STATUS(geob_exact_path_places(plane, r.ws, t, xyz, ends, info.n_points, &info),
-                 GEOB_OK, NULL);
+    CHECK_STATUS(geob_exact_path_places(plane, r.ws, t, xyz, ends, info.n_points, &info), GEOB_OK,
+                 NULL);
     const double *x = geob_mesh_coords(plane);
     double worst = 0;
     for (size_t k = 0; k < info.n_points; k++) {

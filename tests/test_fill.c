@@ -37,7 +37,7 @@ static void check_keeps_scan(const geob_mesh *scan, const geob_fill *fill, const
     const geob_mesh *m = geob_fill_mesh(fill);
     size_t nv = geob_mesh_n_verts(scan), nf = geob_mesh_n_faces(scan);
     CHECK(geob_fill_n_scan_verts(fill) == nv && geob_fill_n_scan_faces(fill) == nf &&
-          geob_mesh_n_verts(m) >= nv && geob_mesh_n_faces(m) >= nf,
+              geob_mesh_n_verts(m) >= nv && geob_mesh_n_faces(m) >= nf,
           "%s: %zu scan vertices and %zu faces first, of %zu and %zu", what, nv, nf,
           geob_mesh_n_verts(m), geob_mesh_n_faces(m));
     CHECK(memcmp(geob_mesh_coords(m), geob_mesh_coords(scan), 3 * nv * sizeof(double)) == 0,
@@ -45,7 +45,7 @@ static void check_keeps_scan(const geob_mesh *scan, const geob_fill *fill, const
     CHECK(memcmp(geob_mesh_faces(m), geob_mesh_faces(scan), 3 * nf * sizeof(geob_id)) == 0,
           "%s: the scan's faces come first, in order", what);
     CHECK(geob_mesh_n_nonmanifold_edges(m) <= geob_mesh_n_nonmanifold_edges(scan) &&
-          geob_mesh_n_nonmanifold_vertices(m) <= geob_mesh_n_nonmanifold_vertices(scan),
+              geob_mesh_n_nonmanifold_vertices(m) <= geob_mesh_n_nonmanifold_vertices(scan),
           "%s: non-manifold edges %zu (scan %zu), vertices %zu (scan %zu)", what,
           geob_mesh_n_nonmanifold_edges(m), geob_mesh_n_nonmanifold_edges(scan),
           geob_mesh_n_nonmanifold_vertices(m), geob_mesh_n_nonmanifold_vertices(scan));
@@ -53,9 +53,9 @@ static void check_keeps_scan(const geob_mesh *scan, const geob_fill *fill, const
     CHECK(geob_mesh_n_rim_loops(m) <= open + 0,
           "%s: %zu rim loops left in the filled mesh, %zu loops reported open", what,
           geob_mesh_n_rim_loops(m), open);
-    CHECK(geob_mesh_problem_count(m, GEOB_PROBLEM_REPEATED_VERTEX) == 0 && geob_mesh_n_errors(m) ==
-          geob_mesh_n_errors(scan), "%s: no face repeats a vertex; errors %zu as in the scan",
-          what, geob_mesh_n_errors(m));
+    CHECK(geob_mesh_problem_count(m, GEOB_PROBLEM_REPEATED_VERTEX) == 0 &&
+              geob_mesh_n_errors(m) == geob_mesh_n_errors(scan),
+          "%s: no face repeats a vertex; errors %zu as in the scan", what, geob_mesh_n_errors(m));
 }
 
 static void test_planar_hole(void)
@@ -80,11 +80,10 @@ static void test_planar_hole(void)
                   "the hole (loop %zu, %zu rim edges): filled, %zu vertices and %zu faces added",
                   r.loop, r.n_rim_edges, r.n_verts_added, r.n_faces_added);
         else
-            CHECK(!r.filled && r.n_rim_edges == 80 &&
-                  strstr(r.reason, "would lie on scan face") &&
-                  strstr(r.reason, "the scan's outer border, not a hole"),
-                  "the outer border (loop %zu, %zu rim edges): open, \"%s\"", r.loop,
-                  r.n_rim_edges, r.reason);
+            CHECK(!r.filled && r.n_rim_edges == 80 && strstr(r.reason, "would lie on scan face") &&
+                      strstr(r.reason, "the scan's outer border, not a hole"),
+                  "the outer border (loop %zu, %zu rim edges): open, \"%s\"", r.loop, r.n_rim_edges,
+                  r.reason);
     }
     check_keeps_scan(scan, fill, "square hole");
     const geob_mesh *m = geob_fill_mesh(fill);
@@ -98,11 +97,14 @@ static void test_planar_hole(void)
     const geob_id *t = geob_mesh_faces(m);
     for (size_t f = geob_fill_n_scan_faces(fill); f < geob_mesh_n_faces(m); f++)
         for (int k = 0; k < 3; k++) {
-            const double *p = x + 3 * (size_t)t[3 * f + k], *q = x + 3 * (size_t)t[3 * f + (k + 1) % 3];
+            const double *p = x + 3 * (size_t)t[3 * f + k],
+                         *q = x + 3 * (size_t)t[3 * f + (k + 1) % 3];
             longest = fmax(longest, hypot(p[0] - q[0], p[1] - q[1]));
         }
-    CHECK(longest < 0.25, "patch edges refined to the scan's scale: longest %.4g (scan 0.1, "
-          "diagonals 0.141)", longest);
+    CHECK(longest < 0.25,
+          "patch edges refined to the scan's scale: longest %.4g (scan 0.1, "
+          "diagonals 0.141)",
+          longest);
 
     const double ends[][4] = {{-0.8, 0.0, 0.8, 0.0}, {-0.8, -0.3, 0.7, 0.5}, {0.0, -0.9, 0.1, 0.9}};
     for (size_t i = 0; i < sizeof ends / sizeof *ends; i++) {
@@ -114,8 +116,9 @@ static void test_planar_hole(void)
         double on_scan = fmm_between(scan, a, b), on_fill = fmm_between(m, a, b);
         CHECK(fabs(on_fill - straight) <= 0.005 * straight,
               "across the hole (%g,%g)-(%g,%g): filled %.6f, straight %.6f (%.3f %%), on the scan "
-              "%.6f", pa[0], pa[1], pb[0], pb[1], on_fill, straight,
-              100 * (on_fill / straight - 1), on_scan);
+              "%.6f",
+              pa[0], pa[1], pb[0], pb[1], on_fill, straight, 100 * (on_fill / straight - 1),
+              on_scan);
     }
     geob_fill_free(fill);
 
@@ -125,7 +128,8 @@ static void test_planar_hole(void)
     o.fixed_rings = 1;
     o.cotangent = 0;
     CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_OK, NULL);
-    CHECK(fill && geob_fill_n_filled(fill) == 1, "uniform weights, rim alone held: the hole filled");
+    CHECK(fill && geob_fill_n_filled(fill) == 1,
+          "uniform weights, rim alone held: the hole filled");
     geob_fill_free(fill);
     o.fair = 0;
     CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_OK, NULL);
@@ -176,18 +180,20 @@ static void test_crossing_patch(void)
             char want[64];
             snprintf(want, sizeof want, "it crosses scan face %zu", nf);
             CHECK(r.filled && n_pairs > 0 && first && strcmp(first, want) == 0,
-                  "the hole (loop %zu): filled, crossing the standing triangle in %zu face pairs (\"%s\")",
+                  "the hole (loop %zu): filled, crossing the standing triangle in %zu face "
+                  "pairs (\"%s\")",
                   k, n_pairs, first ? first : "(null)");
         } else
             CHECK(!r.filled && n_pairs == 0 && first && !first[0],
                   "loop %zu (%zu rim edges, the border or the fin's): open, no crossings "
-                  "reported (\"%s\")", k, r.n_rim_edges, r.reason);
+                  "reported (\"%s\")",
+                  k, r.n_rim_edges, r.reason);
     }
     CHECK(geob_fill_n_filled(fill) == 1 && geob_fill_n_crossing(fill) == 1,
           "1 loop filled, 1 with crossings (%zu, %zu)", geob_fill_n_filled(fill),
           geob_fill_n_crossing(fill));
-    CHECK_STATUS(geob_fill_loop_crossings(fill, geob_fill_n_loops(fill), NULL, NULL),
-                 GEOB_EINVAL, "fill loop");
+    CHECK_STATUS(geob_fill_loop_crossings(fill, geob_fill_n_loops(fill), NULL, NULL), GEOB_EINVAL,
+                 "fill loop");
     check_keeps_scan(scan, fill, "crossed hole");
     /* geodesics across the hole pass the strip by, as if it were not there */
     const geob_mesh *m = geob_fill_mesh(fill);
@@ -212,8 +218,8 @@ static void test_crossing_patch(void)
     if (fill && hole != GEOB_NONE)
         geob_fill_loop_report(fill, hole, &r);
     CHECK(fill && !r.filled && geob_fill_n_filled(fill) == 0 && geob_fill_n_crossing(fill) == 0 &&
-          strstr(r.reason, "would cross the scan or itself in") &&
-          strstr(r.reason, "keep_crossing = 0"),
+              strstr(r.reason, "would cross the scan or itself in") &&
+              strstr(r.reason, "keep_crossing = 0"),
           "keep_crossing = 0: the hole left open, \"%s\"", r.reason);
     geob_fill_free(fill);
     o.keep_crossing = 2;
@@ -238,7 +244,8 @@ static geob_mesh *mesh_without(geob_mesh *mesh, face_cut cut, const double *para
         map[v] = GEOB_NONE;
     for (size_t f = 0; f < nf; f++) {
         const geob_id *c = t + 3 * f;
-        const double *corner[3] = {x + 3 * (size_t)c[0], x + 3 * (size_t)c[1], x + 3 * (size_t)c[2]};
+        const double *corner[3] = {x + 3 * (size_t)c[0], x + 3 * (size_t)c[1],
+                                   x + 3 * (size_t)c[2]};
         if (cut(corner, param))
             continue;
         for (int k = 0; k < 3; k++) {
@@ -356,7 +363,8 @@ static void test_patches_cross(void)
     CHECK(holes == 2 && crossing == 1 && other == 1 &&
               geob_fill_loop_joined(fill, 0) == GEOB_FILL_NO_LOOP,
           "two holes filled (%zu), the second patch crossing the first (%zu with crossings, "
-          "%zu naming another patch)", holes, crossing, other);
+          "%zu naming another patch)",
+          holes, crossing, other);
     geob_fill_free(fill);
     geob_mesh_free(scan);
 }
@@ -371,8 +379,8 @@ static void test_joined_loops(void)
 {
     printf("-- loops that bound one missing region get one patch\n");
     const double annulus[4] = {1.0, 1.0, 0.3, 0.7};
-    geob_mesh *island = mesh_without(shape_grid(41, 41, 2.0, 2.0, 0, 1, 1), in_square_annulus,
-                                     annulus);
+    geob_mesh *island =
+        mesh_without(shape_grid(41, 41, 2.0, 2.0, 0, 1, 1), in_square_annulus, annulus);
     geob_fill *fill = NULL;
     CHECK_STATUS(geob_fill_create(island, NULL, &fill), GEOB_OK, NULL);
     size_t outer = GEOB_FILL_NO_LOOP, inner = GEOB_FILL_NO_LOOP;
@@ -388,20 +396,21 @@ static void test_joined_loops(void)
     if (fill && outer != GEOB_FILL_NO_LOOP)
         geob_fill_loop_crossings(fill, outer < inner ? outer : inner, &n_pairs, NULL);
     CHECK(fill && outer != GEOB_FILL_NO_LOOP && inner != GEOB_FILL_NO_LOOP &&
-          geob_fill_loop_joined(fill, outer) == inner &&
-          geob_fill_loop_joined(fill, inner) == outer && n_pairs == 0,
+              geob_fill_loop_joined(fill, outer) == inner &&
+              geob_fill_loop_joined(fill, inner) == outer && n_pairs == 0,
           "an island: the hole's loop (%zu) and the island's (%zu) joined, %zu crossings", outer,
           inner, n_pairs);
     if (fill) {
         const geob_mesh *m = geob_fill_mesh(fill);
         size_t nv = geob_mesh_n_verts(island);
         CHECK(geob_mesh_n_components(island) == 2 && geob_mesh_n_components(m) == 1 &&
-              geob_mesh_n_rim_loops(m) == 1,
+                  geob_mesh_n_rim_loops(m) == 1,
               "the island: %zu components, filled %zu; %zu rim loop left (the border)",
-              geob_mesh_n_components(island), geob_mesh_n_components(m),
-              geob_mesh_n_rim_loops(m));
+              geob_mesh_n_components(island), geob_mesh_n_components(m), geob_mesh_n_rim_loops(m));
         check_keeps_scan(island, fill, "island");
-        const double ends[][4] = {{0.1, 1.0, 1.0, 1.0}, {0.15, 0.15, 1.1, 0.9}, {1.9, 1.5, 1.05, 1.0}};
+        const double ends[][4] = {{0.1, 1.0, 1.0, 1.0},
+                                  {0.15, 0.15, 1.1, 0.9},
+                                  {1.9, 1.5, 1.05, 1.0}};
         for (size_t i = 0; i < sizeof ends / sizeof *ends; i++) {
             geob_id a = shape_nearest_vertex_of(m, nv, ends[i][0], ends[i][1], 0);
             geob_id b = shape_nearest_vertex_of(m, nv, ends[i][2], ends[i][3], 0);
@@ -409,7 +418,8 @@ static void test_joined_loops(void)
             double straight = hypot(pa[0] - pb[0], pa[1] - pb[1]), on_fill = fmm_between(m, a, b);
             CHECK(fabs(on_fill - straight) <= 0.005 * straight,
                   "onto the island, vertices %u-%u: filled %.6f, straight %.6f (%.3f %%), on the "
-                  "scan %g", a, b, on_fill, straight, 100 * (on_fill / straight - 1),
+                  "scan %g",
+                  a, b, on_fill, straight, 100 * (on_fill / straight - 1),
                   fmm_between(island, a, b));
         }
     }
@@ -422,9 +432,10 @@ static void test_joined_loops(void)
     if (fill) {
         const geob_mesh *m = geob_fill_mesh(fill);
         CHECK(geob_fill_n_loops(fill) == 2 && geob_fill_loop_joined(fill, 0) == 1 &&
-              geob_mesh_n_components(halves) == 2 && geob_mesh_n_components(m) == 1,
+                  geob_mesh_n_components(halves) == 2 && geob_mesh_n_components(m) == 1,
               "a sphere without its equatorial band: its 2 loops joined (%zu), %zu components, "
-              "filled %zu", geob_fill_loop_joined(fill, 0), geob_mesh_n_components(halves),
+              "filled %zu",
+              geob_fill_loop_joined(fill, 0), geob_mesh_n_components(halves),
               geob_mesh_n_components(m));
         check_keeps_scan(halves, fill, "halves");
         /* pole to pole along a meridian: half the great circle */
@@ -441,15 +452,17 @@ static void test_joined_loops(void)
 
     /* two square holes side by side */
     const double left[4] = {0.6, 1.0, -1, 0.2}, right[4] = {1.4, 1.0, -1, 0.2};
-    geob_mesh *two = mesh_without(mesh_without(shape_grid(41, 41, 2.0, 2.0, 0, 1, 1),
-                                               in_square_annulus, left),
-                                  in_square_annulus, right);
+    geob_mesh *two =
+        mesh_without(mesh_without(shape_grid(41, 41, 2.0, 2.0, 0, 1, 1), in_square_annulus, left),
+                     in_square_annulus, right);
     CHECK_STATUS(geob_fill_create(two, NULL, &fill), GEOB_OK, NULL);
     size_t joined = 0, filled = fill ? geob_fill_n_filled(fill) : 0;
     for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++)
         joined += geob_fill_loop_joined(fill, k) != GEOB_FILL_NO_LOOP;
-    CHECK(fill && filled == 2 && joined == 0, "two holes side by side: capped each (%zu filled, "
-          "%zu joined)", filled, joined);
+    CHECK(fill && filled == 2 && joined == 0,
+          "two holes side by side: capped each (%zu filled, "
+          "%zu joined)",
+          filled, joined);
     geob_fill_free(fill);
     geob_mesh_free(two);
 
@@ -462,8 +475,8 @@ static void test_joined_loops(void)
     for (size_t k = 0; fill && k < geob_fill_n_loops(fill); k++)
         joined += geob_fill_loop_joined(fill, k) != GEOB_FILL_NO_LOOP;
     CHECK(fill && geob_fill_n_loops(fill) == 2 && filled == 2 && joined == 0,
-          "a dome's border and the hole in it: capped each (%zu of %zu filled, %zu joined)",
-          filled, fill ? geob_fill_n_loops(fill) : 0, joined);
+          "a dome's border and the hole in it: capped each (%zu of %zu filled, %zu joined)", filled,
+          fill ? geob_fill_n_loops(fill) : 0, joined);
     geob_fill_free(fill);
     geob_mesh_free(holed_dome);
 }
@@ -499,16 +512,17 @@ static void test_sphere_cap(void)
     for (size_t i = 0; i < sizeof az / sizeof *az; i++) {
         double th = 45.0 * SHAPE_PI / 180.0;
         geob_id a = shape_nearest_vertex_of(m, n, radius * sin(th) * cos(az[i][0]),
-                                   radius * sin(th) * sin(az[i][0]), radius * cos(th));
+                                            radius * sin(th) * sin(az[i][0]), radius * cos(th));
         geob_id b = shape_nearest_vertex_of(m, n, radius * sin(th) * cos(az[i][1]),
-                                   radius * sin(th) * sin(az[i][1]), radius * cos(th));
+                                            radius * sin(th) * sin(az[i][1]), radius * cos(th));
         const double *pa = x + 3 * (size_t)a, *pb = x + 3 * (size_t)b;
         double cosang = (pa[0] * pb[0] + pa[1] * pb[1] + pa[2] * pb[2]) / (radius * radius);
         double great = radius * acos(fmax(-1.0, fmin(1.0, cosang)));
         double on_scan = fmm_between(scan, a, b), on_fill = fmm_between(m, a, b);
         CHECK(fabs(on_fill - great) <= 0.01 * great,
               "across the cap, vertices %u-%u: filled %.5f, great circle %.5f (%.3f %%), on the "
-              "scan %.5f (%.2f %%)", a, b, on_fill, great, 100 * (on_fill / great - 1), on_scan,
+              "scan %.5f (%.2f %%)",
+              a, b, on_fill, great, 100 * (on_fill / great - 1), on_scan,
               100 * (on_scan / great - 1));
     }
     geob_fill_free(fill);
@@ -574,8 +588,8 @@ static void test_bowtie_and_nonmanifold(void)
             else
                 CHECK(r.filled && r.n_rim_edges == 8 && r.n_faces_added >= 4,
                       "the loop through the bow-tie twice (loop %zu, %zu rim edges) is cut there "
-                      "and both parts filled: %zu faces added", r.loop, r.n_rim_edges,
-                      r.n_faces_added);
+                      "and both parts filled: %zu faces added",
+                      r.loop, r.n_rim_edges, r.n_faces_added);
         }
         check_keeps_scan(scan, fill, "bow-tie");
         CHECK(geob_mesh_n_nonmanifold_vertices(geob_fill_mesh(fill)) == 0,
@@ -627,14 +641,15 @@ static void test_bowtie_and_nonmanifold(void)
                 CHECK(!r.filled, "fins: the outer border (loop %zu): open, \"%s\"", r.loop,
                       r.reason);
             else if (rl.closed)
-                CHECK(r.filled && r.reason[0] == '\0', "fins: loop %zu (%zu rim edges, "
-                      "closed) filled, %zu faces added", r.loop, r.n_rim_edges,
-                      r.n_faces_added);
+                CHECK(r.filled && r.reason[0] == '\0',
+                      "fins: loop %zu (%zu rim edges, "
+                      "closed) filled, %zu faces added",
+                      r.loop, r.n_rim_edges, r.n_faces_added);
             else
-                CHECK(!r.filled && strstr(r.reason, "a fin, not a hole") &&
-                          r.n_faces_added == 0, "fins: loop %zu (%zu rim edges, an open "
-                      "chain) left open, %zu faces added: \"%s\"", r.loop, r.n_rim_edges,
-                      r.n_faces_added, r.reason);
+                CHECK(!r.filled && strstr(r.reason, "a fin, not a hole") && r.n_faces_added == 0,
+                      "fins: loop %zu (%zu rim edges, an open "
+                      "chain) left open, %zu faces added: \"%s\"",
+                      r.loop, r.n_rim_edges, r.n_faces_added, r.reason);
         }
         if (fill) {
             const geob_mesh *m = geob_fill_mesh(fill);
@@ -642,14 +657,16 @@ static void test_bowtie_and_nonmanifold(void)
             size_t on_uw = 0, twins = 0;
             for (size_t f = 0; f < geob_mesh_n_faces(m); f++) {
                 const geob_id *c = t + 3 * f;
-                on_uw += (c[0] == u || c[1] == u || c[2] == u) &&
-                         (c[0] == w || c[1] == w || c[2] == w);
+                on_uw +=
+                    (c[0] == u || c[1] == u || c[2] == u) && (c[0] == w || c[1] == w || c[2] == w);
                 /* a fin runs u -> w -> tip; its twin must run w -> u -> tip */
                 for (int r = 0; f >= nf + 2 && r < 3; r++)
                     twins += c[r] == w && c[(r + 1) % 3] == u && c[(r + 2) % 3] >= nv;
             }
-            CHECK(twins == 0 && on_uw == 3, "fins: no reversed twin of a fin (%zu), edge "
-                  "%u-%u with its %zu scan faces only", twins, u, w, on_uw);
+            CHECK(twins == 0 && on_uw == 3,
+                  "fins: no reversed twin of a fin (%zu), edge "
+                  "%u-%u with its %zu scan faces only",
+                  twins, u, w, on_uw);
             check_keeps_scan(finned, fill, "fins");
         }
         geob_fill_free(fill);
@@ -698,8 +715,8 @@ static void test_bowtie_and_nonmanifold(void)
             CHECK(r.n_rim_edges == 1 && !r.filled && strstr(r.reason, "a fin, not a hole") &&
                       twins == 0 && geob_mesh_n_faces(m) == nf + 1,
                   "fin: its rim edge %u-%u (loop %zu) left open, \"%s\"; no reversed twin "
-                  "(%zu), %zu faces in all", a, b, r.loop, r.reason, twins,
-                  geob_mesh_n_faces(m));
+                  "(%zu), %zu faces in all",
+                  a, b, r.loop, r.reason, twins, geob_mesh_n_faces(m));
             check_keeps_scan(fin, fill, "fin");
         }
         geob_fill_free(fill);
@@ -722,11 +739,11 @@ static void test_bad_input(void)
         CHECK(geob_fill_n_loops(fill) == 0 && geob_fill_n_filled(fill) == 0,
               "a closed mesh: nothing to fill (0 loops)");
         CHECK(geob_mesh_n_verts(m) == geob_mesh_n_verts(closed) &&
-              geob_mesh_n_faces(m) == geob_mesh_n_faces(closed) &&
-              memcmp(geob_mesh_coords(m), geob_mesh_coords(closed),
-                     3 * geob_mesh_n_verts(m) * sizeof(double)) == 0 &&
-              memcmp(geob_mesh_faces(m), geob_mesh_faces(closed),
-                     3 * geob_mesh_n_faces(m) * sizeof(geob_id)) == 0,
+                  geob_mesh_n_faces(m) == geob_mesh_n_faces(closed) &&
+                  memcmp(geob_mesh_coords(m), geob_mesh_coords(closed),
+                         3 * geob_mesh_n_verts(m) * sizeof(double)) == 0 &&
+                  memcmp(geob_mesh_faces(m), geob_mesh_faces(closed),
+                         3 * geob_mesh_n_faces(m) * sizeof(geob_id)) == 0,
               "its fill's mesh equals it: %zu vertices, %zu faces", geob_mesh_n_verts(m),
               geob_mesh_n_faces(m));
         geob_fill_loop r;
@@ -770,7 +787,7 @@ static void test_bad_input(void)
         geob_fill_loop r;
         geob_fill_loop_report(fill, 0, &r);
         CHECK(!r.filled && strstr(r.reason, "more than max_loop_edges = 31") &&
-              geob_mesh_n_verts(geob_fill_mesh(fill)) == geob_mesh_n_verts(scan),
+                  geob_mesh_n_verts(geob_fill_mesh(fill)) == geob_mesh_n_verts(scan),
               "a loop of 32 edges with max_loop_edges 31: open, \"%s\"", r.reason);
         geob_fill_free(fill);
     }
@@ -811,7 +828,8 @@ static void test_cancel_and_alloc_failures(void)
     CHECK_STATUS(geob_fill_create(scan, &o, &done), GEOB_OK, NULL);
     CHECK(log.calls == 3 && log.ordered && log.last == 1.0,
           "progress: %d reports (one per loop and the end), GEOB_STAGE_FILL, fractions never "
-          "falling, the last %g", log.calls, log.last);
+          "falling, the last %g",
+          log.calls, log.last);
     geob_fill_free(done);
     o.progress = stop_at_once;
     geob_fill *fill = (geob_fill *)1;
@@ -903,7 +921,8 @@ static void test_collinear_rim(void)
             worst = fmax(worst, patch_face_shape(&p, f));
         CHECK(st == GEOB_OK && p.n_faces == n - 2 && worst < 10,
               "a square hole of %zu rim edges (%d collinear a side): %zu triangles, worst aspect "
-              "R/(2r) %.3g (< 10)", n, 2 * cells + 1, p.n_faces, worst);
+              "R/(2r) %.3g (< 10)",
+              n, 2 * cells + 1, p.n_faces, worst);
         fill_patch_release(&p);
         geob_mesh_free(scan);
     }
@@ -922,8 +941,9 @@ static void test_work_limits(void)
     } cases[] = {
         {"refined_verts", fill_default_limits, "its refinement runs away: "},
         {"refine_steps", fill_default_limits, "its refinement does not settle: "},
-        {"fair_entries", fill_default_limits, "too degenerate to fair: 34 system entries per "
-                                              "unknown (limit 1)"},
+        {"fair_entries", fill_default_limits,
+         "too degenerate to fair: 34 system entries per "
+         "unknown (limit 1)"},
         {"fair_flops", fill_default_limits, "too degenerate to fair: factorising its system"},
         {"check_visits", fill_default_limits, "its patch's triangles are too uneven to check"},
     };
@@ -950,8 +970,10 @@ static void test_work_limits(void)
     }
     geob_fill *fill = NULL;
     CHECK_STATUS(geob_fill_create(scan, NULL, &fill), GEOB_OK, NULL);
-    CHECK(fill && geob_fill_n_filled(fill) == 1, "the bounds put back: the hole fills again "
-          "(%zu filled)", fill ? geob_fill_n_filled(fill) : 0);
+    CHECK(fill && geob_fill_n_filled(fill) == 1,
+          "the bounds put back: the hole fills again "
+          "(%zu filled)",
+          fill ? geob_fill_n_filled(fill) : 0);
     geob_fill_free(fill);
     geob_mesh_free(scan);
 }
@@ -994,13 +1016,15 @@ static void test_real_scans(void)
                 closed_filled += rl.closed && r.filled;
             }
             printf("     %s: %zu of %zu closed loops filled, %zu of %zu open chains (closed "
-                   "across non-manifold edges), in %.2f s\n", names[i], closed_filled, closed,
-                   filled - closed_filled, n_loops - closed, seconds);
+                   "across non-manifold edges), in %.2f s\n",
+                   names[i], closed_filled, closed, filled - closed_filled, n_loops - closed,
+                   seconds);
             /* fins (a loop of three the scan already closes) are not holes */
             size_t fins = geob_fill_n_fins(fill);
             CHECK(filled >= 0.95 * (double)(n_loops - fins),
                   "%s: %zu of %zu rim loops filled, %zu fins left alone (>= 95 %% of the "
-                  "others)", names[i], filled, n_loops, fins);
+                  "others)",
+                  names[i], filled, n_loops, fins);
             check_keeps_scan(scan, fill, names[i]);
         }
         geob_fill_free(fill);

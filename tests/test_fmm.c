@@ -91,14 +91,17 @@ static void test_plane(void)
     errors e = plane_errors(grid, s, &f, 0);
     /* the point-source update reconstructs the source exactly from exact values, so on
      * a plane only rounding remains (values ~1, 1e-13 leaves room for 1e3 roundings) */
-    CHECK(e.max < 1e-12, "regular grid, point source: max |fmm - euclid| = %.3g (< 1e-12: exact "
-          "up to rounding)", e.max);
+    CHECK(e.max < 1e-12,
+          "regular grid, point source: max |fmm - euclid| = %.3g (< 1e-12: exact "
+          "up to rounding)",
+          e.max);
     field fp = march(grid, s, GEOB_FMM_PLANAR, 1);
     errors ep = plane_errors(grid, s, &fp, 0);
     /* first order: the planar front's error grows like h log(r / h); h = 0.05 */
     CHECK(ep.max < 0.5 * 0.05 && ep.max > 1e-4,
           "regular grid, planar (Kimmel-Sethian): max error %.4f, mean %.4f (first order: "
-          "between 1e-4 and h/2 = 0.025)", ep.max, ep.mean);
+          "between 1e-4 and h/2 = 0.025)",
+          ep.max, ep.mean);
     field_free(&f);
     field_free(&fp);
     geob_mesh_free(grid);
@@ -108,8 +111,10 @@ static void test_plane(void)
     s = shape_nearest_vertex(jit, centre[0], centre[1], centre[2]);
     f = march(jit, s, GEOB_FMM_POINT_SOURCE, 1);
     e = plane_errors(jit, s, &f, 0);
-    CHECK(e.max_rel < 1e-3, "jittered grid, point source: max error %.3g, max relative %.3g "
-          "(< 1e-3; exact where some stencil sees the source, else an edge step)", e.max, e.max_rel);
+    CHECK(e.max_rel < 1e-3,
+          "jittered grid, point source: max error %.3g, max relative %.3g "
+          "(< 1e-3; exact where some stencil sees the source, else an edge step)",
+          e.max, e.max_rel);
     fp = march(jit, s, GEOB_FMM_PLANAR, 1);
     ep = plane_errors(jit, s, &fp, 0);
     CHECK(ep.max < 0.025, "jittered grid, planar: max error %.4f (< h/2 = 0.025)", ep.max);
@@ -257,15 +262,20 @@ static void test_holed_plane(void)
     }
     CHECK(max_short < 1e-9 && max_rel < 0.005,
           "holed plane: against the around-the-corner length, never shorter (worst %.2g) and at "
-          "most 0.5%% longer (worst %.3f%%)", max_short, 100 * max_rel);
+          "most 0.5%% longer (worst %.3f%%)",
+          max_short, 100 * max_rel);
     CHECK(max_front_rel < 1e-9 && max_shadow_rel < 1e-9,
           "exact in front of the hole (%.2g) and in its shadow behind (%.2g); the excess sits in "
           "the wedges beside the shadow, where fronts from the source and from a corner meet",
           max_front_rel, max_shadow_rel);
-    CHECK(n_hug > 100 && wrong_hug == 0, "m_h > 0 on every vertex whose path runs along a side: "
-          "%zu of %zu wrong", wrong_hug, n_hug);
-    CHECK(n_free > 1000 && wrong_free == 0, "m_h = 0 on every other vertex: %zu of %zu wrong "
-          "(%zu within two cells of the change left out)", wrong_free, n_free, n_band);
+    CHECK(n_hug > 100 && wrong_hug == 0,
+          "m_h > 0 on every vertex whose path runs along a side: "
+          "%zu of %zu wrong",
+          wrong_hug, n_hug);
+    CHECK(n_free > 1000 && wrong_free == 0,
+          "m_h = 0 on every other vertex: %zu of %zu wrong "
+          "(%zu within two cells of the change left out)",
+          wrong_free, n_free, n_band);
 
     /* a point straight behind the hole: around one side, 2 * sqrt(0.5^2 + 1^2) + 1 */
     const double behind[3] = {0.0, 1.5, 0};
@@ -442,7 +452,8 @@ static void test_components_and_stops(void)
     geob_fmm_distance_many(two, src, 1, tgt, 2, NULL, d, 2, w, 2);
     CHECK(d[0] == 1.0 && isinf(d[1]) && w[1] == 0 && w[0] == 0,
           "many: unreachable column inf with weight 0; d(0, 2) = %g along a rim edge, weight "
-          "1 - 1/1 = %g", d[0], w[0]);
+          "1 - 1/1 = %g",
+          d[0], w[0]);
     field_free(&f);
 
     geob_fmm_workspace *ws = NULL;
@@ -450,7 +461,8 @@ static void test_components_and_stops(void)
     double dist[6];
     CHECK_STATUS(geob_fmm_distance(two, 6, NULL, ws, dist, NULL, NULL), GEOB_EINVAL,
                  "source vertex 6 of 6");
-    CHECK_STATUS(geob_fmm_distance(two, 0, NULL, NULL, dist, NULL, NULL), GEOB_EINVAL, "ws is NULL");
+    CHECK_STATUS(geob_fmm_distance(two, 0, NULL, NULL, dist, NULL, NULL), GEOB_EINVAL,
+                 "ws is NULL");
     geob_fmm_options o;
     geob_fmm_options_init(&o);
     o.stop_radius = -1;
@@ -526,10 +538,12 @@ static void test_corridor(void)
     size_t n = geob_mesh_n_verts(grid);
     const double at_source[3] = {0.3, 3.0, 0}, at_foci[2][3] = {{5.5, 1.5, 0}, {5.5, 4.5, 0}};
     geob_id source = shape_nearest_vertex(grid, at_source[0], at_source[1], at_source[2]);
-    geob_id focus[2] = {shape_nearest_vertex(grid, at_foci[0][0], at_foci[0][1], at_foci[0][2]), shape_nearest_vertex(grid, at_foci[1][0], at_foci[1][1], at_foci[1][2])};
+    geob_id focus[2] = {shape_nearest_vertex(grid, at_foci[0][0], at_foci[0][1], at_foci[0][2]),
+                        shape_nearest_vertex(grid, at_foci[1][0], at_foci[1][1], at_foci[1][2])};
     geob_fmm_workspace *ws = NULL;
     geob_fmm_workspace_create(grid, &ws);
-    fmm_march whole = {.stencils = &grid->stencils, .update = GEOB_FMM_POINT_SOURCE,
+    fmm_march whole = {.stencils = &grid->stencils,
+                       .update = GEOB_FMM_POINT_SOURCE,
                        .stop_radius = INFINITY};
     float *to_focus = malloc(n * FMM_FOCI * sizeof *to_focus);
     for (size_t i = 0; i < n * FMM_FOCI; i++)
@@ -590,8 +604,9 @@ static void test_corridor(void)
         CHECK(worst < 1e-9 && near_off == 0 && outside == 0 && ws->n_settled < n / 2,
               "%s: %zu targets as a whole march to %.2g (%zu not bit for bit), every vertex "
               "within the radius bit for bit (%zu differ); %zu of %zu vertices settled, none "
-              "outside the ellipses (%zu)", update ? "planar" : "point source", n_targets,
-              worst, targets_off, near_off, ws->n_settled, n, outside);
+              "outside the ellipses (%zu)",
+              update ? "planar" : "point source", n_targets, worst, targets_off, near_off,
+              ws->n_settled, n, outside);
         free(plain);
     }
     /* an ellipse too short for its targets: they are not reached, which tells the caller
@@ -700,14 +715,16 @@ static void test_eval_case(const char *dir, const char *name)
           "%s: %zu pairs: relative error median %.4f%%, p95 %.4f%%, max %.3f%% (want <= 1%%, 3%%)",
           name, n, 100 * median, 100 * p95, 100 * worst);
     printf("     %s: signed error p1 %+.4f%%, median %+.4f%%, p99 %+.4f%%; too long %zu, too "
-           "short %zu\n", name, 100 * signed_rel[n / 100], 100 * signed_rel[n / 2],
+           "short %zu\n",
+           name, 100 * signed_rel[n / 100], 100 * signed_rel[n / 2],
            100 * signed_rel[n - 1 - n / 100], too_long, too_short);
     /* the tight bounds on fast marching assume it runs at most fmm_slack long */
     geob_query_options qo;
     geob_query_options_init(&qo);
     CHECK(signed_rel[n - 1] <= qo.fmm_slack,
           "%s: the largest excess over the exact geodesic, %+.3f%%, within the default "
-          "fmm_slack of the bounds (%.0f%%)", name, 100 * signed_rel[n - 1], 100 * qo.fmm_slack);
+          "fmm_slack of the bounds (%.0f%%)",
+          name, 100 * signed_rel[n - 1], 100 * qo.fmm_slack);
     free(dist);
     free(rel);
     free(signed_rel);
@@ -779,7 +796,8 @@ static void test_several_sources(void)
     CHECK(worst_apart < 1e-12 && worst < 0.03 && d[sources[1]] == 0 && m[sources[1]] == 0,
           "the nearest of 3 sources: as the nearest's own march away from where fronts meet "
           "(%.2g), %.3g off the nearest segment at worst where they meet (single marches: "
-          "%.2g); a source at 0, no edges", worst_apart, worst, worst_single);
+          "%.2g); a source at 0, no edges",
+          worst_apart, worst, worst_single);
     const geob_id bad[] = {0, (geob_id)n};
     CHECK_STATUS(geob_fmm_distance_from(grid, bad, 2, NULL, ws, d, NULL, NULL), GEOB_EINVAL,
                  "source 1 is vertex");

@@ -71,8 +71,10 @@ static void test_developable(void)
     geob_form_report(form, &r);
     /* the rolled mesh is developable and fast marching exact on it, so a flat
      * configuration of zero stress exists; classical MDS finds it */
-    CHECK(r.normalized_stress < 1e-6, "rolled sheet in R^2: normalised stress %.3g (< 1e-6), "
-          "%d iterations", r.normalized_stress, r.iterations);
+    CHECK(r.normalized_stress < 1e-6,
+          "rolled sheet in R^2: normalised stress %.3g (< 1e-6), "
+          "%d iterations",
+          r.normalized_stress, r.iterations);
     /* the embedded samples keep the sheet's distances */
     const double *x = geob_form_coords(form);
     const geob_id *s = geob_form_samples(form);
@@ -102,7 +104,8 @@ static void test_developable(void)
             double got = hypot(all[2 * v] - x[2 * a], all[2 * v + 1] - x[2 * a + 1]);
             worst_v = fmax(worst_v, fabs(got - want));
         }
-    CHECK(all && same == 80 && worst_v < 1e-2, "geob_form_vertex_coords: the 80 samples' rows "
+    CHECK(all && same == 80 && worst_v < 1e-2,
+          "geob_form_vertex_coords: the 80 samples' rows "
           "theirs (%zu), all %zu vertices at the sheet's distances from 5 samples (worst %.2g)",
           same, n, worst_v);
     geob_form *bare = build(sheet, 0, 2, 3);
@@ -207,7 +210,8 @@ static bool same_fill(const geob_fill *a, const geob_fill *b)
     const geob_mesh *ma = geob_fill_mesh(a), *mb = geob_fill_mesh(b);
     size_t nv = geob_mesh_n_verts(ma), nf = geob_mesh_n_faces(ma);
     if (nv != geob_mesh_n_verts(mb) || nf != geob_mesh_n_faces(mb) ||
-        geob_fill_n_loops(a) != geob_fill_n_loops(b) || geob_fill_n_filled(a) != geob_fill_n_filled(b))
+        geob_fill_n_loops(a) != geob_fill_n_loops(b) ||
+        geob_fill_n_filled(a) != geob_fill_n_filled(b))
         return false;
     if (memcmp(geob_mesh_coords(ma), geob_mesh_coords(mb), 3 * nv * sizeof(double)) != 0 ||
         memcmp(geob_mesh_faces(ma), geob_mesh_faces(mb), 3 * nf * sizeof(geob_id)) != 0)
@@ -253,8 +257,8 @@ static void test_stored_fill(void)
             filled = k;
     }
     CHECK(built && bytes && n_loops == 2 && geob_fill_n_filled(built) == 1 && filled < 2,
-          "a form of the holed plane, its hole (loop %zu of %zu) filled, saved (%ld bytes)",
-          filled, n_loops, n);
+          "a form of the holed plane, its hole (loop %zu of %zu) filled, saved (%ld bytes)", filled,
+          n_loops, n);
     if (!built || !bytes || filled >= n_loops) {
         geob_form_free(form);
         geob_mesh_free(plane);
@@ -285,17 +289,25 @@ static void test_stored_fill(void)
         repair_checksum(changed, (size_t)n);
         CHECK_STATUS(geob_form_load_buffer(changed, (size_t)n, "moved.form", &back), GEOB_OK, NULL);
         if (back)
-            memcpy(p, geob_mesh_coords(geob_fill_mesh(geob_form_fill(back))) +
-                          3 * geob_mesh_n_verts(plane), sizeof p);
-        CHECK(back && p[2] == 0.125, "a stored patch vertex moved to z = 0.125: the loaded fill "
-              "has it there (%g): read, not made again", back ? p[2] : NAN);
+            memcpy(p,
+                   geob_mesh_coords(geob_fill_mesh(geob_form_fill(back))) +
+                       3 * geob_mesh_n_verts(plane),
+                   sizeof p);
+        CHECK(back && p[2] == 0.125,
+              "a stored patch vertex moved to z = 0.125: the loaded fill "
+              "has it there (%g): read, not made again",
+              back ? p[2] : NAN);
         geob_form_free(back);
         back = NULL;
 
-        struct { size_t at; unsigned char value; const char *why; } damage[] = {
-            {rec + 32, 5, "filled = 5"},             /* filled */
-            {rec + 24, 7, "joined to loop 7"},       /* partner */
-            {rec, 0xff, "do not add up"},           /* n_verts_added */
+        struct {
+            size_t at;
+            unsigned char value;
+            const char *why;
+        } damage[] = {
+            {rec + 32, 5, "filled = 5"},       /* filled */
+            {rec + 24, 7, "joined to loop 7"}, /* partner */
+            {rec, 0xff, "do not add up"},      /* n_verts_added */
         };
         for (size_t d = 0; d < sizeof damage / sizeof *damage; d++) {
             memcpy(changed, bytes, (size_t)n);
@@ -333,7 +345,8 @@ static void test_stored_fill(void)
         for (int k = 0; k < 8; k++)
             changed[16 + k] = (unsigned char)(payload >> (8 * k));
         repair_checksum(changed, fill_at);
-        CHECK_STATUS(geob_form_load_buffer(changed, fill_at, "version1.form", &back), GEOB_OK, NULL);
+        CHECK_STATUS(geob_form_load_buffer(changed, fill_at, "version1.form", &back), GEOB_OK,
+                     NULL);
         CHECK(back && same_fill(built, geob_form_fill(back)) && same_form(form, back),
               "a version 1 file: filled again on load, the same fill as the build's");
         geob_form_free(back);
@@ -587,8 +600,8 @@ static void test_exact_geodesics(void)
     double e_exact = stress_against(plane, form, 1), e_fmm = stress_against(plane, form, 0);
     CHECK(fabs(e_exact - r.stress) <= 1e-9 * r.stress && fabs(e_fmm - r.stress) > 1e-6 * r.stress,
           "its dissimilarities are the exact distances: the stress of its coordinates against "
-          "them %.10g equals the report's %.10g (against fast marching: %.10g)", e_exact,
-          r.stress, e_fmm);
+          "them %.10g equals the report's %.10g (against fast marching: %.10g)",
+          e_exact, r.stress, e_fmm);
     char path[1024];
     snprintf(path, sizeof path, "%s/test_form_exact.form", tmp_dir());
     CHECK_STATUS(geob_form_save(form, path), GEOB_OK, NULL);

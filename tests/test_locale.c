@@ -38,8 +38,8 @@ static int comma_locale_active(void)
 /* Switch the process to a comma locale; its name, or NULL if none can be had. */
 static const char *set_comma_locale(void)
 {
-    static const char *const names[] = {"de_DE.UTF-8", "de_DE.utf8", "fr_FR.UTF-8",
-                                        "fr_FR.utf8", "nl_NL.UTF-8", "es_ES.UTF-8",
+    static const char *const names[] = {"de_DE.UTF-8", "de_DE.utf8",  "fr_FR.UTF-8",
+                                        "fr_FR.utf8",  "nl_NL.UTF-8", "es_ES.UTF-8",
                                         "it_IT.UTF-8", "ru_RU.UTF-8", "de_DE"};
     for (size_t k = 0; k < sizeof names / sizeof *names; k++)
         if (setlocale(LC_ALL, names[k]) && comma_locale_active())
@@ -79,8 +79,10 @@ static void check_triangle(const char *text, const char *name)
         return;
     int same = geob_mesh_n_verts(m) == 3 && geob_mesh_n_faces(m) == 1 &&
                memcmp(geob_mesh_coords(m), tri_xyz, sizeof tri_xyz) == 0;
-    CHECK(same, "%s: 3 vertices, 1 face, coordinates 1.5, -0.25, 2e-3 ... read exactly "
-          "(vertex 1 x = %.17g)", name, geob_mesh_n_verts(m) > 1 ? geob_mesh_coords(m)[3] : 0.0);
+    CHECK(same,
+          "%s: 3 vertices, 1 face, coordinates 1.5, -0.25, 2e-3 ... read exactly "
+          "(vertex 1 x = %.17g)",
+          name, geob_mesh_n_verts(m) > 1 ? geob_mesh_coords(m)[3] : 0.0);
     geob_mesh_free(m);
 }
 
@@ -90,14 +92,15 @@ static void test_readers(void)
     check_triangle("ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\n"
                    "property double y\nproperty double z\nelement face 1\n"
                    "property list uchar int vertex_indices\nend_header\n"
-                   "0.0 -0.25 0.125\n1.5 2.0e-3 -3.75\n0.5 1.25e2 6\n3 0 1 2\n", "comma.ply");
+                   "0.0 -0.25 0.125\n1.5 2.0e-3 -3.75\n0.5 1.25e2 6\n3 0 1 2\n",
+                   "comma.ply");
     check_triangle("OFF\n3 1 0\n0.0 -0.25 0.125\n1.5 2.0e-3 -3.75\n0.5 1.25e2 6\n3 0 1 2\n",
                    "comma.off");
-    check_triangle("v 0.0 -0.25 0.125\nv 1.5 2.0e-3 -3.75\nv 0.5 1.25e2 6\nf 1 2 3\n",
-                   "comma.obj");
+    check_triangle("v 0.0 -0.25 0.125\nv 1.5 2.0e-3 -3.75\nv 0.5 1.25e2 6\nf 1 2 3\n", "comma.obj");
     check_triangle("solid t\nfacet normal 0.0 0.5 -0.5\nouter loop\nvertex 0.0 -0.25 0.125\n"
                    "vertex 1.5 2.0e-3 -3.75\nvertex 0.5 1.25e2 6\nendloop\nendfacet\n"
-                   "endsolid t\n", "comma.stl");
+                   "endsolid t\n",
+                   "comma.stl");
     /* what the comma locale would take: "1,5" is not a number to the library */
     geob_mesh *m = NULL;
     CHECK_STATUS(read_text("OFF\n3 1 0\n0 0 0\n1,5 0 0\n0 1 0\n3 0 1 2\n", "decimal.off", &m),
@@ -136,8 +139,10 @@ static void test_writer(const char *comma)
     CHECK_STATUS(write_ascii(grid, in_comma, value), GEOB_OK, NULL);
     size_t na, nb;
     char *a = test_slurp(in_c, &na), *b = test_slurp(in_comma, &nb);
-    CHECK(a && b && na == nb && memcmp(a, b, na) == 0, "the file written under the comma locale "
-          "is byte for byte the one written under \"C\" (%zu and %zu bytes)", na, nb);
+    CHECK(a && b && na == nb && memcmp(a, b, na) == 0,
+          "the file written under the comma locale "
+          "is byte for byte the one written under \"C\" (%zu and %zu bytes)",
+          na, nb);
     CHECK(b && !strchr(b, ','), "no comma in it");
     char want[64];
     geob_snprintf_c(want, sizeof want, "\n%.17g ", geob_mesh_coords(grid)[3]);
@@ -147,13 +152,16 @@ static void test_writer(const char *comma)
     geob_mesh *back = NULL;
     CHECK_STATUS(geob_mesh_read(in_comma, NULL, &back), GEOB_OK, NULL);
     if (back) {
-        int same = geob_mesh_n_verts(back) == n &&
-                   memcmp(geob_mesh_coords(back), geob_mesh_coords(grid), 3 * n * sizeof(double)) == 0 &&
-                   geob_mesh_n_faces(back) == geob_mesh_n_faces(grid) &&
-                   memcmp(geob_mesh_faces(back), geob_mesh_faces(grid),
-                          3 * geob_mesh_n_faces(grid) * sizeof(geob_id)) == 0;
-        CHECK(same, "read back under the comma locale: %zu vertices and %zu faces equal bit for "
-              "bit", n, geob_mesh_n_faces(grid));
+        int same =
+            geob_mesh_n_verts(back) == n &&
+            memcmp(geob_mesh_coords(back), geob_mesh_coords(grid), 3 * n * sizeof(double)) == 0 &&
+            geob_mesh_n_faces(back) == geob_mesh_n_faces(grid) &&
+            memcmp(geob_mesh_faces(back), geob_mesh_faces(grid),
+                   3 * geob_mesh_n_faces(grid) * sizeof(geob_id)) == 0;
+        CHECK(same,
+              "read back under the comma locale: %zu vertices and %zu faces equal bit for "
+              "bit",
+              n, geob_mesh_n_faces(grid));
     }
     CHECK(comma_locale_active(), "the program's locale still has the comma after the calls");
     geob_mesh_free(back);
@@ -174,8 +182,10 @@ static void test_messages_and_png(const char *comma)
     CHECK(v == 1.0 && *end == '.', "and strtod stops at the '.' of \"1.5\" (%g)", v);
     v = geob_strtod_c("1.5", &end);
     geob_snprintf_c(text, sizeof text, "%.2f", 1.5);
-    CHECK(v == 1.5 && *end == '\0' && strcmp(text, "1.50") == 0, "geob_strtod_c reads 1.5, "
-          "geob_snprintf_c writes '%s'", text);
+    CHECK(v == 1.5 && *end == '\0' && strcmp(text, "1.50") == 0,
+          "geob_strtod_c reads 1.5, "
+          "geob_snprintf_c writes '%s'",
+          text);
 
     geob_mesh *sphere = shape_icosphere(2, 1.0);
     size_t n = geob_mesh_n_verts(sphere);
@@ -199,8 +209,10 @@ static void test_messages_and_png(const char *comma)
     CHECK_STATUS(geob_render_png(sphere, rgb, in_comma, &o), GEOB_OK, NULL);
     size_t na, nb;
     char *a = test_slurp(in_c, &na), *b = test_slurp(in_comma, &nb);
-    CHECK(a && b && na == nb && memcmp(a, b, na) == 0, "the picture with a bar from 0.125 to "
-          "2.75 is the same bytes under both locales (%zu and %zu)", na, nb);
+    CHECK(a && b && na == nb && memcmp(a, b, na) == 0,
+          "the picture with a bar from 0.125 to "
+          "2.75 is the same bytes under both locales (%zu and %zu)",
+          na, nb);
     free(a);
     free(b);
     remove(in_c);

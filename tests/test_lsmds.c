@@ -74,8 +74,8 @@ static double *start_from(const problem *p, int k, double amp, uint64_t seed)
     double *x = malloc(p->n * (size_t)k * sizeof *x);
     for (size_t i = 0; i < p->n; i++)
         for (int c = 0; c < k; c++)
-            x[i * (size_t)k + (size_t)c] = (c < 3 ? p->points[i * 3 + c] : 0.5) +
-                                           amp * cmds_random(&seed);
+            x[i * (size_t)k + (size_t)c] =
+                (c < 3 ? p->points[i * 3 + c] : 0.5) + amp * cmds_random(&seed);
     return x;
 }
 
@@ -135,8 +135,11 @@ static void test_gradients(void)
                     for (size_t i = 0; i < p.n * p.n; i++)
                         q.delta[i] = isinf(p.delta[i]) ? 1.5 : p.delta[i];
                 }
-                stress_problem sp = {.delta = q.delta, .weight = weighted ? p.weight : NULL,
-                                     .n = p.n, .ld = p.n, .k = k};
+                stress_problem sp = {.delta = q.delta,
+                                     .weight = weighted ? p.weight : NULL,
+                                     .n = p.n,
+                                     .ld = p.n,
+                                     .k = k};
                 stress_workspace *ws = NULL;
                 geob_status st = stress_workspace_create(&sp, kernel, 1, variant == 1, &ws);
                 double err = st ? INFINITY : fd_error(ws, x, p.n * (size_t)k, 1e-5);
@@ -173,21 +176,24 @@ static void test_kernels_agree(void)
         double scale = max_abs(gf, nk);
         CHECK(fabs(ef - eb) <= 1e-12 * ef && max_diff(gf, gb, nk) <= 1e-12 * scale,
               "k = %d: FUSED vs BLAS: E %.12g vs %.12g, largest gradient difference %.2e "
-              "(<= 1e-12 x %.4g)", k, ef, eb, max_diff(gf, gb, nk), scale);
+              "(<= 1e-12 x %.4g)",
+              k, ef, eb, max_diff(gf, gb, nk), scale);
         geob_stress(p.delta, p.weight, n, n, k, x, GEOB_KERNEL_FUSED, 1, &e1, g1);
         CHECK(fabs(ef - e1) <= 1e-12 * ef && max_diff(gf, g1, nk) <= 1e-12 * scale,
-              "k = %d: FUSED 1 vs 2 threads: E differs by %.2e, gradient by %.2e", k,
-              fabs(ef - e1), max_diff(gf, g1, nk));
+              "k = %d: FUSED 1 vs 2 threads: E differs by %.2e, gradient by %.2e", k, fabs(ef - e1),
+              max_diff(gf, g1, nk));
         geob_stress(p.delta, p.weight, n, n, k, x, GEOB_KERNEL_FUSED, 2, &e2, g2);
         geob_stress(p.delta, p.weight, n, n, k, x, GEOB_KERNEL_FUSED, 2, &e3, g1);
         CHECK(e2 == ef && e3 == ef && memcmp(g2, gf, nk * sizeof *gf) == 0 &&
-              memcmp(g1, gf, nk * sizeof *gf) == 0,
+                  memcmp(g1, gf, nk * sizeof *gf) == 0,
               "k = %d: three runs on 2 threads give the same E and gradient bit for bit", k);
         double *none = NULL;
         CHECK_STATUS(geob_stress(p.delta, p.weight, n, n, k, x, GEOB_KERNEL_AUTO, 0, &e2, none),
                      GEOB_OK, NULL);
-        CHECK(fabs(e2 - ef) <= 1e-12 * ef, "k = %d: AUTO kernel, all threads, no gradient: E "
-              "%.12g", k, e2);
+        CHECK(fabs(e2 - ef) <= 1e-12 * ef,
+              "k = %d: AUTO kernel, all threads, no gradient: E "
+              "%.12g",
+              k, e2);
         free(g2);
         free(g1);
         free(gb);
@@ -239,9 +245,9 @@ static void test_known_configuration(void)
                 worst = fmax(worst, fabs(distance(y + i * 3, y + j * 3, 3) - p.delta[i * n + j]));
         CHECK(r.normalized_stress < 1e-16 && worst < 1e-7 && r.initial_stress > 1,
               "%s from a start 0.15 off: stress %.3g -> %.3g (normalised %.2g) in %d "
-              "iterations, %d evaluations, reason %d; distances within %.2e", solver ? "SMACOF"
-              : "L-BFGS", r.initial_stress, r.stress, r.normalized_stress, r.iterations,
-              r.evaluations, (int)r.reason, worst);
+              "iterations, %d evaluations, reason %d; distances within %.2e",
+              solver ? "SMACOF" : "L-BFGS", r.initial_stress, r.stress, r.normalized_stress,
+              r.iterations, r.evaluations, (int)r.reason, worst);
         free(y);
     }
     free(x);
@@ -272,7 +278,8 @@ static void test_zero_weights(void)
     CHECK_STATUS(geob_lsmds(p.delta, p.weight, n, n, k, NULL, x2, &r2), GEOB_OK, NULL);
     CHECK(n_inf > 0 && memcmp(x1, x2, n * 3 * sizeof *x1) == 0 && r1.stress == r2.stress,
           "%zu entries inf (w = 0) accepted; the same pairs with other finite deltas: same x "
-          "bit for bit, stress %.10g", n_inf, r1.stress);
+          "bit for bit, stress %.10g",
+          n_inf, r1.stress);
     free(x2);
     free(x1);
     problem_free(&p);
@@ -314,8 +321,10 @@ static void test_point(void)
         err = fmax(err, fabs((up - down) / 2e-6 - g[c]));
         gn = fmax(gn, fabs(g[c]));
     }
-    CHECK(isfinite(e) && err < 1e-6 * gn, "stress_point: E = %.6g, gradient vs central "
-          "differences %.2e (< 1e-6 x %.3g); an inf delta with w = 0 ignored", e, err, gn);
+    CHECK(isfinite(e) && err < 1e-6 * gn,
+          "stress_point: E = %.6g, gradient vs central "
+          "differences %.2e (< 1e-6 x %.3g); an inf delta with w = 0 ignored",
+          e, err, gn);
 
     /* minimised by the libLBFGS driver, as query will: exact deltas, a start 0.4 off */
     for (size_t r = 0; r < m; r++)
@@ -323,13 +332,17 @@ static void test_point(void)
     delta[5] = INFINITY;
     point_anchors a = {.y = p.points, .delta = delta, .w = w, .m = m, .k = k};
     double found[3] = {x[0] + 0.4, x[1] - 0.3, x[2] + 0.25};
-    stress_rules rules = {.rel_tol = 0, .grad_stop = 1e-12, .max_iter = 200,
-                         .stage = GEOB_STAGE_QUERY, .who = "query"};
+    stress_rules rules = {.rel_tol = 0,
+                          .grad_stop = 1e-12,
+                          .max_iter = 200,
+                          .stage = GEOB_STAGE_QUERY,
+                          .who = "query"};
     stress_outcome out;
     double scratch[6];
     CHECK_STATUS(lsmds_lbfgs(point_stress, &a, (size_t)k, &rules, scratch, found, &out), GEOB_OK,
                  NULL);
-    CHECK(distance(found, x, 3) < 1e-9 && out.stress < 1e-20, "one point from 0.56 away: found "
+    CHECK(distance(found, x, 3) < 1e-9 && out.stress < 1e-20,
+          "one point from 0.56 away: found "
           "within %.2e of the true position in %d iterations (stress %.2e, reason %d)",
           distance(found, x, 3), out.iterations, out.stress, (int)out.reason);
     problem_free(&p);
@@ -357,25 +370,29 @@ static void test_driver(void)
     printf("-- the libLBFGS driver on another objective\n");
     size_t n = 7;
     double x[7] = {2.385, -1, 0.5, 3, 0, 1, -2}, scratch[14];
-    stress_rules rules = {.rel_tol = 0, .grad_stop = 1e-7, .max_iter = 500,
-                         .stage = GEOB_STAGE_QUERY, .who = "query"};
+    stress_rules rules = {.rel_tol = 0,
+                          .grad_stop = 1e-7,
+                          .max_iter = 500,
+                          .stage = GEOB_STAGE_QUERY,
+                          .who = "query"};
     stress_outcome out;
     CHECK_STATUS(lsmds_lbfgs(bowl, &n, n, &rules, scratch, x, &out), GEOB_OK, NULL);
     double g[7], e = bowl(&n, x, g), gnorm = 0;
     for (size_t i = 0; i < n; i++)
         gnorm += g[i] * g[i];
     CHECK(out.reason == GEOB_STOP_GRADIENT && sqrt(gnorm) < 1e-7 && out.stress == e &&
-          out.iterations > 3, "bowl: reason %d (GRADIENT), |g| = %.2e, E %.10g = reported "
-          "%.10g, %d iterations, %d evaluations", (int)out.reason, sqrt(gnorm), e, out.stress,
-          out.iterations, out.evaluations);
+              out.iterations > 3,
+          "bowl: reason %d (GRADIENT), |g| = %.2e, E %.10g = reported "
+          "%.10g, %d iterations, %d evaluations",
+          (int)out.reason, sqrt(gnorm), e, out.stress, out.iterations, out.evaluations);
     /* a tolerance that floating point cannot meet: the line search gives up (STALLED) */
     double y[7] = {2.385, -1, 0.5, 3, 0, 1, -2};
     rules.grad_stop = 0;
     rules.max_iter = 0;
     CHECK_STATUS(lsmds_lbfgs(bowl, &n, n, &rules, NULL, y, &out), GEOB_OK, NULL);
     double ey = bowl(&n, y, g);
-    CHECK((out.reason == GEOB_STOP_STALLED || out.reason == GEOB_STOP_GRADIENT) &&
-          out.stress == ey, "no tolerance: stops with reason %d (STALLED or an exact zero "
+    CHECK((out.reason == GEOB_STOP_STALLED || out.reason == GEOB_STOP_GRADIENT) && out.stress == ey,
+          "no tolerance: stops with reason %d (STALLED or an exact zero "
           "gradient), x is the last accepted iterate (E %.6g = reported %.6g)",
           (int)out.reason, ey, out.stress);
 }
@@ -421,35 +438,40 @@ static void test_rules_and_report(void)
         double e;
         geob_stress(p.delta, p.weight, n, n, k, x, GEOB_KERNEL_AUTO, 0, &e, NULL);
         CHECK(l.calls == r.iterations && l.monotone && l.right_stage && l.last_fraction == 1 &&
-              l.last_stress == r.stress && fabs(e - r.stress) <= 1e-12 * e && r.seconds > 0,
+                  l.last_stress == r.stress && fabs(e - r.stress) <= 1e-12 * e && r.seconds > 0,
               "%s defaults: %d iterations, %d progress calls (fractions rising to %.2f, stage "
-              "LSMDS), reason %d, stress %.8g = E(x) %.8g, normalised %.4g, %.3f s", name,
-              r.iterations, l.calls, l.last_fraction, (int)r.reason, r.stress, e,
+              "LSMDS), reason %d, stress %.8g = E(x) %.8g, normalised %.4g, %.3f s",
+              name, r.iterations, l.calls, l.last_fraction, (int)r.reason, r.stress, e,
               r.normalized_stress, r.seconds);
         CHECK(r.reason == GEOB_STOP_REL_DECREASE || r.reason == GEOB_STOP_GRADIENT,
-              "%s defaults stop by the decrease or gradient rule (reason %d)", name,
-              (int)r.reason);
+              "%s defaults stop by the decrease or gradient rule (reason %d)", name, (int)r.reason);
 
         o.progress = NULL;
         o.max_iter = 5;
         memcpy(x, x0, n * 3 * sizeof *x);
         CHECK_STATUS(geob_lsmds(p.delta, p.weight, n, n, k, &o, x, &r), GEOB_OK, NULL);
-        CHECK(r.iterations == 5 && r.reason == GEOB_STOP_MAX_ITER, "%s max_iter = 5: %d "
-              "iterations, reason %d (MAX_ITER)", name, r.iterations, (int)r.reason);
+        CHECK(r.iterations == 5 && r.reason == GEOB_STOP_MAX_ITER,
+              "%s max_iter = 5: %d "
+              "iterations, reason %d (MAX_ITER)",
+              name, r.iterations, (int)r.reason);
 
         o.max_iter = 1000;
         o.rel_tol = 0.05;
         memcpy(x, x0, n * 3 * sizeof *x);
         CHECK_STATUS(geob_lsmds(p.delta, p.weight, n, n, k, &o, x, &r), GEOB_OK, NULL);
-        CHECK(r.reason == GEOB_STOP_REL_DECREASE && r.iterations < 100, "%s rel_tol = 0.05: "
-              "reason %d (REL_DECREASE) after %d iterations", name, (int)r.reason, r.iterations);
+        CHECK(r.reason == GEOB_STOP_REL_DECREASE && r.iterations < 100,
+              "%s rel_tol = 0.05: "
+              "reason %d (REL_DECREASE) after %d iterations",
+              name, (int)r.reason, r.iterations);
 
         o.rel_tol = 1e-6;
         o.grad_tol = 0.5;
         memcpy(x, x0, n * 3 * sizeof *x);
         CHECK_STATUS(geob_lsmds(p.delta, p.weight, n, n, k, &o, x, &r), GEOB_OK, NULL);
-        CHECK(r.reason == GEOB_STOP_GRADIENT, "%s grad_tol = 0.5: reason %d (GRADIENT) after "
-              "%d iterations", name, (int)r.reason, r.iterations);
+        CHECK(r.reason == GEOB_STOP_GRADIENT,
+              "%s grad_tol = 0.5: reason %d (GRADIENT) after "
+              "%d iterations",
+              name, (int)r.reason, r.iterations);
 
         o.grad_tol = 1e-7;
         l = (listener){.cancel_at = 3, .monotone = 1, .right_stage = 1};
@@ -460,8 +482,10 @@ static void test_rules_and_report(void)
                      "canceled by the progress callback after 3 iterations");
         geob_stress(p.delta, p.weight, n, n, k, x, GEOB_KERNEL_AUTO, 0, &e, NULL);
         CHECK(r.iterations == 3 && fabs(e - l.last_stress) <= 1e-12 * e &&
-              r.stress == l.last_stress, "%s canceled at iteration 3: x holds that iterate "
-              "(E(x) %.8g, last reported %.8g)", name, e, l.last_stress);
+                  r.stress == l.last_stress,
+              "%s canceled at iteration 3: x holds that iterate "
+              "(E(x) %.8g, last reported %.8g)",
+              name, e, l.last_stress);
         o.progress = NULL;
 
         /* an older, shorter report: nothing written past its struct_size */
@@ -474,8 +498,10 @@ static void test_rules_and_report(void)
         CHECK_STATUS(geob_lsmds(p.delta, p.weight, n, n, k, &o, x, &old), GEOB_OK, NULL);
         size_t cut = offsetof(geob_stress_report, stress);
         CHECK(memcmp((unsigned char *)&old + cut, tail + cut, sizeof old - cut) == 0 &&
-              old.iterations > 0 && old.struct_size == cut, "%s: a report of struct_size %zu "
-              "gets %d iterations, nothing past its end", name, cut, old.iterations);
+                  old.iterations > 0 && old.struct_size == cut,
+              "%s: a report of struct_size %zu "
+              "gets %d iterations, nothing past its end",
+              name, cut, old.iterations);
     }
     free(x);
     free(x0);
@@ -503,14 +529,14 @@ static void test_errors(void)
     size_t huge = (size_t)1 << 40;
     CHECK_STATUS(geob_lsmds(p.delta, NULL, huge, huge, 16, NULL, x, NULL), GEOB_ELIMIT,
                  "too large");
-    CHECK_STATUS(geob_stress(p.delta, NULL, n, n, k, NULL, GEOB_KERNEL_AUTO, 0, &e, g),
-                 GEOB_EINVAL, "x is NULL");
-    CHECK_STATUS(geob_stress(p.delta, NULL, n, n, k, x, GEOB_KERNEL_AUTO, 0, NULL, g),
-                 GEOB_EINVAL, "stress is NULL");
+    CHECK_STATUS(geob_stress(p.delta, NULL, n, n, k, NULL, GEOB_KERNEL_AUTO, 0, &e, g), GEOB_EINVAL,
+                 "x is NULL");
+    CHECK_STATUS(geob_stress(p.delta, NULL, n, n, k, x, GEOB_KERNEL_AUTO, 0, NULL, g), GEOB_EINVAL,
+                 "stress is NULL");
     CHECK_STATUS(geob_stress(p.delta, NULL, n, n, k, x, (geob_stress_kernel)9, 0, &e, g),
                  GEOB_EINVAL, "kernel = 9");
-    CHECK_STATUS(geob_stress(p.delta, NULL, n, n, k, x, GEOB_KERNEL_AUTO, -2, &e, g),
-                 GEOB_EINVAL, "n_threads = -2");
+    CHECK_STATUS(geob_stress(p.delta, NULL, n, n, k, x, GEOB_KERNEL_AUTO, -2, &e, g), GEOB_EINVAL,
+                 "n_threads = -2");
 
     memcpy(d, p.delta, n * n * sizeof *d);
     memcpy(w, p.weight, n * n * sizeof *w);
@@ -552,12 +578,10 @@ static void test_errors(void)
 
     geob_stress_options_init(&o);
     o.solver = (geob_solver)4;
-    CHECK_STATUS(geob_lsmds(d, w, n, n, k, &o, x, &r), GEOB_EINVAL,
-                 "stress options: solver = 4");
+    CHECK_STATUS(geob_lsmds(d, w, n, n, k, &o, x, &r), GEOB_EINVAL, "stress options: solver = 4");
     geob_stress_options_init(&o);
     o.kernel = (geob_stress_kernel)-1;
-    CHECK_STATUS(geob_lsmds(d, w, n, n, k, &o, x, &r), GEOB_EINVAL,
-                 "stress options: kernel = -1");
+    CHECK_STATUS(geob_lsmds(d, w, n, n, k, &o, x, &r), GEOB_EINVAL, "stress options: kernel = -1");
     geob_stress_options_init(&o);
     o.rel_tol = -1;
     CHECK_STATUS(geob_lsmds(d, w, n, n, k, &o, x, &r), GEOB_EINVAL,
@@ -619,8 +643,8 @@ static void test_alloc_failures(void)
                              memcmp(x, x0, n * 3 * sizeof *x) == 0, (void)0);
     }
     CHECK_ALLOC_FAILURES("geob_stress", 100, 3, (void)0,
-                         geob_stress(p.delta, p.weight, n, n, k, x0, GEOB_KERNEL_BLAS, 2, &e, x),
-                         1, (void)0);
+                         geob_stress(p.delta, p.weight, n, n, k, x0, GEOB_KERNEL_BLAS, 2, &e, x), 1,
+                         (void)0);
     free(x);
     free(x0);
     problem_free(&p);

@@ -44,8 +44,9 @@ static void test_grid_topology(void)
     geob_mesh *grid = shape_grid(5, 4, 2.0, 1.5, 0.0, 1, 1);
     /* V = 20, F = 2 * 4 * 3 = 24, E = V + F - 1 (disc: chi = 1) = 43, rim = 2 (4 + 3) = 14 */
     CHECK(geob_mesh_n_verts(grid) == 20 && geob_mesh_n_faces(grid) == 24 &&
-          geob_mesh_n_edges(grid) == 43, "V %zu F %zu E %zu (want 20 24 43)",
-          geob_mesh_n_verts(grid), geob_mesh_n_faces(grid), geob_mesh_n_edges(grid));
+              geob_mesh_n_edges(grid) == 43,
+          "V %zu F %zu E %zu (want 20 24 43)", geob_mesh_n_verts(grid), geob_mesh_n_faces(grid),
+          geob_mesh_n_edges(grid));
     CHECK(geob_mesh_n_rim_edges(grid) == 14 && geob_mesh_n_rim_loops(grid) == 1,
           "rim edges %zu (want 14) in %zu loop(s) (want 1)", geob_mesh_n_rim_edges(grid),
           geob_mesh_n_rim_loops(grid));
@@ -56,7 +57,8 @@ static void test_grid_topology(void)
     CHECK_NEAR(loop.length, 2 * (2.0 + 1.5), 1e-12, "rim loop length = perimeter 7");
     CHECK_STATUS(geob_mesh_rim_loop(grid, 1, &loop), GEOB_EINVAL, "rim loop 1 of 1");
     CHECK(geob_mesh_n_components(grid) == 1 && geob_mesh_component(grid, 19) == 0 &&
-          geob_mesh_component(grid, 20) == GEOB_NONE, "one component; vertex 20 has none");
+              geob_mesh_component(grid, 20) == GEOB_NONE,
+          "one component; vertex 20 has none");
     /* 16 horizontal and 15 vertical edges of length 0.5, 12 diagonals of sqrt(0.5) */
     double want = (31 * 0.5 + 12 * sqrt(0.5)) / 43;
     CHECK_NEAR(geob_mesh_mean_edge_length(grid), want, 1e-12, "mean edge length");
@@ -65,8 +67,10 @@ static void test_grid_topology(void)
 
     printf("-- closed and holed surfaces\n");
     geob_mesh *sphere = shape_icosphere(2, 1.0);
-    size_t v = geob_mesh_n_verts(sphere), e = geob_mesh_n_edges(sphere), f = geob_mesh_n_faces(sphere);
-    CHECK(v - e + f == 2 && geob_mesh_n_rim_edges(sphere) == 0 && geob_mesh_n_rim_loops(sphere) == 0,
+    size_t v = geob_mesh_n_verts(sphere), e = geob_mesh_n_edges(sphere),
+           f = geob_mesh_n_faces(sphere);
+    CHECK(v - e + f == 2 && geob_mesh_n_rim_edges(sphere) == 0 &&
+              geob_mesh_n_rim_loops(sphere) == 0,
           "icosphere: V - E + F = %zu - %zu + %zu = 2, no rim", v, e, f);
     geob_mesh_free(sphere);
     geob_mesh *cyl = shape_cylinder(12, 5, 1.0, 2.0);
@@ -120,7 +124,8 @@ static void test_errors(void)
      * for a finite geodesic); at the limit itself still fine */
     bad_xyz[7] = -2 * GEOB_COORD_LIMIT;
     m = make(5, bad_xyz, 2, two, 0, 0, &st);
-    CHECK(!m && st == GEOB_EPARSE && strstr(geob_errmsg(), "vertex 2 has a coordinate beyond 1e+75"),
+    CHECK(!m && st == GEOB_EPARSE &&
+              strstr(geob_errmsg(), "vertex 2 has a coordinate beyond 1e+75"),
           "coordinate past GEOB_COORD_LIMIT: %s", geob_errmsg());
     for (int k = 0; k < 15; k++)
         bad_xyz[k] = xyz[k] * GEOB_COORD_LIMIT / 4;
@@ -128,13 +133,15 @@ static void test_errors(void)
     CHECK(m && isfinite(geob_mesh_mean_edge_length(m)) && geob_mesh_mean_edge_length(m) > 0 &&
               geob_mesh_problem_count(m, GEOB_PROBLEM_DEGENERATE_FACE) == 0,
           "coordinates up to a quarter of the limit: accepted, lengths finite, no face "
-          "degenerate (mean edge %g)", geob_mesh_mean_edge_length(m));
+          "degenerate (mean edge %g)",
+          geob_mesh_mean_edge_length(m));
     geob_mesh_free(m);
 
     /* three faces on the edge 0-2: non-manifold */
     const geob_id fin[] = {0, 1, 2, 0, 2, 3, 0, 2, 4};
     m = make(5, xyz, 3, fin, 0, 0, &st);
-    CHECK(!m && st == GEOB_EMESH && strstr(geob_errmsg(), "edge 0-2 has 3 faces (face 0, face 1, face 2)"),
+    CHECK(!m && st == GEOB_EMESH &&
+              strstr(geob_errmsg(), "edge 0-2 has 3 faces (face 0, face 1, face 2)"),
           "non-manifold edge: %s", geob_errmsg());
     m = make(5, xyz, 3, fin, 0, 1, &st);
     CHECK(m && geob_mesh_n_errors(m) == 0 && geob_mesh_n_nonmanifold_edges(m) == 1 &&
@@ -152,11 +159,12 @@ static void test_errors(void)
             for (size_t i = 0; i + 1 < count; i++)
                 all_found = all_found && faces[i] < faces[i + 1];
             for (size_t i = 0; i < count; i++)
-                all_found = all_found && mesh_slot_of(m->face_edges + 3 * (size_t)faces[i],
-                                                      (geob_id)e) < 3 &&
-                            m->face_edges[3 * (size_t)faces[i] +
-                                          mesh_slot_of(m->face_edges + 3 * (size_t)faces[i],
-                                                       (geob_id)e)] == e;
+                all_found =
+                    all_found &&
+                    mesh_slot_of(m->face_edges + 3 * (size_t)faces[i], (geob_id)e) < 3 &&
+                    m->face_edges[3 * (size_t)faces[i] +
+                                  mesh_slot_of(m->face_edges + 3 * (size_t)faces[i], (geob_id)e)] ==
+                        e;
             all_found = all_found && count == seen;
         }
         size_t count;
@@ -183,8 +191,10 @@ static void test_errors(void)
               strstr(geob_errmsg(), "vertex 0 is non-manifold: its 2 faces form 2 separate fans"),
           "non-manifold vertex: %s", geob_errmsg());
     m = make(5, bow_xyz, 2, bow, 1, 0, &st);
-    CHECK(m && geob_mesh_n_rim_loops(m) == 2, "kept: the two loops through the bow-tie stay "
-          "apart (%zu loops)", m ? geob_mesh_n_rim_loops(m) : 0);
+    CHECK(m && geob_mesh_n_rim_loops(m) == 2,
+          "kept: the two loops through the bow-tie stay "
+          "apart (%zu loops)",
+          m ? geob_mesh_n_rim_loops(m) : 0);
     geob_fmm_workspace_create(m, &ws);
     CHECK_STATUS(geob_fmm_distance(m, 1, NULL, ws, dist, NULL, NULL), GEOB_EMESH,
                  "vertex 0 is non-manifold");
@@ -201,17 +211,21 @@ static void test_errors(void)
     CHECK(m && geob_mesh_n_errors(m) == 0, "a mesh with warnings only is accepted (%s)",
           m ? "" : geob_errmsg());
     if (m) {
-        CHECK(has_problem(m, GEOB_PROBLEM_DUPLICATE_VERTEX, "vertex 4 has the coordinates of vertex 1"),
+        CHECK(has_problem(m, GEOB_PROBLEM_DUPLICATE_VERTEX,
+                          "vertex 4 has the coordinates of vertex 1"),
               "duplicate vertex reported");
-        CHECK(has_problem(m, GEOB_PROBLEM_DEGENERATE_FACE, "face 1 (1 2 5) has zero area: a cap: "
+        CHECK(has_problem(m, GEOB_PROBLEM_DEGENERATE_FACE,
+                          "face 1 (1 2 5) has zero area: a cap: "
                           "vertex 2 lies on the edge 5-1"),
               "degenerate face reported, a cap named with the vertex on the edge");
-        CHECK(has_problem(m, GEOB_PROBLEM_DEGENERATE_FACE, "face 3 (1 0 4) has zero area: a "
+        CHECK(has_problem(m, GEOB_PROBLEM_DEGENERATE_FACE,
+                          "face 3 (1 0 4) has zero area: a "
                           "needle: vertices 1 and 4 coincide"),
               "a needle named with its two vertices");
         CHECK(has_problem(m, GEOB_PROBLEM_UNREFERENCED_VERTEX, "vertex 7 is used by no face"),
               "unreferenced vertex reported");
-        CHECK(has_problem(m, GEOB_PROBLEM_ORIENTATION, "face 0 and face 2 run along their shared edge 0-2"),
+        CHECK(has_problem(m, GEOB_PROBLEM_ORIENTATION,
+                          "face 0 and face 2 run along their shared edge 0-2"),
               "inconsistent orientation reported");
         geob_problem p;
         CHECK_STATUS(geob_mesh_problem(m, 99, &p), GEOB_EINVAL, "problem 99");
@@ -232,7 +246,8 @@ static void test_errors(void)
     o.format = (geob_mesh_format)9;
     CHECK_STATUS(geob_mesh_create(3, xyz, 1, two, &o, &none), GEOB_EINVAL, "format = 9");
     o.struct_size = sizeof o + 8;
-    CHECK_STATUS(geob_mesh_create(3, xyz, 1, two, &o, &none), GEOB_EINVAL, "newer than the library");
+    CHECK_STATUS(geob_mesh_create(3, xyz, 1, two, &o, &none), GEOB_EINVAL,
+                 "newer than the library");
     CHECK(none == NULL, "the output stays NULL on failure");
     geob_mesh_free(NULL);
 }
@@ -253,8 +268,8 @@ static void test_alloc_failures(void)
 }
 
 /* Whether n elements of two arrays (either may be NULL only with the other) agree. */
-#define SAME(a, b, n) (((a) == NULL && (b) == NULL) || \
-                       ((a) && (b) && memcmp((a), (b), (n) * sizeof *(a)) == 0))
+#define SAME(a, b, n) \
+    (((a) == NULL && (b) == NULL) || ((a) && (b) && memcmp((a), (b), (n) * sizeof *(a)) == 0))
 
 /* mesh_copy() gives every array the rebuild of the same vertices and faces gives (the
  * problems aside: a copy keeps the original's, with their places in the file), and
@@ -292,36 +307,35 @@ static void test_copy(void)
     size_t n = a->n_verts, e = a->n_edges, f = a->n_faces, l = a->n_rim_loops;
     const mesh_stencils *sa = &a->stencils, *sb = &b->stencils;
     size_t filings = sb->trigger_start[n];
-    bool same = n == b->n_verts && e == b->n_edges && f == b->n_faces && l == b->n_rim_loops &&
-                a->n_components == b->n_components && a->n_components >= 2 && l >= 2 &&
-                SAME(a->xyz, b->xyz, 3 * n) && SAME(a->faces, b->faces, 3 * f) &&
-                SAME(a->edge_verts, b->edge_verts, 2 * e) &&
-                SAME(a->edge_faces, b->edge_faces, 2 * e) &&
-                SAME(a->edge_n_faces, b->edge_n_faces, e) &&
-                SAME(a->face_edges, b->face_edges, 3 * f) &&
-                SAME(a->vert_face_start, b->vert_face_start, n + 1) &&
-                SAME(a->vert_face, b->vert_face, b->vert_face_start[n]) &&
-                a->n_fin_edges == b->n_fin_edges &&
-                SAME(a->fin_edge, b->fin_edge, b->n_fin_edges) &&
-                SAME(a->fin_face_start, b->fin_face_start, b->n_fin_edges + 1) &&
-                SAME(a->fin_face, b->fin_face, b->fin_face_start[b->n_fin_edges]) &&
-                SAME(a->nbr_start, b->nbr_start, n + 1) && SAME(a->nbr, b->nbr, b->nbr_start[n]) &&
-                SAME(a->is_rim_vertex, b->is_rim_vertex, n) && SAME(a->can_bend, b->can_bend, n) &&
-                SAME(a->loop_start, b->loop_start, l + 1) &&
-                SAME(a->loop_verts, b->loop_verts, b->loop_start[l]) &&
-                SAME(a->loop_length, b->loop_length, l) && SAME(a->loop_closed, b->loop_closed, l) &&
-                SAME(a->component, b->component, n) && a->n_rim_edges == b->n_rim_edges &&
-                a->mean_edge_length == b->mean_edge_length &&
-                a->bbox_diagonal == b->bbox_diagonal && sa->n_stencils == sb->n_stencils &&
-                SAME(sa->order, sb->order, n) && SAME(sa->rank, sb->rank, n) &&
-                SAME(sa->nbr_start, sb->nbr_start, n + 1) &&
-                SAME(sa->nbr, sb->nbr, sb->nbr_start[n]) && SAME(sa->can_bend, sb->can_bend, n) &&
-                SAME(sa->trigger_start, sb->trigger_start, n + 1) &&
-                SAME(sa->trigger, sb->trigger, filings) &&
-                SAME(sa->trigger_flags, sb->trigger_flags, filings) &&
-                SAME(sa->chart, sb->chart, filings) && strcmp(a->name, b->name) == 0;
-    CHECK(same, "every array as the rebuild gives it (%zu vertices, %zu edges, %zu rim loops, "
-          "%zu components, %zu filings)", n, e, l, a->n_components, filings);
+    bool same =
+        n == b->n_verts && e == b->n_edges && f == b->n_faces && l == b->n_rim_loops &&
+        a->n_components == b->n_components && a->n_components >= 2 && l >= 2 &&
+        SAME(a->xyz, b->xyz, 3 * n) && SAME(a->faces, b->faces, 3 * f) &&
+        SAME(a->edge_verts, b->edge_verts, 2 * e) && SAME(a->edge_faces, b->edge_faces, 2 * e) &&
+        SAME(a->edge_n_faces, b->edge_n_faces, e) && SAME(a->face_edges, b->face_edges, 3 * f) &&
+        SAME(a->vert_face_start, b->vert_face_start, n + 1) &&
+        SAME(a->vert_face, b->vert_face, b->vert_face_start[n]) &&
+        a->n_fin_edges == b->n_fin_edges && SAME(a->fin_edge, b->fin_edge, b->n_fin_edges) &&
+        SAME(a->fin_face_start, b->fin_face_start, b->n_fin_edges + 1) &&
+        SAME(a->fin_face, b->fin_face, b->fin_face_start[b->n_fin_edges]) &&
+        SAME(a->nbr_start, b->nbr_start, n + 1) && SAME(a->nbr, b->nbr, b->nbr_start[n]) &&
+        SAME(a->is_rim_vertex, b->is_rim_vertex, n) && SAME(a->can_bend, b->can_bend, n) &&
+        SAME(a->loop_start, b->loop_start, l + 1) &&
+        SAME(a->loop_verts, b->loop_verts, b->loop_start[l]) &&
+        SAME(a->loop_length, b->loop_length, l) && SAME(a->loop_closed, b->loop_closed, l) &&
+        SAME(a->component, b->component, n) && a->n_rim_edges == b->n_rim_edges &&
+        a->mean_edge_length == b->mean_edge_length && a->bbox_diagonal == b->bbox_diagonal &&
+        sa->n_stencils == sb->n_stencils && SAME(sa->order, sb->order, n) &&
+        SAME(sa->rank, sb->rank, n) && SAME(sa->nbr_start, sb->nbr_start, n + 1) &&
+        SAME(sa->nbr, sb->nbr, sb->nbr_start[n]) && SAME(sa->can_bend, sb->can_bend, n) &&
+        SAME(sa->trigger_start, sb->trigger_start, n + 1) &&
+        SAME(sa->trigger, sb->trigger, filings) &&
+        SAME(sa->trigger_flags, sb->trigger_flags, filings) &&
+        SAME(sa->chart, sb->chart, filings) && strcmp(a->name, b->name) == 0;
+    CHECK(same,
+          "every array as the rebuild gives it (%zu vertices, %zu edges, %zu rim loops, "
+          "%zu components, %zu filings)",
+          n, e, l, a->n_components, filings);
     geob_mesh_free(copy);
 
     copy = NULL;
@@ -339,15 +353,14 @@ static void test_copy(void)
     CHECK_STATUS(warned ? mesh_copy(warned, &copy) : GEOB_ENOMEM, GEOB_OK, NULL);
     if (copy)
         geob_mesh_problem(copy, 0, &kept);
-    CHECK(n_problems > 0 && copy && geob_mesh_n_problems(copy) == n_problems &&
-          first.message && kept.message && strcmp(first.message, kept.message) == 0,
+    CHECK(n_problems > 0 && copy && geob_mesh_n_problems(copy) == n_problems && first.message &&
+              kept.message && strcmp(first.message, kept.message) == 0,
           "the problems kept: %zu, the first \"%s\"", n_problems,
           first.message ? first.message : "");
     geob_mesh_free(copy);
 
     CHECK_ALLOC_FAILURES("mesh_copy, nothing leaked", 100, 20, copy = NULL,
-                         mesh_copy(warned ? warned : m, &copy), copy == NULL,
-                         geob_mesh_free(copy));
+                         mesh_copy(warned ? warned : m, &copy), copy == NULL, geob_mesh_free(copy));
     geob_mesh_free(warned);
     geob_mesh_free(m);
     geob_mesh_free(rebuilt);
@@ -395,8 +408,8 @@ static void test_demosthenes(void)
     if (!mesh)
         return;
     CHECK(geob_mesh_n_verts(mesh) == 8394 && geob_mesh_n_faces(mesh) == 16719 &&
-          geob_mesh_n_rim_edges(mesh) == 67 && geob_mesh_n_rim_loops(mesh) == 1 &&
-          geob_mesh_n_components(mesh) == 1,
+              geob_mesh_n_rim_edges(mesh) == 67 && geob_mesh_n_rim_loops(mesh) == 1 &&
+              geob_mesh_n_components(mesh) == 1,
           "demosthenes: 8394 vertices, 16719 faces, one rim loop of 67 edges, one component");
     geob_rim_loop loop;
     geob_mesh_rim_loop(mesh, 0, &loop);
@@ -425,7 +438,8 @@ static void test_shared_meshes(void)
     const char *shared = getenv("GEOB_SHARED_DIR");
     for (size_t k = 0; k < sizeof want / sizeof *want; k++) {
         char path[2048];
-        snprintf(path, sizeof path, "%s/data/meshes/%s", shared ? shared : "../shared", want[k].file);
+        snprintf(path, sizeof path, "%s/data/meshes/%s", shared ? shared : "../shared",
+                 want[k].file);
         FILE *probe = fopen(path, "rb");
         if (!probe) {
             printf("skipped: %s not present\n", path);
@@ -442,7 +456,8 @@ static void test_shared_meshes(void)
                   geob_mesh_n_nonmanifold_vertices(mesh) == want[k].nm_verts &&
                   geob_mesh_n_components(mesh) == want[k].components,
               "%s: rim edges %zu, non-manifold edges %zu and vertices %zu, components %zu "
-              "(MANIFEST: %zu, %zu, %zu, %zu)", want[k].file, mesh ? geob_mesh_n_rim_edges(mesh) : 0,
+              "(MANIFEST: %zu, %zu, %zu, %zu)",
+              want[k].file, mesh ? geob_mesh_n_rim_edges(mesh) : 0,
               mesh ? geob_mesh_n_nonmanifold_edges(mesh) : 0,
               mesh ? geob_mesh_n_nonmanifold_vertices(mesh) : 0,
               mesh ? geob_mesh_n_components(mesh) : 0, want[k].rim_edges, want[k].nm_edges,

@@ -105,9 +105,11 @@ static void check_mesh_equals(const geob_mesh *m, size_t nv, const double *xyz, 
     if (bad_v == SIZE_MAX)
         CHECK(1, "%s: %zu vertices' coordinates equal bit for bit", what, nv);
     else
-        CHECK(0, "%s: coordinates differ first at vertex %zu: %.17g %.17g %.17g, want %.17g "
-              "%.17g %.17g", what, bad_v, got[3 * bad_v], got[3 * bad_v + 1], got[3 * bad_v + 2],
-              xyz[3 * bad_v], xyz[3 * bad_v + 1], xyz[3 * bad_v + 2]);
+        CHECK(0,
+              "%s: coordinates differ first at vertex %zu: %.17g %.17g %.17g, want %.17g "
+              "%.17g %.17g",
+              what, bad_v, got[3 * bad_v], got[3 * bad_v + 1], got[3 * bad_v + 2], xyz[3 * bad_v],
+              xyz[3 * bad_v + 1], xyz[3 * bad_v + 2]);
     if (bad_f == SIZE_MAX)
         CHECK(1, "%s: %zu faces equal", what, nf);
     else
@@ -122,8 +124,8 @@ static void check_same_mesh(const geob_mesh *m, const geob_mesh *want, const cha
         CHECK(0, "%s: no reference mesh", what);
         return;
     }
-    check_mesh_equals(m, geob_mesh_n_verts(want), geob_mesh_coords(want),
-                      geob_mesh_n_faces(want), geob_mesh_faces(want), what);
+    check_mesh_equals(m, geob_mesh_n_verts(want), geob_mesh_coords(want), geob_mesh_n_faces(want),
+                      geob_mesh_faces(want), what);
 }
 
 /* The first recorded problem of a kind, or -1. */
@@ -171,8 +173,7 @@ static void put_f64(bytes *b, double d, int big)
     put_uint(b, u, 8, big);
 }
 
-static geob_status read_bytes(const bytes *b, const char *name, int keep_invalid,
-                              geob_mesh **mesh)
+static geob_status read_bytes(const bytes *b, const char *name, int keep_invalid, geob_mesh **mesh)
 {
     geob_mesh_options o = read_options(GEOB_FORMAT_PLY, keep_invalid);
     return geob_mesh_read_buffer(b->data, b->n, name, &o, mesh);
@@ -197,8 +198,7 @@ static size_t tetra_binary(bytes *b, int big, coord_kind coords, int faces_first
              extras ? "property uint16 quality\nproperty uchar red\n" : "");
     snprintf(face_header, sizeof face_header,
              "element face 4\n%sproperty list uchar int vertex_indices\n%s",
-             extras ? "property int8 flags\n" : "",
-             extras ? "property list uint float uv\n" : "");
+             extras ? "property int8 flags\n" : "", extras ? "property list uint float uv\n" : "");
     put_text(b, "ply\n");
     put_text(b, big ? "format binary_big_endian 1.0\n" : "format binary_little_endian 1.0\n");
     put_text(b, "comment made by test_mesh_io\n");
@@ -282,8 +282,9 @@ static void test_ply_round_trip(void)
             const char *format = ascii ? "format ascii 1.0\n" : "format binary_little_endian 1.0\n";
             CHECK(text && strncmp(text, "ply\n", 4) == 0 && strstr(text, format),
                   "%s: the header says '%.*s'", what, (int)strlen(format) - 1, format);
-            CHECK(text && strstr(text, "property double x\nproperty double y\nproperty double z\n"
-                                       "element face ") &&
+            CHECK(text &&
+                      strstr(text, "property double x\nproperty double y\nproperty double z\n"
+                                   "element face ") &&
                       strstr(text, "property list uchar int vertex_indices\nend_header\n"),
                   "%s: double x y z and list uchar int vertex_indices", what);
             free(text);
@@ -313,9 +314,14 @@ static void test_ply_round_trip(void)
     }
 
     /* Special values survive too: the writer prints what strtod gives back. */
-    const double odd_xyz[9] = {-0.0, 1e-310, 1.0 / 3.0,
-                               6.02214076e23, -2.5e-300, 0.1,
-                               0.30000000000000004, 4.9406564584124654e-324,
+    const double odd_xyz[9] = {-0.0,
+                               1e-310,
+                               1.0 / 3.0,
+                               6.02214076e23,
+                               -2.5e-300,
+                               0.1,
+                               0.30000000000000004,
+                               4.9406564584124654e-324,
                                -1.2345678901234567e150};
     const geob_id odd_face[3] = {0, 1, 2};
     geob_mesh *odd = NULL;
@@ -374,8 +380,10 @@ static void test_ply_scalars_and_colours(void)
             "property uchar red\nproperty uchar green\nproperty uchar blue\n"
             "element face 4\nproperty list uchar int vertex_indices\nend_header\n";
         char *header_at = text ? strstr(text, want_header) : NULL;
-        CHECK(header_at != NULL, "%s PLY: header has the comment, x y z, distance, rel_bound_2, "
-              "red green blue in order", ascii ? "ASCII" : "binary");
+        CHECK(header_at != NULL,
+              "%s PLY: header has the comment, x y z, distance, rel_bound_2, "
+              "red green blue in order",
+              ascii ? "ASCII" : "binary");
         if (header_at && ascii) {
             /* Parse the first two vertex lines back. */
             char *line = header_at + strlen(want_header);
@@ -410,7 +418,8 @@ static void test_ply_scalars_and_colours(void)
                 const unsigned char *c = body + 43 + 40;
                 CHECK(d == dist[1] && c[0] == 253 && c[1] == 254 && c[2] == 255,
                       "binary PLY vertex 1: distance %.17g (want 1/3), colour %u %u %u, "
-                      "little-endian", d, c[0], c[1], c[2]);
+                      "little-endian",
+                      d, c[0], c[1], c[2]);
                 const unsigned char *f3 = body + 4 * 43 + 3 * 13;
                 CHECK(f3[0] == 3 && f3[1] == 1 && f3[5] == 2 && f3[9] == 3 && f3[2] == 0,
                       "binary PLY face 3: count 3, indices 1 2 3 as little-endian int");
@@ -420,8 +429,9 @@ static void test_ply_scalars_and_colours(void)
         /* The reader skips the extra properties and reads the same mesh. */
         geob_mesh *back = NULL;
         CHECK_STATUS(geob_mesh_read(path, NULL, &back), GEOB_OK, NULL);
-        check_same_mesh(back, m, ascii ? "ASCII PLY with scalars and colours read back"
-                                       : "binary PLY with scalars and colours read back");
+        check_same_mesh(back, m,
+                        ascii ? "ASCII PLY with scalars and colours read back"
+                              : "binary PLY with scalars and colours read back");
         geob_mesh_free(back);
         remove(path);
     }
@@ -506,8 +516,10 @@ static void test_ply_write_failures(void)
     CHECK_STATUS(geob_mesh_write_ply(m, dir_path, NULL), GEOB_EIO, "target_dir.ply");
     struct stat sb;
     CHECK(stat(dir_path, &sb) == 0 && S_ISDIR(sb.st_mode), "the directory is still there");
-    CHECK(count_files_with_prefix(prefix) == before, "no temporary left beside it (%zu files "
-          "named %s*, %zu before)", count_files_with_prefix(prefix), prefix, before);
+    CHECK(count_files_with_prefix(prefix) == before,
+          "no temporary left beside it (%zu files "
+          "named %s*, %zu before)",
+          count_files_with_prefix(prefix), prefix, before);
     rmdir(dir_path);
 
     /* An old file survives a failed write, with each allocation of the writer failing
@@ -534,8 +546,10 @@ static void test_ply_write_failures(void)
               k, geob_strerror(st), geob_errmsg());
         free(text);
     }
-    CHECK(st == GEOB_OK && n_failed >= 1, "the writer succeeds once allocations work "
-          "(%zu allocations failed in turn before)", n_failed);
+    CHECK(st == GEOB_OK && n_failed >= 1,
+          "the writer succeeds once allocations work "
+          "(%zu allocations failed in turn before)",
+          n_failed);
     CHECK(stat(path, &sb) == 0 && (sb.st_mode & 0777) == 0640,
           "the new file keeps the old one's permissions (0%o)", (unsigned)(sb.st_mode & 0777));
     geob_mesh *back = NULL;
@@ -574,9 +588,9 @@ static void test_ply_binary_variants(void)
     }
 
     /* Integer coordinates, every integer type, either byte order. */
-    static const char *const int_types[] = {"char", "uchar", "short", "ushort", "int", "uint",
-                                            "int8", "uint8", "int16", "uint16", "int32", "uint32",
-                                            "float32", "float64"};
+    static const char *const int_types[] = {"char",  "uchar",  "short",   "ushort", "int",
+                                            "uint",  "int8",   "uint8",   "int16",  "uint16",
+                                            "int32", "uint32", "float32", "float64"};
     static const size_t int_sizes[] = {1, 1, 2, 2, 4, 4, 1, 1, 2, 2, 4, 4, 4, 8};
     static const int is_signed[] = {1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 1, 0, 2, 2};
     const double xyz[9] = {0, 0, 0, 100, 0, 0, 0, 120, 1};
@@ -589,9 +603,9 @@ static void test_ply_binary_variants(void)
             snprintf(header, sizeof header,
                      "ply\nformat %s 1.0\nelement vertex 3\nproperty %s x\nproperty %s y\n"
                      "property %s z\nelement face 1\nproperty list %s %s vertex_indices\n"
-                     "end_header\n", big ? "binary_big_endian" : "binary_little_endian",
-                     int_types[t], int_types[t], int_types[t],
-                     is_signed[t] == 2 ? "uchar" : int_types[t],
+                     "end_header\n",
+                     big ? "binary_big_endian" : "binary_little_endian", int_types[t], int_types[t],
+                     int_types[t], is_signed[t] == 2 ? "uchar" : int_types[t],
                      is_signed[t] == 2 ? "int" : int_types[t]);
             b.n = 0;
             put_text(&b, header);
@@ -644,7 +658,8 @@ static void test_ply_ascii_variants(void)
         "end_header\r\n0.5 -1.25 0\r\n2.75 0.125 0\r\n\r\n-0.625 3.5 0\r\n0.25 0.375 4\r\n"
         "3 0 2 1\r\n3 0 1 3\r\n3 0 3 2\r\n3 1 2 3\r\n\r\n";
     CHECK_STATUS(read_text(crlf, "crlf.ply", GEOB_FORMAT_PLY, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, "ASCII PLY with CRLF, double, blank lines "
+    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces,
+                      "ASCII PLY with CRLF, double, blank lines "
                       "(float and double coordinates read equal)");
     geob_mesh_free(m);
 
@@ -671,8 +686,7 @@ static void test_ply_ascii_variants(void)
         "0 0 0\n1 0 0\n2 0 0\n0 1 0\n1 1 0\n2 1 0\n3 0.5 0\n"
         "4 0 1 4 3\n4 1 2 5 4\n5 2 6 5 4 1\n";
     const double quad_xyz[21] = {0, 0, 0, 1, 0, 0, 2, 0, 0, 0, 1, 0, 1, 1, 0, 2, 1, 0, 3, 0.5, 0};
-    const geob_id quad_faces[21] = {0, 1, 4, 0, 4, 3, 1, 2, 5, 1, 5, 4,
-                                    2, 6, 5, 2, 5, 4, 2, 4, 1};
+    const geob_id quad_faces[21] = {0, 1, 4, 0, 4, 3, 1, 2, 5, 1, 5, 4, 2, 6, 5, 2, 5, 4, 2, 4, 1};
     geob_mesh_options o = read_options(GEOB_FORMAT_PLY, 0);
     o.allow_nonmanifold = 1; /* the pentagon overlaps the second quad */
     CHECK_STATUS(geob_mesh_read_buffer(quads, strlen(quads), "quads.ply", &o, &m), GEOB_OK, NULL);
@@ -700,8 +714,7 @@ static void run_text_cases(const parse_case *cases, size_t n, const char *name,
 {
     for (size_t k = 0; k < n; k++) {
         geob_mesh *m = (geob_mesh *)&m; /* must come back NULL */
-        CHECK_STATUS(read_text(cases[k].text, name, format, 0, &m), cases[k].want,
-                     cases[k].needle);
+        CHECK_STATUS(read_text(cases[k].text, name, format, 0, &m), cases[k].want, cases[k].needle);
         CHECK(m == NULL, "%s case %zu: no mesh on failure", name, k);
         geob_mesh_free(m == (geob_mesh *)&m ? NULL : m);
     }
@@ -722,25 +735,25 @@ static void test_ply_parse_errors(void)
          "line 2: unknown PLY format 'binary_middle_endian'"},
         {"ply\nformat ascii 1.0\nformat ascii 1.0\n", GEOB_EPARSE, "line 3: a second format line"},
         {"ply\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n"
-         "0 0 0\n", GEOB_EPARSE, "line 6: no format line"},
-        {PLY_HEAD "element vertex 3\nproperty flot x\n",
-         GEOB_EPARSE, "line 4: unknown PLY type 'flot'"},
-        {PLY_HEAD "element vertex 3\nproperty float\n",
-         GEOB_EPARSE, "line 4: malformed property line"},
+         "0 0 0\n",
+         GEOB_EPARSE, "line 6: no format line"},
+        {PLY_HEAD "element vertex 3\nproperty flot x\n", GEOB_EPARSE,
+         "line 4: unknown PLY type 'flot'"},
+        {PLY_HEAD "element vertex 3\nproperty float\n", GEOB_EPARSE,
+         "line 4: malformed property line"},
         {PLY_HEAD "property float x\n", GEOB_EPARSE, "line 3: a property before any element"},
-        {PLY_HEAD "element vertex -3\n",
-         GEOB_EPARSE, "line 3: element count '-3' is not a non-negative integer"},
+        {PLY_HEAD "element vertex -3\n", GEOB_EPARSE,
+         "line 3: element count '-3' is not a non-negative integer"},
         {PLY_HEAD "element vertex 3x\n", GEOB_EPARSE, "element count '3x'"},
         {PLY_HEAD "element vertex 99999999999999999999999\n", GEOB_EPARSE, "element count"},
         {PLY_HEAD "element vertex\n", GEOB_EPARSE, "line 3: malformed element line"},
-        {PLY_HEAD "element vertex 4\n" PLY_XYZ,
-         GEOB_EPARSE, "line 6: the file ends before end_header"},
+        {PLY_HEAD "element vertex 4\n" PLY_XYZ, GEOB_EPARSE,
+         "line 6: the file ends before end_header"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ "end_header junk\n", GEOB_EPARSE,
          "line 7: extra text after end_header"},
         {PLY_HEAD "elephant 4\n", GEOB_EPARSE, "line 3: unknown header line 'elephant'"},
         {PLY_HEAD "element face 2\nproperty list uchar int vertex_indices\nend_header\n",
-         GEOB_EPARSE,
-         "line 5: the header has no vertex element"},
+         GEOB_EPARSE, "line 5: the header has no vertex element"},
         {PLY_HEAD "element vertex 4\nproperty float x\nproperty float y\nend_header\n", GEOB_EPARSE,
          "line 3: the vertex element has no z property"},
         {PLY_HEAD "element vertex 4\nproperty float x\nproperty float x\n", GEOB_EPARSE,
@@ -754,10 +767,10 @@ static void test_ply_parse_errors(void)
         {PLY_HEAD "element vertex 4\n" PLY_XYZ "element face 2\nproperty int vertex_indices\n",
          GEOB_EPARSE, "line 8: face property vertex_indices is not a list"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ "element face 2\n"
-         "property list float int vertex_indices\n",
+                  "property list float int vertex_indices\n",
          GEOB_EPARSE, "line 8: list count type 'float' is not an integer type"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ "element face 2\n"
-         "property list uchar float vertex_indices\n",
+                  "property list uchar float vertex_indices\n",
          GEOB_EPARSE, "vertex indices must be integers"},
         /* ASCII bodies */
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n0 0 0\n1 0 0\n", GEOB_EPARSE,
@@ -771,7 +784,7 @@ static void test_ply_parse_errors(void)
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n0 0 0\n1 0 0\n0 1.0.0 0\n",
          GEOB_EPARSE, "line 12: vertex 2: '1.0.0' is not a number (property y)"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 2\n"
-         "-3 0 1 2\n",
+                  "-3 0 1 2\n",
          GEOB_EPARSE,
          "line 15: face 1: list count '-3' of vertex_indices is not a non-negative integer"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3.0 0 1 2\n",
@@ -780,31 +793,33 @@ static void test_ply_parse_errors(void)
          GEOB_EPARSE,
          "line 14: face 0: list vertex_indices says 4 items but the line ends after 3"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 2\n"
-         "3 0 1 2 5\n",
+                  "3 0 1 2 5\n",
          GEOB_EPARSE, "line 15: face 1: extra text '5' after its last property"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 x\n",
          GEOB_EPARSE, "line 14: face 0: vertex index 'x' is not an integer"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 2.5\n",
          GEOB_EPARSE, "vertex index '2.5' is not an integer"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 2\n3 0 2 3\n"
-         "3 1 2 3\n", GEOB_EPARSE, "line 16: data after the last element"},
+                  "3 1 2 3\n",
+         GEOB_EPARSE, "line 16: data after the last element"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 2\n"
-         "3 0 1 99999999999999999999\n", GEOB_EPARSE, "vertex index '99999999999999999999'"},
+                  "3 0 1 99999999999999999999\n",
+         GEOB_EPARSE, "vertex index '99999999999999999999'"},
         /* content errors, found after parsing (GEOB_EPARSE, located by line) */
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 2\n"
-         "3 0 7 3\n",
+                  "3 0 7 3\n",
          GEOB_EPARSE, "bad.ply: line 15: face 1 uses vertex 7 of 4"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 2\n"
-         "3 0 -1 3\n",
+                  "3 0 -1 3\n",
          GEOB_EPARSE, "bad.ply: line 15: face 1 uses vertex -1 of 4"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n0 0 0\nnan 0 0\n0 1 0\n0 0 1\n"
-         "3 0 1 2\n3 0 2 3\n", GEOB_EPARSE,
-         "bad.ply: line 11: vertex 1 has a non-finite coordinate"},
+                  "3 0 1 2\n3 0 2 3\n",
+         GEOB_EPARSE, "bad.ply: line 11: vertex 1 has a non-finite coordinate"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n0 0 0\n1 0 0\n0 -inf 0\n"
-         "0 0 1\n3 0 1 2\n3 0 2 3\n", GEOB_EPARSE,
-         "bad.ply: line 12: vertex 2 has a non-finite coordinate"},
+                  "0 0 1\n3 0 1 2\n3 0 2 3\n",
+         GEOB_EPARSE, "bad.ply: line 12: vertex 2 has a non-finite coordinate"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "3 0 1 2\n"
-         "3 3 2 3\n",
+                  "3 3 2 3\n",
          GEOB_EPARSE, "bad.ply: line 15: face 1 uses vertex 3 twice"},
         {PLY_HEAD "element vertex 4\n" PLY_XYZ PLY_FACE "end_header\n" PLY_FOUR "2 0 1\n3 0 2 3\n",
          GEOB_EPARSE, "bad.ply: line 14: face 0 has 2 vertices"},
@@ -828,8 +843,10 @@ static void test_ply_binary_errors(void)
     /* Cut inside a face: face records are 13 bytes. */
     header = tetra_binary(&b, 1, COORD_FLOAT, 0, 0);
     b.n = header + 4 * 12 + 2 * 13 + 3;
-    snprintf(needle, sizeof needle, "cut.ply: byte %zu: expected 4 faces, the file ends inside "
-             "face 2", header + 4 * 12 + 2 * 13);
+    snprintf(needle, sizeof needle,
+             "cut.ply: byte %zu: expected 4 faces, the file ends inside "
+             "face 2",
+             header + 4 * 12 + 2 * 13);
     CHECK_STATUS(read_bytes(&b, "cut.ply", 0, &m), GEOB_EPARSE, needle);
 
     /* Cut right after a face's count. */
@@ -842,8 +859,10 @@ static void test_ply_binary_errors(void)
     /* A list count larger than the data. */
     header = tetra_binary(&b, 0, COORD_FLOAT, 0, 0);
     b.data[header + 4 * 12 + 13] = 200;
-    snprintf(needle, sizeof needle, "byte %zu: expected 4 faces, the file ends inside face 1 (its "
-             "list vertex_indices says 200 items", header + 4 * 12 + 13);
+    snprintf(needle, sizeof needle,
+             "byte %zu: expected 4 faces, the file ends inside face 1 (its "
+             "list vertex_indices says 200 items",
+             header + 4 * 12 + 13);
     CHECK_STATUS(read_bytes(&b, "count.ply", 0, &m), GEOB_EPARSE, needle);
 
     /* A negative list count (signed count type). */
@@ -854,8 +873,10 @@ static void test_ply_binary_errors(void)
     for (int k = 0; k < 9; k++)
         put_f32(&b, (float)k, 1);
     put_uint(&b, (uint64_t)(int64_t)-3, 4, 1);
-    snprintf(needle, sizeof needle, "neg.ply: byte %zu: face 0: list vertex_indices has a negative "
-             "count (-3)", header + 36);
+    snprintf(needle, sizeof needle,
+             "neg.ply: byte %zu: face 0: list vertex_indices has a negative "
+             "count (-3)",
+             header + 36);
     CHECK_STATUS(read_bytes(&b, "neg.ply", 0, &m), GEOB_EPARSE, needle);
 
     /* Bytes after the last element. */
@@ -921,11 +942,10 @@ static void test_ply_binary_errors(void)
 /* keep_invalid: the mesh comes back with its problems listed. */
 static void test_keep_invalid(void)
 {
-    const char *text =
-        PLY_HEAD "element vertex 6\n" PLY_XYZ "element face 6\n"
-        "property list uchar int vertex_indices\nend_header\n"
-        "0 0 0\n1 0 0\n0 1 0\n0 0 1\ninf 0 0\n1 0 0\n"
-        "3 0 1 2\n3 0 1 9\n3 2 2 3\n2 0 3\n3 0 2 3\n4 1 2 3 0\n";
+    const char *text = PLY_HEAD "element vertex 6\n" PLY_XYZ "element face 6\n"
+                                "property list uchar int vertex_indices\nend_header\n"
+                                "0 0 0\n1 0 0\n0 1 0\n0 0 1\ninf 0 0\n1 0 0\n"
+                                "3 0 1 2\n3 0 1 9\n3 2 2 3\n2 0 3\n3 0 2 3\n4 1 2 3 0\n";
     geob_mesh *m = NULL;
     CHECK_STATUS(read_text(text, "keep.ply", GEOB_FORMAT_PLY, 0, &m), GEOB_EPARSE,
                  "keep.ply: line 17: face 1 uses vertex 9 of 6");
@@ -1063,14 +1083,14 @@ static void test_off(void)
         {"OFF\n4 four 0\n", GEOB_EPARSE, "line 2: face count 'four' is not a non-negative integer"},
         {"OFF\n4 4 0.5\n", GEOB_EPARSE, "line 2: edge count '0.5'"},
         {"OFF\n4 4 0 1\n", GEOB_EPARSE, "line 2: extra text '1' after the counts"},
-        {"OFF\n4 1 0\n0 0 0\n1 0 0\n",
-         GEOB_EPARSE, "bad.off: line 4: expected 4 vertices, the file ends after 2"},
+        {"OFF\n4 1 0\n0 0 0\n1 0 0\n", GEOB_EPARSE,
+         "bad.off: line 4: expected 4 vertices, the file ends after 2"},
         {"OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", GEOB_EPARSE,
          "bad.off: line 6: expected 2 faces, the file ends after 1"},
-        {"OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n",
-         GEOB_EPARSE, "line 4: vertex 1 has 2 coordinates"},
-        {"OFF\n3 1 0\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n",
-         GEOB_EPARSE, "line 4: vertex 1: 'x' is not a number"},
+        {"OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", GEOB_EPARSE,
+         "line 4: vertex 1 has 2 coordinates"},
+        {"OFF\n3 1 0\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n", GEOB_EPARSE,
+         "line 4: vertex 1: 'x' is not a number"},
         {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", GEOB_EPARSE,
          "line 6: face 0 says 4 vertices but the line has 3"},
         {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5\n", GEOB_EPARSE,
@@ -1079,14 +1099,14 @@ static void test_off(void)
          "line 6: face 0: vertex count '-3' is not a non-negative integer"},
         {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 2 1 0\n", GEOB_EPARSE,
          "bad.off: line 7: data after the last face; the header says 3 vertices and 1 faces"},
-        {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",
-         GEOB_EPARSE, "bad.off: line 6: face 0 uses vertex 3 of 3"},
+        {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", GEOB_EPARSE,
+         "bad.off: line 6: face 0 uses vertex 3 of 3"},
         {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 nan 0\n3 0 1 2\n", GEOB_EPARSE,
          "bad.off: line 5: vertex 2 has a non-finite coordinate"},
-        {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1\n",
-         GEOB_EPARSE, "bad.off: line 6: face 0 uses vertex 1 twice"},
-        {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n",
-         GEOB_EPARSE, "bad.off: line 6: face 0 has 2 vertices"},
+        {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1\n", GEOB_EPARSE,
+         "bad.off: line 6: face 0 uses vertex 1 twice"},
+        {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", GEOB_EPARSE,
+         "bad.off: line 6: face 0 has 2 vertices"},
     };
     run_text_cases(cases, sizeof cases / sizeof *cases, "bad.off", GEOB_FORMAT_OFF);
 
@@ -1127,9 +1147,8 @@ static void test_obj(void)
     geob_mesh_free(m);
 
     /* Continuation lines, CRLF, comments after data, a quad. */
-    const char *continued =
-        "v 0 0 0\r\nv 1 \\\r\n  0 0\r\nv 1 1 0 # corner\nv 0 1 0\n"
-        "f 1 2 \\\n 3 \\\n 4\n# f 4 3 2 1\n";
+    const char *continued = "v 0 0 0\r\nv 1 \\\r\n  0 0\r\nv 1 1 0 # corner\nv 0 1 0\n"
+                            "f 1 2 \\\n 3 \\\n 4\n# f 4 3 2 1\n";
     const double square_xyz[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
     const geob_id square_faces[6] = {0, 1, 2, 0, 2, 3};
     CHECK_STATUS(read_text(continued, "cont.obj", GEOB_FORMAT_OBJ, 0, &m), GEOB_OK, NULL);
@@ -1147,8 +1166,8 @@ static void test_obj(void)
          "bad.obj: line 4: face 0: vertex index 0 (OBJ indices start at 1"},
         {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 x 3\n", GEOB_EPARSE,
          "bad.obj: line 5: face 1: vertex index 'x' is not an integer"},
-        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2.0 3\n",
-         GEOB_EPARSE, "line 4: face 0: vertex index '2.0'"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2.0 3\n", GEOB_EPARSE,
+         "line 4: face 0: vertex index '2.0'"},
         {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 /2 3\n", GEOB_EPARSE, "line 4: face 0: vertex index '/2'"},
         {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2/1/1/1 3\n", GEOB_EPARSE,
          "line 4: face 0: corner '2/1/1/1' has more than three parts"},
@@ -1156,14 +1175,14 @@ static void test_obj(void)
          "line 4: face 0: corner '2/a' has a texture or normal index that is not an integer"},
         {"v 0 0 0\nv 1 0\n", GEOB_EPARSE, "bad.obj: line 2: vertex 2 has 2 coordinates"},
         {"v 0 0 0\nv 1 0 zero\n", GEOB_EPARSE, "bad.obj: line 2: vertex 2: 'zero' is not a number"},
-        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
-         GEOB_EPARSE, "bad.obj: line 4: face 0 uses vertex 9 of 3 (numbered from 1)"},
-        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -5\n",
-         GEOB_EPARSE, "bad.obj: line 4: face 0 uses vertex -1 of 3 (numbered from 1)"},
-        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 -1 3\n",
-         GEOB_EPARSE, "bad.obj: line 4: face 0 uses vertex 3 twice"},
-        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n",
-         GEOB_EPARSE, "bad.obj: line 4: face 0 has 2 vertices"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", GEOB_EPARSE,
+         "bad.obj: line 4: face 0 uses vertex 9 of 3 (numbered from 1)"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -5\n", GEOB_EPARSE,
+         "bad.obj: line 4: face 0 uses vertex -1 of 3 (numbered from 1)"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 -1 3\n", GEOB_EPARSE,
+         "bad.obj: line 4: face 0 uses vertex 3 twice"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", GEOB_EPARSE,
+         "bad.obj: line 4: face 0 has 2 vertices"},
         {"v 0 0 0\nv 1 0 0\nv inf 1 0\nf 1 2 3\n", GEOB_EPARSE,
          "bad.obj: line 3: vertex 3 has a non-finite coordinate"},
     };
@@ -1197,17 +1216,21 @@ static void check_alloc_failures(const void *data, size_t size, const char *name
         if (st == GEOB_OK)
             geob_mesh_free(m);
     }
-    CHECK(st == GEOB_OK && n_bad == 0, "%s: with allocation k failing, k = 1..%zu, each read "
-          "returned GEOB_ENOMEM and no mesh; then it succeeded", name, k - 2);
+    CHECK(st == GEOB_OK && n_bad == 0,
+          "%s: with allocation k failing, k = 1..%zu, each read "
+          "returned GEOB_ENOMEM and no mesh; then it succeeded",
+          name, k - 2);
 }
 
 /* ---- STL ---------------------------------------------------------------- */
 
 /* A unit cube (coordinates float holds exactly) as 12 outward triangles by corner. */
-static const double cube_corner[8][3] = {{0, 0, 0}, {1.5, 0, 0}, {1.5, 1.5, 0}, {0, 1.5, 0},
-                                         {0, 0, 1.5}, {1.5, 0, 1.5}, {1.5, 1.5, 1.5}, {0, 1.5, 1.5}};
-static const int cube_tri[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
-                                    {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+static const double cube_corner[8][3] = {{0, 0, 0},       {1.5, 0, 0},  {1.5, 1.5, 0},
+                                         {0, 1.5, 0},     {0, 0, 1.5},  {1.5, 0, 1.5},
+                                         {1.5, 1.5, 1.5}, {0, 1.5, 1.5}};
+static const int cube_tri[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7},
+                                    {0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5},
+                                    {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
 
 /* What welding must give, found here by a plain search: vertices in order of first
  * appearance, faces on them. */
@@ -1231,10 +1254,12 @@ static void cube_ascii(char *buf, size_t size, const char *eol)
 {
     size_t n = (size_t)snprintf(buf, size, "solid cube%s", eol);
     for (int f = 0; f < 12; f++) {
-        n += (size_t)snprintf(buf + n, size - n, "  facet normal 0 0 0%s    outer loop%s", eol, eol);
+        n +=
+            (size_t)snprintf(buf + n, size - n, "  facet normal 0 0 0%s    outer loop%s", eol, eol);
         for (int c = 0; c < 3; c++) {
             const double *p = cube_corner[cube_tri[f][c]];
-            n += (size_t)snprintf(buf + n, size - n, "      vertex %g %g %g%s", p[0], p[1], p[2], eol);
+            n += (size_t)snprintf(buf + n, size - n, "      vertex %g %g %g%s", p[0], p[1], p[2],
+                                  eol);
         }
         n += (size_t)snprintf(buf + n, size - n, "    endloop%s  endfacet%s", eol, eol);
     }
@@ -1276,7 +1301,8 @@ static void test_stl(void)
 
     cube_ascii(text, sizeof text, "\n");
     CHECK_STATUS(read_stl(text, strlen(text), "cube.stl", 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, nv, want_xyz, 12, want_faces, "ASCII cube: 36 corners welded into 8 "
+    check_mesh_equals(m, nv, want_xyz, 12, want_faces,
+                      "ASCII cube: 36 corners welded into 8 "
                       "vertices in order of first appearance");
     CHECK(m && geob_mesh_n_rim_edges(m) == 0 && geob_mesh_n_errors(m) == 0 &&
               geob_mesh_problem_count(m, GEOB_PROBLEM_DUPLICATE_VERTEX) == 0,
@@ -1287,7 +1313,8 @@ static void test_stl(void)
         if (*p >= 'a' && *p <= 'z')
             *p = (char)(*p - 'a' + 'A');
     CHECK_STATUS(read_text(text, "CUBE.STL", GEOB_FORMAT_AUTO, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, nv, want_xyz, 12, want_faces, "ASCII cube with CRLF and upper-case "
+    check_mesh_equals(m, nv, want_xyz, 12, want_faces,
+                      "ASCII cube with CRLF and upper-case "
                       "keywords, found by its 'solid'");
     geob_mesh_free(m);
 
@@ -1298,7 +1325,8 @@ static void test_stl(void)
     geob_mesh_free(m);
     cube_binary(&b, "solid cube, written by a CAD program", 0);
     CHECK_STATUS(geob_mesh_read_buffer(b.data, b.n, "cube", NULL, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, nv, want_xyz, 12, want_faces, "a binary cube whose header starts with "
+    check_mesh_equals(m, nv, want_xyz, 12, want_faces,
+                      "a binary cube whose header starts with "
                       "'solid' is found as binary by its size");
     geob_mesh_free(m);
 
@@ -1316,7 +1344,8 @@ static void test_stl(void)
     f = fopen(path, "wb");
     CHECK(f && fwrite(b.data, 1, b.n, f) == b.n && fclose(f) == 0, "wrote %s", path);
     CHECK_STATUS(geob_mesh_read(path, NULL, &m), GEOB_OK, NULL);
-    CHECK(m && geob_mesh_n_verts(m) == 8 && geob_mesh_n_faces(m) == 12, "binary STL without "
+    CHECK(m && geob_mesh_n_verts(m) == 8 && geob_mesh_n_faces(m) == 12,
+          "binary STL without "
           "'solid' under an unknown extension is found by its size");
     geob_mesh_free(m);
     remove(path);
@@ -1331,7 +1360,8 @@ static void test_stl(void)
     CHECK_STATUS(geob_mesh_read_buffer(near, strlen(near), "weld.stl", &o, &m), GEOB_OK, NULL);
     const geob_id weld_faces[6] = {0, 1, 2, 0, 3, 2};
     const double weld_xyz[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1.0000000000000002, 0, 0};
-    check_mesh_equals(m, 4, weld_xyz, 2, weld_faces, "-0 -0 0 welds with 0 0 0; 1 + 2^-52 stays "
+    check_mesh_equals(m, 4, weld_xyz, 2, weld_faces,
+                      "-0 -0 0 welds with 0 0 0; 1 + 2^-52 stays "
                       "apart from 1");
     geob_mesh_free(m);
 
@@ -1376,7 +1406,8 @@ static void test_stl(void)
     tmp_path(path, sizeof path, "cut.stl");
     f = fopen(path, "wb");
     CHECK(f && fwrite(b.data, 1, b.n - 50, f) == b.n - 50 && fclose(f) == 0, "wrote %s", path);
-    CHECK_STATUS(geob_mesh_read(path, NULL, &m), GEOB_EPARSE, "cut.stl: byte 634: the file ends "
+    CHECK_STATUS(geob_mesh_read(path, NULL, &m), GEOB_EPARSE,
+                 "cut.stl: byte 634: the file ends "
                  "inside triangle 11");
     remove(path);
 
@@ -1406,8 +1437,8 @@ static void test_stl(void)
 
 static void test_alloc_failure(void)
 {
-    const char *ply =
-        PLY_HEAD "comment quads\nelement vertex 6\n" PLY_XYZ "property uchar red\n"
+    const char *ply = PLY_HEAD
+        "comment quads\nelement vertex 6\n" PLY_XYZ "property uchar red\n"
         "element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float uv\n"
         "end_header\n0 0 0 1\n1 0 0 1\n2 0 0 1\n0 1 0 1\n1 1 0 1\n2 1 0 1\n"
         "4 0 1 4 3 2 0 0\n4 1 2 5 4 0\n";
@@ -1502,8 +1533,8 @@ static void test_files_and_arguments(void)
     CHECK_STATUS(geob_mesh_read_buffer("OFF\n0 0 0\n", 10, "x", &o, &m), GEOB_EINVAL,
                  "mesh options: format = 7");
     /* Not NUL terminated: the parsers stop at size ("...1 2 3" of "...1 2 37"). */
-    const char text[] = {'O', 'F', 'F', '\n', '1', ' ', '0', ' ', '0', '\n',
-                         '1', ' ', '2', ' ', '3', '7'};
+    const char text[] = {'O', 'F',  'F', '\n', '1', ' ', '0', ' ',
+                         '0', '\n', '1', ' ',  '2', ' ', '3', '7'};
     CHECK_STATUS(geob_mesh_read_buffer(text, sizeof text - 1, "cut.off", NULL, &m), GEOB_OK, NULL);
     CHECK(m && geob_mesh_n_verts(m) == 1 && geob_mesh_coords(m)[1] == 2 &&
               geob_mesh_coords(m)[2] == 3,
@@ -1563,7 +1594,7 @@ static void test_output_and_heads(void)
     geob_output_free(o);
     back = test_slurp(path, &n);
     CHECK(access(kept, F_OK) != 0 && back && n == 6, "freed after the finish: temporary gone, "
-          "old file intact");
+                                                     "old file intact");
     free(back);
     CHECK_STATUS(geob_output_open(path, &o), GEOB_OK, NULL);
     geob_output_write(o, "7.5\n", 4);
@@ -1572,7 +1603,7 @@ static void test_output_and_heads(void)
     CHECK_STATUS(geob_output_commit(o), GEOB_OK, NULL);
     back = test_slurp(path, &n);
     CHECK(back && n == 4 && memcmp(back, "7.5\n", 4) == 0, "committed after the finish: "
-          "the new file in place");
+                                                           "the new file in place");
     free(back);
     CHECK_STATUS(geob_output_finish(NULL), GEOB_EINVAL, "writer is NULL");
     /* read-only to the caller (root may write anything, as with a shell's >) */

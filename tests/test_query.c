@@ -83,28 +83,33 @@ static void test_insertion(void)
     for (int mirror = 0; mirror < 2; mirror++) {
         double sdot = 0, scross = 0;
         for (size_t r = 0; r < m; r++) {
-            double ax = form->coords[2 * r] - ca[0], ay = (mirror ? -1 : 1) * (form->coords[2 * r + 1] - ca[1]);
+            double ax = form->coords[2 * r] - ca[0],
+                   ay = (mirror ? -1 : 1) * (form->coords[2 * r + 1] - ca[1]);
             double bx = p[3 * form->samples[r]] - cb[0], by = p[3 * form->samples[r] + 1] - cb[1];
             sdot += ax * bx + ay * by;
             scross += ax * by - ay * bx;
         }
         double t = atan2(scross, sdot), c = cos(t), sn = sin(t), err = 0;
         for (size_t r = 0; r < m; r++) {
-            double ax = form->coords[2 * r] - ca[0], ay = (mirror ? -1 : 1) * (form->coords[2 * r + 1] - ca[1]);
+            double ax = form->coords[2 * r] - ca[0],
+                   ay = (mirror ? -1 : 1) * (form->coords[2 * r + 1] - ca[1]);
             double qx = c * ax - sn * ay + cb[0], qy = sn * ax + c * ay + cb[1];
-            err += hypot(qx - p[3 * form->samples[r]], qy - p[3 * form->samples[r] + 1]) / (double)m;
+            err +=
+                hypot(qx - p[3 * form->samples[r]], qy - p[3 * form->samples[r] + 1]) / (double)m;
         }
         if (err < best_err) {
             best_err = err;
             double ax = x[0] - ca[0], ay = (mirror ? -1 : 1) * (x[1] - ca[1]);
-            landed = hypot(c * ax - sn * ay + cb[0] - p[3 * v], sn * ax + c * ay + cb[1] - p[3 * v + 1]);
+            landed =
+                hypot(c * ax - sn * ay + cb[0] - p[3 * v], sn * ax + c * ay + cb[1] - p[3 * v + 1]);
         }
     }
     /* the form bends the plane a little around the hole (pairs whose paths hug its rim
      * carry less weight but still pull): samples sit about best_err from their places */
     CHECK(landed < 0.05 && landed < 3 * best_err + 0.01,
           "vertex (-1.1, -1.3) lands %.3f from its place in the 4 x 4 plane (samples: %.3f on "
-          "average after alignment)", landed, best_err);
+          "average after alignment)",
+          landed, best_err);
     geob_query_workspace_free(ws);
     geob_form_free(form);
     geob_mesh_free(plane);
@@ -304,7 +309,8 @@ static pick_facts *measure_picks(const holed_shape *s, const geob_id *picks)
     size_t n = geob_mesh_n_verts(m), n_rim = geob_mesh_n_rim_edges(m), got = 0;
     const double *x = geob_mesh_coords(m);
     pick_facts *pf = calloc(1, sizeof *pf);
-    double *exact = malloc(PICKS * n * sizeof *exact), *complete = malloc(PICKS * n * sizeof *complete);
+    double *exact = malloc(PICKS * n * sizeof *exact),
+           *complete = malloc(PICKS * n * sizeof *complete);
     double *fmm = malloc(n * sizeof *fmm);
     geob_id *ends = malloc(2 * n_rim * sizeof *ends);
     geob_fmm_workspace *fw = NULL;
@@ -392,13 +398,13 @@ static bool holds(double truth, double lower, double upper, double tol)
 
 /* What one mode's answers showed. */
 typedef struct cover_tally {
-    size_t pairs, missed, above, differ; /* pairs checked; answers outside [lower, upper],
+    size_t pairs, missed, above, differ;  /* pairs checked; answers outside [lower, upper],
                                             below the truth; pairs alone unlike the batch */
-    size_t guessed, wrong_guess;         /* paper: pairs its rule took for exact */
+    size_t guessed, wrong_guess;          /* paper: pairs its rule took for exact */
     size_t unpromised, unpromised_missed; /* fmm: pairs past fmm_slack, not promised */
     size_t rim_pairs, rim_missed, rim_unpromised;
-    double rim_long;                     /* fmm: the largest excess from a rim pair's ends */
-    double formula_off;                  /* tight: the largest relative difference from
+    double rim_long;    /* fmm: the largest excess from a rim pair's ends */
+    double formula_off; /* tight: the largest relative difference from
                                             the lower bound computed here */
     size_t detoured, below_chord, off_square;
     double worst_square, worst_gap, sum_gap;
@@ -407,8 +413,7 @@ typedef struct cover_tally {
 /* `ans` for the pair of picks a, b: tallied into *c (the gaps to the truth from the
  * batch's answers only, each pair once). */
 static void tally_answer(const holed_shape *s, const pick_facts *pf, const geob_query_options *o,
-                         size_t a, size_t b, const geob_answer *ans, bool in_batch,
-                         cover_tally *c)
+                         size_t a, size_t b, const geob_answer *ans, bool in_batch, cover_tally *c)
 {
     const double tol = GEOB_EXACT_ROUNDING, t = pf->truth[a][b];
     bool paper = o->bounds == GEOB_BOUNDS_PAPER, use_fmm = o->geodesics == GEOB_GEODESICS_FMM;
@@ -494,9 +499,10 @@ static void check_holed_shape(const holed_shape *s)
     geob_form *form = NULL;
     if (m && geob_form_build(m, &fo, &form))
         printf("     form: %s\n", geob_errmsg());
-    CHECK(m && form && n_picks == PICKS, "%s: mesh and form built, %zu of %d vertices picked "
-          "near the hole (on its rim, 3 and %g edge lengths off it)", s->name, n_picks, PICKS,
-          s->far);
+    CHECK(m && form && n_picks == PICKS,
+          "%s: mesh and form built, %zu of %d vertices picked "
+          "near the hole (on its rim, 3 and %g edge lengths off it)",
+          s->name, n_picks, PICKS, s->far);
     pick_facts *pf = form && n_picks == PICKS ? measure_picks(s, picks) : NULL;
     geob_id pairs[2 * PICK_PAIRS];
     size_t at[PICK_PAIRS][2], alone_of[PICK_ALONE], n_alone = 0;
@@ -512,9 +518,10 @@ static void check_holed_shape(const holed_shape *s)
             at[k][1] = b;
             n_detoured += pf->holed[a][b] > pf->truth[a][b] * 1.01;
         }
-    CHECK(ready, "%s: the truth, and the holed mesh's exact and fast-marching geodesics from "
-          "every pick (the hole detours %zu of the %d pairs by > 1 %%)", s->name, n_detoured,
-          PICK_PAIRS);
+    CHECK(ready,
+          "%s: the truth, and the holed mesh's exact and fast-marching geodesics from "
+          "every pick (the hole detours %zu of the %d pairs by > 1 %%)",
+          s->name, n_detoured, PICK_PAIRS);
     if (!ready)
         goto done;
     /* alone: the rim pairs a hole lengthens most */
@@ -548,8 +555,8 @@ static void check_holed_shape(const holed_shape *s)
         size_t by_itself = paper ? 0 : n_alone;
         bool answered = geob_query_pairs(form, pairs, PICK_PAIRS, &o, batch) == GEOB_OK;
         for (size_t q = 0; q < by_itself && answered; q++)
-            answered = geob_query_pair(form, pairs[2 * alone_of[q]], pairs[2 * alone_of[q] + 1],
-                                       &o, qw, &alone[q]) == GEOB_OK;
+            answered = geob_query_pair(form, pairs[2 * alone_of[q]], pairs[2 * alone_of[q] + 1], &o,
+                                       qw, &alone[q]) == GEOB_OK;
         CHECK(answered, "%s, %s: %d pairs answered in a batch, %zu of them alone too", s->name,
               mode, PICK_PAIRS, by_itself);
         if (!answered)
@@ -561,8 +568,8 @@ static void check_holed_shape(const holed_shape *s)
         for (size_t q = 0; q < by_itself; q++) {
             const geob_answer *one = &alone[q], *many = &batch[alone_of[q]];
             tally_answer(s, pf, &o, at[alone_of[q]][0], at[alone_of[q]][1], one, false, &c);
-            differ += one->lower != many->lower || one->upper != many->upper ||
-                      one->exact != many->exact;
+            differ +=
+                one->lower != many->lower || one->upper != many->upper || one->exact != many->exact;
         }
         CHECK(c.missed == 0 && c.above == 0 && differ == 0,
               "%s, %s: %zu answers%s, truth in [lower, upper]%s for all (%zu missed; upper "
@@ -571,37 +578,46 @@ static void check_holed_shape(const holed_shape *s)
               paper ? "" : " with the estimate", c.missed, c.above, differ);
         if (paper) {
             printf("     the paper's rule (a heuristic) took %zu pairs for exact, %zu of them "
-                   "wrongly\n", c.guessed, c.wrong_guess);
+                   "wrongly\n",
+                   c.guessed, c.wrong_guess);
             continue;
         }
-        CHECK(c.rim_missed == 0, "%s, %s: the %zu answers for rim vertex pairs%s hold the "
-              "truth (%zu missed)", s->name, mode, c.rim_pairs,
-              use_fmm ? " within fmm's promise" : ", unconditionally,", c.rim_missed);
+        CHECK(c.rim_missed == 0,
+              "%s, %s: the %zu answers for rim vertex pairs%s hold the "
+              "truth (%zu missed)",
+              s->name, mode, c.rim_pairs, use_fmm ? " within fmm's promise" : ", unconditionally,",
+              c.rim_missed);
         if (use_fmm)
             printf("     fast marching ran up to %.2f %% long from the rim pairs' ends (fmm_slack "
                    "%.0f %%); %zu answers past the slack (%zu for rim pairs) are not promised, "
-                   "%zu of them missed\n", 100 * c.rim_long, 100 * o.fmm_slack, c.unpromised,
-                   c.rim_unpromised, c.unpromised_missed);
+                   "%zu of them missed\n",
+                   100 * c.rim_long, 100 * o.fmm_slack, c.unpromised, c.rim_unpromised,
+                   c.unpromised_missed);
         /* segdist is rounded down to float in the library (6e-8 relative) */
-        CHECK(c.formula_off <= 1e-6, "%s, %s: every lower bound is docs/bounds.md's, as "
+        CHECK(c.formula_off <= 1e-6,
+              "%s, %s: every lower bound is docs/bounds.md's, as "
               "computed here from the rim's %zu edges (%.1e relative at most, want <= 1e-6)",
               s->name, mode, pf->n_rim, c.formula_off);
         if (use_fmm)
             continue;
         if (s->flat)
-            CHECK(c.below_chord == 0, "%s, tight, exact: the lower bound at the truth (the "
-                  "chord) for every pair, up to rounding (%zu below)", s->name, c.below_chord);
+            CHECK(c.below_chord == 0,
+                  "%s, tight, exact: the lower bound at the truth (the "
+                  "chord) for every pair, up to rounding (%zu below)",
+                  s->name, c.below_chord);
         if (s->square > 0)
-            CHECK(c.off_square == 0, "%s, tight, exact: the upper bound is the path around the "
-                  "square for every pair (worst %.1e relative; %zu past %.0e)", s->name,
-                  c.worst_square, c.off_square, 2 * GEOB_EXACT_ROUNDING);
+            CHECK(c.off_square == 0,
+                  "%s, tight, exact: the upper bound is the path around the "
+                  "square for every pair (worst %.1e relative; %zu past %.0e)",
+                  s->name, c.worst_square, c.off_square, 2 * GEOB_EXACT_ROUNDING);
         if (!s->flat) {
             double mean = c.detoured ? c.sum_gap / (double)c.detoured : NAN;
             CHECK(c.detoured >= 20 && c.worst_gap <= s->max_gap && mean <= s->mean_gap,
                   "%s, tight, exact: on the %zu answers a hole detours by > 1 %%, the lower "
                   "bound %.2f %% below the truth at worst (at most %.2f %%), %.2f %% on average "
-                  "(at most %.2f %%)", s->name, c.detoured, 100 * c.worst_gap, 100 * s->max_gap,
-                  100 * mean, 100 * s->mean_gap);
+                  "(at most %.2f %%)",
+                  s->name, c.detoured, 100 * c.worst_gap, 100 * s->max_gap, 100 * mean,
+                  100 * s->mean_gap);
         }
     }
 done:
@@ -642,9 +658,13 @@ static void test_cover(void)
     /* a square hole in a plane: the truth is the straight line, the upper bound the
      * path around the square (both analytic) */
     geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
-    check_holed_shape(&(holed_shape){.name = "plane with a square hole", .holed = plane,
-                                     .truth = plane_truth, .hole = {0, 0, 0}, .far = 8,
-                                     .square = 0.5, .flat = true});
+    check_holed_shape(&(holed_shape){.name = "plane with a square hole",
+                                     .holed = plane,
+                                     .truth = plane_truth,
+                                     .hole = {0, 0, 0},
+                                     .far = 8,
+                                     .square = 0.5,
+                                     .flat = true});
     geob_mesh_free(plane);
 
     /* a concave hole: three overlapping discs along a bend, cut out of a jittered
@@ -660,11 +680,16 @@ static void test_cover(void)
                 inside[v] |= hypot(x[3 * v] - centre[c][0], x[3 * v + 1] - centre[c][1]) < 0.55;
         bent = shape_punch(grid, inside, NULL);
     }
-    CHECK(bent && geob_mesh_n_rim_loops(bent) == 2, "the bent hole is one rim loop beside the "
-          "grid's border (%zu loops)", bent ? geob_mesh_n_rim_loops(bent) : 0);
+    CHECK(bent && geob_mesh_n_rim_loops(bent) == 2,
+          "the bent hole is one rim loop beside the "
+          "grid's border (%zu loops)",
+          bent ? geob_mesh_n_rim_loops(bent) : 0);
     check_holed_shape(&(holed_shape){.name = "plane with a bent hole of three discs",
-                                     .holed = bent, .truth = plane_truth, .hole = {2.0, 2.1, 0},
-                                     .far = 6, .flat = true});
+                                     .holed = bent,
+                                     .truth = plane_truth,
+                                     .hole = {2.0, 2.1, 0},
+                                     .far = 6,
+                                     .flat = true});
     geob_mesh_free(bent);
     geob_mesh_free(grid);
     free(inside);
@@ -679,8 +704,12 @@ static void test_cover(void)
     geob_mesh *sphere = shape_icosphere(4, 1.0);
     geob_mesh *capped = sphere ? capped_sphere(sphere, 0.6) : NULL;
     check_holed_shape(&(holed_shape){.name = "sphere without a 0.6 rad polar cap",
-                                     .holed = capped, .complete = sphere, .hole = {0, 0, 1},
-                                     .far = 8, .max_gap = 0.103, .mean_gap = 0.059});
+                                     .holed = capped,
+                                     .complete = sphere,
+                                     .hole = {0, 0, 1},
+                                     .far = 8,
+                                     .max_gap = 0.103,
+                                     .mean_gap = 0.059});
     geob_mesh_free(capped);
     geob_mesh_free(sphere);
 }
@@ -703,8 +732,8 @@ static void test_consistency(void)
     for (int p = 0; p < 5; p++) {
         geob_query_pair(form, pairs[2 * p], pairs[2 * p + 1], &o, ws, &one);
         same &= fabs(one.estimate - batch[p].estimate) <= 1e-6 * one.estimate &&
-                one.lower == batch[p].lower &&
-                one.upper == batch[p].upper && one.exact == batch[p].exact;
+                one.lower == batch[p].lower && one.upper == batch[p].upper &&
+                one.exact == batch[p].exact;
     }
     CHECK(same, "batch answers equal single answers");
     /* and in every mode: which marches a pair needs differs between them */
@@ -717,8 +746,7 @@ static void test_consistency(void)
         geob_answer many[5];
         int agree = geob_query_pairs(form, pairs, 5, &m, many) == GEOB_OK;
         for (int p = 0; p < 5 && agree; p++) {
-            agree = geob_query_pair(form, pairs[2 * p], pairs[2 * p + 1], &m, ws, &one) ==
-                    GEOB_OK;
+            agree = geob_query_pair(form, pairs[2 * p], pairs[2 * p + 1], &m, ws, &one) == GEOB_OK;
             /* the bounds bit for bit; the estimate to fast marching's rounding (a batch
              * marches the filled mesh to all of a vertex's partners at once) */
             agree = agree && fabs(one.estimate - many[p].estimate) <= 1e-6 * one.estimate &&
@@ -736,7 +764,8 @@ static void test_consistency(void)
 
     /* the field: bounds looser than the pairs' or equal, and the same upper ends */
     size_t n = geob_mesh_n_verts(plane);
-    double *est = malloc(n * sizeof *est), *lo = malloc(n * sizeof *lo), *hi = malloc(n * sizeof *hi);
+    double *est = malloc(n * sizeof *est), *lo = malloc(n * sizeof *lo),
+           *hi = malloc(n * sizeof *hi);
     CHECK_STATUS(geob_query_field(form, 45, &o, NULL, est, lo, hi), GEOB_OK, NULL);
     geob_query_pair(form, 45, 700, &o, ws, &one);
     CHECK(lo[700] <= one.lower * (1 + 1e-12) && hi[700] >= one.upper * (1 - 1e-12) &&
@@ -851,9 +880,11 @@ static void test_filled_estimates(void)
     CHECK(geob_form_n_samples(filled) == 0 && geob_form_fill(filled) != NULL,
           "a form of n_samples = 0 holds the fill and no embedding");
 
-    geob_id a = shape_nearest_vertex(plane, -1.5, 0.1, 0), b = shape_nearest_vertex(plane, 1.5, -0.1, 0);
+    geob_id a = shape_nearest_vertex(plane, -1.5, 0.1, 0),
+            b = shape_nearest_vertex(plane, 1.5, -0.1, 0);
     /* c and d: far from the hole and from the outer border, close to each other */
-    geob_id c = shape_nearest_vertex(plane, -1.3, 1.0, 0), d = shape_nearest_vertex(plane, -1.0, 1.3, 0);
+    geob_id c = shape_nearest_vertex(plane, -1.3, 1.0, 0),
+            d = shape_nearest_vertex(plane, -1.0, 1.3, 0);
     const double *p = geob_mesh_coords(plane);
     double across = hypot(p[3 * a] - p[3 * b], p[3 * a + 1] - p[3 * b + 1]);
     geob_answer x, y, z;
@@ -865,8 +896,8 @@ static void test_filled_estimates(void)
     CHECK(fabs(x.estimate - across) <= 0.005 * across,
           "across the filled hole: estimate %.6f, straight line %.6f (%.3f %%, at most 0.5 %%)",
           x.estimate, across, 100 * fabs(x.estimate - across) / across);
-    CHECK(x.lower <= across && across <= x.upper, "the interval [%.6f, %.6f] holds %.6f",
-          x.lower, x.upper, across);
+    CHECK(x.lower <= across && across <= x.upper, "the interval [%.6f, %.6f] holds %.6f", x.lower,
+          x.upper, across);
 
     /* the fill never moves a bound: the form's interval is the same */
     CHECK_STATUS(geob_query_pair(form, a, b, &qo, NULL, &y), GEOB_OK, NULL);
@@ -883,7 +914,7 @@ static void test_filled_estimates(void)
     /* a pair no hole touches keeps the scan's geodesic */
     CHECK_STATUS(geob_query_pair(filled, c, d, &qo, NULL, &z), GEOB_OK, NULL);
     CHECK(z.exact && z.source == GEOB_SOURCE_SCAN &&
-          z.estimate == fmin(z.fmm_distance, z.holed_geodesic),
+              z.estimate == fmin(z.fmm_distance, z.holed_geodesic),
           "beside the hole: exact, estimate %.6f from the %s", z.estimate,
           geob_answer_source_name(z.source));
     CHECK(z.upper - z.lower <= 2 * GEOB_EXACT_ROUNDING * z.upper,
@@ -905,11 +936,12 @@ static void test_filled_estimates(void)
     geob_answer many[3];
     CHECK_STATUS(geob_query_pairs(filled, pairs, 3, &qo, many), GEOB_OK, NULL);
     CHECK(fabs(many[0].estimate - x.estimate) <= 1e-6 * x.estimate && many[0].lower == x.lower &&
-          many[0].upper == x.upper && many[0].source == x.source && many[1].estimate == z.estimate,
+              many[0].upper == x.upper && many[0].source == x.source &&
+              many[1].estimate == z.estimate,
           "pairs: the same answers as one pair at a time (%.6f, %.6f)", many[0].estimate,
           many[1].estimate);
-    CHECK(fabs(many[2].estimate - x.estimate) <= 1e-6 * x.estimate,
-          "b to a: %.9f, a to b: %.9f", many[2].estimate, x.estimate);
+    CHECK(fabs(many[2].estimate - x.estimate) <= 1e-6 * x.estimate, "b to a: %.9f, a to b: %.9f",
+          many[2].estimate, x.estimate);
     size_t n = geob_mesh_n_verts(plane);
     double *est = malloc(n * sizeof *est), *lo = malloc(n * sizeof *lo);
     CHECK_STATUS(geob_query_field(filled, c, &qo, NULL, est, lo, NULL), GEOB_OK, NULL);
@@ -932,9 +964,10 @@ static void test_filled_estimates(void)
             n_in++;
             above_chord += lo[v] > t * (1 - 1e-9) && t > 0;
         }
-        CHECK(bad == 0, "field from a, %s geodesics: the straight line inside [lower, upper] at "
-              "all %zu vertices (%zu missed; %zu lower bounds at the line)", g ? "fmm" : "exact",
-              n_in, bad, above_chord);
+        CHECK(bad == 0,
+              "field from a, %s geodesics: the straight line inside [lower, upper] at "
+              "all %zu vertices (%zu missed; %zu lower bounds at the line)",
+              g ? "fmm" : "exact", n_in, bad, above_chord);
     }
     qo.geodesics = GEOB_GEODESICS_EXACT;
     free(hi);
@@ -968,17 +1001,16 @@ static void test_filled_estimates(void)
         double up = q[3 * hi_v + 2] - q[3 * lo_v + 2];
         CHECK_STATUS(geob_query_pair(halves, lo_v, hi_v, &qo, NULL, &x), GEOB_OK, NULL);
         CHECK(x.source == want && isinf(x.upper) && x.estimate >= x.lower &&
-              fabs(x.estimate - up) < (g ? 1e-9 : 5e-3) * up,
+                  fabs(x.estimate - up) < (g ? 1e-9 : 5e-3) * up,
               "across a cut of %.1f: estimate %.6f from the %s (straight up: %.6f), interval "
-              "[%.6f, %g]", gaps[g], x.estimate, geob_answer_source_name(x.source), up, x.lower,
-              x.upper);
+              "[%.6f, %g]",
+              gaps[g], x.estimate, geob_answer_source_name(x.source), up, x.lower, x.upper);
         CHECK_STATUS(geob_query_pairs(halves, (geob_id[]){lo_v, hi_v}, 1, &qo, &y), GEOB_OK, NULL);
         CHECK(y.estimate == x.estimate && y.source == want, "pairs: the same %s (%.6f)",
               geob_answer_source_name(want), y.estimate);
         size_t m = geob_mesh_n_verts(cut);
         double *field = malloc(m * sizeof *field);
-        CHECK_STATUS(geob_query_field(halves, lo_v, &qo, NULL, field, NULL, NULL), GEOB_OK,
-                     NULL);
+        CHECK_STATUS(geob_query_field(halves, lo_v, &qo, NULL, field, NULL, NULL), GEOB_OK, NULL);
         CHECK(isfinite(field[hi_v]) && fabs(field[hi_v] - up) < 0.02 * up,
               "field across the cut: %.6f (the pair's: %.6f)", field[hi_v], x.estimate);
         free(field);
@@ -1026,7 +1058,7 @@ static void test_filled_ellipse(void)
         }
         geob_fmm_distance(plane, ij[0], NULL, fws, dist, NULL, NULL);
         if (!isfinite(dist[ij[1]]) || ij[0] == ij[1])
-            continue; /* a vertex inside the hole */
+            continue;                      /* a vertex inside the hole */
         double upper = dist[ij[1]] * 1.01; /* a path's length: a little over the march */
         double pruned, in_ball;
         query_filled_pair(ws, &fmm, ij[0], ij[1], upper, &pruned);
@@ -1042,21 +1074,28 @@ static void test_filled_ellipse(void)
         query_filled_march(ws, &exact, ij[0]);
         exact_same += in_ball == query_filled_dist(ws, ij[1]);
     }
-    CHECK(exact_same == n_pairs, "exact: %zu of %zu pairs' runs kept to the ball of their upper "
-          "bound give the whole run's geodesic bit for bit", exact_same, n_pairs);
-    CHECK(n_pairs >= 30 && worst <= 1e-9, "%zu pairs: the ellipse's geodesic equals the ball's "
-          "(%zu bit for bit, worst relative difference %.2g)", n_pairs, n_same, worst);
+    CHECK(exact_same == n_pairs,
+          "exact: %zu of %zu pairs' runs kept to the ball of their upper "
+          "bound give the whole run's geodesic bit for bit",
+          exact_same, n_pairs);
+    CHECK(n_pairs >= 30 && worst <= 1e-9,
+          "%zu pairs: the ellipse's geodesic equals the ball's "
+          "(%zu bit for bit, worst relative difference %.2g)",
+          n_pairs, n_same, worst);
     CHECK(pruned_settled * 3 < ball_settled, "the ellipses settle %zu vertices, the balls %zu",
           pruned_settled, ball_settled);
     /* an upper bound below the filled geodesic (not one) still gives the geodesic */
-    geob_id a = shape_nearest_vertex(plane, -1.5, 0.1, 0), b = shape_nearest_vertex(plane, 1.5, -0.1, 0);
+    geob_id a = shape_nearest_vertex(plane, -1.5, 0.1, 0),
+            b = shape_nearest_vertex(plane, 1.5, -0.1, 0);
     for (int g = 0; g < 2; g++) {
         const geob_query_options *o = g ? &exact : &fmm;
         query_filled_march(ws, o, a);
         double ball = query_filled_dist(ws, b), short_cap;
         query_filled_pair(ws, o, a, b, 0.5 * ball, &short_cap);
-        CHECK(fabs(short_cap - ball) <= 1e-9 * ball, "%s: too short an upper bound: the ball's "
-              "%.9f (%.9f)", g ? "exact" : "fmm", short_cap, ball);
+        CHECK(fabs(short_cap - ball) <= 1e-9 * ball,
+              "%s: too short an upper bound: the ball's "
+              "%.9f (%.9f)",
+              g ? "exact" : "fmm", short_cap, ball);
     }
     free(dist);
     geob_fmm_workspace_free(fws);
@@ -1081,18 +1120,23 @@ static void test_certified(void)
         geob_query_options_init(&o);
         geob_answer a;
         CHECK_STATUS(geob_query_pair(form, 0, 35, &o, NULL, &a), GEOB_OK, NULL);
-        CHECK(geob_answer_certified(form, &o, &a) == 1 && geob_answer_certified(form, NULL, &a) == 1,
+        CHECK(geob_answer_certified(form, &o, &a) == 1 &&
+                  geob_answer_certified(form, NULL, &a) == 1,
               "tight bounds, exact geodesics: certified");
         o.geodesics = GEOB_GEODESICS_FMM;
         CHECK_STATUS(geob_query_pair(form, 0, 35, &o, NULL, &a), GEOB_OK, NULL);
-        CHECK(geob_answer_certified(form, &o, &a) == 0, "tight bounds, fast marching: not certified");
+        CHECK(geob_answer_certified(form, &o, &a) == 0,
+              "tight bounds, fast marching: not certified");
         o.geodesics = GEOB_GEODESICS_EXACT;
         o.bounds = GEOB_BOUNDS_PAPER;
         a.exact = 0;
-        CHECK(geob_answer_certified(form, &o, &a) == 1, "paper bounds off the exact flag: certified");
+        CHECK(geob_answer_certified(form, &o, &a) == 1,
+              "paper bounds off the exact flag: certified");
         a.exact = 1;
-        CHECK(geob_answer_certified(form, &o, &a) == 0, "paper bounds on the exact flag: not certified");
-        CHECK(geob_answer_certified(NULL, &o, &a) == 0 && geob_answer_certified(form, &o, NULL) == 0,
+        CHECK(geob_answer_certified(form, &o, &a) == 0,
+              "paper bounds on the exact flag: not certified");
+        CHECK(geob_answer_certified(NULL, &o, &a) == 0 &&
+                  geob_answer_certified(form, &o, NULL) == 0,
               "NULL arguments: 0");
         o.bounds = 7;
         CHECK(geob_answer_certified(form, &o, &a) == 0, "invalid options: 0");
@@ -1113,7 +1157,8 @@ static void test_certified(void)
                 size_t on = 0;
                 for (size_t g = 0; g < nf; g++) {
                     const geob_id *t = faces + 3 * g;
-                    on += (t[0] == u || t[1] == u || t[2] == u) && (t[0] == w || t[1] == w || t[2] == w);
+                    on += (t[0] == u || t[1] == u || t[2] == u) &&
+                          (t[0] == w || t[1] == w || t[2] == w);
                 }
                 if (on == 2) {
                     a = u;
@@ -1131,7 +1176,8 @@ static void test_certified(void)
         CHECK_STATUS(geob_mesh_create(nv + 1, xyz, nf + 1, faces, &mo, &finned), GEOB_OK, NULL);
     }
     form = finned ? build(finned, 0, 3) : NULL;
-    CHECK(form != NULL && geob_mesh_n_nonmanifold_edges(finned) == 1, "a form on the plane with a fin");
+    CHECK(form != NULL && geob_mesh_n_nonmanifold_edges(finned) == 1,
+          "a form on the plane with a fin");
     if (form) {
         geob_answer a;
         CHECK_STATUS(geob_query_pair(form, 0, 35, NULL, NULL, &a), GEOB_OK, NULL);
@@ -1213,8 +1259,8 @@ static void test_symmetric(void)
         }
         CHECK(n_alone == n_pairs && n_batch == n_pairs,
               "mode %zu (%s bounds, %s estimate, %s geodesics): %zu of %zu pairs alone and "
-              "%zu in a batch equal to the pair the other way, bit for bit", m,
-              modes[m].bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper",
+              "%zu in a batch equal to the pair the other way, bit for bit",
+              m, modes[m].bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper",
               modes[m].estimate == GEOB_ESTIMATE_FILLED ? "filled" : "form",
               modes[m].geodesics == GEOB_GEODESICS_EXACT ? "exact" : "fmm", n_alone, n_pairs,
               n_batch);
@@ -1236,8 +1282,8 @@ static void test_scan_bounds(void)
     geob_scan_bounds *sb = NULL;
     if (!form)
         goto done;
-    const double picks[][2] = {{-1.5, 0.1}, {1.5, -0.1}, {0.0, 1.2}, {-0.3, -1.4}, {1.1, 1.1},
-                               {-0.6, 0.0}, {0.6, 0.05}};
+    const double picks[][2] = {{-1.5, 0.1}, {1.5, -0.1}, {0.0, 1.2}, {-0.3, -1.4},
+                               {1.1, 1.1},  {-0.6, 0.0}, {0.6, 0.05}};
     enum { N = sizeof picks / sizeof *picks };
     geob_id v[N];
     for (size_t k = 0; k < N; k++)
@@ -1246,8 +1292,10 @@ static void test_scan_bounds(void)
     static const struct {
         geob_bounds bounds;
         geob_geodesics geodesics;
-    } modes[] = {{GEOB_BOUNDS_TIGHT, GEOB_GEODESICS_EXACT}, {GEOB_BOUNDS_TIGHT, GEOB_GEODESICS_FMM},
-                 {GEOB_BOUNDS_PAPER, GEOB_GEODESICS_EXACT}, {GEOB_BOUNDS_PAPER, GEOB_GEODESICS_FMM}};
+    } modes[] = {{GEOB_BOUNDS_TIGHT, GEOB_GEODESICS_EXACT},
+                 {GEOB_BOUNDS_TIGHT, GEOB_GEODESICS_FMM},
+                 {GEOB_BOUNDS_PAPER, GEOB_GEODESICS_EXACT},
+                 {GEOB_BOUNDS_PAPER, GEOB_GEODESICS_FMM}};
     for (size_t m = 0; m < sizeof modes / sizeof *modes; m++) {
         geob_query_options qo;
         geob_query_options_init(&qo);
@@ -1276,19 +1324,20 @@ static void test_scan_bounds(void)
                 double chord = vec3_dist(xyz + 3 * (size_t)v[a], xyz + 3 * (size_t)v[b]);
                 n_holding += x.lower <= chord && chord <= x.upper;
                 n_detour += !x.exact && x.upper > 1.01 * chord; /* the path around the hole */
-                n_certified += geob_scan_bounds_certified(sb, &x) ==
-                               geob_answer_certified(form, &qo, &q);
+                n_certified +=
+                    geob_scan_bounds_certified(sb, &x) == geob_answer_certified(form, &qo, &q);
             }
         CHECK(n_pairs == N * (N - 1) && n_same == n_pairs && n_certified == n_pairs,
               "mode %zu (%s bounds, %s geodesics): %zu of %zu pairs as the form's query gives "
-              "them, both ways; certified as geob_answer_certified says: %zu", m,
-              modes[m].bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper",
+              "them, both ways; certified as geob_answer_certified says: %zu",
+              m, modes[m].bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper",
               modes[m].geodesics == GEOB_GEODESICS_EXACT ? "exact" : "fmm", n_same, n_pairs,
               n_certified);
         if (modes[m].bounds == GEOB_BOUNDS_TIGHT)
-            CHECK(n_holding == n_pairs && n_detour >= 2, "tight mode %zu: %zu of %zu intervals "
-                  "hold the plane's chord; %zu pairs go round the hole, not exact", m, n_holding,
-                  n_pairs, n_detour);
+            CHECK(n_holding == n_pairs && n_detour >= 2,
+                  "tight mode %zu: %zu of %zu intervals "
+                  "hold the plane's chord; %zu pairs go round the hole, not exact",
+                  m, n_holding, n_pairs, n_detour);
         geob_scan_bounds_free(sb);
         sb = NULL;
     }

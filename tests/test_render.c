@@ -29,7 +29,7 @@
 
 typedef struct png_image {
     uint32_t width, height;
-    uint8_t *rgb;      /* height by width by 3 */
+    uint8_t *rgb; /* height by width by 3 */
     size_t n_chunks, n_idat;
     size_t n_filter[5]; /* rows by filter type: none, sub, up, average, Paeth */
 } png_image;
@@ -106,7 +106,8 @@ static int png_decode(const char *path, png_image *img, char *why, size_t why_si
         if (memcmp(type, "IHDR", 4) == 0) {
             if (img->n_chunks != 1 || len != 13 || data[8] != 8 || data[9] != 2 || data[10] ||
                 data[11] || data[12]) {
-                snprintf(why, why_size, "IHDR: not first, or not 8-bit RGB, deflate, filter "
+                snprintf(why, why_size,
+                         "IHDR: not first, or not 8-bit RGB, deflate, filter "
                          "set 0, no interlace");
                 goto done;
             }
@@ -148,9 +149,10 @@ static int png_decode(const char *path, png_image *img, char *why, size_t why_si
     size_t got = raw_len + 1 - zs.avail_out, left = zs.avail_in;
     inflateEnd(&zs);
     if (rc != Z_STREAM_END || got != raw_len || left != 0) {
-        snprintf(why, why_size, "zlib stream: %s (inflate %d), %zu of %zu bytes of rows, %zu "
-                 "bytes after its end", zs.msg ? zs.msg : "ends early or runs long", rc, got,
-                 raw_len, left);
+        snprintf(why, why_size,
+                 "zlib stream: %s (inflate %d), %zu of %zu bytes of rows, %zu "
+                 "bytes after its end",
+                 zs.msg ? zs.msg : "ends early or runs long", rc, got, raw_len, left);
         goto done;
     }
     if (!(img->rgb = malloc(raw_len))) {
@@ -171,8 +173,11 @@ static int png_decode(const char *path, png_image *img, char *why, size_t why_si
         for (size_t i = 0; i < n; i++) {
             int a = i >= 3 ? row[i - 3] : 0, b = above ? above[i] : 0;
             int c = above && i >= 3 ? above[i - 3] : 0;
-            int pred = type == 1 ? a : type == 2 ? b : type == 3 ? (a + b) / 2
-                     : type == 4 ? paeth(a, b, c) : 0;
+            int pred = type == 1   ? a
+                       : type == 2 ? b
+                       : type == 3 ? (a + b) / 2
+                       : type == 4 ? paeth(a, b, c)
+                                   : 0;
             row[i] = (uint8_t)(in[i] + pred);
         }
     }
@@ -195,12 +200,13 @@ static int load(const char *path, png_image *img)
 {
     char why[300] = "";
     int ok = png_decode(path, img, why, sizeof why);
-    CHECK(ok, "%s decodes: signature, %zu chunks with good CRCs, IHDR %u x %u 8-bit RGB, "
+    CHECK(ok,
+          "%s decodes: signature, %zu chunks with good CRCs, IHDR %u x %u 8-bit RGB, "
           "%zu IDAT inflated by zlib (Adler-32 checked), rows by filter type none %zu, sub %zu, "
           "up %zu, average %zu, Paeth %zu%s%s",
           path, img->n_chunks, img->width, img->height, img->n_idat, img->n_filter[0],
-          img->n_filter[1], img->n_filter[2], img->n_filter[3], img->n_filter[4],
-          ok ? "" : ": ", why);
+          img->n_filter[1], img->n_filter[2], img->n_filter[3], img->n_filter[4], ok ? "" : ": ",
+          why);
     return ok;
 }
 
@@ -307,8 +313,8 @@ static void test_sphere(void)
     if (img.width != 3 * w || img.height != top + h + 40)
         goto done_img;
     static const uint8_t white[3] = {255, 255, 255};
-    const size_t corners[][2] = {{0, 0}, {599, 0}, {0, 215}, {599, 215}, {0, 16}, {199, 175},
-                                 {200, 16}, {399, 175}};
+    const size_t corners[][2] = {{0, 0},  {599, 0},   {0, 215},  {599, 215},
+                                 {0, 16}, {199, 175}, {200, 16}, {399, 175}};
     int corners_ok = 1;
     for (size_t i = 0; i < sizeof corners / sizeof *corners; i++)
         corners_ok &= near_rgb(pixel(&img, corners[i][0], corners[i][1]), white, 0);
@@ -322,31 +328,39 @@ static void test_sphere(void)
     double zero = 0.0;
     geob_colormap(&zero, 1, -1.0, 1.0, mid);
     const uint8_t *c = pixel(&img, w / 2, cy);
-    CHECK(near_rgb(c, mid, 8), "view 0 centre (%u %u %u) is the colour of height 0 (%u %u %u), "
-          "fully lit, +-8", c[0], c[1], c[2], mid[0], mid[1], mid[2]);
+    CHECK(near_rgb(c, mid, 8),
+          "view 0 centre (%u %u %u) is the colour of height 0 (%u %u %u), "
+          "fully lit, +-8",
+          c[0], c[1], c[2], mid[0], mid[1], mid[2]);
     const uint8_t *left = pixel(&img, (size_t)(w / 2 - 0.8 * r), cy);
     double ratio = luma(left) / luma(c);
     /* at y = -0.8 the normal is 53 degrees off the headlight: 0.3 + 0.7 * 0.6 = 0.72 */
-    CHECK(ratio > 0.6 && ratio < 0.85, "lit by a headlight: at 0.8 radius left of the centre "
-          "luminance is %.3f of the centre's (want about 0.72)", ratio);
+    CHECK(ratio > 0.6 && ratio < 0.85,
+          "lit by a headlight: at 0.8 radius left of the centre "
+          "luminance is %.3f of the centre's (want about 0.72)",
+          ratio);
     const uint8_t *up = pixel(&img, w / 2, (size_t)(cy - 0.6 * r));
     const uint8_t *down = pixel(&img, w / 2, (size_t)(cy + 0.6 * r));
-    CHECK(luma(up) > luma(down) + 40, "z is up: 0.6 above the centre (luminance %.0f) is "
-          "lighter than 0.6 below (%.0f), as the map rises", luma(up), luma(down));
+    CHECK(luma(up) > luma(down) + 40,
+          "z is up: 0.6 above the centre (luminance %.0f) is "
+          "lighter than 0.6 below (%.0f), as the map rises",
+          luma(up), luma(down));
     const uint8_t *g = pixel(&img, (size_t)(w / 2 + 0.75 * r), cy);
     CHECK(g[0] == g[1] && g[1] == g[2] && g[0] > 80 && g[0] < 118,
           "unreachable stays grey: at y = 0.75 (%u %u %u), 128 shaded to about 97", g[0], g[1],
           g[2]);
     const uint8_t *edge = pixel(&img, (size_t)(w / 2 + 0.45 * r), cy);
-    CHECK(!(edge[0] == edge[1] && edge[1] == edge[2]), "at y = 0.45, just short of the grey, "
-          "still coloured (%u %u %u)", edge[0], edge[1], edge[2]);
+    CHECK(!(edge[0] == edge[1] && edge[1] == edge[2]),
+          "at y = 0.45, just short of the grey, "
+          "still coloured (%u %u %u)",
+          edge[0], edge[1], edge[2]);
     /* view 1 turns 120 degrees: its centre is the sphere point (-1/2, sqrt(3)/2, 0),
      * grey; view 2 sees (-1/2, -sqrt(3)/2, 0), coloured as view 0's centre */
     const uint8_t *c1 = pixel(&img, w + w / 2, cy), *c2 = pixel(&img, 2 * w + w / 2, cy);
     CHECK(c1[0] == c1[1] && c1[1] == c1[2] && c1[0] > 120 && c1[0] <= 128,
           "view 1 (120 degrees) faces the grey side: centre %u %u %u", c1[0], c1[1], c1[2]);
-    CHECK(near_rgb(c2, mid, 8), "view 2 (240 degrees) centre %u %u %u is height 0 again",
-          c2[0], c2[1], c2[2]);
+    CHECK(near_rgb(c2, mid, 8), "view 2 (240 degrees) centre %u %u %u is height 0 again", c2[0],
+          c2[1], c2[2]);
 
     size_t ink = 0;
     for (size_t y = 0; y < top; y++)
@@ -356,8 +370,8 @@ static void test_sphere(void)
     /* the bar: rows 14..23 of the band; its middle shows the middle of the map */
     const size_t bar_y = top + h + 19;
     const uint8_t *b = pixel(&img, img.width / 2, bar_y);
-    CHECK(near_rgb(b, mid, 3), "bar middle %u %u %u = colour of 0, the middle of -1..1", b[0],
-          b[1], b[2]);
+    CHECK(near_rgb(b, mid, 3), "bar middle %u %u %u = colour of 0, the middle of -1..1", b[0], b[1],
+          b[2]);
     size_t x0 = img.width / 2; /* to the bar's outline, the last column before white */
     while (x0 > 0 && !near_rgb(pixel(&img, x0 - 1, bar_y), white, 0))
         x0--;
@@ -392,14 +406,19 @@ static void test_layout(void)
     png_image img;
     CHECK_STATUS(geob_render_png(sphere, rgb, path, NULL), GEOB_OK, NULL);
     if (load(path, &img)) {
-        CHECK(img.width == 1440 && img.height == 480, "defaults: 3 views of 480 x 480, no "
-              "bands: %u x %u", img.width, img.height);
+        CHECK(img.width == 1440 && img.height == 480,
+              "defaults: 3 views of 480 x 480, no "
+              "bands: %u x %u",
+              img.width, img.height);
         size_t size, raw = (3 * 1440 + 1) * 480;
         free(read_all(path, &size));
-        CHECK(size < raw / 8, "deflated: a file of %zu bytes for %zu bytes of rows (%.1f %%)",
-              size, raw, 100.0 * (double)size / (double)raw);
+        CHECK(size < raw / 8, "deflated: a file of %zu bytes for %zu bytes of rows (%.1f %%)", size,
+              raw, 100.0 * (double)size / (double)raw);
         CHECK(img.n_filter[0] + img.n_filter[1] + img.n_filter[2] + img.n_filter[3] +
-              img.n_filter[4] == 480 && img.n_filter[0] < 480, "every row filtered, not all "
+                          img.n_filter[4] ==
+                      480 &&
+                  img.n_filter[0] < 480,
+              "every row filtered, not all "
               "by none (the filters a row's bytes chose)");
         free(img.rgb);
     }
@@ -425,11 +444,15 @@ static void test_layout(void)
     o.bar_label = "";
     CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
     if (load(path, &img)) {
-        CHECK(img.width == 128 && img.height == 32 + 480 + 80, "height 480: bands of 32 and 80 "
-              "rows: %u x %u (want 128 x 592)", img.width, img.height);
+        CHECK(img.width == 128 && img.height == 32 + 480 + 80,
+              "height 480: bands of 32 and 80 "
+              "rows: %u x %u (want 128 x 592)",
+              img.width, img.height);
         const uint8_t *c = pixel(&img, 0, 0), *d = pixel(&img, 127, img.height - 1);
-        CHECK(near_rgb(c, navy, 0) && near_rgb(d, navy, 0), "background 20 30 60 at the corners "
-              "(%u %u %u, %u %u %u)", c[0], c[1], c[2], d[0], d[1], d[2]);
+        CHECK(near_rgb(c, navy, 0) && near_rgb(d, navy, 0),
+              "background 20 30 60 at the corners "
+              "(%u %u %u, %u %u %u)",
+              c[0], c[1], c[2], d[0], d[1], d[2]);
         size_t light = 0;
         for (size_t y = 0; y < 32; y++)
             for (size_t x = 0; x < img.width; x++)
@@ -472,19 +495,25 @@ static void test_up_axis(void)
     if (load(path, &img)) {
         extents(&img, 100, 100, &rows, &cols);
         /* fitted to 90 rows; 45 columns wide */
-        CHECK(rows >= 88 && rows <= 92 && cols >= 43 && cols <= 47, "up_axis -1: standing, "
-              "%zu rows tall (want 90) and %zu columns wide (want 45)", rows, cols);
+        CHECK(rows >= 88 && rows <= 92 && cols >= 43 && cols <= 47,
+              "up_axis -1: standing, "
+              "%zu rows tall (want 90) and %zu columns wide (want 45)",
+              rows, cols);
         const uint8_t *t = pixel(&img, 50, 10), *b = pixel(&img, 50, 89);
-        CHECK(luma(t) > luma(b) + 40, "its top (z = 4, luminance %.0f) is up, lighter than its "
-              "bottom (%.0f)", luma(t), luma(b));
+        CHECK(luma(t) > luma(b) + 40,
+              "its top (z = 4, luminance %.0f) is up, lighter than its "
+              "bottom (%.0f)",
+              luma(t), luma(b));
         free(img.rgb);
     }
     o.up_axis = 0;
     CHECK_STATUS(geob_render_png(cyl, rgb, path, &o), GEOB_OK, NULL);
     if (load(path, &img)) {
         extents(&img, 100, 100, &rows, &cols);
-        CHECK(cols >= 88 && cols <= 92 && rows >= 43 && rows <= 47, "up_axis 0 (x): lying, "
-              "%zu columns wide (want 90), %zu rows tall (want 45)", cols, rows);
+        CHECK(cols >= 88 && cols <= 92 && rows >= 43 && rows <= 47,
+              "up_axis 0 (x): lying, "
+              "%zu columns wide (want 90), %zu rows tall (want 45)",
+              cols, rows);
         free(img.rgb);
     }
     free(rgb);
@@ -515,7 +544,8 @@ static void test_nonfinite(void)
         const uint8_t *c = pixel(&img, 25, 25), *k = pixel(&img, 1, 25);
         CHECK(c[0] >= 195 && c[1] <= 45 && k[0] == 255 && k[1] == 255,
               "the face with a NaN corner is left out; the square is drawn red (%u %u %u), "
-              "outside it white (%u %u %u)", c[0], c[1], c[2], k[0], k[1], k[2]);
+              "outside it white (%u %u %u)",
+              c[0], c[1], c[2], k[0], k[1], k[2]);
         free(img.rgb);
     }
     geob_mesh_free(mesh);
@@ -576,7 +606,8 @@ static void test_errors(void)
     char dir[1200];
     out_path(dir, sizeof dir, "render_target_dir");
     mkdir(dir, 0755);
-    CHECK_STATUS(geob_render_png(sphere, rgb, dir, NULL), GEOB_EIO, "render_target_dir: is a directory");
+    CHECK_STATUS(geob_render_png(sphere, rgb, dir, NULL), GEOB_EIO,
+                 "render_target_dir: is a directory");
     CHECK(count_files("render_target_dir.tmp") == 0, "no temporary left beside the directory");
     free(rgb);
     geob_mesh_free(sphere);
@@ -610,15 +641,19 @@ static void test_alloc_failures(void)
         intact += old && now && now_size == old_size && memcmp(now, old, old_size) == 0;
         free(now);
     }
-    CHECK(failures == k - 1 && k > 3, "allocations 1..%zu failing each give GEOB_ENOMEM with a "
-          "message; with allocation %zu failing the call succeeds", k - 1, k);
+    CHECK(failures == k - 1 && k > 3,
+          "allocations 1..%zu failing each give GEOB_ENOMEM with a "
+          "message; with allocation %zu failing the call succeeds",
+          k - 1, k);
     CHECK(intact == k - 1, "after each failure the old picture is intact (%zu of %zu)", intact,
           k - 1);
     CHECK(count_files("render_alloc.png.tmp") == 0, "no temporary files left");
     png_image img;
     if (load(path, &img)) {
-        CHECK(img.height == 16 + 32 + 40, "the last call wrote the new picture, with its bar "
-              "(%u rows, want 88)", img.height);
+        CHECK(img.height == 16 + 32 + 40,
+              "the last call wrote the new picture, with its bar "
+              "(%u rows, want 88)",
+              img.height);
         free(img.rgb);
     }
     free(old);
@@ -692,13 +727,18 @@ static void test_overlays(void)
         size_t dark_edge = 0;
         for (size_t y = 150; y < 190; y++)
             dark_edge += luma(pixel(&img, 10, y)) < 100 || luma(pixel(&img, 11, y)) < 100;
-        CHECK(dark_at_iso >= 35 && dark_between == 0 && dark_edge == 0, "isolines at x = 0.25: "
+        CHECK(dark_at_iso >= 35 && dark_between == 0 && dark_edge == 0,
+              "isolines at x = 0.25: "
               "%zu of 40 rows dark there, %zu between, %zu along the square's edge",
               dark_at_iso, dark_between, dark_edge);
-        CHECK(ring >= 2 && luma(centre) < 255, "the marker ringed at the centre (%zu dark "
-              "pixels across its ring)", ring);
-        CHECK(on_line < 100 && off_line > 200, "the polyline drawn on its diagonal (%.0f), not "
-              "off it (%.0f)", on_line, off_line);
+        CHECK(ring >= 2 && luma(centre) < 255,
+              "the marker ringed at the centre (%zu dark "
+              "pixels across its ring)",
+              ring);
+        CHECK(on_line < 100 && off_line > 200,
+              "the polyline drawn on its diagonal (%.0f), not "
+              "off it (%.0f)",
+              on_line, off_line);
         free(img.rgb);
     }
     /* what a caller can get wrong */

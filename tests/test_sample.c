@@ -39,7 +39,8 @@ static void test_farthest(void)
     geob_sample_farthest(grid, 40, 7, NULL, b, NULL);
     geob_sample_farthest(grid, 40, 8, NULL, c, NULL);
     CHECK(memcmp(a, b, sizeof a) == 0, "the same seed gives the same samples");
-    CHECK(memcmp(a, c, sizeof a) != 0, "another seed gives other samples (first %u vs %u)", a[0], c[0]);
+    CHECK(memcmp(a, c, sizeof a) != 0, "another seed gives other samples (first %u vs %u)", a[0],
+          c[0]);
     CHECK(isinf(radius[0]), "the first sample's radius is inf");
     int grows = 0;
     for (int k = 2; k < 40; k++)
@@ -100,7 +101,8 @@ static void test_components(void)
     }
     CHECK(left >= 1 && right >= 1 && lone == 0 && (s[0] < nv) != (s[1] < nv),
           "both components sampled, the second sample in the other one, the lone vertex never "
-          "(%d left, %d right)", left, right);
+          "(%d left, %d right)",
+          left, right);
     CHECK_STATUS(geob_sample_farthest(two, 1, 3, NULL, s, NULL), GEOB_EINVAL,
                  "n_samples = 1, fewer than the mesh's 2 components (one sample each)");
     CHECK_STATUS(geob_sample_farthest(two, 73, 3, NULL, s, NULL), GEOB_EINVAL,

@@ -86,7 +86,7 @@ static geob_stress_report solve(const problem *p, const double *weight, geob_sol
     geob_stress_options o;
     geob_stress_options_init(&o);
     o.solver = solver;
-    o.rel_tol = 0;        /* stop by the gradient rule only */
+    o.rel_tol = 0; /* stop by the gradient rule only */
     o.grad_tol = 1e-10;
     o.max_iter = 100000;
     o.progress = t ? record : NULL;
@@ -128,12 +128,14 @@ static void test_same_stress(void)
          * below 1e-12 relative, so the two agree to rounding when they find the same
          * minimum (the same basin: both descend from the same start). */
         double rel = fabs(rs.stress - rl.stress) / rl.stress;
-        CHECK(rel < 1e-10 && converged(&rs) && converged(&rl), "%s, n = %zu: SMACOF %.12g (%d "
+        CHECK(rel < 1e-10 && converged(&rs) && converged(&rl),
+              "%s, n = %zu: SMACOF %.12g (%d "
               "iterations, reason %d), L-BFGS %.12g (%d iterations, %d evaluations, reason %d): "
-              "relative difference %.2e (< 1e-10)", weighted ? "weighted" : "unweighted", n,
-              rs.stress, rs.iterations, (int)rs.reason, rl.stress, rl.iterations, rl.evaluations,
-              (int)rl.reason, rel);
-        CHECK(t.n == rs.iterations && t.worst_rise <= 1e-13, "%s: SMACOF's stress never "
+              "relative difference %.2e (< 1e-10)",
+              weighted ? "weighted" : "unweighted", n, rs.stress, rs.iterations, (int)rs.reason,
+              rl.stress, rl.iterations, rl.evaluations, (int)rl.reason, rel);
+        CHECK(t.n == rs.iterations && t.worst_rise <= 1e-13,
+              "%s: SMACOF's stress never "
               "rises over %d iterations (largest relative rise %.2e, rounding: <= 1e-13)",
               weighted ? "weighted" : "unweighted", t.n, t.worst_rise);
     }
@@ -144,13 +146,16 @@ static void test_same_stress(void)
 }
 
 /* SMACOF for a fixed number of iterations through the private entry. */
-static double smacof_steps(const problem *p, const double *weight, int allow_uniform,
-                           int steps, const double *start, double *x)
+static double smacof_steps(const problem *p, const double *weight, int allow_uniform, int steps,
+                           const double *start, double *x)
 {
     stress_problem sp = {.delta = p->delta, .weight = weight, .n = p->n, .ld = p->n, .k = 3};
     stress_workspace *ws = NULL;
-    stress_rules rules = {.rel_tol = 0, .grad_stop = 0, .max_iter = steps,
-                         .stage = GEOB_STAGE_LSMDS, .who = "smacof"};
+    stress_rules rules = {.rel_tol = 0,
+                          .grad_stop = 0,
+                          .max_iter = steps,
+                          .stage = GEOB_STAGE_LSMDS,
+                          .who = "smacof"};
     stress_outcome out = {0};
     memcpy(x, start, p->n * 3 * sizeof *x);
     if (stress_workspace_create(&sp, GEOB_KERNEL_FUSED, 1, 0, &ws) ||
@@ -183,7 +188,8 @@ static void test_uniform_path(void)
             dx = fmax(dx, fabs(fast[i] - general[i]));
             big = fmax(big, fabs(general[i]));
         }
-        CHECK(fabs(ef - eg) <= 1e-11 * eg && dx <= 1e-10 * big, "%s: 60 iterations, fast path "
+        CHECK(fabs(ef - eg) <= 1e-11 * eg && dx <= 1e-10 * big,
+              "%s: 60 iterations, fast path "
               "stress %.12g, general %.12g; coordinates differ by %.2e of %.3g (<= 1e-10)",
               c ? "all weights 0.7" : "weight NULL", ef, eg, dx, big);
     }
@@ -210,9 +216,11 @@ static void test_disconnected(void)
     geob_stress_report rs = solve(&p, p.weight, GEOB_SOLVER_SMACOF, start, xs, NULL);
     geob_stress_report rl = solve(&p, p.weight, GEOB_SOLVER_LBFGS, start, xl, NULL);
     double rel = fabs(rs.stress - rl.stress) / rl.stress;
-    CHECK(rel < 1e-10 && converged(&rs) && converged(&rl), "SMACOF per block %.12g (%d "
+    CHECK(rel < 1e-10 && converged(&rs) && converged(&rl),
+          "SMACOF per block %.12g (%d "
           "iterations, reason %d), L-BFGS %.12g (reason %d): relative difference %.2e "
-          "(< 1e-10)", rs.stress, rs.iterations, (int)rs.reason, rl.stress, (int)rl.reason, rel);
+          "(< 1e-10)",
+          rs.stress, rs.iterations, (int)rs.reason, rl.stress, (int)rl.reason, rel);
     double moved = 0;
     for (int b = 0; b < 2; b++) {
         size_t lo = b ? split : 0, hi = b ? lone : split;
@@ -225,8 +233,10 @@ static void test_disconnected(void)
             moved = fmax(moved, fabs(after - before) / (double)(hi - lo));
         }
     }
-    CHECK(moved < 1e-12, "each cluster's centroid stays where classical MDS put it (moved by "
-          "%.2e)", moved);
+    CHECK(moved < 1e-12,
+          "each cluster's centroid stays where classical MDS put it (moved by "
+          "%.2e)",
+          moved);
     CHECK(memcmp(xs + lone * 3, start + lone * 3, 3 * sizeof *xs) == 0,
           "the lone sample never moves: (%.4g, %.4g, %.4g)", xs[lone * 3], xs[lone * 3 + 1],
           xs[lone * 3 + 2]);

@@ -129,16 +129,18 @@ static void test_plane(const char *name, geob_mesh *plane, double h, double marg
     excess e = compare_to(len, exact, n, 0);
     /* a path on a plane is never shorter than the straight segment */
     CHECK(e.n == n - 1 && e.n_short == 0,
-          "%s: traced >= euclidean from all %zu vertices (%zu shorter, worst %.3g)", name,
-          e.n, e.n_short, e.worst_short);
+          "%s: traced >= euclidean from all %zu vertices (%zu shorter, worst %.3g)", name, e.n,
+          e.n_short, e.worst_short);
     /* fast marching is exact on a plane (up to rounding), and the descent models the
      * field along an edge as the distance to a point, which that is: each step goes
      * straight for the source, and the trace is the straight segment up to rounding */
-    CHECK(e.max <= margin, "%s: largest relative excess over euclidean %.3g (<= %.3g: "
-          "rounding), mean %.3g", name, e.max, margin, e.mean);
+    CHECK(e.max <= margin,
+          "%s: largest relative excess over euclidean %.3g (<= %.3g: "
+          "rounding), mean %.3g",
+          name, e.max, margin, e.mean);
     CHECK(max_steps < 4 * (size_t)(2.0 * sqrt(2.0) / h),
-          "%s: at most %zu segments per trace (< 4 per edge length of the longest distance)",
-          name, max_steps);
+          "%s: at most %zu segments per trace (< 4 per edge length of the longest distance)", name,
+          max_steps);
     printf("     measure: %s, mean relative excess over exact %.3g\n", name, e.mean);
     free(dist);
     free(exact);
@@ -186,7 +188,8 @@ static void test_holed_plane(void)
     excess e = compare_to(len, exact, n, 0);
     CHECK(e.n == n - 1 - n_inside && e.n_short == 0 && e.n_inf == 0,
           "traced >= the analytic way around the hole from %zu vertices (%zu shorter, worst "
-          "%.3g; %zu infinite)", e.n, e.n_short, e.worst_short, e.n_inf);
+          "%.3g; %zu infinite)",
+          e.n, e.n_short, e.worst_short, e.n_inf);
     /* in front of the hole as on the plane; behind it the field is the distance to a
      * corner plus the way to that corner, which the point model along edges does not
      * see (it puts the point as far as the source), so near a corner it errs as linear
@@ -202,7 +205,8 @@ static void test_holed_plane(void)
     shadow = compare_to(len, shadow_exact, n, 0);
     CHECK(shadow.n > 100 && shadow.max <= 0.01,
           "in the shadow of the hole (%zu vertices): largest relative excess %.3g (<= 0.01), "
-          "mean %.3g", shadow.n, shadow.max, shadow.mean);
+          "mean %.3g",
+          shadow.n, shadow.max, shadow.mean);
     const double behind[3] = {0.0, 1.5, 0};
     geob_id t = shape_nearest_vertex(plane, behind[0], behind[1], behind[2]);
     double want = 2 * sqrt(0.25 + 1.0) + 1.0;
@@ -235,27 +239,27 @@ static void test_sphere(void)
     }
     excess ec = compare_to(len, chord, n, 0);
     CHECK(ec.n == n - 1 && ec.n_short == 0,
-          "traced >= chord from all %zu vertices (an independent lower bound: %zu shorter)",
-          ec.n, ec.n_short);
+          "traced >= chord from all %zu vertices (an independent lower bound: %zu shorter)", ec.n,
+          ec.n_short);
     /* the polyhedral geodesic is shorter than the great circle (the mesh is inscribed,
      * by about 0.1 % at this level); the traced path adds the descent's bends, where fast
      * marching errs (every vertex is a cone point) */
     excess ea = compare_to(len, arc, n, 0);
     CHECK(ea.max <= 0.01 && ea.mean <= 0.002,
           "traced against the great circle: largest excess %.3g (<= 0.01), mean %.3g (<= 0.002); "
-          "%zu shorter (allowed: the mesh is inscribed), worst %.3g", ea.max, ea.mean,
-          ea.n_short, ea.worst_short);
+          "%zu shorter (allowed: the mesh is inscribed), worst %.3g",
+          ea.max, ea.mean, ea.n_short, ea.worst_short);
     /* fast marching may err either way; traced is not required to be >= it */
     excess ef = compare_to(len, dist, n, 0);
     size_t n_over = 0;
     for (size_t v = 0; v < n; v++)
         n_over += v != 0 && len[v] > 1.05 * dist[v];
-    CHECK(n_over <= n / 100, "traced <= 1.05 * fmm for all but %zu of %zu vertices (<= 1 %%); "
-          "largest excess over fmm %.3g, %zu below fmm (allowed)", n_over, n, ef.max,
-          ef.n_short);
+    CHECK(n_over <= n / 100,
+          "traced <= 1.05 * fmm for all but %zu of %zu vertices (<= 1 %%); "
+          "largest excess over fmm %.3g, %zu below fmm (allowed)",
+          n_over, n, ef.max, ef.n_short);
     CHECK(max_steps < 4 * (size_t)(GEOB_PI / geob_mesh_mean_edge_length(sphere)),
-          "at most %zu segments per trace (< 4 per edge length of half a great circle)",
-          max_steps);
+          "at most %zu segments per trace (< 4 per edge length of half a great circle)", max_steps);
     printf("     measure: sphere, mean relative excess over fmm %.3g, over the great circle %.3g\n",
            ef.mean, ea.mean);
     free(arc);
@@ -277,8 +281,8 @@ static void check_robust(const char *name, const geob_mesh *mesh, const double *
     excess e = compare_to(len, chord, n, 0);
     CHECK(e.n == n - 1 && e.n_short == 0 && e.n_inf == 0,
           "%s: a path from all %zu vertices, none shorter than euclidean (%zu shorter, %zu "
-          "infinite; most segments %zu); mean excess %.3g", name, e.n, e.n_short, e.n_inf,
-          max_steps, e.mean);
+          "infinite; most segments %zu); mean excess %.3g",
+          name, e.n, e.n_short, e.n_inf, max_steps, e.mean);
     double *field = malloc(n * sizeof *field);
     CHECK(trace_field(mesh, dist, source, 8, 0, field) == GEOB_OK,
           "%s: trace_field with reuse_after 8 runs", name);
@@ -331,8 +335,10 @@ static void test_corrupted(void)
                 ok &= v == s || (isfinite(len[v]) && len[v] >= chord[v] * (1 - 1e-12));
             }
         }
-        CHECK(ok && n_bad > 100, "fmm with NaN and INFINITY holes: those %zu vertices INFINITY, "
-              "the others paths not shorter than euclidean", n_bad);
+        CHECK(ok && n_bad > 100,
+              "fmm with NaN and INFINITY holes: those %zu vertices INFINITY, "
+              "the others paths not shorter than euclidean",
+              n_bad);
         free(len);
         free(chord);
     }
@@ -362,8 +368,8 @@ static geob_mesh *make_mesh(size_t nv, const double *xyz, size_t nf, const geob_
     return mesh;
 }
 
-static double trace_one(const geob_mesh *mesh, const double *dist, geob_id source,
-                        geob_id from, size_t *steps)
+static double trace_one(const geob_mesh *mesh, const double *dist, geob_id source, geob_id from,
+                        size_t *steps)
 {
     trace_workspace *ws = NULL;
     double len = NAN;
@@ -385,8 +391,10 @@ static void test_awkward(void)
     size_t steps;
     double len = trace_one(fin, d, 4, 2, &steps);
     /* unfolded across edge 0-1 the fin's tip is 1 + 1 from vertex 2, through (0.5, 0) */
-    CHECK(fabs(len - 2.0) < 1e-9, "fin tip to the far side, across the non-manifold edge: %.12f "
-          "(want 2, in %zu segments)", len, steps);
+    CHECK(fabs(len - 2.0) < 1e-9,
+          "fin tip to the far side, across the non-manifold edge: %.12f "
+          "(want 2, in %zu segments)",
+          len, steps);
     len = trace_one(fin, d, 4, 3, &steps);
     CHECK(fabs(len - 2.0) < 1e-9, "fin tip to the near side: %.12f (want 2)", len);
     free(d);
@@ -416,8 +424,10 @@ static void test_awkward(void)
         double l = trace_one(deg, d, 3, v, NULL);
         worst = fmax(worst, fabs(l - d[v]));
     }
-    CHECK(worst < 1e-9, "every vertex to vertex 3 on the exact field: worst |traced - euclid| "
-          "%.3g", worst);
+    CHECK(worst < 1e-9,
+          "every vertex to vertex 3 on the exact field: worst |traced - euclid| "
+          "%.3g",
+          worst);
     free(d);
     d = march(deg, 3);
     len = trace_one(deg, d, 3, 4, &steps);
@@ -465,7 +475,7 @@ static void test_unreachable(void)
     CHECK(len == 0 && steps == 0, "the source itself: %g in %zu segments", len, steps);
     double upper[6];
     CHECK(trace_field(two, d, 0, 8, 0, upper) == GEOB_OK && isinf(upper[3]) && isinf(upper[4]) &&
-          isinf(upper[5]) && upper[0] == 0 && upper[1] == 1.0,
+              isinf(upper[5]) && upper[0] == 0 && upper[1] == 1.0,
           "trace_field: INFINITY on the other component, 0 at the source, 1 next to it");
     /* a field that lies: finite on the other component */
     for (int v = 3; v < 6; v++)
@@ -525,23 +535,30 @@ static void check_field(const char *name, const geob_mesh *mesh, geob_id source,
             n_fin++;
         }
         mean_rel /= (double)(n_fin ? n_fin : 1);
-        CHECK(inf_differ == 0, "%s, reuse_after %zu: infinite exactly where the full traces are "
-              "(%zu differ)", name, r, inf_differ);
+        CHECK(inf_differ == 0,
+              "%s, reuse_after %zu: infinite exactly where the full traces are "
+              "(%zu differ)",
+              name, r, inf_differ);
         if (full_exact)
-            CHECK(shorter == 0, "%s, reuse_after %zu: >= the full traces - 1e-12 everywhere (%zu "
-                  "shorter, worst %.3g)", name, r, shorter, worst_short);
+            CHECK(shorter == 0,
+                  "%s, reuse_after %zu: >= the full traces - 1e-12 everywhere (%zu "
+                  "shorter, worst %.3g)",
+                  name, r, shorter, worst_short);
         else
             printf("     %s, reuse_after %zu: %zu of %zu shorter than the full traces (worst "
-                   "%.3g: the full traces are not exact here)\n", name, r, shorter, n_fin,
-                   worst_short);
+                   "%.3g: the full traces are not exact here)\n",
+                   name, r, shorter, n_fin, worst_short);
         excess e = compare_to(field, lower, n, 0);
         CHECK(e.n_short == 0, "%s, reuse_after %zu: >= the lower bound everywhere (%zu shorter)",
               name, r, e.n_short);
-        CHECK(max_rel <= margin, "%s, reuse_after %zu: largest relative excess over the full "
-              "traces %.3g (<= %.3g), mean %.3g", name, r, max_rel, margin, mean_rel);
+        CHECK(max_rel <= margin,
+              "%s, reuse_after %zu: largest relative excess over the full "
+              "traces %.3g (<= %.3g), mean %.3g",
+              name, r, max_rel, margin, mean_rel);
         excess m = compare_to(field, ref, n, 0);
         printf("     measure: %s, reuse_after %zu: mean relative excess over %s %.3g, "
-               "largest %.3g\n", name, r, ref_name, m.mean, m.max);
+               "largest %.3g\n",
+               name, r, ref_name, m.mean, m.max);
         /* which traces a trace may reuse depends on dist alone, not on the threads */
         trace_field(mesh, dist, source, r, 1, again);
         trace_field(mesh, dist, source, r, 2, field);
@@ -596,7 +613,8 @@ static void test_errors(void)
     geob_mesh *grid = shape_grid(11, 11, 1.0, 1.0, 0.2, 0, 3);
     size_t n = geob_mesh_n_verts(grid);
     double *dist = march(grid, 0), *upper = malloc(n * sizeof *upper);
-    CHECK_STATUS(trace_field(grid, dist, 121, 8, 0, upper), GEOB_EINVAL, "source vertex 121 of 121");
+    CHECK_STATUS(trace_field(grid, dist, 121, 8, 0, upper), GEOB_EINVAL,
+                 "source vertex 121 of 121");
     CHECK_STATUS(trace_field(NULL, dist, 0, 8, 0, upper), GEOB_EINVAL, "mesh is NULL");
     CHECK_STATUS(trace_field(grid, NULL, 0, 8, 0, upper), GEOB_EINVAL, "dist is NULL");
     CHECK_STATUS(trace_field(grid, dist, 0, 8, 0, NULL), GEOB_EINVAL, "upper is NULL");
@@ -620,8 +638,8 @@ static void test_errors(void)
     /* three allocations: the workspace, its nodes, its heap (the incidences are the mesh's) */
     CHECK_ALLOC_FAILURES("trace_workspace_create", 100, 3, ws = NULL,
                          trace_workspace_create(grid, &ws), ws == NULL, trace_workspace_free(ws));
-    CHECK_ALLOC_FAILURES("trace_field", 100, 4, (void)0, trace_field(grid, dist, 0, 8, 0, upper),
-                         1, (void)0);
+    CHECK_ALLOC_FAILURES("trace_field", 100, 4, (void)0, trace_field(grid, dist, 0, 8, 0, upper), 1,
+                         (void)0);
     free(dist);
     free(upper);
     geob_mesh_free(grid);
@@ -646,8 +664,8 @@ static void measure_big(void)
         double t = geob_seconds() - t0;
         excess e = compare_to(upper, exact, n, 0);
         printf("     measure: %zu vertices, reuse_after %2zu: %.3f s on %d threads (%s); mean "
-               "relative excess over exact %.3g, largest %.3g, %zu shorter\n", n, r, t, threads,
-               geob_strerror(st), e.mean, e.max, e.n_short);
+               "relative excess over exact %.3g, largest %.3g, %zu shorter\n",
+               n, r, t, threads, geob_strerror(st), e.mean, e.max, e.n_short);
     }
     free(upper);
     free(exact);

@@ -62,8 +62,7 @@ static bool eval_rows_reserve(test_eval *c, size_t *cap)
     return true;
 }
 
-bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why,
-                         size_t why_size)
+bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why, size_t why_size)
 {
     *c = (test_eval){.mesh = NULL};
     char path[2048];
@@ -94,8 +93,10 @@ bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why,
     if (f)
         fclose(f);
     if (!memory || c->n_pairs == 0) {
-        snprintf(why, why_size, "%s: %s", path, !f ? "cannot be read"
-                                                : !memory ? "out of memory" : "no pairs");
+        snprintf(why, why_size, "%s: %s", path,
+                 !f        ? "cannot be read"
+                 : !memory ? "out of memory"
+                           : "no pairs");
         test_eval_free(c);
         return false;
     }

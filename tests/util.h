@@ -27,8 +27,7 @@ typedef struct test_eval {
 
 /* The case DIR/NAME into *c (test_eval_free frees it); false, with why in
  * why[why_size], if a file cannot be read or holds no pair. */
-bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why,
-                         size_t why_size);
+bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why, size_t why_size);
 void test_eval_free(test_eval *c);
 
 #endif

@@ -48,8 +48,8 @@ PyMODINIT_FUNC PyInit__geobound(void);
 
 /* ------------------------------------------------------------------ module state */
 
-static PyObject *error_base;                       /* geobound.Error */
-static PyObject *error_types[GEOB_EMISMATCH + 1];  /* one subclass per status; [0] unused */
+static PyObject *error_base;                      /* geobound.Error */
+static PyObject *error_types[GEOB_EMISMATCH + 1]; /* one subclass per status; [0] unused */
 static PyTypeObject *mesh_type, *form_type, *fill_handle_type;
 static PyTypeObject *rim_loop_type, *problem_type, *fill_type, *fill_loop_type;
 static PyTypeObject *answers_type, *answer_type, *field_type, *pairwise_type;
@@ -125,8 +125,8 @@ static int forward_progress(void *user, const geob_progress *p)
     if (PyErr_CheckSignals() < 0) {
         stop = 1;
     } else if (ctx->callback) {
-        PyObject *r = PyObject_CallFunction(ctx->callback, "sdd", stage_name(p->stage),
-                                            p->fraction, p->stress);
+        PyObject *r = PyObject_CallFunction(ctx->callback, "sdd", stage_name(p->stage), p->fraction,
+                                            p->stress);
         if (!r) {
             stop = 1;
         } else {
@@ -154,12 +154,12 @@ static int progress_init(progress_ctx *ctx, PyObject *callback)
 
 /* Run `call` (an expression of type geob_status) with the GIL released; the progress
  * callback re-acquires it through ctx. */
-#define WITHOUT_GIL(ctx, st, call)          \
-    do {                                    \
-        (ctx).saved = PyEval_SaveThread();  \
-        (st) = (call);                      \
-        PyEval_RestoreThread((ctx).saved);  \
-        (ctx).saved = NULL;                 \
+#define WITHOUT_GIL(ctx, st, call)         \
+    do {                                   \
+        (ctx).saved = PyEval_SaveThread(); \
+        (st) = (call);                     \
+        PyEval_RestoreThread((ctx).saved); \
+        (ctx).saved = NULL;                \
     } while (0)
 
 /* ------------------------------------------------------------------ array helpers */
@@ -221,8 +221,8 @@ static PyArrayObject *checked_array(PyObject *obj, const char *name, int ndim, n
 
 /* Vertex ids from any integer array of `ndim` dimensions (cols in the last, 0 = any),
  * each < limit, into a new buffer of geob_id (PyMem_Free it). */
-static geob_id *ids_from(PyObject *obj, const char *name, int ndim, npy_intp cols,
-                         size_t limit, const char *limit_what, const char *what, size_t *n_out)
+static geob_id *ids_from(PyObject *obj, const char *name, int ndim, npy_intp cols, size_t limit,
+                         const char *limit_what, const char *what, size_t *n_out)
 {
     PyArrayObject *a = checked_array(obj, name, ndim, cols, 1, what);
     if (!a)
@@ -244,16 +244,18 @@ static geob_id *ids_from(PyObject *obj, const char *name, int ndim, npy_intp col
         if (v[k] < 0 || (uint64_t)v[k] >= limit) {
             size_t per = cols ? (size_t)cols : 1;
             if (limit == 0)
-                PyErr_Format(PyExc_ValueError, "%s: %lld is not a vertex id: %s no vertices",
-                             name, (long long)v[k], limit_what);
+                PyErr_Format(PyExc_ValueError, "%s: %lld is not a vertex id: %s no vertices", name,
+                             (long long)v[k], limit_what);
             else if (ndim == 2)
-                PyErr_Format(PyExc_ValueError, "%s: [%zu, %zu] = %lld is not a vertex id: %s "
-                             "%zu vertices (0..%zu)", name, k / per, k % per, (long long)v[k],
-                             limit_what, limit, limit - 1);
+                PyErr_Format(PyExc_ValueError,
+                             "%s: [%zu, %zu] = %lld is not a vertex id: %s "
+                             "%zu vertices (0..%zu)",
+                             name, k / per, k % per, (long long)v[k], limit_what, limit, limit - 1);
             else
-                PyErr_Format(PyExc_ValueError, "%s: [%zu] = %lld is not a vertex id: %s %zu "
-                             "vertices (0..%zu)", name, k, (long long)v[k], limit_what, limit,
-                             limit - 1);
+                PyErr_Format(PyExc_ValueError,
+                             "%s: [%zu] = %lld is not a vertex id: %s %zu "
+                             "vertices (0..%zu)",
+                             name, k, (long long)v[k], limit_what, limit, limit - 1);
             PyMem_Free(ids);
             Py_DECREF(c);
             return NULL;
@@ -282,11 +284,15 @@ static int id_from(PyObject *obj, const char *name, size_t limit, geob_id *out)
         return -1;
     if (v < 0 || (unsigned long long)v >= limit) {
         if (limit == 0)
-            PyErr_Format(PyExc_ValueError, "%s: %lld is not a vertex id: the mesh has no "
-                         "vertices", name, v);
+            PyErr_Format(PyExc_ValueError,
+                         "%s: %lld is not a vertex id: the mesh has no "
+                         "vertices",
+                         name, v);
         else
-            PyErr_Format(PyExc_ValueError, "%s: %lld is not a vertex id: the mesh has %zu "
-                         "vertices (0..%zu)", name, v, limit, limit - 1);
+            PyErr_Format(PyExc_ValueError,
+                         "%s: %lld is not a vertex id: the mesh has %zu "
+                         "vertices (0..%zu)",
+                         name, v, limit, limit - 1);
         return -1;
     }
     *out = (geob_id)v;
@@ -306,8 +312,8 @@ static int choice(const char *text, const char *name, const char *const *names, 
     return -1;
 }
 
-static const char *const geodesics_names[] = {"fmm", "exact", NULL}; /* = geob_geodesics */
-static const char *const bounds_names[] = {"tight", "paper", NULL};  /* = geob_bounds */
+static const char *const geodesics_names[] = {"fmm", "exact", NULL};  /* = geob_geodesics */
+static const char *const bounds_names[] = {"tight", "paper", NULL};   /* = geob_bounds */
 static const char *const estimate_names[] = {"filled", "form", NULL}; /* = geob_estimate */
 static const char *const solver_names[] = {"lbfgs", "smacof", NULL};  /* = geob_solver */
 
@@ -339,24 +345,21 @@ static PyObject *id_or_none(geob_id v)
 /* ------------------------------------------------------------------ Mesh */
 
 typedef struct mesh_object {
-    PyObject_HEAD
-    const geob_mesh *mesh;
-    geob_mesh *owned;              /* == mesh when this object owns it, else NULL */
-    PyObject *owner;               /* the Fill handle or Form that owns mesh, or NULL */
-    PyObject *model;               /* Form made from it for queries (n_samples 0), or NULL */
-    geob_fmm_workspace *fmm_ws;    /* kept for the next distance() call */
+    PyObject_HEAD const geob_mesh *mesh;
+    geob_mesh *owned;           /* == mesh when this object owns it, else NULL */
+    PyObject *owner;            /* the Fill handle or Form that owns mesh, or NULL */
+    PyObject *model;            /* Form made from it for queries (n_samples 0), or NULL */
+    geob_fmm_workspace *fmm_ws; /* kept for the next distance() call */
     geob_exact_workspace *exact_ws;
-    int ws_busy;                   /* a distance() call without the GIL is using them */
+    int ws_busy; /* a distance() call without the GIL is using them */
 } mesh_object;
 
 typedef struct form_object {
-    PyObject_HEAD
-    geob_form *form;
+    PyObject_HEAD geob_form *form;
 } form_object;
 
 typedef struct fill_handle_object {
-    PyObject_HEAD
-    geob_fill *fill;
+    PyObject_HEAD geob_fill *fill;
 } fill_handle_object;
 
 static void free_object(PyObject *self)
@@ -415,8 +418,8 @@ static int mesh_options_from(geob_mesh_options *mo, int keep_invalid, int allow_
         for (f = 0; formats[f] && strcmp(formats[f], format) != 0; f++)
             ;
         if (!formats[f]) {
-            PyErr_Format(PyExc_ValueError,
-                         "format: '%s'; use 'auto', 'ply', 'off', 'obj' or 'stl'", format);
+            PyErr_Format(PyExc_ValueError, "format: '%s'; use 'auto', 'ply', 'off', 'obj' or 'stl'",
+                         format);
             return -1;
         }
     }
@@ -438,7 +441,8 @@ static PyObject *raise_mesh_refused(geob_status st, int allow_nonmanifold,
                           geob_mesh_problem_count(kept, GEOB_PROBLEM_NONMANIFOLD_VERTEX);
         if (topology && topology == geob_mesh_n_errors(kept)) {
             size_t len = strlen(msg);
-            snprintf(msg + len, sizeof msg - len, " (a non-manifold mesh: allow_nonmanifold=True "
+            snprintf(msg + len, sizeof msg - len,
+                     " (a non-manifold mesh: allow_nonmanifold=True "
                      "accepts it)");
         }
     }
@@ -469,15 +473,16 @@ static PyObject *mesh_new(PyTypeObject *type, PyObject *args, PyObject *kwargs)
     static char *kw[] = {"V", "F", "keep_invalid", "allow_nonmanifold", NULL};
     PyObject *v_obj, *f_obj;
     int keep_invalid = 0, allow_nonmanifold = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO|$pp:Mesh", kw, &v_obj, &f_obj,
-                                     &keep_invalid, &allow_nonmanifold))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO|$pp:Mesh", kw, &v_obj, &f_obj, &keep_invalid,
+                                     &allow_nonmanifold))
         return NULL;
     PyArrayObject *v = NULL, *vd = NULL, *f = NULL;
     geob_id *faces = NULL;
     geob_mesh *mesh = NULL;
     PyObject *result = NULL;
-    if (!(v = checked_array(v_obj, "V", 2, 3, 0, "an (n, 3) array of float64 or float32 "
-                                                  "vertex coordinates")))
+    if (!(v = checked_array(v_obj, "V", 2, 3, 0,
+                            "an (n, 3) array of float64 or float32 "
+                            "vertex coordinates")))
         goto done;
     if (!(vd = (PyArrayObject *)PyArray_FROM_OTF((PyObject *)v, NPY_DOUBLE,
                                                  NPY_ARRAY_IN_ARRAY | NPY_ARRAY_FORCECAST)))
@@ -487,7 +492,7 @@ static PyObject *mesh_new(PyTypeObject *type, PyObject *args, PyObject *kwargs)
     size_t n_faces = 0;
     /* the library checks ids against n_verts (and names the face); here only what
      * geob_id cannot hold */
-    if (!(faces = ids_from((PyObject *)f, "F", 2, 3, (size_t)GEOB_NONE, "ids hold at most", 
+    if (!(faces = ids_from((PyObject *)f, "F", 2, 3, (size_t)GEOB_NONE, "ids hold at most",
                            "an (m, 3) integer array of vertex ids", &n_faces)))
         goto done;
     geob_mesh_options mo;
@@ -495,10 +500,9 @@ static PyObject *mesh_new(PyTypeObject *type, PyObject *args, PyObject *kwargs)
     size_t n_verts = (size_t)PyArray_DIM(vd, 0);
     const double *xyz = PyArray_DATA(vd);
     geob_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_mesh_create(n_verts, xyz, n_faces, faces, &mo, &mesh);
-    Py_END_ALLOW_THREADS
-    if (st) {
+    Py_BEGIN_ALLOW_THREADS st = geob_mesh_create(n_verts, xyz, n_faces, faces, &mo, &mesh);
+    Py_END_ALLOW_THREADS if (st)
+    {
         mesh_source again = {n_verts, n_faces, xyz, faces, NULL, mo};
         raise_mesh_refused(st, allow_nonmanifold, mesh_again, &again);
         goto done;
@@ -519,9 +523,8 @@ static PyObject *read_mesh(PyObject *self, PyObject *args, PyObject *kwargs)
     PyObject *path_obj;
     int keep_invalid = 0, allow_nonmanifold = 0;
     const char *format = "auto";
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O&|$pps:read_mesh", kw,
-                                     PyUnicode_FSConverter, &path_obj, &keep_invalid,
-                                     &allow_nonmanifold, &format))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O&|$pps:read_mesh", kw, PyUnicode_FSConverter,
+                                     &path_obj, &keep_invalid, &allow_nonmanifold, &format))
         return NULL;
     geob_mesh_options mo;
     if (mesh_options_from(&mo, keep_invalid, allow_nonmanifold, format) < 0) {
@@ -531,10 +534,9 @@ static PyObject *read_mesh(PyObject *self, PyObject *args, PyObject *kwargs)
     const char *path = PyBytes_AsString(path_obj);
     geob_mesh *mesh = NULL;
     geob_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_mesh_read(path, &mo, &mesh);
-    Py_END_ALLOW_THREADS
-    if (st) {
+    Py_BEGIN_ALLOW_THREADS st = geob_mesh_read(path, &mo, &mesh);
+    Py_END_ALLOW_THREADS if (st)
+    {
         mesh_source again = {0, 0, NULL, NULL, path, mo};
         raise_mesh_refused(st, allow_nonmanifold, mesh_again, &again);
         Py_DECREF(path_obj);
@@ -656,10 +658,10 @@ static PyObject *mesh_problem_counts(PyObject *self, void *unused)
     if (!d)
         return NULL;
     for (int k = 0; k < GEOB_PROBLEM_KIND_COUNT; k++) {
-        PyObject *count = PyLong_FromSize_t(geob_mesh_problem_count(MESH(self),
-                                                                    (geob_problem_kind)k));
-        if (!count || PyDict_SetItemString(d, geob_problem_kind_name((geob_problem_kind)k),
-                                           count) < 0) {
+        PyObject *count =
+            PyLong_FromSize_t(geob_mesh_problem_count(MESH(self), (geob_problem_kind)k));
+        if (!count ||
+            PyDict_SetItemString(d, geob_problem_kind_name((geob_problem_kind)k), count) < 0) {
             Py_XDECREF(count);
             Py_DECREF(d);
             return NULL;
@@ -719,20 +721,22 @@ static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
     PyObject *source_obj, *stop_obj = Py_None, *targets_obj = Py_None;
     const char *geodesics = "exact";
     int counts = 0, kind;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O|$spOO:distance", kw, &source_obj,
-                                     &geodesics, &counts, &stop_obj, &targets_obj))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O|$spOO:distance", kw, &source_obj, &geodesics,
+                                     &counts, &stop_obj, &targets_obj))
         return NULL;
     double stop_radius = INFINITY;
     if (stop_obj != Py_None) {
         if (PyBool_Check(stop_obj) || !PyNumber_Check(stop_obj))
             return PyErr_Format(PyExc_TypeError, "stop_radius: a number, or None for no "
-                                "limit");
+                                                 "limit");
         stop_radius = PyFloat_AsDouble(stop_obj);
         if (stop_radius == -1.0 && PyErr_Occurred())
             return NULL;
         if (!(stop_radius > 0))
-            return PyErr_Format(PyExc_ValueError, "stop_radius: %R; a distance > 0, or None "
-                                "for no limit", stop_obj);
+            return PyErr_Format(PyExc_ValueError,
+                                "stop_radius: %R; a distance > 0, or None "
+                                "for no limit",
+                                stop_obj);
     }
     geob_id source, *sources = NULL, *targets = NULL;
     size_t n = geob_mesh_n_verts(m->mesh), n_sources = 1, n_targets = 0;
@@ -747,8 +751,7 @@ static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
             return NULL;
         sources = &source;
     } else if (!(sources = ids_from(source_obj, "source", 1, 0, n, "the mesh has",
-                                    "a vertex id, or a 1-d integer array of them",
-                                    &n_sources))) {
+                                    "a vertex id, or a 1-d integer array of them", &n_sources))) {
         return NULL;
     } else if (n_sources == 0) {
         PyMem_Free(sources);
@@ -758,7 +761,7 @@ static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
     if (several && counts && exact) {
         PyMem_Free(sources);
         return PyErr_Format(PyExc_ValueError, "counts=True: exact paths are traced from one "
-                            "source; with several, geodesics='fmm' counts");
+                                              "source; with several, geodesics='fmm' counts");
     }
     if (targets_obj != Py_None &&
         !(targets = ids_from(targets_obj, "targets", 1, 0, n, "the mesh has",
@@ -788,20 +791,20 @@ static PyObject *mesh_distance(PyObject *self, PyObject *args, PyObject *kwargs)
     geob_exact_options_init(&eo);
     geob_fmm_options_init(&fo);
     eo.stop_radius = fo.stop_radius = stop_radius;
-    Py_BEGIN_ALLOW_THREADS
-    if (!several)
-        st = exact ? geob_exact_distance(m->mesh, source, &eo, ws, d, pm, pmh)
-                   : geob_fmm_distance(m->mesh, source, &fo, ws, d, pm, pmh);
-    else
-        st = exact ? geob_exact_distance_from(m->mesh, sources, n_sources, &eo, ws, d)
-                   : geob_fmm_distance_from(m->mesh, sources, n_sources, &fo, ws, d, pm, pmh);
-    Py_END_ALLOW_THREADS
-    if (made) {
+    Py_BEGIN_ALLOW_THREADS if (!several) st =
+        exact ? geob_exact_distance(m->mesh, source, &eo, ws, d, pm, pmh)
+              : geob_fmm_distance(m->mesh, source, &fo, ws, d, pm, pmh);
+    else st = exact ? geob_exact_distance_from(m->mesh, sources, n_sources, &eo, ws, d)
+                    : geob_fmm_distance_from(m->mesh, sources, n_sources, &fo, ws, d, pm, pmh);
+    Py_END_ALLOW_THREADS if (made)
+    {
         if (exact)
             geob_exact_workspace_free(ws);
         else
             geob_fmm_workspace_free(ws);
-    } else {
+    }
+    else
+    {
         m->ws_busy = 0;
     }
     if (st) {
@@ -858,20 +861,17 @@ static PyObject *mesh_geodesic_path(PyObject *self, PyObject *args, PyObject *kw
         goto done;
     }
     geob_exact_path_info info = {.length = INFINITY};
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_exact_distance(m->mesh, source, NULL, ws, dist, NULL, NULL);
+    Py_BEGIN_ALLOW_THREADS st = geob_exact_distance(m->mesh, source, NULL, ws, dist, NULL, NULL);
     if (!st)
         st = geob_exact_path(m->mesh, ws, target, NULL, 0, &info);
-    if (!st && info.n_points && (!(xyz = malloc(3 * info.n_points * sizeof *xyz)) ||
-                                 (want_edges && !(ends = malloc(2 * info.n_points * sizeof *ends)))))
+    if (!st && info.n_points &&
+        (!(xyz = malloc(3 * info.n_points * sizeof *xyz)) ||
+         (want_edges && !(ends = malloc(2 * info.n_points * sizeof *ends)))))
         st = GEOB_ENOMEM;
     if (!st && info.n_points)
         st = geob_exact_path_places(m->mesh, ws, target, xyz, ends, info.n_points, &info);
-    Py_END_ALLOW_THREADS
-    if (made)
-        geob_exact_workspace_free(ws);
-    else
-        m->ws_busy = 0;
+    Py_END_ALLOW_THREADS if (made) geob_exact_workspace_free(ws);
+    else m->ws_busy = 0;
     if (st) {
         if (st == GEOB_ENOMEM)
             PyErr_NoMemory();
@@ -907,8 +907,8 @@ done:
 
 static PyObject *mesh_distances(PyObject *self, PyObject *args, PyObject *kwargs)
 {
-    static char *kw[] = {"sources", "geodesics", "threads", "weights", "progress",
-                         "progress_interval", NULL};
+    static char *kw[] = {"sources",  "geodesics",         "threads", "weights",
+                         "progress", "progress_interval", NULL};
     const geob_mesh *mesh = MESH(self);
     PyObject *sources_obj, *progress = Py_None;
     const char *geodesics = "exact";
@@ -919,7 +919,7 @@ static PyObject *mesh_distances(PyObject *self, PyObject *args, PyObject *kwargs
         return NULL;
     if (!(interval >= 0) || !isfinite(interval))
         return PyErr_Format(PyExc_ValueError, "progress_interval: must be finite and >= 0 "
-                            "seconds (0: a report after every source)");
+                                              "seconds (0: a report after every source)");
     progress_ctx ctx;
     if (choice(geodesics, "geodesics", geodesics_names, &kind) < 0 ||
         progress_init(&ctx, progress) < 0)
@@ -958,8 +958,8 @@ static PyObject *mesh_distances(PyObject *self, PyObject *args, PyObject *kwargs
             fo.progress = forward_progress;
             fo.progress_user = &ctx;
             fo.progress_interval = interval;
-            WITHOUT_GIL(ctx, st, geob_fmm_distance_many(mesh, sources, n_sources, NULL, n, &fo,
-                                                        d, n, w, n));
+            WITHOUT_GIL(ctx, st,
+                        geob_fmm_distance_many(mesh, sources, n_sources, NULL, n, &fo, d, n, w, n));
         }
     }
     if (st || PyErr_Occurred()) {
@@ -991,7 +991,8 @@ static PyObject *fill_record(const geob_fill *fill, PyObject *owner)
 {
     const geob_mesh *fm = geob_fill_mesh(fill);
     npy_intp nv = (npy_intp)geob_mesh_n_verts(fm), nf = (npy_intp)geob_mesh_n_faces(fm);
-    npy_intp sv = (npy_intp)geob_fill_n_scan_verts(fill), sf = (npy_intp)geob_fill_n_scan_faces(fill);
+    npy_intp sv = (npy_intp)geob_fill_n_scan_verts(fill),
+             sf = (npy_intp)geob_fill_n_scan_faces(fill);
     PyArrayObject *pv = new_array(1, &nv, NPY_BOOL), *pf = new_array(1, &nf, NPY_BOOL);
     if (pv) {
         npy_bool *b = PyArray_DATA(pv);
@@ -1012,10 +1013,14 @@ static PyObject *fill_record(const geob_fill *fill, PyObject *owner)
         const char *crossing;
         geob_fill_loop_crossings(fill, k, &n_crossings, &crossing);
         size_t joined = geob_fill_loop_joined(fill, k);
-        PyObject *items[] = {PyLong_FromSize_t(l.loop), PyLong_FromSize_t(l.n_rim_edges),
-                             PyLong_FromSize_t(l.n_verts_added), PyLong_FromSize_t(l.n_faces_added),
-                             PyBool_FromLong(l.filled), PyUnicode_FromString(l.reason),
-                             PyLong_FromSize_t(n_crossings), PyUnicode_FromString(crossing),
+        PyObject *items[] = {PyLong_FromSize_t(l.loop),
+                             PyLong_FromSize_t(l.n_rim_edges),
+                             PyLong_FromSize_t(l.n_verts_added),
+                             PyLong_FromSize_t(l.n_faces_added),
+                             PyBool_FromLong(l.filled),
+                             PyUnicode_FromString(l.reason),
+                             PyLong_FromSize_t(n_crossings),
+                             PyUnicode_FromString(crossing),
                              joined == GEOB_FILL_NO_LOOP ? (Py_INCREF(Py_None), Py_None)
                                                          : PyLong_FromSize_t(joined)};
         PyObject *r = record(fill_loop_type, 9, items);
@@ -1032,8 +1037,8 @@ static PyObject *fill_record(const geob_fill *fill, PyObject *owner)
 
 static PyObject *mesh_fill(PyObject *self, PyObject *args, PyObject *kwargs)
 {
-    static char *kw[] = {"fair", "cotangent", "fixed_rings", "density", "max_loop_edges",
-                         "progress", "keep_crossing", NULL};
+    static char *kw[] = {"fair",           "cotangent", "fixed_rings",   "density",
+                         "max_loop_edges", "progress",  "keep_crossing", NULL};
     geob_fill_options o;
     geob_fill_options_init(&o);
     PyObject *progress = Py_None;
@@ -1083,9 +1088,9 @@ static PyArrayObject *per_vertex(PyObject *obj, const char *name, size_t n, int 
         Py_DECREF(a);
         return NULL;
     }
-    PyArrayObject *c = (PyArrayObject *)PyArray_FROM_OTF((PyObject *)a,
-                                                         rgb ? NPY_UINT8 : NPY_DOUBLE,
-                                                         NPY_ARRAY_IN_ARRAY | NPY_ARRAY_FORCECAST);
+    PyArrayObject *c =
+        (PyArrayObject *)PyArray_FROM_OTF((PyObject *)a, rgb ? NPY_UINT8 : NPY_DOUBLE,
+                                          NPY_ARRAY_IN_ARRAY | NPY_ARRAY_FORCECAST);
     Py_DECREF(a);
     return c;
 }
@@ -1148,10 +1153,9 @@ static PyObject *mesh_write_ply(PyObject *self, PyObject *args, PyObject *kwargs
     po.comment = comment;
     const char *path = PyBytes_AsString(path_obj);
     geob_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_mesh_write_ply(MESH(self), path, &po);
-    Py_END_ALLOW_THREADS
-    if (st) {
+    Py_BEGIN_ALLOW_THREADS st = geob_mesh_write_ply(MESH(self), path, &po);
+    Py_END_ALLOW_THREADS if (st)
+    {
         raise_status(st);
         goto done;
     }
@@ -1174,8 +1178,8 @@ done:
 
 static PyObject *mesh_render_png(PyObject *self, PyObject *args, PyObject *kwargs)
 {
-    static char *kw[] = {"path", "rgb", "width", "height", "views", "title", "bar_lo",
-                         "bar_hi", "bar_label", NULL};
+    static char *kw[] = {"path",  "rgb",    "width",  "height",    "views",
+                         "title", "bar_lo", "bar_hi", "bar_label", NULL};
     geob_render_options ro;
     geob_render_options_init(&ro);
     PyObject *path_obj, *rgb_obj;
@@ -1192,10 +1196,8 @@ static PyObject *mesh_render_png(PyObject *self, PyObject *args, PyObject *kwarg
     const char *path = PyBytes_AsString(path_obj);
     const uint8_t *colours = PyArray_DATA(rgb);
     geob_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_render_png(MESH(self), colours, path, &ro);
-    Py_END_ALLOW_THREADS
-    Py_DECREF(rgb);
+    Py_BEGIN_ALLOW_THREADS st = geob_render_png(MESH(self), colours, path, &ro);
+    Py_END_ALLOW_THREADS Py_DECREF(rgb);
     Py_DECREF(path_obj);
     if (st)
         return raise_status(st);
@@ -1206,9 +1208,10 @@ static PyObject *mesh_repr(PyObject *self)
 {
     const geob_mesh *m = MESH(self);
     return PyUnicode_FromFormat("<geobound.Mesh: %zu vertices, %zu faces, %zu rim loops, "
-                                "%zu components, %zu errors>", geob_mesh_n_verts(m),
-                                geob_mesh_n_faces(m), geob_mesh_n_rim_loops(m),
-                                geob_mesh_n_components(m), geob_mesh_n_errors(m));
+                                "%zu components, %zu errors>",
+                                geob_mesh_n_verts(m), geob_mesh_n_faces(m),
+                                geob_mesh_n_rim_loops(m), geob_mesh_n_components(m),
+                                geob_mesh_n_errors(m));
 }
 
 /* ------------------------------------------------------------------ Form */
@@ -1259,8 +1262,9 @@ static PyObject *build_form(const geob_mesh *mesh, geob_form_options *o, PyObjec
 static PyObject *form_build(PyObject *cls, PyObject *args, PyObject *kwargs)
 {
     (void)cls;
-    static char *kw[] = {"mesh", "samples", "dim", "solver", "seed", "fill", "threads",
-                         "max_iter", "rel_tol", "grad_tol", "memory_limit", "progress", NULL};
+    static char *kw[] = {"mesh",         "samples",  "dim",      "solver",  "seed",
+                         "fill",         "threads",  "max_iter", "rel_tol", "grad_tol",
+                         "memory_limit", "progress", NULL};
     geob_form_options o;
     geob_form_options_init(&o);
     PyObject *mesh_obj, *progress = Py_None;
@@ -1279,8 +1283,10 @@ static PyObject *form_build(PyObject *cls, PyObject *args, PyObject *kwargs)
         return PyErr_Format(PyExc_ValueError, "samples: %zd; 0 (the fill only) or a count",
                             samples);
     if (memory_limit < 0)
-        return PyErr_Format(PyExc_ValueError, "memory_limit: %zd; 0 = half of physical "
-                            "memory, or bytes", memory_limit);
+        return PyErr_Format(PyExc_ValueError,
+                            "memory_limit: %zd; 0 = half of physical "
+                            "memory, or bytes",
+                            memory_limit);
     o.n_samples = (size_t)samples;
     o.solver = (geob_solver)solver_id;
     o.seed = (uint64_t)seed;
@@ -1293,16 +1299,13 @@ static PyObject *form_load(PyObject *cls, PyObject *args, PyObject *kwargs)
     (void)cls;
     static char *kw[] = {"path", NULL};
     PyObject *path_obj;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O&:load", kw, PyUnicode_FSConverter,
-                                     &path_obj))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O&:load", kw, PyUnicode_FSConverter, &path_obj))
         return NULL;
     const char *path = PyBytes_AsString(path_obj);
     geob_form *form = NULL;
     geob_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_form_load(path, &form);
-    Py_END_ALLOW_THREADS
-    Py_DECREF(path_obj);
+    Py_BEGIN_ALLOW_THREADS st = geob_form_load(path, &form);
+    Py_END_ALLOW_THREADS Py_DECREF(path_obj);
     if (st)
         return raise_status(st);
     return wrap_form(form);
@@ -1314,15 +1317,12 @@ static PyObject *form_save(PyObject *self, PyObject *args, PyObject *kwargs)
 {
     static char *kw[] = {"path", NULL};
     PyObject *path_obj;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O&:save", kw, PyUnicode_FSConverter,
-                                     &path_obj))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "O&:save", kw, PyUnicode_FSConverter, &path_obj))
         return NULL;
     const char *path = PyBytes_AsString(path_obj);
     geob_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_form_save(FORM(self), path);
-    Py_END_ALLOW_THREADS
-    Py_DECREF(path_obj);
+    Py_BEGIN_ALLOW_THREADS st = geob_form_save(FORM(self), path);
+    Py_END_ALLOW_THREADS Py_DECREF(path_obj);
     if (st)
         return raise_status(st);
     Py_RETURN_NONE;
@@ -1382,8 +1382,7 @@ static PyObject *form_embedding(PyObject *self, void *unused)
     npy_intp dims[2] = {(npy_intp)n, n ? geob_form_dim(FORM(self)) : 0};
     PyArrayObject *a = new_array(2, dims, NPY_DOUBLE);
     if (a && n)
-        memcpy(PyArray_DATA(a), geob_form_coords(FORM(self)),
-               n * (size_t)dims[1] * sizeof(double));
+        memcpy(PyArray_DATA(a), geob_form_coords(FORM(self)), n * (size_t)dims[1] * sizeof(double));
     return (PyObject *)a;
 }
 
@@ -1406,9 +1405,9 @@ static PyObject *form_report(PyObject *self, void *unused)
     geob_stress_report_init(&r);
     geob_form_report(FORM(self), &r);
     static const char *const reasons[] = {"rel_decrease", "gradient", "max_iter", "stalled"};
-    return Py_BuildValue("{s:i,s:i,s:d,s:d,s:d,s:s,s:d}", "iterations", r.iterations,
-                         "evaluations", r.evaluations, "initial_stress", r.initial_stress,
-                         "stress", r.stress, "normalized_stress", r.normalized_stress, "reason",
+    return Py_BuildValue("{s:i,s:i,s:d,s:d,s:d,s:s,s:d}", "iterations", r.iterations, "evaluations",
+                         r.evaluations, "initial_stress", r.initial_stress, "stress", r.stress,
+                         "normalized_stress", r.normalized_stress, "reason",
                          (unsigned)r.reason < 4 ? reasons[r.reason] : "unknown", "seconds",
                          r.seconds);
 }
@@ -1422,9 +1421,9 @@ static PyObject *form_options(PyObject *self, void *unused)
     return Py_BuildValue("{s:n,s:i,s:s,s:K,s:O,s:i,s:i,s:d,s:d}", "samples",
                          (Py_ssize_t)o.n_samples, "dim", o.dim, "solver",
                          (unsigned)o.solver < 2 ? solver_names[o.solver] : "unknown", "seed",
-                         (unsigned long long)o.seed, "fill", o.fill ? Py_True : Py_False,
-                         "threads", o.n_threads, "max_iter", o.max_iter, "rel_tol", o.rel_tol,
-                         "grad_tol", o.grad_tol);
+                         (unsigned long long)o.seed, "fill", o.fill ? Py_True : Py_False, "threads",
+                         o.n_threads, "max_iter", o.max_iter, "rel_tol", o.rel_tol, "grad_tol",
+                         o.grad_tol);
 }
 
 static PyObject *form_repr(PyObject *self)
@@ -1470,7 +1469,8 @@ static const geob_form *model_of(PyObject *model)
 static const geob_form *model_for(PyObject *model, const geob_query_options *o)
 {
     if (o->estimate == GEOB_ESTIMATE_FORM && PyObject_TypeCheck(model, mesh_type)) {
-        PyErr_SetString(PyExc_ValueError, "estimate='form' needs a Form built with samples "
+        PyErr_SetString(PyExc_ValueError,
+                        "estimate='form' needs a Form built with samples "
                         "(geobound.Form.build(mesh, samples=500)); a Mesh answers from its "
                         "filled scan (estimate='filled')");
         return NULL;
@@ -1506,8 +1506,9 @@ static int query_options_from(geob_query_options *o, const char *bounds, const c
 
 #define QUERY_KWARGS "bounds", "estimate", "geodesics", "threads", "slack"
 #define QUERY_FORMAT "sssiO"
-#define QUERY_DEFAULTS const char *bounds = "tight", *estimate = "filled", *geodesics = "exact"; \
-    int threads = 0;                                                                          \
+#define QUERY_DEFAULTS                                                        \
+    const char *bounds = "tight", *estimate = "filled", *geodesics = "exact"; \
+    int threads = 0;                                                          \
     PyObject *slack = Py_None
 #define QUERY_ARGS &bounds, &estimate, &geodesics, &threads, &slack
 
@@ -1537,8 +1538,8 @@ static PyObject *query_pairs(PyObject *self, PyObject *args, PyObject *kwargs)
     static char *kw[] = {"model", "pairs", QUERY_KWARGS, "progress", NULL};
     PyObject *model, *pairs_obj, *progress = Py_None;
     QUERY_DEFAULTS;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO|$" QUERY_FORMAT "O:query_pairs", kw,
-                                     &model, &pairs_obj, QUERY_ARGS, &progress))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO|$" QUERY_FORMAT "O:query_pairs", kw, &model,
+                                     &pairs_obj, QUERY_ARGS, &progress))
         return NULL;
     geob_query_options o;
     if (query_options_from(&o, bounds, estimate, geodesics, threads, slack) < 0)
@@ -1565,9 +1566,9 @@ static PyObject *query_pairs(PyObject *self, PyObject *args, PyObject *kwargs)
     /* one array per field, filled in one pass over the answers */
     npy_intp dim = (npy_intp)n;
     enum { N_FIELDS = 13 };
-    static const int types[N_FIELDS] = {NPY_UINT32, NPY_UINT32, NPY_DOUBLE, NPY_DOUBLE,
-                                        NPY_DOUBLE, NPY_DOUBLE, NPY_DOUBLE, NPY_DOUBLE,
-                                        NPY_UINT32, NPY_UINT32, NPY_BOOL, NPY_UINT8, NPY_BOOL};
+    static const int types[N_FIELDS] = {NPY_UINT32, NPY_UINT32, NPY_DOUBLE, NPY_DOUBLE, NPY_DOUBLE,
+                                        NPY_DOUBLE, NPY_DOUBLE, NPY_DOUBLE, NPY_UINT32, NPY_UINT32,
+                                        NPY_BOOL,   NPY_UINT8,  NPY_BOOL};
     PyObject *items[N_FIELDS];
     int ok = 1;
     for (int k = 0; k < N_FIELDS; k++)
@@ -1616,8 +1617,8 @@ static PyObject *query_pair(PyObject *self, PyObject *args, PyObject *kwargs)
     static char *kw[] = {"model", "i", "j", QUERY_KWARGS, NULL};
     PyObject *model, *i_obj, *j_obj;
     QUERY_DEFAULTS;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO|$" QUERY_FORMAT ":query_pair", kw,
-                                     &model, &i_obj, &j_obj, QUERY_ARGS))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO|$" QUERY_FORMAT ":query_pair", kw, &model,
+                                     &i_obj, &j_obj, QUERY_ARGS))
         return NULL;
     geob_query_options o;
     if (query_options_from(&o, bounds, estimate, geodesics, threads, slack) < 0)
@@ -1629,16 +1630,18 @@ static PyObject *query_pair(PyObject *self, PyObject *args, PyObject *kwargs)
         return NULL;
     geob_answer a;
     geob_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_query_pair(form, i, j, &o, NULL, &a);
-    Py_END_ALLOW_THREADS
-    if (st)
-        return raise_status(st);
-    PyObject *items[] = {PyLong_FromUnsignedLong(a.i), PyLong_FromUnsignedLong(a.j),
-                         PyFloat_FromDouble(a.estimate), PyFloat_FromDouble(a.lower),
-                         PyFloat_FromDouble(a.upper), PyFloat_FromDouble(a.error_bound),
-                         PyFloat_FromDouble(a.holed_geodesic), PyFloat_FromDouble(a.fmm_distance),
-                         PyLong_FromUnsignedLong(a.n_edges), PyLong_FromUnsignedLong(a.n_rim),
+    Py_BEGIN_ALLOW_THREADS st = geob_query_pair(form, i, j, &o, NULL, &a);
+    Py_END_ALLOW_THREADS if (st) return raise_status(st);
+    PyObject *items[] = {PyLong_FromUnsignedLong(a.i),
+                         PyLong_FromUnsignedLong(a.j),
+                         PyFloat_FromDouble(a.estimate),
+                         PyFloat_FromDouble(a.lower),
+                         PyFloat_FromDouble(a.upper),
+                         PyFloat_FromDouble(a.error_bound),
+                         PyFloat_FromDouble(a.holed_geodesic),
+                         PyFloat_FromDouble(a.fmm_distance),
+                         PyLong_FromUnsignedLong(a.n_edges),
+                         PyLong_FromUnsignedLong(a.n_rim),
                          PyBool_FromLong(a.exact),
                          PyUnicode_FromString(geob_answer_source_name(a.source)),
                          PyBool_FromLong(geob_answer_certified(form, &o, &a))};
@@ -1651,8 +1654,8 @@ static PyObject *query_field(PyObject *self, PyObject *args, PyObject *kwargs)
     static char *kw[] = {"model", "source", QUERY_KWARGS, NULL};
     PyObject *model, *source_obj;
     QUERY_DEFAULTS;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO|$" QUERY_FORMAT ":query_field", kw,
-                                     &model, &source_obj, QUERY_ARGS))
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OO|$" QUERY_FORMAT ":query_field", kw, &model,
+                                     &source_obj, QUERY_ARGS))
         return NULL;
     geob_query_options o;
     if (query_options_from(&o, bounds, estimate, geodesics, threads, slack) < 0)
@@ -1671,10 +1674,9 @@ static PyObject *query_field(PyObject *self, PyObject *args, PyObject *kwargs)
     double *lo = PyArray_DATA((PyArrayObject *)items[1]);
     double *hi = PyArray_DATA((PyArrayObject *)items[2]);
     geob_status st;
-    Py_BEGIN_ALLOW_THREADS
-    st = geob_query_field(form, source, &o, NULL, est, lo, hi);
-    Py_END_ALLOW_THREADS
-    if (st) {
+    Py_BEGIN_ALLOW_THREADS st = geob_query_field(form, source, &o, NULL, est, lo, hi);
+    Py_END_ALLOW_THREADS if (st)
+    {
         for (int k = 0; k < 3; k++)
             Py_DECREF(items[k]);
         return raise_status(st);
@@ -1783,7 +1785,10 @@ static PyObject *colormap(PyObject *self, PyObject *args, PyObject *kwargs)
 
 /* ------------------------------------------------------------------ types, module */
 
-#define COUNT(name, k, doc) {name, mesh_count, NULL, doc, (void *)(intptr_t)(k)}
+#define COUNT(name, k, doc)                                \
+    {                                                      \
+        name, mesh_count, NULL, doc, (void *)(intptr_t)(k) \
+    }
 static PyGetSetDef mesh_getset[] = {
     COUNT("n_verts", 0, "Number of vertices."),
     COUNT("n_faces", 1, "Triangles (after fan triangulation, less faces left out as errors)."),
@@ -1815,8 +1820,7 @@ static PyMethodDef mesh_methods[] = {
      "marching). With counts=True: (dist, m, m_h), the path edge counts and rim edge counts\n"
      "(uint32; from several sources on fmm only). stop_radius: stop there (gdist's\n"
      "max_distance): vertices farther get inf. targets: ids; the values at those only."},
-    {"geodesic_path", (PyCFunction)(void (*)(void))mesh_geodesic_path,
-     METH_VARARGS | METH_KEYWORDS,
+    {"geodesic_path", (PyCFunction)(void (*)(void))mesh_geodesic_path, METH_VARARGS | METH_KEYWORDS,
      "geodesic_path(source, target, *, edges=False)\n--\n\n"
      "The exact shortest path from vertex `source` to vertex `target` on the surface:\n"
      "(length, points), points (N, 3) float64 from source to target, each where the path\n"
@@ -1860,15 +1864,18 @@ static PyType_Slot mesh_slots[] = {
 
 static PyGetSetDef form_getset[] = {
     {"mesh", form_mesh, NULL, "The form's mesh (the scan), a Mesh.", NULL},
-    {"filled", form_filled, NULL, "Fill(mesh, patch_verts, patch_faces, loops, n_filled), or "
-                                  "None when built with fill=False.", NULL},
+    {"filled", form_filled, NULL,
+     "Fill(mesh, patch_verts, patch_faces, loops, n_filled), or "
+     "None when built with fill=False.",
+     NULL},
     {"n_samples", form_n_samples, NULL, "Samples of the embedding (0: none).", NULL},
     {"dim", form_dim, NULL, "Embedding dimension k.", NULL},
     {"samples", form_samples, NULL, "(n_samples,) uint32 sample vertex ids.", NULL},
     {"embedding", form_embedding, NULL, "(n_samples, dim) float64 canonical coordinates.", NULL},
     {"coordinates", form_coordinates, NULL,
      "(n_verts, dim) float64: every vertex's place in the canonical form (a copy; (0, 0) "
-     "without an embedding).", NULL},
+     "without an embedding).",
+     NULL},
     {"report", form_report, NULL, "Dict: the least-squares MDS report of the build.", NULL},
     {"options", form_options, NULL, "Dict: the options the form was built with.", NULL},
     {NULL, NULL, NULL, NULL, NULL}};
@@ -1905,11 +1912,10 @@ static PyType_Slot form_slots[] = {
     {Py_tp_methods, form_methods},
     {0, NULL}};
 
-static PyType_Slot fill_handle_slots[] = {
-    {Py_tp_doc, "Owner of a fill's memory (internal)."},
-    {Py_tp_new, form_no_new},
-    {Py_tp_dealloc, fill_handle_dealloc},
-    {0, NULL}};
+static PyType_Slot fill_handle_slots[] = {{Py_tp_doc, "Owner of a fill's memory (internal)."},
+                                          {Py_tp_new, form_no_new},
+                                          {Py_tp_dealloc, fill_handle_dealloc},
+                                          {0, NULL}};
 
 static PyType_Spec mesh_spec = {"geobound.Mesh", sizeof(mesh_object), 0, Py_TPFLAGS_DEFAULT,
                                 mesh_slots};
@@ -1918,53 +1924,72 @@ static PyType_Spec form_spec = {"geobound.Form", sizeof(form_object), 0, Py_TPFL
 static PyType_Spec fill_handle_spec = {"geobound._FillHandle", sizeof(fill_handle_object), 0,
                                        Py_TPFLAGS_DEFAULT, fill_handle_slots};
 
-static PyStructSequence_Field rim_loop_fields[] = {
-    {"verts", "uint32 vertex ids in walking order"}, {"n_edges", "rim edges"},
-    {"length", "sum of the edge lengths"}, {"closed", "the walk returned to its start"},
-    {NULL, NULL}};
-static PyStructSequence_Field problem_fields[] = {
-    {"kind", "stable name, e.g. 'nonmanifold_edge'"}, {"is_error", "stages refuse the mesh"},
-    {"element", "vertex, face or an edge's first vertex"}, {"other", "second element or None"},
-    {"message", "what and where"}, {NULL, NULL}};
+static PyStructSequence_Field rim_loop_fields[] = {{"verts", "uint32 vertex ids in walking order"},
+                                                   {"n_edges", "rim edges"},
+                                                   {"length", "sum of the edge lengths"},
+                                                   {"closed", "the walk returned to its start"},
+                                                   {NULL, NULL}};
+static PyStructSequence_Field problem_fields[] = {{"kind", "stable name, e.g. 'nonmanifold_edge'"},
+                                                  {"is_error", "stages refuse the mesh"},
+                                                  {"element",
+                                                   "vertex, face or an edge's first vertex"},
+                                                  {"other", "second element or None"},
+                                                  {"message", "what and where"},
+                                                  {NULL, NULL}};
 static PyStructSequence_Field fill_fields[] = {
     {"mesh", "the filled Mesh: scan vertices and faces first, then the patches'"},
     {"patch_verts", "(n_verts,) bool: vertex of a patch"},
     {"patch_faces", "(n_faces,) bool: face of a patch"},
     {"loops", "list of FillLoop, one per rim loop of the scan"},
-    {"n_filled", "loops closed by a patch"}, {NULL, NULL}};
+    {"n_filled", "loops closed by a patch"},
+    {NULL, NULL}};
 static PyStructSequence_Field fill_loop_fields[] = {
-    {"loop", "the scan's rim loop id"}, {"n_rim_edges", "edges of the loop"},
-    {"n_verts_added", "patch vertices"}, {"n_faces_added", "patch faces"},
-    {"filled", "closed by a patch"}, {"reason", "why not ('' when filled)"},
+    {"loop", "the scan's rim loop id"},
+    {"n_rim_edges", "edges of the loop"},
+    {"n_verts_added", "patch vertices"},
+    {"n_faces_added", "patch faces"},
+    {"filled", "closed by a patch"},
+    {"reason", "why not ('' when filled)"},
     {"n_crossings", "face pairs where its patch crosses the scan or itself (kept; attribute "
                     "only, not in the tuple)"},
     {"crossing", "the first of them in words, or '' (attribute only)"},
     {"joined", "the loop joined to it by one patch (both bound one missing region), or None "
-               "(attribute only)"}, {NULL, NULL}};
-#define ANSWER_FIELDS                                                                        \
-    {"i", "first vertex"}, {"j", "second vertex"},                                          \
-    {"estimate", "estimated geodesic on the complete surface, clamped into the bounds"},   \
-    {"lower", "lower bound"}, {"upper", "upper bound (inf across components)"},            \
-    {"error_bound", "max(|d - lower|, |upper - d|) / d"},                                  \
-    {"holed_geodesic", "geodesic on the scan (the upper bound)"},                          \
-    {"fmm_distance", "the marching value of the same geodesic"},                           \
-    {"n_edges", "m: edges of the path"}, {"n_rim", "m_h: of those, along rim edges"},      \
-    {"exact", "the scan's geodesic is the answer"}
-#define CERTIFIED_FIELD                                                                      \
-    {"certified", "the interval is guaranteed (tight bounds, exact geodesics, a manifold)"}
-static PyStructSequence_Field answers_fields[] = {
-    ANSWER_FIELDS, {"source", "uint8 codes of geobound.Source (FILLED, FORM, SCAN, BRIDGE)"},
-    CERTIFIED_FIELD, {NULL, NULL}};
-static PyStructSequence_Field answer_fields[] = {
-    ANSWER_FIELDS, {"source", "'filled', 'form', 'scan' or 'bridge'"}, CERTIFIED_FIELD,
+               "(attribute only)"},
     {NULL, NULL}};
-static PyStructSequence_Field field_fields[] = {
-    {"estimate", "(n_verts,) estimates"}, {"lower", "(n_verts,) lower bounds"},
-    {"upper", "(n_verts,) upper bounds"}, {NULL, NULL}};
-static PyStructSequence_Field pairwise_fields[] = {
-    {"estimate", "(len, len) estimates"}, {"lower", "(len, len) lower bounds"},
-    {"upper", "(len, len) upper bounds"}, {"error_bound", "(len, len) error bounds"},
-    {"exact", "(len, len) bool"}, {NULL, NULL}};
+#define ANSWER_FIELDS                                                                        \
+    {"i", "first vertex"}, {"j", "second vertex"},                                           \
+        {"estimate", "estimated geodesic on the complete surface, clamped into the bounds"}, \
+        {"lower", "lower bound"}, {"upper", "upper bound (inf across components)"},          \
+        {"error_bound", "max(|d - lower|, |upper - d|) / d"},                                \
+        {"holed_geodesic", "geodesic on the scan (the upper bound)"},                        \
+        {"fmm_distance", "the marching value of the same geodesic"},                         \
+        {"n_edges", "m: edges of the path"}, {"n_rim", "m_h: of those, along rim edges"},    \
+    {                                                                                        \
+        "exact", "the scan's geodesic is the answer"                                         \
+    }
+#define CERTIFIED_FIELD                                                                       \
+    {                                                                                         \
+        "certified", "the interval is guaranteed (tight bounds, exact geodesics, a manifold)" \
+    }
+static PyStructSequence_Field answers_fields[] = {
+    ANSWER_FIELDS,
+    {"source", "uint8 codes of geobound.Source (FILLED, FORM, SCAN, BRIDGE)"},
+    CERTIFIED_FIELD,
+    {NULL, NULL}};
+static PyStructSequence_Field answer_fields[] = {ANSWER_FIELDS,
+                                                 {"source", "'filled', 'form', 'scan' or 'bridge'"},
+                                                 CERTIFIED_FIELD,
+                                                 {NULL, NULL}};
+static PyStructSequence_Field field_fields[] = {{"estimate", "(n_verts,) estimates"},
+                                                {"lower", "(n_verts,) lower bounds"},
+                                                {"upper", "(n_verts,) upper bounds"},
+                                                {NULL, NULL}};
+static PyStructSequence_Field pairwise_fields[] = {{"estimate", "(len, len) estimates"},
+                                                   {"lower", "(len, len) lower bounds"},
+                                                   {"upper", "(len, len) upper bounds"},
+                                                   {"error_bound", "(len, len) error bounds"},
+                                                   {"exact", "(len, len) bool"},
+                                                   {NULL, NULL}};
 
 /* A record type of `fields`; the first n_in_tuple of them (0: all) are its tuple, the
  * rest attributes only, so that fields added later leave unpacking as it was. */
@@ -1979,12 +2004,12 @@ static PyTypeObject *new_record_type(const char *name, const char *doc,
 }
 
 /* What every query's docstring says of the model and the keyword arguments. */
-#define QUERY_ARGS_DOC                                                                       \
+#define QUERY_ARGS_DOC                                                                      \
     "model: a Form (Form.build or Form.load) or a Mesh (its holes filled on first use,\n"   \
     "kept with it). bounds: 'tight' (certified on exact geodesics) or 'paper' (Wuhrer et\n" \
     "al.'s). estimate: 'filled' (the filled scan's geodesic) or 'form' (the canonical\n"    \
     "form's distance; a Form built with samples). geodesics: 'exact' or 'fmm' (faster;\n"   \
-    "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n" \
+    "its bounds then rest on fmm_slack, `slack`). threads: 0 = all. docs/bounds.md says\n"  \
     "what each mode guarantees; `certified` says it per answer."
 
 static PyMethodDef module_methods[] = {
@@ -2003,27 +2028,24 @@ static PyMethodDef module_methods[] = {
      "holed_geodesic, fmm_distance, n_edges, n_rim, exact, source codes, certified); the\n"
      "true geodesic on the complete surface lies in [lower, upper]. A pair and its mirror\n"
      "get one answer bit for bit. progress(stage, fraction, stress) may return True to\n"
-     "cancel.\n"
-     QUERY_ARGS_DOC},
+     "cancel.\n" QUERY_ARGS_DOC},
     {"query_pair", (PyCFunction)(void (*)(void))query_pair, METH_VARARGS | METH_KEYWORDS,
      "query_pair(model, i, j, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "           threads=0, slack=None)\n--\n\n"
-     "One pair: an Answer of scalars (its fields as query_pairs' arrays; source a name).\n"
-     QUERY_ARGS_DOC},
+     "One pair: an Answer of scalars (its fields as query_pairs' arrays; "
+     "source a name).\n" QUERY_ARGS_DOC},
     {"query_field", (PyCFunction)(void (*)(void))query_field, METH_VARARGS | METH_KEYWORDS,
      "query_field(model, source, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "            threads=0, slack=None)\n--\n\n"
      "Estimate and bounds from one vertex to every vertex: Field(estimate, lower, upper) of\n"
      "(n_verts,) arrays (the paper's Figure 8). The rim term of tight bounds is relaxed\n"
-     "for a field (still a bound), from one more march.\n"
-     QUERY_ARGS_DOC},
+     "for a field (still a bound), from one more march.\n" QUERY_ARGS_DOC},
     {"pairwise", (PyCFunction)(void (*)(void))pairwise, METH_VARARGS | METH_KEYWORDS,
      "pairwise(model, ids, *, bounds='tight', estimate='filled', geodesics='exact',\n"
      "         threads=0, slack=None, progress=None)\n--\n\n"
      "The (len(ids), len(ids)) symmetric matrices of estimates, lower and upper bounds,\n"
      "error bounds and exact flags of every pair of ids, in one query_pairs call (each\n"
-     "pair answered once): Pairwise(estimate, lower, upper, error_bound, exact).\n"
-     QUERY_ARGS_DOC},
+     "pair answered once): Pairwise(estimate, lower, upper, error_bound, exact).\n" QUERY_ARGS_DOC},
     {"colormap", (PyCFunction)(void (*)(void))colormap, METH_VARARGS | METH_KEYWORDS,
      "colormap(values, lo, hi)\n--\n\n"
      "(n, 3) uint8 colours of geobound's colour map (dark blue to light yellow) for values\n"
@@ -2031,9 +2053,15 @@ static PyMethodDef module_methods[] = {
      "colours Mesh.render_png and write_ply take."},
     {NULL, NULL, 0, NULL}};
 
-static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT, "geobound._geobound",
-                                        "The C extension of geobound.", -1, module_methods,
-                                        NULL, NULL, NULL, NULL};
+static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT,
+                                        "geobound._geobound",
+                                        "The C extension of geobound.",
+                                        -1,
+                                        module_methods,
+                                        NULL,
+                                        NULL,
+                                        NULL,
+                                        NULL};
 
 /* Add `obj` (a new reference, stolen) to the module as `name`. */
 static int add(PyObject *module, const char *name, PyObject *obj)
@@ -2054,12 +2082,14 @@ PyMODINIT_FUNC PyInit__geobound(void)
     if (!m)
         return NULL;
     static const char *const error_names[] = {
-        NULL, "InvalidArgumentError", "NoMemoryError", "FileError", "ParseError", "MeshError",
-        "CanceledError", "LimitError", "CorruptError", "MismatchError"};
+        NULL,        "InvalidArgumentError", "NoMemoryError", "FileError",    "ParseError",
+        "MeshError", "CanceledError",        "LimitError",    "CorruptError", "MismatchError"};
     char qualified[64];
-    if (!(error_base = PyErr_NewExceptionWithDoc(
-              "geobound.Error", "A geobound call failed: .status (the C geob_status), "
-              ".status_name and .message (what is wrong and where).", NULL, NULL)))
+    if (!(error_base =
+              PyErr_NewExceptionWithDoc("geobound.Error",
+                                        "A geobound call failed: .status (the C geob_status), "
+                                        ".status_name and .message (what is wrong and where).",
+                                        NULL, NULL)))
         goto fail;
     Py_INCREF(error_base);
     if (add(m, "Error", error_base) < 0)
@@ -2071,9 +2101,9 @@ PyMODINIT_FUNC PyInit__geobound(void)
          * MemoryError, FileError an OSError: code that catches the built-in kinds keeps
          * working */
         PyObject *extra = st == GEOB_EINVAL || st == GEOB_EPARSE ? PyExc_ValueError
-                          : st == GEOB_ENOMEM ? PyExc_MemoryError
-                          : st == GEOB_EIO    ? PyExc_OSError
-                                              : NULL;
+                          : st == GEOB_ENOMEM                    ? PyExc_MemoryError
+                          : st == GEOB_EIO                       ? PyExc_OSError
+                                                                 : NULL;
         PyObject *bases = extra ? PyTuple_Pack(2, error_base, extra) : PyTuple_Pack(1, error_base);
         if (!bases)
             goto fail;
@@ -2093,35 +2123,29 @@ PyMODINIT_FUNC PyInit__geobound(void)
     Py_INCREF(form_type);
     if (add(m, "Mesh", (PyObject *)mesh_type) < 0 || add(m, "Form", (PyObject *)form_type) < 0)
         goto fail;
-    if (!(rim_loop_type = new_record_type("geobound.RimLoop",
-                                          "One rim loop of a mesh.",
-                                          rim_loop_fields, 0)) ||
-        !(problem_type = new_record_type("geobound.Problem",
-                                         "One problem found in a mesh.",
+    if (!(rim_loop_type =
+              new_record_type("geobound.RimLoop", "One rim loop of a mesh.", rim_loop_fields, 0)) ||
+        !(problem_type = new_record_type("geobound.Problem", "One problem found in a mesh.",
                                          problem_fields, 0)) ||
-        !(fill_type = new_record_type("geobound.Fill",
-                                      "A mesh with its holes filled.",
-                                      fill_fields, 0)) ||
-        !(fill_loop_type = new_record_type("geobound.FillLoop",
-                                           "What the fill did with one rim loop.",
-                                           fill_loop_fields, 6)) ||
-        !(answers_type = new_record_type("geobound.Answers",
-                                         "Answers of query_pairs(): one array per field.",
-                                         answers_fields, 0)) ||
-        !(answer_type = new_record_type("geobound.Answer",
-                                        "The answer for one pair.",
-                                        answer_fields, 0)) ||
-        !(field_type = new_record_type("geobound.Field",
-                                       "Estimate and bounds from one vertex.",
+        !(fill_type =
+              new_record_type("geobound.Fill", "A mesh with its holes filled.", fill_fields, 0)) ||
+        !(fill_loop_type =
+              new_record_type("geobound.FillLoop", "What the fill did with one rim loop.",
+                              fill_loop_fields, 6)) ||
+        !(answers_type =
+              new_record_type("geobound.Answers", "Answers of query_pairs(): one array per field.",
+                              answers_fields, 0)) ||
+        !(answer_type =
+              new_record_type("geobound.Answer", "The answer for one pair.", answer_fields, 0)) ||
+        !(field_type = new_record_type("geobound.Field", "Estimate and bounds from one vertex.",
                                        field_fields, 0)) ||
-        !(pairwise_type = new_record_type("geobound.Pairwise",
-                                          "Matrices of estimates and bounds.",
+        !(pairwise_type = new_record_type("geobound.Pairwise", "Matrices of estimates and bounds.",
                                           pairwise_fields, 0)))
         goto fail;
-    PyTypeObject *records[] = {rim_loop_type, problem_type, fill_type, fill_loop_type,
-                               answers_type, answer_type, field_type, pairwise_type};
-    static const char *const record_names[] = {"RimLoop", "Problem", "Fill", "FillLoop",
-                                               "Answers", "Answer", "Field", "Pairwise"};
+    PyTypeObject *records[] = {rim_loop_type, problem_type, fill_type,  fill_loop_type,
+                               answers_type,  answer_type,  field_type, pairwise_type};
+    static const char *const record_names[] = {"RimLoop", "Problem", "Fill",  "FillLoop",
+                                               "Answers", "Answer",  "Field", "Pairwise"};
     for (int k = 0; k < 8; k++) {
         Py_INCREF(records[k]);
         if (add(m, record_names[k], (PyObject *)records[k]) < 0)

@@ -62,13 +62,13 @@ static int pairs_out(const char *prefix, const geob_answer *a, size_t n)
     double *v = malloc((n + 1) * sizeof *v);
     uint32_t *u = malloc((n + 1) * sizeof *u);
     int rc = v && u ? 0 : -1;
-    static const char *const fields[] = {"estimate", "lower", "upper", "error_bound",
-                                         "holed_geodesic", "fmm_distance"};
+    static const char *const fields[] = {"estimate",    "lower",          "upper",
+                                         "error_bound", "holed_geodesic", "fmm_distance"};
     char name[128];
     for (int k = 0; rc == 0 && k < 6; k++) {
         for (size_t p = 0; p < n; p++) {
-            const double x[] = {a[p].estimate, a[p].lower, a[p].upper, a[p].error_bound,
-                                a[p].holed_geodesic, a[p].fmm_distance};
+            const double x[] = {a[p].estimate,    a[p].lower,          a[p].upper,
+                                a[p].error_bound, a[p].holed_geodesic, a[p].fmm_distance};
             v[p] = x[k];
         }
         snprintf(name, sizeof name, "%s_%s.f64", prefix, fields[k]);

@@ -19,8 +19,12 @@ void bounds_plan_init(bounds_plan *plan, const geob_mesh *mesh, const mesh_rim_t
                       const geob_query_options *o)
 {
     double slack = o->geodesics == GEOB_GEODESICS_EXACT ? GEOB_EXACT_ROUNDING : o->fmm_slack;
-    *plan = (bounds_plan){.mesh = mesh, .rim = rim, .mode = o->bounds,
-                          .geodesics = o->geodesics, .slack = slack, .scale = 1 / (1 + slack)};
+    *plan = (bounds_plan){.mesh = mesh,
+                          .rim = rim,
+                          .mode = o->bounds,
+                          .geodesics = o->geodesics,
+                          .slack = slack,
+                          .scale = 1 / (1 + slack)};
 }
 
 geob_status bounds_plan_create(bounds_plan *plan, const geob_mesh *mesh,
@@ -146,8 +150,8 @@ geob_status bounds_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i,
     if (plan->mode == GEOB_BOUNDS_TIGHT && R > 0) {
         bounds_rim_lower(plan->rim, w->dist, plan->scale, w->lb);
         bounds_rim_lower(plan->rim, w->dist + n, plan->scale, w->lb + R);
-        f->rim = bounds_rim_pair_term(plan->mesh, plan->rim, w->lb, w->lb + R, w->order,
-                                      w->order_j);
+        f->rim =
+            bounds_rim_pair_term(plan->mesh, plan->rim, w->lb, w->lb + R, w->order, w->order_j);
     }
     return GEOB_OK;
 }
@@ -241,10 +245,9 @@ double bounds_rim_term(const mesh_rim_table *t, const double *reach_i, const dou
  * the rim vertices (exact geodesics with `exact`; else fast marching), u starting at
  * K(u) / c. c = 1 / (1 + s) allows for the march's distances running up to s long
  * (c = 1: an estimate, not a bound). */
-geob_status bounds_relaxed_rim(const geob_mesh *mesh, const mesh_rim_table *t,
-                               const double *reach, double c, const bounds_seeds *scratch,
-                               geob_exact_workspace *exact, geob_fmm_workspace *fmm,
-                               double *rim)
+geob_status bounds_relaxed_rim(const geob_mesh *mesh, const mesh_rim_table *t, const double *reach,
+                               double c, const bounds_seeds *scratch, geob_exact_workspace *exact,
+                               geob_fmm_workspace *fmm, double *rim)
 {
     size_t n = mesh->n_verts;
     geob_status st;
@@ -288,8 +291,8 @@ geob_status bounds_relaxed_rim(const geob_mesh *mesh, const mesh_rim_table *t,
         return st;
     fmm_run_seeded(mesh, seeds, values, n_seeds, &how, fmm);
     for (size_t v = 0; v < n; v++) {
-        double e = fmm_reached(fmm, (geob_id)v) ? c * (fmm_reached_dist(fmm, (geob_id)v) + low)
-                                                : INFINITY;
+        double e =
+            fmm_reached(fmm, (geob_id)v) ? c * (fmm_reached_dist(fmm, (geob_id)v) + low) : INFINITY;
         rim[v] = fmax(e, floor);
     }
     return GEOB_OK;
@@ -305,8 +308,8 @@ bool bounds_is_exact(const bounds_plan *plan, const bounds_facts *f)
     return isfinite(f->traced) && f->traced <= f->rim;
 }
 
-bool bounds_interval(const bounds_plan *plan, const bounds_facts *f, double euclid,
-                     double *lower, double *upper)
+bool bounds_interval(const bounds_plan *plan, const bounds_facts *f, double euclid, double *lower,
+                     double *upper)
 {
     bool exact = bounds_is_exact(plan, f);
     /* the path's length, summed in floating point, may round below the real length by
@@ -331,8 +334,13 @@ void bounds_answer(const bounds_plan *plan, geob_id i, geob_id j, const bounds_f
 {
     const double *xyz = plan->mesh->xyz;
     double euclid = vec3_dist(xyz + 3 * (size_t)i, xyz + 3 * (size_t)j);
-    *a = (geob_answer){.i = i, .j = j, .holed_geodesic = f->traced, .fmm_distance = f->fmm,
-                       .n_edges = f->n_edges, .n_rim = f->n_rim, .source = GEOB_SOURCE_SCAN};
+    *a = (geob_answer){.i = i,
+                       .j = j,
+                       .holed_geodesic = f->traced,
+                       .fmm_distance = f->fmm,
+                       .n_edges = f->n_edges,
+                       .n_rim = f->n_rim,
+                       .source = GEOB_SOURCE_SCAN};
     if (i == j) {
         a->estimate = a->lower = a->upper = a->error_bound = 0.0;
         a->exact = 1;

@@ -53,11 +53,11 @@ void bounds_plan_release(bounds_plan *plan);
 
 /* What a pair's bounds are made of, all from the scan. */
 typedef struct bounds_facts {
-    double fmm;         /* the marching value of the geodesic (fast marching or exact) */
-    double traced;      /* the path traced from j down i's geodesics; then the shorter of
+    double fmm;              /* the marching value of the geodesic (fast marching or exact) */
+    double traced;           /* the path traced from j down i's geodesics; then the shorter of
                          * that and traced_back where j is marched too */
-    double traced_back; /* the path from i down j's geodesics (batches) */
-    double rim;         /* the rim term R_ij; INFINITY when not computed or no rim */
+    double traced_back;      /* the path from i down j's geodesics (batches) */
+    double rim;              /* the rim term R_ij; INFINITY when not computed or no rim */
     uint32_t n_edges, n_rim; /* the path's counts m, m_h */
 } bounds_facts;
 
@@ -68,11 +68,11 @@ typedef struct bounds_workspace {
     geob_fmm_workspace *fmm;
     geob_exact_workspace *exact; /* its last run is the last exact bounds_march() */
     trace_workspace *trace;
-    double *dist;                /* 2 slots of n_verts */
-    uint32_t *n_edges, *n_rim;   /* 2 slots of n_verts: the paths' counts m, m_h */
-    double *lb;                  /* 2 slots of the rim's n: rim lower bounds */
-    double *reach;               /* the rim's n: reach_i(f) */
-    uint32_t *order, *order_j;   /* the rim's n each */
+    double *dist;              /* 2 slots of n_verts */
+    uint32_t *n_edges, *n_rim; /* 2 slots of n_verts: the paths' counts m, m_h */
+    double *lb;                /* 2 slots of the rim's n: rim lower bounds */
+    double *reach;             /* the rim's n: reach_i(f) */
+    uint32_t *order, *order_j; /* the rim's n each */
 } bounds_workspace;
 
 /* GEOB_ENOMEM (w then released); w zeroed before, or released. */
@@ -113,9 +113,8 @@ double bounds_rim_term(const mesh_rim_table *table, const double *reach_i, const
 /* The same term for one pair, without reach_i: min over e, f of lb_i(e) + segdist(e, f) +
  * lb_j(f), bit for bit as reach and term give it, pruned by sorting both; order_i and
  * order_j: table->n scratch each. */
-double bounds_rim_pair_term(const geob_mesh *mesh, const mesh_rim_table *table,
-                            const double *lb_i, const double *lb_j, uint32_t *order_i,
-                            uint32_t *order_j);
+double bounds_rim_pair_term(const geob_mesh *mesh, const mesh_rim_table *table, const double *lb_i,
+                            const double *lb_j, uint32_t *order_i, uint32_t *order_j);
 
 /* Scratch of the relaxed rim term: start, one value a vertex (all INFINITY between
  * calls); seeds and values, 2 table->n each. */
@@ -129,8 +128,7 @@ typedef struct bounds_seeds {
  * march), else by fast marching in `fmm`. */
 geob_status bounds_relaxed_rim(const geob_mesh *mesh, const mesh_rim_table *table,
                                const double *reach, double c, const bounds_seeds *scratch,
-                               geob_exact_workspace *exact, geob_fmm_workspace *fmm,
-                               double *rim);
+                               geob_exact_workspace *exact, geob_fmm_workspace *fmm, double *rim);
 
 /* Whether intervals on `mesh` under options o (validated) are guaranteed, for an
  * answer flagged `exact` or not (geob_answer_certified says which). */
@@ -140,8 +138,8 @@ bool bounds_certified(const geob_mesh *mesh, const geob_query_options *o, bool e
 bool bounds_is_exact(const bounds_plan *plan, const bounds_facts *f);
 /* The pair's interval [lower, upper] from its facts and the chord |p_i - p_j|; returns
  * bounds_is_exact(). */
-bool bounds_interval(const bounds_plan *plan, const bounds_facts *f, double euclid,
-                     double *lower, double *upper);
+bool bounds_interval(const bounds_plan *plan, const bounds_facts *f, double euclid, double *lower,
+                     double *upper);
 /* The answer of the scan alone for the pair (i, j) from its facts: the interval, and the
  * scan's geodesic clamped into it as the estimate (source GEOB_SOURCE_SCAN); a pair
  * flagged exact keeps it whatever estimates the other pairs. */

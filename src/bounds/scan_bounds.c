@@ -34,8 +34,10 @@ geob_status bounds_take_options(const geob_query_options *user, geob_query_optio
     if (st)
         return st;
     if (o->bounds != GEOB_BOUNDS_TIGHT && o->bounds != GEOB_BOUNDS_PAPER)
-        return geob_fail(GEOB_EINVAL, "query options: bounds = %d, must be GEOB_BOUNDS_TIGHT or "
-                         "GEOB_BOUNDS_PAPER", (int)o->bounds);
+        return geob_fail(GEOB_EINVAL,
+                         "query options: bounds = %d, must be GEOB_BOUNDS_TIGHT or "
+                         "GEOB_BOUNDS_PAPER",
+                         (int)o->bounds);
     if (!(o->fmm_slack >= 0 && o->fmm_slack < 1))
         return geob_fail(GEOB_EINVAL, "query options: fmm_slack = %g, must be in [0, 1)",
                          o->fmm_slack);
@@ -43,11 +45,15 @@ geob_status bounds_take_options(const geob_query_options *user, geob_query_optio
         return geob_fail(GEOB_EINVAL, "query options: n_threads = %d, must be >= 0 (0 = all)",
                          o->n_threads);
     if (o->geodesics != GEOB_GEODESICS_FMM && o->geodesics != GEOB_GEODESICS_EXACT)
-        return geob_fail(GEOB_EINVAL, "query options: geodesics = %d, must be GEOB_GEODESICS_FMM "
-                         "or GEOB_GEODESICS_EXACT", (int)o->geodesics);
+        return geob_fail(GEOB_EINVAL,
+                         "query options: geodesics = %d, must be GEOB_GEODESICS_FMM "
+                         "or GEOB_GEODESICS_EXACT",
+                         (int)o->geodesics);
     if (o->estimate != GEOB_ESTIMATE_FILLED && o->estimate != GEOB_ESTIMATE_FORM)
-        return geob_fail(GEOB_EINVAL, "query options: estimate = %d, must be GEOB_ESTIMATE_FILLED "
-                         "or GEOB_ESTIMATE_FORM", (int)o->estimate);
+        return geob_fail(GEOB_EINVAL,
+                         "query options: estimate = %d, must be GEOB_ESTIMATE_FILLED "
+                         "or GEOB_ESTIMATE_FORM",
+                         (int)o->estimate);
     return geob_check_progress_interval(o->progress_interval, "query options");
 }
 
@@ -105,19 +111,21 @@ void geob_scan_bounds_free(geob_scan_bounds *b)
     geob_free(b);
 }
 
-geob_status geob_scan_bounds_pair(geob_scan_bounds *b, geob_id i, geob_id j,
-                                  geob_answer *answer)
+geob_status geob_scan_bounds_pair(geob_scan_bounds *b, geob_id i, geob_id j, geob_answer *answer)
 {
     if (!b || !answer)
-        return geob_fail(GEOB_EINVAL, "geob_scan_bounds_pair: %s is NULL",
-                         b ? "answer" : "bounds");
+        return geob_fail(GEOB_EINVAL, "geob_scan_bounds_pair: %s is NULL", b ? "answer" : "bounds");
     size_t n = b->plan.mesh->n_verts;
     if (n == 0)
-        return geob_fail(GEOB_EINVAL, "scan bounds: vertex %u does not exist; the mesh has no "
-                         "vertices", i);
+        return geob_fail(GEOB_EINVAL,
+                         "scan bounds: vertex %u does not exist; the mesh has no "
+                         "vertices",
+                         i);
     if (i >= n || j >= n)
-        return geob_fail(GEOB_EINVAL, "scan bounds: vertex %u does not exist; the mesh has %zu "
-                         "(ids 0..%zu)", i >= n ? i : j, n, n - 1);
+        return geob_fail(GEOB_EINVAL,
+                         "scan bounds: vertex %u does not exist; the mesh has %zu "
+                         "(ids 0..%zu)",
+                         i >= n ? i : j, n, n - 1);
     /* the smaller id first, as every query answers a pair */
     geob_id lo = i < j ? i : j, hi = i < j ? j : i;
     bounds_facts f;

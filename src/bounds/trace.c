@@ -165,9 +165,9 @@ typedef struct trace_first {
 /* What trace_field lets a trace reuse: the traces of vertices whose dist is below
  * `limit`; each is finished once done[u] is set (a thread waits for one that is not). */
 typedef struct trace_reuse {
-    size_t after;             /* >= 1: segments before a trace may end on others */
-    double near;              /* no reuse where the potential is below this */
-    double limit;             /* reuse vertices of dist below this */
+    size_t after; /* >= 1: segments before a trace may end on others */
+    double near;  /* no reuse where the potential is below this */
+    double limit; /* reuse vertices of dist below this */
     const double *dist;
     const double *upper;      /* traced lengths */
     const trace_first *first; /* how the traces begin */
@@ -287,8 +287,8 @@ static void consider_move(trace_choice *c, double step, double d, trace_point to
         c->down = (trace_move){cost, step, d, to, c->face};
 }
 
-static void offer_vertex(const geob_mesh *mesh, const double *dist, const double *x,
-                         geob_id a, trace_choice *c)
+static void offer_vertex(const geob_mesh *mesh, const double *dist, const double *x, geob_id a,
+                         trace_choice *c)
 {
     double d = dist[a];
     /* the move costs at least d: spare the square root where that cannot win */
@@ -372,8 +372,8 @@ static geob_id face_with_source(const geob_mesh *mesh, trace_point pt, geob_id s
 /* The face moves from pt (at x) into c (here, tiny, rise and skip set by the caller):
  * through every face of pt but the one the trace came through, which would lead back
  * (a forward move may tie with it where a face is folded over its neighbour). */
-static void find_moves(const geob_mesh *mesh, const double *dist, trace_point pt,
-                       const double *x, trace_choice *c)
+static void find_moves(const geob_mesh *mesh, const double *dist, trace_point pt, const double *x,
+                       trace_choice *c)
 {
     size_t count;
     const geob_id *faces = incident_faces(mesh, pt, &count);
@@ -388,8 +388,7 @@ static void find_moves(const geob_mesh *mesh, const double *dist, trace_point pt
         if (pt.v != GEOB_NONE) {
             /* the edge opposite corner k is slot k + 1 */
             int k = mesh_slot_of(corner, pt.v);
-            offer_edge(mesh, dist, x, fe[(k + 1) % 3], corner[(k + 1) % 3], corner[(k + 2) % 3],
-                       c);
+            offer_edge(mesh, dist, x, fe[(k + 1) % 3], corner[(k + 1) % 3], corner[(k + 2) % 3], c);
         } else {
             /* pt's edge is slot j: the other two meet at the apex */
             int j = mesh_edge_slot(mesh, f, pt.e);
@@ -578,8 +577,8 @@ static void edge_walk(const geob_mesh *mesh, const double *dist, geob_id source,
  * changes, under a lock (the search is rare: a local minimum of a corrupted field).
  * *first, if not NULL, receives how the path begins. */
 static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source, geob_id from,
-                      trace_workspace *ws, bool shared, const trace_reuse *reuse,
-                      double *length, size_t *n_steps, trace_first *first)
+                      trace_workspace *ws, bool shared, const trace_reuse *reuse, double *length,
+                      size_t *n_steps, trace_first *first)
 {
     double len = 0, x[3];
     double via = INFINITY; /* the shortest whole path through finished traces seen so far */
@@ -588,8 +587,10 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
     const double *xs = mesh->xyz + 3 * (size_t)source;
     const size_t cap = TRACE_STEPS_PER_VERTEX * mesh->n_verts + TRACE_STEPS_MIN;
     const double budget = TRACE_RISE_BUDGET * mesh->mean_edge_length;
-    trace_choice c = {.floor = dist[from], .tiny = TRACE_DESCENT * mesh->bbox_diagonal,
-                      .rise = TRACE_RISE * mesh->mean_edge_length, .skip = GEOB_NONE};
+    trace_choice c = {.floor = dist[from],
+                      .tiny = TRACE_DESCENT * mesh->bbox_diagonal,
+                      .rise = TRACE_RISE * mesh->mean_edge_length,
+                      .skip = GEOB_NONE};
     trace_point pt = {from, GEOB_NONE, 0};
     trace_first start = {.face = GEOB_NONE}; /* the first segment, x relative to from */
 
@@ -631,8 +632,8 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
         find_moves(mesh, dist, pt, x, &c);
         trace_move move = c.best;
         double up = fmax(0.0, move.d - c.here);
-        bool may_rise = (last_rise == SIZE_MAX || steps >= last_rise + TRACE_RISE_GAP) &&
-                        risen + up <= budget;
+        bool may_rise =
+            (last_rise == SIZE_MAX || steps >= last_rise + TRACE_RISE_GAP) && risen + up <= budget;
         geob_id end;
         if (move.cost < INFINITY && move.d < c.here - c.tiny) {
             /* the greedy move descends */
@@ -647,17 +648,19 @@ static void trace_run(const geob_mesh *mesh, const double *dist, geob_id source,
             risen += fmax(0.0, dist[end] - c.here);
             last_rise = steps;
             move = (trace_move){.step = vec3_dist(x, mesh->xyz + 3 * (size_t)end),
-                                .to = {end, GEOB_NONE, 0}, .face = GEOB_NONE};
+                                .to = {end, GEOB_NONE, 0},
+                                .face = GEOB_NONE};
         } else if (c.down.cost < INFINITY) {
             move = c.down;
         } else {
             /* no face move descends: along an edge to a lower vertex, or the edge walk */
             geob_id w = pt.v != GEOB_NONE ? lowest_neighbour(mesh, dist, pt.v, source)
-                                           : lower_end(mesh, dist, pt.e);
+                                          : lower_end(mesh, dist, pt.e);
             if (w == GEOB_NONE || (w != source && !(dist[w] < c.floor)))
                 break;
             move = (trace_move){.step = vec3_dist(x, mesh->xyz + 3 * (size_t)w),
-                                .to = {w, GEOB_NONE, 0}, .face = GEOB_NONE};
+                                .to = {w, GEOB_NONE, 0},
+                                .face = GEOB_NONE};
         }
         if (steps == 0) {
             start.face = move.face;
@@ -728,7 +731,9 @@ geob_status trace_field(const geob_mesh *mesh, const double *dist, geob_id sourc
 
     if (!mesh || !dist || !upper)
         return geob_fail(GEOB_EINVAL, "trace_field: %s is NULL",
-                         !mesh ? "mesh" : !dist ? "dist" : "upper");
+                         !mesh   ? "mesh"
+                         : !dist ? "dist"
+                                 : "upper");
     if ((st = mesh_require_valid(mesh, "trace")))
         return st;
     size_t n = mesh->n_verts;
@@ -764,8 +769,13 @@ geob_status trace_field(const geob_mesh *mesh, const double *dist, geob_id sourc
         if (i >= n_order)
             break;
         geob_id v = order[i].v;
-        trace_reuse reuse = {.after = reuse_after, .near = near, .limit = dist[v] - band,
-                             .dist = dist, .upper = upper, .first = first, .done = finished};
+        trace_reuse reuse = {.after = reuse_after,
+                             .near = near,
+                             .limit = dist[v] - band,
+                             .dist = dist,
+                             .upper = upper,
+                             .first = first,
+                             .done = finished};
         double len;
         trace_run(mesh, dist, source, v, ws, true, reuse_after ? &reuse : NULL, &len, NULL,
                   &first[v]);

@@ -35,8 +35,8 @@ typedef enum { SCAN_OK, SCAN_FAILED, SCAN_SKIPPED } scan_status;
 /* A scan's row of the summary; plain data, sent between ranks as bytes. */
 typedef struct batch_result {
     scan_status status;
-    int done;           /* the row is final */
-    int rank;           /* where it ran */
+    int done; /* the row is final */
+    int rank; /* where it ran */
     char reason[512];
     size_t n_verts, n_loops, n_filled, n_samples;
     double stress, seconds, peak_mib;

@@ -75,7 +75,7 @@ typedef struct cli_args {
     geob_query_options *qo;                      /* where CLI_TAKES_QUERY's go */
     const char *out_arg, *png_arg, *source_text; /* NULL: not given */
     bool allow_nonmanifold;
-    size_t memory_limit;                         /* 0: not given (the default) */
+    size_t memory_limit; /* 0: not given (the default) */
     cli_picture_size picture;
 } cli_args;
 
@@ -84,8 +84,8 @@ typedef struct cli_args {
  * *value set, CLI_OPT_END (positional arguments are left in argv[optind..argc)),
  * CLI_OPT_HELP after printing the command's help on stdout, or CLI_OPT_BAD after saying
  * what is wrong (an unknown option, a missing or bad value). */
-int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own,
-                    cli_args *a, const char **value);
+int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own, cli_args *a,
+                    const char **value);
 /* A command's exit code for an option its loop does not take: CLI_OK after --help,
  * CLI_USAGE after a bad one (already said) or one it does not handle (said). */
 int cli_options_stop(int c, const char *cmd);
@@ -120,12 +120,12 @@ bool cli_outputs_ok(const char *cmd, const char *const *args, const bool *binary
  * callback also stops the call once SIGINT or SIGTERM has arrived. */
 typedef struct cli_progress {
     bool tty;
-    bool drawn;             /* a bar is on the terminal's line */
-    int stage;              /* the last stage reported, -1 before any */
-    double t0;              /* when the command started */
-    double last_line;       /* when the last line was printed (off a terminal) */
-    double last_fraction;   /* of the stage, at that line */
-    int lines_in_stage;     /* lines printed for the current stage */
+    bool drawn;           /* a bar is on the terminal's line */
+    int stage;            /* the last stage reported, -1 before any */
+    double t0;            /* when the command started */
+    double last_line;     /* when the last line was printed (off a terminal) */
+    double last_fraction; /* of the stage, at that line */
+    int lines_in_stage;   /* lines printed for the current stage */
 } cli_progress;
 void cli_progress_init(cli_progress *p);
 int cli_progress_report(void *user, const geob_progress *p); /* a geob_progress_fn */
@@ -166,9 +166,8 @@ extern const uint8_t cli_scan_rgb[3], cli_patch_rgb[3];
  * PNG the estimate with the source ringed and isolines, and below it the relative error
  * bound. CLI_OK, or CLI_FAILED after saying why. */
 int cli_field_write(const geob_form *form, const char *model_name, geob_id source,
-                    const geob_query_options *options, const char *ply_path,
-                    const char *png_path, const cli_picture_size *picture, size_t memory_limit,
-                    const char *cmd);
+                    const geob_query_options *options, const char *ply_path, const char *png_path,
+                    const cli_picture_size *picture, size_t memory_limit, const char *cmd);
 
 /* The geobound command: argv[1] names the subcommand. */
 int cli_main(int argc, char **argv);
@@ -250,15 +249,13 @@ typedef struct cli_output {
 } cli_output;
 
 bool cli_output_open(cli_output *out, const char *path); /* false after printing why */
-void cli_output_printf(cli_output *out, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
+void cli_output_printf(cli_output *out, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 void cli_output_bytes(cli_output *out, const void *data, size_t n);
 /* A PLY or PNG file of the library's into an open output; false after printing why. The
  * PLY has a header comment (NULL: none), colours (NULL: none) and n_scalars per-vertex
  * scalars, names[k] holding values[k]. */
-bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const char *comment,
-                    const uint8_t *rgb, size_t n_scalars, const char *const *names,
-                    const double *const *values);
+bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const char *comment, const uint8_t *rgb,
+                    size_t n_scalars, const char *const *names, const double *const *values);
 bool cli_output_png(cli_output *out, const geob_mesh *mesh, const uint8_t *rgb,
                     const geob_render_options *ro);
 /* Sync, close and rename into place; false after printing why (temporary removed). */
@@ -273,13 +270,13 @@ void cli_outputs_abandon(cli_output *outs, size_t n);
 /* The pairs file of `geobound pairs`, read a block at a time (pairs_read.c). */
 typedef struct cli_pairs_reader {
     FILE *f;
-    const char *path;  /* for messages */
-    size_t n_verts;    /* ids must be below it */
-    size_t line_no;    /* lines read so far */
-    size_t n_pairs;    /* pairs read so far */
-    bool seen_line;    /* a line other than blank or comment has been read */
+    const char *path; /* for messages */
+    size_t n_verts;   /* ids must be below it */
+    size_t line_no;   /* lines read so far */
+    size_t n_pairs;   /* pairs read so far */
+    bool seen_line;   /* a line other than blank or comment has been read */
     bool failed;
-    char msg[512];     /* after a false return: "PATH: line L: what is wrong" */
+    char msg[512]; /* after a false return: "PATH: line L: what is wrong" */
 } cli_pairs_reader;
 
 void cli_pairs_reader_init(cli_pairs_reader *r, FILE *f, const char *path, size_t n_verts);

@@ -115,16 +115,19 @@ static bool read_header(char *line, const char *path, size_t line_no, manifest_c
                     : !strcmp(field, "sources") ? &c->sources
                                                 : NULL;
         if (!slot || *slot >= 0) {
-            cli_error(CLI_FAILED, "batch: %s: line %zu: column '%s' %s (columns: mesh, and "
-                      "name, pairs, sources if wanted)", path, line_no, field,
-                      slot ? "twice" : "unknown");
+            cli_error(CLI_FAILED,
+                      "batch: %s: line %zu: column '%s' %s (columns: mesh, and "
+                      "name, pairs, sources if wanted)",
+                      path, line_no, field, slot ? "twice" : "unknown");
             return false;
         }
         *slot = c->n;
     }
     if (c->mesh < 0) {
-        cli_error(CLI_FAILED, "batch: %s: line %zu: no 'mesh' column in the header (tab "
-                  "separated: mesh, and name, pairs, sources if wanted)", path, line_no);
+        cli_error(CLI_FAILED,
+                  "batch: %s: line %zu: no 'mesh' column in the header (tab "
+                  "separated: mesh, and name, pairs, sources if wanted)",
+                  path, line_no);
         return false;
     }
     return true;
@@ -149,8 +152,8 @@ static bool read_scan(char *line, const char *path, size_t line_no, const manife
         start = tab + 1;
     }
     if (n > c->n) {
-        cli_error(CLI_FAILED, "batch: %s: line %zu: %d fields, the header names %d", path,
-                  line_no, n, c->n);
+        cli_error(CLI_FAILED, "batch: %s: line %zu: %d fields, the header names %d", path, line_no,
+                  n, c->n);
         return false;
     }
     const char *mesh = field[c->mesh];
@@ -171,10 +174,11 @@ static bool read_scan(char *line, const char *path, size_t line_no, const manife
         return false;
     }
     if (!name_ok(s->name)) {
-        cli_error(CLI_FAILED, "batch: %s: line %zu: '%s' cannot name a scan's folder (letters, "
+        cli_error(CLI_FAILED,
+                  "batch: %s: line %zu: '%s' cannot name a scan's folder (letters, "
                   "digits, '.', '_' and '-', not starting with '.', at most %d bytes, not "
-                  "summary.tsv; a 'name' column gives one)", path, line_no, s->name,
-                  BATCH_NAME);
+                  "summary.tsv; a 'name' column gives one)",
+                  path, line_no, s->name, BATCH_NAME);
         return false;
     }
     return true;
@@ -224,15 +228,18 @@ static batch_scan *read_manifest(const char *path, size_t *n_scans)
         n++; /* freed with the others, whole or not */
         for (size_t k = 0; ok && k + 1 < n; k++)
             if (!strcmp(scans[k].name, scans[n - 1].name)) {
-                cli_error(CLI_FAILED, "batch: %s: lines %zu and %zu both name the scan '%s' (a "
-                          "'name' column tells them apart)", path, scans[k].line, line_no,
-                          scans[n - 1].name);
+                cli_error(CLI_FAILED,
+                          "batch: %s: lines %zu and %zu both name the scan '%s' (a "
+                          "'name' column tells them apart)",
+                          path, scans[k].line, line_no, scans[n - 1].name);
                 ok = false;
             }
     }
     if (ok && (ferror(f) || !header)) {
-        cli_error(CLI_FAILED, "batch: %s: %s", path, ferror(f) ? "read error" : "no header line "
-                  "(tab separated: mesh, and name, pairs, sources if wanted)");
+        cli_error(CLI_FAILED, "batch: %s: %s", path,
+                  ferror(f) ? "read error"
+                            : "no header line "
+                              "(tab separated: mesh, and name, pairs, sources if wanted)");
         ok = false;
     }
     fclose(f);
@@ -280,9 +287,8 @@ static void scan_inputs(const batch_args *a, const batch_scan *s, char *text, si
                      "geodesics=%d slack=%.17g allow_nonmanifold=%d\nsources\t%s\n",
                      BATCH_RECORD_VERSION, fo->n_samples, fo->dim, (int)fo->solver,
                      (unsigned long long)fo->seed, fo->max_iter, fo->rel_tol, fo->fill,
-                     (int)fo->geodesics, (int)qo->bounds, (int)qo->estimate,
-                     (int)qo->geodesics, qo->fmm_slack, a->allow_nonmanifold,
-                     s->sources ? s->sources : "");
+                     (int)fo->geodesics, (int)qo->bounds, (int)qo->estimate, (int)qo->geodesics,
+                     qo->fmm_slack, a->allow_nonmanifold, s->sources ? s->sources : "");
     const char *inputs[2] = {s->mesh, s->pairs};
     for (int k = 0; k < 2 && n > 0 && (size_t)n < size; k++) {
         struct stat sb;
@@ -353,23 +359,22 @@ static bool list_outputs(const batch_scan *s, scan_outputs *out, char *reason, s
 
 /* Whether the scan's done.tsv starts with `inputs`, ends whole, and every output it
  * lists is there with its size and checksum; then its figures into *r. */
-static bool done_before(const char *dir, const batch_scan *s, const char *inputs,
-                        batch_result *r)
+static bool done_before(const char *dir, const batch_scan *s, const char *inputs, batch_result *r)
 {
     char path[4096];
     char *record = read_small_file(scan_file(path, sizeof path, dir, s->name, "done.tsv"));
     bool ok = record && !strncmp(record, inputs, strlen(inputs));
     char *line = ok ? record + strlen(inputs) : NULL;
-    ok = ok && sscanf(line, "figures\t%zu\t%zu\t%zu\t%zu\t%lf\t%lf\t%lf\n", &r->n_verts,
-                      &r->n_loops, &r->n_filled, &r->n_samples, &r->stress, &r->seconds,
-                      &r->peak_mib) == 7;
+    ok =
+        ok && sscanf(line, "figures\t%zu\t%zu\t%zu\t%zu\t%lf\t%lf\t%lf\n", &r->n_verts, &r->n_loops,
+                     &r->n_filled, &r->n_samples, &r->stress, &r->seconds, &r->peak_mib) == 7;
     while (ok && (line = strchr(line, '\n')) && *++line && strcmp(line, "end\n") != 0) {
         char file[256];
         unsigned long long size, digest, got_size, got_digest;
         ok = sscanf(line, "output\t%255[^\t]\t%llu\t%llx\n", file, &size, &digest) == 3 &&
              !strchr(file, '/') &&
-             file_digest(scan_file(path, sizeof path, dir, s->name, file),
-                         (uint64_t *)&got_digest, (uint64_t *)&got_size) &&
+             file_digest(scan_file(path, sizeof path, dir, s->name, file), (uint64_t *)&got_digest,
+                         (uint64_t *)&got_size) &&
              got_size == size && got_digest == digest;
     }
     ok = ok && line && !strcmp(line, "end\n");
@@ -413,7 +418,7 @@ static bool write_fill_report(const char *path, const geob_mesh *mesh, const geo
     if (!cli_output_open(&out, path))
         return false;
     cli_output_printf(&out, "loop\trim_edges\tvertices_added\tfilled\tcrossing_pairs\t"
-                      "joined_to\treason\n");
+                            "joined_to\treason\n");
     size_t n_loops = fill ? geob_fill_n_loops(fill) : 0;
     for (size_t k = 0; k < n_loops; k++) {
         geob_fill_loop l;
@@ -509,8 +514,8 @@ done:
 
 /* ---- a scan in a child process --------------------------------------------------------- */
 
-static volatile sig_atomic_t batch_signal; /* SIGINT or SIGTERM that arrived, or 0 */
-static volatile pid_t batch_child;         /* the scan running, or 0 */
+static volatile sig_atomic_t batch_signal;             /* SIGINT or SIGTERM that arrived, or 0 */
+static volatile pid_t batch_child;                     /* the scan running, or 0 */
 static struct sigaction batch_old_int, batch_old_term; /* the command's own handling */
 
 /* While a scan runs: the signal goes on to it (it removes its temporaries and dies), and
@@ -565,8 +570,8 @@ static bool make_folder(const char *path)
 /* The child, its signals handled as the command's (batch_start): its stderr into the
  * log; its figures and its peak memory (the maximum resident set) back through the
  * channel. */
-static void child_scan(const batch_args *a, const batch_scan *s, const batch_run *run,
-                       int channel, batch_result r)
+static void child_scan(const batch_args *a, const batch_scan *s, const batch_run *run, int channel,
+                       batch_result r)
 {
     char log_tmp[4096];
     int fd = open(scan_file(log_tmp, sizeof log_tmp, a->dir, s->name, ".log.txt.tmp"),
@@ -636,8 +641,7 @@ bool batch_start(const batch_args *a, const batch_scan *s, batch_run *run, batch
                 kill(pid, batch_signal);
             return true;
         }
-        snprintf(r->reason, sizeof r->reason, "cannot start a process for it: %s",
-                 strerror(errno));
+        snprintf(r->reason, sizeof r->reason, "cannot start a process for it: %s", strerror(errno));
         close(channel[0]);
         sigaction(SIGINT, &batch_old_int, NULL);
         sigaction(SIGTERM, &batch_old_term, NULL);
@@ -711,7 +715,7 @@ bool batch_write_summary(const char *dir, const batch_scan *scans, const batch_r
     if (!cli_output_open(&out, path))
         return false;
     cli_output_printf(&out, "name\tstatus\treason\tvertices\trim_loops\tloops_patched\t"
-                      "samples\tnormalized_stress\tseconds\tpeak_memory_mib\n");
+                            "samples\tnormalized_stress\tseconds\tpeak_memory_mib\n");
     for (size_t k = 0; k < n_scans; k++) {
         const batch_result *r = &results[k];
         if (!r->done)
@@ -748,13 +752,12 @@ int batch_exit_status(size_t n_failed)
 
 static int parse_batch(int argc, char **argv, batch_args *a)
 {
-    static const struct option opts[] = {
-        {"samples", required_argument, NULL, OPT_SAMPLES},
-        {"dim", required_argument, NULL, OPT_DIM},
-        {"seed", required_argument, NULL, OPT_SEED},
-        {"no-fill", no_argument, NULL, OPT_NO_FILL},
-        {"no-form", no_argument, NULL, OPT_NO_FORM},
-        {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"samples", required_argument, NULL, OPT_SAMPLES},
+                                         {"dim", required_argument, NULL, OPT_DIM},
+                                         {"seed", required_argument, NULL, OPT_SEED},
+                                         {"no-fill", no_argument, NULL, OPT_NO_FILL},
+                                         {"no-form", no_argument, NULL, OPT_NO_FORM},
+                                         {NULL, 0, NULL, 0}};
     const char *value, *cmd = argv[0];
     long number;
     *a = (batch_args){.manifest = NULL};

@@ -17,18 +17,18 @@
 
 int cli_parse_build(int argc, char **argv, build_args *a)
 {
-    static const struct option opts[] = {
-        {"samples", required_argument, NULL, OPT_SAMPLES},
-        {"dim", required_argument, NULL, OPT_DIM},
-        {"solver", required_argument, NULL, OPT_SOLVER},
-        {"geodesics", required_argument, NULL, OPT_GEODESICS},
-        {"threads", required_argument, NULL, OPT_THREADS},
-        {"seed", required_argument, NULL, OPT_SEED},
-        {"max-iter", required_argument, NULL, OPT_MAX_ITER},
-        {"rel-tol", required_argument, NULL, OPT_REL_TOL},
-        {"no-fill", no_argument, NULL, OPT_NO_FILL},
-        {"embedded-mesh", required_argument, NULL, OPT_EMBEDDED_MESH},
-        {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"samples", required_argument, NULL, OPT_SAMPLES},
+                                         {"dim", required_argument, NULL, OPT_DIM},
+                                         {"solver", required_argument, NULL, OPT_SOLVER},
+                                         {"geodesics", required_argument, NULL, OPT_GEODESICS},
+                                         {"threads", required_argument, NULL, OPT_THREADS},
+                                         {"seed", required_argument, NULL, OPT_SEED},
+                                         {"max-iter", required_argument, NULL, OPT_MAX_ITER},
+                                         {"rel-tol", required_argument, NULL, OPT_REL_TOL},
+                                         {"no-fill", no_argument, NULL, OPT_NO_FILL},
+                                         {"embedded-mesh", required_argument, NULL,
+                                          OPT_EMBEDDED_MESH},
+                                         {NULL, 0, NULL, 0}};
     const char *value;
     *a = (build_args){.path = NULL};
     geob_form_options *fo = &a->fo;
@@ -96,8 +96,10 @@ int cli_parse_build(int argc, char **argv, build_args *a)
     if (a->embedded_arg && fo->n_samples == 0)
         return cli_usage("build", "--embedded-mesh needs an embedding: --samples 0 makes none");
     if (fo->n_samples == 1 || (fo->n_samples && fo->n_samples <= (size_t)fo->dim))
-        return cli_usage("build", "--samples %zu: an embedding in R^%d needs at least %d samples "
-                         "(--samples 0: the fill alone)", fo->n_samples, fo->dim, fo->dim + 1);
+        return cli_usage("build",
+                         "--samples %zu: an embedding in R^%d needs at least %d samples "
+                         "(--samples 0: the fill alone)",
+                         fo->n_samples, fo->dim, fo->dim + 1);
     const char *outs[] = {a->out_arg, a->embedded_arg};
     const bool binary[] = {true, true};
     if (!cli_outputs_ok("build", outs, binary, a->embedded_arg ? 2 : 1))
@@ -126,8 +128,8 @@ static geob_mesh *embedded_mesh(const geob_form *form)
     geob_mesh_options_init(&mo);
     mo.keep_invalid = 1;
     mo.allow_nonmanifold = 1;
-    geob_status st = geob_mesh_create(n, xyz, geob_mesh_n_faces(scan), geob_mesh_faces(scan),
-                                      &mo, &mesh);
+    geob_status st =
+        geob_mesh_create(n, xyz, geob_mesh_n_faces(scan), geob_mesh_faces(scan), &mo, &mesh);
     free(xyz);
     if (st)
         cli_error(CLI_FAILED, "build: the embedded mesh: %s", geob_errmsg());
@@ -192,8 +194,10 @@ int cmd_build(int argc, char **argv)
             char need[32], limit[32];
             snprintf(need, sizeof need, "%.4g MiB", (double)held / 1048576.0);
             snprintf(limit, sizeof limit, "%.4g MiB", (double)fo.memory_limit / 1048576.0);
-            cli_error(CLI_FAILED, "build: %s: the mesh read holds about %s, over the memory "
-                      "limit of %s (--memory-limit) [GEOB_ELIMIT]", path, need, limit);
+            cli_error(CLI_FAILED,
+                      "build: %s: the mesh read holds about %s, over the memory "
+                      "limit of %s (--memory-limit) [GEOB_ELIMIT]",
+                      path, need, limit);
             goto done;
         }
         fo.memory_limit -= held;
@@ -201,8 +205,8 @@ int cmd_build(int argc, char **argv)
     }
     /* what the sampling would refuse, said before the build's first line */
     if (fo.n_samples && geob_mesh_n_faces(mesh) == 0) {
-        cli_error(CLI_FAILED, "build: %s: no faces: no surface to sample (--samples %zu)",
-                  path, fo.n_samples);
+        cli_error(CLI_FAILED, "build: %s: no faces: no surface to sample (--samples %zu)", path,
+                  fo.n_samples);
         goto done;
     }
     if (fo.n_samples > geob_mesh_n_verts(mesh)) {
@@ -227,8 +231,10 @@ int cmd_build(int argc, char **argv)
     if (st) {
         code = cli_fail_status(st, "build");
         if (st == GEOB_ELIMIT && mesh_held)
-            fprintf(stderr, "  (--memory-limit less the mesh read's %.4g MiB: the build's "
-                    "limit above)\n", (double)mesh_held / 1048576.0);
+            fprintf(stderr,
+                    "  (--memory-limit less the mesh read's %.4g MiB: the build's "
+                    "limit above)\n",
+                    (double)mesh_held / 1048576.0);
         goto done;
     }
     if (!cli_save_form(form, out_path, mesh_path))
@@ -242,12 +248,12 @@ int cmd_build(int argc, char **argv)
     const char *name = cli_output_name(out_arg);
     if (geob_form_n_samples(form))
         cli_note("%s: %zu samples in R^%d, normalised stress %.6g after %d iterations (%s), "
-                 "%.2f s\n", name, geob_form_n_samples(form), geob_form_dim(form),
-                 r.normalized_stress, r.iterations,
-                 fo.solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS", cli_seconds() - bar.t0);
-    else
-        cli_note("%s: the scan and its fill, no embedding, %.2f s\n", name,
+                 "%.2f s\n",
+                 name, geob_form_n_samples(form), geob_form_dim(form), r.normalized_stress,
+                 r.iterations, fo.solver == GEOB_SOLVER_SMACOF ? "SMACOF" : "L-BFGS",
                  cli_seconds() - bar.t0);
+    else
+        cli_note("%s: the scan and its fill, no embedding, %.2f s\n", name, cli_seconds() - bar.t0);
     code = CLI_OK;
 done:
     geob_form_free(form);

@@ -38,19 +38,18 @@ typedef struct distance_args {
  * message said). */
 static int parse_distance(int argc, char **argv, distance_args *a)
 {
-    static const struct option opts[] = {
-        {"tsv", required_argument, NULL, OPT_TSV},
-        {"geodesics", required_argument, NULL, OPT_GEODESICS},
-        {"update", required_argument, NULL, OPT_UPDATE},
-        {"no-unfold", no_argument, NULL, OPT_NO_UNFOLD},
-        {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"tsv", required_argument, NULL, OPT_TSV},
+                                         {"geodesics", required_argument, NULL, OPT_GEODESICS},
+                                         {"update", required_argument, NULL, OPT_UPDATE},
+                                         {"no-unfold", no_argument, NULL, OPT_NO_UNFOLD},
+                                         {NULL, 0, NULL, 0}};
     const char *value;
     *a = (distance_args){.geodesics = GEOB_GEODESICS_EXACT,
                          .shared = {.takes = CLI_TAKES_SOURCE | CLI_TAKES_OUTPUT |
                                              CLI_TAKES_MEMORY_LIMIT | CLI_TAKES_NONMANIFOLD}};
     geob_fmm_options_init(&a->fo);
-    for (int c; (c = cli_next_option(argc, argv, "distance", opts, &a->shared, &value)) !=
-                CLI_OPT_END;) {
+    for (int c;
+         (c = cli_next_option(argc, argv, "distance", opts, &a->shared, &value)) != CLI_OPT_END;) {
         switch (c) {
         case OPT_TSV: a->tsv_arg = value; break;
         case OPT_UPDATE:
@@ -82,8 +81,8 @@ static int parse_distance(int argc, char **argv, distance_args *a)
 
 /* The field as a PLY into an open output: the distance as a scalar and as colour, the
  * counts as scalars. False after saying why. */
-static bool field_ply(cli_output *out, const geob_mesh *mesh, const double *dist,
-                      const uint32_t *m, const uint32_t *m_h, double max_dist, bool exact)
+static bool field_ply(cli_output *out, const geob_mesh *mesh, const double *dist, const uint32_t *m,
+                      const uint32_t *m_h, double max_dist, bool exact)
 {
     size_t n = geob_mesh_n_verts(mesh);
     uint8_t *rgb = malloc(3 * (n + 1));

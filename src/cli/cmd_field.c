@@ -57,9 +57,8 @@ static double isoline_step(double top)
 }
 
 int cli_field_write(const geob_form *form, const char *model_name, geob_id source,
-                    const geob_query_options *options, const char *ply_path,
-                    const char *png_path, const cli_picture_size *picture, size_t memory_limit,
-                    const char *cmd)
+                    const geob_query_options *options, const char *ply_path, const char *png_path,
+                    const cli_picture_size *picture, size_t memory_limit, const char *cmd)
 {
     const geob_query_options qo = *options;
     int code = CLI_FAILED;
@@ -93,16 +92,18 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
     double far = 0, worst = 0;
     for (size_t v = 0; v < n; v++) {
         err[v] = est[v] > 0 && isfinite(hi[v]) ? fmax(est[v] - lo[v], hi[v] - est[v]) / est[v]
-                 : v == source ? 0.0 : INFINITY;
+                 : v == source                 ? 0.0
+                                               : INFINITY;
         if (isfinite(est[v]) && isfinite(hi[v]))
             far = fmax(far, est[v]);
         if (isfinite(err[v]))
             worst = fmax(worst, err[v]);
     }
     cli_note("%s: field from vertex %u to %zu vertices in %.3f s (%s bounds); farthest estimate "
-           "%.6g, largest relative error bound %.3g\n", model_name, source, n,
-           (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec),
-           qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper", far, worst);
+             "%.6g, largest relative error bound %.3g\n",
+             model_name, source, n,
+             (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec),
+             qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper", far, worst);
     for (size_t v = 0; v < n; v++) {
         double shown = isfinite(hi[v]) ? est[v] : INFINITY; /* grey: other components */
         geob_colormap(&shown, 1, 0.0, far, rgb + 3 * v);
@@ -114,15 +115,18 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
         if (!cli_output_open(&files[n_files], ply_path) ||
             !cli_output_ply(&files[n_files++], mesh,
                             "geobound field: estimate, lower, upper (inf across components), "
-                            "error_bound (relative)", rgb, 4, names, values))
+                            "error_bound (relative)",
+                            rgb, 4, names, values))
             goto done;
     }
     if (png_path) {
         /* the estimate with the source ringed and isolines; below, the relative error
          * bound of each vertex (grey where it is infinite: other components) */
         char title[160];
-        snprintf(title, sizeof title, "geodesic estimate from vertex %u (ringed); below, its "
-                 "relative error bound", source);
+        snprintf(title, sizeof title,
+                 "geodesic estimate from vertex %u (ringed); below, its "
+                 "relative error bound",
+                 source);
         double err_top = worst > 0 ? worst : 1.0;
         geob_colormap(err, n, 0.0, err_top, err_rgb);
         geob_render_options ro;

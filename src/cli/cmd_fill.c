@@ -106,14 +106,16 @@ static void report_fill(const char *path, const geob_fill *fill, double seconds)
         cli_note("%s: no rim loops: nothing to fill\n", path);
     else
         cli_note("%s: %zu of %zu rim loops filled in %.3f s: %zu vertices and %zu faces "
-                "added\n", path, geob_fill_n_filled(fill), n_loops, seconds, n - n_scan,
-                geob_mesh_n_faces(filled) - geob_fill_n_scan_faces(fill));
+                 "added\n",
+                 path, geob_fill_n_filled(fill), n_loops, seconds, n - n_scan,
+                 geob_mesh_n_faces(filled) - geob_fill_n_scan_faces(fill));
     if (geob_fill_n_fins(fill))
         cli_note("  %zu of the loops left open are fins, not holes: left alone\n",
                  geob_fill_n_fins(fill));
     if (geob_fill_n_crossing(fill))
         cli_note("  %zu of the loops filled have a patch that crosses the scan or itself: "
-                 "kept (--refuse-crossing leaves them open)\n", geob_fill_n_crossing(fill));
+                 "kept (--refuse-crossing leaves them open)\n",
+                 geob_fill_n_crossing(fill));
     for (size_t k = 0; k < n_loops; k++) {
         geob_fill_loop r;
         geob_fill_loop_report(fill, k, &r);
@@ -123,19 +125,19 @@ static void report_fill(const char *path, const geob_fill *fill, double seconds)
         size_t joined = geob_fill_loop_joined(fill, k);
         if (joined != GEOB_FILL_NO_LOOP)
             cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled, joined to loop "
-                     "%zu by one patch (the two bound one missing region)%s\n", r.loop,
-                     r.n_rim_edges, r.n_verts_added, joined,
+                     "%zu by one patch (the two bound one missing region)%s\n",
+                     r.loop, r.n_rim_edges, r.n_verts_added, joined,
                      n_pairs ? "; it crosses the scan or itself" : "");
         else if (r.filled && n_pairs)
             cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled; its patch "
-                     "crosses in %zu face pairs (%s)\n", r.loop, r.n_rim_edges,
-                     r.n_verts_added, n_pairs, first);
+                     "crosses in %zu face pairs (%s)\n",
+                     r.loop, r.n_rim_edges, r.n_verts_added, n_pairs, first);
         else if (r.filled)
             cli_note("  loop %-4zu %6zu rim edges  %6zu vertices added  filled\n", r.loop,
                      r.n_rim_edges, r.n_verts_added);
         else
-            fprintf(stderr, "  loop %-4zu %6zu rim edges  %6zu vertices added  open: %s\n",
-                    r.loop, r.n_rim_edges, r.n_verts_added, r.reason);
+            fprintf(stderr, "  loop %-4zu %6zu rim edges  %6zu vertices added  open: %s\n", r.loop,
+                    r.n_rim_edges, r.n_verts_added, r.reason);
     }
 }
 
@@ -166,7 +168,8 @@ static bool write_filled(const geob_fill *fill, const char *out_path, const char
     if (!cli_output_open(&files[n_files], out_path) ||
         !cli_output_ply(&files[n_files++], filled,
                         "geobound fill: scan vertices first (same ids), then patch vertices "
-                        "(patch = 1)", rgb, 1, names, scalars))
+                        "(patch = 1)",
+                        rgb, 1, names, scalars))
         goto done;
     if (png_path) {
         /* each view from one patch's side, the largest first: the patches are what the
@@ -201,12 +204,12 @@ done:
 
 int cmd_fill(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"refuse-crossing", no_argument, NULL, OPT_REFUSE_CROSSING},
-        {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"refuse-crossing", no_argument, NULL,
+                                          OPT_REFUSE_CROSSING},
+                                         {NULL, 0, NULL, 0}};
     const char *value;
     cli_args asked = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_PNG | CLI_TAKES_PICTURE |
-                                CLI_TAKES_NONMANIFOLD};
+                               CLI_TAKES_NONMANIFOLD};
     bool refuse_crossing = false;
     for (int c; (c = cli_next_option(argc, argv, "fill", opts, &asked, &value)) != CLI_OPT_END;) {
         if (c != OPT_REFUSE_CROSSING)

@@ -145,8 +145,7 @@ static void json_problem_ids(const geob_problem *p)
         printf("]");
         break;
     case GEOB_PROBLEM_SHORT_FACE:
-    case GEOB_PROBLEM_KIND_COUNT:
-        break;
+    case GEOB_PROBLEM_KIND_COUNT: break;
     }
 }
 
@@ -173,8 +172,9 @@ static void print_json(const char *path, const geob_mesh *mesh)
         json_number(loop.length);
     }
     printf("], \"components\": %zu, \"non_manifold_edges\": %zu, \"non_manifold_vertices\": %zu, "
-           "\"mean_edge_length\": ", geob_mesh_n_components(mesh),
-           geob_mesh_n_nonmanifold_edges(mesh), geob_mesh_n_nonmanifold_vertices(mesh));
+           "\"mean_edge_length\": ",
+           geob_mesh_n_components(mesh), geob_mesh_n_nonmanifold_edges(mesh),
+           geob_mesh_n_nonmanifold_vertices(mesh));
     json_number(geob_mesh_mean_edge_length(mesh));
     printf(", \"errors\": %zu, \"problem_counts\": {", geob_mesh_n_errors(mesh));
     for (int k = 0; k < GEOB_PROBLEM_KIND_COUNT; k++)
@@ -228,7 +228,8 @@ static int info_form(const char *path, bool json)
     geob_stress_report_init(&r);
     geob_form_report(form, &r);
     const geob_fill *fill = geob_form_fill(form);
-    size_t n_loops = fill ? geob_fill_n_loops(fill) : 0, n_filled = fill ? geob_fill_n_filled(fill) : 0;
+    size_t n_loops = fill ? geob_fill_n_loops(fill) : 0,
+           n_filled = fill ? geob_fill_n_filled(fill) : 0;
     if (json) {
         char stress[32] = "null", normalized[32] = "null"; /* null: not finite */
         if (isfinite(r.stress))
@@ -250,9 +251,9 @@ static int info_form(const char *path, bool json)
     } else {
         printf("%s (canonical form)\n", path);
         printf("  mesh                  %zu vertices, %zu faces, %zu rim edges in %zu loops, "
-               "%zu components\n", geob_mesh_n_verts(mesh), geob_mesh_n_faces(mesh),
-               geob_mesh_n_rim_edges(mesh), geob_mesh_n_rim_loops(mesh),
-               geob_mesh_n_components(mesh));
+               "%zu components\n",
+               geob_mesh_n_verts(mesh), geob_mesh_n_faces(mesh), geob_mesh_n_rim_edges(mesh),
+               geob_mesh_n_rim_loops(mesh), geob_mesh_n_components(mesh));
         if (fill)
             printf("  fill                  %zu of %zu rim loops filled (%zu vertices added)\n",
                    n_filled, n_loops,
@@ -266,8 +267,8 @@ static int info_form(const char *path, bool json)
                    geob_form_n_samples(form), (unsigned long long)o.seed);
             printf("  embedding             R^%d\n", geob_form_dim(form));
             printf("  geodesics             %s\n", o.geodesics == GEOB_GEODESICS_EXACT
-                                                      ? "exact (window propagation)"
-                                                      : "fast marching");
+                                                       ? "exact (window propagation)"
+                                                       : "fast marching");
             printf("  solver                %s: %d iterations, %d evaluations, stopped by %s\n",
                    solver_name(o.solver), r.iterations, r.evaluations, stop_name(r.reason));
             printf("  stress                %.6g (from %.6g), normalised %.6g\n", r.stress,

@@ -34,8 +34,10 @@ static bool path_format_of(const char *arg, path_format *format)
     else if (dot && !strcmp(dot, ".ply"))
         *format = PATH_PLY;
     else {
-        cli_usage("path", "-o %s: the points go to a .tsv, .obj or .ply file ('-': TSV on "
-                  "standard output)", arg);
+        cli_usage("path",
+                  "-o %s: the points go to a .tsv, .obj or .ply file ('-': TSV on "
+                  "standard output)",
+                  arg);
         return false;
     }
     return true;
@@ -49,17 +51,20 @@ static void write_points(cli_output *out, path_format format, const double *xyz,
     if (format == PATH_TSV)
         cli_output_printf(out, "x\ty\tz\n");
     else if (format == PATH_OBJ)
-        cli_output_printf(out, "# geobound path from vertex %u to vertex %u, length %s\n", i,
-                          j, cli_number(x, length, P, CLI_NEAREST));
+        cli_output_printf(out, "# geobound path from vertex %u to vertex %u, length %s\n", i, j,
+                          cli_number(x, length, P, CLI_NEAREST));
     else
-        cli_output_printf(out, "ply\nformat ascii 1.0\ncomment geobound path from vertex %u "
+        cli_output_printf(out,
+                          "ply\nformat ascii 1.0\ncomment geobound path from vertex %u "
                           "to vertex %u\nelement vertex %zu\nproperty double x\nproperty "
                           "double y\nproperty double z\nelement edge %zu\nproperty int "
-                          "vertex1\nproperty int vertex2\nend_header\n", i, j, n,
-                          n ? n - 1 : 0);
+                          "vertex1\nproperty int vertex2\nend_header\n",
+                          i, j, n, n ? n - 1 : 0);
     for (size_t k = 0; k < n; k++)
-        cli_output_printf(out, format == PATH_TSV ? "%s\t%s\t%s\n"
-                               : format == PATH_OBJ ? "v %s %s %s\n" : "%s %s %s\n",
+        cli_output_printf(out,
+                          format == PATH_TSV   ? "%s\t%s\t%s\n"
+                          : format == PATH_OBJ ? "v %s %s %s\n"
+                                               : "%s %s %s\n",
                           cli_number(x, xyz[3 * k], P, CLI_NEAREST),
                           cli_number(y, xyz[3 * k + 1], P, CLI_NEAREST),
                           cli_number(z, xyz[3 * k + 2], P, CLI_NEAREST));
@@ -108,7 +113,7 @@ static void path_view_dirs(const geob_mesh *mesh, const double *xyz, size_t n_po
 /* The exact path from i to j on mesh: its points into *xyz (malloc'd, the caller frees)
  * and *info. False after saying why. */
 static bool find_path(const geob_mesh *mesh, geob_id i, geob_id j, bool filled, double **xyz,
-                     geob_exact_path_info *info)
+                      geob_exact_path_info *info)
 {
     bool found = false;
     geob_exact_workspace *ws = NULL;
@@ -127,8 +132,10 @@ static bool find_path(const geob_mesh *mesh, geob_id i, geob_id j, bool filled, 
         goto done;
     }
     if (info->n_points == 0) {
-        cli_error(CLI_FAILED, "path: vertex %u cannot be reached from vertex %u: another "
-                  "component%s", j, i, filled ? "" : " (--filled follows the patches)");
+        cli_error(CLI_FAILED,
+                  "path: vertex %u cannot be reached from vertex %u: another "
+                  "component%s",
+                  j, i, filled ? "" : " (--filled follows the patches)");
         goto done;
     }
     if (!(*xyz = malloc(3 * info->n_points * sizeof **xyz))) {
@@ -153,9 +160,8 @@ done:
 /* The picture of the path into an open output: the scan grey, patches (vertices from
  * n_scan on) orange, the path drawn, i ringed, each view facing a part of the path. False
  * after saying why. */
-static bool write_picture(cli_output *file, const geob_mesh *mesh, size_t n_scan,
-                          const double *xyz, size_t n_points, geob_id i, geob_id j,
-                          const cli_picture_size *picture)
+static bool write_picture(cli_output *file, const geob_mesh *mesh, size_t n_scan, const double *xyz,
+                          size_t n_points, geob_id i, geob_id j, const cli_picture_size *picture)
 {
     size_t nv = geob_mesh_n_verts(mesh);
     uint8_t *rgb = malloc(3 * (nv + 1));
@@ -187,12 +193,11 @@ static bool write_picture(cli_output *file, const geob_mesh *mesh, size_t n_scan
 
 int cmd_path(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"filled", no_argument, NULL, OPT_FILLED},
-        {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"filled", no_argument, NULL, OPT_FILLED},
+                                         {NULL, 0, NULL, 0}};
     const char *value;
     cli_args asked = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_PNG | CLI_TAKES_PICTURE |
-                                CLI_TAKES_NONMANIFOLD};
+                               CLI_TAKES_NONMANIFOLD};
     bool filled = false;
     for (int c; (c = cli_next_option(argc, argv, "path", opts, &asked, &value)) != CLI_OPT_END;) {
         if (c != OPT_FILLED)
@@ -248,9 +253,9 @@ int cmd_path(int argc, char **argv)
             goto done;
         write_points(&files[n_files++], format, xyz, info.n_points, i, j, info.length);
     }
-    if (png_path && (!cli_output_open(&files[n_files], png_path) ||
-                     !write_picture(&files[n_files++], mesh, n_scan, xyz, info.n_points, i, j,
-                                    &asked.picture)))
+    if (png_path &&
+        (!cli_output_open(&files[n_files], png_path) ||
+         !write_picture(&files[n_files++], mesh, n_scan, xyz, info.n_points, i, j, &asked.picture)))
         goto done;
     bool committed = cli_outputs_commit(files, n_files);
     n_files = 0;
@@ -261,10 +266,10 @@ int cmd_path(int argc, char **argv)
     bool stdout_taken = (asked.out_arg && !strcmp(asked.out_arg, "-")) ||
                         (asked.png_arg && !strcmp(asked.png_arg, "-"));
     if (!stdout_taken)
-        printf("path %u -> %u on the %s: length %s, %u segments, %u along a rim, %zu points\n",
-               i, j, filled ? "filled scan" : "scan",
-               cli_number(length, info.length, CLI_ROUND_TRIP_DIGITS, CLI_NEAREST),
-               info.n_edges, info.n_rim, info.n_points);
+        printf("path %u -> %u on the %s: length %s, %u segments, %u along a rim, %zu points\n", i,
+               j, filled ? "filled scan" : "scan",
+               cli_number(length, info.length, CLI_ROUND_TRIP_DIGITS, CLI_NEAREST), info.n_edges,
+               info.n_rim, info.n_points);
     if (out_path)
         cli_note("  wrote %s\n", cli_output_name(asked.out_arg));
     if (png_path)

@@ -70,8 +70,7 @@ static bool pairs_block(size_t memory_limit, const char *cmd, size_t *block)
 {
     /* the block, from the limit: ids and answers; refused if not even the smallest fits */
     size_t per_pair = 2 * sizeof(geob_id) + sizeof(geob_answer) + PAIRS_LIBRARY_BYTES;
-    if (!cli_memory_ok(memory_limit, PAIRS_BLOCK_MIN, per_pair, "the smallest block of pairs",
-                       cmd))
+    if (!cli_memory_ok(memory_limit, PAIRS_BLOCK_MIN, per_pair, "the smallest block of pairs", cmd))
         return false;
     *block = PAIRS_BLOCK;
     if (memory_limit && memory_limit / per_pair < *block)
@@ -140,10 +139,9 @@ done:
 
 int cmd_pairs(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"pairs", required_argument, NULL, OPT_PAIRS},
-        {"mesh", required_argument, NULL, OPT_MESH},
-        {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"pairs", required_argument, NULL, OPT_PAIRS},
+                                         {"mesh", required_argument, NULL, OPT_MESH},
+                                         {NULL, 0, NULL, 0}};
     const char *pairs_path = NULL, *mesh_path = NULL, *value;
     geob_query_options qo;
     geob_query_options_init(&qo);
@@ -181,8 +179,8 @@ int cmd_pairs(int argc, char **argv)
     code = cli_pairs_answer(form, &qo, f, from_stdin ? "standard input" : pairs_path, out_path,
                             asked.memory_limit, "pairs", &n_answered);
     if (code == CLI_OK)
-        cli_note("%s: %zu pairs answered (%s bounds)\n", cli_output_name(asked.out_arg),
-                 n_answered, qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
+        cli_note("%s: %zu pairs answered (%s bounds)\n", cli_output_name(asked.out_arg), n_answered,
+                 qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
 done:
     if (f && f != stdin)
         fclose(f);
@@ -200,8 +198,10 @@ int cmd_query(int argc, char **argv)
     if (c != CLI_OPT_END)
         return cli_options_stop(c, "query");
     if (argc - optind != 3)
-        return cli_usage("query", "%s", argc - optind < 3 ? "a FORM or MESH and two vertex ids "
-                         "I J are needed" : "one pair at a time");
+        return cli_usage("query", "%s",
+                         argc - optind < 3 ? "a FORM or MESH and two vertex ids "
+                                             "I J are needed"
+                                           : "one pair at a time");
     const char *form_path = argv[optind], *ids[2] = {argv[optind + 1], argv[optind + 2]};
     geob_form *form = cli_load_model(form_path, NULL, asked.allow_nonmanifold, "query");
     if (!form)
@@ -221,40 +221,45 @@ int cmd_query(int argc, char **argv)
     }
     printf("vertices %u and %u (%s bounds)\n", i, j,
            qo.bounds == GEOB_BOUNDS_TIGHT ? "tight" : "paper");
-    static const char *const from[] = {
-        [GEOB_SOURCE_FILLED] = "the geodesic on the scan with its holes filled",
-        [GEOB_SOURCE_FORM] = "the canonical form",
-        [GEOB_SOURCE_SCAN] = "the scan's geodesic",
-        [GEOB_SOURCE_BRIDGE] = "the shortest bridge between the two components"};
+    static const char *const from[] = {[GEOB_SOURCE_FILLED] =
+                                           "the geodesic on the scan with its holes filled",
+                                       [GEOB_SOURCE_FORM] = "the canonical form",
+                                       [GEOB_SOURCE_SCAN] = "the scan's geodesic",
+                                       [GEOB_SOURCE_BRIDGE] =
+                                           "the shortest bridge between the two components"};
     printf("  estimate        %.6g, from %s\n", a.estimate, from[a.source]);
     /* 6 digits for a person, rounded outward: the printed interval holds the computed one */
     char lo[CLI_NUMBER_SIZE], hi[CLI_NUMBER_SIZE];
     cli_number(lo, a.lower, 6, CLI_DOWN);
     if (isfinite(a.upper))
         printf("  bounds          [%s, %s]: the true geodesic is at most %.1f %% from the "
-               "estimate\n", lo, cli_number(hi, a.upper, 6, CLI_UP), 100 * a.error_bound);
+               "estimate\n",
+               lo, cli_number(hi, a.upper, 6, CLI_UP), 100 * a.error_bound);
     else
         printf("  bounds          [%s, inf]: different components of the scan\n", lo);
     if (isfinite(a.holed_geodesic)) {
         double w = geob_answer_weight(&a);
         printf("  on the scan     %.6g along a traced path (fast marching %.6g: %u edges, %u on a "
-               "rim, weight %.2f)\n", a.holed_geodesic, a.fmm_distance, a.n_edges, a.n_rim, w);
+               "rim, weight %.2f)\n",
+               a.holed_geodesic, a.fmm_distance, a.n_edges, a.n_rim, w);
     }
     /* what geob_answer_certified found wanting, in its order */
     const geob_mesh *mesh = geob_form_mesh(form);
     const char *why_not =
         geob_mesh_n_nonmanifold_edges(mesh) || geob_mesh_n_nonmanifold_vertices(mesh)
             ? "the mesh is not a manifold"
-        : qo.bounds == GEOB_BOUNDS_PAPER ? "the paper's exact flag is a guess"
-                                         : "fast marching's bounds assume its error is within --slack";
+        : qo.bounds == GEOB_BOUNDS_PAPER
+            ? "the paper's exact flag is a guess"
+            : "fast marching's bounds assume its error is within --slack";
     if (geob_answer_certified(form, &qo, &a))
         printf("  certified       yes: the true geodesic lies in the bounds\n");
     else
         printf("  certified       no: %s\n", why_not);
-    printf("  exact           %s\n", a.exact ? (qo.bounds == GEOB_BOUNDS_TIGHT
-                                                     ? "yes: no hole can shorten this path"
-                                                     : "yes, by the paper's rule (no rim edge on the path)")
-                                             : "no");
+    printf("  exact           %s\n",
+           a.exact ? (qo.bounds == GEOB_BOUNDS_TIGHT
+                          ? "yes: no hole can shorten this path"
+                          : "yes, by the paper's rule (no rim edge on the path)")
+                   : "no");
     code = CLI_OK;
 done:
     geob_form_free(form);

@@ -31,25 +31,24 @@
 #include <time.h>
 #include <unistd.h>
 
-
 const uint8_t cli_scan_rgb[3] = {200, 200, 200}, cli_patch_rgb[3] = {230, 120, 30};
 
 /* Lines every command's help ends with. */
 #define COMMON_HELP                                                                        \
-    "  -q, --quiet              no summaries or progress on stderr (errors and warnings\n"   \
-    "                           still)\n"                                                    \
-    "  --force                  replace an output that is read-only or has other hard\n"     \
-    "                           links (refused by default)\n"                               \
+    "  -q, --quiet              no summaries or progress on stderr (errors and warnings\n" \
+    "                           still)\n"                                                  \
+    "  --force                  replace an output that is read-only or has other hard\n"   \
+    "                           links (refused by default)\n"                              \
     "  -h, --help               this help\n"
-#define QUERY_HELP                                                                         \
-    "  --bounds tight|paper     tight (default): certified on exact geodesics; paper:\n"     \
+#define QUERY_HELP                                                                            \
+    "  --bounds tight|paper     tight (default): certified on exact geodesics; paper:\n"      \
     "                           Wuhrer et al.'s segment and scan geodesic (docs/bounds.md)\n" \
-    "  --estimate filled|form   from the filled scan (default) or the canonical form (a\n"   \
-    "                           FORM built with samples)\n"                                  \
-    "  --geodesics exact|fmm    geodesics on the scan (the bounds) and on the filled scan\n" \
-    "                           (its estimate): exact (default) or fast marching (faster)\n" \
-    "  --slack S                fast marching's allowed excess, in [0, 1) (default 0.05)\n"  \
-    "  --threads T              threads (default 0: all)\n"                                  \
+    "  --estimate filled|form   from the filled scan (default) or the canonical form (a\n"    \
+    "                           FORM built with samples)\n"                                   \
+    "  --geodesics exact|fmm    geodesics on the scan (the bounds) and on the filled scan\n"  \
+    "                           (its estimate): exact (default) or fast marching (faster)\n"  \
+    "  --slack S                fast marching's allowed excess, in [0, 1) (default 0.05)\n"   \
+    "  --threads T              threads (default 0: all)\n"                                   \
     "  --allow-nonmanifold      accept a MESH with non-manifold edges or vertices\n"
 
 typedef struct command {
@@ -409,11 +408,12 @@ static int cli_getopt(int argc, char **argv, const char *cmd, const struct optio
             else if (optopt >= '0' && optopt <= '9') {
                 /* "-1" where an id goes: a bad vertex id, not an option; the whole
                  * argument, which getopt_long steps past once it is used up */
-                const char *id = optind < argc && argv[optind][0] == '-' &&
-                                         argv[optind][1] == optopt ? argv[optind] : text;
+                const char *id =
+                    optind < argc && argv[optind][0] == '-' && argv[optind][1] == optopt
+                        ? argv[optind]
+                        : text;
                 cli_usage(cmd, "'%s' is not a vertex id (0-based)", id);
-            }
-            else if (optopt)
+            } else if (optopt)
                 cli_usage(cmd, "unknown option '-%c'", optopt);
             else if (strchr(text, '=') && strncmp(text, "--", 2) == 0)
                 cli_usage(cmd, "'%s': unknown option, or one that takes no value", text);
@@ -464,8 +464,8 @@ static bool same_output(const char *a, const char *b)
         return false;
     char *da = na ? strndup(a, (size_t)(na - a) + (na == a)) : strdup(".");
     char *db = nb ? strndup(b, (size_t)(nb - b) + (nb == b)) : strdup(".");
-    bool same = da && db && stat(da, &sa) == 0 && stat(db, &sb) == 0 &&
-                sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+    bool same = da && db && stat(da, &sa) == 0 && stat(db, &sb) == 0 && sa.st_dev == sb.st_dev &&
+                sa.st_ino == sb.st_ino;
     free(da);
     free(db);
     return same;
@@ -489,8 +489,10 @@ bool cli_outputs_ok(const char *cmd, const char *const *args, const bool *binary
             return false;
         }
         if (binary[k] && isatty(STDOUT_FILENO)) {
-            cli_error(CLI_USAGE, "%s: standard output is a terminal: not writing a binary "
-                      "file to it (redirect it, or name a file)", cmd);
+            cli_error(CLI_USAGE,
+                      "%s: standard output is a terminal: not writing a binary "
+                      "file to it (redirect it, or name a file)",
+                      cmd);
             return false;
         }
     }
@@ -574,7 +576,8 @@ void cli_progress_end(cli_progress *p)
 
 int cli_fail_status(geob_status st, const char *what)
 {
-    fprintf(stderr, "geobound: %s: %s\n", what, geob_errmsg()[0] ? geob_errmsg() : geob_strerror(st));
+    fprintf(stderr, "geobound: %s: %s\n", what,
+            geob_errmsg()[0] ? geob_errmsg() : geob_strerror(st));
     return CLI_FAILED;
 }
 
@@ -613,8 +616,8 @@ bool cli_parse_id(const char *text, size_t limit, const char *what, geob_id *out
     }
     if (v >= limit) {
         if (limit == 0)
-            cli_error(CLI_USAGE, "%s: vertex %llu does not exist; the mesh has no vertices",
-                      what, v);
+            cli_error(CLI_USAGE, "%s: vertex %llu does not exist; the mesh has no vertices", what,
+                      v);
         else
             cli_error(CLI_USAGE, "%s: vertex %llu does not exist; the mesh has %zu (ids 0..%zu)",
                       what, v, limit, limit - 1);
@@ -655,8 +658,11 @@ static int query_option(int id, const char *value, const char *cmd, geob_query_o
         errno = 0;
         double s = strtod(value, &end);
         if (errno || end == value || *end || !(s >= 0 && s < 1))
-            return cli_usage(cmd, "--slack %s: a number in [0, 1) (fast marching's allowed "
-                             "excess)", value), -1;
+            return cli_usage(cmd,
+                             "--slack %s: a number in [0, 1) (fast marching's allowed "
+                             "excess)",
+                             value),
+                   -1;
         qo->fmm_slack = s;
         return 1;
     }
@@ -668,8 +674,7 @@ static int query_option(int id, const char *value, const char *cmd, geob_query_o
         else
             return cli_usage(cmd, "--estimate %s: use filled or form", value), -1;
         return 1;
-    case OPT_GEODESICS:
-        return cli_parse_geodesics(value, &qo->geodesics) ? 1 : -1;
+    case OPT_GEODESICS: return cli_parse_geodesics(value, &qo->geodesics) ? 1 : -1;
     case OPT_THREADS: {
         long t;
         if (!cli_parse_int(value, 0, 4096, "--threads", &t))
@@ -677,8 +682,7 @@ static int query_option(int id, const char *value, const char *cmd, geob_query_o
         qo->n_threads = (int)t;
         return 1;
     }
-    default:
-        return 0;
+    default: return 0;
     }
 }
 
@@ -726,9 +730,11 @@ static geob_form *warn_if_uncertified(geob_form *form, const char *path, const c
     size_t edges = mesh ? geob_mesh_n_nonmanifold_edges(mesh) : 0;
     size_t verts = mesh ? geob_mesh_n_nonmanifold_vertices(mesh) : 0;
     if (edges || verts)
-        fprintf(stderr, "geobound: %s: %s: %zu non-manifold edges and %zu non-manifold "
+        fprintf(stderr,
+                "geobound: %s: %s: %zu non-manifold edges and %zu non-manifold "
                 "vertices: the bounds assume a manifold surface, so none is certified "
-                "(certified 0)\n", cmd, path, edges, verts);
+                "(certified 0)\n",
+                cmd, path, edges, verts);
     return form;
 }
 
@@ -788,8 +794,7 @@ void cli_report_fill(const char *path, const geob_fill *fill, double seconds)
 {
     size_t n_loops = geob_fill_n_loops(fill);
     if (!quiet) {
-        fprintf(stderr, "%s: %zu of %zu rim loops filled", path, geob_fill_n_filled(fill),
-                n_loops);
+        fprintf(stderr, "%s: %zu of %zu rim loops filled", path, geob_fill_n_filled(fill), n_loops);
         if (seconds >= 0)
             fprintf(stderr, " (%.2f s)", seconds);
         fputc('\n', stderr);
@@ -797,8 +802,10 @@ void cli_report_fill(const char *path, const geob_fill *fill, double seconds)
     for (size_t k = 0; k < n_loops; k++) {
         geob_fill_loop r;
         if (geob_fill_loop_report(fill, k, &r) == GEOB_OK && !r.filled)
-            fprintf(stderr, "  %s: loop %zu (%zu rim edges) left open: %s; estimates near it "
-                    "come from the scan\n", path, r.loop, r.n_rim_edges, r.reason);
+            fprintf(stderr,
+                    "  %s: loop %zu (%zu rim edges) left open: %s; estimates near it "
+                    "come from the scan\n",
+                    path, r.loop, r.n_rim_edges, r.reason);
     }
 }
 
@@ -820,8 +827,8 @@ double cli_seconds(void)
  * callbacks return it, so a long build or batch stops at its next safe point. Blocking
  * the signals instead would not do: OpenMP's worker threads, started earlier with
  * open masks, would take them. A second signal during a long call acts at once. */
-static volatile sig_atomic_t caught_signal; /* SIGINT or SIGTERM, 0 before either */
-static volatile sig_atomic_t deferring;     /* > 0: inside a library call */
+static volatile sig_atomic_t caught_signal;  /* SIGINT or SIGTERM, 0 before either */
+static volatile sig_atomic_t deferring;      /* > 0: inside a library call */
 static volatile sig_atomic_t deferring_save; /* > 0: a save, never cut short */
 /* The command's own temporaries: a command writes up to CLI_OUTPUTS outputs as a set */
 enum { CLI_OUTPUTS = 4 };
@@ -954,9 +961,8 @@ void cli_output_bytes(cli_output *out, const void *data, size_t n)
     geob_output_write(out->w, data, n);
 }
 
-bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const char *comment,
-                    const uint8_t *rgb, size_t n_scalars, const char *const *names,
-                    const double *const *values)
+bool cli_output_ply(cli_output *out, const geob_mesh *mesh, const char *comment, const uint8_t *rgb,
+                    size_t n_scalars, const char *const *names, const double *const *values)
 {
     geob_ply_options po;
     geob_ply_options_init(&po);
@@ -1058,8 +1064,8 @@ static const struct shared_option {
 };
 enum { CLI_MAX_OPTIONS = 48 };
 
-int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own,
-                    cli_args *a, const char **value)
+int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own, cli_args *a,
+                    const char **value)
 {
     /* getopt_long's table: the command's own options, then the shared ones it takes */
     struct option opts[CLI_MAX_OPTIONS];
@@ -1128,9 +1134,11 @@ bool cli_memory_ok(size_t limit, size_t n, size_t bytes_each, const char *what, 
         limit = pages > 0 && page > 0 ? (size_t)pages / 2 * (size_t)page : SIZE_MAX;
     }
     if (bytes_each && n > limit / bytes_each) {
-        cli_error(CLI_FAILED, "%s: %s: %zu x %zu bytes = %.4g MiB, more than the memory limit "
-                  "of %.4g MiB (--memory-limit) [GEOB_ELIMIT]", cmd, what, n, bytes_each,
-                  (double)n * (double)bytes_each / 1048576.0, (double)limit / 1048576.0);
+        cli_error(CLI_FAILED,
+                  "%s: %s: %zu x %zu bytes = %.4g MiB, more than the memory limit "
+                  "of %.4g MiB (--memory-limit) [GEOB_ELIMIT]",
+                  cmd, what, n, bytes_each, (double)n * (double)bytes_each / 1048576.0,
+                  (double)limit / 1048576.0);
         return false;
     }
     return true;
@@ -1143,22 +1151,42 @@ bool cli_parse_size(const char *text, const char *what, size_t *out)
     double v = strtod(text, &end);
     double unit = 1;
     switch (*end) {
-    case 'k': case 'K': unit = 1024.0; end++; break;
-    case 'm': case 'M': unit = 1024.0 * 1024; end++; break;
-    case 'g': case 'G': unit = 1024.0 * 1024 * 1024; end++; break;
-    case 't': case 'T': unit = 1024.0 * 1024 * 1024 * 1024; end++; break;
+    case 'k':
+    case 'K':
+        unit = 1024.0;
+        end++;
+        break;
+    case 'm':
+    case 'M':
+        unit = 1024.0 * 1024;
+        end++;
+        break;
+    case 'g':
+    case 'G':
+        unit = 1024.0 * 1024 * 1024;
+        end++;
+        break;
+    case 't':
+    case 'T':
+        unit = 1024.0 * 1024 * 1024 * 1024;
+        end++;
+        break;
     default: break;
     }
     if (*end == 'B' || *end == 'b')
         end++;
     if (errno || end == text || *end || !(v > 0) || v * unit >= 0x1p63) {
-        cli_error(CLI_USAGE, "%s %s: a size such as 500M or 2G (bytes; K, M, G, T: powers "
-                  "of 1024)", what, text);
+        cli_error(CLI_USAGE,
+                  "%s %s: a size such as 500M or 2G (bytes; K, M, G, T: powers "
+                  "of 1024)",
+                  what, text);
         return false;
     }
     if (v * unit < 1024) { /* 0.5 would round to 0, and no run fits in less than 1K */
-        cli_error(CLI_USAGE, "%s %s: under 1K; a size such as 500M or 2G (bytes; K, M, G, "
-                  "T: powers of 1024)", what, text);
+        cli_error(CLI_USAGE,
+                  "%s %s: under 1K; a size such as 500M or 2G (bytes; K, M, G, "
+                  "T: powers of 1024)",
+                  what, text);
         return false;
     }
     *out = (size_t)(v * unit);
@@ -1170,8 +1198,11 @@ bool cli_parse_size(const char *text, const char *what, size_t *out)
  * point past U+10FFFF. */
 static int utf8_length(const unsigned char *p)
 {
-    int n = p[0] < 0x80 ? 1 : p[0] >= 0xc2 && p[0] < 0xe0 ? 2 : p[0] >= 0xe0 && p[0] < 0xf0 ? 3
-          : p[0] >= 0xf0 && p[0] < 0xf5 ? 4 : 0;
+    int n = p[0] < 0x80                   ? 1
+            : p[0] >= 0xc2 && p[0] < 0xe0 ? 2
+            : p[0] >= 0xe0 && p[0] < 0xf0 ? 3
+            : p[0] >= 0xf0 && p[0] < 0xf5 ? 4
+                                          : 0;
     for (int k = 1; k < n; k++)
         if ((p[k] & 0xc0) != 0x80)
             return 0;

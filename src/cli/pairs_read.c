@@ -66,10 +66,11 @@ static bool token_id(const char *start, const char *end, unsigned long long *out
  * not: what people and our own tools (bench/evaluate.py, the answers file) write. */
 static bool pairs_header_word(const char *start, const char *end)
 {
-    static const char *const words[] = {"i", "j", "source", "target", "src", "dst", "from",
-                                        "to", "u", "v", "a", "b", "s", "t", "vertex_i",
-                                        "vertex_j", "v1", "v2", "id1", "id2", "vertex",
-                                        "first", "second", "start", "end"};
+    static const char *const words[] = {"i",        "j",     "source", "target", "src",
+                                        "dst",      "from",  "to",     "u",      "v",
+                                        "a",        "b",     "s",      "t",      "vertex_i",
+                                        "vertex_j", "v1",    "v2",     "id1",    "id2",
+                                        "vertex",   "first", "second", "start",  "end"};
     if (end - start >= 2 && (*start == '"' || *start == '\'') && end[-1] == *start) {
         start++;
         end--;

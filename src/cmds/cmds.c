@@ -87,13 +87,16 @@ static geob_status check_delta(const double *delta, size_t n, size_t ld, double 
     }
     size_t r, c;
     if (geob_find_asymmetry(delta, n, ld, &r, &c))
-        return geob_fail(GEOB_EINVAL, "cmds: delta is not symmetric: delta(%zu, %zu) = %.17g but "
-                         "delta(%zu, %zu) = %.17g", r, c, delta[r * ld + c], c, r,
-                         delta[c * ld + r]);
+        return geob_fail(GEOB_EINVAL,
+                         "cmds: delta is not symmetric: delta(%zu, %zu) = %.17g but "
+                         "delta(%zu, %zu) = %.17g",
+                         r, c, delta[r * ld + c], c, r, delta[c * ld + r]);
     /* the squares of 2 * big, summed over a row, must stay finite */
     if (!(4.0 * big * big * (double)n < DBL_MAX))
-        return geob_fail(GEOB_EINVAL, "cmds: the largest dissimilarity, %g, is too large to "
-                         "square", big);
+        return geob_fail(GEOB_EINVAL,
+                         "cmds: the largest dissimilarity, %g, is too large to "
+                         "square",
+                         big);
     *largest = big;
     return GEOB_OK;
 }
@@ -183,9 +186,9 @@ static geob_status top_dsyevr(double *b, int n, int k, double *theta, double *ve
         st = geob_fail(GEOB_ENOMEM, "cmds: no memory for the eigensolver's workspace (n = %d)", n);
         goto done;
     }
-    info = LAPACKE_dsyevr_work(LAPACK_COL_MAJOR, 'V', 'I', 'L', n, b, n, 0.0, 0.0, n - k + 1, n,
-                               0.0, &m, w, z, n, isuppz, work, lwork_int, iwork,
-                               (lapack_int)liwork);
+    info =
+        LAPACKE_dsyevr_work(LAPACK_COL_MAJOR, 'V', 'I', 'L', n, b, n, 0.0, 0.0, n - k + 1, n, 0.0,
+                            &m, w, z, n, isuppz, work, lwork_int, iwork, (lapack_int)liwork);
     if (info || m != k) {
         st = lapack_failed("dsyevr", info ? info : -1);
         goto done;
@@ -252,8 +255,10 @@ static geob_status subspace_prepare(subspace *s, int n, int p)
         !(s->iwork = geob_alloc_array((size_t)s->liwork, sizeof(lapack_int))) ||
         !(s->isuppz = geob_alloc_array(2 * (size_t)p, sizeof(lapack_int)))) {
         subspace_release(s);
-        return geob_fail(GEOB_ENOMEM, "cmds: no memory for the subspace iteration (n = %d, "
-                         "block %d)", n, p);
+        return geob_fail(GEOB_ENOMEM,
+                         "cmds: no memory for the subspace iteration (n = %d, "
+                         "block %d)",
+                         n, p);
     }
     return GEOB_OK;
 }
@@ -261,8 +266,8 @@ static geob_status subspace_prepare(subspace *s, int n, int p)
 /* Replaces the n by p block `a` (column-major) by an orthonormal basis of its span. */
 static geob_status orthonormalise(subspace *s, double *a)
 {
-    lapack_int info = LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, s->n, s->p, a, s->n, s->tau, s->work,
-                                          s->lwork);
+    lapack_int info =
+        LAPACKE_dgeqrf_work(LAPACK_COL_MAJOR, s->n, s->p, a, s->n, s->tau, s->work, s->lwork);
     if (!info)
         info = LAPACKE_dorgqr_work(LAPACK_COL_MAJOR, s->n, s->p, s->p, a, s->n, s->tau, s->work,
                                    s->lwork);
@@ -277,9 +282,9 @@ static geob_status rayleigh_ritz(subspace *s)
     cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, p, p, s->n, 1.0, s->q, s->n, s->z, s->n,
                 0.0, s->h, p);
     lapack_int m = 0;
-    lapack_int info = LAPACKE_dsyevr_work(LAPACK_COL_MAJOR, 'V', 'A', 'U', p, s->h, p, 0.0, 0.0,
-                                          0, 0, 0.0, &m, s->tau, s->u, p, s->isuppz, s->work,
-                                          s->lwork, s->iwork, s->liwork);
+    lapack_int info =
+        LAPACKE_dsyevr_work(LAPACK_COL_MAJOR, 'V', 'A', 'U', p, s->h, p, 0.0, 0.0, 0, 0, 0.0, &m,
+                            s->tau, s->u, p, s->isuppz, s->work, s->lwork, s->iwork, s->liwork);
     if (info || m != p)
         return lapack_failed("dsyevr (Rayleigh-Ritz)", info ? info : -1);
     /* ascending to descending: values into ritz, vectors reversed in place */
@@ -393,8 +398,10 @@ static geob_status check_arguments(const double *delta, size_t n, size_t ld, int
     if (k < 1 || k > 16 || (size_t)k >= n)
         return geob_fail(GEOB_EINVAL, "cmds: k = %d, must be 1..16 and less than n = %zu", k, n);
     if (method != GEOB_CMDS_AUTO && method != GEOB_CMDS_DSYEVR && method != GEOB_CMDS_SUBSPACE)
-        return geob_fail(GEOB_EINVAL, "cmds: method = %d, must be GEOB_CMDS_AUTO, "
-                         "GEOB_CMDS_DSYEVR or GEOB_CMDS_SUBSPACE", (int)method);
+        return geob_fail(GEOB_EINVAL,
+                         "cmds: method = %d, must be GEOB_CMDS_AUTO, "
+                         "GEOB_CMDS_DSYEVR or GEOB_CMDS_SUBSPACE",
+                         (int)method);
     size_t cells, span;
     int n_int;
     if (!geob_blas_int(n, &n_int) || !geob_mul_ok(n, n, &cells) || !geob_mul_ok(n, ld, &span))
@@ -412,7 +419,7 @@ geob_status cmds_run(const double *delta, size_t n, size_t ld, int k, geob_cmds_
 
     if ((st = check_arguments(delta, n, ld, k, method, x)))
         return st;
-    size_t cells = n * n;   /* checked by check_arguments */
+    size_t cells = n * n; /* checked by check_arguments */
     n_int = (int)n;
 
     double big = 0;
@@ -557,7 +564,8 @@ geob_status geob_cmds(const double *delta, size_t n, size_t ld, int k, geob_cmds
 {
     geob_status st;
     double big = 0;
-    if ((st = check_arguments(delta, n, ld, k, method, x)) || (st = check_delta(delta, n, ld, &big)))
+    if ((st = check_arguments(delta, n, ld, k, method, x)) ||
+        (st = check_delta(delta, n, ld, &big)))
         return st;
     bool split = false;
     for (size_t i = 0; i < n && !split; i++)

@@ -20,11 +20,11 @@
 
 /* What a run of classical MDS did. */
 typedef struct cmds_info {
-    geob_cmds_method method;  /* the path that produced the result: DSYEVR or SUBSPACE */
-    int iterations;           /* subspace iterations (products with B); 0 for DSYEVR */
-    int iteration_cap;        /* the cap the subspace iteration ran under */
-    int fell_back;            /* 1: the subspace iteration hit its cap, DSYEVR finished */
-    int block;                /* subspace block size p */
+    geob_cmds_method method; /* the path that produced the result: DSYEVR or SUBSPACE */
+    int iterations;          /* subspace iterations (products with B); 0 for DSYEVR */
+    int iteration_cap;       /* the cap the subspace iteration ran under */
+    int fell_back;           /* 1: the subspace iteration hit its cap, DSYEVR finished */
+    int block;               /* subspace block size p */
 } cmds_info;
 
 /* geob_cmds() with its diagnostics in `info` (or NULL). */

@@ -1,6 +1,7 @@
 /*
  * Core services every module uses: failing with a message, allocation that tests can
- * make fail, checked size arithmetic, options structs, thread counts, timing, paced progress reports.
+ * make fail, checked size arithmetic, options structs, thread counts, timing, paced
+ * progress reports.
  * Private to the library.
  */
 #ifndef GEOB_CORE_H
@@ -35,8 +36,8 @@ geob_status geob_fail_prefix(geob_status status, const char *fmt, ...) GEOB_PRIN
 
 /* All library memory comes from here. NULL on failure (or on an injected failure). */
 void *geob_malloc(size_t size);
-void *geob_calloc(size_t n, size_t size);          /* zeroed; checks n * size */
-void *geob_alloc_array(size_t n, size_t size);      /* checks n * size */
+void *geob_calloc(size_t n, size_t size);      /* zeroed; checks n * size */
+void *geob_alloc_array(size_t n, size_t size); /* checks n * size */
 void *geob_realloc_array(void *p, size_t n, size_t size);
 void geob_free(void *p);
 char *geob_strdup(const char *s);
@@ -133,8 +134,8 @@ typedef struct geob_out {
     unsigned char *buf;
     size_t n;
     bool failed;
-    bool finished;    /* flushed, synced and closed (geob_out_finish) */
-    int err;          /* errno of the first failure, 0 if none was given */
+    bool finished; /* flushed, synced and closed (geob_out_finish) */
+    int err;       /* errno of the first failure, 0 if none was given */
 } geob_out;
 
 geob_status geob_out_open(geob_out *o, const char *path);
@@ -190,7 +191,7 @@ typedef struct geob_pacer {
     geob_progress_fn fn; /* NULL: never reports */
     void *user;
     double interval;
-    double last;         /* when it last called fn */
+    double last; /* when it last called fn */
 } geob_pacer;
 
 /* The default progress_interval of every options struct that has one. */

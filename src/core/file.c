@@ -64,9 +64,9 @@ static int path_fd(const char *path)
         return STDOUT_FILENO;
     if (strcmp(path, "/dev/stderr") == 0)
         return STDERR_FILENO;
-    const char *digits = strncmp(path, "/dev/fd/", 8) == 0         ? path + 8
+    const char *digits = strncmp(path, "/dev/fd/", 8) == 0          ? path + 8
                          : strncmp(path, "/proc/self/fd/", 14) == 0 ? path + 14
-                                                                     : NULL;
+                                                                    : NULL;
     if (!digits || !*digits)
         return -1;
     int fd = 0;
@@ -133,7 +133,8 @@ static geob_status resolve_target(const char *path, char **target, int *fd, bool
                              SYMLINK_HOPS);
         }
         if (!may_follow(cur, sb)) {
-            geob_status st = geob_fail(GEOB_EIO, "%s: the symbolic link %s is in a sticky "
+            geob_status st = geob_fail(GEOB_EIO,
+                                       "%s: the symbolic link %s is in a sticky "
                                        "world-writable directory and owned by another user: "
                                        "not followed (as the kernel's protected_symlinks)",
                                        path, cur);
@@ -180,8 +181,8 @@ static int create_temp(char *tmp, mode_t mode)
     char *x = tmp + strlen(tmp) - 6;
     struct timespec t;
     clock_gettime(CLOCK_REALTIME, &t);
-    uint64_t state = (uint64_t)t.tv_nsec ^ ((uint64_t)t.tv_sec << 30) ^
-                     ((uint64_t)getpid() << 42) ^ (uint64_t)(uintptr_t)tmp;
+    uint64_t state = (uint64_t)t.tv_nsec ^ ((uint64_t)t.tv_sec << 30) ^ ((uint64_t)getpid() << 42) ^
+                     (uint64_t)(uintptr_t)tmp;
     for (int attempt = 0; attempt < TEMP_ATTEMPTS; attempt++) {
         /* splitmix64: distinct names from nearby seeds */
         uint64_t z = (state += 0x9e3779b97f4a7c15u);
@@ -214,9 +215,10 @@ static geob_status may_replace(const char *path, const char *target, const struc
     if (access(target, W_OK) != 0)
         return geob_fail(GEOB_EIO, "%s: is read-only: not replaced (force to replace it)", path);
     if (sb->st_nlink > 1)
-        return geob_fail(GEOB_EIO, "%s: has %ju other hard links, which would keep the old "
-                         "content: not replaced (force to replace it)", path,
-                         (uintmax_t)(sb->st_nlink - 1));
+        return geob_fail(GEOB_EIO,
+                         "%s: has %ju other hard links, which would keep the old "
+                         "content: not replaced (force to replace it)",
+                         path, (uintmax_t)(sb->st_nlink - 1));
     return GEOB_OK;
 }
 

@@ -22,11 +22,15 @@ geob_status geob_options_take(void *out, size_t size, const void *user, const ch
     size_t user_size;
     memcpy(&user_size, user, sizeof user_size);
     if (user_size < sizeof(size_t) || user_size > (size_t)1 << 20)
-        return geob_fail(GEOB_EINVAL, "%s: struct_size = %zu; initialise the struct with its "
-                         "_init() macro first", what, user_size);
+        return geob_fail(GEOB_EINVAL,
+                         "%s: struct_size = %zu; initialise the struct with its "
+                         "_init() macro first",
+                         what, user_size);
     if (user_size > size)
-        return geob_fail(GEOB_EINVAL, "%s: struct_size = %zu is larger than this library's %zu "
-                         "(header newer than the library)", what, user_size, size);
+        return geob_fail(GEOB_EINVAL,
+                         "%s: struct_size = %zu is larger than this library's %zu "
+                         "(header newer than the library)",
+                         what, user_size, size);
     memcpy(out, user, user_size);
     memcpy(out, &size, sizeof size);
     return GEOB_OK;

@@ -114,8 +114,10 @@ geob_status geob_check_progress_interval(double interval, const char *what)
 {
     if (interval >= 0 && isfinite(interval))
         return GEOB_OK;
-    return geob_fail(GEOB_EINVAL, "%s: progress_interval = %g, must be >= 0 seconds (0: a "
-                     "report after every step)", what, interval);
+    return geob_fail(GEOB_EINVAL,
+                     "%s: progress_interval = %g, must be >= 0 seconds (0: a "
+                     "report after every step)",
+                     what, interval);
 }
 
 bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction)
@@ -166,9 +168,9 @@ geob_status geob_parallel_rows(size_t n_rows, int n_threads, geob_row_fn fn, voi
 #pragma omp atomic capture
             done_now = ++done;
             /* only the thread that entered the library calls back */
-            if (me == 0 && geob_pacer_offer(pacer, stage,
-                                            from + (to - from) * (double)done_now /
-                                                       (double)n_rows)) {
+            if (me == 0 &&
+                geob_pacer_offer(pacer, stage,
+                                 from + (to - from) * (double)done_now / (double)n_rows)) {
 #pragma omp atomic write
                 halt = 1;
             }

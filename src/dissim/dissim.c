@@ -244,7 +244,9 @@ static geob_status knn_radius(const geob_mesh *mesh, const geob_id *samples, siz
     }
     for (size_t c = 0; c < mesh->n_components; c++)
         radius[c] = 0.0;
-    fmm_march edges = {.stencils = NULL, .stop_radius = INFINITY, .is_target = is_sample,
+    fmm_march edges = {.stencils = NULL,
+                       .stop_radius = INFINITY,
+                       .is_target = is_sample,
                        .n_targets = (size_t)k};
     size_t n_seeds = 0;
     for (size_t i = 0; i < n_samples; i++) {
@@ -307,12 +309,12 @@ typedef struct row_plan {
                                  marching the foci of the corridors (march_rows_all) */
     size_t first;
     const dissim_share *share; /* the rows this process computes, or NULL: all */
-    size_t n_shared;          /* positions below it plan the others: every share computes
+    size_t n_shared;           /* positions below it plan the others: every share computes
                                  them (the whole rows and the centres) */
-    geob_row_fn row;          /* (user, thread, position) */
+    geob_row_fn row;           /* (user, thread, position) */
     void *row_user;
     void (*whole_done)(void *row_user); /* after the whole rows, or NULL */
-    dissim_margin margin;     /* of fast marching's corridors */
+    dissim_margin margin;               /* of fast marching's corridors */
 } row_plan;
 
 static geob_status plan_row(void *user, int thread, size_t r)
@@ -447,13 +449,13 @@ typedef struct march_lane {
 
 typedef struct march_rows {
     const row_plan *plan;
-    const fmm_march *how;   /* stencils, update, stop radius */
-    march_lane *lane;       /* one per thread */
+    const fmm_march *how; /* stencils, update, stop radius */
+    march_lane *lane;     /* one per thread */
     fmm_row_fn row_done;
     void *row_user;
-    size_t n_foci;          /* at most FMM_FOCI */
-    float *focus_dist;      /* n_verts x FMM_FOCI, by march number (INFINITY past n_foci) */
-    uint32_t *focus_of;     /* per sample: its nearest focus (UINT32_MAX: none) */
+    size_t n_foci;      /* at most FMM_FOCI */
+    float *focus_dist;  /* n_verts x FMM_FOCI, by march number (INFINITY past n_foci) */
+    uint32_t *focus_of; /* per sample: its nearest focus (UINT32_MAX: none) */
 } march_rows;
 
 /* Focus f's whole march, kept by march number and rounded down. */
@@ -559,7 +561,8 @@ static geob_status march_row(void *user, int thread, size_t p)
     } else if (!whole) {
         how.stop_radius = fmin(how.stop_radius, plan->knn_radius[comp]);
     }
-    fmm_corridor corridor = {.focus_dist = x->focus_dist, .sum = lane->sum,
+    fmm_corridor corridor = {.focus_dist = x->focus_dist,
+                             .sum = lane->sum,
                              .radius = plan->knn_radius[comp]};
     /* with a stop radius some targets are out of reach anyway: no corridor to rule out */
     bool narrow = n_targets && focused && isinf(x->how->stop_radius);
@@ -591,8 +594,8 @@ static geob_status march_row(void *user, int thread, size_t p)
 
 /* Every row of the store by fast marching, in the plan's order, on threads as fmm_many
  * (one workspace per thread), each row handed to row_done (or NULL) on its thread. */
-static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o,
-                                  fmm_row_fn row_done, void *row_user)
+static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o, fmm_row_fn row_done,
+                                  void *row_user)
 {
     geob_status st = GEOB_OK;
     const geob_mesh *mesh = plan->mesh;
@@ -602,8 +605,7 @@ static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o,
     size_t n_foci = n / 16 < FMM_FOCI ? n / 16 : FMM_FOCI;
     if (n_foci < DISSIM_PROBES)
         n_foci = n < DISSIM_PROBES ? n : DISSIM_PROBES;
-    march_rows x = {.plan = plan, .row_done = row_done, .row_user = row_user,
-                    .n_foci = n_foci};
+    march_rows x = {.plan = plan, .row_done = row_done, .row_user = row_user, .n_foci = n_foci};
     march_lane *lane = geob_calloc((size_t)n_threads, sizeof *lane);
     if (!lane)
         return geob_fail(GEOB_ENOMEM, "dissim: no memory for %d workspaces", n_threads);
@@ -621,8 +623,10 @@ static geob_status march_rows_all(row_plan *plan, const geob_fmm_options *o,
     if (!geob_mul_ok(mesh->n_verts + 1, FMM_FOCI, &cells) ||
         !(x.focus_dist = geob_alloc_array(cells, sizeof *x.focus_dist)) ||
         !(x.focus_of = geob_alloc_array(n + 1, sizeof *x.focus_of))) {
-        st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the distances of %zu foci to %zu "
-                       "vertices", n_foci, mesh->n_verts);
+        st = geob_fail(GEOB_ENOMEM,
+                       "dissim: no memory for the distances of %zu foci to %zu "
+                       "vertices",
+                       n_foci, mesh->n_verts);
         goto done;
     }
     for (size_t c = 0; c < cells; c++)
@@ -671,8 +675,8 @@ typedef struct exact_lane {
  * result is that of offering all.
  * Returns a status without a message (a worker). */
 static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
-                             const uint8_t *is_sample, size_t row, double radius,
-                             exact_lane *lane, double *delta, double *weight, dissim_knn *knn)
+                             const uint8_t *is_sample, size_t row, double radius, exact_lane *lane,
+                             double *delta, double *weight, dissim_knn *knn)
 {
     geob_exact_workspace *ws = lane->ws;
     if (!(radius > 0)) { /* no sample after it and no neighbours to find */
@@ -701,8 +705,7 @@ static geob_status exact_row(const geob_mesh *mesh, const geob_id *samples, size
         geob_id v = samples[j];
         bool reached = exact_reached(ws, v);
         delta[j] = reached ? ws->dist[v] : INFINITY;
-        weight[j] = reached && j != row
-                        ? geob_path_weight(ws->known_m[v], ws->known_m_h[v]) : 0.0;
+        weight[j] = reached && j != row ? geob_path_weight(ws->known_m[v], ws->known_m_h[v]) : 0.0;
     }
     if (knn) {
 #pragma omp critical(geob_dissim_knn)
@@ -733,8 +736,7 @@ static geob_status exact_store_row(void *user, int thread, size_t p)
     /* exact geodesics keep the triangle inequality to rounding */
     double radius = fmax(plan->reach[p] * (1 + 1e-9), plan->knn_radius[comp]);
     geob_status st = exact_row(plan->mesh, plan->samples, n, x->is_sample, r, radius,
-                               &x->lane[thread], plan->delta + r * n, plan->weight + r * n,
-                               x->knn);
+                               &x->lane[thread], plan->delta + r * n, plan->weight + r * n, x->knn);
     if (st)
         x->failed_row[thread] = r;
     return st;
@@ -742,8 +744,8 @@ static geob_status exact_store_row(void *user, int thread, size_t p)
 
 /* Every row of the store from exact geodesics, in the plan's order, on threads as
  * fmm_many: one exact workspace per thread, a failed row reported with its sample. */
-static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample,
-                              const geob_fmm_options *o, dissim_knn *knn)
+static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample, const geob_fmm_options *o,
+                              dissim_knn *knn)
 {
     geob_status st = GEOB_OK;
     const geob_mesh *mesh = plan->mesh;
@@ -759,14 +761,19 @@ static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample,
         if ((st = geob_exact_workspace_create(mesh, &lane[t].ws)))
             goto done;
         if (!(lane[t].targets = geob_alloc_array(mesh->n_verts + 1, sizeof *lane[t].targets))) {
-            st = geob_fail(GEOB_ENOMEM, "dissim: no memory for the path targets of %zu "
-                           "vertices", mesh->n_verts);
+            st = geob_fail(GEOB_ENOMEM,
+                           "dissim: no memory for the path targets of %zu "
+                           "vertices",
+                           mesh->n_verts);
             goto done;
         }
     }
 
-    exact_store store = {.plan = plan, .is_sample = is_sample, .lane = lane,
-                         .failed_row = failed_row, .knn = knn};
+    exact_store store = {.plan = plan,
+                         .is_sample = is_sample,
+                         .lane = lane,
+                         .failed_row = failed_row,
+                         .knn = knn};
     plan->n_whole = plan->n_samples < DISSIM_PROBES ? plan->n_samples : DISSIM_PROBES;
     plan->row = exact_store_row;
     plan->row_user = &store;
@@ -782,11 +789,14 @@ static geob_status exact_rows(row_plan *plan, const uint8_t *is_sample,
         size_t r = failed_row[t];
         const geob_id *samples = plan->samples;
         st = st == GEOB_ENOMEM
-                 ? geob_fail(GEOB_ENOMEM, "dissim: no memory for the exact geodesics from "
-                             "sample %zu (vertex %u; %zu windows held)", r, samples[r],
-                             lane[t].ws->cap_win)
-                 : geob_fail(st, "dissim: the exact geodesics from sample %zu (vertex %u) "
-                             "failed: %s", r, samples[r], geob_strerror(st));
+                 ? geob_fail(GEOB_ENOMEM,
+                             "dissim: no memory for the exact geodesics from "
+                             "sample %zu (vertex %u; %zu windows held)",
+                             r, samples[r], lane[t].ws->cap_win)
+                 : geob_fail(st,
+                             "dissim: the exact geodesics from sample %zu (vertex %u) "
+                             "failed: %s",
+                             r, samples[r], geob_strerror(st));
     }
 done:
     for (int i = 0; lane && i < n_threads; i++) {
@@ -841,9 +851,11 @@ static geob_status store_bytes(const geob_mesh *mesh, size_t n_samples, geob_geo
     char need[32], have[32];
     geob_format_bytes(need, sizeof need, *bytes);
     geob_format_bytes(have, sizeof have, limit);
-    return geob_fail(GEOB_ELIMIT, "dissim: %zu samples need %s (two %zu x %zu matrices of "
-                     "doubles%s%s), over the limit of %s", n_samples, need, n_samples,
-                     n_samples, foci_bytes ? ", a float for every vertex and focus" : "",
+    return geob_fail(GEOB_ELIMIT,
+                     "dissim: %zu samples need %s (two %zu x %zu matrices of "
+                     "doubles%s%s), over the limit of %s",
+                     n_samples, need, n_samples, n_samples,
+                     foci_bytes ? ", a float for every vertex and focus" : "",
                      with_knn ? ", and the nearest samples of every vertex" : "", have);
 }
 
@@ -853,8 +865,8 @@ static geob_status mark_samples(const geob_mesh *mesh, const geob_id *samples, s
 {
     for (size_t i = 0; i < n_samples; i++) {
         if (samples[i] >= mesh->n_verts)
-            return geob_fail(GEOB_EINVAL, "dissim: sample %zu is vertex %u of %zu", i,
-                             samples[i], mesh->n_verts);
+            return geob_fail(GEOB_EINVAL, "dissim: sample %zu is vertex %u of %zu", i, samples[i],
+                             mesh->n_verts);
         if (is_sample[samples[i]])
             return geob_fail(GEOB_EINVAL, "dissim: sample %zu repeats vertex %u", i, samples[i]);
         is_sample[samples[i]] = 1;
@@ -877,15 +889,19 @@ static geob_status knn_start(const geob_mesh *mesh, int knn_k, int n_lanes, diss
     if (!(knn->nb = geob_alloc_array(mesh->n_verts + 1, (size_t)knn_k * sizeof *knn->nb)) ||
         !(knn->count = geob_calloc(mesh->n_verts + 1, 1)) ||
         !(fill->reach = geob_alloc_array(mesh->n_verts + 1, sizeof *fill->reach)) ||
-        !(fill->comp_reach = geob_alloc_array(2 * mesh->n_components + 1,
-                                              sizeof *fill->comp_reach)) ||
+        !(fill->comp_reach =
+              geob_alloc_array(2 * mesh->n_components + 1, sizeof *fill->comp_reach)) ||
         !(fill->candidate = geob_calloc((size_t)fill->n_lanes, sizeof *fill->candidate)))
-        return geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest samples of %zu "
-                         "vertices", mesh->n_verts);
+        return geob_fail(GEOB_ENOMEM,
+                         "dissim: no memory for the nearest samples of %zu "
+                         "vertices",
+                         mesh->n_verts);
     for (int t = 0; t < fill->n_lanes; t++)
         if (!(fill->candidate[t] = geob_alloc_array(mesh->n_verts + 1, sizeof(geob_id))))
-            return geob_fail(GEOB_ENOMEM, "dissim: no memory for the nearest samples of %zu "
-                             "vertices", mesh->n_verts);
+            return geob_fail(GEOB_ENOMEM,
+                             "dissim: no memory for the nearest samples of %zu "
+                             "vertices",
+                             mesh->n_verts);
     for (size_t v = 0; v < mesh->n_verts; v++)
         fill->reach[v] = mesh->nbr_start[v + 1] > mesh->nbr_start[v] ? INFINITY : 0.0;
     refresh_comp_reach(fill);
@@ -971,8 +987,12 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
         o.progress = relay_progress;
         o.progress_user = &relay;
     }
-    plan = (row_plan){.mesh = mesh, .samples = samples, .n_samples = n_samples,
-                      .delta = d->delta, .weight = d->weight, .margin = *margin,
+    plan = (row_plan){.mesh = mesh,
+                      .samples = samples,
+                      .n_samples = n_samples,
+                      .delta = d->delta,
+                      .weight = d->weight,
+                      .margin = *margin,
                       .share = share};
     if (!(plan.order = geob_alloc_array(n_samples + 1, sizeof *plan.order)) ||
         !(plan.reach = geob_alloc_array(n_samples + 1, sizeof *plan.reach)) ||
@@ -1008,8 +1028,7 @@ static geob_status create_store(const geob_mesh *mesh, const geob_id *samples, s
     } else {
         symmetrise(d);
         for (size_t v = 0; knn && v < knn->n_verts; v++)
-            qsort(knn->nb + v * (size_t)knn->k, knn->count[v], sizeof *knn->nb,
-                  compare_neighbors);
+            qsort(knn->nb + v * (size_t)knn->k, knn->count[v], sizeof *knn->nb, compare_neighbors);
     }
     *out = d;
     d = NULL;
@@ -1044,8 +1063,8 @@ geob_status dissim_create_with_margin(const geob_mesh *mesh, const geob_id *samp
                                       size_t n_samples, const geob_fmm_options *options,
                                       const dissim_margin *margin, geob_dissim **out)
 {
-    return create_store(mesh, samples, n_samples, options, GEOB_GEODESICS_FMM, 0, 0, margin,
-                        out, NULL, NULL, NULL);
+    return create_store(mesh, samples, n_samples, options, GEOB_GEODESICS_FMM, 0, 0, margin, out,
+                        NULL, NULL, NULL);
 }
 
 /* GEOB_EINVAL, named, unless 1 <= k <= 255 and the geodesics are one of the two. */
@@ -1054,19 +1073,21 @@ static geob_status check_knn_request(int k, geob_geodesics geodesics)
     if (k < 1 || k > 255)
         return geob_fail(GEOB_EINVAL, "dissim: %d nearest samples; 1..255", k);
     if (geodesics != GEOB_GEODESICS_FMM && geodesics != GEOB_GEODESICS_EXACT)
-        return geob_fail(GEOB_EINVAL, "dissim: geodesics = %d, must be GEOB_GEODESICS_FMM or "
-                         "GEOB_GEODESICS_EXACT", (int)geodesics);
+        return geob_fail(GEOB_EINVAL,
+                         "dissim: geodesics = %d, must be GEOB_GEODESICS_FMM or "
+                         "GEOB_GEODESICS_EXACT",
+                         (int)geodesics);
     return GEOB_OK;
 }
 
-geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples,
-                                   size_t n_samples, const geob_fmm_options *options,
-                                   geob_geodesics geodesics, size_t memory_limit, int k,
-                                   geob_dissim **out, dissim_knn *knn)
+geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
+                                   const geob_fmm_options *options, geob_geodesics geodesics,
+                                   size_t memory_limit, int k, geob_dissim **out, dissim_knn *knn)
 {
     geob_status st = check_knn_request(k, geodesics);
-    return st ? st : create_store(mesh, samples, n_samples, options, geodesics, memory_limit, k,
-                                  &dissim_default_margin, out, knn, NULL, NULL);
+    return st ? st
+              : create_store(mesh, samples, n_samples, options, geodesics, memory_limit, k,
+                             &dissim_default_margin, out, knn, NULL, NULL);
 }
 
 /* ---- the rows shared among processes ------------------------------------------------ */

@@ -48,10 +48,10 @@ geob_status dissim_create_with_margin(const geob_mesh *mesh, const geob_id *samp
  * GEOB_GEODESICS_EXACT (exact runs, exact.h: n_threads and progress of options used;
  * delta and w from the exact paths, w = 1 - m_h / m; every vertex's counts traced,
  * 2-4 times a run); else GEOB_EINVAL, named. */
-geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples,
-                                   size_t n_samples, const geob_fmm_options *options,
-                                   geob_geodesics geodesics, size_t memory_limit, int k,
-                                   geob_dissim **dissim, dissim_knn *knn);
+geob_status dissim_create_with_knn(const geob_mesh *mesh, const geob_id *samples, size_t n_samples,
+                                   const geob_fmm_options *options, geob_geodesics geodesics,
+                                   size_t memory_limit, int k, geob_dissim **dissim,
+                                   dissim_knn *knn);
 void dissim_knn_release(dissim_knn *knn);
 
 /* The store's rows shared among processes (geob_form_build_mpi): every part computes

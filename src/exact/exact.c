@@ -95,8 +95,10 @@ static geob_status take_options(const geob_exact_options *user, geob_exact_optio
     if (st)
         return st;
     if (!(o->stop_radius > 0))
-        return geob_fail(GEOB_EINVAL, "exact options: stop_radius = %g, must be > 0 (INFINITY "
-                         "for none)", o->stop_radius);
+        return geob_fail(GEOB_EINVAL,
+                         "exact options: stop_radius = %g, must be > 0 (INFINITY "
+                         "for none)",
+                         o->stop_radius);
     if (o->n_threads < 0)
         return geob_fail(GEOB_EINVAL, "exact options: n_threads = %d, must be >= 0 (0 = all)",
                          o->n_threads);
@@ -438,8 +440,7 @@ static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double
  * obtained by squaring sigma_p + r_p(x) = sigma_q + r_q(x) twice (Surazhsky et al.,
  * section 3.3). Spurious roots of the squaring only add a split point. Returns how
  * many, sorted, in root[0..1]. */
-static int crossings(const exact_window *p, const exact_window *q, double a, double b,
-                     double *root)
+static int crossings(const exact_window *p, const exact_window *q, double a, double b, double *root)
 {
     /* origin at p's image: the coefficients come from the differences of the images,
      * which keep their precision where the images are a hair apart (the ends of a
@@ -583,8 +584,7 @@ static size_t newcomer_pieces(geob_exact_workspace *ws, const exact_window *w, s
 /* What each overlapped window keeps outside the n_won pieces of the newcomer, sorted as
  * the old windows are: intervals after the pieces in ws->piece, with their windows in
  * ws->piece_of after the pieces'. Returns how many. */
-static size_t old_remainders(geob_exact_workspace *ws, size_t n_over, size_t n_won,
-                             double sliver)
+static size_t old_remainders(geob_exact_workspace *ws, size_t n_over, size_t n_won, double sliver)
 {
     double *rem = ws->piece + 2 * n_won;
     uint32_t *rem_of = ws->piece_of + n_won;
@@ -672,8 +672,8 @@ static void relink(geob_exact_workspace *ws, geob_id e, const exact_window *w, u
 
 /* From pred (or the head) to past `end`, where the fresh windows of an insertion lie:
  * neighbours from one image joined (see same_image), then what is fresh queued. */
-static geob_status join_and_queue(geob_exact_workspace *ws, geob_id e, uint32_t pred,
-                                  double end, double sliver)
+static geob_status join_and_queue(geob_exact_workspace *ws, geob_id e, uint32_t pred, double end,
+                                  double sliver)
 {
     geob_status st;
     uint32_t before = pred, a = pred != EXACT_NIL ? pred : ws->head[e];
@@ -769,12 +769,12 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
     /* to the vertex from the piece's end along the edge: a path, where the window's own
      * distance there would extrapolate past the rays it holds */
     if (first[0] <= EXACT_REACH * len &&
-        (st = reach_vertex(ws, mesh->edge_verts[2 * e], exact_window_dist(&w, first[0]) +
-                                                            first[0])))
+        (st =
+             reach_vertex(ws, mesh->edge_verts[2 * e], exact_window_dist(&w, first[0]) + first[0])))
         return st;
     if (end[1] >= (1 - EXACT_REACH) * len &&
-        (st = reach_vertex(ws, mesh->edge_verts[2 * e + 1], exact_window_dist(&w, end[1]) +
-                                                                (len - end[1]))))
+        (st = reach_vertex(ws, mesh->edge_verts[2 * e + 1],
+                           exact_window_dist(&w, end[1]) + (len - end[1]))))
         return st;
     return GEOB_OK;
 }
@@ -803,8 +803,8 @@ static geob_status fan_at_once(geob_exact_workspace *ws, exact_window w);
  * where f is flat too, the intersections would be 0 / 0). pos[] are the 2D positions of
  * f's corners in e's chart. */
 static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, geob_id f,
-                              geob_id ec, const point2 *pos, const geob_id *corner,
-                              double lo, double hi, int lo_at_c, int hi_at_c, bool whole)
+                              geob_id ec, const point2 *pos, const geob_id *corner, double lo,
+                              double hi, int lo_at_c, int hi_at_c, bool whole)
 {
     const geob_mesh *mesh = ws->mesh;
     double len = ws->edge_len[ec];
@@ -853,8 +853,14 @@ static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, g
     b1 = fmin(b1, len);
     if (!(b1 - b0 > EXACT_SLIVER * len))
         return GEOB_OK;
-    exact_window c = {.b0 = b0, .b1 = b1, .sx = ix, .sy = iy, .sigma = w->sigma, .edge = ec,
-                      .face = f, .state = EXACT_QUEUED};
+    exact_window c = {.b0 = b0,
+                      .b1 = b1,
+                      .sx = ix,
+                      .sy = iy,
+                      .sigma = w->sigma,
+                      .edge = ec,
+                      .face = f,
+                      .state = EXACT_QUEUED};
     geob_status st = insert_window(ws, c);
     double near = EXACT_NEAR_EDGE * len;
     if (st || whole || !(iy <= near) || ix < b0 || ix > b1)
@@ -923,8 +929,8 @@ static void point_on_edge(const geob_exact_workspace *ws, const face_across *a, 
  * it, which carry no bend there. Where the point lies on (or that close to) one of
  * those other edges too, as in a flat face or a sliver behind a cap, the rays cross
  * that edge at once in turn, and run along it. */
-static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob_id e,
-                             geob_id from, double x, double y, double sigma)
+static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob_id e, geob_id from,
+                             double x, double y, double sigma)
 {
     const geob_mesh *mesh = ws->mesh;
     geob_status st;
@@ -936,12 +942,17 @@ static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob
         return GEOB_OK;
     int depth = trail->n > 0;
     trail->edge[trail->n++] = e;
-    exact_window w = {.b0 = x, .b1 = x, .sx = x, .sy = y, .sigma = sigma, .edge = e,
-                      .face = from};
+    exact_window w = {.b0 = x, .b1 = x, .sx = x, .sy = y, .sigma = sigma, .edge = e, .face = from};
     if (depth > 0) {
         /* an edge reached this way: along it too, to its ends */
-        exact_window along = {.b0 = 0, .b1 = len, .sx = x, .sy = y, .sigma = sigma, .edge = e,
-                              .face = from, .state = EXACT_QUEUED};
+        exact_window along = {.b0 = 0,
+                              .b1 = len,
+                              .sx = x,
+                              .sy = y,
+                              .sigma = sigma,
+                              .edge = e,
+                              .face = from,
+                              .state = EXACT_QUEUED};
         if ((st = insert_window(ws, along)))
             return st;
     }
@@ -971,8 +982,8 @@ static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob
     return GEOB_OK;
 }
 
-static geob_status spread_from_point(geob_exact_workspace *ws, geob_id e, geob_id from,
-                                     double x, double y, double sigma)
+static geob_status spread_from_point(geob_exact_workspace *ws, geob_id e, geob_id from, double x,
+                                     double y, double sigma)
 {
     spread_trail trail = {.n = 0};
     return spread_on(ws, &trail, e, from, x, y, sigma);
@@ -997,11 +1008,11 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w)
             continue;
         face_across a = across(ws, e, f);
         double xc = w.sx + (a.ch.cx - w.sx) * w.sy / (w.sy + a.ch.h);
-        if (w.b0 < xc && (st = make_child(ws, &w, f, a.e_v0, a.pos, a.corner, w.b0,
-                                          fmin(w.b1, xc), 0, w.b1 > xc, false)))
+        if (w.b0 < xc && (st = make_child(ws, &w, f, a.e_v0, a.pos, a.corner, w.b0, fmin(w.b1, xc),
+                                          0, w.b1 > xc, false)))
             return st;
-        if (w.b1 > xc && (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, fmax(w.b0, xc),
-                                          w.b1, w.b0 < xc, 0, false)))
+        if (w.b1 > xc && (st = make_child(ws, &w, f, a.e_v1, a.pos, a.corner, fmax(w.b0, xc), w.b1,
+                                          w.b0 < xc, 0, false)))
             return st;
     }
     return GEOB_OK;
@@ -1046,8 +1057,14 @@ static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
         if (!(len > 0))
             continue;
         exact_chart ch = ws->chart[3 * (size_t)f + (size_t)k];
-        exact_window w = {.b0 = 0, .b1 = len, .sx = ch.cx, .sy = ch.h, .sigma = d, .edge = e,
-                          .face = f, .state = EXACT_QUEUED};
+        exact_window w = {.b0 = 0,
+                          .b1 = len,
+                          .sx = ch.cx,
+                          .sy = ch.h,
+                          .sigma = d,
+                          .edge = e,
+                          .face = f,
+                          .state = EXACT_QUEUED};
         if ((st = insert_window(ws, w)))
             return st;
         /* v on that edge or a hair's breadth from it (a zero-area cap, a sliver): its
@@ -1061,7 +1078,6 @@ static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
     }
     return GEOB_OK;
 }
-
 
 /* Pops between two looks at the targets of a run that stops once they are settled. */
 #define EXACT_TARGET_LOOK 64
@@ -1164,8 +1180,10 @@ static geob_status check_ws(const geob_mesh *mesh, const geob_exact_workspace *w
         return geob_fail(GEOB_EINVAL,
                          "exact: ws is NULL; make one with geob_exact_workspace_create()");
     if (ws->mesh != mesh)
-        return geob_fail(GEOB_EMISMATCH, "exact: the workspace was made for another mesh "
-                         "(%zu vertices; this one has %zu)", ws->mesh->n_verts, mesh->n_verts);
+        return geob_fail(GEOB_EMISMATCH,
+                         "exact: the workspace was made for another mesh "
+                         "(%zu vertices; this one has %zu)",
+                         ws->mesh->n_verts, mesh->n_verts);
     return GEOB_OK;
 }
 
@@ -1189,21 +1207,28 @@ geob_status exact_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const 
     geob_status st;
     if (!mesh || !ws || (n_seeds && (!seeds || !values)))
         return geob_fail(GEOB_EINVAL, "exact seeded run: %s is NULL",
-                         !mesh ? "mesh" : !ws ? "ws" : !seeds ? "seeds" : "values");
+                         !mesh    ? "mesh"
+                         : !ws    ? "ws"
+                         : !seeds ? "seeds"
+                                  : "values");
     if ((st = mesh_require_valid(mesh, "exact seeded run")) || (st = check_ws(mesh, ws)))
         return st;
     if (n_seeds == 0)
         return geob_fail(GEOB_EINVAL, "exact seeded run: no seeds");
     if (!(stop_radius > 0))
-        return geob_fail(GEOB_EINVAL, "exact seeded run: stop_radius = %g, must be > 0 "
-                         "(INFINITY for none)", stop_radius);
+        return geob_fail(GEOB_EINVAL,
+                         "exact seeded run: stop_radius = %g, must be > 0 "
+                         "(INFINITY for none)",
+                         stop_radius);
     for (size_t k = 0; k < n_seeds; k++) {
         if (seeds[k] >= mesh->n_verts)
             return geob_fail(GEOB_EINVAL, "exact seeded run: seed %zu is vertex %u of %zu", k,
                              seeds[k], mesh->n_verts);
         if (!(values[k] >= 0) || !isfinite(values[k]))
-            return geob_fail(GEOB_EINVAL, "exact seeded run: seed %zu (vertex %u) has value "
-                             "%g, must be finite and >= 0", k, seeds[k], values[k]);
+            return geob_fail(GEOB_EINVAL,
+                             "exact seeded run: seed %zu (vertex %u) has value "
+                             "%g, must be finite and >= 0",
+                             k, seeds[k], values[k]);
     }
     ws->source = GEOB_NONE;
     if ((st = run_seeds(mesh, seeds, values, n_seeds, stop_radius, NULL, ws)))
@@ -1343,12 +1368,13 @@ static geob_status counts_of(const geob_mesh *mesh, geob_exact_workspace *ws,
         geob_id v = ws->by_dist[i].v;
         if (ws->known[v])
             continue; /* a repeated target */
-        exact_sink sink = {.known = ws->known, .known_m = ws->known_m,
-                           .known_m_h = ws->known_m_h};
+        exact_sink sink = {.known = ws->known, .known_m = ws->known_m, .known_m_h = ws->known_m_h};
         geob_status st = exact_trace(mesh, ws, v, &sink);
         if (st)
-            return geob_fail(st, "exact: the path from vertex %u back to source %u did not "
-                             "arrive", v, ws->source);
+            return geob_fail(st,
+                             "exact: the path from vertex %u back to source %u did not "
+                             "arrive",
+                             v, ws->source);
         ws->known_m[v] = sink.n_edges;
         ws->known_m_h[v] = sink.n_rim;
         ws->known[v] = 1;
@@ -1367,8 +1393,8 @@ geob_status exact_vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws,
     if (ws->source == GEOB_NONE)
         return geob_fail(GEOB_EINVAL, "exact: the workspace holds no single-source run");
     if (targets && n_targets > mesh->n_verts) /* room in ws->by_dist */
-        return geob_fail(GEOB_EINVAL, "exact: %zu targets, more than the %zu vertices",
-                         n_targets, mesh->n_verts);
+        return geob_fail(GEOB_EINVAL, "exact: %zu targets, more than the %zu vertices", n_targets,
+                         mesh->n_verts);
     return counts_of(mesh, ws, targets, n_targets);
 }
 
@@ -1380,7 +1406,9 @@ geob_status geob_exact_distance_from(const geob_mesh *mesh, const geob_id *sourc
     geob_status st;
     if (!mesh || !dist || (n_sources && !sources))
         return geob_fail(GEOB_EINVAL, "geob_exact_distance_from: %s is NULL",
-                         !mesh ? "mesh" : !dist ? "dist" : "sources");
+                         !mesh   ? "mesh"
+                         : !dist ? "dist"
+                                 : "sources");
     if ((st = take_options(options, &o)) || (st = mesh_require_valid(mesh, "exact")) ||
         (st = check_ws(mesh, ws)))
         return st;
@@ -1388,8 +1416,8 @@ geob_status geob_exact_distance_from(const geob_mesh *mesh, const geob_id *sourc
         return geob_fail(GEOB_EINVAL, "exact: no sources");
     for (size_t k = 0; k < n_sources; k++)
         if (sources[k] >= mesh->n_verts)
-            return geob_fail(GEOB_EINVAL, "exact: source %zu is vertex %u of %zu", k,
-                             sources[k], mesh->n_verts);
+            return geob_fail(GEOB_EINVAL, "exact: source %zu is vertex %u of %zu", k, sources[k],
+                             mesh->n_verts);
     double *zeros = geob_calloc(n_sources, sizeof *zeros);
     if (!zeros)
         return geob_fail(GEOB_ENOMEM, "exact: no memory for %zu sources", n_sources);
@@ -1433,16 +1461,18 @@ geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sourc
 
     if (!mesh || (n_sources && (!sources || !dist)))
         return geob_fail(GEOB_EINVAL, "geob_exact_distance_many: %s is NULL",
-                         !mesh ? "mesh" : !sources ? "sources" : "dist");
+                         !mesh      ? "mesh"
+                         : !sources ? "sources"
+                                    : "dist");
     if ((st = take_options(options, &o)) || (st = mesh_require_valid(mesh, "exact")))
         return st;
     if (ld_dist < mesh->n_verts)
-        return geob_fail(GEOB_EINVAL, "exact: ld_dist = %zu is less than n_verts = %zu",
-                         ld_dist, mesh->n_verts);
+        return geob_fail(GEOB_EINVAL, "exact: ld_dist = %zu is less than n_verts = %zu", ld_dist,
+                         mesh->n_verts);
     for (size_t r = 0; r < n_sources; r++)
         if (sources[r] >= mesh->n_verts)
-            return geob_fail(GEOB_EINVAL, "exact: source %zu is vertex %u of %zu", r,
-                             sources[r], mesh->n_verts);
+            return geob_fail(GEOB_EINVAL, "exact: source %zu is vertex %u of %zu", r, sources[r],
+                             mesh->n_verts);
     if (n_sources == 0)
         return GEOB_OK;
 
@@ -1455,14 +1485,18 @@ geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sourc
         if ((st = geob_exact_workspace_create(mesh, &ws[t])))
             goto done;
 
-    exact_rows rows = {.mesh = mesh, .sources = sources, .stop_radius = o.stop_radius,
-                       .ws = ws, .dist = dist, .ld_dist = ld_dist};
+    exact_rows rows = {.mesh = mesh,
+                       .sources = sources,
+                       .stop_radius = o.stop_radius,
+                       .ws = ws,
+                       .dist = dist,
+                       .ld_dist = ld_dist};
     geob_pacer pacer;
     geob_pacer_start(&pacer, o.progress, o.progress_user, o.progress_interval);
     size_t n_done = 0;
     int failed_on = -1;
-    st = geob_parallel_rows(n_sources, n_threads, exact_row, &rows, &pacer, GEOB_STAGE_FMM, 0,
-                            1, &n_done, &failed_on);
+    st = geob_parallel_rows(n_sources, n_threads, exact_row, &rows, &pacer, GEOB_STAGE_FMM, 0, 1,
+                            &n_done, &failed_on);
     if (st == GEOB_ECANCELED)
         st = geob_fail(GEOB_ECANCELED, "exact: canceled after %zu of %zu sources", n_done,
                        n_sources);

@@ -41,10 +41,10 @@ enum {
 typedef struct exact_window {
     double b0, b1;
     double sx, sy;
-    double sigma;      /* distance of the pseudo-source from the source */
+    double sigma; /* distance of the pseudo-source from the source */
     geob_id edge;
     geob_id face;
-    uint32_t next;     /* the edge's list (the free list uses next); EXACT_NIL ends it */
+    uint32_t next; /* the edge's list (the free list uses next); EXACT_NIL ends it */
     uint32_t state;
 } exact_window;
 
@@ -68,37 +68,37 @@ typedef struct exact_by_dist {
 } exact_by_dist;
 
 struct geob_exact_workspace {
-    const geob_mesh *mesh;  /* the mesh it was made for; not owned */
-    double *edge_len;       /* n_edges */
-    exact_chart *chart;     /* n_faces by 3: corner k + 2 of face f in the chart of edge k */
-    uint8_t *is_source;     /* n_verts: 1 where shortest paths may bend (see exact.c) */
+    const geob_mesh *mesh; /* the mesh it was made for; not owned */
+    double *edge_len;      /* n_edges */
+    exact_chart *chart;    /* n_faces by 3: corner k + 2 of face f in the chart of edge k */
+    uint8_t *is_source;    /* n_verts: 1 where shortest paths may bend (see exact.c) */
 
     /* the last run */
-    geob_id source;         /* GEOB_NONE before the first run, and after a failed one */
+    geob_id source; /* GEOB_NONE before the first run, and after a failed one */
     double stop_radius;
-    double *dist;           /* n_verts: best distance found */
-    double *opened;         /* n_verts: distance at which v was opened as a pseudo-source */
-    uint32_t *head;         /* n_edges: first window of the edge's list */
-    exact_window *win;      /* the window pool */
-    size_t n_win, cap_win;  /* slots used (live or free), allocated */
-    uint32_t free_win;      /* free list */
+    double *dist;          /* n_verts: best distance found */
+    double *opened;        /* n_verts: distance at which v was opened as a pseudo-source */
+    uint32_t *head;        /* n_edges: first window of the edge's list */
+    exact_window *win;     /* the window pool */
+    size_t n_win, cap_win; /* slots used (live or free), allocated */
+    uint32_t free_win;     /* free list */
     size_t n_live, peak_live;
     exact_heap_entry *heap;
     size_t heap_size, cap_heap, peak_heap;
     size_t n_created, n_propagated; /* windows kept on an edge, windows propagated */
 
     /* scratch of one insertion, grown as needed */
-    uint32_t *over;         /* windows the new one overlaps */
-    double *piece;          /* intervals, 2 doubles each */
-    uint32_t *piece_of;     /* window each interval belongs to (EXACT_NIL: the new one) */
+    uint32_t *over;     /* windows the new one overlaps */
+    double *piece;      /* intervals, 2 doubles each */
+    uint32_t *piece_of; /* window each interval belongs to (EXACT_NIL: the new one) */
     size_t cap_over, cap_piece;
-    unsigned fan_depth;     /* children crossing at once inside each other (fan_at_once) */
+    unsigned fan_depth; /* children crossing at once inside each other (fan_at_once) */
 
     /* per-vertex counts, made on first use: vertices by distance, and the counts */
     exact_by_dist *by_dist;
     uint8_t *known;
     uint32_t *known_m, *known_m_h;
-    uint32_t *target;       /* cap_target: where each window goes when compacted */
+    uint32_t *target; /* cap_target: where each window goes when compacted */
     size_t cap_target;
 };
 
@@ -179,13 +179,13 @@ typedef struct exact_spot {
 
 /* What a traced path adds up to, and where its points go. */
 typedef struct exact_sink {
-    double *xyz;       /* room for cap points, written from the end (index n_total - 1 - k
+    double *xyz;   /* room for cap points, written from the end (index n_total - 1 - k
                           for the k-th point traced, target first), or NULL */
-    geob_id *ends;     /* room for cap points' places, as xyz: the ends of the edge each
+    geob_id *ends; /* room for cap points' places, as xyz: the ends of the edge each
                           lies on, a vertex twice; or NULL */
     size_t cap;
-    size_t n_total;    /* points the path has; known before writing (a counting pass) */
-    size_t n_points;   /* points traced so far */
+    size_t n_total;  /* points the path has; known before writing (a counting pass) */
+    size_t n_points; /* points traced so far */
     double length;
     uint32_t n_edges, n_rim;
     exact_spot last;

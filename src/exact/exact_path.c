@@ -95,8 +95,7 @@ static void emit(const geob_mesh *mesh, const geob_exact_workspace *ws, exact_si
             sink->xyz[3 * at + (size_t)k] = xyz[k];
         if (sink->ends && at < sink->cap) {
             sink->ends[2 * at] = s.v != GEOB_NONE ? s.v : mesh->edge_verts[2 * (size_t)s.e];
-            sink->ends[2 * at + 1] = s.v != GEOB_NONE ? s.v
-                                                      : mesh->edge_verts[2 * (size_t)s.e + 1];
+            sink->ends[2 * at + 1] = s.v != GEOB_NONE ? s.v : mesh->edge_verts[2 * (size_t)s.e + 1];
         }
     }
     sink->n_points++;
@@ -154,8 +153,8 @@ static bool ray_in_face(const geob_mesh *mesh, const geob_exact_workspace *ws,
  * edges); *x is v's place on that window's edge. Windows whose ray reaches v through
  * their own face win over those whose ray arrived through another. EXACT_NIL if none
  * ends on v. */
-static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspace *ws,
-                                 geob_id v, double *x, double *best_dist, bool *in_face)
+static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id v,
+                                 double *x, double *best_dist, bool *in_face)
 {
     *in_face = false;
     uint32_t best = EXACT_NIL;
@@ -195,8 +194,8 @@ static uint32_t window_at_vertex(const geob_mesh *mesh, const geob_exact_workspa
 
 /* The point at share u (< 1) of edge `side` from its vertex `base`: base itself when u
  * rounds to 0. */
-static exact_spot spot_on_side(const geob_mesh *mesh, const geob_exact_workspace *ws,
-                               geob_id base, geob_id side, double u)
+static exact_spot spot_on_side(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id base,
+                               geob_id side, double u)
 {
     if (u <= TRACE_TOL)
         return (exact_spot){base, GEOB_NONE, 0};
@@ -300,8 +299,7 @@ static exact_spot to_point_source(const geob_mesh *mesh, const geob_exact_worksp
             continue;
         double rx = w->sx - ox, ry = w->sy;
         double along = (lx * rx + ly * ry) / l, off = fabs(lx * ry - ly * rx) / l;
-        if (!(off <= EXACT_NEAR_EDGE * l) || along < -TRACE_TOL * l ||
-            along > (1 + TRACE_TOL) * l)
+        if (!(off <= EXACT_NEAR_EDGE * l) || along < -TRACE_TOL * l || along > (1 + TRACE_TOL) * l)
             continue;
         geob_id base = from_v0 ? mesh->edge_verts[2 * e] : mesh->edge_verts[2 * e + 1];
         double xs = mesh->edge_verts[2 * ec] == base ? along : l - along;
@@ -332,8 +330,8 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     double ax = ch.cx, ay = ch.h;
     if (!(w->sy > EXACT_FLAT * len))
         return to_point_source(mesh, ws, w, x, (point2){ax, ay}, apex, via);
-    double dx = w->sx - x, dy = w->sy;     /* towards the image */
-    double px = ax - x, py = ay;           /* towards the apex */
+    double dx = w->sx - x, dy = w->sy; /* towards the image */
+    double px = ax - x, py = ay;       /* towards the apex */
     double gap = hypot(w->sx - ax, w->sy - ay);
     if (gap <= TRACE_TOL * len)
         return at_apex; /* the image is the apex: the window came from there */
@@ -359,9 +357,9 @@ static exact_spot step_back(const geob_mesh *mesh, const geob_exact_workspace *w
     /* origin at the side's vertex: P = (x - ox, 0), A = (ax - ox, ay), solve P + sD = uA */
     double ox = to_v0 ? 0.0 : len;
     double qx = x - ox, bx = ax - ox;
-    double den = bx * dy - ay * dx;           /* cross(A, D) */
-    double u = (qx * dy) / den;               /* cross(P, D) / cross(A, D) */
-    double s = (qx * ay) / den;               /* cross(P, A) / cross(A, D) */
+    double den = bx * dy - ay * dx; /* cross(A, D) */
+    double u = (qx * dy) / den;     /* cross(P, D) / cross(A, D) */
+    double s = (qx * ay) / den;     /* cross(P, A) / cross(A, D) */
     if (!isfinite(u) || u >= 1 - TRACE_TOL || s > 1 + TRACE_TOL)
         return at_apex;
     if (s >= 1 - TRACE_TOL) /* the image itself lies on that side */
@@ -446,9 +444,9 @@ static exact_spot fall_back(const geob_mesh *mesh, const geob_exact_workspace *w
             bool nearer = in_cluster ? step <= hair && ws->dist[u] + step <= limit
                                      : ws->dist[u] < here || (step == 0 && ws->dist[u] <= here);
             /* a twin ties with the source beside it: the nearer one goes first */
-            bool better = ws->dist[u] + step < best_d ||
-                          (best != GEOB_NONE && ws->dist[u] + step == best_d &&
-                           ws->dist[u] < ws->dist[best]);
+            bool better =
+                ws->dist[u] + step < best_d ||
+                (best != GEOB_NONE && ws->dist[u] + step == best_d && ws->dist[u] < ws->dist[best]);
             if (nearer && !was_recent(recent, u) && better) {
                 best_d = ws->dist[u] + step;
                 best = u;
@@ -474,8 +472,8 @@ static geob_id edge_to_follow(const geob_mesh *mesh, const geob_exact_workspace 
     for (size_t i = mesh->nbr_start[v]; i < mesh->nbr_start[v + 1]; i++) {
         geob_id u = mesh->nbr[i];
         double len = mesh_nbr_length(mesh, v, i), d = ws->dist[u] + len;
-        if (len > 0 && ws->dist[u] < ws->dist[v] && !was_recent(recent, u) &&
-            d <= limit && d < best_d) {
+        if (len > 0 && ws->dist[u] < ws->dist[v] && !was_recent(recent, u) && d <= limit &&
+            d < best_d) {
             best_d = d;
             best = u;
         }
@@ -598,8 +596,8 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
                 continue;
             }
             geob_id cap;
-            exact_spot on_edge = in_face ? (exact_spot){GEOB_NONE, GEOB_NONE, 0}
-                                         : cap_spot(mesh, ws, cur.v, &cap);
+            exact_spot on_edge =
+                in_face ? (exact_spot){GEOB_NONE, GEOB_NONE, 0} : cap_spot(mesh, ws, cur.v, &cap);
             if (on_edge.e != GEOB_NONE) {
                 /* or through the edge that a cap puts v on: go on from that spot */
                 double dx;
@@ -664,16 +662,17 @@ geob_status geob_exact_path_places(const geob_mesh *mesh, const geob_exact_works
         return geob_fail(GEOB_EINVAL, "geob_exact_path: %s is NULL", mesh ? "info" : "mesh");
     if (!ws)
         return geob_fail(GEOB_EINVAL, "exact path: ws is NULL; pass the workspace of a "
-                         "geob_exact_distance() call");
+                                      "geob_exact_distance() call");
     if (ws->mesh != mesh)
-        return geob_fail(GEOB_EMISMATCH, "exact path: the workspace was made for another mesh "
-                         "(%zu vertices; this one has %zu)", ws->mesh->n_verts, mesh->n_verts);
+        return geob_fail(GEOB_EMISMATCH,
+                         "exact path: the workspace was made for another mesh "
+                         "(%zu vertices; this one has %zu)",
+                         ws->mesh->n_verts, mesh->n_verts);
     if (ws->source == GEOB_NONE)
         return geob_fail(GEOB_EINVAL, "exact path: the workspace holds no distances; call "
-                         "geob_exact_distance() with it first");
+                                      "geob_exact_distance() with it first");
     if (target >= mesh->n_verts)
-        return geob_fail(GEOB_EINVAL, "exact path: target vertex %u of %zu", target,
-                         mesh->n_verts);
+        return geob_fail(GEOB_EINVAL, "exact path: target vertex %u of %zu", target, mesh->n_verts);
     double dist = ws->dist[target] <= ws->stop_radius ? ws->dist[target] : INFINITY;
     if (!(dist < INFINITY)) {
         *info = (geob_exact_path_info){.length = INFINITY, .distance = INFINITY};
@@ -682,17 +681,23 @@ geob_status geob_exact_path_places(const geob_mesh *mesh, const geob_exact_works
     exact_sink count = {.xyz = NULL};
     geob_status st = exact_trace(mesh, ws, target, &count);
     if (st)
-        return geob_fail(st, "exact path: the trace from vertex %u back to source %u did not "
-                         "arrive", target, ws->source);
+        return geob_fail(st,
+                         "exact path: the trace from vertex %u back to source %u did not "
+                         "arrive",
+                         target, ws->source);
     if ((xyz || ends) && cap < count.n_points)
-        return geob_fail(GEOB_ELIMIT, "exact path: the path to vertex %u has %zu points, %s "
-                         "has room for %zu", target, count.n_points, xyz ? "xyz" : "ends", cap);
+        return geob_fail(GEOB_ELIMIT,
+                         "exact path: the path to vertex %u has %zu points, %s "
+                         "has room for %zu",
+                         target, count.n_points, xyz ? "xyz" : "ends", cap);
     if (xyz || ends) {
         exact_sink put = {.xyz = xyz, .ends = ends, .cap = cap, .n_total = count.n_points};
         exact_trace(mesh, ws, target, &put);
     }
-    *info = (geob_exact_path_info){.length = count.length, .distance = dist,
-                                   .n_points = count.n_points, .n_edges = count.n_edges,
+    *info = (geob_exact_path_info){.length = count.length,
+                                   .distance = dist,
+                                   .n_points = count.n_points,
+                                   .n_edges = count.n_edges,
                                    .n_rim = count.n_rim};
     return GEOB_OK;
 }

@@ -66,17 +66,21 @@
  * 0.257 / 0.276 % with three). */
 #define FILL_REFAIR_MAX_VERTS 10000
 #ifndef GEOB_FUZZ_LIMITS
-#define FILL_DEFAULT_LIMITS                                                            \
-    {.refined_verts = 60000, .refine_steps = 20000000, .fair_entries = 1000,            \
-     .fair_flops = 2000, .check_visits = 30000000, .join_cells = 50000000}
+#define FILL_DEFAULT_LIMITS                                                     \
+    {                                                                           \
+        .refined_verts = 60000, .refine_steps = 20000000, .fair_entries = 1000, \
+        .fair_flops = 2000, .check_visits = 30000000, .join_cells = 50000000    \
+    }
 #else
 /* The fuzz build (GEOB_FUZZ) bounds a fill's work tighter, so that a fuzzer runs its
  * inputs by the thousand: the same checks, with a fill past these limits left open as
  * any is past the defaults. Its crossing check took 50 s on one 3.4 KB form under the
  * sanitizers (tests/fuzz/corpus/form/fill_slow_crossing_check), 1 s in a release build. */
-#define FILL_DEFAULT_LIMITS                                                            \
-    {.refined_verts = 6000, .refine_steps = 2000000, .fair_entries = 1000,              \
-     .fair_flops = 2000, .check_visits = 1000000, .join_cells = 5000000}
+#define FILL_DEFAULT_LIMITS                                                                       \
+    {                                                                                             \
+        .refined_verts = 6000, .refine_steps = 2000000, .fair_entries = 1000, .fair_flops = 2000, \
+        .check_visits = 1000000, .join_cells = 5000000                                            \
+    }
 #endif
 const fill_limits fill_default_limits = FILL_DEFAULT_LIMITS;
 
@@ -85,7 +89,7 @@ struct geob_fill {
     size_t n_scan_verts, n_scan_faces;
     size_t n_loops, n_filled, n_fins, n_crossing;
     geob_fill_loop *loops;
-    char *reasons; /* n_loops by FILL_REASON_SIZE */
+    char *reasons;     /* n_loops by FILL_REASON_SIZE */
     size_t *crossings; /* n_loops: face pairs where the loop's patches cross */
     size_t *partner;   /* n_loops: the loop joined to it by one patch, or GEOB_FILL_NO_LOOP */
     char *crossing;    /* n_loops by FILL_CROSSING_SIZE: the first of them, or "" */
@@ -117,8 +121,7 @@ static geob_status take_fill_options(const geob_fill_options *user, geob_fill_op
     if (o->fair != 0 && o->fair != 1)
         return geob_fail(GEOB_EINVAL, "fill options: fair = %d, must be 0 or 1", o->fair);
     if (o->cotangent != 0 && o->cotangent != 1)
-        return geob_fail(GEOB_EINVAL, "fill options: cotangent = %d, must be 0 or 1",
-                         o->cotangent);
+        return geob_fail(GEOB_EINVAL, "fill options: cotangent = %d, must be 0 or 1", o->cotangent);
     if (o->fixed_rings != 1 && o->fixed_rings != 2)
         return geob_fail(GEOB_EINVAL, "fill options: fixed_rings = %d, must be 1 or 2",
                          o->fixed_rings);
@@ -132,8 +135,7 @@ static geob_status take_fill_options(const geob_fill_options *user, geob_fill_op
 }
 
 /* Why closed loop k cannot be filled as it is, into `reason`; "" if it can. */
-static void check_loop(const geob_mesh *scan, size_t k, size_t max_edges, char *reason,
-                       size_t size)
+static void check_loop(const geob_mesh *scan, size_t k, size_t max_edges, char *reason, size_t size)
 {
     size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
     reason[0] = '\0';
@@ -147,8 +149,8 @@ static void check_loop(const geob_mesh *scan, size_t k, size_t max_edges, char *
  * edge starts it. */
 typedef struct rim_walks {
     size_t n;
-    size_t *start;       /* n + 1 */
-    size_t *owner;       /* n */
+    size_t *start; /* n + 1 */
+    size_t *owner; /* n */
     geob_id *verts, *faces;
     geob_id *edge_chain; /* n_edges: the open chain of each rim edge, else GEOB_NONE */
 } rim_walks;
@@ -246,8 +248,10 @@ static bool trace_walk(const geob_mesh *scan, geob_id s, geob_id u, geob_id v,
              * differently at its two ends): go on along a rim edge left at cur */
             geob_id alt = rim_edge_left(scan, cur, edge_chain, walked, s, u);
             if (alt == GEOB_NONE) {
-                snprintf(reason, size, "open chain: its rim walk turns back along non-manifold "
-                         "edge %u-%u", scan->edge_verts[2 * e], scan->edge_verts[2 * e + 1]);
+                snprintf(reason, size,
+                         "open chain: its rim walk turns back along non-manifold "
+                         "edge %u-%u",
+                         scan->edge_verts[2 * e], scan->edge_verts[2 * e + 1]);
                 break;
             }
             next = alt;
@@ -259,19 +263,25 @@ static bool trace_walk(const geob_mesh *scan, geob_id s, geob_id u, geob_id v,
         }
         geob_id a = scan->edge_verts[2 * next], b = scan->edge_verts[2 * next + 1];
         if (n == room || (max_edges && n == max_edges)) {
-            snprintf(reason, size, "open chain: its rim walk across non-manifold edges has more "
-                     "than %zu edges", n);
+            snprintf(reason, size,
+                     "open chain: its rim walk across non-manifold edges has more "
+                     "than %zu edges",
+                     n);
             break;
         }
         if (scan->edge_n_faces[next] == 1 && edge_chain[next] == GEOB_NONE) {
-            snprintf(reason, size, "open chain: its rim walk across non-manifold edges meets "
-                     "closed loop edge %u-%u", a, b);
+            snprintf(reason, size,
+                     "open chain: its rim walk across non-manifold edges meets "
+                     "closed loop edge %u-%u",
+                     a, b);
             break;
         }
         if (scan->edge_n_faces[next] == 1 && walked[next]) {
-            snprintf(reason, size, "open chain: its rim walk across non-manifold edges meets "
-                     "rim edge %u-%u %s", a, b, walked[next] == 1 ? "twice" :
-                     "of a chain whose own walk does not close");
+            snprintf(reason, size,
+                     "open chain: its rim walk across non-manifold edges meets "
+                     "rim edge %u-%u %s",
+                     a, b,
+                     walked[next] == 1 ? "twice" : "of a chain whose own walk does not close");
             break;
         }
         if (scan->edge_n_faces[next] == 1)
@@ -297,8 +307,8 @@ static bool trace_walk(const geob_mesh *scan, geob_id s, geob_id u, geob_id v,
  * three faces is already non-manifold). Walks start at the chains' rim edges in
  * order, each tried both ways round; one that closes neither way writes its reason
  * to the chain of its first edge (reasons: n_loops by size). O(walk length) each. */
-static geob_status trace_walks(const geob_mesh *scan, size_t max_edges, rim_walks *w,
-                               char *reasons, size_t size)
+static geob_status trace_walks(const geob_mesh *scan, size_t max_edges, rim_walks *w, char *reasons,
+                               size_t size)
 {
     geob_status st = GEOB_OK;
     size_t n_loops = scan->n_rim_loops, room = 0;
@@ -354,9 +364,9 @@ static geob_status trace_walks(const geob_mesh *scan, size_t max_edges, rim_walk
             bool closed = false;
             char why[2][FILL_REASON_SIZE] = {"", ""};
             for (int way = 0; way < 2 && !closed; way++)
-                closed = trace_walk(scan, e, v[q + (size_t)way], v[q + 1 - (size_t)way],
-                                    edge_chain, walked, room - at, max_edges, w->verts + at,
-                                    w->faces + at, &len, why[way], sizeof why[way]);
+                closed = trace_walk(scan, e, v[q + (size_t)way], v[q + 1 - (size_t)way], edge_chain,
+                                    walked, room - at, max_edges, w->verts + at, w->faces + at,
+                                    &len, why[way], sizeof why[way]);
             if (closed) {
                 w->owner[w->n] = k;
                 w->start[++w->n] = at + len;
@@ -441,8 +451,7 @@ static geob_status fair_patch(fill_patch *p, const geob_fill_options *o, bool *r
     size_t n = 3 * p->n_verts;
     double *unfaired = geob_alloc_array(n, sizeof *unfaired);
     if (!unfaired)
-        return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu vertices",
-                         p->n_verts);
+        return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu vertices", p->n_verts);
     memcpy(unfaired, p->xyz, n * sizeof *unfaired);
     geob_status st = GEOB_OK;
     fill_fairing fairing = FILL_NOT_DEFINITE;
@@ -493,12 +502,16 @@ geob_status fill_finish_patch(fill_patch *p, const geob_fill_options *o, bool *r
     st = o->fair ? fair_patch(p, o, refused, reason, size)
                  : count_crossings(p, refused, reason, size);
     if (!st && !*refused && p->n_on_scan) {
-        snprintf(reason, size, "its patch would lie on scan face %u (and %zu more): the "
-                 "scan's outer border, not a hole", p->on_scan_face, p->n_on_scan - 1);
+        snprintf(reason, size,
+                 "its patch would lie on scan face %u (and %zu more): the "
+                 "scan's outer border, not a hole",
+                 p->on_scan_face, p->n_on_scan - 1);
         *refused = true;
     } else if (!st && !*refused && p->n_crossings && !o->keep_crossing) {
-        snprintf(reason, size, "its patch would cross the scan or itself in %zu face pairs "
-                 "(%s; keep_crossing = 0)", p->n_crossings, p->crossing);
+        snprintf(reason, size,
+                 "its patch would cross the scan or itself in %zu face pairs "
+                 "(%s; keep_crossing = 0)",
+                 p->n_crossings, p->crossing);
         *refused = true;
     }
     return st;
@@ -523,8 +536,10 @@ static bool repeats_scan_face(const fill_patch *p, char *reason, size_t size)
         if (twin == GEOB_NONE)
             continue;
         if (p->n_rim == 3)
-            snprintf(reason, size, FILL_FIN_REASON ": scan face %u already closes its three "
-                     "vertices", twin);
+            snprintf(reason, size,
+                     FILL_FIN_REASON ": scan face %u already closes its three "
+                                     "vertices",
+                     twin);
         else
             snprintf(reason, size, "its patch would repeat scan face %u", twin);
         return true;
@@ -564,10 +579,10 @@ static geob_status make_patch(const geob_mesh *scan, const geob_id *v, const geo
  * stack of the vertices since the last cut; a vertex already on the stack closes the
  * simple loop above it. `pos`: n_verts entries, all 0, left so. On a loop it cannot
  * fill, no parts and `reason`. */
-static geob_status make_loop_patches(const geob_mesh *scan, const geob_id *v,
-                                     const geob_id *faces, size_t n, size_t k,
-                                     const geob_fill_options *o, fill_shared *shared,
-                                     uint32_t *pos, loop_parts *lp, char *reason, size_t size)
+static geob_status make_loop_patches(const geob_mesh *scan, const geob_id *v, const geob_id *faces,
+                                     size_t n, size_t k, const geob_fill_options *o,
+                                     fill_shared *shared, uint32_t *pos, loop_parts *lp,
+                                     char *reason, size_t size)
 {
     geob_status st = GEOB_OK;
     size_t top = 0, cap_parts = 1;
@@ -591,8 +606,10 @@ static geob_status make_loop_patches(const geob_mesh *scan, const geob_id *v,
         /* a simple loop: from the earlier visit of v[q] to the top, or all at the end */
         from = q < n ? pos[v[q]] - 1 : 0;
         if (top - from < 3) {
-            snprintf(reason, size, "passes twice through vertex %u with fewer than 3 vertices "
-                     "between", v[q < n ? q : 0]);
+            snprintf(reason, size,
+                     "passes twice through vertex %u with fewer than 3 vertices "
+                     "between",
+                     v[q < n ? q : 0]);
             break;
         }
         if (lp->n == cap_parts) {
@@ -640,8 +657,10 @@ static geob_status filled_mesh(const geob_mesh *scan, const double *new_xyz, siz
     if (!xyz || !faces) {
         geob_free(xyz);
         geob_free(faces);
-        return geob_fail(GEOB_ENOMEM, "fill: no memory for the filled mesh (%zu vertices, "
-                         "%zu faces)", nv, nf);
+        return geob_fail(GEOB_ENOMEM,
+                         "fill: no memory for the filled mesh (%zu vertices, "
+                         "%zu faces)",
+                         nv, nf);
     }
     memcpy(xyz, scan->xyz, 3 * scan->n_verts * sizeof *xyz);
     memcpy(xyz + 3 * scan->n_verts, new_xyz, 3 * n_new_verts * sizeof *xyz);
@@ -715,10 +734,11 @@ static geob_status check_manifold_kept(const geob_mesh *scan, const geob_mesh *f
     if (filled->n_nonmanifold_edges <= scan->n_nonmanifold_edges &&
         filled->n_nonmanifold_vertices <= scan->n_nonmanifold_vertices)
         return GEOB_OK;
-    return geob_fail(status, "fill: the filled mesh has %zu non-manifold edges and %zu "
-                     "vertices, the scan %zu and %zu %s", filled->n_nonmanifold_edges,
-                     filled->n_nonmanifold_vertices, scan->n_nonmanifold_edges,
-                     scan->n_nonmanifold_vertices, why);
+    return geob_fail(status,
+                     "fill: the filled mesh has %zu non-manifold edges and %zu "
+                     "vertices, the scan %zu and %zu %s",
+                     filled->n_nonmanifold_edges, filled->n_nonmanifold_vertices,
+                     scan->n_nonmanifold_edges, scan->n_nonmanifold_vertices, why);
 }
 
 geob_status geob_fill_create(const geob_mesh *scan, const geob_fill_options *options,
@@ -739,8 +759,10 @@ static void open_walk_chains(const geob_mesh *scan, const rim_walks *walks, size
             continue;
         char *reason = reasons + (size_t)walks->edge_chain[e] * FILL_REASON_SIZE;
         if (!reason[0])
-            snprintf(reason, FILL_REASON_SIZE, "open chain, closed across non-manifold "
-                     "edges, but %s", why);
+            snprintf(reason, FILL_REASON_SIZE,
+                     "open chain, closed across non-manifold "
+                     "edges, but %s",
+                     why);
     }
 }
 
@@ -875,7 +897,7 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
         if (k < n_loops) {
             char *reason = f->reasons + k * FILL_REASON_SIZE;
             if (!scan->loop_closed[k])
-                continue; /* by its walks, below */
+                continue;                             /* by its walks, below */
             if (f->partner[k] != GEOB_FILL_NO_LOOP) { /* joined: the patch is the lower's */
                 if (k < f->partner[k] && (st = take_joined(&joined[k], k, &parts[k])))
                     goto done;
@@ -891,8 +913,8 @@ geob_status fill_create_limited(const geob_mesh *scan, const geob_fill_options *
         }
         size_t w = k - n_loops, a = walks.start[w], n = walks.start[w + 1] - a;
         walk_reason[0] = '\0';
-        if ((st = make_loop_patches(scan, walks.verts + a, walks.faces + a, n, k, &o, &shared,
-                                    pos, &parts[k], walk_reason, FILL_REASON_SIZE)))
+        if ((st = make_loop_patches(scan, walks.verts + a, walks.faces + a, n, k, &o, &shared, pos,
+                                    &parts[k], walk_reason, FILL_REASON_SIZE)))
             goto done;
         if (walk_reason[0])
             open_walk_chains(scan, &walks, w, walk_reason, f->reasons);
@@ -1000,8 +1022,10 @@ geob_status fill_restore(const geob_mesh *scan, const fill_loop_record *loops, s
             break;
     }
     if (sum_verts != n_new_verts || sum_faces != n_new_faces)
-        return geob_fail(GEOB_ECORRUPT, "fill: the loops' records do not add up to the %zu "
-                         "vertices and %zu faces stored", n_new_verts, n_new_faces);
+        return geob_fail(GEOB_ECORRUPT,
+                         "fill: the loops' records do not add up to the %zu "
+                         "vertices and %zu faces stored",
+                         n_new_verts, n_new_faces);
     geob_fill *f = new_report(scan);
     geob_status st = GEOB_OK;
     if (!f) {

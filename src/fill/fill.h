@@ -71,9 +71,9 @@ typedef struct fill_scan_index {
     double lo[3], cell;
     int dims[3];
     size_t n_cells;
-    size_t *cell_start;  /* n_cells + 1, CSR into cell_face; NULL: no index */
+    size_t *cell_start; /* n_cells + 1, CSR into cell_face; NULL: no index */
     uint32_t *cell_face;
-    uint32_t *stamp;     /* n_faces: the round that listed the face last */
+    uint32_t *stamp; /* n_faces: the round that listed the face last */
     uint32_t round;
 } fill_scan_index;
 
@@ -97,28 +97,27 @@ typedef struct fill_shared {
     fill_made made;
 } fill_shared;
 
-
 typedef struct fill_patch {
     const geob_mesh *scan;
-    fill_shared *shared;    /* the fill's, for every patch of it */
-    size_t n_rim;           /* loop vertices: local ids 0..n_rim-1 */
-    geob_id *rim;           /* n_rim scan ids of the loop vertices, in patch order */
-    geob_id *rim_face;      /* n_rim: the scan face beside edge rim[q] - rim[q + 1] (the
+    fill_shared *shared; /* the fill's, for every patch of it */
+    size_t n_rim;        /* loop vertices: local ids 0..n_rim-1 */
+    geob_id *rim;        /* n_rim scan ids of the loop vertices, in patch order */
+    geob_id *rim_face;   /* n_rim: the scan face beside edge rim[q] - rim[q + 1] (the
                                one the rim walk held on an edge of 3+ faces), or NULL:
                                each edge's first face */
     size_t n_verts, cap_verts;
-    double *xyz;            /* n_verts by 3 */
-    double *sigma;          /* n_verts: the edge length wanted around each vertex */
-    uint32_t *vert_face;    /* n_verts: a face at the vertex */
+    double *xyz;         /* n_verts by 3 */
+    double *sigma;       /* n_verts: the edge length wanted around each vertex */
+    uint32_t *vert_face; /* n_verts: a face at the vertex */
     size_t n_faces, cap_faces;
-    uint32_t *faces;        /* n_faces by 3 local ids; edge k joins corners k and k+1 */
-    uint32_t *adj;          /* n_faces by 3: the face across edge k, or FILL_NONE */
-    size_t refine_steps;    /* the refinement's work so far (edges tried, steps around
+    uint32_t *faces;                   /* n_faces by 3 local ids; edge k joins corners k and k+1 */
+    uint32_t *adj;                     /* n_faces by 3: the face across edge k, or FILL_NONE */
+    size_t refine_steps;               /* the refinement's work so far (edges tried, steps around
                                vertices), which fill_refine() bounds */
-    size_t n_crossings;     /* face pairs where the finished patch crosses the scan or
+    size_t n_crossings;                /* face pairs where the finished patch crosses the scan or
                                itself (kept: geob_fill_options.keep_crossing) */
-    size_t n_on_scan;       /* of those, patch faces lying on scan faces, and the */
-    geob_id on_scan_face;   /* first such scan face */
+    size_t n_on_scan;                  /* of those, patch faces lying on scan faces, and the */
+    geob_id on_scan_face;              /* first such scan face */
     char crossing[FILL_CROSSING_SIZE]; /* the first of them, or "" */
 } fill_patch;
 
@@ -224,8 +223,8 @@ geob_status fill_finish_patch(fill_patch *p, const geob_fill_options *o, bool *r
  * joined, partner[a] = b and partner[b] = a (SIZE_MAX for the others; n_rim_loops
  * entries), and their finished patch, which the caller then owns, into joined[a] (a
  * the lower id); its rim edges are added to shared->taken. */
-geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
-                            fill_shared *shared, size_t *partner, fill_patch *joined);
+geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o, fill_shared *shared,
+                            size_t *partner, fill_patch *joined);
 
 /* Room for one loop's reason. */
 #define FILL_REASON_SIZE 160

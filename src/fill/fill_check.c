@@ -286,8 +286,8 @@ static void scan_face_box(const geob_mesh *scan, size_t f, double tol, double *l
 }
 
 /* The cells [first, last] a box covers, clamped to the grid. */
-static void index_cells(const fill_scan_index *ix, const double *lo, const double *hi,
-                        int *first, int *last)
+static void index_cells(const fill_scan_index *ix, const double *lo, const double *hi, int *first,
+                        int *last)
 {
     for (int c = 0; c < 3; c++) {
         first[c] = (int)fmax(0, fmin(ix->dims[c] - 1, floor((lo[c] - ix->lo[c]) / ix->cell)));
@@ -418,8 +418,10 @@ static geob_status scan_candidates(const fill_patch *p, const double *lo, const 
                         uint32_t *grown = geob_realloc_array(list, grown_cap, sizeof *grown);
                         if (!grown) {
                             geob_free(list);
-                            return geob_fail(GEOB_ENOMEM, "fill: no memory to check a patch "
-                                             "of %zu faces", p->n_faces);
+                            return geob_fail(GEOB_ENOMEM,
+                                             "fill: no memory to check a patch "
+                                             "of %zu faces",
+                                             p->n_faces);
                         }
                         list = grown;
                         cap = grown_cap;
@@ -480,7 +482,6 @@ static size_t gather_triangles(const fill_patch *p, const geob_id *loop, const d
     return n_tris;
 }
 
-
 /* The cells' lists of triangles (CSR): counted, summed, filled; cell_start zeroed, of
  * n_cells + 1, cell_item of all the ranges' cells. */
 static void grid_fill(size_t n_tris, int (*range)[2][3], const int *dims, size_t n_cells,
@@ -529,7 +530,7 @@ static void count_in_grid(const fill_patch *p, const crossing_grid *g, double to
                           fill_crossings *found, char *what, size_t what_size)
 {
     const tri3 *tris = g->tris;
-    int (*range)[2][3] = g->range;
+    int(*range)[2][3] = g->range;
     size_t visits = 0, visit_limit = p->shared->limits->check_visits, first_visits = 0;
     for (size_t i = 0; i < p->n_faces && !check_stopped(found); i++)
         for (int z = range[i][0][2]; z <= range[i][1][2] && !check_stopped(found); z++)
@@ -543,7 +544,8 @@ static void count_in_grid(const fill_patch *p, const crossing_grid *g, double to
                     }
                     if (visits > visit_limit) {
                         found->too_uneven = true;
-                        snprintf(what, what_size, "its patch's triangles are too uneven to "
+                        snprintf(what, what_size,
+                                 "its patch's triangles are too uneven to "
                                  "check for crossings (more than %zu candidate pairs)",
                                  visit_limit);
                         break;
@@ -568,8 +570,7 @@ static void count_in_grid(const fill_patch *p, const crossing_grid *g, double to
                             if (tris[j].is_made)
                                 snprintf(what, what_size, "it crosses another patch");
                             else if (tris[j].is_scan)
-                                snprintf(what, what_size, "it crosses scan face %u",
-                                         tris[j].id);
+                                snprintf(what, what_size, "it crosses scan face %u", tris[j].id);
                             else
                                 snprintf(what, what_size, "it crosses itself");
                         }
@@ -583,7 +584,7 @@ geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, cha
     geob_status st = GEOB_OK;
     tri3 *tris = NULL;
     geob_id *loop = NULL;
-    int (*range)[2][3] = NULL; /* per triangle: the lowest and highest cell on each axis */
+    int(*range)[2][3] = NULL; /* per triangle: the lowest and highest cell on each axis */
     size_t *cell_start = NULL, *cell_item = NULL;
     uint32_t *candidates = NULL;
     *found = (fill_crossings){0, 0, 0, false, false};

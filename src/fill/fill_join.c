@@ -41,8 +41,8 @@
 /* A closed loop as the join sees it. */
 typedef struct loop_shape {
     double lo[3], hi[3], diag;
-    double cap; /* the area of its cap as triangulated (NAN until needed) */
-    bool usable;      /* closed, within max_loop_edges, no vertex on another loop */
+    double cap;  /* the area of its cap as triangulated (NAN until needed) */
+    bool usable; /* closed, within max_loop_edges, no vertex on another loop */
 } loop_shape;
 
 typedef struct join_candidate {
@@ -115,8 +115,8 @@ static geob_status strip_patch(const geob_mesh *scan, size_t a, size_t b, fill_s
     *strip = (fill_strip){INFINITY, {GEOB_PI, GEOB_PI}};
     geob_id *rim = geob_alloc_array(na + nb, sizeof *rim);
     if (!rim)
-        return geob_fail(GEOB_ENOMEM, "fill: no memory to join loops of %zu and %zu vertices",
-                         na, nb);
+        return geob_fail(GEOB_ENOMEM, "fill: no memory to join loops of %zu and %zu vertices", na,
+                         nb);
     const size_t loops[2] = {a, b}, sizes[2] = {na, nb};
     for (size_t l = 0, at = 0; l < 2; at += sizes[l++]) {
         const geob_id *v = scan->loop_verts + scan->loop_start[loops[l]];
@@ -135,8 +135,7 @@ static geob_status strip_patch(const geob_mesh *scan, size_t a, size_t b, fill_s
 
 /* The area of loop k's cap as fill_triangulate() makes it, into shapes[k].cap; INFINITY
  * where it makes none. */
-static geob_status cap_area(const geob_mesh *scan, size_t k, fill_shared *shared,
-                            loop_shape *shape)
+static geob_status cap_area(const geob_mesh *scan, size_t k, fill_shared *shared, loop_shape *shape)
 {
     if (!isnan(shape->cap))
         return GEOB_OK;
@@ -156,8 +155,8 @@ static geob_status cap_area(const geob_mesh *scan, size_t k, fill_shared *shared
 
 /* Whether the strip of loops a and b is worth joining them (the rules above), its gain
  * into *gain. */
-static geob_status judge_pair(const geob_mesh *scan, loop_shape *shapes, size_t a,
-                              size_t b, fill_shared *shared, bool *worth, double *gain)
+static geob_status judge_pair(const geob_mesh *scan, loop_shape *shapes, size_t a, size_t b,
+                              fill_shared *shared, bool *worth, double *gain)
 {
     fill_patch p;
     fill_strip strip;
@@ -183,9 +182,8 @@ static int by_gain(const void *pa, const void *pb)
 }
 
 /* The pairs worth joining, into *out (n_out of them). */
-static geob_status find_candidates(const geob_mesh *scan, loop_shape *shapes,
-                                   fill_shared *shared, join_candidate **out,
-                                   size_t *n_out)
+static geob_status find_candidates(const geob_mesh *scan, loop_shape *shapes, fill_shared *shared,
+                                   join_candidate **out, size_t *n_out)
 {
     size_t n_loops = scan->n_rim_loops, n = 0, cap = 0, work = 0;
     join_candidate *c = NULL;
@@ -226,8 +224,8 @@ static geob_status find_candidates(const geob_mesh *scan, loop_shape *shapes,
     return GEOB_OK;
 }
 
-geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
-                            fill_shared *shared, size_t *partner, fill_patch *joined)
+geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o, fill_shared *shared,
+                            size_t *partner, fill_patch *joined)
 {
     size_t n_loops = scan->n_rim_loops, n_candidates = 0;
     join_candidate *candidates = NULL;
@@ -264,4 +262,3 @@ geob_status fill_join_loops(const geob_mesh *scan, const geob_fill_options *o,
     geob_free(shapes);
     return st;
 }
-

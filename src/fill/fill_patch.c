@@ -153,10 +153,8 @@ geob_status fill_patch_reserve(fill_patch *p, size_t more_verts, size_t more_fac
 {
     size_t need_v, need_f;
     if (!geob_add_ok(p->n_verts, more_verts, &need_v) ||
-        !geob_add_ok(p->n_faces, more_faces, &need_f) || need_v >= FILL_NONE ||
-        need_f >= FILL_NONE)
-        return geob_fail(GEOB_ELIMIT, "fill: a patch of more than %u vertices or faces",
-                         FILL_NONE);
+        !geob_add_ok(p->n_faces, more_faces, &need_f) || need_v >= FILL_NONE || need_f >= FILL_NONE)
+        return geob_fail(GEOB_ELIMIT, "fill: a patch of more than %u vertices or faces", FILL_NONE);
     if (need_v > p->cap_verts) {
         size_t cap = need_v < 2 * p->cap_verts ? 2 * p->cap_verts : need_v;
         double *xyz = geob_realloc_array(p->xyz, cap, 3 * sizeof *xyz);

@@ -130,7 +130,8 @@ static bool relax_edge(fill_patch *p, uint32_t f, int k)
         return false;
     /* f = (a, b, c), g = (b, a, d)  ->  f = (c, a, d), g = (d, b, c) */
     uint32_t n_bc = p->adj[3 * (size_t)f + (k + 1) % 3], n_ca = p->adj[3 * (size_t)f + (k + 2) % 3];
-    uint32_t n_ad = p->adj[3 * (size_t)g + (kg + 1) % 3], n_db = p->adj[3 * (size_t)g + (kg + 2) % 3];
+    uint32_t n_ad = p->adj[3 * (size_t)g + (kg + 1) % 3],
+             n_db = p->adj[3 * (size_t)g + (kg + 2) % 3];
     tf[0] = c, tf[1] = a, tf[2] = d;
     tg[0] = d, tg[1] = b, tg[2] = c;
     uint32_t *af = p->adj + 3 * (size_t)f, *ag = p->adj + 3 * (size_t)g;
@@ -175,7 +176,8 @@ static void split_face(fill_patch *p, uint32_t f, const double *c, double sigma_
     uint32_t *t1 = p->faces + 3 * (size_t)f1, *t2 = p->faces + 3 * (size_t)f2;
     t1[0] = j, t1[1] = k, t1[2] = v;
     t2[0] = k, t2[1] = i, t2[2] = v;
-    uint32_t *a = p->adj + 3 * (size_t)f, *a1 = p->adj + 3 * (size_t)f1, *a2 = p->adj + 3 * (size_t)f2;
+    uint32_t *a = p->adj + 3 * (size_t)f, *a1 = p->adj + 3 * (size_t)f1,
+             *a2 = p->adj + 3 * (size_t)f2;
     a[0] = n_ij, a[1] = f1, a[2] = f2;
     a1[0] = n_jk, a1[1] = f2, a1[2] = f;
     a2[0] = n_ki, a2[1] = f, a2[2] = f1;
@@ -217,11 +219,15 @@ static bool refinement_refused(const fill_patch *p, int rounds, char *reason, si
 {
     const fill_limits *limit = p->shared->limits;
     if (p->n_verts > limit->refined_verts)
-        snprintf(reason, size, "its refinement runs away: %zu vertices after %d rounds, more "
-                 "than %zu", p->n_verts, rounds, limit->refined_verts);
+        snprintf(reason, size,
+                 "its refinement runs away: %zu vertices after %d rounds, more "
+                 "than %zu",
+                 p->n_verts, rounds, limit->refined_verts);
     else if (p->refine_steps > limit->refine_steps)
-        snprintf(reason, size, "its refinement does not settle: %zu steps after %d rounds, "
-                 "more than %zu", p->refine_steps, rounds, limit->refine_steps);
+        snprintf(reason, size,
+                 "its refinement does not settle: %zu steps after %d rounds, "
+                 "more than %zu",
+                 p->refine_steps, rounds, limit->refine_steps);
     else
         return false;
     return true;
@@ -234,8 +240,7 @@ geob_status fill_refine(fill_patch *p, double density, bool *refused, char *reas
     cap_density(p);
     relax_all(p);
     int round = 0;
-    for (; round < FILL_MAX_ROUNDS && !refinement_refused(p, round, reason, reason_size);
-         round++) {
+    for (; round < FILL_MAX_ROUNDS && !refinement_refused(p, round, reason, reason_size); round++) {
         size_t n_faces = p->n_faces, splits = 0;
         geob_status st = fill_patch_reserve(p, n_faces, 2 * n_faces);
         if (st)

@@ -37,8 +37,8 @@
 
 /* One dynamic-programming cell: the best triangulation of the sub-polygon i..k. */
 typedef struct dp_cell {
-    double angle;  /* largest dihedral angle inside it and against its known neighbours */
-    double shape;  /* its worst triangle's aspect ratio R / (2 r): 1 equilateral */
+    double angle; /* largest dihedral angle inside it and against its known neighbours */
+    double shape; /* its worst triangle's aspect ratio R / (2 r): 1 equilateral */
     double area;
     uint32_t apex; /* the m of its triangle (i, m, k); FILL_NONE for an edge or none */
 } dp_cell;
@@ -51,7 +51,6 @@ typedef struct dp_cell {
 #define FILL_ANGLE_TIE 1e-9
 /* Worst aspect ratios within this factor of each other tie (then: area). */
 #define FILL_SHAPE_TIE 1e-6
-
 
 /* A polygon to triangulate: local vertex ids, and for each edge t (poly[t] to
  * poly[t + 1], the last one back to poly[0]) the third vertex of the face outside it,
@@ -198,18 +197,20 @@ static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bo
                     const double *pm = x + 3 * (size_t)v[m];
                     /* across i-m: the left part's triangle, or the scan outside */
                     const double *o = left->apex != FILL_NONE ? x + 3 * (size_t)v[left->apex]
-                                      : m == i + 1 ? pg->outside[i] : NULL;
+                                      : m == i + 1            ? pg->outside[i]
+                                                              : NULL;
                     if (o)
                         angle = fmax(angle, fold_angle(pi, pm, pk, o));
                     o = right->apex != FILL_NONE ? x + 3 * (size_t)v[right->apex]
-                        : k == m + 1 ? pg->outside[m] : NULL;
+                        : k == m + 1             ? pg->outside[m]
+                                                 : NULL;
                     if (o)
                         angle = fmax(angle, fold_angle(pm, pk, pi, o));
                     if (i == 0 && k == n - 1 && pg->outside[n - 1])
                         angle = fmax(angle, fold_angle(pk, pi, pm, pg->outside[n - 1]));
                     double area = left->area + right->area + triangle_area(pi, pm, pk);
-                    double shape = fmax(fmax(left->shape, right->shape),
-                                        triangle_shape(pi, pm, pk));
+                    double shape =
+                        fmax(fmax(left->shape, right->shape), triangle_shape(pi, pm, pk));
                     if (dp_better(angle, shape, area, &best))
                         best = (dp_cell){angle, shape, area, (uint32_t)m};
                 }
@@ -253,8 +254,9 @@ static bool choose_chord(const fill_patch *p, const fill_polygon *pg, const doub
         for (size_t b = a + min_side; b < n && n - (b - a) >= min_side; b++) {
             double along = arc[b] - arc[a];
             double shorter = fmin(along, total - along);
-            double score = vec3_dist(p->xyz + 3 * (size_t)pg->poly[a],
-                                     p->xyz + 3 * (size_t)pg->poly[b]) / fmax(shorter, 1e-300);
+            double score =
+                vec3_dist(p->xyz + 3 * (size_t)pg->poly[a], p->xyz + 3 * (size_t)pg->poly[b]) /
+                fmax(shorter, 1e-300);
             if (score < best && !is_forbidden(p, pg->poly[a], pg->poly[b])) {
                 best = score;
                 *out_a = a;
@@ -266,8 +268,8 @@ static bool choose_chord(const fill_patch *p, const fill_polygon *pg, const doub
 }
 
 /* Triangulate a polygon, splitting it while it is too long for the programme. */
-static geob_status triangulate_split(fill_patch *p, const fill_polygon *pg, size_t max_dp,
-                                     bool *ok, uint32_t bad[2])
+static geob_status triangulate_split(fill_patch *p, const fill_polygon *pg, size_t max_dp, bool *ok,
+                                     uint32_t bad[2])
 {
     if (pg->n <= max_dp)
         return triangulate_polygon(p, pg, ok, bad);
@@ -394,8 +396,10 @@ geob_status fill_triangulate(fill_patch *p, size_t max_dp, char *reason, size_t 
     if (!ok) {
         p->n_faces = 0;
         if (bad[0] != FILL_NONE)
-            snprintf(reason, reason_size, "every triangulation would use an edge that the scan "
-                     "or another patch has, such as %u-%u", p->rim[bad[0]], p->rim[bad[1]]);
+            snprintf(reason, reason_size,
+                     "every triangulation would use an edge that the scan "
+                     "or another patch has, such as %u-%u",
+                     p->rim[bad[0]], p->rim[bad[1]]);
         else
             snprintf(reason, reason_size, "no triangulation found");
         goto done;
@@ -420,7 +424,10 @@ typedef struct strip_grid {
     uint8_t *from; /* 1: came along the first loop, 2: along the second */
 } strip_grid;
 
-static uint32_t strip_a(const strip_grid *g, size_t i) { return (uint32_t)((g->a0 + i) % g->n); }
+static uint32_t strip_a(const strip_grid *g, size_t i)
+{
+    return (uint32_t)((g->a0 + i) % g->n);
+}
 static uint32_t strip_b(const strip_grid *g, size_t j)
 {
     return (uint32_t)(g->n + (g->b0 + g->m - j % g->m) % g->m);

@@ -87,14 +87,18 @@ geob_status fmm_take_options(const geob_fmm_options *user, geob_fmm_options *o)
     if (st)
         return st;
     if (o->update != GEOB_FMM_POINT_SOURCE && o->update != GEOB_FMM_PLANAR)
-        return geob_fail(GEOB_EINVAL, "fmm options: update = %d, must be GEOB_FMM_POINT_SOURCE "
-                         "or GEOB_FMM_PLANAR", (int)o->update);
+        return geob_fail(GEOB_EINVAL,
+                         "fmm options: update = %d, must be GEOB_FMM_POINT_SOURCE "
+                         "or GEOB_FMM_PLANAR",
+                         (int)o->update);
     if (o->unfold_obtuse != 0 && o->unfold_obtuse != 1)
         return geob_fail(GEOB_EINVAL, "fmm options: unfold_obtuse = %d, must be 0 or 1",
                          o->unfold_obtuse);
     if (!(o->stop_radius > 0))
-        return geob_fail(GEOB_EINVAL, "fmm options: stop_radius = %g, must be > 0 (INFINITY "
-                         "for none)", o->stop_radius);
+        return geob_fail(GEOB_EINVAL,
+                         "fmm options: stop_radius = %g, must be > 0 (INFINITY "
+                         "for none)",
+                         o->stop_radius);
     if (o->n_threads < 0)
         return geob_fail(GEOB_EINVAL, "fmm options: n_threads = %d, must be >= 0 (0 = all)",
                          o->n_threads);
@@ -206,7 +210,9 @@ static inline void lower_to(geob_fmm_workspace *ws, geob_id w, const candidate *
     n->stamp = ws->open;
     n->dist = c->dist;
     n->flags = (n->flags & ~FMM_BY_EDGE) | (c->by_edge ? FMM_BY_EDGE : 0);
-    ws->path[w] = (fmm_path){.sigma = c->sigma, .n_edges = c->n_edges, .n_rim = c->n_rim,
+    ws->path[w] = (fmm_path){.sigma = c->sigma,
+                             .n_edges = c->n_edges,
+                             .n_rim = c->n_rim,
                              .pseudo = c->pseudo};
     if (in_heap)
         index_heap_lower(&ws->heap, w, c->dist);
@@ -257,8 +263,8 @@ static inline update point_source_update(const mesh_chart *s, double ra, double 
     double h2 = (ra - along) * (ra + along);
     if (!(h2 >= -1e-12 * (ra * ra + s->len * s->len)))
         return none;
-    double h = h2 > 0 ? sqrt(h2) : 0.0; /* h = 0: S on the line, at a or b */
-    double height = h - s->cy;           /* > 0 */
+    double h = h2 > 0 ? sqrt(h2) : 0.0;       /* h = 0: S on the line, at a or b */
+    double height = h - s->cy;                /* > 0 */
     double cross = s->cx * h - along * s->cy; /* crossing x times height */
     double slack = 1e-12 * s->len * height;
     if (!(cross >= -slack && cross <= s->len * height + slack))
@@ -288,8 +294,8 @@ static inline update planar_update(const mesh_chart *s, double da, double db)
 }
 
 /* Counts of a path that crosses a-b at tau and ends at C. */
-static inline void count_steps(uint32_t flags, const fmm_path *pa, const fmm_path *pb,
-                               double tau, candidate *c)
+static inline void count_steps(uint32_t flags, const fmm_path *pa, const fmm_path *pb, double tau,
+                               candidate *c)
 {
     if (tau < FMM_EDGE_CROSSING && (flags & STENCIL_EDGE_A)) {
         c->n_edges = pa->n_edges + 1;
@@ -306,8 +312,11 @@ static inline void count_steps(uint32_t flags, const fmm_path *pa, const fmm_pat
 
 /* Evaluate filing k of stencils st, filed under `self`, for its vertex w; both its
  * vertices (self and the other) are settled. */
-static inline __attribute__((always_inline)) void apply_stencil(const mesh_stencils *st, geob_fmm_workspace *ws, geob_id self,
-                                 size_t k, bool point_source, const fmm_march *how, bool bounded)
+static inline __attribute__((always_inline)) void apply_stencil(const mesh_stencils *st,
+                                                                geob_fmm_workspace *ws,
+                                                                geob_id self, size_t k,
+                                                                bool point_source,
+                                                                const fmm_march *how, bool bounded)
 {
     const mesh_trigger *t = &st->trigger[k];
     const mesh_chart *s = &st->chart[k];
@@ -348,8 +357,11 @@ static inline __attribute__((always_inline)) void apply_stencil(const mesh_stenc
         double bx = virtual_a ? s->cx : s->len - s->cx;
         double reach = sqrt(bx * bx + s->cy * s->cy); /* |C - v| */
         bool bend = st->can_bend[v];
-        candidate c = {.dist = dv + reach, .n_edges = pv->n_edges + 1, .n_rim = pv->n_rim,
-                       .pseudo = bend ? v : pv->pseudo, .sigma = bend ? dv : pv->sigma,
+        candidate c = {.dist = dv + reach,
+                       .n_edges = pv->n_edges + 1,
+                       .n_rim = pv->n_rim,
+                       .pseudo = bend ? v : pv->pseudo,
+                       .sigma = bend ? dv : pv->sigma,
                        .by_edge = 1};
         if (!found || c.dist < best.dist) {
             best = c;
@@ -393,9 +405,11 @@ void fmm_run_seeded(const geob_mesh *mesh, const geob_id *seeds, const double *v
  * the last admitting focus prefetched meanwhile): one outside is left unsettled with
  * the value -INFINITY, which every later update and stencil passes over, and is never
  * listed. */
-static inline __attribute__((always_inline)) void
-march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, bool triangles,
-         bool point_source, bool bounded, bool narrow)
+static inline __attribute__((always_inline)) void march_on(const mesh_stencils *g,
+                                                           const fmm_march *how,
+                                                           geob_fmm_workspace *ws, bool triangles,
+                                                           bool point_source, bool bounded,
+                                                           bool narrow)
 {
     size_t targets_left = how->n_targets;
     double stop_radius = how->stop_radius;
@@ -439,8 +453,7 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
         if (!(sv->flags & FMM_LISTED)) {
             sv->flags |= FMM_LISTED;
             ws->settled[ws->n_settled++] = v;
-            if (targets_left && how->is_target && how->is_target[order[v]] &&
-                --targets_left == 0) {
+            if (targets_left && how->is_target && how->is_target[order[v]] && --targets_left == 0) {
                 stop_radius = fmin(stop_radius, how->radius_after_targets);
                 if (!(sv->dist < stop_radius))
                     break;
@@ -459,8 +472,11 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
             if ((sw->stamp | 1u) == settled_stamp && d >= sw->dist * (1 - FMM_TIE_MARGIN))
                 continue; /* the common case: no gain */
             /* a path bends only where it may: elsewhere it keeps its pseudo-source */
-            candidate c = {.dist = d, .n_edges = pv.n_edges + 1, .n_rim = pv.n_rim + e->rim,
-                           .pseudo = bend ? v : pv.pseudo, .sigma = bend ? dv : pv.sigma,
+            candidate c = {.dist = d,
+                           .n_edges = pv.n_edges + 1,
+                           .n_rim = pv.n_rim + e->rim,
+                           .pseudo = bend ? v : pv.pseudo,
+                           .sigma = bend ? dv : pv.sigma,
                            .by_edge = 1};
             if (improves(ws, e->v, &c) && (!bounded || admits(ws, how, e->v, c.dist))) {
                 if (!fmm_state_current(ws, e->v)) {
@@ -490,8 +506,8 @@ march_on(const mesh_stencils *g, const fmm_march *how, geob_fmm_workspace *ws, b
 static void march_from_seeds(const geob_mesh *mesh, const fmm_march *how, geob_fmm_workspace *ws)
 {
     const mesh_stencils *st = how->stencils;
-    bool bounded = how->bound, narrow = how->corridor, point_source =
-        how->update == GEOB_FMM_POINT_SOURCE;
+    bool bounded = how->bound, narrow = how->corridor,
+         point_source = how->update == GEOB_FMM_POINT_SOURCE;
     if (!st)
         march_on(&mesh->stencils, how, ws, false, true, bounded, narrow);
     else if (point_source && !bounded && !narrow)
@@ -502,10 +518,11 @@ static void march_from_seeds(const geob_mesh *mesh, const fmm_march *how, geob_f
         march_on(st, how, ws, true, point_source, bounded, narrow);
 }
 
-geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o,
-                          geob_fmm_workspace *ws, fmm_march *how)
+geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o, geob_fmm_workspace *ws,
+                          fmm_march *how)
 {
-    *how = (fmm_march){.stencils = &mesh->stencils, .update = o->update,
+    *how = (fmm_march){.stencils = &mesh->stencils,
+                       .update = o->update,
                        .stop_radius = o->stop_radius};
     if (o->unfold_obtuse)
         return GEOB_OK;
@@ -526,9 +543,11 @@ static geob_status check_ws(const geob_mesh *mesh, const geob_fmm_workspace *ws)
         return geob_fail(GEOB_EINVAL, "fmm: ws is NULL; make one with geob_fmm_workspace_create()");
     /* its caches (the acute-only stencils) belong to one mesh */
     if (ws->mesh != mesh)
-        return geob_fail(GEOB_EMISMATCH, "fmm: the workspace was made for another mesh (of %zu "
+        return geob_fail(GEOB_EMISMATCH,
+                         "fmm: the workspace was made for another mesh (of %zu "
                          "vertices; this one has %zu): make one per mesh with "
-                         "geob_fmm_workspace_create()", ws->n_verts, mesh->n_verts);
+                         "geob_fmm_workspace_create()",
+                         ws->n_verts, mesh->n_verts);
     return GEOB_OK;
 }
 
@@ -549,8 +568,8 @@ static void fill_values(const geob_mesh *mesh, const geob_fmm_workspace *ws, dou
 }
 
 geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
-                              const geob_fmm_options *options, geob_fmm_workspace *ws,
-                              double *dist, uint32_t *n_edges, uint32_t *n_rim)
+                              const geob_fmm_options *options, geob_fmm_workspace *ws, double *dist,
+                              uint32_t *n_edges, uint32_t *n_rim)
 {
     geob_fmm_options o;
     geob_status st;
@@ -570,16 +589,17 @@ geob_status geob_fmm_distance(const geob_mesh *mesh, geob_id source,
     return GEOB_OK;
 }
 
-geob_status geob_fmm_distance_from(const geob_mesh *mesh, const geob_id *sources,
-                                   size_t n_sources, const geob_fmm_options *options,
-                                   geob_fmm_workspace *ws, double *dist, uint32_t *n_edges,
-                                   uint32_t *n_rim)
+geob_status geob_fmm_distance_from(const geob_mesh *mesh, const geob_id *sources, size_t n_sources,
+                                   const geob_fmm_options *options, geob_fmm_workspace *ws,
+                                   double *dist, uint32_t *n_edges, uint32_t *n_rim)
 {
     geob_fmm_options o;
     geob_status st;
     if (!mesh || !dist || (n_sources && !sources))
         return geob_fail(GEOB_EINVAL, "geob_fmm_distance_from: %s is NULL",
-                         !mesh ? "mesh" : !dist ? "dist" : "sources");
+                         !mesh   ? "mesh"
+                         : !dist ? "dist"
+                                 : "sources");
     if ((st = fmm_take_options(options, &o)) || (st = mesh_require_valid(mesh, "fmm")) ||
         (st = check_ws(mesh, ws)))
         return st;
@@ -619,8 +639,8 @@ void fmm_fill_row(const geob_fmm_workspace *ws, const geob_id *targets, size_t n
     }
 }
 
-geob_status geob_fmm_distance_many(const geob_mesh *mesh, const geob_id *sources,
-                                   size_t n_sources, const geob_id *targets, size_t n_targets,
+geob_status geob_fmm_distance_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sources,
+                                   const geob_id *targets, size_t n_targets,
                                    const geob_fmm_options *options, double *dist, size_t ld_dist,
                                    double *weight, size_t ld_weight)
 {
@@ -667,12 +687,16 @@ geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sou
 
     if (!mesh || (n_sources && (!sources || !dist)))
         return geob_fail(GEOB_EINVAL, "geob_fmm_distance_many: %s is NULL",
-                         !mesh ? "mesh" : !sources ? "sources" : "dist");
+                         !mesh      ? "mesh"
+                         : !sources ? "sources"
+                                    : "dist");
     if ((st = fmm_take_options(options, &o)) || (st = mesh_require_valid(mesh, "fmm")))
         return st;
     if (!targets && n_targets != mesh->n_verts)
-        return geob_fail(GEOB_EINVAL, "fmm: targets is NULL (all vertices) but n_targets = %zu, "
-                         "not n_verts = %zu", n_targets, mesh->n_verts);
+        return geob_fail(GEOB_EINVAL,
+                         "fmm: targets is NULL (all vertices) but n_targets = %zu, "
+                         "not n_verts = %zu",
+                         n_targets, mesh->n_verts);
     if (ld_dist < n_targets || (weight && ld_weight < n_targets))
         return geob_fail(GEOB_EINVAL, "fmm: leading dimension %zu is less than n_targets = %zu",
                          ld_dist < n_targets ? ld_dist : ld_weight, n_targets);
@@ -712,10 +736,18 @@ geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sou
         how.n_targets = n_distinct_targets;
     }
 
-    fmm_rows rows = {.mesh = mesh, .sources = sources, .how = &how, .ws = ws,
-                     .targets = targets, .n_targets = n_targets, .dist = dist,
-                     .ld_dist = ld_dist, .weight = weight, .ld_weight = ld_weight,
-                     .row_done = row_done, .row_user = row_user};
+    fmm_rows rows = {.mesh = mesh,
+                     .sources = sources,
+                     .how = &how,
+                     .ws = ws,
+                     .targets = targets,
+                     .n_targets = n_targets,
+                     .dist = dist,
+                     .ld_dist = ld_dist,
+                     .weight = weight,
+                     .ld_weight = ld_weight,
+                     .row_done = row_done,
+                     .row_user = row_user};
     geob_pacer pacer;
     geob_pacer_start(&pacer, o.progress, o.progress_user, o.progress_interval);
     size_t n_done = 0;

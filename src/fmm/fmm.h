@@ -18,15 +18,15 @@
 typedef struct fmm_state {
     double dist;
     uint32_t stamp;
-    uint32_t flags;    /* FMM_BY_EDGE, FMM_LISTED */
+    uint32_t flags; /* FMM_BY_EDGE, FMM_LISTED */
 } fmm_state;
 
 /* How the value was reached: written with it, read by the updates from the vertex. */
 typedef struct fmm_path {
-    double sigma;      /* distance at the pseudo-source */
-    uint32_t n_edges;  /* m: edges of the path that produced dist */
-    uint32_t n_rim;    /* m_h: of those, rim edges */
-    geob_id pseudo;    /* pseudo-source (march number): the vertex where the path last bent */
+    double sigma;     /* distance at the pseudo-source */
+    uint32_t n_edges; /* m: edges of the path that produced dist */
+    uint32_t n_rim;   /* m_h: of those, rim edges */
+    geob_id pseudo;   /* pseudo-source (march number): the vertex where the path last bent */
 } fmm_path;
 
 #define FMM_BY_EDGE 1u /* dist came from an edge update */
@@ -35,13 +35,13 @@ typedef struct fmm_path {
 struct geob_fmm_workspace {
     const geob_mesh *mesh; /* the mesh it was made for, and the only one it marches on */
     size_t n_verts;
-    uint32_t open;         /* stamp of this run's vertices in the heap (even); open + 1: settled */
-    const geob_id *order;  /* mesh->stencils.order and .rank */
+    uint32_t open;        /* stamp of this run's vertices in the heap (even); open + 1: settled */
+    const geob_id *order; /* mesh->stencils.order and .rank */
     const geob_id *rank;
     fmm_state *state;
     fmm_path *path;
-    index_heap heap;       /* keys are distances, ids march numbers */
-    geob_id *settled;      /* march numbers, in the order they were settled */
+    index_heap heap;  /* keys are distances, ids march numbers */
+    geob_id *settled; /* march numbers, in the order they were settled */
     size_t n_settled;
     mesh_stencils acute_only; /* built on the first run that asks for them */
 };
@@ -65,12 +65,12 @@ typedef struct fmm_corridor {
 typedef struct fmm_march {
     const mesh_stencils *stencils; /* NULL: edges only (Dijkstra) */
     geob_fmm_update update;
-    double stop_radius;            /* stop before settling a vertex farther than this */
-    const uint8_t *is_target;      /* n_verts flags (by mesh vertex, as bound), or NULL */
-    size_t n_targets;              /* stop once this many flagged vertices are settled... */
-    double radius_after_targets;   /* ...and every vertex up to this distance (0: at once) */
-    const double *bound;           /* n_verts: never settle v at bound[v] or beyond; or NULL */
-    const fmm_corridor *corridor;  /* settle only vertices it admits; or NULL */
+    double stop_radius;           /* stop before settling a vertex farther than this */
+    const uint8_t *is_target;     /* n_verts flags (by mesh vertex, as bound), or NULL */
+    size_t n_targets;             /* stop once this many flagged vertices are settled... */
+    double radius_after_targets;  /* ...and every vertex up to this distance (0: at once) */
+    const double *bound;          /* n_verts: never settle v at bound[v] or beyond; or NULL */
+    const fmm_corridor *corridor; /* settle only vertices it admits; or NULL */
 } fmm_march;
 
 /* One march from `source`. Afterwards fmm_settled_vertex() and fmm_settled_value()
@@ -134,8 +134,8 @@ static inline fmm_value fmm_settled_value(const geob_fmm_workspace *ws, size_t i
 
 /* The march description for options `o` (taken already) on `mesh`; builds the
  * acute-only stencils into ws on first use. */
-geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o,
-                          geob_fmm_workspace *ws, fmm_march *how);
+geob_status fmm_march_for(const geob_mesh *mesh, const geob_fmm_options *o, geob_fmm_workspace *ws,
+                          fmm_march *how);
 
 /* One row of geob_fmm_distance_many() from the march in ws: each target's distance
  * (INFINITY if not reached) and, if weight is not NULL, its path weight (0 if not). */

@@ -62,8 +62,10 @@ static double minimise_point(const point_problem *p, double *scratch, double *x)
     for (size_t r = 0; r < p->m; r++)
         if (p->weight[r] > 0)
             scale += p->weight[r] * p->delta[r] * p->delta[r];
-    stress_rules rules = {.rel_tol = INSERT_REL_TOL, .grad_stop = INSERT_GRAD_TOL * sqrt(scale),
-                          .max_iter = INSERT_MAX_ITER, .stage = GEOB_STAGE_QUERY,
+    stress_rules rules = {.rel_tol = INSERT_REL_TOL,
+                          .grad_stop = INSERT_GRAD_TOL * sqrt(scale),
+                          .max_iter = INSERT_MAX_ITER,
+                          .stage = GEOB_STAGE_QUERY,
                           .who = "insertion"};
     stress_outcome out;
     if (lsmds_lbfgs(point_stress, (void *)p, (size_t)p->k, &rules, scratch, x, &out) != GEOB_OK)
@@ -128,8 +130,8 @@ geob_status form_gower_prepare(const double *coords, size_t n, int k, form_gower
 
 /* Gower's point from the distances to all n samples (those with w = 0 count as well
  * where finite); false if it is not defined. */
-static bool gower_point(const form_gower *g, const double *coords, size_t n,
-                        const double *delta, double *x)
+static bool gower_point(const form_gower *g, const double *coords, size_t n, const double *delta,
+                        double *x)
 {
     int k = g->k;
     double mean_d2 = 0, rhs[FORM_MAX_DIM] = {0};
@@ -161,8 +163,12 @@ double form_insert_point(const geob_form *form, const form_gower *gower, const d
 {
     int k = form->dim;
     size_t n = form->n_samples;
-    point_problem p = {.anchors = form->coords, .ldy = (size_t)k, .delta = delta,
-                       .weight = weight, .m = n, .k = k};
+    point_problem p = {.anchors = form->coords,
+                       .ldy = (size_t)k,
+                       .delta = delta,
+                       .weight = weight,
+                       .m = n,
+                       .k = k};
     size_t nearest = n;
     for (size_t r = 0; r < n; r++)
         if (isfinite(delta[r]) && (nearest == n || delta[r] < delta[nearest]))
@@ -210,8 +216,8 @@ geob_status form_embed_vertex_range(geob_form *form, const dissim_knn *knn, size
     }
     for (size_t r = 0; r < form->n_samples; r++) {
         is_sample[form->samples[r]] = 1;
-        memcpy(form->vertex_coords + form->samples[r] * (size_t)k,
-               form->coords + r * (size_t)k, (size_t)k * sizeof(double));
+        memcpy(form->vertex_coords + form->samples[r] * (size_t)k, form->coords + r * (size_t)k,
+               (size_t)k * sizeof(double));
     }
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
     for (size_t v = first; v < end; v++) {
@@ -237,8 +243,12 @@ geob_status form_embed_vertex_range(geob_form *form, const dissim_knn *knn, size
             delta[r] = nb[r].delta;
             weight[r] = nb[r].weight;
         }
-        point_problem p = {.anchors = anchors, .ldy = (size_t)k, .delta = delta, .weight = weight,
-                           .m = (size_t)m, .k = k};
+        point_problem p = {.anchors = anchors,
+                           .ldy = (size_t)k,
+                           .delta = delta,
+                           .weight = weight,
+                           .m = (size_t)m,
+                           .k = k};
         memcpy(x, anchors, (size_t)k * sizeof(double)); /* from the nearest sample */
         minimise_point(&p, work, x);
     }

@@ -46,7 +46,7 @@ enum { FORM_OPTIONS_SIZE = 64, FORM_REPORT_SIZE = 48 };
  * none), filled (u32), 0 (u32), the reason and the first crossing (NUL-padded) */
 enum { FORM_FILL_HEAD_SIZE = 32, FORM_LOOP_SIZE = 40 + FILL_REASON_SIZE + FILL_CROSSING_SIZE };
 _Static_assert(FORM_LOOP_SIZE == 248, "a loop record's size is part of the file format: "
-               "a new size needs a new version");
+                                      "a new size needs a new version");
 
 static const geob_form_options form_defaults = {
     .struct_size = sizeof(geob_form_options),
@@ -75,15 +75,18 @@ static geob_status check_form_options(const geob_form_options *o)
 {
     if (o->n_samples == 1)
         return geob_fail(GEOB_EINVAL, "form options: n_samples = 1, must be >= 2 (or 0: no "
-                         "canonical embedding)");
+                                      "canonical embedding)");
     if (o->dim < 1 || o->dim > FORM_MAX_DIM)
-        return geob_fail(GEOB_EINVAL, "form options: dim = %d, must be 1..%d", o->dim, FORM_MAX_DIM);
+        return geob_fail(GEOB_EINVAL, "form options: dim = %d, must be 1..%d", o->dim,
+                         FORM_MAX_DIM);
     if (o->n_samples && (size_t)o->dim >= o->n_samples)
         return geob_fail(GEOB_EINVAL, "form options: dim = %d needs more than %d samples, not %zu",
                          o->dim, o->dim, o->n_samples);
     if (o->solver != GEOB_SOLVER_LBFGS && o->solver != GEOB_SOLVER_SMACOF)
-        return geob_fail(GEOB_EINVAL, "form options: solver = %d, must be GEOB_SOLVER_LBFGS or "
-                         "GEOB_SOLVER_SMACOF", (int)o->solver);
+        return geob_fail(GEOB_EINVAL,
+                         "form options: solver = %d, must be GEOB_SOLVER_LBFGS or "
+                         "GEOB_SOLVER_SMACOF",
+                         (int)o->solver);
     if (!(o->rel_tol >= 0) || !(o->grad_tol >= 0))
         return geob_fail(GEOB_EINVAL, "form options: %s = %g, must be >= 0",
                          o->rel_tol >= 0 ? "grad_tol" : "rel_tol",
@@ -97,11 +100,13 @@ static geob_status check_form_options(const geob_form_options *o)
     if (o->fill != 0 && o->fill != 1)
         return geob_fail(GEOB_EINVAL, "form options: fill = %d, must be 0 or 1", o->fill);
     if (o->geodesics != GEOB_GEODESICS_FMM && o->geodesics != GEOB_GEODESICS_EXACT)
-        return geob_fail(GEOB_EINVAL, "form options: geodesics = %d, must be GEOB_GEODESICS_FMM "
-                         "or GEOB_GEODESICS_EXACT", (int)o->geodesics);
+        return geob_fail(GEOB_EINVAL,
+                         "form options: geodesics = %d, must be GEOB_GEODESICS_FMM "
+                         "or GEOB_GEODESICS_EXACT",
+                         (int)o->geodesics);
     if (o->n_samples == 0 && !o->fill)
         return geob_fail(GEOB_EINVAL, "form options: n_samples = 0 and fill = 0: the form would "
-                         "hold nothing to estimate from");
+                                      "hold nothing to estimate from");
     return geob_check_progress_interval(o->progress_interval, "form options");
 }
 
@@ -179,7 +184,8 @@ geob_status form_take_options(const geob_mesh *mesh, const geob_form_options *op
         char need[32], limit[32];
         geob_format_bytes(need, sizeof need, planned);
         geob_format_bytes(limit, sizeof limit, o->memory_limit);
-        return geob_fail(GEOB_ELIMIT, "form: a build of %zu vertices and %zu samples plans "
+        return geob_fail(GEOB_ELIMIT,
+                         "form: a build of %zu vertices and %zu samples plans "
                          "about %s (the mesh's copy and fill, stencils, marches, nearest "
                          "samples, the store), over the limit of %s (memory_limit)",
                          mesh->n_verts, o->n_samples, need, limit);
@@ -206,7 +212,8 @@ geob_status form_build_begin(const geob_mesh *mesh, const geob_form_options *op,
     form->n_samples = n;
     form->dim = k;
     geob_stress_report_init(&form->report);
-    if ((st = mesh_copy(mesh, &form->mesh)) || (st = mesh_rim_table_build(form->mesh, &form->rim)) ||
+    if ((st = mesh_copy(mesh, &form->mesh)) ||
+        (st = mesh_rim_table_build(form->mesh, &form->rim)) ||
         (with_fill && (st = form_fill(form, &o))))
         return st;
     if (n == 0)
@@ -233,8 +240,7 @@ geob_fmm_options form_fmm_options(const geob_form_options *o)
     return fo;
 }
 
-geob_status form_build_embed(geob_form *form, const geob_form_options *o,
-                             const geob_dissim *dissim)
+geob_status form_build_embed(geob_form *form, const geob_form_options *o, const geob_dissim *dissim)
 {
     size_t n = form->n_samples;
     int k = form->dim;
@@ -294,9 +300,8 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
         goto done;
     if (form->n_samples) {
         geob_fmm_options fo = form_fmm_options(&o);
-        if ((st = dissim_create_with_knn(mesh, form->samples, form->n_samples, &fo,
-                                         o.geodesics, o.memory_limit, FORM_VERTEX_ANCHORS,
-                                         &dissim, &knn)) ||
+        if ((st = dissim_create_with_knn(mesh, form->samples, form->n_samples, &fo, o.geodesics,
+                                         o.memory_limit, FORM_VERTEX_ANCHORS, &dissim, &knn)) ||
             (st = form_build_embed(form, &o, dissim)) ||
             (st = form_embed_vertices(form, &knn, o.n_threads)))
             goto done;
@@ -347,16 +352,18 @@ geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh *mesh)
 {
     const geob_mesh *own = form->mesh;
     if (own->n_verts != mesh->n_verts || own->n_faces != mesh->n_faces)
-        return geob_fail(GEOB_EMISMATCH, "the form was built from a mesh of %zu vertices and %zu "
-                         "faces, not %zu and %zu", own->n_verts, own->n_faces, mesh->n_verts,
-                         mesh->n_faces);
+        return geob_fail(GEOB_EMISMATCH,
+                         "the form was built from a mesh of %zu vertices and %zu "
+                         "faces, not %zu and %zu",
+                         own->n_verts, own->n_faces, mesh->n_verts, mesh->n_faces);
     for (size_t i = 0; i < 3 * own->n_verts; i++)
         if (memcmp(&own->xyz[i], &mesh->xyz[i], sizeof(double)) != 0)
-            return geob_fail(GEOB_EMISMATCH, "the form's mesh differs at vertex %zu (%g %g %g "
-                             "there, %g %g %g here)", i / 3, own->xyz[i - i % 3],
-                             own->xyz[i - i % 3 + 1], own->xyz[i - i % 3 + 2],
-                             mesh->xyz[i - i % 3], mesh->xyz[i - i % 3 + 1],
-                             mesh->xyz[i - i % 3 + 2]);
+            return geob_fail(GEOB_EMISMATCH,
+                             "the form's mesh differs at vertex %zu (%g %g %g "
+                             "there, %g %g %g here)",
+                             i / 3, own->xyz[i - i % 3], own->xyz[i - i % 3 + 1],
+                             own->xyz[i - i % 3 + 2], mesh->xyz[i - i % 3],
+                             mesh->xyz[i - i % 3 + 1], mesh->xyz[i - i % 3 + 2]);
     for (size_t i = 0; i < 3 * own->n_faces; i++)
         if (own->faces[i] != mesh->faces[i])
             return geob_fail(GEOB_EMISMATCH, "the form's mesh differs at face %zu", i / 3);
@@ -364,7 +371,6 @@ geob_status geob_form_check_mesh(const geob_form *form, const geob_mesh *mesh)
 }
 
 /* ---- the file -------------------------------------------------------------------- */
-
 
 uint64_t form_file_checksum(const void *data, size_t size)
 {
@@ -422,7 +428,8 @@ static bool payload_size(uint64_t nv, uint64_t nf, uint64_t ns, uint64_t dim, ui
     if (__builtin_mul_overflow(nv, 24u, &part) || __builtin_add_overflow(total, part, &total) ||
         __builtin_mul_overflow(nf, 12u, &part) || __builtin_add_overflow(total, part, &total) ||
         __builtin_mul_overflow(ns, 4u, &part) || __builtin_add_overflow(total, part, &total) ||
-        __builtin_mul_overflow(ns, dim * 8u, &part) || __builtin_add_overflow(total, part, &total) ||
+        __builtin_mul_overflow(ns, dim * 8u, &part) ||
+        __builtin_add_overflow(total, part, &total) ||
         __builtin_mul_overflow(ns ? nv : 0, dim * 8u, &part) ||
         __builtin_add_overflow(total, part, &total) ||
         __builtin_add_overflow(total, (uint64_t)(FORM_OPTIONS_SIZE + FORM_REPORT_SIZE), &total))
@@ -462,8 +469,10 @@ typedef struct file_field {
     size_t member;
 } file_field;
 
-#define FILE_FIELD(type, name, at, bytes) \
-    {(at), (bytes), sizeof(((type *)0)->name), offsetof(type, name)}
+#define FILE_FIELD(type, name, at, bytes)                              \
+    {                                                                  \
+        (at), (bytes), sizeof(((type *)0)->name), offsetof(type, name) \
+    }
 
 /* Bytes 0..7 hold FORM_MAGIC. */
 static const file_field header_layout[] = {
@@ -507,7 +516,7 @@ static const file_field report_layout[] = {
 
 #define LAYOUT_SIZE(layout) (sizeof(layout) / sizeof(layout)[0])
 _Static_assert(sizeof(geob_solver) == 4 && sizeof(geob_geodesics) == 4 &&
-               sizeof(geob_stop_reason) == 4 && sizeof(int) == 4,
+                   sizeof(geob_stop_reason) == 4 && sizeof(int) == 4,
                "the form file's 4-byte fields are read into 4-byte members");
 
 /* The block of `size` bytes at p from the struct at s: 0 where no field lies. */
@@ -572,8 +581,10 @@ static geob_status encode_fill(const geob_form *form, unsigned char **bytes, uin
     *bytes = NULL;
     if (!fill_block_size(n_loops, n_new_verts, n_new_faces, size) || *size > SIZE_MAX ||
         !(*bytes = geob_malloc((size_t)*size)))
-        return geob_fail(GEOB_ENOMEM, "form: no memory to save the fill (%zu loops, %zu new "
-                         "vertices)", n_loops, n_new_verts);
+        return geob_fail(GEOB_ENOMEM,
+                         "form: no memory to save the fill (%zu loops, %zu new "
+                         "vertices)",
+                         n_loops, n_new_verts);
     unsigned char *q = *bytes;
     put_le(q, n_loops, 8);
     put_le(q + 8, n_new_verts, 8);
@@ -619,18 +630,20 @@ static geob_status save_form(const geob_form *form, const char *path, geob_out *
 
     unsigned char header[FORM_HEADER_SIZE];
     unsigned char options[FORM_OPTIONS_SIZE], report[FORM_REPORT_SIZE];
-    form_header hd = {.version = FORM_VERSION, .header_size = FORM_HEADER_SIZE,
-                      .payload_size = size, .n_verts = mesh->n_verts,
-                      .n_faces = mesh->n_faces, .n_samples = form->n_samples,
+    form_header hd = {.version = FORM_VERSION,
+                      .header_size = FORM_HEADER_SIZE,
+                      .payload_size = size,
+                      .n_verts = mesh->n_verts,
+                      .n_faces = mesh->n_faces,
+                      .n_samples = form->n_samples,
                       .dim = (uint32_t)form->dim};
     encode_header(header, &hd);
     encode_options(options, &form->options);
-    encode_fields(report, sizeof report, &form->report, report_layout,
-                  LAYOUT_SIZE(report_layout));
+    encode_fields(report, sizeof report, &form->report, report_layout, LAYOUT_SIZE(report_layout));
 
     /* the checksum first, by the same encoding as the file */
     uint64_t h = form_fnv1a(FORM_FNV_OFFSET, header + FORM_CHECKED_FROM,
-                       FORM_HEADER_SIZE - FORM_CHECKED_FROM);
+                            FORM_HEADER_SIZE - FORM_CHECKED_FROM);
     unsigned char b[8];
     for (size_t i = 0; i < 3 * mesh->n_verts; i++) {
         put_double(b, mesh->xyz[i]);
@@ -703,8 +716,10 @@ static geob_status decode_options(const unsigned char *p, const char *name, geob
     int no_fill = o->fill;
     o->fill = no_fill == 0 ? 1 : no_fill == 1 ? 0 : -1; /* -1: out of range, refused below */
     if (check_form_options(o)) /* prefixes the check's own message, naming the option */
-        return geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its options are out of "
-                                "range: ", name);
+        return geob_fail_prefix(GEOB_ECORRUPT,
+                                "%s: damaged form file: its options are out of "
+                                "range: ",
+                                name);
     return GEOB_OK;
 }
 
@@ -712,11 +727,14 @@ static geob_status decode_options(const unsigned char *p, const char *name, geob
  * form->mesh (version 2 on). */
 static geob_status decode_fill(const unsigned char *q, const char *name, geob_form *form)
 {
-    uint64_t n_loops = get_le(q, 8), n_new_verts = get_le(q + 8, 8), n_new_faces = get_le(q + 16, 8);
+    uint64_t n_loops = get_le(q, 8), n_new_verts = get_le(q + 8, 8),
+             n_new_faces = get_le(q + 16, 8);
     if (!form->options.fill) {
         if (n_loops || n_new_verts || n_new_faces || get_le(q + 24, 8))
-            return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: a fill stored for a form "
-                             "built without one", name);
+            return geob_fail(GEOB_ECORRUPT,
+                             "%s: damaged form file: a fill stored for a form "
+                             "built without one",
+                             name);
         return GEOB_OK;
     }
     if (get_le(q + 24, 8))
@@ -740,12 +758,14 @@ static geob_status decode_fill(const unsigned char *q, const char *name, geob_fo
         r->partner = partner == UINT64_MAX ? GEOB_FILL_NO_LOOP
                      : partner < SIZE_MAX  ? (size_t)partner
                                            : (size_t)n_loops; /* out of range either way */
-        r->filled = filled <= INT_MAX ? (int)filled : -1;     /* refused either way */
+        r->filled = filled <= INT_MAX ? (int)filled : -1;    /* refused either way */
         memcpy(r->reason, q + 40, FILL_REASON_SIZE);
         memcpy(r->crossing, q + 40 + FILL_REASON_SIZE, FILL_CROSSING_SIZE);
         if (get_le(q + 36, 4)) {
-            st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its fill's record of loop "
-                           "%llu: padding not 0", name, (unsigned long long)k);
+            st = geob_fail(GEOB_ECORRUPT,
+                           "%s: damaged form file: its fill's record of loop "
+                           "%llu: padding not 0",
+                           name, (unsigned long long)k);
             goto done;
         }
     }
@@ -773,14 +793,17 @@ static geob_status check_header(const unsigned char *p, size_t len, const char *
     if (len < 8 || memcmp(p, FORM_MAGIC, 8) != 0)
         return geob_fail(GEOB_ECORRUPT, "%s: not a geobound form file (no GEOBFORM magic)", name);
     if (len < FORM_HEADER_SIZE)
-        return geob_fail(GEOB_ECORRUPT, "%s: truncated form file: %zu bytes, the header alone "
-                         "has %d", name, len, FORM_HEADER_SIZE);
+        return geob_fail(GEOB_ECORRUPT,
+                         "%s: truncated form file: %zu bytes, the header alone "
+                         "has %d",
+                         name, len, FORM_HEADER_SIZE);
     decode_fields(p, hd, header_layout, LAYOUT_SIZE(header_layout));
     /* a newer geobound keeps the header's size; a damaged header seldom does */
     if (hd->version > FORM_VERSION && hd->header_size == FORM_HEADER_SIZE)
-        return geob_fail(GEOB_ECORRUPT, "%s: form format version %u is newer than this "
-                         "geobound's (%d); update geobound", name, (uint32_t)hd->version,
-                         FORM_VERSION);
+        return geob_fail(GEOB_ECORRUPT,
+                         "%s: form format version %u is newer than this "
+                         "geobound's (%d); update geobound",
+                         name, (uint32_t)hd->version, FORM_VERSION);
     if (hd->version == 0 || hd->header_size != FORM_HEADER_SIZE || hd->reserved != 0)
         return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: bad header", name);
     uint64_t size = hd->payload_size;
@@ -790,17 +813,19 @@ static geob_status check_header(const unsigned char *p, size_t len, const char *
     *fill_at = want; /* version 2 on: the fill block, sized by its own counts */
     if (counts_ok && hd->version >= FORM_VERSION_FILL) {
         if (len - FORM_HEADER_SIZE < want + FORM_FILL_HEAD_SIZE)
-            return geob_fail(GEOB_ECORRUPT, "%s: truncated form file: %zu bytes, ends before "
-                             "its fill at byte %llu", name, len,
-                             (unsigned long long)(FORM_HEADER_SIZE + want));
+            return geob_fail(GEOB_ECORRUPT,
+                             "%s: truncated form file: %zu bytes, ends before "
+                             "its fill at byte %llu",
+                             name, len, (unsigned long long)(FORM_HEADER_SIZE + want));
         const unsigned char *fb = p + FORM_HEADER_SIZE + *fill_at;
         uint64_t fill_size = 0;
-        counts_ok = fill_block_size(get_le(fb, 8), get_le(fb + 8, 8), get_le(fb + 16, 8),
-                                    &fill_size) &&
-                    !__builtin_add_overflow(want, fill_size, &want);
+        counts_ok =
+            fill_block_size(get_le(fb, 8), get_le(fb + 8, 8), get_le(fb + 16, 8), &fill_size) &&
+            !__builtin_add_overflow(want, fill_size, &want);
     }
     if (!counts_ok || want != size)
-        return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: counts (%llu vertices, %llu "
+        return geob_fail(GEOB_ECORRUPT,
+                         "%s: damaged form file: counts (%llu vertices, %llu "
                          "faces, %llu samples, dimension %llu) disagree with the payload size",
                          name, (unsigned long long)nv, (unsigned long long)nf,
                          (unsigned long long)ns, (unsigned long long)dim);
@@ -824,23 +849,26 @@ static geob_status decode_embedding(const unsigned char **q, const char *name, u
     for (uint64_t i = 0; i < ns; i++, *q += 4) {
         form->samples[i] = (geob_id)get_le(*q, 4);
         if (form->samples[i] >= nv)
-            return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: sample %llu is vertex %u of "
-                             "%llu", name, (unsigned long long)i, form->samples[i],
-                             (unsigned long long)nv);
+            return geob_fail(GEOB_ECORRUPT,
+                             "%s: damaged form file: sample %llu is vertex %u of "
+                             "%llu",
+                             name, (unsigned long long)i, form->samples[i], (unsigned long long)nv);
     }
     for (uint64_t i = 0; i < ns * dim; i++, *q += 8) {
         form->coords[i] = get_double(*q);
         if (!isfinite(form->coords[i]))
-            return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of sample "
-                             "%llu is not finite", name, (unsigned long long)(i % dim),
-                             (unsigned long long)(i / dim));
+            return geob_fail(GEOB_ECORRUPT,
+                             "%s: damaged form file: coordinate %llu of sample "
+                             "%llu is not finite",
+                             name, (unsigned long long)(i % dim), (unsigned long long)(i / dim));
     }
     for (uint64_t i = 0; i < (ns ? nv : 0) * dim; i++, *q += 8) {
         form->vertex_coords[i] = get_double(*q);
         if (isinf(form->vertex_coords[i]))
-            return geob_fail(GEOB_ECORRUPT, "%s: damaged form file: coordinate %llu of vertex "
-                             "%llu is infinite", name, (unsigned long long)(i % dim),
-                             (unsigned long long)(i / dim));
+            return geob_fail(GEOB_ECORRUPT,
+                             "%s: damaged form file: coordinate %llu of vertex "
+                             "%llu is infinite",
+                             name, (unsigned long long)(i % dim), (unsigned long long)(i / dim));
     }
     return GEOB_OK;
 }
@@ -878,7 +906,8 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
     if (!(form = geob_calloc(1, sizeof *form)) ||
         !(form->samples = geob_alloc_array((size_t)ns + 1, sizeof *form->samples)) ||
         !(form->coords = geob_alloc_array((size_t)ns + 1, (size_t)dim * sizeof *form->coords)) ||
-        (ns && !(form->vertex_coords = geob_alloc_array((size_t)nv + 1, (size_t)dim * sizeof(double))))) {
+        (ns &&
+         !(form->vertex_coords = geob_alloc_array((size_t)nv + 1, (size_t)dim * sizeof(double))))) {
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for the form", name);
         goto done;
     }
@@ -888,8 +917,10 @@ geob_status geob_form_load_buffer(const void *data, size_t len, const char *name
         (st = decode_options(q, name, &form->options)))
         goto done;
     if (form->options.n_samples != ns || form->options.dim != (int)dim) {
-        st = geob_fail(GEOB_ECORRUPT, "%s: damaged form file: its options disagree with its "
-                       "counts", name);
+        st = geob_fail(GEOB_ECORRUPT,
+                       "%s: damaged form file: its options disagree with its "
+                       "counts",
+                       name);
         goto done;
     }
     q += FORM_OPTIONS_SIZE;

@@ -13,7 +13,7 @@ enum { FORM_MAX_DIM = 16 };
 #define FORM_VERTEX_ANCHORS 24
 
 struct geob_form {
-    geob_mesh *mesh;           /* the form's own copy */
+    geob_mesh *mesh; /* the form's own copy */
     size_t n_samples;
     int dim;
     geob_id *samples;          /* n_samples */
@@ -22,16 +22,16 @@ struct geob_form {
                                   NULL without an embedding (n_samples = 0) */
     geob_form_options options; /* as used; progress cleared */
     geob_stress_report report;
-    mesh_rim_table rim;        /* derived from the mesh, for the rim lower bound */
-    geob_fill *fill;           /* the mesh with its holes filled, or NULL (options.fill = 0) */
+    mesh_rim_table rim; /* derived from the mesh, for the rim lower bound */
+    geob_fill *fill;    /* the mesh with its holes filled, or NULL (options.fill = 0) */
 };
 
 /* What Gower's add-a-point formula needs of the samples' coordinates. */
 typedef struct form_gower {
     int k;
-    bool usable;                                /* false: samples span fewer than k dims */
+    bool usable; /* false: samples span fewer than k dims */
     double mean[FORM_MAX_DIM];
-    double mean_norm2;                          /* mean squared norm of centred coordinates */
+    double mean_norm2;                            /* mean squared norm of centred coordinates */
     double gram_inv[FORM_MAX_DIM * FORM_MAX_DIM]; /* inverse of the centred Gram matrix */
 } form_gower;
 

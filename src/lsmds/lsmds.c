@@ -32,14 +32,14 @@ typedef struct lbfgs_run {
     void *ctx;
     size_t n_vars;
     stress_monitor monitor;
-    double *start_grad;  /* the start's gradient, handed over as the first evaluation */
-    double *last;        /* the last accepted iterate */
+    double *start_grad; /* the start's gradient, handed over as the first evaluation */
+    double *last;       /* the last accepted iterate */
     int evaluations;
-    int stopped;         /* 1: the monitor stopped libLBFGS */
+    int stopped; /* 1: the monitor stopped libLBFGS */
 } lbfgs_run;
 
-static lbfgsfloatval_t lbfgs_evaluate(void *instance, const lbfgsfloatval_t *x,
-                                      lbfgsfloatval_t *g, const int n, const lbfgsfloatval_t step)
+static lbfgsfloatval_t lbfgs_evaluate(void *instance, const lbfgsfloatval_t *x, lbfgsfloatval_t *g,
+                                      const int n, const lbfgsfloatval_t step)
 {
     (void)n, (void)step;
     lbfgs_run *run = instance;
@@ -76,8 +76,12 @@ geob_status lsmds_lbfgs(lsmds_objective f, void *ctx, size_t n_vars, const stres
         return geob_fail(GEOB_ENOMEM, "%s: no memory for 2 x %zu variables", rules->who, n_vars);
 
     geob_status st = GEOB_OK;
-    lbfgs_run run = {.f = f, .ctx = ctx, .n_vars = n_vars, .start_grad = scratch,
-                     .last = scratch + n_vars, .evaluations = 1};
+    lbfgs_run run = {.f = f,
+                     .ctx = ctx,
+                     .n_vars = n_vars,
+                     .start_grad = scratch,
+                     .last = scratch + n_vars,
+                     .evaluations = 1};
     double e0 = f(ctx, x, run.start_grad);
     *out = (stress_outcome){.evaluations = 1, .initial_stress = e0, .stress = e0};
     if (stress_monitor_start(&run.monitor, rules, e0, stress_norm(run.start_grad, n_vars))) {
@@ -88,8 +92,8 @@ geob_status lsmds_lbfgs(lsmds_objective f, void *ctx, size_t n_vars, const stres
 
     lbfgs_parameter_t param;
     lbfgs_parameter_init(&param);
-    param.epsilon = 0;       /* the gradient rule is the monitor's */
-    param.past = 0;          /* so is the decrease rule */
+    param.epsilon = 0; /* the gradient rule is the monitor's */
+    param.past = 0;    /* so is the decrease rule */
     param.max_iterations = 0;
     int ret = lbfgs(n_int, x, NULL, lbfgs_evaluate, lbfgs_progress, &run, &param);
     memcpy(x, run.last, n_vars * sizeof *x);
@@ -98,22 +102,18 @@ geob_status lsmds_lbfgs(lsmds_objective f, void *ctx, size_t n_vars, const stres
     out->evaluations = run.evaluations;
     out->stress = run.monitor.stress;
     if (run.monitor.canceled) {
-        st = geob_fail(GEOB_ECANCELED, "%s: canceled by the progress callback after %d "
-                       "iterations", rules->who, run.monitor.iter);
+        st = geob_fail(GEOB_ECANCELED,
+                       "%s: canceled by the progress callback after %d "
+                       "iterations",
+                       rules->who, run.monitor.iter);
     } else if (run.stopped) {
         out->reason = run.monitor.reason;
     } else {
         switch (ret) {
-        case LBFGS_SUCCESS:           /* libLBFGS's test with epsilon 0: gradient 0 */
-        case LBFGS_ALREADY_MINIMIZED:
-            out->reason = GEOB_STOP_GRADIENT;
-            break;
-        case LBFGS_STOP:
-            out->reason = GEOB_STOP_REL_DECREASE;
-            break;
-        case LBFGSERR_MAXIMUMITERATION:
-            out->reason = GEOB_STOP_MAX_ITER;
-            break;
+        case LBFGS_SUCCESS: /* libLBFGS's test with epsilon 0: gradient 0 */
+        case LBFGS_ALREADY_MINIMIZED: out->reason = GEOB_STOP_GRADIENT; break;
+        case LBFGS_STOP: out->reason = GEOB_STOP_REL_DECREASE; break;
+        case LBFGSERR_MAXIMUMITERATION: out->reason = GEOB_STOP_MAX_ITER; break;
         case LBFGSERR_ROUNDING_ERROR:
         case LBFGSERR_MINIMUMSTEP:
         case LBFGSERR_MAXIMUMSTEP:
@@ -146,8 +146,8 @@ static double stress_objective(void *ctx, const double *x, double *grad)
     return stress_eval(ctx, x, grad);
 }
 
-geob_status lsmds_minimize(const stress_problem *p, stress_workspace *ws,
-                           const stress_rules *rules, double *x, stress_outcome *out)
+geob_status lsmds_minimize(const stress_problem *p, stress_workspace *ws, const stress_rules *rules,
+                           double *x, stress_outcome *out)
 {
     return lsmds_lbfgs(stress_objective, ws, p->n * (size_t)p->k, rules, NULL, x, out);
 }

@@ -30,7 +30,7 @@ geob_status lsmds_lbfgs(lsmds_objective f, void *ctx, size_t n_vars, const stres
 
 /* The stress of p minimised by lsmds_lbfgs, evaluating with ws (made for p), from x
  * (n by k, in place). Statuses as lsmds_lbfgs. */
-geob_status lsmds_minimize(const stress_problem *p, stress_workspace *ws,
-                           const stress_rules *rules, double *x, stress_outcome *out);
+geob_status lsmds_minimize(const stress_problem *p, stress_workspace *ws, const stress_rules *rules,
+                           double *x, stress_outcome *out);
 
 #endif

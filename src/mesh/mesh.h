@@ -42,19 +42,19 @@ typedef struct mesh_problems {
 } mesh_problems;
 
 typedef struct mesh_data {
-    const char *name;       /* file name for messages; not owned */
+    const char *name; /* file name for messages; not owned */
     mesh_loc_kind loc_kind;
-    int index_base;         /* how the input numbers vertices in messages: 0, or 1 (OBJ) */
+    int index_base; /* how the input numbers vertices in messages: 0, or 1 (OBJ) */
     size_t n_verts, cap_verts;
-    double *xyz;            /* n_verts by 3 */
-    uint64_t *vert_loc;     /* n_verts locations */
-    size_t n_polygons;      /* polygons seen, including those left out */
+    double *xyz;        /* n_verts by 3 */
+    uint64_t *vert_loc; /* n_verts locations */
+    size_t n_polygons;  /* polygons seen, including those left out */
     size_t n_tris, cap_tris;
-    int64_t *tris;          /* n_tris by 3 vertex indices as read (0-based, unchecked) */
-    geob_id *faces;         /* or n_tris by 3 as ids, taken over (mesh_data_take_arrays) */
-    size_t *tri_polygon;    /* polygon each triangle came from */
-    uint64_t *tri_loc;      /* location of that polygon */
-    int64_t *polygon;       /* the polygon a reader is reading (mesh_data_polygon_room) */
+    int64_t *tris;       /* n_tris by 3 vertex indices as read (0-based, unchecked) */
+    geob_id *faces;      /* or n_tris by 3 as ids, taken over (mesh_data_take_arrays) */
+    size_t *tri_polygon; /* polygon each triangle came from */
+    uint64_t *tri_loc;   /* location of that polygon */
+    int64_t *polygon;    /* the polygon a reader is reading (mesh_data_polygon_room) */
     size_t cap_polygon;
     mesh_problems problems;
 } mesh_data;
@@ -191,17 +191,18 @@ typedef struct mesh_chart {
 typedef struct mesh_stencils {
     size_t n_verts;
     size_t n_stencils;
-    geob_id *order;          /* n_verts: the mesh vertex of each march number */
-    geob_id *rank;           /* n_verts: the march number of each mesh vertex */
-    size_t *nbr_start;       /* n_verts + 1: one-rings, as mesh->nbr, with lengths */
+    geob_id *order;    /* n_verts: the mesh vertex of each march number */
+    geob_id *rank;     /* n_verts: the march number of each mesh vertex */
+    size_t *nbr_start; /* n_verts + 1: one-rings, as mesh->nbr, with lengths */
     mesh_arc *nbr;
-    uint8_t *can_bend;       /* n_verts: as mesh->can_bend */
-    size_t *trigger_start;   /* n_verts + 1: the list of v is [trigger_start[v], trigger_start[v+1]) */
-    mesh_trigger *trigger;   /* these three: one entry per filing */
-    uint8_t *trigger_flags;  /* STENCIL_* of the stencil, and STENCIL_SELF_B */
+    uint8_t *can_bend; /* n_verts: as mesh->can_bend */
+    size_t
+        *trigger_start; /* n_verts + 1: the list of v is [trigger_start[v], trigger_start[v+1]) */
+    mesh_trigger *trigger;  /* these three: one entry per filing */
+    uint8_t *trigger_flags; /* STENCIL_* of the stencil, and STENCIL_SELF_B */
     mesh_chart *chart;
-    size_t n_obtuse;         /* obtuse corners met */
-    size_t n_split;          /* of those, split by unfolding */
+    size_t n_obtuse; /* obtuse corners met */
+    size_t n_split;  /* of those, split by unfolding */
 } mesh_stencils;
 
 /* Build stencils: with `unfold`, obtuse corners are split by unfolding neighbouring
@@ -221,8 +222,8 @@ typedef uint32_t mesh_offset;
 struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies each */
     char *name;
     size_t n_verts, n_faces;
-    double *xyz;           /* n_verts by 3 */
-    geob_id *faces;        /* n_faces by 3 */
+    double *xyz;    /* n_verts by 3 */
+    geob_id *faces; /* n_faces by 3 */
 
     /* edges, sorted by (lower id, higher id) */
     size_t n_edges;
@@ -257,13 +258,13 @@ struct geob_mesh { /* every pointer is an array of its own: mesh_copy() copies e
      * paths run straight through vertices (Mitchell, Mount & Papadimitriou 1987). */
     uint8_t *can_bend;
     size_t n_rim_loops;
-    size_t *loop_start;     /* n_rim_loops + 1 offsets into loop_verts */
+    size_t *loop_start; /* n_rim_loops + 1 offsets into loop_verts */
     geob_id *loop_verts;
-    double *loop_length;    /* n_rim_loops */
-    uint8_t *loop_closed;   /* n_rim_loops */
+    double *loop_length;  /* n_rim_loops */
+    uint8_t *loop_closed; /* n_rim_loops */
 
     size_t n_components;
-    geob_id *component;     /* n_verts */
+    geob_id *component; /* n_verts */
 
     size_t n_nonmanifold_edges, n_nonmanifold_vertices;
     double mean_edge_length;
@@ -335,10 +336,10 @@ geob_status mesh_stencils_ready(const geob_mesh *mesh);
 typedef struct mesh_locations {
     const char *name;
     mesh_loc_kind kind;
-    const uint64_t *vert_loc;    /* n_verts, or NULL */
-    const uint64_t *face_loc;    /* n_faces, or NULL */
-    const size_t *face_input;    /* n_faces: the face's number in the input, or NULL */
-    int index_base;              /* vertices are named id + index_base */
+    const uint64_t *vert_loc; /* n_verts, or NULL */
+    const uint64_t *face_loc; /* n_faces, or NULL */
+    const size_t *face_input; /* n_faces: the face's number in the input, or NULL */
+    int index_base;           /* vertices are named id + index_base */
 } mesh_locations;
 
 /* "face 12" when the input numbered it as the mesh does, else "face 12 (mesh face 10)". */
@@ -353,10 +354,10 @@ geob_status mesh_topology_build(geob_mesh *mesh, const mesh_locations *where,
 /* The rim edges and the Euclidean distances between every two of them, for the rim
  * lower bound of queries. */
 typedef struct mesh_rim_table {
-    size_t n;        /* rim edges */
-    geob_id *ends;   /* n by 2 vertices */
-    double *len;     /* n lengths */
-    float *gap;      /* n by n distances rounded down, or NULL when too large to store */
+    size_t n;      /* rim edges */
+    geob_id *ends; /* n by 2 vertices */
+    double *len;   /* n lengths */
+    float *gap;    /* n by n distances rounded down, or NULL when too large to store */
 } mesh_rim_table;
 
 geob_status mesh_rim_table_build(const geob_mesh *mesh, mesh_rim_table *table);

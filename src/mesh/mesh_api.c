@@ -30,8 +30,10 @@ static geob_status take_mesh_options(const geob_mesh_options *user, geob_mesh_op
     if (st)
         return st;
     if (o->format < GEOB_FORMAT_AUTO || o->format > GEOB_FORMAT_STL)
-        return geob_fail(GEOB_EINVAL, "mesh options: format = %d, must be one of "
-                         "GEOB_FORMAT_AUTO, _PLY, _OFF, _OBJ, _STL", (int)o->format);
+        return geob_fail(GEOB_EINVAL,
+                         "mesh options: format = %d, must be one of "
+                         "GEOB_FORMAT_AUTO, _PLY, _OFF, _OBJ, _STL",
+                         (int)o->format);
     return GEOB_OK;
 }
 
@@ -54,7 +56,8 @@ static geob_mesh_format sniff_format(const char *buf, size_t len, uint64_t file_
     }
     /* OBJ has no magic: take a file with a "v " line near its start for one. */
     for (size_t k = i; k + 1 < len && k < 65536; k++)
-        if ((k == 0 || buf[k - 1] == '\n') && buf[k] == 'v' && (buf[k + 1] == ' ' || buf[k + 1] == '\t'))
+        if ((k == 0 || buf[k - 1] == '\n') && buf[k] == 'v' &&
+            (buf[k + 1] == ' ' || buf[k + 1] == '\t'))
             return GEOB_FORMAT_OBJ;
     return GEOB_FORMAT_AUTO;
 }
@@ -81,15 +84,16 @@ enum { HEAD_BYTES = 4096 };
 /* Whether a file's first bytes can start `format`: PLY starts with its magic line;
  * ASCII OFF and OBJ are text, so a NUL byte in their first bytes means binary data
  * (the parsers say the same of the whole file, later and slower). */
-static geob_status check_head(const char *head, size_t n, const char *path,
-                              geob_mesh_format format)
+static geob_status check_head(const char *head, size_t n, const char *path, geob_mesh_format format)
 {
     const char *nul = memchr(head, '\0', n);
     switch (format) {
     case GEOB_FORMAT_PLY:
         if (n < 4 || memcmp(head, "ply", 3) != 0 || (head[3] != '\n' && head[3] != '\r'))
-            return geob_fail(GEOB_EPARSE, "%s: not a PLY file (it does not start with the line "
-                             "'ply')", path);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: not a PLY file (it does not start with the line "
+                             "'ply')",
+                             path);
         return GEOB_OK;
     case GEOB_FORMAT_OFF:
     case GEOB_FORMAT_OBJ:
@@ -97,8 +101,7 @@ static geob_status check_head(const char *head, size_t n, const char *path,
             return geob_fail(GEOB_EPARSE, "%s: byte %zu: a NUL byte: binary data, not an %s file",
                              path, (size_t)(nul - head), format == GEOB_FORMAT_OFF ? "OFF" : "OBJ");
         return GEOB_OK;
-    default:
-        return GEOB_OK;
+    default: return GEOB_OK;
     }
 }
 
@@ -128,8 +131,10 @@ static geob_status parse_buffer(const char *buf, size_t len, const char *name,
         st = mesh_parse_stl(buf, len, &md);
         break;
     default:
-        return geob_fail(GEOB_EPARSE, "%s: not a PLY, OFF, OBJ or STL file (unknown extension, "
-                         "and the content starts with none of their headers)", name);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: not a PLY, OFF, OBJ or STL file (unknown extension, "
+                         "and the content starts with none of their headers)",
+                         name);
     }
     if (st) {
         mesh_data_release(&md);
@@ -176,13 +181,14 @@ geob_status geob_mesh_read(const char *path, const geob_mesh_options *options, g
     geob_mesh_format format = o.format;
     if (format == GEOB_FORMAT_AUTO)
         format = format_from_extension(path);
-    if (format == GEOB_FORMAT_AUTO && (format = sniff_format(head, n_head, file_size)) ==
-                                          GEOB_FORMAT_AUTO)
-        return geob_fail(GEOB_EPARSE, "%s: not a PLY, OFF, OBJ or STL file (unknown extension, "
-                         "and the content starts with none of their headers)", path);
+    if (format == GEOB_FORMAT_AUTO &&
+        (format = sniff_format(head, n_head, file_size)) == GEOB_FORMAT_AUTO)
+        return geob_fail(GEOB_EPARSE,
+                         "%s: not a PLY, OFF, OBJ or STL file (unknown extension, "
+                         "and the content starts with none of their headers)",
+                         path);
     if ((st = check_head(head, n_head, path, format)) ||
-        (format == GEOB_FORMAT_STL &&
-         (st = mesh_stl_check_size(head, n_head, file_size, path))))
+        (format == GEOB_FORMAT_STL && (st = mesh_stl_check_size(head, n_head, file_size, path))))
         return st;
     void *buf = NULL;
     size_t size = 0;
@@ -204,9 +210,10 @@ geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,
         return geob_fail(GEOB_EINVAL, "geob_mesh_create: %s is NULL with a count of %zu",
                          n_verts && !xyz ? "xyz" : "faces", n_verts && !xyz ? n_verts : n_faces);
     if (n_verts >= GEOB_NONE || n_faces > GEOB_MAX_FACES)
-        return geob_fail(GEOB_EINVAL, "geob_mesh_create: %zu vertices and %zu faces; geobound "
-                         "takes fewer than %u vertices and at most %zu faces", n_verts,
-                         n_faces, GEOB_NONE, GEOB_MAX_FACES);
+        return geob_fail(GEOB_EINVAL,
+                         "geob_mesh_create: %zu vertices and %zu faces; geobound "
+                         "takes fewer than %u vertices and at most %zu faces",
+                         n_verts, n_faces, GEOB_NONE, GEOB_MAX_FACES);
     geob_mesh_options o;
     geob_status st = take_mesh_options(options, &o);
     if (st)
@@ -216,8 +223,10 @@ geob_status geob_mesh_create(size_t n_verts, const double *xyz, size_t n_faces,
     if (!own_xyz || !own_faces) {
         geob_free(own_xyz);
         geob_free(own_faces);
-        return geob_fail(GEOB_ENOMEM, "geob_mesh_create: no memory for %zu vertices and %zu "
-                         "faces", n_verts, n_faces);
+        return geob_fail(GEOB_ENOMEM,
+                         "geob_mesh_create: no memory for %zu vertices and %zu "
+                         "faces",
+                         n_verts, n_faces);
     }
     if (n_verts)
         memcpy(own_xyz, xyz, 3 * n_verts * sizeof *own_xyz);
@@ -253,8 +262,8 @@ static bool copy_problems(const mesh_problems *src, mesh_problems *out)
     if (!out->recorded)
         out->n_recorded = out->cap_recorded = 0;
     for (size_t k = 0; out->recorded && k < src->n_recorded; k++)
-        if (src->recorded[k].message && !(out->recorded[k].message =
-                                              geob_strdup(src->recorded[k].message))) {
+        if (src->recorded[k].message &&
+            !(out->recorded[k].message = geob_strdup(src->recorded[k].message))) {
             for (size_t j = k; j < src->n_recorded; j++)
                 out->recorded[j].message = NULL; /* not this copy's to free */
             ok = false;
@@ -380,7 +389,10 @@ size_t geob_mesh_n_rim_edges(const geob_mesh *mesh) { return mesh->n_rim_edges; 
 size_t geob_mesh_n_rim_loops(const geob_mesh *mesh) { return mesh->n_rim_loops; }
 size_t geob_mesh_n_components(const geob_mesh *mesh) { return mesh->n_components; }
 size_t geob_mesh_n_nonmanifold_edges(const geob_mesh *mesh) { return mesh->n_nonmanifold_edges; }
-size_t geob_mesh_n_nonmanifold_vertices(const geob_mesh *mesh) { return mesh->n_nonmanifold_vertices; }
+size_t geob_mesh_n_nonmanifold_vertices(const geob_mesh *mesh)
+{
+    return mesh->n_nonmanifold_vertices;
+}
 double geob_mesh_mean_edge_length(const geob_mesh *mesh) { return mesh->mean_edge_length; }
 const double *geob_mesh_coords(const geob_mesh *mesh) { return mesh->xyz; }
 const geob_id *geob_mesh_faces(const geob_mesh *mesh) { return mesh->faces; }
@@ -397,8 +409,10 @@ geob_status geob_mesh_rim_loop(const geob_mesh *mesh, size_t loop, geob_rim_loop
         return geob_fail(GEOB_EINVAL, "rim loop %zu of %zu", loop, mesh->n_rim_loops);
     size_t n = mesh->loop_start[loop + 1] - mesh->loop_start[loop];
     int closed = mesh->loop_closed[loop];
-    *out = (geob_rim_loop){.verts = mesh->loop_verts + mesh->loop_start[loop], .n_verts = n,
-                           .n_edges = closed ? n : n - 1, .length = mesh->loop_length[loop],
+    *out = (geob_rim_loop){.verts = mesh->loop_verts + mesh->loop_start[loop],
+                           .n_verts = n,
+                           .n_edges = closed ? n : n - 1,
+                           .length = mesh->loop_length[loop],
                            .closed = closed};
     return GEOB_OK;
 }
@@ -441,7 +455,10 @@ geob_status geob_mesh_problem(const geob_mesh *mesh, size_t index, geob_problem 
         return geob_fail(GEOB_EINVAL, "problem %zu of %zu recorded", index,
                          mesh->problems.n_recorded);
     const mesh_problem *p = &mesh->problems.recorded[index];
-    *problem = (geob_problem){.kind = p->kind, .is_error = p->is_error, .element = p->element,
-                              .other = p->other, .message = p->message};
+    *problem = (geob_problem){.kind = p->kind,
+                              .is_error = p->is_error,
+                              .element = p->element,
+                              .other = p->other,
+                              .message = p->message};
     return GEOB_OK;
 }

@@ -78,7 +78,8 @@ static geob_status grow_verts(mesh_data *md, size_t want, bool exact)
     if (xyz)
         md->xyz = xyz;
     uint64_t *loc = xyz && md->loc_kind != MESH_LOC_NONE
-                        ? geob_realloc_array(md->vert_loc, cap, sizeof *loc) : NULL;
+                        ? geob_realloc_array(md->vert_loc, cap, sizeof *loc)
+                        : NULL;
     if (loc)
         md->vert_loc = loc;
     if (!xyz || (!loc && md->loc_kind != MESH_LOC_NONE))
@@ -102,7 +103,8 @@ static geob_status grow_tris(mesh_data *md, size_t want, bool exact)
     if (poly)
         md->tri_polygon = poly;
     uint64_t *loc = poly && md->loc_kind != MESH_LOC_NONE
-                        ? geob_realloc_array(md->tri_loc, cap, sizeof *loc) : NULL;
+                        ? geob_realloc_array(md->tri_loc, cap, sizeof *loc)
+                        : NULL;
     if (loc)
         md->tri_loc = loc;
     if (!tris || !poly || (!loc && md->loc_kind != MESH_LOC_NONE))
@@ -161,9 +163,7 @@ void mesh_loc_format(char *buf, size_t size, const char *name, mesh_loc_kind kin
     case MESH_LOC_BYTE:
         snprintf(buf, size, "%s: byte %llu: ", name, (unsigned long long)loc);
         break;
-    default:
-        snprintf(buf, size, "%s: ", name);
-        break;
+    default: snprintf(buf, size, "%s: ", name); break;
     }
 }
 
@@ -195,8 +195,11 @@ void mesh_problems_add(mesh_problems *p, geob_problem_kind kind, int is_error, g
         p->out_of_memory = true;
         return;
     }
-    p->recorded[p->n_recorded++] = (mesh_problem){
-        .kind = kind, .is_error = is_error, .element = element, .other = other, .message = message};
+    p->recorded[p->n_recorded++] = (mesh_problem){.kind = kind,
+                                                  .is_error = is_error,
+                                                  .element = element,
+                                                  .other = other,
+                                                  .message = message};
 }
 
 geob_status mesh_data_add_polygon(mesh_data *md, size_t n, const int64_t *idx, uint64_t loc)
@@ -206,8 +209,8 @@ geob_status mesh_data_add_polygon(mesh_data *md, size_t n, const int64_t *idx, u
         char where[256];
         mesh_loc_format(where, sizeof where, md->name, md->loc_kind, loc);
         mesh_problems_add(&md->problems, GEOB_PROBLEM_SHORT_FACE, 1, GEOB_NONE, GEOB_NONE,
-                          "%sface %zu has %zu vertices; a face needs at least 3 (left out)",
-                          where, polygon, n);
+                          "%sface %zu has %zu vertices; a face needs at least 3 (left out)", where,
+                          polygon, n);
         return GEOB_OK;
     }
     geob_status st = grow_tris(md, md->n_tris + (n - 2), false);
@@ -293,10 +296,11 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
             int64_t rep = v[0] == v[1] || v[0] == v[2] ? v[0] : v[1];
             mesh_loc_format(where, sizeof where, md->name, md->loc_kind, triangle_loc(md, t));
             mesh_problems_add(&md->problems, GEOB_PROBLEM_REPEATED_VERTEX, 1, (geob_id)face,
-                              (geob_id)rep, "%sface %zu uses vertex %lld twice (%lld %lld %lld; "
-                              "left out)", where, face, (long long)rep + base,
-                              (long long)v[0] + base, (long long)v[1] + base,
-                              (long long)v[2] + base);
+                              (geob_id)rep,
+                              "%sface %zu uses vertex %lld twice (%lld %lld %lld; "
+                              "left out)",
+                              where, face, (long long)rep + base, (long long)v[0] + base,
+                              (long long)v[1] + base, (long long)v[2] + base);
             ok = false;
         }
         if (!ok)
@@ -319,8 +323,8 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
     md->cap_tris = 0;
     if (!ok_memory) {
         geob_free(tri_loc);
-        return geob_fail(GEOB_ENOMEM, "%s: no memory for the input numbers of %zu faces",
-                         md->name, n);
+        return geob_fail(GEOB_ENOMEM, "%s: no memory for the input numbers of %zu faces", md->name,
+                         n);
     }
     *tri_loc_out = tri_loc;
     *tri_polygon_out = tri_polygon;
@@ -340,8 +344,9 @@ static void check_coordinates(mesh_data *md)
         if (finite) /* past the limit: lengths' fourth powers would overflow */
             mesh_problems_add(&md->problems, GEOB_PROBLEM_NONFINITE, 1, (geob_id)v, GEOB_NONE,
                               "%svertex %lld has a coordinate beyond %g (%g %g %g): too large "
-                              "for its geometry to be computed; scale the mesh down", where,
-                              (long long)v + md->index_base, GEOB_COORD_LIMIT, p[0], p[1], p[2]);
+                              "for its geometry to be computed; scale the mesh down",
+                              where, (long long)v + md->index_base, GEOB_COORD_LIMIT, p[0], p[1],
+                              p[2]);
         else
             mesh_problems_add(&md->problems, GEOB_PROBLEM_NONFINITE, 1, (geob_id)v, GEOB_NONE,
                               "%svertex %lld has a non-finite coordinate (%g %g %g)", where,
@@ -406,7 +411,8 @@ static void check_degenerate(mesh_data *md, const geob_mesh *mesh, const mesh_lo
 {
     for (size_t f = 0; f < mesh->n_faces; f++) {
         const geob_id *v = mesh->faces + 3 * f;
-        const double *p = mesh->xyz + 3 * v[0], *q = mesh->xyz + 3 * v[1], *r = mesh->xyz + 3 * v[2];
+        const double *p = mesh->xyz + 3 * v[0], *q = mesh->xyz + 3 * v[1],
+                     *r = mesh->xyz + 3 * v[2];
         bool finite = true;
         for (int k = 0; k < 3; k++)
             finite = finite && isfinite(p[k]) && isfinite(q[k]) && isfinite(r[k]);
@@ -442,16 +448,18 @@ static void check_degenerate(mesh_data *md, const geob_mesh *mesh, const mesh_lo
                     snprintf(shape, sizeof shape, "a needle: vertices %lld and %lld coincide",
                              a + base, b + base);
                 else
-                    geob_snprintf_c(shape, sizeof shape, "a needle: vertices %lld and %lld are "
-                                    "%.3g apart", a + base, b + base, sqrt(shortest2));
+                    geob_snprintf_c(shape, sizeof shape,
+                                    "a needle: vertices %lld and %lld are "
+                                    "%.3g apart",
+                                    a + base, b + base, sqrt(shortest2));
             } else {
                 int far = longest2 == l3 ? 0 : longest2 == l2 ? 1 : 2; /* across the longest */
                 snprintf(shape, sizeof shape, "a cap: vertex %lld lies on the edge %lld-%lld",
                          v[far] + base, v[(far + 1) % 3] + base, v[(far + 2) % 3] + base);
             }
-            mesh_problems_add(&md->problems, GEOB_PROBLEM_DEGENERATE_FACE, 0, (geob_id)f,
-                              GEOB_NONE, "%s%s (%lld %lld %lld) has zero area: %s", where, face,
-                              v[0] + base, v[1] + base, v[2] + base, shape);
+            mesh_problems_add(&md->problems, GEOB_PROBLEM_DEGENERATE_FACE, 0, (geob_id)f, GEOB_NONE,
+                              "%s%s (%lld %lld %lld) has zero area: %s", where, face, v[0] + base,
+                              v[1] + base, v[2] + base, shape);
         }
     }
 }
@@ -482,8 +490,8 @@ geob_status mesh_require_valid(const geob_mesh *mesh, const char *stage)
     const char *first = p->n_recorded && p->recorded[0].is_error ? p->recorded[0].message : "";
     if (p->n_errors == 1)
         return geob_fail(GEOB_EMESH, "%s: the mesh has an error: %s", stage, first);
-    return geob_fail(GEOB_EMESH, "%s: the mesh has %zu errors; the first: %s", stage,
-                     p->n_errors, first);
+    return geob_fail(GEOB_EMESH, "%s: the mesh has %zu errors; the first: %s", stage, p->n_errors,
+                     first);
 }
 
 geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_mesh **out)
@@ -495,9 +503,10 @@ geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_me
     *out = NULL;
 
     if (md->n_verts >= GEOB_NONE || md->n_tris > GEOB_MAX_FACES) {
-        st = geob_fail(GEOB_ELIMIT, "%s: %zu vertices and %zu triangles; geobound takes fewer "
-                       "than %u vertices and at most %zu triangles", md->name, md->n_verts,
-                       md->n_tris, GEOB_NONE, GEOB_MAX_FACES);
+        st = geob_fail(GEOB_ELIMIT,
+                       "%s: %zu vertices and %zu triangles; geobound takes fewer "
+                       "than %u vertices and at most %zu triangles",
+                       md->name, md->n_verts, md->n_tris, GEOB_NONE, GEOB_MAX_FACES);
         goto done;
     }
     if (!(mesh = geob_calloc(1, sizeof *mesh)) || !(mesh->name = geob_strdup(md->name)) ||
@@ -525,9 +534,12 @@ geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_me
         st = geob_fail(GEOB_ENOMEM, "%s: no memory for the mesh", md->name);
         goto done;
     }
-    const mesh_locations where = {.name = md->name, .kind = md->loc_kind,
-                                  .vert_loc = md->vert_loc, .face_loc = tri_loc,
-                                  .face_input = tri_polygon, .index_base = md->index_base};
+    const mesh_locations where = {.name = md->name,
+                                  .kind = md->loc_kind,
+                                  .vert_loc = md->vert_loc,
+                                  .face_loc = tri_loc,
+                                  .face_input = tri_polygon,
+                                  .index_base = md->index_base};
     check_degenerate(md, mesh, &where);
 
     mesh->problems = md->problems; /* topology adds its own problems here */

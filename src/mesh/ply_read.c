@@ -45,11 +45,11 @@ static const struct {
     const char *name;
     ply_type type;
 } ply_type_names[] = {
-    {"char", PLY_INT8},     {"uchar", PLY_UINT8},    {"short", PLY_INT16},
-    {"ushort", PLY_UINT16}, {"int", PLY_INT32},      {"uint", PLY_UINT32},
-    {"float", PLY_FLOAT32}, {"double", PLY_FLOAT64}, {"int8", PLY_INT8},
-    {"uint8", PLY_UINT8},   {"int16", PLY_INT16},    {"uint16", PLY_UINT16},
-    {"int32", PLY_INT32},   {"uint32", PLY_UINT32},  {"float32", PLY_FLOAT32},
+    {"char", PLY_INT8},       {"uchar", PLY_UINT8},    {"short", PLY_INT16},
+    {"ushort", PLY_UINT16},   {"int", PLY_INT32},      {"uint", PLY_UINT32},
+    {"float", PLY_FLOAT32},   {"double", PLY_FLOAT64}, {"int8", PLY_INT8},
+    {"uint8", PLY_UINT8},     {"int16", PLY_INT16},    {"uint16", PLY_UINT16},
+    {"int32", PLY_INT32},     {"uint32", PLY_UINT32},  {"float32", PLY_FLOAT32},
     {"float64", PLY_FLOAT64},
 };
 
@@ -78,16 +78,16 @@ typedef struct ply_element {
     ply_kind kind;
     size_t count;
     size_t first_prop, n_props;
-    size_t line;         /* of its header line */
-    unsigned roles;      /* bit per ply_role found */
-    size_t fixed_size;   /* binary bytes of the scalars and list counts */
+    size_t line;       /* of its header line */
+    unsigned roles;    /* bit per ply_role found */
+    size_t fixed_size; /* binary bytes of the scalars and list counts */
     bool has_list;
 } ply_element;
 
 typedef struct ply_reader {
     const char *buf;
-    size_t len, pos;     /* pos: the next byte to read */
-    size_t line;         /* lines read so far (the current line's number) */
+    size_t len, pos; /* pos: the next byte to read */
+    size_t line;     /* lines read so far (the current line's number) */
     mesh_data *md;
     ply_format format;
     ply_element *elems;
@@ -183,14 +183,19 @@ static geob_status ply_add_element(ply_reader *r, mesh_token name, size_t count)
     }
     ply_kind kind = mesh_token_is(name, "vertex") ? PLY_ELEMENT_VERTEX
                     : mesh_token_is(name, "face") ? PLY_ELEMENT_FACE
-                                                 : PLY_ELEMENT_OTHER;
+                                                  : PLY_ELEMENT_OTHER;
     for (size_t k = 0; k < r->n_elems && kind != PLY_ELEMENT_OTHER; k++)
         if (r->elems[k].kind == kind)
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: a second '%.*s' element (the first is "
-                             "on line %zu)", r->md->name, r->line, mesh_token_width(name), name.s,
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: a second '%.*s' element (the first is "
+                             "on line %zu)",
+                             r->md->name, r->line, mesh_token_width(name), name.s,
                              r->elems[k].line);
-    r->elems[r->n_elems++] = (ply_element){
-        .name = name, .kind = kind, .count = count, .first_prop = r->n_props, .line = r->line};
+    r->elems[r->n_elems++] = (ply_element){.name = name,
+                                           .kind = kind,
+                                           .count = count,
+                                           .first_prop = r->n_props,
+                                           .line = r->line};
     return GEOB_OK;
 }
 
@@ -208,22 +213,25 @@ static geob_status ply_assign_role(ply_reader *r, ply_element *e, ply_property *
                 continue;
             ply_role role = (ply_role)(PLY_ROLE_X + k);
             if (p->is_list)
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex property %s is a list; x, y "
-                                 "and z must be single numbers", name, r->line, axes[k]);
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: line %zu: vertex property %s is a list; x, y "
+                                 "and z must be single numbers",
+                                 name, r->line, axes[k]);
             if (e->roles & (1u << role))
                 return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex property %s appears twice",
                                  name, r->line, axes[k]);
             p->role = role;
         }
-    } else if (e->kind == PLY_ELEMENT_FACE &&
-               (mesh_token_is(p->name, "vertex_indices") || mesh_token_is(p->name, "vertex_index"))) {
+    } else if (e->kind == PLY_ELEMENT_FACE && (mesh_token_is(p->name, "vertex_indices") ||
+                                               mesh_token_is(p->name, "vertex_index"))) {
         if (!p->is_list)
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: face property %.*s is not a list",
-                             name, r->line, mesh_token_width(p->name), p->name.s);
-        if (!ply_type_is_integer(p->type))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: face property %.*s is a list of "
-                             "floating-point numbers; vertex indices must be integers", name,
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: face property %.*s is not a list", name,
                              r->line, mesh_token_width(p->name), p->name.s);
+        if (!ply_type_is_integer(p->type))
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: face property %.*s is a list of "
+                             "floating-point numbers; vertex indices must be integers",
+                             name, r->line, mesh_token_width(p->name), p->name.s);
         if (!(e->roles & (1u << PLY_ROLE_INDICES)))
             p->role = PLY_ROLE_INDICES; /* a second index list is skipped */
     }
@@ -235,12 +243,12 @@ static geob_status ply_add_property(ply_reader *r, const mesh_token *tok, size_t
 {
     const char *name = r->md->name;
     if (r->n_elems == 0)
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: a property before any element", name,
-                         r->line);
+        return geob_fail(GEOB_EPARSE, "%s: line %zu: a property before any element", name, r->line);
     ply_property p = {0};
     bool list = n_tok >= 2 && mesh_token_is(tok[1], "list");
     if (list ? n_tok != 5 : n_tok != 3)
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: malformed property line; expected "
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line %zu: malformed property line; expected "
                          "'property TYPE NAME' or 'property list COUNTTYPE ITEMTYPE NAME'",
                          name, r->line);
     const mesh_token *type_tok = list ? &tok[3] : &tok[1];
@@ -248,8 +256,10 @@ static geob_status ply_add_property(ply_reader *r, const mesh_token *tok, size_t
         return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown PLY type '%.*s'", name, r->line,
                          mesh_token_width(tok[2]), tok[2].s);
     if (list && !ply_type_is_integer(p.count_type))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: list count type '%.*s' is not an "
-                         "integer type", name, r->line, mesh_token_width(tok[2]), tok[2].s);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line %zu: list count type '%.*s' is not an "
+                         "integer type",
+                         name, r->line, mesh_token_width(tok[2]), tok[2].s);
     if (!ply_lookup_type(*type_tok, &p.type))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown PLY type '%.*s'", name, r->line,
                          mesh_token_width(*type_tok), type_tok->s);
@@ -284,7 +294,8 @@ static geob_status ply_set_format(ply_reader *r, const mesh_token *tok, size_t n
     if (*has_format)
         return geob_fail(GEOB_EPARSE, "%s: line %zu: a second format line", name, r->line);
     if (n_tok != 3)
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: malformed format line; expected "
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line %zu: malformed format line; expected "
                          "'format ascii 1.0' (or binary_little_endian, binary_big_endian)",
                          name, r->line);
     if (mesh_token_is(tok[1], "ascii"))
@@ -294,12 +305,13 @@ static geob_status ply_set_format(ply_reader *r, const mesh_token *tok, size_t n
     else if (mesh_token_is(tok[1], "binary_big_endian"))
         r->format = PLY_BINARY_BE;
     else
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown PLY format '%.*s' (ascii, "
-                         "binary_little_endian or binary_big_endian)", name, r->line,
-                         mesh_token_width(tok[1]), tok[1].s);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line %zu: unknown PLY format '%.*s' (ascii, "
+                         "binary_little_endian or binary_big_endian)",
+                         name, r->line, mesh_token_width(tok[1]), tok[1].s);
     if (!mesh_token_is(tok[2], "1.0") && !mesh_token_is(tok[2], "1"))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: PLY version '%.*s'; only 1.0 is known",
-                         name, r->line, mesh_token_width(tok[2]), tok[2].s);
+        return geob_fail(GEOB_EPARSE, "%s: line %zu: PLY version '%.*s'; only 1.0 is known", name,
+                         r->line, mesh_token_width(tok[2]), tok[2].s);
     *has_format = true;
     return GEOB_OK;
 }
@@ -311,8 +323,10 @@ static geob_status ply_read_header(ply_reader *r)
     const char *s, *e;
     mesh_token tok[6];
     if (!ply_next_line(r, &s, &e) || ply_split(s, e, tok, 6) != 1 || !mesh_token_is(tok[0], "ply"))
-        return geob_fail(GEOB_EPARSE, "%s: line 1: not a PLY file (the first line must be "
-                         "'ply')", name);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line 1: not a PLY file (the first line must be "
+                         "'ply')",
+                         name);
     bool has_format = false;
     for (;;) {
         if (!ply_next_line(r, &s, &e))
@@ -329,38 +343,42 @@ static geob_status ply_read_header(ply_reader *r)
         } else if (mesh_token_is(tok[0], "element")) {
             size_t count;
             if (n_tok != 3)
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: malformed element line; expected "
-                                 "'element NAME COUNT'", name, r->line);
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: line %zu: malformed element line; expected "
+                                 "'element NAME COUNT'",
+                                 name, r->line);
             if (!ply_parse_count(tok[2], &count))
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: element count '%.*s' is not a "
-                                 "non-negative integer", name, r->line, mesh_token_width(tok[2]),
-                                 tok[2].s);
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: line %zu: element count '%.*s' is not a "
+                                 "non-negative integer",
+                                 name, r->line, mesh_token_width(tok[2]), tok[2].s);
             st = ply_add_element(r, tok[1], count);
         } else if (mesh_token_is(tok[0], "property")) {
             st = ply_add_property(r, tok, n_tok); /* reads tok[] only if n_tok is 3 or 5 */
         } else if (mesh_token_is(tok[0], "end_header")) {
             if (n_tok != 1)
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: extra text after end_header",
-                                 name, r->line);
+                return geob_fail(GEOB_EPARSE, "%s: line %zu: extra text after end_header", name,
+                                 r->line);
             break;
         } else {
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown header line '%.*s'", name,
-                             r->line, mesh_token_width(tok[0]), tok[0].s);
+            return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown header line '%.*s'", name, r->line,
+                             mesh_token_width(tok[0]), tok[0].s);
         }
         if (st)
             return st;
     }
     if (!has_format)
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: no format line in the header", name,
-                         r->line);
+        return geob_fail(GEOB_EPARSE, "%s: line %zu: no format line in the header", name, r->line);
     const ply_element *vertex = NULL;
     for (size_t k = 0; k < r->n_elems; k++) {
         const ply_element *el = &r->elems[k];
         if (el->kind == PLY_ELEMENT_VERTEX)
             vertex = el;
         if (el->kind == PLY_ELEMENT_FACE && !(el->roles & (1u << PLY_ROLE_INDICES)))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: the face element has no "
-                             "vertex_indices (or vertex_index) list", name, el->line);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: the face element has no "
+                             "vertex_indices (or vertex_index) list",
+                             name, el->line);
     }
     if (!vertex)
         return geob_fail(GEOB_EPARSE, "%s: line %zu: the header has no vertex element", name,
@@ -387,36 +405,46 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
     for (size_t k = 0; k < el->n_props; k++) {
         const ply_property *p = &r->props[el->first_prop + k];
         if (!mesh_next_token(&s, e, &t))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: the line ends before "
-                             "property %.*s", name, r->line, mesh_token_width(word), word.s, rec,
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: %.*s %zu: the line ends before "
+                             "property %.*s",
+                             name, r->line, mesh_token_width(word), word.s, rec,
                              mesh_token_width(p->name), p->name.s);
         if (!p->is_list) {
             double v;
             if (!mesh_token_double(t, &v))
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: '%.*s' is not a number "
-                                 "(property %.*s)", name, r->line, mesh_token_width(word), word.s,
-                                 rec, mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: line %zu: %.*s %zu: '%.*s' is not a number "
+                                 "(property %.*s)",
+                                 name, r->line, mesh_token_width(word), word.s, rec,
+                                 mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
             if (p->role >= PLY_ROLE_X && p->role <= PLY_ROLE_Z)
                 xyz[p->role - PLY_ROLE_X] = v;
             continue;
         }
         int64_t count;
         if (!mesh_token_integer(t, &count) || count < 0)
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: list count '%.*s' of %.*s is "
-                             "not a non-negative integer", name, r->line, mesh_token_width(word),
-                             word.s, rec, mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: %.*s %zu: list count '%.*s' of %.*s is "
+                             "not a non-negative integer",
+                             name, r->line, mesh_token_width(word), word.s, rec,
+                             mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
         for (int64_t i = 0; i < count; i++) {
             if (!mesh_next_token(&s, e, &t))
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: list %.*s says %lld "
-                                 "items but the line ends after %lld", name, r->line,
-                                 mesh_token_width(word), word.s, rec, mesh_token_width(p->name), p->name.s,
-                                 (long long)count, (long long)i);
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: line %zu: %.*s %zu: list %.*s says %lld "
+                                 "items but the line ends after %lld",
+                                 name, r->line, mesh_token_width(word), word.s, rec,
+                                 mesh_token_width(p->name), p->name.s, (long long)count,
+                                 (long long)i);
             if (p->role == PLY_ROLE_INDICES) {
                 int64_t v;
                 if (!mesh_token_integer(t, &v))
-                    return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: vertex index '%.*s' "
-                                     "is not an integer", name, r->line, mesh_token_width(word),
-                                     word.s, rec, mesh_token_width(t), t.s);
+                    return geob_fail(GEOB_EPARSE,
+                                     "%s: line %zu: %.*s %zu: vertex index '%.*s' "
+                                     "is not an integer",
+                                     name, r->line, mesh_token_width(word), word.s, rec,
+                                     mesh_token_width(t), t.s);
                 geob_status st = mesh_data_polygon_room(r->md, n_idx + 1);
                 if (st)
                     return st;
@@ -424,17 +452,21 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
             } else {
                 double v;
                 if (!mesh_token_double(t, &v))
-                    return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: '%.*s' is not a "
-                                     "number (list %.*s)", name, r->line, mesh_token_width(word),
-                                     word.s, rec, mesh_token_width(t), t.s, mesh_token_width(p->name),
+                    return geob_fail(GEOB_EPARSE,
+                                     "%s: line %zu: %.*s %zu: '%.*s' is not a "
+                                     "number (list %.*s)",
+                                     name, r->line, mesh_token_width(word), word.s, rec,
+                                     mesh_token_width(t), t.s, mesh_token_width(p->name),
                                      p->name.s);
             }
         }
     }
     if (mesh_next_token(&s, e, &t))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: %.*s %zu: extra text '%.*s' after its last "
-                         "property", name, r->line, mesh_token_width(word), word.s, rec,
-                         mesh_token_width(t), t.s);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line %zu: %.*s %zu: extra text '%.*s' after its last "
+                         "property",
+                         name, r->line, mesh_token_width(word), word.s, rec, mesh_token_width(t),
+                         t.s);
     if (el->kind == PLY_ELEMENT_VERTEX)
         return mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
     if (el->kind == PLY_ELEMENT_FACE)
@@ -480,8 +512,10 @@ static geob_status ply_read_ascii(ply_reader *r)
             if (!ply_next_data_line(r, &s, &e)) {
                 char what[64];
                 ply_name_records(el, what, sizeof what);
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: expected %zu %s, the file ends "
-                                 "after %zu", name, r->line, el->count, what, rec);
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: line %zu: expected %zu %s, the file ends "
+                                 "after %zu",
+                                 name, r->line, el->count, what, rec);
             }
             geob_status st = ply_read_ascii_record(r, el, rec, s, e);
             if (st)
@@ -489,8 +523,10 @@ static geob_status ply_read_ascii(ply_reader *r)
         }
     }
     if (ply_next_data_line(r, &s, &e))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: data after the last element; the "
-                         "header's counts do not match the data", name, r->line);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line %zu: data after the last element; the "
+                         "header's counts do not match the data",
+                         name, r->line);
     return GEOB_OK;
 }
 
@@ -563,8 +599,10 @@ static geob_status ply_walk_binary(ply_reader *r, const ply_element *el, size_t 
             size_t size = ply_type_size[p->is_list ? p->count_type : p->type];
             if (r->len - pos < size) {
                 ply_name_records(el, what, sizeof what);
-                return geob_fail(GEOB_EPARSE, "%s: byte %zu: expected %zu %s, the file ends "
-                                 "after %zu", name, start, el->count, what, rec);
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: byte %zu: expected %zu %s, the file ends "
+                                 "after %zu",
+                                 name, start, el->count, what, rec);
             }
             if (!p->is_list) {
                 pos += size;
@@ -573,18 +611,21 @@ static geob_status ply_walk_binary(ply_reader *r, const ply_element *el, size_t 
             int64_t count = ply_load_integer(buf + pos, p->count_type, big);
             pos += size;
             if (count < 0)
-                return geob_fail(GEOB_EPARSE, "%s: byte %zu: %.*s %zu: list %.*s has a "
-                                 "negative count (%lld)", name, start, mesh_token_width(el->name),
-                                 el->name.s, rec, mesh_token_width(p->name), p->name.s,
-                                 (long long)count);
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: byte %zu: %.*s %zu: list %.*s has a "
+                                 "negative count (%lld)",
+                                 name, start, mesh_token_width(el->name), el->name.s, rec,
+                                 mesh_token_width(p->name), p->name.s, (long long)count);
             size_t item = ply_type_size[p->type];
             if ((uint64_t)count > (r->len - pos) / item) {
                 ply_name_records(el, what, sizeof what);
-                return geob_fail(GEOB_EPARSE, "%s: byte %zu: expected %zu %s, the file ends "
+                return geob_fail(GEOB_EPARSE,
+                                 "%s: byte %zu: expected %zu %s, the file ends "
                                  "inside %.*s %zu (its list %.*s says %lld items; %zu bytes "
-                                 "are left)", name, start, el->count, what,
-                                 mesh_token_width(el->name), el->name.s, rec, mesh_token_width(p->name),
-                                 p->name.s, (long long)count, r->len - pos);
+                                 "are left)",
+                                 name, start, el->count, what, mesh_token_width(el->name),
+                                 el->name.s, rec, mesh_token_width(p->name), p->name.s,
+                                 (long long)count, r->len - pos);
             }
             pos += (size_t)count * item;
             if (p->role == PLY_ROLE_INDICES && count > 2)
@@ -661,9 +702,10 @@ static geob_status ply_read_binary(ply_reader *r)
             return st;
     }
     if (r->pos < r->len)
-        return geob_fail(GEOB_EPARSE, "%s: byte %zu: %zu bytes after the last element; the "
-                         "header's counts do not match the data", r->md->name, r->pos,
-                         r->len - r->pos);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: byte %zu: %zu bytes after the last element; the "
+                         "header's counts do not match the data",
+                         r->md->name, r->pos, r->len - r->pos);
     return GEOB_OK;
 }
 

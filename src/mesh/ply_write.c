@@ -41,18 +41,24 @@ static geob_status ply_check_scalar_name(const geob_ply_options *o, size_t k)
         bool ok = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') ||
                   (*c >= '0' && *c <= '9') || *c == '_';
         if (!ok)
-            return geob_fail(GEOB_EINVAL, "ply options: scalar_names[%zu] = \"%.64s\" has a "
-                             "character outside [A-Za-z0-9_]", k, name);
+            return geob_fail(GEOB_EINVAL,
+                             "ply options: scalar_names[%zu] = \"%.64s\" has a "
+                             "character outside [A-Za-z0-9_]",
+                             k, name);
     }
     static const char *const reserved[] = {"x", "y", "z", "red", "green", "blue"};
     for (size_t r = 0; r < sizeof reserved / sizeof *reserved; r++)
         if (strcmp(name, reserved[r]) == 0)
-            return geob_fail(GEOB_EINVAL, "ply options: scalar_names[%zu] = \"%s\" is taken "
-                             "(x y z red green blue are written by geobound)", k, name);
+            return geob_fail(GEOB_EINVAL,
+                             "ply options: scalar_names[%zu] = \"%s\" is taken "
+                             "(x y z red green blue are written by geobound)",
+                             k, name);
     for (size_t j = 0; j < k; j++)
         if (strcmp(name, o->scalar_names[j]) == 0)
-            return geob_fail(GEOB_EINVAL, "ply options: scalar_names[%zu] = \"%.64s\" repeats "
-                             "scalar_names[%zu]", k, name, j);
+            return geob_fail(GEOB_EINVAL,
+                             "ply options: scalar_names[%zu] = \"%.64s\" repeats "
+                             "scalar_names[%zu]",
+                             k, name, j);
     return GEOB_OK;
 }
 
@@ -74,7 +80,7 @@ static geob_status ply_check_options(const geob_ply_options *o, size_t n_verts)
     }
     if (o->comment && strpbrk(o->comment, "\r\n"))
         return geob_fail(GEOB_EINVAL, "ply options: comment has a line break; it must be one "
-                         "line");
+                                      "line");
     return GEOB_OK;
 }
 
@@ -86,8 +92,10 @@ static void ply_write_header(geob_out *out, const geob_mesh *mesh, const geob_pl
         geob_out_bytes(out, o->comment, strlen(o->comment)); /* any length */
         geob_out_printf(out, "\n");
     }
-    geob_out_printf(out, "element vertex %zu\nproperty double x\nproperty double y\n"
-                    "property double z\n", mesh->n_verts);
+    geob_out_printf(out,
+                    "element vertex %zu\nproperty double x\nproperty double y\n"
+                    "property double z\n",
+                    mesh->n_verts);
     for (size_t k = 0; k < o->n_scalars; k++) {
         geob_out_printf(out, "property double ");
         geob_out_bytes(out, o->scalar_names[k], strlen(o->scalar_names[k]));

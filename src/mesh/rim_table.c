@@ -106,7 +106,8 @@ geob_status mesh_rim_table_build(const geob_mesh *mesh, mesh_rim_table *out)
         for (size_t e = 0; e < n; e++) {
             t.gap[e * n + e] = 0;
             for (size_t f = e + 1; f < n; f++)
-                t.gap[e * n + f] = t.gap[f * n + e] = float_below(rim_edge_distance(mesh, &t, e, f));
+                t.gap[e * n + f] = t.gap[f * n + e] =
+                    float_below(rim_edge_distance(mesh, &t, e, f));
         }
     }
     *out = t;

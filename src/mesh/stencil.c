@@ -56,8 +56,12 @@ static mesh_stencil make_stencil(geob_id first, vec2 p, geob_id second, vec2 q, 
      * or wider; 78 degrees leaves margin for fronts one edge from their source */
     if (dot2(p, q) < 0.2 * norm2(p) * norm2(q))
         flags |= STENCIL_WIDE;
-    return (mesh_stencil){.a = first, .b = second, .flags = flags,
-                          .cx = dot2(c, u), .cy = -fabs(cross2(u, c)), .len = len,
+    return (mesh_stencil){.a = first,
+                          .b = second,
+                          .flags = flags,
+                          .cx = dot2(c, u),
+                          .cy = -fabs(cross2(u, c)),
+                          .len = len,
                           .half_inv_len = 0.5 / len};
 }
 
@@ -90,8 +94,8 @@ static geob_id unfold_corner(const geob_mesh *mesh, geob_id f, geob_id c, geob_i
         geob_id e = face_edge_between(mesh, face, p, q);
         if (e == GEOB_NONE || mesh->edge_n_faces[e] != 2)
             return GEOB_NONE;
-        geob_id g = mesh->edge_faces[2 * e] == face ? mesh->edge_faces[2 * e + 1]
-                                                    : mesh->edge_faces[2 * e];
+        geob_id g =
+            mesh->edge_faces[2 * e] == face ? mesh->edge_faces[2 * e + 1] : mesh->edge_faces[2 * e];
         const geob_id *t = mesh->faces + 3 * g;
         geob_id r = t[0] != p && t[0] != q ? t[0] : t[1] != p && t[1] != q ? t[1] : t[2];
         if (r == c)
@@ -169,8 +173,7 @@ static geob_status number_vertices(const geob_mesh *mesh, mesh_stencils *s)
     s->nbr = geob_alloc_array(mesh->nbr_start[n] + 1, sizeof *s->nbr);
     s->can_bend = geob_alloc_array(n + 1, sizeof *s->can_bend);
     if (!key || !s->order || !s->rank || !s->nbr_start || !s->nbr || !s->can_bend) {
-        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the fast-marching vertex order",
-                       mesh->name);
+        st = geob_fail(GEOB_ENOMEM, "%s: no memory for the fast-marching vertex order", mesh->name);
         goto done;
     }
     double lo[3] = {INFINITY, INFINITY, INFINITY}, extent = 0;
@@ -200,7 +203,8 @@ static geob_status number_vertices(const geob_mesh *mesh, mesh_stencils *s)
         geob_id v = s->order[i];
         size_t at = s->nbr_start[i];
         for (size_t k = mesh->nbr_start[v]; k < mesh->nbr_start[v + 1]; k++)
-            s->nbr[at++] = (mesh_arc){.v = s->rank[mesh->nbr[k]], .rim = mesh_nbr_is_rim(mesh, k),
+            s->nbr[at++] = (mesh_arc){.v = s->rank[mesh->nbr[k]],
+                                      .rim = mesh_nbr_is_rim(mesh, k),
                                       .length = mesh_nbr_length(mesh, v, k)};
         s->nbr_start[i + 1] = at;
         s->can_bend[i] = mesh->can_bend[v];
@@ -242,8 +246,8 @@ geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencil
             double twice_area = sqrt(cx * cx + cy * cy + cz * cz);
             if (!(twice_area > 1e-12 * fmax(la, lb) * fmax(la, lb)))
                 continue; /* degenerate: crossed along its edges only */
-            vec2 pa = {la, 0}, pb = {(ea[0] * eb[0] + ea[1] * eb[1] + ea[2] * eb[2]) / la,
-                                     twice_area / la};
+            vec2 pa = {la, 0},
+                 pb = {(ea[0] * eb[0] + ea[1] * eb[1] + ea[2] * eb[2]) / la, twice_area / la};
             uint32_t rim_a = mesh->edge_n_faces[mesh->face_edges[3 * f + k]] == 1;
             uint32_t rim_b = mesh->edge_n_faces[mesh->face_edges[3 * f + (k + 2) % 3]] == 1;
             uint32_t flags_a = STENCIL_EDGE_A | (rim_a ? STENCIL_RIM_A : 0);
@@ -251,9 +255,8 @@ geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencil
             bool obtuse = pb.x < 0;
             s.n_obtuse += obtuse;
             vec2 pd;
-            geob_id d = obtuse && unfold
-                            ? unfold_corner(mesh, (geob_id)f, c, a, pa, b, pb, &pd)
-                            : GEOB_NONE;
+            geob_id d = obtuse && unfold ? unfold_corner(mesh, (geob_id)f, c, a, pa, b, pb, &pd)
+                                         : GEOB_NONE;
             if (d != GEOB_NONE) {
                 s.n_split++;
                 owner[count] = c;
@@ -293,7 +296,9 @@ geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencil
     for (size_t i = 0; i < count; i++) {
         const mesh_stencil *t = &tmp[i];
         geob_id a = s.rank[t->a], b = s.rank[t->b], w = s.rank[owner[i]];
-        mesh_chart chart = {.cx = t->cx, .cy = t->cy, .len = t->len,
+        mesh_chart chart = {.cx = t->cx,
+                            .cy = t->cy,
+                            .len = t->len,
                             .half_inv_len = t->half_inv_len};
         size_t under_a = fill[a]++, under_b = fill[b]++;
         s.trigger[under_a] = (mesh_trigger){.other = b, .w = w};

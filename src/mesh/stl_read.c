@@ -170,8 +170,10 @@ static geob_status text_expect(stl_text *r, const char *word, size_t facet, size
 {
     mesh_token t;
     if (!text_token(r, &t))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: the file ends inside facet %zu (begun at "
-                         "line %zu), before '%s'", r->md->name, r->line, facet, facet_line, word);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line %zu: the file ends inside facet %zu (begun at "
+                         "line %zu), before '%s'",
+                         r->md->name, r->line, facet, facet_line, word);
     if (!text_word(t, word))
         return geob_fail(GEOB_EPARSE, "%s: line %zu: facet %zu: expected '%s', found '%.*s'",
                          r->md->name, r->line, facet, word, mesh_token_width(t), t.s);
@@ -186,8 +188,10 @@ static geob_status text_numbers(stl_text *r, const char *what, size_t facet, siz
     for (int k = 0; k < 3; k++) {
         mesh_token t;
         if (!text_token(r, &t))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: the file ends inside facet %zu (begun "
-                             "at line %zu), in a %s", r->md->name, r->line, facet, facet_line, what);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: the file ends inside facet %zu (begun "
+                             "at line %zu), in a %s",
+                             r->md->name, r->line, facet, facet_line, what);
         if (!mesh_token_double(t, &out[k]))
             return geob_fail(GEOB_EPARSE, "%s: line %zu: facet %zu: %s %s '%.*s' is not a number",
                              r->md->name, r->line, facet, what, axes[k], mesh_token_width(t), t.s);
@@ -211,14 +215,17 @@ static geob_status text_facet(stl_text *r, size_t facet)
     for (;;) {
         mesh_token t;
         if (!text_token(r, &t))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: the file ends inside facet %zu (begun "
-                             "at line %zu), before 'endloop'", md->name, r->line, facet, facet_line);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: the file ends inside facet %zu (begun "
+                             "at line %zu), before 'endloop'",
+                             md->name, r->line, facet, facet_line);
         if (text_word(t, "endloop"))
             break;
         if (!text_word(t, "vertex"))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: facet %zu: expected 'vertex' or "
-                             "'endloop', found '%.*s'", md->name, r->line, facet,
-                             mesh_token_width(t), t.s);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: facet %zu: expected 'vertex' or "
+                             "'endloop', found '%.*s'",
+                             md->name, r->line, facet, mesh_token_width(t), t.s);
         size_t vertex_line = r->line;
         int64_t id;
         if ((st = text_numbers(r, "vertex", facet, facet_line, xyz)) ||
@@ -238,14 +245,18 @@ static geob_status stl_parse_text(const char *buf, size_t len, mesh_data *md, st
     mesh_token t;
     geob_status st;
     if (!text_token(&r, &t) || !text_word(t, "solid"))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: not an ASCII STL file (it does not start "
-                         "with 'solid')", md->name, r.line);
+        return geob_fail(GEOB_EPARSE,
+                         "%s: line %zu: not an ASCII STL file (it does not start "
+                         "with 'solid')",
+                         md->name, r.line);
     size_t solid_line = r.line, facet = 0;
     text_skip_line(&r);
     for (;;) {
         if (!text_token(&r, &t))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: the file ends inside the solid begun at "
-                             "line %zu: no 'endsolid' (truncated?)", md->name, r.line, solid_line);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: the file ends inside the solid begun at "
+                             "line %zu: no 'endsolid' (truncated?)",
+                             md->name, r.line, solid_line);
         if (text_word(t, "facet")) {
             if ((st = text_facet(&r, facet)))
                 return st;
@@ -253,14 +264,18 @@ static geob_status stl_parse_text(const char *buf, size_t len, mesh_data *md, st
             continue;
         }
         if (!text_word(t, "endsolid"))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: expected 'facet' or 'endsolid', found "
-                             "'%.*s'", md->name, r.line, mesh_token_width(t), t.s);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: expected 'facet' or 'endsolid', found "
+                             "'%.*s'",
+                             md->name, r.line, mesh_token_width(t), t.s);
         text_skip_line(&r);
         if (!text_token(&r, &t))
             return GEOB_OK;
         if (!text_word(t, "solid"))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: '%.*s' after 'endsolid'; only another "
-                             "'solid' may follow", md->name, r.line, mesh_token_width(t), t.s);
+            return geob_fail(GEOB_EPARSE,
+                             "%s: line %zu: '%.*s' after 'endsolid'; only another "
+                             "'solid' may follow",
+                             md->name, r.line, mesh_token_width(t), t.s);
         solid_line = r.line;
         text_skip_line(&r);
     }
@@ -287,23 +302,28 @@ geob_status mesh_stl_check_size(const void *head, size_t n_head, uint64_t file_s
     if (mesh_stl_starts_ascii((const char *)head, n_head))
         return GEOB_OK;
     if (n_head < STL_HEADER + 4 || file_size < STL_HEADER + 4)
-        return geob_fail(GEOB_EPARSE, "%s: %llu bytes: too short for binary STL (an 80-byte "
+        return geob_fail(GEOB_EPARSE,
+                         "%s: %llu bytes: too short for binary STL (an 80-byte "
                          "header and a triangle count) and not ASCII STL (no 'solid' at the "
-                         "start)", name, (unsigned long long)file_size);
+                         "start)",
+                         name, (unsigned long long)file_size);
     uint32_t count = load_le32((const unsigned char *)head + STL_HEADER);
     uint64_t want = STL_HEADER + 4 + (uint64_t)STL_RECORD * count;
     if (file_size < want)
-        return geob_fail(GEOB_EPARSE, "%s: byte %llu: the file ends inside triangle %llu: the "
+        return geob_fail(GEOB_EPARSE,
+                         "%s: byte %llu: the file ends inside triangle %llu: the "
                          "count at byte 80 says %u triangles, %llu bytes, and the file has %llu "
-                         "(truncated, or not binary STL)", name, (unsigned long long)file_size,
+                         "(truncated, or not binary STL)",
+                         name, (unsigned long long)file_size,
                          (unsigned long long)((file_size - STL_HEADER - 4) / STL_RECORD), count,
                          (unsigned long long)want, (unsigned long long)file_size);
     if (file_size > want)
-        return geob_fail(GEOB_EPARSE, "%s: byte %llu: %llu bytes after the last of the %u "
+        return geob_fail(GEOB_EPARSE,
+                         "%s: byte %llu: %llu bytes after the last of the %u "
                          "triangles that the count at byte 80 says (84 + 50 x %u = %llu bytes; "
-                         "the file has %llu): a wrong count, or not binary STL", name,
-                         (unsigned long long)want, (unsigned long long)(file_size - want), count,
-                         count, (unsigned long long)want, (unsigned long long)file_size);
+                         "the file has %llu): a wrong count, or not binary STL",
+                         name, (unsigned long long)want, (unsigned long long)(file_size - want),
+                         count, count, (unsigned long long)want, (unsigned long long)file_size);
     return GEOB_OK;
 }
 

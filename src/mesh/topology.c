@@ -77,8 +77,8 @@ static void where_face(char *buf, size_t size, const mesh_locations *w, geob_id 
 
 /* The faces of each slot (a vertex) that items (faces' corners) name, in increasing
  * face order: counted, summed, then filled. */
-static void fill_incidence(const geob_id *item, size_t n_items, size_t n_slots,
-                           mesh_offset *start, geob_id *face)
+static void fill_incidence(const geob_id *item, size_t n_items, size_t n_slots, mesh_offset *start,
+                           geob_id *face)
 {
     for (size_t k = 0; k < 3 * n_items; k++)
         start[item[k] + 1]++;
@@ -166,8 +166,7 @@ static bool resize_edges(geob_mesh *mesh, size_t cap)
 }
 
 /* Edges from the incidences, with their faces; face_edges; edge problems. */
-static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where,
-                               bool allow_nonmanifold)
+static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where, bool allow_nonmanifold)
 {
     geob_status st = GEOB_OK;
     size_t n = mesh->n_verts, nf = mesh->n_faces, ne = 0;
@@ -231,8 +230,8 @@ static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where,
                 mesh_problems_add(&mesh->problems, GEOB_PROBLEM_NONMANIFOLD_EDGE,
                                   !allow_nonmanifold, (geob_id)u, uses[a].other,
                                   "%sedge %lld-%lld has %zu faces (%s, %s, %s%s); an edge may "
-                                  "have at most 2", at, eu, ev, b - a, f1, f2, f3,
-                                  b - a > 3 ? ", ..." : "");
+                                  "have at most 2",
+                                  at, eu, ev, b - a, f1, f2, f3, b - a > 3 ? ", ..." : "");
             } else if (b - a == 2 && uses[a].forward == uses[a + 1].forward) {
                 where_face(at, sizeof at, where, uses[a + 1].face);
                 mesh_face_label(f1, sizeof f1, where, uses[a].face);

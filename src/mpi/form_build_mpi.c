@@ -66,8 +66,7 @@ static void bcast_bytes(void *data, size_t n, MPI_Comm comm)
 {
     char *p = data;
     for (size_t done = 0; done < n; done += MPI_CHUNK)
-        MPI_Bcast(p + done, (int)(n - done < MPI_CHUNK ? n - done : MPI_CHUNK), MPI_BYTE, 0,
-                  comm);
+        MPI_Bcast(p + done, (int)(n - done < MPI_CHUNK ? n - done : MPI_CHUNK), MPI_BYTE, 0, comm);
 }
 
 /* GEOB_EMISMATCH unless every rank has the same mesh and the same options. */
@@ -95,7 +94,7 @@ static geob_status check_same(const geob_mesh *mesh, const geob_form_options *o,
     MPI_Allreduce(&mine, &high, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, comm);
     if (low != high)
         return geob_fail(GEOB_EMISMATCH, "form (MPI): the ranks were given different meshes or "
-                         "options (every rank must build the same form)");
+                                         "options (every rank must build the same form)");
     return GEOB_OK;
 }
 
@@ -108,7 +107,8 @@ static geob_status gather_rows(dissim_rows *rows, const dissim_share *share, MPI
     dissim_neighbor *nb = NULL;
     geob_status st = GEOB_OK;
     if (share->part == 0 && share->n_parts > 1 &&
-        (!(count = geob_alloc_array(nv + 1, 1)) || !(nb = geob_alloc_array(nv * k + 1, sizeof *nb))))
+        (!(count = geob_alloc_array(nv + 1, 1)) ||
+         !(nb = geob_alloc_array(nv * k + 1, sizeof *nb))))
         st = geob_fail(GEOB_ENOMEM, "form (MPI): no memory for the other ranks' nearest samples");
     /* known to all before any row is sent, so that no rank waits on a message */
     if ((st = agree(st, comm, share->part)))
@@ -163,8 +163,8 @@ static geob_status place_vertices(geob_form *form, dissim_knn *knn, const geob_f
     bcast_bytes(knn->nb, nv * (size_t)knn->k * sizeof *knn->nb, comm);
     size_t first, end;
     vertex_range(nv, rank, n_ranks, &first, &end);
-    geob_status st = agree(form_embed_vertex_range(form, knn, first, end, o->n_threads), comm,
-                           rank);
+    geob_status st =
+        agree(form_embed_vertex_range(form, knn, first, end, o->n_threads), comm, rank);
     if (st)
         return st;
     for (int r = 1; r < n_ranks; r++) {
@@ -193,7 +193,7 @@ geob_status geob_form_build_mpi(const geob_mesh *mesh, const geob_form_options *
         *out = NULL;
     geob_status st = out ? form_take_options(mesh, options, &o)
                          : geob_fail(GEOB_EINVAL, "geob_form_build_mpi: form (the output) is "
-                                     "NULL");
+                                                  "NULL");
     if ((st = agree(st, comm, rank)) || (st = check_same(mesh, &o, comm)))
         return st;
     geob_blas_bound blas; /* n_threads bounds OpenBLAS too, on every rank */
@@ -204,9 +204,8 @@ geob_status geob_form_build_mpi(const geob_mesh *mesh, const geob_form_options *
     if (form->n_samples) {
         geob_fmm_options fo = form_fmm_options(&o);
         dissim_share share = {rank, n_ranks};
-        if ((st = agree(dissim_create_share(mesh, form->samples, form->n_samples, &fo,
-                                            o.geodesics, o.memory_limit, FORM_VERTEX_ANCHORS,
-                                            &share, &rows),
+        if ((st = agree(dissim_create_share(mesh, form->samples, form->n_samples, &fo, o.geodesics,
+                                            o.memory_limit, FORM_VERTEX_ANCHORS, &share, &rows),
                         comm, rank)) ||
             (st = agree(gather_rows(&rows, &share, comm), comm, rank)))
             goto done;

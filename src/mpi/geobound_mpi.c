@@ -198,8 +198,7 @@ static int mpi_batch(int argc, char **argv, MPI_Comm comm)
             cli_error(CLI_FAILED, "batch: no memory for %zu scans", n_scans);
             MPI_Abort(comm, BATCH_ERROR);
         }
-        tally t = {.a = &a, .scans = scans, .rows = rows, .n_scans = n_scans,
-                   .n_ranks = n_ranks};
+        tally t = {.a = &a, .scans = scans, .rows = rows, .n_scans = n_scans, .n_ranks = n_ranks};
         double t0 = MPI_Wtime();
         deal(&t, order, comm);
         if (batch_signal_arrived())
@@ -207,8 +206,8 @@ static int mpi_batch(int argc, char **argv, MPI_Comm comm)
         if (t.summary_failed) {
             code = BATCH_ERROR;
         } else {
-            cli_note("%s: %zu scans on %d ranks, %zu failed, %.1f s; %s/summary.tsv\n",
-                     a.manifest, n_scans, n_ranks, t.n_failed, MPI_Wtime() - t0, a.dir);
+            cli_note("%s: %zu scans on %d ranks, %zu failed, %.1f s; %s/summary.tsv\n", a.manifest,
+                     n_scans, n_ranks, t.n_failed, MPI_Wtime() - t0, a.dir);
             code = batch_exit_status(t.n_failed);
         }
         free(order);
@@ -236,8 +235,9 @@ static int mpi_build(int argc, char **argv, MPI_Comm comm)
     const char *out_path = cli_output_path(a.out_arg), *mesh_path = cli_output_path(a.embedded_arg);
     geob_mesh *mesh = NULL;
     geob_form *form = NULL;
-    int ok = rank != 0 || (cli_check_output(out_path, "build") &&
-                           cli_check_output(mesh_path, "build")), all_ok;
+    int ok = rank != 0 ||
+             (cli_check_output(out_path, "build") && cli_check_output(mesh_path, "build")),
+        all_ok;
     MPI_Allreduce(&ok, &all_ok, 1, MPI_INT, MPI_MIN, comm);
     if (!all_ok)
         return CLI_FAILED;
@@ -250,8 +250,8 @@ static int mpi_build(int argc, char **argv, MPI_Comm comm)
     if (rank == 0) {
         a.fo.progress = cli_progress_report;
         a.fo.progress_user = &bar;
-        cli_note("%s: %zu vertices; building a form of %zu samples in R^%d on %d ranks\n",
-                 a.path, geob_mesh_n_verts(mesh), a.fo.n_samples, a.fo.dim, n_ranks);
+        cli_note("%s: %zu vertices; building a form of %zu samples in R^%d on %d ranks\n", a.path,
+                 geob_mesh_n_verts(mesh), a.fo.n_samples, a.fo.dim, n_ranks);
     } else {
         a.fo.progress = cli_stop_requested; /* a signal still stops the build here */
     }
@@ -285,18 +285,19 @@ done:
 
 static void usage(FILE *f)
 {
-    fprintf(f, "geobound_mpi %s: geobound's batch across the ranks of an MPI job\n"
-               "\n"
-               "usage:\n"
-               "  mpirun -np R geobound_mpi batch MANIFEST -o DIR [OPTIONS]\n"
-               "      the scans of MANIFEST dealt out to the ranks, largest first; the\n"
-               "      outputs, summary and exit status of `geobound batch` (its options:\n"
-               "      geobound help batch)\n"
-               "  mpirun -np R geobound_mpi build MESH -o FORM [OPTIONS]\n"
-               "      one form built by all ranks together: the file `geobound build`\n"
-               "      writes with the same options (geobound help build)\n"
-               "docs/distributed.md\n",
-               geob_version_string());
+    fprintf(f,
+            "geobound_mpi %s: geobound's batch across the ranks of an MPI job\n"
+            "\n"
+            "usage:\n"
+            "  mpirun -np R geobound_mpi batch MANIFEST -o DIR [OPTIONS]\n"
+            "      the scans of MANIFEST dealt out to the ranks, largest first; the\n"
+            "      outputs, summary and exit status of `geobound batch` (its options:\n"
+            "      geobound help batch)\n"
+            "  mpirun -np R geobound_mpi build MESH -o FORM [OPTIONS]\n"
+            "      one form built by all ranks together: the file `geobound build`\n"
+            "      writes with the same options (geobound help build)\n"
+            "docs/distributed.md\n",
+            geob_version_string());
 }
 
 int main(int argc, char **argv)

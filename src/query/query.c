@@ -65,7 +65,7 @@ geob_status query_check_form(const geob_form *form, const geob_query_options *o)
 {
     if (o->estimate == GEOB_ESTIMATE_FORM && form->n_samples == 0)
         return geob_fail(GEOB_EINVAL, "query: estimates from the form need a canonical embedding, "
-                         "and this form has none (built with n_samples = 0)");
+                                      "and this form has none (built with n_samples = 0)");
     return GEOB_OK;
 }
 
@@ -143,7 +143,7 @@ geob_status query_workspace_for(const geob_form *form, geob_query_workspace **ws
     if (*ws)
         return (*ws)->form == form ? GEOB_OK
                                    : geob_fail(GEOB_EMISMATCH, "query: the workspace was made "
-                                               "for another form");
+                                                               "for another form");
     geob_status st = geob_query_workspace_create(form, own);
     *ws = *own;
     return st;
@@ -278,8 +278,7 @@ geob_status query_filled_pair(geob_query_workspace *ws, const geob_query_options
 double query_filled_dist(const geob_query_workspace *ws, geob_id target)
 {
     if (ws->filled_exact_run)
-        return exact_reached(ws->filled_exact, target) ? ws->filled_exact->dist[target]
-                                                        : INFINITY;
+        return exact_reached(ws->filled_exact, target) ? ws->filled_exact->dist[target] : INFINITY;
     return fmm_reached_dist(ws->filled_fmm, target);
 }
 
@@ -319,8 +318,8 @@ static double form_distance(const double *x, const double *y, int k)
 }
 
 /* The estimate of a pair that is not exact, before clamping, and what made it. */
-static double model_estimate(const geob_form *form, const query_plan *plan,
-                             const query_facts *f, geob_answer_source *source)
+static double model_estimate(const geob_form *form, const query_plan *plan, const query_facts *f,
+                             geob_answer_source *source)
 {
     if (plan->filled) {
         if (isfinite(f->filled)) {
@@ -358,11 +357,15 @@ geob_status query_check_ids(const geob_form *form, geob_id i, geob_id j, const c
 {
     size_t n = form->mesh->n_verts;
     if (n == 0)
-        return geob_fail(GEOB_EINVAL, "%svertex %u does not exist; the form's mesh has no "
-                         "vertices", where, i >= n ? i : j);
+        return geob_fail(GEOB_EINVAL,
+                         "%svertex %u does not exist; the form's mesh has no "
+                         "vertices",
+                         where, i >= n ? i : j);
     if (i >= n || j >= n)
-        return geob_fail(GEOB_EINVAL, "%svertex %u does not exist; the form's mesh has %zu "
-                         "(ids 0..%zu)", where, i >= n ? i : j, n, n - 1);
+        return geob_fail(GEOB_EINVAL,
+                         "%svertex %u does not exist; the form's mesh has %zu "
+                         "(ids 0..%zu)",
+                         where, i >= n ? i : j, n, n - 1);
     return GEOB_OK;
 }
 
@@ -408,8 +411,8 @@ geob_status geob_query_pair(const geob_form *form, geob_id i, geob_id j,
         } else if (bridge) {
             query_near_rim(form, di, ws->near);
             query_near_rim(form, dj, ws->near + R);
-            f.bridge = bounds_rim_pair_term(mesh, &form->rim, ws->near, ws->near + R,
-                                            scan->order, scan->order_j);
+            f.bridge = bounds_rim_pair_term(mesh, &form->rim, ws->near, ws->near + R, scan->order,
+                                            scan->order_j);
         }
     }
     query_answer(form, &plan, &f, answer);

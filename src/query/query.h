@@ -26,21 +26,21 @@
 
 struct geob_query_workspace {
     const geob_form *form;
-    bounds_workspace scan;  /* the scan's marches from i (slot 0) and from j (slot 1) */
-    double *delta_r, *weight_r; /* n_samples: one vertex's geodesics to the samples */
-    geob_fmm_workspace *filled_fmm; /* marches on the filled mesh; NULL without a fill */
+    bounds_workspace scan;              /* the scan's marches from i (slot 0) and from j (slot 1) */
+    double *delta_r, *weight_r;         /* n_samples: one vertex's geodesics to the samples */
+    geob_fmm_workspace *filled_fmm;     /* marches on the filled mesh; NULL without a fill */
     geob_exact_workspace *filled_exact; /* exact runs on it; NULL without a fill */
-    bool filled_exact_run;  /* the last run on it was exact (else fast marching) */
-    double filled_reach;    /* the longest scan path of the targets flagged */
-    uint8_t *is_target;     /* the filled mesh's n_verts, all 0 between marches */
-    geob_id *targets;       /* the flagged targets (distinct) */
+    bool filled_exact_run;              /* the last run on it was exact (else fast marching) */
+    double filled_reach;                /* the longest scan path of the targets flagged */
+    uint8_t *is_target;                 /* the filled mesh's n_verts, all 0 between marches */
+    geob_id *targets;                   /* the flagged targets (distinct) */
     size_t n_targets;
-    double *cap;            /* the filled mesh's n_verts: a pair's march stops short of these */
-    double *near;           /* 2 slots of n_rim: d_e(v) of the bridge, for i and for j */
-    geob_id *seeds;         /* 2 n_rim: the rim vertices a field's relaxed rim term starts from */
-    double *seed_values;    /* 2 n_rim: their start values */
-    double *field;          /* fields only, made by the first: 2 n_verts, rim term and bridge */
-    double *rim_start;      /* fields only: n_verts, all INFINITY between calls */
+    double *cap;         /* the filled mesh's n_verts: a pair's march stops short of these */
+    double *near;        /* 2 slots of n_rim: d_e(v) of the bridge, for i and for j */
+    geob_id *seeds;      /* 2 n_rim: the rim vertices a field's relaxed rim term starts from */
+    double *seed_values; /* 2 n_rim: their start values */
+    double *field;       /* fields only, made by the first: 2 n_verts, rim term and bridge */
+    double *rim_start;   /* fields only: n_verts, all INFINITY between calls */
     double scratch[2 * FORM_MAX_DIM];
     form_gower gower;
 };
@@ -50,8 +50,8 @@ typedef struct query_facts {
     geob_id i, j;
     bounds_facts b; /* traced is the shorter path where j is marched (bounds_marches_j) */
     double x_i[FORM_MAX_DIM], x_j[FORM_MAX_DIM]; /* positions in the form */
-    double filled;  /* the geodesic on the filled mesh; INFINITY when not computed */
-    double bridge;  /* the bridge estimate; INFINITY when not computed */
+    double filled; /* the geodesic on the filled mesh; INFINITY when not computed */
+    double bridge; /* the bridge estimate; INFINITY when not computed */
 } query_facts;
 
 /* The caller's workspace *ws, checked to be form's; or, when *ws is NULL, a new one in
@@ -120,8 +120,7 @@ static inline bool query_plan_estimate_j(const query_plan *p, bool connected)
  * the march. Batches march so from each vertex to all its partners at once.
  * GEOB_ENOMEM, GEOB_ELIMIT (exact windows). */
 void query_filled_flag(geob_query_workspace *ws, geob_id target, double upper);
-geob_status query_filled_march(geob_query_workspace *ws, const geob_query_options *o,
-                               geob_id v);
+geob_status query_filled_march(geob_query_workspace *ws, const geob_query_options *o, geob_id v);
 double query_filled_dist(const geob_query_workspace *ws, geob_id target);
 /* The geodesic from i to j on the filled mesh for a pair alone, whose path on the scan
  * is `upper` long, into *d: exact, a run stopped once j is settled (at the latest at

@@ -43,18 +43,18 @@
 #include <string.h>
 #include <zlib.h>
 
-#define RENDER_MARGIN 0.05        /* of each side of a view left empty */
-#define RENDER_AMBIENT 0.3        /* light on a face seen edge on */
+#define RENDER_MARGIN 0.05 /* of each side of a view left empty */
+#define RENDER_AMBIENT 0.3 /* light on a face seen edge on */
 #define RENDER_MIN_SIZE 16
 #define RENDER_MAX_SIZE 4096
 #define RENDER_MAX_VIEWS 6
-#define TITLE_BAND 16             /* rows of the title band, in text scale units */
-#define BAR_BAND 40               /* rows of the bar band, in text scale units */
+#define TITLE_BAND 16 /* rows of the title band, in text scale units */
+#define BAR_BAND 40   /* rows of the bar band, in text scale units */
 #define GLYPH_W 5
-#define GLYPH_H 9                 /* 7 rows down to the baseline, 2 of descenders */
+#define GLYPH_H 9 /* 7 rows down to the baseline, 2 of descenders */
 #define GLYPH_ADVANCE 6
-#define PNG_IDAT_BYTES 65536u     /* compressed bytes an IDAT chunk */
-#define PNG_DEFLATE_LEVEL 6        /* zlib's default; 9 saves 2 % (see above) */
+#define PNG_IDAT_BYTES 65536u /* compressed bytes an IDAT chunk */
+#define PNG_DEFLATE_LEVEL 6   /* zlib's default; 9 saves 2 % (see above) */
 
 static const geob_render_options render_defaults = {
     .struct_size = sizeof(geob_render_options),
@@ -100,8 +100,10 @@ static geob_status render_take_options(const geob_render_options *user, geob_ren
         return geob_fail(GEOB_EINVAL, "render options: n_views = %d, must be 1..%d", o->n_views,
                          RENDER_MAX_VIEWS);
     if (o->up_axis < -1 || o->up_axis > 2)
-        return geob_fail(GEOB_EINVAL, "render options: up_axis = %d, must be 0, 1, 2 (x, y, z) "
-                         "or -1 (automatic)", o->up_axis);
+        return geob_fail(GEOB_EINVAL,
+                         "render options: up_axis = %d, must be 0, 1, 2 (x, y, z) "
+                         "or -1 (automatic)",
+                         o->up_axis);
     const struct {
         const char *label, *name;
         double lo, hi;
@@ -111,15 +113,19 @@ static geob_status render_take_options(const geob_render_options *user, geob_ren
         if (!bars[b].label)
             continue;
         if (!isfinite(bars[b].lo) || !isfinite(bars[b].hi))
-            return geob_fail(GEOB_EINVAL, "render options: %s_lo = %g, %s_hi = %g, must be "
-                             "finite", bars[b].name, bars[b].lo, bars[b].name, bars[b].hi);
+            return geob_fail(GEOB_EINVAL,
+                             "render options: %s_lo = %g, %s_hi = %g, must be "
+                             "finite",
+                             bars[b].name, bars[b].lo, bars[b].name, bars[b].hi);
         if (bars[b].lo > bars[b].hi)
             return geob_fail(GEOB_EINVAL, "render options: %s_lo = %g is above %s_hi = %g",
                              bars[b].name, bars[b].lo, bars[b].name, bars[b].hi);
     }
     if (!(o->isoline_step >= 0) || !isfinite(o->isoline_step))
-        return geob_fail(GEOB_EINVAL, "render options: isoline_step = %g, must be finite and "
-                         ">= 0", o->isoline_step);
+        return geob_fail(GEOB_EINVAL,
+                         "render options: isoline_step = %g, must be finite and "
+                         ">= 0",
+                         o->isoline_step);
     if (o->isoline_step > 0 && !o->scalars)
         return geob_fail(GEOB_EINVAL, "render options: isoline_step = %g without scalars",
                          o->isoline_step);
@@ -129,8 +135,10 @@ static geob_status render_take_options(const geob_render_options *user, geob_ren
     for (int k = 0; o->view_dirs && k < o->n_views; k++) {
         const double *d = o->view_dirs + 3 * k;
         if (!(isfinite(d[0]) && isfinite(d[1]) && isfinite(d[2])) || !(vec3_norm(d) > 0))
-            return geob_fail(GEOB_EINVAL, "render options: view_dirs[%d] = (%g, %g, %g), must "
-                             "be finite and not 0", k, d[0], d[1], d[2]);
+            return geob_fail(GEOB_EINVAL,
+                             "render options: view_dirs[%d] = (%g, %g, %g), must "
+                             "be finite and not 0",
+                             k, d[0], d[1], d[2]);
     }
     return GEOB_OK;
 }
@@ -405,8 +413,8 @@ static view_frame frame_of_view(int up, int depth, int k, int n)
 
 /* Colour of a sample with barycentric weights w of corners of colours c (3 by 3),
  * grey[i] set where corner i is the unreachable grey; shaded by `light`. */
-static void sample_color(const double *w, const uint8_t *const *c, const bool *grey,
-                         int n_grey, double light, uint8_t *out)
+static void sample_color(const double *w, const uint8_t *const *c, const bool *grey, int n_grey,
+                         double light, uint8_t *out)
 {
     double wg = 0.0, mix[3] = {0, 0, 0};
     if (n_grey > 0 && n_grey < 3)
@@ -432,8 +440,7 @@ static void sample_color(const double *w, const uint8_t *const *c, const bool *g
 /* Rasterise face f; screen holds each vertex's column, row (in samples) and depth;
  * scalars (or NULL) go into vb->value. */
 static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb,
-                      const double *scalars, size_t f, const double *screen,
-                      const view_frame *fr)
+                      const double *scalars, size_t f, const double *screen, const view_frame *fr)
 {
     const geob_id *corner = mesh->faces + 3 * f;
     double X[3], Y[3], Z[3];
@@ -493,9 +500,8 @@ static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb
             vb->depth[s] = z;
             sample_color(w, c, grey, n_grey, light, vb->rgb + 3 * s);
             if (vb->value)
-                vb->value[s] = has_value ? (float)(w[0] * value[0] + w[1] * value[1] +
-                                                   w[2] * value[2])
-                                         : NAN;
+                vb->value[s] =
+                    has_value ? (float)(w[0] * value[0] + w[1] * value[1] + w[2] * value[2]) : NAN;
         }
     }
 }
@@ -509,8 +515,8 @@ static void resolve_view(const view_buffer *vb, int ss, picture *pic, size_t x0,
             unsigned sum[3] = {0, 0, 0};
             for (int sy = 0; sy < ss; sy++)
                 for (int sx = 0; sx < ss; sx++) {
-                    size_t s = (y * (size_t)ss + (size_t)sy) * vb->width + x * (size_t)ss +
-                               (size_t)sx;
+                    size_t s =
+                        (y * (size_t)ss + (size_t)sy) * vb->width + x * (size_t)ss + (size_t)sx;
                     const uint8_t *c = vb->depth[s] > -INFINITY ? vb->rgb + 3 * s : background;
                     for (int ch = 0; ch < 3; ch++)
                         sum[ch] += c[ch];
@@ -595,8 +601,7 @@ static bool seen(const view_buffer *vb, long x, long y, double z, double slack)
 }
 
 /* A ring about the marker vertex, ink outside and white within, where it is seen. */
-static void draw_marker(view_buffer *vb, const double *at, int ss, double slack,
-                        const uint8_t *ink)
+static void draw_marker(view_buffer *vb, const double *at, int ss, double slack, const uint8_t *ink)
 {
     long cx = lrint(at[0]), cy = lrint(at[1]);
     if (!seen(vb, cx, cy, at[2], slack))
@@ -680,8 +685,7 @@ static void draw_views(const geob_mesh *mesh, const uint8_t *rgb, const uint8_t 
                 continue;
             const double *p = mesh->xyz + 3 * v;
             double q[3] = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
-            screen[3 * v] =
-                0.5 * (double)vb->width + scale * (vec3_dot(q, fr->right) - mid[k][0]);
+            screen[3 * v] = 0.5 * (double)vb->width + scale * (vec3_dot(q, fr->right) - mid[k][0]);
             screen[3 * v + 1] =
                 0.5 * (double)vb->height - scale * (vec3_dot(q, fr->up) - mid[k][1]);
             screen[3 * v + 2] = vec3_dot(q, fr->toward);
@@ -764,7 +768,7 @@ typedef struct png_writer {
     uint32_t crc_table[256]; /* of the polynomial 0xedb88320 (reflected) */
     uint32_t crc;            /* of the chunk being written, not yet inverted */
     z_stream z;
-    uint8_t *idat;           /* PNG_IDAT_BYTES of compressed data for the next IDAT chunk */
+    uint8_t *idat; /* PNG_IDAT_BYTES of compressed data for the next IDAT chunk */
 } png_writer;
 
 static void crc_table_build(uint32_t *table)
@@ -841,8 +845,7 @@ static void png_deflate(png_writer *w, const uint8_t *p, size_t n, int flush)
 
 /* Filter type k of the PNG specification (0 none, 1 sub, 2 up, 3 average, 4 Paeth) of
  * one row of n bytes after the row above (zeros for the first), 3 bytes a pixel. */
-static void png_filter_row(int k, const uint8_t *row, const uint8_t *above, size_t n,
-                           uint8_t *out)
+static void png_filter_row(int k, const uint8_t *row, const uint8_t *above, size_t n, uint8_t *out)
 {
     for (size_t i = 0; i < n; i++) {
         int a = i >= 3 ? row[i - 3] : 0, b = above[i], c = i >= 3 ? above[i - 3] : 0;
@@ -874,17 +877,17 @@ static geob_status png_write(geob_out *out, const picture *pic)
     w.z.zalloc = png_zalloc;
     w.z.zfree = png_zfree;
     w.z.opaque = Z_NULL;
-    if (!(w.idat = geob_malloc(PNG_IDAT_BYTES)) ||
-        !(scratch = geob_calloc(6, row_bytes + 1))) {
+    if (!(w.idat = geob_malloc(PNG_IDAT_BYTES)) || !(scratch = geob_calloc(6, row_bytes + 1))) {
         st = geob_fail(GEOB_ENOMEM, "render: no memory to encode the PNG");
         goto done;
     }
     int rc = deflateInit2(&w.z, PNG_DEFLATE_LEVEL, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY);
     if (rc != Z_OK) {
         st = rc == Z_MEM_ERROR ? geob_fail(GEOB_ENOMEM, "render: no memory for zlib's compressor")
-                               : geob_fail(GEOB_EINVAL, "render: zlib refuses to start (%s; "
-                                           "zlib %s)", w.z.msg ? w.z.msg : "no reason given",
-                                           zlibVersion());
+                               : geob_fail(GEOB_EINVAL,
+                                           "render: zlib refuses to start (%s; "
+                                           "zlib %s)",
+                                           w.z.msg ? w.z.msg : "no reason given", zlibVersion());
         goto done;
     }
     z_open = true;
@@ -944,8 +947,10 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
     if (mesh->n_faces == 0)
         return geob_fail(GEOB_EMESH, "render: %s: the mesh has no faces to draw", mesh->name);
     if (o.marker != GEOB_NONE && o.marker >= mesh->n_verts)
-        return geob_fail(GEOB_EINVAL, "render options: marker = %u, the mesh has %zu vertices "
-                         "(GEOB_NONE: none)", o.marker, mesh->n_verts);
+        return geob_fail(GEOB_EINVAL,
+                         "render options: marker = %u, the mesh has %zu vertices "
+                         "(GEOB_NONE: none)",
+                         o.marker, mesh->n_verts);
 
     uint8_t *used = NULL;
     double *screen = NULL;
@@ -966,8 +971,10 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
                 used[mesh->faces[3 * f + c]] = 1;
         }
     if (n_drawable == 0) {
-        st = geob_fail(GEOB_EMESH, "render: %s: every face of the mesh has a non-finite "
-                       "coordinate", mesh->name);
+        st = geob_fail(GEOB_EMESH,
+                       "render: %s: every face of the mesh has a non-finite "
+                       "coordinate",
+                       mesh->name);
         goto done;
     }
 
@@ -985,12 +992,13 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
     vb.height = (size_t)o.height * (size_t)ss;
     size_t n_pixels = pic.width * pic.height, n_samples = vb.width * vb.height;
     if (!(screen = geob_alloc_array(mesh->n_verts, 3 * sizeof *screen)) ||
-        !(pic.rgb = geob_alloc_array(n_pixels, 3)) ||
-        !(vb.rgb = geob_alloc_array(n_samples, 3)) ||
+        !(pic.rgb = geob_alloc_array(n_pixels, 3)) || !(vb.rgb = geob_alloc_array(n_samples, 3)) ||
         !(vb.depth = geob_alloc_array(n_samples, sizeof *vb.depth)) ||
         (o.scalars && !(vb.value = geob_alloc_array(n_samples, sizeof *vb.value)))) {
-        st = geob_fail(GEOB_ENOMEM, "render: no memory for a %zu x %zu picture (%zu x %zu "
-                       "samples a view)", pic.width, pic.height, vb.width, vb.height);
+        st = geob_fail(GEOB_ENOMEM,
+                       "render: no memory for a %zu x %zu picture (%zu x %zu "
+                       "samples a view)",
+                       pic.width, pic.height, vb.width, vb.height);
         goto done;
     }
 
@@ -1002,8 +1010,7 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
     fill_rect(&pic, 0, 0, (long)pic.width, (long)pic.height, background);
     draw_views(mesh, rgb, used, &o, background, ss, &vb, screen, &pic, top, ink);
     if (below)
-        draw_views(mesh, o.rgb_below, used, &o, background, ss, &vb, screen, &pic, top_below,
-                   ink);
+        draw_views(mesh, o.rgb_below, used, &o, background, ss, &vb, screen, &pic, top_below, ink);
     if (has_title)
         draw_title(&pic, o.title, scale, ink);
     if (has_bar)
@@ -1044,7 +1051,9 @@ geob_status geob_render_png(const geob_mesh *mesh, const uint8_t *rgb, const cha
 {
     if (!mesh || !rgb || !path)
         return geob_fail(GEOB_EINVAL, "geob_render_png: %s is NULL",
-                         !mesh ? "mesh" : !rgb ? "rgb" : "path");
+                         !mesh  ? "mesh"
+                         : !rgb ? "rgb"
+                                : "path");
     return render_png(mesh, rgb, path, NULL, options);
 }
 
@@ -1053,6 +1062,8 @@ geob_status geob_render_png_to(const geob_mesh *mesh, const uint8_t *rgb, geob_o
 {
     if (!mesh || !rgb || !out)
         return geob_fail(GEOB_EINVAL, "geob_render_png_to: %s is NULL",
-                         !mesh ? "mesh" : !rgb ? "rgb" : "out");
+                         !mesh  ? "mesh"
+                         : !rgb ? "rgb"
+                                : "out");
     return render_png(mesh, rgb, NULL, geob_output_stream(out), options);
 }

@@ -111,14 +111,20 @@ static geob_status check_count(const geob_mesh *mesh, size_t n_samples, size_t *
     if (st)
         return st;
     if (n_usable == 0)
-        return geob_fail(GEOB_EINVAL, "sample: %s: no face uses any of its %zu vertices: "
-                         "nothing to sample", mesh->name, mesh->n_verts);
+        return geob_fail(GEOB_EINVAL,
+                         "sample: %s: no face uses any of its %zu vertices: "
+                         "nothing to sample",
+                         mesh->name, mesh->n_verts);
     if (n_samples == 0 || n_samples < n_components)
-        return geob_fail(GEOB_EINVAL, "sample: n_samples = %zu, fewer than the mesh's %zu "
-                         "components (one sample each)", n_samples, n_components);
+        return geob_fail(GEOB_EINVAL,
+                         "sample: n_samples = %zu, fewer than the mesh's %zu "
+                         "components (one sample each)",
+                         n_samples, n_components);
     if (n_samples > n_usable)
-        return geob_fail(GEOB_EINVAL, "sample: n_samples = %zu, more than the %zu vertices "
-                         "that faces use", n_samples, n_usable);
+        return geob_fail(GEOB_EINVAL,
+                         "sample: n_samples = %zu, more than the %zu vertices "
+                         "that faces use",
+                         n_samples, n_usable);
     return GEOB_OK;
 }
 
@@ -129,8 +135,7 @@ geob_status sample_check_count(const geob_mesh *mesh, size_t n_samples)
 }
 
 geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64_t seed,
-                                 const geob_fmm_options *options, geob_id *samples,
-                                 double *radius)
+                                 const geob_fmm_options *options, geob_id *samples, double *radius)
 {
     geob_status st = GEOB_OK;
     geob_fmm_options o;
@@ -139,7 +144,8 @@ geob_status geob_sample_farthest(const geob_mesh *mesh, size_t n_samples, uint64
     far_heap far = {0};
 
     if (!mesh || (n_samples && !samples))
-        return geob_fail(GEOB_EINVAL, "geob_sample_farthest: %s is NULL", mesh ? "samples" : "mesh");
+        return geob_fail(GEOB_EINVAL, "geob_sample_farthest: %s is NULL",
+                         mesh ? "samples" : "mesh");
     if ((st = fmm_take_options(options, &o)) || (st = mesh_require_valid(mesh, "sample")))
         return st;
     size_t n_usable;

@@ -50,11 +50,11 @@ typedef struct block {
 typedef struct guttman {
     size_t n_blocks;
     block *blocks;
-    size_t *order;      /* samples grouped by block (breadth-first order within each) */
-    int n_threads;      /* of the products */
-    double *gather;     /* k by n: a block's gradient, transposed */
-    double *product;    /* k by n: V_c+ times it, before centring */
-    double *acc;        /* n_threads by k by n: each part's column sums of the product */
+    size_t *order;   /* samples grouped by block (breadth-first order within each) */
+    int n_threads;   /* of the products */
+    double *gather;  /* k by n: a block's gradient, transposed */
+    double *product; /* k by n: V_c+ times it, before centring */
+    double *acc;     /* n_threads by k by n: each part's column sums of the product */
 } guttman;
 
 static void guttman_release(guttman *t)
@@ -154,14 +154,15 @@ static geob_status prepare_block(const stress_problem *p, const guttman *t, bloc
         }
     lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'L', m_int, c->m, m_int);
     if (info > 0)
-        return geob_fail(GEOB_EINVAL, "smacof: V + 1 1^T / n is not positive definite in "
+        return geob_fail(GEOB_EINVAL,
+                         "smacof: V + 1 1^T / n is not positive definite in "
                          "numbers for the block of sample %zu (%zu samples): its weights are "
-                         "too small", idx[0], m);
+                         "too small",
+                         idx[0], m);
     if (!info)
         info = LAPACKE_dpotri_work(LAPACK_COL_MAJOR, 'L', m_int, c->m, m_int);
     if (info)
-        return geob_fail(GEOB_EINVAL, "smacof: LAPACK dpotrf/dpotri failed (info = %d)",
-                         (int)info);
+        return geob_fail(GEOB_EINVAL, "smacof: LAPACK dpotrf/dpotri failed (info = %d)", (int)info);
     return GEOB_OK;
 }
 
@@ -278,8 +279,10 @@ geob_status smacof_minimize(const stress_problem *p, stress_workspace *ws,
     out->stress = m.stress;
     out->reason = m.reason;
     if (m.canceled)
-        st = geob_fail(GEOB_ECANCELED, "%s: canceled by the progress callback after %d "
-                       "iterations", rules->who, m.iter);
+        st = geob_fail(GEOB_ECANCELED,
+                       "%s: canceled by the progress callback after %d "
+                       "iterations",
+                       rules->who, m.iter);
 done:
     geob_free(g);
     geob_free(label);

@@ -56,12 +56,16 @@ static geob_status take_stress_options(const geob_stress_options *user, geob_str
     if (st)
         return st;
     if (o->solver != GEOB_SOLVER_LBFGS && o->solver != GEOB_SOLVER_SMACOF)
-        return geob_fail(GEOB_EINVAL, "stress options: solver = %d, must be GEOB_SOLVER_LBFGS or "
-                         "GEOB_SOLVER_SMACOF", (int)o->solver);
+        return geob_fail(GEOB_EINVAL,
+                         "stress options: solver = %d, must be GEOB_SOLVER_LBFGS or "
+                         "GEOB_SOLVER_SMACOF",
+                         (int)o->solver);
     if (o->kernel != GEOB_KERNEL_AUTO && o->kernel != GEOB_KERNEL_FUSED &&
         o->kernel != GEOB_KERNEL_BLAS)
-        return geob_fail(GEOB_EINVAL, "stress options: kernel = %d, must be GEOB_KERNEL_AUTO, "
-                         "GEOB_KERNEL_FUSED or GEOB_KERNEL_BLAS", (int)o->kernel);
+        return geob_fail(GEOB_EINVAL,
+                         "stress options: kernel = %d, must be GEOB_KERNEL_AUTO, "
+                         "GEOB_KERNEL_FUSED or GEOB_KERNEL_BLAS",
+                         (int)o->kernel);
     if (!(o->rel_tol >= 0 && o->rel_tol < INFINITY))
         return geob_fail(GEOB_EINVAL, "stress options: rel_tol = %g, must be >= 0 and finite",
                          o->rel_tol);
@@ -141,9 +145,9 @@ bool stress_monitor_step(stress_monitor *m, double e, double gnorm)
 
 /* ---- one minimisation ------------------------------------------------------------------ */
 
-geob_status stress_run_start(stress_run *run, const double *delta, const double *weight,
-                             size_t n, size_t ld, int k, const geob_stress_options *options,
-                             const double *x, const geob_stress_report *report)
+geob_status stress_run_start(stress_run *run, const double *delta, const double *weight, size_t n,
+                             size_t ld, int k, const geob_stress_options *options, const double *x,
+                             const geob_stress_report *report)
 {
     *run = (stress_run){.t0 = geob_seconds()};
     geob_stress_options *o = &run->options;
@@ -153,8 +157,10 @@ geob_status stress_run_start(stress_run *run, const double *delta, const double 
     if (!x)
         return geob_fail(GEOB_EINVAL, "lsmds: x is NULL");
     if (report && (report->struct_size < sizeof(size_t) || report->struct_size > (size_t)1 << 20))
-        return geob_fail(GEOB_EINVAL, "stress report: struct_size = %zu; initialise it with "
-                         "geob_stress_report_init() first", report->struct_size);
+        return geob_fail(GEOB_EINVAL,
+                         "stress report: struct_size = %zu; initialise it with "
+                         "geob_stress_report_init() first",
+                         report->struct_size);
     run->problem = (stress_problem){.delta = delta, .weight = weight, .n = n, .ld = ld, .k = k};
     if ((st = stress_check(&run->problem, "lsmds", &run->scale)))
         return st;
@@ -162,12 +168,15 @@ geob_status stress_run_start(stress_run *run, const double *delta, const double 
         if (!isfinite(x[i]))
             return geob_fail(GEOB_EINVAL, "lsmds: x(%zu, %zu) = %g, the start must be finite",
                              i / (size_t)k, i % (size_t)k, x[i]);
-    if ((st = stress_workspace_create(&run->problem, o->kernel,
-                                      geob_threads_resolve(o->n_threads), 0, &run->ws)))
+    if ((st = stress_workspace_create(&run->problem, o->kernel, geob_threads_resolve(o->n_threads),
+                                      0, &run->ws)))
         return st;
-    run->rules = (stress_rules){.rel_tol = o->rel_tol, .grad_stop = o->grad_tol * sqrt(run->scale),
-                                .max_iter = o->max_iter, .progress = o->progress,
-                                .progress_user = o->progress_user, .stage = GEOB_STAGE_LSMDS,
+    run->rules = (stress_rules){.rel_tol = o->rel_tol,
+                                .grad_stop = o->grad_tol * sqrt(run->scale),
+                                .max_iter = o->max_iter,
+                                .progress = o->progress,
+                                .progress_user = o->progress_user,
+                                .stage = GEOB_STAGE_LSMDS,
                                 .who = o->solver == GEOB_SOLVER_SMACOF ? "smacof" : "lsmds"};
     return GEOB_OK;
 }
@@ -183,8 +192,9 @@ geob_status stress_run_finish(stress_run *run, geob_status st, geob_stress_repor
         r.evaluations = out->evaluations;
         r.initial_stress = out->initial_stress;
         r.stress = out->stress;
-        r.normalized_stress = run->scale > 0 ? out->stress / run->scale
-                              : out->stress > 0 ? INFINITY : 0;
+        r.normalized_stress = run->scale > 0    ? out->stress / run->scale
+                              : out->stress > 0 ? INFINITY
+                                                : 0;
         r.reason = out->reason;
         r.seconds = geob_seconds() - run->t0;
         geob_options_fill(report, report->struct_size, &r, sizeof r);

@@ -87,8 +87,10 @@ geob_status stress_check(const stress_problem *p, const char *who, double *scale
     int n_int;
     if (!geob_mul_ok(p->n, p->ld, &span) || !geob_mul_ok(p->n, (size_t)p->k, &vars) ||
         !geob_blas_int(vars, &n_int))
-        return geob_fail(GEOB_ELIMIT, "%s: n = %zu by k = %d is too large for BLAS's and "
-                         "libLBFGS's integers", who, p->n, p->k);
+        return geob_fail(GEOB_ELIMIT,
+                         "%s: n = %zu by k = %d is too large for BLAS's and "
+                         "libLBFGS's integers",
+                         who, p->n, p->k);
 
     const size_t n = p->n, ld = p->ld;
     double sum = 0;
@@ -104,12 +106,12 @@ geob_status stress_check(const stress_problem *p, const char *who, double *scale
             if (w == 0)
                 continue;
             if (isinf(d))
-                return geob_fail(GEOB_EINVAL, "%s: delta(%zu, %zu) is infinite but weight(%zu, "
-                                 "%zu) = %g; infinite dissimilarities need weight 0", who, i, j,
-                                 i, j, w);
+                return geob_fail(GEOB_EINVAL,
+                                 "%s: delta(%zu, %zu) is infinite but weight(%zu, "
+                                 "%zu) = %g; infinite dissimilarities need weight 0",
+                                 who, i, j, i, j, w);
             if (d < 0)
-                return geob_fail(GEOB_EINVAL, "%s: delta(%zu, %zu) = %g is negative", who, i, j,
-                                 d);
+                return geob_fail(GEOB_EINVAL, "%s: delta(%zu, %zu) = %g is negative", who, i, j, d);
             sum += w * d * d;
         }
     }
@@ -118,9 +120,10 @@ geob_status stress_check(const stress_problem *p, const char *who, double *scale
         const double *a = m ? p->weight : p->delta;
         const char *name = m ? "weight" : "delta";
         if (a && geob_find_asymmetry(a, n, ld, &r, &c))
-            return geob_fail(GEOB_EINVAL, "%s: %s is not symmetric: %s(%zu, %zu) = %.17g but "
-                             "%s(%zu, %zu) = %.17g", who, name, name, r, c, a[r * ld + c], name,
-                             c, r, a[c * ld + r]);
+            return geob_fail(GEOB_EINVAL,
+                             "%s: %s is not symmetric: %s(%zu, %zu) = %.17g but "
+                             "%s(%zu, %zu) = %.17g",
+                             who, name, name, r, c, a[r * ld + c], name, c, r, a[c * ld + r]);
     }
     if (!isfinite(sum))
         return geob_fail(GEOB_EINVAL, "%s: the sum of w delta^2 overflows", who);
@@ -173,11 +176,12 @@ geob_status stress_workspace_create(const stress_problem *p, geob_stress_kernel 
     if (kernel == GEOB_KERNEL_AUTO)
         kernel = STRESS_KERNEL_DEFAULT;
     if (kernel != GEOB_KERNEL_FUSED && kernel != GEOB_KERNEL_BLAS)
-        return geob_fail(GEOB_EINVAL, "stress: kernel = %d, must be GEOB_KERNEL_AUTO, "
-                         "GEOB_KERNEL_FUSED or GEOB_KERNEL_BLAS", (int)kernel);
+        return geob_fail(GEOB_EINVAL,
+                         "stress: kernel = %d, must be GEOB_KERNEL_AUTO, "
+                         "GEOB_KERNEL_FUSED or GEOB_KERNEL_BLAS",
+                         (int)kernel);
     if (p->k < 1 || p->k > 16 || p->n < 2 || n_threads < 1)
-        return geob_fail(GEOB_EINVAL, "stress: n = %zu, k = %d, %d threads", p->n, p->k,
-                         n_threads);
+        return geob_fail(GEOB_EINVAL, "stress: n = %zu, k = %d, %d threads", p->n, p->k, n_threads);
     const size_t n = p->n, k = (size_t)p->k;
     int n_blocks = stress_blocks_for(n, n_threads);
     size_t cells = 0;
@@ -205,9 +209,10 @@ geob_status stress_workspace_create(const stress_problem *p, geob_stress_kernel 
              (ws->cxa = geob_alloc_array(n, (k + 1) * sizeof *ws->cxa));
     if (!ok) {
         stress_workspace_free(ws);
-        return geob_fail(GEOB_ENOMEM, "stress: no memory for the %s kernel's workspace (n = %zu, "
-                         "k = %zu, %d threads)", kernel == GEOB_KERNEL_BLAS ? "BLAS" : "fused", n,
-                         k, n_blocks);
+        return geob_fail(GEOB_ENOMEM,
+                         "stress: no memory for the %s kernel's workspace (n = %zu, "
+                         "k = %zu, %d threads)",
+                         kernel == GEOB_KERNEL_BLAS ? "BLAS" : "fused", n, k, n_blocks);
     }
     stress_split_rows(n, n_blocks, ws->start);
     *out = ws;

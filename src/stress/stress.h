@@ -24,7 +24,7 @@ typedef struct stress_problem {
     const double *delta;  /* n by n, leading dimension ld; the upper triangle is read */
     const double *weight; /* n by n, leading dimension ld, or NULL for all 1 */
     size_t n, ld;
-    int k;                /* 1..16 */
+    int k; /* 1..16 */
 } stress_problem;
 
 /* Each thread's block of rows holds at least this many pairs: below, a thread costs
@@ -89,19 +89,19 @@ typedef struct stress_rules {
     int max_iter;              /* 0 = none */
     geob_progress_fn progress; /* or NULL */
     void *progress_user;
-    geob_stage stage;          /* what progress is told */
-    const char *who;           /* names the caller in messages ("lsmds") */
+    geob_stage stage; /* what progress is told */
+    const char *who;  /* names the caller in messages ("lsmds") */
 } stress_rules;
 
 /* Where a minimisation stands, under its rules. */
 typedef struct stress_monitor {
     const stress_rules *rules;
-    int iter;                 /* the last iterate seen */
-    double stress;            /* its E */
-    double gnorm0;            /* |g| at the start */
-    double fraction;          /* reported so far, never decreasing */
-    geob_stop_reason reason;  /* once stopped */
-    int canceled;             /* 1: progress asked to stop */
+    int iter;                /* the last iterate seen */
+    double stress;           /* its E */
+    double gnorm0;           /* |g| at the start */
+    double fraction;         /* reported so far, never decreasing */
+    geob_stop_reason reason; /* once stopped */
+    int canceled;            /* 1: progress asked to stop */
 } stress_monitor;
 
 /* Starts monitoring at iterate 0; true if the start already meets the gradient rule. */
@@ -116,7 +116,7 @@ typedef struct stress_outcome {
     int iterations;
     int evaluations;
     double initial_stress;
-    double stress;             /* at the returned x */
+    double stress; /* at the returned x */
     geob_stop_reason reason;
 } stress_outcome;
 
@@ -128,22 +128,22 @@ double stress_norm(const double *v, size_t n);
 /* A solver's inputs, checked, and what it did. Not to be copied once started (the
  * workspace points into problem). */
 typedef struct stress_run {
-    double t0;                    /* geob_seconds() at the start */
-    geob_stress_options options;  /* the caller's, checked, defaults filled in */
+    double t0;                   /* geob_seconds() at the start */
+    geob_stress_options options; /* the caller's, checked, defaults filled in */
     stress_problem problem;
-    double scale;                 /* sum_{i<j} w_ij delta_ij^2 */
+    double scale; /* sum_{i<j} w_ij delta_ij^2 */
     stress_workspace *ws;
-    stress_rules rules;           /* from the options, who = "lsmds" or "smacof" */
-    stress_outcome outcome;       /* the solver fills it */
+    stress_rules rules;     /* from the options, who = "lsmds" or "smacof" */
+    stress_outcome outcome; /* the solver fills it */
 } stress_run;
 
 /* Checks, in this order, the options, x, the report's struct_size, the problem (as
  * stress_check, who "lsmds") and the start x (finite), then makes the workspace.
  * GEOB_OK: the solver may run, and stress_run_finish() must follow; otherwise nothing
  * is held and the status is geob_lsmds()'s. */
-geob_status stress_run_start(stress_run *run, const double *delta, const double *weight,
-                             size_t n, size_t ld, int k, const geob_stress_options *options,
-                             const double *x, const geob_stress_report *report);
+geob_status stress_run_start(stress_run *run, const double *delta, const double *weight, size_t n,
+                             size_t ld, int k, const geob_stress_options *options, const double *x,
+                             const geob_stress_report *report);
 
 /* Frees the workspace and, where the solver returned st = GEOB_OK or GEOB_ECANCELED,
  * writes the report (if not NULL) up to its struct_size. Returns st. */

@@ -28,7 +28,7 @@ typedef enum geob_stress_kernel {
  * Thread safety: any number of calls at once.
  */
 geob_status geob_stress(const double *delta, const double *weight, size_t n, size_t ld, int k,
-                        const double *x, geob_stress_kernel kernel, int n_threads,
-                        double *stress, double *grad);
+                        const double *x, geob_stress_kernel kernel, int n_threads, double *stress,
+                        double *grad);
 
 #endif /* GEOB_STRESS_API_H */

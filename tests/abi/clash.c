@@ -11,13 +11,25 @@
 #include <stdio.h>
 
 int mesh_copy(int x);
-int mesh_copy(int x) { return 3 * x; }
+int mesh_copy(int x)
+{
+    return 3 * x;
+}
 double fmm_run(double x);
-double fmm_run(double x) { return x + 0.5; }
+double fmm_run(double x)
+{
+    return x + 0.5;
+}
 int stress_eval(void);
-int stress_eval(void) { return 7; }
+int stress_eval(void)
+{
+    return 7;
+}
 int query_answer(void);
-int query_answer(void) { return 11; }
+int query_answer(void)
+{
+    return 11;
+}
 
 #define SIDE 6 /* SIDE x SIDE vertices, unit spacing, in the z = 0 plane */
 

@@ -8,7 +8,8 @@
  *   a form with n_samples 0 (scan and fill) and one with 3 samples in R^2;
  *   on each, a few fuzzed pairs, one at a time and as a batch.
  * No crash, no sanitizer report, and every answer has lower <= upper, none NaN (and
- * in tight mode lower <= estimate <= upper). One thread, few iterations: a run takes about a millisecond.
+ * in tight mode lower <= estimate <= upper). One thread, few iterations: a run takes
+ * about a millisecond.
  * Under CTest the same target replays tests/fuzz/corpus/pipeline/.
  */
 #include "geobound.h"
