@@ -62,6 +62,14 @@ endif()
 # form or fill)
 add_test(NAME test_modules COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_modules.sh
                                       ${PROJECT_SOURCE_DIR})
+# the layout of .clang-format, where the clang-format it was made with is installed (other
+# versions lay some lines out otherwise)
+find_program(GEOB_CLANG_FORMAT NAMES clang-format-14)
+if(GEOB_CLANG_FORMAT)
+  add_test(NAME test_format
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${GEOB_CLANG_FORMAT}
+                   ${PROJECT_SOURCE_DIR})
+endif()
 # no function of src/ over 120 lines; the fixture's 124-line function must fail it
 add_test(NAME test_function_lengths
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_function_lengths.sh ${PROJECT_SOURCE_DIR})
