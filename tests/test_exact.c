@@ -1020,9 +1020,7 @@ static void test_eval_case(const char *dir, const char *name, size_t max_sources
         return;
     }
     const geob_mesh *mesh = c.mesh;
-    const geob_id *pi = c.i, *pj = c.j;
-    const double *holed = c.holed;
-    const int *rim_run = c.rim_run;
+    const test_eval_pair *pair = c.pairs;
     size_t n = c.n_pairs;
     size_t nv = geob_mesh_n_verts(mesh);
     double *dist = malloc(nv * sizeof *dist);
@@ -1034,22 +1032,22 @@ static void test_eval_case(const char *dir, const char *name, size_t max_sources
     for (size_t a = 0; a < n && n_sources < max_sources; a++) {
         if (done[a])
             continue;
-        if (geob_exact_distance(mesh, pi[a], NULL, ws, dist, NULL, NULL) != GEOB_OK)
+        if (geob_exact_distance(mesh, pair[a].i, NULL, ws, dist, NULL, NULL) != GEOB_OK)
             break;
         n_sources++;
         for (size_t b = a; b < n; b++)
-            if (!done[b] && pi[b] == pi[a]) {
-                double got = dist[pj[b]], want = holed[b];
+            if (!done[b] && pair[b].i == pair[a].i) {
+                double got = dist[pair[b].j], want = pair[b].holed;
                 double rel = isinf(want) ? (isinf(got) ? 0 : INFINITY)
                                          : fabs(got - want) / fmax(want, 1e-300);
                 worst = fmax(worst, rel);
                 over += rel > 1e-9;
                 compared++;
                 geob_exact_path_info info;
-                if (rim_run[b] >= 0 &&
-                    geob_exact_path(mesh, ws, pj[b], NULL, 0, &info) == GEOB_OK) {
+                if (pair[b].rim_run >= 0 &&
+                    geob_exact_path(mesh, ws, pair[b].j, NULL, 0, &info) == GEOB_OK) {
                     n_rim_known++;
-                    rim_differ += info.n_rim != (uint32_t)rim_run[b] ||
+                    rim_differ += info.n_rim != (uint32_t)pair[b].rim_run ||
                                   (isfinite(want) && fabs(info.length - got) > 1e-12 * got);
                 }
                 done[b] = 1;

@@ -672,15 +672,11 @@ static void test_eval_case(const char *dir, const char *name)
     }
     /* the pairs with a finite geodesic on the scan */
     const geob_mesh *mesh = c.mesh;
-    geob_id *pi = c.i, *pj = c.j;
-    double *exact = c.holed;
+    test_eval_pair *pair = c.pairs;
     size_t n = 0;
     for (size_t r = 0; r < c.n_pairs; r++)
-        if (isfinite(c.holed[r]) && c.holed[r] > 0) {
-            pi[n] = c.i[r];
-            pj[n] = c.j[r];
-            exact[n++] = c.holed[r];
-        }
+        if (isfinite(c.pairs[r].holed) && c.pairs[r].holed > 0)
+            pair[n++] = c.pairs[r];
     if (n == 0) {
         CHECK(0, "%s: no pairs with a finite holed_dist read", name);
         test_eval_free(&c);
@@ -697,10 +693,10 @@ static void test_eval_case(const char *dir, const char *name)
     for (size_t a = 0; a < n; a++) {
         if (done[a])
             continue;
-        geob_fmm_distance(mesh, pi[a], NULL, ws, dist, NULL, NULL);
+        geob_fmm_distance(mesh, pair[a].i, NULL, ws, dist, NULL, NULL);
         for (size_t b = a; b < n; b++)
-            if (!done[b] && pi[b] == pi[a]) {
-                double r = (dist[pj[b]] - exact[b]) / exact[b];
+            if (!done[b] && pair[b].i == pair[a].i) {
+                double r = (dist[pair[b].j] - pair[b].holed) / pair[b].holed;
                 signed_rel[b] = r;
                 rel[b] = fabs(r);
                 too_long += r > 1e-9;

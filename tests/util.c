@@ -38,30 +38,6 @@ char *test_slurp(const char *path, size_t *size)
     return buf;
 }
 
-/* One more row's room in c's arrays; false without memory. */
-static bool eval_rows_reserve(test_eval *c, size_t *cap)
-{
-    if (c->n_pairs < *cap)
-        return true;
-    size_t want = *cap ? 2 * *cap : 4096;
-    geob_id *i = realloc(c->i, want * sizeof *i);
-    if (i)
-        c->i = i;
-    geob_id *j = realloc(c->j, want * sizeof *j);
-    if (j)
-        c->j = j;
-    double *holed = realloc(c->holed, want * sizeof *holed);
-    if (holed)
-        c->holed = holed;
-    int *rim_run = realloc(c->rim_run, want * sizeof *rim_run);
-    if (rim_run)
-        c->rim_run = rim_run;
-    if (!i || !j || !holed || !rim_run)
-        return false;
-    *cap = want;
-    return true;
-}
-
 bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why, size_t why_size)
 {
     *c = (test_eval){.mesh = NULL};
@@ -83,12 +59,20 @@ bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why, 
         int on_path, rim_run;
         int k = sscanf(line, "%ld %ld %lf %63s %lf %d %d", &i, &j, &t, holed, &euclid, &on_path,
                        &rim_run);
-        if (k < 4 || !(memory = eval_rows_reserve(c, &cap)))
+        if (k < 4)
             continue;
-        c->i[c->n_pairs] = (geob_id)i;
-        c->j[c->n_pairs] = (geob_id)j;
-        c->holed[c->n_pairs] = strcmp(holed, "inf") == 0 ? INFINITY : atof(holed);
-        c->rim_run[c->n_pairs++] = k == 7 ? rim_run : -1;
+        if (c->n_pairs == cap) {
+            cap = cap ? 2 * cap : 4096;
+            test_eval_pair *more = realloc(c->pairs, cap * sizeof *more);
+            if (!(memory = more != NULL))
+                continue;
+            c->pairs = more;
+        }
+        c->pairs[c->n_pairs++] =
+            (test_eval_pair){.i = (geob_id)i,
+                             .j = (geob_id)j,
+                             .holed = strcmp(holed, "inf") == 0 ? INFINITY : atof(holed),
+                             .rim_run = k == 7 ? rim_run : -1};
     }
     if (f)
         fclose(f);
@@ -106,9 +90,6 @@ bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why, 
 void test_eval_free(test_eval *c)
 {
     geob_mesh_free(c->mesh);
-    free(c->i);
-    free(c->j);
-    free(c->holed);
-    free(c->rim_run);
+    free(c->pairs);
     *c = (test_eval){.mesh = NULL};
 }

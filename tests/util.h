@@ -17,12 +17,15 @@ char *test_slurp(const char *path, size_t *size);
  * pairs_all.tsv: the pair (i, j), the geodesic on the incomplete scan (holed_dist, inf
  * where there is none) and the rim edges its reference path runs along
  * (exact_path_boundary_edges, -1 where the file has no such column). */
+typedef struct test_eval_pair {
+    geob_id i, j;
+    double holed;
+    int rim_run;
+} test_eval_pair;
 typedef struct test_eval {
     geob_mesh *mesh;
     size_t n_pairs;
-    geob_id *i, *j;
-    double *holed;
-    int *rim_run;
+    test_eval_pair *pairs;
 } test_eval;
 
 /* The case DIR/NAME into *c (test_eval_free frees it); false, with why in
