@@ -46,26 +46,31 @@ int mesh_token_width(mesh_token t)
     return t.n < 40 ? (int)t.n : 40;
 }
 
-bool mesh_token_double(mesh_token t, double *out)
+/* The token as a C string in text (TOKEN_NUMBER_MAX + 1 bytes), for the C library's
+ * number parsers; false if it is empty or too long to be a number. */
+static bool number_text(mesh_token t, char *text)
 {
-    char text[TOKEN_NUMBER_MAX + 1];
     if (t.n == 0 || t.n > TOKEN_NUMBER_MAX)
         return false;
     memcpy(text, t.s, t.n);
     text[t.n] = '\0';
-    char *end;
+    return true;
+}
+
+bool mesh_token_double(mesh_token t, double *out)
+{
+    char text[TOKEN_NUMBER_MAX + 1], *end;
+    if (!number_text(t, text))
+        return false;
     *out = geob_strtod_c(text, &end); /* "1.5" whatever the program's locale */
     return end == text + t.n;
 }
 
 bool mesh_token_integer(mesh_token t, int64_t *out)
 {
-    char text[TOKEN_NUMBER_MAX + 1];
-    if (t.n == 0 || t.n > TOKEN_NUMBER_MAX)
+    char text[TOKEN_NUMBER_MAX + 1], *end;
+    if (!number_text(t, text))
         return false;
-    memcpy(text, t.s, t.n);
-    text[t.n] = '\0';
-    char *end;
     errno = 0;
     long long v = strtoll(text, &end, 10);
     if (end != text + t.n || errno == ERANGE)
