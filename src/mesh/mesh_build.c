@@ -65,15 +65,25 @@ static uint64_t triangle_loc(const mesh_data *md, size_t t)
     return md->tri_loc ? md->tri_loc[t] : 0;
 }
 
-/* Room for `want` vertices: exactly that many when the count is known (a reserve), else
- * doubled, so that adding one at a time costs amortised O(1). */
+/* A capacity for `want` elements grown from cap: doubled from `first` (or from cap)
+ * until it holds them, so that adding one at a time costs amortised O(1); exactly want
+ * where the count is known (a reserve). */
+static size_t grown_capacity(size_t cap, size_t want, size_t first, bool exact)
+{
+    if (exact)
+        return want;
+    cap = cap ? cap : first;
+    while (cap < want)
+        cap = cap > SIZE_MAX / 2 ? want : 2 * cap;
+    return cap;
+}
+
+/* Room for `want` vertices (grown_capacity). */
 static geob_status grow_verts(mesh_data *md, size_t want, bool exact)
 {
     if (want <= md->cap_verts)
         return GEOB_OK;
-    size_t cap = exact ? want : md->cap_verts ? md->cap_verts : 1024;
-    while (cap < want)
-        cap = cap > SIZE_MAX / 2 ? want : 2 * cap;
+    size_t cap = grown_capacity(md->cap_verts, want, 1024, exact);
     double *xyz = geob_realloc_array(md->xyz, cap, 3 * sizeof *xyz);
     if (xyz)
         md->xyz = xyz;
@@ -93,9 +103,7 @@ static geob_status grow_tris(mesh_data *md, size_t want, bool exact)
 {
     if (want <= md->cap_tris)
         return GEOB_OK;
-    size_t cap = exact ? want : md->cap_tris ? md->cap_tris : 2048;
-    while (cap < want)
-        cap = cap > SIZE_MAX / 2 ? want : 2 * cap;
+    size_t cap = grown_capacity(md->cap_tris, want, 2048, exact);
     int64_t *tris = geob_realloc_array(md->tris, cap, 3 * sizeof *tris);
     if (tris)
         md->tris = tris;
@@ -126,9 +134,7 @@ geob_status mesh_data_polygon_room(mesh_data *md, size_t n)
 {
     if (n <= md->cap_polygon)
         return GEOB_OK;
-    size_t cap = md->cap_polygon ? md->cap_polygon : 16;
-    while (cap < n)
-        cap = cap > SIZE_MAX / 2 ? n : 2 * cap;
+    size_t cap = grown_capacity(md->cap_polygon, n, 16, false);
     int64_t *polygon = geob_realloc_array(md->polygon, cap, sizeof *polygon);
     if (!polygon)
         return geob_fail(GEOB_ENOMEM, "%s: no memory for a polygon of %zu vertices", md->name, n);
