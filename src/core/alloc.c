@@ -66,6 +66,16 @@ void *geob_realloc_array(void *p, size_t n, size_t size)
     return realloc(p, bytes ? bytes : 1);
 }
 
+bool geob_resize(void *array_ptr, size_t n, size_t size)
+{
+    void *old, *p;
+    memcpy(&old, array_ptr, sizeof old); /* a T * read as a void *, whatever T is */
+    if (!(p = geob_realloc_array(old, n, size)))
+        return false;
+    memcpy(array_ptr, &p, sizeof p);
+    return true;
+}
+
 void geob_free(void *p)
 {
     free(p);

@@ -39,6 +39,9 @@ void *geob_malloc(size_t size);
 void *geob_calloc(size_t n, size_t size);      /* zeroed; checks n * size */
 void *geob_alloc_array(size_t n, size_t size); /* checks n * size */
 void *geob_realloc_array(void *p, size_t n, size_t size);
+/* The array *array_ptr (of any pointer type) grown or shrunk to n elements of size bytes,
+ * as geob_realloc_array; false without memory, *array_ptr then as it was. */
+bool geob_resize(void *array_ptr, size_t n, size_t size);
 void geob_free(void *p);
 char *geob_strdup(const char *s);
 

@@ -121,14 +121,9 @@ geob_status fill_shared_add_patch(fill_shared *shared, const fill_patch *p)
         return st;
     if (m->n + p->n_faces > m->cap) {
         size_t cap = m->n + p->n_faces > 2 * m->cap ? m->n + p->n_faces : 2 * m->cap;
-        double *xyz = geob_realloc_array(m->xyz, cap, 9 * sizeof *xyz);
-        if (!xyz)
+        if (!geob_resize(&m->xyz, cap, 9 * sizeof *m->xyz) ||
+            !geob_resize(&m->v, cap, 3 * sizeof *m->v))
             return geob_fail(GEOB_ENOMEM, "fill: no memory for %zu patch faces", cap);
-        m->xyz = xyz;
-        geob_id *v = geob_realloc_array(m->v, cap, 3 * sizeof *v);
-        if (!v)
-            return geob_fail(GEOB_ENOMEM, "fill: no memory for %zu patch faces", cap);
-        m->v = v;
         m->cap = cap;
     }
     for (size_t f = 0; f < p->n_faces; f++, m->n++)
@@ -157,30 +152,17 @@ geob_status fill_patch_reserve(fill_patch *p, size_t more_verts, size_t more_fac
         return geob_fail(GEOB_ELIMIT, "fill: a patch of more than %u vertices or faces", FILL_NONE);
     if (need_v > p->cap_verts) {
         size_t cap = need_v < 2 * p->cap_verts ? 2 * p->cap_verts : need_v;
-        double *xyz = geob_realloc_array(p->xyz, cap, 3 * sizeof *xyz);
-        if (!xyz)
+        if (!geob_resize(&p->xyz, cap, 3 * sizeof *p->xyz) ||
+            !geob_resize(&p->sigma, cap, sizeof *p->sigma) ||
+            !geob_resize(&p->vert_face, cap, sizeof *p->vert_face))
             return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu vertices", cap);
-        p->xyz = xyz;
-        double *sigma = geob_realloc_array(p->sigma, cap, sizeof *sigma);
-        if (!sigma)
-            return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu vertices", cap);
-        p->sigma = sigma;
-        uint32_t *vf = geob_realloc_array(p->vert_face, cap, sizeof *vf);
-        if (!vf)
-            return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu vertices", cap);
-        p->vert_face = vf;
         p->cap_verts = cap;
     }
     if (need_f > p->cap_faces) {
         size_t cap = need_f < 2 * p->cap_faces ? 2 * p->cap_faces : need_f;
-        uint32_t *faces = geob_realloc_array(p->faces, cap, 3 * sizeof *faces);
-        if (!faces)
+        if (!geob_resize(&p->faces, cap, 3 * sizeof *p->faces) ||
+            !geob_resize(&p->adj, cap, 3 * sizeof *p->adj))
             return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu faces", cap);
-        p->faces = faces;
-        uint32_t *adj = geob_realloc_array(p->adj, cap, 3 * sizeof *adj);
-        if (!adj)
-            return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu faces", cap);
-        p->adj = adj;
         p->cap_faces = cap;
     }
     return GEOB_OK;

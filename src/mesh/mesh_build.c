@@ -84,15 +84,8 @@ static geob_status grow_verts(mesh_data *md, size_t want, bool exact)
     if (want <= md->cap_verts)
         return GEOB_OK;
     size_t cap = grown_capacity(md->cap_verts, want, 1024, exact);
-    double *xyz = geob_realloc_array(md->xyz, cap, 3 * sizeof *xyz);
-    if (xyz)
-        md->xyz = xyz;
-    uint64_t *loc = xyz && md->loc_kind != MESH_LOC_NONE
-                        ? geob_realloc_array(md->vert_loc, cap, sizeof *loc)
-                        : NULL;
-    if (loc)
-        md->vert_loc = loc;
-    if (!xyz || (!loc && md->loc_kind != MESH_LOC_NONE))
+    if (!geob_resize(&md->xyz, cap, 3 * sizeof *md->xyz) ||
+        (md->loc_kind != MESH_LOC_NONE && !geob_resize(&md->vert_loc, cap, sizeof *md->vert_loc)))
         return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu vertices", md->name, want);
     md->cap_verts = cap;
     return GEOB_OK;
@@ -104,18 +97,9 @@ static geob_status grow_tris(mesh_data *md, size_t want, bool exact)
     if (want <= md->cap_tris)
         return GEOB_OK;
     size_t cap = grown_capacity(md->cap_tris, want, 2048, exact);
-    int64_t *tris = geob_realloc_array(md->tris, cap, 3 * sizeof *tris);
-    if (tris)
-        md->tris = tris;
-    size_t *poly = tris ? geob_realloc_array(md->tri_polygon, cap, sizeof *poly) : NULL;
-    if (poly)
-        md->tri_polygon = poly;
-    uint64_t *loc = poly && md->loc_kind != MESH_LOC_NONE
-                        ? geob_realloc_array(md->tri_loc, cap, sizeof *loc)
-                        : NULL;
-    if (loc)
-        md->tri_loc = loc;
-    if (!tris || !poly || (!loc && md->loc_kind != MESH_LOC_NONE))
+    if (!geob_resize(&md->tris, cap, 3 * sizeof *md->tris) ||
+        !geob_resize(&md->tri_polygon, cap, sizeof *md->tri_polygon) ||
+        (md->loc_kind != MESH_LOC_NONE && !geob_resize(&md->tri_loc, cap, sizeof *md->tri_loc)))
         return geob_fail(GEOB_ENOMEM, "%s: no memory for %zu triangles", md->name, want);
     md->cap_tris = cap;
     return GEOB_OK;
@@ -135,10 +119,8 @@ geob_status mesh_data_polygon_room(mesh_data *md, size_t n)
     if (n <= md->cap_polygon)
         return GEOB_OK;
     size_t cap = grown_capacity(md->cap_polygon, n, 16, false);
-    int64_t *polygon = geob_realloc_array(md->polygon, cap, sizeof *polygon);
-    if (!polygon)
+    if (!geob_resize(&md->polygon, cap, sizeof *md->polygon))
         return geob_fail(GEOB_ENOMEM, "%s: no memory for a polygon of %zu vertices", md->name, n);
-    md->polygon = polygon;
     md->cap_polygon = cap;
     return GEOB_OK;
 }
