@@ -266,10 +266,8 @@ static geob_status reserve_windows(geob_exact_workspace *ws, size_t more)
         cap = EXACT_NIL;
     if (ws->n_win + more > cap)
         return GEOB_ELIMIT;
-    exact_window *w = geob_realloc_array(ws->win, cap, sizeof *w);
-    if (!w)
+    if (!geob_resize(&ws->win, cap, sizeof *ws->win))
         return GEOB_ENOMEM;
-    ws->win = w;
     ws->cap_win = cap;
     return GEOB_OK;
 }
@@ -302,10 +300,8 @@ static geob_status heap_push(geob_exact_workspace *ws, double key, uint32_t id, 
 {
     if (ws->heap_size == ws->cap_heap) {
         size_t cap = ws->cap_heap ? 2 * ws->cap_heap : 4096;
-        exact_heap_entry *h = geob_realloc_array(ws->heap, cap, sizeof *h);
-        if (!h)
+        if (!geob_resize(&ws->heap, cap, sizeof *ws->heap))
             return GEOB_ENOMEM;
-        ws->heap = h;
         ws->cap_heap = cap;
     }
     exact_heap_entry e = {key, id, is_vertex};
@@ -350,22 +346,15 @@ static geob_status reserve_scratch(geob_exact_workspace *ws, size_t n_over, size
 {
     if (n_over > ws->cap_over) {
         size_t cap = 2 * n_over + 16;
-        uint32_t *o = geob_realloc_array(ws->over, cap, sizeof *o);
-        if (!o)
+        if (!geob_resize(&ws->over, cap, sizeof *ws->over))
             return GEOB_ENOMEM;
-        ws->over = o;
         ws->cap_over = cap;
     }
     if (n_piece > ws->cap_piece) {
         size_t cap = 2 * n_piece + 32;
-        double *p = geob_realloc_array(ws->piece, cap, 2 * sizeof *p);
-        if (!p)
+        if (!geob_resize(&ws->piece, cap, 2 * sizeof *ws->piece) ||
+            !geob_resize(&ws->piece_of, cap, sizeof *ws->piece_of))
             return GEOB_ENOMEM;
-        ws->piece = p;
-        uint32_t *of = geob_realloc_array(ws->piece_of, cap, sizeof *of);
-        if (!of)
-            return GEOB_ENOMEM;
-        ws->piece_of = of;
         ws->cap_piece = cap;
     }
     return GEOB_OK;

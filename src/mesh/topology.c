@@ -153,16 +153,9 @@ static geob_status build_fin_faces(geob_mesh *mesh)
 static bool resize_edges(geob_mesh *mesh, size_t cap)
 {
     cap = cap ? cap : 1;
-    geob_id *ev = geob_realloc_array(mesh->edge_verts, cap, 2 * sizeof *ev);
-    if (ev)
-        mesh->edge_verts = ev;
-    geob_id *ef = geob_realloc_array(mesh->edge_faces, cap, 2 * sizeof *ef);
-    if (ef)
-        mesh->edge_faces = ef;
-    uint8_t *en = geob_realloc_array(mesh->edge_n_faces, cap, sizeof *en);
-    if (en)
-        mesh->edge_n_faces = en;
-    return ev && ef && en;
+    return geob_resize(&mesh->edge_verts, cap, 2 * sizeof *mesh->edge_verts) &&
+           geob_resize(&mesh->edge_faces, cap, 2 * sizeof *mesh->edge_faces) &&
+           geob_resize(&mesh->edge_n_faces, cap, sizeof *mesh->edge_n_faces);
 }
 
 /* Edges from the incidences, with their faces; face_edges; edge problems. */

@@ -34,10 +34,8 @@ static bool far_push(far_heap *h, double dist, geob_id v)
 {
     if (h->n == h->cap) {
         size_t cap = h->cap ? 2 * h->cap : 1024;
-        far_entry *e = geob_realloc_array(h->e, cap, sizeof *e);
-        if (!e)
+        if (!geob_resize(&h->e, cap, sizeof *h->e))
             return false;
-        h->e = e;
         h->cap = cap;
     }
     size_t i = h->n++;
