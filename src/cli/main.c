@@ -1062,21 +1062,26 @@ static const struct shared_option {
     {{"quiet", no_argument, NULL, OPT_QUIET}, 0},
     {{"force", no_argument, NULL, OPT_FORCE}, 0},
 };
+/* getopt's table holds at most this many entries: a command's own and the shared. */
 enum { CLI_MAX_OPTIONS = 48 };
 
 int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own, cli_args *a,
                     const char **value)
 {
     /* getopt_long's table: the command's own options, then the shared ones it takes */
+    enum { N_SHARED = sizeof shared_options / sizeof *shared_options };
     struct option opts[CLI_MAX_OPTIONS];
-    size_t n = 0;
-    for (const struct option *o = own; o && o->name; o++)
-        opts[n++] = *o;
-    for (size_t k = 0; k < sizeof shared_options / sizeof *shared_options; k++)
+    size_t n = 0, n_own = 0;
+    while (own && own[n_own].name)
+        n_own++;
+    if (n_own + N_SHARED >= CLI_MAX_OPTIONS || ((a->takes & CLI_TAKES_QUERY) && !a->qo))
+        abort(); /* the command's tables are wrong: no input can cause it */
+    for (size_t k = 0; k < n_own; k++)
+        opts[n++] = own[k];
+    for (size_t k = 0; k < N_SHARED; k++)
         if (!shared_options[k].takes || (shared_options[k].takes & a->takes))
             opts[n++] = shared_options[k].entry;
     opts[n] = (struct option){NULL, 0, NULL, 0};
-    assert(n < CLI_MAX_OPTIONS && (!(a->takes & CLI_TAKES_QUERY) || a->qo));
     for (;;) {
         int c = cli_getopt(argc, argv, cmd, opts, value);
         switch (c) {
