@@ -81,7 +81,10 @@ printf '%s\n' "$mutations" | while IFS='~' read -r name file old new what <&3; d
         echo caught >> "$work/tally"
         continue
     fi
-    if ctest --test-dir "$build" -j "$jobs" --timeout 300 >"$work/$name.log" 2>&1; then
+    # the tree's shape (its layout, its functions' lengths) is not behaviour: a mutation
+    # that only test_format noticed would not be caught
+    if ctest --test-dir "$build" -j "$jobs" --timeout 300 \
+        -E '^(test_format|test_function_lengths)$' >"$work/$name.log" 2>&1; then
         printf '%-16s %-8s %s\n' "$name" "MISSED" "($what)"
         echo missed >> "$work/tally"
     else
