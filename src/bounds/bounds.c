@@ -76,13 +76,7 @@ void bounds_workspace_release(bounds_workspace *w)
     geob_fmm_workspace_free(w->fmm);
     geob_exact_workspace_free(w->exact);
     trace_workspace_free(w->trace);
-    geob_free(w->dist);
-    geob_free(w->n_edges);
-    geob_free(w->n_rim);
-    geob_free(w->lb);
-    geob_free(w->reach);
-    geob_free(w->order);
-    geob_free(w->order_j);
+    GEOB_FREE_ALL(w->dist, w->n_edges, w->n_rim, w->lb, w->reach, w->order, w->order_j);
     *w = (bounds_workspace){0};
 }
 

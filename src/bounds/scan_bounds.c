@@ -22,15 +22,11 @@ const geob_query_options bounds_defaults = {
     .progress_interval = GEOB_PROGRESS_INTERVAL,
 };
 
-void geob_query_options_init_sized(geob_query_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &bounds_defaults, sizeof bounds_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_query_options_init_sized, geob_query_options, bounds_defaults)
 
 geob_status bounds_take_options(const geob_query_options *user, geob_query_options *o)
 {
-    *o = bounds_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, user, "query options");
+    geob_status st = geob_options_take(o, sizeof *o, &bounds_defaults, user, "query options");
     if (st)
         return st;
     if (o->bounds != GEOB_BOUNDS_TIGHT && o->bounds != GEOB_BOUNDS_PAPER)

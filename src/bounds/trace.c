@@ -785,8 +785,6 @@ geob_status trace_field(const geob_mesh *mesh, const double *dist, geob_id sourc
     }
 done:
     trace_workspace_free(ws);
-    geob_free(first);
-    geob_free(finished);
-    geob_free(order);
+    GEOB_FREE_ALL(first, finished, order);
     return st;
 }

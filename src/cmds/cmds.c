@@ -199,11 +199,7 @@ static geob_status top_dsyevr(double *b, int n, int k, double *theta, double *ve
                (size_t)n * sizeof *vec);
     }
 done:
-    geob_free(isuppz);
-    geob_free(iwork);
-    geob_free(work);
-    geob_free(z);
-    geob_free(w);
+    GEOB_FREE_ALL(isuppz, iwork, work, z, w);
     return st;
 }
 
@@ -217,15 +213,7 @@ typedef struct subspace {
 
 static void subspace_release(subspace *s)
 {
-    geob_free(s->q);
-    geob_free(s->z);
-    geob_free(s->h);
-    geob_free(s->u);
-    geob_free(s->ritz);
-    geob_free(s->tau);
-    geob_free(s->work);
-    geob_free(s->iwork);
-    geob_free(s->isuppz);
+    GEOB_FREE_ALL(s->q, s->z, s->h, s->u, s->ritz, s->tau, s->work, s->iwork, s->isuppz);
 }
 
 /* Allocates the scratch, with LAPACK's workspace for the QR of n by p and the
@@ -457,10 +445,7 @@ write:
     if (info)
         *info = local;
 done:
-    geob_free(vec);
-    geob_free(theta);
-    geob_free(mean);
-    geob_free(b);
+    GEOB_FREE_ALL(vec, theta, mean, b);
     return st;
 }
 
@@ -552,10 +537,7 @@ static geob_status cmds_by_group(const double *delta, size_t n, size_t ld, int k
         }
     }
 done:
-    geob_free(parent);
-    geob_free(members);
-    geob_free(sub);
-    geob_free(y);
+    GEOB_FREE_ALL(parent, members, sub, y);
     return st;
 }
 

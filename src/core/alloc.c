@@ -81,6 +81,12 @@ void geob_free(void *p)
     free(p);
 }
 
+void geob_free_each(void *const *pointers, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        geob_free(pointers[k]);
+}
+
 void geob_release_free_memory(void)
 {
 #ifdef __GLIBC__

@@ -43,6 +43,12 @@ void *geob_realloc_array(void *p, size_t n, size_t size);
  * as geob_realloc_array; false without memory, *array_ptr then as it was. */
 bool geob_resize(void *array_ptr, size_t n, size_t size);
 void geob_free(void *p);
+/* geob_free on each pointer given, in order: the arrays a struct owns, in one statement
+ * (GEOB_FREE_ALL(ws->dist, ws->heap, ws);). */
+void geob_free_each(void *const *pointers, size_t n);
+#define GEOB_FREE_ALL(...)                       \
+    geob_free_each((void *const[]){__VA_ARGS__}, \
+                   sizeof((void *const[]){__VA_ARGS__}) / sizeof(void *))
 char *geob_strdup(const char *s);
 
 /* Hand the pages of freed blocks back to the system, where the C library keeps them
@@ -85,14 +91,23 @@ static inline bool geob_blas_int(size_t n, int *out)
 
 /* ---- options structs --------------------------------------------------- */
 
-/* Copy a caller's options struct over the defaults in `out` (of `size` bytes): only
+/* The defaults (`size` bytes) in `out`, and over them a caller's options struct: only
  * as many bytes as the caller's struct_size covers, so older binaries keep working.
  * NULL keeps the defaults. Fails for a struct never initialised or from a newer
  * geobound. `what` names the struct in messages ("fmm options"). */
-geob_status geob_options_take(void *out, size_t size, const void *user, const char *what);
+geob_status geob_options_take(void *out, size_t size, const void *defaults, const void *user,
+                              const char *what);
 
 /* Fill `options` (of the caller's `struct_size`) with the defaults in `defaults`. */
 void geob_options_fill(void *options, size_t struct_size, const void *defaults, size_t size);
+
+/* Defines the public `void name(type *options, size_t struct_size)` behind an options
+ * struct's _init() macro: the defaults, as far as the caller's struct_size reaches. */
+#define GEOB_DEFINE_OPTIONS_INIT(name, type, defaults)                          \
+    void name(type *options, size_t struct_size)                                \
+    {                                                                           \
+        geob_options_fill(options, struct_size, &(defaults), sizeof(defaults)); \
+    }
 
 /* ---- numbers in text, whatever the caller's locale (locale.c) ----------------- */
 

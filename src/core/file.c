@@ -407,9 +407,7 @@ void geob_out_abandon(geob_out *o)
         fclose(o->f);
     if (o->tmp)
         remove(o->tmp);
-    geob_free(o->tmp);
-    geob_free(o->target);
-    geob_free(o->buf);
+    GEOB_FREE_ALL(o->tmp, o->target, o->buf);
     memset(o, 0, sizeof *o);
 }
 

@@ -15,8 +15,10 @@ void geob_options_fill(void *options, size_t struct_size, const void *defaults, 
     memcpy(options, &struct_size, sizeof struct_size);
 }
 
-geob_status geob_options_take(void *out, size_t size, const void *user, const char *what)
+geob_status geob_options_take(void *out, size_t size, const void *defaults, const void *user,
+                              const char *what)
 {
+    memcpy(out, defaults, size);
     if (!user)
         return GEOB_OK;
     size_t user_size;

@@ -651,9 +651,7 @@ done:
         geob_free(lane[t].is_target);
         geob_free(lane[t].sum);
     }
-    geob_free(lane);
-    geob_free(x.focus_dist);
-    geob_free(x.focus_of);
+    GEOB_FREE_ALL(lane, x.focus_dist, x.focus_of);
     return st;
 }
 
@@ -1037,16 +1035,8 @@ done:
         dissim_knn_release(knn);
     for (int t = 0; fill.candidate && t < fill.n_lanes; t++)
         geob_free(fill.candidate[t]);
-    geob_free(fill.candidate);
-    geob_free(fill.reach);
-    geob_free(fill.comp_reach);
-    geob_free(plan.order);
-    geob_free(plan.reach);
-    geob_free(plan.keys);
-    geob_free(plan.centre);
-    geob_free(plan.scratch);
-    geob_free(knn_reach);
-    geob_free(is_sample);
+    GEOB_FREE_ALL(fill.candidate, fill.reach, fill.comp_reach, plan.order, plan.reach, plan.keys,
+                  plan.centre, plan.scratch, knn_reach, is_sample);
     geob_dissim_free(d);
     return st;
 }
@@ -1159,9 +1149,7 @@ void geob_dissim_free(geob_dissim *d)
 {
     if (!d)
         return;
-    geob_free(d->delta);
-    geob_free(d->weight);
-    geob_free(d);
+    GEOB_FREE_ALL(d->delta, d->weight, d);
 }
 
 /* accessors, one a line */

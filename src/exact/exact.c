@@ -83,15 +83,11 @@ static const geob_exact_options exact_defaults = {
     .progress_interval = GEOB_PROGRESS_INTERVAL,
 };
 
-void geob_exact_options_init_sized(geob_exact_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &exact_defaults, sizeof exact_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_exact_options_init_sized, geob_exact_options, exact_defaults)
 
 static geob_status take_options(const geob_exact_options *user, geob_exact_options *o)
 {
-    *o = exact_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, user, "exact options");
+    geob_status st = geob_options_take(o, sizeof *o, &exact_defaults, user, "exact options");
     if (st)
         return st;
     if (!(o->stop_radius > 0))
@@ -221,23 +217,9 @@ void geob_exact_workspace_free(geob_exact_workspace *ws)
 {
     if (!ws)
         return;
-    geob_free(ws->edge_len);
-    geob_free(ws->chart);
-    geob_free(ws->is_source);
-    geob_free(ws->dist);
-    geob_free(ws->opened);
-    geob_free(ws->head);
-    geob_free(ws->win);
-    geob_free(ws->heap);
-    geob_free(ws->over);
-    geob_free(ws->piece);
-    geob_free(ws->piece_of);
-    geob_free(ws->by_dist);
-    geob_free(ws->known);
-    geob_free(ws->known_m);
-    geob_free(ws->known_m_h);
-    geob_free(ws->target);
-    geob_free(ws);
+    GEOB_FREE_ALL(ws->edge_len, ws->chart, ws->is_source, ws->dist, ws->opened, ws->head, ws->win,
+                  ws->heap, ws->over, ws->piece, ws->piece_of, ws->by_dist, ws->known, ws->known_m,
+                  ws->known_m_h, ws->target, ws);
 }
 
 size_t exact_workspace_bytes(const geob_exact_workspace *ws)
@@ -1331,10 +1313,7 @@ static geob_status counts_of(const geob_mesh *mesh, geob_exact_workspace *ws,
         ws->known_m = geob_alloc_array(n + 1, sizeof *ws->known_m);
         ws->known_m_h = geob_alloc_array(n + 1, sizeof *ws->known_m_h);
         if (!ws->by_dist || !ws->known || !ws->known_m || !ws->known_m_h) {
-            geob_free(ws->by_dist);
-            geob_free(ws->known);
-            geob_free(ws->known_m);
-            geob_free(ws->known_m_h);
+            GEOB_FREE_ALL(ws->by_dist, ws->known, ws->known_m, ws->known_m_h);
             ws->by_dist = NULL;
             ws->known = NULL;
             ws->known_m = ws->known_m_h = NULL;

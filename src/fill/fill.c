@@ -107,15 +107,11 @@ static const geob_fill_options fill_defaults = {
     .keep_crossing = 1,
 };
 
-void geob_fill_options_init_sized(geob_fill_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &fill_defaults, sizeof fill_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_fill_options_init_sized, geob_fill_options, fill_defaults)
 
 static geob_status take_fill_options(const geob_fill_options *user, geob_fill_options *o)
 {
-    *o = fill_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, user, "fill options");
+    geob_status st = geob_options_take(o, sizeof *o, &fill_defaults, user, "fill options");
     if (st)
         return st;
     if (o->fair != 0 && o->fair != 1)
@@ -157,11 +153,7 @@ typedef struct rim_walks {
 
 static void rim_walks_release(rim_walks *w)
 {
-    geob_free(w->edge_chain);
-    geob_free(w->start);
-    geob_free(w->owner);
-    geob_free(w->verts);
-    geob_free(w->faces);
+    GEOB_FREE_ALL(w->edge_chain, w->start, w->owner, w->verts, w->faces);
     memset(w, 0, sizeof *w);
 }
 
@@ -958,12 +950,7 @@ void geob_fill_free(geob_fill *fill)
     if (!fill)
         return;
     geob_mesh_free(fill->mesh);
-    geob_free(fill->loops);
-    geob_free(fill->reasons);
-    geob_free(fill->crossings);
-    geob_free(fill->crossing);
-    geob_free(fill->partner);
-    geob_free(fill);
+    GEOB_FREE_ALL(fill->loops, fill->reasons, fill->crossings, fill->crossing, fill->partner, fill);
 }
 
 /* ---- a fill kept in a file ------------------------------------------------------ */

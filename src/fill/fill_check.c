@@ -373,9 +373,7 @@ geob_status fill_scan_index_build(const geob_mesh *scan, fill_scan_index *ix)
 
 void fill_scan_index_release(fill_scan_index *ix)
 {
-    geob_free(ix->cell_start);
-    geob_free(ix->cell_face);
-    geob_free(ix->stamp);
+    GEOB_FREE_ALL(ix->cell_start, ix->cell_face, ix->stamp);
     memset(ix, 0, sizeof *ix);
 }
 
@@ -634,11 +632,6 @@ geob_status fill_count_crossings(const fill_patch *p, fill_crossings *found, cha
     g.cell_item = cell_item;
     count_in_grid(p, &g, tol, found, what, what_size);
 done:
-    geob_free(range);
-    geob_free(cell_item);
-    geob_free(cell_start);
-    geob_free(tris);
-    geob_free(loop);
-    geob_free(candidates);
+    GEOB_FREE_ALL(range, cell_item, cell_start, tris, loop, candidates);
     return st;
 }

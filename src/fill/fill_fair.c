@@ -390,11 +390,6 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
     st = solve_fairing(p, terms, row_start, mass, mean_mass, row_u, row_w, n_entries, outcome,
                        reason, reason_size);
 done:
-    geob_free(row_w);
-    geob_free(row_u);
-    geob_free(row_start);
-    geob_free(mass);
-    geob_free(sorted);
-    geob_free(terms);
+    GEOB_FREE_ALL(row_w, row_u, row_start, mass, sorted, terms);
     return st;
 }

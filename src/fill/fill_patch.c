@@ -207,12 +207,6 @@ geob_status fill_patch_init(fill_patch *p, const geob_mesh *scan, const geob_id 
 
 void fill_patch_release(fill_patch *p)
 {
-    geob_free(p->rim);
-    geob_free(p->rim_face);
-    geob_free(p->xyz);
-    geob_free(p->sigma);
-    geob_free(p->vert_face);
-    geob_free(p->faces);
-    geob_free(p->adj);
+    GEOB_FREE_ALL(p->rim, p->rim_face, p->xyz, p->sigma, p->vert_face, p->faces, p->adj);
     memset(p, 0, sizeof *p);
 }

@@ -236,9 +236,7 @@ static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bo
     }
     *ok = true;
 done:
-    geob_free(stack);
-    geob_free(forbidden);
-    geob_free(dp);
+    GEOB_FREE_ALL(stack, forbidden, dp);
     return st;
 }
 

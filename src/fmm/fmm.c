@@ -75,15 +75,11 @@ static const geob_fmm_options fmm_defaults = {
     .progress_interval = GEOB_PROGRESS_INTERVAL,
 };
 
-void geob_fmm_options_init_sized(geob_fmm_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &fmm_defaults, sizeof fmm_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_fmm_options_init_sized, geob_fmm_options, fmm_defaults)
 
 geob_status fmm_take_options(const geob_fmm_options *user, geob_fmm_options *o)
 {
-    *o = fmm_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, user, "fmm options");
+    geob_status st = geob_options_take(o, sizeof *o, &fmm_defaults, user, "fmm options");
     if (st)
         return st;
     if (o->update != GEOB_FMM_POINT_SOURCE && o->update != GEOB_FMM_PLANAR)
@@ -142,9 +138,7 @@ void geob_fmm_workspace_free(geob_fmm_workspace *ws)
 {
     if (!ws)
         return;
-    geob_free(ws->state);
-    geob_free(ws->path);
-    geob_free(ws->settled);
+    GEOB_FREE_ALL(ws->state, ws->path, ws->settled);
     index_heap_release(&ws->heap);
     mesh_stencils_release(&ws->acute_only);
     geob_free(ws);

@@ -66,10 +66,7 @@ static const geob_form_options form_defaults = {
     .progress_interval = GEOB_PROGRESS_INTERVAL,
 };
 
-void geob_form_options_init_sized(geob_form_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &form_defaults, sizeof form_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_form_options_init_sized, geob_form_options, form_defaults)
 
 static geob_status check_form_options(const geob_form_options *o)
 {
@@ -116,9 +113,7 @@ void geob_form_free(geob_form *form)
         return;
     geob_fill_free(form->fill);
     geob_mesh_free(form->mesh);
-    geob_free(form->samples);
-    geob_free(form->coords);
-    geob_free(form->vertex_coords);
+    GEOB_FREE_ALL(form->samples, form->coords, form->vertex_coords);
     mesh_rim_table_release(&form->rim);
     geob_free(form);
 }
@@ -171,10 +166,9 @@ geob_status form_take_options(const geob_mesh *mesh, const geob_form_options *op
                               geob_form_options *o)
 {
     geob_status st;
-    *o = form_defaults;
     if (!mesh)
         return geob_fail(GEOB_EINVAL, "geob_form_build: mesh is NULL");
-    if ((st = geob_options_take(o, sizeof *o, options, "form options")) ||
+    if ((st = geob_options_take(o, sizeof *o, &form_defaults, options, "form options")) ||
         (st = check_form_options(o)) || (st = mesh_require_valid(mesh, "form")) ||
         (o->n_samples && (st = sample_check_count(mesh, o->n_samples))))
         return st; /* the sample count too: before the fill, not after */
@@ -778,9 +772,7 @@ static geob_status decode_fill(const unsigned char *q, const char *name, geob_fo
     if (st && st != GEOB_ENOMEM)
         st = geob_fail_prefix(GEOB_ECORRUPT, "%s: damaged form file: its ", name);
 done:
-    geob_free(loops);
-    geob_free(xyz);
-    geob_free(faces);
+    GEOB_FREE_ALL(loops, xyz, faces);
     return st;
 }
 

@@ -18,15 +18,11 @@ static const geob_mesh_options mesh_defaults = {
     .allow_nonmanifold = 0,
 };
 
-void geob_mesh_options_init_sized(geob_mesh_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &mesh_defaults, sizeof mesh_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_mesh_options_init_sized, geob_mesh_options, mesh_defaults)
 
 static geob_status take_mesh_options(const geob_mesh_options *user, geob_mesh_options *o)
 {
-    *o = mesh_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, user, "mesh options");
+    geob_status st = geob_options_take(o, sizeof *o, &mesh_defaults, user, "mesh options");
     if (st)
         return st;
     if (o->format < GEOB_FORMAT_AUTO || o->format > GEOB_FORMAT_STL)
@@ -328,28 +324,11 @@ void geob_mesh_free(geob_mesh *mesh)
 {
     if (!mesh)
         return;
-    geob_free(mesh->name);
-    geob_free(mesh->xyz);
-    geob_free(mesh->faces);
-    geob_free(mesh->edge_verts);
-    geob_free(mesh->edge_faces);
-    geob_free(mesh->edge_n_faces);
-    geob_free(mesh->face_edges);
-    geob_free(mesh->vert_face_start);
-    geob_free(mesh->vert_face);
-    geob_free(mesh->fin_edge);
-    geob_free(mesh->fin_face_start);
-    geob_free(mesh->fin_face);
-    geob_free(mesh->nbr_start);
-    geob_free(mesh->nbr);
-    geob_free(mesh->nbr_rim);
-    geob_free(mesh->is_rim_vertex);
-    geob_free(mesh->can_bend);
-    geob_free(mesh->loop_start);
-    geob_free(mesh->loop_verts);
-    geob_free(mesh->loop_length);
-    geob_free(mesh->loop_closed);
-    geob_free(mesh->component);
+    GEOB_FREE_ALL(mesh->name, mesh->xyz, mesh->faces, mesh->edge_verts, mesh->edge_faces,
+                  mesh->edge_n_faces, mesh->face_edges, mesh->vert_face_start, mesh->vert_face,
+                  mesh->fin_edge, mesh->fin_face_start, mesh->fin_face, mesh->nbr_start, mesh->nbr,
+                  mesh->nbr_rim, mesh->is_rim_vertex, mesh->can_bend, mesh->loop_start,
+                  mesh->loop_verts, mesh->loop_length, mesh->loop_closed, mesh->component);
     mesh_problems_release(&mesh->problems);
     mesh_stencils_release(&mesh->stencils);
     if (mesh->lock_made)

@@ -34,13 +34,8 @@ void mesh_problems_release(mesh_problems *p)
 
 void mesh_data_release(mesh_data *md)
 {
-    geob_free(md->xyz);
-    geob_free(md->faces);
-    geob_free(md->vert_loc);
-    geob_free(md->tris);
-    geob_free(md->tri_polygon);
-    geob_free(md->tri_loc);
-    geob_free(md->polygon);
+    GEOB_FREE_ALL(md->xyz, md->faces, md->vert_loc, md->tris, md->tri_polygon, md->tri_loc,
+                  md->polygon);
     mesh_problems_release(&md->problems);
     mesh_data_init(md, md->name, md->loc_kind);
 }
@@ -302,9 +297,7 @@ static geob_status take_triangles(mesh_data *md, geob_mesh *mesh, uint64_t **tri
     }
     mesh->n_faces = n_kept;
     /* the mesh's copy is all that is read from here on */
-    geob_free(md->tris);
-    geob_free(md->tri_polygon);
-    geob_free(md->tri_loc);
+    GEOB_FREE_ALL(md->tris, md->tri_polygon, md->tri_loc);
     md->tris = NULL;
     md->tri_polygon = NULL;
     md->tri_loc = NULL;

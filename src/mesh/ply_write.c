@@ -24,10 +24,7 @@ static const geob_ply_options ply_defaults = {
     .comment = NULL,
 };
 
-void geob_ply_options_init_sized(geob_ply_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &ply_defaults, sizeof ply_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_ply_options_init_sized, geob_ply_options, ply_defaults)
 
 /* A property name geobound writes: [A-Za-z0-9_]+, not one of its own. */
 static geob_status ply_check_scalar_name(const geob_ply_options *o, size_t k)
@@ -145,8 +142,7 @@ static void ply_write_body(geob_out *out, const geob_mesh *mesh, const geob_ply_
 static geob_status take_ply_options(const geob_mesh *mesh, const geob_ply_options *options,
                                     geob_ply_options *o)
 {
-    *o = ply_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, options, "ply options");
+    geob_status st = geob_options_take(o, sizeof *o, &ply_defaults, options, "ply options");
     return st ? st : ply_check_options(o, mesh->n_verts);
 }
 

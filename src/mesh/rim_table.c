@@ -121,8 +121,6 @@ double mesh_rim_gap(const geob_mesh *mesh, const mesh_rim_table *t, size_t e, si
 
 void mesh_rim_table_release(mesh_rim_table *t)
 {
-    geob_free(t->ends);
-    geob_free(t->len);
-    geob_free(t->gap);
+    GEOB_FREE_ALL(t->ends, t->len, t->gap);
     memset(t, 0, sizeof *t);
 }

@@ -312,22 +312,13 @@ geob_status mesh_stencils_build(const geob_mesh *mesh, bool unfold, mesh_stencil
     memset(&s, 0, sizeof s);
 done:
     mesh_stencils_release(&s);
-    geob_free(tmp);
-    geob_free(owner);
-    geob_free(fill);
+    GEOB_FREE_ALL(tmp, owner, fill);
     return st;
 }
 
 void mesh_stencils_release(mesh_stencils *s)
 {
-    geob_free(s->order);
-    geob_free(s->rank);
-    geob_free(s->nbr_start);
-    geob_free(s->nbr);
-    geob_free(s->can_bend);
-    geob_free(s->trigger_start);
-    geob_free(s->trigger);
-    geob_free(s->trigger_flags);
-    geob_free(s->chart);
+    GEOB_FREE_ALL(s->order, s->rank, s->nbr_start, s->nbr, s->can_bend, s->trigger_start,
+                  s->trigger, s->trigger_flags, s->chart);
     memset(s, 0, sizeof *s);
 }

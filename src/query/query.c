@@ -158,15 +158,8 @@ void geob_query_workspace_free(geob_query_workspace *ws)
     geob_free(ws->weight_r);
     geob_fmm_workspace_free(ws->filled_fmm);
     geob_exact_workspace_free(ws->filled_exact);
-    geob_free(ws->is_target);
-    geob_free(ws->targets);
-    geob_free(ws->cap);
-    geob_free(ws->near);
-    geob_free(ws->seeds);
-    geob_free(ws->seed_values);
-    geob_free(ws->field);
-    geob_free(ws->rim_start);
-    geob_free(ws);
+    GEOB_FREE_ALL(ws->is_target, ws->targets, ws->cap, ws->near, ws->seeds, ws->seed_values,
+                  ws->field, ws->rim_start, ws);
 }
 
 /* ---- per vertex --------------------------------------------------------------------- */

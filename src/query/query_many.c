@@ -393,18 +393,8 @@ done:
     geob_free(ordered);
     for (int t = 0; ws && t < n_threads; t++)
         geob_query_workspace_free(ws[t]);
-    geob_free(ws);
-    geob_free(failed_at);
-    geob_free(verts);
-    geob_free(first);
-    geob_free(by_owner);
-    geob_free(first_back);
-    geob_free(by_partner);
-    geob_free(lb);
-    geob_free(reach);
-    geob_free(x);
-    geob_free(near);
-    geob_free(facts);
+    GEOB_FREE_ALL(ws, failed_at, verts, first, by_owner, first_back, by_partner, lb, reach, x, near,
+                  facts);
     return st;
 }
 

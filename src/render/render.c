@@ -79,15 +79,11 @@ static const geob_render_options render_defaults = {
     .n_polyline = 0,
 };
 
-void geob_render_options_init_sized(geob_render_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &render_defaults, sizeof render_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_render_options_init_sized, geob_render_options, render_defaults)
 
 static geob_status render_take_options(const geob_render_options *user, geob_render_options *o)
 {
-    *o = render_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, user, "render options");
+    geob_status st = geob_options_take(o, sizeof *o, &render_defaults, user, "render options");
     if (st)
         return st;
     if (o->width < RENDER_MIN_SIZE || o->width > RENDER_MAX_SIZE)
@@ -1037,12 +1033,7 @@ static geob_status render_png(const geob_mesh *mesh, const uint8_t *rgb, const c
 done:
     if (out_open)
         geob_out_abandon(&out);
-    geob_free(vb.value);
-    geob_free(vb.depth);
-    geob_free(vb.rgb);
-    geob_free(pic.rgb);
-    geob_free(screen);
-    geob_free(used);
+    GEOB_FREE_ALL(vb.value, vb.depth, vb.rgb, pic.rgb, screen, used);
     return st;
 }
 

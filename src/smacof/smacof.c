@@ -63,11 +63,7 @@ static void guttman_release(guttman *t)
         geob_free(t->blocks[b].m);
         geob_free(t->blocks[b].rows);
     }
-    geob_free(t->blocks);
-    geob_free(t->order);
-    geob_free(t->gather);
-    geob_free(t->product);
-    geob_free(t->acc);
+    GEOB_FREE_ALL(t->blocks, t->order, t->gather, t->product, t->acc);
 }
 
 static double weight_of(const stress_problem *p, size_t i, size_t j)

@@ -39,20 +39,13 @@ static const geob_stress_report report_defaults = {
     .seconds = 0,
 };
 
-void geob_stress_options_init_sized(geob_stress_options *options, size_t struct_size)
-{
-    geob_options_fill(options, struct_size, &stress_defaults, sizeof stress_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_stress_options_init_sized, geob_stress_options, stress_defaults)
 
-void geob_stress_report_init_sized(geob_stress_report *report, size_t struct_size)
-{
-    geob_options_fill(report, struct_size, &report_defaults, sizeof report_defaults);
-}
+GEOB_DEFINE_OPTIONS_INIT(geob_stress_report_init_sized, geob_stress_report, report_defaults)
 
 static geob_status take_stress_options(const geob_stress_options *user, geob_stress_options *o)
 {
-    *o = stress_defaults;
-    geob_status st = geob_options_take(o, sizeof *o, user, "stress options");
+    geob_status st = geob_options_take(o, sizeof *o, &stress_defaults, user, "stress options");
     if (st)
         return st;
     if (o->solver != GEOB_SOLVER_LBFGS && o->solver != GEOB_SOLVER_SMACOF)

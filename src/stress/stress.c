@@ -158,15 +158,7 @@ void stress_workspace_free(stress_workspace *ws)
 {
     if (!ws)
         return;
-    geob_free(ws->start);
-    geob_free(ws->xs);
-    geob_free(ws->acc);
-    geob_free(ws->rows);
-    geob_free(ws->partial);
-    geob_free(ws->c);
-    geob_free(ws->xa);
-    geob_free(ws->cxa);
-    geob_free(ws);
+    GEOB_FREE_ALL(ws->start, ws->xs, ws->acc, ws->rows, ws->partial, ws->c, ws->xa, ws->cxa, ws);
 }
 
 geob_status stress_workspace_create(const stress_problem *p, geob_stress_kernel kernel,
