@@ -30,6 +30,22 @@ static inline double vec3_norm(const double *a)
     return sqrt(vec3_dot(a, a));
 }
 
+/* (b - a) x (c - a): the normal of triangle a, b, c, as long as twice its area. */
+static inline void vec3_normal(const double *a, const double *b, const double *c, double *out)
+{
+    double u[3], w[3];
+    vec3_sub(b, a, u);
+    vec3_sub(c, a, w);
+    vec3_cross(u, w, out);
+}
+
+static inline double vec3_triangle_area(const double *a, const double *b, const double *c)
+{
+    double n[3];
+    vec3_normal(a, b, c, n);
+    return 0.5 * vec3_norm(n);
+}
+
 /* The angle at the corner `at` between the directions to a and to b, in [0, pi]: from
  * the cross and the dot product (atan2), accurate for thin corners too. */
 static inline double vec3_angle(const double *at, const double *a, const double *b)

@@ -1145,17 +1145,22 @@ geob_status exact_run_to(const geob_mesh *mesh, geob_id source, const exact_targ
 
 /* ---- public calls ------------------------------------------------------------------------ */
 
-static geob_status check_ws(const geob_mesh *mesh, const geob_exact_workspace *ws)
+geob_status exact_check_workspace(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                                  const char *stage, const char *hint)
 {
     if (!ws)
-        return geob_fail(GEOB_EINVAL,
-                         "exact: ws is NULL; make one with geob_exact_workspace_create()");
+        return geob_fail(GEOB_EINVAL, "%s: ws is NULL; %s", stage, hint);
     if (ws->mesh != mesh)
         return geob_fail(GEOB_EMISMATCH,
-                         "exact: the workspace was made for another mesh "
+                         "%s: the workspace was made for another mesh "
                          "(%zu vertices; this one has %zu)",
-                         ws->mesh->n_verts, mesh->n_verts);
+                         stage, ws->mesh->n_verts, mesh->n_verts);
     return GEOB_OK;
+}
+
+static geob_status check_ws(const geob_mesh *mesh, const geob_exact_workspace *ws)
+{
+    return exact_check_workspace(mesh, ws, "exact", "make one with geob_exact_workspace_create()");
 }
 
 static geob_status vertex_counts(const geob_mesh *mesh, geob_exact_workspace *ws);
@@ -1382,10 +1387,8 @@ geob_status geob_exact_distance_from(const geob_mesh *mesh, const geob_id *sourc
         return st;
     if (n_sources == 0)
         return geob_fail(GEOB_EINVAL, "exact: no sources");
-    for (size_t k = 0; k < n_sources; k++)
-        if (sources[k] >= mesh->n_verts)
-            return geob_fail(GEOB_EINVAL, "exact: source %zu is vertex %u of %zu", k, sources[k],
-                             mesh->n_verts);
+    if ((st = mesh_check_vertices(mesh, sources, n_sources, "exact", "source")))
+        return st;
     double *zeros = geob_calloc(n_sources, sizeof *zeros);
     if (!zeros)
         return geob_fail(GEOB_ENOMEM, "exact: no memory for %zu sources", n_sources);
@@ -1437,10 +1440,8 @@ geob_status geob_exact_distance_many(const geob_mesh *mesh, const geob_id *sourc
     if (ld_dist < mesh->n_verts)
         return geob_fail(GEOB_EINVAL, "exact: ld_dist = %zu is less than n_verts = %zu", ld_dist,
                          mesh->n_verts);
-    for (size_t r = 0; r < n_sources; r++)
-        if (sources[r] >= mesh->n_verts)
-            return geob_fail(GEOB_EINVAL, "exact: source %zu is vertex %u of %zu", r, sources[r],
-                             mesh->n_verts);
+    if ((st = mesh_check_vertices(mesh, sources, n_sources, "exact", "source")))
+        return st;
     if (n_sources == 0)
         return GEOB_OK;
 

@@ -198,6 +198,11 @@ typedef struct exact_sink {
 
 /* Trace the shortest path from target back to the run's source into sink. GEOB_EINVAL
  * if the target was not reached; GEOB_EMESH if the trace fails to arrive (a bug). */
+/* GEOB_EINVAL for a NULL ws (the message ends with `hint`), GEOB_EMISMATCH for a
+ * workspace made for another mesh; `stage` begins the message ("exact path"). */
+geob_status exact_check_workspace(const geob_mesh *mesh, const geob_exact_workspace *ws,
+                                  const char *stage, const char *hint);
+
 geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, geob_id target,
                         exact_sink *sink);
 

@@ -660,14 +660,10 @@ geob_status geob_exact_path_places(const geob_mesh *mesh, const geob_exact_works
 {
     if (!mesh || !info)
         return geob_fail(GEOB_EINVAL, "geob_exact_path: %s is NULL", mesh ? "info" : "mesh");
-    if (!ws)
-        return geob_fail(GEOB_EINVAL, "exact path: ws is NULL; pass the workspace of a "
-                                      "geob_exact_distance() call");
-    if (ws->mesh != mesh)
-        return geob_fail(GEOB_EMISMATCH,
-                         "exact path: the workspace was made for another mesh "
-                         "(%zu vertices; this one has %zu)",
-                         ws->mesh->n_verts, mesh->n_verts);
+    geob_status st = exact_check_workspace(mesh, ws, "exact path",
+                                           "pass the workspace of a geob_exact_distance() call");
+    if (st)
+        return st;
     if (ws->source == GEOB_NONE)
         return geob_fail(GEOB_EINVAL, "exact path: the workspace holds no distances; call "
                                       "geob_exact_distance() with it first");
@@ -679,7 +675,7 @@ geob_status geob_exact_path_places(const geob_mesh *mesh, const geob_exact_works
         return GEOB_OK;
     }
     exact_sink count = {.xyz = NULL};
-    geob_status st = exact_trace(mesh, ws, target, &count);
+    st = exact_trace(mesh, ws, target, &count);
     if (st)
         return geob_fail(st,
                          "exact path: the trace from vertex %u back to source %u did not "

@@ -62,10 +62,8 @@ typedef struct tri3 {
  * it within tol), for a segment not in the triangle's plane. */
 static bool segment_crosses(const double *p, const double *q, const tri3 *t, double tol)
 {
-    double e1[3], e2[3], n[3], dp[3], dq[3];
-    vec3_sub(t->p[1], t->p[0], e1);
-    vec3_sub(t->p[2], t->p[0], e2);
-    vec3_cross(e1, e2, n);
+    double n[3], dp[3], dq[3];
+    vec3_normal(t->p[0], t->p[1], t->p[2], n);
     double nn = vec3_norm(n);
     if (!(nn > 0))
         return false;
@@ -138,10 +136,8 @@ static meeting triangles_meet(const tri3 *a, const tri3 *b, double tol)
             segment_crosses(b->p[k], b->p[(k + 1) % 3], a, tol))
             return CROSSING;
     /* coplanar: every corner of b in a's plane */
-    double e1[3], e2[3], n[3];
-    vec3_sub(a->p[1], a->p[0], e1);
-    vec3_sub(a->p[2], a->p[0], e2);
-    vec3_cross(e1, e2, n);
+    double n[3];
+    vec3_normal(a->p[0], a->p[1], a->p[2], n);
     double nn = vec3_norm(n);
     if (!(nn > 0))
         return APART;

@@ -67,15 +67,6 @@ static double clamped_cot(const double *a, const double *b, const double *c)
     return fmin(fmax(cot, FILL_COT_MIN), FILL_COT_MAX);
 }
 
-static double area3(const double *a, const double *b, const double *c)
-{
-    double u[3], w[3], cr[3];
-    vec3_sub(b, a, u);
-    vec3_sub(c, a, w);
-    vec3_cross(u, w, cr);
-    return 0.5 * vec3_norm(cr);
-}
-
 /* A scan vertex -> its patch id if it is on the loop: search of the sorted rim. */
 typedef struct rim_entry {
     geob_id scan;
@@ -124,7 +115,7 @@ static size_t laplacian_terms(const fill_patch *p, int fixed_rings, rim_entry *s
         const uint32_t *t = p->faces + 3 * f;
         const double *x[3] = {p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
                               p->xyz + 3 * (size_t)t[2]};
-        double third = area3(x[0], x[1], x[2]) / 3.0;
+        double third = vec3_triangle_area(x[0], x[1], x[2]) / 3.0;
         for (int k = 0; k < 3; k++) {
             size_t a = t[(k + 1) % 3], b = t[(k + 2) % 3];
             double w = 0.5 * clamped_cot(x[(k + 1) % 3], x[k], x[(k + 2) % 3]);
@@ -146,7 +137,7 @@ static size_t laplacian_terms(const fill_patch *p, int fixed_rings, rim_entry *s
                     (lap_term){q, key_of(p, sorted, s), 0.5 * clamped_cot(pr, pu, ps)};
                 terms[n_terms++] =
                     (lap_term){q, key_of(p, sorted, u), 0.5 * clamped_cot(pr, ps, pu)};
-                mass[q] += area3(pr, ps, pu) / 3.0;
+                mass[q] += vec3_triangle_area(pr, ps, pu) / 3.0;
             }
         }
     return n_terms;

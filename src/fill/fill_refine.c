@@ -41,14 +41,6 @@
  * stay far below it (the largest patch of the evaluation cases: 548 vertices). */
 #define FILL_MAX_PATCH_VERTS 30000
 
-static void face_normal(const double *a, const double *b, const double *c, double *n)
-{
-    double u[3], w[3];
-    vec3_sub(b, a, u);
-    vec3_sub(c, a, w);
-    vec3_cross(u, w, n);
-}
-
 /* Liepa's density rule for one triangle (section 3.2). */
 static bool fill_wants_split(const double *c, double sigma_c, const double *const corner[3],
                              const double sigma[3], double alpha)
@@ -119,12 +111,12 @@ static bool relax_edge(fill_patch *p, uint32_t f, int k)
     if (c == d || patch_has_edge(p, c, d) || fill_rim_pair_taken(p, c, d))
         return false;
     double n_old[3], n_g[3], n1[3], n2[3];
-    face_normal(pa, pb, pc, n_old);
-    face_normal(pb, pa, pd, n_g);
+    vec3_normal(pa, pb, pc, n_old);
+    vec3_normal(pb, pa, pd, n_g);
     for (int i = 0; i < 3; i++)
         n_old[i] += n_g[i];
-    face_normal(pc, pa, pd, n1);
-    face_normal(pd, pb, pc, n2);
+    vec3_normal(pc, pa, pd, n1);
+    vec3_normal(pd, pb, pc, n2);
     if (n1[0] * n_old[0] + n1[1] * n_old[1] + n1[2] * n_old[2] <= 0 ||
         n2[0] * n_old[0] + n2[1] * n_old[1] + n2[2] * n_old[2] <= 0)
         return false;
@@ -199,9 +191,7 @@ static void cap_density(fill_patch *p)
         const uint32_t *t = p->faces + 3 * f;
         const double *a = p->xyz + 3 * (size_t)t[0], *b = p->xyz + 3 * (size_t)t[1],
                      *c = p->xyz + 3 * (size_t)t[2];
-        double n[3];
-        face_normal(a, b, c, n);
-        area += 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        area += vec3_triangle_area(a, b, c);
     }
     for (size_t v = 0; v < p->n_rim; v++)
         sigma += p->sigma[v] / (double)p->n_rim;

@@ -61,20 +61,11 @@ typedef struct fill_polygon {
     const double **outside;
 } fill_polygon;
 
-static double triangle_area(const double *a, const double *b, const double *c)
-{
-    double u[3], v[3], n[3];
-    vec3_sub(b, a, u);
-    vec3_sub(c, a, v);
-    vec3_cross(u, v, n);
-    return 0.5 * vec3_norm(n);
-}
-
 /* R / (2 r) of triangle (a, b, c): 1 for an equilateral one, INFINITY for a flat one. */
 static double triangle_shape(const double *a, const double *b, const double *c)
 {
     double ab = vec3_dist(a, b), bc = vec3_dist(b, c), ca = vec3_dist(c, a);
-    double s = 0.5 * (ab + bc + ca), area = triangle_area(a, b, c);
+    double s = 0.5 * (ab + bc + ca), area = vec3_triangle_area(a, b, c);
     double q = ab * bc * ca * s / (8 * area * area);
     return q >= 1 ? q : area > 0 ? 1 : INFINITY; /* 1: rounding below the equilateral */
 }
@@ -208,7 +199,7 @@ static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bo
                         angle = fmax(angle, fold_angle(pm, pk, pi, o));
                     if (i == 0 && k == n - 1 && pg->outside[n - 1])
                         angle = fmax(angle, fold_angle(pk, pi, pm, pg->outside[n - 1]));
-                    double area = left->area + right->area + triangle_area(pi, pm, pk);
+                    double area = left->area + right->area + vec3_triangle_area(pi, pm, pk);
                     double shape =
                         fmax(fmax(left->shape, right->shape), triangle_shape(pi, pm, pk));
                     if (dp_better(angle, shape, area, &best))
@@ -366,8 +357,8 @@ double fill_patch_area(const fill_patch *p)
     double area = 0;
     for (size_t f = 0; f < p->n_faces; f++) {
         const uint32_t *t = p->faces + 3 * f;
-        area += triangle_area(p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
-                              p->xyz + 3 * (size_t)t[2]);
+        area += vec3_triangle_area(p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
+                                   p->xyz + 3 * (size_t)t[2]);
     }
     return area;
 }
@@ -449,7 +440,7 @@ static void strip_programme(const fill_patch *p, strip_grid *g)
             if (i > 0) {
                 uint32_t a1 = strip_a(g, i - 1);
                 double t = g->area[(i - 1) * w + j] +
-                           triangle_area(p->xyz + 3 * a1, p->xyz + 3 * a, p->xyz + 3 * b);
+                           vec3_triangle_area(p->xyz + 3 * a1, p->xyz + 3 * a, p->xyz + 3 * b);
                 if (t < *best) {
                     *best = t;
                     g->from[i * w + j] = 1;
@@ -458,7 +449,7 @@ static void strip_programme(const fill_patch *p, strip_grid *g)
             if (j > 0) {
                 uint32_t b1 = strip_b(g, j - 1);
                 double t = g->area[i * w + j - 1] +
-                           triangle_area(p->xyz + 3 * a, p->xyz + 3 * b1, p->xyz + 3 * b);
+                           vec3_triangle_area(p->xyz + 3 * a, p->xyz + 3 * b1, p->xyz + 3 * b);
                 if (t < *best) {
                     *best = t;
                     g->from[i * w + j] = 2;

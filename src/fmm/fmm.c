@@ -599,10 +599,8 @@ geob_status geob_fmm_distance_from(const geob_mesh *mesh, const geob_id *sources
         return st;
     if (n_sources == 0)
         return geob_fail(GEOB_EINVAL, "fmm: no sources");
-    for (size_t k = 0; k < n_sources; k++)
-        if (sources[k] >= mesh->n_verts)
-            return geob_fail(GEOB_EINVAL, "fmm: source %zu is vertex %u of %zu", k, sources[k],
-                             mesh->n_verts);
+    if ((st = mesh_check_vertices(mesh, sources, n_sources, "fmm", "source")))
+        return st;
     double *zeros = geob_calloc(n_sources, sizeof *zeros);
     if (!zeros)
         return geob_fail(GEOB_ENOMEM, "fmm: no memory for %zu sources", n_sources);
@@ -694,14 +692,10 @@ geob_status fmm_many(const geob_mesh *mesh, const geob_id *sources, size_t n_sou
     if (ld_dist < n_targets || (weight && ld_weight < n_targets))
         return geob_fail(GEOB_EINVAL, "fmm: leading dimension %zu is less than n_targets = %zu",
                          ld_dist < n_targets ? ld_dist : ld_weight, n_targets);
-    for (size_t r = 0; r < n_sources; r++)
-        if (sources[r] >= mesh->n_verts)
-            return geob_fail(GEOB_EINVAL, "fmm: source %zu is vertex %u of %zu", r, sources[r],
-                             mesh->n_verts);
-    for (size_t c = 0; targets && c < n_targets; c++)
-        if (targets[c] >= mesh->n_verts)
-            return geob_fail(GEOB_EINVAL, "fmm: target %zu is vertex %u of %zu", c, targets[c],
-                             mesh->n_verts);
+    if ((st = mesh_check_vertices(mesh, sources, n_sources, "fmm", "source")))
+        return st;
+    if (targets && (st = mesh_check_vertices(mesh, targets, n_targets, "fmm", "target")))
+        return st;
     if (n_sources == 0)
         return GEOB_OK;
 

@@ -374,4 +374,9 @@ geob_status mesh_copy(const geob_mesh *src, geob_mesh **out);
  * stage names itself ("fmm"). GEOB_OK if the mesh has no errors. */
 geob_status mesh_require_valid(const geob_mesh *mesh, const char *stage);
 
+/* GEOB_EINVAL naming the first of ids[0..n) that is not a vertex of the mesh, as
+ * "fmm: source 3 is vertex 900 of 800" (stage "fmm", what "source"). */
+geob_status mesh_check_vertices(const geob_mesh *mesh, const geob_id *ids, size_t n,
+                                const char *stage, const char *what);
+
 #endif

@@ -475,6 +475,16 @@ geob_status mesh_require_valid(const geob_mesh *mesh, const char *stage)
                      first);
 }
 
+geob_status mesh_check_vertices(const geob_mesh *mesh, const geob_id *ids, size_t n,
+                                const char *stage, const char *what)
+{
+    for (size_t k = 0; k < n; k++)
+        if (ids[k] >= mesh->n_verts)
+            return geob_fail(GEOB_EINVAL, "%s: %s %zu is vertex %u of %zu", stage, what, k, ids[k],
+                             mesh->n_verts);
+    return GEOB_OK;
+}
+
 geob_status mesh_finish(mesh_data *md, const geob_mesh_options *options, geob_mesh **out)
 {
     geob_status st = GEOB_OK;

@@ -455,10 +455,8 @@ static void draw_face(view_buffer *vb, const geob_mesh *mesh, const uint8_t *rgb
 
     const double *p0 = mesh->xyz + 3 * (size_t)corner[0], *p1 = mesh->xyz + 3 * (size_t)corner[1],
                  *p2 = mesh->xyz + 3 * (size_t)corner[2];
-    double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
-    double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
     double n[3];
-    vec3_cross(e1, e2, n);
+    vec3_normal(p0, p1, p2, n);
     double len = vec3_norm(n);
     double lambert = len > 0 ? fabs(vec3_dot(n, fr->toward)) / len : 0.0;
     double light = RENDER_AMBIENT + (1.0 - RENDER_AMBIENT) * lambert;
