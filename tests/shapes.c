@@ -455,3 +455,35 @@ done:
     free(faces);
     return out;
 }
+
+geob_mesh *shape_with_triangle(const geob_mesh *mesh, const double corners[9])
+{
+    size_t nv = geob_mesh_n_verts(mesh), nf = geob_mesh_n_faces(mesh);
+    double *xyz = malloc(3 * (nv + 3) * sizeof *xyz);
+    geob_id *faces = malloc(3 * (nf + 1) * sizeof *faces);
+    geob_mesh *out = NULL;
+    if (!xyz || !faces)
+        goto done;
+    memcpy(xyz, geob_mesh_coords(mesh), 3 * nv * sizeof *xyz);
+    memcpy(xyz + 3 * nv, corners, 9 * sizeof *xyz);
+    memcpy(faces, geob_mesh_faces(mesh), 3 * nf * sizeof *faces);
+    for (size_t c = 0; c < 3; c++)
+        faces[3 * nf + c] = (geob_id)(nv + c);
+    out = make_mesh(nv + 3, xyz, nf + 1, faces);
+done:
+    free(xyz);
+    free(faces);
+    return out;
+}
+
+geob_mesh *shape_nonfinite_triangle(void)
+{
+    const double xyz[] = {0, 0, 0, 1, 0, 0, 0, NAN, 0};
+    const geob_id tri[] = {0, 1, 2};
+    geob_mesh_options o;
+    geob_mesh_options_init(&o);
+    o.keep_invalid = 1;
+    geob_mesh *mesh = NULL;
+    geob_mesh_create(3, xyz, 1, tri, &o, &mesh);
+    return mesh;
+}

@@ -60,4 +60,12 @@ geob_mesh *shape_punch(const geob_mesh *mesh, const uint8_t *inside, int *nonman
  * `options` (NULL: defaults); NULL when out of memory or refused. */
 geob_mesh *shape_subdivide(const geob_mesh *mesh, const geob_mesh_options *options);
 
+/* `mesh` and a triangle of its own on three new vertices (`corners`, 3 x 3, after the
+ * mesh's): its face comes last. NULL when out of memory or refused. */
+geob_mesh *shape_with_triangle(const geob_mesh *mesh, const double corners[9]);
+
+/* One triangle whose vertex 2 has a NaN coordinate, kept with that error
+ * (keep_invalid): what every stage must refuse with GEOB_EMESH. */
+geob_mesh *shape_nonfinite_triangle(void);
+
 #endif

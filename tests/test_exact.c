@@ -738,13 +738,7 @@ static void test_errors(void)
     CHECK_STATUS(geob_exact_workspace_create(grid, NULL), GEOB_EINVAL, "ws (the output) is NULL");
 
     /* a mesh kept with errors is refused, naming the error */
-    const double bad_xyz[] = {0, 0, 0, 1, 0, 0, 0, NAN, 0};
-    const geob_id tri[] = {0, 1, 2};
-    geob_mesh_options mo;
-    geob_mesh_options_init(&mo);
-    mo.keep_invalid = 1;
-    geob_mesh *broken = NULL;
-    geob_mesh_create(3, bad_xyz, 1, tri, &mo, &broken);
+    geob_mesh *broken = shape_nonfinite_triangle();
     geob_exact_workspace *wb = NULL;
     geob_exact_workspace_create(broken, &wb);
     CHECK_STATUS(geob_exact_distance(broken, 0, NULL, wb, dist, NULL, NULL), GEOB_EMESH,

@@ -147,18 +147,9 @@ static void test_crossing_patch(void)
     printf("-- a patch that crosses the scan is kept, with its crossings\n");
     geob_mesh *plane = shape_holed_plane(20, 1.0, 0.4);
     size_t nv = geob_mesh_n_verts(plane), nf = geob_mesh_n_faces(plane);
-    double *xyz = malloc(3 * (nv + 3) * sizeof *xyz);
-    geob_id *faces = malloc(3 * (nf + 1) * sizeof *faces);
-    memcpy(xyz, geob_mesh_coords(plane), 3 * nv * sizeof *xyz);
-    memcpy(faces, geob_mesh_faces(plane), 3 * nf * sizeof *faces);
-    const double standing[3][3] = {{0, -0.1, -0.5}, {0, 0.1, -0.5}, {0, 0.0, 0.5}};
-    memcpy(xyz + 3 * nv, standing, sizeof standing);
-    const geob_id standing_face[3] = {(geob_id)nv, (geob_id)nv + 1, (geob_id)nv + 2};
-    memcpy(faces + 3 * nf, standing_face, sizeof standing_face);
-    geob_mesh *scan = NULL;
-    CHECK_STATUS(geob_mesh_create(nv + 3, xyz, nf + 1, faces, NULL, &scan), GEOB_OK, NULL);
-    free(xyz);
-    free(faces);
+    const double standing[9] = {0, -0.1, -0.5, 0, 0.1, -0.5, 0, 0.0, 0.5};
+    geob_mesh *scan = shape_with_triangle(plane, standing);
+    CHECK(scan != NULL, "the holed plane with a triangle standing through its hole");
     geob_mesh_free(plane);
     if (!scan)
         return;
@@ -752,13 +743,7 @@ static void test_bad_input(void)
     }
     geob_fill_free(NULL);
 
-    const double bad_xyz[] = {0, 0, 0, 1, 0, 0, 0, NAN, 0};
-    const geob_id tri[] = {0, 1, 2};
-    geob_mesh_options mo;
-    geob_mesh_options_init(&mo);
-    mo.keep_invalid = 1;
-    geob_mesh *broken = NULL;
-    geob_mesh_create(3, bad_xyz, 1, tri, &mo, &broken);
+    geob_mesh *broken = shape_nonfinite_triangle();
     fill = (geob_fill *)1;
     CHECK_STATUS(geob_fill_create(broken, NULL, &fill), GEOB_EMESH,
                  "vertex 2 has a non-finite coordinate");

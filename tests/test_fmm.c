@@ -513,13 +513,7 @@ static void test_components_and_stops(void)
     geob_mesh_free(grid);
 
     /* a mesh kept with errors is refused, naming the error */
-    const double bad_xyz[] = {0, 0, 0, 1, 0, 0, 0, NAN, 0};
-    const geob_id tri[] = {0, 1, 2};
-    geob_mesh_options mo;
-    geob_mesh_options_init(&mo);
-    mo.keep_invalid = 1;
-    geob_mesh *broken = NULL;
-    geob_mesh_create(3, bad_xyz, 1, tri, &mo, &broken);
+    geob_mesh *broken = shape_nonfinite_triangle();
     geob_fmm_workspace_create(broken, &ws);
     CHECK_STATUS(geob_fmm_distance(broken, 0, NULL, ws, dist, NULL, NULL), GEOB_EMESH,
                  "vertex 2 has a non-finite coordinate");

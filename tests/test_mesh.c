@@ -280,18 +280,9 @@ static void test_copy(void)
     /* a holed plane beside a lone triangle: rim loops, components (the hole's unused
      * vertices are each one) */
     geob_mesh *plane = shape_holed_plane(10, 2.0, 0.8);
-    size_t np = geob_mesh_n_verts(plane), fp = geob_mesh_n_faces(plane);
-    double *xyz = malloc(3 * (np + 3) * sizeof *xyz);
-    geob_id *faces = malloc(3 * (fp + 1) * sizeof *faces);
-    memcpy(xyz, geob_mesh_coords(plane), 3 * np * sizeof *xyz);
-    memcpy(faces, geob_mesh_faces(plane), 3 * fp * sizeof *faces);
     const double lone[9] = {5, 0, 0, 7, 0, 0, 6, 0.2, 0};
-    memcpy(xyz + 3 * np, lone, sizeof lone);
-    for (int c = 0; c < 3; c++)
-        faces[3 * fp + c] = (geob_id)(np + c);
-    geob_mesh *m = NULL, *copy = NULL, *rebuilt = NULL;
-    geob_mesh_create(np + 3, xyz, fp + 1, faces, NULL, &m);
-    geob_mesh_create(np + 3, xyz, fp + 1, faces, NULL, &rebuilt);
+    geob_mesh *m = shape_with_triangle(plane, lone), *copy = NULL;
+    geob_mesh *rebuilt = shape_with_triangle(plane, lone);
     CHECK_STATUS(m ? mesh_copy(m, &copy) : GEOB_ENOMEM, GEOB_OK, NULL);
     if (!m || !copy || !rebuilt)
         return;
@@ -365,8 +356,6 @@ static void test_copy(void)
     geob_mesh_free(m);
     geob_mesh_free(rebuilt);
     geob_mesh_free(plane);
-    free(xyz);
-    free(faces);
 }
 
 /* A soup of separate triangles has 3F edges, twice what a surface has: the edge arrays

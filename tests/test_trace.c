@@ -623,13 +623,7 @@ static void test_errors(void)
     CHECK_STATUS(trace_workspace_create(grid, NULL), GEOB_EINVAL, "ws (the output) is NULL");
     trace_workspace_free(NULL);
 
-    const double bad_xyz[] = {0, 0, 0, 1, 0, 0, 0, NAN, 0};
-    const geob_id tri[] = {0, 1, 2};
-    geob_mesh_options mo;
-    geob_mesh_options_init(&mo);
-    mo.keep_invalid = 1;
-    geob_mesh *broken = NULL;
-    geob_mesh_create(3, bad_xyz, 1, tri, &mo, &broken);
+    geob_mesh *broken = shape_nonfinite_triangle();
     double d3[3] = {0, 1, 1}, u3[3];
     CHECK_STATUS(trace_field(broken, d3, 0, 0, 0, u3), GEOB_EMESH,
                  "vertex 2 has a non-finite coordinate");
