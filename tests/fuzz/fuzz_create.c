@@ -7,6 +7,7 @@
  * keep_invalid on and off, allow_nonmanifold on and off, and reads what a caller reads.
  * Under CTest the same target replays tests/fuzz/corpus/create/.
  */
+#include "fuzz_read.h"
 #include "geobound.h"
 
 #include <math.h>
@@ -53,11 +54,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (mesh) {
         if (geob_mesh_n_verts(mesh) != n_verts || geob_mesh_n_faces(mesh) > n_faces)
             abort();
-        size_t n = geob_mesh_n_problems(mesh);
-        for (size_t k = 0; k < n; k++) {
-            geob_problem p;
-            geob_mesh_problem(mesh, k, &p);
-        }
+        fuzz_touch_problems(mesh);
     }
     geob_mesh_free(mesh);
     return 0;

@@ -5,6 +5,7 @@
  * topology and problem recording run on whatever parses. Under CTest the same target
  * replays tests/fuzz/corpus/<format>/ (replay.c).
  */
+#include "fuzz_read.h"
 #include "geobound.h"
 
 #include <stddef.h>
@@ -18,20 +19,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    geob_mesh_options options;
-    geob_mesh_options_init(&options);
-    options.format = GEOB_FUZZ_FORMAT;
-    options.keep_invalid = 1;
-    options.allow_nonmanifold = 1;
     geob_mesh *mesh = NULL;
-    if (geob_mesh_read_buffer(data, size, "fuzz input", &options, &mesh) == GEOB_OK) {
-        /* Touch what a caller would read, so that sanitizers see it. */
-        size_t n = geob_mesh_n_problems(mesh);
-        for (size_t k = 0; k < n; k++) {
-            geob_problem p;
-            geob_mesh_problem(mesh, k, &p);
-        }
-    }
+    if (fuzz_read_everything(data, size, GEOB_FUZZ_FORMAT, &mesh) == GEOB_OK)
+        fuzz_touch_problems(mesh);
     geob_mesh_free(mesh);
     return 0;
 }

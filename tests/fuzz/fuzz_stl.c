@@ -6,6 +6,7 @@
  * same input also goes through format detection. Under CTest
  * the target replays tests/fuzz/corpus/stl/ (replay.c).
  */
+#include "fuzz_read.h"
 #include "geobound.h"
 
 #include <stddef.h>
@@ -16,13 +17,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    geob_mesh_options options;
-    geob_mesh_options_init(&options);
-    options.format = GEOB_FORMAT_STL;
-    options.keep_invalid = 1;
-    options.allow_nonmanifold = 1;
     geob_mesh *mesh = NULL;
-    geob_status st = geob_mesh_read_buffer(data, size, "fuzz input", &options, &mesh);
+    geob_status st = fuzz_read_everything(data, size, GEOB_FORMAT_STL, &mesh);
     if (st != GEOB_OK && (mesh || !geob_errmsg()[0]))
         abort();
     if (st == GEOB_OK) {
@@ -30,11 +26,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             abort();
         if (geob_mesh_problem_count(mesh, GEOB_PROBLEM_DUPLICATE_VERTEX) != 0)
             abort(); /* equal finite positions were not welded */
-        size_t n = geob_mesh_n_problems(mesh);
-        for (size_t k = 0; k < n; k++) {
-            geob_problem p;
-            geob_mesh_problem(mesh, k, &p);
-        }
+        fuzz_touch_problems(mesh);
     }
     geob_mesh_free(mesh);
     mesh = NULL;
