@@ -9,6 +9,7 @@
 #include "core/core.h"
 #include "fill/fill.h"
 #include "shapes.h"
+#include "util.h"
 #include "core/vec3.h"
 
 #include <math.h>
@@ -779,12 +780,6 @@ static void test_bad_input(void)
     geob_mesh_free(scan);
 }
 
-static int stop_at_once(void *user, const geob_progress *p)
-{
-    (void)user;
-    return p->stage == GEOB_STAGE_FILL;
-}
-
 /* Progress reports: how many, and whether the fraction never fell and ended at 1. */
 typedef struct progress_log {
     int calls, ordered;
@@ -816,7 +811,8 @@ static void test_cancel_and_alloc_failures(void)
           "falling, the last %g",
           log.calls, log.last);
     geob_fill_free(done);
-    o.progress = stop_at_once;
+    o.progress = test_stop_at_stage;
+    o.progress_user = &(geob_stage){GEOB_STAGE_FILL};
     geob_fill *fill = (geob_fill *)1;
     CHECK_STATUS(geob_fill_create(scan, &o, &fill), GEOB_ECANCELED, "canceled");
     CHECK(fill == NULL, "canceled: the output is NULL");

@@ -461,12 +461,6 @@ static void test_files(void)
     geob_mesh_free(plane);
 }
 
-static int stop_at_lsmds(void *user, const geob_progress *p)
-{
-    (void)user;
-    return p->stage == GEOB_STAGE_LSMDS;
-}
-
 static void test_determinism_and_options(void)
 {
     printf("-- determinism, options, cancel\n");
@@ -530,7 +524,8 @@ static void test_determinism_and_options(void)
     CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_ELIMIT, "over the limit");
     geob_form_options_init(&o);
     o.n_samples = 60;
-    o.progress = stop_at_lsmds;
+    o.progress = test_stop_at_stage;
+    o.progress_user = &(geob_stage){GEOB_STAGE_LSMDS};
     CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_ECANCELED, "building the form");
     CHECK(f == NULL, "nothing made when canceled");
     geob_mesh_free(plane);
@@ -648,45 +643,30 @@ static void test_exact_geodesics(void)
     geob_mesh_free(plane);
 }
 
-/* OpenBLAS's calls (cblas.h); weak, so that the test says so if they are missing. */
-void openblas_set_num_threads(int num_threads) __attribute__((weak));
-int openblas_get_num_threads(void) __attribute__((weak));
-
-/* The most OpenBLAS threads seen in any report of a build. */
-static int blas_seen(void *user, const geob_progress *p)
-{
-    (void)p;
-    int *most = user, now = openblas_get_num_threads();
-    if (now > *most)
-        *most = now;
-    return 0;
-}
-
 static void test_blas_threads(void)
 {
     printf("-- n_threads bounds OpenBLAS\n");
-    if (!openblas_set_num_threads || !openblas_get_num_threads) {
+    if (!test_openblas_threads()) {
         printf("  (not OpenBLAS: skipped)\n");
         return;
     }
-    int before = openblas_get_num_threads();
-    openblas_set_num_threads(3);
+    int before = test_openblas_set_threads(3);
     geob_mesh *plane = shape_holed_plane(16, 2.0, 0.5);
     geob_form_options o;
     geob_form_options_init(&o);
     o.n_samples = 40;
     o.n_threads = 1;
-    o.progress = blas_seen;
+    o.progress = test_openblas_seen;
     int most = 0;
     o.progress_user = &most;
     geob_form *f = NULL;
     CHECK_STATUS(geob_form_build(plane, &o, &f), GEOB_OK, "");
     CHECK(most == 1, "n_threads = 1: OpenBLAS ran 1 thread during the build, not %d", most);
-    CHECK(openblas_get_num_threads() == 3, "and the program's 3 are back after it: %d",
-          openblas_get_num_threads());
+    CHECK(test_openblas_threads() == 3, "and the program's 3 are back after it: %d",
+          test_openblas_threads());
     geob_form_free(f);
     geob_mesh_free(plane);
-    openblas_set_num_threads(before);
+    test_openblas_set_threads(before);
 }
 
 int main(void)

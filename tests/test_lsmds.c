@@ -8,6 +8,7 @@
  * bad input and option, named; cancellation; allocation failures.
  */
 #include "check.h"
+#include "util.h"
 
 #include "cmds/cmds.h"
 #include "lsmds/lsmds.h"
@@ -650,28 +651,14 @@ static void test_alloc_failures(void)
     problem_free(&p);
 }
 
-void openblas_set_num_threads(int num_threads) __attribute__((weak));
-int openblas_get_num_threads(void) __attribute__((weak));
-
-/* The most threads OpenBLAS was set to run, seen at each iteration's report. */
-static int blas_seen(void *user, const geob_progress *progress)
-{
-    (void)progress;
-    int *most = user, now = openblas_get_num_threads();
-    if (now > *most)
-        *most = now;
-    return 0;
-}
-
 static void test_blas_threads(void)
 {
     printf("-- n_threads bounds OpenBLAS, on both solvers\n");
-    if (!openblas_set_num_threads || !openblas_get_num_threads) {
+    if (!test_openblas_threads()) {
         printf("  (not OpenBLAS: skipped)\n");
         return;
     }
-    int before = openblas_get_num_threads();
-    openblas_set_num_threads(3);
+    int before = test_openblas_set_threads(3);
     const size_t n = 60;
     problem p = make_problem(n, 8, 0);
     for (int solver = 0; solver < 2; solver++) {
@@ -682,16 +669,16 @@ static void test_blas_threads(void)
         o.n_threads = 1;
         o.max_iter = 20;
         int most = 0;
-        o.progress = blas_seen;
+        o.progress = test_openblas_seen;
         o.progress_user = &most;
         CHECK_STATUS(geob_lsmds(p.delta, p.weight, n, n, 3, &o, x, NULL), GEOB_OK, NULL);
-        CHECK(most == 1 && openblas_get_num_threads() == 3,
+        CHECK(most == 1 && test_openblas_threads() == 3,
               "%s, n_threads = 1: OpenBLAS ran %d thread(s), the program's 3 back after it (%d)",
-              solver ? "SMACOF" : "L-BFGS", most, openblas_get_num_threads());
+              solver ? "SMACOF" : "L-BFGS", most, test_openblas_threads());
         free(x);
     }
     problem_free(&p);
-    openblas_set_num_threads(before);
+    test_openblas_set_threads(before);
 }
 
 int main(void)

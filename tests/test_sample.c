@@ -4,6 +4,7 @@
  */
 #include "check.h"
 #include "shapes.h"
+#include "util.h"
 
 #include "core/core.h"
 
@@ -125,12 +126,6 @@ static void test_components(void)
     geob_mesh_free(two);
 }
 
-static int cancel_now(void *user, const geob_progress *p)
-{
-    (void)user;
-    return p->stage == GEOB_STAGE_SAMPLE;
-}
-
 static void test_cancel_and_alloc(void)
 {
     printf("-- cancel, allocation failures\n");
@@ -138,7 +133,8 @@ static void test_cancel_and_alloc(void)
     geob_id *s = malloc(200 * sizeof *s);
     geob_fmm_options o;
     geob_fmm_options_init(&o);
-    o.progress = cancel_now;
+    o.progress = test_stop_at_stage;
+    o.progress_user = &(geob_stage){GEOB_STAGE_SAMPLE};
     o.progress_interval = 0; /* a report after every sample, whatever the machine's speed */
     geob_status st = geob_sample_farthest(grid, 200, 1, &o, s, NULL);
     CHECK(st == GEOB_ECANCELED && strstr(geob_errmsg(), "canceled after 1 of 200"),

@@ -93,3 +93,35 @@ void test_eval_free(test_eval *c)
     free(c->pairs);
     *c = (test_eval){.mesh = NULL};
 }
+
+int test_stop_at_stage(void *user, const geob_progress *p)
+{
+    const geob_stage *stage = user;
+    return p->stage == *stage;
+}
+
+/* OpenBLAS's calls (cblas.h); weak, so that a test with another BLAS still links. */
+void openblas_set_num_threads(int num_threads) __attribute__((weak));
+int openblas_get_num_threads(void) __attribute__((weak));
+
+int test_openblas_threads(void)
+{
+    return openblas_set_num_threads && openblas_get_num_threads ? openblas_get_num_threads() : 0;
+}
+
+int test_openblas_set_threads(int n)
+{
+    int before = test_openblas_threads();
+    if (before)
+        openblas_set_num_threads(n);
+    return before;
+}
+
+int test_openblas_seen(void *user, const geob_progress *p)
+{
+    (void)p;
+    int *most = user, now = test_openblas_threads();
+    if (now > *most)
+        *most = now;
+    return 0;
+}

@@ -33,4 +33,19 @@ typedef struct test_eval {
 bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why, size_t why_size);
 void test_eval_free(test_eval *c);
 
+/* A progress callback that stops the run at its first report from the stage
+ * *(const geob_stage *)user. */
+int test_stop_at_stage(void *user, const geob_progress *p);
+
+/* OpenBLAS's thread count (its calls are linked weakly): 0 where the BLAS is not
+ * OpenBLAS, so that a test can say it was skipped. */
+int test_openblas_threads(void);
+
+/* Sets OpenBLAS's thread count, where it is OpenBLAS; returns the count before. */
+int test_openblas_set_threads(int n);
+
+/* A progress callback that keeps the most OpenBLAS threads seen at any report in
+ * *(int *)user; it never stops the run. */
+int test_openblas_seen(void *user, const geob_progress *p);
+
 #endif
