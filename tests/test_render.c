@@ -16,6 +16,7 @@
  */
 #include "check.h"
 #include "shapes.h"
+#include "util.h"
 
 #include "core/core.h"
 
@@ -228,27 +229,6 @@ static int near_rgb(const uint8_t *got, const uint8_t *want, int tol)
     return 1;
 }
 
-/* The whole file, or NULL; *size its length. */
-static uint8_t *read_all(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    *size = 0;
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *data = len >= 0 ? malloc((size_t)len + 1) : NULL;
-    if (data && fread(data, 1, (size_t)len, f) == (size_t)len) {
-        *size = (size_t)len;
-    } else {
-        free(data);
-        data = NULL;
-    }
-    fclose(f);
-    return data;
-}
-
 /* ---- scenes -------------------------------------------------------------------------- */
 
 static char tmp_dir[1024];
@@ -285,13 +265,32 @@ static uint8_t *sphere_colors(const geob_mesh *mesh)
     return rgb;
 }
 
+/* What most tests draw: an icosphere of radius 1 coloured by sphere_colors(), and where
+ * its picture goes. */
+typedef struct sphere_scene {
+    geob_mesh *sphere;
+    uint8_t *rgb;
+    char path[1200];
+} sphere_scene;
+
+static sphere_scene sphere_scene_make(int levels, const char *name)
+{
+    sphere_scene s = {.sphere = shape_icosphere(levels, 1.0)};
+    s.rgb = sphere_colors(s.sphere);
+    out_path(s.path, sizeof s.path, name);
+    return s;
+}
+
+static void sphere_scene_free(sphere_scene *s)
+{
+    free(s->rgb);
+    geob_mesh_free(s->sphere);
+}
+
 static void test_sphere(void)
 {
     printf("-- an icosphere coloured by height, 3 views of 200 x 160, title and bar\n");
-    geob_mesh *sphere = shape_icosphere(4, 1.0);
-    uint8_t *rgb = sphere_colors(sphere);
-    char path[1200];
-    out_path(path, sizeof path, "render_sphere.png");
+    sphere_scene s = sphere_scene_make(4, "render_sphere.png");
     geob_render_options o;
     geob_render_options_init(&o);
     o.width = 200;
@@ -301,9 +300,9 @@ static void test_sphere(void)
     o.bar_lo = -1.0;
     o.bar_hi = 1.0;
     o.bar_label = "height";
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_OK, NULL);
     png_image img;
-    if (!load(path, &img))
+    if (!load(s.path, &img))
         goto done;
     /* text scale 1 (height 160 < 480): title band 16 rows, bar band 40 */
     const size_t top = 16, w = 200, h = 160;
@@ -392,26 +391,22 @@ static void test_sphere(void)
 done_img:
     free(img.rgb);
 done:
-    free(rgb);
-    geob_mesh_free(sphere);
+    sphere_scene_free(&s);
 }
 
 static void test_layout(void)
 {
     printf("-- defaults, view counts, background\n");
-    geob_mesh *sphere = shape_icosphere(2, 1.0);
-    uint8_t *rgb = sphere_colors(sphere);
-    char path[1200];
-    out_path(path, sizeof path, "render_layout.png");
+    sphere_scene s = sphere_scene_make(2, "render_layout.png");
     png_image img;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, NULL), GEOB_OK, NULL);
-    if (load(path, &img)) {
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, NULL), GEOB_OK, NULL);
+    if (load(s.path, &img)) {
         CHECK(img.width == 1440 && img.height == 480,
               "defaults: 3 views of 480 x 480, no "
               "bands: %u x %u",
               img.width, img.height);
         size_t size, raw = (3 * 1440 + 1) * 480;
-        free(read_all(path, &size));
+        free(test_slurp(s.path, &size));
         CHECK(size < raw / 8, "deflated: a file of %zu bytes for %zu bytes of rows (%.1f %%)", size,
               raw, 100.0 * (double)size / (double)raw);
         CHECK(img.n_filter[0] + img.n_filter[1] + img.n_filter[2] + img.n_filter[3] +
@@ -429,8 +424,8 @@ static void test_layout(void)
     const int views[] = {1, 4, 6};
     for (int i = 0; i < 3; i++) {
         o.n_views = views[i];
-        CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
-        if (load(path, &img)) {
+        CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_OK, NULL);
+        if (load(s.path, &img)) {
             CHECK(img.width == (uint32_t)(64 * views[i]) && img.height == 48,
                   "%d view(s) of 64 x 48: %u x %u", views[i], img.width, img.height);
             free(img.rgb);
@@ -442,8 +437,8 @@ static void test_layout(void)
     o.background = navy;
     o.title = "dark";
     o.bar_label = "";
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
-    if (load(path, &img)) {
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_OK, NULL);
+    if (load(s.path, &img)) {
         CHECK(img.width == 128 && img.height == 32 + 480 + 80,
               "height 480: bands of 32 and 80 "
               "rows: %u x %u (want 128 x 592)",
@@ -460,8 +455,7 @@ static void test_layout(void)
         CHECK(light > 50, "on a dark background the title is light (%zu light pixels)", light);
         free(img.rgb);
     }
-    free(rgb);
-    geob_mesh_free(sphere);
+    sphere_scene_free(&s);
 }
 
 /* Rows and columns of non-background pixels through the centre of view 0. */
@@ -562,82 +556,76 @@ static void test_nonfinite(void)
 static void test_errors(void)
 {
     printf("-- errors\n");
-    geob_mesh *sphere = shape_icosphere(1, 1.0);
-    uint8_t *rgb = sphere_colors(sphere);
-    char path[1200];
-    out_path(path, sizeof path, "render_error.png");
-    CHECK_STATUS(geob_render_png(NULL, rgb, path, NULL), GEOB_EINVAL, "mesh is NULL");
-    CHECK_STATUS(geob_render_png(sphere, NULL, path, NULL), GEOB_EINVAL, "rgb is NULL");
-    CHECK_STATUS(geob_render_png(sphere, rgb, NULL, NULL), GEOB_EINVAL, "path is NULL");
+    sphere_scene s = sphere_scene_make(1, "render_error.png");
+    CHECK_STATUS(geob_render_png(NULL, s.rgb, s.path, NULL), GEOB_EINVAL, "mesh is NULL");
+    CHECK_STATUS(geob_render_png(s.sphere, NULL, s.path, NULL), GEOB_EINVAL, "rgb is NULL");
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, NULL, NULL), GEOB_EINVAL, "path is NULL");
 
     geob_render_options o;
     geob_render_options_init(&o);
     o.width = 15;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL,
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_EINVAL,
                  "width = 15, must be 16..4096");
     geob_render_options_init(&o);
     o.height = 4097;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "height = 4097");
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_EINVAL, "height = 4097");
     geob_render_options_init(&o);
     o.n_views = 0;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "n_views = 0, must be 1..6");
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_EINVAL,
+                 "n_views = 0, must be 1..6");
     o.n_views = 7;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "n_views = 7");
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_EINVAL, "n_views = 7");
     geob_render_options_init(&o);
     o.up_axis = 3;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "up_axis = 3");
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_EINVAL, "up_axis = 3");
     geob_render_options_init(&o);
     o.bar_label = "d";
     o.bar_lo = NAN;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "bar_lo = nan");
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_EINVAL, "bar_lo = nan");
     o.bar_lo = 2.0;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL,
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_EINVAL,
                  "bar_lo = 2 is above bar_hi = 1");
     o.bar_label = NULL;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL); /* no bar: unused */
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_OK, NULL); /* no bar: unused */
     o.struct_size = 0;
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_EINVAL, "struct_size = 0");
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_EINVAL, "struct_size = 0");
 
     printf("-- failing writes\n");
     char bad[1300];
     snprintf(bad, sizeof bad, "%s/no-such-directory/x.png", tmp_dir);
-    CHECK_STATUS(geob_render_png(sphere, rgb, bad, NULL), GEOB_EIO, "no-such-directory/x.png");
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, bad, NULL), GEOB_EIO, "no-such-directory/x.png");
     /* a directory as the target: refused before anything is written */
     char dir[1200];
     out_path(dir, sizeof dir, "render_target_dir");
     mkdir(dir, 0755);
-    CHECK_STATUS(geob_render_png(sphere, rgb, dir, NULL), GEOB_EIO,
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, dir, NULL), GEOB_EIO,
                  "render_target_dir: is a directory");
     CHECK(count_files("render_target_dir.tmp") == 0, "no temporary left beside the directory");
-    free(rgb);
-    geob_mesh_free(sphere);
+    sphere_scene_free(&s);
 }
 
 static void test_alloc_failures(void)
 {
     printf("-- allocation failures\n");
-    geob_mesh *sphere = shape_icosphere(2, 1.0);
-    uint8_t *rgb = sphere_colors(sphere);
-    char path[1200];
-    out_path(path, sizeof path, "render_alloc.png");
+    sphere_scene s = sphere_scene_make(2, "render_alloc.png");
     geob_render_options o;
     geob_render_options_init(&o);
     o.width = o.height = 32;
     o.title = "old";
-    CHECK_STATUS(geob_render_png(sphere, rgb, path, &o), GEOB_OK, NULL);
+    CHECK_STATUS(geob_render_png(s.sphere, s.rgb, s.path, &o), GEOB_OK, NULL);
     size_t old_size, now_size;
-    uint8_t *old = read_all(path, &old_size);
+    char *old = test_slurp(s.path, &old_size);
     o.title = "new";
     o.bar_label = "bar";
     size_t k, failures = 0, intact = 0;
     for (k = 1; k < 100; k++) {
         geob_alloc_fail_after(k);
-        geob_status st = geob_render_png(sphere, rgb, path, &o);
+        geob_status st = geob_render_png(s.sphere, s.rgb, s.path, &o);
         geob_alloc_fail_after(0);
         if (st == GEOB_OK)
             break;
         failures += st == GEOB_ENOMEM && strstr(geob_errmsg(), "memory") != NULL;
-        uint8_t *now = read_all(path, &now_size);
+        char *now = test_slurp(s.path, &now_size);
         intact += old && now && now_size == old_size && memcmp(now, old, old_size) == 0;
         free(now);
     }
@@ -649,7 +637,7 @@ static void test_alloc_failures(void)
           k - 1);
     CHECK(count_files("render_alloc.png.tmp") == 0, "no temporary files left");
     png_image img;
-    if (load(path, &img)) {
+    if (load(s.path, &img)) {
         CHECK(img.height == 16 + 32 + 40,
               "the last call wrote the new picture, with its bar "
               "(%u rows, want 88)",
@@ -657,8 +645,7 @@ static void test_alloc_failures(void)
         free(img.rgb);
     }
     free(old);
-    free(rgb);
-    geob_mesh_free(sphere);
+    sphere_scene_free(&s);
 }
 
 /* The overlays: a second panel, views from given directions, isolines, the marker and a
