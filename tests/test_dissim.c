@@ -15,6 +15,34 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Whole runs from each of the ns samples, by fast marching with `o` (NULL: defaults) or
+ * exact: ns rows of n_verts distances in *from, their paths' edge counts in *m and rim
+ * edge counts in *mh (free all three). */
+static void whole_runs(const geob_mesh *mesh, const geob_id *samples, int ns,
+                       const geob_fmm_options *o, int exact, double **from, uint32_t **m,
+                       uint32_t **mh)
+{
+    size_t n = geob_mesh_n_verts(mesh);
+    *from = malloc((size_t)ns * n * sizeof **from);
+    *m = malloc((size_t)ns * n * sizeof **m);
+    *mh = malloc((size_t)ns * n * sizeof **mh);
+    geob_fmm_workspace *fws = NULL;
+    geob_exact_workspace *ews = NULL;
+    if (exact)
+        geob_exact_workspace_create(mesh, &ews);
+    else
+        geob_fmm_workspace_create(mesh, &fws);
+    for (int i = 0; i < ns; i++) {
+        size_t row = (size_t)i * n;
+        if (exact)
+            geob_exact_distance(mesh, samples[i], NULL, ews, *from + row, *m + row, *mh + row);
+        else
+            geob_fmm_distance(mesh, samples[i], o, fws, *from + row, *m + row, *mh + row);
+    }
+    geob_exact_workspace_free(ews);
+    geob_fmm_workspace_free(fws);
+}
+
 /* How the store's entries compare with whole marches from every sample: each should
  * be the mean of the marches from both ends with the smaller weight, or, where one
  * march stopped before the other sample, the other march's. Returns the worst
@@ -25,12 +53,9 @@ static double store_against_marches(const geob_mesh *mesh, const geob_id *sample
 {
     const double *delta = geob_dissim_delta(d), *w = geob_dissim_weight(d);
     size_t n = geob_mesh_n_verts(mesh);
-    double *from = malloc((size_t)ns * n * sizeof *from);
-    uint32_t *m = malloc((size_t)ns * n * sizeof *m), *mh = malloc((size_t)ns * n * sizeof *mh);
-    geob_fmm_workspace *ws = NULL;
-    geob_fmm_workspace_create(mesh, &ws);
-    for (int i = 0; i < ns; i++)
-        geob_fmm_distance(mesh, samples[i], o, ws, from + i * n, m + i * n, mh + i * n);
+    double *from;
+    uint32_t *m, *mh;
+    whole_runs(mesh, samples, ns, o, 0, &from, &m, &mh);
     double worst = 0;
     *one_sided = *hugging = 0;
     for (int i = 0; i < ns; i++)
@@ -50,7 +75,6 @@ static double store_against_marches(const geob_mesh *mesh, const geob_id *sample
             *one_sided += as_mean > 1e-15;
             *hugging += got_w < 1;
         }
-    geob_fmm_workspace_free(ws);
     free(from);
     free(m);
     free(mh);
@@ -256,12 +280,9 @@ static void test_fmm_knn(void)
     CHECK_STATUS(geob_dissim_create(plane, samples, N, &fo, 0, &plain), GEOB_OK, NULL);
     if (!d || !plain)
         return;
-    double *from = malloc(N * n * sizeof *from);
-    uint32_t *m = malloc(N * n * sizeof *m), *mh = malloc(N * n * sizeof *mh);
-    geob_fmm_workspace *ws = NULL;
-    geob_fmm_workspace_create(plane, &ws);
-    for (int i = 0; i < N; i++)
-        geob_fmm_distance(plane, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
+    double *from;
+    uint32_t *m, *mh;
+    whole_runs(plane, samples, N, NULL, 0, &from, &m, &mh);
     size_t checked, below_1, wrong_w;
     size_t wrong_set =
         knn_differences(&knn, from, m, mh, n, samples, N, K, &checked, &below_1, &wrong_w);
@@ -296,7 +317,6 @@ static void test_fmm_knn(void)
           "1 thread gives the same store and nearest samples as 2 (%zu "
           "nearest samples differ)",
           knn_differ);
-    geob_fmm_workspace_free(ws);
     free(from);
     free(m);
     free(mh);
@@ -432,12 +452,9 @@ static void test_exact_store(void)
     const double *delta = geob_dissim_delta(d), *w = geob_dissim_weight(d);
 
     /* the reference: one exact run per sample, every vertex's counts */
-    double *from = malloc(N * n * sizeof *from);
-    uint32_t *m = malloc(N * n * sizeof *m), *mh = malloc(N * n * sizeof *mh);
-    geob_exact_workspace *ws = NULL;
-    geob_exact_workspace_create(plane, &ws);
-    for (int i = 0; i < N; i++)
-        geob_exact_distance(plane, samples[i], NULL, ws, from + i * n, m + i * n, mh + i * n);
+    double *from;
+    uint32_t *m, *mh;
+    whole_runs(plane, samples, N, NULL, 1, &from, &m, &mh);
     double worst = 0, worst_w = 0;
     int hugging = 0, asym = 0;
     for (int i = 0; i < N; i++)
@@ -492,7 +509,6 @@ static void test_exact_store(void)
     free(from);
     free(m);
     free(mh);
-    geob_exact_workspace_free(ws);
     dissim_knn_release(&knn);
     dissim_knn_release(&knn1);
     geob_dissim_free(d);
