@@ -962,18 +962,12 @@ static void test_work_limits(void)
 static void test_real_scans(void)
 {
     printf("-- real scans\n");
-    const char *shared = getenv("GEOB_SHARED_DIR");
     const char *names[] = {"stanford_bun000_rangescan.ply", "stanford_bunny_zipper.ply",
                            "stanford_bunny_zipper_res3.ply", "demosthenes_photoscan_lowres.ply"};
     for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
         char path[4096];
-        snprintf(path, sizeof path, "%s/data/meshes/%s", shared ? shared : ".", names[i]);
-        FILE *probe = fopen(path, "rb");
-        if (!shared || !probe) {
-            printf("skipped: %s not present\n", path);
+        if (!check_shared_mesh(names[i], path, sizeof path))
             continue;
-        }
-        fclose(probe);
         geob_mesh_options mo;
         geob_mesh_options_init(&mo);
         mo.allow_nonmanifold = 1;

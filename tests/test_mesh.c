@@ -424,17 +424,10 @@ static void test_shared_meshes(void)
         {"fertility.ply", 0, 0, 0, 1},
         {"igea.ply", 0, 0, 0, 1},
     };
-    const char *shared = getenv("GEOB_SHARED_DIR");
     for (size_t k = 0; k < sizeof want / sizeof *want; k++) {
         char path[2048];
-        snprintf(path, sizeof path, "%s/data/meshes/%s", shared ? shared : "../shared",
-                 want[k].file);
-        FILE *probe = fopen(path, "rb");
-        if (!probe) {
-            printf("skipped: %s not present\n", path);
+        if (!check_shared_mesh(want[k].file, path, sizeof path))
             continue;
-        }
-        fclose(probe);
         geob_mesh_options o;
         geob_mesh_options_init(&o);
         o.allow_nonmanifold = 1;

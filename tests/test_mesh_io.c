@@ -1487,11 +1487,8 @@ static void test_real_meshes(void)
     }
     for (size_t k = 0; k < sizeof manifest / sizeof *manifest; k++) {
         char path[1024];
-        snprintf(path, sizeof path, "%s/%s", dir, manifest[k].file);
-        if (stat(path, &sb) != 0) {
-            printf("skipped: %s not present\n", path);
+        if (!check_shared_mesh(manifest[k].file, path, sizeof path))
             continue;
-        }
         geob_mesh_options o = read_options(GEOB_FORMAT_AUTO, 0);
         o.allow_nonmanifold = 1; /* two of the scans have non-manifold edges or vertices */
         geob_mesh *m = NULL;
