@@ -108,6 +108,24 @@ static void test_readers(void)
     geob_mesh_free(m);
 }
 
+/* Where a test writes its file under each locale: locale_c_PID.EXT, locale_comma_PID.EXT. */
+static void locale_paths(const char *ext, char *in_c, char *in_comma, size_t size)
+{
+    snprintf(in_c, size, "%s/locale_c_%ld.%s", tmp_dir, (long)getpid(), ext);
+    snprintf(in_comma, size, "%s/locale_comma_%ld.%s", tmp_dir, (long)getpid(), ext);
+}
+
+/* A check that the two files hold the same bytes, saying `what` and their sizes; the
+ * comma one's text (free it), or NULL. */
+static char *check_same_bytes(const char *in_c, const char *in_comma, const char *what)
+{
+    size_t na, nb;
+    char *a = test_slurp(in_c, &na), *b = test_slurp(in_comma, &nb);
+    CHECK(a && b && na == nb && memcmp(a, b, na) == 0, "%s (%zu and %zu bytes)", what, na, nb);
+    free(a);
+    return b;
+}
+
 static geob_status write_ascii(const geob_mesh *mesh, const char *path, const double *scalar)
 {
     geob_ply_options o;
@@ -131,23 +149,18 @@ static void test_writer(const char *comma)
     for (size_t v = 0; v < n; v++)
         value[v] = 0.1 * (double)v - 1e-300;
     char in_c[1300], in_comma[1300];
-    snprintf(in_c, sizeof in_c, "%s/locale_c_%ld.ply", tmp_dir, (long)getpid());
-    snprintf(in_comma, sizeof in_comma, "%s/locale_comma_%ld.ply", tmp_dir, (long)getpid());
+    locale_paths("ply", in_c, in_comma, sizeof in_c);
     setlocale(LC_ALL, "C");
     CHECK_STATUS(write_ascii(grid, in_c, value), GEOB_OK, NULL);
     setlocale(LC_ALL, comma);
     CHECK_STATUS(write_ascii(grid, in_comma, value), GEOB_OK, NULL);
-    size_t na, nb;
-    char *a = test_slurp(in_c, &na), *b = test_slurp(in_comma, &nb);
-    CHECK(a && b && na == nb && memcmp(a, b, na) == 0,
-          "the file written under the comma locale "
-          "is byte for byte the one written under \"C\" (%zu and %zu bytes)",
-          na, nb);
+    char *b = check_same_bytes(in_c, in_comma,
+                               "the file written under the comma locale is byte for byte the "
+                               "one written under \"C\"");
     CHECK(b && !strchr(b, ','), "no comma in it");
     char want[64];
     geob_snprintf_c(want, sizeof want, "\n%.17g ", geob_mesh_coords(grid)[3]);
     CHECK(b && strstr(b, want), "vertex 1 is written as '%s'", want + 1);
-    free(a);
     free(b);
     geob_mesh *back = NULL;
     CHECK_STATUS(geob_mesh_read(in_comma, NULL, &back), GEOB_OK, NULL);
@@ -201,20 +214,14 @@ static void test_messages_and_png(const char *comma)
     o.bar_lo = 0.125;
     o.bar_hi = 2.75;
     char in_c[1300], in_comma[1300];
-    snprintf(in_c, sizeof in_c, "%s/locale_c_%ld.png", tmp_dir, (long)getpid());
-    snprintf(in_comma, sizeof in_comma, "%s/locale_comma_%ld.png", tmp_dir, (long)getpid());
+    locale_paths("png", in_c, in_comma, sizeof in_c);
     setlocale(LC_ALL, "C");
     CHECK_STATUS(geob_render_png(sphere, rgb, in_c, &o), GEOB_OK, NULL);
     setlocale(LC_ALL, comma);
     CHECK_STATUS(geob_render_png(sphere, rgb, in_comma, &o), GEOB_OK, NULL);
-    size_t na, nb;
-    char *a = test_slurp(in_c, &na), *b = test_slurp(in_comma, &nb);
-    CHECK(a && b && na == nb && memcmp(a, b, na) == 0,
-          "the picture with a bar from 0.125 to "
-          "2.75 is the same bytes under both locales (%zu and %zu)",
-          na, nb);
-    free(a);
-    free(b);
+    free(check_same_bytes(in_c, in_comma,
+                          "the picture with a bar from 0.125 to 2.75 is the same bytes under "
+                          "both locales"));
     remove(in_c);
     remove(in_comma);
     free(rgb);
