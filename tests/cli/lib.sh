@@ -1,23 +1,38 @@
 # What the command's end-to-end tests share (sourced by test_cli.sh, test_bad_inputs.sh,
-# test_batch.sh and test_mpi.sh): counted checks, each printing what it looked at, and a
-# poll.
+# test_batch.sh and test_mpi.sh): counted checks, each printing what it looked at, the
+# closing count, and a poll.
 checks=0
 failures=0
+
+# passed LINE / failed LINE: a check's verdict, printed and counted
+passed() {
+    checks=$((checks + 1))
+    echo "ok   $1"
+}
+failed() {
+    checks=$((checks + 1))
+    failures=$((failures + 1))
+    echo "FAIL $1"
+}
+
+# summary NAME: the counts, and the script's status (0 when no check failed)
+summary() {
+    echo "$1: $checks checks, $failures failed"
+    [ "$failures" -eq 0 ]
+}
 
 # expect CODE NEEDLE -- command...: the exit status is CODE and stdout+stderr contain NEEDLE
 expect() {
     want=$1
     needle=$2
     shift 3
-    checks=$((checks + 1))
     out=$("$@" 2>&1)
     code=$?
     if [ "$code" -eq "$want" ] && printf '%s' "$out" | grep -qF -- "$needle"; then
-        echo "ok   exit $code, '$needle': $*"
+        passed "exit $code, '$needle': $*"
     else
-        echo "FAIL exit $code (want $want), want '$needle' in output of: $*"
+        failed "exit $code (want $want), want '$needle' in output of: $*"
         printf '%s\n' "$out" | head -5 | sed 's/^/     /'
-        failures=$((failures + 1))
     fi
 }
 
@@ -25,12 +40,10 @@ expect() {
 check() {
     what=$1
     shift 2
-    checks=$((checks + 1))
     if "$@"; then
-        echo "ok   $what"
+        passed "$what"
     else
-        echo "FAIL $what"
-        failures=$((failures + 1))
+        failed "$what"
     fi
 }
 

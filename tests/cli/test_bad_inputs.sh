@@ -48,13 +48,11 @@ bad() {
     for f in old.tsv old.ply old.form; do
         cmp -s "$out/$f" "$tmp/old/$f" || why="$why $f changed;"
     done
-    checks=$((checks + 1))
     if [ -z "$why" ]; then
-        echo "ok   $first"
+        passed "$first"
     else
-        echo "FAIL$why: $*"
+        failed "${why# }: $*"
         sed 's/^/     /' "$tmp/stderr" | head -5
-        failures=$((failures + 1))
     fi
 }
 
@@ -207,5 +205,4 @@ bad 2 "-o FILLED.ply is needed" -- "$geobound" fill "$mesh"
 bad 2 "vertex 99999 does not exist" -- "$geobound" path "$mesh" 0 99999 -o "$out/old.tsv"
 bad 255 "manifest.tsv: cannot open" -- "$geobound" batch "$in/manifest.tsv" -o "$out/batch"
 
-echo "test_bad_inputs: $cases cases, $checks checks, $failures failed"
-[ "$failures" -eq 0 ]
+summary "test_bad_inputs: $cases cases"

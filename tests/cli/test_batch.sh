@@ -103,5 +103,4 @@ check "a source that is no id: the scan failed with why (exit $rc)" -- \
 rc=$?
 check "no -o: a usage error, exit 255" -- sh -c "[ $rc -eq 255 ] && grep -q -- '-o DIR is needed' '$tmp/e.txt'"
 
-echo "test_batch: $checks checks, $failures failed"
-[ "$failures" -eq 0 ]
+summary test_batch

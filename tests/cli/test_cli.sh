@@ -444,5 +444,4 @@ check "build's progress off a terminal: a line per stage (its start, then percen
     sh -c "grep -q '^  geodesics  *start  (' '$tmp/progress.err' && ! grep -q ' 0%' '$tmp/progress.err' &&
            ! grep -q \"\$(printf '\\r')\" '$tmp/progress.err'"
 
-echo "test_cli: $checks checks, $failures failed"
-[ "$failures" -eq 0 ]
+summary test_cli

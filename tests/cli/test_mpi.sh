@@ -88,5 +88,4 @@ rc=$?
 check "build of a broken mesh on 2 ranks: exit 1, why, no form" -- \
     sh -c "[ $rc -eq 1 ] && grep -q 'no y property' '$tmp/e.txt' && [ ! -e '$tmp/broken.form' ]"
 
-echo "test_mpi: $checks checks, $failures failed"
-[ "$failures" -eq 0 ]
+summary test_mpi
