@@ -183,6 +183,16 @@ static geob_status read_bytes(const bytes *b, const char *name, int keep_invalid
 static const double tetra_xyz[12] = {0.5, -1.25, 0, 2.75, 0.125, 0, -0.625, 3.5, 0, 0.25, 0.375, 4};
 static const geob_id tetra_faces[12] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
 
+/* The text, read in `format`, is the tetrahedron (a check saying `what`). */
+static void check_reads_tetra(const char *text, const char *name, geob_mesh_format format,
+                              const char *what)
+{
+    geob_mesh *m = NULL;
+    CHECK_STATUS(read_text(text, name, format, 0, &m), GEOB_OK, NULL);
+    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, what);
+    geob_mesh_free(m);
+}
+
 typedef enum coord_kind { COORD_FLOAT, COORD_DOUBLE } coord_kind;
 
 /* The tetrahedron as binary PLY; `faces_first` puts the face element first, `extras`
@@ -642,14 +652,10 @@ static void test_ply_ascii_variants(void)
         "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
         "0.5 -1.25 0\n2.75 0.125 0\n-0.625 3.5 0\n0.25 0.375 4\n"
         "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-    CHECK_STATUS(read_text(tetra_ascii, "tetra.ply", GEOB_FORMAT_PLY, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, "ASCII PLY tetrahedron");
-    geob_mesh_free(m);
+    check_reads_tetra(tetra_ascii, "tetra.ply", GEOB_FORMAT_PLY, "ASCII PLY tetrahedron");
 
     /* The same through GEOB_FORMAT_AUTO, by content. */
-    CHECK_STATUS(read_text(tetra_ascii, "tetra", GEOB_FORMAT_AUTO, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, "ASCII PLY found by its magic");
-    geob_mesh_free(m);
+    check_reads_tetra(tetra_ascii, "tetra", GEOB_FORMAT_AUTO, "ASCII PLY found by its magic");
 
     /* CRLF everywhere, double x y z, blank lines in the body. */
     const char *crlf =
@@ -657,11 +663,9 @@ static void test_ply_ascii_variants(void)
         "property double z\r\nelement face 4\r\nproperty list uchar int vertex_indices\r\n"
         "end_header\r\n0.5 -1.25 0\r\n2.75 0.125 0\r\n\r\n-0.625 3.5 0\r\n0.25 0.375 4\r\n"
         "3 0 2 1\r\n3 0 1 3\r\n3 0 3 2\r\n3 1 2 3\r\n\r\n";
-    CHECK_STATUS(read_text(crlf, "crlf.ply", GEOB_FORMAT_PLY, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces,
+    check_reads_tetra(crlf, "crlf.ply", GEOB_FORMAT_PLY,
                       "ASCII PLY with CRLF, double, blank lines "
                       "(float and double coordinates read equal)");
-    geob_mesh_free(m);
 
     /* Faces first, extra properties (scalar and list) in both elements, another element,
      * vertex_index as the list's name, no final newline. */
@@ -674,10 +678,8 @@ static void test_ply_ascii_variants(void)
         "9 3 0 2 1 0\n9 3 0 1 3 2 0.5 0.5\n9 3 0 3 2 1 1\n9 3 1 2 3 0\n"
         "1 0.5 -1.25 0 0 255\n1 2.75 0.125 2 7 7 0 255\n1 -0.625 3.5 1 5 0 255\n"
         "1 0.25 0.375 0 4 255";
-    CHECK_STATUS(read_text(extras, "extras.ply", GEOB_FORMAT_PLY, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces,
+    check_reads_tetra(extras, "extras.ply", GEOB_FORMAT_PLY,
                       "ASCII PLY, faces first, skipped properties and elements, vertex_index");
-    geob_mesh_free(m);
 
     /* Quads and a pentagon, fan-triangulated from their first vertex. */
     const char *quads =
@@ -1016,12 +1018,8 @@ static void test_off(void)
     geob_mesh *m = NULL;
     const char *plain = "OFF\n4 4 6\n0.5 -1.25 0\n2.75 0.125 0\n-0.625 3.5 0\n0.25 0.375 4\n"
                         "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-    CHECK_STATUS(read_text(plain, "t.off", GEOB_FORMAT_OFF, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, "OFF tetrahedron");
-    geob_mesh_free(m);
-    CHECK_STATUS(read_text(plain, "t.off", GEOB_FORMAT_AUTO, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, "OFF found by its keyword");
-    geob_mesh_free(m);
+    check_reads_tetra(plain, "t.off", GEOB_FORMAT_OFF, "OFF tetrahedron");
+    check_reads_tetra(plain, "t.off", GEOB_FORMAT_AUTO, "OFF found by its keyword");
 
     const char *variants[] = {
         "OFF 4 4 0\n0.5 -1.25 0\n2.75 0.125 0\n-0.625 3.5 0\n0.25 0.375 4\n"
@@ -1053,9 +1051,7 @@ static void test_off(void)
         "OFF with counts over two lines, tabs, indentation",
     };
     for (size_t k = 0; k < sizeof variants / sizeof *variants; k++) {
-        CHECK_STATUS(read_text(variants[k], "v.off", GEOB_FORMAT_OFF, 0, &m), GEOB_OK, NULL);
-        check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, variant_names[k]);
-        geob_mesh_free(m);
+        check_reads_tetra(variants[k], "v.off", GEOB_FORMAT_OFF, variant_names[k]);
     }
 
     const char *cube = "OFF\n8 6 12\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
@@ -1130,21 +1126,16 @@ static void test_obj(void)
         "vt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nvp 0.5\ng faces\nusemtl red\ns 1\n"
         "f 1 3 2\nf 1/1 2/2 4/3\nf 1//1 4//1 3//1\nf 2/1/1 3/2/1 4/3/1\n"
         "l 1 2\np 3\ncstype bezier\n";
-    CHECK_STATUS(read_text(forms, "t.obj", GEOB_FORMAT_OBJ, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces,
+    check_reads_tetra(forms, "t.obj", GEOB_FORMAT_OBJ,
                       "OBJ with a, a/b, a//c, a/b/c corners, v with w and colours, skipped lines");
-    geob_mesh_free(m);
-    CHECK_STATUS(read_text(forms, "t", GEOB_FORMAT_AUTO, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, "OBJ found by its v lines");
-    geob_mesh_free(m);
+    check_reads_tetra(forms, "t", GEOB_FORMAT_AUTO, "OBJ found by its v lines");
 
     /* Negative indices count back from the vertices read so far. */
     const char *negative =
         "v 0.5 -1.25 0\nv 2.75 0.125 0\nv -0.625 3.5 0\nf -3 -1 -2\n"
         "v 0.25 0.375 4\nf -4/-1 -3/-2 -1/-1\nf 1//-1 -1//-1 -2//-1\nf 2 -2/1/1 4\n";
-    CHECK_STATUS(read_text(negative, "neg.obj", GEOB_FORMAT_OBJ, 0, &m), GEOB_OK, NULL);
-    check_mesh_equals(m, 4, tetra_xyz, 4, tetra_faces, "OBJ negative indices, mixed with positive");
-    geob_mesh_free(m);
+    check_reads_tetra(negative, "neg.obj", GEOB_FORMAT_OBJ,
+                      "OBJ negative indices, mixed with positive");
 
     /* Continuation lines, CRLF, comments after data, a quad. */
     const char *continued = "v 0 0 0\r\nv 1 \\\r\n  0 0\r\nv 1 1 0 # corner\nv 0 1 0\n"
