@@ -91,15 +91,14 @@ static inline void check_shared_missing(const char *path)
         printf("skipped: %s not present\n", path);
 }
 
-/* The path of ../shared's mesh data/meshes/NAME in path[size]; 0, after a line saying
- * it was skipped, where the file is not there (the real meshes are optional, even
- * under CI). */
+/* The path of ../shared's mesh data/meshes/NAME in path[size]; 0 where the file is not
+ * there (check_shared_missing: a failure under CI, else skipped). */
 static inline int check_shared_mesh(const char *name, char *path, size_t size)
 {
     snprintf(path, size, "%s/data/meshes/%s", check_shared_dir(), name);
     FILE *probe = fopen(path, "rb");
     if (!probe) {
-        printf("skipped: %s not present\n", path);
+        check_shared_missing(path);
         return 0;
     }
     fclose(probe);
