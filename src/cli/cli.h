@@ -86,6 +86,11 @@ typedef struct cli_args {
  * what is wrong (an unknown option, a missing or bad value). */
 int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own, cli_args *a,
                     const char **value);
+/* The options of a command whose own option is one flag (`own`: its entry, then the
+ * zero one): -1 once all are read, *given saying whether the flag was; else the exit
+ * code of cli_options_stop (--help, a bad option). */
+int cli_flag_options(int argc, char **argv, const char *cmd, const struct option *own, cli_args *a,
+                     bool *given);
 /* A command's exit code for an option its loop does not take: CLI_OK after --help,
  * CLI_USAGE after a bad one (already said) or one it does not handle (said). */
 int cli_options_stop(int c, const char *cmd);
@@ -264,7 +269,8 @@ bool cli_output_commit(cli_output *out);
  * is renamed and every temporary is removed (false after printing why). Every output
  * is ended either way. */
 bool cli_outputs_commit(cli_output *outs, size_t n);
-/* The n outputs ended, their temporaries removed. */
+/* The n outputs ended, their temporaries removed. Outputs already committed or
+ * abandoned are left alone, so one exit path may abandon every output it opened. */
 void cli_outputs_abandon(cli_output *outs, size_t n);
 
 /* The pairs file of `geobound pairs`, read a block at a time (pairs_read.c). */

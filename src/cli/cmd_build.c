@@ -159,7 +159,6 @@ bool cli_save_form(const geob_form *form, const char *out_path, const char *mesh
             goto done;
     }
     ok = cli_outputs_commit(files, n_files);
-    n_files = 0;
 done:
     cli_outputs_abandon(files, n_files);
     geob_mesh_free(embedded);

@@ -189,9 +189,7 @@ int cmd_distance(int argc, char **argv)
     if (ply_path && (!cli_output_open(&files[n_files], ply_path) ||
                      !field_ply(&files[n_files++], mesh, dist, m, m_h, max_dist, exact)))
         goto done;
-    bool committed = cli_outputs_commit(files, n_files);
-    n_files = 0;
-    if (!committed)
+    if (!cli_outputs_commit(files, n_files))
         goto done;
     if (tsv_path)
         cli_note("  wrote %s\n", cli_output_name(tsv_arg));

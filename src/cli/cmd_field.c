@@ -152,7 +152,6 @@ int cli_field_write(const geob_form *form, const char *model_name, geob_id sourc
     }
     if (cli_outputs_commit(files, n_files))
         code = CLI_OK;
-    n_files = 0;
 done:
     cli_outputs_abandon(files, n_files);
     free(est);

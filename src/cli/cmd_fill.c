@@ -194,7 +194,6 @@ static bool write_filled(const geob_fill *fill, const char *out_path, const char
             goto done;
     }
     ok = cli_outputs_commit(files, n_files);
-    n_files = 0;
 done:
     cli_outputs_abandon(files, n_files);
     free(rgb);
@@ -207,15 +206,12 @@ int cmd_fill(int argc, char **argv)
     static const struct option opts[] = {{"refuse-crossing", no_argument, NULL,
                                           OPT_REFUSE_CROSSING},
                                          {NULL, 0, NULL, 0}};
-    const char *value;
     cli_args asked = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_PNG | CLI_TAKES_PICTURE |
                                CLI_TAKES_NONMANIFOLD};
-    bool refuse_crossing = false;
-    for (int c; (c = cli_next_option(argc, argv, "fill", opts, &asked, &value)) != CLI_OPT_END;) {
-        if (c != OPT_REFUSE_CROSSING)
-            return cli_options_stop(c, "fill");
-        refuse_crossing = true;
-    }
+    bool refuse_crossing;
+    int stop = cli_flag_options(argc, argv, "fill", opts, &asked, &refuse_crossing);
+    if (stop >= 0)
+        return stop;
     const char *path = cli_one_input(argc, argv, "fill", "a MESH", "mesh");
     if (!path)
         return CLI_USAGE;

@@ -284,14 +284,11 @@ static int info_form(const char *path, bool json)
 int cmd_info(int argc, char **argv)
 {
     static const struct option opts[] = {{"json", no_argument, NULL, OPT_JSON}, {NULL, 0, NULL, 0}};
-    const char *value;
     cli_args asked = {0};
-    bool json = false;
-    for (int c; (c = cli_next_option(argc, argv, "info", opts, &asked, &value)) != CLI_OPT_END;) {
-        if (c != OPT_JSON)
-            return cli_options_stop(c, "info");
-        json = true;
-    }
+    bool json;
+    int stop = cli_flag_options(argc, argv, "info", opts, &asked, &json);
+    if (stop >= 0)
+        return stop;
     const char *path = cli_one_input(argc, argv, "info", "a MESH or FORM", "file");
     if (!path)
         return CLI_USAGE;

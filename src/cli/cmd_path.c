@@ -195,15 +195,12 @@ int cmd_path(int argc, char **argv)
 {
     static const struct option opts[] = {{"filled", no_argument, NULL, OPT_FILLED},
                                          {NULL, 0, NULL, 0}};
-    const char *value;
     cli_args asked = {.takes = CLI_TAKES_OUTPUT | CLI_TAKES_PNG | CLI_TAKES_PICTURE |
                                CLI_TAKES_NONMANIFOLD};
-    bool filled = false;
-    for (int c; (c = cli_next_option(argc, argv, "path", opts, &asked, &value)) != CLI_OPT_END;) {
-        if (c != OPT_FILLED)
-            return cli_options_stop(c, "path");
-        filled = true;
-    }
+    bool filled;
+    int stop = cli_flag_options(argc, argv, "path", opts, &asked, &filled);
+    if (stop >= 0)
+        return stop;
     if (argc - optind != 3)
         return cli_usage("path", "a MESH or FORM and two vertex ids I J are needed");
     path_format format;
@@ -257,9 +254,7 @@ int cmd_path(int argc, char **argv)
         (!cli_output_open(&files[n_files], png_path) ||
          !write_picture(&files[n_files++], mesh, n_scan, xyz, info.n_points, i, j, &asked.picture)))
         goto done;
-    bool committed = cli_outputs_commit(files, n_files);
-    n_files = 0;
-    if (!committed)
+    if (!cli_outputs_commit(files, n_files))
         goto done;
     char length[CLI_NUMBER_SIZE];
     /* the summary on stdout, unless an output goes there */

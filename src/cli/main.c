@@ -1065,6 +1065,19 @@ static const struct shared_option {
 /* getopt's table holds at most this many entries: a command's own and the shared. */
 enum { CLI_MAX_OPTIONS = 48 };
 
+int cli_flag_options(int argc, char **argv, const char *cmd, const struct option *own, cli_args *a,
+                     bool *given)
+{
+    const char *value;
+    *given = false;
+    for (int c; (c = cli_next_option(argc, argv, cmd, own, a, &value)) != CLI_OPT_END;) {
+        if (c != own[0].val)
+            return cli_options_stop(c, cmd);
+        *given = true;
+    }
+    return -1;
+}
+
 int cli_next_option(int argc, char **argv, const char *cmd, const struct option *own, cli_args *a,
                     const char **value)
 {
