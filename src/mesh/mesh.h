@@ -112,6 +112,10 @@ int mesh_token_width(mesh_token t);
 bool mesh_token_double(mesh_token t, double *out);
 bool mesh_token_integer(mesh_token t, int64_t *out);
 
+/* GEOB_EPARSE with the message after "NAME: line LINE: ": how a text reader says
+ * where its input is wrong. */
+geob_status mesh_parse_fail(const char *name, size_t line, const char *fmt, ...) GEOB_PRINTF(3, 4);
+
 /* The file parsers: fill md from buf, or fail (GEOB_EPARSE: "name: line L: ..."). */
 geob_status mesh_parse_ply(const char *buf, size_t len, mesh_data *md);
 geob_status mesh_parse_off(const char *buf, size_t len, mesh_data *md);

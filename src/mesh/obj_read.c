@@ -93,13 +93,11 @@ static geob_status obj_read_vertex(obj_reader *r, const char *s, const char *e, 
     mesh_token t;
     for (int k = 0; k < 3; k++) {
         if (!obj_next_token(&s, e, &t))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: vertex %zu has %d coordinates; x y z "
-                             "needed",
-                             name, line, r->md->n_verts + 1, k);
+            return mesh_parse_fail(name, line, "vertex %zu has %d coordinates; x y z needed",
+                                   r->md->n_verts + 1, k);
         if (!mesh_token_double(t, &xyz[k]))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu: '%.*s' is not a number", name,
-                             line, r->md->n_verts + 1, mesh_token_width(t), t.s);
+            return mesh_parse_fail(name, line, "vertex %zu: '%.*s' is not a number",
+                                   r->md->n_verts + 1, mesh_token_width(t), t.s);
     }
     return mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], line);
 }
@@ -116,10 +114,9 @@ static geob_status obj_parse_corner(obj_reader *r, mesh_token t, size_t line, in
         const char *slash = memchr(s, '/', (size_t)(end - s));
         const char *e = slash ? slash : end;
         if (n_parts == 3)
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: face %zu: corner '%.*s' has more than "
-                             "three parts (v/vt/vn)",
-                             name, line, face, mesh_token_width(t), t.s);
+            return mesh_parse_fail(name, line,
+                                   "face %zu: corner '%.*s' has more than three parts (v/vt/vn)",
+                                   face, mesh_token_width(t), t.s);
         part[n_parts++] = (mesh_token){s, (size_t)(e - s)};
         if (!slash)
             break;
@@ -127,21 +124,19 @@ static geob_status obj_parse_corner(obj_reader *r, mesh_token t, size_t line, in
     }
     int64_t v, other;
     if (!mesh_token_integer(part[0], &v))
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: face %zu: vertex index '%.*s' is not an "
-                         "integer",
-                         name, line, face, mesh_token_width(t), t.s);
+        return mesh_parse_fail(name, line, "face %zu: vertex index '%.*s' is not an integer", face,
+                               mesh_token_width(t), t.s);
     if (v == 0)
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: face %zu: vertex index 0 (OBJ indices "
-                         "start at 1; negative ones count back from the last vertex)",
-                         name, line, face);
+        return mesh_parse_fail(name, line,
+                               "face %zu: vertex index 0 (OBJ indices start at 1; negative ones "
+                               "count back from the last vertex)",
+                               face);
     for (size_t k = 1; k < n_parts; k++)
         if (part[k].n > 0 && !mesh_token_integer(part[k], &other))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: face %zu: corner '%.*s' has a "
-                             "texture or normal index that is not an integer",
-                             name, line, face, mesh_token_width(t), t.s);
+            return mesh_parse_fail(name, line,
+                                   "face %zu: corner '%.*s' has a texture or normal index that is "
+                                   "not an integer",
+                                   face, mesh_token_width(t), t.s);
     /* Both stay in int64: v > INT64_MIN here and n_verts is far below INT64_MAX. */
     *out = v > 0 ? v - 1 : (int64_t)r->md->n_verts + v;
     return GEOB_OK;

@@ -88,24 +88,22 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
     bool supported;
     if (off_is_keyword(t, &supported)) {
         if (!supported)
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: OFF variant '%.*s' is not supported "
-                             "(OFF, COFF, NOFF, CNOFF, STOFF are)",
-                             name, r->line, mesh_token_width(t), t.s);
+            return mesh_parse_fail(name, r->line,
+                                   "OFF variant '%.*s' is not supported (OFF, COFF, NOFF, CNOFF, "
+                                   "STOFF are)",
+                                   mesh_token_width(t), t.s);
         const char *q = p;
         mesh_token next;
         if (mesh_next_token(&q, e, &next) && next.n == 6 && memcmp(next.s, "BINARY", 6) == 0)
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: binary OFF is not supported; convert "
-                             "the file to ASCII OFF or to PLY",
-                             name, r->line);
+            return mesh_parse_fail(name, r->line,
+                                   "binary OFF is not supported; convert the file to ASCII OFF or "
+                                   "to PLY");
     } else {
         int64_t v;
         if (!mesh_token_integer(t, &v))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: not an OFF file (it starts with "
-                             "'%.*s', not OFF)",
-                             name, r->line, mesh_token_width(t), t.s);
+            return mesh_parse_fail(name, r->line,
+                                   "not an OFF file (it starts with '%.*s', not OFF)",
+                                   mesh_token_width(t), t.s);
         p = s; /* no keyword: this line holds the counts */
     }
 
@@ -116,25 +114,19 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
         while (mesh_next_token(&p, e, &t)) {
             bool edges_here = n_counts == 2 && on_this_line > 0;
             if (n_counts >= 2 && !edges_here)
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: extra text '%.*s' after the counts "
-                                 "'nv nf ne'",
-                                 name, r->line, mesh_token_width(t), t.s);
+                return mesh_parse_fail(name, r->line,
+                                       "extra text '%.*s' after the counts 'nv nf ne'",
+                                       mesh_token_width(t), t.s);
             if (!off_parse_count(t, &counts[n_counts]))
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: %s '%.*s' is not a non-negative "
-                                 "integer",
-                                 name, r->line, what[n_counts], mesh_token_width(t), t.s);
+                return mesh_parse_fail(name, r->line, "%s '%.*s' is not a non-negative integer",
+                                       what[n_counts], mesh_token_width(t), t.s);
             n_counts++;
             on_this_line++;
         }
         if (n_counts >= 2)
             break;
         if (!off_next_data_line(r, &s, &e))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: the file ends before the counts "
-                             "'nv nf ne'",
-                             name, r->line);
+            return mesh_parse_fail(name, r->line, "the file ends before the counts 'nv nf ne'");
         p = s;
     }
     *nv = counts[0];
@@ -149,20 +141,16 @@ static geob_status off_read_vertices(off_reader *r, size_t nv)
     mesh_token t = {NULL, 0};
     for (size_t v = 0; v < nv; v++) {
         if (!off_next_data_line(r, &s, &e))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: expected %zu vertices, the file ends "
-                             "after %zu",
-                             name, r->line, nv, v);
+            return mesh_parse_fail(name, r->line, "expected %zu vertices, the file ends after %zu",
+                                   nv, v);
         double xyz[3];
         for (int k = 0; k < 3; k++) {
             if (!mesh_next_token(&s, e, &t))
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: vertex %zu has %d coordinates; "
-                                 "x y z needed",
-                                 name, r->line, v, k);
+                return mesh_parse_fail(name, r->line, "vertex %zu has %d coordinates; x y z needed",
+                                       v, k);
             if (!mesh_token_double(t, &xyz[k]))
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex %zu: '%.*s' is not a number",
-                                 name, r->line, v, mesh_token_width(t), t.s);
+                return mesh_parse_fail(name, r->line, "vertex %zu: '%.*s' is not a number", v,
+                                       mesh_token_width(t), t.s);
         }
         geob_status st = mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
         if (st)
@@ -178,30 +166,25 @@ static geob_status off_read_faces(off_reader *r, size_t nf)
     mesh_token t = {NULL, 0};
     for (size_t f = 0; f < nf; f++) {
         if (!off_next_data_line(r, &s, &e))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: expected %zu faces, the file ends after "
-                             "%zu",
-                             name, r->line, nf, f);
+            return mesh_parse_fail(name, r->line, "expected %zu faces, the file ends after %zu", nf,
+                                   f);
         int64_t n;
         mesh_next_token(&s, e, &t);
         if (!mesh_token_integer(t, &n) || n < 0)
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: face %zu: vertex count '%.*s' is not a "
-                             "non-negative integer",
-                             name, r->line, f, mesh_token_width(t), t.s);
+            return mesh_parse_fail(name, r->line,
+                                   "face %zu: vertex count '%.*s' is not a non-negative integer", f,
+                                   mesh_token_width(t), t.s);
         size_t n_idx = 0;
         for (; (int64_t)n_idx < n; n_idx++) {
             if (!mesh_next_token(&s, e, &t))
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: face %zu says %lld vertices but the "
-                                 "line has %zu",
-                                 name, r->line, f, (long long)n, n_idx);
+                return mesh_parse_fail(name, r->line,
+                                       "face %zu says %lld vertices but the line has %zu", f,
+                                       (long long)n, n_idx);
             int64_t v;
             if (!mesh_token_integer(t, &v))
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: face %zu: vertex index '%.*s' is "
-                                 "not an integer",
-                                 name, r->line, f, mesh_token_width(t), t.s);
+                return mesh_parse_fail(name, r->line,
+                                       "face %zu: vertex index '%.*s' is not an integer", f,
+                                       mesh_token_width(t), t.s);
             geob_status st = mesh_data_polygon_room(r->md, n_idx + 1);
             if (st)
                 return st;
@@ -233,10 +216,9 @@ geob_status mesh_parse_off(const char *buf, size_t len, mesh_data *md)
         goto done;
     const char *s, *e;
     if (off_next_data_line(&r, &s, &e))
-        st = geob_fail(GEOB_EPARSE,
-                       "%s: line %zu: data after the last face; the header says "
-                       "%zu vertices and %zu faces",
-                       md->name, r.line, nv, nf);
+        st = mesh_parse_fail(md->name, r.line,
+                             "data after the last face; the header says %zu vertices and %zu faces",
+                             nv, nf);
 done:
     return st;
 }

@@ -186,11 +186,9 @@ static geob_status ply_add_element(ply_reader *r, mesh_token name, size_t count)
                                                   : PLY_ELEMENT_OTHER;
     for (size_t k = 0; k < r->n_elems && kind != PLY_ELEMENT_OTHER; k++)
         if (r->elems[k].kind == kind)
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: a second '%.*s' element (the first is "
-                             "on line %zu)",
-                             r->md->name, r->line, mesh_token_width(name), name.s,
-                             r->elems[k].line);
+            return mesh_parse_fail(r->md->name, r->line,
+                                   "a second '%.*s' element (the first is on line %zu)",
+                                   mesh_token_width(name), name.s, r->elems[k].line);
     r->elems[r->n_elems++] = (ply_element){.name = name,
                                            .kind = kind,
                                            .count = count,
@@ -213,25 +211,24 @@ static geob_status ply_assign_role(ply_reader *r, ply_element *e, ply_property *
                 continue;
             ply_role role = (ply_role)(PLY_ROLE_X + k);
             if (p->is_list)
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: vertex property %s is a list; x, y "
-                                 "and z must be single numbers",
-                                 name, r->line, axes[k]);
+                return mesh_parse_fail(name, r->line,
+                                       "vertex property %s is a list; x, y and z must be single "
+                                       "numbers",
+                                       axes[k]);
             if (e->roles & (1u << role))
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: vertex property %s appears twice",
-                                 name, r->line, axes[k]);
+                return mesh_parse_fail(name, r->line, "vertex property %s appears twice", axes[k]);
             p->role = role;
         }
     } else if (e->kind == PLY_ELEMENT_FACE && (mesh_token_is(p->name, "vertex_indices") ||
                                                mesh_token_is(p->name, "vertex_index"))) {
         if (!p->is_list)
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: face property %.*s is not a list", name,
-                             r->line, mesh_token_width(p->name), p->name.s);
+            return mesh_parse_fail(name, r->line, "face property %.*s is not a list",
+                                   mesh_token_width(p->name), p->name.s);
         if (!ply_type_is_integer(p->type))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: face property %.*s is a list of "
-                             "floating-point numbers; vertex indices must be integers",
-                             name, r->line, mesh_token_width(p->name), p->name.s);
+            return mesh_parse_fail(name, r->line,
+                                   "face property %.*s is a list of floating-point numbers; "
+                                   "vertex indices must be integers",
+                                   mesh_token_width(p->name), p->name.s);
         if (!(e->roles & (1u << PLY_ROLE_INDICES)))
             p->role = PLY_ROLE_INDICES; /* a second index list is skipped */
     }
@@ -243,26 +240,23 @@ static geob_status ply_add_property(ply_reader *r, const mesh_token *tok, size_t
 {
     const char *name = r->md->name;
     if (r->n_elems == 0)
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: a property before any element", name, r->line);
+        return mesh_parse_fail(name, r->line, "a property before any element");
     ply_property p = {0};
     bool list = n_tok >= 2 && mesh_token_is(tok[1], "list");
     if (list ? n_tok != 5 : n_tok != 3)
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: malformed property line; expected "
-                         "'property TYPE NAME' or 'property list COUNTTYPE ITEMTYPE NAME'",
-                         name, r->line);
+        return mesh_parse_fail(name, r->line,
+                               "malformed property line; expected 'property TYPE NAME' or "
+                               "'property list COUNTTYPE ITEMTYPE NAME'");
     const mesh_token *type_tok = list ? &tok[3] : &tok[1];
     if (list && !ply_lookup_type(tok[2], &p.count_type))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown PLY type '%.*s'", name, r->line,
-                         mesh_token_width(tok[2]), tok[2].s);
+        return mesh_parse_fail(name, r->line, "unknown PLY type '%.*s'", mesh_token_width(tok[2]),
+                               tok[2].s);
     if (list && !ply_type_is_integer(p.count_type))
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: list count type '%.*s' is not an "
-                         "integer type",
-                         name, r->line, mesh_token_width(tok[2]), tok[2].s);
+        return mesh_parse_fail(name, r->line, "list count type '%.*s' is not an integer type",
+                               mesh_token_width(tok[2]), tok[2].s);
     if (!ply_lookup_type(*type_tok, &p.type))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown PLY type '%.*s'", name, r->line,
-                         mesh_token_width(*type_tok), type_tok->s);
+        return mesh_parse_fail(name, r->line, "unknown PLY type '%.*s'",
+                               mesh_token_width(*type_tok), type_tok->s);
     p.is_list = list;
     p.name = tok[n_tok - 1];
 
@@ -282,7 +276,7 @@ static geob_status ply_add_property(ply_reader *r, const mesh_token *tok, size_t
     e->n_props++;
     size_t size = list ? ply_type_size[p.count_type] : ply_type_size[p.type];
     if (!geob_add_ok(e->fixed_size, size, &e->fixed_size))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: too many properties", name, r->line);
+        return mesh_parse_fail(name, r->line, "too many properties");
     e->has_list |= list;
     return GEOB_OK;
 }
@@ -292,12 +286,11 @@ static geob_status ply_set_format(ply_reader *r, const mesh_token *tok, size_t n
 {
     const char *name = r->md->name;
     if (*has_format)
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: a second format line", name, r->line);
+        return mesh_parse_fail(name, r->line, "a second format line");
     if (n_tok != 3)
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: malformed format line; expected "
-                         "'format ascii 1.0' (or binary_little_endian, binary_big_endian)",
-                         name, r->line);
+        return mesh_parse_fail(name, r->line,
+                               "malformed format line; expected 'format ascii 1.0' (or "
+                               "binary_little_endian, binary_big_endian)");
     if (mesh_token_is(tok[1], "ascii"))
         r->format = PLY_ASCII;
     else if (mesh_token_is(tok[1], "binary_little_endian"))
@@ -305,13 +298,13 @@ static geob_status ply_set_format(ply_reader *r, const mesh_token *tok, size_t n
     else if (mesh_token_is(tok[1], "binary_big_endian"))
         r->format = PLY_BINARY_BE;
     else
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: unknown PLY format '%.*s' (ascii, "
-                         "binary_little_endian or binary_big_endian)",
-                         name, r->line, mesh_token_width(tok[1]), tok[1].s);
+        return mesh_parse_fail(name, r->line,
+                               "unknown PLY format '%.*s' (ascii, binary_little_endian or "
+                               "binary_big_endian)",
+                               mesh_token_width(tok[1]), tok[1].s);
     if (!mesh_token_is(tok[2], "1.0") && !mesh_token_is(tok[2], "1"))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: PLY version '%.*s'; only 1.0 is known", name,
-                         r->line, mesh_token_width(tok[2]), tok[2].s);
+        return mesh_parse_fail(name, r->line, "PLY version '%.*s'; only 1.0 is known",
+                               mesh_token_width(tok[2]), tok[2].s);
     *has_format = true;
     return GEOB_OK;
 }
@@ -330,8 +323,7 @@ static geob_status ply_read_header(ply_reader *r)
     bool has_format = false;
     for (;;) {
         if (!ply_next_line(r, &s, &e))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: the file ends before end_header", name,
-                             r->line);
+            return mesh_parse_fail(name, r->line, "the file ends before end_header");
         size_t n_tok = ply_split(s, e, tok, 6);
         if (n_tok == 0)
             continue;
@@ -343,51 +335,44 @@ static geob_status ply_read_header(ply_reader *r)
         } else if (mesh_token_is(tok[0], "element")) {
             size_t count;
             if (n_tok != 3)
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: malformed element line; expected "
-                                 "'element NAME COUNT'",
-                                 name, r->line);
+                return mesh_parse_fail(name, r->line,
+                                       "malformed element line; expected 'element NAME COUNT'");
             if (!ply_parse_count(tok[2], &count))
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: element count '%.*s' is not a "
-                                 "non-negative integer",
-                                 name, r->line, mesh_token_width(tok[2]), tok[2].s);
+                return mesh_parse_fail(name, r->line,
+                                       "element count '%.*s' is not a non-negative integer",
+                                       mesh_token_width(tok[2]), tok[2].s);
             st = ply_add_element(r, tok[1], count);
         } else if (mesh_token_is(tok[0], "property")) {
             st = ply_add_property(r, tok, n_tok); /* reads tok[] only if n_tok is 3 or 5 */
         } else if (mesh_token_is(tok[0], "end_header")) {
             if (n_tok != 1)
-                return geob_fail(GEOB_EPARSE, "%s: line %zu: extra text after end_header", name,
-                                 r->line);
+                return mesh_parse_fail(name, r->line, "extra text after end_header");
             break;
         } else {
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: unknown header line '%.*s'", name, r->line,
-                             mesh_token_width(tok[0]), tok[0].s);
+            return mesh_parse_fail(name, r->line, "unknown header line '%.*s'",
+                                   mesh_token_width(tok[0]), tok[0].s);
         }
         if (st)
             return st;
     }
     if (!has_format)
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: no format line in the header", name, r->line);
+        return mesh_parse_fail(name, r->line, "no format line in the header");
     const ply_element *vertex = NULL;
     for (size_t k = 0; k < r->n_elems; k++) {
         const ply_element *el = &r->elems[k];
         if (el->kind == PLY_ELEMENT_VERTEX)
             vertex = el;
         if (el->kind == PLY_ELEMENT_FACE && !(el->roles & (1u << PLY_ROLE_INDICES)))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: the face element has no "
-                             "vertex_indices (or vertex_index) list",
-                             name, el->line);
+            return mesh_parse_fail(name, el->line,
+                                   "the face element has no vertex_indices (or vertex_index) list");
     }
     if (!vertex)
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: the header has no vertex element", name,
-                         r->line);
+        return mesh_parse_fail(name, r->line, "the header has no vertex element");
     static const char *const axes[3] = {"x", "y", "z"};
     for (int k = 0; k < 3; k++)
         if (!(vertex->roles & (1u << (PLY_ROLE_X + k))))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: the vertex element has no %s property",
-                             name, vertex->line, axes[k]);
+            return mesh_parse_fail(name, vertex->line, "the vertex element has no %s property",
+                                   axes[k]);
     return GEOB_OK;
 }
 
@@ -405,46 +390,42 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
     for (size_t k = 0; k < el->n_props; k++) {
         const ply_property *p = &r->props[el->first_prop + k];
         if (!mesh_next_token(&s, e, &t))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: %.*s %zu: the line ends before "
-                             "property %.*s",
-                             name, r->line, mesh_token_width(word), word.s, rec,
-                             mesh_token_width(p->name), p->name.s);
+            return mesh_parse_fail(name, r->line, "%.*s %zu: the line ends before property %.*s",
+                                   mesh_token_width(word), word.s, rec, mesh_token_width(p->name),
+                                   p->name.s);
         if (!p->is_list) {
             double v;
             if (!mesh_token_double(t, &v))
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: %.*s %zu: '%.*s' is not a number "
-                                 "(property %.*s)",
-                                 name, r->line, mesh_token_width(word), word.s, rec,
-                                 mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
+                return mesh_parse_fail(name, r->line,
+                                       "%.*s %zu: '%.*s' is not a number (property %.*s)",
+                                       mesh_token_width(word), word.s, rec, mesh_token_width(t),
+                                       t.s, mesh_token_width(p->name), p->name.s);
             if (p->role >= PLY_ROLE_X && p->role <= PLY_ROLE_Z)
                 xyz[p->role - PLY_ROLE_X] = v;
             continue;
         }
         int64_t count;
         if (!mesh_token_integer(t, &count) || count < 0)
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: %.*s %zu: list count '%.*s' of %.*s is "
-                             "not a non-negative integer",
-                             name, r->line, mesh_token_width(word), word.s, rec,
-                             mesh_token_width(t), t.s, mesh_token_width(p->name), p->name.s);
+            return mesh_parse_fail(name, r->line,
+                                   "%.*s %zu: list count '%.*s' of %.*s is not a non-negative "
+                                   "integer",
+                                   mesh_token_width(word), word.s, rec, mesh_token_width(t), t.s,
+                                   mesh_token_width(p->name), p->name.s);
         for (int64_t i = 0; i < count; i++) {
             if (!mesh_next_token(&s, e, &t))
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: %.*s %zu: list %.*s says %lld "
-                                 "items but the line ends after %lld",
-                                 name, r->line, mesh_token_width(word), word.s, rec,
-                                 mesh_token_width(p->name), p->name.s, (long long)count,
-                                 (long long)i);
+                return mesh_parse_fail(name, r->line,
+                                       "%.*s %zu: list %.*s says %lld items but the line ends "
+                                       "after %lld",
+                                       mesh_token_width(word), word.s, rec,
+                                       mesh_token_width(p->name), p->name.s, (long long)count,
+                                       (long long)i);
             if (p->role == PLY_ROLE_INDICES) {
                 int64_t v;
                 if (!mesh_token_integer(t, &v))
-                    return geob_fail(GEOB_EPARSE,
-                                     "%s: line %zu: %.*s %zu: vertex index '%.*s' "
-                                     "is not an integer",
-                                     name, r->line, mesh_token_width(word), word.s, rec,
-                                     mesh_token_width(t), t.s);
+                    return mesh_parse_fail(name, r->line,
+                                           "%.*s %zu: vertex index '%.*s' is not an integer",
+                                           mesh_token_width(word), word.s, rec, mesh_token_width(t),
+                                           t.s);
                 geob_status st = mesh_data_polygon_room(r->md, n_idx + 1);
                 if (st)
                     return st;
@@ -452,21 +433,16 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
             } else {
                 double v;
                 if (!mesh_token_double(t, &v))
-                    return geob_fail(GEOB_EPARSE,
-                                     "%s: line %zu: %.*s %zu: '%.*s' is not a "
-                                     "number (list %.*s)",
-                                     name, r->line, mesh_token_width(word), word.s, rec,
-                                     mesh_token_width(t), t.s, mesh_token_width(p->name),
-                                     p->name.s);
+                    return mesh_parse_fail(name, r->line,
+                                           "%.*s %zu: '%.*s' is not a number (list %.*s)",
+                                           mesh_token_width(word), word.s, rec, mesh_token_width(t),
+                                           t.s, mesh_token_width(p->name), p->name.s);
             }
         }
     }
     if (mesh_next_token(&s, e, &t))
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: %.*s %zu: extra text '%.*s' after its last "
-                         "property",
-                         name, r->line, mesh_token_width(word), word.s, rec, mesh_token_width(t),
-                         t.s);
+        return mesh_parse_fail(name, r->line, "%.*s %zu: extra text '%.*s' after its last property",
+                               mesh_token_width(word), word.s, rec, mesh_token_width(t), t.s);
     if (el->kind == PLY_ELEMENT_VERTEX)
         return mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
     if (el->kind == PLY_ELEMENT_FACE)
@@ -512,10 +488,8 @@ static geob_status ply_read_ascii(ply_reader *r)
             if (!ply_next_data_line(r, &s, &e)) {
                 char what[64];
                 ply_name_records(el, what, sizeof what);
-                return geob_fail(GEOB_EPARSE,
-                                 "%s: line %zu: expected %zu %s, the file ends "
-                                 "after %zu",
-                                 name, r->line, el->count, what, rec);
+                return mesh_parse_fail(name, r->line, "expected %zu %s, the file ends after %zu",
+                                       el->count, what, rec);
             }
             geob_status st = ply_read_ascii_record(r, el, rec, s, e);
             if (st)
@@ -523,10 +497,9 @@ static geob_status ply_read_ascii(ply_reader *r)
         }
     }
     if (ply_next_data_line(r, &s, &e))
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: data after the last element; the "
-                         "header's counts do not match the data",
-                         name, r->line);
+        return mesh_parse_fail(name, r->line,
+                               "data after the last element; the header's counts do not match the "
+                               "data");
     return GEOB_OK;
 }
 

@@ -170,13 +170,12 @@ static geob_status text_expect(stl_text *r, const char *word, size_t facet, size
 {
     mesh_token t;
     if (!text_token(r, &t))
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: the file ends inside facet %zu (begun at "
-                         "line %zu), before '%s'",
-                         r->md->name, r->line, facet, facet_line, word);
+        return mesh_parse_fail(r->md->name, r->line,
+                               "the file ends inside facet %zu (begun at line %zu), before '%s'",
+                               facet, facet_line, word);
     if (!text_word(t, word))
-        return geob_fail(GEOB_EPARSE, "%s: line %zu: facet %zu: expected '%s', found '%.*s'",
-                         r->md->name, r->line, facet, word, mesh_token_width(t), t.s);
+        return mesh_parse_fail(r->md->name, r->line, "facet %zu: expected '%s', found '%.*s'",
+                               facet, word, mesh_token_width(t), t.s);
     return GEOB_OK;
 }
 
@@ -188,13 +187,12 @@ static geob_status text_numbers(stl_text *r, const char *what, size_t facet, siz
     for (int k = 0; k < 3; k++) {
         mesh_token t;
         if (!text_token(r, &t))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: the file ends inside facet %zu (begun "
-                             "at line %zu), in a %s",
-                             r->md->name, r->line, facet, facet_line, what);
+            return mesh_parse_fail(r->md->name, r->line,
+                                   "the file ends inside facet %zu (begun at line %zu), in a %s",
+                                   facet, facet_line, what);
         if (!mesh_token_double(t, &out[k]))
-            return geob_fail(GEOB_EPARSE, "%s: line %zu: facet %zu: %s %s '%.*s' is not a number",
-                             r->md->name, r->line, facet, what, axes[k], mesh_token_width(t), t.s);
+            return mesh_parse_fail(r->md->name, r->line, "facet %zu: %s %s '%.*s' is not a number",
+                                   facet, what, axes[k], mesh_token_width(t), t.s);
     }
     return GEOB_OK;
 }
@@ -215,17 +213,16 @@ static geob_status text_facet(stl_text *r, size_t facet)
     for (;;) {
         mesh_token t;
         if (!text_token(r, &t))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: the file ends inside facet %zu (begun "
-                             "at line %zu), before 'endloop'",
-                             md->name, r->line, facet, facet_line);
+            return mesh_parse_fail(md->name, r->line,
+                                   "the file ends inside facet %zu (begun at line %zu), before "
+                                   "'endloop'",
+                                   facet, facet_line);
         if (text_word(t, "endloop"))
             break;
         if (!text_word(t, "vertex"))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: facet %zu: expected 'vertex' or "
-                             "'endloop', found '%.*s'",
-                             md->name, r->line, facet, mesh_token_width(t), t.s);
+            return mesh_parse_fail(md->name, r->line,
+                                   "facet %zu: expected 'vertex' or 'endloop', found '%.*s'", facet,
+                                   mesh_token_width(t), t.s);
         size_t vertex_line = r->line;
         int64_t id;
         if ((st = text_numbers(r, "vertex", facet, facet_line, xyz)) ||
@@ -245,18 +242,16 @@ static geob_status stl_parse_text(const char *buf, size_t len, mesh_data *md, st
     mesh_token t;
     geob_status st;
     if (!text_token(&r, &t) || !text_word(t, "solid"))
-        return geob_fail(GEOB_EPARSE,
-                         "%s: line %zu: not an ASCII STL file (it does not start "
-                         "with 'solid')",
-                         md->name, r.line);
+        return mesh_parse_fail(md->name, r.line,
+                               "not an ASCII STL file (it does not start with 'solid')");
     size_t solid_line = r.line, facet = 0;
     text_skip_line(&r);
     for (;;) {
         if (!text_token(&r, &t))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: the file ends inside the solid begun at "
-                             "line %zu: no 'endsolid' (truncated?)",
-                             md->name, r.line, solid_line);
+            return mesh_parse_fail(md->name, r.line,
+                                   "the file ends inside the solid begun at line %zu: no "
+                                   "'endsolid' (truncated?)",
+                                   solid_line);
         if (text_word(t, "facet")) {
             if ((st = text_facet(&r, facet)))
                 return st;
@@ -264,18 +259,15 @@ static geob_status stl_parse_text(const char *buf, size_t len, mesh_data *md, st
             continue;
         }
         if (!text_word(t, "endsolid"))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: expected 'facet' or 'endsolid', found "
-                             "'%.*s'",
-                             md->name, r.line, mesh_token_width(t), t.s);
+            return mesh_parse_fail(md->name, r.line, "expected 'facet' or 'endsolid', found '%.*s'",
+                                   mesh_token_width(t), t.s);
         text_skip_line(&r);
         if (!text_token(&r, &t))
             return GEOB_OK;
         if (!text_word(t, "solid"))
-            return geob_fail(GEOB_EPARSE,
-                             "%s: line %zu: '%.*s' after 'endsolid'; only another "
-                             "'solid' may follow",
-                             md->name, r.line, mesh_token_width(t), t.s);
+            return mesh_parse_fail(md->name, r.line,
+                                   "'%.*s' after 'endsolid'; only another 'solid' may follow",
+                                   mesh_token_width(t), t.s);
         solid_line = r.line;
         text_skip_line(&r);
     }

@@ -7,6 +7,7 @@
 #include "mesh/mesh.h"
 
 #include <errno.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -77,4 +78,14 @@ bool mesh_token_integer(mesh_token t, int64_t *out)
         return false;
     *out = v;
     return true;
+}
+
+geob_status mesh_parse_fail(const char *name, size_t line, const char *fmt, ...)
+{
+    char message[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    geob_vsnprintf_c(message, sizeof message, fmt, ap);
+    va_end(ap);
+    return geob_fail(GEOB_EPARSE, "%s: line %zu: %s", name, line, message);
 }
