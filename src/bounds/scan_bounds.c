@@ -26,30 +26,19 @@ GEOB_DEFINE_OPTIONS_INIT(geob_query_options_init_sized, geob_query_options, boun
 
 geob_status bounds_take_options(const geob_query_options *user, geob_query_options *o)
 {
-    geob_status st = geob_options_take(o, sizeof *o, &bounds_defaults, user, "query options");
-    if (st)
+    geob_status st;
+    if ((st = geob_options_take(o, sizeof *o, &bounds_defaults, user, "query options")) ||
+        (st = GEOB_CHECK_EITHER("query options", o, bounds, GEOB_BOUNDS_TIGHT, GEOB_BOUNDS_PAPER)))
         return st;
-    if (o->bounds != GEOB_BOUNDS_TIGHT && o->bounds != GEOB_BOUNDS_PAPER)
-        return geob_fail(GEOB_EINVAL,
-                         "query options: bounds = %d, must be GEOB_BOUNDS_TIGHT or "
-                         "GEOB_BOUNDS_PAPER",
-                         (int)o->bounds);
     if (!(o->fmm_slack >= 0 && o->fmm_slack < 1))
         return geob_fail(GEOB_EINVAL, "query options: fmm_slack = %g, must be in [0, 1)",
                          o->fmm_slack);
-    if (o->n_threads < 0)
-        return geob_fail(GEOB_EINVAL, "query options: n_threads = %d, must be >= 0 (0 = all)",
-                         o->n_threads);
-    if (o->geodesics != GEOB_GEODESICS_FMM && o->geodesics != GEOB_GEODESICS_EXACT)
-        return geob_fail(GEOB_EINVAL,
-                         "query options: geodesics = %d, must be GEOB_GEODESICS_FMM "
-                         "or GEOB_GEODESICS_EXACT",
-                         (int)o->geodesics);
-    if (o->estimate != GEOB_ESTIMATE_FILLED && o->estimate != GEOB_ESTIMATE_FORM)
-        return geob_fail(GEOB_EINVAL,
-                         "query options: estimate = %d, must be GEOB_ESTIMATE_FILLED "
-                         "or GEOB_ESTIMATE_FORM",
-                         (int)o->estimate);
+    if ((st = geob_check_threads(o->n_threads, "query options")) ||
+        (st = GEOB_CHECK_EITHER("query options", o, geodesics, GEOB_GEODESICS_FMM,
+                                GEOB_GEODESICS_EXACT)) ||
+        (st = GEOB_CHECK_EITHER("query options", o, estimate, GEOB_ESTIMATE_FILLED,
+                                GEOB_ESTIMATE_FORM)))
+        return st;
     return geob_check_progress_interval(o->progress_interval, "query options");
 }
 

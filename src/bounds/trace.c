@@ -696,27 +696,14 @@ void trace_path_length(const geob_mesh *mesh, const double *dist, geob_id source
 
 /* ---- the whole field -------------------------------------------------------------------- */
 
-typedef struct trace_key {
-    double d;
-    geob_id v;
-} trace_key;
-
-static int compare_trace_keys(const void *pa, const void *pb)
-{
-    const trace_key *a = pa, *b = pb;
-    if (a->d != b->d)
-        return a->d < b->d ? -1 : 1;
-    return a->v < b->v ? -1 : a->v > b->v;
-}
-
 /* The vertices of finite dist in order of dist (then id) into order; their count. */
-static size_t order_vertices(const geob_mesh *mesh, const double *dist, trace_key *order)
+static size_t order_vertices(const geob_mesh *mesh, const double *dist, geob_ranked *order)
 {
     size_t m = 0;
     for (size_t v = 0; v < mesh->n_verts; v++)
         if (dist[v] < INFINITY)
-            order[m++] = (trace_key){dist[v], (geob_id)v};
-    qsort(order, m, sizeof *order, compare_trace_keys);
+            order[m++] = (geob_ranked){dist[v], (geob_id)v};
+    geob_sort_ranked(order, m, false);
     return m;
 }
 
@@ -724,7 +711,7 @@ geob_status trace_field(const geob_mesh *mesh, const double *dist, geob_id sourc
                         size_t reuse_after, int n_threads, double *upper)
 {
     geob_status st = GEOB_OK;
-    trace_key *order = NULL;
+    geob_ranked *order = NULL;
     uint8_t *finished = NULL;
     trace_first *first = NULL;
     trace_workspace *ws = NULL;
@@ -768,7 +755,7 @@ geob_status trace_field(const geob_mesh *mesh, const double *dist, geob_id sourc
         i = next++;
         if (i >= n_order)
             break;
-        geob_id v = order[i].v;
+        geob_id v = order[i].id;
         trace_reuse reuse = {.after = reuse_after,
                              .near = near,
                              .limit = dist[v] - band,

@@ -89,6 +89,18 @@ static inline bool geob_blas_int(size_t n, int *out)
     return true;
 }
 
+/* ---- sorting ------------------------------------------------------------ */
+
+/* An id and the number it is ordered by. */
+typedef struct geob_ranked {
+    double value;
+    geob_id id;
+} geob_ranked;
+
+/* Items by value, smallest first (largest first with largest_first), ties by id,
+ * smallest first: an order that does not depend on qsort's. No value may be NaN. */
+void geob_sort_ranked(geob_ranked *items, size_t n, bool largest_first);
+
 /* ---- options structs --------------------------------------------------- */
 
 /* The defaults (`size` bytes) in `out`, and over them a caller's options struct: only
@@ -100,6 +112,14 @@ geob_status geob_options_take(void *out, size_t size, const void *defaults, cons
 
 /* Fill `options` (of the caller's `struct_size`) with the defaults in `defaults`. */
 void geob_options_fill(void *options, size_t struct_size, const void *defaults, size_t size);
+
+/* GEOB_OK if options->field is a or b, else GEOB_EINVAL, "WHAT: FIELD = V, must be A or
+ * B" with a and b as written: an enum's two values, or 0 and 1 for a flag. */
+#define GEOB_CHECK_EITHER(what, options, field, a, b)                              \
+    ((options)->field == (a) || (options)->field == (b)                            \
+         ? GEOB_OK                                                                 \
+         : geob_fail(GEOB_EINVAL, what ": " #field " = %d, must be " #a " or " #b, \
+                     (int)(options)->field))
 
 /* Defines the public `void name(type *options, size_t struct_size)` behind an options
  * struct's _init() macro: the defaults, as far as the caller's struct_size reaches. */
@@ -222,6 +242,8 @@ bool geob_pacer_offer(geob_pacer *p, geob_stage stage, double fraction);
 /* GEOB_OK if `interval` is a valid progress_interval (finite, >= 0), else GEOB_EINVAL
  * naming `what` ("fmm options"). */
 geob_status geob_check_progress_interval(double interval, const char *what);
+/* GEOB_EINVAL for a negative thread count (0 is all of them), `what` naming the struct. */
+geob_status geob_check_threads(int n_threads, const char *what);
 
 /* One row of a parallel loop, on OpenMP thread `thread`: GEOB_OK, or a status that
  * stops the loop (the message stays on that thread: say it again on the caller's). */

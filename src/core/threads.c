@@ -110,6 +110,13 @@ void geob_pacer_start(geob_pacer *p, geob_progress_fn fn, void *user, double int
     p->last = geob_seconds();
 }
 
+geob_status geob_check_threads(int n_threads, const char *what)
+{
+    if (n_threads >= 0)
+        return GEOB_OK;
+    return geob_fail(GEOB_EINVAL, "%s: n_threads = %d, must be >= 0 (0 = all)", what, n_threads);
+}
+
 geob_status geob_check_progress_interval(double interval, const char *what)
 {
     if (interval >= 0 && isfinite(interval))

@@ -276,21 +276,6 @@ static geob_status knn_radius(const geob_mesh *mesh, const geob_id *samples, siz
     return GEOB_OK;
 }
 
-/* A sample's place in the order after the probes and centres: farthest from its
- * centre first, ties by sample. */
-typedef struct order_key {
-    double key;
-    size_t sample;
-} order_key;
-
-static int compare_order_keys(const void *pa, const void *pb)
-{
-    const order_key *a = pa, *b = pb;
-    if (a->key != b->key)
-        return a->key > b->key ? -1 : 1;
-    return a->sample < b->sample ? -1 : a->sample > b->sample;
-}
-
 /* The rows' order and how far each must go. One pass of rows runs positions first ..
  * first + n - 1 through `row`. */
 typedef struct row_plan {
@@ -304,7 +289,7 @@ typedef struct row_plan {
     double *delta, *weight;   /* rows by sample */
     size_t *centre;           /* per component: its centre (SIZE_MAX: none) */
     double *scratch;          /* per component, for choose_centres and order_rest */
-    order_key *keys;          /* n_samples, for order_rest */
+    geob_ranked *keys;        /* n_samples, for order_rest */
     size_t n_whole;           /* the first rows, marched whole: the probes, and for fast
                                  marching the foci of the corridors (march_rows_all) */
     size_t first;
@@ -355,7 +340,7 @@ static void choose_centres(const row_plan *plan, size_t n_probes, size_t *centre
  * rows done, each component's farthest from its centre first, with its reach (in sample
  * order without a centre); before them (`by_centre` false), in sample order. far:
  * scratch, one per component. */
-static void order_rest(row_plan *plan, const size_t *centre, bool by_centre, order_key *keys,
+static void order_rest(row_plan *plan, const size_t *centre, bool by_centre, geob_ranked *keys,
                        double *far, size_t first)
 {
     const geob_mesh *mesh = plan->mesh;
@@ -365,17 +350,17 @@ static void order_rest(row_plan *plan, const size_t *centre, bool by_centre, ord
         if (c == s)
             continue;
         double key = c == SIZE_MAX || !by_centre ? INFINITY : plan->delta[c * n + s];
-        keys[n_rest++] = (order_key){key, s};
+        keys[n_rest++] = (geob_ranked){key, (geob_id)s}; /* s < n_samples <= n_verts */
     }
-    qsort(keys, n_rest, sizeof *keys, compare_order_keys);
+    geob_sort_ranked(keys, n_rest, true); /* farthest from its centre first */
     for (size_t c = 0; c < mesh->n_components; c++)
         far[c] = -1.0; /* no sample after it yet */
     for (size_t i = n_rest; i-- > 0;) {
-        double *f = &far[mesh->component[plan->samples[keys[i].sample]]];
-        order_key k = keys[i];
-        plan->order[first + i] = k.sample;
-        plan->reach[first + i] = *f < 0 ? 0.0 : k.key + *f; /* d(c, s) + the farthest after */
-        *f = fmax(*f, k.key);
+        double *f = &far[mesh->component[plan->samples[keys[i].id]]];
+        geob_ranked k = keys[i];
+        plan->order[first + i] = k.id;
+        plan->reach[first + i] = *f < 0 ? 0.0 : k.value + *f; /* d(c, s) + the farthest after */
+        *f = fmax(*f, k.value);
     }
 }
 

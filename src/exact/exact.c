@@ -95,9 +95,8 @@ static geob_status take_options(const geob_exact_options *user, geob_exact_optio
                          "exact options: stop_radius = %g, must be > 0 (INFINITY "
                          "for none)",
                          o->stop_radius);
-    if (o->n_threads < 0)
-        return geob_fail(GEOB_EINVAL, "exact options: n_threads = %d, must be >= 0 (0 = all)",
-                         o->n_threads);
+    if ((st = geob_check_threads(o->n_threads, "exact options")))
+        return st;
     return geob_check_progress_interval(o->progress_interval, "exact options");
 }
 
@@ -1297,12 +1296,6 @@ static void compact_windows(geob_exact_workspace *ws)
     ws->heap_size = 0;
 }
 
-static int by_distance(const void *a, const void *b)
-{
-    const exact_by_dist *p = a, *q = b;
-    return p->dist < q->dist ? -1 : p->dist > q->dist ? 1 : (p->v > q->v) - (p->v < q->v);
-}
-
 /* The counts of the paths to targets (NULL: every reached vertex) into ws->known_m,
  * known_m_h, with ws->known set where they are. Vertices go in order of distance, and
  * a trace stops at the first vertex it reaches whose counts are known (the rest of its
@@ -1334,11 +1327,11 @@ static geob_status counts_of(const geob_mesh *mesh, geob_exact_workspace *ws,
     for (size_t i = 0; i < (targets ? n_targets : n); i++) {
         geob_id v = targets ? targets[i] : (geob_id)i;
         if (exact_reached(ws, v))
-            ws->by_dist[n_reached++] = (exact_by_dist){ws->dist[v], v};
+            ws->by_dist[n_reached++] = (geob_ranked){ws->dist[v], v};
     }
-    qsort(ws->by_dist, n_reached, sizeof *ws->by_dist, by_distance);
+    geob_sort_ranked(ws->by_dist, n_reached, false);
     for (size_t i = 0; i < n_reached; i++) {
-        geob_id v = ws->by_dist[i].v;
+        geob_id v = ws->by_dist[i].id;
         if (ws->known[v])
             continue; /* a repeated target */
         exact_sink sink = {.known = ws->known, .known_m = ws->known_m, .known_m_h = ws->known_m_h};

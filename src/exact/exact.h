@@ -61,12 +61,6 @@ typedef struct exact_heap_entry {
     uint32_t is_vertex;
 } exact_heap_entry;
 
-/* A vertex and its distance, for sorting. */
-typedef struct exact_by_dist {
-    double dist;
-    geob_id v;
-} exact_by_dist;
-
 struct geob_exact_workspace {
     const geob_mesh *mesh; /* the mesh it was made for; not owned */
     double *edge_len;      /* n_edges */
@@ -95,7 +89,7 @@ struct geob_exact_workspace {
     unsigned fan_depth; /* children crossing at once inside each other (fan_at_once) */
 
     /* per-vertex counts, made on first use: vertices by distance, and the counts */
-    exact_by_dist *by_dist;
+    geob_ranked *by_dist;
     uint8_t *known;
     uint32_t *known_m, *known_m_h;
     uint32_t *target; /* cap_target: where each window goes when compacted */

@@ -111,19 +111,13 @@ GEOB_DEFINE_OPTIONS_INIT(geob_fill_options_init_sized, geob_fill_options, fill_d
 
 static geob_status take_fill_options(const geob_fill_options *user, geob_fill_options *o)
 {
-    geob_status st = geob_options_take(o, sizeof *o, &fill_defaults, user, "fill options");
-    if (st)
+    geob_status st;
+    if ((st = geob_options_take(o, sizeof *o, &fill_defaults, user, "fill options")) ||
+        (st = GEOB_CHECK_EITHER("fill options", o, fair, 0, 1)) ||
+        (st = GEOB_CHECK_EITHER("fill options", o, cotangent, 0, 1)) ||
+        (st = GEOB_CHECK_EITHER("fill options", o, fixed_rings, 1, 2)) ||
+        (st = GEOB_CHECK_EITHER("fill options", o, keep_crossing, 0, 1)))
         return st;
-    if (o->fair != 0 && o->fair != 1)
-        return geob_fail(GEOB_EINVAL, "fill options: fair = %d, must be 0 or 1", o->fair);
-    if (o->cotangent != 0 && o->cotangent != 1)
-        return geob_fail(GEOB_EINVAL, "fill options: cotangent = %d, must be 0 or 1", o->cotangent);
-    if (o->fixed_rings != 1 && o->fixed_rings != 2)
-        return geob_fail(GEOB_EINVAL, "fill options: fixed_rings = %d, must be 1 or 2",
-                         o->fixed_rings);
-    if (o->keep_crossing != 0 && o->keep_crossing != 1)
-        return geob_fail(GEOB_EINVAL, "fill options: keep_crossing = %d, must be 0 or 1",
-                         o->keep_crossing);
     if (!(o->density > 0) || !isfinite(o->density))
         return geob_fail(GEOB_EINVAL, "fill options: density = %g, must be a positive number",
                          o->density);

@@ -79,25 +79,19 @@ GEOB_DEFINE_OPTIONS_INIT(geob_fmm_options_init_sized, geob_fmm_options, fmm_defa
 
 geob_status fmm_take_options(const geob_fmm_options *user, geob_fmm_options *o)
 {
-    geob_status st = geob_options_take(o, sizeof *o, &fmm_defaults, user, "fmm options");
-    if (st)
+    geob_status st;
+    if ((st = geob_options_take(o, sizeof *o, &fmm_defaults, user, "fmm options")) ||
+        (st =
+             GEOB_CHECK_EITHER("fmm options", o, update, GEOB_FMM_POINT_SOURCE, GEOB_FMM_PLANAR)) ||
+        (st = GEOB_CHECK_EITHER("fmm options", o, unfold_obtuse, 0, 1)))
         return st;
-    if (o->update != GEOB_FMM_POINT_SOURCE && o->update != GEOB_FMM_PLANAR)
-        return geob_fail(GEOB_EINVAL,
-                         "fmm options: update = %d, must be GEOB_FMM_POINT_SOURCE "
-                         "or GEOB_FMM_PLANAR",
-                         (int)o->update);
-    if (o->unfold_obtuse != 0 && o->unfold_obtuse != 1)
-        return geob_fail(GEOB_EINVAL, "fmm options: unfold_obtuse = %d, must be 0 or 1",
-                         o->unfold_obtuse);
     if (!(o->stop_radius > 0))
         return geob_fail(GEOB_EINVAL,
                          "fmm options: stop_radius = %g, must be > 0 (INFINITY "
                          "for none)",
                          o->stop_radius);
-    if (o->n_threads < 0)
-        return geob_fail(GEOB_EINVAL, "fmm options: n_threads = %d, must be >= 0 (0 = all)",
-                         o->n_threads);
+    if ((st = geob_check_threads(o->n_threads, "fmm options")))
+        return st;
     return geob_check_progress_interval(o->progress_interval, "fmm options");
 }
 

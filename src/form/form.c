@@ -70,6 +70,7 @@ GEOB_DEFINE_OPTIONS_INIT(geob_form_options_init_sized, geob_form_options, form_d
 
 static geob_status check_form_options(const geob_form_options *o)
 {
+    geob_status st;
     if (o->n_samples == 1)
         return geob_fail(GEOB_EINVAL, "form options: n_samples = 1, must be >= 2 (or 0: no "
                                       "canonical embedding)");
@@ -79,11 +80,8 @@ static geob_status check_form_options(const geob_form_options *o)
     if (o->n_samples && (size_t)o->dim >= o->n_samples)
         return geob_fail(GEOB_EINVAL, "form options: dim = %d needs more than %d samples, not %zu",
                          o->dim, o->dim, o->n_samples);
-    if (o->solver != GEOB_SOLVER_LBFGS && o->solver != GEOB_SOLVER_SMACOF)
-        return geob_fail(GEOB_EINVAL,
-                         "form options: solver = %d, must be GEOB_SOLVER_LBFGS or "
-                         "GEOB_SOLVER_SMACOF",
-                         (int)o->solver);
+    if ((st = GEOB_CHECK_EITHER("form options", o, solver, GEOB_SOLVER_LBFGS, GEOB_SOLVER_SMACOF)))
+        return st;
     if (!(o->rel_tol >= 0) || !(o->grad_tol >= 0))
         return geob_fail(GEOB_EINVAL, "form options: %s = %g, must be >= 0",
                          o->rel_tol >= 0 ? "grad_tol" : "rel_tol",
@@ -91,16 +89,11 @@ static geob_status check_form_options(const geob_form_options *o)
     if (o->max_iter < 0)
         return geob_fail(GEOB_EINVAL, "form options: max_iter = %d, must be >= 0 (0 = no cap)",
                          o->max_iter);
-    if (o->n_threads < 0)
-        return geob_fail(GEOB_EINVAL, "form options: n_threads = %d, must be >= 0 (0 = all)",
-                         o->n_threads);
-    if (o->fill != 0 && o->fill != 1)
-        return geob_fail(GEOB_EINVAL, "form options: fill = %d, must be 0 or 1", o->fill);
-    if (o->geodesics != GEOB_GEODESICS_FMM && o->geodesics != GEOB_GEODESICS_EXACT)
-        return geob_fail(GEOB_EINVAL,
-                         "form options: geodesics = %d, must be GEOB_GEODESICS_FMM "
-                         "or GEOB_GEODESICS_EXACT",
-                         (int)o->geodesics);
+    if ((st = geob_check_threads(o->n_threads, "form options")) ||
+        (st = GEOB_CHECK_EITHER("form options", o, fill, 0, 1)) ||
+        (st = GEOB_CHECK_EITHER("form options", o, geodesics, GEOB_GEODESICS_FMM,
+                                GEOB_GEODESICS_EXACT)))
+        return st;
     if (o->n_samples == 0 && !o->fill)
         return geob_fail(GEOB_EINVAL, "form options: n_samples = 0 and fill = 0: the form would "
                                       "hold nothing to estimate from");

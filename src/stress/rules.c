@@ -48,11 +48,9 @@ static geob_status take_stress_options(const geob_stress_options *user, geob_str
     geob_status st = geob_options_take(o, sizeof *o, &stress_defaults, user, "stress options");
     if (st)
         return st;
-    if (o->solver != GEOB_SOLVER_LBFGS && o->solver != GEOB_SOLVER_SMACOF)
-        return geob_fail(GEOB_EINVAL,
-                         "stress options: solver = %d, must be GEOB_SOLVER_LBFGS or "
-                         "GEOB_SOLVER_SMACOF",
-                         (int)o->solver);
+    if ((st =
+             GEOB_CHECK_EITHER("stress options", o, solver, GEOB_SOLVER_LBFGS, GEOB_SOLVER_SMACOF)))
+        return st;
     if (o->kernel != GEOB_KERNEL_AUTO && o->kernel != GEOB_KERNEL_FUSED &&
         o->kernel != GEOB_KERNEL_BLAS)
         return geob_fail(GEOB_EINVAL,
@@ -68,9 +66,8 @@ static geob_status take_stress_options(const geob_stress_options *user, geob_str
     if (o->max_iter < 0)
         return geob_fail(GEOB_EINVAL, "stress options: max_iter = %d, must be >= 0 (0 = no cap)",
                          o->max_iter);
-    if (o->n_threads < 0)
-        return geob_fail(GEOB_EINVAL, "stress options: n_threads = %d, must be >= 0 (0 = all)",
-                         o->n_threads);
+    if ((st = geob_check_threads(o->n_threads, "stress options")))
+        return st;
     return GEOB_OK;
 }
 

@@ -513,13 +513,12 @@ geob_status geob_stress(const double *delta, const double *weight, size_t n, siz
 {
     if (!x || !stress)
         return geob_fail(GEOB_EINVAL, "stress: %s is NULL", x ? "stress" : "x");
-    if (n_threads < 0)
-        return geob_fail(GEOB_EINVAL, "stress: n_threads = %d, must be >= 0 (0 = all)", n_threads);
     stress_problem p = {.delta = delta, .weight = weight, .n = n, .ld = ld, .k = k};
     double scale;
     stress_workspace *ws = NULL;
     geob_status st;
-    if ((st = stress_check(&p, "stress", &scale)) ||
+    if ((st = geob_check_threads(n_threads, "stress")) ||
+        (st = stress_check(&p, "stress", &scale)) ||
         (st = stress_workspace_create(&p, kernel, geob_threads_resolve(n_threads), 0, &ws)))
         return st;
     *stress = stress_eval(ws, x, grad);
