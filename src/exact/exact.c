@@ -742,6 +742,19 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
     }
     uint32_t succ = cur;
 
+    /* the end vertices, from where the newcomer holds rays whether or not it wins there:
+     * a piece it wins next to a vertex may be a sliver, dropped, while the window beside
+     * it ends a hair short of the vertex (the rays past a flat rim vertex); and to the
+     * vertex from the window's end along the edge, a path, where its own distance there
+     * would extrapolate past the rays it holds */
+    if (w.b0 <= EXACT_REACH * len &&
+        (st = reach_vertex(ws, mesh->edge_verts[2 * e], exact_window_dist(&w, w.b0) + w.b0)))
+        return st;
+    if (w.b1 >= (1 - EXACT_REACH) * len &&
+        (st = reach_vertex(ws, mesh->edge_verts[2 * e + 1],
+                           exact_window_dist(&w, w.b1) + (len - w.b1))))
+        return st;
+
     size_t n_won = newcomer_pieces(ws, &w, n_over, sliver);
     if (n_won == 0)
         return GEOB_OK;
@@ -751,20 +764,7 @@ static geob_status insert_window(geob_exact_workspace *ws, exact_window w)
     relink(ws, e, &w, pred, succ, n_over, n_won, n_rem);
     if ((st = join_and_queue(ws, e, pred, w.b1, sliver)))
         return st;
-
-    /* the end vertices */
     ws->n_created += n_won;
-    const double *first = ws->piece, *end = ws->piece + 2 * (n_won - 1);
-    /* to the vertex from the piece's end along the edge: a path, where the window's own
-     * distance there would extrapolate past the rays it holds */
-    if (first[0] <= EXACT_REACH * len &&
-        (st =
-             reach_vertex(ws, mesh->edge_verts[2 * e], exact_window_dist(&w, first[0]) + first[0])))
-        return st;
-    if (end[1] >= (1 - EXACT_REACH) * len &&
-        (st = reach_vertex(ws, mesh->edge_verts[2 * e + 1],
-                           exact_window_dist(&w, end[1]) + (len - end[1]))))
-        return st;
     return GEOB_OK;
 }
 
