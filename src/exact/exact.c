@@ -1060,9 +1060,12 @@ static geob_status open_vertex(geob_exact_workspace *ws, geob_id v)
          * rays cross at once, not only where its window wins on the edge. There it
          * ties, within rounding, with the windows that pass straight over v; past the
          * edge its fan covers a shadow that those cannot reach. */
-        if (!(ch.h > EXACT_NEAR_EDGE * len) && ch.cx >= 0 && ch.cx <= len &&
+        double near = EXACT_NEAR_EDGE * len;
+        bool over = ch.cx >= 0 && ch.cx <= len;
+        if (!(ch.h > near) && ch.cx >= -near && ch.cx <= len + near &&
             (st = ch.h > EXACT_FLAT * len ? propagate(ws, w)
-                                          : spread_from_point(ws, e, f, ch.cx, ch.h, d)))
+                  : over                  ? spread_from_point(ws, e, f, ch.cx, ch.h, d)
+                                          : GEOB_OK))
             return st;
     }
     return GEOB_OK;
