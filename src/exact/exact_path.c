@@ -250,10 +250,26 @@ static geob_id vertex_at_point(const geob_mesh *mesh, const geob_exact_workspace
     return best;
 }
 
+/* Whether v is a corner of a face of edge e. */
+static bool corner_of_edge(const geob_mesh *mesh, geob_id e, geob_id v)
+{
+    size_t n_faces;
+    const geob_id *faces = mesh_edge_all_faces(mesh, e, &n_faces);
+    for (size_t i = 0; i < n_faces; i++) {
+        const geob_id *fv = mesh->faces + 3 * (size_t)faces[i];
+        if (fv[0] == v || fv[1] == v || fv[2] == v)
+            return true;
+    }
+    return false;
+}
+
 /* The way back to w's image from the spot of an edge where that image lies, `off` from
  * the edge's line: the pseudo-source vertex there, when flat faces put one there (past
  * that point no window of the edge shows the way on), reached through the spot, which
- * goes in *via; else the spot itself. */
+ * goes in *via; else the spot itself. A vertex in none of the edge's faces but joined to
+ * one of its ends (a needle's far end, a hair beyond them) is reached through that end
+ * too, which goes in via->v: a straight step from the spot would leave the faces and be
+ * shorter than any path on the surface. */
 static exact_spot vertex_at_image(const geob_mesh *mesh, const geob_exact_workspace *ws,
                                   const exact_window *w, exact_spot spot, double off,
                                   exact_spot *via)
@@ -264,6 +280,18 @@ static exact_spot vertex_at_image(const geob_mesh *mesh, const geob_exact_worksp
     if (there == GEOB_NONE)
         return spot;
     *via = spot;
+    if (!corner_of_edge(mesh, spot.e, there)) {
+        const double *at = mesh->xyz + 3 * (size_t)there;
+        double best = INFINITY;
+        for (int k = 0; k < 2; k++) {
+            geob_id end = mesh->edge_verts[2 * spot.e + (size_t)k];
+            double gap = vec3_dist(mesh->xyz + 3 * (size_t)end, at);
+            if (edge_between(mesh, end, there) != GEOB_NONE && gap < best) {
+                best = gap;
+                via->v = end;
+            }
+        }
+    }
     return (exact_spot){there, GEOB_NONE, 0};
 }
 
@@ -640,8 +668,11 @@ geob_status exact_trace(const geob_mesh *mesh, const geob_exact_workspace *ws, g
             came = GEOB_NONE;
             via.e = GEOB_NONE;
         }
-        if (via.e != GEOB_NONE)
-            emit(mesh, ws, sink, via);
+        if (via.e != GEOB_NONE) {
+            emit(mesh, ws, sink, (exact_spot){GEOB_NONE, via.e, via.x});
+            if (via.v != GEOB_NONE)
+                emit(mesh, ws, sink, (exact_spot){via.v, GEOB_NONE, 0});
+        }
         emit(mesh, ws, sink, next);
         cur = next;
     }
