@@ -56,7 +56,7 @@
 /* A newcomer takes a piece of an edge only where it is shorter by this relative
  * margin: windows equal within rounding (the same image reached along two strips of a
  * flat region) would otherwise split each other forever. */
-#define EXACT_TIE 1e-12
+#define EXACT_TIE 1e-13
 /* Pieces of windows narrower than this share of their edge are not kept: the windows
  * beside them carry their points to within rounding. */
 #define EXACT_SLIVER 1e-11
