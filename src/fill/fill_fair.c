@@ -247,57 +247,67 @@ static size_t normal_equations(const fill_patch *p, const lap_term *terms, const
     return nz;
 }
 
-/* The normal equations assembled and solved by CHOLMOD: the free vertices moved to the
+/* The normal equations as CHOLMOD's *A (upper triangle) and *B (three right-hand
+ * sides), both NULL after a failure. */
+static geob_status fairing_system(const fill_patch *p, const lap_term *terms,
+                                  const size_t *row_start, const double *mass, double mean_mass,
+                                  int *row_u, double *row_w, size_t n_entries, cholmod_common *cc,
+                                  cholmod_sparse **A, cholmod_dense **B)
+{
+    size_t n_free = p->n_verts - p->n_rim;
+    cholmod_triplet *T = cholmod_allocate_triplet(n_free, n_free, n_entries, 1, CHOLMOD_REAL, cc);
+    *B = cholmod_zeros(n_free, 3, CHOLMOD_REAL, cc);
+    *A = T && *B ? cholmod_triplet_to_sparse(T,
+                                             normal_equations(p, terms, row_start, mass, mean_mass,
+                                                              row_u, row_w, T, *B),
+                                             cc)
+                 : NULL;
+    cholmod_free_triplet(&T, cc);
+    if (*A)
+        return GEOB_OK;
+    cholmod_free_dense(B, cc);
+    return geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
+                     n_free);
+}
+
+/* The normal equations A x = B solved by CHOLMOD: the free vertices moved to the
  * solution (*outcome FILL_FAIRED) where it is positive definite and finite, else left
  * where they are (FILL_NOT_DEFINITE; FILL_DEGENERATE, with *reason, where factorising
  * would take more than the fill's limit of flops). */
-static geob_status solve_fairing(fill_patch *p, const lap_term *terms, const size_t *row_start,
-                                 const double *mass, double mean_mass, int *row_u, double *row_w,
-                                 size_t n_entries, fill_fairing *outcome, char *reason,
+static geob_status solve_fairing(fill_patch *p, cholmod_sparse *A, cholmod_dense *B,
+                                 cholmod_common *cc, fill_fairing *outcome, char *reason,
                                  size_t reason_size)
 {
     geob_status st = GEOB_OK;
     size_t n = p->n_verts, n_free = n - p->n_rim;
     const fill_limits *limit = p->shared->limits;
-    cholmod_common cc;
-    cholmod_triplet *T = NULL;
-    cholmod_sparse *A = NULL;
     cholmod_factor *L = NULL;
-    cholmod_dense *B = NULL, *X = NULL;
-    cholmod_start(&cc);
-    cc.print = 0; /* the library never prints */
-    if (!(T = cholmod_allocate_triplet(n_free, n_free, n_entries, 1, CHOLMOD_REAL, &cc)) ||
-        !(B = cholmod_zeros(n_free, 3, CHOLMOD_REAL, &cc))) {
-        st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
-                       n_free);
-        goto done;
-    }
-    size_t nz = normal_equations(p, terms, row_start, mass, mean_mass, row_u, row_w, T, B);
-    if (!(A = cholmod_triplet_to_sparse(T, nz, &cc)) || !(L = cholmod_analyze(A, &cc))) {
+    cholmod_dense *X = NULL;
+    if (!(L = cholmod_analyze(A, cc))) {
         st = geob_fail(GEOB_ENOMEM, "fill: CHOLMOD has no memory for a system of %zu unknowns",
                        n_free);
         goto done;
     }
     double flop_limit = limit->fair_flops * pow((double)n_free, 1.5);
-    if (cc.fl > flop_limit) {
+    if (cc->fl > flop_limit) {
         *outcome = FILL_DEGENERATE;
         snprintf(reason, reason_size,
                  "its patch of %zu vertices is too degenerate to fair: "
                  "factorising its system would take %.2g flops (limit %.2g)",
-                 n, cc.fl, flop_limit);
+                 n, cc->fl, flop_limit);
         goto done;
     }
-    cholmod_factorize(A, L, &cc);
-    if (cc.status == CHOLMOD_OUT_OF_MEMORY) {
+    cholmod_factorize(A, L, cc);
+    if (cc->status == CHOLMOD_OUT_OF_MEMORY) {
         st = geob_fail(GEOB_ENOMEM,
                        "fill: CHOLMOD has no memory to factorise a system of %zu "
                        "unknowns",
                        n_free);
         goto done;
     }
-    if (cc.status != CHOLMOD_OK || L->minor < L->n)
+    if (cc->status != CHOLMOD_OK || L->minor < L->n)
         goto done; /* not positive definite: left unfaired, the caller decides */
-    if (!(X = cholmod_solve(CHOLMOD_A, L, B, &cc))) {
+    if (!(X = cholmod_solve(CHOLMOD_A, L, B, cc))) {
         st = geob_fail(GEOB_ENOMEM,
                        "fill: CHOLMOD has no memory to solve a system of %zu "
                        "unknowns",
@@ -314,12 +324,8 @@ static geob_status solve_fairing(fill_patch *p, const lap_term *terms, const siz
             p->xyz[3 * (p->n_rim + u) + c] = x[u + (size_t)c * n_free];
     *outcome = FILL_FAIRED;
 done:
-    cholmod_free_dense(&X, &cc);
-    cholmod_free_dense(&B, &cc);
-    cholmod_free_factor(&L, &cc);
-    cholmod_free_sparse(&A, &cc);
-    cholmod_free_triplet(&T, &cc);
-    cholmod_finish(&cc);
+    cholmod_free_dense(&X, cc);
+    cholmod_free_factor(&L, cc);
     return st;
 }
 
@@ -347,6 +353,11 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
                          "CHOLMOD's int indices",
                          n_free);
 
+    cholmod_common cc;
+    cholmod_sparse *A = NULL;
+    cholmod_dense *B = NULL;
+    cholmod_start(&cc);
+    cc.print = 0; /* the library never prints */
     size_t scan_corners = 0;
     if (fixed_rings >= 2)
         for (size_t q = 0; q < p->n_rim; q++)
@@ -378,9 +389,14 @@ geob_status fill_fair(fill_patch *p, bool cotangent, int fixed_rings, fill_fairi
                  n, n_entries / n_free, limit->fair_entries);
         goto done;
     }
-    st = solve_fairing(p, terms, row_start, mass, mean_mass, row_u, row_w, n_entries, outcome,
-                       reason, reason_size);
+    st = fairing_system(p, terms, row_start, mass, mean_mass, row_u, row_w, n_entries, &cc, &A, &B);
 done:
+    /* the terms are let go before the factor is made: the largest patch's peak */
     GEOB_FREE_ALL(row_w, row_u, row_start, mass, sorted, terms);
+    if (A)
+        st = solve_fairing(p, A, B, &cc, outcome, reason, reason_size);
+    cholmod_free_dense(&B, &cc);
+    cholmod_free_sparse(&A, &cc);
+    cholmod_finish(&cc);
     return st;
 }
