@@ -101,6 +101,10 @@ typedef struct geob_ranked {
  * smallest first: an order that does not depend on qsort's. No value may be NaN. */
 void geob_sort_ranked(geob_ranked *items, size_t n, bool largest_first);
 
+/* qsort's order for arrays of distinct keys, by insertion where they are short (a
+ * vertex's faces or edges, where qsort's own overhead is most of the cost). */
+void geob_sort_few(void *items, size_t n, size_t size, int (*compare)(const void *, const void *));
+
 /* ---- options structs --------------------------------------------------- */
 
 /* The defaults (`size` bytes) in `out`, and over them a caller's options struct: only

@@ -190,7 +190,7 @@ static geob_status build_edges(geob_mesh *mesh, const mesh_locations *where, boo
             if (prev > u)
                 uses[n_uses++] = (edge_use){prev, f, (uint8_t)((k + 2) % 3), 0};
         }
-        qsort(uses, n_uses, sizeof *uses, compare_edge_uses);
+        geob_sort_few(uses, n_uses, sizeof *uses, compare_edge_uses);
         for (size_t a = 0; a < n_uses;) {
             size_t b = a;
             while (b < n_uses && uses[b].other == uses[a].other)
@@ -317,7 +317,7 @@ static geob_status check_vertex_fans(geob_mesh *mesh, const mesh_locations *wher
             edge_of[2 * i] = (slot_edge){mesh->face_edges[3 * f + k], (uint32_t)i};
             edge_of[2 * i + 1] = (slot_edge){mesh->face_edges[3 * f + (k + 2) % 3], (uint32_t)i};
         }
-        qsort(edge_of, 2 * deg, sizeof *edge_of, compare_slot_edges);
+        geob_sort_few(edge_of, 2 * deg, sizeof *edge_of, compare_slot_edges);
         for (size_t i = 1; i < 2 * deg; i++)
             if (edge_of[i].edge == edge_of[i - 1].edge)
                 join_sets(parent, edge_of[i].slot, edge_of[i - 1].slot);
