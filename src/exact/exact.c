@@ -373,7 +373,10 @@ static double window_key(const exact_window *w)
 
 /* Clip w to where it is not longer than a straight run along its edge from either end
  * vertex (both real paths): D(x) - x never increases and D(x) + x never decreases, so
- * each clip cuts one end. False if nothing is left. */
+ * each clip cuts one end. False if nothing is left. The roots take k^2 - sx^2 as
+ * (k - sx) (k + sx): for an image a hair from the edge's line beyond an end (a needle's
+ * far end) k and sx agree to a hair, and the squares' rounding would move the cut by
+ * 1e-6 of the edge, taking the rays that fan past the near end. */
 static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double len)
 {
     const geob_mesh *mesh = ws->mesh;
@@ -386,7 +389,7 @@ static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double
         if (exact_window_dist(w, w->b0) - w->b0 > limit) {
             /* sqrt((x - sx)^2 + sy^2) = x + k */
             double k = limit - w->sigma;
-            double x = (w->sx * w->sx + w->sy * w->sy - k * k) / (2 * (w->sx + k));
+            double x = ((w->sx - k) * (w->sx + k) + w->sy * w->sy) / (2 * (w->sx + k));
             if (x >= w->b0 && x <= w->b1) /* else rounding: keeping more stays exact */
                 w->b0 = x;
         }
@@ -398,7 +401,7 @@ static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double
         if (exact_window_dist(w, w->b1) + w->b1 > limit) {
             /* sqrt((x - sx)^2 + sy^2) = k - x */
             double k = limit - w->sigma;
-            double x = (k * k - w->sx * w->sx - w->sy * w->sy) / (2 * (k - w->sx));
+            double x = ((k - w->sx) * (k + w->sx) - w->sy * w->sy) / (2 * (k - w->sx));
             if (x >= w->b0 && x <= w->b1)
                 w->b1 = x;
         }
