@@ -894,6 +894,29 @@ static void point_on_edge(const geob_exact_workspace *ws, const face_across *a, 
     *off = fabs(cross2(u, rel));
 }
 
+static geob_status propagate(geob_exact_workspace *ws, exact_window w);
+
+/* The window over all of edge e from a pseudo-source at (x, y) of its chart a hair's
+ * breadth from it, inside face f (a vertex of f within EXACT_NEAR_EDGE of e, as
+ * open_vertex finds them), crossing e at once: it sees e's far side only through e,
+ * and a spread from it as from a point on e would reach points of the edges beyond
+ * that no straight line through e does (seed 9776: a needle's end 1.2e-8 off e, twin of
+ * the source, gave its other end's neighbour a value 1e-12 short). */
+static geob_status cross_at_once(geob_exact_workspace *ws, geob_id e, geob_id f, double x, double y,
+                                 double sigma)
+{
+    exact_window w = {.b0 = 0,
+                      .b1 = ws->edge_len[e],
+                      .sx = x,
+                      .sy = y,
+                      .sigma = sigma,
+                      .edge = e,
+                      .face = f,
+                      .state = EXACT_QUEUED};
+    geob_status st = insert_window(ws, w);
+    return st ? st : propagate(ws, w);
+}
+
 /* A pseudo-source at (x, y) of edge e's chart, on the edge or within EXACT_NEAR_EDGE of
  * it (a vertex that a zero-area face or a sliver puts on e, at distance sigma), sends
  * rays into every face across e but `from`, at every angle: one window across each of
@@ -944,7 +967,8 @@ static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob
                 point_on_edge(ws, &a, ec, x, y, &at, &off);
             double tol = EXACT_SLIVER * lec;
             if (off <= EXACT_NEAR_EDGE * lec && at >= -tol && at <= lec + tol) {
-                if ((st = spread_on(ws, trail, ec, f, at, off, sigma)))
+                if ((st = off > EXACT_FLAT * lec ? cross_at_once(ws, ec, f, at, off, sigma)
+                                                 : spread_on(ws, trail, ec, f, at, off, sigma)))
                     return st;
             } else if (!flat &&
                        (st = make_child(ws, &w, f, ec, a.pos, a.corner, 0, 0, 0, 0, true))) {
