@@ -835,8 +835,11 @@ static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, g
                       .face = f,
                       .state = EXACT_QUEUED};
     geob_status st = insert_window(ws, c);
-    double near = EXACT_NEAR_EDGE * len;
-    if (st || whole || !(iy <= near) || ix < b0 || ix > b1)
+    /* over a point of the child, or a hair beyond its end (a needle's end a hair past
+     * the edge's end vertex, seed 9909): an image that close to the edge's line is not
+     * propagated when the heap gives it back, so without the fan its rays were lost */
+    double near = EXACT_NEAR_EDGE * len, hair = EXACT_FLAT * len;
+    if (st || whole || !(iy <= near) || ix < b0 - hair || ix > b1 + hair)
         return st; /* a whole child comes from a point that spread_on spreads itself */
     return fan_at_once(ws, c);
 }
@@ -986,17 +989,25 @@ static geob_status spread_from_point(geob_exact_workspace *ws, geob_id e, geob_i
     return spread_on(ws, &trail, e, from, x, y, sigma);
 }
 
+static geob_status cross_faces(geob_exact_workspace *ws, exact_window w);
+
 /* Propagate window w across every face of its edge but the one it came through. */
 static geob_status propagate(geob_exact_workspace *ws, exact_window w)
+{
+    if (!(w.sy > EXACT_FLAT * ws->edge_len[w.edge]))
+        return GEOB_OK; /* rays along e's line enter no face; an image on e itself is a
+                           point that was spread from when it was reached (open_vertex,
+                           spread_from_point) */
+    return cross_faces(ws, w);
+}
+
+/* The children of w in every face of its edge but the one it came through, whatever
+ * the height of its image. */
+static geob_status cross_faces(geob_exact_workspace *ws, exact_window w)
 {
     const geob_mesh *mesh = ws->mesh;
     geob_status st;
     geob_id e = w.edge;
-    double len = ws->edge_len[e];
-    if (!(w.sy > EXACT_FLAT * len))
-        return GEOB_OK; /* rays along e's line enter no face; an image on e itself is a
-                           point that was spread from when it was reached (open_vertex,
-                           spread_from_point) */
     size_t n_faces;
     const geob_id *faces = mesh_edge_all_faces(mesh, e, &n_faces);
     for (size_t i = 0; i < n_faces; i++) {
@@ -1027,9 +1038,13 @@ static geob_status fan_at_once(geob_exact_workspace *ws, exact_window w)
     if (ws->fan_depth == EXACT_FAN_DEPTH)
         return GEOB_OK;
     ws->fan_depth++;
-    geob_status st = w.sy > EXACT_FLAT * ws->edge_len[w.edge]
-                         ? propagate(ws, w)
-                         : spread_from_point(ws, w.edge, w.face, w.sx, w.sy, w.sigma);
+    /* an image on the edge's line a hair beyond the child's end holds no point of it to
+     * spread from: its rays still enter the faces beyond, at a grazing angle */
+    bool beyond = w.sx < w.b0 || w.sx > w.b1;
+    geob_status st = w.sy > EXACT_FLAT * ws->edge_len[w.edge] ? propagate(ws, w)
+                     : !beyond  ? spread_from_point(ws, w.edge, w.face, w.sx, w.sy, w.sigma)
+                     : w.sy > 0 ? cross_faces(ws, w)
+                                : GEOB_OK;
     ws->fan_depth--;
     return st;
 }
