@@ -1106,17 +1106,17 @@ static void test_eval_cases(void)
 
 /* Generated degenerate sheets (tests/degenerate.h): exact geodesics on flat ones are the
  * straight segments, and on bumpy ones symmetric, triangular and never longer than a
- * traced path, within 1e-12; every path traced arrives. Seeds 1..50 of each kind that
- * bench/bench_exact_props finds sound on its 2,000 (caps, slivers, twins) and of sheets
- * with every kind mixed; vertices on edges in chains and clustered needles still fail
- * there, and are left to the bench (docs/exact.md). */
+ * traced path, within 1e-12; every path traced arrives. Seeds 1..50 of each kind (all
+ * of them pass on bench/bench_exact_props's 2,000 of each) and of sheets with every kind
+ * mixed (docs/testing.md). */
 static void test_degenerate_sheets(void)
 {
-    printf("-- degenerate sheets: caps, vertices on edges, slivers, twins, every kind mixed\n");
-    static const sheet_defect kinds[] = {SHEET_CAP, SHEET_ON_EDGE, SHEET_SLIVER, SHEET_TWIN,
-                                         SHEET_DEFECT_COUNT};
-    static const char *const names[] = {"caps", "vertices on edges", "slivers", "twins",
-                                        "every kind"};
+    printf("-- degenerate sheets: caps, vertices on edges, slivers, needles, twins, every kind "
+           "mixed\n");
+    static const sheet_defect kinds[] = {SHEET_CAP,    SHEET_ON_EDGE, SHEET_SLIVER,
+                                         SHEET_NEEDLE, SHEET_TWIN,    SHEET_DEFECT_COUNT};
+    static const char *const names[] = {"caps",  "vertices on edges", "slivers", "needles",
+                                        "twins", "every kind"};
     for (size_t k = 0; k < sizeof kinds / sizeof *kinds; k++) {
         exact_properties r;
         memset(&r, 0, sizeof r);
@@ -1145,22 +1145,23 @@ static void test_degenerate_sheets(void)
  * needle (587, 997, 439, 464, 480), a vertex whose every face is degenerate, left
  * unreached beside its twin (13700), and windows from a needle's two ends that tied in
  * the middle of a piece, the nearer end's losing what it won at the piece's end (needle
- * sheets 99, 170 and 270). */
+ * sheets 99, 170 and 270), a clip by an edge's end that cancelled to 1e-6 of the edge
+ * past a needle (1906), a spread from a needle's end a hair off an edge (7985, 9776)
+ * and the rays of a needle's end a hair past an edge's end vertex (9909). */
 static void test_sheets_that_broke(void)
 {
     printf("-- degenerate sheets that once broke exact geodesics\n");
     static const struct {
         uint64_t seed;
         sheet_defect kind;
-    } cases[] = {{376, SHEET_NEEDLE},         {91, SHEET_NEEDLE},
-                 {33, SHEET_NEEDLE},          {587, SHEET_DEFECT_COUNT},
-                 {997, SHEET_DEFECT_COUNT},   {439, SHEET_DEFECT_COUNT},
-                 {464, SHEET_DEFECT_COUNT},   {480, SHEET_DEFECT_COUNT},
-                 {13700, SHEET_DEFECT_COUNT}, {808, SHEET_DEFECT_COUNT},
-                 {4474, SHEET_DEFECT_COUNT},  {5309, SHEET_DEFECT_COUNT},
-                 {4666, SHEET_DEFECT_COUNT},  {6784, SHEET_DEFECT_COUNT},
-                 {99, SHEET_NEEDLE},          {170, SHEET_NEEDLE},
-                 {270, SHEET_NEEDLE}};
+    } cases[] = {
+        {376, SHEET_NEEDLE},        {91, SHEET_NEEDLE},         {33, SHEET_NEEDLE},
+        {587, SHEET_DEFECT_COUNT},  {997, SHEET_DEFECT_COUNT},  {439, SHEET_DEFECT_COUNT},
+        {464, SHEET_DEFECT_COUNT},  {480, SHEET_DEFECT_COUNT},  {13700, SHEET_DEFECT_COUNT},
+        {808, SHEET_DEFECT_COUNT},  {4474, SHEET_DEFECT_COUNT}, {5309, SHEET_DEFECT_COUNT},
+        {4666, SHEET_DEFECT_COUNT}, {6784, SHEET_DEFECT_COUNT}, {99, SHEET_NEEDLE},
+        {170, SHEET_NEEDLE},        {270, SHEET_NEEDLE},        {1906, SHEET_DEFECT_COUNT},
+        {7985, SHEET_DEFECT_COUNT}, {9776, SHEET_DEFECT_COUNT}, {9909, SHEET_DEFECT_COUNT}};
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
         exact_properties r;
         memset(&r, 0, sizeof r);
