@@ -373,7 +373,10 @@ static double window_key(const exact_window *w)
 
 /* Clip w to where it is not longer than a straight run along its edge from either end
  * vertex (both real paths): D(x) - x never increases and D(x) + x never decreases, so
- * each clip cuts one end. False if nothing is left. */
+ * each clip cuts one end. False if nothing is left. The roots take k^2 - sx^2 as
+ * (k - sx) (k + sx): for an image a hair from the edge's line beyond an end (a needle's
+ * far end) k and sx agree to a hair, and the squares' rounding would move the cut by
+ * 1e-6 of the edge, taking the rays that fan past the near end. */
 static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double len)
 {
     const geob_mesh *mesh = ws->mesh;
@@ -386,7 +389,7 @@ static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double
         if (exact_window_dist(w, w->b0) - w->b0 > limit) {
             /* sqrt((x - sx)^2 + sy^2) = x + k */
             double k = limit - w->sigma;
-            double x = (w->sx * w->sx + w->sy * w->sy - k * k) / (2 * (w->sx + k));
+            double x = ((w->sx - k) * (w->sx + k) + w->sy * w->sy) / (2 * (w->sx + k));
             if (x >= w->b0 && x <= w->b1) /* else rounding: keeping more stays exact */
                 w->b0 = x;
         }
@@ -398,7 +401,7 @@ static bool clip_by_ends(const geob_exact_workspace *ws, exact_window *w, double
         if (exact_window_dist(w, w->b1) + w->b1 > limit) {
             /* sqrt((x - sx)^2 + sy^2) = k - x */
             double k = limit - w->sigma;
-            double x = (k * k - w->sx * w->sx - w->sy * w->sy) / (2 * (k - w->sx));
+            double x = ((k - w->sx) * (k + w->sx) - w->sy * w->sy) / (2 * (k - w->sx));
             if (x >= w->b0 && x <= w->b1)
                 w->b1 = x;
         }
@@ -832,8 +835,11 @@ static geob_status make_child(geob_exact_workspace *ws, const exact_window *w, g
                       .face = f,
                       .state = EXACT_QUEUED};
     geob_status st = insert_window(ws, c);
-    double near = EXACT_NEAR_EDGE * len;
-    if (st || whole || !(iy <= near) || ix < b0 || ix > b1)
+    /* over a point of the child, or a hair beyond its end (a needle's end a hair past
+     * the edge's end vertex, seed 9909): an image that close to the edge's line is not
+     * propagated when the heap gives it back, so without the fan its rays were lost */
+    double near = EXACT_NEAR_EDGE * len, hair = EXACT_FLAT * len;
+    if (st || whole || !(iy <= near) || ix < b0 - hair || ix > b1 + hair)
         return st; /* a whole child comes from a point that spread_on spreads itself */
     return fan_at_once(ws, c);
 }
@@ -891,6 +897,29 @@ static void point_on_edge(const geob_exact_workspace *ws, const face_across *a, 
     *off = fabs(cross2(u, rel));
 }
 
+static geob_status propagate(geob_exact_workspace *ws, exact_window w);
+
+/* The window over all of edge e from a pseudo-source at (x, y) of its chart a hair's
+ * breadth from it, inside face f (a vertex of f within EXACT_NEAR_EDGE of e, as
+ * open_vertex finds them), crossing e at once: it sees e's far side only through e,
+ * and a spread from it as from a point on e would reach points of the edges beyond
+ * that no straight line through e does (seed 9776: a needle's end 1.2e-8 off e, twin of
+ * the source, gave its other end's neighbour a value 1e-12 short). */
+static geob_status cross_at_once(geob_exact_workspace *ws, geob_id e, geob_id f, double x, double y,
+                                 double sigma)
+{
+    exact_window w = {.b0 = 0,
+                      .b1 = ws->edge_len[e],
+                      .sx = x,
+                      .sy = y,
+                      .sigma = sigma,
+                      .edge = e,
+                      .face = f,
+                      .state = EXACT_QUEUED};
+    geob_status st = insert_window(ws, w);
+    return st ? st : propagate(ws, w);
+}
+
 /* A pseudo-source at (x, y) of edge e's chart, on the edge or within EXACT_NEAR_EDGE of
  * it (a vertex that a zero-area face or a sliver puts on e, at distance sigma), sends
  * rays into every face across e but `from`, at every angle: one window across each of
@@ -941,7 +970,8 @@ static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob
                 point_on_edge(ws, &a, ec, x, y, &at, &off);
             double tol = EXACT_SLIVER * lec;
             if (off <= EXACT_NEAR_EDGE * lec && at >= -tol && at <= lec + tol) {
-                if ((st = spread_on(ws, trail, ec, f, at, off, sigma)))
+                if ((st = off > EXACT_FLAT * lec ? cross_at_once(ws, ec, f, at, off, sigma)
+                                                 : spread_on(ws, trail, ec, f, at, off, sigma)))
                     return st;
             } else if (!flat &&
                        (st = make_child(ws, &w, f, ec, a.pos, a.corner, 0, 0, 0, 0, true))) {
@@ -959,17 +989,25 @@ static geob_status spread_from_point(geob_exact_workspace *ws, geob_id e, geob_i
     return spread_on(ws, &trail, e, from, x, y, sigma);
 }
 
+static geob_status cross_faces(geob_exact_workspace *ws, exact_window w);
+
 /* Propagate window w across every face of its edge but the one it came through. */
 static geob_status propagate(geob_exact_workspace *ws, exact_window w)
+{
+    if (!(w.sy > EXACT_FLAT * ws->edge_len[w.edge]))
+        return GEOB_OK; /* rays along e's line enter no face; an image on e itself is a
+                           point that was spread from when it was reached (open_vertex,
+                           spread_from_point) */
+    return cross_faces(ws, w);
+}
+
+/* The children of w in every face of its edge but the one it came through, whatever
+ * the height of its image. */
+static geob_status cross_faces(geob_exact_workspace *ws, exact_window w)
 {
     const geob_mesh *mesh = ws->mesh;
     geob_status st;
     geob_id e = w.edge;
-    double len = ws->edge_len[e];
-    if (!(w.sy > EXACT_FLAT * len))
-        return GEOB_OK; /* rays along e's line enter no face; an image on e itself is a
-                           point that was spread from when it was reached (open_vertex,
-                           spread_from_point) */
     size_t n_faces;
     const geob_id *faces = mesh_edge_all_faces(mesh, e, &n_faces);
     for (size_t i = 0; i < n_faces; i++) {
@@ -1000,9 +1038,13 @@ static geob_status fan_at_once(geob_exact_workspace *ws, exact_window w)
     if (ws->fan_depth == EXACT_FAN_DEPTH)
         return GEOB_OK;
     ws->fan_depth++;
-    geob_status st = w.sy > EXACT_FLAT * ws->edge_len[w.edge]
-                         ? propagate(ws, w)
-                         : spread_from_point(ws, w.edge, w.face, w.sx, w.sy, w.sigma);
+    /* an image on the edge's line a hair beyond the child's end holds no point of it to
+     * spread from: its rays still enter the faces beyond, at a grazing angle */
+    bool beyond = w.sx < w.b0 || w.sx > w.b1;
+    geob_status st = w.sy > EXACT_FLAT * ws->edge_len[w.edge] ? propagate(ws, w)
+                     : !beyond  ? spread_from_point(ws, w.edge, w.face, w.sx, w.sy, w.sigma)
+                     : w.sy > 0 ? cross_faces(ws, w)
+                                : GEOB_OK;
     ws->fan_depth--;
     return st;
 }
