@@ -1147,7 +1147,11 @@ static void test_degenerate_sheets(void)
  * the middle of a piece, the nearer end's losing what it won at the piece's end (needle
  * sheets 99, 170 and 270), a clip by an edge's end that cancelled to 1e-6 of the edge
  * past a needle (1906), a spread from a needle's end a hair off an edge (7985, 9776)
- * and the rays of a needle's end a hair past an edge's end vertex (9909). */
+ * and the rays of a needle's end a hair past an edge's end vertex (9909). Some hold only
+ * while one rule holds (bench/mutate.sh): a crossing of two windows a hair apart kept
+ * (2764, 2970, 9710), a piece taken where the newcomer wins at its end (3147), a trace
+ * stepping to and fro between a needle's edges sent along the edge (needle sheets 3751,
+ * 6311). */
 static void test_sheets_that_broke(void)
 {
     printf("-- degenerate sheets that once broke exact geodesics\n");
@@ -1161,7 +1165,9 @@ static void test_sheets_that_broke(void)
         {808, SHEET_DEFECT_COUNT},  {4474, SHEET_DEFECT_COUNT}, {5309, SHEET_DEFECT_COUNT},
         {4666, SHEET_DEFECT_COUNT}, {6784, SHEET_DEFECT_COUNT}, {99, SHEET_NEEDLE},
         {170, SHEET_NEEDLE},        {270, SHEET_NEEDLE},        {1906, SHEET_DEFECT_COUNT},
-        {7985, SHEET_DEFECT_COUNT}, {9776, SHEET_DEFECT_COUNT}, {9909, SHEET_DEFECT_COUNT}};
+        {7985, SHEET_DEFECT_COUNT}, {9776, SHEET_DEFECT_COUNT}, {9909, SHEET_DEFECT_COUNT},
+        {2764, SHEET_DEFECT_COUNT}, {2970, SHEET_DEFECT_COUNT}, {9710, SHEET_DEFECT_COUNT},
+        {3147, SHEET_DEFECT_COUNT}, {3751, SHEET_NEEDLE},       {6311, SHEET_NEEDLE}};
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
         exact_properties r;
         memset(&r, 0, sizeof r);
