@@ -899,6 +899,20 @@ static void point_on_edge(const geob_exact_workspace *ws, const face_across *a, 
 
 static geob_status propagate(geob_exact_workspace *ws, exact_window w);
 
+/* The window over all of edge e, queued, from a pseudo-source at (x, y) of its chart. */
+static exact_window whole_edge_window(const geob_exact_workspace *ws, geob_id e, geob_id f,
+                                      double x, double y, double sigma)
+{
+    return (exact_window){.b0 = 0,
+                          .b1 = ws->edge_len[e],
+                          .sx = x,
+                          .sy = y,
+                          .sigma = sigma,
+                          .edge = e,
+                          .face = f,
+                          .state = EXACT_QUEUED};
+}
+
 /* The window over all of edge e from a pseudo-source at (x, y) of its chart a hair's
  * breadth from it, inside face f (a vertex of f within EXACT_NEAR_EDGE of e, as
  * open_vertex finds them), crossing e at once: it sees e's far side only through e,
@@ -908,14 +922,7 @@ static geob_status propagate(geob_exact_workspace *ws, exact_window w);
 static geob_status cross_at_once(geob_exact_workspace *ws, geob_id e, geob_id f, double x, double y,
                                  double sigma)
 {
-    exact_window w = {.b0 = 0,
-                      .b1 = ws->edge_len[e],
-                      .sx = x,
-                      .sy = y,
-                      .sigma = sigma,
-                      .edge = e,
-                      .face = f,
-                      .state = EXACT_QUEUED};
+    exact_window w = whole_edge_window(ws, e, f, x, y, sigma);
     geob_status st = insert_window(ws, w);
     return st ? st : propagate(ws, w);
 }
@@ -944,15 +951,7 @@ static geob_status spread_on(geob_exact_workspace *ws, spread_trail *trail, geob
     exact_window w = {.b0 = x, .b1 = x, .sx = x, .sy = y, .sigma = sigma, .edge = e, .face = from};
     if (depth > 0) {
         /* an edge reached this way: along it too, to its ends */
-        exact_window along = {.b0 = 0,
-                              .b1 = len,
-                              .sx = x,
-                              .sy = y,
-                              .sigma = sigma,
-                              .edge = e,
-                              .face = from,
-                              .state = EXACT_QUEUED};
-        if ((st = insert_window(ws, along)))
+        if ((st = insert_window(ws, whole_edge_window(ws, e, from, x, y, sigma))))
             return st;
     }
     size_t n_faces;
