@@ -15,6 +15,14 @@
 
 #include <math.h>
 
+static double longest_edge(const mesh_rim_table *rim)
+{
+    double longest = 0;
+    for (size_t e = 0; e < rim->n; e++)
+        longest = fmax(longest, rim->len[e]);
+    return longest;
+}
+
 void bounds_plan_init(bounds_plan *plan, const geob_mesh *mesh, const mesh_rim_table *rim,
                       const geob_query_options *o)
 {
@@ -25,6 +33,7 @@ void bounds_plan_init(bounds_plan *plan, const geob_mesh *mesh, const mesh_rim_t
                           .geodesics = o->geodesics,
                           .slack = slack,
                           .scale = 1 / (1 + slack)};
+    plan->rim_longest = longest_edge(rim);
 }
 
 geob_status bounds_plan_create(bounds_plan *plan, const geob_mesh *mesh,
@@ -34,6 +43,8 @@ geob_status bounds_plan_create(bounds_plan *plan, const geob_mesh *mesh,
     geob_status st = mesh_rim_table_build(mesh, &plan->own_rim);
     if (st)
         bounds_plan_release(plan);
+    else
+        plan->rim_longest = longest_edge(plan->rim);
     return st;
 }
 
@@ -113,6 +124,13 @@ void bounds_path(const bounds_plan *plan, bounds_workspace *w, geob_id v, size_t
     *n_rim = w->n_rim[slot * n + other];
 }
 
+bool bounds_takes_back_path(const bounds_plan *plan)
+{
+    /* exact paths both ways have the same length up to rounding: i's alone, so that a
+     * pair alone need not run j's geodesics as far as i */
+    return plan->geodesics != GEOB_GEODESICS_EXACT;
+}
+
 bool bounds_marches_j(const bounds_plan *plan, const bounds_facts *after_i, bool for_estimate)
 {
     /* on a scan with holes: tight bounds need lb_f(j); the paper's exact pairs take the
@@ -122,8 +140,78 @@ bool bounds_marches_j(const bounds_plan *plan, const bounds_facts *after_i, bool
     return for_estimate && !bounds_is_exact(plan, after_i);
 }
 
-geob_status bounds_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i, geob_id j,
-                        bool counts, bool for_estimate, bounds_facts *f)
+/* An exact run from v into slot `slot`, stopped at `radius`: INFINITY beyond it. */
+static geob_status exact_within(const bounds_plan *plan, bounds_workspace *w, geob_id v,
+                                size_t slot, double radius)
+{
+    geob_exact_options o;
+    geob_exact_options_init(&o);
+    o.stop_radius = radius;
+    return geob_exact_distance(plan->mesh, v, &o, w->exact, w->dist + slot * plan->mesh->n_verts,
+                               NULL, NULL);
+}
+
+/*
+ * A pair alone on exact geodesics, its runs stopped as soon as nothing beyond can change
+ * its answer. The answer reads the rim term only through min(rim, traced), so terms at
+ * or above a bar V >= traced may be anything at or above V. V is the length of a path
+ * traced down a fast march (a path: d(i, j) <= V), with the rounding allowance.
+ *  - i's run stops at (V + L) / scale, L the longest rim edge: it reaches j, so the
+ *    distance and the path are the whole run's; and a rim edge e it leaves unreached at
+ *    an end has d(i, v) >= that radius there and d(i, u) >= the radius - |e| at the other
+ *    end (the edge is a path), so lb_i(e) >= V: its terms are past the bar.
+ *  - j's run needs only to reach where lb_j(f) could bring a term under V: with m the
+ *    least lb_i, every term through an f it leaves unreached is >= m + that radius scaled
+ *    - |f|, so it stops at (V + L - m) / scale, or is not made when that is <= 0.
+ * Unreached ends leave INFINITY in lb, which is past the bar too. So the interval and
+ * the exact flag are the whole runs' bit for bit. Path from i's run only: j's would be
+ * the same length up to rounding, as in batches.
+ */
+static geob_status whole_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i, geob_id j,
+                              bool counts, bool for_estimate, bounds_facts *f);
+
+static geob_status exact_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i, geob_id j,
+                              bounds_facts *f)
+{
+    const geob_mesh *mesh = plan->mesh;
+    size_t n = mesh->n_verts, R = plan->rim->n;
+    double path;
+    geob_status st = geob_fmm_distance(mesh, i, NULL, w->fmm, w->dist, NULL, NULL);
+    if (st)
+        return st;
+    trace_path_length(mesh, w->dist, i, j, w->trace, &path, NULL);
+    double bar = path * (1 + GEOB_EXACT_ROUNDING), pad = 1 + GEOB_EXACT_ROUNDING;
+    double radius = (bar + plan->rim_longest) / plan->scale * pad;
+    if ((st = exact_within(plan, w, i, 0, isfinite(radius) ? radius : INFINITY)))
+        return st;
+    bounds_path(plan, w, i, 0, j, &f->traced, &f->n_edges, &f->n_rim);
+    f->fmm = w->dist[j];
+    if (f->traced > bar) /* the exact path longer than the march's: no bar to stop at */
+        return whole_pair(plan, w, i, j, false, false, f);
+    if (!(plan->mode == GEOB_BOUNDS_TIGHT && R > 0))
+        return GEOB_OK;
+    bounds_rim_lower(plan->rim, w->dist, plan->scale, w->lb);
+    double least = INFINITY;
+    for (size_t e = 0; e < R; e++)
+        least = fmin(least, w->lb[e]);
+    double radius_j = (bar + plan->rim_longest - least) / plan->scale * pad;
+    if (!isfinite(radius))
+        radius_j = INFINITY; /* j in another component: its whole run, as for a batch */
+    if (radius_j > 0) {
+        if ((st = exact_within(plan, w, j, 1, radius_j)))
+            return st;
+        bounds_rim_lower(plan->rim, w->dist + n, plan->scale, w->lb + R);
+    } else {
+        for (size_t e = 0; e < R; e++)
+            w->lb[R + e] = INFINITY;
+    }
+    f->rim = bounds_rim_pair_term(mesh, plan->rim, w->lb, w->lb + R, w->order, w->order_j);
+    return GEOB_OK;
+}
+
+/* Both runs whole (a form's estimate reads them), the rim term in full. */
+static geob_status whole_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i, geob_id j,
+                              bool counts, bool for_estimate, bounds_facts *f)
 {
     size_t n = plan->mesh->n_verts, R = plan->rim->n;
     geob_status st;
@@ -133,13 +221,15 @@ geob_status bounds_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i,
     bounds_path(plan, w, i, 0, j, &f->traced, &f->n_edges, &f->n_rim);
     f->fmm = w->dist[j];
     if (bounds_marches_j(plan, f, for_estimate)) {
-        /* each march gives a path; either is a bound, the shorter the better one (exact
-         * paths: the same length, up to rounding); its path is read before the next run */
+        /* each march gives a path; either is a bound, the shorter the better one; its
+         * path is read before the next run */
         uint32_t m_back, m_h_back;
         if ((st = bounds_march(plan, w, j, 1, counts)))
             return st;
-        bounds_path(plan, w, j, 1, i, &f->traced_back, &m_back, &m_h_back);
-        f->traced = fmin(f->traced, f->traced_back);
+        if (bounds_takes_back_path(plan)) {
+            bounds_path(plan, w, j, 1, i, &f->traced_back, &m_back, &m_h_back);
+            f->traced = fmin(f->traced, f->traced_back);
+        }
     }
     if (plan->mode == GEOB_BOUNDS_TIGHT && R > 0) {
         bounds_rim_lower(plan->rim, w->dist, plan->scale, w->lb);
@@ -148,6 +238,15 @@ geob_status bounds_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i,
             bounds_rim_pair_term(plan->mesh, plan->rim, w->lb, w->lb + R, w->order, w->order_j);
     }
     return GEOB_OK;
+}
+
+geob_status bounds_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i, geob_id j,
+                        bool counts, bool for_estimate, bounds_facts *f)
+{
+    *f = (bounds_facts){.rim = INFINITY, .traced_back = INFINITY};
+    if (plan->geodesics == GEOB_GEODESICS_EXACT && !counts && !for_estimate && i != j)
+        return exact_pair(plan, w, i, j, f);
+    return whole_pair(plan, w, i, j, counts, for_estimate, f);
 }
 
 void bounds_rim_lower(const mesh_rim_table *t, const double *dist, double scale, double *lb)

@@ -39,6 +39,8 @@ typedef struct bounds_plan {
     geob_geodesics geodesics;  /* the marches: exact or fast marching */
     double slack;              /* s: fmm_slack, or GEOB_EXACT_ROUNDING on exact geodesics */
     double scale;              /* 1 / (1 + s), which scales distances down to lower bounds */
+    double rim_longest;        /* the longest rim edge (0 without a rim): how far beyond a
+                                * pair's path an exact run must reach for its rim term */
 } bounds_plan;
 
 /* The plan of options o (validated already) on mesh and its rim table, kept by the
@@ -94,6 +96,9 @@ void bounds_path(const bounds_plan *plan, bounds_workspace *w, geob_id v, size_t
  * is taken too, alone and in batches, so that a pair's bounds do not depend on the
  * batch it comes in. */
 bool bounds_marches_j(const bounds_plan *plan, const bounds_facts *after_i, bool for_estimate);
+/* Whether the shorter of the two paths is taken where j is marched (fast marching's
+ * paths differ), or i's alone (exact geodesics: both the same length up to rounding). */
+bool bounds_takes_back_path(const bounds_plan *plan);
 /* A pair's facts, i's geodesics left in slot 0 and j's in slot 1 where j is marched
  * (bounds_marches_j with for_estimate): the marching value, the
  * shorter of the two traced paths, the rim term on tight bounds. `counts`: every

@@ -108,7 +108,8 @@ static geob_status batch_march(void *user, int thread, size_t s)
     }
     /* the pairs v ends: their path the other way, in v's march (a field of facts apart
      * from the one the owner's thread writes) */
-    for (size_t t = b->first_back[s]; t < b->first_back[s + 1]; t++) {
+    for (size_t t = b->first_back[s]; bounds_takes_back_path(plan) && t < b->first_back[s + 1];
+         t++) {
         size_t p = b->by_partner[t];
         uint32_t m, m_h;
         bounds_path(plan, w, v, 0, b->pairs[2 * p], &b->facts[p].b.traced_back, &m, &m_h);
@@ -248,7 +249,8 @@ static void batch_assemble(const batch *b, size_t n_pairs, int n_threads)
         f->b.rim = INFINITY;
         bool connected = form->mesh->component[f->i] == form->mesh->component[f->j];
         /* as a pair alone: j's path too */
-        if (bounds_marches_j(&plan->scan, &f->b, query_plan_estimate_j(plan, connected)))
+        if (bounds_marches_j(&plan->scan, &f->b, query_plan_estimate_j(plan, connected)) &&
+            bounds_takes_back_path(&plan->scan))
             f->b.traced = fmin(f->b.traced, f->b.traced_back);
         if (b->tight)
             f->b.rim = bounds_rim_term(&form->rim, b->reach + si * (R + 1), b->lb + sj * (R + 1));
