@@ -1264,11 +1264,84 @@ static void test_symmetric(void)
               modes[m].estimate == GEOB_ESTIMATE_FILLED ? "filled" : "form",
               modes[m].geodesics == GEOB_GEODESICS_EXACT ? "exact" : "fmm", n_alone, n_pairs,
               n_batch);
-        printf("     (alone and in the batch the same: %zu of %zu)\n", n_both, n_pairs);
+        /* exact pairs alone stop their runs early (bounds.c, exact_pair), a batch's run
+         * whole: the same answers all the same */
+        CHECK(n_both == n_pairs, "mode %zu: %zu of %zu pairs alone as in the batch, bit for bit", m,
+              n_both, n_pairs);
     }
 done:
     geob_form_free(form);
     geob_mesh_free(plane);
+}
+
+/* A pair alone on exact geodesics stops its runs once nothing beyond can change its
+ * answer (bounds.c, exact_pair); a batch runs every vertex whole. On a coarse jittered
+ * sheet with holes of long rim edges, where a run stopped an edge short changes the
+ * rim term, both give every pair's interval bit for bit. */
+static void test_exact_pair_stops_early(void)
+{
+    printf("-- exact pairs alone stop early, with the whole runs' answers\n");
+    geob_mesh *grid = shape_grid(14, 14, 3.0, 3.0, 0.3, 1, 17);
+    geob_mesh *sheet = NULL;
+    geob_form *form = NULL;
+    geob_scan_bounds *sb = NULL;
+    if (!grid)
+        goto done;
+    size_t n = geob_mesh_n_verts(grid);
+    const double *xyz = geob_mesh_coords(grid);
+    const double holes[][3] = {{0.9, 0.9, 0.45}, {2.1, 1.6, 0.35}, {1.2, 2.3, 0.3}};
+    uint8_t *inside = calloc(n, 1);
+    for (size_t v = 0; inside && v < n; v++)
+        for (size_t h = 0; h < sizeof holes / sizeof *holes; h++)
+            inside[v] |=
+                hypot(xyz[3 * v] - holes[h][0], xyz[3 * v + 1] - holes[h][1]) < holes[h][2];
+    sheet = inside ? shape_punch(grid, inside, NULL) : NULL;
+    geob_query_options qo;
+    geob_query_options_init(&qo); /* tight bounds on exact geodesics */
+    if (!sheet || !(form = build(sheet, 0, 2)) || geob_scan_bounds_create(sheet, &qo, &sb)) {
+        printf("FAIL the holed sheet, its form or its bounds\n");
+        free(inside);
+        goto done;
+    }
+    enum { N = 24 };
+    geob_id v[N], pairs[2 * N * (N - 1)];
+    uint64_t state = 5;
+    for (size_t k = 0; k < N; k++)
+        do
+            v[k] = (geob_id)(shape_random(&state) * (double)n) % (geob_id)n;
+        while (inside[v[k]]);
+    free(inside);
+    size_t n_pairs = 0;
+    for (size_t a = 0; a < N; a++)
+        for (size_t b = 0; b < N; b++)
+            if (a != b) {
+                pairs[2 * n_pairs] = v[a];
+                pairs[2 * n_pairs++ + 1] = v[b];
+            }
+    static geob_answer batch[N * (N - 1)];
+    CHECK_STATUS(geob_query_pairs(form, pairs, n_pairs, &qo, batch), GEOB_OK, NULL);
+    size_t n_same = 0, n_detour = 0;
+    for (size_t p = 0; p < n_pairs; p++) {
+        geob_answer x;
+        if (geob_scan_bounds_pair(sb, pairs[2 * p], pairs[2 * p + 1], &x))
+            continue;
+        const geob_answer *y = &batch[p];
+        n_same += !memcmp(&x.lower, &y->lower, sizeof(double)) &&
+                  !memcmp(&x.upper, &y->upper, sizeof(double)) &&
+                  !memcmp(&x.holed_geodesic, &y->holed_geodesic, sizeof(double)) &&
+                  !memcmp(&x.fmm_distance, &y->fmm_distance, sizeof(double)) &&
+                  x.n_edges == y->n_edges && x.n_rim == y->n_rim && x.exact == y->exact;
+        n_detour += !x.exact;
+    }
+    CHECK(n_same == n_pairs && n_detour >= n_pairs / 10,
+          "%zu of %zu pairs alone with the batch's interval bit for bit; %zu not exact "
+          "(the rim term below the path)",
+          n_same, n_pairs, n_detour);
+done:
+    geob_scan_bounds_free(sb);
+    geob_form_free(form);
+    geob_mesh_free(sheet);
+    geob_mesh_free(grid);
 }
 
 /* The bounds of the scan alone (geob_scan_bounds), without a form: the same interval as
@@ -1370,5 +1443,6 @@ int main(void)
     test_certified();
     test_symmetric();
     test_scan_bounds();
+    test_exact_pair_stops_early();
     return check_report("test_query");
 }
