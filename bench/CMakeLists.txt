@@ -12,3 +12,19 @@ endforeach()
 # bench_exact reads the shipped closed mesh (and subdivides it to the 50K-vertex case).
 target_compile_definitions(bench_exact PRIVATE
   GEOB_EXAMPLE_DATA_DIR="${PROJECT_SOURCE_DIR}/examples/data")
+
+# The exact-geodesics peer: CGAL's Surface_mesh_shortest_path, timed beside geobound's
+# by bench_exact where CGAL is installed (Debian: libcgal-dev libgmp-dev libmpfr-dev).
+# Never part of the library.
+include(CheckLanguage)
+check_language(CXX)
+if(CMAKE_CXX_COMPILER)
+  find_package(CGAL QUIET)
+endif()
+if(CGAL_FOUND)
+  enable_language(CXX)
+  add_executable(cgal_exact peers/cgal_exact.cpp)
+  target_link_libraries(cgal_exact PRIVATE CGAL::CGAL)
+  target_compile_definitions(bench_exact PRIVATE GEOB_CGAL_EXACT="$<TARGET_FILE:cgal_exact>")
+  add_dependencies(bench_exact cgal_exact)
+endif()
