@@ -133,6 +133,14 @@ static void check_loop(const geob_mesh *scan, size_t k, size_t max_edges, char *
         snprintf(reason, size, "%zu rim edges, more than max_loop_edges = %zu", n, max_edges);
 }
 
+/* The vertices of rim loop k, *n of them, when it is an open chain (its rim edges join
+ * each vertex to the next); none (*n = 0) for a closed loop, which no walk starts from. */
+static const geob_id *open_chain_verts(const geob_mesh *scan, size_t k, size_t *n)
+{
+    *n = scan->loop_closed[k] ? 0 : scan->loop_start[k + 1] - scan->loop_start[k];
+    return scan->loop_verts + scan->loop_start[k];
+}
+
 /* The closed rim walks through the open chains (trace_walks()): walk w has the
  * vertices verts[start[w] .. start[w + 1]) and, beside each of its edges
  * verts[q] - verts[q + 1], the scan face faces[q]; owner[w] is the chain whose rim
@@ -313,10 +321,8 @@ static geob_status trace_walks(const geob_mesh *scan, size_t max_edges, rim_walk
     }
     size_t n_chain_edges = 0;
     for (size_t k = 0; k < n_loops; k++) {
-        if (scan->loop_closed[k])
-            continue;
-        const geob_id *v = scan->loop_verts + scan->loop_start[k];
-        size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
+        size_t n;
+        const geob_id *v = open_chain_verts(scan, k, &n);
         for (size_t q = 0; q + 1 < n; q++) {
             geob_id e = fill_scan_edge(scan, v[q], v[q + 1]);
             assert(e != GEOB_NONE && scan->edge_n_faces[e] == 1);
@@ -334,10 +340,8 @@ static geob_status trace_walks(const geob_mesh *scan, size_t max_edges, rim_walk
         goto nomem;
     w->start[0] = 0;
     for (size_t k = 0; k < n_loops; k++) {
-        if (scan->loop_closed[k])
-            continue;
-        const geob_id *v = scan->loop_verts + scan->loop_start[k];
-        size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
+        size_t n;
+        const geob_id *v = open_chain_verts(scan, k, &n);
         for (size_t q = 0; q + 1 < n; q++) {
             geob_id e = fill_scan_edge(scan, v[q], v[q + 1]);
             size_t at = w->start[w->n], len = 0;
