@@ -134,63 +134,64 @@ static geob_status off_read_header(off_reader *r, size_t *nv, size_t *nf)
     return GEOB_OK;
 }
 
-static geob_status off_read_vertices(off_reader *r, size_t nv)
+/* One vertex's line [s, e): its x y z. */
+static geob_status off_read_vertex(off_reader *r, size_t v, const char *s, const char *e)
 {
     const char *name = r->md->name;
-    const char *s, *e;
     mesh_token t = {NULL, 0};
-    for (size_t v = 0; v < nv; v++) {
-        if (!off_next_data_line(r, &s, &e))
-            return mesh_parse_fail(name, r->line, "expected %zu vertices, the file ends after %zu",
-                                   nv, v);
-        double xyz[3];
-        for (int k = 0; k < 3; k++) {
-            if (!mesh_next_token(&s, e, &t))
-                return mesh_parse_fail(name, r->line, "vertex %zu has %d coordinates; x y z needed",
-                                       v, k);
-            if (!mesh_token_double(t, &xyz[k]))
-                return mesh_parse_fail(name, r->line, "vertex %zu: '%.*s' is not a number", v,
-                                       mesh_token_width(t), t.s);
-        }
-        geob_status st = mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
-        if (st)
-            return st;
+    double xyz[3];
+    for (int k = 0; k < 3; k++) {
+        if (!mesh_next_token(&s, e, &t))
+            return mesh_parse_fail(name, r->line, "vertex %zu has %d coordinates; x y z needed", v,
+                                   k);
+        if (!mesh_token_double(t, &xyz[k]))
+            return mesh_parse_fail(name, r->line, "vertex %zu: '%.*s' is not a number", v,
+                                   mesh_token_width(t), t.s);
     }
-    return GEOB_OK;
+    return mesh_data_add_vertex(r->md, xyz[0], xyz[1], xyz[2], r->line);
 }
 
-static geob_status off_read_faces(off_reader *r, size_t nf)
+/* One face's line [s, e): its vertex count, then that many vertex ids. */
+static geob_status off_read_face(off_reader *r, size_t f, const char *s, const char *e)
 {
     const char *name = r->md->name;
-    const char *s, *e;
     mesh_token t = {NULL, 0};
-    for (size_t f = 0; f < nf; f++) {
-        if (!off_next_data_line(r, &s, &e))
-            return mesh_parse_fail(name, r->line, "expected %zu faces, the file ends after %zu", nf,
-                                   f);
-        int64_t n;
-        mesh_next_token(&s, e, &t);
-        if (!mesh_token_integer(t, &n) || n < 0)
+    int64_t n;
+    mesh_next_token(&s, e, &t); /* a data line has one */
+    if (!mesh_token_integer(t, &n) || n < 0)
+        return mesh_parse_fail(name, r->line,
+                               "face %zu: vertex count '%.*s' is not a non-negative integer", f,
+                               mesh_token_width(t), t.s);
+    size_t n_idx = 0;
+    for (; (int64_t)n_idx < n; n_idx++) {
+        if (!mesh_next_token(&s, e, &t))
             return mesh_parse_fail(name, r->line,
-                                   "face %zu: vertex count '%.*s' is not a non-negative integer", f,
-                                   mesh_token_width(t), t.s);
-        size_t n_idx = 0;
-        for (; (int64_t)n_idx < n; n_idx++) {
-            if (!mesh_next_token(&s, e, &t))
-                return mesh_parse_fail(name, r->line,
-                                       "face %zu says %lld vertices but the line has %zu", f,
-                                       (long long)n, n_idx);
-            int64_t v;
-            if (!mesh_token_integer(t, &v))
-                return mesh_parse_fail(name, r->line,
-                                       "face %zu: vertex index '%.*s' is not an integer", f,
-                                       mesh_token_width(t), t.s);
-            geob_status st = mesh_data_polygon_room(r->md, n_idx + 1);
-            if (st)
-                return st;
-            r->md->polygon[n_idx] = v;
-        }
-        geob_status st = mesh_data_add_polygon(r->md, n_idx, r->md->polygon, r->line);
+                                   "face %zu says %lld vertices but the line has %zu", f,
+                                   (long long)n, n_idx);
+        int64_t v;
+        if (!mesh_token_integer(t, &v))
+            return mesh_parse_fail(name, r->line, "face %zu: vertex index '%.*s' is not an integer",
+                                   f, mesh_token_width(t), t.s);
+        geob_status st = mesh_data_polygon_room(r->md, n_idx + 1);
+        if (st)
+            return st;
+        r->md->polygon[n_idx] = v;
+    }
+    return mesh_data_add_polygon(r->md, n_idx, r->md->polygon, r->line);
+}
+
+/* The `count` elements the header promised (`what`: "vertices" or "faces"), a data line
+ * each, read by read_one. */
+static geob_status off_read_elements(off_reader *r, const char *what, size_t count,
+                                     geob_status (*read_one)(off_reader *r, size_t index,
+                                                             const char *s, const char *e))
+{
+    const char *s, *e;
+    for (size_t i = 0; i < count; i++) {
+        if (!off_next_data_line(r, &s, &e))
+            return mesh_parse_fail(r->md->name, r->line, "expected %zu %s, the file ends after %zu",
+                                   count, what, i);
+        geob_status st = read_one(r, i, s, e);
         if (st)
             return st;
     }
@@ -212,7 +213,8 @@ geob_status mesh_parse_off(const char *buf, size_t len, mesh_data *md)
     if ((st = mesh_data_reserve(md, nv < most_verts ? nv : most_verts,
                                 nf < most_tris ? nf : most_tris)))
         goto done;
-    if ((st = off_read_vertices(&r, nv)) || (st = off_read_faces(&r, nf)))
+    if ((st = off_read_elements(&r, "vertices", nv, off_read_vertex)) ||
+        (st = off_read_elements(&r, "faces", nf, off_read_face)))
         goto done;
     const char *s, *e;
     if (off_next_data_line(&r, &s, &e))
