@@ -378,6 +378,18 @@ static geob_status ply_read_header(ply_reader *r)
 
 /* ---- ASCII body --------------------------------------------------------- */
 
+/* Token t of record rec as a number into *v, or the failure that it is not one, naming
+ * the property (`in` "property") or list (`in` "list") it was read for. */
+static geob_status ply_ascii_number(const ply_reader *r, mesh_token word, size_t rec, mesh_token t,
+                                    const char *in, mesh_token prop, double *v)
+{
+    if (!mesh_token_double(t, v))
+        return mesh_parse_fail(r->md->name, r->line, "%.*s %zu: '%.*s' is not a number (%s %.*s)",
+                               mesh_token_width(word), word.s, rec, mesh_token_width(t), t.s, in,
+                               mesh_token_width(prop), prop.s);
+    return GEOB_OK;
+}
+
 /* One record on the line [s, e): every property's tokens, nothing more. */
 static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, size_t rec,
                                          const char *s, const char *e)
@@ -395,11 +407,9 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
                                    p->name.s);
         if (!p->is_list) {
             double v;
-            if (!mesh_token_double(t, &v))
-                return mesh_parse_fail(name, r->line,
-                                       "%.*s %zu: '%.*s' is not a number (property %.*s)",
-                                       mesh_token_width(word), word.s, rec, mesh_token_width(t),
-                                       t.s, mesh_token_width(p->name), p->name.s);
+            geob_status st = ply_ascii_number(r, word, rec, t, "property", p->name, &v);
+            if (st)
+                return st;
             if (p->role >= PLY_ROLE_X && p->role <= PLY_ROLE_Z)
                 xyz[p->role - PLY_ROLE_X] = v;
             continue;
@@ -432,11 +442,9 @@ static geob_status ply_read_ascii_record(ply_reader *r, const ply_element *el, s
                 r->md->polygon[n_idx++] = v;
             } else {
                 double v;
-                if (!mesh_token_double(t, &v))
-                    return mesh_parse_fail(name, r->line,
-                                           "%.*s %zu: '%.*s' is not a number (list %.*s)",
-                                           mesh_token_width(word), word.s, rec, mesh_token_width(t),
-                                           t.s, mesh_token_width(p->name), p->name.s);
+                geob_status st = ply_ascii_number(r, word, rec, t, "list", p->name, &v);
+                if (st)
+                    return st;
             }
         }
     }
