@@ -146,21 +146,30 @@ static geob_status take_ply_options(const geob_mesh *mesh, const geob_ply_option
     return st ? st : ply_check_options(o, mesh->n_verts);
 }
 
+/* The mesh as PLY into the file at path, or into the caller's stream `into`. */
+static geob_status write_ply(const geob_mesh *mesh, const char *path, geob_out *into,
+                             const geob_ply_options *options)
+{
+    geob_ply_options o;
+    geob_status st = take_ply_options(mesh, options, &o);
+    if (st)
+        return st;
+    geob_out own, *out = into ? into : &own;
+    if (!into && (st = geob_out_open(&own, path)))
+        return st;
+    ply_write_header(out, mesh, &o);
+    ply_write_body(out, mesh, &o);
+    /* a file of its own reports the first write error, if any; a stream's errors show at
+     * its finish */
+    return into ? GEOB_OK : geob_out_commit(&own);
+}
+
 geob_status geob_mesh_write_ply(const geob_mesh *mesh, const char *path,
                                 const geob_ply_options *options)
 {
     if (!mesh || !path)
         return geob_fail(GEOB_EINVAL, "geob_mesh_write_ply: %s is NULL", mesh ? "path" : "mesh");
-    geob_ply_options o;
-    geob_status st = take_ply_options(mesh, options, &o);
-    if (st)
-        return st;
-    geob_out out;
-    if ((st = geob_out_open(&out, path)))
-        return st;
-    ply_write_header(&out, mesh, &o);
-    ply_write_body(&out, mesh, &o);
-    return geob_out_commit(&out); /* reports the first write error, if any */
+    return write_ply(mesh, path, NULL, options);
 }
 
 geob_status geob_mesh_write_ply_to(const geob_mesh *mesh, geob_output *out,
@@ -168,11 +177,5 @@ geob_status geob_mesh_write_ply_to(const geob_mesh *mesh, geob_output *out,
 {
     if (!mesh || !out)
         return geob_fail(GEOB_EINVAL, "geob_mesh_write_ply_to: %s is NULL", mesh ? "out" : "mesh");
-    geob_ply_options o;
-    geob_status st = take_ply_options(mesh, options, &o);
-    if (st)
-        return st;
-    ply_write_header(geob_output_stream(out), mesh, &o);
-    ply_write_body(geob_output_stream(out), mesh, &o); /* errors show at the finish */
-    return GEOB_OK;
+    return write_ply(mesh, NULL, geob_output_stream(out), options);
 }
