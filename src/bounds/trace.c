@@ -361,12 +361,7 @@ static geob_id face_with_source(const geob_mesh *mesh, trace_point pt, geob_id s
 {
     size_t count;
     const geob_id *faces = incident_faces(mesh, pt, &count);
-    for (size_t i = 0; i < count; i++) {
-        const geob_id *c = mesh->faces + 3 * (size_t)faces[i];
-        if (c[0] == source || c[1] == source || c[2] == source)
-            return faces[i];
-    }
-    return GEOB_NONE;
+    return mesh_first_face_with_corner(mesh, faces, count, source);
 }
 
 /* The face moves from pt (at x) into c (here, tiny, rise and skip set by the caller):

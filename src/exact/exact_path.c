@@ -255,12 +255,7 @@ static bool corner_of_edge(const geob_mesh *mesh, geob_id e, geob_id v)
 {
     size_t n_faces;
     const geob_id *faces = mesh_edge_all_faces(mesh, e, &n_faces);
-    for (size_t i = 0; i < n_faces; i++) {
-        const geob_id *fv = mesh->faces + 3 * (size_t)faces[i];
-        if (fv[0] == v || fv[1] == v || fv[2] == v)
-            return true;
-    }
-    return false;
+    return mesh_first_face_with_corner(mesh, faces, n_faces, v) != GEOB_NONE;
 }
 
 /* The way back to w's image from the spot of an edge where that image lies, `off` from

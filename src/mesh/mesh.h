@@ -308,6 +308,18 @@ static inline const geob_id *mesh_edge_all_faces(const geob_mesh *mesh, geob_id 
     return mesh->fin_face + mesh->fin_face_start[k];
 }
 
+/* The first of faces[0 .. count) that has v as a corner, or GEOB_NONE. */
+static inline geob_id mesh_first_face_with_corner(const geob_mesh *mesh, const geob_id *faces,
+                                                  size_t count, geob_id v)
+{
+    for (size_t i = 0; i < count; i++) {
+        const geob_id *c = mesh->faces + 3 * (size_t)faces[i];
+        if (c[0] == v || c[1] == v || c[2] == v)
+            return faces[i];
+    }
+    return GEOB_NONE;
+}
+
 /* The length of the edge from v to its one-ring neighbour i (nbr_start[v] <= i <
  * nbr_start[v + 1]): the same double, bit for bit, whichever end is v. */
 static inline double mesh_nbr_length(const geob_mesh *mesh, geob_id v, size_t i)
