@@ -268,6 +268,18 @@ void form_build_end(geob_form *form, const geob_form_options *o)
     form->options.n_threads = geob_threads_resolve(o->n_threads);
 }
 
+geob_status form_build_close(geob_status st, dissim_knn *knn, geob_dissim *dissim, geob_form *form,
+                             geob_blas_bound *blas)
+{
+    if (st)
+        geob_fail_prefix(st, "building the form: ");
+    dissim_knn_release(knn);
+    geob_dissim_free(dissim);
+    geob_form_free(form);
+    geob_blas_leave(blas);
+    return st;
+}
+
 geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *options,
                             geob_form **out)
 {
@@ -297,13 +309,7 @@ geob_status geob_form_build(const geob_mesh *mesh, const geob_form_options *opti
     *out = form;
     form = NULL;
 done:
-    if (st)
-        geob_fail_prefix(st, "building the form: ");
-    dissim_knn_release(&knn);
-    geob_dissim_free(dissim);
-    geob_form_free(form);
-    geob_blas_leave(&blas);
-    return st;
+    return form_build_close(st, &knn, dissim, form, &blas);
 }
 
 /* ---- getters --------------------------------------------------------------------- */

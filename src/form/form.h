@@ -73,6 +73,11 @@ geob_status form_build_begin(const geob_mesh *mesh, const geob_form_options *o, 
 geob_status form_build_embed(geob_form *form, const geob_form_options *o,
                              const geob_dissim *dissim);
 void form_build_end(geob_form *form, const geob_form_options *o);
+/* What a build holds, let go at its end, done or failed: the nearest samples, the store,
+ * the form (NULL once the caller has it), OpenBLAS's bound; a failure's message says it
+ * was the build's. Returns st. */
+geob_status form_build_close(geob_status st, dissim_knn *knn, geob_dissim *dissim, geob_form *form,
+                             geob_blas_bound *blas);
 /* The bytes a build plans to hold besides the caller's mesh (SIZE_MAX past size_t). */
 size_t form_planned_bytes(const geob_mesh *mesh, const geob_form_options *o);
 /* The fast-marching options of a build's sampling and store. */

@@ -227,12 +227,6 @@ geob_status geob_form_build_mpi(const geob_mesh *mesh, const geob_form_options *
         form = NULL;
     }
 done:
-    if (st)
-        geob_fail_prefix(st, "building the form: ");
-    dissim_knn_release(&knn);
     dissim_rows_release(&rows);
-    geob_dissim_free(dissim);
-    geob_form_free(form);
-    geob_blas_leave(&blas);
-    return st;
+    return form_build_close(st, &knn, dissim, form, &blas);
 }
