@@ -81,12 +81,20 @@ static double store_against_marches(const geob_mesh *mesh, const geob_id *sample
     return worst;
 }
 
+/* The holed plane the stores are tested on, and its first n farthest samples (seed 4):
+ * its hole makes paths that hug the rim. */
+static geob_mesh *sampled_holed_plane(int n, geob_id *samples)
+{
+    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
+    CHECK_STATUS(geob_sample_farthest(plane, (size_t)n, 4, NULL, samples, NULL), GEOB_OK, NULL);
+    return plane;
+}
+
 static void test_store(void)
 {
     printf("-- a store on a holed plane\n");
-    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
     geob_id samples[30];
-    CHECK_STATUS(geob_sample_farthest(plane, 30, 4, NULL, samples, NULL), GEOB_OK, NULL);
+    geob_mesh *plane = sampled_holed_plane(30, samples);
     geob_dissim *d = NULL;
     CHECK_STATUS(geob_dissim_create(plane, samples, 30, NULL, 0, &d), GEOB_OK, NULL);
     if (!d)
@@ -216,6 +224,25 @@ static size_t knn_entries_differing(const dissim_knn *x, const dissim_knn *y)
     return differ;
 }
 
+/* The store and the nearest samples built again with fo, on one thread: the bytes of d
+ * and knn, which two threads built. */
+static void check_one_thread_same(const geob_mesh *plane, const geob_id *samples, int n, int k,
+                                  const geob_fmm_options *fo, geob_geodesics geodesics,
+                                  const geob_dissim *d, const dissim_knn *knn)
+{
+    geob_dissim *d1 = NULL;
+    dissim_knn knn1;
+    dissim_create_with_knn(plane, samples, (size_t)n, fo, geodesics, 0, k, &d1, &knn1);
+    size_t differ = d1 ? knn_entries_differing(knn, &knn1) : 0;
+    size_t bytes = (size_t)n * (size_t)n * sizeof(double);
+    CHECK(d1 && memcmp(geob_dissim_delta(d1), geob_dissim_delta(d), bytes) == 0 &&
+              memcmp(geob_dissim_weight(d1), geob_dissim_weight(d), bytes) == 0 && differ == 0,
+          "1 thread gives the same store and nearest samples as 2 (%zu nearest samples differ)",
+          differ);
+    dissim_knn_release(&knn1);
+    geob_dissim_free(d1);
+}
+
 /* The fast-marching and exact tests below share this: every vertex not a sample gets
  * its K nearest samples by `from` (N rows of n), nearest first, with the weights of
  * their paths (counts m, mh). Returns the number of entries that differ; *checked: the
@@ -265,10 +292,9 @@ static size_t knn_differences(const dissim_knn *knn, const double *from, const u
 static void test_fmm_knn(void)
 {
     printf("-- fast marching: a store and every vertex's nearest samples on a holed plane\n");
-    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
     enum { N = 30, K = 6 };
     geob_id samples[N];
-    geob_sample_farthest(plane, N, 4, NULL, samples, NULL);
+    geob_mesh *plane = sampled_holed_plane(N, samples);
     size_t n = geob_mesh_n_verts(plane);
     geob_fmm_options fo;
     geob_fmm_options_init(&fo);
@@ -306,24 +332,13 @@ static void test_fmm_knn(void)
           one_sided, N * (N - 1) / 2, plain_one_sided);
 
     /* one thread: the same bytes */
-    geob_dissim *d1 = NULL;
-    dissim_knn knn1;
     fo.n_threads = 1;
-    dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_FMM, 0, K, &d1, &knn1);
-    size_t knn_differ = d1 ? knn_entries_differing(&knn, &knn1) : 0;
-    CHECK(d1 && memcmp(geob_dissim_delta(d1), delta, N * N * sizeof *delta) == 0 &&
-              memcmp(geob_dissim_weight(d1), geob_dissim_weight(d), N * N * sizeof *delta) == 0 &&
-              knn_differ == 0,
-          "1 thread gives the same store and nearest samples as 2 (%zu "
-          "nearest samples differ)",
-          knn_differ);
+    check_one_thread_same(plane, samples, N, K, &fo, GEOB_GEODESICS_FMM, d, &knn);
     free(from);
     free(m);
     free(mh);
     dissim_knn_release(&knn);
-    dissim_knn_release(&knn1);
     geob_dissim_free(d);
-    geob_dissim_free(d1);
     geob_dissim_free(plain);
 
     /* allocation failures: GEOB_ENOMEM, nothing leaked (ASan); a cancel in any pass */
@@ -434,10 +449,9 @@ static void test_two_components(void)
 static void test_exact_store(void)
 {
     printf("-- exact geodesics: a store and every vertex's nearest samples on a holed plane\n");
-    geob_mesh *plane = shape_holed_plane(40, 2.0, 0.5);
     enum { N = 30, K = 6 };
     geob_id samples[N];
-    geob_sample_farthest(plane, N, 4, NULL, samples, NULL);
+    geob_mesh *plane = sampled_holed_plane(N, samples);
     size_t n = geob_mesh_n_verts(plane);
     geob_dissim *d = NULL;
     dissim_knn knn;
@@ -493,14 +507,8 @@ static void test_exact_store(void)
           wrong_w, weight_below_1);
 
     /* the same store with one thread; and fmm, then a bad kind, named */
-    geob_dissim *d1 = NULL;
-    dissim_knn knn1;
     fo.n_threads = 1;
-    dissim_create_with_knn(plane, samples, N, &fo, GEOB_GEODESICS_EXACT, 0, K, &d1, &knn1);
-    size_t differ = d1 ? knn_entries_differing(&knn, &knn1) : 0;
-    CHECK(d1 && memcmp(geob_dissim_delta(d1), delta, N * N * sizeof *delta) == 0 &&
-              memcmp(geob_dissim_weight(d1), w, N * N * sizeof *w) == 0 && differ == 0,
-          "1 thread gives the same store and nearest samples as 2 (%zu entries differ)", differ);
+    check_one_thread_same(plane, samples, N, K, &fo, GEOB_GEODESICS_EXACT, d, &knn);
     geob_dissim *bad = NULL;
     dissim_knn knn_bad;
     CHECK_STATUS(dissim_create_with_knn(plane, samples, N, &fo, (geob_geodesics)7, 0, K, &bad,
@@ -510,9 +518,7 @@ static void test_exact_store(void)
     free(m);
     free(mh);
     dissim_knn_release(&knn);
-    dissim_knn_release(&knn1);
     geob_dissim_free(d);
-    geob_dissim_free(d1);
 
     /* allocation failures: GEOB_ENOMEM, nothing leaked (ASan) */
     geob_mesh *grid = shape_holed_plane(12, 1.0, 0.3);
