@@ -1,8 +1,20 @@
 # What the command's end-to-end tests share (sourced by test_cli.sh, test_bad_inputs.sh,
-# test_batch.sh and test_mpi.sh): counted checks, each printing what it looked at, the
-# closing count, and a poll.
+# test_batch.sh and test_mpi.sh): the scripts' arguments, counted checks, each printing
+# what it looked at, the closing count, and a poll.
 checks=0
 failures=0
+
+# take_arguments NAME GEOBOUND EXAMPLE_DATA_DIR TMP_DIR: the arguments of test_cli.sh,
+# test_bad_inputs.sh and test_batch.sh as $geobound, $data and $mesh (the shipped scan
+# in it); $tmp, TMP_DIR/NAME, made anew and empty
+take_arguments() {
+    geobound=$2
+    data=$3
+    mesh=$data/demosthenes_photoscan_lowres.ply
+    tmp=$4/$1
+    rm -rf "$tmp"
+    mkdir -p "$tmp"
+}
 
 # passed LINE / failed LINE: a check's verdict, printed and counted
 passed() {

@@ -8,11 +8,7 @@
 #   test_bad_inputs.sh GEOBOUND EXAMPLE_DATA_DIR TMP_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
-geobound=$1
-data=$2
-tmp=$3/bad_inputs
-mesh=$data/demosthenes_photoscan_lowres.ply
-rm -rf "$tmp"
+take_arguments bad_inputs "$@"
 mkdir -p "$tmp/in" "$tmp/out" "$tmp/old"
 in=$tmp/in
 out=$tmp/out

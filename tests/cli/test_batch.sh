@@ -6,16 +6,12 @@
 #   test_batch.sh GEOBOUND EXAMPLE_DATA_DIR TMP_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
-geobound=$1
-data=$2
-tmp=$3/batch
-rm -rf "$tmp"
-mkdir -p "$tmp"
+take_arguments batch "$@"
 
 # status NAME: the summary's status of scan NAME
 status() { awk -F'\t' -v n="$1" '$1 == n { print $2 }' "$tmp/out/summary.tsv"; }
 
-cp "$data/demosthenes_photoscan_lowres.ply" "$tmp/demo.ply"
+cp "$mesh" "$tmp/demo.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1 2\n' > "$tmp/broken.ply"
 printf 'i j\n0 100\n5 900\n17 3000\n' > "$tmp/pairs.tsv"
 printf 'mesh\tname\tpairs\tsources\ndemo.ply\tdemo\tpairs.tsv\t0,11\nbroken.ply\t\t\t\n# a comment line\n\ndemo.ply\tplain\t\t\n' > "$tmp/manifest.tsv"

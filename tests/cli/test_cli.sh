@@ -5,12 +5,7 @@
 #   test_cli.sh GEOBOUND EXAMPLE_DATA_DIR TMP_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
-geobound=$1
-data=$2
-tmp=$3/cli
-mesh=$data/demosthenes_photoscan_lowres.ply
-rm -rf "$tmp"
-mkdir -p "$tmp"
+take_arguments cli "$@"
 
 expect 0 "rim loops             1" -- "$geobound" info "$mesh"
 expect 0 '"rim_loops": 1' -- "$geobound" info "$mesh" --json
