@@ -45,6 +45,38 @@ static geob_mesh *make_mesh(size_t nv, const double *xyz, size_t nf, const geob_
     return mesh;
 }
 
+/* What a builder fills: xyz for nv vertices and faces for nf triangles. */
+typedef struct shape_arrays {
+    size_t nv, nf;
+    double *xyz;
+    geob_id *faces;
+} shape_arrays;
+
+/* Both arrays, or neither and false (out of memory). */
+static bool arrays_alloc(shape_arrays *arrays, size_t nv, size_t nf)
+{
+    arrays->nv = nv;
+    arrays->nf = nf;
+    arrays->xyz = malloc(3 * nv * sizeof *arrays->xyz);
+    arrays->faces = malloc(3 * nf * sizeof *arrays->faces);
+    if (arrays->xyz && arrays->faces)
+        return true;
+    free(arrays->xyz);
+    free(arrays->faces);
+    return false;
+}
+
+/* The mesh of the arrays, read with `options` (NULL: defaults), and the arrays freed;
+ * NULL if it is refused. */
+static geob_mesh *arrays_to_mesh(shape_arrays *arrays, const geob_mesh_options *options)
+{
+    geob_mesh *mesh = NULL;
+    geob_mesh_create(arrays->nv, arrays->xyz, arrays->nf, arrays->faces, options, &mesh);
+    free(arrays->xyz);
+    free(arrays->faces);
+    return mesh;
+}
+
 /* Two triangles of the quad (a b c d counter-clockwise), split by a-c or b-d. */
 static geob_id *add_quad(geob_id *f, geob_id a, geob_id b, geob_id c, geob_id d, int other_diag)
 {
@@ -61,17 +93,14 @@ static geob_id *add_quad(geob_id *f, geob_id a, geob_id b, geob_id c, geob_id d,
 geob_mesh *shape_grid(size_t nx, size_t ny, double width, double height, double jitter,
                       int alternate, uint64_t seed)
 {
-    size_t nv = nx * ny, nf = 2 * (nx - 1) * (ny - 1);
-    double *xyz = malloc(3 * nv * sizeof *xyz);
-    geob_id *faces = malloc(3 * nf * sizeof *faces);
-    geob_mesh *mesh = NULL;
-    if (!xyz || !faces)
-        goto done;
+    shape_arrays arrays;
+    if (!arrays_alloc(&arrays, nx * ny, 2 * (nx - 1) * (ny - 1)))
+        return NULL;
     double hx = width / (double)(nx - 1), hy = height / (double)(ny - 1);
     uint64_t state = seed;
     for (size_t j = 0; j < ny; j++)
         for (size_t i = 0; i < nx; i++) {
-            double *p = xyz + 3 * (j * nx + i);
+            double *p = arrays.xyz + 3 * (j * nx + i);
             p[0] = (double)i * hx;
             p[1] = (double)j * hy;
             p[2] = 0;
@@ -80,36 +109,29 @@ geob_mesh *shape_grid(size_t nx, size_t ny, double width, double height, double 
                 p[1] += jitter * hy * (2 * shape_random(&state) - 1);
             }
         }
-    geob_id *f = faces;
+    geob_id *f = arrays.faces;
     for (size_t j = 0; j + 1 < ny; j++)
         for (size_t i = 0; i + 1 < nx; i++) {
             geob_id a = (geob_id)(j * nx + i);
             f = add_quad(f, a, a + 1, a + 1 + (geob_id)nx, a + (geob_id)nx,
                          alternate ? (int)((i + j) & 1) : 0);
         }
-    mesh = make_mesh(nv, xyz, nf, faces);
-done:
-    free(xyz);
-    free(faces);
-    return mesh;
+    return arrays_to_mesh(&arrays, NULL);
 }
 
 geob_mesh *shape_obtuse_strip(size_t nx, size_t ny, double dx, double dy)
 {
-    size_t nv = nx * ny, nf = 2 * (nx - 1) * (ny - 1);
-    double *xyz = malloc(3 * nv * sizeof *xyz);
-    geob_id *faces = malloc(3 * nf * sizeof *faces);
-    geob_mesh *mesh = NULL;
-    if (!xyz || !faces)
-        goto done;
+    shape_arrays arrays;
+    if (!arrays_alloc(&arrays, nx * ny, 2 * (nx - 1) * (ny - 1)))
+        return NULL;
     for (size_t j = 0; j < ny; j++)
         for (size_t i = 0; i < nx; i++) {
-            double *p = xyz + 3 * (j * nx + i);
+            double *p = arrays.xyz + 3 * (j * nx + i);
             p[0] = ((double)i + (j & 1 ? 0.5 : 0.0)) * dx;
             p[1] = (double)j * dy;
             p[2] = 0;
         }
-    geob_id *f = faces;
+    geob_id *f = arrays.faces;
     for (size_t j = 0; j + 1 < ny; j++)
         for (size_t i = 0; i + 1 < nx; i++) {
             geob_id a = (geob_id)(j * nx + i), b = a + 1;
@@ -124,11 +146,7 @@ geob_mesh *shape_obtuse_strip(size_t nx, size_t ny, double dx, double dy)
             }
             f += 6;
         }
-    mesh = make_mesh(nv, xyz, nf, faces);
-done:
-    free(xyz);
-    free(faces);
-    return mesh;
+    return arrays_to_mesh(&arrays, NULL);
 }
 
 /* ---- icosphere ------------------------------------------------------------------- */
@@ -241,51 +259,41 @@ done:
 
 geob_mesh *shape_cylinder(size_t n_around, size_t n_along, double radius, double height)
 {
-    size_t nv = n_around * n_along, nf = 2 * n_around * (n_along - 1);
-    double *xyz = malloc(3 * nv * sizeof *xyz);
-    geob_id *faces = malloc(3 * nf * sizeof *faces);
-    geob_mesh *mesh = NULL;
-    if (!xyz || !faces)
-        goto done;
+    shape_arrays arrays;
+    if (!arrays_alloc(&arrays, n_around * n_along, 2 * n_around * (n_along - 1)))
+        return NULL;
     for (size_t j = 0; j < n_along; j++)
         for (size_t i = 0; i < n_around; i++) {
             double theta = 2 * SHAPE_PI * (double)i / (double)n_around;
-            double *p = xyz + 3 * (j * n_around + i);
+            double *p = arrays.xyz + 3 * (j * n_around + i);
             p[0] = radius * cos(theta);
             p[1] = radius * sin(theta);
             p[2] = height * (double)j / (double)(n_along - 1);
         }
-    geob_id *f = faces;
+    geob_id *f = arrays.faces;
     for (size_t j = 0; j + 1 < n_along; j++)
         for (size_t i = 0; i < n_around; i++) {
             geob_id a = (geob_id)(j * n_around + i);
             geob_id b = (geob_id)(j * n_around + (i + 1) % n_around);
             f = add_quad(f, a, b, b + (geob_id)n_around, a + (geob_id)n_around, (int)((i + j) & 1));
         }
-    mesh = make_mesh(nv, xyz, nf, faces);
-done:
-    free(xyz);
-    free(faces);
-    return mesh;
+    return arrays_to_mesh(&arrays, NULL);
 }
 
 geob_mesh *shape_holed_plane(size_t n, double half, double hole)
 {
-    size_t nv = (n + 1) * (n + 1), nf = 2 * n * n;
-    double *xyz = malloc(3 * nv * sizeof *xyz);
-    geob_id *faces = malloc(3 * nf * sizeof *faces);
-    geob_mesh *mesh = NULL;
-    if (!xyz || !faces)
-        goto done;
+    shape_arrays arrays;
+    if (!arrays_alloc(&arrays, (n + 1) * (n + 1), 2 * n * n))
+        return NULL;
     double h = 2 * half / (double)n;
     for (size_t j = 0; j <= n; j++)
         for (size_t i = 0; i <= n; i++) {
-            double *p = xyz + 3 * (j * (n + 1) + i);
+            double *p = arrays.xyz + 3 * (j * (n + 1) + i);
             p[0] = -half + (double)i * h;
             p[1] = -half + (double)j * h;
             p[2] = 0;
         }
-    geob_id *f = faces;
+    geob_id *f = arrays.faces;
     for (size_t j = 0; j < n; j++)
         for (size_t i = 0; i < n; i++) {
             double cx = -half + ((double)i + 0.5) * h, cy = -half + ((double)j + 0.5) * h;
@@ -295,11 +303,8 @@ geob_mesh *shape_holed_plane(size_t n, double half, double hole)
             f = add_quad(f, a, a + 1, a + 2 + (geob_id)n, a + 1 + (geob_id)n, (int)((i + j) & 1));
         }
     /* vertices strictly inside the hole stay, unreferenced: ids remain a grid */
-    mesh = make_mesh(nv, xyz, (size_t)(f - faces) / 3, faces);
-done:
-    free(xyz);
-    free(faces);
-    return mesh;
+    arrays.nf = (size_t)(f - arrays.faces) / 3;
+    return arrays_to_mesh(&arrays, NULL);
 }
 
 geob_mesh *shape_punch(const geob_mesh *mesh, const uint8_t *inside, int *nonmanifold)
@@ -429,11 +434,10 @@ int square_hole_path_hugs(const double *p, const double *q, double hole, double 
 geob_mesh *shape_subdivide(const geob_mesh *mesh, const geob_mesh_options *options)
 {
     size_t nv = mesh->n_verts, ne = mesh->n_edges, nf = mesh->n_faces;
-    double *xyz = malloc(3 * (nv + ne) * sizeof *xyz);
-    geob_id *faces = malloc(12 * nf * sizeof *faces);
-    geob_mesh *out = NULL;
-    if (!xyz || !faces)
-        goto done;
+    shape_arrays arrays;
+    if (!arrays_alloc(&arrays, nv + ne, 4 * nf))
+        return NULL;
+    double *xyz = arrays.xyz;
     memcpy(xyz, mesh->xyz, 3 * nv * sizeof *xyz);
     for (size_t e = 0; e < ne; e++) {
         const double *p = mesh->xyz + 3 * mesh->edge_verts[2 * e];
@@ -447,33 +451,25 @@ geob_mesh *shape_subdivide(const geob_mesh *mesh, const geob_mesh_options *optio
         for (int k = 0; k < 3; k++)
             m[k] = (geob_id)(nv + mesh->face_edges[3 * f + (size_t)k]);
         geob_id quad[12] = {t[0], m[0], m[2], t[1], m[1], m[0], t[2], m[2], m[1], m[0], m[1], m[2]};
-        memcpy(faces + 12 * f, quad, sizeof quad);
+        memcpy(arrays.faces + 12 * f, quad, sizeof quad);
     }
-    geob_mesh_create(nv + ne, xyz, 4 * nf, faces, options, &out);
-done:
-    free(xyz);
-    free(faces);
-    return out;
+    return arrays_to_mesh(&arrays, options);
 }
 
 geob_mesh *shape_with_triangle(const geob_mesh *mesh, const double corners[9])
 {
     size_t nv = geob_mesh_n_verts(mesh), nf = geob_mesh_n_faces(mesh);
-    double *xyz = malloc(3 * (nv + 3) * sizeof *xyz);
-    geob_id *faces = malloc(3 * (nf + 1) * sizeof *faces);
-    geob_mesh *out = NULL;
-    if (!xyz || !faces)
-        goto done;
+    shape_arrays arrays;
+    if (!arrays_alloc(&arrays, nv + 3, nf + 1))
+        return NULL;
+    double *xyz = arrays.xyz;
+    geob_id *faces = arrays.faces;
     memcpy(xyz, geob_mesh_coords(mesh), 3 * nv * sizeof *xyz);
     memcpy(xyz + 3 * nv, corners, 9 * sizeof *xyz);
     memcpy(faces, geob_mesh_faces(mesh), 3 * nf * sizeof *faces);
     for (size_t c = 0; c < 3; c++)
         faces[3 * nf + c] = (geob_id)(nv + c);
-    out = make_mesh(nv + 3, xyz, nf + 1, faces);
-done:
-    free(xyz);
-    free(faces);
-    return out;
+    return arrays_to_mesh(&arrays, NULL);
 }
 
 geob_mesh *shape_nonfinite_triangle(void)
