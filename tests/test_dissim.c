@@ -8,6 +8,7 @@
  */
 #include "check.h"
 #include "shapes.h"
+#include "util.h"
 
 #include "core/core.h"
 #include "dissim/dissim.h"
@@ -34,10 +35,7 @@ static void whole_runs(const geob_mesh *mesh, const geob_id *samples, int ns,
         geob_fmm_workspace_create(mesh, &fws);
     for (int i = 0; i < ns; i++) {
         size_t row = (size_t)i * n;
-        if (exact)
-            geob_exact_distance(mesh, samples[i], NULL, ews, *from + row, *m + row, *mh + row);
-        else
-            geob_fmm_distance(mesh, samples[i], o, fws, *from + row, *m + row, *mh + row);
+        test_distance(mesh, samples[i], exact, o, fws, ews, *from + row, *m + row, *mh + row);
     }
     geob_exact_workspace_free(ews);
     geob_fmm_workspace_free(fws);
@@ -415,10 +413,7 @@ static void test_two_components(void)
             continue;
         size_t wrong = 0, n_across = 0;
         for (int i = 0; i < N; i++) {
-            if (exact)
-                geob_exact_distance(two, samples[i], NULL, ews, from, NULL, NULL);
-            else
-                geob_fmm_distance(two, samples[i], NULL, fws, from, NULL, NULL);
+            test_distance(two, samples[i], exact, NULL, fws, ews, from, NULL, NULL);
             for (int j = 0; j < N; j++) {
                 double got = geob_dissim_delta(d)[N * i + j];
                 double gw = geob_dissim_weight(d)[N * i + j];

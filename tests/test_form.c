@@ -545,10 +545,7 @@ static double stress_against(const geob_mesh *mesh, const geob_form *form, int e
     geob_exact_workspace_create(mesh, &ews);
     geob_fmm_workspace_create(mesh, &fws);
     for (size_t i = 0; i < n; i++) {
-        if (exact)
-            geob_exact_distance(mesh, s[i], NULL, ews, row, m, mh);
-        else
-            geob_fmm_distance(mesh, s[i], NULL, fws, row, m, mh);
+        test_distance(mesh, s[i], exact, NULL, fws, ews, row, m, mh);
         for (size_t j = 0; j < n; j++) {
             delta[i * n + j] = i == j ? 0 : row[s[j]];
             w[i * n + j] = i == j ? 0 : 1.0 - (double)mh[s[j]] / m[s[j]];

@@ -125,3 +125,11 @@ int test_openblas_seen(void *user, const geob_progress *p)
         *most = now;
     return 0;
 }
+
+geob_status test_distance(const geob_mesh *mesh, geob_id source, bool exact,
+                          const geob_fmm_options *fo, geob_fmm_workspace *fws,
+                          geob_exact_workspace *ews, double *dist, uint32_t *m, uint32_t *mh)
+{
+    return exact ? geob_exact_distance(mesh, source, NULL, ews, dist, m, mh)
+                 : geob_fmm_distance(mesh, source, fo, fws, dist, m, mh);
+}

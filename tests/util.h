@@ -33,6 +33,13 @@ typedef struct test_eval {
 bool test_eval_read(const char *dir, const char *name, test_eval *c, char *why, size_t why_size);
 void test_eval_free(test_eval *c);
 
+/* The distances from source into dist, with the edge counts of their paths (m) and
+ * their rim edge counts (mh), either NULL when not wanted: by the exact solver on ews,
+ * or by fast marching on fws with fo (NULL: defaults). */
+geob_status test_distance(const geob_mesh *mesh, geob_id source, bool exact,
+                          const geob_fmm_options *fo, geob_fmm_workspace *fws,
+                          geob_exact_workspace *ews, double *dist, uint32_t *m, uint32_t *mh);
+
 /* A progress callback that stops the run at its first report from the stage
  * *(const geob_stage *)user. */
 int test_stop_at_stage(void *user, const geob_progress *p);
