@@ -1192,15 +1192,21 @@ static void test_certified(void)
 }
 
 /* Whether two answers are one, bit for bit, but for which vertex is first. */
-static bool same_answer(const geob_answer *x, const geob_answer *y)
+/* Whether two answers carry the same facts of the scan, bit for bit: the interval, the
+ * path, the marching value, the counts and the exact flag. */
+static bool same_scan_facts(const geob_answer *x, const geob_answer *y)
 {
-    return x->i == y->j && x->j == y->i && !memcmp(&x->estimate, &y->estimate, sizeof(double)) &&
-           !memcmp(&x->lower, &y->lower, sizeof(double)) &&
+    return !memcmp(&x->lower, &y->lower, sizeof(double)) &&
            !memcmp(&x->upper, &y->upper, sizeof(double)) &&
            !memcmp(&x->holed_geodesic, &y->holed_geodesic, sizeof(double)) &&
            !memcmp(&x->fmm_distance, &y->fmm_distance, sizeof(double)) &&
-           x->n_edges == y->n_edges && x->n_rim == y->n_rim && x->exact == y->exact &&
-           x->source == y->source;
+           x->n_edges == y->n_edges && x->n_rim == y->n_rim && x->exact == y->exact;
+}
+
+static bool same_answer(const geob_answer *x, const geob_answer *y)
+{
+    return x->i == y->j && x->j == y->i && !memcmp(&x->estimate, &y->estimate, sizeof(double)) &&
+           same_scan_facts(x, y) && x->source == y->source;
 }
 
 /* (i, j) and (j, i) give one answer in every mode, alone and in batches, so that the
@@ -1281,10 +1287,9 @@ done:
 static void test_exact_pair_stops_early(void)
 {
     printf("-- exact pairs alone stop early, with the whole runs' answers\n");
-    geob_mesh *grid = shape_grid(14, 14, 3.0, 3.0, 0.3, 1, 17);
-    geob_mesh *sheet = NULL;
-    geob_form *form = NULL;
     geob_scan_bounds *sb = NULL;
+    geob_form *form = NULL;
+    geob_mesh *sheet = NULL, *grid = shape_grid(14, 14, 3.0, 3.0, 0.3, 1, 17);
     if (!grid)
         goto done;
     size_t n = geob_mesh_n_verts(grid);
@@ -1325,12 +1330,7 @@ static void test_exact_pair_stops_early(void)
         geob_answer x;
         if (geob_scan_bounds_pair(sb, pairs[2 * p], pairs[2 * p + 1], &x))
             continue;
-        const geob_answer *y = &batch[p];
-        n_same += !memcmp(&x.lower, &y->lower, sizeof(double)) &&
-                  !memcmp(&x.upper, &y->upper, sizeof(double)) &&
-                  !memcmp(&x.holed_geodesic, &y->holed_geodesic, sizeof(double)) &&
-                  !memcmp(&x.fmm_distance, &y->fmm_distance, sizeof(double)) &&
-                  x.n_edges == y->n_edges && x.n_rim == y->n_rim && x.exact == y->exact;
+        n_same += same_scan_facts(&x, &batch[p]);
         n_detour += !x.exact;
     }
     CHECK(n_same == n_pairs && n_detour >= n_pairs / 10,
@@ -1387,13 +1387,8 @@ static void test_scan_bounds(void)
                     continue;
                 n_pairs++;
                 n_same += x.i == v[a] && x.j == v[b] && same_answer(&x, &y) &&
-                          !memcmp(&x.lower, &q.lower, sizeof(double)) &&
-                          !memcmp(&x.upper, &q.upper, sizeof(double)) &&
-                          !memcmp(&x.holed_geodesic, &q.holed_geodesic, sizeof(double)) &&
-                          !memcmp(&x.fmm_distance, &q.fmm_distance, sizeof(double)) &&
-                          x.n_edges == q.n_edges && x.n_rim == q.n_rim && x.exact == q.exact &&
-                          x.source == GEOB_SOURCE_SCAN && x.estimate >= x.lower &&
-                          x.estimate <= x.upper;
+                          same_scan_facts(&x, &q) && x.source == GEOB_SOURCE_SCAN &&
+                          x.estimate >= x.lower && x.estimate <= x.upper;
                 double chord = vec3_dist(xyz + 3 * (size_t)v[a], xyz + 3 * (size_t)v[b]);
                 n_holding += x.lower <= chord && chord <= x.upper;
                 n_detour += !x.exact && x.upper > 1.01 * chord; /* the path around the hole */
