@@ -190,13 +190,21 @@ static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bo
                     const double *o = left->apex != FILL_NONE ? x + 3 * (size_t)v[left->apex]
                                       : m == i + 1            ? pg->outside[i]
                                                               : NULL;
-                    if (o)
+                    /* each fold only raises the angle: once past the best's, dp_better
+                     * would refuse it, and the rest (an atan2 each) is not computed */
+                    if (o) {
                         angle = fmax(angle, fold_angle(pi, pm, pk, o));
+                        if (!(angle <= best.angle + FILL_ANGLE_TIE))
+                            continue;
+                    }
                     o = right->apex != FILL_NONE ? x + 3 * (size_t)v[right->apex]
                         : k == m + 1             ? pg->outside[m]
                                                  : NULL;
-                    if (o)
+                    if (o) {
                         angle = fmax(angle, fold_angle(pm, pk, pi, o));
+                        if (!(angle <= best.angle + FILL_ANGLE_TIE))
+                            continue;
+                    }
                     if (i == 0 && k == n - 1 && pg->outside[n - 1])
                         angle = fmax(angle, fold_angle(pk, pi, pm, pg->outside[n - 1]));
                     double area = left->area + right->area + vec3_triangle_area(pi, pm, pk);
