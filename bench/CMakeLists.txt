@@ -15,10 +15,10 @@ target_compile_definitions(bench_exact PRIVATE
 
 # The exact-geodesics peer: CGAL's Surface_mesh_shortest_path, timed beside geobound's
 # by bench_exact where CGAL is installed (Debian: libcgal-dev libgmp-dev libmpfr-dev).
-# Never part of the library.
+# Never part of the library, and left out of the sanitizer builds (they test geobound).
 include(CheckLanguage)
 check_language(CXX)
-if(CMAKE_CXX_COMPILER)
+if(CMAKE_CXX_COMPILER AND NOT GEOB_SANITIZE)
   find_package(CGAL QUIET)
 endif()
 if(CGAL_FOUND)
