@@ -64,4 +64,14 @@ static inline double vec3_dist(const double *p, const double *q)
     return sqrt(dx * dx + dy * dy + dz * dz);
 }
 
+/* The aspect ratio R / (2 r) of triangle (a, b, c) (circumradius over twice the
+ * inradius): 1 for an equilateral one, INFINITY for a flat one. */
+static inline double vec3_triangle_shape(const double *a, const double *b, const double *c)
+{
+    double ab = vec3_dist(a, b), bc = vec3_dist(b, c), ca = vec3_dist(c, a);
+    double s = 0.5 * (ab + bc + ca), area = vec3_triangle_area(a, b, c);
+    double q = ab * bc * ca * s / (8 * area * area);
+    return q >= 1 ? q : area > 0 ? 1 : INFINITY; /* 1: rounding below the equilateral */
+}
+
 #endif

@@ -91,25 +91,33 @@ static bool patch_has_edge(fill_patch *p, uint32_t v, uint32_t w)
     return false;
 }
 
-/* Swap edge k of face f if it is not locally Delaunay and the swap is allowed. */
-static bool relax_edge(fill_patch *p, uint32_t f, int k)
+/* The quad about edge k of face f: f = (a, b, c) and its neighbour g = (b, a, d)
+ * across a-b, in q[] = {a, b, c, d}. False on a rim edge. */
+static bool quad_of(fill_patch *p, uint32_t f, int k, uint32_t *g, int *kg, uint32_t q[4])
 {
-    uint32_t g = p->adj[3 * (size_t)f + k];
+    *g = p->adj[3 * (size_t)f + k];
     p->refine_steps++;
-    if (g == FILL_NONE)
+    if (*g == FILL_NONE)
         return false;
-    uint32_t *tf = p->faces + 3 * (size_t)f, *tg = p->faces + 3 * (size_t)g;
-    uint32_t a = tf[k], b = tf[(k + 1) % 3], c = tf[(k + 2) % 3];
-    int kg = mesh_slot_of(tg, b);
-    if (tg[(kg + 1) % 3] != a)
+    const uint32_t *tf = p->faces + 3 * (size_t)f, *tg = p->faces + 3 * (size_t)*g;
+    q[0] = tf[k], q[1] = tf[(k + 1) % 3], q[2] = tf[(k + 2) % 3];
+    *kg = mesh_slot_of(tg, q[1]);
+    if (tg[(*kg + 1) % 3] != q[0])
         return false; /* inconsistent orientation: cannot happen in a patch */
-    uint32_t d = tg[(kg + 2) % 3];
-    const double *pa = p->xyz + 3 * (size_t)a, *pb = p->xyz + 3 * (size_t)b,
-                 *pc = p->xyz + 3 * (size_t)c, *pd = p->xyz + 3 * (size_t)d;
-    if (vec3_angle(pc, pa, pb) + vec3_angle(pd, pa, pb) <= GEOB_PI + 1e-9)
-        return false;
+    q[3] = tg[(*kg + 2) % 3];
+    return true;
+}
+
+/* Whether edge a-b of the quad may become c-d: not an edge that exists already (in
+ * the patch, or in the scan between two rim vertices), and not folding the quad over
+ * (a new face turned against the old ones). */
+static bool swap_allowed(fill_patch *p, const uint32_t q[4])
+{
+    uint32_t c = q[2], d = q[3];
     if (c == d || patch_has_edge(p, c, d) || fill_rim_pair_taken(p, c, d))
         return false;
+    const double *pa = p->xyz + 3 * (size_t)q[0], *pb = p->xyz + 3 * (size_t)q[1],
+                 *pc = p->xyz + 3 * (size_t)c, *pd = p->xyz + 3 * (size_t)d;
     double n_old[3], n_g[3], n1[3], n2[3];
     vec3_normal(pa, pb, pc, n_old);
     vec3_normal(pb, pa, pd, n_g);
@@ -117,10 +125,14 @@ static bool relax_edge(fill_patch *p, uint32_t f, int k)
         n_old[i] += n_g[i];
     vec3_normal(pc, pa, pd, n1);
     vec3_normal(pd, pb, pc, n2);
-    if (n1[0] * n_old[0] + n1[1] * n_old[1] + n1[2] * n_old[2] <= 0 ||
-        n2[0] * n_old[0] + n2[1] * n_old[1] + n2[2] * n_old[2] <= 0)
-        return false;
-    /* f = (a, b, c), g = (b, a, d)  ->  f = (c, a, d), g = (d, b, c) */
+    return vec3_dot(n1, n_old) > 0 && vec3_dot(n2, n_old) > 0;
+}
+
+/* f = (a, b, c), g = (b, a, d)  ->  f = (c, a, d), g = (d, b, c) */
+static void swap_edge(fill_patch *p, uint32_t f, int k, uint32_t g, int kg, const uint32_t q[4])
+{
+    uint32_t a = q[0], b = q[1], c = q[2], d = q[3];
+    uint32_t *tf = p->faces + 3 * (size_t)f, *tg = p->faces + 3 * (size_t)g;
     uint32_t n_bc = p->adj[3 * (size_t)f + (k + 1) % 3], n_ca = p->adj[3 * (size_t)f + (k + 2) % 3];
     uint32_t n_ad = p->adj[3 * (size_t)g + (kg + 1) % 3],
              n_db = p->adj[3 * (size_t)g + (kg + 2) % 3];
@@ -135,6 +147,23 @@ static bool relax_edge(fill_patch *p, uint32_t f, int k)
     p->vert_face[b] = g;
     p->vert_face[c] = f;
     p->vert_face[d] = f;
+}
+
+/* Swap edge k of face f if it is not locally Delaunay and the swap is allowed. */
+static bool relax_edge(fill_patch *p, uint32_t f, int k)
+{
+    uint32_t g, q[4];
+    int kg;
+    if (!quad_of(p, f, k, &g, &kg, q))
+        return false;
+    const double *pa = p->xyz + 3 * (size_t)q[0], *pb = p->xyz + 3 * (size_t)q[1];
+    if (vec3_angle(p->xyz + 3 * (size_t)q[2], pa, pb) +
+            vec3_angle(p->xyz + 3 * (size_t)q[3], pa, pb) <=
+        GEOB_PI + 1e-9)
+        return false;
+    if (!swap_allowed(p, q))
+        return false;
+    swap_edge(p, f, k, g, kg, q);
     return true;
 }
 

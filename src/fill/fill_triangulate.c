@@ -61,15 +61,6 @@ typedef struct fill_polygon {
     const double **outside;
 } fill_polygon;
 
-/* R / (2 r) of triangle (a, b, c): 1 for an equilateral one, INFINITY for a flat one. */
-static double triangle_shape(const double *a, const double *b, const double *c)
-{
-    double ab = vec3_dist(a, b), bc = vec3_dist(b, c), ca = vec3_dist(c, a);
-    double s = 0.5 * (ab + bc + ca), area = vec3_triangle_area(a, b, c);
-    double q = ab * bc * ca * s / (8 * area * area);
-    return q >= 1 ? q : area > 0 ? 1 : INFINITY; /* 1: rounding below the equilateral */
-}
-
 /* Whether (angle, shape, area) beats the cell's best: by angle, ties by shape, then area. */
 static bool dp_better(double angle, double shape, double area, const dp_cell *best)
 {
@@ -209,7 +200,7 @@ static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bo
                         angle = fmax(angle, fold_angle(pk, pi, pm, pg->outside[n - 1]));
                     double area = left->area + right->area + vec3_triangle_area(pi, pm, pk);
                     double shape =
-                        fmax(fmax(left->shape, right->shape), triangle_shape(pi, pm, pk));
+                        fmax(fmax(left->shape, right->shape), vec3_triangle_shape(pi, pm, pk));
                     if (dp_better(angle, shape, area, &best))
                         best = (dp_cell){angle, shape, area, (uint32_t)m};
                 }
