@@ -866,12 +866,16 @@ static void test_degenerate_patches(void)
 /* R / (2 r) of a patch's face f: 1 equilateral, INFINITY flat. */
 static double patch_face_shape(const fill_patch *p, size_t f)
 {
-    const double *x = p->xyz;
     const uint32_t *t = p->faces + 3 * f;
-    double a = vec3_dist(x + 3 * t[1], x + 3 * t[2]), b = vec3_dist(x + 3 * t[2], x + 3 * t[0]),
-           c = vec3_dist(x + 3 * t[0], x + 3 * t[1]), s = 0.5 * (a + b + c);
-    double area2 = s * (s - a) * (s - b) * (s - c);
-    return area2 > 0 ? a * b * c * s / (8 * area2) : INFINITY;
+    return vec3_triangle_shape(p->xyz + 3 * t[0], p->xyz + 3 * t[1], p->xyz + 3 * t[2]);
+}
+
+static double worst_face_shape(const fill_patch *p)
+{
+    double worst = 0;
+    for (size_t f = 0; f < p->n_faces; f++)
+        worst = fmax(worst, patch_face_shape(p, f));
+    return worst;
 }
 
 /* A rim of collinear runs (a square hole in a grid, and in a range scan's rows): the
@@ -897,9 +901,7 @@ static void test_collinear_rim(void)
         p.shared = &shared;
         if (!st)
             st = fill_triangulate(&p, FILL_MAX_DP_VERTS, reason, sizeof reason);
-        double worst = 0;
-        for (size_t f = 0; f < p.n_faces; f++)
-            worst = fmax(worst, patch_face_shape(&p, f));
+        double worst = worst_face_shape(&p);
         CHECK(st == GEOB_OK && p.n_faces == n - 2 && worst < 10,
               "a square hole of %zu rim edges (%d collinear a side): %zu triangles, worst aspect "
               "R/(2r) %.3g (< 10)",
@@ -907,6 +909,79 @@ static void test_collinear_rim(void)
         fill_patch_release(&p);
         geob_mesh_free(scan);
     }
+}
+
+/* A faired vertex that lands a hair from an edge between two others makes a sliver
+ * (the strip of max_planck_towers: 4,320). fill_unsliver() swaps that edge away: the
+ * refined patch of a round hole, one of its vertices moved to 1e-4 of the middle of
+ * an interior edge it faces, its worst face from above 1,000 to below
+ * FILL_SLIVER_SHAPE, the faces as many, every rim edge still in one face. (A vertex on
+ * a rim edge itself cannot be swapped away: the swap would fold its quad.) */
+static void test_unsliver(void)
+{
+    printf("-- a sliver across an interior edge is swapped away\n");
+    /* a round hole in a jittered grid: no three rim vertices in a line */
+    geob_mesh *grid = shape_grid(21, 21, 2.0, 2.0, 0.3, 1, 5);
+    size_t nv = geob_mesh_n_verts(grid);
+    uint8_t *inside = calloc(nv, 1);
+    for (size_t u = 0; inside && u < nv; u++)
+        inside[u] = hypot(grid->xyz[3 * u] - 1.0, grid->xyz[3 * u + 1] - 1.0) < 0.35;
+    geob_mesh *scan = inside ? shape_punch(grid, inside, NULL) : NULL;
+    free(inside);
+    geob_mesh_free(grid);
+    if (!scan) {
+        printf("FAIL the punched grid\n");
+        return;
+    }
+    fill_shared shared = {.limits = &fill_default_limits};
+    fill_patch p;
+    char reason[160] = "";
+    bool refused = false;
+    size_t k = 0; /* the hole: the shorter loop */
+    for (size_t l = 0; l < scan->n_rim_loops; l++)
+        if (scan->loop_start[l + 1] - scan->loop_start[l] <
+            scan->loop_start[k + 1] - scan->loop_start[k])
+            k = l;
+    const geob_id *v = scan->loop_verts + scan->loop_start[k];
+    size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
+    geob_status st = fill_patch_init(&p, scan, v, NULL, n, false);
+    p.shared = &shared;
+    if (!st)
+        st = fill_triangulate(&p, FILL_MAX_DP_VERTS, reason, sizeof reason);
+    if (!st)
+        st = fill_refine(&p, 1.414, &refused, reason, sizeof reason);
+    /* an interior edge a-b whose face (a, b, c) has a patch vertex c: c moved to 1e-4
+     * of the edge's middle, on its own side */
+    size_t moved = 0;
+    for (size_t f = 0; !st && !moved && f < p.n_faces; f++)
+        for (size_t e = 0; e < 3 && !moved; e++) {
+            const uint32_t *t = p.faces + 3 * f;
+            if (p.adj[3 * f + e] == FILL_NONE || t[(e + 2) % 3] < p.n_rim)
+                continue;
+            const double *xa = p.xyz + 3 * (size_t)t[e], *xb = p.xyz + 3 * (size_t)t[(e + 1) % 3];
+            double *x = p.xyz + 3 * (size_t)t[(e + 2) % 3], mid[3], out[3];
+            for (int i = 0; i < 3; i++)
+                mid[i] = 0.5 * (xa[i] + xb[i]), out[i] = x[i] - mid[i];
+            double len = vec3_norm(out);
+            for (int i = 0; i < 3; i++)
+                x[i] = mid[i] + 1e-4 * out[i] / len;
+            moved = 1;
+        }
+    size_t n_faces = p.n_faces;
+    double before = worst_face_shape(&p);
+    size_t swaps = st ? 0 : fill_unsliver(&p);
+    double after = worst_face_shape(&p);
+    size_t rim_faces = 0; /* faces with a rim edge: one per rim edge */
+    for (size_t f = 0; f < p.n_faces; f++)
+        for (int c = 0; c < 3; c++)
+            rim_faces += p.adj[3 * f + (size_t)c] == FILL_NONE;
+    CHECK(!st && !refused && moved && before > 1000 && swaps > 0 && after < FILL_SLIVER_SHAPE &&
+              p.n_faces == n_faces && rim_faces == n,
+          "a patch of %zu faces with a sliver of aspect %.3g: %zu swaps, worst %.3g (< %d); "
+          "%zu faces, %zu faces on the %zu rim edges",
+          n_faces, before, swaps, after, FILL_SLIVER_SHAPE, p.n_faces, rim_faces, n);
+    fill_patch_release(&p);
+    geob_mesh_free(scan);
 }
 
 /* Each bound on a fill's work, lowered on the holed plane: the hole's loop is refused
@@ -1019,6 +1094,7 @@ int main(void)
     test_cancel_and_alloc_failures();
     test_degenerate_patches();
     test_collinear_rim();
+    test_unsliver();
     test_work_limits();
     test_real_scans();
     return check_report("test_fill");

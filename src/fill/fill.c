@@ -478,6 +478,36 @@ static geob_status fair_patch(fill_patch *p, const geob_fill_options *o, bool *r
     return st;
 }
 
+/* Swap the slivers of a finished patch away (fill_unsliver) and count its crossings
+ * again; where the swaps make it cross more, or lie on the scan more, it is put back as
+ * it was. */
+static geob_status unsliver_patch(fill_patch *p, bool *refused, char *reason, size_t size)
+{
+    size_t n_corners = 3 * p->n_faces;
+    uint32_t *saved = geob_alloc_array(2 * n_corners + p->n_verts, sizeof *saved);
+    if (!saved)
+        return geob_fail(GEOB_ENOMEM, "fill: no memory for a patch of %zu faces", p->n_faces);
+    memcpy(saved, p->faces, n_corners * sizeof *saved);
+    memcpy(saved + n_corners, p->adj, n_corners * sizeof *saved);
+    memcpy(saved + 2 * n_corners, p->vert_face, p->n_verts * sizeof *saved);
+    fill_patch before = *p; /* its counts */
+    geob_status st = GEOB_OK;
+    if (fill_unsliver(p) && !(st = count_crossings(p, refused, reason, size)) &&
+        (*refused || p->n_crossings > before.n_crossings || p->n_on_scan > before.n_on_scan)) {
+        memcpy(p->faces, saved, n_corners * sizeof *saved);
+        memcpy(p->adj, saved + n_corners, n_corners * sizeof *saved);
+        memcpy(p->vert_face, saved + 2 * n_corners, p->n_verts * sizeof *saved);
+        p->n_crossings = before.n_crossings;
+        p->n_on_scan = before.n_on_scan;
+        p->on_scan_face = before.on_scan_face;
+        memcpy(p->crossing, before.crossing, sizeof p->crossing);
+        *refused = false;
+        reason[0] = '\0';
+    }
+    geob_free(saved);
+    return st;
+}
+
 /* Refine, fair, and check the patch of the triangulation in p. *refused when its
  * refinement runs away, or it is too degenerate to fair or to check, or it lies on
  * the scan (a patch that covers surface the scan has closes no hole: the outer border
@@ -491,6 +521,8 @@ geob_status fill_finish_patch(fill_patch *p, const geob_fill_options *o, bool *r
         return st;
     st = o->fair ? fair_patch(p, o, refused, reason, size)
                  : count_crossings(p, refused, reason, size);
+    if (!st && !*refused)
+        st = unsliver_patch(p, refused, reason, size);
     if (!st && !*refused && p->n_on_scan) {
         snprintf(reason, size,
                  "its patch would lie on scan face %u (and %zu more): the "

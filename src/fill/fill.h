@@ -178,6 +178,19 @@ geob_status fill_triangulate_strip(fill_patch *p, size_t n_first, fill_strip *st
 geob_status fill_refine(fill_patch *p, double density, bool *refused, char *reason,
                         size_t reason_size);
 
+/* A patch face whose aspect ratio R / (2 r) passes this is a sliver, which
+ * fill_unsliver() swaps away where it can. The evaluation cases' worst patch faces
+ * after fairing are 1.8-74 (docs/fill.md), so it leaves them as they are; the range
+ * scans' reach 1e4-1e8, where a faired vertex lands almost on a rim edge. */
+#define FILL_SLIVER_SHAPE 100
+
+/* Swaps the interior edges of slivers of a finished patch (refined, faired or not)
+ * where the swap makes the worse of the two faces better, until none does (each swap
+ * lowers the pair's worst, so the sweeps end; capped all the same). Rim edges never
+ * swap, nor does an edge that would exist twice or fold its quad. Returns how many
+ * swaps were made. fill_refine.c. */
+size_t fill_unsliver(fill_patch *p);
+
 /* How a fairing ended. */
 typedef enum fill_fairing {
     FILL_FAIRED,       /* the patch's new vertices moved */

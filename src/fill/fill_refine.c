@@ -167,6 +167,40 @@ static bool relax_edge(fill_patch *p, uint32_t f, int k)
     return true;
 }
 
+/* Swap edge k of face f where one of its two faces is a sliver and the swap makes
+ * the worse of the two better (and is allowed). */
+static bool unsliver_edge(fill_patch *p, uint32_t f, int k)
+{
+    uint32_t g, q[4];
+    int kg;
+    if (!quad_of(p, f, k, &g, &kg, q))
+        return false;
+    const double *pa = p->xyz + 3 * (size_t)q[0], *pb = p->xyz + 3 * (size_t)q[1],
+                 *pc = p->xyz + 3 * (size_t)q[2], *pd = p->xyz + 3 * (size_t)q[3];
+    double before = fmax(vec3_triangle_shape(pa, pb, pc), vec3_triangle_shape(pb, pa, pd));
+    double after = fmax(vec3_triangle_shape(pc, pa, pd), vec3_triangle_shape(pd, pb, pc));
+    if (!(before > FILL_SLIVER_SHAPE && after < before) || !swap_allowed(p, q))
+        return false;
+    swap_edge(p, f, k, g, kg, q);
+    return true;
+}
+
+size_t fill_unsliver(fill_patch *p)
+{
+    size_t total = 0;
+    for (int sweep = 0; sweep < FILL_MAX_SWEEPS; sweep++) {
+        size_t swaps = 0;
+        for (size_t f = 0; f < p->n_faces; f++)
+            for (int k = 0; k < 3; k++)
+                if (p->adj[3 * f + k] != FILL_NONE)
+                    swaps += unsliver_edge(p, (uint32_t)f, k);
+        total += swaps;
+        if (!swaps)
+            break;
+    }
+    return total;
+}
+
 /* Sweeps over every edge until none swaps. */
 static void relax_all(fill_patch *p)
 {
