@@ -20,6 +20,9 @@
  * A swap is refused where it would make an edge that exists already (in the patch,
  * or in the scan between two rim vertices: either would get a third face), or fold
  * the quad over (a new face turned against the old ones). Rim edges never swap.
+ * fill_unsliver() uses the same swaps on the finished patch (after its fairing, which
+ * can put a vertex a hair from an edge): a sliver's edge is swapped where that makes
+ * the worse of the two faces better.
  * Cost: O(F) per round, O(log(F)) rounds for a patch of F final faces.
  */
 #include "fill/fill.h"
