@@ -170,9 +170,9 @@ static bool relax_edge(fill_patch *p, uint32_t f, int k)
     return true;
 }
 
-/* Swap edge k of face f where one of its two faces is a sliver and the swap makes
- * the worse of the two better (and is allowed). */
-static bool unsliver_edge(fill_patch *p, uint32_t f, int k)
+/* Swap edge k of face f (of aspect ratio shape_f) where one of its two faces is a
+ * sliver and the swap makes the worse of the two better (and is allowed). */
+static bool unsliver_edge(fill_patch *p, uint32_t f, int k, double shape_f)
 {
     uint32_t g, q[4];
     int kg;
@@ -180,9 +180,11 @@ static bool unsliver_edge(fill_patch *p, uint32_t f, int k)
         return false;
     const double *pa = p->xyz + 3 * (size_t)q[0], *pb = p->xyz + 3 * (size_t)q[1],
                  *pc = p->xyz + 3 * (size_t)q[2], *pd = p->xyz + 3 * (size_t)q[3];
-    double before = fmax(vec3_triangle_shape(pa, pb, pc), vec3_triangle_shape(pb, pa, pd));
+    double before = fmax(shape_f, vec3_triangle_shape(pb, pa, pd));
+    if (!(before > FILL_SLIVER_SHAPE))
+        return false;
     double after = fmax(vec3_triangle_shape(pc, pa, pd), vec3_triangle_shape(pd, pb, pc));
-    if (!(before > FILL_SLIVER_SHAPE && after < before) || !swap_allowed(p, q))
+    if (!(after < before) || !swap_allowed(p, q))
         return false;
     swap_edge(p, f, k, g, kg, q);
     return true;
@@ -193,10 +195,22 @@ size_t fill_unsliver(fill_patch *p)
     size_t total = 0;
     for (int sweep = 0; sweep < FILL_MAX_SWEEPS; sweep++) {
         size_t swaps = 0;
-        for (size_t f = 0; f < p->n_faces; f++)
-            for (int k = 0; k < 3; k++)
-                if (p->adj[3 * f + k] != FILL_NONE)
-                    swaps += unsliver_edge(p, (uint32_t)f, k);
+        for (size_t f = 0; f < p->n_faces; f++) {
+            const uint32_t *t = p->faces + 3 * f;
+            double shape_f = NAN; /* f's, made again after a swap rewrites f */
+            for (int k = 0; k < 3; k++) {
+                if (p->adj[3 * f + k] == FILL_NONE)
+                    continue;
+                if (isnan(shape_f))
+                    shape_f =
+                        vec3_triangle_shape(p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
+                                            p->xyz + 3 * (size_t)t[2]);
+                if (unsliver_edge(p, (uint32_t)f, k, shape_f)) {
+                    swaps++;
+                    shape_f = NAN;
+                }
+            }
+        }
         total += swaps;
         if (!swaps)
             break;
