@@ -878,6 +878,17 @@ static double worst_face_shape(const fill_patch *p)
     return worst;
 }
 
+/* The patch of the scan's rim loop k, triangulated (minimum weight, no refinement). */
+static geob_status triangulated_loop(fill_patch *p, fill_shared *shared, const geob_mesh *scan,
+                                     size_t k, char *reason, size_t reason_size)
+{
+    const geob_id *v = scan->loop_verts + scan->loop_start[k];
+    size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
+    geob_status st = fill_patch_init(p, scan, v, NULL, n, false);
+    p->shared = shared;
+    return st ? st : fill_triangulate(p, FILL_MAX_DP_VERTS, reason, reason_size);
+}
+
 /* A rim of collinear runs (a square hole in a grid, and in a range scan's rows): the
  * triangulation takes no flat triangle where it need not. Planar, every triangulation
  * has the same area and no fold, so the choice is the tie rule's (the better worst
@@ -895,12 +906,8 @@ static void test_collinear_rim(void)
         fill_shared shared = {.limits = &fill_default_limits};
         fill_patch p;
         char reason[160] = "";
-        const geob_id *v = scan->loop_verts + scan->loop_start[k];
         size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
-        geob_status st = fill_patch_init(&p, scan, v, NULL, n, false);
-        p.shared = &shared;
-        if (!st)
-            st = fill_triangulate(&p, FILL_MAX_DP_VERTS, reason, sizeof reason);
+        geob_status st = triangulated_loop(&p, &shared, scan, k, reason, sizeof reason);
         double worst = worst_face_shape(&p);
         CHECK(st == GEOB_OK && p.n_faces == n - 2 && worst < 10,
               "a square hole of %zu rim edges (%d collinear a side): %zu triangles, worst aspect "
@@ -942,12 +949,8 @@ static void test_unsliver(void)
         if (scan->loop_start[l + 1] - scan->loop_start[l] <
             scan->loop_start[k + 1] - scan->loop_start[k])
             k = l;
-    const geob_id *v = scan->loop_verts + scan->loop_start[k];
     size_t n = scan->loop_start[k + 1] - scan->loop_start[k];
-    geob_status st = fill_patch_init(&p, scan, v, NULL, n, false);
-    p.shared = &shared;
-    if (!st)
-        st = fill_triangulate(&p, FILL_MAX_DP_VERTS, reason, sizeof reason);
+    geob_status st = triangulated_loop(&p, &shared, scan, k, reason, sizeof reason);
     if (!st)
         st = fill_refine(&p, 1.414, &refused, reason, sizeof reason);
     /* an interior edge a-b whose face (a, b, c) has a patch vertex c: c moved to 1e-4

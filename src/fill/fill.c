@@ -430,6 +430,17 @@ static geob_status count_crossings(fill_patch *p, bool *refused, char *reason, s
     return st;
 }
 
+/* The crossing counts of an earlier state of the patch, put back with it: not refused. */
+static void take_crossings(fill_patch *p, const fill_patch *from, bool *refused, char *reason)
+{
+    p->n_crossings = from->n_crossings;
+    p->n_on_scan = from->n_on_scan;
+    p->on_scan_face = from->on_scan_face;
+    memcpy(p->crossing, from->crossing, sizeof p->crossing);
+    *refused = false;
+    reason[0] = '\0';
+}
+
 /* Fair the refined patch, FILL_FAIR_ROUNDS times; *refused if it is too degenerate to
  * fair. A faired patch that crosses the scan or itself gives way to the refined one
  * as triangulated where that does not cross; where both cross, the faired one stays:
@@ -466,12 +477,7 @@ static geob_status fair_patch(fill_patch *p, const geob_fill_options *o, bool *r
         st = count_crossings(p, refused, reason, size);
         if (!st && (*refused || p->n_crossings)) { /* the faired one, then */
             memcpy(p->xyz, unfaired, n * sizeof *unfaired);
-            p->n_crossings = faired.n_crossings;
-            p->n_on_scan = faired.n_on_scan;
-            p->on_scan_face = faired.on_scan_face;
-            memcpy(p->crossing, faired.crossing, sizeof p->crossing);
-            *refused = false;
-            reason[0] = '\0';
+            take_crossings(p, &faired, refused, reason);
         }
     }
     geob_free(unfaired);
@@ -497,12 +503,7 @@ static geob_status unsliver_patch(fill_patch *p, bool *refused, char *reason, si
         memcpy(p->faces, saved, n_corners * sizeof *saved);
         memcpy(p->adj, saved + n_corners, n_corners * sizeof *saved);
         memcpy(p->vert_face, saved + 2 * n_corners, p->n_verts * sizeof *saved);
-        p->n_crossings = before.n_crossings;
-        p->n_on_scan = before.n_on_scan;
-        p->on_scan_face = before.on_scan_face;
-        memcpy(p->crossing, before.crossing, sizeof p->crossing);
-        *refused = false;
-        reason[0] = '\0';
+        take_crossings(p, &before, refused, reason);
     }
     geob_free(saved);
     return st;

@@ -132,6 +132,27 @@ static void add_face(fill_patch *p, uint32_t a, uint32_t b, uint32_t c)
     t[2] = c;
 }
 
+/* The apex beyond edge a-b (a < b) of the sub-polygon a..b whose best triangulation
+ * is `part`: its triangle on a-b, or the scan face outside where a-b is a rim edge, or
+ * NULL (a chord with nothing yet beyond it). */
+static const double *apex_across(const fill_polygon *pg, const double *x, const dp_cell *part,
+                                 size_t a, size_t b)
+{
+    if (part->apex != FILL_NONE)
+        return x + 3 * (size_t)pg->poly[part->apex];
+    return b == a + 1 ? pg->outside[a] : NULL;
+}
+
+/* *angle raised to the fold on edge a-b between apexes c and d (none when d is NULL);
+ * whether it stays within `limit`. */
+static bool fold_within(double *angle, const double *a, const double *b, const double *c,
+                        const double *d, double limit)
+{
+    if (d)
+        *angle = fmax(*angle, fold_angle(a, b, c, d));
+    return *angle <= limit;
+}
+
 /* Minimum-weight triangulation of one polygon of at most FILL_MAX_DP_VERTS vertices.
  * *ok = false (nothing added) when every triangulation uses a forbidden diagonal; then
  * `bad` is one forbidden diagonal met. */
@@ -177,25 +198,12 @@ static geob_status triangulate_polygon(fill_patch *p, const fill_polygon *pg, bo
                     if (!(angle <= best.angle + FILL_ANGLE_TIE))
                         continue; /* cannot win: its angle is already worse */
                     const double *pm = x + 3 * (size_t)v[m];
-                    /* across i-m: the left part's triangle, or the scan outside */
-                    const double *o = left->apex != FILL_NONE ? x + 3 * (size_t)v[left->apex]
-                                      : m == i + 1            ? pg->outside[i]
-                                                              : NULL;
                     /* each fold only raises the angle: once past the best's, dp_better
                      * would refuse it, and the rest (an atan2 each) is not computed */
-                    if (o) {
-                        angle = fmax(angle, fold_angle(pi, pm, pk, o));
-                        if (!(angle <= best.angle + FILL_ANGLE_TIE))
-                            continue;
-                    }
-                    o = right->apex != FILL_NONE ? x + 3 * (size_t)v[right->apex]
-                        : k == m + 1             ? pg->outside[m]
-                                                 : NULL;
-                    if (o) {
-                        angle = fmax(angle, fold_angle(pm, pk, pi, o));
-                        if (!(angle <= best.angle + FILL_ANGLE_TIE))
-                            continue;
-                    }
+                    double limit = best.angle + FILL_ANGLE_TIE;
+                    if (!fold_within(&angle, pi, pm, pk, apex_across(pg, x, left, i, m), limit) ||
+                        !fold_within(&angle, pm, pk, pi, apex_across(pg, x, right, m, k), limit))
+                        continue;
                     if (i == 0 && k == n - 1 && pg->outside[n - 1])
                         angle = fmax(angle, fold_angle(pk, pi, pm, pg->outside[n - 1]));
                     double area = left->area + right->area + vec3_triangle_area(pi, pm, pk);
