@@ -1203,6 +1203,19 @@ static bool same_scan_facts(const geob_answer *x, const geob_answer *y)
            x->n_edges == y->n_edges && x->n_rim == y->n_rim && x->exact == y->exact;
 }
 
+/* Every ordered pair (v[a], v[b]), a != b, into pairs: how many, n (n - 1). */
+static size_t ordered_pairs(const geob_id *v, size_t n, geob_id *pairs)
+{
+    size_t n_pairs = 0;
+    for (size_t a = 0; a < n; a++)
+        for (size_t b = 0; b < n; b++)
+            if (a != b) {
+                pairs[2 * n_pairs] = v[a];
+                pairs[2 * n_pairs++ + 1] = v[b];
+            }
+    return n_pairs;
+}
+
 static bool same_answer(const geob_answer *x, const geob_answer *y)
 {
     return x->i == y->j && x->j == y->i && !memcmp(&x->estimate, &y->estimate, sizeof(double)) &&
@@ -1225,13 +1238,7 @@ static void test_symmetric(void)
     for (size_t k = 0; k < N; k++)
         v[k] = shape_nearest_vertex(plane, picks[k][0], picks[k][1], 0);
     geob_id pairs[2 * N * (N - 1)];
-    size_t n_pairs = 0;
-    for (size_t a = 0; a < N; a++)
-        for (size_t b = 0; b < N; b++)
-            if (a != b) {
-                pairs[2 * n_pairs] = v[a];
-                pairs[2 * n_pairs++ + 1] = v[b];
-            }
+    size_t n_pairs = ordered_pairs(v, N, pairs);
     static const struct {
         geob_bounds bounds;
         geob_estimate estimate;
@@ -1316,13 +1323,7 @@ static void test_exact_pair_stops_early(void)
             v[k] = (geob_id)(shape_random(&state) * (double)n) % (geob_id)n;
         while (inside[v[k]]);
     free(inside);
-    size_t n_pairs = 0;
-    for (size_t a = 0; a < N; a++)
-        for (size_t b = 0; b < N; b++)
-            if (a != b) {
-                pairs[2 * n_pairs] = v[a];
-                pairs[2 * n_pairs++ + 1] = v[b];
-            }
+    size_t n_pairs = ordered_pairs(v, N, pairs);
     static geob_answer batch[N * (N - 1)];
     CHECK_STATUS(geob_query_pairs(form, pairs, n_pairs, &qo, batch), GEOB_OK, NULL);
     size_t n_same = 0, n_detour = 0;

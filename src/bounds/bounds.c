@@ -176,13 +176,14 @@ static geob_status exact_pair(const bounds_plan *plan, bounds_workspace *w, geob
     const geob_mesh *mesh = plan->mesh;
     size_t n = mesh->n_verts, R = plan->rim->n;
     double path;
+    *f = (bounds_facts){.rim = INFINITY, .traced_back = INFINITY};
     geob_status st = geob_fmm_distance(mesh, i, NULL, w->fmm, w->dist, NULL, NULL);
     if (st)
         return st;
     trace_path_length(mesh, w->dist, i, j, w->trace, &path, NULL);
     double bar = path * (1 + GEOB_EXACT_ROUNDING), pad = 1 + GEOB_EXACT_ROUNDING;
     double radius = (bar + plan->rim_longest) / plan->scale * pad;
-    if ((st = exact_within(plan, w, i, 0, isfinite(radius) ? radius : INFINITY)))
+    if ((st = exact_within(plan, w, i, 0, radius))) /* INFINITY: j in another component */
         return st;
     bounds_path(plan, w, i, 0, j, &f->traced, &f->n_edges, &f->n_rim);
     f->fmm = w->dist[j];
@@ -194,9 +195,9 @@ static geob_status exact_pair(const bounds_plan *plan, bounds_workspace *w, geob
     double least = INFINITY;
     for (size_t e = 0; e < R; e++)
         least = fmin(least, w->lb[e]);
-    double radius_j = (bar + plan->rim_longest - least) / plan->scale * pad;
-    if (!isfinite(radius))
-        radius_j = INFINITY; /* j in another component: its whole run, as for a batch */
+    /* j in another component: its whole run, as for a batch */
+    double radius_j =
+        isfinite(radius) ? (bar + plan->rim_longest - least) / plan->scale * pad : INFINITY;
     if (radius_j > 0) {
         if ((st = exact_within(plan, w, j, 1, radius_j)))
             return st;
@@ -243,7 +244,6 @@ static geob_status whole_pair(const bounds_plan *plan, bounds_workspace *w, geob
 geob_status bounds_pair(const bounds_plan *plan, bounds_workspace *w, geob_id i, geob_id j,
                         bool counts, bool for_estimate, bounds_facts *f)
 {
-    *f = (bounds_facts){.rim = INFINITY, .traced_back = INFINITY};
     if (plan->geodesics == GEOB_GEODESICS_EXACT && !counts && !for_estimate && i != j)
         return exact_pair(plan, w, i, j, f);
     return whole_pair(plan, w, i, j, counts, for_estimate, f);

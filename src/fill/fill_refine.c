@@ -190,26 +190,25 @@ static bool unsliver_edge(fill_patch *p, uint32_t f, int k, double shape_f)
     return true;
 }
 
+static double face_shape(const fill_patch *p, size_t f)
+{
+    const uint32_t *t = p->faces + 3 * f;
+    return vec3_triangle_shape(p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
+                               p->xyz + 3 * (size_t)t[2]);
+}
+
 size_t fill_unsliver(fill_patch *p)
 {
     size_t total = 0;
     for (int sweep = 0; sweep < FILL_MAX_SWEEPS; sweep++) {
         size_t swaps = 0;
         for (size_t f = 0; f < p->n_faces; f++) {
-            const uint32_t *t = p->faces + 3 * f;
-            double shape_f = NAN; /* f's, made again after a swap rewrites f */
-            for (int k = 0; k < 3; k++) {
-                if (p->adj[3 * f + k] == FILL_NONE)
-                    continue;
-                if (isnan(shape_f))
-                    shape_f =
-                        vec3_triangle_shape(p->xyz + 3 * (size_t)t[0], p->xyz + 3 * (size_t)t[1],
-                                            p->xyz + 3 * (size_t)t[2]);
+            double shape_f = face_shape(p, f);
+            for (int k = 0; k < 3; k++)
                 if (unsliver_edge(p, (uint32_t)f, k, shape_f)) {
                     swaps++;
-                    shape_f = NAN;
+                    shape_f = face_shape(p, f); /* the swap rewrote f */
                 }
-            }
         }
         total += swaps;
         if (!swaps)

@@ -108,8 +108,9 @@ static geob_status batch_march(void *user, int thread, size_t s)
     }
     /* the pairs v ends: their path the other way, in v's march (a field of facts apart
      * from the one the owner's thread writes) */
-    for (size_t t = b->first_back[s]; bounds_takes_back_path(plan) && t < b->first_back[s + 1];
-         t++) {
+    if (!bounds_takes_back_path(plan))
+        return GEOB_OK;
+    for (size_t t = b->first_back[s]; t < b->first_back[s + 1]; t++) {
         size_t p = b->by_partner[t];
         uint32_t m, m_h;
         bounds_path(plan, w, v, 0, b->pairs[2 * p], &b->facts[p].b.traced_back, &m, &m_h);
